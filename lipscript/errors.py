@@ -1,0 +1,36 @@
+"""The exceptions lipscript raises for problems in the user's input.
+
+Every error a user can cause derives from :class:`LipscriptError`; its ``str()`` is the
+complete message the command line prints (exit status 1). Anything else escaping to the
+command line is a bug in lipscript.
+"""
+
+from __future__ import annotations
+
+
+class LipscriptError(Exception):
+    """A problem with the user's input, files or environment, with a user-facing message."""
+
+
+class ScriptError(LipscriptError):
+    """A ``.lips`` script has errors; ``diagnostics`` holds them in source order."""
+
+    def __init__(self, diagnostics):
+        self.diagnostics = tuple(diagnostics)
+        super().__init__("\n".join(d.render() for d in self.diagnostics))
+
+
+class FaceError(LipscriptError):
+    """A face mesh or its YAML sidecar is invalid (the message names the file and the key)."""
+
+
+class VisemeError(LipscriptError):
+    """A viseme file is invalid or its constraints cannot be met (names file, key, landmarks)."""
+
+
+class SolverError(LipscriptError):
+    """A finite-element system is singular or a deformation target is invalid."""
+
+
+class RenderError(LipscriptError):
+    """No OpenGL context could be created, or a frame could not be drawn or written."""
