@@ -1,0 +1,78 @@
+"""PNG reading and atomic writing (Pillow: deterministic bytes, no timestamps)."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from ..errors import RenderError
+
+
+@contextlib.contextmanager
+def atomic_path(target, suffix: str = ""):
+    """Yield a temporary path beside ``target``; rename it onto ``target`` on success.
+
+    On any exception (KeyboardInterrupt included) the temporary file is removed and
+    ``target`` is left as it was. ``suffix`` ends the temporary name (tools like ffmpeg
+    choose formats by it).
+    """
+    target = Path(target)
+    directory = target.parent if str(target.parent) else Path(".")
+    if not directory.is_dir():
+        raise RenderError(f"{target}: folder {directory} does not exist")
+    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".partial{suffix}",
+                                         dir=directory)
+    os.close(handle)
+    temporary = Path(temporary)
+    try:
+        yield temporary
+        os.replace(temporary, target)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+
+
+def encode_png(image: np.ndarray) -> bytes:
+    """PNG bytes of an (H, W, 3) uint8 image."""
+    import io
+
+    buffer = io.BytesIO()
+    Image.fromarray(_check_image(image), mode="RGB").save(buffer, format="PNG", compress_level=6)
+    return buffer.getvalue()
+
+
+def write_png(path, image: np.ndarray) -> Path:
+    """Write an (H, W, 3) uint8 image to ``path`` atomically; returns the path."""
+    path = Path(path)
+    data = encode_png(image)
+    try:
+        with atomic_path(path) as temporary:
+            temporary.write_bytes(data)
+    except OSError as error:
+        raise RenderError(f"{path}: cannot write PNG: {error.strerror or error}") from error
+    return path
+
+
+def read_png(path) -> np.ndarray:
+    """(H, W, 3) uint8 RGB pixels of the image at ``path``."""
+    path = Path(path)
+    try:
+        with Image.open(path) as image:
+            return np.asarray(image.convert("RGB"), dtype=np.uint8).copy()
+    except FileNotFoundError:
+        raise RenderError(f"{path}: no such image") from None
+    except (OSError, ValueError) as error:
+        raise RenderError(f"{path}: not a readable image ({error})") from error
+
+
+def _check_image(image) -> np.ndarray:
+    image = np.asarray(image)
+    if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
+        raise RenderError(f"an image must be an (H, W, 3) uint8 array, got {image.shape} "
+                          f"{image.dtype}")
+    return np.ascontiguousarray(image)

@@ -1,0 +1,94 @@
+"""Shared test fixtures: a small synthetic face, and GL_RENDERER in the report header."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import trimesh
+
+from lipscript.face.model import Body, Face, RenderPart
+
+SKIN_TONE = (0.86, 0.66, 0.55)
+LIP_TONE = (0.72, 0.33, 0.33)
+
+
+def pytest_report_header(config):
+    try:
+        from lipscript.render.context import probe_gl
+
+        info = probe_gl()
+    except Exception as error:  # the header must never break the run
+        return f"GL_RENDERER: unavailable ({error})"
+    return (f"GL_RENDERER: {info['GL_RENDERER']} | GL_VENDOR: {info['GL_VENDOR']} | "
+            f"GL_VERSION: {info['GL_VERSION']}")
+
+
+def _grid_body(columns, rows, width, height, depth, center_z, color, lip_box=None):
+    """A dome-shaped grid shell (columns × rows nodes) facing +Z, cm."""
+    xs = np.linspace(-width / 2, width / 2, columns)
+    ys = np.linspace(-height / 2, height / 2, rows)
+    x, y = np.meshgrid(xs, ys)
+    r2 = (x / (0.6 * width)) ** 2 + (y / (0.6 * height)) ** 2
+    z = center_z + depth * np.sqrt(np.clip(1 - r2, 0, None))
+    vertices = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    index = np.arange(columns * rows).reshape(rows, columns)
+    a, b = index[:-1, :-1].ravel(), index[:-1, 1:].ravel()
+    c, d = index[1:, :-1].ravel(), index[1:, 1:].ravel()
+    triangles = np.concatenate([np.column_stack([a, b, d]), np.column_stack([a, d, c])])
+    n, m = len(vertices), len(triangles)
+    colors = np.tile(color, (n, 1))
+    regions = {"face": np.arange(m)}
+    if lip_box is not None:
+        centroid = vertices[triangles].mean(axis=1)
+        (x0, x1), (y0, y1) = lip_box
+        lip = (centroid[:, 0] > x0) & (centroid[:, 0] < x1) & (centroid[:, 1] > y0) & (
+            centroid[:, 1] < y1)
+        regions = {"face": np.flatnonzero(~lip), "lips": np.flatnonzero(lip)}
+        colors[np.unique(triangles[lip])] = LIP_TONE
+    mirror = index[:, ::-1].ravel()
+    return Body(vertices=vertices, triangles=triangles, young=np.full(m, 100.0), poisson=0.3,
+                thickness=0.3, fixed=np.zeros((n, 6), bool), landmarks={"nose.tip": 0},
+                chains={}, regions=regions, colors=colors, mirror=mirror)
+
+
+def make_synthetic_face(columns=25, rows=31):
+    """A face-like test object: a dome skin with red lips, a tongue patch, eyes, teeth, cavity.
+
+    Lower teeth follow skin node ``chin_node`` (returned as ``face.conformation``).
+    """
+    skin = _grid_body(columns, rows, 12.0, 16.0, 4.0, 0.0, SKIN_TONE,
+                      lip_box=((-2.4, 2.4), (-4.4, -2.6)))
+    tongue = _grid_body(5, 4, 2.4, 1.6, 0.3, 1.5, (0.75, 0.38, 0.40))
+    tongue_vertices = tongue.vertices[:, [0, 2, 1]] * [1, 1, -1] + [0, -3.6, 2.2]
+    tongue = Body(**{**tongue.__dict__, "vertices": tongue_vertices})
+    node_count = skin.node_count + tongue.node_count
+    chin_node = int(np.argmin(np.linalg.norm(skin.vertices - [0, -6, 4], axis=1)))
+
+    def part(name, mesh, color, material, bound_to=None):
+        k = len(mesh.vertices)
+        binding = None
+        if bound_to is not None:
+            binding = sp.csr_matrix((np.ones(k), (np.arange(k), np.full(k, bound_to))),
+                                    shape=(k, node_count))
+        return RenderPart(name, np.asarray(mesh.vertices, float), np.asarray(mesh.faces),
+                          np.tile(color, (k, 1)), material, binding)
+
+    eye = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
+    parts = (
+        part("eye.left", eye.copy().apply_translation([-2.5, 2.5, 3.2]), (0.95, 0.95, 0.93), "eye"),
+        part("eye.right", eye.copy().apply_translation([2.5, 2.5, 3.2]), (0.95, 0.95, 0.93), "eye"),
+        part("teeth.upper", trimesh.creation.box((2.8, 0.5, 0.4)).apply_translation([0, -3.3, 3.2]),
+             (0.93, 0.91, 0.85), "teeth"),
+        part("teeth.lower", trimesh.creation.box((2.6, 0.5, 0.4)).apply_translation([0, -3.9, 3.1]),
+             (0.93, 0.91, 0.85), "teeth", bound_to=chin_node),
+        part("mouth.cavity", trimesh.creation.box((4.0, 2.5, 0.4)).apply_translation([0, -3.6, 1.0]),
+             (0.12, 0.04, 0.05), "cavity"),
+    )
+    return Face(skin=skin, tongue=tongue, parts=parts, conformation={"chin_node": chin_node},
+                source="synthetic")
+
+
+@pytest.fixture(scope="session")
+def synthetic_face():
+    return make_synthetic_face()
