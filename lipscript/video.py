@@ -1,0 +1,507 @@
+"""Frame sinks: where rendered frames go (video files, GIFs, PNG folders, memory).
+
+:func:`open_sink` picks a sink by the output path:
+
+=================  ===========================================================================
+``*.mp4``          H.264 (libx264), yuv420p, through imageio-ffmpeg. Width and height must be
+                   even (yuv420p halves the colour resolution): odd sizes are an error rather
+                   than a silent resize. ``quality`` is the x264 CRF, 0–51 (default 18;
+                   lower is better).
+``*.webm``         VP9 (libvpx-vp9), yuv420p, constant-quality mode; ``quality`` is the CRF,
+                   0–63 (default 32). Even sizes required as for mp4.
+``*.gif``          Pillow, one adaptive 256-colour palette per frame, looping. GIF delays are
+                   whole centiseconds: each frame's delay is rounded so that the running
+                   total stays exact (no drift). Identical consecutive frames are stored once
+                   with their delays added (the animation's timing is unchanged).
+folder             ``frame_000000.png``, ``frame_000001.png``, ... for a path without a
+                   suffix or ending in ``/``. An existing folder is replaced only when it
+                   holds nothing but such frames.
+=================  ===========================================================================
+
+The frame rate is kept exact: it is a :class:`fractions.Fraction` and reaches ffmpeg as
+a ratio (``-r 100/3``). Every sink writes to a temporary name in the output's folder and
+renames it on :meth:`Sink.close`; an exception or Ctrl-C inside ``with open_sink(...)``
+removes the temporary output, so no partial file is ever left, and a path listed in
+``protect`` (the inputs) is never overwritten.
+
+ffmpeg runs in its own process; frames are handed to it from a writer thread so that the
+renderer can draw the next frame while ffmpeg encodes.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import re
+import shutil
+import subprocess
+import tempfile
+import threading
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+
+from .errors import RenderError
+from .render.images import atomic_path, encode_png
+
+FRAME_PATTERN = "frame_{:06d}.png"
+_FRAME_NAME = re.compile(r"frame_\d{6}\.png")
+
+#: suffix -> (default encoder, CRF range, default CRF)
+_FFMPEG_FORMATS = {
+    ".mp4": ("libx264", (0, 51), 18),
+    ".webm": ("libvpx-vp9", (0, 63), 32),
+}
+
+#: Frames waiting for ffmpeg (bounded so a slow encoder applies back-pressure).
+_QUEUE_FRAMES = 4
+
+
+def exact_fps(fps) -> Fraction:
+    """``fps`` (int, float, Fraction or ``"num/den"`` text) as a positive Fraction.
+
+    Floats are read as the simplest fraction within 1e-9 relative error, so
+    ``100 / 3`` becomes ``Fraction(100, 3)``.
+    """
+    try:
+        if isinstance(fps, float):
+            value = Fraction(fps).limit_denominator(1_000_000)
+            if abs(float(value) - fps) > 1e-9 * abs(fps):
+                value = Fraction(fps)
+        else:
+            value = Fraction(fps)
+    except (TypeError, ValueError, ZeroDivisionError):
+        raise RenderError(f"frame rate {fps!r} is not a number") from None
+    if value <= 0:
+        raise RenderError(f"frame rate {fps!r} must be positive")
+    return value
+
+
+class Sink:
+    """A destination for (H, W, 3) uint8 frames of one size at one frame rate.
+
+    Use as a context manager: leaving the block normally finishes the output (renamed
+    into place); leaving it by an exception discards it.
+    """
+
+    def __init__(self, path, fps, size):
+        self.path = None if path is None else Path(path)
+        self.fps = exact_fps(fps)
+        self.size = _check_size(size)
+        self.frame_count = 0
+        self._closed = False
+
+    def write(self, frame) -> None:
+        """Append one (H, W, 3) uint8 frame."""
+        if self._closed:
+            raise RenderError(f"{self.path}: the output is already closed")
+        frame = np.asarray(frame)
+        width, height = self.size
+        if frame.shape != (height, width, 3) or frame.dtype != np.uint8:
+            raise RenderError(
+                f"{self.path or 'sink'}: a frame must be a ({height}, {width}, 3) uint8 array, "
+                f"got {frame.shape} {frame.dtype}"
+            )
+        self._write(np.ascontiguousarray(frame))
+        self.frame_count += 1
+
+    def close(self) -> None:
+        """Finish the output and move it into place (idempotent)."""
+        if not self._closed:
+            self._closed = True
+            if self.frame_count == 0:
+                self._abort()
+                raise RenderError(f"{self.path or 'sink'}: no frames were written")
+            self._finish()
+
+    def abort(self) -> None:
+        """Discard everything written so far; the target is left untouched (idempotent)."""
+        if not self._closed:
+            self._closed = True
+            self._abort()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, traceback) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+    # -- for subclasses ---------------------------------------------------------------
+    def _write(self, frame: np.ndarray) -> None:
+        raise NotImplementedError
+
+    def _finish(self) -> None:
+        raise NotImplementedError
+
+    def _abort(self) -> None:
+        raise NotImplementedError
+
+
+class MemorySink(Sink):
+    """Keeps the frames in ``.frames`` (a list of (H, W, 3) uint8 arrays); for tests."""
+
+    def __init__(self, fps, size):
+        super().__init__(None, fps, size)
+        self.frames = []
+
+    def _write(self, frame):
+        self.frames.append(frame.copy())
+
+    def _finish(self):
+        pass
+
+    def _abort(self):
+        self.frames.clear()
+
+
+class _TemporaryFileSink(Sink):
+    """A sink writing one file under a temporary name beside the target."""
+
+    def __init__(self, path, fps, size):
+        super().__init__(path, fps, size)
+        self._atomic = atomic_path(self.path, suffix=self.path.suffix)
+        self.temporary = self._atomic.__enter__()
+
+    def _finish(self):
+        try:
+            self._finalise_temporary()
+        except BaseException as error:
+            self._atomic.__exit__(type(error), error, error.__traceback__)
+            raise
+        self._atomic.__exit__(None, None, None)
+
+    def _abort(self):
+        try:
+            self._discard_temporary()
+        finally:
+            error = RenderError("aborted")
+            self._atomic.__exit__(RenderError, error, None)
+
+    def _finalise_temporary(self):
+        raise NotImplementedError
+
+    def _discard_temporary(self):
+        pass
+
+
+class FfmpegSink(_TemporaryFileSink):
+    """``.mp4`` (H.264) and ``.webm`` (VP9) through imageio-ffmpeg's ffmpeg."""
+
+    def __init__(self, path, fps, size, quality=None, codec=None):
+        path = Path(path)
+        default_codec, (low, high), default_crf = _FFMPEG_FORMATS[path.suffix.lower()]
+        codec = codec or default_codec
+        width, height = _check_size(size)
+        if width % 2 or height % 2:
+            raise RenderError(
+                f"{path}: {path.suffix} video (yuv420p) needs an even width and height, got "
+                f"{width}x{height}; use e.g. --size {width + width % 2}x{height + height % 2}"
+            )
+        crf = default_crf if quality is None else quality
+        if not isinstance(crf, (int, np.integer)) or not low <= crf <= high:
+            raise RenderError(
+                f"{path}: quality {quality!r} must be a whole CRF value from {low} (best) to "
+                f"{high} for {path.suffix}"
+            )
+        require_encoder(codec, path)
+        super().__init__(path, fps, size)
+        import imageio_ffmpeg
+
+        output_params = ["-crf", str(int(crf))]
+        if codec == "libvpx-vp9":
+            output_params += ["-b:v", "0", "-row-mt", "1", "-deadline", "good", "-cpu-used", "4"]
+        else:
+            output_params += ["-preset", "medium"]
+        output_params += ["-f", path.suffix.lower().lstrip(".")]
+        self._generator = imageio_ffmpeg.write_frames(
+            str(self.temporary), self.size, fps=self.fps, codec=codec, quality=None,
+            pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=1,
+            ffmpeg_log_level="error", output_params=output_params,
+        )
+        self._generator.send(None)  # starts ffmpeg
+        self._queue = queue.Queue(maxsize=_QUEUE_FRAMES)
+        self._error = None
+        self._thread = threading.Thread(target=self._feed, name="lipscript-ffmpeg", daemon=True)
+        self._thread.start()
+
+    def _feed(self):
+        while True:
+            frame = self._queue.get()
+            if frame is None:
+                return
+            if self._error is None:
+                try:
+                    self._generator.send(frame)
+                except BaseException as error:  # reported on the caller's thread
+                    self._error = error
+
+    def _raise_feed_error(self):
+        if self._error is not None:
+            raise RenderError(f"{self.path}: ffmpeg failed while encoding: "
+                              f"{str(self._error).strip().splitlines()[0]}") from self._error
+
+    def _write(self, frame):
+        self._raise_feed_error()
+        self._queue.put(frame)
+
+    def _stop_thread(self):
+        self._queue.put(None)
+        self._thread.join()
+
+    def _finalise_temporary(self):
+        self._stop_thread()
+        self._raise_feed_error()
+        self._generator.close()  # closes ffmpeg's input and waits for it to finish
+        if self.temporary.stat().st_size == 0:
+            raise RenderError(f"{self.path}: ffmpeg produced an empty file")
+
+    def _discard_temporary(self):
+        # Drop queued frames so the writer thread stops promptly.
+        try:
+            while True:
+                self._queue.get_nowait()
+        except queue.Empty:
+            pass
+        self._stop_thread()
+        self._generator.close()
+
+
+class GifSink(_TemporaryFileSink):
+    """``.gif`` through Pillow (see the module docstring for timing)."""
+
+    def __init__(self, path, fps, size):
+        super().__init__(path, fps, size)
+        self._frames = []
+
+    def _write(self, frame):
+        from PIL import Image
+
+        self._frames.append(Image.fromarray(frame, mode="RGB").quantize(
+            colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE))
+
+    def frame_delays_ms(self) -> list:
+        """Per-frame delays, ms, whole centiseconds whose running sum tracks i / fps."""
+        ends = [round(Fraction(100 * (i + 1)) / self.fps) for i in range(self.frame_count)]
+        starts = [0] + ends[:-1]
+        return [10 * max(end - start, 1) for start, end in zip(starts, ends)]
+
+    def _finalise_temporary(self):
+        first, *rest = self._frames
+        first.save(self.temporary, format="GIF", save_all=True, append_images=rest,
+                   duration=self.frame_delays_ms(), loop=0, optimize=False)
+        self._frames.clear()
+
+    def _discard_temporary(self):
+        self._frames.clear()
+
+
+class PngFolderSink(Sink):
+    """A folder of numbered PNGs (``frame_000000.png`` ...), built beside the target."""
+
+    def __init__(self, path, fps, size):
+        super().__init__(path, fps, size)
+        _check_replaceable_folder(self.path)
+        parent = self.path.parent
+        if not parent.is_dir():
+            raise RenderError(f"{self.path}: folder {parent} does not exist")
+        self.temporary = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", suffix=".partial",
+                                               dir=parent))
+
+    def _write(self, frame):
+        (self.temporary / FRAME_PATTERN.format(self.frame_count)).write_bytes(encode_png(frame))
+
+    def _finish(self):
+        _check_replaceable_folder(self.path)
+        old = None
+        if self.path.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", suffix=".old",
+                                        dir=self.path.parent))
+            os.replace(self.path, old / "frames")
+        os.replace(self.temporary, self.path)
+        if old is not None:
+            shutil.rmtree(old)
+
+    def _abort(self):
+        shutil.rmtree(self.temporary, ignore_errors=True)
+
+
+def open_sink(path, fps, size, quality=None, codec=None, protect=()) -> Sink:
+    """The sink for ``path``, chosen by its suffix (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.mp4``, ``.webm``, ``.gif``, or a folder (no suffix, or ending in ``/``).
+    fps : int, float, Fraction or ``"num/den"``
+        Frames per second, kept exact.
+    size : (width, height)
+        Pixels of every frame.
+    quality : int, optional
+        CRF for ``.mp4`` / ``.webm``.
+    codec : str, optional
+        An ffmpeg encoder replacing the default for ``.mp4`` / ``.webm``.
+    protect : iterable of paths
+        Files that must not be overwritten (the inputs).
+    """
+    text = os.fspath(path)
+    as_folder = text.endswith(("/", os.sep))
+    path = Path(text)
+    _check_not_input(path, protect)
+    suffix = "" if as_folder else path.suffix.lower()
+    if suffix in _FFMPEG_FORMATS:
+        return FfmpegSink(path, fps, size, quality=quality, codec=codec)
+    if quality is not None or codec is not None:
+        raise RenderError(f"{path}: quality and codec apply only to .mp4 and .webm outputs")
+    if suffix == ".gif":
+        return GifSink(path, fps, size)
+    if suffix == "":
+        return PngFolderSink(path, fps, size)
+    raise RenderError(
+        f"{path}: unknown output type {path.suffix!r}: use .mp4, .webm, .gif, or a folder "
+        "for numbered PNGs"
+    )
+
+
+# -- ffmpeg ------------------------------------------------------------------------------
+
+
+def ffmpeg_executable() -> str:
+    """Path of imageio-ffmpeg's ffmpeg (``IMAGEIO_FFMPEG_EXE`` overrides it)."""
+    import imageio_ffmpeg
+
+    try:
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError as error:
+        raise RenderError(
+            f"ffmpeg not found ({error}); reinstall imageio-ffmpeg ('pip install --force-reinstall "
+            "imageio-ffmpeg') or set IMAGEIO_FFMPEG_EXE to an ffmpeg executable"
+        ) from error
+
+
+@cache
+def ffmpeg_encoders(executable: str) -> frozenset:
+    """Names of the video encoders ``executable`` offers."""
+    try:
+        listing = subprocess.run([executable, "-hide_banner", "-encoders"], capture_output=True,
+                                 text=True, check=True, timeout=60).stdout
+    except (OSError, subprocess.SubprocessError) as error:
+        raise RenderError(f"cannot run ffmpeg at {executable}: {error}") from error
+    names = set()
+    for line in listing.splitlines():
+        fields = line.split()
+        if len(fields) >= 2 and len(fields[0]) == 6 and fields[0].startswith("V"):
+            names.add(fields[1])
+    return frozenset(names)
+
+
+def ffmpeg_version(executable: str) -> str:
+    """The first line of ``ffmpeg -version``."""
+    try:
+        out = subprocess.run([executable, "-version"], capture_output=True, text=True,
+                             check=True, timeout=60).stdout
+    except (OSError, subprocess.SubprocessError) as error:
+        raise RenderError(f"cannot run ffmpeg at {executable}: {error}") from error
+    return out.splitlines()[0] if out else "unknown"
+
+
+def require_encoder(codec: str, path) -> None:
+    executable = ffmpeg_executable()
+    if codec not in ffmpeg_encoders(executable):
+        raise RenderError(
+            f"{path}: the ffmpeg at {executable} has no {codec} encoder; install an ffmpeg "
+            f"built with it and point IMAGEIO_FFMPEG_EXE at it, or choose another output type"
+        )
+
+
+# -- reading outputs back (tests, tools) -------------------------------------------------
+
+
+@dataclass(frozen=True)
+class VideoInfo:
+    """What a written output holds.
+
+    ``fps`` is exact for PNG folders (None: a folder has no rate) and GIFs (frames over
+    total delay); for ffmpeg files it is ffmpeg's reported rate (two decimals).
+    ``duration`` is in seconds.
+    """
+
+    frame_count: int
+    fps: float | None
+    size: tuple
+    duration: float | None
+
+
+def probe_video(path) -> VideoInfo:
+    """Frame count, frame rate, (width, height) and duration of a sink's output."""
+    path = Path(path)
+    if path.is_dir():
+        frames = sorted(p for p in path.iterdir() if _FRAME_NAME.fullmatch(p.name))
+        if not frames:
+            raise RenderError(f"{path}: no numbered PNG frames")
+        from PIL import Image
+
+        with Image.open(frames[0]) as image:
+            return VideoInfo(len(frames), None, image.size, None)
+    if not path.is_file():
+        raise RenderError(f"{path}: no such file")
+    if path.suffix.lower() == ".gif":
+        from PIL import Image
+
+        with Image.open(path) as image:
+            delays = []
+            for index in range(image.n_frames):
+                image.seek(index)
+                delays.append(image.info.get("duration", 0))
+            total = sum(delays) / 1000
+            return VideoInfo(image.n_frames, image.n_frames / total if total else None,
+                             image.size, total)
+    import imageio_ffmpeg
+
+    reader = imageio_ffmpeg.read_frames(str(path))
+    try:
+        meta = reader.__next__()
+    except (RuntimeError, OSError, StopIteration) as error:
+        raise RenderError(f"{path}: not a readable video ({error})") from error
+    finally:
+        reader.close()
+    count, seconds = imageio_ffmpeg.count_frames_and_secs(str(path))
+    return VideoInfo(int(count), float(meta["fps"]), tuple(meta["size"]), float(seconds))
+
+
+# -- checks ------------------------------------------------------------------------------
+
+
+def _check_size(size) -> tuple:
+    try:
+        width, height = (int(s) for s in size)
+    except (TypeError, ValueError):
+        raise RenderError(f"frame size {size!r} must be two integers (width, height)") from None
+    if width < 1 or height < 1:
+        raise RenderError(f"frame size {width}x{height} must be positive")
+    return width, height
+
+
+def _check_not_input(path: Path, protect) -> None:
+    target = path.resolve()
+    for item in protect:
+        item = Path(item).resolve()
+        if item == target or target in item.parents:
+            raise RenderError(f"{path}: refusing to overwrite the input {item}")
+
+
+def _check_replaceable_folder(path: Path) -> None:
+    if path.exists() and not path.is_dir():
+        raise RenderError(f"{path}: exists and is not a folder; a PNG sequence needs a folder")
+    if path.is_dir():
+        strangers = [p.name for p in path.iterdir() if not _FRAME_NAME.fullmatch(p.name)]
+        if strangers:
+            raise RenderError(
+                f"{path}: folder holds files that are not lipscript frames "
+                f"({', '.join(sorted(strangers)[:3])}); choose a new or empty folder"
+            )
