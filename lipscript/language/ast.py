@@ -1,0 +1,77 @@
+"""The checked syntax tree of a script: frozen dataclasses carrying their source spans."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Union
+
+from ..diagnostics import Span
+from .phonemes import Phoneme
+
+
+@dataclass(frozen=True)
+class PoseToken:
+    """One pose token, e.g. ``u~(0.2)``, ``p.start``, ``_(300ms)``.
+
+    ``text`` is the token as written; ``symbol`` the phoneme symbol as written and
+    ``phoneme`` its table entry; ``transition`` is true for ``X~`` (a keyframe between the
+    previous keyframe and X); ``state`` is ``"start"``, ``"end"`` or None; ``duration`` the
+    written duration in seconds (None: the default applies).
+    """
+
+    text: str
+    symbol: str
+    phoneme: Phoneme
+    transition: bool
+    state: str | None
+    duration: Fraction | None
+    span: Span
+
+    @property
+    def is_bare_plosive(self) -> bool:
+        """A plosive written without a state: it expands into its start and end states."""
+        return self.phoneme.plosive and self.state is None and not self.transition
+
+
+@dataclass(frozen=True)
+class WordBoundary:
+    """A ``|``: marks the end of a word; no effect on timing."""
+
+    span: Span
+
+
+Token = Union[PoseToken, WordBoundary]
+
+
+@dataclass(frozen=True)
+class Directives:
+    """The script's ``@`` directives; None where not given.
+
+    ``fps`` frames per second for fixed-rate sampling; ``default`` the duration (s) of
+    every token written without one; ``view`` the camera; ``size`` (width, height) in
+    pixels; ``face`` a face mesh path as written (relative to the script's folder);
+    ``interp`` the interpolation name as written (the animator validates it).
+    """
+
+    fps: Fraction | None = None
+    default: Fraction | None = None
+    view: str | None = None
+    size: tuple[int, int] | None = None
+    face: str | None = None
+    interp: str | None = None
+
+
+@dataclass(frozen=True)
+class Script:
+    """A parsed and checked script."""
+
+    tokens: tuple[Token, ...]
+    directives: Directives
+    filename: str
+    source: str
+
+    @property
+    def poses(self) -> tuple[PoseToken, ...]:
+        """The pose tokens only, in order."""
+        return tuple(t for t in self.tokens if isinstance(t, PoseToken))

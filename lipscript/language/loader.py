@@ -1,0 +1,73 @@
+"""Script text, bytes or files -> a checked :class:`Script`, or a :class:`ScriptError`."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from ..diagnostics import Source, Span, sorted_diagnostics
+from ..errors import ScriptError
+from .ast import Script
+from .parser import parse_items
+from .phonemes import PhonemeTable, load_table
+from .validate import build_script
+
+_EMPTY_HINT = "write phoneme symbols separated by spaces, e.g. 'l u~ u p'"
+
+
+def parse(text: str, filename: str = "<string>", table: PhonemeTable | None = None) -> Script:
+    """Parse and check script ``text``; ``filename`` names it in diagnostics.
+
+    Raises :class:`ScriptError` with all the script's diagnostics, in source order.
+    """
+    source = Source(text, filename)
+    if not text.strip():
+        raise ScriptError([source.error(None, "empty script: there are no poses", (_EMPTY_HINT,))])
+    table = table if table is not None else load_table()
+    items, diagnostics = parse_items(source)
+    script, problems = build_script(items, source, table)
+    diagnostics.extend(problems)
+    if not diagnostics and not script.poses:
+        diagnostics.append(source.error(None, "the script has no poses, only comments or "
+                                        "directives", (_EMPTY_HINT,)))
+    if diagnostics:
+        raise ScriptError(sorted_diagnostics(diagnostics))
+    return script
+
+
+def parse_bytes(data: bytes, filename: str = "<bytes>", table: PhonemeTable | None = None
+                ) -> Script:
+    """Decode UTF-8 (a byte-order mark is allowed) and :func:`parse`; bytes that are not
+    UTF-8 are a diagnostic at the first bad byte."""
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        raise ScriptError([_not_utf8(data, error, filename)]) from None
+    return parse(text, filename, table)
+
+
+def load_script(path: str | os.PathLike, table: PhonemeTable | None = None) -> Script:
+    """Read and parse a ``.lips`` file. A missing, unreadable, non-UTF-8 or empty file is a
+    :class:`ScriptError` naming it."""
+    filename = str(path)
+    try:
+        data = Path(path).read_bytes()
+    except IsADirectoryError:
+        raise ScriptError([Source("", filename).error(None, "is a directory, not a script")]) \
+            from None
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise ScriptError([Source("", filename).error(
+            None, f"cannot read the file: {reason}")]) from None
+    return parse_bytes(data, filename, table)
+
+
+def _not_utf8(data: bytes, error: UnicodeDecodeError, filename: str):
+    good = data[: error.start].decode("utf-8-sig")
+    line = good.count("\n") + 1
+    line_start = good.rfind("\n") + 1
+    column = len(good) - line_start + 1
+    source = Source(data.decode("utf-8-sig", errors="replace"), filename)
+    span = Span(line, column, line, column + 1)
+    return source.error(span, f"the file is not UTF-8 text (byte 0x{data[error.start]:02x} "
+                        f"at offset {error.start})", ("save the script as UTF-8",))

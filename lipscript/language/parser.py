@@ -1,0 +1,131 @@
+"""Lark front end: script text -> raw items (tokens with positions) and syntax diagnostics.
+
+The grammar (``grammar/lipscript.lark``) is a flat sequence of items, so every syntax error
+is local: the parser reports it, skips the offending text and carries on (Lark's LALR
+``on_error`` recovery), and one typo never hides the errors after it. What the tokens
+*mean* (known phoneme, valid duration...) is checked afterwards by :mod:`.validate`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+
+from ..diagnostics import Diagnostic, Source, Span
+from ..resources import grammar_dir
+
+_POSE_SHAPE_HINT = (
+    "a pose is a phoneme symbol, then optionally '~', '.start' or '.end', and a "
+    "duration in parentheses, e.g. u~(0.2) or p.start(0.05)"
+)
+
+
+@dataclass(frozen=True)
+class RawPose:
+    """A pose token as parsed: the symbol and its optional modifier tokens."""
+
+    symbol: Token
+    transition: Token | None
+    state: Token | None
+    duration: Token | None
+
+
+@dataclass(frozen=True)
+class RawDirective:
+    """A directive line as parsed: the whole ``@name argument`` text."""
+
+    token: Token
+
+
+@dataclass(frozen=True)
+class RawBoundary:
+    """A ``|``."""
+
+    token: Token
+
+
+RawItem = RawPose | RawDirective | RawBoundary
+
+
+@lru_cache(maxsize=1)
+def _parser() -> Lark:
+    return Lark.open(
+        str(grammar_dir() / "lipscript.lark"),
+        parser="lalr",
+        lexer="contextual",
+        propagate_positions=True,
+        maybe_placeholders=True,
+    )
+
+
+class _ToRawItems(Transformer):
+    @v_args(inline=True)
+    def pose(self, symbol, transition, state, duration):
+        return RawPose(symbol, transition, state, duration)
+
+    @v_args(inline=True)
+    def directive(self, token):
+        return RawDirective(token)
+
+    @v_args(inline=True)
+    def boundary(self, token):
+        return RawBoundary(token)
+
+    def start(self, items):
+        return list(items)
+
+
+def parse_items(source: Source) -> tuple[list[RawItem], list[Diagnostic]]:
+    """Parse ``source`` into raw items, recovering from (and reporting) syntax errors."""
+    diagnostics: list[Diagnostic] = []
+
+    def recover(error: UnexpectedInput) -> bool:
+        if isinstance(error, UnexpectedCharacters):
+            diagnostics.append(_skip_unexpected_text(source, error))
+            return True
+        if isinstance(error, UnexpectedToken) and error.token.type != "$END":
+            diagnostics.append(_misplaced_token(source, error.token))
+            return True
+        return False
+
+    tree = _parser().parse(source.text, on_error=recover)
+    return _ToRawItems().transform(tree), diagnostics
+
+
+def _skip_unexpected_text(source: Source, error: UnexpectedCharacters) -> Diagnostic:
+    """Report the run of text no token matches (up to whitespace or a comment) and make
+    the lexer resume after it."""
+    state = error.interactive_parser.lexer_thread.state
+    text = source.text
+    start = state.line_ctr.char_pos
+    end = start
+    while end < len(text) and not text[end].isspace() and text[end] != "#":
+        end += 1
+    end = max(end, start + 1)
+    word = text[start:end]
+    # Feeding the skipped text keeps Lark's line and column counting right.
+    state.line_ctr.feed(word)
+    span = Span(error.line, error.column, error.line, error.column + len(word))
+    line_rest = source.line(error.line)[error.column - 1:]
+    if word.startswith("(") and ")" not in line_rest:
+        return source.error(
+            span, "unclosed '(' in a duration",
+            ("a duration is written (0.3) or (300ms), closed on the same line",),
+        )
+    if word[0].isdigit() or (word[0] in "-+" and word[1:2].isdigit()):
+        return source.error(
+            span, f"a number outside parentheses: '{word}'",
+            ("a duration goes in parentheses right after its pose, e.g. a(0.3)",),
+        )
+    what = "character" if len(word) == 1 else "text"
+    return source.error(span, f"unexpected {what} '{word}'", (_POSE_SHAPE_HINT,))
+
+
+def _misplaced_token(source: Source, token: Token) -> Diagnostic:
+    """Report a modifier (``~``, ``.state``, ``(duration)``) with no pose to attach to."""
+    span = Span.of_token(token)
+    return source.error(span, f"misplaced '{token}'",
+                        (_POSE_SHAPE_HINT,))

@@ -1,0 +1,247 @@
+"""The phoneme table (``visemes/phonemes.yaml``): symbol -> viseme class, plosive, duration.
+
+Symbols are case-insensitive and ARPAbet stress digits (0, 1, 2) after a vowel are ignored,
+so ``AA1``, ``aa`` and ``Aa`` look up one phoneme. The table's format is documented in its
+own header and in docs/language.md.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import lru_cache
+from pathlib import Path
+
+import yaml
+
+from ..errors import LipscriptError
+from ..resources import visemes_dir
+
+#: The symbol of the rest pose.
+REST_SYMBOL = "_"
+
+_STRESS = re.compile(r"^(.*[A-Za-z])([012])$")
+_FIELDS = {"viseme", "ms", "plosive", "vowel", "example", "like"}
+
+
+@dataclass(frozen=True)
+class Phoneme:
+    """One entry of the phoneme table.
+
+    ``symbol`` is the table's spelling (letter sounds lower case, ARPAbet-only names upper
+    case, ``_`` for rest); ``duration`` the default duration in seconds; ``plosive`` whether
+    the phoneme has ``.start`` / ``.end`` states; ``vowel`` whether stress digits may follow;
+    ``like`` the ARPAbet entry a letter sound takes its values from (None if its own).
+    """
+
+    symbol: str
+    viseme: str
+    plosive: bool
+    duration: Fraction
+    vowel: bool = False
+    example: str = ""
+    like: str | None = None
+
+
+class PhonemeTable:
+    """The phonemes a script may use. Build with :func:`load_table`."""
+
+    def __init__(
+        self,
+        phonemes: dict[str, Phoneme],
+        viseme_classes: tuple[str, ...],
+        plosive_start: Fraction,
+        plosive_end: Fraction,
+        path: Path | None = None,
+    ):
+        self._by_key = {symbol.lower(): phoneme for symbol, phoneme in phonemes.items()}
+        self._symbols = tuple(phonemes)
+        self._viseme_classes = viseme_classes
+        #: Default duration of a bare plosive's closure (``.start``) stage, seconds.
+        self.plosive_start = plosive_start
+        #: Default duration of a bare plosive's release (``.end``) stage, seconds.
+        self.plosive_end = plosive_end
+        self.path = path
+
+    def get(self, symbol: str) -> Phoneme | None:
+        """The phoneme written ``symbol`` (any case, stress digit allowed), or None."""
+        key = symbol.lower()
+        phoneme = self._by_key.get(key)
+        if phoneme is not None:
+            return phoneme
+        stressed = _STRESS.match(key)
+        if stressed:
+            phoneme = self._by_key.get(stressed.group(1))
+            if phoneme is not None and phoneme.vowel:
+                return phoneme
+        return None
+
+    def lookup(self, symbol: str) -> Phoneme:
+        """The phoneme written ``symbol``; KeyError if the table has none."""
+        phoneme = self.get(symbol)
+        if phoneme is None:
+            raise KeyError(symbol)
+        return phoneme
+
+    def __contains__(self, symbol: str) -> bool:
+        return self.get(symbol) is not None
+
+    def symbols(self) -> tuple[str, ...]:
+        """Every symbol in table order, the rest pose ``_`` first."""
+        return self._symbols
+
+    def phonemes(self) -> tuple[Phoneme, ...]:
+        """Every entry in table order."""
+        return tuple(self._by_key[symbol.lower()] for symbol in self._symbols)
+
+    def viseme_classes(self) -> tuple[str, ...]:
+        """The viseme classes (one ``visemes/<class>.yaml`` each), ``sil`` first."""
+        return self._viseme_classes
+
+    def plosives(self) -> tuple[str, ...]:
+        """The symbols of the phonemes that have ``.start`` / ``.end`` states."""
+        return tuple(p.symbol for p in self.phonemes() if p.plosive)
+
+    def closest(self, symbol: str, n: int = 3) -> list[str]:
+        """Up to ``n`` table symbols spelled most like ``symbol``, best first (for hints).
+
+        Ranked by edit distance, then by difflib similarity, then table order; only
+        symbols within one edit (two or more for longer symbols) are offered.
+        """
+        key = symbol.lower()
+        stressed = _STRESS.match(key)
+        if stressed:
+            key = stressed.group(1)
+        limit = 1 if len(key) <= 2 else len(key) // 2
+        ranked = []
+        for order, candidate in enumerate(self._symbols):
+            lowered = candidate.lower()
+            if candidate == REST_SYMBOL or lowered == key:
+                continue
+            if len(key) == 1 and not lowered.startswith(key):
+                # Any letter is one edit from any other: offer only longer spellings.
+                continue
+            distance = _edit_distance(key, lowered)
+            if distance <= limit:
+                similarity = difflib.SequenceMatcher(None, key, lowered).ratio()
+                ranked.append((distance, -similarity, order, candidate))
+        return [candidate for *_, candidate in sorted(ranked)[:n]]
+
+
+def _edit_distance(a: str, b: str) -> int:
+    """Levenshtein distance (insertions, deletions, substitutions) of two short strings."""
+    previous = list(range(len(b) + 1))
+    for i, char_a in enumerate(a, 1):
+        current = [i]
+        for j, char_b in enumerate(b, 1):
+            current.append(min(previous[j] + 1, current[j - 1] + 1,
+                               previous[j - 1] + (char_a != char_b)))
+        previous = current
+    return previous[-1]
+
+
+def default_table_path() -> Path:
+    """The built-in table shipped with lipscript."""
+    return visemes_dir() / "phonemes.yaml"
+
+
+@lru_cache(maxsize=8)
+def load_table(path: str | Path | None = None) -> PhonemeTable:
+    """Load and validate a phoneme table (default: the built-in one); cached per path.
+
+    Raises :class:`LipscriptError` naming the file and key for any invalid entry.
+    """
+    path = Path(path) if path is not None else default_table_path()
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as error:
+        raise LipscriptError(f"{path}: error: cannot read the phoneme table: {error.strerror}")
+    except (yaml.YAMLError, UnicodeDecodeError) as error:
+        raise LipscriptError(f"{path}: error: the phoneme table is not valid YAML: {error}")
+    return _build_table(data, path)
+
+
+def _fail(path: Path, key: str, message: str):
+    raise LipscriptError(f"{path}: error: {key}: {message}")
+
+
+def _milliseconds(path: Path, key: str, value) -> Fraction:
+    if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
+        _fail(path, key, f"must be a positive whole number of milliseconds, not {value!r}")
+    return Fraction(value, 1000)
+
+
+def _build_table(data, path: Path) -> PhonemeTable:
+    if not isinstance(data, dict):
+        _fail(path, "(top level)", "must be a mapping with keys viseme_classes, rest, "
+              "plosive_stages, phonemes")
+    for key in ("viseme_classes", "rest", "plosive_stages", "phonemes"):
+        if key not in data:
+            _fail(path, key, "missing")
+    classes = data["viseme_classes"]
+    if not isinstance(classes, list) or not all(isinstance(c, str) for c in classes):
+        _fail(path, "viseme_classes", "must be a list of class names")
+    classes = tuple(classes)
+
+    stages = data["plosive_stages"]
+    if not isinstance(stages, dict):
+        _fail(path, "plosive_stages", "must be a mapping with start_ms and end_ms")
+    plosive_start = _milliseconds(path, "plosive_stages.start_ms", stages.get("start_ms"))
+    plosive_end = _milliseconds(path, "plosive_stages.end_ms", stages.get("end_ms"))
+
+    rest = data["rest"]
+    if not isinstance(rest, dict):
+        _fail(path, "rest", "must be a mapping with viseme and ms")
+    if rest.get("viseme") not in classes:
+        _fail(path, "rest.viseme", f"unknown viseme class {rest.get('viseme')!r}")
+    phonemes = {
+        REST_SYMBOL: Phoneme(
+            REST_SYMBOL, rest["viseme"], False, _milliseconds(path, "rest.ms", rest.get("ms")),
+            example="rest",
+        )
+    }
+
+    entries = data["phonemes"]
+    if not isinstance(entries, dict):
+        _fail(path, "phonemes", "must be a mapping SYMBOL: {viseme, ms, ...}")
+    lower_seen: dict[str, str] = {}
+    for symbol, entry in entries.items():
+        key = f"phonemes.{symbol}"
+        if not isinstance(symbol, str) or not re.fullmatch(r"[A-Za-z][A-Za-z]*", symbol):
+            _fail(path, key, "a symbol is letters only (stress digits are added by scripts)")
+        if symbol.lower() in lower_seen:
+            _fail(path, key, f"repeats {lower_seen[symbol.lower()]!r} (symbols ignore case)")
+        lower_seen[symbol.lower()] = symbol
+        if not isinstance(entry, dict):
+            _fail(path, key, "must be a mapping {viseme, ms, ...} or {like: SYMBOL}")
+        unknown = set(entry) - _FIELDS
+        if unknown:
+            _fail(path, f"{key}.{sorted(unknown)[0]}", f"unknown field; fields are "
+                  f"{', '.join(sorted(_FIELDS))}")
+        base: dict = {}
+        like = entry.get("like")
+        if like is not None:
+            original = next((v for s, v in entries.items() if str(s).lower() == str(like).lower()
+                             and "like" not in v), None) if isinstance(like, str) else None
+            if original is None:
+                _fail(path, f"{key}.like", f"{like!r} is not an entry of its own in the table")
+            base = dict(original)
+        merged = {**base, **{k: v for k, v in entry.items() if k != "like"}}
+        if merged.get("viseme") not in classes:
+            _fail(path, f"{key}.viseme", f"unknown viseme class {merged.get('viseme')!r}; "
+                  f"classes are {', '.join(classes)}")
+        for flag in ("plosive", "vowel"):
+            if not isinstance(merged.get(flag, False), bool):
+                _fail(path, f"{key}.{flag}", "must be true or false")
+        phonemes[symbol] = Phoneme(
+            symbol=symbol,
+            viseme=merged["viseme"],
+            plosive=merged.get("plosive", False),
+            duration=_milliseconds(path, f"{key}.ms", merged.get("ms")),
+            vowel=merged.get("vowel", False),
+            example=str(merged.get("example", "")),
+            like=like,
+        )
+    return PhonemeTable(phonemes, classes, plosive_start, plosive_end, path)

@@ -1,0 +1,226 @@
+"""Raw items -> a checked :class:`Script`: phonemes, states, durations and directives.
+
+Every problem is collected as a diagnostic (nothing stops at the first), so a script's
+errors are all reported in one run.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from fractions import Fraction
+
+from ..diagnostics import Diagnostic, Source, Span, did_you_mean, quote_choices
+from .ast import Directives, PoseToken, Script, WordBoundary
+from .durations import DURATION_HINT, DurationError, parse_duration
+from .parser import RawBoundary, RawDirective, RawPose
+from .phonemes import PhonemeTable
+
+#: Camera views a script may ask for.
+VIEWS = ("front", "side", "both", "three-quarter")
+#: The highest ``@fps`` accepted.
+MAX_FPS = 1000
+#: The largest ``@size`` side, pixels.
+MAX_SIDE = 8192
+
+_DIRECTIVE = re.compile(r"@(?P<name>\S*)(?P<gap>\s*)(?P<argument>.*?)\s*$")
+_NUMBER = re.compile(r"^(?:[0-9]+(?:\.[0-9]+)?|\.[0-9]+)$")
+_SIZE = re.compile(r"^([0-9]+)[xX]([0-9]+)$")
+_INTERP = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
+_STRESSED = re.compile(r"^(.*[A-Za-z])[012]$")
+
+_DIRECTIVE_FORMS = {
+    "fps": "@fps N (frames per second, e.g. @fps 30)",
+    "default": "@default DURATION (e.g. @default 0.1 or @default 100ms)",
+    "view": "@view " + "|".join(VIEWS),
+    "size": "@size WxH (pixels, e.g. @size 640x480)",
+    "face": "@face PATH (a face mesh, relative to the script)",
+    "interp": "@interp NAME (e.g. @interp linear)",
+}
+
+
+def build_script(items, source: Source, table: PhonemeTable) -> tuple[Script, list[Diagnostic]]:
+    """Check raw items; returns the script and the diagnostics found (empty if valid)."""
+    diagnostics: list[Diagnostic] = []
+    values: dict[str, object] = {}
+    first_given: dict[str, int] = {}
+    tokens = []
+    seen_pose = False
+    for item in items:
+        if isinstance(item, RawDirective):
+            _check_directive(item, source, seen_pose, values, first_given, diagnostics)
+        elif isinstance(item, RawBoundary):
+            tokens.append(WordBoundary(Span.of_token(item.token)))
+        else:
+            pose = _check_pose(item, source, table, seen_pose, diagnostics)
+            seen_pose = True
+            if pose is not None:
+                tokens.append(pose)
+    script = Script(tuple(tokens), Directives(**values), source.filename, source.text)
+    return script, diagnostics
+
+
+# -- pose tokens ---------------------------------------------------------------------------
+
+
+def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous: bool,
+                diagnostics: list[Diagnostic]) -> PoseToken | None:
+    symbol = str(raw.symbol)
+    symbol_span = Span.of_token(raw.symbol)
+    ok = True
+    phoneme = table.get(symbol)
+    if phoneme is None:
+        ok = False
+        hints = list(did_you_mean(table.closest(symbol)))
+        stressed = _STRESSED.match(symbol)
+        if stressed and stressed.group(1) in table:
+            hints.insert(0, "stress digits 0, 1, 2 may follow vowels only")
+        diagnostics.append(source.error(symbol_span, f"unknown phoneme '{symbol}'", hints))
+
+    state = None
+    if raw.state is not None:
+        state_span = Span.of_token(raw.state)
+        state = str(raw.state)[1:]
+        plosives = quote_choices(table.plosives(), "and")
+        if state not in ("start", "end"):
+            ok = False
+            diagnostics.append(source.error(
+                state_span, f"unknown state '.{state}'",
+                (f"the states are .start and .end, and only the plosives {plosives} have them",),
+            ))
+        elif raw.transition is not None:
+            ok = False
+            diagnostics.append(source.error(
+                state_span, f"a transition keyframe cannot have a state: '{symbol}~.{state}'",
+                (f"write '{symbol}~' for a pose on the way to '{symbol}', or "
+                 f"'{symbol}.{state}' for the state itself",),
+            ))
+        elif phoneme is not None and not phoneme.plosive:
+            ok = False
+            diagnostics.append(source.error(
+                state_span, f"'.{state}' on '{symbol}', which is not a plosive",
+                (f"only the plosives {plosives} have .start and .end states",),
+            ))
+
+    duration = None
+    if raw.duration is not None:
+        try:
+            duration = parse_duration(str(raw.duration)[1:-1])
+        except DurationError as error:
+            ok = False
+            diagnostics.append(source.error(Span.of_token(raw.duration), str(error),
+                                            (DURATION_HINT,)))
+
+    text = "".join(str(part) for part in (raw.symbol, raw.transition, raw.state, raw.duration)
+                   if part is not None)
+    last = next(p for p in (raw.duration, raw.state, raw.transition, raw.symbol)
+                if p is not None)
+    span = Span(raw.symbol.line, raw.symbol.column, last.end_line, last.end_column)
+    if raw.transition is not None and not has_previous:
+        ok = False
+        diagnostics.append(source.error(
+            span, f"transition '{text}' has no keyframe before it",
+            (f"a transition pose lies between the previous keyframe and '{symbol}'; "
+             "put a pose before it",),
+        ))
+    if not ok:
+        return None
+    return PoseToken(text, symbol, phoneme, raw.transition is not None, state, duration, span)
+
+
+# -- directives ----------------------------------------------------------------------------
+
+
+def _check_directive(raw: RawDirective, source: Source, seen_pose: bool, values: dict,
+                     first_given: dict, diagnostics: list[Diagnostic]) -> None:
+    token = raw.token
+    match = _DIRECTIVE.match(str(token))
+    name, argument = match.group("name"), match.group("argument")
+    name_span = Span(token.line, token.column, token.line, token.column + 1 + len(name))
+    argument_column = token.column + match.start("argument")
+    argument_span = Span(token.line, argument_column, token.line,
+                         argument_column + len(argument))
+    if name not in _DIRECTIVE_FORMS:
+        if not name:
+            message = "missing directive name after '@'"
+            hints = ()
+        else:
+            message = f"unknown directive '@{name}'"
+            hints = did_you_mean(
+                ["@" + n for n in _close_directive_names(name)]
+            )
+        hints = (*hints, "directives are " + ", ".join("@" + n for n in _DIRECTIVE_FORMS))
+        diagnostics.append(source.error(name_span, message, hints))
+        return
+    if seen_pose:
+        diagnostics.append(source.error(
+            name_span, f"directive '@{name}' after the first pose",
+            ("directives go at the top of the script, before any pose",),
+        ))
+    if name in first_given:
+        diagnostics.append(source.error(
+            name_span, f"repeated directive '@{name}'",
+            (f"'@{name}' was first given on line {first_given[name]}",),
+        ))
+        return
+    first_given[name] = token.line
+    form_hint = f"write {_DIRECTIVE_FORMS[name]}"
+    if not argument:
+        diagnostics.append(source.error(name_span, f"'@{name}' needs a value", (form_hint,)))
+        return
+    try:
+        values[name] = _DIRECTIVE_VALUES[name](argument)
+    except ValueError as error:
+        diagnostics.append(source.error(argument_span, str(error), (form_hint,)))
+
+
+def _close_directive_names(name: str) -> list[str]:
+    return difflib.get_close_matches(name.lower(), list(_DIRECTIVE_FORMS), n=2, cutoff=0.5)
+
+
+def _fps_value(argument: str) -> Fraction:
+    if not _NUMBER.match(argument) or not 0 < Fraction(argument) <= MAX_FPS:
+        raise ValueError(f"invalid frame rate '{argument}': a number above 0 and up to "
+                         f"{MAX_FPS} is needed")
+    return Fraction(argument)
+
+
+def _default_value(argument: str) -> Fraction:
+    try:
+        return parse_duration(argument)
+    except DurationError as error:
+        raise ValueError(f"{error} in '@default'") from None
+
+
+def _view_value(argument: str) -> str:
+    if argument not in VIEWS:
+        raise ValueError(f"unknown view '{argument}': the views are {quote_choices(VIEWS)}")
+    return argument
+
+
+def _size_value(argument: str) -> tuple[int, int]:
+    match = _SIZE.match(argument)
+    if not match or not all(1 <= int(g) <= MAX_SIDE for g in match.groups()):
+        raise ValueError(f"invalid size '{argument}': WIDTHxHEIGHT in pixels, each from 1 "
+                         f"to {MAX_SIDE}, is needed")
+    return int(match.group(1)), int(match.group(2))
+
+
+def _face_value(argument: str) -> str:
+    return argument
+
+
+def _interp_value(argument: str) -> str:
+    if not _INTERP.match(argument):
+        raise ValueError(f"invalid interpolation name '{argument}'")
+    return argument
+
+
+_DIRECTIVE_VALUES = {
+    "fps": _fps_value,
+    "default": _default_value,
+    "view": _view_value,
+    "size": _size_value,
+    "face": _face_value,
+    "interp": _interp_value,
+}

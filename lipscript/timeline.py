@@ -1,0 +1,321 @@
+"""The planner: a checked script -> keyframes with exact rational times, and its frames.
+
+Timing semantics (thesis §5.2, made exact; docs/language.md "Timing"):
+
+- Keyframes are the script's pose tokens in order; a bare plosive (``p``) expands into its
+  ``start`` and ``end`` states.
+- A token's duration is the stage from its keyframe to the next. Tokens without one take
+  ``@default`` if given, else their phoneme's default (a bare plosive: the table's closure
+  and release stages). A duration written on a bare plosive covers both stages: the release
+  keeps its default and the closure is the rest.
+- A duration written on the last token is a hold on the final pose; without one the final
+  pose is simply the last frame.
+- The frame period is the exact greatest common divisor of the stage durations (the hold
+  included); span = duration / period, inserted = span - 1, frames = sum of spans + 1.
+  A period shorter than 1/120 s is an error that suggests ``@fps``.
+- With a fixed rate (``@fps`` or ``fps=``) frames are instead at k / fps for every k with
+  k / fps <= the total duration; a stage's span then counts the frames with
+  t_i <= t < t_(i+1) and inserted the frames with t_i < t < t_(i+1); ``frame_period`` is None.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+
+from .diagnostics import Source
+from .errors import LipscriptError, ScriptError
+from .language.ast import PoseToken, Script, WordBoundary
+from .language.durations import decimal_text
+from .language.phonemes import PhonemeTable, load_table
+
+#: The fastest frame rate a GCD period may imply; faster needs a fixed ``@fps``.
+MAX_GCD_FPS = 120
+#: The fastest fixed frame rate accepted.
+MAX_FIXED_FPS = 1000
+
+
+@dataclass(frozen=True)
+class Keyframe:
+    """One keyframe of the timeline.
+
+    ``token`` the source token's text; ``phoneme`` the table symbol (``_`` for rest);
+    ``viseme`` its class (``sil`` for rest); ``state`` None, ``"start"``, ``"end"`` or
+    ``"transition"``; ``time`` seconds from the start; ``duration`` the stage to the next
+    keyframe (for the last keyframe: the hold, or None without one); ``span`` and
+    ``inserted`` that stage's frame counts (None where ``duration`` is None); ``line`` and
+    ``column`` the token's position; ``word`` the 0-based word index (``|`` separates words).
+    """
+
+    token: str
+    phoneme: str
+    viseme: str
+    state: str | None
+    time: Fraction
+    duration: Fraction | None
+    span: int | None
+    inserted: int | None
+    line: int
+    column: int
+    word: int
+
+
+@dataclass(frozen=True)
+class Timeline:
+    """A planned script: keyframes and the output frame grid.
+
+    ``frame_period`` the exact GCD period in seconds (None when sampled at a fixed rate);
+    ``frame_rate`` frames per second, exactly; ``fps`` the same as a float; ``frame_count``
+    the number of output frames; ``duration`` the time of the last keyframe plus the hold;
+    ``hold`` the final hold (0 without one).
+    """
+
+    keyframes: tuple[Keyframe, ...]
+    frame_period: Fraction | None
+    frame_rate: Fraction
+    fps: float
+    frame_count: int
+    duration: Fraction
+    hold: Fraction
+
+    def frame_times(self) -> list[Fraction]:
+        """The exact time (s) of every output frame, in order."""
+        return [Fraction(k) / self.frame_rate for k in range(self.frame_count)]
+
+    def segment(self, time) -> tuple[int, int, object]:
+        """Where ``time`` (s; Fraction or float) falls: ``(a, b, t)`` with the pose
+        ``(1 - t) * P[a] + t * P[b]``, t in [0, 1] (thesis eq. 24). Times at or after the
+        last keyframe (the hold) map to ``(last, last, 0)``; times before 0 to the first."""
+        times = [k.time for k in self.keyframes]
+        last = len(times) - 1
+        if time >= times[last]:
+            return last, last, time * 0
+        if time <= 0:
+            return 0, min(1, last), time * 0
+        a = bisect.bisect_right(times, time) - 1
+        t = (time - times[a]) / (times[a + 1] - times[a])
+        return a, a + 1, t
+
+    def to_json(self) -> dict:
+        """The plan as ARCHITECTURE.md's JSON (times and durations as float seconds,
+        ``frame_period`` as ``"p/q"`` or null)."""
+        period = self.frame_period
+        return {
+            "frame_period": None if period is None else f"{period.numerator}/{period.denominator}",
+            "fps": self.fps,
+            "frame_count": self.frame_count,
+            "duration": float(self.duration),
+            "keyframes": [
+                {
+                    "token": k.token,
+                    "phoneme": k.phoneme,
+                    "viseme": k.viseme,
+                    "state": k.state,
+                    "time": float(k.time),
+                    "duration": None if k.duration is None else float(k.duration),
+                    "span": k.span,
+                    "inserted": k.inserted,
+                    "line": k.line,
+                    "column": k.column,
+                }
+                for k in self.keyframes
+            ],
+        }
+
+
+@dataclass(frozen=True)
+class _Stage:
+    """A keyframe before timing: its pose, its stage duration and the token it came from."""
+
+    token: PoseToken
+    state: str | None
+    duration: Fraction | None
+    word: int
+
+
+def fraction_gcd(a: Fraction, b: Fraction) -> Fraction:
+    """The greatest common divisor of two positive rationals: the largest g with a/g and
+    b/g both whole."""
+    return Fraction(math.gcd(a.numerator * b.denominator, b.numerator * a.denominator),
+                    a.denominator * b.denominator)
+
+
+def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timeline:
+    """Plan ``script``'s timeline. ``fps`` (a number; overrides ``@fps``) samples it at a
+    fixed rate instead of the GCD period.
+
+    Raises :class:`ScriptError` for timing problems in the script (a single pose with
+    nothing to show, a bare plosive too short to split, a period faster than 120 fps) and
+    :class:`LipscriptError` for an invalid ``fps``.
+    """
+    table = table if table is not None else load_table()
+    source = Source(script.source, script.filename)
+    rate = _fixed_rate(fps) if fps is not None else script.directives.fps
+    stages, diagnostics = _stages(script, table, source)
+    if not diagnostics and len(stages) == 1 and stages[0].duration is None:
+        token = stages[0].token
+        diagnostics.append(source.error(
+            token.span, f"a single pose needs a duration: '{token.text}' has nothing to show",
+            (f"write '{token.symbol}({decimal_text(token.phoneme.duration)})' to hold it for "
+             f"{decimal_text(token.phoneme.duration)} s, or add more poses",),
+        ))
+    if diagnostics:
+        raise ScriptError(diagnostics)
+
+    durations = [s.duration for s in stages if s.duration is not None]
+    times = [Fraction(0)]
+    for stage in stages[:-1]:
+        times.append(times[-1] + stage.duration)
+    hold = stages[-1].duration or Fraction(0)
+    total = times[-1] + hold
+    ends = [t + (s.duration or 0) for t, s in zip(times, stages)]
+
+    if rate is None:
+        period = durations[0]
+        for duration in durations[1:]:
+            period = fraction_gcd(period, duration)
+        if period < Fraction(1, MAX_GCD_FPS):
+            raise ScriptError([_period_too_fast(stages, period, source)])
+        frame_rate = 1 / period
+        spans = [None if s.duration is None else int(s.duration / period) for s in stages]
+        inserted = [None if n is None else n - 1 for n in spans]
+        frame_count = sum(n for n in spans if n is not None) + 1
+    else:
+        period = None
+        frame_rate = rate
+        spans, inserted = [], []
+        for start, end, stage in zip(times, ends, stages):
+            if stage.duration is None:
+                spans.append(None)
+                inserted.append(None)
+                continue
+            count = math.ceil(end * rate) - math.ceil(start * rate)
+            spans.append(count)
+            inserted.append(count - ((start * rate).denominator == 1))
+        frame_count = math.floor(total * rate) + 1
+
+    keyframes = tuple(
+        Keyframe(
+            token=stage.token.text,
+            phoneme=stage.token.phoneme.symbol,
+            viseme=stage.token.phoneme.viseme,
+            state=stage.state,
+            time=time,
+            duration=stage.duration,
+            span=span,
+            inserted=extra,
+            line=stage.token.span.line,
+            column=stage.token.span.column,
+            word=stage.word,
+        )
+        for stage, time, span, extra in zip(stages, times, spans, inserted)
+    )
+    return Timeline(keyframes, period, frame_rate, float(frame_rate), frame_count, total, hold)
+
+
+def _fixed_rate(fps) -> Fraction:
+    try:
+        rate = Fraction(str(fps)) if isinstance(fps, float) else Fraction(fps)
+    except (ValueError, TypeError, ZeroDivisionError):
+        raise LipscriptError(f"invalid frame rate {fps!r}: a number is needed") from None
+    if not 0 < rate <= MAX_FIXED_FPS:
+        raise LipscriptError(f"invalid frame rate {fps}: it must be above 0 and at most "
+                             f"{MAX_FIXED_FPS} frames per second")
+    return rate
+
+
+def _stages(script: Script, table: PhonemeTable, source: Source):
+    """Expand the tokens into keyframes with their stage durations (None: the last
+    keyframe without a hold)."""
+    default = script.directives.default
+    closure_default = default if default is not None else table.plosive_start
+    release_default = default if default is not None else table.plosive_end
+    poses = script.poses
+    stages: list[_Stage] = []
+    diagnostics = []
+    word = 0
+    seen_pose_in_word = False
+    for token in script.tokens:
+        if isinstance(token, WordBoundary):
+            if seen_pose_in_word:
+                word += 1
+                seen_pose_in_word = False
+            continue
+        seen_pose_in_word = True
+        is_last = token is poses[-1]
+        if token.is_bare_plosive:
+            if token.duration is None:
+                closure, release = closure_default, release_default
+            else:
+                closure, release = token.duration - release_default, release_default
+                if closure <= 0:
+                    diagnostics.append(source.error(
+                        token.span,
+                        f"'{token.text}' is too short to split into a closure and a release",
+                        (f"a bare plosive's duration covers its closure and its "
+                         f"{decimal_text(release_default)} s release, so it must be longer "
+                         f"than {decimal_text(release_default)} s; or time the states "
+                         f"yourself: {token.symbol}.start(...) {token.symbol}.end(...)",),
+                    ))
+                    continue
+            if is_last and token.duration is None:
+                release = None
+            stages.append(_Stage(token, "start", closure, word))
+            stages.append(_Stage(token, "end", release, word))
+            continue
+        if token.duration is not None:
+            duration = token.duration
+        elif is_last:
+            duration = None
+        else:
+            duration = default if default is not None else token.phoneme.duration
+        state = "transition" if token.transition else token.state
+        stages.append(_Stage(token, state, duration, word))
+    return stages, diagnostics
+
+
+def _period_too_fast(stages, period: Fraction, source: Source):
+    """The diagnostic for a GCD period above 120 fps: at the stage that first pushes the
+    common period below 1/120 s, naming its duration and one it clashes with."""
+    slowest = Fraction(1, MAX_GCD_FPS)
+    timed = [s for s in stages if s.duration is not None]
+    running = timed[0].duration
+    culprit = timed[0]
+    for stage in timed[1:]:
+        running = fraction_gcd(running, stage.duration)
+        if running < slowest:
+            culprit = stage
+            break
+    earlier = timed[: timed.index(culprit)]
+    partner = next((s for s in earlier if fraction_gcd(s.duration, culprit.duration) < slowest),
+                   None)
+
+    def described(stage: _Stage) -> str:
+        where = f"line {stage.token.span.line}, column {stage.token.span.column}"
+        what = stage.token.text if stage.state not in ("start", "end") or \
+            not stage.token.is_bare_plosive else f"{stage.token.text} ({stage.state} stage)"
+        return f"'{what}' ({where}) lasts {decimal_text(stage.duration)} s"
+
+    if partner is not None:
+        clash = (f"{described(partner)} and {described(culprit)}: their common step is "
+                 f"{decimal_text(fraction_gcd(partner.duration, culprit.duration))} s")
+    elif earlier:
+        common = earlier[0].duration
+        for stage in earlier[1:]:
+            common = fraction_gcd(common, stage.duration)
+        clash = (f"{described(culprit)}, and the durations before it have a common step of "
+                 f"{decimal_text(common)} s")
+    else:
+        clash = described(culprit)
+    rate = 1 / period
+    rate_text = decimal_text(rate) if rate.denominator == 1 else f"{float(rate):.1f}"
+    return source.error(
+        culprit.token.span,
+        f"the frame period would be {decimal_text(period)} s ({rate_text} fps), faster than "
+        f"{MAX_GCD_FPS} fps",
+        (clash,
+         "round the durations to a common step (e.g. 10 ms), or sample at a fixed rate "
+         "with '@fps 30' at the top of the script (or lipc --fps 30)"),
+    )
