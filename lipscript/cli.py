@@ -39,6 +39,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=float, help="sample the timeline at a fixed frame rate")
     p.set_defaults(handler=_cmd_plan)
 
+    # -- rendering, golden frames, environment (issue 5) --------------------------------
+    p = sub.add_parser("frame", help="render one instant of a script as a PNG")
+    p.add_argument("file", metavar="FILE")
+    when = p.add_mutually_exclusive_group(required=True)
+    when.add_argument("--at", type=float, metavar="SECONDS", help="time in the timeline")
+    when.add_argument("--index", type=int, metavar="N", help="output frame number")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png")
+    p.add_argument("--fps", type=float, help="sample the timeline at a fixed frame rate")
+    p.add_argument("--size", metavar="WxH", default="640x480", help="pixels (default 640x480)")
+    p.add_argument("--view", choices=("front", "side", "both", "three-quarter"),
+                   default="front", help="camera view")
+    p.add_argument("--background", metavar="COLOR", help="background colour, e.g. #202020")
+    p.set_defaults(handler=_cmd_frame)
+
+    p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs")
+    p.add_argument("action", choices=("check", "update"))
+    p.add_argument("scripts", nargs="+", metavar="SCRIPT")
+    p.add_argument("--dir", required=True, metavar="DIR", help="folder of control PNGs")
+    p.add_argument("--view", choices=("front", "side", "both", "three-quarter"),
+                   default="front", help="camera view")
+    p.add_argument("--size", metavar="WxH", default="160x120", help="pixels (default 160x120)")
+    p.add_argument("--channel-tolerance", type=int, default=16, metavar="N",
+                   help="a pixel differs when a channel differs by more than N (default 16)")
+    p.add_argument("--share", type=float, default=0.002, metavar="F",
+                   help="fail when more than this share of pixels differ (default 0.002)")
+    p.set_defaults(handler=_cmd_golden)
+
+    p = sub.add_parser("doctor", help="check OpenGL, ffmpeg and the cache")
+    p.set_defaults(handler=_cmd_doctor)
+
     return parser
 
 
@@ -55,6 +85,43 @@ def _cmd_plan(args) -> int:
     from .language.check import plan_command
 
     return plan_command(args.file, as_json=args.json, fps=args.fps, out=sys.stdout)
+
+
+# -- rendering, golden frames, environment (issue 5) ------------------------------------
+
+
+def _cmd_frame(args) -> int:
+    from .render.renderer import DEFAULT_BACKGROUND, parse_size
+    from .render.still import script_frame_png
+
+    path = script_frame_png(args.file, args.output, at=args.at, index=args.index, fps=args.fps,
+                            view=args.view, size=parse_size(args.size),
+                            background=args.background or DEFAULT_BACKGROUND)
+    print(path)
+    return 0
+
+
+def _cmd_golden(args) -> int:
+    from . import golden
+    from .render.renderer import parse_size
+
+    size = parse_size(args.size)
+    if args.action == "update":
+        for path in golden.update(args.scripts, args.dir, view=args.view, size=size):
+            print(f"recorded {path}")
+        return 0
+    tolerance = golden.Tolerance(channel=args.channel_tolerance, share=args.share)
+    results = golden.check(args.scripts, args.dir, tolerance, view=args.view, size=size)
+    print(f"golden frames: all {len(results)} match")
+    return 0
+
+
+def _cmd_doctor(args) -> int:
+    from .doctor import format_report, run
+
+    checks = run()
+    print(format_report(checks))
+    return 0 if all(c.ok for c in checks) else 1
 
 
 def main(argv=None) -> int:

@@ -401,13 +401,14 @@ def ffmpeg_encoders(executable: str) -> frozenset:
 
 
 def ffmpeg_version(executable: str) -> str:
-    """The first line of ``ffmpeg -version``."""
+    """The version ``ffmpeg -version`` reports (e.g. ``n7.1``)."""
     try:
         out = subprocess.run([executable, "-version"], capture_output=True, text=True,
                              check=True, timeout=60).stdout
     except (OSError, subprocess.SubprocessError) as error:
         raise RenderError(f"cannot run ffmpeg at {executable}: {error}") from error
-    return out.splitlines()[0] if out else "unknown"
+    first = out.splitlines()[0].split() if out else []
+    return first[2] if first[:2] == ["ffmpeg", "version"] and len(first) > 2 else "unknown"
 
 
 def require_encoder(codec: str, path) -> None:

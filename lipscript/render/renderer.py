@@ -68,6 +68,14 @@ def check_size(size) -> tuple:
     return width, height
 
 
+def parse_size(text: str) -> tuple:
+    """(width, height) from ``"WxH"`` text such as ``"640x480"``."""
+    parts = str(text).lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise RenderError(f"frame size {text!r} is not of the form WxH (e.g. 640x480)")
+    return check_size(int(p) for p in parts)
+
+
 class Renderer:
     """Render poses of ``face`` into (H, W, 3) uint8 RGB frames.
 

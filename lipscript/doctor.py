@@ -1,0 +1,95 @@
+"""``lipc doctor``: is this machine able to render and encode, and where is the cache?
+
+Each check reports what it found and, when something is wrong, how to fix it.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import LipscriptError
+
+
+@dataclass(frozen=True)
+class Check:
+    """One line of the doctor's report.
+
+    ``ok`` is False when lipscript cannot work as intended; ``fix`` then says what to do.
+    """
+
+    name: str
+    ok: bool
+    detail: str
+    fix: str = ""
+
+
+def run() -> list:
+    """All checks, in report order."""
+    return [*_gl_checks(), *_ffmpeg_checks(), _cache_check()]
+
+
+def format_report(checks) -> str:
+    """The report as text: ``ok`` / ``FAIL`` per check, fixes indented below failures."""
+    width = max(len(c.name) for c in checks)
+    lines = []
+    for c in checks:
+        lines.append(f"{'ok  ' if c.ok else 'FAIL'}  {c.name:<{width}}  {c.detail}")
+        if not c.ok and c.fix:
+            lines.append(f"      {'':<{width}}  fix: {c.fix}")
+    return "\n".join(lines)
+
+
+def _gl_checks() -> list:
+    from .render.context import INSTALL_HINT, probe_gl
+
+    try:
+        info = probe_gl()
+    except LipscriptError as error:
+        return [Check("OpenGL (EGL)", False, str(error).split(". ")[0], INSTALL_HINT)]
+    checks = [
+        Check("GL vendor", True, info["GL_VENDOR"]),
+        Check("GL renderer", True, info["GL_RENDERER"]),
+        Check("GL version", True, info["GL_VERSION"]),
+    ]
+    samples = info["GL_MAX_SAMPLES"]
+    checks.append(Check(
+        "multisampling", samples >= 4, f"up to {samples} samples",
+        "edges will look jagged; update Mesa or the GPU driver" if samples < 4 else ""))
+    return checks
+
+
+def _ffmpeg_checks() -> list:
+    from .video import ffmpeg_encoders, ffmpeg_executable, ffmpeg_version
+
+    try:
+        executable = ffmpeg_executable()
+        version = ffmpeg_version(executable)
+        encoders = ffmpeg_encoders(executable)
+    except LipscriptError as error:
+        return [Check("ffmpeg", False, str(error).split(";")[0],
+                      "reinstall imageio-ffmpeg ('pip install --force-reinstall imageio-ffmpeg') "
+                      "or set IMAGEIO_FFMPEG_EXE to an ffmpeg executable")]
+    checks = [Check("ffmpeg", True, f"{executable} ({version})")]
+    for encoder, output in (("libx264", ".mp4"), ("libvpx-vp9", ".webm")):
+        present = encoder in encoders
+        checks.append(Check(
+            encoder, present, f"{'present' if present else 'missing'} ({output} output)",
+            "" if present else f"install an ffmpeg built with {encoder} and set "
+                               "IMAGEIO_FFMPEG_EXE to it, or write another output type"))
+    return checks
+
+
+def _cache_check() -> Check:
+    import platformdirs
+
+    location = Path(platformdirs.user_cache_dir("lipscript"))
+    existing = location
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    writable = existing.is_dir() and os.access(existing, os.W_OK)
+    state = "exists" if location.is_dir() else "will be created"
+    return Check("cache", writable, f"{location} ({state}{'' if writable else ', not writable'})",
+                 "" if writable else f"make {existing} writable, or set XDG_CACHE_HOME to a "
+                                     "writable folder")
