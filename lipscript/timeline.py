@@ -30,6 +30,7 @@ from .errors import LipscriptError, ScriptError
 from .language.ast import PoseToken, Script, WordBoundary
 from .language.durations import decimal_text
 from .language.phonemes import PhonemeTable, load_table
+from .language.validate import plosive_split_error, plosive_stages
 
 #: The fastest frame rate a GCD period may imply; faster needs a fixed ``@fps``.
 MAX_GCD_FPS = 120
@@ -230,8 +231,6 @@ def _stages(script: Script, table: PhonemeTable, source: Source):
     """Expand the tokens into keyframes with their stage durations (None: the last
     keyframe without a hold)."""
     default = script.directives.default
-    closure_default = default if default is not None else table.plosive_start
-    release_default = default if default is not None else table.plosive_end
     poses = script.poses
     stages: list[_Stage] = []
     diagnostics = []
@@ -246,20 +245,11 @@ def _stages(script: Script, table: PhonemeTable, source: Source):
         seen_pose_in_word = True
         is_last = token is poses[-1]
         if token.is_bare_plosive:
-            if token.duration is None:
-                closure, release = closure_default, release_default
-            else:
-                closure, release = token.duration - release_default, release_default
-                if closure <= 0:
-                    diagnostics.append(source.error(
-                        token.span,
-                        f"'{token.text}' is too short to split into a closure and a release",
-                        (f"a bare plosive's duration covers its closure and its "
-                         f"{decimal_text(release_default)} s release, so it must be longer "
-                         f"than {decimal_text(release_default)} s; or time the states "
-                         f"yourself: {token.symbol}.start(...) {token.symbol}.end(...)",),
-                    ))
-                    continue
+            problem = plosive_split_error(token, default, table, source)
+            if problem is not None:
+                diagnostics.append(problem)
+                continue
+            closure, release = plosive_stages(token, default, table)
             if is_last and token.duration is None:
                 release = None
             stages.append(_Stage(token, "start", closure, word))

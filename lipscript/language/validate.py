@@ -12,7 +12,7 @@ from fractions import Fraction
 
 from ..diagnostics import Diagnostic, Source, Span, did_you_mean, quote_choices
 from .ast import Directives, PoseToken, Script, WordBoundary
-from .durations import DURATION_HINT, DurationError, parse_duration
+from .durations import DURATION_HINT, DurationError, decimal_text, parse_duration
 from .parser import RawBoundary, RawDirective, RawPose
 from .phonemes import PhonemeTable
 
@@ -54,6 +54,11 @@ def build_script(items, source: Source, table: PhonemeTable) -> tuple[Script, li
         else:
             pose = _check_pose(item, source, table, seen_pose, diagnostics)
             seen_pose = True
+            if pose is not None and pose.is_bare_plosive and pose.duration is not None:
+                problem = plosive_split_error(pose, values.get("default"), table, source)
+                if problem is not None:
+                    diagnostics.append(problem)
+                    pose = None
             if pose is not None:
                 tokens.append(pose)
     script = Script(tuple(tokens), Directives(**values), source.filename, source.text)
@@ -126,6 +131,32 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
     if not ok:
         return None
     return PoseToken(text, symbol, phoneme, raw.transition is not None, state, duration, span)
+
+
+def plosive_stages(token: PoseToken, default: Fraction | None, table: PhonemeTable
+                   ) -> tuple[Fraction, Fraction]:
+    """A bare plosive's (closure, release) stage durations, s. Without a written duration
+    both take ``@default`` if given, else the table's stages; a written duration covers
+    both stages: the release keeps its default and the closure is the rest (which may come
+    out non-positive: see :func:`plosive_split_error`)."""
+    release = default if default is not None else table.plosive_end
+    if token.duration is None:
+        return (default if default is not None else table.plosive_start), release
+    return token.duration - release, release
+
+
+def plosive_split_error(token: PoseToken, default: Fraction | None, table: PhonemeTable,
+                        source: Source) -> Diagnostic | None:
+    """The diagnostic for a bare plosive whose written duration leaves no closure."""
+    closure, release = plosive_stages(token, default, table)
+    if closure > 0:
+        return None
+    return source.error(
+        token.span, f"'{token.text}' is too short to split into a closure and a release",
+        (f"a bare plosive's duration covers its closure and its {decimal_text(release)} s "
+         f"release, so it must be longer than {decimal_text(release)} s; or time the states "
+         f"yourself: {token.symbol}.start(...) {token.symbol}.end(...)",),
+    )
 
 
 # -- directives ----------------------------------------------------------------------------
