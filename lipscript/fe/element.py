@@ -87,9 +87,12 @@ def membrane_stiffness(planar, area, young, poisson, thickness) -> np.ndarray:
     strain[:, 2, 1::2] = b
     strain /= (2.0 * area)[:, None, None]
     material = _plane_stress(young, poisson)
-    return (thickness * area)[:, None, None] * np.einsum(
-        "mki,mkl,mlj->mij", strain, material, strain
-    )
+    return (thickness * area)[:, None, None] * _congruence(strain, material)
+
+
+def _congruence(b: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Batched Bᵀ D B for b (m, r, s), d (m, r, r)."""
+    return np.swapaxes(b, 1, 2) @ (d @ b)
 
 
 def _quadratic_shape_gradients(xi: float, eta: float) -> np.ndarray:
@@ -193,7 +196,7 @@ def bending_stiffness(planar, area, young, poisson, thickness) -> np.ndarray:
     stiffness = np.zeros((planar.shape[0], 9, 9))
     for (xi, eta), weight in zip(_MIDSIDE_POINTS, _MIDSIDE_WEIGHTS):
         curvature = dkt_curvature_matrix(planar, xi, eta)
-        stiffness += np.einsum("mki,mkl,mlj->mij", curvature, rigidity, curvature) * weight
+        stiffness += _congruence(curvature, rigidity) * weight
     return stiffness * area[:, None, None]
 
 
@@ -246,10 +249,12 @@ def element_stiffness_batch(
     local = local_stiffness_batch(planar, area, young, float(poisson), thickness, drilling)
     # Translations and rotations transform alike (both are vectors under proper rotations),
     # so T is six copies of the 3 x 3 frame rotation.
-    local = local.reshape(m, 6, 3, 6, 3)
-    glob = np.einsum("mpi,mapbq,mqj->maibj", rotation, local, rotation, optimize=True)
-    glob = glob.reshape(m, 18, 18)
-    return 0.5 * (glob + glob.transpose(0, 2, 1))
+    transform = np.zeros((m, 6, 3, 6, 3))
+    block = np.arange(6)
+    transform[:, block, :, block, :] = rotation[None]
+    transform = transform.reshape(m, 18, 18)
+    glob = np.swapaxes(transform, 1, 2) @ local @ transform
+    return 0.5 * (glob + np.swapaxes(glob, 1, 2))
 
 
 def element_stiffness(

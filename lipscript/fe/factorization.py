@@ -123,17 +123,18 @@ class Factorization:
 
 
 def smallest_eigenvalue_estimate(matrix, factor: Factorization, iterations: int = 3, seed: int = 0):
-    """Inverse iteration from a fixed random start: (λ estimate, its vector).
+    """Inverse iteration for the least λ of A v = λ diag(A) v: (λ estimate, its vector).
 
-    The Rayleigh quotient never falls below the true smallest eigenvalue, and one iteration
+    Scaling by the diagonal makes the estimate blind to units and to stiff-versus-soft
+    regions. The Rayleigh quotient never falls below the true least λ, and one iteration
     already amplifies a near-null direction by 1/λ, so a mechanism shows at once.
     """
+    diagonal = np.abs(matrix.diagonal())
     rng = np.random.default_rng(seed)
     vector = rng.standard_normal(factor.size)
-    vector /= np.linalg.norm(vector)
     for _ in range(iterations):
-        vector = factor.solve(vector)
-        norm = np.linalg.norm(vector)
+        vector = factor.solve(diagonal * vector)
+        norm = np.sqrt(vector @ (diagonal * vector))
         if not np.isfinite(norm) or norm == 0.0:
             return 0.0, vector
         vector /= norm
@@ -143,11 +144,13 @@ def smallest_eigenvalue_estimate(matrix, factor: Factorization, iterations: int 
 def raise_if_singular(matrix, factor: Factorization, labels, relative_tolerance: float = 1e-12):
     """SolverError naming the DOFs of a near-null mode of ``matrix``, if it has one.
 
-    ``labels[i]`` names free DOF i (e.g. 'node 3 DOF w').
+    ``labels[i]`` names free DOF i (e.g. 'node 3 DOF w'); ``relative_tolerance`` bounds the
+    least diagonally scaled eigenvalue (1 would be a perfectly conditioned matrix).
     """
-    scale = float(np.max(np.abs(matrix.diagonal()))) if matrix.shape[0] else 0.0
+    if matrix.shape[0] == 0:
+        return
     value, vector = smallest_eigenvalue_estimate(matrix, factor)
-    if np.isfinite(value) and value > relative_tolerance * scale:
+    if np.isfinite(value) and value > relative_tolerance:
         return
     raise SolverError(_mechanism_message(vector, labels))
 

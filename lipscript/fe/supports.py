@@ -68,6 +68,27 @@ def _rigid_modes(points: np.ndarray, normal: np.ndarray | None) -> tuple[np.ndar
     return np.stack(modes, axis=1), names
 
 
+def _direction(vector: np.ndarray) -> str:
+    unit = vector / np.linalg.norm(vector)
+    axis = int(np.argmax(np.abs(unit)))
+    if abs(abs(unit[axis]) - 1.0) < 1e-9:
+        return _AXES[axis]
+    return "(" + ", ".join(f"{c:.3g}" for c in unit) + ")"
+
+
+def _describe(combination: np.ndarray, names: list[str]) -> str:
+    """Words for a combination of the modes of :func:`_rigid_modes`."""
+    significant = np.flatnonzero(np.abs(combination) > 1e-9 * np.abs(combination).max())
+    if significant.size == 1:
+        return names[significant[0]]
+    if len(names) > 6 and abs(combination[6]) > 1e-9:
+        return "a drilling rotation combined with a rigid-body motion"
+    rotation = combination[3:6]
+    if np.linalg.norm(rotation) > 1e-9 * np.abs(combination).max():
+        return f"rotation about an axis parallel to {_direction(rotation)}"
+    return f"translation along {_direction(combination[:3])}"
+
+
 def check_rigid_modes(vertices, triangles, normals, fixed) -> None:
     """SolverError if some connected piece has a rigid-body motion the fixed DOFs allow.
 
@@ -93,7 +114,9 @@ def check_rigid_modes(vertices, triangles, normals, fixed) -> None:
         if held.shape[0] == 0:
             free_combinations = np.eye(modes.shape[1])
         else:
-            _, sigma, vt = np.linalg.svd(held, full_matrices=False)
+            # Pad to at least as many rows as modes so vt spans the whole mode space.
+            padding = np.zeros((max(0, modes.shape[1] - held.shape[0]), modes.shape[1]))
+            _, sigma, vt = np.linalg.svd(np.vstack([held, padding]), full_matrices=False)
             rank = int(np.sum(sigma > 1e-9 * max(sigma.max(), 1e-300)))
             free_combinations = vt[rank:].T
         if free_combinations.shape[1] == 0:
@@ -108,10 +131,7 @@ def check_rigid_modes(vertices, triangles, normals, fixed) -> None:
         dof_in_piece = int(np.argmax(np.abs(motion) > 1e-6 * np.abs(motion).max()))
         node = int(nodes[dof_in_piece // DOFS_PER_NODE])
         dof = DOF_NAMES[dof_in_piece % DOFS_PER_NODE]
-        strongest = int(np.argmax(np.abs(combination)))
-        description = names[strongest] if np.sum(np.abs(combination) > 1e-6) == 1 else (
-            "a combined rigid-body motion"
-        )
+        description = _describe(combination, names)
         raise SolverError(
             f"node {node} DOF {dof} is unrestrained (free rigid-body mode: {description} of "
             f"the {nodes.size}-node connected piece containing node {node}); fix more DOFs"
