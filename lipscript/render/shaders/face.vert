@@ -1,7 +1,10 @@
 #version 330
 
-// One vertex of the face: posed position and smooth normal (uploaded per frame),
-// colour and material parameters (static).
+// One vertex of the face: posed position and smooth normal (uploaded per frame), colour
+// and material (static). The soft, low-frequency part of the lighting (wrapped diffuse from
+// the key and fill lights, sky/ground ambient) is evaluated here per vertex — the meshes
+// are fine enough for it to interpolate smoothly — so the fragment shader, which dominates
+// the cost on a software rasteriser, only adds the sharp terms (specular, rim).
 
 uniform mat4 u_view;
 uniform mat4 u_projection;
@@ -9,18 +12,45 @@ uniform mat4 u_projection;
 in vec3 in_position;   // cm, world frame
 in vec3 in_normal;     // unit, world frame
 in vec3 in_color;      // sRGB
-in vec4 in_material;   // specular strength, shininess, subsurface wrap, rim strength
+in vec4 in_material;   // specular strength, shininess, diffuse wrap, rim strength
 
 out vec3 v_position;   // camera space
 out vec3 v_normal;     // camera space
-out vec3 v_color;
+out vec3 v_albedo;     // linear
+out vec3 v_diffuse;    // linear radiance from the soft lights
 out vec4 v_material;
+
+// Camera-space lights: a warm key from the upper left, a cool fill from the right.
+const vec3 KEY_DIR = normalize(vec3(-0.55, 0.55, 0.65));
+const vec3 KEY_RGB = vec3(1.00, 0.96, 0.90) * 0.95;
+const vec3 FILL_DIR = normalize(vec3(0.75, 0.05, 0.55));
+const vec3 FILL_RGB = vec3(0.80, 0.88, 1.00) * 0.35;
+const vec3 SKY_RGB = vec3(0.75, 0.80, 0.90) * 0.16;
+const vec3 GROUND_RGB = vec3(0.45, 0.35, 0.30) * 0.10;
+// Light that wraps past the terminator returns reddened, as it does through skin.
+const vec3 SCATTER_TINT = vec3(0.0, -0.39, -0.45);
+
+float wrapped(float n_dot_l, float wrap) {
+    return max((n_dot_l + wrap) / (1.0 + wrap), 0.0);
+}
+
+vec3 soft_light(vec3 n, float wrap) {
+    float key_plain = max(dot(n, KEY_DIR), 0.0);
+    float key_soft = wrapped(dot(n, KEY_DIR), wrap);
+    vec3 key = KEY_RGB * (key_soft + (key_soft - key_plain) * SCATTER_TINT);
+    vec3 fill = FILL_RGB * wrapped(dot(n, FILL_DIR), wrap);
+    vec3 ambient = mix(GROUND_RGB, SKY_RGB, 0.5 + 0.5 * n.y);
+    return key + fill + ambient;
+}
 
 void main() {
     vec4 position = u_view * vec4(in_position, 1.0);
     v_position = position.xyz;
     v_normal = mat3(u_view) * in_normal;
-    v_color = in_color;
+    v_albedo = pow(in_color, vec3(2.2));
+    // Open shells (the skin mask) can be seen from behind: light the side facing the camera.
+    vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
+    v_diffuse = soft_light(n, in_material.z);
     v_material = in_material;
     gl_Position = u_projection * position;
 }
