@@ -69,6 +69,27 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("doctor", help="check OpenGL, ffmpeg and the cache")
     p.set_defaults(handler=_cmd_doctor)
 
+    # -- visemes, animation, compile (issue 6) -------------------------------------------
+    p = sub.add_parser("compile", help="compile a script into a video, GIF or PNG folder")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="OUT.mp4, OUT.webm, OUT.gif, or a folder for numbered PNGs")
+    _add_render_options(p)
+    p.add_argument("--quality", type=int, metavar="CRF", help="encoder quality (mp4/webm CRF)")
+    p.add_argument("--interp", choices=("linear", "smooth"),
+                   help="keyframe interpolation (default: the script's @interp, else linear)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    p.set_defaults(handler=_cmd_compile)
+
+    p = sub.add_parser("solve", help="solve one viseme on the face and measure the lips")
+    p.add_argument("name", metavar="NAME", help="a viseme class or phoneme, e.g. oh, u, p.start")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(handler=_cmd_solve)
+
+    p = sub.add_parser("visemes", help="list the viseme classes and the phonemes they serve")
+    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    p.set_defaults(handler=_cmd_visemes)
+
     return parser
 
 
@@ -122,6 +143,42 @@ def _cmd_doctor(args) -> int:
     checks = run()
     print(format_report(checks))
     return 0 if all(c.ok for c in checks) else 1
+
+
+# -- visemes, animation, compile (issue 6) ----------------------------------------------
+
+
+def _cmd_compile(args) -> int:
+    from .compiler import compile_file
+
+    result = compile_file(args.file, args.output, fps=args.fps, size=args.size, view=args.view,
+                          face=args.face, background=args.background, quality=args.quality,
+                          quiet=args.quiet, interpolation=args.interp)
+    if not args.quiet:
+        width, height = result.size
+        print(f"{result.output}: {result.frame_count} frames, {width}x{height}, "
+              f"{float(result.frame_rate):g} fps, {result.view} view")
+    return 0
+
+
+def _cmd_solve(args) -> int:
+    import json
+
+    from .viseme.report import format_solve_report, solve_report
+
+    report = solve_report(args.name)
+    print(json.dumps(report, indent=2) if args.json else format_solve_report(report))
+    return 0
+
+
+def _cmd_visemes(args) -> int:
+    import json
+
+    from .viseme.report import format_visemes_table, visemes_table
+
+    table = visemes_table()
+    print(json.dumps(table, indent=2) if args.json else format_visemes_table(table))
+    return 0
 
 
 def main(argv=None) -> int:

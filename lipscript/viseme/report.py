@@ -1,0 +1,88 @@
+"""What ``lipc solve`` and ``lipc visemes`` print: a solved viseme's report, the table."""
+
+from __future__ import annotations
+
+from .library import Library
+
+
+def solve_report(name: str, face=None, library: Library | None = None) -> dict:
+    """The report of one pose: ``name`` a viseme class or phoneme symbol, optionally with a
+    state (``p.start``). Lengths in cm: ``residual`` (max |achieved − target| over the
+    prescribed DOFs), ``opening``, ``width``, ``protrusion`` (lipscript.measure); ``energy``
+    the strain energy ½DᵀKD; the same three measures of the rest face under ``rest``."""
+    from ..measure import lip_shape
+    from .library import load_library
+    from .solve import solve_library
+
+    if face is None:
+        from ..face import default_face
+
+        face = default_face()
+    library = library if library is not None else load_library()
+    viseme, state = library.resolve(name)
+    solved = solve_library(face, library)
+    row = solved.index(viseme.name, state)
+    shape = lip_shape(face, solved.positions(viseme.name, state))
+    rest = lip_shape(face, face.rest_positions())
+    return {
+        "name": name,
+        "viseme": viseme.name,
+        "state": state,
+        "method": viseme.method,
+        "constraints": int(solved.target_counts[row]),
+        "residual": float(solved.residuals[row]),
+        "energy": float(solved.energies[row]),
+        **shape.as_dict(),
+        "rest": rest.as_dict(),
+        "source": viseme.source,
+        "cached": solved.from_cache,
+    }
+
+
+def format_solve_report(report: dict) -> str:
+    label = report["viseme"] + (f".{report['state']}" if report["state"] else "")
+    heading = f"viseme {label}"
+    if report["name"] not in (report["viseme"], label):
+        heading += f" (for '{report['name']}')"
+    rest = report["rest"]
+    lines = [
+        f"{heading}: {report['constraints']} prescribed DOFs, {report['method']} solve",
+        f"  residual    {report['residual']:.2e} cm",
+        f"  energy      {report['energy']:.6g}",
+        f"  opening     {report['opening']:.3f} cm   (rest {rest['opening']:.3f})",
+        f"  width       {report['width']:.3f} cm   (rest {rest['width']:.3f})",
+        f"  protrusion  {report['protrusion']:.3f} cm",
+        f"  source      {report['source']}",
+    ]
+    return "\n".join(lines)
+
+
+def visemes_table(library: Library | None = None) -> dict:
+    """``{"visemes": [...], "phonemes": {symbol: class}}`` for the library and its table."""
+    from .library import load_library
+
+    library = library if library is not None else load_library()
+    by_class = {name: [] for name in library.visemes}
+    for phoneme in library.table.phonemes():
+        by_class[phoneme.viseme].append(phoneme.symbol)
+    return {
+        "visemes": [
+            {"name": name, "phonemes": by_class[name], "states": list(viseme.states),
+             "description": viseme.description, "source": viseme.source,
+             "method": viseme.method}
+            for name, viseme in library.visemes.items()
+        ],
+        "phonemes": {p.symbol: p.viseme for p in library.table.phonemes()},
+    }
+
+
+def format_visemes_table(table: dict) -> str:
+    rows = [("class", "states", "phonemes", "description")]
+    for entry in table["visemes"]:
+        rows.append((entry["name"], " ".join(entry["states"]) or "-",
+                     " ".join(entry["phonemes"]), entry["description"].split("\n")[0]))
+    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+    return "\n".join(
+        f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:<{widths[2]}}  {r[3]}".rstrip()
+        for r in rows
+    )
