@@ -1,0 +1,67 @@
+"""A plain (non-editable) ``pip install .`` ships grammar/ and visemes/ inside the package.
+
+The install goes into a fresh virtual environment that borrows the already-installed
+dependencies (``--system-site-packages``, ``--no-deps``, ``--no-build-isolation``) so the
+test needs no network and takes seconds; it then runs ``lipc plan`` from another folder.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from lipscript.language import load_table
+
+ROOT = Path(__file__).resolve().parent.parent
+_SKIP_COPY = shutil.ignore_patterns(".git", "__pycache__", ".hypothesis", ".pytest_cache",
+                                    "build", "dist", "*.egg-info", "out", "*.mp4", "*.gif")
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    base = tmp_path_factory.mktemp("install")
+    # Build from a copy so the build leaves nothing behind in the checkout.
+    source = base / "source"
+    shutil.copytree(ROOT, source, ignore=_SKIP_COPY)
+    venv = base / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
+                   check=True)
+    bindir = venv / ("Scripts" if os.name == "nt" else "bin")
+    python = bindir / "python"
+    subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps",
+                    "--no-build-isolation", "--disable-pip-version-check", str(source)],
+                   check=True, capture_output=True)
+    shutil.rmtree(source)  # the installed package must not need its source tree
+    return bindir, base
+
+
+def test_installed_package_finds_its_data(installed):
+    bindir, base = installed
+    probe = (
+        "import json, lipscript, lipscript.resources as r;"
+        "from lipscript.language import load_table;"
+        "print(json.dumps([lipscript.__file__, str(r.grammar_dir()), str(r.visemes_dir()),"
+        " len(load_table().symbols())]))"
+    )
+    result = subprocess.run([str(bindir / "python"), "-c", probe], cwd=base,
+                            capture_output=True, text=True, check=True)
+    package, grammar, visemes, symbols = json.loads(result.stdout)
+    venv = str(base / "venv")
+    assert package.startswith(venv) and grammar.startswith(venv) and visemes.startswith(venv)
+    assert (Path(grammar) / "lipscript.lark").is_file()
+    assert (Path(visemes) / "phonemes.yaml").is_file()
+    assert symbols == len(load_table().symbols())
+
+
+def test_installed_lipc_plans_a_script_from_another_folder(installed, tmp_path):
+    bindir, _ = installed
+    (tmp_path / "word.lips").write_text("l(1.0) i(0.3) p.start(0.5) p.end\n", encoding="utf-8")
+    result = subprocess.run([str(bindir / "lipc"), "plan", "word.lips", "--json"],
+                            cwd=tmp_path, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    document = json.loads(result.stdout)
+    assert (document["frame_period"], document["frame_count"]) == ("1/10", 19)
