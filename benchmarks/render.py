@@ -5,7 +5,7 @@ ffmpeg from memory) and both together (rendered straight into the encoder, which
 its own process fed by a writer thread), at 640x480 and 1280x720, and the ratio of the
 combined time to the encode-only time. Goal: ratio <= 1.5.
 
-    python benchmarks/render.py [--frames N] [--format mp4|webm]
+    python benchmarks/render.py [--frames N] [--format mp4|webm] [--samples S]
 """
 
 from __future__ import annotations
@@ -46,9 +46,9 @@ def jaw_poses(face, count: int) -> np.ndarray:
     return poses
 
 
-def measure(face, poses, size, suffix):
+def measure(face, poses, size, suffix, samples):
     count = len(poses)
-    with Renderer(face, size=size, view="front") as renderer, \
+    with Renderer(face, size=size, view="front", samples=samples) as renderer, \
             tempfile.TemporaryDirectory() as folder:
         renderer.render(poses[0])  # compile shaders, warm caches
         start = time.perf_counter()
@@ -73,6 +73,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=90)
     parser.add_argument("--format", choices=("mp4", "webm"), default="mp4")
+    parser.add_argument("--samples", type=int, default=4, help="multisampling (0 = none)")
     args = parser.parse_args(argv)
     face, kind = benchmark_face()
     poses = jaw_poses(face, args.frames)
@@ -80,12 +81,13 @@ def main(argv=None) -> int:
         renderer_name = probe.gl_info["GL_RENDERER"]
     print(f"{kind} face: {face.node_count} deformable nodes, "
           f"{face.triangles.shape[0]} skin triangles; {renderer_name}; "
-          f"{args.frames} frames to .{args.format}")
+          f"{args.frames} frames to .{args.format}, {args.samples}x multisampling")
     print(f"{'size':>10}  {'render fps':>10}  {'encode fps':>10}  {'both fps':>9}  "
           f"{'both/encode':>11}")
     worst = 0.0
     for size in SIZES:
-        render_fps, encode_fps, both_fps, ratio = measure(face, poses, size, f".{args.format}")
+        render_fps, encode_fps, both_fps, ratio = measure(face, poses, size, f".{args.format}",
+                                                     args.samples)
         worst = max(worst, ratio)
         print(f"{size[0]:>5}x{size[1]:<4}  {render_fps:>10.1f}  {encode_fps:>10.1f}  "
               f"{both_fps:>9.1f}  {ratio:>11.2f}")
