@@ -147,18 +147,18 @@ def solve_control(model, target_sets, fixed, method: str = "min-force") -> list[
     selector = np.zeros((free_count, union.size))
     selector[union, np.arange(union.size)] = 1.0
     compliance = factor.solve(selector)  # X = K⁻¹E for the union: (N, |U|)
-    if method == "min-force":
-        cross = compliance.T @ compliance  # PPᵀ for the union: (|U|, |U|)
-    else:
-        cross = compliance[union]  # EᵀK⁻¹E: (|U|, |U|)
+    flexibility = compliance[union]  # EᵀK⁻¹E for the union: (|U|, |U|)
+    cross = compliance.T @ compliance if method == "min-force" else flexibility  # PPᵀ or EᵀK⁻¹E
 
     weights = np.zeros((union.size, len(sets)))  # y per set in terms of the union's columns
+    blocks = []
     for column, (prefix, free, values, keys) in enumerate(sets):
         local = np.searchsorted(union, free)
         block = cross[np.ix_(local, local)]
         _independent(block, keys, prefix)
         if local.size:
             weights[local, column] = sla.cho_solve(sla.cho_factor(block), values)
+        blocks.append(local)
 
     if method == "min-force":
         loads = compliance @ weights  # R' per set: (N, sets)
@@ -167,6 +167,18 @@ def solve_control(model, target_sets, fixed, method: str = "min-force") -> list[
         fields = compliance @ weights
         loads = np.zeros((free_count, len(sets)))
         loads[union] = weights
+
+    # One step of refinement: what the targets still miss (round-off, amplified when the
+    # targets are nearly dependent) is added as the minimum-energy field that makes it up,
+    # with its forces at the targeted DOFs, so K D = R' still holds.
+    correction = np.zeros_like(weights)
+    for column, ((prefix, free, values, keys), local) in enumerate(zip(sets, blocks)):
+        if local.size:
+            missed = values - fields[free, column]
+            block = flexibility[np.ix_(local, local)]
+            correction[local, column] = sla.cho_solve(sla.cho_factor(block), missed)
+    fields += compliance @ correction
+    loads[union] += correction
 
     free_mask = ids.ravel() >= 0
     energies = 0.5 * np.einsum("ij,ij->j", fields, reduced @ fields)

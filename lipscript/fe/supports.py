@@ -24,8 +24,9 @@ def check_stiffened(diagonal: np.ndarray, fixed: np.ndarray) -> None:
     diagonal : (6n,) diagonal of the global stiffness; fixed : (n, 6) bool.
     """
     free = ~np.asarray(fixed, dtype=bool).ravel()
-    scale = np.max(np.abs(diagonal)) if diagonal.size else 0.0
-    loose = np.flatnonzero(free & (np.abs(diagonal) <= 1e-14 * scale))
+    # Every DOF of a node in a valid triangle gets a strictly positive diagonal (membrane,
+    # bending or drilling), so only exactly zero means "in no element".
+    loose = np.flatnonzero(free & ~(diagonal > 0))
     if loose.size:
         raise SolverError(
             f"{dof_label(loose[0])} is unrestrained (no element gives it stiffness)"
