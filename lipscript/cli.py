@@ -51,6 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--view", choices=("front", "side", "both", "three-quarter"),
                    default="front", help="camera view")
     p.add_argument("--background", metavar="COLOR", help="background colour, e.g. #202020")
+    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
     p.set_defaults(handler=_cmd_frame)
 
     p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs")
@@ -117,7 +118,7 @@ def _cmd_frame(args) -> int:
 
     path = script_frame_png(args.file, args.output, at=args.at, index=args.index, fps=args.fps,
                             view=args.view, size=parse_size(args.size),
-                            background=args.background or DEFAULT_BACKGROUND)
+                            background=args.background or DEFAULT_BACKGROUND, face=args.face)
     print(path)
     return 0
 

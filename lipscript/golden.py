@@ -137,33 +137,11 @@ def update_frames(frames: Mapping[str, np.ndarray], control_dir) -> list:
 
 
 def default_keyframe_images(script_path, view, size) -> list:
-    """Keyframe images of a script: the compiler's when it provides them.
+    """One image per keyframe of the script: its solved poses on its face
+    (:func:`lipscript.compiler.keyframe_images`)."""
+    from .compiler import keyframe_images
 
-    Uses ``lipscript.compiler.keyframe_images(script_path, view, size)`` if that exists.
-    Until then every keyframe shows the default face's rest pose: one image per keyframe of
-    the script's plan.
-    """
-    try:
-        from .compiler import keyframe_images
-    except ImportError:
-        keyframe_images = None
-    if keyframe_images is not None:
-        return list(keyframe_images(script_path, view, size))
-    from .face import default_face
-    from .render import Renderer
-
-    count = _keyframe_count(script_path)
-    face = default_face()
-    with Renderer(face, size=size, view=view) as renderer:
-        image = renderer.render(face.rest_positions())
-    return [image] * count
-
-
-def _keyframe_count(script_path) -> int:
-    from .language import load_script
-    from .timeline import plan
-
-    return len(plan(load_script(script_path)).keyframes)
+    return list(keyframe_images(script_path, view, size))
 
 
 def script_frames(scripts, view="front", size=GOLDEN_SIZE,
