@@ -64,12 +64,13 @@ def format_table(timeline: Timeline) -> str:
                   for c, cell in enumerate(row)).rstrip()
         for row in rows
     ]
+    rate = timeline.frame_rate
+    rate_text = decimal_text(rate) if rate.denominator == 1 else f"{timeline.fps:.3f}"
     if timeline.frame_period is None:
-        grid = f"fixed rate {decimal_text(timeline.frame_rate)} fps (frame period: none)"
+        grid = f"fixed rate {rate_text} fps (frame period: none)"
     else:
         period = timeline.frame_period
-        grid = (f"frame period {period.numerator}/{period.denominator} s "
-                f"({decimal_text(timeline.frame_rate) if timeline.frame_rate.denominator == 1 else f'{timeline.fps:.3f}'} fps)")
+        grid = f"frame period {period.numerator}/{period.denominator} s ({rate_text} fps)"
     hold = f", final hold {decimal_text(timeline.hold)} s" if timeline.hold else ""
     lines.append("")
     lines.append(f"{grid}, {timeline.frame_count} frames, duration "
