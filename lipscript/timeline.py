@@ -100,8 +100,8 @@ class Timeline:
         return a, a + 1, t
 
     def to_json(self) -> dict:
-        """The plan as ARCHITECTURE.md's JSON (times and durations as float seconds,
-        ``frame_period`` as ``"p/q"`` or null)."""
+        """The plan as ``lipc plan --json`` prints it (docs/language.md): times and
+        durations as float seconds, ``frame_period`` as ``"p/q"`` or null."""
         period = self.frame_period
         return {
             "frame_period": None if period is None else f"{period.numerator}/{period.denominator}",
