@@ -16,11 +16,13 @@ Views
 Framing
 -------
 Computed once per renderer from the rest pose, so the camera never moves between frames.
-The axis-aligned box around every rest vertex (skin, tongue, render-only parts) is grown by
-:data:`POSE_MARGIN_CM` (room for the jaw dropping 1.5 cm and more, the lips protruding
-or spreading) and each view's perspective camera is pulled back until all eight corners
-of that box fall inside its viewport with :data:`SCREEN_PADDING` to spare. Any pose whose
-vertices stay inside the grown box is therefore entirely in view.
+Every rest vertex (skin, tongue, render-only parts) is allowed to move anywhere inside its
+own box of :data:`POSE_MARGIN_CM` (room for the jaw dropping 1.5 cm and more, the lips
+protruding or spreading): the framed set is the rest vertices swept over that box's eight
+corners. Each view's perspective camera is aimed at the middle of that set as the view
+sees it and pulled back until every point of it falls inside the viewport with
+:data:`SCREEN_PADDING` to spare. Any pose that keeps each vertex within its margin box of
+its rest position is therefore entirely in view, and the face sits centred.
 """
 
 from __future__ import annotations
@@ -74,58 +76,66 @@ def check_view(view: str) -> str:
     return view
 
 
-def framing_box(points: np.ndarray) -> np.ndarray:
-    """(2, 3) min/max corners, cm: the bounds of ``points`` (k, 3) grown by the pose margin."""
-    low = points.min(axis=0) - np.array(POSE_MARGIN_CM[0::2])
-    high = points.max(axis=0) + np.array(POSE_MARGIN_CM[1::2])
-    return np.stack([low, high])
+def framing_points(points: np.ndarray) -> np.ndarray:
+    """(8k, 3) cm: the (k, 3) rest ``points`` moved to each corner of the pose margin box."""
+    low = -np.array(POSE_MARGIN_CM[0::2])
+    high = np.array(POSE_MARGIN_CM[1::2])
+    corners = np.array([[(low, high)[i][0], (low, high)[j][1], (low, high)[k][2]]
+                        for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+    return (points[None, :, :] + corners[:, None, :]).reshape(-1, 3)
 
 
-def cameras(view: str, size: tuple, box: np.ndarray) -> list:
+def cameras(view: str, size: tuple, points: np.ndarray) -> list:
     """The cameras that draw ``view`` into a frame of ``size`` = (width, height) pixels.
 
-    ``box`` is the (2, 3) framing box from :func:`framing_box`.
+    ``points`` (k, 3) cm is the set that must stay in view (:func:`framing_points`).
     """
     check_view(view)
     width, height = size
     if view == "both":
         left = width // 2
         return [
-            _fit_camera("front", (0, 0, left, height), box),
-            _fit_camera("side", (left, 0, width - left, height), box),
+            _fit_camera("front", (0, 0, left, height), points),
+            _fit_camera("side", (left, 0, width - left, height), points),
         ]
-    return [_fit_camera(view, (0, 0, width, height), box)]
+    return [_fit_camera(view, (0, 0, width, height), points)]
 
 
-def _fit_camera(view: str, viewport: tuple, box: np.ndarray) -> Camera:
+def _fit_camera(view: str, viewport: tuple, points: np.ndarray) -> Camera:
     yaw = math.radians(_YAW_DEG[view])
-    # Camera axes in world coordinates: it looks along -forward_axis from outside.
+    # Camera axes in world coordinates; the camera looks along -backward.
     backward = np.array([math.sin(yaw), 0.0, math.cos(yaw)])
     up = np.array([0.0, 1.0, 0.0])
     right = np.cross(up, backward)
     rotation = np.stack([right, up, backward])  # rows: camera x, y, z in world coordinates
 
-    center = box.mean(axis=0)
-    corners = np.array([[box[i, 0], box[j, 1], box[k, 2]]
-                        for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-    local = (corners - center) @ rotation.T  # (8, 3) in camera orientation, origin at center
-
+    local = points @ rotation.T  # (k, 3) in camera orientation
     aspect = viewport[2] / viewport[3]
     tan_y = math.tan(math.radians(FIELD_OF_VIEW_DEG) / 2) * (1 - SCREEN_PADDING)
     tan_x = tan_y * aspect
-    # A corner (x, y, z) seen from distance d along +z projects to x / (d - z): inside the
-    # viewport when d >= z + |x| / tan_x (and likewise for y).
-    distance = float(np.max(np.maximum(local[:, 2] + np.abs(local[:, 0]) / tan_x,
-                                       local[:, 2] + np.abs(local[:, 1]) / tan_y)))
-    eye = center + backward * distance
+    # Aim at the middle of the extents, then re-aim at the middle of what the camera
+    # actually sees (nearer points look larger), which centres the face on screen.
+    aim = (local.min(axis=0) + local.max(axis=0)) / 2
+    for _ in range(3):
+        relative = local - aim
+        # A point (x, y, z) seen from distance d along +z projects to x / (d - z): inside
+        # the viewport when d >= z + |x| / tan_x (and likewise for y).
+        distance = float(np.max(np.maximum(relative[:, 2] + np.abs(relative[:, 0]) / tan_x,
+                                           relative[:, 2] + np.abs(relative[:, 1]) / tan_y)))
+        seen = relative[:, :2] / (distance - relative[:, 2:3])
+        aim[:2] += (seen.min(axis=0) + seen.max(axis=0)) / 2 * distance
+    relative = local - aim
+    distance = float(np.max(np.maximum(relative[:, 2] + np.abs(relative[:, 0]) / tan_x,
+                                       relative[:, 2] + np.abs(relative[:, 1]) / tan_y)))
+    eye = rotation.T @ aim + backward * distance
 
     view_matrix = np.eye(4)
     view_matrix[:3, :3] = rotation
     view_matrix[:3, 3] = -rotation @ eye
 
-    radius = float(np.linalg.norm(box[1] - box[0])) / 2
-    near = max(distance - radius * 1.5, 0.05 * distance)
-    far = distance + radius * 2.0
+    depth = distance - relative[:, 2]  # distance of every framed point in front of the camera
+    near = max(depth.min() * 0.8, 0.01 * distance)
+    far = depth.max() * 1.25
     return Camera(viewport, view_matrix, perspective(FIELD_OF_VIEW_DEG, aspect, near, far))
 
 

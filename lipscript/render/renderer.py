@@ -15,7 +15,7 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from .camera import cameras, check_view, framing_box
+from .camera import cameras, check_view, framing_points
 from .context import create_context, gl_info
 from .scene import MATERIALS, build_scene
 
@@ -99,7 +99,7 @@ class Renderer:
         self.view = check_view(view)
         self.background = parse_color(background)
         self._scene = build_scene(face)
-        self._cameras = cameras(self.view, self.size, framing_box(self._all_rest_vertices()))
+        self._cameras = cameras(self.view, self.size, framing_points(self._all_rest_vertices()))
         self._ctx = create_context()
         try:
             self._setup(int(samples))
