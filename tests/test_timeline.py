@@ -157,9 +157,12 @@ def test_fixed_rate_samples_the_same_timeline():
 def test_fps_directive_and_argument():
     by_directive = planned("@fps 30\nl(0.3) u~(0.2) u p.start p.end")
     assert by_directive.frame_period is None and by_directive.fps == 30.0
-    overridden = planned("@fps 30\nl(0.3) u")
-    assert plan(parse("@fps 30\nl(0.3) u"), fps=12.5).frame_rate == F(25, 2)
-    assert overridden.frame_count == 10  # 0.3 s at 30 fps: k = 0 .. 9
+    # 0.3 + 0.2 + 0.21 (u) + 0.05 (p closure) = 0.76 s: k/30 <= 0.76 for k = 0 .. 22
+    assert by_directive.duration == F(76, 100) and by_directive.frame_count == 23
+    short = planned("@fps 30\nl(0.3) u")
+    assert short.frame_count == 10  # 0.3 s at 30 fps: k = 0 .. 9
+    overridden = plan(parse("@fps 30\nl(0.3) u"), fps=12.5)
+    assert overridden.frame_rate == F(25, 2) and overridden.frame_count == 4
     with pytest.raises(LipscriptError, match="invalid frame rate -1"):
         planned("a e", fps=-1)
 
