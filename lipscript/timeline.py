@@ -5,8 +5,8 @@ Timing semantics (thesis §5.2, made exact; docs/language.md "Timing"):
 - Keyframes are the script's pose tokens in order; a bare plosive (``p``) expands into its
   ``start`` and ``end`` states.
 - A token's duration is the stage from its keyframe to the next. Tokens without one take
-  ``@default`` if given, else their phoneme's default (a bare plosive: the table's closure
-  and release stages). A duration written on a bare plosive covers both stages: the release
+  ``@default`` if given, else their phoneme's default (a plosive's states, written or from
+  a bare plosive: the table's closure and release stages). A duration written on a bare plosive covers both stages: the release
   keeps its default and the closure is the rest.
 - A duration written on the last token is a hold on the final pose; without one the final
   pose is simply the last frame.
@@ -260,10 +260,20 @@ def _stages(script: Script, table: PhonemeTable, source: Source):
         elif is_last:
             duration = None
         else:
-            duration = default if default is not None else token.phoneme.duration
+            duration = default if default is not None else _default_duration(token, table)
         state = "transition" if token.transition else token.state
         stages.append(_Stage(token, state, duration, word))
     return stages, diagnostics
+
+
+def _default_duration(token: PoseToken, table: PhonemeTable) -> Fraction:
+    """A token's duration when none is written and there is no ``@default``: a plosive
+    state lasts its stage's default (closure or release), anything else its phoneme's."""
+    if token.state == "start":
+        return table.plosive_start
+    if token.state == "end":
+        return table.plosive_end
+    return token.phoneme.duration
 
 
 def _period_too_fast(stages, period: Fraction, source: Source):

@@ -99,6 +99,11 @@ def test_bare_plosive_expands_into_closure_and_release():
     ]
 
 
+def test_written_plosive_states_default_to_the_stage_durations():
+    timeline = planned("a p.start p.end a")
+    assert [k.duration for k in timeline.keyframes[1:3]] == [F(5, 100), F(4, 100)]
+
+
 def test_written_duration_on_a_bare_plosive_is_closure_plus_release():
     timeline = planned("a p(0.2) a")
     assert [k.duration for k in timeline.keyframes[1:3]] == [F(16, 100), F(4, 100)]
