@@ -1,14 +1,17 @@
 """A plain (non-editable) ``pip install .`` ships grammar/ and visemes/ inside the package.
 
-The install goes into a fresh virtual environment that borrows the already-installed
-dependencies (``--system-site-packages``, ``--no-deps``, ``--no-build-isolation``) so the
-test needs no network and takes seconds; it then runs ``lipc plan`` from another folder.
+The install goes into a fresh virtual environment that borrows the running environment's
+already-installed dependencies (a ``.pth`` file naming its site-packages, then
+``--no-deps --no-build-isolation``) so the test needs no network and takes seconds; it
+then runs ``lipc plan`` from another folder.
 """
 
 import json
 import os
 import shutil
+import site
 import subprocess
+import sysconfig
 import sys
 from pathlib import Path
 
@@ -28,10 +31,18 @@ def installed(tmp_path_factory):
     source = base / "source"
     shutil.copytree(ROOT, source, ignore=_SKIP_COPY)
     venv = base / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
-                   check=True)
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     bindir = venv / ("Scripts" if os.name == "nt" else "bin")
     python = bindir / "python"
+    # The running environment may itself be a virtual environment (as in CI), whose
+    # packages --system-site-packages would not see: name its folders in a .pth instead.
+    # Folders named there come after the new environment's own site-packages, and their
+    # .pth files (an editable install's finder, say) are not run.
+    purelib = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        check=True, capture_output=True, text=True).stdout.strip()
+    parents = {*site.getsitepackages(), sysconfig.get_paths()["purelib"]}
+    Path(purelib, "_parent_environment.pth").write_text("\n".join(sorted(parents)) + "\n")
     subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps",
                     "--no-build-isolation", "--disable-pip-version-check", str(source)],
                    check=True, capture_output=True)
