@@ -126,3 +126,10 @@ def test_invalid_tables_name_file_and_key(tmp_path, edit, message):
     with pytest.raises(LipscriptError) as caught:
         load_table_uncached(path)
     assert str(caught.value).startswith(f"{path}: error: {message}")
+
+
+def test_top_level_api():
+    import lipscript
+
+    timeline = lipscript.plan(lipscript.parse("l(1.0) i(0.3) p.start(0.5) p.end"))
+    assert timeline.frame_count == 19
