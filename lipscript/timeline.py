@@ -6,8 +6,8 @@ Timing semantics (thesis §5.2, made exact; docs/language.md "Timing"):
   ``start`` and ``end`` states.
 - A token's duration is the stage from its keyframe to the next. Tokens without one take
   ``@default`` if given, else their phoneme's default (a plosive's states, written or from
-  a bare plosive: the table's closure and release stages). A duration written on a bare plosive covers both stages: the release
-  keeps its default and the closure is the rest.
+  a bare plosive: the table's closure and release stages). A duration written on a bare
+  plosive covers both stages: the release keeps its default and the closure is the rest.
 - A duration written on the last token is a hold on the final pose; without one the final
   pose is simply the last frame.
 - The frame period is the exact greatest common divisor of the stage durations (the hold
