@@ -8,6 +8,7 @@ is local: the parser reports it, skips the offending text and carries on (Lark's
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -125,7 +126,14 @@ def _skip_unexpected_text(source: Source, error: UnexpectedCharacters) -> Diagno
 
 
 def _misplaced_token(source: Source, token: Token) -> Diagnostic:
-    """Report a modifier (``~``, ``.state``, ``(duration)``) with no pose to attach to."""
+    """Report a modifier (``~``, ``.state``, ``(duration)``) that cannot attach to a pose
+    where it stands, naming what it follows when the order is the mistake."""
     span = Span.of_token(token)
-    return source.error(span, f"misplaced '{token}'",
-                        (_POSE_SHAPE_HINT,))
+    before = source.line(token.line)[: token.column - 1].rstrip()
+    if token.type in ("TRANSITION", "STATE") and before.endswith(")"):
+        message = f"misplaced '{token}' after a duration"
+    elif token.type == "TRANSITION" and re.search(r"\.[A-Za-z0-9_]*$", before):
+        message = "misplaced '~' after a state"
+    else:
+        message = f"misplaced '{token}'"
+    return source.error(span, message, (_POSE_SHAPE_HINT,))
