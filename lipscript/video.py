@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import RenderError
-from .render.images import atomic_path, encode_png
+from .render.images import atomic_path, current_umask, encode_png
 
 FRAME_PATTERN = "frame_{:06d}.png"
 _FRAME_NAME = re.compile(r"frame_\d{6}\.png")
@@ -323,6 +323,7 @@ class PngFolderSink(Sink):
             old = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", suffix=".old",
                                         dir=self.path.parent))
             os.replace(self.path, old / "frames")
+        os.chmod(self.temporary, 0o777 & ~current_umask())  # mkdtemp makes it private
         os.replace(self.temporary, self.path)
         if old is not None:
             shutil.rmtree(old)

@@ -13,6 +13,11 @@ SKIN_TONE = (0.86, 0.66, 0.55)
 LIP_TONE = (0.72, 0.33, 0.33)
 
 
+def pytest_addoption(parser):
+    parser.addoption("--update-golden", action="store_true",
+                     help="re-record the control images in tests/golden/ instead of comparing")
+
+
 def pytest_report_header(config):
     try:
         from lipscript.render.context import probe_gl

@@ -218,6 +218,15 @@ def test_exact_fps():
         exact_fps("fast")
 
 
+@pytest.mark.parametrize("name", ["out.mp4", "out.gif", "frames"])
+def test_outputs_get_the_usual_permissions(tmp_path, name):
+    from lipscript.render.images import current_umask
+
+    _write(tmp_path / name, _frames(2), 10)
+    mode = (tmp_path / name).stat().st_mode & 0o777
+    assert mode == (0o777 if name == "frames" else 0o666) & ~current_umask()
+
+
 def test_memory_sink_keeps_frames():
     frames = _frames(3)
     with MemorySink(Fraction(25, 2), (WIDTH, HEIGHT)) as sink:

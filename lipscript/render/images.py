@@ -31,10 +31,19 @@ def atomic_path(target, suffix: str = ""):
     temporary = Path(temporary)
     try:
         yield temporary
+        # mkstemp makes the file private; the output gets the usual permissions instead.
+        os.chmod(temporary, 0o666 & ~current_umask())
         os.replace(temporary, target)
     except BaseException:
         temporary.unlink(missing_ok=True)
         raise
+
+
+def current_umask() -> int:
+    """The process's file-creation mask."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def encode_png(image: np.ndarray) -> bytes:

@@ -36,6 +36,11 @@ MATERIAL_SHADING = {
     "cavity": (0.00, 8.0, 0.00, 0.00),
 }
 
+#: Share of the light reaching each material (linear): the inside of the mouth is shadowed
+#: by the lips and cheeks, which a local lighting model does not know, so the tongue is
+#: darkened and an open mouth reads as a dark opening rather than a lit pink surface.
+MATERIAL_EXPOSURE = {"tongue": 0.35, "teeth": 0.85}
+
 
 def parse_color(color, what: str = "background") -> tuple:
     """An (r, g, b) float tuple in [0, 1] from ``"#rrggbb"`` or three floats in [0, 1]."""
@@ -120,7 +125,14 @@ class Renderer:
             fragment_shader=(SHADER_DIR / "face.frag").read_text(),
         )
         shading = np.array([MATERIAL_SHADING[name] for name in MATERIALS], dtype=np.float32)
-        static = np.hstack([scene.colors, shading[scene.materials.astype(np.int64)]])
+        exposure = np.array([MATERIAL_EXPOSURE.get(name, 1.0) for name in MATERIALS])
+        material = scene.materials.astype(np.int64)
+        # Colours are sRGB; scaling linear light by e scales sRGB by e^(1/2.2).
+        colors = scene.colors * (exposure[material] ** (1 / 2.2))[:, None]
+        shaded = shading[material] * np.column_stack(
+            [exposure[material], np.ones(len(material)), np.ones(len(material)),
+             exposure[material]])  # shadowed highlights and rims too
+        static = np.hstack([colors, shaded])
         self._interleaved = np.zeros((scene.vertex_count, 6), dtype=np.float32)
         self._dynamic = ctx.buffer(reserve=self._interleaved.nbytes, dynamic=True)
         self._static = ctx.buffer(np.ascontiguousarray(static, dtype=np.float32).tobytes())

@@ -1,0 +1,126 @@
+"""``lipc frame``, ``lipc golden``, ``lipc doctor`` and the progress bar."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lipscript import doctor
+from lipscript.cli import main
+from lipscript.render.images import read_png
+from lipscript.render.progress import progress
+
+SAMPLE = Path(__file__).resolve().parent.parent / "samples" / "lip.lips"
+
+
+def test_frame_writes_a_png(tmp_path, capsys):
+    out = tmp_path / "f.png"
+    assert main(["frame", str(SAMPLE), "--index", "0", "-o", str(out), "--size", "64x48",
+                 "--background", "#000000"]) == 0
+    image = read_png(out)
+    assert image.shape == (48, 64, 3)
+    assert image.any(axis=2).mean() > 0.05
+    assert capsys.readouterr().out == f"{out}\n"
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--index", "4"], "lip.lips: frame index 4 is outside the script's 4 frames (0 to 3)"),
+        (["--at", "0.5"], "lip.lips: time 0.5 s is outside the script's timeline (0 to 0.3 s)"),
+        (["--at", "0.1", "--size", "12"], "frame size '12' is not of the form WxH (e.g. 640x480)"),
+    ],
+)
+def test_frame_errors_are_messages_not_tracebacks(tmp_path, capsys, extra,
+                                                  message):
+    out = tmp_path / "f.png"
+    assert main(["frame", str(SAMPLE), "-o", str(out), *extra]) == 1
+    assert capsys.readouterr().err.strip().endswith(message)
+    assert not out.exists()
+
+
+def test_frame_of_a_missing_script(tmp_path, capsys):
+    missing = tmp_path / "nope.lips"
+    assert main(["frame", str(missing), "--at", "0", "-o", str(tmp_path / "f.png")]) == 1
+    err = capsys.readouterr().err
+    assert str(missing) in err and "cannot read the file" in err
+
+
+def test_golden_update_then_check(tmp_path, capsys):
+    controls = tmp_path / "golden"
+    assert main(["golden", "update", str(SAMPLE), "--dir", str(controls),
+                 "--size", "48x32"]) == 0
+    recorded = sorted(p.name for p in controls.iterdir())
+    assert recorded == [f"lip.front.{k:02d}.png" for k in range(4)]
+    capsys.readouterr()
+    assert main(["golden", "check", str(SAMPLE), "--dir", str(controls), "--size", "48x32"]) == 0
+    assert capsys.readouterr().out == "golden frames: all 4 match\n"
+    # A different view has no controls yet: every frame fails, by name.
+    assert main(["golden", "check", str(SAMPLE), "--dir", str(controls), "--size", "48x32",
+                 "--view", "side"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("golden frames: 4 of 4 failed\n")
+    assert f"lip.side.00: no control image {controls / 'lip.side.00.png'}" in err
+
+
+def test_doctor_reports_gl_ffmpeg_and_cache(capsys):
+    assert main(["doctor"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    names = [line.split()[1] for line in lines if not line.startswith(" ")]
+    assert names == ["GL", "GL", "GL", "multisampling", "ffmpeg", "libx264", "libvpx-vp9", "cache"]
+    assert all(line.startswith("ok") for line in lines)
+
+
+def test_doctor_without_gl_says_how_to_install(monkeypatch):
+    import moderngl
+
+    def no_egl(**kwargs):
+        raise Exception("EGL: no display")
+
+    monkeypatch.setattr(moderngl, "create_standalone_context", no_egl)
+    gl = doctor.run()[0]
+    assert (gl.name, gl.ok, gl.detail) == ("OpenGL (EGL)", False,
+                                           "cannot create an OpenGL context: EGL: no display")
+    assert "apt-get install libegl1 libgl1-mesa-dri libegl-mesa0" in gl.fix
+    report = doctor.format_report([gl])
+    assert report.splitlines()[1].strip().startswith("fix: lipscript renders headless")
+
+
+def test_doctor_without_ffmpeg(monkeypatch, tmp_path):
+    monkeypatch.setenv("IMAGEIO_FFMPEG_EXE", str(tmp_path / "no-ffmpeg"))
+    ffmpeg = [c for c in doctor._ffmpeg_checks()]
+    assert len(ffmpeg) == 1 and ffmpeg[0].name == "ffmpeg" and not ffmpeg[0].ok
+    assert "IMAGEIO_FFMPEG_EXE" in ffmpeg[0].fix
+
+
+def test_doctor_cache_not_writable(monkeypatch, tmp_path):
+    import platformdirs
+
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    monkeypatch.setattr(platformdirs, "user_cache_dir", lambda name: str(blocker / name))
+    cache = doctor._cache_check()
+    assert not cache.ok
+    assert cache.detail == f"{blocker / 'lipscript'} (will be created, not writable)"
+    assert cache.fix == f"make {blocker} writable, or set XDG_CACHE_HOME to a writable folder"
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_draws_only_on_a_terminal():
+    quiet = io.StringIO()
+    assert list(progress(range(5), 5, stream=quiet)) == list(range(5))
+    assert quiet.getvalue() == ""
+    terminal = _Terminal()
+    assert list(progress(range(5), 5, label="frames", stream=terminal)) == list(range(5))
+    text = terminal.getvalue()
+    assert f"\rframes [{'#' * 30}] 5/5" in text and text.endswith("\r\033[K")
+    silenced = _Terminal()
+    assert list(progress(range(5), 5, quiet=True, stream=silenced)) == list(range(5))
+    assert silenced.getvalue() == ""
