@@ -38,8 +38,10 @@ MENTON = -4.3
 SUBNASALE = 1.75
 #: The nose tip's canonical height (the ``nose.tip`` reference node sits here), cm.
 NOSE_TIP = EYE_LINE - 2.9
-#: Chin midline landmarks chin.0 ... chin.5: just below the lower lip to the chin bottom.
-CHIN_LANDMARK_HEIGHTS = tuple(np.linspace(-1.42, MENTON, 6))
+#: Chin midline landmarks chin.0 ... chin.5: just below the lower lip to the bottom of the
+#: chin's front. chin.5 stays 0.35 cm above the mask's rim (the menton), which support (b)
+#: holds in Z, so the thesis's chin stage can move every chin landmark back.
+CHIN_LANDMARK_HEIGHTS = tuple(np.linspace(-1.42, MENTON + 0.35, 6))
 #: The mandible's upper end along the outline: boundary nodes above it are "above the
 #: mandible" for the thesis's supports (§3.2.1), cm (choice: about the nose-tip level).
 MANDIBLE_TOP = 1.6
@@ -63,6 +65,17 @@ OUTLINE_CONTROL = np.array(
         (0.0, MENTON),
     ]
 )
+
+
+#: Where the landmarks sit along the lip contours, as fractions of the half mouth width from
+#: the midline (0) to the corner (1). Spaced closer toward the midline: the thesis's /o/
+#: moves its contour nodes inward roughly in proportion to their distance from the midline
+#: (outer.1 by 0.0001, outer.4 by 0.32, the corner by 0.48 cm; inner.2 by 0.02, inner.5 by
+#: 0.36, the inner corner by 0.82 cm), which this spacing reproduces; evenly spaced nodes
+#: would fold the inner lip edge near the corner.
+OUTER_LANDMARK_FRACTIONS = tuple((np.arange(6) / 5.0) ** 1.5)
+INNER_UPPER_FRACTIONS = tuple((np.arange(8) / 7.0) ** 1.7)
+INNER_LOWER_FRACTIONS = tuple((np.array([0.75, 0.5, 0.25])) ** 1.7)
 
 
 def upper_border_height(u: np.ndarray) -> np.ndarray:

@@ -29,15 +29,12 @@ class Grading:
     eyes: float
     nose: float
     far: float
-    #: Outer-contour landmark intervals and inner-contour nodes per landmark step.
-    outer_subdivisions: int
-    slit_segments: int
 
 
 RESOLUTIONS = {
-    "coarse": Grading(lips=0.30, eyes=0.42, nose=0.5, far=1.45, outer_subdivisions=1, slit_segments=7),
-    "default": Grading(lips=0.16, eyes=0.26, nose=0.3, far=0.85, outer_subdivisions=2, slit_segments=14),
-    "fine": Grading(lips=0.1, eyes=0.18, nose=0.2, far=0.55, outer_subdivisions=3, slit_segments=21),
+    "coarse": Grading(lips=0.30, eyes=0.42, nose=0.5, far=1.45),
+    "default": Grading(lips=0.16, eyes=0.26, nose=0.3, far=0.85),
+    "fine": Grading(lips=0.1, eyes=0.18, nose=0.2, far=0.55),
 }
 
 
@@ -94,6 +91,8 @@ class CanonicalMesh:
     midline_pinned : tuple[int, ...]
         Midline nodes at fixed heights (landmarks, chain ends); other midline nodes may
         slide along the midline when the mesh is relaxed.
+    inner_landmarks : tuple[int, ...]
+        The 12 nodes ``inner.0`` ... ``inner.11``.
     nose_tip : int
     chin_landmarks : tuple[int, ...]
         ``chin.0`` ... ``chin.5``, top to bottom.
@@ -112,6 +111,7 @@ class CanonicalMesh:
     eye_rim_half: tuple
     eye_corners_half: tuple
     midline_pinned: tuple
+    inner_landmarks: tuple
     nose_tip: int
     chin_landmarks: tuple
 
@@ -152,24 +152,37 @@ def _midline_points(grading: Grading, stops: list[float]) -> np.ndarray:
     return np.array(values)
 
 
+def _subdivide(fractions, half_width: float, step: float) -> tuple[np.ndarray, list[int]]:
+    """Chain fractions through every landmark fraction, each interval cut into pieces of
+    about ``step`` cm; returns (fractions, index of each landmark in them)."""
+    values, marks = [fractions[0]], [0]
+    for a, b in zip(fractions[:-1], fractions[1:]):
+        pieces = max(1, int(round((b - a) * half_width / step)))
+        values.extend(np.linspace(a, b, pieces + 1)[1:])
+        marks.append(len(values) - 1)
+    return np.array(values), marks
+
+
 def _border_points(grading: Grading) -> tuple[np.ndarray, list[int]]:
     """The +u vermilion border from outer.0 to outer.10, and the 11 landmark positions in it."""
-    n = grading.outer_subdivisions
-    # Landmarks evenly spaced in u on each lip (choice), subdivided for the mesh.
-    fractions = np.linspace(0.0, 1.0, 5 * n + 1)
+    fractions, marks = _subdivide(A.OUTER_LANDMARK_FRACTIONS, A.MOUTH_HALF_WIDTH, grading.lips)
     u_upper = A.MOUTH_HALF_WIDTH * fractions
     upper = np.column_stack([u_upper, A.upper_border_height(u_upper)])
-    u_lower = A.MOUTH_HALF_WIDTH * fractions[::-1][1:]
+    u_lower = u_upper[::-1][1:]
     lower = np.column_stack([u_lower, A.lower_border_height(u_lower)])
     border = np.vstack([upper, lower])
-    return border, list(range(0, 10 * n + 1, n))
+    last = len(fractions) - 1
+    return border, marks + [2 * last - m for m in marks[::-1][1:]]
 
 
 def _triangulate_half(grading: Grading):
     """Triangulate the +u half domain; returns (points, triangles, named vertex index sets)."""
     outline = _resample(_outline_curve(), grading)
     border, border_landmarks = _border_points(grading)
-    slit_u = np.linspace(0.0, A.INNER_HALF_WIDTH, grading.slit_segments + 1)
+    slit_fractions, slit_marks = _subdivide(A.INNER_UPPER_FRACTIONS, A.INNER_HALF_WIDTH, grading.lips)
+    slit_u = A.INNER_HALF_WIDTH * slit_fractions
+    # The lower edge's landmarks sit at the slit nodes nearest their fractions.
+    lower_marks = [int(np.argmin(np.abs(slit_fractions - f))) for f in A.INNER_LOWER_FRACTIONS]
     eye_s = np.linspace(0.0, 1.0, 400)
     eye_u, eye_up, eye_lo = A.eye_lid_curves(eye_s)
     eye_loop = np.vstack([np.column_stack([eye_u, eye_up]), np.column_stack([eye_u[::-1], eye_lo[::-1]])[1:-1]])
@@ -181,7 +194,7 @@ def _triangulate_half(grading: Grading):
     corner_out = int(np.argmin(np.linalg.norm(eye - A.EYE_OUTER_CORNER, axis=1)))
     eye[corner_out] = A.EYE_OUTER_CORNER
 
-    stops = [A.MASK_TOP, A.NOSE_TIP, A.UPPER_LIP_HEIGHT, 0.0, -A.LOWER_LIP_HEIGHT, *A.CHIN_LANDMARK_HEIGHTS]
+    stops = [A.MASK_TOP, A.NOSE_TIP, A.UPPER_LIP_HEIGHT, 0.0, -A.LOWER_LIP_HEIGHT, *A.CHIN_LANDMARK_HEIGHTS, A.MENTON]
     mid_v = _midline_points(grading, stops)
 
     # Vertex order: midline (top -> bottom), outline interior points, border interior
@@ -237,6 +250,8 @@ def _triangulate_half(grading: Grading):
         "outline": idx_outline,
         "border": idx_border,
         "border_landmarks": idx_border[border_landmarks],
+        "slit_upper_landmarks": idx_slit[slit_marks[:-1]],
+        "slit_lower_landmarks": idx_slit[lower_marks],
         "slit": idx_slit,
         "eye": idx_eye,
         "eye_corners": (idx_eye[0], idx_eye[corner_out]),
@@ -317,6 +332,10 @@ def canonical_mesh(resolution: str) -> CanonicalMesh:
         eye_rim_half=tuple(int(i) for i in sets["eye"]),
         eye_corners_half=tuple(int(i) for i in sets["eye_corners"]),
         midline_pinned=tuple(int(i) for i in sets["midline_pinned"]) + (int(copy_of[slit_mid]),),
+        inner_landmarks=tuple(int(i) for i in sets["slit_upper_landmarks"])
+        + (corner_r,)
+        + tuple(int(copy_of[i]) for i in sets["slit_lower_landmarks"])
+        + (int(copy_of[slit_mid]),),
         nose_tip=int(sets["nose_tip"]),
         chin_landmarks=tuple(int(i) for i in sets["chin"]),
     )

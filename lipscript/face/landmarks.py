@@ -29,11 +29,6 @@ import numpy as np
 from . import anatomy as A
 from .domain import CanonicalMesh
 
-#: Inner-contour landmarks per lip edge: 7 steps along the upper edge, 4 along the lower.
-UPPER_INNER_STEPS = 7
-LOWER_INNER_STEPS = 4
-
-
 def _mirror_chain(mirror: np.ndarray, chain) -> list:
     return [int(mirror[i]) for i in chain]
 
@@ -44,15 +39,7 @@ def skin_landmarks(mesh: CanonicalMesh) -> tuple[dict, dict]:
     points = mesh.points
     landmarks = {f"outer.{k}": int(node) for k, node in enumerate(mesh.outer_landmarks)}
 
-    middle = len(mesh.upper_inner) // 2
-    upper_right = list(mesh.upper_inner[middle:])
-    lower_right = list(mesh.lower_inner[middle:])
-    steps = len(upper_right) - 1
-    for k in range(UPPER_INNER_STEPS + 1):
-        landmarks[f"inner.{k}"] = int(upper_right[int(np.floor(k * steps / UPPER_INNER_STEPS + 0.5))])
-    for j in range(1, LOWER_INNER_STEPS + 1):
-        at = int(np.floor(steps * (1.0 - j / LOWER_INNER_STEPS) + 0.5))
-        landmarks[f"inner.{UPPER_INNER_STEPS + j}"] = int(lower_right[at])
+    landmarks.update({f"inner.{k}": int(node) for k, node in enumerate(mesh.inner_landmarks)})
 
     for k, node in enumerate(mesh.chin_landmarks):
         landmarks[f"chin.{k}"] = int(node)

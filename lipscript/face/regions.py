@@ -29,7 +29,7 @@ from . import anatomy as A
 POISSON = 0.3
 #: Shell thickness, cm (choice: about the thickness of facial skin and its soft tissue
 #: that moves with it; only stiffness ratios matter for displacement-controlled solves).
-THICKNESS = 0.3
+THICKNESS = 0.6
 
 YOUNG = {
     "skin": 100.0,

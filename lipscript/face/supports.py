@@ -36,7 +36,9 @@ def skin_supports(points: np.ndarray, outline: np.ndarray, eye_rims: np.ndarray)
     on_rim = np.zeros(n, dtype=bool)
     on_rim[eye_rims] = True
 
-    upper_face = ((v > UPPER_FACE) | in_nose(u, v)) & ~in_eyelid(u, v)
+    # The upper face ends under the cheekbones, sloping down toward the ears (choice).
+    line = np.maximum(UPPER_FACE - 0.5 * np.clip(np.abs(u) - 1.5, 0.0, None), 0.3)
+    upper_face = ((v > line) | in_nose(u, v)) & ~in_eyelid(u, v)
     fixed[upper_face | (on_outline & (v <= A.MANDIBLE_TOP)), 2] = True
 
     bridge = (np.abs(u) < 0.8) & (v > A.EYE_LINE - 1.2) & (v < A.EYE_LINE + 0.9)
