@@ -269,7 +269,16 @@ class FfmpegSink(_TemporaryFileSink):
         except queue.Empty:
             pass
         self._stop_thread()
-        self._generator.close()
+        try:
+            # imageio-ffmpeg kills ffmpeg (rather than waiting for it to finish encoding)
+            # when anything but GeneratorExit is thrown in.
+            self._generator.throw(_Discard())
+        except (_Discard, StopIteration):
+            pass
+
+
+class _Discard(BaseException):
+    """Thrown into the ffmpeg writer to stop it at once."""
 
 
 class GifSink(_TemporaryFileSink):
