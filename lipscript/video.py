@@ -224,7 +224,13 @@ class FfmpegSink(_TemporaryFileSink):
             pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=1,
             ffmpeg_log_level="error", output_params=output_params,
         )
-        self._generator.send(None)  # starts ffmpeg
+        try:
+            self._generator.send(None)  # starts ffmpeg
+        except BaseException as error:
+            self._atomic.__exit__(type(error), error, error.__traceback__)
+            if isinstance(error, OSError):
+                raise RenderError(f"{path}: cannot start ffmpeg: {error}") from error
+            raise
         self._queue = queue.Queue(maxsize=_QUEUE_FRAMES)
         self._error = None
         self._thread = threading.Thread(target=self._feed, name="lipscript-ffmpeg", daemon=True)

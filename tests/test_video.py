@@ -234,3 +234,19 @@ def test_memory_sink_keeps_frames():
             sink.write(frame)
     assert sink.fps == Fraction(25, 2) and sink.frame_count == 3
     np.testing.assert_array_equal(np.stack(sink.frames), frames)
+
+
+def test_ffmpeg_that_cannot_start_leaves_nothing(tmp_path, monkeypatch):
+    import imageio_ffmpeg
+
+    def broken(*args, **kwargs):
+        def generator():
+            raise OSError("exec format error")
+            yield
+
+        return generator()
+
+    monkeypatch.setattr(imageio_ffmpeg, "write_frames", broken)
+    with pytest.raises(RenderError, match=r"out\.mp4: cannot start ffmpeg: exec format error"):
+        open_sink(tmp_path / "out.mp4", 10, (WIDTH, HEIGHT))
+    assert _only(tmp_path) == []
