@@ -256,3 +256,18 @@ def test_release_is_idempotent_and_reports_gl(synthetic_face):
     assert r.gl_info["GL_RENDERER"]
     r.release()
     r.release()
+
+
+@pytest.mark.parametrize("view", ["front", "side", "both", "three-quarter"])
+def test_any_pose_within_the_margin_box_stays_in_view(synthetic_face, view):
+    rest = synthetic_face.rest_positions()
+    low = -np.array(POSE_MARGIN_CM[0::2])
+    high = np.array(POSE_MARGIN_CM[1::2])
+    rng = np.random.default_rng(5)
+    with Renderer(synthetic_face, size=SIZE, view=view, background=BACKGROUND_HEX,
+                  samples=0) as r:
+        for _ in range(3):
+            # Each node jumps to a random corner of its own margin box: the worst case.
+            corner = rng.integers(0, 2, rest.shape).astype(bool)
+            pose = rest + np.where(corner, high, low) * 0.999
+            assert (_border(r.render(pose)) == BACKGROUND).all()
