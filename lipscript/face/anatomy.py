@@ -73,9 +73,15 @@ OUTLINE_CONTROL = np.array(
 #: (outer.1 by 0.0001, outer.4 by 0.32, the corner by 0.48 cm; inner.2 by 0.02, inner.5 by
 #: 0.36, the inner corner by 0.82 cm), which this spacing reproduces; evenly spaced nodes
 #: would fold the inner lip edge near the corner.
-OUTER_LANDMARK_FRACTIONS = tuple((np.arange(6) / 5.0) ** 1.5)
-INNER_UPPER_FRACTIONS = tuple((np.arange(8) / 7.0) ** 1.7)
-INNER_LOWER_FRACTIONS = tuple((np.array([0.75, 0.5, 0.25])) ** 1.7)
+def _closer_to_midline(s: np.ndarray, start: float) -> np.ndarray:
+    """s in [0, 1] mapped to s (start + (1 - start) s): steps grow from ``start`` to about
+    2 - start times the mean step toward the corner."""
+    return s * (start + (1.0 - start) * s)
+
+
+OUTER_LANDMARK_FRACTIONS = tuple(_closer_to_midline(np.arange(6) / 5.0, 0.2))
+INNER_UPPER_FRACTIONS = tuple(_closer_to_midline(np.arange(8) / 7.0, 0.2))
+INNER_LOWER_FRACTIONS = tuple(_closer_to_midline(np.array([0.75, 0.5, 0.25]), 0.2))
 
 
 def upper_border_height(u: np.ndarray) -> np.ndarray:

@@ -231,16 +231,16 @@ def _triangulate_half(grading: Grading):
     )
     eye_centre = [[0.5 * (A.EYE_INNER_CORNER[0] + A.EYE_OUTER_CORNER[0]), A.EYE_LINE + 0.05]]
     pslg = {"vertices": vertices, "segments": segments, "holes": np.array(eye_centre)}
-    # 'Y': no Steiner points on segments, so every chain keeps exactly the nodes placed on
+    # 'YY': no Steiner points on any segment, so every chain keeps exactly the nodes placed on
     # it (the boundaries are already spaced by the grading); 'q30': min angle 30 degrees.
-    mesh = triangle.triangulate(pslg, "pq30Y")
+    mesh = triangle.triangulate(pslg, "pq30YY")
     for _ in range(3):
         centroid = mesh["vertices"][mesh["triangles"]].mean(axis=1)
         h = edge_length(grading, centroid[:, 0], centroid[:, 1])
         mesh["triangle_max_area"] = (np.sqrt(3.0) / 4.0 * h**2).reshape(-1, 1)
         mesh = triangle.triangulate(
             {k: mesh[k] for k in ("vertices", "segments", "triangles", "triangle_max_area", "holes") if k in mesh},
-            "rpq30Ya",
+            "rpq30YYa",
         )
     points = np.array(mesh["vertices"], dtype=float)
     if not np.allclose(points[: len(vertices)], vertices):
