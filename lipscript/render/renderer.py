@@ -17,30 +17,12 @@ import numpy as np
 from ..errors import RenderError
 from .camera import cameras, check_view, framing_points
 from .context import create_context, gl_info
-from .scene import MATERIALS, build_scene
+from .materials import static_attributes
+from .scene import build_scene
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 
 DEFAULT_BACKGROUND = "#2b2d33"
-
-#: Per-material shading: specular strength, Blinn-Phong shininess, diffuse wrap (soft
-#: subsurface look), rim strength. Lips are redder (their colour) and glossier than skin;
-#: eyes carry a sharp highlight; the cavity stays dark.
-MATERIAL_SHADING = {
-    "skin": (0.10, 14.0, 0.45, 0.45),
-    "lip": (0.28, 32.0, 0.35, 0.35),
-    "eye": (0.90, 160.0, 0.05, 0.15),
-    "iris": (0.90, 160.0, 0.05, 0.05),
-    "teeth": (0.30, 40.0, 0.15, 0.05),
-    "tongue": (0.35, 36.0, 0.30, 0.05),
-    "cavity": (0.00, 8.0, 0.00, 0.00),
-}
-
-#: Share of the light reaching each material (linear): the inside of the mouth is shadowed
-#: by the lips and cheeks, which a local lighting model does not know, so the tongue is
-#: darkened and an open mouth reads as a dark opening rather than a lit pink surface.
-MATERIAL_EXPOSURE = {"tongue": 0.35, "teeth": 0.85}
-
 
 def parse_color(color, what: str = "background") -> tuple:
     """An (r, g, b) float tuple in [0, 1] from ``"#rrggbb"`` or three floats in [0, 1]."""
@@ -124,15 +106,7 @@ class Renderer:
             vertex_shader=(SHADER_DIR / "face.vert").read_text(),
             fragment_shader=(SHADER_DIR / "face.frag").read_text(),
         )
-        shading = np.array([MATERIAL_SHADING[name] for name in MATERIALS], dtype=np.float32)
-        exposure = np.array([MATERIAL_EXPOSURE.get(name, 1.0) for name in MATERIALS])
-        material = scene.materials.astype(np.int64)
-        # Colours are sRGB; scaling linear light by e scales sRGB by e^(1/2.2).
-        colors = scene.colors * (exposure[material] ** (1 / 2.2))[:, None]
-        shaded = shading[material] * np.column_stack(
-            [exposure[material], np.ones(len(material)), np.ones(len(material)),
-             exposure[material]])  # shadowed highlights and rims too
-        static = np.hstack([colors, shaded])
+        static = static_attributes(scene)
         self._interleaved = np.zeros((scene.vertex_count, 6), dtype=np.float32)
         self._dynamic = ctx.buffer(reserve=self._interleaved.nbytes, dynamic=True)
         self._static = ctx.buffer(np.ascontiguousarray(static, dtype=np.float32).tobytes())
