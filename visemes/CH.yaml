@@ -16,7 +16,7 @@
 name: CH
 phonemes: [ch, sh, zh, JH]
 description: "postalveolars /tʃ ʃ ʒ dʒ/ as in \"chair\": lips pushed forward and flared, teeth nearly closed"
-source: "chosen, after PHONETICS.md (MRI guide values: /ʃ/ jaw angle -2.0 deg, lip protrusion 0.45 cm, vertical lip distance 0.5-1.1 cm)"
+source: "chosen, after an MRI-fitted articulatory model (one speaker; guide values: /ʃ/ jaw angle -2.0 deg, lip protrusion 0.45 cm, vertical lip distance 0.5-1.1 cm)"
 mirror: true
 method: min-energy
 stages:

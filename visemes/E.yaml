@@ -16,7 +16,7 @@
 name: E
 phonemes: [EH, EY, e]
 description: "mid vowel /e/ as in \"bed\": jaw half open, lips spread"
-source: "chosen, after PHONETICS.md (MRI guide values: /e/ jaw angle two thirds of /a/, lip protrusion 0.01 cm, vertical lip distance 0.54 cm vs 0.69 for /a/)"
+source: "chosen, after an MRI-fitted articulatory model (one speaker; guide values: /e/ jaw angle two thirds of /a/, lip protrusion 0.01 cm, vertical lip distance 0.54 cm vs 0.69 for /a/)"
 mirror: true
 method: min-energy
 stages:

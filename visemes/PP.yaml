@@ -2,7 +2,7 @@
 # (each moves 0.03 cm, closing the face's 0.06 cm rest slit exactly: opening 0) while the jaw
 # opens slightly (J = 0.12), so the lips are pressed,
 # their vermilion compressed (the outer borders move 0.06 cm toward the slit) and a little
-# forward (0.07 cm, the MRI guide's bilabial protrusion). The end state is the release: the
+# forward (0.07 cm, the MRI model's bilabial protrusion). The end state is the release: the
 # lips parted (~0.3 cm) and slightly forward, the jaw a little more open.
 # How the numbers were authored (all visemes but oh, which is the thesis's own): a few
 # articulatory parameters, in cm, spread along the lip contours the way the thesis's /o/
@@ -19,7 +19,7 @@
 name: PP
 phonemes: [b, m, p]
 description: "bilabials /p b m/: the lips pressed together (start), then parted by the release (end)"
-source: "chosen, after the thesis (§5: /p/ starts with the lips pressed, then the air burst parts them, the lips moving slightly forward and apart) and PHONETICS.md (MRI guide values: bilabial jaw angle -3.1 deg, protrusion 0.07 cm, lips compressed)"
+source: "chosen, after the thesis (§5: /p/ starts with the lips pressed, then the air burst parts them, the lips moving slightly forward and apart) and an MRI-fitted articulatory model (one speaker; guide values: bilabial jaw angle -3.1 deg, protrusion 0.07 cm, lips compressed)"
 mirror: true
 method: min-energy
 stages:

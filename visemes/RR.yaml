@@ -16,7 +16,7 @@
 name: RR
 phonemes: [ER, r]
 description: "/r/ as in \"red\" (and r-coloured ER): lips slightly rounded and forward"
-source: "chosen, after PHONETICS.md (King & Ferragne 2020: /r/ vs neutral protrusion +13.2 %, width -0.1 %, aperture +16.2 %)"
+source: "chosen, after King & Ferragne 2020 (/r/ vs neutral protrusion +13.2 %, width -0.1 %, aperture +16.2 %)"
 mirror: true
 method: min-energy
 stages:

@@ -1,6 +1,6 @@
 # The open vowel /a/: the most open mouth of the library (opening ~1.6 cm, near Stevens's
 # 2 cm maximum lip-opening height), lips neither spread nor rounded (W = +0.08), a little
-# forward (the MRI guide gives /a/ 0.17 cm protrusion: Pu = 0.1 here, the lower lip follows
+# forward (the MRI model gives /a/ 0.17 cm protrusion: Pu = 0.1 here, the lower lip follows
 # the jaw back). The thesis's /a/ "shows wide opening" (§2.2).
 # J = 1.3, L = 1.45, U = 0.15, W = +0.08, C = -0.55, Pu = 0.1, Pl = -0.1, Pc = -0.05.
 # How the numbers were authored (all visemes but oh, which is the thesis's own): a few
@@ -18,7 +18,7 @@
 name: aa
 phonemes: [AA, AE, AH, AW, AX, AY, a]
 description: "open vowel /a/ as in \"father\": the jaw wide open, lips relaxed, corners slightly out and down"
-source: "chosen, after PHONETICS.md (Stevens 1998: lip opening height up to 20 mm; the MRI guide values: /a/ the widest jaw angle of the unrounded vowels, protrusion 0.17 cm)"
+source: "chosen, after Stevens 1998 (lip opening height up to 20 mm) and an MRI-fitted articulatory model (one speaker; guide values: /a/ the widest jaw angle of the unrounded vowels, protrusion 0.17 cm)"
 mirror: true
 method: min-energy
 stages:

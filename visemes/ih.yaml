@@ -17,7 +17,7 @@
 name: ih
 phonemes: [IH, IY, y, i]
 description: "close front vowel /i/ as in \"beet\": lips spread wide, teeth close, corners back"
-source: "chosen, after PHONETICS.md (MRI guide values: /i/ the smallest jaw angle, lip protrusion -0.02 cm; Rhubarb's B shape for EE: slightly open, clenched teeth)"
+source: "chosen, after an MRI-fitted articulatory model (one speaker; guide values: /i/ the smallest jaw angle, lip protrusion -0.02 cm; Rhubarb's B shape for EE: slightly open, clenched teeth)"
 mirror: true
 method: min-energy
 stages:

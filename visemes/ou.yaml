@@ -1,4 +1,4 @@
-# The rounded vowel /u/: rounder and more protruded than the thesis's /o/ (the MRI guide
+# The rounded vowel /u/: rounder and more protruded than the thesis's /o/ (the MRI model
 # gives /u/ 8 % more protrusion than /o/ and the same lip distance), with a smaller jaw
 # opening: corners drawn in 0.6 cm (the inner corners 0.9 cm, rounding the opening), lips
 # forward 0.32 cm, opening ~0.65 cm.
@@ -18,7 +18,7 @@
 name: ou
 phonemes: [UH, UW, u]
 description: "close back rounded vowel /u/ as in \"loop\": lips tightly rounded and pushed forward, small opening"
-source: "chosen, after PHONETICS.md (MRI guide values: /u/ lip protrusion 0.80 cm vs 0.74 for /o/, vertical lip distance 0.27 cm like /o/'s 0.26) and the thesis's /o/ (§4) scaled"
+source: "chosen, after an MRI-fitted articulatory model (one speaker; guide values: /u/ lip protrusion 0.80 cm vs 0.74 for /o/, vertical lip distance 0.27 cm like /o/'s 0.26) and the thesis's /o/ (§4)"
 mirror: true
 method: min-energy
 transition: {fraction: 0.5}

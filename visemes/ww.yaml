@@ -17,7 +17,7 @@
 name: ww
 phonemes: [w]
 description: "glide /w/: strong rounding, lips forward, a small round opening"
-source: "chosen, after PHONETICS.md (King & Ferragne 2020: /w/ vs neutral protrusion +18.7 %, width -11.9 %, aperture +24.5 %)"
+source: "chosen, after King & Ferragne 2020 (/w/ vs neutral protrusion +18.7 %, width -11.9 %, aperture +24.5 %)"
 mirror: true
 method: min-energy
 stages:

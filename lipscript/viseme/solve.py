@@ -146,5 +146,8 @@ def _solve(face, constraints, methods, keys):
                                       f"non-finite displacements")
                 displacements[i, offset:offset + body.node_count] = field
                 energies[i] += float(result.energy)
-                residuals[i] = max(residuals[i], float(result.residual))
+                targets = constraints[i][body_name]
+                # Measured here from the field itself, not taken from the engine.
+                achieved = field[targets.nodes, targets.dofs]
+                residuals[i] = max(residuals[i], float(np.abs(achieved - targets.values).max()))
     return displacements, energies, residuals

@@ -1,0 +1,188 @@
+"""End to end: scripts compile into videos with exactly the planned frames, and the frames at
+keyframe times are the solved viseme poses; golden frames of the thesis's three words."""
+
+from fractions import Fraction
+from pathlib import Path
+
+import imageio_ffmpeg
+import numpy as np
+import pytest
+from PIL import Image
+
+from lipscript import compile_file, golden
+from lipscript.cli import main
+from lipscript.compiler import animate_script, frame_positions, keyframe_images
+from lipscript.errors import LipscriptError
+from lipscript.language import load_script
+from lipscript.timeline import plan
+from lipscript.viseme import cache
+
+ROOT = Path(__file__).resolve().parent.parent
+SAMPLES = sorted((ROOT / "samples").glob("*.lips"))
+WORDS = [ROOT / "samples" / f"{word}.lips" for word in ("lip", "loop", "lull")]
+GOLDEN_DIR = Path(__file__).resolve().parent / "golden" / "words"
+GOLDEN_SIZE = (320, 160)
+SIZE = (160, 120)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def isolated_cache(tmp_path_factory):
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv(cache.CACHE_ENV, str(tmp_path_factory.mktemp("viseme-cache")))
+        yield
+
+
+def _read_video(path):
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    width, height = meta["size"]
+    frames = [np.frombuffer(f, dtype=np.uint8).reshape(height, width, 3) for f in reader]
+    return meta, frames
+
+
+def test_the_samples_exist():
+    assert {p.stem for p in SAMPLES} >= {"lip", "loop", "lull"}
+
+
+@pytest.mark.parametrize("script", SAMPLES, ids=lambda p: p.stem)
+def test_every_sample_compiles_to_the_planned_frames(script, tmp_path):
+    timeline = plan(load_script(script))
+    output = tmp_path / f"{script.stem}.mp4"
+    result = compile_file(script, output, size=SIZE, quiet=True)
+    assert result.frame_count == timeline.frame_count
+    meta, frames = _read_video(output)
+    assert len(frames) == timeline.frame_count
+    assert meta["size"] == SIZE
+    assert Fraction(meta["fps"]).limit_denominator(1000) == timeline.frame_rate
+    assert [p.name for p in tmp_path.iterdir()] == [output.name]  # no temporary left
+
+
+def test_frames_at_keyframe_times_are_the_solved_poses():
+    scripted = animate_script(ROOT / "samples" / "loop.lips")
+    solved = scripted.solved
+    rest = scripted.face.rest_positions()
+    keyframes = scripted.timeline.keyframes
+    at_keys = scripted.positions([k.time for k in keyframes])
+    states = [k.state for k in keyframes]
+    assert states == [None, "transition", None, "start", "end"]
+    previous = rest
+    for k, keyframe in enumerate(keyframes):
+        if keyframe.state == "transition":
+            fraction = solved.library.visemes[keyframe.viseme].transition_fraction
+            expected = rest + (1 - fraction) * (previous - rest) + fraction * (
+                solved.positions(keyframe.viseme) - rest)
+            np.testing.assert_allclose(at_keys[k], expected, rtol=0, atol=1e-12)
+        else:
+            expected = solved.positions(keyframe.viseme, keyframe.state)
+            assert np.array_equal(at_keys[k], expected)
+        previous = at_keys[k]
+
+
+def test_frame_positions_interpolate_by_eq_24_between_keyframes():
+    script = ROOT / "samples" / "lip.lips"
+    scripted = animate_script(script)
+    first, second = scripted.keyframe_positions()[:2]
+    # lip: l(0.1) i ... at 10 fps; 0.05 s is halfway through the first stage.
+    halfway = frame_positions(script, at=0.05)
+    np.testing.assert_allclose(halfway, 0.5 * first + 0.5 * second, rtol=0, atol=1e-12)
+    assert np.array_equal(frame_positions(script, index=1), second)
+
+
+def test_a_script_starting_at_rest_starts_with_the_undeformed_face():
+    scripted = animate_script(ROOT / "samples" / "hello.lips")
+    assert scripted.timeline.keyframes[0].viseme == "sil"
+    assert np.array_equal(scripted.positions([0])[0], scripted.face.rest_positions())
+
+
+def test_png_frames_at_keyframes_equal_the_keyframe_images(tmp_path):
+    script = ROOT / "samples" / "loop.lips"
+    timeline = plan(load_script(script))
+    folder = tmp_path / "frames"
+    compile_file(script, folder, size=SIZE, view="both", quiet=True)
+    files = sorted(folder.iterdir())
+    assert len(files) == timeline.frame_count
+    images = keyframe_images(script, "both", SIZE)
+    for keyframe, image in zip(timeline.keyframes, images):
+        index = int(keyframe.time * timeline.frame_rate)
+        assert np.array_equal(np.asarray(Image.open(files[index]).convert("RGB")), image)
+
+
+@pytest.mark.parametrize("suffix", [".gif", ".webm"])
+def test_other_sinks_hold_the_planned_frames(suffix, tmp_path):
+    script = ROOT / "samples" / "lip.lips"
+    timeline = plan(load_script(script))
+    output = tmp_path / f"lip{suffix}"
+    compile_file(script, output, size=SIZE, quiet=True)
+    if suffix == ".gif":
+        with Image.open(output) as gif:
+            delays = []
+            for index in range(gif.n_frames):
+                gif.seek(index)
+                delays.append(gif.info["duration"])
+            assert gif.size == SIZE
+        # Identical neighbouring frames are merged with their delays added: the total time
+        # is the plan's.
+        assert sum(delays) == pytest.approx(1000 * timeline.frame_count / timeline.fps, abs=10)
+    else:
+        meta, frames = _read_video(output)
+        assert len(frames) == timeline.frame_count and meta["size"] == SIZE
+
+
+def test_a_fixed_rate_resamples_the_same_timeline(tmp_path):
+    script = ROOT / "samples" / "lull.lips"
+    output = tmp_path / "lull.mp4"
+    result = compile_file(script, output, fps=25, size=SIZE, quiet=True)
+    timeline = plan(load_script(script), fps=25)
+    assert result.frame_count == timeline.frame_count == int(timeline.duration * 25) + 1
+    meta, frames = _read_video(output)
+    assert len(frames) == timeline.frame_count and meta["fps"] == 25
+
+
+def test_smooth_interpolation_passes_through_the_keyframes(tmp_path):
+    linear_script = ROOT / "samples" / "lip.lips"
+    smooth_script = tmp_path / "lip_smooth.lips"
+    smooth_script.write_text("@interp smooth\n" + linear_script.read_text())
+    linear = animate_script(linear_script)
+    smooth = animate_script(smooth_script)
+    times = [k.time for k in linear.timeline.keyframes]
+    assert np.array_equal(smooth.positions(times), linear.positions(times))
+    between = [Fraction(1, 20), Fraction(3, 20)]
+    assert not np.allclose(smooth.positions(between), linear.positions(between))
+    with_option = animate_script(linear_script, interpolation="smooth")
+    assert np.array_equal(with_option.positions(between), smooth.positions(between))
+
+
+def test_an_unknown_interpolation_is_a_user_error(tmp_path):
+    script = tmp_path / "bad.lips"
+    script.write_text("@interp cubic\nl i p\n")
+    with pytest.raises(LipscriptError) as error:
+        animate_script(script)
+    assert str(error.value) == (f"{script}: error: unknown interpolation 'cubic'; use one of "
+                                "linear, smooth")
+
+
+def test_lipc_compile_reports_and_refuses_bad_outputs(tmp_path, capsys):
+    script = ROOT / "samples" / "lip.lips"
+    output = tmp_path / "lip.mp4"
+    assert main(["compile", str(script), "-o", str(output), "--size", "160x120"]) == 0
+    assert capsys.readouterr().out == f"{output}: 4 frames, 160x120, 10 fps, front view\n"
+    assert main(["compile", str(script), "-o", str(tmp_path / "lip.avi")]) == 1
+    assert "unknown output type '.avi'" in capsys.readouterr().err
+    assert main(["compile", str(script), "-o", str(script)]) == 1
+    assert capsys.readouterr().err != ""
+    assert script.read_text().startswith("#")  # the input is intact
+    assert main(["compile", str(tmp_path / "missing.lips"), "-o", str(output)]) == 1
+    assert not list(tmp_path.glob("*.tmp*"))
+
+
+def test_the_three_words_match_their_golden_frames(request, tmp_path):
+    def images(script, view, size):
+        return keyframe_images(script, view, size)
+
+    frames = golden.script_frames(WORDS, view="both", size=GOLDEN_SIZE, images_for=images)
+    assert len(frames) == 4 + 5 + 3  # lip, loop, lull: the thesis's keyframes (§5.2)
+    if request.config.getoption("--update-golden"):
+        golden.update_frames(frames, GOLDEN_DIR)
+    # Raises GoldenMismatch naming every differing frame and its diff image.
+    results = golden.check_frames(frames, GOLDEN_DIR, diff_dir=tmp_path)
+    assert len(results) == len(frames) and all(r.ok for r in results)
