@@ -91,6 +91,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.set_defaults(handler=_cmd_visemes)
 
+    p = sub.add_parser("face", help="write the rest-pose face as a mesh (.obj/.ply/.glb) or a picture (.png)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.obj, OUT.ply, OUT.glb or OUT.png")
+    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar (default: the built-in face)")
+    p.add_argument("--resolution", choices=("coarse", "default", "fine"), default="default",
+                   help="mesh resolution of the built-in face")
+    p.add_argument("--sidecar", action="store_true",
+                   help="write the skin, the tongue and a YAML sidecar that --face reads back")
+    p.add_argument("--view", choices=("front", "side", "both", "three-quarter"), default="front",
+                   help="camera view of a .png")
+    p.add_argument("--size", metavar="WxH", help="picture size of a .png, e.g. 640x480")
+    p.set_defaults(handler=_cmd_face)
+
     return parser
 
 
@@ -179,6 +191,28 @@ def _cmd_visemes(args) -> int:
 
     table = visemes_table()
     print(json.dumps(table, indent=2) if args.json else format_visemes_table(table))
+    return 0
+
+
+# -- the face (issue 4) ------------------------------------------------------------------
+
+
+def _cmd_face(args) -> int:
+    from pathlib import Path
+
+    from .face import default_face, export_face, load_face
+
+    face = load_face(args.face) if args.face else default_face(args.resolution)
+    output = Path(args.output)
+    if output.suffix.lower() == ".png":
+        from .render.renderer import parse_size
+        from .render.still import render_face_png
+
+        written = [render_face_png(face, output, view=args.view, size=parse_size(args.size or "640x480"))]
+    else:
+        written = export_face(face, output, sidecar=args.sidecar)
+    for path in written:
+        print(path)
     return 0
 
 
