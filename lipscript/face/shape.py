@@ -64,7 +64,9 @@ def warp_plane(points: np.ndarray, lower_side: np.ndarray, conf: Conformation) -
     # Widths: multiplicative, each factor 1 at its default and monotone in u.
     mouth_zone = 1.0 / (1.0 + (au / 3.4) ** 8) * _gauss((v / 1.9) ** 2)
     corner_zone = 1.0 / (1.0 + (A.MOUTH_HALF_WIDTH / 3.4) ** 8)
-    mouth = 1.0 + (conf.ratio("mouth_width") - 1.0) / corner_zone * mouth_zone
+    # The corners land where the projected mouth width (x, not arc length) is mouth_width.
+    corner_arc = HEAD_RADIUS * np.arcsin(0.5 * conf.mouth_width / HEAD_RADIUS)
+    mouth = 1.0 + (corner_arc / A.MOUTH_HALF_WIDTH - 1.0) / corner_zone * mouth_zone
     sides = _smoothstep((au - 2.5) / 4.8)
     face = 1.0 + (conf.ratio("face_width") - 1.0) * sides
     lower_face = _smoothstep((0.8 - v) / 3.6)
