@@ -208,6 +208,7 @@ def test_bad_pose_shape_is_a_render_error(synthetic_face):
         ({"background": (0.5, 2.0, 0.0)}, "background colour (0.5, 2.0, 0.0) must be '#rrggbb' "
                                           "or three floats in [0, 1]"),
         ({"size": (1, 100)}, "frame size 1x100 must be between 2x2 and 8192x8192 pixels"),
+        ({"samples": 3}, "multisampling 3 must be 0 (none), 2, 4, 8 or 16"),
     ],
 )
 def test_bad_options_are_render_errors(synthetic_face, kwargs, message):

@@ -85,12 +85,19 @@ class Renderer:
         self.size = check_size(size)
         self.view = check_view(view)
         self.background = parse_color(background)
+        if samples not in (0, 1, 2, 4, 8, 16):
+            raise RenderError(f"multisampling {samples!r} must be 0 (none), 2, 4, 8 or 16")
         self._scene = build_scene(face)
         self._cameras = cameras(self.view, self.size, framing_points(self._all_rest_vertices()))
         self._ctx = create_context()
         try:
             self._setup(int(samples))
-        except Exception:
+        except moderngl.Error as error:
+            renderer = self._ctx.info.get("GL_RENDERER", "this OpenGL driver")
+            self._ctx.release()
+            raise RenderError(f"cannot set up rendering on {renderer}: "
+                              f"{str(error).strip().splitlines()[0]}") from error
+        except BaseException:
             self._ctx.release()
             raise
 
