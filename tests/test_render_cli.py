@@ -32,6 +32,8 @@ def test_frame_writes_a_png(tmp_path, capsys):
         (["--index", "4"], "lip.lips: frame index 4 is outside the script's 4 frames (0 to 3)"),
         (["--at", "0.5"], "lip.lips: time 0.5 s is outside the script's timeline (0 to 0.3 s)"),
         (["--at", "0.1", "--size", "12"], "frame size '12' is not of the form WxH (e.g. 640x480)"),
+        (["--at", "0.1", "-o", "f.jpg"], "f.jpg: pictures are written as PNG; give a name ending "
+                                         "in .png"),
     ],
 )
 def test_frame_errors_are_messages_not_tracebacks(tmp_path, capsys, extra,
@@ -40,6 +42,7 @@ def test_frame_errors_are_messages_not_tracebacks(tmp_path, capsys, extra,
     assert main(["frame", str(SAMPLE), "-o", str(out), *extra]) == 1
     assert capsys.readouterr().err.strip().endswith(message)
     assert not out.exists()
+    assert not list(tmp_path.iterdir())
 
 
 def test_frame_of_a_missing_script(tmp_path, capsys):

@@ -55,9 +55,17 @@ def encode_png(image: np.ndarray) -> bytes:
     return buffer.getvalue()
 
 
+def check_png_path(path) -> Path:
+    """``path`` as a Path, if it names a PNG file; raises RenderError otherwise."""
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        raise RenderError(f"{path}: pictures are written as PNG; give a name ending in .png")
+    return path
+
+
 def write_png(path, image: np.ndarray) -> Path:
     """Write an (H, W, 3) uint8 image to ``path`` atomically; returns the path."""
-    path = Path(path)
+    path = check_png_path(path)
     data = encode_png(image)
     try:
         with atomic_path(path) as temporary:

@@ -6,13 +6,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .images import write_png
+from .images import check_png_path, write_png
 from .renderer import DEFAULT_BACKGROUND, Renderer
 
 
 def render_pose_png(face, positions, path, view="front", size=(640, 480),
                     background=DEFAULT_BACKGROUND, samples=4) -> Path:
     """Render the (N, 3) pose ``positions`` of ``face`` and write it to ``path`` as PNG."""
+    check_png_path(path)
     with Renderer(face, size=size, view=view, background=background, samples=samples) as r:
         image = r.render(np.asarray(positions, dtype=float))
     return write_png(path, image)
@@ -39,6 +40,7 @@ def script_frame_png(script_path, path, at=None, index=None, fps=None, view="fro
     from ..language import load_script
     from ..timeline import plan
 
+    check_png_path(path)
     if (at is None) == (index is None):
         raise LipscriptError("give exactly one of --at SECONDS or --index N")
     script = load_script(script_path)
