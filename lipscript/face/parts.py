@@ -97,12 +97,12 @@ def teeth_row(
     """A row of teeth on an arch: a slab with a front, a back and a biting edge.
 
     ``front`` (3,) is the midline point of the labial surface at the biting edge, cm; the
-    arch curves back along -z (a parabola through the canines) for 4.6 cm of width; the
+    arch curves back along -z (a parabola through the canines) for about 4 cm of width; the
     slab spans heights ``top`` .. ``bottom``; the biting edge is scalloped per tooth.
     """
-    arc = np.linspace(-2.4, 2.4, columns + 1)
+    arc = np.linspace(-2.1, 2.1, columns + 1)
     x = arc * (1.0 - 0.03 * arc**2)
-    depth = 0.19 * arc**2
+    depth = 0.22 * arc**2
     rounding, gap = _tooth_shading(arc)
     rows = 6
     heights = np.linspace(top, bottom, rows + 1)
