@@ -250,3 +250,11 @@ def test_ffmpeg_that_cannot_start_leaves_nothing(tmp_path, monkeypatch):
     with pytest.raises(RenderError, match=r"out\.mp4: cannot start ffmpeg: exec format error"):
         open_sink(tmp_path / "out.mp4", 10, (WIDTH, HEIGHT))
     assert _only(tmp_path) == []
+
+
+def test_a_folder_in_the_way_of_a_file_output_is_an_error(tmp_path):
+    (tmp_path / "out.gif").mkdir()
+    with pytest.raises(RenderError) as error:
+        _write(tmp_path / "out.gif", _frames(2), 10)
+    assert str(error.value) == f"{tmp_path / 'out.gif'}: cannot write: Is a directory"
+    assert _only(tmp_path) == ["out.gif"]

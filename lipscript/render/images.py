@@ -25,15 +25,22 @@ def atomic_path(target, suffix: str = ""):
     directory = target.parent if str(target.parent) else Path(".")
     if not directory.is_dir():
         raise RenderError(f"{target}: folder {directory} does not exist")
-    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".partial{suffix}",
-                                         dir=directory)
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.",
+                                             suffix=f".partial{suffix}", dir=directory)
+    except OSError as error:
+        raise RenderError(f"{target}: cannot write in {directory}: "
+                          f"{error.strerror or error}") from error
     os.close(handle)
     temporary = Path(temporary)
     try:
         yield temporary
         # mkstemp makes the file private; the output gets the usual permissions instead.
         os.chmod(temporary, 0o666 & ~current_umask())
-        os.replace(temporary, target)
+        try:
+            os.replace(temporary, target)
+        except OSError as error:
+            raise RenderError(f"{target}: cannot write: {error.strerror or error}") from error
     except BaseException:
         temporary.unlink(missing_ok=True)
         raise
