@@ -116,7 +116,7 @@ class Factorization:
         if rhs.size == 0:
             return rhs.copy()
         if self.backend == "cholmod":
-            out = np.zeros_like(rhs)
+            out = np.empty_like(rhs)
             self._factor.solve(rhs, out)
             return out
         return self._factor.solve(rhs)

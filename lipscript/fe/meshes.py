@@ -77,3 +77,17 @@ def lumped_surface_load(vertices, triangles, traction) -> np.ndarray:
     share = np.repeat(area / 3.0, 3)
     np.add.at(loads[:, :3], t.ravel(), share[:, None] * np.asarray(traction, dtype=float))
     return loads
+
+
+def graded_dome(divisions: int, radius: float = 10.0, half_width: float = 6.0, grading: float = 1.6):
+    """A face-like curved shell: a spherical cap over [−w, w]², graded denser at the centre.
+
+    Parameter lines follow x = w·sign(s)|s|^grading for s uniform in [−1, 1], so elements
+    near the centre (where a face has its mouth) are smaller. z = 0 at the centre, the cap
+    bulging toward +z like a face toward the viewer. Returns vertices (n, 3), triangles (m, 3).
+    """
+    flat, triangles = rectangle_mesh(2.0, 2.0, divisions, divisions)
+    s = flat[:, :2] - 1.0
+    xy = half_width * np.sign(s) * np.abs(s) ** grading
+    z = np.sqrt(radius**2 - np.sum(xy**2, axis=1)) - radius
+    return np.column_stack([xy, z]), triangles
