@@ -104,11 +104,11 @@ def test_mouth_slit_is_open(face):
     lower_only[list(set(lower) - corners)] = True
     spans = upper_only[face.triangles].any(axis=1) & lower_only[face.triangles].any(axis=1)
     assert not spans.any()
-    # At rest the lips meet visually: a gap of at most 0.03 cm, and never crossed.
+    # At rest the lips meet visually: a gap far below a pixel, and never crossed.
     v = face.vertices
     lm = face.landmarks
     gap = v[lm["inner.0"], 1] - v[lm["inner.11"], 1]
-    assert 0.0 < gap <= 0.03
+    assert 0.0 < gap <= 0.01
     by_x = lambda chain: v[list(chain)][np.argsort(v[list(chain), 0])]
     u, l = by_x(upper), by_x(lower)
     np.testing.assert_allclose(u[:, 0], l[:, 0])

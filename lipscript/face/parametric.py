@@ -88,7 +88,9 @@ def _render_parts(skin: Body, tongue: Body) -> tuple:
     result = []
     for side in ("left", "right"):
         rim = v[list(skin.chains[f"eye.{side}.rim"])]
-        result.append(parts.eyeball(f"eye.{side}", parts.eyeball_centre(rim)))
+        centre = parts.eyeball_centre(rim)
+        result.append(parts.eyeball(f"eye.{side}", centre))
+        result.append(parts.eye_socket(f"eye.{side}.socket", rim, centre))
     lip_front = 0.5 * (v[lm["inner.0"]] + v[lm["inner.11"]])
     upper = parts.teeth_row("teeth.upper", lip_front - (0.0, 0.0, 0.55), top=0.95, bottom=-0.05, edge_is_bottom=True)
     lower = parts.teeth_row("teeth.lower", lip_front - (0.0, 0.0, 0.68), top=0.12, bottom=-1.05, edge_is_bottom=False)

@@ -78,6 +78,26 @@ def eyeball(name: str, centre: np.ndarray, radius: float = EYEBALL_RADIUS, segme
     return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors.astype(float), material="eye")
 
 
+SOCKET = np.array([0.42, 0.22, 0.22])
+
+
+def eye_socket(name: str, rim: np.ndarray, centre: np.ndarray, segments: int = 32) -> RenderPart:
+    """A dark backing behind an eye opening: an ellipse 0.5 cm larger than the opening, at
+    the eyeball's centre depth, so no view through the opening past the ball finds the
+    background."""
+    spread = rim[:, :2] - centre[:2]
+    half_width = np.abs(spread[:, 0]).max() + 0.5
+    half_height = np.abs(spread[:, 1]).max() + 0.5
+    angle = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
+    ring = np.column_stack([centre[0] + half_width * np.cos(angle), centre[1] + half_height * np.sin(angle),
+                            np.full(segments, centre[2])])
+    vertices = np.vstack([centre[None, :], ring])
+    k = np.arange(segments)
+    triangles = np.column_stack([np.zeros(segments, dtype=int), 1 + k, 1 + (k + 1) % segments])
+    colors = np.tile(SOCKET, (len(vertices), 1))
+    return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors, material="cavity")
+
+
 def _tooth_shading(arc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per arc position (cm from the midline): (edge rounding 0..1, gap darkness 0..1)."""
     edges = np.concatenate([[0.0], np.cumsum(TOOTH_WIDTHS)])

@@ -23,6 +23,7 @@ region         young    why
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from . import anatomy as A
 
@@ -49,6 +50,8 @@ LIP_INNER = np.array([0.58, 0.25, 0.27])
 BROW = np.array([0.33, 0.23, 0.17])
 NOSTRIL = np.array([0.42, 0.26, 0.22])
 CHEEK = np.array([0.88, 0.58, 0.52])
+#: Width of the soft edge of the lip colour outside the vermilion border, cm.
+BORDER_BLEND = 0.3
 
 #: Distinct tints per region for the export (``region_colors``).
 REGION_TINTS = {
@@ -117,11 +120,19 @@ def render_colors(points: np.ndarray, lower_side: np.ndarray) -> np.ndarray:
     colors += 0.8 * brow[:, None] * (BROW - colors)
     nostril = np.exp(-(((au - 0.55) / 0.33) ** 2) - ((v - (A.NOSE_TIP - 0.32)) / 0.16) ** 2)
     colors += 0.8 * nostril[:, None] * (NOSTRIL - colors)
-    # The vermilion, border nodes included, shading to a darker inner edge.
+    # The vermilion, shading to a darker inner edge, with a soft edge outside the border:
+    # the lip tint falls off linearly with the distance to the border over BORDER_BLEND cm,
+    # so the colour's mid-line runs parallel to the border whatever the triangles' shapes.
     inside = (au <= A.MOUTH_HALF_WIDTH + 1e-9) & (v <= A.upper_border_height(u) + 1e-9)
     inside &= v >= A.lower_border_height(u) - 1e-9
-    inner = np.where(lower_side | (v < 0), v / np.minimum(A.lower_border_height(u), -1e-9), v / np.maximum(A.upper_border_height(u), 1e-9))
+    inner = np.where(lower_side | (v < 0), v / np.minimum(A.lower_border_height(u), -1e-9),
+                     v / np.maximum(A.upper_border_height(u), 1e-9))
     wet = np.clip(1.0 - inner / 0.3, 0.0, 1.0)[:, None]
     lip = LIP + wet * (LIP_INNER - LIP)
-    colors[inside] = lip[inside]
+    # The +u half of the border suffices for |u| (and keeps the colours exactly symmetric).
+    s = np.linspace(0.0, A.MOUTH_HALF_WIDTH, 400)
+    border = np.vstack([np.column_stack([s, A.upper_border_height(s)]), np.column_stack([s, A.lower_border_height(s)])])
+    distance, _ = cKDTree(border).query(np.column_stack([au, v]))
+    tint = np.where(inside, 1.0, np.clip(1.0 - distance / BORDER_BLEND, 0.0, 1.0))[:, None]
+    colors = colors + tint * (lip - colors)
     return np.clip(colors, 0.0, 1.0)

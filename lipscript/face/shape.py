@@ -28,9 +28,9 @@ from .conformation import Conformation
 
 #: Radius of the head's base cylinder, cm (choice: an average head seen from above).
 HEAD_RADIUS = 7.8
-#: The slit's vertical gap at the midline at rest, cm: below a pixel in a normal frame, so
+#: The slit's vertical gap at the midline at rest, cm: far below a pixel in any frame, so
 #: the lips look closed, but the inner edges are distinct (0 at the corners).
-SLIT_GAP = 0.02
+SLIT_GAP = 0.005
 #: How far the inner lip edges curl back (-z) at rest, cm.
 LIP_CURL = 0.16
 
