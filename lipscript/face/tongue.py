@@ -73,9 +73,8 @@ def build_tongue(tip: np.ndarray, resolution: str, support: str = "root") -> Bod
     flip = column % 2 == 1
     tri1 = np.where(flip[:, None], np.column_stack([a, b, e]), np.column_stack([a, b, c]))
     tri2 = np.where(flip[:, None], np.column_stack([b, c, e]), np.column_stack([a, c, e]))
+    # With s across (+x) and d back (-z), (a, b, c) runs counter-clockwise seen from +y.
     half_tris = np.vstack([tri1, tri2])
-    # Seen from above (+y) the grid's (s, d) order is clockwise; flip to face up.
-    half_tris = half_tris[:, [0, 2, 1]]
 
     on_mid = s == 0.0
     n_half = len(half)

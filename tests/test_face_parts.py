@@ -1,0 +1,148 @@
+"""The tongue body and the render-only parts: placement, bindings, an open mouth never shows
+the background."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lipscript.face import default_face
+from lipscript.face.quality import mesh_topology
+from lipscript.face.tongue import TONGUE_LENGTH, TONGUE_WIDTH
+
+
+@pytest.fixture(scope="module")
+def face():
+    return default_face("default")
+
+
+def _inside_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """Even-odd rule: (k,) bool, points (k, 2) inside the closed polygon (p, 2)."""
+    x, y = points[:, 0][:, None], points[:, 1][:, None]
+    x0, y0 = polygon[:, 0][None, :], polygon[:, 1][None, :]
+    x1, y1 = np.roll(polygon[:, 0], -1)[None, :], np.roll(polygon[:, 1], -1)[None, :]
+    crosses = ((y0 > y) != (y1 > y)) & (x < x0 + (y - y0) * (x1 - x0) / np.where(y1 == y0, 1e-300, y1 - y0))
+    return crosses.sum(axis=1) % 2 == 1
+
+
+def _covered(points: np.ndarray, vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """(k,) bool: the front-view (x, y) points lie in some triangle's projection."""
+    p = vertices[triangles][:, :, :2]
+    a, b, c = p[:, 0][None], p[:, 1][None], p[:, 2][None]
+    q = points[:, None, :]
+    def side(u, v, w):
+        return (v[..., 0] - u[..., 0]) * (w[..., 1] - u[..., 1]) - (v[..., 1] - u[..., 1]) * (w[..., 0] - u[..., 0])
+    s1, s2, s3 = side(a, b, q), side(b, c, q), side(c, a, q)
+    inside = ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
+    return inside.any(axis=1)
+
+
+def test_parts_present_with_materials(face):
+    materials = {part.name: part.material for part in face.parts}
+    assert materials == {
+        "eye.left": "eye", "eye.left.socket": "cavity", "eye.right": "eye", "eye.right.socket": "cavity",
+        "teeth.upper": "teeth", "teeth.lower": "teeth", "mouth.cavity": "cavity",
+    }
+    for part in face.parts:
+        assert part.vertices.shape[1] == 3 and part.colors.shape == part.vertices.shape
+        assert part.triangles.max() < len(part.vertices)
+        assert np.all((part.colors >= 0) & (part.colors <= 1))
+        if part.binding is not None:
+            assert part.binding.shape == (len(part.vertices), face.node_count)
+
+
+def test_eyeballs_sit_in_the_openings_looking_forward(face):
+    parts = {part.name: part for part in face.parts}
+    for side, sign in (("left", -1.0), ("right", 1.0)):
+        eye = parts[f"eye.{side}"]
+        rim = face.vertices[list(face.skin.chains[f"eye.{side}.rim"])]
+        centre = eye.vertices.mean(axis=0)
+        assert np.sign(centre[0]) == sign and eye.binding is None
+        np.testing.assert_allclose(centre[:2], rim[:, :2].mean(axis=0), atol=0.05)
+        assert centre[2] < rim[:, 2].min()  # the ball is behind its lids
+        front = eye.vertices[np.argmax(eye.vertices[:, 2])]
+        assert abs(front[2] - rim[:, 2].mean()) < 0.5  # but fills the opening
+        assert eye.colors[np.argmax(eye.vertices[:, 2])].max() < 0.1  # the pupil looks ahead
+        assert eye.colors.max(axis=1).max() > 0.85  # and the sclera is white
+        # Looking straight in through the opening finds the ball or the socket, never beyond.
+        inside = rim[:, :2].mean(axis=0) + 0.9 * (rim[:, :2] - rim[:, :2].mean(axis=0))
+        socket = parts[f"eye.{side}.socket"]
+        hit = _covered(inside, eye.vertices, eye.triangles) | _covered(inside, socket.vertices, socket.triangles)
+        assert hit.all()
+    box_centre = lambda part: 0.5 * (part.vertices.min(axis=0) + part.vertices.max(axis=0))
+    left, right = box_centre(parts["eye.left"]), box_centre(parts["eye.right"])
+    np.testing.assert_allclose(left * (-1.0, 1.0, 1.0), right, atol=1e-12)
+
+
+def test_teeth_behind_the_lips_upper_fixed_lower_on_the_chin(face):
+    parts = {part.name: part for part in face.parts}
+    upper, lower = parts["teeth.upper"], parts["teeth.lower"]
+    lm = face.landmarks
+    lips_z = min(face.vertices[lm["inner.0"], 2], face.vertices[lm["inner.11"], 2])
+    assert upper.binding is None
+    assert upper.vertices[:, 2].max() < lips_z - 0.3
+    assert lower.vertices[:, 2].max() < upper.vertices[:, 2].max()  # overjet
+    binding = lower.binding.toarray()
+    np.testing.assert_allclose(binding.sum(axis=1), 1.0)
+    columns = set(np.flatnonzero(binding.any(axis=0)).tolist())
+    assert columns == {lm["chin.0"], lm["chin.1"], lm["chin.2"]}
+    # A jaw drop of 1 cm at the chin takes the lower teeth down 1 cm; the upper stay.
+    displacement = np.zeros((face.node_count, 3))
+    displacement[list(face.skin.chains["chin.midline"]), 1] = -1.0
+    moved = lower.vertices + lower.binding @ displacement
+    np.testing.assert_allclose(moved - lower.vertices, np.tile([0.0, -1.0, 0.0], (len(moved), 1)))
+
+
+def test_cavity_hidden_at_rest_and_shows_through_an_opened_mouth(face):
+    cavity = {part.name: part for part in face.parts}["mouth.cavity"]
+    lm = face.landmarks
+    # At rest the rim sits behind the skin node it follows.
+    rim = cavity.binding[: cavity.binding.shape[0]].toarray()
+    rows = np.flatnonzero(np.isclose(rim.max(axis=1), 1.0))
+    nodes = rim[rows].argmax(axis=1)
+    np.testing.assert_allclose(cavity.vertices[rows, 2], face.vertices[nodes, 2] - 0.3)
+    # Open the mouth: the lower lip and chin down 1 cm (a jaw drop), the cavity follows.
+    displacement = np.zeros((face.node_count, 3))
+    v = face.vertices
+    below = np.clip(-v[:, 1] / 0.6, 0.0, 1.0) * np.exp(-((v[:, 0] / 3.0) ** 2))
+    lower_edge = np.array(face.skin.chains["lip.lower_inner"][1:-1])
+    below[lower_edge] = 1.0 - (v[lower_edge, 0] / v[:, 0].max()) ** 2
+    below[: face.skin.node_count][face.fixed[:, 1]] = 0.0
+    displacement[: face.skin.node_count, 1] = -1.0 * below[: face.skin.node_count]
+    moved = cavity.vertices + cavity.binding @ displacement
+    opening = np.vstack([v[list(face.skin.chains["lip.upper_inner"])],
+                         (v + displacement[: face.skin.node_count])[list(face.skin.chains["lip.lower_inner"])][::-1]])
+    assert opening[:, 1].max() - opening[:, 1].min() > 0.9
+    grid = np.stack(np.meshgrid(np.linspace(-2.2, 2.2, 45), np.linspace(-1.2, 0.1, 27)), axis=-1).reshape(-1, 2)
+    inside = grid[_inside_polygon(grid, opening[:, :2])]
+    assert len(inside) > 100
+    assert _covered(inside, moved, cavity.triangles).all()
+    # ... and lies behind the lips there, so what shows is the dark cavity (or teeth, tongue).
+    seen = _inside_polygon(moved[:, :2], opening[:, :2])
+    assert seen.sum() > 20
+    assert moved[seen, 2].max() < min(v[lm["inner.0"], 2], v[lm["inner.11"], 2]) - 0.3
+
+
+def test_tongue_body(face):
+    tongue = face.tongue
+    v = tongue.vertices
+    assert set(tongue.landmarks) == {"tongue.tip", "tongue.blade", "tongue.dorsum", "tongue.back"}
+    assert set(tongue.chains) >= {"tongue.front", "tongue.rear"}
+    assert set(tongue.regions) == {"tongue.front", "tongue.rear"}
+    assert tongue.chains["tongue.front"][-1] == tongue.chains["tongue.rear"][0]
+    assert np.ptp(v[:, 0]) == pytest.approx(TONGUE_WIDTH, abs=1e-9)
+    assert np.ptp(v[:, 2]) == pytest.approx(TONGUE_LENGTH, abs=1e-9)
+    np.testing.assert_array_equal(v[tongue.mirror], v * (-1.0, 1.0, 1.0))
+    topology = mesh_topology(tongue.triangles, tongue.node_count)
+    assert topology.non_manifold_edges == 0 and topology.inconsistent_edges == 0 and topology.boundary_loops == 1
+    p = v[tongue.triangles]
+    normals = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    assert np.mean(normals[:, 1] > 0) > 0.9  # the upper surface faces up
+    # The tip lies just behind the lower incisors, inside the mouth, below the slit.
+    lower = {part.name: part for part in face.parts}["teeth.lower"]
+    tip = v[tongue.landmarks["tongue.tip"]]
+    assert lower.vertices[:, 2].min() - 1.0 < tip[2] < lower.vertices[:, 2].max()
+    assert tip[1] < face.vertices[face.landmarks["inner.11"], 1]
+    young = {name: set(tongue.young[np.asarray(t)].tolist()) for name, t in tongue.regions.items()}
+    assert young == {"tongue.front": {100.0}, "tongue.rear": {300.0}}
+    assert not tongue.fixed[tongue.landmarks["tongue.tip"]].any()
