@@ -2,6 +2,9 @@
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation
 
 from lipscript.fe import element_stiffness, element_stiffness_batch
@@ -179,3 +182,23 @@ def test_local_frame_is_the_thesis_frame():
     np.testing.assert_allclose(back[..., :2], planar, atol=1e-14)
     np.testing.assert_allclose(back[..., 2], 0.0, atol=1e-14)
     np.testing.assert_allclose(area, 0.5 * planar[:, 1, 0] * planar[:, 2, 1], rtol=1e-14)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    points=arrays(np.float64, (3, 3), elements=st.floats(-10.0, 10.0, allow_nan=False)),
+    young=st.floats(1.0, 1e4),
+    poisson=st.floats(0.0, 0.45),
+    thickness=st.floats(0.01, 1.0),
+)
+def test_any_reasonable_triangle_is_symmetric_semidefinite_and_rigid_force_free(
+    points, young, poisson, thickness
+):
+    edges = points[[1, 2, 0]] - points
+    area = 0.5 * np.linalg.norm(np.cross(edges[0], -edges[2]))
+    assume(area > 0.05 * np.max(np.sum(edges**2, axis=1)))
+    stiffness = element_stiffness(points, young, poisson, thickness)
+    scale = np.abs(stiffness).max()
+    assert np.allclose(stiffness, stiffness.T, rtol=0, atol=1e-14 * scale)
+    assert np.linalg.eigvalsh(stiffness).min() > -1e-10 * scale
+    assert np.abs(stiffness @ rigid_modes(points)).max() < 1e-10 * scale * max(1.0, np.abs(points).max())

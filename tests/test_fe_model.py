@@ -191,3 +191,13 @@ def test_wrong_shapes_of_loads_and_supports_are_reported():
     loads[4, 2] = np.inf
     with pytest.raises(SolverError, match=r"^load at node 4 DOF w is not finite$"):
         model.solve(loads, clamped_edge(model))
+
+
+def test_same_inputs_give_identical_fields():
+    fixed = clamped_edge(curved_model())
+    loads = np.zeros((25, 6))
+    loads[24, 2] = 1.0
+    first = curved_model().control([24, 19], ["w", "u"], [0.1, -0.05], fixed)
+    second = curved_model().control([24, 19], ["w", "u"], [0.1, -0.05], fixed)
+    assert first.displacement.tobytes() == second.displacement.tobytes()
+    assert curved_model().solve(loads, fixed).tobytes() == curved_model().solve(loads, fixed).tobytes()
