@@ -19,14 +19,25 @@ def element_dof_indices(triangles: np.ndarray) -> np.ndarray:
 def assemble(element_matrices: np.ndarray, triangles: np.ndarray, node_count: int) -> sp.csr_matrix:
     """Scatter-add element matrices (m, 18, 18) into the global (6n, 6n) CSR stiffness.
 
-    Filled as COO triplets in one shot; the CSR conversion sums the duplicates.
+    Summed as 6 x 6 node blocks: the 9m node pairs are sorted once and their blocks added
+    with one ``reduceat``, then the block-sparse matrix is expanded to CSR. This is the COO
+    sum with a 36-fold smaller sort.
     """
-    dofs = element_dof_indices(triangles)
-    rows = np.repeat(dofs, 18, axis=1).ravel()
-    cols = np.tile(dofs, (1, 18)).ravel()
+    nodes = np.asarray(triangles, dtype=np.int64)
+    m = nodes.shape[0]
+    block_rows = np.repeat(nodes, 3, axis=1).ravel()
+    block_cols = np.tile(nodes, (1, 3)).ravel()
+    keys = block_rows * node_count + block_cols
+    order = np.argsort(keys, kind="stable")
+    sorted_keys = keys[order]
+    starts = np.flatnonzero(np.r_[True, sorted_keys[1:] != sorted_keys[:-1]])
+    blocks = element_matrices.reshape(m, 3, 6, 3, 6).transpose(0, 1, 3, 2, 4).reshape(9 * m, 6, 6)
+    summed = np.add.reduceat(blocks[order], starts, axis=0)
+    unique_keys = sorted_keys[starts]
+    row_of_block, col_of_block = np.divmod(unique_keys, node_count)
+    indptr = np.searchsorted(row_of_block, np.arange(node_count + 1))
     size = DOFS_PER_NODE * node_count
-    matrix = sp.coo_matrix((element_matrices.ravel(), (rows, cols)), shape=(size, size))
-    return matrix.tocsr()
+    return sp.bsr_matrix((summed, col_of_block, indptr), shape=(size, size)).tocsr()
 
 
 def id_array(fixed: np.ndarray) -> np.ndarray:

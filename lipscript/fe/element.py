@@ -249,11 +249,9 @@ def element_stiffness_batch(
     local = local_stiffness_batch(planar, area, young, float(poisson), thickness, drilling)
     # Translations and rotations transform alike (both are vectors under proper rotations),
     # so T is six copies of the 3 x 3 frame rotation.
-    transform = np.zeros((m, 6, 3, 6, 3))
-    block = np.arange(6)
-    transform[:, block, :, block, :] = rotation[None]
-    transform = transform.reshape(m, 18, 18)
-    glob = np.swapaxes(transform, 1, 2) @ local @ transform
+    glob = np.einsum(
+        "mpi,mapbq,mqj->maibj", rotation, local.reshape(m, 6, 3, 6, 3), rotation, optimize=True
+    ).reshape(m, 18, 18)
     return 0.5 * (glob + np.swapaxes(glob, 1, 2))
 
 
