@@ -27,7 +27,7 @@ class Parameter:
 
 #: The conformation parameters, in the order ``docs/face.md`` lists them.
 PARAMETERS: dict[str, Parameter] = {
-    "face_width": Parameter(13.2, 11.5, 15.0, "cm", "width of the face mask across the cheekbones"),
+    "face_width": Parameter(13.2, 12.0, 14.5, "cm", "width of the face mask (its widest point, at the temples)"),
     "face_height": Parameter(14.3, 12.5, 16.0, "cm", "top of the mask (forehead) to the chin bottom"),
     "jaw_width": Parameter(10.6, 8.8, 12.4, "cm", "width of the lower face at the jaw angles"),
     "chin_length": Parameter(3.3, 2.6, 4.2, "cm", "bottom of the lower lip to the chin bottom"),
@@ -36,7 +36,7 @@ PARAMETERS: dict[str, Parameter] = {
     "upper_lip_thickness": Parameter(1.0, 0.7, 1.3, "cm", "height of the upper vermilion at the midline"),
     "lower_lip_thickness": Parameter(0.98, 0.7, 1.3, "cm", "height of the lower vermilion at the midline"),
     "lip_protrusion": Parameter(0.45, 0.2, 0.8, "cm", "how far the vermilion bulges out of the skin"),
-    "nose_length": Parameter(2.9, 2.3, 3.6, "cm", "eye line to the nose tip, vertically"),
+    "nose_length": Parameter(2.9, 2.5, 3.05, "cm", "eye line to the nose tip, vertically"),
     "nose_width": Parameter(3.4, 2.8, 4.2, "cm", "width across the nostril wings (alae)"),
     "nose_projection": Parameter(2.3, 1.6, 3.0, "cm", "how far the nose tip stands out of the face"),
     "cheek_fullness": Parameter(1.0, 0.0, 2.0, "ratio", "fullness of the cheeks (0 hollow, 2 round)"),

@@ -24,7 +24,7 @@ import scipy.sparse as sp
 from scipy.interpolate import PchipInterpolator
 
 from . import anatomy as A
-from .conformation import Conformation
+from .conformation import PARAMETERS, Conformation
 
 #: Radius of the head's base cylinder, cm (choice: an average head seen from above).
 HEAD_RADIUS = 7.8
@@ -67,8 +67,12 @@ def warp_plane(points: np.ndarray, lower_side: np.ndarray, conf: Conformation) -
     # The corners land where the projected mouth width (x, not arc length) is mouth_width.
     corner_arc = HEAD_RADIUS * np.arcsin(0.5 * conf.mouth_width / HEAD_RADIUS)
     mouth = 1.0 + (corner_arc / A.MOUTH_HALF_WIDTH - 1.0) / corner_zone * mouth_zone
+    # The widest point of the mask (u about 7.85) lands where the projected width is
+    # face_width; the scaling fades out toward the mouth and nose.
     sides = _smoothstep((au - 2.5) / 4.8)
-    face = 1.0 + (conf.ratio("face_width") - 1.0) * sides
+    default_width = PARAMETERS["face_width"].default
+    widen = np.arcsin(0.5 * conf.face_width / HEAD_RADIUS) / np.arcsin(0.5 * default_width / HEAD_RADIUS)
+    face = 1.0 + (widen - 1.0) * sides
     lower_face = _smoothstep((0.8 - v) / 3.6)
     jaw = 1.0 + (conf.ratio("jaw_width") - 1.0) * lower_face * _smoothstep((au - 1.0) / 5.0)
     u_new = u * mouth * face * jaw
