@@ -173,9 +173,14 @@ def compile_file(path, output, fps=None, size=None, view=None, face=None, backgr
 
 
 def _frames(renderer, scripted: ScriptAnimation, times):
+    """Rendered frames at ``times``; a pose equal to the previous one (a hold) reuses its
+    image instead of drawing it again (rendering is deterministic)."""
+    previous_pose, previous_image = None, None
     for start in range(0, len(times), FRAME_CHUNK):
         for positions in scripted.positions(times[start:start + FRAME_CHUNK]):
-            yield renderer.render(positions)
+            if previous_pose is None or not np.array_equal(positions, previous_pose):
+                previous_pose, previous_image = positions, renderer.render(positions)
+            yield previous_image
 
 
 def frame_positions(script_path, face=None, at=None, index=None, fps=None,

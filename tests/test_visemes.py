@@ -139,11 +139,15 @@ def test_the_lips_never_pass_through_each_other(face, solved):
         assert gap.min() > -0.1, (name, state, gap.min())
 
 
-def test_plosive_closure_then_release(shapes):
+def test_plosive_closure_then_release(face, solved, shapes):
     start, end, rest = shapes["PP.start"], shapes["PP.end"], shapes["sil"]
-    assert start.opening == pytest.approx(0.0, abs=1e-9)  # pressed: the slit closes
-    assert rest.opening > 0.0
-    assert end.opening > 0.25  # released
+    # Pressed: the slit stays shut as at rest while the jaw drops and the vermilion is
+    # squeezed toward it (both outer borders move toward the slit).
+    assert start.opening == pytest.approx(rest.opening, abs=1e-9)
+    field = solved.displacement("p", "start")
+    assert field[face.landmarks["chin.0"], 1] < -0.1
+    assert field[face.landmarks["outer.0"], 1] < 0 < field[face.landmarks["outer.10"], 1]
+    assert end.opening > rest.opening + 0.25  # released
     assert 0.0 < start.protrusion < 0.15 and 0.0 < end.protrusion < 0.15
 
 

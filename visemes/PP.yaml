@@ -1,6 +1,6 @@
-# /p/ /b/ /m/: the base shape and the start state are the closure: the inner lip edges meet
-# (each moves 0.03 cm, closing the face's 0.06 cm rest slit exactly: opening 0) while the jaw
-# opens slightly (J = 0.12), so the lips are pressed,
+# /p/ /b/ /m/: the base shape and the start state are the closure: the inner lip edges stay
+# where they are at rest, together (their y held at 0), while the jaw opens slightly
+# (J = 0.12), so the lips are pressed,
 # their vermilion compressed (the outer borders move 0.06 cm toward the slit) and a little
 # forward (0.07 cm, the MRI model's bilabial protrusion). The end state is the release: the
 # lips parted (~0.3 cm) and slightly forward, the jaw a little more open.
@@ -36,18 +36,18 @@ stages:
     outer.9: [0, 0.058, 0.068]
     outer.10: [~, 0.06, 0.07]
   inner:
-    inner.0: [~, -0.03, 0.07]
-    inner.1: [0, -0.029, 0.069]
-    inner.2: [0, -0.028, 0.066]
-    inner.3: [0, -0.024, 0.061]
-    inner.4: [0, -0.02, 0.054]
-    inner.5: [0, -0.015, 0.044]
-    inner.6: [0, -0.008, 0.033]
+    inner.0: [~, 0, 0.07]
+    inner.1: [0, 0, 0.069]
+    inner.2: [0, 0, 0.066]
+    inner.3: [0, 0, 0.061]
+    inner.4: [0, 0, 0.054]
+    inner.5: [0, 0, 0.044]
+    inner.6: [0, 0, 0.033]
     inner.7: [0, 0, 0.02]
-    inner.8: [0, 0.013, 0.042]
-    inner.9: [0, 0.022, 0.058]
-    inner.10: [0, 0.028, 0.067]
-    inner.11: [~, 0.03, 0.07]
+    inner.8: [0, 0, 0.042]
+    inner.9: [0, 0, 0.058]
+    inner.10: [0, 0, 0.067]
+    inner.11: [~, 0, 0.07]
   chin:
     chin.0: [~, -0.12, ~]
     chin.1: [~, ~, -0.011]

@@ -92,7 +92,11 @@ class Viseme:
         return self.poses[state]
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+#: libyaml's parser when PyYAML was built with it (ten times faster: start-up matters).
+_BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _UniqueKeyLoader(_BaseLoader):
     """A safe loader that rejects a mapping key given twice (PyYAML keeps the last one
     silently, which would hide a conflicting constraint)."""
 
@@ -105,7 +109,7 @@ def _construct_unique_mapping(loader, node, deep=False):
             mark = key_node.start_mark
             raise _DuplicateKey(key, mark.line + 1, seen[key])
         seen[key] = key_node.start_mark.line + 1
-    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+    return _BaseLoader.construct_mapping(loader, node, deep=deep)
 
 
 class _DuplicateKey(Exception):
