@@ -85,6 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("solve", help="solve one viseme on the face and measure the lips")
     p.add_argument("name", metavar="NAME", help="a viseme class or phoneme, e.g. oh, u, p.start")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("--method", choices=("min-force", "min-energy"),
+                   help="solve with this method instead of the viseme file's")
     p.set_defaults(handler=_cmd_solve)
 
     p = sub.add_parser("visemes", help="list the viseme classes and the phonemes they serve")
@@ -179,7 +181,7 @@ def _cmd_solve(args) -> int:
 
     from .viseme.report import format_solve_report, solve_report
 
-    report = solve_report(args.name)
+    report = solve_report(args.name, method=args.method)
     print(json.dumps(report, indent=2) if args.json else format_solve_report(report))
     return 0
 

@@ -250,6 +250,21 @@ def test_lipc_solve_reports_the_measures(face, solved, capsys):
     assert "opening" in text and "width" in text and "protrusion" in text
 
 
+def test_min_energy_is_the_least_strain_energy_field_meeting_the_targets(capsys):
+    reports = {}
+    for method in ("min-force", "min-energy"):
+        assert main(["solve", "o", "--json", "--method", method]) == 0
+        reports[method] = json.loads(capsys.readouterr().out)
+    force, energy = reports["min-force"], reports["min-energy"]
+    assert force["method"] == "min-force" and not force["cached"]
+    assert force["residual"] < 1e-8 and energy["residual"] < 1e-8
+    assert energy["energy"] < force["energy"]
+    # The targets fix the mouth corners, so both methods give the same width.
+    assert force["width"] == pytest.approx(energy["width"], abs=1e-9)
+    # min-force spreads loads everywhere: some untargeted node moves further than any target.
+    assert force["largest"] > energy["largest"]
+
+
 def test_lipc_solve_names_an_unknown_viseme(capsys):
     assert main(["solve", "pp"]) == 1
     assert capsys.readouterr().err.startswith("unknown viseme or phoneme 'pp' (did you mean")

@@ -5,14 +5,18 @@ from __future__ import annotations
 from .library import Library
 
 
-def solve_report(name: str, face=None, library: Library | None = None) -> dict:
+def solve_report(name: str, face=None, library: Library | None = None, method=None) -> dict:
     """The report of one pose: ``name`` a viseme class or phoneme symbol, optionally with a
     state (``p.start``). Lengths in cm: ``residual`` (max |achieved − target| over the
-    prescribed DOFs), ``opening``, ``width``, ``protrusion`` (lipscript.measure); ``energy``
-    the strain energy ½DᵀKD; the same three measures of the rest face under ``rest``."""
+    prescribed DOFs), ``opening``, ``width``, ``protrusion`` (lipscript.measure),
+    ``largest`` (the largest node translation); ``energy`` the strain energy ½DᵀKD; the
+    three lip measures of the rest face under ``rest``. ``method`` solves the pose alone with
+    that method instead of the file's (uncached)."""
+    import numpy as np
+
     from ..measure import lip_shape
     from .library import load_library
-    from .solve import solve_library
+    from .solve import solve_library, solve_pose
 
     if face is None:
         from ..face import default_face
@@ -20,22 +24,30 @@ def solve_report(name: str, face=None, library: Library | None = None) -> dict:
         face = default_face()
     library = library if library is not None else load_library()
     viseme, state = library.resolve(name)
-    solved = solve_library(face, library)
-    row = solved.index(viseme.name, state)
-    shape = lip_shape(face, solved.positions(viseme.name, state))
+    if method is None or method == viseme.method:
+        solved = solve_library(face, library)
+        row = solved.index(viseme.name, state)
+        field = solved.displacements[row]
+        energy, residual = float(solved.energies[row]), float(solved.residuals[row])
+        count, cached = int(solved.target_counts[row]), solved.from_cache
+    else:
+        field, energy, residual, count = solve_pose(face, viseme, state, method)
+        cached = False
+    shape = lip_shape(face, face.rest_positions() + field[:, :3])
     rest = lip_shape(face, face.rest_positions())
     return {
         "name": name,
         "viseme": viseme.name,
         "state": state,
-        "method": viseme.method,
-        "constraints": int(solved.target_counts[row]),
-        "residual": float(solved.residuals[row]),
-        "energy": float(solved.energies[row]),
+        "method": method or viseme.method,
+        "constraints": count,
+        "residual": residual,
+        "energy": energy,
         **shape.as_dict(),
+        "largest": float(np.linalg.norm(field[:, :3], axis=1).max()),
         "rest": rest.as_dict(),
         "source": viseme.source,
-        "cached": solved.from_cache,
+        "cached": cached,
     }
 
 
@@ -52,6 +64,7 @@ def format_solve_report(report: dict) -> str:
         f"  opening     {report['opening']:.3f} cm   (rest {rest['opening']:.3f})",
         f"  width       {report['width']:.3f} cm   (rest {rest['width']:.3f})",
         f"  protrusion  {report['protrusion']:.3f} cm",
+        f"  largest     {report['largest']:.3f} cm   (node translation)",
         f"  source      {report['source']}",
     ]
     return "\n".join(lines)

@@ -99,6 +99,19 @@ def solve_library(face, library: Library, use_cache: bool = True) -> SolvedLibra
     return SolvedLibrary(library, face, keys, displacements, energies, residuals, counts)
 
 
+def solve_pose(face, viseme, state=None, method=None):
+    """One pose of ``viseme`` solved alone, uncached, with ``method`` overriding the file's.
+
+    Returns (displacement (N, 6), energy, residual cm, prescribed DOF count); for comparing
+    the solve methods on one viseme (``lipc solve NAME --method ...``).
+    """
+    constraints = pose_constraints(viseme, state, face)
+    count = constraints["skin"].count + constraints["tongue"].count
+    key = (viseme.name, state)
+    fields, energies, residuals = _solve(face, [constraints], [method or viseme.method], [key])
+    return fields[0], float(energies[0]), float(residuals[0]), count
+
+
 def _label(key) -> str:
     name, state = key
     return name if state is None else f"{name}.{state}"
