@@ -179,6 +179,8 @@ def test_bad_materials_are_reported():
     young[5] = -1.0
     with pytest.raises(SolverError, match=r"^triangle 5: young must be positive and finite, got -1.0$"):
         ShellModel(vertices, triangles, 0.1, young, 0.3)
+    with pytest.raises(SolverError, match=r"^young must be one number or one per triangle \(32\), got shape \(31,\)$"):
+        ShellModel(vertices, triangles, 0.1, young[:31], 0.3)
     with pytest.raises(SolverError, match=r"^poisson must lie in \(-1, 0.5\), got 0.5$"):
         ShellModel(vertices, triangles, 0.1, 100.0, 0.5)
 

@@ -51,19 +51,18 @@ class ShellModel:
         self.poisson = float(poisson)
         self.drilling = float(drilling)
         self.solver = solver
-        m = self.triangles.shape[0] if self.triangles.ndim == 2 else 0
-        self.young = _readonly(np.broadcast_to(np.asarray(young, dtype=float), (m,)).copy())
-        self.thickness = _readonly(
-            np.broadcast_to(np.asarray(thickness, dtype=float), (m,)).copy()
-        )
-        self._validate()
+        self._validate_mesh()
+        m = self.triangles.shape[0]
+        self.young = _per_triangle("young", young, m)
+        self.thickness = _per_triangle("thickness", thickness, m)
+        self._validate_materials()
         self.triangles = _readonly(self.triangles.astype(np.int64))
         self._stiffness = None
         self._factorizations: dict[bytes, tuple[np.ndarray, Factorization, sp.csr_matrix]] = {}
 
     # -- construction ------------------------------------------------------------------
 
-    def _validate(self) -> None:
+    def _validate_mesh(self) -> None:
         v, t = self.vertices, self.triangles
         if v.ndim != 2 or v.shape[1] != 3 or v.shape[0] == 0:
             raise SolverError(f"vertices must be an (n, 3) array, got shape {v.shape}")
@@ -86,6 +85,8 @@ class ShellModel:
         if degenerate.size:
             e = degenerate[0]
             raise SolverError(f"triangle {e} (nodes {t[e].tolist()}) is degenerate (zero area)")
+
+    def _validate_materials(self) -> None:
         for name, values in (("young", self.young), ("thickness", self.thickness)):
             bad = np.flatnonzero(~(np.isfinite(values) & (values > 0)))
             if bad.size:
@@ -223,6 +224,18 @@ class _LazyLabels:
 
     def __getitem__(self, index) -> str:
         return dof_label(self._free[int(index)])
+
+
+def _per_triangle(name: str, value, count: int) -> np.ndarray:
+    """A scalar or (m,) material value as a read-only (m,) float array."""
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        return _readonly(np.full(count, float(array)))
+    if array.shape != (count,):
+        raise SolverError(
+            f"{name} must be one number or one per triangle ({count}), got shape {array.shape}"
+        )
+    return _readonly(array)
 
 
 def _readonly(array: np.ndarray) -> np.ndarray:
