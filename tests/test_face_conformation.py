@@ -127,3 +127,22 @@ def test_bad_conformation_names_the_parameter():
     with pytest.raises(FaceError) as error:
         default_face("coarse", tongue_support="glued")
     assert str(error.value) == "default face: unknown tongue support 'glued' (known: root, thesis)"
+
+
+def _conformations():
+    from hypothesis import strategies as st
+
+    return st.fixed_dictionaries(
+        {name: st.floats(p.low, p.high, allow_nan=False) for name, p in PARAMETERS.items()}
+    )
+
+
+def test_any_conformation_in_range_gives_a_valid_face():
+    from hypothesis import HealthCheck, given, settings
+
+    @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @given(_conformations())
+    def check(conformation):
+        _valid(default_face("coarse", **conformation))
+
+    check()

@@ -33,7 +33,7 @@ CAVITY_DEEP = np.array([0.03, 0.01, 0.01])
 TOOTH_WIDTHS = (0.86, 0.66, 0.76, 0.7, 0.68, 1.0)
 
 
-def _grid_triangles(rows: int, columns: int, closed_columns: bool = False) -> np.ndarray:
+def _grid_triangles(rows: int, columns: int) -> np.ndarray:
     """Triangles of a (rows+1) x (columns+1) vertex grid, row-major (t, 3)."""
     index = np.arange((rows + 1) * (columns + 1)).reshape(rows + 1, columns + 1)
     a = index[:-1, :-1].ravel()
@@ -131,7 +131,7 @@ def teeth_row(
     layers = []
     for thickness in (0.0, 0.55):
         y = np.tile(heights[:, None], (1, columns + 1))
-        y_edge = edge - inward * 0.0 + inward * 0.1 * rounding  # rounded tooth corners
+        y_edge = edge + inward * 0.1 * rounding  # each tooth's corners rounded off
         y = np.where(np.isclose(heights, edge)[:, None], y_edge[None, :], y)
         # The back face is the lingual surface: thinner toward the biting edge.
         z = front[2] - depth[None, :] - thickness * (0.4 + 0.6 * np.abs(heights - edge)[:, None] / abs(top - bottom))
