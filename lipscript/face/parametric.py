@@ -11,7 +11,6 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import anatomy as A
 from . import parts, regions, shape
 from .conformation import Conformation, resolve_conformation
 from .domain import CanonicalMesh, canonical_mesh

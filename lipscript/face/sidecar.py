@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 
 from ..errors import FaceError
+from .files import write_atomically
 from .model import DOF_NAMES
 
 FORMAT = "lipscript-face 1"
@@ -251,6 +252,4 @@ def write_sidecar(path: Path, body_data: dict) -> None:
 
     _Dumper.add_representer(list, _list)
     text = yaml.dump(body_data, Dumper=_Dumper, sort_keys=False, width=100)
-    from .export import write_atomically
-
     write_atomically(path, text.encode("utf-8"))
