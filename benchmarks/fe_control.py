@@ -8,8 +8,12 @@ solve. This script measures, in one run on this machine:
 1. the whole library on a face-sized shell (the default face's skin, ≥ 15,000 DOFs, or a
    graded dome of that size where the face is unavailable): assembly, factorisation and
    40 controlled deformations, with each sparse backend;
-2. the thesis's dense method at the largest size it handles in a reasonable time (~7,000
-   free DOFs: some 15 s and 1 GiB), against lipscript on the same problem, and the ratio.
+2. the thesis's dense method at ~3,500 free DOFs and at the largest size it handles in a
+   reasonable time (~7,000 free DOFs: some 20 s and 1.5 GiB), against lipscript on the
+   same problems, and the ratios.
+
+Wall-clock time is what a user waits; CPU time (all threads of the process) is the work
+done, and is the steadier figure on a machine shared with other jobs.
 
 lipscript's times are the best of three runs (the machine may be shared); the dense method
 runs once.
@@ -33,7 +37,8 @@ import time
 import numpy as np
 
 SETS, TARGETS_PER_SET, POOL = 40, (20, 40), 80
-DOME_FACE_DIVISIONS, DOME_DENSE_DIVISIONS, DOME_QUICK_DIVISIONS = 64, 35, 16
+DOME_FACE_DIVISIONS = 64
+DOME_DENSE_DIVISIONS = {"dense-small": 25, "dense": 35, "quick": 16}
 REPEATS = 3  # lipscript cases report the best of this many runs (the machine is shared)
 
 
@@ -74,7 +79,7 @@ def build_shell(kind: str):
                     skin.fixed, pool, f"default face skin ({skin.node_count} nodes)")
         divisions = DOME_FACE_DIVISIONS
     else:
-        divisions = {"dense": DOME_DENSE_DIVISIONS, "quick": DOME_QUICK_DIVISIONS}[kind]
+        divisions = DOME_DENSE_DIVISIONS[kind]
     from lipscript.fe.meshes import graded_dome
 
     vertices, triangles = graded_dome(divisions)
@@ -107,18 +112,19 @@ def run_lipscript(shell, solver: str, from_scratch: bool):
 
     vertices, triangles, thickness, young, poisson, fixed, pool, _ = shell
     sets = library(pool)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     model = ShellModel(vertices, triangles, thickness, young, poisson, solver=solver)
     model.stiffness()
     assembled = time.perf_counter()
     if not from_scratch:
-        start = assembled
+        start, cpu_start = assembled, time.process_time()
     model.factorization(fixed)
     factored = time.perf_counter()
     results = model.control_many(sets, fixed, method="min-force")
     done = time.perf_counter()
     return {
         "seconds": done - start,
+        "cpu_seconds": time.process_time() - cpu_start,
         "assembly": assembled - start if from_scratch else 0.0,
         "factorization": factored - assembled,
         "control": done - factored,
@@ -142,7 +148,7 @@ def run_dense(shell):
     free = np.flatnonzero(~fixed.ravel())
     position = np.full(fixed.size, -1)
     position[free] = np.arange(free.size)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     inverse = np.linalg.inv(stiffness[free][:, free].toarray())  # LU: Gaussian elimination
     residual, energies = 0.0, []
     for nodes, dofs, values in sets:
@@ -152,7 +158,8 @@ def run_dense(shell):
         field = inverse @ forces
         residual = max(residual, float(np.max(np.abs(field[rows] - values))))
         energies.append(0.5 * float(field @ forces))
-    return {"seconds": time.perf_counter() - start, "residual": residual,
+    return {"seconds": time.perf_counter() - start, "cpu_seconds": time.process_time() - cpu_start,
+            "residual": residual,
             "free_dofs": int(free.size), "energy": energies}
 
 
@@ -197,35 +204,42 @@ def main() -> None:
         child(args.child)
         return
 
-    small = "quick" if args.quick else "dense"
+    sizes = ["quick"] if args.quick else ["dense-small", "dense"]
     rows = [
-        ("face", "lipscript, CHOLMOD, from scratch", "face:cholmod+scratch"),
-        ("face", "lipscript, CHOLMOD, factor + control", "face:cholmod+solve"),
-        ("face", "lipscript, SuperLU, factor + control", "face:superlu+solve"),
-        (small, "lipscript, CHOLMOD, factor + control", f"{small}:cholmod+solve"),
-        (small, "thesis: dense K⁻¹ + eq. 4", f"{small}:dense"),
+        ("lipscript, CHOLMOD, from scratch", "face:cholmod+scratch"),
+        ("lipscript, CHOLMOD, factor + control", "face:cholmod+solve"),
+        ("lipscript, SuperLU, factor + control", "face:superlu+solve"),
     ]
-    measured = {case: measure(case) for _, _, case in rows}
+    for size in sizes:
+        rows += [("lipscript, CHOLMOD, factor + control", f"{size}:cholmod+solve"),
+                 ("thesis: dense K⁻¹ + eq. 4", f"{size}:dense")]
+    measured = {case: measure(case) for _, case in rows}
     print(f"{SETS} target sets of {TARGETS_PER_SET[0]}-{TARGETS_PER_SET[1]} translations, "
           f"method min-force (thesis eq. 4); {os.cpu_count()} CPUs")
-    header = f"{'shell':34} {'free DOFs':>9}  {'method':38} {'time s':>8} {'peak MiB':>9} {'max residual':>13}"
+    header = (f"{'shell':32} {'free DOFs':>9}  {'method':38} {'wall s':>8} {'CPU s':>8} "
+              f"{'peak MiB':>9} {'max residual':>13}")
     print(header)
     print("-" * len(header))
-    for _, label, case in rows:
+    for label, case in rows:
         m = measured[case]
-        print(f"{m['shell']:34} {m['free_dofs']:>9}  {label:38} {m['seconds']:>8.3f} "
-              f"{m['peak_mib']:>9.1f} {m['residual']:>13.2e}")
+        print(f"{m['shell']:32} {m['free_dofs']:>9}  {label:38} {m['seconds']:>8.3f} "
+              f"{m['cpu_seconds']:>8.3f} {m['peak_mib']:>9.1f} {m['residual']:>13.2e}")
     scratch = measured["face:cholmod+scratch"]
     print(f"\nface library from scratch: assembly {scratch['assembly']:.3f} s, factorisation "
-          f"{scratch['factorization']:.3f} s, 40 controls {scratch['control']:.3f} s")
-    fast, slow = measured[f"{small}:cholmod+solve"], measured[f"{small}:dense"]
-    agreement = np.max(np.abs(np.array(fast["energy"]) / np.array(slow["energy"]) - 1))
-    print(f"dense vs lipscript on {fast['free_dofs']} free DOFs: {slow['seconds'] / fast['seconds']:.0f}x "
-          f"faster, {slow['peak_mib'] / max(fast['peak_mib'], 1e-9):.0f}x less peak memory "
-          f"(energies agree to {agreement:.1e})")
-    superlu = measured["face:superlu+solve"]
-    print(f"CHOLMOD vs SuperLU on the face: {superlu['seconds'] / measured['face:cholmod+solve']['seconds']:.1f}x "
-          f"(SuperLU factorisation {superlu['factorization']:.3f} s, controls {superlu['control']:.3f} s)")
+          f"{scratch['factorization']:.3f} s, {SETS} controls {scratch['control']:.3f} s")
+    for size in sizes:
+        fast, slow = measured[f"{size}:cholmod+solve"], measured[f"{size}:dense"]
+        agreement = np.max(np.abs(np.array(fast["energy"]) / np.array(slow["energy"]) - 1))
+        print(f"dense / lipscript on {fast['free_dofs']} free DOFs: wall time "
+              f"{slow['seconds'] / fast['seconds']:.0f}x, CPU time "
+              f"{slow['cpu_seconds'] / fast['cpu_seconds']:.0f}x, peak memory "
+              f"{slow['peak_mib'] / max(fast['peak_mib'], 1e-9):.0f}x "
+              f"(energies agree to {agreement:.1e})")
+    superlu, cholmod = measured["face:superlu+solve"], measured["face:cholmod+solve"]
+    print(f"SuperLU / CHOLMOD on the face: time {superlu['seconds'] / cholmod['seconds']:.1f}x "
+          f"(SuperLU factorisation {superlu['factorization']:.3f} s, controls "
+          f"{superlu['control']:.3f} s; CHOLMOD {cholmod['factorization']:.3f} s, "
+          f"{cholmod['control']:.3f} s)")
 
 
 if __name__ == "__main__":
