@@ -152,6 +152,19 @@ def test_smooth_interpolation_passes_through_the_keyframes(tmp_path):
     assert np.array_equal(with_option.positions(between), smooth.positions(between))
 
 
+def test_a_face_mesh_from_the_script_folder_is_animated(tmp_path):
+    from lipscript.face import default_face, export_face
+
+    export_face(default_face(), tmp_path / "mine.obj", sidecar=True)
+    script = tmp_path / "word.lips"
+    script.write_text("@face mine.obj\n@default 0.1\nl a l(0.1)\n")
+    scripted = animate_script(script)
+    assert scripted.face.source != default_face().source  # the file's face, not the default
+    assert scripted.face.node_count == default_face().node_count
+    result = compile_file(script, tmp_path / "word.mp4", size=SIZE, quiet=True)
+    assert result.frame_count == plan(load_script(script)).frame_count
+
+
 def test_an_unknown_interpolation_is_a_user_error(tmp_path):
     script = tmp_path / "bad.lips"
     script.write_text("@interp cubic\nl i p\n")
