@@ -122,7 +122,7 @@ class Factorization:
         return self._factor.solve(rhs)
 
 
-def smallest_eigenvalue_estimate(matrix, factor: Factorization, iterations: int = 3, seed: int = 0):
+def smallest_eigenvalue_estimate(matrix, factor: Factorization, iterations: int = 2, seed: int = 0):
     """Inverse iteration for the least λ of A v = λ diag(A) v: (λ estimate, its vector).
 
     Scaling by the diagonal makes the estimate blind to units and to stiff-versus-soft
