@@ -68,7 +68,8 @@ def _dof_index(dof, node) -> int:
 def normalize_targets(targets: Targets, ids: np.ndarray, prefix: str = ""):
     """Validate one target set against the ID array (n, 6).
 
-    Returns (free DOF numbers (k,), values (k,)), duplicates of equal value merged.
+    Returns free DOF numbers (k,), target values (k,) and the (node, DOF index) of each,
+    duplicates of equal value merged; raises SolverError naming the first bad target.
     """
     node_count = ids.shape[0]
     nodes = np.atleast_1d(np.asarray(targets.nodes, dtype=object)).ravel()
