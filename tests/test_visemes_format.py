@@ -205,6 +205,16 @@ def test_a_mirror_image_conflict_is_reported(tmp_path):
         "node 2: 0.2 here, -0.2 from stages.outer.outer.1 (mirrored)")
 
 
+def test_a_face_without_a_tongue_ignores_the_tongue_stage(tmp_path, face):
+    from lipscript.face.importer import empty_body
+
+    tongueless = Face(skin=face.skin, tongue=empty_body())
+    path = _viseme(tmp_path, "stages:\n  outer:\n    outer.5: [-0.4, ~, ~]\n"
+                             "  tongue:\n    tongue.tip: [~, 0.9, 0.4]\n")
+    bound = pose_constraints(load_viseme(path), None, tongueless)
+    assert bound["tongue"].count == 0 and bound["skin"].count == 2
+
+
 def test_equal_targets_on_one_dof_are_merged(tmp_path, face):
     path = _viseme(tmp_path, "stages:\n  outer:\n    outer.5: [-0.4, ~, ~]\n"
                              "    outer.2: [-0.4, 0.1, ~]\n")

@@ -44,8 +44,8 @@ def body_of_stage(stage: str) -> str:
 def pose_constraints(viseme: Viseme, state, face) -> dict:
     """``{"skin": BodyTargets, "tongue": BodyTargets}`` for ``viseme``'s pose ``state``.
 
-    Raises VisemeError for an unknown landmark (with close matches), a target on a DOF the
-    face holds fixed, two targets giving one DOF different values (also through the mirror),
+    A face without a tongue body ignores the tongue stage. Raises VisemeError for an unknown
+    landmark (with close matches), a target on a DOF the face holds fixed, two targets giving one DOF different values (also through the mirror),
     or a non-zero x on a midline landmark under mirror.
     """
     bodies = {"skin": face.skin, "tongue": face.tongue}
@@ -54,6 +54,8 @@ def pose_constraints(viseme: Viseme, state, face) -> dict:
     for target in viseme.pose(state).targets:
         body_name = body_of_stage(target.stage)
         body = bodies[body_name]
+        if body_name == "tongue" and body.node_count == 0:
+            continue  # a face without a tongue (a user mesh may have none) shows lips only
         if target.landmark not in body.landmarks:
             raise VisemeError(
                 f"{path}: {target.key}: unknown {body_name} landmark '{target.landmark}'"
