@@ -5,7 +5,8 @@ wall time of ``lipc compile`` run as a subprocess (Python start-up and imports i
 a user sees it) with an empty cache folder (cold: the viseme library is FE-solved) and again
 with the cache filled (warm), and the wall time of encoding the same frames alone: a
 subprocess that loads the already rendered frames and writes them to the same kind of
-output through lipscript's sink (Python start-up included too). Goals: warm / encode-only
+output through lipscript's sink (Python start-up included too; the frames are read from a
+memory-mapped file). Goals: warm / encode-only
 <= 2; cold under 5 s for a word on 2 cores.
 
     python benchmarks/compile.py [--size 640x480] [--format mp4] [--repeat 1]
@@ -68,23 +69,30 @@ ENCODE_ONLY = """\
 import sys, numpy as np
 from fractions import Fraction
 from lipscript.video import open_sink
-frames = np.load(sys.argv[1])
+frames = np.load(sys.argv[1], mmap_mode="r")
 with open_sink(sys.argv[2], Fraction(sys.argv[3]), (frames.shape[2], frames.shape[1])) as sink:
     for frame in frames:
-        sink.write(frame)
+        sink.write(np.ascontiguousarray(frame))
 """
 
 
-def rendered_frames(script: Path, size, view) -> tuple:
-    """(frames (F, H, W, 3) uint8, exact frame rate) of the script, rendered in-process."""
-    from lipscript.compiler import _frames, animate_script
+def render_to_file(script: Path, size, view, path: Path):
+    """Render the script's frames in-process into the .npy file ``path`` (memory-mapped, so
+    a long sentence never sits in memory whole); returns (frame count, exact frame rate)."""
+    from lipscript.compiler import animate_script, render_frames
     from lipscript.render import Renderer
 
     scripted = animate_script(script)
     times = scripted.timeline.frame_times()
+    width, height = size
+    frames = np.lib.format.open_memmap(path, mode="w+", dtype=np.uint8,
+                                       shape=(len(times), height, width, 3))
     with Renderer(scripted.face, size=size, view=view) as renderer:
-        frames = np.stack(list(_frames(renderer, scripted, times)))
-    return frames, scripted.timeline.frame_rate
+        for index, frame in enumerate(render_frames(renderer, scripted, times)):
+            frames[index] = frame
+    frames.flush()
+    del frames
+    return len(times), scripted.timeline.frame_rate
 
 
 def main(argv=None) -> int:
@@ -117,9 +125,8 @@ def main(argv=None) -> int:
                 return 1
             warm = min(_timed(_lipc, *command, env=env)[0] for _ in range(args.repeat))
 
-            frames, rate = rendered_frames(script, (width, height), args.view)
             frames_path = folder / f"{script.stem}.npy"
-            np.save(frames_path, frames)
+            count, rate = render_to_file(script, (width, height), args.view, frames_path)
             encoded = folder / f"{script.stem}.encode.{args.format}"
             encode = min(_timed(subprocess.run, [sys.executable, "-c", ENCODE_ONLY,
                                                  str(frames_path), str(encoded), str(rate)],
@@ -128,7 +135,8 @@ def main(argv=None) -> int:
             worst_ratio = max(worst_ratio, ratio)
             if script.stem in WORDS:
                 worst_cold_word = max(worst_cold_word, cold)
-            print(f"{script.stem:<10} {len(frames):>6} {cold:>7.2f} {warm:>7.2f} "
+            frames_path.unlink()
+            print(f"{script.stem:<10} {count:>6} {cold:>7.2f} {warm:>7.2f} "
                   f"{encode:>7.2f} {ratio:>11.2f}")
         print(f"worst warm/encode ratio {worst_ratio:.2f} (goal <= 2); "
               f"slowest cold word {worst_cold_word:.2f} s (goal < 5)")

@@ -165,14 +165,14 @@ def compile_file(path, output, fps=None, size=None, view=None, face=None, backgr
                   background=background or DEFAULT_BACKGROUND) as renderer:
         with open_sink(output, timeline.frame_rate, size, quality=quality,
                        protect=[path]) as sink:
-            for frame in progress(_frames(renderer, scripted, times), len(times),
+            for frame in progress(render_frames(renderer, scripted, times), len(times),
                                   label="compiling", quiet=quiet):
                 sink.write(frame)
     return CompileResult(Path(output), len(times), timeline.frame_rate, size, view,
                          scripted.solved.from_cache)
 
 
-def _frames(renderer, scripted: ScriptAnimation, times):
+def render_frames(renderer, scripted: ScriptAnimation, times):
     """Rendered frames at ``times``; a pose equal to the previous one (a hold) reuses its
     image instead of drawing it again (rendering is deterministic)."""
     previous_pose, previous_image = None, None
