@@ -83,7 +83,13 @@ class Factorization:
 
     @staticmethod
     def _cholmod(csc):
-        import cholespy
+        try:
+            import cholespy
+        except ImportError:
+            raise SolverError(
+                "the 'cholmod' solver needs the cholespy package (pip install cholespy); "
+                "solver='superlu' works without it"
+            ) from None
 
         with _quiet_c_stdout():
             try:
