@@ -56,7 +56,10 @@ def test_sidecar_round_trip(tmp_path, suffix):
     np.testing.assert_allclose(loaded.tongue.vertices, face.tongue.vertices, atol=tolerance)
     np.testing.assert_array_equal(loaded.tongue.fixed, face.tongue.fixed)
     assert loaded.tongue.landmarks == face.tongue.landmarks
-    assert loaded.reference_node == face.reference_node and loaded.parts == ()
+    assert loaded.reference_node == face.reference_node
+    assert [p.name for p in loaded.parts] == [p.name for p in face.parts]
+    for mine, theirs in zip(loaded.parts, face.parts):
+        np.testing.assert_allclose(mine.vertices, theirs.vertices, atol=1e-4)
     np.testing.assert_allclose(loaded.skin.colors, face.skin.colors, atol=1 / 255)
 
 
@@ -124,6 +127,7 @@ def _small_face(tmp_path) -> Path:
 def test_a_small_hand_made_face_loads_and_solves(tmp_path):
     face = load_face(_small_face(tmp_path))
     assert face.skin.node_count == 63 and face.tongue.node_count == 0
+    assert [p.name for p in face.parts] == ["teeth.upper", "teeth.lower", "mouth.cavity"]  # no eye rims
     assert face.thickness == 0.5 and set(face.skin.regions) == {"chin", "skin"}
     assert sorted(set(face.young.tolist())) == [100.0, 1000.0]
     model = ShellModel(face.vertices, face.triangles, face.thickness, face.young, face.poisson)

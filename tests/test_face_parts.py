@@ -40,7 +40,7 @@ def _covered(points: np.ndarray, vertices: np.ndarray, triangles: np.ndarray) ->
 def test_parts_present_with_materials(face):
     materials = {part.name: part.material for part in face.parts}
     assert materials == {
-        "eye.left": "eye", "eye.left.socket": "cavity", "eye.right": "eye", "eye.right.socket": "cavity",
+        "eye.left": "eye", "eye.left.socket": "skin", "eye.right": "eye", "eye.right.socket": "skin",
         "teeth.upper": "teeth", "teeth.lower": "teeth", "mouth.cavity": "cavity",
     }
     for part in face.parts:

@@ -16,6 +16,7 @@ import trimesh
 from ..errors import FaceError
 from . import sidecar as S
 from .model import Body, Face
+from .parts import standard_parts
 from .quality import edge_use
 from .regions import POISSON, SKIN, THICKNESS
 
@@ -113,7 +114,8 @@ def load_face(path) -> Face:
 
     The sidecar names the skin's landmarks (the full contract set is required), chains,
     regions, supports, mirror map and optionally a tongue mesh (``tongue.mesh``, relative to
-    the sidecar). User faces carry no render-only parts.
+    the sidecar). The render-only parts (eyeballs where the eye rims are named, teeth, the
+    mouth cavity) are placed from the landmarks as on the default face.
     """
     path = Path(path)
     sidecar = S.sidecar_path(path)
@@ -131,4 +133,5 @@ def load_face(path) -> Face:
         if not isinstance(mesh_name, str):
             raise sub.error("mesh", "must name the tongue's mesh file (relative to the sidecar)")
         tongue = _read_body(sub, sidecar.parent / mesh_name, (S.TONGUE_LANDMARKS, ()), S.TONGUE_CHAINS, ())
-    return Face(skin=skin, tongue=tongue, parts=(), reference_node=skin.landmarks["nose.tip"], source=str(path))
+    return Face(skin=skin, tongue=tongue, parts=standard_parts(skin, tongue),
+                reference_node=skin.landmarks["nose.tip"], source=str(path))

@@ -79,30 +79,6 @@ def build_skin(mesh: CanonicalMesh, conf: Conformation) -> Body:
     )
 
 
-def _render_parts(skin: Body, tongue: Body) -> tuple:
-    """Eyeballs, teeth and the mouth cavity placed from the built skin."""
-    v = skin.vertices
-    lm = skin.landmarks
-    node_count = skin.node_count + tongue.node_count
-    result = []
-    for side in ("left", "right"):
-        rim = v[list(skin.chains[f"eye.{side}.rim"])]
-        centre = parts.eyeball_centre(rim)
-        result.append(parts.eyeball(f"eye.{side}", centre))
-        result.append(parts.eye_socket(f"eye.{side}.socket", rim, centre))
-    lip_front = 0.5 * (v[lm["inner.0"]] + v[lm["inner.11"]])
-    upper = parts.teeth_row("teeth.upper", lip_front - (0.0, 0.0, 0.55), top=0.95, bottom=-0.05, edge_is_bottom=True)
-    lower = parts.teeth_row("teeth.lower", lip_front - (0.0, 0.0, 0.68), top=0.12, bottom=-1.05, edge_is_bottom=False)
-    # The lower teeth follow the jaw: the mean displacement of the top chin nodes.
-    chin = [lm["chin.0"], lm["chin.1"], lm["chin.2"]]
-    lower = parts.RenderPart(
-        name=lower.name, vertices=lower.vertices, triangles=lower.triangles, colors=lower.colors,
-        material=lower.material, binding=parts.nodes_binding(len(lower.vertices), chin, node_count),
-    )
-    cavity = parts.mouth_cavity(v, np.array([0.0, -0.25, 0.0]), 2.95, 1.95, node_count)
-    return tuple(result) + (upper, lower, cavity)
-
-
 @lru_cache(maxsize=16)
 def _build(resolution: str, conformation: tuple, tongue_support: str) -> Face:
     conf = resolve_conformation(dict(conformation))
@@ -114,7 +90,7 @@ def _build(resolution: str, conformation: tuple, tongue_support: str) -> Face:
     return Face(
         skin=skin,
         tongue=tongue,
-        parts=_render_parts(skin, tongue),
+        parts=parts.standard_parts(skin, tongue),
         reference_node=lm["nose.tip"],
         conformation=conf.as_dict(),
         source=f"default:{resolution}",

@@ -78,24 +78,33 @@ def eyeball(name: str, centre: np.ndarray, radius: float = EYEBALL_RADIUS, segme
     return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors.astype(float), material="eye")
 
 
-SOCKET = np.array([0.42, 0.22, 0.22])
+#: The socket backing shows only at the inner eye corners, where the caruncle is: pink.
+SOCKET = np.array([0.72, 0.44, 0.44])
 
 
-def eye_socket(name: str, rim: np.ndarray, centre: np.ndarray, segments: int = 32) -> RenderPart:
-    """A dark backing behind an eye opening: an ellipse 0.5 cm larger than the opening, at
-    the eyeball's centre depth, so no view through the opening past the ball finds the
-    background."""
-    spread = rim[:, :2] - centre[:2]
-    half_width = np.abs(spread[:, 0]).max() + 0.5
-    half_height = np.abs(spread[:, 1]).max() + 0.5
-    angle = np.linspace(0.0, 2.0 * np.pi, segments, endpoint=False)
-    ring = np.column_stack([centre[0] + half_width * np.cos(angle), centre[1] + half_height * np.sin(angle),
-                            np.full(segments, centre[2])])
+def eye_socket(name: str, rim: np.ndarray, centre: np.ndarray, depth: float = 0.4) -> RenderPart:
+    """A pink lining behind an eye opening: a fan from the eyeball's centre to the lid
+    margins (``rim`` (k, 3), in order) pushed ``depth`` cm back and spread 25 % outward.
+
+    The eyeball stands in front of it in the middle; at the eye corners, where the ball
+    cannot reach, a line of sight through the opening ends on it instead of the
+    background, and what shows is pink like the inner eye corner. The margins are fixed
+    supports, so the lining never moves.
+    """
+    middle = rim[:, :2].mean(axis=0)
+    ring = rim.copy()
+    ring[:, :2] = middle + 1.25 * (rim[:, :2] - middle)
+    ring[:, 2] -= depth
     vertices = np.vstack([centre[None, :], ring])
-    k = np.arange(segments)
-    triangles = np.column_stack([np.zeros(segments, dtype=int), 1 + k, 1 + (k + 1) % segments])
+    k = np.arange(len(rim))
+    triangles = np.column_stack([np.zeros(len(rim), dtype=int), 1 + k, 1 + (k + 1) % len(rim)])
+    normals = np.cross(vertices[triangles[:, 1]] - vertices[triangles[:, 0]],
+                       vertices[triangles[:, 2]] - vertices[triangles[:, 0]])
+    if normals[:, 2].sum() < 0:  # face the viewer whichever way the rim runs
+        triangles = triangles[:, [0, 2, 1]]
     colors = np.tile(SOCKET, (len(vertices), 1))
-    return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors, material="cavity")
+    # Shaded as skin: what shows of it is the pink inner eye corner, not a dark hole.
+    return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors, material="skin")
 
 
 def _tooth_shading(arc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -195,3 +204,36 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, half_width
     binding = sp.csr_matrix((weight, (np.arange(len(weight)), columns)), shape=(len(weight), node_count))
     return RenderPart(name="mouth.cavity", vertices=vertices, triangles=triangles, colors=colors,
                       material="cavity", binding=binding)
+
+
+def standard_parts(skin, tongue) -> tuple:
+    """Eyeballs (with sockets), teeth and the mouth cavity placed from a skin's landmarks.
+
+    Needs the ``inner.0``, ``inner.11`` and ``chin.0`` ... ``chin.2`` landmarks; the eyes
+    need the ``eye.left.rim`` / ``eye.right.rim`` chains and are left out without them.
+    Heights are taken from the mouth slit, so a user face with its own placement fits.
+    """
+    v = skin.vertices
+    lm = skin.landmarks
+    node_count = skin.node_count + tongue.node_count
+    result = []
+    for side in ("left", "right"):
+        chain = skin.chains.get(f"eye.{side}.rim")
+        if not chain:
+            continue
+        rim = v[list(chain)]
+        centre = eyeball_centre(rim)
+        result.append(eyeball(f"eye.{side}", centre))
+        result.append(eye_socket(f"eye.{side}.socket", rim, centre))
+    lip_front = 0.5 * (v[lm["inner.0"]] + v[lm["inner.11"]])
+    slit = float(lip_front[1])
+    upper = teeth_row("teeth.upper", lip_front - (0.0, 0.0, 0.55), top=slit + 0.95, bottom=slit - 0.05,
+                      edge_is_bottom=True)
+    lower = teeth_row("teeth.lower", lip_front - (0.0, 0.0, 0.68), top=slit + 0.12, bottom=slit - 1.05,
+                      edge_is_bottom=False)
+    # The lower teeth follow the jaw: the mean displacement of the top chin nodes.
+    chin = [lm["chin.0"], lm["chin.1"], lm["chin.2"]]
+    lower = RenderPart(name=lower.name, vertices=lower.vertices, triangles=lower.triangles, colors=lower.colors,
+                       material=lower.material, binding=nodes_binding(len(lower.vertices), chin, node_count))
+    cavity = mouth_cavity(v, np.array([lip_front[0], slit - 0.25, 0.0]), 2.95, 1.95, node_count)
+    return tuple(result) + (upper, lower, cavity)
