@@ -137,7 +137,7 @@ def solve_control(model, target_sets, fixed, method: str = "min-force") -> list[
     """Controlled deformations of ``model`` for several target sets on one support mask."""
     if method not in METHODS:
         raise SolverError(f"unknown control method {method!r}; use 'min-force' or 'min-energy'")
-    ids, factor, reduced = model.factorization(fixed)
+    ids, factor, _ = model.factorization(fixed)
     free_count = factor.size
     sets = []
     for number, targets in enumerate(target_sets):
@@ -182,7 +182,8 @@ def solve_control(model, target_sets, fixed, method: str = "min-force") -> list[
     loads[union] += correction
 
     free_mask = ids.ravel() >= 0
-    energies = 0.5 * np.einsum("ij,ij->j", fields, reduced @ fields)
+    # ½DᵀKD = ½DᵀR' since K D = R' holds to solver precision; no sparse product needed.
+    energies = 0.5 * np.einsum("ij,ij->j", fields, loads)
     results = []
     for column, (prefix, free, values, keys) in enumerate(sets):
         displacement = np.zeros(model.dof_count)
