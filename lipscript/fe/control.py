@@ -21,6 +21,7 @@ import scipy.linalg as sla
 
 from ..errors import SolverError
 from .assembly import DOF_NAMES, DOFS_PER_NODE
+from .threads import single_threaded_blas
 
 METHODS = ("min-force", "min-energy")
 
@@ -133,6 +134,7 @@ def _independent(gram: np.ndarray, keys, prefix: str) -> None:
         )
 
 
+@single_threaded_blas
 def solve_control(model, target_sets, fixed, method: str = "min-force") -> list[ControlResult]:
     """Controlled deformations of ``model`` for several target sets on one support mask."""
     if method not in METHODS:

@@ -10,6 +10,7 @@ from .assembly import DOF_NAMES, DOFS_PER_NODE, assemble, dof_label, id_array
 from .element import DEFAULT_DRILLING, element_stiffness_batch, local_frames
 from .factorization import Factorization, NotPositiveDefinite, raise_if_singular
 from .supports import check_rigid_modes, check_stiffened
+from .threads import single_threaded_blas
 
 
 class ShellModel:
@@ -110,6 +111,7 @@ class ShellModel:
             self.vertices[self.triangles], self.young, self.poisson, self.thickness, self.drilling
         )
 
+    @single_threaded_blas
     def stiffness(self) -> sp.csr_matrix:
         """Global stiffness K, (6n, 6n) CSR; DOF ``6 i + d`` is node i's d of (u, v, w, θx, θy, θz)."""
         if self._stiffness is None:
@@ -127,6 +129,7 @@ class ShellModel:
             )
         return fixed.astype(bool)
 
+    @single_threaded_blas
     def factorization(self, fixed) -> tuple[np.ndarray, Factorization, sp.csr_matrix]:
         """(ID array (n, 6), factorised reduced K, reduced K) for a support mask, cached.
 
@@ -165,6 +168,7 @@ class ShellModel:
 
     # -- solves ------------------------------------------------------------------------
 
+    @single_threaded_blas
     def solve(self, loads, fixed) -> np.ndarray:
         """Static displacements (n, 6) under nodal loads (n, 6) with DOFs ``fixed`` held at 0.
 
