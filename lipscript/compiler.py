@@ -177,10 +177,19 @@ def render_frames(renderer, scripted: ScriptAnimation, times):
     image instead of drawing it again (rendering is deterministic)."""
     previous_pose, previous_image = None, None
     for start in range(0, len(times), FRAME_CHUNK):
-        for positions in scripted.positions(times[start:start + FRAME_CHUNK]):
-            if previous_pose is None or not np.array_equal(positions, previous_pose):
-                previous_pose, previous_image = positions, renderer.render(positions)
+        chunk = scripted.positions(times[start:start + FRAME_CHUNK])
+        if previous_pose is not None:
+            chunk = np.concatenate([previous_pose[None], chunk])
+        repeats = (chunk[1:] == chunk[:-1]).all(axis=(1, 2))
+        if previous_pose is None:
+            repeats = np.concatenate([[False], repeats])
+        else:
+            chunk = chunk[1:]
+        for positions, repeat in zip(chunk, repeats):
+            if not repeat:
+                previous_image = renderer.render(positions)
             yield previous_image
+        previous_pose = chunk[-1]
 
 
 def frame_positions(script_path, face=None, at=None, index=None, fps=None,

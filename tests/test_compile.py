@@ -94,6 +94,29 @@ def test_a_script_starting_at_rest_starts_with_the_undeformed_face():
     assert np.array_equal(scripted.positions([0])[0], scripted.face.rest_positions())
 
 
+def test_a_hold_is_drawn_once(tmp_path):
+    from lipscript.compiler import render_frames
+
+    class CountingRenderer:
+        def __init__(self):
+            self.calls = 0
+
+        def render(self, positions):
+            self.calls += 1
+            return positions.copy()
+
+    script = tmp_path / "hold.lips"
+    script.write_text("@default 0.1\nl a _(5.0)\n")  # a 5 s hold: 50 equal frames
+    scripted = animate_script(script)
+    times = scripted.timeline.frame_times()
+    renderer = CountingRenderer()
+    frames = list(render_frames(renderer, scripted, times))
+    assert len(frames) == len(times) == 53
+    assert renderer.calls == 3  # l, a, and the rest pose held across two frame chunks
+    expected = scripted.positions(times)
+    assert all(np.array_equal(f, e) for f, e in zip(frames, expected))
+
+
 def test_png_frames_at_keyframes_equal_the_keyframe_images(tmp_path):
     script = ROOT / "samples" / "loop.lips"
     timeline = plan(load_script(script))
