@@ -110,6 +110,8 @@ def test_the_thesis_o_is_applied_literally(face, solved):
     assert field[marks["inner.0"], 2] == pytest.approx(0.27, abs=1e-9)
     np.testing.assert_allclose(field[marks["inner.7"]], (-0.82, -0.48, 0.62), atol=1e-9)
     assert field[marks["chin.0"], 1] == pytest.approx(-0.89, abs=1e-9)
+    for k, z in enumerate((-0.08, -0.1, -0.14, -0.27, -0.41), start=1):
+        assert field[marks[f"chin.{k}"], 2] == pytest.approx(z, abs=1e-9)
     for k in range(6):
         assert field[marks[f"jaw.{k}"], 0] == pytest.approx(-0.05, abs=1e-9)
 

@@ -13,9 +13,8 @@
 # where W widens (+) or narrows (-) each corner, C lowers (-) or raises the corners, U
 # raises the upper lip, L lowers the lower lip, Pu, Pl, Pc push the upper lip, lower lip and
 # corners forward. The jaw opens through the stiff chin region: chin.0 goes down by J and
-# chin.1 ... chin.4 back by J times (0.09, 0.11, 0.16, 0.30), the ratios of the thesis's /o/
-# chin stage (Liu 2005, §4.3), i.e. the jaw's rotation. chin.5, the chin bottom, lies on
-# the mask's rim below the mandible, whose z the face holds fixed (thesis §3.2.1 (b)).
+# chin.1 ... chin.5 back by J times (0.09, 0.11, 0.16, 0.30, 0.46), the ratios of the
+# thesis's /o/ chin stage (Liu 2005, §4.3), i.e. the jaw's rotation.
 name: PP
 phonemes: [b, m, p]
 description: "bilabials /p b m/: the lips pressed together (start), then parted by the release (end)"
@@ -54,6 +53,7 @@ stages:
     chin.2: [~, ~, -0.013]
     chin.3: [~, ~, -0.019]
     chin.4: [~, ~, -0.036]
+    chin.5: [~, ~, -0.055]
 states:
   start:
     description: "lips pressed together, slightly forward (the closure)"
@@ -92,3 +92,4 @@ states:
         chin.2: [~, ~, -0.024]
         chin.3: [~, ~, -0.035]
         chin.4: [~, ~, -0.066]
+        chin.5: [~, ~, -0.101]

@@ -10,9 +10,8 @@
 # where W widens (+) or narrows (-) each corner, C lowers (-) or raises the corners, U
 # raises the upper lip, L lowers the lower lip, Pu, Pl, Pc push the upper lip, lower lip and
 # corners forward. The jaw opens through the stiff chin region: chin.0 goes down by J and
-# chin.1 ... chin.4 back by J times (0.09, 0.11, 0.16, 0.30), the ratios of the thesis's /o/
-# chin stage (Liu 2005, §4.3), i.e. the jaw's rotation. chin.5, the chin bottom, lies on
-# the mask's rim below the mandible, whose z the face holds fixed (thesis §3.2.1 (b)).
+# chin.1 ... chin.5 back by J times (0.09, 0.11, 0.16, 0.30, 0.46), the ratios of the
+# thesis's /o/ chin stage (Liu 2005, §4.3), i.e. the jaw's rotation.
 name: RR
 phonemes: [ER, r]
 description: "/r/ as in \"red\" (and r-coloured ER): lips slightly rounded and forward"
@@ -51,3 +50,4 @@ stages:
     chin.2: [~, ~, -0.033]
     chin.3: [~, ~, -0.048]
     chin.4: [~, ~, -0.09]
+    chin.5: [~, ~, -0.138]

@@ -12,9 +12,8 @@
 # where W widens (+) or narrows (-) each corner, C lowers (-) or raises the corners, U
 # raises the upper lip, L lowers the lower lip, Pu, Pl, Pc push the upper lip, lower lip and
 # corners forward. The jaw opens through the stiff chin region: chin.0 goes down by J and
-# chin.1 ... chin.4 back by J times (0.09, 0.11, 0.16, 0.30), the ratios of the thesis's /o/
-# chin stage (Liu 2005, §4.3), i.e. the jaw's rotation. chin.5, the chin bottom, lies on
-# the mask's rim below the mandible, whose z the face holds fixed (thesis §3.2.1 (b)).
+# chin.1 ... chin.5 back by J times (0.09, 0.11, 0.16, 0.30, 0.46), the ratios of the
+# thesis's /o/ chin stage (Liu 2005, §4.3), i.e. the jaw's rotation.
 name: kk
 phonemes: [g, k, ng, HH, h]
 description: "velars /k g ŋ/ and /h/: jaw and lips open a little, the tongue back raised"
@@ -53,6 +52,7 @@ stages:
     chin.2: [~, ~, -0.044]
     chin.3: [~, ~, -0.064]
     chin.4: [~, ~, -0.12]
+    chin.5: [~, ~, -0.184]
   tongue:
     tongue.dorsum: [~, 0.45, ~]
     tongue.tip: [~, 0, 0]

@@ -53,9 +53,7 @@ stages:
     chin.2: [~, ~, -0.1]
     chin.3: [~, ~, -0.14]
     chin.4: [~, ~, -0.27]
-    # chin.5: (0, 0, -0.41) in the thesis. The default face's chin.5 is the chin bottom,
-    # on the mask's rim below the mandible, whose z the face holds fixed (thesis §3.2.1 (b)),
-    # so this one target cannot apply; chin.1 ... chin.4 carry the jaw's rotation.
+    chin.5: [~, ~, -0.41]
   face:    # §4.4, the lower-face outline, x only: /o/ makes the lower face too wide
     jaw.0: [-0.05, ~, ~]
     jaw.1: [-0.05, ~, ~]
