@@ -32,7 +32,7 @@ class Grading:
 
 
 RESOLUTIONS = {
-    "coarse": Grading(lips=0.30, eyes=0.42, nose=0.5, far=1.45),
+    "coarse": Grading(lips=0.30, eyes=0.42, nose=0.5, far=1.2),
     "default": Grading(lips=0.16, eyes=0.26, nose=0.3, far=0.85),
     "fine": Grading(lips=0.1, eyes=0.18, nose=0.2, far=0.55),
 }

@@ -102,7 +102,7 @@ def default_face(resolution: str = "default", tongue_support: str = "root", **co
 
     Parameters
     ----------
-    resolution : ``"coarse"`` (fast tests, ~1,300 skin nodes), ``"default"`` (rendering,
+    resolution : ``"coarse"`` (fast tests, ~1,400 skin nodes), ``"default"`` (rendering,
         ~3,900) or ``"fine"``.
     tongue_support : ``"root"`` (default: tongue clamped at its root, tip free) or
         ``"thesis"`` (the thesis's literal rule, see :mod:`.tongue`).
