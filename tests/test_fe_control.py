@@ -174,3 +174,21 @@ def test_min_energy_stretches_a_stiff_insert_when_asked():
     uniform = ShellModel(model.vertices, model.triangles, 0.1, 1.0, 0.3)
     soft = uniform.control(*targets, fixed, method="min-energy")
     assert result.energy > 1e6 * soft.energy > 0
+
+
+def test_controlled_fields_hardly_depend_on_the_drilling_factor():
+    vertices, triangles = cylindrical_panel(3.0, 2.0, 0.9, 8, 8)
+    fixed = np.zeros((vertices.shape[0], 6), dtype=bool)
+    fixed[np.isclose(vertices[:, 0], 0.0)] = True
+    targets = ([80, 44, 62], ["w", "u", "v"], [0.1, -0.05, 0.03])
+    for method, field_tolerance in (("min-energy", 0.006), ("min-force", 0.01)):
+        low, high = (
+            ShellModel(vertices, triangles, 0.1, 100.0, 0.3, drilling=mu).control(
+                *targets, fixed, method=method
+            )
+            for mu in (1e-3, 1e-2)
+        )
+        change = np.abs(low.displacement[:, :3] - high.displacement[:, :3]).max()
+        assert change < field_tolerance * np.abs(low.displacement[:, :3]).max()
+        if method == "min-energy":
+            assert high.energy == pytest.approx(low.energy, rel=1e-3)
