@@ -63,12 +63,28 @@ def _face_key(hasher: cache.KeyHasher, face):
         hasher.text(repr(sorted((k, int(v)) for k, v in body.landmarks.items())))
 
 
+def _engine_sources():
+    """The source files whose code decides a solved field: the FE engine, and the reading of
+    viseme files into prescribed DOFs. Their bytes are the engine's version in the cache key,
+    so a changed engine never reuses fields solved by an older one."""
+    from pathlib import Path
+
+    package = Path(__file__).resolve().parent.parent
+    files = sorted((package / "fe").glob("*.py"))
+    files += [package / "viseme" / name for name in ("format.py", "constraints.py", "solve.py")]
+    return files
+
+
 def library_key(face, library: Library) -> str:
-    """The cache key of a library solved on a face."""
+    """The cache key of a library solved on a face: a SHA-256 over the face's arrays, the
+    library's files, the lipscript version and the engine's source code."""
     from .. import __version__
 
     hasher = cache.KeyHasher()
     hasher.text(f"lipscript {__version__}")
+    for path in _engine_sources():
+        hasher.text(path.name)
+        hasher.bytes(path.read_bytes())
     _face_key(hasher, face)
     hasher.text(library.digest)
     return hasher.hexdigest()
