@@ -13,6 +13,8 @@ Three smooth maps, all vectorised over nodes:
    cylinder (so triangles keep their shape where the face curves back toward the ears),
    and adds the relief along +z.
 
+:func:`relax_plane` then moves the free canonical points so the 3D triangles even out.
+
 All sizes are centimetres. Every shape term is a choice made to look like an average
 adult (marked where a figure comes from PHONETICS.md).
 """

@@ -17,8 +17,9 @@ import numpy as np
 from . import anatomy as A
 from .regions import in_eyelid, in_nose
 
-#: The upper face for support (b): nodes above this height, cm (choice: the cheekbones'
-#: lower edge), and the nose down to the subnasale.
+#: The upper face for support (b) lies above a line this high over the slit (cm) beside the
+#: nose, sloping down 0.5 cm per cm toward the ears to 0.3 cm (choice: the cheekbones'
+#: lower edge), plus the nose down to the subnasale.
 UPPER_FACE = 2.7
 
 
