@@ -80,6 +80,22 @@ def test_plain_export_has_region_colours_and_every_part(tmp_path):
     assert not list(tmp_path.glob(".*.tmp"))  # written atomically
 
 
+def test_export_never_overwrites_the_faces_own_inputs(exported, tmp_path):
+    mesh, _ = _copy(exported, tmp_path)
+    face = load_face(mesh)
+    before = mesh.read_bytes()
+    with pytest.raises(FaceError) as error:
+        export_face(face, mesh)
+    assert str(error.value) == f"{mesh}: this is one of the face's own input files; export to another name"
+    with pytest.raises(FaceError) as error:  # face.ply with a sidecar would write face.yaml
+        export_face(face, tmp_path / "face.ply", sidecar=True)
+    assert str(error.value) == (f"{tmp_path / 'face.yaml'}: this is one of the face's own input files; "
+                                "export to another name")
+    assert mesh.read_bytes() == before
+    export_face(face, tmp_path / "copy.obj", sidecar=True)  # another name is fine
+    assert load_face(tmp_path / "copy.obj").skin.node_count == face.skin.node_count
+
+
 def test_export_rejects_unknown_format(tmp_path):
     with pytest.raises(FaceError) as error:
         export_face(default_face("coarse"), tmp_path / "face.stl")

@@ -67,6 +67,10 @@ def export_face(face: Face, path, *, sidecar: bool = False) -> list[Path]:
     """Write the face's rest pose to ``path`` (.obj, .ply or .glb); returns the files written."""
     path = Path(path)
     file_type = _format_of(path)
+    targets = [path, path.with_name(f"{path.stem}.tongue{path.suffix}"), S.sidecar_path(path)] if sidecar else [path]
+    clash = [t for t in targets if t.resolve() in set(face.inputs)]
+    if clash:
+        raise FaceError(f"{clash[0]}: this is one of the face's own input files; export to another name")
     if sidecar:
         return _export_with_sidecar(face, path, file_type)
     meshes = [("skin", _trimesh(face.skin.vertices, face.skin.triangles, region_colors(face.skin)))]

@@ -126,6 +126,7 @@ def load_face(path) -> Face:
         raise reader.error("format", f"unsupported format {data.get('format')!r} (expected '{S.FORMAT}')")
     skin = _read_body(reader, path, (S.REQUIRED_LANDMARKS, S.OPTIONAL_LANDMARKS), S.KNOWN_CHAINS, S.MIDLINE_LANDMARKS)
     tongue = empty_body()
+    inputs = [path.resolve(), sidecar.resolve()]
     if data.get("tongue") is not None:
         sub = S.SidecarReader(sidecar, data["tongue"], "tongue.")
         sub.check_keys(S.TONGUE_KEYS)
@@ -133,5 +134,6 @@ def load_face(path) -> Face:
         if not isinstance(mesh_name, str):
             raise sub.error("mesh", "must name the tongue's mesh file (relative to the sidecar)")
         tongue = _read_body(sub, sidecar.parent / mesh_name, (S.TONGUE_LANDMARKS, ()), S.TONGUE_CHAINS, ())
+        inputs.append((sidecar.parent / mesh_name).resolve())
     return Face(skin=skin, tongue=tongue, parts=standard_parts(skin, tongue),
-                reference_node=skin.landmarks["nose.tip"], source=str(path))
+                reference_node=skin.landmarks["nose.tip"], source=str(path), inputs=tuple(inputs))

@@ -124,6 +124,9 @@ class Face:
     reference_node: int = 0
     conformation: dict = field(default_factory=dict)
     source: str = "default"
+    #: The files a loaded face was read from (mesh, sidecar, tongue mesh); exports refuse
+    #: to overwrite them.
+    inputs: tuple = ()
 
     # -- the skin's arrays, as the public API names them ------------------------------
     @property
