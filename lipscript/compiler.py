@@ -66,23 +66,15 @@ class CompileResult:
 def load_face(face=None, script=None):
     """The face to animate: a Face object as is, a mesh path (``--face``, else the script's
     ``@face`` relative to the script's folder), else the built-in default face."""
-    from .face import model
+    from . import face as faces
 
-    if isinstance(face, model.Face):
+    if isinstance(face, faces.Face):
         return face
     if face is None and script is not None and script.directives.face:
         face = Path(script.filename).parent / script.directives.face
     if face is None:
-        from .face import default_face
-
-        return default_face()
-    from . import face as face_package
-
-    loader = getattr(face_package, "load_face", None)
-    if loader is None:
-        raise LipscriptError(f"{face}: loading a face mesh is not available in this build; "
-                             "omit --face / @face to use the built-in face")
-    return loader(face)
+        return faces.default_face()
+    return faces.load_face(face)
 
 
 def keyframe_displacements(timeline, solved) -> np.ndarray:
@@ -175,21 +167,17 @@ def compile_file(path, output, fps=None, size=None, view=None, face=None, backgr
 def render_frames(renderer, scripted: ScriptAnimation, times):
     """Rendered frames at ``times``; a pose equal to the previous one (a hold) reuses its
     image instead of drawing it again (rendering is deterministic)."""
-    previous_pose, previous_image = None, None
+    previous, image = None, None
     for start in range(0, len(times), FRAME_CHUNK):
         chunk = scripted.positions(times[start:start + FRAME_CHUNK])
-        if previous_pose is not None:
-            chunk = np.concatenate([previous_pose[None], chunk])
-        repeats = (chunk[1:] == chunk[:-1]).all(axis=(1, 2))
-        if previous_pose is None:
-            repeats = np.concatenate([[False], repeats])
-        else:
-            chunk = chunk[1:]
+        before = np.concatenate([chunk[:1] if previous is None else previous[None], chunk[:-1]])
+        repeats = (chunk == before).all(axis=(1, 2))
+        repeats[0] &= previous is not None
         for positions, repeat in zip(chunk, repeats):
             if not repeat:
-                previous_image = renderer.render(positions)
-            yield previous_image
-        previous_pose = chunk[-1]
+                image = renderer.render(positions)
+            yield image
+        previous = chunk[-1]
 
 
 def frame_positions(script_path, face=None, at=None, index=None, fps=None,
