@@ -192,7 +192,14 @@ def test_the_tongue_tells_l_n_and_th_apart(face, solved):
     assert abs(n_tip[1] - rest_tip[1]) < 0.2  # n: flat
     lower_teeth = _posed_part(face, "teeth.lower", solved.displacement("th"))
     assert th_tip[2] > upper_teeth[:, 2].max()  # th: forward past the incisors ...
-    assert lower_teeth[:, 1].max() < th_tip[1] < upper_teeth[:, 1].min()  # ... between them
+    # ... passing between them: where the tongue's midline crosses the incisors' plane it
+    # lies in the gap between the lower incisors' top and the upper incisors' edge.
+    midline = face.skin.node_count + np.array(face.tongue.chains["tongue.midline"])
+    posed = solved.positions("th")[midline]
+    order = np.argsort(posed[:, 2])
+    incisor_plane = upper_teeth[:, 2].max() - 0.1
+    crossing = np.interp(incisor_plane, posed[order, 2], posed[order, 1])
+    assert lower_teeth[:, 1].max() < crossing < upper_teeth[:, 1].min()
 
 
 def test_the_batched_solve_equals_single_solves(face, library, solved):

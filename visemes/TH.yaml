@@ -1,6 +1,7 @@
 # /θ/: lips apart (~0.8 cm), the jaw open enough (0.55 cm) for a gap between the incisors,
-# and the tongue tip pushed 1.26 cm forward into it, between the upper and lower teeth, to end
-# 0.35 cm in front of the upper incisors (still behind the lips).
+# and the tongue pushed 1.26 cm forward through it, between the upper and lower teeth, its tip
+# 0.35 cm in front of the upper incisors (still behind the lips) and sloping down 17 degrees
+# from the blade, so that it shows its upper surface between the lips.
 # The tongue (its own FE body, root clamped; tip at rest (0, -0.55, -0.76) cm, just behind the
 # lower incisors; the upper incisors span y -0.15 ... 0.95 with their front at z 0.14).
 # J = 0.55, L = 0.65, U = 0.15, W = +0.1, C = -0.12, Pu = 0, Pl = 0, Pc = 0.
@@ -55,5 +56,5 @@ stages:
     chin.4: [~, ~, -0.165]
     chin.5: [~, ~, -0.253]
   tongue:
-    tongue.tip: [~, 0.34, 1.26]
-    tongue.blade: [~, 0.3, 0.8]
+    tongue.tip: [~, 0.2, 1.26]
+    tongue.blade: [~, 0, 0.83]
