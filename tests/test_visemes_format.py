@@ -135,6 +135,8 @@ def test_states_inherit_and_override_per_landmark(tmp_path):
      "stages.face.chin.1: landmark 'chin.1' belongs in stage 'chin'"),
     ("stages:\n  outer:\n    outer.0: [0, 0, 1]\n    outer.0: [0, 0, 2]\n",
      "line 8: key 'outer.0' is given twice (first on line 7)"),
+    ("stages:\n  outer:\n    ? [1, 2]\n    : [0, 0, 0]\n",
+     "line 7: not valid YAML: found unhashable key"),
     ("method: least-squares\nstages: {}\n",
      "method: unknown method the text 'least-squares'; expected one of min-force, "
      "min-energy"),

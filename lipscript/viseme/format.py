@@ -105,6 +105,10 @@ def _construct_unique_mapping(loader, node, deep=False):
     seen = {}
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
+        try:
+            hash(key)
+        except TypeError:  # PyYAML itself reports an unhashable key (a YAMLError)
+            continue
         if key in seen:
             mark = key_node.start_mark
             raise _DuplicateKey(key, mark.line + 1, seen[key])
@@ -148,8 +152,8 @@ class _Reader:
                 self.fail(key, f"keys must be names, got {_describe(name)}")
         return value
 
-    def text(self, value, key: str, allow_empty=False) -> str:
-        if not isinstance(value, str) or (not allow_empty and not value.strip()):
+    def text(self, value, key: str) -> str:
+        if not isinstance(value, str) or not value.strip():
             self.fail(key, f"expected a non-empty text, got {_describe(value)}")
         return value.strip()
 
