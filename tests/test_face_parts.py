@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from lipscript.face import default_face
+from lipscript.face.parts import EYEBALL_RADIUS
 from lipscript.face.quality import mesh_topology
 from lipscript.face.tongue import TONGUE_LENGTH, TONGUE_WIDTH
 
@@ -56,11 +57,12 @@ def test_eyeballs_sit_in_the_openings_looking_forward(face):
     for side, sign in (("left", -1.0), ("right", 1.0)):
         eye = parts[f"eye.{side}"]
         rim = face.vertices[list(face.skin.chains[f"eye.{side}.rim"])]
-        centre = eye.vertices.mean(axis=0)
+        front = eye.vertices[np.argmax(eye.vertices[:, 2])]
+        centre = front - (0.0, 0.0, EYEBALL_RADIUS)
+        np.testing.assert_allclose(np.linalg.norm(eye.vertices - centre, axis=1), EYEBALL_RADIUS)
         assert np.sign(centre[0]) == sign and eye.binding is None
         np.testing.assert_allclose(centre[:2], rim[:, :2].mean(axis=0), atol=0.05)
         assert centre[2] < rim[:, 2].min()  # the ball is behind its lids
-        front = eye.vertices[np.argmax(eye.vertices[:, 2])]
         assert abs(front[2] - rim[:, 2].mean()) < 0.5  # but fills the opening
         assert eye.colors[np.argmax(eye.vertices[:, 2])].max() < 0.1  # the pupil looks ahead
         assert eye.colors.max(axis=1).max() > 0.85  # and the sclera is white

@@ -24,6 +24,8 @@ PUPIL = np.array([0.03, 0.03, 0.03])
 #: Half-angles (radians, from the gaze axis) of the pupil and the iris on the eyeball.
 PUPIL_ANGLE = 0.21
 IRIS_ANGLE = 0.5
+#: The eyeball is drawn from its front pole back to this angle (radians): a deep cap.
+BACK_ANGLE = 1.9
 TOOTH = np.array([0.93, 0.91, 0.84])
 TOOTH_GAP = np.array([0.62, 0.58, 0.50])
 CAVITY = np.array([0.16, 0.05, 0.06])
@@ -58,14 +60,17 @@ def eyeball_centre(rim: np.ndarray, radius: float = EYEBALL_RADIUS, proud: float
 
 
 def eyeball(name: str, centre: np.ndarray, radius: float = EYEBALL_RADIUS, segments: int = 40) -> RenderPart:
-    """A sphere looking along +z, coloured sclera / iris / pupil by the angle from its gaze."""
+    """The front of a sphere looking along +z (a cap to :data:`BACK_ANGLE`), coloured sclera
+    / iris / pupil by the angle from its gaze."""
     rings = segments // 2
-    theta = np.linspace(0.0, np.pi, rings + 1)  # 0 at the front pole (the gaze)
+    # Only the front of the ball is ever seen through the opening; leaving out the back
+    # keeps it from showing behind the face mask in side views.
+    theta = np.linspace(0.0, BACK_ANGLE, rings + 1)  # 0 at the front pole (the gaze)
     phi = np.linspace(0.0, 2.0 * np.pi, segments + 1)
     tt, pp = np.meshgrid(theta, phi, indexing="ij")
     # Latitude rings placed at the iris and pupil edges keep the colour borders crisp.
-    tt = np.where(np.abs(tt - IRIS_ANGLE) < 0.5 * np.pi / rings, IRIS_ANGLE, tt)
-    tt = np.where(np.abs(tt - PUPIL_ANGLE) < 0.5 * np.pi / rings, PUPIL_ANGLE, tt)
+    tt = np.where(np.abs(tt - IRIS_ANGLE) < 0.5 * BACK_ANGLE / rings, IRIS_ANGLE, tt)
+    tt = np.where(np.abs(tt - PUPIL_ANGLE) < 0.5 * BACK_ANGLE / rings, PUPIL_ANGLE, tt)
     direction = np.stack([np.sin(tt) * np.cos(pp), np.sin(tt) * np.sin(pp), np.cos(tt)], axis=-1).reshape(-1, 3)
     vertices = centre + radius * direction
     angle = tt.ravel()

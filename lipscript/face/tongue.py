@@ -1,6 +1,6 @@
 """The tongue: a separate thin-shell body lying on the floor of the mouth (thesis §4.6).
 
-The tongue is the upper surface of the tongue, a curved sheet about 4.5 cm wide and 4.6 cm
+The tongue is the upper surface of the tongue, a curved sheet about 4.5 cm wide and 3.4 cm
 long, tip just behind the lower incisors, arched along its length and rounded across.
 It is meshed as a structured grid on the +X half (rows from the tip back, columns from the
 midline out) and mirrored, so it is exactly symmetric.
@@ -23,7 +23,7 @@ from ..errors import FaceError
 from .model import Body
 
 TONGUE_WIDTH = 4.5
-TONGUE_LENGTH = 4.6
+TONGUE_LENGTH = 3.4
 TONGUE_POISSON = 0.3
 TONGUE_THICKNESS = 0.4
 TONGUE_YOUNG = {"tongue.front": 100.0, "tongue.rear": 300.0}
@@ -62,7 +62,7 @@ def build_tongue(tip: np.ndarray, resolution: str, support: str = "root") -> Bod
     x = s * half_width
     along = np.clip(length_at / TONGUE_LENGTH, 0.0, 1.0)
     # The dorsum arches up behind the blade and the root curls down toward the throat.
-    arch = 0.9 * np.sin(np.pi * along**0.8) - 0.9 * np.clip((along - 0.7) / 0.3, 0.0, 1.0) ** 2
+    arch = 0.8 * np.sin(np.pi * along**0.8) - 1.2 * np.clip((along - 0.65) / 0.35, 0.0, 1.0) ** 2
     y = tip[1] + arch - 0.45 * s**2 - 0.15 * s**4
     z = tip[2] - length_at
     half = np.column_stack([x, y, z])
