@@ -4,6 +4,9 @@ import textwrap
 
 import numpy as np
 import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lipscript.errors import VisemeError
 from lipscript.face.model import Body, Face
@@ -293,3 +296,35 @@ def test_a_phoneme_listed_by_two_files_is_mapped_twice(tmp_path):
         load_library(directory)
     assert str(error.value) == (f"{directory}/aa.yaml: phonemes[1]: phoneme 'aa' is listed "
                                 "twice (as 'AA' too)")
+
+
+# -- no input makes the loader crash ---------------------------------------------------
+
+_SCALARS = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(allow_nan=True),
+                     st.sampled_from(["outer.0", "outer.5", "inner.7", "tongue.tip", "x", "y",
+                                      "stages", "outer", "start", "~", ""]))
+_VALUES = st.recursive(_SCALARS, lambda inner: st.one_of(
+    st.lists(inner, max_size=4),
+    st.dictionaries(st.sampled_from(["outer", "inner", "chin", "face", "tongue", "outer.0",
+                                     "outer.5", "jaw.0", "tongue.blade", "x", "z", "start",
+                                     "end", "stages", "fraction"]), inner, max_size=4)),
+    max_leaves=12)
+
+
+@settings(max_examples=150, deadline=None)
+@given(body=st.dictionaries(st.sampled_from(["stages", "states", "mirror", "method",
+                                             "transition", "phonemes", "extra"]),
+                            _VALUES, max_size=4))
+def test_any_document_loads_or_raises_a_viseme_error(tmp_path_factory, body):
+    document = {"name": "vv", "phonemes": [], "description": "d", "source": "chosen", **body}
+    path = tmp_path_factory.mktemp("fuzz") / "vv.yaml"
+    path.write_text(yaml.safe_dump(document))
+    skin = _body({"outer.0": 0, "outer.5": 2, "inner.7": 3, "jaw.0": 5},
+                 mirror_pairs=[(2, 12), (3, 13), (5, 15)], fixed=[(5, 2)])
+    face = Face(skin=skin, tongue=_body({"tongue.tip": 0, "tongue.blade": 1}))
+    try:
+        viseme = load_viseme(path)
+        for state in (None, *viseme.states):
+            pose_constraints(viseme, state, face)
+    except VisemeError as error:
+        assert str(error).startswith(f"{path}: ")
