@@ -186,6 +186,8 @@ def test_support_with_unknown_dof_and_bad_index(exported, tmp_path):
     _expect_error(_write(tmp_path, data),
                   f"{tmp_path / 'face.yaml'}: supports.w q: unknown DOF 'q' (use all, xyz or u, v, w, rx, ry, rz)")
     del data["supports"]["w q"]
+    data["supports"]["xyz"] = [0, 1.5]
+    _expect_error(_write(tmp_path, data), f"{tmp_path / 'face.yaml'}: supports.xyz[1]: node index must be an integer, got 1.5")
     data["supports"]["xyz"] = [0, -1]
     _expect_error(_write(tmp_path, data), f"{tmp_path / 'face.yaml'}: supports.xyz[1]: node index -1 is out of range "
                   f"(the mesh has {len(data['mirror'])} nodes)")

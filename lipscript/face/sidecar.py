@@ -106,7 +106,16 @@ class SidecarReader:
     def index_list(self, key: str, value, count: int, what: str = "node") -> np.ndarray:
         if not isinstance(value, list):
             raise self.error(key, f"must be a list of {what} indices")
-        return np.array([self.index(f"{key}[{i}]", v, count, what) for i, v in enumerate(value)], dtype=np.int64)
+        if not all(type(v) is int for v in value):
+            # Name the first offender (bools and floats are not indices).
+            i = next(i for i, v in enumerate(value) if type(v) is not int)
+            self.index(f"{key}[{i}]", value[i], count, what)
+        indices = np.array(value, dtype=np.int64).reshape(-1)
+        outside = np.flatnonzero((indices < 0) | (indices >= count))
+        if outside.size:
+            i = int(outside[0])
+            self.index(f"{key}[{i}]", int(indices[i]), count, what)
+        return indices
 
 
 def read_sidecar(path: Path) -> dict:
