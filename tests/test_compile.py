@@ -130,6 +130,19 @@ def test_png_frames_at_keyframes_equal_the_keyframe_images(tmp_path):
         assert np.array_equal(np.asarray(Image.open(files[index]).convert("RGB")), image)
 
 
+def test_compiling_twice_gives_identical_frames(tmp_path, monkeypatch):
+    script = ROOT / "samples" / "loop.lips"
+    compile_file(script, tmp_path / "first", size=SIZE, quiet=True)
+    # The second run solves afresh in an empty cache: cached and solved fields agree.
+    monkeypatch.setenv(cache.CACHE_ENV, str(tmp_path / "fresh-cache"))
+    result = compile_file(script, tmp_path / "second", size=SIZE, quiet=True)
+    assert not result.from_cache
+    first = sorted((tmp_path / "first").iterdir())
+    second = sorted((tmp_path / "second").iterdir())
+    assert len(first) == len(second) == 8
+    assert all(a.read_bytes() == b.read_bytes() for a, b in zip(first, second))
+
+
 @pytest.mark.parametrize("suffix", [".gif", ".webm"])
 def test_other_sinks_hold_the_planned_frames(suffix, tmp_path):
     script = ROOT / "samples" / "lip.lips"
