@@ -12,7 +12,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from ..errors import FaceError
 from . import sidecar as S
@@ -46,7 +45,10 @@ def region_colors(body: Body) -> np.ndarray:
     return colors
 
 
-def _trimesh(vertices, triangles, colors) -> trimesh.Trimesh:
+def _trimesh(vertices, triangles, colors):
+    """A trimesh.Trimesh with per-vertex colours, node order kept (``process=False``)."""
+    import trimesh  # imported on use: it costs half a second at start-up
+
     rgba = np.column_stack([np.clip(np.round(np.asarray(colors) * 255), 0, 255), np.full(len(vertices), 255)])
     return trimesh.Trimesh(vertices=vertices, faces=triangles, vertex_colors=rgba.astype(np.uint8), process=False)
 
@@ -79,11 +81,15 @@ def export_face(face: Face, path, *, sidecar: bool = False) -> list[Path]:
     for part in face.parts:
         meshes.append((part.name, _trimesh(part.vertices, part.triangles, part.colors)))
     if file_type == "glb":
+        import trimesh
+
         scene = trimesh.Scene()
         for name, mesh in meshes:
             scene.add_geometry(mesh, geom_name=name, node_name=name)
         data = _encode(scene, "glb")
     else:
+        import trimesh
+
         data = _encode(trimesh.util.concatenate([mesh for _, mesh in meshes]), file_type)
     write_atomically(path, data)
     return [path]

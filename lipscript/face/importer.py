@@ -11,7 +11,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from ..errors import FaceError
 from . import sidecar as S
@@ -34,6 +33,8 @@ def load_mesh(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         raise FaceError(f"{path}: unsupported mesh format '{path.suffix}' (use {', '.join(MESH_SUFFIXES)})")
     if not path.is_file():
         raise FaceError(f"{path}: no such mesh file")
+    import trimesh  # imported on use: it costs half a second at start-up
+
     try:
         mesh = trimesh.load(str(path), process=False, force="mesh")
     except Exception as error:  # trimesh raises many kinds for malformed files
