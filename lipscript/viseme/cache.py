@@ -1,4 +1,4 @@
-"""On-disk cache of solved viseme fields (ARCHITECTURE.md, "Cache").
+"""On-disk cache of solved viseme fields.
 
 Entries live under ``platformdirs.user_cache_dir("lipscript")`` (the environment variable
 ``LIPSCRIPT_CACHE_DIR`` overrides it), one ``.npz`` file per key, where the key is a SHA-256
