@@ -142,7 +142,8 @@ def compile_file(path, output, fps=None, size=None, view=None, face=None, backgr
     ``fps`` samples at a fixed rate (else ``@fps``, else the exact GCD period); ``size``
     (width, height) or ``"WxH"``; ``view`` front|side|both|three-quarter; ``face`` a Face
     or a mesh path; ``background`` ``#rrggbb``; ``quality`` the encoder's CRF. The output
-    is written under a temporary name and renamed; the input is never overwritten.
+    is written under a temporary name and renamed; the inputs (the script, a face's mesh
+    files) are never overwritten.
     """
     from .render import Renderer
     from .render.progress import progress
@@ -155,8 +156,10 @@ def compile_file(path, output, fps=None, size=None, view=None, face=None, backgr
     times = timeline.frame_times()
     with Renderer(scripted.face, size=size, view=view,
                   background=background or DEFAULT_BACKGROUND) as renderer:
+        # Neither the script nor the face's mesh files may be overwritten.
+        inputs = [path, *scripted.face.inputs]
         with open_sink(output, timeline.frame_rate, size, quality=quality,
-                       protect=[path]) as sink:
+                       protect=inputs) as sink:
             for frame in progress(render_frames(renderer, scripted, times), len(times),
                                   label="compiling", quiet=quiet):
                 sink.write(frame)

@@ -199,6 +199,10 @@ def test_a_face_mesh_from_the_script_folder_is_animated(tmp_path):
     assert scripted.face.node_count == default_face().node_count
     result = compile_file(script, tmp_path / "word.mp4", size=SIZE, quiet=True)
     assert result.frame_count == plan(load_script(script)).frame_count
+    mesh = (tmp_path / "mine.obj").read_bytes()
+    with pytest.raises(LipscriptError, match="refusing to overwrite the input"):
+        compile_file(script, tmp_path / "mine.obj", size=SIZE, quiet=True)
+    assert (tmp_path / "mine.obj").read_bytes() == mesh  # the face's mesh is an input
 
 
 def test_an_unknown_interpolation_is_a_user_error(tmp_path):
