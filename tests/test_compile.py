@@ -222,7 +222,7 @@ def test_lipc_compile_reports_and_refuses_bad_outputs(tmp_path, capsys):
     assert main(["compile", str(script), "-o", str(tmp_path / "lip.avi")]) == 1
     assert "unknown output type '.avi'" in capsys.readouterr().err
     assert main(["compile", str(script), "-o", str(script)]) == 1
-    assert capsys.readouterr().err != ""
+    assert "refusing to overwrite the input" in capsys.readouterr().err
     assert script.read_text().startswith("#")  # the input is intact
     assert main(["compile", str(tmp_path / "missing.lips"), "-o", str(output)]) == 1
     assert not list(tmp_path.glob("*.tmp*"))
