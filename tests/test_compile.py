@@ -164,6 +164,20 @@ def test_other_sinks_hold_the_planned_frames(suffix, tmp_path):
         assert len(frames) == timeline.frame_count and meta["size"] == SIZE
 
 
+def test_background_and_quality_options_reach_the_output(tmp_path, capsys):
+    script = ROOT / "samples" / "lip.lips"
+    folder = tmp_path / "frames"
+    assert main(["compile", str(script), "-o", str(folder), "--size", "160x120",
+                 "--background", "#102030", "--quiet"]) == 0
+    assert capsys.readouterr().out == ""  # --quiet: no summary line
+    corner = np.asarray(Image.open(sorted(folder.iterdir())[0]).convert("RGB"))[0, 0]
+    assert corner.tolist() == [16, 32, 48]
+    small, large = tmp_path / "q40.mp4", tmp_path / "q10.mp4"
+    compile_file(script, small, size=SIZE, quality=40, quiet=True)
+    compile_file(script, large, size=SIZE, quality=10, quiet=True)
+    assert small.stat().st_size < large.stat().st_size  # a higher CRF compresses harder
+
+
 def test_a_fixed_rate_resamples_the_same_timeline(tmp_path):
     script = ROOT / "samples" / "lull.lips"
     output = tmp_path / "lull.mp4"
