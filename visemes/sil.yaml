@@ -5,5 +5,5 @@ phonemes: []
 description: rest, lips together, jaw closed (the undeformed face)
 source: chosen (the face's rest pose is the neutral face)
 mirror: true
-method: min-force
+method: min-energy
 stages: {}
