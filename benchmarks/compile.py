@@ -6,8 +6,9 @@ a user sees it) with an empty cache folder (cold: the viseme library is FE-solve
 with the cache filled (warm), and the wall time of encoding the same frames alone: a
 subprocess that loads the already rendered frames and writes them to the same kind of
 output through lipscript's sink (Python start-up included too; the frames are read from a
-memory-mapped file). Goals: warm / encode-only
-<= 2; cold under 5 s for a word on 2 cores.
+memory-mapped file). Goals: warm / encode-only <= 2; cold under 5 s for a word on 2 cores.
+The last column is the in-process time spent interpolating and rendering those frames (no
+encoding), to show where the warm time goes.
 
     python benchmarks/compile.py [--size 640x480] [--format mp4] [--repeat 1]
 """
@@ -78,7 +79,8 @@ with open_sink(sys.argv[2], Fraction(sys.argv[3]), (frames.shape[2], frames.shap
 
 def render_to_file(script: Path, size, view, path: Path):
     """Render the script's frames in-process into the .npy file ``path`` (memory-mapped, so
-    a long sentence never sits in memory whole); returns (frame count, exact frame rate)."""
+    a long sentence never sits in memory whole); returns (frame count, exact frame rate,
+    seconds spent interpolating and rendering)."""
     from lipscript.compiler import animate_script, render_frames
     from lipscript.render import Renderer
 
@@ -88,11 +90,13 @@ def render_to_file(script: Path, size, view, path: Path):
     frames = np.lib.format.open_memmap(path, mode="w+", dtype=np.uint8,
                                        shape=(len(times), height, width, 3))
     with Renderer(scripted.face, size=size, view=view) as renderer:
+        start = time.perf_counter()
         for index, frame in enumerate(render_frames(renderer, scripted, times)):
             frames[index] = frame
+        rendering = time.perf_counter() - start
     frames.flush()
     del frames
-    return len(times), scripted.timeline.frame_rate
+    return len(times), scripted.timeline.frame_rate, rendering
 
 
 def main(argv=None) -> int:
@@ -111,7 +115,7 @@ def main(argv=None) -> int:
         print(f"lipc compile, {args.size}, {args.view} view, .{args.format}; wall times in s "
               f"(subprocesses, start-up included), {os.cpu_count()} CPUs")
         print(f"{'script':<10} {'frames':>6} {'cold':>7} {'warm':>7} {'encode':>7} "
-              f"{'warm/encode':>11}")
+              f"{'warm/encode':>11} {'render':>7}")
         worst_ratio, worst_cold_word = 0.0, 0.0
         for script in scripts:
             cache = folder / f"cache-{script.stem}"
@@ -126,7 +130,8 @@ def main(argv=None) -> int:
             warm = min(_timed(_lipc, *command, env=env)[0] for _ in range(args.repeat))
 
             frames_path = folder / f"{script.stem}.npy"
-            count, rate = render_to_file(script, (width, height), args.view, frames_path)
+            count, rate, rendering = render_to_file(script, (width, height), args.view,
+                                                    frames_path)
             encoded = folder / f"{script.stem}.encode.{args.format}"
             encode = min(_timed(subprocess.run, [sys.executable, "-c", ENCODE_ONLY,
                                                  str(frames_path), str(encoded), str(rate)],
@@ -137,7 +142,7 @@ def main(argv=None) -> int:
                 worst_cold_word = max(worst_cold_word, cold)
             frames_path.unlink()
             print(f"{script.stem:<10} {count:>6} {cold:>7.2f} {warm:>7.2f} "
-                  f"{encode:>7.2f} {ratio:>11.2f}")
+                  f"{encode:>7.2f} {ratio:>11.2f} {rendering:>7.2f}")
         print(f"worst warm/encode ratio {worst_ratio:.2f} (goal <= 2); "
               f"slowest cold word {worst_cold_word:.2f} s (goal < 5)")
     return 0
