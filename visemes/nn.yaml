@@ -12,9 +12,12 @@
 # and a point of the lower lip  y = -L (1 - s^2) + C s^2,  z = Pl (1 - s^2) + Pc s^2,
 # where W widens (+) or narrows (-) each corner, C lowers (-) or raises the corners, U
 # raises the upper lip, L lowers the lower lip, Pu, Pl, Pc push the upper lip, lower lip and
-# corners forward. The jaw opens through the stiff chin region: chin.0 goes down by J and
-# chin.1 ... chin.5 back by J times (0.09, 0.11, 0.16, 0.30, 0.46), the ratios of the
-# thesis's /o/ chin stage (Liu 2005, §4.3), i.e. the jaw's rotation.
+# corners forward. The inner contour takes these values with s running to the inner corner;
+# the outer border's upper lip rises 0.8 U (the lip thins as it opens) and its lower lip
+# drops L, unless a file says otherwise (inner-corner W or P, outer-border L or Pl). The jaw
+# opens through the stiff chin region: chin.0 goes down by J and chin.1 ... chin.5 back by J
+# times (0.09, 0.11, 0.16, 0.30, 0.46), the ratios of the thesis's /o/ chin stage
+# (Liu 2005, §4.3), i.e. the jaw's rotation.
 name: nn
 phonemes: [n]
 description: "/n/: lips slightly open, the tongue flat with its blade raised (the thesis tells n from l by the tongue)"
