@@ -45,8 +45,9 @@ def pose_constraints(viseme: Viseme, state, face) -> dict:
     """``{"skin": BodyTargets, "tongue": BodyTargets}`` for ``viseme``'s pose ``state``.
 
     A face without a tongue body ignores the tongue stage. Raises VisemeError for an unknown
-    landmark (with close matches), a target on a DOF the face holds fixed, two targets giving one DOF different values (also through the mirror),
-    or a non-zero x on a midline landmark under mirror.
+    landmark (with close matches), a target on a DOF the face holds fixed, two targets giving
+    one DOF different values (also through the mirror), or a non-zero x on a midline
+    landmark under mirror.
     """
     bodies = {"skin": face.skin, "tongue": face.tongue}
     prescribed = {"skin": {}, "tongue": {}}

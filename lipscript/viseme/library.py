@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import VisemeError
-from .format import Viseme, close_matches, load_viseme
+from .format import close_matches, load_viseme
 
 #: The rest class: the ``_`` token, no constraints, the undeformed face.
 REST_CLASS = "sil"
