@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from lipscript.face import default_face
-from lipscript.face.parts import EYEBALL_RADIUS
+from lipscript.face.parts import EYEBALL_RADIUS, EYEBALL_SINK, SCLERA, eyeball_centre
 from lipscript.face.quality import mesh_topology
 from lipscript.face.tongue import TONGUE_LENGTH, TONGUE_WIDTH
 
@@ -38,10 +38,27 @@ def _covered(points: np.ndarray, vertices: np.ndarray, triangles: np.ndarray) ->
     return inside.any(axis=1)
 
 
+def _ray_distance(origin: np.ndarray, directions: np.ndarray, vertices: np.ndarray, triangles: np.ndarray):
+    """(k,) distance from ``origin`` along each unit direction (k, 3) to the nearest triangle
+    it crosses (Moller-Trumbore), inf where it crosses none."""
+    a, b, c = (vertices[triangles[:, i]] for i in range(3))
+    e1, e2 = b - a, c - a
+    p = np.cross(directions[:, None, :], e2[None])
+    det = (p * e1[None]).sum(axis=-1)
+    safe = np.where(np.abs(det) < 1e-12, 1.0, det)
+    s = origin - a
+    u = (p * s[None]).sum(axis=-1) / safe
+    q = np.cross(s, e1)
+    v = (directions[:, None, :] * q[None]).sum(axis=-1) / safe
+    t = (q[None] * e2[None]).sum(axis=-1) / safe
+    ok = (np.abs(det) > 1e-12) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    return np.where(ok, t, np.inf).min(axis=1)
+
+
 def test_parts_present_with_materials(face):
     materials = {part.name: part.material for part in face.parts}
     assert materials == {
-        "eye.left": "eye", "eye.left.socket": "skin", "eye.right": "eye", "eye.right.socket": "skin",
+        "eye.left": "eye", "eye.right": "eye",
         "teeth.upper": "teeth", "teeth.lower": "teeth", "mouth.cavity": "cavity",
     }
     for part in face.parts:
@@ -52,28 +69,41 @@ def test_parts_present_with_materials(face):
             assert part.binding.shape == (len(part.vertices), face.node_count)
 
 
-def test_eyeballs_sit_in_the_openings_looking_forward(face):
+def test_eyeballs_lie_under_the_lids_looking_forward(face):
     parts = {part.name: part for part in face.parts}
     for side, sign in (("left", -1.0), ("right", 1.0)):
         eye = parts[f"eye.{side}"]
         rim = face.vertices[list(face.skin.chains[f"eye.{side}.rim"])]
-        front = eye.vertices[np.argmax(eye.vertices[:, 2])]
-        centre = front - (0.0, 0.0, EYEBALL_RADIUS)
-        np.testing.assert_allclose(np.linalg.norm(eye.vertices - centre, axis=1), EYEBALL_RADIUS)
+        centre = eyeball_centre(rim)
         assert np.sign(centre[0]) == sign and eye.binding is None
-        np.testing.assert_allclose(centre[:2], rim[:, :2].mean(axis=0), atol=0.05)
-        assert centre[2] < rim[:, 2].min()  # the ball is behind its lids
-        assert abs(front[2] - rim[:, 2].mean()) < 0.5  # but fills the opening
-        assert eye.colors[np.argmax(eye.vertices[:, 2])].max() < 0.1  # the pupil looks ahead
-        assert eye.colors.max(axis=1).max() > 0.85  # and the sclera is white
-        # Looking straight in through the opening finds the ball or the socket, never beyond.
-        inside = rim[:, :2].mean(axis=0) + 0.9 * (rim[:, :2] - rim[:, :2].mean(axis=0))
-        socket = parts[f"eye.{side}.socket"]
-        hit = _covered(inside, eye.vertices, eye.triangles) | _covered(inside, socket.vertices, socket.triangles)
-        assert hit.all()
-    box_centre = lambda part: 0.5 * (part.vertices.min(axis=0) + part.vertices.max(axis=0))
-    left, right = box_centre(parts["eye.left"]), box_centre(parts["eye.right"])
-    np.testing.assert_allclose(left * (-1.0, 1.0, 1.0), right, atol=1e-12)
+        # Every lid margin node lies EYEBALL_SINK in front of the ball: no gap, no bulge.
+        distance = np.linalg.norm(rim - centre, axis=1)
+        hit = _ray_distance(centre, (rim - centre) / distance[:, None], eye.vertices, eye.triangles)
+        # (The drawn facets are chords, a little inside the ball, most at the sharp corners.)
+        gap = distance - hit
+        assert gap.min() > 0.0 and gap.max() < EYEBALL_SINK + 0.05 and np.median(gap) < EYEBALL_SINK
+        # The iris is 1.2 cm across, centred across the opening; the upper lid covers its
+        # top 1-2 mm and the lower lid touches its bottom (to 0.5 mm).
+        iris = eye.vertices[(eye.colors != SCLERA).any(axis=1)]
+        width = np.ptp(iris[np.abs(iris[:, 1] - centre[1]) < 0.1, 0])  # across its middle
+        assert abs(width - 1.2) < 0.02
+        middle = 0.5 * (iris[:, 0].min() + iris[:, 0].max())
+        assert abs(middle - rim[:, 0].mean()) < 0.02
+        upper_lid = rim[:, 1].max()
+        assert 0.1 <= iris[:, 1].max() - upper_lid <= 0.2
+        assert abs(iris[:, 1].min() - rim[:, 1].min()) < 0.05
+        # The pupil looks ahead (the ball's front point is the pupil) and the sclera is off-white.
+        ahead = np.argmin(np.linalg.norm(eye.vertices[:, :2] - centre[:2], axis=1))
+        np.testing.assert_allclose(eye.vertices[ahead], centre + (0.0, 0.0, EYEBALL_RADIUS))
+        assert eye.colors[ahead].max() < 0.1
+        assert SCLERA.min() > 0.85 and np.ptp(SCLERA) < 0.1
+        # Looking straight in through the opening finds the ball, never beyond.
+        inside = rim[:, :2].mean(axis=0) + 0.97 * (rim[:, :2] - rim[:, :2].mean(axis=0))
+        assert _covered(inside, eye.vertices, eye.triangles).all()
+        # The ball reaches no deeper than the mask's rim: it never shows behind the face.
+        assert eye.vertices[:, 2].min() > face.skin.vertices[:, 2].min() + 1.0
+    np.testing.assert_allclose(parts["eye.left"].vertices * (-1.0, 1.0, 1.0), parts["eye.right"].vertices,
+                               atol=1e-12)
 
 
 def test_teeth_behind_the_lips_upper_fixed_lower_on_the_chin(face):

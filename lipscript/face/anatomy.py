@@ -29,8 +29,8 @@ EYE_LINE = 5.1
 EYE_INNER_CORNER = (1.7, 5.06)
 EYE_OUTER_CORNER = (4.7, 5.18)
 #: Opening heights of the upper and lower eyelid margins above / below the corner line, cm.
-EYE_UPPER_LID = 0.52
-EYE_LOWER_LID = 0.34
+EYE_UPPER_LID = 0.58
+EYE_LOWER_LID = 0.38
 #: Top of the mask (mid forehead) and chin bottom (menton) on the midline, cm.
 MASK_TOP = 9.4
 MENTON = -4.3

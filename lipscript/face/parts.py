@@ -14,18 +14,24 @@ import scipy.sparse as sp
 
 from .model import RenderPart
 
-#: Eyeball radius, cm (choice: a little above the anatomical 1.2 so the ball fills the
-#: whole 3 cm eye opening, corners included).
-EYEBALL_RADIUS = 1.55
-SCLERA = np.array([0.92, 0.90, 0.87])
+#: Eyeball radius, cm (choice: a ball of anatomical size, 1.2, would leave the corners of
+#: the 3 cm eye opening empty; this one reaches every lid margin node).
+EYEBALL_RADIUS = 2.0
+#: How far the ball sits behind the lid margins, cm: the lids lie on it and overlap it.
+EYEBALL_SINK = 0.02
+#: Iris and pupil diameters, cm (average adult: 1.2 and, in daylight, about 0.45).
+IRIS_DIAMETER = 1.2
+PUPIL_DIAMETER = 0.45
+#: Gap between the iris and the lower lid's lowest point, cm: the lower lid just touches
+#: the iris; with the opening ~1 cm high the upper lid covers its top 1-2 mm at rest.
+IRIS_ABOVE_LOWER_LID = 0.0
+SCLERA = np.array([0.96, 0.94, 0.91])
 IRIS = np.array([0.36, 0.25, 0.16])
 IRIS_RIM = np.array([0.18, 0.13, 0.09])
 PUPIL = np.array([0.03, 0.03, 0.03])
-#: Half-angles (radians, from the gaze axis) of the pupil and the iris on the eyeball.
-PUPIL_ANGLE = 0.21
-IRIS_ANGLE = 0.5
-#: The eyeball is drawn from its front pole back to this angle (radians): a deep cap.
-BACK_ANGLE = 1.9
+#: The ball is drawn as a cap around the gaze this far (radians) past the farthest lid
+#: margin node, so every line of sight through the opening ends on it.
+CAP_MARGIN = 0.3
 TOOTH = np.array([0.93, 0.91, 0.84])
 TOOTH_GAP = np.array([0.62, 0.58, 0.50])
 CAVITY = np.array([0.16, 0.05, 0.06])
@@ -45,71 +51,101 @@ def _grid_triangles(rows: int, columns: int) -> np.ndarray:
     return np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
 
 
-def eyeball_centre(rim: np.ndarray, radius: float = EYEBALL_RADIUS, proud: float = 0.03) -> np.ndarray:
+def iris_position(rim: np.ndarray) -> np.ndarray:
+    """Front-view centre (2,) of the iris in an eye opening with margin nodes ``rim`` (k, 3):
+    across, the middle of the opening; up, just clear of the lower lid
+    (:data:`IRIS_ABOVE_LOWER_LID`), so the upper lid covers its top at rest."""
+    return np.array([rim[:, 0].mean(), rim[:, 1].min() + 0.5 * IRIS_DIAMETER + IRIS_ABOVE_LOWER_LID])
+
+
+def eyeball_centre(rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: float = EYEBALL_SINK) -> np.ndarray:
     """Centre (3,) of the eyeball behind an eye opening whose margin nodes are ``rim`` (k, 3).
 
-    The ball is centred behind the opening's centroid at the depth where, on average, its
-    surface meets the lid margins, then moved ``proud`` cm forward: the lids lie on the ball
-    and no gap opens at the corners.
+    The eye looks along +z, so the centre lies straight behind the iris
+    (:func:`iris_position`); its depth is the one whose sphere of radius ``radius + sink``
+    passes closest to the margin nodes (least squares).
     """
-    centre = rim.mean(axis=0)
-    lateral2 = ((rim[:, :2] - centre[:2]) ** 2).sum(axis=1)
-    surface_above_centre = np.sqrt(np.clip(radius**2 - lateral2, 0.0, None))
-    centre[2] = float(np.mean(rim[:, 2] - surface_above_centre)) + proud
-    return centre
+    from scipy.optimize import least_squares
+
+    x, y = iris_position(rim)
+    lateral2 = (rim[:, 0] - x) ** 2 + (rim[:, 1] - y) ** 2
+    start = float(np.mean(rim[:, 2] - np.sqrt(np.clip((radius + sink) ** 2 - lateral2, 0.0, None))))
+    fit = least_squares(lambda z: np.sqrt(lateral2 + (rim[:, 2] - z[0]) ** 2) - (radius + sink), [start])
+    return np.array([x, y, fit.x[0]])
 
 
-def eyeball(name: str, centre: np.ndarray, radius: float = EYEBALL_RADIUS, segments: int = 40) -> RenderPart:
-    """The front of a sphere looking along +z (a cap to :data:`BACK_ANGLE`), coloured sclera
-    / iris / pupil by the angle from its gaze."""
-    rings = segments // 2
-    # Only the front of the ball is ever seen through the opening; leaving out the back
-    # keeps it from showing behind the face mask in side views.
-    theta = np.linspace(0.0, BACK_ANGLE, rings + 1)  # 0 at the front pole (the gaze)
-    phi = np.linspace(0.0, 2.0 * np.pi, segments + 1)
+def _periodic_interp(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """np.interp over angles (radians, period 2 pi)."""
+    order = np.argsort(xp)
+    return np.interp(x, xp[order], fp[order], period=2.0 * np.pi)
+
+
+def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: float = EYEBALL_SINK,
+            segments: int = 72, rings: int = 28) -> RenderPart:
+    """The eyeball behind an eye opening (margin nodes ``rim`` (k, 3)), as the part of it
+    that shows: a cap of the ball fitted to the lids (:func:`eyeball_centre`).
+
+    The eye looks along +z; the cap is built in rings about its gaze, so the iris
+    (:data:`IRIS_DIAMETER`, placed by :func:`iris_position`) and the pupil are circles in
+    the front view with crisp borders. The lid margins do not lie on one sphere (the face
+    turns toward the ears, so the outer corner lies deeper than the inner), so outside the
+    iris the cap's radius eases, along each meridian, to the margin's own distance less
+    ``sink`` (starting inside the iris where a lid covers it):
+    every margin node lies ``sink`` cm in front of the ball, the lids overlap it all round
+    and no gap opens at the corners. The cap reaches :data:`CAP_MARGIN` past the margins,
+    under the lids, and no further, so it never shows behind the mask.
+    """
+    centre = eyeball_centre(rim, radius, sink)
+    gaze, e1, e2 = np.eye(3)[2], np.eye(3)[0], np.eye(3)[1]
+    # Each margin node's angle from the gaze, meridian and distance from the centre.
+    offset = rim - centre
+    distance = np.linalg.norm(offset, axis=1)
+    rim_theta = np.arccos(np.clip(offset @ gaze / distance, -1.0, 1.0))
+    rim_phi = np.arctan2(offset @ e2, offset @ e1)
+    back = min(rim_theta.max() + CAP_MARGIN, 0.5 * np.pi)
+    iris, pupil = np.arcsin(0.5 * IRIS_DIAMETER / radius), np.arcsin(0.5 * PUPIL_DIAMETER / radius)
+    # Rings: the pupil, the iris (its dark rim the last 10 %) and the sclera, each evenly.
+    theta = np.concatenate([np.linspace(0.0, pupil, 4), np.linspace(pupil, 0.9 * iris, 6)[1:],
+                            np.linspace(0.9 * iris, iris, 2)[1:], np.linspace(iris, back, rings - 9)[1:]])
+    phi = np.linspace(-np.pi, np.pi, segments + 1)
     tt, pp = np.meshgrid(theta, phi, indexing="ij")
-    # Latitude rings placed at the iris and pupil edges keep the colour borders crisp.
-    tt = np.where(np.abs(tt - IRIS_ANGLE) < 0.5 * BACK_ANGLE / rings, IRIS_ANGLE, tt)
-    tt = np.where(np.abs(tt - PUPIL_ANGLE) < 0.5 * BACK_ANGLE / rings, PUPIL_ANGLE, tt)
-    direction = np.stack([np.sin(tt) * np.cos(pp), np.sin(tt) * np.sin(pp), np.cos(tt)], axis=-1).reshape(-1, 3)
-    vertices = centre + radius * direction
-    angle = tt.ravel()
-    colors = np.where(
-        (angle <= PUPIL_ANGLE)[:, None],
-        PUPIL,
-        np.where((angle < IRIS_ANGLE - 0.05)[:, None], IRIS, np.where((angle <= IRIS_ANGLE)[:, None], IRIS_RIM, SCLERA)),
-    )
-    triangles = _grid_triangles(rings, segments)[:, [0, 2, 1]]
+    margin_theta = _periodic_interp(pp, rim_phi, rim_theta)
+    margin_radius = _periodic_interp(pp, rim_phi, distance - sink)
+    # The iris keeps its sphere where it shows; where a lid covers part of it, the easing
+    # starts earlier so the lid still lies in front of the ball.
+    start = np.maximum(np.minimum(iris, margin_theta - 0.5 * iris), 0.3 * margin_theta)
+    ease = _smoothstep_01((tt - start) / (margin_theta - start))
+    r = radius + ease * (margin_radius - radius)
+    direction = (np.cos(tt)[..., None] * gaze + np.sin(tt)[..., None]
+                 * (np.cos(pp)[..., None] * e1 + np.sin(pp)[..., None] * e2))
+    vertices = (centre + r[..., None] * direction).reshape(-1, 3)
+    angle = tt.ravel()[:, None]
+    eps = 1e-9
+    colors = np.where(angle <= pupil + eps, PUPIL,
+                      np.where(angle < 0.9 * iris - eps, IRIS, np.where(angle <= iris + eps, IRIS_RIM, SCLERA)))
+    triangles = _grid_triangles(len(theta) - 1, segments)[:, [0, 2, 1]]
     return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors.astype(float), material="eye")
 
 
-#: The socket backing shows only at the inner eye corners, where the caruncle is: pink.
-SOCKET = np.array([0.72, 0.44, 0.44])
+def _smoothstep_01(t: np.ndarray) -> np.ndarray:
+    t = np.clip(t, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
 
 
-def eye_socket(name: str, rim: np.ndarray, centre: np.ndarray, depth: float = 0.4) -> RenderPart:
-    """A pink lining behind an eye opening: a fan from the eyeball's centre to the lid
-    margins (``rim`` (k, 3), in order) pushed ``depth`` cm back and spread 25 % outward.
+def _mirrored(a: np.ndarray, b: np.ndarray, tolerance: float = 1e-9) -> bool:
+    """True if the point sets a (k, 3) and b (k, 3) are mirror images about x = 0."""
+    if a.shape != b.shape:
+        return False
+    flipped = a * (-1.0, 1.0, 1.0)
+    # Every point of one set has a partner in the other (k is a few dozen: all pairs).
+    distance = np.linalg.norm(flipped[:, None, :] - b[None, :, :], axis=2)
+    return bool(distance.min(axis=1).max() < tolerance and distance.min(axis=0).max() < tolerance)
 
-    The eyeball stands in front of it in the middle; at the eye corners, where the ball
-    cannot reach, a line of sight through the opening ends on it instead of the
-    background, and what shows is pink like the inner eye corner. The margins are fixed
-    supports, so the lining never moves.
-    """
-    middle = rim[:, :2].mean(axis=0)
-    ring = rim.copy()
-    ring[:, :2] = middle + 1.25 * (rim[:, :2] - middle)
-    ring[:, 2] -= depth
-    vertices = np.vstack([centre[None, :], ring])
-    k = np.arange(len(rim))
-    triangles = np.column_stack([np.zeros(len(rim), dtype=int), 1 + k, 1 + (k + 1) % len(rim)])
-    normals = np.cross(vertices[triangles[:, 1]] - vertices[triangles[:, 0]],
-                       vertices[triangles[:, 2]] - vertices[triangles[:, 0]])
-    if normals[:, 2].sum() < 0:  # face the viewer whichever way the rim runs
-        triangles = triangles[:, [0, 2, 1]]
-    colors = np.tile(SOCKET, (len(vertices), 1))
-    # Shaded as skin: what shows of it is the pink inner eye corner, not a dark hole.
-    return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors, material="skin")
+
+def mirrored_part(part: RenderPart, name: str) -> RenderPart:
+    """A fixed part's mirror image about x = 0 (triangles turned to keep facing out)."""
+    return RenderPart(name=name, vertices=part.vertices * (-1.0, 1.0, 1.0), triangles=part.triangles[:, [0, 2, 1]],
+                      colors=part.colors, material=part.material)
 
 
 def _tooth_shading(arc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -212,7 +248,7 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, half_width
 
 
 def standard_parts(skin, tongue) -> tuple:
-    """Eyeballs (with sockets), teeth and the mouth cavity placed from a skin's landmarks.
+    """Eyeballs, teeth and the mouth cavity placed from a skin's landmarks.
 
     Needs the ``inner.0``, ``inner.11`` and ``chin.0`` ... ``chin.2`` landmarks; the eyes
     need the ``eye.left.rim`` / ``eye.right.rim`` chains and are left out without them.
@@ -221,15 +257,13 @@ def standard_parts(skin, tongue) -> tuple:
     v = skin.vertices
     lm = skin.landmarks
     node_count = skin.node_count + tongue.node_count
-    result = []
-    for side in ("left", "right"):
-        chain = skin.chains.get(f"eye.{side}.rim")
-        if not chain:
-            continue
-        rim = v[list(chain)]
-        centre = eyeball_centre(rim)
-        result.append(eyeball(f"eye.{side}", centre))
-        result.append(eye_socket(f"eye.{side}.socket", rim, centre))
+    rims = {side: v[list(skin.chains[f"eye.{side}.rim"])] for side in ("left", "right")
+            if skin.chains.get(f"eye.{side}.rim")}
+    eyes = {side: eyeball(f"eye.{side}", rim) for side, rim in rims.items()}
+    if len(rims) == 2 and _mirrored(rims["left"], rims["right"]):
+        # A symmetric face gets exactly symmetric eyes (the fit is iterative).
+        eyes["left"] = mirrored_part(eyes["right"], "eye.left")
+    result = [eyes[side] for side in ("left", "right") if side in eyes]
     lip_front = 0.5 * (v[lm["inner.0"]] + v[lm["inner.11"]])
     slit = float(lip_front[1])
     upper = teeth_row("teeth.upper", lip_front - (0.0, 0.0, 0.55), top=slit + 0.95, bottom=slit - 0.05,

@@ -68,7 +68,7 @@ REGION_TINTS = {
 
 def in_eyelid(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     centre_u = 0.5 * (A.EYE_INNER_CORNER[0] + A.EYE_OUTER_CORNER[0])
-    return ((np.abs(u) - centre_u) / 1.95) ** 2 + ((v - A.EYE_LINE - 0.05) / 0.95) ** 2 < 1.0
+    return ((np.abs(u) - centre_u) / 2.05) ** 2 + ((v - A.EYE_LINE - 0.05) / 1.05) ** 2 < 1.0
 
 
 def in_nose(u: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -31,7 +31,7 @@ MATERIAL_EXPOSURE = {"tongue": 0.35, "teeth": 0.85}
 
 #: Eyeballs (fixed to the skull) are shadowed where the lids and the socket cover them:
 #: light falls from 1 where the eyeball faces forward to this share where it faces sideways.
-EYE_SOCKET_EXPOSURE = 0.35
+EYE_SOCKET_EXPOSURE = 0.6
 _EYE_MATERIALS = ("eye", "iris")
 
 
