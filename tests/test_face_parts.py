@@ -26,6 +26,16 @@ def _inside_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     return crosses.sum(axis=1) % 2 == 1
 
 
+def _covering(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """(k, t) bool: 2D point k lies in triangle t (corners (t, 3, 2))."""
+    a, b, c = corners[:, 0][None], corners[:, 1][None], corners[:, 2][None]
+    q = points[:, None, :]
+    def side(u, v, w):
+        return (v[..., 0] - u[..., 0]) * (w[..., 1] - u[..., 1]) - (v[..., 1] - u[..., 1]) * (w[..., 0] - u[..., 0])
+    s1, s2, s3 = side(a, b, q), side(b, c, q), side(c, a, q)
+    return ((s1 >= 0) & (s2 >= 0) & (s3 >= 0)) | ((s1 <= 0) & (s2 <= 0) & (s3 <= 0))
+
+
 def _covered(points: np.ndarray, vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """(k,) bool: the front-view (x, y) points lie in some triangle's projection."""
     p = vertices[triangles][:, :, :2]
@@ -59,7 +69,7 @@ def test_parts_present_with_materials(face):
     materials = {part.name: part.material for part in face.parts}
     assert materials == {
         "eye.left": "eye", "eye.right": "eye",
-        "teeth.upper": "teeth", "teeth.lower": "teeth", "mouth.cavity": "cavity",
+        "teeth.upper": "teeth", "teeth.lower": "teeth", "mouth.cavity": "cavity", "head": "skin",
     }
     for part in face.parts:
         assert part.vertices.shape[1] == 3 and part.colors.shape == part.vertices.shape
@@ -104,6 +114,32 @@ def test_eyeballs_lie_under_the_lids_looking_forward(face):
         assert eye.vertices[:, 2].min() > face.skin.vertices[:, 2].min() + 1.0
     np.testing.assert_allclose(parts["eye.left"].vertices * (-1.0, 1.0, 1.0), parts["eye.right"].vertices,
                                atol=1e-12)
+
+
+def test_head_hides_the_inside_of_the_mask_in_profile(face):
+    """Seen from the +X side, every tongue, cavity and eyeball vertex lies behind the skin or
+    the head band (their (z, y) projection is covered by triangles standing out beyond it)."""
+    parts = {part.name: part for part in face.parts}
+    head = parts["head"]
+    boundary = list(face.skin.chains["face.boundary"])
+    # The band starts on the mask's rim, follows it (weight 1 on its rim node) and runs back.
+    np.testing.assert_array_equal(head.vertices[: len(boundary)], face.skin.vertices[boundary])
+    np.testing.assert_allclose(np.asarray(head.binding.sum(axis=1)).ravel(), 1.0)
+    assert head.vertices[:, 2].min() < face.skin.vertices[:, 2].min() - 3.0
+    for name, vertices in (("tongue", face.tongue.vertices), ("mouth.cavity", parts["mouth.cavity"].vertices),
+                           ("eye.right", parts["eye.right"].vertices)):
+        covered = np.zeros(len(vertices), dtype=bool)
+        for mesh_vertices, triangles in ((face.skin.vertices, face.skin.triangles), (head.vertices, head.triangles)):
+            corners = mesh_vertices[triangles]
+            inside = _covering(vertices[:, [2, 1]], corners[:, :, [2, 1]])
+            covered |= (inside & (corners[:, :, 0].min(axis=1)[None, :] > vertices[:, 0][:, None])).any(axis=1)
+        if name == "eye.right":
+            # Through the eye opening the eyeball shows, as it should, and where it meets the
+            # lid margins (within 1.5 mm) the lid is only just in front of it.
+            rim = face.skin.vertices[list(face.skin.chains["eye.right.rim"])]
+            covered |= _inside_polygon(vertices[:, [2, 1]], rim[:, [2, 1]])
+            covered |= np.linalg.norm(vertices[:, None, :] - rim[None], axis=2).min(axis=1) < 0.15
+        assert covered.all(), f"{name}: {np.count_nonzero(~covered)} vertices show behind the mask in profile"
 
 
 def test_teeth_behind_the_lips_upper_fixed_lower_on_the_chin(face):

@@ -247,6 +247,69 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, half_width
                       material="cavity", binding=binding)
 
 
+#: The head behind the mask: how far it reaches back from the mask's rim, cm, and the arc
+#: length over which it turns from the mask's own direction to straight back (-z).
+HEAD_DEPTH = 4.5
+HEAD_TURN = 1.6
+
+
+def _vertex_normals(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """(n, 3) unit area-weighted vertex normals of a mesh."""
+    corners = vertices[triangles]
+    face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    normals = np.zeros_like(vertices)
+    for k in range(3):
+        np.add.at(normals, triangles[:, k], face_normals)
+    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+
+
+def head_behind_mask(skin, node_count: int, rings: int = 10) -> RenderPart:
+    """The sides, top and underside of the head: the mask's rim carried back toward the ears.
+
+    The face mask is a shell open at the back; seen in profile, the tongue, the mouth
+    cavity and the eyeballs would show behind its rim. This skin-coloured band starts on the
+    rim (the ``face.boundary`` chain), leaving it along the mask's own surface (so the
+    shading runs on without a crease) and turning within :data:`HEAD_TURN` cm to run
+    straight back, :data:`HEAD_DEPTH` cm in all: the temples and cheeks become the sides of
+    the head, the forehead its crown, the jaw outline the underside of the jaw. Each ring of
+    vertices follows its rim node's displacement, so the band moves with the jaw.
+    """
+    loop = np.asarray(skin.chains["face.boundary"])
+    v = np.asarray(skin.vertices, dtype=float)
+    rim = v[loop]
+    tangent = np.roll(rim, -1, axis=0) - np.roll(rim, 1, axis=0)
+    normal = _vertex_normals(v, np.asarray(skin.triangles))[loop]
+    outward = np.cross(tangent, normal)
+    outward /= np.linalg.norm(outward, axis=1, keepdims=True)
+    # Away from the mask (one sign for the whole loop, whichever way it runs).
+    outward *= np.sign(np.sum(outward * (rim - v.mean(axis=0))))
+    back = np.array([0.0, 0.0, -1.0])
+    arc = np.linspace(0.0, HEAD_DEPTH, rings + 1)
+    turn = _smoothstep_01(arc / HEAD_TURN)[:, None, None]
+    heading = (1.0 - turn) * outward[None] + turn * back[None, None, :]
+    heading /= np.linalg.norm(heading, axis=2, keepdims=True)
+    # Integrate the heading along the arc (trapezoid rule) from the rim.
+    step = np.diff(arc)[:, None, None] * 0.5 * (heading[1:] + heading[:-1])
+    vertices = rim[None] + np.concatenate([np.zeros((1,) + rim.shape), np.cumsum(step, axis=0)])
+    count = len(loop)
+    index = np.arange((rings + 1) * count).reshape(rings + 1, count)
+    a, b = index[:-1], np.roll(index[:-1], -1, axis=1)
+    c, d = np.roll(index[1:], -1, axis=1), index[1:]
+    triangles = np.vstack([np.column_stack([a.ravel(), b.ravel(), c.ravel()]),
+                           np.column_stack([a.ravel(), c.ravel(), d.ravel()])])
+    vertices = vertices.reshape(-1, 3)
+    # Face out of the head: the first ring's triangles turn the same way as the skin's normal.
+    first = triangles[:count]
+    n = np.cross(vertices[first[:, 1]] - vertices[first[:, 0]], vertices[first[:, 2]] - vertices[first[:, 0]])
+    if np.sum(n * normal) < 0:
+        triangles = triangles[:, [0, 2, 1]]
+    colors = np.tile(np.asarray(skin.colors, dtype=float)[loop], (rings + 1, 1))
+    binding = sp.csr_matrix((np.ones(len(vertices)), (np.arange(len(vertices)), np.tile(loop, rings + 1))),
+                            shape=(len(vertices), node_count))
+    return RenderPart(name="head", vertices=vertices, triangles=triangles, colors=colors, material="skin",
+                      binding=binding)
+
+
 def standard_parts(skin, tongue) -> tuple:
     """Eyeballs, teeth and the mouth cavity placed from a skin's landmarks.
 
@@ -275,4 +338,5 @@ def standard_parts(skin, tongue) -> tuple:
     lower = RenderPart(name=lower.name, vertices=lower.vertices, triangles=lower.triangles, colors=lower.colors,
                        material=lower.material, binding=nodes_binding(len(lower.vertices), chin, node_count))
     cavity = mouth_cavity(v, np.array([lip_front[0], slit - 0.25, 0.0]), 2.95, 1.95, node_count)
-    return tuple(result) + (upper, lower, cavity)
+    head = (head_behind_mask(skin, node_count),) if skin.chains.get("face.boundary") else ()
+    return tuple(result) + (upper, lower, cavity) + head
