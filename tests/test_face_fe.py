@@ -111,8 +111,8 @@ def test_thesis_o_meets_every_target(solved_o):
     achieved = np.array([d[node, dof] for node, dof in targets])
     np.testing.assert_allclose(achieved, list(targets.values()), atol=1e-9)
     assert result.residual < 1e-9
-    # The nose tip, the thesis's reference point, barely moves (measured: 0.025 cm coarse,
-    # 0.009 cm default, against 1 cm at the lower lip).
+    # The nose tip, the thesis's reference point, barely moves (measured: 0.020 cm coarse,
+    # 0.018 cm default, against 1 cm at the lower lip).
     assert np.linalg.norm(d[face.landmarks["nose.tip"], :3]) < 0.03
     # Mirror-symmetric response to mirrored targets.
     np.testing.assert_allclose(d[face.mirror, :3] * (-1.0, 1.0, 1.0), d[:, :3], atol=1e-7)
@@ -128,7 +128,7 @@ def test_thesis_o_opens_and_rounds_the_mouth_without_spikes(solved_o):
     assert width == pytest.approx(4.9 - 0.96, abs=1e-6)  # corners in by 0.48 each
     assert moved[lm["outer.0"], 2] - v[lm["outer.0"], 2] == pytest.approx(0.23)  # protrusion
     # No spike: nothing moves much further than the largest target (about 1 cm; measured
-    # 1.40 / 1.32 cm coarse, 1.33 / 1.26 cm default for the largest / 99th-percentile
+    # 1.43 / 1.35 cm coarse, 1.32 / 1.26 cm default for the largest / 99th-percentile
     # movement: the soft lower cheeks fall in a little as the lips round) ...
     magnitude = np.linalg.norm(result.displacement[:, :3], axis=1)
     assert magnitude.max() < 1.5
