@@ -3,7 +3,9 @@
 The install goes into a fresh virtual environment that borrows the running environment's
 already-installed dependencies (a ``.pth`` file naming its site-packages, then
 ``--no-deps --no-build-isolation``) so the test needs no network and takes seconds; it
-then runs ``lipc plan`` from another folder.
+then runs ``lipc plan`` from another folder, and the README's first command, ``lipc compile
+samples/loop.lips -o loop.mp4``: the wheel must carry everything compiling needs (the
+grammar, the viseme library, the shaders), not just what planning needs.
 """
 
 import json
@@ -15,13 +17,15 @@ import sysconfig
 import sys
 from pathlib import Path
 
+import imageio_ffmpeg
 import pytest
 
 from lipscript.language import load_table
 
 ROOT = Path(__file__).resolve().parent.parent
 _SKIP_COPY = shutil.ignore_patterns(".git", "__pycache__", ".hypothesis", ".pytest_cache",
-                                    "build", "dist", "*.egg-info", "out", "*.mp4", "*.gif")
+                                    "build", "dist", "*.egg-info", "out", "*.mp4", "*.gif",
+                                    "golden")
 
 
 @pytest.fixture(scope="module")
@@ -76,3 +80,18 @@ def test_installed_lipc_plans_a_script_from_another_folder(installed, tmp_path):
     assert result.returncode == 0, result.stderr
     document = json.loads(result.stdout)
     assert (document["frame_period"], document["frame_count"]) == ("1/10", 19)
+
+
+def test_installed_lipc_compiles_the_readme_sample(installed, tmp_path):
+    lipc = installed[0] / "lipc"
+    shutil.copy(ROOT / "samples" / "loop.lips", tmp_path / "loop.lips")
+    env = dict(os.environ, LIPSCRIPT_CACHE_DIR=str(tmp_path / "cache"))
+    result = subprocess.run([str(lipc), "compile", "loop.lips", "-o", "loop.mp4",
+                             "--size", "160x120"], cwd=tmp_path, env=env,
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == "loop.mp4: 8 frames, 160x120, 10 fps, front view\n"
+    reader = imageio_ffmpeg.read_frames(str(tmp_path / "loop.mp4"))
+    meta = next(reader)
+    assert meta["size"] == (160, 120) and sum(1 for _ in reader) == 8
+    assert list((tmp_path / "cache").glob("visemes-*.npz"))  # the solve was cached
