@@ -8,9 +8,11 @@ solve. This script measures, in one run on this machine:
 1. the whole library on a face-sized shell (the default face's skin, ≥ 15,000 DOFs, or a
    graded dome of that size where the face is unavailable): assembly, factorisation and
    40 controlled deformations, with each sparse backend;
-2. the thesis's dense method at ~3,500 free DOFs and at the largest size it handles in a
-   reasonable time (~7,000 free DOFs: some 20 s and 1.5 GiB), against lipscript on the
-   same problems, and the ratios.
+2. the thesis's dense method at ~3,500, ~7,000 and ~11,500 free DOFs (the largest it
+   handles in about a minute: some 4 GiB), against lipscript on the same problems, and
+   the ratios. The dense cost grows as n³, the sparse one roughly as n^1.5, so the ratio
+   grows with the size; the face itself (21,000 free DOFs) would take the dense method
+   several minutes and 7 GiB.
 
 Wall-clock time is what a user waits; CPU time (all threads of the process) is the work
 done, and is the steadier figure on a machine shared with other jobs.
@@ -38,7 +40,7 @@ import numpy as np
 
 SETS, TARGETS_PER_SET, POOL = 40, (20, 40), 80
 DOME_FACE_DIVISIONS = 64
-DOME_DENSE_DIVISIONS = {"dense-small": 25, "dense": 35, "quick": 16}
+DOME_DENSE_DIVISIONS = {"dense-small": 25, "dense": 35, "dense-large": 45, "quick": 16}
 REPEATS = 3  # lipscript cases report the best of this many runs (the machine is shared)
 
 
@@ -204,7 +206,7 @@ def main() -> None:
         child(args.child)
         return
 
-    sizes = ["quick"] if args.quick else ["dense-small", "dense"]
+    sizes = ["quick"] if args.quick else ["dense-small", "dense", "dense-large"]
     rows = [
         ("lipscript, CHOLMOD, from scratch", "face:cholmod+scratch"),
         ("lipscript, CHOLMOD, factor + control", "face:cholmod+solve"),
