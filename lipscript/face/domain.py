@@ -2,7 +2,12 @@
 
 Only the +u half is triangulated (Shewchuk's Triangle, a constrained Delaunay quality
 mesher) and then mirrored about u = 0, which makes the mesh exactly symmetric and gives the
-mirror map for free. The vermilion border and the mouth slit are constrained chains of the
+mirror map for free. The half meshes of the three resolutions ship as data
+(``data/half-<resolution>.npz``): Triangle is free for research but not for commercial use,
+so it is a development tool here, never a runtime dependency. After changing the anatomy's
+outline, lids, lip chains or the gradings, regenerate them with
+``python -m lipscript.face.regenerate`` (needs the ``triangle`` package; the tests check that
+the shipped data is what the generator makes). The vermilion border and the mouth slit are constrained chains of the
 triangulation; the slit chain's nodes (all but the two mouth corners) are then duplicated,
 the copies taking the triangles below the slit, so the upper and lower inner lip edges are
 distinct node chains that meet only at the corners: the mouth can open.
@@ -14,7 +19,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-import triangle
+from pathlib import Path
 from scipy.interpolate import CubicSpline
 
 from . import anatomy as A
@@ -175,8 +180,21 @@ def _border_points(grading: Grading) -> tuple[np.ndarray, list[int]]:
     return border, marks + [2 * last - m for m in marks[::-1][1:]]
 
 
-def _triangulate_half(grading: Grading):
-    """Triangulate the +u half domain; returns (points, triangles, named vertex index sets)."""
+_DATA = Path(__file__).resolve().parent / "data"
+
+
+def half_mesh_path(resolution: str) -> Path:
+    """Where the shipped +u half mesh of a resolution lives."""
+    return _DATA / f"half-{resolution}.npz"
+
+
+def triangulate_half(grading: Grading):
+    """Triangulate the +u half domain; returns (points, triangles, named vertex index sets).
+
+    Needs Shewchuk's Triangle (the ``triangle`` package): a development-time step whose
+    results ship as data (:func:`load_half`).
+    """
+    import triangle
     outline = _resample(_outline_curve(), grading)
     border, border_landmarks = _border_points(grading)
     slit_fractions, slit_marks = _subdivide(A.INNER_UPPER_FRACTIONS, A.INNER_HALF_WIDTH, grading.lips)
@@ -262,12 +280,37 @@ def _triangulate_half(grading: Grading):
     return points, np.array(mesh["triangles"], dtype=np.int64), sets
 
 
+def load_half(resolution: str):
+    """The shipped +u half mesh: (points (p, 2), triangles (t, 3), named vertex index sets)."""
+    path = half_mesh_path(resolution)
+    try:
+        with np.load(path) as stored:
+            arrays = {key: stored[key] for key in stored.files}
+    except (OSError, ValueError) as error:
+        raise FaceError(f"default face: cannot read its mesh data {path.name}: {error}") from None
+    points, triangles = arrays.pop("points"), arrays.pop("triangles")
+    return points, triangles, {key[len("set."):]: value for key, value in arrays.items()}
+
+
+def write_half(resolution: str) -> Path:
+    """Triangulate one resolution's half domain and store it as shipped data (atomically)."""
+    points, triangles, sets = triangulate_half(RESOLUTIONS[resolution])
+    path = half_mesh_path(resolution)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_suffix(".tmp.npz")
+    np.savez_compressed(temporary, points=points, triangles=triangles,
+                        **{f"set.{key}": np.asarray(value) for key, value in sets.items()})
+    temporary.replace(path)
+    return path
+
+
 @lru_cache(maxsize=None)
 def canonical_mesh(resolution: str) -> CanonicalMesh:
     """The canonical mesh of one resolution (``"coarse"``, ``"default"`` or ``"fine"``)."""
     if resolution not in RESOLUTIONS:
         raise FaceError(f"default face: unknown resolution '{resolution}' (known: {', '.join(RESOLUTIONS)})")
-    half_points, half_tris, sets = _triangulate_half(RESOLUTIONS[resolution])
+    half_points, half_tris, sets = load_half(resolution)
+    half_points = half_points.copy()
     half_points[sets["midline"], 0] = 0.0
     n_half = len(half_points)
     on_midline = np.zeros(n_half, dtype=bool)
