@@ -18,12 +18,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
-import numpy as np
 from pathlib import Path
+
+import numpy as np
 from scipy.interpolate import CubicSpline
 
 from . import anatomy as A
 from ..errors import FaceError
+from .symmetry import mirror_half_mesh
 
 
 @dataclass(frozen=True)
@@ -317,13 +319,8 @@ def canonical_mesh(resolution: str) -> CanonicalMesh:
     on_midline[sets["midline"]] = True
 
     # Mirror: the -u copy of every off-midline node is appended after the +u half.
-    off = np.flatnonzero(~on_midline)
-    mirror_of_half = np.arange(n_half)
-    mirror_of_half[off] = n_half + np.arange(len(off))
-    points = np.vstack([half_points, half_points[off] * (-1.0, 1.0)])
-    mirror = np.concatenate([mirror_of_half, off])
-    # Reversing two vertices keeps the mirrored triangles counter-clockwise.
-    triangles = np.vstack([half_tris, mirror_of_half[half_tris][:, [0, 2, 1]]])
+    points, triangles, mirror, _ = mirror_half_mesh(half_points, half_tris, on_midline)
+    mirror_of_half = mirror[:n_half]
 
     # Open the slit: duplicate its nodes except the mouth corners; the copies take the
     # triangles below the slit (v < 0 at their centroid).

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import FaceError
 from .model import Body
+from .symmetry import mirror_half_mesh
 
 TONGUE_WIDTH = 4.5
 TONGUE_LENGTH = 3.4
@@ -76,15 +77,7 @@ def build_tongue(tip: np.ndarray, resolution: str, support: str = "root") -> Bod
     # With s across (+x) and d back (-z), (a, b, c) runs counter-clockwise seen from +y.
     half_tris = np.vstack([tri1, tri2])
 
-    on_mid = s == 0.0
-    n_half = len(half)
-    off = np.flatnonzero(~on_mid)
-    mirror_half = np.arange(n_half)
-    mirror_half[off] = n_half + np.arange(len(off))
-    vertices = np.vstack([half, half[off] * (-1.0, 1.0, 1.0)])
-    mirror = np.concatenate([mirror_half, off])
-    triangles = np.vstack([half_tris, mirror_half[half_tris][:, [0, 2, 1]]])
-    vertices[:n_half][on_mid, 0] = 0.0
+    vertices, triangles, mirror, off = mirror_half_mesh(half, half_tris, s == 0.0)
 
     tri_d = np.concatenate([d, d[off]])[triangles].mean(axis=1)
     regions = {
