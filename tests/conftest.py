@@ -2,12 +2,21 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
 import trimesh
+from hypothesis import settings
 
 from lipscript.face.model import Body, Face, RenderPart
+
+# CI runs are reproducible: property tests draw the same examples every time there (a
+# failure found locally with a random seed is replayed from Hypothesis's database).
+settings.register_profile("ci", derandomize=True, deadline=None, database=None)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 SKIN_TONE = (0.86, 0.66, 0.55)
 LIP_TONE = (0.72, 0.33, 0.33)
