@@ -23,6 +23,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from . import anatomy as A
+from .easing import smoothstep
 from ..errors import FaceError
 from .symmetry import mirror_half_mesh
 
@@ -44,24 +45,19 @@ RESOLUTIONS = {
 }
 
 
-def _smoothstep(t: np.ndarray) -> np.ndarray:
-    t = np.clip(t, 0.0, 1.0)
-    return t * t * (3.0 - 2.0 * t)
-
-
 def edge_length(grading: Grading, u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Target edge length (cm) at canonical points (u, v): finest at the lips, growing away."""
     au = np.abs(u)
     mouth = np.sqrt((au / 2.7) ** 2 + (v / 1.35) ** 2)
-    h = grading.lips + (grading.far - grading.lips) * _smoothstep((mouth - 1.0) / 3.2)
+    h = grading.lips + (grading.far - grading.lips) * smoothstep((mouth - 1.0) / 3.2)
     eye_u, eye_v = 0.5 * (A.EYE_INNER_CORNER[0] + A.EYE_OUTER_CORNER[0]), A.EYE_LINE
     eye = np.sqrt(((au - eye_u) / 2.0) ** 2 + ((v - eye_v) / 0.9) ** 2)
-    h = np.minimum(h, grading.eyes + (grading.far - grading.eyes) * _smoothstep((eye - 1.0) / 1.5))
+    h = np.minimum(h, grading.eyes + (grading.far - grading.eyes) * smoothstep((eye - 1.0) / 1.5))
     nose = np.sqrt((au / 1.9) ** 2 + ((v - 2.6) / 1.4) ** 2)
-    h = np.minimum(h, grading.nose + (grading.far - grading.nose) * _smoothstep((nose - 1.0) / 1.5))
+    h = np.minimum(h, grading.nose + (grading.far - grading.nose) * smoothstep((nose - 1.0) / 1.5))
     # The nose's underside is steep (the columella and nostril wings): finer still there.
     under = np.sqrt((au / 1.5) ** 2 + ((v - 1.95) / 0.35) ** 2)
-    h = np.minimum(h, 0.6 * grading.nose + (grading.far - grading.nose) * _smoothstep((under - 1.0) / 1.5))
+    h = np.minimum(h, 0.6 * grading.nose + (grading.far - grading.nose) * smoothstep((under - 1.0) / 1.5))
     return h
 
 

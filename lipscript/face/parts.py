@@ -13,6 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .model import RenderPart
+from .easing import smoothstep
 
 #: Eyeball radius, cm (choice: a ball of anatomical size, 1.2, would leave the corners of
 #: the 3 cm eye opening empty; this one reaches every lid margin node).
@@ -114,7 +115,7 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     # The iris keeps its sphere where it shows; where a lid covers part of it, the easing
     # starts earlier so the lid still lies in front of the ball.
     start = np.maximum(np.minimum(iris, margin_theta - 0.5 * iris), 0.3 * margin_theta)
-    ease = _smoothstep_01((tt - start) / (margin_theta - start))
+    ease = smoothstep((tt - start) / (margin_theta - start))
     r = radius + ease * (margin_radius - radius)
     direction = (np.cos(tt)[..., None] * gaze + np.sin(tt)[..., None]
                  * (np.cos(pp)[..., None] * e1 + np.sin(pp)[..., None] * e2))
@@ -125,11 +126,6 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
                       np.where(angle < 0.9 * iris - eps, IRIS, np.where(angle <= iris + eps, IRIS_RIM, SCLERA)))
     triangles = _grid_triangles(len(theta) - 1, segments)[:, [0, 2, 1]]
     return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors.astype(float), material="eye")
-
-
-def _smoothstep_01(t: np.ndarray) -> np.ndarray:
-    t = np.clip(t, 0.0, 1.0)
-    return t * t * (3.0 - 2.0 * t)
 
 
 def _mirrored(a: np.ndarray, b: np.ndarray, tolerance: float = 1e-9) -> bool:
@@ -285,7 +281,7 @@ def head_behind_mask(skin, node_count: int, rings: int = 10) -> RenderPart:
     outward *= np.sign(np.sum(outward * (rim - v.mean(axis=0))))
     back = np.array([0.0, 0.0, -1.0])
     arc = np.linspace(0.0, HEAD_DEPTH, rings + 1)
-    turn = _smoothstep_01(arc / HEAD_TURN)[:, None, None]
+    turn = smoothstep(arc / HEAD_TURN)[:, None, None]
     heading = (1.0 - turn) * outward[None] + turn * back[None, None, :]
     heading /= np.linalg.norm(heading, axis=2, keepdims=True)
     # Integrate the heading along the arc (trapezoid rule) from the rim.

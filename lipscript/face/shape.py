@@ -27,6 +27,7 @@ from scipy.interpolate import PchipInterpolator
 
 from . import anatomy as A
 from .conformation import PARAMETERS, Conformation
+from .easing import smoothstep
 
 #: Radius of the head's base cylinder, cm (choice: an average head seen from above).
 HEAD_RADIUS = 7.8
@@ -39,11 +40,6 @@ LIP_CURL = 0.16
 
 def _gauss(t: np.ndarray) -> np.ndarray:
     return np.exp(-(t**2))
-
-
-def _smoothstep(t: np.ndarray) -> np.ndarray:
-    t = np.clip(t, 0.0, 1.0)
-    return t * t * (3.0 - 2.0 * t)
 
 
 def warp_plane(points: np.ndarray, lower_side: np.ndarray, conf: Conformation) -> np.ndarray:
@@ -71,12 +67,12 @@ def warp_plane(points: np.ndarray, lower_side: np.ndarray, conf: Conformation) -
     mouth = 1.0 + (corner_arc / A.MOUTH_HALF_WIDTH - 1.0) / corner_zone * mouth_zone
     # The widest point of the mask (u about 7.85) lands where the projected width is
     # face_width; the scaling fades out toward the mouth and nose.
-    sides = _smoothstep((au - 2.5) / 4.8)
+    sides = smoothstep((au - 2.5) / 4.8)
     default_width = PARAMETERS["face_width"].default
     widen = np.arcsin(0.5 * conf.face_width / HEAD_RADIUS) / np.arcsin(0.5 * default_width / HEAD_RADIUS)
     face = 1.0 + (widen - 1.0) * sides
-    lower_face = _smoothstep((0.8 - v) / 3.6)
-    jaw = 1.0 + (conf.ratio("jaw_width") - 1.0) * lower_face * _smoothstep((au - 1.0) / 5.0)
+    lower_face = smoothstep((0.8 - v) / 3.6)
+    jaw = 1.0 + (conf.ratio("jaw_width") - 1.0) * lower_face * smoothstep((au - 1.0) / 5.0)
     u_new = u * mouth * face * jaw
 
     # The slit's rest gap, fading within a few millimetres of the slit.
@@ -105,7 +101,7 @@ def _lip_terms(u, v, lower_side, conf: Conformation) -> np.ndarray:
     border = np.where(on_lower, bottom, top)
     white_roll = 0.05 * taper * _gauss((v - border) / 0.09)
     # The philtrum: two columns with a groove between, from the bow up to the nose.
-    band = _smoothstep((v - A.UPPER_LIP_HEIGHT + 0.1) / 0.3) * _smoothstep((A.SUBNASALE - v) / 0.35)
+    band = smoothstep((v - A.UPPER_LIP_HEIGHT + 0.1) / 0.3) * smoothstep((A.SUBNASALE - v) / 0.35)
     philtrum = band * (0.07 * _gauss((au - 0.42) / 0.16) - 0.05 * _gauss(au / 0.2))
     return roll + curl + white_roll + philtrum
 
@@ -137,7 +133,7 @@ def _nose(u, v, conf: Conformation) -> np.ndarray:
     columella = height - (tip - v) * (height / (tip - base))
     profile = _soft_min(dorsum, columella, 0.32)
     profile = 0.5 * (profile + np.sqrt(profile**2 + 0.01))  # a soft max(profile, 0)
-    profile = profile * _smoothstep((nasion + 0.8 - v) / 1.2)
+    profile = profile * smoothstep((nasion + 0.8 - v) / 1.2)
     along = np.clip((nasion - v) / (nasion - tip), 0.0, 1.0)
     width = 0.5 + (0.42 * half_width - 0.5) * along**1.5
     ridge = profile * _gauss(au / width)
@@ -152,7 +148,7 @@ def relief(points: np.ndarray, lower_side: np.ndarray, conf: Conformation) -> np
     z = np.zeros_like(u)
     # Forehead sloping back above the brows, and the lower face receding toward the jaw.
     z -= 0.016 * np.clip(v - 2.0, 0.0, None) ** 2
-    z -= 0.055 * au**2 * _smoothstep((0.0 - v) / 3.5)
+    z -= 0.055 * au**2 * smoothstep((0.0 - v) / 3.5)
     # Brow ridge and glabella; eye sockets; the eyelids' roundness over the eyeball.
     z += 0.42 * _gauss((au - 2.9) / 2.0) * _gauss((v - (A.EYE_LINE + 1.25)) / 0.6)
     z += 0.2 * _gauss(au / 1.0) * _gauss((v - (A.EYE_LINE + 1.0)) / 0.6)
@@ -168,7 +164,7 @@ def relief(points: np.ndarray, lower_side: np.ndarray, conf: Conformation) -> np
     # Mentolabial sulcus under the lower lip, then the chin, then under the chin.
     z -= 0.3 * _gauss(au / 1.6) * _gauss((v - (-A.LOWER_LIP_HEIGHT - 0.5)) / 0.38)
     z += (0.2 + conf.chin_protrusion) * _gauss(au / 1.7) * _gauss((v + 2.8) / 0.95)
-    z -= 1.1 * _smoothstep((-3.3 - v) / 1.0) * _gauss(au / 4.5)
+    z -= 1.1 * smoothstep((-3.3 - v) / 1.0) * _gauss(au / 4.5)
     return z
 
 
