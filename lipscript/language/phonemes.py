@@ -147,13 +147,17 @@ def default_table_path() -> Path:
     return visemes_dir() / "phonemes.yaml"
 
 
-@lru_cache(maxsize=8)
 def load_table(path: str | Path | None = None) -> PhonemeTable:
-    """Load and validate a phoneme table (default: the built-in one); cached per path.
+    """Load and validate a phoneme table (default: the built-in one); cached per path, so
+    the default and the same file named explicitly (the viseme library's) are one table.
 
     Raises :class:`LipscriptError` naming the file and key for any invalid entry.
     """
-    path = Path(path) if path is not None else default_table_path()
+    return _load_table(Path(path) if path is not None else default_table_path())
+
+
+@lru_cache(maxsize=8)
+def _load_table(path: Path) -> PhonemeTable:
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as error:
