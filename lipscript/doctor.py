@@ -61,16 +61,14 @@ def _gl_checks() -> list:
 
 
 def _ffmpeg_checks() -> list:
-    from .video import ffmpeg_encoders, ffmpeg_executable, ffmpeg_version
+    from .video import FFMPEG_INSTALL_HINT, ffmpeg_encoders, ffmpeg_executable, ffmpeg_version
 
     try:
         executable = ffmpeg_executable()
         version = ffmpeg_version(executable)
         encoders = ffmpeg_encoders(executable)
     except LipscriptError as error:
-        return [Check("ffmpeg", False, str(error).split(";")[0],
-                      "reinstall imageio-ffmpeg ('pip install --force-reinstall imageio-ffmpeg') "
-                      "or set IMAGEIO_FFMPEG_EXE to an ffmpeg executable")]
+        return [Check("ffmpeg", False, str(error).split(";")[0], FFMPEG_INSTALL_HINT)]
     checks = [Check("ffmpeg", True, f"{executable} ({version})")]
     for encoder, output in (("libx264", ".mp4"), ("libvpx-vp9", ".webm")):
         present = encoder in encoders

@@ -56,6 +56,10 @@ _FFMPEG_FORMATS = {
     ".webm": ("libvpx-vp9", (0, 63), 32),
 }
 
+#: What to do when imageio-ffmpeg's ffmpeg is missing (the error and ``lipc doctor``).
+FFMPEG_INSTALL_HINT = ("reinstall imageio-ffmpeg ('pip install --force-reinstall imageio-ffmpeg') "
+                       "or set IMAGEIO_FFMPEG_EXE to an ffmpeg executable")
+
 #: Frames waiting for ffmpeg (bounded so a slow encoder applies back-pressure).
 _QUEUE_FRAMES = 4
 
@@ -394,10 +398,7 @@ def ffmpeg_executable() -> str:
     try:
         return imageio_ffmpeg.get_ffmpeg_exe()
     except RuntimeError as error:
-        raise RenderError(
-            f"ffmpeg not found ({error}); reinstall imageio-ffmpeg ('pip install --force-reinstall "
-            "imageio-ffmpeg') or set IMAGEIO_FFMPEG_EXE to an ffmpeg executable"
-        ) from error
+        raise RenderError(f"ffmpeg not found ({error}); {FFMPEG_INSTALL_HINT}") from error
 
 
 @cache
