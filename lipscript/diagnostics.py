@@ -16,8 +16,9 @@ problem with a whole file (missing, unreadable, empty) has no position and rende
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Iterable, Sequence
 
 
 @dataclass(frozen=True)
@@ -114,6 +115,17 @@ def did_you_mean(candidates: Sequence[str]) -> tuple[str, ...]:
     if not candidates:
         return ()
     return (f"did you mean {quote_choices(candidates)}?",)
+
+
+def close_matches(word, candidates: Iterable, most: int = 3) -> str:
+    """`` (did you mean 'a', 'b'?)`` for the (at most ``most``) candidates closest to
+    ``word``, or ``""``: the suggestion the YAML readers (viseme files, face sidecars)
+    append to an unknown name."""
+    matches = difflib.get_close_matches(str(word), sorted(map(str, candidates)), n=most,
+                                        cutoff=0.6)
+    if not matches:
+        return ""
+    return " (did you mean " + ", ".join(f"'{m}'" for m in matches) + "?)"
 
 
 def sorted_diagnostics(diagnostics) -> list[Diagnostic]:

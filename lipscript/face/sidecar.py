@@ -26,12 +26,12 @@ Every problem is a :class:`~lipscript.errors.FaceError` naming the file and the 
 
 from __future__ import annotations
 
-import difflib
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from ..diagnostics import close_matches
 from ..errors import FaceError
 from .files import write_atomically
 from .model import DOF_NAMES
@@ -65,11 +65,6 @@ def sidecar_path(mesh_path) -> Path:
     return Path(mesh_path).with_suffix(".yaml")
 
 
-def _suggest(word: str, choices) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1)
-    return f" (did you mean '{close[0]}'?)" if close else ""
-
-
 class SidecarReader:
     """Validating accessors over one parsed sidecar mapping; errors name file and key."""
 
@@ -86,7 +81,7 @@ class SidecarReader:
     def check_keys(self, allowed) -> None:
         for key in self.data:
             if key not in allowed:
-                raise self.error(str(key), f"unknown key{_suggest(str(key), allowed)}")
+                raise self.error(str(key), f"unknown key{close_matches(key, allowed, most=1)}")
 
     def number(self, key: str, default: float, positive: bool = True) -> float:
         value = self.data.get(key, default)
@@ -144,7 +139,7 @@ def read_landmarks(reader: SidecarReader, count: int, required, optional) -> dic
     landmarks = {}
     for name, value in raw.items():
         if name not in known:
-            raise reader.error(f"landmarks.{name}", f"unknown landmark{_suggest(str(name), known)}")
+            raise reader.error(f"landmarks.{name}", f"unknown landmark{close_matches(name, known, most=1)}")
         landmarks[name] = reader.index(f"landmarks.{name}", value, count)
     missing = [name for name in required if name not in landmarks]
     if missing:
@@ -160,7 +155,7 @@ def read_chains(reader: SidecarReader, count: int, known) -> dict:
     chains = {}
     for name, value in raw.items():
         if name not in known:
-            raise reader.error(f"chains.{name}", f"unknown chain{_suggest(str(name), known)}")
+            raise reader.error(f"chains.{name}", f"unknown chain{close_matches(name, known, most=1)}")
         chains[name] = tuple(int(i) for i in reader.index_list(f"chains.{name}", value, count))
     return chains
 

@@ -12,8 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..diagnostics import close_matches
 from ..errors import VisemeError
-from .format import AXES, Viseme, close_matches
+from .format import AXES, Viseme
 
 #: Tolerance (cm) under which two targets for one DOF count as the same value.
 SAME_VALUE_CM = 1e-12

@@ -9,7 +9,6 @@ and whether a degree of freedom may move, is decided against a face in
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import math
 from dataclasses import dataclass
@@ -17,6 +16,7 @@ from pathlib import Path
 
 import yaml
 
+from ..diagnostics import close_matches
 from ..errors import VisemeError
 
 #: Stage names in the thesis's order, with the landmark-name prefixes each one may hold.
@@ -124,14 +124,6 @@ class _DuplicateKey(Exception):
 _UniqueKeyLoader.add_constructor(
     yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping
 )
-
-
-def close_matches(word: str, candidates) -> str:
-    """`` (did you mean 'a', 'b'?)`` for the candidates closest to ``word``, or ``""``."""
-    matches = difflib.get_close_matches(str(word), sorted(map(str, candidates)), n=3, cutoff=0.6)
-    if not matches:
-        return ""
-    return " (did you mean " + ", ".join(f"'{m}'" for m in matches) + "?)"
 
 
 class _Reader:

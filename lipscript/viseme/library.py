@@ -11,8 +11,9 @@ import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..diagnostics import close_matches
 from ..errors import VisemeError
-from .format import close_matches, load_viseme
+from .format import load_viseme
 
 #: The rest class: the ``_`` token, no constraints, the undeformed face.
 REST_CLASS = "sil"
