@@ -11,13 +11,15 @@ import sys
 
 from .errors import LipscriptError
 
+#: The camera views (as lipscript.render.camera.VIEWS, which is not imported here so that
+#: ``lipc check`` and ``lipc plan`` start without numpy).
+_VIEWS = ("front", "side", "both", "three-quarter")
+
 
 def _add_render_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fps", type=float, help="sample the timeline at a fixed frame rate")
     parser.add_argument("--size", metavar="WxH", help="frame size in pixels, e.g. 640x480")
-    parser.add_argument(
-        "--view", choices=("front", "side", "both", "three-quarter"), help="camera view"
-    )
+    parser.add_argument("--view", choices=_VIEWS, help="camera view")
     parser.add_argument("--background", metavar="COLOR", help="background colour, e.g. #202020")
     parser.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
 
@@ -48,8 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, metavar="OUT.png")
     p.add_argument("--fps", type=float, help="sample the timeline at a fixed frame rate")
     p.add_argument("--size", metavar="WxH", default="640x480", help="pixels (default 640x480)")
-    p.add_argument("--view", choices=("front", "side", "both", "three-quarter"),
-                   default="front", help="camera view")
+    p.add_argument("--view", choices=_VIEWS, default="front", help="camera view")
     p.add_argument("--background", metavar="COLOR", help="background colour, e.g. #202020")
     p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
     p.set_defaults(handler=_cmd_frame)
@@ -58,8 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("action", choices=("check", "update"))
     p.add_argument("scripts", nargs="+", metavar="SCRIPT")
     p.add_argument("--dir", required=True, metavar="DIR", help="folder of control PNGs")
-    p.add_argument("--view", choices=("front", "side", "both", "three-quarter"),
-                   default="front", help="camera view")
+    p.add_argument("--view", choices=_VIEWS, default="front", help="camera view")
     p.add_argument("--size", metavar="WxH", default="160x120", help="pixels (default 160x120)")
     p.add_argument("--channel-tolerance", type=int, default=16, metavar="N",
                    help="a pixel differs when a channel differs by more than N (default 16)")
@@ -100,7 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="mesh resolution of the built-in face")
     p.add_argument("--sidecar", action="store_true",
                    help="write the skin, the tongue and a YAML sidecar that --face reads back")
-    p.add_argument("--view", choices=("front", "side", "both", "three-quarter"), default="front",
+    p.add_argument("--view", choices=_VIEWS, default="front",
                    help="camera view of a .png")
     p.add_argument("--size", metavar="WxH", help="picture size of a .png, e.g. 640x480")
     p.set_defaults(handler=_cmd_face)
