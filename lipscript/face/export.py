@@ -58,6 +58,11 @@ def _encode(geometry, file_type: str) -> bytes:
     return data.encode("utf-8") if isinstance(data, str) else bytes(data)
 
 
+def _tongue_path(path: Path) -> Path:
+    """The tongue's mesh beside a skin mesh exported with a sidecar: ``<stem>.tongue<suffix>``."""
+    return path.with_name(f"{path.stem}.tongue{path.suffix}")
+
+
 def _format_of(path: Path) -> str:
     file_type = FORMATS.get(path.suffix.lower())
     if file_type is None:
@@ -69,7 +74,7 @@ def export_face(face: Face, path, *, sidecar: bool = False) -> list[Path]:
     """Write the face's rest pose to ``path`` (.obj, .ply or .glb); returns the files written."""
     path = Path(path)
     file_type = _format_of(path)
-    targets = [path, path.with_name(f"{path.stem}.tongue{path.suffix}"), S.sidecar_path(path)] if sidecar else [path]
+    targets = [path, _tongue_path(path), S.sidecar_path(path)] if sidecar else [path]
     clash = [t for t in targets if t.resolve() in set(face.inputs)]
     if clash:
         raise FaceError(f"{clash[0]}: this is one of the face's own input files; export to another name")
@@ -80,16 +85,14 @@ def export_face(face: Face, path, *, sidecar: bool = False) -> list[Path]:
         meshes.append(("tongue", _trimesh(face.tongue.vertices, face.tongue.triangles, region_colors(face.tongue))))
     for part in face.parts:
         meshes.append((part.name, _trimesh(part.vertices, part.triangles, part.colors)))
-    if file_type == "glb":
-        import trimesh
+    import trimesh
 
+    if file_type == "glb":
         scene = trimesh.Scene()
         for name, mesh in meshes:
             scene.add_geometry(mesh, geom_name=name, node_name=name)
         data = _encode(scene, "glb")
     else:
-        import trimesh
-
         data = _encode(trimesh.util.concatenate([mesh for _, mesh in meshes]), file_type)
     write_atomically(path, data)
     return [path]
@@ -125,7 +128,7 @@ def _export_with_sidecar(face: Face, path: Path, file_type: str) -> list[Path]:
     written = [path]
     write_atomically(path, _encode(_trimesh(face.skin.vertices, face.skin.triangles, face.skin.colors), file_type))
     if face.tongue.node_count:
-        tongue_path = path.with_name(f"{path.stem}.tongue{path.suffix}")
+        tongue_path = _tongue_path(path)
         write_atomically(tongue_path, _encode(_trimesh(face.tongue.vertices, face.tongue.triangles,
                                                        face.tongue.colors), file_type))
         data["tongue"] = {"mesh": tongue_path.name, **_body_sidecar(face.tongue)}
