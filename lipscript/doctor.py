@@ -80,14 +80,14 @@ def _ffmpeg_checks() -> list:
 
 
 def _cache_check() -> Check:
-    import platformdirs
+    from .viseme.cache import cache_dir
 
-    location = Path(platformdirs.user_cache_dir("lipscript"))
+    location = cache_dir()  # honours LIPSCRIPT_CACHE_DIR, as the solver does
     existing = location
     while not existing.exists() and existing != existing.parent:
         existing = existing.parent
     writable = existing.is_dir() and os.access(existing, os.W_OK)
     state = "exists" if location.is_dir() else "will be created"
     return Check("cache", writable, f"{location} ({state}{'' if writable else ', not writable'})",
-                 "" if writable else f"make {existing} writable, or set XDG_CACHE_HOME to a "
+                 "" if writable else f"make {existing} writable, or set LIPSCRIPT_CACHE_DIR to a "
                                      "writable folder")

@@ -300,3 +300,19 @@ def test_lipc_face_png_goes_to_the_renderer(tmp_path, capsys):
     assert main(["face", "-o", str(tmp_path / "f.png"), "--resolution", "coarse", "--size", "160x120"]) == 0
     data = (tmp_path / "f.png").read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_failed_write_is_a_face_error_and_leaves_nothing(monkeypatch, tmp_path):
+    import os
+
+    from lipscript.errors import FaceError
+    from lipscript.face import files
+
+    def full_disk(source, target):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(files.os, "replace", full_disk)
+    target = tmp_path / "face.obj"
+    with pytest.raises(FaceError, match=r"face\.obj: cannot write: No space left on device"):
+        files.write_atomically(target, b"v 0 0 0\n")
+    assert os.listdir(tmp_path) == []

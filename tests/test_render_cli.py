@@ -104,11 +104,20 @@ def test_doctor_cache_not_writable(monkeypatch, tmp_path):
 
     blocker = tmp_path / "a-file"
     blocker.write_text("")
+    monkeypatch.delenv("LIPSCRIPT_CACHE_DIR", raising=False)
     monkeypatch.setattr(platformdirs, "user_cache_dir", lambda name: str(blocker / name))
     cache = doctor._cache_check()
     assert not cache.ok
     assert cache.detail == f"{blocker / 'lipscript'} (will be created, not writable)"
-    assert cache.fix == f"make {blocker} writable, or set XDG_CACHE_HOME to a writable folder"
+    assert cache.fix == (f"make {blocker} writable, or set LIPSCRIPT_CACHE_DIR to a "
+                         "writable folder")
+
+
+def test_doctor_reports_the_cache_the_solver_uses(monkeypatch, tmp_path):
+    monkeypatch.setenv("LIPSCRIPT_CACHE_DIR", str(tmp_path / "solved"))
+    cache = doctor._cache_check()
+    assert cache.ok
+    assert cache.detail == f"{tmp_path / 'solved'} (will be created)"
 
 
 class _Terminal(io.StringIO):

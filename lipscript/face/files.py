@@ -24,6 +24,9 @@ def write_atomically(path, data: bytes) -> None:
         os.umask(mask)
         os.chmod(temporary, 0o666 & ~mask)
         os.replace(temporary, path)
+    except OSError as error:  # a full disk, a folder that went away: a message, no traceback
+        Path(temporary).unlink(missing_ok=True)
+        raise FaceError(f"{path}: cannot write: {error.strerror or error}") from None
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
