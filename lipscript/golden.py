@@ -21,7 +21,7 @@ from typing import Callable, Mapping
 import numpy as np
 
 from .errors import LipscriptError
-from .render.images import read_png, write_png
+from .images import read_png, write_png
 
 GOLDEN_SIZE = (160, 120)
 

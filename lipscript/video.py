@@ -33,9 +33,7 @@ from __future__ import annotations
 import os
 import queue
 import re
-import shutil
 import subprocess
-import tempfile
 import threading
 from dataclasses import dataclass
 from fractions import Fraction
@@ -45,7 +43,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import RenderError
-from .render.images import atomic_path, current_umask, encode_png
+from .atomic import atomic_folder, atomic_path
+from .images import encode_png
 
 FRAME_PATTERN = "frame_{:06d}.png"
 _FRAME_NAME = re.compile(r"frame_\d{6}\.png")
@@ -169,7 +168,7 @@ class _TemporaryFileSink(Sink):
 
     def __init__(self, path, fps, size):
         super().__init__(path, fps, size)
-        self._atomic = atomic_path(self.path, suffix=self.path.suffix)
+        self._atomic = atomic_path(self.path, suffix=self.path.suffix, error=RenderError)
         self.temporary = self._atomic.__enter__()
 
     def _finish(self):
@@ -326,29 +325,23 @@ class PngFolderSink(Sink):
     def __init__(self, path, fps, size):
         super().__init__(path, fps, size)
         _check_replaceable_folder(self.path)
-        parent = self.path.parent
-        if not parent.is_dir():
-            raise RenderError(f"{self.path}: folder {parent} does not exist")
-        self.temporary = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", suffix=".partial",
-                                               dir=parent))
+        self._atomic = atomic_folder(self.path, error=RenderError)
+        self.temporary = self._atomic.__enter__()
 
     def _write(self, frame):
         (self.temporary / FRAME_PATTERN.format(self.frame_count)).write_bytes(encode_png(frame))
 
     def _finish(self):
-        _check_replaceable_folder(self.path)
-        old = None
-        if self.path.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", suffix=".old",
-                                        dir=self.path.parent))
-            os.replace(self.path, old / "frames")
-        os.chmod(self.temporary, 0o777 & ~current_umask())  # mkdtemp makes it private
-        os.replace(self.temporary, self.path)
-        if old is not None:
-            shutil.rmtree(old)
+        try:
+            _check_replaceable_folder(self.path)
+        except BaseException as error:
+            self._atomic.__exit__(type(error), error, error.__traceback__)
+            raise
+        self._atomic.__exit__(None, None, None)
 
     def _abort(self):
-        shutil.rmtree(self.temporary, ignore_errors=True)
+        error = RenderError("aborted")
+        self._atomic.__exit__(RenderError, error, None)
 
 
 def open_sink(path, fps, size, quality=None, codec=None, protect=()) -> Sink:

@@ -305,13 +305,14 @@ def test_lipc_face_png_goes_to_the_renderer(tmp_path, capsys):
 def test_a_failed_write_is_a_face_error_and_leaves_nothing(monkeypatch, tmp_path):
     import os
 
+    from lipscript import atomic
     from lipscript.errors import FaceError
     from lipscript.face import files
 
     def full_disk(source, target):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(files.os, "replace", full_disk)
+    monkeypatch.setattr(atomic.os, "replace", full_disk)
     target = tmp_path / "face.obj"
     with pytest.raises(FaceError, match=r"face\.obj: cannot write: No space left on device"):
         files.write_atomically(target, b"v 0 0 0\n")

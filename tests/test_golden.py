@@ -8,7 +8,7 @@ import pytest
 from lipscript import golden
 from lipscript.errors import LipscriptError
 from lipscript.golden import GoldenMismatch, Tolerance
-from lipscript.render.images import read_png
+from lipscript.images import read_png
 
 
 def _image(seed=0, size=(40, 30)):

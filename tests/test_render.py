@@ -11,7 +11,7 @@ from lipscript.errors import RenderError
 from lipscript.face.model import Body, Face, RenderPart
 from lipscript.render import Renderer, render_face_png
 from lipscript.render.camera import POSE_MARGIN_CM
-from lipscript.render.images import read_png
+from lipscript.images import read_png
 from lipscript.render.scene import build_scene
 
 BACKGROUND = (16, 32, 48)

@@ -10,8 +10,8 @@ import pytest
 
 from lipscript import doctor
 from lipscript.cli import main
-from lipscript.render.images import read_png
-from lipscript.render.progress import progress
+from lipscript.images import read_png
+from lipscript.progress import progress
 
 SAMPLE = Path(__file__).resolve().parent.parent / "samples" / "lip.lips"
 

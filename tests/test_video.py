@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from lipscript.errors import RenderError
-from lipscript.render.images import read_png
+from lipscript.images import read_png
 from lipscript.video import (MemorySink, exact_fps, open_sink, probe_video, GifSink,
                              PngFolderSink)
 
@@ -220,7 +220,7 @@ def test_exact_fps():
 
 @pytest.mark.parametrize("name", ["out.mp4", "out.gif", "frames"])
 def test_outputs_get_the_usual_permissions(tmp_path, name):
-    from lipscript.render.images import current_umask
+    from lipscript.atomic import current_umask
 
     _write(tmp_path / name, _frames(2), 10)
     mode = (tmp_path / name).stat().st_mode & 0o777

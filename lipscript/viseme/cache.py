@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import hashlib
 import os
-import tempfile
 import zipfile
 from pathlib import Path
 
 import numpy as np
+
+from ..atomic import atomic_path
+from ..errors import LipscriptError
 
 #: Bump when the layout of a cache entry or the meaning of its arrays changes.
 CACHE_FORMAT = 1
@@ -78,18 +80,9 @@ def store(key: str, arrays: dict) -> Path | None:
     path = entry_path(key)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        handle, temporary = tempfile.mkstemp(prefix=path.stem + ".", suffix=".tmp",
-                                             dir=path.parent)
-    except OSError:
-        return None
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            np.savez(stream, **arrays)
-        os.replace(temporary, path)
-    except OSError:
-        try:
-            os.unlink(temporary)
-        except OSError:
-            pass
+        with atomic_path(path) as temporary:
+            with open(temporary, "wb") as stream:
+                np.savez(stream, **arrays)
+    except (OSError, LipscriptError):
         return None
     return path

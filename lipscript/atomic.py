@@ -1,0 +1,133 @@
+"""Atomic writes, the one implementation: a hidden temporary name beside the target, then
+a rename.
+
+Every file or folder lipscript writes (videos, GIFs, PNGs, PNG folders, face meshes and
+sidecars, golden images, solve-cache entries) goes through :func:`atomic_path` or
+:func:`atomic_folder`. The temporary is ``.<name>.<random>.partial<suffix>`` in the
+target's folder, so a rename puts it in place in one step; on any exception
+(KeyboardInterrupt and the CLI's termination signals included) it is removed and the
+target is left as it was. Failures have one wording, naming the target::
+
+    <target>: cannot write: <reason>
+
+Importing this module loads nothing but the standard library and :mod:`lipscript.errors`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from .errors import LipscriptError
+
+#: What every temporary name ends in (before the suffix).
+PARTIAL = ".partial"
+
+
+def current_umask() -> int:
+    """The process's file-creation mask."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def write_error(target, reason, error=LipscriptError) -> LipscriptError:
+    """The one message for a failed write: ``<target>: cannot write: <reason>``.
+
+    ``reason`` is an OSError (its strerror is used) or text.
+    """
+    if isinstance(reason, OSError):
+        reason = reason.strerror or str(reason)
+    return error(f"{target}: cannot write: {reason}")
+
+
+def _folder_of(target: Path, error) -> Path:
+    directory = target.parent if str(target.parent) else Path(".")
+    if not directory.is_dir():
+        raise write_error(target, f"folder {directory} does not exist", error)
+    return directory
+
+
+@contextlib.contextmanager
+def atomic_path(target, suffix: str = "", error=LipscriptError):
+    """Yield a temporary file path beside ``target``; rename it onto ``target`` on success.
+
+    ``suffix`` ends the temporary name (tools like ffmpeg choose formats by it). ``error``
+    is the :class:`LipscriptError` subclass raised when the temporary cannot be made or
+    renamed; an exception inside the block passes through unchanged. The output gets the usual permissions (0o666 less the umask),
+    not mkstemp's private ones.
+    """
+    target = Path(target)
+    directory = _folder_of(target, error)
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.",
+                                             suffix=f"{PARTIAL}{suffix}", dir=directory)
+    except OSError as failure:
+        raise write_error(target, failure, error) from None
+    os.close(handle)
+    temporary = Path(temporary)
+    try:
+        yield temporary
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+    try:
+        os.chmod(temporary, 0o666 & ~current_umask())
+        os.replace(temporary, target)
+    except OSError as failure:
+        temporary.unlink(missing_ok=True)
+        raise write_error(target, failure, error) from None
+
+
+def write_atomically(target, data: bytes, error=LipscriptError) -> Path:
+    """Write ``data`` to ``target`` through :func:`atomic_path`; returns the path."""
+    with atomic_path(target, error=error) as temporary:
+        try:
+            temporary.write_bytes(data)
+        except OSError as failure:
+            raise write_error(target, failure, error) from None
+    return Path(target)
+
+
+@contextlib.contextmanager
+def atomic_folder(target, error=LipscriptError):
+    """Yield a temporary folder beside ``target``; swap it in for ``target`` on success.
+
+    An existing ``target`` folder is moved aside to ``.<name>.<random>.old`` first and
+    deleted after the swap (callers decide whether it may be replaced). On an exception the
+    temporary folder is deleted and ``target`` is untouched.
+    """
+    target = Path(target)
+    directory = _folder_of(target, error)
+    try:
+        temporary = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=PARTIAL,
+                                          dir=directory))
+    except OSError as failure:
+        raise write_error(target, failure, error) from None
+    try:
+        yield temporary
+    except BaseException:
+        shutil.rmtree(temporary, ignore_errors=True)
+        raise
+    try:
+        os.chmod(temporary, 0o777 & ~current_umask())  # mkdtemp makes it private
+        old = None
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old",
+                                        dir=directory))
+            os.replace(target, old / target.name)
+        try:
+            os.replace(temporary, target)
+        except OSError:
+            if old is not None:  # put the previous folder back
+                os.replace(old / target.name, target)
+                old.rmdir()
+            raise
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except OSError as failure:
+        shutil.rmtree(temporary, ignore_errors=True)
+        raise write_error(target, failure, error) from None
