@@ -81,22 +81,22 @@ def render_to_file(script: Path, size, view, path: Path):
     """Render the script's frames in-process into the .npy file ``path`` (memory-mapped, so
     a long sentence never sits in memory whole); returns (frame count, exact frame rate,
     seconds spent interpolating and rendering)."""
-    from lipscript.compiler import animate_script, render_frames
+    from lipscript.compiler import prepare, render
     from lipscript.render import Renderer
 
-    scripted = animate_script(script)
-    times = scripted.timeline.frame_times()
+    prepared = prepare(script)
+    motion = prepared.motion
     width, height = size
     frames = np.lib.format.open_memmap(path, mode="w+", dtype=np.uint8,
-                                       shape=(len(times), height, width, 3))
-    with Renderer(scripted.face, size=size, view=view) as renderer:
+                                       shape=(motion.frame_count, height, width, 3))
+    with Renderer(prepared.face, size=size, view=view) as renderer:
         start = time.perf_counter()
-        for index, frame in enumerate(render_frames(renderer, scripted, times)):
+        for index, frame in enumerate(render(motion, renderer)):
             frames[index] = frame
         rendering = time.perf_counter() - start
     frames.flush()
     del frames
-    return len(times), scripted.timeline.frame_rate, rendering
+    return motion.frame_count, motion.frame_rate, rendering
 
 
 def main(argv=None) -> int:

@@ -1,14 +1,20 @@
-"""The end-to-end compiler: a ``.lips`` script in, a talking-face video out.
+"""The compiler's stages, and the joins that make the commands.
 
-parse -> plan (timeline) -> poses (the viseme library solved on the face, cached) ->
-animate (eq. 24, or the smooth model) -> render -> encode. Each stage is its own module;
-this one only joins them and resolves options (argument, else the script's ``@``
-directive, else the default).
+::
 
-Keyframe poses. A keyframe of class X with no state is X's solved shape; ``p.start`` /
-``p.end`` are the plosive class's states; a transition keyframe ``X~`` lies between the
-previous keyframe's pose (the rest pose if it is the first) and X's shape, at X's
-``transition.fraction`` (docs/visemes.md).
+    load_script(path) -> Script            lipscript.language (or an importer, or text)
+    plan(Script) -> Timeline               lipscript.timeline
+    solve(face) -> SolvedLibrary           lipscript.viseme (cached on disk)
+    pose(Timeline, SolvedLibrary) -> Motion   lipscript.motion (weight curves)
+    render(Motion, renderer) -> frames     any object with .render((N, 3) positions)
+    encode(frames, sink)                   lipscript.video sinks (files, memory)
+
+Each stage takes objects, not paths: a :class:`~lipscript.language.ast.Script` may come
+from a ``.lips`` file or from anywhere else, and nothing after :func:`plan` reads it. The
+renderer and the sink are injectable (:func:`compile_script`'s ``renderer=`` and
+``sink=``): tests compile into a :class:`~lipscript.video.MemorySink`, exports reuse the
+same path. Options resolve as: argument, else the script's ``@`` directive, else the
+default.
 """
 
 from __future__ import annotations
@@ -20,50 +26,50 @@ from pathlib import Path
 import numpy as np
 
 from .errors import LipscriptError
+from .language import load_script
+from .timeline import Timeline, plan
 
 DEFAULT_SIZE = (640, 480)
 DEFAULT_VIEW = "front"
-#: Poses interpolated at once: bounds memory to chunk × N × 3 floats.
+#: Frames whose positions are formed at once: bounds memory to chunk × N × 3 floats.
 FRAME_CHUNK = 32
 
-
-@dataclass(frozen=True)
-class ScriptAnimation:
-    """A planned script with its keyframe poses, ready to sample.
-
-    ``keyframe_displacements`` (K, N, 3) cm, one per timeline keyframe; ``rest`` (N, 3) cm.
-    """
-
-    script: object
-    timeline: object
-    face: object
-    solved: object
-    keyframe_displacements: np.ndarray
-    rest: np.ndarray
-    animation: object
-
-    def positions(self, times) -> np.ndarray:
-        """(F, N, 3) node positions, cm, at times ``times`` (s, Fractions for exactness)."""
-        return self.rest + self.animation.at(times)
-
-    def keyframe_positions(self) -> np.ndarray:
-        """(K, N, 3) node positions of the keyframes, cm."""
-        return self.rest + self.keyframe_displacements
+__all__ = ["CompileResult", "Prepared", "compile_file", "compile_script", "encode",
+           "frame_png", "frame_positions", "keyframe_images", "load_script", "plan",
+           "pose", "prepare", "render", "resolve_face", "solve"]
 
 
 @dataclass(frozen=True)
 class CompileResult:
-    """What :func:`compile_file` wrote: the output path, frames, exact rate and size."""
+    """What a compile wrote: the output path (None for an injected sink), the frames, the
+    exact rate and size, and the plan and motion that made them."""
 
-    output: Path
+    output: Path | None
     frame_count: int
     frame_rate: Fraction
     size: tuple
     view: str
     from_cache: bool
+    timeline: Timeline
+    motion: object
 
 
-def load_face(face=None, script=None):
+@dataclass(frozen=True)
+class Prepared:
+    """A script through the stages before rendering: its plan, face, solved library and
+    motion."""
+
+    script: object
+    timeline: Timeline
+    face: object
+    solved: object
+    motion: object
+
+
+# -- stages ------------------------------------------------------------------------------
+
+
+def resolve_face(face=None, script=None):
     """The face to animate: a Face object as is, a mesh path (``--face``, else the script's
     ``@face`` relative to the script's folder), else the built-in default face."""
     from . import face as faces
@@ -77,50 +83,76 @@ def load_face(face=None, script=None):
     return faces.load_face(face)
 
 
-def keyframe_displacements(timeline, solved) -> np.ndarray:
-    """(K, N, 3) displacement of every keyframe of ``timeline`` (see the module docstring)."""
-    library = solved.library
-    count = len(timeline.keyframes)
-    out = np.zeros((count, solved.face.node_count, 3))
-    previous = np.zeros((solved.face.node_count, 3))
-    for k, keyframe in enumerate(timeline.keyframes):
-        viseme = library.visemes[keyframe.viseme]
-        if keyframe.state == "transition":
-            target = solved.displacement(viseme.name)
-            fraction = viseme.transition_fraction
-            out[k] = (1.0 - fraction) * previous + fraction * target
-        else:
-            out[k] = solved.displacement(viseme.name, keyframe.state)
-        previous = out[k]
-    return out
-
-
-def animate_script(script_path, face=None, fps=None, interpolation=None,
-                   library=None) -> ScriptAnimation:
-    """Parse, plan and pose ``script_path``; the result samples node positions at any time.
-
-    ``interpolation`` overrides the script's ``@interp`` ("linear", the thesis's eq. 24,
-    by default; or "smooth").
-    """
-    from .animate import INTERPOLATIONS, Animation
-    from .language import load_script
-    from .timeline import plan
+def solve(face, library=None):
+    """The viseme library (default: the built-in one) solved on ``face``, from the cache
+    when it holds this face and library."""
     from .viseme import load_library, solve_library
 
-    script = load_script(script_path)
-    timeline = plan(script, fps=fps)
-    interpolation = interpolation or script.directives.interp or "linear"
-    if interpolation not in INTERPOLATIONS:
-        raise LipscriptError(f"{script_path}: error: unknown interpolation '{interpolation}'; "
+    return solve_library(face, library if library is not None else load_library())
+
+
+def interpolation_of(script, interpolation=None) -> str:
+    """The interpolation model: the argument, else the script's ``@interp``, else linear."""
+    from .motion import DEFAULT_INTERPOLATION, INTERPOLATIONS
+
+    chosen = interpolation or script.directives.interp or DEFAULT_INTERPOLATION
+    if chosen not in INTERPOLATIONS:
+        raise LipscriptError(f"{script.filename}: error: unknown interpolation '{chosen}'; "
                              f"use one of {', '.join(INTERPOLATIONS)}")
-    face = load_face(face, script)
-    library = library if library is not None else load_library()
-    solved = solve_library(face, library)
-    displacements = keyframe_displacements(timeline, solved)
-    times = [k.time for k in timeline.keyframes]
-    animation = Animation(times, displacements, interpolation)
-    return ScriptAnimation(script, timeline, face, solved, displacements,
-                           face.rest_positions(), animation)
+    return chosen
+
+
+def pose(timeline: Timeline, solved, interpolation: str | None = None):
+    """The :class:`~lipscript.motion.Motion` of ``timeline`` (weight curves sampled at its
+    frames) on a solved library."""
+    from .motion import DEFAULT_INTERPOLATION, pose as pose_motion
+
+    return pose_motion(timeline, solved, interpolation or DEFAULT_INTERPOLATION)
+
+
+def render(motion, renderer):
+    """Frames, (H, W, 3) uint8, of every frame of ``motion``, in order.
+
+    ``renderer`` is anything with ``render(positions)`` for (N, 3) node positions. A frame
+    whose weights equal the previous frame's (a hold) reuses its image instead of drawing
+    it again (rendering is deterministic).
+    """
+    weights = motion.weights
+    image = None
+    for start in range(0, motion.frame_count, FRAME_CHUNK):
+        stop = min(start + FRAME_CHUNK, motion.frame_count)
+        chunk = motion.positions(start, stop)
+        for offset, positions in enumerate(chunk):
+            index = start + offset
+            if image is None or not np.array_equal(weights[index], weights[index - 1]):
+                image = renderer.render(positions)
+            yield image
+
+
+def encode(frames, sink, total: int | None = None, quiet: bool = True) -> int:
+    """Write ``frames`` into ``sink`` and close it (on an error or Ctrl-C it is aborted, so
+    nothing partial is left); a progress bar over ``total`` frames unless ``quiet``.
+    Returns the number of frames written."""
+    from .progress import progress
+
+    with sink:
+        for frame in progress(frames, total or 0, label="compiling", quiet=quiet):
+            sink.write(frame)
+    return sink.frame_count
+
+
+# -- joins -------------------------------------------------------------------------------
+
+
+def prepare(script, face=None, fps=None, interpolation=None, library=None) -> Prepared:
+    """Plan, solve and pose ``script`` (a Script, or a path to a ``.lips`` file)."""
+    if not hasattr(script, "directives"):
+        script = load_script(script)
+    timeline = plan(script, fps=fps)
+    chosen = interpolation_of(script, interpolation)
+    face = resolve_face(face, script)
+    solved = solve(face, library)
+    return Prepared(script, timeline, face, solved, pose(timeline, solved, chosen))
 
 
 def _render_options(script, size, view):
@@ -135,77 +167,120 @@ def _render_options(script, size, view):
     return check_size(size), view
 
 
+def compile_script(script, output=None, fps=None, size=None, view=None, face=None,
+                   background=None, quality=None, quiet=False, interpolation=None,
+                   renderer=None, sink=None, library=None, protect=()) -> CompileResult:
+    """Compile ``script`` (a Script, or a path) into ``output`` or into an injected ``sink``.
+
+    ``output`` .mp4, .webm, .gif or a PNG folder (written under a temporary name and
+    renamed; ``protect`` lists paths that must not be overwritten, the script's file and
+    the face's mesh files always among them). ``sink``, instead of ``output``: any
+    :class:`~lipscript.video.Sink` (it is closed, or aborted on an error). ``renderer``:
+    any object with ``render((N, 3) positions) -> (H, W, 3) uint8`` (not released here);
+    by default a :class:`~lipscript.render.Renderer` of ``size`` and ``view``.
+    ``fps`` samples at a fixed rate (else ``@fps``, else the exact GCD period);
+    ``background`` ``#rrggbb``; ``quality`` the encoder's CRF.
+    """
+    if (output is None) == (sink is None):
+        raise LipscriptError("give exactly one of an output path or a sink")
+    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation,
+                       library=library)
+    script = prepared.script
+    size, view = _render_options(script, size, view)
+    if renderer is not None and getattr(renderer, "size", None) is not None:
+        size = tuple(renderer.size)
+    motion = prepared.motion
+    if sink is None:
+        from .video import open_sink
+
+        inputs = [*protect, *prepared.face.inputs]
+        if Path(script.filename).is_file():
+            inputs.append(script.filename)
+        sink = open_sink(output, prepared.timeline.frame_rate, size, quality=quality,
+                         protect=inputs)
+    if renderer is None:
+        from .render import Renderer
+        from .render.renderer import DEFAULT_BACKGROUND
+
+        try:
+            owned = Renderer(prepared.face, size=size, view=view,
+                             background=background or DEFAULT_BACKGROUND)
+        except BaseException:
+            sink.abort()
+            raise
+        with owned:
+            count = encode(render(motion, owned), sink, motion.frame_count, quiet)
+    else:
+        count = encode(render(motion, renderer), sink, motion.frame_count, quiet)
+    return CompileResult(None if output is None else Path(output), count,
+                         prepared.timeline.frame_rate, size, view, prepared.solved.from_cache,
+                         prepared.timeline, motion)
+
+
 def compile_file(path, output, fps=None, size=None, view=None, face=None, background=None,
                  quality=None, quiet=False, interpolation=None) -> CompileResult:
-    """Compile the script at ``path`` into ``output`` (.mp4, .webm, .gif, or a PNG folder).
-
-    ``fps`` samples at a fixed rate (else ``@fps``, else the exact GCD period); ``size``
-    (width, height) or ``"WxH"``; ``view`` front|side|both|three-quarter; ``face`` a Face
-    or a mesh path; ``background`` ``#rrggbb``; ``quality`` the encoder's CRF. The output
-    is written under a temporary name and renamed; the inputs (the script, a face's mesh
-    files) are never overwritten.
-    """
-    from .render import Renderer
-    from .render.progress import progress
-    from .render.renderer import DEFAULT_BACKGROUND
-    from .video import open_sink
-
-    scripted = animate_script(path, face=face, fps=fps, interpolation=interpolation)
-    size, view = _render_options(scripted.script, size, view)
-    timeline = scripted.timeline
-    times = timeline.frame_times()
-    with Renderer(scripted.face, size=size, view=view,
-                  background=background or DEFAULT_BACKGROUND) as renderer:
-        # Neither the script nor the face's mesh files may be overwritten.
-        inputs = [path, *scripted.face.inputs]
-        with open_sink(output, timeline.frame_rate, size, quality=quality,
-                       protect=inputs) as sink:
-            for frame in progress(render_frames(renderer, scripted, times), len(times),
-                                  label="compiling", quiet=quiet):
-                sink.write(frame)
-    return CompileResult(Path(output), len(times), timeline.frame_rate, size, view,
-                         scripted.solved.from_cache)
+    """Compile the script file at ``path`` into ``output`` (.mp4, .webm, .gif, or a PNG
+    folder); see :func:`compile_script`. The script and the face's mesh files are never
+    overwritten."""
+    return compile_script(load_script(path), output, fps=fps, size=size, view=view, face=face,
+                          background=background, quality=quality, quiet=quiet,
+                          interpolation=interpolation, protect=[path])
 
 
-def render_frames(renderer, scripted: ScriptAnimation, times):
-    """Rendered frames at ``times``; a pose equal to the previous one (a hold) reuses its
-    image instead of drawing it again (rendering is deterministic)."""
-    previous, image = None, None
-    for start in range(0, len(times), FRAME_CHUNK):
-        chunk = scripted.positions(times[start:start + FRAME_CHUNK])
-        before = np.concatenate([chunk[:1] if previous is None else previous[None], chunk[:-1]])
-        repeats = (chunk == before).all(axis=(1, 2))
-        repeats[0] &= previous is not None
-        for positions, repeat in zip(chunk, repeats):
-            if not repeat:
-                image = renderer.render(positions)
-            yield image
-        previous = chunk[-1]
-
-
-def frame_positions(script_path, face=None, at=None, index=None, fps=None,
-                    interpolation=None) -> np.ndarray:
-    """(N, 3) node positions, cm, of the script at ``at`` seconds or output frame ``index``."""
-    scripted = animate_script(script_path, face=face, fps=fps, interpolation=interpolation)
+def frame_time(timeline: Timeline, at=None, index=None, name="script") -> Fraction:
+    """The exact time of one instant: ``at`` seconds, or output frame ``index``, checked
+    against the plan."""
     if (at is None) == (index is None):
-        raise LipscriptError("give exactly one of a time (--at) or a frame index (--index)")
-    timeline = scripted.timeline
+        raise LipscriptError("give exactly one of --at SECONDS or --index N")
     if index is not None:
         if not 0 <= index < timeline.frame_count:
-            raise LipscriptError(f"{script_path}: frame index {index} is outside the script's "
-                                 f"{timeline.frame_count} frames")
-        time = Fraction(index) / timeline.frame_rate
-    else:
-        time = Fraction(str(at)) if isinstance(at, float) else Fraction(at)
-    return scripted.positions([time])[0]
+            raise LipscriptError(f"{name}: frame index {index} is outside the script's "
+                                 f"{timeline.frame_count} frames (0 to "
+                                 f"{timeline.frame_count - 1})")
+        return Fraction(index) / timeline.frame_rate
+    if not 0 <= at <= timeline.duration:
+        raise LipscriptError(f"{name}: time {at:g} s is outside the script's timeline "
+                             f"(0 to {float(timeline.duration):g} s)")
+    return Fraction(str(at)) if isinstance(at, float) else Fraction(at)
 
 
-def keyframe_images(script_path, view, size, face=None, background=None) -> list:
-    """One (H, W, 3) uint8 image per keyframe of the script: the solved keyframe poses."""
+def frame_positions(script, face=None, at=None, index=None, fps=None,
+                    interpolation=None) -> np.ndarray:
+    """(N, 3) node positions, cm, of ``script`` (a Script or a path) at ``at`` seconds or
+    output frame ``index``."""
+    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation)
+    time = frame_time(prepared.timeline, at, index, prepared.script.filename)
+    return prepared.motion.positions_at([time])[0]
+
+
+def frame_png(script, path, at=None, index=None, fps=None, view="front", size=(640, 480),
+              background=None, face=None, interpolation=None) -> Path:
+    """Render one instant of ``script`` (a Script or a path; ``at`` seconds, or output frame
+    ``index``) as a PNG at ``path``. The script is parsed and planned once."""
+    from .images import check_png_path
+    from .render.renderer import DEFAULT_BACKGROUND
+    from .render.still import render_pose_png
+
+    check_png_path(path)
+    if not hasattr(script, "directives"):
+        script = load_script(script)
+    timeline = plan(script, fps=fps)
+    time = frame_time(timeline, at, index, script.filename)
+    chosen = interpolation_of(script, interpolation)
+    face = resolve_face(face, script)
+    motion = pose(timeline, solve(face), chosen)
+    positions = motion.positions_at([time])[0]
+    return render_pose_png(face, positions, path, view=view, size=size,
+                           background=background or DEFAULT_BACKGROUND)
+
+
+def keyframe_images(script, view, size, face=None, background=None) -> list:
+    """One (H, W, 3) uint8 image per keyframe of ``script`` (a Script or a path): the
+    keyframes' own poses."""
     from .render import Renderer
     from .render.renderer import DEFAULT_BACKGROUND
 
-    scripted = animate_script(script_path, face=face)
-    with Renderer(scripted.face, size=tuple(size), view=view,
+    prepared = prepare(script, face=face)
+    with Renderer(prepared.face, size=tuple(size), view=view,
                   background=background or DEFAULT_BACKGROUND) as renderer:
-        return [renderer.render(p) for p in scripted.keyframe_positions()]
+        return [renderer.render(p) for p in prepared.motion.keyframe_positions()]

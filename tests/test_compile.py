@@ -11,7 +11,7 @@ from PIL import Image
 
 from lipscript import compile_file, golden
 from lipscript.cli import main
-from lipscript.compiler import animate_script, frame_positions, keyframe_images
+from lipscript.compiler import frame_positions, keyframe_images, prepare
 from lipscript.errors import LipscriptError
 from lipscript.language import load_script
 from lipscript.timeline import plan
@@ -58,30 +58,25 @@ def test_every_sample_compiles_to_the_planned_frames(script, tmp_path):
 
 
 def test_frames_at_keyframe_times_are_the_solved_poses():
-    scripted = animate_script(ROOT / "samples" / "loop.lips")
-    solved = scripted.solved
-    rest = scripted.face.rest_positions()
-    keyframes = scripted.timeline.keyframes
-    at_keys = scripted.positions([k.time for k in keyframes])
-    states = [k.state for k in keyframes]
-    assert states == [None, "transition", None, "start", "end"]
-    previous = rest
-    for k, keyframe in enumerate(keyframes):
-        if keyframe.state == "transition":
-            fraction = solved.library.visemes[keyframe.viseme].transition_fraction
-            expected = rest + (1 - fraction) * (previous - rest) + fraction * (
-                solved.positions(keyframe.viseme) - rest)
-            np.testing.assert_allclose(at_keys[k], expected, rtol=0, atol=1e-12)
-        else:
-            expected = solved.positions(keyframe.viseme, keyframe.state)
-            assert np.array_equal(at_keys[k], expected)
-        previous = at_keys[k]
+    prepared = prepare(ROOT / "samples" / "loop.lips")
+    solved, motion = prepared.solved, prepared.motion
+    keyframes = prepared.timeline.keyframes
+    at_keys = motion.positions_at([k.time for k in keyframes])
+    assert [k.state for k in keyframes] == [None, "transition", None, "start", "end"]
+    # loop: l(0.3) u~(0.2) u p.start p.end; u~ is halfway (ou.yaml: transition.fraction
+    # 0.5) from the l pose to the u pose, so its weights are ll 0.5 and ou 0.5.
+    halfway = dict(zip(motion.names, motion.keyframe_weights[1]))
+    assert {name: w for name, w in halfway.items() if w} == {"ll": 0.5, "ou": 0.5}
+    np.testing.assert_allclose(at_keys[1], 0.5 * (solved.positions("ll") + solved.positions("ou")),
+                               rtol=0, atol=1e-12)
+    for k in (0, 2, 3, 4):
+        assert np.array_equal(at_keys[k], solved.positions(keyframes[k].viseme, keyframes[k].state))
 
 
 def test_frame_positions_interpolate_by_eq_24_between_keyframes():
     script = ROOT / "samples" / "lip.lips"
-    scripted = animate_script(script)
-    first, second = scripted.keyframe_positions()[:2]
+    prepared = prepare(script)
+    first, second = prepared.motion.keyframe_positions()[:2]
     # lip: l(0.1) i ... at 10 fps; 0.05 s is halfway through the first stage.
     halfway = frame_positions(script, at=0.05)
     np.testing.assert_allclose(halfway, 0.5 * first + 0.5 * second, rtol=0, atol=1e-12)
@@ -89,31 +84,33 @@ def test_frame_positions_interpolate_by_eq_24_between_keyframes():
 
 
 def test_a_script_starting_at_rest_starts_with_the_undeformed_face():
-    scripted = animate_script(ROOT / "samples" / "hello.lips")
-    assert scripted.timeline.keyframes[0].viseme == "sil"
-    assert np.array_equal(scripted.positions([0])[0], scripted.face.rest_positions())
+    prepared = prepare(ROOT / "samples" / "hello.lips")
+    assert prepared.timeline.keyframes[0].viseme == "sil"
+    assert np.array_equal(prepared.motion.positions(0, 1)[0], prepared.face.rest_positions())
+
+
+class CountingRenderer:
+    """Returns each pose as its 'image', counting the draws."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def render(self, positions):
+        self.calls += 1
+        return positions.copy()
 
 
 def test_a_hold_is_drawn_once(tmp_path):
-    from lipscript.compiler import render_frames
-
-    class CountingRenderer:
-        def __init__(self):
-            self.calls = 0
-
-        def render(self, positions):
-            self.calls += 1
-            return positions.copy()
+    from lipscript.compiler import render
 
     script = tmp_path / "hold.lips"
     script.write_text("@default 0.1\nl a _(5.0)\n")  # a 5 s hold: 50 equal frames
-    scripted = animate_script(script)
-    times = scripted.timeline.frame_times()
+    motion = prepare(script).motion
     renderer = CountingRenderer()
-    frames = list(render_frames(renderer, scripted, times))
-    assert len(frames) == len(times) == 53
+    frames = list(render(motion, renderer))
+    assert len(frames) == motion.frame_count == 53
     assert renderer.calls == 3  # l, a, and the rest pose held across two frame chunks
-    expected = scripted.positions(times)
+    expected = motion.positions()
     assert all(np.array_equal(f, e) for f, e in zip(frames, expected))
 
 
@@ -192,14 +189,14 @@ def test_smooth_interpolation_passes_through_the_keyframes(tmp_path):
     linear_script = ROOT / "samples" / "lip.lips"
     smooth_script = tmp_path / "lip_smooth.lips"
     smooth_script.write_text("@interp smooth\n" + linear_script.read_text())
-    linear = animate_script(linear_script)
-    smooth = animate_script(smooth_script)
-    times = [k.time for k in linear.timeline.keyframes]
-    assert np.array_equal(smooth.positions(times), linear.positions(times))
+    linear = prepare(linear_script).motion
+    smooth = prepare(smooth_script).motion
+    times = [k.time for k in prepare(linear_script).timeline.keyframes]
+    assert np.array_equal(smooth.positions_at(times), linear.positions_at(times))
     between = [Fraction(1, 20), Fraction(3, 20)]
-    assert not np.allclose(smooth.positions(between), linear.positions(between))
-    with_option = animate_script(linear_script, interpolation="smooth")
-    assert np.array_equal(with_option.positions(between), smooth.positions(between))
+    assert not np.allclose(smooth.positions_at(between), linear.positions_at(between))
+    with_option = prepare(linear_script, interpolation="smooth").motion
+    assert np.array_equal(with_option.positions_at(between), smooth.positions_at(between))
 
 
 def test_a_face_mesh_from_the_script_folder_is_animated(tmp_path):
@@ -208,7 +205,7 @@ def test_a_face_mesh_from_the_script_folder_is_animated(tmp_path):
     export_face(default_face(), tmp_path / "mine.obj", sidecar=True)
     script = tmp_path / "word.lips"
     script.write_text("@face mine.obj\n@default 0.1\nl a l(0.1)\n")
-    scripted = animate_script(script)
+    scripted = prepare(script)
     assert scripted.face.source != default_face().source  # the file's face, not the default
     assert scripted.face.node_count == default_face().node_count
     result = compile_file(script, tmp_path / "word.mp4", size=SIZE, quiet=True)
@@ -223,7 +220,7 @@ def test_an_unknown_interpolation_is_a_user_error(tmp_path):
     script = tmp_path / "bad.lips"
     script.write_text("@interp cubic\nl i p\n")
     with pytest.raises(LipscriptError) as error:
-        animate_script(script)
+        prepare(script)
     assert str(error.value) == (f"{script}: error: unknown interpolation 'cubic'; use one of "
                                 "linear, smooth")
 
