@@ -127,12 +127,12 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_frame(args) -> int:
-    from .render.renderer import DEFAULT_BACKGROUND, parse_size
-    from .render.still import script_frame_png
+    from .compiler import frame_png
+    from .render.renderer import parse_size
 
-    path = script_frame_png(args.file, args.output, at=args.at, index=args.index, fps=args.fps,
-                            view=args.view, size=parse_size(args.size),
-                            background=args.background or DEFAULT_BACKGROUND, face=args.face)
+    path = frame_png(args.file, args.output, at=args.at, index=args.index, fps=args.fps,
+                     view=args.view, size=parse_size(args.size), background=args.background,
+                     face=args.face)
     print(path)
     return 0
 
