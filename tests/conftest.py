@@ -1,4 +1,5 @@
-"""Shared test fixtures: a small synthetic face, and GL_RENDERER in the report header."""
+"""Shared test fixtures: a private viseme cache, a small synthetic face, the Hypothesis
+profile, and GL_RENDERER in the report header."""
 
 from __future__ import annotations
 
@@ -11,12 +12,16 @@ import trimesh
 from hypothesis import settings
 
 from lipscript.face.model import Body, Face, RenderPart
+from lipscript.viseme.cache import CACHE_ENV
 
 # CI runs are reproducible: property tests draw the same examples every time there (a
-# failure found locally with a random seed is replayed from Hypothesis's database).
+# failure found locally with a random seed is replayed from Hypothesis's database). The
+# profile is the one HYPOTHESIS_PROFILE names (.ci/run sets "ci"); without it, "ci" when the
+# CI variable is set, else Hypothesis's default.
 settings.register_profile("ci", derandomize=True, deadline=None, database=None)
-if os.environ.get("CI"):
-    settings.load_profile("ci")
+_PROFILE = os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") else None)
+if _PROFILE:
+    settings.load_profile(_PROFILE)  # an unknown name is an error, not a silent default
 
 SKIN_TONE = (0.86, 0.66, 0.55)
 LIP_TONE = (0.72, 0.33, 0.33)
@@ -36,6 +41,30 @@ def pytest_report_header(config):
         return f"GL_RENDERER: unavailable ({error})"
     return (f"GL_RENDERER: {info['GL_RENDERER']} | GL_VENDOR: {info['GL_VENDOR']} | "
             f"GL_VERSION: {info['GL_VERSION']}")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _session_viseme_cache(tmp_path_factory):
+    """Every test solves into a temporary viseme cache, never the user's ~/.cache/lipscript.
+
+    One folder serves the whole session: solving the library takes about a second per face
+    and many tests (and the ``lipc`` subprocesses they start, which inherit the variable)
+    rely on a warm cache; a fresh folder per test made the suite some 45 % slower. A test
+    that inspects or damages cache entries takes the ``cache_dir`` fixture instead, or (like
+    tests/test_visemes.py) its own module-wide folder.
+    """
+    with pytest.MonkeyPatch.context() as patch:
+        folder = tmp_path_factory.mktemp("viseme-cache")
+        patch.setenv(CACHE_ENV, str(folder))
+        yield folder
+
+
+@pytest.fixture
+def cache_dir(tmp_path_factory, monkeypatch):
+    """A fresh, empty viseme cache folder of this test's own (not yet created)."""
+    folder = tmp_path_factory.mktemp("own-cache") / "cache"
+    monkeypatch.setenv(CACHE_ENV, str(folder))
+    return folder
 
 
 def _grid_body(columns, rows, width, height, depth, center_z, color, lip_box=None):

@@ -44,7 +44,8 @@ def test_the_samples_exist():
     assert {p.stem for p in SAMPLES} >= {"lip", "loop", "lull"}
 
 
-@pytest.mark.parametrize("script", SAMPLES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("script", [pytest.param(p, marks=pytest.mark.slow) if p.stem == "hello" else p
+                                    for p in SAMPLES], ids=lambda p: p.stem)
 def test_every_sample_compiles_to_the_planned_frames(script, tmp_path):
     timeline = plan(load_script(script))
     output = tmp_path / f"{script.stem}.mp4"

@@ -8,6 +8,8 @@ samples/loop.lips -o loop.mp4``: the wheel must carry everything compiling needs
 grammar, the viseme library, the shaders), not just what planning needs.
 """
 
+import fnmatch
+import functools
 import json
 import os
 import shutil
@@ -23,9 +25,50 @@ import pytest
 from lipscript.language import load_table
 
 ROOT = Path(__file__).resolve().parent.parent
-_SKIP_COPY = shutil.ignore_patterns(".git", "__pycache__", ".hypothesis", ".pytest_cache",
-                                    "build", "dist", "*.egg-info", "out", "*.mp4", "*.gif",
-                                    "golden")
+# Outside a git checkout, everything but these is copied; inside one, only the files git
+# knows (tracked, or new and not ignored), minus these all the same.
+_SKIP = (".git", ".venv", "venv", "env", "build", "dist", "*.egg-info", "node_modules",
+         "__pycache__", ".pytest_cache", ".hypothesis", ".tox", ".nox", ".mypy_cache", "out",
+         "*.mp4", "*.webm", "*.gif", "golden")
+
+
+def _skipped(relative: Path) -> bool:
+    return any(fnmatch.fnmatch(part, pattern) for part in relative.parts for pattern in _SKIP)
+
+
+def _is_venv(folder: Path) -> bool:
+    return (folder / "pyvenv.cfg").is_file()
+
+
+def _source_files(root: Path) -> list:
+    """The files of the checkout a build needs, relative to ``root``: never a virtual
+    environment or build output that happens to live in the tree (one in-tree venv once made
+    this copy 818 MB)."""
+    listed = None
+    if (root / ".git").exists() and shutil.which("git"):
+        result = subprocess.run(["git", "ls-files", "-z", "--cached", "--others",
+                                 "--exclude-standard"], cwd=root, capture_output=True)
+        if result.returncode == 0:
+            listed = [Path(name) for name in result.stdout.decode().split("\0") if name]
+    if listed is None:
+        listed = []
+        for folder, subfolders, files in os.walk(root):
+            here = Path(folder)
+            subfolders[:] = [name for name in subfolders if not _is_venv(here / name)
+                             and not _skipped(Path(name))]
+            listed += [(here / name).relative_to(root) for name in files]
+    venv = functools.lru_cache(maxsize=None)(_is_venv)
+    return [relative for relative in listed
+            if not _skipped(relative)
+            and (root / relative).is_file()  # not a tracked file deleted in the tree
+            and not any(venv(root / parent) for parent in relative.parents)]
+
+
+def _copy_source(root: Path, destination: Path):
+    for relative in _source_files(root):
+        target = destination / relative
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / relative, target)
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +76,7 @@ def installed(tmp_path_factory):
     base = tmp_path_factory.mktemp("install")
     # Build from a copy so the build leaves nothing behind in the checkout.
     source = base / "source"
-    shutil.copytree(ROOT, source, ignore=_SKIP_COPY)
+    _copy_source(ROOT, source)
     venv = base / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     bindir = venv / ("Scripts" if os.name == "nt" else "bin")
@@ -54,6 +97,7 @@ def installed(tmp_path_factory):
     return bindir, base
 
 
+@pytest.mark.slow
 def test_installed_package_finds_its_data(installed):
     bindir, base = installed
     probe = (
@@ -72,6 +116,7 @@ def test_installed_package_finds_its_data(installed):
     assert symbols == len(load_table().symbols())
 
 
+@pytest.mark.slow
 def test_installed_lipc_plans_a_script_from_another_folder(installed, tmp_path):
     bindir, _ = installed
     (tmp_path / "word.lips").write_text("l(1.0) i(0.3) p.start(0.5) p.end\n", encoding="utf-8")
@@ -82,6 +127,7 @@ def test_installed_lipc_plans_a_script_from_another_folder(installed, tmp_path):
     assert (document["frame_period"], document["frame_count"]) == ("1/10", 19)
 
 
+@pytest.mark.slow
 def test_installed_lipc_compiles_the_readme_sample(installed, tmp_path):
     lipc = installed[0] / "lipc"
     shutil.copy(ROOT / "samples" / "loop.lips", tmp_path / "loop.lips")
@@ -95,3 +141,23 @@ def test_installed_lipc_compiles_the_readme_sample(installed, tmp_path):
     meta = next(reader)
     assert meta["size"] == (160, 120) and sum(1 for _ in reader) == 8
     assert list((tmp_path / "cache").glob("visemes-*.npz"))  # the solve was cached
+
+
+def test_the_source_copy_leaves_out_environments_and_build_output(tmp_path):
+    tree = tmp_path / "tree"
+    for name in ("pyproject.toml", "lipscript/__init__.py", "docs/fe.md",
+                 ".venv/lib/site.py", "venv/bin/python", "my-env/lib/big.so", "build/lib/x.py",
+                 "dist/x.whl", "lipscript.egg-info/PKG-INFO", "node_modules/x.js",
+                 "lipscript/__pycache__/x.pyc", ".pytest_cache/x", ".hypothesis/x"):
+        (tree / name).parent.mkdir(parents=True, exist_ok=True)
+        (tree / name).write_text("x")
+    for name in (".venv", "venv", "my-env"):  # a venv under any name is recognised
+        (tree / name / "pyvenv.cfg").write_text("home = /usr/bin\n")
+    expected = {Path("pyproject.toml"), Path("lipscript/__init__.py"), Path("docs/fe.md")}
+    assert set(_source_files(tree)) == expected  # not a git checkout: the ignore list
+    if shutil.which("git"):
+        subprocess.run(["git", "init", "-q", str(tree)], check=True)
+        subprocess.run(["git", "-C", str(tree), "add", "pyproject.toml", "lipscript/__init__.py"],
+                       check=True)
+        # Tracked and new files are copied; the venv under an unignored name is still not.
+        assert set(_source_files(tree)) == expected
