@@ -22,9 +22,14 @@ def _valid(face) -> None:
     radial = np.column_stack([centre[:, 0], np.zeros(len(t)), centre[:, 2] + 7.8])
     assert np.all(np.einsum("ij,ij->i", normals, radial) > 0.0)
     # Extreme combinations steepen the lips (a small, thick, protruding mouth): the shapes
-    # degrade gracefully (worst seen: 6.9 degrees), never to slivers.
+    # degrade gracefully, never to slivers. The yardstick is the default conformation's own
+    # mesh at that resolution: a conformation may cost at most half its smallest angle and
+    # double its worst aspect ratio.
+    base = default_face(face.source.split(":")[1])  # source is "default:<resolution>"
+    reference = mesh_quality(base.vertices, base.triangles)
     quality = mesh_quality(v, t)
-    assert quality.min_angle > 5.0 and quality.max_aspect_ratio < 12.0
+    assert quality.min_angle > 0.5 * reference.min_angle
+    assert quality.max_aspect_ratio < 2.0 * reference.max_aspect_ratio
 
 
 @pytest.mark.parametrize("name", sorted(PARAMETERS))

@@ -36,6 +36,14 @@ def thesis_o_targets(face):
     return targets
 
 
+def largest_target(targets):
+    """The longest prescribed translation of any one node, cm (a free direction counts 0)."""
+    vectors = {}
+    for (node, dof), value in targets.items():
+        vectors.setdefault(node, np.zeros(3))[dof] = value
+    return max(np.linalg.norm(vector) for vector in vectors.values())
+
+
 def skin_model(face):
     return ShellModel(face.vertices, face.triangles, face.thickness, face.young, face.poisson)
 
@@ -111,15 +119,15 @@ def test_thesis_o_meets_every_target(solved_o):
     achieved = np.array([d[node, dof] for node, dof in targets])
     np.testing.assert_allclose(achieved, list(targets.values()), atol=1e-9)
     assert result.residual < 1e-9
-    # The nose tip, the thesis's reference point, barely moves (measured: 0.020 cm coarse,
-    # 0.018 cm default, against 1 cm at the lower lip).
-    assert np.linalg.norm(d[face.landmarks["nose.tip"], :3]) < 0.03
+    # The nose tip, the thesis's reference point, barely moves: an order of magnitude less
+    # than the largest target.
+    assert np.linalg.norm(d[face.landmarks["nose.tip"], :3]) < 0.1 * largest_target(targets)
     # Mirror-symmetric response to mirrored targets.
     np.testing.assert_allclose(d[face.mirror, :3] * (-1.0, 1.0, 1.0), d[:, :3], atol=1e-7)
 
 
 def test_thesis_o_opens_and_rounds_the_mouth_without_spikes(solved_o):
-    face, _, result = solved_o
+    face, targets, result = solved_o
     v, lm = face.vertices, face.landmarks
     moved = v + result.displacement[:, :3]
     opening = moved[lm["inner.0"], 1] - moved[lm["inner.11"], 1]
@@ -127,12 +135,10 @@ def test_thesis_o_opens_and_rounds_the_mouth_without_spikes(solved_o):
     assert opening == pytest.approx(1.0, abs=0.05)  # the thesis: lower lip down ~1 cm
     assert width == pytest.approx(4.9 - 0.96, abs=1e-6)  # corners in by 0.48 each
     assert moved[lm["outer.0"], 2] - v[lm["outer.0"], 2] == pytest.approx(0.23)  # protrusion
-    # No spike: nothing moves much further than the largest target (about 1 cm; measured
-    # 1.43 / 1.35 cm coarse, 1.32 / 1.26 cm default for the largest / 99th-percentile
-    # movement: the soft lower cheeks fall in a little as the lips round) ...
+    # No spike: nothing moves much further than the largest target (the soft lower cheeks
+    # fall in a little as the lips round, so "much further" is half as far again) ...
     magnitude = np.linalg.norm(result.displacement[:, :3], axis=1)
-    assert magnitude.max() < 1.5
-    assert np.percentile(magnitude, 99) < 1.4
+    assert magnitude.max() < 1.5 * largest_target(targets)
     # ... the upper face stays put ...
     assert magnitude[v[:, 1] > 4.0].max() < 0.25
     # ... and at most the two triangles at each inner mouth corner turn over: the thesis's

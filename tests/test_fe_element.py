@@ -1,4 +1,5 @@
-"""The CST + DKT + drilling shell triangle: symmetry, rigid modes, invariance, exact energies."""
+"""The CST + DKT + drilling shell triangle: the local stiffness's symmetry and frame change,
+rigid modes, invariance, exact energies."""
 
 import numpy as np
 import pytest
@@ -47,19 +48,37 @@ def rigid_modes(xyz):
     return np.array(modes).T
 
 
-def test_batched_matches_single_and_is_symmetric():
+def transformed_reference(xyz, young, poisson, thickness, drilling=3e-3):
+    """Global stiffness Tᵀ K_local T assembled here with explicit 18 x 18 matrices, not
+    symmetrised, and K_local's asymmetry relative to its largest entry.
+
+    element.py symmetrises its result explicitly, so ``K == Kᵀ`` there is true by
+    construction; what can be checked is that the local stiffness (never symmetrised) is
+    symmetric and that the global one is its congruence, which the symmetrisation only
+    rounds."""
+    rotation, planar, area = local_frames(xyz[None])
+    local = local_stiffness_batch(planar, area, np.array([young]), poisson,
+                                  np.array([thickness]), drilling)[0]
+    transform = np.kron(np.eye(6), rotation[0])  # local DOFs = T · global DOFs
+    asymmetry = np.abs(local - local.T).max() / np.abs(local).max()
+    return transform.T @ local @ transform, asymmetry
+
+
+def test_batched_matches_single_and_the_transformed_local_stiffness():
     xyz = random_triangles(20, seed=1)
     young = np.linspace(10.0, 1000.0, 20)
-    batch = element_stiffness_batch(xyz, young, POISSON, THICKNESS)
+    batch = element_stiffness_batch(xyz, young, POISSON, THICKNESS, drilling=3e-3)
     assert batch.shape == (20, 18, 18)
     for e in (0, 7, 19):
         np.testing.assert_allclose(
-            batch[e], element_stiffness(xyz[e], young[e], POISSON, THICKNESS), rtol=1e-13, atol=0
+            batch[e], element_stiffness(xyz[e], young[e], POISSON, THICKNESS, drilling=3e-3),
+            rtol=1e-13, atol=0
         )
-    assert np.max(np.abs(batch - batch.transpose(0, 2, 1))) == 0.0
-    rotation, planar, area = local_frames(xyz)
-    local = local_stiffness_batch(planar, area, young, POISSON, np.full(20, THICKNESS), 3e-3)
-    assert np.max(np.abs(local - local.transpose(0, 2, 1))) < 1e-13 * np.max(np.abs(local))
+    for e in range(20):
+        reference, asymmetry = transformed_reference(xyz[e], young[e], POISSON, THICKNESS)
+        assert asymmetry < 1e-13
+        np.testing.assert_allclose(batch[e], reference, rtol=0,
+                                   atol=1e-13 * np.abs(reference).max())
 
 
 def test_rigid_motions_give_zero_force():
@@ -197,8 +216,10 @@ def test_any_reasonable_triangle_is_symmetric_semidefinite_and_rigid_force_free(
     edges = points[[1, 2, 0]] - points
     area = 0.5 * np.linalg.norm(np.cross(edges[0], -edges[2]))
     assume(area > 0.05 * np.max(np.sum(edges**2, axis=1)))
-    stiffness = element_stiffness(points, young, poisson, thickness)
+    stiffness = element_stiffness(points, young, poisson, thickness, drilling=3e-3)
     scale = np.abs(stiffness).max()
-    assert np.allclose(stiffness, stiffness.T, rtol=0, atol=1e-14 * scale)
+    reference, asymmetry = transformed_reference(points, young, poisson, thickness)
+    assert asymmetry < 1e-12
+    assert np.abs(stiffness - reference).max() < 1e-12 * scale
     assert np.linalg.eigvalsh(stiffness).min() > -1e-10 * scale
     assert np.abs(stiffness @ rigid_modes(points)).max() < 1e-10 * scale * max(1.0, np.abs(points).max())

@@ -2,6 +2,8 @@
 phonetic order of the vowels, plosive states, teeth and tongue, the cache, the commands."""
 
 import json
+import shutil
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -155,8 +157,10 @@ def test_plosive_closure_then_release(face, solved, shapes):
 
 def test_rounding_of_w_and_r(shapes):
     rest = shapes["sil"]
-    assert shapes["ww"].width < rest.width - 0.5  # -11.9 % of the mouth width
-    assert abs(shapes["RR"].width - rest.width) < 0.05  # -0.1 %
+    # The width is measured between the mouth corners (outer.5), which are targets: ww.yaml
+    # moves each 0.29 cm in (w rounds the lips), RR.yaml leaves their x alone.
+    assert shapes["ww"].width == pytest.approx(rest.width - 2 * 0.29, abs=1e-6)
+    assert shapes["RR"].width == pytest.approx(rest.width, abs=1e-6)
     assert shapes["ww"].protrusion > shapes["RR"].protrusion > 0.15
 
 
@@ -202,17 +206,30 @@ def test_the_tongue_tells_l_n_and_th_apart(face, solved):
     assert lower_teeth[:, 1].max() < crossing < upper_teeth[:, 1].min()
 
 
+def _strain_energy(body, field):
+    """½ dᵀ K d of one body's (n, 6) field, from a stiffness assembled here."""
+    model = ShellModel(body.vertices, body.triangles, body.thickness, body.young, body.poisson)
+    d = np.asarray(field).ravel()
+    return 0.5 * d @ (model.stiffness() @ d)
+
+
 def test_the_batched_solve_equals_single_solves(face, library, solved):
     model = ShellModel(face.skin.vertices, face.skin.triangles, face.skin.thickness,
                        face.skin.young, face.skin.poisson)
-    for name in ("oh", "FF"):
+    skin_count = face.skin.node_count
+    for name in ("oh", "FF", "ll"):  # ll moves the tongue too
         viseme = library.visemes[name]
         targets = pose_constraints(viseme, None, face)["skin"]
         single = model.control(targets.nodes, targets.dofs, targets.values, face.skin.fixed,
                                method=viseme.method)
-        np.testing.assert_allclose(solved.displacements[solved.index(name), :face.skin.node_count],
-                                   single.displacement, atol=1e-10)
-        assert solved.energies[solved.index(name)] >= single.energy - 1e-9
+        field = solved.displacements[solved.index(name)]
+        np.testing.assert_allclose(field[:skin_count], single.displacement, atol=1e-10)
+        # The library's energy is the strain energy of both bodies' fields, each ½dᵀKd.
+        skin = _strain_energy(face.skin, field[:skin_count])
+        tongue = _strain_energy(face.tongue, field[skin_count:])
+        assert single.energy == pytest.approx(skin, rel=1e-9)
+        assert solved.energies[solved.index(name)] == pytest.approx(skin + tongue, rel=1e-9)
+        assert (tongue > 0) == (name == "ll")
 
 
 def test_the_cache_is_used_rebuilt_and_keyed_by_the_files(face, library, solved, tmp_path,
@@ -238,8 +255,19 @@ def test_the_cache_is_used_rebuilt_and_keyed_by_the_files(face, library, solved,
         "chin.0: [~, -1.3, ~]", "chin.0: [~, -1.2, ~]"))
     changed = load_library(copy)
     assert library_key(face, changed) != key
-    assert library_key(default_face(), load_library(copy.parent / "visemes")) == \
-        library_key(face, changed)
+    # The key is the files' contents, not their folder, and the face's arrays, not the
+    # object: an unchanged copy elsewhere and a rebuilt face give the original key; a face
+    # with one node moved by a micrometre does not.
+    same = tmp_path / "elsewhere" / "visemes"
+    shutil.copytree(library.directory, same)
+    assert load_library(same).directory != library.directory
+    assert library_key(face, load_library(same)) == key
+    rebuilt_face = replace(face, skin=replace(face.skin, vertices=np.array(face.skin.vertices)))
+    assert rebuilt_face.skin.vertices is not face.skin.vertices
+    assert library_key(rebuilt_face, library) == key
+    moved = np.array(face.skin.vertices)
+    moved[face.landmarks["nose.tip"], 2] += 1e-4
+    assert library_key(replace(face, skin=replace(face.skin, vertices=moved)), library) != key
 
 
 def test_lipc_solve_reports_the_measures(face, solved, capsys):
