@@ -20,7 +20,6 @@ Timing semantics (thesis §5.2, made exact; docs/language.md "Timing"):
 
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -84,20 +83,6 @@ class Timeline:
     def frame_times(self) -> list[Fraction]:
         """The exact time (s) of every output frame, in order."""
         return [Fraction(k) / self.frame_rate for k in range(self.frame_count)]
-
-    def segment(self, time) -> tuple[int, int, object]:
-        """Where ``time`` (s; Fraction or float) falls: ``(a, b, t)`` with the pose
-        ``(1 - t) * P[a] + t * P[b]``, t in [0, 1] (thesis eq. 24). Times at or after the
-        last keyframe (the hold) map to ``(last, last, 0)``; times before 0 to the first."""
-        times = [k.time for k in self.keyframes]
-        last = len(times) - 1
-        if time >= times[last]:
-            return last, last, time * 0
-        if time <= 0:
-            return 0, min(1, last), time * 0
-        a = bisect.bisect_right(times, time) - 1
-        t = (time - times[a]) / (times[a + 1] - times[a])
-        return a, a + 1, t
 
     def to_json(self) -> dict:
         """The plan as ``lipc plan --json`` prints it (docs/language.md): times and

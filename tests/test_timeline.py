@@ -124,7 +124,6 @@ def test_duration_on_the_last_token_is_a_hold():
     assert timeline.frame_period == F(1, 10)
     assert [k.span for k in timeline.keyframes] == [2, 3]
     assert timeline.frame_count == 6
-    assert timeline.segment(F(4, 10)) == (1, 1, 0)
 
 
 def test_a_single_held_pose():
@@ -198,17 +197,6 @@ def test_the_120_fps_limit():
     assert planned("a(0.0084) e").frame_period == F(21, 2500)  # 119.05 fps
     with pytest.raises(ScriptError, match=r"0\.008 s \(125 fps\), faster than 120 fps"):
         planned("a(0.008) e")
-
-
-def test_segment_maps_times_to_keyframe_pairs():
-    timeline = planned("l(1.0) i(0.3) p.start(0.5) p.end")
-    assert timeline.segment(F(0)) == (0, 1, 0)
-    assert timeline.segment(F(1, 2)) == (0, 1, F(1, 2))
-    assert timeline.segment(F(115, 100)) == (1, 2, F(1, 2))
-    assert timeline.segment(1.3) == (2, 3, 0.0)
-    assert timeline.segment(F(18, 10)) == (3, 3, 0)
-    a, b, t = timeline.segment(0.25)
-    assert (a, b) == (0, 1) and t == pytest.approx(0.25)
 
 
 def test_fraction_gcd():

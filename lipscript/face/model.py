@@ -73,13 +73,6 @@ class Body:
     def node_count(self) -> int:
         return int(self.vertices.shape[0])
 
-    def region_of_triangle(self) -> np.ndarray:
-        """(m,) array of region names per triangle (object dtype)."""
-        names = np.empty(self.triangles.shape[0], dtype=object)
-        for name, tris in self.regions.items():
-            names[np.asarray(tris)] = name
-        return names
-
 
 @dataclass(frozen=True, eq=False)
 class RenderPart:

@@ -148,10 +148,6 @@ class Renderer:
         """``GL_VENDOR``, ``GL_RENDERER``, ``GL_VERSION`` of the context in use."""
         return gl_info(self._ctx)
 
-    def rest_pose(self) -> np.ndarray:
-        """(N, 3) rest positions of the face's deformable nodes, cm."""
-        return self._scene.rest_positions.copy()
-
     # -- drawing ------------------------------------------------------------------------
     def render(self, positions) -> np.ndarray:
         """One frame, (H, W, 3) uint8, of the (N, 3) pose ``positions`` (cm)."""

@@ -64,10 +64,6 @@ class Library:
                               f"(its states: {available})")
         return viseme, state
 
-    def table_rows(self) -> list:
-        """(symbol, class, plosive, default duration s) for every phoneme of the table."""
-        return [(p.symbol, p.viseme, p.plosive, p.duration) for p in self.table.phonemes()]
-
 
 def load_library(directory=None, table=None) -> Library:
     """Load and cross-check the viseme files of ``directory`` (default: the built-in library).
