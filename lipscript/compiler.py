@@ -92,8 +92,8 @@ def solve(face, library=None):
 
 
 def interpolation_of(script, interpolation=None) -> str:
-    """The interpolation model: the argument, else the script's ``@interp``, else linear."""
-    from .motion import DEFAULT_INTERPOLATION, INTERPOLATIONS
+    """The interpolation model: the argument, else the script's ``@interp``, else speech."""
+    from .options import DEFAULT_INTERPOLATION, INTERPOLATIONS
 
     chosen = interpolation or script.directives.interp or DEFAULT_INTERPOLATION
     if chosen not in INTERPOLATIONS:
@@ -105,7 +105,8 @@ def interpolation_of(script, interpolation=None) -> str:
 def pose(timeline: Timeline, solved, interpolation: str | None = None):
     """The :class:`~lipscript.motion.Motion` of ``timeline`` (weight curves sampled at its
     frames) on a solved library."""
-    from .motion import DEFAULT_INTERPOLATION, pose as pose_motion
+    from .motion import pose as pose_motion
+    from .options import DEFAULT_INTERPOLATION
 
     return pose_motion(timeline, solved, interpolation or DEFAULT_INTERPOLATION)
 

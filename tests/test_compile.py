@@ -105,7 +105,7 @@ def test_a_hold_is_drawn_once(tmp_path):
     from lipscript.compiler import render
 
     script = tmp_path / "hold.lips"
-    script.write_text("@default 0.1\nl a _(5.0)\n")  # a 5 s hold: 50 equal frames
+    script.write_text("@interp linear\n@default 0.1\nl a _(5.0)\n")  # 50 equal frames
     motion = prepare(script).motion
     renderer = CountingRenderer()
     frames = list(render(motion, renderer))
@@ -113,6 +113,14 @@ def test_a_hold_is_drawn_once(tmp_path):
     assert renderer.calls == 3  # l, a, and the rest pose held across two frame chunks
     expected = motion.positions()
     assert all(np.array_equal(f, e) for f, e in zip(frames, expected))
+    # Under the speech model a's carry-over (0.1 s) ends at 0.3 s; from then on every frame
+    # is exactly the rest pose, drawn once: frames at 0, 0.1, 0.2 s and the rest.
+    speech = prepare(script, interpolation="speech").motion
+    renderer = CountingRenderer()
+    frames = list(render(speech, renderer))
+    rest = speech.basis.one_hot("sil")
+    assert (speech.weights[3:] == rest).all() and not (speech.weights[2] == rest).all()
+    assert renderer.calls == 4
 
 
 def test_png_frames_at_keyframes_equal_the_keyframe_images(tmp_path):
@@ -189,7 +197,7 @@ def test_a_fixed_rate_resamples_the_same_timeline(tmp_path):
 def test_smooth_interpolation_passes_through_the_keyframes(tmp_path):
     linear_script = ROOT / "samples" / "lip.lips"
     smooth_script = tmp_path / "lip_smooth.lips"
-    smooth_script.write_text("@interp smooth\n" + linear_script.read_text())
+    smooth_script.write_text(linear_script.read_text().replace("@interp linear", "@interp smooth"))
     linear = prepare(linear_script).motion
     smooth = prepare(smooth_script).motion
     times = [k.time for k in prepare(linear_script).timeline.keyframes]
@@ -222,8 +230,9 @@ def test_an_unknown_interpolation_is_a_user_error(tmp_path):
     script.write_text("@interp cubic\nl i p\n")
     with pytest.raises(LipscriptError) as error:
         prepare(script)
-    assert str(error.value) == (f"{script}: error: unknown interpolation 'cubic'; use one of "
-                                "linear, smooth")
+    assert str(error.value) == (
+        f"{script}:1:9: error: unknown interpolation 'cubic': the interpolations are 'linear' "
+        "or 'smooth'\n@interp cubic\n        ^~~~~\n  hint: write @interp linear|smooth")
 
 
 def test_lipc_compile_reports_and_refuses_bad_outputs(tmp_path, capsys):

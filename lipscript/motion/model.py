@@ -17,9 +17,7 @@ from .basis import PoseBasis, library_basis
 from .curves import KeyframeCurves
 from .keyframes import keyframe_weights
 
-#: The interpolation models, in the order the CLI lists them.
-INTERPOLATIONS = ("linear", "smooth")
-DEFAULT_INTERPOLATION = "linear"
+from ..options import DEFAULT_INTERPOLATION, INTERPOLATIONS
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,16 +67,27 @@ class Motion:
         return self.basis.positions(self.keyframe_weights)
 
 
-def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION) -> Motion:
+def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
+         parameters=None) -> Motion:
     """The motion of ``timeline`` on ``solved`` (a :class:`~lipscript.viseme.SolvedLibrary`)
-    under ``interpolation`` (one of :data:`INTERPOLATIONS`)."""
+    under ``interpolation`` (one of :data:`INTERPOLATIONS`). ``parameters``: the speech
+    model's (:func:`~.speech.load_parameters`; default: the built-in file)."""
     if interpolation not in INTERPOLATIONS:
         raise ValueError(f"unknown interpolation {interpolation!r}; "
                          f"expected one of {', '.join(INTERPOLATIONS)}")
     basis = library_basis(solved)
     keys = keyframe_weights(timeline, basis, solved.library)
-    times = [k.time for k in timeline.keyframes]
-    curves = KeyframeCurves(times, keys, interpolation)
+    if interpolation == "speech":
+        from .speech import SpeechCurves, load_parameters
+
+        curves = SpeechCurves(timeline, keys, basis, solved.face,
+                              parameters if parameters is not None else load_parameters())
+        basis = curves.basis
+        # The keyframes' own poses, over the extended basis (no closure correction).
+        keys = np.hstack([keys, np.zeros((len(keys), basis.column_count - keys.shape[1]))])
+    else:
+        times = [k.time for k in timeline.keyframes]
+        curves = KeyframeCurves(times, keys, interpolation)
     frame_times = tuple(timeline.frame_times())
     return Motion(frame_times, curves.at(frame_times), basis, timeline.frame_rate,
                   interpolation, curves, keys)

@@ -18,6 +18,7 @@ import yaml
 
 from ..diagnostics import close_matches
 from ..errors import VisemeError
+from ..options import SOLVE_METHODS
 
 #: Stage names in the thesis's order, with the landmark-name prefixes each one may hold.
 #: ``face`` holds the remaining skin landmarks (the thesis's face-shape stage uses the
@@ -26,7 +27,7 @@ STAGES = ("outer", "inner", "chin", "face", "tongue")
 STAGE_PREFIXES = {"outer": ("outer.",), "inner": ("inner.",), "chin": ("chin.",),
                   "face": None, "tongue": ("tongue.",)}
 AXES = ("x", "y", "z")
-METHODS = ("min-force", "min-energy")
+METHODS = SOLVE_METHODS
 STATE_NAMES = ("start", "end")
 TOP_LEVEL_KEYS = ("name", "phonemes", "description", "source", "mirror", "method",
                   "stages", "states", "transition")
@@ -126,7 +127,7 @@ _UniqueKeyLoader.add_constructor(
 )
 
 
-class _Reader:
+class Reader:
     """Validates one file's parsed YAML, raising VisemeError('FILE: KEY: message')."""
 
     def __init__(self, path: Path):
@@ -180,19 +181,16 @@ def _describe(value) -> str:
     return f"{type(value).__name__} {value!r}"
 
 
-def load_viseme(path) -> Viseme:
-    """Parse and validate the viseme file at ``path`` (format: docs/visemes.md).
-
-    Raises :class:`VisemeError` naming the file and the key path for every problem the file
-    shows on its own; landmark names are checked against a face later
-    (:func:`lipscript.viseme.constraints.pose_constraints`).
-    """
+def read_yaml_file(path, what: str):
+    """(document, raw bytes, reader) of the YAML file at ``path`` (a ``what``, named in the
+    error): duplicate keys, bad UTF-8 and YAML syntax are VisemeErrors naming the file and
+    line. ``reader`` validates values with ``FILE: KEY: message`` errors."""
     path = Path(path)
     try:
         raw = path.read_bytes()
     except OSError as error:
-        raise VisemeError(f"{path}: cannot read the viseme file: {error.strerror}") from None
-    reader = _Reader(path)
+        raise VisemeError(f"{path}: cannot read the {what}: {error.strerror}") from None
+    reader = Reader(path)
     try:
         document = yaml.load(raw.decode("utf-8"), Loader=_UniqueKeyLoader)
     except UnicodeDecodeError:
@@ -204,8 +202,18 @@ def load_viseme(path) -> Viseme:
         mark = getattr(error, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else ""
         reader.fail(where, f"not valid YAML: {getattr(error, 'problem', None) or error}")
-    if document is None:
-        document = {}
+    return ({} if document is None else document), raw, reader
+
+
+def load_viseme(path) -> Viseme:
+    """Parse and validate the viseme file at ``path`` (format: docs/visemes.md).
+
+    Raises :class:`VisemeError` naming the file and the key path for every problem the file
+    shows on its own; landmark names are checked against a face later
+    (:func:`lipscript.viseme.constraints.pose_constraints`).
+    """
+    path = Path(path)
+    document, raw, reader = read_yaml_file(path, "viseme file")
     document = reader.mapping(document, "")
     reader.unknown_keys(document, TOP_LEVEL_KEYS, "", "key")
     for name in REQUIRED_KEYS:
@@ -270,7 +278,7 @@ def load_viseme(path) -> Viseme:
     )
 
 
-def _read_stages(reader: _Reader, stages, key: str, inherited):
+def _read_stages(reader: Reader, stages, key: str, inherited):
     """landmark -> Target for one pose, in stage order.
 
     With ``inherited`` (a state), the base pose's targets are the starting point and each
@@ -303,7 +311,7 @@ def _read_stages(reader: _Reader, stages, key: str, inherited):
     return dict(sorted(targets.items(), key=lambda kv: STAGES.index(kv[1].stage)))
 
 
-def _check_stage_of(reader: _Reader, stage: str, landmark: str, key: str):
+def _check_stage_of(reader: Reader, stage: str, landmark: str, key: str):
     prefixes = STAGE_PREFIXES[stage]
     if prefixes is None:
         owner = next((s for s, p in STAGE_PREFIXES.items()
@@ -316,7 +324,7 @@ def _check_stage_of(reader: _Reader, stage: str, landmark: str, key: str):
         reader.fail(key, f"landmark '{landmark}' belongs in stage '{owner}', not '{stage}'")
 
 
-def _read_vector(reader: _Reader, entry, key: str) -> tuple:
+def _read_vector(reader: Reader, entry, key: str) -> tuple:
     if isinstance(entry, list):
         if len(entry) != 3:
             reader.fail(key, f"expected [x, y, z] (3 values, ~ for a free axis), "

@@ -17,6 +17,9 @@ from .format import load_viseme
 
 #: The rest class: the ``_`` token, no constraints, the undeformed face.
 REST_CLASS = "sil"
+#: The YAML files of a library folder that are not viseme files: the phoneme table and the
+#: speech model's parameters (:mod:`lipscript.motion.speech`).
+NOT_VISEME_FILES = ("phonemes.yaml", "coarticulation.yaml")
 
 
 @dataclass(frozen=True)
@@ -81,7 +84,7 @@ def load_library(directory=None, table=None) -> Library:
         table = load_table(directory / "phonemes.yaml")
     table_path = Path(table.path) if table.path is not None else directory / "phonemes.yaml"
     files = {path.stem: path for path in sorted(directory.glob("*.yaml"))
-             if path.name != "phonemes.yaml"}
+             if path.name not in NOT_VISEME_FILES}
     classes = table.viseme_classes()
     for name in classes:
         if name not in files:

@@ -63,7 +63,7 @@ def _face_key(hasher: cache.KeyHasher, face):
         hasher.text(repr(sorted((k, int(v)) for k, v in body.landmarks.items())))
 
 
-def _engine_sources():
+def engine_sources():
     """The source files whose code decides a solved field: the FE engine, and the reading of
     viseme files into prescribed DOFs. Their bytes are the engine's version in the cache key,
     so a changed engine never reuses fields solved by an older one."""
@@ -82,7 +82,7 @@ def library_key(face, library: Library) -> str:
 
     hasher = cache.KeyHasher()
     hasher.text(f"lipscript {__version__}")
-    for path in _engine_sources():
+    for path in engine_sources():
         hasher.text(path.name)
         hasher.bytes(path.read_bytes())
     _face_key(hasher, face)

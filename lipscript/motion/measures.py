@@ -1,0 +1,89 @@
+"""Measuring a motion: the lip features per frame, gaps, contact, speed — from the weights.
+
+Every measure is computed on the few nodes it needs (the lip contours), straight from the
+weights (positions = rest + Σ w_j D_j restricted to those nodes), so thousands of densely
+sampled instants cost milliseconds. Definitions of opening, width and protrusion are
+:mod:`lipscript.measure`'s (the thesis's three features, cm).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..measure import lip_nodes
+from .basis import PoseBasis
+from .constraints import inner_lip_pairs
+
+
+class LipProbe:
+    """The lip measures of poses of ``face`` given as weights over ``basis``."""
+
+    def __init__(self, face, basis: PoseBasis):
+        skin = face.skin
+        marks = skin.landmarks
+        corner = marks["outer.5"]
+        self._contour = lip_nodes(skin)
+        self._pairs = inner_lip_pairs(skin)
+        self._lower = np.asarray(skin.chains["lip.lower_inner"], dtype=np.int64)[1:-1]
+        named = [marks["inner.0"], marks["inner.11"], corner, int(skin.mirror[corner])]
+        nodes = np.unique(np.concatenate([named, self._contour, self._pairs.ravel(),
+                                          self._lower]))
+        self._index = {int(n): i for i, n in enumerate(nodes)}
+        self._rest = basis.rest[nodes]
+        self._columns = np.ascontiguousarray(basis.columns[:, nodes])
+        self._rest_front = skin.vertices[self._contour, 2].max()
+        self._named = [self._index[int(n)] for n in named]
+        self._teeth = next((p for p in face.parts if p.name == "teeth.upper"), None)
+
+    def _local(self, nodes) -> np.ndarray:
+        return np.array([self._index[int(n)] for n in nodes], dtype=np.int64)
+
+    def positions(self, weights) -> np.ndarray:
+        """(F, n, 3) positions, cm, of the probed nodes."""
+        weights = np.atleast_2d(np.asarray(weights, dtype=float))
+        return self._rest + np.einsum("fj,jnc->fnc", weights, self._columns)
+
+    def shapes(self, weights) -> dict:
+        """``opening``, ``width``, ``protrusion``: (F,) arrays, cm (lipscript.measure)."""
+        x = self.positions(weights)
+        top, bottom, corner, mirror = self._named
+        contour = self._local(self._contour)
+        return {
+            "opening": x[:, top, 1] - x[:, bottom, 1],
+            "width": np.abs(x[:, corner, 0] - x[:, mirror, 0]),
+            "protrusion": x[:, contour, 2].max(axis=1) - self._rest_front,
+        }
+
+    def gaps(self, weights) -> np.ndarray:
+        """(F, P) y(upper k) − y(lower k) of every inner-lip pair, cm."""
+        x = self.positions(weights)
+        return x[:, self._local(self._pairs[:, 0]), 1] - x[:, self._local(self._pairs[:, 1]), 1]
+
+    def lip_speed(self, weights, step: float) -> np.ndarray:
+        """(F − 1,) the fastest lip-contour node's speed between consecutive samples
+        ``step`` s apart, cm/s."""
+        x = self.positions(weights)[:, self._local(self._contour)]
+        return np.linalg.norm(np.diff(x, axis=0), axis=2).max(axis=1) / step
+
+    def frame_motion(self, weights) -> np.ndarray:
+        """(F − 1,) root-mean-square displacement of the lip-contour nodes from each frame
+        to the next, cm."""
+        x = self.positions(weights)[:, self._local(self._contour)]
+        return np.sqrt((np.diff(x, axis=0) ** 2).sum(axis=2).mean(axis=1))
+
+    def labiodental_distance(self, weights) -> np.ndarray:
+        """(F,) the smallest distance, cm, from the lower inner-lip edge to the upper teeth's
+        surface (0 where they touch or overlap); NaN without upper teeth."""
+        x = self.positions(weights)[:, self._local(self._lower)]
+        if self._teeth is None:
+            return np.full(len(x), np.nan)
+        from trimesh.triangles import closest_point
+
+        triangles = self._teeth.vertices[self._teeth.triangles]
+        out = np.empty(len(x))
+        for f, points in enumerate(x):
+            tri = np.broadcast_to(triangles[None], (len(points),) + triangles.shape)
+            pts = np.repeat(points, len(triangles), axis=0)
+            nearest = closest_point(tri.reshape(-1, 3, 3), pts)
+            out[f] = np.linalg.norm(nearest - pts, axis=1).min()
+        return out

@@ -1,0 +1,301 @@
+"""``@interp speech``: coarticulated weight curves with articulatory constraints.
+
+Each timeline keyframe is a phone over its interval [start, end) (a plosive's ``.start`` is
+its closure, ``.end`` its release; the last keyframe's interval is its hold, or the instant
+itself without one). Every phone exerts a dominance over time (Cohen & Massaro 1993, with a
+plateau that grows inside the phone and smooth bumps of finite reach outside it; the
+formulas and every number are in ``visemes/coarticulation.yaml``), and a frame's library
+weights are the dominance-weighted mean of the phones' weight vectors. On top of the blend:
+
+- labiodental contact: over an f/v interval the pose is the class's own (ramped in and out);
+- bilabial closure: over a closure interval the inner lips meet, by the FE response of the
+  face to closing each upper/lower inner-lip pair (:mod:`.constraints`), ramped in and out;
+- no crossing: no pair's gap falls below ``min_gap``.
+
+The corrections are weights on the closure columns appended to the library basis, so the
+result is still pose = rest + Σ w_j D_j over fixed columns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import VisemeError
+from .basis import PoseBasis, pose_name
+from .constraints import LipGaps, closure_basis
+from .curves import exact_time
+
+PARAMETERS_FILE = "coarticulation.yaml"
+#: Frames evaluated at once (bounds memory to chunk × phones floats).
+TIME_CHUNK = 4096
+
+
+@dataclass(frozen=True)
+class Dominance:
+    """One class's (or class.state's) dominance: magnitude, and reaches in s."""
+
+    magnitude: float
+    anticipation: float
+    carryover: float
+
+
+@dataclass(frozen=True)
+class SpeechParameters:
+    """The contents of ``coarticulation.yaml`` (see that file for the meaning)."""
+
+    defaults: Dominance
+    hold: float
+    classes: dict
+    closure_poses: tuple
+    closure_ramps: tuple
+    contact_poses: tuple
+    contact_ramps: tuple
+    min_gap: float
+    path: Path
+
+    def dominance(self, viseme: str, state: str | None) -> Dominance:
+        """The dominance of a phone of class ``viseme`` in ``state``: the ``class.state``
+        entry, else the class's, else the defaults."""
+        for key in (pose_name(viseme, state), viseme):
+            if key in self.classes:
+                return self.classes[key]
+        return self.defaults
+
+
+def load_parameters(path=None) -> SpeechParameters:
+    """Read and check the speech model's parameters (default: the built-in library's)."""
+    from ..resources import visemes_dir
+    from ..viseme.format import read_yaml_file
+
+    path = Path(path) if path is not None else visemes_dir() / PARAMETERS_FILE
+    document, _, reader = read_yaml_file(path, "speech model file")
+    document = reader.mapping(document, "")
+    reader.unknown_keys(document, ("defaults", "hold", "classes", "constraints"), "", "key")
+    for key in ("defaults", "hold", "classes", "constraints"):
+        if key not in document:
+            reader.fail(key, "missing")
+
+    def positive(value, key):
+        number = reader.number(value, key)
+        if number is None or number <= 0:
+            reader.fail(key, f"must be a positive number, got {value!r}")
+        return number
+
+    def dominance(entry, key, base=None):
+        entry = reader.mapping(entry, key)
+        fields = ("magnitude", "anticipation", "carryover")
+        reader.unknown_keys(entry, fields, key, "key")
+        values = {}
+        for field in fields:
+            if field in entry:
+                values[field] = positive(entry[field], f"{key}.{field}")
+            elif base is None:
+                reader.fail(f"{key}.{field}", "missing")
+            else:
+                values[field] = getattr(base, field)
+        return Dominance(**values)
+
+    defaults = dominance(document["defaults"], "defaults")
+    classes = {str(name): dominance(entry, f"classes.{name}", defaults)
+               for name, entry in reader.mapping(document["classes"], "classes").items()}
+    constraints = reader.mapping(document["constraints"], "constraints")
+    reader.unknown_keys(constraints, ("closure", "contact", "crossing"), "constraints", "key")
+
+    def constraint(name):
+        key = f"constraints.{name}"
+        entry = reader.mapping(constraints.get(name, {}), key)
+        reader.unknown_keys(entry, ("classes", "ramp_in", "ramp_out"), key, "key")
+        names = entry.get("classes", [])
+        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+            reader.fail(f"{key}.classes", "expected a list of class names")
+        ramps = tuple(positive(entry.get(r, 0.03), f"{key}.{r}") for r in ("ramp_in", "ramp_out"))
+        return tuple(names), ramps
+
+    closure, closure_ramps = constraint("closure")
+    contact, contact_ramps = constraint("contact")
+    crossing = reader.mapping(constraints.get("crossing", {}), "constraints.crossing")
+    reader.unknown_keys(crossing, ("min_gap",), "constraints.crossing", "key")
+    min_gap = reader.number(crossing.get("min_gap", 0.0), "constraints.crossing.min_gap")
+    return SpeechParameters(defaults, positive(document["hold"], "hold"), classes, closure,
+                            closure_ramps, contact, contact_ramps, float(min_gap or 0.0), path)
+
+
+def check_classes(parameters: SpeechParameters, basis: PoseBasis) -> None:
+    """Every class the parameters name must be a column of the library."""
+    known = set(basis.names)
+    named = [(f"classes.{n}", n) for n in parameters.classes]
+    named += [("constraints.closure.classes", n) for n in parameters.closure_poses]
+    named += [("constraints.contact.classes", n) for n in parameters.contact_poses]
+    for key, name in named:
+        if name not in known:
+            from ..diagnostics import close_matches
+
+            raise VisemeError(f"{parameters.path}: {key}: no viseme class or state '{name}' in "
+                              f"the library{close_matches(name, sorted(known))}")
+
+
+@dataclass(frozen=True)
+class Phones:
+    """The timeline's keyframes as phones: (S,) arrays of interval starts and ends (s),
+    dominance magnitudes and reaches, (S, J) weight vectors, and which phones carry the
+    closure and contact constraints."""
+
+    start: np.ndarray
+    end: np.ndarray
+    magnitude: np.ndarray
+    anticipation: np.ndarray
+    carryover: np.ndarray
+    weights: np.ndarray
+    closure: np.ndarray
+    contact: np.ndarray
+    contact_columns: np.ndarray
+
+
+def phones_of(timeline, keyframe_weights: np.ndarray, parameters: SpeechParameters,
+              basis: PoseBasis) -> Phones:
+    """The phones of ``timeline``, with their parameters, from its keyframes."""
+    keys = timeline.keyframes
+    start = np.array([float(k.time) for k in keys])
+    end = np.array([float(k.time + (k.duration or 0)) for k in keys])
+    dominances = [parameters.dominance(k.viseme, k.state) for k in keys]
+    names = [pose_name(k.viseme, k.state) for k in keys]
+    closure = np.array([n in parameters.closure_poses or
+                        (k.viseme in parameters.closure_poses and k.state in (None, "start"))
+                        for n, k in zip(names, keys)], dtype=bool)
+    contact = np.array([k.viseme in parameters.contact_poses or n in parameters.contact_poses
+                        for n, k in zip(names, keys)], dtype=bool)
+    columns = np.array([basis.index(pose_name(k.viseme, None if k.state == "transition"
+                                              else k.state)) if c else -1
+                        for k, c in zip(keys, contact)], dtype=np.int64)
+    return Phones(start, end,
+                  np.array([d.magnitude for d in dominances]),
+                  np.array([d.anticipation for d in dominances]),
+                  np.array([d.carryover for d in dominances]),
+                  np.asarray(keyframe_weights, dtype=float), closure, contact, columns)
+
+
+def _bump(distance: np.ndarray, reach: np.ndarray) -> np.ndarray:
+    """(1 − (d / reach)²)² for 0 ≤ d < reach, else 0: 1 with zero slope at d = 0."""
+    u = np.clip(distance / reach, 0.0, 1.0)
+    return (1.0 - u * u) ** 2
+
+
+def dominances(times: np.ndarray, phones: Phones, hold: float) -> np.ndarray:
+    """(F, S) dominance of every phone at ``times`` (s, floats)."""
+    t = times[:, None]
+    start, end = phones.start[None, :], phones.end[None, :]
+    length = np.maximum(end - start, 1e-12)
+    inside = (t >= start) & (t < end)
+    depth = np.where(inside, (t - start) * (end - t) / length, 0.0)
+    before = _bump(start - t, phones.anticipation[None, :])
+    after = _bump(t - end, phones.carryover[None, :])
+    outside = np.where(t < start, before, after)
+    return phones.magnitude[None, :] * np.where(inside, 1.0 + (depth / hold) ** 2, outside)
+
+
+def covering_frames(start: np.ndarray, end: np.ndarray, frame_rate) -> tuple:
+    """The intervals [start, end] (s), each widened where needed so that it holds at least
+    one frame time k / ``frame_rate``: an interval shorter than the frame period may fall
+    between two frames, and a closure no frame shows is a closure nobody sees. The
+    interval grows toward the nearer frame."""
+    rate = float(frame_rate)
+    start, end = start.copy(), end.copy()
+    for i, (a, b) in enumerate(zip(start, end)):
+        first = np.ceil(a * rate - 1e-9) / rate
+        if first <= b + 1e-12:
+            continue
+        earlier = np.floor(a * rate + 1e-9) / rate
+        if a - earlier <= first - b:
+            start[i] = earlier
+        else:
+            end[i] = first
+    return start, end
+
+
+def activation(times: np.ndarray, start: np.ndarray, end: np.ndarray, ramps) -> np.ndarray:
+    """(F,) 1 inside any of the intervals [start, end], ramping smoothly (smoothstep) to 0
+    over ``ramps`` = (before, after) s outside them. Overlapping ramps combine as
+    1 − Π(1 − s_i), which stays C¹ where a maximum would have a corner."""
+    if len(start) == 0:
+        return np.zeros(len(times))
+    ramp_in, ramp_out = ramps
+    t = times[:, None]
+    lead = np.clip(1.0 - (start[None, :] - t) / ramp_in, 0.0, 1.0)
+    lag = np.clip(1.0 - (t - end[None, :]) / ramp_out, 0.0, 1.0)
+    level = np.where(t < start[None, :], lead, np.where(t > end[None, :], lag, 1.0))
+    return 1.0 - np.prod(1.0 - level * level * (3.0 - 2.0 * level), axis=1)
+
+
+class SpeechCurves:
+    """Weights of the speech model at any times over ``basis`` (the library's columns
+    followed by the closure columns).
+
+    Parameters
+    ----------
+    timeline : the planned timeline (its keyframes are the phones; its frame rate decides
+        how far a constraint interval shorter than a frame period is widened).
+    keyframe_weights : (K, J0) the keyframes' library weights.
+    library_basis : the library's J0 columns.
+    face : the face (for the closure basis and the lip gaps).
+    parameters : :class:`SpeechParameters`.
+    """
+
+    def __init__(self, timeline, keyframe_weights, library_basis: PoseBasis, face,
+                 parameters: SpeechParameters):
+        check_classes(parameters, library_basis)
+        self.parameters = parameters
+        self.phones = phones_of(timeline, keyframe_weights, parameters, library_basis)
+        gaps, columns = closure_basis(face)
+        names = tuple(f"closure.{k}" for k in range(len(columns)))
+        self.basis = library_basis.extended(names, columns)
+        self.library_columns = library_basis.column_count
+        self.gaps = LipGaps(gaps, library_basis)
+        self.closure_intervals = covering_frames(self.phones.start[self.phones.closure],
+                                                 self.phones.end[self.phones.closure],
+                                                 timeline.frame_rate)
+        self.contact_intervals = covering_frames(self.phones.start[self.phones.contact],
+                                                 self.phones.end[self.phones.contact],
+                                                 timeline.frame_rate)
+
+    def at(self, times) -> np.ndarray:
+        """(F, J) weights at ``times`` (s; Fractions are evaluated at their float value)."""
+        seconds = np.array([float(exact_time(t)) for t in times], dtype=float)
+        out = np.zeros((len(seconds), self.basis.column_count))
+        for first in range(0, len(seconds), TIME_CHUNK):
+            chunk = seconds[first:first + TIME_CHUNK]
+            out[first:first + len(chunk)] = self._weights(chunk)
+        return out
+
+    def _weights(self, seconds: np.ndarray) -> np.ndarray:
+        phones, parameters = self.phones, self.parameters
+        dominance = dominances(seconds, phones, parameters.hold)
+        total = dominance.sum(axis=1)
+        # Where no phone reaches (cannot happen inside the timeline), hold the nearest one.
+        empty = total <= 0
+        if empty.any():
+            nearest = np.abs(seconds[empty, None] - 0.5 * (phones.start + phones.end)).argmin(1)
+            dominance[empty] = 0.0
+            dominance[empty, nearest] = 1.0
+            total[empty] = 1.0
+        library = (dominance @ phones.weights) / total[:, None]
+
+        if phones.contact.any():
+            contact = activation(seconds, *self.contact_intervals, parameters.contact_ramps)
+            # The contact pose of the nearest contact phone.
+            which = np.flatnonzero(phones.contact)
+            centres = 0.5 * (phones.start[which] + phones.end[which])
+            nearest = which[np.abs(seconds[:, None] - centres[None, :]).argmin(axis=1)]
+            target = np.zeros_like(library)
+            target[np.arange(len(seconds)), phones.contact_columns[nearest]] = 1.0
+            library = (1.0 - contact[:, None]) * library + contact[:, None] * target
+
+        gap = self.gaps.gaps(library)  # (F, P) cm
+        correction = np.zeros_like(gap)
+        if phones.closure.any():
+            closure = activation(seconds, *self.closure_intervals, parameters.closure_ramps)
+            correction = closure[:, None] * (self.gaps.rest - gap)
+        crossing = np.maximum(parameters.min_gap - (gap + correction), 0.0)
+        return np.concatenate([library, correction + crossing], axis=1)

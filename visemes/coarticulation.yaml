@@ -1,0 +1,63 @@
+# The speech model's parameters (`@interp speech`; docs/motion.md).
+#
+# Dominance blending after Cohen & Massaro (1993): every phone (a timeline keyframe and its
+# interval [start, end)) exerts a dominance over time, and each frame's weights are the
+# dominance-weighted mean of the phones' poses. lipscript's dominance of a phone is
+#   inside its interval:   magnitude * (1 + (p / hold)^2),  p = (t - start)(end - t) / (end - start)
+#   before it (t < start): magnitude * (1 - (d / anticipation)^2)^2 for d = start - t < anticipation
+#   after it  (t >= end):  magnitude * (1 - (d / carryover)^2)^2   for d = t - end < carryover
+# and 0 farther away. The inside term grows toward the middle of a phone, so long phones
+# reach and hold their targets; the outside terms are smooth bumps of finite reach (in
+# seconds), so neighbours shape each other and a pause far from speech is exactly the rest
+# pose. Every term has zero slope at the interval's edges: the weights are C1.
+#
+# Magnitudes follow the "lip-heavy / lip-light" split of Cohen & Massaro and JALI (Edwards
+# et al. 2016): phones whose lip shape is their identity (bilabials, labiodentals, rounded
+# vowels and w) dominate; consonants made with the tongue leave the lips free to take their
+# neighbours' shape (low magnitude). Reaches: anticipatory rounding starts 100-250 ms before
+# a rounded vowel in English (Bell-Berti & Harris 1979, 1982) and carry-over rounding is
+# shorter; the other reaches are chosen so that transitions between phones of ordinary
+# length (70-150 ms) take 60-120 ms, the span of bell-shaped lip movements at 10-25 cm/s
+# (PHONETICS.md). All numbers here are choices within those ranges, not measurements.
+
+# Every class not listed below takes these.
+defaults: {magnitude: 0.6, anticipation: 0.12, carryover: 0.10}
+
+# The growth of dominance inside a phone, s: the smaller, the sooner a phone holds.
+hold: 0.015
+
+classes:
+  sil: {magnitude: 1.0, anticipation: 0.10, carryover: 0.12}
+  PP: {magnitude: 1.0, anticipation: 0.10, carryover: 0.08}
+  PP.end: {magnitude: 0.6, anticipation: 0.06, carryover: 0.08}
+  FF: {magnitude: 1.0, anticipation: 0.10, carryover: 0.08}
+  TH: {magnitude: 0.5}
+  DD: {magnitude: 0.3}
+  kk: {magnitude: 0.25}
+  CH: {magnitude: 0.6, anticipation: 0.14}
+  SS: {magnitude: 0.35}
+  nn: {magnitude: 0.3}
+  ll: {magnitude: 0.35}
+  RR: {magnitude: 0.5, anticipation: 0.16}
+  ww: {magnitude: 1.0, anticipation: 0.24, carryover: 0.12}
+  aa: {magnitude: 1.0}
+  E: {magnitude: 0.9}
+  ih: {magnitude: 0.9}
+  oh: {magnitude: 1.0, anticipation: 0.24, carryover: 0.12}
+  ou: {magnitude: 1.0, anticipation: 0.26, carryover: 0.12}
+
+# Hard articulatory constraints, applied to every blended frame (docs/motion.md).
+# closure: the bilabial closure. Over the closure interval the inner lip edges meet (each
+#   upper/lower pair at its rest gap, at the midpoint of where the blend puts them), by the
+#   finite-element response of the face to closing each pair (extra pose columns); the
+#   correction ramps in smoothly over `ramp_in` s before the interval and out over
+#   `ramp_out` s after it. The rest of the face (the jaw, the rounding) keeps the blend's
+#   anticipation.
+# contact: the labiodental contact. Over the interval the pose is the class's own (the lower
+#   lip under the upper incisors), ramped in and out the same way.
+# crossing: no upper/lower inner-lip pair ever comes closer than `min_gap` cm (the upper
+#   lip never passes below the lower one).
+constraints:
+  closure: {classes: [PP, PP.start], ramp_in: 0.06, ramp_out: 0.04}
+  contact: {classes: [FF], ramp_in: 0.07, ramp_out: 0.08}
+  crossing: {min_gap: 0.0}
