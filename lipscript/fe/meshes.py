@@ -1,7 +1,8 @@
-"""Meshes of the classical verification problems (plates, patches, shell-obstacle-course roofs).
+"""Meshes of the classical verification problems (plates, patches, and MacNeal & Harder's
+shell obstacle course: the Scordelis–Lo roof, the pinched cylinder, the pinched hemisphere).
 
 Each generator returns ``(vertices (n, 3), triangles (m, 3))`` with triangles wound
-counter-clockwise about +z (plates) or the outward normal (cylinders).
+counter-clockwise about +z (plates) or the outward normal (cylinders, spheres).
 """
 
 from __future__ import annotations
@@ -65,6 +66,25 @@ def cylindrical_panel(radius: float, length: float, half_angle: float, n_axial: 
     # Winding: the (x, φ) orientation maps to the outward normal (+r) direction reversed,
     # so flip to keep normals pointing away from the axis.
     return vertices, triangles[:, [0, 2, 1]]
+
+
+def hemisphere_quarter(radius: float, hole_angle: float, n_azimuth: int, n_latitude: int):
+    """A quarter of a hemisphere with a polar hole: azimuth φ ∈ [0, π/2] from +x toward +y,
+    latitude λ ∈ [0, π/2 − hole_angle] from the equator (z = 0) up to the hole's rim.
+
+    A point at (φ, λ) sits at R (cos λ cos φ, cos λ sin φ, sin λ); the mesh is the
+    structured (φ, λ) grid of :func:`rectangle_mesh`, so nodes lie exactly on the planes
+    x = 0 and y = 0 and on the equator. MacNeal & Harder's pinched hemisphere has an 18°
+    hole (``hole_angle = radians(18)``). Angles in radians.
+    """
+    flat, triangles = rectangle_mesh(0.5 * np.pi, 0.5 * np.pi - hole_angle, n_azimuth, n_latitude)
+    phi, latitude = flat[:, 0], flat[:, 1]
+    vertices = radius * np.column_stack(
+        [np.cos(latitude) * np.cos(phi), np.cos(latitude) * np.sin(phi), np.sin(latitude)]
+    )
+    vertices[np.isclose(phi, 0.5 * np.pi), 0] = 0.0  # exactly on x = 0 (cos(π/2) ≠ 0)
+    # (∂/∂φ) × (∂/∂λ) points away from the centre: the (φ, λ) winding is already outward.
+    return vertices, triangles
 
 
 def lumped_surface_load(vertices, triangles, traction) -> np.ndarray:
