@@ -35,7 +35,7 @@ DEFAULT_VIEW = "front"
 FRAME_CHUNK = 32
 
 __all__ = ["CompileResult", "Prepared", "compile_file", "compile_script", "encode",
-           "frame_png", "frame_positions", "keyframe_images", "load_script", "plan",
+           "frame_png", "frame_positions", "keyframe_images", "load_script", "measure", "plan",
            "pose", "prepare", "render", "resolve_face", "solve"]
 
 
@@ -285,3 +285,26 @@ def keyframe_images(script, view, size, face=None, background=None) -> list:
     with Renderer(prepared.face, size=tuple(size), view=view,
                   background=background or DEFAULT_BACKGROUND) as renderer:
         return [renderer.render(p) for p in prepared.motion.keyframe_positions()]
+
+
+def measure(script, fps=None, face=None, interpolation=None) -> dict:
+    """Every output frame of ``script`` (a Script or a path) as compiled: its index, time
+    (s), lip ``opening``, ``width`` and ``protrusion`` (cm, :mod:`lipscript.measure`) and
+    ``weights`` (column name -> weight). ``fps`` samples at a fixed rate (up to 1000, for
+    dense measurement). Returns ``{"fps": ..., "interpolation": ..., "frames": [...]}``
+    (``lipc measure --json``)."""
+    from .motion.measures import LipProbe
+
+    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation)
+    motion = prepared.motion
+    shapes = LipProbe(prepared.face, motion.basis).shapes(motion.weights)
+    names = motion.names
+    frames = [
+        {"index": i, "time": float(time),
+         "opening": float(shapes["opening"][i]), "width": float(shapes["width"][i]),
+         "protrusion": float(shapes["protrusion"][i]),
+         "weights": {name: float(w) for name, w in zip(names, motion.weights[i])}}
+        for i, time in enumerate(motion.times)
+    ]
+    return {"fps": float(motion.frame_rate), "interpolation": motion.interpolation,
+            "frames": frames}

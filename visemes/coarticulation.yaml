@@ -24,7 +24,7 @@
 defaults: {magnitude: 0.6, anticipation: 0.12, carryover: 0.10}
 
 # The growth of dominance inside a phone, s: the smaller, the sooner a phone holds.
-hold: 0.015
+hold: 0.03
 
 classes:
   sil: {magnitude: 1.0, anticipation: 0.10, carryover: 0.12}
@@ -58,6 +58,6 @@ classes:
 # crossing: no upper/lower inner-lip pair ever comes closer than `min_gap` cm (the upper
 #   lip never passes below the lower one).
 constraints:
-  closure: {classes: [PP, PP.start], ramp_in: 0.06, ramp_out: 0.04}
-  contact: {classes: [FF], ramp_in: 0.07, ramp_out: 0.08}
+  closure: {classes: [PP, PP.start], ramp_in: 0.08, ramp_out: 0.05}
+  contact: {classes: [FF], ramp_in: 0.15, ramp_out: 0.15}
   crossing: {min_gap: 0.0}

@@ -129,7 +129,8 @@ class Evaluation:
         """Over the speech (the first non-rest phone's start to the last one's end):
         the peak lip-node speed (cm/s, 1 ms samples), the largest change of a lip node's
         velocity over 0.1 ms at any millisecond (cm/s: a velocity jump shows whole), and the
-        ratio of the peak to the median frame-to-frame lip motion over the output frames."""
+        ratio of the peak to the median frame-to-frame lip motion over the output frames
+        that start inside a spoken phone."""
         spoken = self.phones(lambda k: k.viseme != "sil")
         start, end = spoken[0][1], max(e for _, _, e in spoken)
         seconds = dense_times(start, end)
@@ -137,15 +138,20 @@ class Evaluation:
         contour = self.probe._local(self.probe._contour)
         x = self.probe.positions(weights)[:, contour]
         speed = np.linalg.norm(np.diff(x, axis=0) / STEP, axis=2).max(axis=1)
-        # A velocity jump J shows as a change of about J between velocities measured a
-        # tenth of a millisecond apart, whatever the step; a C¹ motion changes by only
-        # (acceleration × 0.1 ms) there.
+        # A velocity jump J at a millisecond shows as a change of J between the velocities
+        # just before and just after it (0.1 ms on either side), whatever the step; a C¹
+        # motion changes by only (acceleration × 0.1 ms) there.
         fine = STEP / 10
-        probes = np.concatenate([seconds[:-1], seconds[:-1] + fine, seconds[:-1] + 2 * fine])
+        probes = np.concatenate([seconds - fine, seconds, seconds + fine])
         y = self.probe.positions(self._weights(probes))[:, contour].reshape(3, -1, len(contour), 3)
         jump = np.linalg.norm((y[2] - 2 * y[1] + y[0]) / fine, axis=2).max()
-        inside = (self.frame_seconds >= start) & (self.frame_seconds <= end)
-        motion = self.probe.frame_motion(self.motion.weights[inside])
+        # Frame-to-frame motion from each frame to the next, for the frames that start
+        # inside a spoken (non-rest) phone: a pause inside the sentence is not motion.
+        spoken_frames = np.zeros(len(self.frame_seconds), dtype=bool)
+        for _, a, b in spoken:
+            spoken_frames |= (self.frame_seconds >= a) & (self.frame_seconds < b)
+        steps = self.probe.frame_motion(self.motion.weights)
+        motion = steps[spoken_frames[:-1]]
         return {"peak_speed": float(speed.max()), "velocity_step": float(jump),
                 "motion_ratio": float(motion.max() / np.median(motion))}
 

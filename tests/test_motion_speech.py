@@ -1,0 +1,168 @@
+"""The speech model (`@interp speech`): the measured goals of docs/motion.md, on sentences at
+24, 25 and 30 fps, sampled every millisecond where a goal says so."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+import lipscript
+from lipscript.compiler import Prepared, plan, resolve_face, solve
+from lipscript.motion import pose
+from lipscript.motion.evaluation import Evaluation, rounding_lead, width_at_middle
+from lipscript.motion.speech import activation, covering_frames, load_parameters
+
+SENTENCES = {
+    "mama papa": "_(0.3) M AA1 M AH0 | P AA1 P AH0 _(0.3)",
+    "hello world": "_(0.3) HH AH0 L OW1 | W ER1 L D _(0.3)",
+    "five brave men moved off": "_(0.3) F AY1 V | B R EY1 V | M EH1 N | M UW1 V D | AO1 F _(0.3)",
+    # Connected-speech timing: 40 ms closures, 30 ms releases, 60 ms phones.
+    "fast bilabials": ("@default 0.06\n_(0.3) b.start(0.04) b.end(0.03) aa m.start(0.04) "
+                       "m.end(0.03) aa p.start(0.04) p.end(0.03) ih f ih v aa _(0.3)"),
+}
+
+
+@pytest.fixture(scope="module")
+def solved():
+    face = resolve_face()
+    return face, solve(face)
+
+
+def prepared(solved, text, fps=30, interpolation="speech", parameters=None):
+    face, library = solved
+    script = lipscript.parse(f"@fps {fps}\n{text}\n", filename="<test>")
+    timeline = plan(script)
+    return Prepared(script, timeline, face, library,
+                    pose(timeline, library, interpolation, parameters))
+
+
+@pytest.fixture(scope="module")
+def evaluations(solved):
+    return {(name, fps): Evaluation(prepared(solved, text, fps))
+            for name, text in SENTENCES.items() for fps in (24, 25, 30)}
+
+
+CASES = [(name, fps) for name in SENTENCES for fps in (24, 25, 30)]
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c[0] != "hello world"],
+                         ids=lambda c: f"{c[0]}@{c[1]}")
+def test_every_bilabial_closes_in_a_frame_and_stays_closed(evaluations, case):
+    closures = evaluations[case].closures()
+    assert closures, "the sentence has bilabials"
+    for check in closures:
+        assert check.values["frame_opening"] <= 0.03, check
+        assert check.values["closed_share"] >= 0.8, check
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c[0] in ("five brave men moved off",
+                                                               "fast bilabials")],
+                         ids=lambda c: f"{c[0]}@{c[1]}")
+def test_every_labiodental_touches_the_upper_incisors(evaluations, case):
+    contacts = evaluations[case].contacts()
+    assert contacts
+    for check in contacts:
+        assert check.values["frame_distance"] <= 0.05, check
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: f"{c[0]}@{c[1]}")
+def test_open_vowels_still_open(evaluations, case):
+    for check in evaluations[case].open_vowels():
+        assert check.values["frame_share"] >= 0.7, check
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: f"{c[0]}@{c[1]}")
+def test_motion_is_smooth_and_within_human_speeds(evaluations, case):
+    figures = evaluations[case].smoothness()
+    if case[0] != "fast bilabials":  # its 30-40 ms phones are exempt from the speed goal
+        assert figures["peak_speed"] <= 30.0, figures
+    assert figures["motion_ratio"] <= 4.0, figures
+    # C¹: velocities 0.1 ms apart differ by at most 1 cm/s anywhere (a velocity jump would
+    # show whole; a 0.3 cm release in 40 ms has accelerations of ~1100 cm/s², 0.1 cm/s here).
+    assert figures["velocity_step"] <= 1.0, figures
+
+
+def test_linear_keyframes_glide_with_velocity_jumps(solved):
+    """The same measures tell eq. 24 apart: its velocity jumps at every keyframe."""
+    linear = Evaluation(prepared(solved, SENTENCES["mama papa"], 30, "linear")).smoothness()
+    assert linear["velocity_step"] > 10.0
+
+
+@pytest.mark.parametrize("consonant", ["T", "S"])
+def test_a_consonant_takes_the_shape_of_the_vowel_after_it(solved, consonant):
+    spread = width_at_middle(prepared(solved, f"_(0.3) {consonant} IY1 _(0.3)"), 1)
+    rounded = width_at_middle(prepared(solved, f"_(0.3) {consonant} UW1 _(0.3)"), 1)
+    assert spread - rounded >= 0.3
+    # Under eq. 24 the consonant's own keyframe is one pose whatever follows it.
+    linear = [prepared(solved, f"_(0.3) {consonant} {v} _(0.3)", interpolation="linear")
+              for v in ("IY1", "UW1")]
+    at_keyframe = [p.motion.positions_at([p.timeline.keyframes[1].time])[0] for p in linear]
+    assert np.array_equal(*at_keyframe)
+
+
+def test_rounding_starts_100_ms_before_a_rounded_vowel_after_two_consonants(solved):
+    # "stew": s (110 ms) t (80 ms) uw.
+    lead = rounding_lead(prepared(solved, "_(0.3) S T UW1 _(0.3)"), 3)
+    assert lead >= 0.1
+
+
+def test_long_vowels_hold_their_target(solved):
+    evaluation = Evaluation(prepared(solved, "_(0.3) M UW1(0.5) AA1(0.5) M _(0.3)"))
+    holds = evaluation.holds()
+    assert [h.token for h in holds] == ["UW1(0.5)", "AA1(0.5)"]
+    for check in holds:
+        assert check.values["deviation"] <= 0.05, check
+
+
+def test_leading_and_trailing_pauses_hold_the_rest_pose_exactly(solved):
+    evaluation = Evaluation(prepared(solved, "_(0.5) M AA1 UW1 _(0.5)"))
+    held = evaluation.rest_held()
+    # Exactly the rest pose until the first phone's anticipation (0.10 s for PP) begins,
+    # and again after the last one's carry-over (0.12 s for ou) ends.
+    assert held["leading"] == pytest.approx(0.4, abs=0.0011)
+    assert held["trailing"] == pytest.approx(0.38, abs=0.0011)
+
+
+def test_a_closure_shorter_than_a_frame_is_widened_to_a_frame():
+    start, end = covering_frames(np.array([0.305, 0.40]), np.array([0.325, 0.45]), 24)
+    # 0.305-0.325 holds no 1/24 s frame; the nearer one is 8/24 = 0.3333 (after it:
+    # 8.3 ms away, against 13.3 ms to 7/24).
+    assert start[0] == 0.305 and end[0] == pytest.approx(8 / 24)
+    assert (start[1], end[1]) == (0.40, 0.45)  # 0.416667 lies inside already
+
+
+def test_activation_is_one_inside_and_ramps_smoothly_outside():
+    times = np.array([0.0, 0.05, 0.1, 0.2, 0.3, 0.325, 0.35, 0.5])
+    level = activation(times, np.array([0.1]), np.array([0.3]), (0.1, 0.05))
+    assert level == pytest.approx([0.0, 0.5, 1.0, 1.0, 1.0, 0.5, 0.0, 0.0], abs=1e-12)
+
+
+def test_weights_of_a_minute_of_speech_cost_under_half_a_second(solved):
+    words = " | ".join(["HH AH0 L OW1", "W ER1 L D", "M AA1 M AH0", "F AY1 V"] * 32)
+    face, library = solved
+    script = lipscript.parse(f"@fps 30\n_(0.2) {words} _(0.2)\n", filename="<minute>")
+    timeline = plan(script)
+    assert 55 <= float(timeline.duration) <= 75
+    start = time.process_time()
+    motion = pose(timeline, library, "speech")
+    assert time.process_time() - start < 0.5
+    assert motion.weights.shape == (timeline.frame_count, len(motion.names))
+
+
+def test_the_weights_blend_the_library_and_sum_to_one(solved):
+    motion = prepared(solved, SENTENCES["hello world"]).motion
+    library = motion.weights[:, : motion.names.index("closure.0")]
+    np.testing.assert_allclose(library.sum(axis=1), 1.0, rtol=0, atol=1e-12)
+    assert (library >= -1e-12).all()
+
+
+def test_a_bad_parameter_file_names_the_file_and_key(tmp_path):
+    path = tmp_path / "coarticulation.yaml"
+    path.write_text("defaults: {magnitude: 1, anticipation: 0.1, carryover: 0.1}\nhold: 0.03\n"
+                    "classes:\n  aa: {magnitude: -1}\nconstraints: {}\n")
+    with pytest.raises(lipscript.errors.VisemeError) as error:
+        load_parameters(path)
+    assert str(error.value) == (f"{path}: classes.aa.magnitude: must be a positive number, "
+                                "got -1")
