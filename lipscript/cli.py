@@ -1,66 +1,141 @@
 """``lipc``: the lipscript command line. Argument parsing only; the work is in the API.
 
 Exit status: 0 success; 1 an error in the user's input or files (a diagnostic, never a
-traceback; ``--debug`` shows one); 2 command-line usage; 130 interrupted.
+traceback; ``--debug`` shows one); 2 command-line usage (a bad option value included);
+130 interrupted (Ctrl-C); 128 + the signal's number when terminated (SIGTERM 143, SIGHUP
+129), after the same clean-up as Ctrl-C (no temporary output is left); 141 when the reader
+of the output went away (``lipc visemes --json | head -1``).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
+import threading
 
+from . import options
 from .errors import LipscriptError
 
-#: The camera views (as lipscript.render.camera.VIEWS, which is not imported here so that
-#: ``lipc check`` and ``lipc plan`` start without numpy).
-_VIEWS = ("front", "side", "both", "three-quarter")
+_COMPILE_EXAMPLES = """\
+examples:
+  lipc compile samples/loop.lips -o loop.mp4
+  lipc compile samples/hello.lips -o hello.gif --size 320x240 --view both
+  lipc compile word.lips -o frames/ --fps 25          (a folder of numbered PNGs)
+  lipc compile word.lips -o word.webm --quality 40 --interp smooth
+"""
+
+
+# -- option values: argparse type= functions on the single-source validators ------------
+
+
+def _option_type(check, name):
+    def convert(text):
+        try:
+            check(text)
+        except LipscriptError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+        return text
+
+    convert.__name__ = name
+    return convert
+
+
+def _fps_type(text):
+    try:
+        return options.check_fps(text)
+    except LipscriptError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _quality_type(text):
+    try:
+        return options.check_quality(text)
+    except LipscriptError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+_size_type = _option_type(options.parse_size, "size")
+_color_type = _option_type(options.parse_color, "colour")
+
+_FILE_HELP = "a .lips script"
 
 
 def _add_render_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--fps", type=float, help="sample the timeline at a fixed frame rate")
-    parser.add_argument("--size", metavar="WxH", help="frame size in pixels, e.g. 640x480")
-    parser.add_argument("--view", choices=_VIEWS, help="camera view")
-    parser.add_argument("--background", metavar="COLOR", help="background colour, e.g. #202020")
+    parser.add_argument("--fps", type=_fps_type,
+                        help=f"sample the timeline at a fixed frame rate (above 0, at most "
+                             f"{options.MAX_FPS})")
+    parser.add_argument("--size", metavar="WxH", type=_size_type,
+                        help="frame size in pixels, e.g. 640x480")
+    parser.add_argument("--view", choices=options.VIEWS, help="camera view")
+    parser.add_argument("--background", metavar="COLOR", type=_color_type,
+                        help="background colour, e.g. #202020")
     parser.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     parser = argparse.ArgumentParser(
         prog="lipc", description="Compile lipscript phoneme scripts into talking-face video."
     )
+    parser.add_argument("--version", action="version", version=f"lipc {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
+    # -- visemes, animation, compile (issue 6) -------------------------------------------
+    p = sub.add_parser("compile", help="compile a script into a video, GIF or PNG folder",
+                       description="Compile a script into a video, a GIF or a folder of PNGs.",
+                       epilog=_COMPILE_EXAMPLES,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("file", metavar="FILE", help=_FILE_HELP)
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="OUT.mp4, OUT.webm, OUT.gif, or a folder for numbered PNGs")
+    _add_render_options(p)
+    p.add_argument("--quality", type=_quality_type, metavar="CRF",
+                   help="encoder quality, the CRF: 0 (best) to 51 for .mp4 (default 18), "
+                        "0 to 63 for .webm (default 32)")
+    p.add_argument("--interp", choices=options.INTERPOLATIONS,
+                   help="keyframe interpolation (default: the script's @interp, else "
+                        f"{options.DEFAULT_INTERPOLATION})")
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress bar, no notes, no summary line")
+    p.set_defaults(handler=_cmd_compile)
+
     p = sub.add_parser("check", help="report the errors in scripts")
-    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("files", nargs="+", metavar="FILE", help="one or more .lips scripts")
     p.set_defaults(handler=_cmd_check)
 
     p = sub.add_parser("plan", help="print a script's timeline")
-    p.add_argument("file", metavar="FILE")
+    p.add_argument("file", metavar="FILE", help=_FILE_HELP)
     p.add_argument("--json", action="store_true", help="print the plan as JSON")
-    p.add_argument("--fps", type=float, help="sample the timeline at a fixed frame rate")
+    p.add_argument("--fps", type=_fps_type, help="sample the timeline at a fixed frame rate")
     p.set_defaults(handler=_cmd_plan)
 
     # -- rendering, golden frames, environment (issue 5) --------------------------------
     p = sub.add_parser("frame", help="render one instant of a script as a PNG")
-    p.add_argument("file", metavar="FILE")
+    p.add_argument("file", metavar="FILE", help=_FILE_HELP)
     when = p.add_mutually_exclusive_group(required=True)
     when.add_argument("--at", type=float, metavar="SECONDS", help="time in the timeline")
     when.add_argument("--index", type=int, metavar="N", help="output frame number")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png")
-    p.add_argument("--fps", type=float, help="sample the timeline at a fixed frame rate")
-    p.add_argument("--size", metavar="WxH", default="640x480", help="pixels (default 640x480)")
-    p.add_argument("--view", choices=_VIEWS, default="front", help="camera view")
-    p.add_argument("--background", metavar="COLOR", help="background colour, e.g. #202020")
+    p.add_argument("--fps", type=_fps_type, help="sample the timeline at a fixed frame rate")
+    p.add_argument("--size", metavar="WxH", default="640x480", type=_size_type,
+                   help="pixels (default 640x480)")
+    p.add_argument("--view", choices=options.VIEWS, default="front", help="camera view")
+    p.add_argument("--background", metavar="COLOR", type=_color_type,
+                   help="background colour, e.g. #202020")
     p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
     p.set_defaults(handler=_cmd_frame)
 
     p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs")
     p.add_argument("action", choices=("check", "update"))
-    p.add_argument("scripts", nargs="+", metavar="SCRIPT")
+    p.add_argument("scripts", nargs="+", metavar="SCRIPT", help="one or more .lips scripts")
     p.add_argument("--dir", required=True, metavar="DIR", help="folder of control PNGs")
-    p.add_argument("--view", choices=_VIEWS, default="front", help="camera view")
-    p.add_argument("--size", metavar="WxH", default="160x120", help="pixels (default 160x120)")
+    p.add_argument("--view", choices=options.VIEWS, default="front", help="camera view")
+    p.add_argument("--size", metavar="WxH", default="160x120", type=_size_type,
+                   help="pixels (default 160x120)")
     p.add_argument("--channel-tolerance", type=int, default=16, metavar="N",
                    help="a pixel differs when a channel differs by more than N (default 16)")
     p.add_argument("--share", type=float, default=0.002, metavar="F",
@@ -70,22 +145,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("doctor", help="check OpenGL, ffmpeg and the cache")
     p.set_defaults(handler=_cmd_doctor)
 
-    # -- visemes, animation, compile (issue 6) -------------------------------------------
-    p = sub.add_parser("compile", help="compile a script into a video, GIF or PNG folder")
-    p.add_argument("file", metavar="FILE")
-    p.add_argument("-o", "--output", required=True, metavar="OUT",
-                   help="OUT.mp4, OUT.webm, OUT.gif, or a folder for numbered PNGs")
-    _add_render_options(p)
-    p.add_argument("--quality", type=int, metavar="CRF", help="encoder quality (mp4/webm CRF)")
-    p.add_argument("--interp", choices=("linear", "smooth"),
-                   help="keyframe interpolation (default: the script's @interp, else linear)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
-    p.set_defaults(handler=_cmd_compile)
-
     p = sub.add_parser("solve", help="solve one viseme on the face and measure the lips")
     p.add_argument("name", metavar="NAME", help="a viseme class or phoneme, e.g. oh, u, p.start")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
-    p.add_argument("--method", choices=("min-force", "min-energy"),
+    p.add_argument("--method", choices=options.SOLVE_METHODS,
                    help="solve with this method instead of the viseme file's")
     p.set_defaults(handler=_cmd_solve)
 
@@ -100,11 +163,35 @@ def build_parser() -> argparse.ArgumentParser:
                    help="mesh resolution of the built-in face")
     p.add_argument("--sidecar", action="store_true",
                    help="write the skin, the tongue and a YAML sidecar that --face reads back")
-    p.add_argument("--view", choices=_VIEWS, default="front",
+    p.add_argument("--view", choices=options.VIEWS, default="front",
                    help="camera view of a .png")
-    p.add_argument("--size", metavar="WxH", help="picture size of a .png, e.g. 640x480")
+    p.add_argument("--size", metavar="WxH", type=_size_type,
+                   help="picture size of a .png, e.g. 640x480")
     p.set_defaults(handler=_cmd_face)
 
+    return parser
+
+
+def _check_combinations(parser: argparse.ArgumentParser, args) -> None:
+    """Usage errors that depend on two arguments (argparse's message, exit 2)."""
+    if getattr(args, "quality", None) is not None:
+        suffix = os.path.splitext(str(args.output).rstrip("/" + os.sep))[1].lower()
+        if str(args.output).endswith(("/", os.sep)):
+            suffix = ""
+        if suffix in options.QUALITY_RANGES:
+            try:
+                options.check_quality(args.quality, suffix)
+            except LipscriptError as error:
+                _subparser(parser, args).error(f"argument --quality: {error}")
+        else:
+            _subparser(parser, args).error(
+                "argument --quality: applies only to .mp4 and .webm outputs")
+
+
+def _subparser(parser, args):
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices.get(args.command, parser)
     return parser
 
 
@@ -112,13 +199,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_check(args) -> int:
-    from .language.check import check_files
+    from .commands import check_files
 
     return check_files(args.files, out=sys.stdout, err=sys.stderr)
 
 
 def _cmd_plan(args) -> int:
-    from .language.check import plan_command
+    from .commands import plan_command
 
     return plan_command(args.file, as_json=args.json, fps=args.fps, out=sys.stdout)
 
@@ -164,15 +251,19 @@ def _cmd_doctor(args) -> int:
 
 
 def _cmd_compile(args) -> int:
+    from .commands import count_text, rate_note, rate_text, unshown_warning
     from .compiler import compile_file
 
     result = compile_file(args.file, args.output, fps=args.fps, size=args.size, view=args.view,
                           face=args.face, background=args.background, quality=args.quality,
                           quiet=args.quiet, interpolation=args.interp)
     if not args.quiet:
+        for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file)):
+            if note:
+                print(note, file=sys.stderr)
         width, height = result.size
-        print(f"{result.output}: {result.frame_count} frames, {width}x{height}, "
-              f"{float(result.frame_rate):g} fps, {result.view} view")
+        print(f"{result.output}: {count_text(result.frame_count, 'frame')}, {width}x{height}, "
+              f"{rate_text(result.frame_rate)}, {result.view} view")
     return 0
 
 
@@ -218,19 +309,81 @@ def _cmd_face(args) -> int:
     return 0
 
 
+class Terminated(BaseException):
+    """Raised in the main thread by SIGTERM or SIGHUP, so that every ``with`` block (the
+    output sinks above all) cleans up as it does for Ctrl-C."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+_TERMINATING = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP")
+                     if hasattr(signal, name))
+
+
+def _terminate(signum, frame):
+    raise Terminated(signum)
+
+
+def _install_signal_handlers() -> dict:
+    """Route SIGTERM and SIGHUP to :class:`Terminated`; returns the previous handlers."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    previous = {}
+    for signum in _TERMINATING:
+        try:
+            previous[signum] = signal.signal(signum, _terminate)
+        except (OSError, ValueError):
+            pass
+    return previous
+
+
+def _quiet_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so that the interpreter's final flush
+    does not fail again (the standard recipe in Python's signal documentation)."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    previous = _install_signal_handlers()
+    debug = False
     try:
-        return int(args.handler(args) or 0)
+        args = parser.parse_args(argv)
+        debug = args.debug
+        _check_combinations(parser, args)
+        status = int(args.handler(args) or 0)
+        sys.stdout.flush()
+        return status
     except LipscriptError as error:
-        if args.debug:
+        if debug:
             raise
+        from .errors import ScriptError
+
+        if isinstance(error, ScriptError):
+            from .timeline import with_stage_errors
+
+            error = with_stage_errors(error)
         print(str(error), file=sys.stderr)
         return 1
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 128 + 13  # as a shell reports a process ended by SIGPIPE
     except KeyboardInterrupt:
         print("lipc: interrupted", file=sys.stderr)
         return 130
+    except Terminated as stop:
+        print("lipc: terminated", file=sys.stderr)
+        return 128 + stop.signum
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

@@ -117,12 +117,20 @@ def did_you_mean(candidates: Sequence[str]) -> tuple[str, ...]:
     return (f"did you mean {quote_choices(candidates)}?",)
 
 
+def closest_names(word, candidates: Iterable, most: int = 3, cutoff: float = 0.6) -> list:
+    """The (at most ``most``) ``candidates`` spelled most like ``word``, best first: the one
+    general "did you mean" ranking (difflib similarity of at least ``cutoff``). Phoneme
+    symbols, one to three letters long, have their own edit-distance ranking
+    (:meth:`lipscript.language.phonemes.PhonemeTable.closest`)."""
+    return difflib.get_close_matches(str(word), sorted(map(str, candidates)), n=most,
+                                     cutoff=cutoff)
+
+
 def close_matches(word, candidates: Iterable, most: int = 3) -> str:
     """`` (did you mean 'a', 'b'?)`` for the (at most ``most``) candidates closest to
     ``word``, or ``""``: the suggestion the YAML readers (viseme files, face sidecars)
     append to an unknown name."""
-    matches = difflib.get_close_matches(str(word), sorted(map(str, candidates)), n=most,
-                                        cutoff=0.6)
+    matches = closest_names(word, candidates, most)
     if not matches:
         return ""
     return " (did you mean " + ", ".join(f"'{m}'" for m in matches) + "?)"

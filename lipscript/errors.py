@@ -13,10 +13,16 @@ class LipscriptError(Exception):
 
 
 class ScriptError(LipscriptError):
-    """A ``.lips`` script has errors; ``diagnostics`` holds them in source order."""
+    """A ``.lips`` script has errors; ``diagnostics`` holds them in source order.
 
-    def __init__(self, diagnostics):
+    ``script``, when the loader raises it, is the part of the script that did check (the
+    tokens without errors), so that the planner can add its own errors in the same run
+    (:func:`lipscript.timeline.with_stage_errors`); otherwise None.
+    """
+
+    def __init__(self, diagnostics, script=None):
         self.diagnostics = tuple(diagnostics)
+        self.script = script
         super().__init__("\n".join(d.render() for d in self.diagnostics))
 
 

@@ -10,12 +10,20 @@ Timing semantics (thesis §5.2, made exact; docs/language.md "Timing"):
   plosive covers both stages: the release keeps its default and the closure is the rest.
 - A duration written on the last token is a hold on the final pose; without one the final
   pose is simply the last frame.
+- Frame k is the pose at t_k = k / rate and is shown for one frame period, from t_k to
+  t_(k+1); a video of n frames lasts n / rate (:attr:`Timeline.video_duration`). So that a
+  video ends at the plan's duration D (the last keyframe's time plus the hold), the frames
+  are the instants t_k < D when the script ends in a hold (the instant D itself would only
+  repeat the held pose), and the instants t_k <= D when it does not (the final pose, at D,
+  is the last frame and plays for one period after D).
 - The frame period is the exact greatest common divisor of the stage durations (the hold
-  included); span = duration / period, inserted = span - 1, frames = sum of spans + 1.
-  A period shorter than 1/120 s is an error that suggests ``@fps``.
-- With a fixed rate (``@fps`` or ``fps=``) frames are instead at k / fps for every k with
-  k / fps <= the total duration; a stage's span then counts the frames with
-  t_i <= t < t_(i+1) and inserted the frames with t_i < t < t_(i+1); ``frame_period`` is None.
+  included); span = duration / period, inserted = span - 1, frames = sum of spans, plus 1
+  without a hold (the final pose's frame). A period shorter than 1/120 s is an error that
+  suggests ``@fps``.
+- With a fixed rate (``@fps`` or ``fps=``) frames are instead at k / fps by the same rule;
+  a stage's span then counts the frames with t_i <= t < t_(i+1) and inserted the frames
+  with t_i < t < t_(i+1); ``frame_period`` is None. Keyframes that no frame shows are
+  listed by :meth:`Timeline.unshown_keyframes`.
 """
 
 from __future__ import annotations
@@ -24,17 +32,17 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
-from .diagnostics import Source
-from .errors import LipscriptError, ScriptError
+from .diagnostics import Diagnostic, Source, sorted_diagnostics
+from .errors import ScriptError
 from .language.ast import PoseToken, Script, WordBoundary
 from .language.durations import decimal_text
 from .language.phonemes import PhonemeTable, load_table
-from .language.validate import plosive_split_error, plosive_stages
+from .options import MAX_FPS, check_fps
 
 #: The fastest frame rate a GCD period may imply; faster needs a fixed ``@fps``.
 MAX_GCD_FPS = 120
-#: The fastest fixed frame rate accepted.
-MAX_FIXED_FPS = 1000
+#: The fastest fixed frame rate accepted (:data:`lipscript.options.MAX_FPS`).
+MAX_FIXED_FPS = MAX_FPS
 
 
 @dataclass(frozen=True)
@@ -69,7 +77,8 @@ class Timeline:
     ``frame_period`` the exact GCD period in seconds (None when sampled at a fixed rate);
     ``frame_rate`` frames per second, exactly; ``fps`` the same as a float; ``frame_count``
     the number of output frames; ``duration`` the time of the last keyframe plus the hold;
-    ``hold`` the final hold (0 without one).
+    ``hold`` the final hold (0 without one). See the module docstring for which instants
+    are frames and how long a video of them plays (:attr:`video_duration`).
     """
 
     keyframes: tuple[Keyframe, ...]
@@ -84,6 +93,37 @@ class Timeline:
         """The exact time (s) of every output frame, in order."""
         return [Fraction(k) / self.frame_rate for k in range(self.frame_count)]
 
+    @property
+    def video_duration(self) -> Fraction:
+        """How long the frames play, s: ``frame_count / frame_rate``. Equal to
+        :attr:`duration` for a script that ends in a hold whose end lies on the frame grid
+        (always with the GCD period); one frame period more without a hold (the final
+        pose's frame); less than a period more at a fixed rate whose grid misses the end."""
+        return Fraction(self.frame_count) / self.frame_rate
+
+    def unshown_keyframes(self) -> tuple[Keyframe, ...]:
+        """The keyframes that no frame shows, in order: those whose time is not a frame
+        time and whose stage has no frame strictly inside it (the stage of keyframe i runs
+        from its time to the next keyframe's; the last keyframe's to the end of the hold,
+        or is its instant alone without one). Always empty with the GCD period; at a fixed
+        rate, the poses that fall between frames."""
+        rate = self.frame_rate
+        last = self.frame_count - 1
+        unshown = []
+        for index, keyframe in enumerate(self.keyframes):
+            if index + 1 < len(self.keyframes):
+                end = self.keyframes[index + 1].time
+            else:
+                end = self.duration
+            start = keyframe.time * rate
+            if start.denominator == 1 and start <= last:
+                continue  # a frame at the keyframe's own time
+            inside = math.floor(start) + 1  # the first frame after the keyframe's time
+            if inside < end * rate and inside <= last:
+                continue
+            unshown.append(keyframe)
+        return tuple(unshown)
+
     def to_json(self) -> dict:
         """The plan as ``lipc plan --json`` prints it (docs/language.md): times and
         durations as float seconds, ``frame_period`` as ``"p/q"`` or null."""
@@ -93,6 +133,7 @@ class Timeline:
             "fps": self.fps,
             "frame_count": self.frame_count,
             "duration": float(self.duration),
+            "video_duration": float(self.video_duration),
             "keyframes": [
                 {
                     "token": k.token,
@@ -167,7 +208,7 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
         frame_rate = 1 / period
         spans = [None if s.duration is None else int(s.duration / period) for s in stages]
         inserted = [None if n is None else n - 1 for n in spans]
-        frame_count = sum(n for n in spans if n is not None) + 1
+        frame_count = sum(n for n in spans if n is not None) + (0 if hold else 1)
     else:
         period = None
         frame_rate = rate
@@ -180,7 +221,8 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
             count = math.ceil(end * rate) - math.ceil(start * rate)
             spans.append(count)
             inserted.append(count - ((start * rate).denominator == 1))
-        frame_count = math.floor(total * rate) + 1
+        # The instants k / rate before the end of the hold, or up to the final pose.
+        frame_count = math.ceil(total * rate) if hold else math.floor(total * rate) + 1
 
     keyframes = tuple(
         Keyframe(
@@ -201,15 +243,51 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
     return Timeline(keyframes, period, frame_rate, float(frame_rate), frame_count, total, hold)
 
 
+def with_stage_errors(error: ScriptError, table: PhonemeTable | None = None) -> ScriptError:
+    """``error`` from the loader with the planner's stage errors (a bare plosive too short to
+    split) of the tokens that did check added, in source order, so that every mistake in a
+    script is reported in one run. Returns ``error`` itself when there is nothing to add."""
+    script = getattr(error, "script", None)
+    if script is None or not script.poses:
+        return error
+    table = table if table is not None else load_table()
+    _, extra = _stages(script, table, Source(script.source, script.filename))
+    if not extra:
+        return error
+    return ScriptError(sorted_diagnostics([*error.diagnostics, *extra]), script)
+
+
 def _fixed_rate(fps) -> Fraction:
-    try:
-        rate = Fraction(str(fps)) if isinstance(fps, float) else Fraction(fps)
-    except (ValueError, TypeError, ZeroDivisionError):
-        raise LipscriptError(f"invalid frame rate {fps!r}: a number is needed") from None
-    if not 0 < rate <= MAX_FIXED_FPS:
-        raise LipscriptError(f"invalid frame rate {fps}: it must be above 0 and at most "
-                             f"{MAX_FIXED_FPS} frames per second")
-    return rate
+    return check_fps(fps)
+
+
+# -- the plosive stage rules -------------------------------------------------------------
+
+
+def plosive_stages(token: PoseToken, default: Fraction | None, table: PhonemeTable
+                   ) -> tuple[Fraction, Fraction]:
+    """A bare plosive's (closure, release) stage durations, s. Without a written duration
+    both take ``@default`` if given, else the table's stages; a written duration covers
+    both stages: the release keeps its default and the closure is the rest (which may come
+    out non-positive: see :func:`plosive_split_error`)."""
+    release = default if default is not None else table.plosive_end
+    if token.duration is None:
+        return (default if default is not None else table.plosive_start), release
+    return token.duration - release, release
+
+
+def plosive_split_error(token: PoseToken, default: Fraction | None, table: PhonemeTable,
+                        source: Source) -> Diagnostic | None:
+    """The diagnostic for a bare plosive whose written duration leaves no closure."""
+    closure, release = plosive_stages(token, default, table)
+    if closure > 0:
+        return None
+    return source.error(
+        token.span, f"'{token.text}' is too short to split into a closure and a release",
+        (f"a bare plosive's duration covers its closure and its {decimal_text(release)} s "
+         f"release, so it must be longer than {decimal_text(release)} s; or time the states "
+         f"yourself: {token.symbol}.start(...) {token.symbol}.end(...)",),
+    )
 
 
 def _stages(script: Script, table: PhonemeTable, source: Source):

@@ -45,14 +45,15 @@ import numpy as np
 from .errors import RenderError
 from .atomic import atomic_folder, atomic_path
 from .images import encode_png
+from .options import QUALITY_RANGES, check_size
 
 FRAME_PATTERN = "frame_{:06d}.png"
 _FRAME_NAME = re.compile(r"frame_\d{6}\.png")
 
-#: suffix -> (default encoder, CRF range, default CRF)
+#: suffix -> (default encoder, CRF range, default CRF); the ranges are options.QUALITY_RANGES.
 _FFMPEG_FORMATS = {
-    ".mp4": ("libx264", (0, 51), 18),
-    ".webm": ("libvpx-vp9", (0, 63), 32),
+    suffix: (encoder, QUALITY_RANGES[suffix][:2], QUALITY_RANGES[suffix][2])
+    for suffix, encoder in ((".mp4", "libx264"), (".webm", "libvpx-vp9"))
 }
 
 #: What to do when imageio-ffmpeg's ffmpeg is missing (the error and ``lipc doctor``).
@@ -93,7 +94,7 @@ class Sink:
     def __init__(self, path, fps, size):
         self.path = None if path is None else Path(path)
         self.fps = exact_fps(fps)
-        self.size = _check_size(size)
+        self.size = check_size(size)
         self.frame_count = 0
         self._closed = False
 
@@ -200,7 +201,7 @@ class FfmpegSink(_TemporaryFileSink):
         path = Path(path)
         default_codec, (low, high), default_crf = _FFMPEG_FORMATS[path.suffix.lower()]
         codec = codec or default_codec
-        width, height = _check_size(size)
+        width, height = check_size(size)
         if width % 2 or height % 2:
             raise RenderError(
                 f"{path}: {path.suffix} video (yuv420p) needs an even width and height, got "
@@ -486,16 +487,6 @@ def probe_video(path) -> VideoInfo:
 
 
 # -- checks ------------------------------------------------------------------------------
-
-
-def _check_size(size) -> tuple:
-    try:
-        width, height = (int(s) for s in size)
-    except (TypeError, ValueError):
-        raise RenderError(f"frame size {size!r} must be two integers (width, height)") from None
-    if width < 1 or height < 1:
-        raise RenderError(f"frame size {width}x{height} must be positive")
-    return width, height
 
 
 def _check_not_input(path: Path, protect) -> None:

@@ -115,6 +115,6 @@ def test_plan_errors_exit_1_without_a_traceback(script):
     assert "Traceback" not in result.stderr
     result = subprocess.run([sys.executable, "-m", "lipscript.cli", "plan", path, "--fps", "0"],
                             capture_output=True, text=True)
-    assert result.returncode == 1
-    assert result.stderr == ("invalid frame rate 0.0: it must be above 0 and at most 1000 "
-                             "frames per second\n")
+    assert result.returncode == 2  # a bad option value is a usage error
+    assert result.stderr.endswith("lipc plan: error: argument --fps: invalid frame rate 0: it "
+                                  "must be above 0 and at most 1000 frames per second\n")

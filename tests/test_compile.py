@@ -109,7 +109,7 @@ def test_a_hold_is_drawn_once(tmp_path):
     motion = prepare(script).motion
     renderer = CountingRenderer()
     frames = list(render(motion, renderer))
-    assert len(frames) == motion.frame_count == 53
+    assert len(frames) == motion.frame_count == 52  # 5.2 s at 10 fps (the end of the hold is no frame)
     assert renderer.calls == 3  # l, a, and the rest pose held across two frame chunks
     expected = motion.positions()
     assert all(np.array_equal(f, e) for f, e in zip(frames, expected))
@@ -230,9 +230,13 @@ def test_an_unknown_interpolation_is_a_user_error(tmp_path):
     script.write_text("@interp cubic\nl i p\n")
     with pytest.raises(LipscriptError) as error:
         prepare(script)
+    from lipscript.diagnostics import quote_choices
+    from lipscript.options import INTERPOLATIONS
+
     assert str(error.value) == (
-        f"{script}:1:9: error: unknown interpolation 'cubic': the interpolations are 'linear' "
-        "or 'smooth'\n@interp cubic\n        ^~~~~\n  hint: write @interp linear|smooth")
+        f"{script}:1:9: error: unknown interpolation 'cubic': the interpolations are "
+        f"{quote_choices(INTERPOLATIONS)}\n@interp cubic\n        ^~~~~\n"
+        f"  hint: write @interp {'|'.join(INTERPOLATIONS)}")
 
 
 def test_lipc_compile_reports_and_refuses_bad_outputs(tmp_path, capsys):

@@ -7,7 +7,7 @@ import pytest
 from lipscript.diagnostics import Diagnostic, Span
 from lipscript.errors import ScriptError
 from lipscript.language import load_script, parse, parse_bytes
-from lipscript.timeline import plan
+from lipscript.timeline import plan, with_stage_errors
 
 ERRORS = Path(__file__).resolve().parent.parent / "samples" / "errors"
 CATALOGUE = sorted(ERRORS.glob("*.lips"))
@@ -29,7 +29,11 @@ def test_the_catalogue_is_there():
 def test_catalogue_diagnostics_are_exact(script):
     expected = script.with_suffix(".expected").read_text(encoding="utf-8").rstrip("\n")
     with pytest.raises(ScriptError) as caught:
-        plan(parse_bytes(script.read_bytes(), script.name))
+        try:
+            parsed = parse_bytes(script.read_bytes(), script.name)
+        except ScriptError as error:  # with the planner's errors, as lipc reports them
+            raise with_stage_errors(error) from None
+        plan(parsed)
     assert str(caught.value) == expected
     # Source order, and each diagnostic renders on its own.
     keys = [d.sort_key for d in caught.value.diagnostics]

@@ -265,8 +265,11 @@ def test_inconsistent_orientation(exported, tmp_path):
 
 def test_missing_files_and_bad_yaml(exported, tmp_path):
     mesh, data = _copy(exported, tmp_path)
-    _expect_error(tmp_path / "none.obj", f"{tmp_path / 'none.yaml'}: the face's sidecar file is missing (it names the "
-                  "landmarks, supports and mirror map; see docs/face.md)")
+    # A missing mesh is reported as the mesh, not as its (also missing) sidecar.
+    _expect_error(tmp_path / "none.obj", f"{tmp_path / 'none.obj'}: no such mesh file")
+    (tmp_path / "bare.obj").write_bytes(mesh.read_bytes())
+    _expect_error(tmp_path / "bare.obj", f"{tmp_path / 'bare.yaml'}: the face's sidecar file is missing (it "
+                  "names the landmarks, supports and mirror map; see docs/face.md)")
     (tmp_path / "face.yaml").write_text("landmarks: [1, 2\n")
     with pytest.raises(FaceError) as error:
         load_face(mesh)

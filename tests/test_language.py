@@ -37,9 +37,9 @@ def test_whitespace_and_comments_are_free():
 
 def test_directives():
     script = parse("@fps 29.97\n@default 80ms\n@view side\n@size 640x480\n"
-                   "@face faces/mine.obj\n@interp cubic\na e")
+                   "@face faces/mine.obj\n@interp smooth\na e")
     assert script.directives == Directives(F(2997, 100), F(2, 25), "side", (640, 480),
-                                           "faces/mine.obj", "cubic")
+                                           "faces/mine.obj", "smooth")
     assert parse("a e").directives == Directives()
 
 
@@ -49,7 +49,7 @@ def test_directives():
         ("@fps 0", "invalid frame rate '0': a number above 0 and up to 1000 is needed"),
         ("@fps fast", "invalid frame rate 'fast': a number above 0 and up to 1000 is needed"),
         ("@default 0", "zero duration '0' in '@default'"),
-        ("@size 0x10", "invalid size '0x10': WIDTHxHEIGHT in pixels, each from 1 to 8192, is "
+        ("@size 0x10", "invalid size '0x10': WIDTHxHEIGHT in pixels, each from 2 to 8192, is "
                        "needed"),
         ("@interp 3d", "invalid interpolation name '3d'"),
         ("@fsp 30", "unknown directive '@fsp'"),

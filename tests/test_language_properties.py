@@ -64,8 +64,15 @@ def test_keyframes_fall_on_the_period_and_frames_add_up(text):
         if keyframe.duration is not None:
             assert keyframe.span * period == keyframe.duration
             assert keyframe.inserted == keyframe.span - 1
-    assert timeline.frame_count == sum(k.span or 0 for k in timeline.keyframes) + 1
-    assert timeline.frame_times()[-1] == timeline.duration
+    assert timeline.frame_count == (sum(k.span or 0 for k in timeline.keyframes)
+                                    + (0 if timeline.hold else 1))
+    # The video ends at the plan's duration with a hold; without one the final pose, at
+    # the plan's end, is the last frame and plays one period.
+    if timeline.hold:
+        assert timeline.video_duration == timeline.duration
+    else:
+        assert timeline.frame_times()[-1] == timeline.duration
+        assert timeline.video_duration == timeline.duration + period
     times = [k.time for k in timeline.keyframes]
     assert times == sorted(times)
 
@@ -77,7 +84,11 @@ def test_fixed_rates_cover_the_same_duration(text, fps):
     fixed = plan(parse(text), fps=fps)
     assert [k.time for k in fixed.keyframes] == [k.time for k in exact.keyframes]
     times = fixed.frame_times()
-    assert times[0] == 0 and times[-1] <= fixed.duration < times[-1] + 1 / fixed.frame_rate
+    step = 1 / fixed.frame_rate
+    if fixed.hold:  # the frames before the end of the hold
+        assert times[0] == 0 and times[-1] < fixed.duration <= times[-1] + step
+    else:  # the frames up to the final pose
+        assert times[0] == 0 and times[-1] <= fixed.duration < times[-1] + step
 
 
 def plan_or_diagnostics(data: bytes):

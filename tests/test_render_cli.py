@@ -31,7 +31,6 @@ def test_frame_writes_a_png(tmp_path, capsys):
     [
         (["--index", "4"], "lip.lips: frame index 4 is outside the script's 4 frames (0 to 3)"),
         (["--at", "0.5"], "lip.lips: time 0.5 s is outside the script's timeline (0 to 0.3 s)"),
-        (["--at", "0.1", "--size", "12"], "frame size '12' is not of the form WxH (e.g. 640x480)"),
         (["--at", "0.1", "-o", "f.jpg"], "f.jpg: pictures are written as PNG; give a name ending "
                                          "in .png"),
     ],

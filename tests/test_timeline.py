@@ -32,10 +32,12 @@ def test_thesis_timing_example():
 
 def test_plan_json_is_the_documented_shape():
     document = planned("l(1.0) i(0.3) p.start(0.5) p.end").to_json()
-    assert list(document) == ["frame_period", "fps", "frame_count", "duration", "keyframes"]
+    assert list(document) == ["frame_period", "fps", "frame_count", "duration", "video_duration",
+                              "keyframes"]
     assert document["frame_period"] == "1/10"
     assert document["fps"] == 10.0 and document["frame_count"] == 19
     assert document["duration"] == 1.8
+    assert document["video_duration"] == 1.9  # no hold: the final pose's frame plays 0.1 s
     assert document["keyframes"][0] == {
         "token": "l(1.0)", "phoneme": "l", "viseme": "ll", "state": None, "time": 0.0,
         "duration": 1.0, "span": 10, "inserted": 9, "line": 1, "column": 1,
@@ -53,7 +55,7 @@ def test_plan_json_is_the_documented_shape():
         ("lip", [("l", None), ("i", None), ("p", "start"), ("p", "end")], 4),
         ("loop", [("l", None), ("u", "transition"), ("u", None), ("p", "start"),
                   ("p", "end")], 8),
-        ("lull", [("l", None), ("a", None), ("l", None)], 4),
+        ("lull", [("l", None), ("a", None), ("l", None)], 3),  # 0.3 s with a hold: 3 frames
     ],
 )
 def test_the_thesis_words_plan_on_a_tenth_of_a_second(sample, keyframes, frames):
@@ -77,7 +79,9 @@ def test_every_sample_plans_and_the_sentence_is_a_few_seconds():
     assert len(samples) >= 4
     for sample in samples:
         timeline = plan(load_script(sample))
-        assert timeline.frame_count == sum(k.span or 0 for k in timeline.keyframes) + 1
+        # Every frame lies in one keyframe's stage, plus the final pose's frame without a hold.
+        assert timeline.frame_count == (sum(k.span or 0 for k in timeline.keyframes)
+                                        + (0 if timeline.hold else 1))
     sentence = plan(load_script(SAMPLES / "hello.lips"))
     assert 3 <= sentence.duration <= 10
     assert max(k.word for k in sentence.keyframes) == 8
@@ -123,13 +127,17 @@ def test_duration_on_the_last_token_is_a_hold():
     assert timeline.duration == F(5, 10)
     assert timeline.frame_period == F(1, 10)
     assert [k.span for k in timeline.keyframes] == [2, 3]
-    assert timeline.frame_count == 6
+    # Frames at 0, 0.1, ..., 0.4 s: the instant 0.5 s, the end of the hold, is not one, so
+    # five frames of 0.1 s play exactly the 0.5 s.
+    assert timeline.frame_count == 5
+    assert timeline.video_duration == timeline.duration
 
 
 def test_a_single_held_pose():
     timeline = planned("_(0.5)")
     assert (timeline.keyframes[0].phoneme, timeline.keyframes[0].viseme) == ("_", "sil")
-    assert timeline.frame_count == 2 and timeline.frame_period == F(1, 2)
+    assert timeline.frame_count == 1 and timeline.frame_period == F(1, 2)
+    assert timeline.video_duration == F(1, 2)
 
 
 def test_word_boundaries_number_the_words_without_timing_effect():

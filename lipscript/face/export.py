@@ -14,9 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import FaceError
+from ..options import DOF_NAMES
 from . import sidecar as S
 from .files import write_atomically
-from .model import DOF_NAMES, Body, Face
+from .model import Body, Face
 from .regions import REGION_TINTS
 from .tongue import TONGUE_COLOR
 

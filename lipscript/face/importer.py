@@ -119,6 +119,8 @@ def load_face(path) -> Face:
     mouth cavity) are placed from the landmarks as on the default face.
     """
     path = Path(path)
+    if path.suffix.lower() in MESH_SUFFIXES and not path.is_file():
+        raise FaceError(f"{path}: no such mesh file")  # the mesh, before its sidecar
     sidecar = S.sidecar_path(path)
     data = S.read_sidecar(sidecar)
     reader = S.SidecarReader(sidecar, data)

@@ -22,9 +22,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-#: DOF names per node, in the FE engine's order.
-DOF_NAMES = ("u", "v", "w", "rx", "ry", "rz")
-
 
 @dataclass(frozen=True, eq=False)
 class Body:

@@ -33,8 +33,8 @@ import yaml
 
 from ..diagnostics import close_matches
 from ..errors import FaceError
+from ..options import DOF_NAMES
 from .files import write_atomically
-from .model import DOF_NAMES
 
 FORMAT = "lipscript-face 1"
 

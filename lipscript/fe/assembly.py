@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-#: DOF names per node, in the engine's order (u, v, w, θx, θy, θz).
-DOF_NAMES = ("u", "v", "w", "rx", "ry", "rz")
+from ..options import DOF_NAMES  # per node, in the engine's order (u, v, w, θx, θy, θz)
+
 DOFS_PER_NODE = 6
 
 

@@ -20,10 +20,11 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..errors import SolverError
+from ..options import SOLVE_METHODS
 from .assembly import DOF_NAMES, DOFS_PER_NODE
 from .threads import single_threaded_blas
 
-METHODS = ("min-force", "min-energy")
+METHODS = SOLVE_METHODS
 
 _DOF_ALIASES = {name: index for index, name in enumerate(DOF_NAMES)}
 _DOF_ALIASES.update({"θx": 3, "θy": 4, "θz": 5})

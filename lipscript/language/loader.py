@@ -15,8 +15,10 @@ from .validate import build_script
 _EMPTY_HINT = "write phoneme symbols separated by spaces, e.g. 'l u~ u p'"
 
 
-def parse(text: str, filename: str = "<string>", table: PhonemeTable | None = None) -> Script:
-    """Parse and check script ``text``; ``filename`` names it in diagnostics.
+def parse(text: str, filename: str = "<string>", table: PhonemeTable | None = None,
+          folder=None) -> Script:
+    """Parse and check script ``text``; ``filename`` names it in diagnostics; ``folder``
+    (the script's folder, if it is a file) is where an ``@face`` mesh must exist.
 
     Raises :class:`ScriptError` with all the script's diagnostics, in source order.
     """
@@ -25,30 +27,31 @@ def parse(text: str, filename: str = "<string>", table: PhonemeTable | None = No
         raise ScriptError([source.error(None, "empty script: there are no poses", (_EMPTY_HINT,))])
     table = table if table is not None else load_table()
     items, diagnostics = parse_items(source)
-    script, problems = build_script(items, source, table)
+    script, problems = build_script(items, source, table,
+                                    None if folder is None else Path(folder))
     diagnostics.extend(problems)
     if not diagnostics and not script.poses:
         diagnostics.append(source.error(None, "the script has no poses, only comments or "
                                         "directives", (_EMPTY_HINT,)))
     if diagnostics:
-        raise ScriptError(sorted_diagnostics(diagnostics))
+        raise ScriptError(sorted_diagnostics(diagnostics), script)
     return script
 
 
-def parse_bytes(data: bytes, filename: str = "<bytes>", table: PhonemeTable | None = None
-                ) -> Script:
+def parse_bytes(data: bytes, filename: str = "<bytes>", table: PhonemeTable | None = None,
+                folder=None) -> Script:
     """Decode UTF-8 (a byte-order mark is allowed) and :func:`parse`; bytes that are not
     UTF-8 are a diagnostic at the first bad byte."""
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
         raise ScriptError([_not_utf8(data, error, filename)]) from None
-    return parse(text, filename, table)
+    return parse(text, filename, table, folder)
 
 
 def load_script(path: str | os.PathLike, table: PhonemeTable | None = None) -> Script:
     """Read and parse a ``.lips`` file. A missing, unreadable, non-UTF-8 or empty file is a
-    :class:`ScriptError` naming it."""
+    :class:`ScriptError` naming it; so is an ``@face`` mesh missing from the script's folder."""
     filename = str(path)
     try:
         data = Path(path).read_bytes()
@@ -59,7 +62,7 @@ def load_script(path: str | os.PathLike, table: PhonemeTable | None = None) -> S
         reason = error.strerror or str(error)
         raise ScriptError([Source("", filename).error(
             None, f"cannot read the file: {reason}")]) from None
-    return parse_bytes(data, filename, table)
+    return parse_bytes(data, filename, table, Path(path).parent)
 
 
 def _not_utf8(data: bytes, error: UnicodeDecodeError, filename: str):

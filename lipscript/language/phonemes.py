@@ -22,7 +22,8 @@ from ..resources import visemes_dir
 #: The symbol of the rest pose.
 REST_SYMBOL = "_"
 
-_STRESS = re.compile(r"^(.*[A-Za-z])([012])$")
+#: An ARPAbet stress digit after a symbol: group 1 is the symbol without it.
+STRESS_DIGIT = re.compile(r"^(.*[A-Za-z])([012])$")
 _FIELDS = {"viseme", "ms", "plosive", "vowel", "example", "like"}
 
 
@@ -71,7 +72,7 @@ class PhonemeTable:
         phoneme = self._by_key.get(key)
         if phoneme is not None:
             return phoneme
-        stressed = _STRESS.match(key)
+        stressed = STRESS_DIGIT.match(key)
         if stressed:
             phoneme = self._by_key.get(stressed.group(1))
             if phoneme is not None and phoneme.vowel:
@@ -111,7 +112,7 @@ class PhonemeTable:
         symbols within one edit (two or more for longer symbols) are offered.
         """
         key = symbol.lower()
-        stressed = _STRESS.match(key)
+        stressed = STRESS_DIGIT.match(key)
         if stressed:
             key = stressed.group(1)
         limit = 1 if len(key) <= 2 else len(key) // 2

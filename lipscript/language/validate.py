@@ -6,28 +6,21 @@ errors are all reported in one run.
 
 from __future__ import annotations
 
-import difflib
 import re
 from fractions import Fraction
+from pathlib import Path
 
-from ..diagnostics import Diagnostic, Source, Span, did_you_mean, quote_choices
+from ..diagnostics import Diagnostic, Source, Span, closest_names, did_you_mean, quote_choices
+from ..options import INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS
 from .ast import Directives, PoseToken, Script, WordBoundary
-from .durations import DURATION_HINT, DurationError, decimal_text, parse_duration
+from .durations import DURATION_HINT, DurationError, parse_duration
 from .parser import RawBoundary, RawDirective, RawPose
-from .phonemes import PhonemeTable
-
-#: Camera views a script may ask for.
-VIEWS = ("front", "side", "both", "three-quarter")
-#: The highest ``@fps`` accepted.
-MAX_FPS = 1000
-#: The largest ``@size`` side, pixels.
-MAX_SIDE = 8192
+from .phonemes import STRESS_DIGIT, PhonemeTable
 
 _DIRECTIVE = re.compile(r"@(?P<name>\S*)(?P<gap>\s*)(?P<argument>.*?)\s*$")
 _NUMBER = re.compile(r"^(?:[0-9]+(?:\.[0-9]+)?|\.[0-9]+)$")
 _SIZE = re.compile(r"^([0-9]+)[xX]([0-9]+)$")
 _INTERP = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
-_STRESSED = re.compile(r"^(.*[A-Za-z])[012]$")
 
 _DIRECTIVE_FORMS = {
     "fps": "@fps N (frames per second, e.g. @fps 30)",
@@ -35,12 +28,16 @@ _DIRECTIVE_FORMS = {
     "view": "@view " + "|".join(VIEWS),
     "size": "@size WxH (pixels, e.g. @size 640x480)",
     "face": "@face PATH (a face mesh, relative to the script)",
-    "interp": "@interp NAME (e.g. @interp linear)",
+    "interp": "@interp " + "|".join(INTERPOLATIONS),
 }
 
 
-def build_script(items, source: Source, table: PhonemeTable) -> tuple[Script, list[Diagnostic]]:
-    """Check raw items; returns the script and the diagnostics found (empty if valid)."""
+def build_script(items, source: Source, table: PhonemeTable, folder: Path | None = None
+                 ) -> tuple[Script, list[Diagnostic]]:
+    """Check raw items; returns the script and the diagnostics found (empty if valid).
+
+    ``folder`` is the script's folder: an ``@face`` mesh is looked up relative to it and
+    must exist (None, for text that is not a file: not checked)."""
     diagnostics: list[Diagnostic] = []
     values: dict[str, object] = {}
     first_given: dict[str, int] = {}
@@ -48,17 +45,13 @@ def build_script(items, source: Source, table: PhonemeTable) -> tuple[Script, li
     seen_pose = False
     for item in items:
         if isinstance(item, RawDirective):
-            _check_directive(item, source, seen_pose, values, first_given, diagnostics)
+            _check_directive(item, source, seen_pose, values, first_given, diagnostics,
+                             folder)
         elif isinstance(item, RawBoundary):
             tokens.append(WordBoundary(Span.of_token(item.token)))
         else:
             pose = _check_pose(item, source, table, seen_pose, diagnostics)
             seen_pose = True
-            if pose is not None and pose.is_bare_plosive and pose.duration is not None:
-                problem = plosive_split_error(pose, values.get("default"), table, source)
-                if problem is not None:
-                    diagnostics.append(problem)
-                    pose = None
             if pose is not None:
                 tokens.append(pose)
     script = Script(tuple(tokens), Directives(**values), source.filename, source.text)
@@ -77,7 +70,7 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
     if phoneme is None:
         ok = False
         hints = list(did_you_mean(table.closest(symbol)))
-        stressed = _STRESSED.match(symbol)
+        stressed = STRESS_DIGIT.match(symbol)
         if stressed and stressed.group(1) in table:
             hints.insert(0, "stress digits 0, 1, 2 may follow vowels only")
         diagnostics.append(source.error(symbol_span, f"unknown phoneme '{symbol}'", hints))
@@ -133,37 +126,12 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
     return PoseToken(text, symbol, phoneme, raw.transition is not None, state, duration, span)
 
 
-def plosive_stages(token: PoseToken, default: Fraction | None, table: PhonemeTable
-                   ) -> tuple[Fraction, Fraction]:
-    """A bare plosive's (closure, release) stage durations, s. Without a written duration
-    both take ``@default`` if given, else the table's stages; a written duration covers
-    both stages: the release keeps its default and the closure is the rest (which may come
-    out non-positive: see :func:`plosive_split_error`)."""
-    release = default if default is not None else table.plosive_end
-    if token.duration is None:
-        return (default if default is not None else table.plosive_start), release
-    return token.duration - release, release
-
-
-def plosive_split_error(token: PoseToken, default: Fraction | None, table: PhonemeTable,
-                        source: Source) -> Diagnostic | None:
-    """The diagnostic for a bare plosive whose written duration leaves no closure."""
-    closure, release = plosive_stages(token, default, table)
-    if closure > 0:
-        return None
-    return source.error(
-        token.span, f"'{token.text}' is too short to split into a closure and a release",
-        (f"a bare plosive's duration covers its closure and its {decimal_text(release)} s "
-         f"release, so it must be longer than {decimal_text(release)} s; or time the states "
-         f"yourself: {token.symbol}.start(...) {token.symbol}.end(...)",),
-    )
-
-
 # -- directives ----------------------------------------------------------------------------
 
 
 def _check_directive(raw: RawDirective, source: Source, seen_pose: bool, values: dict,
-                     first_given: dict, diagnostics: list[Diagnostic]) -> None:
+                     first_given: dict, diagnostics: list[Diagnostic],
+                     folder: Path | None = None) -> None:
     token = raw.token
     match = _DIRECTIVE.match(str(token))
     name, argument = match.group("name"), match.group("argument")
@@ -203,10 +171,15 @@ def _check_directive(raw: RawDirective, source: Source, seen_pose: bool, values:
         values[name] = _DIRECTIVE_VALUES[name](argument)
     except ValueError as error:
         diagnostics.append(source.error(argument_span, str(error), (form_hint,)))
+        return
+    if name == "face" and folder is not None:
+        problem = _missing_face(argument, folder)
+        if problem is not None:
+            diagnostics.append(source.error(argument_span, *problem))
 
 
 def _close_directive_names(name: str) -> list[str]:
-    return difflib.get_close_matches(name.lower(), list(_DIRECTIVE_FORMS), n=2, cutoff=0.5)
+    return closest_names(name.lower(), _DIRECTIVE_FORMS, most=2, cutoff=0.5)
 
 
 def _fps_value(argument: str) -> Fraction:
@@ -231,9 +204,9 @@ def _view_value(argument: str) -> str:
 
 def _size_value(argument: str) -> tuple[int, int]:
     match = _SIZE.match(argument)
-    if not match or not all(1 <= int(g) <= MAX_SIDE for g in match.groups()):
-        raise ValueError(f"invalid size '{argument}': WIDTHxHEIGHT in pixels, each from 1 "
-                         f"to {MAX_SIDE}, is needed")
+    if not match or not all(MIN_SIDE <= int(g) <= MAX_SIDE for g in match.groups()):
+        raise ValueError(f"invalid size '{argument}': WIDTHxHEIGHT in pixels, each from "
+                         f"{MIN_SIDE} to {MAX_SIDE}, is needed")
     return int(match.group(1)), int(match.group(2))
 
 
@@ -241,9 +214,24 @@ def _face_value(argument: str) -> str:
     return argument
 
 
+def _missing_face(argument: str, folder: Path):
+    """(message, hints) when the ``@face`` mesh is not a file, else None."""
+    path = folder / argument
+    if path.is_file():
+        return None
+    if path.is_dir():
+        return (f"face mesh '{argument}' is a folder, not a mesh file",
+                ("@face names a mesh file (.obj, .ply or .glb) with its YAML sidecar",))
+    return (f"face mesh '{argument}' not found",
+            (f"@face is relative to the script's folder: there is no file {path}",))
+
+
 def _interp_value(argument: str) -> str:
     if not _INTERP.match(argument):
         raise ValueError(f"invalid interpolation name '{argument}'")
+    if argument not in INTERPOLATIONS:
+        raise ValueError(f"unknown interpolation '{argument}': the interpolations are "
+                         f"{quote_choices(INTERPOLATIONS)}")
     return argument
 
 

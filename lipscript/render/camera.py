@@ -33,8 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RenderError
-
-VIEWS = ("front", "side", "both", "three-quarter")
+from ..options import VIEWS
 
 #: Growth of the rest-pose bounding box, cm, per side: (−x, +x, −y, +y, −z, +z).
 #: Downward room covers a wide-open jaw (1.5 cm) with slack; forward room covers

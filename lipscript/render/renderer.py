@@ -15,6 +15,7 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
+from ..options import check_size, parse_color, parse_size  # noqa: F401 (parse_size re-exported)
 from .camera import cameras, check_view, framing_points
 from .context import create_context, gl_info
 from .materials import static_attributes
@@ -23,44 +24,6 @@ from .scene import build_scene
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 
 DEFAULT_BACKGROUND = "#2b2d33"
-
-def parse_color(color, what: str = "background") -> tuple:
-    """An (r, g, b) float tuple in [0, 1] from ``"#rrggbb"`` or three floats in [0, 1]."""
-    if isinstance(color, str):
-        text = color.strip()
-        digits = text[1:] if text.startswith("#") else text
-        if len(digits) == 6:
-            try:
-                return tuple(int(digits[i:i + 2], 16) / 255.0 for i in (0, 2, 4))
-            except ValueError:
-                pass
-        raise RenderError(f"{what} colour {color!r} is not of the form #rrggbb (e.g. #202020)")
-    try:
-        values = tuple(float(c) for c in color)
-    except (TypeError, ValueError):
-        values = ()
-    if len(values) != 3 or not all(0.0 <= c <= 1.0 for c in values):
-        raise RenderError(f"{what} colour {color!r} must be '#rrggbb' or three floats in [0, 1]")
-    return values
-
-
-def check_size(size) -> tuple:
-    """(width, height) ints >= 2; raises RenderError otherwise."""
-    try:
-        width, height = (int(s) for s in size)
-    except (TypeError, ValueError):
-        raise RenderError(f"frame size {size!r} must be two integers (width, height)") from None
-    if width < 2 or height < 2 or width > 8192 or height > 8192:
-        raise RenderError(f"frame size {width}x{height} must be between 2x2 and 8192x8192 pixels")
-    return width, height
-
-
-def parse_size(text: str) -> tuple:
-    """(width, height) from ``"WxH"`` text such as ``"640x480"``."""
-    parts = str(text).lower().split("x")
-    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
-        raise RenderError(f"frame size {text!r} is not of the form WxH (e.g. 640x480)")
-    return check_size(int(p) for p in parts)
 
 
 class Renderer:

@@ -14,11 +14,11 @@ import numpy as np
 
 from ..diagnostics import close_matches
 from ..errors import VisemeError
+from ..options import TRANSLATION_DOF_NAMES
 from .format import AXES, Viseme
 
 #: Tolerance (cm) under which two targets for one DOF count as the same value.
 SAME_VALUE_CM = 1e-12
-_DOF_NAMES = ("u", "v", "w")
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,7 @@ def _prescribe(table, body, body_name, node, dof, value, key, landmark, path):
     if bool(body.fixed[node, dof]):
         raise VisemeError(
             f"{path}: {key}.{AXES[dof]}: the face holds the {AXES[dof]} translation "
-            f"({_DOF_NAMES[dof]}) of {body_name} node {node} (landmark '{landmark}') fixed "
+            f"({TRANSLATION_DOF_NAMES[dof]}) of {body_name} node {node} (landmark '{landmark}') fixed "
             f"by its boundary conditions; leave that axis ~"
         )
     previous = table.get((node, dof))

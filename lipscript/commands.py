@@ -1,0 +1,150 @@
+"""What ``lipc`` prints: ``lipc check`` and ``lipc plan`` output, the compile notes and
+warnings, and the texts of rates and counts. The command line's layer: the language and
+the planner below never print.
+"""
+
+from __future__ import annotations
+
+import json
+from fractions import Fraction
+from typing import Iterable, TextIO
+
+from .errors import ScriptError
+from .language import load_script
+from .language.durations import decimal_text
+from .timeline import Timeline, plan, with_stage_errors
+
+#: A GCD frame period slower than this is worth a note (a script of holds, say).
+COARSE_PERIOD = Fraction(1, 10)
+#: A GCD frame period this fine or finer is worth a note: the phoneme table's MITalk
+#: durations are on a 10 ms grid, so a script of defaults plans at 100 fps.
+FINE_PERIOD = Fraction(1, 100)
+
+
+def load_and_plan(path, fps=None) -> Timeline:
+    """Plan the script at ``path``; a :class:`ScriptError` carries every error the loader
+    and the planner find, in one run."""
+    try:
+        script = load_script(path)
+    except ScriptError as error:
+        raise with_stage_errors(error) from None
+    return plan(script, fps=fps)
+
+
+def check_files(paths: Iterable[str], out: TextIO, err: TextIO) -> int:
+    """Parse and plan every file, printing each one's diagnostics (all of them, in source
+    order) to ``err`` and ``FILE: ok`` to ``out`` for each clean one.
+
+    Returns the exit status: 1 if any file has an error, else 0.
+    """
+    status = 0
+    for path in paths:
+        try:
+            load_and_plan(path)
+        except ScriptError as error:
+            status = 1
+            print(str(error), file=err)
+            count = len(error.diagnostics)
+            print(f"{path}: {count_text(count, 'error')}", file=err)
+        else:
+            print(f"{path}: ok", file=out)
+    return status
+
+
+def plan_command(path: str, as_json: bool, fps, out: TextIO) -> int:
+    """Print the timeline of the script at ``path`` as a table, or as JSON; raises
+    :class:`ScriptError` (the command line prints it, exit 1) if the script has errors."""
+    timeline = load_and_plan(path, fps=fps)
+    if as_json:
+        print(json.dumps(timeline.to_json(), indent=2), file=out)
+    else:
+        print(format_table(timeline), file=out)
+    return 0
+
+
+def count_text(count: int, noun: str) -> str:
+    """``1 frame``, ``2 frames``, ``0 errors``."""
+    return f"{count} {noun}{'' if count == 1 else 's'}"
+
+
+def rate_text(rate: Fraction) -> str:
+    """A frame rate for people: ``10 fps``, ``29.97 fps``, ``0.5 fps``, ``1/3 fps``,
+    ``33.33 fps (100/3)``. Never rounded to zero."""
+    rate = Fraction(rate)
+    text = decimal_text(rate)
+    if "/" not in text and len(text.partition(".")[2]) <= 3:
+        return f"{text} fps"
+    if rate < 1:
+        return f"{rate.numerator}/{rate.denominator} fps"
+    return f"{float(rate):.2f} fps ({rate.numerator}/{rate.denominator})"
+
+
+def period_text(period: Fraction) -> str:
+    """A frame period in seconds: ``1/10 s``, ``2 s``, ``3/40 s``."""
+    if period.denominator == 1:
+        return f"{period.numerator} s"
+    return f"{period.numerator}/{period.denominator} s"
+
+
+def format_table(timeline: Timeline) -> str:
+    """The timeline as an aligned text table, then its frame period, rate and frame count.
+
+    Times and durations are exact decimals in seconds; ``-`` marks what does not apply.
+    """
+    header = ("#", "keyframe", "state", "viseme", "word", "time", "duration", "span", "inserted")
+    rows = [header]
+    for index, k in enumerate(timeline.keyframes, 1):
+        rows.append((
+            str(index), k.token, k.state or "-", k.viseme, str(k.word),
+            decimal_text(k.time),
+            "-" if k.duration is None else decimal_text(k.duration),
+            "-" if k.span is None else str(k.span),
+            "-" if k.inserted is None else str(k.inserted),
+        ))
+    numeric = {0, 4, 5, 6, 7, 8}
+    widths = [max(len(row[c]) for row in rows) for c in range(len(header))]
+    lines = [
+        "  ".join(cell.rjust(widths[c]) if c in numeric else cell.ljust(widths[c])
+                  for c, cell in enumerate(row)).rstrip()
+        for row in rows
+    ]
+    rate = rate_text(timeline.frame_rate)
+    if timeline.frame_period is None:
+        grid = f"fixed rate {rate} (frame period: none)"
+    else:
+        grid = f"frame period {period_text(timeline.frame_period)} ({rate})"
+    hold = f", final hold {decimal_text(timeline.hold)} s" if timeline.hold else ""
+    lines.append("")
+    lines.append(f"{grid}, {count_text(timeline.frame_count, 'frame')}, duration "
+                 f"{decimal_text(timeline.duration)} s{hold}")
+    return "\n".join(lines)
+
+
+def rate_note(timeline: Timeline) -> str | None:
+    """Two lines saying which frame rate the planner chose and why, when the exact period
+    is unusually coarse (slower than 10 fps) or fine (100 fps and more); else None."""
+    period = timeline.frame_period
+    if period is None or FINE_PERIOD < period <= COARSE_PERIOD:
+        return None
+    rate = rate_text(timeline.frame_rate)
+    if period > COARSE_PERIOD:
+        why = (f"the greatest common divisor of the stage durations is {period_text(period)}, "
+               f"so each frame lasts {period_text(period)}")
+    else:
+        why = (f"the greatest common divisor of the stage durations is {period_text(period)} "
+               "(the phoneme table's default durations are on a 10 ms grid)")
+    return (f"lipc: note: {rate}: {why}\n"
+            "  hint: write '@fps 25' at the top of the script (or use --fps 25) to sample "
+            "at a fixed rate")
+
+
+def unshown_warning(timeline: Timeline, filename: str) -> str | None:
+    """A warning naming the keyframes that no frame shows at a fixed rate, or None."""
+    unshown = timeline.unshown_keyframes()
+    if not unshown:
+        return None
+    named = ", ".join(f"'{k.token}' ({k.line}:{k.column})" for k in unshown)
+    return (f"{filename}: warning: at {rate_text(timeline.frame_rate)} no frame shows "
+            f"{'this keyframe' if len(unshown) == 1 else 'these keyframes'}: {named}\n"
+            "  hint: they fall between frames; use a higher --fps, or none (the script's "
+            "exact frame period shows every keyframe)")

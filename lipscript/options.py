@@ -1,0 +1,127 @@
+"""The choices and bounds of lipscript's options, one definition each.
+
+The engine (camera, renderer, sinks, planner, solver, validator) and the command line's
+argparse choices and ``type=`` checks all read them from here. Importing this module loads
+only the standard library and :mod:`lipscript.errors`, so ``lipc check`` and ``lipc
+--help`` start without numpy or the renderer.
+"""
+
+from __future__ import annotations
+
+import re
+from fractions import Fraction
+
+from .errors import LipscriptError, RenderError
+
+#: Camera views (docs/render.md "Views").
+VIEWS = ("front", "side", "both", "three-quarter")
+
+#: Interpolation models (``@interp``, ``lipc compile --interp``): eq. 24, its C¹ monotone
+#: variant, and the coarticulation model with articulatory constraints (docs/motion.md).
+INTERPOLATIONS = ("linear", "smooth", "speech")
+#: The model a script without ``@interp`` gets.
+DEFAULT_INTERPOLATION = "speech"
+
+#: Deformation-control solve methods (a viseme file's ``method``, ``lipc solve --method``).
+SOLVE_METHODS = ("min-force", "min-energy")
+
+#: The six DOFs per finite-element node, in the engine's order: translations along x, y,
+#: z (``u v w``) and rotations about them (``rx ry rz``, θx θy θz in docs/fe.md).
+DOF_NAMES = ("u", "v", "w", "rx", "ry", "rz")
+#: The translations only (what viseme targets prescribe).
+TRANSLATION_DOF_NAMES = DOF_NAMES[:3]
+
+#: Frame sides, pixels, for every renderer, sink, ``@size`` and ``--size``.
+MIN_SIDE = 2
+MAX_SIDE = 8192
+
+#: The fastest fixed frame rate (``@fps``, ``--fps``).
+MAX_FPS = 1000
+
+#: Encoder quality (CRF) per ffmpeg output suffix: (best, worst, default).
+QUALITY_RANGES = {".mp4": (0, 51, 18), ".webm": (0, 63, 32)}
+
+_SIZE_TEXT = re.compile(r"^\s*([0-9]+)\s*[xX]\s*([0-9]+)\s*$")
+
+
+def size_in_bounds(width: int, height: int) -> bool:
+    """Whether a frame of ``width`` x ``height`` pixels is allowed."""
+    return MIN_SIDE <= width <= MAX_SIDE and MIN_SIDE <= height <= MAX_SIDE
+
+
+def check_size(size) -> tuple:
+    """(width, height) ints within :data:`MIN_SIDE`..:data:`MAX_SIDE`; RenderError otherwise."""
+    try:
+        width, height = (int(s) for s in size)
+    except (TypeError, ValueError):
+        raise RenderError(f"frame size {size!r} must be two integers (width, height)") from None
+    if not size_in_bounds(width, height):
+        raise RenderError(f"frame size {width}x{height} must be between {MIN_SIDE}x{MIN_SIDE} "
+                          f"and {MAX_SIDE}x{MAX_SIDE} pixels")
+    return width, height
+
+
+def parse_size(text) -> tuple:
+    """(width, height) from ``"WxH"`` text such as ``"640x480"``, checked by :func:`check_size`."""
+    match = _SIZE_TEXT.match(str(text))
+    if not match:
+        raise RenderError(f"frame size {text!r} is not of the form WxH (e.g. 640x480)")
+    return check_size((int(match.group(1)), int(match.group(2))))
+
+
+def parse_color(color, what: str = "background") -> tuple:
+    """An (r, g, b) float tuple in [0, 1] from ``"#rrggbb"`` or three floats in [0, 1]."""
+    if isinstance(color, str):
+        text = color.strip()
+        digits = text[1:] if text.startswith("#") else text
+        if len(digits) == 6:
+            try:
+                return tuple(int(digits[i:i + 2], 16) / 255.0 for i in (0, 2, 4))
+            except ValueError:
+                pass
+        raise RenderError(f"{what} colour {color!r} is not of the form #rrggbb (e.g. #202020)")
+    try:
+        values = tuple(float(c) for c in color)
+    except (TypeError, ValueError):
+        values = ()
+    if len(values) != 3 or not all(0.0 <= c <= 1.0 for c in values):
+        raise RenderError(f"{what} colour {color!r} must be '#rrggbb' or three floats in [0, 1]")
+    return values
+
+
+def check_fps(fps) -> Fraction:
+    """A fixed frame rate (int, float, Fraction or decimal text) as an exact Fraction above
+    0 and at most :data:`MAX_FPS`; LipscriptError otherwise. A float is read by its decimal
+    text (``29.97`` is 2997/100)."""
+    try:
+        if isinstance(fps, bool):
+            raise TypeError
+        rate = Fraction(str(fps)) if isinstance(fps, (float, str)) else Fraction(fps)
+    except (ValueError, TypeError, ZeroDivisionError):
+        raise LipscriptError(f"invalid frame rate {fps!r}: a number is needed") from None
+    if not 0 < rate <= MAX_FPS:
+        raise LipscriptError(f"invalid frame rate {fps}: it must be above 0 and at most "
+                             f"{MAX_FPS} frames per second")
+    return rate
+
+
+def check_quality(quality, suffix: str | None = None) -> int:
+    """A CRF for ``suffix`` (``.mp4``/``.webm``; None: any of them); LipscriptError otherwise."""
+    ranges = ({suffix.lower(): QUALITY_RANGES[suffix.lower()]}
+              if suffix and suffix.lower() in QUALITY_RANGES else QUALITY_RANGES)
+    low = min(r[0] for r in ranges.values())
+    high = max(r[1] for r in ranges.values())
+    try:
+        if isinstance(quality, bool):
+            raise ValueError
+        value = int(str(quality).strip()) if isinstance(quality, str) else quality
+        if not isinstance(value, int) and not (hasattr(value, "__index__")):
+            raise ValueError
+        value = int(value)
+    except (TypeError, ValueError):
+        value = None
+    if value is None or not low <= value <= high:
+        where = "" if len(ranges) != 1 else f" for {next(iter(ranges))}"
+        raise LipscriptError(f"quality {quality!r} must be a whole CRF value from {low} (best) "
+                             f"to {high}{where}")
+    return value
