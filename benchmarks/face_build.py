@@ -21,13 +21,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from test_face_fe import thesis_o_targets  # noqa: E402  (the thesis's /o/ set, one source)
 
 from lipscript.face import default_face  # noqa: E402
-from lipscript.face import domain, parametric  # noqa: E402
+from lipscript.face import build_default, plane_mesh  # noqa: E402
 from lipscript.fe import ShellModel  # noqa: E402
 
 
 def _build(resolution: str) -> float:
-    domain.canonical_mesh.cache_clear()
-    parametric._build.cache_clear()
+    plane_mesh.canonical_mesh.cache_clear()
+    build_default._build.cache_clear()
     start = time.perf_counter()
     default_face(resolution)
     return time.perf_counter() - start

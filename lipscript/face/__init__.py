@@ -10,7 +10,7 @@ from .conformation import PARAMETERS
 from .export import export_face, region_colors
 from .importer import load_face
 from .model import Body, Face, RenderPart
-from .parametric import default_face
+from .build_default import default_face
 from .quality import mesh_quality
 
 __all__ = [

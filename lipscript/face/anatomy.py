@@ -3,7 +3,7 @@
 The default face is built on a *canonical domain*: a 2D point set in (u, v) centimetres,
 u the arc length across the face (0 on the midline, + to the viewer's right), v the height
 (0 on the mouth slit, + up). The canonical layout is one average adult face; conformation
-parameters later warp it smoothly (:mod:`.shape`), so the mesh topology, landmark nodes,
+parameters later warp it smoothly (:mod:`.plane_to_3d`), so the mesh topology, landmark nodes,
 regions and supports are the same for every conformation of one resolution.
 
 Figures from PHONETICS.md: outer mouth width 4.91 cm, inner corners 4.31 cm, outer lip

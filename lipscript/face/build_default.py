@@ -1,8 +1,9 @@
 """The default face: a parametric thin-shell FE face (Parke 1982's idea on the thesis's model).
 
-``default_face(resolution, **conformation)`` builds the skin shell from the canonical mesh
-(:mod:`.domain`), warps and lifts it into 3D (:mod:`.shape`), attaches regions, supports,
-landmarks and colours, adds the tongue and the render-only parts, and caches the result.
+``default_face(resolution, **conformation)`` builds the skin shell from the canonical plane
+mesh (:mod:`.plane_mesh`), warps and lifts it into 3D (:mod:`.plane_to_3d`), attaches
+regions, supports, landmarks and colours, adds the tongue and the render-only parts, and
+caches the result.
 """
 
 from __future__ import annotations
@@ -11,15 +12,15 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import parts, regions, shape
+from . import parts, plane_to_3d, regions
 from .conformation import Conformation, resolve_conformation
-from .domain import CanonicalMesh, canonical_mesh
+from .plane_mesh import CanonicalMesh, canonical_mesh
 from .landmarks import skin_landmarks
 from .model import Body, Face
 from .supports import skin_supports
 from .tongue import build_tongue
 
-#: Relaxation sweeps that even out the 3D edge lengths (see :func:`shape.relax_plane`).
+#: Relaxation sweeps that even out the 3D edge lengths (see :func:`plane_to_3d.relax_plane`).
 RELAX_SWEEPS = 16
 
 
@@ -36,10 +37,11 @@ def _relaxed_plane(mesh: CanonicalMesh, conf: Conformation) -> np.ndarray:
     sliding[list(mesh.midline_pinned)] = False
 
     def surface(points):
-        return shape.to_space(shape.warp_plane(points, mesh.lower_side, conf),
-                              shape.relief(points, mesh.lower_side, conf))
+        return plane_to_3d.to_space(plane_to_3d.warp_plane(points, mesh.lower_side, conf),
+                                    plane_to_3d.relief(points, mesh.lower_side, conf))
 
-    return shape.relax_plane(mesh.points, mesh.triangles, ~pinned, sliding, mesh.mirror, surface, RELAX_SWEEPS)
+    return plane_to_3d.relax_plane(mesh.points, mesh.triangles, ~pinned, sliding, mesh.mirror,
+                                   surface, RELAX_SWEEPS)
 
 
 def _readonly(array: np.ndarray) -> np.ndarray:
@@ -51,7 +53,8 @@ def _readonly(array: np.ndarray) -> np.ndarray:
 def build_skin(mesh: CanonicalMesh, conf: Conformation) -> Body:
     """The skin body of one conformation."""
     plane = _relaxed_plane(mesh, conf)
-    vertices = shape.to_space(shape.warp_plane(plane, mesh.lower_side, conf), shape.relief(plane, mesh.lower_side, conf))
+    vertices = plane_to_3d.to_space(plane_to_3d.warp_plane(plane, mesh.lower_side, conf),
+                                    plane_to_3d.relief(plane, mesh.lower_side, conf))
     # Exact symmetry: the -X half is the bitwise mirror of the +X half.
     right = np.flatnonzero(mesh.points[:, 0] > 0.0)
     vertices[mesh.mirror[right]] = vertices[right] * (-1.0, 1.0, 1.0)

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import anatomy as A
-from .domain import CanonicalMesh
+from .plane_mesh import CanonicalMesh
 
 def _mirror_chain(mirror: np.ndarray, chain) -> list:
     return [int(mirror[i]) for i in chain]

@@ -5,7 +5,7 @@ runtime dependency): run it after changing the anatomy's outline, lids, lip chai
 gradings, look at the face, and commit the new ``data/half-*.npz`` files.
 """
 
-from .domain import RESOLUTIONS, write_half
+from .plane_mesh import RESOLUTIONS, write_half
 
 
 def main() -> None:

@@ -9,7 +9,7 @@ from ..errors import SolverError
 from .assembly import DOF_NAMES, DOFS_PER_NODE, assemble, dof_label, id_array
 from .element import DEFAULT_DRILLING, element_stiffness_batch, local_frames
 from .factorization import Factorization, NotPositiveDefinite, raise_if_singular
-from .supports import check_rigid_modes, check_stiffened
+from .mechanisms import check_rigid_modes, check_stiffened
 from .threads import single_threaded_blas
 
 
