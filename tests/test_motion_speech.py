@@ -153,7 +153,7 @@ def test_weights_of_a_minute_of_speech_cost_under_half_a_second(solved):
 
 def test_the_weights_blend_the_library_and_sum_to_one(solved):
     motion = prepared(solved, SENTENCES["hello world"]).motion
-    library = motion.weights[:, : motion.names.index("closure.0")]
+    library = motion.weights[:, : motion.names.index("lip.y.upper.0")]
     np.testing.assert_allclose(library.sum(axis=1), 1.0, rtol=0, atol=1e-12)
     assert (library >= -1e-12).all()
 
@@ -166,3 +166,14 @@ def test_a_bad_parameter_file_names_the_file_and_key(tmp_path):
         load_parameters(path)
     assert str(error.value) == (f"{path}: classes.aa.magnitude: must be a positive number, "
                                 "got -1")
+
+
+def test_the_upper_lip_never_passes_below_the_lower(solved):
+    # oh's own pose crosses at the corners (its upper inner lip ~0.9 mm below the lower).
+    text = "_(0.3) L OW1 | HH OW1(0.5) _(0.3)"
+    linear = Evaluation(prepared(solved, text, 30, "linear"))
+    speech = Evaluation(prepared(solved, text, 30, "speech"))
+    seconds = np.arange(0.0, 1.5, 0.001)
+    crossed = linear.probe.gaps(linear.motion.weights_at(seconds)).min()
+    assert crossed < -0.05
+    assert speech.probe.gaps(speech.motion.weights_at(seconds)).min() >= -0.005 - 1e-12

@@ -1,14 +1,15 @@
 """Lip constraints as extra pose columns, solved by the FE model itself.
 
 The inner lip edges (``lip.upper_inner`` and ``lip.lower_inner``) pair up node by node,
-upper k above lower k; the pair's *gap* is y(upper k) − y(lower k), a linear functional of
-the pose. The closure basis has one column per pair: the skin's minimum-strain-energy
-response (the viseme solver's ``min-energy``, supports fixed) to opening that pair's gap by
-1 cm about its midpoint — upper node +0.5 cm, lower node −0.5 cm in y — while every other
-inner-lip node, and the pair's x and z, stay put. So the columns' gaps are the identity:
-adding λ_k of column k changes pair k's gap by exactly λ_k and no other pair's, and the rest
-of the face follows as the FE model says (design note: shared/MOTION.md, "Constraints as
-extra columns"). Solved once per face and cached like the viseme library.
+upper k above lower k; a pair's *gap* is y(upper k) − y(lower k). The lip basis has a
+column per inner-lip node and direction it controls — the y of every paired node (upper 0,
+lower 0, upper 1, ...) and the z of every lower node: the skin's minimum-strain-energy
+response (the viseme solver's ``min-energy``, supports fixed) to moving that one DOF by
+1 cm while every other inner-lip DOF (x, y and z of every paired node) stays put. So the
+columns act on the controlled DOFs as the identity: adding λ of a column moves its DOF by
+exactly λ and no other controlled DOF, and the rest of the face follows as the FE model
+says (design note: shared/MOTION.md, "Constraints as extra columns"). Solved once per face
+and cached like the viseme library.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from .basis import PoseBasis
 
 UPPER_CHAIN, LOWER_CHAIN = "lip.upper_inner", "lip.lower_inner"
 #: Bump when the meaning of the cached closure columns changes.
-_BASIS_VERSION = "closure-basis-1"
+_BASIS_VERSION = "lip-basis-1"
 
 
 def inner_lip_pairs(skin) -> np.ndarray:
@@ -53,24 +54,28 @@ def _basis_key(face) -> str:
     return hasher.hexdigest()
 
 
-def closure_basis(face) -> tuple:
-    """``(pairs, columns)``: (P, 2) inner-lip pairs and (P, N, 3) closure columns, cm per
-    cm of gap, over all deformable nodes (zero on the tongue)."""
+def lip_basis(face) -> tuple:
+    """``(pairs, names, columns)``: (P, 2) inner-lip pairs, the 3P column names
+    (``lip.y.upper.k``, ``lip.y.lower.k``, then ``lip.z.lower.k``) and (3P, N, 3) columns,
+    cm per cm, over all deformable nodes (zero on the tongue)."""
     from ..viseme import cache
 
     pairs = inner_lip_pairs(face.skin)
+    count = len(pairs)
+    names = tuple(f"lip.y.{side}.{k}" for k in range(count) for side in ("upper", "lower"))
+    names += tuple(f"lip.z.lower.{k}" for k in range(count))
     key = _basis_key(face)
     stored = cache.load(key)
     if (stored is not None and "columns" in stored
-            and stored["columns"].shape == (len(pairs), face.node_count, 3)
+            and stored["columns"].shape == (3 * count, face.node_count, 3)
             and np.isfinite(stored["columns"]).all()):
-        return pairs, stored["columns"]
-    columns = _solve_closure_columns(face, pairs)
+        return pairs, names, stored["columns"]
+    columns = _solve_lip_columns(face, pairs)
     cache.store(key, {"columns": columns})
-    return pairs, columns
+    return pairs, names, columns
 
 
-def _solve_closure_columns(face, pairs: np.ndarray) -> np.ndarray:
+def _solve_lip_columns(face, pairs: np.ndarray) -> np.ndarray:
     from ..fe import ShellModel
 
     skin = face.skin
@@ -78,32 +83,46 @@ def _solve_closure_columns(face, pairs: np.ndarray) -> np.ndarray:
     inner = pairs.reshape(-1)  # upper 0, lower 0, upper 1, ...
     nodes = np.repeat(inner, 3)
     dofs = np.tile(np.arange(3), len(inner))
+    # The controlled DOF of each column, as an index into (nodes, dofs): y of every paired
+    # node in order, then z of every lower node.
+    controlled = [3 * i + 1 for i in range(len(inner))]
+    controlled += [3 * (2 * k + 1) + 2 for k in range(len(pairs))]
     sets = []
-    for k in range(len(pairs)):
+    for index in controlled:
         values = np.zeros(len(nodes))
-        values[6 * k + 1] = 0.5     # upper k, y
-        values[6 * k + 4] = -0.5    # lower k, y
+        values[index] = 1.0
         sets.append((nodes, dofs, values))
     results = model.control_many(sets, skin.fixed, method="min-energy")
-    columns = np.zeros((len(pairs), face.node_count, 3))
+    columns = np.zeros((len(controlled), face.node_count, 3))
     for k, result in enumerate(results):
         columns[k, :skin.node_count] = np.asarray(result.displacement)[:, :3]
     return columns
 
 
-class LipGaps:
-    """The inner-lip gaps of poses given as library weights, as linear functionals.
+class LipCoordinates:
+    """The controlled inner-lip coordinates of poses given as library weights, as linear
+    functionals: y of the upper nodes (P,), y of the lower nodes (P,), z of the lower nodes
+    (P,), cm.
 
-    ``pairs`` (P, 2) skin nodes; ``rest`` (P,) the rest pose's gaps, cm; ``per_column``
-    (P, J) each library column's change of every gap, cm per unit weight.
+    ``rest`` maps each of ``upper_y``, ``lower_y``, ``lower_z`` to its (P,) rest values;
+    ``per_column`` to its (P, J) change per unit weight of each library column.
     """
 
     def __init__(self, pairs: np.ndarray, basis: PoseBasis):
         upper, lower = pairs[:, 0], pairs[:, 1]
+        picks = {"upper_y": (upper, 1), "lower_y": (lower, 1), "lower_z": (lower, 2)}
         self.pairs = pairs
-        self.rest = basis.rest[upper, 1] - basis.rest[lower, 1]
-        self.per_column = (basis.columns[:, upper, 1] - basis.columns[:, lower, 1]).T
+        self.rest = {name: basis.rest[nodes, axis] for name, (nodes, axis) in picks.items()}
+        self.per_column = {name: basis.columns[:, nodes, axis].T
+                           for name, (nodes, axis) in picks.items()}
 
-    def gaps(self, weights: np.ndarray) -> np.ndarray:
-        """(F, P) gaps, cm, of (F, J) library weights."""
-        return self.rest[None, :] + np.asarray(weights) @ self.per_column.T
+    def of(self, weights: np.ndarray) -> dict:
+        """(F, P) ``upper_y``, ``lower_y``, ``lower_z`` of (F, J) library weights."""
+        weights = np.asarray(weights)
+        return {name: self.rest[name][None, :] + weights @ self.per_column[name].T
+                for name in self.rest}
+
+    @property
+    def rest_gap(self) -> np.ndarray:
+        """(P,) the rest pose's gaps, cm."""
+        return self.rest["upper_y"] - self.rest["lower_y"]

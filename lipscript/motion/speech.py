@@ -7,13 +7,15 @@ plateau that grows inside the phone and smooth bumps of finite reach outside it;
 formulas and every number are in ``visemes/coarticulation.yaml``), and a frame's library
 weights are the dominance-weighted mean of the phones' weight vectors. On top of the blend:
 
-- labiodental contact: over an f/v interval the pose is the class's own (ramped in and out);
-- bilabial closure: over a closure interval the inner lips meet, by the FE response of the
-  face to closing each upper/lower inner-lip pair (:mod:`.constraints`), ramped in and out;
+- labiodental contact: over an f/v interval the lower inner lip goes where the class's own
+  pose puts it, under the upper incisors (ramped in and out);
+- bilabial closure: over a closure interval each upper/lower inner-lip pair meets at its
+  rest gap, about the midpoint of where the blend puts it (ramped in and out);
 - no crossing: no pair's gap falls below ``min_gap``.
 
-The corrections are weights on the closure columns appended to the library basis, so the
-result is still pose = rest + Σ w_j D_j over fixed columns.
+Each correction moves a few inner-lip coordinates; the rest of the face follows by the FE
+model's response (the lip columns of :mod:`.constraints`, appended to the library basis),
+so the result is still pose = rest + Σ w_j D_j over fixed columns.
 """
 
 from __future__ import annotations
@@ -25,10 +27,13 @@ import numpy as np
 
 from ..errors import VisemeError
 from .basis import PoseBasis, pose_name
-from .constraints import LipGaps, closure_basis
+from .constraints import LipCoordinates, lip_basis
 from .curves import exact_time
 
 PARAMETERS_FILE = "coarticulation.yaml"
+#: Width, cm, of the rounded corner of the no-crossing correction, so that it starts and
+#: stops without a velocity jump: the lips may cross by at most this much (0.05 mm).
+CROSSING_SMOOTHING = 0.005
 #: Frames evaluated at once (bounds memory to chunk × phones floats).
 TIME_CHUNK = 4096
 
@@ -177,6 +182,13 @@ def phones_of(timeline, keyframe_weights: np.ndarray, parameters: SpeechParamete
                   np.asarray(keyframe_weights, dtype=float), closure, contact, columns)
 
 
+def smooth_excess(x: np.ndarray, width: float) -> np.ndarray:
+    """A C¹ max(x, 0) that is exactly 0 for x ≤ 0: x² / (4 width) up to 2 width, then
+    x − width. So ``gap + smooth_excess(min_gap − gap)`` never falls more than ``width``
+    below min_gap, and a pose that keeps min_gap is left untouched."""
+    return np.where(x >= 2 * width, x - width, np.where(x <= 0, 0.0, x * x / (4 * width)))
+
+
 def _bump(distance: np.ndarray, reach: np.ndarray) -> np.ndarray:
     """(1 − (d / reach)²)² for 0 ≤ d < reach, else 0: 1 with zero slope at d = 0."""
     u = np.clip(distance / reach, 0.0, 1.0)
@@ -248,11 +260,10 @@ class SpeechCurves:
         check_classes(parameters, library_basis)
         self.parameters = parameters
         self.phones = phones_of(timeline, keyframe_weights, parameters, library_basis)
-        gaps, columns = closure_basis(face)
-        names = tuple(f"closure.{k}" for k in range(len(columns)))
+        pairs, names, columns = lip_basis(face)
         self.basis = library_basis.extended(names, columns)
         self.library_columns = library_basis.column_count
-        self.gaps = LipGaps(gaps, library_basis)
+        self.lips = LipCoordinates(pairs, library_basis)
         self.closure_intervals = covering_frames(self.phones.start[self.phones.closure],
                                                  self.phones.end[self.phones.closure],
                                                  timeline.frame_rate)
@@ -282,20 +293,34 @@ class SpeechCurves:
             total[empty] = 1.0
         library = (dominance @ phones.weights) / total[:, None]
 
+        lips = self.lips.of(library)  # (F, P) each: upper_y, lower_y, lower_z, cm
+        count = len(seconds)
+        upper_y = np.zeros((count, lips["upper_y"].shape[1]))
+        lower_y = np.zeros_like(upper_y)
+        lower_z = np.zeros_like(upper_y)
         if phones.contact.any():
+            # The lower lip goes where the nearest contact phone's own pose puts it (under
+            # the upper incisors); the rest of the face keeps the blend.
             contact = activation(seconds, *self.contact_intervals, parameters.contact_ramps)
-            # The contact pose of the nearest contact phone.
             which = np.flatnonzero(phones.contact)
             centres = 0.5 * (phones.start[which] + phones.end[which])
             nearest = which[np.abs(seconds[:, None] - centres[None, :]).argmin(axis=1)]
-            target = np.zeros_like(library)
-            target[np.arange(len(seconds)), phones.contact_columns[nearest]] = 1.0
-            library = (1.0 - contact[:, None]) * library + contact[:, None] * target
-
-        gap = self.gaps.gaps(library)  # (F, P) cm
-        correction = np.zeros_like(gap)
+            target = self.lips.of(np.eye(self.library_columns)[phones.contact_columns[nearest]])
+            lower_y += contact[:, None] * (target["lower_y"] - lips["lower_y"])
+            lower_z += contact[:, None] * (target["lower_z"] - lips["lower_z"])
+        gap = lips["upper_y"] - (lips["lower_y"] + lower_y)
         if phones.closure.any():
+            # The lips meet at the rest gap, each pair about the midpoint of where the blend
+            # puts it.
             closure = activation(seconds, *self.closure_intervals, parameters.closure_ramps)
-            correction = closure[:, None] * (self.gaps.rest - gap)
-        crossing = np.maximum(parameters.min_gap - (gap + correction), 0.0)
-        return np.concatenate([library, correction + crossing], axis=1)
+            closing = closure[:, None] * (self.lips.rest_gap[None, :] - gap)
+            upper_y += 0.5 * closing
+            lower_y -= 0.5 * closing
+            gap = gap + closing
+        # No crossing: a pair closer than min_gap is parted about its midpoint.
+        parting = smooth_excess(parameters.min_gap - gap, CROSSING_SMOOTHING)
+        upper_y += 0.5 * parting
+        lower_y -= 0.5 * parting
+        y = np.empty((count, 2 * upper_y.shape[1]))
+        y[:, 0::2], y[:, 1::2] = upper_y, lower_y
+        return np.concatenate([library, y, lower_z], axis=1)

@@ -1,0 +1,164 @@
+"""How speech-like the motion is: the goals of docs/motion.md measured on sentences at 24, 25
+and 30 fps, under `@interp linear` (eq. 24, the baseline) and `@interp speech`; and what
+computing the weights of a minute of speech costs, against the linear model's cost in the
+same run.
+
+    python benchmarks/motion.py [--strips DIR]
+
+With --strips, also writes mouth close-up frame strips (linear row above speech row) of
+the sentences as PNGs into DIR (the pictures in docs/motion.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+import lipscript
+from lipscript.compiler import Prepared, plan, render, resolve_face, solve
+from lipscript.motion import pose
+from lipscript.motion.evaluation import Evaluation, rounding_lead, width_at_middle
+
+SENTENCES = {
+    "mama papa": "_(0.3) M AA1 M AH0 | P AA1 P AH0 _(0.3)",
+    "hello world": "_(0.3) HH AH0 L OW1 | W ER1 L D _(0.3)",
+    "five brave men moved off": "_(0.3) F AY1 V | B R EY1 V | M EH1 N | M UW1 V D | AO1 F _(0.3)",
+    "fast bilabials": ("@default 0.06\n_(0.3) b.start(0.04) b.end(0.03) aa m.start(0.04) "
+                       "m.end(0.03) aa p.start(0.04) p.end(0.03) ih f ih v aa _(0.3)"),
+}
+RATES = (24, 25, 30)
+MODELS = ("linear", "speech")
+
+
+def prepared(face, library, text, fps, model):
+    script = lipscript.parse(f"@fps {fps}\n{text}\n", filename="<benchmark>")
+    timeline = plan(script)
+    return Prepared(script, timeline, face, library, pose(timeline, library, model))
+
+
+def _worst(values, pick):
+    values = list(values)
+    return pick(values) if values else float("nan")
+
+
+def sentence_rows(face, library):
+    rows = []
+    for name, text in SENTENCES.items():
+        for fps in RATES:
+            for model in MODELS:
+                e = Evaluation(prepared(face, library, text, fps, model))
+                closures, contacts, vowels = e.closures(), e.contacts(), e.open_vowels()
+                smooth = e.smoothness()
+                rows.append({
+                    "sentence": name, "fps": fps, "model": model,
+                    "closure_frame_cm": _worst((c.values["frame_opening"] for c in closures), max),
+                    "closed_share": _worst((c.values["closed_share"] for c in closures), min),
+                    "contact_cm": _worst((c.values["frame_distance"] for c in contacts), max),
+                    "open_vowel_share": _worst((c.values["frame_share"] for c in vowels), min),
+                    "peak_speed": smooth["peak_speed"],
+                    "velocity_jump": smooth["velocity_step"],
+                    "motion_ratio": smooth["motion_ratio"],
+                })
+    return rows
+
+
+def print_sentences(rows):
+    header = ("sentence", "fps", "model", "closed cm", "closed %", "f/v cm", "open %",
+              "peak cm/s", "v-jump", "peak/median")
+    print(" | ".join(header))
+    print(" | ".join("---" for _ in header))
+    for r in rows:
+        cells = (r["sentence"], str(r["fps"]), r["model"], f"{r['closure_frame_cm']:.3f}",
+                 f"{100 * r['closed_share']:.0f}", f"{r['contact_cm']:.3f}",
+                 f"{100 * r['open_vowel_share']:.0f}", f"{r['peak_speed']:.1f}",
+                 f"{r['velocity_jump']:.2f}", f"{r['motion_ratio']:.1f}")
+        print(" | ".join(cells))
+
+
+def print_coarticulation(face, library):
+    print("\nmodel | tea-two width cm | see-sue width cm | stew rounding lead s | "
+          "long-vowel hold deviation %")
+    print("--- | --- | --- | --- | ---")
+    for model in MODELS:
+        widths = {(c, v): width_at_middle(prepared(face, library, f"_(0.3) {c} {v} _(0.3)", 30,
+                                                   model), 1)
+                  for c in ("T", "S") for v in ("IY1", "UW1")}
+        lead = rounding_lead(prepared(face, library, "_(0.3) S T UW1 _(0.3)", 30, model), 3)
+        holds = Evaluation(prepared(face, library, "_(0.3) M UW1(0.5) AA1(0.5) M _(0.3)", 30,
+                                    model)).holds()
+        deviation = max(h.values["deviation"] for h in holds)
+        print(f"{model} | {widths['T', 'IY1'] - widths['T', 'UW1']:.2f} | "
+              f"{widths['S', 'IY1'] - widths['S', 'UW1']:.2f} | {lead:.3f} | "
+              f"{100 * deviation:.1f}")
+
+
+def print_cost(face, library, repeat=3):
+    words = " | ".join(["HH AH0 L OW1", "W ER1 L D", "M AA1 M AH0", "F AY1 V"] * 32)
+    script = lipscript.parse(f"@fps 30\n_(0.2) {words} _(0.2)\n", filename="<minute>")
+    timeline = plan(script)
+    seconds = {}
+    for model in MODELS:
+        best = float("inf")
+        for _ in range(repeat):
+            start = time.perf_counter()
+            pose(timeline, library, model)
+            best = min(best, time.perf_counter() - start)
+        seconds[model] = best
+    print(f"\nweights of {float(timeline.duration):.1f} s of speech at 30 fps "
+          f"({timeline.frame_count} frames): linear {seconds['linear']:.3f} s, "
+          f"speech {seconds['speech']:.3f} s, ratio speech/linear "
+          f"{seconds['speech'] / seconds['linear']:.2f}; goal speech < 0.5 s: "
+          f"{'met' if seconds['speech'] < 0.5 else 'NOT met'}")
+
+
+def write_strips(face, library, folder: Path, fps=20, size=(480, 360)):
+    """A mouth close-up per frame, linear above speech, 12 frames a row."""
+    from PIL import Image, ImageDraw
+
+    from lipscript.render import Renderer
+
+    folder.mkdir(parents=True, exist_ok=True)
+    crop = (170, 190, 310, 280)  # the mouth at 480x360, front view
+    cell_w, cell_h, per_row = crop[2] - crop[0], crop[3] - crop[1], 12
+    with Renderer(face, size=size, view="front") as renderer:
+        for name, text in SENTENCES.items():
+            if name == "fast bilabials":
+                continue
+            rows = []
+            for model in MODELS:
+                p = prepared(face, library, text, fps, model)
+                rows.append((model, p, list(render(p.motion, renderer))))
+            count = len(rows[0][2])
+            lines = (count + per_row - 1) // per_row
+            sheet = Image.new("RGB", (cell_w * per_row, cell_h * 2 * lines), "white")
+            for r, (model, p, frames) in enumerate(rows):
+                for i, frame in enumerate(frames):
+                    cell = Image.fromarray(frame).crop(crop)
+                    t = float(p.motion.times[i])
+                    token = [k.token for k in p.timeline.keyframes if float(k.time) <= t + 1e-9][-1]
+                    ImageDraw.Draw(cell).text((3, 2), f"{model[0]} {t:.2f} {token}", fill="white")
+                    sheet.paste(cell, ((i % per_row) * cell_w, ((i // per_row) * 2 + r) * cell_h))
+            path = folder / f"motion-{name.replace(' ', '-')}.png"
+            sheet.save(path)
+            print(f"wrote {path}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--strips", metavar="DIR", type=Path, help="write frame strips here")
+    args = parser.parse_args(argv)
+    face = resolve_face()
+    library = solve(face)
+    print_sentences(sentence_rows(face, library))
+    print_coarticulation(face, library)
+    print_cost(face, library)
+    if args.strips:
+        write_strips(face, library, args.strips)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
