@@ -30,7 +30,7 @@ classes:
   sil: {magnitude: 1.0, anticipation: 0.10, carryover: 0.12}
   PP: {magnitude: 1.0, anticipation: 0.10, carryover: 0.08}
   PP.end: {magnitude: 0.6, anticipation: 0.06, carryover: 0.08}
-  FF: {magnitude: 1.0, anticipation: 0.10, carryover: 0.08}
+  FF: {magnitude: 1.0, anticipation: 0.10, carryover: 0.12}
   TH: {magnitude: 0.5}
   DD: {magnitude: 0.3}
   kk: {magnitude: 0.25}
@@ -59,5 +59,5 @@ classes:
 #   lip never passes below the lower one).
 constraints:
   closure: {classes: [PP, PP.start], ramp_in: 0.08, ramp_out: 0.05}
-  contact: {classes: [FF], ramp_in: 0.15, ramp_out: 0.15}
+  contact: {classes: [FF], ramp_in: 0.15, ramp_out: 0.11}
   crossing: {min_gap: 0.0}
