@@ -113,14 +113,14 @@ def test_a_hold_is_drawn_once(tmp_path):
     assert renderer.calls == 3  # l, a, and the rest pose held across two frame chunks
     expected = motion.positions()
     assert all(np.array_equal(f, e) for f, e in zip(frames, expected))
-    # Under the speech model a's carry-over (0.1 s) ends at 0.3 s; from then on every frame
-    # is exactly the rest pose, drawn once: frames at 0, 0.1, 0.2 s and the rest.
+    # Under the speech model a's carry-over (0.1 s) ends at 0.3 s; from the next frame on
+    # every frame is exactly the rest pose, drawn once.
     speech = prepare(script, interpolation="speech").motion
     renderer = CountingRenderer()
     frames = list(render(speech, renderer))
     rest = speech.basis.one_hot("sil")
-    assert (speech.weights[3:] == rest).all() and not (speech.weights[2] == rest).all()
-    assert renderer.calls == 4
+    assert (speech.weights[4:] == rest).all() and not (speech.weights[2] == rest).all()
+    assert renderer.calls == 5
 
 
 def test_png_frames_at_keyframes_equal_the_keyframe_images(tmp_path):

@@ -135,20 +135,21 @@ class StampRenderer:
 
 
 def test_a_script_from_text_compiles_into_a_memory_sink_with_an_injected_renderer():
-    script = lipscript.parse("@default 0.1\nl a p.start p.end _(0.2)\n", filename="<memory>")
+    script = lipscript.parse("@interp linear\n@default 0.1\nl a p.start p.end _(0.2)\n",
+                             filename="<memory>")
     timeline = plan(script)
     renderer = StampRenderer()
     sink = MemorySink(timeline.frame_rate, StampRenderer.size)
     result = compile_script(script, sink=sink, renderer=renderer, quiet=True)
     # Keyframes at 0, 0.1, 0.2, 0.3 and 0.4 s, then the rest pose held 0.2 s: 0.6 s at
-    # 10 fps, 7 frames.
-    assert (result.frame_count, result.frame_rate, result.output) == (7, Fraction(10), None)
-    assert len(sink.frames) == 7
-    # The last three frames are the held rest pose: drawn once, the image reused.
-    assert [int(f[0, 0, 0]) for f in sink.frames] == [1, 2, 3, 4, 5, 5, 5]
+    # 10 fps, 6 frames (0 ... 0.5 s; the hold's end instant is no frame).
+    assert (result.frame_count, result.frame_rate, result.output) == (6, Fraction(10), None)
+    assert len(sink.frames) == 6
+    # The last two frames are the held rest pose: drawn once, the image reused.
+    assert [int(f[0, 0, 0]) for f in sink.frames] == [1, 2, 3, 4, 5, 5]
     assert len(renderer.poses) == 5
     face = resolve_face(None, script)
-    motion = pose(timeline, solve(face))
+    motion = pose(timeline, solve(face), "linear")
     expected = motion.positions()
     for drawn, index in zip(renderer.poses, range(5)):
         assert np.array_equal(drawn, expected[index])
