@@ -104,11 +104,13 @@ def interpolation_of(script, interpolation=None) -> str:
 
 def pose(timeline: Timeline, solved, interpolation: str | None = None):
     """The :class:`~lipscript.motion.Motion` of ``timeline`` (weight curves sampled at its
-    frames) on a solved library."""
+    frames) on a solved library, under ``interpolation``, else the script's ``@interp``
+    (recorded in the timeline), else the default model."""
     from .motion import pose as pose_motion
     from .options import DEFAULT_INTERPOLATION
 
-    return pose_motion(timeline, solved, interpolation or DEFAULT_INTERPOLATION)
+    chosen = interpolation or timeline.interpolation or DEFAULT_INTERPOLATION
+    return pose_motion(timeline, solved, chosen)
 
 
 def render(motion, renderer):

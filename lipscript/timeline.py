@@ -77,8 +77,9 @@ class Timeline:
     ``frame_period`` the exact GCD period in seconds (None when sampled at a fixed rate);
     ``frame_rate`` frames per second, exactly; ``fps`` the same as a float; ``frame_count``
     the number of output frames; ``duration`` the time of the last keyframe plus the hold;
-    ``hold`` the final hold (0 without one). See the module docstring for which instants
-    are frames and how long a video of them plays (:attr:`video_duration`).
+    ``hold`` the final hold (0 without one); ``interpolation`` the script's ``@interp``
+    (None without one: the motion model's default applies). See the module docstring for
+    which instants are frames and how long a video of them plays (:attr:`video_duration`).
     """
 
     keyframes: tuple[Keyframe, ...]
@@ -88,6 +89,7 @@ class Timeline:
     frame_count: int
     duration: Fraction
     hold: Fraction
+    interpolation: str | None = None
 
     def frame_times(self) -> list[Fraction]:
         """The exact time (s) of every output frame, in order."""
@@ -240,7 +242,8 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
         )
         for stage, time, span, extra in zip(stages, times, spans, inserted)
     )
-    return Timeline(keyframes, period, frame_rate, float(frame_rate), frame_count, total, hold)
+    return Timeline(keyframes, period, frame_rate, float(frame_rate), frame_count, total, hold,
+                    script.directives.interp)
 
 
 def with_stage_errors(error: ScriptError, table: PhonemeTable | None = None) -> ScriptError:

@@ -149,7 +149,7 @@ def test_a_script_from_text_compiles_into_a_memory_sink_with_an_injected_rendere
     assert [int(f[0, 0, 0]) for f in sink.frames] == [1, 2, 3, 4, 5, 5]
     assert len(renderer.poses) == 5
     face = resolve_face(None, script)
-    motion = pose(timeline, solve(face), "linear")
+    motion = pose(timeline, solve(face))  # the script says @interp linear
     expected = motion.positions()
     for drawn, index in zip(renderer.poses, range(5)):
         assert np.array_equal(drawn, expected[index])
