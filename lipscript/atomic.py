@@ -26,6 +26,37 @@ from .errors import LipscriptError
 #: What every temporary name ends in (before the suffix).
 PARTIAL = ".partial"
 
+_uninterrupted_depth = 0
+_pending_interrupt: BaseException | None = None
+
+
+@contextlib.contextmanager
+def uninterrupted():
+    """A block that a signal's exception (see :func:`interrupt`) does not cut in half: it is
+    raised when the block ends. For steps whose half-done state cannot be undone, such as
+    starting ffmpeg (a child process, interrupted while it is being spawned, would outlive
+    the clean-up and write the output file after it)."""
+    global _uninterrupted_depth, _pending_interrupt
+    _uninterrupted_depth += 1
+    try:
+        yield
+    finally:
+        _uninterrupted_depth -= 1
+        if _uninterrupted_depth == 0 and _pending_interrupt is not None:
+            pending, _pending_interrupt = _pending_interrupt, None
+            raise pending
+
+
+def interrupt(exception: BaseException) -> None:
+    """Raise ``exception`` (KeyboardInterrupt, the command line's termination) now, or at
+    the end of the current :func:`uninterrupted` block. Called by signal handlers."""
+    global _pending_interrupt
+    if _uninterrupted_depth:
+        if _pending_interrupt is None:
+            _pending_interrupt = exception
+        return
+    raise exception
+
 
 def current_umask() -> int:
     """The process's file-creation mask."""
@@ -67,12 +98,12 @@ def atomic_path(target, suffix: str = "", error=LipscriptError):
                                              suffix=f"{PARTIAL}{suffix}", dir=directory)
     except OSError as failure:
         raise write_error(target, failure, error) from None
-    os.close(handle)
-    temporary = Path(temporary)
-    try:
+    try:  # from the moment the file exists: a signal here must not leak it either
+        os.close(handle)
+        temporary = Path(temporary)
         yield temporary
     except BaseException:
-        temporary.unlink(missing_ok=True)
+        Path(temporary).unlink(missing_ok=True)
         raise
     try:
         os.chmod(temporary, 0o666 & ~current_umask())
@@ -103,11 +134,11 @@ def atomic_folder(target, error=LipscriptError):
     target = Path(target)
     directory = _folder_of(target, error)
     try:
-        temporary = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=PARTIAL,
-                                          dir=directory))
+        temporary = tempfile.mkdtemp(prefix=f".{target.name}.", suffix=PARTIAL, dir=directory)
     except OSError as failure:
         raise write_error(target, failure, error) from None
     try:
+        temporary = Path(temporary)
         yield temporary
     except BaseException:
         shutil.rmtree(temporary, ignore_errors=True)

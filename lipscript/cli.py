@@ -9,6 +9,7 @@ of the output went away (``lipc visemes --json | head -1``).
 
 from __future__ import annotations
 
+import _thread
 import argparse
 import os
 import signal
@@ -207,7 +208,8 @@ def _cmd_check(args) -> int:
 def _cmd_plan(args) -> int:
     from .commands import plan_command
 
-    return plan_command(args.file, as_json=args.json, fps=args.fps, out=sys.stdout)
+    return plan_command(args.file, as_json=args.json, fps=args.fps, out=sys.stdout,
+                        err=sys.stderr)
 
 
 # -- rendering, golden frames, environment (issue 5) ------------------------------------
@@ -323,19 +325,47 @@ _TERMINATING = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP")
 
 
 def _terminate(signum, frame):
-    raise Terminated(signum)
+    from .atomic import interrupt
+
+    interrupt(Terminated(signum))
+
+
+def _keyboard_interrupt(signum, frame):
+    from .atomic import interrupt
+
+    interrupt(KeyboardInterrupt())
+
+
+def _redeliver(unraisable) -> None:
+    """``sys.unraisablehook`` while ``lipc`` runs: a signal's exception raised where Python
+    can only ignore it (a fork handler inside ``subprocess.Popen``, a finaliser) is sent
+    again, so that it lands where it stops the command; anything else is reported as usual."""
+    value = unraisable.exc_value
+    if isinstance(value, (Terminated, KeyboardInterrupt)):
+        signum = value.signum if isinstance(value, Terminated) else signal.SIGINT
+        # Later and from another thread: raised here, it would be ignored again.
+        threading.Timer(0.05, _thread.interrupt_main, (signum,)).start()
+    else:
+        sys.__unraisablehook__(unraisable)
 
 
 def _install_signal_handlers() -> dict:
-    """Route SIGTERM and SIGHUP to :class:`Terminated`; returns the previous handlers."""
+    """Route SIGTERM and SIGHUP to :class:`Terminated` and Ctrl-C to KeyboardInterrupt,
+    both through :func:`lipscript.atomic.interrupt` (which holds them back while ffmpeg
+    starts); returns the previous handlers."""
     if threading.current_thread() is not threading.main_thread():
         return {}
     previous = {}
-    for signum in _TERMINATING:
+    handlers = {signum: _terminate for signum in _TERMINATING}
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        handlers[signal.SIGINT] = _keyboard_interrupt
+    for signum, handler in handlers.items():
         try:
-            previous[signum] = signal.signal(signum, _terminate)
+            previous[signum] = signal.signal(signum, handler)
         except (OSError, ValueError):
             pass
+    previous["unraisablehook"] = sys.unraisablehook
+    sys.unraisablehook = _redeliver
     return previous
 
 
@@ -348,6 +378,14 @@ def _quiet_stdout() -> None:
         os.close(devnull)
     except (OSError, ValueError, AttributeError):
         pass
+
+
+def _abort_open_outputs() -> None:
+    """Remove the temporary output of a sink the interruption caught outside its ``with``
+    block (the ``with`` blocks have cleaned up the rest as the exception passed)."""
+    video = sys.modules.get("lipscript.video")
+    if video is not None:
+        video.abort_open_sinks()
 
 
 def main(argv=None) -> int:
@@ -376,12 +414,17 @@ def main(argv=None) -> int:
         _quiet_stdout()
         return 128 + 13  # as a shell reports a process ended by SIGPIPE
     except KeyboardInterrupt:
+        _abort_open_outputs()
         print("lipc: interrupted", file=sys.stderr)
         return 130
     except Terminated as stop:
+        _abort_open_outputs()
         print("lipc: terminated", file=sys.stderr)
         return 128 + stop.signum
     finally:
+        hook = previous.pop("unraisablehook", None)
+        if hook is not None:
+            sys.unraisablehook = hook
         for signum, handler in previous.items():
             signal.signal(signum, handler)
 

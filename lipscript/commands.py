@@ -51,10 +51,14 @@ def check_files(paths: Iterable[str], out: TextIO, err: TextIO) -> int:
     return status
 
 
-def plan_command(path: str, as_json: bool, fps, out: TextIO) -> int:
-    """Print the timeline of the script at ``path`` as a table, or as JSON; raises
-    :class:`ScriptError` (the command line prints it, exit 1) if the script has errors."""
+def plan_command(path: str, as_json: bool, fps, out: TextIO, err: TextIO | None = None) -> int:
+    """Print the timeline of the script at ``path`` as a table, or as JSON (and to ``err``
+    the keyframes no frame shows); raises :class:`ScriptError` (the command line prints
+    it, exit 1) if the script has errors."""
     timeline = load_and_plan(path, fps=fps)
+    warning = unshown_warning(timeline, path)
+    if warning and err is not None:
+        print(warning, file=err)
     if as_json:
         print(json.dumps(timeline.to_json(), indent=2), file=out)
     else:

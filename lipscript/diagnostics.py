@@ -9,7 +9,11 @@ A diagnostic renders as::
 
 The first line is ``FILE:LINE:COL: error: MESSAGE`` (1-based line and column, columns count
 characters); then the source line, then a caret line with ``^`` under the first character of
-the offending text and ``~`` under the rest; then zero or more ``  hint: ...`` lines. A
+the offending text and ``~`` under the rest; then zero or more ``  hint: ...`` lines. The
+source line is shown escaped: a character that is not printable (a control character, a
+NUL; tabs are kept) appears as a ``\\x``, ``\\u`` escape, and a line longer than
+:data:`EXCERPT_WIDTH` characters is cut to an excerpt around the error (``...`` marks the
+cuts), so a binary file never sends raw bytes to the terminal. A
 problem with a whole file (missing, unreadable, empty) has no position and renders as
 ``FILE: error: MESSAGE`` followed by its hints.
 """
@@ -40,6 +44,22 @@ class Span:
         return (self.line, self.column) < (other.line, other.column)
 
 
+#: The widest source excerpt a diagnostic shows, characters.
+EXCERPT_WIDTH = 100
+
+
+def _shown(char: str) -> str:
+    """``char`` as a diagnostic shows it: itself when printable (or a tab), else escaped."""
+    if char == "\t" or char.isprintable():
+        return char
+    code = ord(char)
+    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}"
+
+
+def _escaped(text: str) -> str:
+    return "".join(_shown(c) for c in text)
+
+
 @dataclass(frozen=True)
 class Diagnostic:
     """One error in a source file, with everything needed to print it."""
@@ -58,28 +78,49 @@ class Diagnostic:
 
     def render(self) -> str:
         """The diagnostic as the command line prints it (no trailing newline)."""
+        message = _escaped(self.message)
         if self.span is None:
-            lines = [f"{self.filename}: error: {self.message}"]
+            lines = [f"{self.filename}: error: {message}"]
         else:
+            shown, caret = self._excerpt()
             lines = [
-                f"{self.filename}:{self.span.line}:{self.span.column}: error: {self.message}",
-                self.source_line,
-                self._caret_line(),
+                f"{self.filename}:{self.span.line}:{self.span.column}: error: {message}",
+                shown,
+                caret,
             ]
-        lines.extend(f"  hint: {hint}" for hint in self.hints)
+        lines.extend(f"  hint: {_escaped(hint)}" for hint in self.hints)
         return "\n".join(lines)
 
-    def _caret_line(self) -> str:
-        start = self.span.column - 1
+    def _excerpt(self) -> tuple[str, str]:
+        """The shown source line (escaped, cut to an excerpt) and its caret line."""
+        line = self.source_line
+        start = min(self.span.column - 1, len(line))
         if self.span.end_line == self.span.line:
             end = self.span.end_column - 1
         else:
-            end = len(self.source_line)
-        end = min(end, len(self.source_line))
-        width = max(1, end - start)
+            end = len(line)
+        end = max(start, min(end, len(line)))
+        pieces = [_shown(c) for c in line]
+        # Where each character starts in the shown line.
+        offsets = [0]
+        for piece in pieces:
+            offsets.append(offsets[-1] + len(piece))
+        shown = "".join(pieces)
+        first, last = offsets[start], max(offsets[end], offsets[start] + 1)
+        prefix = suffix = ""
+        if len(shown) > EXCERPT_WIDTH:
+            left = max(0, min(first - EXCERPT_WIDTH // 3, len(shown) - EXCERPT_WIDTH))
+            right = left + EXCERPT_WIDTH
+            prefix = "..." if left > 0 else ""
+            suffix = "..." if right < len(shown) else ""
+            shown = shown[left:right]
+            first, last = first - left, min(last - left, EXCERPT_WIDTH)
+            last = max(last, first + 1)
+            first, last = first + len(prefix), last + len(prefix)
+        shown = prefix + shown + suffix
         # Tabs are kept so the caret lines up however the terminal expands them.
-        indent = "".join("\t" if c == "\t" else " " for c in self.source_line[:start])
-        return indent + "^" + "~" * (width - 1)
+        indent = "".join("\t" if c == "\t" else " " for c in shown[:first])
+        return shown, indent + "^" + "~" * (last - first - 1)
 
 
 class Source:

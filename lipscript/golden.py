@@ -5,8 +5,11 @@ control image is ``<control_dir>/<name>.png``. A frame *matches* when the share 
 whose largest per-channel absolute difference exceeds ``Tolerance.channel`` is at most
 ``Tolerance.share``. A failing frame gets a diff image ``<name>.diff.png`` (beside the
 control image unless ``diff_dir`` is given) that the error names: the control in grey,
-differing pixels in red, brighter the larger the difference. A missing control image is a
-failure, never a silent pass; :func:`update` (``lipc golden update``) re-records.
+differing pixels in red, brighter the larger the difference; a frame that matches has its
+old diff image removed. A missing control image is a failure, never a silent pass; so is a
+*stale* one, a control image of a group the check covers (``<stem>.<view>``, for scripts)
+that no frame has any more (a script that lost keyframes). :func:`update` (``lipc golden
+update``) re-records, and removes the stale control images of the groups it records.
 
 The frames of a script are its keyframes, rendered by ``images_for(script_path, view,
 size)`` (default: :func:`default_keyframe_images`), named ``<stem>.<view>.<k>``.
@@ -81,16 +84,23 @@ def diff_image(control: np.ndarray, difference: np.ndarray, tolerance: Tolerance
 
 
 def check_frames(frames: Mapping[str, np.ndarray], control_dir, tolerance: Tolerance = Tolerance(),
-                 diff_dir=None) -> list:
+                 diff_dir=None, groups=()) -> list:
     """Compare ``frames`` ({name: (H, W, 3) uint8}) with ``control_dir``; raise on failure.
 
-    Returns the :class:`FrameResult` list when every frame matches; otherwise raises
-    :class:`GoldenMismatch` (whose ``.results`` holds them all) after writing diff images.
+    ``groups`` are name prefixes (``lip.front``) whose frames are all given: a control image
+    ``<group>.<anything>.png`` without a frame is stale, a failure. Returns the
+    :class:`FrameResult` list when every frame matches (their old diff images removed);
+    otherwise raises :class:`GoldenMismatch` (whose ``.results`` holds them all) after
+    writing diff images.
     """
     control_dir = Path(control_dir)
     diff_dir = control_dir if diff_dir is None else Path(diff_dir)
     results = [_check_one(name, np.asarray(image), control_dir, diff_dir, tolerance)
                for name, image in sorted(frames.items())]
+    for name, path in stale_controls(frames, control_dir, groups):
+        results.append(FrameResult(name, False, f"{name}: control image {path} has no frame any "
+                                                "more (the script has fewer keyframes); run "
+                                                "'lipc golden update' to re-record"))
     if not results:
         raise LipscriptError("golden frames: nothing to compare")
     if not all(r.ok for r in results):
@@ -110,6 +120,7 @@ def _check_one(name, image, control_dir, diff_dir, tolerance) -> FrameResult:
                                         f"{control.shape[1]}x{control.shape[0]}")
     share, largest, difference = compare_images(image, control, tolerance)
     if share <= tolerance.share:
+        (diff_dir / f"{name}.diff.png").unlink(missing_ok=True)  # from an earlier failure
         return FrameResult(name, True, f"{name}: ok", share, largest)
     diff_dir.mkdir(parents=True, exist_ok=True)
     diff_path = write_png(diff_dir / f"{name}.diff.png", diff_image(control, difference, tolerance))
@@ -122,15 +133,40 @@ def _check_one(name, image, control_dir, diff_dir, tolerance) -> FrameResult:
     )
 
 
-def update_frames(frames: Mapping[str, np.ndarray], control_dir) -> list:
-    """Record ``frames`` as the control images in ``control_dir``; returns the paths."""
+def update_frames(frames: Mapping[str, np.ndarray], control_dir, groups=()) -> list:
+    """Record ``frames`` as the control images in ``control_dir``; returns the paths. The
+    stale control images of ``groups`` (see :func:`check_frames`) are removed."""
     control_dir = Path(control_dir)
     control_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, image in sorted(frames.items()):
         paths.append(write_png(control_dir / f"{name}.png", image))
         (control_dir / f"{name}.diff.png").unlink(missing_ok=True)
+    for name, path in stale_controls(frames, control_dir, groups):
+        path.unlink(missing_ok=True)
+        (control_dir / f"{name}.diff.png").unlink(missing_ok=True)
     return paths
+
+
+def stale_controls(frames: Mapping, control_dir, groups) -> list:
+    """(name, path) of the control images in ``control_dir`` named ``<group>.<k>.png`` for
+    one of ``groups`` whose name is not among ``frames``, sorted."""
+    control_dir = Path(control_dir)
+    if not groups or not control_dir.is_dir():
+        return []
+    prefixes = tuple(f"{group}." for group in groups)
+    stale = []
+    for path in sorted(control_dir.glob("*.png")):
+        name = path.name[: -len(".png")]
+        if name.endswith(".diff") or name in frames:
+            continue
+        if name.startswith(prefixes) and "." not in name[len(_group_of(name, prefixes)):]:
+            stale.append((name, path))
+    return stale
+
+
+def _group_of(name: str, prefixes) -> str:
+    return max((p for p in prefixes if name.startswith(p)), key=len)
 
 
 # -- scripts -----------------------------------------------------------------------------
@@ -156,13 +192,21 @@ def script_frames(scripts, view="front", size=GOLDEN_SIZE,
     return frames
 
 
+def script_groups(scripts, view) -> list:
+    """The frame groups of ``scripts`` at ``view``: ``<stem>.<view>`` each."""
+    return [f"{Path(script).stem}.{view}" for script in scripts]
+
+
 def check(scripts, control_dir, tolerance: Tolerance = Tolerance(), view="front",
           size=GOLDEN_SIZE, images_for=None, diff_dir=None) -> list:
-    """:func:`check_frames` on the keyframes of ``scripts``."""
+    """:func:`check_frames` on the keyframes of ``scripts``; a control image of a keyframe
+    the script no longer has is a failure."""
     return check_frames(script_frames(scripts, view, size, images_for), control_dir, tolerance,
-                        diff_dir)
+                        diff_dir, groups=script_groups(scripts, view))
 
 
 def update(scripts, control_dir, view="front", size=GOLDEN_SIZE, images_for=None) -> list:
-    """:func:`update_frames` with the keyframes of ``scripts``."""
-    return update_frames(script_frames(scripts, view, size, images_for), control_dir)
+    """:func:`update_frames` with the keyframes of ``scripts`` (their stale control images
+    removed)."""
+    return update_frames(script_frames(scripts, view, size, images_for), control_dir,
+                         groups=script_groups(scripts, view))

@@ -35,6 +35,7 @@ import queue
 import re
 import subprocess
 import threading
+import weakref
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import cache
@@ -43,7 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import RenderError
-from .atomic import atomic_folder, atomic_path
+from .atomic import atomic_folder, atomic_path, uninterrupted
 from .images import encode_png
 from .options import QUALITY_RANGES, check_size
 
@@ -62,6 +63,9 @@ FFMPEG_INSTALL_HINT = ("reinstall imageio-ffmpeg ('pip install --force-reinstall
 
 #: Frames waiting for ffmpeg (bounded so a slow encoder applies back-pressure).
 _QUEUE_FRAMES = 4
+
+#: Sinks opened and not yet closed or aborted (see :func:`abort_open_sinks`).
+_OPEN_SINKS: "weakref.WeakSet[Sink]" = weakref.WeakSet()
 
 
 def exact_fps(fps) -> Fraction:
@@ -84,6 +88,22 @@ def exact_fps(fps) -> Fraction:
     return value
 
 
+def abort_open_sinks() -> None:
+    """Abort every sink not yet closed or aborted: the command line's last clean-up on
+    Ctrl-C, SIGTERM or SIGHUP, for a sink that was opened but not yet inside its ``with``
+    block when the signal came."""
+    for sink in list(_OPEN_SINKS):
+        try:
+            sink.abort()
+        except Exception:  # half-built: remove its temporary output at least
+            atomic = getattr(sink, "_atomic", None)
+            if atomic is not None:
+                try:
+                    atomic.__exit__(RenderError, RenderError("aborted"), None)
+                except Exception:
+                    pass
+
+
 class Sink:
     """A destination for (H, W, 3) uint8 frames of one size at one frame rate.
 
@@ -97,6 +117,7 @@ class Sink:
         self.size = check_size(size)
         self.frame_count = 0
         self._closed = False
+        _OPEN_SINKS.add(self)
 
     def write(self, frame) -> None:
         """Append one (H, W, 3) uint8 frame."""
@@ -114,6 +135,7 @@ class Sink:
 
     def close(self) -> None:
         """Finish the output and move it into place (idempotent)."""
+        _OPEN_SINKS.discard(self)
         if not self._closed:
             self._closed = True
             if self.frame_count == 0:
@@ -123,6 +145,7 @@ class Sink:
 
     def abort(self) -> None:
         """Discard everything written so far; the target is left untouched (idempotent)."""
+        _OPEN_SINKS.discard(self)
         if not self._closed:
             self._closed = True
             self._abort()
@@ -214,7 +237,6 @@ class FfmpegSink(_TemporaryFileSink):
                 f"{high} for {path.suffix}"
             )
         require_encoder(codec, path)
-        super().__init__(path, fps, size)
         import imageio_ffmpeg
 
         output_params = ["-crf", str(int(crf))]
@@ -223,22 +245,35 @@ class FfmpegSink(_TemporaryFileSink):
         else:
             output_params += ["-preset", "medium"]
         output_params += ["-f", path.suffix.lower().lstrip(".")]
-        self._generator = imageio_ffmpeg.write_frames(
-            str(self.temporary), self.size, fps=self.fps, codec=codec, quality=None,
-            pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=1,
-            ffmpeg_log_level="error", output_params=output_params,
-        )
-        try:
-            self._generator.send(None)  # starts ffmpeg
-        except BaseException as error:
-            self._atomic.__exit__(type(error), error, error.__traceback__)
-            if isinstance(error, OSError):
-                raise RenderError(f"{path}: cannot start ffmpeg: {error}") from error
-            raise
         self._queue = queue.Queue(maxsize=_QUEUE_FRAMES)
         self._error = None
-        self._thread = threading.Thread(target=self._feed, name="lipscript-ffmpeg", daemon=True)
-        self._thread.start()
+        self._thread = None
+        self._generator = None
+        self._atomic = None
+        try:
+            # A signal waits until ffmpeg is running (or has failed): a child interrupted
+            # while being spawned would outlive the clean-up and write the file after it.
+            with uninterrupted():
+                super().__init__(path, fps, size)
+                self._generator = imageio_ffmpeg.write_frames(
+                    str(self.temporary), self.size, fps=self.fps, codec=codec, quality=None,
+                    pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=1,
+                    ffmpeg_log_level="error", output_params=output_params,
+                )
+                try:
+                    self._generator.send(None)  # starts ffmpeg
+                except OSError as error:
+                    raise RenderError(f"{path}: cannot start ffmpeg: {error}") from error
+                self._thread = threading.Thread(target=self._feed, name="lipscript-ffmpeg",
+                                                daemon=True)
+                self._thread.start()
+        except BaseException as error:
+            self._closed = True
+            _OPEN_SINKS.discard(self)
+            self._stop_ffmpeg()
+            if self._atomic is not None:
+                self._atomic.__exit__(type(error), error, error.__traceback__)
+            raise
 
     def _feed(self):
         while True:
@@ -261,8 +296,9 @@ class FfmpegSink(_TemporaryFileSink):
         self._queue.put(frame)
 
     def _stop_thread(self):
-        self._queue.put(None)
-        self._thread.join()
+        if self._thread is not None:
+            self._queue.put(None)
+            self._thread.join()
 
     def _finalise_temporary(self):
         self._stop_thread()
@@ -279,6 +315,11 @@ class FfmpegSink(_TemporaryFileSink):
         except queue.Empty:
             pass
         self._stop_thread()
+        self._stop_ffmpeg()
+
+    def _stop_ffmpeg(self):
+        if self._generator is None:
+            return
         try:
             # imageio-ffmpeg kills ffmpeg (rather than waiting for it to finish encoding)
             # when anything but GeneratorExit is thrown in.
@@ -295,6 +336,8 @@ class GifSink(_TemporaryFileSink):
     """``.gif`` through Pillow (see the module docstring for timing)."""
 
     def __init__(self, path, fps, size):
+        if Fraction(100) / exact_fps(fps) > GIF_MAX_DELAY_CS:
+            raise RenderError(_gif_too_long(path, 1 / exact_fps(fps), faster=True))
         super().__init__(path, fps, size)
         self._frames = []
 
@@ -304,6 +347,17 @@ class GifSink(_TemporaryFileSink):
         self._frames.append(Image.fromarray(frame, mode="RGB").quantize(
             colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE))
 
+    def _check_runs(self, delays):
+        """Identical consecutive frames become one GIF frame (Pillow adds their delays): a
+        run may not outlast the format's largest delay."""
+        run, previous = 0, None
+        for image, delay in zip(self._frames, delays):
+            key = (image.tobytes(), bytes(image.getpalette() or ()))
+            run = run + delay if key == previous else delay
+            previous = key
+            if run > 10 * GIF_MAX_DELAY_CS:
+                raise RenderError(_gif_too_long(self.path, Fraction(run, 1000)))
+
     def frame_delays_ms(self) -> list:
         """Per-frame delays, ms, whole centiseconds whose running sum tracks i / fps."""
         ends = [round(Fraction(100 * (i + 1)) / self.fps) for i in range(self.frame_count)]
@@ -311,13 +365,25 @@ class GifSink(_TemporaryFileSink):
         return [10 * max(end - start, 1) for start, end in zip(starts, ends)]
 
     def _finalise_temporary(self):
+        delays = self.frame_delays_ms()
+        self._check_runs(delays)
         first, *rest = self._frames
         first.save(self.temporary, format="GIF", save_all=True, append_images=rest,
-                   duration=self.frame_delays_ms(), loop=0, optimize=False)
+                   duration=delays, loop=0, optimize=False)
         self._frames.clear()
 
     def _discard_temporary(self):
         self._frames.clear()
+
+
+#: The longest a GIF shows one picture: its delay field holds 65535 centiseconds.
+GIF_MAX_DELAY_CS = 65535
+
+
+def _gif_too_long(path, seconds, faster: bool = False) -> str:
+    return (f"{path}: a GIF shows one picture for at most {GIF_MAX_DELAY_CS / 100:g} s, and "
+            f"this one would show a picture for {float(seconds):g} s; use an .mp4 or .webm "
+            f"output{', or a faster --fps' if faster else ''}")
 
 
 class PngFolderSink(Sink):

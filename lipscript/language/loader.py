@@ -70,7 +70,12 @@ def _not_utf8(data: bytes, error: UnicodeDecodeError, filename: str):
     line = good.count("\n") + 1
     line_start = good.rfind("\n") + 1
     column = len(good) - line_start + 1
-    source = Source(data.decode("utf-8-sig", errors="replace"), filename)
-    span = Span(line, column, line, column + 1)
+    # The bad bytes are shown as \xNN escapes, never sent to the terminal as they are.
+    source = Source(data.decode("utf-8-sig", errors="backslashreplace"), filename)
+    span = Span(line, column, line, column + 4)
+    if b"\0" in data[:4096]:
+        hint = "this looks like a binary file, not a .lips script"
+    else:
+        hint = "save the script as UTF-8"
     return source.error(span, f"the file is not UTF-8 text (byte 0x{data[error.start]:02x} "
-                        f"at offset {error.start})", ("save the script as UTF-8",))
+                        f"at offset {error.start})", (hint,))
