@@ -114,6 +114,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=_fps_type, help="sample the timeline at a fixed frame rate")
     p.set_defaults(handler=_cmd_plan)
 
+    p = sub.add_parser("measure", help="measure the lips in every frame of a script",
+                       description="Every frame of a script as compiled: its time, the lip "
+                                   "opening, width and protrusion (cm, as lipc solve measures "
+                                   "them) and the motion's weights.")
+    p.add_argument("file", metavar="FILE", help=_FILE_HELP)
+    p.add_argument("--fps", type=_fps_type,
+                   help=f"sample at a fixed frame rate (up to {options.MAX_FPS}, for dense "
+                        "measurement)")
+    p.add_argument("--interp", choices=options.INTERPOLATIONS,
+                   help="the motion model (default: the script's @interp, else "
+                        f"{options.DEFAULT_INTERPOLATION})")
+    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+    p.add_argument("--json", action="store_true",
+                   help='print {"fps", "interpolation", "frames": [{"index", "time", '
+                        '"opening", "width", "protrusion", "weights"}]}')
+    p.set_defaults(handler=_cmd_measure)
+
     # -- rendering, golden frames, environment (issue 5) --------------------------------
     p = sub.add_parser("frame", help="render one instant of a script as a PNG")
     p.add_argument("file", metavar="FILE", help=_FILE_HELP)
@@ -213,6 +230,17 @@ def _cmd_plan(args) -> int:
 
 
 # -- rendering, golden frames, environment (issue 5) ------------------------------------
+
+
+def _cmd_measure(args) -> int:
+    import json
+
+    from .commands import format_measure
+    from .compiler import measure
+
+    report = measure(args.file, fps=args.fps, face=args.face, interpolation=args.interp)
+    print(json.dumps(report, indent=2) if args.json else format_measure(report))
+    return 0
 
 
 def _cmd_frame(args) -> int:

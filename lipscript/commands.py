@@ -152,3 +152,29 @@ def unshown_warning(timeline: Timeline, filename: str) -> str | None:
             f"{'this keyframe' if len(unshown) == 1 else 'these keyframes'}: {named}\n"
             "  hint: they fall between frames; use a higher --fps, or none (the script's "
             "exact frame period shows every keyframe)")
+
+
+def format_measure(report: dict, strongest: int = 3) -> str:
+    """``lipc measure``'s table: per frame its index, time, opening, width and protrusion
+    (cm) and the ``strongest`` viseme weights (the lip columns' corrections are in the
+    JSON); then the rate and model."""
+    header = ("#", "time", "opening", "width", "protrusion", "weights")
+    rows = [header]
+    for frame in report["frames"]:
+        weights = sorted(((w, n) for n, w in frame["weights"].items()
+                          if not n.startswith("lip.") and abs(w) >= 5e-4), reverse=True)
+        rows.append((str(frame["index"]), f"{frame['time']:.3f}", f"{frame['opening']:.3f}",
+                     f"{frame['width']:.3f}", f"{frame['protrusion']:.3f}",
+                     " ".join(f"{n}={w:.2f}" for w, n in weights[:strongest])))
+    widths = [max(len(row[c]) for row in rows) for c in range(len(header))]
+    lines = ["  ".join(cell.rjust(widths[c]) if c < 5 else cell for c, cell in enumerate(row))
+             .rstrip() for row in rows]
+    count = len(report["frames"])
+    lines.append("")
+    lines.append(f"{count_text(count, 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
+                 f"{report['interpolation']} motion; lengths in cm")
+    return "\n".join(lines)
+
+
+def _exact_rate(fps: float) -> Fraction:
+    return Fraction(fps).limit_denominator(1000)
