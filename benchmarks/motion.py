@@ -20,15 +20,10 @@ import numpy as np
 import lipscript
 from lipscript.compiler import Prepared, plan, render, resolve_face, solve
 from lipscript.motion import pose
-from lipscript.motion.evaluation import Evaluation, rounding_lead, width_at_middle
+from lipscript.motion.evaluation import (REFERENCE_SENTENCES, Evaluation, rounding_lead,
+                                         width_at_middle)
 
-SENTENCES = {
-    "mama papa": "_(0.3) M AA1 M AH0 | P AA1 P AH0 _(0.3)",
-    "hello world": "_(0.3) HH AH0 L OW1 | W ER1 L D _(0.3)",
-    "five brave men moved off": "_(0.3) F AY1 V | B R EY1 V | M EH1 N | M UW1 V D | AO1 F _(0.3)",
-    "fast bilabials": ("@default 0.06\n_(0.3) b.start(0.04) b.end(0.03) aa m.start(0.04) "
-                       "m.end(0.03) aa p.start(0.04) p.end(0.03) ih f ih v aa _(0.3)"),
-}
+SENTENCES = REFERENCE_SENTENCES
 RATES = (24, 25, 30)
 MODELS = ("linear", "speech")
 
