@@ -41,6 +41,21 @@ MAX_FPS = 1000
 #: Encoder quality (CRF) per ffmpeg output suffix: (best, worst, default).
 QUALITY_RANGES = {".mp4": (0, 51, 18), ".webm": (0, 63, 32)}
 
+#: Output formats of ``lipc batch`` (a manifest's ``format``, ``--format``) and the suffix
+#: each gives its outputs (``png``: a folder of numbered PNGs, no suffix).
+BATCH_FORMATS = {"mp4": ".mp4", "webm": ".webm", "gif": ".gif", "png": ""}
+#: The format of a batch job whose row and command line name none.
+DEFAULT_BATCH_FORMAT = "mp4"
+#: How often a batch job is run again after an unexpected error or its worker's death.
+DEFAULT_BATCH_RETRIES = 2
+#: The most retries ``--retries`` allows, and the most local workers ``--jobs`` starts.
+MAX_BATCH_RETRIES = 20
+MAX_BATCH_JOBS = 256
+#: Seconds ``lipc batch --scheduler`` waits to reach the scheduler and for a first worker.
+SCHEDULER_TIMEOUT_S = 30
+#: Seconds between rewrites of ``OUTDIR/batch.json`` while a batch runs (and at its end).
+BATCH_RECORD_INTERVAL_S = 2.0
+
 _SIZE_TEXT = re.compile(r"^\s*([0-9]+)\s*[xX]\s*([0-9]+)\s*$")
 
 
