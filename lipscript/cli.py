@@ -187,11 +187,53 @@ def build_parser() -> argparse.ArgumentParser:
                    help="picture size of a .png, e.g. 640x480")
     p.set_defaults(handler=_cmd_face)
 
+    # -- batch rendering on Dask (issue 15) ------------------------------------------------
+    p = sub.add_parser("batch", help="render many scripts on a Dask cluster (local by default)",
+                       description=_BATCH_DESCRIPTION, epilog=_BATCH_EXAMPLES,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("sources", nargs="+", metavar="MANIFEST",
+                   help="a folder of .lips scripts, a quoted glob, .lips scripts, or a .csv, "
+                        ".tsv or .jsonl manifest (its columns below)")
+    p.add_argument("-o", "--output", required=True, metavar="OUTDIR", dest="outdir",
+                   help="the folder the outputs and batch.json go to (made if missing)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--jobs", type=_batch_jobs_type, metavar="N",
+                       help="local worker processes (default: one per core)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a Dask scheduler, e.g. tcp://HOST:8786; its workers must have "
+                            "lipscript installed")
+    p.add_argument("--retries", type=_batch_retries_type, metavar="K",
+                   help=f"runs again of a job whose worker died or raised an unexpected "
+                        f"error (default {options.DEFAULT_BATCH_RETRIES})")
+    p.add_argument("--format", choices=tuple(options.BATCH_FORMATS),
+                   help=f"output format of rows that name none (default "
+                        f"{options.DEFAULT_BATCH_FORMAT}; png: a folder of numbered PNGs)")
+    p.add_argument("--view", type=_views_type, metavar="VIEW[,VIEW...]",
+                   help=f"camera view(s) of rows that name none: {', '.join(options.VIEWS)}; "
+                        "several give one output each (NAME.VIEW.mp4)")
+    p.add_argument("--size", metavar="WxH", type=_size_type,
+                   help="frame size of rows that name none, e.g. 320x240")
+    p.add_argument("--fps", type=_fps_type, help="fixed frame rate of rows that name none")
+    p.add_argument("--face", metavar="PATH", help="face mesh of rows that name none")
+    p.add_argument("--interp", choices=options.INTERPOLATIONS,
+                   help="motion model of rows that name none")
+    p.add_argument("--background", metavar="COLOR", type=_color_type,
+                   help="background colour of rows that name none, e.g. #202020")
+    p.add_argument("--quality", type=_quality_type, metavar="CRF",
+                   help="encoder CRF of mp4 and webm rows that name none")
+    p.add_argument("--force", action="store_true",
+                   help="render every job, even those whose output is up to date")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    p.set_defaults(handler=_cmd_batch)
+
     return parser
 
 
 def _check_combinations(parser: argparse.ArgumentParser, args) -> None:
     """Usage errors that depend on two arguments (argparse's message, exit 2)."""
+    if args.command == "batch":
+        _check_batch_quality(_subparser(parser, args), args)
+        return
     if getattr(args, "quality", None) is not None:
         suffix = os.path.splitext(str(args.output).rstrip("/" + os.sep))[1].lower()
         if str(args.output).endswith(("/", os.sep)):
@@ -315,6 +357,88 @@ def _cmd_visemes(args) -> int:
     table = visemes_table()
     print(json.dumps(table, indent=2) if args.json else format_visemes_table(table))
     return 0
+
+
+# -- batch rendering (issue 15) ----------------------------------------------------------
+
+_BATCH_DESCRIPTION = """\
+Render many scripts at once on Dask: a local cluster of worker processes by default, or the
+workers of a running Dask scheduler (--scheduler; lipscript must be installed on every
+worker, and the face meshes readable there; the scripts are sent, the outputs come back).
+Each worker keeps one GL context and one solved viseme library per face. A rerun skips the
+jobs whose inputs are unchanged (content hashes in OUTDIR/batch.json) and tries the failed
+ones again. Exit 1 when any job failed."""
+
+_BATCH_EXAMPLES = """\
+examples:
+  lipc batch corpus/ -o renders/                      (every corpus/*.lips, one core each)
+  lipc batch 'corpus/**/*.lips' -o renders/ --view front,side --size 320x240
+  lipc batch corpus.csv -o renders/ --jobs 2 --format webm
+  lipc batch corpus.jsonl -o renders/ --scheduler tcp://scheduler-host:8786
+
+a manifest's columns (a CSV header row; JSONL keys), all but script optional:
+  script, output, format, view, size, fps, face, interp, background, quality
+  (paths relative to the manifest's folder; the command's options fill empty cells)
+
+corpus.csv:
+  script,output,view,size,fps,format
+  hello.lips,hello-front.mp4,front,640x480,25,
+  hello.lips,hello-both,"front,side",320x240,,png
+"""
+
+
+def _bounded_int(name, low, high):
+    def convert(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} {text!r} is not a whole number") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{name} {value} must be from {low} to {high}")
+        return value
+
+    convert.__name__ = name
+    return convert
+
+
+_batch_jobs_type = _bounded_int("jobs", 1, options.MAX_BATCH_JOBS)
+_batch_retries_type = _bounded_int("retries", 0, options.MAX_BATCH_RETRIES)
+
+
+def _views_type(text):
+    from .batch.manifest import check_views
+
+    try:
+        return check_views(text)
+    except LipscriptError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def _check_batch_quality(parser, args) -> None:
+    if args.quality is None or args.format is None:
+        return
+    suffix = options.BATCH_FORMATS[args.format]
+    if suffix not in options.QUALITY_RANGES:
+        parser.error(f"argument --quality: applies only to mp4 and webm outputs, not "
+                     f"--format {args.format}")
+    try:
+        options.check_quality(args.quality, suffix)
+    except LipscriptError as error:
+        parser.error(f"argument --quality: {error}")
+
+
+def _cmd_batch(args) -> int:
+    from .batch.command import batch_command
+    from .batch.manifest import JobOptions
+
+    defaults = JobOptions(format=args.format, views=args.view or (),
+                          size=None if args.size is None else options.parse_size(args.size),
+                          fps=None if args.fps is None else str(args.fps), face=args.face,
+                          interp=args.interp, background=args.background,
+                          quality=args.quality)
+    return batch_command(args.sources, args.outdir, options=defaults,
+                         scheduler=args.scheduler, workers=args.jobs, retries=args.retries,
+                         force=args.force, quiet=args.quiet)
 
 
 # -- the face (issue 4) ------------------------------------------------------------------

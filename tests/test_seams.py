@@ -29,7 +29,7 @@ LAYERS = [
     {"motion"},
     {"render", "video"},
     {"compiler"},
-    {"golden", "doctor"},
+    {"golden", "doctor", "batch"},
     {"commands", "cli"},
 ]
 

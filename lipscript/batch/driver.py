@@ -1,0 +1,410 @@
+"""The batch driver: jobs -> a Dask cluster -> outputs in OUTDIR and ``batch.json``.
+
+Without a scheduler address it starts a :class:`distributed.LocalCluster` on 127.0.0.1:
+``workers`` processes (default: the number of cores), one thread each, no dashboard, each
+with ``LP_NUM_THREADS`` (Mesa llvmpipe's rasteriser threads) set to its share of the cores
+unless the environment sets it. With ``scheduler`` it connects to that Dask scheduler; its
+workers must have lipscript installed (checked before anything is sent).
+
+The client reads each script, hashes it (:mod:`lipscript.batch.digest`), skips the jobs
+whose outputs are up to date (:func:`lipscript.batch.record.is_current`), sends the rest
+as tasks (the script's bytes travel with the task) and writes each result into OUTDIR
+atomically as it arrives. A job that fails does not stop the others; a job whose worker
+raised an unexpected error or died is run again by Dask up to ``retries`` times (for a
+local cluster; a remote scheduler applies its own ``allowed-failures`` to worker deaths).
+Ctrl-C (or SIGTERM) cancels what is pending, records it as ``cancelled`` and stops the
+cluster; nothing half-written is left.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import sys
+import time
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+from ..diagnostics import Source
+from ..errors import LipscriptError
+from ..options import (BATCH_RECORD_INTERVAL_S, DEFAULT_BATCH_RETRIES, MAX_BATCH_JOBS,
+                       SCHEDULER_TIMEOUT_S)
+from .digest import engine_digest, job_hash
+from .outputs import write_output
+from .record import RECORD_NAME, Record, is_current, load_record, output_size
+from .worker import Task, lipscript_version, run_task
+
+LOCK_NAME = ".batch.lock"
+
+
+@dataclass
+class BatchReport:
+    """What a batch did: this run's ``entries`` (batch.json's, in manifest order), its wall
+    time, and the number of workers that ran it (0 when nothing needed running)."""
+
+    outdir: Path
+    entries: list
+    seconds: float
+    workers: int
+    interrupted: bool = False
+
+    def count(self, status: str) -> int:
+        return sum(1 for entry in self.entries if entry["status"] == status)
+
+    @property
+    def failed(self) -> int:
+        return self.count("failed")
+
+    @property
+    def frames(self) -> int:
+        return sum(e.get("frames") or 0 for e in self.entries if e["status"] == "done")
+
+    def summary(self) -> str:
+        """``out: 24 jobs: 22 done, 1 unchanged, 1 failed; 960 frames in 12.1 s (79 frames/s
+        on 2 workers)``."""
+        parts = [f"{self.count('done')} done", f"{self.count('unchanged')} unchanged",
+                 f"{self.failed} failed"]
+        if self.count("cancelled"):
+            parts.append(f"{self.count('cancelled')} cancelled")
+        jobs = len(self.entries)
+        text = f"{self.outdir}: {jobs} job{'' if jobs == 1 else 's'}: {', '.join(parts)}"
+        if self.workers:
+            rate = self.frames / self.seconds if self.seconds > 0 else 0.0
+            text += (f"; {self.frames} frames in {self.seconds:.1f} s ({rate:.0f} frames/s on "
+                     f"{self.workers} worker{'' if self.workers == 1 else 's'})")
+        return ("interrupted: " if self.interrupted else "") + text
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def _entry(job, digest, status, error=None, outcome=None, size=None) -> dict:
+    return {"output": job.output, "input": job.script, "origin": job.origin, "status": status,
+            "error": error,
+            "frames": outcome.frames if outcome else None,
+            "fps": outcome.fps if outcome else None,
+            "size": list(outcome.size) if outcome and outcome.size else None,
+            "view": outcome.view if outcome else None,
+            "seconds": round(outcome.seconds, 3) if outcome else None,
+            "worker": outcome.worker if outcome else None,
+            "hash": digest, "bytes": size,
+            "face_files": dict(outcome.face_files) if outcome else {},
+            "options": job.options()}
+
+
+def _read_error(job, error: OSError) -> str:
+    """The loader's message for a script that cannot be read."""
+    reason = ("is a directory, not a script" if isinstance(error, IsADirectoryError)
+              else f"cannot read the file: {error.strerror or error}")
+    return Source("", job.script).error(None, reason).render()
+
+
+@contextlib.contextmanager
+def _locked(outdir: Path):
+    """Hold ``OUTDIR/.batch.lock`` so that two batches never write one folder at once."""
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: no lock
+        yield
+        return
+    try:
+        handle = open(outdir / LOCK_NAME, "a+")
+    except OSError as error:
+        raise LipscriptError(f"{outdir}: cannot write: {error.strerror or error}") from None
+    try:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise LipscriptError(f"{outdir}: error: another lipc batch is writing into this "
+                                 "folder; wait for it or choose another -o") from None
+        yield
+    finally:
+        handle.close()
+
+
+def _prepare_outdir(outdir: Path) -> None:
+    if outdir.exists() and not outdir.is_dir():
+        raise LipscriptError(f"{outdir}: error: exists and is not a folder; -o names the "
+                             "folder the outputs go to")
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise LipscriptError(f"{outdir}: cannot write: {error.strerror or error}") from None
+
+
+# -- the cluster -------------------------------------------------------------------------
+
+
+def default_workers() -> int:
+    """One local worker per core."""
+    return max(1, min(os.cpu_count() or 1, MAX_BATCH_JOBS))
+
+
+@contextlib.contextmanager
+def _quiet_sigint():
+    """SIGINT ignored while local worker processes are spawned: they inherit that, so a
+    Ctrl-C at the terminal (sent to the whole process group) reaches only the client, which
+    stops them cleanly."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def open_client(scheduler: str | None = None, workers: int | None = None,
+                retries: int = DEFAULT_BATCH_RETRIES):
+    """A :class:`distributed.Client`: of a new local cluster (``workers`` processes), or
+    connected to ``scheduler``; closed (and the local cluster stopped) on leaving."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S,
+                            set_as_default=False)
+        except (OSError, TimeoutError) as error:
+            raise LipscriptError(f"cannot reach the Dask scheduler at {scheduler}: {error}\n"
+                                 "  hint: start one with 'dask scheduler' and workers with "
+                                 "'dask worker ADDRESS' (lipscript installed on each)") from None
+        try:
+            _check_workers(client, scheduler)
+            yield client
+        finally:
+            client.close()
+        return
+    count = workers or default_workers()
+    env = {}
+    if "LP_NUM_THREADS" not in os.environ:
+        env["LP_NUM_THREADS"] = str(max(1, (os.cpu_count() or 1) // count))
+    with dask.config.set({"distributed.scheduler.allowed-failures": retries,
+                          "distributed.worker.daemon": True}):
+        with _quiet_sigint():
+            cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=None,
+                                   silence_logs=logging.CRITICAL, env=env)
+        try:
+            client = Client(cluster, set_as_default=False)
+            try:
+                yield client
+            finally:
+                client.close()
+        finally:
+            cluster.close()
+
+
+def _check_workers(client, scheduler: str) -> None:
+    """At least one worker, and lipscript importable on every one (else a LipscriptError
+    that says so); a worker with another lipscript version gets a warning."""
+    try:
+        client.wait_for_workers(1, timeout=SCHEDULER_TIMEOUT_S)
+    except TimeoutError:
+        raise LipscriptError(f"the Dask scheduler at {scheduler} has no workers (none joined "
+                             f"within {SCHEDULER_TIMEOUT_S} s)\n  hint: start workers with "
+                             f"'dask worker {scheduler}'") from None
+    versions = client.run(lipscript_version, on_error="return")
+    from .. import __version__
+
+    broken = {w: v for w, v in versions.items() if not isinstance(v, str)}
+    if broken:
+        worker, error = sorted(broken.items())[0]
+        raise LipscriptError(f"Dask worker {worker} cannot run lipscript ({error}); install "
+                             f"lipscript {__version__} on every worker")
+    others = sorted({v for v in versions.values() if v != __version__})
+    if others:
+        print(f"lipc: warning: some workers run lipscript {', '.join(others)}, this client "
+              f"{__version__}; their outputs may differ", file=sys.stderr)
+
+
+# -- the run -----------------------------------------------------------------------------
+
+
+def task_key(job, digest: str) -> str:
+    """The Dask key of a job's task: its output name and content hash."""
+    return f"lipc-batch {job.output} {digest[:16]}"
+
+
+def run_batch(jobs, outdir, *, client=None, scheduler: str | None = None,
+              workers: int | None = None, retries: int = DEFAULT_BATCH_RETRIES,
+              force: bool = False, quiet: bool = False, err=None) -> BatchReport:
+    """Render ``jobs`` (:class:`~lipscript.batch.manifest.Job`) into ``outdir``.
+
+    ``client``: an open :class:`distributed.Client` to use as is (not closed here); else
+    one is opened on ``scheduler`` or on a new local cluster of ``workers`` processes.
+    ``force`` renders every job even when its output is up to date. Failures are printed
+    to ``err`` (default stderr) as they happen; a progress bar is drawn there when it is a
+    terminal and not ``quiet``. Returns the :class:`BatchReport`; ``OUTDIR/batch.json``
+    holds the same entries.
+    """
+    err = sys.stderr if err is None else err
+    outdir = Path(outdir)
+    started = time.perf_counter()
+    _prepare_outdir(outdir)
+    with _locked(outdir):
+        record = Record(outdir / RECORD_NAME, load_record(outdir / RECORD_NAME), _now())
+        entries, tasks = _plan(jobs, outdir, record.earlier, force)
+        for entry in entries:
+            if entry["status"] == "failed":
+                print(entry["error"], file=err)
+        record.save(entries)
+        if not tasks:
+            report = BatchReport(outdir, entries, time.perf_counter() - started, 0)
+            record.save(entries, _now())
+            return report
+        run = _Run(outdir, record, entries, tasks, retries, quiet, err, started)
+        if client is not None:
+            run.execute(client)
+        else:
+            count = min(workers or default_workers(), len(tasks))
+            with open_client(scheduler, count, retries) as own:
+                run.execute(own)
+        return run.report
+
+
+def _plan(jobs, outdir: Path, earlier: dict, force: bool):
+    """This run's entries (one per job, in order) and the tasks to send as (index, Task):
+    unreadable scripts fail here, up-to-date outputs are ``unchanged``."""
+    engine = engine_digest()
+    entries, tasks = [], []
+    for index, job in enumerate(jobs):
+        try:
+            source = Path(job.script).read_bytes()
+        except OSError as error:
+            entries.append(_entry(job, None, "failed", _read_error(job, error)))
+            continue
+        digest = job_hash(job, source, engine)
+        old = earlier.get(job.output)
+        if not force and is_current(old, digest, outdir):
+            entries.append({**old, "status": "unchanged", "input": job.script,
+                            "origin": job.origin})
+            continue
+        entries.append(_entry(job, digest, "cancelled", "not run: the batch stopped first"))
+        folder = str(Path(job.script).resolve().parent)
+        tasks.append((index, Task(job, source, folder, digest)))
+    return entries, tasks
+
+
+class _Run:
+    """One batch's submission, collection, progress and record keeping."""
+
+    def __init__(self, outdir, record, entries, tasks, retries, quiet, err, started):
+        self.outdir = outdir
+        self.record = record
+        self.entries = entries
+        self.tasks = tasks
+        self.retries = retries
+        self.quiet = quiet
+        self.err = err
+        self.started = started
+        self.report = None
+        self._saved = time.monotonic()
+
+    def execute(self, client) -> None:
+        from distributed import as_completed
+
+        workers = len(client.scheduler_info().get("workers", {})) or 1
+        bar = _progress_bar(len(self.tasks), self.quiet, self.err)
+        by_key = {}
+        futures = []
+        frames = 0
+        began = time.perf_counter()
+        interrupted = False
+        try:
+            for index, task in self.tasks:
+                future = client.submit(run_task, task, key=task_key(task.job, task.hash),
+                                       retries=self.retries, pure=False)
+                by_key[future.key] = (index, task)
+                futures.append(future)
+            for future, result in as_completed(futures, loop=client.loop, with_results=True,
+                                               raise_errors=False):
+                index, task = by_key.pop(future.key)
+                future.release()
+                entry = self._collect(task, result)
+                self.entries[index] = entry
+                if entry["status"] == "failed":
+                    self._say(bar, entry["error"])
+                if entry["status"] == "done":
+                    frames += entry["frames"]
+                if bar is not None:
+                    elapsed = time.perf_counter() - began
+                    bar.set_postfix_str(f"{frames / elapsed:.0f} fps" if elapsed > 0 else "",
+                                        refresh=False)
+                    bar.update(1)
+                self._save_now_and_then()
+        except BaseException:
+            interrupted = True
+            client.cancel([f for f in futures if f.key in by_key], force=True)
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+            self.record.save(self.entries, _now())
+            workers = max(workers, len(client.scheduler_info().get("workers", {})))
+            self.report = BatchReport(self.outdir, self.entries,
+                                      time.perf_counter() - self.started, workers, interrupted)
+            if interrupted:
+                print(self.report.summary(), file=self.err)
+
+    def _collect(self, task, result) -> dict:
+        """The entry of a finished task (its output written), or of a failed one."""
+        from .worker import Outcome
+
+        job = task.job
+        if isinstance(result, tuple) and len(result) == 3:  # (type, exception, traceback)
+            result = result[1]
+        if not isinstance(result, Outcome):
+            return _entry(job, task.hash, "failed", _failure_text(job, result, self.retries))
+        if result.status != "done":
+            return _entry(job, task.hash, "failed", result.error, result)
+        try:
+            write_output(self.outdir, job.output, result.files,
+                         protect=[job.script, *result.face_files])
+        except LipscriptError as error:
+            return _entry(job, task.hash, "failed", str(error), result)
+        return _entry(job, task.hash, "done", None, result,
+                      output_size(self.outdir / job.output))
+
+    def _say(self, bar, text: str) -> None:
+        if bar is not None:
+            bar.write(text, file=self.err)
+        else:
+            print(text, file=self.err)
+
+    def _save_now_and_then(self) -> None:
+        now = time.monotonic()
+        if now - self._saved >= BATCH_RECORD_INTERVAL_S:
+            self.record.save(self.entries)
+            self._saved = now
+
+
+def _failure_text(job, error, retries: int) -> str:
+    """An unexpected failure, in words: a worker that died, or an error that repeated."""
+    name = type(error).__name__
+    if name == "KilledWorker":
+        return (f"{job.script}: error: the worker running this job died, and so did the "
+                f"ones that ran it again (out of memory, or killed)")
+    if name == "CancelledError":
+        return f"{job.script}: error: the job was cancelled by the scheduler"
+    text = str(error).strip().splitlines()[0] if str(error).strip() else name
+    return (f"{job.script}: error: the job failed {retries + 1} time"
+            f"{'' if retries == 0 else 's'}: {name}: {text}")
+
+
+def _progress_bar(total: int, quiet: bool, stream):
+    """A tqdm bar over the jobs on ``stream``, or None when quiet or not at a terminal."""
+    isatty = getattr(stream, "isatty", None)
+    if quiet or not (isatty and isatty()):
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="job", file=stream, dynamic_ncols=True, leave=False)

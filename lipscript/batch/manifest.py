@@ -1,0 +1,591 @@
+"""What a batch renders: manifests (folders, globs, scripts, CSV and JSONL files) -> jobs.
+
+A manifest names scripts and where their outputs go. Every mistake in every manifest is
+found before anything runs and reported like a compiler's diagnostics, positioned at the
+row and cell (``corpus.csv:4:12: error: unknown view 'fornt'``, the row, a caret). A
+missing or broken *script* is not a manifest error: it is a job that fails, recorded in
+``batch.json``, while the other jobs run.
+
+Sources, each given as a command-line argument:
+
+- a folder: its ``*.lips`` files (not its subfolders; a quoted ``'DIR/**/*.lips'`` glob
+  takes those too), outputs named by the script's stem;
+- a glob (quoted, so the shell leaves it alone): the files it matches, outputs named by
+  their path below the glob's first wildcard folder;
+- a ``.lips`` script: one job;
+- a ``.csv`` / ``.tsv`` (a header row, then one row per job) or a ``.jsonl`` file (one JSON
+  object per line) with the columns of :data:`COLUMNS`. Paths in it are relative to the
+  manifest's folder.
+
+Each row may list several views (``front,side``): one job per view, the view's name added
+to the output's (``loop.front.mp4``, ``loop.side.mp4``).
+"""
+
+from __future__ import annotations
+
+import csv
+import glob
+import io
+import json
+import os
+from dataclasses import dataclass, field, replace
+from pathlib import Path, PurePosixPath
+
+from ..diagnostics import Diagnostic, Source, Span, closest_names, did_you_mean, quote_choices
+from ..errors import LipscriptError
+from ..options import (BATCH_FORMATS, DEFAULT_BATCH_FORMAT, INTERPOLATIONS, QUALITY_RANGES,
+                       VIEWS, check_fps, check_quality, parse_color, parse_size)
+
+#: The columns (CSV header names, JSONL keys) of a manifest row.
+COLUMNS = ("script", "output", "format", "view", "size", "fps", "face", "interp",
+           "background", "quality")
+#: Inputs a later lipscript will read; named here so that a row using one gets a clear error.
+FUTURE_COLUMNS = ("text", "audio")
+SCRIPT_SUFFIX = ".lips"
+TABLE_SUFFIXES = {".csv": ",", ".tsv": "\t"}
+JSONL_SUFFIXES = (".jsonl", ".ndjson")
+_GLOB_MAGIC = frozenset("*?[")
+
+
+class ManifestError(LipscriptError):
+    """Manifests with mistakes; ``diagnostics`` holds every one, in order."""
+
+    def __init__(self, diagnostics):
+        self.diagnostics = tuple(diagnostics)
+        files = sorted({d.filename for d in self.diagnostics})
+        count = len(self.diagnostics)
+        summary = f"{', '.join(files)}: {count} error{'' if count == 1 else 's'}"
+        super().__init__("\n".join([*(d.render() for d in self.diagnostics), summary]))
+
+
+@dataclass(frozen=True)
+class JobOptions:
+    """A job's rendering options; None leaves a choice to the script's directives or the
+    compiler's default. ``fps`` is exact text (``"25"``, ``"29.97"``), ``size`` (width,
+    height) pixels, ``face`` an absolute mesh path, ``background`` ``#rrggbb``."""
+
+    format: str | None = None
+    views: tuple = ()
+    size: tuple | None = None
+    fps: str | None = None
+    face: str | None = None
+    interp: str | None = None
+    background: str | None = None
+    quality: int | None = None
+
+
+@dataclass(frozen=True)
+class Job:
+    """One output to render.
+
+    ``script`` is the script's path as the manifest gives it (shown in diagnostics, read by
+    the client); ``output`` the output's path inside OUTDIR (``/``-separated; a folder of
+    PNGs when ``format`` is ``png``); ``view`` one camera view or None (the script's
+    ``@view``, else the default); ``origin`` where the job was asked for
+    (``corpus.csv:4``), or None for a folder, glob or script argument.
+    """
+
+    script: str
+    output: str
+    format: str
+    view: str | None = None
+    size: tuple | None = None
+    fps: str | None = None
+    face: str | None = None
+    interp: str | None = None
+    background: str | None = None
+    quality: int | None = None
+    origin: str | None = None
+
+    def options(self) -> dict:
+        """The options that shape the output, as JSON values (for the content hash and
+        ``batch.json``)."""
+        return {"format": self.format, "view": self.view,
+                "size": None if self.size is None else list(self.size), "fps": self.fps,
+                "face": self.face, "interp": self.interp, "background": self.background,
+                "quality": self.quality}
+
+
+# -- option values -----------------------------------------------------------------------
+
+
+def _text(value, name):
+    if isinstance(value, bool) or not isinstance(value, (str, int, float)):
+        raise LipscriptError(f"{name} must be text, not {json.dumps(value)}")
+    return str(value).strip()
+
+
+def check_format(value) -> str:
+    text = _text(value, "format").lower().lstrip(".")
+    if text not in BATCH_FORMATS:
+        hint = closest_names(text, BATCH_FORMATS)
+        raise LipscriptError(f"unknown format {str(value)!r}: use {quote_choices(BATCH_FORMATS)}"
+                             + (f" (did you mean '{hint[0]}'?)" if hint else ""))
+    return text
+
+
+def check_views(value) -> tuple:
+    """One view or several (``"front,side"``, or a JSON list) as a tuple of view names."""
+    items = value if isinstance(value, list) else _text(value, "view").split(",")
+    views = []
+    for item in items:
+        name = _text(item, "view")
+        if name not in VIEWS:
+            hint = closest_names(name, VIEWS)
+            raise LipscriptError(f"unknown view {name!r}: use {quote_choices(VIEWS)}"
+                                 + (f" (did you mean '{hint[0]}'?)" if hint else ""))
+        if name in views:
+            raise LipscriptError(f"view {name!r} is listed twice")
+        views.append(name)
+    if not views:
+        raise LipscriptError("no view given")
+    return tuple(views)
+
+
+def check_size_value(value) -> tuple:
+    if isinstance(value, list) and len(value) == 2:
+        value = f"{value[0]}x{value[1]}"
+    return parse_size(_text(value, "size"))
+
+
+def check_fps_value(value) -> str:
+    text = _text(value, "fps")
+    check_fps(text)
+    return text
+
+
+def check_interp(value) -> str:
+    text = _text(value, "interp")
+    if text not in INTERPOLATIONS:
+        raise LipscriptError(f"unknown interpolation {text!r}: use {quote_choices(INTERPOLATIONS)}")
+    return text
+
+
+def check_background(value) -> str:
+    text = _text(value, "background")
+    parse_color(text)
+    return text
+
+
+def check_quality_value(value) -> int:
+    if isinstance(value, float) and value.is_integer():
+        value = int(value)
+    return check_quality(value)
+
+
+_CHECKS = {"format": check_format, "view": check_views, "size": check_size_value,
+           "fps": check_fps_value, "interp": check_interp, "background": check_background,
+           "quality": check_quality_value}
+_OPTION_FIELDS = {"view": "views"}
+
+
+# -- outputs -----------------------------------------------------------------------------
+
+
+def output_path(text: str, what: str = "output") -> str:
+    """A relative, ``/``-separated path inside OUTDIR, or LipscriptError."""
+    raw = text.replace("\\", "/").strip()
+    path = PurePosixPath(raw)
+    if not raw or raw in (".", "/"):
+        raise LipscriptError(f"{what} is empty")
+    if path.is_absolute() or os.path.isabs(text):
+        raise LipscriptError(f"{what} '{text}' must be relative to the output folder")
+    parts = [p for p in path.parts if p != "."]
+    if ".." in parts:
+        raise LipscriptError(f"{what} '{text}' leaves the output folder ('..')")
+    if any(p.startswith(".") for p in parts):
+        raise LipscriptError(f"{what} '{text}': names starting with '.' are kept for the "
+                             "batch's own files")
+    return "/".join(parts)
+
+
+def _format_of_output(output: str) -> str | None:
+    suffix = PurePosixPath(output).suffix.lower()
+    for name, known in BATCH_FORMATS.items():
+        if known and suffix == known:
+            return name
+    return None
+
+
+def _with_format(stem: str, fmt: str) -> str:
+    return stem + BATCH_FORMATS[fmt]
+
+
+def _view_variant(output: str, fmt: str, view: str) -> str:
+    """``loop.mp4`` -> ``loop.front.mp4`` (``loop`` -> ``loop.front`` for a PNG folder)."""
+    suffix = BATCH_FORMATS[fmt]
+    stem = output[: len(output) - len(suffix)] if suffix else output
+    return f"{stem}.{view}{suffix}"
+
+
+# -- one row -> jobs ---------------------------------------------------------------------
+
+
+@dataclass
+class _Row:
+    """A manifest row being checked: its cells (column -> raw value), where each cell is,
+    and the diagnostics found."""
+
+    source: Source
+    line: int
+    cells: dict
+    columns: dict = field(default_factory=dict)  # column -> (start column, end column)
+    problems: list = field(default_factory=list)
+
+    def error(self, message, column=None, hints=()):
+        start, end = self.columns.get(column, (1, len(self.source.line(self.line)) + 1))
+        self.problems.append(self.source.error(Span(self.line, start, self.line, max(end, start + 1)),
+                                               message, hints))
+
+
+def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str) -> list:
+    """The jobs of one checked row (none when it has problems; they go to ``row.problems``)."""
+    for name in row.cells:
+        if name in FUTURE_COLUMNS:
+            row.error(f"'{name}' inputs are not supported yet: give a .lips script in "
+                      "'script'", name)
+        elif name not in COLUMNS:
+            row.error(f"unknown column '{name}'", name,
+                      did_you_mean(closest_names(name, COLUMNS)) or
+                      (f"the columns are {quote_choices(COLUMNS, 'and')}",))
+    values = {}
+    for name, check in _CHECKS.items():
+        raw = row.cells.get(name)
+        if raw is None or (isinstance(raw, str) and not raw.strip()):
+            continue
+        try:
+            values[name] = check(raw)
+        except LipscriptError as error:
+            row.error(str(error), name)
+    script = row.cells.get("script")
+    if script is None or (isinstance(script, str) and not script.strip()):
+        row.error("the row names no script (a 'script' cell)", "script")
+        script = None
+    elif not isinstance(script, str):
+        row.error(f"script must be a path, not {json.dumps(script)}", "script")
+        script = None
+    face = row.cells.get("face")
+    if face is not None and not isinstance(face, str):
+        row.error(f"face must be a path, not {json.dumps(face)}", "face")
+        face = None
+    output = row.cells.get("output")
+    if output is not None and not isinstance(output, str):
+        row.error(f"output must be a path, not {json.dumps(output)}", "output")
+        output = None
+    elif output is not None and output.strip():
+        try:
+            output = output_path(output)
+        except LipscriptError as error:
+            row.error(str(error), "output")
+            output = None
+    else:
+        output = None
+    fmt = values.get("format")
+    if output is not None:
+        implied = _format_of_output(output)
+        if implied and fmt and implied != fmt:
+            row.error(f"output '{output}' is a .{implied} file but the row's format is '{fmt}'",
+                      "output")
+        fmt = fmt or implied
+    fmt = fmt or defaults.format or DEFAULT_BATCH_FORMAT
+    quality = values.get("quality", defaults.quality if fmt in ("mp4", "webm") else None)
+    if quality is not None:
+        suffix = BATCH_FORMATS[fmt]
+        if suffix not in QUALITY_RANGES:
+            row.error(f"quality applies only to mp4 and webm outputs, not {fmt}",
+                      "quality" if "quality" in values else None)
+        else:
+            try:
+                check_quality(quality, suffix)
+            except LipscriptError as error:
+                row.error(str(error), "quality" if "quality" in values else None)
+    if row.problems or script is None:
+        return []
+    script_path = os.path.normpath(os.path.join(folder, script.strip()))
+    if output is None:
+        output = _with_format(PurePosixPath(script.strip().replace("\\", "/")).stem, fmt)
+    elif _format_of_output(output) is None and fmt != "png":
+        output = _with_format(output, fmt)
+    face_path = defaults.face
+    if face is not None and face.strip():
+        face_path = os.path.abspath(os.path.join(folder, face.strip()))
+    options = JobOptions(format=fmt, views=values.get("view", defaults.views),
+                         size=values.get("size", defaults.size),
+                         fps=values.get("fps", defaults.fps), face=face_path,
+                         interp=values.get("interp", defaults.interp),
+                         background=values.get("background", defaults.background),
+                         quality=quality)
+    return _jobs(script_path, output, options, origin)
+
+
+def _jobs(script: str, output: str, options: JobOptions, origin: str | None) -> list:
+    views = options.views or (None,)
+    jobs = []
+    for view in views:
+        name = output if len(views) == 1 else _view_variant(output, options.format, view)
+        jobs.append(Job(script=script, output=name, format=options.format, view=view,
+                        size=options.size, fps=options.fps, face=options.face,
+                        interp=options.interp, background=options.background,
+                        quality=options.quality, origin=origin))
+    return jobs
+
+
+def _resolved(defaults: JobOptions) -> JobOptions:
+    fmt = defaults.format or DEFAULT_BATCH_FORMAT
+    quality = defaults.quality if BATCH_FORMATS[fmt] in QUALITY_RANGES else None
+    return replace(defaults, format=fmt, quality=quality)
+
+
+# -- the sources -------------------------------------------------------------------------
+
+
+def _field_columns(line: str, delimiter: str) -> list:
+    """(start, end) 1-based columns of each field of a delimited ``line`` (quotes kept
+    together, as the csv module reads them)."""
+    spans = []
+    position = 0
+    while True:
+        start = position
+        if position < len(line) and line[position] == '"':
+            position += 1
+            while position < len(line):
+                if line[position] == '"':
+                    if position + 1 < len(line) and line[position + 1] == '"':
+                        position += 2
+                        continue
+                    position += 1
+                    break
+                position += 1
+        while position < len(line) and line[position] != delimiter:
+            position += 1
+        spans.append((start + 1, position + 1))
+        if position >= len(line):
+            return spans
+        position += 1
+
+
+def _read_text(path: Path, shown: str) -> str:
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise ManifestError([Source("", shown).error(
+            None, f"cannot read the manifest: {error.strerror or error}")]) from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        raise ManifestError([Source("", shown).error(
+            None, f"the manifest is not UTF-8 text (byte 0x{data[error.start]:02x} at "
+                  f"offset {error.start})", ("save it as UTF-8",))]) from None
+
+
+def read_table(path: Path, shown: str, defaults: JobOptions) -> tuple:
+    """Jobs and diagnostics of a CSV (or TSV) manifest: a header row naming the columns,
+    then one row per job; blank rows are skipped."""
+    delimiter = TABLE_SUFFIXES[path.suffix.lower()]
+    text = _read_text(path, shown)
+    source = Source(text, shown)
+    folder = os.path.dirname(shown)
+    reader = csv.reader(io.StringIO(text, newline=""), delimiter=delimiter)
+    jobs, problems = [], []
+    header = None
+    line = 1
+    try:
+        for record in reader:
+            start, line = line, reader.line_num + 1
+            if not any(cell.strip() for cell in record):
+                continue
+            spans = _field_columns(source.line(start), delimiter)
+            if header is None:
+                header = [cell.strip().lower() for cell in record]
+                header_spans = spans
+                seen = set()
+                for index, name in enumerate(header):
+                    if name in seen:
+                        column = header_spans[index] if index < len(header_spans) else (1, 2)
+                        problems.append(source.error(Span(start, column[0], start, column[1]),
+                                                     f"column '{name}' appears twice"))
+                    seen.add(name)
+                if "script" not in header:
+                    problems.append(source.error(
+                        Span(start, 1, start, len(source.line(start)) + 1),
+                        "the header names no 'script' column",
+                        (f"the first row names the columns: {quote_choices(COLUMNS, 'and')}",)))
+                    return [], problems
+                continue
+            row = _Row(source, start, {})
+            if len(record) > len(header):
+                column = spans[len(header)] if len(header) < len(spans) else (1, 2)
+                row.problems.append(source.error(
+                    Span(start, column[0], start, len(source.line(start)) + 1),
+                    f"the row has {len(record)} cells but the header names {len(header)} "
+                    "columns"))
+            for index, name in enumerate(header):
+                if index < len(record) and name:
+                    row.cells[name] = record[index]
+                    if index < len(spans):
+                        row.columns[name] = spans[index]
+            jobs.extend(_row_jobs(row, folder, defaults, f"{shown}:{start}"))
+            problems.extend(row.problems)
+    except csv.Error as error:
+        problems.append(source.error(Span(line, 1, line, len(source.line(line)) + 1),
+                                     f"not valid CSV: {error}"))
+    if header is None:
+        problems.append(source.error(None, "the manifest is empty",
+                                     ("the first row names the columns, e.g. script,output,view",)))
+    return jobs, problems
+
+
+def _key_columns(line: str, keys) -> dict:
+    """Where each of ``keys`` is written in a JSON ``line`` (first occurrence), 1-based."""
+    found = {}
+    for key in keys:
+        quoted = json.dumps(key)
+        index = line.find(quoted)
+        if index >= 0:
+            found[key] = (index + 1, index + 1 + len(quoted))
+    return found
+
+
+def read_jsonl(path: Path, shown: str, defaults: JobOptions) -> tuple:
+    """Jobs and diagnostics of a JSON Lines manifest: one object per line, keys as the CSV
+    columns (``size`` may be ``[w, h]``, ``view`` a list); blank lines are skipped."""
+    text = _read_text(path, shown)
+    source = Source(text, shown)
+    folder = os.path.dirname(shown)
+    jobs, problems = [], []
+    rows = 0
+    for number, line in enumerate(source.lines, start=1):
+        if not line.strip():
+            continue
+        rows += 1
+        try:
+            value = json.loads(line)
+        except json.JSONDecodeError as error:
+            column = error.colno if error.lineno == 1 else len(line) + 1
+            problems.append(source.error(Span(number, column, number, column + 1),
+                                         f"not valid JSON: {error.msg}"))
+            continue
+        if not isinstance(value, dict):
+            problems.append(source.error(Span(number, 1, number, len(line) + 1),
+                                         "each line must be a JSON object, e.g. "
+                                         '{"script": "word.lips", "view": "front"}'))
+            continue
+        row = _Row(source, number, {str(k).lower(): v for k, v in value.items() if v is not None},
+                   _key_columns(line, value.keys()))
+        row.columns = {str(k).lower(): v for k, v in row.columns.items()}
+        jobs.extend(_row_jobs(row, folder, defaults, f"{shown}:{number}"))
+        problems.extend(row.problems)
+    if rows == 0:
+        problems.append(source.error(None, "the manifest is empty",
+                                     ('write one JSON object per line, e.g. '
+                                      '{"script": "word.lips"}',)))
+    return jobs, problems
+
+
+def _script_jobs(paths, base: Path, shown_base: str, defaults: JobOptions) -> list:
+    defaults = _resolved(defaults)
+    jobs = []
+    for path in paths:
+        relative = PurePosixPath(path.relative_to(base).as_posix())
+        stem = str(relative.with_suffix("")) if relative.suffix else str(relative)
+        shown = os.path.normpath(os.path.join(shown_base, str(relative)))
+        jobs.extend(_jobs(shown, _with_format(stem, defaults.format), defaults, None))
+    return jobs
+
+
+def _glob_base(pattern: str) -> str:
+    """The folder part of ``pattern`` before its first wildcard component."""
+    parts = Path(pattern).parts
+    fixed = []
+    for part in parts[:-1]:
+        if _GLOB_MAGIC & set(part):
+            break
+        fixed.append(part)
+    return os.path.join(*fixed) if fixed else "."
+
+
+def read_source(argument: str, defaults: JobOptions) -> tuple:
+    """Jobs and diagnostics of one command-line source (folder, glob, script, manifest)."""
+    path = Path(argument)
+    whole = Source("", argument)
+    if path.is_dir():
+        scripts = sorted(p for p in path.glob(f"*{SCRIPT_SUFFIX}") if p.is_file())
+        if not scripts:
+            return [], [whole.error(None, f"the folder has no {SCRIPT_SUFFIX} scripts",
+                                    (f"a quoted glob such as '{path / '**' / '*.lips'}' takes "
+                                     "its subfolders' scripts",))]
+        return _script_jobs(scripts, path, argument, defaults), []
+    if path.is_file():
+        suffix = path.suffix.lower()
+        if suffix in TABLE_SUFFIXES:
+            return read_table(path, argument, defaults)
+        if suffix in JSONL_SUFFIXES:
+            return read_jsonl(path, argument, defaults)
+        if suffix == SCRIPT_SUFFIX:
+            return _script_jobs([path], path.parent, os.path.dirname(argument), defaults), []
+        return [], [whole.error(None, f"unknown manifest type '{path.suffix}'",
+                                ("give a folder, a quoted glob, .lips scripts, or a .csv, .tsv "
+                                 "or .jsonl manifest",))]
+    if _GLOB_MAGIC & set(argument):
+        matches = sorted(Path(p) for p in glob.glob(argument, recursive=True))
+        files = [p for p in matches if p.is_file()]
+        if not files:
+            return [], [whole.error(None, "the pattern matches no files")]
+        base = _glob_base(argument)
+        return _script_jobs(files, Path(base), base, defaults), []
+    if path.suffix.lower() == SCRIPT_SUFFIX:
+        # A missing script is a job that fails (recorded in batch.json), as in a manifest.
+        return _script_jobs([path], path.parent, os.path.dirname(argument), defaults), []
+    return [], [whole.error(None, "no such file or folder")]
+
+
+def read_manifests(arguments, defaults: JobOptions = JobOptions()) -> list:
+    """Every job of the ``arguments`` (folders, globs, scripts, manifests), in order.
+
+    Raises :class:`ManifestError` with every problem of every source (bad rows, unknown
+    columns, bad option values, two jobs with one output) before anything runs.
+    """
+    jobs, problems = [], []
+    for argument in arguments:
+        found, trouble = read_source(str(argument), defaults)
+        jobs.extend(found)
+        problems.extend(trouble)
+    problems.extend(_duplicate_outputs(jobs))
+    if problems:
+        raise ManifestError(problems)
+    return jobs
+
+
+def _where(job: Job) -> str:
+    return job.origin or job.script
+
+
+def _duplicate_outputs(jobs) -> list:
+    first = {}
+    problems = []
+    for job in jobs:
+        key = job.output
+        if key in first:
+            other = first[key]
+            filename, _, line = (job.origin or "").rpartition(":")
+            message = (f"output '{key}' is also the output of {_where(other)}"
+                       + ("" if other.script == job.script else f" ({other.script})"))
+            hint = ("give the row an 'output' name",)
+            if job.origin:
+                problems.append(Diagnostic(filename, message, None, "", hint)
+                                if not line.isdigit() else
+                                _row_diagnostic(filename, int(line), message, hint))
+            else:
+                problems.append(Diagnostic(job.script, message, None, "", hint))
+        else:
+            first[key] = job
+    return problems
+
+
+def _row_diagnostic(filename: str, line: int, message: str, hints) -> Diagnostic:
+    try:
+        text = Path(filename).read_text(encoding="utf-8-sig").split("\n")[line - 1].rstrip("\r")
+    except (OSError, UnicodeDecodeError, IndexError):
+        text = ""
+    return Diagnostic(filename, message, Span(line, 1, line, max(2, len(text) + 1)), text,
+                      tuple(hints))

@@ -1,0 +1,233 @@
+"""What runs on a Dask worker: one job -> its output's bytes, and the worker's caches.
+
+A job is a pure function of its :class:`Task` (the script's bytes, the options): it
+compiles into a private scratch folder (the Dask worker's local directory, which Dask
+clears of a dead worker's leftovers) and returns the output's bytes, which the client
+writes into OUTDIR atomically. So nothing half-written ever reaches OUTDIR, whichever
+process dies, and the workers need no access to OUTDIR.
+
+Each worker process keeps, between jobs (:class:`WorkerState`): every face it has loaded
+(re-read when its files change), the viseme library's files, and one
+:class:`~lipscript.render.Renderer` (one GL context) per face, size, view and background
+for each thread that renders. The viseme library is FE-solved once per face and stored in
+the on-disk cache (``LIPSCRIPT_CACHE_DIR``, shared by local workers); later jobs load it
+from there.
+
+An error in the job's input (a :class:`~lipscript.errors.LipscriptError`: a script's
+diagnostics, a bad face) is returned as a failed :class:`Outcome` and not retried; any
+other exception passes to Dask, which runs the job again (``--retries``).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import threading
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import LipscriptError, ScriptError
+from ..options import BATCH_FORMATS
+from .digest import file_digest
+
+#: Renderers (GL contexts) one worker thread keeps; the least recently used is released.
+MAX_RENDERERS = 4
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker needs for one job: the job, its script's bytes and absolute folder
+    (where ``@face`` is looked up), and the job's content hash."""
+
+    job: object
+    source: bytes
+    folder: str
+    hash: str
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """A job's result. ``status`` ``"done"`` or ``"failed"`` (with ``error``, the message
+    ``lipc compile`` would print); ``files``: (name, bytes) pairs, one with name ``""``
+    for a file output, one per frame for a PNG folder; ``face_files``: path -> SHA-256 of
+    the face's mesh files (none for the built-in face); ``seconds`` the worker's wall
+    time; ``worker`` its address."""
+
+    status: str
+    error: str | None = None
+    frames: int = 0
+    fps: str | None = None
+    size: tuple | None = None
+    view: str | None = None
+    seconds: float = 0.0
+    worker: str = "local"
+    files: tuple = ()
+    face_files: dict = field(default_factory=dict)
+
+
+class WorkerState:
+    """One worker process's faces, viseme library and renderers, kept between jobs."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._faces = {}
+        self._digests = {}
+        self._library = None
+        self._renderers = threading.local()
+
+    def face(self, path):
+        """The face at ``path`` (None: the built-in default), loaded once while its files
+        are unchanged; and its files' digests."""
+        from ..compiler import resolve_face
+
+        key = None if path is None else str(Path(path).resolve())
+        with self._lock:
+            cached = self._faces.get(key)
+            if cached is not None and cached[1] == _signature(cached[0].inputs):
+                return cached[0], self._digests[key]
+            face = resolve_face(key)
+            self._faces[key] = (face, _signature(face.inputs))
+            self._digests[key] = {str(p): file_digest(p) for p in face.inputs}
+            return face, self._digests[key]
+
+    def library(self):
+        """The built-in viseme library, read once."""
+        from ..viseme import load_library
+
+        with self._lock:
+            if self._library is None:
+                self._library = load_library()
+            return self._library
+
+    def renderer(self, face, size, view, background):
+        """This thread's renderer for ``face`` at ``size``, ``view`` and ``background``."""
+        from ..render import Renderer
+
+        cache = getattr(self._renderers, "cache", None)
+        if cache is None:
+            cache = self._renderers.cache = OrderedDict()
+        key = (id(face), tuple(size), view, background)
+        renderer = cache.get(key)
+        if renderer is not None and renderer.face is face:
+            cache.move_to_end(key)
+            return renderer.renderer
+        renderer = _Held(face, Renderer(face, size=size, view=view, background=background))
+        cache[key] = renderer
+        while len(cache) > MAX_RENDERERS:
+            _, oldest = cache.popitem(last=False)
+            oldest.renderer.release()
+        return renderer.renderer
+
+    def renderer_count(self) -> int:
+        """How many renderers (GL contexts) this thread holds."""
+        return len(getattr(self._renderers, "cache", ()))
+
+
+@dataclass
+class _Held:
+    face: object
+    renderer: object
+
+
+def _signature(paths) -> tuple:
+    signature = []
+    for path in paths:
+        try:
+            stat = os.stat(path)
+        except OSError:
+            return ("missing", str(path))
+        signature.append((str(path), stat.st_mtime_ns, stat.st_size))
+    return tuple(signature)
+
+
+_STATE = WorkerState()
+
+
+def state() -> WorkerState:
+    """This process's :class:`WorkerState`."""
+    return _STATE
+
+
+def worker_address() -> str:
+    """The address of the Dask worker running this code, or ``local``."""
+    try:
+        from distributed import get_worker
+
+        return get_worker().address
+    except (ImportError, ValueError):
+        return "local"
+
+
+def _scratch_base() -> str:
+    try:
+        from distributed import get_worker
+
+        return get_worker().local_directory
+    except (ImportError, ValueError):
+        return tempfile.gettempdir()
+
+
+def run_task(task: Task) -> Outcome:
+    """Compile one job in this process and return its output's bytes (see the module
+    docstring); a LipscriptError is a failed Outcome, anything else raises."""
+    started = time.perf_counter()
+    worker = worker_address()
+    job = task.job
+    try:
+        result, files, faces = _compile(task)
+    except ScriptError as error:
+        from ..timeline import with_stage_errors
+
+        return Outcome("failed", str(with_stage_errors(error)), worker=worker,
+                       seconds=time.perf_counter() - started)
+    except LipscriptError as error:
+        return Outcome("failed", str(error), worker=worker,
+                       seconds=time.perf_counter() - started)
+    return Outcome("done", frames=result.frame_count, fps=str(result.frame_rate),
+                   size=tuple(result.size), view=result.view,
+                   seconds=time.perf_counter() - started, worker=worker, files=files,
+                   face_files=faces)
+
+
+def _compile(task: Task):
+    from ..compiler import DEFAULT_SIZE, DEFAULT_VIEW, compile_script
+    from ..language.loader import parse_bytes
+    from ..options import check_size
+    from ..render.camera import check_view
+    from ..render.renderer import DEFAULT_BACKGROUND
+
+    job = task.job
+    script = parse_bytes(task.source, job.script, folder=task.folder)
+    face_path = job.face
+    if face_path is None and script.directives.face:
+        face_path = os.path.join(task.folder, script.directives.face)
+    worker_state = state()
+    face, faces = worker_state.face(face_path)
+    size = check_size(job.size or script.directives.size or DEFAULT_SIZE)
+    view = check_view(job.view or script.directives.view or DEFAULT_VIEW)
+    background = job.background or DEFAULT_BACKGROUND
+    renderer = worker_state.renderer(face, size, view, background)
+    scratch = tempfile.mkdtemp(prefix="lipc-batch-", dir=_scratch_base())
+    try:
+        target = Path(scratch) / ("frames" if job.format == "png"
+                                  else "output" + BATCH_FORMATS[job.format])
+        result = compile_script(script, target, fps=job.fps, view=view, face=face,
+                                quality=job.quality, quiet=True, interpolation=job.interp,
+                                renderer=renderer, library=worker_state.library())
+        if target.is_dir():
+            files = tuple((p.name, p.read_bytes()) for p in sorted(target.iterdir()))
+        else:
+            files = (("", target.read_bytes()),)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    return result, files, faces
+
+
+def lipscript_version() -> str:
+    """The lipscript version this process runs (the client asks every worker)."""
+    from .. import __version__
+
+    return __version__
