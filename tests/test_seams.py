@@ -27,7 +27,7 @@ LAYERS = [
     {"face"},
     {"viseme", "measure"},
     {"motion"},
-    {"render", "video"},
+    {"render", "video", "interchange"},
     {"compiler"},
     {"golden", "doctor", "batch"},
     {"commands", "cli"},

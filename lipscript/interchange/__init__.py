@@ -1,0 +1,159 @@
+"""Interchange: timing from the tools people use in, animation they can play out.
+
+Imports (each into a :class:`~lipscript.language.ast.Script`, through readable ``.lips``
+text — :mod:`.timing`):
+
+=============  ====================================================  ===================
+format         what it is                                            module
+=============  ====================================================  ===================
+``textgrid``   Praat TextGrid (Montreal Forced Aligner, praatio)     :mod:`.textgrid`
+``gentle``     Gentle's alignment JSON                               :mod:`.gentle`
+``rhubarb``    Rhubarb Lip Sync cues: TSV, JSON or XML               :mod:`.rhubarb`
+``azure``      Azure Speech viseme events (JSON)                     :mod:`.events`
+``polly``      Amazon Polly speech marks (JSON lines)                :mod:`.events`
+``papagayo``   Papagayo-NG project (.pgo)                            :mod:`.papagayo`
+``moho``       Moho switch data (.dat)                               :mod:`.papagayo`
+=============  ====================================================  ===================
+
+Exports (from a planned timeline or a :class:`~lipscript.motion.Motion`): glTF 2.0 binary
+with morph targets and their animation (:mod:`.gltf`), Rhubarb cue files
+(:mod:`.rhubarb`), Moho switch data, and per-frame weight curves by class or by ARKit
+coefficient (:mod:`.curves`); :mod:`.exports` picks one by name or file suffix.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import LipscriptError
+
+#: Import formats: name -> what it is.
+IMPORT_FORMATS = {
+    "textgrid": "Praat TextGrid (.TextGrid)",
+    "gentle": "Gentle alignment JSON (.json)",
+    "rhubarb": "Rhubarb Lip Sync cues (.tsv, .json, .xml)",
+    "azure": "Azure Speech viseme events (.json)",
+    "polly": "Amazon Polly speech marks (JSON lines: .json, .jsonl, .marks, .txt)",
+    "papagayo": "Papagayo-NG project (.pgo)",
+    "moho": "Moho switch data (.dat)",
+}
+#: File suffixes that name their format alone (lower case).
+SUFFIX_FORMATS = {".textgrid": "textgrid", ".pgo": "papagayo", ".dat": "moho",
+                  ".tsv": "rhubarb", ".xml": "rhubarb", ".jsonl": "polly", ".marks": "polly"}
+#: Suffixes whose content tells the format (``.json`` is Gentle, Rhubarb, Azure or Polly).
+SNIFFED_SUFFIXES = (".json",)
+
+
+def is_import(path) -> bool:
+    """Whether ``path`` is read by an importer rather than as a ``.lips`` script: by its
+    suffix (``.TextGrid``, ``.json``, ``.tsv``, ``.xml``, ``.pgo``, ``.dat``, ...)."""
+    suffix = Path(path).suffix.lower()
+    return suffix in SUFFIX_FORMATS or suffix in SNIFFED_SUFFIXES
+
+
+def detect_format(path) -> str:
+    """The import format of ``path``: by suffix, else by content; LipscriptError if neither
+    tells."""
+    from .located import read_text
+
+    suffix = Path(path).suffix.lower()
+    if suffix in SUFFIX_FORMATS:
+        return SUFFIX_FORMATS[suffix]
+    text = read_text(path).text
+    head = text.lstrip()[:4096]
+    if '"mouthCues"' in text:
+        return "rhubarb"
+    if re.search(r'"(?:AudioOffset|audioOffset)"', head):
+        return "azure"
+    if head.startswith("{") and '"words"' in head:
+        return "gentle"
+    if head.startswith("{") and re.search(r'"type"\s*:\s*"(?:viseme|word|sentence|ssml)"', head):
+        return "polly"
+    if head.startswith(("File type", '"ooTextFile"')):
+        return "textgrid"
+    if head.startswith("MohoSwitch1"):
+        return "moho"
+    if head.startswith("lipsync version"):
+        return "papagayo"
+    raise LipscriptError(f"{path}: error: cannot tell the format of this file\n"
+                         f"  hint: give it with --from: {', '.join(IMPORT_FORMATS)}")
+
+
+@dataclass(frozen=True)
+class Imported:
+    """An import: the source's :class:`~.timing.Timing`, the ``.lips`` text made of it and
+    its parsed Script."""
+
+    format: str
+    timing: object
+    text: str
+    script: object
+
+
+def read_timing(path, format: str | None = None, tier: str | None = None, fps=None):
+    """The :class:`~.timing.Timing` of the file at ``path`` in ``format`` (default: told by
+    its suffix or content). ``tier`` picks a TextGrid's phones tier; ``fps`` is the frame
+    rate of a Moho .dat (which names none)."""
+    format = format or detect_format(path)
+    if format not in IMPORT_FORMATS:
+        raise LipscriptError(f"unknown import format '{format}'; use one of "
+                             f"{', '.join(IMPORT_FORMATS)}")
+    if tier is not None and format != "textgrid":
+        raise LipscriptError(f"{path}: error: --tier applies to TextGrids only")
+    if format == "textgrid":
+        from .textgrid import read
+        return read(path, tier=tier)
+    if format == "gentle":
+        from .gentle import read
+        return read(path)
+    if format == "rhubarb":
+        from .rhubarb import read
+        return read(path)
+    if format == "azure":
+        from .events import read_azure
+        return read_azure(path)
+    if format == "polly":
+        from .events import read_polly
+        return read_polly(path)
+    if format == "papagayo":
+        from .papagayo import read_pgo
+        return read_pgo(path)
+    from .papagayo import read_dat
+    return read_dat(path, fps=fps)
+
+
+def import_file(path, format: str | None = None, fps=None, tier: str | None = None,
+                output=None) -> Imported:
+    """Import the file at ``path`` into a Script (see the module's table of formats).
+
+    ``fps`` sets the script's ``@fps`` (default: the source's rate, else 30; for a Moho
+    .dat it is also the rate its frame numbers count at). ``output``: where the ``.lips``
+    text will be written (it names itself in its header, and a relative audio path is
+    rebased to its folder). Raises :class:`~lipscript.errors.ScriptError` with every
+    problem of the source, positioned.
+    """
+    from dataclasses import replace
+
+    from .timing import imported_script
+
+    chosen = format or detect_format(path)
+    timing = read_timing(path, chosen, tier=tier, fps=fps)
+    if timing.audio and output is not None:
+        timing = replace(timing, audio=rebased_audio(timing.audio, path, output))
+    text, script = imported_script(timing, fps=fps,
+                                   output_name=None if output is None else Path(output).name)
+    return Imported(chosen, timing, text, script)
+
+
+def rebased_audio(audio: str, source, output) -> str:
+    """The source's audio path (relative to the source's folder, or absolute) as the
+    output script must write it: relative to the output's folder where that is possible."""
+    import os
+
+    located = Path(audio) if Path(audio).is_absolute() else Path(source).parent / audio
+    try:
+        return Path(os.path.relpath(located, Path(output).parent)).as_posix()
+    except ValueError:  # another drive (Windows)
+        return str(located)

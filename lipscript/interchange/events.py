@@ -1,0 +1,122 @@
+"""Text-to-speech viseme events: Microsoft Azure Speech and Amazon Polly.
+
+**Azure** (Speech SDK ``VisemeReceived``): a JSON array of events, each
+``{"AudioOffset": TICKS, "VisemeId": 0-21}`` (``audioOffset`` / ``visemeId`` as the
+JavaScript SDK spells them are read too; a wrapper object ``{"visemes": [...]}`` also).
+The offset counts 100 ns ticks from the start of the audio; an event holds until the next.
+IDs map through ``visemes/maps/azure.yaml``.
+
+**Polly** speech marks (``SpeechMarkTypes=["viseme", "word"]``): JSON lines, one object per
+line, ``{"time": MS, "type": "viseme", "value": "p"}`` and ``{"time": MS, "type": "word",
+"start": B, "end": E, "value": "Mary"}``; ``sentence`` and ``ssml`` marks are skipped.
+Viseme letters map through ``visemes/maps/polly.yaml``; a word lasts from its time to the
+next word's.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from .located import JsonReader, Problems, parse_json, read_text, span_of
+from .maps import load_shape_map
+from .timing import Segment, Timing, Word, check_order
+
+AZURE_FORMAT = "Azure Speech viseme events"
+POLLY_FORMAT = "Amazon Polly speech marks"
+#: 100 ns ticks per second (Azure's AudioOffset unit).
+TICKS_PER_SECOND = 10_000_000
+
+
+def read_azure(path) -> Timing:
+    source = read_text(path)
+    problems = Problems(source)
+    json = JsonReader(problems)
+    root = parse_json(problems)
+    problems.raise_if_any()
+    if isinstance(root.value, dict):
+        root = json.member(root, "visemes", "Visemes", "events")
+    shapes = load_shape_map("azure")
+    segments = []
+    for event in json.array(root) or []:
+        if json.object(event) is None:
+            continue
+        offset = json.integer(json.member(event, "AudioOffset", "audioOffset"))
+        id_node = json.member(event, "VisemeId", "visemeId")
+        viseme = json.integer(id_node)
+        if offset is not None and offset < 0:
+            json.fail(event.get("AudioOffset") or event.get("audioOffset"),
+                      f"an audio offset cannot be negative, found {offset}")
+            continue
+        if viseme is None or offset is None:
+            continue
+        token = shapes.token(str(viseme))
+        if token is None:
+            json.fail(id_node, f"unknown viseme ID {viseme}", "Azure's viseme IDs are 0 to 21")
+            continue
+        segments.append(Segment(Fraction(offset, TICKS_PER_SECOND), None, token, str(viseme),
+                                span_of(source.text, event.start, event.end)))
+    check_order(problems, segments, "event")
+    if not segments and not problems.diagnostics:
+        problems.error(None, "the file has no viseme events")
+    problems.raise_if_any()
+    return Timing(str(path), AZURE_FORMAT, tuple(segments),
+                  details=("offsets in 100 ns ticks, exact",))
+
+
+def read_polly(path) -> Timing:
+    source = read_text(path)
+    problems = Problems(source)
+    json = JsonReader(problems)
+    shapes = load_shape_map("polly")
+    segments, words = [], []
+    offset = 0
+    for number, line in enumerate(source.text.split("\n"), 1):
+        begin = offset
+        offset += len(line) + 1
+        if not line.strip():
+            continue
+        mark = json.object(parse_json(problems, line.rstrip("\r"), base=begin,
+                                      path="$"))
+        if mark is None:
+            continue
+        kind = json.string(json.member(mark, "type"))
+        time = json.number(json.member(mark, "time"), minimum=0)
+        value_node = json.member(mark, "value")
+        value = json.string(value_node)
+        if kind is None or time is None or value is None:
+            continue
+        seconds = time / 1000
+        if kind == "word":
+            words.append(Word(value, seconds))
+        elif kind == "viseme":
+            token = shapes.token(value)
+            if token is None:
+                json.fail(value_node, f"unknown viseme '{value}'{shapes.suggestions(value)}",
+                          "Polly's viseme letters are " + " ".join(shapes.labels)
+                          + " (case matters)")
+                continue
+            segments.append(Segment(seconds, None, token, value,
+                                    span_of(source.text, mark.start, mark.end)))
+        elif kind not in ("sentence", "ssml"):
+            json.fail(mark.get("type"), f"unknown mark type '{kind}'",
+                      "Polly's mark types are viseme, word, sentence and ssml")
+    check_order(problems, segments, "viseme mark")
+    if not segments and not problems.diagnostics:
+        problems.error(None, "the file has no viseme marks",
+                       "ask Polly for SpeechMarkTypes viseme (and word)")
+    problems.raise_if_any()
+    words = [Word(w.text, w.start, words[k + 1].start if k + 1 < len(words) else None)
+             for k, w in enumerate(words)]
+    segments = [_in_word(s, words) for s in segments]
+    return Timing(str(path), POLLY_FORMAT, tuple(segments), tuple(words),
+                  details=("times in milliseconds, exact",))
+
+
+def _in_word(segment: Segment, words) -> Segment:
+    if segment.token == "_":
+        return segment
+    for index, word in enumerate(words):
+        if word.start <= segment.start and (word.end is None or segment.start < word.end):
+            return Segment(segment.start, segment.end, segment.token, segment.label,
+                           segment.span, index)
+    return segment
