@@ -187,8 +187,7 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
     env = {}
     if "LP_NUM_THREADS" not in os.environ:
         env["LP_NUM_THREADS"] = str(max(1, (os.cpu_count() or 1) // count))
-    with dask.config.set({"distributed.scheduler.allowed-failures": retries,
-                          "distributed.worker.daemon": True}):
+    with dask.config.set({"distributed.scheduler.allowed-failures": retries}):
         with _quiet_sigint():
             cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
                                    host="127.0.0.1", dashboard_address=None,

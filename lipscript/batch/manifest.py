@@ -31,7 +31,8 @@ import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path, PurePosixPath
 
-from ..diagnostics import Diagnostic, Source, Span, closest_names, did_you_mean, quote_choices
+from ..diagnostics import (Source, Span, closest_names, did_you_mean, quote_choices,
+                           sorted_diagnostics)
 from ..errors import LipscriptError
 from ..options import (BATCH_FORMATS, DEFAULT_BATCH_FORMAT, INTERPOLATIONS, QUALITY_RANGES,
                        VIEWS, check_fps, check_quality, parse_color, parse_size)
@@ -47,12 +48,21 @@ JSONL_SUFFIXES = (".jsonl", ".ndjson")
 _GLOB_MAGIC = frozenset("*?[")
 
 
+class OptionError(LipscriptError):
+    """A bad option value; ``hints`` are shown under the diagnostic."""
+
+    def __init__(self, message, hints=()):
+        self.message = message
+        self.hints = tuple(hints)
+        super().__init__(" ".join([message, *self.hints]))
+
+
 class ManifestError(LipscriptError):
     """Manifests with mistakes; ``diagnostics`` holds every one, in order."""
 
     def __init__(self, diagnostics):
         self.diagnostics = tuple(diagnostics)
-        files = sorted({d.filename for d in self.diagnostics})
+        files = list(dict.fromkeys(d.filename for d in self.diagnostics))
         count = len(self.diagnostics)
         summary = f"{', '.join(files)}: {count} error{'' if count == 1 else 's'}"
         super().__init__("\n".join([*(d.render() for d in self.diagnostics), summary]))
@@ -115,12 +125,15 @@ def _text(value, name):
     return str(value).strip()
 
 
+def _unknown(what, value, choices):
+    return OptionError(f"unknown {what} {value!r}: use {quote_choices(choices)}",
+                       did_you_mean(closest_names(value, choices, most=1)))
+
+
 def check_format(value) -> str:
     text = _text(value, "format").lower().lstrip(".")
     if text not in BATCH_FORMATS:
-        hint = closest_names(text, BATCH_FORMATS)
-        raise LipscriptError(f"unknown format {str(value)!r}: use {quote_choices(BATCH_FORMATS)}"
-                             + (f" (did you mean '{hint[0]}'?)" if hint else ""))
+        raise _unknown("format", str(value), tuple(BATCH_FORMATS))
     return text
 
 
@@ -131,9 +144,7 @@ def check_views(value) -> tuple:
     for item in items:
         name = _text(item, "view")
         if name not in VIEWS:
-            hint = closest_names(name, VIEWS)
-            raise LipscriptError(f"unknown view {name!r}: use {quote_choices(VIEWS)}"
-                                 + (f" (did you mean '{hint[0]}'?)" if hint else ""))
+            raise _unknown("view", name, VIEWS)
         if name in views:
             raise LipscriptError(f"view {name!r} is listed twice")
         views.append(name)
@@ -157,7 +168,7 @@ def check_fps_value(value) -> str:
 def check_interp(value) -> str:
     text = _text(value, "interp")
     if text not in INTERPOLATIONS:
-        raise LipscriptError(f"unknown interpolation {text!r}: use {quote_choices(INTERPOLATIONS)}")
+        raise _unknown("interpolation", text, INTERPOLATIONS)
     return text
 
 
@@ -238,9 +249,9 @@ class _Row:
                                                message, hints))
 
 
-def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str) -> list:
-    """The jobs of one checked row (none when it has problems; they go to ``row.problems``)."""
-    for name in row.cells:
+def _column_problems(row: _Row, names) -> None:
+    """Unknown columns (keys), and inputs a later lipscript will read, as ``row`` errors."""
+    for name in names:
         if name in FUTURE_COLUMNS:
             row.error(f"'{name}' inputs are not supported yet: give a .lips script in "
                       "'script'", name)
@@ -248,6 +259,40 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str) -> list
             row.error(f"unknown column '{name}'", name,
                       did_you_mean(closest_names(name, COLUMNS)) or
                       (f"the columns are {quote_choices(COLUMNS, 'and')}",))
+
+
+class _Outputs:
+    """The output names claimed so far, across every source: two jobs never share one."""
+
+    def __init__(self):
+        self._owners = {}
+
+    def claim(self, jobs, row: _Row | None, problems: list) -> list:
+        """``jobs`` whose outputs are free (claimed now); a diagnostic for each clash."""
+        kept = []
+        for job in jobs:
+            other = self._owners.get(job.output)
+            if other is None:
+                self._owners[job.output] = job
+                kept.append(job)
+                continue
+            where = other.origin or other.script
+            message = (f"output '{job.output}' is also the output of {where}"
+                       + ("" if other.script == job.script or not other.origin
+                          else f" ({other.script})"))
+            hints = ("give the row an 'output' name",) if row is not None else (
+                "give the scripts different names, or list them in a manifest with an "
+                "'output' column",)
+            if row is not None:
+                row.error(message, "output" if "output" in row.columns else None, hints)
+            else:
+                problems.append(Source("", job.script).error(None, message, hints))
+        return kept
+
+
+def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
+              outputs: _Outputs) -> list:
+    """The jobs of one checked row (none when it has problems; they go to ``row.problems``)."""
     values = {}
     for name, check in _CHECKS.items():
         raw = row.cells.get(name)
@@ -255,6 +300,8 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str) -> list
             continue
         try:
             values[name] = check(raw)
+        except OptionError as error:
+            row.error(error.message, name, error.hints)
         except LipscriptError as error:
             row.error(str(error), name)
     script = row.cells.get("script")
@@ -315,7 +362,7 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str) -> list
                          interp=values.get("interp", defaults.interp),
                          background=values.get("background", defaults.background),
                          quality=quality)
-    return _jobs(script_path, output, options, origin)
+    return outputs.claim(_jobs(script_path, output, options, origin), row, row.problems)
 
 
 def _jobs(script: str, output: str, options: JobOptions, origin: str | None) -> list:
@@ -378,7 +425,7 @@ def _read_text(path: Path, shown: str) -> str:
                   f"offset {error.start})", ("save it as UTF-8",))]) from None
 
 
-def read_table(path: Path, shown: str, defaults: JobOptions) -> tuple:
+def read_table(path: Path, shown: str, defaults: JobOptions, outputs: _Outputs) -> tuple:
     """Jobs and diagnostics of a CSV (or TSV) manifest: a header row naming the columns,
     then one row per job; blank rows are skipped."""
     delimiter = TABLE_SUFFIXES[path.suffix.lower()]
@@ -397,14 +444,15 @@ def read_table(path: Path, shown: str, defaults: JobOptions) -> tuple:
             spans = _field_columns(source.line(start), delimiter)
             if header is None:
                 header = [cell.strip().lower() for cell in record]
-                header_spans = spans
+                named = _Row(source, start, {}, dict(zip(header, spans)))
                 seen = set()
                 for index, name in enumerate(header):
                     if name in seen:
-                        column = header_spans[index] if index < len(header_spans) else (1, 2)
-                        problems.append(source.error(Span(start, column[0], start, column[1]),
-                                                     f"column '{name}' appears twice"))
+                        named.columns[name] = spans[index] if index < len(spans) else (1, 2)
+                        named.error(f"column '{name}' appears twice", name)
                     seen.add(name)
+                _column_problems(named, [name for name in header if name])
+                problems.extend(named.problems)
                 if "script" not in header:
                     problems.append(source.error(
                         Span(start, 1, start, len(source.line(start)) + 1),
@@ -420,12 +468,12 @@ def read_table(path: Path, shown: str, defaults: JobOptions) -> tuple:
                     f"the row has {len(record)} cells but the header names {len(header)} "
                     "columns"))
             for index, name in enumerate(header):
-                if index < len(record) and name:
+                if index < len(record) and name in COLUMNS:
                     row.cells[name] = record[index]
                     if index < len(spans):
                         row.columns[name] = spans[index]
-            jobs.extend(_row_jobs(row, folder, defaults, f"{shown}:{start}"))
-            problems.extend(row.problems)
+            jobs.extend(_row_jobs(row, folder, defaults, f"{shown}:{start}", outputs))
+            problems.extend(sorted_diagnostics(row.problems))
     except csv.Error as error:
         problems.append(source.error(Span(line, 1, line, len(source.line(line)) + 1),
                                      f"not valid CSV: {error}"))
@@ -446,7 +494,7 @@ def _key_columns(line: str, keys) -> dict:
     return found
 
 
-def read_jsonl(path: Path, shown: str, defaults: JobOptions) -> tuple:
+def read_jsonl(path: Path, shown: str, defaults: JobOptions, outputs: _Outputs) -> tuple:
     """Jobs and diagnostics of a JSON Lines manifest: one object per line, keys as the CSV
     columns (``size`` may be ``[w, h]``, ``view`` a list); blank lines are skipped."""
     text = _read_text(path, shown)
@@ -470,11 +518,12 @@ def read_jsonl(path: Path, shown: str, defaults: JobOptions) -> tuple:
                                          "each line must be a JSON object, e.g. "
                                          '{"script": "word.lips", "view": "front"}'))
             continue
-        row = _Row(source, number, {str(k).lower(): v for k, v in value.items() if v is not None},
-                   _key_columns(line, value.keys()))
-        row.columns = {str(k).lower(): v for k, v in row.columns.items()}
-        jobs.extend(_row_jobs(row, folder, defaults, f"{shown}:{number}"))
-        problems.extend(row.problems)
+        cells = {str(k).lower(): v for k, v in value.items() if v is not None}
+        row = _Row(source, number, {k: v for k, v in cells.items() if k in COLUMNS},
+                   {str(k).lower(): v for k, v in _key_columns(line, value.keys()).items()})
+        _column_problems(row, cells)
+        jobs.extend(_row_jobs(row, folder, defaults, f"{shown}:{number}", outputs))
+        problems.extend(sorted_diagnostics(row.problems))
     if rows == 0:
         problems.append(source.error(None, "the manifest is empty",
                                      ('write one JSON object per line, e.g. '
@@ -482,15 +531,17 @@ def read_jsonl(path: Path, shown: str, defaults: JobOptions) -> tuple:
     return jobs, problems
 
 
-def _script_jobs(paths, base: Path, shown_base: str, defaults: JobOptions) -> list:
+def _script_jobs(paths, base: Path, shown_base: str, defaults: JobOptions,
+                 outputs: _Outputs) -> tuple:
     defaults = _resolved(defaults)
-    jobs = []
+    jobs, problems = [], []
     for path in paths:
         relative = PurePosixPath(path.relative_to(base).as_posix())
         stem = str(relative.with_suffix("")) if relative.suffix else str(relative)
         shown = os.path.normpath(os.path.join(shown_base, str(relative)))
-        jobs.extend(_jobs(shown, _with_format(stem, defaults.format), defaults, None))
-    return jobs
+        made = _jobs(shown, _with_format(stem, defaults.format), defaults, None)
+        jobs.extend(outputs.claim(made, None, problems))
+    return jobs, problems
 
 
 def _glob_base(pattern: str) -> str:
@@ -504,7 +555,7 @@ def _glob_base(pattern: str) -> str:
     return os.path.join(*fixed) if fixed else "."
 
 
-def read_source(argument: str, defaults: JobOptions) -> tuple:
+def read_source(argument: str, defaults: JobOptions, outputs: _Outputs) -> tuple:
     """Jobs and diagnostics of one command-line source (folder, glob, script, manifest)."""
     path = Path(argument)
     whole = Source("", argument)
@@ -514,15 +565,16 @@ def read_source(argument: str, defaults: JobOptions) -> tuple:
             return [], [whole.error(None, f"the folder has no {SCRIPT_SUFFIX} scripts",
                                     (f"a quoted glob such as '{path / '**' / '*.lips'}' takes "
                                      "its subfolders' scripts",))]
-        return _script_jobs(scripts, path, argument, defaults), []
+        return _script_jobs(scripts, path, argument, defaults, outputs)
     if path.is_file():
         suffix = path.suffix.lower()
         if suffix in TABLE_SUFFIXES:
-            return read_table(path, argument, defaults)
+            return read_table(path, argument, defaults, outputs)
         if suffix in JSONL_SUFFIXES:
-            return read_jsonl(path, argument, defaults)
+            return read_jsonl(path, argument, defaults, outputs)
         if suffix == SCRIPT_SUFFIX:
-            return _script_jobs([path], path.parent, os.path.dirname(argument), defaults), []
+            return _script_jobs([path], path.parent, os.path.dirname(argument), defaults,
+                                outputs)
         return [], [whole.error(None, f"unknown manifest type '{path.suffix}'",
                                 ("give a folder, a quoted glob, .lips scripts, or a .csv, .tsv "
                                  "or .jsonl manifest",))]
@@ -532,10 +584,10 @@ def read_source(argument: str, defaults: JobOptions) -> tuple:
         if not files:
             return [], [whole.error(None, "the pattern matches no files")]
         base = _glob_base(argument)
-        return _script_jobs(files, Path(base), base, defaults), []
+        return _script_jobs(files, Path(base), base, defaults, outputs)
     if path.suffix.lower() == SCRIPT_SUFFIX:
         # A missing script is a job that fails (recorded in batch.json), as in a manifest.
-        return _script_jobs([path], path.parent, os.path.dirname(argument), defaults), []
+        return _script_jobs([path], path.parent, os.path.dirname(argument), defaults, outputs)
     return [], [whole.error(None, "no such file or folder")]
 
 
@@ -546,46 +598,12 @@ def read_manifests(arguments, defaults: JobOptions = JobOptions()) -> list:
     columns, bad option values, two jobs with one output) before anything runs.
     """
     jobs, problems = [], []
+    outputs = _Outputs()
     for argument in arguments:
-        found, trouble = read_source(str(argument), defaults)
+        found, trouble = read_source(str(argument), defaults, outputs)
         jobs.extend(found)
         problems.extend(trouble)
-    problems.extend(_duplicate_outputs(jobs))
     if problems:
         raise ManifestError(problems)
     return jobs
 
-
-def _where(job: Job) -> str:
-    return job.origin or job.script
-
-
-def _duplicate_outputs(jobs) -> list:
-    first = {}
-    problems = []
-    for job in jobs:
-        key = job.output
-        if key in first:
-            other = first[key]
-            filename, _, line = (job.origin or "").rpartition(":")
-            message = (f"output '{key}' is also the output of {_where(other)}"
-                       + ("" if other.script == job.script else f" ({other.script})"))
-            hint = ("give the row an 'output' name",)
-            if job.origin:
-                problems.append(Diagnostic(filename, message, None, "", hint)
-                                if not line.isdigit() else
-                                _row_diagnostic(filename, int(line), message, hint))
-            else:
-                problems.append(Diagnostic(job.script, message, None, "", hint))
-        else:
-            first[key] = job
-    return problems
-
-
-def _row_diagnostic(filename: str, line: int, message: str, hints) -> Diagnostic:
-    try:
-        text = Path(filename).read_text(encoding="utf-8-sig").split("\n")[line - 1].rstrip("\r")
-    except (OSError, UnicodeDecodeError, IndexError):
-        text = ""
-    return Diagnostic(filename, message, Span(line, 1, line, max(2, len(text) + 1)), text,
-                      tuple(hints))

@@ -25,7 +25,7 @@ import shutil
 import tempfile
 import threading
 import time
-from collections import OrderedDict
+from collections import Counter, OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -77,6 +77,9 @@ class WorkerState:
         self._digests = {}
         self._library = None
         self._renderers = threading.local()
+        #: What this process has done: ``jobs`` run, ``faces`` loaded, ``renderers``
+        #: (GL contexts) opened, ``libraries`` read.
+        self.counts = Counter()
 
     def face(self, path):
         """The face at ``path`` (None: the built-in default), loaded once while its files
@@ -89,6 +92,7 @@ class WorkerState:
             if cached is not None and cached[1] == _signature(cached[0].inputs):
                 return cached[0], self._digests[key]
             face = resolve_face(key)
+            self.counts["faces"] += 1
             self._faces[key] = (face, _signature(face.inputs))
             self._digests[key] = {str(p): file_digest(p) for p in face.inputs}
             return face, self._digests[key]
@@ -100,6 +104,7 @@ class WorkerState:
         with self._lock:
             if self._library is None:
                 self._library = load_library()
+                self.counts["libraries"] += 1
             return self._library
 
     def renderer(self, face, size, view, background):
@@ -115,15 +120,14 @@ class WorkerState:
             cache.move_to_end(key)
             return renderer.renderer
         renderer = _Held(face, Renderer(face, size=size, view=view, background=background))
+        with self._lock:
+            self.counts["renderers"] += 1
         cache[key] = renderer
         while len(cache) > MAX_RENDERERS:
             _, oldest = cache.popitem(last=False)
             oldest.renderer.release()
         return renderer.renderer
 
-    def renderer_count(self) -> int:
-        """How many renderers (GL contexts) this thread holds."""
-        return len(getattr(self._renderers, "cache", ()))
 
 
 @dataclass
@@ -175,7 +179,8 @@ def run_task(task: Task) -> Outcome:
     docstring); a LipscriptError is a failed Outcome, anything else raises."""
     started = time.perf_counter()
     worker = worker_address()
-    job = task.job
+    with _STATE._lock:
+        _STATE.counts["jobs"] += 1
     try:
         result, files, faces = _compile(task)
     except ScriptError as error:
@@ -224,6 +229,11 @@ def _compile(task: Task):
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     return result, files, faces
+
+
+def worker_counts() -> dict:
+    """This process's :attr:`WorkerState.counts` (``client.run(worker_counts)``)."""
+    return dict(_STATE.counts)
 
 
 def lipscript_version() -> str:
