@@ -21,6 +21,7 @@ PACKAGE = Path(lipscript.__file__).resolve().parent
 #: Layers, lowest first: a module may import from its own layer and the layers below.
 LAYERS = [
     {"errors", "resources", "options", "diagnostics", "atomic", "images", "progress"},
+    {"speech"},
     {"language"},
     {"timeline"},
     {"fe"},

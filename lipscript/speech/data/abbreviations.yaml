@@ -1,0 +1,68 @@
+# Abbreviations and symbols that lipscript spells out in quoted text (lipscript/speech/numbers.py).
+# Keys are matched without regard to case; the value is the words spoken. An abbreviation's
+# period is part of it and does not end a sentence. Add an entry to spell out another one.
+abbreviations:
+  dr.: doctor
+  mr.: mister
+  mrs.: missus
+  ms.: miz
+  prof.: professor
+  st.: saint
+  jr.: junior
+  sr.: senior
+  mt.: mount
+  ave.: avenue
+  rd.: road
+  vs.: versus
+  etc.: et cetera
+  e.g.: for example
+  i.e.: that is
+  approx.: approximately
+  no.: number
+  dept.: department
+  inc.: incorporated
+  ltd.: limited
+  co.: company
+  corp.: corporation
+  gov.: governor
+  gen.: general
+  capt.: captain
+  lt.: lieutenant
+  sgt.: sergeant
+  rev.: reverend
+  jan.: january
+  feb.: february
+  mar.: march
+  apr.: april
+  aug.: august
+  sept.: september
+  sep.: september
+  oct.: october
+  nov.: november
+  dec.: december
+  mon.: monday
+  tue.: tuesday
+  wed.: wednesday
+  thu.: thursday
+  fri.: friday
+  sat.: saturday
+  sun.: sunday
+  km: kilometers
+  kg: kilograms
+  cm: centimeters
+  mm: millimeters
+  ft.: feet
+  in.: inches
+  lb.: pounds
+  lbs.: pounds
+  oz.: ounces
+# Symbols standing alone (or, for % and the currencies, written onto a number: 50%, $5).
+symbols:
+  "&": and
+  "%": percent
+  "+": plus
+  "=": equals
+  "@": at
+  "$": dollars
+  "£": pounds
+  "€": euros
