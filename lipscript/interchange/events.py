@@ -19,7 +19,7 @@ from fractions import Fraction
 
 from .located import JsonReader, Problems, parse_json, read_text, span_of
 from .maps import load_shape_map
-from .timing import Segment, Timing, Word, check_order
+from .timing import Segment, Timing, Word, check_order, known
 
 AZURE_FORMAT = "Azure Speech viseme events"
 POLLY_FORMAT = "Amazon Polly speech marks"
@@ -52,10 +52,10 @@ def read_azure(path) -> Timing:
         token = shapes.token(str(viseme))
         if token is None:
             json.fail(id_node, f"unknown viseme ID {viseme}", "Azure's viseme IDs are 0 to 21")
-            continue
         segments.append(Segment(Fraction(offset, TICKS_PER_SECOND), None, token, str(viseme),
                                 span_of(source.text, event.start, event.end)))
     check_order(problems, segments, "event")
+    segments = known(segments)
     if not segments and not problems.diagnostics:
         problems.error(None, "the file has no viseme events")
     problems.raise_if_any()
@@ -94,13 +94,13 @@ def read_polly(path) -> Timing:
                 json.fail(value_node, f"unknown viseme '{value}'{shapes.suggestions(value)}",
                           "Polly's viseme letters are " + " ".join(shapes.labels)
                           + " (case matters)")
-                continue
             segments.append(Segment(seconds, None, token, value,
                                     span_of(source.text, mark.start, mark.end)))
         elif kind not in ("sentence", "ssml"):
             json.fail(mark.get("type"), f"unknown mark type '{kind}'",
                       "Polly's mark types are viseme, word, sentence and ssml")
     check_order(problems, segments, "viseme mark")
+    segments = known(segments)
     if not segments and not problems.diagnostics:
         problems.error(None, "the file has no viseme marks",
                        "ask Polly for SpeechMarkTypes viseme (and word)")

@@ -25,7 +25,7 @@ from ..diagnostics import did_you_mean
 from ..language import load_table
 from .maps import arpabet_token, is_arpabet
 from .located import JsonReader, Problems, parse_json, read_text, span_of
-from .timing import Segment, Timing, Word, check_order
+from .timing import Segment, Timing, Word, check_order, known
 
 FORMAT = "Gentle alignment JSON"
 _POSITION = re.compile(r"^(?P<phone>.+?)(?:_(?P<position>[BIES]))?$")
@@ -84,10 +84,11 @@ def read(path) -> Timing:
                 json.fail(label_node, f"unknown phone '{label}' (Gentle's phones are ARPAbet, "
                           "e.g. 'hh_B')",
                           *did_you_mean([s.lower() for s in table.closest(phone) if is_arpabet(s)]))
-                continue
+                token = None
             segments.append(Segment(clock, clock + duration, token, label, span, index))
             clock += duration
     check_order(problems, segments, "phone")
+    segments = known(segments)
     if not segments and not problems.diagnostics:
         problems.error(None, "no aligned words: the file has no phones to import")
     problems.raise_if_any()

@@ -143,7 +143,11 @@ class ShapeMap:
         return self.from_poses[pose]
 
     def suggestions(self, label: str) -> str:
-        """`` (did you mean ...?)`` for an unknown label, or ''."""
+        """`` (did you mean ...?)`` for an unknown label, or '' (a label that differs only
+        in case comes first: Polly's letters are case-sensitive)."""
+        same = [key for key in self.labels if key.lower() == label.lower()]
+        if same:
+            return " (did you mean " + ", ".join(f"'{key}'" for key in same) + "?)"
         return close_matches(label, self.labels)
 
 

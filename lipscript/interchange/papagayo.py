@@ -27,7 +27,7 @@ from ..diagnostics import Span
 from ..language import load_table
 from .located import Problems, read_text
 from .maps import arpabet_token, is_arpabet, load_shape_map
-from .timing import Segment, Timing, Word, check_order
+from .timing import Segment, Timing, Word, check_order, known
 
 PGO_FORMAT = "Papagayo-NG project"
 DAT_FORMAT = "Moho switch data"
@@ -122,6 +122,7 @@ def read_pgo(path) -> Timing:
         problems.raise_if_any()
     name, words, segments = spoken[0]
     check_order(problems, segments, "phoneme")
+    segments = known(segments)
     problems.raise_if_any()
     details = [f"voice '{name}'"]
     if len(voices) > 1:
@@ -181,7 +182,7 @@ def _read_voice(lines: _Lines, fps: Fraction):
                 phonemes.append((Fraction(frame[0]) / fps, token, parts[1], span))
             for k, (time, token, label, span) in enumerate(phonemes):
                 end = phonemes[k + 1][0] if k + 1 < len(phonemes) else word_end
-                if token is not None and end > time:
+                if end > time:
                     segments.append(Segment(time, end, token, label, span, index))
     return name, words, segments
 
@@ -209,10 +210,9 @@ def read_dat(path, fps=None) -> Timing:
                            f"found '{line.strip()}'")
             continue
         token = _shape_token(problems, parts[1], span, ("preston_blair", "rhubarb"))
-        if token is not None:
-            segments.append(Segment(Fraction(int(parts[0]) - 1) / rate, None, token, parts[1],
-                                    span))
+        segments.append(Segment(Fraction(int(parts[0]) - 1) / rate, None, token, parts[1], span))
     check_order(problems, segments, "switch")
+    segments = known(segments)
     if not segments and not problems.diagnostics:
         problems.error(None, "the file has no switch lines")
     problems.raise_if_any()

@@ -24,7 +24,7 @@ from ..diagnostics import Span
 from .cues import Cue, cue_time_text
 from .located import JsonReader, Problems, parse_json, read_text, span_of
 from .maps import load_shape_map
-from .timing import Segment, Timing, check_order
+from .timing import Segment, Timing, check_order, known
 
 FORMAT = "Rhubarb Lip Sync cues"
 SHAPE_SET = "rhubarb"
@@ -41,6 +41,7 @@ def _token(problems: Problems, label: str, span: Span):
 
 def _finish(problems, path, segments, audio=None, what="TSV") -> Timing:
     check_order(problems, segments, "cue")
+    segments = known(segments)
     if not segments and not problems.diagnostics:
         problems.error(None, "the file has no mouth cues")
     problems.raise_if_any()
@@ -66,7 +67,7 @@ def read_tsv(path) -> Timing:
         label_column = len(fields[0]) + 2
         token = _token(problems, label, Span(number, label_column, number,
                                               label_column + max(len(fields[1]), 1)))
-        if time is not None and token is not None:
+        if time is not None:
             segments.append(Segment(time, None, token, label,
                                     Span(number, 1, number, len(line) + 1)))
     return _finish(problems, path, segments, what="TSV")
@@ -105,7 +106,7 @@ def read_json(path) -> Timing:
         if label is None:
             continue
         token = _token(problems, label, span_of(source.text, value.start, value.end))
-        if start is not None and end is not None and token is not None:
+        if start is not None and end is not None:
             segments.append(Segment(start, end, token, label,
                                     span_of(source.text, cue.start, cue.end)))
     return _finish(problems, path, segments, audio, "JSON")
@@ -143,7 +144,7 @@ def read_xml(path) -> Timing:
             else:
                 times.append(_seconds(problems, attributes[key].strip(), span))
         token = _token(problems, text, span)
-        if None not in times and token is not None:
+        if None not in times:
             segments.append(Segment(times[0], times[1], token, text, span))
 
     parser.StartElementHandler = start_element

@@ -291,6 +291,7 @@ def read(path, tier: str | None = None) -> Timing:
                                for i in words_tier.intervals])
         words = [Word(i.label.strip(), i.start, i.end) for i in words_tier.intervals
                  if i.label.strip().lower() not in SILENCE_LABELS]
+    check_order(problems, [Segment(i.start, i.end, "", span=i.span) for i in phones.intervals])
     segments = []
     for interval, tokens in zip(phones.intervals, phone_tokens(problems, phones)):
         if tokens is None:
@@ -301,7 +302,6 @@ def read(path, tier: str | None = None) -> Timing:
             end = interval.end if k == len(tokens) - 1 else start + step
             word = _word_at(words, start, end) if token != "_" else None
             segments.append(Segment(start, end, token, interval.label, interval.span, word))
-    check_order(problems, segments)
     if not segments:
         problems.error(None, f"tier '{phones.name}' has no intervals")
     problems.raise_if_any()

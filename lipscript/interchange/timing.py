@@ -34,7 +34,8 @@ class Segment:
 
     start : s, exact.
     end : s, exact; None when it lasts until the next segment (event streams).
-    token : the lipscript token without a duration (``AH0``, ``p.start``, ``_``).
+    token : the lipscript token without a duration (``AH0``, ``p.start``, ``_``); None
+        while its label is unknown (it still takes part in the order checks).
     label : the source's label as written (for messages).
     span : where the source gives it (for errors found later), or None.
     word : index into :attr:`Timing.words`, or None (a pause, or no words known).
@@ -42,7 +43,7 @@ class Segment:
 
     start: Fraction
     end: Fraction | None
-    token: str
+    token: str | None
     label: str = ""
     span: Span | None = None
     word: int | None = None
@@ -98,6 +99,11 @@ def check_order(problems, segments, what: str = "interval") -> None:
         previous = segment
 
 
+def known(segments) -> list:
+    """The segments whose label mapped to a token (the others have had their error)."""
+    return [s for s in segments if s.token is not None]
+
+
 def seconds_text(value: Fraction) -> str:
     """A time in seconds as the shortest exact decimal (``0.061``, ``2``); a time that is
     no whole decimal (1/24) is rounded down to :data:`TIME_STEP` first."""
@@ -138,7 +144,11 @@ def lips_text(timing: Timing, fps=None, table: PhonemeTable | None = None,
            else "the source names none, so the usual video rate")
     header = [f"# {output_name or 'Imported'}: {timing.format} from {timing.filename}, by lipc import."]
     header += [f"# {line}" for line in timing.details]
-    header.append(f"# Times are the source's, exact; @fps {rate_text(rate)} ({why}) samples them.")
+    exact = all(on_grid(t) == t for s in timing.segments for t in (s.start, s.end)
+                if t is not None)
+    times = ("Times are the source's, exact" if exact else
+             "Times are the source's, rounded down to the microsecond where not decimal")
+    header.append(f"# {times}; @fps {rate_text(rate)} ({why}) samples them.")
     lines = header + [f"@fps {rate_text(rate)}"]
     if timing.audio:
         lines.append(f"@audio {timing.audio}" if supports_directive("audio")
@@ -173,7 +183,20 @@ def _timed(segments) -> list:
             end = on_grid(end)
         timed.append((start, None if end is None else end - start, segment))
         clock = end if end is not None else start
-    return timed
+    return _rests_joined(timed)
+
+
+def _rests_joined(timed) -> list:
+    """Adjacent rest poses (a gap and a silence of the source) joined into one."""
+    joined = []
+    for start, duration, segment in timed:
+        rest = segment is None or (segment.token == "_" and segment.word is None)
+        if joined and rest and joined[-1][3] and joined[-1][1] is not None:
+            previous = joined.pop()
+            duration = None if duration is None else previous[1] + duration
+            start, segment = previous[0], previous[2] if segment is None else segment
+        joined.append((start, duration, segment, rest))
+    return [(start, duration, segment) for start, duration, segment, _ in joined]
 
 
 def _body(timing: Timing, table: PhonemeTable) -> list:
