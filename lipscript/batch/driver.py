@@ -235,12 +235,15 @@ def task_key(job, digest: str) -> str:
 
 def run_batch(jobs, outdir, *, client=None, scheduler: str | None = None,
               workers: int | None = None, retries: int = DEFAULT_BATCH_RETRIES,
-              force: bool = False, quiet: bool = False, err=None) -> BatchReport:
+              force: bool = False, quiet: bool = False, err=None,
+              timeout: float | None = None) -> BatchReport:
     """Render ``jobs`` (:class:`~lipscript.batch.manifest.Job`) into ``outdir``.
 
     ``client``: an open :class:`distributed.Client` to use as is (not closed here); else
     one is opened on ``scheduler`` or on a new local cluster of ``workers`` processes.
-    ``force`` renders every job even when its output is up to date. Failures are printed
+    ``force`` renders every job even when its output is up to date; ``timeout`` (seconds)
+    bounds the wait for the results (the unfinished jobs are then cancelled and a
+    LipscriptError raised). Failures are printed
     to ``err`` (default stderr) as they happen; a progress bar is drawn there when it is a
     terminal and not ``quiet``. Returns the :class:`BatchReport`; ``OUTDIR/batch.json``
     holds the same entries.
@@ -260,7 +263,7 @@ def run_batch(jobs, outdir, *, client=None, scheduler: str | None = None,
             report = BatchReport(outdir, entries, time.perf_counter() - started, 0)
             record.save(entries, _now())
             return report
-        run = _Run(outdir, record, entries, tasks, retries, quiet, err, started)
+        run = _Run(outdir, record, entries, tasks, retries, quiet, err, started, timeout)
         if client is not None:
             run.execute(client)
         else:
@@ -296,7 +299,7 @@ def _plan(jobs, outdir: Path, earlier: dict, force: bool):
 class _Run:
     """One batch's submission, collection, progress and record keeping."""
 
-    def __init__(self, outdir, record, entries, tasks, retries, quiet, err, started):
+    def __init__(self, outdir, record, entries, tasks, retries, quiet, err, started, timeout):
         self.outdir = outdir
         self.record = record
         self.entries = entries
@@ -305,6 +308,7 @@ class _Run:
         self.quiet = quiet
         self.err = err
         self.started = started
+        self.timeout = timeout
         self.report = None
         self._saved = time.monotonic()
 
@@ -324,8 +328,9 @@ class _Run:
                                        retries=self.retries, pure=False)
                 by_key[future.key] = (index, task)
                 futures.append(future)
-            for future, result in as_completed(futures, loop=client.loop, with_results=True,
-                                               raise_errors=False):
+            finished = as_completed(futures, loop=client.loop, with_results=True,
+                                    raise_errors=False, timeout=self.timeout)
+            for future, result in _until_timeout(finished, self.timeout):
                 index, task = by_key.pop(future.key)
                 future.release()
                 entry = self._collect(task, result)
@@ -384,6 +389,15 @@ class _Run:
         if now - self._saved >= BATCH_RECORD_INTERVAL_S:
             self.record.save(self.entries)
             self._saved = now
+
+
+def _until_timeout(finished, timeout):
+    """The (future, result) pairs of ``finished``; its TimeoutError as a LipscriptError."""
+    try:
+        yield from finished
+    except TimeoutError:
+        raise LipscriptError(f"error: the batch did not finish within {timeout:g} s; the "
+                             "unfinished jobs are cancelled") from None
 
 
 def _failure_text(job, error, retries: int) -> str:

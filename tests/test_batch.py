@@ -1,0 +1,371 @@
+"""lipc batch on Dask: a local cluster of 2 workers over a mixed manifest, resume by content
+hash, one renderer per worker, a real scheduler with a worker killed mid-batch, Ctrl-C.
+
+Every cluster here listens on 127.0.0.1 only; every wait is bounded; every process a test
+starts is stopped by that test.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from lipscript.batch import JobOptions, read_manifests, run_batch
+from lipscript.batch.worker import worker_counts
+from lipscript.compiler import compile_file
+from lipscript.language import load_script
+from lipscript.timeline import plan
+from lipscript.video import probe_video
+
+LIPC = [sys.executable, "-m", "lipscript.cli"]
+#: The longest any one batch here may take, seconds (a cold viseme solve included).
+BATCH_TIMEOUT_S = 240
+
+SCRIPTS = {
+    "lip": "@interp linear\n@default 0.1\nl i p.start p.end\n",
+    "loop": "@interp linear\n@default 0.1\nl(0.3) u~(0.2) u p.start p.end\n",
+    "mama": "@fps 25\nm a(0.2) m a\n",
+}
+BAD = "l shh u\n"
+
+
+def _frames(path) -> int:
+    return plan(load_script(path)).frame_count
+
+
+def _no_partials(folder: Path) -> list:
+    return [str(p) for p in folder.rglob("*") if ".partial" in p.name or p.name.endswith(".old")]
+
+
+def _record(outdir: Path) -> dict:
+    return json.loads((outdir / "batch.json").read_text())
+
+
+def _write_scripts(folder: Path, names=SCRIPTS) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        (folder / f"{name}.lips").write_text(SCRIPTS[name])
+
+
+@pytest.fixture(scope="module")
+def client():
+    """A LocalCluster of 2 single-threaded worker processes on 127.0.0.1, no dashboard."""
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                           host="127.0.0.1", dashboard_address=None,
+                           silence_logs=logging.CRITICAL)
+    client = Client(cluster, set_as_default=False, timeout=60)
+    try:
+        client.wait_for_workers(2, timeout=60)
+        yield client
+    finally:
+        client.close(timeout=30)
+        cluster.close(timeout=30)
+
+
+# -- a mixed manifest through the command line ------------------------------------------
+
+
+@pytest.mark.slow
+def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path):
+    _write_scripts(tmp_path / "corpus")
+    (tmp_path / "corpus" / "bad.lips").write_text(BAD)
+    (tmp_path / "corpus.csv").write_text(
+        "script,output,view,format\n"
+        "corpus/lip.lips,,,\n"
+        "corpus/loop.lips,loop-both,both,png\n"
+        "corpus/bad.lips,,,\n"
+        "corpus/gone.lips,,,\n"
+        "corpus/mama.lips,mama.gif,side,\n")
+    done = subprocess.run([*LIPC, "batch", "corpus.csv", "-o", "out", "--jobs", "2",
+                           "--size", "96x72"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=BATCH_TIMEOUT_S)
+    assert done.returncode == 1, done.stderr
+    out = tmp_path / "out"
+    bad = os.path.join("corpus", "bad.lips")
+    gone = os.path.join("corpus", "gone.lips")
+    bad_error = (f"{bad}:1:3: error: unknown phoneme 'shh'\n"
+                 "l shh u\n"
+                 "  ^~~\n"
+                 "  hint: did you mean 'sh' or 'HH'?")
+    gone_error = f"{gone}: error: cannot read the file: No such file or directory"
+    assert done.stderr == f"{gone_error}\n{bad_error}\n"
+    assert re.fullmatch(r"out: 5 jobs: 3 done, 0 unchanged, 2 failed; (\d+) frames in "
+                        r"[0-9.]+ s \(\d+ frames/s on 2 workers\)\n", done.stdout), done.stdout
+    frames = {name: _frames(tmp_path / "corpus" / f"{name}.lips") for name in SCRIPTS}
+    assert f"; {sum(frames.values())} frames in " in done.stdout
+
+    assert sorted(p.name for p in out.iterdir()) == [".batch.lock", "batch.json", "lip.mp4",
+                                                     "loop-both", "mama.gif"]
+    assert _no_partials(out) == []
+    assert probe_video(out / "lip.mp4").frame_count == frames["lip"]
+    assert probe_video(out / "lip.mp4").size == (96, 72)
+    assert probe_video(out / "mama.gif").frame_count == frames["mama"]
+    assert probe_video(out / "loop-both").frame_count == frames["loop"]
+
+    record = _record(out)
+    assert record["format"] == 1 and record["finished"]
+    assert record["summary"] == {"jobs": 5, "done": 3, "unchanged": 0, "failed": 2,
+                                 "cancelled": 0, "frames": sum(frames.values()),
+                                 "seconds": record["summary"]["seconds"]}
+    entries = record["jobs"]
+    assert [(e["output"], e["input"], e["origin"], e["status"], e["error"]) for e in entries] == [
+        ("lip.mp4", os.path.join("corpus", "lip.lips"), "corpus.csv:2", "done", None),
+        ("loop-both", os.path.join("corpus", "loop.lips"), "corpus.csv:3", "done", None),
+        ("bad.mp4", bad, "corpus.csv:4", "failed", bad_error),
+        ("gone.mp4", gone, "corpus.csv:5", "failed", gone_error),
+        ("mama.gif", os.path.join("corpus", "mama.lips"), "corpus.csv:6", "done", None)]
+    for entry, name, view in ((entries[0], "lip", "front"), (entries[1], "loop", "both"),
+                              (entries[4], "mama", "side")):
+        assert entry["frames"] == frames[name]
+        assert entry["size"] == [96, 72] and entry["view"] == view
+        assert entry["seconds"] > 0
+        assert re.fullmatch(r"tcp://127\.0\.0\.1:\d+", entry["worker"])
+        assert re.fullmatch(r"[0-9a-f]{64}", entry["hash"])
+        assert entry["face_files"] == {}
+    assert entries[0]["bytes"] == (out / "lip.mp4").stat().st_size
+    assert entries[0]["fps"] == "10" and entries[4]["fps"] == "25"
+    assert entries[2]["worker"].startswith("tcp://127.0.0.1:")  # it ran, and failed there
+    assert entries[3]["worker"] is None  # it never left the client
+
+    # A job is a pure function of its inputs: the PNG frames equal lipc compile's, byte for byte.
+    reference = tmp_path / "reference"
+    compile_file(tmp_path / "corpus" / "loop.lips", reference, size=(96, 72), view="both",
+                 quiet=True)
+    batch_frames = sorted((out / "loop-both").iterdir())
+    assert [p.name for p in batch_frames] == sorted(p.name for p in reference.iterdir())
+    assert all(p.read_bytes() == (reference / p.name).read_bytes() for p in batch_frames)
+
+
+# -- resume ------------------------------------------------------------------------------
+
+
+def _run(jobs, outdir, client, **kwargs):
+    return run_batch(jobs, outdir, client=client, quiet=True, timeout=BATCH_TIMEOUT_S,
+                     **kwargs)
+
+
+def _statuses(report):
+    return {entry["output"]: entry["status"] for entry in report.entries}
+
+
+@pytest.mark.slow
+def test_a_rerun_does_no_work_and_a_changed_script_reruns_that_job_only(tmp_path, client,
+                                                                        monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    _write_scripts(tmp_path / "corpus")
+    (tmp_path / "corpus" / "bad.lips").write_text(BAD)
+    options = JobOptions(size=(64, 48))
+    jobs = read_manifests(["corpus"], options)
+    out = tmp_path / "out"
+    first = _run(jobs, out, client)
+    assert _statuses(first) == {"bad.mp4": "failed", "lip.mp4": "done", "loop.mp4": "done",
+                                "mama.mp4": "done"}
+    stamps = {p.name: p.stat().st_mtime_ns for p in out.glob("*.mp4")}
+
+    # The failed job is tried again; the others are up to date.
+    (tmp_path / "corpus" / "bad.lips").unlink()
+    jobs = read_manifests(["corpus"], options)
+    before = sum(c.get("jobs", 0) for c in client.run(worker_counts).values())
+    second = _run(jobs, out, client)
+    after = sum(c.get("jobs", 0) for c in client.run(worker_counts).values())
+    assert _statuses(second) == {"lip.mp4": "unchanged", "loop.mp4": "unchanged",
+                                 "mama.mp4": "unchanged"}
+    assert second.workers == 0 and after == before  # no job was sent
+    assert {p.name: p.stat().st_mtime_ns for p in out.glob("*.mp4")} == stamps
+    record = _record(out)
+    # The record keeps the entry of an output this run no longer names.
+    assert [(e["output"], e["status"]) for e in record["jobs"]] == [
+        ("lip.mp4", "unchanged"), ("loop.mp4", "unchanged"), ("mama.mp4", "unchanged"),
+        ("bad.mp4", "failed")]
+    assert record["jobs"][0]["frames"] == first.entries[1]["frames"]
+
+    # Touching a script (its time, not its bytes) changes nothing; editing one reruns it.
+    os.utime(tmp_path / "corpus" / "lip.lips", ns=(time.time_ns(), time.time_ns()))
+    (tmp_path / "corpus" / "mama.lips").write_text(SCRIPTS["mama"] + "m\n")
+    third = _run(jobs, out, client)
+    assert _statuses(third) == {"lip.mp4": "unchanged", "loop.mp4": "unchanged",
+                                "mama.mp4": "done"}
+    assert third.entries[2]["frames"] == _frames(tmp_path / "corpus" / "mama.lips")
+    assert probe_video(out / "mama.mp4").frame_count == third.entries[2]["frames"]
+
+    # An output that is gone, or changed size, is made again; other options are other jobs.
+    (out / "lip.mp4").unlink()
+    with open(out / "loop.mp4", "ab") as stream:
+        stream.write(b"\0")
+    fourth = _run(jobs, out, client)
+    assert _statuses(fourth) == {"lip.mp4": "done", "loop.mp4": "done", "mama.mp4": "unchanged"}
+    wider = _run(read_manifests(["corpus"], JobOptions(size=(80, 60))), out, client)
+    assert set(_statuses(wider).values()) == {"done"}
+    forced = _run(read_manifests(["corpus"], JobOptions(size=(80, 60))), out, client,
+                  force=True)
+    assert set(_statuses(forced).values()) == {"done"}
+    assert _no_partials(out) == []
+
+
+def test_each_worker_opens_one_renderer_and_loads_the_face_once(tmp_path, client,
+                                                                 monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    folder = tmp_path / "many"
+    folder.mkdir()
+    for index in range(6):
+        (folder / f"w{index}.lips").write_text(f"@fps 25\nm a({0.1 + 0.02 * index:.2f}) p\n")
+    before = client.run(worker_counts)
+    report = _run(read_manifests(["many"], JobOptions(size=(72, 54))), tmp_path / "out", client)
+    after = client.run(worker_counts)
+    assert report.count("done") == 6
+    delta = {w: {k: after[w].get(k, 0) - before[w].get(k, 0) for k in after[w]} for w in after}
+    assert sum(d.get("jobs", 0) for d in delta.values()) == 6
+    used = [w for w, d in delta.items() if d.get("jobs", 0)]
+    # One renderer (GL context) per worker for this size and view, whatever the job count.
+    assert [delta[w].get("renderers", 0) for w in used] == [1] * len(used)
+    assert all(delta[w].get("faces", 0) <= 1 and delta[w].get("libraries", 0) <= 1
+               for w in used)
+    assert {e["worker"] for e in report.entries} == set(used)
+
+
+# -- a real scheduler, two workers, one killed mid-batch ---------------------------------
+
+
+def _start(command, log: Path, **kwargs):
+    return subprocess.Popen(command, stdout=log.open("wb"), stderr=subprocess.STDOUT,
+                            start_new_session=True, **kwargs)
+
+
+def _stop(process) -> None:
+    if process.poll() is None:
+        os.killpg(process.pid, signal.SIGKILL)
+    process.wait(timeout=30)
+
+
+def _wait_for(condition, timeout: float, what: str):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.05)
+    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+@pytest.mark.slow
+def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_once(tmp_path):
+    from distributed import Client
+
+    folder = tmp_path / "corpus"
+    folder.mkdir()
+    count = 8
+    for index in range(count):
+        # About a second of rendering each, so that the kill lands inside a job.
+        (folder / f"s{index}.lips").write_text(f"@fps 50\nm a({0.4 + 0.02 * index:.2f}) p u\n")
+    scheduler_file = tmp_path / "scheduler.json"
+    processes = []
+    try:
+        processes.append(_start([sys.executable, "-m", "dask", "scheduler", "--host",
+                                 "127.0.0.1", "--port", "0", "--no-dashboard",
+                                 "--scheduler-file", str(scheduler_file)],
+                                tmp_path / "scheduler.log"))
+        _wait_for(lambda: scheduler_file.exists() and scheduler_file.stat().st_size, 60,
+                  "the scheduler file")
+        address = json.loads(scheduler_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        for name in ("a", "b"):
+            processes.append(_start([sys.executable, "-m", "dask", "worker", address,
+                                     "--host", "127.0.0.1", "--nthreads", "1", "--nworkers",
+                                     "1", "--no-nanny", "--no-dashboard", "--name", name,
+                                     "--local-directory", str(tmp_path / f"worker-{name}")],
+                                    tmp_path / f"worker-{name}.log"))
+        with Client(address, timeout=60, set_as_default=False) as watcher:
+            watcher.wait_for_workers(2, timeout=60)
+            workers = {info["name"]: addr
+                       for addr, info in watcher.scheduler_info()["workers"].items()}
+            victim, survivor = workers["a"], workers["b"]
+            pid = watcher.run(os.getpid, workers=[victim])[victim]
+            batch = _start([*LIPC, "batch", "corpus", "-o", "out", "--scheduler", address,
+                            "--size", "128x96", "--format", "png"], tmp_path / "batch.log",
+                           cwd=tmp_path)
+            processes.append(batch)
+
+            def victim_is_rendering():
+                return watcher.run(worker_counts, workers=[victim])[victim].get("running")
+
+            # Killed inside its first job (it is loading the face, then rendering).
+            _wait_for(victim_is_rendering, 120, "a job running on worker a")
+            lost = [key for key in watcher.processing().get(victim, ())
+                    if str(key).startswith("lipc-batch ")]
+            finished_before = {p.name for p in (tmp_path / "out").glob("s*")}
+            os.kill(pid, signal.SIGKILL)
+            batch.wait(timeout=BATCH_TIMEOUT_S)
+        log = (tmp_path / "batch.log").read_text()
+        assert batch.returncode == 0, log
+    finally:
+        for process in reversed(processes):
+            _stop(process)
+    out = tmp_path / "out"
+    assert re.search(rf"out: {count} jobs: {count} done, 0 unchanged, 0 failed; ", log), log
+    entries = _record(out)["jobs"]
+    assert sorted(e["output"] for e in entries) == [f"s{i}" for i in range(count)]
+    assert {e["status"] for e in entries} == {"done"}
+    by_output = {e["output"]: e for e in entries}
+    lost_outputs = {str(key).split(" ")[1] for key in lost}
+    assert lost_outputs and not lost_outputs & finished_before
+    # The jobs the victim held, and every job not finished before the kill, were finished
+    # by the survivor, each once.
+    assert {e["output"] for e in entries if e["worker"] == survivor} >= (
+        lost_outputs | ({f"s{i}" for i in range(count)} - finished_before))
+    for index in range(count):
+        frames = _frames(folder / f"s{index}.lips")
+        assert by_output[f"s{index}"]["frames"] == frames
+        assert probe_video(out / f"s{index}").frame_count == frames
+    assert _no_partials(out) == []
+
+
+# -- Ctrl-C ------------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_ctrl_c_cancels_cleanly_records_what_finished_and_stops_the_workers(tmp_path):
+    import psutil
+
+    folder = tmp_path / "corpus"
+    folder.mkdir()
+    for index in range(12):
+        (folder / f"c{index:02d}.lips").write_text(f"@fps 50\nm a({0.6 + 0.02 * index:.2f}) p\n")
+    batch = _start([*LIPC, "batch", "corpus", "-o", "out", "--jobs", "2", "--size", "96x72"],
+                   tmp_path / "batch.log", cwd=tmp_path)
+    try:
+        out = tmp_path / "out"
+        _wait_for(lambda: any(out.glob("c*.mp4")), 120, "a first finished job")
+        children = psutil.Process(batch.pid).children(recursive=True)
+        assert len(children) >= 2
+        os.killpg(batch.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
+        batch.wait(timeout=120)
+    finally:
+        _stop(batch)
+    log = (tmp_path / "batch.log").read_text()
+    assert batch.returncode == 130, log
+    assert log.splitlines()[-1] == "lipc: interrupted"
+    assert re.search(r"interrupted: out: 12 jobs: \d+ done, 0 unchanged, 0 failed, "
+                     r"\d+ cancelled", log), log
+    assert "Traceback" not in log
+    gone, alive = psutil.wait_procs(children, timeout=30)
+    assert alive == []
+    entries = _record(out)["jobs"]
+    done = [e["output"] for e in entries if e["status"] == "done"]
+    cancelled = [e for e in entries if e["status"] == "cancelled"]
+    assert done and cancelled and len(done) + len(cancelled) == 12
+    assert sorted(p.name for p in out.glob("*.mp4")) == sorted(done)
+    assert all(probe_video(out / name).frame_count == _frames(folder / name.replace(".mp4", ".lips"))
+               for name in done)
+    assert {e["error"] for e in cancelled} == {"not run: the batch stopped first"}
+    assert _no_partials(out) == []
