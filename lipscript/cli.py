@@ -131,6 +131,56 @@ def build_parser() -> argparse.ArgumentParser:
                         '"opening", "width", "protrusion", "weights"}]}')
     p.set_defaults(handler=_cmd_measure)
 
+    # -- interchange (issue 14) ------------------------------------------------------------
+    from .interchange import IMPORT_FORMATS
+    from .interchange.exports import EXPORT_FORMATS
+
+    p = sub.add_parser("import", help="turn another tool's timing into a .lips script",
+                       description="Turn a Praat TextGrid, Gentle JSON, Rhubarb cues, Azure "
+                                   "viseme events, Polly speech marks, a Papagayo .pgo or Moho "
+                                   ".dat into a readable .lips script (lipc compile also reads "
+                                   "these files directly).",
+                       epilog="formats:\n" + "\n".join(f"  {name:<9} {what}" for name, what
+                                                      in IMPORT_FORMATS.items()),
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("file", metavar="FILE", help="the timing file")
+    p.add_argument("-o", "--output", metavar="OUT.lips",
+                   help="where to write the script (default: print it)")
+    p.add_argument("--from", dest="source_format", choices=tuple(IMPORT_FORMATS),
+                   metavar="FORMAT", help="the file's format (default: told by its suffix "
+                   "or content): " + ", ".join(IMPORT_FORMATS))
+    p.add_argument("--fps", type=_fps_type,
+                   help="the script's @fps (default: the source's, else 30); for a Moho .dat "
+                        "also the rate its frame numbers count at (default 24)")
+    p.add_argument("--tier", metavar="NAME", help="a TextGrid's phones tier (default: the "
+                   "tier named phones)")
+    p.set_defaults(handler=_cmd_import)
+
+    p = sub.add_parser("export", help="export a script as glTF animation, Rhubarb cues or "
+                                      "weight curves",
+                       description="Export a script (or any file lipc import reads) as a glTF "
+                                   "binary with morph targets and their animation, Rhubarb "
+                                   "cues, Moho switch data, or per-frame weight curves.",
+                       epilog="formats (by the output's suffix; .json needs --format):\n"
+                              + "\n".join(f"  {name:<12} {' '.join(suffixes)}" for name, suffixes
+                                          in EXPORT_FORMATS.items()),
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("file", metavar="FILE", help=_FILE_HELP + " or a timing file")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="OUT.glb, cues.tsv|.json|.xml, cues.dat, curves.csv|.json")
+    p.add_argument("--format", dest="export_format", choices=tuple(EXPORT_FORMATS),
+                   help="the output's format (default: told by its suffix)")
+    p.add_argument("--fps", type=_fps_type,
+                   help="sample the timeline at a fixed frame rate (the animation's keys, "
+                        "the curves' rows, a .dat's frame numbers)")
+    p.add_argument("--interp", choices=options.INTERPOLATIONS,
+                   help="the motion model (default: the script's @interp, else "
+                        f"{options.DEFAULT_INTERPOLATION})")
+    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+    p.add_argument("--audio", metavar="FILE",
+                   help="audio to write beside a .glb as OUT.wav (named in the file)")
+    p.set_defaults(handler=_cmd_export)
+
     # -- rendering, golden frames, environment (issue 5) --------------------------------
     p = sub.add_parser("frame", help="render one instant of a script as a PNG")
     p.add_argument("file", metavar="FILE", help=_FILE_HELP)
@@ -320,6 +370,34 @@ def _cmd_doctor(args) -> int:
 
 
 # -- visemes, animation, compile (issue 6) ----------------------------------------------
+
+
+def _cmd_import(args) -> int:
+    from .atomic import write_atomically
+    from .commands import import_note
+    from .interchange import import_file
+
+    imported = import_file(args.file, args.source_format, fps=args.fps, tier=args.tier,
+                           output=args.output)
+    if args.output is None:
+        sys.stdout.write(imported.text)
+        return 0
+    if os.path.realpath(args.output) == os.path.realpath(args.file):
+        raise LipscriptError(f"{args.output}: error: this is the file being imported; "
+                             "write the script to another name")
+    write_atomically(args.output, imported.text.encode("utf-8"))
+    print(import_note(imported, args.output), file=sys.stderr)
+    return 0
+
+
+def _cmd_export(args) -> int:
+    from .compiler import export
+
+    result = export(args.file, args.output, format=args.export_format, fps=args.fps,
+                    interpolation=args.interp, face=args.face, audio=args.audio)
+    for path in result.written:
+        print(path)
+    return 0
 
 
 def _cmd_compile(args) -> int:

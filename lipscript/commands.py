@@ -24,8 +24,10 @@ FINE_PERIOD = Fraction(1, 100)
 def load_and_plan(path, fps=None) -> Timeline:
     """Plan the script at ``path``; a :class:`ScriptError` carries every error the loader
     and the planner find, in one run."""
+    from .compiler import read_script
+
     try:
-        script = load_script(path)
+        script = read_script(path)
     except ScriptError as error:
         raise with_stage_errors(error) from None
     return plan(script, fps=fps)
@@ -152,6 +154,19 @@ def unshown_warning(timeline: Timeline, filename: str) -> str | None:
             f"{'this keyframe' if len(unshown) == 1 else 'these keyframes'}: {named}\n"
             "  hint: they fall between frames; use a higher --fps, or none (the script's "
             "exact frame period shows every keyframe)")
+
+
+def import_note(imported, output) -> str:
+    """What ``lipc import`` says on stderr: how many poses and words it wrote, where, and at
+    which frame rate (exact times need a fixed one)."""
+    script, timing = imported.script, imported.timing
+    rate = script.directives.fps
+    words = f", {count_text(len(timing.words), 'word')}" if timing.words else ""
+    why = "the source's" if timing.fps is not None and rate == timing.fps else \
+        "the source names none" if timing.fps is None and rate == 30 else "as asked"
+    return (f"lipc: {output}: {count_text(len(script.poses), 'pose')}{words} from "
+            f"{timing.filename} ({timing.format}); @fps {rate_text(rate).removesuffix(' fps')} "
+            f"({why}), since exact times would make the frame period absurdly fine")
 
 
 def format_measure(report: dict, strongest: int = 3) -> str:

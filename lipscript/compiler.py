@@ -34,9 +34,10 @@ DEFAULT_VIEW = "front"
 #: Frames whose positions are formed at once: bounds memory to chunk × N × 3 floats.
 FRAME_CHUNK = 32
 
-__all__ = ["CompileResult", "Prepared", "compile_file", "compile_script", "encode",
-           "frame_png", "frame_positions", "keyframe_images", "load_script", "measure", "plan",
-           "pose", "prepare", "render", "resolve_face", "solve"]
+__all__ = ["CompileResult", "ExportResult", "Prepared", "compile_file", "compile_script",
+           "encode", "export", "frame_png", "frame_positions", "keyframe_images", "load_script",
+           "measure", "plan", "pose", "prepare", "read_script", "render", "resolve_face",
+           "solve"]
 
 
 @dataclass(frozen=True)
@@ -147,10 +148,22 @@ def encode(frames, sink, total: int | None = None, quiet: bool = True) -> int:
 # -- joins -------------------------------------------------------------------------------
 
 
+def read_script(path):
+    """The Script of the file at ``path``: a ``.lips`` script, or another tool's timing
+    (a Praat TextGrid, Rhubarb cues, Gentle, Azure or Polly JSON, Papagayo .pgo, Moho .dat;
+    told by the suffix) through its importer (:mod:`lipscript.interchange`)."""
+    from .interchange import import_file, is_import
+
+    if is_import(path):
+        return import_file(path).script
+    return load_script(path)
+
+
 def prepare(script, face=None, fps=None, interpolation=None, library=None) -> Prepared:
-    """Plan, solve and pose ``script`` (a Script, or a path to a ``.lips`` file)."""
+    """Plan, solve and pose ``script`` (a Script, or a path to a ``.lips`` file or to
+    another tool's timing, :func:`read_script`)."""
     if not hasattr(script, "directives"):
-        script = load_script(script)
+        script = read_script(script)
     timeline = plan(script, fps=fps)
     chosen = interpolation_of(script, interpolation)
     face = resolve_face(face, script)
@@ -225,9 +238,64 @@ def compile_file(path, output, fps=None, size=None, view=None, face=None, backgr
     """Compile the script file at ``path`` into ``output`` (.mp4, .webm, .gif, or a PNG
     folder); see :func:`compile_script`. The script and the face's mesh files are never
     overwritten."""
-    return compile_script(load_script(path), output, fps=fps, size=size, view=view, face=face,
+    return compile_script(read_script(path), output, fps=fps, size=size, view=view, face=face,
                           background=background, quality=quality, quiet=quiet,
                           interpolation=interpolation, protect=[path])
+
+
+@dataclass(frozen=True)
+class ExportResult:
+    """What an export wrote: the files (the output, and the audio beside a .glb), its
+    format, and the plan (and motion, for the formats made from it)."""
+
+    written: tuple
+    format: str
+    timeline: Timeline
+    motion: object
+
+
+def export(script, output, format=None, fps=None, interpolation=None, face=None,
+           audio=None, protect=()) -> ExportResult:
+    """Export ``script`` (a Script or a path, :func:`read_script`) to ``output`` as
+    ``format`` (default: told by the suffix; :mod:`lipscript.interchange.exports`): a glTF
+    binary with morph targets and their animation, Rhubarb or Moho cues (from the plan
+    alone: nothing is solved), or weight curves. ``audio`` (default: the script's
+    ``@audio``, where the language has it) is written beside a ``.glb`` as ``OUT.wav`` and
+    named in its ``asset.extras``. Inputs (the script, ``protect``) are never overwritten."""
+    from .interchange.exports import export_bytes, export_format, needs_motion, write_export
+
+    chosen = export_format(output, format)
+    if not hasattr(script, "directives"):
+        protect = [*protect, script]
+        script = read_script(script)
+    elif Path(script.filename).is_file():
+        protect = [*protect, script.filename]
+    audio = audio or getattr(script.directives, "audio", None)
+    if audio and not Path(audio).is_absolute() and getattr(script.directives, "audio", None):
+        audio = str(Path(script.filename).parent / audio)
+    motion = prepared_face = None
+    if needs_motion(chosen):
+        prepared = prepare(script, face=face, fps=fps, interpolation=interpolation)
+        timeline, motion, prepared_face = prepared.timeline, prepared.motion, prepared.face
+        protect = [*protect, *prepared_face.inputs]
+    else:
+        timeline = plan(script, fps=fps)
+    written = []
+    extras = {}
+    if chosen == "gltf":
+        extras = {"units": "metres",
+                  "fps": float(timeline.frame_rate), "frame_count": timeline.frame_count,
+                  "interpolation": motion.interpolation}
+        if audio:
+            from .interchange.audio import write_wav
+
+            wav = Path(output).with_suffix(".wav")
+            written.append(write_wav(audio, wav, protect=[*protect, output]))
+            extras["audio"] = wav.name
+    data = export_bytes(output, chosen, timeline, motion, prepared_face,
+                        sound_file=str(Path(audio).resolve()) if audio else "", extras=extras)
+    written.insert(0, write_export(output, data, protect))
+    return ExportResult(tuple(written), chosen, timeline, motion)
 
 
 def frame_time(timeline: Timeline, at=None, index=None, name="script") -> Fraction:
