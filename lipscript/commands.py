@@ -101,13 +101,13 @@ def format_table(timeline: Timeline) -> str:
     rows = [header]
     for index, k in enumerate(timeline.keyframes, 1):
         rows.append((
-            str(index), k.token, k.state or "-", k.viseme, str(k.word),
+            str(index), k.token, k.state or "-", k.viseme, k.word or "-",
             decimal_text(k.time),
             "-" if k.duration is None else decimal_text(k.duration),
             "-" if k.span is None else str(k.span),
             "-" if k.inserted is None else str(k.inserted),
         ))
-    numeric = {0, 4, 5, 6, 7, 8}
+    numeric = {0, 5, 6, 7, 8}
     widths = [max(len(row[c]) for row in rows) for c in range(len(header))]
     lines = [
         "  ".join(cell.rjust(widths[c]) if c in numeric else cell.ljust(widths[c])

@@ -69,6 +69,9 @@ class Diagnostic:
     span: Span | None = None
     source_line: str = ""
     hints: tuple[str, ...] = ()
+    #: ``"error"``, or ``"warning"`` for a problem that does not stop the script (a guessed
+    #: pronunciation).
+    severity: str = "error"
 
     @property
     def sort_key(self) -> tuple[int, int]:
@@ -80,11 +83,12 @@ class Diagnostic:
         """The diagnostic as the command line prints it (no trailing newline)."""
         message = _escaped(self.message)
         if self.span is None:
-            lines = [f"{self.filename}: error: {message}"]
+            lines = [f"{self.filename}: {self.severity}: {message}"]
         else:
             shown, caret = self._excerpt()
             lines = [
-                f"{self.filename}:{self.span.line}:{self.span.column}: error: {message}",
+                f"{self.filename}:{self.span.line}:{self.span.column}: {self.severity}: "
+                f"{message}",
                 shown,
                 caret,
             ]
@@ -141,6 +145,11 @@ class Source:
         """A diagnostic at ``span`` (None: about the whole file)."""
         line = self.line(span.line) if span is not None else ""
         return Diagnostic(self.filename, message, span, line, tuple(hints))
+
+    def warning(self, span: Span | None, message: str, hints: Sequence[str] = ()) -> Diagnostic:
+        """A warning at ``span``: rendered like an error, with ``warning:``."""
+        line = self.line(span.line) if span is not None else ""
+        return Diagnostic(self.filename, message, span, line, tuple(hints), "warning")
 
 
 def quote_choices(choices: Sequence[str], conjunction: str = "or") -> str:

@@ -15,15 +15,20 @@ class LipscriptError(Exception):
 class ScriptError(LipscriptError):
     """A ``.lips`` script has errors; ``diagnostics`` holds them in source order.
 
+    ``diagnostics`` are the errors only; ``warnings`` are printed with them.
     ``script``, when the loader raises it, is the part of the script that did check (the
     tokens without errors), so that the planner can add its own errors in the same run
     (:func:`lipscript.timeline.with_stage_errors`); otherwise None.
     """
 
-    def __init__(self, diagnostics, script=None):
+    def __init__(self, diagnostics, script=None, warnings=()):
         self.diagnostics = tuple(diagnostics)
         self.script = script
-        super().__init__("\n".join(d.render() for d in self.diagnostics))
+        #: Warnings found in the same run (shown with the errors, in source order).
+        self.warnings = tuple(warnings)
+        shown = sorted((*self.diagnostics, *self.warnings),
+                       key=lambda d: (0, 0) if d.span is None else (d.span.line, d.span.column))
+        super().__init__("\n".join(d.render() for d in shown))
 
 
 class FaceError(LipscriptError):

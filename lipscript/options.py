@@ -25,11 +25,23 @@ DEFAULT_INTERPOLATION = "speech"
 #: Deformation-control solve methods (a viseme file's ``method``, ``lipc solve --method``).
 SOLVE_METHODS = ("min-force", "min-energy")
 
+#: A viseme's jaw (``jaw: {angle, opening, glide}`` in a viseme file): the rotation about
+#: the temporomandibular axis in degrees (positive opens; speech stays within about 10°,
+#: a yawn reaches 25°), the lower incisors' drop in cm, the condyles' forward glide in cm.
+JAW_ANGLE_RANGE = (-3.0, 25.0)
+JAW_OPENING_RANGE = (-0.5, 4.0)
+JAW_GLIDE_RANGE = (-0.5, 0.5)
+
 #: The six DOFs per finite-element node, in the engine's order: translations along x, y,
 #: z (``u v w``) and rotations about them (``rx ry rz``, θx θy θz in docs/fe.md).
 DOF_NAMES = ("u", "v", "w", "rx", "ry", "rz")
 #: The translations only (what viseme targets prescribe).
 TRANSLATION_DOF_NAMES = DOF_NAMES[:3]
+
+#: Render quality presets (``lipc compile --quality``): how edges are anti-aliased
+#: (docs/render.md "Quality"); :mod:`lipscript.render.quality` says what each one draws.
+RENDER_QUALITIES = ("draft", "normal", "best")
+DEFAULT_RENDER_QUALITY = "normal"
 
 #: Frame sides, pixels, for every renderer, sink, ``@size`` and ``--size``.
 MIN_SIDE = 2
@@ -37,6 +49,14 @@ MAX_SIDE = 8192
 
 #: The fastest fixed frame rate (``@fps``, ``--fps``).
 MAX_FPS = 1000
+
+#: Quoted words: the duration model's phone durations are rounded to this grid (s), the
+#: phoneme table's, so that a script of words plans at its exact period (at most 100 fps).
+WORD_TIME_STEP = Fraction(1, 100)
+#: ``@rate`` / ``lipc text --rate``: a factor on the speaking rate (1.2 is 20 % faster), or
+#: words per minute.
+MIN_RATE, MAX_RATE = Fraction(1, 4), Fraction(4)
+MIN_WPM, MAX_WPM = 40, 600
 
 #: Encoder quality (CRF) per ffmpeg output suffix: (best, worst, default).
 QUALITY_RANGES = {".mp4": (0, 51, 18), ".webm": (0, 63, 32)}
@@ -118,6 +138,30 @@ def check_fps(fps) -> Fraction:
         raise LipscriptError(f"invalid frame rate {fps}: it must be above 0 and at most "
                              f"{MAX_FPS} frames per second")
     return rate
+
+
+_RATE_TEXT = re.compile(r"^\s*(?P<number>[0-9]+(?:\.[0-9]+)?|\.[0-9]+)\s*(?P<wpm>wpm)?\s*$",
+                        re.IGNORECASE)
+
+
+def parse_rate(text):
+    """A speaking rate: ``"1.2"`` -> Fraction(6, 5) (a factor), ``"160wpm"`` -> (160, "wpm");
+    LipscriptError outside :data:`MIN_RATE`..:data:`MAX_RATE` or
+    :data:`MIN_WPM`..:data:`MAX_WPM`."""
+    match = _RATE_TEXT.match(str(text))
+    if not match:
+        raise LipscriptError(f"invalid rate '{text}': a factor (1.2) or words per minute "
+                             "(160wpm) is needed")
+    value = Fraction(match.group("number"))
+    if match.group("wpm"):
+        if not MIN_WPM <= value <= MAX_WPM:
+            raise LipscriptError(f"invalid rate '{text}': from {MIN_WPM} to {MAX_WPM} words "
+                                 "per minute")
+        return (value, "wpm")
+    if not MIN_RATE <= value <= MAX_RATE:
+        raise LipscriptError(f"invalid rate '{text}': a factor from {float(MIN_RATE):g} "
+                             f"to {float(MAX_RATE):g} (1 is the model's own rate)")
+    return value
 
 
 def check_quality(quality, suffix: str | None = None) -> int:

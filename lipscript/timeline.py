@@ -54,7 +54,10 @@ class Keyframe:
     ``"transition"``; ``time`` seconds from the start; ``duration`` the stage to the next
     keyframe (for the last keyframe: the hold, or None without one); ``span`` and
     ``inserted`` that stage's frame counts (None where ``duration`` is None); ``line`` and
-    ``column`` the token's position; ``word`` the 0-based word index (``|`` separates words).
+    ``column`` the token's position; ``word`` the word its phone belongs to, as written (a
+    quoted word, an import, an alignment), None for a phoneme written by hand or a pause;
+    ``word_index`` the 0-based word number (``|`` and the ends of quoted words separate
+    words).
     """
 
     token: str
@@ -67,7 +70,8 @@ class Keyframe:
     inserted: int | None
     line: int
     column: int
-    word: int
+    word: str | None
+    word_index: int
 
 
 @dataclass(frozen=True)
@@ -148,6 +152,8 @@ class Timeline:
                     "inserted": k.inserted,
                     "line": k.line,
                     "column": k.column,
+                    "word": k.word,
+                    "word_index": k.word_index,
                 }
                 for k in self.keyframes
             ],
@@ -161,7 +167,7 @@ class _Stage:
     token: PoseToken
     state: str | None
     duration: Fraction | None
-    word: int
+    word_index: int
 
 
 def fraction_gcd(a: Fraction, b: Fraction) -> Fraction:
@@ -238,7 +244,8 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
             inserted=extra,
             line=stage.token.span.line,
             column=stage.token.span.column,
-            word=stage.word,
+            word=stage.token.word,
+            word_index=stage.word_index,
         )
         for stage, time, span, extra in zip(stages, times, spans, inserted)
     )
@@ -257,7 +264,8 @@ def with_stage_errors(error: ScriptError, table: PhonemeTable | None = None) -> 
     _, extra = _stages(script, table, Source(script.source, script.filename))
     if not extra:
         return error
-    return ScriptError(sorted_diagnostics([*error.diagnostics, *extra]), script)
+    return ScriptError(sorted_diagnostics([*error.diagnostics, *extra]), script,
+                       error.warnings)
 
 
 def _fixed_rate(fps) -> Fraction:

@@ -74,11 +74,11 @@ def test_plan_table(capsys):
     assert main(["plan", str(SAMPLES / "loop.lips")]) == 0
     assert capsys.readouterr().out == (
         "#  keyframe  state       viseme  word  time  duration  span  inserted\n"
-        "1  l(0.3)    -           ll         0     0       0.3     3         2\n"
-        "2  u~(0.2)   transition  ou         0   0.3       0.2     2         1\n"
-        "3  u         -           ou         0   0.5       0.1     1         0\n"
-        "4  p.start   start       PP         0   0.6       0.1     1         0\n"
-        "5  p.end     end         PP         0   0.7         -     -         -\n"
+        "1  l(0.3)    -           ll      -        0       0.3     3         2\n"
+        "2  u~(0.2)   transition  ou      -      0.3       0.2     2         1\n"
+        "3  u         -           ou      -      0.5       0.1     1         0\n"
+        "4  p.start   start       PP      -      0.6       0.1     1         0\n"
+        "5  p.end     end         PP      -      0.7         -     -         -\n"
         "\n"
         "frame period 1/10 s (10 fps), 8 frames, duration 0.7 s\n"
     )

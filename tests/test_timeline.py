@@ -41,10 +41,12 @@ def test_plan_json_is_the_documented_shape():
     assert document["keyframes"][0] == {
         "token": "l(1.0)", "phoneme": "l", "viseme": "ll", "state": None, "time": 0.0,
         "duration": 1.0, "span": 10, "inserted": 9, "line": 1, "column": 1,
+        "word": None, "word_index": 0,
     }
     assert document["keyframes"][3] == {
         "token": "p.end", "phoneme": "p", "viseme": "PP", "state": "end", "time": 1.8,
         "duration": None, "span": None, "inserted": None, "line": 1, "column": 28,
+        "word": None, "word_index": 0,
     }
     json.dumps(document)
 
@@ -84,7 +86,7 @@ def test_every_sample_plans_and_the_sentence_is_a_few_seconds():
                                         + (0 if timeline.hold else 1))
     sentence = plan(load_script(SAMPLES / "hello.lips"))
     assert 3 <= sentence.duration <= 10
-    assert max(k.word for k in sentence.keyframes) == 8
+    assert max(k.word_index for k in sentence.keyframes) == 8
 
 
 def test_defaults_come_from_the_table_on_a_10ms_grid():
@@ -143,7 +145,7 @@ def test_a_single_held_pose():
 def test_word_boundaries_number_the_words_without_timing_effect():
     with_words = planned("| h e | l o | | w |")
     without = planned("h e l o w")
-    assert [k.word for k in with_words.keyframes] == [0, 0, 1, 1, 2]
+    assert [k.word_index for k in with_words.keyframes] == [0, 0, 1, 1, 2]
     assert [k.time for k in with_words.keyframes] == [k.time for k in without.keyframes]
 
 

@@ -1,7 +1,9 @@
 """Export a face's rest pose as OBJ, PLY or GLB (region colours), optionally with a sidecar.
 
 ``export_face(face, path)`` writes the skin and tongue in region colours plus the render
-parts in their own colours: one mesh for OBJ/PLY, a scene of named meshes for GLB.
+parts in their own colours as one mesh for OBJ/PLY; a GLB is glTF as other tools expect it
+(metres, one named mesh per part with the renderer's materials and normals,
+:mod:`lipscript.interchange.gltf`).
 ``export_face(face, path, sidecar=True)`` instead writes exactly what :func:`load_face`
 reads back: the skin mesh, the tongue as ``<stem>.tongue<suffix>`` and the YAML sidecar.
 Every file is written to a temporary name and renamed.
@@ -81,6 +83,13 @@ def export_face(face: Face, path, *, sidecar: bool = False) -> list[Path]:
         raise FaceError(f"{clash[0]}: this is one of the face's own input files; export to another name")
     if sidecar:
         return _export_with_sidecar(face, path, file_type)
+    if file_type == "glb":
+        # glTF's conventions (metres, the renderer's materials, normals): see
+        # lipscript.interchange.gltf, which also writes the animated export.
+        from ..interchange.gltf import glb_bytes
+
+        write_atomically(path, glb_bytes(face))
+        return [path]
     meshes = [("skin", _trimesh(face.skin.vertices, face.skin.triangles, region_colors(face.skin)))]
     if face.tongue.node_count:
         meshes.append(("tongue", _trimesh(face.tongue.vertices, face.tongue.triangles, region_colors(face.tongue))))
@@ -88,13 +97,7 @@ def export_face(face: Face, path, *, sidecar: bool = False) -> list[Path]:
         meshes.append((part.name, _trimesh(part.vertices, part.triangles, part.colors)))
     import trimesh
 
-    if file_type == "glb":
-        scene = trimesh.Scene()
-        for name, mesh in meshes:
-            scene.add_geometry(mesh, geom_name=name, node_name=name)
-        data = _encode(scene, "glb")
-    else:
-        data = _encode(trimesh.util.concatenate([mesh for _, mesh in meshes]), file_type)
+    data = _encode(trimesh.util.concatenate([mesh for _, mesh in meshes]), file_type)
     write_atomically(path, data)
     return [path]
 

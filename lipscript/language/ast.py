@@ -17,7 +17,10 @@ class PoseToken:
     ``text`` is the token as written; ``symbol`` the phoneme symbol as written and
     ``phoneme`` its table entry; ``transition`` is true for ``X~`` (a keyframe between the
     previous keyframe and X); ``state`` is ``"start"``, ``"end"`` or None; ``duration`` the
-    written duration in seconds (None: the default applies).
+    written duration in seconds (None: the default applies); ``word`` the word the pose
+    belongs to, as written (a phone of a quoted word, or given by an importer or an
+    aligner), None for a phoneme written by hand or a pause. A quoted word's phones carry
+    the word's span.
     """
 
     text: str
@@ -27,6 +30,7 @@ class PoseToken:
     state: str | None
     duration: Fraction | None
     span: Span
+    word: str | None = None
 
     @property
     def is_bare_plosive(self) -> bool:
@@ -51,7 +55,9 @@ class Directives:
     ``fps`` frames per second for fixed-rate sampling; ``default`` the duration (s) of
     every token written without one; ``view`` the camera; ``size`` (width, height) in
     pixels; ``face`` a face mesh path as written (relative to the script's folder);
-    ``interp`` the interpolation name as written (the animator validates it).
+    ``interp`` the interpolation name as written (the animator validates it); ``rate`` the
+    speaking rate of quoted words (a factor, or ``(words_per_minute, "wpm")``); ``lexicons``
+    the ``@lexicon`` paths as written; ``prons`` the ``@pron`` entries, (word, phonemes).
     """
 
     fps: Fraction | None = None
@@ -60,16 +66,35 @@ class Directives:
     size: tuple[int, int] | None = None
     face: str | None = None
     interp: str | None = None
+    rate: object = None
+    lexicons: tuple[str, ...] = ()
+    prons: tuple[tuple[str, str], ...] = ()
 
 
 @dataclass(frozen=True)
 class Script:
-    """A parsed and checked script."""
+    """A parsed and checked script: ``tokens`` in order (quoted words already expanded
+    into their phones' :class:`PoseToken`, each word followed by a :class:`WordBoundary`);
+    ``warnings`` the diagnostics that are not errors (a guessed pronunciation).
+
+    An importer builds one directly, e.g. the word "hi" at 0 s for 0.25 s::
+
+        table = load_table()
+        tokens = (PoseToken("HH", "HH", table.lookup("HH"), False, None, Fraction(1, 10),
+                            span, word="hi"),
+                  PoseToken("AY1", "AY1", table.lookup("AY1"), False, None, Fraction(3, 20),
+                            span, word="hi"),
+                  WordBoundary(span))
+        Script(tokens, Directives(fps=Fraction(30)), "hi.TextGrid", source_text)
+
+    or writes script text with quoted words and calls :func:`lipscript.language.parse`.
+    """
 
     tokens: tuple[Token, ...]
     directives: Directives
     filename: str
     source: str
+    warnings: tuple = ()
 
     @property
     def poses(self) -> tuple[PoseToken, ...]:

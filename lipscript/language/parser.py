@@ -48,7 +48,16 @@ class RawBoundary:
     token: Token
 
 
-RawItem = RawPose | RawDirective | RawBoundary
+@dataclass(frozen=True)
+class RawWords:
+    """A quoted string of words (the token includes the quotes) and its optional
+    duration."""
+
+    string: Token
+    duration: Token | None
+
+
+RawItem = RawPose | RawDirective | RawBoundary | RawWords
 
 
 @lru_cache(maxsize=1)
@@ -74,6 +83,10 @@ class _ToRawItems(Transformer):
     @v_args(inline=True)
     def boundary(self, token):
         return RawBoundary(token)
+
+    @v_args(inline=True)
+    def words(self, string, duration):
+        return RawWords(string, duration)
 
     def start(self, items):
         return list(items)
@@ -103,14 +116,25 @@ def _skip_unexpected_text(source: Source, error: UnexpectedCharacters) -> Diagno
     text = source.text
     start = state.line_ctr.char_pos
     end = start
+    if text[start] == '"':
+        # An unclosed string: skip to the end of the line, not into its words.
+        while end < len(text) and text[end] != "\n":
+            end += 1
     while end < len(text) and not text[end].isspace() and text[end] != "#":
         end += 1
     end = max(end, start + 1)
     word = text[start:end]
     # Feeding the skipped text keeps Lark's line and column counting right.
     state.line_ctr.feed(word)
-    span = Span(error.line, error.column, error.line, error.column + len(word))
+    span = Span(error.line, error.column, error.line, error.column + len(word.rstrip("\r")))
     line_rest = source.line(error.line)[error.column - 1:]
+    if word.startswith('"'):
+        return source.error(
+            Span(error.line, error.column, error.line, error.column + 1),
+            "unclosed string: no '\"' ends it on this line",
+            ('a string of words is written on one line, "hello world"; write several '
+             "strings for a long text",),
+        )
     if word.startswith("(") and ")" not in line_rest:
         return source.error(
             span, "unclosed '(' in a duration",

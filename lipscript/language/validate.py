@@ -11,11 +11,13 @@ from fractions import Fraction
 from pathlib import Path
 
 from ..diagnostics import Diagnostic, Source, Span, closest_names, did_you_mean, quote_choices
-from ..options import INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS
+from ..errors import LipscriptError
+from ..options import INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, parse_rate
 from .ast import Directives, PoseToken, Script, WordBoundary
 from .durations import DURATION_HINT, DurationError, parse_duration
-from .parser import RawBoundary, RawDirective, RawPose
+from .parser import RawBoundary, RawDirective, RawPose, RawWords
 from .phonemes import STRESS_DIGIT, PhonemeTable
+from .words import PendingWords, Pronouncer, build_lexicon, expand_words, parse_pron, read_string
 
 _DIRECTIVE = re.compile(r"@(?P<name>\S*)(?P<gap>\s*)(?P<argument>.*?)\s*$")
 _NUMBER = re.compile(r"^(?:[0-9]+(?:\.[0-9]+)?|\.[0-9]+)$")
@@ -29,7 +31,13 @@ _DIRECTIVE_FORMS = {
     "size": "@size WxH (pixels, e.g. @size 640x480)",
     "face": "@face PATH (a face mesh, relative to the script)",
     "interp": "@interp " + "|".join(INTERPOLATIONS),
+    "rate": "@rate R (the speaking rate of quoted words: a factor, @rate 1.2, or words per "
+            "minute, @rate 160wpm)",
+    "lexicon": "@lexicon PATH (a pronouncing dictionary in CMU format, relative to the script)",
+    "pron": "@pron WORD = PHONEMES (ARPAbet, e.g. @pron lipscript = L IH1 P S K R IH2 P T)",
 }
+#: Directives that may be given more than once.
+_REPEATABLE = ("lexicon", "pron")
 
 
 def build_script(items, source: Source, table: PhonemeTable, folder: Path | None = None
@@ -41,21 +49,85 @@ def build_script(items, source: Source, table: PhonemeTable, folder: Path | None
     diagnostics: list[Diagnostic] = []
     values: dict[str, object] = {}
     first_given: dict[str, int] = {}
+    lexicon_paths: list = []   # (path text, span)
+    prons: list = []           # (word, Pronunciation, span)
     tokens = []
     seen_pose = False
+    pronouncer = None
     for item in items:
         if isinstance(item, RawDirective):
             _check_directive(item, source, seen_pose, values, first_given, diagnostics,
-                             folder)
+                             folder, lexicon_paths, prons)
         elif isinstance(item, RawBoundary):
             tokens.append(WordBoundary(Span.of_token(item.token)))
+        elif isinstance(item, RawWords):
+            if pronouncer is None:
+                lexicon, problems = build_lexicon(prons, lexicon_paths, source, folder)
+                diagnostics.extend(problems)
+                pronouncer = Pronouncer(lexicon, source)
+            tokens.append(_check_words(item, source, pronouncer, diagnostics))
+            seen_pose = True
         else:
             pose = _check_pose(item, source, table, seen_pose, diagnostics)
             seen_pose = True
             if pose is not None:
                 tokens.append(pose)
-    script = Script(tuple(tokens), Directives(**values), source.filename, source.text)
+    warnings: list[Diagnostic] = []
+    if pronouncer is not None:
+        diagnostics.extend(pronouncer.problems)
+        warnings = pronouncer.warnings
+        tokens, problems = expand_words(tokens, source, table, values.get("rate"))
+        diagnostics.extend(problems)
+    elif lexicon_paths:
+        # A lexicon's own errors are reported whether or not a string uses it.
+        _, problems = build_lexicon((), lexicon_paths, source, folder)
+        diagnostics.extend(problems)
+    values["lexicons"] = tuple(path for path, _ in lexicon_paths)
+    values["prons"] = tuple((word, pron.text) for word, pron, _ in prons)
+    script = Script(tuple(tokens), Directives(**values), source.filename, source.text,
+                    tuple(warnings))
     return script, diagnostics
+
+
+def _check_words(raw: RawWords, source: Source, pronouncer: Pronouncer,
+                 diagnostics: list[Diagnostic]) -> PendingWords:
+    """A string: its pieces read and pronounced (timing comes once the whole script is
+    read: phrases run across strings)."""
+    token = raw.string
+    span = Span.of_token(token)
+    duration = None
+    if raw.duration is not None:
+        try:
+            duration = parse_duration(str(raw.duration)[1:-1])
+        except DurationError as error:
+            diagnostics.append(source.error(Span.of_token(raw.duration), str(error),
+                                            (DURATION_HINT,)))
+        span = Span(span.line, span.column, raw.duration.end_line, raw.duration.end_column)
+    pending = PendingWords(token, duration, span)
+    pieces, problems = read_string(token, source)
+    diagnostics.extend(problems)
+    pending.ok = not problems and (raw.duration is None or duration is not None)
+    if not pieces and not problems:
+        diagnostics.append(source.error(span, "an empty string: there are no words in it",
+                                        ('write words in the quotes, "hello world"',)))
+        pending.ok = False
+    if duration is not None and any(getattr(p, "duration", None) for p in pieces):
+        diagnostics.append(source.error(
+            Span.of_token(raw.duration), "a timed string cannot also time its words",
+            ("time the whole string, \"hello world\"(0.8), or its words, "
+             "\"hello(0.3) world(0.5)\"",)))
+        pending.ok = False
+    for piece in pieces:
+        if hasattr(piece, "text"):
+            spoken = pronouncer.spoken(piece)
+            if spoken is None:
+                pending.ok = False
+                continue
+            pending.spoken.append(spoken)
+        else:
+            pending.spoken.append(piece)
+    pending.pieces = pieces
+    return pending
 
 
 # -- pose tokens ---------------------------------------------------------------------------
@@ -131,7 +203,8 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
 
 def _check_directive(raw: RawDirective, source: Source, seen_pose: bool, values: dict,
                      first_given: dict, diagnostics: list[Diagnostic],
-                     folder: Path | None = None) -> None:
+                     folder: Path | None = None, lexicon_paths: list | None = None,
+                     prons: list | None = None) -> None:
     token = raw.token
     match = _DIRECTIVE.match(str(token))
     name, argument = match.group("name"), match.group("argument")
@@ -156,16 +229,33 @@ def _check_directive(raw: RawDirective, source: Source, seen_pose: bool, values:
             name_span, f"directive '@{name}' after the first pose",
             ("directives go at the top of the script, before any pose",),
         ))
-    if name in first_given:
+    if name in first_given and name not in _REPEATABLE:
         diagnostics.append(source.error(
             name_span, f"repeated directive '@{name}'",
             (f"'@{name}' was first given on line {first_given[name]}",),
         ))
         return
-    first_given[name] = token.line
+    first_given.setdefault(name, token.line)
     form_hint = f"write {_DIRECTIVE_FORMS[name]}"
     if not argument:
         diagnostics.append(source.error(name_span, f"'@{name}' needs a value", (form_hint,)))
+        return
+    if name == "lexicon":
+        if lexicon_paths is not None:
+            lexicon_paths.append((argument, argument_span))
+        return
+    if name == "pron":
+        entry, problems = parse_pron(argument, token.line, argument_column, source)
+        diagnostics.extend(problems)
+        if entry is not None and prons is not None:
+            word, pronunciation = entry
+            earlier = next((s for w, _, s in prons if w == word), None)
+            if earlier is not None:
+                diagnostics.append(source.error(
+                    argument_span, f"repeated '@pron {word}'",
+                    (f"'{word}' was given its pronunciation on line {earlier.line}",)))
+            else:
+                prons.append((word, pronunciation, argument_span))
         return
     try:
         values[name] = _DIRECTIVE_VALUES[name](argument)
@@ -235,7 +325,15 @@ def _interp_value(argument: str) -> str:
     return argument
 
 
+def _rate_value(argument: str):
+    try:
+        return parse_rate(argument)
+    except LipscriptError as error:
+        raise ValueError(str(error)) from None
+
+
 _DIRECTIVE_VALUES = {
+    "rate": _rate_value,
     "fps": _fps_value,
     "default": _default_value,
     "view": _view_value,
