@@ -172,7 +172,9 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
 
     buffer = _Buffer()
     parts = face_parts(face)
-    materials = sorted({m for part in parts for m, _ in part.primitives}, key=list(PBR).index)
+    order = list(PBR)
+    materials = sorted({m for part in parts for m, _ in part.primitives},
+                       key=lambda m: (order.index(m) if m in order else len(order), m))
     material_index = {name: k for k, name in enumerate(materials)}
     columns = None
     if motion is not None:
@@ -247,7 +249,8 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
 
 
 def _material(name: str) -> dict:
-    roughness, exposure = PBR[name]
+    # A material newer than this table is drawn as skin (the test of PBR names it).
+    roughness, exposure = PBR.get(name, PBR["skin"])
     return {"name": name, "doubleSided": True,
             "pbrMetallicRoughness": {"baseColorFactor": [exposure, exposure, exposure, 1.0],
                                      "metallicFactor": 0.0, "roughnessFactor": roughness}}
