@@ -24,7 +24,8 @@ examples:
   lipc compile samples/loop.lips -o loop.mp4
   lipc compile samples/hello.lips -o hello.gif --size 320x240 --view both
   lipc compile word.lips -o frames/ --fps 25          (a folder of numbered PNGs)
-  lipc compile word.lips -o word.webm --quality 40 --interp smooth
+  lipc compile word.lips -o word.webm --crf 40 --interp smooth
+  lipc compile word.lips -o word.mp4 --quality best    (smoothest edges, slower)
 """
 
 
@@ -75,6 +76,12 @@ def _add_render_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
 
 
+def _add_quality_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quality", choices=options.RENDER_QUALITIES,
+                        help="anti-aliasing: draft (none, fastest), normal (an edge filter; "
+                             "the default) or best (16 samples a pixel, slowest)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -94,7 +101,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="OUT.mp4, OUT.webm, OUT.gif, or a folder for numbered PNGs")
     _add_render_options(p)
-    p.add_argument("--quality", type=_quality_type, metavar="CRF",
+    _add_quality_option(p)
+    p.add_argument("--crf", type=_quality_type, metavar="CRF",
                    help="encoder quality, the CRF: 0 (best) to 51 for .mp4 (default 18), "
                         "0 to 63 for .webm (default 32)")
     p.add_argument("--interp", choices=options.INTERPOLATIONS,
@@ -195,6 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--background", metavar="COLOR", type=_color_type,
                    help="background colour, e.g. #202020")
     p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+    _add_quality_option(p)
     p.set_defaults(handler=_cmd_frame)
 
     p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs")
@@ -284,18 +293,18 @@ def _check_combinations(parser: argparse.ArgumentParser, args) -> None:
     if args.command == "batch":
         _check_batch_quality(_subparser(parser, args), args)
         return
-    if getattr(args, "quality", None) is not None:
+    if getattr(args, "crf", None) is not None:
         suffix = os.path.splitext(str(args.output).rstrip("/" + os.sep))[1].lower()
         if str(args.output).endswith(("/", os.sep)):
             suffix = ""
         if suffix in options.QUALITY_RANGES:
             try:
-                options.check_quality(args.quality, suffix)
+                options.check_quality(args.crf, suffix)
             except LipscriptError as error:
-                _subparser(parser, args).error(f"argument --quality: {error}")
+                _subparser(parser, args).error(f"argument --crf: {error}")
         else:
             _subparser(parser, args).error(
-                "argument --quality: applies only to .mp4 and .webm outputs")
+                "argument --crf: applies only to .mp4 and .webm outputs")
 
 
 def _subparser(parser, args):
@@ -341,7 +350,7 @@ def _cmd_frame(args) -> int:
 
     path = frame_png(args.file, args.output, at=args.at, index=args.index, fps=args.fps,
                      view=args.view, size=parse_size(args.size), background=args.background,
-                     face=args.face)
+                     face=args.face, quality=args.quality)
     print(path)
     return 0
 
@@ -405,8 +414,8 @@ def _cmd_compile(args) -> int:
     from .compiler import compile_file
 
     result = compile_file(args.file, args.output, fps=args.fps, size=args.size, view=args.view,
-                          face=args.face, background=args.background, quality=args.quality,
-                          quiet=args.quiet, interpolation=args.interp)
+                          face=args.face, background=args.background, crf=args.crf,
+                          quiet=args.quiet, interpolation=args.interp, quality=args.quality)
     if not args.quiet:
         for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file)):
             if note:
