@@ -117,20 +117,41 @@ def pose(timeline: Timeline, solved, interpolation: str | None = None):
 def render(motion, renderer):
     """Frames, (H, W, 3) uint8, of every frame of ``motion``, in order.
 
-    ``renderer`` is anything with ``render(positions)`` for (N, 3) node positions. A frame
-    whose weights equal the previous frame's (a hold) reuses its image instead of drawing
-    it again (rendering is deterministic).
+    ``renderer`` is anything with ``render(positions)`` for (N, 3) node positions. One that
+    also has ``use_basis(basis)`` and ``render_weights(weights)`` (the built-in
+    :class:`~lipscript.render.Renderer`) gets the motion's pose columns once and then one
+    weight vector per frame, through ``render_weights_sequence`` when it has one (frames
+    drawn ahead while the previous ones are encoded). A frame whose weights equal the
+    previous frame's (a hold) reuses its image instead of drawing it again (rendering is
+    deterministic).
     """
     weights = motion.weights
-    image = None
-    for start in range(0, motion.frame_count, FRAME_CHUNK):
-        stop = min(start + FRAME_CHUNK, motion.frame_count)
-        chunk = motion.positions(start, stop)
-        for offset, positions in enumerate(chunk):
-            index = start + offset
-            if image is None or not np.array_equal(weights[index], weights[index - 1]):
-                image = renderer.render(positions)
+    count = motion.frame_count
+    if count == 0:
+        return
+    changes = np.ones(count, dtype=bool)
+    changes[1:] = (weights[1:] != weights[:-1]).any(axis=1)
+    drawn = np.flatnonzero(changes)
+    repeats = np.diff(np.append(drawn, count))
+    if hasattr(renderer, "render_weights") and hasattr(renderer, "use_basis"):
+        renderer.use_basis(motion.basis)
+        distinct = weights[drawn]
+        sequence = getattr(renderer, "render_weights_sequence", None)
+        images = sequence(distinct) if sequence else map(renderer.render_weights, distinct)
+    else:
+        images = _render_positions(motion, drawn, renderer)
+    for image, repeat in zip(images, repeats):
+        for _ in range(repeat):
             yield image
+
+
+def _render_positions(motion, frames, renderer):
+    """Images of the motion's ``frames`` (indices) by ``renderer.render((N, 3) positions)``,
+    the positions formed :data:`FRAME_CHUNK` frames at a time."""
+    for start in range(0, len(frames), FRAME_CHUNK):
+        chunk = motion.basis.positions(motion.weights[frames[start:start + FRAME_CHUNK]])
+        for positions in chunk:
+            yield renderer.render(positions)
 
 
 def encode(frames, sink, total: int | None = None, quiet: bool = True) -> int:
@@ -184,8 +205,9 @@ def _render_options(script, size, view):
 
 
 def compile_script(script, output=None, fps=None, size=None, view=None, face=None,
-                   background=None, quality=None, quiet=False, interpolation=None,
-                   renderer=None, sink=None, library=None, protect=()) -> CompileResult:
+                   background=None, crf=None, quiet=False, interpolation=None,
+                   renderer=None, sink=None, library=None, protect=(),
+                   quality=None) -> CompileResult:
     """Compile ``script`` (a Script, or a path) into ``output`` or into an injected ``sink``.
 
     ``output`` .mp4, .webm, .gif or a PNG folder (written under a temporary name and
@@ -193,9 +215,10 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     the face's mesh files always among them). ``sink``, instead of ``output``: any
     :class:`~lipscript.video.Sink` (it is closed, or aborted on an error). ``renderer``:
     any object with ``render((N, 3) positions) -> (H, W, 3) uint8`` (not released here);
-    by default a :class:`~lipscript.render.Renderer` of ``size`` and ``view``.
-    ``fps`` samples at a fixed rate (else ``@fps``, else the exact GCD period);
-    ``background`` ``#rrggbb``; ``quality`` the encoder's CRF.
+    by default a :class:`~lipscript.render.Renderer` of ``size``, ``view`` and ``quality``
+    (``draft``, ``normal`` — the default — or ``best``: the anti-aliasing,
+    :mod:`lipscript.render.quality`). ``fps`` samples at a fixed rate (else ``@fps``, else
+    the exact GCD period); ``background`` ``#rrggbb``; ``crf`` the encoder's CRF.
     """
     if (output is None) == (sink is None):
         raise LipscriptError("give exactly one of an output path or a sink")
@@ -212,15 +235,17 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
         inputs = [*protect, *prepared.face.inputs]
         if Path(script.filename).is_file():
             inputs.append(script.filename)
-        sink = open_sink(output, prepared.timeline.frame_rate, size, quality=quality,
+        sink = open_sink(output, prepared.timeline.frame_rate, size, quality=crf,
                          protect=inputs)
     if renderer is None:
+        from .options import DEFAULT_RENDER_QUALITY
         from .render import Renderer
         from .render.renderer import DEFAULT_BACKGROUND
 
         try:
             owned = Renderer(prepared.face, size=size, view=view,
-                             background=background or DEFAULT_BACKGROUND)
+                             background=background or DEFAULT_BACKGROUND,
+                             quality=quality or DEFAULT_RENDER_QUALITY)
         except BaseException:
             sink.abort()
             raise
@@ -234,13 +259,13 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
 
 
 def compile_file(path, output, fps=None, size=None, view=None, face=None, background=None,
-                 quality=None, quiet=False, interpolation=None) -> CompileResult:
+                 crf=None, quiet=False, interpolation=None, quality=None) -> CompileResult:
     """Compile the script file at ``path`` into ``output`` (.mp4, .webm, .gif, or a PNG
     folder); see :func:`compile_script`. The script and the face's mesh files are never
     overwritten."""
     return compile_script(read_script(path), output, fps=fps, size=size, view=view, face=face,
-                          background=background, quality=quality, quiet=quiet,
-                          interpolation=interpolation, protect=[path])
+                          background=background, crf=crf, quiet=quiet,
+                          interpolation=interpolation, protect=[path], quality=quality)
 
 
 @dataclass(frozen=True)
@@ -325,12 +350,14 @@ def frame_positions(script, face=None, at=None, index=None, fps=None,
 
 
 def frame_png(script, path, at=None, index=None, fps=None, view="front", size=(640, 480),
-              background=None, face=None, interpolation=None) -> Path:
+              background=None, face=None, interpolation=None, quality=None) -> Path:
     """Render one instant of ``script`` (a Script or a path; ``at`` seconds, or output frame
-    ``index``) as a PNG at ``path``. The script is parsed and planned once."""
+    ``index``) as a PNG at ``path``, drawn from the motion's weights as a compiled frame is.
+    The script is parsed and planned once."""
     from .images import check_png_path
+    from .options import DEFAULT_RENDER_QUALITY
     from .render.renderer import DEFAULT_BACKGROUND
-    from .render.still import render_pose_png
+    from .render.still import render_weights_png
 
     check_png_path(path)
     if not hasattr(script, "directives"):
@@ -340,21 +367,25 @@ def frame_png(script, path, at=None, index=None, fps=None, view="front", size=(6
     chosen = interpolation_of(script, interpolation)
     face = resolve_face(face, script)
     motion = pose(timeline, solve(face), chosen)
-    positions = motion.positions_at([time])[0]
-    return render_pose_png(face, positions, path, view=view, size=size,
-                           background=background or DEFAULT_BACKGROUND)
+    return render_weights_png(face, motion.basis, motion.weights_at([time])[0], path,
+                              view=view, size=size, background=background or DEFAULT_BACKGROUND,
+                              quality=quality or DEFAULT_RENDER_QUALITY)
 
 
-def keyframe_images(script, view, size, face=None, background=None) -> list:
+def keyframe_images(script, view, size, face=None, background=None, quality=None) -> list:
     """One (H, W, 3) uint8 image per keyframe of ``script`` (a Script or a path): the
-    keyframes' own poses."""
+    keyframes' own poses, drawn from their weights as compiled frames are."""
+    from .options import DEFAULT_RENDER_QUALITY
     from .render import Renderer
     from .render.renderer import DEFAULT_BACKGROUND
 
     prepared = prepare(script, face=face)
+    motion = prepared.motion
     with Renderer(prepared.face, size=tuple(size), view=view,
-                  background=background or DEFAULT_BACKGROUND) as renderer:
-        return [renderer.render(p) for p in prepared.motion.keyframe_positions()]
+                  background=background or DEFAULT_BACKGROUND,
+                  quality=quality or DEFAULT_RENDER_QUALITY) as renderer:
+        renderer.use_basis(motion.basis)
+        return [renderer.render_weights(w) for w in motion.keyframe_weights]
 
 
 def measure(script, fps=None, face=None, interpolation=None) -> dict:

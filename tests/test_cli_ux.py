@@ -172,10 +172,12 @@ def test_a_long_line_is_cut_to_an_excerpt_around_the_error(tmp_path, capsys):
     ("--size", "0x0", "argument --size: frame size 0x0 must be between 2x2 and 8192x8192 pixels"),
     ("--background", "red", "argument --background: background colour 'red' is not of the form "
                             "#rrggbb (e.g. #202020)"),
-    ("--quality", "99", "argument --quality: quality '99' must be a whole CRF value from 0 "
-                        "(best) to 63"),
-    ("--quality", "60", "argument --quality: quality 60 must be a whole CRF value from 0 (best) "
-                        "to 51 for .mp4"),
+    ("--crf", "99", "argument --crf: quality '99' must be a whole CRF value from 0 "
+                    "(best) to 63"),
+    ("--crf", "60", "argument --crf: quality 60 must be a whole CRF value from 0 (best) "
+                    "to 51 for .mp4"),
+    ("--quality", "40", "argument --quality: invalid choice: '40' (choose from 'draft', "
+                        "'normal', 'best')"),
     ("--view", "top", "argument --view: invalid choice: 'top' (choose from 'front', 'side', "
                       "'both', 'three-quarter')"),
 ])
@@ -186,19 +188,19 @@ def test_a_bad_option_value_is_a_usage_error(tmp_path, option, value, message):
     assert result.stdout == ""
     assert result.stderr.startswith("usage: lipc compile ")
     last = result.stderr.splitlines()[-1]
-    if option == "--view" and "(choose from front," in last:  # Python < 3.12 quotes none
-        message = message.replace("'", "").replace("choice: top", "choice: 'top'")
+    if "(choose from " in last and "(choose from '" not in last:  # some Pythons quote none
+        message = message.replace("'", "").replace(f"choice: {value}", f"choice: '{value}'")
     assert last == f"lipc compile: error: {message}"
     assert os.listdir(tmp_path) == []
 
 
-def test_quality_for_an_output_without_one_is_a_usage_error(tmp_path, capsys):
+def test_a_crf_for_an_output_without_one_is_a_usage_error(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["compile", str(SAMPLES / "lip.lips"), "-o", str(tmp_path / "lip.gif"),
-              "--quality", "20"])
+              "--crf", "20"])
     assert exit_.value.code == 2
     assert capsys.readouterr().err.endswith(
-        "lipc compile: error: argument --quality: applies only to .mp4 and .webm outputs\n")
+        "lipc compile: error: argument --crf: applies only to .mp4 and .webm outputs\n")
 
 
 def test_other_commands_check_their_values_the_same_way(capsys):
@@ -426,7 +428,8 @@ def test_help_lists_compile_first_and_describes_file():
         "  lipc compile samples/loop.lips -o loop.mp4\n"
         "  lipc compile samples/hello.lips -o hello.gif --size 320x240 --view both\n"
         "  lipc compile word.lips -o frames/ --fps 25          (a folder of numbered PNGs)\n"
-        "  lipc compile word.lips -o word.webm --quality 40 --interp smooth\n")
+        "  lipc compile word.lips -o word.webm --crf 40 --interp smooth\n"
+        "  lipc compile word.lips -o word.mp4 --quality best    (smoothest edges, slower)\n")
     for command in ("check", "plan", "frame"):
         assert ".lips script" in _lipc(command, "--help").stdout
 

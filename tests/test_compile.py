@@ -179,8 +179,8 @@ def test_background_and_quality_options_reach_the_output(tmp_path, capsys):
     corner = np.asarray(Image.open(sorted(folder.iterdir())[0]).convert("RGB"))[0, 0]
     assert corner.tolist() == [16, 32, 48]
     small, large = tmp_path / "q40.mp4", tmp_path / "q10.mp4"
-    compile_file(script, small, size=SIZE, quality=40, quiet=True)
-    compile_file(script, large, size=SIZE, quality=10, quiet=True)
+    compile_file(script, small, size=SIZE, crf=40, quiet=True)
+    compile_file(script, large, size=SIZE, crf=10, quiet=True)
     assert small.stat().st_size < large.stat().st_size  # a higher CRF compresses harder
 
 

@@ -45,15 +45,21 @@ def test_every_view_frames_the_whole_face(images, view):
     assert _covered(image).mean() > 0.05, "the face is drawn too small or not at all"
 
 
-def test_both_view_is_front_beside_side(synthetic_face, images):
-    both = images["both"]
+def test_both_view_is_front_beside_side(synthetic_face):
+    # Without the edge filter, whose bilinear taps round with the texture's size.
     half = (SIZE[0] // 2, SIZE[1])
-    with Renderer(synthetic_face, size=half, view="front", background=BACKGROUND_HEX) as r:
-        front = r.render(synthetic_face.rest_positions())
-    with Renderer(synthetic_face, size=half, view="side", background=BACKGROUND_HEX) as r:
-        side = r.render(synthetic_face.rest_positions())
-    np.testing.assert_array_equal(both[:, : half[0]], front)
-    np.testing.assert_array_equal(both[:, half[0]:], side)
+    rest = synthetic_face.rest_positions()
+    drawn = {}
+    for view, size in (("both", SIZE), ("front", half), ("side", half)):
+        with Renderer(synthetic_face, size=size, view=view, background=BACKGROUND_HEX,
+                      quality="draft") as r:
+            drawn[view] = r.render(rest)
+    for part, single in ((drawn["both"][:, : half[0]], drawn["front"]),
+                         (drawn["both"][:, half[0]:], drawn["side"])):
+        # A viewport's offset moves every vertex by whole pixels, which can round an
+        # interpolated colour differently by one level.
+        difference = np.abs(part.astype(int) - single).max(axis=2)
+        assert difference.max() <= 1 and (difference > 0).mean() < 0.001
 
 
 def test_side_view_is_a_profile(images):
@@ -179,7 +185,7 @@ def test_bound_parts_follow_their_nodes_and_fixed_parts_stay(synthetic_face):
 
 
 def test_background_colour_forms(synthetic_face):
-    with Renderer(synthetic_face, size=(32, 24), background=(1.0, 0.0, 0.0), samples=0) as r:
+    with Renderer(synthetic_face, size=(32, 24), background=(1.0, 0.0, 0.0), quality="draft") as r:
         image = r.render(synthetic_face.rest_positions())
     assert tuple(image[0, 0]) == (255, 0, 0)
 
@@ -208,7 +214,8 @@ def test_bad_pose_shape_is_a_render_error(synthetic_face):
         ({"background": (0.5, 2.0, 0.0)}, "background colour (0.5, 2.0, 0.0) must be '#rrggbb' "
                                           "or three floats in [0, 1]"),
         ({"size": (1, 100)}, "frame size 1x100 must be between 2x2 and 8192x8192 pixels"),
-        ({"samples": 3}, "multisampling 3 must be 0 (none), 2, 4, 8 or 16"),
+        ({"quality": "ultra"}, "render quality 'ultra' must be one of draft, normal, best"),
+        ({"quality": 4}, "render quality 4 must be one of draft, normal, best"),
     ],
 )
 def test_bad_options_are_render_errors(synthetic_face, kwargs, message):
@@ -266,7 +273,7 @@ def test_any_pose_within_the_margin_box_stays_in_view(synthetic_face, view):
     high = np.array(POSE_MARGIN_CM[1::2])
     rng = np.random.default_rng(5)
     with Renderer(synthetic_face, size=SIZE, view=view, background=BACKGROUND_HEX,
-                  samples=0) as r:
+                  quality="draft") as r:
         for _ in range(3):
             # Each node jumps to a random corner of its own margin box: the worst case.
             corner = rng.integers(0, 2, rest.shape).astype(bool)

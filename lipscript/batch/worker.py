@@ -77,8 +77,8 @@ class WorkerState:
         self._digests = {}
         self._library = None
         self._renderers = threading.local()
-        #: What this process has done: ``jobs`` run, ``faces`` loaded, ``renderers``
-        #: (GL contexts) opened, ``libraries`` read.
+        #: What this process has done: ``jobs`` started, ``running`` now, ``faces``
+        #: loaded, ``renderers`` (GL contexts) opened, ``libraries`` read.
         self.counts = Counter()
 
     def face(self, path):
@@ -181,6 +181,7 @@ def run_task(task: Task) -> Outcome:
     worker = worker_address()
     with _STATE._lock:
         _STATE.counts["jobs"] += 1
+        _STATE.counts["running"] += 1
     try:
         result, files, faces = _compile(task)
     except ScriptError as error:
@@ -191,6 +192,9 @@ def run_task(task: Task) -> Outcome:
     except LipscriptError as error:
         return Outcome("failed", str(error), worker=worker,
                        seconds=time.perf_counter() - started)
+    finally:
+        with _STATE._lock:
+            _STATE.counts["running"] -= 1
     return Outcome("done", frames=result.frame_count, fps=str(result.frame_rate),
                    size=tuple(result.size), view=result.view,
                    seconds=time.perf_counter() - started, worker=worker, files=files,
@@ -220,7 +224,7 @@ def _compile(task: Task):
         target = Path(scratch) / ("frames" if job.format == "png"
                                   else "output" + BATCH_FORMATS[job.format])
         result = compile_script(script, target, fps=job.fps, view=view, face=face,
-                                quality=job.quality, quiet=True, interpolation=job.interp,
+                                crf=job.quality, quiet=True, interpolation=job.interp,
                                 renderer=renderer, library=worker_state.library())
         if target.is_dir():
             files = tuple((p.name, p.read_bytes()) for p in sorted(target.iterdir()))

@@ -138,6 +138,25 @@ def _fit_camera(view: str, viewport: tuple, points: np.ndarray) -> Camera:
     return Camera(viewport, view_matrix, perspective(FIELD_OF_VIEW_DEG, aspect, near, far))
 
 
+def screen_rectangles(cameras_: list, points: np.ndarray, size: tuple, slack: int) -> list:
+    """Per camera, the pixel rectangle (x, y, width, height), GL convention, that holds the
+    projection of every ``points`` (k, 3) cm, grown by ``slack`` pixels and kept inside the
+    camera's viewport: outside it a frame shows only the background."""
+    homogeneous = np.hstack([points, np.ones((len(points), 1))])
+    rectangles = []
+    for camera in cameras_:
+        clip = homogeneous @ (camera.projection_matrix @ camera.view_matrix).T
+        ndc = clip[:, :2] / clip[:, 3:4]
+        x0, y0, width, height = camera.viewport
+        pixels = (ndc + 1) / 2 * [width, height] + [x0, y0]
+        low = np.maximum(np.floor(pixels.min(axis=0)) - slack, [x0, y0]).astype(int)
+        high = np.minimum(np.ceil(pixels.max(axis=0)) + slack,
+                          [x0 + width, y0 + height]).astype(int)
+        rectangles.append((int(low[0]), int(low[1]), int(high[0] - low[0]),
+                           int(high[1] - low[1])))
+    return rectangles
+
+
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
     """(4, 4) OpenGL perspective projection (right-handed camera looking along −Z)."""
     f = 1.0 / math.tan(math.radians(fov_y_deg) / 2)

@@ -1,9 +1,17 @@
-"""The headless face renderer: poses in, RGB frames out.
+"""The headless face renderer: poses or weight vectors in, RGB frames out.
 
 The renderer draws whatever face it is given (meshes, per-vertex colours, render-only
-parts) and knows nothing of phonemes. One GL context, one program and one set of buffers
-serve a whole sequence; per frame only the posed vertex positions and their recomputed
-normals are uploaded.
+parts) and knows nothing of phonemes. One GL context, one set of programs and buffers serve
+a whole sequence. A frame is given either as node positions (:meth:`Renderer.render`: the
+drawn positions are one sparse product on the CPU) or, after :meth:`Renderer.use_basis`
+has uploaded a motion's pose columns, as a weight vector (:meth:`Renderer.render_weights`:
+a few dozen floats; the GPU poses the vertices). Either way the GPU computes the normals
+(:mod:`.gpu_pose`), draws the views, anti-aliases by the quality preset (:mod:`.quality`)
+and the frame is read back.
+
+:meth:`Renderer.render_weights_sequence` keeps two frames in flight: frame i + 1 is posed
+and drawn into a second set of targets before frame i is read back, so the GPU (or a
+software rasteriser's threads) works while the caller encodes.
 """
 
 from __future__ import annotations
@@ -15,15 +23,23 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..options import check_size, parse_color, parse_size  # noqa: F401 (parse_size re-exported)
-from .camera import cameras, check_view, framing_points
+from ..options import DEFAULT_RENDER_QUALITY, check_size, parse_color, parse_size  # noqa: F401
+from .camera import cameras, check_view, framing_points, screen_rectangles
 from .context import create_context, gl_info
+from .gpu_pose import GpuPose
 from .materials import static_attributes
+from .quality import quality_settings
 from .scene import build_scene
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 
 DEFAULT_BACKGROUND = "#2b2d33"
+
+#: Frames in flight in :meth:`Renderer.render_weights_sequence` (sets of targets).
+SLOTS = 2
+
+#: Pixels of slack around the face's screen rectangle that the edge filter covers.
+_FILTER_SLACK = 2
 
 
 class Renderer:
@@ -37,68 +53,121 @@ class Renderer:
     view : ``"front"``, ``"side"``, ``"both"`` or ``"three-quarter"``
         See :mod:`lipscript.render.camera` for the views and the framing.
     background : ``"#rrggbb"`` or (r, g, b) floats in [0, 1]
-    samples : int
-        Multisampling (0 or 1 for none), capped at what the driver offers.
+    quality : ``"draft"``, ``"normal"`` or ``"best"``
+        The anti-aliasing preset (:mod:`lipscript.render.quality`).
 
     Use as a context manager, or call :meth:`release`, to free the GL objects.
     """
 
     def __init__(self, face, size=(640, 480), view="front", background=DEFAULT_BACKGROUND,
-                 samples=4):
+                 quality=DEFAULT_RENDER_QUALITY):
         self.size = check_size(size)
         self.view = check_view(view)
         self.background = parse_color(background)
-        if samples not in (0, 1, 2, 4, 8, 16):
-            raise RenderError(f"multisampling {samples!r} must be 0 (none), 2, 4, 8 or 16")
+        self._settings = quality_settings(quality)
+        self.quality = self._settings.name
         self._scene = build_scene(face)
-        self._cameras = cameras(self.view, self.size, framing_points(self._all_rest_vertices()))
+        framed = framing_points(self._scene.rest_vertices)
+        self._cameras = cameras(self.view, self.size, framed)
+        self._filter_rectangles = screen_rectangles(self._cameras, framed, self.size,
+                                                    _FILTER_SLACK)
         self._ctx = create_context()
+        self._objects = []
+        self._pose = None
         try:
-            self._setup(int(samples))
+            with self._ctx:
+                self._setup()
         except moderngl.Error as error:
-            renderer = self._ctx.info.get("GL_RENDERER", "this OpenGL driver")
+            with self._ctx:
+                renderer = self._ctx.info.get("GL_RENDERER", "this OpenGL driver")
+                self._release_objects()
             self._ctx.release()
+            self._ctx = None
             raise RenderError(f"cannot set up rendering on {renderer}: "
                               f"{str(error).strip().splitlines()[0]}") from error
         except BaseException:
+            with self._ctx:
+                self._release_objects()
             self._ctx.release()
+            self._ctx = None
             raise
 
     # -- setup --------------------------------------------------------------------------
-    def _all_rest_vertices(self) -> np.ndarray:
-        return self._scene.vertex_positions(self._scene.rest_positions)
+    def _keep(self, obj):
+        self._objects.append(obj)
+        return obj
 
-    def _setup(self, samples: int) -> None:
-        ctx = self._ctx
-        scene = self._scene
-        self.samples = max(0, min(samples, int(ctx.max_samples))) if samples > 1 else 0
-        self._program = ctx.program(
-            vertex_shader=(SHADER_DIR / "face.vert").read_text(),
-            fragment_shader=(SHADER_DIR / "face.frag").read_text(),
-        )
+    def _program(self, vertex: str, fragment: str, **uniforms) -> moderngl.Program:
+        program = self._keep(self._ctx.program(
+            vertex_shader=(SHADER_DIR / vertex).read_text(),
+            fragment_shader=(SHADER_DIR / fragment).read_text()))
+        for name, value in uniforms.items():
+            program[name].value = value
+        return program
+
+    def _setup(self) -> None:
+        ctx, scene, settings = self._ctx, self._scene, self._settings
+        self.samples = (max(0, min(settings.samples, int(ctx.max_samples)))
+                        if settings.samples > 1 else 0)
+        programs = {
+            "pose": self._program("texel.vert", "pose.frag", u_rest=0, u_columns=1, u_active=2),
+            "normals": self._program("texel.vert", "normals.frag", u_positions=0, u_fans=1,
+                                     u_pairs=2),
+        }
+        self._pose = GpuPose(ctx, scene, programs, slots=SLOTS)
+        layout = self._pose.layout
+        self._face_program = self._program("face.vert", "face.frag", u_positions=0,
+                                           u_normals=1, u_width=layout.width)
         static = static_attributes(scene)
-        self._interleaved = np.zeros((scene.vertex_count, 6), dtype=np.float32)
-        self._dynamic = ctx.buffer(reserve=self._interleaved.nbytes, dynamic=True)
-        self._static = ctx.buffer(np.ascontiguousarray(static, dtype=np.float32).tobytes())
-        self._indices = ctx.buffer(np.ascontiguousarray(scene.triangles).tobytes())
-        self._vao = ctx.vertex_array(
-            self._program,
-            [(self._dynamic, "3f 3f", "in_position", "in_normal"),
-             (self._static, "3f 4f", "in_color", "in_material")],
-            index_buffer=self._indices,
-            index_element_size=4,
-        )
-        self._framebuffers = []
-        self._target = self._make_framebuffer(self.samples)
-        self._resolved = self._make_framebuffer(0) if self.samples else self._target
+        texels = self._keep(ctx.buffer(layout.texel_of_vertex.astype(np.int32).tobytes()))
+        attributes = self._keep(ctx.buffer(np.ascontiguousarray(static, np.float32).tobytes()))
+        indices = self._keep(ctx.buffer(np.ascontiguousarray(scene.triangles).tobytes()))
+        self._face = self._keep(ctx.vertex_array(
+            self._face_program,
+            [(texels, "1i", "in_texel"), (attributes, "3f 4f", "in_color", "in_material")],
+            index_buffer=indices, index_element_size=4))
 
-    def _make_framebuffer(self, samples: int) -> moderngl.Framebuffer:
-        ctx = self._ctx
-        color = ctx.renderbuffer(self.size, components=4, samples=samples)
-        depth = ctx.depth_renderbuffer(self.size, samples=samples)
-        framebuffer = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
-        self._framebuffers.append((framebuffer, color, depth))
-        return framebuffer
+        quad = self._keep(ctx.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
+                                     .tobytes()))
+        self._post = None
+        if settings.post_filter:
+            program = self._program("texel.vert", "fxaa.frag", u_frame=0)
+            program["u_texel"].value = (1.0 / self.size[0], 1.0 / self.size[1])
+            self._post = self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))
+        elif settings.supersample > 1:
+            program = self._program("texel.vert", "downsample.frag", u_frame=0,
+                                    u_factor=settings.supersample)
+            self._post = self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))
+        self._slots = [self._make_targets() for _ in range(SLOTS)]
+
+    def _make_targets(self) -> dict:
+        """One frame's framebuffers: the scene (multisampled and enlarged as the preset
+        says), its resolved texture for the post pass, and the output that is read back."""
+        ctx, settings = self._ctx, self._settings
+        factor = settings.supersample
+        scene_size = (self.size[0] * factor, self.size[1] * factor)
+        targets = {}
+        depth = self._keep(ctx.depth_renderbuffer(scene_size, samples=self.samples))
+        if self._post is None:
+            color = self._keep(ctx.renderbuffer(scene_size, components=4, samples=self.samples))
+            targets["scene"] = targets["output"] = self._keep(
+                ctx.framebuffer(color_attachments=[color], depth_attachment=depth))
+            return targets
+        frame = self._keep(ctx.texture(scene_size, 4))
+        frame.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        frame.repeat_x = frame.repeat_y = False
+        targets["frame"] = frame
+        if self.samples:
+            color = self._keep(ctx.renderbuffer(scene_size, components=4, samples=self.samples))
+            targets["scene"] = self._keep(ctx.framebuffer(color_attachments=[color],
+                                                          depth_attachment=depth))
+            targets["resolved"] = self._keep(ctx.framebuffer(color_attachments=[frame]))
+        else:
+            targets["scene"] = self._keep(ctx.framebuffer(color_attachments=[frame],
+                                                          depth_attachment=depth))
+        output = self._keep(ctx.renderbuffer(self.size, components=4))
+        targets["output"] = self._keep(ctx.framebuffer(color_attachments=[output]))
+        return targets
 
     # -- information --------------------------------------------------------------------
     @property
@@ -109,43 +178,138 @@ class Renderer:
     @property
     def gl_info(self) -> dict:
         """``GL_VENDOR``, ``GL_RENDERER``, ``GL_VERSION`` of the context in use."""
-        return gl_info(self._ctx)
+        with self._ctx:
+            return gl_info(self._ctx)
+
+    @property
+    def column_bytes(self) -> int:
+        """GPU memory held by the uploaded pose columns, bytes."""
+        return self._pose.column_bytes
+
+    @property
+    def triangles_drawn(self) -> int:
+        """Triangles per view and frame (always-degenerate ones are left out)."""
+        return self._scene.triangle_count
+
+    def posed_vertices(self) -> tuple:
+        """(positions, normals), two (V, 3) float32 arrays: the drawn vertices of the last
+        frame drawn by :meth:`render` or :meth:`render_weights`, as the GPU computed them."""
+        with self._ctx:
+            return self._pose.read(0)
 
     # -- drawing ------------------------------------------------------------------------
     def render(self, positions) -> np.ndarray:
         """One frame, (H, W, 3) uint8, of the (N, 3) pose ``positions`` (cm)."""
         positions = self._check_pose(positions)
-        scene = self._scene
-        vertices = scene.vertex_positions(positions)
-        self._interleaved[:, :3] = vertices
-        self._interleaved[:, 3:] = scene.vertex_normals(vertices)
-        self._dynamic.write(self._interleaved)
+        vertices = self._scene.vertex_positions(positions)
+        # Several renderers may be alive: every GL call runs with this one's context current.
+        with self._ctx:
+            self._pose.pose_vertices(0, vertices)
+            self._draw(0)
+            return self._read(0)
 
-        ctx = self._ctx
-        target = self._target
-        target.use()
-        target.viewport = (0, 0, *self.size)
-        target.clear(*self.background, 1.0)
-        ctx.enable(moderngl.DEPTH_TEST)
-        ctx.disable(moderngl.CULL_FACE)
-        for camera in self._cameras:
-            target.viewport = camera.viewport
-            # numpy is row-major, GL column-major: the transpose's bytes are GL's layout.
-            self._program["u_view"].write(camera.view_matrix.T.astype(np.float32).tobytes())
-            self._program["u_projection"].write(
-                camera.projection_matrix.T.astype(np.float32).tobytes())
-            self._vao.render(moderngl.TRIANGLES)
-        if self._resolved is not target:
-            ctx.copy_framebuffer(self._resolved, target)
-        data = self._resolved.read(viewport=(0, 0, *self.size), components=3, alignment=1)
-        width, height = self.size
-        # GL's rows run bottom to top.
-        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
+    def use_basis(self, basis) -> None:
+        """Upload the pose columns of ``basis`` (a :class:`~lipscript.motion.basis.PoseBasis`
+        of this face) for :meth:`render_weights`; replaces any earlier basis."""
+        with self._ctx:
+            self._pose.use_basis(basis)
+
+    def render_weights(self, weights) -> np.ndarray:
+        """One frame, (H, W, 3) uint8, of the (J,) ``weights`` over the basis in use."""
+        with self._ctx:
+            self._pose_weights(0, weights)
+            self._draw(0)
+            return self._read(0)
+
+    def render_weights_sequence(self, weights: Iterable) -> Iterator[np.ndarray]:
+        """Frames for (F, J) weights (or any iterable of (J,) vectors), in order, with the
+        next frame drawn before the previous one is read back."""
+        pending = None
+        for index, row in enumerate(weights):
+            slot = index % SLOTS
+            with self._ctx:
+                self._pose_weights(slot, row)
+                self._draw(slot)
+                image = None if pending is None else self._read(pending)
+            if image is not None:
+                yield image
+            pending = slot
+        if pending is not None:
+            with self._ctx:
+                image = self._read(pending)
+            yield image
 
     def render_sequence(self, frames: Iterable) -> Iterator[np.ndarray]:
         """Frames for an (F, N, 3) array (or any iterable of (N, 3) poses), one at a time."""
         for positions in frames:
             yield self.render(positions)
+
+    def _pose_weights(self, slot: int, weights) -> None:
+        basis = self._pose.basis
+        if basis is None:
+            raise RenderError("render_weights needs a basis: call use_basis(motion.basis) first")
+        weights = np.asarray(weights, dtype=float)
+        if weights.shape != (basis.column_count,):
+            raise RenderError(f"a weight vector must have the basis's {basis.column_count} "
+                              f"entries, got shape {weights.shape}")
+        if not np.isfinite(weights).all():
+            column = int(np.flatnonzero(~np.isfinite(weights))[0])
+            raise RenderError(f"weight of column {basis.names[column]!r} is not finite")
+        self._pose.pose_weights(slot, weights)
+
+    def _draw(self, slot: int) -> None:
+        """Normals of the slot's posed positions, the views, the preset's post pass."""
+        ctx, scene, targets = self._ctx, self._scene, self._slots[slot]
+        self._pose.compute_normals(slot)
+        factor = self._settings.supersample
+        target = targets["scene"]
+        target.use()
+        target.viewport = (0, 0, *target.size)
+        target.clear(*self.background, 1.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        self._pose.positions[slot].use(0)
+        self._pose.normals[slot].use(1)
+        program = self._face_program
+        culled = scene.culled_from
+        for camera in self._cameras:
+            target.viewport = tuple(v * factor for v in camera.viewport)
+            # numpy is row-major, GL column-major: the transpose's bytes are GL's layout.
+            program["u_view"].write(camera.view_matrix.T.astype(np.float32).tobytes())
+            program["u_projection"].write(camera.projection_matrix.T.astype(np.float32)
+                                          .tobytes())
+            ctx.disable(moderngl.CULL_FACE)
+            if culled:
+                self._face.render(moderngl.TRIANGLES, vertices=3 * culled)
+            if culled < scene.triangle_count:
+                ctx.enable(moderngl.CULL_FACE)
+                self._face.render(moderngl.TRIANGLES, vertices=3 * (scene.triangle_count - culled),
+                                  first=3 * culled)
+        ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
+        if self._post is None:
+            return
+        if self.samples:
+            ctx.copy_framebuffer(targets["resolved"], target)
+        output = targets["output"]
+        output.use()
+        output.viewport = (0, 0, *self.size)
+        targets["frame"].use(0)
+        if self._settings.post_filter:
+            # Outside the face's rectangles the frame is the background: clear, filter within.
+            output.clear(*self.background, 1.0)
+            ctx.scissor = None
+            for rectangle in self._filter_rectangles:
+                output.scissor = rectangle
+                self._post.render(moderngl.TRIANGLE_STRIP)
+            output.scissor = None
+        else:
+            self._post.render(moderngl.TRIANGLE_STRIP)
+
+    def _read(self, slot: int) -> np.ndarray:
+        output = self._slots[slot]["output"]
+        data = output.read(viewport=(0, 0, *self.size), components=3, alignment=1)
+        width, height = self.size
+        # GL's rows run bottom to top.
+        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
 
     def _check_pose(self, positions) -> np.ndarray:
         positions = np.asarray(positions, dtype=float)
@@ -160,16 +324,20 @@ class Renderer:
         return positions
 
     # -- lifetime -----------------------------------------------------------------------
+    def _release_objects(self) -> None:
+        if self._pose is not None:
+            self._pose.release()
+            self._pose = None
+        for obj in reversed(self._objects):
+            obj.release()
+        self._objects.clear()
+
     def release(self) -> None:
         """Free the GL objects and the context (idempotent)."""
         if self._ctx is None:
             return
-        for obj in (self._vao, self._indices, self._static, self._dynamic, self._program):
-            obj.release()
-        for framebuffer, color, depth in self._framebuffers:
-            framebuffer.release()
-            color.release()
-            depth.release()
+        with self._ctx:
+            self._release_objects()
         self._ctx.release()
         self._ctx = None
 

@@ -1,12 +1,24 @@
 """The face flattened into one drawable triangle soup, posed by sparse matrix products.
 
 Every mesh the renderer draws (the skin, the tongue, each render-only part) becomes one
-block of a single vertex array, so a frame is one upload and one draw call. Posing and
-normals are linear algebra over precomputed sparse matrices:
+block of a single vertex array. Posing and normals are linear algebra over precomputed
+sparse matrices (the GPU evaluates the same formulas, :mod:`.gpu_pose`):
 
 - vertex positions = ``pose_matrix @ node_positions + pose_offset`` — the identity for the
   deformable nodes, and for a part ``part.vertices + binding @ (positions − rest)``;
 - smooth normals = ``incidence @ triangle_normals`` (area-weighted), normalised.
+
+Drawing less, exactly (nothing dropped here changes a pixel):
+
+- a triangle two of whose corners coincide at rest and move alike (equal rows of the pose
+  matrix) has zero area in every pose: it is not drawn (the poles of a UV-sphere cap);
+- a block that is a closed, outward-wound surface (every edge shared by exactly two
+  triangles in opposite directions once coincident vertices that move alike are merged,
+  and a positive enclosed volume) is seen only from outside, so its back faces are always
+  hidden behind its front faces: those blocks are drawn with back-face culling;
+- a vertex is *dynamic* when a pose can move it or turn its normal (its pose row, or a
+  pose row of a vertex it shares a triangle with, is non-zero); the others keep their
+  rest position and normal, which are computed once.
 """
 
 from __future__ import annotations
@@ -46,6 +58,11 @@ class Scene:
         sRGB in [0, 1].
     materials : (V,) float32
         Index into :data:`MATERIALS`.
+    culled_from : int
+        Triangles ``triangles[culled_from:]`` belong to closed surfaces and are drawn with
+        back-face culling; the ones before it are drawn from both sides.
+    dynamic : (V,) bool
+        Vertices whose position or normal depends on the pose.
     """
 
     node_count: int
@@ -56,10 +73,21 @@ class Scene:
     incidence: sp.csr_matrix
     colors: np.ndarray
     materials: np.ndarray
+    culled_from: int
+    dynamic: np.ndarray
 
     @property
     def vertex_count(self) -> int:
         return int(self.pose_offset.shape[0])
+
+    @property
+    def triangle_count(self) -> int:
+        return int(self.triangles.shape[0])
+
+    @property
+    def rest_vertices(self) -> np.ndarray:
+        """(V, 3) drawn positions of the rest pose, cm."""
+        return self.vertex_positions(self.rest_positions)
 
     def vertex_positions(self, positions: np.ndarray) -> np.ndarray:
         """(V, 3) drawn positions for one (N, 3) pose of the deformable nodes, cm."""
@@ -115,23 +143,92 @@ def build_scene(face) -> Scene:
         materials.append(np.full(vertices.shape[0], MATERIALS.index(part.material)))
         start += vertices.shape[0]
 
-    triangles = np.concatenate(blocks_triangles)
     vertex_count = start
+    pose_matrix = sp.vstack(blocks_matrix, format="csr")
+    pose_offset = np.concatenate(blocks_offset)
+    rest_vertices = pose_matrix @ rest + pose_offset
+    identity = _motion_identity(pose_matrix, rest_vertices)
+    kept = [block[~_always_degenerate(block, identity)] for block in blocks_triangles]
+    closed = [_is_closed_outward(block, identity, rest_vertices) for block in kept]
+    # Two-sided blocks first, in face order (the skin before what it hides, so that hidden
+    # fragments fail the depth test early), then the culled closed blocks.
+    triangles = np.concatenate([b for b, c in zip(kept, closed) if not c]
+                               + [b for b, c in zip(kept, closed) if c] + [np.zeros((0, 3), int)])
+    culled_from = sum(len(b) for b, c in zip(kept, closed) if not c)
     triangle_count = triangles.shape[0]
     incidence = sp.csr_matrix(
         (np.ones(triangle_count * 3), (triangles.ravel(), np.repeat(np.arange(triangle_count), 3))),
         shape=(vertex_count, triangle_count),
     )
+    moves = np.diff(pose_matrix.indptr) > 0
+    dynamic = moves.copy()
+    touched = moves[triangles].any(axis=1)
+    dynamic[triangles[touched].ravel()] = True
     return Scene(
         node_count=node_count,
         rest_positions=rest,
-        pose_matrix=sp.vstack(blocks_matrix, format="csr"),
-        pose_offset=np.concatenate(blocks_offset),
+        pose_matrix=pose_matrix,
+        pose_offset=pose_offset,
         triangles=triangles.astype(np.uint32),
         incidence=incidence,
         colors=np.clip(np.concatenate(colors), 0.0, 1.0).astype(np.float32),
         materials=np.concatenate(materials).astype(np.float32),
+        culled_from=int(culled_from),
+        dynamic=dynamic,
     )
+
+
+#: Rest positions closer than this (cm) count as one point when finding coincident corners.
+_COINCIDENT_CM = 1e-9
+
+
+def _motion_identity(pose_matrix: sp.csr_matrix, rest_vertices: np.ndarray) -> np.ndarray:
+    """(V,) int: equal for vertices that coincide at rest and move alike in every pose
+    (equal rows of ``pose_matrix``), distinct otherwise."""
+    key_position = np.round(rest_vertices / _COINCIDENT_CM).astype(np.int64)
+    _, by_position = np.unique(key_position, axis=0, return_inverse=True)
+    by_position = by_position.ravel()
+    # Among vertices at one point, group by their pose rows (rarely more than one group).
+    identity = np.arange(len(rest_vertices))
+    order = np.argsort(by_position, kind="stable")
+    groups = np.split(order, np.flatnonzero(np.diff(by_position[order])) + 1)
+    rows = pose_matrix.tolil().rows if any(len(g) > 1 for g in groups) else None
+    data = pose_matrix.tolil().data if rows is not None else None
+    for group in groups:
+        if len(group) < 2:
+            continue
+        seen = {}
+        for vertex in group:
+            key = (tuple(rows[vertex]), tuple(data[vertex]))
+            identity[vertex] = seen.setdefault(key, vertex)
+    return identity
+
+
+def _always_degenerate(triangles: np.ndarray, identity: np.ndarray) -> np.ndarray:
+    """(t,) bool: triangles two of whose corners are one moving point (zero area always)."""
+    corners = identity[triangles]
+    return ((corners[:, 0] == corners[:, 1]) | (corners[:, 1] == corners[:, 2])
+            | (corners[:, 2] == corners[:, 0]))
+
+
+def _is_closed_outward(triangles: np.ndarray, identity: np.ndarray,
+                       rest_vertices: np.ndarray) -> bool:
+    """Whether ``triangles`` (t, 3) form a closed surface wound outward: every edge (after
+    merging coincident vertices that move alike) is used once in each direction, and the
+    enclosed volume is positive."""
+    if len(triangles) < 4:
+        return False
+    corners = identity[triangles]
+    directed = np.concatenate([corners[:, [0, 1]], corners[:, [1, 2]], corners[:, [2, 0]]])
+    forward = np.unique(directed, axis=0)
+    if len(forward) != len(directed):
+        return False  # an edge used twice in one direction: not consistently wound
+    backward = np.unique(directed[:, ::-1], axis=0)
+    if not np.array_equal(forward, backward):
+        return False  # an edge without its opposite: a boundary
+    points = rest_vertices[triangles]
+    volume = np.einsum("ij,ij->i", points[:, 0], np.cross(points[:, 1], points[:, 2])).sum() / 6
+    return bool(volume > 0)
 
 
 def _skin_materials(skin) -> np.ndarray:

@@ -1,16 +1,18 @@
 #version 330
 
-// One vertex of the face: posed position and smooth normal (uploaded per frame), colour
-// and material (static). The soft, low-frequency part of the lighting (wrapped diffuse from
+// One vertex of the face: posed position and smooth normal (read by texel from the
+// textures the posing passes wrote), colour and material (static). The soft, low-frequency part of the lighting (wrapped diffuse from
 // the key and fill lights, sky/ground ambient) is evaluated here per vertex — the meshes
 // are fine enough for it to interpolate smoothly — so the fragment shader, which dominates
 // the cost on a software rasteriser, only adds the sharp terms (specular, rim).
 
 uniform mat4 u_view;
 uniform mat4 u_projection;
+uniform sampler2D u_positions;  // cm, world frame, one texel per vertex
+uniform sampler2D u_normals;    // unit, world frame
+uniform int u_width;            // texels per row
 
-in vec3 in_position;   // cm, world frame
-in vec3 in_normal;     // unit, world frame
+in int in_texel;       // this vertex's texel
 in vec3 in_color;      // sRGB
 in vec4 in_material;   // specular strength, shininess, diffuse wrap, rim strength
 
@@ -44,9 +46,12 @@ vec3 soft_light(vec3 n, float wrap) {
 }
 
 void main() {
-    vec4 position = u_view * vec4(in_position, 1.0);
+    ivec2 texel = ivec2(in_texel % u_width, in_texel / u_width);
+    vec3 world_position = texelFetch(u_positions, texel, 0).xyz;
+    vec3 world_normal = texelFetch(u_normals, texel, 0).xyz;
+    vec4 position = u_view * vec4(world_position, 1.0);
     v_position = position.xyz;
-    v_normal = mat3(u_view) * in_normal;
+    v_normal = mat3(u_view) * world_normal;
     v_albedo = pow(in_color, vec3(2.2));
     // Open shells (the skin mask) can be seen from behind: light the side facing the camera.
     vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
