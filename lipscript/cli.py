@@ -251,8 +251,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description=_BATCH_DESCRIPTION, epilog=_BATCH_EXAMPLES,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("sources", nargs="+", metavar="MANIFEST",
-                   help="a folder of .lips scripts, a quoted glob, .lips scripts, or a .csv, "
-                        ".tsv or .jsonl manifest (its columns below)")
+                   help="a folder of .lips scripts, a quoted glob, scripts or timing files "
+                        "(.TextGrid, ...), or a .csv or .jsonl manifest (its columns below)")
     p.add_argument("-o", "--output", required=True, metavar="OUTDIR", dest="outdir",
                    help="the folder the outputs and batch.json go to (made if missing)")
     where = p.add_mutually_exclusive_group()
@@ -278,7 +278,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="motion model of rows that name none")
     p.add_argument("--background", metavar="COLOR", type=_color_type,
                    help="background colour of rows that name none, e.g. #202020")
-    p.add_argument("--quality", type=_quality_type, metavar="CRF",
+    _add_quality_option(p)
+    p.add_argument("--crf", type=_quality_type, metavar="CRF",
                    help="encoder CRF of mp4 and webm rows that name none")
     p.add_argument("--force", action="store_true",
                    help="render every job, even those whose output is up to date")
@@ -291,7 +292,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _check_combinations(parser: argparse.ArgumentParser, args) -> None:
     """Usage errors that depend on two arguments (argparse's message, exit 2)."""
     if args.command == "batch":
-        _check_batch_quality(_subparser(parser, args), args)
+        _check_batch_crf(_subparser(parser, args), args)
         return
     if getattr(args, "crf", None) is not None:
         suffix = os.path.splitext(str(args.output).rstrip("/" + os.sep))[1].lower()
@@ -464,7 +465,7 @@ examples:
   lipc batch corpus.jsonl -o renders/ --scheduler tcp://scheduler-host:8786
 
 a manifest's columns (a CSV header row; JSONL keys), all but script optional:
-  script, output, format, view, size, fps, face, interp, background, quality
+  script, output, format, view, size, fps, face, interp, background, quality, crf
   (paths relative to the manifest's folder; the command's options fill empty cells)
 
 corpus.csv:
@@ -501,17 +502,17 @@ def _views_type(text):
         raise argparse.ArgumentTypeError(str(error)) from None
 
 
-def _check_batch_quality(parser, args) -> None:
-    if args.quality is None or args.format is None:
+def _check_batch_crf(parser, args) -> None:
+    if args.crf is None or args.format is None:
         return
     suffix = options.BATCH_FORMATS[args.format]
     if suffix not in options.QUALITY_RANGES:
-        parser.error(f"argument --quality: applies only to mp4 and webm outputs, not "
+        parser.error(f"argument --crf: applies only to mp4 and webm outputs, not "
                      f"--format {args.format}")
     try:
-        options.check_quality(args.quality, suffix)
+        options.check_quality(args.crf, suffix)
     except LipscriptError as error:
-        parser.error(f"argument --quality: {error}")
+        parser.error(f"argument --crf: {error}")
 
 
 def _cmd_batch(args) -> int:
@@ -522,7 +523,7 @@ def _cmd_batch(args) -> int:
                           size=None if args.size is None else options.parse_size(args.size),
                           fps=None if args.fps is None else str(args.fps), face=args.face,
                           interp=args.interp, background=args.background,
-                          quality=args.quality)
+                          quality=args.quality, crf=args.crf)
     return batch_command(args.sources, args.outdir, options=defaults,
                          scheduler=args.scheduler, workers=args.jobs, retries=args.retries,
                          force=args.force, quiet=args.quiet)

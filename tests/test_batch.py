@@ -234,6 +234,26 @@ def test_each_worker_opens_one_renderer_and_loads_the_face_once(tmp_path, client
     assert {e["worker"] for e in report.entries} == set(used)
 
 
+def test_timing_files_are_inputs_too_imported_where_they_are(tmp_path, client, monkeypatch):
+    import shutil
+
+    from lipscript.interchange import import_file
+
+    monkeypatch.chdir(tmp_path)
+    data = Path(__file__).parent / "data" / "interchange"
+    (tmp_path / "aligned").mkdir()
+    shutil.copy(data / "hello_arpabet.TextGrid", tmp_path / "aligned" / "hello.TextGrid")
+    (tmp_path / "aligned" / "broken.TextGrid").write_text('File type = "ooTextFile"\nnonsense\n')
+    report = _run(read_manifests(["aligned/*.TextGrid"], JobOptions(size=(64, 48))),
+                  tmp_path / "out", client)
+    broken, hello = report.entries
+    assert (hello["output"], hello["status"]) == ("hello.mp4", "done")
+    expected = plan(import_file(tmp_path / "aligned" / "hello.TextGrid").script).frame_count
+    assert hello["frames"] == expected == probe_video(tmp_path / "out" / "hello.mp4").frame_count
+    assert (broken["output"], broken["status"], broken["worker"]) == ("broken.mp4", "failed", None)
+    assert broken["error"].startswith(os.path.join("aligned", "broken.TextGrid"))
+
+
 # -- a real scheduler, two workers, one killed mid-batch ---------------------------------
 
 

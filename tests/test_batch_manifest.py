@@ -54,36 +54,37 @@ def test_a_csv_row_names_script_output_and_options_relative_to_the_manifest(corp
     (corpus / "faces").mkdir()
     (corpus / "lists").mkdir()
     (corpus / "lists" / "corpus.csv").write_text(
-        "Script, Output ,view,size,fps,format,face,interp,background,quality\n"
-        "../corpus/a.lips,a-front.mp4,front,320x240,25,,,linear,#101010,30\n"
+        "Script, Output ,view,size,fps,format,face,interp,background,quality,crf\n"
+        "../corpus/a.lips,a-front.mp4,front,320x240,25,,,linear,#101010,draft,30\n"
         "\n"
-        '../corpus/b.lips,b,"front,side",,,png,../faces/f.obj,,,\n'
-        "../corpus/a.lips,,,,,webm,,,,\n")
-    jobs = read_manifests(["lists/corpus.csv"], JobOptions(size=(160, 120), quality=20))
+        '../corpus/b.lips,b,"front,side",,,png,../faces/f.obj,,,,\n'
+        "../corpus/a.lips,,,,,webm,,,,,\n")
+    jobs = read_manifests(["lists/corpus.csv"], JobOptions(size=(160, 120), crf=20,
+                                                           quality="best"))
     origin = os.path.join("lists", "corpus.csv")
     assert jobs == [
         Job(script=os.path.join("corpus", "a.lips"), output="a-front.mp4", format="mp4",
             view="front", size=(320, 240), fps="25", interp="linear", background="#101010",
-            quality=30, origin=f"{origin}:2"),
+            quality="draft", crf=30, origin=f"{origin}:2"),
         Job(script=os.path.join("corpus", "b.lips"), output="b.front", format="png",
             view="front", size=(160, 120), face=str(corpus / "faces" / "f.obj"),
-            origin=f"{origin}:4"),
+            quality="best", origin=f"{origin}:4"),
         Job(script=os.path.join("corpus", "b.lips"), output="b.side", format="png",
             view="side", size=(160, 120), face=str(corpus / "faces" / "f.obj"),
-            origin=f"{origin}:4"),
-        # The command's --quality 20 is a default for mp4 and webm rows only.
+            quality="best", origin=f"{origin}:4"),
+        # The command's --crf 20 is a default for mp4 and webm rows only.
         Job(script=os.path.join("corpus", "a.lips"), output="a.webm", format="webm",
-            size=(160, 120), quality=20, origin=f"{origin}:5"),
+            size=(160, 120), quality="best", crf=20, origin=f"{origin}:5"),
     ]
 
 
 def test_a_jsonl_manifest_takes_lists_and_numbers(corpus):
     (corpus / "m.jsonl").write_text(
         json.dumps({"script": "corpus/a.lips", "view": ["front", "both"], "size": [64, 48],
-                    "fps": 12.5, "quality": 23.0}) + "\n\n"
+                    "fps": 12.5, "crf": 23.0}) + "\n\n"
         + json.dumps({"script": "corpus/b.lips", "output": "sub/b.gif", "interp": None}) + "\n")
     jobs = read_manifests(["m.jsonl"])
-    assert [(j.output, j.view, j.size, j.fps, j.quality, j.origin) for j in jobs] == [
+    assert [(j.output, j.view, j.size, j.fps, j.crf, j.origin) for j in jobs] == [
         ("a.front.mp4", "front", (64, 48), "12.5", 23, "m.jsonl:1"),
         ("a.both.mp4", "both", (64, 48), "12.5", 23, "m.jsonl:1"),
         ("sub/b.gif", None, None, None, None, "m.jsonl:3")]
@@ -101,7 +102,7 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
         '{"script": "b.lips" "x": 1}\n'
         "[1]\n"
         '{"script": "a.lips", "output": "a.front.mp4"}\n'
-        '{"script": "a.lips", "output": "x.gif", "format": "mp4", "quality": 5}\n')
+        '{"script": "a.lips", "output": "x.gif", "format": "mp4", "crf": 5}\n')
     with pytest.raises(ManifestError) as caught:
         read_manifests(["bad.csv", "m.jsonl", "nothere"])
     assert str(caught.value) == (
@@ -109,7 +110,7 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
         "script,output,view,size,colour,text\n"
         "                        ^~~~~~\n"
         "  hint: the columns are 'script', 'output', 'format', 'view', 'size', 'fps', 'face', "
-        "'interp', 'background' and 'quality'\n"
+        "'interp', 'background', 'quality' and 'crf'\n"
         "bad.csv:1:32: error: 'text' inputs are not supported yet: give a .lips script in "
         "'script'\n"
         "script,output,view,size,colour,text\n"
@@ -144,7 +145,7 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
         "                     ^~~~~~~~\n"
         "  hint: give the row an 'output' name\n"
         "m.jsonl:6:22: error: output 'x.gif' is a .gif file but the row's format is 'mp4'\n"
-        '{"script": "a.lips", "output": "x.gif", "format": "mp4", "quality": 5}\n'
+        '{"script": "a.lips", "output": "x.gif", "format": "mp4", "crf": 5}\n'
         "                     ^~~~~~~~\n"
         "nothere: error: no such file or folder\n"
         "bad.csv, m.jsonl, nothere: 12 errors")
@@ -154,9 +155,10 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
     ("a.lips,/abs/a.mp4", "output '/abs/a.mp4' must be relative to the output folder"),
     ("a.lips,.hidden.mp4", "output '.hidden.mp4': names starting with '.' are kept for the "
                            "batch's own files"),
-    ("a.lips,a.gif,,,,,,,,10", "quality applies only to mp4 and webm outputs, not gif"),
-    ("a.lips,a.mp4,,,,,,,,60", "quality 60 must be a whole CRF value from 0 (best) to 51 "
-                               "for .mp4"),
+    ("a.lips,a.gif,,,,,,,,,10", "a CRF applies only to mp4 and webm outputs, not gif"),
+    ("a.lips,a.mp4,,,,,,,,,60", "quality 60 must be a whole CRF value from 0 (best) to 51 "
+                                "for .mp4"),
+    ("a.lips,a.mp4,,,,,,,,fine", "unknown quality 'fine': use 'draft', 'normal' or 'best'"),
     ("a.lips,a.mp4,,,,bmp", "unknown format 'bmp': use 'mp4', 'webm', 'gif' or 'png'"),
     ("a.lips,a.mp4,\"front,front\"", "view 'front' is listed twice"),
     ("a.lips,a.mp4,,,,,,cubic", "unknown interpolation 'cubic': use 'linear', 'smooth' or "
@@ -166,7 +168,7 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
 ])
 def test_bad_cells(corpus, row, message):
     (corpus / "m.csv").write_text(
-        "script,output,view,size,fps,format,face,interp,background,quality\n" + row + "\n")
+        "script,output,view,size,fps,format,face,interp,background,quality,crf\n" + row + "\n")
     with pytest.raises(ManifestError) as caught:
         read_manifests(["m.csv"])
     assert len(caught.value.diagnostics) == 1
@@ -185,13 +187,13 @@ def test_a_header_without_a_script_column_and_an_empty_manifest(corpus):
     assert text.startswith(
         "h.csv:1:1: error: unknown column 'file'\nfile,view\n^~~~\n"
         "  hint: the columns are 'script', 'output', 'format', 'view', 'size', 'fps', "
-        "'face', 'interp', 'background' and 'quality'\n"
+        "'face', 'interp', 'background', 'quality' and 'crf'\n"
         "h.csv:1:1: error: the header names no 'script' column\nfile,view\n^~~~~~~~~\n")
     assert ("e.jsonl: error: the manifest is empty\n"
             '  hint: write one JSON object per line, e.g. {"script": "word.lips"}\n') in text
     assert ("x.yaml: error: unknown manifest type '.yaml'\n"
-            "  hint: give a folder, a quoted glob, .lips scripts, or a .csv, .tsv or .jsonl "
-            "manifest\n") in text
+            "  hint: give a folder, a quoted glob, .lips scripts or timing files, or a .csv or "
+            ".jsonl manifest\n") in text
     assert "corpus/more/*.txt: error: the pattern matches no files\n" in text
     assert ("empty: error: the folder has no .lips scripts\n"
             f"  hint: a quoted glob such as '{os.path.join('empty', '**', '*.lips')}' "
@@ -250,10 +252,12 @@ def test_manifest_errors_exit_1_before_anything_is_written(corpus, capsys):
     (["--retries", "x"], "argument --retries: retries 'x' is not a whole number"),
     (["--view", "front,sied"], "argument --view: unknown view 'sied': use 'front', 'side', "
                                "'both' or 'three-quarter' did you mean 'side'?"),
-    (["--format", "gif", "--quality", "20"],
-     "argument --quality: applies only to mp4 and webm outputs, not --format gif"),
-    (["--format", "mp4", "--quality", "60"],
-     "argument --quality: quality 60 must be a whole CRF value from 0 (best) to 51 for .mp4"),
+    (["--format", "gif", "--crf", "20"],
+     "argument --crf: applies only to mp4 and webm outputs, not --format gif"),
+    (["--format", "mp4", "--crf", "60"],
+     "argument --crf: quality 60 must be a whole CRF value from 0 (best) to 51 for .mp4"),
+    (["--quality", "fine"],
+     "argument --quality: invalid choice: 'fine' (choose from 'draft', 'normal', 'best')"),
 ])
 def test_usage_errors_exit_2(corpus, capsys, arguments, message):
     with pytest.raises(SystemExit) as stop:

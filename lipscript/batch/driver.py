@@ -290,10 +290,26 @@ def _plan(jobs, outdir: Path, earlier: dict, force: bool):
             entries.append({**old, "status": "unchanged", "input": job.script,
                             "origin": job.origin})
             continue
+        try:
+            text = _script_text(job, source)
+        except LipscriptError as error:
+            entries.append(_entry(job, digest, "failed", str(error)))
+            continue
         entries.append(_entry(job, digest, "cancelled", "not run: the batch stopped first"))
         folder = str(Path(job.script).resolve().parent)
-        tasks.append((index, Task(job, source, folder, digest)))
+        tasks.append((index, Task(job, text, folder, digest)))
     return entries, tasks
+
+
+def _script_text(job, source: bytes) -> bytes:
+    """What the worker parses: a script's bytes, or the ``.lips`` text that another tool's
+    timing (a TextGrid, Rhubarb cues, ...) imports as (the importer runs here, where the
+    file is)."""
+    from ..interchange import import_file, is_import
+
+    if not is_import(job.script):
+        return source
+    return import_file(job.script).text.encode("utf-8")
 
 
 class _Run:

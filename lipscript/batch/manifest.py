@@ -13,9 +13,13 @@ Sources, each given as a command-line argument:
 - a glob (quoted, so the shell leaves it alone): the files it matches, outputs named by
   their path below the glob's first wildcard folder;
 - a ``.lips`` script: one job;
-- a ``.csv`` / ``.tsv`` (a header row, then one row per job) or a ``.jsonl`` file (one JSON
-  object per line) with the columns of :data:`COLUMNS`. Paths in it are relative to the
-  manifest's folder.
+- a ``.csv`` (a header row, then one row per job) or a ``.jsonl`` file (one JSON object per
+  line) with the columns of :data:`COLUMNS`. Paths in it are relative to the manifest's
+  folder.
+
+A job's input is a ``.lips`` script or another tool's timing that ``lipc compile`` reads
+(a Praat TextGrid, Rhubarb cues, ...: :func:`lipscript.compiler.read_script`), named in a
+manifest row or matched by a glob.
 
 Each row may list several views (``front,side``): one job per view, the view's name added
 to the output's (``loop.front.mp4``, ``loop.side.mp4``).
@@ -35,15 +39,16 @@ from ..diagnostics import (Source, Span, closest_names, did_you_mean, quote_choi
                            sorted_diagnostics)
 from ..errors import LipscriptError
 from ..options import (BATCH_FORMATS, DEFAULT_BATCH_FORMAT, INTERPOLATIONS, QUALITY_RANGES,
-                       VIEWS, check_fps, check_quality, parse_color, parse_size)
+                       RENDER_QUALITIES, VIEWS, check_fps, check_quality, parse_color,
+                       parse_size)
 
 #: The columns (CSV header names, JSONL keys) of a manifest row.
 COLUMNS = ("script", "output", "format", "view", "size", "fps", "face", "interp",
-           "background", "quality")
+           "background", "quality", "crf")
 #: Inputs a later lipscript will read; named here so that a row using one gets a clear error.
 FUTURE_COLUMNS = ("text", "audio")
 SCRIPT_SUFFIX = ".lips"
-TABLE_SUFFIXES = {".csv": ",", ".tsv": "\t"}
+TABLE_SUFFIXES = {".csv": ","}
 JSONL_SUFFIXES = (".jsonl", ".ndjson")
 _GLOB_MAGIC = frozenset("*?[")
 
@@ -81,7 +86,8 @@ class JobOptions:
     face: str | None = None
     interp: str | None = None
     background: str | None = None
-    quality: int | None = None
+    quality: str | None = None
+    crf: int | None = None
 
 
 @dataclass(frozen=True)
@@ -104,7 +110,8 @@ class Job:
     face: str | None = None
     interp: str | None = None
     background: str | None = None
-    quality: int | None = None
+    quality: str | None = None
+    crf: int | None = None
     origin: str | None = None
 
     def options(self) -> dict:
@@ -113,7 +120,7 @@ class Job:
         return {"format": self.format, "view": self.view,
                 "size": None if self.size is None else list(self.size), "fps": self.fps,
                 "face": self.face, "interp": self.interp, "background": self.background,
-                "quality": self.quality}
+                "quality": self.quality, "crf": self.crf}
 
 
 # -- option values -----------------------------------------------------------------------
@@ -178,7 +185,14 @@ def check_background(value) -> str:
     return text
 
 
-def check_quality_value(value) -> int:
+def check_render_quality(value) -> str:
+    text = _text(value, "quality").lower()
+    if text not in RENDER_QUALITIES:
+        raise _unknown("quality", text, RENDER_QUALITIES)
+    return text
+
+
+def check_crf_value(value) -> int:
     if isinstance(value, float) and value.is_integer():
         value = int(value)
     return check_quality(value)
@@ -186,7 +200,7 @@ def check_quality_value(value) -> int:
 
 _CHECKS = {"format": check_format, "view": check_views, "size": check_size_value,
            "fps": check_fps_value, "interp": check_interp, "background": check_background,
-           "quality": check_quality_value}
+           "quality": check_render_quality, "crf": check_crf_value}
 _OPTION_FIELDS = {"view": "views"}
 
 
@@ -335,17 +349,17 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
                       "output")
         fmt = fmt or implied
     fmt = fmt or defaults.format or DEFAULT_BATCH_FORMAT
-    quality = values.get("quality", defaults.quality if fmt in ("mp4", "webm") else None)
-    if quality is not None:
+    crf = values.get("crf", defaults.crf if fmt in ("mp4", "webm") else None)
+    if crf is not None:
         suffix = BATCH_FORMATS[fmt]
         if suffix not in QUALITY_RANGES:
-            row.error(f"quality applies only to mp4 and webm outputs, not {fmt}",
-                      "quality" if "quality" in values else None)
+            row.error(f"a CRF applies only to mp4 and webm outputs, not {fmt}",
+                      "crf" if "crf" in values else None)
         else:
             try:
-                check_quality(quality, suffix)
+                check_quality(crf, suffix)
             except LipscriptError as error:
-                row.error(str(error), "quality" if "quality" in values else None)
+                row.error(str(error), "crf" if "crf" in values else None)
     if row.problems or script is None:
         return []
     script_path = os.path.normpath(os.path.join(folder, script.strip()))
@@ -361,7 +375,7 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
                          fps=values.get("fps", defaults.fps), face=face_path,
                          interp=values.get("interp", defaults.interp),
                          background=values.get("background", defaults.background),
-                         quality=quality)
+                         quality=values.get("quality", defaults.quality), crf=crf)
     return outputs.claim(_jobs(script_path, output, options, origin), row, row.problems)
 
 
@@ -373,14 +387,14 @@ def _jobs(script: str, output: str, options: JobOptions, origin: str | None) -> 
         jobs.append(Job(script=script, output=name, format=options.format, view=view,
                         size=options.size, fps=options.fps, face=options.face,
                         interp=options.interp, background=options.background,
-                        quality=options.quality, origin=origin))
+                        quality=options.quality, crf=options.crf, origin=origin))
     return jobs
 
 
 def _resolved(defaults: JobOptions) -> JobOptions:
     fmt = defaults.format or DEFAULT_BATCH_FORMAT
-    quality = defaults.quality if BATCH_FORMATS[fmt] in QUALITY_RANGES else None
-    return replace(defaults, format=fmt, quality=quality)
+    crf = defaults.crf if BATCH_FORMATS[fmt] in QUALITY_RANGES else None
+    return replace(defaults, format=fmt, crf=crf)
 
 
 # -- the sources -------------------------------------------------------------------------
@@ -426,7 +440,7 @@ def _read_text(path: Path, shown: str) -> str:
 
 
 def read_table(path: Path, shown: str, defaults: JobOptions, outputs: _Outputs) -> tuple:
-    """Jobs and diagnostics of a CSV (or TSV) manifest: a header row naming the columns,
+    """Jobs and diagnostics of a CSV manifest: a header row naming the columns,
     then one row per job; blank rows are skipped."""
     delimiter = TABLE_SUFFIXES[path.suffix.lower()]
     text = _read_text(path, shown)
@@ -544,6 +558,13 @@ def _script_jobs(paths, base: Path, shown_base: str, defaults: JobOptions,
     return jobs, problems
 
 
+def _is_timing(path) -> bool:
+    """Whether ``path`` is another tool's timing that lipscript imports (by its suffix)."""
+    from ..interchange import is_import
+
+    return is_import(path)
+
+
 def _glob_base(pattern: str) -> str:
     """The folder part of ``pattern`` before its first wildcard component."""
     parts = Path(pattern).parts
@@ -572,12 +593,12 @@ def read_source(argument: str, defaults: JobOptions, outputs: _Outputs) -> tuple
             return read_table(path, argument, defaults, outputs)
         if suffix in JSONL_SUFFIXES:
             return read_jsonl(path, argument, defaults, outputs)
-        if suffix == SCRIPT_SUFFIX:
+        if suffix == SCRIPT_SUFFIX or _is_timing(path):
             return _script_jobs([path], path.parent, os.path.dirname(argument), defaults,
                                 outputs)
         return [], [whole.error(None, f"unknown manifest type '{path.suffix}'",
-                                ("give a folder, a quoted glob, .lips scripts, or a .csv, .tsv "
-                                 "or .jsonl manifest",))]
+                                ("give a folder, a quoted glob, .lips scripts or timing files, "
+                                 "or a .csv or .jsonl manifest",))]
     if _GLOB_MAGIC & set(argument):
         matches = sorted(Path(p) for p in glob.glob(argument, recursive=True))
         files = [p for p in matches if p.is_file()]

@@ -107,19 +107,21 @@ class WorkerState:
                 self.counts["libraries"] += 1
             return self._library
 
-    def renderer(self, face, size, view, background):
-        """This thread's renderer for ``face`` at ``size``, ``view`` and ``background``."""
+    def renderer(self, face, size, view, background, quality):
+        """This thread's renderer for ``face`` at ``size``, ``view``, ``background`` and
+        render ``quality``."""
         from ..render import Renderer
 
         cache = getattr(self._renderers, "cache", None)
         if cache is None:
             cache = self._renderers.cache = OrderedDict()
-        key = (id(face), tuple(size), view, background)
+        key = (id(face), tuple(size), view, background, quality)
         renderer = cache.get(key)
         if renderer is not None and renderer.face is face:
             cache.move_to_end(key)
             return renderer.renderer
-        renderer = _Held(face, Renderer(face, size=size, view=view, background=background))
+        renderer = _Held(face, Renderer(face, size=size, view=view, background=background,
+                                        quality=quality))
         with self._lock:
             self.counts["renderers"] += 1
         cache[key] = renderer
@@ -204,7 +206,7 @@ def run_task(task: Task) -> Outcome:
 def _compile(task: Task):
     from ..compiler import DEFAULT_SIZE, DEFAULT_VIEW, compile_script
     from ..language.loader import parse_bytes
-    from ..options import check_size
+    from ..options import DEFAULT_RENDER_QUALITY, check_size
     from ..render.camera import check_view
     from ..render.renderer import DEFAULT_BACKGROUND
 
@@ -218,13 +220,14 @@ def _compile(task: Task):
     size = check_size(job.size or script.directives.size or DEFAULT_SIZE)
     view = check_view(job.view or script.directives.view or DEFAULT_VIEW)
     background = job.background or DEFAULT_BACKGROUND
-    renderer = worker_state.renderer(face, size, view, background)
+    renderer = worker_state.renderer(face, size, view, background,
+                                     job.quality or DEFAULT_RENDER_QUALITY)
     scratch = tempfile.mkdtemp(prefix="lipc-batch-", dir=_scratch_base())
     try:
         target = Path(scratch) / ("frames" if job.format == "png"
                                   else "output" + BATCH_FORMATS[job.format])
         result = compile_script(script, target, fps=job.fps, view=view, face=face,
-                                crf=job.quality, quiet=True, interpolation=job.interp,
+                                crf=job.crf, quiet=True, interpolation=job.interp,
                                 renderer=renderer, library=worker_state.library())
         if target.is_dir():
             files = tuple((p.name, p.read_bytes()) for p in sorted(target.iterdir()))
