@@ -187,13 +187,15 @@ def _timed(segments) -> list:
 
 
 def _rests_joined(timed) -> list:
-    """Adjacent rest poses (a gap and a silence of the source) joined into one."""
+    """Adjacent rest poses (a gap and a silence of the source) joined into one; a rest
+    that ends the source after another (Rhubarb's and Moho's end line) makes it a hold."""
     joined = []
     for start, duration, segment in timed:
         rest = segment is None or (segment.token == "_" and segment.word is None)
         if joined and rest and joined[-1][3] and joined[-1][1] is not None:
             previous = joined.pop()
-            duration = None if duration is None else previous[1] + duration
+            # A final rest pose after a rest only marks the end: the first one holds to it.
+            duration = previous[1] + (duration or 0)
             start, segment = previous[0], previous[2] if segment is None else segment
         joined.append((start, duration, segment, rest))
     return [(start, duration, segment) for start, duration, segment, _ in joined]

@@ -1,0 +1,388 @@
+"""Exports: the glTF binary reproduces the compiled motion at every frame and passes the
+Khronos validator; cue files are Rhubarb's and Moho's formats and survive a round trip
+within 1 ms; the curves are the motion's weights."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import wave
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lipscript
+from lipscript.cli import main
+from lipscript.compiler import export, prepare, read_script
+from lipscript.errors import LipscriptError
+from lipscript.interchange import import_file
+from lipscript.interchange.cues import timeline_cues
+from lipscript.interchange.gltf import METRES, PBR, face_parts
+from lipscript.interchange.maps import load_arkit_map, load_shape_map
+from lipscript.timeline import plan
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = Path(__file__).parent / "data" / "interchange"
+TOOLS = Path(__file__).parent / "tools"
+VALIDATOR = ROOT / ".ci" / "node_modules"
+SCRIPT = '@fps 30\n_(0.1) HH AH0 L OW1 | m AA1 M AH0 | f AY1 v _(0.2)\n'
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    """A script exported as .glb, with its Prepared (plan, face, motion)."""
+    folder = tmp_path_factory.mktemp("glb")
+    script_path = folder / "hello.lips"
+    script_path.write_text(SCRIPT)
+    result = export(script_path, folder / "hello.glb")
+    return result, prepare(script_path), folder / "hello.glb"
+
+
+def _gltf(path):
+    import pygltflib
+
+    gltf = pygltflib.GLTF2().load(str(path))
+    blob = gltf.binary_blob()
+
+    def read(index):
+        accessor = gltf.accessors[index]
+        width = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}[accessor.type]
+        dtype = {5126: np.float32, 5123: np.uint16, 5125: np.uint32}[accessor.componentType]
+        if accessor.bufferView is None:
+            return np.zeros((accessor.count, width), dtype).squeeze()
+        view = gltf.bufferViews[accessor.bufferView]
+        start = view.byteOffset + (accessor.byteOffset or 0)
+        values = np.frombuffer(blob, dtype, accessor.count * width, start)
+        return values.reshape(accessor.count, width).squeeze()
+
+    return gltf, read
+
+
+def validator_report(path) -> dict:
+    """The Khronos glTF Validator's report of ``path`` (installed by .ci/run under
+    .ci/node_modules). Under CI its absence fails the test; elsewhere it skips it."""
+    node = shutil.which("node")
+    if node is None or not (VALIDATOR / "gltf-validator").is_dir():
+        message = ("the Khronos glTF Validator is not installed: run "
+                   "'npm install --prefix .ci gltf-validator' (.ci/run does) with Node.js")
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+    result = subprocess.run([node, str(TOOLS / "validate_gltf.mjs"), str(VALIDATOR), str(path)],
+                            capture_output=True, text=True, timeout=120, check=True)
+    return json.loads(result.stdout)
+
+
+# -- glTF ----------------------------------------------------------------------------------
+
+
+def test_the_animation_reproduces_the_compiled_motion_at_every_frame(exported):
+    result, prepared, path = exported
+    motion, face = prepared.motion, prepared.face
+    gltf, read = _gltf(path)
+    names = list(motion.names)
+    # One animation, one sampler keyed at the frame times, its output the (F, J) weights.
+    (animation,) = gltf.animations
+    (sampler,) = animation.samplers
+    times = read(sampler.input)
+    np.testing.assert_allclose(times, [float(t) for t in motion.times], rtol=0, atol=1e-6)
+    weights = read(sampler.output).reshape(motion.frame_count, len(names))
+    np.testing.assert_allclose(weights, motion.weights, rtol=0, atol=1e-6)
+    assert sampler.interpolation == "LINEAR" and len(times) == result.timeline.frame_count
+    # Every moving mesh: its targets are the columns, named in extras.targetNames; rest plus
+    # the weighted targets is the compiled frame's positions, in metres.
+    meshes = {m.name: m for m in gltf.meshes}
+    moving = {gltf.nodes[c.target.node].name for c in animation.channels}
+    parts = {p.name: p for p in face_parts(face)}
+    assert moving == {name for name, p in parts.items() if p.displacement is not None}
+    frames = [0, motion.frame_count // 3, motion.frame_count // 2, motion.frame_count - 1]
+    expected = motion.positions()[frames]  # (4, N, 3) cm
+    rest_nodes = face.rest_positions()
+    for name in moving:
+        mesh = meshes[name]
+        assert mesh.extras["targetNames"] == names
+        primitive = mesh.primitives[0]
+        assert len(primitive.targets) == len(names)
+        rest = read(primitive.attributes.POSITION)
+        targets = np.stack([read(t["POSITION"]) for t in primitive.targets])  # (J, V, 3)
+        part = parts[name]
+        for k, frame in enumerate(frames):
+            ours = rest + np.tensordot(weights[frame], targets, axes=1)
+            theirs = part.positions + part.displacement @ (expected[k] - rest_nodes)
+            np.testing.assert_allclose(ours, theirs * METRES, rtol=0, atol=2e-7)  # 0.2 µm
+
+
+def test_the_glb_is_in_metres_with_normals_materials_and_every_part(exported):
+    _, prepared, path = exported
+    gltf, read = _gltf(path)
+    face = prepared.face
+    meshes = {m.name: m for m in gltf.meshes}
+    assert set(meshes) == {"skin", "tongue", *(p.name for p in face.parts)}
+    skin = meshes["skin"]
+    assert [gltf.materials[p.material].name for p in skin.primitives] == ["skin", "lip"]
+    positions = read(skin.primitives[0].attributes.POSITION)
+    np.testing.assert_allclose(positions, face.skin.vertices * METRES, atol=1e-7)
+    normals = read(skin.primitives[0].attributes.NORMAL)
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1, atol=1e-6)
+    # Outward: the chin's normal faces the viewer (+Z), the face looks along +Z.
+    chin = face.landmarks.get("chin.bottom", face.landmarks.get("outer.8"))
+    assert normals[chin][2] > 0.5
+    # Both primitives together cover every skin triangle once.
+    triangles = sum(read(p.indices).size // 3 for p in skin.primitives)
+    assert triangles == len(face.skin.triangles)
+    for material in gltf.materials:
+        pbr = material.pbrMetallicRoughness
+        assert pbr.metallicFactor == 0 and pbr.roughnessFactor == PBR[material.name][0]
+    assert gltf.asset.extras["units"] == "metres" and gltf.asset.extras["fps"] == 30.0
+
+
+def test_trimesh_loads_every_mesh(exported):
+    import trimesh
+
+    _, prepared, path = exported
+    scene = trimesh.load(path, process=False)
+    counts = {p.name: len(p.positions) for p in face_parts(prepared.face)}
+    loaded = {}
+    for name, geometry in scene.geometry.items():
+        loaded.setdefault(name.split("_")[0], max(len(geometry.vertices), 0))
+    for name, count in counts.items():
+        assert loaded[name] == count, name
+
+
+def test_the_khronos_validator_reports_no_error_or_warning(exported):
+    _, _, path = exported
+    report = validator_report(path)
+    issues = report["issues"]
+    assert (issues["numErrors"], issues["numWarnings"]) == (0, 0), issues["messages"][:5]
+    assert report["info"]["animationCount"] == 1 and report["info"]["drawCallCount"] > 0
+
+
+def test_lipc_face_glb_is_valid_gltf_in_metres(tmp_path):
+    out = tmp_path / "face.glb"
+    assert main(["face", "-o", str(out), "--resolution", "coarse"]) == 0
+    gltf, read = _gltf(out)
+    skin = next(m for m in gltf.meshes if m.name == "skin")
+    positions = read(skin.primitives[0].attributes.POSITION)
+    extent = positions.max(axis=0) - positions.min(axis=0)
+    assert 0.05 < extent[0] < 0.3  # a face is some 10-20 cm wide
+    assert skin.primitives[0].attributes.NORMAL is not None and not gltf.animations
+    report = validator_report(out)
+    assert (report["issues"]["numErrors"], report["issues"]["numWarnings"]) == (0, 0)
+
+
+def test_the_pbr_table_follows_the_renderers_materials():
+    from lipscript.render.materials import MATERIAL_EXPOSURE, MATERIAL_SHADING
+    from lipscript.render.scene import MATERIALS
+
+    assert set(PBR) == set(MATERIALS)
+    for name in MATERIALS:
+        strength, shininess = MATERIAL_SHADING[name][:2]
+        roughness = 1.0 if strength == 0 else np.sqrt(np.sqrt(2 / (shininess + 2)))
+        assert PBR[name] == (pytest.approx(roughness, abs=1e-3),
+                             MATERIAL_EXPOSURE.get(name, 1.0))
+
+
+def test_blender_imports_the_shape_keys_and_the_action(exported):
+    blender = shutil.which("blender")
+    if blender is None:
+        pytest.skip("Blender is not installed (the test runs where it is)")
+    result, prepared, path = exported
+    # Blender's bundled-or-system Python finds its home by PATH: the Python running the tests
+    # (a virtual environment's, pyenv's) must not come first, or Blender loses its modules.
+    env = {**os.environ, "PATH": os.pathsep.join([str(Path(blender).parent),
+                                                  os.environ.get("PATH", "")])}
+    run = subprocess.run([blender, "-b", "--factory-startup", "--python",
+                          str(TOOLS / "blender_import.py"), "--", str(path)],
+                         capture_output=True, text=True, timeout=300, env=env)
+    line = next((l for l in run.stdout.splitlines() if l.startswith("RESULT ")), None)
+    assert line is not None, run.stdout[-2000:] + run.stderr[-2000:]
+    objects = json.loads(line[len("RESULT "):])["objects"]
+    skin = objects["skin"]
+    assert skin["shape_keys"] == ["Basis", *prepared.motion.names]
+    assert skin["keyframes"] == result.timeline.frame_count
+    assert objects["eye.left"]["shape_keys"] == []
+
+
+def test_the_audio_goes_beside_the_glb_and_is_named_in_it(tmp_path):
+    tone = tmp_path / "voice.wav"
+    with wave.open(str(tone), "wb") as file:
+        file.setnchannels(1)
+        file.setsampwidth(2)
+        file.setframerate(16000)
+        samples = (8000 * np.sin(np.arange(8000) * 0.1)).astype(np.int16)
+        file.writeframes(samples.tobytes())
+    script = lipscript.parse("@fps 25\na(0.2) m(0.2) a(0.1)\n", filename=str(tmp_path / "s.lips"))
+    result = export(script, tmp_path / "out.glb", audio=tone)
+    assert [p.name for p in result.written] == ["out.glb", "out.wav"]
+    with wave.open(str(tmp_path / "out.wav")) as file:
+        assert (file.getframerate(), file.getnframes()) == (16000, 8000)
+    gltf, _ = _gltf(tmp_path / "out.glb")
+    assert gltf.asset.extras["audio"] == "out.wav"
+    with pytest.raises(LipscriptError) as error:
+        export(script, tmp_path / "again.glb", audio=tmp_path / "missing.wav")
+    assert str(error.value) == f"{tmp_path / 'missing.wav'}: error: the audio file does not exist"
+    assert not (tmp_path / "again.glb").exists()
+
+
+# -- cues ----------------------------------------------------------------------------------
+
+
+def _cue_list(path):
+    """(start, end, shape) of the cues in a Rhubarb file, read back by the importer and
+    exported again from its script."""
+    imported = import_file(path)
+    cues, end = timeline_cues(plan(imported.script), "rhubarb")
+    return [(c.start, c.end, c.label) for c in cues], end
+
+
+@pytest.mark.parametrize("suffix", [".tsv", ".json", ".xml"])
+def test_rhubarb_cues_survive_a_round_trip_within_a_millisecond(tmp_path, suffix):
+    # Times off the centisecond grid (1/30 s steps, 45 ms phones) are written with three
+    # decimals; a centisecond script with Rhubarb's own two.
+    for text, places in (('@fps 30\n_(0.1) HH(0.045) AH0(0.0333) L OW1 | m(0.1) AA1 p(0.07) '
+                          'f(0.1) UW1 _(0.25)\n', 3),
+                         ("@fps 30\n_(0.1) HH(0.06) AY1(0.2) b(0.1) AA1 _(0.3)\n", 2)):
+        script = lipscript.parse(text, filename="x.lips")
+        timeline = plan(script)
+        original, end = timeline_cues(timeline, "rhubarb")
+        out = tmp_path / f"cues{suffix}"
+        export(script, out, format="rhubarb")
+        first_time = out.read_text().split("0.1", 1)[1][:places - 1]
+        assert first_time.isdigit() or places == 2
+        again, end_again = _cue_list(out)
+        assert [c[2] for c in again] == [c.label for c in original]
+        for (start, stop, _), cue in zip(again, original):
+            assert abs(start - cue.start) <= Fraction(1, 1000)
+            assert abs(stop - cue.end) <= Fraction(1, 1000)
+        assert abs(end_again - end) <= Fraction(1, 1000)
+
+
+def test_rhubarb_files_have_rhubarbs_exact_layout(tmp_path):
+    script = lipscript.parse("@fps 30\n_(0.05) AA1(0.22) m(0.1) _(0.1)\n", filename="x.lips")
+    export(script, tmp_path / "c.tsv")
+    assert (tmp_path / "c.tsv").read_text() == (
+        "0.00\tX\n0.05\tD\n0.27\tA\n0.33\tB\n0.37\tX\n0.47\tX\n")
+    export(script, tmp_path / "c.json", format="rhubarb")
+    assert (tmp_path / "c.json").read_text() == (
+        '{\n  "metadata": {\n    "soundFile": "",\n    "duration": 0.47\n  },\n'
+        '  "mouthCues": [\n'
+        '    { "start": 0.00, "end": 0.05, "value": "X" },\n'
+        '    { "start": 0.05, "end": 0.27, "value": "D" },\n'
+        '    { "start": 0.27, "end": 0.33, "value": "A" },\n'
+        '    { "start": 0.33, "end": 0.37, "value": "B" },\n'
+        '    { "start": 0.37, "end": 0.47, "value": "X" }\n'
+        '  ]\n}\n')
+    export(script, tmp_path / "c.xml")
+    assert (tmp_path / "c.xml").read_text() == (
+        '<?xml version="1.0" encoding="utf-8"?>\n<rhubarbResult>\n  <metadata>\n'
+        "    <soundFile></soundFile>\n    <duration>0.47</duration>\n  </metadata>\n"
+        "  <mouthCues>\n"
+        '    <mouthCue start="0.00" end="0.05">X</mouthCue>\n'
+        '    <mouthCue start="0.05" end="0.27">D</mouthCue>\n'
+        '    <mouthCue start="0.27" end="0.33">A</mouthCue>\n'
+        '    <mouthCue start="0.33" end="0.37">B</mouthCue>\n'
+        '    <mouthCue start="0.37" end="0.47">X</mouthCue>\n'
+        "  </mouthCues>\n</rhubarbResult>\n")
+
+
+def test_moho_switch_data_round_trips_on_its_frame_grid(tmp_path):
+    script = lipscript.parse("@fps 24\n_(0.125) EH(0.25) l(0.125) OW(0.25) _(0.5)\n",
+                             filename="x.lips")
+    export(script, tmp_path / "c.dat")
+    assert (tmp_path / "c.dat").read_text() == (
+        "MohoSwitch1\n1 rest\n4 E\n10 L\n13 O\n19 rest\n31 rest\n")
+    back = plan(import_file(tmp_path / "c.dat").script)
+    assert [k.time for k in back.keyframes] == [k.time for k in plan(script).keyframes]
+    assert back.duration == plan(script).duration == Fraction("1.25")
+
+
+def test_every_pose_survives_the_shape_round_trip(tmp_path):
+    """import(export(x)) keeps each cue's shape for a script using every class."""
+    shapes = load_shape_map("rhubarb")
+    text = "@fps 100\n_(0.1) " + " ".join(
+        f"{s}(0.1)" for s in "p b m f th t k ch s n l r w AA EH IY OW UW".split()) + " _(0.1)\n"
+    script = lipscript.parse(text, filename="x.lips")
+    original, _ = timeline_cues(plan(script), "rhubarb")
+    export(script, tmp_path / "all.tsv")
+    again, _ = _cue_list(tmp_path / "all.tsv")
+    assert [c[2] for c in again] == [c.label for c in original]
+    assert {c.label for c in original} == set(shapes.labels)
+
+
+# -- curves --------------------------------------------------------------------------------
+
+
+def test_curves_csv_and_json_are_the_motions_pose_weights(tmp_path):
+    script_path = tmp_path / "s.lips"
+    script_path.write_text(SCRIPT)
+    motion = prepare(script_path).motion
+    export(script_path, tmp_path / "w.csv")
+    rows = (tmp_path / "w.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    poses = [n for n in motion.names if not n.startswith("lip.")]
+    assert header == ["frame", "time", *poses] and len(rows) == motion.frame_count + 1
+    values = np.array([[float(v) for v in row.split(",")[2:]] for row in rows[1:]])
+    columns = [motion.names.index(n) for n in poses]
+    np.testing.assert_allclose(values, motion.weights[:, columns], atol=5e-7)
+    np.testing.assert_allclose(values.sum(axis=1), 1, atol=1e-5)  # the poses' weights sum to 1
+    export(script_path, tmp_path / "w.json", format="curves-json")
+    document = json.loads((tmp_path / "w.json").read_text())
+    assert document["names"] == poses and document["kind"] == "poses"
+    assert document["frame_count"] == motion.frame_count and document["fps"] == 30.0
+    np.testing.assert_allclose(document["curves"]["aa"], motion.weights[:, motion.names.index("aa")],
+                               atol=5e-7)
+
+
+def test_arkit_curves_follow_the_mapping_data(tmp_path):
+    script_path = tmp_path / "s.lips"
+    script_path.write_text(SCRIPT)
+    motion = prepare(script_path).motion
+    export(script_path, tmp_path / "a.json", format="arkit-json")
+    document = json.loads((tmp_path / "a.json").read_text())
+    arkit = load_arkit_map()
+    assert document["names"] == list(arkit.names) and document["kind"] == "arkit"
+    poses = [n for n in motion.names if not n.startswith("lip.")]
+    weights = motion.weights[:, [motion.names.index(n) for n in poses]]
+    expected = np.clip(weights @ arkit.matrix(poses), 0, 1)
+    for k, name in enumerate(arkit.names):
+        np.testing.assert_allclose(document["curves"][name], expected[:, k], atol=5e-7)
+    jaw = np.array(document["curves"]["jawOpen"])
+    # The open vowels open the jaw more than the bilabials do.
+    times = np.array(document["times"])
+    at = lambda t: jaw[np.argmin(abs(times - t))]
+    timeline = plan(read_script(script_path))
+    vowel = next(k for k in timeline.keyframes if k.phoneme == "AA")
+    closure = next(k for k in timeline.keyframes if k.viseme == "PP" and k.state == "start")
+    assert at(float(vowel.time + vowel.duration / 2)) > 2 * at(float(closure.time + closure.duration / 2))
+
+
+# -- the command line ------------------------------------------------------------------------
+
+
+def test_lipc_export_and_its_usage_errors(tmp_path, capsys):
+    grid = DATA / "hello_arpabet.TextGrid"
+    assert main(["export", str(grid), "-o", str(tmp_path / "cues.tsv")]) == 0
+    assert capsys.readouterr().out == f"{tmp_path / 'cues.tsv'}\n"
+    assert (tmp_path / "cues.tsv").read_text().startswith("0.00\tX\n0.25\tB\n0.31\tD\n")
+    assert main(["export", str(grid), "-o", str(tmp_path / "cues.json")]) == 1
+    assert capsys.readouterr().err == (f"{tmp_path / 'cues.json'}: error: a .json output may be "
+                                       "rhubarb, curves-json, arkit-json: choose one with --format\n")
+    assert main(["export", str(grid), "-o", str(tmp_path / "cues.tsv"), "--format", "gltf"]) == 1
+    assert capsys.readouterr().err == (f"{tmp_path / 'cues.tsv'}: error: --format gltf writes "
+                                       ".glb files, not '.tsv'\n")
+    copy = tmp_path / "x.tsv"
+    copy.write_text((DATA / "hello_rhubarb.tsv").read_text())
+    assert main(["export", str(copy), "-o", str(copy)]) == 1
+    assert "this is one of the inputs" in capsys.readouterr().err
+    assert copy.read_text() == (DATA / "hello_rhubarb.tsv").read_text()
+
+
+def test_lipc_compile_reads_a_textgrid_directly(tmp_path, capsys):
+    out = tmp_path / "frames"
+    assert main(["compile", str(DATA / "hello_arpabet.TextGrid"), "-o", str(out),
+                 "--size", "64x48", "--quiet"]) == 0
+    assert len(list(out.glob("*.png"))) == 39
