@@ -59,6 +59,7 @@ def _quality_type(text):
 
 
 _size_type = _option_type(options.parse_size, "size")
+_rate_type = _option_type(options.parse_rate, "rate")
 _color_type = _option_type(options.parse_color, "colour")
 
 _FILE_HELP = "a .lips script"
@@ -121,6 +122,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the plan as JSON")
     p.add_argument("--fps", type=_fps_type, help="sample the timeline at a fixed frame rate")
     p.set_defaults(handler=_cmd_plan)
+
+    p = sub.add_parser("text", help="write an editable script of words' phonemes and timing",
+                       description="Pronounce and time the words of TEXT (the CMU dictionary, "
+                                   "then a letter-to-sound guess; Klatt's duration rules) and "
+                                   "write them as an editable script: one line per phrase, "
+                                   "each word's phonemes with durations, the words as a "
+                                   "comment.",
+                       epilog='example:\n  lipc text "Hello, world." -o hello.lips --rate 1.2',
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("text", metavar="TEXT", help="the words (a line per phrase is fine)")
+    p.add_argument("-o", "--output", metavar="OUT.lips",
+                   help="the script to write (default: standard output)")
+    p.add_argument("--rate", type=_rate_type, metavar="R",
+                   help="speaking rate: a factor (1.2 = 20%% faster) or words per minute "
+                        "(160wpm)")
+    p.add_argument("--lexicon", action="append", default=[], metavar="FILE",
+                   help="a pronouncing dictionary in CMU format that overrides the "
+                        "built-in one (may repeat)")
+    p.set_defaults(handler=_cmd_text)
+
+    p = sub.add_parser("lexicon", help="print words' pronunciations and where they came from")
+    p.add_argument("words", nargs="+", metavar="WORD")
+    p.add_argument("--lexicon", action="append", default=[], metavar="FILE",
+                   help="a pronouncing dictionary in CMU format, before the built-in one")
+    p.add_argument("--script", metavar="FILE.lips",
+                   help="use the script's @pron and @lexicon entries first")
+    p.add_argument("--json", action="store_true",
+                   help='print [{"word", "variant", "phonemes", "source", "origin"}]')
+    p.set_defaults(handler=_cmd_lexicon)
 
     p = sub.add_parser("measure", help="measure the lips in every frame of a script",
                        description="Every frame of a script as compiled: its time, the lip "
@@ -318,10 +348,32 @@ def _subparser(parser, args):
 # -- language (issue: grammar, diagnostics, planner) -------------------------------------
 
 
+def _script(args, quiet: bool = False):
+    """The Script of ``args.file``, its warnings (guessed pronunciations) printed to
+    stderr unless ``quiet``."""
+    from .commands import load_checked
+
+    return load_checked(args.file, None if quiet else sys.stderr)
+
+
 def _cmd_check(args) -> int:
     from .commands import check_files
 
     return check_files(args.files, out=sys.stdout, err=sys.stderr)
+
+
+def _cmd_text(args) -> int:
+    from .commands import text_command
+
+    return text_command(args.text, args.output, args.rate, args.lexicon, out=sys.stdout,
+                        err=sys.stderr)
+
+
+def _cmd_lexicon(args) -> int:
+    from .commands import lexicon_command
+
+    return lexicon_command(args.words, args.lexicon, args.script, args.json, out=sys.stdout,
+                           err=sys.stderr)
 
 
 def _cmd_plan(args) -> int:
@@ -340,7 +392,7 @@ def _cmd_measure(args) -> int:
     from .commands import format_measure
     from .compiler import measure
 
-    report = measure(args.file, fps=args.fps, face=args.face, interpolation=args.interp)
+    report = measure(_script(args), fps=args.fps, face=args.face, interpolation=args.interp)
     print(json.dumps(report, indent=2) if args.json else format_measure(report))
     return 0
 
@@ -349,7 +401,7 @@ def _cmd_frame(args) -> int:
     from .compiler import frame_png
     from .render.renderer import parse_size
 
-    path = frame_png(args.file, args.output, at=args.at, index=args.index, fps=args.fps,
+    path = frame_png(_script(args), args.output, at=args.at, index=args.index, fps=args.fps,
                      view=args.view, size=parse_size(args.size), background=args.background,
                      face=args.face, quality=args.quality)
     print(path)
@@ -412,11 +464,13 @@ def _cmd_export(args) -> int:
 
 def _cmd_compile(args) -> int:
     from .commands import count_text, rate_note, rate_text, unshown_warning
-    from .compiler import compile_file
+    from .compiler import compile_script
 
-    result = compile_file(args.file, args.output, fps=args.fps, size=args.size, view=args.view,
-                          face=args.face, background=args.background, crf=args.crf,
-                          quiet=args.quiet, interpolation=args.interp, quality=args.quality)
+    result = compile_script(_script(args, quiet=args.quiet), args.output, fps=args.fps,
+                            size=args.size, view=args.view, face=args.face,
+                            background=args.background, crf=args.crf, quiet=args.quiet,
+                            interpolation=args.interp, quality=args.quality,
+                            protect=[args.file])
     if not args.quiet:
         for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file)):
             if note:

@@ -21,35 +21,52 @@ COARSE_PERIOD = Fraction(1, 10)
 FINE_PERIOD = Fraction(1, 100)
 
 
-def load_and_plan(path, fps=None) -> Timeline:
-    """Plan the script at ``path``; a :class:`ScriptError` carries every error the loader
-    and the planner find, in one run."""
+def load_checked(path, err: TextIO | None = None):
+    """Read the script at ``path`` (:func:`lipscript.compiler.read_script`), printing its
+    warnings (guessed pronunciations) to ``err``; a :class:`ScriptError` carries every
+    error the loader and the planner find, in one run."""
     from .compiler import read_script
 
     try:
         script = read_script(path)
     except ScriptError as error:
         raise with_stage_errors(error) from None
-    return plan(script, fps=fps)
+    warnings = getattr(script, "warnings", ())
+    if err is not None and warnings:
+        print("\n".join(w.render() for w in warnings), file=err)
+    return script
+
+
+def load_and_plan(path, fps=None, err: TextIO | None = None) -> Timeline:
+    """Plan the script at ``path`` (its warnings printed to ``err``); a
+    :class:`ScriptError` carries every error the loader and the planner find, in one run."""
+    return plan(load_checked(path, err), fps=fps)
 
 
 def check_files(paths: Iterable[str], out: TextIO, err: TextIO) -> int:
     """Parse and plan every file, printing each one's diagnostics (all of them, in source
-    order) to ``err`` and ``FILE: ok`` to ``out`` for each clean one.
+    order, warnings too) to ``err`` and ``FILE: ok`` to ``out`` for each clean one.
 
     Returns the exit status: 1 if any file has an error, else 0.
     """
     status = 0
     for path in paths:
+        script = None
         try:
-            load_and_plan(path)
+            script = load_checked(path, err)
+            plan(script)
         except ScriptError as error:
             status = 1
             print(str(error), file=err)
-            count = len(error.diagnostics)
-            print(f"{path}: {count_text(count, 'error')}", file=err)
+            count = count_text(len(error.diagnostics), "error")
+            warnings = error.warnings or getattr(script, "warnings", ())
+            if warnings:
+                count += ", " + count_text(len(warnings), "warning")
+            print(f"{path}: {count}", file=err)
         else:
-            print(f"{path}: ok", file=out)
+            warnings = getattr(script, "warnings", ())
+            warned = f" ({count_text(len(warnings), 'warning')})" if warnings else ""
+            print(f"{path}: ok{warned}", file=out)
     return status
 
 
@@ -57,7 +74,7 @@ def plan_command(path: str, as_json: bool, fps, out: TextIO, err: TextIO | None 
     """Print the timeline of the script at ``path`` as a table, or as JSON (and to ``err``
     the keyframes no frame shows); raises :class:`ScriptError` (the command line prints
     it, exit 1) if the script has errors."""
-    timeline = load_and_plan(path, fps=fps)
+    timeline = load_and_plan(path, fps=fps, err=err)
     warning = unshown_warning(timeline, path)
     if warning and err is not None:
         print(warning, file=err)
@@ -193,3 +210,99 @@ def format_measure(report: dict, strongest: int = 3) -> str:
 
 def _exact_rate(fps: float) -> Fraction:
     return Fraction(fps).limit_denominator(1000)
+
+
+# -- words: lipc text, lipc lexicon --------------------------------------------------------
+
+
+def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
+    """The editable script of ``text`` (``lipc text``): (its text, the parsed words'
+    Script). ``rate`` is ``@rate``'s value as text; ``lexicons`` user lexicon paths.
+    Raises :class:`ScriptError` (filename ``<text>``) for words it cannot pronounce."""
+    from pathlib import Path
+
+    from .language import parse
+    from .language.writer import phrase_lines
+
+    lines = [f"@rate {rate}"] if rate is not None else []
+    lines += [f"@lexicon {Path(p).resolve()}" for p in lexicons]
+    body = [line.replace('"', "") for line in text.splitlines() if line.strip()]
+    if not body:
+        from .diagnostics import Source
+
+        raise ScriptError([Source("", "<text>").error(None, "no text: there are no words",
+                                                     ('give the words, e.g. lipc text '
+                                                      '"Hello, world." -o hello.lips',))])
+    lines += [f'"{line}"' for line in body]
+    script = parse("\n".join(lines) + "\n", filename="<text>")
+    shown = " ".join(body)
+    header = [f"# {shown}" if len(shown) <= 90 else f"# {shown[:87]}...",
+              "# Written by lipc text: ARPAbet phonemes with their durations (s) from the "
+              "duration model",
+              f"# (Klatt's rules{'' if rate is None else f', @rate {rate}'}, on a 10 ms grid); "
+              "`|` ends a word. Edit freely."]
+    return "\n".join(header + phrase_lines(script)) + "\n", script
+
+
+def text_command(text: str, output, rate, lexicons, out: TextIO, err: TextIO) -> int:
+    """``lipc text``: write the script of ``text`` to ``output`` (atomically), or to
+    ``out`` when ``output`` is None or ``-``."""
+    from .atomic import write_atomically
+
+    written, script = text_script(text, rate, lexicons)
+    if script.warnings:
+        print("\n".join(w.render() for w in script.warnings), file=err)
+    if output is None or str(output) == "-":
+        out.write(written)
+        return 0
+    path = write_atomically(output, written.encode("utf-8"))
+    words = sum(1 for t in script.tokens if type(t).__name__ == "WordBoundary")
+    print(f"{path}: {count_text(words, 'word')}, "
+          f"{count_text(len(plan(script).keyframes), 'keyframe')}", file=err)
+    return 0
+
+
+def lexicon_command(words, lexicons, script_path, as_json: bool, out: TextIO,
+                    err: TextIO) -> int:
+    """``lipc lexicon``: every pronunciation of each word and where it came from (the
+    script's ``@pron`` and ``@lexicon`` when ``script_path`` is given, then
+    ``lexicons``, then the dictionary, then a guess). Exit 1 if a word has none."""
+    from pathlib import Path
+
+    from .errors import LipscriptError
+    from .speech.arpabet import parse_phones
+    from .speech.explain import UnknownWord, explain
+    from .speech.lexicon import Lexicon, LexiconError, Pronunciation, UserLexicon
+
+    prons, loaded = {}, []
+    try:
+        if script_path is not None:
+            script = load_checked(script_path)
+            folder = Path(script_path).parent
+            loaded += [UserLexicon.load(folder / p) for p in script.directives.lexicons]
+            prons = {w: Pronunciation(parse_phones(text.split()), "@pron",
+                                      f"{script_path}") for w, text in script.directives.prons}
+        loaded += [UserLexicon.load(p) for p in lexicons]
+    except LexiconError as error:
+        raise LipscriptError(str(error)) from None
+    lexicon = Lexicon(prons, tuple(loaded))
+    entries, status = [], 0
+    for word in words:
+        try:
+            entries.extend(explain(word, lexicon))
+        except UnknownWord as error:
+            status = 1
+            print(f"lipc lexicon: {error}", file=err)
+    if as_json:
+        print(json.dumps([e.to_json() for e in entries], indent=2), file=out)
+        return status
+    rows = []
+    for e in entries:
+        name = e.word if e.variant == 1 else f"{e.word}({e.variant})"
+        where = e.source if e.origin is None else f"{e.source} ({e.origin})"
+        rows.append((name, e.phonemes, where))
+    if rows:
+        widths = [max(len(r[c]) for r in rows) for c in range(2)]
+        for name, phonemes, where in rows:
+            print(f"{name:<{widths[0]}}  {phonemes:<{widths[1]}}  {where}", file=out)
+    return status

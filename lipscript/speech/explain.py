@@ -1,0 +1,67 @@
+"""Where a word's pronunciations come from (``lipc lexicon``): each one with its source."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .arpabet import phones_text
+from .lexicon import Lexicon
+from .lts import INSTALL_HINT, GuessError, letter_to_sound
+from .numbers import NumberError, abbreviation_words, number_words, symbol_words
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One pronunciation of a word: ``variant`` (1-based), ``phonemes`` (ARPAbet text),
+    ``source`` (``@pron``, ``user lexicon``, ``dictionary``, ``guessed``, ``number``,
+    ``abbreviation``), ``origin`` (file:line, the guesser, the words spoken) or None."""
+
+    word: str
+    variant: int
+    phonemes: str
+    source: str
+    origin: str | None
+
+    def to_json(self) -> dict:
+        return {"word": self.word, "variant": self.variant, "phonemes": self.phonemes,
+                "source": self.source, "origin": self.origin}
+
+
+class UnknownWord(Exception):
+    """No source has the word; the message says what to do."""
+
+
+def explain(word: str, lexicon: Lexicon, guesser="default") -> list[Entry]:
+    """Every pronunciation of ``word`` from the first source that has one; a number or an
+    abbreviation is spelled out first. :class:`UnknownWord` when there is none."""
+    try:
+        spoken = number_words(word)
+    except NumberError as error:
+        raise UnknownWord(str(error)) from None
+    kind = "number"
+    if spoken is None:
+        spoken, kind = abbreviation_words(word) or symbol_words(word), "abbreviation"
+    if spoken is not None:
+        phones = []
+        for part in spoken:
+            found = lexicon.variants(part)
+            if not found:
+                raise UnknownWord(f"'{word}' is spoken '{' '.join(spoken)}', but '{part}' has "
+                                  "no pronunciation")
+            phones.extend(found[0].phones)
+        return [Entry(word, 1, phones_text(phones), kind, " ".join(spoken))]
+    found = lexicon.variants(word)
+    if found:
+        return [Entry(word, index, p.text, p.source, p.origin)
+                for index, p in enumerate(found, 1)]
+    guesser = letter_to_sound() if guesser == "default" else guesser
+    if guesser is None:
+        near = lexicon.dictionary.near(word)
+        also = f"; did you mean {', '.join(near)}?" if near else ""
+        raise UnknownWord(f"'{word}' is not in the pronouncing dictionary{also} (to guess it: "
+                          f"{INSTALL_HINT})")
+    try:
+        phones = guesser.guess(word)
+    except GuessError as error:
+        raise UnknownWord(f"cannot pronounce '{word}': {error}") from None
+    return [Entry(word, 1, phones_text(phones), "guessed", guesser.name)]
