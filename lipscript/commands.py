@@ -163,7 +163,11 @@ def rate_note(timeline: Timeline) -> str | None:
 
 def unshown_warning(timeline: Timeline, filename: str) -> str | None:
     """A warning naming the keyframes that no frame shows at a fixed rate, or None."""
-    unshown = timeline.unshown_keyframes()
+    # A quoted word's phone is an interval of the speech model's blend, which the frames
+    # around it show; only hand-written poses (or any pose under linear or smooth
+    # interpolation, which passes through each) are worth the warning.
+    unshown = [k for k in timeline.unshown_keyframes()
+               if k.word is None or timeline.interpolation in ("linear", "smooth")]
     if not unshown:
         return None
     named = ", ".join(f"'{k.token}' ({k.line}:{k.column})" for k in unshown)

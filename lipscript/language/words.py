@@ -148,6 +148,9 @@ def read_string(token, source: Source) -> tuple[list, list[Diagnostic]]:
             bad = text[position:end]
             what = "character" if len(bad) == 1 else "text"
             if char == "(":
+                # Skip to its ')': the words inside are not read on their own.
+                close = text.find(")", position)
+                end = len(text) if close < 0 else close + 1
                 message = "a '(' in a string must follow a word, with no space"
             else:
                 message = f"unexpected {what} '{bad}' in a string"
