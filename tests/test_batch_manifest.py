@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 
 import pytest
 
@@ -273,3 +274,66 @@ def test_help_says_that_workers_need_lipscript(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert "lipscript must be installed on every worker" in text
     assert "its workers must have lipscript installed" in text
+
+
+# -- reaching a scheduler's workers (no cluster needed) ---------------------------------
+
+
+class _FakeClient:
+    """What the driver asks of a Client before sending work: workers, and their lipscript."""
+
+    def __init__(self, versions, workers=True):
+        self.versions = versions
+        self.workers = workers
+
+    def wait_for_workers(self, count, timeout):
+        if not self.workers:
+            raise TimeoutError
+
+    def run(self, function, on_error):
+        return self.versions
+
+
+def test_workers_without_lipscript_are_refused_and_other_versions_warned(capsys):
+    from lipscript import __version__
+    from lipscript.batch.driver import _check_workers
+    from lipscript.errors import LipscriptError
+
+    missing = _FakeClient({"tcp://127.0.0.1:2": __version__,
+                           "tcp://127.0.0.1:1": ModuleNotFoundError("No module named 'lipscript'")})
+    with pytest.raises(LipscriptError) as caught:
+        _check_workers(missing, "tcp://127.0.0.1:8786")
+    assert str(caught.value) == ("Dask worker tcp://127.0.0.1:1 cannot run lipscript (No module "
+                                 f"named 'lipscript'); install lipscript {__version__} on every "
+                                 "worker")
+    with pytest.raises(LipscriptError) as caught:
+        _check_workers(_FakeClient({}, workers=False), "tcp://127.0.0.1:8786")
+    assert str(caught.value) == ("the Dask scheduler at tcp://127.0.0.1:8786 has no workers (none "
+                                 "joined within 30 s)\n  hint: start workers with 'dask worker "
+                                 "tcp://127.0.0.1:8786'")
+    _check_workers(_FakeClient({"tcp://127.0.0.1:3": "0.0.9"}), "tcp://127.0.0.1:8786")
+    assert capsys.readouterr().err == (f"lipc: warning: some workers run lipscript 0.0.9, this "
+                                       f"client {__version__}; their outputs may differ\n")
+
+
+def test_an_unreachable_scheduler_is_an_error_that_says_how_to_start_one(corpus, capsys,
+                                                                          monkeypatch):
+    import socket
+
+    from lipscript.batch import driver
+
+    monkeypatch.setattr(driver, "SCHEDULER_TIMEOUT_S", 1)
+    with socket.socket() as probe:  # a port on 127.0.0.1 that nothing listens on
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    started = time.monotonic()
+    assert main(["batch", "corpus", "-o", "out", "--scheduler", f"tcp://127.0.0.1:{port}"]) == 1
+    assert time.monotonic() - started < 30
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0].startswith(f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}: ")
+    assert lines[1] == ("  hint: start one with 'dask scheduler' and workers with 'dask worker "
+                        "ADDRESS' (lipscript installed on each)")
+    # Nothing ran: the folder and its record exist, every job cancelled, no output.
+    record = json.loads((corpus / "out" / "batch.json").read_text())
+    assert {e["status"] for e in record["jobs"]} == {"cancelled"}
+    assert sorted(p.name for p in (corpus / "out").iterdir()) == [".batch.lock", "batch.json"]
