@@ -280,3 +280,22 @@ def test_the_duration_model_reproduces_the_mitalk_example():
         for mine, printed in zip(ours, theirs):
             if printed is not None:
                 assert abs(mine - printed) <= 25, (ours, theirs)
+
+
+@pytest.mark.slow
+def test_hello_world_compiles_to_a_video_whose_mouth_follows_the_words(tmp_path, capsys):
+    from lipscript.compiler import measure
+
+    script = tmp_path / "hello.lips"
+    script.write_text('@fps 25\n_(0.3) "hello world" _(0.3)\n', encoding="utf-8")
+    assert main(["compile", str(script), "-o", str(tmp_path / "hello.mp4"),
+                 "--size", "160x120", "--quiet"]) == 0
+    assert (tmp_path / "hello.mp4").stat().st_size > 1000
+    timeline = plan(parse(script.read_text(), str(script)))
+    report = measure(parse(script.read_text(), str(script)))
+    assert len(report["frames"]) == timeline.frame_count
+    opening = {round(f["time"], 2): f["opening"] for f in report["frames"]}
+    ow = next(k for k in timeline.keyframes if k.phoneme == "OW")
+    middle = round(float(ow.time + ow.duration / 2) * 25) / 25
+    # The mouth is open on the vowel of "hello" and closed at rest before it.
+    assert opening[round(middle, 2)] > opening[0.0] + 0.2
