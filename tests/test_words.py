@@ -299,3 +299,14 @@ def test_hello_world_compiles_to_a_video_whose_mouth_follows_the_words(tmp_path,
     middle = round(float(ow.time + ow.duration / 2) * 25) / 25
     # The mouth is open on the vowel of "hello" and closed at rest before it.
     assert opening[round(middle, 2)] > opening[0.0] + 0.2
+
+
+def test_the_readme_tour_shows_words_and_plans():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    tour = readme.split("## A tour of the language", 1)[1].split("```", 2)[1]
+    timeline = plan(parse(tour, filename="tour.lips"))
+    assert {"Hello", "world", "read", "it"} <= {k.word for k in timeline.keyframes}
+    assert [k.token for k in timeline.keyframes if k.word == "read"] == ["R", "IY1", "D"]
+    assert sum(k.duration for k in timeline.keyframes if k.word == "it") == F(3, 10)
