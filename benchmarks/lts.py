@@ -4,8 +4,9 @@ it was not given, against the CMU Pronouncing Dictionary.
     python benchmarks/lts.py [--every N] [--set held-out|tuning] [--show K]
 
 The words are those of the shipped dictionary (letters and apostrophes only) whose CRC-32
-is 1 modulo N (the held-out set; 0 modulo N is the set the IPA -> ARPAbet table was tuned
-on). A guess is scored against the dictionary variant it is closest to. Printed: the
+is 1 modulo N (the held-out set, N = 10 by default: about 12,400 words); the IPA -> ARPAbet
+table was tuned on those whose CRC-32 is 0 modulo 50 (``--set tuning``), a disjoint set
+for any N dividing 50. A guess is scored against the dictionary variant it is closest to. Printed: the
 phoneme error rate (Levenshtein edits over reference phones, stress ignored) and the
 viseme-class error rate (the same on the phoneme table's viseme classes). Goals: phoneme
 error <= 10 %, viseme-class error <= 7 %. Needs the speech extra (espeak-ng).
@@ -49,7 +50,7 @@ def words(residue: int, every: int) -> list[str]:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--every", type=int, default=50)
+    parser.add_argument("--every", type=int, default=10)
     parser.add_argument("--set", choices=("held-out", "tuning"), default="held-out")
     parser.add_argument("--show", type=int, default=0, help="print the K worst guesses")
     args = parser.parse_args(argv)
@@ -61,7 +62,7 @@ def main(argv=None) -> int:
     viseme = {p.symbol.upper(): p.viseme for p in table.phonemes()}
     viseme.update({p.like.upper(): p.viseme for p in table.phonemes() if p.like})
     dictionary = cmudict()
-    chosen = words(1 if args.set == "held-out" else 0, args.every)
+    chosen = words(1, args.every) if args.set == "held-out" else words(0, 50)
     phone_edits = phone_total = class_edits = class_total = failures = 0
     worst = []
     started = time.perf_counter()
