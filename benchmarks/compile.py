@@ -1,16 +1,23 @@
-"""End-to-end compile time: cold (empty viseme cache) and warm, against encoding alone.
+"""End-to-end compile time against encoding alone, per render quality; image quality; memory.
 
-For the thesis's three words (samples lip, loop, lull) and a 10-second sentence, prints the
-wall time of ``lipc compile`` run as a subprocess (Python start-up and imports included, as
-a user sees it) with an empty cache folder (cold: the viseme library is FE-solved) and again
-with the cache filled (warm), and the wall time of encoding the same frames alone: a
-subprocess that loads the already rendered frames and writes them to the same kind of
-output through lipscript's sink (Python start-up included too; the frames are read from a
-memory-mapped file). Goals: warm / encode-only <= 2; cold under 5 s for a word on 2 cores.
-The last column is the in-process time spent interpolating and rendering those frames (no
-encoding), to show where the warm time goes.
+For a 10-second sentence at 30 fps (and, with ``--words``, the thesis's three words), prints
+the wall time of ``lipc compile`` run as a subprocess (Python start-up and imports included,
+as a user sees it) with the viseme cache filled (warm), at each ``--quality``, and the wall
+time of encoding the same frames alone: a subprocess that loads the already rendered
+frames (memory-mapped) and writes them through lipscript's sink (start-up included too).
+Both are measured in the same run, interleaved, best of ``--repeat``. Then:
 
-    python benchmarks/compile.py [--size 640x480] [--format mp4] [--repeat 1]
+- image quality: PSNR of each preset's frames against a 64-sample render of the same frames
+  (drawn at 8 x 8 times the size, one sample a pixel, box-filtered), over ``--psnr-frames``
+  frames spread over the sentence;
+- memory: the GPU memory of the uploaded pose columns (the default face and library), and
+  the peak resident memory of a warm compile of the 10 s sentence and of a 60 s one.
+
+Goals (issue 16): warm compile at ``normal`` <= 2.5x encode-only and >= 1.0x real time at
+640x480; ``draft`` <= 2.0x; ``normal`` <= 2.5x at 1280x720 (``--size 1280x720``); ``normal``
+>= 43 dB; pose columns < 64 MiB; a 60 s compile's peak memory not growing with length.
+
+    python benchmarks/compile.py [--size 640x480] [--fps 30] [--repeat 3] [--words]
 """
 
 from __future__ import annotations
@@ -21,12 +28,16 @@ import subprocess
 import sys
 import tempfile
 import time
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 WORDS = ("lip", "loop", "lull")
+QUALITIES = ("draft", "normal", "best")
+#: Goals: warm compile / encode-only at 640x480 per quality (best has none).
+RATIO_GOALS = {"draft": 2.0, "normal": 2.5}
 
 #: "the north wind and the sun were disputing which was the stronger | when a traveller came
 #: along wrapped in a warm cloak", in ARPAbet (CMU dictionary spellings), timed to 10.0 s.
@@ -52,16 +63,18 @@ def _timed(function, *args, **kwargs):
     return time.perf_counter() - start, result
 
 
-def sentence_script(folder: Path) -> Path:
-    """The sentence script, padded with a final hold to exactly 10 s."""
+def sentence_script(folder: Path, seconds: float = 10.0, name: str = "sentence") -> Path:
+    """The sentence, repeated to fill ``seconds`` and padded with a final hold to exactly
+    that length."""
     from lipscript.language import parse
     from lipscript.timeline import plan
 
-    text = SENTENCE
+    one = plan(parse(SENTENCE)).duration
+    text = SENTENCE * max(1, int(seconds // float(one)))
     duration = plan(parse(text)).duration
-    if duration < 10:
-        text += f"_({float(10 - duration):.2f})\n"
-    path = folder / "sentence.lips"
+    if duration < seconds:
+        text += f"_({float(seconds - duration):.2f})\n"
+    path = folder / f"{name}.lips"
     path.write_text(text)
     return path
 
@@ -77,74 +90,179 @@ with open_sink(sys.argv[2], Fraction(sys.argv[3]), (frames.shape[2], frames.shap
 """
 
 
-def render_to_file(script: Path, size, view, path: Path):
+def render_to_file(script: Path, size, view, fps, path: Path, quality="normal"):
     """Render the script's frames in-process into the .npy file ``path`` (memory-mapped, so
     a long sentence never sits in memory whole); returns (frame count, exact frame rate,
-    seconds spent interpolating and rendering)."""
+    seconds spent rendering, pose-column bytes on the GPU)."""
     from lipscript.compiler import prepare, render
     from lipscript.render import Renderer
 
-    prepared = prepare(script)
+    prepared = prepare(script, fps=fps)
     motion = prepared.motion
     width, height = size
     frames = np.lib.format.open_memmap(path, mode="w+", dtype=np.uint8,
                                        shape=(motion.frame_count, height, width, 3))
-    with Renderer(prepared.face, size=size, view=view) as renderer:
+    with Renderer(prepared.face, size=size, view=view, quality=quality) as renderer:
         start = time.perf_counter()
         for index, frame in enumerate(render(motion, renderer)):
             frames[index] = frame
         rendering = time.perf_counter() - start
+        column_bytes = renderer.column_bytes
     frames.flush()
     del frames
-    return motion.frame_count, motion.frame_rate, rendering
+    return motion.frame_count, motion.frame_rate, rendering, column_bytes
+
+
+def peak_memory_mib(command, env) -> tuple:
+    """(exit status, peak resident memory in MiB) of a child process."""
+    process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(process.pid, 0)
+    process.returncode = os.waitstatus_to_exitcode(status)
+    process.stderr.close()
+    return process.returncode, usage.ru_maxrss / 1024  # kB on Linux
+
+
+def psnr(image, reference) -> float:
+    error = np.mean((image.astype(float) - reference) ** 2)
+    return float("inf") if error == 0 else 10 * np.log10(255.0 ** 2 / error)
+
+
+def image_quality(script: Path, size, view, fps, frames: int, factor: int = 8) -> dict:
+    """Mean and worst PSNR (dB) of every quality against the 64-sample reference, over
+    ``frames`` frames spread over the script."""
+    from lipscript.compiler import prepare
+    from lipscript.render import Renderer
+
+    prepared = prepare(script, fps=fps)
+    motion = prepared.motion
+    picks = np.linspace(0, motion.frame_count - 1, frames).round().astype(int)
+    width, height = size
+    with Renderer(prepared.face, size=(width * factor, height * factor), view=view,
+                  quality="draft") as renderer:
+        renderer.use_basis(motion.basis)
+        references = [renderer.render_weights(motion.weights[i]).astype(np.float32)
+                      .reshape(height, factor, width, factor, 3).mean(axis=(1, 3))
+                      for i in picks]
+    out = {}
+    for quality in QUALITIES:
+        with Renderer(prepared.face, size=size, view=view, quality=quality) as renderer:
+            renderer.use_basis(motion.basis)
+            values = [psnr(renderer.render_weights(motion.weights[i]), reference)
+                      for i, reference in zip(picks, references)]
+        out[quality] = (float(np.mean(values)), float(np.min(values)))
+    return out
+
+
+def _met(ok: bool) -> str:
+    return "met" if ok else "NOT met"
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--size", default="640x480")
     parser.add_argument("--view", default="front")
+    parser.add_argument("--fps", default="30")
     parser.add_argument("--format", default="mp4", choices=("mp4", "webm", "gif"))
-    parser.add_argument("--repeat", type=int, default=1, help="take the best of N warm runs")
+    parser.add_argument("--repeat", type=int, default=3, help="take the best of N warm runs")
+    parser.add_argument("--qualities", default=",".join(QUALITIES))
+    parser.add_argument("--psnr-frames", type=int, default=8)
+    parser.add_argument("--long", type=float, default=60.0,
+                        help="seconds of the long compile for the memory check (0: skip)")
+    parser.add_argument("--words", action="store_true",
+                        help="also the three words, cold (empty cache) and warm")
     args = parser.parse_args(argv)
     width, height = (int(v) for v in args.size.split("x"))
+    qualities = [q for q in args.qualities.split(",") if q]
 
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
-        scripts = [ROOT / "samples" / f"{word}.lips" for word in WORDS]
-        scripts.append(sentence_script(folder))
-        print(f"lipc compile, {args.size}, {args.view} view, .{args.format}; wall times in s "
-              f"(subprocesses, start-up included), {os.cpu_count()} CPUs")
-        print(f"{'script':<10} {'frames':>6} {'cold':>7} {'warm':>7} {'encode':>7} "
-              f"{'warm/encode':>11} {'render':>7}")
-        worst_ratio, worst_cold_word = 0.0, 0.0
-        for script in scripts:
-            cache = folder / f"cache-{script.stem}"
-            env = dict(os.environ, LIPSCRIPT_CACHE_DIR=str(cache))
-            output = folder / f"{script.stem}.{args.format}"
-            command = ("compile", str(script), "-o", str(output), "--size", args.size,
-                       "--view", args.view, "--quiet")
-            cold, result = _timed(_lipc, *command, env=env)
-            if result.returncode != 0:
-                print(result.stderr, file=sys.stderr)
-                return 1
-            warm = min(_timed(_lipc, *command, env=env)[0] for _ in range(args.repeat))
+        cache = folder / "cache"
+        env = dict(os.environ, LIPSCRIPT_CACHE_DIR=str(cache))
+        script = sentence_script(folder)
+        print(f"lipc compile, {args.size}, {args.view} view, {args.fps} fps, .{args.format}; "
+              f"wall times in s (subprocesses, start-up included), best of {args.repeat}, "
+              f"{os.cpu_count()} CPUs")
+        output = folder / f"out.{args.format}"
 
-            frames_path = folder / f"{script.stem}.npy"
-            count, rate, rendering = render_to_file(script, (width, height), args.view,
-                                                    frames_path)
-            encoded = folder / f"{script.stem}.encode.{args.format}"
-            encode = min(_timed(subprocess.run, [sys.executable, "-c", ENCODE_ONLY,
-                                                 str(frames_path), str(encoded), str(rate)],
-                                check=True)[0] for _ in range(args.repeat))
-            ratio = warm / encode
-            worst_ratio = max(worst_ratio, ratio)
-            if script.stem in WORDS:
-                worst_cold_word = max(worst_cold_word, cold)
-            frames_path.unlink()
-            print(f"{script.stem:<10} {count:>6} {cold:>7.2f} {warm:>7.2f} "
-                  f"{encode:>7.2f} {ratio:>11.2f} {rendering:>7.2f}")
-        print(f"worst warm/encode ratio {worst_ratio:.2f} (goal <= 2); "
-              f"slowest cold word {worst_cold_word:.2f} s (goal < 5)")
+        def compile_command(quality, path=script):
+            return ("compile", str(path), "-o", str(output), "--size", args.size,
+                    "--view", args.view, "--fps", args.fps, "--quiet", "--quality", quality)
+
+        cold, result = _timed(_lipc, *compile_command("normal"), env=env)  # fills the cache
+        if result.returncode != 0:
+            print(result.stderr, file=sys.stderr)
+            return 1
+        frames_path = folder / "frames.npy"
+        count, rate, rendering, column_bytes = render_to_file(
+            script, (width, height), args.view, Fraction(args.fps), frames_path)
+        video_seconds = float(count / rate)
+        encoded = folder / f"encode.{args.format}"
+        encode_command = [sys.executable, "-c", ENCODE_ONLY, str(frames_path), str(encoded),
+                          str(rate)]
+        warm = {q: [] for q in qualities}
+        encode = []
+        for _ in range(args.repeat):  # interleaved, so that load from elsewhere hits both
+            encode.append(_timed(subprocess.run, encode_command, check=True)[0])
+            for quality in qualities:
+                warm[quality].append(_timed(_lipc, *compile_command(quality), env=env)[0])
+        encode_s = min(encode)
+        print(f"sentence: {count} frames, {video_seconds:.2f} s of video; cold compile "
+              f"{cold:.2f} s; encode-only {encode_s:.2f} s")
+        print(f"{'quality':<8} {'warm s':>7} {'warm/encode':>11} {'x real time':>11}")
+        ratios = {}
+        for quality in qualities:
+            best = min(warm[quality])
+            ratios[quality] = best / encode_s
+            print(f"{quality:<8} {best:>7.2f} {ratios[quality]:>11.2f} "
+                  f"{video_seconds / best:>11.2f}")
+        for quality, goal in RATIO_GOALS.items():
+            if quality in ratios:
+                print(f"goal {quality} <= {goal}x encode-only: {ratios[quality]:.2f}x "
+                      f"({_met(ratios[quality] <= goal)})")
+        if "normal" in warm:
+            speed = video_seconds / min(warm["normal"])
+            print(f"goal normal >= 1.0x real time: {speed:.2f}x ({_met(speed >= 1.0)})")
+        frames_path.unlink()
+
+        print(f"image quality, PSNR in dB against a 64-sample render, {args.psnr_frames} frames "
+              f"(mean / worst):")
+        for quality, (mean, worst) in image_quality(script, (width, height), args.view,
+                                                    Fraction(args.fps), args.psnr_frames).items():
+            goal = f"  goal >= 43: {_met(worst >= 43)}" if quality == "normal" else ""
+            print(f"  {quality:<8} {mean:6.2f} / {worst:6.2f}{goal}")
+
+        print(f"GPU memory of the pose columns (default face and library): "
+              f"{column_bytes / 2 ** 20:.1f} MiB (goal < 64: {_met(column_bytes < 64 * 2 ** 20)})")
+        if args.long:
+            long_script = sentence_script(folder, args.long, "long")
+            peaks = {}
+            for name, path in (("10 s", script), (f"{args.long:g} s", long_script)):
+                status, peak = peak_memory_mib(
+                    [sys.executable, "-m", "lipscript.cli", *compile_command("normal", path)], env)
+                if status != 0:
+                    print(f"the {name} compile failed", file=sys.stderr)
+                    return 1
+                peaks[name] = peak
+            (short, short_peak), (long_name, long_peak) = peaks.items()
+            print(f"peak resident memory of a warm compile: {short} {short_peak:.0f} MiB, "
+                  f"{long_name} {long_peak:.0f} MiB (goal: no growth with length: "
+                  f"{_met(long_peak <= short_peak * 1.1 + 16)})")
+
+        if args.words:
+            print(f"{'word':<6} {'cold s':>7} {'warm s':>7}   (goal: cold < 5 s)")
+            for word in WORDS:
+                path = ROOT / "samples" / f"{word}.lips"
+                word_env = dict(os.environ, LIPSCRIPT_CACHE_DIR=str(folder / f"cache-{word}"))
+                command = ("compile", str(path), "-o", str(folder / f"{word}.{args.format}"),
+                           "--size", args.size, "--view", args.view, "--quiet")
+                cold, result = _timed(_lipc, *command, env=word_env)
+                if result.returncode != 0:
+                    print(result.stderr, file=sys.stderr)
+                    return 1
+                warm_word = min(_timed(_lipc, *command, env=word_env)[0]
+                                for _ in range(args.repeat))
+                print(f"{word:<6} {cold:>7.2f} {warm_word:>7.2f}")
     return 0
 
 

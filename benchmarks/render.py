@@ -1,11 +1,17 @@
-"""Rendering vs encoding throughput: is the renderer ever the bottleneck?
+"""Rendering vs encoding throughput, per render quality, with the render's stages split.
 
-Prints frames per second for rendering alone, encoding alone (the same frames piped to
-ffmpeg from memory) and both together (rendered straight into the encoder, which runs in
-its own process fed by a writer thread), at 640x480 and 1280x720, and the ratio of the
-combined time to the encode-only time. Goal: ratio <= 1.5.
+The frames are those of the benchmark sentence (benchmarks/compile.py) at 30 fps on the
+default face: weight vectors over the library's pose columns, uploaded once. For each size
+and ``--quality`` it prints
 
-    python benchmarks/render.py [--frames N] [--format mp4|webm] [--samples S]
+- ms/frame in each stage of a frame drawn alone, waiting for the GPU after every stage:
+  ``prepare`` (weights in, positions and normals posed on the GPU), ``draw`` (the views),
+  ``resolve`` (multisample resolve and the post pass), ``read-back``;
+- frames per second rendering alone (frames in flight, as a compile draws them), encoding
+  alone (the same frames from memory through the sink) and both together (rendered
+  straight into the encoder, which runs in its own process), and both / encode-only.
+
+    python benchmarks/render.py [--frames N] [--format mp4|webm] [--qualities draft,normal]
 """
 
 from __future__ import annotations
@@ -14,85 +20,80 @@ import argparse
 import sys
 import tempfile
 import time
+from fractions import Fraction
 from pathlib import Path
 
-import numpy as np
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from lipscript.render import Renderer
-from lipscript.video import open_sink
+from compile import sentence_script  # noqa: E402  (the benchmark sentence)
+
+from lipscript.compiler import prepare  # noqa: E402
+from lipscript.render import Renderer  # noqa: E402
+from lipscript.video import open_sink  # noqa: E402
 
 SIZES = ((640, 480), (1280, 720))
+QUALITIES = ("draft", "normal", "best")
+STAGES = ("prepare", "draw", "resolve", "read-back")
 
 
-def benchmark_face():
-    """The default face, or (before it exists) a synthetic face of similar size."""
-    try:
-        from lipscript.face import default_face
-    except ImportError:
-        sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-        from conftest import make_synthetic_face
-
-        return make_synthetic_face(columns=65, rows=80), "synthetic"
-    return default_face(), "default"
-
-
-def jaw_poses(face, count: int) -> np.ndarray:
-    """(count, N, 3): the lower face swinging open and shut by up to 1.5 cm."""
-    rest = face.rest_positions()
-    below = rest[:, 1] < np.percentile(rest[:, 1], 35)
-    opening = 1.5 * np.sin(np.linspace(0, 2 * np.pi, count)) ** 2
-    poses = np.repeat(rest[None], count, axis=0)
-    poses[:, below, 1] -= opening[:, None]
-    return poses
-
-
-def measure(face, poses, size, suffix, samples):
-    count = len(poses)
-    with Renderer(face, size=size, view="front", samples=samples) as renderer, \
+def measure(face, motion, weights, size, suffix, quality):
+    """Stage ms/frame, and render, encode and combined frames per second."""
+    count = len(weights)
+    with Renderer(face, size=size, view="front", quality=quality) as renderer, \
             tempfile.TemporaryDirectory() as folder:
-        renderer.render(poses[0])  # compile shaders, warm caches
+        renderer.use_basis(motion.basis)
+        renderer.render_weights(weights[0])  # compile shaders, warm caches
+        timings = {}
+        for row in weights:
+            renderer.render_weights(row, timings)
+        stages = {stage: 1000 * timings[stage] / count for stage in STAGES}
+
         start = time.perf_counter()
-        frames = list(renderer.render_sequence(poses))
+        frames = list(renderer.render_weights_sequence(weights))
         render_s = time.perf_counter() - start
 
         start = time.perf_counter()
-        with open_sink(Path(folder) / f"encode{suffix}", 30, size) as sink:
+        with open_sink(Path(folder) / f"encode{suffix}", motion.frame_rate, size) as sink:
             for frame in frames:
                 sink.write(frame)
         encode_s = time.perf_counter() - start
+        del frames
 
         start = time.perf_counter()
-        with open_sink(Path(folder) / f"both{suffix}", 30, size) as sink:
-            for frame in renderer.render_sequence(poses):
+        with open_sink(Path(folder) / f"both{suffix}", motion.frame_rate, size) as sink:
+            for frame in renderer.render_weights_sequence(weights):
                 sink.write(frame)
         both_s = time.perf_counter() - start
-    return count / render_s, count / encode_s, count / both_s, both_s / encode_s
+        renderer_name = renderer.gl_info["GL_RENDERER"]
+    return stages, count / render_s, count / encode_s, count / both_s, both_s / encode_s, \
+        renderer_name
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=90)
+    parser.add_argument("--frames", type=int, default=150)
     parser.add_argument("--format", choices=("mp4", "webm"), default="mp4")
-    parser.add_argument("--samples", type=int, default=4, help="multisampling (0 = none)")
+    parser.add_argument("--qualities", default=",".join(QUALITIES))
     args = parser.parse_args(argv)
-    face, kind = benchmark_face()
-    poses = jaw_poses(face, args.frames)
-    with Renderer(face, size=(32, 32)) as probe:
-        renderer_name = probe.gl_info["GL_RENDERER"]
-    print(f"{kind} face: {face.node_count} deformable nodes, "
-          f"{face.triangles.shape[0]} skin triangles; {renderer_name}; "
-          f"{args.frames} frames to .{args.format}, {args.samples}x multisampling")
-    print(f"{'size':>10}  {'render fps':>10}  {'encode fps':>10}  {'both fps':>9}  "
-          f"{'both/encode':>11}")
-    worst = 0.0
+    with tempfile.TemporaryDirectory() as folder:
+        prepared = prepare(sentence_script(Path(folder)), fps=Fraction(30))
+    motion = prepared.motion
+    weights = motion.weights[: args.frames]
+    face = prepared.face
+    print(f"default face: {face.node_count} deformable nodes, {motion.basis.column_count} pose "
+          f"columns; {len(weights)} frames of the benchmark sentence to .{args.format}")
+    header = "  ".join(f"{s:>9}" for s in STAGES)
+    print(f"{'size':>9} {'quality':<7} {header}  {'render fps':>10} {'encode fps':>10} "
+          f"{'both fps':>8} {'both/encode':>11}")
+    name = None
     for size in SIZES:
-        render_fps, encode_fps, both_fps, ratio = measure(face, poses, size, f".{args.format}",
-                                                     args.samples)
-        worst = max(worst, ratio)
-        print(f"{size[0]:>5}x{size[1]:<4}  {render_fps:>10.1f}  {encode_fps:>10.1f}  "
-              f"{both_fps:>9.1f}  {ratio:>11.2f}")
-    print(f"goal: render + encode within 1.5x of encode alone -> worst {worst:.2f}x "
-          f"({'met' if worst <= 1.5 else 'NOT met'})")
+        for quality in args.qualities.split(","):
+            stages, render_fps, encode_fps, both_fps, ratio, name = measure(
+                face, motion, weights, size, f".{args.format}", quality)
+            split = "  ".join(f"{stages[s]:>9.2f}" for s in STAGES)
+            print(f"{size[0]:>4}x{size[1]:<4} {quality:<7} {split}  {render_fps:>10.1f} "
+                  f"{encode_fps:>10.1f} {both_fps:>8.1f} {ratio:>11.2f}")
+    print(f"stages in ms per frame, each waited for; renderer: {name}")
     return 0
 
 

@@ -229,7 +229,7 @@ def test_quality_presets_approach_the_many_sample_reference(synthetic_face, refe
             psnr[quality] = _psnr(r.render(synthetic_face.rest_positions()), reference)
             assert r.quality == quality
             assert r.samples == (4 if quality == "best" else 0)
-    # Measured on llvmpipe: draft 33.8, normal 36.3, best 53.6 dB.
+    # Measured on llvmpipe: draft 33.8, normal 37.2, best 53.6 dB.
     assert psnr["draft"] + 2.0 < psnr["normal"] < psnr["best"] - 5.0, psnr
     assert psnr["best"] > 43.0, psnr
 

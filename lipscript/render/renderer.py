@@ -16,6 +16,7 @@ software rasteriser's threads) works while the caller encodes.
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Iterable, Iterator
 
@@ -139,6 +140,10 @@ class Renderer:
                                     u_factor=settings.supersample)
             self._post = self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))
         self._slots = [self._make_targets() for _ in range(SLOTS)]
+        # numpy is row-major, GL column-major: the transpose's bytes are GL's layout.
+        self._camera_bytes = [(c.view_matrix.T.astype(np.float32).tobytes(),
+                               c.projection_matrix.T.astype(np.float32).tobytes())
+                              for c in self._cameras]
 
     def _make_targets(self) -> dict:
         """One frame's framebuffers: the scene (multisampled and enlarged as the preset
@@ -214,12 +219,21 @@ class Renderer:
         with self._ctx:
             self._pose.use_basis(basis)
 
-    def render_weights(self, weights) -> np.ndarray:
-        """One frame, (H, W, 3) uint8, of the (J,) ``weights`` over the basis in use."""
+    def render_weights(self, weights, timings: dict | None = None) -> np.ndarray:
+        """One frame, (H, W, 3) uint8, of the (J,) ``weights`` over the basis in use.
+
+        ``timings``, a dict, gains the seconds this frame spent in each stage: ``prepare``
+        (weights, positions, normals), ``draw`` (the views), ``resolve`` (multisample
+        resolve and post pass), ``read-back``. Measuring waits for the GPU after every
+        stage, so a timed frame is slower than an untimed one.
+        """
         with self._ctx:
+            stages = _Stages(self._ctx, timings)
             self._pose_weights(0, weights)
-            self._draw(0)
-            return self._read(0)
+            self._draw(0, stages)
+            image = self._read(0)
+            stages.mark("read-back")
+            return image
 
     def render_weights_sequence(self, weights: Iterable) -> Iterator[np.ndarray]:
         """Frames for (F, J) weights (or any iterable of (J,) vectors), in order, with the
@@ -257,10 +271,19 @@ class Renderer:
             raise RenderError(f"weight of column {basis.names[column]!r} is not finite")
         self._pose.pose_weights(slot, weights)
 
-    def _draw(self, slot: int) -> None:
-        """Normals of the slot's posed positions, the views, the preset's post pass."""
-        ctx, scene, targets = self._ctx, self._scene, self._slots[slot]
+    def _draw(self, slot: int, stages=None) -> None:
+        """Normals of the slot's posed positions, the views, the preset's post pass;
+        ``stages`` (a :class:`_Stages`) times them."""
+        stages = stages or _Stages(None, None)
         self._pose.compute_normals(slot)
+        stages.mark("prepare")
+        self._draw_views(slot)
+        stages.mark("draw")
+        self._post_process(slot)
+        stages.mark("resolve")
+
+    def _draw_views(self, slot: int) -> None:
+        ctx, scene, targets = self._ctx, self._scene, self._slots[slot]
         factor = self._settings.supersample
         target = targets["scene"]
         target.use()
@@ -270,25 +293,28 @@ class Renderer:
         self._pose.positions[slot].use(0)
         self._pose.normals[slot].use(1)
         program = self._face_program
-        culled = scene.culled_from
-        for camera in self._cameras:
+        two_sided = scene.culled_from
+        for camera, (view, projection) in zip(self._cameras, self._camera_bytes):
             target.viewport = tuple(v * factor for v in camera.viewport)
-            # numpy is row-major, GL column-major: the transpose's bytes are GL's layout.
-            program["u_view"].write(camera.view_matrix.T.astype(np.float32).tobytes())
-            program["u_projection"].write(camera.projection_matrix.T.astype(np.float32)
-                                          .tobytes())
+            program["u_view"].write(view)
+            program["u_projection"].write(projection)
             ctx.disable(moderngl.CULL_FACE)
-            if culled:
-                self._face.render(moderngl.TRIANGLES, vertices=3 * culled)
-            if culled < scene.triangle_count:
+            if two_sided:
+                self._face.render(moderngl.TRIANGLES, vertices=3 * two_sided)
+            if two_sided < scene.triangle_count:
                 ctx.enable(moderngl.CULL_FACE)
-                self._face.render(moderngl.TRIANGLES, vertices=3 * (scene.triangle_count - culled),
-                                  first=3 * culled)
+                self._face.render(moderngl.TRIANGLES,
+                                  vertices=3 * (scene.triangle_count - two_sided),
+                                  first=3 * two_sided)
         ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
+
+    def _post_process(self, slot: int) -> None:
+        """The multisample resolve and the preset's post pass into the output."""
         if self._post is None:
             return
+        ctx, targets = self._ctx, self._slots[slot]
         if self.samples:
-            ctx.copy_framebuffer(targets["resolved"], target)
+            ctx.copy_framebuffer(targets["resolved"], targets["scene"])
         output = targets["output"]
         output.use()
         output.viewport = (0, 0, *self.size)
@@ -296,7 +322,6 @@ class Renderer:
         if self._settings.post_filter:
             # Outside the face's rectangles the frame is the background: clear, filter within.
             output.clear(*self.background, 1.0)
-            ctx.scissor = None
             for rectangle in self._filter_rectangles:
                 output.scissor = rectangle
                 self._post.render(moderngl.TRIANGLE_STRIP)
@@ -346,3 +371,23 @@ class Renderer:
 
     def __exit__(self, *exc) -> None:
         self.release()
+
+
+class _Stages:
+    """Adds the seconds since the previous mark to ``timings[stage]``, after waiting for
+    the GPU; does nothing when ``timings`` is None."""
+
+    def __init__(self, ctx, timings):
+        self._ctx = ctx
+        self._timings = timings
+        if timings is not None:
+            ctx.finish()
+        self._last = time.perf_counter()
+
+    def mark(self, stage: str) -> None:
+        if self._timings is None:
+            return
+        self._ctx.finish()
+        now = time.perf_counter()
+        self._timings[stage] = self._timings.get(stage, 0.0) + now - self._last
+        self._last = now
