@@ -76,12 +76,20 @@ def check_view(view: str) -> str:
 
 
 def framing_points(points: np.ndarray) -> np.ndarray:
-    """(8k, 3) cm: the (k, 3) rest ``points`` moved to each corner of the pose margin box."""
+    """(m, 3) cm: the (k, 3) rest ``points`` moved to each corner of the pose margin box;
+    only the corners of that set's convex hull, since every framing quantity (a projected
+    extent, a distance that keeps a point in view) is largest at one of them."""
     low = -np.array(POSE_MARGIN_CM[0::2])
     high = np.array(POSE_MARGIN_CM[1::2])
     corners = np.array([[(low, high)[i][0], (low, high)[j][1], (low, high)[k][2]]
                         for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-    return (points[None, :, :] + corners[:, None, :]).reshape(-1, 3)
+    swept = (points[None, :, :] + corners[:, None, :]).reshape(-1, 3)
+    try:
+        from scipy.spatial import ConvexHull, QhullError
+
+        return swept[np.sort(ConvexHull(swept).vertices)]
+    except (QhullError, ValueError):  # flat or tiny sets: all of them
+        return swept
 
 
 def cameras(view: str, size: tuple, points: np.ndarray) -> list:

@@ -188,18 +188,18 @@ def _motion_identity(pose_matrix: sp.csr_matrix, rest_vertices: np.ndarray) -> n
     key_position = np.round(rest_vertices / _COINCIDENT_CM).astype(np.int64)
     _, by_position = np.unique(key_position, axis=0, return_inverse=True)
     by_position = by_position.ravel()
-    # Among vertices at one point, group by their pose rows (rarely more than one group).
     identity = np.arange(len(rest_vertices))
     order = np.argsort(by_position, kind="stable")
-    groups = np.split(order, np.flatnonzero(np.diff(by_position[order])) + 1)
-    rows = pose_matrix.tolil().rows if any(len(g) > 1 for g in groups) else None
-    data = pose_matrix.tolil().data if rows is not None else None
-    for group in groups:
+    starts = np.flatnonzero(np.diff(by_position[order])) + 1
+    indptr, indices, data = pose_matrix.indptr, pose_matrix.indices, pose_matrix.data
+    # Among vertices at one point (rarely more than a pole's copies), group by pose row.
+    for group in np.split(order, starts):
         if len(group) < 2:
             continue
         seen = {}
         for vertex in group:
-            key = (tuple(rows[vertex]), tuple(data[vertex]))
+            row = slice(indptr[vertex], indptr[vertex + 1])
+            key = (indices[row].tobytes(), data[row].tobytes())
             identity[vertex] = seen.setdefault(key, vertex)
     return identity
 
@@ -218,12 +218,13 @@ def _is_closed_outward(triangles: np.ndarray, identity: np.ndarray,
     enclosed volume is positive."""
     if len(triangles) < 4:
         return False
-    corners = identity[triangles]
+    corners = identity[triangles].astype(np.int64)
     directed = np.concatenate([corners[:, [0, 1]], corners[:, [1, 2]], corners[:, [2, 0]]])
-    forward = np.unique(directed, axis=0)
+    base = int(identity.max()) + 1
+    forward = np.unique(directed[:, 0] * base + directed[:, 1])
     if len(forward) != len(directed):
         return False  # an edge used twice in one direction: not consistently wound
-    backward = np.unique(directed[:, ::-1], axis=0)
+    backward = np.unique(directed[:, 1] * base + directed[:, 0])
     if not np.array_equal(forward, backward):
         return False  # an edge without its opposite: a boundary
     points = rest_vertices[triangles]
