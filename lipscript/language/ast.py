@@ -57,7 +57,8 @@ class Directives:
     pixels; ``face`` a face mesh path as written (relative to the script's folder);
     ``interp`` the interpolation name as written (the animator validates it); ``rate`` the
     speaking rate of quoted words (a factor, or ``(words_per_minute, "wpm")``); ``lexicons``
-    the ``@lexicon`` paths as written; ``prons`` the ``@pron`` entries, (word, phonemes).
+    the ``@lexicon`` paths as written; ``prons`` the ``@pron`` entries, (word, phonemes);
+    ``audio`` the ``@audio`` sound file as written (relative to the script's folder).
     """
 
     fps: Fraction | None = None
@@ -69,6 +70,7 @@ class Directives:
     rate: object = None
     lexicons: tuple[str, ...] = ()
     prons: tuple[tuple[str, str], ...] = ()
+    audio: str | None = None
 
 
 @dataclass(frozen=True)

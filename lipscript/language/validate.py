@@ -35,6 +35,7 @@ _DIRECTIVE_FORMS = {
             "minute, @rate 160wpm)",
     "lexicon": "@lexicon PATH (a pronouncing dictionary in CMU format, relative to the script)",
     "pron": "@pron WORD = PHONEMES (ARPAbet, e.g. @pron lipscript = L IH1 P S K R IH2 P T)",
+    "audio": "@audio PATH (the sound of the video: a WAV, FLAC, MP3... relative to the script)",
 }
 #: Directives that may be given more than once.
 _REPEATABLE = ("lexicon", "pron")
@@ -266,6 +267,10 @@ def _check_directive(raw: RawDirective, source: Source, seen_pose: bool, values:
         problem = _missing_face(argument, folder)
         if problem is not None:
             diagnostics.append(source.error(argument_span, *problem))
+    if name == "audio" and folder is not None:
+        problem = _missing_audio(argument, folder)
+        if problem is not None:
+            diagnostics.append(source.error(argument_span, *problem))
 
 
 def _close_directive_names(name: str) -> list[str]:
@@ -316,6 +321,22 @@ def _missing_face(argument: str, folder: Path):
             (f"@face is relative to the script's folder: there is no file {path}",))
 
 
+def _missing_audio(argument: str, folder: Path):
+    """(message, hints) when the ``@audio`` file is not a non-empty file, else None (its
+    contents are read when the video is made)."""
+    path = folder / argument
+    if path.is_file() and path.stat().st_size > 0:
+        return None
+    if path.is_file():
+        return (f"audio file '{argument}' is empty (0 bytes)",
+                ("@audio names a sound file: WAV, FLAC, MP3, Ogg, M4A or a video with sound",))
+    if path.is_dir():
+        return (f"audio file '{argument}' is a folder, not a sound file",
+                ("@audio names a sound file: WAV, FLAC, MP3, Ogg, M4A or a video with sound",))
+    return (f"audio file '{argument}' not found",
+            (f"@audio is relative to the script's folder: there is no file {path}",))
+
+
 def _interp_value(argument: str) -> str:
     if not _INTERP.match(argument):
         raise ValueError(f"invalid interpolation name '{argument}'")
@@ -339,5 +360,6 @@ _DIRECTIVE_VALUES = {
     "view": _view_value,
     "size": _size_value,
     "face": _face_value,
+    "audio": str,
     "interp": _interp_value,
 }
