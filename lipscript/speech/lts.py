@@ -26,8 +26,12 @@ from .arpabet import Phone
 
 DATA_FILE = Path(__file__).resolve().parent / "data" / "ipa_arpabet.yaml"
 
-#: espeak-ng's constants (speak_lib.h).
-_AUDIO_OUTPUT_RETRIEVAL = 1
+#: espeak-ng's constants (speak_lib.h). The library is initialised once per process for
+#: both letter to sound and synthesis (:mod:`.synth`): synchronous output, with phoneme
+#: events named in IPA.
+_AUDIO_OUTPUT_SYNCHRONOUS = 2
+_INITIALIZE_PHONEME_EVENTS = 0x0001
+_INITIALIZE_PHONEME_IPA = 0x0002
 _CHARS_UTF8 = 1
 _PHONEMES_IPA = 0x02
 _SEPARATOR = "_"
@@ -110,14 +114,17 @@ class Espeak:
         lib.espeak_TextToPhonemes.restype = ctypes.c_char_p
         lib.espeak_TextToPhonemes.argtypes = [ctypes.POINTER(ctypes.c_void_p), ctypes.c_int,
                                               ctypes.c_int]
-        rate = lib.espeak_Initialize(_AUDIO_OUTPUT_RETRIEVAL, 0,
-                                     data_path.encode() if data_path else None, 0)
+        rate = lib.espeak_Initialize(_AUDIO_OUTPUT_SYNCHRONOUS, 0,
+                                     data_path.encode() if data_path else None,
+                                     _INITIALIZE_PHONEME_EVENTS | _INITIALIZE_PHONEME_IPA)
         if rate <= 0:
             raise OSError(f"espeak_Initialize failed ({rate})")
         if lib.espeak_SetVoiceByName(VOICE) != 0:
             raise OSError(f"espeak-ng has no voice {VOICE.decode()}")
         self._lib = lib
         self.library_path = library_path
+        #: The sample rate of the speech it synthesises (Hz; 22050 for its voices).
+        self.sample_rate = rate
 
     def ipa(self, word: str) -> str:
         """espeak-ng's IPA for ``word``, phonemes separated by ``_``."""

@@ -1,0 +1,205 @@
+"""Sound files: decode, resample, measure, write, and mux beside a video stream.
+
+Everything goes through the ffmpeg inside the ``imageio-ffmpeg`` wheel, so any file it
+reads works (WAV, FLAC, MP3, Ogg, M4A, the sound track of a video), at any rate and channel
+count. Decoded audio is mono: channels are averaged (ffmpeg's ``-ac 1`` downmix).
+
+- :func:`read_audio` decodes a file to (n,) float32 samples in [-1, 1] at its own rate, or
+  resampled (``rate=16000`` for the aligner);
+- :func:`audio_duration` is the exact length in seconds (decoded samples / rate);
+- :func:`write_wav` writes samples as 16-bit PCM WAV, atomically;
+- :func:`mux` puts a sound track beside a finished video stream: AAC in ``.mp4``, Opus in
+  ``.webm``, padded with silence or cut to the video's length.
+
+Every problem is a :class:`AudioError` naming the file and saying what to do. Importing
+this module loads only the standard library, numpy and :mod:`lipscript.atomic`.
+"""
+
+from __future__ import annotations
+
+import struct
+import subprocess
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from .atomic import atomic_path
+from .errors import LipscriptError
+
+#: The sound codec and bit rate of each video container that holds sound.
+CONTAINER_CODECS = {".mp4": ("aac", "160k"), ".webm": ("libopus", "96k")}
+
+#: How long decoding or muxing one file may take (s) before it counts as hung.
+FFMPEG_TIMEOUT = 600
+
+
+class AudioError(LipscriptError):
+    """A sound file is missing, unreadable, empty or otherwise unusable (the message names
+    the file and the fix)."""
+
+
+@dataclass(frozen=True)
+class Audio:
+    """Decoded sound: ``samples`` (n,) float32 in [-1, 1], mono, at ``rate`` Hz; ``path``
+    the file it came from (None when made in memory)."""
+
+    samples: np.ndarray
+    rate: int
+    path: Path | None = None
+
+    @property
+    def duration(self) -> float:
+        """Seconds."""
+        return len(self.samples) / self.rate
+
+    @property
+    def peak(self) -> float:
+        """The largest absolute sample (0 for silence)."""
+        return float(np.max(np.abs(self.samples))) if len(self.samples) else 0.0
+
+    def pcm16(self) -> bytes:
+        """The samples as little-endian 16-bit PCM."""
+        return (np.clip(self.samples, -1.0, 1.0) * 32767.0).round().astype("<i2").tobytes()
+
+
+def ffmpeg() -> str:
+    """The bundled ffmpeg's path (``IMAGEIO_FFMPEG_EXE`` overrides it)."""
+    try:
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError) as error:
+        raise AudioError(f"ffmpeg not found ({error}); reinstall imageio-ffmpeg "
+                         "('pip install --force-reinstall imageio-ffmpeg')") from None
+
+
+def check_audio_file(path) -> Path:
+    """``path`` as a Path if it is a non-empty file; else an :class:`AudioError` saying
+    what it is instead."""
+    path = Path(path)
+    if path.is_dir():
+        raise AudioError(f"{path}: error: this is a folder, not a sound file")
+    if not path.is_file():
+        raise AudioError(f"{path}: error: the sound file does not exist\n"
+                         "  hint: check the path (an @audio path is relative to the script)")
+    if path.stat().st_size == 0:
+        raise AudioError(f"{path}: error: the sound file is empty (0 bytes)")
+    return path
+
+
+def read_audio(path, rate: int | None = None) -> Audio:
+    """Decode the sound of the file at ``path``: mono, at its own rate or resampled to
+    ``rate`` Hz (ffmpeg's resampler). An unreadable file, one without sound or without a
+    single sample is an :class:`AudioError`."""
+    path = check_audio_file(path)
+    command = [ffmpeg(), "-nostdin", "-v", "error", "-i", str(path), "-vn", "-map", "0:a:0",
+               "-ac", "1"]
+    if rate is not None:
+        command += ["-ar", str(int(rate))]
+    command += ["-c:a", "pcm_f32le", "-f", "wav", "-"]
+    try:
+        result = subprocess.run(command, capture_output=True, timeout=FFMPEG_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        raise AudioError(f"{path}: error: decoding took longer than {FFMPEG_TIMEOUT} s") from None
+    if result.returncode != 0:
+        raise AudioError(f"{path}: error: {_ffmpeg_reason(result.stderr)}")
+    try:
+        samples, found_rate = _parse_wav(result.stdout)
+    except ValueError as error:
+        raise AudioError(f"{path}: error: ffmpeg's decoded output is unreadable ({error})"
+                         ) from None
+    if len(samples) == 0:
+        raise AudioError(f"{path}: error: the sound track has no samples")
+    return Audio(samples, found_rate, path)
+
+
+def audio_duration(path) -> float:
+    """The exact length in seconds of the sound of the file at ``path``."""
+    return read_audio(path).duration
+
+
+def _ffmpeg_reason(stderr: bytes) -> str:
+    """ffmpeg's complaint about an input, in words a user can act on."""
+    text = stderr.decode("utf-8", errors="replace").strip()
+    if "matches no streams" in text:
+        return "the file has no sound track"
+    if "Invalid data found" in text or "could not find codec parameters" in text.lower():
+        return ("not a sound file ffmpeg can read (invalid data)\n"
+                "  hint: give a WAV, FLAC, MP3, Ogg or M4A file, or a video with sound")
+    last = text.splitlines()[-1] if text else "ffmpeg failed"
+    return f"cannot read the sound: {last}"
+
+
+def _parse_wav(data: bytes) -> tuple[np.ndarray, int]:
+    """(samples float32, rate) of the 32-bit float mono WAV ffmpeg wrote to a pipe (its
+    data size may be unknown: the rest of the stream)."""
+    if data[:4] != b"RIFF" or data[8:12] != b"WAVE":
+        raise ValueError("no RIFF/WAVE header")
+    position, rate = 12, None
+    while position + 8 <= len(data):
+        chunk, size = data[position:position + 4], struct.unpack("<I", data[position + 4:position + 8])[0]
+        body = position + 8
+        if chunk == b"fmt ":
+            rate = struct.unpack("<I", data[body + 4:body + 8])[0]
+        elif chunk == b"data":
+            if rate is None:
+                raise ValueError("data before format")
+            end = len(data) if size in (0, 0xFFFFFFFF) or body + size > len(data) else body + size
+            usable = (end - body) // 4 * 4
+            return np.frombuffer(data[body:body + usable], "<f4").astype(np.float32), rate
+        position = body + size + (size & 1)
+    raise ValueError("no data chunk")
+
+
+def write_wav(path, audio: Audio, protect=()) -> Path:
+    """Write ``audio`` as 16-bit PCM mono WAV at its rate to ``path``, atomically; a path
+    in ``protect`` (an input) is refused."""
+    import wave
+
+    path = Path(path)
+    if path.resolve() in {Path(p).resolve() for p in protect}:
+        raise AudioError(f"{path}: error: this is one of the inputs; write to another name")
+    with atomic_path(path, suffix=".wav") as temporary:
+        with wave.open(str(temporary), "wb") as out:
+            out.setnchannels(1)
+            out.setsampwidth(2)
+            out.setframerate(audio.rate)
+            out.writeframes(audio.pcm16())
+    return path
+
+
+def container_codec(suffix: str):
+    """(codec, bit rate) of the sound in a ``suffix`` video, or None for one without
+    sound (GIF, PNG folders)."""
+    return CONTAINER_CODECS.get(suffix.lower())
+
+
+def mux(video, sound, output, duration: Fraction) -> None:
+    """Write ``output``: the video stream of ``video`` (copied, not re-encoded) and the
+    sound of ``sound`` encoded for ``output``'s container (:data:`CONTAINER_CODECS`),
+    padded with silence or cut so that it lasts ``duration`` s, the video's length.
+
+    Both streams start at time 0. The encoders' priming samples (AAC's 1024, Opus's
+    pre-skip) are recorded in the container (an mp4 edit list, WebM's CodecDelay), so a
+    player drops them and the first video frame meets the sound's time 0
+    (``tests/test_audio_mux.py`` measures it by reading the file back).
+    """
+    output = Path(output)
+    codec, bitrate = CONTAINER_CODECS[output.suffix.lower()]
+    seconds = f"{float(duration):.6f}"
+    command = [ffmpeg(), "-nostdin", "-v", "error", "-y", "-i", str(video), "-i", str(sound),
+               "-map", "0:v:0", "-map", "1:a:0", "-c:v", "copy", "-c:a", codec,
+               "-b:a", bitrate, "-af", "apad", "-t", seconds]
+    if output.suffix.lower() == ".mp4":
+        command += ["-movflags", "+faststart"]
+    command += ["-f", output.suffix.lower().lstrip("."), str(output)]
+    try:
+        result = subprocess.run(command, capture_output=True, timeout=FFMPEG_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        raise AudioError(f"{output}: error: adding the sound took longer than "
+                         f"{FFMPEG_TIMEOUT} s") from None
+    if result.returncode != 0:
+        raise AudioError(f"{output}: error: cannot add the sound of {sound}: "
+                         f"{_ffmpeg_reason(result.stderr)}")

@@ -1,0 +1,307 @@
+"""Speech from text: espeak-ng's synthesiser, its audio and the times of its words and
+phonemes.
+
+espeak-ng (its C library through ctypes, loaded as for letter to sound, :mod:`.lts`: the
+``espeakng-loader`` wheel of the optional extra ``lipscript[speech]``, or the system's
+``libespeak-ng``) runs synchronously: :func:`synthesize` returns when the whole text is
+spoken, with the audio (mono, 16-bit, at the library's rate, 22.05 kHz) and the event
+stream the synthesiser reports while it speaks: a WORD event where each word starts (its
+position in the text) and a PHONEME event where each phoneme starts, in milliseconds of the
+audio, named in IPA. The phonemes are mapped to ARPAbet by the letter-to-sound table
+(``data/ipa_arpabet.yaml``); an unnamed phoneme is a pause.
+
+:class:`Speech` is what comes back: the audio, the words, and the phones in time order,
+each phone ending where the next begins (the last at the end of the audio). Nothing here
+knows about scripts: :mod:`lipscript.talk` makes one.
+
+Like the letter-to-sound guesser, the synthesiser is one object with a ``name`` and a
+``synthesize(text, voice, rate)`` method, so tests and other engines can stand in for it.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import LipscriptError
+from .arpabet import Phone
+from .lts import INSTALL_HINT, VOICE, GuessError, ipa_to_arpabet, letter_to_sound
+
+#: espeak-ng's constants (speak_lib.h).
+_EVENT_LIST_TERMINATED, _EVENT_WORD, _EVENT_END, _EVENT_PHONEME = 0, 1, 5, 7
+_POS_CHARACTER, _CHARS_UTF8 = 1, 1
+_PARAMETER_RATE = 1
+#: espeak-ng's speaking rates, words per minute (espeakRATE_MINIMUM, _MAXIMUM, _NORMAL).
+MIN_WPM, MAX_WPM, DEFAULT_WPM = 80, 450, 175
+#: The default voice: American English, as the dictionary and the IPA table are.
+DEFAULT_VOICE = VOICE.decode()
+
+
+class SynthError(LipscriptError):
+    """espeak-ng is missing, has no such voice, or spoke a phoneme lipscript cannot name."""
+
+
+class _NoVoice(Exception):
+    """espeak-ng refused the voice (reported once the lock is released)."""
+
+
+class _EventId(ctypes.Union):
+    _fields_ = [("number", ctypes.c_int), ("name", ctypes.c_char_p),
+                ("string", ctypes.c_char * 8)]
+
+
+class _Event(ctypes.Structure):
+    """espeak_EVENT."""
+
+    _fields_ = [("type", ctypes.c_int), ("unique_identifier", ctypes.c_uint),
+                ("text_position", ctypes.c_int), ("length", ctypes.c_int),
+                ("audio_position", ctypes.c_int), ("sample", ctypes.c_int),
+                ("user_data", ctypes.c_void_p), ("id", _EventId)]
+
+
+class _Voice(ctypes.Structure):
+    """espeak_VOICE."""
+
+    _fields_ = [("name", ctypes.c_char_p), ("languages", ctypes.c_char_p),
+                ("identifier", ctypes.c_char_p), ("gender", ctypes.c_ubyte),
+                ("age", ctypes.c_ubyte), ("variant", ctypes.c_ubyte), ("xx1", ctypes.c_ubyte),
+                ("score", ctypes.c_int), ("spare", ctypes.c_void_p)]
+
+
+_CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_short), ctypes.c_int,
+                             ctypes.POINTER(_Event))
+
+
+@dataclass(frozen=True)
+class SpokenWord:
+    """A word as spoken: ``text`` as written in the input, ``start`` and ``end`` (s): its
+    first phone's start and its last phone's end."""
+
+    text: str
+    start: float
+    end: float
+
+
+@dataclass(frozen=True)
+class SpokenPhone:
+    """A phone as spoken: ``phone`` (ARPAbet), None for a pause; ``ipa`` espeak-ng's name;
+    ``start`` and ``end`` (s); ``word`` the index of its word in :attr:`Speech.words`
+    (None for a pause)."""
+
+    phone: Phone | None
+    ipa: str
+    start: float
+    end: float
+    word: int | None
+
+
+@dataclass(frozen=True)
+class Speech:
+    """Synthesised speech: ``samples`` (n,) int16 mono at ``sample_rate`` Hz, ``words`` and
+    ``phones`` in time order (phones tile [first phone's start, end of audio]), and the
+    ``voice`` and ``rate`` (words per minute) it was spoken with."""
+
+    samples: np.ndarray
+    sample_rate: int
+    words: tuple[SpokenWord, ...]
+    phones: tuple[SpokenPhone, ...]
+    voice: str
+    rate: int
+
+    @property
+    def duration(self) -> float:
+        return len(self.samples) / self.sample_rate
+
+
+@dataclass(frozen=True)
+class _RawEvent:
+    type: int
+    ms: int
+    text_position: int
+    length: int
+    name: str
+
+
+class Synthesizer:
+    """espeak-ng's synthesiser, sharing the letter-to-sound guesser's library (one
+    initialisation per process) and its lock."""
+
+    name = "espeak-ng"
+
+    def __init__(self, engine):
+        self._engine = engine
+        lib = engine._lib
+        lib.espeak_SetSynthCallback.argtypes = [_CALLBACK]
+        lib.espeak_SetSynthCallback.restype = None
+        lib.espeak_Synth.argtypes = [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_uint,
+                                     ctypes.c_int, ctypes.c_uint, ctypes.c_uint,
+                                     ctypes.c_void_p, ctypes.c_void_p]
+        lib.espeak_Synth.restype = ctypes.c_int
+        lib.espeak_SetParameter.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int]
+        lib.espeak_SetParameter.restype = ctypes.c_int
+        lib.espeak_ListVoices.argtypes = [ctypes.c_void_p]
+        lib.espeak_ListVoices.restype = ctypes.POINTER(ctypes.POINTER(_Voice))
+        self._lib = lib
+        self.sample_rate = engine.sample_rate
+
+    def voices(self) -> list[str]:
+        """The names espeak-ng's voices are chosen by (``en-us``, ``en-gb``, ...)."""
+        with self._engine._lock:
+            listing = self._lib.espeak_ListVoices(None)
+            names, index = [], 0
+            while listing[index]:
+                voice = listing[index].contents
+                names.append(voice.name.decode("utf-8", "replace"))
+                if voice.languages:
+                    names.append(voice.languages[1:].split(b"\0")[0].decode("utf-8", "replace"))
+                index += 1
+        return sorted(set(n for n in names if n))
+
+    def synthesize(self, text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM
+                   ) -> Speech:
+        """Speak ``text`` with ``voice`` (an espeak-ng voice name, a variant after ``+``:
+        ``en-us+f3``) at ``rate`` words per minute."""
+        if not text.strip():
+            raise SynthError("error: there is no text to speak")
+        if not MIN_WPM <= rate <= MAX_WPM:
+            raise SynthError(f"error: rate {rate} words per minute is outside espeak-ng's "
+                             f"{MIN_WPM} to {MAX_WPM}")
+        chunks: list[np.ndarray] = []
+        events: list[_RawEvent] = []
+
+        def collect(wav, count, event_pointer):
+            if count > 0:
+                chunks.append(np.ctypeslib.as_array(wav, (count,)).copy())
+            index = 0
+            while event_pointer[index].type != _EVENT_LIST_TERMINATED:
+                event = event_pointer[index]
+                name = ""
+                if event.type == _EVENT_PHONEME:
+                    name = bytes(event.id.string).split(b"\0")[0].decode("utf-8", "replace")
+                events.append(_RawEvent(event.type, event.audio_position,
+                                        event.text_position, event.length, name))
+                index += 1
+            return 0
+
+        callback = _CALLBACK(collect)  # kept alive until espeak_Synth returns
+        data = text.encode("utf-8")
+        buffer = ctypes.create_string_buffer(data)
+        with self._engine._lock:
+            try:
+                if self._lib.espeak_SetVoiceByName(voice.encode("utf-8")) != 0:
+                    status = None
+                    raise _NoVoice
+                self._lib.espeak_SetParameter(_PARAMETER_RATE, int(rate), 0)
+                self._lib.espeak_SetSynthCallback(callback)
+                status = self._lib.espeak_Synth(buffer, len(data) + 1, 0, _POS_CHARACTER, 0,
+                                                _CHARS_UTF8, None, None)
+            except _NoVoice:
+                pass
+            finally:
+                # Letter to sound reads the same library: give it back its voice and rate.
+                self._lib.espeak_SetVoiceByName(VOICE)
+                self._lib.espeak_SetParameter(_PARAMETER_RATE, DEFAULT_WPM, 0)
+        if status is None:
+            raise SynthError(self._no_voice(voice))
+        if status != 0:
+            raise SynthError(f"error: espeak-ng could not speak the text (status {status})")
+        samples = np.concatenate(chunks) if chunks else np.zeros(0, np.int16)
+        if not len(samples):
+            raise SynthError("error: espeak-ng spoke nothing: the text has no words")
+        words, phones = speech_timing(events, text, len(samples) / self.sample_rate)
+        return Speech(samples.astype(np.int16), self.sample_rate, words, phones, voice,
+                      int(rate))
+
+    def _no_voice(self, voice: str) -> str:
+        from ..diagnostics import closest_names
+
+        known = self.voices()
+        close = closest_names(voice, known, most=3, cutoff=0.6)
+        hint = (f"did you mean {' or '.join(repr(c) for c in close)}? " if close else "")
+        return (f"error: espeak-ng has no voice '{voice}'\n  hint: {hint}English voices "
+                f"include {', '.join(v for v in known if v.startswith('en'))[:200]}; a "
+                "variant follows '+' (en-us+f3)")
+
+
+def speech_timing(events, text: str, total: float):
+    """(words, phones) of an espeak-ng event stream (:class:`_RawEvent` in stream order) for
+    ``text``, whose audio lasts ``total`` s.
+
+    A phoneme belongs to the latest WORD event before it in the stream, until a pause; it
+    lasts until the next phoneme (the last until ``total``). A phoneme the IPA table maps to
+    several ARPAbet phones is shared evenly between them; a phone that repeats the one
+    before it in the same word is merged into it (espeak-ng writes /ɑːɹɹ/ and the like).
+    """
+    characters = list(text)
+    starts = [e for e in events if e.type == _EVENT_PHONEME]
+    word_texts: list[str] = []
+    phone_word: list[int | None] = []
+    current = None
+    for event in events:
+        if event.type == _EVENT_WORD:
+            begin = max(event.text_position - 1, 0)
+            word_texts.append("".join(characters[begin:begin + event.length]))
+            current = len(word_texts) - 1
+        elif event.type == _EVENT_PHONEME:
+            if not event.name:
+                current = None
+            phone_word.append(current)
+    times = [e.ms / 1000 for e in starts] + [total]
+    phones: list[SpokenPhone] = []
+    unknown = []
+    for index, event in enumerate(starts):
+        start, end = times[index], max(times[index + 1], times[index])
+        word = phone_word[index]
+        if end <= start:
+            continue
+        if not event.name:
+            phones.append(SpokenPhone(None, "", start, end, None))
+            continue
+        try:
+            mapped = ipa_to_arpabet(event.name)
+        except GuessError:
+            unknown.append(event.name)
+            continue
+        step = (end - start) / len(mapped)
+        for k, phone in enumerate(mapped):
+            piece = SpokenPhone(phone, event.name, start + k * step, start + (k + 1) * step, word)
+            previous = phones[-1] if phones else None
+            if (previous is not None and previous.word == word and word is not None
+                    and previous.phone is not None
+                    and (previous.phone.symbol == phone.symbol
+                         or (phone.symbol == "R" and previous.phone.symbol == "ER"))):
+                phones[-1] = SpokenPhone(previous.phone, previous.ipa + event.name,
+                                         previous.start, piece.end, word)
+            else:
+                phones.append(piece)
+    if unknown:
+        names = ", ".join(f"/{n}/" for n in dict.fromkeys(unknown))
+        raise SynthError(f"error: espeak-ng spoke sounds with no ARPAbet equivalent: {names}\n"
+                         "  hint: lipscript maps American English sounds "
+                         "(lipscript/speech/data/ipa_arpabet.yaml); use an English voice")
+    words = []
+    for index, text_of_word in enumerate(word_texts):
+        own = [p for p in phones if p.word == index]
+        if own:
+            words.append((index, SpokenWord(text_of_word, own[0].start, own[-1].end)))
+    renumber = {old: new for new, (old, _) in enumerate(words)}
+    phones = [SpokenPhone(p.phone, p.ipa, p.start, p.end,
+                          None if p.word is None else renumber.get(p.word)) for p in phones]
+    return tuple(w for _, w in words), tuple(phones)
+
+
+_SYNTHESIZER: list = []
+
+
+def synthesizer() -> Synthesizer:
+    """The espeak-ng synthesiser; a :class:`SynthError` with the install hint when
+    espeak-ng is not installed."""
+    if not _SYNTHESIZER:
+        engine = letter_to_sound()
+        if engine is None or not hasattr(engine, "_lib"):
+            raise SynthError("error: speech synthesis needs espeak-ng, which is not installed\n"
+                             f"  hint: {INSTALL_HINT} (or the system's libespeak-ng1)")
+        _SYNTHESIZER.append(Synthesizer(engine))
+    return _SYNTHESIZER[0]
