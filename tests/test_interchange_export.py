@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 import lipscript
 from lipscript.cli import main
@@ -158,7 +159,7 @@ def test_the_khronos_validator_reports_no_error_or_warning(exported):
     report = validator_report(path)
     issues = report["issues"]
     assert (issues["numErrors"], issues["numWarnings"]) == (0, 0), issues["messages"][:5]
-    assert report["info"]["animationCount"] == 1 and report["info"]["drawCallCount"] > 0
+    assert report["info"]["animationCount"] == 1 and report["info"]["hasMorphTargets"]
 
 
 def test_lipc_face_glb_is_valid_gltf_in_metres(tmp_path):
@@ -259,6 +260,29 @@ def test_rhubarb_cues_survive_a_round_trip_within_a_millisecond(tmp_path, suffix
             assert abs(start - cue.start) <= Fraction(1, 1000)
             assert abs(stop - cue.end) <= Fraction(1, 1000)
         assert abs(end_again - end) <= Fraction(1, 1000)
+
+
+_SYMBOLS = "_ p b m f v th t d k g ch sh s z n l r w y AA AE AH AO EH ER IY IH OW UW".split()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from(_SYMBOLS), st.integers(41, 400)), min_size=1,
+                max_size=14),
+       st.sampled_from([".tsv", ".json", ".xml"]), st.booleans())
+def test_any_script_survives_the_rhubarb_round_trip(tmp_path_factory, tokens, suffix, hold):
+    """import(export(x)) for random scripts: every cue time within 1 ms, every shape kept."""
+    text = "@fps 30\n" + " ".join(f"{s}({ms}ms)" for s, ms in tokens[:-1])
+    last, ms = tokens[-1]
+    text += f" {last}({ms}ms)\n" if hold or len(tokens) == 1 else f" {last}\n"
+    script = lipscript.parse(text, filename="x.lips")
+    original, end = timeline_cues(plan(script), "rhubarb")
+    out = tmp_path_factory.mktemp("cues") / f"cues{suffix}"
+    export(script, out, format="rhubarb")
+    again, end_again = _cue_list(out)
+    assert [c[2] for c in again] == [c.label for c in original]
+    for (start, stop, _), cue in zip(again, original):
+        assert abs(start - cue.start) <= Fraction(1, 1000) >= abs(stop - cue.end)
+    assert abs(end_again - end) <= Fraction(1, 1000)
 
 
 def test_rhubarb_files_have_rhubarbs_exact_layout(tmp_path):
