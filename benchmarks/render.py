@@ -11,7 +11,11 @@ and ``--quality`` it prints
   alone (the same frames from memory through the sink) and both together (rendered
   straight into the encoder, which runs in its own process), and both / encode-only.
 
+``--images DIR`` also writes DIR/render-quality.png: close-ups of the mouth and an eye of one
+frame at 640x480 in each preset beside the 64-sample reference (docs/render.md).
+
     python benchmarks/render.py [--frames N] [--format mp4|webm] [--qualities draft,normal]
+                                [--images DIR]
 """
 
 from __future__ import annotations
@@ -22,6 +26,8 @@ import tempfile
 import time
 from fractions import Fraction
 from pathlib import Path
+
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -69,17 +75,56 @@ def measure(face, motion, weights, size, suffix, quality):
         renderer_name
 
 
+def quality_strip(face, motion, frame: int, folder: Path) -> Path:
+    """Close-ups (mouth, left eye; 3x, nearest) of one frame per preset and the reference."""
+    from PIL import Image, ImageDraw
+
+    from lipscript.images import write_png
+
+    size, factor, zoom = (640, 480), 8, 3
+    with Renderer(face, size=(size[0] * factor, size[1] * factor), quality="draft") as r:
+        r.use_basis(motion.basis)
+        reference = (r.render_weights(motion.weights[frame]).astype(float)
+                     .reshape(size[1], factor, size[0], factor, 3).mean(axis=(1, 3)))
+    columns = []
+    for quality in QUALITIES:
+        with Renderer(face, size=size, quality=quality) as r:
+            r.use_basis(motion.basis)
+            columns.append((quality, r.render_weights(motion.weights[frame])))
+    columns.append(("64 samples", reference.round().astype(np.uint8)))
+    boxes = ((250, 340, 230, 410), (140, 185, 200, 290))  # rows, columns: mouth, left eye
+    tiles = []
+    for name, image in columns:
+        crops = [np.kron(image[r0:r1, c0:c1], np.ones((zoom, zoom, 1), np.uint8))
+                 for r0, r1, c0, c1 in boxes]
+        width = max(c.shape[1] for c in crops)
+        crops = [np.pad(c, ((0, 4), (0, width - c.shape[1]), (0, 0))) for c in crops]
+        tile = Image.fromarray(np.concatenate(crops))
+        labelled = Image.new("RGB", (tile.width, tile.height + 16), (0, 0, 0))
+        labelled.paste(tile, (0, 16))
+        ImageDraw.Draw(labelled).text((4, 2), name, fill=(255, 255, 255))
+        tiles.append(np.asarray(labelled))
+    strip = np.concatenate([np.pad(t, ((0, 0), (0, 4), (0, 0))) for t in tiles], axis=1)
+    return write_png(folder / "render-quality.png", strip)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=150)
     parser.add_argument("--format", choices=("mp4", "webm"), default="mp4")
     parser.add_argument("--qualities", default=",".join(QUALITIES))
+    parser.add_argument("--images", metavar="DIR", type=Path,
+                        help="write DIR/render-quality.png and stop")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as folder:
         prepared = prepare(sentence_script(Path(folder)), fps=Fraction(30))
     motion = prepared.motion
     weights = motion.weights[: args.frames]
     face = prepared.face
+    if args.images:
+        print(quality_strip(face, motion, int(np.argmax(motion.weights[:, 0] == 0)) + 60,
+                            args.images))
+        return 0
     print(f"default face: {face.node_count} deformable nodes, {motion.basis.column_count} pose "
           f"columns; {len(weights)} frames of the benchmark sentence to .{args.format}")
     header = "  ".join(f"{s:>9}" for s in STAGES)

@@ -298,6 +298,8 @@ def export(script, output, format=None, fps=None, interpolation=None, face=None,
     audio = audio or getattr(script.directives, "audio", None)
     if audio and not Path(audio).is_absolute() and getattr(script.directives, "audio", None):
         audio = str(Path(script.filename).parent / audio)
+    if audio and chosen == "gltf" and not Path(audio).is_file():
+        raise LipscriptError(f"{audio}: error: the audio file does not exist")
     motion = prepared_face = None
     if needs_motion(chosen):
         prepared = prepare(script, face=face, fps=fps, interpolation=interpolation)
