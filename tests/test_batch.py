@@ -385,7 +385,8 @@ def test_ctrl_c_cancels_cleanly_records_what_finished_and_stops_the_workers(tmp_
     cancelled = [e for e in entries if e["status"] == "cancelled"]
     assert done and cancelled and len(done) + len(cancelled) == 12
     assert sorted(p.name for p in out.glob("*.mp4")) == sorted(done)
-    assert all(probe_video(out / name).frame_count == _frames(folder / name.replace(".mp4", ".lips"))
-               for name in done)
+    for name in done:
+        script = folder / name.replace(".mp4", ".lips")
+        assert probe_video(out / name).frame_count == _frames(script)
     assert {e["error"] for e in cancelled} == {"not run: the batch stopped first"}
     assert _no_partials(out) == []

@@ -32,8 +32,9 @@ def _outputs(jobs):
 
 def test_a_folder_gives_its_scripts_not_its_subfolders(corpus):
     jobs = read_manifests(["corpus"])
-    assert jobs == [Job(script=os.path.join("corpus", "a.lips"), output="a.mp4", format="mp4"),
-                    Job(script=os.path.join("corpus", "b.lips"), output="b.mp4", format="mp4")]
+    mp4 = JobOptions(format="mp4")
+    assert jobs == [Job(os.path.join("corpus", "a.lips"), "a.mp4", mp4),
+                    Job(os.path.join("corpus", "b.lips"), "b.mp4", mp4)]
 
 
 def test_a_glob_names_outputs_by_their_path_below_the_first_wildcard(corpus):
@@ -42,13 +43,13 @@ def test_a_glob_names_outputs_by_their_path_below_the_first_wildcard(corpus):
     assert [job.script for job in jobs] == [os.path.join("corpus", "a.lips"),
                                             os.path.join("corpus", "b.lips"),
                                             os.path.join("corpus", "more", "c.lips")]
-    assert {job.size for job in jobs} == {(160, 120)} and {job.format for job in jobs} == {"png"}
+    assert {job.options for job in jobs} == {JobOptions(format="png", size=(160, 120))}
 
 
 def test_several_views_give_one_output_each(corpus):
     jobs = read_manifests(["corpus/a.lips"], JobOptions(views=("front", "side"), format="gif"))
-    assert [(job.output, job.view) for job in jobs] == [("a.front.gif", "front"),
-                                                        ("a.side.gif", "side")]
+    assert [(job.output, job.options.view) for job in jobs] == [("a.front.gif", "front"),
+                                                                ("a.side.gif", "side")]
 
 
 def test_a_csv_row_names_script_output_and_options_relative_to_the_manifest(corpus):
@@ -63,19 +64,19 @@ def test_a_csv_row_names_script_output_and_options_relative_to_the_manifest(corp
     jobs = read_manifests(["lists/corpus.csv"], JobOptions(size=(160, 120), crf=20,
                                                            quality="best"))
     origin = os.path.join("lists", "corpus.csv")
+    a, b = os.path.join("corpus", "a.lips"), os.path.join("corpus", "b.lips")
+    face = str(corpus / "faces" / "f.obj")
     assert jobs == [
-        Job(script=os.path.join("corpus", "a.lips"), output="a-front.mp4", format="mp4",
-            view="front", size=(320, 240), fps="25", interp="linear", background="#101010",
-            quality="draft", crf=30, origin=f"{origin}:2"),
-        Job(script=os.path.join("corpus", "b.lips"), output="b.front", format="png",
-            view="front", size=(160, 120), face=str(corpus / "faces" / "f.obj"),
-            quality="best", origin=f"{origin}:4"),
-        Job(script=os.path.join("corpus", "b.lips"), output="b.side", format="png",
-            view="side", size=(160, 120), face=str(corpus / "faces" / "f.obj"),
-            quality="best", origin=f"{origin}:4"),
+        Job(a, "a-front.mp4", JobOptions(format="mp4", views=("front",), size=(320, 240),
+                                         fps="25", interp="linear", background="#101010",
+                                         quality="draft", crf=30), f"{origin}:2"),
+        Job(b, "b.front", JobOptions(format="png", views=("front",), size=(160, 120),
+                                     face=face, quality="best"), f"{origin}:4"),
+        Job(b, "b.side", JobOptions(format="png", views=("side",), size=(160, 120), face=face,
+                                    quality="best"), f"{origin}:4"),
         # The command's --crf 20 is a default for mp4 and webm rows only.
-        Job(script=os.path.join("corpus", "a.lips"), output="a.webm", format="webm",
-            size=(160, 120), quality="best", crf=20, origin=f"{origin}:5"),
+        Job(a, "a.webm", JobOptions(format="webm", size=(160, 120), quality="best", crf=20),
+            f"{origin}:5"),
     ]
 
 
@@ -85,7 +86,8 @@ def test_a_jsonl_manifest_takes_lists_and_numbers(corpus):
                     "fps": 12.5, "crf": 23.0}) + "\n\n"
         + json.dumps({"script": "corpus/b.lips", "output": "sub/b.gif", "interp": None}) + "\n")
     jobs = read_manifests(["m.jsonl"])
-    assert [(j.output, j.view, j.size, j.fps, j.crf, j.origin) for j in jobs] == [
+    assert [(j.output, j.options.view, j.options.size, j.options.fps, j.options.crf, j.origin)
+            for j in jobs] == [
         ("a.front.mp4", "front", (64, 48), "12.5", 23, "m.jsonl:1"),
         ("a.both.mp4", "both", (64, 48), "12.5", 23, "m.jsonl:1"),
         ("sub/b.gif", None, None, None, None, "m.jsonl:3")]
@@ -222,12 +224,12 @@ def test_a_missing_script_is_a_job_not_a_manifest_error(corpus):
 
 
 def test_the_content_hash_follows_bytes_and_options_not_paths_or_times(corpus):
-    job = Job(script="corpus/a.lips", output="a.mp4", format="mp4")
+    job = Job("corpus/a.lips", "a.mp4", JobOptions(format="mp4"))
     source = b"l a\n"
     base = job_hash(job, source)
-    assert job_hash(Job(script="elsewhere.lips", output="z.mp4", format="mp4"), source) == base
+    assert job_hash(Job("elsewhere.lips", "z.mp4", JobOptions(format="mp4")), source) == base
     assert job_hash(job, b"l a \n") != base
-    assert job_hash(Job(script="corpus/a.lips", output="a.mp4", format="mp4", fps="25"),
+    assert job_hash(Job("corpus/a.lips", "a.mp4", JobOptions(format="mp4", fps="25")),
                     source) != base
     assert job_hash(job, source, engine="0" * 64) != base
     assert len(engine_digest()) == 64
@@ -299,8 +301,8 @@ def test_workers_without_lipscript_are_refused_and_other_versions_warned(capsys)
     from lipscript.batch.driver import _check_workers
     from lipscript.errors import LipscriptError
 
-    missing = _FakeClient({"tcp://127.0.0.1:2": __version__,
-                           "tcp://127.0.0.1:1": ModuleNotFoundError("No module named 'lipscript'")})
+    lost = ModuleNotFoundError("No module named 'lipscript'")
+    missing = _FakeClient({"tcp://127.0.0.1:2": __version__, "tcp://127.0.0.1:1": lost})
     with pytest.raises(LipscriptError) as caught:
         _check_workers(missing, "tcp://127.0.0.1:8786")
     assert str(caught.value) == ("Dask worker tcp://127.0.0.1:1 cannot run lipscript (No module "

@@ -61,7 +61,7 @@ def job_hash(job, source: bytes, engine: str | None = None) -> str:
     """The content hash of ``job`` (a :class:`~lipscript.batch.manifest.Job`) whose script
     holds ``source``: SHA-256 of the engine digest, the options and the script's bytes."""
     digest = hashlib.sha256((engine or engine_digest()).encode())
-    digest.update(json.dumps(job.options(), sort_keys=True).encode())
+    digest.update(json.dumps(job.options.to_json(), sort_keys=True).encode())
     digest.update(b"\0script\0")
     digest.update(source)
     return digest.hexdigest()

@@ -92,7 +92,7 @@ def _entry(job, digest, status, error=None, outcome=None, size=None) -> dict:
             "worker": outcome.worker if outcome else None,
             "hash": digest, "bytes": size,
             "face_files": dict(outcome.face_files) if outcome else {},
-            "options": job.options()}
+            "options": job.options.to_json()}
 
 
 def _read_error(job, error: OSError) -> str:
@@ -331,7 +331,7 @@ class _Run:
     def execute(self, client) -> None:
         from distributed import as_completed
 
-        workers = len(client.scheduler_info().get("workers", {})) or 1
+        workers = _worker_count(client) or 1
         bar = _progress_bar(len(self.tasks), self.quiet, self.err)
         by_key = {}
         futures = []
@@ -363,13 +363,16 @@ class _Run:
                 self._save_now_and_then()
         except BaseException:
             interrupted = True
-            client.cancel([f for f in futures if f.key in by_key], force=True)
+            try:
+                client.cancel([f for f in futures if f.key in by_key], force=True)
+            except Exception:  # the scheduler is gone: nothing is left to cancel
+                pass
             raise
         finally:
             if bar is not None:
                 bar.close()
             self.record.save(self.entries, _now())
-            workers = max(workers, len(client.scheduler_info().get("workers", {})))
+            workers = max(workers, _worker_count(client))
             self.report = BatchReport(self.outdir, self.entries,
                                       time.perf_counter() - self.started, workers, interrupted)
             if interrupted:
@@ -405,6 +408,14 @@ class _Run:
         if now - self._saved >= BATCH_RECORD_INTERVAL_S:
             self.record.save(self.entries)
             self._saved = now
+
+
+def _worker_count(client) -> int:
+    """How many workers the scheduler has now (0 when it cannot be asked)."""
+    try:
+        return len(client.scheduler_info().get("workers", {}))
+    except Exception:
+        return 0
 
 
 def _until_timeout(finished, timeout):

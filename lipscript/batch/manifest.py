@@ -75,9 +75,12 @@ class ManifestError(LipscriptError):
 
 @dataclass(frozen=True)
 class JobOptions:
-    """A job's rendering options; None leaves a choice to the script's directives or the
-    compiler's default. ``fps`` is exact text (``"25"``, ``"29.97"``), ``size`` (width,
-    height) pixels, ``face`` an absolute mesh path, ``background`` ``#rrggbb``."""
+    """Rendering options: a job's, or the defaults a manifest's empty cells take. None
+    leaves a choice to the script's directives or the compiler's default. ``views``: a
+    job has at most one (none: the script's ``@view``, else the default), defaults may
+    list several (one job each). ``fps`` is exact text (``"25"``, ``"29.97"``), ``size``
+    (width, height) pixels, ``face`` an absolute mesh path, ``background`` ``#rrggbb``,
+    ``quality`` the renderer's preset, ``crf`` the encoder's."""
 
     format: str | None = None
     views: tuple = ()
@@ -89,38 +92,34 @@ class JobOptions:
     quality: str | None = None
     crf: int | None = None
 
+    @property
+    def view(self) -> str | None:
+        """A job's view (None: the script's ``@view``, else the default)."""
+        return self.views[0] if self.views else None
+
+    def to_json(self) -> dict:
+        """A job's options as JSON values (its content hash and ``batch.json`` use them)."""
+        return {"format": self.format, "view": self.view,
+                "size": None if self.size is None else list(self.size), "fps": self.fps,
+                "face": self.face, "interp": self.interp, "background": self.background,
+                "quality": self.quality, "crf": self.crf}
+
 
 @dataclass(frozen=True)
 class Job:
     """One output to render.
 
-    ``script`` is the script's path as the manifest gives it (shown in diagnostics, read by
+    ``script`` is the input's path as the manifest gives it (shown in diagnostics, read by
     the client); ``output`` the output's path inside OUTDIR (``/``-separated; a folder of
-    PNGs when ``format`` is ``png``); ``view`` one camera view or None (the script's
-    ``@view``, else the default); ``origin`` where the job was asked for
+    PNGs when the format is ``png``); ``options`` its :class:`JobOptions` (one view at
+    most, the format always set); ``origin`` where the job was asked for
     (``corpus.csv:4``), or None for a folder, glob or script argument.
     """
 
     script: str
     output: str
-    format: str
-    view: str | None = None
-    size: tuple | None = None
-    fps: str | None = None
-    face: str | None = None
-    interp: str | None = None
-    background: str | None = None
-    quality: str | None = None
-    crf: int | None = None
+    options: JobOptions
     origin: str | None = None
-
-    def options(self) -> dict:
-        """The options that shape the output, as JSON values (for the content hash and
-        ``batch.json``)."""
-        return {"format": self.format, "view": self.view,
-                "size": None if self.size is None else list(self.size), "fps": self.fps,
-                "face": self.face, "interp": self.interp, "background": self.background,
-                "quality": self.quality, "crf": self.crf}
 
 
 # -- option values -----------------------------------------------------------------------
@@ -259,8 +258,8 @@ class _Row:
 
     def error(self, message, column=None, hints=()):
         start, end = self.columns.get(column, (1, len(self.source.line(self.line)) + 1))
-        self.problems.append(self.source.error(Span(self.line, start, self.line, max(end, start + 1)),
-                                               message, hints))
+        span = Span(self.line, start, self.line, max(end, start + 1))
+        self.problems.append(self.source.error(span, message, hints))
 
 
 def _column_problems(row: _Row, names) -> None:
@@ -384,10 +383,8 @@ def _jobs(script: str, output: str, options: JobOptions, origin: str | None) -> 
     jobs = []
     for view in views:
         name = output if len(views) == 1 else _view_variant(output, options.format, view)
-        jobs.append(Job(script=script, output=name, format=options.format, view=view,
-                        size=options.size, fps=options.fps, face=options.face,
-                        interp=options.interp, background=options.background,
-                        quality=options.quality, crf=options.crf, origin=origin))
+        jobs.append(Job(script, name, replace(options, views=() if view is None else (view,)),
+                        origin))
     return jobs
 
 
@@ -492,8 +489,8 @@ def read_table(path: Path, shown: str, defaults: JobOptions, outputs: _Outputs) 
         problems.append(source.error(Span(line, 1, line, len(source.line(line)) + 1),
                                      f"not valid CSV: {error}"))
     if header is None:
-        problems.append(source.error(None, "the manifest is empty",
-                                     ("the first row names the columns, e.g. script,output,view",)))
+        problems.append(source.error(None, "the manifest is empty", (
+            "the first row names the columns, e.g. script,output,view",)))
     return jobs, problems
 
 

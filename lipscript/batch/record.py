@@ -56,8 +56,8 @@ def load_record(path: Path) -> dict:
                                   f"the batch record is not valid JSON: {error.msg}")
         raise LipscriptError(f"{diagnostic.render()}\n{hint}") from None
     jobs = data.get("jobs") if isinstance(data, dict) else None
-    if not isinstance(jobs, list) or not all(isinstance(j, dict) and isinstance(j.get("output"), str)
-                                             for j in jobs):
+    if not isinstance(jobs, list) or not all(
+            isinstance(j, dict) and isinstance(j.get("output"), str) for j in jobs):
         raise LipscriptError(f"{path}: error: not a lipc batch record (a 'jobs' list of "
                              f"entries with an 'output' each)\n{hint}")
     if data.get("format") != RECORD_FORMAT:

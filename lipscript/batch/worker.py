@@ -211,23 +211,24 @@ def _compile(task: Task):
     from ..render.renderer import DEFAULT_BACKGROUND
 
     job = task.job
+    options = job.options
     script = parse_bytes(task.source, job.script, folder=task.folder)
-    face_path = job.face
+    face_path = options.face
     if face_path is None and script.directives.face:
         face_path = os.path.join(task.folder, script.directives.face)
     worker_state = state()
     face, faces = worker_state.face(face_path)
-    size = check_size(job.size or script.directives.size or DEFAULT_SIZE)
-    view = check_view(job.view or script.directives.view or DEFAULT_VIEW)
-    background = job.background or DEFAULT_BACKGROUND
+    size = check_size(options.size or script.directives.size or DEFAULT_SIZE)
+    view = check_view(options.view or script.directives.view or DEFAULT_VIEW)
+    background = options.background or DEFAULT_BACKGROUND
     renderer = worker_state.renderer(face, size, view, background,
-                                     job.quality or DEFAULT_RENDER_QUALITY)
+                                     options.quality or DEFAULT_RENDER_QUALITY)
     scratch = tempfile.mkdtemp(prefix="lipc-batch-", dir=_scratch_base())
     try:
-        target = Path(scratch) / ("frames" if job.format == "png"
-                                  else "output" + BATCH_FORMATS[job.format])
-        result = compile_script(script, target, fps=job.fps, view=view, face=face,
-                                crf=job.crf, quiet=True, interpolation=job.interp,
+        target = Path(scratch) / ("frames" if options.format == "png"
+                                  else "output" + BATCH_FORMATS[options.format])
+        result = compile_script(script, target, fps=options.fps, view=view, face=face,
+                                crf=options.crf, quiet=True, interpolation=options.interp,
                                 renderer=renderer, library=worker_state.library())
         if target.is_dir():
             files = tuple((p.name, p.read_bytes()) for p in sorted(target.iterdir()))
