@@ -223,6 +223,11 @@ def test_the_audio_goes_beside_the_glb_and_is_named_in_it(tmp_path):
         assert (file.getframerate(), file.getnframes()) == (16000, 8000)
     gltf, _ = _gltf(tmp_path / "out.glb")
     assert gltf.asset.extras["audio"] == "out.wav"
+    # The script's own @audio, relative to the script, is the default.
+    named = tmp_path / "named.lips"
+    named.write_text("@fps 25\n@audio voice.wav\na(0.2) m(0.2) a(0.1)\n")
+    assert [p.name for p in export(named, tmp_path / "named.glb").written] == \
+        ["named.glb", "named.wav"]
     with pytest.raises(LipscriptError) as error:
         export(script, tmp_path / "again.glb", audio=tmp_path / "missing.wav")
     assert str(error.value) == f"{tmp_path / 'missing.wav'}: error: the audio file does not exist"

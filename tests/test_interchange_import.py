@@ -364,10 +364,22 @@ def test_lipc_import_writes_the_script_and_says_how(tmp_path, capsys):
         "period absurdly fine\n")
     text = out.read_text()
     assert text.startswith(f"# hello.lips: Rhubarb Lip Sync cues (JSON) from {DATA / 'hello_rhubarb.json'}")
-    # The audio is named relative to the script's folder.
-    audio = Path(__import__("os").path.relpath(DATA / "hello.wav", tmp_path)).as_posix()
-    assert f"audio: {audio}" in text or f"@audio {audio}" in text
+    # The source names hello.wav, which is not there: a comment, so the script still checks.
+    assert "# audio: hello.wav (named by the source; not found)" in text
     assert main(["check", str(out)]) == 0
+
+
+def test_the_sources_audio_is_named_relative_to_the_script(tmp_path, capsys):
+    source = tmp_path / "cues"
+    source.mkdir()
+    (source / "hello.json").write_text((DATA / "hello_rhubarb.json").read_text())
+    (source / "hello.wav").write_bytes(b"RIFF" + bytes(40))
+    (tmp_path / "scripts").mkdir()
+    out = tmp_path / "scripts" / "hello.lips"
+    assert main(["import", str(source / "hello.json"), "-o", str(out)]) == 0
+    assert "@audio ../cues/hello.wav" in out.read_text().splitlines()
+    script = import_file(source / "hello.json").script  # named by the source: beside it
+    assert script.directives.audio == "hello.wav"
 
 
 def test_lipc_import_errors_exit_1_without_output(tmp_path, capsys):

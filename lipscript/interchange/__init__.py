@@ -131,7 +131,8 @@ def import_file(path, format: str | None = None, fps=None, tier: str | None = No
     ``fps`` sets the script's ``@fps`` (default: the source's rate, else 30; for a Moho
     .dat it is also the rate its frame numbers count at). ``output``: where the ``.lips``
     text will be written (it names itself in its header, and a relative audio path is
-    rebased to its folder). Raises :class:`~lipscript.errors.ScriptError` with every
+    rebased to its folder; audio the source names but that is not there is only a
+    comment). Raises :class:`~lipscript.errors.ScriptError` with every
     problem of the source, positioned.
     """
     from dataclasses import replace
@@ -140,11 +141,19 @@ def import_file(path, format: str | None = None, fps=None, tier: str | None = No
 
     chosen = format or detect_format(path)
     timing = read_timing(path, chosen, tier=tier, fps=fps)
-    if timing.audio and output is not None:
+    found = timing.audio is not None and _is_sound_file(Path(path).parent / timing.audio)
+    if timing.audio and output is not None and found:
         timing = replace(timing, audio=rebased_audio(timing.audio, path, output))
-    text, script = imported_script(timing, fps=fps,
+    text, script = imported_script(timing, fps=fps, audio_found=found,
                                    output_name=None if output is None else Path(output).name)
     return Imported(chosen, timing, text, script)
+
+
+def _is_sound_file(path: Path) -> bool:
+    try:
+        return path.is_file() and path.stat().st_size > 0
+    except OSError:
+        return False
 
 
 def rebased_audio(audio: str, source, output) -> str:

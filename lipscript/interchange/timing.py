@@ -135,8 +135,10 @@ def supports_directive(name: str) -> bool:
 
 
 def lips_text(timing: Timing, fps=None, table: PhonemeTable | None = None,
-              output_name: str | None = None) -> str:
-    """The readable ``.lips`` script of ``timing``; ``fps`` overrides the source's rate."""
+              output_name: str | None = None, audio_found: bool = True) -> str:
+    """The readable ``.lips`` script of ``timing``; ``fps`` overrides the source's rate. The
+    source's audio is an ``@audio`` line where the language has the directive and the file
+    exists (``audio_found``), else a comment (a path from another machine, say)."""
     table = table if table is not None else load_table()
     rate = Fraction(fps) if fps is not None else (timing.fps or DEFAULT_FPS)
     why = ("given on the command line" if fps is not None
@@ -151,8 +153,11 @@ def lips_text(timing: Timing, fps=None, table: PhonemeTable | None = None,
     header.append(f"# {times}; @fps {rate_text(rate)} ({why}) samples them.")
     lines = header + [f"@fps {rate_text(rate)}"]
     if timing.audio:
-        lines.append(f"@audio {timing.audio}" if supports_directive("audio")
-                     else f"# audio: {timing.audio}")
+        if supports_directive("audio") and audio_found:
+            lines.append(f"@audio {timing.audio}")
+        else:
+            lines.append(f"# audio: {timing.audio}"
+                         + ("" if audio_found else " (named by the source; not found)"))
     lines.append("")
     lines.extend(_body(timing, table))
     return "\n".join(lines) + "\n"
@@ -248,11 +253,12 @@ def _written(token: str, duration, last: bool, table: PhonemeTable) -> list:
     return [f"{token}({seconds_text(duration)})"]
 
 
-def imported_script(timing: Timing, fps=None, output_name: str | None = None) -> tuple:
+def imported_script(timing: Timing, fps=None, output_name: str | None = None,
+                    audio_found: bool = True) -> tuple:
     """(text, Script): the script of ``timing`` and its parse. The Script is named by the
     source file, so that paths in it resolve beside the source."""
     from ..language import parse
 
-    text = lips_text(timing, fps=fps, output_name=output_name)
+    text = lips_text(timing, fps=fps, output_name=output_name, audio_found=audio_found)
     script: Script = parse(text, filename=timing.filename)
     return text, script
