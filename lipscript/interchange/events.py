@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from .located import JsonReader, Problems, parse_json, read_text, span_of
+from .located import JsonReader, Problems, open_json, parse_json, read_text, span_of
 from .maps import load_shape_map
 from .timing import Segment, Timing, Word, check_order, known
 
@@ -28,11 +28,8 @@ TICKS_PER_SECOND = 10_000_000
 
 
 def read_azure(path) -> Timing:
-    source = read_text(path)
-    problems = Problems(source)
-    json = JsonReader(problems)
-    root = parse_json(problems)
-    problems.raise_if_any()
+    problems, json, root = open_json(path)
+    source = problems.source
     if isinstance(root.value, dict):
         root = json.member(root, "visemes", "Visemes", "events")
     shapes = load_shape_map("azure")

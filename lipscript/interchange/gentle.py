@@ -19,12 +19,11 @@ schwa AX over its time (also listed).
 from __future__ import annotations
 
 import re
-from fractions import Fraction
 
 from ..diagnostics import did_you_mean
 from ..language import load_table
 from .maps import arpabet_token, is_arpabet
-from .located import JsonReader, Problems, parse_json, read_text, span_of
+from .located import open_json, span_of
 from .timing import Segment, Timing, Word, check_order, known
 
 FORMAT = "Gentle alignment JSON"
@@ -34,10 +33,9 @@ OOV_TOKEN = "AX"
 
 
 def read(path) -> Timing:
-    source = read_text(path)
-    problems = Problems(source)
-    json = JsonReader(problems)
-    root = json.object(parse_json(problems))
+    problems, json, root = open_json(path)
+    source = problems.source
+    root = json.object(root)
     problems.raise_if_any()
     table = load_table()
     words_node = json.member(root, "words")

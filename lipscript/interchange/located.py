@@ -242,6 +242,14 @@ def _array(text: str, position: int, path: str, base: int):
         raise JsonSyntaxError(position, "expected ',' or ']' in an array")
 
 
+def open_json(path):
+    """(problems, reader, root Node) of the JSON file at ``path``; a syntax error raises."""
+    problems = Problems(read_text(path))
+    root = parse_json(problems)
+    problems.raise_if_any()
+    return problems, JsonReader(problems), root
+
+
 class JsonReader:
     """Typed access to a :class:`Node` tree that records a positioned error (naming the
     JSON path) for every missing member or wrong type, and returns None for it."""

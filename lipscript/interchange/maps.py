@@ -259,7 +259,7 @@ class ArkitMap:
     names: tuple
     poses: dict
 
-    def matrix(self, pose_order) -> "np.ndarray":
+    def matrix(self, pose_order):
         """(J, K) the coefficients of each pose in ``pose_order`` (0 for a pose the map
         does not list, e.g. a lip-contact column), K = ``len(names)``."""
         import numpy as np

@@ -21,8 +21,8 @@ from fractions import Fraction
 from xml.sax.saxutils import escape, quoteattr
 
 from ..diagnostics import Span
-from .cues import Cue, cue_time_text
-from .located import JsonReader, Problems, parse_json, read_text, span_of
+from .cues import cue_time_text
+from .located import Problems, open_json, read_text, span_of
 from .maps import load_shape_map
 from .timing import Segment, Timing, check_order, known
 
@@ -86,10 +86,9 @@ def _seconds(problems, text, span) -> Fraction | None:
 
 
 def read_json(path) -> Timing:
-    source = read_text(path)
-    problems = Problems(source)
-    json = JsonReader(problems)
-    root = json.object(parse_json(problems))
+    problems, json, root = open_json(path)
+    source = problems.source
+    root = json.object(root)
     problems.raise_if_any()
     audio = None
     metadata = json.object(json.member(root, "metadata", required=False))
