@@ -203,6 +203,23 @@ def test_malformed_gentle_json_names_the_json_path_at_the_value(tmp_path):
         f"{bad}:2:49: error: $.words[0].phones[1]: missing member 'duration'"]
 
 
+def test_gentle_words_that_overlap_and_a_truncated_file(tmp_path):
+    bad = tmp_path / "gentle.json"
+    bad.write_text('{"words": [\n'
+                   '{"word": "a", "case": "success", "start": 0, "end": 0.3, "phones": '
+                   '[{"phone": "ah_S", "duration": 0.3}]},\n'
+                   '{"word": "b", "case": "success", "start": 0.2, "end": 0.4, "phones": '
+                   '[{"phone": "b_S", "duration": 0.2}]}]}\n')
+    assert messages(bad) == [f"{bad}:3:81: error: overlapping phones: this one starts at "
+                             "0.2 s, before the previous one ends (0.3 s)"]
+    bad.write_text('{"words": [{"word": "a", "case": "success", "start": 0, "end": 0.3, "pho')
+    assert messages(bad) == [f"{bad}:1:69: error: invalid JSON: a string is not closed "
+                             "(truncated?)"]
+    bad.write_text('{"words": [{"word": "a", "case": "success", "start": 0, "end": 0.3')
+    assert messages(bad) == [f"{bad}:1:67: error: invalid JSON: the file ends inside an "
+                             "object (truncated?)"]
+
+
 # -- Rhubarb -------------------------------------------------------------------------------
 
 

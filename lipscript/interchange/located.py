@@ -189,6 +189,8 @@ def _string(text: str, position: int):
     try:
         return json.decoder.scanstring(text, position + 1)
     except json.JSONDecodeError as error:
+        if error.msg.startswith("Unterminated string"):
+            raise JsonSyntaxError(position, "a string is not closed (truncated?)") from None
         raise JsonSyntaxError(error.pos, error.msg.lower()) from None
 
 
