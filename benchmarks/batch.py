@@ -16,7 +16,10 @@ Prints jobs per second, the speed-up of 2 workers over 1 (goal >= 1.7 on 2 cores
 overhead per job of the 1-worker batch over the work itself (goal <= 0.2 s), beside the
 per-job time of serial ``lipc compile``.
 
-    python benchmarks/batch.py [--jobs 24] [--size 320x240]
+Each in-process measurement is the best of ``--repeat`` runs (other work on the machine only
+ever slows a run down); ``lipc compile`` runs once.
+
+    python benchmarks/batch.py [--jobs 24] [--size 320x240] [--repeat 3]
 """
 
 from __future__ import annotations
@@ -65,7 +68,7 @@ def serial_lipc(paths, outdir: Path, size: str) -> float:
     return time.perf_counter() - start
 
 
-def serial_in_process(paths, outdir: Path, size) -> float:
+def serial_in_process(paths, outdir: Path, size, repeat: int) -> float:
     from lipscript.compiler import compile_script, resolve_face
     from lipscript.language import load_script
     from lipscript.render import Renderer
@@ -75,11 +78,14 @@ def serial_in_process(paths, outdir: Path, size) -> float:
     with Renderer(face, size=size) as renderer:
         compile_script(load_script(paths[0]), outdir / "warm.mp4", renderer=renderer,
                        face=face, quiet=True)
-        start = time.perf_counter()
-        for path in paths:
-            compile_script(load_script(path), outdir / f"{path.stem}.mp4", renderer=renderer,
-                           face=face, quiet=True)
-        return time.perf_counter() - start
+        best = float("inf")
+        for _ in range(repeat):
+            start = time.perf_counter()
+            for path in paths:
+                compile_script(load_script(path), outdir / f"{path.stem}.mp4",
+                               renderer=renderer, face=face, quiet=True)
+            best = min(best, time.perf_counter() - start)
+        return best
 
 
 def _cluster(workers: int):
@@ -91,8 +97,8 @@ def _cluster(workers: int):
     return cluster, Client(cluster, set_as_default=False)
 
 
-def batch_warm(jobs, warm_jobs, outdir: Path, workers: int) -> tuple:
-    """(seconds for ``jobs`` on a warmed cluster, the cluster's start-up seconds)."""
+def batch_warm(jobs, warm_jobs, outdir: Path, workers: int, repeat: int) -> tuple:
+    """(best seconds for ``jobs`` on a warmed cluster, the cluster's start-up seconds)."""
     from lipscript.batch import run_batch
 
     started = time.perf_counter()
@@ -101,27 +107,35 @@ def batch_warm(jobs, warm_jobs, outdir: Path, workers: int) -> tuple:
         client.wait_for_workers(workers, timeout=120)
         startup = time.perf_counter() - started
         run_batch(warm_jobs, outdir / "warm", client=client, quiet=True, force=True)
-        seconds, report = _timed(run_batch, jobs, outdir / "run", client=client, quiet=True,
-                                 force=True)
-        assert report.failed == 0, report.entries
-        return seconds, startup
+        best = float("inf")
+        for _ in range(repeat):
+            seconds, report = _timed(run_batch, jobs, outdir / "run", client=client,
+                                     quiet=True, force=True)
+            assert report.failed == 0, report.entries
+            best = min(best, seconds)
+        return best, startup
     finally:
         client.close()
         cluster.close()
 
 
-def batch_cold(jobs, outdir: Path, workers: int) -> float:
+def batch_cold(jobs, outdir: Path, workers: int, repeat: int) -> float:
     from lipscript.batch import run_batch
 
-    seconds, report = _timed(run_batch, jobs, outdir, workers=workers, quiet=True, force=True)
-    assert report.failed == 0, report.entries
-    return seconds
+    best = float("inf")
+    for _ in range(repeat):
+        seconds, report = _timed(run_batch, jobs, outdir, workers=workers, quiet=True,
+                                 force=True)
+        assert report.failed == 0, report.entries
+        best = min(best, seconds)
+    return best
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--jobs", type=int, default=24, help="scripts in the corpus")
     parser.add_argument("--size", default="320x240")
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each measurement")
     args = parser.parse_args(argv)
     from lipscript.batch import JobOptions, read_manifests
     from lipscript.compiler import resolve_face, solve
@@ -140,13 +154,14 @@ def main(argv=None) -> int:
         n = len(jobs)
 
         lipc = serial_lipc(paths, root / "lipc", args.size)
-        work = serial_in_process(paths, root / "serial", size)
-        one, start_one = batch_warm(jobs, warm_jobs, root / "one", 1)
-        two, start_two = batch_warm(jobs, warm_jobs, root / "two", 2)
-        cold_one = batch_cold(jobs, root / "cold-one", 1)
-        cold_two = batch_cold(jobs, root / "cold-two", 2)
+        work = serial_in_process(paths, root / "serial", size, args.repeat)
+        one, start_one = batch_warm(jobs, warm_jobs, root / "one", 1, args.repeat)
+        two, start_two = batch_warm(jobs, warm_jobs, root / "two", 2, args.repeat)
+        cold_one = batch_cold(jobs, root / "cold-one", 1, args.repeat)
+        cold_two = batch_cold(jobs, root / "cold-two", 2, args.repeat)
 
-    print(f"{n} jobs, {args.size}, mp4, LP_NUM_THREADS=1, {os.cpu_count()} cores")
+    print(f"{n} jobs, {args.size}, mp4, LP_NUM_THREADS=1, {os.cpu_count()} cores, "
+          f"best of {args.repeat}")
     print(f"{'run':<44} {'seconds':>8} {'jobs/s':>7} {'s/job':>7}")
     rows = [("lipc compile, serially (subprocesses)", lipc),
             ("compile_script in one process (the work)", work),

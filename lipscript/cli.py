@@ -518,14 +518,16 @@ examples:
   lipc batch corpus.csv -o renders/ --jobs 2 --format webm
   lipc batch corpus.jsonl -o renders/ --scheduler tcp://scheduler-host:8786
 
-a manifest's columns (a CSV header row; JSONL keys), all but script optional:
-  script, output, format, view, size, fps, face, interp, background, quality, crf
-  (paths relative to the manifest's folder; the command's options fill empty cells)
+a manifest's columns (a CSV header row; JSONL keys), all optional but script or text:
+  script, text, output, format, view, size, fps, face, interp, background, quality, crf
+  (paths relative to the manifest's folder; text: the words to say, the row needs an
+  output; the command's options fill empty cells)
 
 corpus.csv:
-  script,output,view,size,fps,format
-  hello.lips,hello-front.mp4,front,640x480,25,
-  hello.lips,hello-both,"front,side",320x240,,png
+  script,text,output,view,size,fps,format
+  hello.lips,,hello-front.mp4,front,640x480,25,
+  hello.lips,,hello-both,"front,side",320x240,,png
+  ,"Nice to meet you.",nice.mp4,three-quarter,,,
 """
 
 

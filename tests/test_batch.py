@@ -254,6 +254,24 @@ def test_timing_files_are_inputs_too_imported_where_they_are(tmp_path, client, m
     assert broken["error"].startswith(os.path.join("aligned", "broken.TextGrid"))
 
 
+def test_a_text_row_is_said_as_the_language_says_quoted_words(tmp_path, client, monkeypatch):
+    from lipscript.language import parse
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "lines.jsonl").write_text(
+        json.dumps({"text": "Hello, world.\nHow are you?", "output": "hello.mp4",
+                    "fps": 25}) + "\n")
+    report = _run(read_manifests(["lines.jsonl"], JobOptions(size=(64, 48))),
+                  tmp_path / "out", client)
+    (entry,) = report.entries
+    expected = plan(parse('"Hello, world."\n"How are you?"\n'), fps=25).frame_count
+    assert (entry["status"], entry["input"], entry["text"]) == (
+        "done", "<text lines.jsonl:1>", "Hello, world.\nHow are you?")
+    assert entry["frames"] == expected == probe_video(tmp_path / "out" / "hello.mp4").frame_count
+    assert _run(read_manifests(["lines.jsonl"], JobOptions(size=(64, 48))), tmp_path / "out",
+                client).entries[0]["status"] == "unchanged"
+
+
 # -- a real scheduler, two workers, one killed mid-batch ---------------------------------
 
 

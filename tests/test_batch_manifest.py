@@ -95,7 +95,7 @@ def test_a_jsonl_manifest_takes_lists_and_numbers(corpus):
 
 def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
     (corpus / "bad.csv").write_text(
-        "script,output,view,size,colour,text\n"
+        "script,output,view,size,colour,audio\n"
         "a.lips,a.mp4,fornt,640x480,red,\n"
         "b.lips,../b.mp4,front,big,,\n"
         ",c.mp4,side,,,\n")
@@ -110,14 +110,14 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
         read_manifests(["bad.csv", "m.jsonl", "nothere"])
     assert str(caught.value) == (
         "bad.csv:1:25: error: unknown column 'colour'\n"
-        "script,output,view,size,colour,text\n"
+        "script,output,view,size,colour,audio\n"
         "                        ^~~~~~\n"
-        "  hint: the columns are 'script', 'output', 'format', 'view', 'size', 'fps', 'face', "
-        "'interp', 'background', 'quality' and 'crf'\n"
-        "bad.csv:1:32: error: 'text' inputs are not supported yet: give a .lips script in "
-        "'script'\n"
-        "script,output,view,size,colour,text\n"
-        "                               ^~~~\n"
+        "  hint: the columns are 'script', 'text', 'output', 'format', 'view', 'size', 'fps', "
+        "'face', 'interp', 'background', 'quality' and 'crf'\n"
+        "bad.csv:1:32: error: 'audio' inputs are not supported yet: give a .lips script in "
+        "'script', or the words in 'text'\n"
+        "script,output,view,size,colour,audio\n"
+        "                               ^~~~~\n"
         "bad.csv:2:14: error: unknown view 'fornt': use 'front', 'side', 'both' or "
         "'three-quarter'\n"
         "a.lips,a.mp4,fornt,640x480,red,\n"
@@ -129,7 +129,7 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
         "bad.csv:3:23: error: frame size 'big' is not of the form WxH (e.g. 640x480)\n"
         "b.lips,../b.mp4,front,big,,\n"
         "                      ^~~\n"
-        "bad.csv:4:1: error: the row names no script (a 'script' cell)\n"
+        "bad.csv:4:1: error: the row names no input (a 'script' or a 'text' cell)\n"
         ",c.mp4,side,,,\n"
         "^\n"
         "m.jsonl:2:22: error: invalid frame rate 0: it must be above 0 and at most 1000 "
@@ -189,9 +189,10 @@ def test_a_header_without_a_script_column_and_an_empty_manifest(corpus):
     text = str(caught.value)
     assert text.startswith(
         "h.csv:1:1: error: unknown column 'file'\nfile,view\n^~~~\n"
-        "  hint: the columns are 'script', 'output', 'format', 'view', 'size', 'fps', "
-        "'face', 'interp', 'background', 'quality' and 'crf'\n"
-        "h.csv:1:1: error: the header names no 'script' column\nfile,view\n^~~~~~~~~\n")
+        "  hint: the columns are 'script', 'text', 'output', 'format', 'view', 'size', "
+        "'fps', 'face', 'interp', 'background', 'quality' and 'crf'\n"
+        "h.csv:1:1: error: the header names no 'script' or 'text' column\nfile,view\n"
+        "^~~~~~~~~\n")
     assert ("e.jsonl: error: the manifest is empty\n"
             '  hint: write one JSON object per line, e.g. {"script": "word.lips"}\n') in text
     assert ("x.yaml: error: unknown manifest type '.yaml'\n"
@@ -202,6 +203,35 @@ def test_a_header_without_a_script_column_and_an_empty_manifest(corpus):
             f"  hint: a quoted glob such as '{os.path.join('empty', '**', '*.lips')}' "
             "takes its subfolders' scripts\n") in text
     assert text.endswith("h.csv, e.jsonl, x.yaml, corpus/more/*.txt, empty: 6 errors")
+
+
+def test_a_text_row_says_words_and_needs_an_output_name(corpus):
+    (corpus / "lines.csv").write_text(
+        "text,output,view,script\n"
+        '"Hello, world.",hello.mp4,front,\n'
+        '"How are you?\nFine, thanks.",fine,,\n'
+        "Hi,,,\n"
+        "Hi,hi.mp4,,corpus/a.lips\n")
+    with pytest.raises(ManifestError) as caught:
+        read_manifests(["lines.csv"])
+    assert str(caught.value) == (
+        "lines.csv:5:1: error: a 'text' row needs an 'output' name\n"
+        "Hi,,,\n"
+        "^~\n"
+        "lines.csv:6:1: error: the row names a script and a text: give one of them\n"
+        "Hi,hi.mp4,,corpus/a.lips\n"
+        "^~\n"
+        "lines.csv: 2 errors")
+    (corpus / "lines.csv").write_text(
+        "text,output,view\n"
+        '"Hello, world.",hello.mp4,front\n'
+        '"How are you?\nFine, thanks.",fine,\n')
+    jobs = read_manifests(["lines.csv"])
+    assert jobs == [
+        Job("<text lines.csv:2>", "hello.mp4", JobOptions(format="mp4", views=("front",)),
+            "lines.csv:2", "Hello, world."),
+        Job("<text lines.csv:3>", "fine.mp4", JobOptions(format="mp4"), "lines.csv:3",
+            "How are you?\nFine, thanks.")]
 
 
 def test_two_scripts_with_one_output_name_are_an_error(corpus):

@@ -82,8 +82,8 @@ def _now() -> str:
 
 
 def _entry(job, digest, status, error=None, outcome=None, size=None) -> dict:
-    return {"output": job.output, "input": job.script, "origin": job.origin, "status": status,
-            "error": error,
+    return {"output": job.output, "input": job.script, "text": job.text, "origin": job.origin,
+            "status": status, "error": error,
             "frames": outcome.frames if outcome else None,
             "fps": outcome.fps if outcome else None,
             "size": list(outcome.size) if outcome and outcome.size else None,
@@ -280,7 +280,7 @@ def _plan(jobs, outdir: Path, earlier: dict, force: bool):
     entries, tasks = [], []
     for index, job in enumerate(jobs):
         try:
-            source = Path(job.script).read_bytes()
+            source = _input_bytes(job)
         except OSError as error:
             entries.append(_entry(job, None, "failed", _read_error(job, error)))
             continue
@@ -296,9 +296,18 @@ def _plan(jobs, outdir: Path, earlier: dict, force: bool):
             entries.append(_entry(job, digest, "failed", str(error)))
             continue
         entries.append(_entry(job, digest, "cancelled", "not run: the batch stopped first"))
-        folder = str(Path(job.script).resolve().parent)
+        folder = os.getcwd() if job.text is not None else str(Path(job.script).resolve().parent)
         tasks.append((index, Task(job, text, folder, digest)))
     return entries, tasks
+
+
+def _input_bytes(job) -> bytes:
+    """The job's input as the client reads it: the file's bytes, or a text job's script
+    (each line of the text a quoted phrase, which the language pronounces and times)."""
+    if job.text is None:
+        return Path(job.script).read_bytes()
+    lines = [line.replace('"', "").strip() for line in job.text.splitlines()]
+    return "".join(f'"{line}"\n' for line in lines if line).encode("utf-8")
 
 
 def _script_text(job, source: bytes) -> bytes:
@@ -307,7 +316,7 @@ def _script_text(job, source: bytes) -> bytes:
     file is)."""
     from ..interchange import import_file, is_import
 
-    if not is_import(job.script):
+    if job.text is not None or not is_import(job.script):
         return source
     return import_file(job.script).text.encode("utf-8")
 

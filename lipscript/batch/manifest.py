@@ -43,10 +43,10 @@ from ..options import (BATCH_FORMATS, DEFAULT_BATCH_FORMAT, INTERPOLATIONS, QUAL
                        parse_size)
 
 #: The columns (CSV header names, JSONL keys) of a manifest row.
-COLUMNS = ("script", "output", "format", "view", "size", "fps", "face", "interp",
+COLUMNS = ("script", "text", "output", "format", "view", "size", "fps", "face", "interp",
            "background", "quality", "crf")
 #: Inputs a later lipscript will read; named here so that a row using one gets a clear error.
-FUTURE_COLUMNS = ("text", "audio")
+FUTURE_COLUMNS = ("audio",)
 SCRIPT_SUFFIX = ".lips"
 TABLE_SUFFIXES = {".csv": ","}
 JSONL_SUFFIXES = (".jsonl", ".ndjson")
@@ -110,7 +110,8 @@ class Job:
     """One output to render.
 
     ``script`` is the input's path as the manifest gives it (shown in diagnostics, read by
-    the client); ``output`` the output's path inside OUTDIR (``/``-separated; a folder of
+    the client), or for ``text`` (words to say, one phrase a line) its name in diagnostics
+    (``<text corpus.csv:4>``); ``output`` the output's path inside OUTDIR (``/``-separated; a folder of
     PNGs when the format is ``png``); ``options`` its :class:`JobOptions` (one view at
     most, the format always set); ``origin`` where the job was asked for
     (``corpus.csv:4``), or None for a folder, glob or script argument.
@@ -120,6 +121,7 @@ class Job:
     output: str
     options: JobOptions
     origin: str | None = None
+    text: str | None = None
 
 
 # -- option values -----------------------------------------------------------------------
@@ -267,7 +269,7 @@ def _column_problems(row: _Row, names) -> None:
     for name in names:
         if name in FUTURE_COLUMNS:
             row.error(f"'{name}' inputs are not supported yet: give a .lips script in "
-                      "'script'", name)
+                      "'script', or the words in 'text'", name)
         elif name not in COLUMNS:
             row.error(f"unknown column '{name}'", name,
                       did_you_mean(closest_names(name, COLUMNS)) or
@@ -317,13 +319,12 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
             row.error(error.message, name, error.hints)
         except LipscriptError as error:
             row.error(str(error), name)
-    script = row.cells.get("script")
-    if script is None or (isinstance(script, str) and not script.strip()):
-        row.error("the row names no script (a 'script' cell)", "script")
-        script = None
-    elif not isinstance(script, str):
-        row.error(f"script must be a path, not {json.dumps(script)}", "script")
-        script = None
+    script = _text_cell(row, "script", "a path")
+    text = _text_cell(row, "text", "text")
+    if script is None and text is None and not row.problems:
+        row.error("the row names no input (a 'script' or a 'text' cell)", "script")
+    elif script is not None and text is not None:
+        row.error("the row names a script and a text: give one of them", "text")
     face = row.cells.get("face")
     if face is not None and not isinstance(face, str):
         row.error(f"face must be a path, not {json.dumps(face)}", "face")
@@ -359,11 +360,17 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
                 check_quality(crf, suffix)
             except LipscriptError as error:
                 row.error(str(error), "crf" if "crf" in values else None)
-    if row.problems or script is None:
+    named_output = row.cells.get("output")
+    if isinstance(named_output, str):
+        named_output = named_output.strip()
+    if text is not None and not named_output:
+        row.error("a 'text' row needs an 'output' name", "text")
+    if row.problems or (script is None and text is None):
         return []
-    script_path = os.path.normpath(os.path.join(folder, script.strip()))
+    script_path = (f"<text {origin}>" if text is not None
+                   else os.path.normpath(os.path.join(folder, script)))
     if output is None:
-        output = _with_format(PurePosixPath(script.strip().replace("\\", "/")).stem, fmt)
+        output = _with_format(PurePosixPath(script.replace("\\", "/")).stem, fmt)
     elif _format_of_output(output) is None and fmt != "png":
         output = _with_format(output, fmt)
     face_path = defaults.face
@@ -375,16 +382,29 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
                          interp=values.get("interp", defaults.interp),
                          background=values.get("background", defaults.background),
                          quality=values.get("quality", defaults.quality), crf=crf)
-    return outputs.claim(_jobs(script_path, output, options, origin), row, row.problems)
+    return outputs.claim(_jobs(script_path, output, options, origin, text), row, row.problems)
 
 
-def _jobs(script: str, output: str, options: JobOptions, origin: str | None) -> list:
+def _text_cell(row: _Row, name: str, kind: str) -> str | None:
+    """A row's non-empty text cell ``name``, stripped; None (with an error if it is not
+    text) otherwise."""
+    value = row.cells.get(name)
+    if value is None:
+        return None
+    if not isinstance(value, str):
+        row.error(f"{name} must be {kind}, not {json.dumps(value)}", name)
+        return None
+    return value.strip() or None
+
+
+def _jobs(script: str, output: str, options: JobOptions, origin: str | None,
+          text: str | None = None) -> list:
     views = options.views or (None,)
     jobs = []
     for view in views:
         name = output if len(views) == 1 else _view_variant(output, options.format, view)
         jobs.append(Job(script, name, replace(options, views=() if view is None else (view,)),
-                        origin))
+                        origin, text))
     return jobs
 
 
@@ -464,10 +484,10 @@ def read_table(path: Path, shown: str, defaults: JobOptions, outputs: _Outputs) 
                     seen.add(name)
                 _column_problems(named, [name for name in header if name])
                 problems.extend(named.problems)
-                if "script" not in header:
+                if "script" not in header and "text" not in header:
                     problems.append(source.error(
                         Span(start, 1, start, len(source.line(start)) + 1),
-                        "the header names no 'script' column",
+                        "the header names no 'script' or 'text' column",
                         (f"the first row names the columns: {quote_choices(COLUMNS, 'and')}",)))
                     return [], problems
                 continue
