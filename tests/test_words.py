@@ -145,6 +145,11 @@ def test_numbers_and_abbreviations_are_spelled_out():
     assert number == ["F", "AO1", "R", "T", "IY0", "T", "UW1",
                       "P.start", "P.end", "ER0", "S", "EH1", "N", "T"]
     assert [k.token for k in keyframes if k.word == "Dr."][:2] == ["D", "AA1"]
+    # An abbreviation that is also a word is the word: "in." ends a sentence here.
+    keyframes = planned('"It sat in. Go 5 km."').keyframes
+    assert [k.token for k in keyframes if k.word == "in"] == ["IH0", "N"]
+    assert keyframes[[k.word for k in keyframes].index("in") + 2].token == "_"
+    assert [k.token for k in keyframes if k.word == "km"][:3] == ["K", "AH0", "L"]
 
 
 def test_every_unknown_word_is_an_error_pointing_inside_its_string(no_guesser):

@@ -323,6 +323,9 @@ class Pronouncer:
                 return [Spoken(piece.text, phones + _possessive(phones), False, piece)]
         if "-" in bare.strip("-"):
             return self._hyphenated(piece)
+        spelled = abbreviation_words(bare)
+        if spelled is not None and piece.variant is None:
+            return self._words_of(piece, spelled)
         if bare.isupper() and 2 <= len(bare) <= 5 and bare.isalpha():
             letters = [self.lexicon.variants(f"{c}.") for c in bare.lower()]
             if all(letters):

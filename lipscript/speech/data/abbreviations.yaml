@@ -1,6 +1,8 @@
 # Abbreviations and symbols that lipscript spells out in quoted text (lipscript/speech/numbers.py).
 # Keys are matched without regard to case; the value is the words spoken. An abbreviation's
-# period is part of it and does not end a sentence. Add an entry to spell out another one.
+# period is part of it and does not end a sentence, so an abbreviation that is also a word
+# (no., in., sat., mar.) is left out: "sat." ends a sentence. One without a period (km) is
+# used only for a word the dictionary lacks. Add an entry to spell out another one.
 abbreviations:
   dr.: doctor
   mr.: mister
@@ -18,21 +20,16 @@ abbreviations:
   e.g.: for example
   i.e.: that is
   approx.: approximately
-  no.: number
   dept.: department
   inc.: incorporated
   ltd.: limited
-  co.: company
   corp.: corporation
   gov.: governor
-  gen.: general
   capt.: captain
   lt.: lieutenant
   sgt.: sergeant
-  rev.: reverend
   jan.: january
   feb.: february
-  mar.: march
   apr.: april
   aug.: august
   sept.: september
@@ -42,17 +39,13 @@ abbreviations:
   dec.: december
   mon.: monday
   tue.: tuesday
-  wed.: wednesday
   thu.: thursday
   fri.: friday
-  sat.: saturday
-  sun.: sunday
   km: kilometers
   kg: kilograms
   cm: centimeters
   mm: millimeters
   ft.: feet
-  in.: inches
   lb.: pounds
   lbs.: pounds
   oz.: ounces
