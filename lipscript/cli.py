@@ -26,6 +26,7 @@ examples:
   lipc compile word.lips -o frames/ --fps 25          (a folder of numbered PNGs)
   lipc compile word.lips -o word.webm --crf 40 --interp smooth
   lipc compile word.lips -o word.mp4 --quality best    (smoothest edges, slower)
+  lipc compile word.lips -o word.mp4 --audio word.wav  (with sound: AAC; .webm: Opus)
 """
 
 
@@ -61,6 +62,7 @@ def _quality_type(text):
 _size_type = _option_type(options.parse_size, "size")
 _rate_type = _option_type(options.parse_rate, "rate")
 _color_type = _option_type(options.parse_color, "colour")
+_wpm_type = _option_type(options.parse_wpm, "rate")
 
 _FILE_HELP = "a .lips script"
 
@@ -111,7 +113,11 @@ def build_parser() -> argparse.ArgumentParser:
                         f"{options.DEFAULT_INTERPOLATION})")
     p.add_argument("--quiet", action="store_true",
                    help="no progress bar, no notes, no summary line")
+    _add_sound_options(p)
     p.set_defaults(handler=_cmd_compile)
+
+    # -- speech audio: say, align, sync (issue 13) ----------------------------------------
+    _add_speech_commands(sub)
 
     p = sub.add_parser("check", help="report the errors in scripts")
     p.add_argument("files", nargs="+", metavar="FILE", help="one or more .lips scripts")
@@ -463,22 +469,194 @@ def _cmd_export(args) -> int:
 
 
 def _cmd_compile(args) -> int:
-    from .commands import count_text, rate_note, rate_text, unshown_warning
+    from .commands import rate_note, unshown_warning
     from .compiler import compile_script
+    from .talk import sound_length_warning
 
     result = compile_script(_script(args, quiet=args.quiet), args.output, fps=args.fps,
                             size=args.size, view=args.view, face=args.face,
                             background=args.background, crf=args.crf, quiet=args.quiet,
                             interpolation=args.interp, quality=args.quality,
-                            protect=[args.file])
+                            protect=[args.file], audio=_audio_choice(args), wav=args.wav)
     if not args.quiet:
-        for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file)):
+        for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file),
+                     sound_length_warning(result, args.file)):
             if note:
                 print(note, file=sys.stderr)
-        width, height = result.size
-        print(f"{result.output}: {count_text(result.frame_count, 'frame')}, {width}x{height}, "
-              f"{rate_text(result.frame_rate)}, {result.view} view")
+        _print_compiled(result, args.wav)
     return 0
+
+
+def _print_compiled(result, wav=None) -> None:
+    from .commands import count_text, rate_text
+
+    width, height = result.size
+    sound = ""
+    if result.audio is not None:
+        sound = (f", sound beside it in {wav}" if wav and not str(result.output).lower()
+                 .endswith((".mp4", ".webm")) else f", sound {result.audio_duration:.2f} s")
+    print(f"{result.output}: {count_text(result.frame_count, 'frame')}, {width}x{height}, "
+          f"{rate_text(result.frame_rate)}, {result.view} view{sound}")
+
+
+def _audio_choice(args):
+    """compile_script's ``audio``: --no-audio (False), --audio FILE, else the script's."""
+    if getattr(args, "no_audio", False):
+        return False
+    return getattr(args, "audio", None)
+
+
+def _add_sound_options(parser: argparse.ArgumentParser, audio: bool = True) -> None:
+    if audio:
+        sound = parser.add_mutually_exclusive_group()
+        sound.add_argument("--audio", metavar="FILE",
+                           help="the video's sound (WAV, FLAC, MP3...; default: the script's "
+                                "@audio), as AAC in .mp4 and Opus in .webm; a longer sound "
+                                "holds the final pose to its end")
+        sound.add_argument("--no-audio", action="store_true",
+                           help="leave out the script's @audio")
+    parser.add_argument("--wav", metavar="FILE.wav",
+                        help="also write the sound as WAV (beside a .gif or PNG folder, "
+                             "which cannot hold it)")
+
+
+def _add_speech_commands(sub) -> None:
+    p = sub.add_parser("say", help="speak text with espeak-ng and make the talking video",
+                       description="Speak TEXT with espeak-ng (the speech extra) and compile "
+                                   "the video of the face saying it, with the voice as its "
+                                   "sound: the phones and their times are the synthesiser's.",
+                       epilog='examples:\n  lipc say "Hello, world." -o hello.mp4\n'
+                              '  lipc say "Good morning" -o morning.webm --voice en-gb '
+                              '--rate 150 --lips morning.lips',
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("text", metavar="TEXT", help="the words to speak")
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="OUT.mp4, OUT.webm, OUT.gif (with --wav) or a PNG folder (with --wav)")
+    p.add_argument("--voice", metavar="NAME",
+                   help=f"an espeak-ng voice (default {options.SPEECH_DEFAULT_VOICE}; a "
+                        "variant after '+': en-us+f3)")
+    p.add_argument("--rate", type=_wpm_type, metavar="WPM",
+                   help=f"words per minute, {options.SPEECH_MIN_WPM} to "
+                        f"{options.SPEECH_MAX_WPM} (default {options.SPEECH_DEFAULT_WPM})")
+    p.add_argument("--lips", metavar="OUT.lips",
+                   help="also write the script (its @audio names the WAV: --wav, else "
+                        "OUT.wav beside it)")
+    _add_video_options(p)
+    _add_sound_options(p, audio=False)
+    p.set_defaults(handler=_cmd_say)
+
+    p = sub.add_parser("align", help="align a recording with its transcript into a script",
+                       description="Force-align a recording with its transcript "
+                                   "(PocketSphinx, the speech extra) and write the script of "
+                                   "the transcript's phones at the recording's times, its "
+                                   "@audio naming the recording.",
+                       epilog='example:\n  lipc align speech.wav --text "Hello, world." '
+                              '-o speech.lips',
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("audio", metavar="AUDIO", help="the recording (any file ffmpeg reads)")
+    _add_transcript_options(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT.lips",
+                   help="the script to write")
+    p.add_argument("--fps", type=_fps_type,
+                   help=f"the script's @fps (default {options.SPEECH_DEFAULT_FPS})")
+    p.set_defaults(handler=_cmd_align)
+
+    p = sub.add_parser("sync", help="align a recording with its transcript and make the video",
+                       description="lipc align, then lipc compile: the video of the face "
+                                   "saying the recording, with the recording as its sound.",
+                       epilog='example:\n  lipc sync speech.wav --text "Hello, world." '
+                              '-o speech.mp4',
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("audio", metavar="AUDIO", help="the recording (any file ffmpeg reads)")
+    _add_transcript_options(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT",
+                   help="OUT.mp4, OUT.webm, OUT.gif (with --wav) or a PNG folder (with --wav)")
+    p.add_argument("--lips", metavar="OUT.lips", help="also write the script")
+    _add_video_options(p)
+    _add_sound_options(p, audio=False)
+    p.set_defaults(handler=_cmd_sync)
+
+
+def _add_transcript_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--text", metavar="TEXT", help="the words spoken in the recording")
+    parser.add_argument("--text-file", metavar="FILE",
+                        help="a UTF-8 file of the words spoken in the recording")
+
+
+def _add_video_options(parser: argparse.ArgumentParser) -> None:
+    _add_render_options(parser)
+    _add_quality_option(parser)
+    parser.add_argument("--crf", type=_quality_type, metavar="CRF",
+                        help="encoder quality, the CRF (as for lipc compile)")
+    parser.add_argument("--interp", choices=options.INTERPOLATIONS,
+                        help=f"the motion model (default {options.DEFAULT_INTERPOLATION})")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bar, no summary line")
+
+
+def _compile_talk(args, talk, sound) -> int:
+    from .compiler import compile_script
+
+    result = compile_script(talk.script, args.output, fps=args.fps, size=args.size,
+                            view=args.view, face=args.face, background=args.background,
+                            crf=args.crf, quiet=args.quiet, interpolation=args.interp,
+                            quality=args.quality, audio=sound, wav=args.wav,
+                            protect=[p for p in (sound, args.lips) if p])
+    if not args.quiet:
+        _print_compiled(result, args.wav)
+    return 0
+
+
+def _cmd_say(args) -> int:
+    import tempfile
+    from pathlib import Path
+
+    from .audio import Audio, write_wav
+    from .talk import check_script_target, check_sound_output, say_script, speak, write_script
+
+    check_script_target(args.lips, [args.output, args.wav])
+    check_sound_output(args.output, args.wav)
+    speech = speak(args.text, args.voice, options.parse_wpm(args.rate) if args.rate else None)
+    sound = Audio(speech.samples.astype("float32") / 32768.0, speech.sample_rate)
+    wav = args.wav or (str(Path(args.lips).with_suffix(".wav")) if args.lips else None)
+    with tempfile.TemporaryDirectory(prefix=".lipc-say-",
+                                     dir=Path(args.output).resolve().parent) as folder:
+        path = Path(wav) if wav else Path(folder) / "speech.wav"
+        if wav:
+            write_wav(path, sound, protect=[args.output])
+        else:
+            write_wav(path, sound)
+        talk = say_script(speech, path, fps=args.fps, script_path=args.lips)
+        if args.lips:
+            write_script(talk, args.lips)
+        return _compile_talk(args, talk, path)
+
+
+def _cmd_align(args) -> int:
+    from .talk import align_script, check_script_target, read_transcript, write_script
+
+    check_script_target(args.output, [args.audio, args.text_file])
+    transcript, name = read_transcript(args.text, args.text_file)
+    talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.output)
+    path = write_script(talk, args.output)
+    words = len(talk.source.words)
+    print(f"{path}: {words} word{'s' if words != 1 else ''}, "
+          f"{len(talk.script.poses)} poses, {talk.source.duration:.2f} s of "
+          f"{args.audio}", file=sys.stderr)
+    return 0
+
+
+def _cmd_sync(args) -> int:
+    from .talk import (align_script, check_script_target, check_sound_output, read_transcript,
+                       write_script)
+
+    check_script_target(args.lips, [args.audio, args.text_file, args.output])
+    check_sound_output(args.output, args.wav)
+    transcript, name = read_transcript(args.text, args.text_file)
+    talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.lips)
+    if args.lips:
+        write_script(talk, args.lips)
+    return _compile_talk(args, talk, args.audio)
 
 
 def _cmd_solve(args) -> int:

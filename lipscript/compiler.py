@@ -53,6 +53,9 @@ class CompileResult:
     from_cache: bool
     timeline: Timeline
     motion: object
+    #: The sound muxed in (a path) and its length (s), or None.
+    audio: Path | None = None
+    audio_duration: float | None = None
 
 
 @dataclass(frozen=True)
@@ -207,7 +210,7 @@ def _render_options(script, size, view):
 def compile_script(script, output=None, fps=None, size=None, view=None, face=None,
                    background=None, crf=None, quiet=False, interpolation=None,
                    renderer=None, sink=None, library=None, protect=(),
-                   quality=None) -> CompileResult:
+                   quality=None, audio=None, wav=None) -> CompileResult:
     """Compile ``script`` (a Script, or a path) into ``output`` or into an injected ``sink``.
 
     ``output`` .mp4, .webm, .gif or a PNG folder (written under a temporary name and
@@ -219,6 +222,10 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     (``draft``, ``normal`` — the default — or ``best``: the anti-aliasing,
     :mod:`lipscript.render.quality`). ``fps`` samples at a fixed rate (else ``@fps``, else
     the exact GCD period); ``background`` ``#rrggbb``; ``crf`` the encoder's CRF.
+    ``audio``: a sound file for the video (default: the script's ``@audio``; False: none),
+    muxed into an .mp4 or .webm; the last frame is held while the sound lasts longer than
+    the script (:func:`audio_of`). ``wav``: a path where the sound is also written as WAV
+    (beside a GIF or PNG folder, which cannot hold it; they still last as long as it).
     """
     if (output is None) == (sink is None):
         raise LipscriptError("give exactly one of an output path or a sink")
@@ -229,14 +236,27 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     if renderer is not None and getattr(renderer, "size", None) is not None:
         size = tuple(renderer.size)
     motion = prepared.motion
+    sound = audio_of(script, audio)
+    duration = None
+    if sound is not None:
+        from .audio import audio_duration
+
+        duration = audio_duration(sound)
     if sink is None:
         from .video import open_sink
 
         inputs = [*protect, *prepared.face.inputs]
         if Path(script.filename).is_file():
             inputs.append(script.filename)
+        if sound is not None:
+            inputs.append(sound)
+        from .audio import container_codec
+
+        muxed = sound if wav is None or container_codec(Path(output).suffix) else None
         sink = open_sink(output, prepared.timeline.frame_rate, size, quality=crf,
-                         protect=inputs)
+                         protect=inputs, audio=muxed, audio_duration=duration)
+    elif duration is not None and getattr(sink, "hold_until", None) is None:
+        sink.hold_until = duration
     if renderer is None:
         from .options import DEFAULT_RENDER_QUALITY
         from .render import Renderer
@@ -253,19 +273,38 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
             count = encode(render(motion, owned), sink, motion.frame_count, quiet)
     else:
         count = encode(render(motion, renderer), sink, motion.frame_count, quiet)
+    if wav is not None and sound is not None and Path(wav).resolve() != sound.resolve():
+        from .interchange.audio import write_wav
+
+        write_wav(sound, wav, protect=[*protect, script.filename, output or sound])
     return CompileResult(None if output is None else Path(output), count,
                          prepared.timeline.frame_rate, size, view, prepared.solved.from_cache,
-                         prepared.timeline, motion)
+                         prepared.timeline, motion, sound, duration)
+
+
+def audio_of(script, audio=None) -> Path | None:
+    """The sound file of a compile: ``audio`` (a path; False for none), else the script's
+    ``@audio`` relative to the script's folder, else None."""
+    if audio is False:
+        return None
+    if audio is not None:
+        return Path(audio)
+    written = getattr(script.directives, "audio", None)
+    if not written:
+        return None
+    return Path(script.filename).parent / written
 
 
 def compile_file(path, output, fps=None, size=None, view=None, face=None, background=None,
-                 crf=None, quiet=False, interpolation=None, quality=None) -> CompileResult:
+                 crf=None, quiet=False, interpolation=None, quality=None,
+                 audio=None) -> CompileResult:
     """Compile the script file at ``path`` into ``output`` (.mp4, .webm, .gif, or a PNG
     folder); see :func:`compile_script`. The script and the face's mesh files are never
     overwritten."""
     return compile_script(read_script(path), output, fps=fps, size=size, view=view, face=face,
                           background=background, crf=crf, quiet=quiet,
-                          interpolation=interpolation, protect=[path], quality=quality)
+                          interpolation=interpolation, protect=[path], quality=quality,
+                          audio=audio)
 
 
 @dataclass(frozen=True)

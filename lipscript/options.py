@@ -189,3 +189,26 @@ def check_quality(quality, suffix: str | None = None) -> int:
         raise LipscriptError(f"quality {quality!r} must be a whole CRF value from {low} (best) "
                              f"to {high}{where}")
     return value
+
+
+#: Speech (``lipc say``): espeak-ng's speaking rates in words per minute (its
+#: espeakRATE_MINIMUM, _MAXIMUM and _NORMAL), and the voice (American English, as the
+#: dictionary and the IPA table are).
+SPEECH_MIN_WPM, SPEECH_MAX_WPM, SPEECH_DEFAULT_WPM = 80, 450, 175
+SPEECH_DEFAULT_VOICE = "en-us"
+#: The frame rate of a script made by ``lipc say``, ``align`` or ``sync`` unless one is
+#: given (exact phone times would make the common-divisor period absurdly fine).
+SPEECH_DEFAULT_FPS = 30
+
+
+def parse_wpm(text) -> int:
+    """A speaking rate in whole words per minute (``lipc say --rate``)."""
+    try:
+        value = int(str(text).strip().removesuffix("wpm"))
+    except ValueError:
+        raise LipscriptError(f"invalid rate '{text}': whole words per minute, e.g. 160"
+                             ) from None
+    if not SPEECH_MIN_WPM <= value <= SPEECH_MAX_WPM:
+        raise LipscriptError(f"invalid rate '{text}': from {SPEECH_MIN_WPM} to "
+                             f"{SPEECH_MAX_WPM} words per minute")
+    return value

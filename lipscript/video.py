@@ -18,6 +18,13 @@ folder             ``frame_000000.png``, ``frame_000001.png``, ... for a path wi
                    holds nothing but such frames.
 =================  ===========================================================================
 
+Sound (``open_sink(..., audio=FILE, audio_duration=SECONDS)``): an ``.mp4`` gets it as AAC,
+a ``.webm`` as Opus, muxed once the video stream is finished (:func:`lipscript.audio.mux`),
+starting with the first frame and lasting as long as the video (padded with silence). When
+the sound lasts longer than the frames, the last frame is held until the sound ends
+(:attr:`Sink.hold_until`). A GIF or a PNG folder cannot hold sound: asking for it is an
+error that says to write the sound beside them (``lipc compile --wav``).
+
 The frame rate is kept exact: it is a :class:`fractions.Fraction` and reaches ffmpeg as
 a ratio (``-r 100/3``). Every sink writes to a temporary name in the output's folder and
 renames it on :meth:`Sink.close`; an exception or Ctrl-C inside ``with open_sink(...)``
@@ -30,6 +37,7 @@ renderer can draw the next frame while ffmpeg encodes.
 
 from __future__ import annotations
 
+import math
 import os
 import queue
 import re
@@ -116,6 +124,11 @@ class Sink:
         self.fps = exact_fps(fps)
         self.size = check_size(size)
         self.frame_count = 0
+        #: Seconds the output must last at least: on close, the last frame is repeated
+        #: until ``frame_count / fps`` reaches it (a sound longer than the script). None:
+        #: the frames written.
+        self.hold_until = None
+        self._last_frame = None
         self._closed = False
         _OPEN_SINKS.add(self)
 
@@ -130,8 +143,18 @@ class Sink:
                 f"{self.path or 'sink'}: a frame must be a ({height}, {width}, 3) uint8 array, "
                 f"got {frame.shape} {frame.dtype}"
             )
-        self._write(np.ascontiguousarray(frame))
+        frame = np.ascontiguousarray(frame)
+        self._write(frame)
+        self._last_frame = frame
         self.frame_count += 1
+
+    def held_frames(self) -> int:
+        """How many copies of the last frame :meth:`close` adds to reach
+        :attr:`hold_until`."""
+        if self.hold_until is None or self.frame_count == 0:
+            return 0
+        needed = math.ceil(Fraction(self.hold_until) * self.fps - Fraction(1, 10**9))
+        return max(needed - self.frame_count, 0)
 
     def close(self) -> None:
         """Finish the output and move it into place (idempotent)."""
@@ -141,6 +164,13 @@ class Sink:
             if self.frame_count == 0:
                 self._abort()
                 raise RenderError(f"{self.path or 'sink'}: no frames were written")
+            try:
+                for _ in range(self.held_frames()):
+                    self._write(self._last_frame)
+                    self.frame_count += 1
+            except BaseException:
+                self._abort()
+                raise
             self._finish()
 
     def abort(self) -> None:
@@ -220,8 +250,10 @@ class _TemporaryFileSink(Sink):
 class FfmpegSink(_TemporaryFileSink):
     """``.mp4`` (H.264) and ``.webm`` (VP9) through imageio-ffmpeg's ffmpeg."""
 
-    def __init__(self, path, fps, size, quality=None, codec=None):
+    def __init__(self, path, fps, size, quality=None, codec=None, audio=None):
         path = Path(path)
+        #: The sound file muxed beside the frames (None: silent).
+        self.audio = None if audio is None else Path(audio)
         default_codec, (low, high), default_crf = _FFMPEG_FORMATS[path.suffix.lower()]
         codec = codec or default_codec
         width, height = check_size(size)
@@ -306,6 +338,21 @@ class FfmpegSink(_TemporaryFileSink):
         self._generator.close()  # closes ffmpeg's input and waits for it to finish
         if self.temporary.stat().st_size == 0:
             raise RenderError(f"{self.path}: ffmpeg produced an empty file")
+        if self.audio is not None:
+            self._add_sound()
+
+    def _add_sound(self):
+        """Mux :attr:`audio` beside the finished video stream, lasting as long as it."""
+        from .audio import AudioError, mux
+
+        silent = self.temporary.with_name(self.temporary.name + ".video" + self.path.suffix)
+        os.replace(self.temporary, silent)
+        try:
+            mux(silent, self.audio, self.temporary, Fraction(self.frame_count) / self.fps)
+        except AudioError as error:
+            raise RenderError(str(error)) from None
+        finally:
+            silent.unlink(missing_ok=True)
 
     def _discard_temporary(self):
         # Drop queued frames so the writer thread stops promptly.
@@ -411,7 +458,8 @@ class PngFolderSink(Sink):
         self._atomic.__exit__(RenderError, error, None)
 
 
-def open_sink(path, fps, size, quality=None, codec=None, protect=()) -> Sink:
+def open_sink(path, fps, size, quality=None, codec=None, protect=(), audio=None,
+              audio_duration=None) -> Sink:
     """The sink for ``path``, chosen by its suffix (see the module docstring).
 
     Parameters
@@ -428,14 +476,31 @@ def open_sink(path, fps, size, quality=None, codec=None, protect=()) -> Sink:
         An ffmpeg encoder replacing the default for ``.mp4`` / ``.webm``.
     protect : iterable of paths
         Files that must not be overwritten (the inputs).
+    audio : path, optional
+        A sound file to mux into an ``.mp4`` or ``.webm`` (an error for other outputs).
+    audio_duration : float, optional
+        The sound's length (s): the last frame is held until it ends (:attr:`Sink.hold_until`).
     """
     text = os.fspath(path)
     as_folder = text.endswith(("/", os.sep))
     path = Path(text)
     _check_not_input(path, protect)
     suffix = "" if as_folder else path.suffix.lower()
+    if audio is not None and suffix in (".gif", ""):
+        kind = "a GIF" if suffix == ".gif" else "a folder of PNGs"
+        raise RenderError(
+            f"{path}: {kind} cannot hold sound, and the script has {audio}\n"
+            f"  hint: write an .mp4 or .webm to hear it, or keep this output and write the "
+            f"sound beside it with --wav {path.with_suffix('.wav').name if suffix else 'sound.wav'} "
+            "(or leave it out with --no-audio)")
+    sink = _open_sink(path, suffix, fps, size, quality, codec, audio)
+    sink.hold_until = audio_duration
+    return sink
+
+
+def _open_sink(path, suffix, fps, size, quality, codec, audio) -> Sink:
     if suffix in _FFMPEG_FORMATS:
-        return FfmpegSink(path, fps, size, quality=quality, codec=codec)
+        return FfmpegSink(path, fps, size, quality=quality, codec=codec, audio=audio)
     if quality is not None or codec is not None:
         raise RenderError(f"{path}: quality and codec apply only to .mp4 and .webm outputs")
     if suffix == ".gif":

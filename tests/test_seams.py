@@ -20,7 +20,7 @@ PACKAGE = Path(lipscript.__file__).resolve().parent
 
 #: Layers, lowest first: a module may import from its own layer and the layers below.
 LAYERS = [
-    {"errors", "resources", "options", "diagnostics", "atomic", "images", "progress"},
+    {"errors", "resources", "options", "diagnostics", "atomic", "images", "progress", "audio"},
     {"speech"},
     {"language"},
     {"timeline"},
@@ -30,7 +30,7 @@ LAYERS = [
     {"motion"},
     {"render", "video"},
     {"compiler"},
-    {"golden", "doctor", "batch"},
+    {"golden", "doctor", "batch", "talk"},
     {"commands", "cli"},
 ]
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import LipscriptError
+from ..options import SPEECH_DEFAULT_VOICE, SPEECH_DEFAULT_WPM, SPEECH_MAX_WPM, SPEECH_MIN_WPM
 from .arpabet import Phone
 from .lts import INSTALL_HINT, VOICE, GuessError, ipa_to_arpabet, letter_to_sound
 
@@ -33,10 +34,9 @@ from .lts import INSTALL_HINT, VOICE, GuessError, ipa_to_arpabet, letter_to_soun
 _EVENT_LIST_TERMINATED, _EVENT_WORD, _EVENT_END, _EVENT_PHONEME = 0, 1, 5, 7
 _POS_CHARACTER, _CHARS_UTF8 = 1, 1
 _PARAMETER_RATE = 1
-#: espeak-ng's speaking rates, words per minute (espeakRATE_MINIMUM, _MAXIMUM, _NORMAL).
-MIN_WPM, MAX_WPM, DEFAULT_WPM = 80, 450, 175
-#: The default voice: American English, as the dictionary and the IPA table are.
-DEFAULT_VOICE = VOICE.decode()
+#: espeak-ng's speaking rates, words per minute, and the default voice (lipscript.options).
+MIN_WPM, MAX_WPM, DEFAULT_WPM = SPEECH_MIN_WPM, SPEECH_MAX_WPM, SPEECH_DEFAULT_WPM
+DEFAULT_VOICE = SPEECH_DEFAULT_VOICE
 
 
 class SynthError(LipscriptError):

@@ -1,0 +1,247 @@
+"""Forced alignment: where each word and phone of a known transcript lies in a recording.
+
+PocketSphinx 5 (the ``pocketsphinx`` wheel, which ships the US English acoustic model; the
+optional extra ``lipscript[speech]``) aligns in two passes, as its documentation lays out:
+a word-level pass through a grammar of the transcript (``set_align_text``), then a
+phone-level pass over the words it found (``set_alignment``). What it needs, measured:
+
+- a decoder with ``bestpath=False``: the lattice rescoring of the default drops words at
+  the end of the utterance;
+- silence at both ends: :data:`PADDING` s of it is added, else a word that starts with the
+  audio fails to align ("Final result does not match the grammar");
+- every word in its dictionary: each transcript word is added under a name of its own
+  (``w0``, ``w1``, ...) with the pronunciation the caller gives (lipscript's lexicon and
+  letter to sound), so the alignment uses exactly the phones the script will show;
+- beams wider than the defaults (:data:`BEAMS`): synthetic and noisy speech otherwise
+  falls off the beam part-way and the whole alignment fails.
+
+A transcript that does not match the audio is found in two ways. If no path through all
+the words exists, the alignment fails; the longest prefix of the transcript that still
+aligns (the rest of the recording taken as a pause) says where it broke down
+(:class:`Mismatch`, bisected: a handful of passes). If a path exists but a pause in it
+scores like speech (:data:`SPEECH_IN_PAUSE`), the recording has words there that the
+transcript lacks.
+
+Like the synthesiser, the aligner is one object with a ``name`` and an ``align(audio,
+words)`` method; :mod:`lipscript.talk` builds the script.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import LipscriptError
+
+#: The aligner's sample rate (Hz): the acoustic model's.
+SAMPLE_RATE = 16000
+#: PocketSphinx's frames per second.
+FRAME_RATE = 100
+#: Silence added at each end (s): at least 0.1 s is needed.
+PADDING = 0.25
+#: Beams (probability ratios) of the alignment search, wider than the defaults.
+BEAMS = {"beam": 1e-100, "pbeam": 1e-100, "wbeam": 1e-80}
+#: A pause of at least :data:`PAUSE_CHECKED` s whose acoustic score per frame (PocketSphinx's
+#: scaled log-likelihood relative to the best state, 0 the best) is below this holds speech:
+#: measured (benchmarks/align.py), real pauses score about -5 to -20 clean and stay above
+#: -35 at 5 dB SNR; a word left out of the transcript and taken as a pause scores -60.
+SPEECH_IN_PAUSE = -45
+PAUSE_CHECKED = 0.2
+#: Audio quieter than this peak (full scale 1) is silence: there is nothing to align.
+SILENCE_PEAK = 1e-3
+INSTALL_HINT = "pip install 'lipscript[speech]'"
+
+_PAUSES = frozenset(("<sil>", "<s>", "</s>", "[NOISE]", "SIL", "sil"))
+
+
+class AlignmentError(LipscriptError):
+    """The recording and the transcript could not be aligned (the message says where)."""
+
+
+class Mismatch(AlignmentError):
+    """The transcript does not match the recording: ``aligned`` is how many words of it
+    align from the start (their times in ``words``), ``at`` the time (s) the last of them
+    ends, or ``pause`` the (start, end) of a pause that holds speech."""
+
+    def __init__(self, message, aligned: int = 0, at: float = 0.0, pause=None, words=()):
+        super().__init__(message)
+        self.aligned = aligned
+        self.at = at
+        self.pause = pause
+        self.words = words
+
+
+@dataclass(frozen=True)
+class AlignedPhone:
+    """One phone of an aligned word: ``symbol`` (ARPAbet, no stress), ``start`` and
+    ``end`` (s, from the start of the recording)."""
+
+    symbol: str
+    start: float
+    end: float
+
+
+@dataclass(frozen=True)
+class AlignedWord:
+    """A transcript word where the recording has it: ``index`` in the transcript,
+    ``start``/``end`` (s), its ``phones``, and ``score``: its acoustic score per frame
+    (PocketSphinx's, 0 the best; see :data:`SPEECH_IN_PAUSE`)."""
+
+    index: int
+    start: float
+    end: float
+    phones: tuple[AlignedPhone, ...]
+    score: float
+
+
+@dataclass(frozen=True)
+class Pause:
+    """A pause the aligner put between words (s), with its score per frame."""
+
+    start: float
+    end: float
+    score: float
+
+
+@dataclass(frozen=True)
+class Alignment:
+    """The aligned words, in order, the pauses between them, and the recording's length
+    (s)."""
+
+    words: tuple[AlignedWord, ...]
+    pauses: tuple[Pause, ...]
+    duration: float
+
+
+def arpabet_for_sphinx(symbol: str) -> str:
+    """An ARPAbet symbol as the acoustic model names it (no stress; AX is AH)."""
+    base = symbol.rstrip("012").upper()
+    return "AH" if base == "AX" else base
+
+
+class Aligner:
+    """PocketSphinx's forced aligner with its bundled US English model."""
+
+    name = "PocketSphinx"
+
+    def __init__(self):
+        import pocketsphinx
+
+        self._pocketsphinx = pocketsphinx
+        self._lock = threading.Lock()
+        model = pocketsphinx.get_model_path()
+        self._phone_lm = os.path.join(model, "en-us", "en-us-phone.lm.bin")
+        self.version = getattr(pocketsphinx, "__version__", "5")
+
+    def _decoder(self, **options):
+        return self._pocketsphinx.Decoder(**{"samprate": SAMPLE_RATE, "bestpath": False,
+                                             "loglevel": "FATAL", **BEAMS, **options})
+
+    def align(self, samples: np.ndarray, words) -> Alignment:
+        """Align ``words`` — a sequence of (text, phones) with phones ARPAbet symbols —
+        with ``samples``, (n,) float32 mono at :data:`SAMPLE_RATE` Hz. Raises
+        :class:`Mismatch` when they do not match (saying where), :class:`AlignmentError`
+        for a silent recording or an empty transcript."""
+        words = [(text, [arpabet_for_sphinx(p) for p in phones]) for text, phones in words]
+        if not words:
+            raise AlignmentError("error: the transcript has no words to align")
+        duration = len(samples) / SAMPLE_RATE
+        if not len(samples) or float(np.max(np.abs(samples))) < SILENCE_PEAK:
+            raise AlignmentError("error: the recording is silent: there is no speech to "
+                                 "align")
+        pad = np.zeros(int(PADDING * SAMPLE_RATE), np.float32)
+        padded = np.concatenate([pad, samples.astype(np.float32), pad])
+        pcm = (np.clip(padded, -1, 1) * 32767).round().astype("<i2").tobytes()
+        offset = int(round(PADDING * FRAME_RATE))
+        with self._lock:
+            decoder = self._decoder(lm=None)
+            for index, (_, phones) in enumerate(words):
+                decoder.add_word(f"w{index}", " ".join(phones), index == len(words) - 1)
+            if not _word_pass(decoder, pcm, len(words)):
+                aligned, at = self._longest_prefix(decoder, pcm, len(words))
+                raise Mismatch("error: the transcript does not match the recording",
+                               aligned, max((at - offset) / FRAME_RATE, 0.0))
+            decoder.set_alignment()
+            _decode(decoder, pcm)
+            # The alignment's entries point into it: copy them out while it is alive.
+            alignment = decoder.get_alignment()
+            entries = [(w.name, w.start, w.duration, w.score,
+                        [(p.name, p.start, p.duration) for p in w]) for w in alignment]
+            del alignment, decoder
+        result, pauses = [], []
+        for name, first, frames, score, phones in entries:
+            start = min(max((first - offset) / FRAME_RATE, 0.0), duration)
+            end = min(max((first + frames - offset) / FRAME_RATE, 0.0), duration)
+            per_frame = score / max(frames, 1)
+            if name in _PAUSES:
+                if end > start:
+                    pauses.append(Pause(start, end, per_frame))
+                continue
+            phones = _clamped(tuple(
+                AlignedPhone(symbol, (begin - offset) / FRAME_RATE,
+                             (begin + count - offset) / FRAME_RATE)
+                for symbol, begin, count in phones), duration)
+            result.append(AlignedWord(len(result), start, end, phones, per_frame))
+        return Alignment(tuple(result), tuple(pauses), duration)
+
+    def _longest_prefix(self, decoder, pcm: bytes, count: int) -> tuple[int, int]:
+        """(k, frame): the most words of the transcript that align from its start, the rest
+        of the recording taken as a pause (bisected), and the frame where the k-th ends."""
+        low, high, end = 0, count - 1, 0
+        while low < high:
+            middle = (low + high + 1) // 2
+            decoder.set_align_text(" ".join(f"w{i}" for i in range(middle)))
+            _decode(decoder, pcm)
+            segments = [s for s in decoder.seg() or () if s.word not in _PAUSES] \
+                if decoder.hyp() is not None else []
+            if len(segments) == middle:
+                low, end = middle, segments[-1].end_frame + 1
+            else:
+                high = middle - 1
+        return low, end
+
+
+def _word_pass(decoder, pcm: bytes, count: int) -> bool:
+    """The word-level pass over all ``count`` words; whether a path was found."""
+    decoder.set_align_text(" ".join(f"w{i}" for i in range(count)))
+    _decode(decoder, pcm)
+    if decoder.hyp() is None:
+        return False
+    return len([s for s in decoder.seg() or () if s.word not in _PAUSES]) == count
+
+
+def _decode(decoder, pcm: bytes) -> None:
+    decoder.start_utt()
+    decoder.process_raw(pcm, full_utt=True)
+    decoder.end_utt()
+
+
+def _clamped(phones, duration):
+    return tuple(AlignedPhone(p.symbol, min(max(p.start, 0.0), duration),
+                              min(max(p.end, 0.0), duration)) for p in phones)
+
+
+def speech_in_pauses(alignment: Alignment, threshold: float = SPEECH_IN_PAUSE,
+                     shortest: float = PAUSE_CHECKED) -> list[Pause]:
+    """The pauses of at least ``shortest`` s that score like speech: words the transcript
+    lacks."""
+    return [p for p in alignment.pauses
+            if p.end - p.start >= shortest and p.score < threshold]
+
+
+_ALIGNER: list = []
+
+
+def aligner() -> Aligner:
+    """The PocketSphinx aligner; an :class:`AlignmentError` with the install hint when
+    PocketSphinx is not installed."""
+    if not _ALIGNER:
+        try:
+            _ALIGNER.append(Aligner())
+        except ImportError:
+            raise AlignmentError("error: alignment needs PocketSphinx, which is not installed\n"
+                                 f"  hint: {INSTALL_HINT}") from None
+    return _ALIGNER[0]

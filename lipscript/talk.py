@@ -1,0 +1,351 @@
+"""Talking from text and to recordings: ``lipc say``, ``lipc align`` and ``lipc sync``.
+
+- :func:`say_script`: text -> espeak-ng speech (:mod:`lipscript.speech.synth`) -> a script
+  whose phones are the synthesiser's, at the times it spoke them, with ``@audio`` naming
+  the speech's WAV;
+- :func:`align_script`: a recording and its transcript -> PocketSphinx's forced alignment
+  (:mod:`lipscript.speech.align`) -> a script of the transcript's phones at the times the
+  recording has them, with ``@audio`` naming the recording.
+
+Both go through the importers' data model (:class:`lipscript.interchange.timing.Timing`) to
+readable ``.lips`` text, so the result is an ordinary script: diagnostics, ``lipc plan``,
+goldens and every output apply, and the compiler muxes the sound (``@audio``). Pauses
+shorter than a frame are merged into the phone before them (no keyframe would show them),
+and a phone that repeats the one before it in the same word is one phone.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, replace
+from fractions import Fraction
+from pathlib import Path
+
+from .errors import LipscriptError, ScriptError
+from .options import SPEECH_DEFAULT_FPS
+
+#: The frame rate of a generated script unless one is asked for (the common video rate).
+DEFAULT_FPS = Fraction(SPEECH_DEFAULT_FPS)
+
+
+@dataclass(frozen=True)
+class Talk:
+    """A generated script: its ``.lips`` ``text``, the parsed ``script``, and the timing
+    ``source`` (a :class:`~lipscript.speech.synth.Speech` or an
+    :class:`~lipscript.speech.align.Alignment`)."""
+
+    text: str
+    script: object
+    source: object
+
+
+# -- the transcript ----------------------------------------------------------------------
+
+
+def transcript_words(text: str, filename: str = "<text>") -> tuple[tuple[str, tuple], ...]:
+    """The words of a transcript as spoken: ((word as written, (ARPAbet phones...)), ...),
+    read and pronounced as a script's quoted words are (numbers and abbreviations spelled
+    out, the CMU dictionary, then the letter-to-sound guess). Each line of ``text`` is read
+    as one string, so a :class:`ScriptError` names the line (``filename``:LINE:COL, the
+    column counted from the quote)."""
+    from .language import parse
+    from .language.ast import WordBoundary
+
+    lines = [line.replace('"', "'") for line in text.splitlines()]
+    if not any(line.strip() for line in lines):
+        raise LipscriptError(f"{filename}: error: the transcript has no words\n"
+                             "  hint: give the words spoken in the recording, --text \"...\" "
+                             "or --text-file FILE")
+    source = "\n".join(f'"{line}"' if line.strip() else "" for line in lines) + "\n"
+    script = parse(source, filename=filename)
+    words, phones, written = [], [], None
+    for token in script.tokens:
+        if isinstance(token, WordBoundary):
+            if phones:
+                words.append((written, tuple(phones)))
+            phones = []
+        elif token.symbol != "_" and token.state != "end":
+            phones.append(token.symbol)
+            written = token.word
+    return tuple(words)
+
+
+# -- timing -> script --------------------------------------------------------------------
+
+
+def _segments(phones, fps: Fraction):
+    """Timing segments of (start s, end s, token, label, word index or None) phones: pauses
+    shorter than a frame merged into the phone before them (or the one after, at the
+    start), the first phone starting at 0 when the speech starts within a frame."""
+    from .interchange.timing import Segment
+
+    frame = 1 / Fraction(fps)
+    kept = []
+    for start, end, token, label, word in phones:
+        start, end = Fraction(start), Fraction(end)
+        if end <= start:
+            continue
+        pause = token == "_"
+        if pause and end - start < frame and kept:
+            kept[-1][1] = end
+            continue
+        if kept and kept[-1][2] == "_" and kept[-1][1] - kept[-1][0] < frame:
+            # A short pause first: the phone after it takes its time.
+            start = kept.pop()[0]
+        kept.append([start, end, token, label, word])
+    if kept and kept[0][0] < frame:
+        kept[0][0] = Fraction(0)
+    return tuple(Segment(start, end, token, label, None, word)
+                 for start, end, token, label, word in kept)
+
+
+def _millis(seconds: float) -> Fraction:
+    """A time in seconds as an exact fraction on the millisecond grid (the synthesiser's
+    events and the aligner's 10 ms frames both lie on it)."""
+    return Fraction(round(seconds * 1000), 1000)
+
+
+def _talk(timing, fps, output_name, source, by: str) -> Talk:
+    from .interchange.timing import lips_text
+    from .language import parse
+
+    text = lips_text(timing, fps=fps, output_name=output_name)
+    # lips_text's first line names the importer; these scripts were made by another command.
+    _, _, rest = text.partition("\n")
+    text = f"# {output_name or 'Script'}: {timing.format}, by {by}.\n" + rest
+    script = parse(text, filename=timing.filename)
+    return Talk(text, _with_words(script, timing), source)
+
+
+def _with_words(script, timing):
+    """The script with each phone's word recorded (the n-th word of the text is the n-th
+    run of phones between boundaries), so that the plan names every keyframe's word."""
+    from .language.ast import PoseToken, WordBoundary
+
+    words = [w.text for w in timing.words]
+    tokens, index, in_word = [], 0, False
+    for token in script.tokens:
+        if isinstance(token, WordBoundary):
+            if in_word:
+                index += 1
+            in_word = False
+            tokens.append(token)
+        elif isinstance(token, PoseToken) and token.symbol != "_" and index < len(words):
+            tokens.append(replace(token, word=words[index]))
+            in_word = True
+        else:
+            tokens.append(token)
+    return replace(script, tokens=tuple(tokens))
+
+
+def _audio_reference(audio: Path, script_path) -> str:
+    """The ``@audio`` path as the script at ``script_path`` must write it: relative to its
+    folder where possible."""
+    if script_path is None:
+        return str(Path(audio).resolve())
+    try:
+        return Path(os.path.relpath(Path(audio).resolve(),
+                                    Path(script_path).resolve().parent)).as_posix()
+    except ValueError:  # another drive
+        return str(Path(audio).resolve())
+
+
+# -- say ---------------------------------------------------------------------------------
+
+
+def speak(text: str, voice=None, rate=None):
+    """espeak-ng's :class:`~lipscript.speech.synth.Speech` of ``text``."""
+    from .speech.synth import DEFAULT_VOICE, DEFAULT_WPM, synthesizer
+
+    return synthesizer().synthesize(text, voice or DEFAULT_VOICE, rate or DEFAULT_WPM)
+
+
+def say_script(speech, audio_path, fps=None, script_path=None) -> Talk:
+    """The script of synthesised ``speech`` whose WAV is (or will be) at ``audio_path``;
+    ``script_path``: where the script will be written (its ``@audio`` is relative to it)."""
+    from .interchange.timing import Timing, Word
+
+    fps = Fraction(fps) if fps is not None else DEFAULT_FPS
+    phones = [(_millis(p.start), _millis(p.end), "_" if p.phone is None else p.phone.text,
+               p.ipa or "pause", p.word) for p in speech.phones]
+    words = tuple(Word(w.text, _millis(w.start), _millis(w.end)) for w in speech.words)
+    timing = Timing(
+        filename=str(script_path) if script_path else "<say>",
+        format=f"espeak-ng speech (voice {speech.voice}, {speech.rate} words per minute)",
+        segments=_segments(phones, fps), words=words, fps=fps,
+        audio=_audio_reference(audio_path, script_path),
+        details=(f"Text: {_shown(' '.join(w.text for w in speech.words))}",
+                 "Phones and times are the synthesiser's own (its phoneme events)."))
+    return _talk(timing, fps, Path(script_path).name if script_path else None, speech,
+                 "lipc say")
+
+
+def _shown(text: str, most: int = 80) -> str:
+    return text if len(text) <= most else text[:most - 3] + "..."
+
+
+# -- align -------------------------------------------------------------------------------
+
+
+def align_script(audio_path, transcript: str, transcript_name: str = "<text>", fps=None,
+                 script_path=None) -> Talk:
+    """The script of the recording at ``audio_path`` aligned with ``transcript`` (the words
+    spoken in it); ``script_path``: where the script will be written. A transcript that does
+    not match the recording is an :class:`~lipscript.speech.align.AlignmentError` that says
+    where the alignment broke down."""
+    from .audio import read_audio
+    from .interchange.timing import Timing, Word
+    from .speech.align import SAMPLE_RATE, AlignmentError, Mismatch, aligner, speech_in_pauses
+
+    engine = aligner()
+    words = transcript_words(transcript, transcript_name)
+    audio = read_audio(audio_path, rate=SAMPLE_RATE)
+    try:
+        alignment = engine.align(audio.samples, words)
+    except Mismatch as mismatch:
+        raise AlignmentError(_mismatch_message(audio_path, words, mismatch, audio.duration)
+                             ) from None
+    except AlignmentError as error:
+        raise AlignmentError(f"{audio_path}: {error}") from None
+    unexplained = speech_in_pauses(alignment)
+    if unexplained:
+        raise AlignmentError(_unexplained_message(audio_path, words, alignment, unexplained))
+    fps = Fraction(fps) if fps is not None else DEFAULT_FPS
+    phones = []
+    for word, (written, spoken) in zip(alignment.words, words):
+        for phone, symbol in zip(word.phones, spoken):
+            phones.append((_millis(phone.start), _millis(phone.end), symbol, phone.symbol,
+                           word.index))
+    for pause in alignment.pauses:
+        phones.append((_millis(pause.start), _millis(pause.end), "_", "pause", None))
+    phones.sort(key=lambda p: (p[0], p[1]))
+    timing = Timing(
+        filename=str(script_path) if script_path else str(audio_path),
+        format=f"PocketSphinx {engine.version} forced alignment",
+        segments=_segments(phones, fps),
+        words=tuple(Word(written, _millis(w.start), _millis(w.end))
+                    for w, (written, _) in zip(alignment.words, words)),
+        fps=fps, audio=_audio_reference(audio_path, script_path),
+        details=(f"Recording: {Path(audio_path).name}, {audio.duration:.2f} s; "
+                 f"transcript: {_shown(' '.join(w for w, _ in words))}",))
+    return _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
+                 "lipc align")
+
+
+def _mismatch_message(audio_path, words, mismatch, duration: float) -> str:
+    aligned = mismatch.aligned
+    if aligned == 0:
+        where = (f"not even its first word, '{words[0][0]}', matches the start of the "
+                 "recording")
+    else:
+        where = (f"its first {aligned} word{'s' if aligned != 1 else ''} align (up to "
+                 f"'{words[aligned - 1][0]}', ending at {mismatch.at:.2f} s); from word "
+                 f"{aligned + 1}, '{words[aligned][0]}', on, the recording says something "
+                 "else")
+    return (f"{audio_path}: error: the transcript does not match the recording: {where}\n"
+            f"  hint: the transcript must be the words spoken in the recording "
+            f"({duration:.2f} s), in order; check for missing, extra or misspelt words there")
+
+
+def _unexplained_message(audio_path, words, alignment, pauses) -> str:
+    pause = pauses[0]
+    before = [w for w in alignment.words if w.end <= pause.start + 1e-9]
+    after = [w for w in alignment.words if w.start >= pause.end - 1e-9]
+    between = (f"after '{words[before[-1].index][0]}'" if before else "before the first word")
+    if after and before:
+        between += f" and before '{words[after[0].index][0]}'"
+    return (f"{audio_path}: error: the transcript does not match the recording: there is "
+            f"speech from {pause.start:.2f} s to {pause.end:.2f} s, {between}, that the "
+            "transcript lacks\n"
+            "  hint: add the words spoken there to the transcript")
+
+
+# -- commands ----------------------------------------------------------------------------
+
+
+def write_script(talk: Talk, path) -> Path:
+    from .atomic import write_atomically
+
+    return write_atomically(path, talk.text.encode("utf-8"))
+
+
+def check_script_target(path, inputs=()) -> None:
+    """A ``.lips`` output must not be an input."""
+    if path is None:
+        return
+    target = Path(path).resolve()
+    for item in inputs:
+        if item is not None and Path(item).resolve() == target:
+            raise LipscriptError(f"{path}: error: this is one of the inputs; write the script "
+                                 "to another name")
+
+
+def check_sound_output(output, wav) -> None:
+    """Before any work: an output that cannot hold sound (a GIF, a PNG folder) needs
+    ``--wav`` to write the sound beside it."""
+    from .audio import container_codec
+
+    text = os.fspath(output)
+    suffix = "" if text.endswith(("/", os.sep)) else Path(text).suffix
+    if wav is None and container_codec(suffix) is None and suffix.lower() in (".gif", ""):
+        kind = "a GIF" if suffix else "a folder of PNGs"
+        name = Path(text).with_suffix(".wav").name if suffix else "sound.wav"
+        raise LipscriptError(f"{output}: error: {kind} cannot hold sound\n"
+                             f"  hint: write an .mp4 or .webm, or give --wav {name} to write "
+                             "the sound beside it")
+
+
+def read_transcript(text, text_file) -> tuple[str, str]:
+    """(transcript, name for messages) from ``--text`` or ``--text-file``; an error that
+    says why one is needed when neither is given."""
+    if text is not None and text_file is not None:
+        raise LipscriptError("error: give the transcript once: --text or --text-file")
+    if text is not None:
+        return text, "<text>"
+    if text_file is None:
+        raise LipscriptError(
+            "error: alignment needs the transcript: the words spoken in the recording\n"
+            "  hint: give --text \"...\" or --text-file FILE; without a transcript there is no "
+            "reliable recogniser here (free phone recognition gets about 80 % of phones wrong)")
+    path = Path(text_file)
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        raise LipscriptError(f"{path}: error: cannot read the transcript: "
+                             f"{error.strerror or error}") from None
+    try:
+        return data.decode("utf-8-sig"), str(path)
+    except UnicodeDecodeError as error:
+        raise LipscriptError(f"{path}: error: the transcript is not UTF-8 text (byte "
+                             f"{error.start})") from None
+
+
+def sound_length_warning(result, filename: str) -> str | None:
+    """A warning when the compile held the final pose for a sound longer than the script."""
+    if result.audio_duration is None:
+        return None
+    held = result.frame_count - result.timeline.frame_count
+    if held <= 0:
+        return None
+    script_seconds = float(result.timeline.video_duration)
+    return (f"{filename}: warning: the sound ({Path(result.audio).name}, "
+            f"{result.audio_duration:.2f} s) lasts longer than the script "
+            f"({script_seconds:.2f} s): the final pose is held to its end ({held} more "
+            f"frame{'s' if held != 1 else ''})")
+
+
+def plan_audio(script) -> dict:
+    """``{"audio": path as written, "audio_duration": s}`` for a script with ``@audio``
+    (``lipc plan --json``), else {}."""
+    written = getattr(script.directives, "audio", None)
+    if not written:
+        return {}
+    from .audio import audio_duration
+
+    path = Path(script.filename).parent / written
+    return {"audio": written, "audio_duration": round(audio_duration(path), 6)}
+
+
+__all__ = ["Talk", "align_script", "check_script_target", "plan_audio", "read_transcript",
+           "say_script", "sound_length_warning", "speak", "transcript_words", "write_script",
+           "ScriptError"]
