@@ -74,7 +74,11 @@ def plan_command(path: str, as_json: bool, fps, out: TextIO, err: TextIO | None 
     """Print the timeline of the script at ``path`` as a table, or as JSON (and to ``err``
     the keyframes no frame shows); raises :class:`ScriptError` (the command line prints
     it, exit 1) if the script has errors."""
-    timeline = load_and_plan(path, fps=fps, err=err)
+    from .talk import plan_audio
+
+    script = load_checked(path, err)
+    timeline = plan(script, fps=fps)
+    sound = plan_audio(script)
     warning = unshown_warning(timeline, path)
     if warning and err is not None:
         print(warning, file=err)
