@@ -83,9 +83,14 @@ def plan_command(path: str, as_json: bool, fps, out: TextIO, err: TextIO | None 
     if warning and err is not None:
         print(warning, file=err)
     if as_json:
-        print(json.dumps(timeline.to_json(), indent=2), file=out)
+        print(json.dumps({**timeline.to_json(), **sound}, indent=2), file=out)
     else:
         print(format_table(timeline), file=out)
+        if sound:
+            longer = sound["audio_duration"] - float(timeline.video_duration)
+            held = (f"; longer than the script's {float(timeline.video_duration):g} s: the "
+                    "final pose is held to its end" if longer > 0 else "")
+            print(f"audio {sound['audio']}, {sound['audio_duration']:g} s{held}", file=out)
     return 0
 
 
@@ -158,8 +163,11 @@ def rate_note(timeline: Timeline) -> str | None:
         why = (f"the greatest common divisor of the stage durations is {period_text(period)}, "
                f"so each frame lasts {period_text(period)}")
     else:
+        grid = ("quoted words are timed on a 10 ms grid"
+                if any(k.word is not None for k in timeline.keyframes)
+                else "the phoneme table's default durations are on a 10 ms grid")
         why = (f"the greatest common divisor of the stage durations is {period_text(period)} "
-               "(the phoneme table's default durations are on a 10 ms grid)")
+               f"({grid})")
     return (f"lipc: note: {rate}: {why}\n"
             "  hint: write '@fps 25' at the top of the script (or use --fps 25) to sample "
             "at a fixed rate")
@@ -241,8 +249,17 @@ def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
         raise ScriptError([Source("", "<text>").error(None, "no text: there are no words",
                                                      ('give the words, e.g. lipc text '
                                                       '"Hello, world." -o hello.lips',))])
+    header_lines = len(lines)
     lines += [f'"{line}"' for line in body]
-    script = parse("\n".join(lines) + "\n", filename="<text>")
+    try:
+        script = parse("\n".join(lines) + "\n", filename="<text>")
+    except ScriptError as error:
+        raise ScriptError([_in_text(d, body, header_lines) for d in error.diagnostics], None,
+                          [_in_text(w, body, header_lines) for w in error.warnings]) from None
+    from dataclasses import replace
+
+    script = replace(script, warnings=tuple(_in_text(w, body, header_lines)
+                                            for w in script.warnings))
     shown = " ".join(body)
     header = [f"# {shown}" if len(shown) <= 90 else f"# {shown[:87]}...",
               "# Written by lipc text: ARPAbet phonemes with their durations (s) from the "
@@ -250,6 +267,22 @@ def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
               f"# (Klatt's rules{'' if rate is None else f', @rate {rate}'}, on a 10 ms grid); "
               "`|` ends a word. Edit freely."]
     return "\n".join(header + phrase_lines(script)) + "\n", script
+
+
+def _in_text(diagnostic, body: list[str], header_lines: int):
+    """A diagnostic about the script ``lipc text`` made, moved onto the text as given
+    (its line, without the quotes added around it)."""
+    from dataclasses import replace
+
+    from .diagnostics import Span
+
+    span = diagnostic.span
+    if span is None or span.line <= header_lines or diagnostic.filename != "<text>":
+        return diagnostic
+    line = span.line - header_lines
+    moved = Span(line, max(1, span.column - 1), line - span.line + span.end_line,
+                 max(1, span.end_column - 1))
+    return replace(diagnostic, span=moved, source_line=body[line - 1])
 
 
 def text_command(text: str, output, rate, lexicons, out: TextIO, err: TextIO) -> int:

@@ -315,3 +315,12 @@ def test_the_readme_tour_shows_words_and_plans():
     assert {"Hello", "world", "read", "it"} <= {k.word for k in timeline.keyframes}
     assert [k.token for k in timeline.keyframes if k.word == "read"] == ["R", "IY1", "D"]
     assert sum(k.duration for k in timeline.keyframes if k.word == "it") == F(3, 10)
+
+
+def test_lipc_text_points_its_errors_at_the_text_as_given(capsys, no_guesser):
+    assert main(["text", "Hello wrold,\nhow are you", "--rate", "1.2"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("<text>:1:7: error: unknown word 'wrold': it is not in the "
+                          "pronouncing dictionary\nHello wrold,\n      ^~~~~\n")
+    assert main(["text", "  "]) == 1
+    assert capsys.readouterr().err.startswith("<text>: error: no text: there are no words\n")
