@@ -113,14 +113,19 @@ def render_to_file(script: Path, size, view, fps, path: Path, quality="normal"):
     return motion.frame_count, motion.frame_rate, rendering, column_bytes
 
 
+#: Runs a command as its child and prints the peak resident memory (kB) of its children:
+#: a small launcher, since a child forked from this (large) process would count our pages.
+_PEAK_MEMORY = ("import resource, subprocess, sys; "
+                "status = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL).returncode; "
+                "print(status, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+
+
 def peak_memory_mib(command, env) -> tuple:
-    """(exit status, peak resident memory in MiB) of a child process."""
-    process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(process.pid, 0)
-    process.returncode = os.waitstatus_to_exitcode(status)
-    process.stderr.close()
-    return process.returncode, usage.ru_maxrss / 1024  # kB on Linux
+    """(exit status, peak resident memory in MiB) of ``command`` and the processes it
+    waited for (ffmpeg)."""
+    out = subprocess.run([sys.executable, "-c", _PEAK_MEMORY, *command], env=env,
+                         capture_output=True, text=True, check=True).stdout.split()
+    return int(out[0]), int(out[1]) / 1024  # kB on Linux
 
 
 def psnr(image, reference) -> float:

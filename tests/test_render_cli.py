@@ -26,6 +26,30 @@ def test_frame_writes_a_png(tmp_path, capsys):
     assert capsys.readouterr().out == f"{out}\n"
 
 
+def test_frame_equals_the_compiled_frame_in_each_quality(tmp_path):
+    folder = tmp_path / "frames"
+    assert main(["compile", str(SAMPLE), "-o", str(folder), "--size", "96x72", "--quiet",
+                 "--quality", "draft"]) == 0
+    compiled = read_png(folder / "frame_000002.png")
+    images = {}
+    for quality in ("draft", "normal", "best"):
+        out = tmp_path / f"{quality}.png"
+        assert main(["frame", str(SAMPLE), "--index", "2", "-o", str(out), "--size", "96x72",
+                     "--quality", quality]) == 0
+        images[quality] = read_png(out)
+    np.testing.assert_array_equal(images["draft"], compiled)
+    assert len({image.tobytes() for image in images.values()}) == 3
+
+
+def test_a_bad_quality_is_a_usage_error(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["frame", str(SAMPLE), "--index", "0", "-o", str(tmp_path / "f.png"),
+              "--quality", "ultra"])
+    assert exit_.value.code == 2
+    assert "argument --quality: invalid choice: 'ultra'" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+
+
 @pytest.mark.parametrize(
     "extra, message",
     [

@@ -139,6 +139,47 @@ def test_only_vertices_a_pose_can_reach_are_dynamic(synthetic_face):
         assert not scene.dynamic[by_name[fixed]].any()
 
 
+class WeightsRenderer:
+    """Records what the compiler sends: the basis once, then the distinct weight rows."""
+
+    size = (8, 6)
+
+    def __init__(self, sequence):
+        self.bases, self.rows = [], []
+        if sequence:
+            self.render_weights_sequence = lambda rows: map(self.render_weights, rows)
+
+    def use_basis(self, basis):
+        self.bases.append(basis)
+
+    def render_weights(self, weights):
+        self.rows.append(np.array(weights))
+        image = np.zeros((6, 8, 3), np.uint8)
+        image[0, 0, 0] = len(self.rows)
+        return image
+
+    def render(self, positions):  # pragma: no cover - the compiler must not call it
+        raise AssertionError("a weights renderer was given positions")
+
+
+@pytest.mark.parametrize("sequence", [False, True])
+def test_the_compiler_sends_a_weights_renderer_the_basis_once_and_each_change(sequence):
+    import lipscript
+    from lipscript.compiler import compile_script
+    from lipscript.video import MemorySink
+
+    script = lipscript.parse("@interp linear\n@default 0.1\nl a p.start p.end _(0.2)\n",
+                             filename="<memory>")
+    renderer = WeightsRenderer(sequence)
+    sink = MemorySink(10, WeightsRenderer.size)
+    result = compile_script(script, sink=sink, renderer=renderer, quiet=True)
+    motion = result.motion
+    assert renderer.bases == [motion.basis]
+    # Six frames, the last two the held rest pose: five drawn, the image repeated.
+    assert [int(f[0, 0, 0]) for f in sink.frames] == [1, 2, 3, 4, 5, 5]
+    np.testing.assert_array_equal(np.array(renderer.rows), motion.weights[:5])
+
+
 # -- drawing less ------------------------------------------------------------------------
 
 
