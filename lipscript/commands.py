@@ -329,11 +329,24 @@ def lexicon_command(words, lexicons, script_path, as_json: bool, out: TextIO,
     lexicon = Lexicon(prons, tuple(loaded))
     entries, status = [], 0
     for word in words:
+        stem, variant = word, None
+        if word.endswith(")") and "(" in word and word[:-1].rpartition("(")[2].isdigit():
+            stem, _, digits = word[:-1].rpartition("(")
+            variant = int(digits)
         try:
-            entries.extend(explain(word, lexicon))
+            found = explain(stem, lexicon)
         except UnknownWord as error:
             status = 1
             print(f"lipc lexicon: {error}", file=err)
+            continue
+        if variant is not None:
+            chosen = [e for e in found if e.variant == variant]
+            if not chosen:
+                status = 1
+                print(f"lipc lexicon: '{stem}' has {count_text(len(found), 'pronunciation')}: "
+                      f"({variant}) is not one of them", file=err)
+            found = chosen
+        entries.extend(found)
     if as_json:
         print(json.dumps([e.to_json() for e in entries], indent=2), file=out)
         return status

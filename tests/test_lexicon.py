@@ -204,3 +204,11 @@ def test_a_lexicon_of_many_words_is_one_decompression():
     lexicon = Lexicon()
     words = "the quick brown fox jumps over the lazy dog".split() * 50
     assert all(lexicon.variants(w) for w in words)
+
+
+def test_lipc_lexicon_prints_one_variant_when_asked(capsys):
+    assert main(["lexicon", "read(2)"]) == 0
+    assert capsys.readouterr().out == "read(2)  R IY1 D  dictionary\n"
+    assert main(["lexicon", "read(5)"]) == 1
+    assert capsys.readouterr().err == ("lipc lexicon: 'read' has 2 pronunciations: (5) is not "
+                                       "one of them\n")
