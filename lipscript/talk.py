@@ -17,7 +17,7 @@ and a phone that repeats the one before it in the same word is one phone.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
@@ -109,33 +109,11 @@ def _talk(timing, fps, output_name, source, by: str) -> Talk:
     from .interchange.timing import lips_text
     from .language import parse
 
-    text = lips_text(timing, fps=fps, output_name=output_name)
+    text = lips_text(timing, fps=fps, output_name=output_name, labels=True)
     # lips_text's first line names the importer; these scripts were made by another command.
     _, _, rest = text.partition("\n")
     text = f"# {output_name or 'Script'}: {timing.format}, by {by}.\n" + rest
-    script = parse(text, filename=timing.filename)
-    return Talk(text, _with_words(script, timing), source)
-
-
-def _with_words(script, timing):
-    """The script with each phone's word recorded (the n-th word of the text is the n-th
-    run of phones between boundaries), so that the plan names every keyframe's word."""
-    from .language.ast import PoseToken, WordBoundary
-
-    words = [w.text for w in timing.words]
-    tokens, index, in_word = [], 0, False
-    for token in script.tokens:
-        if isinstance(token, WordBoundary):
-            if in_word:
-                index += 1
-            in_word = False
-            tokens.append(token)
-        elif isinstance(token, PoseToken) and token.symbol != "_" and index < len(words):
-            tokens.append(replace(token, word=words[index]))
-            in_word = True
-        else:
-            tokens.append(token)
-    return replace(script, tokens=tuple(tokens))
+    return Talk(text, parse(text, filename=timing.filename), source)
 
 
 def _audio_reference(audio: Path, script_path) -> str:
@@ -174,7 +152,7 @@ def say_script(speech, audio_path, fps=None, script_path=None) -> Talk:
         format=f"espeak-ng speech (voice {speech.voice}, {speech.rate} words per minute)",
         segments=_segments(phones, fps), words=words, fps=fps,
         audio=_audio_reference(audio_path, script_path),
-        details=(f"Text: {_shown(' '.join(w.text for w in speech.words))}",
+        details=(f"Text: {_shown(' '.join(speech.text.split()))}",
                  "Phones and times are the synthesiser's own (its phoneme events)."))
     return _talk(timing, fps, Path(script_path).name if script_path else None, speech,
                  "lipc say")

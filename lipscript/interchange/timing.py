@@ -135,10 +135,13 @@ def supports_directive(name: str) -> bool:
 
 
 def lips_text(timing: Timing, fps=None, table: PhonemeTable | None = None,
-              output_name: str | None = None, audio_found: bool = True) -> str:
+              output_name: str | None = None, audio_found: bool = True,
+              labels: bool = False) -> str:
     """The readable ``.lips`` script of ``timing``; ``fps`` overrides the source's rate. The
     source's audio is an ``@audio`` line where the language has the directive and the file
-    exists (``audio_found``), else a comment (a path from another machine, say)."""
+    exists (``audio_found``), else a comment (a path from another machine, say).
+    ``labels``: each word's poses follow its word label (``"hello": HH AH0 L OW1 |``, so
+    the plan names every keyframe's word) instead of a comment naming it."""
     table = table if table is not None else load_table()
     rate = Fraction(fps) if fps is not None else (timing.fps or DEFAULT_FPS)
     why = ("given on the command line" if fps is not None
@@ -159,7 +162,7 @@ def lips_text(timing: Timing, fps=None, table: PhonemeTable | None = None,
             lines.append(f"# audio: {timing.audio}"
                          + ("" if audio_found else " (named by the source; not found)"))
     lines.append("")
-    lines.extend(_body(timing, table))
+    lines.extend(_body(timing, table, labels))
     return "\n".join(lines) + "\n"
 
 
@@ -206,13 +209,16 @@ def _rests_joined(timed) -> list:
     return [(start, duration, segment) for start, duration, segment, _ in joined]
 
 
-def _body(timing: Timing, table: PhonemeTable) -> list:
+def _body(timing: Timing, table: PhonemeTable, labels: bool = False) -> list:
     lines, current, current_word = [], [], None
 
     def flush(word_index):
         if not current:
             return
-        if word_index is not None:
+        if word_index is not None and labels:
+            word = timing.words[word_index].text.replace('"', "'")
+            lines.append(f'"{word}": ' + " ".join(current) + " |")
+        elif word_index is not None:
             lines.append(f"# {timing.words[word_index].text}")
             lines.append(" ".join(current) + " |")
         else:

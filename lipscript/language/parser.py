@@ -57,7 +57,15 @@ class RawWords:
     duration: Token | None
 
 
-RawItem = RawPose | RawDirective | RawBoundary | RawWords
+@dataclass(frozen=True)
+class RawLabel:
+    """A word label, ``"hello":`` (the token includes the quotes and the colon): the poses
+    after it, up to the next ``|``, are that word's phones."""
+
+    token: Token
+
+
+RawItem = RawPose | RawDirective | RawBoundary | RawWords | RawLabel
 
 
 @lru_cache(maxsize=1)
@@ -87,6 +95,10 @@ class _ToRawItems(Transformer):
     @v_args(inline=True)
     def words(self, string, duration):
         return RawWords(string, duration)
+
+    @v_args(inline=True)
+    def label(self, token):
+        return RawLabel(token)
 
     def start(self, items):
         return list(items)

@@ -7,6 +7,7 @@ errors are all reported in one run.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from fractions import Fraction
 from pathlib import Path
 
@@ -15,8 +16,8 @@ from ..errors import LipscriptError
 from ..options import INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, parse_rate
 from .ast import Directives, PoseToken, Script, WordBoundary
 from .durations import DURATION_HINT, DurationError, parse_duration
-from .parser import RawBoundary, RawDirective, RawPose, RawWords
-from .phonemes import STRESS_DIGIT, PhonemeTable
+from .parser import RawBoundary, RawDirective, RawLabel, RawPose, RawWords
+from .phonemes import REST_SYMBOL, STRESS_DIGIT, PhonemeTable
 from .words import PendingWords, Pronouncer, build_lexicon, expand_words, parse_pron, read_string
 
 _DIRECTIVE = re.compile(r"@(?P<name>\S*)(?P<gap>\s*)(?P<argument>.*?)\s*$")
@@ -55,12 +56,26 @@ def build_script(items, source: Source, table: PhonemeTable, folder: Path | None
     tokens = []
     seen_pose = False
     pronouncer = None
+    label = None  # (word, span, poses so far) of an open word label
     for item in items:
+        if label is not None and not isinstance(item, RawPose):
+            if not label[2]:
+                diagnostics.append(source.error(
+                    label[1], f"the word label '{label[0]}' has no phones",
+                    ('write the word\'s poses after it, up to a \'|\': "hi": HH AY1 |',)))
+            if not isinstance(item, RawBoundary):
+                diagnostics.append(source.error(
+                    label[1], f"the word label '{label[0]}' is not closed by a '|'",
+                    ('end the labelled word\'s poses with \'|\': "hi": HH AY1 |',)))
+            label = None
         if isinstance(item, RawDirective):
             _check_directive(item, source, seen_pose, values, first_given, diagnostics,
                              folder, lexicon_paths, prons)
         elif isinstance(item, RawBoundary):
             tokens.append(WordBoundary(Span.of_token(item.token)))
+        elif isinstance(item, RawLabel):
+            label = _check_label(item, source, diagnostics)
+            seen_pose = True
         elif isinstance(item, RawWords):
             if pronouncer is None:
                 lexicon, problems = build_lexicon(prons, lexicon_paths, source, folder)
@@ -71,8 +86,15 @@ def build_script(items, source: Source, table: PhonemeTable, folder: Path | None
         else:
             pose = _check_pose(item, source, table, seen_pose, diagnostics)
             seen_pose = True
+            if pose is not None and label is not None and pose.symbol != REST_SYMBOL:
+                pose = replace(pose, word=label[0])
+                label[2].append(pose)
             if pose is not None:
                 tokens.append(pose)
+    if label is not None:
+        diagnostics.append(source.error(
+            label[1], f"the word label '{label[0]}' is not closed by a '|'",
+            ('end the labelled word\'s poses with \'|\': "hi": HH AY1 |',)))
     warnings: list[Diagnostic] = []
     if pronouncer is not None:
         diagnostics.extend(pronouncer.problems)
@@ -88,6 +110,17 @@ def build_script(items, source: Source, table: PhonemeTable, folder: Path | None
     script = Script(tuple(tokens), Directives(**values), source.filename, source.text,
                     tuple(warnings))
     return script, diagnostics
+
+
+def _check_label(raw: RawLabel, source: Source, diagnostics: list[Diagnostic]):
+    """A word label ``"hello":``: [word, span, poses]; an empty one is an error (and
+    labels nothing)."""
+    span = Span.of_token(raw.token)
+    word = str(raw.token)[1:-2].strip()
+    if not word:
+        diagnostics.append(source.error(span, "an empty word label",
+                                        ('write the word in the quotes: "hello": HH AH0 L OW1 |',)))
+    return [word or None, span, []]
 
 
 def _check_words(raw: RawWords, source: Source, pronouncer: Pronouncer,

@@ -100,8 +100,8 @@ class SpokenPhone:
 @dataclass(frozen=True)
 class Speech:
     """Synthesised speech: ``samples`` (n,) int16 mono at ``sample_rate`` Hz, ``words`` and
-    ``phones`` in time order (phones tile [first phone's start, end of audio]), and the
-    ``voice`` and ``rate`` (words per minute) it was spoken with."""
+    ``phones`` in time order (phones tile [first phone's start, end of audio]), the
+    ``voice`` and ``rate`` (words per minute) it was spoken with, and the ``text``."""
 
     samples: np.ndarray
     sample_rate: int
@@ -109,6 +109,7 @@ class Speech:
     phones: tuple[SpokenPhone, ...]
     voice: str
     rate: int
+    text: str = ""
 
     @property
     def duration(self) -> float:
@@ -212,7 +213,7 @@ class Synthesizer:
             raise SynthError("error: espeak-ng spoke nothing: the text has no words")
         words, phones = speech_timing(events, text, len(samples) / self.sample_rate)
         return Speech(samples.astype(np.int16), self.sample_rate, words, phones, voice,
-                      int(rate))
+                      int(rate), text)
 
     def _no_voice(self, voice: str) -> str:
         from ..diagnostics import closest_names
@@ -239,10 +240,18 @@ def speech_timing(events, text: str, total: float):
     word_texts: list[str] = []
     phone_word: list[int | None] = []
     current = None
+    written_end = -1
     for event in events:
         if event.type == _EVENT_WORD:
             begin = max(event.text_position - 1, 0)
-            word_texts.append("".join(characters[begin:begin + event.length]))
+            written = "".join(characters[begin:begin + event.length]).strip()
+            if begin < written_end and word_texts:
+                # A second spoken word of one written word ("42": forty two) is written
+                # as that word, as quoted words are.
+                written = word_texts[-1]
+            else:
+                written_end = begin + event.length
+            word_texts.append(written)
             current = len(word_texts) - 1
         elif event.type == _EVENT_PHONEME:
             if not event.name:
