@@ -137,7 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "comment.",
                        epilog='example:\n  lipc text "Hello, world." -o hello.lips --rate 1.2',
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("text", metavar="TEXT", help="the words (a line per phrase is fine)")
+    p.add_argument("text", metavar="TEXT",
+                   help="the words (several lines are fine); - reads them from standard input")
     p.add_argument("-o", "--output", metavar="OUT.lips",
                    help="the script to write (default: standard output)")
     p.add_argument("--rate", type=_rate_type, metavar="R",

@@ -242,6 +242,10 @@ def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
 
     lines = [f"@rate {rate}"] if rate is not None else []
     lines += [f"@lexicon {Path(p).resolve()}" for p in lexicons]
+    if text == "-":
+        import sys
+
+        text = sys.stdin.read()
     body = [line.replace('"', "") for line in text.splitlines() if line.strip()]
     if not body:
         from .diagnostics import Source

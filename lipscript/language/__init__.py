@@ -3,6 +3,8 @@
 - :func:`parse` (text -> :class:`Script`), :func:`parse_bytes`, :func:`load_script` (a file);
   all raise :class:`~lipscript.errors.ScriptError` carrying every diagnostic in source order.
 - :mod:`.phonemes`: the phoneme table; :mod:`.ast`: the script's dataclasses.
+- :mod:`.words`: quoted words -> timed phone tokens (through :mod:`lipscript.speech`);
+  :mod:`.writer`: a script's tokens as editable text (``lipc text``).
 """
 
 from __future__ import annotations
