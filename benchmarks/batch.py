@@ -25,7 +25,6 @@ ever slows a run down); ``lipc compile`` runs once.
 from __future__ import annotations
 
 import argparse
-import logging
 import os
 import subprocess
 import sys
@@ -89,11 +88,11 @@ def serial_in_process(paths, outdir: Path, size, repeat: int) -> float:
 
 
 def _cluster(workers: int):
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=None,
-                           silence_logs=logging.CRITICAL)
+    from lipscript.batch.driver import local_cluster
+
+    cluster = local_cluster(workers)
     return cluster, Client(cluster, set_as_default=False)
 
 

@@ -8,7 +8,6 @@ starts is stopped by that test.
 from __future__ import annotations
 
 import json
-import logging
 import os
 import re
 import signal
@@ -59,11 +58,11 @@ def _write_scripts(folder: Path, names=SCRIPTS) -> None:
 @pytest.fixture(scope="module")
 def client():
     """A LocalCluster of 2 single-threaded worker processes on 127.0.0.1, no dashboard."""
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=None,
-                           silence_logs=logging.CRITICAL)
+    from lipscript.batch.driver import local_cluster
+
+    cluster = local_cluster(2)
     client = Client(cluster, set_as_default=False, timeout=60)
     try:
         client.wait_for_workers(2, timeout=60)

@@ -161,13 +161,27 @@ def _quiet_sigint():
         signal.signal(signal.SIGINT, previous)
 
 
+def local_cluster(workers: int, env: dict | None = None):
+    """A :class:`distributed.LocalCluster` of ``workers`` single-threaded processes
+    (environment ``env`` added to theirs), everything on 127.0.0.1: no dashboard, the
+    scheduler's HTTP endpoint on a free port (so that two clusters never contend for
+    8787), its logs silenced."""
+    from distributed import LocalCluster
+
+    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                        host="127.0.0.1", dashboard_address=None,
+                        scheduler_kwargs={"dashboard": False,
+                                          "dashboard_address": "127.0.0.1:0"},
+                        silence_logs=logging.CRITICAL, env=env or {})
+
+
 @contextlib.contextmanager
 def open_client(scheduler: str | None = None, workers: int | None = None,
                 retries: int = DEFAULT_BATCH_RETRIES):
     """A :class:`distributed.Client`: of a new local cluster (``workers`` processes), or
     connected to ``scheduler``; closed (and the local cluster stopped) on leaving."""
     import dask
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler:
         try:
@@ -189,9 +203,7 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
         env["LP_NUM_THREADS"] = str(max(1, (os.cpu_count() or 1) // count))
     with dask.config.set({"distributed.scheduler.allowed-failures": retries}):
         with _quiet_sigint():
-            cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address=None,
-                                   silence_logs=logging.CRITICAL, env=env)
+            cluster = local_cluster(count, env)
         try:
             client = Client(cluster, set_as_default=False)
             try:
