@@ -10,6 +10,11 @@
   ``lip.outer``, ``lip.upper_inner`` and ``lip.lower_inner`` — the side-view measure of
   articulatory models (the most anterior lip point).
 
+- **aperture**: the mouth opening seen from the front, between the inner lip edges
+  (``lip.upper_inner`` above, ``lip.lower_inner`` below): its ``height``, the largest
+  vertical gap, and its ``width``, how far across the gap exceeds
+  :data:`APERTURE_VISIBLE_GAP` (a gap narrower than that is lips touching).
+
 Definitions are repeated in docs/visemes.md.
 """
 
@@ -20,6 +25,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 LIP_CHAINS = ("lip.outer", "lip.upper_inner", "lip.lower_inner")
+#: A vertical gap between the inner lip edges at least this wide is open mouth, cm (under a
+#: pixel of a 640x480 frame is lips touching; the rest pose's slit is 0.005).
+APERTURE_VISIBLE_GAP = 0.02
+#: Samples across the mouth for the aperture.
+APERTURE_SAMPLES = 801
 
 
 @dataclass(frozen=True)
@@ -57,3 +67,38 @@ def lip_shape(face, positions) -> LipShape:
     lips = lip_nodes(skin)
     protrusion = posed[lips, 2].max() - rest[lips, 2].max()
     return LipShape(float(opening), float(width), float(protrusion))
+
+
+@dataclass(frozen=True)
+class Aperture:
+    """The front view's mouth opening, cm: ``width`` across, ``height`` (largest gap)."""
+
+    width: float
+    height: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def aperture(face, positions) -> Aperture:
+    """The mouth opening of ``positions`` ((N, 3) or skin-only, cm) in the front view.
+
+    At every x across the mouth the gap is the lowest point of the upper inner edge above
+    it minus the highest point of the lower inner edge (so a lip edge that folds back on
+    itself counts where it hangs lowest); ``height`` is the largest gap, ``width`` the
+    length of x over which the gap exceeds :data:`APERTURE_VISIBLE_GAP`.
+    """
+    skin = face.skin
+    posed = np.asarray(positions, dtype=float)[: skin.node_count]
+    upper = posed[list(skin.chains["lip.upper_inner"])][:, :2]
+    lower = posed[list(skin.chains["lip.lower_inner"])][:, :2]
+    left = min(upper[:, 0].min(), lower[:, 0].min())
+    right = max(upper[:, 0].max(), lower[:, 0].max())
+    x = np.linspace(left, right, APERTURE_SAMPLES)
+    from .face.contact import crossings
+
+    upper_low, _ = crossings(upper, x)
+    _, lower_high = crossings(lower, x)
+    gap = np.nan_to_num(upper_low - lower_high, nan=0.0)
+    step = (right - left) / (APERTURE_SAMPLES - 1)
+    return Aperture(float(np.count_nonzero(gap > APERTURE_VISIBLE_GAP) * step), float(max(gap.max(), 0.0)))

@@ -69,7 +69,8 @@ def test_parts_present_with_materials(face):
     materials = {part.name: part.material for part in face.parts}
     assert materials == {
         "eye.left": "eye", "eye.right": "eye",
-        "teeth.upper": "teeth", "teeth.lower": "teeth", "mouth.cavity": "cavity", "head": "skin",
+        "teeth.upper": "teeth", "teeth.lower": "teeth", "gum.upper": "lip", "gum.lower": "lip",
+        "mouth.cavity": "cavity", "head": "skin",
     }
     for part in face.parts:
         assert part.vertices.shape[1] == 3 and part.colors.shape == part.vertices.shape
@@ -142,23 +143,25 @@ def test_head_hides_the_inside_of_the_mask_in_profile(face):
         assert covered.all(), f"{name}: {np.count_nonzero(~covered)} vertices show behind the mask in profile"
 
 
-def test_teeth_behind_the_lips_upper_fixed_lower_on_the_chin(face):
+def test_teeth_behind_the_lips_upper_fixed_lower_on_the_jaw(face):
     parts = {part.name: part for part in face.parts}
     upper, lower = parts["teeth.upper"], parts["teeth.lower"]
     lm = face.landmarks
     lips_z = min(face.vertices[lm["inner.0"], 2], face.vertices[lm["inner.11"], 2])
-    assert upper.binding is None
+    assert upper.binding is None and parts["gum.upper"].binding is None
     assert upper.vertices[:, 2].max() < lips_z - 0.3
     assert lower.vertices[:, 2].max() < upper.vertices[:, 2].max()  # overjet
-    binding = lower.binding.toarray()
-    np.testing.assert_allclose(binding.sum(axis=1), 1.0)
-    columns = set(np.flatnonzero(binding.any(axis=0)).tolist())
-    assert columns == {lm["chin.0"], lm["chin.1"], lm["chin.2"]}
-    # A jaw drop of 1 cm at the chin takes the lower teeth down 1 cm; the upper stay.
-    displacement = np.zeros((face.node_count, 3))
-    displacement[list(face.skin.chains["chin.midline"]), 1] = -1.0
-    moved = lower.vertices + lower.binding @ displacement
-    np.testing.assert_allclose(moved - lower.vertices, np.tile([0.0, -1.0, 0.0], (len(moved), 1)))
+    # The lower teeth and gum follow the jaw's reference nodes (the tongue's clamped root),
+    # with weights that reproduce any affine motion: a turn of the jaw moves them rigidly.
+    for part in (lower, parts["gum.lower"]):
+        binding = part.binding.toarray()
+        np.testing.assert_allclose(binding.sum(axis=1), 1.0, atol=1e-9)
+        assert set(np.flatnonzero(binding.any(axis=0))) <= set(face.jaw.reference.tolist())
+        displacement = np.zeros((face.node_count, 3))
+        rest = face.rest_positions()
+        displacement[face.jaw.reference] = face.jaw.motion(rest[face.jaw.reference], 8.0)
+        moved = part.vertices + part.binding @ displacement
+        np.testing.assert_allclose(moved, part.vertices + face.jaw.motion(part.vertices, 8.0), atol=1e-9)
 
 
 def test_cavity_hidden_at_rest_and_shows_through_an_opened_mouth(face):

@@ -163,11 +163,12 @@ def test_a_bad_parameter_file_names_the_file_and_key(tmp_path):
 
 
 def test_the_upper_lip_never_passes_below_the_lower(solved):
-    # oh's own pose crosses at the corners (its upper inner lip ~0.9 mm below the lower).
+    # No library pose crosses (the face's contact correction, docs/face.md), so neither do
+    # their blends (a pair's gap is linear in the weights); the speech model's no-crossing
+    # correction must keep it so through its closure and contact corrections too.
     text = "_(0.3) L OW1 | HH OW1(0.5) _(0.3)"
     linear = Evaluation(prepared(solved, text, 30, "linear"))
     speech = Evaluation(prepared(solved, text, 30, "speech"))
     seconds = np.arange(0.0, 1.5, 0.001)
-    crossed = linear.probe.gaps(linear.motion.weights_at(seconds)).min()
-    assert crossed < -0.05
+    assert linear.probe.gaps(linear.motion.weights_at(seconds)).min() >= -0.002
     assert speech.probe.gaps(speech.motion.weights_at(seconds)).min() >= -0.005 - 1e-12

@@ -66,6 +66,7 @@ def _opened(face, drop_cm):
     lower = np.zeros(face.node_count, bool)
     lower[np.unique(skin.triangles[skin.regions["lip.lower"]])] = True
     lower[: skin.node_count] |= skin.vertices[:, 1] < -1.2
+    lower[skin.node_count:] = True  # the tongue, whose root the lower teeth ride
     lower[upper] = False  # the mouth corners stay
     pose = face.rest_positions()
     pose[lower, 1] -= drop_cm

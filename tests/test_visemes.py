@@ -7,9 +7,11 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from trimesh.triangles import closest_point
 
 from lipscript.cli import main
 from lipscript.face import default_face
+from lipscript.face.contact import Contacts, crossings
 from lipscript.fe import ShellModel
 from lipscript.measure import lip_shape
 from lipscript.viseme import cache, load_library, pose_constraints, solve_library
@@ -98,26 +100,6 @@ def test_vowels_keep_the_phonetic_order(shapes):
     assert width["ih"] > rest_width and width["E"] > rest_width
 
 
-def test_the_thesis_o_is_applied_literally(face, solved):
-    field = solved.displacement("oh")
-    marks = face.landmarks
-    outer = [(0, 0.02, 0.23), (-0.0001, -0.007, 0.23), (-0.08, -0.07, 0.23),
-             (-0.17, -0.2, 0.2), (-0.32, -0.33, 0.2), (-0.48, -0.48, 0.2),
-             (-0.33, -0.61, 0.04), (-0.25, -0.74, -0.06), (-0.14, -0.86, -0.13),
-             (-0.08, -0.97, -0.08), (0, -0.98, -0.08)]
-    for k, target in enumerate(outer):
-        np.testing.assert_allclose(field[marks[f"outer.{k}"]], target, atol=1e-9)
-        mirrored = np.array(target) * (-1, 1, 1)
-        np.testing.assert_allclose(field[face.mirror[marks[f"outer.{k}"]]], mirrored, atol=1e-9)
-    assert field[marks["inner.0"], 2] == pytest.approx(0.27, abs=1e-9)
-    np.testing.assert_allclose(field[marks["inner.7"]], (-0.82, -0.48, 0.62), atol=1e-9)
-    assert field[marks["chin.0"], 1] == pytest.approx(-0.89, abs=1e-9)
-    for k, z in enumerate((-0.08, -0.1, -0.14, -0.27, -0.41), start=1):
-        assert field[marks[f"chin.{k}"], 2] == pytest.approx(z, abs=1e-9)
-    for k in range(6):
-        assert field[marks[f"jaw.{k}"], 0] == pytest.approx(-0.05, abs=1e-9)
-
-
 def test_every_pose_is_mirror_symmetric(face, solved):
     skin_count = face.skin.node_count
     mirror = np.concatenate([face.skin.mirror, skin_count + face.tongue.mirror])
@@ -127,29 +109,26 @@ def test_every_pose_is_mirror_symmetric(face, solved):
 
 
 def test_the_lips_never_pass_through_each_other(face, solved):
-    """The upper inner edge stays above the lower one across the mouth. At the corners,
-    where the two edges meet, strong rounding (the thesis's /o/ pulls the inner corners in
-    0.82 cm) may fold the last element over by under 1 mm; that is all it may do."""
+    """The upper inner edge stays above the lower one across the whole mouth, the corners
+    included (at any x, front view; within 0.02 mm, the contact correction's tolerance)."""
     upper = np.array(face.skin.chains["lip.upper_inner"])
     lower = np.array(face.skin.chains["lip.lower_inner"])
     for name, state in solved.keys:
         posed = solved.positions(name, state)
-        corner_x = abs(posed[upper[-1], 0])
-        order = np.argsort(posed[upper, 0])
-        upper_y = np.interp(posed[lower, 0], posed[upper, 0][order], posed[upper, 1][order])
-        gap = upper_y - posed[lower, 1]
-        away = np.abs(posed[lower, 0]) < corner_x - 0.1
-        assert gap[away].min() >= -1e-9, (name, state, gap[away].min())
-        assert gap.min() > -0.1, (name, state, gap.min())
+        x = np.linspace(posed[upper[0], 0], posed[upper[-1], 0], 401)[1:-1]
+        upper_low, _ = crossings(posed[upper][:, :2], x)
+        _, lower_high = crossings(posed[lower][:, :2], x)
+        gap = upper_low - lower_high
+        assert np.nanmin(gap) >= -0.002, (name, state, np.nanmin(gap))
 
 
 def test_plosive_closure_then_release(face, solved, shapes):
     start, end, rest = shapes["PP.start"], shapes["PP.end"], shapes["sil"]
-    # Pressed: the slit stays shut as at rest while the jaw drops and the vermilion is
-    # squeezed toward it (both outer borders move toward the slit).
-    assert start.opening == pytest.approx(rest.opening, abs=1e-9)
+    # Pressed: the slit stays shut as at rest while the jaw turns 2 degrees and each
+    # vermilion border moves toward the slit: the lips' height 16 % less.
+    assert start.opening == pytest.approx(rest.opening, abs=0.002)
     field = solved.displacement("p", "start")
-    assert field[face.landmarks["chin.0"], 1] < -0.1
+    assert face.jaw.angle_of(field[: face.skin.node_count]) == pytest.approx(2.0, abs=1e-9)
     assert field[face.landmarks["outer.0"], 1] < 0 < field[face.landmarks["outer.10"], 1]
     assert end.opening > rest.opening + 0.25  # released
     assert 0.0 < start.protrusion < 0.15 and 0.0 < end.protrusion < 0.15
@@ -157,20 +136,29 @@ def test_plosive_closure_then_release(face, solved, shapes):
 
 def test_rounding_of_w_and_r(shapes):
     rest = shapes["sil"]
-    # The width is measured between the mouth corners (outer.5), which are targets: ww.yaml
-    # moves each 0.29 cm in (w rounds the lips), RR.yaml leaves their x alone.
-    assert shapes["ww"].width == pytest.approx(rest.width - 2 * 0.29, abs=1e-6)
-    assert shapes["RR"].width == pytest.approx(rest.width, abs=1e-6)
+    # /w/ is the most rounded English sound: narrower than /u/ (the corners are targets);
+    # /r/ is a little rounded and forward (King & Ferragne 2020).
+    assert shapes["ww"].width < shapes["ou"].width < shapes["RR"].width < rest.width
     assert shapes["ww"].protrusion > shapes["RR"].protrusion > 0.15
 
 
-def test_labiodental_lower_lip_goes_under_the_upper_teeth(face, solved):
-    upper_teeth = _part(face, "teeth.upper").vertices  # fixed to the skull
-    lip = solved.positions("f")[face.landmarks["inner.11"]]
-    rest_lip = face.rest_positions()[face.landmarks["inner.11"]]
-    assert rest_lip[2] > upper_teeth[:, 2].max() + 0.3  # at rest well in front of the teeth
-    assert lip[2] < upper_teeth[:, 2].max()  # tucked behind their front face
-    assert lip[1] > upper_teeth[:, 1].min()  # and above their edge: the teeth rest on it
+def test_labiodental_lower_lip_meets_the_upper_incisors(face, solved):
+    """f/v: the lower lip's inner edge lies against the upper incisors' edge, within half a
+    millimetre of it, inside nothing; at rest it is well in front of them."""
+    teeth = _part(face, "teeth.upper")
+    triangles = teeth.vertices[teeth.triangles]
+    lower_edge = list(face.skin.chains["lip.lower_inner"])[1:-1]
+    middle = [n for n in lower_edge if abs(face.vertices[n, 0]) < 0.6]
+
+    def distance(points):
+        pts = np.repeat(points, len(triangles), axis=0)
+        tri = np.tile(triangles, (len(points), 1, 1))
+        return np.linalg.norm(closest_point(tri, pts) - pts, axis=1).reshape(len(points), -1).min(axis=1)
+
+    assert distance(face.rest_positions()[middle]).min() > 0.4
+    posed = solved.positions("f")
+    assert distance(posed[middle]).min() < 0.05
+    assert Contacts(face).penetration(posed)["lip-teeth"] <= 0.002
 
 
 def test_sibilants_keep_the_teeth_nearly_closed(face, solved, shapes):
@@ -179,31 +167,37 @@ def test_sibilants_keep_the_teeth_nearly_closed(face, solved, shapes):
         (negative: the teeth overlap)."""
         lower = _posed_part(face, "teeth.lower", solved.displacement(name))
         upper = _part(face, "teeth.upper").vertices
-        return upper[:, 1].min() - lower[:, 1].max()
+        middle = lambda v: v[np.abs(v[:, 0]) < 0.4]  # noqa: E731  (the central incisors)
+        return middle(upper)[:, 1].min() - middle(lower)[:, 1].max()
 
     assert bite("s") < 0.0 < bite("a")
     assert shapes["SS"].opening < 0.4
 
 
 def test_the_tongue_tells_l_n_and_th_apart(face, solved):
+    """/l/ shows its raised tip between the teeth in the front view, /n/ hides it behind
+    the upper incisors, /th/ puts it between the incisors' edges (thesis §5)."""
+    contacts = Contacts(face)
     tip = face.skin.node_count + face.tongue.landmarks["tongue.tip"]
-    l_tip, n_tip, th_tip = (solved.positions(p)[tip] for p in ("l", "n", "th"))
+    l_tip, n_tip = (solved.positions(p)[tip] for p in ("l", "n"))
     rest_tip = face.rest_positions()[tip]
-    upper_teeth = _part(face, "teeth.upper").vertices
-    assert l_tip[1] > n_tip[1] + 0.5  # l: tip up
-    assert l_tip[1] > upper_teeth[:, 1].min() + 0.3  # up behind the upper incisors
-    assert l_tip[2] < upper_teeth[:, 2].max()
-    assert abs(n_tip[1] - rest_tip[1]) < 0.2  # n: flat
-    lower_teeth = _posed_part(face, "teeth.lower", solved.displacement("th"))
-    assert th_tip[2] > upper_teeth[:, 2].max()  # th: forward past the incisors ...
-    # ... passing between them: where the tongue's midline crosses the incisors' plane it
-    # lies in the gap between the lower incisors' top and the upper incisors' edge.
-    midline = face.skin.node_count + np.array(face.tongue.chains["tongue.midline"])
-    posed = solved.positions("th")[midline]
-    order = np.argsort(posed[:, 2])
-    incisor_plane = upper_teeth[:, 2].max() - 0.1
-    crossing = np.interp(incisor_plane, posed[order, 2], posed[order, 1])
-    assert lower_teeth[:, 1].max() < crossing < upper_teeth[:, 1].min()
+    assert contacts.tongue_tip_visible(solved.positions("l"))
+    assert not contacts.tongue_tip_visible(solved.positions("n"))
+    assert not contacts.tongue_tip_visible(face.rest_positions())
+    # Both tips rise well above where the jaw alone carries the tongue.
+    for symbol, posed_tip in (("l", l_tip), ("n", n_tip)):
+        angle = face.jaw.angle_of(solved.displacement(symbol)[: face.skin.node_count])
+        carried = rest_tip + face.jaw.motion(rest_tip[None], angle)[0]
+        assert posed_tip[1] > carried[1] + 0.5, symbol
+    upper = _part(face, "teeth.upper").vertices
+    incisors = upper[np.abs(upper[:, 0]) < 0.4]
+    assert n_tip[1] > incisors[:, 1].min() + 0.2  # n: above the upper incisors' edge
+    th = solved.positions("th")
+    lower = _posed_part(face, "teeth.lower", solved.displacement("th"))
+    lower_incisors = lower[np.abs(lower[:, 0]) < 0.4]
+    assert contacts.tongue_tip_visible(th)
+    assert lower_incisors[:, 1].max() < th[tip, 1] < incisors[:, 1].min()  # between the edges
+    assert th[tip, 2] > lower_incisors[:, 2].max()  # forward of the lower incisors
 
 
 def _strain_energy(body, field):
@@ -213,23 +207,38 @@ def _strain_energy(body, field):
     return 0.5 * d @ (model.stiffness() @ d)
 
 
-def test_the_batched_solve_equals_single_solves(face, library, solved):
+def test_the_library_is_the_least_energy_field_of_all_its_targets(face, library, solved):
+    """The library solves the jaw's carried DOFs as Dirichlet conditions and the file's
+    targets on top (lipscript.viseme.fields); that must be the minimum-energy field meeting
+    every target at once, solved here in one go by the FE engine with the jaw's release of
+    the rim's z support, and its energy the strain energy ½dᵀKd of both bodies (the
+    tongue's relative to its ride on the jaw)."""
     model = ShellModel(face.skin.vertices, face.skin.triangles, face.skin.thickness,
                        face.skin.young, face.skin.poisson)
     skin_count = face.skin.node_count
     for name in ("oh", "FF", "ll"):  # ll moves the tongue too
+        row = solved.index(name)
         viseme = library.visemes[name]
-        targets = pose_constraints(viseme, None, face)["skin"]
-        single = model.control(targets.nodes, targets.dofs, targets.values, face.skin.fixed,
-                               method=viseme.method)
-        field = solved.displacements[solved.index(name)]
-        np.testing.assert_allclose(field[:skin_count], single.displacement, atol=1e-10)
-        # The library's energy is the strain energy of both bodies' fields, each ½dᵀKd.
-        skin = _strain_energy(face.skin, field[:skin_count])
-        tongue = _strain_energy(face.tongue, field[skin_count:])
-        assert single.energy == pytest.approx(skin, rel=1e-9)
-        assert solved.energies[solved.index(name)] == pytest.approx(skin + tongue, rel=1e-9)
-        assert (tongue > 0) == (name == "ll")
+        targets = pose_constraints(viseme, None, face)
+        skin = targets["skin"]
+        extra = solved.corrections[row]["skin"]
+        nodes = np.concatenate([skin.nodes, [k[0] for k in extra]]).astype(int)
+        dofs = np.concatenate([skin.dofs, [k[1] for k in extra]]).astype(int)
+        values = np.concatenate([skin.values, list(extra.values())])
+        fixed = np.array(face.skin.fixed)
+        fixed[face.jaw.released, 2] = False
+        single = model.control(nodes, dofs, values, fixed, method="min-energy")
+        field = solved.displacements[row]
+        np.testing.assert_allclose(field[:skin_count], single.displacement, atol=1e-9)
+        ride = face.jaw.motion(face.tongue.vertices, targets["jaw"].angle)
+        relative = np.array(field[skin_count:])
+        relative[:, :3] -= ride
+        relative[:, 3:] -= np.radians(targets["jaw"].angle) * face.jaw.axis
+        skin_energy = _strain_energy(face.skin, field[:skin_count])
+        tongue_energy = _strain_energy(face.tongue, relative)
+        assert single.energy == pytest.approx(skin_energy, rel=1e-9)
+        assert solved.energies[row] == pytest.approx(skin_energy + tongue_energy, rel=1e-9)
+        assert (tongue_energy > 0) == (name == "ll")
 
 
 def test_the_cache_is_used_rebuilt_and_keyed_by_the_files(face, library, solved, tmp_path,
@@ -251,8 +260,9 @@ def test_the_cache_is_used_rebuilt_and_keyed_by_the_files(face, library, solved,
     copy.mkdir()
     for path in library.directory.glob("*.yaml"):
         (copy / path.name).write_bytes(path.read_bytes())
-    (copy / "aa.yaml").write_text((copy / "aa.yaml").read_text().replace(
-        "chin.0: [~, -1.3, ~]", "chin.0: [~, -1.2, ~]"))
+    text = (copy / "aa.yaml").read_text()
+    assert "jaw: {angle: 7}" in text
+    (copy / "aa.yaml").write_text(text.replace("jaw: {angle: 7}", "jaw: {angle: 6.5}"))
     changed = load_library(copy)
     assert library_key(face, changed) != key
     # The key is the files' contents, not their folder, and the face's arrays, not the
@@ -273,7 +283,8 @@ def test_the_cache_is_used_rebuilt_and_keyed_by_the_files(face, library, solved,
 def test_lipc_solve_reports_the_measures(face, solved, capsys):
     assert main(["solve", "u", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
-    assert {"residual", "energy", "opening", "width", "protrusion"} <= set(report)
+    assert {"residual", "energy", "opening", "width", "protrusion", "jaw", "aperture",
+            "penetration", "tongue_tip_visible"} <= set(report)
     assert report["viseme"] == "ou" and report["state"] is None
     shape = lip_shape(face, solved.positions("ou"))
     assert report["opening"] == pytest.approx(shape.opening)
@@ -295,11 +306,12 @@ def test_min_energy_is_the_least_strain_energy_field_meeting_the_targets(capsys)
     force, energy = reports["min-force"], reports["min-energy"]
     assert force["method"] == "min-force" and not force["cached"]
     assert force["residual"] < 1e-8 and energy["residual"] < 1e-8
-    assert energy["energy"] < force["energy"]
+    # Both meet the jaw's rigid motion and the lip targets; min-force (thesis eq. 4) pays
+    # for its spread of loads with strain energy.
+    assert energy["energy"] < 0.5 * force["energy"]
+    assert force["jaw"] == pytest.approx(energy["jaw"], abs=1e-9)
     # The targets fix the mouth corners, so both methods give the same width.
     assert force["width"] == pytest.approx(energy["width"], abs=1e-9)
-    # min-force spreads loads everywhere: some untargeted node moves further than any target.
-    assert force["largest"] > energy["largest"]
 
 
 def test_lipc_solve_names_an_unknown_viseme(capsys):

@@ -145,7 +145,7 @@ def test_states_inherit_and_override_per_landmark(tmp_path):
      "min-energy"),
     ("mirror: 1\nstages: {}\n", "mirror: expected true or false, got int 1"),
     ("stage: {}\n", "stage: unknown key 'stage' (did you mean 'stages', 'states'?); expected "
-     "one of name, phonemes, description, source, mirror, method, stages, states, transition"),
+     "one of name, phonemes, description, source, mirror, method, jaw, stages, states, transition"),
     ("transition: {fraction: 1.5}\nstages: {}\n",
      "transition.fraction: must lie strictly between 0 and 1, got 1.5"),
     ("states:\n  begin: {stages: {}}\nstages: {}\n",

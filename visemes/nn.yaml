@@ -1,62 +1,42 @@
-# /n/: the lips as for /l/ (the thesis: the two look alike from outside); the tongue lies
-# flat, its tip forward against the lower incisors and level with them, the blade raised a
-# little toward the ridge: the tip does not rise as for /l/.
-# The tongue (its own FE body, root clamped; tip at rest (0, -0.55, -0.76) cm, just behind the
-# lower incisors; the upper incisors span y -0.15 ... 0.95 with their front at z 0.14).
-# J = 0.6, L = 0.65, U = 0.1, W = +0.08, C = -0.15, Pu = 0, Pl = 0, Pc = 0.
-# How the numbers were authored (all visemes but oh, which is the thesis's own): a few
-# articulatory parameters, in cm, spread along the lip contours the way the thesis's /o/
-# spreads them. With s = 0 at the midline and 1 at the mouth corner (landmark index along
-# the contour), a point of the upper lip moves
-#   x = W s,  y = U (1 - s^2) + C s^2,  z = Pu (1 - s^2) + Pc s^2
-# and a point of the lower lip  y = -L (1 - s^2) + C s^2,  z = Pl (1 - s^2) + Pc s^2,
-# where W widens (+) or narrows (-) each corner, C lowers (-) or raises the corners, U
-# raises the upper lip, L lowers the lower lip, Pu, Pl, Pc push the upper lip, lower lip and
-# corners forward. The inner contour takes these values with s running to the inner corner;
-# the outer border's upper lip rises 0.8 U (the lip thins as it opens) and its lower lip
-# drops L, unless a file says otherwise (inner-corner W or P, outer-border L or Pl). The jaw
-# opens through the stiff chin region: chin.0 goes down by J and chin.1 ... chin.5 back by J
-# times (0.09, 0.11, 0.16, 0.30, 0.46), the ratios of the thesis's /o/ chin stage
-# (Liu 2005, §4.3), i.e. the jaw's rotation.
+# /n/: the lips as for /l/ (the thesis: the two look alike from outside) but the jaw
+# less open (2 degrees); the tongue's tip up at the alveolar ridge, hidden behind the upper
+# incisors, the blade raised toward it.
+# Parameters (cm, degrees): jaw = 2, U = 0.1, H = 0.45, W = 0.08, C = -0.05, Pu = 0, Pl = 0, Pc = -0.05
+# Authored with the recipe of docs/visemes.md ("How the library was authored"): lip
+# targets are relative to the jaw, the opening's shape authored in place.
 name: nn
 phonemes: [n]
-description: "/n/: lips slightly open, the tongue flat with its blade raised (the thesis tells n from l by the tongue)"
-source: "chosen, after the thesis (§5: /l/ and /n/ look alike on the lips; /n/ has the tongue flat)"
+description: '/n/: lips slightly open, the tongue flat with its blade raised (the thesis tells n from l by the tongue)'
+source: "chosen, after the thesis (\xA75: /l/ and /n/ look alike on the lips; /n/ has the tongue flat)"
 mirror: true
 method: min-energy
+jaw: {angle: 2}
 stages:
   outer:
     outer.0: [~, 0.08, 0]
-    outer.1: [0.016, 0.071, 0]
-    outer.2: [0.032, 0.043, 0]
-    outer.3: [0.048, -0.003, 0]
-    outer.4: [0.064, -0.067, 0]
-    outer.5: [0.08, -0.15, 0]
-    outer.6: [0.064, -0.33, 0]
-    outer.7: [0.048, -0.47, 0]
-    outer.8: [0.032, -0.57, 0]
-    outer.9: [0.016, -0.63, 0]
-    outer.10: [~, -0.65, 0]
+    outer.1: [0.006, 0.079, 0]
+    outer.2: [0.017, 0.075, -0.002]
+    outer.3: [0.033, 0.063, -0.009]
+    outer.4: [0.054, 0.057, -0.023]
+    outer.5: [0.08, 0.117, -0.05]
+    outer.6: [0.054, 0, -0.023]
+    outer.7: [0.033, -0.057, -0.009]
+    outer.8: [0.017, -0.081, -0.002]
+    outer.9: [0.006, -0.088, 0]
+    outer.10: [~, -0.089, 0]
   inner:
     inner.0: [~, 0.1, 0]
-    inner.1: [0.011, 0.095, 0]
-    inner.2: [0.023, 0.08, 0]
-    inner.3: [0.034, 0.054, 0]
-    inner.4: [0.046, 0.018, 0]
-    inner.5: [0.057, -0.028, 0]
-    inner.6: [0.069, -0.084, 0]
-    inner.7: [0.08, -0.15, 0]
-    inner.8: [0.06, -0.369, 0]
-    inner.9: [0.04, -0.525, 0]
-    inner.10: [0.02, -0.619, 0]
-    inner.11: [~, -0.65, 0]
-  chin:
-    chin.0: [~, -0.6, ~]
-    chin.1: [~, ~, -0.054]
-    chin.2: [~, ~, -0.066]
-    chin.3: [~, ~, -0.096]
-    chin.4: [~, ~, -0.18]
-    chin.5: [~, ~, -0.276]
+    inner.1: [0.004, 0.1, 0]
+    inner.2: [0.01, 0.098, -0.001]
+    inner.3: [0.019, 0.092, -0.003]
+    inner.4: [0.03, 0.082, -0.007]
+    inner.5: [0.045, 0.07, -0.015]
+    inner.6: [0.061, 0.071, -0.029]
+    inner.7: [0.08, 0.118, -0.05]
+    inner.8: [0.05, -0.016, -0.02]
+    inner.9: [0.025, -0.076, -0.005]
+    inner.10: [0.01, -0.091, -0.001]
+    inner.11: [~, -0.094, 0]
   tongue:
-    tongue.tip: [~, 0.15, 0.3]
-    tongue.blade: [~, 0.3, ~]
+    tongue.tip: [~, 1.006, 0.144]
+    tongue.blade: [~, 0.751, ~]

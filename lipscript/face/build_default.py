@@ -88,15 +88,17 @@ def _build(resolution: str, conformation: tuple, tongue_support: str) -> Face:
     mesh = canonical_mesh(resolution)
     skin = build_skin(mesh, conf)
     lm = skin.landmarks
-    lip_front = 0.5 * (skin.vertices[lm["inner.0"]] + skin.vertices[lm["inner.11"]])
-    tongue = build_tongue(np.array([0.0, lip_front[1] - 0.55, lip_front[2] - 1.45]), resolution, tongue_support)
+    dent = parts.mouth_dentition(skin)
+    tongue = build_tongue(dent.tongue_tip(), resolution, tongue_support, room=dent.lingual_room)
+    jaw = parts.standard_jaw(skin, dent, tongue)
     return Face(
         skin=skin,
         tongue=tongue,
-        parts=parts.standard_parts(skin, tongue),
+        parts=parts.standard_parts(skin, tongue, dent, jaw),
         reference_node=lm["nose.tip"],
         conformation=conf.as_dict(),
         source=f"default:{resolution}",
+        jaw=jaw,
     )
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import FaceError
 from . import sidecar as S
 from .model import Body, Face
-from .parts import standard_parts
+from .parts import standard_jaw, standard_parts
 from .quality import edge_use
 from .regions import POISSON, SKIN, THICKNESS
 
@@ -138,5 +138,6 @@ def load_face(path) -> Face:
             raise sub.error("mesh", "must name the tongue's mesh file (relative to the sidecar)")
         tongue = _read_body(sub, sidecar.parent / mesh_name, (S.TONGUE_LANDMARKS, ()), S.TONGUE_CHAINS, ())
         inputs.append((sidecar.parent / mesh_name).resolve())
-    return Face(skin=skin, tongue=tongue, parts=standard_parts(skin, tongue),
-                reference_node=skin.landmarks["nose.tip"], source=str(path), inputs=tuple(inputs))
+    jaw = standard_jaw(skin, tongue=tongue)
+    return Face(skin=skin, tongue=tongue, parts=standard_parts(skin, tongue, jaw=jaw),
+                reference_node=skin.landmarks["nose.tip"], source=str(path), inputs=tuple(inputs), jaw=jaw)

@@ -117,6 +117,10 @@ class Face:
     #: The files a loaded face was read from (mesh, sidecar, tongue mesh); exports refuse
     #: to overwrite them.
     inputs: tuple = ()
+    #: The mandible (:class:`lipscript.face.jaw.Jaw`): which skin nodes a viseme's jaw
+    #: angle turns, and about which axis. ``None``: the face has no jaw (its visemes'
+    #: jaw angles are ignored).
+    jaw: object = None
 
     # -- the skin's arrays, as the public API names them ------------------------------
     @property

@@ -33,15 +33,8 @@ PUPIL = np.array([0.03, 0.03, 0.03])
 #: The ball is drawn as a cap around the gaze this far (radians) past the farthest lid
 #: margin node, so every line of sight through the opening ends on it.
 CAP_MARGIN = 0.3
-TOOTH = np.array([0.93, 0.91, 0.84])
-TOOTH_GAP = np.array([0.62, 0.58, 0.50])
 CAVITY = np.array([0.16, 0.05, 0.06])
 CAVITY_DEEP = np.array([0.03, 0.01, 0.01])
-#: Tooth widths along the arch from the midline, cm (central incisor, lateral incisor,
-#: canine, two premolars, molar: average adult crowns).
-TOOTH_WIDTHS = (0.86, 0.66, 0.76, 0.7, 0.68, 1.0)
-
-
 def _grid_triangles(rows: int, columns: int) -> np.ndarray:
     """Triangles of a (rows+1) x (columns+1) vertex grid, row-major (t, 3)."""
     index = np.arange((rows + 1) * (columns + 1)).reshape(rows + 1, columns + 1)
@@ -144,61 +137,6 @@ def mirrored_part(part: RenderPart, name: str) -> RenderPart:
                       colors=part.colors, material=part.material)
 
 
-def _tooth_shading(arc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per arc position (cm from the midline): (edge rounding 0..1, gap darkness 0..1)."""
-    edges = np.concatenate([[0.0], np.cumsum(TOOTH_WIDTHS)])
-    a = np.abs(arc)
-    k = np.clip(np.searchsorted(edges, a) - 1, 0, len(TOOTH_WIDTHS) - 1)
-    left, width = edges[k], np.asarray(TOOTH_WIDTHS)[k]
-    t = np.clip((a - left) / width, 0.0, 1.0)
-    distance = np.minimum(t, 1.0 - t) * width  # to the nearest tooth border, cm
-    rounding = 1.0 - np.clip(distance / 0.12, 0.0, 1.0)
-    gap = np.exp(-((distance / 0.03) ** 2))
-    return rounding, gap
-
-
-def teeth_row(
-    name: str, front: np.ndarray, top: float, bottom: float, edge_is_bottom: bool, columns: int = 48
-) -> RenderPart:
-    """A row of teeth on an arch: a slab with a front, a back and a biting edge.
-
-    ``front`` (3,) is the midline point of the labial surface at the biting edge, cm; the
-    arch curves back along -z (a parabola through the canines) for about 4 cm of width; the
-    slab spans heights ``top`` .. ``bottom``; the biting edge is scalloped per tooth.
-    """
-    arc = np.linspace(-2.1, 2.1, columns + 1)
-    x = arc * (1.0 - 0.03 * arc**2)
-    depth = 0.22 * arc**2
-    rounding, gap = _tooth_shading(arc)
-    rows = 6
-    heights = np.linspace(top, bottom, rows + 1)
-    edge = bottom if edge_is_bottom else top
-    inward = -1.0 if edge_is_bottom else 1.0  # from the biting edge toward the gum
-    layers = []
-    for thickness in (0.0, 0.55):
-        y = np.tile(heights[:, None], (1, columns + 1))
-        y_edge = edge + inward * 0.1 * rounding  # each tooth's corners rounded off
-        y = np.where(np.isclose(heights, edge)[:, None], y_edge[None, :], y)
-        # The back face is the lingual surface: thinner toward the biting edge.
-        z = front[2] - depth[None, :] - thickness * (0.4 + 0.6 * np.abs(heights - edge)[:, None] / abs(top - bottom))
-        layers.append(np.stack([np.tile(x, (rows + 1, 1)), y, z], axis=-1).reshape(-1, 3))
-    front_layer, back_layer = layers
-    count = (rows + 1) * (columns + 1)
-    tris = _grid_triangles(rows, columns)
-    # Heights run top -> bottom: as built the front faces +z.
-    triangles = np.vstack([tris[:, [0, 2, 1]], count + tris])
-    # Close the biting edge between the front and back layers.
-    edge_row = 0 if not edge_is_bottom else rows
-    i = edge_row * (columns + 1) + np.arange(columns)
-    strip = np.vstack([np.column_stack([i, i + 1, count + i + 1]), np.column_stack([i, count + i + 1, count + i])])
-    triangles = np.vstack([triangles, strip if edge_is_bottom else strip[:, [0, 2, 1]]])
-    vertices = np.vstack([front_layer, back_layer]) + np.array([front[0], 0.0, 0.0])
-    shade = np.tile(gap, rows + 1)
-    color = TOOTH[None, :] + shade[:, None] * (TOOTH_GAP - TOOTH)[None, :]
-    colors = np.vstack([color, color * 0.85])
-    return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors, material="teeth")
-
-
 def nodes_binding(rows: int, nodes, node_count: int, weights=None) -> sp.csr_matrix:
     """A (rows, node_count) binding where every row averages the same few nodes."""
     nodes = np.asarray(nodes)
@@ -209,16 +147,28 @@ def nodes_binding(rows: int, nodes, node_count: int, weights=None) -> sp.csr_mat
     return sp.csr_matrix((w, (r, c)), shape=(rows, node_count))
 
 
-def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, half_width: float, half_height: float,
-                 node_count: int, rings: int = 10, sectors: int = 48) -> RenderPart:
+#: The mouth cavity's rim (half-width, half-height about the mouth's centre, cm), how far
+#: it lies behind the skin, and its depth at the centre (choices: a box-like cup that
+#: encloses both dental arches, so every line of sight into the mouth ends on it).
+CAVITY_RIM = (3.3, 2.3)
+CAVITY_RIM_BEHIND_SKIN = 0.3
+CAVITY_DEPTH = 4.3
+
+
+def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, node_count: int, jaw=None,
+                 rings: int = 12, sectors: int = 48) -> RenderPart:
     """A dark cup behind the lips, its rim bound to the skin nodes it hides behind.
 
-    The rim is an ellipse (``half_width`` x ``half_height`` cm, about ``mouth_centre``)
-    0.3 cm behind the skin; the cup deepens to 2.6 cm behind the rim at its centre. Each
-    vertex follows its rim point's nearest skin node with a weight that falls from 1 at the
-    rim to 0.3 at the centre, so the cup opens with the mouth and stays hidden behind the
-    skin at rest.
+    The rim is an ellipse (:data:`CAVITY_RIM` about ``mouth_centre``)
+    :data:`CAVITY_RIM_BEHIND_SKIN` behind the skin; the cup deepens to
+    :data:`CAVITY_DEPTH` behind the rim, box-like (a superellipse of exponent 4 across), so
+    its walls stand behind the molars. Each vertex follows its rim point's nearest skin node
+    near the rim (weight 1 there, 0 inside 60 % of the radius); inside, the floor of the
+    mouth goes with the ``jaw`` (its affine motion, below the occlusal plane) and the
+    palate stays with the skull. So the cup opens with the mouth and stays hidden behind
+    the skin at rest.
     """
+    half_width, half_height = CAVITY_RIM
     radius = np.linspace(1.0, 0.0, rings + 1)
     angle = np.linspace(0.0, 2.0 * np.pi, sectors + 1)
     rr, aa = np.meshgrid(radius, angle, indexing="ij")
@@ -228,19 +178,23 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, half_width
     front = skin_vertices[:, :2]
     d2 = (front[:, 0][None, :] - rim_x[:, None]) ** 2 + (front[:, 1][None, :] - rim_y[:, None]) ** 2
     nearest = np.argmin(d2, axis=1)
-    rim_z = skin_vertices[nearest, 2] - 0.3
+    rim_z = skin_vertices[nearest, 2] - CAVITY_RIM_BEHIND_SKIN
     x = mouth_centre[0] + rr * half_width * np.cos(aa)
     y = mouth_centre[1] + rr * half_height * np.sin(aa)
-    z = rim_z[None, :] - 2.6 * np.sqrt(np.clip(1.0 - rr**2, 0.0, 1.0))
+    z = rim_z[None, :] - CAVITY_DEPTH * np.clip(1.0 - rr**4, 0.0, 1.0) ** 0.25
     vertices = np.stack([x, y, z], axis=-1).reshape(-1, 3)
     depth = (1.0 - rr).ravel()[:, None]
-    colors = CAVITY[None, :] + depth * (CAVITY_DEEP - CAVITY)[None, :]
+    colors = CAVITY[None, :] + np.sqrt(depth) * (CAVITY_DEEP - CAVITY)[None, :]
     triangles = _grid_triangles(rings, sectors)
-    weight = (1.0 - 0.7 * (1.0 - rr)).ravel()
+    rim_weight = smoothstep((rr.ravel() - 0.6) / 0.4)
     columns = np.tile(nearest, rings + 1)
-    binding = sp.csr_matrix((weight, (np.arange(len(weight)), columns)), shape=(len(weight), node_count))
+    rows = np.arange(len(vertices))
+    binding = sp.csr_matrix((rim_weight, (rows, columns)), shape=(len(vertices), node_count))
+    if jaw is not None:
+        floor = smoothstep((mouth_centre[1] + 0.25 - vertices[:, 1]) / 0.5) * (1.0 - rim_weight)
+        binding = binding + sp.diags(floor) @ jaw.follow(vertices, node_count)
     return RenderPart(name="mouth.cavity", vertices=vertices, triangles=triangles, colors=colors,
-                      material="cavity", binding=binding)
+                      material="cavity", binding=sp.csr_matrix(binding))
 
 
 #: The head behind the mask: how far it reaches back from the mask's rim, cm, and the arc
@@ -259,7 +213,7 @@ def _vertex_normals(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
 
 
-def head_behind_mask(skin, node_count: int, rings: int = 10) -> RenderPart:
+def head_behind_mask(skin, node_count: int, jaw=None, rings: int = 10) -> RenderPart:
     """The sides, top and underside of the head: the mask's rim carried back toward the ears.
 
     The face mask is a shell open at the back; seen in profile, the tongue, the mouth
@@ -268,7 +222,10 @@ def head_behind_mask(skin, node_count: int, rings: int = 10) -> RenderPart:
     shading runs on without a crease) and turning within :data:`HEAD_TURN` cm to run
     straight back, :data:`HEAD_DEPTH` cm in all: the temples and cheeks become the sides of
     the head, the forehead its crown, the jaw outline the underside of the jaw. Each ring of
-    vertices follows its rim node's displacement, so the band moves with the jaw.
+    vertices follows its rim node's displacement; where the ``jaw`` carries the rim, the
+    band behind it turns with the mandible too (the rim node's displacement plus the jaw's
+    motion between the rim and the vertex, times the rim's share), so the underside of
+    the jaw swings as a plate instead of hanging down from the chin.
     """
     loop = np.asarray(skin.chains["face.boundary"])
     v = np.asarray(skin.vertices, dtype=float)
@@ -300,21 +257,34 @@ def head_behind_mask(skin, node_count: int, rings: int = 10) -> RenderPart:
     if np.sum(n * normal) < 0:
         triangles = triangles[:, [0, 2, 1]]
     colors = np.tile(np.asarray(skin.colors, dtype=float)[loop], (rings + 1, 1))
-    binding = sp.csr_matrix((np.ones(len(vertices)), (np.arange(len(vertices)), np.tile(loop, rings + 1))),
+    owner = np.tile(loop, rings + 1)
+    binding = sp.csr_matrix((np.ones(len(vertices)), (np.arange(len(vertices)), owner)),
                             shape=(len(vertices), node_count))
+    if jaw is not None:
+        share = np.zeros(skin.node_count)
+        share[jaw.nodes] = jaw.shares
+        weight = share[owner]
+        rows = np.flatnonzero(weight > 0)
+        if len(rows):
+            turn = jaw.follow(vertices[rows], node_count) - jaw.follow(v[owner[rows]], node_count)
+            select = sp.csr_matrix((weight[rows], (rows, np.arange(len(rows)))), shape=(len(vertices), len(rows)))
+            binding = sp.csr_matrix(binding + select @ turn)
     return RenderPart(name="head", vertices=vertices, triangles=triangles, colors=colors, material="skin",
                       binding=binding)
 
 
-def standard_parts(skin, tongue) -> tuple:
-    """Eyeballs, teeth and the mouth cavity placed from a skin's landmarks.
+def standard_parts(skin, tongue, dent=None, jaw=None) -> tuple:
+    """Eyeballs, teeth, gums and the mouth cavity placed from a skin's landmarks.
 
-    Needs the ``inner.0``, ``inner.11`` and ``chin.0`` ... ``chin.2`` landmarks; the eyes
-    need the ``eye.left.rim`` / ``eye.right.rim`` chains and are left out without them.
-    Heights are taken from the mouth slit, so a user face with its own placement fits.
+    Needs the ``inner.0``, ``inner.11`` and ``chin.*`` landmarks; the eyes need the
+    ``eye.left.rim`` / ``eye.right.rim`` chains and are left out without them. The
+    dentition stands behind the lips' midpoint (:func:`lipscript.face.teeth.dentition`), so
+    a user face with its own placement fits; ``jaw`` (default: :func:`standard_jaw`)
+    carries the lower teeth, the lower gum and the floor of the cavity.
     """
+    from .teeth import dental_parts
+
     v = skin.vertices
-    lm = skin.landmarks
     node_count = skin.node_count + tongue.node_count
     rims = {side: v[list(skin.chains[f"eye.{side}.rim"])] for side in ("left", "right")
             if skin.chains.get(f"eye.{side}.rim")}
@@ -323,16 +293,35 @@ def standard_parts(skin, tongue) -> tuple:
         # A symmetric face gets exactly symmetric eyes (the fit is iterative).
         eyes["left"] = mirrored_part(eyes["right"], "eye.left")
     result = [eyes[side] for side in ("left", "right") if side in eyes]
-    lip_front = 0.5 * (v[lm["inner.0"]] + v[lm["inner.11"]])
-    slit = float(lip_front[1])
-    upper = teeth_row("teeth.upper", lip_front - (0.0, 0.0, 0.55), top=slit + 0.95, bottom=slit - 0.05,
-                      edge_is_bottom=True)
-    lower = teeth_row("teeth.lower", lip_front - (0.0, 0.0, 0.68), top=slit + 0.12, bottom=slit - 1.05,
-                      edge_is_bottom=False)
-    # The lower teeth follow the jaw: the mean displacement of the top chin nodes.
-    chin = [lm["chin.0"], lm["chin.1"], lm["chin.2"]]
-    lower = RenderPart(name=lower.name, vertices=lower.vertices, triangles=lower.triangles, colors=lower.colors,
-                       material=lower.material, binding=nodes_binding(len(lower.vertices), chin, node_count))
-    cavity = mouth_cavity(v, np.array([lip_front[0], slit - 0.25, 0.0]), 2.95, 1.95, node_count)
-    head = (head_behind_mask(skin, node_count),) if skin.chains.get("face.boundary") else ()
-    return tuple(result) + (upper, lower, cavity) + head
+    dent = dent if dent is not None else mouth_dentition(skin)
+    jaw = jaw if jaw is not None else standard_jaw(skin, dent, tongue)
+    upper_teeth, upper_gum, lower_teeth, lower_gum = dental_parts(dent)
+    lower_teeth, lower_gum = (RenderPart(name=p.name, vertices=p.vertices, triangles=p.triangles, colors=p.colors,
+                                         material=p.material, binding=jaw.follow(p.vertices, node_count))
+                              for p in (lower_teeth, lower_gum))
+    lip_front = mouth_front(skin)
+    cavity = mouth_cavity(v, np.array([lip_front[0], lip_front[1] - 0.25, 0.0]), node_count, jaw)
+    head = (head_behind_mask(skin, node_count, jaw),) if skin.chains.get("face.boundary") else ()
+    return tuple(result) + (upper_teeth, upper_gum, lower_teeth, lower_gum, cavity) + head
+
+
+def mouth_front(skin) -> np.ndarray:
+    """(3,) the midpoint of the inner lip edges at the midline, cm (``inner.0``, ``inner.11``)."""
+    marks = skin.landmarks
+    return 0.5 * (np.asarray(skin.vertices[marks["inner.0"]]) + np.asarray(skin.vertices[marks["inner.11"]]))
+
+
+def mouth_dentition(skin):
+    """The dentition behind a skin's lips (:func:`lipscript.face.teeth.dentition`)."""
+    from .teeth import dentition
+
+    return dentition(mouth_front(skin))
+
+
+def standard_jaw(skin, dent=None, tongue=None):
+    """The jaw of a skin (:func:`lipscript.face.jaw.build_jaw`) behind the lower incisors
+    of its dentition, riding on the ``tongue``'s clamped root where it has one."""
+    from .jaw import build_jaw
+
+    dent = dent if dent is not None else mouth_dentition(skin)
+    return build_jaw(skin, dent.incisor, tongue)

@@ -32,6 +32,8 @@ TONGUE_YOUNG = {"tongue.front": 100.0, "tongue.rear": 300.0}
 FRONT_FRACTION = 0.4
 TONGUE_COLOR = np.array([0.78, 0.40, 0.42])
 SUPPORTS = ("root", "thesis")
+#: Clearance between the tongue's sides and the lower teeth's lingual faces, cm.
+ROOM_MARGIN = 0.06
 
 
 def _grid(rows: int, half_columns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -47,10 +49,12 @@ def _grid(rows: int, half_columns: int) -> tuple[np.ndarray, np.ndarray, np.ndar
     return ss.ravel(), dd.ravel(), index, np.column_stack([a, b, c, e])
 
 
-def build_tongue(tip: np.ndarray, resolution: str, support: str = "root") -> Body:
+def build_tongue(tip: np.ndarray, resolution: str, support: str = "root", room=None) -> Body:
     """The tongue body with its tip at ``tip`` (3,) cm, lying back along -z.
 
-    ``resolution`` is the face's (``coarse`` / ``default`` / ``fine``).
+    ``resolution`` is the face's (``coarse`` / ``default`` / ``fine``). ``room``, if given,
+    maps depths z (k,) to the half-width (k,) cm the lower teeth leave free there: the
+    tongue is narrowed to lie within it (:data:`ROOM_MARGIN` clear of their lingual sides).
     """
     if support not in SUPPORTS:
         raise FaceError(f"default face: unknown tongue support '{support}' (known: {', '.join(SUPPORTS)})")
@@ -60,10 +64,14 @@ def build_tongue(tip: np.ndarray, resolution: str, support: str = "root") -> Bod
     # tip to the middle; the dorsum arches up and falls toward the root.
     half_width = 0.5 * TONGUE_WIDTH * (0.55 + 0.45 * np.sqrt(np.clip(d / 0.35, 0.0, 1.0)))
     length_at = TONGUE_LENGTH * d + 0.7 * s**2 * (1.0 - d)
+    if room is not None:
+        # Never narrower than 40 % of its own shape: the rounded tip's sides lie back
+        # where the arch has room.
+        half_width = np.clip(np.asarray(room(tip[2] - length_at)) - ROOM_MARGIN, 0.4 * half_width, half_width)
     x = s * half_width
     along = np.clip(length_at / TONGUE_LENGTH, 0.0, 1.0)
     # The dorsum arches up behind the blade and the root curls down toward the throat.
-    arch = 0.8 * np.sin(np.pi * along**0.8) - 1.2 * np.clip((along - 0.65) / 0.35, 0.0, 1.0) ** 2
+    arch = 0.55 * np.sin(np.pi * along**0.8) - 1.2 * np.clip((along - 0.65) / 0.35, 0.0, 1.0) ** 2
     y = tip[1] + arch - 0.45 * s**2 - 0.15 * s**4
     z = tip[2] - length_at
     half = np.column_stack([x, y, z])
@@ -90,7 +98,9 @@ def build_tongue(tip: np.ndarray, resolution: str, support: str = "root") -> Bod
     fixed = np.zeros((n, 6), dtype=bool)
     all_d = np.concatenate([d, d[off]])
     if support == "root":
-        fixed[all_d == 1.0] = True
+        # The root's last two rows: a clamped base that spans depth, so the parts the jaw
+        # carries can follow it (lipscript.face.jaw.Jaw.reference).
+        fixed[all_d >= 1.0 - 1.0 / rows - 1e-9] = True
     else:
         top = np.flatnonzero(vertices[:, 1] >= vertices[:, 1].max() - 1e-9)
         bottom = np.flatnonzero(vertices[:, 1] <= vertices[:, 1].min() + 1e-9)

@@ -30,7 +30,8 @@ AXES = ("x", "y", "z")
 METHODS = SOLVE_METHODS
 STATE_NAMES = ("start", "end")
 TOP_LEVEL_KEYS = ("name", "phonemes", "description", "source", "mirror", "method",
-                  "stages", "states", "transition")
+                  "jaw", "stages", "states", "transition")
+JAW_KEYS = ("angle", "opening", "glide")
 REQUIRED_KEYS = ("name", "phonemes", "description", "source", "stages")
 DEFAULT_TRANSITION_FRACTION = 0.5
 
@@ -54,14 +55,29 @@ class Target:
 
 
 @dataclass(frozen=True)
+class JawSpec:
+    """A pose's jaw: its rotation as an ``angle`` (degrees, opening) or as the lower
+    incisors' ``opening`` (cm), exactly one of them, and a forward ``glide`` (cm). ``key``
+    is the YAML key path (``jaw``, ``states.end.jaw``) for messages."""
+
+    angle: float | None
+    opening: float | None
+    glide: float
+    key: str
+
+
+@dataclass(frozen=True)
 class PoseSpec:
     """The constraints of one solvable pose: a viseme's base shape or one of its states.
 
-    ``label`` is ``NAME`` or ``NAME.STATE`` (``PP.start``); ``targets`` in stage order.
+    ``label`` is ``NAME`` or ``NAME.STATE`` (``PP.start``); ``targets`` in stage order;
+    ``jaw`` the pose's :class:`JawSpec` (``None``: the jaw stays closed and the targets are
+    absolute).
     """
 
     label: str
     targets: tuple
+    jaw: JawSpec | None = None
 
 
 @dataclass(frozen=True)
@@ -243,7 +259,8 @@ def load_viseme(path) -> Viseme:
                               + ", ".join(METHODS))
 
     base = _read_stages(reader, document["stages"], "stages", inherited=None)
-    poses = {None: PoseSpec(name, tuple(base.values()))}
+    base_jaw = _read_jaw(reader, document["jaw"], "jaw") if document.get("jaw") is not None else None
+    poses = {None: PoseSpec(name, tuple(base.values()), base_jaw)}
     states = document.get("states")
     if states is not None:
         states = reader.mapping(states, "states")
@@ -251,13 +268,15 @@ def load_viseme(path) -> Viseme:
         for state, body in states.items():
             key = f"states.{state}"
             body = reader.mapping(body, key)
-            reader.unknown_keys(body, ("stages", "description"), key, "key")
+            reader.unknown_keys(body, ("stages", "description", "jaw"), key, "key")
             if "stages" not in body:
                 reader.fail(f"{key}.stages", "missing (a state overrides the base stages)")
             if "description" in body:
                 reader.text(body["description"], f"{key}.description")
             merged = _read_stages(reader, body["stages"], f"{key}.stages", inherited=base)
-            poses[state] = PoseSpec(f"{name}.{state}", tuple(merged.values()))
+            # A state's jaw replaces the base's as a whole; without one it inherits it.
+            jaw = _read_jaw(reader, body["jaw"], f"{key}.jaw") if body.get("jaw") is not None else base_jaw
+            poses[state] = PoseSpec(f"{name}.{state}", tuple(merged.values()), jaw)
 
     fraction = DEFAULT_TRANSITION_FRACTION
     transition = document.get("transition")
@@ -309,6 +328,28 @@ def _read_stages(reader: Reader, stages, key: str, inherited):
             targets.pop(landmark, None)
             targets[landmark] = Target(landmark, stage, values, entry_key)
     return dict(sorted(targets.items(), key=lambda kv: STAGES.index(kv[1].stage)))
+
+
+def _read_jaw(reader: Reader, entry, key: str) -> JawSpec:
+    """The ``jaw`` mapping: ``angle`` (degrees) or ``opening`` (cm), and ``glide`` (cm)."""
+    from ..options import JAW_ANGLE_RANGE, JAW_GLIDE_RANGE, JAW_OPENING_RANGE
+
+    entry = reader.mapping(entry, key)
+    reader.unknown_keys(entry, JAW_KEYS, key, "jaw key")
+    given = [name for name in ("angle", "opening") if entry.get(name) is not None]
+    if len(given) != 1:
+        reader.fail(key, "give the jaw's rotation as exactly one of 'angle' (degrees) or "
+                         "'opening' (cm of lower-incisor drop)"
+                    + (f", not both" if len(given) == 2 else ""))
+    values = {}
+    for name, (low, high), unit in (("angle", JAW_ANGLE_RANGE, "degrees"),
+                                    ("opening", JAW_OPENING_RANGE, "cm"),
+                                    ("glide", JAW_GLIDE_RANGE, "cm")):
+        value = reader.number(entry.get(name), f"{key}.{name}")
+        if value is not None and not low <= value <= high:
+            reader.fail(f"{key}.{name}", f"{value:g} {unit} is out of range [{low:g}, {high:g}]")
+        values[name] = value
+    return JawSpec(values["angle"], values["opening"], values["glide"] or 0.0, key)
 
 
 def _check_stage_of(reader: Reader, stage: str, landmark: str, key: str):

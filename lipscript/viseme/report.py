@@ -10,11 +10,16 @@ def solve_report(name: str, face=None, library: Library | None = None, method=No
     state (``p.start``). Lengths in cm: ``residual`` (max |achieved − target| over the
     prescribed DOFs), ``opening``, ``width``, ``protrusion`` (lipscript.measure),
     ``largest`` (the largest node translation); ``energy`` the strain energy ½DᵀKD; the
-    three lip measures of the rest face under ``rest``. ``method`` solves the pose alone with
-    that method instead of the file's (uncached)."""
+    three lip measures of the rest face under ``rest``; ``jaw`` the jaw's angle (degrees,
+    the rotation of the chin's skin fitted to the pose), ``aperture`` the mouth opening
+    seen from the front (``width``, ``height``, cm), ``penetration`` the worst depth of each
+    contact pair (cm) and ``tongue_tip_visible`` whether the tongue's tip shows in the front
+    view (:mod:`lipscript.face.contact`). ``method`` solves the pose alone with that method
+    instead of the file's (uncached)."""
     import numpy as np
 
-    from ..measure import lip_shape
+    from ..face.contact import Contacts
+    from ..measure import aperture, lip_shape
     from .library import load_library
     from .solve import solve_library, solve_pose
 
@@ -33,8 +38,12 @@ def solve_report(name: str, face=None, library: Library | None = None, method=No
     else:
         field, energy, residual, count = solve_pose(face, viseme, state, method)
         cached = False
-    shape = lip_shape(face, face.rest_positions() + field[:, :3])
+    positions = face.rest_positions() + field[:, :3]
+    shape = lip_shape(face, positions)
     rest = lip_shape(face, face.rest_positions())
+    contacts = Contacts(face)
+    skin_count = face.skin.node_count
+    jaw = face.jaw.angle_of(field[:skin_count, :3]) if face.jaw is not None else 0.0
     return {
         "name": name,
         "viseme": viseme.name,
@@ -44,6 +53,10 @@ def solve_report(name: str, face=None, library: Library | None = None, method=No
         "residual": residual,
         "energy": energy,
         **shape.as_dict(),
+        "jaw": round(float(jaw), 12),
+        "aperture": aperture(face, positions).as_dict(),
+        "penetration": contacts.penetration(positions),
+        "tongue_tip_visible": contacts.tongue_tip_visible(positions),
         "largest": float(np.linalg.norm(field[:, :3], axis=1).max()),
         "rest": rest.as_dict(),
         "source": viseme.source,
@@ -64,6 +77,10 @@ def format_solve_report(report: dict) -> str:
         f"  opening     {report['opening']:.3f} cm   (rest {rest['opening']:.3f})",
         f"  width       {report['width']:.3f} cm   (rest {rest['width']:.3f})",
         f"  protrusion  {report['protrusion']:.3f} cm",
+        f"  jaw         {report['jaw']:.2f} degrees",
+        f"  aperture    {report['aperture']['width']:.3f} x {report['aperture']['height']:.3f} cm   (width x height)",
+        "  penetration " + ", ".join(f"{pair} {depth:.4f}" for pair, depth in report["penetration"].items()) + " cm",
+        f"  tongue tip  {'visible' if report['tongue_tip_visible'] else 'hidden'} (front view)",
         f"  largest     {report['largest']:.3f} cm   (node translation)",
         f"  source      {report['source']}",
     ]

@@ -1,0 +1,191 @@
+"""The face's measured goals (docs/face.md "Measured"): rounding, the jaw, the tongue, no
+interpenetration in any library pose or any frame of the samples, the phonetic order, a
+pressed bilabial, and teeth seen across the mouth in every view."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lipscript.compiler import prepare
+from lipscript.face import default_face
+from lipscript.face.contact import Contacts
+from lipscript.measure import aperture, lip_shape
+from lipscript.viseme import load_library, solve_library
+
+SAMPLES = sorted((Path(__file__).resolve().parent.parent / "samples").glob("*.lips"))
+VOWELS = ("aa", "E", "ih", "oh", "ou")
+
+
+@pytest.fixture(scope="module")
+def face():
+    return default_face()
+
+
+@pytest.fixture(scope="module")
+def solved(face):
+    return solve_library(face, load_library())
+
+
+@pytest.fixture(scope="module")
+def contacts(face):
+    return Contacts(face)
+
+
+@pytest.fixture(scope="module")
+def measures(face, solved):
+    out = {}
+    for name, state in solved.keys:
+        positions = solved.positions(name, state)
+        label = f"{name}.{state}" if state else name
+        out[label] = (lip_shape(face, positions), aperture(face, positions), positions)
+    return out
+
+
+def test_rounding_looks_round(measures):
+    ou_shape, ou_open, _ = measures["ou"]
+    assert 0.65 <= ou_shape.protrusion <= 0.95
+    assert 1.0 <= ou_open.width <= 1.6
+    assert ou_open.height / ou_open.width >= 0.4
+    ww_shape, ww_open, _ = measures["ww"]
+    assert ww_shape.width <= ou_shape.width and ww_open.width <= ou_open.width
+    oh_shape, oh_open, _ = measures["oh"]
+    assert oh_shape.opening > ou_shape.opening and oh_open.height > ou_open.height
+    assert oh_shape.protrusion >= 0.4
+
+
+def test_the_open_vowel_is_a_jaw(face, solved, measures):
+    shape, _, _ = measures["aa"]
+    assert 1.0 <= shape.opening <= 2.0
+    angle = face.jaw.angle_of(solved.displacement("aa")[: face.skin.node_count])
+    assert 4.0 <= angle <= 10.0
+    assert 0.8 <= face.jaw.opening(angle) <= 1.8
+
+
+def test_the_tongue_tip_stays_behind_the_lower_incisors_in_every_vowel(face, solved):
+    from trimesh.triangles import closest_point
+
+    lower = next(p for p in face.parts if p.name == "teeth.lower")
+    central = np.abs(lower.vertices[:, 0]) < 0.55
+    triangles = lower.triangles[central[lower.triangles].all(axis=1)]
+    tip = face.skin.node_count + face.tongue.landmarks["tongue.tip"]
+    for vowel in VOWELS:
+        field = solved.displacement(vowel)
+        corners = (lower.vertices + lower.binding @ field)[triangles]
+        point = face.rest_positions()[tip] + field[tip]
+        nearest = closest_point(corners, np.repeat(point[None], len(corners), axis=0))
+        assert np.linalg.norm(nearest - point, axis=1).min() < 0.1, vowel
+
+
+def test_no_library_pose_interpenetrates(solved, contacts):
+    for name, state in solved.keys:
+        depths = contacts.penetration(solved.positions(name, state))
+        assert max(depths.values()) <= 0.02, (name, state, depths)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sample", SAMPLES, ids=lambda p: p.stem)
+def test_no_frame_of_a_sample_interpenetrates(sample, face, contacts):
+    motion = prepare(sample, fps=30).motion
+    worst = {}
+    for start in range(0, motion.frame_count, 64):
+        for positions in motion.positions(start, start + 64):
+            for pair, depth in contacts.penetration(positions).items():
+                worst[pair] = max(worst.get(pair, 0.0), depth)
+    assert max(worst.values()) <= 0.02, worst
+
+
+def test_the_phonetic_order_of_the_first_wave(measures):
+    opening = {v: measures[v][0].opening for v in ("aa", "ih", "ou", "PP")}
+    protrusion = {v: measures[v][0].protrusion for v in ("oh", "ou", "aa", "ih")}
+    width = {v: measures[v][0].width for v in ("ih", "oh", "ou")}
+    assert opening["aa"] > max(opening["ih"], opening["ou"]) > min(opening["ih"], opening["ou"]) > opening["PP"]
+    assert min(protrusion["oh"], protrusion["ou"]) > max(protrusion["aa"], protrusion["ih"])
+    assert width["ih"] > max(width["oh"], width["ou"])
+
+
+def test_a_bilabial_closure_is_pressed(face, measures):
+    marks = face.landmarks
+    rest = face.rest_positions()
+    pressed = measures["PP.start"][2]
+
+    def height(x):
+        return x[marks["outer.0"], 1] - x[marks["outer.10"], 1]
+
+    assert height(pressed) <= 0.85 * height(rest)
+    assert measures["PP.start"][0].opening < 0.01
+
+
+def test_tongue_tips_of_l_n_and_th(solved, contacts):
+    assert contacts.tongue_tip_visible(solved.positions("l"))
+    assert not contacts.tongue_tip_visible(solved.positions("n"))
+    assert contacts.tongue_tip_visible(solved.positions("th"))
+
+
+@pytest.mark.parametrize("view", ["front", "side", "three-quarter", "both"])
+@pytest.mark.parametrize("size", [(640, 480), (1280, 720)])
+def test_no_part_of_any_pose_is_cut_off(face, solved, view, size):
+    """Every drawn vertex of every library pose projects inside its view's viewport."""
+    from lipscript.render.camera import cameras, framing_points
+    from lipscript.render.scene import build_scene
+
+    scene = build_scene(face)
+    views = cameras(view, size, framing_points(scene.vertex_positions(scene.rest_positions)))
+    for name, state in solved.keys:
+        vertices = scene.vertex_positions(solved.positions(name, state))
+        for camera in views:
+            clip = np.c_[vertices, np.ones(len(vertices))] @ camera.view_matrix.T @ camera.projection_matrix.T
+            ndc = clip[:, :3] / clip[:, 3:]
+            assert (np.abs(ndc[:, :2]) <= 1.0).all(), (name, state, view, size)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("view", ["front", "three-quarter"])
+@pytest.mark.parametrize("size", [(640, 480), (1280, 720)])
+def test_teeth_show_across_the_whole_mouth_opening(face, solved, view, size):
+    """Through an open mouth (aa, oh, E) teeth (bright, nearly grey pixels between the lips)
+    show across the opening seen in the view. Measured (docs/face.md): they span 74 %
+    (aa), 46 % (oh) and 67 % (E) of the opening's width in the front view, 58 %, 46 % and
+    54 % in the three-quarter view; the rest is the dark between the arches at the corners
+    and, in three-quarter view, the far cheek's inside beyond the far canine (the buccal
+    corridor), not a vertical cut. The bound guards those figures."""
+    from lipscript.render import Renderer
+
+    with Renderer(face, size=size, view=view) as renderer:
+        camera = renderer._cameras[0]
+        for name in ("aa", "oh", "E"):
+            positions = solved.positions(name)
+            image = renderer.render(positions).astype(int)
+            upper = positions[list(face.skin.chains["lip.upper_inner"])]
+            lower = positions[list(face.skin.chains["lip.lower_inner"])]
+            columns = _columns_with_teeth(image, camera, upper, lower, size)
+            assert columns >= 0.4, (name, view, size, columns)
+
+
+def _project(camera, points, size):
+    clip = np.c_[points, np.ones(len(points))] @ camera.view_matrix.T @ camera.projection_matrix.T
+    ndc = clip[:, :2] / clip[:, 3:]
+    x0, y0, w, h = camera.viewport
+    return np.c_[x0 + (ndc[:, 0] + 1) / 2 * w, size[1] - (y0 + (ndc[:, 1] + 1) / 2 * h)]
+
+
+def _columns_with_teeth(image, camera, upper, lower, size) -> float:
+    """The share of the opening's width (between its corners) that lies between the first
+    and the last pixel column in which a pixel between the projected inner lip edges is a
+    tooth's."""
+    top = _project(camera, upper, size)
+    bottom = _project(camera, lower, size)
+    left = max(top[:, 0].min(), bottom[:, 0].min())
+    right = min(top[:, 0].max(), bottom[:, 0].max())
+    span = right - left
+    xs = np.arange(int(np.ceil(left)), int(np.floor(right)) + 1)
+    order_top, order_bottom = np.argsort(top[:, 0]), np.argsort(bottom[:, 0])
+    y_top = np.interp(xs, top[order_top, 0], top[order_top, 1])
+    y_bottom = np.interp(xs, bottom[order_bottom, 0], bottom[order_bottom, 1])
+    bright = (image.min(axis=2) > 140) & (image.max(axis=2) - image.min(axis=2) < 70)
+    seen = []
+    for x, a, b in zip(xs, y_top, y_bottom):
+        rows = np.arange(int(np.ceil(min(a, b))) + 1, int(np.floor(max(a, b))))
+        if len(rows) and bright[rows, x].any():
+            seen.append(x)
+    return (max(seen) - min(seen)) / span if seen else 0.0
