@@ -25,6 +25,9 @@ from lipscript.language import load_script
 from lipscript.timeline import plan
 from lipscript.video import probe_video
 
+#: Every test here starts worker processes and renders: seconds each.
+pytestmark = pytest.mark.slow
+
 LIPC = [sys.executable, "-m", "lipscript.cli"]
 #: The longest any one batch here may take, seconds (a cold viseme solve included).
 BATCH_TIMEOUT_S = 240
@@ -75,7 +78,6 @@ def client():
 # -- a mixed manifest through the command line ------------------------------------------
 
 
-@pytest.mark.slow
 def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path):
     _write_scripts(tmp_path / "corpus")
     (tmp_path / "corpus" / "bad.lips").write_text(BAD)
@@ -158,7 +160,6 @@ def _statuses(report):
     return {entry["output"]: entry["status"] for entry in report.entries}
 
 
-@pytest.mark.slow
 def test_a_rerun_does_no_work_and_a_changed_script_reruns_that_job_only(tmp_path, client,
                                                                         monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -295,7 +296,6 @@ def _wait_for(condition, timeout: float, what: str):
     raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
-@pytest.mark.slow
 def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_once(tmp_path):
     from distributed import Client
 
@@ -370,7 +370,6 @@ def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_on
 # -- Ctrl-C ------------------------------------------------------------------------------
 
 
-@pytest.mark.slow
 def test_ctrl_c_cancels_cleanly_records_what_finished_and_stops_the_workers(tmp_path):
     import psutil
 
