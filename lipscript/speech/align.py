@@ -43,7 +43,7 @@ FRAME_RATE = 100
 #: Silence added at each end (s): at least 0.1 s is needed.
 PADDING = 0.25
 #: Beams (probability ratios) of the alignment search, wider than the defaults.
-BEAMS = {"beam": 1e-100, "pbeam": 1e-100, "wbeam": 1e-80}
+BEAMS = {"beam": 1e-200, "pbeam": 1e-200, "wbeam": 1e-150}
 #: A pause of at least :data:`PAUSE_CHECKED` s whose acoustic score per frame (PocketSphinx's
 #: scaled log-likelihood relative to the best state, 0 the best) is below this holds speech:
 #: measured (benchmarks/align.py), real pauses score about -5 to -20 clean and stay above
@@ -132,9 +132,8 @@ class Aligner:
 
         self._pocketsphinx = pocketsphinx
         self._lock = threading.Lock()
-        model = pocketsphinx.get_model_path()
-        self._phone_lm = os.path.join(model, "en-us", "en-us-phone.lm.bin")
         self.version = getattr(pocketsphinx, "__version__", "5")
+        self._decoder_made = None
 
     def _decoder(self, **options):
         return self._pocketsphinx.Decoder(**{"samprate": SAMPLE_RATE, "bestpath": False,
@@ -157,11 +156,10 @@ class Aligner:
         pcm = (np.clip(padded, -1, 1) * 32767).round().astype("<i2").tobytes()
         offset = int(round(PADDING * FRAME_RATE))
         with self._lock:
-            decoder = self._decoder(lm=None)
-            for index, (_, phones) in enumerate(words):
-                decoder.add_word(f"w{index}", " ".join(phones), index == len(words) - 1)
-            if not _word_pass(decoder, pcm, len(words)):
-                aligned, at = self._longest_prefix(decoder, pcm, len(words))
+            decoder = self._shared_decoder()
+            names = [self._word_name(decoder, phones) for _, phones in words]
+            if not _word_pass(decoder, pcm, names):
+                aligned, at = self._longest_prefix(decoder, pcm, names)
                 raise Mismatch("error: the transcript does not match the recording",
                                aligned, max((at - offset) / FRAME_RATE, 0.0))
             decoder.set_alignment()
@@ -170,7 +168,7 @@ class Aligner:
             alignment = decoder.get_alignment()
             entries = [(w.name, w.start, w.duration, w.score,
                         [(p.name, p.start, p.duration) for p in w]) for w in alignment]
-            del alignment, decoder
+            del alignment
         result, pauses = [], []
         for name, first, frames, score, phones in entries:
             start = min(max((first - offset) / FRAME_RATE, 0.0), duration)
@@ -187,13 +185,28 @@ class Aligner:
             result.append(AlignedWord(len(result), start, end, phones, per_frame))
         return Alignment(tuple(result), tuple(pauses), duration)
 
-    def _longest_prefix(self, decoder, pcm: bytes, count: int) -> tuple[int, int]:
+    def _shared_decoder(self):
+        """The decoder, made once (loading the model takes about 0.3 s) and kept."""
+        if self._decoder_made is None:
+            self._decoder_made = self._decoder(lm=None)
+        return self._decoder_made
+
+    @staticmethod
+    def _word_name(decoder, phones) -> str:
+        """The dictionary word for a pronunciation, added the first time it is needed: words
+        are named by their phones, so a transcript's word is exactly its pronunciation."""
+        name = "_".join(phones).lower()
+        if decoder.lookup_word(name) is None:
+            decoder.add_word(name, " ".join(phones), True)
+        return name
+
+    def _longest_prefix(self, decoder, pcm: bytes, names) -> tuple[int, int]:
         """(k, frame): the most words of the transcript that align from its start, the rest
         of the recording taken as a pause (bisected), and the frame where the k-th ends."""
-        low, high, end = 0, count - 1, 0
+        low, high, end = 0, len(names) - 1, 0
         while low < high:
             middle = (low + high + 1) // 2
-            decoder.set_align_text(" ".join(f"w{i}" for i in range(middle)))
+            decoder.set_align_text(" ".join(names[:middle]))
             _decode(decoder, pcm)
             segments = [s for s in decoder.seg() or () if s.word not in _PAUSES] \
                 if decoder.hyp() is not None else []
@@ -204,13 +217,13 @@ class Aligner:
         return low, end
 
 
-def _word_pass(decoder, pcm: bytes, count: int) -> bool:
-    """The word-level pass over all ``count`` words; whether a path was found."""
-    decoder.set_align_text(" ".join(f"w{i}" for i in range(count)))
+def _word_pass(decoder, pcm: bytes, names) -> bool:
+    """The word-level pass over the transcript's words; whether a path was found."""
+    decoder.set_align_text(" ".join(names))
     _decode(decoder, pcm)
     if decoder.hyp() is None:
         return False
-    return len([s for s in decoder.seg() or () if s.word not in _PAUSES]) == count
+    return len([s for s in decoder.seg() or () if s.word not in _PAUSES]) == len(names)
 
 
 def _decode(decoder, pcm: bytes) -> None:

@@ -21,6 +21,7 @@ Like the letter-to-sound guesser, the synthesiser is one object with a ``name`` 
 from __future__ import annotations
 
 import ctypes
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -226,6 +227,19 @@ class Synthesizer:
                 "variant follows '+' (en-us+f3)")
 
 
+#: A word as written (what a WORD event's position points into).
+_WRITTEN_WORD = re.compile(r"[^\W_](?:[\w'’.-]*[^\W_])?")
+
+
+def _written_word(tokens, position: int) -> str:
+    """The written word at or after character ``position`` (espeak-ng points the first word
+    after a full stop at the stop itself; both spoken words of "42" point at "42")."""
+    for start, end, word in tokens:
+        if end > position:
+            return word
+    return tokens[-1][2] if tokens else ""
+
+
 def speech_timing(events, text: str, total: float):
     """(words, phones) of an espeak-ng event stream (:class:`_RawEvent` in stream order) for
     ``text``, whose audio lasts ``total`` s.
@@ -235,23 +249,14 @@ def speech_timing(events, text: str, total: float):
     several ARPAbet phones is shared evenly between them; a phone that repeats the one
     before it in the same word is merged into it (espeak-ng writes /ɑːɹɹ/ and the like).
     """
-    characters = list(text)
+    tokens = [(m.start(), m.end(), m.group()) for m in _WRITTEN_WORD.finditer(text)]
     starts = [e for e in events if e.type == _EVENT_PHONEME]
     word_texts: list[str] = []
     phone_word: list[int | None] = []
     current = None
-    written_end = -1
     for event in events:
         if event.type == _EVENT_WORD:
-            begin = max(event.text_position - 1, 0)
-            written = "".join(characters[begin:begin + event.length]).strip()
-            if begin < written_end and word_texts:
-                # A second spoken word of one written word ("42": forty two) is written
-                # as that word, as quoted words are.
-                written = word_texts[-1]
-            else:
-                written_end = begin + event.length
-            word_texts.append(written)
+            word_texts.append(_written_word(tokens, max(event.text_position - 1, 0)))
             current = len(word_texts) - 1
         elif event.type == _EVENT_PHONEME:
             if not event.name:
