@@ -113,6 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
                         f"{options.DEFAULT_INTERPOLATION})")
     p.add_argument("--quiet", action="store_true",
                    help="no progress bar, no notes, no summary line")
+    _add_method_option(p)
     _add_sound_options(p)
     p.set_defaults(handler=_cmd_compile)
 
@@ -241,6 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="background colour, e.g. #202020")
     p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
     _add_quality_option(p)
+    _add_method_option(p)
     p.set_defaults(handler=_cmd_frame)
 
     p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs")
@@ -404,13 +406,19 @@ def _cmd_measure(args) -> int:
     return 0
 
 
+def _add_method_option(p) -> None:
+    p.add_argument("--method", choices=options.SOLVE_METHODS,
+                   help="solve every viseme with this method instead of its file's "
+                        "(min-force: the thesis's eq. 4; the library uses min-energy)")
+
+
 def _cmd_frame(args) -> int:
     from .compiler import frame_png
     from .render.renderer import parse_size
 
     path = frame_png(_script(args), args.output, at=args.at, index=args.index, fps=args.fps,
                      view=args.view, size=parse_size(args.size), background=args.background,
-                     face=args.face, quality=args.quality)
+                     face=args.face, quality=args.quality, method=args.method)
     print(path)
     return 0
 
@@ -478,7 +486,8 @@ def _cmd_compile(args) -> int:
                             size=args.size, view=args.view, face=args.face,
                             background=args.background, crf=args.crf, quiet=args.quiet,
                             interpolation=args.interp, quality=args.quality,
-                            protect=[args.file], audio=_audio_choice(args), wav=args.wav)
+                            protect=[args.file], audio=_audio_choice(args), wav=args.wav,
+                            method=args.method)
     if not args.quiet:
         for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file),
                      sound_length_warning(result, args.file)):

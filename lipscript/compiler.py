@@ -87,12 +87,13 @@ def resolve_face(face=None, script=None):
     return faces.load_face(face)
 
 
-def solve(face, library=None):
+def solve(face, library=None, method=None):
     """The viseme library (default: the built-in one) solved on ``face``, from the cache
-    when it holds this face and library."""
+    when it holds this face and library; ``method`` (``min-force``, ``min-energy``) solves
+    every viseme with it instead of its file's."""
     from .viseme import load_library, solve_library
 
-    return solve_library(face, library if library is not None else load_library())
+    return solve_library(face, library if library is not None else load_library(), method=method)
 
 
 def interpolation_of(script, interpolation=None) -> str:
@@ -183,15 +184,16 @@ def read_script(path):
     return load_script(path)
 
 
-def prepare(script, face=None, fps=None, interpolation=None, library=None) -> Prepared:
+def prepare(script, face=None, fps=None, interpolation=None, library=None, method=None) -> Prepared:
     """Plan, solve and pose ``script`` (a Script, or a path to a ``.lips`` file or to
-    another tool's timing, :func:`read_script`)."""
+    another tool's timing, :func:`read_script`); ``method`` overrides the visemes' solve
+    method (:func:`solve`)."""
     if not hasattr(script, "directives"):
         script = read_script(script)
     timeline = plan(script, fps=fps)
     chosen = interpolation_of(script, interpolation)
     face = resolve_face(face, script)
-    solved = solve(face, library)
+    solved = solve(face, library, method)
     return Prepared(script, timeline, face, solved, pose(timeline, solved, chosen))
 
 
@@ -210,7 +212,7 @@ def _render_options(script, size, view):
 def compile_script(script, output=None, fps=None, size=None, view=None, face=None,
                    background=None, crf=None, quiet=False, interpolation=None,
                    renderer=None, sink=None, library=None, protect=(),
-                   quality=None, audio=None, wav=None) -> CompileResult:
+                   quality=None, audio=None, wav=None, method=None) -> CompileResult:
     """Compile ``script`` (a Script, or a path) into ``output`` or into an injected ``sink``.
 
     ``output`` .mp4, .webm, .gif or a PNG folder (written under a temporary name and
@@ -226,11 +228,13 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     muxed into an .mp4 or .webm; the last frame is held while the sound lasts longer than
     the script (:func:`audio_of`). ``wav``: a path where the sound is also written as WAV
     (beside a GIF or PNG folder, which cannot hold it; they still last as long as it).
+    ``method``: solve every viseme with ``min-force`` (thesis eq. 4) or ``min-energy``
+    instead of its file's method.
     """
     if (output is None) == (sink is None):
         raise LipscriptError("give exactly one of an output path or a sink")
     prepared = prepare(script, face=face, fps=fps, interpolation=interpolation,
-                       library=library)
+                       library=library, method=method)
     script = prepared.script
     size, view = _render_options(script, size, view)
     if renderer is not None and getattr(renderer, "size", None) is not None:
@@ -391,10 +395,10 @@ def frame_positions(script, face=None, at=None, index=None, fps=None,
 
 
 def frame_png(script, path, at=None, index=None, fps=None, view="front", size=(640, 480),
-              background=None, face=None, interpolation=None, quality=None) -> Path:
+              background=None, face=None, interpolation=None, quality=None, method=None) -> Path:
     """Render one instant of ``script`` (a Script or a path; ``at`` seconds, or output frame
     ``index``) as a PNG at ``path``, drawn from the motion's weights as a compiled frame is.
-    The script is parsed and planned once."""
+    The script is parsed and planned once; ``method`` overrides the visemes' solve method."""
     from .images import check_png_path
     from .options import DEFAULT_RENDER_QUALITY
     from .render.renderer import DEFAULT_BACKGROUND
@@ -407,7 +411,7 @@ def frame_png(script, path, at=None, index=None, fps=None, view="front", size=(6
     time = frame_time(timeline, at, index, script.filename)
     chosen = interpolation_of(script, interpolation)
     face = resolve_face(face, script)
-    motion = pose(timeline, solve(face), chosen)
+    motion = pose(timeline, solve(face, method=method), chosen)
     return render_weights_png(face, motion.basis, motion.weights_at([time])[0], path,
                               view=view, size=size, background=background or DEFAULT_BACKGROUND,
                               quality=quality or DEFAULT_RENDER_QUALITY)

@@ -331,3 +331,29 @@ def test_lipc_visemes_lists_the_table(capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].split() == ["class", "states", "phonemes", "description"]
     assert lines[2].split()[:5] == ["PP", "start", "end", "b", "m"]
+
+
+def test_a_method_for_the_whole_library_is_seen_in_frames(face, library, solved, tmp_path):
+    """``lipc frame/compile --method``: every viseme solved with the thesis's eq. 4 instead
+    of its file's min-energy, cached apart, the same targets met, a different face."""
+    from lipscript.compiler import frame_png
+    from lipscript.images import read_png
+    from lipscript.viseme import library_key
+
+    force = solve_library(face, library, method="min-force")
+    assert library_key(face, library, "min-force") != library_key(face, library)
+    row = force.index("aa")
+    assert force.residuals[row] < 1e-8
+    assert force.energies[row] > 2 * solved.energies[row]
+    np.testing.assert_allclose(force.displacement("aa")[face.landmarks["outer.0"]],
+                               solved.displacement("aa")[face.landmarks["outer.0"]], atol=1e-9)
+    script = tmp_path / "a.lips"
+    script.write_text("a(0.3)\n")
+    images = {}
+    for method in ("min-force", "min-energy"):
+        assert main(["frame", str(script), "--at", "0.1", "-o", str(tmp_path / f"{method}.png"),
+                     "--size", "160x120", "--method", method]) == 0
+        images[method] = read_png(tmp_path / f"{method}.png").astype(int)
+    assert np.abs(images["min-force"] - images["min-energy"]).max() > 20
+    with pytest.raises(SystemExit):
+        main(["frame", str(script), "--at", "0.1", "-o", str(tmp_path / "x.png"), "--method", "least"])

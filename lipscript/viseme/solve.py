@@ -85,13 +85,16 @@ def engine_sources():
     return files
 
 
-def library_key(face, library: Library) -> str:
+def library_key(face, library: Library, method: str | None = None) -> str:
     """The cache key of a library solved on a face: a SHA-256 over the face's arrays, the
-    library's files, the lipscript version and the engine's source code."""
+    library's files, the lipscript version, the engine's source code and the method that
+    overrides the files' (if any)."""
     from .. import __version__
 
     hasher = cache.KeyHasher()
     hasher.text(f"lipscript {__version__}")
+    if method is not None:
+        hasher.text(f"method {method}")
     for path in engine_sources():
         hasher.text(path.name)
         hasher.bytes(path.read_bytes())
@@ -100,24 +103,30 @@ def library_key(face, library: Library) -> str:
     return hasher.hexdigest()
 
 
-def solve_library(face, library: Library, use_cache: bool = True) -> SolvedLibrary:
+def solve_library(face, library: Library, use_cache: bool = True, method: str | None = None) -> SolvedLibrary:
     """Solve every pose of ``library`` on ``face`` (or read the cached result).
 
+    ``method`` (``min-force`` or ``min-energy``) solves every pose with that method instead
+    of its file's (``lipc compile --method``), to see the thesis's eq. 4 at work.
     Constraints are validated against the face every time, so a bad file is reported the
     same way whether or not a cached solve exists.
     """
+    from ..options import SOLVE_METHODS
+
+    if method is not None and method not in SOLVE_METHODS:
+        raise VisemeError(f"unknown solve method {method!r}; expected one of {', '.join(SOLVE_METHODS)}")
     keys = library.pose_keys()
     constraints = [pose_constraints(library.visemes[name], state, face)
                    for name, state in keys]
     counts = np.array([c["skin"].count + c["tongue"].count for c in constraints])
-    key = library_key(face, library)
+    key = library_key(face, library, method)
     if use_cache:
         stored = cache.load(key)
         if _usable(stored, keys, face):
             return SolvedLibrary(library, face, keys, stored["displacements"],
                                  stored["energies"], stored["residuals"], counts, True,
                                  _unpack_corrections(stored["corrections"], len(keys)))
-    methods = [library.visemes[name].method for name, _ in keys]
+    methods = [method or library.visemes[name].method for name, _ in keys]
     displacements, energies, residuals, solver = _solve(face, constraints, methods, keys)
     corrections = resolve_contacts(face, constraints, keys, displacements, energies, residuals, solver)
     if use_cache:
@@ -186,6 +195,7 @@ def _solve(face, constraints, methods, keys):
     displacements = np.zeros((pose_count, face.node_count, 6))
     energies = np.zeros(pose_count)
     residuals = np.zeros(pose_count)
+    solver.batch_min_force(constraints, methods)
     for i, (c, method) in enumerate(zip(constraints, methods)):
         displacements[i], energies[i] = solver.solve(c, method, _label(keys[i]))
         residuals[i] = _residual(face, c, displacements[i])
@@ -217,6 +227,32 @@ class _PoseSolver:
         self.face = face
         self._models = {}
         self._fields = {}
+        self._min_force = {}  # (id of a pose's constraints, body) -> its min-force field
+
+    def batch_min_force(self, constraints, methods) -> None:
+        """Solve the min-force part of every min-force pose in one batch per body and
+        support set (the thesis's eq. 4 needs a solve over all targets together)."""
+        for body_name in ("skin", "tongue"):
+            groups = {}
+            for c, method in zip(constraints, methods):
+                if method == "min-force" and c[body_name].count:
+                    groups.setdefault(c["jaw"] is not None and body_name == "skin", []).append(c)
+            for jaw, group in groups.items():
+                fields = self.fields(body_name, jaw)
+                sets, lifts = [], []
+                for c in group:
+                    held_dofs, held_values, nodes, dofs, values = self.split(body_name, c)
+                    lift = (fields.lift(held_dofs, held_values[None])[0] if len(held_dofs)
+                            else np.zeros((getattr(self.face, body_name).node_count, 6)))
+                    lifts.append(lift)
+                    sets.append((nodes, dofs, values - lift[nodes, dofs]))
+                usable = [k for k, entry in enumerate(sets) if len(entry[0])]
+                results = self.model(body_name).control_many([sets[k] for k in usable], fields.held,
+                                                             method="min-force") if usable else []
+                solved = dict(zip(usable, results))
+                for k, c in enumerate(group):
+                    extra = np.asarray(solved[k].displacement) if k in solved else 0.0
+                    self._min_force[(id(c), body_name)] = lifts[k] + extra
 
     def model(self, body_name: str):
         from ..fe import ShellModel
@@ -266,6 +302,8 @@ class _PoseSolver:
         field = np.zeros((body.node_count, 6))
         if not c[body_name].count:
             return field
+        if method == "min-force" and (id(c), body_name) in self._min_force:
+            return self._min_force[(id(c), body_name)]
         fields = self.fields(body_name, c["jaw"] is not None)
         held_dofs, held_values, nodes, dofs, values = self.split(body_name, c)
         if len(held_dofs):
