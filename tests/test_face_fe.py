@@ -191,3 +191,25 @@ def test_thesis_tongue_support_holds_every_node_vertically():
     model = ShellModel(tongue.vertices, tongue.triangles, tongue.thickness, tongue.young, tongue.poisson)
     with pytest.raises(SolverError, match="fixed"):
         model.control([tongue.landmarks["tongue.tip"]], ["v"], [1.0], tongue.fixed)
+
+
+@pytest.mark.parametrize("resolution", ["coarse", "default"])
+def test_thesis_o_with_the_least_energy_method(resolution):
+    """The thesis's /o/ numbers, literally, solved with min-energy: every target met, the
+    same target-fixed opening and width as eq. 4's, at a fraction of its strain energy and
+    with nothing moving further than the largest target (the library's oh differs: its own
+    numbers, docs/visemes.md)."""
+    face = default_face(resolution)
+    targets = thesis_o_targets(face)
+    nodes, dofs = [k[0] for k in targets], [k[1] for k in targets]
+    model = skin_model(face)
+    energy = model.control(nodes, dofs, list(targets.values()), face.fixed, method="min-energy")
+    force = model.control(nodes, dofs, list(targets.values()), face.fixed, method="min-force")
+    d = energy.displacement
+    np.testing.assert_allclose([d[n, k] for n, k in targets], list(targets.values()), atol=1e-9)
+    v, lm = face.vertices, face.landmarks
+    moved = v + d[:, :3]
+    assert moved[lm["inner.0"], 1] - moved[lm["inner.11"], 1] == pytest.approx(1.0, abs=0.05)
+    assert 2 * moved[lm["outer.5"], 0] == pytest.approx(4.9 - 0.96, abs=1e-6)
+    assert energy.energy < 0.1 * force.energy
+    assert np.linalg.norm(d[:, :3], axis=1).max() <= largest_target(targets) + 1e-9
