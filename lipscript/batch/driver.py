@@ -289,6 +289,7 @@ def _plan(jobs, outdir: Path, earlier: dict, force: bool):
     """This run's entries (one per job, in order) and the tasks to send as (index, Task):
     unreadable scripts fail here, up-to-date outputs are ``unchanged``."""
     engine = engine_digest()
+    face_digests = {}
     entries, tasks = [], []
     for index, job in enumerate(jobs):
         try:
@@ -298,7 +299,7 @@ def _plan(jobs, outdir: Path, earlier: dict, force: bool):
             continue
         digest = job_hash(job, source, engine)
         old = earlier.get(job.output)
-        if not force and is_current(old, digest, outdir):
+        if not force and is_current(old, digest, outdir, face_digests):
             entries.append({**old, "status": "unchanged", "input": job.script,
                             "origin": job.origin})
             continue

@@ -76,10 +76,12 @@ def output_size(path: Path) -> int | None:
         return None
 
 
-def is_current(entry: dict | None, job_hash: str, outdir: Path) -> bool:
+def is_current(entry: dict | None, job_hash: str, outdir: Path, digests=None) -> bool:
     """Whether a recorded entry still describes its output: it was rendered (``done`` or
     ``unchanged``) from the same content hash, its face files hash as they did, and the
-    output is there with the size it had."""
+    output is there with the size it had. ``digests`` (path -> SHA-256) keeps the face
+    files' digests between calls, so a face shared by many jobs is read once."""
+    digests = {} if digests is None else digests
     if not entry or entry.get("status") not in ("done", "unchanged"):
         return False
     if entry.get("hash") != job_hash:
@@ -88,10 +90,12 @@ def is_current(entry: dict | None, job_hash: str, outdir: Path) -> bool:
     if not isinstance(faces, dict):
         return False
     for path, digest in faces.items():
-        try:
-            if file_digest(path) != digest:
-                return False
-        except OSError:
+        if path not in digests:
+            try:
+                digests[path] = file_digest(path)
+            except OSError:
+                digests[path] = None
+        if digests[path] != digest:
             return False
     size = output_size(outdir / entry["output"])
     return size is not None and size == entry.get("bytes")
