@@ -45,8 +45,9 @@ def make_corpus(folder: Path, count: int) -> list:
     for index in range(count):
         word = WORDS[index % len(WORDS)]
         path = folder / f"u{index:03d}.lips"
-        # Each a little different (no two jobs alike), about half a second at 25 fps.
-        path.write_text(f"@fps 25\n_(0.1) {word}(0.{2 + index % 3}) _\n")
+        # No two alike (a job per content hash), about half a second each at 25 fps.
+        hold = 0.2 + 0.02 * (index % 5) + 0.01 * (index // len(WORDS))
+        path.write_text(f"@fps 25\n_(0.1) {word}({hold:.2f}) _\n")
         paths.append(path)
     return paths
 
@@ -96,6 +97,12 @@ def _cluster(workers: int):
     return cluster, Client(cluster, set_as_default=False)
 
 
+def _check(report) -> None:
+    failures = [e["error"] for e in report.entries if e["status"] != "done"]
+    if failures:
+        raise SystemExit("the batch failed:\n" + "\n".join(failures))
+
+
 def batch_warm(jobs, warm_jobs, outdir: Path, workers: int, repeat: int) -> tuple:
     """(best seconds for ``jobs`` on a warmed cluster, the cluster's start-up seconds)."""
     from lipscript.batch import run_batch
@@ -110,7 +117,7 @@ def batch_warm(jobs, warm_jobs, outdir: Path, workers: int, repeat: int) -> tupl
         for _ in range(repeat):
             seconds, report = _timed(run_batch, jobs, outdir / "run", client=client,
                                      quiet=True, force=True)
-            assert report.failed == 0, report.entries
+            _check(report)
             best = min(best, seconds)
         return best, startup
     finally:
@@ -125,7 +132,7 @@ def batch_cold(jobs, outdir: Path, workers: int, repeat: int) -> float:
     for _ in range(repeat):
         seconds, report = _timed(run_batch, jobs, outdir, workers=workers, quiet=True,
                                  force=True)
-        assert report.failed == 0, report.entries
+        _check(report)
         best = min(best, seconds)
     return best
 

@@ -133,7 +133,7 @@ def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path):
         assert entry["seconds"] > 0
         assert re.fullmatch(r"tcp://127\.0\.0\.1:\d+", entry["worker"])
         assert re.fullmatch(r"[0-9a-f]{64}", entry["hash"])
-        assert entry["face_files"] == {}
+        assert entry["input_files"] == {}
     assert entries[0]["bytes"] == (out / "lip.mp4").stat().st_size
     assert entries[0]["fps"] == "10" and entries[4]["fps"] == "25"
     assert entries[2]["worker"].startswith("tcp://127.0.0.1:")  # it ran, and failed there
@@ -211,6 +211,40 @@ def test_a_rerun_does_no_work_and_a_changed_script_reruns_that_job_only(tmp_path
                   force=True)
     assert set(_statuses(forced).values()) == {"done"}
     assert _no_partials(out) == []
+
+
+def _tone(path: Path, seconds: float, hertz: float = 440.0) -> None:
+    import wave
+
+    import numpy as np
+
+    rate = 16000
+    samples = (8000 * np.sin(2 * np.pi * hertz * np.arange(int(rate * seconds)) / rate))
+    with wave.open(str(path), "wb") as stream:
+        stream.setnchannels(1)
+        stream.setsampwidth(2)
+        stream.setframerate(rate)
+        stream.writeframes(samples.astype("<i2").tobytes())
+
+
+def test_an_audio_track_is_muxed_and_its_file_is_an_input(tmp_path, client, monkeypatch):
+    import imageio_ffmpeg
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "voice").mkdir()
+    _tone(tmp_path / "voice" / "tone.wav", 0.5)
+    (tmp_path / "voice" / "a.lips").write_text("@audio tone.wav\n@fps 25\nm a p\n")
+    jobs = read_manifests(["voice"], JobOptions(size=(64, 48)))
+    (entry,) = _run(jobs, tmp_path / "out", client).entries
+    wav = str((tmp_path / "voice" / "tone.wav").resolve())
+    assert entry["status"] == "done" and list(entry["input_files"]) == [wav]
+    probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i",
+                            str(tmp_path / "out" / "a.mp4")], capture_output=True, text=True,
+                           timeout=60)
+    assert "Audio: aac" in probe.stderr
+    assert _run(jobs, tmp_path / "out", client).entries[0]["status"] == "unchanged"
+    _tone(tmp_path / "voice" / "tone.wav", 0.5, hertz=330.0)  # the same script, a new sound
+    assert _run(jobs, tmp_path / "out", client).entries[0]["status"] == "done"
 
 
 def test_each_worker_opens_one_renderer_and_loads_the_face_once(tmp_path, client,

@@ -20,12 +20,12 @@ def _entry(tmp_path, **changes):
     face = tmp_path / "face.obj"
     face.write_text("v 0 0 0\n")
     entry = {"output": "a.mp4", "status": "done", "hash": "h", "bytes": 5,
-             "face_files": {str(face): file_digest(face)}}
+             "input_files": {str(face): file_digest(face)}}
     entry.update(changes)
     return entry, face
 
 
-def test_an_output_is_current_while_its_hash_face_files_and_size_hold(tmp_path):
+def test_an_output_is_current_while_its_hash_input_files_and_size_hold(tmp_path):
     out = tmp_path / "out"
     entry, face = _entry(tmp_path)
     assert is_current(entry, "h", out)
@@ -42,7 +42,7 @@ def test_an_output_is_current_while_its_hash_face_files_and_size_hold(tmp_path):
     face.unlink()
     assert not is_current(entry, "h", out)
     (out / "a.mp4").unlink()
-    assert not is_current({**entry, "face_files": {}}, "h", out)
+    assert not is_current({**entry, "input_files": {}}, "h", out)
 
 
 def test_face_digests_are_read_once_per_run(tmp_path):

@@ -91,7 +91,7 @@ def _entry(job, digest, status, error=None, outcome=None, size=None) -> dict:
             "seconds": round(outcome.seconds, 3) if outcome else None,
             "worker": outcome.worker if outcome else None,
             "hash": digest, "bytes": size,
-            "face_files": dict(outcome.face_files) if outcome else {},
+            "input_files": dict(outcome.input_files) if outcome else {},
             "options": job.options.to_json()}
 
 
@@ -413,7 +413,7 @@ class _Run:
             return _entry(job, task.hash, "failed", result.error, result)
         try:
             write_output(self.outdir, job.output, result.files,
-                         protect=[job.script, *result.face_files])
+                         protect=[job.script, *result.input_files])
         except LipscriptError as error:
             return _entry(job, task.hash, "failed", str(error), result)
         return _entry(job, task.hash, "done", None, result,

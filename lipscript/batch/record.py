@@ -9,10 +9,10 @@
                "status": "done", "error": null, "frames": 8, "fps": "10",
                "size": [320, 240], "view": "front", "seconds": 0.41,
                "worker": "tcp://127.0.0.1:40211", "hash": "<sha256>", "bytes": 10324,
-               "face_files": {}, "options": {...}}, ...]}
+               "input_files": {}, "options": {...}}, ...]}
 
 ``status`` is ``done`` (rendered in this run), ``unchanged`` (its output, from an earlier
-run, is up to date: same content hash, same face files, the file still there with its
+run, is up to date: same content hash, same input files, the file still there with its
 size), ``failed`` (``error`` says why), or ``cancelled`` (the run was interrupted first).
 Entries of outputs that this run does not name are kept as they were. The file is
 rewritten atomically while the batch runs, so an interrupted or killed run still records
@@ -78,18 +78,19 @@ def output_size(path: Path) -> int | None:
 
 def is_current(entry: dict | None, job_hash: str, outdir: Path, digests=None) -> bool:
     """Whether a recorded entry still describes its output: it was rendered (``done`` or
-    ``unchanged``) from the same content hash, its face files hash as they did, and the
-    output is there with the size it had. ``digests`` (path -> SHA-256) keeps the face
-    files' digests between calls, so a face shared by many jobs is read once."""
+    ``unchanged``) from the same content hash, its input files (the face's meshes, the
+    ``@audio`` sound) hash as they did, and the output is there with the size it had.
+    ``digests`` (path -> SHA-256) keeps the files' digests between calls, so a face shared
+    by many jobs is read once."""
     digests = {} if digests is None else digests
     if not entry or entry.get("status") not in ("done", "unchanged"):
         return False
     if entry.get("hash") != job_hash:
         return False
-    faces = entry.get("face_files") or {}
-    if not isinstance(faces, dict):
+    files = entry.get("input_files") or {}
+    if not isinstance(files, dict):
         return False
-    for path, digest in faces.items():
+    for path, digest in files.items():
         if path not in digests:
             try:
                 digests[path] = file_digest(path)

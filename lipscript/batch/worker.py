@@ -52,7 +52,7 @@ class Task:
 class Outcome:
     """A job's result. ``status`` ``"done"`` or ``"failed"`` (with ``error``, the message
     ``lipc compile`` would print); ``files``: (name, bytes) pairs, one with name ``""``
-    for a file output, one per frame for a PNG folder; ``face_files``: path -> SHA-256 of
+    for a file output, one per frame for a PNG folder; ``input_files``: path -> SHA-256 of
     the face's mesh files (none for the built-in face); ``seconds`` the worker's wall
     time; ``worker`` its address."""
 
@@ -65,7 +65,7 @@ class Outcome:
     seconds: float = 0.0
     worker: str = "local"
     files: tuple = ()
-    face_files: dict = field(default_factory=dict)
+    input_files: dict = field(default_factory=dict)
 
 
 class WorkerState:
@@ -185,7 +185,7 @@ def run_task(task: Task) -> Outcome:
         _STATE.counts["jobs"] += 1
         _STATE.counts["running"] += 1
     try:
-        result, files, faces = _compile(task)
+        result, files, inputs = _compile(task)
     except ScriptError as error:
         from ..timeline import with_stage_errors
 
@@ -200,7 +200,7 @@ def run_task(task: Task) -> Outcome:
     return Outcome("done", frames=result.frame_count, fps=str(result.frame_rate),
                    size=tuple(result.size), view=result.view,
                    seconds=time.perf_counter() - started, worker=worker, files=files,
-                   face_files=faces)
+                   input_files=inputs)
 
 
 def _compile(task: Task):
@@ -217,7 +217,15 @@ def _compile(task: Task):
     if face_path is None and script.directives.face:
         face_path = os.path.join(task.folder, script.directives.face)
     worker_state = state()
-    face, faces = worker_state.face(face_path)
+    face, inputs = worker_state.face(face_path)
+    audio = None
+    if getattr(script.directives, "audio", None):  # relative to the script's folder
+        audio = Path(task.folder) / script.directives.audio
+        try:
+            inputs = {**inputs, str(audio.resolve()): file_digest(audio)}
+        except OSError as error:
+            raise LipscriptError(f"{job.script}: error: cannot read the @audio file {audio}: "
+                                 f"{error.strerror or error}") from None
     size = check_size(options.size or script.directives.size or DEFAULT_SIZE)
     view = check_view(options.view or script.directives.view or DEFAULT_VIEW)
     background = options.background or DEFAULT_BACKGROUND
@@ -229,14 +237,15 @@ def _compile(task: Task):
                                   else "output" + BATCH_FORMATS[options.format])
         result = compile_script(script, target, fps=options.fps, view=view, face=face,
                                 crf=options.crf, quiet=True, interpolation=options.interp,
-                                renderer=renderer, library=worker_state.library())
+                                renderer=renderer, library=worker_state.library(),
+                                audio=audio)
         if target.is_dir():
             files = tuple((p.name, p.read_bytes()) for p in sorted(target.iterdir()))
         else:
             files = (("", target.read_bytes()),)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
-    return result, files, faces
+    return result, files, inputs
 
 
 def worker_counts() -> dict:
