@@ -6,8 +6,10 @@ clears of a dead worker's leftovers) and returns the output's bytes, which the c
 writes into OUTDIR atomically. So nothing half-written ever reaches OUTDIR, whichever
 process dies, and the workers need no access to OUTDIR.
 
-Each worker process keeps, between jobs (:class:`WorkerState`): every face it has loaded
-(re-read when its files change), the viseme library's files, and one
+The face's meshes and a script's ``@audio`` sound are opened here (at the same paths as on
+the client) and their digests returned, so that the client's record can tell when they
+change. Each worker process keeps, between jobs (:class:`WorkerState`): every face it has
+loaded (re-read when its files change), the viseme library's files, and one
 :class:`~lipscript.render.Renderer` (one GL context) per face, size, view and background
 for each thread that renders. The viseme library is FE-solved once per face and stored in
 the on-disk cache (``LIPSCRIPT_CACHE_DIR``, shared by local workers); later jobs load it
