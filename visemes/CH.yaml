@@ -5,8 +5,8 @@
 # targets are relative to the jaw, the opening's shape authored in place.
 name: CH
 phonemes: [ch, sh, zh, JH]
-description: "postalveolars /t\u0283 \u0283 \u0292 d\u0292/ as in \"chair\": lips pushed forward and flared, teeth nearly closed"
-source: "chosen, after an MRI-fitted articulatory model (one speaker; guide values: /\u0283/ jaw angle -2.0 deg, lip protrusion 0.45 cm, vertical lip distance 0.5-1.1 cm)"
+description: 'postalveolars /tʃ ʃ ʒ dʒ/ as in "chair": lips pushed forward and flared, teeth nearly closed'
+source: 'chosen, after an MRI-fitted articulatory model (one speaker; guide values: /ʃ/ jaw angle -2.0 deg, lip protrusion 0.45 cm, vertical lip distance 0.5-1.1 cm)'
 mirror: true
 method: min-energy
 jaw: {angle: 1.5}

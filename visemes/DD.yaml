@@ -6,7 +6,7 @@
 name: DD
 phonemes: [t, d]
 description: 'alveolar stops /t d/: lips slightly open and relaxed, tongue tip up at the ridge'
-source: "chosen, after the thesis (\xA72.2: /t/ differs from /p/ only slightly; \xA75: a static consonant)"
+source: 'chosen, after the thesis (§2.2: /t/ differs from /p/ only slightly; §5: a static consonant)'
 mirror: true
 method: min-energy
 jaw: {angle: 2}

@@ -7,7 +7,7 @@
 name: FF
 phonemes: [f, v]
 description: 'labiodentals /f v/: the lower lip tucked up and back under the upper teeth'
-source: "chosen, after the thesis (\xA75: the upper teeth bite the lower lip lightly) and an MRI-fitted articulatory model (one speaker; guide values: labiodental jaw angle -1.5 deg, lip protrusion -0.1 cm)"
+source: 'chosen, after the thesis (§5: the upper teeth bite the lower lip lightly) and an MRI-fitted articulatory model (one speaker; guide values: labiodental jaw angle -1.5 deg, lip protrusion -0.1 cm)'
 mirror: true
 method: min-energy
 jaw: {angle: 1}

@@ -8,7 +8,7 @@
 name: PP
 phonemes: [b, m, p]
 description: 'bilabials /p b m/: the lips pressed together (start), then parted by the release (end)'
-source: "chosen, after the thesis (\xA75: /p/ starts with the lips pressed, then the air burst parts them, the lips moving slightly forward and apart) and an MRI-fitted articulatory model (one speaker; guide values: bilabial jaw angle -3.1 deg, protrusion 0.07 cm, lips compressed)"
+source: 'chosen, after the thesis (§5: /p/ starts with the lips pressed, then the air burst parts them, the lips moving slightly forward and apart) and an MRI-fitted articulatory model (one speaker; guide values: bilabial jaw angle -3.1 deg, protrusion 0.07 cm, lips compressed)'
 mirror: true
 method: min-energy
 jaw: {angle: 2}

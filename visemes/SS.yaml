@@ -6,7 +6,7 @@
 name: SS
 phonemes: [s, z]
 description: 'sibilants /s z/: teeth nearly closed, lips slightly apart and spread'
-source: "chosen, after the thesis (\xA75: /s/ and /z/ need the teeth closed) and Rhubarb's B shape (slightly open, clenched teeth)"
+source: 'chosen, after the thesis (§5: /s/ and /z/ need the teeth closed) and Rhubarb''s B shape (slightly open, clenched teeth)'
 mirror: true
 method: min-energy
 jaw: {angle: 0.8}

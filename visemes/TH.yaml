@@ -6,8 +6,8 @@
 # targets are relative to the jaw, the opening's shape authored in place.
 name: TH
 phonemes: [th, DH]
-description: "dental fricatives /\u03B8 \xF0/: lips apart, the tongue tip forward between the teeth"
-source: "chosen, after the thesis (\xA75: the tongue between the upper and lower teeth for th)"
+description: 'dental fricatives /θ ð/: lips apart, the tongue tip forward between the teeth'
+source: 'chosen, after the thesis (§5: the tongue between the upper and lower teeth for th)'
 mirror: true
 method: min-energy
 jaw: {angle: 3.5}

@@ -5,8 +5,8 @@
 # targets are relative to the jaw, the opening's shape authored in place.
 name: kk
 phonemes: [g, k, ng, HH, h]
-description: "velars /k g \u014B/ and /h/: jaw and lips open a little, the tongue back raised"
-source: "chosen, after the thesis (\xA75: /k/ and /h/ are static consonants that change the lips little)"
+description: 'velars /k g ŋ/ and /h/: jaw and lips open a little, the tongue back raised'
+source: 'chosen, after the thesis (§5: /k/ and /h/ are static consonants that change the lips little)'
 mirror: true
 method: min-energy
 jaw: {angle: 3}

@@ -6,7 +6,7 @@
 name: ll
 phonemes: [l]
 description: '/l/: lips slightly open, the tongue tip raised to touch behind the upper teeth'
-source: "chosen, after the thesis (\xA75: /l/ with the lips slightly open and the tongue pressed lightly against the palate; \xA74.6: tip up)"
+source: 'chosen, after the thesis (§5: /l/ with the lips slightly open and the tongue pressed lightly against the palate; §4.6: tip up)'
 mirror: true
 method: min-energy
 jaw: {angle: 4}

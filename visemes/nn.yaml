@@ -7,7 +7,7 @@
 name: nn
 phonemes: [n]
 description: '/n/: lips slightly open, the tongue flat with its blade raised (the thesis tells n from l by the tongue)'
-source: "chosen, after the thesis (\xA75: /l/ and /n/ look alike on the lips; /n/ has the tongue flat)"
+source: 'chosen, after the thesis (§5: /l/ and /n/ look alike on the lips; /n/ has the tongue flat)'
 mirror: true
 method: min-energy
 jaw: {angle: 2}

@@ -1,14 +1,17 @@
 # /o/ as in "toe": rounded, forward and open: the jaw turned 6 degrees (the MRI guide:
 # 6.1), a rounded opening wider and taller than /u/'s, lips 0.5 cm forward.
+# Not the thesis's /o/ (Liu 2005, §4): its numbers, literally applied on this mesh, fold the
+# inner corners and cross the lips there by 0.9 mm (the inner corner 0.82 cm in, 0.34 cm further
+# than the outer corner beside it), protrude the lips only 0.23 cm where a rounded /o/ protrudes
+# about 0.7, and move the chin's skin back instead of turning a jaw; tests/test_face_fe.py keeps
+# the worked example reproducible (docs/visemes.md).
 # Parameters (cm, degrees): jaw = 6, U = 0.15, H = 0.95, W = -0.5, Wi = -0.75, C = -0.2, Pu = 0.52, Pl = 0.6, Pc = 0.2, Pi = 0.1, a = 1
 # Authored with the recipe of docs/visemes.md ("How the library was authored"): lip
 # targets are relative to the jaw, the opening's shape authored in place.
 name: oh
 phonemes: [AO, OW, OY, o]
-description: '/o/ as in "toe": lips rounded and pushed forward, corners drawn in about 0.5 cm, the lower lip and the jaw down about 1 cm.
-
-  '
-source: "Liu 2005, \xA74 (the thesis's worked example, numbers used literally)"
+description: '/o/ as in "toe": lips rounded and pushed forward, corners drawn in about 0.5 cm, the lower lip and the jaw down about 1 cm.'
+source: 'chosen, after an MRI-fitted articulatory model (one speaker; guide values: /o/ jaw angle 6.09 deg, lip protrusion 0.74 cm) and the thesis''s /o/ (Liu 2005, §4: corners drawn in about 0.5 cm, the lower lip down about 1 cm)'
 mirror: true
 method: min-energy
 jaw: {angle: 6}

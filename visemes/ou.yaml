@@ -6,7 +6,7 @@
 name: ou
 phonemes: [UH, UW, u]
 description: 'close back rounded vowel /u/ as in "loop": lips tightly rounded and pushed forward, small opening'
-source: "chosen, after an MRI-fitted articulatory model (one speaker; guide values: /u/ lip protrusion 0.80 cm vs 0.74 for /o/, vertical lip distance 0.27 cm like /o/'s 0.26) and the thesis's /o/ (\xA74)"
+source: 'chosen, after an MRI-fitted articulatory model (one speaker; guide values: /u/ lip protrusion 0.80 cm vs 0.74 for /o/, vertical lip distance 0.27 cm like /o/''s 0.26) and the thesis''s /o/ (§4)'
 mirror: true
 method: min-energy
 jaw: {angle: 3}

@@ -31,7 +31,10 @@ class BodyFields:
         self.held = np.asarray(held, dtype=bool)
         self.ids, self.factor, _ = model.factorization(self.held)
         self.free = np.flatnonzero(~self.held.ravel())
-        self._columns = {}  # flat DOF index -> K_f⁻¹ e (free DOFs)
+        self.stiffness = model.stiffness()
+        # Columns K_f⁻¹ e of the free flat DOFs asked for so far, in one growing array.
+        self._where = {}
+        self._store = np.zeros((self.factor.size, 0))
 
     def _flat(self, nodes, dofs) -> np.ndarray:
         return np.asarray(nodes, dtype=np.int64) * 6 + np.asarray(dofs, dtype=np.int64)
@@ -41,8 +44,7 @@ class BodyFields:
         other held DOFs at 0) and the free DOFs in equilibrium under no load."""
         values = np.atleast_2d(values)
         n = self.model.node_count
-        stiffness = self.model.stiffness()
-        coupling = stiffness[self.free][:, flat_dofs]
+        coupling = self.stiffness[self.free][:, flat_dofs]
         free_part = self.factor.solve(-(coupling @ values.T))
         fields = np.zeros((values.shape[0], n * 6))
         fields[:, flat_dofs] = values
@@ -50,16 +52,15 @@ class BodyFields:
         return fields.reshape(values.shape[0], n, 6)
 
     def columns(self, flat_dofs: np.ndarray) -> np.ndarray:
-        """(free, k) K_f⁻¹ e for each free flat DOF (cached)."""
-        missing = [int(d) for d in flat_dofs if int(d) not in self._columns]
+        """(free, k) K_f⁻¹ e for each free flat DOF (solved once, kept)."""
+        missing = sorted({int(d) for d in flat_dofs} - set(self._where))
         if missing:
             selector = np.zeros((self.factor.size, len(missing)))
             selector[self.ids.ravel()[missing], np.arange(len(missing))] = 1.0
-            solved = self.factor.solve(selector)
-            for k, dof in enumerate(missing):
-                self._columns[dof] = solved[:, k]
-        return np.column_stack([self._columns[int(d)] for d in flat_dofs]) if len(flat_dofs) else \
-            np.zeros((self.factor.size, 0))
+            start = self._store.shape[1]
+            self._store = np.hstack([self._store, self.factor.solve(selector)])
+            self._where.update({dof: start + k for k, dof in enumerate(missing)})
+        return self._store[:, [self._where[int(d)] for d in flat_dofs]]
 
     def least_energy(self, nodes, dofs, values, label: str) -> np.ndarray:
         """(n, 6) the least-energy field, held DOFs at zero, meeting ``values`` at the
@@ -84,4 +85,4 @@ class BodyFields:
     def energy(self, field: np.ndarray) -> float:
         """½ dᵀ K d of an (n, 6) field."""
         d = np.asarray(field).ravel()
-        return float(0.5 * d @ (self.model.stiffness() @ d))
+        return float(0.5 * d @ (self.stiffness @ d))
