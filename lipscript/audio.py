@@ -2,7 +2,7 @@
 
 Everything goes through the ffmpeg inside the ``imageio-ffmpeg`` wheel, so any file it
 reads works (WAV, FLAC, MP3, Ogg, M4A, the sound track of a video), at any rate and channel
-count. Decoded audio is mono: channels are averaged (ffmpeg's ``-ac 1`` downmix).
+count. Decoded audio is mono: the channels are averaged.
 
 - :func:`read_audio` decodes a file to (n,) float32 samples in [-1, 1] at its own rate, or
   resampled (``rate=16000`` for the aligner);
@@ -94,8 +94,7 @@ def read_audio(path, rate: int | None = None) -> Audio:
     ``rate`` Hz (ffmpeg's resampler). An unreadable file, one without sound or without a
     single sample is an :class:`AudioError`."""
     path = check_audio_file(path)
-    command = [ffmpeg(), "-nostdin", "-v", "error", "-i", str(path), "-vn", "-map", "0:a:0",
-               "-ac", "1"]
+    command = [ffmpeg(), "-nostdin", "-v", "error", "-i", str(path), "-vn", "-map", "0:a:0"]
     if rate is not None:
         command += ["-ar", str(int(rate))]
     command += ["-c:a", "pcm_f32le", "-f", "wav", "-"]
@@ -133,22 +132,25 @@ def _ffmpeg_reason(stderr: bytes) -> str:
 
 
 def _parse_wav(data: bytes) -> tuple[np.ndarray, int]:
-    """(samples float32, rate) of the 32-bit float mono WAV ffmpeg wrote to a pipe (its
-    data size may be unknown: the rest of the stream)."""
+    """(mono samples float32, rate) of the 32-bit float WAV ffmpeg wrote to a pipe (its
+    data size may be unknown: the rest of the stream); channels are averaged (ffmpeg's own
+    downmix, ``-ac 1``, adds correlated channels at +3 dB)."""
     if data[:4] != b"RIFF" or data[8:12] != b"WAVE":
         raise ValueError("no RIFF/WAVE header")
-    position, rate = 12, None
+    position, rate, channels = 12, None, 1
     while position + 8 <= len(data):
         chunk, size = data[position:position + 4], struct.unpack("<I", data[position + 4:position + 8])[0]
         body = position + 8
         if chunk == b"fmt ":
+            channels = max(struct.unpack("<H", data[body + 2:body + 4])[0], 1)
             rate = struct.unpack("<I", data[body + 4:body + 8])[0]
         elif chunk == b"data":
             if rate is None:
                 raise ValueError("data before format")
             end = len(data) if size in (0, 0xFFFFFFFF) or body + size > len(data) else body + size
-            usable = (end - body) // 4 * 4
-            return np.frombuffer(data[body:body + usable], "<f4").astype(np.float32), rate
+            usable = (end - body) // (4 * channels) * 4 * channels
+            samples = np.frombuffer(data[body:body + usable], "<f4").reshape(-1, channels)
+            return samples.mean(axis=1, dtype=np.float32), rate
         position = body + size + (size & 1)
     raise ValueError("no data chunk")
 
