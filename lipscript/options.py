@@ -22,6 +22,10 @@ INTERPOLATIONS = ("linear", "smooth", "speech")
 #: The model a script without ``@interp`` gets.
 DEFAULT_INTERPOLATION = "speech"
 
+#: Blinks (``@blink on|off``): the eyes blink on a fixed schedule unless turned off.
+BLINKS = ("on", "off")
+DEFAULT_BLINK = "on"
+
 #: Deformation-control solve methods (a viseme file's ``method``, ``lipc solve --method``).
 SOLVE_METHODS = ("min-force", "min-energy")
 

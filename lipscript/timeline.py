@@ -82,7 +82,8 @@ class Timeline:
     ``frame_rate`` frames per second, exactly; ``fps`` the same as a float; ``frame_count``
     the number of output frames; ``duration`` the time of the last keyframe plus the hold;
     ``hold`` the final hold (0 without one); ``interpolation`` the script's ``@interp``
-    (None without one: the motion model's default applies). See the module docstring for
+    (None without one: the motion model's default applies); ``blink`` its ``@blink``
+    (``on``, ``off`` or None: blinks on). See the module docstring for
     which instants are frames and how long a video of them plays (:attr:`video_duration`).
     """
 
@@ -94,6 +95,7 @@ class Timeline:
     duration: Fraction
     hold: Fraction
     interpolation: str | None = None
+    blink: str | None = None
 
     def frame_times(self) -> list[Fraction]:
         """The exact time (s) of every output frame, in order."""
@@ -250,7 +252,7 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
         for stage, time, span, extra in zip(stages, times, spans, inserted)
     )
     return Timeline(keyframes, period, frame_rate, float(frame_rate), frame_count, total, hold,
-                    script.directives.interp)
+                    script.directives.interp, getattr(script.directives, "blink", None))
 
 
 def with_stage_errors(error: ScriptError, table: PhonemeTable | None = None) -> ScriptError:

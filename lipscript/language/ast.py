@@ -58,7 +58,8 @@ class Directives:
     ``interp`` the interpolation name as written (the animator validates it); ``rate`` the
     speaking rate of quoted words (a factor, or ``(words_per_minute, "wpm")``); ``lexicons``
     the ``@lexicon`` paths as written; ``prons`` the ``@pron`` entries, (word, phonemes);
-    ``audio`` the ``@audio`` sound file as written (relative to the script's folder).
+    ``audio`` the ``@audio`` sound file as written (relative to the script's folder);
+    ``blink`` ``on`` or ``off`` (``@blink``: whether the eyes blink).
     """
 
     fps: Fraction | None = None
@@ -71,6 +72,7 @@ class Directives:
     lexicons: tuple[str, ...] = ()
     prons: tuple[tuple[str, str], ...] = ()
     audio: str | None = None
+    blink: str | None = None
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..diagnostics import Diagnostic, Source, Span, closest_names, did_you_mean, quote_choices
 from ..errors import LipscriptError
-from ..options import INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, parse_rate
+from ..options import BLINKS, INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, parse_rate
 from .ast import Directives, PoseToken, Script, WordBoundary
 from .durations import DURATION_HINT, DurationError, parse_duration
 from .parser import RawBoundary, RawDirective, RawLabel, RawPose, RawWords
@@ -37,6 +37,7 @@ _DIRECTIVE_FORMS = {
     "lexicon": "@lexicon PATH (a pronouncing dictionary in CMU format, relative to the script)",
     "pron": "@pron WORD = PHONEMES (ARPAbet, e.g. @pron lipscript = L IH1 P S K R IH2 P T)",
     "audio": "@audio PATH (the sound of the video: a WAV, FLAC, MP3... relative to the script)",
+    "blink": "@blink " + "|".join(BLINKS) + " (whether the eyes blink; default on)",
 }
 #: Directives that may be given more than once.
 _REPEATABLE = ("lexicon", "pron")
@@ -379,6 +380,12 @@ def _interp_value(argument: str) -> str:
     return argument
 
 
+def _blink_value(argument: str) -> str:
+    if argument not in BLINKS:
+        raise ValueError(f"unknown blink setting '{argument}': it is {quote_choices(BLINKS)}")
+    return argument
+
+
 def _rate_value(argument: str):
     try:
         return parse_rate(argument)
@@ -395,4 +402,5 @@ _DIRECTIVE_VALUES = {
     "face": _face_value,
     "audio": str,
     "interp": _interp_value,
+    "blink": _blink_value,
 }

@@ -17,7 +17,7 @@ from .basis import PoseBasis, library_basis
 from .curves import KeyframeCurves
 from .keyframes import keyframe_weights
 
-from ..options import DEFAULT_INTERPOLATION, INTERPOLATIONS
+from ..options import DEFAULT_BLINK, DEFAULT_INTERPOLATION, INTERPOLATIONS
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,7 +71,8 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
          parameters=None) -> Motion:
     """The motion of ``timeline`` on ``solved`` (a :class:`~lipscript.viseme.SolvedLibrary`)
     under ``interpolation`` (one of :data:`INTERPOLATIONS`). ``parameters``: the speech
-    model's (:func:`~.speech.load_parameters`; default: the built-in file)."""
+    model's (:func:`~.speech.load_parameters`; default: the built-in file). The eyes blink
+    (:mod:`.blink`) unless the timeline's ``@blink`` is ``off``."""
     if interpolation not in INTERPOLATIONS:
         raise ValueError(f"unknown interpolation {interpolation!r}; "
                          f"expected one of {', '.join(INTERPOLATIONS)}")
@@ -88,6 +89,13 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
     else:
         times = [k.time for k in timeline.keyframes]
         curves = KeyframeCurves(times, keys, interpolation)
+    if (getattr(timeline, "blink", None) or DEFAULT_BLINK) == "on":
+        # Blinks: two more columns and their weights on a fixed schedule (.blink).
+        from .blink import NAMES, BlinkingCurves, blink_basis
+
+        basis = basis.extended(NAMES, blink_basis(solved.face))
+        curves = BlinkingCurves(curves, float(timeline.duration))
+        keys = np.hstack([keys, np.zeros((len(keys), len(NAMES)))])
     frame_times = tuple(timeline.frame_times())
     return Motion(frame_times, curves.at(frame_times), basis, timeline.frame_rate,
                   interpolation, curves, keys)

@@ -1,0 +1,119 @@
+"""Blinks: the upper lids close over the eyeballs on a fixed schedule (``@blink on|off``)."""
+
+import numpy as np
+import pytest
+
+from lipscript import parse
+from lipscript.errors import ScriptError
+from lipscript.face import default_face
+from lipscript.face.parts import eyeball_centre
+from lipscript.motion import blink
+from lipscript.motion.model import pose
+from lipscript.timeline import plan
+from lipscript.viseme import load_library, solve_library
+
+
+@pytest.fixture(scope="module")
+def face():
+    return default_face()
+
+
+@pytest.fixture(scope="module")
+def solved(face):
+    return solve_library(face, load_library())
+
+
+@pytest.fixture(scope="module")
+def columns(face):
+    return blink.blink_basis(face)
+
+
+def test_the_schedule_is_fixed_and_natural():
+    starts = blink.blink_starts(20.0)
+    np.testing.assert_allclose(starts, [1.9, 5.0, 9.4, 12.0, 17.2])
+    # About 16 a minute over a long run; each blink 280 ms, closing faster than opening.
+    many = blink.blink_starts(600.0)
+    assert 14 <= len(many) / 10 <= 18
+    assert blink.CLOSE_S < blink.OPEN_S and blink.CLOSE_S + blink.SHUT_S + blink.OPEN_S == pytest.approx(0.28)
+    t = np.arange(0.0, 3.0, 0.001)
+    c = blink.closure(t, starts)
+    assert c[t < 1.9].max() == 0.0 and c[(t > 1.9 + 0.28)].max() == 0.0
+    assert c.max() == 1.0 and np.abs(np.diff(c)).max() < 0.05  # continuous, no jump
+    # The weights draw the closure through the half-shut column.
+    w = blink.weights(np.array([0.0, 0.25, 0.5, 0.75, 1.0]))
+    np.testing.assert_allclose(w, [[0, 0], [0.5, 0], [1, 0], [0.5, 0.5], [0, 1]])
+
+
+def test_the_lids_close_over_the_balls(face, columns):
+    """Shut, every upper margin node meets the lower lid, the lower lids stay, and the
+    eyeballs hide behind the lids (but for the corners' last 2.5 mm)."""
+    rest = face.rest_positions()
+    closed = rest + columns[1]
+    assert not columns[:, face.skin.node_count:].any()
+    for side in ("left", "right"):
+        upper, lower = blink._lids(face.skin, side)
+        assert not columns[1, lower].any()
+        order = np.argsort(rest[lower, 0])
+        lower_y = np.interp(closed[upper, 0], rest[lower, 0][order], rest[lower, 1][order])
+        lower_z = np.interp(closed[upper, 0], rest[lower, 0][order], rest[lower, 2][order])
+        # Shut, the upper lid's edge reaches the lower lid and overlaps it in front (by up to
+        # 1.5 mm: it passes over the ball's bulge above the lower lid).
+        drop = closed[upper, 1] - lower_y
+        assert (drop <= blink.CLOSED_ABOVE_LOWER + 0.02).all() and (drop > -0.15).all()
+        assert (closed[upper, 2] >= lower_z - 1e-9).all()
+        part = next(p for p in face.parts if p.name == f"eye.{side}")
+        shown = _ball_in_front(closed[: face.skin.node_count], face.skin.triangles, part.vertices)
+        rim = face.vertices[list(face.skin.chains[f"eye.{side}.rim"])]
+        corners = rest[[face.landmarks[f"eye.{side}.inner"], face.landmarks[f"eye.{side}.outer"]]]
+        away = np.linalg.norm(shown[:, None, :2] - corners[None, :, :2], axis=2).min(axis=1) > 0.25
+        assert away.sum() <= 0.01 * len(part.vertices), (side, away.sum())
+        assert np.abs(eyeball_centre(rim)[0]) > 1.0
+    # Mirror-symmetric, like the face.
+    np.testing.assert_allclose(columns[1][face.mirror] * (-1, 1, 1), columns[1][: face.skin.node_count],
+                               atol=1e-9)
+
+
+def _ball_in_front(skin, triangles, ball):
+    """Ball vertices that no skin triangle covers in front, among those under the eye area."""
+    corners = skin[triangles]
+    centre = ball.mean(axis=0)
+    near = np.linalg.norm(corners.mean(axis=1)[:, :2] - centre[:2], axis=1) < 2.5
+    corners = corners[near]
+    a = corners[:, 0, :2]
+    v0, v1 = corners[:, 1, :2] - a, corners[:, 2, :2] - a
+    det = v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]
+    shown = []
+    for p in ball:
+        v2 = p[:2] - a
+        u = (v2[:, 0] * v1[:, 1] - v2[:, 1] * v1[:, 0]) / det
+        w = (v0[:, 0] * v2[:, 1] - v0[:, 1] * v2[:, 0]) / det
+        over = (u >= -1e-9) & (w >= -1e-9) & (u + w <= 1 + 1e-9)
+        if not over.any():
+            shown.append(p)
+            continue
+        z = corners[over, 0, 2] + u[over] * (corners[over, 1, 2] - corners[over, 0, 2]) \
+            + w[over] * (corners[over, 2, 2] - corners[over, 0, 2])
+        if p[2] > z.max():
+            shown.append(p)
+    return np.array(shown).reshape(-1, 3)
+
+
+def test_blinks_are_on_by_default_and_off_on_request(face, solved):
+    text = "_(0.5) a(2.5)\n"
+    on = pose(plan(parse(text, filename="<on>")), solved, "linear")
+    assert on.names[-2:] == blink.NAMES
+    shut = on.weights_at([2.02])[0][-2:]
+    assert shut.sum() > 0.9  # the lids near shut at 2.02 s
+    np.testing.assert_array_equal(on.keyframe_weights[:, -2:], 0.0)  # keyframes' own poses open
+    again = pose(plan(parse(text, filename="<again>")), solved, "linear")
+    np.testing.assert_array_equal(on.weights, again.weights)  # the same frames every time
+    off = pose(plan(parse("@blink off\n" + text, filename="<off>")), solved, "linear")
+    assert blink.NAMES[0] not in off.names
+    np.testing.assert_array_equal(on.weights[:, : off.weights.shape[1]], off.weights)
+
+
+def test_a_bad_blink_setting_is_a_diagnostic():
+    with pytest.raises(ScriptError) as error:
+        parse("@blink sometimes\n_(1)\n", filename="b.lips")
+    assert str(error.value).startswith("b.lips:1:8: error: unknown blink setting 'sometimes': it is "
+                                       "'on' or 'off'")
