@@ -56,7 +56,8 @@ def _gl_checks() -> list:
     samples = info["GL_MAX_SAMPLES"]
     checks.append(Check(
         "multisampling", samples >= 4, f"up to {samples} samples",
-        "edges will look jagged; update Mesa or the GPU driver" if samples < 4 else ""))
+        "--quality best draws fewer samples a pixel than it promises; update Mesa or the GPU "
+        "driver" if samples < 4 else ""))
     return checks
 
 
