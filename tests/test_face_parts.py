@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from lipscript.face import default_face
-from lipscript.face.parts import EYEBALL_RADIUS, EYEBALL_SINK, SCLERA, eyeball_centre
+from lipscript.face.parts import EYEBALL_RADIUS, EYEBALL_SINK, IRIS, IRIS_RIM, PUPIL, SCLERA, eyeball_centre
 from lipscript.face.quality import mesh_topology
 from lipscript.face.tongue import TONGUE_LENGTH, TONGUE_WIDTH
 
@@ -95,7 +95,8 @@ def test_eyeballs_lie_under_the_lids_looking_forward(face):
         assert gap.min() > 0.0 and gap.max() < EYEBALL_SINK + 0.05 and np.median(gap) < EYEBALL_SINK
         # The iris is 1.2 cm across, centred across the opening; the upper lid covers its
         # top 1-2 mm and the lower lid touches its bottom (to 0.5 mm).
-        iris = eye.vertices[(eye.colors != SCLERA).any(axis=1)]
+        dark = np.array([IRIS, IRIS_RIM, PUPIL])
+        iris = eye.vertices[(np.abs(eye.colors[:, None, :] - dark[None]).max(axis=2) < 1e-12).any(axis=1)]
         width = np.ptp(iris[np.abs(iris[:, 1] - centre[1]) < 0.1, 0])  # across its middle
         assert abs(width - 1.2) < 0.02
         middle = 0.5 * (iris[:, 0].min() + iris[:, 0].max())

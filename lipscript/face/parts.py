@@ -27,6 +27,7 @@ PUPIL_DIAMETER = 0.45
 #: the iris; with the opening ~1 cm high the upper lid covers its top 1-2 mm at rest.
 IRIS_ABOVE_LOWER_LID = 0.0
 SCLERA = np.array([0.96, 0.94, 0.91])
+SCLERA_SHADED = np.array([0.72, 0.58, 0.55])
 IRIS = np.array([0.36, 0.25, 0.16])
 IRIS_RIM = np.array([0.18, 0.13, 0.09])
 PUPIL = np.array([0.03, 0.03, 0.03])
@@ -115,8 +116,12 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     vertices = (centre + r[..., None] * direction).reshape(-1, 3)
     angle = tt.ravel()[:, None]
     eps = 1e-9
+    # The sclera darkens and warms toward the lids, where the socket shades it (so in
+    # profile the opening is no bright white wedge).
+    toward_lids = np.clip((tt - iris) / np.maximum(margin_theta - iris, 1e-9), 0.0, 1.0).ravel()[:, None]
+    sclera = SCLERA + 0.45 * toward_lids**1.5 * (SCLERA_SHADED - SCLERA)
     colors = np.where(angle <= pupil + eps, PUPIL,
-                      np.where(angle < 0.9 * iris - eps, IRIS, np.where(angle <= iris + eps, IRIS_RIM, SCLERA)))
+                      np.where(angle < 0.9 * iris - eps, IRIS, np.where(angle <= iris + eps, IRIS_RIM, sclera)))
     triangles = _grid_triangles(len(theta) - 1, segments)[:, [0, 2, 1]]
     return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors.astype(float), material="eye")
 

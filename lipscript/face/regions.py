@@ -50,6 +50,10 @@ LIP_INNER = np.array([0.58, 0.25, 0.27])
 BROW = np.array([0.33, 0.23, 0.17])
 NOSTRIL = np.array([0.42, 0.26, 0.22])
 CHEEK = np.array([0.88, 0.58, 0.52])
+LASH = np.array([0.16, 0.11, 0.09])
+#: Height of the lash line above the upper lid's margin, cm (about one row of nodes: the
+#: colours are per node).
+LASH_LINE = 0.3
 #: Width of the soft edge of the lip colour outside the vermilion border, cm.
 BORDER_BLEND = 0.3
 
@@ -118,6 +122,14 @@ def render_colors(points: np.ndarray, lower_side: np.ndarray) -> np.ndarray:
     brow = np.exp(-(((v - brow_line) / (0.2 - 0.06 * s)) ** 2)) * ((au > 1.45) & (au < 5.05))
     brow *= np.clip(np.minimum((au - 1.45) / 0.4, (5.05 - au) / 0.6), 0.0, 1.0)
     colors += 0.8 * brow[:, None] * (BROW - colors)
+    # The lash line: the upper lid's margin dark, fading above it, as the lashes and their
+    # shadow make it (front view; in profile it frames the eye).
+    s_lid = np.clip((au - A.EYE_INNER_CORNER[0]) / (A.EYE_OUTER_CORNER[0] - A.EYE_INNER_CORNER[0]), 0.0, 1.0)
+    _, upper_lid, _ = A.eye_lid_curves(s_lid)
+    inside = (au > A.EYE_INNER_CORNER[0]) & (au < A.EYE_OUTER_CORNER[0])
+    above = v - upper_lid
+    lash = inside * np.clip(1.0 - above / LASH_LINE, 0.0, 1.0) * (above > -0.01) * np.sin(np.pi * s_lid) ** 0.3
+    colors += 0.85 * lash[:, None] * (LASH - colors)
     nostril = np.exp(-(((au - 0.55) / 0.33) ** 2) - ((v - (A.NOSE_TIP - 0.32)) / 0.16) ** 2)
     colors += 0.8 * nostril[:, None] * (NOSTRIL - colors)
     # The vermilion, shading to a darker inner edge, with a soft edge outside the border:
