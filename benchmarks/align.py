@@ -38,10 +38,9 @@ from pathlib import Path
 import numpy as np
 
 from lipscript.audio import read_audio
-from lipscript.speech.align import (SAMPLE_RATE, AlignmentError, Mismatch, aligner,
-                                    arpabet_for_sphinx, speech_in_pauses)
+from lipscript.speech.align import SAMPLE_RATE, AlignmentError, aligner, arpabet_for_sphinx
 from lipscript.speech.synth import synthesizer
-from lipscript.talk import transcript_words
+from lipscript.talk import aligned, transcript_words
 
 ROOT = Path(__file__).resolve().parent.parent
 LIBRIVOX = ("0880", "0890", "0930")
@@ -199,10 +198,8 @@ def main() -> int:
             total += 1
             for transcript, wrong in ((replaced(text, index), True), (text, False)):
                 try:
-                    alignment = engine.align(noisy, transcript_words(transcript))
-                    flagged = bool(speech_in_pauses(alignment))
-                except Mismatch:
-                    flagged = True
+                    aligned(noisy, transcript_words(transcript), name)
+                    flagged = False
                 except AlignmentError:
                     flagged = True
                 if wrong:

@@ -591,6 +591,9 @@ def _add_transcript_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--text", metavar="TEXT", help="the words spoken in the recording")
     parser.add_argument("--text-file", metavar="FILE",
                         help="a UTF-8 file of the words spoken in the recording")
+    parser.add_argument("--no-word-check", action="store_true",
+                        help="align even where the recording does not seem to say a word of "
+                             "the transcript")
 
 
 def _add_video_options(parser: argparse.ArgumentParser) -> None:
@@ -647,7 +650,8 @@ def _cmd_align(args) -> int:
 
     check_script_target(args.output, [args.audio, args.text_file])
     transcript, name = read_transcript(args.text, args.text_file)
-    talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.output)
+    talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.output,
+                        check_words=not args.no_word_check)
     path = write_script(talk, args.output)
     words = len(talk.source.words)
     print(f"{path}: {words} word{'s' if words != 1 else ''}, "
@@ -663,7 +667,8 @@ def _cmd_sync(args) -> int:
     check_script_target(args.lips, [args.audio, args.text_file, args.output])
     check_sound_output(args.output, args.wav)
     transcript, name = read_transcript(args.text, args.text_file)
-    talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.lips)
+    talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.lips,
+                        check_words=not args.no_word_check)
     if args.lips:
         write_script(talk, args.lips)
     return _compile_talk(args, talk, args.audio)

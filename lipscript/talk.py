@@ -165,29 +165,58 @@ def _shown(text: str, most: int = 80) -> str:
 # -- align -------------------------------------------------------------------------------
 
 
+def aligned(samples, words, name: str, check_words: bool = True):
+    """PocketSphinx's :class:`~lipscript.speech.align.Alignment` of ``words`` (from
+    :func:`transcript_words`) in ``samples`` ((n,) float32 at 16 kHz) from the recording
+    ``name``, checked: a transcript that does not match is an
+    :class:`~lipscript.speech.align.AlignmentError` saying where (``check_words=False``
+    leaves out the check for words the recording does not seem to say)."""
+    from .speech.align import AlignmentError, Mismatch, aligner, speech_in_pauses
+
+    engine = aligner()
+    duration = len(samples) / 16000
+    try:
+        alignment = engine.align(samples, words)
+    except Mismatch as mismatch:
+        raise AlignmentError(_mismatch_message(name, words, mismatch, duration)) from None
+    except AlignmentError as error:
+        raise AlignmentError(f"{name}: {error}") from None
+    unexplained = speech_in_pauses(alignment)
+    if unexplained:
+        raise AlignmentError(_unexplained_message(name, words, alignment, unexplained))
+    if check_words:
+        runs = engine.unheard(samples, words)
+        if runs:
+            raise AlignmentError(_unheard_message(name, words, alignment, runs[0]))
+    return alignment
+
+
+def _unheard_message(name, words, alignment, run) -> str:
+    said = " ".join(words[k][0] for k in run)
+    placed = [w for w in alignment.words if w.index in run]
+    where = (f" (the forced alignment puts {'it' if len(run) == 1 else 'them'} at "
+             f"{placed[0].start:.2f}-{placed[-1].end:.2f} s)" if placed else "")
+    ordinal = f"word {run[0] + 1}" if len(run) == 1 else f"words {run[0] + 1}-{run[-1] + 1}"
+    return (f"{name}: error: the transcript does not match the recording: it does not seem "
+            f"to say '{said}' ({ordinal} of the transcript){where}\n"
+            "  hint: correct the transcript there; if it is right (a clipped or unusual "
+            "pronunciation), align anyway with --no-word-check")
+
+
 def align_script(audio_path, transcript: str, transcript_name: str = "<text>", fps=None,
-                 script_path=None) -> Talk:
+                 script_path=None, check_words: bool = True) -> Talk:
     """The script of the recording at ``audio_path`` aligned with ``transcript`` (the words
     spoken in it); ``script_path``: where the script will be written. A transcript that does
     not match the recording is an :class:`~lipscript.speech.align.AlignmentError` that says
     where the alignment broke down."""
     from .audio import read_audio
     from .interchange.timing import Timing, Word
-    from .speech.align import SAMPLE_RATE, AlignmentError, Mismatch, aligner, speech_in_pauses
+    from .speech.align import SAMPLE_RATE, aligner
 
     engine = aligner()
     words = transcript_words(transcript, transcript_name)
     audio = read_audio(audio_path, rate=SAMPLE_RATE)
-    try:
-        alignment = engine.align(audio.samples, words)
-    except Mismatch as mismatch:
-        raise AlignmentError(_mismatch_message(audio_path, words, mismatch, audio.duration)
-                             ) from None
-    except AlignmentError as error:
-        raise AlignmentError(f"{audio_path}: {error}") from None
-    unexplained = speech_in_pauses(alignment)
-    if unexplained:
-        raise AlignmentError(_unexplained_message(audio_path, words, alignment, unexplained))
+    alignment = aligned(audio.samples, words, str(audio_path), check_words)
     fps = Fraction(fps) if fps is not None else DEFAULT_FPS
     phones = []
     for word, (written, spoken) in zip(alignment.words, words):

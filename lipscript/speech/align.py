@@ -15,12 +15,15 @@ phone-level pass over the words it found (``set_alignment``). What it needs, mea
 - beams wider than the defaults (:data:`BEAMS`): synthetic and noisy speech otherwise
   falls off the beam part-way and the whole alignment fails.
 
-A transcript that does not match the audio is found in two ways. If no path through all
+A transcript that does not match the audio is found in three ways. If no path through all
 the words exists, the alignment fails; the longest prefix of the transcript that still
 aligns (the rest of the recording taken as a pause) says where it broke down
-(:class:`Mismatch`, bisected: a handful of passes). If a path exists but a pause in it
-scores like speech (:data:`SPEECH_IN_PAUSE`), the recording has words there that the
-transcript lacks.
+(:class:`Mismatch`, bisected: a handful of passes). If a path exists, a forced path can
+still run through words the recording does not say: :meth:`Aligner.unheard` decodes the
+recording once more through a looser grammar, the transcript in order but where any word
+may be skipped and any of the transcript's words inserted (each at a small probability,
+:data:`LOOSE_PROBABILITY`), and reports the words it skips; a pause that scores like
+speech (:data:`SPEECH_IN_PAUSE`) is words the transcript lacks.
 
 Like the synthesiser, the aligner is one object with a ``name`` and an ``align(audio,
 words)`` method; :mod:`lipscript.talk` builds the script.
@@ -50,6 +53,16 @@ BEAMS = {"beam": 1e-200, "pbeam": 1e-200, "wbeam": 1e-150}
 #: -35 at 5 dB SNR; a word left out of the transcript and taken as a pause scores -60.
 SPEECH_IN_PAUSE = -45
 PAUSE_CHECKED = 0.2
+#: The looser grammar's probability of skipping a word, and of inserting one (shared by
+#: the transcript's distinct words), per word. Measured (benchmarks/align.py): at 1e-16
+#: every replaced word of the LibriVox utterances is found, clean and at 10 dB, with no
+#: true transcript refused; on espeak-ng's speech about 4 in 5 replaced words are found
+#: and about 1 true transcript in 6 is refused (its final words, which espeak-ng clips).
+LOOSE_PROBABILITY = 1e-16
+#: A skipped word counts when it has at least this many phones or is one of a run of
+#: :data:`UNHEARD_RUN` skipped words (a lone short function word often goes unheard).
+UNHEARD_PHONES = 4
+UNHEARD_RUN = 2
 #: Audio quieter than this peak (full scale 1) is silence: there is nothing to align.
 SILENCE_PEAK = 1e-3
 INSTALL_HINT = "pip install 'lipscript[speech]'"
@@ -151,9 +164,7 @@ class Aligner:
         if not len(samples) or float(np.max(np.abs(samples))) < SILENCE_PEAK:
             raise AlignmentError("error: the recording is silent: there is no speech to "
                                  "align")
-        pad = np.zeros(int(PADDING * SAMPLE_RATE), np.float32)
-        padded = np.concatenate([pad, samples.astype(np.float32), pad])
-        pcm = (np.clip(padded, -1, 1) * 32767).round().astype("<i2").tobytes()
+        pcm = _padded_pcm(samples)
         offset = int(round(PADDING * FRAME_RATE))
         with self._lock:
             decoder = self._shared_decoder()
@@ -184,6 +195,41 @@ class Aligner:
                 for symbol, begin, count in phones), duration)
             result.append(AlignedWord(len(result), start, end, phones, per_frame))
         return Alignment(tuple(result), tuple(pauses), duration)
+
+    def unheard(self, samples: np.ndarray, words) -> list[tuple[int, ...]]:
+        """Runs of transcript word indices the recording does not seem to say (see the
+        module docstring); [] when every word is heard."""
+        import difflib
+
+        words = [(text, [arpabet_for_sphinx(p) for p in phones]) for text, phones in words]
+        pcm = _padded_pcm(samples)
+        with self._lock:
+            decoder = self._shared_decoder()
+            names = [self._word_name(decoder, phones) for _, phones in words]
+            vocabulary = sorted(set(names))
+            count = len(names)
+            transitions = []
+            for index, name in enumerate(names):
+                transitions.append((index, index + 1, 1.0, name))
+                transitions.append((index, index + 1, LOOSE_PROBABILITY))
+            for state in range(count + 1):
+                for name in vocabulary:
+                    transitions.append((state, state, LOOSE_PROBABILITY / len(vocabulary),
+                                        name))
+            # One search of that name, replaced by each call's grammar.
+            decoder.add_fsg("loose", decoder.create_fsg("loose", 0, count, transitions))
+            decoder.activate_search("loose")
+            _decode(decoder, pcm)
+            heard = None if decoder.hyp() is None else [
+                s.word for s in decoder.seg() or () if s.word not in _PAUSES
+                and not s.word.startswith("[")]
+        if heard is None:
+            return [tuple(range(count))]
+        matcher = difflib.SequenceMatcher(a=names, b=heard, autojunk=False)
+        runs = [tuple(range(a1, a2)) for tag, a1, a2, _, _ in matcher.get_opcodes()
+                if tag in ("replace", "delete")]
+        return [run for run in runs if len(run) >= UNHEARD_RUN
+                or any(len(words[k][1]) >= UNHEARD_PHONES for k in run)]
 
     def _shared_decoder(self):
         """The decoder, made once (loading the model takes about 0.3 s) and kept."""
@@ -224,6 +270,13 @@ def _word_pass(decoder, pcm: bytes, names) -> bool:
     if decoder.hyp() is None:
         return False
     return len([s for s in decoder.seg() or () if s.word not in _PAUSES]) == len(names)
+
+
+def _padded_pcm(samples: np.ndarray) -> bytes:
+    """16-bit PCM of ``samples`` with :data:`PADDING` s of silence at both ends."""
+    pad = np.zeros(int(PADDING * SAMPLE_RATE), np.float32)
+    padded = np.concatenate([pad, samples.astype(np.float32), pad])
+    return (np.clip(padded, -1, 1) * 32767).round().astype("<i2").tobytes()
 
 
 def _decode(decoder, pcm: bytes) -> None:
