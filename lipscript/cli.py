@@ -712,9 +712,10 @@ examples:
   lipc batch corpus.jsonl -o renders/ --scheduler tcp://scheduler-host:8786
 
 a manifest's columns (a CSV header row; JSONL keys), all optional but script or text:
-  script, text, output, format, view, size, fps, face, interp, background, quality, crf
-  (paths relative to the manifest's folder; text: the words to say, the row needs an
-  output; the command's options fill empty cells)
+  script, text, audio, output, format, view, size, fps, face, interp, background, quality,
+  crf (paths relative to the manifest's folder; text: the words to say, the row needs an
+  output; audio: a recording of the text, aligned on the worker and the video's sound;
+  the command's options fill empty cells)
 
 corpus.csv:
   script,text,output,view,size,fps,format

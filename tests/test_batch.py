@@ -247,6 +247,40 @@ def test_an_audio_track_is_muxed_and_its_file_is_an_input(tmp_path, client, monk
     assert _run(jobs, tmp_path / "out", client).entries[0]["status"] == "done"
 
 
+def test_a_recording_and_its_transcript_are_aligned_on_the_worker(tmp_path, client,
+                                                                   monkeypatch):
+    import shutil
+
+    import imageio_ffmpeg
+
+    pytest.importorskip("pocketsphinx", reason="the speech extra aligns recordings")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "rec").mkdir()
+    shutil.copy(Path(__file__).parent / "data" / "speech" / "librivox-0880.flac",
+                tmp_path / "rec" / "utt.flac")
+    (tmp_path / "rec" / "lines.csv").write_text(
+        "audio,text,output\n"
+        "utt.flac,he was not an ill disposed young man,\n"
+        "utt.flac,the north wind and the sun were disputing,wrong.mp4\n")
+    report = _run(read_manifests(["rec/lines.csv"], JobOptions(size=(64, 48), fps="25")),
+                  tmp_path / "out", client)
+    good, wrong = report.entries
+    flac = str((tmp_path / "rec" / "utt.flac").resolve())
+    assert (good["output"], good["status"], good["input"], good["audio"]) == (
+        "utt.mp4", "done", os.path.join("rec", "utt.flac"), flac)
+    assert list(good["input_files"]) == [flac]
+    # The video lasts as long as the recording (2.99 s at 25 fps), with it as its sound.
+    info = probe_video(tmp_path / "out" / "utt.mp4")
+    assert info.frame_count == good["frames"] and abs(info.duration - 2.99) < 0.1
+    probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i",
+                            str(tmp_path / "out" / "utt.mp4")], capture_output=True, text=True,
+                           timeout=60)
+    assert "Audio: aac" in probe.stderr
+    assert wrong["status"] == "failed"
+    assert wrong["error"].startswith(f"{flac}: error: the transcript does not match the "
+                                     "recording: it does not seem to say")
+
+
 def test_each_worker_opens_one_renderer_and_loads_the_face_once(tmp_path, client,
                                                                  monkeypatch):
     monkeypatch.chdir(tmp_path)

@@ -96,7 +96,7 @@ def test_a_jsonl_manifest_takes_lists_and_numbers(corpus):
 def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
     (corpus / "bad.csv").write_text(
         "script,output,view,size,colour,audio\n"
-        "a.lips,a.mp4,fornt,640x480,red,\n"
+        "a.lips,a.mp4,fornt,640x480,red,a.wav\n"
         "b.lips,../b.mp4,front,big,,\n"
         ",c.mp4,side,,,\n")
     (corpus / "m.jsonl").write_text(
@@ -112,17 +112,17 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
         "bad.csv:1:25: error: unknown column 'colour'\n"
         "script,output,view,size,colour,audio\n"
         "                        ^~~~~~\n"
-        "  hint: the columns are 'script', 'text', 'output', 'format', 'view', 'size', 'fps', "
-        "'face', 'interp', 'background', 'quality' and 'crf'\n"
-        "bad.csv:1:32: error: 'audio' inputs are not supported yet: give a .lips script in "
-        "'script', or the words in 'text'\n"
-        "script,output,view,size,colour,audio\n"
-        "                               ^~~~~\n"
+        "  hint: the columns are 'script', 'text', 'audio', 'output', 'format', 'view', "
+        "'size', 'fps', 'face', 'interp', 'background', 'quality' and 'crf'\n"
         "bad.csv:2:14: error: unknown view 'fornt': use 'front', 'side', 'both' or "
         "'three-quarter'\n"
-        "a.lips,a.mp4,fornt,640x480,red,\n"
+        "a.lips,a.mp4,fornt,640x480,red,a.wav\n"
         "             ^~~~~\n"
         "  hint: did you mean 'front'?\n"
+        "bad.csv:2:32: error: a script names its sound itself (@audio); 'audio' goes with a "
+        "'text' (the words spoken in it)\n"
+        "a.lips,a.mp4,fornt,640x480,red,a.wav\n"
+        "                               ^~~~~\n"
         "bad.csv:3:8: error: output '../b.mp4' leaves the output folder ('..')\n"
         "b.lips,../b.mp4,front,big,,\n"
         "       ^~~~~~~~\n"
@@ -189,8 +189,8 @@ def test_a_header_without_a_script_column_and_an_empty_manifest(corpus):
     text = str(caught.value)
     assert text.startswith(
         "h.csv:1:1: error: unknown column 'file'\nfile,view\n^~~~\n"
-        "  hint: the columns are 'script', 'text', 'output', 'format', 'view', 'size', "
-        "'fps', 'face', 'interp', 'background', 'quality' and 'crf'\n"
+        "  hint: the columns are 'script', 'text', 'audio', 'output', 'format', 'view', "
+        "'size', 'fps', 'face', 'interp', 'background', 'quality' and 'crf'\n"
         "h.csv:1:1: error: the header names no 'script' or 'text' column\nfile,view\n"
         "^~~~~~~~~\n")
     assert ("e.jsonl: error: the manifest is empty\n"
@@ -232,6 +232,30 @@ def test_a_text_row_says_words_and_needs_an_output_name(corpus):
             "lines.csv:2", "Hello, world."),
         Job("<text lines.csv:3>", "fine.mp4", JobOptions(format="mp4"), "lines.csv:3",
             "How are you?\nFine, thanks.")]
+
+
+def test_an_audio_row_names_a_recording_and_its_transcript(corpus):
+    (corpus / "rec").mkdir()
+    (corpus / "rec" / "lines.csv").write_text(
+        "audio,text,view\n"
+        "utt1.wav,he was not an ill disposed young man,side\n"
+        "utt2.flac,,\n")
+    with pytest.raises(ManifestError) as caught:
+        read_manifests(["rec/lines.csv"])
+    assert str(caught.value) == (
+        f"{os.path.join('rec', 'lines.csv')}:3:1: error: an 'audio' row needs its transcript "
+        "in 'text'\n"
+        "utt2.flac,,\n"
+        "^~~~~~~~~\n"
+        f"{os.path.join('rec', 'lines.csv')}: 1 error")
+    (corpus / "rec" / "lines.csv").write_text(
+        "audio,text,view\n"
+        "utt1.wav,he was not an ill disposed young man,side\n")
+    (job,) = read_manifests(["rec/lines.csv"])
+    assert job == Job(os.path.join("rec", "utt1.wav"), "utt1.mp4",
+                      JobOptions(format="mp4", views=("side",)),
+                      f"{os.path.join('rec', 'lines.csv')}:2",
+                      "he was not an ill disposed young man", str(corpus / "rec" / "utt1.wav"))
 
 
 def test_two_scripts_with_one_output_name_are_an_error(corpus):

@@ -82,8 +82,8 @@ def _now() -> str:
 
 
 def _entry(job, digest, status, error=None, outcome=None, size=None) -> dict:
-    return {"output": job.output, "input": job.script, "text": job.text, "origin": job.origin,
-            "status": status, "error": error,
+    return {"output": job.output, "input": job.script, "text": job.text, "audio": job.audio,
+            "origin": job.origin, "status": status, "error": error,
             "frames": outcome.frames if outcome else None,
             "fps": outcome.fps if outcome else None,
             "size": list(outcome.size) if outcome and outcome.size else None,
@@ -309,14 +309,19 @@ def _plan(jobs, outdir: Path, earlier: dict, force: bool):
             entries.append(_entry(job, digest, "failed", str(error)))
             continue
         entries.append(_entry(job, digest, "cancelled", "not run: the batch stopped first"))
-        folder = os.getcwd() if job.text is not None else str(Path(job.script).resolve().parent)
+        folder = (os.getcwd() if job.text is not None and job.audio is None
+                  else str(Path(job.script).resolve().parent))
         tasks.append((index, Task(job, text, folder, digest)))
     return entries, tasks
 
 
 def _input_bytes(job) -> bytes:
-    """The job's input as the client reads it: the file's bytes, or a text job's script
-    (each line of the text a quoted phrase, which the language pronounces and times)."""
+    """The job's input as the client reads it: the file's bytes, a recording's transcript
+    (the worker aligns the two; the recording's digest is its input file), or a text job's
+    script (each line of the text a quoted phrase, which the language pronounces and
+    times)."""
+    if job.audio is not None:
+        return job.text.encode("utf-8")
     if job.text is None:
         return Path(job.script).read_bytes()
     lines = [line.replace('"', "").strip() for line in job.text.splitlines()]
@@ -329,7 +334,7 @@ def _script_text(job, source: bytes) -> bytes:
     file is)."""
     from ..interchange import import_file, is_import
 
-    if job.text is not None or not is_import(job.script):
+    if job.text is not None or job.audio is not None or not is_import(job.script):
         return source
     return import_file(job.script).text.encode("utf-8")
 

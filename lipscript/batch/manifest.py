@@ -43,10 +43,8 @@ from ..options import (BATCH_FORMATS, DEFAULT_BATCH_FORMAT, INTERPOLATIONS, QUAL
                        parse_size)
 
 #: The columns (CSV header names, JSONL keys) of a manifest row.
-COLUMNS = ("script", "text", "output", "format", "view", "size", "fps", "face", "interp",
-           "background", "quality", "crf")
-#: Inputs a later lipscript will read; named here so that a row using one gets a clear error.
-FUTURE_COLUMNS = ("audio",)
+COLUMNS = ("script", "text", "audio", "output", "format", "view", "size", "fps", "face",
+           "interp", "background", "quality", "crf")
 SCRIPT_SUFFIX = ".lips"
 TABLE_SUFFIXES = {".csv": ","}
 JSONL_SUFFIXES = (".jsonl", ".ndjson")
@@ -111,7 +109,9 @@ class Job:
 
     ``script`` is the input's path as the manifest gives it (shown in diagnostics, read by
     the client), or for ``text`` (words to say, one phrase a line) its name in diagnostics
-    (``<text corpus.csv:4>``); ``output`` the output's path inside OUTDIR (``/``-separated; a folder of
+    (``<text corpus.csv:4>``), or for ``audio`` (an absolute path: a recording whose
+    transcript ``text`` is, aligned on the worker) the recording's path as given;
+    ``output`` the output's path inside OUTDIR (``/``-separated; a folder of
     PNGs when the format is ``png``); ``options`` its :class:`JobOptions` (one view at
     most, the format always set); ``origin`` where the job was asked for
     (``corpus.csv:4``), or None for a folder, glob or script argument.
@@ -122,6 +122,7 @@ class Job:
     options: JobOptions
     origin: str | None = None
     text: str | None = None
+    audio: str | None = None
 
 
 # -- option values -----------------------------------------------------------------------
@@ -265,12 +266,9 @@ class _Row:
 
 
 def _column_problems(row: _Row, names) -> None:
-    """Unknown columns (keys), and inputs a later lipscript will read, as ``row`` errors."""
+    """Unknown columns (keys) as ``row`` errors."""
     for name in names:
-        if name in FUTURE_COLUMNS:
-            row.error(f"'{name}' inputs are not supported yet: give a .lips script in "
-                      "'script', or the words in 'text'", name)
-        elif name not in COLUMNS:
+        if name not in COLUMNS:
             row.error(f"unknown column '{name}'", name,
                       did_you_mean(closest_names(name, COLUMNS)) or
                       (f"the columns are {quote_choices(COLUMNS, 'and')}",))
@@ -321,10 +319,16 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
             row.error(str(error), name)
     script = _text_cell(row, "script", "a path")
     text = _text_cell(row, "text", "text")
-    if script is None and text is None and not row.problems:
+    audio = _text_cell(row, "audio", "a path")
+    if script is None and text is None and audio is not None:
+        row.error("an 'audio' row needs its transcript in 'text'", "audio")
+    elif script is None and text is None and not row.problems:
         row.error("the row names no input (a 'script' or a 'text' cell)", "script")
     elif script is not None and text is not None:
         row.error("the row names a script and a text: give one of them", "text")
+    elif script is not None and audio is not None:
+        row.error("a script names its sound itself (@audio); 'audio' goes with a 'text' "
+                  "(the words spoken in it)", "audio")
     face = row.cells.get("face")
     if face is not None and not isinstance(face, str):
         row.error(f"face must be a path, not {json.dumps(face)}", "face")
@@ -363,14 +367,20 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
     named_output = row.cells.get("output")
     if isinstance(named_output, str):
         named_output = named_output.strip()
-    if text is not None and not named_output:
+    if text is not None and audio is None and not named_output:
         row.error("a 'text' row needs an 'output' name", "text")
     if row.problems or (script is None and text is None):
         return []
-    script_path = (f"<text {origin}>" if text is not None
-                   else os.path.normpath(os.path.join(folder, script)))
+    recording = None if audio is None else os.path.normpath(os.path.join(folder, audio))
+    if recording is not None:
+        script_path = recording
+    elif text is not None:
+        script_path = f"<text {origin}>"
+    else:
+        script_path = os.path.normpath(os.path.join(folder, script))
     if output is None:
-        output = _with_format(PurePosixPath(script.replace("\\", "/")).stem, fmt)
+        named = script if script is not None else audio
+        output = _with_format(PurePosixPath(named.replace("\\", "/")).stem, fmt)
     elif _format_of_output(output) is None and fmt != "png":
         output = _with_format(output, fmt)
     face_path = defaults.face
@@ -382,7 +392,9 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
                          interp=values.get("interp", defaults.interp),
                          background=values.get("background", defaults.background),
                          quality=values.get("quality", defaults.quality), crf=crf)
-    return outputs.claim(_jobs(script_path, output, options, origin, text), row, row.problems)
+    jobs = _jobs(script_path, output, options, origin, text,
+                 None if recording is None else os.path.abspath(recording))
+    return outputs.claim(jobs, row, row.problems)
 
 
 def _text_cell(row: _Row, name: str, kind: str) -> str | None:
@@ -398,13 +410,13 @@ def _text_cell(row: _Row, name: str, kind: str) -> str | None:
 
 
 def _jobs(script: str, output: str, options: JobOptions, origin: str | None,
-          text: str | None = None) -> list:
+          text: str | None = None, audio: str | None = None) -> list:
     views = options.views or (None,)
     jobs = []
     for view in views:
         name = output if len(views) == 1 else _view_variant(output, options.format, view)
         jobs.append(Job(script, name, replace(options, views=() if view is None else (view,)),
-                        origin, text))
+                        origin, text, audio))
     return jobs
 
 

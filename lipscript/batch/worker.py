@@ -214,15 +214,22 @@ def _compile(task: Task):
 
     job = task.job
     options = job.options
-    script = parse_bytes(task.source, job.script, folder=task.folder)
+    if job.audio is not None:
+        from ..talk import align_script
+
+        script = align_script(job.audio, task.source.decode("utf-8"), job.script,
+                              fps=options.fps).script
+    else:
+        script = parse_bytes(task.source, job.script, folder=task.folder)
     face_path = options.face
     if face_path is None and script.directives.face:
         face_path = os.path.join(task.folder, script.directives.face)
     worker_state = state()
     face, inputs = worker_state.face(face_path)
-    audio = None
-    if getattr(script.directives, "audio", None):  # relative to the script's folder
+    audio = None if job.audio is None else Path(job.audio)
+    if audio is None and getattr(script.directives, "audio", None):  # beside the script
         audio = Path(task.folder) / script.directives.audio
+    if audio is not None:
         try:
             inputs = {**inputs, str(audio.resolve()): file_digest(audio)}
         except OSError as error:
