@@ -132,10 +132,11 @@ def _audio_reference(audio: Path, script_path) -> str:
 
 
 def speak(text: str, voice=None, rate=None):
-    """espeak-ng's :class:`~lipscript.speech.synth.Speech` of ``text``."""
-    from .speech.synth import DEFAULT_VOICE, DEFAULT_WPM, synthesizer
+    """espeak-ng's :class:`~lipscript.speech.synth.Speech` of ``text`` (the same samples
+    every time: :func:`lipscript.speech.synth.synthesize`)."""
+    from .speech.synth import DEFAULT_VOICE, DEFAULT_WPM, synthesize
 
-    return synthesizer().synthesize(text, voice or DEFAULT_VOICE, rate or DEFAULT_WPM)
+    return synthesize(text, voice or DEFAULT_VOICE, rate or DEFAULT_WPM)
 
 
 def say_script(speech, audio_path, fps=None, script_path=None) -> Talk:

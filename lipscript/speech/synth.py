@@ -143,10 +143,23 @@ class Synthesizer:
         lib.espeak_Synth.restype = ctypes.c_int
         lib.espeak_SetParameter.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int]
         lib.espeak_SetParameter.restype = ctypes.c_int
+        lib.espeak_SetVoiceByProperties.argtypes = [ctypes.POINTER(_Voice)]
+        lib.espeak_SetVoiceByProperties.restype = ctypes.c_int
         lib.espeak_ListVoices.argtypes = [ctypes.c_void_p]
         lib.espeak_ListVoices.restype = ctypes.POINTER(ctypes.POINTER(_Voice))
         self._lib = lib
         self.sample_rate = engine.sample_rate
+
+    def _set_voice(self, voice: str, languages) -> bool:
+        """Choose ``voice`` by its name (``en-us``, ``en-us+f3``), else by its language
+        (``en-gb``, whose voice is named "English (Great Britain)") when it is one of
+        ``languages`` exactly."""
+        if self._lib.espeak_SetVoiceByName(voice.encode("utf-8")) == 0:
+            return True
+        if voice.lower() not in languages:
+            return False
+        wanted = _Voice(None, voice.encode("utf-8"), None, 0, 0, 0, 0, 0, None)
+        return self._lib.espeak_SetVoiceByProperties(ctypes.byref(wanted)) == 0
 
     def voices(self) -> list[str]:
         """The names espeak-ng's voices are chosen by (``en-us``, ``en-gb``, ...)."""
@@ -190,9 +203,10 @@ class Synthesizer:
         callback = _CALLBACK(collect)  # kept alive until espeak_Synth returns
         data = text.encode("utf-8")
         buffer = ctypes.create_string_buffer(data)
+        languages = {name.lower() for name in self.voices()}
         with self._engine._lock:
             try:
-                if self._lib.espeak_SetVoiceByName(voice.encode("utf-8")) != 0:
+                if not self._set_voice(voice, languages):
                     status = None
                     raise _NoVoice
                 self._lib.espeak_SetParameter(_PARAMETER_RATE, int(rate), 0)
@@ -304,6 +318,29 @@ def speech_timing(events, text: str, total: float):
     phones = [SpokenPhone(p.phone, p.ipa, p.start, p.end,
                           None if p.word is None else renumber.get(p.word)) for p in phones]
     return tuple(w for _, w in words), tuple(phones)
+
+
+def synthesize(text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM) -> Speech:
+    """:meth:`Synthesizer.synthesize` in a fresh process, so that the same text always gives
+    the same samples: espeak-ng's voice carries state from one utterance to the next inside
+    a process (the phone times repeat, but the waveform and its last samples do not), and a
+    new process starts from the same state every time (about 0.2 s)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    synthesizer()  # a missing espeak-ng is reported here, not in the child
+    context = multiprocessing.get_context("spawn")
+    try:
+        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+            return pool.submit(_synthesize_here, text, voice, rate).result()
+    except BrokenProcessPool:
+        raise SynthError("error: the espeak-ng process ended before it finished speaking"
+                         ) from None
+
+
+def _synthesize_here(text: str, voice: str, rate: int) -> Speech:
+    return synthesizer().synthesize(text, voice, rate)
 
 
 _SYNTHESIZER: list = []
