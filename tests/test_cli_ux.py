@@ -429,7 +429,8 @@ def test_help_lists_compile_first_and_describes_file():
         "  lipc compile samples/hello.lips -o hello.gif --size 320x240 --view both\n"
         "  lipc compile word.lips -o frames/ --fps 25          (a folder of numbered PNGs)\n"
         "  lipc compile word.lips -o word.webm --crf 40 --interp smooth\n"
-        "  lipc compile word.lips -o word.mp4 --quality best    (smoothest edges, slower)\n")
+        "  lipc compile word.lips -o word.mp4 --quality best    (smoothest edges, slower)\n"
+        "  lipc compile word.lips -o word.mp4 --audio word.wav  (with sound: AAC; .webm: Opus)\n")
     for command in ("check", "plan", "frame"):
         assert ".lips script" in _lipc(command, "--help").stdout
 
