@@ -133,11 +133,21 @@ def psnr(image, reference) -> float:
     return float("inf") if error == 0 else 10 * np.log10(255.0 ** 2 / error)
 
 
-def image_quality(script: Path, size, view, fps, frames: int, factor: int = 8) -> dict:
-    """Mean and worst PSNR (dB) of every quality against the 64-sample reference, over
-    ``frames`` frames spread over the script."""
+def reference_factor(size) -> int:
+    """Samples per pixel side of the reference: 8 (64 a pixel), fewer where the enlarged
+    frame would pass the largest frame side."""
+    from lipscript.options import MAX_SIDE
+
+    return min(8, MAX_SIDE // max(size))
+
+
+def image_quality(script: Path, size, view, fps, frames: int) -> dict:
+    """Mean and worst PSNR (dB) of every quality against the many-sample reference
+    (:func:`reference_factor`), over ``frames`` frames spread over the script."""
     from lipscript.compiler import prepare
     from lipscript.render import Renderer
+
+    factor = reference_factor(size)
 
     prepared = prepare(script, fps=fps)
     motion = prepared.motion
@@ -230,8 +240,9 @@ def main(argv=None) -> int:
             print(f"goal normal >= 1.0x real time: {speed:.2f}x ({_met(speed >= 1.0)})")
         frames_path.unlink()
 
-        print(f"image quality, PSNR in dB against a 64-sample render, {args.psnr_frames} frames "
-              f"(mean / worst):")
+        factor = reference_factor((width, height))
+        print(f"image quality, PSNR in dB against a {factor * factor}-sample render, "
+              f"{args.psnr_frames} frames (mean / worst):")
         for quality, (mean, worst) in image_quality(script, (width, height), args.view,
                                                     Fraction(args.fps), args.psnr_frames).items():
             goal = f"  goal >= 43: {_met(worst >= 43)}" if quality == "normal" else ""
