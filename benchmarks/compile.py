@@ -36,8 +36,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 WORDS = ("lip", "loop", "lull")
 QUALITIES = ("draft", "normal", "best")
-#: Goals: warm compile / encode-only at 640x480 per quality (best has none).
-RATIO_GOALS = {"draft": 2.0, "normal": 2.5}
+#: Goals: warm compile / encode-only per frame size and quality (best has none), and
+#: whether normal must also keep up with real time.
+RATIO_GOALS = {(640, 480): {"draft": 2.0, "normal": 2.5}, (1280, 720): {"normal": 2.5}}
+REAL_TIME_GOAL_SIZES = ((640, 480),)
 
 #: "the north wind and the sun were disputing which was the stronger | when a traveller came
 #: along wrapped in a warm cloak", in ARPAbet (CMU dictionary spellings), timed to 10.0 s.
@@ -231,11 +233,11 @@ def main(argv=None) -> int:
             ratios[quality] = best / encode_s
             print(f"{quality:<8} {best:>7.2f} {ratios[quality]:>11.2f} "
                   f"{video_seconds / best:>11.2f}")
-        for quality, goal in RATIO_GOALS.items():
+        for quality, goal in RATIO_GOALS.get((width, height), {}).items():
             if quality in ratios:
                 print(f"goal {quality} <= {goal}x encode-only: {ratios[quality]:.2f}x "
                       f"({_met(ratios[quality] <= goal)})")
-        if "normal" in warm:
+        if "normal" in warm and (width, height) in REAL_TIME_GOAL_SIZES:
             speed = video_seconds / min(warm["normal"])
             print(f"goal normal >= 1.0x real time: {speed:.2f}x ({_met(speed >= 1.0)})")
         frames_path.unlink()
