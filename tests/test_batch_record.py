@@ -127,3 +127,21 @@ def test_the_worker_loads_a_face_once_and_again_when_its_files_change(tmp_path):
     assert digests[str((tmp_path / "mine.obj").resolve())] == file_digest(tmp_path / "mine.obj")
     default, none = state.face(None)
     assert none == {} and state.face(None)[0] is default
+
+
+def test_unexpected_failures_are_said_in_words():
+    from lipscript.batch.driver import _failure_text
+    from lipscript.batch.manifest import Job, JobOptions
+
+    job = Job("corpus/a.lips", "a.mp4", JobOptions(format="mp4"))
+
+    class KilledWorker(Exception):  # distributed's name for a job whose workers all died
+        pass
+
+    assert _failure_text(job, KilledWorker("x"), 2) == (
+        "corpus/a.lips: error: the worker running this job died, and so did the ones that ran "
+        "it again (out of memory, or killed)")
+    assert _failure_text(job, RuntimeError("GL context lost\nmore"), 2) == (
+        "corpus/a.lips: error: the job failed 3 times: RuntimeError: GL context lost")
+    assert _failure_text(job, ValueError(), 0) == (
+        "corpus/a.lips: error: the job failed 1 time: ValueError: ValueError")
