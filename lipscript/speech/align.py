@@ -67,6 +67,7 @@ UNHEARD_RUN = 2
 SILENCE_PEAK = 1e-3
 INSTALL_HINT = "pip install 'lipscript[speech]'"
 
+_UNNAMED = "(NULL)"
 _PAUSES = frozenset(("<sil>", "<s>", "</s>", "[NOISE]", "SIL", "sil"))
 
 
@@ -147,6 +148,7 @@ class Aligner:
         self._lock = threading.Lock()
         self.version = getattr(pocketsphinx, "__version__", "5")
         self._decoder_made = None
+        self._shared_decoder()  # load the model now (about 0.3 s), not in the first align
 
     def _decoder(self, **options):
         return self._pocketsphinx.Decoder(**{"samprate": SAMPLE_RATE, "bestpath": False,
@@ -226,8 +228,11 @@ class Aligner:
         if heard is None:
             return [tuple(range(count))]
         matcher = difflib.SequenceMatcher(a=names, b=heard, autojunk=False)
-        runs = [tuple(range(a1, a2)) for tag, a1, a2, _, _ in matcher.get_opcodes()
-                if tag in ("replace", "delete")]
+        # PocketSphinx sometimes names a word of this grammar's best path "(NULL)" (the
+        # last one, mostly): heard, but unnamed, it stands for the transcript's word there.
+        runs = [tuple(range(a1, a2)) for tag, a1, a2, b1, b2 in matcher.get_opcodes()
+                if tag == "delete" or (tag == "replace" and not (
+                    a2 - a1 == b2 - b1 and all(w == _UNNAMED for w in heard[b1:b2])))]
         return [run for run in runs if len(run) >= UNHEARD_RUN
                 or any(len(words[k][1]) >= UNHEARD_PHONES for k in run)]
 

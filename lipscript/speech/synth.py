@@ -324,23 +324,38 @@ def synthesize(text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM) -
     """:meth:`Synthesizer.synthesize` in a fresh process, so that the same text always gives
     the same samples: espeak-ng's voice carries state from one utterance to the next inside
     a process (the phone times repeat, but the waveform and its last samples do not), and a
-    new process starts from the same state every time (about 0.2 s)."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-    from concurrent.futures.process import BrokenProcessPool
+    new process starts from the same state every time (about 0.3 s)."""
+    import json
+    import pickle
+    import subprocess
+    import sys
 
-    synthesizer()  # a missing espeak-ng is reported here, not in the child
-    context = multiprocessing.get_context("spawn")
+    synthesizer()  # a missing espeak-ng is reported here, before a process is started
+    request = json.dumps({"text": text, "voice": voice, "rate": int(rate)})
+    result = subprocess.run([sys.executable, "-m", __name__], input=request.encode("utf-8"),
+                            capture_output=True, timeout=600)
+    if result.returncode != 0:
+        message = result.stderr.decode("utf-8", "replace").strip()
+        raise SynthError(message if message.startswith("error:") else
+                         f"error: the espeak-ng process failed: {message[-300:]}")
+    return pickle.loads(result.stdout)  # our own child's answer
+
+
+def _serve_one_request() -> int:
+    """The child of :func:`synthesize`: a JSON request on stdin, the pickled Speech on
+    stdout (or the error on stderr, exit 1)."""
+    import json
+    import pickle
+    import sys
+
+    request = json.loads(sys.stdin.buffer.read().decode("utf-8"))
     try:
-        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
-            return pool.submit(_synthesize_here, text, voice, rate).result()
-    except BrokenProcessPool:
-        raise SynthError("error: the espeak-ng process ended before it finished speaking"
-                         ) from None
-
-
-def _synthesize_here(text: str, voice: str, rate: int) -> Speech:
-    return synthesizer().synthesize(text, voice, rate)
+        speech = synthesizer().synthesize(request["text"], request["voice"], request["rate"])
+    except SynthError as error:
+        sys.stderr.write(str(error))
+        return 1
+    sys.stdout.buffer.write(pickle.dumps(speech))
+    return 0
 
 
 _SYNTHESIZER: list = []
@@ -356,3 +371,11 @@ def synthesizer() -> Synthesizer:
                              f"  hint: {INSTALL_HINT} (or the system's libespeak-ng1)")
         _SYNTHESIZER.append(Synthesizer(engine))
     return _SYNTHESIZER[0]
+
+
+if __name__ == "__main__":
+    # Served by the module under its own name, so that what is pickled is
+    # lipscript.speech.synth.Speech, not __main__.Speech.
+    from lipscript.speech.synth import _serve_one_request as serve
+
+    raise SystemExit(serve())

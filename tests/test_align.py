@@ -1,0 +1,289 @@
+"""lipc align and lipc sync: forced alignment of recordings with their transcripts.
+
+Accuracy on real read speech (two LibriVox utterances, public domain, from the test data of
+the pocketsphinx source distribution, against the alignment shipped with them) and on
+espeak-ng speech (against the synthesiser's own phoneme times); every kind of transcript
+that does not match is an error that says where; the scripts and videos made of it."""
+
+from __future__ import annotations
+
+import difflib
+import json
+import re
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lipscript.audio import Audio, audio_duration, ffmpeg, read_audio, write_wav
+from lipscript.cli import main
+from lipscript.language import load_script
+from lipscript.speech.align import SAMPLE_RATE, AlignmentError, aligner, arpabet_for_sphinx
+from lipscript.speech.synth import synthesize
+from lipscript.talk import align_script, aligned, transcript_words
+from lipscript.timeline import plan
+from lipscript.video import probe_video
+
+ROOT = Path(__file__).resolve().parent.parent
+SPEECH = ROOT / "tests" / "data" / "speech"
+REFERENCE = ROOT / "benchmarks" / "data" / "librivox-alignments.json"
+LIPC = [sys.executable, "-m", "lipscript.cli"]
+
+
+def librivox(key: str):
+    """(samples at 16 kHz, transcript, reference [(phone, onset s), ...], word onsets)."""
+    utterance = next(u for u in json.loads(REFERENCE.read_text())["utterances"]
+                     if u["id"] == key)
+    phones, words = [], []
+    for word in utterance["words"]:
+        if word["word"].startswith("<"):
+            continue
+        words.append(word["start"])
+        clock = word["start"]
+        for symbol, length in word["phones"]:
+            phones.append((symbol, clock))
+            clock += length
+    samples = read_audio(SPEECH / f"librivox-{key}.flac", SAMPLE_RATE).samples
+    return samples, utterance["text"], phones, words
+
+
+def word_onset_errors(alignment, reference_words) -> list[float]:
+    assert len(alignment.words) == len(reference_words)
+    return [abs(w.start - r) * 1000 for w, r in zip(alignment.words, reference_words)]
+
+
+def with_noise(samples, snr_db: float, seed: int = 0):
+    power = float(np.mean(samples.astype(np.float64) ** 2))
+    noise = np.random.default_rng(seed).normal(0, np.sqrt(power / 10 ** (snr_db / 10)),
+                                               len(samples))
+    return np.clip(samples + noise, -1, 1).astype(np.float32)
+
+
+@pytest.fixture(scope="module")
+def utterances():
+    return {key: librivox(key) for key in ("0880", "0930")}
+
+
+# -- accuracy ----------------------------------------------------------------------------
+
+
+def test_real_read_speech_word_onsets_meet_the_goals(utterances):
+    errors = []
+    for samples, text, _, reference in utterances.values():
+        errors += word_onset_errors(aligned(samples, transcript_words(text), "librivox"),
+                                    reference)
+    assert len(errors) == 16
+    assert statistics.median(errors) <= 20
+    assert np.mean(np.array(errors) <= 50) >= 0.9
+
+
+def test_real_read_speech_in_noise_stays_close(utterances):
+    """At 10 dB SNR (white noise) the words still land near their clean places (the goal
+    is reported by benchmarks/align.py; this bounds regressions)."""
+    errors = []
+    for seed, (samples, text, _, reference) in enumerate(utterances.values()):
+        noisy = with_noise(samples, 10, seed)
+        errors += word_onset_errors(aligned(noisy, transcript_words(text), "noisy"),
+                                    reference)
+    assert statistics.median(errors) <= 30
+    assert np.mean(np.array(errors) <= 50) >= 0.8
+
+
+SENTENCES = ("Glue the sheet to the dark blue background.",
+             "Rice is often served in round bowls.",
+             "Four hours of steady work faced us.")
+
+
+@pytest.mark.parametrize("sentence", SENTENCES)
+def test_synthesised_speech_onsets_meet_the_goals(sentence, tmp_path):
+    """Against espeak-ng's own phoneme times: the truth of what it said."""
+    speech = synthesize(sentence)
+    path = write_wav(tmp_path / "s.wav",
+                     Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
+    samples = read_audio(path, SAMPLE_RATE).samples
+    words = transcript_words(sentence)
+    alignment = aligned(samples, words, str(path))
+    truth = [p for p in speech.phones if p.phone is not None]
+    found = [(p, k == 0) for w in alignment.words for k, p in enumerate(w.phones)]
+    # espeak-ng may say a word otherwise than the dictionary ("to" as T AH, a final L
+    # clipped): phones are paired where their symbols agree.
+    matcher = difflib.SequenceMatcher(a=[p.symbol for p, _ in found],
+                                      b=[arpabet_for_sphinx(p.phone.symbol) for p in truth],
+                                      autojunk=False)
+    errors, word_errors = [], []
+    for block in matcher.get_matching_blocks():
+        for k in range(block.size):
+            phone, first = found[block.a + k]
+            error = abs(phone.start - truth[block.b + k].start) * 1000
+            errors.append(error)
+            if first:
+                word_errors.append(error)
+    assert len(errors) >= 0.85 * len(truth)
+    assert statistics.median(word_errors) <= 20
+    assert np.mean(np.array(word_errors) <= 50) >= 0.85
+    assert statistics.median(errors) <= 25
+
+
+def test_any_file_at_any_rate_and_channel_count_aligns_the_same(utterances, tmp_path):
+    """A 44.1 kHz stereo MP3 of the recording, resampled by ffmpeg, aligns as the FLAC."""
+    mp3 = tmp_path / "speech.mp3"
+    subprocess.run([ffmpeg(), "-v", "error", "-i", str(SPEECH / "librivox-0930.flac"),
+                    "-ac", "2", "-ar", "44100", "-b:a", "128k", str(mp3)], check=True,
+                   timeout=60)
+    samples, text, _, reference = utterances["0930"]
+    words = transcript_words(text)
+    flac = aligned(samples, words, "flac")
+    again = aligned(read_audio(mp3, SAMPLE_RATE).samples, words, str(mp3))
+    assert [w.start for w in again.words] == pytest.approx([w.start for w in flac.words],
+                                                           abs=0.03)
+
+
+def test_words_outside_the_dictionary_are_aligned_with_a_guess(tmp_path):
+    speech = synthesize("We tested lipscript today.")
+    path = write_wav(tmp_path / "s.wav",
+                     Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
+    words = transcript_words("We tested lipscript today.")
+    assert words[2][0] == "lipscript" and len(words[2][1]) >= 7  # guessed: not in the CMU
+    alignment = aligned(read_audio(path, SAMPLE_RATE).samples, words, str(path))
+    for found, spoken in zip(alignment.words, speech.words):
+        assert abs(found.start - spoken.start) <= 0.05
+
+
+# -- transcripts that do not match -------------------------------------------------------
+
+
+def test_a_replaced_word_is_found_and_named(utterances):
+    samples, text, _, _ = utterances["0930"]
+    wrong = text.replace("even", "elephant")
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(wrong), "speech.flac")
+    message = str(caught.value)
+    assert message.startswith("speech.flac: error: the transcript does not match the "
+                              "recording: it does not seem to say 'elephant' (word 3 of the "
+                              "transcript) (the forced alignment puts it at ")
+    assert message.endswith("  hint: correct the transcript there; if it is right (a clipped "
+                            "or unusual pronunciation), align anyway with --no-word-check")
+
+
+def test_a_transcript_running_past_the_recording_says_where_it_broke_down(utterances):
+    samples, text, _, _ = utterances["0880"]
+    longer = text + " and he was very rich indeed"
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(longer), "speech.flac")
+    match = re.match(r"speech\.flac: error: the transcript does not match the recording: its "
+                     r"first (\d+) words align \(up to '(\w+)', ending at ([\d.]+) s\); from "
+                     r"word (\d+), '(\w+)', on, the recording says something else\n"
+                     r"  hint: the transcript must be the words spoken in the recording "
+                     r"\(2\.99 s\), in order; check for missing, extra or misspelt words there",
+                     str(caught.value))
+    assert match, str(caught.value)
+    aligned_count = int(match.group(1))
+    # The recording has the first 8; short extra words can hide in the trailing pause, so
+    # the break is reported at or after the truth, never before it.
+    assert 8 <= aligned_count < 14
+    assert int(match.group(4)) == aligned_count + 1
+
+
+def test_words_missing_from_the_transcript_are_found(utterances):
+    samples, text, _, _ = utterances["0930"]
+    for transcript, where in (("he might even have been made himself",
+                               r"from 1\.9\d s to 2\.[23]\d s, after 'made' and before "
+                               "'himself', "),
+                              ("he might even have been", r"from 1\.[89]\d s to 3\.0\d s, "
+                                                          "after 'been', ")):
+        with pytest.raises(AlignmentError) as caught:
+            aligned(samples, transcript_words(transcript), "x")
+        assert re.fullmatch(r"x: error: the transcript does not match the recording: there "
+                            r"is speech " + where + r"that the transcript lacks\n"
+                            r"  hint: add the words spoken there to the transcript",
+                            str(caught.value)), str(caught.value)
+
+
+def test_silence_and_empty_transcripts_are_clear_errors(tmp_path):
+    silent = write_wav(tmp_path / "silent.wav", Audio(np.zeros(16000, np.float32), 16000))
+    with pytest.raises(AlignmentError) as caught:
+        align_script(silent, "hello world")
+    assert str(caught.value) == (f"{silent}: error: the recording is silent: there is no "
+                                 "speech to align")
+    with pytest.raises(Exception) as caught:
+        align_script(silent, "  \n ")
+    assert str(caught.value) == ("<text>: error: the transcript has no words\n"
+                                 '  hint: give the words spoken in the recording, --text "..." '
+                                 "or --text-file FILE")
+
+
+def test_align_without_a_transcript_says_why_one_is_needed(tmp_path, capsys):
+    assert main(["align", str(SPEECH / "librivox-0880.flac"), "-o",
+                 str(tmp_path / "x.lips")]) == 1
+    assert capsys.readouterr().err == (
+        "error: alignment needs the transcript: the words spoken in the recording\n"
+        "  hint: give --text \"...\" or --text-file FILE; without a transcript there is no "
+        "reliable recogniser here (free phone recognition gets about 80 % of phones wrong)\n")
+    assert list(tmp_path.iterdir()) == []
+    bad = tmp_path / "notes.wav"
+    bad.write_text("not audio")
+    assert main(["align", str(bad), "--text", "hi", "-o", str(tmp_path / "x.lips")]) == 1
+    assert capsys.readouterr().err.startswith(
+        f"{bad}: error: not a sound file ffmpeg can read (invalid data)")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.wav"]
+
+
+# -- scripts and videos ------------------------------------------------------------------
+
+
+def test_lipc_align_writes_a_script_with_the_recording_words_and_times(tmp_path, capsys):
+    transcript = tmp_path / "words.txt"
+    transcript.write_text("He was not an ill-disposed young man\n")
+    out = tmp_path / "scripts" / "speech.lips"
+    out.parent.mkdir()
+    assert main(["align", str(SPEECH / "librivox-0880.flac"), "--text-file", str(transcript),
+                 "-o", str(out)]) == 0
+    assert capsys.readouterr().err == (f"{out}: 8 words, 28 poses, 2.99 s of "
+                                       f"{SPEECH / 'librivox-0880.flac'}\n")
+    text = out.read_text()
+    assert "@audio ../../../tests/data/speech/librivox-0880.flac" not in text  # relative to out
+    script = load_script(out)
+    assert (out.parent / script.directives.audio).resolve() == \
+        (SPEECH / "librivox-0880.flac").resolve()
+    assert '"ill-disposed": ' in text or '"ill": ' in text
+    timeline = plan(script)
+    words = [k.word for k in timeline.keyframes if k.word]
+    assert words[0] == "He" and words[-1] == "man"
+    assert timeline.frame_rate == 30
+    # The words start where the alignment put them (exact: 10 ms frames, on the ms grid).
+    alignment = aligned(read_audio(SPEECH / "librivox-0880.flac", SAMPLE_RATE).samples,
+                        transcript_words(transcript.read_text()), "x")
+    starts = {}
+    for keyframe in timeline.keyframes:
+        if keyframe.word and keyframe.word_index not in starts:
+            starts[keyframe.word_index] = float(keyframe.time)
+    assert sorted(starts.values()) == pytest.approx(
+        [w.start for w in alignment.words], abs=1 / 30)
+
+
+@pytest.mark.slow
+def test_lipc_sync_makes_a_video_of_the_recording_with_its_sound(tmp_path):
+    out = tmp_path / "speech.mp4"
+    flac = SPEECH / "librivox-0930.flac"
+    result = subprocess.run(
+        [*LIPC, "sync", str(flac), "--text", "he might even have been made amiable himself",
+         "-o", str(out), "--size", "64x48", "--quality", "draft", "--fps", "25"],
+        capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    sound = audio_duration(flac)
+    info = probe_video(out)
+    assert abs(info.duration - sound) <= 1 / 25
+    facts = subprocess.run([ffmpeg(), "-hide_banner", "-i", str(out)], capture_output=True,
+                           text=True, timeout=60).stderr
+    assert "Audio: aac" in facts and re.search(r"start: 0\.000000", facts)
+    muxed = read_audio(out, 16000).samples
+    original = read_audio(flac, 16000).samples
+    n = min(len(muxed), len(original))
+    lags = range(-160, 161)
+    scores = [np.dot(original[max(0, -k):n - max(0, k)], muxed[max(0, k):n - max(0, -k)])
+              for k in lags]
+    assert lags[int(np.argmax(scores))] == 0
+    assert abs(read_audio(out).duration - info.duration) <= 1 / 25
