@@ -188,27 +188,26 @@ def main() -> int:
           f"{total_audio:.1f} s aligns at about "
           f"{total_audio / (load + total_audio / max(speed, 1e-9)):.1f}x real time")
 
-    print("\nmismatched transcripts (one word replaced) and true ones:")
-    for snr in (None, 10):
-        caught = false_alarms = total = 0
-        for index, (name, samples, text, *_rest) in enumerate(
-                item for items in cases.values() for item in items):
-            nonzero = np.flatnonzero(np.abs(samples) > 1e-3)
-            noisy = with_noise(samples, snr, (nonzero[0], nonzero[-1]), index)
-            total += 1
-            for transcript, wrong in ((replaced(text, index), True), (text, False)):
-                try:
-                    aligned(noisy, transcript_words(transcript), name)
-                    flagged = False
-                except AlignmentError:
-                    flagged = True
-                if wrong:
-                    caught += flagged
-                else:
-                    false_alarms += flagged
-        label = "clean" if snr is None else f"{snr} dB"
-        print(f"  {label:>5}: {caught} of {total} wrong transcripts reported; "
-              f"{false_alarms} of {total} true ones wrongly reported")
+    print("\nmismatched transcripts (one word replaced, never the last) and true ones:")
+    for kind, items in cases.items():
+        for snr in (None, 10):
+            caught = false_alarms = 0
+            for index, (name, samples, text, _) in enumerate(items):
+                nonzero = np.flatnonzero(np.abs(samples) > 1e-3)
+                noisy = with_noise(samples, snr, (nonzero[0], nonzero[-1]), index)
+                for transcript, wrong in ((replaced(text, index), True), (text, False)):
+                    try:
+                        aligned(noisy, transcript_words(transcript), name)
+                        flagged = False
+                    except AlignmentError:
+                        flagged = True
+                    if wrong:
+                        caught += flagged
+                    else:
+                        false_alarms += flagged
+            label = "clean" if snr is None else f"{snr} dB"
+            print(f"  {kind:24} {label:>5}: {caught} of {len(items)} wrong transcripts "
+                  f"reported; {false_alarms} of {len(items)} true ones wrongly reported")
     print(f"\ngoals (clean, 20 and 10 dB): {'met' if goals_met else 'NOT met'}")
     return 0
 

@@ -75,6 +75,17 @@ def ffmpeg() -> str:
                          "('pip install --force-reinstall imageio-ffmpeg')") from None
 
 
+def audio_encoders() -> frozenset:
+    """Names of the sound encoders the bundled ffmpeg offers (``lipc doctor``)."""
+    try:
+        listing = subprocess.run([ffmpeg(), "-hide_banner", "-encoders"], capture_output=True,
+                                 text=True, check=True, timeout=60).stdout
+    except (OSError, subprocess.SubprocessError) as error:
+        raise AudioError(f"cannot run ffmpeg: {error}") from None
+    return frozenset(fields[1] for fields in (line.split() for line in listing.splitlines())
+                     if len(fields) >= 2 and len(fields[0]) == 6 and fields[0].startswith("A"))
+
+
 def check_audio_file(path) -> Path:
     """``path`` as a Path if it is a non-empty file; else an :class:`AudioError` saying
     what it is instead."""

@@ -27,7 +27,7 @@ class Check:
 
 def run() -> list:
     """All checks, in report order."""
-    return [*_gl_checks(), *_ffmpeg_checks(), _cache_check()]
+    return [*_gl_checks(), *_ffmpeg_checks(), *_speech_checks(), _cache_check()]
 
 
 def format_report(checks) -> str:
@@ -77,6 +77,57 @@ def _ffmpeg_checks() -> list:
             encoder, present, f"{'present' if present else 'missing'} ({output} output)",
             "" if present else f"install an ffmpeg built with {encoder} and set "
                                "IMAGEIO_FFMPEG_EXE to it, or write another output type"))
+    return checks
+
+
+def _speech_checks() -> list:
+    """The sound encoders of videos with sound, and the speech extra's engines (optional:
+    ``lipc say`` needs espeak-ng, ``lipc align``/``sync`` PocketSphinx)."""
+    from .audio import AudioError, audio_encoders
+
+    checks = []
+    try:
+        encoders = audio_encoders()
+    except AudioError as error:
+        encoders = None
+        checks.append(Check("sound encoders", False, str(error).splitlines()[0]))
+    for encoder, output in (("aac", ".mp4"), ("libopus", ".webm")):
+        if encoders is not None:
+            present = encoder in encoders
+            checks.append(Check(
+                encoder, present, f"{'present' if present else 'missing'} (sound in {output})",
+                "" if present else f"install an ffmpeg built with {encoder} and set "
+                                   "IMAGEIO_FFMPEG_EXE to it"))
+    hint = "optional: pip install 'lipscript[speech]'"
+    from .speech.lts import letter_to_sound
+
+    engine = letter_to_sound()
+    if engine is None:
+        checks.append(Check("espeak-ng", True, f"not installed (lipc say, guessed words; "
+                                               f"{hint})"))
+    else:
+        checks.append(Check("espeak-ng", True, f"{engine.version} ({engine.library_path}; "
+                                               f"{engine.sample_rate} Hz speech)"))
+    try:
+        import pocketsphinx
+    except ImportError:
+        checks.append(Check("PocketSphinx", True, f"not installed (lipc align, lipc sync; "
+                                                  f"{hint})"))
+    else:
+        model = Path(pocketsphinx.get_model_path()) / "en-us" / "en-us"
+        found = model.is_dir()
+        version = getattr(pocketsphinx, "__version__", None)
+        if version is None:
+            from importlib.metadata import PackageNotFoundError, version as package_version
+
+            try:
+                version = package_version("pocketsphinx")
+            except PackageNotFoundError:
+                version = "unknown version"
+        checks.append(Check("PocketSphinx", found,
+                            f"{version} (US English model {'at ' + str(model) if found else 'missing'})",
+                            "" if found else "reinstall it: pip install --force-reinstall "
+                                             "pocketsphinx"))
     return checks
 
 

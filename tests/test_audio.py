@@ -262,3 +262,18 @@ def test_lipc_compile_muxes_the_script_audio_and_warns_when_it_is_longer(tmp_pat
     assert "Audio" not in stream_facts(tmp_path / "mute.mp4")
     assert probe_video(tmp_path / "mute.mp4").frame_count == 30
     assert Fraction(30, 25) == Fraction(6, 5)
+
+
+def test_doctor_reports_the_sound_encoders_and_the_speech_engines(capsys):
+    from lipscript import doctor
+
+    checks = {c.name: c for c in doctor.run()}
+    assert checks["aac"].ok and checks["aac"].detail == "present (sound in .mp4)"
+    assert checks["libopus"].ok and checks["libopus"].detail == "present (sound in .webm)"
+    assert re.fullmatch(r"1\.\d+[.\w-]* \(.*espeak-ng.*; 22050 Hz speech\)",
+                        checks["espeak-ng"].detail)
+    assert re.fullmatch(r"5\.\d+\.\d+ \(US English model at .*en-us\)",
+                        checks["PocketSphinx"].detail)
+    assert main(["doctor"]) == 0
+    report = capsys.readouterr().out
+    assert "espeak-ng" in report and "PocketSphinx" in report

@@ -228,11 +228,12 @@ class Aligner:
         if heard is None:
             return [tuple(range(count))]
         matcher = difflib.SequenceMatcher(a=names, b=heard, autojunk=False)
-        # PocketSphinx sometimes names a word of this grammar's best path "(NULL)" (the
-        # last one, mostly): heard, but unnamed, it stands for the transcript's word there.
+        # PocketSphinx may name the last word of this grammar's best path "(NULL)": heard,
+        # but unnamed, it stands for the transcript's last word.
         runs = [tuple(range(a1, a2)) for tag, a1, a2, b1, b2 in matcher.get_opcodes()
                 if tag == "delete" or (tag == "replace" and not (
-                    a2 - a1 == b2 - b1 and all(w == _UNNAMED for w in heard[b1:b2])))]
+                    (a1, a2) == (count - 1, count) and heard[b1:b2] == [_UNNAMED]
+                    and b2 == len(heard)))]
         return [run for run in runs if len(run) >= UNHEARD_RUN
                 or any(len(words[k][1]) >= UNHEARD_PHONES for k in run)]
 

@@ -125,6 +125,10 @@ class Espeak:
         self.library_path = library_path
         #: The sample rate of the speech it synthesises (Hz; 22050 for its voices).
         self.sample_rate = rate
+        lib.espeak_Info.restype = ctypes.c_char_p
+        lib.espeak_Info.argtypes = [ctypes.c_void_p]
+        #: espeak-ng's version, e.g. ``1.52.0``.
+        self.version = (lib.espeak_Info(None) or b"unknown").decode("utf-8", "replace")
 
     def ipa(self, word: str) -> str:
         """espeak-ng's IPA for ``word``, phonemes separated by ``_``."""
