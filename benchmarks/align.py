@@ -19,8 +19,9 @@ Two kinds of speech, each aligned clean and with white noise at 20, 10 and 5 dB 
   it made.
 
 Printed per condition: the word-onset error (median, and the share within 50 ms), the
-phone-onset error median, and the speed (seconds of audio per second of aligning, on one
-core, the decoder's one-time load excluded and included). Goals: word onsets median
+phone-onset error median, and the speed: seconds of audio per second of aligning (wall
+clock, which other work on the machine slows, and CPU time of this process; one core),
+the decoder's one-time load excluded, then included for one file of all the audio. Goals: word onsets median
 <= 20 ms and >= 90 % within 50 ms; >= 5x real time. Then the mismatch checks: each
 sentence's transcript with one word replaced by another (is it reported?) and the true
 transcripts (is any wrongly reported?). Needs the speech extra.
@@ -148,23 +149,24 @@ def main() -> int:
     print(f"aligner: {engine.name} {engine.version}; decoder load {load:.2f} s "
           "(once per process)")
     print(f"{'speech':24} {'SNR':>5} {'words':>6} {'word median':>12} {'<=50 ms':>8} "
-          f"{'phone median':>13} {'speed':>7}")
+          f"{'phone median':>13} {'speed':>7} {'(CPU)':>7}")
     goals_met = True
     for kind, items in cases.items():
         for snr in SNRS:
             word_errors, phone_errors, failures = [], [], 0
-            audio_seconds = align_seconds = 0.0
+            audio_seconds = align_seconds = cpu_seconds = 0.0
             for seed, (_, samples, text, reference) in enumerate(items):
                 nonzero = np.flatnonzero(np.abs(samples) > 1e-3)
                 noisy = with_noise(samples, snr, (nonzero[0], nonzero[-1]), seed)
                 words = transcript_words(text)
-                began = time.perf_counter()
+                began, began_cpu = time.perf_counter(), time.process_time()
                 try:
                     alignment = engine.align(noisy, words)
                 except AlignmentError:
                     failures += 1
                     continue
                 align_seconds += time.perf_counter() - began
+                cpu_seconds += time.process_time() - began_cpu
                 audio_seconds += len(noisy) / SAMPLE_RATE
                 found_words, found_phones = onset_errors(alignment, reference)
                 word_errors += found_words
@@ -178,9 +180,11 @@ def main() -> int:
             median = statistics.median(word_errors)
             phone_median = statistics.median(phone_errors) if phone_errors else float("nan")
             speed = audio_seconds / align_seconds
+            cpu_speed = audio_seconds / max(cpu_seconds, 1e-9)
             failed = f"  ({failures} failed)" if failures else ""
             print(f"{kind:24} {label:>5} {len(word_errors):>6} {median:>9.1f} ms "
-                  f"{within:>7.1f}% {phone_median:>10.1f} ms {speed:>6.1f}x{failed}")
+                  f"{within:>7.1f}% {phone_median:>10.1f} ms {speed:>6.1f}x "
+                  f"{cpu_speed:>6.1f}x{failed}")
             if snr is None or snr >= 10:
                 goals_met &= median <= 20 and within >= 90 and speed >= 5 and not failures
     total_audio = sum(len(s) for items in cases.values() for _, s, *_ in items) / SAMPLE_RATE
