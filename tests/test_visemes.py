@@ -336,7 +336,6 @@ def test_lipc_visemes_lists_the_table(capsys):
 def test_a_method_for_the_whole_library_is_seen_in_frames(face, library, solved, tmp_path):
     """``lipc frame/compile --method``: every viseme solved with the thesis's eq. 4 instead
     of its file's min-energy, cached apart, the same targets met, a different face."""
-    from lipscript.compiler import frame_png
     from lipscript.images import read_png
     from lipscript.viseme import library_key
 

@@ -340,7 +340,7 @@ def _read_jaw(reader: Reader, entry, key: str) -> JawSpec:
     if len(given) != 1:
         reader.fail(key, "give the jaw's rotation as exactly one of 'angle' (degrees) or "
                          "'opening' (cm of lower-incisor drop)"
-                    + (f", not both" if len(given) == 2 else ""))
+                    + (", not both" if len(given) == 2 else ""))
     values = {}
     for name, (low, high), unit in (("angle", JAW_ANGLE_RANGE, "degrees"),
                                     ("opening", JAW_OPENING_RANGE, "cm"),
