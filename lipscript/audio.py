@@ -94,7 +94,7 @@ def check_audio_file(path) -> Path:
         raise AudioError(f"{path}: error: this is a folder, not a sound file")
     if not path.is_file():
         raise AudioError(f"{path}: error: the sound file does not exist\n"
-                         "  hint: check the path (an @audio path is relative to the script)")
+                         "  hint: check the path; an @audio path is relative to the script's folder")
     if path.stat().st_size == 0:
         raise AudioError(f"{path}: error: the sound file is empty (0 bytes)")
     return path

@@ -632,8 +632,7 @@ def _cmd_say(args) -> int:
     speech = speak(args.text, args.voice, options.parse_wpm(args.rate) if args.rate else None)
     sound = Audio(speech.samples.astype("float32") / 32768.0, speech.sample_rate)
     wav = args.wav or (str(Path(args.lips).with_suffix(".wav")) if args.lips else None)
-    with tempfile.TemporaryDirectory(prefix=".lipc-say-",
-                                     dir=Path(args.output).resolve().parent) as folder:
+    with tempfile.TemporaryDirectory(prefix="lipc-say-") as folder:
         path = Path(wav) if wav else Path(folder) / "speech.wav"
         if wav:
             write_wav(path, sound, protect=[args.output])

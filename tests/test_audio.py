@@ -95,8 +95,8 @@ def test_bad_sound_files_are_one_clear_error_each(tmp_path):
     silent_video = write_frames(tmp_path / "silent.mp4", 5)
     expected = {
         tmp_path / "missing.wav": "error: the sound file does not exist\n"
-                                  "  hint: check the path (an @audio path is relative to the "
-                                  "script)",
+                                  "  hint: check the path; an @audio path is relative to the "
+                                  "script's folder",
         tmp_path: "error: this is a folder, not a sound file",
         empty: "error: the sound file is empty (0 bytes)",
         text: "error: not a sound file ffmpeg can read (invalid data)\n"
