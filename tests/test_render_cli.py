@@ -96,7 +96,8 @@ def test_doctor_reports_gl_ffmpeg_and_cache(capsys):
     assert main(["doctor"]) == 0
     lines = capsys.readouterr().out.splitlines()
     names = [line.split()[1] for line in lines if not line.startswith(" ")]
-    assert names == ["GL", "GL", "GL", "multisampling", "ffmpeg", "libx264", "libvpx-vp9", "cache"]
+    assert names == ["GL", "GL", "GL", "multisampling", "ffmpeg", "libx264", "libvpx-vp9", "aac",
+                     "libopus", "espeak-ng", "PocketSphinx", "cache"]
     assert all(line.startswith("ok") for line in lines)
 
 

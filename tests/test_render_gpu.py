@@ -234,6 +234,30 @@ def test_closed_parts_are_culled_without_changing_a_pixel(synthetic_face):
     np.testing.assert_array_equal(images[True], images[False])
 
 
+def test_hidden_parts_are_skipped_without_changing_a_pixel(synthetic_face):
+    basis = _basis(synthetic_face)
+    weights = np.array([0.0, 1.0, 0.5, 0.0, -0.3])
+    images, hidden = {}, {}
+    for culling in (False, True):
+        with Renderer(synthetic_face, size=SIZE, view="both") as r:
+            r.occlusion_culling = culling
+            by_positions = r.render(basis.positions(weights)[0])
+            hidden_by_positions = r.hidden_blocks()
+            r.use_basis(basis)
+            images[culling] = (by_positions, r.render_weights(weights))
+            hidden[culling] = (hidden_by_positions, r.hidden_blocks())
+    for a, b in zip(images[True], images[False]):
+        np.testing.assert_array_equal(a, b)
+    # The synthetic face's tongue, teeth and cavity lie under its dome: hidden from the
+    # front, where the eyes show; in profile the tongue's and cavity's boxes reach past the
+    # dome's edge. The exact boxes of a posed frame hide the lower teeth too, the weights'
+    # conservative boxes (grown by every column's reach) do not.
+    (front, side), (front_w, side_w) = hidden[True]
+    assert front == ["tongue", "teeth.upper", "teeth.lower", "mouth.cavity"]
+    assert front_w == ["tongue", "teeth.upper", "mouth.cavity"]
+    assert (side, side_w) == (["teeth.upper", "teeth.lower"], ["teeth.upper"])
+
+
 def test_open_or_inward_parts_are_not_culled(synthetic_face):
     box = trimesh.creation.box((1.0, 1.0, 1.0))
     open_box = RenderPart("lid", box.vertices, box.faces[2:], np.full((8, 3), 0.5), "skin")

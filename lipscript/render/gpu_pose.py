@@ -28,6 +28,7 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
+from .occlusion import column_extents
 
 #: Texels per row of the vertex textures.
 TEXEL_ROW = 1024
@@ -164,6 +165,7 @@ class GpuPose:
         self._columns = None
         self._active = None
         self.basis = None
+        self.column_extents = None
 
     # -- objects -------------------------------------------------------------------------
     def _keep(self, obj):
@@ -211,6 +213,7 @@ class GpuPose:
         texels = layout.width * layout.dynamic_rows
         data = np.zeros((max(count, 1), texels, 3), np.float32)
         data[:count, : drawn.shape[1]] = drawn
+        self.column_extents = column_extents(scene, layout.dynamic_vertices, drawn)
         self._columns = self._ctx.texture_array(
             (layout.width, layout.dynamic_rows, max(count, 1)), 3, data.tobytes(), dtype="f4")
         self._columns.filter = (moderngl.NEAREST, moderngl.NEAREST)
@@ -222,7 +225,7 @@ class GpuPose:
         for texture in (self._columns, self._active):
             if texture is not None:
                 texture.release()
-        self._columns = self._active = self.basis = None
+        self._columns = self._active = self.basis = self.column_extents = None
 
     # -- per frame -----------------------------------------------------------------------
     def pose_weights(self, slot: int, weights: np.ndarray) -> None:

@@ -29,6 +29,8 @@ from .camera import cameras, check_view, framing_points, screen_rectangles
 from .context import create_context, gl_info
 from .gpu_pose import GpuPose
 from .materials import static_attributes
+from .occlusion import (BOX_CORNERS, BOX_TRIANGLES, in_front_of_near_plane, rest_boxes,
+                        vertex_boxes, weight_boxes)
 from .quality import quality_settings
 from .scene import build_scene
 
@@ -128,6 +130,22 @@ class Renderer:
             [(texels, "1i", "in_texel"), (attributes, "3f 4f", "in_color", "in_material")],
             index_buffer=indices, index_element_size=4))
 
+        self._box_program = self._program("box.vert", "box.frag")
+        self._box = self._keep(ctx.vertex_array(
+            self._box_program, [(self._keep(ctx.buffer(BOX_CORNERS.tobytes())), "3f",
+                                 "in_corner")],
+            index_buffer=self._keep(ctx.buffer(BOX_TRIANGLES.tobytes())), index_element_size=4))
+        self._rest_boxes = rest_boxes(scene)
+        # One occlusion query per view and tested block (every block after the skin).
+        self._queries = [[ctx.query(samples=True) for _ in scene.blocks[1:]]
+                         for _ in self._cameras]
+        self._boxes = [self._rest_boxes.copy() for _ in range(SLOTS)]
+        #: Test each mesh after the skin against a box that holds it and skip the hidden
+        #: ones (:mod:`.occlusion`; exact). Off by default: on llvmpipe each test waits for
+        #: the rasteriser, and on the benchmark sentence that cost 5-10 % more than the
+        #: hidden teeth and far eye it saved (docs/render.md "Drawing less").
+        self.occlusion_culling = False
+
         quad = self._keep(ctx.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
                                      .tobytes()))
         self._post = None
@@ -207,6 +225,7 @@ class Renderer:
         """One frame, (H, W, 3) uint8, of the (N, 3) pose ``positions`` (cm)."""
         positions = self._check_pose(positions)
         vertices = self._scene.vertex_positions(positions)
+        self._boxes[0] = vertex_boxes(self._scene, vertices)
         # Several renderers may be alive: every GL call runs with this one's context current.
         with self._ctx:
             self._pose.pose_vertices(0, vertices)
@@ -270,6 +289,7 @@ class Renderer:
             column = int(np.flatnonzero(~np.isfinite(weights))[0])
             raise RenderError(f"weight of column {basis.names[column]!r} is not finite")
         self._pose.pose_weights(slot, weights)
+        self._boxes[slot] = weight_boxes(self._rest_boxes, self._pose.column_extents, weights)
 
     def _draw(self, slot: int, stages=None) -> None:
         """Normals of the slot's posed positions, the views, the preset's post pass;
@@ -293,20 +313,52 @@ class Renderer:
         self._pose.positions[slot].use(0)
         self._pose.normals[slot].use(1)
         program = self._face_program
-        two_sided = scene.culled_from
-        for camera, (view, projection) in zip(self._cameras, self._camera_bytes):
+        boxes = self._boxes[slot]
+        for camera, (view, projection), queries in zip(self._cameras, self._camera_bytes,
+                                                       self._queries):
             target.viewport = tuple(v * factor for v in camera.viewport)
             program["u_view"].write(view)
             program["u_projection"].write(projection)
-            ctx.disable(moderngl.CULL_FACE)
-            if two_sided:
-                self._face.render(moderngl.TRIANGLES, vertices=3 * two_sided)
-            if two_sided < scene.triangle_count:
-                ctx.enable(moderngl.CULL_FACE)
-                self._face.render(moderngl.TRIANGLES,
-                                  vertices=3 * (scene.triangle_count - two_sided),
-                                  first=3 * two_sided)
+            self._box_program["u_view"].write(view)
+            self._box_program["u_projection"].write(projection)
+            testable = in_front_of_near_plane(boxes, camera) & self.occlusion_culling
+            skin, *others = scene.blocks
+            self._draw_block(skin)
+            for block, box, query, test in zip(others, boxes[1:], queries, testable[1:]):
+                if not test:
+                    self._draw_block(block)
+                    continue
+                self._box_program["u_low"].value = tuple(box[0])
+                self._box_program["u_high"].value = tuple(box[1])
+                ctx.disable(moderngl.CULL_FACE)
+                # moderngl applies a framebuffer's write masks when it is bound.
+                target.color_mask = (False, False, False, False)
+                target.depth_mask = False
+                target.use()
+                with query:
+                    self._box.render(moderngl.TRIANGLES)
+                target.color_mask = (True, True, True, True)
+                target.depth_mask = True
+                target.use()
+                with query.crender:
+                    self._draw_block(block)
         ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
+
+    def _draw_block(self, block) -> None:
+        if block.culled:
+            self._ctx.enable(moderngl.CULL_FACE)
+        else:
+            self._ctx.disable(moderngl.CULL_FACE)
+        if block.count:
+            self._face.render(moderngl.TRIANGLES, vertices=3 * block.count,
+                              first=3 * block.first)
+
+    def hidden_blocks(self) -> list:
+        """Per view, the names of the meshes the last frame found hidden and did not draw
+        (waits for the GPU; for checks)."""
+        with self._ctx:
+            return [[block.name for block, query in zip(self._scene.blocks[1:], queries)
+                     if query.samples == 0] for queries in self._queries]
 
     def _post_process(self, slot: int) -> None:
         """The multisample resolve and the preset's post pass into the output."""

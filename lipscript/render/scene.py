@@ -36,6 +36,19 @@ MATERIALS = ("skin", "lip", "eye", "iris", "teeth", "tongue", "cavity")
 _LIP_REGION_PREFIX = "lip"
 
 
+@dataclass(frozen=True)
+class DrawBlock:
+    """One mesh of the scene: triangles ``first .. first + count - 1`` of
+    :attr:`Scene.triangles`, on vertices ``vertices`` (a slice of the drawn vertices);
+    ``culled`` when it is a closed surface drawn with back-face culling."""
+
+    name: str
+    first: int
+    count: int
+    culled: bool
+    vertices: slice
+
+
 @dataclass(frozen=True, eq=False)
 class Scene:
     """Static data of a face prepared for drawing.
@@ -63,6 +76,8 @@ class Scene:
         back-face culling; the ones before it are drawn from both sides.
     dynamic : (V,) bool
         Vertices whose position or normal depends on the pose.
+    blocks : tuple of :class:`DrawBlock`
+        The meshes in drawing order (the skin first), each a range of ``triangles``.
     """
 
     node_count: int
@@ -75,6 +90,7 @@ class Scene:
     materials: np.ndarray
     culled_from: int
     dynamic: np.ndarray
+    blocks: tuple = ()
 
     @property
     def vertex_count(self) -> int:
@@ -115,6 +131,8 @@ def build_scene(face) -> Scene:
         np.asarray(face.skin.triangles, dtype=np.int64),
         np.asarray(face.tongue.triangles, dtype=np.int64) + skin_count,
     ]
+    names = ["skin", "tongue"]
+    spans = [slice(0, skin_count), slice(skin_count, node_count)]
     colors = [np.asarray(face.skin.colors, dtype=float), np.asarray(face.tongue.colors, dtype=float)]
     materials = [_skin_materials(face.skin),
                  np.full(face.tongue.node_count, MATERIALS.index("tongue"))]
@@ -139,6 +157,8 @@ def build_scene(face) -> Scene:
         blocks_matrix.append(binding)
         blocks_offset.append(vertices - binding @ rest)
         blocks_triangles.append(np.asarray(part.triangles, dtype=np.int64) + start)
+        names.append(part.name)
+        spans.append(slice(start, start + vertices.shape[0]))
         colors.append(np.asarray(part.colors, dtype=float))
         materials.append(np.full(vertices.shape[0], MATERIALS.index(part.material)))
         start += vertices.shape[0]
@@ -152,9 +172,12 @@ def build_scene(face) -> Scene:
     closed = [_is_closed_outward(block, identity, rest_vertices) for block in kept]
     # Two-sided blocks first, in face order (the skin before what it hides, so that hidden
     # fragments fail the depth test early), then the culled closed blocks.
-    triangles = np.concatenate([b for b, c in zip(kept, closed) if not c]
-                               + [b for b, c in zip(kept, closed) if c] + [np.zeros((0, 3), int)])
+    order = [i for i, c in enumerate(closed) if not c] + [i for i, c in enumerate(closed) if c]
+    triangles = np.concatenate([kept[i] for i in order] + [np.zeros((0, 3), int)])
     culled_from = sum(len(b) for b, c in zip(kept, closed) if not c)
+    firsts = np.concatenate([[0], np.cumsum([len(kept[i]) for i in order])])
+    blocks = tuple(DrawBlock(names[i], int(first), len(kept[i]), bool(closed[i]), spans[i])
+                   for i, first in zip(order, firsts))
     triangle_count = triangles.shape[0]
     incidence = sp.csr_matrix(
         (np.ones(triangle_count * 3), (triangles.ravel(), np.repeat(np.arange(triangle_count), 3))),
@@ -175,6 +198,7 @@ def build_scene(face) -> Scene:
         materials=np.concatenate(materials).astype(np.float32),
         culled_from=int(culled_from),
         dynamic=dynamic,
+        blocks=blocks,
     )
 
 
