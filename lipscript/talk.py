@@ -105,14 +105,18 @@ def _millis(seconds: float) -> Fraction:
     return Fraction(round(seconds * 1000), 1000)
 
 
-def _talk(timing, fps, output_name, source, by: str) -> Talk:
+def _talk(timing, fps, output_name, source, by: str, asked: bool = True) -> Talk:
     from .interchange.timing import lips_text
     from .language import parse
 
     text = lips_text(timing, fps=fps, output_name=output_name, labels=True)
-    # lips_text's first line names the importer; these scripts were made by another command.
+    # lips_text's first line names the importer; these scripts were made by another command,
+    # and their frame rate is the one asked for or the default of generated scripts.
     _, _, rest = text.partition("\n")
     text = f"# {output_name or 'Script'}: {timing.format}, by {by}.\n" + rest
+    if not asked:
+        text = text.replace("(given on the command line)", "(the default; --fps sets another)",
+                            1)
     return Talk(text, parse(text, filename=timing.filename), source)
 
 
@@ -144,6 +148,7 @@ def say_script(speech, audio_path, fps=None, script_path=None) -> Talk:
     ``script_path``: where the script will be written (its ``@audio`` is relative to it)."""
     from .interchange.timing import Timing, Word
 
+    asked = fps is not None
     fps = Fraction(fps) if fps is not None else DEFAULT_FPS
     phones = [(_millis(p.start), _millis(p.end), "_" if p.phone is None else p.phone.text,
                p.ipa or "pause", p.word) for p in speech.phones]
@@ -156,7 +161,7 @@ def say_script(speech, audio_path, fps=None, script_path=None) -> Talk:
         details=(f"Text: {_shown(' '.join(speech.text.split()))}",
                  "Phones and times are the synthesiser's own (its phoneme events)."))
     return _talk(timing, fps, Path(script_path).name if script_path else None, speech,
-                 "lipc say")
+                 "lipc say", asked)
 
 
 def _shown(text: str, most: int = 80) -> str:
@@ -218,6 +223,7 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     words = transcript_words(transcript, transcript_name)
     audio = read_audio(audio_path, rate=SAMPLE_RATE)
     alignment = aligned(audio.samples, words, str(audio_path), check_words)
+    asked = fps is not None
     fps = Fraction(fps) if fps is not None else DEFAULT_FPS
     phones = []
     for word, (written, spoken) in zip(alignment.words, words):
@@ -235,9 +241,9 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
                     for w, (written, _) in zip(alignment.words, words)),
         fps=fps, audio=_audio_reference(audio_path, script_path),
         details=(f"Recording: {Path(audio_path).name}, {audio.duration:.2f} s; "
-                 f"transcript: {_shown(' '.join(w for w, _ in words))}",))
+                 f"transcript: {_shown(' '.join(transcript.split()))}",))
     return _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
-                 "lipc align")
+                 "lipc align", asked)
 
 
 def _mismatch_message(audio_path, words, mismatch, duration: float) -> str:
