@@ -126,8 +126,55 @@ def read_audio(path, rate: int | None = None) -> Audio:
 
 
 def audio_duration(path) -> float:
-    """The exact length in seconds of the sound of the file at ``path``."""
-    return read_audio(path).duration
+    """The exact length in seconds of the sound of the file at ``path``: its samples
+    counted as ffmpeg decodes them (streamed, so an hour of sound needs no memory)."""
+    path = check_audio_file(path)
+    command = [ffmpeg(), "-nostdin", "-v", "error", "-i", str(path), "-vn", "-map", "0:a:0",
+               "-ac", "1", "-c:a", "pcm_s16le", "-f", "wav", "-"]
+    with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE) as process:
+        try:
+            head = process.stdout.read(_HEADER_BYTES)
+            total = len(head)
+            while chunk := process.stdout.read(1 << 20):
+                total += len(chunk)
+            stderr = process.stderr.read()
+            process.wait(timeout=FFMPEG_TIMEOUT)
+        except BaseException:
+            process.kill()
+            raise
+    if process.returncode != 0:
+        raise AudioError(f"{path}: error: {_ffmpeg_reason(stderr)}")
+    try:
+        rate, data_start = _wav_layout(head)
+    except ValueError as error:
+        raise AudioError(f"{path}: error: ffmpeg's decoded output is unreadable ({error})"
+                         ) from None
+    samples = (total - data_start) // 2
+    if samples <= 0:
+        raise AudioError(f"{path}: error: the sound track has no samples")
+    return samples / rate
+
+
+#: Enough of a WAV stream to hold ffmpeg's header chunks.
+_HEADER_BYTES = 4096
+
+
+def _wav_layout(head: bytes) -> tuple[int, int]:
+    """(rate, offset of the samples) of the WAV header at the start of ``head``."""
+    if head[:4] != b"RIFF" or head[8:12] != b"WAVE":
+        raise ValueError("no RIFF/WAVE header")
+    position, rate = 12, None
+    while position + 8 <= len(head):
+        chunk = head[position:position + 4]
+        size = struct.unpack("<I", head[position + 4:position + 8])[0]
+        if chunk == b"fmt ":
+            rate = struct.unpack("<I", head[position + 12:position + 16])[0]
+        elif chunk == b"data":
+            if rate is None:
+                raise ValueError("data before format")
+            return rate, position + 8
+        position += 8 + size + (size & 1)
+    raise ValueError("no data chunk")
 
 
 def _ffmpeg_reason(stderr: bytes) -> str:
