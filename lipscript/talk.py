@@ -191,7 +191,7 @@ def aligned(samples, words, name: str, check_words: bool = True):
     if unexplained:
         raise AlignmentError(_unexplained_message(name, words, alignment, unexplained))
     if check_words:
-        runs = engine.unheard(samples, words)
+        runs = engine.unheard(samples, words, alignment)
         if runs:
             raise AlignmentError(_unheard_message(name, words, alignment, runs[0]))
     return alignment

@@ -21,8 +21,8 @@ aligns (the rest of the recording taken as a pause) says where it broke down
 (:class:`Mismatch`, bisected: a handful of passes). If a path exists, a forced path can
 still run through words the recording does not say: :meth:`Aligner.unheard` decodes the
 recording once more through a looser grammar, the transcript in order but where any word
-may be skipped and any of the transcript's words inserted (each at a small probability,
-:data:`LOOSE_PROBABILITY`), and reports the words it skips; a pause that scores like
+may be replaced by, and any inserted, one of the transcript's other words (each at a small
+probability, :data:`LOOSE_PROBABILITY`), and reports the words it replaces; a pause that scores like
 speech (:data:`SPEECH_IN_PAUSE`) is words the transcript lacks.
 
 Like the synthesiser, the aligner is one object with a ``name`` and an ``align(audio,
@@ -53,21 +53,25 @@ BEAMS = {"beam": 1e-200, "pbeam": 1e-200, "wbeam": 1e-150}
 #: -35 at 5 dB SNR; a word left out of the transcript and taken as a pause scores -60.
 SPEECH_IN_PAUSE = -45
 PAUSE_CHECKED = 0.2
-#: The looser grammar's probability of skipping a word, and of inserting one (shared by
-#: the transcript's distinct words), per word. Measured (benchmarks/align.py): at 1e-16
-#: every replaced word of the LibriVox utterances is found, clean and at 10 dB, with no
-#: true transcript refused; on espeak-ng's speech about 4 in 5 replaced words are found
-#: and about 1 true transcript in 6 is refused (its final words, which espeak-ng clips).
+#: The looser grammar's probability of replacing a word, and of inserting one (shared by
+#: the transcript's distinct words), per word (benchmarks/align.py measures what it finds).
 LOOSE_PROBABILITY = 1e-16
-#: A skipped word counts when it has at least this many phones or is one of a run of
-#: :data:`UNHEARD_RUN` skipped words (a lone short function word often goes unheard).
+#: A replaced word counts when it has at least this many phones or is one of a run of
+#: :data:`UNHEARD_RUN` replaced words (a lone short function word often goes unheard), and
+#: when the forced path through it also scores poorly: its score per frame below the
+#: utterance's median by more than this (measured: the replaced words of the benchmark's
+#: LibriVox utterances lie 50 to 150 below; true words the looser pass doubts, mostly
+#: espeak-ng's sentence-final ones, 5 to 45).
 UNHEARD_PHONES = 4
 UNHEARD_RUN = 2
+UNHEARD_SCORE = -35
+#: Words per window of the looser pass, and the recording added either side of a window.
+UNHEARD_WINDOW = 12
+UNHEARD_MARGIN = 0.3
 #: Audio quieter than this peak (full scale 1) is silence: there is nothing to align.
 SILENCE_PEAK = 1e-3
 INSTALL_HINT = "pip install 'lipscript[speech]'"
 
-_UNNAMED = "(NULL)"
 _PAUSES = frozenset(("<sil>", "<s>", "</s>", "[NOISE]", "SIL", "sil"))
 
 
@@ -198,12 +202,36 @@ class Aligner:
             result.append(AlignedWord(len(result), start, end, phones, per_frame))
         return Alignment(tuple(result), tuple(pauses), duration)
 
-    def unheard(self, samples: np.ndarray, words) -> list[tuple[int, ...]]:
+    def unheard(self, samples: np.ndarray, words, alignment: Alignment
+                ) -> list[tuple[int, ...]]:
         """Runs of transcript word indices the recording does not seem to say (see the
-        module docstring); [] when every word is heard."""
+        module docstring), [] when every word is heard. The looser grammar is decoded over
+        windows of :data:`UNHEARD_WINDOW` words, each on the stretch of the recording the
+        forced ``alignment`` gives them (with :data:`UNHEARD_MARGIN` s either side): the
+        grammar's size and time grow with the square of its words, a window's do not."""
+        words = [(text, [arpabet_for_sphinx(p) for p in phones]) for text, phones in words]
+        runs = []
+        for first in range(0, len(words), UNHEARD_WINDOW):
+            stop = min(first + UNHEARD_WINDOW, len(words))
+            if len(words) - stop < UNHEARD_WINDOW // 2:
+                stop = len(words)  # no short window at the end
+            begin = max(alignment.words[first].start - UNHEARD_MARGIN, 0.0)
+            end = alignment.words[stop - 1].end + UNHEARD_MARGIN
+            part = samples[int(begin * SAMPLE_RATE):int(end * SAMPLE_RATE)]
+            runs += [tuple(first + k for k in run)
+                     for run in self._unheard_in(part, words[first:stop])]
+            if stop == len(words):
+                break
+        median = float(np.median([w.score for w in alignment.words]))
+        return [run for run in runs
+                if any(alignment.words[k].score - median < UNHEARD_SCORE for k in run)
+                and (len(run) >= UNHEARD_RUN
+                     or any(len(words[k][1]) >= UNHEARD_PHONES for k in run))]
+
+    def _unheard_in(self, samples: np.ndarray, words) -> list[tuple[int, ...]]:
+        """The looser grammar's skipped words (indices into ``words``) in ``samples``."""
         import difflib
 
-        words = [(text, [arpabet_for_sphinx(p) for p in phones]) for text, phones in words]
         pcm = _padded_pcm(samples)
         with self._lock:
             decoder = self._shared_decoder()
@@ -211,13 +239,15 @@ class Aligner:
             vocabulary = sorted(set(names))
             count = len(names)
             transitions = []
+            # No empty (null) transitions: PocketSphinx reports a path through one as a word
+            # named "(NULL)". A word is left out by saying another in its place.
+            share = LOOSE_PROBABILITY / len(vocabulary)
             for index, name in enumerate(names):
                 transitions.append((index, index + 1, 1.0, name))
-                transitions.append((index, index + 1, LOOSE_PROBABILITY))
+                transitions += [(index, index + 1, share, other) for other in vocabulary
+                                if other != name]
             for state in range(count + 1):
-                for name in vocabulary:
-                    transitions.append((state, state, LOOSE_PROBABILITY / len(vocabulary),
-                                        name))
+                transitions += [(state, state, share, other) for other in vocabulary]
             # One search of that name, replaced by each call's grammar.
             decoder.add_fsg("loose", decoder.create_fsg("loose", 0, count, transitions))
             decoder.activate_search("loose")
@@ -228,14 +258,8 @@ class Aligner:
         if heard is None:
             return [tuple(range(count))]
         matcher = difflib.SequenceMatcher(a=names, b=heard, autojunk=False)
-        # PocketSphinx may name the last word of this grammar's best path "(NULL)": heard,
-        # but unnamed, it stands for the transcript's last word.
-        runs = [tuple(range(a1, a2)) for tag, a1, a2, b1, b2 in matcher.get_opcodes()
-                if tag == "delete" or (tag == "replace" and not (
-                    (a1, a2) == (count - 1, count) and heard[b1:b2] == [_UNNAMED]
-                    and b2 == len(heard)))]
-        return [run for run in runs if len(run) >= UNHEARD_RUN
-                or any(len(words[k][1]) >= UNHEARD_PHONES for k in run)]
+        return [tuple(range(a1, a2)) for tag, a1, a2, _, _ in matcher.get_opcodes()
+                if tag in ("replace", "delete")]
 
     def _shared_decoder(self):
         """The decoder, made once (loading the model takes about 0.3 s) and kept."""
