@@ -16,8 +16,9 @@ Prints jobs per second, the speed-up of 2 workers over 1 (goal >= 1.7 on 2 cores
 overhead per job of the 1-worker batch over the work itself (goal <= 0.2 s), beside the
 per-job time of serial ``lipc compile``.
 
-Each in-process measurement is the best of ``--repeat`` runs (other work on the machine only
-ever slows a run down); ``lipc compile`` runs once.
+The measurements run in ``--repeat`` interleaved rounds (every configuration once a round,
+so that all meet the same background load) and the best of each is kept (other work on the
+machine only ever slows a run down); ``lipc compile`` runs once.
 
     python benchmarks/batch.py [--jobs 24] [--size 320x240] [--repeat 3]
 """
@@ -25,6 +26,7 @@ ever slows a run down); ``lipc compile`` runs once.
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import subprocess
 import sys
@@ -68,33 +70,29 @@ def serial_lipc(paths, outdir: Path, size: str) -> float:
     return time.perf_counter() - start
 
 
-def serial_in_process(paths, outdir: Path, size, repeat: int) -> float:
-    from lipscript.compiler import compile_script, resolve_face
-    from lipscript.language import load_script
-    from lipscript.render import Renderer
+class SerialWork:
+    """compile_script in this process, one renderer for all the scripts: the work itself."""
 
-    outdir.mkdir(parents=True, exist_ok=True)
-    face = resolve_face()
-    with Renderer(face, size=size) as renderer:
-        compile_script(load_script(paths[0]), outdir / "warm.mp4", renderer=renderer,
-                       face=face, quiet=True)
-        best = float("inf")
-        for _ in range(repeat):
-            start = time.perf_counter()
-            for path in paths:
-                compile_script(load_script(path), outdir / f"{path.stem}.mp4",
-                               renderer=renderer, face=face, quiet=True)
-            best = min(best, time.perf_counter() - start)
-        return best
+    def __init__(self, size):
+        from lipscript.compiler import resolve_face
+        from lipscript.render import Renderer
 
+        self.face = resolve_face()
+        self.renderer = Renderer(self.face, size=size)
 
-def _cluster(workers: int):
-    from distributed import Client
+    def run(self, paths, outdir: Path) -> float:
+        from lipscript.compiler import compile_script
+        from lipscript.language import load_script
 
-    from lipscript.batch.driver import local_cluster
+        outdir.mkdir(parents=True, exist_ok=True)
+        start = time.perf_counter()
+        for path in paths:
+            compile_script(load_script(path), outdir / f"{path.stem}.mp4",
+                           renderer=self.renderer, face=self.face, quiet=True)
+        return time.perf_counter() - start
 
-    cluster = local_cluster(workers)
-    return cluster, Client(cluster, set_as_default=False)
+    def close(self):
+        self.renderer.release()
 
 
 def _check(report) -> None:
@@ -103,46 +101,57 @@ def _check(report) -> None:
         raise SystemExit("the batch failed:\n" + "\n".join(failures))
 
 
-def batch_warm(jobs, warm_jobs, outdir: Path, workers: int, repeat: int) -> tuple:
-    """(best seconds for ``jobs`` on a warmed cluster, the cluster's start-up seconds)."""
-    from lipscript.batch import run_batch
+class WarmCluster:
+    """A started LocalCluster whose workers have run a few jobs (lipscript imported, the
+    face built, a renderer open)."""
 
-    started = time.perf_counter()
-    cluster, client = _cluster(workers)
-    try:
-        client.wait_for_workers(workers, timeout=120)
-        startup = time.perf_counter() - started
-        run_batch(warm_jobs, outdir / "warm", client=client, quiet=True, force=True)
-        best = float("inf")
-        for _ in range(repeat):
-            seconds, report = _timed(run_batch, jobs, outdir / "run", client=client,
-                                     quiet=True, force=True)
-            _check(report)
-            best = min(best, seconds)
-        return best, startup
-    finally:
-        client.close()
-        cluster.close()
+    def __init__(self, workers: int, warm_jobs, outdir: Path):
+        from distributed import Client
 
+        from lipscript.batch import run_batch
+        from lipscript.batch.driver import local_cluster
 
-def batch_cold(jobs, outdir: Path, workers: int, repeat: int) -> float:
-    from lipscript.batch import run_batch
+        started = time.perf_counter()
+        self.cluster = local_cluster(workers)
+        self.client = Client(self.cluster, set_as_default=False)
+        self.client.wait_for_workers(workers, timeout=120)
+        self.startup = time.perf_counter() - started
+        _check(run_batch(warm_jobs, outdir / "warm", client=self.client, quiet=True,
+                         force=True))
 
-    best = float("inf")
-    for _ in range(repeat):
-        seconds, report = _timed(run_batch, jobs, outdir, workers=workers, quiet=True,
+    def run(self, jobs, outdir: Path) -> float:
+        from lipscript.batch import run_batch
+
+        seconds, report = _timed(run_batch, jobs, outdir, client=self.client, quiet=True,
                                  force=True)
         _check(report)
-        best = min(best, seconds)
-    return best
+        return seconds
+
+    def close(self):
+        self.client.close()
+        self.cluster.close()
+
+
+def batch_cold(jobs, outdir: Path, workers: int) -> float:
+    """``run_batch`` as ``lipc batch`` runs it: its own cluster started and stopped."""
+    from lipscript.batch import run_batch
+
+    seconds, report = _timed(run_batch, jobs, outdir, workers=workers, quiet=True, force=True)
+    _check(report)
+    return seconds
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--jobs", type=int, default=24, help="scripts in the corpus")
     parser.add_argument("--size", default="320x240")
-    parser.add_argument("--repeat", type=int, default=3, help="runs of each measurement")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="rounds; each round runs every configuration once")
     args = parser.parse_args(argv)
+    import distributed  # noqa: F401 (its import sets its loggers' levels; then quiet them)
+
+    # Clusters overlap here, and each one restores the level it found when it closes.
+    logging.getLogger("distributed").setLevel(logging.ERROR)
     from lipscript.batch import JobOptions, read_manifests
     from lipscript.compiler import resolve_face, solve
     from lipscript.options import parse_size
@@ -153,34 +162,50 @@ def main(argv=None) -> int:
         os.environ.setdefault("LIPSCRIPT_CACHE_DIR", str(root / "cache"))
         solve(resolve_face())  # a warm viseme cache for every measurement
         paths = make_corpus(root / "corpus", args.jobs)
-        warm_paths = make_corpus(root / "warm-corpus", 4)
         options = JobOptions(size=size)
         jobs = read_manifests([str(root / "corpus")], options)
-        warm_jobs = read_manifests([str(root / "warm-corpus")], options)
+        warm_jobs = read_manifests([str(make_corpus(root / "warm", 4)[0].parent)], options)
         n = len(jobs)
 
         lipc = serial_lipc(paths, root / "lipc", args.size)
-        work = serial_in_process(paths, root / "serial", size, args.repeat)
-        one, start_one = batch_warm(jobs, warm_jobs, root / "one", 1, args.repeat)
-        two, start_two = batch_warm(jobs, warm_jobs, root / "two", 2, args.repeat)
-        cold_one = batch_cold(jobs, root / "cold-one", 1, args.repeat)
-        cold_two = batch_cold(jobs, root / "cold-two", 2, args.repeat)
+        serial = SerialWork(size)
+        serial.run(paths[:2], root / "serial-warm")
+        one = WarmCluster(1, warm_jobs, root / "one")
+        two = WarmCluster(2, warm_jobs, root / "two")
+        # Rounds in which every configuration runs once, so that all of them meet the
+        # same background load; the best of each is kept.
+        best = {"work": [], "one": [], "two": [], "cold one": [], "cold two": []}
+        try:
+            for round_ in range(args.repeat):
+                best["work"].append(serial.run(paths, root / f"serial{round_}"))
+                best["one"].append(one.run(jobs, root / f"one{round_}"))
+                best["two"].append(two.run(jobs, root / f"two{round_}"))
+                best["cold one"].append(batch_cold(jobs, root / f"cold-one{round_}", 1))
+                best["cold two"].append(batch_cold(jobs, root / f"cold-two{round_}", 2))
+        finally:
+            serial.close()
+            one.close()
+            two.close()
+        work, warm_one, warm_two, cold_one, cold_two = (min(best[k]) for k in best)
+        ratios = [a / b for a, b in zip(best["one"], best["two"])]
 
     print(f"{n} jobs, {args.size}, mp4, LP_NUM_THREADS=1, {os.cpu_count()} cores, "
-          f"best of {args.repeat}")
-    print(f"{'run':<44} {'seconds':>8} {'jobs/s':>7} {'s/job':>7}")
-    rows = [("lipc compile, serially (subprocesses)", lipc),
+          f"best of {args.repeat} interleaved rounds, load average now "
+          f"{os.getloadavg()[0]:.1f}")
+    print(f"{'run':<46} {'seconds':>8} {'jobs/s':>7} {'s/job':>7}")
+    rows = [("lipc compile, serially (subprocesses, once)", lipc),
             ("compile_script in one process (the work)", work),
-            ("run_batch, 1 worker (warm)", one), ("run_batch, 2 workers (warm)", two),
+            ("run_batch, 1 worker (warm)", warm_one), ("run_batch, 2 workers (warm)", warm_two),
             ("run_batch, 1 worker (cluster start included)", cold_one),
             ("run_batch, 2 workers (cluster start included)", cold_two)]
     for label, seconds in rows:
-        print(f"{label:<44} {seconds:8.2f} {n / seconds:7.2f} {seconds / n:7.3f}")
-    print(f"cluster start-up: {start_one:.2f} s (1 worker), {start_two:.2f} s (2 workers)")
-    speedup = one / two
-    overhead = (one - work) / n
-    print(f"speed-up, 2 workers over 1 (warm): {speedup:.2f}x (goal >= 1.7) "
-          f"{'met' if speedup >= 1.7 else 'NOT MET'}")
+        print(f"{label:<46} {seconds:8.2f} {n / seconds:7.2f} {seconds / n:7.3f}")
+    print(f"cluster start-up: {one.startup:.2f} s (1 worker), {two.startup:.2f} s (2 workers)")
+    speedup = warm_one / warm_two
+    overhead = (warm_one - work) / n
+    print(f"speed-up, 2 workers over 1 (warm, best of each): {speedup:.2f}x (goal >= 1.7) "
+          f"{'met' if speedup >= 1.7 else 'NOT MET'}; round by round: "
+          + ", ".join(f"{r:.2f}x" for r in ratios))
     print(f"speed-up, 2 workers over 1 (cluster start included): {cold_one / cold_two:.2f}x")
     print(f"overhead per job, 1-worker batch over the work itself: {overhead:+.3f} s "
           f"(goal <= 0.2) {'met' if overhead <= 0.2 else 'NOT MET'}")

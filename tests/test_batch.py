@@ -261,10 +261,10 @@ def test_a_recording_and_its_transcript_are_aligned_on_the_worker(tmp_path, clie
     (tmp_path / "rec" / "lines.csv").write_text(
         "audio,text,output\n"
         "utt.flac,he was not an ill disposed young man,\n"
-        "utt.flac,the north wind and the sun were disputing,wrong.mp4\n")
+        "gone.flac,he was not an ill disposed young man,\n")
     report = _run(read_manifests(["rec/lines.csv"], JobOptions(size=(64, 48), fps="25")),
                   tmp_path / "out", client)
-    good, wrong = report.entries
+    good, gone = report.entries
     flac = str((tmp_path / "rec" / "utt.flac").resolve())
     assert (good["output"], good["status"], good["input"], good["audio"]) == (
         "utt.mp4", "done", os.path.join("rec", "utt.flac"), flac)
@@ -276,9 +276,12 @@ def test_a_recording_and_its_transcript_are_aligned_on_the_worker(tmp_path, clie
                             str(tmp_path / "out" / "utt.mp4")], capture_output=True, text=True,
                            timeout=60)
     assert "Audio: aac" in probe.stderr
-    assert wrong["status"] == "failed"
-    assert wrong["error"].startswith(f"{flac}: error: the transcript does not match the "
-                                     "recording: it does not seem to say")
+    # A recording that is not there fails its job alone, on the worker that looked for it.
+    missing = str((tmp_path / "rec" / "gone.flac").resolve())
+    assert (gone["status"], gone["input"], gone["audio"]) == (
+        "failed", os.path.join("rec", "gone.flac"), missing)
+    assert gone["error"].startswith(f"{missing}: error: the sound file does not exist")
+    assert gone["worker"].startswith("tcp://127.0.0.1:")
 
 
 def test_each_worker_opens_one_renderer_and_loads_the_face_once(tmp_path, client,

@@ -161,18 +161,30 @@ def _quiet_sigint():
         signal.signal(signal.SIGINT, previous)
 
 
-def local_cluster(workers: int, env: dict | None = None):
+def local_cluster(workers: int, env: dict | None = None,
+                  retries: int = DEFAULT_BATCH_RETRIES):
     """A :class:`distributed.LocalCluster` of ``workers`` single-threaded processes
     (environment ``env`` added to theirs), everything on 127.0.0.1: no dashboard, the
     scheduler's HTTP endpoint on a free port (so that two clusters never contend for
-    8787), its logs silenced."""
+    8787), its logs silenced. A job whose worker dies is run again up to ``retries`` times.
+
+    Two of Dask's defaults are turned off, for what they cost a render (CPU seconds of 24
+    short jobs, measured: 9.1 in one plain process, 13.4 in a default worker): the workers'
+    profiler, which samples every thread's stack every 10 ms (13.4 -> 11.6 s), and the
+    nanny's ``MALLOC_TRIM_THRESHOLD_=65536``, which makes every frame-sized array a fresh
+    mmap and its pages fresh faults (-> 9.1 to 9.7 s, no more than the plain process).
+    """
+    import dask
     from distributed import LocalCluster
 
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        host="127.0.0.1", dashboard_address=None,
-                        scheduler_kwargs={"dashboard": False,
-                                          "dashboard_address": "127.0.0.1:0"},
-                        silence_logs=logging.CRITICAL, env=env or {})
+    with dask.config.set({"distributed.scheduler.allowed-failures": retries,
+                          "distributed.worker.profile.enabled": False,
+                          "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            host="127.0.0.1", dashboard_address=None,
+                            scheduler_kwargs={"dashboard": False,
+                                              "dashboard_address": "127.0.0.1:0"},
+                            silence_logs=logging.CRITICAL, env=env or {})
 
 
 @contextlib.contextmanager
@@ -180,7 +192,6 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
                 retries: int = DEFAULT_BATCH_RETRIES):
     """A :class:`distributed.Client`: of a new local cluster (``workers`` processes), or
     connected to ``scheduler``; closed (and the local cluster stopped) on leaving."""
-    import dask
     from distributed import Client
 
     if scheduler:
@@ -201,17 +212,16 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
     env = {}
     if "LP_NUM_THREADS" not in os.environ:
         env["LP_NUM_THREADS"] = str(max(1, (os.cpu_count() or 1) // count))
-    with dask.config.set({"distributed.scheduler.allowed-failures": retries}):
-        with _quiet_sigint():
-            cluster = local_cluster(count, env)
+    with _quiet_sigint():
+        cluster = local_cluster(count, env, retries)
+    try:
+        client = Client(cluster, set_as_default=False)
         try:
-            client = Client(cluster, set_as_default=False)
-            try:
-                yield client
-            finally:
-                client.close()
+            yield client
         finally:
-            cluster.close()
+            client.close()
+    finally:
+        cluster.close()
 
 
 def _check_workers(client, scheduler: str) -> None:
