@@ -20,8 +20,9 @@ Two kinds of speech, each aligned clean and with white noise at 20, 10 and 5 dB 
 
 Printed per condition: the word-onset error (median, and the share within 50 ms), the
 phone-onset error median, and the speed: seconds of audio per second of aligning (wall
-clock, which other work on the machine slows, and CPU time of this process; one core),
-the decoder's one-time load excluded, then included for one file of all the audio. Goals: word onsets median
+clock, which other work on the machine slows, and CPU time of this process; one core;
+both passes and the check for unheard words, as ``lipc align`` runs them), the decoder's
+one-time load excluded, then included for one file of all the audio. Goals: word onsets median
 <= 20 ms and >= 90 % within 50 ms; >= 5x real time. Then the mismatch checks: each
 sentence's transcript with one word replaced by another (is it reported?) and the true
 transcripts (is any wrongly reported?). Needs the speech extra.
@@ -165,6 +166,7 @@ def main() -> int:
                 except AlignmentError:
                     failures += 1
                     continue
+                engine.unheard(noisy, words, alignment)  # lipc align's check, timed with it
                 align_seconds += time.perf_counter() - began
                 cpu_seconds += time.process_time() - began_cpu
                 audio_seconds += len(noisy) / SAMPLE_RATE
