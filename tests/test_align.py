@@ -287,3 +287,20 @@ def test_lipc_sync_makes_a_video_of_the_recording_with_its_sound(tmp_path):
               for k in lags]
     assert lags[int(np.argmax(scores))] == 0
     assert abs(read_audio(out).duration - info.duration) <= 1 / 25
+
+
+def test_align_without_pocketsphinx_says_how_to_install_it(tmp_path):
+    """The speech extra missing: one error with the fix (the package hidden in a fresh
+    process)."""
+    code = (
+        "import sys\n"
+        "sys.modules['pocketsphinx'] = None\n"
+        "from lipscript.cli import main\n"
+        f"sys.exit(main(['align', {str(SPEECH / 'librivox-0880.flac')!r}, '--text', 'he was',"
+        " '-o', 'x.lips']))\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            cwd=tmp_path, timeout=120)
+    assert result.returncode == 1
+    assert result.stderr == ("error: alignment needs PocketSphinx, which is not installed\n"
+                             "  hint: pip install 'lipscript[speech]'\n")
+    assert list(tmp_path.iterdir()) == []
