@@ -70,7 +70,7 @@ class BatchReport:
             parts.append(f"{self.count('cancelled')} cancelled")
         jobs = len(self.entries)
         text = f"{self.outdir}: {jobs} job{'' if jobs == 1 else 's'}: {', '.join(parts)}"
-        if self.workers:
+        if self.workers and self.frames:
             rate = self.frames / self.seconds if self.seconds > 0 else 0.0
             text += (f"; {self.frames} frames in {self.seconds:.1f} s ({rate:.0f} frames/s on "
                      f"{self.workers} worker{'' if self.workers == 1 else 's'})")
@@ -277,8 +277,10 @@ def run_batch(jobs, outdir, *, client=None, scheduler: str | None = None,
     with _locked(outdir):
         record = Record(outdir / RECORD_NAME, load_record(outdir / RECORD_NAME), _now())
         entries, tasks = _plan(jobs, outdir, record.earlier, force)
+        said = set()  # an error shared by several jobs (one script, two views) is shown once
         for entry in entries:
-            if entry["status"] == "failed":
+            if entry["status"] == "failed" and entry["error"] not in said:
+                said.add(entry["error"])
                 print(entry["error"], file=err)
         record.save(entries)
         if not tasks:
@@ -286,6 +288,7 @@ def run_batch(jobs, outdir, *, client=None, scheduler: str | None = None,
             record.save(entries, _now())
             return report
         run = _Run(outdir, record, entries, tasks, retries, quiet, err, started, timeout)
+        run.said = said
         if client is not None:
             run.execute(client)
         else:
@@ -362,6 +365,7 @@ class _Run:
         self.err = err
         self.started = started
         self.timeout = timeout
+        self.said = set()
         self.report = None
         self._saved = time.monotonic()
 
@@ -435,6 +439,9 @@ class _Run:
                       output_size(self.outdir / job.output))
 
     def _say(self, bar, text: str) -> None:
+        if text in self.said:
+            return
+        self.said.add(text)
         if bar is not None:
             bar.write(text, file=self.err)
         else:
