@@ -202,3 +202,23 @@ def test_lipc_say_without_espeak_says_how_to_install_it(tmp_path):
         "error: speech synthesis needs espeak-ng, which is not installed\n"
         "  hint: pip install 'lipscript[speech]' (or the system's libespeak-ng1)\n")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_final_l_espeak_reports_no_event_for_is_put_back():
+    from lipscript.speech.synth import CLIPPED_SHARE, SpokenPhone, SpokenWord, \
+        restore_clipped_endings
+
+    words = (SpokenWord("to", 0.0, 0.1), SpokenWord("sell", 0.1, 0.6))
+    phones = (SpokenPhone(Phone("T"), "t", 0.0, 0.04, 0),
+              SpokenPhone(Phone("AH", 0), "ə", 0.04, 0.1, 0),
+              SpokenPhone(Phone("S"), "s", 0.1, 0.2, 1),
+              SpokenPhone(Phone("EH", 1), "ˈɛ", 0.2, 0.6, 1),
+              SpokenPhone(None, "", 0.6, 0.7, None))
+    rules = {"to": (Phone("T"), Phone("UW", 1)), "sell": (Phone("S"), Phone("EH", 1), Phone("L"))}
+    restored = restore_clipped_endings(words, phones, rules.get)
+    cut = 0.2 + (1 - CLIPPED_SHARE) * 0.4
+    assert [(p.phone, p.start, p.end, p.word) for p in restored[2:]] == [
+        (Phone("S"), 0.1, 0.2, 1), (Phone("EH", 1), 0.2, pytest.approx(cut), 1),
+        (Phone("L"), pytest.approx(cut), 0.6, 1), (None, 0.6, 0.7, None)]
+    assert restored[:2] == phones[:2]  # "to" said otherwise than its rules: left alone
+    assert "L" in [p.phone.symbol for p in synthesize("to sell").phones if p.phone]

@@ -150,6 +150,13 @@ class Synthesizer:
         self._lib = lib
         self.sample_rate = engine.sample_rate
 
+    def _pronounce(self, word: str):
+        """The phones espeak-ng's rules give ``word`` alone (None when they do not map)."""
+        try:
+            return ipa_to_arpabet(self._engine.ipa(word))
+        except GuessError:
+            return None
+
     def _set_voice(self, voice: str, languages) -> bool:
         """Choose ``voice`` by its name (``en-us``, ``en-us+f3``), else by its language
         (``en-gb``, whose voice is named "English (Great Britain)") when it is one of
@@ -227,6 +234,7 @@ class Synthesizer:
         if not len(samples):
             raise SynthError("error: espeak-ng spoke nothing: the text has no words")
         words, phones = speech_timing(events, text, len(samples) / self.sample_rate)
+        phones = restore_clipped_endings(words, phones, self._pronounce)
         return Speech(samples.astype(np.int16), self.sample_rate, words, phones, voice,
                       int(rate), text)
 
@@ -356,6 +364,45 @@ def _serve_one_request() -> int:
         return 1
     sys.stdout.buffer.write(pickle.dumps(speech))
     return 0
+
+
+#: The share of a word's last phone given to the phones espeak-ng left out of its events
+#: (a choice: the end of the sound, where a clipped /l/ or stop would be).
+CLIPPED_SHARE = 0.4
+
+
+def restore_clipped_endings(words, phones, pronounce) -> tuple[SpokenPhone, ...]:
+    """``phones`` with the phones espeak-ng speaks but reports no event for put back: at the
+    end of an utterance it folds a final /l/ (and at times a stop) into the vowel before it,
+    "sell" reported as s ɛ. Where a word's reported phones are its pronunciation
+    (``pronounce(word)``, espeak-ng's own rules) less one or two at the end, those take the
+    last :data:`CLIPPED_SHARE` of its last phone. Words spoken as several (numbers) are
+    left as they are."""
+    counts: dict[str, int] = {}
+    for word in words:
+        counts[word.text] = counts.get(word.text, 0) + 1
+    result = list(phones)
+    for index, word in enumerate(words):
+        if counts[word.text] != 1:
+            continue
+        own = [k for k, p in enumerate(result) if p.word == index and p.phone is not None]
+        if not own:
+            continue
+        said = [result[k].phone.symbol for k in own]
+        full = pronounce(word.text)
+        if not full or not 0 < len(full) - len(said) <= 2:
+            continue
+        if [p.symbol for p in full[:len(said)]] != said:
+            continue
+        last = result[own[-1]]
+        cut = last.start + (1 - CLIPPED_SHARE) * (last.end - last.start)
+        missing = full[len(said):]
+        step = (last.end - cut) / len(missing)
+        added = [SpokenPhone(phone, "", cut + k * step, cut + (k + 1) * step, index)
+                 for k, phone in enumerate(missing)]
+        result[own[-1]:own[-1] + 1] = [SpokenPhone(last.phone, last.ipa, last.start, cut,
+                                                   index), *added]
+    return tuple(result)
 
 
 _SYNTHESIZER: list = []
