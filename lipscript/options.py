@@ -47,11 +47,6 @@ TRANSLATION_DOF_NAMES = DOF_NAMES[:3]
 RENDER_QUALITIES = ("draft", "normal", "best")
 DEFAULT_RENDER_QUALITY = "normal"
 
-#: Render quality presets (``lipc compile --quality``): how edges are anti-aliased
-#: (docs/render.md "Quality"); :mod:`lipscript.render.quality` says what each one draws.
-RENDER_QUALITIES = ("draft", "normal", "best")
-DEFAULT_RENDER_QUALITY = "normal"
-
 #: Frame sides, pixels, for every renderer, sink, ``@size`` and ``--size``.
 MIN_SIDE = 2
 MAX_SIDE = 8192
