@@ -651,6 +651,8 @@ def _cmd_align(args) -> int:
     transcript, name = read_transcript(args.text, args.text_file)
     talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.output,
                         check_words=not args.no_word_check)
+    for warning in talk.warnings:
+        print(warning, file=sys.stderr)
     path = write_script(talk, args.output)
     words = len(talk.source.words)
     print(f"{path}: {words} word{'s' if words != 1 else ''}, "
@@ -668,6 +670,9 @@ def _cmd_sync(args) -> int:
     transcript, name = read_transcript(args.text, args.text_file)
     talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.lips,
                         check_words=not args.no_word_check)
+    if not args.quiet:
+        for warning in talk.warnings:
+            print(warning, file=sys.stderr)
     if args.lips:
         write_script(talk, args.lips)
     return _compile_talk(args, talk, args.audio)

@@ -37,17 +37,22 @@ class Talk:
     text: str
     script: object
     source: object
+    #: Diagnostics that are not errors, rendered (a transcript word's guessed
+    #: pronunciation).
+    warnings: tuple = ()
 
 
 # -- the transcript ----------------------------------------------------------------------
 
 
-def transcript_words(text: str, filename: str = "<text>") -> tuple[tuple[str, tuple], ...]:
+def transcript_words(text: str, filename: str = "<text>", warnings: list | None = None
+                     ) -> tuple[tuple[str, tuple], ...]:
     """The words of a transcript as spoken: ((word as written, (ARPAbet phones...)), ...),
     read and pronounced as a script's quoted words are (numbers and abbreviations spelled
     out, the CMU dictionary, then the letter-to-sound guess). Each line of ``text`` is read
     as one string, so a :class:`ScriptError` names the line (``filename``:LINE:COL, the
-    column counted from the quote)."""
+    column counted from the quote). ``warnings``, a list, receives the rendered warnings
+    (guessed pronunciations)."""
     from .language import parse
     from .language.ast import WordBoundary
 
@@ -58,6 +63,8 @@ def transcript_words(text: str, filename: str = "<text>") -> tuple[tuple[str, tu
                              "or --text-file FILE")
     source = "\n".join(f'"{line}"' if line.strip() else "" for line in lines) + "\n"
     script = parse(source, filename=filename)
+    if warnings is not None:
+        warnings.extend(w.render() for w in script.warnings)
     words, phones, written = [], [], None
     for token in script.tokens:
         if isinstance(token, WordBoundary):
@@ -220,7 +227,8 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     from .speech.align import SAMPLE_RATE, aligner
 
     engine = aligner()
-    words = transcript_words(transcript, transcript_name)
+    warnings: list = []
+    words = transcript_words(transcript, transcript_name, warnings)
     audio = read_audio(audio_path, rate=SAMPLE_RATE)
     alignment = aligned(audio.samples, words, str(audio_path), check_words)
     asked = fps is not None
@@ -242,8 +250,9 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
         fps=fps, audio=_audio_reference(audio_path, script_path),
         details=(f"Recording: {Path(audio_path).name}, {audio.duration:.2f} s; "
                  f"transcript: {_shown(' '.join(transcript.split()))}",))
-    return _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
+    talk = _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
                  "lipc align", asked)
+    return Talk(talk.text, talk.script, talk.source, tuple(warnings))
 
 
 def _mismatch_message(audio_path, words, mismatch, duration: float) -> str:

@@ -304,3 +304,16 @@ def test_align_without_pocketsphinx_says_how_to_install_it(tmp_path):
     assert result.stderr == ("error: alignment needs PocketSphinx, which is not installed\n"
                              "  hint: pip install 'lipscript[speech]'\n")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_guessed_transcript_word_is_a_warning_with_its_position(tmp_path, capsys):
+    out = tmp_path / "x.lips"
+    assert main(["align", str(SPEECH / "librivox-0880.flac"), "--text",
+                 "He was not an ill dispozed young man", "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("<text>:1:20: warning: 'dispozed' is not in the pronouncing "
+                          "dictionary; guessed D IH0 S P OW1 Z D (espeak-ng)\n"
+                          '"He was not an ill dispozed young man"\n'
+                          "                   ^~~~~~~~\n"
+                          "  hint: did you mean 'disposed'?\n")
+    assert '"dispozed": D(' in out.read_text()
