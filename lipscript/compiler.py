@@ -184,17 +184,34 @@ def read_script(path):
     return load_script(path)
 
 
-def prepare(script, face=None, fps=None, interpolation=None, library=None, method=None) -> Prepared:
+def prepare(script, face=None, fps=None, interpolation=None, library=None, method=None,
+            solved=None) -> Prepared:
     """Plan, solve and pose ``script`` (a Script, or a path to a ``.lips`` file or to
     another tool's timing, :func:`read_script`); ``method`` overrides the visemes' solve
-    method (:func:`solve`)."""
+    method (:func:`solve`). ``solved``: a library already solved on ``face`` (a long-lived
+    process such as a batch worker keeps one per face), used instead of solving or reading
+    the cache again; ``library`` and ``method`` must then be left out."""
     if not hasattr(script, "directives"):
         script = read_script(script)
     timeline = plan(script, fps=fps)
     chosen = interpolation_of(script, interpolation)
     face = resolve_face(face, script)
-    solved = solve(face, library, method)
+    if solved is None:
+        solved = solve(face, library, method)
+    else:
+        _check_solved(solved, face, library, method)
     return Prepared(script, timeline, face, solved, pose(timeline, solved, chosen))
+
+
+def _check_solved(solved, face, library, method) -> None:
+    """A caller's ``solved`` library must be of the face being compiled, and cannot be
+    combined with a library or method to solve with (it is solved already)."""
+    if library is not None or method is not None:
+        raise LipscriptError("give either a solved library or a library/method to solve "
+                             "with, not both")
+    if solved.face is not face:
+        raise LipscriptError("the solved library was solved on another face than the one "
+                             "being compiled")
 
 
 def _render_options(script, size, view):
@@ -212,7 +229,8 @@ def _render_options(script, size, view):
 def compile_script(script, output=None, fps=None, size=None, view=None, face=None,
                    background=None, crf=None, quiet=False, interpolation=None,
                    renderer=None, sink=None, library=None, protect=(),
-                   quality=None, audio=None, wav=None, method=None) -> CompileResult:
+                   quality=None, audio=None, wav=None, method=None,
+                   solved=None) -> CompileResult:
     """Compile ``script`` (a Script, or a path) into ``output`` or into an injected ``sink``.
 
     ``output`` .mp4, .webm, .gif or a PNG folder (written under a temporary name and
@@ -229,12 +247,13 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     the script (:func:`audio_of`). ``wav``: a path where the sound is also written as WAV
     (beside a GIF or PNG folder, which cannot hold it; they still last as long as it).
     ``method``: solve every viseme with ``min-force`` (thesis eq. 4) or ``min-energy``
-    instead of its file's method.
+    instead of its file's method. ``solved``: the library already solved on ``face``
+    (:func:`prepare`).
     """
     if (output is None) == (sink is None):
         raise LipscriptError("give exactly one of an output path or a sink")
     prepared = prepare(script, face=face, fps=fps, interpolation=interpolation,
-                       library=library, method=method)
+                       library=library, method=method, solved=solved)
     script = prepared.script
     size, view = _render_options(script, size, view)
     if renderer is not None and getattr(renderer, "size", None) is not None:

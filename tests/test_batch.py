@@ -284,8 +284,8 @@ def test_a_recording_and_its_transcript_are_aligned_on_the_worker(tmp_path, clie
     assert gone["worker"].startswith("tcp://127.0.0.1:")
 
 
-def test_each_worker_opens_one_renderer_and_loads_the_face_once(tmp_path, client,
-                                                                 monkeypatch):
+def test_each_worker_opens_one_renderer_and_loads_and_solves_the_face_once(tmp_path, client,
+                                                                            monkeypatch):
     monkeypatch.chdir(tmp_path)
     folder = tmp_path / "many"
     folder.mkdir()
@@ -300,8 +300,9 @@ def test_each_worker_opens_one_renderer_and_loads_the_face_once(tmp_path, client
     used = [w for w, d in delta.items() if d.get("jobs", 0)]
     # One renderer (GL context) per worker for this size and view, whatever the job count.
     assert [delta[w].get("renderers", 0) for w in used] == [1] * len(used)
-    assert all(delta[w].get("faces", 0) <= 1 and delta[w].get("libraries", 0) <= 1
-               for w in used)
+    # The face, the library's files and the library solved on the face: once per worker
+    # (none when an earlier test's jobs ran there), never once per job.
+    assert all(delta[w].get(k, 0) <= 1 for w in used for k in ("faces", "libraries", "solves"))
     assert {e["worker"] for e in report.entries} == set(used)
 
 

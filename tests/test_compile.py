@@ -74,6 +74,30 @@ def test_frames_at_keyframe_times_are_the_solved_poses():
         assert np.array_equal(at_keys[k], solved.positions(keyframes[k].viseme, keyframes[k].state))
 
 
+def test_a_library_solved_once_serves_later_compiles_unchanged(monkeypatch):
+    import lipscript.compiler as compiler
+    from types import SimpleNamespace
+
+    first = prepare(ROOT / "samples" / "loop.lips")
+
+    def no_solving(*args, **kwargs):
+        raise AssertionError("solved again")
+
+    monkeypatch.setattr(compiler, "solve", no_solving)
+    again = prepare(ROOT / "samples" / "lull.lips", face=first.face, solved=first.solved)
+    assert again.solved is first.solved
+    monkeypatch.undo()
+    fresh = prepare(ROOT / "samples" / "lull.lips")
+    assert np.array_equal(again.motion.weights, fresh.motion.weights)
+    assert np.array_equal(again.motion.positions_at([Fraction(1, 10)]),
+                          fresh.motion.positions_at([Fraction(1, 10)]))
+    with pytest.raises(LipscriptError, match="solved on another face than the one being "
+                                             "compiled"):
+        prepare(ROOT / "samples" / "lull.lips", solved=SimpleNamespace(face=object()))
+    with pytest.raises(LipscriptError, match="not both"):
+        prepare(ROOT / "samples" / "lull.lips", solved=first.solved, method="min-force")
+
+
 def test_frame_positions_interpolate_by_eq_24_between_keyframes():
     script = ROOT / "samples" / "lip.lips"
     prepared = prepare(script)

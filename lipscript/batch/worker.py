@@ -9,11 +9,11 @@ process dies, and the workers need no access to OUTDIR.
 The face's meshes and a script's ``@audio`` sound are opened here (at the same paths as on
 the client) and their digests returned, so that the client's record can tell when they
 change. Each worker process keeps, between jobs (:class:`WorkerState`): every face it has
-loaded (re-read when its files change), the viseme library's files, and one
-:class:`~lipscript.render.Renderer` (one GL context) per face, size, view and background
-for each thread that renders. The viseme library is FE-solved once per face and stored in
-the on-disk cache (``LIPSCRIPT_CACHE_DIR``, shared by local workers); later jobs load it
-from there.
+loaded (re-read when its files change), the viseme library's files, the library solved on
+each face, and one :class:`~lipscript.render.Renderer` (one GL context) per face, size,
+view and background for each thread that renders. The viseme library is FE-solved once per
+face — or read from the on-disk cache (``LIPSCRIPT_CACHE_DIR``, shared by local workers)
+when another worker solved it first — and kept in memory for the worker's later jobs.
 
 An error in the job's input (a :class:`~lipscript.errors.LipscriptError`: a script's
 diagnostics, a bad face) is returned as a failed :class:`Outcome` and not retried; any
@@ -78,9 +78,11 @@ class WorkerState:
         self._faces = {}
         self._digests = {}
         self._library = None
+        self._solved = {}
         self._renderers = threading.local()
         #: What this process has done: ``jobs`` started, ``running`` now, ``faces``
-        #: loaded, ``renderers`` (GL contexts) opened, ``libraries`` read.
+        #: loaded, ``renderers`` (GL contexts) opened, ``libraries`` read, ``solves``
+        #: (libraries solved on a face, or read from the disk cache).
         self.counts = Counter()
 
     def face(self, path):
@@ -108,6 +110,24 @@ class WorkerState:
                 self._library = load_library()
                 self.counts["libraries"] += 1
             return self._library
+
+    def solved(self, face):
+        """The viseme library solved on ``face`` (an object :meth:`face` returned), solved
+        or read from the disk cache once while that face object lives."""
+        from ..compiler import solve
+
+        library = self.library()
+        with self._lock:
+            cached = self._solved.get(id(face))
+            if cached is not None and cached.face is face:
+                return cached
+            # A face re-read after its files changed replaces the old one: drop its solve.
+            live = {id(entry[0]) for entry in self._faces.values()}
+            for key in [key for key in self._solved if key not in live]:
+                del self._solved[key]
+            solved = self._solved[id(face)] = solve(face, library)
+            self.counts["solves"] += 1
+            return solved
 
     def renderer(self, face, size, view, background, quality):
         """This thread's renderer for ``face`` at ``size``, ``view``, ``background`` and
@@ -246,7 +266,7 @@ def _compile(task: Task):
                                   else "output" + BATCH_FORMATS[options.format])
         result = compile_script(script, target, fps=options.fps, view=view, face=face,
                                 crf=options.crf, quiet=True, interpolation=options.interp,
-                                renderer=renderer, library=worker_state.library(),
+                                renderer=renderer, solved=worker_state.solved(face),
                                 audio=audio)
         if target.is_dir():
             files = tuple((p.name, p.read_bytes()) for p in sorted(target.iterdir()))
