@@ -320,6 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_quality_option(p)
     p.add_argument("--crf", type=_quality_type, metavar="CRF",
                    help="encoder CRF of mp4 and webm rows that name none")
+    p.add_argument("--method", choices=options.SOLVE_METHODS,
+                   help="solve method of rows that name none (default: each viseme file's)")
     p.add_argument("--force", action="store_true",
                    help="render every job, even those whose output is up to date")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
@@ -717,7 +719,7 @@ examples:
 
 a manifest's columns (a CSV header row; JSONL keys), all optional but script or text:
   script, text, audio, output, format, view, size, fps, face, interp, background, quality,
-  crf (paths relative to the manifest's folder; text: the words to say, the row needs an
+  crf, method (paths relative to the manifest's folder; text: the words to say, the row needs an
   output; audio: a recording of the text, aligned on the worker and the video's sound;
   the command's options fill empty cells)
 
@@ -777,7 +779,7 @@ def _cmd_batch(args) -> int:
                           size=None if args.size is None else options.parse_size(args.size),
                           fps=None if args.fps is None else str(args.fps), face=args.face,
                           interp=args.interp, background=args.background,
-                          quality=args.quality, crf=args.crf)
+                          quality=args.quality, crf=args.crf, method=args.method)
     return batch_command(args.sources, args.outdir, options=defaults,
                          scheduler=args.scheduler, workers=args.jobs, retries=args.retries,
                          force=args.force, quiet=args.quiet)

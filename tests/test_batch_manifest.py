@@ -56,8 +56,8 @@ def test_a_csv_row_names_script_output_and_options_relative_to_the_manifest(corp
     (corpus / "faces").mkdir()
     (corpus / "lists").mkdir()
     (corpus / "lists" / "corpus.csv").write_text(
-        "Script, Output ,view,size,fps,format,face,interp,background,quality,crf\n"
-        "../corpus/a.lips,a-front.mp4,front,320x240,25,,,linear,#101010,draft,30\n"
+        "Script, Output ,view,size,fps,format,face,interp,background,quality,crf,method\n"
+        "../corpus/a.lips,a-front.mp4,front,320x240,25,,,linear,#101010,draft,30,Min-Force\n"
         "\n"
         '../corpus/b.lips,b,"front,side",,,png,../faces/f.obj,,,,\n'
         "../corpus/a.lips,,,,,webm,,,,,\n")
@@ -69,7 +69,8 @@ def test_a_csv_row_names_script_output_and_options_relative_to_the_manifest(corp
     assert jobs == [
         Job(a, "a-front.mp4", JobOptions(format="mp4", views=("front",), size=(320, 240),
                                          fps="25", interp="linear", background="#101010",
-                                         quality="draft", crf=30), f"{origin}:2"),
+                                         quality="draft", crf=30, method="min-force"),
+            f"{origin}:2"),
         Job(b, "b.front", JobOptions(format="png", views=("front",), size=(160, 120),
                                      face=face, quality="best"), f"{origin}:4"),
         Job(b, "b.side", JobOptions(format="png", views=("side",), size=(160, 120), face=face,
@@ -113,7 +114,7 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
         "script,output,view,size,colour,audio\n"
         "                        ^~~~~~\n"
         "  hint: the columns are 'script', 'text', 'audio', 'output', 'format', 'view', "
-        "'size', 'fps', 'face', 'interp', 'background', 'quality' and 'crf'\n"
+        "'size', 'fps', 'face', 'interp', 'background', 'quality', 'crf' and 'method'\n"
         "bad.csv:2:14: error: unknown view 'fornt': use 'front', 'side', 'both' or "
         "'three-quarter'\n"
         "a.lips,a.mp4,fornt,640x480,red,a.wav\n"
@@ -168,10 +169,13 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
                                 "'speech'"),
     ("a.lips,a.mp4,,,,,,,red", "background colour 'red' is not of the form #rrggbb "
                                "(e.g. #202020)"),
+    ("a.lips,a.mp4,,,,,,,,,,min-strain", "unknown solve method 'min-strain': use "
+                                         "'min-force' or 'min-energy'"),
 ])
 def test_bad_cells(corpus, row, message):
     (corpus / "m.csv").write_text(
-        "script,output,view,size,fps,format,face,interp,background,quality,crf\n" + row + "\n")
+        "script,output,view,size,fps,format,face,interp,background,quality,crf,method\n" + row
+        + "\n")
     with pytest.raises(ManifestError) as caught:
         read_manifests(["m.csv"])
     assert len(caught.value.diagnostics) == 1
@@ -190,7 +194,7 @@ def test_a_header_without_a_script_column_and_an_empty_manifest(corpus):
     assert text.startswith(
         "h.csv:1:1: error: unknown column 'file'\nfile,view\n^~~~\n"
         "  hint: the columns are 'script', 'text', 'audio', 'output', 'format', 'view', "
-        "'size', 'fps', 'face', 'interp', 'background', 'quality' and 'crf'\n"
+        "'size', 'fps', 'face', 'interp', 'background', 'quality', 'crf' and 'method'\n"
         "h.csv:1:1: error: the header names no 'script' or 'text' column\nfile,view\n"
         "^~~~~~~~~\n")
     assert ("e.jsonl: error: the manifest is empty\n"

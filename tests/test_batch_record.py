@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from lipscript.batch.digest import file_digest
@@ -145,3 +146,19 @@ def test_unexpected_failures_are_said_in_words():
         "corpus/a.lips: error: the job failed 3 times: RuntimeError: GL context lost")
     assert _failure_text(job, ValueError(), 0) == (
         "corpus/a.lips: error: the job failed 1 time: ValueError: ValueError")
+
+
+@pytest.mark.slow
+def test_the_worker_solves_the_library_once_per_face_and_method():
+    from lipscript.compiler import solve
+
+    state = WorkerState()
+    face, _ = state.face(None)
+    solved = state.solved(face)
+    assert state.solved(face) is solved and state.counts["solves"] == 1
+    forced = state.solved(face, "min-force")
+    assert forced is not solved and state.counts["solves"] == 2
+    assert state.solved(face, "min-force") is forced and state.counts["solves"] == 2
+    # The same poses a fresh solve gives: min-force differs from the files' min-energy.
+    assert np.array_equal(forced.displacements, solve(face, method="min-force").displacements)
+    assert not np.allclose(forced.displacements, solved.displacements)

@@ -39,12 +39,12 @@ from ..diagnostics import (Source, Span, closest_names, did_you_mean, quote_choi
                            sorted_diagnostics)
 from ..errors import LipscriptError
 from ..options import (BATCH_FORMATS, DEFAULT_BATCH_FORMAT, INTERPOLATIONS, QUALITY_RANGES,
-                       RENDER_QUALITIES, VIEWS, check_fps, check_quality, parse_color,
+                       RENDER_QUALITIES, SOLVE_METHODS, VIEWS, check_fps, check_quality, parse_color,
                        parse_size)
 
 #: The columns (CSV header names, JSONL keys) of a manifest row.
 COLUMNS = ("script", "text", "audio", "output", "format", "view", "size", "fps", "face",
-           "interp", "background", "quality", "crf")
+           "interp", "background", "quality", "crf", "method")
 SCRIPT_SUFFIX = ".lips"
 TABLE_SUFFIXES = {".csv": ","}
 JSONL_SUFFIXES = (".jsonl", ".ndjson")
@@ -78,7 +78,8 @@ class JobOptions:
     job has at most one (none: the script's ``@view``, else the default), defaults may
     list several (one job each). ``fps`` is exact text (``"25"``, ``"29.97"``), ``size``
     (width, height) pixels, ``face`` an absolute mesh path, ``background`` ``#rrggbb``,
-    ``quality`` the renderer's preset, ``crf`` the encoder's."""
+    ``quality`` the renderer's preset, ``crf`` the encoder's, ``method`` the visemes'
+    solve method (``min-force``, ``min-energy``; None: each file's)."""
 
     format: str | None = None
     views: tuple = ()
@@ -89,6 +90,7 @@ class JobOptions:
     background: str | None = None
     quality: str | None = None
     crf: int | None = None
+    method: str | None = None
 
     @property
     def view(self) -> str | None:
@@ -100,7 +102,7 @@ class JobOptions:
         return {"format": self.format, "view": self.view,
                 "size": None if self.size is None else list(self.size), "fps": self.fps,
                 "face": self.face, "interp": self.interp, "background": self.background,
-                "quality": self.quality, "crf": self.crf}
+                "quality": self.quality, "crf": self.crf, "method": self.method}
 
 
 @dataclass(frozen=True)
@@ -194,6 +196,13 @@ def check_render_quality(value) -> str:
     return text
 
 
+def check_method(value) -> str:
+    text = _text(value, "method").lower()
+    if text not in SOLVE_METHODS:
+        raise _unknown("solve method", text, SOLVE_METHODS)
+    return text
+
+
 def check_crf_value(value) -> int:
     if isinstance(value, float) and value.is_integer():
         value = int(value)
@@ -202,7 +211,7 @@ def check_crf_value(value) -> int:
 
 _CHECKS = {"format": check_format, "view": check_views, "size": check_size_value,
            "fps": check_fps_value, "interp": check_interp, "background": check_background,
-           "quality": check_render_quality, "crf": check_crf_value}
+           "quality": check_render_quality, "crf": check_crf_value, "method": check_method}
 _OPTION_FIELDS = {"view": "views"}
 
 
@@ -391,7 +400,8 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
                          fps=values.get("fps", defaults.fps), face=face_path,
                          interp=values.get("interp", defaults.interp),
                          background=values.get("background", defaults.background),
-                         quality=values.get("quality", defaults.quality), crf=crf)
+                         quality=values.get("quality", defaults.quality), crf=crf,
+                         method=values.get("method", defaults.method))
     jobs = _jobs(script_path, output, options, origin, text,
                  None if recording is None else os.path.abspath(recording))
     return outputs.claim(jobs, row, row.problems)

@@ -111,21 +111,22 @@ class WorkerState:
                 self.counts["libraries"] += 1
             return self._library
 
-    def solved(self, face):
-        """The viseme library solved on ``face`` (an object :meth:`face` returned), solved
-        or read from the disk cache once while that face object lives."""
+    def solved(self, face, method=None):
+        """The viseme library solved on ``face`` (an object :meth:`face` returned) with
+        ``method`` (None: each file's), solved or read from the disk cache once while that
+        face object lives."""
         from ..compiler import solve
 
         library = self.library()
         with self._lock:
-            cached = self._solved.get(id(face))
+            cached = self._solved.get((id(face), method))
             if cached is not None and cached.face is face:
                 return cached
-            # A face re-read after its files changed replaces the old one: drop its solve.
+            # A face re-read after its files changed replaces the old one: drop its solves.
             live = {id(entry[0]) for entry in self._faces.values()}
-            for key in [key for key in self._solved if key not in live]:
+            for key in [key for key in self._solved if key[0] not in live]:
                 del self._solved[key]
-            solved = self._solved[id(face)] = solve(face, library)
+            solved = self._solved[(id(face), method)] = solve(face, library, method)
             self.counts["solves"] += 1
             return solved
 
@@ -266,7 +267,8 @@ def _compile(task: Task):
                                   else "output" + BATCH_FORMATS[options.format])
         result = compile_script(script, target, fps=options.fps, view=view, face=face,
                                 crf=options.crf, quiet=True, interpolation=options.interp,
-                                renderer=renderer, solved=worker_state.solved(face),
+                                renderer=renderer,
+                                solved=worker_state.solved(face, options.method),
                                 audio=audio)
         if target.is_dir():
             files = tuple((p.name, p.read_bytes()) for p in sorted(target.iterdir()))
