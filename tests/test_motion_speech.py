@@ -172,3 +172,22 @@ def test_the_upper_lip_never_passes_below_the_lower(solved):
     seconds = np.arange(0.0, 1.5, 0.001)
     assert linear.probe.gaps(linear.motion.weights_at(seconds)).min() >= -0.002
     assert speech.probe.gaps(speech.motion.weights_at(seconds)).min() >= -0.005 - 1e-12
+
+
+def test_lip_corrections_leave_the_chin_where_the_jaw_put_it(solved):
+    from lipscript.motion.constraints import lip_basis
+
+    face, _ = solved
+    pairs, names, columns = lip_basis(face)
+    count = len(pairs)
+    # Every lip column is zero on the skin the jaw carries (the chin block and the rim).
+    assert np.abs(columns[:, face.jaw.nodes]).max() == 0.0
+    # A 1 cm closure (every upper node 0.5 cm down, every lower one 0.5 cm up): the
+    # controlled coordinates move exactly, the mentolabial sulcus above the chin block
+    # by under 0.05 cm (0.22 cm when only the inner-lip coordinates were held).
+    closing = np.zeros(3 * count)
+    closing[0:2 * count:2], closing[1:2 * count:2] = -0.5, 0.5
+    moved = np.einsum("j,jnc->nc", closing, columns)
+    np.testing.assert_allclose(moved[pairs[:, 0], 1], -0.5, atol=1e-9)
+    np.testing.assert_allclose(moved[pairs[:, 1], 1], 0.5, atol=1e-9)
+    assert np.linalg.norm(moved[face.skin.landmarks["chin.0"]]) < 0.05

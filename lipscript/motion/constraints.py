@@ -10,6 +10,13 @@ columns act on the controlled DOFs as the identity: adding λ of a column moves 
 exactly λ and no other controlled DOF, and the rest of the face follows as the FE model
 says (design note: shared/MOTION.md, "Constraints as extra columns"). Solved once per face
 and cached like the viseme library.
+
+The skin the jaw carries (:attr:`lipscript.face.jaw.Jaw.nodes`: the chin block over the
+front of the mandible and the lower rim of the mask) is held still in these solves, as the
+mandible holds it: a lip correction moves the lips and the soft band between the lower lip
+and the chin, never the chin itself, and a blended frame's chin stays where the blend's jaw
+put it. The lower lip is no part of that skin (the jaw carries it only through the lip
+targets of the viseme files, with a share falling toward the corners).
 """
 
 from __future__ import annotations
@@ -20,7 +27,7 @@ from .basis import PoseBasis
 
 UPPER_CHAIN, LOWER_CHAIN = "lip.upper_inner", "lip.lower_inner"
 #: Bump when the meaning of the cached closure columns changes.
-_BASIS_VERSION = "lip-basis-1"
+_BASIS_VERSION = "lip-basis-2"
 
 
 def inner_lip_pairs(skin) -> np.ndarray:
@@ -37,6 +44,16 @@ def inner_lip_pairs(skin) -> np.ndarray:
     return pairs[pairs[:, 0] != pairs[:, 1]]
 
 
+def jaw_held_nodes(face, pairs: np.ndarray) -> np.ndarray:
+    """(h,) skin nodes the lip columns hold still: every node the jaw carries, but for the
+    inner-lip nodes the columns control (none on the default face); empty without a jaw."""
+    jaw = getattr(face, "jaw", None)
+    if jaw is None:
+        return np.zeros(0, dtype=np.int64)
+    nodes = np.asarray(jaw.nodes, dtype=np.int64)
+    return nodes[~np.isin(nodes, pairs)]
+
+
 def _basis_key(face) -> str:
     from ..viseme import cache
     from ..viseme.solve import engine_sources
@@ -47,8 +64,9 @@ def _basis_key(face) -> str:
         hasher.text(path.name)
         hasher.bytes(path.read_bytes())
     skin = face.skin
-    for array in (skin.vertices, skin.triangles, skin.young, skin.fixed,
-                  inner_lip_pairs(skin)):
+    pairs = inner_lip_pairs(skin)
+    for array in (skin.vertices, skin.triangles, skin.young, skin.fixed, pairs,
+                  jaw_held_nodes(face, pairs)):
         hasher.array(np.asarray(array))
     hasher.text(repr((float(skin.poisson), float(skin.thickness), face.node_count)))
     return hasher.hexdigest()
@@ -92,7 +110,10 @@ def _solve_lip_columns(face, pairs: np.ndarray) -> np.ndarray:
         values = np.zeros(len(nodes))
         values[index] = 1.0
         sets.append((nodes, dofs, values))
-    results = model.control_many(sets, skin.fixed, method="min-energy")
+    # The jaw's skin is held (translations) like a support: the chin stays where the jaw is.
+    fixed = np.array(skin.fixed, dtype=bool)
+    fixed[jaw_held_nodes(face, pairs), :3] = True
+    results = model.control_many(sets, fixed, method="min-energy")
     columns = np.zeros((len(controlled), face.node_count, 3))
     for k, result in enumerate(results):
         columns[k, :skin.node_count] = np.asarray(result.displacement)[:, :3]
