@@ -27,6 +27,13 @@ sys.path.insert(0, str(ROOT))
 
 VIEWS = ("front", "side", "three-quarter")
 VOWELS = ("aa", "E", "ih", "oh", "ou")
+#: The views and frame sizes the teeth's span across the opening is measured in.
+SPAN_VIEWS = ("front", "three-quarter")
+SPAN_SIZES = ((640, 480), (1280, 720))
+#: A pixel shows a tooth when drawing the face without its crowns changes it by more than
+#: this (of 255, in any channel): far above the anti-aliasing's rounding, far below the
+#: contrast of enamel against the dark of the mouth.
+TOOTH_PIXEL_CHANGE = 24
 
 
 def label_of(key) -> str:
@@ -70,6 +77,64 @@ def write_sheet(face, solved, path: Path, cell=(200, 150), columns=2):
     path.parent.mkdir(parents=True, exist_ok=True)
     sheet.save(path)
     return path
+
+
+def without_teeth(face):
+    """The face with its crowns left out (the gums, tongue and cavity stay)."""
+    from dataclasses import replace
+
+    return replace(face, parts=tuple(p for p in face.parts if not p.name.startswith("teeth.")))
+
+
+def _project(camera, points, size):
+    """(k, 2) pixel coordinates (x right, y down) of ``points`` (k, 3) cm."""
+    clip = np.c_[points, np.ones(len(points))] @ camera.view_matrix.T @ camera.projection_matrix.T
+    ndc = clip[:, :2] / clip[:, 3:]
+    x0, y0, w, h = camera.viewport
+    return np.c_[x0 + (ndc[:, 0] + 1) / 2 * w, size[1] - (y0 + (ndc[:, 1] + 1) / 2 * h)]
+
+
+def teeth_span(face, tooth_pixels, camera, positions, size) -> float:
+    """The share of the mouth opening's width, as the view sees it, that lies between the
+    first and the last pixel column in which a pixel between the projected inner lip edges
+    shows a tooth (``tooth_pixels``, (h, w) bool). The opening's width is that of the
+    columns with at least one pixel between the edges: where the lips meet (the slit beside a
+    rounded opening) nothing can show."""
+    top = _project(camera, positions[list(face.skin.chains["lip.upper_inner"])], size)
+    bottom = _project(camera, positions[list(face.skin.chains["lip.lower_inner"])], size)
+    left = max(top[:, 0].min(), bottom[:, 0].min())
+    right = min(top[:, 0].max(), bottom[:, 0].max())
+    xs = np.arange(int(np.ceil(left)), int(np.floor(right)) + 1)
+    order_top, order_bottom = np.argsort(top[:, 0]), np.argsort(bottom[:, 0])
+    y_top = np.interp(xs, top[order_top, 0], top[order_top, 1])
+    y_bottom = np.interp(xs, bottom[order_bottom, 0], bottom[order_bottom, 1])
+    rows = np.arange(size[1])[:, None]
+    between = (rows > np.minimum(y_top, y_bottom)[None]) & (rows < np.maximum(y_top, y_bottom)[None])
+    open_columns = xs[between.any(axis=0)]
+    seen = xs[(tooth_pixels[:, xs] & between).any(axis=0)]
+    if len(seen) == 0:
+        return 0.0
+    return float((seen.max() - seen.min() + 1) / (open_columns.max() - open_columns.min() + 1))
+
+
+def teeth_spans(face, poses, views=SPAN_VIEWS, sizes=SPAN_SIZES) -> dict:
+    """{(pose name, view, size): span} for ``poses`` {name: (N, 3) positions}: how far across
+    the mouth opening teeth show (:func:`teeth_span`). A pixel shows a tooth when the frame
+    drawn without the crowns differs there (:data:`TOOTH_PIXEL_CHANGE`): whatever the
+    enamel's shading, and never a bright lip highlight."""
+    from lipscript.render import Renderer
+
+    bare = without_teeth(face)
+    spans = {}
+    for view in views:
+        for size in sizes:
+            with Renderer(face, size=size, view=view) as renderer, Renderer(bare, size=size, view=view) as other:
+                camera = renderer._cameras[0]
+                for name, positions in poses.items():
+                    change = np.abs(renderer.render(positions).astype(int) - other.render(positions).astype(int))
+                    spans[(name, view, size)] = teeth_span(face, change.max(axis=2) > TOOTH_PIXEL_CHANGE,
+                                                           camera, positions, size)
+    return spans
 
 
 def measure(face, solved):

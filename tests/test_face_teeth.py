@@ -60,7 +60,7 @@ def test_the_arches_are_deep_and_wide_enough_to_see_into(face):
     upper = _parts(face)["teeth.upper"].vertices
     lower = _parts(face)["teeth.lower"].vertices
     front = upper[:, 2].max()
-    # The first molars stand 2.5-3.5 cm behind the incisors, as wide as the mouth.
+    # The first molars stand 2.5-3.5 cm behind the incisors, their buccal faces 5-6 cm apart.
     assert 2.5 < front - upper[:, 2].min() < 3.6
     assert 5.0 < np.ptp(upper[:, 0]) < 6.0 and np.ptp(lower[:, 0]) < np.ptp(upper[:, 0])
     # Canines about 3.3 cm apart across the arch.
@@ -84,9 +84,16 @@ def test_the_teeth_are_hidden_at_rest_and_apart(face):
     assert depth.max() == 0.0
     # Nothing of the face inside a tooth at rest; the teeth behind the closed lips.
     assert max(contacts.penetration(face.rest_positions()).values()) == 0.0
-    lips = face.vertices[list(face.skin.chains["lip.outer"])]
     assert upper.vertices[:, 2].max() < face.vertices[face.landmarks["inner.0"], 2] - 0.4
-    assert np.abs(upper.vertices[:, 0]).max() < np.abs(lips[:, 0]).max() + 0.4
+    # The molars stand wider than the mouth's corners, but inside the cheeks: every crown
+    # lies at least 0.5 cm behind the skin in front of it (the nearest skin node in the
+    # front view).
+    from scipy.spatial import cKDTree
+
+    skin = face.vertices
+    for crowns in (upper.vertices, lower.vertices):
+        _, nearest = cKDTree(skin[:, :2]).query(crowns[:, :2])
+        assert (skin[nearest, 2] - crowns[:, 2]).min() > 0.5
     # Every gum stands behind the skin and above (upper) or below (lower) its crowns' edges.
     assert parts["gum.upper"].vertices[:, 1].min() > upper.vertices[:, 1].min() + 0.3
     assert parts["gum.lower"].vertices[:, 1].max() < lower.vertices[:, 1].max() - 0.3

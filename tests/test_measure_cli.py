@@ -56,7 +56,7 @@ def test_measure_table_names_the_strongest_weights(capsys):
     assert status == 0
     lines = out.splitlines()
     assert lines[0].split() == ["#", "time", "opening", "width", "protrusion", "weights"]
-    assert lines[4].split() == ["3", "0.300", "0.750", "4.230", "0.326", "ou=0.50", "ll=0.50"]
+    assert lines[4].split() == ["3", "0.300", "0.751", "4.230", "0.326", "ou=0.50", "ll=0.50"]
     assert lines[-1] == "8 frames at 10 fps, linear motion; lengths in cm"
 
 

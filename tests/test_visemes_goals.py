@@ -139,53 +139,47 @@ def test_no_part_of_any_pose_is_cut_off(face, solved, view, size):
             assert (np.abs(ndc[:, :2]) <= 1.0).all(), (name, state, view, size)
 
 
+#: The teeth's span across the mouth opening (benchmarks/visemes.py's measure), floors
+#: per view: the achieved figures (docs/face.md) less a little for the rasteriser. In the
+#: three-quarter view the protruded lips of oh and ou are a tube whose far inside shows
+#: beyond the teeth (they stand 1.3 cm behind its mouth), and the far corner of the wide
+#: vowels lies beyond the far canine (the buccal corridor seen obliquely).
+SPAN_FLOORS = {
+    "front": {"aa": 0.8, "E": 0.8, "ih": 0.8, "oh": 0.8, "ou": 0.8},
+    "three-quarter": {"aa": 0.75, "E": 0.75, "ih": 0.73, "oh": 0.69, "ou": 0.45},
+}
+
+
+def _benchmark():
+    import importlib.util
+
+    path = Path(__file__).resolve().parent.parent / "benchmarks" / "visemes.py"
+    spec = importlib.util.spec_from_file_location("visemes_benchmark", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("view", ["front", "three-quarter"])
 @pytest.mark.parametrize("size", [(640, 480), (1280, 720)])
 def test_teeth_show_across_the_whole_mouth_opening(face, solved, view, size):
-    """Through an open mouth (aa, oh, E) teeth (bright, nearly grey pixels between the lips)
-    show across the opening seen in the view. Measured (docs/face.md): they span 74 %
-    (aa), 46 % (oh) and 67 % (E) of the opening's width in the front view, 58 %, 46 % and
-    54 % in the three-quarter view; the rest is the dark between the arches at the corners
-    and, in three-quarter view, the far cheek's inside beyond the far canine (the buccal
-    corridor), not a vertical cut. The bound guards those figures."""
-    from lipscript.render import Renderer
-
-    with Renderer(face, size=size, view=view) as renderer:
-        camera = renderer._cameras[0]
-        for name in ("aa", "oh", "E"):
-            positions = solved.positions(name)
-            image = renderer.render(positions).astype(int)
-            upper = positions[list(face.skin.chains["lip.upper_inner"])]
-            lower = positions[list(face.skin.chains["lip.lower_inner"])]
-            columns = _columns_with_teeth(image, camera, upper, lower, size)
-            assert columns >= 0.4, (name, view, size, columns)
+    """Through every open vowel, teeth show across the opening seen in the view: the span
+    of pixel columns in which a pixel between the inner lip edges changes when the crowns
+    are left out, against the width of the columns where the lips are apart."""
+    spans = _benchmark().teeth_spans(face, {name: solved.positions(name) for name in VOWELS},
+                                     views=(view,), sizes=(size,))
+    for name in VOWELS:
+        assert spans[(name, view, size)] >= SPAN_FLOORS[view][name], (name, view, size, spans)
 
 
-def _project(camera, points, size):
-    clip = np.c_[points, np.ones(len(points))] @ camera.view_matrix.T @ camera.projection_matrix.T
-    ndc = clip[:, :2] / clip[:, 3:]
-    x0, y0, w, h = camera.viewport
-    return np.c_[x0 + (ndc[:, 0] + 1) / 2 * w, size[1] - (y0 + (ndc[:, 1] + 1) / 2 * h)]
-
-
-def _columns_with_teeth(image, camera, upper, lower, size) -> float:
-    """The share of the opening's width (between its corners) that lies between the first
-    and the last pixel column in which a pixel between the projected inner lip edges is a
-    tooth's."""
-    top = _project(camera, upper, size)
-    bottom = _project(camera, lower, size)
-    left = max(top[:, 0].min(), bottom[:, 0].min())
-    right = min(top[:, 0].max(), bottom[:, 0].max())
-    span = right - left
-    xs = np.arange(int(np.ceil(left)), int(np.floor(right)) + 1)
-    order_top, order_bottom = np.argsort(top[:, 0]), np.argsort(bottom[:, 0])
-    y_top = np.interp(xs, top[order_top, 0], top[order_top, 1])
-    y_bottom = np.interp(xs, bottom[order_bottom, 0], bottom[order_bottom, 1])
-    bright = (image.min(axis=2) > 140) & (image.max(axis=2) - image.min(axis=2) < 70)
-    seen = []
-    for x, a, b in zip(xs, y_top, y_bottom):
-        rows = np.arange(int(np.ceil(min(a, b))) + 1, int(np.floor(max(a, b))))
-        if len(rows) and bright[rows, x].any():
-            seen.append(x)
-    return (max(seen) - min(seen)) / span if seen else 0.0
+def test_the_span_measure_sees_teeth_and_only_teeth(face, solved):
+    """The measure itself: at rest (lips closed) no teeth show; in aa they show across."""
+    bench = _benchmark()
+    bare = bench.without_teeth(face)
+    assert [p.name for p in face.parts if p.name.startswith("teeth.")] == ["teeth.upper", "teeth.lower"]
+    assert not any(p.name.startswith("teeth.") for p in bare.parts)
+    spans = bench.teeth_spans(face, {"rest": face.rest_positions(), "aa": solved.positions("aa")},
+                              views=("front",), sizes=((320, 240),))
+    assert spans[("rest", "front", (320, 240))] == 0.0
+    assert spans[("aa", "front", (320, 240))] > 0.8

@@ -11,7 +11,7 @@ mouth finds teeth on its far side.
 
 Sizes are average adult crowns (mesiodistal width, crown height, labiolingual thickness,
 cm; Wheeler's dental anatomy tables, rounded). Placement (choices): the upper incisors'
-labial face 0.55 cm behind the inner lip edges, their edge 0.05 cm below the mouth slit;
+labial face 0.55 cm behind the inner lip edges, their edge 0.22 cm below the mouth slit;
 overjet 0.33 cm and overbite 0.15 cm (the lower incisors' edge above and behind the upper).
 
 Every tooth is convex, so "is this point inside a tooth, and how deep" is a few plane tests
@@ -28,9 +28,12 @@ from .easing import smoothstep
 from .model import RenderPart
 
 #: Upper incisors' labial face behind the midpoint of the inner lip edges, and their edge
-#: below the slit, cm (choices: the lips close over them with room for the lip's thickness).
+#: below the slit, cm (choices: the lips close over them with room for the lip's thickness;
+#: parted lips at rest show 1.9-3.4 mm of the upper incisors, Vig & Brundo 1978, so the
+#: edge stands below the line where the closed lips meet, and an open mouth shows the upper
+#: row out to the corners, where the lips' gap lies a little below the slit).
 UPPER_BEHIND_LIPS = 0.55
-UPPER_EDGE_BELOW_SLIT = 0.05
+UPPER_EDGE_BELOW_SLIT = 0.22
 #: Overjet (lower incisors' labial face behind the upper's at the edge) and overbite (the
 #: lower edge above the upper edge), cm: a normal occlusion.
 OVERJET = 0.33
@@ -62,7 +65,7 @@ class Tooth:
 #: the upper laterals' and premolars' edges sit a little higher, the smile line).
 UPPER_TEETH = (
     Tooth("central incisor", 0.86, 1.05, 0.70, "incisor"),
-    Tooth("lateral incisor", 0.66, 0.90, 0.60, "incisor", 0.06),
+    Tooth("lateral incisor", 0.66, 0.90, 0.60, "incisor", 0.03),
     Tooth("canine", 0.76, 1.00, 0.80, "canine"),
     Tooth("first premolar", 0.70, 0.85, 0.90, "premolar", 0.03),
     Tooth("second premolar", 0.68, 0.80, 0.90, "premolar", 0.04),
@@ -78,9 +81,11 @@ LOWER_TEETH = (
 )
 
 #: The arch's heading, radians from +x toward -z, at arc lengths from the midline (cm):
-#: nearly straight across the incisors, turning at the canines, running back and a little
-#: outward along the premolars and molars (a parabolic-catenary arch form).
-ARCH_HEADING = ((0.0, 0.0), (0.4, 0.08), (0.9, 0.3), (1.5, 0.75), (2.1, 1.0), (2.8, 1.12), (5.0, 1.18))
+#: nearly straight across the incisors, turning at the canines, running back and outward
+#: along the premolars and molars (a parabolic-catenary arch form): canines 3.4 cm apart,
+#: the first molars' buccal faces 5.9 cm (adult averages 5.5-6.2), so in a three-quarter
+#: view the far premolars stand out beside the far canine instead of behind it.
+ARCH_HEADING = ((0.0, 0.0), (0.4, 0.08), (0.9, 0.3), (1.5, 0.7), (2.1, 0.9), (2.8, 1.03), (5.0, 1.12))
 
 ENAMEL = np.array([0.95, 0.93, 0.86])
 ENAMEL_EDGE = np.array([0.84, 0.86, 0.86])   # the translucent biting edge
