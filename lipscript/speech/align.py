@@ -68,11 +68,22 @@ UNHEARD_SCORE = -35
 #: Words per window of the looser pass, and the recording added either side of a window.
 UNHEARD_WINDOW = 12
 UNHEARD_MARGIN = 0.3
+#: Recordings longer than this (s) are aligned in chunks of about :data:`CHUNK_SECONDS` s,
+#: each ending at its quietest 10 ms within :data:`CHUNK_SLACK` s of that; the last
+#: :data:`CHUNK_HELD_BACK` words a chunk finds go to the next (the chunk's end may cut
+#: them). A chunk is offered enough words for :data:`CHUNK_WORDS_PER_SECOND` words a
+#: second, or twice the rate measured so far if more (fast speech is 4 to 5).
+CHUNK_LONGEST = 45.0
+CHUNK_SECONDS = 30.0
+CHUNK_SLACK = 3.0
+CHUNK_HELD_BACK = 2
+CHUNK_WORDS_PER_SECOND = 6.0
 #: Audio quieter than this peak (full scale 1) is silence: there is nothing to align.
 SILENCE_PEAK = 1e-3
 INSTALL_HINT = "pip install 'lipscript[speech]'"
 
 _PAUSES = frozenset(("<sil>", "<s>", "</s>", "[NOISE]", "SIL", "sil"))
+_PAD_FRAMES = int(round(PADDING * FRAME_RATE))
 
 
 class AlignmentError(LipscriptError):
@@ -162,45 +173,102 @@ class Aligner:
         """Align ``words`` — a sequence of (text, phones) with phones ARPAbet symbols —
         with ``samples``, (n,) float32 mono at :data:`SAMPLE_RATE` Hz. Raises
         :class:`Mismatch` when they do not match (saying where), :class:`AlignmentError`
-        for a silent recording or an empty transcript."""
+        for a silent recording or an empty transcript. A recording longer than
+        :data:`CHUNK_LONGEST` s is aligned in chunks (:meth:`_align_chunked`), so memory
+        stays bounded whatever its length."""
         words = [(text, [arpabet_for_sphinx(p) for p in phones]) for text, phones in words]
         if not words:
             raise AlignmentError("error: the transcript has no words to align")
-        duration = len(samples) / SAMPLE_RATE
         if not len(samples) or float(np.max(np.abs(samples))) < SILENCE_PEAK:
             raise AlignmentError("error: the recording is silent: there is no speech to "
                                  "align")
-        pcm = _padded_pcm(samples)
-        offset = int(round(PADDING * FRAME_RATE))
         with self._lock:
             decoder = self._shared_decoder()
             names = [self._word_name(decoder, phones) for _, phones in words]
-            if not _word_pass(decoder, pcm, names):
-                aligned, at = self._longest_prefix(decoder, pcm, names)
-                raise Mismatch("error: the transcript does not match the recording",
-                               aligned, max((at - offset) / FRAME_RATE, 0.0))
-            decoder.set_alignment()
-            _decode(decoder, pcm)
-            # The alignment's entries point into it: copy them out while it is alive.
-            alignment = decoder.get_alignment()
-            entries = [(w.name, w.start, w.duration, w.score,
-                        [(p.name, p.start, p.duration) for p in w]) for w in alignment]
-            del alignment
-        result, pauses = [], []
-        for name, first, frames, score, phones in entries:
-            start = min(max((first - offset) / FRAME_RATE, 0.0), duration)
-            end = min(max((first + frames - offset) / FRAME_RATE, 0.0), duration)
-            per_frame = score / max(frames, 1)
-            if name in _PAUSES:
-                if end > start:
-                    pauses.append(Pause(start, end, per_frame))
-                continue
-            phones = _clamped(tuple(
-                AlignedPhone(symbol, (begin - offset) / FRAME_RATE,
-                             (begin + count - offset) / FRAME_RATE)
-                for symbol, begin, count in phones), duration)
-            result.append(AlignedWord(len(result), start, end, phones, per_frame))
-        return Alignment(tuple(result), tuple(pauses), duration)
+            if len(samples) <= CHUNK_LONGEST * SAMPLE_RATE:
+                entries = self._align_whole(decoder, samples, names)
+            else:
+                entries = self._align_chunked(decoder, samples, names)
+        return _alignment(entries, len(samples) / SAMPLE_RATE)
+
+    def _align_whole(self, decoder, samples: np.ndarray, names, first_frame: int = 0,
+                     aligned_before: int = 0) -> list:
+        """The entries (:func:`_entries`) of ``names`` aligned with all of ``samples``,
+        whose first frame is ``first_frame`` of the recording; a :class:`Mismatch` (its
+        word count from the recording's start: ``aligned_before`` more) if none exists."""
+        pcm = _padded_pcm(samples)
+        if not _word_pass(decoder, pcm, names):
+            aligned, at = self._longest_prefix(decoder, pcm, names)
+            raise Mismatch("error: the transcript does not match the recording",
+                           aligned_before + aligned,
+                           max((at - _PAD_FRAMES + first_frame) / FRAME_RATE, 0.0))
+        decoder.set_alignment()
+        _decode(decoder, pcm)
+        return _entries(decoder, first_frame)
+
+    def _align_chunked(self, decoder, samples: np.ndarray, names) -> list:
+        """The entries of a long recording, aligned a chunk at a time: a window of about
+        :data:`CHUNK_SECONDS` s (ending at its quietest 10 ms near there) is aligned with
+        as many of the next words as fit in it (a grammar that may end after any word),
+        the last :data:`CHUNK_HELD_BACK` of them (perhaps cut by the window's end) are
+        put back, and the next window starts where the words kept end (in the middle of
+        the pause after them, if there is one). The last :data:`CHUNK_LONGEST` s or less
+        are aligned whole. Each window's search is the size of a short recording's, so
+        memory does not grow with the length; time grows linearly."""
+        entries: list = []
+        start, first = 0, 0  # the window's first sample, the transcript's next word
+        frame = SAMPLE_RATE // FRAME_RATE
+        while True:
+            if len(samples) - start <= CHUNK_LONGEST * SAMPLE_RATE:
+                entries += self._align_whole(decoder, samples[start:], names[first:],
+                                             start // frame, first)
+                return entries
+            end = _quiet_point(samples, start + int(CHUNK_SECONDS * SAMPLE_RATE))
+            window = samples[start:end]
+            seconds = (end - start) / SAMPLE_RATE
+            rate = first / (start / SAMPLE_RATE) if first >= 20 else 0.0
+            count = min(len(names) - first,
+                        int(seconds * max(2 * rate, CHUNK_WORDS_PER_SECOND)) + 10)
+            found = self._prefix_pass(decoder, window, names[first:first + count],
+                                      start // frame, first)
+            spoken = [k for k, entry in enumerate(found) if entry[0] not in _PAUSES]
+            keep = len(spoken) - CHUNK_HELD_BACK
+            if keep <= 0:
+                raise Mismatch("error: the transcript does not match the recording", first,
+                               start / SAMPLE_RATE)
+            last = spoken[keep - 1]
+            kept = found[:last + 1]
+            cut = found[last][1] + found[last][2]  # the frame after the last word kept
+            after = found[last + 1]  # there is one: words were held back
+            if after[0] in _PAUSES and after[2] >= 2:
+                half = after[2] // 2  # the pause after them: its first half is theirs
+                kept.append((after[0], after[1], half, after[3] * half / after[2], []))
+                cut += half
+            entries += kept
+            first += keep
+            start = cut * frame
+
+    def _prefix_pass(self, decoder, samples: np.ndarray, names, first_frame: int,
+                     aligned_before: int) -> list:
+        """Entries of the start of ``names`` that best explains ``samples`` (a grammar
+        through them in order that may end after any word); a :class:`Mismatch` at
+        ``first_frame`` if no start of them fits."""
+        count, final = len(names), len(names) + 1
+        transitions = []
+        for index, name in enumerate(names):
+            if index < count - 1:
+                transitions.append((index, index + 1, 0.5, name))
+            transitions.append((index, final, 0.5 if index < count - 1 else 1.0, name))
+        decoder.add_fsg("prefix", decoder.create_fsg("prefix", 0, final, transitions))
+        decoder.activate_search("prefix")
+        pcm = _padded_pcm(samples)
+        _decode(decoder, pcm)
+        if decoder.hyp() is None:
+            raise Mismatch("error: the transcript does not match the recording",
+                           aligned_before, first_frame / FRAME_RATE)
+        decoder.set_alignment()
+        _decode(decoder, pcm)
+        return _entries(decoder, first_frame)
 
     def unheard(self, samples: np.ndarray, words, alignment: Alignment
                 ) -> list[tuple[int, ...]]:
@@ -315,9 +383,52 @@ def _decode(decoder, pcm: bytes) -> None:
     decoder.end_utt()
 
 
-def _clamped(phones, duration):
-    return tuple(AlignedPhone(p.symbol, min(max(p.start, 0.0), duration),
-                              min(max(p.end, 0.0), duration)) for p in phones)
+def _entries(decoder, first_frame: int) -> list:
+    """The decoder's phone-level alignment as plain entries (copied out while it is
+    alive): (name, first frame, frames, score, [(phone, first frame, frames), ...]), frames
+    of the recording (the padding taken off, ``first_frame`` added)."""
+    shift = first_frame - _PAD_FRAMES
+    alignment = decoder.get_alignment()
+    entries = [(w.name, w.start + shift, w.duration, w.score,
+                [(p.name, p.start + shift, p.duration) for p in w]) for w in alignment]
+    del alignment
+    return entries
+
+
+def _alignment(entries, duration: float) -> Alignment:
+    """The :class:`Alignment` of ``entries`` (:func:`_entries`, in time order) in a
+    recording of ``duration`` s: times clamped to the recording, a pause never before the
+    end of what precedes it (chunks' paddings overlap)."""
+    words, pauses, reached = [], [], 0.0
+
+    def seconds(frame):
+        return min(max(frame / FRAME_RATE, 0.0), duration)
+
+    for name, first, frames, score, phones in entries:
+        start, end = max(seconds(first), reached), seconds(first + frames)
+        per_frame = score / max(frames, 1)
+        if name in _PAUSES:
+            if end > start:
+                pauses.append(Pause(start, end, per_frame))
+                reached = end
+            continue
+        words.append(AlignedWord(len(words), start, end, tuple(
+            AlignedPhone(symbol, seconds(begin), seconds(begin + count))
+            for symbol, begin, count in phones), per_frame))
+        reached = max(reached, end)
+    return Alignment(tuple(words), tuple(pauses), duration)
+
+
+def _quiet_point(samples: np.ndarray, near: int) -> int:
+    """The sample starting the quietest 10 ms of ``samples`` within
+    :data:`CHUNK_SLACK` s of sample ``near``: where a chunk ends (best in a pause)."""
+    frame = SAMPLE_RATE // FRAME_RATE
+    slack = int(CHUNK_SLACK * SAMPLE_RATE)
+    low, high = max(near - slack, frame), min(near + slack, len(samples) - frame)
+    region = samples[low:high]
+    frames = len(region) // frame
+    energy = np.square(region[:frames * frame].astype(np.float64)).reshape(frames, frame)
+    return low + int(np.argmin(energy.sum(axis=1))) * frame
 
 
 def speech_in_pauses(alignment: Alignment, threshold: float = SPEECH_IN_PAUSE,

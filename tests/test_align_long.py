@@ -1,0 +1,119 @@
+"""lipc align on long recordings: aligned in chunks (bounded memory, linear time), as
+accurately as a short one, against espeak-ng's own phone times over 80 s of its reading."""
+
+from __future__ import annotations
+
+import difflib
+import statistics
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lipscript.audio import Audio, read_audio, write_wav
+from lipscript.speech import align as align_module
+from lipscript.speech.align import (CHUNK_LONGEST, SAMPLE_RATE, Aligner, AlignmentError,
+                                    aligner, arpabet_for_sphinx)
+from lipscript.speech.synth import synthesize
+from lipscript.talk import aligned, transcript_words
+
+#: Harvard sentences (IEEE 1969), lists 1 and 2: about 80 s when read twice over.
+SENTENCES = (
+    "The birch canoe slid on the smooth planks. Glue the sheet to the dark blue background. "
+    "It's easy to tell the depth of a well. These days a chicken leg is a rare dish. "
+    "Rice is often served in round bowls. The juice of lemons makes fine punch. "
+    "The box was thrown beside the parked truck. The hogs were fed chopped corn and "
+    "garbage. Four hours of steady work faced us. A large size in stockings is hard to "
+    "sell. The boy was there when the sun rose. A rod is used to catch pink salmon. "
+    "The source of the huge river is the clear spring. Kick the ball straight and follow "
+    "through. Help the woman get back to her feet. A pot of tea helps to pass the evening. "
+    "Smoky fires lack flame and heat. The soft cushion broke the man's fall. The salt "
+    "breeze came across from the sea. The girl at the booth sold fifty bonds. The small "
+    "pup gnawed a hole in the sock. The fish twisted and turned on the bent hook. Press "
+    "the pants and sew a button on the vest. The swan dive was far short of perfect. ")
+TEXT = SENTENCES * 2
+
+
+@pytest.fixture(scope="module")
+def reading():
+    """(samples at 16 kHz, the text, espeak-ng's [(phone, onset s), ...])."""
+    speech = synthesize(TEXT)
+    with tempfile.TemporaryDirectory() as folder:
+        path = write_wav(Path(folder) / "reading.wav",
+                         Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
+        samples = read_audio(path, SAMPLE_RATE).samples
+    truth = [(arpabet_for_sphinx(p.phone.symbol), p.start) for p in speech.phones
+             if p.phone is not None]
+    return samples, TEXT, truth
+
+
+@pytest.fixture(scope="module")
+def chunked(reading):
+    """The reading's alignment, and the chunks' first frames as the aligner took them."""
+    samples, text, _ = reading
+    seen = []
+    original = Aligner._prefix_pass
+
+    def spy(self, decoder, samples, names, first_frame, aligned_before):
+        seen.append(first_frame)
+        return original(self, decoder, samples, names, first_frame, aligned_before)
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(Aligner, "_prefix_pass", spy)
+        alignment = aligner().align(samples, transcript_words(text))
+    return alignment, seen
+
+
+def test_a_long_reading_is_aligned_in_chunks_as_accurately_as_a_short_one(reading, chunked):
+    samples, text, truth = reading
+    duration = len(samples) / SAMPLE_RATE
+    assert duration > CHUNK_LONGEST + 30  # at least two chunks before the last
+    words = transcript_words(text)
+    alignment, windows = chunked
+    assert len(windows) >= 2
+    assert windows == sorted(windows) and windows[0] == 0
+    # Every word, in order, none overlapping the next, within the recording.
+    assert [w.index for w in alignment.words] == list(range(len(words)))
+    starts = np.array([w.start for w in alignment.words])
+    ends = np.array([w.end for w in alignment.words])
+    assert np.all(ends > starts) and np.all(starts[1:] >= ends[:-1] - 1e-9)
+    assert ends[-1] <= duration
+    for word, (_, phones) in zip(alignment.words, words):
+        assert len(word.phones) == len(phones)
+    # Against espeak-ng's own phone times (paired where the symbols agree: it says some
+    # words otherwise than the dictionary), words near the chunks' ends included.
+    found = [(p.symbol, p.start, k == 0) for w in alignment.words
+             for k, p in enumerate(w.phones)]
+    matcher = difflib.SequenceMatcher(a=[f[0] for f in found], b=[t[0] for t in truth],
+                                      autojunk=False)
+    errors = [abs(found[b.a + k][1] - truth[b.b + k][1]) * 1000
+              for b in matcher.get_matching_blocks() for k in range(b.size)
+              if found[b.a + k][2]]
+    assert len(errors) >= 0.85 * len(words)
+    assert statistics.median(errors) <= 20
+    assert np.mean(np.array(errors) <= 50) >= 0.9
+
+
+def test_the_pauses_of_chunks_do_not_overlap_their_words(chunked):
+    alignment, _ = chunked
+    spans = sorted([(w.start, w.end) for w in alignment.words]
+                   + [(p.start, p.end) for p in alignment.pauses])
+    assert all(b[0] >= a[1] - 1e-9 for a, b in zip(spans, spans[1:]))
+
+
+def test_a_transcript_that_stops_early_in_a_long_reading_is_an_error(reading):
+    samples, text, _ = reading
+    words = text.split()
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(" ".join(words[:40])), "reading.wav")
+    assert str(caught.value).startswith("reading.wav: error: the transcript does not match "
+                                        "the recording: ")
+
+
+def test_a_chunk_ends_at_the_quietest_point_near_its_length():
+    rate = SAMPLE_RATE
+    samples = np.full(60 * rate, 0.1, np.float32)
+    samples[int(31.2 * rate):int(31.25 * rate)] = 0.0
+    point = align_module._quiet_point(samples, 30 * rate)
+    assert int(31.2 * rate) <= point < int(31.25 * rate)
