@@ -204,13 +204,14 @@ def import_note(imported, output) -> str:
 
 def format_measure(report: dict, strongest: int = 3) -> str:
     """``lipc measure``'s table: per frame its index, time, opening, width and protrusion
-    (cm) and the ``strongest`` viseme weights (the lip columns' corrections are in the
-    JSON); then the rate and model."""
+    (cm) and the ``strongest`` viseme weights (the lip and tongue columns' corrections are
+    in the JSON); then the rate and model."""
     header = ("#", "time", "opening", "width", "protrusion", "weights")
     rows = [header]
     for frame in report["frames"]:
         weights = sorted(((w, n) for n, w in frame["weights"].items()
-                          if not n.startswith("lip.") and abs(w) >= 5e-4), reverse=True)
+                          if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
+                         reverse=True)
         rows.append((str(frame["index"]), f"{frame['time']:.3f}", f"{frame['opening']:.3f}",
                      f"{frame['width']:.3f}", f"{frame['protrusion']:.3f}",
                      " ".join(f"{n}={w:.2f}" for w, n in weights[:strongest])))

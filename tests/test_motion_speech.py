@@ -191,3 +191,53 @@ def test_lip_corrections_leave_the_chin_where_the_jaw_put_it(solved):
     np.testing.assert_allclose(moved[pairs[:, 0], 1], -0.5, atol=1e-9)
     np.testing.assert_allclose(moved[pairs[:, 1], 1], 0.5, atol=1e-9)
     assert np.linalg.norm(moved[face.skin.landmarks["chin.0"]]) < 0.05
+
+
+#: Sentences whose tongue passes the teeth: th/dh, l and f/v next to open vowels.
+CONTACT_SENTENCES = ('"Dr. Smith said"', '"the thin theft"', '"with the lather"',
+                     '"Thanks. Think of this thing."')
+
+
+@pytest.fixture(scope="module")
+def contacts(solved):
+    from lipscript.face.contact import Contacts
+
+    return Contacts(solved[0])
+
+
+@pytest.mark.parametrize("text", CONTACT_SENTENCES + tuple(SENTENCES.values()),
+                         ids=lambda t: t.strip('"').split("\n")[-1][:24])
+def test_no_frame_interpenetrates_at_30_fps(solved, contacts, text):
+    motion = prepared(solved, text, 30).motion
+    worst = {}
+    for positions in motion.positions():
+        for pair, depth in contacts.penetration(positions).items():
+            worst[pair] = max(worst.get(pair, 0.0), depth)
+    assert max(worst.values()) <= 0.02, worst
+
+
+def test_the_tongue_is_pushed_out_of_the_teeth_only_where_it_touches(solved, contacts):
+    # "Dr. Smith": ih -> th -> s carries the tip through the lower incisors' edge (0.34 mm
+    # deep in the blend); the tongue columns push it out, and leave every frame in which
+    # it is clear of the teeth exactly as the blend put it.
+    motion = prepared(solved, '"Dr. Smith said"', 30).motion
+    tongue = [j for j, name in enumerate(motion.names) if name.startswith("tongue.")]
+    assert tongue, "the speech basis has tongue columns"
+    blend = motion.weights.copy()
+    blend[:, tongue] = 0.0
+    before = [contacts.penetration(p)["tongue-teeth"] for p in motion.basis.positions(blend)]
+    after = [contacts.penetration(p)["tongue-teeth"] for p in motion.positions()]
+    assert max(before) > 0.025 and max(after) == 0.0
+    pushed = np.abs(motion.weights[:, tongue]).max(axis=1) > 0
+    assert pushed[int(np.argmax(before))]
+    assert 0 < pushed.sum() < len(pushed) // 2
+
+
+def test_the_tongue_correction_is_continuous(solved):
+    # Sampled every millisecond through "thanks" (a pause to th, 0.29 cm of correction at
+    # most), no tongue node moves more than 0.05 cm between samples (50 cm/s).
+    motion = prepared(solved, '"Thanks. Think of this thing."', 30).motion
+    face = solved[0]
+    seconds = np.arange(0.0, 0.6, 0.001)
+    tongue = motion.positions_at(seconds)[:, face.skin.node_count:]
+    assert np.linalg.norm(np.diff(tongue, axis=0), axis=2).max() < 0.05

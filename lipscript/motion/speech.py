@@ -11,11 +11,13 @@ weights are the dominance-weighted mean of the phones' weight vectors. On top of
   pose puts it, under the upper incisors (ramped in and out);
 - bilabial closure: over a closure interval each upper/lower inner-lip pair meets at its
   rest gap, about the midpoint of where the blend puts it (ramped in and out);
-- no crossing: no pair's gap falls below ``min_gap``.
+- no crossing: no pair's gap falls below ``min_gap``;
+- tongue–teeth contact: no tongue node lies inside a tooth (:mod:`.tongue_contact`).
 
-Each correction moves a few inner-lip coordinates; the rest of the face follows by the FE
-model's response (the lip columns of :mod:`.constraints`, appended to the library basis),
-so the result is still pose = rest + Σ w_j D_j over fixed columns.
+Each lip correction moves a few inner-lip coordinates; the rest of the face follows by the
+FE model's response (the lip columns of :mod:`.constraints`, appended to the library
+basis); the tongue's contact loads act on the tongue's FE model (the tongue columns, after
+the lip columns). So the result is still pose = rest + Σ w_j D_j over fixed columns.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from ..errors import VisemeError
 from .basis import PoseBasis, pose_name
 from .constraints import LipCoordinates, lip_basis
 from .curves import exact_time
+from .tongue_contact import TongueContact
 
 PARAMETERS_FILE = "coarticulation.yaml"
 #: Width, cm, of the rounded corner of the no-crossing correction, so that it starts and
@@ -243,7 +246,7 @@ def activation(times: np.ndarray, start: np.ndarray, end: np.ndarray, ramps) -> 
 
 class SpeechCurves:
     """Weights of the speech model at any times over ``basis`` (the library's columns
-    followed by the closure columns).
+    followed by the lip columns and the tongue columns).
 
     Parameters
     ----------
@@ -251,7 +254,7 @@ class SpeechCurves:
         how far a constraint interval shorter than a frame period is widened).
     keyframe_weights : (K, J0) the keyframes' library weights.
     library_basis : the library's J0 columns.
-    face : the face (for the closure basis and the lip gaps).
+    face : the face (for the lip and tongue columns, the lip gaps and the teeth).
     parameters : :class:`SpeechParameters`.
     """
 
@@ -261,7 +264,9 @@ class SpeechCurves:
         self.parameters = parameters
         self.phones = phones_of(timeline, keyframe_weights, parameters, library_basis)
         pairs, names, columns = lip_basis(face)
-        self.basis = library_basis.extended(names, columns)
+        self.tongue = TongueContact(face, library_basis)
+        self.basis = library_basis.extended(names + self.tongue.names,
+                                            np.concatenate([columns, self.tongue.columns]))
         self.library_columns = library_basis.column_count
         self.lips = LipCoordinates(pairs, library_basis)
         self.closure_intervals = covering_frames(self.phones.start[self.phones.closure],
@@ -323,4 +328,4 @@ class SpeechCurves:
         lower_y -= 0.5 * parting
         y = np.empty((count, 2 * upper_y.shape[1]))
         y[:, 0::2], y[:, 1::2] = upper_y, lower_y
-        return np.concatenate([library, y, lower_z], axis=1)
+        return np.concatenate([library, y, lower_z, self.tongue.weights(library)], axis=1)

@@ -1,0 +1,356 @@
+"""Tongue–teeth contact in blended frames: frictionless contact solved on the tongue's FE model.
+
+Every library pose keeps its tongue out of the teeth (the face's contact correction,
+docs/face.md), but a blend of two such poses need not: from behind the lower incisors (ih)
+to between the teeth (TH) the tip takes the straight path of the blend, which cuts the
+incisors' edge. The speech model therefore resolves the tongue's contact with the teeth in
+every frame it computes, as a few more pose columns:
+
+- **Candidates.** The tongue nodes that come within :data:`CANDIDATE_MARGIN` of a tooth in
+  some blend of two library poses (or in a pose itself) — on the default face 9 nodes at
+  and beside the tip. Only they can be pushed.
+- **Columns.** For each candidate node and axis, the tongue's response to a load on that
+  DOF alone (the tongue's supports fixed: its clamped root, which carries the jaw's
+  reference, stays, so the teeth stay), scaled to move its own DOF by 1 cm: ``tongue.x.k``,
+  ``tongue.y.k``, ``tongue.z.k`` for tongue node k. Any combination of loads on the
+  candidates is a combination of these columns (linear elasticity), so the result is still
+  a pose rest + Σ w_j D_j.
+- **Per frame**, each candidate gets an escape direction u (out of the tooth it is in or
+  nearest to: the normalised soft-max gradient of the tooth's face planes, so that the
+  direction turns smoothly round an edge instead of jumping from one face to the next) and
+  a clearance deficit e + c (e: the distance along u to the tooth's surface inside it, minus
+  the distance to it outside; c = :data:`CLEARANCE`). The contact loads λ ≥ 0 along the u
+  solve the linear complementarity problem
+
+      gap = W λ − (e + c) ≥ 0,   λ ≥ 0,   λ · gap = 0,    W_ij = u_iᵀ C_ij u_j
+
+  (C_ij: node i's displacement per unit load on node j): each candidate in contact is
+  pushed out just far enough, and the others move only as the tongue's elasticity carries
+  them. The problem is re-linearised :data:`ROUNDS` times at the pushed positions. Its
+  solution is unique and continuous in the frame's pose (W is positive definite), so the
+  correction starts and stops with the contact, without a jump.
+
+The lower teeth ride the jaw: points are taken to their rest frame by the inverse of the
+affine motion fitted to the jaw's reference nodes (as :mod:`lipscript.face.contact` does).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .basis import PoseBasis
+
+#: Bump when the meaning of the cached columns changes.
+_VERSION = "tongue-contact-1"
+#: Clearance every candidate keeps from the teeth, cm (choice: 0.05 mm, a tenth of what a
+#: frame may be inside them, 0.2 mm).
+CLEARANCE = 0.005
+#: Tongue nodes that come this close to a tooth in a two-pose blend are candidates, cm:
+#: those the correction may push (4 nodes come inside on the default face, 9 within this).
+CANDIDATE_MARGIN = CLEARANCE
+#: Blend fractions per pair of library poses for the candidate search.
+BLEND_STEPS = 20
+#: Candidates within this much more than the clearance of a tooth take part in a frame's
+#: contact problem as inequalities, cm: a row that enters it already pushed inward by the
+#: others' loads would otherwise change the solution at once.
+ROW_REACH = 0.02
+#: Softness of the escape direction at a tooth's edges, cm: face planes within a few times
+#: this of the nearest one share the direction.
+EDGE_SOFTNESS = 0.01
+#: Re-linearisations of the contact problem per frame.
+ROUNDS = 3
+
+
+class Teeth:
+    """The convex teeth of a face, and the lower teeth's frame in any pose."""
+
+    def __init__(self, face):
+        from ..face.contact import tooth_solids
+
+        parts = {part.name: part for part in face.parts}
+        self.solids = []
+        for name, lower in (("teeth.upper", False), ("teeth.lower", True)):
+            if name in parts:
+                self.solids += tooth_solids(parts[name], lower)
+        jaw = face.jaw
+        self.reference = None
+        if jaw is not None and any(s.lower for s in self.solids):
+            rest = np.asarray(jaw.reference_rest, dtype=float)
+            self.reference = np.asarray(jaw.reference, dtype=np.int64)
+            self._centre = rest.mean(axis=0)
+            self._fit = np.linalg.pinv(np.column_stack([rest - self._centre, np.ones(len(rest))]))
+
+    def lower_frames(self, reference_positions: np.ndarray) -> tuple:
+        """(L (F, 3, 3), t (F, 3)): the lower teeth's affine motion x' = L x + t in each of F
+        poses, from the jaw's reference nodes' positions (F, r, 3) (as the jaw reads it)."""
+        fit = np.einsum("ar,frc->fac", self._fit, reference_positions)  # (F, 4, 3)
+        linear = np.transpose(fit[:, :3], (0, 2, 1))
+        return linear, fit[:, 3] - linear @ self._centre
+
+    def contacts(self, points: np.ndarray, frames=None, reach: float = CANDIDATE_MARGIN,
+                 directions: bool = True) -> tuple:
+        """Every point of ``points`` (F, k, 3) within ``reach`` of a tooth, per tooth.
+
+        Returns (frame (m,), point (m,), solid (m,), e (m,), u (m, 3) or None): one entry
+        per point and tooth it lies inside or within ``reach`` of; e is the distance along u
+        to the tooth's surface for a point inside it, the negated distance to its nearest
+        face plane outside it, and u the unit escape direction out of the tooth (in the
+        pose's frame). Without ``directions``, e is the depth below the nearest face plane
+        (a quick test of contact) and u is not computed.
+        """
+        local_lower = None
+        if frames is not None:
+            linear, shift = frames
+            inverse = np.linalg.inv(linear)
+            local_lower = np.einsum("fij,fkj->fki", inverse, points - shift[:, None, :])
+        found = []
+        for index, solid in enumerate(self.solids):
+            local = local_lower if (solid.lower and local_lower is not None) else points
+            near = ((local >= solid.low - reach) & (local <= solid.high + reach)).all(axis=2)
+            if not near.any():
+                continue
+            f_index, k_index = np.nonzero(near)
+            x = local[f_index, k_index]
+            normals, offsets = solid.planes[:, :3], solid.planes[:, 3]
+            values = x @ normals.T + offsets  # (m, faces), < 0 inside
+            top = values.max(axis=1)
+            close = top < reach
+            if not close.any():
+                continue
+            f_index, k_index, values, top = f_index[close], k_index[close], values[close], top[close]
+            if not directions:
+                found.append((f_index, k_index, np.full(len(top), index), -top, None))
+                continue
+            soft = np.exp((values - top[:, None]) / EDGE_SOFTNESS)
+            u = soft @ normals
+            u /= np.linalg.norm(u, axis=1, keepdims=True)
+            along = u @ normals.T
+            with np.errstate(divide="ignore", invalid="ignore"):
+                exit_ = np.where(along > 1e-9, -values / along, np.inf).min(axis=1)
+            e = np.where(top < 0, exit_, -top)
+            if solid.lower and frames is not None:
+                u = np.einsum("mij,mj->mi", linear[f_index], u)
+                u /= np.linalg.norm(u, axis=1, keepdims=True)
+            found.append((f_index, k_index, np.full(len(top), index), e, u))
+        if not found:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty, empty, np.zeros(0), np.zeros((0, 3)) if directions else None
+        parts = list(zip(*found))
+        return (np.concatenate(parts[0]), np.concatenate(parts[1]), np.concatenate(parts[2]),
+                np.concatenate(parts[3]), np.concatenate(parts[4]) if directions else None)
+
+
+def contact_loads(compliance: np.ndarray, deficit: np.ndarray) -> np.ndarray:
+    """λ ≥ 0 (k,) with W λ − deficit ≥ 0 and λ · (W λ − deficit) = 0, for a symmetric
+    positive definite ``compliance`` W (k, k): the loads that push every point with a
+    positive ``deficit`` out just far enough (principal pivoting on the active set)."""
+    k = len(deficit)
+    active = deficit > 0
+    loads = np.zeros(k)
+    for _ in range(4 * k + 4):
+        loads[:] = 0.0
+        if active.any():
+            index = np.flatnonzero(active)
+            loads[index] = np.linalg.solve(compliance[np.ix_(index, index)], deficit[index])
+        negative = active & (loads < 0)
+        if negative.any():
+            worst = np.flatnonzero(negative)[np.argmin(loads[negative])]
+            active[worst] = False
+            continue
+        gap = compliance @ loads - deficit
+        violated = ~active & (gap < -1e-12)
+        if violated.any():
+            worst = np.flatnonzero(violated)[np.argmin(gap[violated])]
+            active[worst] = True
+            continue
+        break
+    return np.maximum(loads, 0.0)
+
+
+def tongue_columns(face, candidates: np.ndarray) -> tuple:
+    """(columns (3c, N, 3), compliance (c, 3)): the tongue's responses to a load on each
+    candidate's x, y and z (tongue node numbering), each scaled to move its own DOF by 1 cm
+    (zero on the skin), and each DOF's own displacement per unit load before that scaling,
+    relative to the largest (a load of λ on DOF (i, a) is the weight λ·compliance[i, a] on
+    its column)."""
+    from ..fe import ShellModel
+
+    tongue = face.tongue
+    model = ShellModel(tongue.vertices, tongue.triangles, tongue.thickness, tongue.young,
+                       tongue.poisson)
+    skin_count = face.skin.node_count
+    columns = np.zeros((3 * len(candidates), face.node_count, 3))
+    compliance = np.zeros((len(candidates), 3))
+    for i, node in enumerate(candidates):
+        for axis in range(3):
+            loads = np.zeros((tongue.node_count, 6))
+            loads[node, axis] = 1.0
+            response = model.solve(loads, tongue.fixed)[:, :3]
+            compliance[i, axis] = response[node, axis]
+            columns[3 * i + axis, skin_count:] = response / response[node, axis]
+    return columns, compliance / max(compliance.max(initial=0.0), 1e-300)
+
+
+def find_candidates(face, library_basis: PoseBasis, teeth: Teeth) -> np.ndarray:
+    """(c,) tongue nodes (tongue numbering) within :data:`CANDIDATE_MARGIN` of a tooth in
+    some blend of two library poses, :data:`BLEND_STEPS` fractions apart."""
+    skin_count = face.skin.node_count
+    if face.tongue.node_count == 0 or not teeth.solids:
+        return np.zeros(0, dtype=np.int64)
+    columns = library_basis.columns
+    count = columns.shape[0]
+    first, second = np.triu_indices(count, 1)
+    fractions = np.linspace(0.0, 1.0, BLEND_STEPS + 1)
+    weights = np.zeros((len(first) * len(fractions), count))
+    rows = np.arange(len(weights))
+    weights[rows, np.repeat(first, len(fractions))] = np.tile(1.0 - fractions, len(first))
+    weights[rows, np.repeat(second, len(fractions))] += np.tile(fractions, len(first))
+    tongue = library_basis.rest[skin_count:] + np.einsum(
+        "fj,jnc->fnc", weights, columns[:, skin_count:])
+    frames = None
+    if teeth.reference is not None:
+        reference = library_basis.rest[teeth.reference] + np.einsum(
+            "fj,jnc->fnc", weights, columns[:, teeth.reference])
+        frames = teeth.lower_frames(reference)
+    _, nodes, _, _, _ = teeth.contacts(tongue, frames, CANDIDATE_MARGIN, directions=False)
+    return np.unique(nodes).astype(np.int64)
+
+
+def _key(face, library_basis: PoseBasis) -> str:
+    from ..viseme import cache
+    from ..viseme.solve import engine_sources
+
+    hasher = cache.KeyHasher()
+    hasher.text(_VERSION)
+    hasher.text(repr((CANDIDATE_MARGIN, BLEND_STEPS)))
+    for path in engine_sources():
+        hasher.text(path.name)
+        hasher.bytes(path.read_bytes())
+    tongue = face.tongue
+    for array in (tongue.vertices, tongue.triangles, tongue.young, tongue.fixed,
+                  library_basis.rest, library_basis.columns):
+        hasher.array(np.asarray(array))
+    for part in face.parts:
+        if part.name.startswith("teeth."):
+            hasher.text(part.name)
+            hasher.array(np.asarray(part.vertices))
+            hasher.array(np.asarray(part.triangles))
+    if face.jaw is not None:
+        hasher.array(np.asarray(face.jaw.reference))
+    hasher.text(repr((float(tongue.poisson), float(tongue.thickness))))
+    return hasher.hexdigest()
+
+
+class TongueContact:
+    """The tongue–teeth contact correction of one face over a library basis.
+
+    ``names`` and ``columns`` (3c, N, 3) are the correction's pose columns;
+    :meth:`weights` gives their weights for frames given as library weights.
+    """
+
+    def __init__(self, face, library_basis: PoseBasis):
+        from ..viseme import cache
+
+        self.teeth = Teeth(face)
+        self.skin_count = face.skin.node_count
+        key = _key(face, library_basis)
+        stored = cache.load(key)
+        if (stored is not None and {"candidates", "columns", "compliance"} <= set(stored)
+                and stored["columns"].shape == (3 * len(stored["candidates"]), face.node_count, 3)
+                and np.isfinite(stored["columns"]).all()):
+            candidates, columns = stored["candidates"].astype(np.int64), stored["columns"]
+            compliance = stored["compliance"]
+        else:
+            candidates = find_candidates(face, library_basis, self.teeth)
+            columns, compliance = tongue_columns(face, candidates)
+            cache.store(key, {"candidates": candidates, "columns": columns,
+                              "compliance": compliance})
+        self.candidates = candidates
+        self._compliance = compliance
+        self.columns = columns
+        self.names = tuple(f"tongue.{axis}.{node}" for node in candidates for axis in "xyz")
+        nodes = self.skin_count + candidates
+        # Each candidate's position per unit weight of each library column, and of each
+        # correction column: (J0, c, 3) and (3c, c, 3).
+        self._rest = library_basis.rest[nodes]
+        self._library = library_basis.columns[:, nodes]
+        self._response = columns[:, nodes].reshape(len(candidates), 3, len(candidates), 3)
+        if self.teeth.reference is not None:
+            self._reference_rest = library_basis.rest[self.teeth.reference]
+            self._reference = library_basis.columns[:, self.teeth.reference]
+
+    def weights(self, library: np.ndarray) -> np.ndarray:
+        """(F, 3c) the correction columns' weights for frames of (F, J0) library weights."""
+        count, c = len(library), len(self.candidates)
+        out = np.zeros((count, c, 3))
+        if c == 0 or count == 0:
+            return out.reshape(count, 3 * c)
+        points = self._rest + np.einsum("fj,jkc->fkc", library, self._library)
+        frames = None
+        if self.teeth.reference is not None:
+            reference = self._reference_rest + np.einsum("fj,jrc->frc", library, self._reference)
+            frames = self.teeth.lower_frames(reference)
+        near = np.unique(self.teeth.contacts(points, frames, CLEARANCE, directions=False)[0])
+        if len(near):
+            subset = None if frames is None else (frames[0][near], frames[1][near])
+            out[near] = self._resolve(points[near], subset)
+        return out.reshape(count, 3 * c)
+
+    def _resolve(self, blend: np.ndarray, frames) -> np.ndarray:
+        """(F, c, 3) the correction weights of F frames whose candidates lie at ``blend``
+        (F, c, 3), ``frames`` the lower teeth's motion in each."""
+        weights = np.zeros_like(blend)
+        # response[j, a, i] (3,): candidate i's move per unit weight of column (j, a).
+        response = self._response
+        solid_count = len(self.teeth.solids)
+        for _ in range(ROUNDS):
+            moved = blend + np.einsum("fja,jaic->fic", weights, response)
+            frame, node, solid, depth, direction = self.teeth.contacts(
+                moved, frames, CLEARANCE + ROW_REACH)
+            deficit = depth + CLEARANCE
+            busy = np.zeros(len(blend), dtype=bool)
+            busy[frame[deficit > 0]] = True
+            keep = busy[frame]
+            if not keep.any():
+                break
+            frame, node, solid, deficit, direction = (frame[keep], node[keep], solid[keep],
+                                                      deficit[keep], direction[keep])
+            # One row per candidate and tooth near contact; frames with the same rows
+            # solve together.
+            order = np.lexsort((solid, node, frame))
+            frame, node, solid, deficit, direction = (frame[order], node[order], solid[order],
+                                                      deficit[order], direction[order])
+            starts = np.flatnonzero(np.r_[True, frame[1:] != frame[:-1]])
+            groups = {}
+            for a, b in zip(starts, np.r_[starts[1:], len(frame)]):
+                rows = (node[a:b] * solid_count + solid[a:b]).tobytes()
+                groups.setdefault(rows, []).append(a)
+            for firsts in groups.values():
+                firsts = np.asarray(firsts)
+                size = np.count_nonzero(frame == frame[firsts[0]])
+                entries = firsts[:, None] + np.arange(size)[None, :]  # (g, t)
+                rows_node = node[entries[0]]
+                u = direction[entries]  # (g, t, 3)
+                # A load λ along u_l on candidate l is the weights λ u_l·compliance_l on
+                # l's columns; W_il = u_i · (row i's candidate's move under a unit load
+                # along u_l).
+                per_load = u * self._compliance[rows_node]
+                moves = np.einsum("gla,laic->glic", per_load,
+                                  response[rows_node][:, :, rows_node])
+                compliance = np.einsum("gic,glic->gil", u, moves)
+                compliance += (1e-9 * np.eye(size)
+                               * np.trace(compliance, axis1=1, axis2=2)[:, None, None])
+                wanted = deficit[entries]
+                # First guess: the rows in contact push, the others do not.
+                active = wanted > 0
+                both = active[:, :, None] & active[:, None, :]
+                system = np.where(both, compliance, np.eye(size)[None])
+                loads = np.linalg.solve(system, np.where(active, wanted, 0.0)[..., None])[..., 0]
+                gaps = np.einsum("gil,gl->gi", compliance, loads) - wanted
+                wrong = (loads < 0).any(axis=1) | (~active & (gaps < -1e-12)).any(axis=1)
+                # Otherwise the complementarity problem decides which of them push.
+                for g in np.flatnonzero(wrong):
+                    loads[g] = contact_loads(compliance[g], wanted[g])
+                np.add.at(weights, (frame[firsts][:, None], rows_node[None, :]),
+                          loads[..., None] * per_load)
+        return weights
