@@ -139,6 +139,23 @@ def test_only_vertices_a_pose_can_reach_are_dynamic(synthetic_face):
         assert not scene.dynamic[by_name[fixed]].any()
 
 
+@pytest.mark.parametrize("quality", ["draft", "normal", "best"])
+def test_static_meshes_drawn_once_give_the_frames_of_drawing_everything(synthetic_face, quality):
+    basis = _basis(synthetic_face)
+    rows = np.array([[0.0, 1.0, 0.5, 0.0, -0.3], [0.8, -0.6, 0.0, 1.2, 0.4], [0.0] * 5])
+    frames = {}
+    for layered in (True, False):
+        with Renderer(synthetic_face, size=SIZE, view="both", quality=quality) as r:
+            assert r.static_meshes == ("eye.left", "eye.right", "teeth.upper", "mouth.cavity")
+            if not layered:
+                r._static_layer = None  # every mesh drawn in every frame
+            by_positions = r.render(basis.positions(rows[0])[0])
+            r.use_basis(basis)
+            frames[layered] = [by_positions, *r.render_weights_sequence(rows)]
+    for a, b in zip(frames[True], frames[False]):
+        np.testing.assert_array_equal(a, b)
+
+
 class WeightsRenderer:
     """Records what the compiler sends: the basis once, then the distinct weight rows."""
 

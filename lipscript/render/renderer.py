@@ -162,6 +162,25 @@ class Renderer:
         self._camera_bytes = [(c.view_matrix.T.astype(np.float32).tobytes(),
                                c.projection_matrix.T.astype(np.float32).tobytes())
                               for c in self._cameras]
+        # Meshes no pose can move or re-light (eyeballs, upper teeth and gums, fixed to the
+        # skull) look the same in every frame: they are drawn once, with the background,
+        # into a layer that each frame starts from (colour and depth) instead of a clear.
+        static = [bool(b.count) and not scene.dynamic[b.vertices].any() for b in scene.blocks]
+        self._static_blocks = tuple(i for i, s in enumerate(static) if s)
+        self._frame_blocks = tuple(i for i, s in enumerate(static) if not s)
+        self._static_layer = self._make_static_layer() if self._static_blocks else None
+
+    def _make_static_layer(self) -> moderngl.Framebuffer:
+        """The background and the static meshes in every view, drawn once: colour and depth
+        in the scene framebuffer's formats (so a frame starts as a plain copy of it)."""
+        ctx, factor = self._ctx, self._settings.supersample
+        size = (self.size[0] * factor, self.size[1] * factor)
+        layer = self._keep(ctx.framebuffer(
+            color_attachments=[self._keep(ctx.renderbuffer(size, components=4,
+                                                           samples=self.samples))],
+            depth_attachment=self._keep(ctx.depth_renderbuffer(size, samples=self.samples))))
+        self._draw_blocks(layer, 0, self._static_blocks, clear=True)
+        return layer
 
     def _make_targets(self) -> dict:
         """One frame's framebuffers: the scene (multisampled and enlarged as the preset
@@ -213,6 +232,11 @@ class Renderer:
     def triangles_drawn(self) -> int:
         """Triangles per view and frame (always-degenerate ones are left out)."""
         return self._scene.triangle_count
+
+    @property
+    def static_meshes(self) -> tuple:
+        """Names of the meshes drawn once into the static layer, not in every frame."""
+        return tuple(self._scene.blocks[i].name for i in self._static_blocks)
 
     def posed_vertices(self) -> tuple:
         """(positions, normals), two (V, 3) float32 arrays: the drawn vertices of the last
@@ -303,12 +327,24 @@ class Renderer:
         stages.mark("resolve")
 
     def _draw_views(self, slot: int) -> None:
-        ctx, scene, targets = self._ctx, self._scene, self._slots[slot]
+        target = self._slots[slot]["scene"]
+        if self._static_layer is None or self.occlusion_culling:
+            self._draw_blocks(target, slot, range(len(self._scene.blocks)), clear=True)
+            return
+        # Colour and depth of the background and the static meshes, then the moving ones
+        # over them (depth-tested against the static ones as if drawn in the same pass).
+        self._ctx.copy_framebuffer(target, self._static_layer)
+        self._draw_blocks(target, slot, self._frame_blocks, clear=False)
+
+    def _draw_blocks(self, target, slot: int, blocks, clear: bool) -> None:
+        """Draw the scene's ``blocks`` (indices, the skin's first) in every view into ``target`` with the slot's
+        posed vertices; ``clear``: start from the background."""
+        ctx = self._ctx
         factor = self._settings.supersample
-        target = targets["scene"]
         target.use()
         target.viewport = (0, 0, *target.size)
-        target.clear(*self.background, 1.0)
+        if clear:
+            target.clear(*self.background, 1.0)
         ctx.enable(moderngl.DEPTH_TEST)
         self._pose.positions[slot].use(0)
         self._pose.normals[slot].use(1)
@@ -319,15 +355,16 @@ class Renderer:
             target.viewport = tuple(v * factor for v in camera.viewport)
             program["u_view"].write(view)
             program["u_projection"].write(projection)
-            self._box_program["u_view"].write(view)
-            self._box_program["u_projection"].write(projection)
             testable = in_front_of_near_plane(boxes, camera) & self.occlusion_culling
-            skin, *others = scene.blocks
-            self._draw_block(skin)
-            for block, box, query, test in zip(others, boxes[1:], queries, testable[1:]):
-                if not test:
+            if testable.any():
+                self._box_program["u_view"].write(view)
+                self._box_program["u_projection"].write(projection)
+            for i in blocks:
+                block = self._scene.blocks[i]
+                if i == 0 or not testable[i]:  # the skin is the occluder: always drawn
                     self._draw_block(block)
                     continue
+                box, query = boxes[i], queries[i - 1]
                 self._box_program["u_low"].value = tuple(box[0])
                 self._box_program["u_high"].value = tuple(box[1])
                 ctx.disable(moderngl.CULL_FACE)
