@@ -1,7 +1,8 @@
 """How speech-like the motion is: the goals of docs/motion.md measured on sentences at 24, 25
 and 30 fps, under `@interp linear` (eq. 24, the baseline) and `@interp speech`; and what
 computing the weights of a minute of speech costs, against the linear model's cost in the
-same run.
+same run; and the worst interpenetration over every frame of the samples and of sentences
+whose tongue passes the teeth, with and without the speech model's tongue columns.
 
     python benchmarks/motion.py [--strips DIR]
 
@@ -109,6 +110,49 @@ def print_cost(face, library, repeat=3):
           f"{'met' if seconds['speech'] < 0.5 else 'NOT met'}")
 
 
+#: Sentences whose tongue passes the teeth (th/dh, l, f/v next to open vowels).
+CONTACT_SENTENCES = {
+    "Dr. Smith said": '"Dr. Smith said"',
+    "the thin theft": '"the thin theft"',
+    "with the lather": '"with the lather"',
+    "thanks": '"Thanks. Think of this thing."',
+}
+
+
+def print_contacts(face, library):
+    """The worst depth (cm) of each contact pair over every frame at 30 fps, of the samples,
+    the reference sentences and the contact sentences, under `speech` with its tongue
+    columns and without them (their weights zeroed: the blend and lip corrections alone)."""
+    from lipscript.compiler import prepare
+    from lipscript.face.contact import PAIRS, Contacts
+
+    contacts = Contacts(face)
+    samples = sorted((Path(__file__).resolve().parent.parent / "samples").glob("*.lips"))
+    motions = [(f"sample {p.stem}", prepare(p, fps=30).motion) for p in samples]
+    for name, text in list(SENTENCES.items()) + list(CONTACT_SENTENCES.items()):
+        motions.append((name, prepared(face, library, text, 30, "speech").motion))
+    print("\nsentence (30 fps) | frames | " + " | ".join(PAIRS) + " | tongue-teeth without "
+          "tongue columns | frames pushed")
+    print(" | ".join("---" for _ in range(len(PAIRS) + 4)))
+    overall = 0.0
+    for name, motion in motions:
+        tongue = [j for j, n in enumerate(motion.names) if n.startswith("tongue.")]
+        blend = motion.weights.copy()
+        blend[:, tongue] = 0.0
+        worst = dict.fromkeys(PAIRS, 0.0)
+        for positions in motion.positions():
+            for pair, depth in contacts.penetration(positions).items():
+                worst[pair] = max(worst[pair], depth)
+        without = max(contacts.penetration(p)["tongue-teeth"]
+                      for p in motion.basis.positions(blend))
+        pushed = int((np.abs(motion.weights[:, tongue]) > 0).any(axis=1).sum()) if tongue else 0
+        overall = max(overall, *worst.values())
+        print(f"{name} | {motion.frame_count} | " + " | ".join(f"{worst[p]:.4f}" for p in PAIRS)
+              + f" | {without:.4f} | {pushed}")
+    print(f"worst depth over every frame: {overall:.4f} cm; goal <= 0.02 cm: "
+          f"{'met' if overall <= 0.02 else 'NOT met'}")
+
+
 def write_strips(face, library, folder: Path, fps=20, size=(480, 360)):
     """A mouth close-up per frame, linear above speech, 12 frames a row."""
     from PIL import Image, ImageDraw
@@ -150,6 +194,7 @@ def main(argv=None) -> int:
     print_sentences(sentence_rows(face, library))
     print_coarticulation(face, library)
     print_cost(face, library)
+    print_contacts(face, library)
     if args.strips:
         write_strips(face, library, args.strips)
     return 0
