@@ -49,8 +49,9 @@ def _covered(points: np.ndarray, vertices: np.ndarray, triangles: np.ndarray) ->
 
 
 def _ray_distance(origin: np.ndarray, directions: np.ndarray, vertices: np.ndarray, triangles: np.ndarray):
-    """(k,) distance from ``origin`` along each unit direction (k, 3) to the nearest triangle
-    it crosses (Moller-Trumbore), inf where it crosses none."""
+    """(k,) distance from ``origin`` along each unit direction (k, 3) to the farthest triangle
+    it crosses (Moller-Trumbore): the outer surface of a closed part; -inf where it crosses
+    none."""
     a, b, c = (vertices[triangles[:, i]] for i in range(3))
     e1, e2 = b - a, c - a
     p = np.cross(directions[:, None, :], e2[None])
@@ -61,8 +62,9 @@ def _ray_distance(origin: np.ndarray, directions: np.ndarray, vertices: np.ndarr
     q = np.cross(s, e1)
     v = (directions[:, None, :] * q[None]).sum(axis=-1) / safe
     t = (q[None] * e2[None]).sum(axis=-1) / safe
-    ok = (np.abs(det) > 1e-12) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-    return np.where(ok, t, np.inf).min(axis=1)
+    # (A small tolerance: a ray through a vertex or along an edge hits its triangles.)
+    ok = (np.abs(det) > 1e-12) & (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9) & (t > 0)
+    return np.where(ok, t, -np.inf).max(axis=1)
 
 
 def test_parts_present_with_materials(face):
@@ -82,6 +84,15 @@ def test_parts_present_with_materials(face):
 
 def test_eyeballs_lie_under_the_lids_looking_forward(face):
     parts = {part.name: part for part in face.parts}
+    for side in ("left", "right"):
+        # Closed and outward-wound (so drawn with back-face culling), within the budget; the
+        # back wall's rim has vertices of its own at the cap's rim (their normals differ).
+        eye = parts[f"eye.{side}"]
+        _, same = np.unique(np.round(eye.vertices, 9), axis=0, return_inverse=True)
+        topology = mesh_topology(same.ravel()[eye.triangles], same.max() + 1)
+        assert len(eye.triangles) <= 1200 and topology.degenerate_triangles == 0
+        assert topology.boundary_loops == 0 and topology.non_manifold_edges == 0
+        assert topology.inconsistent_edges == 0
     for side, sign in (("left", -1.0), ("right", 1.0)):
         eye = parts[f"eye.{side}"]
         rim = face.vertices[list(face.skin.chains[f"eye.{side}.rim"])]
@@ -90,9 +101,10 @@ def test_eyeballs_lie_under_the_lids_looking_forward(face):
         # Every lid margin node lies EYEBALL_SINK in front of the ball: no gap, no bulge.
         distance = np.linalg.norm(rim - centre, axis=1)
         hit = _ray_distance(centre, (rim - centre) / distance[:, None], eye.vertices, eye.triangles)
-        # (The drawn facets are chords, a little inside the ball, most at the sharp corners.)
+        # (The drawn facets are chords, a little inside the ball; a ring of the ball lies on
+        # the margin, so the chords' sag is all there is.)
         gap = distance - hit
-        assert gap.min() > 0.0 and gap.max() < EYEBALL_SINK + 0.05 and np.median(gap) < EYEBALL_SINK
+        assert gap.min() > 0.8 * EYEBALL_SINK and gap.max() < EYEBALL_SINK + 0.002
         # The iris is 1.2 cm across, centred across the opening; the upper lid covers its
         # top 1-2 mm and the lower lid touches its bottom (to 0.5 mm).
         dark = np.array([IRIS, IRIS_RIM, PUPIL])

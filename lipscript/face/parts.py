@@ -34,6 +34,8 @@ PUPIL = np.array([0.03, 0.03, 0.03])
 #: The ball is drawn as a cap around the gaze this far (radians) past the farthest lid
 #: margin node, so every line of sight through the opening ends on it.
 CAP_MARGIN = 0.3
+#: The angular width of the colour borders (pupil, iris, iris rim, sclera), radians: 0.08 mm.
+BORDER_RAD = 0.004
 CAVITY = np.array([0.16, 0.05, 0.06])
 CAVITY_DEEP = np.array([0.03, 0.01, 0.01])
 def _grid_triangles(rows: int, columns: int) -> np.ndarray:
@@ -76,7 +78,7 @@ def _periodic_interp(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarra
 
 
 def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: float = EYEBALL_SINK,
-            segments: int = 72, rings: int = 28) -> RenderPart:
+            segments: int = 40, rings: int = 13) -> RenderPart:
     """The eyeball behind an eye opening (margin nodes ``rim`` (k, 3)), as the part of it
     that shows: a cap of the ball fitted to the lids (:func:`eyeball_centre`).
 
@@ -97,15 +99,35 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     distance = np.linalg.norm(offset, axis=1)
     rim_theta = np.arccos(np.clip(offset @ gaze / distance, -1.0, 1.0))
     rim_phi = np.arctan2(offset @ e2, offset @ e1)
-    back = min(rim_theta.max() + CAP_MARGIN, 0.5 * np.pi)
     iris, pupil = np.arcsin(0.5 * IRIS_DIAMETER / radius), np.arcsin(0.5 * PUPIL_DIAMETER / radius)
-    # Rings: the pupil, the iris (its dark rim the last 10 %) and the sclera, each evenly.
-    theta = np.concatenate([np.linspace(0.0, pupil, 4), np.linspace(pupil, 0.9 * iris, 6)[1:],
-                            np.linspace(0.9 * iris, iris, 2)[1:], np.linspace(iris, back, rings - 9)[1:]])
-    phi = np.linspace(-np.pi, np.pi, segments + 1)
-    tt, pp = np.meshgrid(theta, phi, indexing="ij")
-    margin_theta = _periodic_interp(pp, rim_phi, rim_theta)
-    margin_radius = _periodic_interp(pp, rim_phi, distance - sink)
+    # Rings about the gaze: the pupil, the iris, its dark rim (the last 10 %) and the
+    # sclera. Each colour border is a pair of rings BORDER_RAD apart, the colour changing
+    # between them, so the borders are crisp however few the rings; the pole is one vertex.
+    # The sclera's rings follow each meridian's own lid margin: one ring lies on it, so every
+    # margin node lies ``sink`` in front of the ball with few rings, and the last reaches
+    # CAP_MARGIN past it.
+    d = BORDER_RAD
+    inner = np.array([0.5 * pupil, pupil, pupil + d, 0.5 * (pupil + 0.9 * iris), 0.9 * iris, 0.9 * iris + d, iris])
+    colour_of_ring = [PUPIL, PUPIL, IRIS, IRIS, IRIS, IRIS_RIM, IRIS_RIM] + [None] * (rings - len(inner))
+    phi = _meridians(rim_phi, segments)
+    segments = len(phi)
+    margin_theta = _periodic_interp(phi, rim_phi, rim_theta)
+    margin_radius = _periodic_interp(phi, rim_phi, distance - sink)
+    first = iris + d
+    margin = np.maximum(margin_theta, first + 0.06)
+    end = np.minimum(margin + CAP_MARGIN, 0.5 * np.pi)
+    outer = rings - len(inner)  # sclera rings: up to the margin, then on to the end
+    to_margin = outer - 2
+    sclera_theta = np.vstack([first + (margin - first) * np.linspace(0.0, 1.0, to_margin)[:, None],
+                              margin + (end - margin) * np.linspace(0.0, 1.0, 3)[1:, None]])
+    inner = np.repeat(inner[:, None], segments, axis=1)
+    # Where a lid crosses the iris, its free middle ring (no colour border) lies on the margin.
+    free = (margin_theta > inner[2] + 0.02) & (margin_theta < inner[4] - 0.02)
+    inner[3] = np.where(free, margin_theta, inner[3])
+    tt = np.vstack([inner, sclera_theta])
+    pp = np.broadcast_to(phi, tt.shape)
+    margin_theta = np.broadcast_to(margin_theta, tt.shape)
+    margin_radius = np.broadcast_to(margin_radius, tt.shape)
     # The iris keeps its sphere where it shows; where a lid covers part of it, the easing
     # starts earlier so the lid still lies in front of the ball.
     start = np.maximum(np.minimum(iris, margin_theta - 0.5 * iris), 0.3 * margin_theta)
@@ -113,17 +135,47 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     r = radius + ease * (margin_radius - radius)
     direction = (np.cos(tt)[..., None] * gaze + np.sin(tt)[..., None]
                  * (np.cos(pp)[..., None] * e1 + np.sin(pp)[..., None] * e2))
-    vertices = (centre + r[..., None] * direction).reshape(-1, 3)
-    angle = tt.ravel()[:, None]
-    eps = 1e-9
+    cap = (centre + r[..., None] * direction).reshape(-1, 3)
     # The sclera darkens and warms toward the lids, where the socket shades it (so in
     # profile the opening is no bright white wedge).
-    toward_lids = np.clip((tt - iris) / np.maximum(margin_theta - iris, 1e-9), 0.0, 1.0).ravel()[:, None]
+    toward_lids = np.clip((tt - iris) / np.maximum(margin_theta - iris, 1e-9), 0.0, 1.0)[..., None]
     sclera = SCLERA + 0.45 * toward_lids**1.5 * (SCLERA_SHADED - SCLERA)
-    colors = np.where(angle <= pupil + eps, PUPIL,
-                      np.where(angle < 0.9 * iris - eps, IRIS, np.where(angle <= iris + eps, IRIS_RIM, sclera)))
-    triangles = _grid_triangles(len(theta) - 1, segments)[:, [0, 2, 1]]
+    ring_colours = np.array([c if c is not None else SCLERA for c in colour_of_ring])
+    fixed = np.array([c is not None for c in colour_of_ring])[:, None, None]
+    cap_colors = np.where(fixed, ring_colours[:, None, :], sclera).reshape(-1, 3)
+    # Closed, so it is drawn with back-face culling: the pole, the rings, and behind the last
+    # ring (under the lids, inside the head) a shallow back wall fanned to the gaze axis
+    # 0.05 cm behind the ring's deepest point (no deeper: the ball stays clear of the back of
+    # the mask); the back wall has vertices of its own so the cap's rim keeps the cap's normals.
+    count = len(tt)
+    last = cap[(count - 1) * segments:]
+    apex = centre + (((last - centre) @ gaze).min() - 0.05) * gaze
+    vertices = np.vstack([centre + radius * gaze, cap, last, apex])
+    colors = np.vstack([PUPIL, cap_colors, np.tile(SCLERA_SHADED, (segments + 1, 1))])
+    k = np.arange(segments)
+    ring = lambda i, j: 1 + i * segments + j % segments  # noqa: E731
+    pole = np.column_stack([np.zeros(segments, int), ring(0, k), ring(0, k + 1)])
+    i, j = np.meshgrid(np.arange(count - 1), k, indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    quads = np.vstack([np.column_stack([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]),
+                       np.column_stack([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)])])
+    wall = 1 + count * segments
+    back_wall = np.column_stack([np.full(segments, wall + segments), wall + (k + 1) % segments, wall + k])
+    triangles = np.vstack([pole, quads, back_wall])
+    # Outward: phi turns counter-clockwise seen from the front, so (pole, k, k + 1) faces +z.
     return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=colors.astype(float), material="eye")
+
+
+def _meridians(rim_phi: np.ndarray, count: int) -> np.ndarray:
+    """(m,) increasing angles in [-pi, pi): every margin node's own ``rim_phi`` (k,) (so the
+    lid's sharp corners lie on meridians), then midpoints of the widest gaps until there
+    are ``count`` (m = max(count, k))."""
+    phi = np.sort(np.mod(np.asarray(rim_phi, dtype=float) + np.pi, 2.0 * np.pi) - np.pi)
+    while len(phi) < count:
+        gaps = np.diff(np.r_[phi, phi[0] + 2.0 * np.pi])
+        k = int(np.argmax(gaps))
+        phi = np.sort(np.r_[phi, np.mod(phi[k] + 0.5 * gaps[k] + np.pi, 2.0 * np.pi) - np.pi])
+    return phi
 
 
 def _mirrored(a: np.ndarray, b: np.ndarray, tolerance: float = 1e-9) -> bool:

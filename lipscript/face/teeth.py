@@ -157,20 +157,30 @@ def _profile(kind: str, width: float, thickness: float, h: np.ndarray) -> tuple:
     rounding = np.sqrt(np.clip(1.0 - ((radius - np.minimum(h, radius)) / radius) ** 2, 0.0, 1.0))
     half_width = 0.5 * width * neck * (1.0 - (1.0 - rounding) * (2.0 * radius / width))
     if kind == "canine":
-        half_width = 0.5 * width * neck * rounding
+        # A blunt point, not a needle: the tip keeps a fifth of the width, so the crown
+        # stays a closed solid with no two vertices of its edge ring at one point.
+        half_width = 0.5 * width * neck * np.maximum(rounding, 0.2)
     grow = np.clip(h / (0.7 * height), 0.0, 1.0)
     thick = edge_thickness + (thickness - edge_thickness) * grow * (2.0 - grow)
     thick = thick * np.where(h < radius, 0.4 + 0.6 * rounding, 1.0)
     return half_width, thick
 
 
-def tooth_mesh(tooth: Tooth, base, tangent, outward, up, rings: int = 10, segments: int = 20) -> tuple:
+#: Cross-section segments per crown, by kind: the front teeth are seen close; the premolars
+#: and molars show, if at all, far back and foreshortened.
+SEGMENTS = {"incisor": 16, "canine": 16, "premolar": 12, "molar": 12}
+#: Rings along a crown, from its edge to its root.
+RINGS = 7
+
+
+def tooth_mesh(tooth: Tooth, base, tangent, outward, up, rings: int = RINGS, segments: int | None = None) -> tuple:
     """(vertices (k, 3), triangles (t, 3), heights (k,)) of one crown, closed.
 
     ``base`` (3,) is the labial point of its edge's centre on the arch; ``tangent``,
     ``outward`` and ``up`` (3,) unit are along the arch, labial, and toward its gum. The
     crown leans back (lingually) 15 degrees from its edge to its neck, as incisors do.
     """
+    segments = SEGMENTS[tooth.kind] if segments is None else segments
     height = tooth.height + ROOT_DEPTH
     # Rings crowd toward the edge, where the rounding is.
     h = height * np.linspace(0.0, 1.0, rings + 1) ** 1.6

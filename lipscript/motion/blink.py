@@ -31,12 +31,12 @@ GAPS_S = (3.1, 4.4, 2.6, 5.2, 3.7)
 #: Where a closed upper lid's margin stops above the lower lid's, cm, and how far clear of
 #: the eyeball it passes.
 CLOSED_ABOVE_LOWER = 0.03
-LID_CLEARANCE = 0.03
+LID_CLEARANCE = 0.1
 #: The upper lid's height above its margin that unrolls over the ball as it closes, cm
 #: (choice: up to the lid crease; the brows stay).
 LID_HEIGHT = 0.75
 #: Bump when the meaning of the cached columns changes.
-_BASIS_VERSION = "blink-1"
+_BASIS_VERSION = "blink-2"
 
 
 def blink_starts(duration: float) -> np.ndarray:
@@ -172,15 +172,29 @@ def _eyelid_nodes(skin) -> np.ndarray:
 
 
 def _ball_radius(face, side: str, centre: np.ndarray, directions: np.ndarray) -> np.ndarray:
-    """(k,) the drawn eyeball's radius about ``centre`` along unit ``directions`` (k, 3): that
-    of its vertex nearest each direction (2 cm over the iris, less toward the lid margins)."""
+    """(k,) the drawn eyeball's radius about ``centre`` along unit ``directions`` (k, 3): the
+    farthest crossing of each ray with its triangles (the cap; 2 cm over the iris, less
+    toward the lid margins), or the nearest vertex's radius where a ray misses the cap."""
     part = next((p for p in face.parts if p.name == f"eye.{side}"), None)
     if part is None:
         return np.zeros(len(directions))
-    offset = np.asarray(part.vertices) - centre
+    vertices = np.asarray(part.vertices, dtype=float)
+    a, b, c = (vertices[np.asarray(part.triangles)[:, i]] for i in range(3))
+    e1, e2 = b - a, c - a
+    p = np.cross(directions[:, None, :], e2[None])
+    det = np.einsum("ktj,tj->kt", p, e1)
+    safe = np.where(np.abs(det) < 1e-12, 1.0, det)
+    s = centre - a
+    u = np.einsum("ktj,tj->kt", p, s) / safe
+    q = np.cross(s, e1)
+    v = np.einsum("kj,tj->kt", directions, q) / safe
+    t = np.einsum("tj,tj->t", q, e2)[None, :] / safe
+    hit = (np.abs(det) > 1e-12) & (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9) & (t > 0)
+    farthest = np.where(hit, t, -np.inf).max(axis=1)
+    offset = vertices - centre
     radius = np.linalg.norm(offset, axis=1)
-    nearest = np.argmax(directions @ (offset / radius[:, None]).T, axis=1)
-    return radius[nearest]
+    nearest = radius[np.argmax(directions @ (offset / radius[:, None]).T, axis=1)]
+    return np.where(np.isfinite(farthest), farthest, nearest)
 
 
 def _basis_key(face) -> str:
@@ -197,6 +211,10 @@ def _basis_key(face) -> str:
     skin = face.skin
     for array in (skin.vertices, skin.triangles, skin.young, skin.fixed):
         hasher.array(np.asarray(array))
+    for part in face.parts:  # the drawn eyeballs the lids clear
+        if part.name.startswith("eye."):
+            hasher.array(np.asarray(part.vertices))
+            hasher.array(np.asarray(part.triangles))
     hasher.text(repr((float(skin.poisson), float(skin.thickness), face.node_count,
                       sorted((k, tuple(v)) for k, v in skin.chains.items() if k.startswith("eye.")))))
     return hasher.hexdigest()
