@@ -5,7 +5,8 @@
 Prints, per pose of the library, the jaw's angle and lower-incisor opening, the lip
 opening, width and protrusion, the front view's aperture (width x height), the lips'
 height against rest, the worst contact depth, whether the tongue's tip shows, and the
-tongue tip's distance from the lower incisors; then the issue's goals, each met or not, and
+tongue tip's distance from the lower incisors; then the issue's goals, each met or not, the
+teeth's span across each open vowel's mouth opening (:func:`teeth_spans`), and
 the library's solve time against the FE engine solving every pose's targets at once (the
 baseline, measured in the same run). With --sheet, writes ``visemes.png`` to DIR: every
 pose in front, side and three-quarter view, mouth close-ups (docs/face.md).
@@ -252,6 +253,13 @@ def main():
     print("--- | --- | ---")
     for name, value, met in goals(rows):
         print(f"{name} | {value} | {'yes' if met else 'NO'}")
+    print()
+    spans = teeth_spans(face, {name: solved.positions(name) for name in VOWELS})
+    print("teeth's span across the opening | " + " | ".join(VOWELS))
+    print(" | ".join(["---"] * (len(VOWELS) + 1)))
+    for view in SPAN_VIEWS:
+        for size in SPAN_SIZES:
+            print(f"{view} {size[0]}x{size[1]} | " + " | ".join(f"{100 * spans[(v, view, size)]:.0f} %" for v in VOWELS))
     print()
     ours, baseline = timed_solves(face, library)
     print(f"library solve, cold: {ours:.2f} s (jaw as Dirichlet lifts, targets on top, contacts "
