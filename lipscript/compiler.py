@@ -75,16 +75,21 @@ class Prepared:
 
 def resolve_face(face=None, script=None):
     """The face to animate: a Face object as is, a mesh path (``--face``, else the script's
-    ``@face`` relative to the script's folder), else the built-in default face."""
-    from . import face as faces
+    ``@face`` relative to the script's folder), else the built-in default face (read from
+    the cache folder once built, :mod:`lipscript.face_cache`)."""
+    from .face.model import Face
 
-    if isinstance(face, faces.Face):
+    if isinstance(face, Face):
         return face
     if face is None and script is not None and script.directives.face:
         face = Path(script.filename).parent / script.directives.face
     if face is None:
-        return faces.default_face()
-    return faces.load_face(face)
+        from .face_cache import default_face
+
+        return default_face()
+    from .face import load_face
+
+    return load_face(face)
 
 
 def solve(face, library=None, method=None):

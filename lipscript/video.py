@@ -53,7 +53,6 @@ import numpy as np
 
 from .errors import RenderError
 from .atomic import atomic_folder, atomic_path, uninterrupted
-from .images import encode_png
 from .options import QUALITY_RANGES, check_size
 
 FRAME_PATTERN = "frame_{:06d}.png"
@@ -443,6 +442,8 @@ class PngFolderSink(Sink):
         self.temporary = self._atomic.__enter__()
 
     def _write(self, frame):
+        from .images import encode_png  # Pillow, imported only for PNG frames
+
         (self.temporary / FRAME_PATTERN.format(self.frame_count)).write_bytes(encode_png(frame))
 
     def _finish(self):

@@ -26,7 +26,7 @@ LAYERS = [
     {"timeline"},
     {"fe"},
     {"face", "interchange"},
-    {"viseme", "measure"},
+    {"viseme", "measure", "face_cache"},
     {"motion"},
     {"render", "video"},
     {"compiler"},

@@ -6,12 +6,34 @@
 - :func:`mesh_quality` — triangle-shape statistics.
 """
 
-from .conformation import PARAMETERS
-from .export import export_face, region_colors
-from .importer import load_face
-from .model import Body, Face, RenderPart
-from .build_default import default_face
-from .quality import mesh_quality
+from importlib import import_module
+
+#: Each name's submodule, imported on first use (``lipscript.face.model`` alone, which a
+#: cached face needs, leaves the builder's SciPy imports out of a start-up).
+_EXPORTS = {
+    "PARAMETERS": ".conformation",
+    "export_face": ".export",
+    "region_colors": ".export",
+    "load_face": ".importer",
+    "Body": ".model",
+    "Face": ".model",
+    "RenderPart": ".model",
+    "default_face": ".build_default",
+    "mesh_quality": ".quality",
+}
+
+
+def __getattr__(name):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(import_module(_EXPORTS[name], __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))
+
 
 __all__ = [
     "Body",

@@ -6,6 +6,15 @@
 
 from .camera import VIEWS
 from .renderer import Renderer
-from .still import render_face_png, render_pose_png
+
+
+def __getattr__(name):
+    # The stills' PNG writer (Pillow) is imported on first use: a compile never needs it.
+    if name in ("render_face_png", "render_pose_png"):
+        from . import still
+
+        return getattr(still, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = ["Renderer", "VIEWS", "render_face_png", "render_pose_png"]

@@ -208,8 +208,10 @@ class GpuPose:
         self.release_basis()
         # Drawn displacement of the dynamic vertices under each column: (J, M, 3).
         pose = scene.pose_matrix[layout.dynamic_vertices]
-        drawn = np.stack([pose @ column for column in basis.columns]) if count else \
-            np.zeros((0, len(layout.dynamic_vertices), 3))
+        # One sparse product over all columns at once: (M, N) @ (N, J·3).
+        by_node = np.ascontiguousarray(np.asarray(basis.columns).transpose(1, 0, 2))
+        drawn = (pose @ by_node.reshape(basis.node_count, 3 * count)).reshape(
+            len(layout.dynamic_vertices), count, 3).transpose(1, 0, 2)
         texels = layout.width * layout.dynamic_rows
         data = np.zeros((max(count, 1), texels, 3), np.float32)
         data[:count, : drawn.shape[1]] = drawn
