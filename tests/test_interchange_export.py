@@ -352,7 +352,7 @@ def test_curves_csv_and_json_are_the_motions_pose_weights(tmp_path):
     export(script_path, tmp_path / "w.csv")
     rows = (tmp_path / "w.csv").read_text().splitlines()
     header = rows[0].split(",")
-    poses = [n for n in motion.names if not n.startswith(("lip.", "blink."))]  # library poses only
+    poses = [n for n in motion.names if not n.startswith(("lip.", "tongue.", "blink."))]  # library poses only
     assert header == ["frame", "time", *poses] and len(rows) == motion.frame_count + 1
     values = np.array([[float(v) for v in row.split(",")[2:]] for row in rows[1:]])
     columns = [motion.names.index(n) for n in poses]
@@ -374,7 +374,7 @@ def test_arkit_curves_follow_the_mapping_data(tmp_path):
     document = json.loads((tmp_path / "a.json").read_text())
     arkit = load_arkit_map()
     assert document["names"] == list(arkit.names) and document["kind"] == "arkit"
-    poses = [n for n in motion.names if not n.startswith(("lip.", "blink."))]  # library poses only
+    poses = [n for n in motion.names if not n.startswith(("lip.", "tongue.", "blink."))]  # library poses only
     weights = motion.weights[:, [motion.names.index(n) for n in poses]]
     expected = np.clip(weights @ arkit.matrix(poses), 0, 1)
     for k, name in enumerate(arkit.names):
