@@ -9,7 +9,12 @@ and ``--quality`` it prints
   ``resolve`` (multisample resolve and the post pass), ``read-back``;
 - frames per second rendering alone (frames in flight, as a compile draws them), encoding
   alone (the same frames from memory through the sink) and both together (rendered
-  straight into the encoder, which runs in its own process), and both / encode-only.
+  straight into the encoder, which runs in its own process), and both / encode-only;
+- for the run of both together, where the CPU went, ms per frame (Linux, from
+  /proc/self/task and the children's rusage): the calling thread (Python and the GL
+  driver's front end: llvmpipe shades vertices and bins triangles there), the rasteriser's
+  threads (llvmpipe-N), the sink's writer thread, ffmpeg (x264), their total, the wall time,
+  and the cores left idle (cores x wall - total).
 
 ``--images DIR`` also writes DIR/render-quality.png: close-ups of the mouth and an eye of one
 frame at 640x480 in each preset beside the 64-sample reference (docs/render.md).
@@ -21,8 +26,11 @@ frame at 640x480 in each preset beside the 64-sample reference (docs/render.md).
 from __future__ import annotations
 
 import argparse
+import os
+import resource
 import sys
 import tempfile
+import threading
 import time
 from fractions import Fraction
 from pathlib import Path
@@ -40,6 +48,45 @@ from lipscript.video import open_sink  # noqa: E402
 SIZES = ((640, 480), (1280, 720))
 QUALITIES = ("draft", "normal", "best")
 STAGES = ("prepare", "draw", "resolve", "read-back")
+ACCOUNTS = ("calling", "rasteriser", "writer", "ffmpeg")
+
+
+def thread_cpu() -> dict:
+    """{thread id: (name, CPU seconds)} of this process's threads (Linux; else empty)."""
+    clock = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+    out = {}
+    for task in Path("/proc/self/task").glob("*"):
+        try:
+            name = (task / "comm").read_text().strip()
+            fields = (task / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:  # the thread ended meanwhile
+            continue
+        out[int(task.name)] = (name, (int(fields[11]) + int(fields[12])) / clock)
+    return out
+
+
+def children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def cpu_accounts(before: dict, after: dict, writer: int | None, children: float) -> dict:
+    """CPU seconds per account between two :func:`thread_cpu` snapshots; ``writer`` the
+    sink thread's id, ``children`` the waited-for children's CPU (ffmpeg)."""
+    calling = threading.get_native_id()
+    accounts = dict.fromkeys(ACCOUNTS, 0.0)
+    accounts["ffmpeg"] = children
+    for tid, (name, cpu) in after.items():
+        spent = cpu - before.get(tid, (name, 0.0))[1]
+        if tid == calling:
+            accounts["calling"] += spent
+        elif tid == writer:
+            accounts["writer"] += spent
+        elif name.startswith("llvmpipe"):
+            accounts["rasteriser"] += spent
+        else:  # any other driver or library thread counts with the rasteriser's
+            accounts["rasteriser"] += spent
+    return accounts
 
 
 def measure(face, motion, weights, size, suffix, quality):
@@ -65,14 +112,21 @@ def measure(face, motion, weights, size, suffix, quality):
         encode_s = time.perf_counter() - start
         del frames
 
+        before, children = thread_cpu(), children_cpu()
         start = time.perf_counter()
         with open_sink(Path(folder) / f"both{suffix}", motion.frame_rate, size) as sink:
+            writer = getattr(getattr(sink, "_thread", None), "native_id", None)
             for frame in renderer.render_weights_sequence(weights):
                 sink.write(frame)
+            after = thread_cpu()  # before the writer thread ends
         both_s = time.perf_counter() - start
+        after = {**thread_cpu(), **after}
+        accounts = cpu_accounts(before, after, writer, children_cpu() - children)
+        accounts = {name: 1000 * seconds / count for name, seconds in accounts.items()}
+        accounts["wall"] = 1000 * both_s / count
         renderer_name = renderer.gl_info["GL_RENDERER"]
     return stages, count / render_s, count / encode_s, count / both_s, both_s / encode_s, \
-        renderer_name
+        renderer_name, accounts
 
 
 def quality_strip(face, motion, frame: int, folder: Path) -> Path:
@@ -131,14 +185,29 @@ def main(argv=None) -> int:
     print(f"{'size':>9} {'quality':<7} {header}  {'render fps':>10} {'encode fps':>10} "
           f"{'both fps':>8} {'both/encode':>11}")
     name = None
+    cpu = []
     for size in SIZES:
         for quality in args.qualities.split(","):
-            stages, render_fps, encode_fps, both_fps, ratio, name = measure(
+            stages, render_fps, encode_fps, both_fps, ratio, name, accounts = measure(
                 face, motion, weights, size, f".{args.format}", quality)
             split = "  ".join(f"{stages[s]:>9.2f}" for s in STAGES)
             print(f"{size[0]:>4}x{size[1]:<4} {quality:<7} {split}  {render_fps:>10.1f} "
-                  f"{encode_fps:>10.1f} {both_fps:>8.1f} {ratio:>11.2f}")
+                  f"{encode_fps:>10.1f} {both_fps:>8.1f} {ratio:>11.2f}", flush=True)
+            cpu.append((size, quality, accounts))
     print(f"stages in ms per frame, each waited for; renderer: {name}")
+    cores = os.cpu_count() or 1
+    print(f"\nrendering and encoding together: CPU ms per frame by thread, {cores} cores")
+    header = "  ".join(f"{a:>10}" for a in (*ACCOUNTS, "total", "wall", "idle"))
+    print(f"{'size':>9} {'quality':<7} {header}")
+    for size, quality, accounts in cpu:
+        total = sum(accounts[a] for a in ACCOUNTS)
+        idle = max(cores * accounts["wall"] - total, 0.0)
+        values = "  ".join(f"{v:>10.2f}" for v in
+                           (*(accounts[a] for a in ACCOUNTS), total, accounts["wall"], idle))
+        print(f"{size[0]:>4}x{size[1]:<4} {quality:<7} {values}")
+    print("calling: Python and the GL front end (vertex shading, binning); rasteriser: the "
+          "driver's threads; writer: the sink's thread feeding ffmpeg; idle: cores x wall - "
+          "total (other jobs on a shared machine count as idle here)")
     return 0
 
 
