@@ -141,20 +141,29 @@ class GpuPose:
             self._normal_fbos.append(self._keep(ctx.framebuffer([normals])))
 
         first, pairs = fans(scene, layout)
-        fan = np.zeros((len(first) - 1, 2), np.int32)
-        fan[:, 0] = first[:-1]
-        fan[:, 1] = np.diff(first)
-        self._fans = self._texture((layout.width, layout.dynamic_rows), 2,
-                                   _rows_of(fan, layout.width, layout.dynamic_rows, 2)
+        counts = np.diff(first)
+        # Pair k of dynamic texel (x, y) sits at (x, y + k · dynamic_rows), as the texel
+        # coordinates (ax, ay, bx, by) of its two other corners: the pass indexes it
+        # without integer division (which a software rasteriser does lane by lane).
+        depth = max(1, int(counts.max(initial=0)))
+        slot = np.repeat(np.arange(len(counts)), counts)
+        order = np.arange(len(pairs)) - np.repeat(first[:-1], counts)  # k within its fan
+        texels = layout.width * layout.dynamic_rows
+        by_slot = np.zeros((depth * texels, 4), np.int32)
+        width = layout.width
+        by_slot[order * texels + slot] = np.stack(
+            [pairs[:, 0] % width, pairs[:, 0] // width, pairs[:, 1] % width, pairs[:, 1] // width],
+            axis=1)
+        self._fans = self._texture((layout.width, layout.dynamic_rows), 1,
+                                   _rows_of(counts[:, None], layout.width, layout.dynamic_rows, 1)
                                    .astype(np.int32), dtype="i4")
-        pair_rows = max(1, -(-len(pairs) // layout.width))
-        self._pairs = self._texture((layout.width, pair_rows), 2,
-                                    _rows_of(pairs, layout.width, pair_rows, 2).astype(np.int32),
+        self._pairs = self._texture((layout.width, layout.dynamic_rows * depth), 4,
+                                    by_slot.reshape(layout.dynamic_rows * depth, layout.width, 4),
                                     dtype="i4")
 
         self._pose_program = programs["pose"]
         self._normal_program = programs["normals"]
-        self._normal_program["u_width"].value = layout.width
+        self._normal_program["u_rows"].value = layout.dynamic_rows
         # One rectangle over the dynamic rows (clip space); both passes draw it.
         quad = np.array([-1, -1, 1, -1, -1, 1, 1, 1], dtype=np.float32)
         self._quad = self._keep(ctx.buffer(quad.tobytes()))

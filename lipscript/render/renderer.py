@@ -120,14 +120,16 @@ class Renderer:
         self._pose = GpuPose(ctx, scene, programs, slots=SLOTS)
         layout = self._pose.layout
         self._face_program = self._program("face.vert", "face.frag", u_positions=0,
-                                           u_normals=1, u_width=layout.width)
+                                           u_normals=1)
         static = static_attributes(scene)
-        texels = self._keep(ctx.buffer(layout.texel_of_vertex.astype(np.int32).tobytes()))
+        texel = layout.texel_of_vertex.astype(np.int32)
+        texels = self._keep(ctx.buffer(np.stack([texel % layout.width, texel // layout.width],
+                                                axis=1).astype(np.int32).tobytes()))
         attributes = self._keep(ctx.buffer(np.ascontiguousarray(static, np.float32).tobytes()))
         indices = self._keep(ctx.buffer(np.ascontiguousarray(scene.triangles).tobytes()))
         self._face = self._keep(ctx.vertex_array(
             self._face_program,
-            [(texels, "1i", "in_texel"), (attributes, "3f 4f", "in_color", "in_material")],
+            [(texels, "2i", "in_texel"), (attributes, "3f 4f", "in_color", "in_material")],
             index_buffer=indices, index_element_size=4))
 
         self._box_program = self._program("box.vert", "box.frag")

@@ -10,9 +10,7 @@ uniform mat4 u_view;
 uniform mat4 u_projection;
 uniform sampler2D u_positions;  // cm, world frame, one texel per vertex
 uniform sampler2D u_normals;    // unit, world frame
-uniform int u_width;            // texels per row
-
-in int in_texel;       // this vertex's texel
+in ivec2 in_texel;     // this vertex's texel (column, row)
 in vec3 in_color;      // sRGB
 in vec4 in_material;   // specular strength, shininess, diffuse wrap, rim strength
 
@@ -46,9 +44,8 @@ vec3 soft_light(vec3 n, float wrap) {
 }
 
 void main() {
-    ivec2 texel = ivec2(in_texel % u_width, in_texel / u_width);
-    vec3 world_position = texelFetch(u_positions, texel, 0).xyz;
-    vec3 world_normal = texelFetch(u_normals, texel, 0).xyz;
+    vec3 world_position = texelFetch(u_positions, in_texel, 0).xyz;
+    vec3 world_normal = texelFetch(u_normals, in_texel, 0).xyz;
     vec4 position = u_view * vec4(world_position, 1.0);
     v_position = position.xyz;
     v_normal = mat3(u_view) * world_normal;

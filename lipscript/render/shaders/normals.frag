@@ -5,25 +5,22 @@
 // the area-weighted normal Scene.vertex_normals computes on the CPU.
 
 uniform sampler2D u_positions;  // posed positions, cm, one texel per vertex
-uniform isampler2D u_fans;      // per dynamic vertex: (first pair, pair count)
-uniform isampler2D u_pairs;     // texel indices (a, b) of each triangle's other corners
-uniform int u_width;            // texels per row
+uniform isampler2D u_fans;      // per dynamic vertex: its triangle count
+uniform isampler2D u_pairs;     // triangle k of texel (x, y) at (x, y + k * u_rows): the
+                                // texels (ax, ay, bx, by) of its other two corners
+uniform int u_rows;             // rows of dynamic texels
 
 out vec4 f_normal;
 
-ivec2 texel_at(int index) {
-    return ivec2(index % u_width, index / u_width);
-}
-
 void main() {
     ivec2 texel = ivec2(gl_FragCoord.xy);
-    ivec2 fan = texelFetch(u_fans, texel, 0).xy;
+    int count = texelFetch(u_fans, texel, 0).x;
     vec3 v = texelFetch(u_positions, texel, 0).xyz;
     vec3 sum = vec3(0.0);
-    for (int k = 0; k < fan.y; ++k) {
-        ivec2 pair = texelFetch(u_pairs, texel_at(fan.x + k), 0).xy;
-        vec3 a = texelFetch(u_positions, texel_at(pair.x), 0).xyz;
-        vec3 b = texelFetch(u_positions, texel_at(pair.y), 0).xyz;
+    for (int k = 0; k < count; ++k) {
+        ivec4 pair = texelFetch(u_pairs, texel + ivec2(0, k * u_rows), 0);
+        vec3 a = texelFetch(u_positions, pair.xy, 0).xyz;
+        vec3 b = texelFetch(u_positions, pair.zw, 0).xyz;
         sum += cross(a - v, b - v);
     }
     float len = length(sum);
