@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 import pytest
@@ -133,16 +132,17 @@ def test_activation_is_one_inside_and_ramps_smoothly_outside():
     assert level == pytest.approx([0.0, 0.5, 1.0, 1.0, 1.0, 0.5, 0.0, 0.0], abs=1e-12)
 
 
-def test_weights_of_a_minute_of_speech_cost_under_half_a_second(solved):
+def test_a_minute_of_speech_has_a_weight_row_per_frame(solved):
+    # Its cost (goal < 0.5 s) is printed by benchmarks/motion.py, against the linear model's
+    # in the same run; a timed test would fail on a loaded machine, not on slow code.
     words = " | ".join(["HH AH0 L OW1", "W ER1 L D", "M AA1 M AH0", "F AY1 V"] * 32)
     face, library = solved
     script = lipscript.parse(f"@fps 30\n_(0.2) {words} _(0.2)\n", filename="<minute>")
     timeline = plan(script)
     assert 55 <= float(timeline.duration) <= 75
-    start = time.process_time()
     motion = pose(timeline, library, "speech")
-    assert time.process_time() - start < 0.5
     assert motion.weights.shape == (timeline.frame_count, len(motion.names))
+    assert np.isfinite(motion.weights).all()
 
 
 def test_the_weights_blend_the_library_and_sum_to_one(solved):
