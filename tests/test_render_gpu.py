@@ -330,3 +330,25 @@ def test_the_edge_filter_only_touches_edges(synthetic_face):
     contrast = np.max([np.abs(padded[1 + dy:1 + dy + luma.shape[0], 1 + dx:1 + dx + luma.shape[1]]
                               - luma) for dy in (-1, 0, 1) for dx in (-1, 0, 1)], axis=0)
     assert contrast[changed].min() >= 0.0312 * 255 * 0.99
+
+
+def test_the_edge_filter_covers_each_frame_s_own_rectangle(synthetic_face):
+    basis = _basis(synthetic_face)
+    rows = np.array([[0.0] * 5, [0.0, 1.0, 0.5, 0.0, -0.3], [1.5, -1.0, 0.0, 1.2, 0.8]])
+    frames = {}
+    for tight in (True, False):
+        with Renderer(synthetic_face, size=SIZE, view="both", quality="normal") as r:
+            r.use_basis(basis)
+            if not tight:  # the rectangle of any pose in every frame
+                r._frame_rectangles = lambda slot: r._filter_rectangles
+            else:
+                r.render_weights(rows[0])
+                own = r._frame_rectangles(0)
+                assert len(own) == 2
+                for (x, y, w, h), (ax, ay, aw, ah) in zip(own, r._filter_rectangles):
+                    assert ax <= x and ay <= y and x + w <= ax + aw and y + h <= ay + ah
+                assert sum(w * h for *_, w, h in own) < sum(
+                    w * h for *_, w, h in r._filter_rectangles)
+            frames[tight] = list(r.render_weights_sequence(rows))
+    for a, b in zip(frames[True], frames[False]):
+        np.testing.assert_array_equal(a, b)

@@ -413,12 +413,36 @@ class Renderer:
         if self._settings.post_filter:
             # Outside the face's rectangles the frame is the background: clear, filter within.
             output.clear(*self.background, 1.0)
-            for rectangle in self._filter_rectangles:
+            for rectangle in self._frame_rectangles(slot):
                 output.scissor = rectangle
                 self._post.render(moderngl.TRIANGLE_STRIP)
             output.scissor = None
         else:
             self._post.render(moderngl.TRIANGLE_STRIP)
+
+    def _frame_rectangles(self, slot: int) -> list:
+        """Per view, the pixel rectangle the edge filter covers in this frame: the screen
+        rectangle of the box that holds every drawn mesh in the slot's pose (the blocks'
+        boxes, :mod:`.occlusion`), grown by the filter's slack, within the rectangle of any
+        pose (:func:`.camera.screen_rectangles` of the framed set). Outside it the frame
+        is the background, which the filter leaves as it is."""
+        boxes = self._boxes[slot][[i for i, b in enumerate(self._scene.blocks) if b.count]]
+        union = np.array([[boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)]])
+        corners = (union[0, 0] + BOX_CORNERS * (union[0, 1] - union[0, 0]))
+        rectangles = []
+        for camera, any_pose in zip(self._cameras, self._filter_rectangles):
+            if not in_front_of_near_plane(union, camera)[0]:
+                rectangles.append(any_pose)
+                continue
+            (x, y, width, height), = screen_rectangles([camera], corners, self.size,
+                                                       _FILTER_SLACK)
+            low = np.maximum((x, y), any_pose[:2])
+            high = np.minimum((x + width, y + height),
+                              (any_pose[0] + any_pose[2], any_pose[1] + any_pose[3]))
+            if (high > low).all():
+                rectangles.append((int(low[0]), int(low[1]), int(high[0] - low[0]),
+                                   int(high[1] - low[1])))
+        return rectangles
 
     def _read(self, slot: int) -> np.ndarray:
         output = self._slots[slot]["output"]
