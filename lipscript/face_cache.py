@@ -5,10 +5,11 @@ second of CPU and the imports of its construction (SciPy's interpolation and spa
 modules), every time a process starts. :func:`default_face` returns the same face from one
 file in the cache folder (:func:`lipscript.viseme.cache.cache_dir`, beside the solved
 visemes), ``face-<key>.pickle``, where the key is a SHA-256 of everything the face is made
-from: the bytes of every source file of the installed lipscript package and of the face's
-data files, the arguments, and the Python, NumPy and SciPy versions. Any change to any of
-them gives another key, so a stale face is never read; a missing, unreadable or foreign
-file means the face is built (and the file rewritten, atomically).
+from: the bytes of every source and data file of the modules a face may import (its layer
+and the ones below, :data:`FACE_DEPENDENCIES`), the arguments, and the Python, NumPy and
+SciPy versions. Any change to any of them gives another key, so a stale face is never
+read; a missing, unreadable or foreign file means the face is built (and the file
+rewritten, atomically).
 
 The file is a pickle read by an unpickler that only resolves lipscript's own face classes,
 NumPy arrays and SciPy sparse matrices: a file planted in a shared cache folder cannot name
@@ -72,13 +73,32 @@ class _FaceUnpickler(pickle.Unpickler):
         raise pickle.UnpicklingError(f"a cached face may not name {module}.{name}")
 
 
+#: The modules and packages a face may import: lipscript.face's layer and the ones below it
+#: (tests/test_seams.py enforces the layers and checks this list against them).
+FACE_DEPENDENCIES = ("errors", "resources", "options", "diagnostics", "atomic", "images",
+                     "progress", "audio", "speech", "language", "timeline", "fe", "face",
+                     "interchange")
+
+
+def _dependency_files() -> list:
+    files = []
+    for name in FACE_DEPENDENCIES:
+        module = _PACKAGE / f"{name}.py"
+        if module.is_file():
+            files.append(module)
+        folder = _PACKAGE / name
+        if folder.is_dir():
+            files.extend(p for p in folder.rglob("*")
+                         if p.is_file() and "__pycache__" not in p.parts)
+    return sorted(files)
+
+
 @lru_cache(maxsize=1)
 def _source_digest() -> str:
-    """SHA-256 of the package's source and face data files (names and bytes)."""
+    """SHA-256 of the files a face is built from (names and bytes): the source and data
+    files of :data:`FACE_DEPENDENCIES`."""
     digest = hashlib.sha256()
-    files = sorted(p for p in _PACKAGE.rglob("*")
-                   if p.is_file() and (p.suffix == ".py" or "data" in p.relative_to(_PACKAGE).parts)
-                   and "__pycache__" not in p.parts)
+    files = _dependency_files()
     for path in files:
         payload = path.read_bytes()
         digest.update(f"\0{path.relative_to(_PACKAGE).as_posix()}:{len(payload)}:".encode())

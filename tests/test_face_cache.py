@@ -103,3 +103,17 @@ def test_an_unwritable_cache_folder_still_gives_the_face(fresh):
     face_cache._cached.cache_clear()
     face_cache.default_face()
     assert len(builds) == 2
+
+
+def test_the_key_covers_every_module_a_face_may_import():
+    from test_seams import LAYERS, import_graph
+
+    face_layer = next(i for i, names in enumerate(LAYERS) if "face" in names)
+    allowed = set().union(*LAYERS[: face_layer + 1])
+    assert set(face_cache.FACE_DEPENDENCIES) == allowed
+    # And the face really imports nothing else (the layers test's own graph).
+    graph = import_graph()
+    reached = {t.split(".")[1] for m, ts in graph.items()
+               if m == "lipscript.face" or m.startswith("lipscript.face.")
+               for t in ts if t.startswith("lipscript.") and t != "lipscript"}
+    assert reached <= allowed
