@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -59,10 +60,22 @@ def _lipc(*args, env):
                           capture_output=True, text=True)
 
 
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def _timed(function, *args, **kwargs):
     start = time.perf_counter()
     result = function(*args, **kwargs)
     return time.perf_counter() - start, result
+
+
+def _timed_cpu(function, *args, **kwargs):
+    """(wall s, CPU s of the subprocesses it ran and their children, result)."""
+    cpu = _children_cpu()
+    wall, result = _timed(function, *args, **kwargs)
+    return wall, _children_cpu() - cpu, result
 
 
 def sentence_script(folder: Path, seconds: float = 10.0, name: str = "sentence") -> Path:
@@ -218,21 +231,45 @@ def main(argv=None) -> int:
         encode_command = [sys.executable, "-c", ENCODE_ONLY, str(frames_path), str(encoded),
                           str(rate)]
         warm = {q: [] for q in qualities}
-        encode = []
+        warm_cpu = {q: [] for q in qualities}
+        encode, encode_cpu = [], []
         for _ in range(args.repeat):  # interleaved, so that load from elsewhere hits both
-            encode.append(_timed(subprocess.run, encode_command, check=True)[0])
+            wall, cpu, _ = _timed_cpu(subprocess.run, encode_command, check=True)
+            encode.append(wall)
+            encode_cpu.append(cpu)
             for quality in qualities:
-                warm[quality].append(_timed(_lipc, *compile_command(quality), env=env)[0])
+                wall, cpu, _ = _timed_cpu(_lipc, *compile_command(quality), env=env)
+                warm[quality].append(wall)
+                warm_cpu[quality].append(cpu)
         encode_s = min(encode)
         print(f"sentence: {count} frames, {video_seconds:.2f} s of video; cold compile "
               f"{cold:.2f} s; encode-only {encode_s:.2f} s")
-        print(f"{'quality':<8} {'warm s':>7} {'warm/encode':>11} {'x real time':>11}")
+        # Start-up: the same commands on one frame (a 1/fps-second hold).
+        still = folder / "still.lips"
+        still.write_text(f"_({1 / float(Fraction(args.fps)):.4f})\n")
+        one_frame = folder / "one.npy"
+        np.save(one_frame, np.lib.format.open_memmap(frames_path, mode="r")[:1])
+        startup = min(_timed(_lipc, *compile_command("normal", still), env=env)[0]
+                      for _ in range(args.repeat))
+        encode_one = [sys.executable, "-c", ENCODE_ONLY, str(one_frame), str(encoded), str(rate)]
+        encode_startup = min(_timed(subprocess.run, encode_one, check=True)[0]
+                             for _ in range(args.repeat))
+        print(f"start-up (one frame, best of {args.repeat}): warm compile {startup:.2f} s, "
+              f"encode-only {encode_startup:.2f} s")
+        # CPU seconds (all processes and threads) hardly depend on other jobs: the ratio of
+        # CPU is the steadier figure on a shared machine; wall / (CPU / cores) shows how
+        # well the cores were kept busy.
+        print(f"{'quality':<8} {'warm s':>7} {'warm/encode':>11} {'x real time':>11} "
+              f"{'CPU s':>7} {'CPU/encode':>10}")
         ratios = {}
         for quality in qualities:
             best = min(warm[quality])
             ratios[quality] = best / encode_s
+            cpu = min(warm_cpu[quality])
             print(f"{quality:<8} {best:>7.2f} {ratios[quality]:>11.2f} "
-                  f"{video_seconds / best:>11.2f}")
+                  f"{video_seconds / best:>11.2f} {cpu:>7.2f} {cpu / min(encode_cpu):>10.2f}")
+        print(f"{'encode':<8} {encode_s:>7.2f} {1:>11.2f} {video_seconds / encode_s:>11.2f} "
+              f"{min(encode_cpu):>7.2f} {1:>10.2f}")
         for quality, goal in RATIO_GOALS.get((width, height), {}).items():
             if quality in ratios:
                 print(f"goal {quality} <= {goal}x encode-only: {ratios[quality]:.2f}x "
