@@ -39,27 +39,29 @@ def test_the_schedule_is_fixed_and_natural():
     c = blink.closure(t, starts)
     assert c[t < 1.9].max() == 0.0 and c[(t > 1.9 + 0.28)].max() == 0.0
     assert c.max() == 1.0 and np.abs(np.diff(c)).max() < 0.05  # continuous, no jump
-    # The weights draw the closure through the half-shut column.
+    # The weights draw each node's parabola through its open, half-shut and shut places.
     w = blink.weights(np.array([0.0, 0.25, 0.5, 0.75, 1.0]))
-    np.testing.assert_allclose(w, [[0, 0], [0.5, 0], [1, 0], [0.5, 0.5], [0, 1]])
+    np.testing.assert_allclose(w, [[0, 0], [0.75, -0.125], [1, 0], [0.75, 0.375], [0, 1]])
 
 
 def test_the_lids_close_over_the_balls(face, columns):
-    """Shut, every upper margin node meets the lower lid, the lower lids stay, and the
-    eyeballs hide behind the lids (but for the corners' last 2.5 mm)."""
+    """Shut, every upper margin node reaches the risen lower lid and overlaps it in front,
+    the lower lid rises about its LOWER_LID_RISE, and the eyeballs hide behind the lids (but
+    for the corners' last 2.5 mm)."""
     rest = face.rest_positions()
     closed = rest + columns[1]
     assert not columns[:, face.skin.node_count:].any()
     for side in ("left", "right"):
         upper, lower = blink._lids(face.skin, side)
-        assert not columns[1, lower].any()
-        order = np.argsort(rest[lower, 0])
-        lower_y = np.interp(closed[upper, 0], rest[lower, 0][order], rest[lower, 1][order])
-        lower_z = np.interp(closed[upper, 0], rest[lower, 0][order], rest[lower, 2][order])
-        # Shut, the upper lid's edge reaches the lower lid and overlaps it in front (by up to
-        # 1.5 mm: it passes over the ball's bulge above the lower lid).
+        rise = closed[lower, 1] - rest[lower, 1]
+        assert (rise > 0.3 * blink.LOWER_LID_RISE).all() and (rise < 1.2 * blink.LOWER_LID_RISE).all(), rise
+        order = np.argsort(closed[lower, 0])
+        lower_y = np.interp(closed[upper, 0], closed[lower, 0][order], closed[lower, 1][order])
+        lower_z = np.interp(closed[upper, 0], closed[lower, 0][order], closed[lower, 2][order])
+        # Shut, the upper lid's edge passes just below the lower lid's, in front of it (by up
+        # to 2 mm toward the outer corner, where it rides over the ball's bulge).
         drop = closed[upper, 1] - lower_y
-        assert (drop <= blink.CLOSED_ABOVE_LOWER + 0.02).all() and (drop > -0.15).all()
+        assert (drop <= blink.CLOSED_ABOVE_LOWER + 0.02).all() and (drop > -0.2).all(), drop
         assert (closed[upper, 2] >= lower_z - 1e-9).all()
         part = next(p for p in face.parts if p.name == f"eye.{side}")
         shown = _ball_in_front(closed[: face.skin.node_count], face.skin.triangles, part.vertices)
@@ -71,6 +73,26 @@ def test_the_lids_close_over_the_balls(face, columns):
     # Mirror-symmetric, like the face.
     np.testing.assert_allclose(columns[1][face.mirror] * (-1, 1, 1), columns[1][: face.skin.node_count],
                                atol=1e-9)
+
+
+def test_the_brows_stay_and_the_lids_never_cut_into_the_balls(face, columns):
+    """Over a blink sampled every 10 %, the brows (skin above the lids' crease) move at most
+    0.05 cm (held: not at all), and every lid triangle stays in front of the drawn ball's
+    triangles (sampled inside, and the ball's vertices against the skin over them)."""
+    closures = np.linspace(0.0, 1.0, 11)
+    nodes = blink.brow_nodes(face)
+    rest = face.rest_positions()
+    assert len(nodes) > 100 and (rest[nodes, 1] > 6.0).all()  # both brows, above the lids
+    assert blink.brow_motion(face, columns, closures) <= 0.05
+    assert blink.lid_clearance(face, columns, closures) >= 0.0
+    # The measure sees a lid pushed into a ball: the shut lid moved 1 mm toward the centre.
+    from lipscript.face.parts import eyeball_centre as centre_of
+    upper, _ = blink._lids(face.skin, "right")
+    skin = (rest + columns[1])[: face.skin.node_count].copy()
+    centre = centre_of(face.vertices[list(face.skin.chains["eye.right.rim"])])
+    inward = centre - skin[upper]
+    skin[upper] += 0.2 * inward / np.linalg.norm(inward, axis=1)[:, None]
+    assert blink.pose_lid_clearance(face, skin) < -0.05
 
 
 def _ball_in_front(skin, triangles, ball):
@@ -96,6 +118,38 @@ def _ball_in_front(skin, triangles, ball):
         if p[2] > z.max():
             shown.append(p)
     return np.array(shown).reshape(-1, 3)
+
+
+def _benchmark():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "benchmarks" / "blink.py"
+    spec = importlib.util.spec_from_file_location("blink_benchmark", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("view", ["front", "side", "three-quarter"])
+def test_no_eyeball_shows_through_the_shut_lids(face, columns, view):
+    """At 1280x720, the eyeball seen (pixels that change when the balls are left out) falls
+    with every step of the closure and is none at all shut."""
+    counts = _benchmark().visible_eyeball(face, columns, views=(view,))
+    seen = [counts[(view, c)] for c in (0.0, 0.25, 0.5, 0.75, 1.0)]
+    assert seen[0] > 500 and all(b < a for a, b in zip(seen, seen[1:]) if a), seen
+    assert seen[-1] == 0, seen
+
+
+def test_the_eyeball_measure_sees_the_open_eye_only(face, columns):
+    """The measure itself, small and front only: the open eyes show; drawn without their
+    balls nothing differs from itself."""
+    bench = _benchmark()
+    counts = bench.visible_eyeball(face, columns, views=("front",), phases=(0.0, 1.0), size=(320, 180))
+    assert counts[("front", 0.0)] > 100
+    assert not any(p.name.startswith("eye.") for p in bench.without_eyeballs(face).parts)
+    assert len(bench.without_eyeballs(face).parts) == len(face.parts) - 2
 
 
 def test_blinks_are_on_by_default_and_off_on_request(face, solved):

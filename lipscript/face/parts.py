@@ -19,7 +19,7 @@ from .easing import smoothstep
 #: the 3 cm eye opening empty; this one reaches every lid margin node).
 EYEBALL_RADIUS = 2.0
 #: How far the ball sits behind the lid margins, cm: the lids lie on it and overlap it.
-EYEBALL_SINK = 0.02
+EYEBALL_SINK = 0.035
 #: Iris and pupil diameters, cm (average adult: 1.2 and, in daylight, about 0.45).
 IRIS_DIAMETER = 1.2
 PUPIL_DIAMETER = 0.45
@@ -34,6 +34,10 @@ PUPIL = np.array([0.03, 0.03, 0.03])
 #: The ball is drawn as a cap around the gaze this far (radians) past the farthest lid
 #: margin node, so every line of sight through the opening ends on it.
 CAP_MARGIN = 0.3
+#: How far the cap falls inside the lid margins' sphere by its edge, cm (from nothing at
+#: the margin, along each meridian): the lids' skin curves in over the ball just past the
+#: margin, and their triangles, chords of it, must stay in front of it.
+CAP_TUCK = 0.04
 #: The angular width of the colour borders (pupil, iris, iris rim, sclera), radians: 0.08 mm.
 BORDER_RAD = 0.004
 CAVITY = np.array([0.16, 0.05, 0.06])
@@ -132,7 +136,7 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     # starts earlier so the lid still lies in front of the ball.
     start = np.maximum(np.minimum(iris, margin_theta - 0.5 * iris), 0.3 * margin_theta)
     ease = smoothstep((tt - start) / (margin_theta - start))
-    r = radius + ease * (margin_radius - radius)
+    r = radius + ease * (margin_radius - radius) - CAP_TUCK * np.clip((tt - margin_theta) / CAP_MARGIN, 0.0, 1.0)
     direction = (np.cos(tt)[..., None] * gaze + np.sin(tt)[..., None]
                  * (np.cos(pp)[..., None] * e1 + np.sin(pp)[..., None] * e2))
     cap = (centre + r[..., None] * direction).reshape(-1, 3)

@@ -30,13 +30,26 @@ FIRST_S = 1.9
 GAPS_S = (3.1, 4.4, 2.6, 5.2, 3.7)
 #: Where a closed upper lid's margin stops above the lower lid's, cm, and how far clear of
 #: the eyeball it passes.
-CLOSED_ABOVE_LOWER = 0.03
+CLOSED_ABOVE_LOWER = -0.04
 LID_CLEARANCE = 0.1
 #: The upper lid's height above its margin that unrolls over the ball as it closes, cm
-#: (choice: up to the lid crease; the brows stay).
-LID_HEIGHT = 0.75
+#: (choice: up to the lid crease; the brows above it are held).
+LID_HEIGHT = 0.85
+#: How far the lower lid's margin rises over the ball in a blink, cm, how far below it the
+#: skin rises with it, and how far clear of the ball it passes (choices: the lower lid
+#: moves 1-2 mm, up and inward, in a spontaneous blink).
+LOWER_LID_RISE = 0.12
+LOWER_LID_DEPTH = 0.5
+LOWER_LID_CLEARANCE = 0.01
+#: The closures at which the solved lids are checked against the balls' triangles, how far
+#: in front of a ball every lid triangle must stay, cm, how many rounds of pushing lid nodes
+#: out the solve may take, and how much further than the shortfall a node is pushed, cm.
+CHECK_CLOSURES = (0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0)
+MIN_TRIANGLE_CLEARANCE = 0.005
+CORRECTION_ROUNDS = 6
+PUSH_SLACK = 0.002
 #: Bump when the meaning of the cached columns changes.
-_BASIS_VERSION = "blink-2"
+_BASIS_VERSION = "blink-4"
 
 
 def blink_starts(duration: float) -> np.ndarray:
@@ -65,11 +78,12 @@ def _smoothstep(t):
 
 
 def weights(c: np.ndarray) -> np.ndarray:
-    """(F, 2) the weights of the half and closed columns for closures ``c`` (F,)."""
+    """(F, 2) the weights of the half and closed columns for closures ``c`` (F,): each node
+    travels the parabola through its open, half-shut and shut places (4c(1 - c),
+    c(2c - 1)), a close fit to its arc over the ball (two chords would cut the cornea's
+    bulge)."""
     c = np.asarray(c, dtype=float)
-    half = np.where(c <= 0.5, 2.0 * c, 2.0 - 2.0 * c)
-    shut = np.where(c <= 0.5, 0.0, 2.0 * c - 1.0)
-    return np.column_stack([half, shut])
+    return np.column_stack([4.0 * c * (1.0 - c), c * (2.0 * c - 1.0)])
 
 
 def _lids(skin, side: str):
@@ -86,15 +100,21 @@ def _lids(skin, side: str):
 
 
 def lid_targets(face, fraction: float) -> tuple:
-    """(nodes (k,), displacements (k, 3)): the upper lids moved ``fraction`` of the way shut
-    over the eyeballs (both eyes).
+    """(nodes (k,), displacements (k, 3)): the lids moved ``fraction`` of the way shut over
+    the eyeballs (both eyes).
 
-    Each upper margin node turns about the eyeball's centre from its open direction toward
-    the lower lid's margin below it (the closed lid stops :data:`CLOSED_ABOVE_LOWER` above
-    it); the lid's skin above the margin (the eyelid region, up to its top) turns with the
-    margin node nearest it in x, by a share falling from 1 at the margin to 0
-    :data:`LID_HEIGHT` above it, so the closing lid unrolls over the ball. Nothing passes nearer the centre than the
-    drawn ball plus :data:`LID_CLEARANCE`.
+    Every lid node turns about the horizontal line through its eyeball's centre (so it keeps
+    its distance from the centre and its x: it slides over the ball, as a real lid slides
+    over the cornea). An upper margin node turns from its open angle to the lower lid's
+    margin below it (risen, :data:`LOWER_LID_RISE`; the closed lid stops
+    :data:`CLOSED_ABOVE_LOWER` above it); the upper lid's skin above the margin turns by the
+    margin's sweep at its x (interpolated along the margin, so neighbouring columns of the
+    lid move alike) times a share falling linearly from 1 at the margin to 0 at the crease
+    (:data:`LID_HEIGHT` above it), so the lid unrolls evenly over the ball and the brow
+    above (:func:`brow_nodes`, held in the solve) stays. The lower lid and the skin up to
+    :data:`LOWER_LID_DEPTH` below it rise likewise. Nothing passes nearer the centre than
+    the drawn ball (its triangles, ray-cast) plus :data:`LID_CLEARANCE` for the upper lid,
+    :data:`LOWER_LID_CLEARANCE` for the lower, along its path.
     """
     from ..face.parts import eyeball_centre
 
@@ -107,59 +127,64 @@ def lid_targets(face, fraction: float) -> tuple:
             continue
         upper, lower = _lids(skin, side)
         centre = eyeball_centre(v[list(skin.chains[f"eye.{side}.rim"])])
-        order = np.argsort(v[lower, 0])
-        closed = np.column_stack([v[upper, 0], np.interp(v[upper, 0], v[lower, 0][order], v[lower, 1][order])
-                                  + CLOSED_ABOVE_LOWER,
-                                  np.interp(v[upper, 0], v[lower, 0][order], v[lower, 2][order])])
-        start = v[upper] - centre
-        end = closed - centre
-        a = start / np.linalg.norm(start, axis=1)[:, None]
-        b = end / np.linalg.norm(end, axis=1)[:, None]
-        axis = np.cross(a, b)
-        axis /= np.maximum(np.linalg.norm(axis, axis=1), 1e-12)[:, None]
-        angle = np.arccos(np.clip(np.sum(a * b, axis=1), -1.0, 1.0))
-        # The lid above the margin: eyelid nodes above it, within the opening's width.
-        margin_order = np.argsort(v[upper, 0])
         corners = v[[skin.landmarks[f"eye.{side}.inner"], skin.landmarks[f"eye.{side}.outer"]], 0]
-        x_low, x_high = corners.min(), corners.max()
-        skin_above = lid_nodes[(v[lid_nodes, 0] > x_low) & (v[lid_nodes, 0] < x_high)]
-        margin_y = np.interp(v[skin_above, 0], v[upper, 0][margin_order], v[upper, 1][margin_order])
-        skin_above = skin_above[v[skin_above, 1] > margin_y + 1e-6]
-        height = v[skin_above, 1] - np.interp(v[skin_above, 0], v[upper, 0][margin_order], v[upper, 1][margin_order])
-        owner = np.argmin(np.abs(v[skin_above, 0][:, None] - v[upper, 0][None, :]), axis=1)
-        # Rows of the lid spread evenly over the ball as it closes (the share falls linearly
-        # with the height above the margin, to 0 at LID_HEIGHT).
-        share = np.concatenate([np.ones(len(upper)), np.clip(1.0 - height / LID_HEIGHT, 0.0, 1.0)])
-        every = np.concatenate([upper, skin_above])
-        which = np.concatenate([np.arange(len(upper)), owner])
-        offset = v[every] - centre
-        radius = np.linalg.norm(offset, axis=1)
-        turned = _rotate(offset / radius[:, None], axis[which], fraction * share * angle[which])
-        # The margin's radius eases to the lower lid's; the lid above keeps its own.
-        end_radius = np.linalg.norm(end, axis=1)
-        along = radius.copy()
-        along[: len(upper)] = (1.0 - fraction) * radius[: len(upper)] + fraction * end_radius
-        # Clear of the ball here and a little way back up the lid's path: the drawn ball
-        # bulges between the lower lid's margin and the cornea, which a closing lid's
-        # triangles must pass over, not through.
-        bulge = np.max([_ball_radius(face, side, centre,
-                                     _rotate(turned, axis[which], -back * np.minimum(angle[which], 0.3)))
-                        for back in (0.0, 0.25, 0.5, 0.75, 1.0)], axis=0)
-        along = np.maximum(along, bulge + LID_CLEARANCE)
-        keep = share > 0
-        nodes.append(every[keep])
-        moves.append((centre + along[:, None] * turned - v[every])[keep])
+        inside = lid_nodes[(v[lid_nodes, 0] > corners.min()) & (v[lid_nodes, 0] < corners.max())]
+        up_order, low_order = np.argsort(v[upper, 0]), np.argsort(v[lower, 0])
+
+        def along(nodes_, x):  # the margin ``nodes_``' (y, z) at ``x``, interpolated in x
+            order = np.argsort(v[nodes_, 0])
+            return np.column_stack([np.interp(x, v[nodes_, 0][order], v[nodes_, k][order]) for k in (1, 2)])
+
+        def angle(yz):  # the angle about the centre's x-line: 0 straight ahead, up positive
+            return np.arctan2(yz[:, 0] - centre[1], yz[:, 1] - centre[2])
+
+        # The lower lid: its margin rises LOWER_LID_RISE (as an arc over the ball), the skin
+        # below it less, to nothing LOWER_LID_DEPTH down.
+        low_yz = v[lower][:, 1:]
+        low_reach = np.hypot(low_yz[:, 0] - centre[1], low_yz[:, 1] - centre[2])
+        low_rise = LOWER_LID_RISE / low_reach  # (lower,) radians
+        below = inside[v[inside, 1] < np.interp(v[inside, 0], v[lower, 0][low_order], v[lower, 1][low_order]) - 1e-6]
+        depth = np.interp(v[below, 0], v[lower, 0][low_order], v[lower, 1][low_order]) - v[below, 1]
+        lower_share = np.clip(1.0 - depth / LOWER_LID_DEPTH, 0.0, 1.0)
+        lower_sweep = np.interp(v[below, 0], v[lower, 0][low_order], low_rise[low_order]) * lower_share
+        # The upper margin's sweep: down to the risen lower lid, CLOSED_ABOVE_LOWER above it.
+        up_yz = v[upper][:, 1:]
+        up_reach = np.hypot(up_yz[:, 0] - centre[1], up_yz[:, 1] - centre[2])
+        risen = angle(along(lower, v[upper, 0])) + np.interp(v[upper, 0], v[lower, 0][low_order], low_rise[low_order])
+        sweep = angle(up_yz) - (risen + CLOSED_ABOVE_LOWER / up_reach)  # (upper,) radians, > 0
+        above = inside[v[inside, 1] > np.interp(v[inside, 0], v[upper, 0][up_order], v[upper, 1][up_order]) + 1e-6]
+        height = v[above, 1] - np.interp(v[above, 0], v[upper, 0][up_order], v[upper, 1][up_order])
+        share = np.clip(1.0 - height / LID_HEIGHT, 0.0, 1.0)
+        above_sweep = np.interp(v[above, 0], v[upper, 0][up_order], sweep[up_order]) * share
+        groups = ((upper, -sweep, LID_CLEARANCE), (above[share > 0], -above_sweep[share > 0], LID_CLEARANCE),
+                  (lower, low_rise, LOWER_LID_CLEARANCE), (below[lower_share > 0], lower_sweep[lower_share > 0],
+                                                           LOWER_LID_CLEARANCE))
+        for group, turn, clearance in groups:
+            if not len(group):
+                continue
+            offset = v[group] - centre
+            radius = np.linalg.norm(offset, axis=1)
+            direction = offset / radius[:, None]
+            # Clear of the ball where it ends and all along its way there (the ball bulges
+            # between the lids, toward the cornea), never nearer than it started.
+            path = np.max([_ball_radius(face, side, centre, _turn_about_x(direction, step * fraction * turn))
+                           for step in np.linspace(0.0, 1.0, 6)], axis=0)
+            # The clearance grows with the closure, from the lid's rest distance.
+            reach = np.maximum(radius, path + fraction * clearance)
+            turned = _turn_about_x(direction, fraction * turn)
+            nodes.append(group)
+            moves.append(centre + reach[:, None] * turned - v[group])
     if not nodes:
         return np.zeros(0, dtype=np.int64), np.zeros((0, 3))
     return np.concatenate(nodes), np.vstack(moves)
 
 
-def _rotate(vectors: np.ndarray, axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """(k, 3) unit ``vectors`` turned by ``angles`` (k,) about unit ``axes`` (k, 3)
-    (Rodrigues)."""
-    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
-    return (vectors * c + np.cross(axes, vectors) * s
-            + axes * np.sum(axes * vectors, axis=1, keepdims=True) * (1.0 - c))
+def _turn_about_x(directions: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """(k, 3) ``directions`` turned by ``angles`` (k,) radians about +x (positive: the
+    front (+z) toward up (+y))."""
+    c, s = np.cos(angles), np.sin(angles)
+    y, z = directions[:, 1], directions[:, 2]
+    return np.column_stack([directions[:, 0], c * y + s * z, -s * y + c * z])
 
 
 def _eyelid_nodes(skin) -> np.ndarray:
@@ -171,30 +196,67 @@ def _eyelid_nodes(skin) -> np.ndarray:
     return nodes[~np.asarray(skin.fixed)[nodes, :3].any(axis=1)]
 
 
-def _ball_radius(face, side: str, centre: np.ndarray, directions: np.ndarray) -> np.ndarray:
+def _ball_radius(face, side: str, centre: np.ndarray, directions: np.ndarray, miss=None) -> np.ndarray:
     """(k,) the drawn eyeball's radius about ``centre`` along unit ``directions`` (k, 3): the
     farthest crossing of each ray with its triangles (the cap; 2 cm over the iris, less
-    toward the lid margins), or the nearest vertex's radius where a ray misses the cap."""
+    toward the lid margins); where a ray misses the cap, ``miss``, or by default the
+    nearest vertex's radius."""
     part = next((p for p in face.parts if p.name == f"eye.{side}"), None)
     if part is None:
         return np.zeros(len(directions))
     vertices = np.asarray(part.vertices, dtype=float)
-    a, b, c = (vertices[np.asarray(part.triangles)[:, i]] for i in range(3))
-    e1, e2 = b - a, c - a
-    p = np.cross(directions[:, None, :], e2[None])
-    det = np.einsum("ktj,tj->kt", p, e1)
-    safe = np.where(np.abs(det) < 1e-12, 1.0, det)
-    s = centre - a
-    u = np.einsum("ktj,tj->kt", p, s) / safe
-    q = np.cross(s, e1)
-    v = np.einsum("kj,tj->kt", directions, q) / safe
-    t = np.einsum("tj,tj->t", q, e2)[None, :] / safe
-    hit = (np.abs(det) > 1e-12) & (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9) & (t > 0)
-    farthest = np.where(hit, t, -np.inf).max(axis=1)
+    farthest = _farthest_hits(directions, centre, vertices[np.asarray(part.triangles)])
+    if miss is not None:
+        return np.where(np.isfinite(farthest), farthest, miss)
     offset = vertices - centre
     radius = np.linalg.norm(offset, axis=1)
     nearest = radius[np.argmax(directions @ (offset / radius[:, None]).T, axis=1)]
     return np.where(np.isfinite(farthest), farthest, nearest)
+
+
+def _farthest_hits(directions: np.ndarray, origin: np.ndarray, corners: np.ndarray,
+                   chunk: int = 128, which: bool = False):
+    """(k,) the farthest crossing, along each unit ray ``directions`` (k, 3) from ``origin``
+    (3,), of the triangles ``corners`` (t, 3, 3) (Moller-Trumbore), -inf where a ray misses
+    them all (and with ``which``, (k,) the triangle hit, -1 for none). The rays go in chunks of neighbouring directions, each tried only against the
+    triangles whose cone (seen from ``origin``) comes within the chunk's: exact, and it
+    bounds the (chunk, t) work arrays."""
+    out = np.full(len(directions), -np.inf)
+    index = np.full(len(directions), -1)
+    if not len(directions) or not len(corners):
+        return (out, index) if which else out
+    rel = corners - origin
+    unit = rel / np.linalg.norm(rel, axis=2, keepdims=True)
+    axis = unit.mean(axis=1)
+    axis /= np.maximum(np.linalg.norm(axis, axis=1, keepdims=True), 1e-300)[:, None][:, 0]
+    spread = np.arccos(np.clip(np.einsum("tkj,tj->tk", unit, axis), -1.0, 1.0)).max(axis=1)
+    # Neighbouring directions: sorted along a coarse grid of the two larger components.
+    cell = np.floor(directions[:, :2] / 0.05).astype(np.int64)
+    order = np.lexsort((cell[:, 1], cell[:, 0]))
+    a, e1, e2 = corners[:, 0], corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+    s = origin - a
+    q = np.cross(s, e1)
+    qe2 = np.einsum("tj,tj->t", q, e2)
+    for start in range(0, len(order), chunk):
+        rows = order[start:start + chunk]
+        d = directions[rows]
+        mean = d.mean(axis=0)
+        mean /= max(np.linalg.norm(mean), 1e-300)
+        width = np.arccos(np.clip(d @ mean, -1.0, 1.0)).max()
+        near = np.flatnonzero(np.arccos(np.clip(axis @ mean, -1.0, 1.0)) <= width + spread + 1e-6)
+        if not len(near):
+            continue
+        p = np.cross(d[:, None, :], e2[near][None])
+        det = np.einsum("ktj,tj->kt", p, e1[near])
+        safe = np.where(np.abs(det) < 1e-12, 1.0, det)
+        u = np.einsum("ktj,tj->kt", p, s[near]) / safe
+        v = (d @ q[near].T) / safe
+        t = qe2[near][None, :] / safe
+        hit = (np.abs(det) > 1e-12) & (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9) & (t > 0)
+        distance = np.where(hit, t, -np.inf)
+        out[rows] = distance.max(axis=1)
+        index[rows] = np.where(hit.any(axis=1), near[np.argmax(distance, axis=1)], -1)
+    return (out, index) if which else out
 
 
 def _basis_key(face) -> str:
@@ -237,23 +299,96 @@ def blink_basis(face) -> np.ndarray:
 
 
 def _solve_columns(face) -> np.ndarray:
+    """The two columns: the FE skin's least-energy response to :func:`lid_targets` at half
+    and full closure (the lid margins released from the rims' support, the brows held);
+    then, wherever a lid triangle passes nearer a ball than :data:`MIN_TRIANGLE_CLEARANCE`
+    at some closure of :data:`CHECK_CLOSURES`, its nodes are pushed out from the ball's
+    centre in the column that carries them there and the skin solved again (a few rounds)."""
+    from ..face.parts import eyeball_centre
     from ..fe import ShellModel
 
     skin = face.skin
     columns = np.zeros((2, face.node_count, 3))
-    nodes, _ = lid_targets(face, 1.0)
+    nodes, half = lid_targets(face, 0.5)
     if not len(nodes):
         return columns
+    _, closed = lid_targets(face, 1.0)
     fixed = np.array(skin.fixed, dtype=bool)
-    fixed[nodes, :3] = False  # the upper margins leave the eyeball rims' support
+    fixed[nodes, :3] = False  # the lid margins leave the eyeball rims' support
+    fixed[brow_nodes(face), :3] = True  # the brows stay (their skull support lets them slide)
     model = ShellModel(skin.vertices, skin.triangles, skin.thickness, skin.young, skin.poisson)
-    sets = []
-    for fraction in (0.5, 1.0):
-        nodes, moves = lid_targets(face, fraction)
-        sets.append((np.repeat(nodes, 3), np.tile(np.arange(3), len(nodes)), moves.ravel()))
-    for k, result in enumerate(model.control_many(sets, fixed, method="min-energy")):
-        columns[k, : skin.node_count] = np.asarray(result.displacement)[:, :3]
+    v = np.asarray(skin.vertices, dtype=float)
+    centres = {side: eyeball_centre(v[list(skin.chains[f"eye.{side}.rim"])]) for side in ("left", "right")
+               if skin.chains.get(f"eye.{side}.rim")}
+    targets = {int(n): [half[k], closed[k]] for k, n in enumerate(nodes)}
+    mirror = np.asarray(face.mirror)[: skin.node_count] if getattr(face, "mirror", None) is not None else None
+    for _ in range(CORRECTION_ROUNDS):
+        order = np.array(sorted(targets))
+        sets = [(np.repeat(order, 3), np.tile(np.arange(3), len(order)),
+                 np.array([targets[int(n)][k] for n in order]).ravel()) for k in (0, 1)]
+        for k, result in enumerate(model.control_many(sets, fixed, method="min-energy")):
+            columns[k, : skin.node_count] = np.asarray(result.displacement)[:, :3]
+        push = np.zeros((2, skin.node_count))
+        w = weights(CHECK_CLOSURES)
+        for c, (a, b) in zip(CHECK_CLOSURES, w):
+            positions = v + a * columns[0, : skin.node_count] + b * columns[1, : skin.node_count]
+            deficit = _node_deficits(face, positions, centres, MIN_TRIANGLE_CLEARANCE)
+            k = 0 if a >= b else 1
+            push[k] = np.maximum(push[k], deficit / max(w[list(CHECK_CLOSURES).index(c)][k], 0.25))
+        if mirror is not None:
+            push = np.maximum(push, push[:, mirror])
+        if not (push > 1e-5).any():
+            break
+        held = np.zeros(skin.node_count, dtype=bool)
+        held[brow_nodes(face)] = True
+        for n in np.flatnonzero((push > 1e-5).any(axis=0) & ~held):
+            fixed[n, :3] = False  # a corner or skin beside the lid, pushed clear with it
+            side = "right" if v[n, 0] * (centres.get("right", np.ones(3))[0]) > 0 else "left"
+            centre = centres[side]
+            entry = targets.setdefault(int(n), [columns[0, n].copy(), columns[1, n].copy()])
+            for k in (0, 1):
+                if push[k, n] > 0:
+                    out = v[n] + entry[k] - centre
+                    entry[k] = entry[k] + (push[k, n] + PUSH_SLACK) * out / np.linalg.norm(out)
     return columns
+
+
+def _node_deficits(face, skin_positions, centres, need: float, samples: int = 3) -> np.ndarray:
+    """(n,) per skin node, how far short of ``need`` cm in front of a drawn ball the lid
+    triangles it belongs to come at their worst sample (0 where they clear it)."""
+    skin = face.skin
+    triangles = np.asarray(skin.triangles)
+    a = np.arange(samples + 1)
+    i, j = np.meshgrid(a, a, indexing="ij")
+    keep = i + j <= samples
+    bary = np.column_stack([i[keep], j[keep], samples - i[keep] - j[keep]]) / samples
+    deficit = np.zeros(skin.node_count)
+    for side, centre in centres.items():
+        part = next((p for p in face.parts if p.name == f"eye.{side}"), None)
+        if part is None:
+            continue
+        ball = np.asarray(part.vertices, dtype=float)
+        cos_reach = np.cos(np.arccos(np.clip((ball - centre)[:, 2] / np.linalg.norm(ball - centre, axis=1),
+                                             -1, 1)).max())
+        corner = skin_positions[triangles] - centre
+        over = np.flatnonzero((corner[..., 2] / np.linalg.norm(corner, axis=2) > cos_reach).any(axis=1))
+        points = np.einsum("sk,tkj->tsj", bary, skin_positions[triangles[over]]).reshape(-1, 3) - centre
+        distance = np.linalg.norm(points, axis=1)
+        radius = _ball_radius(face, side, centre, points / distance[:, None], miss=np.nan)
+        short = np.where(np.isfinite(radius), need - (distance - radius), 0.0).reshape(len(over), -1).max(axis=1)
+        bad = short > 0
+        for k in range(3):
+            np.maximum.at(deficit, triangles[over[bad], k], short[bad])
+        # The ball's own vertices (its ridges between the samples) against the skin over them.
+        offset = ball - centre
+        reach = np.linalg.norm(offset, axis=1)
+        skin_distance, hit = _farthest_hits(offset / reach[:, None], centre, skin_positions[triangles[over]],
+                                            which=True)
+        short = need - (skin_distance - reach)
+        bad = (hit >= 0) & (short > 0)
+        for k in range(3):
+            np.maximum.at(deficit, triangles[over[hit[bad]], k], short[bad])
+    return deficit
 
 
 class BlinkingCurves:
@@ -270,3 +405,100 @@ class BlinkingCurves:
 
     def __getattr__(self, name):
         return getattr(self.curves, name)
+
+
+#: Where the brow starts: skin more than this above the upper lid's margin (at its x), cm —
+#: the lid's crease, where the unrolling lid's share reaches 0.
+CREASE_HEIGHT = LID_HEIGHT
+#: How far beyond the eye corners (in x) the brow above the eye reaches, cm.
+BROW_OVERHANG = 0.6
+
+
+def brow_nodes(face) -> np.ndarray:
+    """(k,) skin nodes of the brows: above the upper lids' crease (:data:`CREASE_HEIGHT`
+    over the margin at their x, the margin's ends held beyond the corners), within
+    :data:`BROW_OVERHANG` of the eye corners in x; everything up to the forehead."""
+    skin = face.skin
+    v = np.asarray(skin.vertices, dtype=float)
+    chosen = []
+    for side in ("left", "right"):
+        if not skin.chains.get(f"eye.{side}.rim"):
+            continue
+        upper, _ = _lids(skin, side)
+        order = np.argsort(v[upper, 0])
+        corners = v[[skin.landmarks[f"eye.{side}.inner"], skin.landmarks[f"eye.{side}.outer"]], 0]
+        inside = (v[:, 0] > corners.min() - BROW_OVERHANG) & (v[:, 0] < corners.max() + BROW_OVERHANG)
+        margin_y = np.interp(v[:, 0], v[upper, 0][order], v[upper, 1][order])
+        chosen.append(np.flatnonzero(inside & (v[:, 1] > margin_y + CREASE_HEIGHT)))
+    return np.unique(np.concatenate(chosen)) if chosen else np.zeros(0, dtype=np.int64)
+
+
+def brow_motion(face, columns: np.ndarray, closures) -> float:
+    """The brows' largest displacement, cm, over the blink poses at ``closures`` (k,)
+    (:func:`weights` over the (2, N, 3) ``columns``)."""
+    nodes = brow_nodes(face)
+    if not len(nodes):
+        return 0.0
+    w = weights(np.asarray(closures, dtype=float))
+    moves = np.tensordot(w, columns[:, nodes], axes=1)  # (k, nodes, 3)
+    return float(np.linalg.norm(moves, axis=2).max())
+
+
+def lid_clearance(face, columns: np.ndarray, closures, samples: int = 4) -> float:
+    """The lids' worst clearance in front of the drawn eyeballs, cm, over the blink poses at
+    ``closures`` (k,): the least, over both eyes and every skin triangle lying over a ball
+    (seen from its centre), of a point's distance from the centre less the ball's radius
+    there (ray-cast against the ball's triangles), the triangle sampled on a barycentric
+    grid of ``samples`` steps a side; and over every ball vertex under the skin, the skin's
+    distance along the same ray less the vertex's. Negative where a lid cuts into a ball."""
+    rest = face.rest_positions()[: face.skin.node_count]
+    w = weights(np.asarray(closures, dtype=float))
+    worst = np.inf
+    for k in range(len(w)):
+        positions = rest + np.tensordot(w[k], columns[:, : face.skin.node_count], axes=1)
+        worst = min(worst, pose_lid_clearance(face, positions, samples))
+    return float(worst)
+
+
+def pose_lid_clearance(face, skin_positions: np.ndarray, samples: int = 4) -> float:
+    """The lids' clearance in front of the drawn eyeballs, cm, for one pose's (n, 3) skin
+    positions (:func:`lid_clearance`)."""
+    from ..face.parts import eyeball_centre
+
+    skin = face.skin
+    triangles = np.asarray(skin.triangles)
+    a = np.arange(samples + 1)
+    i, j = np.meshgrid(a, a, indexing="ij")
+    keep = i + j <= samples
+    bary = np.column_stack([i[keep], j[keep], samples - i[keep] - j[keep]]) / samples  # (s, 3)
+    worst = np.inf
+    for side in ("left", "right"):
+        part = next((p for p in face.parts if p.name == f"eye.{side}"), None)
+        if part is None or not skin.chains.get(f"eye.{side}.rim"):
+            continue
+        centre = eyeball_centre(np.asarray(skin.vertices)[list(skin.chains[f"eye.{side}.rim"])])
+        ball = np.asarray(part.vertices, dtype=float)
+        # The skin triangles that lie over the ball as seen from its centre: any corner's
+        # direction within the ball's angular reach about its gaze.
+        gaze = np.array([0.0, 0.0, 1.0])
+        reach = np.arccos(np.clip(((ball - centre) @ gaze) / np.linalg.norm(ball - centre, axis=1), -1, 1)).max()
+        corner = skin_positions[triangles] - centre  # (t, 3, 3)
+        cos = corner @ gaze / np.linalg.norm(corner, axis=2)
+        over = triangles[(cos > np.cos(reach)).any(axis=1)]
+        if not len(over):
+            continue
+        points = np.einsum("sk,tkj->tsj", bary, skin_positions[over]).reshape(-1, 3) - centre
+        distance = np.linalg.norm(points, axis=1)
+        radius = _ball_radius(face, side, centre, points / distance[:, None], miss=np.nan)
+        hit = np.isfinite(radius)
+        if hit.any():
+            worst = min(worst, float((distance[hit] - radius[hit]).min()))
+        # The ball's own vertices against the skin over them (a ridge of the ball between
+        # the samples).
+        offset = ball - centre
+        reach_dist = np.linalg.norm(offset, axis=1)
+        skin_dist = _farthest_hits(offset / reach_dist[:, None], centre, skin_positions[over])
+        hit = np.isfinite(skin_dist)
+        if hit.any():
+            worst = min(worst, float((skin_dist[hit] - reach_dist[hit]).min()))
+    return worst
