@@ -257,6 +257,11 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     """
     if (output is None) == (sink is None):
         raise LipscriptError("give exactly one of an output path or a sink")
+    driver = None
+    if renderer is None:  # the GL driver loads while the script is planned and posed
+        from .render.context import load_driver_in_background
+
+        driver = load_driver_in_background()
     prepared = prepare(script, face=face, fps=fps, interpolation=interpolation,
                        library=library, method=method, solved=solved)
     script = prepared.script
@@ -290,6 +295,7 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
         from .render import Renderer
         from .render.renderer import DEFAULT_BACKGROUND
 
+        driver.join()
         try:
             owned = Renderer(prepared.face, size=size, view=view,
                              background=background or DEFAULT_BACKGROUND,

@@ -8,6 +8,8 @@ it, never a traceback.
 
 from __future__ import annotations
 
+import threading
+
 import moderngl
 
 from ..errors import RenderError
@@ -39,6 +41,24 @@ def create_context() -> moderngl.Context:
             f"cannot create an OpenGL context: {_first_line(error)}. {INSTALL_HINT}"
         ) from error
     return ctx
+
+
+def load_driver_in_background() -> threading.Thread:
+    """Start loading the GL driver (EGL, Mesa, LLVM: about 0.1 s the first time in a
+    process) on a thread of its own, so that it overlaps work before the first renderer;
+    ``join()`` it before creating one. A failure is ignored here: creating the renderer
+    reports it. The thread is not a daemon: a process that stops early (an error in the
+    script) waits for it rather than exiting in the middle of the driver's set-up."""
+
+    def load():
+        try:
+            create_context().release()
+        except Exception:  # reported, with its fix, when the renderer is created
+            pass
+
+    thread = threading.Thread(target=load, name="lipscript-gl-load")
+    thread.start()
+    return thread
 
 
 def gl_info(ctx: moderngl.Context) -> dict:
