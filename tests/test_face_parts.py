@@ -102,9 +102,10 @@ def test_eyeballs_lie_under_the_lids_looking_forward(face):
         distance = np.linalg.norm(rim - centre, axis=1)
         hit = _ray_distance(centre, (rim - centre) / distance[:, None], eye.vertices, eye.triangles)
         # (The drawn facets are chords, a little inside the ball; a ring of the ball lies on
-        # the margin, so the chords' sag is all there is.)
+        # the margin, so the chords' sag is all there is, and the cap's tuck under the lids
+        # just past it, CAP_TUCK over CAP_MARGIN.)
         gap = distance - hit
-        assert gap.min() > 0.8 * EYEBALL_SINK and gap.max() < EYEBALL_SINK + 0.002
+        assert gap.min() > 0.8 * EYEBALL_SINK and gap.max() < EYEBALL_SINK + 0.004
         # The iris is 1.2 cm across, centred across the opening; the upper lid covers its
         # top 1-2 mm and the lower lid touches its bottom (to 0.5 mm).
         dark = np.array([IRIS, IRIS_RIM, PUPIL])
