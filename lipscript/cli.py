@@ -594,8 +594,8 @@ def _add_transcript_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--text-file", metavar="FILE",
                         help="a UTF-8 file of the words spoken in the recording")
     parser.add_argument("--no-word-check", action="store_true",
-                        help="align even where the recording does not seem to say a word of "
-                             "the transcript")
+                        help="align even where a word of the transcript loses to a free "
+                             "phone loop (the recording does not seem to say it)")
 
 
 def _add_video_options(parser: argparse.ArgumentParser) -> None:

@@ -45,14 +45,17 @@ class Talk:
 # -- the transcript ----------------------------------------------------------------------
 
 
-def transcript_words(text: str, filename: str = "<text>", warnings: list | None = None
-                     ) -> tuple[tuple[str, tuple], ...]:
+def transcript_words(text: str, filename: str = "<text>", warnings: list | None = None,
+                     spans: list | None = None) -> tuple[tuple[str, tuple], ...]:
     """The words of a transcript as spoken: ((word as written, (ARPAbet phones...)), ...),
     read and pronounced as a script's quoted words are (numbers and abbreviations spelled
     out, the CMU dictionary, then the letter-to-sound guess). Each line of ``text`` is read
     as one string, so a :class:`ScriptError` names the line (``filename``:LINE:COL, the
     column counted from the quote). ``warnings``, a list, receives the rendered warnings
-    (guessed pronunciations)."""
+    (guessed pronunciations); ``spans``, a list, each word's
+    :class:`~lipscript.diagnostics.Span` in ``text`` (the words a number is spelled out
+    as share its span)."""
+    from .diagnostics import Span
     from .language import parse
     from .language.ast import WordBoundary
 
@@ -70,6 +73,10 @@ def transcript_words(text: str, filename: str = "<text>", warnings: list | None 
         if isinstance(token, WordBoundary):
             if phones:
                 words.append((written, tuple(phones)))
+                if spans is not None:  # the column counted from the line, not the quote
+                    span = token.span
+                    spans.append(Span(span.line, span.column - 1, span.end_line,
+                                      span.end_column - 1))
             phones = []
         elif token.symbol != "_" and token.state != "end":
             phones.append(token.symbol)
@@ -178,12 +185,25 @@ def _shown(text: str, most: int = 80) -> str:
 # -- align -------------------------------------------------------------------------------
 
 
-def aligned(samples, words, name: str, check_words: bool = True):
+@dataclass(frozen=True)
+class TranscriptText:
+    """A transcript as given, for messages that point into it: its ``text``, its ``name``
+    (a file or ``<text>``) and each word's :class:`~lipscript.diagnostics.Span`
+    (:func:`transcript_words`'s ``spans``)."""
+
+    text: str
+    name: str
+    spans: tuple
+
+
+def aligned(samples, words, name: str, check_words: bool = True,
+            transcript: TranscriptText | None = None):
     """PocketSphinx's :class:`~lipscript.speech.align.Alignment` of ``words`` (from
     :func:`transcript_words`) in ``samples`` ((n,) float32 at 16 kHz) from the recording
     ``name``, checked: a transcript that does not match is an
-    :class:`~lipscript.speech.align.AlignmentError` saying where (``check_words=False``
-    leaves out the check for words the recording does not seem to say)."""
+    :class:`~lipscript.speech.align.AlignmentError` that names the time in the recording
+    (``name``:SECONDS) and, given the ``transcript``, the word's line and column in it
+    (``check_words=False`` leaves out the check of each word against a free phone loop)."""
     from .speech.align import AlignmentError, Mismatch, aligner, speech_in_pauses
 
     engine = aligner()
@@ -191,29 +211,69 @@ def aligned(samples, words, name: str, check_words: bool = True):
     try:
         alignment = engine.align(samples, words)
     except Mismatch as mismatch:
-        raise AlignmentError(_mismatch_message(name, words, mismatch, duration)) from None
+        raise AlignmentError(_mismatch_message(name, words, mismatch, duration,
+                                               transcript)) from None
     except AlignmentError as error:
         raise AlignmentError(f"{name}: {error}") from None
     unexplained = speech_in_pauses(alignment)
     if unexplained:
-        raise AlignmentError(_unexplained_message(name, words, alignment, unexplained))
+        raise AlignmentError(_unexplained_message(name, words, alignment, unexplained,
+                                                  transcript))
     if check_words:
-        runs = engine.unheard(samples, words, alignment)
-        if runs:
-            raise AlignmentError(_unheard_message(name, words, alignment, runs[0]))
+        found = engine.unmatched(samples, words, alignment)
+        if found:
+            raise AlignmentError(_unmatched_message(name, words, found[0], len(found),
+                                                    transcript))
     return alignment
 
 
-def _unheard_message(name, words, alignment, run) -> str:
-    said = " ".join(words[k][0] for k in run)
-    placed = [w for w in alignment.words if w.index in run]
-    where = (f" (the forced alignment puts {'it' if len(run) == 1 else 'them'} at "
-             f"{placed[0].start:.2f}-{placed[-1].end:.2f} s)" if placed else "")
-    ordinal = f"word {run[0] + 1}" if len(run) == 1 else f"words {run[0] + 1}-{run[-1] + 1}"
-    return (f"{name}: error: the transcript does not match the recording: it does not seem "
-            f"to say '{said}' ({ordinal} of the transcript){where}\n"
-            "  hint: correct the transcript there; if it is right (a clipped or unusual "
-            "pronunciation), align anyway with --no-word-check")
+def _at(name, seconds: float) -> str:
+    """A place in a recording as messages name it: ``FILE:SECONDS``."""
+    return f"{name}:{seconds:.2f}s"
+
+
+def _transcript_note(transcript, index: int, words, message: str) -> str:
+    """The transcript's line with a caret under word ``index`` (the last word when it is
+    past the end), as a note after the error; '' without the transcript's text."""
+    from .diagnostics import Diagnostic
+
+    if transcript is None or not transcript.spans:
+        return ""
+    index = min(index, len(transcript.spans) - 1)
+    span = transcript.spans[index]
+    lines = transcript.text.split("\n")
+    line = lines[span.line - 1].rstrip("\r") if span.line <= len(lines) else ""
+    return "\n" + Diagnostic(transcript.name, message, span, line, (), "note").render()
+
+
+def _unmatched_message(name, words, found, count: int, transcript) -> str:
+    others = (f" (and {count - 1} more place{'s' if count > 2 else ''} after it)"
+              if count > 1 else "")
+    if found.words:
+        said = " ".join(words[k][0] for k in found.words)
+        first, last = found.words[0], found.words[-1]
+        ordinal = f"word {first + 1}" if first == last else f"words {first + 1}-{last + 1}"
+        how = ("the recording does not follow the transcript around there; the word that "
+               "fits worst is" if found.whole else "it does not seem to say")
+        return (f"{_at(name, found.start)}: error: the transcript does not match the "
+                f"recording{others}: from {found.start:.2f} s to {found.end:.2f} s {how} "
+                f"'{said}' ({ordinal} of the transcript)"
+                + _transcript_note(transcript, first, words, f"'{said}' in the transcript")
+                + "\n  hint: correct the transcript there; if it is right (a clipped or "
+                "unusual pronunciation), align anyway with --no-word-check")
+    before = found.before
+    between = (f"after '{words[before - 1][0]}'" if before > 0 else "before the first word")
+    if 0 < before < len(words):
+        between += f" and before '{words[before][0]}'"
+    return (f"{_at(name, found.start)}: error: the transcript does not match the "
+            f"recording{others}: there is speech from {found.start:.2f} s to "
+            f"{found.end:.2f} s, {between}, that the transcript lacks"
+            + _transcript_note(transcript, before, words,
+                               "the words spoken there belong "
+                               + ("after this one" if before >= len(words) else
+                                  "before this one"))
+            + "\n  hint: add the words spoken there to the transcript; if it is right "
+            "(a cough, a noise), align anyway with --no-word-check")
 
 
 def align_script(audio_path, transcript: str, transcript_name: str = "<text>", fps=None,
@@ -228,9 +288,11 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
 
     engine = aligner()
     warnings: list = []
-    words = transcript_words(transcript, transcript_name, warnings)
+    spans: list = []
+    words = transcript_words(transcript, transcript_name, warnings, spans)
     audio = read_audio(audio_path, rate=SAMPLE_RATE)
-    alignment = aligned(audio.samples, words, str(audio_path), check_words)
+    alignment = aligned(audio.samples, words, str(audio_path), check_words,
+                        TranscriptText(transcript, transcript_name, tuple(spans)))
     asked = fps is not None
     fps = Fraction(fps) if fps is not None else DEFAULT_FPS
     phones = []
@@ -255,7 +317,8 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     return Talk(talk.text, talk.script, talk.source, tuple(warnings))
 
 
-def _mismatch_message(audio_path, words, mismatch, duration: float) -> str:
+def _mismatch_message(audio_path, words, mismatch, duration: float,
+                      transcript=None) -> str:
     aligned = mismatch.aligned
     if aligned == 0:
         where = (f"not even its first word, '{words[0][0]}', matches the start of the "
@@ -265,22 +328,29 @@ def _mismatch_message(audio_path, words, mismatch, duration: float) -> str:
                  f"'{words[aligned - 1][0]}', ending at {mismatch.at:.2f} s); from word "
                  f"{aligned + 1}, '{words[aligned][0]}', on, the recording says something "
                  "else")
-    return (f"{audio_path}: error: the transcript does not match the recording: {where}\n"
-            f"  hint: the transcript must be the words spoken in the recording "
+    return (f"{_at(audio_path, mismatch.at)}: error: the transcript does not match the "
+            f"recording: {where}"
+            + _transcript_note(transcript, aligned, words, "where the recording stops "
+                               "following the transcript")
+            + f"\n  hint: the transcript must be the words spoken in the recording "
             f"({duration:.2f} s), in order; check for missing, extra or misspelt words there")
 
 
-def _unexplained_message(audio_path, words, alignment, pauses) -> str:
+def _unexplained_message(audio_path, words, alignment, pauses, transcript=None) -> str:
     pause = pauses[0]
     before = [w for w in alignment.words if w.end <= pause.start + 1e-9]
     after = [w for w in alignment.words if w.start >= pause.end - 1e-9]
     between = (f"after '{words[before[-1].index][0]}'" if before else "before the first word")
     if after and before:
         between += f" and before '{words[after[0].index][0]}'"
-    return (f"{audio_path}: error: the transcript does not match the recording: there is "
-            f"speech from {pause.start:.2f} s to {pause.end:.2f} s, {between}, that the "
-            "transcript lacks\n"
-            "  hint: add the words spoken there to the transcript")
+    following = after[0].index if after else len(words)
+    return (f"{_at(audio_path, pause.start)}: error: the transcript does not match the "
+            f"recording: there is speech from {pause.start:.2f} s to {pause.end:.2f} s, "
+            f"{between}, that the transcript lacks"
+            + _transcript_note(transcript, following, words,
+                               "the words spoken there belong "
+                               + ("after this one" if not after else "before this one"))
+            + "\n  hint: add the words spoken there to the transcript")
 
 
 # -- commands ----------------------------------------------------------------------------
@@ -369,6 +439,6 @@ def plan_audio(script) -> dict:
     return {"audio": written, "audio_duration": round(audio_duration(path), 6)}
 
 
-__all__ = ["Talk", "align_script", "check_script_target", "plan_audio", "read_transcript",
+__all__ = ["Talk", "TranscriptText", "align_script", "check_script_target", "plan_audio", "read_transcript",
            "say_script", "sound_length_warning", "speak", "transcript_words", "write_script",
            "ScriptError"]

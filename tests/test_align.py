@@ -23,7 +23,7 @@ from lipscript.cli import main
 from lipscript.language import load_script
 from lipscript.speech.align import SAMPLE_RATE, AlignmentError, aligner, arpabet_for_sphinx
 from lipscript.speech.synth import synthesize
-from lipscript.talk import align_script, aligned, transcript_words
+from lipscript.talk import TranscriptText, align_script, aligned, transcript_words
 from lipscript.timeline import plan
 from lipscript.video import probe_video
 
@@ -158,14 +158,67 @@ def test_words_outside_the_dictionary_are_aligned_with_a_guess(tmp_path):
 def test_a_replaced_word_is_found_and_named(utterances):
     samples, text, _, _ = utterances["0930"]
     wrong = text.replace("even", "elephant")
+    spans: list = []
+    words = transcript_words(wrong, "words.txt", spans=spans)
     with pytest.raises(AlignmentError) as caught:
-        aligned(samples, transcript_words(wrong), "speech.flac")
+        aligned(samples, words, "speech.flac", transcript=TranscriptText(wrong, "words.txt",
+                                                                         tuple(spans)))
+    match = re.fullmatch(
+        r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match the recording: "
+        r"from (\d\.\d\d) s to (\d\.\d\d) s it does not seem to say 'elephant' \(word 3 of "
+        r"the transcript\)\n"
+        r"words\.txt:1:10: note: 'elephant' in the transcript\n"
+        r"he might elephant have been made amiable himself\n"
+        r"         \^~~~~~~~\n"
+        r"  hint: correct the transcript there; if it is right \(a clipped or unusual "
+        r"pronunciation\), align anyway with --no-word-check", str(caught.value))
+    assert match, str(caught.value)
+    # Where "even" is in the recording (the reference: 0.89-1.17 s; the forced path
+    # stretches "might" and "have" around the wrong word).
+    assert match.group(1) == match.group(2)
+    start, end = float(match.group(2)), float(match.group(3))
+    assert start < 1.17 and end > 0.89 and end - start <= 0.6
+
+
+@pytest.mark.parametrize("transcript, named", [
+    ("he might even have the been made amiable himself", "it does not seem to say 'the' "
+                                                         r"\(word 5 of the transcript\)"),
+    ("he might even have been made amiable himself today",
+     "its first 8 words align|does not seem to say 'today' \\(word 9"),
+    ("the birch canoe slid on the smooth planks", ""),
+    ("even have been made amiable himself and he was", ""),
+])
+def test_wrong_transcripts_of_real_speech_are_errors(utterances, transcript, named):
+    """A word inserted (a short one), one too many at the end, another sentence, the
+    sentence shifted by two words: each an error, never an alignment (a word left out:
+    test_words_missing_from_the_transcript_are_found)."""
+    samples, _, _, _ = utterances["0930"]
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(transcript), "speech.flac")
     message = str(caught.value)
-    assert message.startswith("speech.flac: error: the transcript does not match the "
-                              "recording: it does not seem to say 'elephant' (word 3 of the "
-                              "transcript) (the forced alignment puts it at ")
-    assert message.endswith("  hint: correct the transcript there; if it is right (a clipped "
-                            "or unusual pronunciation), align anyway with --no-word-check")
+    assert re.match(r"speech\.flac:\d+\.\d\ds: error: the transcript does not match the "
+                    r"recording", message), message
+    assert re.search(named, message), message
+
+
+def test_the_error_points_at_the_word_in_a_transcript_file(utterances, tmp_path, capsys):
+    """lipc align with --text-file: the recording's time, then the transcript's line and
+    column of the word, under its line."""
+    transcript = tmp_path / "words.txt"
+    transcript.write_text("he might even\nhave been made elephant himself\n")
+    assert main(["align", str(SPEECH / "librivox-0930.flac"), "--text-file",
+                 str(transcript), "-o", str(tmp_path / "x.lips")]) == 1
+    err = capsys.readouterr().err
+    assert re.fullmatch(
+        re.escape(str(SPEECH / "librivox-0930.flac")) + r":(\d\.\d\d)s: error: the "
+        r"transcript does not match the recording: from \1 s to \d\.\d\d s it does not seem "
+        r"to say 'elephant' \(word 7 of the transcript\)\n"
+        + re.escape(f"{transcript}:2:16: note: 'elephant' in the transcript\n"
+                    "have been made elephant himself\n"
+                    "               ^~~~~~~~\n") +
+        r"  hint: correct the transcript there; if it is right \(a clipped or unusual "
+        r"pronunciation\), align anyway with --no-word-check\n", err), err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["words.txt"]
 
 
 def test_a_transcript_running_past_the_recording_says_where_it_broke_down(utterances):
@@ -173,7 +226,8 @@ def test_a_transcript_running_past_the_recording_says_where_it_broke_down(uttera
     longer = text + " and he was very rich indeed"
     with pytest.raises(AlignmentError) as caught:
         aligned(samples, transcript_words(longer), "speech.flac")
-    match = re.match(r"speech\.flac: error: the transcript does not match the recording: its "
+    match = re.match(r"speech\.flac:[\d.]+s: error: the transcript does not match the "
+                     r"recording: its "
                      r"first (\d+) words align \(up to '(\w+)', ending at ([\d.]+) s\); from "
                      r"word (\d+), '(\w+)', on, the recording says something else\n"
                      r"  hint: the transcript must be the words spoken in the recording "
@@ -196,8 +250,8 @@ def test_words_missing_from_the_transcript_are_found(utterances):
                                                           "after 'been', ")):
         with pytest.raises(AlignmentError) as caught:
             aligned(samples, transcript_words(transcript), "x")
-        assert re.fullmatch(r"x: error: the transcript does not match the recording: there "
-                            r"is speech " + where + r"that the transcript lacks\n"
+        assert re.fullmatch(r"x:\d\.\d\ds: error: the transcript does not match the "
+                            r"recording: there is speech " + where + r"that the transcript lacks\n"
                             r"  hint: add the words spoken there to the transcript",
                             str(caught.value)), str(caught.value)
 

@@ -4,6 +4,8 @@ accurately as a short one, against espeak-ng's own phone times over 80 s of its 
 from __future__ import annotations
 
 import difflib
+import json
+import re
 import statistics
 import tempfile
 from pathlib import Path
@@ -16,7 +18,10 @@ from lipscript.speech import align as align_module
 from lipscript.speech.align import (CHUNK_LONGEST, SAMPLE_RATE, Aligner, AlignmentError,
                                     aligner, arpabet_for_sphinx)
 from lipscript.speech.synth import synthesize
-from lipscript.talk import aligned, transcript_words
+
+ROOT = Path(__file__).resolve().parent.parent
+SPEECH = ROOT / "tests" / "data" / "speech"
+from lipscript.talk import TranscriptText, aligned, transcript_words
 
 #: Harvard sentences (IEEE 1969), lists 1 and 2: about 80 s when read twice over.
 SENTENCES = (
@@ -65,6 +70,7 @@ def chunked(reading):
     return alignment, seen
 
 
+@pytest.mark.slow
 def test_a_long_reading_is_aligned_in_chunks_as_accurately_as_a_short_one(reading, chunked):
     samples, text, truth = reading
     duration = len(samples) / SAMPLE_RATE
@@ -95,6 +101,7 @@ def test_a_long_reading_is_aligned_in_chunks_as_accurately_as_a_short_one(readin
     assert np.mean(np.array(errors) <= 50) >= 0.9
 
 
+@pytest.mark.slow
 def test_the_pauses_of_chunks_do_not_overlap_their_words(chunked):
     alignment, _ = chunked
     spans = sorted([(w.start, w.end) for w in alignment.words]
@@ -102,13 +109,14 @@ def test_the_pauses_of_chunks_do_not_overlap_their_words(chunked):
     assert all(b[0] >= a[1] - 1e-9 for a, b in zip(spans, spans[1:]))
 
 
+@pytest.mark.slow
 def test_a_transcript_that_stops_early_in_a_long_reading_is_an_error(reading):
     samples, text, _ = reading
     words = text.split()
     with pytest.raises(AlignmentError) as caught:
         aligned(samples, transcript_words(" ".join(words[:40])), "reading.wav")
-    assert str(caught.value).startswith("reading.wav: error: the transcript does not match "
-                                        "the recording: ")
+    assert re.match(r"reading\.wav:\d+\.\d\ds: error: the transcript does not match the "
+                    r"recording: ", str(caught.value)), str(caught.value)
 
 
 def test_a_chunk_ends_at_the_quietest_point_near_its_length():
@@ -117,3 +125,48 @@ def test_a_chunk_ends_at_the_quietest_point_near_its_length():
     samples[int(31.2 * rate):int(31.25 * rate)] = 0.0
     point = align_module._quiet_point(samples, 30 * rate)
     assert int(31.2 * rate) <= point < int(31.25 * rate)
+@pytest.fixture(scope="module")
+def long_real_speech():
+    """(samples, transcript, [(word index, start s of its utterance)]): the three LibriVox
+    utterances read five times over, 58 s of real speech."""
+    reference = json.loads((ROOT / "benchmarks" / "data" /
+                            "librivox-alignments.json").read_text())["utterances"]
+    texts = {u["id"]: u["text"] for u in reference}
+    parts, words, starts, clock = [], [], [], 0.0
+    for _ in range(5):
+        for key in ("0880", "0890", "0930"):
+            samples = read_audio(SPEECH / f"librivox-{key}.flac", SAMPLE_RATE).samples
+            starts.append((len(words), clock))
+            words += texts[key].split()
+            parts.append(samples)
+            clock += len(samples) / SAMPLE_RATE
+    return np.concatenate(parts), words, starts
+
+
+@pytest.mark.slow
+def test_a_wrong_word_far_into_a_long_recording_is_found_where_it_is(long_real_speech):
+    samples, words, starts = long_real_speech
+    assert len(samples) / SAMPLE_RATE > CHUNK_LONGEST + 10  # aligned in chunks
+    first, clock = starts[10]  # 0890 in its fourth reading: "unless to be rather cold ..."
+    position = first + words[first:].index("cold")
+    wrong = words[:position] + ["window"] + words[position + 1:]
+    spans: list = []
+    text = " ".join(wrong)
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(text, spans=spans), "reading.flac",
+                transcript=TranscriptText(text, "<text>", tuple(spans)))
+    match = re.match(r"reading\.flac:(\d+\.\d\d)s: error: the transcript does not match "
+                     r"the recording: from [\d.]+ s to [\d.]+ s it does not seem to say "
+                     rf"'window' \(word {position + 1} of the transcript\)\n"
+                     r"<text>:1:(\d+): note: 'window' in the transcript\n", str(caught.value))
+    assert match, str(caught.value)
+    # "cold" is 0.95-1.47 s into the utterance (its reference alignment).
+    assert clock + 0.5 <= float(match.group(1)) <= clock + 1.6
+    assert int(match.group(2)) == len(" ".join(wrong[:position])) + 2
+
+
+@pytest.mark.slow
+def test_the_true_transcript_of_a_long_recording_passes_the_check(long_real_speech):
+    samples, words, _ = long_real_speech
+    alignment = aligned(samples, transcript_words(" ".join(words)), "reading.flac")
+    assert len(alignment.words) == len(words)

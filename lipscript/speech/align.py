@@ -19,11 +19,14 @@ A transcript that does not match the audio is found in three ways. If no path th
 the words exists, the alignment fails; the longest prefix of the transcript that still
 aligns (the rest of the recording taken as a pause) says where it broke down
 (:class:`Mismatch`, bisected: a handful of passes). If a path exists, a forced path can
-still run through words the recording does not say: :meth:`Aligner.unheard` decodes the
-recording once more through a looser grammar, the transcript in order but where any word
-may be replaced by, and any inserted, one of the transcript's other words (each at a small
-probability, :data:`LOOSE_PROBABILITY`), and reports the words it replaces; a pause that scores like
-speech (:data:`SPEECH_IN_PAUSE`) is words the transcript lacks.
+still run through words the recording does not say, or over speech the transcript lacks:
+:meth:`Aligner.unmatched` tests each word against a free loop of phones (a likelihood
+ratio decided by one more decoding, in windows, through a grammar where the loop may take
+any word's place or come between words) and reports :class:`Unmatched` stretches; and a
+pause that scores like speech (:data:`SPEECH_IN_PAUSE`) is words the transcript lacks.
+
+Recordings longer than :data:`CHUNK_LONGEST` s are aligned in chunks of about
+:data:`CHUNK_SECONDS` s (:meth:`Aligner._align_chunked`), so memory stays bounded.
 
 Like the synthesiser, the aligner is one object with a ``name`` and an ``align(audio,
 words)`` method; :mod:`lipscript.talk` builds the script.
@@ -31,7 +34,6 @@ words)`` method; :mod:`lipscript.talk` builds the script.
 
 from __future__ import annotations
 
-import os
 import threading
 from dataclasses import dataclass
 
@@ -53,21 +55,27 @@ BEAMS = {"beam": 1e-200, "pbeam": 1e-200, "wbeam": 1e-150}
 #: -35 at 5 dB SNR; a word left out of the transcript and taken as a pause scores -60.
 SPEECH_IN_PAUSE = -45
 PAUSE_CHECKED = 0.2
-#: The looser grammar's probability of replacing a word, and of inserting one (shared by
-#: the transcript's distinct words), per word (benchmarks/align.py measures what it finds).
-LOOSE_PROBABILITY = 1e-16
-#: A replaced word counts when it has at least this many phones or is one of a run of
-#: :data:`UNHEARD_RUN` replaced words (a lone short function word often goes unheard), and
-#: when the forced path through it also scores poorly: its score per frame below the
-#: utterance's median by more than this (measured: the replaced words of the benchmark's
-#: LibriVox utterances lie 50 to 150 below; true words the looser pass doubts, mostly
-#: espeak-ng's sentence-final ones, 5 to 45).
-UNHEARD_PHONES = 4
-UNHEARD_RUN = 2
-UNHEARD_SCORE = -35
-#: Words per window of the looser pass, and the recording added either side of a window.
-UNHEARD_WINDOW = 12
-UNHEARD_MARGIN = 0.3
+#: The check's grammar (:meth:`Aligner.unmatched`): the probability of entering the free
+#: phone loop (in place of a word, or between two), of each further phone in it, and of
+#: leaving a word out; its beams, narrower than the alignment's (a transcript path that
+#: falls this far behind the loop's is dropped: the window does not match). Measured in
+#: benchmarks/align.py: the loop's entry sets the trade-off between wrong transcripts
+#: caught and true ones refused.
+LOOP_PROBABILITY = 1e-20
+LOOP_PHONE_PROBABILITY = 0.5
+SKIP_PROBABILITY = 1e-20
+CHECK_BEAMS = {"beam": 1e-40, "pbeam": 1e-40, "wbeam": 1e-40}
+#: A stretch the loop wins is reported only where the forced alignment's score per frame
+#: there is also this far below the recording's median word score (PocketSphinx's scaled
+#: log-likelihood per frame; measured in benchmarks/align.py, --calibrate).
+CONFIRM_SCORE = -50
+#: Words per window of the check, and the recording added either side of a window.
+CHECK_WINDOW = 12
+CHECK_MARGIN = 0.3
+#: The phones of the loop: the acoustic model's, less silence.
+LOOP_PHONES = ("AA", "AE", "AH", "AO", "AW", "AY", "B", "CH", "D", "DH", "EH", "ER", "EY",
+               "F", "G", "HH", "IH", "IY", "JH", "K", "L", "M", "N", "NG", "OW", "OY", "P",
+               "R", "S", "SH", "T", "TH", "UH", "UW", "V", "W", "Y", "Z", "ZH")
 #: Recordings longer than this (s) are aligned in chunks of about :data:`CHUNK_SECONDS` s,
 #: each ending at its quietest 10 ms within :data:`CHUNK_SLACK` s of that; the last
 #: :data:`CHUNK_HELD_BACK` words a chunk finds go to the next (the chunk's end may cut
@@ -84,6 +92,8 @@ INSTALL_HINT = "pip install 'lipscript[speech]'"
 
 _PAUSES = frozenset(("<sil>", "<s>", "</s>", "[NOISE]", "SIL", "sil"))
 _PAD_FRAMES = int(round(PADDING * FRAME_RATE))
+#: The dictionary names of the phone loop's one-phone words.
+_LOOP_PREFIX = "loop_"
 
 
 class AlignmentError(LipscriptError):
@@ -143,6 +153,20 @@ class Alignment:
     words: tuple[AlignedWord, ...]
     pauses: tuple[Pause, ...]
     duration: float
+
+
+@dataclass(frozen=True)
+class Unmatched:
+    """A stretch of the recording that does not match the transcript, ``start`` to ``end``
+    (s): ``words``, indices of transcript words it does not seem to say; or, when
+    ``words`` is empty, speech the transcript lacks, before its word ``before`` (its
+    word count: after the last). ``whole``: no path fitted the stretch at all."""
+
+    words: tuple[int, ...]
+    start: float
+    end: float
+    before: int = 0
+    whole: bool = False
 
 
 def arpabet_for_sphinx(symbol: str) -> str:
@@ -270,64 +294,113 @@ class Aligner:
         _decode(decoder, pcm)
         return _entries(decoder, first_frame)
 
-    def unheard(self, samples: np.ndarray, words, alignment: Alignment
-                ) -> list[tuple[int, ...]]:
-        """Runs of transcript word indices the recording does not seem to say (see the
-        module docstring), [] when every word is heard. The looser grammar is decoded over
-        windows of :data:`UNHEARD_WINDOW` words, each on the stretch of the recording the
-        forced ``alignment`` gives them (with :data:`UNHEARD_MARGIN` s either side): the
-        grammar's size and time grow with the square of its words, a window's do not."""
+    def unmatched(self, samples: np.ndarray, words, alignment: Alignment
+                  ) -> list[Unmatched]:
+        """Where the recording does not say what the transcript says, in time order ([] when
+        it does): the words of ``words`` (as for :meth:`align`) its forced ``alignment``
+        runs through although the recording does not say them, and speech the transcript
+        lacks. Two tests must agree: the phone loop's (:meth:`candidates`) and the forced
+        alignment's own score there (:func:`forced_deficit` below :data:`CONFIRM_SCORE`)."""
+        return [stretch for stretch in self.candidates(samples, words, alignment)
+                if forced_deficit(stretch, alignment) < CONFIRM_SCORE]
+
+    def candidates(self, samples: np.ndarray, words, alignment: Alignment
+                   ) -> list[Unmatched]:
+        """The stretches where a free loop of phones explains the recording better than the
+        transcript by more than the loop's cost. Each window of :data:`CHECK_WINDOW`
+        words, on the stretch of the recording the alignment gives them
+        (:data:`CHECK_MARGIN` s either side), is decoded once more through the
+        transcript's words where the loop may replace any word, or come between two, at a
+        cost (:data:`LOOP_PROBABILITY` to enter it, then :data:`LOOP_PHONE_PROBABILITY` a
+        phone), and any word may be left out (:data:`SKIP_PROBABILITY`): a
+        likelihood-ratio test of each word against whatever phones fit its frames best. A
+        window where even that grammar finds no path (the transcript's path fell so far
+        behind the loop's that the search dropped it) does not match as a whole: its worst
+        word is reported."""
         words = [(text, [arpabet_for_sphinx(p) for p in phones]) for text, phones in words]
-        runs = []
-        for first in range(0, len(words), UNHEARD_WINDOW):
-            stop = min(first + UNHEARD_WINDOW, len(words))
-            if len(words) - stop < UNHEARD_WINDOW // 2:
+        found: list[Unmatched] = []
+        for first in range(0, len(words), CHECK_WINDOW):
+            stop = min(first + CHECK_WINDOW, len(words))
+            if len(words) - stop < CHECK_WINDOW // 2:
                 stop = len(words)  # no short window at the end
-            begin = max(alignment.words[first].start - UNHEARD_MARGIN, 0.0)
-            end = alignment.words[stop - 1].end + UNHEARD_MARGIN
-            part = samples[int(begin * SAMPLE_RATE):int(end * SAMPLE_RATE)]
-            runs += [tuple(first + k for k in run)
-                     for run in self._unheard_in(part, words[first:stop])]
+            begin = max(alignment.words[first].start - CHECK_MARGIN, 0.0)
+            end = min(alignment.words[stop - 1].end + CHECK_MARGIN, alignment.duration)
+            start_sample = int(round(begin * SAMPLE_RATE))
+            part = samples[start_sample:int(round(end * SAMPLE_RATE))]
+            found += self._unmatched_in(part, words[first:stop], first, start_sample,
+                                        alignment)
             if stop == len(words):
                 break
-        median = float(np.median([w.score for w in alignment.words]))
-        return [run for run in runs
-                if any(alignment.words[k].score - median < UNHEARD_SCORE for k in run)
-                and (len(run) >= UNHEARD_RUN
-                     or any(len(words[k][1]) >= UNHEARD_PHONES for k in run))]
+        return found
 
-    def _unheard_in(self, samples: np.ndarray, words) -> list[tuple[int, ...]]:
-        """The looser grammar's skipped words (indices into ``words``) in ``samples``."""
+    def _unmatched_in(self, samples: np.ndarray, words, first: int, start_sample: int,
+                      alignment: Alignment) -> list[Unmatched]:
+        """:meth:`unmatched` in one window: ``samples`` from ``start_sample`` of the
+        recording, holding ``words``, the transcript's from index ``first``."""
         import difflib
 
         pcm = _padded_pcm(samples)
+        offset = start_sample / SAMPLE_RATE - PADDING
         with self._lock:
-            decoder = self._shared_decoder()
+            decoder = self._check_decoder()
             names = [self._word_name(decoder, phones) for _, phones in words]
-            vocabulary = sorted(set(names))
-            count = len(names)
-            transitions = []
-            # No empty (null) transitions: PocketSphinx reports a path through one as a word
-            # named "(NULL)". A word is left out by saying another in its place.
-            share = LOOSE_PROBABILITY / len(vocabulary)
-            for index, name in enumerate(names):
-                transitions.append((index, index + 1, 1.0, name))
-                transitions += [(index, index + 1, share, other) for other in vocabulary
-                                if other != name]
-            for state in range(count + 1):
-                transitions += [(state, state, share, other) for other in vocabulary]
-            # One search of that name, replaced by each call's grammar.
-            decoder.add_fsg("loose", decoder.create_fsg("loose", 0, count, transitions))
-            decoder.activate_search("loose")
+            # The check's search takes its beams from the configuration when it is made.
+            wide = {key: decoder.config[key] for key in CHECK_BEAMS}
+            for key, value in CHECK_BEAMS.items():
+                decoder.config[key] = value
+            try:
+                decoder.add_fsg("check", decoder.create_fsg("check", 0, len(names),
+                                                            _loop_grammar(names)))
+            finally:
+                for key, value in wide.items():
+                    decoder.config[key] = value
+            decoder.activate_search("check")
             _decode(decoder, pcm)
-            heard = None if decoder.hyp() is None else [
-                s.word for s in decoder.seg() or () if s.word not in _PAUSES
-                and not s.word.startswith("[")]
-        if heard is None:
-            return [tuple(range(count))]
-        matcher = difflib.SequenceMatcher(a=names, b=heard, autojunk=False)
-        return [tuple(range(a1, a2)) for tag, a1, a2, _, _ in matcher.get_opcodes()
-                if tag in ("replace", "delete")]
+            segments = None if decoder.hyp() is None else [
+                (s.word, s.start_frame, s.end_frame + 1) for s in decoder.seg()]
+        if segments is None:
+            placed = alignment.words[first:first + len(words)]
+            median = float(np.median([w.score for w in alignment.words]))
+            worst = min(placed, key=lambda w: w.score - median)
+            return [Unmatched((worst.index,), worst.start, worst.end, whole=True)]
+        found, heard, loop = [], [], []
+        for word, begin, end in segments + [("</s>", 0, 0)]:
+            if word.startswith(_LOOP_PREFIX):
+                loop.append((begin, end))
+                continue
+            if loop:  # phones the transcript does not have here: its next word is heard
+                found.append(("loop", len(heard), loop[0][0], loop[-1][1]))
+                loop = []
+            if word not in _PAUSES and not word.startswith(("[", "(")):
+                heard.append((word, begin, end))
+        matcher = difflib.SequenceMatcher(a=names, b=[h[0] for h in heard], autojunk=False)
+        said = {}  # transcript word -> index into heard
+        for block in matcher.get_matching_blocks():
+            said.update((block.a + k, block.b + k) for k in range(block.size))
+        result = []
+        for tag, a1, a2, _, _ in matcher.get_opcodes():
+            if tag in ("replace", "delete"):
+                placed = [alignment.words[first + k] for k in range(a1, a2)]
+                result.append(Unmatched(tuple(first + k for k in range(a1, a2)),
+                                        placed[0].start, placed[-1].end))
+        for _, before_heard, begin, end in found:
+            start, stop = offset + begin / FRAME_RATE, offset + end / FRAME_RATE
+            # The transcript word after the stretch: the first one heard after it.
+            following = [k for k, h in said.items() if h >= before_heard]
+            after = first + min(following) if following else first + len(names)
+            if any(after - 1 in r.words or after in r.words for r in result):
+                continue  # the loop stands for a word already reported
+            result.append(Unmatched((), max(start, 0.0), stop, before=after))
+        return sorted(result, key=lambda r: r.start)
+
+    def _check_decoder(self):
+        """The decoder of :meth:`unmatched`: the shared one, its phone loop's words added
+        once."""
+        decoder = self._shared_decoder()
+        if decoder.lookup_word(_LOOP_PREFIX + "aa") is None:
+            for phone in LOOP_PHONES:
+                decoder.add_word(_LOOP_PREFIX + phone.lower(), phone, True)
+        return decoder
 
     def _shared_decoder(self):
         """The decoder, made once (loading the model takes about 0.3 s) and kept."""
@@ -368,6 +441,28 @@ def _word_pass(decoder, pcm: bytes, names) -> bool:
     if decoder.hyp() is None:
         return False
     return len([s for s in decoder.seg() or () if s.word not in _PAUSES]) == len(names)
+
+
+def _loop_grammar(names) -> list:
+    """The transitions of :meth:`Aligner.unmatched`'s grammar over the words ``names``:
+    state k is before word k (``len(names)`` the final state); each state has a loop state
+    of its own, entered by any phone, left for the same word (phones before it) or the
+    next (phones in its place) by null transitions."""
+    count = len(names)
+    enter = LOOP_PROBABILITY / len(LOOP_PHONES)
+    stay = LOOP_PHONE_PROBABILITY / len(LOOP_PHONES)
+    transitions = []
+    for state, name in enumerate(names):
+        transitions += [(state, state + 1, 1.0, name), (state, state + 1, SKIP_PROBABILITY)]
+    for state in range(count + 1):
+        loop = count + 1 + state
+        for phone in LOOP_PHONES:
+            word = _LOOP_PREFIX + phone.lower()
+            transitions += [(state, loop, enter, word), (loop, loop, stay, word)]
+        transitions.append((loop, state, 1.0))
+        if state < count:
+            transitions.append((loop, state + 1, 1.0))
+    return transitions
 
 
 def _padded_pcm(samples: np.ndarray) -> bytes:
@@ -429,6 +524,22 @@ def _quiet_point(samples: np.ndarray, near: int) -> int:
     frames = len(region) // frame
     energy = np.square(region[:frames * frame].astype(np.float64)).reshape(frames, frame)
     return low + int(np.argmin(energy.sum(axis=1))) * frame
+
+
+def forced_deficit(stretch: Unmatched, alignment: Alignment) -> float:
+    """How much worse than usual the forced ``alignment`` fits ``stretch``: its score per
+    frame there (of the words and pauses it overlaps, weighted by overlap) less the median
+    of its words' scores (0 where it overlaps nothing). A voice the model fits poorly
+    (synthetic speech) loses to the phone loop on true words too, but its forced scores
+    there stay near its own median."""
+    median = float(np.median([w.score for w in alignment.words]))
+    weight = total = 0.0
+    for part in alignment.words + alignment.pauses:
+        overlap = min(part.end, stretch.end) - max(part.start, stretch.start)
+        if overlap > 0:
+            weight += overlap
+            total += overlap * part.score
+    return total / weight - median if weight else 0.0
 
 
 def speech_in_pauses(alignment: Alignment, threshold: float = SPEECH_IN_PAUSE,
