@@ -371,3 +371,28 @@ def test_a_guessed_transcript_word_is_a_warning_with_its_position(tmp_path, caps
                           "                   ^~~~~~~~\n"
                           "  hint: did you mean 'disposed'?\n")
     assert '"dispozed": D(' in out.read_text()
+
+
+def test_word_onsets_against_a_hand_made_annotation():
+    """praatio's two recordings (MIT) with word tiers placed in Praat, independent of
+    PocketSphinx: 8 words. Measured 21 ms median, 75 % within 50 ms (the aligner places
+    words 5 to 25 ms early, and the first 'B' of "Bobby" from its closure, 65 ms before
+    the annotation's burst): this bounds regressions, the figures are in docs/audio.md."""
+    from lipscript.interchange.located import Problems, read_text
+    from lipscript.interchange.textgrid import WORD_TIER_NAMES, read_tiers
+
+    errors = []
+    for key in ("bobby", "mary"):
+        problems = Problems(read_text(SPEECH / f"praatio-{key}.TextGrid"))
+        tiers = read_tiers(problems)
+        problems.raise_if_any()
+        tier = next(t for t in tiers if t.name.lower() in WORD_TIER_NAMES)
+        reference = [(i.label.strip(), float(i.start)) for i in tier.intervals
+                     if i.label.strip()]
+        samples = read_audio(SPEECH / f"praatio-{key}.flac", SAMPLE_RATE).samples
+        alignment = aligned(samples, transcript_words(" ".join(w for w, _ in reference)),
+                            key)  # the true transcripts pass the check
+        errors += [abs(w.start - t) * 1000 for w, (_, t) in zip(alignment.words, reference)]
+    assert len(errors) == 8
+    assert statistics.median(errors) <= 25
+    assert max(errors) <= 70
