@@ -39,9 +39,11 @@ def test_the_schedule_is_fixed_and_natural():
     c = blink.closure(t, starts)
     assert c[t < 1.9].max() == 0.0 and c[(t > 1.9 + 0.28)].max() == 0.0
     assert c.max() == 1.0 and np.abs(np.diff(c)).max() < 0.05  # continuous, no jump
-    # The weights draw each node's parabola through its open, half-shut and shut places.
+    # The weights draw each node's parabola through its open, half-shut and shut places, as
+    # a quadratic Bézier curve: both in [0, 1].
     w = blink.weights(np.array([0.0, 0.25, 0.5, 0.75, 1.0]))
-    np.testing.assert_allclose(w, [[0, 0], [0.75, -0.125], [1, 0], [0.75, 0.375], [0, 1]])
+    np.testing.assert_allclose(w, [[0, 0], [0.375, 0.0625], [0.5, 0.25], [0.375, 0.5625], [0, 1]])
+    assert (blink.weights(c) >= 0).all() and (blink.weights(c) <= 1).all()
 
 
 def test_the_lids_close_over_the_balls(face, columns):
@@ -177,3 +179,31 @@ def test_a_bad_blink_setting_is_a_diagnostic():
         parse("@blink sometimes\n_(1)\n", filename="b.lips")
     assert str(error.value).startswith("b.lips:1:8: error: unknown blink setting 'sometimes': it is "
                                        "'on' or 'off'")
+
+
+def test_the_binned_ray_cast_finds_every_crossing_a_full_scan_finds():
+    # An independent scan: every ray against every triangle (Moller-Trumbore, as in any
+    # text), the farthest crossing kept.
+    rng = np.random.default_rng(7)
+    centres = rng.normal(size=(300, 3)) * [1.0, 1.0, 0.6] + [0, 0, 1.0]  # some behind z = 0
+    corners = centres[:, None, :] + rng.normal(scale=0.25, size=(300, 3, 3))
+    rays = rng.normal(size=(2000, 3)) + [0, 0, 0.8]
+    rays /= np.linalg.norm(rays, axis=1, keepdims=True)
+    origin = np.array([0.02, -0.01, 0.0])
+    a, e1, e2 = (corners[:, 0], corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    p = np.cross(rays[:, None], e2[None])
+    det = np.einsum("ktj,tj->kt", p, e1)
+    s = origin - a
+    u = np.einsum("ktj,tj->kt", p, s) / det
+    q = np.cross(s, e1)
+    v = rays @ q.T / det
+    t = np.einsum("tj,tj->t", q, e2)[None] / det
+    hit = (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    expected = np.where(hit, t, -np.inf).max(axis=1)
+    found, which = blink._farthest_hits(rays, origin, corners, which=True)
+    assert np.isfinite(expected).sum() > 500  # a real test: many rays cross something
+    np.testing.assert_array_equal(np.isfinite(found), np.isfinite(expected))
+    np.testing.assert_allclose(found[np.isfinite(found)], expected[np.isfinite(expected)],
+                               rtol=0, atol=1e-12)
+    named = np.flatnonzero(which >= 0)
+    np.testing.assert_allclose(t[named, which[named]], found[named], rtol=0, atol=1e-12)

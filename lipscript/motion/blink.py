@@ -3,11 +3,12 @@
 A blink is two pose columns and a weight curve. The columns are the skin's FE responses
 (minimum strain energy) to moving the upper lid margins — released from the eyeball rims'
 support for the purpose — along the eyeball, half-way and all the way down to the lower lid;
-the lid skin above follows as the FE model says. A closure c(t) in [0, 1] is drawn through
-the half column: weights (2c, 0) up to c = 1/2, then (2 − 2c, 2c − 1), so the margin travels
-two chords of its arc over the ball instead of one (its sag below the arc a quarter as
-deep: 0.16 mm at most, inside the 0.2 mm the lids stand in front of the ball). The result is
-still ``rest + Σ w_j D_j``.
+the lid skin above follows as the FE model says. Each node travels the parabola through its
+open, half-shut and shut places (a close fit to its arc over the ball), written as a
+quadratic Bézier curve so that both weights stay in [0, 1] (morph-target players expect
+that): the columns are the curve's control point ``blink.arc`` (2H − S/2 for the half-shut
+displacement H and the shut one S) and ``blink.closed`` (S), and a closure c(t) in [0, 1]
+gives them the weights (2c(1 − c), c²). The result is still ``rest + Σ w_j D_j``.
 
 Schedule (choices within published ranges): a blink closes in 80 ms, stays shut 40 ms and
 opens in 160 ms, 280 ms in all (spontaneous blinks last 100–400 ms, closing faster than
@@ -22,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 #: Column names.
-NAMES = ("blink.half", "blink.closed")
+NAMES = ("blink.arc", "blink.closed")
 #: The closure's phases, s: closing, shut, opening.
 CLOSE_S, SHUT_S, OPEN_S = 0.08, 0.04, 0.16
 #: When the first blink starts, and the gaps between blink starts after it, s (cycled).
@@ -49,7 +50,7 @@ MIN_TRIANGLE_CLEARANCE = 0.005
 CORRECTION_ROUNDS = 6
 PUSH_SLACK = 0.002
 #: Bump when the meaning of the cached columns changes.
-_BASIS_VERSION = "blink-4"
+_BASIS_VERSION = "blink-5"
 
 
 def blink_starts(duration: float) -> np.ndarray:
@@ -78,10 +79,17 @@ def _smoothstep(t):
 
 
 def weights(c: np.ndarray) -> np.ndarray:
-    """(F, 2) the weights of the half and closed columns for closures ``c`` (F,): each node
-    travels the parabola through its open, half-shut and shut places (4c(1 - c),
-    c(2c - 1)), a close fit to its arc over the ball (two chords would cut the cornea's
-    bulge)."""
+    """(F, 2) the weights, in [0, 1], of the ``blink.arc`` and ``blink.closed`` columns for
+    closures ``c`` (F,): the quadratic Bézier weights (2c(1 − c), c²) of the parabola each
+    node travels through its open, half-shut and shut places (a close fit to its arc over
+    the ball; two chords would cut the cornea's bulge)."""
+    c = np.asarray(c, dtype=float)
+    return np.column_stack([2.0 * c * (1.0 - c), c * c])
+
+
+def _through_half(c: np.ndarray) -> np.ndarray:
+    """(F, 2) the same parabola's weights over the half-shut and shut displacements
+    (4c(1 − c), c(2c − 1)), as the solve works with them."""
     c = np.asarray(c, dtype=float)
     return np.column_stack([4.0 * c * (1.0 - c), c * (2.0 * c - 1.0)])
 
@@ -214,49 +222,127 @@ def _ball_radius(face, side: str, centre: np.ndarray, directions: np.ndarray, mi
     return np.where(np.isfinite(farthest), farthest, nearest)
 
 
+#: Rays and triangles nearer than this to the plane through the origin facing +z (the
+#: cosine of their angle with it) are cast by brute force, not binned.
+_BIN_MIN_Z = 0.05
+
+
 def _farthest_hits(directions: np.ndarray, origin: np.ndarray, corners: np.ndarray,
-                   chunk: int = 128, which: bool = False):
+                   which: bool = False):
     """(k,) the farthest crossing, along each unit ray ``directions`` (k, 3) from ``origin``
     (3,), of the triangles ``corners`` (t, 3, 3) (Moller-Trumbore), -inf where a ray misses
-    them all (and with ``which``, (k,) the triangle hit, -1 for none). The rays go in chunks of neighbouring directions, each tried only against the
-    triangles whose cone (seen from ``origin``) comes within the chunk's: exact, and it
-    bounds the (chunk, t) work arrays."""
+    them all (and with ``which``, (k,) the triangle hit, -1 for none).
+
+    Exact, and binned so that a ray is tried only against the triangles it may cross: seen
+    from ``origin``, a flat triangle in front of it projects onto the plane z = 1 (the
+    gnomonic projection, which keeps straight lines straight) as exactly the triangle of its
+    corners' projections, so a ray can only cross the triangles whose projected bounding
+    box covers the grid cell its own projection falls in. Rays and triangles that reach
+    toward the plane z = 0 (:data:`_BIN_MIN_Z`) are tried against each other by brute
+    force."""
+    directions = np.asarray(directions, dtype=float)
+    origin = np.asarray(origin, dtype=float)
+    corners = np.asarray(corners, dtype=float)
     out = np.full(len(directions), -np.inf)
     index = np.full(len(directions), -1)
     if not len(directions) or not len(corners):
         return (out, index) if which else out
     rel = corners - origin
-    unit = rel / np.linalg.norm(rel, axis=2, keepdims=True)
-    axis = unit.mean(axis=1)
-    axis /= np.maximum(np.linalg.norm(axis, axis=1, keepdims=True), 1e-300)[:, None][:, 0]
-    spread = np.arccos(np.clip(np.einsum("tkj,tj->tk", unit, axis), -1.0, 1.0)).max(axis=1)
-    # Neighbouring directions: sorted along a coarse grid of the two larger components.
-    cell = np.floor(directions[:, :2] / 0.05).astype(np.int64)
-    order = np.lexsort((cell[:, 1], cell[:, 0]))
-    a, e1, e2 = corners[:, 0], corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
-    s = origin - a
-    q = np.cross(s, e1)
-    qe2 = np.einsum("tj,tj->t", q, e2)
-    for start in range(0, len(order), chunk):
-        rows = order[start:start + chunk]
-        d = directions[rows]
-        mean = d.mean(axis=0)
-        mean /= max(np.linalg.norm(mean), 1e-300)
-        width = np.arccos(np.clip(d @ mean, -1.0, 1.0)).max()
-        near = np.flatnonzero(np.arccos(np.clip(axis @ mean, -1.0, 1.0)) <= width + spread + 1e-6)
-        if not len(near):
-            continue
-        p = np.cross(d[:, None, :], e2[near][None])
-        det = np.einsum("ktj,tj->kt", p, e1[near])
-        safe = np.where(np.abs(det) < 1e-12, 1.0, det)
-        u = np.einsum("ktj,tj->kt", p, s[near]) / safe
-        v = (d @ q[near].T) / safe
-        t = qe2[near][None, :] / safe
-        hit = (np.abs(det) > 1e-12) & (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9) & (t > 0)
-        distance = np.where(hit, t, -np.inf)
-        out[rows] = distance.max(axis=1)
-        index[rows] = np.where(hit.any(axis=1), near[np.argmax(distance, axis=1)], -1)
+    ahead_tri = (rel[..., 2] > _BIN_MIN_Z * np.linalg.norm(rel, axis=2)).all(axis=1)
+    ahead_ray = directions[:, 2] > _BIN_MIN_Z
+    rays, tris = np.flatnonzero(ahead_ray), np.flatnonzero(ahead_tri)
+    pairs = [_binned_pairs(directions[rays], rel[tris])]
+    # Everything else, brute force: rays off the plane against every triangle, and the
+    # binned rays against the triangles that could not be binned.
+    others, unbinned = np.flatnonzero(~ahead_ray), np.flatnonzero(~ahead_tri)
+    for ray_set, tri_set in ((others, np.arange(len(corners))), (rays, unbinned)):
+        if len(ray_set) and len(tri_set):
+            r, t = np.meshgrid(np.arange(len(ray_set)), np.arange(len(tri_set)), indexing="ij")
+            pairs.append((ray_set[r.ravel()], tri_set[t.ravel()]))
+    pairs[0] = (rays[pairs[0][0]], tris[pairs[0][1]])
+    ray, tri = (np.concatenate(parts) for parts in zip(*pairs))
+    # Tried in triangle order within each ray, so that of equally far crossings (an edge
+    # two triangles share) the lower-numbered triangle is named, as a scan would.
+    order = np.lexsort((tri, ray))
+    ray, tri = ray[order], tri[order]
+    for start in range(0, len(ray), 1 << 18):  # bounds the (pairs, 3) work arrays
+        r, t = ray[start:start + (1 << 18)], tri[start:start + (1 << 18)]
+        distance = _crossings(directions[r], rel[t])
+        hit = np.isfinite(distance)
+        r, t, distance = r[hit], t[hit], distance[hit]
+        # The farthest crossing of each ray in this batch: the last of each ray's run when
+        # sorted by (ray, distance, -triangle).
+        pick = np.lexsort((-t, distance, r))
+        r, t, distance = r[pick], t[pick], distance[pick]
+        last = np.ones(len(r), dtype=bool)
+        last[:-1] = r[1:] != r[:-1]
+        r, t, distance = r[last], t[last], distance[last]
+        better = distance > out[r]
+        out[r[better]] = distance[better]
+        index[r[better]] = t[better]
     return (out, index) if which else out
+
+
+def _binned_pairs(directions: np.ndarray, rel: np.ndarray) -> tuple:
+    """(ray, triangle) index pairs, (m,) each, that may cross: ``directions`` (k, 3) and
+    triangles ``rel`` (t, 3, 3) relative to the origin, all in front of it
+    (:func:`_farthest_hits`)."""
+    empty = (np.zeros(0, dtype=np.int64),) * 2
+    if not len(directions) or not len(rel):
+        return empty
+    ray_xy = directions[:, :2] / directions[:, 2:3]
+    tri_xy = rel[..., :2] / rel[..., 2:3]
+    tri_low, tri_high = tri_xy.min(axis=1), tri_xy.max(axis=1)  # (t, 2) boxes
+    # The grid covers where rays and triangles meet, in cells about a typical triangle's
+    # size (at most 1024 a side).
+    low = np.maximum(ray_xy.min(axis=0), tri_low.min(axis=0))
+    high = np.minimum(ray_xy.max(axis=0), tri_high.max(axis=0))
+    if (high < low).any():
+        return empty
+    typical = np.maximum(np.median(tri_high - tri_low, axis=0), 1e-12)
+    cells = np.clip(np.ceil((high - low) / typical).astype(np.int64), 1, 1024)  # (2,)
+    size = np.maximum((high - low) / cells, 1e-12)
+    ray_cell = np.floor((ray_xy - low) / size).astype(np.int64)
+    inside = ((ray_cell >= 0) & (ray_cell <= cells)).all(axis=1)  # on the far edge too
+    ray_cell = np.minimum(ray_cell, cells - 1)
+    first = np.floor((tri_low - low) / size).astype(np.int64)
+    last = np.floor((tri_high - low) / size).astype(np.int64)
+    keep = (last >= 0).all(axis=1) & (first < cells).all(axis=1)
+    triangles = np.flatnonzero(keep)
+    first, last = np.clip(first[keep], 0, cells - 1), np.clip(last[keep], 0, cells - 1)
+    span = last - first + 1  # (t', 2) cells covered along x and y
+    count = span[:, 0] * span[:, 1]
+    owner = np.repeat(np.arange(len(triangles)), count)
+    offset = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
+    cx = first[owner, 0] + offset // span[owner, 1]
+    cy = first[owner, 1] + offset % span[owner, 1]
+    cell_of_pair = cx * cells[1] + cy
+    order = np.argsort(cell_of_pair, kind="stable")
+    cell_of_pair, tri_of_pair = cell_of_pair[order], triangles[owner[order]]
+    starts = np.searchsorted(cell_of_pair, np.arange(cells[0] * cells[1] + 1))
+    ray_id = ray_cell[:, 0] * cells[1] + ray_cell[:, 1]
+    ray_id = np.where(inside, np.clip(ray_id, 0, cells[0] * cells[1] - 1), 0)
+    begin, number = starts[ray_id], np.where(inside, starts[ray_id + 1] - starts[ray_id], 0)
+    rays = np.repeat(np.arange(len(directions)), number)
+    slot = np.arange(len(rays)) - np.repeat(np.cumsum(number) - number, number)
+    return rays, tri_of_pair[np.repeat(begin, number) + slot]
+
+
+def _crossings(d: np.ndarray, rel: np.ndarray) -> np.ndarray:
+    """(m,) where each ray ``d`` (m, 3) from the origin crosses its triangle ``rel``
+    (m, 3, 3, relative to the origin), along the ray (Moller-Trumbore); -inf if it does
+    not (or the crossing is behind the origin)."""
+    a, e1, e2 = rel[:, 0], rel[:, 1] - rel[:, 0], rel[:, 2] - rel[:, 0]
+    p = np.cross(d, e2)
+    det = np.einsum("mj,mj->m", p, e1)
+    safe = np.where(np.abs(det) < 1e-12, 1.0, det)
+    s = -a  # the origin relative to the first corner
+    u = np.einsum("mj,mj->m", p, s) / safe
+    q = np.cross(s, e1)
+    v = np.einsum("mj,mj->m", d, q) / safe
+    t = np.einsum("mj,mj->m", e2, q) / safe
+    hit = (np.abs(det) > 1e-12) & (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9) & (t > 0)
+    return np.where(hit, t, -np.inf)
 
 
 def _basis_key(face) -> str:
@@ -299,8 +385,8 @@ def blink_basis(face) -> np.ndarray:
 
 
 def _solve_columns(face) -> np.ndarray:
-    """The two columns: the FE skin's least-energy response to :func:`lid_targets` at half
-    and full closure (the lid margins released from the rims' support, the brows held);
+    """The two columns (:data:`NAMES`): from the FE skin's least-energy response to
+    :func:`lid_targets` at half and full closure (the lid margins released from the rims' support, the brows held);
     then, wherever a lid triangle passes nearer a ball than :data:`MIN_TRIANGLE_CLEARANCE`
     at some closure of :data:`CHECK_CLOSURES`, its nodes are pushed out from the ball's
     centre in the column that carries them there and the skin solved again (a few rounds)."""
@@ -329,7 +415,7 @@ def _solve_columns(face) -> np.ndarray:
         for k, result in enumerate(model.control_many(sets, fixed, method="min-energy")):
             columns[k, : skin.node_count] = np.asarray(result.displacement)[:, :3]
         push = np.zeros((2, skin.node_count))
-        w = weights(CHECK_CLOSURES)
+        w = _through_half(CHECK_CLOSURES)
         for c, (a, b) in zip(CHECK_CLOSURES, w):
             positions = v + a * columns[0, : skin.node_count] + b * columns[1, : skin.node_count]
             deficit = _node_deficits(face, positions, centres, MIN_TRIANGLE_CLEARANCE)
@@ -350,7 +436,9 @@ def _solve_columns(face) -> np.ndarray:
                 if push[k, n] > 0:
                     out = v[n] + entry[k] - centre
                     entry[k] = entry[k] + (push[k, n] + PUSH_SLACK) * out / np.linalg.norm(out)
-    return columns
+    # From (half-shut H, shut S) to the Bézier columns (control 2H − S/2, S) :func:`weights`
+    # drives: the same positions at every closure, with weights in [0, 1].
+    return np.stack([2.0 * columns[0] - 0.5 * columns[1], columns[1]])
 
 
 def _node_deficits(face, skin_positions, centres, need: float, samples: int = 3) -> np.ndarray:
