@@ -404,12 +404,13 @@ def main() -> int:
           f"word onsets {long['median']:.1f} ms median, {long['within']:.1f} % within 50 ms "
           f"({long['words']} words)")
     base_grown = base["rss"] - base["rss_before"]
+    # Peak memory (ru_maxrss) only grows: the chunked run's aligning may stay under the
+    # peak its synthesis reached, so the peaks of the two processes are compared.
     print(f"  baseline: {base['audio']:.0f} s aligned whole: peak {base['rss']:.0f} MB "
-          f"({base_grown:.0f} MB for aligning, {base_grown / base['audio']:.1f} MB a second "
-          f"of audio); the chunked run used {grown / long['audio']:.2f} MB a second "
-          f"({grown / max(base_grown, 1e-9):.2f}x the baseline's aligning memory for "
-          f"{long['audio'] / base['audio']:.0f}x the audio)")
-    goals.append(long["audio"] / long["cpu"] >= 5 and grown <= 2 * base_grown)
+          f"({base_grown:.0f} MB above its peak before aligning); the {long['audio']:.0f} s "
+          f"in chunks peaked at {long['rss'] / base['rss']:.2f}x the baseline's peak for "
+          f"{long['audio'] / base['audio']:.0f}x the audio")
+    goals.append(long["audio"] / long["cpu"] >= 5 and long["rss"] <= 1.5 * base["rss"])
 
     confirm = align_module.CONFIRM_SCORE
     if args.calibrate:

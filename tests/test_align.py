@@ -82,12 +82,14 @@ def test_real_read_speech_word_onsets_meet_the_goals(utterances):
 
 def test_real_read_speech_in_noise_stays_close(utterances):
     """At 10 dB SNR (white noise) the words still land near their clean places (the goal
-    is reported by benchmarks/align.py; this bounds regressions)."""
+    is reported by benchmarks/align.py; this bounds regressions). The transcript check is
+    left out: in this much noise it can doubt a true word (benchmarks/align.py counts how
+    often)."""
     errors = []
     for seed, (samples, text, _, reference) in enumerate(utterances.values()):
         noisy = with_noise(samples, 10, seed)
-        errors += word_onset_errors(aligned(noisy, transcript_words(text), "noisy"),
-                                    reference)
+        errors += word_onset_errors(aligned(noisy, transcript_words(text), "noisy",
+                                            check_words=False), reference)
     assert statistics.median(errors) <= 30
     assert np.mean(np.array(errors) <= 50) >= 0.8
 

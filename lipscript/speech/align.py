@@ -68,7 +68,7 @@ CHECK_BEAMS = {"beam": 1e-40, "pbeam": 1e-40, "wbeam": 1e-40}
 #: A stretch the loop wins is reported only where the forced alignment's score per frame
 #: there is also this far below the recording's median word score (PocketSphinx's scaled
 #: log-likelihood per frame; measured in benchmarks/align.py, --calibrate).
-CONFIRM_SCORE = -50
+CONFIRM_SCORE = -35
 #: Words per window of the check, and the recording added either side of a window.
 CHECK_WINDOW = 12
 CHECK_MARGIN = 0.3
