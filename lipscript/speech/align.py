@@ -335,7 +335,7 @@ class Aligner:
 
     def _unmatched_in(self, samples: np.ndarray, words, first: int, start_sample: int,
                       alignment: Alignment) -> list[Unmatched]:
-        """:meth:`unmatched` in one window: ``samples`` from ``start_sample`` of the
+        """:meth:`candidates` in one window: ``samples`` from ``start_sample`` of the
         recording, holding ``words``, the transcript's from index ``first``."""
         import difflib
 
@@ -363,13 +363,13 @@ class Aligner:
             median = float(np.median([w.score for w in alignment.words]))
             worst = min(placed, key=lambda w: w.score - median)
             return [Unmatched((worst.index,), worst.start, worst.end, whole=True)]
-        found, heard, loop = [], [], []
+        loops, heard, loop = [], [], []
         for word, begin, end in segments + [("</s>", 0, 0)]:
             if word.startswith(_LOOP_PREFIX):
                 loop.append((begin, end))
                 continue
             if loop:  # phones the transcript does not have here: its next word is heard
-                found.append(("loop", len(heard), loop[0][0], loop[-1][1]))
+                loops.append((len(heard), loop[0][0], loop[-1][1]))
                 loop = []
             if word not in _PAUSES and not word.startswith(("[", "(")):
                 heard.append((word, begin, end))
@@ -383,7 +383,7 @@ class Aligner:
                 placed = [alignment.words[first + k] for k in range(a1, a2)]
                 result.append(Unmatched(tuple(first + k for k in range(a1, a2)),
                                         placed[0].start, placed[-1].end))
-        for _, before_heard, begin, end in found:
+        for before_heard, begin, end in loops:
             start, stop = offset + begin / FRAME_RATE, offset + end / FRAME_RATE
             # The transcript word after the stretch: the first one heard after it.
             following = [k for k, h in said.items() if h >= before_heard]
