@@ -377,9 +377,9 @@ def test_a_guessed_transcript_word_is_a_warning_with_its_position(tmp_path, caps
 
 def test_word_onsets_against_a_hand_made_annotation():
     """praatio's two recordings (MIT) with word tiers placed in Praat, independent of
-    PocketSphinx: 8 words. Measured 21 ms median, 75 % within 50 ms (the aligner places
-    words 5 to 25 ms early, and the first 'B' of "Bobby" from its closure, 65 ms before
-    the annotation's burst): this bounds regressions, the figures are in docs/audio.md."""
+    PocketSphinx: 8 words. Measured 16 ms median, 7 of 8 within 50 ms (the aligner starts
+    the first 'B' of "Bobby" from its closure, 60 ms before the annotation's burst): the
+    median meets the goal (<= 20 ms); the figures are in docs/audio.md."""
     from lipscript.interchange.located import Problems, read_text
     from lipscript.interchange.textgrid import WORD_TIER_NAMES, read_tiers
 
@@ -396,5 +396,6 @@ def test_word_onsets_against_a_hand_made_annotation():
                             key)  # the true transcripts pass the check
         errors += [abs(w.start - t) * 1000 for w, (_, t) in zip(alignment.words, reference)]
     assert len(errors) == 8
-    assert statistics.median(errors) <= 25
-    assert max(errors) <= 70
+    assert statistics.median(errors) <= 20
+    assert sum(e <= 50 for e in errors) >= 7 and max(errors) <= 65
+

@@ -45,6 +45,11 @@ from ..errors import LipscriptError
 SAMPLE_RATE = 16000
 #: PocketSphinx's frames per second.
 FRAME_RATE = 100
+#: Where in its frame a boundary is placed, s. PocketSphinx names the frame a segment
+#: starts in, and a true boundary falls anywhere in it: half a frame is the unbiased guess
+#: (measured on espeak-ng's own phone times, 90 word onsets: median -4.5 ms when the
+#: frame's start is taken, +0.5 ms with half a frame added).
+BOUNDARY_IN_FRAME = 0.5 / FRAME_RATE
 #: Silence added at each end (s): at least 0.1 s is needed.
 PADDING = 0.25
 #: Beams (probability ratios) of the alignment search, wider than the defaults.
@@ -497,7 +502,7 @@ def _alignment(entries, duration: float) -> Alignment:
     words, pauses, reached = [], [], 0.0
 
     def seconds(frame):
-        return min(max(frame / FRAME_RATE, 0.0), duration)
+        return min(max(frame / FRAME_RATE + BOUNDARY_IN_FRAME, 0.0), duration)
 
     for name, first, frames, score, phones in entries:
         start, end = max(seconds(first), reached), seconds(first + frames)
