@@ -399,3 +399,24 @@ def test_word_onsets_against_a_hand_made_annotation():
     assert statistics.median(errors) <= 20
     assert sum(e <= 50 for e in errors) >= 7 and max(errors) <= 65
 
+
+
+def test_an_alignment_does_not_depend_on_what_the_aligner_decoded_before(utterances):
+    # One aligner serves a test session or a batch worker: PocketSphinx's decoder keeps
+    # state from one utterance to the next (aligned after noisy LibriVox speech with a
+    # used decoder, "Bobby"'s first onset moved by 15 ms).
+    engine = aligner()
+    samples = read_audio(SPEECH / "praatio-bobby.flac", SAMPLE_RATE).samples
+    words = transcript_words("Bobby ripped the ledger")
+    first = engine.align(samples, words)
+    for snr in (20, 10, 5):  # noisy speech, aligned and checked
+        for other, other_text, _, _ in utterances.values():
+            noisy, other_words = with_noise(other, snr, seed=snr), transcript_words(other_text)
+            try:
+                engine.unmatched(noisy, other_words, engine.align(noisy, other_words))
+            except AlignmentError:
+                pass
+    again = engine.align(samples, words)
+    assert [(w.start, w.end) for w in again.words] == [(w.start, w.end) for w in first.words]
+    assert [p.start for w in again.words for p in w.phones] == \
+        [p.start for w in first.words for p in w.phones]

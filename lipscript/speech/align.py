@@ -212,7 +212,7 @@ class Aligner:
             raise AlignmentError("error: the recording is silent: there is no speech to "
                                  "align")
         with self._lock:
-            decoder = self._shared_decoder()
+            decoder = self._fresh_decoder()
             names = [self._word_name(decoder, phones) for _, phones in words]
             if len(samples) <= CHUNK_LONGEST * SAMPLE_RATE:
                 entries = self._align_whole(decoder, samples, names)
@@ -408,9 +408,19 @@ class Aligner:
         return decoder
 
     def _shared_decoder(self):
-        """The decoder, made once (loading the model takes about 0.3 s) and kept."""
+        """The decoder of the last alignment (:meth:`_fresh_decoder`), which the check of
+        that alignment goes on with."""
         if self._decoder_made is None:
             self._decoder_made = self._decoder(lm=None)
+        return self._decoder_made
+
+    def _fresh_decoder(self):
+        """A new decoder for a new recording (about 0.15 s): PocketSphinx's decoder keeps
+        state from one utterance to the next (its live cepstral mean, and more: resetting
+        the mean alone is not enough), so an alignment made with a used one depends on what
+        it decoded before — a batch worker's earlier jobs, a test session's earlier tests.
+        Started afresh, a recording aligns as it does in a fresh ``lipc align``."""
+        self._decoder_made = self._decoder(lm=None)
         return self._decoder_made
 
     @staticmethod
