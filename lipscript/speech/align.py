@@ -408,20 +408,22 @@ class Aligner:
         return decoder
 
     def _shared_decoder(self):
-        """The decoder of the last alignment (:meth:`_fresh_decoder`), which the check of
-        that alignment goes on with."""
+        """The decoder, made once (loading the model takes about 0.15 s) and kept; the
+        check of an alignment goes on with it as the alignment left it."""
         if self._decoder_made is None:
             self._decoder_made = self._decoder(lm=None)
         return self._decoder_made
 
     def _fresh_decoder(self):
-        """A new decoder for a new recording (about 0.15 s): PocketSphinx's decoder keeps
-        state from one utterance to the next (its live cepstral mean, and more: resetting
-        the mean alone is not enough), so an alignment made with a used one depends on what
-        it decoded before — a batch worker's earlier jobs, a test session's earlier tests.
-        Started afresh, a recording aligns as it does in a fresh ``lipc align``."""
-        self._decoder_made = self._decoder(lm=None)
-        return self._decoder_made
+        """The decoder, its feature extraction started afresh for a new recording:
+        PocketSphinx carries the live cepstral mean and the feature buffers from one
+        utterance to the next (resetting the mean alone is not enough), so a used decoder's
+        alignment depended on what it decoded before — a batch worker's earlier jobs, a
+        test session's earlier tests. Started afresh, a recording aligns as it does in a
+        fresh ``lipc align``."""
+        decoder = self._shared_decoder()
+        decoder.reinit_feat()
+        return decoder
 
     @staticmethod
     def _word_name(decoder, phones) -> str:
