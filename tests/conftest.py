@@ -1,5 +1,5 @@
-"""Shared test fixtures: a private viseme cache, a small synthetic face, the Hypothesis
-profile, and GL_RENDERER in the report header."""
+"""Shared test fixtures: a private viseme cache, the default face and its solved library, a
+small synthetic face, the Hypothesis profile, and GL_RENDERER in the report header."""
 
 from __future__ import annotations
 
@@ -57,6 +57,23 @@ def _session_viseme_cache(tmp_path_factory):
         folder = tmp_path_factory.mktemp("viseme-cache")
         patch.setenv(CACHE_ENV, str(folder))
         yield folder
+
+
+@pytest.fixture(scope="session")
+def face():
+    """The built-in default face (a module that tests another face defines its own)."""
+    from lipscript.face import default_face
+
+    return default_face()
+
+
+@pytest.fixture(scope="session")
+def solved():
+    """The built-in viseme library solved on the built-in default face (once a session)."""
+    from lipscript.face import default_face
+    from lipscript.viseme import load_library, solve_library
+
+    return solve_library(default_face(), load_library())
 
 
 @pytest.fixture

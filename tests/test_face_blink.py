@@ -5,22 +5,10 @@ import pytest
 
 from lipscript import parse
 from lipscript.errors import ScriptError
-from lipscript.face import default_face
 from lipscript.face.parts import eyeball_centre
 from lipscript.motion import blink
 from lipscript.motion.model import pose
 from lipscript.timeline import plan
-from lipscript.viseme import load_library, solve_library
-
-
-@pytest.fixture(scope="module")
-def face():
-    return default_face()
-
-
-@pytest.fixture(scope="module")
-def solved(face):
-    return solve_library(face, load_library())
 
 
 @pytest.fixture(scope="module")

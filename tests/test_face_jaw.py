@@ -6,20 +6,9 @@ import numpy as np
 import pytest
 
 from lipscript.errors import VisemeError
-from lipscript.face import default_face
 from lipscript.face.jaw import INCISOR_RADIUS
-from lipscript.viseme import load_library, load_viseme, pose_constraints, solve_library
+from lipscript.viseme import load_viseme, pose_constraints
 from lipscript.viseme.solve import solve_pose
-
-
-@pytest.fixture(scope="module")
-def face():
-    return default_face()
-
-
-@pytest.fixture(scope="module")
-def solved(face):
-    return solve_library(face, load_library())
 
 
 def test_the_mandible_turns_about_an_axis_behind_the_incisors(face):

@@ -6,15 +6,9 @@ import pytest
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from lipscript.face import default_face
 from lipscript.face.contact import Contacts, depth_in_solids, tooth_solids
 from lipscript.face.quality import mesh_topology
 from lipscript.face.teeth import LOWER_TEETH, UPPER_TEETH, dentition
-
-
-@pytest.fixture(scope="module")
-def face():
-    return default_face()
 
 
 def _parts(face):

@@ -12,17 +12,11 @@ import numpy as np
 import pytest
 
 from lipscript import golden
-from lipscript.face import default_face
 from lipscript.render import Renderer, render_face_png
 from lipscript.images import encode_png
 
 GOLDEN_DIR = Path(__file__).resolve().parent / "golden"
 VIEWS = ("front", "side", "both", "three-quarter")
-
-
-@pytest.fixture(scope="module")
-def face():
-    return default_face()
 
 
 @pytest.fixture(scope="module")

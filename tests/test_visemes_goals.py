@@ -8,23 +8,11 @@ import numpy as np
 import pytest
 
 from lipscript.compiler import prepare
-from lipscript.face import default_face
 from lipscript.face.contact import Contacts
 from lipscript.measure import aperture, lip_shape
-from lipscript.viseme import load_library, solve_library
 
 SAMPLES = sorted((Path(__file__).resolve().parent.parent / "samples").glob("*.lips"))
 VOWELS = ("aa", "E", "ih", "oh", "ou")
-
-
-@pytest.fixture(scope="module")
-def face():
-    return default_face()
-
-
-@pytest.fixture(scope="module")
-def solved(face):
-    return solve_library(face, load_library())
 
 
 @pytest.fixture(scope="module")
