@@ -192,7 +192,7 @@ class Aligner:
         self._lock = threading.Lock()
         self.version = getattr(pocketsphinx, "__version__", "5")
         self._decoder_made = None
-        self._shared_decoder()  # load the model now (about 0.3 s), not in the first align
+        self._shared_decoder()  # load the model now (about 0.15 s), not in the first align
 
     def _decoder(self, **options):
         return self._pocketsphinx.Decoder(**{"samprate": SAMPLE_RATE, "bestpath": False,
