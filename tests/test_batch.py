@@ -21,6 +21,7 @@ import pytest
 from lipscript.batch import JobOptions, read_manifests, run_batch
 from lipscript.batch.worker import worker_counts
 from lipscript.compiler import compile_file
+from lipscript.errors import LipscriptError
 from lipscript.language import load_script
 from lipscript.timeline import plan
 from lipscript.video import probe_video
@@ -154,6 +155,20 @@ def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path):
 def _run(jobs, outdir, client, **kwargs):
     return run_batch(jobs, outdir, client=client, quiet=True, timeout=BATCH_TIMEOUT_S,
                      **kwargs)
+
+
+def test_a_batch_that_outlasts_its_timeout_is_an_error_that_says_so(tmp_path, client,
+                                                                   monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    folder = tmp_path / "slow"
+    folder.mkdir()
+    for index in range(4):
+        (folder / f"s{index}.lips").write_text(f"@fps 50\nm a({3 + 0.1 * index:.1f}) p\n")
+    with pytest.raises(LipscriptError) as caught:
+        run_batch(read_manifests(["slow"], JobOptions(size=(96, 72))), tmp_path / "out",
+                  client=client, quiet=True, timeout=0.5)
+    assert str(caught.value) == ("error: the batch did not finish within 0.5 s; the "
+                                 "unfinished jobs are cancelled")
 
 
 def _statuses(report):

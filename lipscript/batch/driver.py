@@ -386,7 +386,7 @@ class _Run:
                 by_key[future.key] = (index, task)
                 futures.append(future)
             finished = as_completed(futures, loop=client.loop, with_results=True,
-                                    raise_errors=False, timeout=self.timeout)
+                                    raise_errors=False)
             for future, result in _until_timeout(finished, self.timeout):
                 index, task = by_key.pop(future.key)
                 future.release()
@@ -462,13 +462,31 @@ def _worker_count(client) -> int:
         return 0
 
 
+#: How often the client looks for finished jobs, s.
+_POLL_S = 0.05
+
+
 def _until_timeout(finished, timeout):
-    """The (future, result) pairs of ``finished``; its TimeoutError as a LipscriptError."""
-    try:
-        yield from finished
-    except TimeoutError:
-        raise LipscriptError(f"error: the batch did not finish within {timeout:g} s; the "
-                             "unfinished jobs are cancelled") from None
+    """The (future, result) pairs of ``finished`` as they come; ``timeout`` s passing first
+    is a LipscriptError.
+
+    Polled rather than waited for: Dask's blocking iteration waits on a
+    ``threading.Condition``, and a Ctrl-C raised inside that wait (the CLI's handler raises
+    KeyboardInterrupt) left the condition's lock released under it, so the batch ended in
+    "RuntimeError: cannot release un-acquired lock" and a traceback instead of a clean
+    cancel. A sleep can be interrupted anywhere."""
+    deadline = None if timeout is None else time.monotonic() + timeout
+    while True:
+        ready = finished.next_batch(block=False)
+        if ready:
+            yield from ready
+            continue
+        if finished.is_empty():  # nothing computing, nothing queued
+            return
+        if deadline is not None and time.monotonic() > deadline:
+            raise LipscriptError(f"error: the batch did not finish within {timeout:g} s; "
+                                 "the unfinished jobs are cancelled")
+        time.sleep(_POLL_S)
 
 
 def _failure_text(job, error, retries: int) -> str:
