@@ -426,9 +426,10 @@ def frame_positions(script, face=None, at=None, index=None, fps=None,
 
 def frame_png(script, path, at=None, index=None, fps=None, view="front", size=(640, 480),
               background=None, face=None, interpolation=None, quality=None, method=None) -> Path:
-    """Render one instant of ``script`` (a Script or a path; ``at`` seconds, or output frame
-    ``index``) as a PNG at ``path``, drawn from the motion's weights as a compiled frame is.
-    The script is parsed and planned once; ``method`` overrides the visemes' solve method."""
+    """Render one instant of ``script`` (a Script, or a path to a ``.lips`` file or another
+    tool's timing, :func:`read_script`; ``at`` seconds, or output frame ``index``) as a PNG
+    at ``path``, drawn from the motion's weights as a compiled frame is (:func:`prepare`:
+    the script is planned once); ``method`` overrides the visemes' solve method."""
     from .images import check_png_path
     from .options import DEFAULT_RENDER_QUALITY
     from .render.renderer import DEFAULT_BACKGROUND
@@ -436,13 +437,12 @@ def frame_png(script, path, at=None, index=None, fps=None, view="front", size=(6
 
     check_png_path(path)
     if not hasattr(script, "directives"):
-        script = load_script(script)
-    timeline = plan(script, fps=fps)
-    time = frame_time(timeline, at, index, script.filename)
-    chosen = interpolation_of(script, interpolation)
-    face = resolve_face(face, script)
-    motion = pose(timeline, solve(face, method=method), chosen)
-    return render_weights_png(face, motion.basis, motion.weights_at([time])[0], path,
+        script = read_script(script)
+    # The instant is checked before the (slower) solve, so a wrong --at fails at once.
+    time = frame_time(plan(script, fps=fps), at, index, script.filename)
+    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation, method=method)
+    motion = prepared.motion
+    return render_weights_png(prepared.face, motion.basis, motion.weights_at([time])[0], path,
                               view=view, size=size, background=background or DEFAULT_BACKGROUND,
                               quality=quality or DEFAULT_RENDER_QUALITY)
 

@@ -448,3 +448,20 @@ def test_a_bad_map_file_names_the_file_and_key(tmp_path, monkeypatch):
         assert str(error.value) == f"{tmp_path / 'maps' / 'rhubarb.yaml'}: labels.A: unknown phoneme 'qq'"
     finally:
         maps.load_shape_map.cache_clear()
+
+
+def test_a_still_of_a_textgrid_is_the_frame_of_its_imported_script(tmp_path, cache_dir):
+    """`frame_png` reads another tool's timing as `compile` does: the still at 0.3 s of the
+    TextGrid is the still of the script it imports to, pixel for pixel."""
+    from PIL import Image
+
+    from lipscript.compiler import frame_png
+
+    grid = DATA / "hello_arpabet.TextGrid"
+    script = tmp_path / "imported.lips"
+    script.write_text(import_file(grid).text)
+    from_grid = frame_png(grid, tmp_path / "grid.png", at=0.3, size=(160, 120))
+    from_script = frame_png(script, tmp_path / "script.png", at=0.3, size=(160, 120))
+    assert (Image.open(from_grid).tobytes() == Image.open(from_script).tobytes())
+    with pytest.raises(Exception, match=r"time 99 s is outside the script's timeline"):
+        frame_png(grid, tmp_path / "late.png", at=99.0)
