@@ -79,6 +79,9 @@ def build_skin(mesh: CanonicalMesh, conf: Conformation) -> Body:
         regions={name: _readonly(tris) for name, tris in region_sets.items()},
         colors=_readonly(colors),
         mirror=_readonly(mesh.mirror),
+        # The colour map lives in the canonical plane, so it moves with the skin.
+        texture=regions.skin_texture(),
+        texture_uv=_readonly(regions.texture_coordinates(mesh.points)),
     )
 
 

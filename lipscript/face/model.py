@@ -52,6 +52,11 @@ class Body:
         Per-node RGB in [0, 1] (skin, lip, region tint).
     mirror : (n,) int
         ``mirror[i]`` is node i's mirror image about x = 0; midline nodes map to themselves.
+    texture : (H, W, 3) uint8 or None
+        An optional colour map of the body (sRGB; row 0 is the texture's t = 0), which the
+        renderer samples per pixel in place of ``colors`` (exports keep ``colors``).
+    texture_uv : (n, 2) float or None
+        Each node's (s, t) in ``texture``, in [0, 1]; given with ``texture``.
     """
 
     vertices: np.ndarray
@@ -65,6 +70,8 @@ class Body:
     regions: dict
     colors: np.ndarray
     mirror: np.ndarray
+    texture: np.ndarray | None = None
+    texture_uv: np.ndarray | None = None
 
     @property
     def node_count(self) -> int:

@@ -36,6 +36,10 @@ LID_CLEARANCE = 0.1
 #: The upper lid's height above its margin that unrolls over the ball as it closes, cm
 #: (choice: up to the lid crease; the brows above it are held).
 LID_HEIGHT = 0.85
+#: The height above the margin that turns with it as one (the tarsal plate, a stiff plate
+#: about 8-10 mm tall in the lid, of which the part below the skin fold shows), cm: the lid
+#: skin stretches above it, toward the crease, not along the margin's lash line.
+TARSUS_HEIGHT = 0.3
 #: How far the lower lid's margin rises over the ball in a blink, cm, how far below it the
 #: skin rises with it, and how far clear of the ball it passes (choices: the lower lid
 #: moves 1-2 mm, up and inward, in a spontaneous blink).
@@ -50,7 +54,7 @@ MIN_TRIANGLE_CLEARANCE = 0.005
 CORRECTION_ROUNDS = 6
 PUSH_SLACK = 0.002
 #: Bump when the meaning of the cached columns changes.
-_BASIS_VERSION = "blink-5"
+_BASIS_VERSION = "blink-6"
 
 
 def blink_starts(duration: float) -> np.ndarray:
@@ -117,7 +121,8 @@ def lid_targets(face, fraction: float) -> tuple:
     margin below it (risen, :data:`LOWER_LID_RISE`; the closed lid stops
     :data:`CLOSED_ABOVE_LOWER` above it); the upper lid's skin above the margin turns by the
     margin's sweep at its x (interpolated along the margin, so neighbouring columns of the
-    lid move alike) times a share falling linearly from 1 at the margin to 0 at the crease
+    lid move alike) times a share that is 1 up to :data:`TARSUS_HEIGHT` above the margin and
+    falls smoothly to 0 at the crease
     (:data:`LID_HEIGHT` above it), so the lid unrolls evenly over the ball and the brow
     above (:func:`brow_nodes`, held in the solve) stays. The lower lid and the skin up to
     :data:`LOWER_LID_DEPTH` below it rise likewise. Nothing passes nearer the centre than
@@ -162,7 +167,7 @@ def lid_targets(face, fraction: float) -> tuple:
         sweep = angle(up_yz) - (risen + CLOSED_ABOVE_LOWER / up_reach)  # (upper,) radians, > 0
         above = inside[v[inside, 1] > np.interp(v[inside, 0], v[upper, 0][up_order], v[upper, 1][up_order]) + 1e-6]
         height = v[above, 1] - np.interp(v[above, 0], v[upper, 0][up_order], v[upper, 1][up_order])
-        share = np.clip(1.0 - height / LID_HEIGHT, 0.0, 1.0)
+        share = 1.0 - _smoothstep((height - TARSUS_HEIGHT) / (LID_HEIGHT - TARSUS_HEIGHT))
         above_sweep = np.interp(v[above, 0], v[upper, 0][up_order], sweep[up_order]) * share
         groups = ((upper, -sweep, LID_CLEARANCE), (above[share > 0], -above_sweep[share > 0], LID_CLEARANCE),
                   (lower, low_rise, LOWER_LID_CLEARANCE), (below[lower_share > 0], lower_sweep[lower_share > 0],

@@ -1,8 +1,11 @@
 """How each material is shaded: the static per-vertex attributes the shaders read.
 
-Per vertex the renderer uploads once: sRGB colour and four shading parameters (specular
-strength, Blinn-Phong shininess, diffuse wrap, rim strength). Materials are named by
-:data:`lipscript.render.scene.MATERIALS`.
+Per vertex the renderer uploads once: sRGB colour, four shading parameters (specular
+strength, Blinn-Phong shininess, diffuse wrap, rim strength) and texture coordinates. A
+vertex the skin's colour map colours (:attr:`Scene.textured`) carries coordinates in it and,
+as its colour, the tint its material's exposure gives (white when fully lit), which the
+fragment shader multiplies with the map's colour; the others carry (-1, -1). Materials are
+named by :data:`lipscript.render.scene.MATERIALS`.
 """
 
 from __future__ import annotations
@@ -36,7 +39,8 @@ _EYE_MATERIALS = ("eye", "iris")
 
 
 def static_attributes(scene: Scene) -> np.ndarray:
-    """(V, 7) float32: sRGB colour (3) and shading parameters (4) of every drawn vertex."""
+    """(V, 9) float32: sRGB colour (3), shading parameters (4) and texture coordinates (2)
+    of every drawn vertex."""
     material = scene.materials.astype(np.int64)
     shading = np.array([MATERIAL_SHADING[name] for name in MATERIALS])[material]
     exposure = np.array([MATERIAL_EXPOSURE.get(name, 1.0) for name in MATERIALS])[material]
@@ -50,7 +54,11 @@ def static_attributes(scene: Scene) -> np.ndarray:
         exposure[eye] *= 1.0 - (1.0 - EYE_SOCKET_EXPOSURE) * cover
 
     # Colours are sRGB: scaling linear light by e scales sRGB by e^(1/2.2).
-    colors = scene.colors * (exposure ** (1 / 2.2))[:, None]
+    textured = scene.textured
+    base = np.where(textured[:, None], 1.0, scene.colors)
+    colors = base * (exposure ** (1 / 2.2))[:, None]
     shading[:, 0] *= exposure  # shadowed highlights ...
     shading[:, 3] *= exposure  # ... and rims too
-    return np.hstack([colors, shading]).astype(np.float32)
+    uvs = scene.uvs if scene.uvs is not None else np.full((scene.vertex_count, 2), -1.0)
+    uvs = np.where(textured[:, None], uvs, -1.0)
+    return np.hstack([colors, shading, uvs]).astype(np.float32)

@@ -120,7 +120,8 @@ class Renderer:
         self._pose = GpuPose(ctx, scene, programs, slots=SLOTS)
         layout = self._pose.layout
         self._face_program = self._program("face.vert", "face.frag", u_positions=0,
-                                           u_normals=1)
+                                           u_normals=1, u_skin=2)
+        self._skin_texture = self._make_skin_texture(scene.texture)
         static = static_attributes(scene)
         texel = layout.texel_of_vertex.astype(np.int32)
         texels = self._keep(ctx.buffer(np.stack([texel % layout.width, texel // layout.width],
@@ -129,7 +130,8 @@ class Renderer:
         indices = self._keep(ctx.buffer(np.ascontiguousarray(scene.triangles).tobytes()))
         self._face = self._keep(ctx.vertex_array(
             self._face_program,
-            [(texels, "2i", "in_texel"), (attributes, "3f 4f", "in_color", "in_material")],
+            [(texels, "2i", "in_texel"),
+             (attributes, "3f 4f 2f", "in_color", "in_material", "in_uv")],
             index_buffer=indices, index_element_size=4))
 
         self._box_program = self._program("box.vert", "box.frag")
@@ -171,6 +173,22 @@ class Renderer:
         self._static_blocks = tuple(i for i, s in enumerate(static) if s)
         self._frame_blocks = tuple(i for i, s in enumerate(static) if not s)
         self._static_layer = self._make_static_layer() if self._static_blocks else None
+
+    def _make_skin_texture(self, image) -> moderngl.Texture:
+        """The skin's colour map as a mipmapped texture (unit 2); a 1×1 white one when the
+        face has none (no vertex then samples it)."""
+        if image is None:
+            image = np.full((1, 1, 3), 255, dtype=np.uint8)
+        height, width = image.shape[:2]
+        texture = self._keep(self._ctx.texture((width, height), 3,
+                                               np.ascontiguousarray(image).tobytes(), alignment=1))
+        texture.repeat_x = texture.repeat_y = False
+        texture.build_mipmaps()
+        # Trilinear, and anisotropic where the skin is seen at a grazing angle (the side of
+        # the face in profile), so the map neither shimmers nor blurs.
+        texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        texture.anisotropy = 8.0
+        return texture
 
     def _make_static_layer(self) -> moderngl.Framebuffer:
         """The background and the static meshes in every view, drawn once: colour and depth
@@ -350,6 +368,7 @@ class Renderer:
         ctx.enable(moderngl.DEPTH_TEST)
         self._pose.positions[slot].use(0)
         self._pose.normals[slot].use(1)
+        self._skin_texture.use(2)
         program = self._face_program
         boxes = self._boxes[slot]
         for camera, (view, projection), queries in zip(self._cameras, self._camera_bytes,

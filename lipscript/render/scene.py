@@ -69,6 +69,11 @@ class Scene:
         1 where a vertex belongs to a triangle.
     colors : (V, 3) float32
         sRGB in [0, 1].
+    uvs : (V, 2) float32
+        Texture coordinates in ``texture`` of the vertices it colours (the skin's, when the
+        face's skin carries a colour map); -1 for the vertices that keep ``colors``.
+    texture : (H, W, 3) uint8 or None
+        The skin's colour map (sRGB, row 0 at t = 0), or None.
     materials : (V,) float32
         Index into :data:`MATERIALS`.
     culled_from : int
@@ -91,6 +96,15 @@ class Scene:
     culled_from: int
     dynamic: np.ndarray
     blocks: tuple = ()
+    uvs: np.ndarray | None = None
+    texture: np.ndarray | None = None
+
+    @property
+    def textured(self) -> np.ndarray:
+        """(V,) bool: vertices coloured by :attr:`texture`."""
+        if self.uvs is None or self.texture is None:
+            return np.zeros(self.vertex_count, dtype=bool)
+        return self.uvs[:, 0] >= 0.0
 
     @property
     def vertex_count(self) -> int:
@@ -164,6 +178,7 @@ def build_scene(face) -> Scene:
         start += vertices.shape[0]
 
     vertex_count = start
+    texture, uvs = _skin_texture(face.skin, vertex_count)
     pose_matrix = sp.vstack(blocks_matrix, format="csr")
     pose_offset = np.concatenate(blocks_offset)
     rest_vertices = pose_matrix @ rest + pose_offset
@@ -199,7 +214,38 @@ def build_scene(face) -> Scene:
         culled_from=int(culled_from),
         dynamic=dynamic,
         blocks=blocks,
+        uvs=uvs,
+        texture=texture,
     )
+
+
+def _skin_texture(skin, vertex_count: int) -> tuple:
+    """(texture or None, (V, 2) float32 uvs): the skin's colour map and its vertices'
+    coordinates in it (the skin's vertices come first), -1 elsewhere; checked."""
+    uvs = np.full((vertex_count, 2), -1.0, dtype=np.float32)
+    texture = getattr(skin, "texture", None)
+    coordinates = getattr(skin, "texture_uv", None)
+    if texture is None and coordinates is None:
+        return None, uvs
+    if texture is None or coordinates is None:
+        raise RenderError("the skin has a texture without texture coordinates, or coordinates "
+                          "without a texture: give both or neither")
+    texture = np.asarray(texture)
+    coordinates = np.asarray(coordinates, dtype=float)
+    if texture.ndim != 3 or texture.shape[2] != 3 or texture.dtype != np.uint8 or min(texture.shape[:2]) < 1:
+        raise RenderError(f"the skin's texture must be an (H, W, 3) uint8 image, got "
+                          f"{texture.dtype} of shape {texture.shape}")
+    if coordinates.shape != (skin.node_count, 2):
+        raise RenderError(f"the skin's texture coordinates must be ({skin.node_count}, 2), got "
+                          f"shape {coordinates.shape}")
+    outside = ~(np.isfinite(coordinates).all(axis=1) & (coordinates >= 0).all(axis=1)
+                & (coordinates <= 1).all(axis=1))
+    if outside.any():
+        node = int(np.flatnonzero(outside)[0])
+        raise RenderError(f"the skin's texture coordinate of node {node} is "
+                          f"{tuple(coordinates[node])}: each must lie in [0, 1]")
+    uvs[: skin.node_count] = coordinates
+    return texture, uvs
 
 
 #: Rest positions closer than this (cm) count as one point when finding coincident corners.

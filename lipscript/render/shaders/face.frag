@@ -2,12 +2,18 @@
 
 // The sharp lighting terms per fragment: a gentle normalised Blinn-Phong highlight from
 // the key light and a rim light from behind; then linear light back to sRGB (gamma 2.2).
+// Where the mesh carries colour-map coordinates the albedo is the map's colour (sampled
+// here, per pixel, so fine detail such as brow hairs and the lash line does not depend on
+// the mesh's resolution) times the vertex tint (the material's exposure).
 
 in vec3 v_position;
 in vec3 v_normal;
 in vec3 v_albedo;
 in vec3 v_diffuse;
 in vec4 v_material;
+in vec2 v_uv;
+
+uniform sampler2D u_skin;  // sRGB colour map
 
 out vec4 f_color;
 
@@ -23,6 +29,9 @@ void main() {
     float specular = v_material.x;
     float shininess = v_material.y;
     float rim_strength = v_material.w;
+    vec3 albedo = v_albedo;
+    // Interpolated coordinates stay >= 0 inside a textured triangle (all its corners are).
+    if (v_uv.x >= 0.0) albedo *= pow(texture(u_skin, v_uv).rgb, vec3(2.2));
 
     float n_dot_v = max(dot(n, v), 0.0);
     float edge = 1.0 - n_dot_v;
@@ -33,7 +42,7 @@ void main() {
     float highlight = pow(max(dot(n, h), 0.0), shininess) * (shininess + 8.0) * 0.0398
                       * max(dot(n, KEY_DIR), 0.0);
 
-    vec3 color = v_albedo * v_diffuse + RIM_RGB * rim * mix(v_albedo, vec3(1.0), 0.5)
+    vec3 color = albedo * v_diffuse + RIM_RGB * rim * mix(albedo, vec3(1.0), 0.5)
                + specular * highlight * KEY_RGB;
     f_color = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
 }

@@ -1,7 +1,7 @@
 #version 330
 
 // One vertex of the face: posed position and smooth normal (read by texel from the
-// textures the posing passes wrote), colour and material (static). The soft, low-frequency part of the lighting (wrapped diffuse from
+// textures the posing passes wrote), colour, material and colour-map coordinates (static). The soft, low-frequency part of the lighting (wrapped diffuse from
 // the key and fill lights, sky/ground ambient) is evaluated here per vertex — the meshes
 // are fine enough for it to interpolate smoothly — so the fragment shader, which dominates
 // the cost on a software rasteriser, only adds the sharp terms (specular, rim).
@@ -13,12 +13,14 @@ uniform sampler2D u_normals;    // unit, world frame
 in ivec2 in_texel;     // this vertex's texel (column, row)
 in vec3 in_color;      // sRGB
 in vec4 in_material;   // specular strength, shininess, diffuse wrap, rim strength
+in vec2 in_uv;         // in the skin's colour map; (-1, -1): coloured by in_color alone
 
 out vec3 v_position;   // camera space
 out vec3 v_normal;     // camera space
 out vec3 v_albedo;     // linear
 out vec3 v_diffuse;    // linear radiance from the soft lights
 out vec4 v_material;
+out vec2 v_uv;
 
 // Camera-space lights: a warm key from the upper left, a cool fill from the right.
 const vec3 KEY_DIR = normalize(vec3(-0.55, 0.55, 0.65));
@@ -54,5 +56,6 @@ void main() {
     vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
     v_diffuse = soft_light(n, in_material.z);
     v_material = in_material;
+    v_uv = in_uv;
     gl_Position = u_projection * position;
 }
