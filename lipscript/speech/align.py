@@ -70,10 +70,14 @@ LOOP_PROBABILITY = 1e-20
 LOOP_PHONE_PROBABILITY = 0.5
 SKIP_PROBABILITY = 1e-20
 CHECK_BEAMS = {"beam": 1e-40, "pbeam": 1e-40, "wbeam": 1e-40}
+#: A window where no path survives the check's beams is searched again with these.
+CHECK_RETRY_BEAMS = {"beam": 1e-80, "pbeam": 1e-80, "wbeam": 1e-80}
 #: A stretch the loop wins is reported only where the forced alignment's score per frame
 #: there is also this far below the recording's median word score (PocketSphinx's scaled
 #: log-likelihood per frame; measured in benchmarks/align.py, --calibrate).
 CONFIRM_SCORE = -35
+#: The shortest a phone can last in the acoustic model (s): three HMM states of a frame.
+SHORTEST_PHONE = 3 / FRAME_RATE
 #: Words per window of the check, and the recording added either side of a window.
 CHECK_WINDOW = 12
 CHECK_MARGIN = 0.3
@@ -97,8 +101,11 @@ INSTALL_HINT = "pip install 'lipscript[speech]'"
 
 _PAUSES = frozenset(("<sil>", "<s>", "</s>", "[NOISE]", "SIL", "sil"))
 _PAD_FRAMES = int(round(PADDING * FRAME_RATE))
-#: The dictionary names of the phone loop's one-phone words.
+#: The dictionary names of the phone loop's one-phone words, and of transcript words.
 _LOOP_PREFIX = "loop_"
+_WORD_PREFIX = "w_"
+_VOWELS = frozenset(("AA", "AE", "AH", "AO", "AW", "AY", "EH", "ER", "EY", "IH", "IY", "OW",
+                     "OY", "UH", "UW"))
 
 
 class AlignmentError(LipscriptError):
@@ -121,11 +128,13 @@ class Mismatch(AlignmentError):
 @dataclass(frozen=True)
 class AlignedPhone:
     """One phone of an aligned word: ``symbol`` (ARPAbet, no stress), ``start`` and
-    ``end`` (s, from the start of the recording)."""
+    ``end`` (s, from the start of the recording), and ``score``: its acoustic score per
+    frame (as :attr:`AlignedWord.score`)."""
 
     symbol: str
     start: float
     end: float
+    score: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -349,20 +358,11 @@ class Aligner:
         with self._lock:
             decoder = self._check_decoder()
             names = [self._word_name(decoder, phones) for _, phones in words]
-            # The check's search takes its beams from the configuration when it is made.
-            wide = {key: decoder.config[key] for key in CHECK_BEAMS}
-            for key, value in CHECK_BEAMS.items():
-                decoder.config[key] = value
-            try:
-                decoder.add_fsg("check", decoder.create_fsg("check", 0, len(names),
-                                                            _loop_grammar(names)))
-            finally:
-                for key, value in wide.items():
-                    decoder.config[key] = value
-            decoder.activate_search("check")
-            _decode(decoder, pcm)
-            segments = None if decoder.hyp() is None else [
-                (s.word, s.start_frame, s.end_frame + 1) for s in decoder.seg()]
+            segments = None
+            for beams in (CHECK_BEAMS, CHECK_RETRY_BEAMS):
+                segments = _check_segments(decoder, names, pcm, beams)
+                if segments is not None:
+                    break
         if segments is None:
             placed = alignment.words[first:first + len(words)]
             median = float(np.median([w.score for w in alignment.words]))
@@ -428,8 +428,11 @@ class Aligner:
     @staticmethod
     def _word_name(decoder, phones) -> str:
         """The dictionary word for a pronunciation, added the first time it is needed: words
-        are named by their phones, so a transcript's word is exactly its pronunciation."""
-        name = "_".join(phones).lower()
+        are named by their phones, so a transcript's word is exactly its pronunciation. The
+        name has a prefix no dictionary word has: bare, 'a' (AH) was named 'ah', which the
+        stock dictionary already holds as AA (and 'I', AY, met its 'ay', EY), so those
+        words were aligned with the wrong vowel."""
+        name = _WORD_PREFIX + "_".join(phones).lower()
         if decoder.lookup_word(name) is None:
             decoder.add_word(name, " ".join(phones), True)
         return name
@@ -458,6 +461,26 @@ def _word_pass(decoder, pcm: bytes, names) -> bool:
     if decoder.hyp() is None:
         return False
     return len([s for s in decoder.seg() or () if s.word not in _PAUSES]) == len(names)
+
+
+def _check_segments(decoder, names, pcm: bytes, beams: dict):
+    """The (word, first frame, end frame) of the best path through :func:`_loop_grammar`
+    over ``names`` in ``pcm``, searched with ``beams``; None if the search found none."""
+    # The check's search takes its beams from the configuration when it is made.
+    wide = {key: decoder.config[key] for key in beams}
+    for key, value in beams.items():
+        decoder.config[key] = value
+    try:
+        decoder.add_fsg("check", decoder.create_fsg("check", 0, len(names),
+                                                    _loop_grammar(names)))
+    finally:
+        for key, value in wide.items():
+            decoder.config[key] = value
+    decoder.activate_search("check")
+    _decode(decoder, pcm)
+    if decoder.hyp() is None:
+        return None
+    return [(s.word, s.start_frame, s.end_frame + 1) for s in decoder.seg()]
 
 
 def _loop_grammar(names) -> list:
@@ -497,12 +520,13 @@ def _decode(decoder, pcm: bytes) -> None:
 
 def _entries(decoder, first_frame: int) -> list:
     """The decoder's phone-level alignment as plain entries (copied out while it is
-    alive): (name, first frame, frames, score, [(phone, first frame, frames), ...]), frames
-    of the recording (the padding taken off, ``first_frame`` added)."""
+    alive): (name, first frame, frames, score, [(phone, first frame, frames, score), ...]),
+    frames of the recording (the padding taken off, ``first_frame`` added)."""
     shift = first_frame - _PAD_FRAMES
     alignment = decoder.get_alignment()
     entries = [(w.name, w.start + shift, w.duration, w.score,
-                [(p.name, p.start + shift, p.duration) for p in w]) for w in alignment]
+                [(p.name, p.start + shift, p.duration, p.score) for p in w])
+               for w in alignment]
     del alignment
     return entries
 
@@ -525,8 +549,9 @@ def _alignment(entries, duration: float) -> Alignment:
                 reached = end
             continue
         words.append(AlignedWord(len(words), start, end, tuple(
-            AlignedPhone(symbol, seconds(begin), seconds(begin + count))
-            for symbol, begin, count in phones), per_frame))
+            AlignedPhone(symbol, seconds(begin), seconds(begin + count),
+                         score / max(count, 1))
+            for symbol, begin, count, score in phones), per_frame))
         reached = max(reached, end)
     return Alignment(tuple(words), tuple(pauses), duration)
 
@@ -545,18 +570,41 @@ def _quiet_point(samples: np.ndarray, near: int) -> int:
 
 def forced_deficit(stretch: Unmatched, alignment: Alignment) -> float:
     """How much worse than usual the forced ``alignment`` fits ``stretch``: its score per
-    frame there (of the words and pauses it overlaps, weighted by overlap) less the median
+    frame there (of the phones and pauses it overlaps, weighted by overlap) less the median
     of its words' scores (0 where it overlaps nothing). A voice the model fits poorly
     (synthetic speech) loses to the phone loop on true words too, but its forced scores
-    there stay near its own median."""
+    there stay near its own median. The final word's clipped ending
+    (:func:`_clipped_ending`) is not counted."""
     median = float(np.median([w.score for w in alignment.words]))
+    parts = [(p.start, p.end, p.score) for p in alignment.pauses]
+    for word in alignment.words:
+        phones = word.phones
+        if word is alignment.words[-1]:
+            phones = phones[:len(phones) - _clipped_ending(phones)]
+        parts += [(p.start, p.end, p.score) for p in phones]
     weight = total = 0.0
-    for part in alignment.words + alignment.pauses:
-        overlap = min(part.end, stretch.end) - max(part.start, stretch.start)
+    for start, end, score in parts:
+        overlap = min(end, stretch.end) - max(start, stretch.start)
         if overlap > 0:
             weight += overlap
-            total += overlap * part.score
+            total += overlap * score
     return total / weight - median if weight else 0.0
+
+
+def _clipped_ending(phones) -> int:
+    """How many of the final word's last ``phones`` are a clipped ending: consonants after
+    its last vowel that the forced path squeezed to the shortest a phone can last
+    (:data:`SHORTEST_PHONE` s, one frame per HMM state), because the recording ends
+    before them (measured on espeak-ng's voices: "planks" said as "pla-", its final NG K S
+    at three frames each and -120 to -155 below the median). Only consonants: a vowel
+    squeezed is a word not said (a transcript running past the recording, "... himself
+    today": T at 50 ms, then AH D EY squeezed)."""
+    count = 0
+    for phone in reversed(phones):
+        if phone.symbol in _VOWELS or phone.end - phone.start > SHORTEST_PHONE + 1e-6:
+            break
+        count += 1
+    return count if count < len(phones) else 0
 
 
 def speech_in_pauses(alignment: Alignment, threshold: float = SPEECH_IN_PAUSE,
