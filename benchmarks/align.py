@@ -56,6 +56,7 @@ import numpy as np
 from lipscript.audio import Audio, read_audio, write_wav
 from lipscript.interchange.located import Problems, read_text
 from lipscript.interchange.textgrid import WORD_TIER_NAMES, read_tiers
+from lipscript.language.phonemes import load_table
 from lipscript.speech import align as align_module
 from lipscript.speech.align import (SAMPLE_RATE, AlignmentError, aligner, arpabet_for_sphinx,
                                     forced_deficit, speech_in_pauses)
@@ -95,6 +96,8 @@ HARVARD = (
 )
 VOICES = (("en-us", 175), ("en-us+f3", 150), ("en-us+m3", 210))
 SNRS = (None, 20, 10, 5)
+#: The video frame rate at which a missed wrong transcript's cost is counted.
+VIDEO_FPS = 30
 #: Short words, and the short word each is replaced by in a wrong transcript.
 SHORT = {"the": "a", "a": "the", "an": "the", "of": "in", "to": "for", "in": "of",
          "is": "was", "on": "in", "and": "or", "was": "is", "at": "in", "he": "she",
@@ -227,16 +230,20 @@ def wrong_transcripts(text: str, others, index: int) -> dict:
 
 
 def check_verdicts(items, snr, loops=(None,)):
-    """{loop cost: [(kind, deficits or verdict), ...]} for each transcript (true and wrong)
-    of ``items`` at ``snr``: 'align' or 'pause' where the alignment itself reports it, else
-    the phone loop's stretches' forced deficits (reported when one is below the
-    threshold). ``loops``: the loop costs to try (None: the module's)."""
+    """{loop cost: [(kind, deficits or verdict, cost), ...]} for each transcript (true and
+    wrong) of ``items`` at ``snr``: 'align' or 'pause' where the alignment itself reports
+    it, else the phone loop's stretches' forced deficits (reported when one is below the
+    threshold), and ``cost``: what the wrong transcript's video would show wrong if it went
+    unreported (:func:`viseme_cost` against the true transcript's alignment of the same
+    recording; None for the true one or where there is no alignment). ``loops``: the loop
+    costs to try (None: the module's)."""
     engine = aligner()
     texts = [item[2] for item in items]
     verdicts = {loop: [] for loop in loops}
     for index, (name, samples, text, _, _) in enumerate(items):
         noisy = with_noise(samples, snr, index)
         others = [t for t in texts + list(HARVARD[:4]) if t != text]
+        truth = None
         for kind, transcript in [("true", text)] + list(
                 wrong_transcripts(text, others, index).items()):
             words = transcript_words(transcript)
@@ -244,11 +251,15 @@ def check_verdicts(items, snr, loops=(None,)):
                 alignment = engine.align(noisy, words)
             except AlignmentError:
                 for loop in loops:
-                    verdicts[loop].append((kind, "align"))
+                    verdicts[loop].append((kind, "align", None))
                 continue
+            if kind == "true":
+                truth = alignment
+            cost = (viseme_cost(truth, alignment) if kind != "true" and truth is not None
+                    else None)
             if speech_in_pauses(alignment):
                 for loop in loops:
-                    verdicts[loop].append((kind, "pause"))
+                    verdicts[loop].append((kind, "pause", cost))
                 continue
             for loop in loops:
                 saved = align_module.LOOP_PROBABILITY
@@ -259,8 +270,36 @@ def check_verdicts(items, snr, loops=(None,)):
                 finally:
                     align_module.LOOP_PROBABILITY = saved
                 verdicts[loop].append(
-                    (kind, [forced_deficit(s, alignment) for s in stretches]))
+                    (kind, [forced_deficit(s, alignment) for s in stretches], cost))
     return verdicts
+
+
+def viseme_track(alignment, fps: int = VIDEO_FPS) -> list:
+    """The viseme class each video frame of ``alignment``'s recording shows (frame k at
+    k / ``fps`` s): its phone's class in the phoneme table, ``sil`` in a pause. Classes,
+    not poses: coarticulation blends neighbours, so this counts what the script asks for."""
+    table = load_table()
+    frames = int(alignment.duration * fps)
+    track = ["sil"] * frames
+    for word in alignment.words:
+        for phone in word.phones:
+            first, last = int(np.ceil(phone.start * fps)), int(np.ceil(phone.end * fps))
+            for k in range(first, min(last, frames)):
+                track[k] = table.lookup(phone.symbol).viseme
+    return track
+
+
+def viseme_cost(truth, wrong) -> tuple[float, float]:
+    """(share of video frames, longest run in ms): where the video made from the ``wrong``
+    transcript's alignment shows another viseme class than the one made from the true
+    transcript's (``truth``), over the same recording."""
+    a, b = viseme_track(truth), viseme_track(wrong)
+    differ = [x != y for x, y in zip(a, b)]
+    longest = run = 0
+    for wrong_frame in differ:
+        run = run + 1 if wrong_frame else 0
+        longest = max(longest, run)
+    return sum(differ) / max(len(differ), 1), longest * 1000 / VIDEO_FPS
 
 
 def reported(verdict, confirm: float) -> bool:
@@ -270,10 +309,16 @@ def reported(verdict, confirm: float) -> bool:
 def tally(verdicts, confirm: float) -> dict:
     """{kind: (reported, count)}."""
     counts: dict = {}
-    for kind, verdict in verdicts:
+    for kind, verdict, _ in verdicts:
         hit, total = counts.get(kind, (0, 0))
         counts[kind] = (hit + reported(verdict, confirm), total + 1)
     return counts
+
+
+def missed_costs(verdicts, confirm: float) -> list:
+    """[(kind, share of frames, longest run ms)] of the wrong transcripts not reported."""
+    return [(kind, *cost) for kind, verdict, cost in verdicts
+            if kind != "true" and cost is not None and not reported(verdict, confirm)]
 
 
 LONG_CHILD = """
@@ -431,10 +476,12 @@ def main() -> int:
     header = " ".join(f"{k.split()[0][:4]}{' short' if 'short' in k else '':<6}"
                       for k in KINDS)
     print(f"  {'speech':24} {'SNR':>5}  {header}  {'all wrong':>9}  {'true refused':>12}")
+    missed: list = []
     for kind, items in (("LibriVox (calibration)", real), ("praatio", independent),
                         ("espeak-ng", synthetic)):
         for snr in ((None, 10) if args.quick else (None, 10, 5)):
-            counts = tally(check_verdicts(items, snr)[None], confirm)
+            verdicts = check_verdicts(items, snr)[None]
+            counts = tally(verdicts, confirm)
             cells = " ".join(f"{'%d/%d' % counts[k] if k in counts else '-':>10}"
                              for k in KINDS)
             wrong = [v for k, v in counts.items() if k != "true"]
@@ -442,6 +489,28 @@ def main() -> int:
             print(f"  {kind:24} {label:>5}  {cells}  "
                   f"{sum(h for h, _ in wrong):>4}/{sum(t for _, t in wrong):<4}  "
                   f"{counts['true'][0]:>6}/{counts['true'][1]}")
+            missed.append((kind, label, missed_costs(verdicts, confirm)))
+    print(f"\nwhat a missed wrong transcript costs the viewer: video frames ({VIDEO_FPS} fps) "
+          "whose viseme class differs from the true transcript's video of the same "
+          "recording")
+    print(f"  {'speech':24} {'SNR':>5} {'missed':>6} {'frames wrong: median':>21} "
+          f"{'worst':>7} {'longest run: median':>20} {'worst':>8}")
+    for kind, label, costs in missed:
+        if not costs:
+            print(f"  {kind:24} {label:>5} {0:>6}")
+            continue
+        shares = [c[1] * 100 for c in costs]
+        runs = [c[2] for c in costs]
+        print(f"  {kind:24} {label:>5} {len(costs):>6} {statistics.median(shares):>19.1f} % "
+              f"{max(shares):>5.1f} % {statistics.median(runs):>17.0f} ms "
+              f"{max(runs):>5.0f} ms")
+        by_kind: dict = {}
+        for name, share, run in costs:
+            by_kind.setdefault(name, []).append((share * 100, run))
+        for name, values in by_kind.items():
+            print(f"      {name:22} {len(values):>3} missed: frames wrong up to "
+                  f"{max(v[0] for v in values):.1f} %, runs up to "
+                  f"{max(v[1] for v in values):.0f} ms")
     print(f"\ngoals (alignment on clean speech, speed, long recordings): "
           f"{'met' if all(goals) else 'NOT met'}")
     return 0

@@ -154,6 +154,36 @@ def test_words_outside_the_dictionary_are_aligned_with_a_guess(tmp_path):
         assert abs(found.start - spoken.start) <= 0.05
 
 
+def test_one_phone_words_are_aligned_with_their_own_phone(tmp_path):
+    """'a' (AH) and 'I' (AY) are aligned as the transcript says them, not as the stock
+    dictionary's words of the same name ('ah' is AA there, 'ay' EY)."""
+    text = "I saw a cat."
+    speech = synthesize(text)
+    path = write_wav(tmp_path / "s.wav",
+                     Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
+    alignment = aligned(read_audio(path, SAMPLE_RATE).samples, transcript_words(text),
+                        str(path))
+    assert [[p.symbol for p in w.phones] for w in alignment.words] == [
+        ["AY"], ["S", "AO"], ["AH"], ["K", "AE", "T"]]
+
+
+@pytest.mark.parametrize("sentence, voice, rate", [
+    # espeak-ng clips the final consonants: "planks" as "pla-" (its N K S squeezed).
+    ("The birch canoe slid on the smooth planks.", "en-us", 175),
+    # Fast speech the acoustic model fits poorly: once refused whole for "catch".
+    ("A rod is used to catch pink salmon.", "en-us+m3", 210),
+])
+def test_true_transcripts_of_synthesised_speech_pass_the_check(sentence, voice, rate,
+                                                                tmp_path):
+    speech = synthesize(sentence, voice, rate)
+    path = write_wav(tmp_path / "s.wav",
+                     Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
+    words = transcript_words(sentence)
+    samples = read_audio(path, SAMPLE_RATE).samples
+    alignment = aligned(samples, words, str(path))  # raises if refused
+    assert aligner().unmatched(samples, words, alignment) == []
+
+
 # -- transcripts that do not match -------------------------------------------------------
 
 
