@@ -35,7 +35,7 @@ def test_the_schedule_is_fixed_and_natural():
 
 
 def test_the_lids_close_over_the_balls(face, columns):
-    """Shut, every upper margin node reaches the risen lower lid and overlaps it in front,
+    """Shut, every upper margin node reaches the risen lower lid and lies on its skin,
     the lower lid rises about its LOWER_LID_RISE, and the eyeballs hide behind the lids (but
     for the corners' last 2.5 mm)."""
     rest = face.rest_positions()
@@ -47,12 +47,21 @@ def test_the_lids_close_over_the_balls(face, columns):
         assert (rise > 0.3 * blink.LOWER_LID_RISE).all() and (rise < 1.2 * blink.LOWER_LID_RISE).all(), rise
         order = np.argsort(closed[lower, 0])
         lower_y = np.interp(closed[upper, 0], closed[lower, 0][order], closed[lower, 1][order])
-        lower_z = np.interp(closed[upper, 0], closed[lower, 0][order], closed[lower, 2][order])
-        # Shut, the upper lid's edge passes just below the lower lid's, in front of it (by up
-        # to 2 mm toward the outer corner, where it rides over the ball's bulge).
+        # Shut, the upper lid's edge passes just below the lower lid's and lies on the lower
+        # lid's skin: seen from the ball's centre, in front of it (the FE solve's corrections
+        # may leave it at most 0.1 mm inside), by up to 1.5 mm where it rides over the
+        # ball's bulge toward the iris.
         drop = closed[upper, 1] - lower_y
         assert (drop <= blink.CLOSED_ABOVE_LOWER + 0.02).all() and (drop > -0.2).all(), drop
-        assert (closed[upper, 2] >= lower_z - 1e-9).all()
+        centre = eyeball_centre(face.vertices[list(face.skin.chains[f"eye.{side}.rim"])])
+        triangles = np.asarray(face.skin.triangles)
+        lower_lid = triangles[~np.isin(triangles, upper).any(axis=1) & np.isin(triangles, lower).any(axis=1)]
+        offset = closed[upper] - centre
+        reach = np.linalg.norm(offset, axis=1)
+        skin_reach = blink._farthest_hits(offset / reach[:, None], centre, closed[lower_lid])
+        assert np.isfinite(skin_reach).all()  # every upper margin node lies over the lower lid
+        gap = reach - skin_reach
+        assert (gap >= -0.01).all() and (gap <= 0.15).all(), gap
         part = next(p for p in face.parts if p.name == f"eye.{side}")
         shown = _ball_in_front(closed[: face.skin.node_count], face.skin.triangles, part.vertices)
         rim = face.vertices[list(face.skin.chains[f"eye.{side}.rim"])]
@@ -122,13 +131,7 @@ def _benchmark():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("view", [
-    "front",
-    # Not met (docs/face.md): shut, a sliver between the closed upper lid's edge and the lower
-    # lid shows edge-on: 39 pixels in profile, 2 in three-quarter view.
-    pytest.param("side", marks=pytest.mark.xfail(strict=True, reason="39 eyeball pixels show shut in profile")),
-    pytest.param("three-quarter", marks=pytest.mark.xfail(strict=True, reason="2 eyeball pixels show shut")),
-])
+@pytest.mark.parametrize("view", ["front", "side", "three-quarter"])
 def test_no_eyeball_shows_through_the_shut_lids(face, columns, view):
     """At 1280x720, the eyeball seen (pixels that change when the balls are left out) falls
     with every step of the closure and is none at all shut."""

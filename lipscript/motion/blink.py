@@ -31,8 +31,17 @@ FIRST_S = 1.9
 GAPS_S = (3.1, 4.4, 2.6, 5.2, 3.7)
 #: Where a closed upper lid's margin stops above the lower lid's, cm, and how far clear of
 #: the eyeball it passes.
-CLOSED_ABOVE_LOWER = -0.04
+CLOSED_ABOVE_LOWER = -0.08
 LID_CLEARANCE = 0.1
+#: How far clear of the ball the upper lid's margin itself lies shut, cm: little more than
+#: the lower lid's (:data:`LOWER_LID_CLEARANCE`), so that the two margins meet at nearly one
+#: depth and no line of sight (in profile, along the lids) runs between them to the ball;
+#: half-way it passes as the lid does, and the lid above the margin keeps
+#: :data:`LID_CLEARANCE`.
+MARGIN_CLEARANCE = 0.03
+#: How far in front of the lower lid's skin the shut upper margin lies where it overlaps
+#: it, cm (the lids touch; they do not pass into each other).
+MARGIN_GAP = 0.005
 #: The upper lid's height above its margin that unrolls over the ball as it closes, cm
 #: (choice: up to the lid crease; the brows above it are held).
 LID_HEIGHT = 0.85
@@ -49,12 +58,12 @@ LOWER_LID_CLEARANCE = 0.01
 #: The closures at which the solved lids are checked against the balls' triangles, how far
 #: in front of a ball every lid triangle must stay, cm, how many rounds of pushing lid nodes
 #: out the solve may take, and how much further than the shortfall a node is pushed, cm.
-CHECK_CLOSURES = (0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0)
-MIN_TRIANGLE_CLEARANCE = 0.005
+CHECK_CLOSURES = tuple(np.r_[np.arange(2, 13) / 64.0, np.arange(2, 9) / 8.0])
+MIN_TRIANGLE_CLEARANCE = 0.01
 CORRECTION_ROUNDS = 6
 PUSH_SLACK = 0.002
 #: Bump when the meaning of the cached columns changes.
-_BASIS_VERSION = "blink-6"
+_BASIS_VERSION = "blink-21"
 
 
 def blink_starts(duration: float) -> np.ndarray:
@@ -126,8 +135,9 @@ def lid_targets(face, fraction: float) -> tuple:
     (:data:`LID_HEIGHT` above it), so the lid unrolls evenly over the ball and the brow
     above (:func:`brow_nodes`, held in the solve) stays. The lower lid and the skin up to
     :data:`LOWER_LID_DEPTH` below it rise likewise. Nothing passes nearer the centre than
-    the drawn ball (its triangles, ray-cast) plus :data:`LID_CLEARANCE` for the upper lid,
-    :data:`LOWER_LID_CLEARANCE` for the lower, along its path.
+    the drawn ball (its triangles, ray-cast) plus :data:`LID_CLEARANCE` for the upper lid
+    (:data:`MARGIN_CLEARANCE` for its margin), :data:`LOWER_LID_CLEARANCE` for the lower,
+    along its path.
     """
     from ..face.parts import eyeball_centre
 
@@ -169,10 +179,12 @@ def lid_targets(face, fraction: float) -> tuple:
         height = v[above, 1] - np.interp(v[above, 0], v[upper, 0][up_order], v[upper, 1][up_order])
         share = 1.0 - _smoothstep((height - TARSUS_HEIGHT) / (LID_HEIGHT - TARSUS_HEIGHT))
         above_sweep = np.interp(v[above, 0], v[upper, 0][up_order], sweep[up_order]) * share
-        groups = ((upper, -sweep, LID_CLEARANCE), (above[share > 0], -above_sweep[share > 0], LID_CLEARANCE),
-                  (lower, low_rise, LOWER_LID_CLEARANCE), (below[lower_share > 0], lower_sweep[lower_share > 0],
-                                                           LOWER_LID_CLEARANCE))
-        for group, turn, clearance in groups:
+        # The lower lid first: the upper margin then stays in front of its moved skin.
+        groups = ((lower, low_rise, LOWER_LID_CLEARANCE),
+                  (below[lower_share > 0], lower_sweep[lower_share > 0], LOWER_LID_CLEARANCE),
+                  (upper, -sweep, None), (above[share > 0], -above_sweep[share > 0], LID_CLEARANCE))
+        moved = v.copy()
+        for k, (group, turn, clearance) in enumerate(groups):
             if not len(group):
                 continue
             offset = v[group] - centre
@@ -182,11 +194,27 @@ def lid_targets(face, fraction: float) -> tuple:
             # between the lids, toward the cornea), never nearer than it started.
             path = np.max([_ball_radius(face, side, centre, _turn_about_x(direction, step * fraction * turn))
                            for step in np.linspace(0.0, 1.0, 6)], axis=0)
-            # The clearance grows with the closure, from the lid's rest distance.
-            reach = np.maximum(radius, path + fraction * clearance)
+            # The clearance grows with the closure, from the lid's rest distance; the upper
+            # margin's grows as the lid's to half-way, then eases to MARGIN_CLEARANCE shut.
+            if k == 2:
+                clearance = (fraction * LID_CLEARANCE if fraction <= 0.5 else
+                             0.5 * LID_CLEARANCE + (2 * fraction - 1) * (MARGIN_CLEARANCE - 0.5 * LID_CLEARANCE))
+            else:
+                clearance = fraction * clearance
+            reach = np.maximum(radius, path + clearance)
             turned = _turn_about_x(direction, fraction * turn)
+            if k == 2:
+                # Where the upper margin comes down over the lower lid (shut it passes
+                # CLOSED_ABOVE_LOWER below the lower margin) it lies on the lower lid's moved
+                # skin, MARGIN_GAP in front of it, not inside it.
+                triangles = np.asarray(skin.triangles)
+                with_upper = np.isin(triangles, np.r_[upper, above]).any(axis=1)
+                lid = triangles[~with_upper & np.isin(triangles, np.r_[lower, below]).any(axis=1)]
+                skin_reach = _farthest_hits(turned, centre, moved[lid])
+                reach = np.where(np.isfinite(skin_reach), np.maximum(reach, skin_reach + MARGIN_GAP), reach)
+            moved[group] = centre + reach[:, None] * turned
             nodes.append(group)
-            moves.append(centre + reach[:, None] * turned - v[group])
+            moves.append(moved[group] - v[group])
     if not nodes:
         return np.zeros(0, dtype=np.int64), np.zeros((0, 3))
     return np.concatenate(nodes), np.vstack(moves)
