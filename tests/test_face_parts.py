@@ -72,7 +72,7 @@ def test_parts_present_with_materials(face):
     assert materials == {
         "eye.left": "eye", "eye.right": "eye",
         "teeth.upper": "teeth", "teeth.lower": "teeth", "gum.upper": "lip", "gum.lower": "lip",
-        "mouth.cavity": "cavity", "head": "skin",
+        "mouth.cavity": "cavity", "head": "skin", "lashes.left": "skin", "lashes.right": "skin",
     }
     for part in face.parts:
         assert part.vertices.shape[1] == 3 and part.colors.shape == part.vertices.shape
@@ -231,3 +231,53 @@ def test_tongue_body(face):
     young = {name: set(tongue.young[np.asarray(t)].tolist()) for name, t in tongue.regions.items()}
     assert young == {"tongue.front": {100.0}, "tongue.rear": {300.0}}
     assert not tongue.fixed[tongue.landmarks["tongue.tip"]].any()
+
+
+def test_lashes_stand_out_from_the_lid_margins_and_move_with_them(face):
+    """Each lash's root lies on its lid's margin and every lash vertex moves as its root's
+    two margin nodes do (rows of the binding sum to 1); the upper lashes stand forward of
+    the margin and curl up, the lower ones point down, none inside the ball; the left ones
+    are the right ones' mirror image, bound to the mirror nodes."""
+    from lipscript.face.lashes import ROOT_WIDTH, SEGMENTS, lid_margins
+    from lipscript.motion import blink
+
+    parts = {part.name: part for part in face.parts}
+    for side in ("left", "right"):
+        lashes = parts[f"lashes.{side}"]
+        upper, lower = lid_margins(face.skin, side)
+        binding = lashes.binding.tocsr()
+        np.testing.assert_allclose(np.asarray(binding.sum(axis=1)).ravel(), 1.0)
+        assert set(binding.indices) <= set(upper) | set(lower)
+        # Each lash: 2 ribbons of 2 * SEGMENTS + 1 points; the first point of each is a root
+        # side, ROOT_WIDTH / 2 from the margin polyline between its two nodes.
+        per_lash = 2 * (2 * SEGMENTS + 1)
+        assert len(lashes.vertices) % per_lash == 0
+        roots = lashes.vertices[::per_lash]
+        rows = binding[::per_lash]
+        on_margin = rows @ face.rest_positions()  # the interpolated margin point of each root
+        assert np.abs(np.linalg.norm(roots - on_margin, axis=1) - 0.5 * ROOT_WIDTH).max() < 1e-9
+        tips = lashes.vertices[2 * SEGMENTS::per_lash]
+        centre = eyeball_centre(face.vertices[list(face.skin.chains[f"eye.{side}.rim"])])
+        count_upper = np.isin(rows.indices, upper).reshape(-1, 2).all(axis=1)
+        # Upper lashes reach forward and end above their roots; lower ones end below.
+        assert (tips[count_upper, 2] > roots[count_upper, 2] + 0.2).all()
+        assert (tips[count_upper, 1] > roots[count_upper, 1]).mean() > 0.9
+        assert (tips[~count_upper, 1] < roots[~count_upper, 1]).all()
+        offset = lashes.vertices - centre
+        reach = np.linalg.norm(offset, axis=1)
+        ball = blink._ball_radius(face, side, centre, offset / reach[:, None], miss=0.0)
+        assert (reach > ball).all()
+    # A blink carries them: shut, every vertex of a lash has moved as its root's margin
+    # point (the two margin nodes' displacements, interpolated), the lid's edge ~1 cm.
+    closed = blink.blink_basis(face)[1]
+    right = parts["lashes.right"]
+    per_lash = 2 * (2 * SEGMENTS + 1)
+    moved = (right.binding @ closed).reshape(-1, per_lash, 3)
+    upper, _ = lid_margins(face.skin, "right")
+    share = right.binding.tocsr()[::per_lash]
+    np.testing.assert_allclose(moved, np.repeat((share @ closed)[:, None], per_lash, axis=1), atol=1e-12)
+    assert np.linalg.norm(moved, axis=2).max() > 0.5
+    left = parts["lashes.left"]
+    np.testing.assert_allclose(left.vertices * (-1.0, 1.0, 1.0), right.vertices, atol=1e-12)
+    mirror = np.r_[np.asarray(face.mirror), np.arange(face.skin.node_count, face.node_count)]
+    assert (left.binding.tocsr()[:, mirror] != right.binding.tocsr()).nnz == 0

@@ -26,8 +26,13 @@ PUPIL_DIAMETER = 0.45
 #: Gap between the iris and the lower lid's lowest point, cm: the lower lid just touches
 #: the iris; with the opening ~1 cm high the upper lid covers its top 1-2 mm at rest.
 IRIS_ABOVE_LOWER_LID = 0.0
-SCLERA = np.array([0.96, 0.94, 0.91])
-SCLERA_SHADED = np.array([0.72, 0.58, 0.55])
+SCLERA = np.array([0.93, 0.91, 0.88])
+SCLERA_SHADED = np.array([0.70, 0.55, 0.52])
+#: How far the sclera's colour goes toward SCLERA_SHADED at the lid margins (0 to 1).
+SCLERA_DARKENING = 0.8
+#: The upper lid's shadow on the ball: how much it darkens at the margin, and how far below
+#: the margin it fades out, radians about the ball's centre (0.08: 1.6 mm).
+LID_SHADOW, LID_SHADOW_RAD = 0.45, 0.08
 IRIS = np.array([0.36, 0.25, 0.16])
 IRIS_RIM = np.array([0.18, 0.13, 0.09])
 PUPIL = np.array([0.03, 0.03, 0.03])
@@ -140,13 +145,20 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     direction = (np.cos(tt)[..., None] * gaze + np.sin(tt)[..., None]
                  * (np.cos(pp)[..., None] * e1 + np.sin(pp)[..., None] * e2))
     cap = (centre + r[..., None] * direction).reshape(-1, 3)
-    # The sclera darkens and warms toward the lids, where the socket shades it (so in
-    # profile the opening is no bright white wedge).
+    # The sclera darkens and warms toward the lids, where the socket shades it, most toward
+    # the corners (the caruncle's and the conjunctiva's pink), so in profile the opening is
+    # no bright white wedge.
     toward_lids = np.clip((tt - iris) / np.maximum(margin_theta - iris, 1e-9), 0.0, 1.0)[..., None]
-    sclera = SCLERA + 0.45 * toward_lids**1.5 * (SCLERA_SHADED - SCLERA)
+    corner = np.abs(np.cos(pp))[..., None] ** 2
+    sclera = SCLERA + (SCLERA_DARKENING * toward_lids**1.2 * (0.6 + 0.4 * corner)) * (SCLERA_SHADED - SCLERA)
     ring_colours = np.array([c if c is not None else SCLERA for c in colour_of_ring])
     fixed = np.array([c is not None for c in colour_of_ring])[:, None, None]
-    cap_colors = np.where(fixed, ring_colours[:, None, :], sclera).reshape(-1, 3)
+    cap_colors = np.where(fixed, ring_colours[:, None, :], sclera)
+    # The upper lid and its lashes shade the sclera just below its margin (the iris keeps
+    # its colours: its rings are its borders).
+    shade = smoothstep((tt - (margin_theta - LID_SHADOW_RAD)) / LID_SHADOW_RAD) * np.sqrt(np.clip(np.sin(pp), 0.0, 1.0))
+    shade = np.where(fixed[..., 0], 0.0, shade)
+    cap_colors = (cap_colors * (1.0 - LID_SHADOW * shade)[..., None]).reshape(-1, 3)
     # Closed, so it is drawn with back-face culling: the pole, the rings, and behind the last
     # ring (under the lids, inside the head) a shallow back wall fanned to the gaze axis
     # 0.05 cm behind the ring's deepest point (no deeper: the ball stays clear of the back of
@@ -363,7 +375,24 @@ def standard_parts(skin, tongue, dent=None, jaw=None) -> tuple:
     lip_front = mouth_front(skin)
     cavity = mouth_cavity(v, np.array([lip_front[0], lip_front[1] - 0.25, 0.0]), node_count, jaw)
     head = (head_behind_mask(skin, node_count, jaw),) if skin.chains.get("face.boundary") else ()
-    return tuple(result) + (upper_teeth, upper_gum, lower_teeth, lower_gum, cavity) + head
+    return tuple(result) + (upper_teeth, upper_gum, lower_teeth, lower_gum, cavity) + head + _lashes(skin, rims, node_count)
+
+
+def _lashes(skin, rims: dict, node_count: int) -> tuple:
+    """The eyelashes of each eye (:mod:`.lashes`); a symmetric face's left ones are the
+    right ones' mirror image, bound to the mirror nodes."""
+    from .lashes import eyelashes
+
+    lashes = {side: eyelashes(skin, side, eyeball_centre(rim), node_count) for side, rim in rims.items()}
+    if len(rims) == 2 and _mirrored(rims["left"], rims["right"]):
+        right = lashes["right"]
+        mirror = np.r_[np.asarray(skin.mirror), np.arange(skin.node_count, node_count)]
+        binding = sp.csr_matrix(right.binding)
+        binding = sp.csr_matrix((binding.data, mirror[binding.indices], binding.indptr), shape=binding.shape)
+        lashes["left"] = RenderPart(name="lashes.left", vertices=right.vertices * (-1.0, 1.0, 1.0),
+                                    triangles=right.triangles[:, [0, 2, 1]], colors=right.colors,
+                                    material=right.material, binding=binding)
+    return tuple(lashes[side] for side in ("left", "right") if side in lashes)
 
 
 def mouth_front(skin) -> np.ndarray:

@@ -16,11 +16,12 @@ from .scene import MATERIALS, Scene
 
 #: Per-material shading: specular strength, Blinn-Phong shininess, diffuse wrap (soft
 #: subsurface look), rim strength. Lips are redder (their colour) and glossier than skin;
-#: eyes carry a sharp highlight; the cavity stays dark.
+#: eyes carry a sharp highlight (the sclera a dimmer one than the iris's wet cornea: its
+#: broad facets toward the corners would otherwise streak white); the cavity stays dark.
 MATERIAL_SHADING = {
     "skin": (0.10, 14.0, 0.45, 0.45),
     "lip": (0.28, 32.0, 0.35, 0.35),
-    "eye": (0.90, 160.0, 0.05, 0.15),
+    "eye": (0.45, 160.0, 0.05, 0.15),
     "iris": (0.90, 160.0, 0.05, 0.05),
     "teeth": (0.30, 40.0, 0.15, 0.05),
     "tongue": (0.35, 36.0, 0.30, 0.05),
@@ -34,7 +35,7 @@ MATERIAL_EXPOSURE = {"tongue": 0.35, "teeth": 0.85}
 
 #: Eyeballs (fixed to the skull) are shadowed where the lids and the socket cover them:
 #: light falls from 1 where the eyeball faces forward to this share where it faces sideways.
-EYE_SOCKET_EXPOSURE = 0.6
+EYE_SOCKET_EXPOSURE = 0.4
 _EYE_MATERIALS = ("eye", "iris")
 
 
