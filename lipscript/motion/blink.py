@@ -109,15 +109,10 @@ def _through_half(c: np.ndarray) -> np.ndarray:
 
 def _lids(skin, side: str):
     """(upper, lower) margin node indices of one eye, corners excluded, inner to outer."""
-    rim = list(skin.chains[f"eye.{side}.rim"])
-    inner, outer = skin.landmarks[f"eye.{side}.inner"], skin.landmarks[f"eye.{side}.outer"]
-    a, b = rim.index(inner), rim.index(outer)
-    loop = rim[a:] + rim[:a]  # from the inner corner round the loop
-    b = loop.index(outer)
-    first, second = loop[1:b], loop[b + 1:][::-1]
-    v = np.asarray(skin.vertices)
-    upper, lower = (first, second) if v[first, 1].mean() > v[second, 1].mean() else (second, first)
-    return np.array(upper), np.array(lower)
+    from ..face.lashes import lid_margins
+
+    upper, lower = lid_margins(skin, side)
+    return upper[1:-1], lower[1:-1]
 
 
 def lid_targets(face, fraction: float) -> tuple:
