@@ -40,6 +40,33 @@ EYEBALL_PIXEL_CHANGE = 12
 BROW_LIMIT_CM = 0.05
 
 
+#: In profile the lateral canthus lies 1-1.5 cm behind the corneal apex (adult faces).
+CANTHUS_GOAL_CM = (1.0, 1.5)
+
+
+def triangles_drawn(face) -> int:
+    """Triangles the renderer draws per view for ``face``."""
+    from lipscript.render.scene import build_scene
+
+    return build_scene(face).triangle_count
+
+
+def lash_triangles(face) -> int:
+    return sum(len(p.triangles) for p in face.parts if p.name.startswith("lashes."))
+
+
+def canthus_behind_cornea(face, side="right") -> float:
+    """cm: how far (in z) the outer eye corner lies behind the front of the near eyeball's
+    iris."""
+    from lipscript.face.parts import IRIS, IRIS_RIM, PUPIL
+
+    ball = next(p for p in face.parts if p.name == f"eye.{side}")
+    dark = np.array([IRIS, IRIS_RIM, PUPIL])
+    iris = (np.abs(ball.colors[:, None, :] - dark[None]).max(axis=2) < 1e-9).any(axis=1)
+    apex = ball.vertices[iris, 2].max()
+    return float(apex - face.vertices[face.landmarks[f"eye.{side}.outer"], 2])
+
+
 def without_eyeballs(face):
     """The face with its eyeball parts left out (the lids and everything else stay)."""
     return replace(face, parts=tuple(p for p in face.parts if not p.name.startswith("eye.")))
@@ -163,6 +190,11 @@ def main(argv=None) -> int:
     if args.strip:
         write_strip(result["frames"], args.strip)
         print(f"wrote {args.strip}")
+    print()
+    print(f"triangles drawn per view: {triangles_drawn(face)} (the lashes: {lash_triangles(face)})")
+    behind = canthus_behind_cornea(face)
+    print(f"lateral canthus behind the corneal apex (the iris's front point): {behind:.2f} cm "
+          f"(goal {CANTHUS_GOAL_CM[0]}-{CANTHUS_GOAL_CM[1]})")
     fine = np.linspace(0.0, 1.0, 41)
     brow = blink.brow_motion(face, columns, fine)
     clearance = blink.lid_clearance(face, columns, fine)
@@ -173,7 +205,9 @@ def main(argv=None) -> int:
     for goal, met in (("0 visible eyeball pixels shut, every view", shut_ok),
                       ("visible eyeball falls monotonically", falls_ok),
                       (f"brow moves <= {BROW_LIMIT_CM} cm", brow <= BROW_LIMIT_CM),
-                      ("lids never inside the balls", clearance >= 0.0)):
+                      ("lids never inside the balls", clearance >= 0.0),
+                      (f"lateral canthus {CANTHUS_GOAL_CM[0]}-{CANTHUS_GOAL_CM[1]} cm behind the corneal apex",
+                       CANTHUS_GOAL_CM[0] <= behind <= CANTHUS_GOAL_CM[1])):
         print(f"{'met' if met else 'NOT MET'}: {goal}")
     return 0
 

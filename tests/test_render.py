@@ -279,3 +279,63 @@ def test_any_pose_within_the_margin_box_stays_in_view(synthetic_face, view):
             corner = rng.integers(0, 2, rest.shape).astype(bool)
             pose = rest + np.where(corner, high, low) * 0.999
             assert (_border(r.render(pose)) == BACKGROUND).all()
+
+
+def _textured_sphere(texture, uv, subdivisions=2):
+    from dataclasses import replace
+
+    face, _, _ = _sphere_face(subdivisions=subdivisions)
+    return replace(face, skin=replace(face.skin, texture=texture, texture_uv=uv))
+
+
+def test_a_skin_colour_map_is_sampled_per_pixel_and_faces_without_one_keep_vertex_colours():
+    """A skin texture colours the skin pixel by pixel (its two halves show on the sphere's
+    two halves whatever the vertex colours say); without one the vertex colours draw, as
+    before; both are deterministic."""
+    face, _, _ = _sphere_face(subdivisions=2)
+    x = face.skin.vertices[:, 0]
+    # Left half of the texture red, right half blue; s from the sphere's x.
+    texture = np.zeros((4, 64, 3), np.uint8)
+    texture[:, :32] = (230, 30, 30)
+    texture[:, 32:] = (30, 30, 230)
+    uv = np.column_stack([(x - x.min()) / np.ptp(x), np.full(len(x), 0.5)])
+    textured = _textured_sphere(texture, uv)
+    with Renderer(face, size=SIZE, view="front", background=BACKGROUND_HEX) as r:
+        plain = r.render(face.rest_positions())
+    with Renderer(textured, size=SIZE, view="front", background=BACKGROUND_HEX) as r:
+        mapped = r.render(textured.rest_positions())
+        again = r.render(textured.rest_positions())
+    np.testing.assert_array_equal(mapped, again)
+    row = mapped[SIZE[1] // 2].astype(int)
+    covered = np.flatnonzero(_covered(mapped[SIZE[1] // 2 : SIZE[1] // 2 + 1])[0])
+    # (The silhouette's outermost pixels are blended with the background.)
+    left, right = row[covered[2: len(covered) // 3]], row[covered[-len(covered) // 3:-2]]
+    assert (left[:, 0] > left[:, 2] + 60).all() and (right[:, 2] > right[:, 0] + 60).all()
+    # The grey vertex colours (0.8) are not tinted either way.
+    grey = plain[SIZE[1] // 2].astype(int)[covered]
+    assert np.abs(grey[:, 0] - grey[:, 2]).max() < 30
+    # The colour changes within a triangle: the sphere's triangles are ~1.6 cm, the change
+    # between red and blue is a few pixels wide.
+    ratio = row[covered, 0] / np.maximum(row[covered, 2], 1)
+    change = np.flatnonzero((ratio > 0.5) & (ratio < 2.0))
+    assert 0 < len(change) <= 6
+
+
+def test_a_bad_skin_texture_is_a_render_error():
+    face, _, _ = _sphere_face(subdivisions=1)
+    n = face.skin.node_count
+    good = np.zeros((2, 2, 3), np.uint8)
+    uv = np.full((n, 2), 0.5)
+    cases = [
+        (good, None, "the skin has a texture without texture coordinates, or coordinates without "
+                     "a texture: give both or neither"),
+        (np.zeros((2, 2), np.uint8), uv, "the skin's texture must be an (H, W, 3) uint8 image, got "
+                                         "uint8 of shape (2, 2)"),
+        (good, uv[:-1], f"the skin's texture coordinates must be ({n}, 2), got shape ({n - 1}, 2)"),
+        (good, np.vstack([uv[:3], [[0.5, 1.5]], uv[4:]]),
+         "the skin's texture coordinate of node 3 is (0.5, 1.5): each must lie in [0, 1]"),
+    ]
+    for texture, coordinates, message in cases:
+        with pytest.raises(RenderError) as error:
+            build_scene(_textured_sphere(texture, coordinates, subdivisions=1))
+        assert str(error.value) == message

@@ -242,8 +242,9 @@ def _skin_texture(skin, vertex_count: int) -> tuple:
                 & (coordinates <= 1).all(axis=1))
     if outside.any():
         node = int(np.flatnonzero(outside)[0])
-        raise RenderError(f"the skin's texture coordinate of node {node} is "
-                          f"{tuple(coordinates[node])}: each must lie in [0, 1]")
+        s, t = coordinates[node]
+        raise RenderError(f"the skin's texture coordinate of node {node} is ({s:g}, {t:g}): "
+                          f"each must lie in [0, 1]")
     uvs[: skin.node_count] = coordinates
     return texture, uvs
 
