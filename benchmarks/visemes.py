@@ -80,61 +80,108 @@ def write_sheet(face, solved, path: Path, cell=(200, 150), columns=2):
     return path
 
 
-def without_teeth(face):
-    """The face with its crowns left out (the gums, tongue and cavity stay)."""
+def without_parts(face, prefixes):
+    """The face with the render parts whose names start with any of ``prefixes`` left out."""
     from dataclasses import replace
 
-    return replace(face, parts=tuple(p for p in face.parts if not p.name.startswith("teeth.")))
+    return replace(face, parts=tuple(p for p in face.parts if not p.name.startswith(tuple(prefixes))))
 
 
-def _project(camera, points, size):
-    """(k, 2) pixel coordinates (x right, y down) of ``points`` (k, 3) cm."""
-    clip = np.c_[points, np.ones(len(points))] @ camera.view_matrix.T @ camera.projection_matrix.T
-    ndc = clip[:, :2] / clip[:, 3:]
-    x0, y0, w, h = camera.viewport
-    return np.c_[x0 + (ndc[:, 0] + 1) / 2 * w, size[1] - (y0 + (ndc[:, 1] + 1) / 2 * h)]
+def without_teeth(face):
+    """The face with its crowns left out (the gums, tongue and cavity stay)."""
+    return without_parts(face, ("teeth.",))
 
 
-def teeth_span(face, tooth_pixels, camera, positions, size) -> float:
-    """The share of the mouth opening's width, as the view sees it, that lies between the
-    first and the last pixel column in which a pixel between the projected inner lip edges
-    shows a tooth (``tooth_pixels``, (h, w) bool). The opening's width is that of the
-    columns with at least one pixel between the edges: where the lips meet (the slit beside a
-    rounded opening) nothing can show."""
-    top = _project(camera, positions[list(face.skin.chains["lip.upper_inner"])], size)
-    bottom = _project(camera, positions[list(face.skin.chains["lip.lower_inner"])], size)
-    left = max(top[:, 0].min(), bottom[:, 0].min())
-    right = min(top[:, 0].max(), bottom[:, 0].max())
-    xs = np.arange(int(np.ceil(left)), int(np.floor(right)) + 1)
-    order_top, order_bottom = np.argsort(top[:, 0]), np.argsort(bottom[:, 0])
-    y_top = np.interp(xs, top[order_top, 0], top[order_top, 1])
-    y_bottom = np.interp(xs, bottom[order_bottom, 0], bottom[order_bottom, 1])
-    rows = np.arange(size[1])[:, None]
-    between = (rows > np.minimum(y_top, y_bottom)[None]) & (rows < np.maximum(y_top, y_bottom)[None])
-    open_columns = xs[between.any(axis=0)]
-    seen = xs[(tooth_pixels[:, xs] & between).any(axis=0)]
-    if len(seen) == 0:
+#: The parts seen through an open mouth (with the tongue): what fills the opening.
+INTERIOR_PARTS = ("teeth.", "gum.", "mouth.cavity")
+#: A cavity pixel whose red exceeds this (of 255) shows the mouth's lit lining, not its dark.
+LINING_RED = 60
+#: A colour no part of the mouth has, for the tongue in the frame that finds it.
+MARKER = np.array([0.0, 1.0, 0.0])
+
+
+def _interior_faces(face) -> dict:
+    """The face variants whose frames, against the face's own, find each part: a pixel
+    belongs to a part where leaving it out (or, for the tongue, recolouring it) changes it."""
+    from dataclasses import replace
+
+    marked_tongue = replace(face.tongue, colors=np.tile(MARKER, (face.tongue.node_count, 1)))
+    return {
+        "teeth": without_teeth(face),
+        "gums": without_parts(face, ("gum.",)),
+        "tongue": replace(face, tongue=marked_tongue),
+        "interior": replace(without_parts(face, INTERIOR_PARTS), tongue=marked_tongue),
+    }
+
+
+def opening_fill(face, renderers, positions) -> dict:
+    """Per-pixel masks ((h, w) bool) of what shows through the mouth in one frame: ``teeth``,
+    ``gums``, ``tongue``, ``cavity`` (the rest of the inside: the dark of the mouth, the
+    cheeks' and lips' inner walls), ``lining`` (the part of the cavity seen lit, red above
+    :data:`LINING_RED`) and ``opening`` (all of them). ``renderers`` maps
+    ``face`` and each :func:`_interior_faces` key to a renderer of the same view and size."""
+    frame = renderers["face"].render(positions).astype(int)
+
+    def changed(key):
+        return np.abs(frame - renderers[key].render(positions).astype(int)).max(axis=2) > TOOTH_PIXEL_CHANGE
+
+    masks = {key: changed(key) for key in ("teeth", "gums", "tongue", "interior")}
+    opening = masks.pop("interior") | masks["tongue"] | masks["teeth"] | masks["gums"]
+    masks["gums"] &= ~masks["teeth"]
+    masks["tongue"] &= ~(masks["teeth"] | masks["gums"])
+    masks["cavity"] = opening & ~(masks["teeth"] | masks["gums"] | masks["tongue"])
+    masks["lining"] = masks["cavity"] & (frame[..., 0] > LINING_RED)
+    masks["opening"] = opening
+    return masks
+
+
+def teeth_span(masks) -> float:
+    """The share of the mouth opening's width, as the view sees it (the extent of the pixel
+    columns through which any of the mouth's inside shows), that lies between the first and
+    the last column in which a tooth shows."""
+    columns = np.flatnonzero(masks["opening"].any(axis=0))
+    seen = np.flatnonzero((masks["teeth"] & masks["opening"]).any(axis=0))
+    if len(seen) == 0 or len(columns) == 0:
         return 0.0
-    return float((seen.max() - seen.min() + 1) / (open_columns.max() - open_columns.min() + 1))
+    return float((seen.max() - seen.min() + 1) / (columns.max() - columns.min() + 1))
 
 
-def teeth_spans(face, poses, views=SPAN_VIEWS, sizes=SPAN_SIZES) -> dict:
+def beyond_teeth(masks) -> dict:
+    """What fills the opening outside the columns where teeth show: share of those pixels
+    per part (``tongue``, ``gums``, ``cavity``; ``lining``, the lit share of the cavity), and
+    how many there are (``pixels``)."""
+    seen = np.flatnonzero(masks["teeth"].any(axis=0))
+    outside = np.ones(masks["opening"].shape[1], dtype=bool)
+    if len(seen):
+        outside[seen.min():seen.max() + 1] = False
+    pixels = masks["opening"] & outside[None, :]
+    total = int(pixels.sum())
+    shares = {key: float((masks[key] & pixels).sum() / total) if total else 0.0 for key in ("tongue", "gums", "cavity", "lining")}
+    return {**shares, "pixels": total}
+
+
+def teeth_spans(face, poses, views=SPAN_VIEWS, sizes=SPAN_SIZES, fill=None) -> dict:
     """{(pose name, view, size): span} for ``poses`` {name: (N, 3) positions}: how far across
-    the mouth opening teeth show (:func:`teeth_span`). A pixel shows a tooth when the frame
-    drawn without the crowns differs there (:data:`TOOTH_PIXEL_CHANGE`): whatever the
-    enamel's shading, and never a bright lip highlight."""
+    the mouth opening teeth show (:func:`teeth_span`). A pixel shows a part of the mouth when
+    the frame drawn without it differs there (:data:`TOOTH_PIXEL_CHANGE`): whatever its
+    shading, and never a bright lip highlight. ``fill``, a dict, receives
+    :func:`beyond_teeth` per key."""
+    from contextlib import ExitStack
+
     from lipscript.render import Renderer
 
-    bare = without_teeth(face)
+    variants = {"face": face, **_interior_faces(face)}
     spans = {}
     for view in views:
         for size in sizes:
-            with Renderer(face, size=size, view=view) as renderer, Renderer(bare, size=size, view=view) as other:
-                camera = renderer._cameras[0]
+            with ExitStack() as stack:
+                renderers = {key: stack.enter_context(Renderer(variant, size=size, view=view))
+                             for key, variant in variants.items()}
                 for name, positions in poses.items():
-                    change = np.abs(renderer.render(positions).astype(int) - other.render(positions).astype(int))
-                    spans[(name, view, size)] = teeth_span(face, change.max(axis=2) > TOOTH_PIXEL_CHANGE,
-                                                           camera, positions, size)
+                    masks = opening_fill(face, renderers, positions)
+                    spans[(name, view, size)] = teeth_span(masks)
+                    if fill is not None:
+                        fill[(name, view, size)] = beyond_teeth(masks)
     return spans
 
 
@@ -254,12 +301,25 @@ def main():
     for name, value, met in goals(rows):
         print(f"{name} | {value} | {'yes' if met else 'NO'}")
     print()
-    spans = teeth_spans(face, {name: solved.positions(name) for name in VOWELS})
+    fill = {}
+    spans = teeth_spans(face, {name: solved.positions(name) for name in VOWELS}, fill=fill)
     print("teeth's span across the opening | " + " | ".join(VOWELS))
     print(" | ".join(["---"] * (len(VOWELS) + 1)))
     for view in SPAN_VIEWS:
         for size in SPAN_SIZES:
             print(f"{view} {size[0]}x{size[1]} | " + " | ".join(f"{100 * spans[(v, view, size)]:.0f} %" for v in VOWELS))
+    print()
+    print("beyond the teeth's columns: pixels, and the share that is cavity (lit lining) / tongue / gums | "
+          + " | ".join(VOWELS))
+    print(" | ".join(["---"] * (len(VOWELS) + 1)))
+    for view in SPAN_VIEWS:
+        for size in SPAN_SIZES:
+            cells = []
+            for v in VOWELS:
+                f = fill[(v, view, size)]
+                cells.append(f"{f['pixels']}: {100 * f['cavity']:.0f} ({100 * f['lining']:.0f}) / "
+                             f"{100 * f['tongue']:.0f} / {100 * f['gums']:.0f} %")
+            print(f"{view} {size[0]}x{size[1]} | " + " | ".join(cells))
     print()
     ours, baseline = timed_solves(face, library)
     print(f"library solve, cold: {ours:.2f} s (jaw as Dirichlet lifts, targets on top, contacts "

@@ -79,15 +79,16 @@ def test_the_teeth_are_hidden_at_rest_and_apart(face):
     # Nothing of the face inside a tooth at rest; the teeth behind the closed lips.
     assert max(contacts.penetration(face.rest_positions()).values()) == 0.0
     assert upper.vertices[:, 2].max() < face.vertices[face.landmarks["inner.0"], 2] - 0.4
-    # The molars stand wider than the mouth's corners, but inside the cheeks: every crown
-    # lies at least 0.5 cm behind the skin in front of it (the nearest skin node in the
-    # front view).
+    # The molars stand wider than the mouth's corners, but inside the cheeks, and the lips
+    # wrap the arch with room for their thickness: every crown lies at least 0.35 cm
+    # behind the skin in front of it (the nearest skin node in the front view; 0.55 at the
+    # midline, about 0.38 at the lateral incisors, where the lips turn back).
     from scipy.spatial import cKDTree
 
     skin = face.vertices
     for crowns in (upper.vertices, lower.vertices):
         _, nearest = cKDTree(skin[:, :2]).query(crowns[:, :2])
-        assert (skin[nearest, 2] - crowns[:, 2]).min() > 0.5
+        assert (skin[nearest, 2] - crowns[:, 2]).min() > 0.35
     # Every gum stands behind the skin and above (upper) or below (lower) its crowns' edges.
     assert parts["gum.upper"].vertices[:, 1].min() > upper.vertices[:, 1].min() + 0.3
     assert parts["gum.lower"].vertices[:, 1].max() < lower.vertices[:, 1].max() - 0.3
@@ -117,3 +118,27 @@ def _distance_to_lower_incisors(face, point, lower, displacement=None):
     corners = vertices[triangles]
     nearest = closest_point(corners, np.repeat(point[None], len(corners), axis=0))
     return float(np.linalg.norm(nearest - point, axis=1).min())
+
+
+def test_the_mouth_wraps_around_the_dental_arch(face):
+    """The lips follow the arch: the mouth's corner (cheilion) lies 1.3-2 cm behind the
+    lips' most anterior point in profile and over the canine and first premolar, in front
+    of the teeth; seen obliquely, the far corner's line of sight meets the far teeth's
+    side rather than running straight past the canine."""
+    skin = face.vertices
+    marks = face.landmarks
+    lips = np.concatenate([face.skin.regions["lip.upper"], face.skin.regions["lip.lower"]])
+    front = skin[np.unique(face.skin.triangles[lips])][:, 2].max()
+    cheilion = skin[marks["outer.5"]]
+    assert 1.3 <= front - cheilion[2] <= 2.0
+    dent = dentition(0.5 * (skin[marks["inner.0"]] + skin[marks["inner.11"]]))
+    edges = np.cumsum([0.0] + [t.width for t in UPPER_TEETH])
+    centres, _, _ = dent.upper.at(0.5 * (edges[1:] + edges[:-1]))
+    canine, first_premolar, second_premolar = centres[2], centres[3], centres[4]
+    corner = skin[marks["inner.7"]]
+    assert canine[0] < corner[0] < second_premolar[0]
+    # In front of the first premolar's labial face, with room for the cheek: 0.4-0.9 cm.
+    assert 0.4 < corner[2] - first_premolar[2] < 0.9
+    # Before, the corners lay 0.6 cm in front of the canines' level: the lips' inner
+    # edges were a flat front. Now the inner corner lies behind the canine's labial face.
+    assert corner[2] < canine[2] + 0.2

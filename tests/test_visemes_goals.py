@@ -129,12 +129,12 @@ def test_no_part_of_any_pose_is_cut_off(face, solved, view, size):
 
 #: The teeth's span across the mouth opening (benchmarks/visemes.py's measure), floors
 #: per view: the achieved figures (docs/face.md) less a little for the rasteriser. In the
-#: three-quarter view the protruded lips of oh and ou are a tube whose far inside shows
-#: beyond the teeth (they stand 1.3 cm behind its mouth), and the far corner of the wide
-#: vowels lies beyond the far canine (the buccal corridor seen obliquely).
+#: three-quarter view the far corner of every opening lies beyond the far canine, which no
+#: arch of normal width reaches (the buccal corridor seen obliquely): the far cheek's and
+#: lips' lit lining shows there, and in oh and ou the far inside of the protruded lips' tube.
 SPAN_FLOORS = {
     "front": {"aa": 0.8, "E": 0.8, "ih": 0.8, "oh": 0.8, "ou": 0.8},
-    "three-quarter": {"aa": 0.75, "E": 0.75, "ih": 0.73, "oh": 0.69, "ou": 0.45},
+    "three-quarter": {"aa": 0.85, "E": 0.82, "ih": 0.8, "oh": 0.75, "ou": 0.75},
 }
 
 
@@ -153,12 +153,17 @@ def _benchmark():
 @pytest.mark.parametrize("size", [(640, 480), (1280, 720)])
 def test_teeth_show_across_the_whole_mouth_opening(face, solved, view, size):
     """Through every open vowel, teeth show across the opening seen in the view: the span
-    of pixel columns in which a pixel between the inner lip edges changes when the crowns
-    are left out, against the width of the columns where the lips are apart."""
+    of pixel columns in which a pixel changes when the crowns are left out, against the
+    width of the columns through which the mouth's inside shows. Beyond the teeth, the
+    opening shows the mouth's lit lining, not a black void (three-quarter view)."""
+    fill = {}
     spans = _benchmark().teeth_spans(face, {name: solved.positions(name) for name in VOWELS},
-                                     views=(view,), sizes=(size,))
+                                     views=(view,), sizes=(size,), fill=fill)
     for name in VOWELS:
         assert spans[(name, view, size)] >= SPAN_FLOORS[view][name], (name, view, size, spans)
+        beyond = fill[(name, view, size)]
+        if view == "three-quarter":
+            assert beyond["lining"] >= 0.5 * beyond["cavity"], (name, size, beyond)
 
 
 def test_the_span_measure_sees_teeth_and_only_teeth(face, solved):
@@ -167,7 +172,30 @@ def test_the_span_measure_sees_teeth_and_only_teeth(face, solved):
     bare = bench.without_teeth(face)
     assert [p.name for p in face.parts if p.name.startswith("teeth.")] == ["teeth.upper", "teeth.lower"]
     assert not any(p.name.startswith("teeth.") for p in bare.parts)
+    fill = {}
     spans = bench.teeth_spans(face, {"rest": face.rest_positions(), "aa": solved.positions("aa")},
-                              views=("front",), sizes=((320, 240),))
+                              views=("front",), sizes=((320, 240),), fill=fill)
     assert spans[("rest", "front", (320, 240))] == 0.0
+    assert fill[("rest", "front", (320, 240))]["pixels"] == 0
     assert spans[("aa", "front", (320, 240))] > 0.8
+
+
+def test_the_opening_is_what_shows_through_the_mouth(face, solved):
+    """The measure's masks: closed lips show nothing of the inside; aa's opening shows
+    teeth, tongue and cavity, each pixel counted once, all inside the opening."""
+    from contextlib import ExitStack
+
+    from lipscript.render import Renderer
+
+    bench = _benchmark()
+    variants = {"face": face, **bench._interior_faces(face)}
+    with ExitStack() as stack:
+        renderers = {key: stack.enter_context(Renderer(variant, size=(320, 240), view="three-quarter"))
+                     for key, variant in variants.items()}
+        closed = bench.opening_fill(face, renderers, face.rest_positions())
+        opened = bench.opening_fill(face, renderers, solved.positions("aa"))
+    assert not closed["opening"].any()
+    parts = [opened[key] for key in ("teeth", "gums", "tongue", "cavity")]
+    assert all(part.any() for part in (opened["teeth"], opened["tongue"], opened["cavity"]))
+    assert (sum(part.astype(int) for part in parts) == opened["opening"]).all()
+    assert (opened["lining"] <= opened["cavity"]).all()

@@ -45,8 +45,11 @@ CAP_MARGIN = 0.3
 CAP_TUCK = 0.04
 #: The angular width of the colour borders (pupil, iris, iris rim, sclera), radians: 0.08 mm.
 BORDER_RAD = 0.004
-CAVITY = np.array([0.16, 0.05, 0.06])
 CAVITY_DEEP = np.array([0.03, 0.01, 0.01])
+#: The lining of the mouth (the lips' and cheeks' inner walls, the vestibule): a dark, wet
+#: red, darkening with depth behind the cavity's rim to CAVITY_DEEP by MUCOSA_DEPTH cm.
+MUCOSA = np.array([0.42, 0.17, 0.19])
+MUCOSA_DEPTH = 2.6
 def _grid_triangles(rows: int, columns: int) -> np.ndarray:
     """Triangles of a (rows+1) x (columns+1) vertex grid, row-major (t, 3)."""
     index = np.arange((rows + 1) * (columns + 1)).reshape(rows + 1, columns + 1)
@@ -256,8 +259,11 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, node_count
     y = mouth_centre[1] + rr * half_height * np.sin(aa)
     z = rim_z[None, :] - CAVITY_DEPTH * np.clip(1.0 - rr**4, 0.0, 1.0) ** 0.25
     vertices = np.stack([x, y, z], axis=-1).reshape(-1, 3)
-    depth = (1.0 - rr).ravel()[:, None]
-    colors = CAVITY[None, :] + np.sqrt(depth) * (CAVITY_DEEP - CAVITY)[None, :]
+    # The walls near the rim are the lining of the lips and cheeks, seen through the
+    # mouth's corners (a three-quarter view looks past the far canine onto the far cheek's
+    # inside); deeper in, the mouth is dark.
+    behind = (rim_z[None, :] - z).ravel()
+    colors = MUCOSA[None, :] + smoothstep(behind / MUCOSA_DEPTH)[:, None] * (CAVITY_DEEP - MUCOSA)[None, :]
     triangles = _grid_triangles(rings, sectors)
     rim_weight = smoothstep((rr.ravel() - 0.6) / 0.4)
     columns = np.tile(nearest, rings + 1)

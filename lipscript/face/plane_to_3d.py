@@ -36,6 +36,9 @@ HEAD_RADIUS = 7.8
 SLIT_GAP = 0.005
 #: How far the inner lip edges curl back (-z) at rest, cm.
 LIP_CURL = 0.16
+#: How far the mouth's corners lie further back than the face's curve alone puts them, cm
+#: (see :func:`_mouth_wrap`).
+MOUTH_WRAP = 0.55
 
 
 def _gauss(t: np.ndarray) -> np.ndarray:
@@ -106,6 +109,24 @@ def _lip_terms(u, v, lower_side, conf: Conformation) -> np.ndarray:
     return roll + curl + white_roll + philtrum
 
 
+def _mouth_wrap(u, v) -> np.ndarray:
+    """How far (cm, >= 0) the lips and the skin around them lie back from the head's curve
+    so that the mouth wraps around the dental arch.
+
+    Lips follow the arch: nearly flat across the incisors, turning back at the canines, so
+    the mouth's corners (cheilion) lie over the canine and first premolar, about 1.9 cm
+    behind the lips' most anterior point in profile (1.3-2 cm in adults) and 0.4-0.6 cm in
+    front of the teeth. The recession rises over |u| = 0.9-2.3 (the lateral incisor to the
+    first premolar), holds beside the corner (the modiolus) and fades into the cheek by
+    |u| = 4.6; vertically it covers the lips and the skin from the nose's base to the
+    sulcus, so the perioral skin follows the arch as the lips do.
+    """
+    au = np.abs(u)
+    across = smoothstep((au - 0.4) / 2.1) * smoothstep((3.5 - au) / 1.0)
+    along = _gauss(((v + 0.1) / 1.6) ** 2)
+    return MOUTH_WRAP * across * along
+
+
 def _bump(r2: np.ndarray) -> np.ndarray:
     """A smooth compact bump of squared radius r2: 1 at the centre, 0 (C1) at r2 = 1."""
     return np.clip(1.0 - r2, 0.0, None) ** 2
@@ -161,6 +182,7 @@ def relief(points: np.ndarray, lower_side: np.ndarray, conf: Conformation) -> np
     z += 0.85 * _gauss(au / 2.3) * _gauss(((v + 0.3) / 2.5) ** 2)
     z += _nose(u, v, conf)
     z += _lip_terms(u, v, lower_side, conf)
+    z -= _mouth_wrap(u, v)
     # Mentolabial sulcus under the lower lip, then the chin, then under the chin.
     z -= 0.3 * _gauss(au / 1.6) * _gauss((v - (-A.LOWER_LIP_HEIGHT - 0.5)) / 0.38)
     z += (0.2 + conf.chin_protrusion) * _gauss(au / 1.7) * _gauss((v + 2.8) / 0.95)

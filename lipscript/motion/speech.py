@@ -244,6 +244,29 @@ def activation(times: np.ndarray, start: np.ndarray, end: np.ndarray, ramps) -> 
     return 1.0 - np.prod(1.0 - level * level * (3.0 - 2.0 * level), axis=1)
 
 
+#: The labiodental contact's depth (z) correction fades over this width, cm, about the
+#: upper incisors' lateral end.
+INCISOR_FADE = 0.6
+
+
+def incisor_share(face, pairs: np.ndarray) -> np.ndarray:
+    """(P,) in [0, 1]: how much of the labiodental contact's depth each lower inner-lip
+    node takes: 1 in front of the upper incisors, 0 beyond them (over
+    :data:`INCISOR_FADE` about their lateral end, by the node's rest x).
+
+    Only the lip in front of the incisors touches them. Beside them the lips wrap back
+    round the arch, so the contact pose's depth for a node there holds at its own x only:
+    put on a node that the blend carries toward the midline (a rounded vowel before /f/),
+    it would pull the lip back into the canines.
+    """
+    from ..face.teeth import UPPER_TEETH
+
+    reach = UPPER_TEETH[0].width + UPPER_TEETH[1].width
+    x = np.abs(np.asarray(face.skin.vertices)[pairs[:, 1], 0])
+    t = np.clip((reach + 0.5 * INCISOR_FADE - x) / INCISOR_FADE, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
 class SpeechCurves:
     """Weights of the speech model at any times over ``basis`` (the library's columns
     followed by the lip columns and the tongue columns).
@@ -269,6 +292,7 @@ class SpeechCurves:
                                             np.concatenate([columns, self.tongue.columns]))
         self.library_columns = library_basis.column_count
         self.lips = LipCoordinates(pairs, library_basis)
+        self.incisor_share = incisor_share(face, pairs)
         self.closure_intervals = covering_frames(self.phones.start[self.phones.closure],
                                                  self.phones.end[self.phones.closure],
                                                  timeline.frame_rate)
@@ -312,7 +336,7 @@ class SpeechCurves:
             nearest = which[np.abs(seconds[:, None] - centres[None, :]).argmin(axis=1)]
             target = self.lips.of(np.eye(self.library_columns)[phones.contact_columns[nearest]])
             lower_y += contact[:, None] * (target["lower_y"] - lips["lower_y"])
-            lower_z += contact[:, None] * (target["lower_z"] - lips["lower_z"])
+            lower_z += (contact[:, None] * self.incisor_share[None, :]) * (target["lower_z"] - lips["lower_z"])
         gap = lips["upper_y"] - (lips["lower_y"] + lower_y)
         if phones.closure.any():
             # The lips meet at the rest gap, each pair about the midpoint of where the blend

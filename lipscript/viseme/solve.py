@@ -364,6 +364,8 @@ def _rigid_tongue(face, jaw):
 #: bound is 0.02); a correction moves an offending node this far clear of the surface.
 CONTACT_TOLERANCE = 0.002
 CONTACT_CLEARANCE = 0.01
+#: Inner lip edges nearer each other than this (front view, cm) are sealed: set touching.
+LIP_SEAL = 0.04
 #: Correction rounds per pose (each pushes the nodes still inside out, and re-solves).
 CONTACT_ROUNDS = 10
 
@@ -388,6 +390,7 @@ def resolve_contacts(face, constraints, keys, displacements, energies, residuals
     skin_count = face.skin.node_count
     offsets = {"skin": 0, "tongue": skin_count}
     pairs = _lip_pairs(face.skin)
+    edges = _lip_edges(face.skin)
     rest_gap = face.skin.vertices[pairs[:, 0], 1] - face.skin.vertices[pairs[:, 1], 1]
     taken_all = []
     for i, c in enumerate(constraints):
@@ -430,6 +433,11 @@ def resolve_contacts(face, constraints, keys, displacements, energies, residuals
                 extra["skin"][(upper, 1)] = middle + 0.5 * wanted - rest[upper, 1]
                 extra["skin"][(lower, 1)] = middle - 0.5 * wanted - rest[lower, 1]
                 changed.add("skin")
+            for node, target in _edge_crossings(edges, positions[:skin_count]):
+                if (node, 1) in taken["skin"]:
+                    continue
+                extra["skin"][(node, 1)] = target - rest[node, 1]
+                changed.add("skin")
             if not changed:
                 break
             for body in sorted(changed):
@@ -447,6 +455,44 @@ def resolve_contacts(face, constraints, keys, displacements, energies, residuals
             for body in ("skin", "tongue") if c[body].count or extra[body])
         residuals[i] = _residual(face, c, displacements[i])
     return taken_all
+
+
+def _lip_edges(skin):
+    """(upper, lower) the inner lip edges' node chains, or ``None`` without them."""
+    upper = np.asarray(skin.chains.get("lip.upper_inner", ()), dtype=np.int64)
+    lower = np.asarray(skin.chains.get("lip.lower_inner", ()), dtype=np.int64)
+    return (upper, lower) if len(upper) > 2 and len(lower) > 2 else None
+
+
+def _edge_crossings(edges, skin_positions) -> list:
+    """[(node, y)]: inner-lip nodes that lie beyond the other lip's edge, or short of it
+    by less than :data:`LIP_SEAL` (front view), each with the height half-way to the other
+    edge.
+
+    The node pairs of :func:`_lip_pairs` are matched by index, but a pose moves the two
+    edges' nodes sideways by different amounts, so an edge can cross the other between
+    its pairs; here every node is tested against the other edge's polyline at its own x
+    (where the other edge is lowest, for an upper node; highest, for a lower one), and set
+    half-way to it, :data:`CONTACT_TOLERANCE` on its own side (so the edges, polylines
+    between the nodes, end apart by about twice that). Lips that nearly touch are sealed:
+    soft lips a fraction of a millimetre apart touch, and a hairline slit would show the
+    teeth behind it as a bright line beside a rounded opening.
+    """
+    if edges is None:
+        return []
+    from ..face.contact import crossings
+
+    upper, lower = edges
+    xy = skin_positions[:, :2]
+    result = []
+    for nodes, other, side in ((upper[1:-1], lower, 1.0), (lower[1:-1], upper, -1.0)):
+        low, high = crossings(xy[other], xy[nodes, 0])
+        edge = high if side > 0 else low
+        gap = side * (xy[nodes, 1] - edge)
+        close = np.isfinite(gap) & (gap < LIP_SEAL) & (np.abs(gap - 2.0 * CONTACT_TOLERANCE) > CONTACT_TOLERANCE)
+        targets = edge[close] + side * (0.5 * gap[close] + CONTACT_TOLERANCE)
+        result += [(int(n), float(y)) for n, y in zip(nodes[close], targets)]
+    return result
 
 
 def _lip_pairs(skin) -> np.ndarray:
