@@ -139,6 +139,6 @@ def test_the_mouth_wraps_around_the_dental_arch(face):
     assert canine[0] < corner[0] < second_premolar[0]
     # In front of the first premolar's labial face, with room for the cheek: 0.4-0.9 cm.
     assert 0.4 < corner[2] - first_premolar[2] < 0.9
-    # Before, the corners lay 0.6 cm in front of the canines' level: the lips' inner
-    # edges were a flat front. Now the inner corner lies behind the canine's labial face.
+    # Before, the inner corners lay 0.64 cm in front of the canines' labial faces: the lips'
+    # inner edges were a flat front. Now the corner lies nearly at the canine's depth.
     assert corner[2] < canine[2] + 0.2
