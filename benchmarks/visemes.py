@@ -6,7 +6,8 @@ Prints, per pose of the library, the jaw's angle and lower-incisor opening, the 
 opening, width and protrusion, the front view's aperture (width x height), the lips'
 height against rest, the worst contact depth, whether the tongue's tip shows, and the
 tongue tip's distance from the lower incisors; then the issue's goals, each met or not, the
-teeth's span across each open vowel's mouth opening (:func:`teeth_spans`), and
+teeth's span across each open vowel's mouth opening (:func:`teeth_spans`) and what fills the
+opening beyond the teeth (:func:`beyond_teeth`: the cavity, its lit lining, tongue, gums), and
 the library's solve time against the FE engine solving every pose's targets at once (the
 baseline, measured in the same run). With --sheet, writes ``visemes.png`` to DIR: every
 pose in front, side and three-quarter view, mouth close-ups (docs/face.md).
