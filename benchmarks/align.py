@@ -270,7 +270,7 @@ def check_verdicts(items, snr, loops=(None,)):
                 finally:
                     align_module.LOOP_PROBABILITY = saved
                 verdicts[loop].append(
-                    (kind, [forced_deficit(s, alignment) for s in stretches], cost))
+                    (kind, [(forced_deficit(s, alignment), s) for s in stretches], cost))
     return verdicts
 
 
@@ -303,7 +303,9 @@ def viseme_cost(truth, wrong) -> tuple[float, float]:
 
 
 def reported(verdict, confirm: float) -> bool:
-    return isinstance(verdict, str) or any(d < confirm for d in verdict)
+    """Whether ``verdict`` (:func:`check_verdicts`) is an error, with the phone loop's
+    stretches confirmed at a forced deficit below ``confirm``."""
+    return isinstance(verdict, str) or any(d < confirm for d, _ in verdict)
 
 
 def tally(verdicts, confirm: float) -> dict:

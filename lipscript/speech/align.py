@@ -63,15 +63,15 @@ PAUSE_CHECKED = 0.2
 #: The check's grammar (:meth:`Aligner.unmatched`): the probability of entering the free
 #: phone loop (in place of a word, or between two), of each further phone in it, and of
 #: leaving a word out; its beams, narrower than the alignment's (a transcript path that
-#: falls this far behind the loop's is dropped: the window does not match). Measured in
+#: falls this far behind the loop's is dropped: the window does not match; searching such
+#: a window again with beams of 1e-80 spared one true sentence of espeak-ng's, lost
+#: wrong ones in noise and cost a third of the speed at 10 dB: not done). Measured in
 #: benchmarks/align.py: the loop's entry sets the trade-off between wrong transcripts
 #: caught and true ones refused.
 LOOP_PROBABILITY = 1e-20
 LOOP_PHONE_PROBABILITY = 0.5
 SKIP_PROBABILITY = 1e-20
 CHECK_BEAMS = {"beam": 1e-40, "pbeam": 1e-40, "wbeam": 1e-40}
-#: A window where no path survives the check's beams is searched again with these.
-CHECK_RETRY_BEAMS = {"beam": 1e-80, "pbeam": 1e-80, "wbeam": 1e-80}
 #: A stretch the loop wins is reported only where the forced alignment's score per frame
 #: there is also this far below the recording's median word score (PocketSphinx's scaled
 #: log-likelihood per frame; measured in benchmarks/align.py, --calibrate).
@@ -316,7 +316,7 @@ class Aligner:
         lacks. Two tests must agree: the phone loop's (:meth:`candidates`) and the forced
         alignment's own score there (:func:`forced_deficit` below :data:`CONFIRM_SCORE`)."""
         return [stretch for stretch in self.candidates(samples, words, alignment)
-                if forced_deficit(stretch, alignment) < CONFIRM_SCORE]
+                if confirmed(forced_deficit(stretch, alignment))]
 
     def candidates(self, samples: np.ndarray, words, alignment: Alignment
                    ) -> list[Unmatched]:
@@ -358,11 +358,7 @@ class Aligner:
         with self._lock:
             decoder = self._check_decoder()
             names = [self._word_name(decoder, phones) for _, phones in words]
-            segments = None
-            for beams in (CHECK_BEAMS, CHECK_RETRY_BEAMS):
-                segments = _check_segments(decoder, names, pcm, beams)
-                if segments is not None:
-                    break
+            segments = _check_segments(decoder, names, pcm, CHECK_BEAMS)
         if segments is None:
             placed = alignment.words[first:first + len(words)]
             median = float(np.median([w.score for w in alignment.words]))
@@ -605,6 +601,12 @@ def _clipped_ending(phones) -> int:
             break
         count += 1
     return count if count < len(phones) else 0
+
+
+def confirmed(deficit: float) -> bool:
+    """Whether a stretch the phone loop found (:meth:`Aligner.candidates`), where the
+    forced alignment's :func:`forced_deficit` is ``deficit``, is reported."""
+    return deficit < CONFIRM_SCORE
 
 
 def speech_in_pauses(alignment: Alignment, threshold: float = SPEECH_IN_PAUSE,
