@@ -40,7 +40,7 @@ PBR = {
     "iris": (0.333, 1.0),
     "teeth": (0.467, 0.85),
     "tongue": (0.479, 0.35),
-    "cavity": (1.0, 1.0),
+    "cavity": (0.527, 1.0),
 }
 #: Regions of the skin drawn with the ``lip`` material (as the renderer does).
 LIP_REGION_PREFIX = "lip"
