@@ -1,10 +1,10 @@
 """How each material is shaded: the static per-vertex attributes the shaders read.
 
 Per vertex the renderer uploads once: sRGB colour, four shading parameters (specular
-strength, Blinn-Phong shininess, diffuse wrap, rim strength) and texture coordinates. A
-vertex the skin's colour map colours (:attr:`Scene.textured`) carries coordinates in it and,
-as its colour, the tint its material's exposure gives (white when fully lit), which the
-fragment shader multiplies with the map's colour; the others carry (-1, -1). Materials are
+strength, Blinn-Phong shininess, diffuse wrap, rim strength) and the skin colour map's
+coordinates and the tint its material's exposure gives (1 when fully lit): the skin's
+triangles over the map's detail (:attr:`DrawBlock.mapped`) are coloured per pixel by the
+map times that tint, the others by their vertex colours (the map at the vertices). Materials are
 named by :data:`lipscript.render.scene.MATERIALS`.
 """
 
@@ -40,8 +40,8 @@ _EYE_MATERIALS = ("eye", "iris")
 
 
 def static_attributes(scene: Scene) -> np.ndarray:
-    """(V, 9) float32: sRGB colour (3), shading parameters (4) and texture coordinates (2)
-    of every drawn vertex."""
+    """(V, 10) float32 of every drawn vertex: sRGB colour (3), shading parameters (4), the
+    skin colour map's coordinates (2) and the sRGB tint of its material's exposure (1)."""
     material = scene.materials.astype(np.int64)
     shading = np.array([MATERIAL_SHADING[name] for name in MATERIALS])[material]
     exposure = np.array([MATERIAL_EXPOSURE.get(name, 1.0) for name in MATERIALS])[material]
@@ -54,12 +54,9 @@ def static_attributes(scene: Scene) -> np.ndarray:
         cover = cover * cover * (3 - 2 * cover)  # smoothstep: soft edge of the shadow
         exposure[eye] *= 1.0 - (1.0 - EYE_SOCKET_EXPOSURE) * cover
 
-    # Colours are sRGB: scaling linear light by e scales sRGB by e^(1/2.2).
-    textured = scene.textured
-    base = np.where(textured[:, None], 1.0, scene.colors)
-    colors = base * (exposure ** (1 / 2.2))[:, None]
+    tint = exposure ** (1 / 2.2)  # sRGB: scaling linear light by e scales sRGB by e^(1/2.2)
+    colors = scene.colors * tint[:, None]
     shading[:, 0] *= exposure  # shadowed highlights ...
     shading[:, 3] *= exposure  # ... and rims too
     uvs = scene.uvs if scene.uvs is not None else np.full((scene.vertex_count, 2), -1.0)
-    uvs = np.where(textured[:, None], uvs, -1.0)
-    return np.hstack([colors, shading, uvs]).astype(np.float32)
+    return np.hstack([colors, shading, uvs, tint[:, None]]).astype(np.float32)

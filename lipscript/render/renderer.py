@@ -100,10 +100,14 @@ class Renderer:
         self._objects.append(obj)
         return obj
 
-    def _program(self, vertex: str, fragment: str, **uniforms) -> moderngl.Program:
-        program = self._keep(self._ctx.program(
-            vertex_shader=(SHADER_DIR / vertex).read_text(),
-            fragment_shader=(SHADER_DIR / fragment).read_text()))
+    def _program(self, vertex: str, fragment: str, defines=(), **uniforms) -> moderngl.Program:
+        def source(name):
+            # ``#define``s go right after the ``#version`` line.
+            version, _, rest = (SHADER_DIR / name).read_text().partition("\n")
+            return "\n".join([version] + [f"#define {d}" for d in defines] + [rest])
+
+        program = self._keep(self._ctx.program(vertex_shader=source(vertex),
+                                               fragment_shader=source(fragment)))
         for name, value in uniforms.items():
             program[name].value = value
         return program
@@ -120,8 +124,13 @@ class Renderer:
         self._pose = GpuPose(ctx, scene, programs, slots=SLOTS)
         layout = self._pose.layout
         self._face_program = self._program("face.vert", "face.frag", u_positions=0,
+                                           u_normals=1)
+        # The skin's triangles over its colour map's detail: the same shader, sampling it.
+        self._map_program = (self._program("face.vert", "face.frag", ("SKIN_MAP",), u_positions=0,
                                            u_normals=1, u_skin=2)
-        self._skin_texture = self._make_skin_texture(scene.texture)
+                             if scene.texture is not None else None)
+        self._skin_texture = (self._make_skin_texture(scene.texture)
+                              if scene.texture is not None else None)
         static = static_attributes(scene)
         texel = layout.texel_of_vertex.astype(np.int32)
         texels = self._keep(ctx.buffer(np.stack([texel % layout.width, texel // layout.width],
@@ -130,9 +139,14 @@ class Renderer:
         indices = self._keep(ctx.buffer(np.ascontiguousarray(scene.triangles).tobytes()))
         self._face = self._keep(ctx.vertex_array(
             self._face_program,
-            [(texels, "2i", "in_texel"),
-             (attributes, "3f 4f 2f", "in_color", "in_material", "in_uv")],
+            [(texels, "2i", "in_texel"), (attributes, "3f 4f 3x4", "in_color", "in_material")],
             index_buffer=indices, index_element_size=4))
+        self._face_mapped = (self._keep(ctx.vertex_array(
+            self._map_program,
+            [(texels, "2i", "in_texel"),
+             (attributes, "3x4 4f 3f", "in_material", "in_map")],  # colour: the map's
+            index_buffer=indices, index_element_size=4))
+                             if self._map_program is not None else None)
 
         self._box_program = self._program("box.vert", "box.frag")
         self._box = self._keep(ctx.vertex_array(
@@ -175,19 +189,17 @@ class Renderer:
         self._static_layer = self._make_static_layer() if self._static_blocks else None
 
     def _make_skin_texture(self, image) -> moderngl.Texture:
-        """The skin's colour map as a mipmapped texture (unit 2); a 1×1 white one when the
-        face has none (no vertex then samples it)."""
-        if image is None:
-            image = np.full((1, 1, 3), 255, dtype=np.uint8)
+        """The skin's colour map (sRGB) as a mipmapped texture (unit 2)."""
         height, width = image.shape[:2]
-        texture = self._keep(self._ctx.texture((width, height), 3,
-                                               np.ascontiguousarray(image).tobytes(), alignment=1))
+        texture = self._keep(self._ctx.texture((width, height), 3, np.ascontiguousarray(image).tobytes(),
+                                               alignment=1))
         texture.repeat_x = texture.repeat_y = False
         texture.build_mipmaps()
-        # Trilinear, and anisotropic where the skin is seen at a grazing angle (the side of
-        # the face in profile), so the map neither shimmers nor blurs.
-        texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
-        texture.anisotropy = 8.0
+        # Bilinear within the nearest mipmap level (the cheapest filter that neither
+        # shimmers nor blurs at the sizes drawn), anisotropic where the skin is seen at a
+        # grazing angle (the side of the face in profile).
+        texture.filter = (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
+        texture.anisotropy = 4.0
         return texture
 
     def _make_static_layer(self) -> moderngl.Framebuffer:
@@ -368,14 +380,16 @@ class Renderer:
         ctx.enable(moderngl.DEPTH_TEST)
         self._pose.positions[slot].use(0)
         self._pose.normals[slot].use(1)
-        self._skin_texture.use(2)
-        program = self._face_program
+        if self._skin_texture is not None:
+            self._skin_texture.use(2)
+        programs = [p for p in (self._face_program, self._map_program) if p is not None]
         boxes = self._boxes[slot]
         for camera, (view, projection), queries in zip(self._cameras, self._camera_bytes,
                                                        self._queries):
             target.viewport = tuple(v * factor for v in camera.viewport)
-            program["u_view"].write(view)
-            program["u_projection"].write(projection)
+            for program in programs:
+                program["u_view"].write(view)
+                program["u_projection"].write(projection)
             testable = in_front_of_near_plane(boxes, camera) & self.occlusion_culling
             if testable.any():
                 self._box_program["u_view"].write(view)
@@ -407,9 +421,12 @@ class Renderer:
             self._ctx.enable(moderngl.CULL_FACE)
         else:
             self._ctx.disable(moderngl.CULL_FACE)
-        if block.count:
-            self._face.render(moderngl.TRIANGLES, vertices=3 * block.count,
-                              first=3 * block.first)
+        plain = block.count - block.mapped
+        if plain:
+            self._face.render(moderngl.TRIANGLES, vertices=3 * plain, first=3 * block.first)
+        if block.mapped:
+            self._face_mapped.render(moderngl.TRIANGLES, vertices=3 * block.mapped,
+                                     first=3 * (block.first + plain))
 
     def hidden_blocks(self) -> list:
         """Per view, the names of the meshes the last frame found hidden and did not draw

@@ -40,13 +40,17 @@ _LIP_REGION_PREFIX = "lip"
 class DrawBlock:
     """One mesh of the scene: triangles ``first .. first + count - 1`` of
     :attr:`Scene.triangles`, on vertices ``vertices`` (a slice of the drawn vertices);
-    ``culled`` when it is a closed surface drawn with back-face culling."""
+    ``culled`` when it is a closed surface drawn with back-face culling; its last
+    ``mapped`` triangles lie over detail of the skin's colour map and are drawn with the
+    shader that samples it (:func:`detail_triangles`), the others with the one that does
+    not."""
 
     name: str
     first: int
     count: int
     culled: bool
     vertices: slice
+    mapped: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,8 +74,9 @@ class Scene:
     colors : (V, 3) float32
         sRGB in [0, 1].
     uvs : (V, 2) float32
-        Texture coordinates in ``texture`` of the vertices it colours (the skin's, when the
-        face's skin carries a colour map); -1 for the vertices that keep ``colors``.
+        Texture coordinates in ``texture`` of the skin's vertices when the face's skin
+        carries a colour map (their ``colors`` are then the map's, sampled there); -1 for
+        the others.
     texture : (H, W, 3) uint8 or None
         The skin's colour map (sRGB, row 0 at t = 0), or None.
     materials : (V,) float32
@@ -98,13 +103,6 @@ class Scene:
     blocks: tuple = ()
     uvs: np.ndarray | None = None
     texture: np.ndarray | None = None
-
-    @property
-    def textured(self) -> np.ndarray:
-        """(V,) bool: vertices coloured by :attr:`texture`."""
-        if self.uvs is None or self.texture is None:
-            return np.zeros(self.vertex_count, dtype=bool)
-        return self.uvs[:, 0] >= 0.0
 
     @property
     def vertex_count(self) -> int:
@@ -179,11 +177,22 @@ def build_scene(face) -> Scene:
 
     vertex_count = start
     texture, uvs = _skin_texture(face.skin, vertex_count)
+    if texture is not None:
+        colors[0] = sample_texture(texture, uvs[:skin_count].astype(float))
     pose_matrix = sp.vstack(blocks_matrix, format="csr")
     pose_offset = np.concatenate(blocks_offset)
     rest_vertices = pose_matrix @ rest + pose_offset
     identity = _motion_identity(pose_matrix, rest_vertices)
     kept = [block[~_always_degenerate(block, identity)] for block in blocks_triangles]
+    mapped = [0] * len(kept)
+    if texture is not None:
+        # The skin's triangles over the map's detail last, drawn with the shader that
+        # samples it; the rest take their vertex colours (the same map, smooth there): a
+        # software rasteriser pays for a texture fetch in every pixel of a shader that has
+        # one, whether or not a branch skips it.
+        busy = detail_triangles(texture, uvs[kept[0]].astype(float))
+        kept[0] = np.concatenate([kept[0][~busy], kept[0][busy]])
+        mapped[0] = int(busy.sum())
     closed = [_is_closed_outward(block, identity, rest_vertices) for block in kept]
     # Two-sided blocks first, in face order (the skin before what it hides, so that hidden
     # fragments fail the depth test early), then the culled closed blocks.
@@ -191,7 +200,7 @@ def build_scene(face) -> Scene:
     triangles = np.concatenate([kept[i] for i in order] + [np.zeros((0, 3), int)])
     culled_from = sum(len(b) for b, c in zip(kept, closed) if not c)
     firsts = np.concatenate([[0], np.cumsum([len(kept[i]) for i in order])])
-    blocks = tuple(DrawBlock(names[i], int(first), len(kept[i]), bool(closed[i]), spans[i])
+    blocks = tuple(DrawBlock(names[i], int(first), len(kept[i]), bool(closed[i]), spans[i], mapped[i])
                    for i, first in zip(order, firsts))
     triangle_count = triangles.shape[0]
     incidence = sp.csr_matrix(
@@ -217,6 +226,69 @@ def build_scene(face) -> Scene:
         uvs=uvs,
         texture=texture,
     )
+
+
+#: A colour map's blocks of DETAIL_BLOCK × DETAIL_BLOCK texels whose channels vary by more
+#: than DETAIL_RANGE (of 255) within them hold detail (a brow hair, the lash line, the lip
+#: border); smooth shading (a cheek's tint) varies by less over a block.
+DETAIL_BLOCK = 8
+DETAIL_RANGE = 3
+
+
+def detail_triangles(texture: np.ndarray, triangles_uv: np.ndarray) -> np.ndarray:
+    """(t,) bool: the triangles (their corners' texture coordinates, (t, 3, 2)) whose
+    bounding box in the map, grown by a block, meets a block over which (with its
+    neighbours) the map's colour varies by more than :data:`DETAIL_RANGE`; over the others
+    the map is smooth, and their vertex colours' interpolation matches it."""
+    height, width = texture.shape[:2]
+    b = DETAIL_BLOCK
+    rows, columns = -(-height // b), -(-width // b)
+    padded = np.pad(texture.astype(np.int16), ((0, rows * b - height), (0, columns * b - width), (0, 0)),
+                    mode="edge")
+    blocks = padded.reshape(rows, b, columns, b, 3)
+    # Each block with its eight neighbours, so a change on a block's edge counts too.
+    high_ = _neighbourhood(blocks.max(axis=(1, 3)), np.maximum)
+    low_ = _neighbourhood(blocks.min(axis=(1, 3)), np.minimum)
+    busy = (high_ - low_).max(axis=2) > DETAIL_RANGE
+    # Prefix sums: any busy block in a rectangle of blocks in O(1). A bounding box is grown
+    # by one block each way (bilinear filtering reaches a texel beyond it).
+    total = np.zeros((rows + 1, columns + 1), dtype=np.int64)
+    total[1:, 1:] = busy.cumsum(axis=0).cumsum(axis=1)
+    low, high = triangles_uv.min(axis=1), triangles_uv.max(axis=1)
+    c0 = np.clip(np.floor(low[:, 0] * width / b).astype(int) - 1, 0, columns - 1)
+    c1 = np.clip(np.floor(high[:, 0] * width / b).astype(int) + 1, 0, columns - 1)
+    r0 = np.clip(np.floor(low[:, 1] * height / b).astype(int) - 1, 0, rows - 1)
+    r1 = np.clip(np.floor(high[:, 1] * height / b).astype(int) + 1, 0, rows - 1)
+    count = total[r1 + 1, c1 + 1] - total[r0, c1 + 1] - total[r1 + 1, c0] + total[r0, c0]
+    return count > 0
+
+
+def _neighbourhood(values: np.ndarray, combine) -> np.ndarray:
+    """(rows, columns, k): ``combine`` (np.maximum or np.minimum) of each cell of ``values``
+    and its eight neighbours (edges repeated)."""
+    padded = np.pad(values, ((1, 1), (1, 1), (0, 0)), mode="edge")
+    rows, columns = values.shape[:2]
+    out = values.copy()
+    for dy in range(3):
+        for dx in range(3):
+            out = combine(out, padded[dy:dy + rows, dx:dx + columns])
+    return out
+
+
+def sample_texture(texture: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """(n, 3) float in [0, 1]: ``texture`` (H, W, 3) uint8 sampled bilinearly at ``uv``
+    (n, 2), texel centres at ((i + 0.5) / W, (j + 0.5) / H), clamped at the edges (as the
+    renderer samples it)."""
+    height, width = texture.shape[:2]
+    x = np.clip(uv[:, 0] * width - 0.5, 0.0, width - 1.0)
+    y = np.clip(uv[:, 1] * height - 0.5, 0.0, height - 1.0)
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    x1, y1 = np.minimum(x0 + 1, width - 1), np.minimum(y0 + 1, height - 1)
+    fx, fy = (x - x0)[:, None], (y - y0)[:, None]
+    t = texture.astype(float) / 255.0
+    top = t[y0, x0] * (1 - fx) + t[y0, x1] * fx
+    bottom = t[y1, x0] * (1 - fx) + t[y1, x1] * fx
+    return top * (1 - fy) + bottom * fy
 
 
 def _skin_texture(skin, vertex_count: int) -> tuple:

@@ -2,18 +2,21 @@
 
 // The sharp lighting terms per fragment: a gentle normalised Blinn-Phong highlight from
 // the key light and a rim light from behind; then linear light back to sRGB (gamma 2.2).
-// Where the mesh carries colour-map coordinates the albedo is the map's colour (sampled
-// here, per pixel, so fine detail such as brow hairs and the lash line does not depend on
-// the mesh's resolution) times the vertex tint (the material's exposure).
+// Compiled with SKIN_MAP (for the skin's triangles over its colour map's detail) the albedo
+// is the map's colour, sampled here per pixel so brow hairs and the lash line do not depend
+// on the mesh's resolution, times the vertex tint (the material's exposure); without it,
+// the interpolated vertex colour.
 
 in vec3 v_position;
 in vec3 v_normal;
 in vec3 v_albedo;
 in vec3 v_diffuse;
 in vec4 v_material;
+#ifdef SKIN_MAP
 in vec2 v_uv;
-
+in float v_tint;
 uniform sampler2D u_skin;  // sRGB colour map
+#endif
 
 out vec4 f_color;
 
@@ -30,8 +33,9 @@ void main() {
     float shininess = v_material.y;
     float rim_strength = v_material.w;
     vec3 albedo = v_albedo;
-    // Interpolated coordinates stay >= 0 inside a textured triangle (all its corners are).
-    if (v_uv.x >= 0.0) albedo *= pow(texture(u_skin, v_uv).rgb, vec3(2.2));
+#ifdef SKIN_MAP
+    albedo = pow(texture(u_skin, v_uv).rgb, vec3(2.2)) * v_tint;
+#endif
 
     float n_dot_v = max(dot(n, v), 0.0);
     float edge = 1.0 - n_dot_v;

@@ -13,14 +13,17 @@ uniform sampler2D u_normals;    // unit, world frame
 in ivec2 in_texel;     // this vertex's texel (column, row)
 in vec3 in_color;      // sRGB
 in vec4 in_material;   // specular strength, shininess, diffuse wrap, rim strength
-in vec2 in_uv;         // in the skin's colour map; (-1, -1): coloured by in_color alone
+in vec3 in_map;        // the skin colour map's s, t; the sRGB tint of the exposure
 
 out vec3 v_position;   // camera space
 out vec3 v_normal;     // camera space
 out vec3 v_albedo;     // linear
 out vec3 v_diffuse;    // linear radiance from the soft lights
 out vec4 v_material;
+#ifdef SKIN_MAP
 out vec2 v_uv;
+out float v_tint;      // linear
+#endif
 
 // Camera-space lights: a warm key from the upper left, a cool fill from the right.
 const vec3 KEY_DIR = normalize(vec3(-0.55, 0.55, 0.65));
@@ -56,6 +59,9 @@ void main() {
     vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
     v_diffuse = soft_light(n, in_material.z);
     v_material = in_material;
-    v_uv = in_uv;
+#ifdef SKIN_MAP
+    v_uv = in_map.xy;
+    v_tint = pow(in_map.z, 2.2);
+#endif
     gl_Position = u_projection * position;
 }
