@@ -339,3 +339,27 @@ def test_a_bad_skin_texture_is_a_render_error():
         with pytest.raises(RenderError) as error:
             build_scene(_textured_sphere(texture, coordinates, subdivisions=1))
         assert str(error.value) == message
+
+
+def test_only_the_skin_over_its_maps_detail_samples_it_and_the_image_is_the_same(face, monkeypatch):
+    """The default face's skin triangles over its colour map's detail (brows, lash lines,
+    lips) are the ones drawn with the map; the rest, drawn from vertex colours, look as if
+    sampled (within 1/255 in the front view)."""
+    import lipscript.render.scene as scene_module
+
+    scene = build_scene(face)
+    skin = scene.blocks[0]
+    assert skin.name == "skin" and 0.2 * skin.count < skin.mapped < 0.6 * skin.count
+    mapped = scene.triangles[skin.first + skin.count - skin.mapped: skin.first + skin.count]
+    centroids = scene.rest_vertices[mapped].mean(axis=1)
+    brow = (np.abs(centroids[:, 0]) > 2.0) & (np.abs(centroids[:, 0]) < 4.5) & (centroids[:, 1] > 6.4)
+    assert brow.sum() > 20  # the brows are mapped
+    plain = scene.triangles[skin.first: skin.first + skin.count - skin.mapped]
+    assert (scene.rest_vertices[plain].mean(axis=1)[:, 1] > 8.5).sum() > 20  # the forehead is not
+    rest = face.rest_positions()
+    with Renderer(face, size=(320, 240), view="front") as r:
+        split = r.render(rest).astype(int)
+    monkeypatch.setattr(scene_module, "detail_triangles", lambda texture, uv: np.ones(len(uv), bool))
+    with Renderer(face, size=(320, 240), view="front") as r:
+        everywhere = r.render(rest).astype(int)
+    assert np.abs(split - everywhere).max() <= 1
