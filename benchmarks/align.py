@@ -33,7 +33,9 @@ word-onset error (goal: >= 5x real time, bounded memory).
 Then the transcript check: wrong transcripts of each sentence — a word replaced, a short
 word replaced, a word inserted, a short word inserted, a word left out, a short word left
 out, another sentence, the sentence shifted by two words — and the true ones, clean, at
-10 and 5 dB: how many of each are reported. ``--calibrate`` sweeps the check's two
+10 and 5 dB: how many of each are reported; and what each one missed costs the viewer:
+the share of video frames (30 fps) whose viseme class differs from the true transcript's
+video of the same recording, and the longest such run (ms). ``--calibrate`` sweeps the check's two
 thresholds (the phone loop's cost, the forced score's deficit) over the calibration set
 (the LibriVox utterances, clean and at 10 dB) first; the figures reported are on the other
 sets. Needs the speech extra.
