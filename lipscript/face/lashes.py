@@ -80,7 +80,19 @@ def eyelashes(skin, side: str, centre: np.ndarray, node_count: int) -> RenderPar
                             shape=(len(vertices), node_count))
     colors = np.tile(LASH_COLOR, (len(vertices), 1))
     return RenderPart(name=f"lashes.{side}", vertices=vertices, triangles=np.vstack(triangles),
-                      colors=colors, material="skin", binding=binding)
+                      colors=colors, material="lash", binding=binding,
+                      partner=ribbon_partners(len(vertices)))
+
+
+def ribbon_partners(vertex_count: int) -> np.ndarray:
+    """(vertex_count,) int: each lash vertex's partner across its ribbon (a ribbon's points
+    are its left edge, its right edge, then the tip: left i pairs with right i, the tip
+    with itself), for the renderer's thin strands."""
+    ribbon = 2 * SEGMENTS + 1
+    i = np.arange(SEGMENTS)
+    local = np.r_[SEGMENTS + i, i, 2 * SEGMENTS]
+    starts = ribbon * np.arange(vertex_count // ribbon)
+    return (starts[:, None] + local[None]).ravel()
 
 
 def _fringe(v, margin, centre, count, length_range, dip, curl, up, rng):

@@ -97,6 +97,11 @@ class RenderPart:
         Displacement of each part vertex as a linear combination of the N deformable nodes'
         displacements (rows usually sum to 1, e.g. lower teeth follow the chin nodes).
         ``None`` means the part is fixed to the skull.
+    partner : (k,) int or None
+        For a part made of thin ribbons (hair strands, thinner than a pixel): each vertex's
+        partner, the vertex across its ribbon at the same point along the strand (itself
+        at a tip); partners come in pairs. The renderer then draws the part with its true
+        coverage of each pixel. ``None`` for a solid part.
     """
 
     name: str
@@ -105,6 +110,7 @@ class RenderPart:
     colors: np.ndarray
     material: str
     binding: sp.csr_matrix | None = None
+    partner: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)

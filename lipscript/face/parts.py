@@ -397,7 +397,7 @@ def _lashes(skin, rims: dict, node_count: int) -> tuple:
         binding = sp.csr_matrix((binding.data, mirror[binding.indices], binding.indptr), shape=binding.shape)
         lashes["left"] = RenderPart(name="lashes.left", vertices=right.vertices * (-1.0, 1.0, 1.0),
                                     triangles=right.triangles[:, [0, 2, 1]], colors=right.colors,
-                                    material=right.material, binding=binding)
+                                    material=right.material, binding=binding, partner=right.partner)
     return tuple(lashes[side] for side in ("left", "right") if side in lashes)
 
 

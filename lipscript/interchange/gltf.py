@@ -41,6 +41,7 @@ PBR = {
     "teeth": (0.467, 0.85),
     "tongue": (0.479, 0.35),
     "cavity": (0.527, 1.0),
+    "lash": (0.595, 1.0),
 }
 #: Regions of the skin drawn with the ``lip`` material (as the renderer does).
 LIP_REGION_PREFIX = "lip"

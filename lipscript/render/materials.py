@@ -26,6 +26,8 @@ MATERIAL_SHADING = {
     "teeth": (0.30, 40.0, 0.15, 0.05),
     "tongue": (0.35, 36.0, 0.30, 0.05),
     "cavity": (0.10, 24.0, 0.50, 0.00),
+    # Hair strands: shaded as the skin they grow from (thin ribbons, drawn with coverage).
+    "lash": (0.10, 14.0, 0.45, 0.45),
 }
 
 #: Share of the light reaching each material (linear): the inside of the mouth is shadowed

@@ -148,6 +148,8 @@ class Renderer:
             index_buffer=indices, index_element_size=4))
                              if self._map_program is not None else None)
 
+        self._thin_program, self._thin = self._make_thin(texels, attributes, indices, layout)
+
         self._box_program = self._program("box.vert", "box.frag")
         self._box = self._keep(ctx.vertex_array(
             self._box_program, [(self._keep(ctx.buffer(BOX_CORNERS.tobytes())), "3f",
@@ -175,6 +177,12 @@ class Renderer:
             program = self._program("texel.vert", "downsample.frag", u_frame=0,
                                     u_factor=settings.supersample)
             self._post = self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))
+        #: The edge filter leaves the thin strands alone: they carry their own coverage,
+        #: which the filter would only smear (its sub-pixel blend); so with the filter (and
+        #: one sample a pixel, the scene's depth then the output's size) they are drawn
+        #: after it, over the filtered frame.
+        self._thin_after_filter = (self._thin is not None and settings.post_filter
+                                   and not self.samples and settings.supersample == 1)
         self._slots = [self._make_targets() for _ in range(SLOTS)]
         # numpy is row-major, GL column-major: the transpose's bytes are GL's layout.
         self._camera_bytes = [(c.view_matrix.T.astype(np.float32).tobytes(),
@@ -183,10 +191,36 @@ class Renderer:
         # Meshes no pose can move or re-light (eyeballs, upper teeth and gums, fixed to the
         # skull) look the same in every frame: they are drawn once, with the background,
         # into a layer that each frame starts from (colour and depth) instead of a clear.
-        static = [bool(b.count) and not scene.dynamic[b.vertices].any() for b in scene.blocks]
+        # Thin strands are blended over whatever lies behind them, moving or not: never static.
+        static = [bool(b.count) and not b.thin and not scene.dynamic[b.vertices].any()
+                  for b in scene.blocks]
         self._static_blocks = tuple(i for i, s in enumerate(static) if s)
-        self._frame_blocks = tuple(i for i, s in enumerate(static) if not s)
+        late = [bool(b.thin and b.count) and self._thin_after_filter for b in scene.blocks]
+        self._late_blocks = tuple(i for i, s in enumerate(late) if s)
+        self._frame_blocks = tuple(i for i, s in enumerate(static) if not s and not late[i])
         self._static_layer = self._make_static_layer() if self._static_blocks else None
+
+    def _make_thin(self, texels, attributes, indices, layout) -> tuple:
+        """(program, vertex array) for the thin blocks (docs/render.md "Thin strands"), or
+        (None, None) when the face has none: the face shader compiled with THIN, reading
+        each vertex's partner texel and its side of the ribbon."""
+        scene = self._scene
+        if scene.partners is None:
+            return None, None
+        program = self._program("face.vert", "face.frag", ("THIN",), u_positions=0, u_normals=1)
+        partner_texel = layout.texel_of_vertex[scene.partners].astype(np.int32)
+        vertex = np.arange(scene.vertex_count)
+        side = np.sign(vertex - scene.partners).astype(np.float32)  # -1, +1; 0 at a tip
+        partners = self._keep(self._ctx.buffer(np.stack(
+            [partner_texel % layout.width, partner_texel // layout.width], axis=1)
+            .astype(np.int32).tobytes()))
+        sides = self._keep(self._ctx.buffer(side.tobytes()))
+        array = self._keep(self._ctx.vertex_array(
+            program,
+            [(texels, "2i", "in_texel"), (attributes, "3f 4f 3x4", "in_color", "in_material"),
+             (partners, "2i", "in_partner"), (sides, "f", "in_side")],
+            index_buffer=indices, index_element_size=4))
+        return program, array
 
     def _make_skin_texture(self, image) -> moderngl.Texture:
         """The skin's colour map (sRGB) as a mipmapped texture (unit 2)."""
@@ -240,7 +274,14 @@ class Renderer:
             targets["scene"] = self._keep(ctx.framebuffer(color_attachments=[frame],
                                                           depth_attachment=depth))
         output = self._keep(ctx.renderbuffer(self.size, components=4))
-        targets["output"] = self._keep(ctx.framebuffer(color_attachments=[output]))
+        if self._thin_after_filter:
+            # The thin strands are drawn over the filtered frame, depth-tested against the
+            # scene's depth (never written: the clear before the filter keeps it).
+            targets["output"] = self._keep(ctx.framebuffer(color_attachments=[output],
+                                                           depth_attachment=depth))
+            targets["output"].depth_mask = False
+        else:
+            targets["output"] = self._keep(ctx.framebuffer(color_attachments=[output]))
         return targets
 
     # -- information --------------------------------------------------------------------
@@ -361,7 +402,8 @@ class Renderer:
     def _draw_views(self, slot: int) -> None:
         target = self._slots[slot]["scene"]
         if self._static_layer is None or self.occlusion_culling:
-            self._draw_blocks(target, slot, range(len(self._scene.blocks)), clear=True)
+            self._draw_blocks(target, slot, [i for i in range(len(self._scene.blocks))
+                                             if i not in self._late_blocks], clear=True)
             return
         # Colour and depth of the background and the static meshes, then the moving ones
         # over them (depth-tested against the static ones as if drawn in the same pass).
@@ -382,7 +424,10 @@ class Renderer:
         self._pose.normals[slot].use(1)
         if self._skin_texture is not None:
             self._skin_texture.use(2)
-        programs = [p for p in (self._face_program, self._map_program) if p is not None]
+        programs = [p for p in (self._face_program, self._map_program, self._thin_program)
+                    if p is not None]
+        thin = [i for i in blocks if self._scene.blocks[i].thin and self._scene.blocks[i].count]
+        opaque = [i for i in blocks if not self._scene.blocks[i].thin]
         boxes = self._boxes[slot]
         for camera, (view, projection), queries in zip(self._cameras, self._camera_bytes,
                                                        self._queries):
@@ -390,11 +435,14 @@ class Renderer:
             for program in programs:
                 program["u_view"].write(view)
                 program["u_projection"].write(projection)
+            if thin:
+                self._thin_program["u_viewport"].value = tuple(float(v * factor)
+                                                               for v in camera.viewport[2:])
             testable = in_front_of_near_plane(boxes, camera) & self.occlusion_culling
             if testable.any():
                 self._box_program["u_view"].write(view)
                 self._box_program["u_projection"].write(projection)
-            for i in blocks:
+            for i in opaque:
                 block = self._scene.blocks[i]
                 if i == 0 or not testable[i]:  # the skin is the occluder: always drawn
                     self._draw_block(block)
@@ -414,7 +462,29 @@ class Renderer:
                 target.use()
                 with query.crender:
                     self._draw_block(block)
+            if thin:
+                self._draw_thin(target, thin)
         ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
+
+    def _draw_thin(self, target, blocks) -> None:
+        """The thin blocks over what is drawn: depth-tested but not written, blended by
+        their coverage (one colour for all strands, so the order they overlap in barely
+        matters; it is fixed, so frames are the same every run)."""
+        ctx = self._ctx
+        ctx.disable(moderngl.CULL_FACE)
+        ctx.enable(moderngl.BLEND)
+        # Colour over, the target's alpha kept.
+        ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ZERO, moderngl.ONE)
+        writes_depth = target.depth_mask
+        target.depth_mask = False
+        target.use()
+        for i in blocks:
+            block = self._scene.blocks[i]
+            self._thin.render(moderngl.TRIANGLES, vertices=3 * block.count, first=3 * block.first)
+        target.depth_mask = writes_depth
+        target.use()
+        ctx.disable(moderngl.BLEND)
+        ctx.blend_func = moderngl.DEFAULT_BLENDING
 
     def _draw_block(self, block) -> None:
         if block.culled:
@@ -453,6 +523,8 @@ class Renderer:
                 output.scissor = rectangle
                 self._post.render(moderngl.TRIANGLE_STRIP)
             output.scissor = None
+            if self._late_blocks:
+                self._draw_blocks(output, slot, self._late_blocks, clear=False)
         else:
             self._post.render(moderngl.TRIANGLE_STRIP)
 

@@ -31,7 +31,7 @@ import scipy.sparse as sp
 from ..errors import RenderError
 
 #: Material names a mesh may carry, in the order of the shader's material table.
-MATERIALS = ("skin", "lip", "eye", "iris", "teeth", "tongue", "cavity")
+MATERIALS = ("skin", "lip", "eye", "iris", "teeth", "tongue", "cavity", "lash")
 
 _LIP_REGION_PREFIX = "lip"
 
@@ -43,7 +43,8 @@ class DrawBlock:
     ``culled`` when it is a closed surface drawn with back-face culling; its last
     ``mapped`` triangles lie over detail of the skin's colour map and are drawn with the
     shader that samples it (:func:`detail_triangles`), the others with the one that does
-    not."""
+    not; ``thin`` when it is made of ribbons thinner than a pixel, drawn with coverage
+    (:attr:`Scene.partners`, docs/render.md "Thin strands")."""
 
     name: str
     first: int
@@ -51,6 +52,7 @@ class DrawBlock:
     culled: bool
     vertices: slice
     mapped: int = 0
+    thin: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,6 +81,10 @@ class Scene:
         the others.
     texture : (H, W, 3) uint8 or None
         The skin's colour map (sRGB, row 0 at t = 0), or None.
+    partners : (V,) int64 or None
+        For each vertex of a thin block, the vertex across its ribbon at the same point
+        along the strand (itself at a tip, where the ribbon has no width); every other
+        vertex is its own partner. None when no block is thin.
     materials : (V,) float32
         Index into :data:`MATERIALS`.
     culled_from : int
@@ -103,6 +109,7 @@ class Scene:
     blocks: tuple = ()
     uvs: np.ndarray | None = None
     texture: np.ndarray | None = None
+    partners: np.ndarray | None = None
 
     @property
     def vertex_count(self) -> int:
@@ -149,6 +156,8 @@ def build_scene(face) -> Scene:
     materials = [_skin_materials(face.skin),
                  np.full(face.tongue.node_count, MATERIALS.index("tongue"))]
 
+    partners = [np.arange(node_count)]
+    thin = [False, False]
     start = node_count
     for part in face.parts:
         vertices = np.asarray(part.vertices, dtype=float)
@@ -170,6 +179,9 @@ def build_scene(face) -> Scene:
         blocks_offset.append(vertices - binding @ rest)
         blocks_triangles.append(np.asarray(part.triangles, dtype=np.int64) + start)
         names.append(part.name)
+        partner = _check_partners(part, vertices.shape[0])
+        thin.append(partner is not None)
+        partners.append((partner if partner is not None else np.arange(vertices.shape[0])) + start)
         spans.append(slice(start, start + vertices.shape[0]))
         colors.append(np.asarray(part.colors, dtype=float))
         materials.append(np.full(vertices.shape[0], MATERIALS.index(part.material)))
@@ -200,7 +212,8 @@ def build_scene(face) -> Scene:
     triangles = np.concatenate([kept[i] for i in order] + [np.zeros((0, 3), int)])
     culled_from = sum(len(b) for b, c in zip(kept, closed) if not c)
     firsts = np.concatenate([[0], np.cumsum([len(kept[i]) for i in order])])
-    blocks = tuple(DrawBlock(names[i], int(first), len(kept[i]), bool(closed[i]), spans[i], mapped[i])
+    blocks = tuple(DrawBlock(names[i], int(first), len(kept[i]), bool(closed[i]), spans[i], mapped[i],
+                             thin[i])
                    for i, first in zip(order, firsts))
     triangle_count = triangles.shape[0]
     incidence = sp.csr_matrix(
@@ -225,7 +238,32 @@ def build_scene(face) -> Scene:
         blocks=blocks,
         uvs=uvs,
         texture=texture,
+        partners=np.concatenate(partners) if any(thin) else None,
     )
+
+
+def _check_partners(part, vertex_count: int) -> np.ndarray | None:
+    """(k,) int64: the part's ``partner`` indices (a thin part's ribbons, see
+    :class:`~lipscript.face.model.RenderPart`), checked; None for a part without them."""
+    partner = getattr(part, "partner", None)
+    if partner is None:
+        return None
+    partner = np.asarray(partner)
+    if partner.shape != (vertex_count,) or not np.issubdtype(partner.dtype, np.integer):
+        raise RenderError(f"render part {part.name!r}: partner must be ({vertex_count},) integer "
+                          f"vertex indices, got {partner.dtype} of shape {partner.shape}")
+    outside = (partner < 0) | (partner >= vertex_count)
+    if outside.any():
+        vertex = int(np.flatnonzero(outside)[0])
+        raise RenderError(f"render part {part.name!r}: partner of vertex {vertex} is "
+                          f"{int(partner[vertex])}, outside 0..{vertex_count - 1}")
+    unpaired = partner[partner] != np.arange(vertex_count)
+    if unpaired.any():
+        vertex = int(np.flatnonzero(unpaired)[0])
+        raise RenderError(f"render part {part.name!r}: vertex {vertex}'s partner is "
+                          f"{int(partner[vertex])}, whose partner is {int(partner[partner[vertex]])}: "
+                          f"partners must come in pairs")
+    return partner.astype(np.int64)
 
 
 #: A colour map's blocks of DETAIL_BLOCK × DETAIL_BLOCK texels whose channels vary by more

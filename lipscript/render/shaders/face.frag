@@ -5,7 +5,8 @@
 // Compiled with SKIN_MAP (for the skin's triangles over its colour map's detail) the albedo
 // is the map's colour, sampled here per pixel so brow hairs and the lash line do not depend
 // on the mesh's resolution, times the vertex tint (the material's exposure); without it,
-// the interpolated vertex colour.
+// the interpolated vertex colour. Compiled with THIN (ribbons thinner than a pixel, drawn
+// blended after the opaque meshes) the alpha is the share of the pixel the ribbon covers.
 
 in vec3 v_position;
 in vec3 v_normal;
@@ -16,6 +17,11 @@ in vec4 v_material;
 in vec2 v_uv;
 in float v_tint;
 uniform sampler2D u_skin;  // sRGB colour map
+#endif
+
+#ifdef THIN
+noperspective in vec3 v_strand;  // pixels: offset across from the centre line, half true width,
+                                 // half the pixel's extent across
 #endif
 
 out vec4 f_color;
@@ -48,5 +54,12 @@ void main() {
 
     vec3 color = albedo * v_diffuse + RIM_RGB * rim * mix(albedo, vec3(1.0), 0.5)
                + specular * highlight * KEY_RGB;
-    f_color = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
+    float coverage = 1.0;
+#ifdef THIN
+    // The share of a one-pixel box across the strand that the true ribbon covers.
+    float x = v_strand.x, half_width = v_strand.y, footprint = v_strand.z;
+    coverage = clamp((min(x + half_width, footprint) - max(x - half_width, -footprint))
+                     / (2.0 * footprint), 0.0, 1.0);
+#endif
+    f_color = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), coverage);
 }

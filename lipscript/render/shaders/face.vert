@@ -24,6 +24,17 @@ out vec4 v_material;
 out vec2 v_uv;
 out float v_tint;      // linear
 #endif
+#ifdef THIN
+// A ribbon thinner than a pixel (docs/render.md "Thin strands"): each vertex is pushed half
+// a pixel further from its partner (the vertex across the ribbon at the same point along
+// the strand), so the drawn ribbon covers every pixel its box-filtered footprint touches,
+// and the fragment shader weights it by the share of the pixel the true ribbon covers.
+uniform vec2 u_viewport;          // pixels of the view being drawn (width, height)
+in ivec2 in_partner;              // the partner's texel (column, row)
+in float in_side;                 // -1 or +1 across the ribbon (0 at a tip)
+noperspective out vec3 v_strand;  // pixels: offset across from the centre line, half true width,
+                                  // half the pixel's extent across
+#endif
 
 // Camera-space lights: a warm key from the upper left, a cool fill from the right.
 const vec3 KEY_DIR = normalize(vec3(-0.55, 0.55, 0.65));
@@ -63,5 +74,17 @@ void main() {
     v_uv = in_map.xy;
     v_tint = pow(in_map.z, 2.2);
 #endif
-    gl_Position = u_projection * position;
+    vec4 clip = u_projection * position;
+#ifdef THIN
+    vec4 partner = u_projection * (u_view * vec4(texelFetch(u_positions, in_partner, 0).xyz, 1.0));
+    vec2 to_pixels = 0.5 * u_viewport;
+    vec2 across = (clip.xy / clip.w - partner.xy / partner.w) * to_pixels;  // from the partner
+    float width = length(across);
+    vec2 outward = width > 1e-6 ? across / width : vec2(0.0);
+    // A square pixel spans 0.5 (|cos| + |sin|) either side across a strand at an angle.
+    float footprint = width > 1e-6 ? 0.5 * (abs(outward.x) + abs(outward.y)) : 0.5;
+    clip.xy += outward * footprint / to_pixels * clip.w;
+    v_strand = vec3(in_side * (0.5 * width + footprint), 0.5 * width, footprint);
+#endif
+    gl_Position = clip;
 }
