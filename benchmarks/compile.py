@@ -156,15 +156,29 @@ def reference_factor(size) -> int:
     return min(8, MAX_SIDE // max(size))
 
 
-def image_quality(script: Path, size, view, fps, frames: int) -> dict:
+def solid_strands(face):
+    """``face`` with its thin parts (the lashes) drawn as solid meshes, as before thin
+    strands were drawn with their coverage: the baseline of docs/render.md "Thin strands"."""
+    import dataclasses
+
+    return dataclasses.replace(face, parts=tuple(dataclasses.replace(p, partner=None)
+                                                 for p in face.parts))
+
+
+def image_quality(script: Path, size, view, fps, frames: int, solid: bool = False) -> dict:
     """Mean and worst PSNR (dB) of every quality against the many-sample reference
-    (:func:`reference_factor`), over ``frames`` frames spread over the script."""
+    (:func:`reference_factor`), over ``frames`` frames spread over the script; ``solid``:
+    with the thin strands drawn solid (:func:`solid_strands`), reference included."""
+    import dataclasses
+
     from lipscript.compiler import prepare
     from lipscript.render import Renderer
 
     factor = reference_factor(size)
 
     prepared = prepare(script, fps=fps)
+    if solid:
+        prepared = dataclasses.replace(prepared, face=solid_strands(prepared.face))
     motion = prepared.motion
     picks = np.linspace(0, motion.frame_count - 1, frames).round().astype(int)
     width, height = size
@@ -282,10 +296,13 @@ def main(argv=None) -> int:
         factor = reference_factor((width, height))
         print(f"image quality, PSNR in dB against a {factor * factor}-sample render, "
               f"{args.psnr_frames} frames (mean / worst):")
-        for quality, (mean, worst) in image_quality(script, (width, height), args.view,
-                                                    Fraction(args.fps), args.psnr_frames).items():
-            goal = f"  goal >= 43: {_met(worst >= 43)}" if quality == "normal" else ""
-            print(f"  {quality:<8} {mean:6.2f} / {worst:6.2f}{goal}")
+        quality_args = (script, (width, height), args.view, Fraction(args.fps), args.psnr_frames)
+        solid = image_quality(*quality_args, solid=True)
+        for quality, (mean, worst) in image_quality(*quality_args).items():
+            goal = (f"  goal >= 43: mean {_met(mean >= 43)}, worst {_met(worst >= 43)}"
+                    if quality == "normal" else "")
+            print(f"  {quality:<8} {mean:6.2f} / {worst:6.2f}  (thin strands drawn solid: "
+                  f"{solid[quality][0]:.2f} / {solid[quality][1]:.2f}){goal}")
 
         print(f"GPU memory of the pose columns (default face and library): "
               f"{column_bytes / 2 ** 20:.1f} MiB (goal < 64: {_met(column_bytes < 64 * 2 ** 20)})")

@@ -20,7 +20,7 @@ and ``--quality`` it prints
 frame at 640x480 in each preset beside the 64-sample reference (docs/render.md).
 
     python benchmarks/render.py [--frames N] [--format mp4|webm] [--qualities draft,normal]
-                                [--images DIR]
+                                [--solid-strands] [--images DIR]
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from compile import sentence_script  # noqa: E402  (the benchmark sentence)
+from compile import sentence_script, solid_strands  # noqa: E402  (the benchmark sentence)
 
 from lipscript.compiler import prepare  # noqa: E402
 from lipscript.render import Renderer  # noqa: E402
@@ -167,6 +167,8 @@ def main(argv=None) -> int:
     parser.add_argument("--frames", type=int, default=150)
     parser.add_argument("--format", choices=("mp4", "webm"), default="mp4")
     parser.add_argument("--qualities", default=",".join(QUALITIES))
+    parser.add_argument("--solid-strands", action="store_true",
+                        help="draw the thin strands (lashes) as solid meshes: the baseline")
     parser.add_argument("--images", metavar="DIR", type=Path,
                         help="write DIR/render-quality.png and stop")
     args = parser.parse_args(argv)
@@ -174,7 +176,7 @@ def main(argv=None) -> int:
         prepared = prepare(sentence_script(Path(folder)), fps=Fraction(30))
     motion = prepared.motion
     weights = motion.weights[: args.frames]
-    face = prepared.face
+    face = solid_strands(prepared.face) if args.solid_strands else prepared.face
     if args.images:
         print(quality_strip(face, motion, int(np.argmax(motion.weights[:, 0] == 0)) + 60,
                             args.images))
