@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from lipscript.face import default_face
-from lipscript.face.parts import EYEBALL_RADIUS, EYEBALL_SINK, IRIS, IRIS_RIM, PUPIL, SCLERA, eyeball_centre
+from lipscript.face.parts import (CORNEA_RADIUS, EYEBALL_RADIUS, EYEBALL_SINK, IRIS, IRIS_RIM, PUPIL, SCLERA,
+                                  cornea_bulge, eyeball_centre)
 from lipscript.face.quality import mesh_topology
 from lipscript.face.tongue import TONGUE_LENGTH, TONGUE_WIDTH
 
@@ -117,18 +118,49 @@ def test_eyeballs_lie_under_the_lids_looking_forward(face):
         upper_lid = rim[:, 1].max()
         assert 0.1 <= iris[:, 1].max() - upper_lid <= 0.2
         assert abs(iris[:, 1].min() - rim[:, 1].min()) < 0.05
-        # The pupil looks ahead (the ball's front point is the pupil) and the sclera is off-white.
+        # The pupil looks ahead (the ball's front point is the pupil, on the cornea's apex) and
+        # the sclera is off-white.
         ahead = np.argmin(np.linalg.norm(eye.vertices[:, :2] - centre[:2], axis=1))
-        np.testing.assert_allclose(eye.vertices[ahead], centre + (0.0, 0.0, EYEBALL_RADIUS))
+        np.testing.assert_allclose(eye.vertices[ahead], centre + (0.0, 0.0, EYEBALL_RADIUS + float(cornea_bulge(0.0))))
         assert eye.colors[ahead].max() < 0.1
         assert SCLERA.min() > 0.85 and np.ptp(SCLERA) < 0.1
         # Looking straight in through the opening finds the ball, never beyond.
         inside = rim[:, :2].mean(axis=0) + 0.97 * (rim[:, :2] - rim[:, :2].mean(axis=0))
         assert _covered(inside, eye.vertices, eye.triangles).all()
-        # The ball reaches no deeper than the mask's rim: it never shows behind the face.
-        assert eye.vertices[:, 2].min() > face.skin.vertices[:, 2].min() + 1.0
+        # The ball reaches no deeper than the mask's rim: it never shows behind the face (with
+        # the outer corner set back 1.25 cm behind the cornea it reaches 0.96 cm short of it;
+        # the head's band hides it in profile, tested below).
+        assert eye.vertices[:, 2].min() > face.skin.vertices[:, 2].min() + 0.9
     np.testing.assert_allclose(parts["eye.left"].vertices * (-1.0, 1.0, 1.0), parts["eye.right"].vertices,
                                atol=1e-12)
+
+
+def test_the_cornea_bulges_and_the_outer_eye_corner_lies_back_in_profile(face):
+    """The cornea is a cap of CORNEA_RADIUS over the iris (0.28 cm in front of the limbus's
+    plane), and in profile the lateral canthus lies 1.2-1.5 cm behind its apex (adults:
+    1-1.5 cm; was 0.76 cm behind the iris's front with no cornea), the inner corner in front
+    of the outer by the face's turn toward the ears."""
+    parts = {part.name: part for part in face.parts}
+    for side in ("left", "right"):
+        eye = parts[f"eye.{side}"]
+        centre = eyeball_centre(face.vertices[list(face.skin.chains[f"eye.{side}.rim"])])
+        apex = eye.vertices[np.argmax(np.where(np.linalg.norm(eye.vertices[:, :2] - centre[:2], axis=1) < 0.01,
+                                               eye.vertices[:, 2], -np.inf))]
+        np.testing.assert_allclose(apex[:2], centre[:2], atol=1e-9)
+        limbus_plane = centre[2] + np.sqrt(EYEBALL_RADIUS**2 - 0.36)
+        assert apex[2] - limbus_plane == pytest.approx(CORNEA_RADIUS - np.sqrt(CORNEA_RADIUS**2 - 0.36), abs=1e-9)
+        # Clear of the lids (the lower half of the iris, 3 mm about the pupil; not the back
+        # wall behind) the drawn vertices lie on the cornea's sphere.
+        offset = eye.vertices - centre
+        clear = (np.hypot(offset[:, 0], offset[:, 1]) < 0.3) & (offset[:, 1] < 0.05) & (offset[:, 2] > 1.5)
+        cornea_centre = apex - (0.0, 0.0, CORNEA_RADIUS)
+        assert clear.sum() > 20
+        np.testing.assert_allclose(np.linalg.norm(eye.vertices[clear] - cornea_centre, axis=1), CORNEA_RADIUS,
+                                   atol=1e-9)
+        outer = face.vertices[face.landmarks[f"eye.{side}.outer"]]
+        inner = face.vertices[face.landmarks[f"eye.{side}.inner"]]
+        assert 1.2 <= apex[2] - outer[2] <= 1.5, apex[2] - outer[2]
+        assert 1.4 <= inner[2] - outer[2] <= 1.8, inner[2] - outer[2]
 
 
 def test_head_hides_the_inside_of_the_mask_in_profile(face):

@@ -23,6 +23,16 @@ EYEBALL_SINK = 0.035
 #: Iris and pupil diameters, cm (average adult: 1.2 and, in daylight, about 0.45).
 IRIS_DIAMETER = 1.2
 PUPIL_DIAMETER = 0.45
+#: The cornea's radius of curvature, cm (adult: about 0.78): a spherical cap over the iris,
+#: meeting the ball at the limbus (the iris's edge), so its apex stands 0.19 cm in front of
+#: the ball's sphere and 0.28 cm in front of the limbus's plane (2.5-3 mm in adults); the
+#: iris's and pupil's colours are drawn on it.
+CORNEA_RADIUS = 0.78
+#: Where an eyelid lies over the cornea the bulge eases to nothing over this angle, radians
+#: about the ball's centre (0.06: 1.2 mm), ending CORNEA_CLEAR_RAD (1.4 mm) short of its margin,
+#: so the lid's edge and its lashes' roots ride on the ball's sphere (the lids press on the
+#: cornea: it stands no higher under them than at their edge).
+CORNEA_UNDER_LID_RAD, CORNEA_CLEAR_RAD = 0.06, 0.07
 #: Gap between the iris and the lower lid's lowest point, cm: the lower lid just touches
 #: the iris; with the opening ~1 cm high the upper lid covers its top 1-2 mm at rest.
 IRIS_ABOVE_LOWER_LID = 0.0
@@ -81,6 +91,20 @@ def eyeball_centre(rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: float 
     start = float(np.mean(rim[:, 2] - np.sqrt(np.clip((radius + sink) ** 2 - lateral2, 0.0, None))))
     fit = least_squares(lambda z: np.sqrt(lateral2 + (rim[:, 2] - z[0]) ** 2) - (radius + sink), [start])
     return np.array([x, y, fit.x[0]])
+
+
+def cornea_bulge(theta: np.ndarray, radius: float = EYEBALL_RADIUS) -> np.ndarray:
+    """How far (cm, >= 0, along the gaze) the cornea stands in front of the ball's sphere of
+    ``radius`` at the sphere's points ``theta`` radians from the gaze (about its centre): a
+    sphere of :data:`CORNEA_RADIUS` through the limbus (the circle of :data:`IRIS_DIAMETER`
+    on the ball), 0 outside it. Along the gaze, so the iris keeps its size in the front view."""
+    theta = np.asarray(theta, dtype=float)
+    across = radius * np.sin(theta)  # distance from the gaze axis
+    limbus = 0.5 * IRIS_DIAMETER
+    # Heights over the limbus's plane: the cornea's cap and the ball's own.
+    cornea = np.sqrt(np.clip(CORNEA_RADIUS**2 - across**2, 0.0, None)) - np.sqrt(CORNEA_RADIUS**2 - limbus**2)
+    ball = np.sqrt(np.clip(radius**2 - across**2, 0.0, None)) - np.sqrt(radius**2 - limbus**2)
+    return np.where(across < limbus, np.clip(cornea - ball, 0.0, None), 0.0)
 
 
 def _periodic_interp(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
@@ -145,9 +169,18 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     start = np.maximum(np.minimum(iris, margin_theta - 0.5 * iris), 0.3 * margin_theta)
     ease = smoothstep((tt - start) / (margin_theta - start))
     r = radius + ease * (margin_radius - radius) - CAP_TUCK * np.clip((tt - margin_theta) / CAP_MARGIN, 0.0, 1.0)
+    # The cornea over the iris (its colours drawn on the bulge), easing to the ball's sphere
+    # at a lid's margin where the lid covers it.
+    bulge = cornea_bulge(tt, radius) * smoothstep((margin_theta - CORNEA_CLEAR_RAD - tt) / CORNEA_UNDER_LID_RAD)
     direction = (np.cos(tt)[..., None] * gaze + np.sin(tt)[..., None]
                  * (np.cos(pp)[..., None] * e1 + np.sin(pp)[..., None] * e2))
-    cap = (centre + r[..., None] * direction).reshape(-1, 3)
+    # Where the easing swells the ball over the iris (toward a margin far outside the sphere,
+    # as the inner corner's) it lifts it along the gaze (by as much from its centre), not
+    # outward, so the iris stays a circle of IRIS_DIAMETER in the front view.
+    over_iris = (tt <= iris + 1e-12) & (r > radius)
+    lift = np.where(over_iris, (r - radius) / np.cos(tt), 0.0) + bulge
+    r = np.where(over_iris, radius, r)
+    cap = (centre + r[..., None] * direction + lift[..., None] * gaze).reshape(-1, 3)
     # The sclera darkens and warms toward the lids, where the socket shades it, most toward
     # the corners (the caruncle's and the conjunctiva's pink), so in profile the opening is
     # no bright white wedge.
@@ -169,7 +202,7 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     count = len(tt)
     last = cap[(count - 1) * segments:]
     apex = centre + (((last - centre) @ gaze).min() - 0.05) * gaze
-    vertices = np.vstack([centre + radius * gaze, cap, last, apex])
+    vertices = np.vstack([centre + (radius + cornea_bulge(0.0, radius)) * gaze, cap, last, apex])
     colors = np.vstack([PUPIL, cap_colors, np.tile(SCLERA_SHADED, (segments + 1, 1))])
     k = np.arange(segments)
     ring = lambda i, j: 1 + i * segments + j % segments  # noqa: E731

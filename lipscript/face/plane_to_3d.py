@@ -39,6 +39,9 @@ LIP_CURL = 0.16
 #: How far the mouth's corners lie further back than the face's curve alone puts them, cm
 #: (see :func:`_mouth_wrap`).
 MOUTH_WRAP = 0.55
+#: How far the skin around the eye's outer corner lies back from the sockets' curve, cm
+#: (see :func:`_eye_recession`).
+EYE_RECESSION = 0.45
 
 
 def _gauss(t: np.ndarray) -> np.ndarray:
@@ -127,6 +130,18 @@ def _mouth_wrap(u, v) -> np.ndarray:
     return MOUTH_WRAP * across * along
 
 
+def _eye_recession(u, v) -> np.ndarray:
+    """How far (cm, >= 0) the skin lies back toward the eye's outer corner, so that in
+    profile the lateral canthus lies 1-1.5 cm behind the corneal apex (Hertel: the apex
+    12-20 mm in front of the lateral orbital rim, the canthus a few mm in front of the rim):
+    nothing over the iris (|u| < 2.9), the full :data:`EYE_RECESSION` from the outer corner
+    (|u| = 4.7) into the temple, fading out by |u| = 7 and within about a centimetre above
+    and below the eye line, so the brow and the cheekbone keep their places."""
+    au = np.abs(u)
+    across = smoothstep((au - 2.9) / 1.8) * smoothstep((7.0 - au) / 2.0)
+    return EYE_RECESSION * across * _gauss((v - 5.15) / 0.9)
+
+
 def _bump(r2: np.ndarray) -> np.ndarray:
     """A smooth compact bump of squared radius r2: 1 at the centre, 0 (C1) at r2 = 1."""
     return np.clip(1.0 - r2, 0.0, None) ** 2
@@ -175,6 +190,7 @@ def relief(points: np.ndarray, lower_side: np.ndarray, conf: Conformation) -> np
     z += 0.2 * _gauss(au / 1.0) * _gauss((v - (A.EYE_LINE + 1.0)) / 0.6)
     z -= 0.85 * _gauss((au - 3.15) / 1.45) * _gauss((v - A.EYE_LINE) / 1.0)
     z += 0.3 * _gauss((au - 3.2) / 1.1) * _gauss((v - A.EYE_LINE) / 0.55)
+    z -= _eye_recession(u, v)
     # Cheekbones, and the cheeks' fullness below them.
     z += 0.5 * _gauss((au - 4.4) / 1.3) * _gauss((v - 3.1) / 1.0)
     z += 0.45 * conf.cheek_fullness * _gauss((au - 3.6) / 1.5) * _gauss((v - 0.7) / 1.5)

@@ -40,8 +40,9 @@ LID_CLEARANCE = 0.1
 #: :data:`LID_CLEARANCE`.
 MARGIN_CLEARANCE = 0.03
 #: How far in front of the lower lid's skin the shut upper margin lies where it overlaps
-#: it, cm (the lids touch; they do not pass into each other).
-MARGIN_GAP = 0.005
+#: it, cm (the lids touch; they do not pass into each other: the skin solve leaves the lower
+#: lid up to 0.15 mm nearer than its targets put it, so 0.05 mm was not enough).
+MARGIN_GAP = 0.02
 #: The upper lid's height above its margin that unrolls over the ball as it closes, cm
 #: (choice: up to the lid crease; the brows above it are held).
 LID_HEIGHT = 0.85
@@ -186,9 +187,11 @@ def lid_targets(face, fraction: float) -> tuple:
             radius = np.linalg.norm(offset, axis=1)
             direction = offset / radius[:, None]
             # Clear of the ball where it ends and all along its way there (the ball bulges
-            # between the lids, toward the cornea), never nearer than it started.
+            # between the lids, toward the cornea), never nearer than it started; shut, only
+            # the end of its way counts (the last 10 %): past the cornea the lid comes back
+            # onto the lower lid, the half-shut place carrying it out over the cornea.
             path = np.max([_ball_radius(face, side, centre, _turn_about_x(direction, step * fraction * turn))
-                           for step in np.linspace(0.0, 1.0, 6)], axis=0)
+                           for step in np.linspace(0.0 if fraction <= 0.5 else 0.9, 1.0, 6)], axis=0)
             # The clearance grows with the closure, from the lid's rest distance; the upper
             # margin's grows as the lid's to half-way, then eases to MARGIN_CLEARANCE shut.
             if k == 2:
@@ -447,7 +450,9 @@ def _solve_columns(face) -> np.ndarray:
         for c, (a, b) in zip(CHECK_CLOSURES, w):
             positions = v + a * columns[0, : skin.node_count] + b * columns[1, : skin.node_count]
             deficit = _node_deficits(face, positions, centres, MIN_TRIANGLE_CLEARANCE)
-            k = 0 if a >= b else 1
+            # Short of shut, the arc's column carries the lid out over the cornea (the
+            # parabola bulges out between the half-shut and shut places); shut, the closed one.
+            k = 0 if c < 0.9 else 1
             push[k] = np.maximum(push[k], deficit / max(w[list(CHECK_CLOSURES).index(c)][k], 0.25))
         if mirror is not None:
             push = np.maximum(push, push[:, mirror])
