@@ -56,8 +56,8 @@ def lash_triangles(face) -> int:
 
 
 def canthus_behind_cornea(face, side="right") -> float:
-    """cm: how far (in z) the outer eye corner lies behind the front of the near eyeball's
-    iris."""
+    """cm: how far (in z) the outer eye corner lies behind the near eyeball's corneal apex
+    (the front of its iris and pupil, drawn on the cornea)."""
     from lipscript.face.parts import IRIS, IRIS_RIM, PUPIL
 
     ball = next(p for p in face.parts if p.name == f"eye.{side}")
@@ -193,7 +193,7 @@ def main(argv=None) -> int:
     print()
     print(f"triangles drawn per view: {triangles_drawn(face)} (the lashes: {lash_triangles(face)})")
     behind = canthus_behind_cornea(face)
-    print(f"lateral canthus behind the corneal apex (the iris's front point): {behind:.2f} cm "
+    print(f"lateral canthus behind the corneal apex (the pupil's point on the cornea): {behind:.2f} cm "
           f"(goal {CANTHUS_GOAL_CM[0]}-{CANTHUS_GOAL_CM[1]})")
     fine = np.linspace(0.0, 1.0, 41)
     brow = blink.brow_motion(face, columns, fine)
