@@ -76,6 +76,28 @@ def solved():
     return solve_library(default_face(), load_library())
 
 
+@pytest.fixture(scope="session")
+def benchmark_module():
+    """A function: ``benchmark_module("blink")`` is the module of ``benchmarks/blink.py`` (the
+    benchmarks are scripts, not a package), loaded once a session, so tests check the
+    measures the benchmarks print."""
+    import importlib.util
+    from pathlib import Path
+
+    loaded = {}
+
+    def load(name: str):
+        if name not in loaded:
+            path = Path(__file__).resolve().parent.parent / "benchmarks" / f"{name}.py"
+            spec = importlib.util.spec_from_file_location(f"{name}_benchmark", path)
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
+            loaded[name] = module
+        return loaded[name]
+
+    return load
+
+
 @pytest.fixture
 def cache_dir(tmp_path_factory, monkeypatch):
     """A fresh, empty viseme cache folder of this test's own (not yet created)."""

@@ -119,32 +119,21 @@ def _ball_in_front(skin, triangles, ball):
     return np.array(shown).reshape(-1, 3)
 
 
-def _benchmark():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parent.parent / "benchmarks" / "blink.py"
-    spec = importlib.util.spec_from_file_location("blink_benchmark", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("view", ["front", "side", "three-quarter"])
-def test_no_eyeball_shows_through_the_shut_lids(face, columns, view):
+def test_no_eyeball_shows_through_the_shut_lids(face, columns, view, benchmark_module):
     """At 1280x720, the eyeball seen (pixels that change when the balls are left out) falls
     with every step of the closure and is none at all shut."""
-    counts = _benchmark().visible_eyeball(face, columns, views=(view,))
+    counts = benchmark_module("blink").visible_eyeball(face, columns, views=(view,))
     seen = [counts[(view, c)] for c in (0.0, 0.25, 0.5, 0.75, 1.0)]
     assert seen[0] > 500 and all(b < a for a, b in zip(seen, seen[1:]) if a), seen
     assert seen[-1] == 0, seen
 
 
-def test_the_eyeball_measure_sees_the_open_eye_only(face, columns):
+def test_the_eyeball_measure_sees_the_open_eye_only(face, columns, benchmark_module):
     """The measure itself, small and front only: the open eyes show; drawn without their
     balls nothing differs from itself."""
-    bench = _benchmark()
+    bench = benchmark_module("blink")
     counts = bench.visible_eyeball(face, columns, views=("front",), phases=(0.0, 1.0), size=(320, 180))
     assert counts[("front", 0.0)] > 100
     assert not any(p.name.startswith("eye.") for p in bench.without_eyeballs(face).parts)

@@ -138,26 +138,16 @@ SPAN_FLOORS = {
 }
 
 
-def _benchmark():
-    import importlib.util
-
-    path = Path(__file__).resolve().parent.parent / "benchmarks" / "visemes.py"
-    spec = importlib.util.spec_from_file_location("visemes_benchmark", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("view", ["front", "three-quarter"])
 @pytest.mark.parametrize("size", [(640, 480), (1280, 720)])
-def test_teeth_show_across_the_whole_mouth_opening(face, solved, view, size):
+def test_teeth_show_across_the_whole_mouth_opening(face, solved, view, size, benchmark_module):
     """Through every open vowel, teeth show across the opening seen in the view: the span
     of pixel columns in which a pixel changes when the crowns are left out, against the
     width of the columns through which the mouth's inside shows. Beyond the teeth, the
     opening shows the mouth's lit lining, not a black void (three-quarter view)."""
     fill = {}
-    spans = _benchmark().teeth_spans(face, {name: solved.positions(name) for name in VOWELS},
+    spans = benchmark_module("visemes").teeth_spans(face, {name: solved.positions(name) for name in VOWELS},
                                      views=(view,), sizes=(size,), fill=fill)
     for name in VOWELS:
         assert spans[(name, view, size)] >= SPAN_FLOORS[view][name], (name, view, size, spans)
@@ -166,9 +156,9 @@ def test_teeth_show_across_the_whole_mouth_opening(face, solved, view, size):
             assert beyond["lining"] >= 0.5 * beyond["cavity"], (name, size, beyond)
 
 
-def test_the_span_measure_sees_teeth_and_only_teeth(face, solved):
+def test_the_span_measure_sees_teeth_and_only_teeth(face, solved, benchmark_module):
     """The measure itself: at rest (lips closed) no teeth show; in aa they show across."""
-    bench = _benchmark()
+    bench = benchmark_module("visemes")
     bare = bench.without_teeth(face)
     assert [p.name for p in face.parts if p.name.startswith("teeth.")] == ["teeth.upper", "teeth.lower"]
     assert not any(p.name.startswith("teeth.") for p in bare.parts)
@@ -180,14 +170,14 @@ def test_the_span_measure_sees_teeth_and_only_teeth(face, solved):
     assert spans[("aa", "front", (320, 240))] > 0.8
 
 
-def test_the_opening_is_what_shows_through_the_mouth(face, solved):
+def test_the_opening_is_what_shows_through_the_mouth(face, solved, benchmark_module):
     """The measure's masks: closed lips show nothing of the inside; aa's opening shows
     teeth, tongue and cavity, each pixel counted once, all inside the opening."""
     from contextlib import ExitStack
 
     from lipscript.render import Renderer
 
-    bench = _benchmark()
+    bench = benchmark_module("visemes")
     variants = {"face": face, **bench._interior_faces(face)}
     with ExitStack() as stack:
         renderers = {key: stack.enter_context(Renderer(variant, size=(320, 240), view="three-quarter"))
