@@ -152,6 +152,16 @@ def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path):
 # -- resume ------------------------------------------------------------------------------
 
 
+def _vowel_scripts(folder: Path, count: int, fps: int, first: float, step: float,
+                   name: str = "s{}", tail: str = "p") -> None:
+    """``count`` scripts ``m a(first + step * i) tail`` at ``fps`` in ``folder`` (made),
+    named ``name.format(i)``: jobs that take longer one by one."""
+    folder.mkdir(parents=True, exist_ok=True)
+    for index in range(count):
+        (folder / f"{name.format(index)}.lips").write_text(
+            f"@fps {fps}\nm a({first + step * index:.2f}) {tail}\n")
+
+
 def _run(jobs, outdir, client, **kwargs):
     return run_batch(jobs, outdir, client=client, quiet=True, timeout=BATCH_TIMEOUT_S,
                      **kwargs)
@@ -160,10 +170,7 @@ def _run(jobs, outdir, client, **kwargs):
 def test_a_batch_that_outlasts_its_timeout_is_an_error_that_says_so(tmp_path, client,
                                                                    monkeypatch):
     monkeypatch.chdir(tmp_path)
-    folder = tmp_path / "slow"
-    folder.mkdir()
-    for index in range(4):
-        (folder / f"s{index}.lips").write_text(f"@fps 50\nm a({3 + 0.1 * index:.1f}) p\n")
+    _vowel_scripts(tmp_path / "slow", 4, fps=50, first=3.0, step=0.1)
     with pytest.raises(LipscriptError) as caught:
         run_batch(read_manifests(["slow"], JobOptions(size=(96, 72))), tmp_path / "out",
                   client=client, quiet=True, timeout=0.5)
@@ -302,10 +309,7 @@ def test_a_recording_and_its_transcript_are_aligned_on_the_worker(tmp_path, clie
 def test_each_worker_opens_one_renderer_and_loads_and_solves_the_face_once(tmp_path, client,
                                                                             monkeypatch):
     monkeypatch.chdir(tmp_path)
-    folder = tmp_path / "many"
-    folder.mkdir()
-    for index in range(6):
-        (folder / f"w{index}.lips").write_text(f"@fps 25\nm a({0.1 + 0.02 * index:.2f}) p\n")
+    _vowel_scripts(tmp_path / "many", 6, fps=25, first=0.1, step=0.02, name="w{}")
     before = client.run(worker_counts)
     report = _run(read_manifests(["many"], JobOptions(size=(72, 54))), tmp_path / "out", client)
     after = client.run(worker_counts)
@@ -387,11 +391,9 @@ def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_on
     from distributed import Client
 
     folder = tmp_path / "corpus"
-    folder.mkdir()
     count = 8
-    for index in range(count):
-        # About a second of rendering each, so that the kill lands inside a job.
-        (folder / f"s{index}.lips").write_text(f"@fps 50\nm a({0.4 + 0.02 * index:.2f}) p u\n")
+    # About a second of rendering each, so that the kill lands inside a job.
+    _vowel_scripts(folder, count, fps=50, first=0.4, step=0.02, tail="p u")
     scheduler_file = tmp_path / "scheduler.json"
     processes = []
     try:
@@ -461,9 +463,7 @@ def test_ctrl_c_cancels_cleanly_records_what_finished_and_stops_the_workers(tmp_
     import psutil
 
     folder = tmp_path / "corpus"
-    folder.mkdir()
-    for index in range(12):
-        (folder / f"c{index:02d}.lips").write_text(f"@fps 50\nm a({0.6 + 0.02 * index:.2f}) p\n")
+    _vowel_scripts(folder, 12, fps=50, first=0.6, step=0.02, name="c{:02d}")
     batch = _start([*LIPC, "batch", "corpus", "-o", "out", "--jobs", "2", "--size", "96x72"],
                    tmp_path / "batch.log", cwd=tmp_path)
     try:
