@@ -240,10 +240,18 @@ def _mirrored(a: np.ndarray, b: np.ndarray, tolerance: float = 1e-9) -> bool:
     return bool(distance.min(axis=1).max() < tolerance and distance.min(axis=0).max() < tolerance)
 
 
-def mirrored_part(part: RenderPart, name: str) -> RenderPart:
-    """A fixed part's mirror image about x = 0 (triangles turned to keep facing out)."""
+def mirrored_part(part: RenderPart, name: str, mirror: np.ndarray | None = None) -> RenderPart:
+    """A part's mirror image about x = 0 (triangles turned to keep facing out, thin ribbons'
+    partners kept); a bound part's binding moves to the mirror nodes: ``mirror`` (N,) int,
+    each node's mirror image (needed when the part is bound)."""
+    binding = None
+    if part.binding is not None:
+        if mirror is None:
+            raise ValueError(f"mirroring the bound part {part.name!r} needs the nodes' mirror map")
+        bound = sp.csr_matrix(part.binding)
+        binding = sp.csr_matrix((bound.data, mirror[bound.indices], bound.indptr), shape=bound.shape)
     return RenderPart(name=name, vertices=part.vertices * (-1.0, 1.0, 1.0), triangles=part.triangles[:, [0, 2, 1]],
-                      colors=part.colors, material=part.material)
+                      colors=part.colors, material=part.material, binding=binding, partner=part.partner)
 
 
 def nodes_binding(rows: int, nodes, node_count: int, weights=None) -> sp.csr_matrix:
@@ -424,13 +432,8 @@ def _lashes(skin, rims: dict, node_count: int) -> tuple:
 
     lashes = {side: eyelashes(skin, side, eyeball_centre(rim), node_count) for side, rim in rims.items()}
     if len(rims) == 2 and _mirrored(rims["left"], rims["right"]):
-        right = lashes["right"]
         mirror = np.r_[np.asarray(skin.mirror), np.arange(skin.node_count, node_count)]
-        binding = sp.csr_matrix(right.binding)
-        binding = sp.csr_matrix((binding.data, mirror[binding.indices], binding.indptr), shape=binding.shape)
-        lashes["left"] = RenderPart(name="lashes.left", vertices=right.vertices * (-1.0, 1.0, 1.0),
-                                    triangles=right.triangles[:, [0, 2, 1]], colors=right.colors,
-                                    material=right.material, binding=binding, partner=right.partner)
+        lashes["left"] = mirrored_part(lashes["right"], "lashes.left", mirror)
     return tuple(lashes[side] for side in ("left", "right") if side in lashes)
 
 
