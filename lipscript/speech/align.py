@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import LipscriptError
+from .arpabet import CONSONANTS, VOWELS
 
 #: The aligner's sample rate (Hz): the acoustic model's.
 SAMPLE_RATE = 16000
@@ -81,10 +82,9 @@ SHORTEST_PHONE = 3 / FRAME_RATE
 #: Words per window of the check, and the recording added either side of a window.
 CHECK_WINDOW = 12
 CHECK_MARGIN = 0.3
-#: The phones of the loop: the acoustic model's, less silence.
-LOOP_PHONES = ("AA", "AE", "AH", "AO", "AW", "AY", "B", "CH", "D", "DH", "EH", "ER", "EY",
-               "F", "G", "HH", "IH", "IY", "JH", "K", "L", "M", "N", "NG", "OW", "OY", "P",
-               "R", "S", "SH", "T", "TH", "UH", "UW", "V", "W", "Y", "Z", "ZH")
+#: The phones of the loop: the acoustic model's, less silence (the CMU dictionary's 39,
+#: in alphabetical order).
+LOOP_PHONES = tuple(sorted(VOWELS + CONSONANTS))
 #: Recordings longer than this (s) are aligned in chunks of about :data:`CHUNK_SECONDS` s,
 #: each ending at its quietest 10 ms within :data:`CHUNK_SLACK` s of that; the last
 #: :data:`CHUNK_HELD_BACK` words a chunk finds go to the next (the chunk's end may cut
@@ -104,8 +104,7 @@ _PAD_FRAMES = int(round(PADDING * FRAME_RATE))
 #: The dictionary names of the phone loop's one-phone words, and of transcript words.
 _LOOP_PREFIX = "loop_"
 _WORD_PREFIX = "w_"
-_VOWELS = frozenset(("AA", "AE", "AH", "AO", "AW", "AY", "EH", "ER", "EY", "IH", "IY", "OW",
-                     "OY", "UH", "UW"))
+_VOWELS = frozenset(VOWELS)
 
 
 class AlignmentError(LipscriptError):
