@@ -457,10 +457,15 @@ def resolve_contacts(face, constraints, keys, displacements, energies, residuals
     return taken_all
 
 
+def _inner_chains(skin) -> tuple:
+    """(upper, lower): the inner lip edges' node chains, (k,) int64 each (empty without)."""
+    return tuple(np.asarray(skin.chains.get(name, ()), dtype=np.int64)
+                 for name in ("lip.upper_inner", "lip.lower_inner"))
+
+
 def _lip_edges(skin):
     """(upper, lower) the inner lip edges' node chains, or ``None`` without them."""
-    upper = np.asarray(skin.chains.get("lip.upper_inner", ()), dtype=np.int64)
-    lower = np.asarray(skin.chains.get("lip.lower_inner", ()), dtype=np.int64)
+    upper, lower = _inner_chains(skin)
     return (upper, lower) if len(upper) > 2 and len(lower) > 2 else None
 
 
@@ -497,8 +502,7 @@ def _edge_crossings(edges, skin_positions) -> list:
 
 def _lip_pairs(skin) -> np.ndarray:
     """(P, 2) the inner-lip node pairs (upper k above lower k), corners excluded."""
-    upper = np.asarray(skin.chains.get("lip.upper_inner", ()), dtype=np.int64)
-    lower = np.asarray(skin.chains.get("lip.lower_inner", ()), dtype=np.int64)
+    upper, lower = _inner_chains(skin)
     if len(upper) != len(lower) or not len(upper):
         return np.zeros((0, 2), dtype=np.int64)
     pairs = np.column_stack([upper, lower])
