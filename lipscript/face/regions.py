@@ -256,7 +256,7 @@ def _brow_shape(au: np.ndarray, v: np.ndarray, edge: float) -> np.ndarray:
     # The lower edge of the head is flatter than the upper (the head sits on the brow ridge).
     across = np.abs(v - centre) - half
     body = np.clip(0.5 - across / edge, 0.0, 1.0)
-    head = np.clip(0.5 + (au - BROW_HEAD - 0.5 * edge) / edge + 0.0 * v, 0.0, 1.0)
+    head = np.clip(0.5 + (au - BROW_HEAD - 0.5 * edge) / edge, 0.0, 1.0)
     tail = np.clip(0.5 + (BROW_TAIL - au) / edge, 0.0, 1.0)
     # Round the head: inside an ellipse at the head's end.
     corner = ((au - BROW_HEAD - BROW_HALF_HEIGHT_HEAD) / BROW_HALF_HEIGHT_HEAD) ** 2 + ((v - centre) / half) ** 2

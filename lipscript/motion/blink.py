@@ -453,7 +453,7 @@ def _solve_columns(face) -> np.ndarray:
             # Short of shut, the arc's column carries the lid out over the cornea (the
             # parabola bulges out between the half-shut and shut places); shut, the closed one.
             k = 0 if c < 0.9 else 1
-            push[k] = np.maximum(push[k], deficit / max(w[list(CHECK_CLOSURES).index(c)][k], 0.25))
+            push[k] = np.maximum(push[k], deficit / max((a, b)[k], 0.25))
         if mirror is not None:
             push = np.maximum(push, push[:, mirror])
         if not (push > 1e-5).any():
