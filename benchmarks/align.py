@@ -35,16 +35,17 @@ word replaced, a word inserted, a short word inserted, a word left out, a short 
 out, another sentence, the sentence shifted by two words — and the true ones, clean, at
 10 and 5 dB: how many of each are reported; and what each one missed costs the viewer:
 the share of video frames (30 fps) whose viseme class differs from the true transcript's
-video of the same recording, and the longest such run (ms). ``--calibrate`` sweeps the check's two
-thresholds (the phone loop's cost, the forced score's deficit) over the calibration set
-(the LibriVox utterances, clean and at 10 dB) first; the figures reported are on the other
-sets. Needs the speech extra.
+video of the same recording, and the longest such run (ms). ``--calibrate`` sweeps the
+check's three thresholds (the median fit, two words' fit below it, a pause's fit) over the
+calibration set (the LibriVox utterances and Harvard list 1 by espeak-ng, clean and at
+10 dB) first; praatio's recordings and list 2 are held out. Needs the speech extra.
 """
 
 from __future__ import annotations
 
 import argparse
 import difflib
+import itertools
 import json
 import statistics
 import subprocess
@@ -61,7 +62,7 @@ from lipscript.interchange.textgrid import WORD_TIER_NAMES, read_tiers
 from lipscript.language.phonemes import load_table
 from lipscript.speech import align as align_module
 from lipscript.speech.align import (SAMPLE_RATE, AlignmentError, aligner, arpabet_for_sphinx,
-                                    forced_deficit, speech_in_pauses)
+                                    mismatches)
 from lipscript.speech.synth import synthesizer
 from lipscript.talk import aligned, transcript_words
 
@@ -231,17 +232,16 @@ def wrong_transcripts(text: str, others, index: int) -> dict:
     return made
 
 
-def check_verdicts(items, snr, loops=(None,)):
-    """{loop cost: [(kind, deficits or verdict, cost), ...]} for each transcript (true and
-    wrong) of ``items`` at ``snr``: 'align' or 'pause' where the alignment itself reports
-    it, else the phone loop's stretches' forced deficits (reported when one is below the
-    threshold), and ``cost``: what the wrong transcript's video would show wrong if it went
-    unreported (:func:`viseme_cost` against the true transcript's alignment of the same
-    recording; None for the true one or where there is no alignment). ``loops``: the loop
-    costs to try (None: the module's)."""
+def check_verdicts(items, snr):
+    """[(kind, verdict, cost), ...] for each transcript (true and wrong) of ``items`` at
+    ``snr``: the verdict 'align' where the alignment itself fails, else (fit, alignment),
+    to be judged at any thresholds (:func:`reported`); ``cost``: what the wrong
+    transcript's video would show wrong if it went unreported (:func:`viseme_cost` against
+    the true transcript's alignment of the same recording; None for the true one or where
+    there is no alignment)."""
     engine = aligner()
     texts = [item[2] for item in items]
-    verdicts = {loop: [] for loop in loops}
+    verdicts = []
     for index, (name, samples, text, _, _) in enumerate(items):
         noisy = with_noise(samples, snr, index)
         others = [t for t in texts + list(HARVARD[:4]) if t != text]
@@ -252,27 +252,13 @@ def check_verdicts(items, snr, loops=(None,)):
             try:
                 alignment = engine.align(noisy, words)
             except AlignmentError:
-                for loop in loops:
-                    verdicts[loop].append((kind, "align", None))
+                verdicts.append((kind, "align", None))
                 continue
             if kind == "true":
                 truth = alignment
             cost = (viseme_cost(truth, alignment) if kind != "true" and truth is not None
                     else None)
-            if speech_in_pauses(alignment):
-                for loop in loops:
-                    verdicts[loop].append((kind, "pause", cost))
-                continue
-            for loop in loops:
-                saved = align_module.LOOP_PROBABILITY
-                if loop is not None:
-                    align_module.LOOP_PROBABILITY = loop
-                try:
-                    stretches = engine.candidates(noisy, words, alignment)
-                finally:
-                    align_module.LOOP_PROBABILITY = saved
-                verdicts[loop].append(
-                    (kind, [(forced_deficit(s, alignment), s) for s in stretches], cost))
+            verdicts.append((kind, (engine.fit(noisy, alignment), alignment), cost))
     return verdicts
 
 
@@ -304,25 +290,34 @@ def viseme_cost(truth, wrong) -> tuple[float, float]:
     return sum(differ) / max(len(differ), 1), longest * 1000 / VIDEO_FPS
 
 
-def reported(verdict, confirm: float) -> bool:
-    """Whether ``verdict`` (:func:`check_verdicts`) is an error, with the phone loop's
-    stretches confirmed at a forced deficit below ``confirm``."""
-    return isinstance(verdict, str) or any(d < confirm for d, _ in verdict)
+#: The check's thresholds, as the module has them: (poor fit, two words' fit, one word's
+#: fit, one word's sustained fit, pause fit).
+THRESHOLDS = (align_module.POOR_FIT, align_module.WORD_FIT, align_module.WORD_ALONE_FIT,
+              align_module.WORD_SUSTAINED_FIT, align_module.PAUSE_FIT)
 
 
-def tally(verdicts, confirm: float) -> dict:
+def reported(verdict, thresholds=THRESHOLDS) -> bool:
+    """Whether ``verdict`` (:func:`check_verdicts`) is an error at ``thresholds``."""
+    if isinstance(verdict, str):
+        return True
+    poor, word, alone, sustained, pause = thresholds
+    return bool(mismatches(*verdict, poor=poor, word=word, alone=alone, sustained=sustained,
+                           pause=pause))
+
+
+def tally(verdicts, thresholds=THRESHOLDS) -> dict:
     """{kind: (reported, count)}."""
     counts: dict = {}
     for kind, verdict, _ in verdicts:
         hit, total = counts.get(kind, (0, 0))
-        counts[kind] = (hit + reported(verdict, confirm), total + 1)
+        counts[kind] = (hit + reported(verdict, thresholds), total + 1)
     return counts
 
 
-def missed_costs(verdicts, confirm: float) -> list:
+def missed_costs(verdicts, thresholds=THRESHOLDS) -> list:
     """[(kind, share of frames, longest run ms)] of the wrong transcripts not reported."""
     return [(kind, *cost) for kind, verdict, cost in verdicts
-            if kind != "true" and cost is not None and not reported(verdict, confirm)]
+            if kind != "true" and cost is not None and not reported(verdict, thresholds)]
 
 
 LONG_CHILD = """
@@ -396,7 +391,7 @@ def accuracy(sets, goals: list) -> None:
                 except AlignmentError:
                     failures += 1
                     continue
-                engine.unmatched(noisy, words, alignment)  # lipc align's check, timed too
+                engine.unmatched(noisy, alignment)  # lipc align's check, timed too
                 align_seconds += time.perf_counter() - began
                 cpu_seconds += time.process_time() - began_cpu
                 audio_seconds += len(noisy) / SAMPLE_RATE
@@ -461,22 +456,25 @@ def main() -> int:
           f"{long['audio'] / base['audio']:.0f}x the audio")
     goals.append(long["audio"] / long["cpu"] >= 5 and long["rss"] <= 1.5 * base["rss"])
 
-    confirm = align_module.CONFIRM_SCORE
     if args.calibrate:
-        print("\ncalibration (LibriVox, clean and 10 dB): wrong reported / true refused")
-        loops = (1e-20, 1e-30, 1e-40)
-        sweeps = [check_verdicts(real, snr, loops) for snr in (None, 10)]
-        for loop in loops:
-            for threshold in (-20, -35, -50, -70, float("-inf")):
-                cells = []
-                for verdicts in sweeps:
-                    counts = tally(verdicts[loop], threshold)
-                    wrong = [v for k, v in counts.items() if k != "true"]
-                    cells.append(f"{sum(h for h, _ in wrong)}/{sum(t for _, t in wrong)} "
-                                 f"{counts['true'][0]}/{counts['true'][1]}")
-                print(f"  loop {loop:g}, deficit < {threshold:>5}: " + "   ".join(cells))
-    print(f"\nthe transcript check (loop cost {align_module.LOOP_PROBABILITY:g}, forced "
-          f"deficit < {confirm}): wrong transcripts reported, by kind; true ones refused")
+        calibration = real + list(synthetic_cases(HARVARD[:count], offset=1))
+        print("\ncalibration (LibriVox and Harvard list 1 by espeak-ng, clean and 10 dB): "
+              "wrong reported / true refused, by threshold")
+        sweeps = [check_verdicts(calibration, snr) for snr in (None, 10)]
+        for poor, word, alone, sustained, pause in itertools.product(
+                (-48, -55, -65), (-35, -40, -45), (-70, -80, -90), (-300, -350, -400),
+                (-20, -25, -30, -35)):
+            cells = []
+            for verdicts in sweeps:
+                counts = tally(verdicts, (poor, word, alone, sustained, pause))
+                wrong = [v for k, v in counts.items() if k != "true"]
+                cells.append(f"{sum(h for h, _ in wrong)}/{sum(t for _, t in wrong)} "
+                             f"{counts['true'][0]}/{counts['true'][1]}")
+            print(f"  median < {poor}, two words < {word}, one < {alone} or {sustained} "
+                  f"sustained, pause < {pause}: " + "   ".join(cells))
+    print("\nthe transcript check (median fit < %g; two words' fit < %g below it, or one's "
+          "< %g, or < %g sustained; a pause's < %g): wrong transcripts reported, by kind; "
+          "true ones refused" % THRESHOLDS)
     header = " ".join(f"{k.split()[0][:4]}{' short' if 'short' in k else '':<6}"
                       for k in KINDS)
     print(f"  {'speech':24} {'SNR':>5}  {header}  {'all wrong':>9}  {'true refused':>12}")
@@ -484,8 +482,8 @@ def main() -> int:
     for kind, items in (("LibriVox (calibration)", real), ("praatio", independent),
                         ("espeak-ng", synthetic)):
         for snr in ((None, 10) if args.quick else (None, 10, 5)):
-            verdicts = check_verdicts(items, snr)[None]
-            counts = tally(verdicts, confirm)
+            verdicts = check_verdicts(items, snr)
+            counts = tally(verdicts)
             cells = " ".join(f"{'%d/%d' % counts[k] if k in counts else '-':>10}"
                              for k in KINDS)
             wrong = [v for k, v in counts.items() if k != "true"]
@@ -493,7 +491,7 @@ def main() -> int:
             print(f"  {kind:24} {label:>5}  {cells}  "
                   f"{sum(h for h, _ in wrong):>4}/{sum(t for _, t in wrong):<4}  "
                   f"{counts['true'][0]:>6}/{counts['true'][1]}")
-            missed.append((kind, label, missed_costs(verdicts, confirm)))
+            missed.append((kind, label, missed_costs(verdicts)))
     print(f"\nwhat a missed wrong transcript costs the viewer: video frames ({VIDEO_FPS} fps) "
           "whose viseme class differs from the true transcript's video of the same "
           "recording")

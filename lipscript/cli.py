@@ -594,8 +594,9 @@ def _add_transcript_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--text-file", metavar="FILE",
                         help="a UTF-8 file of the words spoken in the recording")
     parser.add_argument("--no-word-check", action="store_true",
-                        help="align even where a word of the transcript loses to a free "
-                             "phone loop (the recording does not seem to say it)")
+                        help="align even where the transcript's words or pauses fit the "
+                             "recording far worse than free phones do (the recording does not "
+                             "seem to say them)")
 
 
 def _add_video_options(parser: argparse.ArgumentParser) -> None:

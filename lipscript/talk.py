@@ -203,8 +203,10 @@ def aligned(samples, words, name: str, check_words: bool = True,
     ``name``, checked: a transcript that does not match is an
     :class:`~lipscript.speech.align.AlignmentError` that names the time in the recording
     (``name``:SECONDS) and, given the ``transcript``, the word's line and column in it
-    (``check_words=False`` leaves out the check of each word against a free phone loop)."""
-    from .speech.align import AlignmentError, Mismatch, aligner, speech_in_pauses
+    (``check_words=False`` leaves out the check of its words and pauses against a free
+    decoding as any phones; a transcript with no path through the recording is still an
+    error)."""
+    from .speech.align import AlignmentError, Mismatch, aligner
 
     engine = aligner()
     duration = len(samples) / 16000
@@ -215,12 +217,8 @@ def aligned(samples, words, name: str, check_words: bool = True,
                                                transcript)) from None
     except AlignmentError as error:
         raise AlignmentError(f"{name}: {error}") from None
-    unexplained = speech_in_pauses(alignment)
-    if unexplained:
-        raise AlignmentError(_unexplained_message(name, words, alignment, unexplained,
-                                                  transcript))
     if check_words:
-        found = engine.unmatched(samples, words, alignment)
+        found = engine.unmatched(samples, alignment)
         if found:
             raise AlignmentError(_unmatched_message(name, words, found[0], len(found),
                                                     transcript))
@@ -247,17 +245,21 @@ def _transcript_note(transcript, index: int, words, message: str) -> str:
 
 
 def _unmatched_message(name, words, found, count: int, transcript) -> str:
-    others = (f" (and {count - 1} more place{'s' if count > 2 else ''} after it)"
-              if count > 1 else "")
+    others = (f" (and {count - 1} more place{'s' if count > 2 else ''}"
+              f"{'' if found.whole else ' after it'})" if count > 1 else "")
     if found.words:
         said = " ".join(words[k][0] for k in found.words)
         first, last = found.words[0], found.words[-1]
         ordinal = f"word {first + 1}" if first == last else f"words {first + 1}-{last + 1}"
-        how = ("the recording does not follow the transcript around there; the word that "
-               "fits worst is" if found.whole else "it does not seem to say")
+        if found.whole:
+            where = (f"it fits the recording poorly throughout (is it this recording's?); "
+                     f"worst from {found.start:.2f} s to {found.end:.2f} s, at '{said}' "
+                     f"({ordinal} of the transcript)")
+        else:
+            where = (f"from {found.start:.2f} s to {found.end:.2f} s it does not seem to say "
+                     f"'{said}' ({ordinal} of the transcript)")
         return (f"{_at(name, found.start)}: error: the transcript does not match the "
-                f"recording{others}: from {found.start:.2f} s to {found.end:.2f} s {how} "
-                f"'{said}' ({ordinal} of the transcript)"
+                f"recording{others}: {where}"
                 + _transcript_note(transcript, first, words, f"'{said}' in the transcript")
                 + "\n  hint: correct the transcript there; if it is right (a clipped or "
                 "unusual pronunciation), align anyway with --no-word-check")
@@ -334,23 +336,6 @@ def _mismatch_message(audio_path, words, mismatch, duration: float,
                                "following the transcript")
             + f"\n  hint: the transcript must be the words spoken in the recording "
             f"({duration:.2f} s), in order; check for missing, extra or misspelt words there")
-
-
-def _unexplained_message(audio_path, words, alignment, pauses, transcript=None) -> str:
-    pause = pauses[0]
-    before = [w for w in alignment.words if w.end <= pause.start + 1e-9]
-    after = [w for w in alignment.words if w.start >= pause.end - 1e-9]
-    between = (f"after '{words[before[-1].index][0]}'" if before else "before the first word")
-    if after and before:
-        between += f" and before '{words[after[0].index][0]}'"
-    following = after[0].index if after else len(words)
-    return (f"{_at(audio_path, pause.start)}: error: the transcript does not match the "
-            f"recording: there is speech from {pause.start:.2f} s to {pause.end:.2f} s, "
-            f"{between}, that the transcript lacks"
-            + _transcript_note(transcript, following, words,
-                               "the words spoken there belong "
-                               + ("after this one" if not after else "before this one"))
-            + "\n  hint: add the words spoken there to the transcript")
 
 
 # -- commands ----------------------------------------------------------------------------

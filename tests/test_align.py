@@ -170,12 +170,11 @@ def test_one_phone_words_are_aligned_with_their_own_phone(tmp_path):
 @pytest.mark.parametrize("sentence, voice, rate", [
     # espeak-ng clips the final consonants: "planks" as "pla-" (its N K S squeezed).
     ("The birch canoe slid on the smooth planks.", "en-us", 175),
-    # The known shortfall: fast speech the acoustic model fits poorly; the check's search
-    # drops the transcript's path in the window, and its worst word, "catch" (its CH 130
-    # below the median), is refused.
-    pytest.param("A rod is used to catch pink salmon.", "en-us+m3", 210,
-                 marks=pytest.mark.xfail(strict=True, raises=AlignmentError,
-                                         reason="a true word of espeak-ng's refused")),
+    # Fast speech the acoustic model fits poorly (refused by the phone-loop grammar this
+    # check replaced: its search dropped the transcript's path, "catch" the worst word).
+    ("A rod is used to catch pink salmon.", "en-us+m3", 210),
+    # Four words of a voice the model fits poorly: their median fit is -46.
+    ("I saw a cat.", "en-us", 175),
 ])
 def test_true_transcripts_of_synthesised_speech_pass_the_check(sentence, voice, rate,
                                                                 tmp_path):
@@ -185,7 +184,7 @@ def test_true_transcripts_of_synthesised_speech_pass_the_check(sentence, voice, 
     words = transcript_words(sentence)
     samples = read_audio(path, SAMPLE_RATE).samples
     alignment = aligned(samples, words, str(path))  # raises if refused
-    assert aligner().unmatched(samples, words, alignment) == []
+    assert aligner().unmatched(samples, alignment) == []
 
 
 # -- transcripts that do not match -------------------------------------------------------
@@ -288,8 +287,53 @@ def test_words_missing_from_the_transcript_are_found(utterances):
             aligned(samples, transcript_words(transcript), "x")
         assert re.fullmatch(r"x:\d\.\d\ds: error: the transcript does not match the "
                             r"recording: there is speech " + where + r"that the transcript lacks\n"
-                            r"  hint: add the words spoken there to the transcript",
+                            r"  hint: add the words spoken there to the transcript; if it is "
+                            r"right \(a cough, a noise\), align anyway with --no-word-check",
                             str(caught.value)), str(caught.value)
+
+
+def test_another_recordings_transcript_fits_poorly_throughout(utterances):
+    """A transcript of other words that still has a path through the recording (LibriVox
+    0880's first sentence on 0930): every word fits far worse than free phones, so the
+    error is about the whole transcript, at the word that fits worst."""
+    samples, _, _, _ = utterances["0930"]
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words("he was not an ill disposed young man"),
+                "speech.flac")
+    assert re.fullmatch(
+        r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match the recording"
+        r"( \(and \d+ more places?\))?: it fits the recording poorly throughout \(is it "
+        r"this recording's\?\); worst from \1 s to \d\.\d\d s, at '\w+' \(word \d of the "
+        r"transcript\)\n"
+        r"  hint: correct the transcript there; if it is right \(a clipped or unusual "
+        r"pronunciation\), align anyway with --no-word-check",
+        str(caught.value)), str(caught.value)
+
+
+def test_the_check_weighs_the_forced_path_against_free_phones_on_one_scale(utterances):
+    """Both passes are scored by a decoder that scores every senone each frame: a frame's
+    score is its log-likelihood against the best senone of all, never above 0, so the
+    forced and free scores subtract. The true transcripts of clean read speech fit about
+    as well as free phones do (each median within 15 of 0) and pass the check."""
+    engine = aligner()
+    for samples, text, _, _ in utterances.values():
+        alignment = engine.align(samples, transcript_words(text))
+        free = engine.free_phone_scores(samples, alignment)
+        assert free.shape == (len(samples) // 160 + 1,)
+        assert free.max() < 0
+        assert max(p.score for w in alignment.words for p in w.phones) < 0
+        fit = engine.fit(samples, alignment)
+        assert -15 <= float(np.median(fit.words)) <= 15
+        assert engine.unmatched(samples, alignment) == []
+
+
+def test_no_word_check_aligns_a_transcript_with_speech_left_out(utterances):
+    samples, _, _, _ = utterances["0930"]
+    words = transcript_words("he might even have been made himself")
+    with pytest.raises(AlignmentError):
+        aligned(samples, words, "x")
+    alignment = aligned(samples, words, "x", check_words=False)
+    assert [w.index for w in alignment.words] == list(range(7))
 
 
 def test_silence_and_empty_transcripts_are_clear_errors(tmp_path):
@@ -447,7 +491,7 @@ def test_an_alignment_does_not_depend_on_what_the_aligner_decoded_before(utteran
         for other, other_text, _, _ in utterances.values():
             noisy, other_words = with_noise(other, snr, seed=snr), transcript_words(other_text)
             try:
-                engine.unmatched(noisy, other_words, engine.align(noisy, other_words))
+                engine.unmatched(noisy, engine.align(noisy, other_words))
             except AlignmentError:
                 pass
     again = engine.align(samples, words)

@@ -15,15 +15,17 @@ phone-level pass over the words it found (``set_alignment``). What it needs, mea
 - beams wider than the defaults (:data:`BEAMS`): synthetic and noisy speech otherwise
   falls off the beam part-way and the whole alignment fails.
 
-A transcript that does not match the audio is found in three ways. If no path through all
+A transcript that does not match the audio is found in two ways. If no path through all
 the words exists, the alignment fails; the longest prefix of the transcript that still
 aligns (the rest of the recording taken as a pause) says where it broke down
 (:class:`Mismatch`, bisected: a handful of passes). If a path exists, a forced path can
 still run through words the recording does not say, or over speech the transcript lacks:
-:meth:`Aligner.unmatched` tests each word against a free loop of phones (a likelihood
-ratio decided by one more decoding, in windows, through a grammar where the loop may take
-any word's place or come between words) and reports :class:`Unmatched` stretches; and a
-pause that scores like speech (:data:`SPEECH_IN_PAUSE`) is words the transcript lacks.
+:meth:`Aligner.unmatched` decodes the same audio once more as any phones in any order and
+weighs each word, and each pause, against it (a likelihood ratio per frame: the decoder
+scores every senone each frame, so the two passes' scores compare), and reports
+:class:`Unmatched` places (:func:`mismatches`): the transcript fitting poorly throughout,
+two neighbouring words fitting far worse than the words around them, a pause whose
+silence fits far worse than speech.
 
 Recordings longer than :data:`CHUNK_LONGEST` s are aligned in chunks of about
 :data:`CHUNK_SECONDS` s (:meth:`Aligner._align_chunked`), so memory stays bounded.
@@ -55,36 +57,45 @@ BOUNDARY_IN_FRAME = 0.5 / FRAME_RATE
 PADDING = 0.25
 #: Beams (probability ratios) of the alignment search, wider than the defaults.
 BEAMS = {"beam": 1e-200, "pbeam": 1e-200, "wbeam": 1e-150}
-#: A pause of at least :data:`PAUSE_CHECKED` s whose acoustic score per frame (PocketSphinx's
-#: scaled log-likelihood relative to the best state, 0 the best) is below this holds speech:
-#: measured (benchmarks/align.py), real pauses score about -5 to -20 clean and stay above
-#: -35 at 5 dB SNR; a word left out of the transcript and taken as a pause scores -60.
-SPEECH_IN_PAUSE = -45
+#: The transcript check (:meth:`Aligner.unmatched`) weighs the forced alignment against a
+#: free decoding of the same audio as any phones in any order (PocketSphinx's phone loop
+#: with the model's phone bigram, :data:`FREE_PHONE_WEIGHT` its language weight, searched
+#: with :data:`FREE_PHONE_BEAMS`). Every score comes from a decoder that computes all
+#: senones each frame, so a frame's scores in both passes are log-likelihoods against the
+#: same best senone and subtract: a word's fit is its forced score per frame less the free
+#: phones' over the same frames (0: the transcript's phones explain them as well as any;
+#: PocketSphinx's scaled log-likelihood units). Measured in benchmarks/align.py
+#: (``--calibrate``): true words fit at -5 to +10 on clean read speech and at -10 to -45
+#: on espeak-ng's voices, which the model fits worse.
+FREE_PHONE_WEIGHT = 2.0
+FREE_PHONE_BEAMS = {"beam": 1e-60, "pbeam": 1e-60, "wbeam": 1e-50}
+#: The transcript fits the recording poorly throughout — another recording's, or shifted —
+#: where the median fit of the words around one (:data:`FIT_WINDOW` either side) is below
+#: this: true transcripts' medians measured -46 to +11, other sentences' -39 to -101.
+POOR_FIT = -55
+#: Two neighbouring words do not match where their fit (frame-weighted) is this far below
+#: the median of the words around them (a word replaced, inserted or left out between
+#: them), or one word alone where its fit is :data:`WORD_ALONE_FIT` below (a short word
+#: beside a long one weighs little in the pair: "today" past the recording's end, -83).
+#: True words measured down to -74 alone. A long word is reported at less where its
+#: shortfall times the square root of its frames (the shortfall's weight of evidence: its
+#: frames' noise averages out) is below :data:`WORD_SUSTAINED_FIT` ("window" in place of
+#: "cold" in read speech: -70 over 37 frames, -426; true words measured down to -302).
+WORD_FIT = -40
+WORD_ALONE_FIT = -80
+WORD_SUSTAINED_FIT = -350
+#: A pause of at least :data:`PAUSE_CHECKED` s holds speech where its silence scores this
+#: far below the free phones there: a word left out of the transcript and taken as a
+#: pause measured -27 to -120; true pauses -14 to +3 between espeak-ng's sentences, but
+#: down to -24 in read speech, where a stop's release runs into the pause ("not | an" in
+#: LibriVox 0880: 0.21 s at -24; shorter pauses are left alone, that one aligned alone is
+#: 0.13 s at -31).
+PAUSE_FIT = -30
 PAUSE_CHECKED = 0.2
-#: The check's grammar (:meth:`Aligner.unmatched`): the probability of entering the free
-#: phone loop (in place of a word, or between two), of each further phone in it, and of
-#: leaving a word out; its beams, narrower than the alignment's (a transcript path that
-#: falls this far behind the loop's is dropped: the window does not match; searching such
-#: a window again with beams of 1e-80 spared one true sentence of espeak-ng's, lost
-#: wrong ones in noise and cost a third of the speed at 10 dB: not done). Measured in
-#: benchmarks/align.py: the loop's entry sets the trade-off between wrong transcripts
-#: caught and true ones refused.
-LOOP_PROBABILITY = 1e-20
-LOOP_PHONE_PROBABILITY = 0.5
-SKIP_PROBABILITY = 1e-20
-CHECK_BEAMS = {"beam": 1e-40, "pbeam": 1e-40, "wbeam": 1e-40}
-#: A stretch the loop wins is reported only where the forced alignment's score per frame
-#: there is also this far below the recording's median word score (PocketSphinx's scaled
-#: log-likelihood per frame; measured in benchmarks/align.py, --calibrate).
-CONFIRM_SCORE = -35
+#: Words either side of a word whose median fit it is measured against.
+FIT_WINDOW = 12
 #: The shortest a phone can last in the acoustic model (s): three HMM states of a frame.
 SHORTEST_PHONE = 3 / FRAME_RATE
-#: Words per window of the check, and the recording added either side of a window.
-CHECK_WINDOW = 12
-CHECK_MARGIN = 0.3
-#: The phones of the loop: the acoustic model's, less silence (the CMU dictionary's 39,
-#: in alphabetical order).
-LOOP_PHONES = tuple(sorted(VOWELS + CONSONANTS))
 #: Recordings longer than this (s) are aligned in chunks of about :data:`CHUNK_SECONDS` s,
 #: each ending at its quietest 10 ms within :data:`CHUNK_SLACK` s of that; the last
 #: :data:`CHUNK_HELD_BACK` words a chunk finds go to the next (the chunk's end may cut
@@ -101,9 +112,10 @@ INSTALL_HINT = "pip install 'lipscript[speech]'"
 
 _PAUSES = frozenset(("<sil>", "<s>", "</s>", "[NOISE]", "SIL", "sil"))
 _PAD_FRAMES = int(round(PADDING * FRAME_RATE))
-#: The dictionary names of the phone loop's one-phone words, and of transcript words.
-_LOOP_PREFIX = "loop_"
+#: The dictionary names of transcript words start with this.
 _WORD_PREFIX = "w_"
+#: The name of the free phone search.
+_FREE_PHONES = "free_phones"
 _VOWELS = frozenset(VOWELS)
 
 
@@ -140,7 +152,7 @@ class AlignedPhone:
 class AlignedWord:
     """A transcript word where the recording has it: ``index`` in the transcript,
     ``start``/``end`` (s), its ``phones``, and ``score``: its acoustic score per frame
-    (PocketSphinx's, 0 the best; see :data:`SPEECH_IN_PAUSE`)."""
+    (PocketSphinx's scaled log-likelihood against the frame's best senone; 0 the best)."""
 
     index: int
     start: float
@@ -166,6 +178,24 @@ class Alignment:
     words: tuple[AlignedWord, ...]
     pauses: tuple[Pause, ...]
     duration: float
+    #: The stretches of the recording, (first sample, end sample), each decoded as one
+    #: utterance: the whole of a short recording, a long one's chunks.
+    spans: tuple[tuple[int, int], ...] = ()
+
+
+@dataclass(frozen=True)
+class Fit:
+    """How well a forced alignment fits its recording (:meth:`Aligner.fit`): ``words``
+    (W,) each word's fit — its forced score per frame less the free phones' over the same
+    frames (0: the transcript's phones explain them as well as any phones do; NaN for a
+    word with no frames) —, ``frames`` (W,) how many frames that was over, ``local`` (W,)
+    the median fit of the words around each (:data:`FIT_WINDOW` either side), and
+    ``pauses``: (pause, its fit) for each pause."""
+
+    words: np.ndarray
+    frames: np.ndarray
+    local: np.ndarray
+    pauses: tuple
 
 
 @dataclass(frozen=True)
@@ -173,7 +203,8 @@ class Unmatched:
     """A stretch of the recording that does not match the transcript, ``start`` to ``end``
     (s): ``words``, indices of transcript words it does not seem to say; or, when
     ``words`` is empty, speech the transcript lacks, before its word ``before`` (its
-    word count: after the last). ``whole``: no path fitted the stretch at all."""
+    word count: after the last). ``whole``: the transcript fits the recording poorly
+    throughout, and ``words`` is the one that fits worst."""
 
     words: tuple[int, ...]
     start: float
@@ -200,7 +231,9 @@ class Aligner:
         self._lock = threading.Lock()
         self.version = getattr(pocketsphinx, "__version__", "5")
         self._decoder_made = None
+        self._scoring_made = None
         self._shared_decoder()  # load the model now (about 0.15 s), not in the first align
+        self._scoring_decoder()
 
     def _decoder(self, **options):
         return self._pocketsphinx.Decoder(**{"samprate": SAMPLE_RATE, "bestpath": False,
@@ -221,12 +254,13 @@ class Aligner:
                                  "align")
         with self._lock:
             decoder = self._fresh_decoder()
-            names = [self._word_name(decoder, phones) for _, phones in words]
+            names = [self._word_name(phones) for _, phones in words]
             if len(samples) <= CHUNK_LONGEST * SAMPLE_RATE:
                 entries = self._align_whole(decoder, samples, names)
+                spans = ((0, len(samples)),)
             else:
-                entries = self._align_chunked(decoder, samples, names)
-        return _alignment(entries, len(samples) / SAMPLE_RATE)
+                entries, spans = self._align_chunked(decoder, samples, names)
+        return _alignment(entries, len(samples) / SAMPLE_RATE, spans)
 
     def _align_whole(self, decoder, samples: np.ndarray, names, first_frame: int = 0,
                      aligned_before: int = 0) -> list:
@@ -239,13 +273,25 @@ class Aligner:
             raise Mismatch("error: the transcript does not match the recording",
                            aligned_before + aligned,
                            max((at - _PAD_FRAMES + first_frame) / FRAME_RATE, 0.0))
-        decoder.set_alignment()
-        _decode(decoder, pcm)
-        return _entries(decoder, first_frame)
+        return self._phone_pass(decoder, pcm, first_frame)
 
-    def _align_chunked(self, decoder, samples: np.ndarray, names) -> list:
-        """The entries of a long recording, aligned a chunk at a time: a window of about
-        :data:`CHUNK_SECONDS` s (ending at its quietest 10 ms near there) is aligned with
+    def _phone_pass(self, decoder, pcm: bytes, first_frame: int) -> list:
+        """The entries of the phone-level pass over the words ``decoder``'s last search
+        found in ``pcm``, run by the scoring decoder (:meth:`_scoring_decoder`), so the
+        phones' scores are against each frame's best senone of all; four times the cost
+        of this pass on the searching decoder, which is why the word-level search stays
+        there."""
+        decoder.set_alignment()
+        words = decoder.get_alignment()
+        scoring = self._scoring_decoder()
+        scoring.reinit_feat()
+        scoring.set_alignment(words)
+        _decode(scoring, pcm)
+        return _entries(scoring, first_frame)
+
+    def _align_chunked(self, decoder, samples: np.ndarray, names) -> tuple[list, tuple]:
+        """The entries of a long recording, aligned a chunk at a time, and the (first, end)
+        samples of each chunk: a window of about :data:`CHUNK_SECONDS` s (ending at its quietest 10 ms near there) is aligned with
         as many of the next words as fit in it (a grammar that may end after any word),
         the last :data:`CHUNK_HELD_BACK` of them (perhaps cut by the window's end) are
         put back, and the next window starts where the words kept end (in the middle of
@@ -253,13 +299,14 @@ class Aligner:
         are aligned whole. Each window's search is the size of a short recording's, so
         memory does not grow with the length; time grows linearly."""
         entries: list = []
+        spans: list = []
         start, first = 0, 0  # the window's first sample, the transcript's next word
         frame = SAMPLE_RATE // FRAME_RATE
         while True:
             if len(samples) - start <= CHUNK_LONGEST * SAMPLE_RATE:
                 entries += self._align_whole(decoder, samples[start:], names[first:],
                                              start // frame, first)
-                return entries
+                return entries, tuple(spans + [(start, len(samples))])
             end = _quiet_point(samples, start + int(CHUNK_SECONDS * SAMPLE_RATE))
             window = samples[start:end]
             seconds = (end - start) / SAMPLE_RATE
@@ -282,6 +329,7 @@ class Aligner:
                 kept.append((after[0], after[1], half, after[3] * half / after[2], []))
                 cut += half
             entries += kept
+            spans.append((start, end))
             first += keep
             start = cut * frame
 
@@ -303,111 +351,79 @@ class Aligner:
         if decoder.hyp() is None:
             raise Mismatch("error: the transcript does not match the recording",
                            aligned_before, first_frame / FRAME_RATE)
-        decoder.set_alignment()
-        _decode(decoder, pcm)
-        return _entries(decoder, first_frame)
+        return self._phone_pass(decoder, pcm, first_frame)
 
-    def unmatched(self, samples: np.ndarray, words, alignment: Alignment
-                  ) -> list[Unmatched]:
-        """Where the recording does not say what the transcript says, in time order ([] when
-        it does): the words of ``words`` (as for :meth:`align`) its forced ``alignment``
-        runs through although the recording does not say them, and speech the transcript
-        lacks. Two tests must agree: the phone loop's (:meth:`candidates`) and the forced
-        alignment's own score there (:func:`forced_deficit` below :data:`CONFIRM_SCORE`)."""
-        return [stretch for stretch in self.candidates(samples, words, alignment)
-                if confirmed(forced_deficit(stretch, alignment))]
+    def unmatched(self, samples: np.ndarray, alignment: Alignment) -> list[Unmatched]:
+        """Where the recording does not say what the transcript says ([] when it does):
+        :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples``."""
+        return mismatches(self.fit(samples, alignment), alignment)
 
-    def candidates(self, samples: np.ndarray, words, alignment: Alignment
-                   ) -> list[Unmatched]:
-        """The stretches where a free loop of phones explains the recording better than the
-        transcript by more than the loop's cost. Each window of :data:`CHECK_WINDOW`
-        words, on the stretch of the recording the alignment gives them
-        (:data:`CHECK_MARGIN` s either side), is decoded once more through the
-        transcript's words where the loop may replace any word, or come between two, at a
-        cost (:data:`LOOP_PROBABILITY` to enter it, then :data:`LOOP_PHONE_PROBABILITY` a
-        phone), and any word may be left out (:data:`SKIP_PROBABILITY`): a
-        likelihood-ratio test of each word against whatever phones fit its frames best. A
-        window where even that grammar finds no path (the transcript's path fell so far
-        behind the loop's that the search dropped it) does not match as a whole: its worst
-        word is reported."""
-        words = [(text, [arpabet_for_sphinx(p) for p in phones]) for text, phones in words]
-        found: list[Unmatched] = []
-        for first in range(0, len(words), CHECK_WINDOW):
-            stop = min(first + CHECK_WINDOW, len(words))
-            if len(words) - stop < CHECK_WINDOW // 2:
-                stop = len(words)  # no short window at the end
-            begin = max(alignment.words[first].start - CHECK_MARGIN, 0.0)
-            end = min(alignment.words[stop - 1].end + CHECK_MARGIN, alignment.duration)
-            start_sample = int(round(begin * SAMPLE_RATE))
-            part = samples[start_sample:int(round(end * SAMPLE_RATE))]
-            found += self._unmatched_in(part, words[first:stop], first, start_sample,
-                                        alignment)
-            if stop == len(words):
-                break
-        return found
+    def fit(self, samples: np.ndarray, alignment: Alignment) -> Fit:
+        """How well the forced ``alignment`` of ``samples`` fits, word by word and pause by
+        pause, against the free phones' decoding of the same audio
+        (:meth:`free_phone_scores`)."""
+        return word_fit(alignment, self.free_phone_scores(samples, alignment))
 
-    def _unmatched_in(self, samples: np.ndarray, words, first: int, start_sample: int,
-                      alignment: Alignment) -> list[Unmatched]:
-        """:meth:`candidates` in one window: ``samples`` from ``start_sample`` of the
-        recording, holding ``words``, the transcript's from index ``first``."""
-        import difflib
-
-        pcm = _padded_pcm(samples)
-        offset = start_sample / SAMPLE_RATE - PADDING
+    def free_phone_scores(self, samples: np.ndarray, alignment: Alignment) -> np.ndarray:
+        """(F,) the score of each 10 ms frame of ``samples`` (F = its frames, one more for
+        a part-frame) in a free decoding as any phones: PocketSphinx's phone loop over
+        each stretch the ``alignment`` decoded as one utterance (:attr:`Alignment.spans`),
+        padded as it was, so the features (the cepstral mean is the utterance's) and the
+        scores' scale are the alignment's."""
+        frame = SAMPLE_RATE // FRAME_RATE
+        scores = np.zeros(len(samples) // frame + 1)
         with self._lock:
-            decoder = self._check_decoder()
-            names = [self._word_name(decoder, phones) for _, phones in words]
-            segments = _check_segments(decoder, names, pcm, CHECK_BEAMS)
-        if segments is None:
-            placed = alignment.words[first:first + len(words)]
-            median = float(np.median([w.score for w in alignment.words]))
-            worst = min(placed, key=lambda w: w.score - median)
-            return [Unmatched((worst.index,), worst.start, worst.end, whole=True)]
-        loops, heard, loop = [], [], []
-        for word, begin, end in segments + [("</s>", 0, 0)]:
-            if word.startswith(_LOOP_PREFIX):
-                loop.append((begin, end))
-                continue
-            if loop:  # phones the transcript does not have here: its next word is heard
-                loops.append((len(heard), loop[0][0], loop[-1][1]))
-                loop = []
-            if word not in _PAUSES and not word.startswith(("[", "(")):
-                heard.append((word, begin, end))
-        matcher = difflib.SequenceMatcher(a=names, b=[h[0] for h in heard], autojunk=False)
-        said = {}  # transcript word -> index into heard
-        for block in matcher.get_matching_blocks():
-            said.update((block.a + k, block.b + k) for k in range(block.size))
-        result = []
-        for tag, a1, a2, _, _ in matcher.get_opcodes():
-            if tag in ("replace", "delete"):
-                placed = [alignment.words[first + k] for k in range(a1, a2)]
-                result.append(Unmatched(tuple(first + k for k in range(a1, a2)),
-                                        placed[0].start, placed[-1].end))
-        for before_heard, begin, end in loops:
-            start, stop = offset + begin / FRAME_RATE, offset + end / FRAME_RATE
-            # The transcript word after the stretch: the first one heard after it.
-            following = [k for k, h in said.items() if h >= before_heard]
-            after = first + min(following) if following else first + len(names)
-            if any(after - 1 in r.words or after in r.words for r in result):
-                continue  # the loop stands for a word already reported
-            result.append(Unmatched((), max(start, 0.0), stop, before=after))
-        return sorted(result, key=lambda r: r.start)
-
-    def _check_decoder(self):
-        """The decoder of :meth:`unmatched`: the shared one, its phone loop's words added
-        once."""
-        decoder = self._shared_decoder()
-        if decoder.lookup_word(_LOOP_PREFIX + "aa") is None:
-            for phone in LOOP_PHONES:
-                decoder.add_word(_LOOP_PREFIX + phone.lower(), phone, True)
-        return decoder
+            decoder = self._scoring_decoder()
+            logmath = decoder.get_logmath()
+            for first, end in alignment.spans or ((0, len(samples)),):
+                decoder.reinit_feat()
+                decoder.activate_search(_FREE_PHONES)
+                _decode(decoder, _padded_pcm(samples[first:end]))
+                shift = first // frame - _PAD_FRAMES
+                for segment in decoder.seg():
+                    begin = segment.start_frame + shift
+                    stop = segment.end_frame + 1 + shift
+                    # The segment's acoustic score comes as a probability; its log is the
+                    # scaled log-likelihood the alignment's scores are in.
+                    score = logmath.log(segment.ascore) if segment.ascore > 0 else -1e9
+                    scores[max(begin, first // frame):max(min(stop, len(scores)), 0)] = \
+                        score / max(stop - begin, 1)
+        return scores
 
     def _shared_decoder(self):
-        """The decoder, made once (loading the model takes about 0.15 s) and kept; the
-        check of an alignment goes on with it as the alignment left it."""
+        """The searching decoder, made once (loading the model takes about 0.15 s) and
+        kept: the word-level passes."""
         if self._decoder_made is None:
             self._decoder_made = self._decoder(lm=None)
         return self._decoder_made
+
+    def _scoring_decoder(self):
+        """The scoring decoder, made once and kept: the phone-level pass and the free phone
+        search, with every senone scored each frame (``compallsen``), so that a frame's
+        scores are against the best of them all and the two passes' scores subtract (the
+        searching decoder scores only the senones its search reaches, against the best of
+        those: a wrong word's frames scored well against other wrong phones)."""
+        if self._scoring_made is None:
+            decoder = self._decoder(lm=None, compallsen=True)
+            # The free phone search takes its beams and language weight from the
+            # configuration when it is made.
+            wide = {key: decoder.config[key] for key in (*FREE_PHONE_BEAMS, "lw")}
+            for key, value in {**FREE_PHONE_BEAMS, "lw": FREE_PHONE_WEIGHT}.items():
+                decoder.config[key] = value
+            try:
+                decoder.add_allphone_file(_FREE_PHONES, self._phone_model())
+            finally:
+                for key, value in wide.items():
+                    decoder.config[key] = value
+            self._scoring_made = decoder
+        return self._scoring_made
+
+    def _phone_model(self) -> str:
+        """The phone bigram shipped with the model (the free phone search's)."""
+        import os
+
+        return os.path.join(self._pocketsphinx.get_model_path(), "en-us",
+                            "en-us-phone.lm.bin")
 
     def _fresh_decoder(self):
         """The decoder, its feature extraction started afresh for a new recording:
@@ -420,16 +436,18 @@ class Aligner:
         decoder.reinit_feat()
         return decoder
 
-    @staticmethod
-    def _word_name(decoder, phones) -> str:
+    def _word_name(self, phones) -> str:
         """The dictionary word for a pronunciation, added the first time it is needed: words
         are named by their phones, so a transcript's word is exactly its pronunciation. The
         name has a prefix no dictionary word has: bare, 'a' (AH) was named 'ah', which the
         stock dictionary already holds as AA (and 'I', AY, met its 'ay', EY), so those
         words were aligned with the wrong vowel."""
         name = _WORD_PREFIX + "_".join(phones).lower()
-        if decoder.lookup_word(name) is None:
-            decoder.add_word(name, " ".join(phones), True)
+        # Both decoders get every word, in the same order: the scoring decoder runs the
+        # phone pass over the searching decoder's words, by their dictionary ids.
+        for decoder in (self._shared_decoder(), self._scoring_decoder()):
+            if decoder.lookup_word(name) is None:
+                decoder.add_word(name, " ".join(phones), True)
         return name
 
     def _longest_prefix(self, decoder, pcm: bytes, names) -> tuple[int, int]:
@@ -458,48 +476,6 @@ def _word_pass(decoder, pcm: bytes, names) -> bool:
     return len([s for s in decoder.seg() or () if s.word not in _PAUSES]) == len(names)
 
 
-def _check_segments(decoder, names, pcm: bytes, beams: dict):
-    """The (word, first frame, end frame) of the best path through :func:`_loop_grammar`
-    over ``names`` in ``pcm``, searched with ``beams``; None if the search found none."""
-    # The check's search takes its beams from the configuration when it is made.
-    wide = {key: decoder.config[key] for key in beams}
-    for key, value in beams.items():
-        decoder.config[key] = value
-    try:
-        decoder.add_fsg("check", decoder.create_fsg("check", 0, len(names),
-                                                    _loop_grammar(names)))
-    finally:
-        for key, value in wide.items():
-            decoder.config[key] = value
-    decoder.activate_search("check")
-    _decode(decoder, pcm)
-    if decoder.hyp() is None:
-        return None
-    return [(s.word, s.start_frame, s.end_frame + 1) for s in decoder.seg()]
-
-
-def _loop_grammar(names) -> list:
-    """The transitions of :meth:`Aligner.unmatched`'s grammar over the words ``names``:
-    state k is before word k (``len(names)`` the final state); each state has a loop state
-    of its own, entered by any phone, left for the same word (phones before it) or the
-    next (phones in its place) by null transitions."""
-    count = len(names)
-    enter = LOOP_PROBABILITY / len(LOOP_PHONES)
-    stay = LOOP_PHONE_PROBABILITY / len(LOOP_PHONES)
-    transitions = []
-    for state, name in enumerate(names):
-        transitions += [(state, state + 1, 1.0, name), (state, state + 1, SKIP_PROBABILITY)]
-    for state in range(count + 1):
-        loop = count + 1 + state
-        for phone in LOOP_PHONES:
-            word = _LOOP_PREFIX + phone.lower()
-            transitions += [(state, loop, enter, word), (loop, loop, stay, word)]
-        transitions.append((loop, state, 1.0))
-        if state < count:
-            transitions.append((loop, state + 1, 1.0))
-    return transitions
-
-
 def _padded_pcm(samples: np.ndarray) -> bytes:
     """16-bit PCM of ``samples`` with :data:`PADDING` s of silence at both ends."""
     pad = np.zeros(int(PADDING * SAMPLE_RATE), np.float32)
@@ -526,9 +502,9 @@ def _entries(decoder, first_frame: int) -> list:
     return entries
 
 
-def _alignment(entries, duration: float) -> Alignment:
+def _alignment(entries, duration: float, spans=()) -> Alignment:
     """The :class:`Alignment` of ``entries`` (:func:`_entries`, in time order) in a
-    recording of ``duration`` s: times clamped to the recording, a pause never before the
+    recording of ``duration`` s, decoded in ``spans``: times clamped to the recording, a pause never before the
     end of what precedes it (chunks' paddings overlap)."""
     words, pauses, reached = [], [], 0.0
 
@@ -548,7 +524,7 @@ def _alignment(entries, duration: float) -> Alignment:
                          score / max(count, 1))
             for symbol, begin, count, score in phones), per_frame))
         reached = max(reached, end)
-    return Alignment(tuple(words), tuple(pauses), duration)
+    return Alignment(tuple(words), tuple(pauses), duration, tuple(spans))
 
 
 def _quiet_point(samples: np.ndarray, near: int) -> int:
@@ -561,29 +537,6 @@ def _quiet_point(samples: np.ndarray, near: int) -> int:
     frames = len(region) // frame
     energy = np.square(region[:frames * frame].astype(np.float64)).reshape(frames, frame)
     return low + int(np.argmin(energy.sum(axis=1))) * frame
-
-
-def forced_deficit(stretch: Unmatched, alignment: Alignment) -> float:
-    """How much worse than usual the forced ``alignment`` fits ``stretch``: its score per
-    frame there (of the phones and pauses it overlaps, weighted by overlap) less the median
-    of its words' scores (0 where it overlaps nothing). A voice the model fits poorly
-    (synthetic speech) loses to the phone loop on true words too, but its forced scores
-    there stay near its own median. The final word's clipped ending
-    (:func:`_clipped_ending`) is not counted."""
-    median = float(np.median([w.score for w in alignment.words]))
-    parts = [(p.start, p.end, p.score) for p in alignment.pauses]
-    for word in alignment.words:
-        phones = word.phones
-        if word is alignment.words[-1]:
-            phones = phones[:len(phones) - _clipped_ending(phones)]
-        parts += [(p.start, p.end, p.score) for p in phones]
-    weight = total = 0.0
-    for start, end, score in parts:
-        overlap = min(end, stretch.end) - max(start, stretch.start)
-        if overlap > 0:
-            weight += overlap
-            total += overlap * score
-    return total / weight - median if weight else 0.0
 
 
 def _clipped_ending(phones) -> int:
@@ -602,18 +555,93 @@ def _clipped_ending(phones) -> int:
     return count if count < len(phones) else 0
 
 
-def confirmed(deficit: float) -> bool:
-    """Whether a stretch the phone loop found (:meth:`Aligner.candidates`), where the
-    forced alignment's :func:`forced_deficit` is ``deficit``, is reported."""
-    return deficit < CONFIRM_SCORE
+def word_fit(alignment: Alignment, free: np.ndarray) -> Fit:
+    """The :class:`Fit` of ``alignment`` given the free phones' score of each frame of its
+    recording (``free``, (F,)). The final word's clipped ending (:func:`_clipped_ending`)
+    is left out of its fit: the recording ends before those sounds."""
+    words, frames = [], []
+    for word in alignment.words:
+        phones = word.phones
+        if word is alignment.words[-1]:
+            phones = phones[:len(phones) - _clipped_ending(phones)]
+        forced = spent = 0.0
+        counted = 0
+        for phone in phones:
+            first, stop = _frames_of(phone.start, phone.end, len(free))
+            forced += phone.score * (stop - first)
+            spent += float(free[first:stop].sum())
+            counted += stop - first
+        words.append((forced - spent) / counted if counted else np.nan)
+        frames.append(counted)
+    fits = np.array(words, float)
+    local = np.array([_median(fits[max(k - FIT_WINDOW, 0):k + FIT_WINDOW + 1])
+                      for k in range(len(fits))])
+    pauses = []
+    for pause in alignment.pauses:
+        first, stop = _frames_of(pause.start, pause.end, len(free))
+        if stop > first:
+            pauses.append((pause, pause.score - float(free[first:stop].mean())))
+    return Fit(fits, np.array(frames, int), local, tuple(pauses))
 
 
-def speech_in_pauses(alignment: Alignment, threshold: float = SPEECH_IN_PAUSE,
-                     shortest: float = PAUSE_CHECKED) -> list[Pause]:
-    """The pauses of at least ``shortest`` s that score like speech: words the transcript
-    lacks."""
-    return [p for p in alignment.pauses
-            if p.end - p.start >= shortest and p.score < threshold]
+def _frames_of(start: float, end: float, count: int) -> tuple[int, int]:
+    """The recording's frames [first, stop) of a stretch :func:`_alignment` timed (its times
+    are a frame's start plus :data:`BOUNDARY_IN_FRAME`), within ``count`` frames."""
+    first = min(int(np.floor(start * FRAME_RATE + 1e-6)), count)
+    return first, max(min(int(np.floor(end * FRAME_RATE + 1e-6)), count), first)
+
+
+def _median(values: np.ndarray) -> float:
+    known = values[~np.isnan(values)]
+    return float(np.median(known)) if len(known) else 0.0
+
+
+def mismatches(fit: Fit, alignment: Alignment, poor: float = POOR_FIT,
+               word: float = WORD_FIT, alone: float = WORD_ALONE_FIT,
+               sustained: float = WORD_SUSTAINED_FIT, pause: float = PAUSE_FIT,
+               shortest: float = PAUSE_CHECKED) -> list[Unmatched]:
+    """The places where ``alignment`` (its :class:`Fit` ``fit``) does not match its
+    recording: the transcript fitting poorly throughout (the words around one fit below
+    ``poor`` at their median; reported first, at the worst of them, ``whole``); two
+    neighbouring words fitting ``word`` or more below the median around them (the worse
+    of the two), or one word ``alone`` or more below it, or so far that its shortfall
+    times the square root of its frames is below ``sustained`` (neighbours reported
+    together); a pause of at least ``shortest`` s whose silence fits ``pause`` or more
+    below the free phones (speech the transcript lacks). The rest in time order."""
+    placed = alignment.words
+    count = len(placed)
+    found: list[Unmatched] = []
+    poorly = np.flatnonzero(fit.local < poor)
+    if len(poorly):
+        around = range(max(poorly[0] - FIT_WINDOW, 0), min(poorly[0] + FIT_WINDOW + 1, count))
+        worst = min(around, key=lambda k: np.inf if np.isnan(fit.words[k]) else fit.words[k])
+        found.append(Unmatched((worst,), placed[worst].start, placed[worst].end, whole=True))
+    below = np.nan_to_num(fit.words - fit.local)
+    weights = fit.frames.astype(float)
+    flagged = set(np.flatnonzero((below < alone)
+                                 | (below * np.sqrt(weights) < sustained)).tolist())
+    for k in range(count - 1):
+        total = weights[k] + weights[k + 1]
+        if total and (below[k] * weights[k] + below[k + 1] * weights[k + 1]) / total < word:
+            flagged.add(k if below[k] <= below[k + 1] else k + 1)
+    run: list = []
+    for k in sorted(flagged) + [None]:
+        if run and (k is None or k != run[-1] + 1):
+            found.append(Unmatched(tuple(run), placed[run[0]].start, placed[run[-1]].end))
+            run = []
+        if k is not None:
+            run.append(k)
+    for gap, gap_fit in fit.pauses:
+        if gap.end - gap.start >= shortest - 1e-9 and gap_fit < pause:
+            after = next((w.index for w in placed if w.start >= gap.end - 1e-9), count)
+            found.append(Unmatched((), gap.start, gap.end, before=after))
+    # Words beside speech the transcript lacks fit badly too (the forced path stretched
+    # them over part of it): the speech is the place, the words are not reported apart.
+    lacking = [r for r in found if not r.words]
+    found = [r for r in found if not r.words or r.whole or not any(
+        abs(r.end - gap.start) < 1.5 / FRAME_RATE or abs(r.start - gap.end) < 1.5 / FRAME_RATE
+        for gap in lacking)]
+    return sorted(found, key=lambda r: (not r.whole, r.start))
 
 
 _ALIGNER: list = []
