@@ -45,7 +45,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import itertools
 import json
 import statistics
 import subprocess
@@ -233,12 +232,14 @@ def wrong_transcripts(text: str, others, index: int) -> dict:
 
 
 def check_verdicts(items, snr):
-    """[(kind, verdict, cost), ...] for each transcript (true and wrong) of ``items`` at
-    ``snr``: the verdict 'align' where the alignment itself fails, else (fit, alignment),
-    to be judged at any thresholds (:func:`reported`); ``cost``: what the wrong
-    transcript's video would show wrong if it went unreported (:func:`viseme_cost` against
-    the true transcript's alignment of the same recording; None for the true one or where
-    there is no alignment)."""
+    """[(kind, verdict, cost, changed), ...] for each transcript (true and wrong) of
+    ``items`` at ``snr``: the verdict 'align' where the alignment itself fails, else (fit,
+    alignment), to be judged at any thresholds (:func:`reported`); ``cost``: what the
+    wrong transcript's video would show wrong if it went unreported (:func:`viseme_cost`
+    against the true transcript's alignment of the same recording; None for the true one
+    or where there is no alignment); ``changed``: the indices of the wrong transcript's
+    words that differ from the true one's (a left-out word: the two words beside the
+    gap)."""
     engine = aligner()
     texts = [item[2] for item in items]
     verdicts = []
@@ -249,17 +250,52 @@ def check_verdicts(items, snr):
         for kind, transcript in [("true", text)] + list(
                 wrong_transcripts(text, others, index).items()):
             words = transcript_words(transcript)
+            changed = changed_words(text, transcript)
             try:
                 alignment = engine.align(noisy, words)
             except AlignmentError:
-                verdicts.append((kind, "align", None))
+                verdicts.append((kind, "align", None, changed))
                 continue
             if kind == "true":
                 truth = alignment
             cost = (viseme_cost(truth, alignment) if kind != "true" and truth is not None
                     else None)
-            verdicts.append((kind, (engine.fit(noisy, alignment), alignment), cost))
+            verdicts.append((kind, (engine.fit(noisy, alignment), alignment), cost, changed))
     return verdicts
+
+
+def changed_words(true: str, wrong: str) -> tuple:
+    """The indices of ``wrong``'s words that are not ``true``'s (for a word left out, the
+    words either side of where it was)."""
+    a = [w.strip(".,").lower() for w in true.split()]
+    b = [w.strip(".,").lower() for w in wrong.split()]
+    found: set = set()
+    for tag, _, _, b1, b2 in difflib.SequenceMatcher(a=a, b=b, autojunk=False).get_opcodes():
+        if tag in ("replace", "insert"):
+            found.update(range(b1, b2))
+        elif tag == "delete":
+            found.update(k for k in (b1 - 1, b1) if 0 <= k < len(b))
+    return tuple(sorted(found))
+
+
+def separability(verdicts) -> dict:
+    """{kind: [share of true words fitting at least as badly, ...]}: for each wrong
+    transcript with a path, its worst changed word's fit below the median around it, as
+    the share of the true transcripts' words (same set and noise) whose fit is that low or
+    lower. Near 0: a threshold can catch it without refusing true words; tens of percent:
+    no test on the words' fit can, at any threshold."""
+    true = np.array([d for kind, verdict, _, _ in verdicts
+                     if kind == "true" and not isinstance(verdict, str)
+                     for d in np.nan_to_num(verdict[0].words - verdict[0].local)])
+    shares: dict = {}
+    for kind, verdict, _, changed in verdicts:
+        if kind == "true" or isinstance(verdict, str) or not changed or not len(true):
+            continue
+        fit = verdict[0]
+        below = np.nan_to_num(fit.words - fit.local)
+        worst = min(below[k] for k in changed if k < len(below))
+        shares.setdefault(kind, []).append(float(np.mean(true <= worst)))
+    return shares
 
 
 def viseme_track(alignment, fps: int = VIDEO_FPS) -> list:
@@ -290,33 +326,38 @@ def viseme_cost(truth, wrong) -> tuple[float, float]:
     return sum(differ) / max(len(differ), 1), longest * 1000 / VIDEO_FPS
 
 
-#: The check's thresholds, as the module has them: (poor fit, two words' fit, one word's
-#: fit, one word's sustained fit, pause fit).
-THRESHOLDS = (align_module.POOR_FIT, align_module.WORD_FIT, align_module.WORD_ALONE_FIT,
-              align_module.WORD_SUSTAINED_FIT, align_module.PAUSE_FIT)
+#: The check's thresholds, as the module has them (:func:`mismatches`'s keywords).
+THRESHOLDS = {"poor": align_module.POOR_FIT, "pair": align_module.PAIR_SHORTFALL,
+              "word": align_module.WORD_SHORTFALL,
+              "evidence": (align_module.WORD_EVIDENCE, align_module.PAIR_EVIDENCE),
+              "pause": align_module.PAUSE_FIT}
+#: The values --calibrate tries for each threshold, the others kept.
+SWEEP = {"poor": (-40, -45, -55, -60), "pair": (-40, -45, -55, -60),
+         "word": (-70, -80, -100, -110),
+         "evidence": ((-250, -250), (-350, -300), (-300, -350), (-350, -350)),
+         "pause": (-20, -25, -35, -40)}
 
 
-def reported(verdict, thresholds=THRESHOLDS) -> bool:
-    """Whether ``verdict`` (:func:`check_verdicts`) is an error at ``thresholds``."""
+def reported(verdict, thresholds=None) -> bool:
+    """Whether ``verdict`` (:func:`check_verdicts`) is an error at ``thresholds`` (None:
+    the module's)."""
     if isinstance(verdict, str):
         return True
-    poor, word, alone, sustained, pause = thresholds
-    return bool(mismatches(*verdict, poor=poor, word=word, alone=alone, sustained=sustained,
-                           pause=pause))
+    return bool(mismatches(*verdict, **(thresholds or THRESHOLDS)))
 
 
-def tally(verdicts, thresholds=THRESHOLDS) -> dict:
+def tally(verdicts, thresholds=None) -> dict:
     """{kind: (reported, count)}."""
     counts: dict = {}
-    for kind, verdict, _ in verdicts:
+    for kind, verdict, *_ in verdicts:
         hit, total = counts.get(kind, (0, 0))
         counts[kind] = (hit + reported(verdict, thresholds), total + 1)
     return counts
 
 
-def missed_costs(verdicts, thresholds=THRESHOLDS) -> list:
+def missed_costs(verdicts, thresholds=None) -> list:
     """[(kind, share of frames, longest run ms)] of the wrong transcripts not reported."""
-    return [(kind, *cost) for kind, verdict, cost in verdicts
+    return [(kind, *cost) for kind, verdict, cost, _ in verdicts
             if kind != "true" and cost is not None and not reported(verdict, thresholds)]
 
 
@@ -458,27 +499,27 @@ def main() -> int:
 
     if args.calibrate:
         calibration = real + list(synthetic_cases(HARVARD[:count], offset=1))
-        print("\ncalibration (LibriVox and Harvard list 1 by espeak-ng, clean and 10 dB): "
-              "wrong reported / true refused, by threshold")
+        print("\ncalibration (LibriVox and Harvard list 1 by espeak-ng), clean and 10 dB: "
+              "wrong reported / true refused, one threshold changed at a time")
         sweeps = [check_verdicts(calibration, snr) for snr in (None, 10)]
-        for poor, word, alone, sustained, pause in itertools.product(
-                (-48, -55, -65), (-35, -40, -45), (-70, -80, -90), (-300, -350, -400),
-                (-20, -25, -30, -35)):
+        settings = [("as the module has them", THRESHOLDS)] + [
+            (f"{name} {value}", {**THRESHOLDS, name: value})
+            for name, values in SWEEP.items() for value in values]
+        for label, thresholds in settings:
             cells = []
             for verdicts in sweeps:
-                counts = tally(verdicts, (poor, word, alone, sustained, pause))
+                counts = tally(verdicts, thresholds)
                 wrong = [v for k, v in counts.items() if k != "true"]
                 cells.append(f"{sum(h for h, _ in wrong)}/{sum(t for _, t in wrong)} "
                              f"{counts['true'][0]}/{counts['true'][1]}")
-            print(f"  median < {poor}, two words < {word}, one < {alone} or {sustained} "
-                  f"sustained, pause < {pause}: " + "   ".join(cells))
-    print("\nthe transcript check (median fit < %g; two words' fit < %g below it, or one's "
-          "< %g, or < %g sustained; a pause's < %g): wrong transcripts reported, by kind; "
-          "true ones refused" % THRESHOLDS)
+            print(f"  {label:28} " + "   ".join(cells))
+    print(f"\nthe transcript check ({THRESHOLDS}): wrong transcripts reported, by kind; "
+          "true ones refused")
     header = " ".join(f"{k.split()[0][:4]}{' short' if 'short' in k else '':<6}"
                       for k in KINDS)
     print(f"  {'speech':24} {'SNR':>5}  {header}  {'all wrong':>9}  {'true refused':>12}")
     missed: list = []
+    separable: list = []
     for kind, items in (("LibriVox (calibration)", real), ("praatio", independent),
                         ("espeak-ng", synthetic)):
         for snr in ((None, 10) if args.quick else (None, 10, 5)):
@@ -492,6 +533,7 @@ def main() -> int:
                   f"{sum(h for h, _ in wrong):>4}/{sum(t for _, t in wrong):<4}  "
                   f"{counts['true'][0]:>6}/{counts['true'][1]}")
             missed.append((kind, label, missed_costs(verdicts)))
+            separable.append((kind, label, separability(verdicts)))
     print(f"\nwhat a missed wrong transcript costs the viewer: video frames ({VIDEO_FPS} fps) "
           "whose viseme class differs from the true transcript's video of the same "
           "recording")
@@ -513,6 +555,14 @@ def main() -> int:
             print(f"      {name:22} {len(values):>3} missed: frames wrong up to "
                   f"{max(v[0] for v in values):.1f} %, runs up to "
                   f"{max(v[1] for v in values):.0f} ms")
+    print("\nhow far a wrong transcript's changed word fits from true words: the share of the "
+          "true transcripts' words fitting at least as badly as it (median over the "
+          "transcripts of each kind; 0 % where a threshold could catch them all)")
+    print(f"  {'speech':24} {'SNR':>5}  {header}")
+    for kind, label, shares in separable:
+        cells = " ".join(f"{100 * statistics.median(shares[k]):>9.1f}%" if k in shares
+                         else f"{'-':>10}" for k in KINDS)
+        print(f"  {kind:24} {label:>5}  {cells}")
     print(f"\ngoals (alignment on clean speech, speed, long recordings): "
           f"{'met' if all(goals) else 'NOT met'}")
     return 0

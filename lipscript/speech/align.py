@@ -71,19 +71,26 @@ FREE_PHONE_WEIGHT = 2.0
 FREE_PHONE_BEAMS = {"beam": 1e-60, "pbeam": 1e-60, "wbeam": 1e-50}
 #: The transcript fits the recording poorly throughout — another recording's, or shifted —
 #: where the median fit of the words around one (:data:`FIT_WINDOW` either side) is below
-#: this: true transcripts' medians measured -46 to +11, other sentences' -39 to -101.
-POOR_FIT = -55
-#: Two neighbouring words do not match where their fit (frame-weighted) is this far below
-#: the median of the words around them (a word replaced, inserted or left out between
-#: them), or one word alone where its fit is :data:`WORD_ALONE_FIT` below (a short word
-#: beside a long one weighs little in the pair: "today" past the recording's end, -83).
-#: True words measured down to -74 alone. A long word is reported at less where its
-#: shortfall times the square root of its frames (the shortfall's weight of evidence: its
-#: frames' noise averages out) is below :data:`WORD_SUSTAINED_FIT` ("window" in place of
-#: "cold" in read speech: -70 over 37 frames, -426; true words measured down to -302).
-WORD_FIT = -40
-WORD_ALONE_FIT = -80
-WORD_SUSTAINED_FIT = -350
+#: this: true transcripts' medians measured -46 to +11, other sentences' -39 to -102.
+POOR_FIT = -50
+#: A word does not match where its shortfall (its fit below the median of the words around
+#: it), or that of two neighbouring words together (frame-weighted; a word replaced,
+#: inserted or left out between them), is large per frame or in weight of evidence (the
+#: shortfall times the square root of the frames: their noise averages out). Per frame:
+#: two words :data:`PAIR_SHORTFALL`, one word of at least :data:`FEWEST_FRAMES` frames
+#: :data:`WORD_SHORTFALL` (a word squeezed to fewer is too noisy alone: "a" of 3 frames
+#: at -98 in true speech); in evidence: one word :data:`WORD_EVIDENCE`, two
+#: :data:`PAIR_EVIDENCE`. Measured over 58 true transcripts (benchmarks/align.py), the
+#: worst true words: two -43 per frame, one -78, in evidence -291 and -226; "window" in
+#: place of "cold" in read speech is -70 per frame over 37 frames (-426), "today" past
+#: the recording's end -83 over 14 (-310). The thresholds keep a margin from the true
+#: words (least for one word's evidence, 9) at the cost of the wrong transcripts whose
+#: shortfall lies among true words' — mostly short words changed (see docs/audio.md).
+PAIR_SHORTFALL = -50
+WORD_SHORTFALL = -90
+FEWEST_FRAMES = 5
+WORD_EVIDENCE = -300
+PAIR_EVIDENCE = -300
 #: A pause of at least :data:`PAUSE_CHECKED` s holds speech where its silence scores this
 #: far below the free phones there: a word left out of the transcript and taken as a
 #: pause measured -27 to -120; true pauses -14 to +3 between espeak-ng's sentences, but
@@ -366,12 +373,12 @@ class Aligner:
 
     def free_phone_scores(self, samples: np.ndarray, alignment: Alignment) -> np.ndarray:
         """(F,) the score of each 10 ms frame of ``samples`` (F = its frames, one more for
-        a part-frame) in a free decoding as any phones: PocketSphinx's phone loop over
-        each stretch the ``alignment`` decoded as one utterance (:attr:`Alignment.spans`),
-        padded as it was, so the features (the cepstral mean is the utterance's) and the
-        scores' scale are the alignment's."""
+        a part-frame; NaN where the decoding covers none) in a free decoding as any
+        phones: PocketSphinx's phone loop over each stretch the ``alignment`` decoded as
+        one utterance (:attr:`Alignment.spans`), padded as it was, so the features (the
+        cepstral mean is the utterance's) and the scores' scale are the alignment's."""
         frame = SAMPLE_RATE // FRAME_RATE
-        scores = np.zeros(len(samples) // frame + 1)
+        scores = np.full(len(samples) // frame + 1, np.nan)  # NaN: a frame no phone covers
         with self._lock:
             decoder = self._scoring_decoder()
             logmath = decoder.get_logmath()
@@ -568,9 +575,10 @@ def word_fit(alignment: Alignment, free: np.ndarray) -> Fit:
         counted = 0
         for phone in phones:
             first, stop = _frames_of(phone.start, phone.end, len(free))
-            forced += phone.score * (stop - first)
-            spent += float(free[first:stop].sum())
-            counted += stop - first
+            known = free[first:stop][~np.isnan(free[first:stop])]
+            forced += phone.score * len(known)
+            spent += float(known.sum())
+            counted += len(known)
         words.append((forced - spent) / counted if counted else np.nan)
         frames.append(counted)
     fits = np.array(words, float)
@@ -579,8 +587,9 @@ def word_fit(alignment: Alignment, free: np.ndarray) -> Fit:
     pauses = []
     for pause in alignment.pauses:
         first, stop = _frames_of(pause.start, pause.end, len(free))
-        if stop > first:
-            pauses.append((pause, pause.score - float(free[first:stop].mean())))
+        known = free[first:stop][~np.isnan(free[first:stop])]
+        if len(known):
+            pauses.append((pause, pause.score - float(known.mean())))
     return Fit(fits, np.array(frames, int), local, tuple(pauses))
 
 
@@ -597,17 +606,18 @@ def _median(values: np.ndarray) -> float:
 
 
 def mismatches(fit: Fit, alignment: Alignment, poor: float = POOR_FIT,
-               word: float = WORD_FIT, alone: float = WORD_ALONE_FIT,
-               sustained: float = WORD_SUSTAINED_FIT, pause: float = PAUSE_FIT,
-               shortest: float = PAUSE_CHECKED) -> list[Unmatched]:
+               pair: float = PAIR_SHORTFALL, word: float = WORD_SHORTFALL,
+               evidence: tuple = (WORD_EVIDENCE, PAIR_EVIDENCE),
+               pause: float = PAUSE_FIT, shortest: float = PAUSE_CHECKED) -> list[Unmatched]:
     """The places where ``alignment`` (its :class:`Fit` ``fit``) does not match its
     recording: the transcript fitting poorly throughout (the words around one fit below
-    ``poor`` at their median; reported first, at the worst of them, ``whole``); two
-    neighbouring words fitting ``word`` or more below the median around them (the worse
-    of the two), or one word ``alone`` or more below it, or so far that its shortfall
-    times the square root of its frames is below ``sustained`` (neighbours reported
-    together); a pause of at least ``shortest`` s whose silence fits ``pause`` or more
-    below the free phones (speech the transcript lacks). The rest in time order."""
+    ``poor`` at their median; reported first, at the worst of them, ``whole``); a word
+    whose shortfall below the median around it is below ``word`` per frame (at least
+    :data:`FEWEST_FRAMES` frames) or ``evidence[0]`` times the square root of its
+    frames, or two neighbours' together below ``pair`` per frame or ``evidence[1]`` (the
+    worse of the two reported; neighbours reported together); a pause of at least
+    ``shortest`` s whose silence fits ``pause`` or more below the free phones (speech the
+    transcript lacks). The rest in time order."""
     placed = alignment.words
     count = len(placed)
     found: list[Unmatched] = []
@@ -617,12 +627,13 @@ def mismatches(fit: Fit, alignment: Alignment, poor: float = POOR_FIT,
         worst = min(around, key=lambda k: np.inf if np.isnan(fit.words[k]) else fit.words[k])
         found.append(Unmatched((worst,), placed[worst].start, placed[worst].end, whole=True))
     below = np.nan_to_num(fit.words - fit.local)
-    weights = fit.frames.astype(float)
-    flagged = set(np.flatnonzero((below < alone)
-                                 | (below * np.sqrt(weights) < sustained)).tolist())
+    frames = fit.frames.astype(float)
+    flagged = set(np.flatnonzero(((below < word) & (frames >= FEWEST_FRAMES))
+                                 | (below * np.sqrt(frames) < evidence[0])).tolist())
     for k in range(count - 1):
-        total = weights[k] + weights[k + 1]
-        if total and (below[k] * weights[k] + below[k + 1] * weights[k + 1]) / total < word:
+        total = frames[k] + frames[k + 1]
+        shortfall = below[k] * frames[k] + below[k + 1] * frames[k + 1]
+        if total and (shortfall / total < pair or shortfall / np.sqrt(total) < evidence[1]):
             flagged.add(k if below[k] <= below[k + 1] else k + 1)
     run: list = []
     for k in sorted(flagged) + [None]:
