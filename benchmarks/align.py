@@ -234,7 +234,8 @@ def wrong_transcripts(text: str, others, index: int) -> dict:
 def check_verdicts(items, snr):
     """[(kind, verdict, cost, changed), ...] for each transcript (true and wrong) of
     ``items`` at ``snr``: the verdict 'align' where the alignment itself fails, else (fit,
-    alignment), to be judged at any thresholds (:func:`reported`); ``cost``: what the
+    alignment, short-word edits), to be judged at any thresholds (:func:`reported`);
+    ``cost``: what the
     wrong transcript's video would show wrong if it went unreported (:func:`viseme_cost`
     against the true transcript's alignment of the same recording; None for the true one
     or where there is no alignment); ``changed``: the indices of the wrong transcript's
@@ -260,7 +261,8 @@ def check_verdicts(items, snr):
                 truth = alignment
             cost = (viseme_cost(truth, alignment) if kind != "true" and truth is not None
                     else None)
-            verdicts.append((kind, (engine.fit(noisy, alignment), alignment), cost, changed))
+            verdicts.append((kind, (engine.fit(noisy, alignment), alignment,
+                                    engine.short_word_edits(noisy, alignment)), cost, changed))
     return verdicts
 
 
@@ -330,12 +332,12 @@ def viseme_cost(truth, wrong) -> tuple[float, float]:
 THRESHOLDS = {"poor": align_module.POOR_FIT, "pair": align_module.PAIR_SHORTFALL,
               "word": align_module.WORD_SHORTFALL,
               "evidence": (align_module.WORD_EVIDENCE, align_module.PAIR_EVIDENCE),
-              "pause": align_module.PAUSE_FIT}
+              "pause": align_module.PAUSE_FIT, "short": align_module.SHORT_WORD_SHORTFALL}
 #: The values --calibrate tries for each threshold, the others kept.
 SWEEP = {"poor": (-40, -45, -55, -60), "pair": (-40, -45, -55, -60),
          "word": (-70, -80, -100, -110),
          "evidence": ((-250, -250), (-350, -300), (-300, -350), (-350, -350)),
-         "pause": (-20, -25, -35, -40)}
+         "pause": (-20, -25, -35, -40), "short": (-20, -25, -30, -45, float("inf"))}
 
 
 def reported(verdict, thresholds=None) -> bool:
@@ -343,7 +345,11 @@ def reported(verdict, thresholds=None) -> bool:
     the module's)."""
     if isinstance(verdict, str):
         return True
-    return bool(mismatches(*verdict, **(thresholds or THRESHOLDS)))
+    fit, alignment, edits = verdict
+    thresholds = dict(thresholds or THRESHOLDS)
+    short = thresholds.pop("short")
+    return bool(mismatches(fit, alignment, **thresholds)
+                or mismatches(fit, alignment, edits, short=short))
 
 
 def tally(verdicts, thresholds=None) -> dict:

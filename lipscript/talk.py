@@ -256,8 +256,9 @@ def _unmatched_message(name, words, found, count: int, transcript) -> str:
                      f"worst from {found.start:.2f} s to {found.end:.2f} s, at '{said}' "
                      f"({ordinal} of the transcript)")
         else:
+            instead = f"; it sounds more like '{found.heard}'" if found.heard else ""
             where = (f"from {found.start:.2f} s to {found.end:.2f} s it does not seem to say "
-                     f"'{said}' ({ordinal} of the transcript)")
+                     f"'{said}' ({ordinal} of the transcript{instead})")
         return (f"{_at(name, found.start)}: error: the transcript does not match the "
                 f"recording{others}: {where}"
                 + _transcript_note(transcript, first, words, f"'{said}' in the transcript")
@@ -270,6 +271,7 @@ def _unmatched_message(name, words, found, count: int, transcript) -> str:
     return (f"{_at(name, found.start)}: error: the transcript does not match the "
             f"recording{others}: there is speech from {found.start:.2f} s to "
             f"{found.end:.2f} s, {between}, that the transcript lacks"
+            + (f" (it sounds like '{found.heard}')" if found.heard else "")
             + _transcript_note(transcript, before, words,
                                "the words spoken there belong "
                                + ("after this one" if before >= len(words) else

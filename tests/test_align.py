@@ -21,7 +21,8 @@ import pytest
 from lipscript.audio import Audio, audio_duration, ffmpeg, read_audio, write_wav
 from lipscript.cli import main
 from lipscript.language import load_script
-from lipscript.speech.align import SAMPLE_RATE, AlignmentError, aligner, arpabet_for_sphinx
+from lipscript.speech.align import (SAMPLE_RATE, SHORT_WORDS, AlignmentError, aligner,
+                                    arpabet_for_sphinx, mismatches)
 from lipscript.speech.synth import synthesize
 from lipscript.talk import TranscriptText, align_script, aligned, transcript_words
 from lipscript.timeline import plan
@@ -320,7 +321,7 @@ def test_the_check_weighs_the_forced_path_against_free_phones_on_one_scale(utter
         alignment = engine.align(samples, transcript_words(text))
         free = engine.free_phone_scores(samples, alignment)
         assert free.shape == (len(samples) // 160 + 1,)
-        assert free.max() < 0
+        assert not np.isnan(free).any() and free.max() < 0
         assert max(p.score for w in alignment.words for p in w.phones) < 0
         fit = engine.fit(samples, alignment)
         assert -15 <= float(np.median(fit.words)) <= 15
@@ -334,6 +335,45 @@ def test_no_word_check_aligns_a_transcript_with_speech_left_out(utterances):
         aligned(samples, words, "x")
     alignment = aligned(samples, words, "x", check_words=False)
     assert [w.index for w in alignment.words] == list(range(7))
+
+
+def test_a_short_word_said_otherwise_or_left_out_is_found_by_the_short_word_search():
+    """Short words the words' fit barely tells apart: the recording decoded once more with
+    short-word edits offered finds them, and names what it heard instead (LibriVox 0890,
+    "... selfish is to be ill disposed": 'is' at 3.63-3.88 s and 'to' at 0.59-0.70 s in
+    the reference alignment)."""
+    samples, text, _, _ = librivox("0890")
+    engine = aligner()
+    said_otherwise = text.replace(" is ", " was ")
+    alignment = engine.align(samples, transcript_words(said_otherwise))
+    assert mismatches(engine.fit(samples, alignment), alignment) == []  # the fit alone: no
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(said_otherwise), "speech.flac")
+    match = re.fullmatch(
+        r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match the recording: "
+        r"from \1 s to (\d\.\d\d) s it does not seem to say 'was' \(word 10 of the "
+        r"transcript; it sounds more like 'is'\)\n"
+        r"  hint: correct the transcript there; if it is right \(a clipped or unusual "
+        r"pronunciation\), align anyway with --no-word-check", str(caught.value))
+    assert match, str(caught.value)
+    assert 3.5 <= float(match.group(1)) <= 3.7 and 3.8 <= float(match.group(2)) <= 3.95
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(text.replace("unless to be", "unless be")),
+                "speech.flac")
+    match = re.fullmatch(
+        r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match the recording: "
+        r"there is speech from \1 s to (\d\.\d\d) s, after 'unless' and before 'be', that "
+        r"the transcript lacks \(it sounds like 'to'\)\n"
+        r"  hint: add the words spoken there to the transcript; if it is right \(a cough, a "
+        r"noise\), align anyway with --no-word-check", str(caught.value))
+    assert match, str(caught.value)
+    assert 0.55 <= float(match.group(1)) <= 0.65 and 0.65 <= float(match.group(2)) <= 0.75
+
+
+def test_the_short_words_are_said_as_the_lexicon_says_them():
+    words = transcript_words(" ".join(SHORT_WORDS))
+    assert [" ".join(arpabet_for_sphinx(p) for p in phones) for _, phones in words] == \
+        list(SHORT_WORDS.values())
 
 
 def test_silence_and_empty_transcripts_are_clear_errors(tmp_path):

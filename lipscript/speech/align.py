@@ -101,6 +101,26 @@ PAUSE_FIT = -30
 PAUSE_CHECKED = 0.2
 #: Words either side of a word whose median fit it is measured against.
 FIT_WINDOW = 12
+#: The short words a transcript most often has wrong, as the lexicon says them (its first
+#: pronunciation, tested against it): a word's fit barely tells one from another, or one
+#: left out from its neighbours' stretched sounds. The check decodes the recording once more
+#: through the transcript where any of these may be inserted between two words, and a
+#: transcript word that is one of them left out or said as another, each at
+#: :data:`SHORT_WORD_EDIT`; where the best path takes such an edit, and the transcript's
+#: words there also fall :data:`SHORT_WORD_SHORTFALL` below the median fit around them,
+#: the place is reported. Measured (benchmarks/align.py, 58 true transcripts): 1e-20
+#: refused 2 true ones where the words' shortfall was -22 and -28; content words left
+#: out as an edit refused "ledger" (-31) and "came" (-78) of true transcripts: not offered.
+SHORT_WORDS = {
+    "the": "DH AH", "a": "AH", "an": "AE N", "of": "AH V", "to": "T UW", "in": "IH N",
+    "and": "AH N D", "is": "IH Z", "it": "IH T", "that": "DH AE T", "for": "F AO R",
+    "on": "AA N", "was": "W AA Z", "with": "W IH DH", "he": "HH IY", "she": "SH IY",
+    "as": "AE Z", "at": "AE T", "by": "B AY", "be": "B IY", "or": "AO R", "are": "AA R",
+    "I": "AY", "you": "Y UW", "we": "W IY", "his": "HH IH Z", "her": "HH ER",
+    "they": "DH EY"}
+SHORT_WORD_EDIT = 1e-25
+SHORT_WORD_SHORTFALL = -35
+SHORT_WORD_BEAMS = {"beam": 1e-60, "pbeam": 1e-60, "wbeam": 1e-60}
 #: The shortest a phone can last in the acoustic model (s): three HMM states of a frame.
 SHORTEST_PHONE = 3 / FRAME_RATE
 #: Recordings longer than this (s) are aligned in chunks of about :data:`CHUNK_SECONDS` s,
@@ -121,8 +141,9 @@ _PAUSES = frozenset(("<sil>", "<s>", "</s>", "[NOISE]", "SIL", "sil"))
 _PAD_FRAMES = int(round(PADDING * FRAME_RATE))
 #: The dictionary names of transcript words start with this.
 _WORD_PREFIX = "w_"
-#: The name of the free phone search.
+#: The names of the free phone search and of the short-word search.
 _FREE_PHONES = "free_phones"
+_SHORT_WORD_SEARCH = "short_words"
 _VOWELS = frozenset(VOWELS)
 
 
@@ -211,13 +232,29 @@ class Unmatched:
     (s): ``words``, indices of transcript words it does not seem to say; or, when
     ``words`` is empty, speech the transcript lacks, before its word ``before`` (its
     word count: after the last). ``whole``: the transcript fits the recording poorly
-    throughout, and ``words`` is the one that fits worst."""
+    throughout, and ``words`` is the one that fits worst. ``heard``: the short word the
+    recording seems to say there instead ('' for none, or not known)."""
 
     words: tuple[int, ...]
     start: float
     end: float
     before: int = 0
     whole: bool = False
+    heard: str = ""
+
+
+@dataclass(frozen=True)
+class Edit:
+    """Where the best path through the transcript with short-word edits
+    (:meth:`Aligner.short_word_edits`) leaves it: ``words``, the transcript's words it
+    leaves out or says otherwise (empty: a word inserted before word ``before``),
+    ``heard``, the short word it says there instead ('' for none), ``start``/``end`` (s)."""
+
+    words: tuple[int, ...]
+    heard: str
+    start: float
+    end: float
+    before: int = 0
 
 
 def arpabet_for_sphinx(symbol: str) -> str:
@@ -298,13 +335,14 @@ class Aligner:
 
     def _align_chunked(self, decoder, samples: np.ndarray, names) -> tuple[list, tuple]:
         """The entries of a long recording, aligned a chunk at a time, and the (first, end)
-        samples of each chunk: a window of about :data:`CHUNK_SECONDS` s (ending at its quietest 10 ms near there) is aligned with
-        as many of the next words as fit in it (a grammar that may end after any word),
-        the last :data:`CHUNK_HELD_BACK` of them (perhaps cut by the window's end) are
-        put back, and the next window starts where the words kept end (in the middle of
-        the pause after them, if there is one). The last :data:`CHUNK_LONGEST` s or less
-        are aligned whole. Each window's search is the size of a short recording's, so
-        memory does not grow with the length; time grows linearly."""
+        samples of each chunk: a window of about :data:`CHUNK_SECONDS` s (ending at its
+        quietest 10 ms near there) is aligned with as many of the next words as fit in it
+        (a grammar that may end after any word), the last :data:`CHUNK_HELD_BACK` of them
+        (perhaps cut by the window's end) are put back, and the next window starts where
+        the words kept end (in the middle of the pause after them, if there is one). The
+        last :data:`CHUNK_LONGEST` s or less are aligned whole. Each window's search is the
+        size of a short recording's, so memory does not grow with the length; time grows
+        linearly."""
         entries: list = []
         spans: list = []
         start, first = 0, 0  # the window's first sample, the transcript's next word
@@ -362,8 +400,55 @@ class Aligner:
 
     def unmatched(self, samples: np.ndarray, alignment: Alignment) -> list[Unmatched]:
         """Where the recording does not say what the transcript says ([] when it does):
-        :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples``."""
-        return mismatches(self.fit(samples, alignment), alignment)
+        :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples``, and
+        where none is found, of its :meth:`short_word_edits`."""
+        fit = self.fit(samples, alignment)
+        return (mismatches(fit, alignment)
+                or mismatches(fit, alignment, self.short_word_edits(samples, alignment)))
+
+    def short_word_edits(self, samples: np.ndarray, alignment: Alignment) -> list[Edit]:
+        """The :class:`Edit` s the best path takes through each span of the alignment
+        (:attr:`Alignment.spans`; a span's words are those starting in it, up to the next
+        span's start) where any of :data:`SHORT_WORDS` may come between two words and a
+        transcript word that is one of them may be left out or be another, each at
+        :data:`SHORT_WORD_EDIT` ([]: the transcript's own path is the best, or the search
+        found none). One decoding on the searching decoder: the path's scores compare
+        within the search."""
+        import difflib
+
+        spans = alignment.spans or ((0, len(samples)),)
+        edits: list[Edit] = []
+        with self._lock:
+            decoder = self._shared_decoder()
+            shorts = {self._word_name(SHORT_WORDS[w].split()): w for w in SHORT_WORDS}
+            for k, (first, _) in enumerate(spans):
+                end = spans[k + 1][0] if k + 1 < len(spans) else len(samples)
+                placed = [w for w in alignment.words
+                          if first <= w.start * SAMPLE_RATE < end]
+                if not placed:
+                    continue
+                names = [self._word_name([p.symbol for p in w.phones]) for w in placed]
+                decoder.reinit_feat()
+                path = _short_word_path(decoder, names, shorts, _padded_pcm(samples[first:end]))
+                if path is None:
+                    continue
+                offset = first / SAMPLE_RATE - PADDING
+                matcher = difflib.SequenceMatcher(a=names, b=[w for w, _, _ in path],
+                                                  autojunk=False)
+                for tag, a1, a2, b1, b2 in matcher.get_opcodes():
+                    if tag == "equal":
+                        continue
+                    heard = " ".join(shorts.get(w, "") for w, _, _ in path[b1:b2])
+                    if b2 > b1:
+                        start, stop = path[b1][1], path[b2 - 1][2]
+                        start, stop = offset + start / FRAME_RATE, offset + stop / FRAME_RATE
+                    else:
+                        start, stop = placed[a1].start, placed[a2 - 1].end
+                    edits.append(Edit(tuple(placed[i].index for i in range(a1, a2)), heard,
+                                      max(start, 0.0), stop,
+                                      placed[a1].index if a1 < len(placed)
+                                      else placed[-1].index + 1))
+        return edits
 
     def fit(self, samples: np.ndarray, alignment: Alignment) -> Fit:
         """How well the forced ``alignment`` of ``samples`` fits, word by word and pause by
@@ -483,6 +568,39 @@ def _word_pass(decoder, pcm: bytes, names) -> bool:
     return len([s for s in decoder.seg() or () if s.word not in _PAUSES]) == len(names)
 
 
+def _short_word_path(decoder, names, shorts: dict, pcm: bytes):
+    """The (word, first frame, end frame) of the best path's words through ``names`` with
+    short-word edits (:meth:`Aligner.short_word_edits`; ``shorts``: the short words'
+    dictionary names) in ``pcm``; None if the search found none."""
+    count = len(names)
+    edit = SHORT_WORD_EDIT / len(shorts)
+    transitions = []
+    for state, name in enumerate(names):
+        transitions.append((state, state + 1, 1.0, name))
+        if name in shorts:
+            transitions.append((state, state + 1, SHORT_WORD_EDIT))
+            transitions += [(state, state + 1, edit, other) for other in shorts
+                            if other != name]
+    for state in range(count + 1):
+        transitions += [(state, state, edit, other) for other in shorts]
+    # The search takes its beams from the configuration when it is made.
+    wide = {key: decoder.config[key] for key in SHORT_WORD_BEAMS}
+    for key, value in SHORT_WORD_BEAMS.items():
+        decoder.config[key] = value
+    try:
+        decoder.add_fsg(_SHORT_WORD_SEARCH, decoder.create_fsg(_SHORT_WORD_SEARCH, 0, count,
+                                                               transitions))
+    finally:
+        for key, value in wide.items():
+            decoder.config[key] = value
+    decoder.activate_search(_SHORT_WORD_SEARCH)
+    _decode(decoder, pcm)
+    if decoder.hyp() is None:
+        return None
+    return [(s.word, s.start_frame, s.end_frame + 1) for s in decoder.seg()
+            if s.word.startswith(_WORD_PREFIX)]
+
+
 def _padded_pcm(samples: np.ndarray) -> bytes:
     """16-bit PCM of ``samples`` with :data:`PADDING` s of silence at both ends."""
     pad = np.zeros(int(PADDING * SAMPLE_RATE), np.float32)
@@ -511,8 +629,8 @@ def _entries(decoder, first_frame: int) -> list:
 
 def _alignment(entries, duration: float, spans=()) -> Alignment:
     """The :class:`Alignment` of ``entries`` (:func:`_entries`, in time order) in a
-    recording of ``duration`` s, decoded in ``spans``: times clamped to the recording, a pause never before the
-    end of what precedes it (chunks' paddings overlap)."""
+    recording of ``duration`` s, decoded in ``spans``: times clamped to the recording, a
+    pause never before the end of what precedes it (chunks' paddings overlap)."""
     words, pauses, reached = [], [], 0.0
 
     def seconds(frame):
@@ -593,6 +711,19 @@ def word_fit(alignment: Alignment, free: np.ndarray) -> Fit:
     return Fit(fits, np.array(frames, int), local, tuple(pauses))
 
 
+def _confirmed_edits(fit: Fit, edits, count: int, short: float) -> list[Unmatched]:
+    """The :class:`Unmatched` places of ``edits`` whose words fit ``short`` below the
+    median around them (an inserted word: either word beside it)."""
+    below = np.nan_to_num(fit.words - fit.local)
+    found = []
+    for edit in edits:
+        near = edit.words or tuple(k for k in (edit.before - 1, edit.before) if 0 <= k < count)
+        if near and min(below[k] for k in near) < short:
+            found.append(Unmatched(edit.words, edit.start, edit.end, before=edit.before,
+                                   heard=edit.heard))
+    return found
+
+
 def _frames_of(start: float, end: float, count: int) -> tuple[int, int]:
     """The recording's frames [first, stop) of a stretch :func:`_alignment` timed (its times
     are a frame's start plus :data:`BOUNDARY_IN_FRAME`), within ``count`` frames."""
@@ -605,10 +736,11 @@ def _median(values: np.ndarray) -> float:
     return float(np.median(known)) if len(known) else 0.0
 
 
-def mismatches(fit: Fit, alignment: Alignment, poor: float = POOR_FIT,
+def mismatches(fit: Fit, alignment: Alignment, edits=None, poor: float = POOR_FIT,
                pair: float = PAIR_SHORTFALL, word: float = WORD_SHORTFALL,
                evidence: tuple = (WORD_EVIDENCE, PAIR_EVIDENCE),
-               pause: float = PAUSE_FIT, shortest: float = PAUSE_CHECKED) -> list[Unmatched]:
+               pause: float = PAUSE_FIT, shortest: float = PAUSE_CHECKED,
+               short: float = SHORT_WORD_SHORTFALL) -> list[Unmatched]:
     """The places where ``alignment`` (its :class:`Fit` ``fit``) does not match its
     recording: the transcript fitting poorly throughout (the words around one fit below
     ``poor`` at their median; reported first, at the worst of them, ``whole``); a word
@@ -617,7 +749,12 @@ def mismatches(fit: Fit, alignment: Alignment, poor: float = POOR_FIT,
     frames, or two neighbours' together below ``pair`` per frame or ``evidence[1]`` (the
     worse of the two reported; neighbours reported together); a pause of at least
     ``shortest`` s whose silence fits ``pause`` or more below the free phones (speech the
-    transcript lacks). The rest in time order."""
+    transcript lacks). The rest in time order. Given ``edits`` (:class:`Edit`, from
+    :meth:`Aligner.short_word_edits`), the places where those are instead: each edit
+    whose transcript words (the two beside an inserted word) fall ``short`` below the
+    median fit around them."""
+    if edits is not None:
+        return _confirmed_edits(fit, edits, len(alignment.words), short)
     placed = alignment.words
     count = len(placed)
     found: list[Unmatched] = []
