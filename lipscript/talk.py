@@ -259,11 +259,14 @@ def _unmatched_message(name, words, found, count: int, transcript) -> str:
             instead = f"; it sounds more like '{found.heard}'" if found.heard else ""
             where = (f"from {found.start:.2f} s to {found.end:.2f} s it does not seem to say "
                      f"'{said}' ({ordinal} of the transcript{instead})")
+        hint = ("check that the transcript is this recording's; if it is (a voice or a "
+                "recording the speech model fits poorly), align anyway with --no-word-check"
+                if found.whole else "correct the transcript there; if it is right (a clipped "
+                "or unusual pronunciation), align anyway with --no-word-check")
         return (f"{_at(name, found.start)}: error: the transcript does not match the "
                 f"recording{others}: {where}"
                 + _transcript_note(transcript, first, words, f"'{said}' in the transcript")
-                + "\n  hint: correct the transcript there; if it is right (a clipped or "
-                "unusual pronunciation), align anyway with --no-word-check")
+                + f"\n  hint: {hint}")
     before = found.before
     between = (f"after '{words[before - 1][0]}'" if before > 0 else "before the first word")
     if 0 < before < len(words):

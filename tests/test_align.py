@@ -306,8 +306,8 @@ def test_another_recordings_transcript_fits_poorly_throughout(utterances):
         r"( \(and \d+ more places?\))?: it fits the recording poorly throughout \(is it "
         r"this recording's\?\); worst from \1 s to \d\.\d\d s, at '\w+' \(word \d of the "
         r"transcript\)\n"
-        r"  hint: correct the transcript there; if it is right \(a clipped or unusual "
-        r"pronunciation\), align anyway with --no-word-check",
+        r"  hint: check that the transcript is this recording's; if it is \(a voice or a "
+        r"recording the speech model fits poorly\), align anyway with --no-word-check",
         str(caught.value)), str(caught.value)
 
 
