@@ -63,7 +63,7 @@ from lipscript.speech import align as align_module
 from lipscript.speech.align import (SAMPLE_RATE, AlignmentError, aligner, arpabet_for_sphinx,
                                     mismatches)
 from lipscript.speech.synth import synthesizer
-from lipscript.talk import aligned, transcript_words
+from lipscript.talk import transcript_words
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEECH = ROOT / "tests" / "data" / "speech"

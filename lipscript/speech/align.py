@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import LipscriptError
-from .arpabet import CONSONANTS, VOWELS
+from .arpabet import VOWELS
 
 #: The aligner's sample rate (Hz): the acoustic model's.
 SAMPLE_RATE = 16000
