@@ -153,15 +153,12 @@ class AlignmentError(LipscriptError):
 
 class Mismatch(AlignmentError):
     """The transcript does not match the recording: ``aligned`` is how many words of it
-    align from the start (their times in ``words``), ``at`` the time (s) the last of them
-    ends, or ``pause`` the (start, end) of a pause that holds speech."""
+    align from the start, ``at`` the time (s) the last of them ends."""
 
-    def __init__(self, message, aligned: int = 0, at: float = 0.0, pause=None, words=()):
+    def __init__(self, message, aligned: int = 0, at: float = 0.0):
         super().__init__(message)
         self.aligned = aligned
         self.at = at
-        self.pause = pause
-        self.words = words
 
 
 @dataclass(frozen=True)
