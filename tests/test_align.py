@@ -368,6 +368,14 @@ def test_a_short_word_said_otherwise_or_left_out_is_found_by_the_short_word_sear
         r"noise\), align anyway with --no-word-check", str(caught.value))
     assert match, str(caught.value)
     assert 0.55 <= float(match.group(1)) <= 0.65 and 0.65 <= float(match.group(2)) <= 0.75
+    # A short word the words' fit reports: the search names what it heard there.
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(text.replace("unless to be", "unless for be")),
+                "speech.flac")
+    assert re.match(r"speech\.flac:0\.\d\ds: error: the transcript does not match the "
+                    r"recording: from 0\.\d\d s to 0\.\d\d s it does not seem to say 'for' "
+                    r"\(word 2 of the transcript; it sounds more like 'to'\)\n",
+                    str(caught.value)), str(caught.value)
 
 
 def test_the_short_words_are_said_as_the_lexicon_says_them():

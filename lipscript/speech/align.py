@@ -37,7 +37,7 @@ words)`` method; :mod:`lipscript.talk` builds the script.
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -398,10 +398,17 @@ class Aligner:
     def unmatched(self, samples: np.ndarray, alignment: Alignment) -> list[Unmatched]:
         """Where the recording does not say what the transcript says ([] when it does):
         :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples``, and
-        where none is found, of its :meth:`short_word_edits`."""
+        where none is found, of its :meth:`short_word_edits` (where one is, the short word
+        the search heard in place of a word it reports is named)."""
         fit = self.fit(samples, alignment)
-        return (mismatches(fit, alignment)
-                or mismatches(fit, alignment, self.short_word_edits(samples, alignment)))
+        found = mismatches(fit, alignment)
+        edits = self.short_word_edits(samples, alignment)
+        if not found:
+            return mismatches(fit, alignment, edits)
+        # A word the fit reports that the short-word search says otherwise: what it heard.
+        heard = {edit.words: edit.heard for edit in edits if edit.words and edit.heard}
+        return [replace(r, heard=heard.get(r.words, r.heard)) if not r.whole else r
+                for r in found]
 
     def short_word_edits(self, samples: np.ndarray, alignment: Alignment) -> list[Edit]:
         """The :class:`Edit` s the best path takes through each span of the alignment
