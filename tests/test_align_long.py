@@ -166,6 +166,24 @@ def test_a_wrong_word_far_into_a_long_recording_is_found_where_it_is(long_real_s
 
 
 @pytest.mark.slow
+def test_a_short_word_said_otherwise_far_into_a_long_recording_is_found(long_real_speech):
+    """The short-word search runs over each chunk's stretch with the chunk's words: "is"
+    written "was" in the fourth reading of 0890 ('is' at 3.63-3.88 s into it)."""
+    samples, words, starts = long_real_speech
+    first, clock = starts[10]
+    position = first + words[first:].index("is")
+    wrong = words[:position] + ["was"] + words[position + 1:]
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(" ".join(wrong)), "reading.flac")
+    match = re.match(r"reading\.flac:(\d+\.\d\d)s: error: the transcript does not match "
+                     r"the recording: from [\d.]+ s to [\d.]+ s it does not seem to say "
+                     rf"'was' \(word {position + 1} of the transcript; it sounds more like "
+                     r"'is'\)\n", str(caught.value))
+    assert match, str(caught.value)
+    assert clock + 3.5 <= float(match.group(1)) <= clock + 3.7
+
+
+@pytest.mark.slow
 def test_the_true_transcript_of_a_long_recording_passes_the_check(long_real_speech):
     samples, words, _ = long_real_speech
     alignment = aligned(samples, transcript_words(" ".join(words)), "reading.flac")
