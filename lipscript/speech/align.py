@@ -24,8 +24,10 @@ still run through words the recording does not say, or over speech the transcrip
 weighs each word, and each pause, against it (a likelihood ratio per frame: the decoder
 scores every senone each frame, so the two passes' scores compare), and reports
 :class:`Unmatched` places (:func:`mismatches`): the transcript fitting poorly throughout,
-two neighbouring words fitting far worse than the words around them, a pause whose
-silence fits far worse than speech.
+a word or two neighbours fitting far worse than the words around them, a pause whose
+silence fits far worse than speech; where it finds none, a search through the transcript
+with short words offered in, out and in place of its own (:meth:`Aligner.short_word_edits`)
+reports the edits its best path takes where the words there also fit worse than the rest.
 
 Recordings longer than :data:`CHUNK_LONGEST` s are aligned in chunks of about
 :data:`CHUNK_SECONDS` s (:meth:`Aligner._align_chunked`), so memory stays bounded.
