@@ -39,6 +39,7 @@ words)`` method; :mod:`lipscript.talk` builds the script.
 from __future__ import annotations
 
 import threading
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -503,16 +504,8 @@ class Aligner:
         those: a wrong word's frames scored well against other wrong phones)."""
         if self._scoring_made is None:
             decoder = self._decoder(lm=None, compallsen=True)
-            # The free phone search takes its beams and language weight from the
-            # configuration when it is made.
-            wide = {key: decoder.config[key] for key in (*FREE_PHONE_BEAMS, "lw")}
-            for key, value in {**FREE_PHONE_BEAMS, "lw": FREE_PHONE_WEIGHT}.items():
-                decoder.config[key] = value
-            try:
+            with _configured(decoder, {**FREE_PHONE_BEAMS, "lw": FREE_PHONE_WEIGHT}):
                 decoder.add_allphone_file(_FREE_PHONES, self._phone_model())
-            finally:
-                for key, value in wide.items():
-                    decoder.config[key] = value
             self._scoring_made = decoder
         return self._scoring_made
 
@@ -589,22 +582,30 @@ def _short_word_path(decoder, names, shorts: dict, pcm: bytes):
                             if other != name]
     for state in range(count + 1):
         transitions += [(state, state, edit, other) for other in shorts]
-    # The search takes its beams from the configuration when it is made.
-    wide = {key: decoder.config[key] for key in SHORT_WORD_BEAMS}
-    for key, value in SHORT_WORD_BEAMS.items():
-        decoder.config[key] = value
-    try:
+    with _configured(decoder, SHORT_WORD_BEAMS):
         decoder.add_fsg(_SHORT_WORD_SEARCH, decoder.create_fsg(_SHORT_WORD_SEARCH, 0, count,
                                                                transitions))
-    finally:
-        for key, value in wide.items():
-            decoder.config[key] = value
     decoder.activate_search(_SHORT_WORD_SEARCH)
     _decode(decoder, pcm)
     if decoder.hyp() is None:
         return None
     return [(s.word, s.start_frame, s.end_frame + 1) for s in decoder.seg()
             if s.word.startswith(_WORD_PREFIX)]
+
+
+@contextmanager
+def _configured(decoder, settings: dict):
+    """``decoder``'s configuration with ``settings`` for the block, as it was after: a
+    search takes its beams and language weight from the configuration when it is made,
+    and the other searches keep the decoder's own."""
+    kept = {key: decoder.config[key] for key in settings}
+    for key, value in settings.items():
+        decoder.config[key] = value
+    try:
+        yield decoder
+    finally:
+        for key, value in kept.items():
+            decoder.config[key] = value
 
 
 def _padded_pcm(samples: np.ndarray) -> bytes:
