@@ -63,6 +63,14 @@ def with_noise(samples, snr_db: float, seed: int = 0):
     return np.clip(samples + noise, -1, 1).astype(np.float32)
 
 
+def refusal(samples, transcript: str, name: str = "speech.flac") -> str:
+    """The error of aligning ``transcript`` with ``samples`` (as the recording ``name``),
+    which must be refused."""
+    with pytest.raises(AlignmentError) as caught:
+        aligned(samples, transcript_words(transcript), name)
+    return str(caught.value)
+
+
 @pytest.fixture(scope="module")
 def utterances():
     return {key: librivox(key) for key in ("0880", "0930")}
@@ -229,9 +237,7 @@ def test_wrong_transcripts_of_real_speech_are_errors(utterances, transcript, nam
     sentence shifted by two words: each an error, never an alignment (a word left out:
     test_words_missing_from_the_transcript_are_found)."""
     samples, _, _, _ = utterances["0930"]
-    with pytest.raises(AlignmentError) as caught:
-        aligned(samples, transcript_words(transcript), "speech.flac")
-    message = str(caught.value)
+    message = refusal(samples, transcript)
     assert re.match(r"speech\.flac:\d+\.\d\ds: error: the transcript does not match the "
                     r"recording", message), message
     assert re.search(named, message), message
@@ -260,16 +266,15 @@ def test_the_error_points_at_the_word_in_a_transcript_file(utterances, tmp_path,
 def test_a_transcript_running_past_the_recording_says_where_it_broke_down(utterances):
     samples, text, _, _ = utterances["0880"]
     longer = text + " and he was very rich indeed"
-    with pytest.raises(AlignmentError) as caught:
-        aligned(samples, transcript_words(longer), "speech.flac")
+    message = refusal(samples, longer)
     match = re.match(r"speech\.flac:[\d.]+s: error: the transcript does not match the "
                      r"recording: its "
                      r"first (\d+) words align \(up to '(\w+)', ending at ([\d.]+) s\); from "
                      r"word (\d+), '(\w+)', on, the recording says something else\n"
                      r"  hint: the transcript must be the words spoken in the recording "
                      r"\(2\.99 s\), in order; check for missing, extra or misspelt words there",
-                     str(caught.value))
-    assert match, str(caught.value)
+                     message)
+    assert match, message
     aligned_count = int(match.group(1))
     # The recording has the first 8; short extra words can hide in the trailing pause, so
     # the break is reported at or after the truth, never before it.
@@ -284,13 +289,12 @@ def test_words_missing_from_the_transcript_are_found(utterances):
                                "'himself', "),
                               ("he might even have been", r"from 1\.[89]\d s to 3\.0\d s, "
                                                           "after 'been', ")):
-        with pytest.raises(AlignmentError) as caught:
-            aligned(samples, transcript_words(transcript), "x")
+        message = refusal(samples, transcript, "x")
         assert re.fullmatch(r"x:\d\.\d\ds: error: the transcript does not match the "
                             r"recording: there is speech " + where + r"that the transcript lacks\n"
                             r"  hint: add the words spoken there to the transcript; if it is "
                             r"right \(a cough, a noise\), align anyway with --no-word-check",
-                            str(caught.value)), str(caught.value)
+                            message), message
 
 
 def test_another_recordings_transcript_fits_poorly_throughout(utterances):
@@ -298,9 +302,7 @@ def test_another_recordings_transcript_fits_poorly_throughout(utterances):
     0880's first sentence on 0930): every word fits far worse than free phones, so the
     error is about the whole transcript, at the word that fits worst."""
     samples, _, _, _ = utterances["0930"]
-    with pytest.raises(AlignmentError) as caught:
-        aligned(samples, transcript_words("he was not an ill disposed young man"),
-                "speech.flac")
+    message = refusal(samples, "he was not an ill disposed young man")
     assert re.fullmatch(
         r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match the recording"
         r"( \(and \d+ more places?\))?: it fits the recording poorly throughout \(is it "
@@ -308,7 +310,7 @@ def test_another_recordings_transcript_fits_poorly_throughout(utterances):
         r"transcript\)\n"
         r"  hint: check that the transcript is this recording's; if it is \(a voice or a "
         r"recording the speech model fits poorly\), align anyway with --no-word-check",
-        str(caught.value)), str(caught.value)
+        message), message
 
 
 def test_the_check_weighs_the_forced_path_against_free_phones_on_one_scale(utterances):
@@ -347,35 +349,30 @@ def test_a_short_word_said_otherwise_or_left_out_is_found_by_the_short_word_sear
     said_otherwise = text.replace(" is ", " was ")
     alignment = engine.align(samples, transcript_words(said_otherwise))
     assert mismatches(engine.fit(samples, alignment), alignment) == []  # the fit alone: no
-    with pytest.raises(AlignmentError) as caught:
-        aligned(samples, transcript_words(said_otherwise), "speech.flac")
+    message = refusal(samples, said_otherwise)
     match = re.fullmatch(
         r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match the recording: "
         r"from \1 s to (\d\.\d\d) s it does not seem to say 'was' \(word 10 of the "
         r"transcript; it sounds more like 'is'\)\n"
         r"  hint: correct the transcript there; if it is right \(a clipped or unusual "
-        r"pronunciation\), align anyway with --no-word-check", str(caught.value))
-    assert match, str(caught.value)
+        r"pronunciation\), align anyway with --no-word-check", message)
+    assert match, message
     assert 3.5 <= float(match.group(1)) <= 3.7 and 3.8 <= float(match.group(2)) <= 3.95
-    with pytest.raises(AlignmentError) as caught:
-        aligned(samples, transcript_words(text.replace("unless to be", "unless be")),
-                "speech.flac")
+    message = refusal(samples, text.replace("unless to be", "unless be"))
     match = re.fullmatch(
         r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match the recording: "
         r"there is speech from \1 s to (\d\.\d\d) s, after 'unless' and before 'be', that "
         r"the transcript lacks \(it sounds like 'to'\)\n"
         r"  hint: add the words spoken there to the transcript; if it is right \(a cough, a "
-        r"noise\), align anyway with --no-word-check", str(caught.value))
-    assert match, str(caught.value)
+        r"noise\), align anyway with --no-word-check", message)
+    assert match, message
     assert 0.55 <= float(match.group(1)) <= 0.65 and 0.65 <= float(match.group(2)) <= 0.75
     # A short word the words' fit reports: the search names what it heard there.
-    with pytest.raises(AlignmentError) as caught:
-        aligned(samples, transcript_words(text.replace("unless to be", "unless for be")),
-                "speech.flac")
+    message = refusal(samples, text.replace("unless to be", "unless for be"))
     assert re.match(r"speech\.flac:0\.\d\ds: error: the transcript does not match the "
                     r"recording: from 0\.\d\d s to 0\.\d\d s it does not seem to say 'for' "
                     r"\(word 2 of the transcript; it sounds more like 'to'\)\n",
-                    str(caught.value)), str(caught.value)
+                    message), message
 
 
 def test_the_short_words_are_said_as_the_lexicon_says_them():

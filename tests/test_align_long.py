@@ -143,13 +143,21 @@ def long_real_speech():
     return np.concatenate(parts), words, starts
 
 
+def in_fourth_0890(long_real_speech, word: str, written: str):
+    """(words, the word's index, the utterance's start s): the long reading's transcript
+    with ``word`` written ``written`` in the fourth reading of 0890 ("unless to be rather
+    cold ...", in the recording's second chunk)."""
+    _, words, starts = long_real_speech
+    first, clock = starts[10]
+    position = first + words[first:].index(word)
+    return words[:position] + [written] + words[position + 1:], position, clock
+
+
 @pytest.mark.slow
 def test_a_wrong_word_far_into_a_long_recording_is_found_where_it_is(long_real_speech):
-    samples, words, starts = long_real_speech
+    samples = long_real_speech[0]
     assert len(samples) / SAMPLE_RATE > CHUNK_LONGEST + 10  # aligned in chunks
-    first, clock = starts[10]  # 0890 in its fourth reading: "unless to be rather cold ..."
-    position = first + words[first:].index("cold")
-    wrong = words[:position] + ["window"] + words[position + 1:]
+    wrong, position, clock = in_fourth_0890(long_real_speech, "cold", "window")
     spans: list = []
     text = " ".join(wrong)
     with pytest.raises(AlignmentError) as caught:
@@ -169,10 +177,8 @@ def test_a_wrong_word_far_into_a_long_recording_is_found_where_it_is(long_real_s
 def test_a_short_word_said_otherwise_far_into_a_long_recording_is_found(long_real_speech):
     """The short-word search runs over each chunk's stretch with the chunk's words: "is"
     written "was" in the fourth reading of 0890 ('is' at 3.63-3.88 s into it)."""
-    samples, words, starts = long_real_speech
-    first, clock = starts[10]
-    position = first + words[first:].index("is")
-    wrong = words[:position] + ["was"] + words[position + 1:]
+    samples = long_real_speech[0]
+    wrong, position, clock = in_fourth_0890(long_real_speech, "is", "was")
     with pytest.raises(AlignmentError) as caught:
         aligned(samples, transcript_words(" ".join(wrong)), "reading.flac")
     match = re.match(r"reading\.flac:(\d+\.\d\d)s: error: the transcript does not match "
