@@ -75,7 +75,7 @@ class _FaceUnpickler(pickle.Unpickler):
 
 #: The modules and packages a face may import: lipscript.face's layer and the ones below it
 #: (tests/test_seams.py enforces the layers and checks this list against them).
-FACE_DEPENDENCIES = ("errors", "resources", "options", "diagnostics", "atomic", "images",
+FACE_DEPENDENCIES = ("errors", "resources", "options", "diagnostics", "atomic", "images", "reading",
                      "progress", "audio", "speech", "language", "timeline", "fe", "face",
                      "interchange")
 
