@@ -281,7 +281,7 @@ def load_half(resolution: str):
     """The shipped +u half mesh: (points (p, 2), triangles (t, 3), named vertex index sets)."""
     path = half_mesh_path(resolution)
     try:
-        with np.load(path) as stored:
+        with np.load(path, allow_pickle=False) as stored:
             arrays = {key: stored[key] for key in stored.files}
     except (OSError, ValueError) as error:
         raise FaceError(f"default face: cannot read its mesh data {path.name}: {error}") from None
