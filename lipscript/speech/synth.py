@@ -334,7 +334,6 @@ def synthesize(text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM) -
     a process (the phone times repeat, but the waveform and its last samples do not), and a
     new process starts from the same state every time (about 0.3 s)."""
     import json
-    import pickle
     import subprocess
     import sys
 
@@ -346,14 +345,42 @@ def synthesize(text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM) -
         message = result.stderr.decode("utf-8", "replace").strip()
         raise SynthError(message if message.startswith("error:") else
                          f"error: the espeak-ng process failed: {message[-300:]}")
-    return pickle.loads(result.stdout)  # our own child's answer
+    return _speech_from_json(result.stdout)
+
+
+def _speech_to_json(speech: Speech) -> bytes:
+    """``speech`` as JSON (the samples' bytes in base64; floats exact), data only: what
+    the child of :func:`synthesize` answers, so that nothing it sends is run."""
+    import base64
+    import json
+
+    samples = np.ascontiguousarray(speech.samples)
+    return json.dumps({
+        "samples": base64.b64encode(samples.tobytes()).decode("ascii"),
+        "dtype": samples.dtype.str, "sample_rate": int(speech.sample_rate),
+        "words": [[w.text, w.start, w.end] for w in speech.words],
+        "phones": [[None if p.phone is None else [p.phone.symbol, p.phone.stress],
+                    p.ipa, p.start, p.end, p.word] for p in speech.phones],
+        "voice": speech.voice, "rate": int(speech.rate), "text": speech.text}).encode("utf-8")
+
+
+def _speech_from_json(payload: bytes) -> Speech:
+    import base64
+    import json
+
+    data = json.loads(payload.decode("utf-8"))
+    samples = np.frombuffer(base64.b64decode(data["samples"]), dtype=np.dtype(data["dtype"]))
+    return Speech(samples.copy(), data["sample_rate"],
+                  tuple(SpokenWord(*word) for word in data["words"]),
+                  tuple(SpokenPhone(None if phone is None else Phone(*phone), ipa, start, end, word)
+                        for phone, ipa, start, end, word in data["phones"]),
+                  data["voice"], data["rate"], data["text"])
 
 
 def _serve_one_request() -> int:
-    """The child of :func:`synthesize`: a JSON request on stdin, the pickled Speech on
+    """The child of :func:`synthesize`: a JSON request on stdin, the Speech as JSON on
     stdout (or the error on stderr, exit 1)."""
     import json
-    import pickle
     import sys
 
     request = json.loads(sys.stdin.buffer.read().decode("utf-8"))
@@ -362,7 +389,7 @@ def _serve_one_request() -> int:
     except SynthError as error:
         sys.stderr.write(str(error))
         return 1
-    sys.stdout.buffer.write(pickle.dumps(speech))
+    sys.stdout.buffer.write(_speech_to_json(speech))
     return 0
 
 
@@ -421,8 +448,8 @@ def synthesizer() -> Synthesizer:
 
 
 if __name__ == "__main__":
-    # Served by the module under its own name, so that what is pickled is
-    # lipscript.speech.synth.Speech, not __main__.Speech.
+    # Served by the module under its own name, so that its Speech, SpokenWord and Phone
+    # are the ones the parent's lipscript.speech.synth knows (not __main__'s).
     from lipscript.speech.synth import _serve_one_request as serve
 
     raise SystemExit(serve())
