@@ -885,16 +885,26 @@ def _abort_open_outputs() -> None:
         video.abort_open_sinks()
 
 
+def _print_cache_warnings(args) -> None:
+    """The cache's warnings of this run (a refused entry, a folder it cannot write), one
+    line each, unless ``--quiet``."""
+    cache = sys.modules.get("lipscript.viseme.cache")  # not loaded: no cache was used
+    notes = cache.take_notes() if cache is not None else ()
+    if notes and not getattr(args, "quiet", False):
+        print("\n".join(f"lipc: warning: {note}" for note in notes), file=sys.stderr)
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     previous = _install_signal_handlers()
-    debug = False
+    debug, args = False, None
     try:
         args = parser.parse_args(argv)
         debug = args.debug
         _check_combinations(parser, args)
         status = int(args.handler(args) or 0)
         sys.stdout.flush()
+        _print_cache_warnings(args)
         return status
     except LipscriptError as error:
         if debug:
@@ -906,6 +916,7 @@ def main(argv=None) -> int:
 
             error = with_stage_errors(error)
         print(str(error), file=sys.stderr)
+        _print_cache_warnings(args)
         return 1
     except BrokenPipeError:
         _quiet_stdout()

@@ -4,23 +4,28 @@ Building the default face (:func:`lipscript.face.default_face`) costs about a fi
 second of CPU and the imports of its construction (SciPy's interpolation and spatial
 modules), every time a process starts. :func:`default_face` returns the same face from one
 file in the cache folder (:func:`lipscript.viseme.cache.cache_dir`, beside the solved
-visemes), ``face-<key>.pickle``, where the key is a SHA-256 of everything the face is made
+visemes), ``face-<key>.npz``, where the key is a SHA-256 of everything the face is made
 from: the bytes of every source and data file of the modules a face may import (its layer
 and the ones below, :data:`FACE_DEPENDENCIES`), the arguments, and the Python, NumPy and
 SciPy versions. Any change to any of them gives another key, so a stale face is never
-read; a missing, unreadable or foreign file means the face is built (and the file
-rewritten, atomically).
+read.
 
-The file is a pickle read by an unpickler that only resolves lipscript's own face classes,
-NumPy arrays and SciPy sparse matrices: a file planted in a shared cache folder cannot name
-any other callable. Arrays the built face holds read-only come back read-only.
+The file is data, never code: a cache entry (:func:`lipscript.viseme.cache.write_entry`)
+of the face's arrays (a sparse matrix as its CSR/CSC/COO arrays) and a JSON header giving
+the structure (which of lipscript's face dataclasses holds which field, the dicts of
+landmarks, chains and regions, the scalars), with a SHA-256 over all of it. Reading it
+rebuilds the face explicitly from those fields, through a fixed table of classes
+(:data:`_CLASSES`); nothing in the file can name anything else. A missing file means the
+face is built and written (atomically); an unreadable, damaged, truncated, foreign or
+planted one is refused with one note (:func:`lipscript.viseme.cache.take_notes`), and the
+face is built and the file replaced. Arrays the built face holds read-only come back
+read-only.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
-import io
-import pickle
 import platform
 import sys
 from functools import lru_cache
@@ -28,49 +33,10 @@ from pathlib import Path
 
 import numpy as np
 
-#: Bump when the file layout changes.
-FACE_CACHE_FORMAT = 1
+#: Bump when the file layout changes (2: arrays and JSON in place of a pickle).
+FACE_CACHE_FORMAT = 2
 
 _PACKAGE = Path(__file__).resolve().parent
-
-
-def _readonly_array(array: np.ndarray) -> np.ndarray:
-    array.flags.writeable = False
-    return array
-
-
-class _FacePickler(pickle.Pickler):
-    """Records read-only arrays as such (NumPy's own pickling drops the flag)."""
-
-    def reducer_override(self, obj):
-        if type(obj) is np.ndarray and not obj.flags.writeable:
-            return _readonly_array, (np.array(obj),)
-        return NotImplemented
-
-
-#: (module, name) pairs that NumPy's array and dtype pickles name.
-_NUMPY_GLOBALS = {
-    ("numpy", "dtype"), ("numpy", "ndarray"),
-    ("numpy._core.multiarray", "_reconstruct"), ("numpy._core.multiarray", "scalar"),
-    ("numpy._core.numeric", "_frombuffer"),
-    ("numpy.core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "scalar"),
-    ("numpy.core.numeric", "_frombuffer"),
-}
-
-
-class _FaceUnpickler(pickle.Unpickler):
-    """Resolves only lipscript's face classes, NumPy arrays and SciPy sparse matrices."""
-
-    def find_class(self, module, name):
-        if (module, name) == (__name__, "_readonly_array"):
-            return _readonly_array
-        if (module, name) in _NUMPY_GLOBALS:
-            return super().find_class(module, name)
-        if module.startswith(("lipscript.face.", "scipy.sparse.")):
-            found = super().find_class(module, name)
-            if isinstance(found, type):
-                return found
-        raise pickle.UnpicklingError(f"a cached face may not name {module}.{name}")
 
 
 #: The modules and packages a face may import: lipscript.face's layer and the ones below it
@@ -121,47 +87,193 @@ def face_key(resolution: str, tongue_support: str, conformation: dict) -> str:
 def face_path(key: str) -> Path:
     from .viseme.cache import cache_dir
 
-    return cache_dir() / f"face-{key}.pickle"
+    return cache_dir() / f"face-{key}.npz"
 
 
-def _load(path: Path):
-    try:
-        data = path.read_bytes()
-    except OSError:
+def _classes() -> dict:
+    """The only classes a cached face is rebuilt from, by the name the header gives."""
+    import scipy.sparse as sp
+
+    from .face.jaw import Jaw
+    from .face.model import Body, Face, RenderPart
+
+    return {"Face": Face, "Body": Body, "RenderPart": RenderPart, "Jaw": Jaw,
+            "csr_matrix": sp.csr_matrix, "csc_matrix": sp.csc_matrix,
+            "coo_matrix": sp.coo_matrix, "csr_array": sp.csr_array,
+            "csc_array": sp.csc_array, "coo_array": sp.coo_array}
+
+
+class _Unsupported(Exception):
+    """A value of the face the layout cannot hold, or a header node it does not know."""
+
+
+class _Encoder:
+    """Turns a face into JSON data naming arrays (``{"array": "a12"}``), and the arrays.
+
+    JSON nodes: ``None``, booleans, ints, floats and strings as themselves; every other
+    value is an object with one tag: ``array`` (a member name), ``scalar`` (a NumPy
+    scalar, as a 0-d member), ``tuple`` / ``list`` (items), ``dict`` (``[key, value]``
+    pairs, keeping the keys' types and order), ``sparse`` (class, shape and member names
+    of its arrays), ``object`` (one of :func:`_classes`' dataclasses and its fields).
+    """
+
+    def __init__(self, classes: dict):
+        self.names = {cls: name for name, cls in classes.items()}
+        self.arrays: dict = {}
+        self.readonly: list = []
+
+    def _member(self, array: np.ndarray) -> str:
+        name = f"a{len(self.arrays)}"
+        self.arrays[name] = array
+        if not array.flags.writeable:
+            self.readonly.append(name)
+        return name
+
+    def encode(self, value):
+        kind = type(value)
+        if value is None or kind in (bool, int, float, str):
+            return value
+        if kind is np.ndarray:
+            return {"array": self._member(value)}
+        if isinstance(value, np.generic) and value.dtype.kind in "biuf":
+            return {"scalar": self._member(np.asarray(value))}
+        if kind in (tuple, list):
+            return {kind.__name__: [self.encode(item) for item in value]}
+        if kind is dict:
+            return {"dict": [[self.encode(k), self.encode(v)] for k, v in value.items()]}
+        name = self.names.get(kind)
+        if name is not None and hasattr(value, "format") and hasattr(value, "nnz"):
+            parts = ((value.data, (value.row, value.col)) if value.format == "coo"
+                     else (value.data, value.indices, value.indptr))
+            return {"sparse": name, "shape": list(value.shape),
+                    "parts": self.encode(parts)}
+        if name is not None and dataclasses.is_dataclass(value):
+            return {"object": name, "fields": {
+                field.name: self.encode(getattr(value, field.name))
+                for field in dataclasses.fields(value)}}
+        raise _Unsupported(f"a face value of type {kind.__name__}")
+
+
+class _Decoder:
+    """Rebuilds the value :class:`_Encoder` described, strictly: a node or a field that
+    is not exactly what an encoder writes raises :class:`_Unsupported`."""
+
+    def __init__(self, classes: dict, arrays: dict, readonly):
+        self.classes, self.arrays = classes, arrays
+        for name in readonly:
+            self._array(name).flags.writeable = False
+
+    def _array(self, name) -> np.ndarray:
+        if not isinstance(name, str) or name not in self.arrays:
+            raise _Unsupported(f"no array {name!r}")
+        return self.arrays[name]
+
+    def decode(self, node):
+        if node is None or type(node) in (bool, int, float, str):
+            return node
+        if type(node) is not dict or len(node) not in (1, 2, 3):
+            raise _Unsupported("a node that is neither a value nor a tagged object")
+        if node.keys() == {"array"}:
+            return self._array(node["array"])
+        if node.keys() == {"scalar"}:
+            scalar = self._array(node["scalar"])
+            if scalar.shape != () or scalar.dtype.kind not in "biuf":
+                raise _Unsupported("a scalar that is not one number")
+            return scalar[()]
+        if node.keys() == {"tuple"} or node.keys() == {"list"}:
+            (tag, items), = node.items()
+            if type(items) is not list:
+                raise _Unsupported(f"a {tag} without items")
+            decoded = [self.decode(item) for item in items]
+            return tuple(decoded) if tag == "tuple" else decoded
+        if node.keys() == {"dict"}:
+            pairs = node["dict"]
+            if type(pairs) is not list or any(type(p) is not list or len(p) != 2 for p in pairs):
+                raise _Unsupported("a dict that is not a list of pairs")
+            return {self._key(k): self.decode(v) for k, v in pairs}
+        if node.keys() == {"sparse", "shape", "parts"}:
+            return self._sparse(node)
+        if node.keys() == {"object", "fields"}:
+            return self._object(node)
+        raise _Unsupported(f"a node tagged {sorted(node)}")
+
+    def _key(self, node):
+        key = self.decode(node)
+        if isinstance(key, (list, dict, np.ndarray)):
+            raise _Unsupported("a dict key that cannot be one")
+        return key
+
+    def _class(self, name, kind):
+        cls = self.classes.get(name) if isinstance(name, str) else None
+        if cls is None or dataclasses.is_dataclass(cls) != (kind == "object"):
+            raise _Unsupported(f"a {kind} of class {name!r}")
+        return cls
+
+    def _sparse(self, node):
+        cls = self._class(node["sparse"], "sparse")
+        shape, parts = node["shape"], self.decode(node["parts"])
+        if type(shape) is not list or len(shape) != 2 or any(type(n) is not int for n in shape):
+            raise _Unsupported("a sparse matrix without a shape")
+        try:
+            return cls(parts, shape=tuple(shape))
+        except (TypeError, ValueError) as error:
+            raise _Unsupported(f"a sparse matrix of inconsistent arrays: {error}") from None
+
+    def _object(self, node):
+        cls = self._class(node["object"], "object")
+        fields = node["fields"]
+        names = {field.name for field in dataclasses.fields(cls) if field.init}
+        if type(fields) is not dict or fields.keys() != names:
+            raise _Unsupported(f"a {cls.__name__} with other fields than its own")
+        return cls(**{name: self.decode(item) for name, item in fields.items()})
+
+
+def _header(key: str) -> dict:
+    return {"entry": "face", "format": FACE_CACHE_FORMAT, "key": key}
+
+
+def _load(path: Path, key: str):
+    """The face of the entry at ``path``, or ``None`` (missing, or refused with a note)."""
+    from .face.model import Face
+    from .viseme.cache import read_entry, refused
+
+    found = read_entry(path, _header(key))
+    if found is None:
         return None
+    arrays, header = found
     try:
-        return _FaceUnpickler(io.BytesIO(data)).load()
-    except Exception:  # anything unreadable (truncated, foreign, another layout) is rebuilt
-        return None
+        face = _Decoder(_classes(), arrays, header.get("readonly", ())).decode(header.get("face"))
+    except (_Unsupported, TypeError, ValueError) as error:
+        return refused(path, f"its structure is not a face ({error})")
+    if not isinstance(face, Face):
+        return refused(path, "its structure is not a face")
+    return face
 
 
-def _store(path: Path, face) -> None:
-    from .atomic import atomic_path
-    from .errors import LipscriptError
+def _store(path: Path, key: str, face) -> None:
+    from .viseme.cache import write_entry
 
-    buffer = io.BytesIO()
-    _FacePickler(buffer, protocol=pickle.HIGHEST_PROTOCOL).dump(face)
+    encoder = _Encoder(_classes())
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with atomic_path(path) as temporary:
-            Path(temporary).write_bytes(buffer.getvalue())
-    except (OSError, LipscriptError):
-        pass  # a read-only cache folder: the face is still used, just not kept
+        structure = encoder.encode(face)
+    except _Unsupported:
+        return  # a face this layout cannot hold is used, just not kept (tests keep it whole)
+    write_entry(path, encoder.arrays, {**_header(key), "face": structure,
+                                       "readonly": encoder.readonly})
 
 
 @lru_cache(maxsize=16)
 def _cached(resolution: str, tongue_support: str, conformation: tuple):
-    from .face.model import Face
-
     arguments = dict(conformation)
-    path = face_path(face_key(resolution, tongue_support, arguments))
-    face = _load(path)
-    if isinstance(face, Face):
+    key = face_key(resolution, tongue_support, arguments)
+    path = face_path(key)
+    face = _load(path, key)
+    if face is not None:
         return face
     from .face import default_face as build
 
     face = build(resolution, tongue_support, **arguments)
-    _store(path, face)
+    _store(path, key, face)
     return face
 
 

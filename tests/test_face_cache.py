@@ -1,18 +1,23 @@
 """The built default face kept in the cache folder: read back equal, read-only where built
-read-only, rebuilt when missing, damaged or foreign, keyed by everything it is made from."""
+read-only, rebuilt when missing, damaged, planted or foreign (never run), keyed by everything
+it is made from; and no cache reader of lipscript can unpickle."""
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import os
 import pickle
+from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 import lipscript.face
 from lipscript import face_cache
 from lipscript.face.model import Face
+from lipscript.viseme import cache
 
 
 @pytest.fixture
@@ -27,6 +32,7 @@ def fresh(cache_dir, monkeypatch):
         return build(*args, **kwargs)
 
     monkeypatch.setattr(lipscript.face, "default_face", counted)
+    cache.take_notes()  # another test's
     yield cache_dir, builds
     face_cache._cached.cache_clear()
 
@@ -35,6 +41,11 @@ def _arrays(value, prefix="face"):
     """Every array reachable through the face's dataclasses, dicts, lists and tuples."""
     if isinstance(value, np.ndarray):
         yield prefix, value
+    elif sp.issparse(value):
+        yield f"{prefix}.format", np.array(value.format)
+        yield f"{prefix}.shape", np.array(value.shape)
+        for name in ("data", "indices", "indptr"):
+            yield f"{prefix}.{name}", getattr(value, name)
     elif dataclasses.is_dataclass(value):
         for field in dataclasses.fields(value):
             yield from _arrays(getattr(value, field.name), f"{prefix}.{field.name}")
@@ -50,7 +61,7 @@ def test_a_second_process_reads_the_face_instead_of_building_it(fresh):
     folder, builds = fresh
     built = face_cache.default_face()
     assert len(builds) == 1
-    (written,) = folder.glob("face-*.pickle")
+    (written,) = folder.glob("face-*.npz")
     face_cache._cached.cache_clear()  # as a new process would start
     read = face_cache.default_face()
     assert len(builds) == 1 and isinstance(read, Face) and read is not built
@@ -62,28 +73,130 @@ def test_a_second_process_reads_the_face_instead_of_building_it(fresh):
         assert read_arrays[name].flags.writeable == array.flags.writeable, name
     assert not read.skin.vertices.flags.writeable
     np.testing.assert_array_equal(read.rest_positions(), built.rest_positions())
-    assert read.parts[0].binding is None or (read.parts[0].binding != built.parts[0].binding).nnz == 0
+    assert_same_face(read, built)
     assert written.stat().st_size > 100_000
+    assert cache.take_notes() == []
 
 
-def test_a_damaged_or_foreign_file_is_rebuilt_and_never_run(fresh, tmp_path):
-    folder, builds = fresh
-    face_cache.default_face()
-    (written,) = folder.glob("face-*.pickle")
-    marker = tmp_path / "ran"
+def assert_same_face(read, built):
+    """The same classes, fields, scalars, dicts and arrays (dtypes, bytes, read-only flags)."""
+    assert type(read) is type(built)
+    if isinstance(built, np.ndarray):
+        assert read.dtype == built.dtype and read.flags.writeable == built.flags.writeable
+        np.testing.assert_array_equal(read, built)
+    elif sp.issparse(built):
+        assert read.format == built.format and read.shape == built.shape
+        for name in ("data", "indices", "indptr"):
+            assert_same_face(getattr(read, name), getattr(built, name))
+    elif dataclasses.is_dataclass(built):
+        for field in dataclasses.fields(built):
+            assert_same_face(getattr(read, field.name), getattr(built, field.name))
+    elif isinstance(built, dict):
+        assert list(read) == list(built)
+        for key in built:
+            assert type(next(k for k in read if k == key)) is type(key)
+            assert_same_face(read[key], built[key])
+    elif isinstance(built, (list, tuple)):
+        assert len(read) == len(built)
+        for one, other in zip(read, built):
+            assert_same_face(one, other)
+    else:
+        assert read == built or (read != read and built != built)  # NaN
+
+
+def memmap_exploit(target: Path) -> bytes:
+    """Issue 28's pickle: ``lipscript.face.model`` + the dotted name ``np.memmap`` (a class,
+    so the old unpickler let it through), called to create and zero ``target``."""
+    def text(value: str) -> bytes:
+        return b"\x8c" + bytes([len(value.encode())]) + value.encode()  # SHORT_BINUNICODE
+
+    return (b"\x80\x04" + text("lipscript.face.model") + text("np.memmap") + b"\x93"
+            + b"(" + text(str(target)) + text("uint8") + text("w+") + b"K\x00" + b"K\x10\x85"
+            + b"tR.")
+
+
+def damaged_entries(written: bytes, tmp_path: Path) -> dict:
+    """What a shared cache folder may hold in place of a face entry, by name."""
+    middle = len(written) // 2
+    flipped = bytearray(written)
+    flipped[middle:middle + 64] = bytes(b ^ 0xFF for b in flipped[middle:middle + 64])
 
     class Planted:
         def __reduce__(self):
-            return os.system, (f"touch {marker}",)
+            return os.system, (f"touch {tmp_path / 'ran'}",)
 
-    for content in (b"not a pickle", written.read_bytes()[:1000], pickle.dumps(Planted()),
-                    pickle.dumps({"a": 1})):
+    return {"planted np.memmap": memmap_exploit(tmp_path / "written-by-the-cache"),
+            "planted os.system": pickle.dumps(Planted()),
+            "bytes flipped in the middle": bytes(flipped),
+            "truncated": written[: middle],
+            "not an entry": b"not a pickle",
+            "a pickle of data": pickle.dumps({"a": 1})}
+
+
+def test_a_damaged_planted_or_truncated_file_is_rebuilt_with_one_note_and_never_run(fresh, tmp_path):
+    folder, builds = fresh
+    clean = face_cache.default_face()
+    (written,) = folder.glob("face-*.npz")
+    entries = damaged_entries(written.read_bytes(), tmp_path)
+    for name, content in entries.items():
         written.write_bytes(content)
         face_cache._cached.cache_clear()
+        face = face_cache.default_face()
+        assert_same_face(face, clean)
+        assert list(tmp_path.iterdir()) == [], name  # nothing ran, nothing was written
+        notes = cache.take_notes()
+        assert len(notes) == 1 and notes[0].startswith(f"cache file {written} was refused: "), name
+        assert notes[0].endswith("; it is recomputed and replaced")
+        assert written.stat().st_size > 100_000, name  # replaced whole
+        face_cache._cached.cache_clear()
+        face_cache.default_face()  # and read back without a note
+        assert cache.take_notes() == []
+    assert len(builds) == 1 + len(entries)
+    # The reasons, in words:
+    written.write_bytes(entries["bytes flipped in the middle"])
+    face_cache._cached.cache_clear()
+    face_cache.default_face()
+    (note,) = cache.take_notes()
+    assert ("checksum does not match" in note or "damaged, truncated or not an .npz" in note), note
+    written.write_bytes(entries["planted np.memmap"])
+    face_cache._cached.cache_clear()
+    face_cache.default_face()
+    assert cache.take_notes() == [f"cache file {written} was refused: it holds pickled "
+                                  "objects, which are never loaded; it is recomputed and replaced"]
+
+
+def test_an_old_pickle_beside_the_entry_is_never_read(fresh, tmp_path):
+    folder, builds = fresh
+    key = face_cache.face_key("default", "root", {})
+    folder.mkdir(parents=True)
+    old = folder / f"face-{key}.pickle"
+    old.write_bytes(memmap_exploit(tmp_path / "written-by-the-cache"))
+    assert isinstance(face_cache.default_face(), Face)
+    assert list(tmp_path.iterdir()) == [] and len(builds) == 1 and cache.take_notes() == []
+
+
+def test_a_foreign_entry_with_a_good_checksum_is_refused(fresh):
+    """Another key's face (or another kind of entry) renamed to this key's name."""
+    folder, builds = fresh
+    face_cache.default_face()
+    (written,) = folder.glob("face-*.npz")
+    other = folder / "other.npz"
+    cache.write_entry(other, {"a": np.zeros(3)}, {"entry": "face", "format": 2, "key": "0" * 64})
+    other.replace(written)
+    face_cache._cached.cache_clear()
+    assert isinstance(face_cache.default_face(), Face) and len(builds) == 2
+    assert cache.take_notes() == [f"cache file {written} was refused: it is an entry of "
+                                  f"another key ('{'0' * 64}'); it is recomputed and replaced"]
+    # A well-formed entry of this key whose structure names a class it may not:
+    key = written.name[len("face-"):-len(".npz")]
+    for structure in ({"object": "Path", "fields": {}}, {"object": "Face", "fields": {"x": 1}},
+                      {"sparse": "Jaw", "shape": [1, 1], "parts": None}, {"eval": "1"}):
+        cache.write_entry(written, {}, {"entry": "face", "format": 2, "key": key,
+                                        "face": structure, "readonly": []})
+        face_cache._cached.cache_clear()
         assert isinstance(face_cache.default_face(), Face)
-        assert not marker.exists()
-        assert written.stat().st_size > 100_000  # rewritten whole
-    assert len(builds) == 5
+        (note,) = cache.take_notes()
+        assert "its structure is not a face" in note, structure
 
 
 def test_the_key_follows_the_arguments_and_the_sources(fresh, monkeypatch):
@@ -96,13 +209,16 @@ def test_the_key_follows_the_arguments_and_the_sources(fresh, monkeypatch):
     assert face_cache.face_key("default", "root", {}) != key
 
 
-def test_an_unwritable_cache_folder_still_gives_the_face(fresh):
+def test_an_unwritable_cache_folder_still_gives_the_face_with_one_note(fresh):
     folder, builds = fresh
     folder.write_text("a file where the folder should be")
     assert isinstance(face_cache.default_face(), Face)
     face_cache._cached.cache_clear()
     face_cache.default_face()
     assert len(builds) == 2
+    assert cache.take_notes() == [
+        f"cannot write the cache folder {folder}: solves will be repeated on every run; "
+        "set LIPSCRIPT_CACHE_DIR to a writable folder (File exists)"]
 
 
 def test_the_key_covers_every_module_a_face_may_import():
@@ -117,3 +233,37 @@ def test_the_key_covers_every_module_a_face_may_import():
                if m == "lipscript.face" or m.startswith("lipscript.face.")
                for t in ts if t.startswith("lipscript.") and t != "lipscript"}
     assert reached <= allowed
+
+
+def _sources():
+    package = Path(lipscript.face.__file__).resolve().parent.parent
+    return sorted(package.rglob("*.py"))
+
+
+def test_no_module_of_lipscript_can_unpickle():
+    """No import of pickle (or its relatives), and every ``np.load`` refuses pickled data."""
+    unsafe = {"pickle", "_pickle", "cPickle", "dill", "cloudpickle", "shelve", "marshal", "joblib"}
+    found, loads = [], 0
+    for path in _sources():
+        text = path.read_text(encoding="utf-8")
+        if not any(word in text for word in (*unsafe, "allow_pickle", "load(")):
+            continue  # (parsing every module is slow; these could not offend)
+        tree = ast.parse(text)
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                found += [(path.name, a.name) for a in node.names if a.name.split(".")[0] in unsafe]
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] in unsafe:
+                found.append((path.name, node.module))
+            elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                  and node.func.attr == "load" and isinstance(node.func.value, ast.Name)
+                  and node.func.value.id in ("np", "numpy")):
+                loads += 1
+                keywords = {k.arg: k.value for k in node.keywords}
+                refuse = keywords.get("allow_pickle")
+                if not (isinstance(refuse, ast.Constant) and refuse.value is False):
+                    found.append((path.name, f"np.load line {node.lineno}"))
+            elif isinstance(node, ast.keyword) and node.arg == "allow_pickle" and not (
+                    isinstance(node.value, ast.Constant) and node.value.value is False):
+                found.append((path.name, f"allow_pickle line {node.value.lineno}"))
+    assert found == []
+    assert loads >= 2  # the cache entries' reader and the shipped meshes' (the walk works)

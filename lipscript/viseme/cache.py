@@ -1,15 +1,28 @@
-"""On-disk cache of solved viseme fields.
+"""On-disk cache of solved viseme fields, and the one reader and writer of every cache entry.
 
 Entries live under ``platformdirs.user_cache_dir("lipscript")`` (the environment variable
 ``LIPSCRIPT_CACHE_DIR`` overrides it), one ``.npz`` file per key, where the key is a SHA-256
 of everything that affects the solve (the face's arrays, the viseme files' bytes, the phoneme
 table, the engine version). Entries are written to a temporary name and renamed, so a reader
-never sees half a file; an entry that cannot be read is recomputed and rewritten.
+never sees half a file.
+
+An entry is data only, never code: plain arrays (``np.savez``, read with
+``allow_pickle=False``), a JSON header (what the entry is, its key, and whatever structure
+its writer needs), and a SHA-256 over the header and every array's name, dtype, shape and
+bytes. :func:`read_entry` verifies all three, so a corrupted, truncated, foreign or planted
+file is refused; its caller recomputes the entry and :func:`write_entry` replaces it. Each
+refusal, and a cache folder that cannot be written, leaves one note for the command line
+(:func:`take_notes`), once per file or folder and process.
+
+The checksum detects damage, not forgery: whoever may write the cache folder can plant an
+entry with a matching checksum (it is no secret), so share the folder only with users you
+trust to write it (docs/batch.md).
 """
 
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import zipfile
 from pathlib import Path
@@ -20,8 +33,14 @@ from ..atomic import atomic_path
 from ..errors import LipscriptError
 
 #: Bump when the layout of a cache entry or the meaning of its arrays changes.
-CACHE_FORMAT = 1
+#: 2: every entry carries a JSON header and a SHA-256 of its content.
+CACHE_FORMAT = 2
 CACHE_ENV = "LIPSCRIPT_CACHE_DIR"
+
+#: The members of an entry that are not its writer's arrays (a writer's names never start
+#: with "__").
+_HEADER = "__header__"
+_CHECKSUM = "__sha256__"
 
 
 def cache_dir() -> Path:
@@ -60,29 +79,140 @@ class KeyHasher:
         return self._hash.hexdigest()
 
 
+# -- notes for the command line -----------------------------------------------------------
+
+_notes: list = []
+_noted: set = set()
+
+
+def _note(topic, message: str) -> None:
+    if topic not in _noted:
+        _noted.add(topic)
+        _notes.append(message)
+
+
+def take_notes() -> list:
+    """The cache's warnings since the last call (each a sentence without a prefix; the
+    command line prints them as ``lipc: warning: ...``), at most one per file or folder
+    and process."""
+    taken = list(_notes)
+    _notes.clear()
+    return taken
+
+
+# -- entries ------------------------------------------------------------------------------
+
+
+def content_digest(arrays: dict, header_text: str) -> str:
+    """SHA-256 (hex) of an entry's content: the header text and every array's name,
+    dtype, shape and bytes, each framed by its length, in name order."""
+    digest = hashlib.sha256(b"lipscript-cache-entry")
+    for name, payload in [(_HEADER, header_text.encode("utf-8"))] + [
+            (name, np.ascontiguousarray(arrays[name])) for name in sorted(arrays)]:
+        if isinstance(payload, np.ndarray):
+            digest.update(f"\0{name}:{payload.dtype.str}{payload.shape}:".encode())
+            payload = payload.reshape(-1).view(np.uint8)  # the bytes, without a copy
+        else:
+            digest.update(f"\0{name}:text:{len(payload)}:".encode())
+        digest.update(payload)
+    return digest.hexdigest()
+
+
+def write_entry(path: Path, arrays: dict, header: dict) -> Path | None:
+    """Write ``arrays`` (name → array of a plain dtype: numbers, booleans, text) and
+    ``header`` (JSON data; give at least ``entry`` and ``key``, which :func:`read_entry`
+    checks) to ``path`` atomically, with their checksum. Returns the path, or ``None`` when
+    the cache folder is not writable (the result is still used, just not kept; one note
+    says so)."""
+    if any(name.startswith("__") for name in arrays):
+        raise ValueError("cache entry array names may not start with '__'")
+    arrays = {name: np.asarray(value) for name, value in arrays.items()}
+    header_text = json.dumps(header, sort_keys=True)
+    members = {**arrays, _HEADER: np.array(header_text),
+               _CHECKSUM: np.array(content_digest(arrays, header_text))}
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(path) as temporary:
+            with open(temporary, "wb") as stream:
+                np.savez(stream, **members)
+    except (OSError, LipscriptError) as error:
+        reason = getattr(error, "strerror", None) or str(error)
+        if isinstance(error, LipscriptError):  # "<temporary>: cannot write: <reason>"
+            reason = str(error).rpartition(": ")[2] or reason
+        _note(("unwritable", str(path.parent)),
+              f"cannot write the cache folder {path.parent}: solves will be repeated on "
+              f"every run; set {CACHE_ENV} to a writable folder ({reason})")
+        return None
+    _noted.discard(("refused", str(path)))  # replaced: a new damage is worth a new note
+    return path
+
+
+def read_entry(path: Path, expect: dict):
+    """``(arrays, header)`` of the entry at ``path``, or ``None`` when there is none or it is
+    refused: unreadable (not an ``.npz`` of plain arrays: truncated, a pickle, ...), its
+    checksum does not match its content, or its header differs from ``expect`` in any key
+    ``expect`` gives (an entry of another kind, key or format). A refused file leaves one
+    note naming it; the caller recomputes and rewrites it."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            members = {name: data[name] for name in data.files}
+    except (FileNotFoundError, NotADirectoryError):  # none there (a file for the folder)
+        return None
+    except Exception as error:  # noqa: BLE001  anything unreadable is recomputed, never run
+        return refused(path, _unreadable(error))
+    try:
+        header_text = str(members.pop(_HEADER)[()])
+        checksum = str(members.pop(_CHECKSUM)[()])
+    except (KeyError, IndexError, ValueError):
+        return refused(path, "not a lipscript cache entry (no header or checksum)")
+    if content_digest(members, header_text) != checksum:
+        return refused(path, "its checksum does not match its content (damaged)")
+    try:
+        header = json.loads(header_text)
+    except ValueError:
+        return refused(path, "its header is not JSON")
+    if not isinstance(header, dict):
+        return refused(path, "its header is not a JSON object")
+    for name, value in expect.items():
+        if header.get(name) != value:
+            return refused(path, f"it is an entry of another {name} ({header.get(name)!r})")
+    return members, header
+
+
+def _unreadable(error: Exception) -> str:
+    """Why ``np.load`` refused a file, in words (NumPy's own message about pickled data
+    suggests loading it unsafely)."""
+    if isinstance(error, (zipfile.BadZipFile, EOFError)):
+        return f"it is damaged, truncated or not an .npz file ({error})"
+    if isinstance(error, ValueError) and "pickle" in str(error):
+        return "it holds pickled objects, which are never loaded"
+    return f"it is unreadable ({type(error).__name__}: {error})"
+
+
+def refused(path: Path, reason: str) -> None:
+    """Note that the cache file at ``path`` was refused for ``reason`` (once per file and
+    process); returns ``None``, what a reader of a refused entry gives."""
+    _note(("refused", str(path)), f"cache file {path} was refused: {reason}; it is "
+                                  "recomputed and replaced")
+    return None
+
+
+# -- the solve caches' entries ------------------------------------------------------------
+
+
 def entry_path(key: str) -> Path:
     return cache_dir() / f"visemes-{key}.npz"
 
 
 def load(key: str):
-    """The cached arrays for ``key`` as a dict, or ``None`` when missing or unreadable."""
-    path = entry_path(key)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            return {name: data[name] for name in data.files}
-    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile):
-        return None
+    """The cached arrays for ``key`` as a dict, or ``None`` when missing or refused
+    (:func:`read_entry`)."""
+    found = read_entry(entry_path(key), {"entry": "arrays", "format": CACHE_FORMAT, "key": key})
+    return None if found is None else found[0]
 
 
 def store(key: str, arrays: dict) -> Path | None:
     """Write ``arrays`` for ``key`` atomically; returns the path, or ``None`` when the cache
     folder is not writable (the solve result is still used, just not kept)."""
-    path = entry_path(key)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with atomic_path(path) as temporary:
-            with open(temporary, "wb") as stream:
-                np.savez(stream, **arrays)
-    except (OSError, LipscriptError):
-        return None
-    return path
+    return write_entry(entry_path(key), arrays,
+                       {"entry": "arrays", "format": CACHE_FORMAT, "key": key})
