@@ -267,3 +267,78 @@ def test_no_module_of_lipscript_can_unpickle():
                 found.append((path.name, f"allow_pickle line {node.value.lineno}"))
     assert found == []
     assert loads >= 2  # the cache entries' reader and the shipped meshes' (the walk works)
+
+
+class PoseRecorder:
+    """A renderer that draws nothing and keeps every pose it is given."""
+
+    size = (8, 6)
+
+    def __init__(self):
+        self.poses = []
+
+    def render(self, positions):
+        self.poses.append(np.array(positions))
+        return np.zeros((6, 8, 3), dtype=np.uint8)
+
+
+def _compile_poses(script):
+    """The poses and frames of compiling ``script`` in a process that starts afresh (no
+    face remembered), over the session's cache folder (its solves warm)."""
+    from lipscript.compiler import compile_script
+    from lipscript.video import MemorySink
+
+    face_cache._cached.cache_clear()
+    renderer = PoseRecorder()
+    sink = MemorySink(10, PoseRecorder.size)
+    compile_script(script, sink=sink, renderer=renderer, quiet=True)
+    return renderer.poses, sink.frames
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("damage", ["planted np.memmap", "bytes flipped in the middle", "truncated"])
+def test_a_compile_over_a_bad_face_entry_notes_it_once_and_poses_the_same_face(damage, tmp_path):
+    import lipscript
+
+    script = lipscript.parse("@default 0.1\n@interp linear\nl a p.start p.end _(0.2)\n",
+                             filename="<memory>")
+    clean, clean_frames = _compile_poses(script)
+    cache.take_notes()
+    path = face_cache.face_path(face_cache.face_key("default", "root", {}))
+    bad = damaged_entries(path.read_bytes(), tmp_path)[damage]
+    path.write_bytes(bad)
+    poses, frames = _compile_poses(script)
+    assert list(tmp_path.iterdir()) == []  # the planted call never ran
+    (note,) = cache.take_notes()
+    assert note.startswith(f"cache file {path} was refused: ")
+    assert len(poses) == len(clean) == 5 and len(frames) == len(clean_frames)
+    for pose, expected in zip(poses, clean):
+        np.testing.assert_allclose(pose, expected, rtol=0, atol=1e-12)
+    assert path.read_bytes() != bad  # replaced by a good entry, read without a note
+    face_cache._cached.cache_clear()
+    face_cache.default_face()
+    assert cache.take_notes() == []
+
+
+@pytest.mark.slow
+def test_lipc_compile_over_a_planted_face_entry_warns_once_unless_quiet(tmp_path, capsys):
+    from lipscript.cli import main
+
+    script = tmp_path / "s.lips"
+    script.write_text("@default 0.1\nl a\n")
+    planted = tmp_path / "planted"
+    planted.mkdir()
+    path = face_cache.face_path(face_cache.face_key("default", "root", {}))
+    for quiet in (False, True):
+        face_cache._cached.cache_clear()
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(memmap_exploit(planted / "written-by-the-cache"))
+        capsys.readouterr()
+        assert main(["compile", str(script), "-o", str(tmp_path / "s.gif"), "--size", "64x48",
+                     "--quality", "draft", *(["--quiet"] if quiet else [])]) == 0
+        warnings = [line for line in capsys.readouterr().err.splitlines()
+                    if line.startswith("lipc: warning:")]
+        assert warnings == ([] if quiet else [
+            f"lipc: warning: cache file {path} was refused: it holds pickled objects, which "
+            "are never loaded; it is recomputed and replaced"])
+        assert list(planted.iterdir()) == []

@@ -1,6 +1,7 @@
 """The solve cache: location, atomic entries, unreadable entries, key framing."""
 
 import numpy as np
+import pytest
 
 from lipscript.viseme import cache
 
@@ -50,3 +51,84 @@ def test_key_framing_separates_inputs_that_concatenate_alike():
     one.array(np.zeros((2, 3)))
     other.array(np.zeros((3, 2)))
     assert one.hexdigest() != other.hexdigest()
+
+
+# -- entries are data with a checksum (issue 28) -------------------------------------------
+
+
+def _entry(tmp_path, monkeypatch):
+    monkeypatch.setenv(cache.CACHE_ENV, str(tmp_path))
+    cache.take_notes()  # another test's
+    arrays = {"labels": np.array(["sil", "PP.start"]), "displacements": np.arange(4000.0)}
+    path = cache.store("k1", arrays)
+    return path, arrays
+
+
+def _refusal(path, reason):
+    return f"cache file {path} was refused: {reason}; it is recomputed and replaced"
+
+
+def test_a_damaged_truncated_or_planted_entry_is_refused_with_one_note(tmp_path, monkeypatch):
+    import pickle
+
+    path, arrays = _entry(tmp_path, monkeypatch)
+    written = path.read_bytes()
+    middle = len(written) // 2
+    flipped = bytearray(written)
+    flipped[middle:middle + 64] = bytes(b ^ 0xFF for b in flipped[middle:middle + 64])
+    for content in (bytes(flipped), written[:middle], pickle.dumps({"displacements": 1}), b""):
+        path.write_bytes(content)
+        assert cache.load("k1") is None
+        assert cache.load("k1") is None  # read again in the same run: still one note
+        (note,) = cache.take_notes()
+        assert note.startswith(f"cache file {path} was refused: it ")
+        assert cache.store("k1", arrays) == path  # recomputed and replaced
+        assert np.array_equal(cache.load("k1")["displacements"], arrays["displacements"])
+        assert cache.take_notes() == []
+    path.write_bytes(pickle.dumps({"displacements": 1}))
+    assert cache.load("k1") is None
+    assert cache.take_notes() == [_refusal(path, "it holds pickled objects, which are never loaded")]
+
+
+def test_the_checksum_catches_what_the_zip_format_does_not(tmp_path, monkeypatch):
+    """A whole, well-formed .npz whose arrays were changed (their zip CRCs made anew) but
+    not its checksum; an .npz without header; an entry of another key under this name."""
+    path, arrays = _entry(tmp_path, monkeypatch)
+    with np.load(path, allow_pickle=False) as data:
+        members = {name: data[name] for name in data.files}
+    damaged = "its checksum does not match its content (damaged)"
+    for changed in (members["displacements"] + 1e-9,
+                    members["displacements"].reshape(40, 100),  # the same bytes
+                    members["displacements"].astype(np.float32).view(np.int64)):
+        np.savez(path, **{**members, "displacements": changed})
+        assert cache.load("k1") is None
+        assert cache.take_notes() == [_refusal(path, damaged)]
+        cache.store("k1", arrays)
+    np.savez(path, **arrays)  # another program's, or an entry of the layout before
+    assert cache.load("k1") is None
+    assert cache.take_notes() == [_refusal(path, "not a lipscript cache entry (no header or checksum)")]
+    cache.store("k1", arrays)  # replaced: a new refusal is noted again
+    cache.store("k2", arrays).replace(path)
+    assert cache.load("k1") is None
+    assert cache.take_notes() == [_refusal(path, "it is an entry of another key ('k2')")]
+
+
+def test_entries_hold_plain_arrays_only(tmp_path, monkeypatch):
+    monkeypatch.setenv(cache.CACHE_ENV, str(tmp_path))
+    with pytest.raises(ValueError, match="plain arrays"):
+        cache.store("objects", {"a": np.array([{"x": 1}], dtype=object)})
+    with pytest.raises(ValueError, match="may not start"):
+        cache.store("named", {"__header__": np.zeros(1)})
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_unwritable_cache_folder_is_noted_once(tmp_path, monkeypatch):
+    blocker = tmp_path / "file"
+    blocker.write_text("a file where the folder should be")
+    monkeypatch.setenv(cache.CACHE_ENV, str(blocker / "cache"))
+    cache.take_notes()
+    assert cache.store("k", {"a": np.zeros(1)}) is None
+    assert cache.store("k2", {"a": np.zeros(1)}) is None
+    assert cache.take_notes() == [
+        f"cannot write the cache folder {blocker / 'cache'}: solves will be repeated on every "
+        "run; set LIPSCRIPT_CACHE_DIR to a writable folder (Not a directory)"]

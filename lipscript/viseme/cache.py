@@ -127,6 +127,8 @@ def write_entry(path: Path, arrays: dict, header: dict) -> Path | None:
     if any(name.startswith("__") for name in arrays):
         raise ValueError("cache entry array names may not start with '__'")
     arrays = {name: np.asarray(value) for name, value in arrays.items()}
+    if any(array.dtype.hasobject for array in arrays.values()):
+        raise ValueError("cache entries hold plain arrays, never Python objects")
     header_text = json.dumps(header, sort_keys=True)
     members = {**arrays, _HEADER: np.array(header_text),
                _CHECKSUM: np.array(content_digest(arrays, header_text))}
