@@ -17,12 +17,20 @@ class Check:
     """One line of the doctor's report.
 
     ``ok`` is False when lipscript cannot work as intended; ``fix`` then says what to do.
+    ``missing``: an optional extra that is not installed (``ok``, since lipscript works
+    without it, but reported as ``miss``, not ``ok``; ``detail`` says how to install it).
     """
 
     name: str
     ok: bool
     detail: str
     fix: str = ""
+    missing: bool = False
+
+    @property
+    def label(self) -> str:
+        """``ok``, ``miss`` (an optional extra not installed) or ``FAIL``."""
+        return "FAIL" if not self.ok else "miss" if self.missing else "ok"
 
 
 def run() -> list:
@@ -31,11 +39,12 @@ def run() -> list:
 
 
 def format_report(checks) -> str:
-    """The report as text: ``ok`` / ``FAIL`` per check, fixes indented below failures."""
+    """The report as text: ``ok`` / ``miss`` / ``FAIL`` per check, fixes indented below
+    failures."""
     width = max(len(c.name) for c in checks)
     lines = []
     for c in checks:
-        lines.append(f"{'ok  ' if c.ok else 'FAIL'}  {c.name:<{width}}  {c.detail}")
+        lines.append(f"{c.label:<4}  {c.name:<{width}}  {c.detail}")
         if not c.ok and c.fix:
             lines.append(f"      {'':<{width}}  fix: {c.fix}")
     return "\n".join(lines)
@@ -103,16 +112,16 @@ def _speech_checks() -> list:
 
     engine = letter_to_sound()
     if engine is None:
-        checks.append(Check("espeak-ng", True, f"not installed (lipc say, guessed words; "
-                                               f"{hint})"))
+        checks.append(Check("espeak-ng", True, f"missing ({hint}; for lipc say and guessed "
+                                               "words)", missing=True))
     else:
         checks.append(Check("espeak-ng", True, f"{engine.version} ({engine.library_path}; "
                                                f"{engine.sample_rate} Hz speech)"))
     try:
         import pocketsphinx
     except ImportError:
-        checks.append(Check("PocketSphinx", True, f"not installed (lipc align, lipc sync; "
-                                                  f"{hint})"))
+        checks.append(Check("PocketSphinx", True, f"missing ({hint}; for lipc align and "
+                                                  "lipc sync)", missing=True))
     else:
         model = Path(pocketsphinx.get_model_path()) / "en-us" / "en-us"
         found = model.is_dir()
@@ -132,14 +141,53 @@ def _speech_checks() -> list:
 
 
 def _cache_check() -> Check:
-    from .viseme.cache import cache_dir
+    """Whether the cache folder can be kept: created if missing, and a probe file written
+    and removed in it (what a permission bit or ``os.access`` says is not enough: root, a
+    read-only mount, ``/proc``). Without it every compile solves the visemes again."""
+    from .viseme.cache import CACHE_ENV, cache_dir
 
     location = cache_dir()  # honours LIPSCRIPT_CACHE_DIR, as the solver does
+    existed = location.is_dir()
+    problem = _write_probe(location)
+    state = "exists" if existed else "will be created"
+    if problem is None:
+        return Check("cache", True, f"{location} ({state})")
+    action, error = problem
     existing = location
     while not existing.exists() and existing != existing.parent:
         existing = existing.parent
-    writable = existing.is_dir() and os.access(existing, os.W_OK)
-    state = "exists" if location.is_dir() else "will be created"
-    return Check("cache", writable, f"{location} ({state}{'' if writable else ', not writable'})",
-                 "" if writable else f"make {existing} writable, or set LIPSCRIPT_CACHE_DIR to a "
-                                     "writable folder")
+    fix = f"set {CACHE_ENV} to a writable folder (without one, every compile solves again)"
+    if isinstance(error, PermissionError):
+        fix = f"make {existing} writable, or {fix}"
+    return Check("cache", False, f"{location} ({'exists; ' if existed else ''}cannot {action}: "
+                                 f"{error.strerror or error})", fix)
+
+
+def _write_probe(location: Path):
+    """``None`` when a file can be written to and removed from ``location`` (the folders
+    made for the probe are removed again), else ``(what failed, the OSError)``."""
+    import tempfile
+
+    made = []
+    action = "create it"
+    try:
+        missing = [folder for folder in (location, *location.parents) if not folder.exists()]
+        for folder in reversed(missing):
+            folder.mkdir()
+            made.append(folder)
+        action = "write in it"
+        handle, probe = tempfile.mkstemp(prefix=".lipc-doctor-", dir=location)
+        try:
+            os.write(handle, b"lipc doctor")
+        finally:
+            os.close(handle)
+            os.unlink(probe)
+    except OSError as error:
+        return action, error
+    finally:
+        for folder in reversed(made):
+            try:
+                folder.rmdir()
+            except OSError:
+                pass
+    return None

@@ -132,9 +132,42 @@ def test_doctor_cache_not_writable(monkeypatch, tmp_path):
     monkeypatch.setattr(platformdirs, "user_cache_dir", lambda name: str(blocker / name))
     cache = doctor._cache_check()
     assert not cache.ok
-    assert cache.detail == f"{blocker / 'lipscript'} (will be created, not writable)"
-    assert cache.fix == (f"make {blocker} writable, or set LIPSCRIPT_CACHE_DIR to a "
-                         "writable folder")
+    assert cache.detail == f"{blocker / 'lipscript'} (cannot create it: Not a directory)"
+    assert cache.fix == ("set LIPSCRIPT_CACHE_DIR to a writable folder (without one, every "
+                         "compile solves again)")
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc")
+def test_doctor_fails_a_cache_folder_it_cannot_create_even_as_root(monkeypatch, capsys):
+    """/proc is a folder that os.access calls writable for root, where nothing can be made."""
+    monkeypatch.setenv("LIPSCRIPT_CACHE_DIR", "/proc/nope")
+    cache = doctor._cache_check()
+    assert (cache.ok, cache.detail) == (False, "/proc/nope (cannot create it: No such file or directory)")
+    report = doctor.format_report([cache])
+    assert report.splitlines() == [
+        "FAIL  cache  /proc/nope (cannot create it: No such file or directory)",
+        "             fix: set LIPSCRIPT_CACHE_DIR to a writable folder (without one, every "
+        "compile solves again)"]
+
+
+def test_doctor_writes_a_probe_file_and_leaves_nothing(monkeypatch, tmp_path):
+    import tempfile
+
+    monkeypatch.setenv("LIPSCRIPT_CACHE_DIR", str(tmp_path / "a" / "b"))
+    assert doctor._cache_check().ok
+    assert list(tmp_path.iterdir()) == []  # the folders made for the probe are gone again
+    (tmp_path / "a").mkdir()
+
+    def refused(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile, "mkstemp", refused)
+    cache = doctor._cache_check()
+    assert not cache.ok
+    assert cache.detail == f"{tmp_path / 'a' / 'b'} (cannot write in it: Permission denied)"
+    assert cache.fix == (f"make {tmp_path / 'a'} writable, or set LIPSCRIPT_CACHE_DIR to a "
+                         "writable folder (without one, every compile solves again)")
+    assert [p.name for p in tmp_path.iterdir()] == ["a"] and not (tmp_path / "a" / "b").exists()
 
 
 def test_doctor_reports_the_cache_the_solver_uses(monkeypatch, tmp_path):
@@ -142,6 +175,32 @@ def test_doctor_reports_the_cache_the_solver_uses(monkeypatch, tmp_path):
     cache = doctor._cache_check()
     assert cache.ok
     assert cache.detail == f"{tmp_path / 'solved'} (will be created)"
+    (tmp_path / "solved").mkdir()
+    assert doctor._cache_check().detail == f"{tmp_path / 'solved'} (exists)"
+
+
+def test_doctor_says_missing_optional_extras_are_missing_not_ok(monkeypatch):
+    import builtins
+
+    import lipscript.speech.lts as lts
+
+    real_import = builtins.__import__
+
+    def no_pocketsphinx(name, *args, **kwargs):
+        if name == "pocketsphinx":
+            raise ImportError("No module named 'pocketsphinx'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(lts, "letter_to_sound", lambda: None)
+    monkeypatch.setattr(builtins, "__import__", no_pocketsphinx)
+    checks = {c.name: c for c in doctor._speech_checks()}
+    report = doctor.format_report([checks["espeak-ng"], checks["PocketSphinx"]])
+    assert report.splitlines() == [
+        "miss  espeak-ng     missing (optional: pip install 'lipscript[speech]'; for lipc say "
+        "and guessed words)",
+        "miss  PocketSphinx  missing (optional: pip install 'lipscript[speech]'; for lipc align "
+        "and lipc sync)"]
+    assert checks["espeak-ng"].ok and checks["PocketSphinx"].ok  # optional: doctor exits 0
 
 
 class _Terminal(io.StringIO):
