@@ -108,26 +108,38 @@ class _Unsupported(Exception):
 
 
 class _Encoder:
-    """Turns a face into JSON data naming arrays (``{"array": "a12"}``), and the arrays.
+    """Turns a face into JSON data naming arrays (``{"array": 12}``), and the arrays.
 
     JSON nodes: ``None``, booleans, ints, floats and strings as themselves; every other
-    value is an object with one tag: ``array`` (a member name), ``scalar`` (a NumPy
-    scalar, as a 0-d member), ``tuple`` / ``list`` (items), ``dict`` (``[key, value]``
-    pairs, keeping the keys' types and order), ``sparse`` (class, shape and member names
-    of its arrays), ``object`` (one of :func:`_classes`' dataclasses and its fields).
+    value is an object with one tag: ``array`` (an index into the array table), ``scalar``
+    (a NumPy scalar, as a 0-d array), ``tuple`` / ``list`` (items), ``dict`` (``[key,
+    value]`` pairs, keeping the keys' types and order), ``sparse`` (class, shape and its
+    arrays), ``object`` (one of :func:`_classes`' dataclasses and its fields).
+
+    The arrays are packed: one flat member per dtype, all arrays of that dtype one after
+    the other, and a table of ``[member, offset, shape, read-only]`` (a hundred small
+    ``.npy`` members cost ten times more to read than the few bytes they hold).
     """
 
     def __init__(self, classes: dict):
         self.names = {cls: name for name, cls in classes.items()}
-        self.arrays: dict = {}
-        self.readonly: list = []
+        self.arrays: list = []
 
-    def _member(self, array: np.ndarray) -> str:
-        name = f"a{len(self.arrays)}"
-        self.arrays[name] = array
-        if not array.flags.writeable:
-            self.readonly.append(name)
-        return name
+    def _member(self, array: np.ndarray) -> int:
+        self.arrays.append(array)
+        return len(self.arrays) - 1
+
+    def packed(self) -> tuple:
+        """``(members, table)``: name → flat array per dtype, and the array table."""
+        groups: dict = {}  # dtype → (member name, flat arrays, their total size)
+        table = []
+        for array in self.arrays:
+            flat = np.ascontiguousarray(array).reshape(-1)
+            name, parts, size = groups.get(flat.dtype.str, (f"p{len(groups)}", [], 0))
+            table.append([name, size, list(array.shape), not array.flags.writeable])
+            groups[flat.dtype.str] = name, parts + [flat], size + flat.size
+        members = {name: np.concatenate(parts) for name, parts, _ in groups.values()}
+        return members, table
 
     def encode(self, value):
         kind = type(value)
@@ -158,15 +170,32 @@ class _Decoder:
     """Rebuilds the value :class:`_Encoder` described, strictly: a node or a field that
     is not exactly what an encoder writes raises :class:`_Unsupported`."""
 
-    def __init__(self, classes: dict, arrays: dict, readonly):
-        self.classes, self.arrays = classes, arrays
-        for name in readonly:
-            self._array(name).flags.writeable = False
+    def __init__(self, classes: dict, members: dict, table):
+        self.classes = classes
+        if type(table) is not list:
+            raise _Unsupported("no array table")
+        self.arrays = [self._unpack(members, row) for row in table]
 
-    def _array(self, name) -> np.ndarray:
-        if not isinstance(name, str) or name not in self.arrays:
-            raise _Unsupported(f"no array {name!r}")
-        return self.arrays[name]
+    @staticmethod
+    def _unpack(members: dict, row) -> np.ndarray:
+        """One array of the table: a view of its member (read-only where it was)."""
+        if (type(row) is not list or len(row) != 4 or row[0] not in members
+                or type(row[1]) is not int or type(row[2]) is not list
+                or any(type(n) is not int or n < 0 for n in row[2]) or type(row[3]) is not bool):
+            raise _Unsupported(f"an array table row {row!r}")
+        flat, offset = members[row[0]], row[1]
+        size = int(np.prod(row[2], dtype=np.int64))
+        if flat.ndim != 1 or not 0 <= offset <= offset + size <= flat.size:
+            raise _Unsupported(f"an array table row {row!r} outside its member")
+        array = flat[offset:offset + size].reshape(row[2])
+        if row[3]:
+            array.flags.writeable = False
+        return array
+
+    def _array(self, index) -> np.ndarray:
+        if type(index) is not int or not 0 <= index < len(self.arrays):
+            raise _Unsupported(f"no array {index!r}")
+        return self.arrays[index]
 
     def decode(self, node):
         if node is None or type(node) in (bool, int, float, str):
@@ -242,7 +271,7 @@ def _load(path: Path, key: str):
         return None
     arrays, header = found
     try:
-        face = _Decoder(_classes(), arrays, header.get("readonly", ())).decode(header.get("face"))
+        face = _Decoder(_classes(), arrays, header.get("arrays")).decode(header.get("face"))
     except (_Unsupported, TypeError, ValueError) as error:
         return refused(path, f"its structure is not a face ({error})")
     if not isinstance(face, Face):
@@ -258,8 +287,8 @@ def _store(path: Path, key: str, face) -> None:
         structure = encoder.encode(face)
     except _Unsupported:
         return  # a face this layout cannot hold is used, just not kept (tests keep it whole)
-    write_entry(path, encoder.arrays, {**_header(key), "face": structure,
-                                       "readonly": encoder.readonly})
+    members, table = encoder.packed()
+    write_entry(path, members, {**_header(key), "face": structure, "arrays": table})
 
 
 @lru_cache(maxsize=16)

@@ -192,7 +192,7 @@ def test_a_foreign_entry_with_a_good_checksum_is_refused(fresh):
     for structure in ({"object": "Path", "fields": {}}, {"object": "Face", "fields": {"x": 1}},
                       {"sparse": "Jaw", "shape": [1, 1], "parts": None}, {"eval": "1"}):
         cache.write_entry(written, {}, {"entry": "face", "format": 2, "key": key,
-                                        "face": structure, "readonly": []})
+                                        "face": structure, "arrays": []})
         face_cache._cached.cache_clear()
         assert isinstance(face_cache.default_face(), Face)
         (note,) = cache.take_notes()
