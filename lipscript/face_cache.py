@@ -244,8 +244,11 @@ class _Decoder:
         if type(shape) is not list or len(shape) != 2 or any(type(n) is not int for n in shape):
             raise _Unsupported("a sparse matrix without a shape")
         try:
-            return cls(parts, shape=tuple(shape))
-        except (TypeError, ValueError) as error:
+            matrix = cls(parts, shape=tuple(shape))
+            if matrix.format in ("csr", "csc"):  # indices in range, indptr sorted: SciPy's
+                matrix.check_format(full_check=True)  # compiled code trusts them
+            return matrix
+        except (TypeError, ValueError, IndexError) as error:
             raise _Unsupported(f"a sparse matrix of inconsistent arrays: {error}") from None
 
     def _object(self, node):

@@ -187,12 +187,21 @@ def test_a_foreign_entry_with_a_good_checksum_is_refused(fresh):
     assert isinstance(face_cache.default_face(), Face) and len(builds) == 2
     assert cache.take_notes() == [f"cache file {written} was refused: it is an entry of "
                                   f"another key ('{'0' * 64}'); it is recomputed and replaced"]
-    # A well-formed entry of this key whose structure names a class it may not:
+    # A well-formed entry of this key whose structure names a class it may not, or gives
+    # arrays that are not there, or a sparse matrix whose indices point outside it:
     key = written.name[len("face-"):-len(".npz")]
-    for structure in ({"object": "Path", "fields": {}}, {"object": "Face", "fields": {"x": 1}},
-                      {"sparse": "Jaw", "shape": [1, 1], "parts": None}, {"eval": "1"}):
-        cache.write_entry(written, {}, {"entry": "face", "format": 2, "key": key,
-                                        "face": structure, "arrays": []})
+    out_of_range = {"sparse": "csr_matrix", "shape": [2, 2], "parts": {"tuple": [
+        {"array": 0}, {"array": 1}, {"array": 2}]}}
+    arrays = {"p0": np.ones(1), "p1": np.array([0, 7, 0, 1, 1], dtype=np.int32)}
+    rows = [["p0", 0, [1], False], ["p1", 0, [1], False], ["p1", 1, [3], False]]
+    for structure, table in (({"object": "Path", "fields": {}}, []),
+                             ({"object": "Face", "fields": {"x": 1}}, []),
+                             ({"sparse": "Jaw", "shape": [1, 1], "parts": None}, []),
+                             ({"object": "csr_matrix", "fields": {}}, []),
+                             ({"eval": "1"}, []), ({"array": 0}, [["p0", 0, [9], False]]),
+                             ({"array": 0}, [["p0", -1, [1], False]]), (out_of_range, rows)):
+        cache.write_entry(written, arrays, {"entry": "face", "format": 2, "key": key,
+                                            "face": structure, "arrays": table})
         face_cache._cached.cache_clear()
         assert isinstance(face_cache.default_face(), Face)
         (note,) = cache.take_notes()
