@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import math
 import platform
 import sys
 from functools import lru_cache
@@ -184,7 +185,7 @@ class _Decoder:
                 or any(type(n) is not int or n < 0 for n in row[2]) or type(row[3]) is not bool):
             raise _Unsupported(f"an array table row {row!r}")
         flat, offset = members[row[0]], row[1]
-        size = int(np.prod(row[2], dtype=np.int64))
+        size = math.prod(row[2])  # exact: a planted shape cannot overflow it
         if flat.ndim != 1 or not 0 <= offset <= offset + size <= flat.size:
             raise _Unsupported(f"an array table row {row!r} outside its member")
         array = flat[offset:offset + size].reshape(row[2])
@@ -275,7 +276,7 @@ def _load(path: Path, key: str):
     arrays, header = found
     try:
         face = _Decoder(_classes(), arrays, header.get("arrays")).decode(header.get("face"))
-    except (_Unsupported, TypeError, ValueError) as error:
+    except (_Unsupported, TypeError, ValueError, RecursionError) as error:
         return refused(path, f"its structure is not a face ({error})")
     if not isinstance(face, Face):
         return refused(path, "its structure is not a face")

@@ -199,13 +199,24 @@ def test_a_foreign_entry_with_a_good_checksum_is_refused(fresh):
                              ({"sparse": "Jaw", "shape": [1, 1], "parts": None}, []),
                              ({"object": "csr_matrix", "fields": {}}, []),
                              ({"eval": "1"}, []), ({"array": 0}, [["p0", 0, [9], False]]),
-                             ({"array": 0}, [["p0", -1, [1], False]]), (out_of_range, rows)):
+                             ({"array": 0}, [["p0", -1, [1], False]]),
+                             ({"array": 0}, [["p0", 0, [2**64, 2**64, 0], False]]),
+                             (out_of_range, rows)):
         cache.write_entry(written, arrays, {"entry": "face", "format": 2, "key": key,
                                             "face": structure, "arrays": table})
         face_cache._cached.cache_clear()
         assert isinstance(face_cache.default_face(), Face)
         (note,) = cache.take_notes()
         assert "its structure is not a face" in note, structure
+    # JSON nested deeper than Python recurses (written by hand: json.dumps cannot write it).
+    header = '{"entry": "face", "format": 2, "key": "%s", "face": %s, "arrays": []}' % (
+        key, "[" * 100_000 + "]" * 100_000)
+    np.savez(written, __header__=np.array(header),
+             __sha256__=np.array(cache.content_digest({}, header)))
+    face_cache._cached.cache_clear()
+    assert isinstance(face_cache.default_face(), Face)
+    assert cache.take_notes() == [f"cache file {written} was refused: its header is not JSON; "
+                                  "it is recomputed and replaced"]
 
 
 def test_the_key_follows_the_arguments_and_the_sources(fresh, monkeypatch):

@@ -171,7 +171,7 @@ def read_entry(path: Path, expect: dict):
         return refused(path, "its checksum does not match its content (damaged)")
     try:
         header = json.loads(header_text)
-    except ValueError:
+    except (ValueError, RecursionError):  # not JSON, or nested deeper than Python goes
         return refused(path, "its header is not JSON")
     if not isinstance(header, dict):
         return refused(path, "its header is not a JSON object")
