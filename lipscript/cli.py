@@ -885,11 +885,15 @@ def _abort_open_outputs() -> None:
         video.abort_open_sinks()
 
 
+def _take_cache_warnings() -> list:
+    cache = sys.modules.get("lipscript.viseme.cache")  # not loaded: no cache was used
+    return cache.take_notes() if cache is not None else []
+
+
 def _print_cache_warnings(args) -> None:
     """The cache's warnings of this run (a refused entry, a folder it cannot write), one
     line each, unless ``--quiet``."""
-    cache = sys.modules.get("lipscript.viseme.cache")  # not loaded: no cache was used
-    notes = cache.take_notes() if cache is not None else ()
+    notes = _take_cache_warnings()
     if notes and not getattr(args, "quiet", False):
         print("\n".join(f"lipc: warning: {note}" for note in notes), file=sys.stderr)
 
@@ -902,6 +906,7 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
         debug = args.debug
         _check_combinations(parser, args)
+        _take_cache_warnings()  # another run's in this process (a test, a caller of main)
         status = int(args.handler(args) or 0)
         sys.stdout.flush()
         _print_cache_warnings(args)
