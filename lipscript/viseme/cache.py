@@ -177,7 +177,8 @@ def read_entry(path: Path, expect: dict):
         return refused(path, "its header is not a JSON object")
     for name, value in expect.items():
         if header.get(name) != value:
-            return refused(path, f"it is an entry of another {name} ({header.get(name)!r})")
+            what = "kind" if name == "entry" else name
+            return refused(path, f"it is an entry of another {what} ({header.get(name)!r})")
     return members, header
 
 
