@@ -13,8 +13,10 @@ Each stage takes objects, not paths: a :class:`~lipscript.language.ast.Script` m
 from a ``.lips`` file or from anywhere else, and nothing after :func:`plan` reads it. The
 renderer and the sink are injectable (:func:`compile_script`'s ``renderer=`` and
 ``sink=``): tests compile into a :class:`~lipscript.video.MemorySink`, exports reuse the
-same path. Options resolve as: argument, else the script's ``@`` directive, else the
-default.
+same path. Options are resolved once, into a :class:`~lipscript.settings.Settings`
+(argument, else the script's ``@`` directive, else the default); every function here takes
+``settings=`` or builds one from its keyword arguments, and no stage reads a directive
+again. Nothing here imports :mod:`lipscript.render` unless it opens the built-in renderer.
 """
 
 from __future__ import annotations
@@ -27,17 +29,17 @@ import numpy as np
 
 from .errors import LipscriptError
 from .language import load_script
+from .options import DEFAULT_SIZE, DEFAULT_VIEW  # noqa: F401 (the older home of the defaults)
+from .settings import Settings
 from .timeline import Timeline, plan
 
-DEFAULT_SIZE = (640, 480)
-DEFAULT_VIEW = "front"
 #: Frames whose positions are formed at once: bounds memory to chunk × N × 3 floats.
 FRAME_CHUNK = 32
 
 __all__ = ["CompileResult", "ExportResult", "Prepared", "compile_file", "compile_script",
            "encode", "export", "frame_png", "frame_positions", "keyframe_images", "load_script",
            "measure", "plan", "pose", "prepare", "read_script", "render", "resolve_face",
-           "solve"]
+           "settings_of", "solve"]
 
 
 @dataclass(frozen=True)
@@ -103,13 +105,16 @@ def solve(face, library=None, method=None):
 
 def interpolation_of(script, interpolation=None) -> str:
     """The interpolation model: the argument, else the script's ``@interp``, else speech."""
-    from .options import DEFAULT_INTERPOLATION, INTERPOLATIONS
+    return Settings.resolve(script, interpolation=interpolation).interpolation
 
-    chosen = interpolation or script.directives.interp or DEFAULT_INTERPOLATION
-    if chosen not in INTERPOLATIONS:
-        raise LipscriptError(f"{script.filename}: error: unknown interpolation '{chosen}'; "
-                             f"use one of {', '.join(INTERPOLATIONS)}")
-    return chosen
+
+def settings_of(script, settings: Settings | None = None, **overrides) -> Settings:
+    """The :class:`Settings` of ``script``: ``settings`` (already resolved) with the
+    ``overrides`` that are not None put in, else resolved from the script's directives
+    and ``overrides`` (:meth:`Settings.resolve`)."""
+    if settings is None:
+        return Settings.resolve(script, **overrides)
+    return settings.updated(**overrides)
 
 
 def pose(timeline: Timeline, solved, interpolation: str | None = None):
@@ -190,22 +195,37 @@ def read_script(path):
 
 
 def prepare(script, face=None, fps=None, interpolation=None, library=None, method=None,
-            solved=None) -> Prepared:
+            solved=None, settings: Settings | None = None) -> Prepared:
     """Plan, solve and pose ``script`` (a Script, or a path to a ``.lips`` file or to
-    another tool's timing, :func:`read_script`); ``method`` overrides the visemes' solve
-    method (:func:`solve`). ``solved``: a library already solved on ``face`` (a long-lived
-    process such as a batch worker keeps one per face), used instead of solving or reading
-    the cache again; ``library`` and ``method`` must then be left out."""
+    another tool's timing, :func:`read_script`) under ``settings`` (default: resolved from
+    the script and the keyword arguments, :func:`settings_of`); ``method`` overrides the
+    visemes' solve method (:func:`solve`). ``solved``: a library already solved on
+    ``face`` (a long-lived process such as a batch worker keeps one per face), used instead
+    of solving or reading the cache again; ``library`` and ``method`` must then be left
+    out."""
     if not hasattr(script, "directives"):
         script = read_script(script)
-    timeline = plan(script, fps=fps)
-    chosen = interpolation_of(script, interpolation)
-    face = resolve_face(face, script)
+    settings = settings_of(script, settings, face=face, fps=fps, interpolation=interpolation,
+                           method=method)
+    timeline = _with_blink(plan(script, fps=settings.fps), settings.blink)
+    face = resolve_face(settings.face)
     if solved is None:
-        solved = solve(face, library, method)
+        solved = solve(face, library, settings.method)
     else:
         _check_solved(solved, face, library, method)
-    return Prepared(script, timeline, face, solved, pose(timeline, solved, chosen))
+    return Prepared(script, timeline, face, solved,
+                    pose(timeline, solved, settings.interpolation))
+
+
+def _with_blink(timeline: Timeline, blink: str) -> Timeline:
+    """The timeline with the settings' blink (the motion reads it there)."""
+    from .options import DEFAULT_BLINK
+
+    if (timeline.blink or DEFAULT_BLINK) == blink:
+        return timeline
+    from dataclasses import replace
+
+    return replace(timeline, blink=blink)
 
 
 def _check_solved(solved, face, library, method) -> None:
@@ -219,23 +239,11 @@ def _check_solved(solved, face, library, method) -> None:
                              "being compiled")
 
 
-def _render_options(script, size, view):
-    from .render.camera import check_view
-    from .render.renderer import check_size, parse_size
-
-    if size is None:
-        size = script.directives.size or DEFAULT_SIZE
-    elif isinstance(size, str):
-        size = parse_size(size)
-    view = check_view(view or script.directives.view or DEFAULT_VIEW)
-    return check_size(size), view
-
-
 def compile_script(script, output=None, fps=None, size=None, view=None, face=None,
                    background=None, crf=None, quiet=False, interpolation=None,
                    renderer=None, sink=None, library=None, protect=(),
                    quality=None, audio=None, wav=None, method=None,
-                   solved=None) -> CompileResult:
+                   solved=None, settings: Settings | None = None) -> CompileResult:
     """Compile ``script`` (a Script, or a path) into ``output`` or into an injected ``sink``.
 
     ``output`` .mp4, .webm, .gif or a PNG folder (written under a temporary name and
@@ -253,7 +261,9 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     (beside a GIF or PNG folder, which cannot hold it; they still last as long as it).
     ``method``: solve every viseme with ``min-force`` (thesis eq. 4) or ``min-energy``
     instead of its file's method. ``solved``: the library already solved on ``face``
-    (:func:`prepare`).
+    (:func:`prepare`). ``settings``: the options already resolved (a
+    :class:`~lipscript.settings.Settings`); keyword arguments that are not None override
+    its fields.
     """
     if (output is None) == (sink is None):
         raise LipscriptError("give exactly one of an output path or a sink")
@@ -262,14 +272,19 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
         from .render.context import load_driver_in_background
 
         driver = load_driver_in_background()
-    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation,
-                       library=library, method=method, solved=solved)
-    script = prepared.script
-    size, view = _render_options(script, size, view)
+    if not hasattr(script, "directives"):
+        script = read_script(script)
+    settings = settings_of(script, settings, fps=fps, size=size, view=view, face=face,
+                           background=background, crf=crf, quiet=quiet or None,
+                           interpolation=interpolation, quality=quality, audio=audio,
+                           method=method)
+    prepared = prepare(script, library=library, solved=solved, settings=settings,
+                       method=None if solved is None else method)
+    size, view = settings.size, settings.view
     if renderer is not None and getattr(renderer, "size", None) is not None:
         size = tuple(renderer.size)
     motion = prepared.motion
-    sound = audio_of(script, audio)
+    sound = settings.audio
     duration = None
     if sound is not None:
         from .audio import audio_duration
@@ -286,27 +301,24 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
         from .audio import container_codec
 
         muxed = sound if wav is None or container_codec(Path(output).suffix) else None
-        sink = open_sink(output, prepared.timeline.frame_rate, size, quality=crf,
+        sink = open_sink(output, prepared.timeline.frame_rate, size, quality=settings.crf,
                          protect=inputs, audio=muxed, audio_duration=duration)
     elif duration is not None and getattr(sink, "hold_until", None) is None:
         sink.hold_until = duration
     if renderer is None:
-        from .options import DEFAULT_RENDER_QUALITY
         from .render import Renderer
-        from .render.renderer import DEFAULT_BACKGROUND
 
         driver.join()
         try:
             owned = Renderer(prepared.face, size=size, view=view,
-                             background=background or DEFAULT_BACKGROUND,
-                             quality=quality or DEFAULT_RENDER_QUALITY)
+                             background=settings.background, quality=settings.quality)
         except BaseException:
             sink.abort()
             raise
         with owned:
-            count = encode(render(motion, owned), sink, motion.frame_count, quiet)
+            count = encode(render(motion, owned), sink, motion.frame_count, settings.quiet)
     else:
-        count = encode(render(motion, renderer), sink, motion.frame_count, quiet)
+        count = encode(render(motion, renderer), sink, motion.frame_count, settings.quiet)
     if wav is not None and sound is not None and Path(wav).resolve() != sound.resolve():
         from .interchange.audio import write_wav
 
@@ -318,27 +330,20 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
 
 def audio_of(script, audio=None) -> Path | None:
     """The sound file of a compile: ``audio`` (a path; False for none), else the script's
-    ``@audio`` relative to the script's folder, else None."""
-    if audio is False:
-        return None
-    if audio is not None:
-        return Path(audio)
-    written = getattr(script.directives, "audio", None)
-    if not written:
-        return None
-    return Path(script.filename).parent / written
+    ``@audio`` relative to the script's folder, else None (:class:`Settings`)."""
+    return Settings.resolve(script, audio=audio).audio
 
 
 def compile_file(path, output, fps=None, size=None, view=None, face=None, background=None,
                  crf=None, quiet=False, interpolation=None, quality=None,
-                 audio=None) -> CompileResult:
+                 audio=None, settings: Settings | None = None) -> CompileResult:
     """Compile the script file at ``path`` into ``output`` (.mp4, .webm, .gif, or a PNG
     folder); see :func:`compile_script`. The script and the face's mesh files are never
     overwritten."""
     return compile_script(read_script(path), output, fps=fps, size=size, view=view, face=face,
                           background=background, crf=crf, quiet=quiet,
                           interpolation=interpolation, protect=[path], quality=quality,
-                          audio=audio)
+                          audio=audio, settings=settings)
 
 
 @dataclass(frozen=True)
@@ -353,13 +358,14 @@ class ExportResult:
 
 
 def export(script, output, format=None, fps=None, interpolation=None, face=None,
-           audio=None, protect=()) -> ExportResult:
+           audio=None, protect=(), settings: Settings | None = None) -> ExportResult:
     """Export ``script`` (a Script or a path, :func:`read_script`) to ``output`` as
     ``format`` (default: told by the suffix; :mod:`lipscript.interchange.exports`): a glTF
     binary with morph targets and their animation, Rhubarb or Moho cues (from the plan
     alone: nothing is solved), or weight curves. ``audio`` (default: the script's
     ``@audio``, where the language has it) is written beside a ``.glb`` as ``OUT.wav`` and
-    named in its ``asset.extras``. Inputs (the script, ``protect``) are never overwritten."""
+    named in its ``asset.extras``. Inputs (the script, ``protect``) are never overwritten.
+    ``settings``: the options already resolved (keyword arguments override them)."""
     from .interchange.exports import export_bytes, export_format, needs_motion, write_export
 
     chosen = export_format(output, format)
@@ -368,18 +374,18 @@ def export(script, output, format=None, fps=None, interpolation=None, face=None,
         script = read_script(script)
     elif Path(script.filename).is_file():
         protect = [*protect, script.filename]
-    audio = audio or getattr(script.directives, "audio", None)
-    if audio and not Path(audio).is_absolute() and getattr(script.directives, "audio", None):
-        audio = str(Path(script.filename).parent / audio)
-    if audio and chosen == "gltf" and not Path(audio).is_file():
-        raise LipscriptError(f"{audio}: error: the audio file does not exist")
+    settings = settings_of(script, settings, fps=fps, interpolation=interpolation, face=face,
+                           audio=audio)
+    audio = settings.audio
+    if audio is not None and chosen == "gltf":
+        _check_export_audio(audio, output)
     motion = prepared_face = None
     if needs_motion(chosen):
-        prepared = prepare(script, face=face, fps=fps, interpolation=interpolation)
+        prepared = prepare(script, settings=settings)
         timeline, motion, prepared_face = prepared.timeline, prepared.motion, prepared.face
         protect = [*protect, *prepared_face.inputs]
     else:
-        timeline = plan(script, fps=fps)
+        timeline = plan(script, fps=settings.fps)
     written = []
     extras = {}
     if chosen == "gltf":
@@ -396,6 +402,17 @@ def export(script, output, format=None, fps=None, interpolation=None, face=None,
                         sound_file=str(Path(audio).resolve()) if audio else "", extras=extras)
     written.insert(0, write_export(output, data, protect))
     return ExportResult(tuple(written), chosen, timeline, motion)
+
+
+def _check_export_audio(audio: Path, output) -> None:
+    """A .glb's sound must exist, and must not be the ``OUT.wav`` it is copied to."""
+    if not audio.is_file():
+        raise LipscriptError(f"{audio}: error: the audio file does not exist")
+    wav = Path(output).with_suffix(".wav")
+    if wav.resolve() == audio.resolve():
+        raise LipscriptError(
+            f"{output}: error: a .glb's sound is written beside it as {wav}, which is the "
+            f"audio file itself; export to another name (e.g. {wav.stem}-face.glb)")
 
 
 def frame_time(timeline: Timeline, at=None, index=None, name="script") -> Fraction:
@@ -416,54 +433,62 @@ def frame_time(timeline: Timeline, at=None, index=None, name="script") -> Fracti
 
 
 def frame_positions(script, face=None, at=None, index=None, fps=None,
-                    interpolation=None) -> np.ndarray:
+                    interpolation=None, settings: Settings | None = None) -> np.ndarray:
     """(N, 3) node positions, cm, of ``script`` (a Script or a path) at ``at`` seconds or
     output frame ``index``."""
-    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation)
+    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation,
+                       settings=settings)
     time = frame_time(prepared.timeline, at, index, prepared.script.filename)
     return prepared.motion.positions_at([time])[0]
 
 
-def frame_png(script, path, at=None, index=None, fps=None, view="front", size=(640, 480),
-              background=None, face=None, interpolation=None, quality=None, method=None) -> Path:
+def frame_png(script, path, at=None, index=None, fps=None, view=None, size=None,
+              background=None, face=None, interpolation=None, quality=None, method=None,
+              settings: Settings | None = None) -> Path:
     """Render one instant of ``script`` (a Script, or a path to a ``.lips`` file or another
     tool's timing, :func:`read_script`; ``at`` seconds, or output frame ``index``) as a PNG
-    at ``path``, drawn from the motion's weights as a compiled frame is (:func:`prepare`:
-    the script is planned once); ``method`` overrides the visemes' solve method."""
+    at ``path``, drawn from the motion's weights as a compiled frame is (:func:`prepare`),
+    with the settings a compile of it has (``@size``, ``@view``, ...: :class:`Settings`;
+    keyword arguments override them); ``method`` overrides the visemes' solve method."""
     from .images import check_png_path
-    from .options import DEFAULT_RENDER_QUALITY
-    from .render.renderer import DEFAULT_BACKGROUND
-    from .render.still import render_weights_png
 
     check_png_path(path)
     if not hasattr(script, "directives"):
         script = read_script(script)
+    settings = settings_of(script, settings, fps=fps, view=view, size=size,
+                           background=background, face=face, interpolation=interpolation,
+                           quality=quality, method=method)
     # The instant is checked before the (slower) solve, so a wrong --at fails at once.
-    time = frame_time(plan(script, fps=fps), at, index, script.filename)
-    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation, method=method)
+    time = frame_time(plan(script, fps=settings.fps), at, index, script.filename)
+    prepared = prepare(script, settings=settings)
     motion = prepared.motion
+    from .render.still import render_weights_png
+
     return render_weights_png(prepared.face, motion.basis, motion.weights_at([time])[0], path,
-                              view=view, size=size, background=background or DEFAULT_BACKGROUND,
-                              quality=quality or DEFAULT_RENDER_QUALITY)
+                              view=settings.view, size=settings.size,
+                              background=settings.background, quality=settings.quality)
 
 
-def keyframe_images(script, view, size, face=None, background=None, quality=None) -> list:
+def keyframe_images(script, view=None, size=None, face=None, background=None, quality=None,
+                    settings: Settings | None = None) -> list:
     """One (H, W, 3) uint8 image per keyframe of ``script`` (a Script or a path): the
     keyframes' own poses, drawn from their weights as compiled frames are."""
-    from .options import DEFAULT_RENDER_QUALITY
     from .render import Renderer
-    from .render.renderer import DEFAULT_BACKGROUND
 
-    prepared = prepare(script, face=face)
+    if not hasattr(script, "directives"):
+        script = read_script(script)
+    settings = settings_of(script, settings, view=view, size=size, face=face,
+                           background=background, quality=quality)
+    prepared = prepare(script, settings=settings)
     motion = prepared.motion
-    with Renderer(prepared.face, size=tuple(size), view=view,
-                  background=background or DEFAULT_BACKGROUND,
-                  quality=quality or DEFAULT_RENDER_QUALITY) as renderer:
+    with Renderer(prepared.face, size=settings.size, view=settings.view,
+                  background=settings.background, quality=settings.quality) as renderer:
         renderer.use_basis(motion.basis)
         return [renderer.render_weights(w) for w in motion.keyframe_weights]
 
 
-def measure(script, fps=None, face=None, interpolation=None) -> dict:
+def measure(script, fps=None, face=None, interpolation=None,
+            settings: Settings | None = None) -> dict:
     """Every output frame of ``script`` (a Script or a path) as compiled: its index, time
     (s), lip ``opening``, ``width`` and ``protrusion`` (cm, :mod:`lipscript.measure`) and
     ``weights`` (column name -> weight). ``fps`` samples at a fixed rate (up to 1000, for
@@ -471,7 +496,8 @@ def measure(script, fps=None, face=None, interpolation=None) -> dict:
     (``lipc measure --json``)."""
     from .motion.measures import LipProbe
 
-    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation)
+    prepared = prepare(script, face=face, fps=fps, interpolation=interpolation,
+                       settings=settings)
     motion = prepared.motion
     shapes = LipProbe(prepared.face, motion.basis).shapes(motion.weights)
     names = motion.names

@@ -13,8 +13,9 @@ from fractions import Fraction
 
 from .errors import LipscriptError, RenderError
 
-#: Camera views (docs/render.md "Views").
+#: Camera views (docs/render.md "Views"), and the view of a script without ``@view``.
 VIEWS = ("front", "side", "both", "three-quarter")
+DEFAULT_VIEW = "front"
 
 #: Interpolation models (``@interp``, ``lipc compile --interp``): eq. 24, its C¹ monotone
 #: variant, and the coarticulation model with articulatory constraints (docs/motion.md).
@@ -47,9 +48,14 @@ TRANSLATION_DOF_NAMES = DOF_NAMES[:3]
 RENDER_QUALITIES = ("draft", "normal", "best")
 DEFAULT_RENDER_QUALITY = "normal"
 
-#: Frame sides, pixels, for every renderer, sink, ``@size`` and ``--size``.
+#: Frame sides, pixels, for every renderer, sink, ``@size`` and ``--size``; the size of a
+#: script without ``@size``.
 MIN_SIDE = 2
 MAX_SIDE = 8192
+DEFAULT_SIZE = (640, 480)
+
+#: The background of a render without ``--background``.
+DEFAULT_BACKGROUND = "#2b2d33"
 
 #: The fastest fixed frame rate (``@fps``, ``--fps``).
 MAX_FPS = 1000
@@ -62,8 +68,10 @@ WORD_TIME_STEP = Fraction(1, 100)
 MIN_RATE, MAX_RATE = Fraction(1, 4), Fraction(4)
 MIN_WPM, MAX_WPM = 40, 600
 
-#: Encoder quality (CRF) per ffmpeg output suffix: (best, worst, default).
-QUALITY_RANGES = {".mp4": (0, 51, 18), ".webm": (0, 63, 32)}
+#: Encoder quality (CRF, ``--crf``; not the render ``--quality`` preset) per ffmpeg output
+#: suffix: (best, worst, default).
+CRF_RANGES = {".mp4": (0, 51, 18), ".webm": (0, 63, 32)}
+QUALITY_RANGES = CRF_RANGES  # the older name
 
 #: Output formats of ``lipc batch`` (a manifest's ``format``, ``--format``) and the suffix
 #: each gives its outputs (``png``: a folder of numbered PNGs, no suffix).
@@ -100,6 +108,13 @@ def check_size(size) -> tuple:
     return width, height
 
 
+def check_view(view) -> str:
+    """``view`` if it is one of :data:`VIEWS`; RenderError otherwise."""
+    if view not in VIEWS:
+        raise RenderError(f"unknown view {view!r}: choose one of {', '.join(VIEWS)}")
+    return view
+
+
 def parse_size(text) -> tuple:
     """(width, height) from ``"WxH"`` text such as ``"640x480"``, checked by :func:`check_size`."""
     match = _SIZE_TEXT.match(str(text))
@@ -129,14 +144,24 @@ def parse_color(color, what: str = "background") -> tuple:
 
 
 def check_fps(fps) -> Fraction:
-    """A fixed frame rate (int, float, Fraction or decimal text) as an exact Fraction above
-    0 and at most :data:`MAX_FPS`; LipscriptError otherwise. A float is read by its decimal
-    text (``29.97`` is 2997/100)."""
+    """The one reader of a fixed frame rate (``--fps``, ``@fps``, a manifest's ``fps``,
+    ``fps=`` in Python, a sink's rate): an int, Fraction, float or text (``"29.97"``,
+    ``"25/2"``) as an exact Fraction above 0 and at most :data:`MAX_FPS`; LipscriptError
+    otherwise.
+
+    Text is read exactly (``"29.97"`` is 2997/100). A float is read as the simplest
+    fraction within 1e-9 of it, so that ``100 / 3`` is 100/3 and ``29.97`` is 2997/100
+    (its decimal text would make 100/3 a fraction of 10**15)."""
     try:
         if isinstance(fps, bool):
             raise TypeError
-        rate = Fraction(str(fps)) if isinstance(fps, (float, str)) else Fraction(fps)
-    except (ValueError, TypeError, ZeroDivisionError):
+        if isinstance(fps, float):
+            rate = Fraction(fps).limit_denominator(1_000_000)
+            if abs(float(rate) - fps) > 1e-9 * abs(fps):
+                rate = Fraction(fps)
+        else:
+            rate = Fraction(fps.strip() if isinstance(fps, str) else fps)
+    except (ValueError, TypeError, ZeroDivisionError, OverflowError):
         raise LipscriptError(f"invalid frame rate {fps!r}: a number is needed") from None
     if not 0 < rate <= MAX_FPS:
         raise LipscriptError(f"invalid frame rate {fps}: it must be above 0 and at most "
@@ -169,7 +194,8 @@ def parse_rate(text):
 
 
 def check_quality(quality, suffix: str | None = None) -> int:
-    """A CRF for ``suffix`` (``.mp4``/``.webm``; None: any of them); LipscriptError otherwise."""
+    """A CRF for ``suffix`` (``.mp4``/``.webm``; None: any of them); LipscriptError otherwise.
+    (The encoder's quality; :func:`check_crf` is the same check by its clearer name.)"""
     ranges = ({suffix.lower(): QUALITY_RANGES[suffix.lower()]}
               if suffix and suffix.lower() in QUALITY_RANGES else QUALITY_RANGES)
     low = min(r[0] for r in ranges.values())
@@ -188,6 +214,9 @@ def check_quality(quality, suffix: str | None = None) -> int:
         raise LipscriptError(f"quality {quality!r} must be a whole CRF value from {low} (best) "
                              f"to {high}{where}")
     return value
+
+
+check_crf = check_quality
 
 
 #: Speech (``lipc say``): espeak-ng's speaking rates in words per minute (its

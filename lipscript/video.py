@@ -53,7 +53,7 @@ import numpy as np
 
 from .errors import RenderError
 from .atomic import atomic_folder, atomic_path, uninterrupted
-from .options import QUALITY_RANGES, check_size
+from .options import QUALITY_RANGES, check_fps, check_size
 
 FRAME_PATTERN = "frame_{:06d}.png"
 _FRAME_NAME = re.compile(r"frame_\d{6}\.png")
@@ -75,24 +75,8 @@ _QUEUE_FRAMES = 4
 _OPEN_SINKS: "weakref.WeakSet[Sink]" = weakref.WeakSet()
 
 
-def exact_fps(fps) -> Fraction:
-    """``fps`` (int, float, Fraction or ``"num/den"`` text) as a positive Fraction.
-
-    Floats are read as the simplest fraction within 1e-9 relative error, so
-    ``100 / 3`` becomes ``Fraction(100, 3)``.
-    """
-    try:
-        if isinstance(fps, float):
-            value = Fraction(fps).limit_denominator(1_000_000)
-            if abs(float(value) - fps) > 1e-9 * abs(fps):
-                value = Fraction(fps)
-        else:
-            value = Fraction(fps)
-    except (TypeError, ValueError, ZeroDivisionError):
-        raise RenderError(f"frame rate {fps!r} is not a number") from None
-    if value <= 0:
-        raise RenderError(f"frame rate {fps!r} must be positive")
-    return value
+#: A sink's frame rate is read as every other one is (:func:`lipscript.options.check_fps`).
+exact_fps = check_fps
 
 
 def abort_open_sinks() -> None:

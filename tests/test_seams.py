@@ -20,7 +20,7 @@ PACKAGE = Path(lipscript.__file__).resolve().parent
 
 #: Layers, lowest first: a module may import from its own layer and the layers below.
 LAYERS = [
-    {"errors", "resources", "options", "diagnostics", "atomic", "images", "progress", "audio", "reading"},
+    {"errors", "resources", "options", "settings", "diagnostics", "atomic", "images", "progress", "audio", "reading"},
     {"speech"},
     {"language"},
     {"timeline"},

@@ -8,7 +8,7 @@ import imageio_ffmpeg
 import numpy as np
 import pytest
 
-from lipscript.errors import RenderError
+from lipscript.errors import LipscriptError, RenderError
 from lipscript.images import read_png
 from lipscript.video import (MemorySink, exact_fps, open_sink, probe_video, GifSink,
                              PngFolderSink)
@@ -212,10 +212,13 @@ def test_exact_fps():
     assert exact_fps(24000 / 1001) == Fraction(24000, 1001)
     assert exact_fps("25/2") == Fraction(25, 2)
     assert exact_fps(0.1) == Fraction(1, 10)
-    with pytest.raises(RenderError, match="frame rate 0 must be positive"):
+    assert exact_fps(29.97) == exact_fps("29.97") == Fraction(2997, 100)
+    with pytest.raises(LipscriptError, match="invalid frame rate 0: it must be above 0"):
         exact_fps(0)
-    with pytest.raises(RenderError, match="frame rate 'fast' is not a number"):
+    with pytest.raises(LipscriptError, match="invalid frame rate 'fast': a number is needed"):
         exact_fps("fast")
+    with pytest.raises(LipscriptError, match="at most 1000 frames per second"):
+        exact_fps(2000)
 
 
 @pytest.mark.parametrize("name", ["out.mp4", "out.gif", "frames"])

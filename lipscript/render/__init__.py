@@ -4,7 +4,7 @@
 :func:`render_face_png` writes a still of the rest pose.
 """
 
-from .camera import VIEWS
+from ..options import VIEWS
 from .renderer import Renderer
 
 

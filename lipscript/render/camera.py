@@ -32,8 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import RenderError
-from ..options import VIEWS
+from ..options import check_view
 
 #: Growth of the rest-pose bounding box, cm, per side: (−x, +x, −y, +y, −z, +z).
 #: Downward room covers a wide-open jaw (1.5 cm) with slack; forward room covers
@@ -67,12 +66,6 @@ class Camera:
     viewport: tuple
     view_matrix: np.ndarray
     projection_matrix: np.ndarray
-
-
-def check_view(view: str) -> str:
-    if view not in VIEWS:
-        raise RenderError(f"unknown view {view!r}: choose one of {', '.join(VIEWS)}")
-    return view
 
 
 def framing_points(points: np.ndarray) -> np.ndarray:

@@ -24,8 +24,8 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..options import DEFAULT_RENDER_QUALITY, check_size, parse_color, parse_size  # noqa: F401
-from .camera import cameras, check_view, framing_points, screen_rectangles
+from ..options import DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, check_size, check_view, parse_color
+from .camera import cameras, framing_points, screen_rectangles
 from .context import create_context, gl_info
 from .gpu_pose import GpuPose
 from .materials import static_attributes
@@ -35,8 +35,6 @@ from .quality import quality_settings
 from .scene import build_scene
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
-
-DEFAULT_BACKGROUND = "#2b2d33"
 
 #: Frames in flight in :meth:`Renderer.render_weights_sequence` (sets of targets).
 SLOTS = 2

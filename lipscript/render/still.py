@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from ..images import check_png_path, write_png
-from ..options import DEFAULT_RENDER_QUALITY
-from .renderer import DEFAULT_BACKGROUND, Renderer
+from ..options import DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY
+from .renderer import Renderer
 
 
 def render_pose_png(face, positions, path, view="front", size=(640, 480),
