@@ -8,7 +8,7 @@ target's folder, so a rename puts it in place in one step; on any exception
 (KeyboardInterrupt and the CLI's termination signals included) it is removed and the
 target is left as it was. Failures have one wording, naming the target::
 
-    <target>: cannot write: <reason>
+    <target>: error: cannot write: <reason>
 
 Importing this module loads nothing but the standard library and :mod:`lipscript.errors`.
 """
@@ -66,13 +66,13 @@ def current_umask() -> int:
 
 
 def write_error(target, reason, error=LipscriptError) -> LipscriptError:
-    """The one message for a failed write: ``<target>: cannot write: <reason>``.
+    """The one message for a failed write: ``<target>: error: cannot write: <reason>``.
 
     ``reason`` is an OSError (its strerror is used) or text.
     """
     if isinstance(reason, OSError):
         reason = reason.strerror or str(reason)
-    return error(f"{target}: cannot write: {reason}")
+    return error(f"{target}: error: cannot write: {reason}")
 
 
 def _folder_of(target: Path, error) -> Path:

@@ -59,7 +59,15 @@ def _quality_type(text):
         raise argparse.ArgumentTypeError(str(error)) from None
 
 
-_size_type = _option_type(options.parse_size, "size")
+def _size_type(text):
+    """``WxH`` -> (width, height), parsed here once."""
+    try:
+        return options.parse_size(text)
+    except LipscriptError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+
 _rate_type = _option_type(options.parse_rate, "rate")
 _color_type = _option_type(options.parse_color, "colour")
 _wpm_type = _option_type(options.parse_wpm, "rate")
@@ -228,33 +236,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=_cmd_export)
 
     # -- rendering, golden frames, environment (issue 5) --------------------------------
-    p = sub.add_parser("frame", help="render one instant of a script as a PNG")
+    p = sub.add_parser("frame", help="render one instant of a script as a PNG",
+                       description="Render one instant of a script (--at seconds, or output\n"
+                                   "frame --index N) as a PNG, drawn as lipc compile draws that\n"
+                                   "frame: the script's @size, @view, @fps and @interp apply\n"
+                                   "unless an option overrides them.",
+                       epilog="example:\n  lipc frame samples/hello.lips --at 0.5 -o hello.png "
+                              "--view both",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", metavar="FILE", help=_FILE_HELP)
     when = p.add_mutually_exclusive_group(required=True)
     when.add_argument("--at", type=float, metavar="SECONDS", help="time in the timeline")
     when.add_argument("--index", type=int, metavar="N", help="output frame number")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png")
-    p.add_argument("--fps", type=_fps_type, help="sample the timeline at a fixed frame rate")
-    p.add_argument("--size", metavar="WxH", default="640x480", type=_size_type,
-                   help="pixels (default 640x480)")
-    p.add_argument("--view", choices=options.VIEWS, default="front", help="camera view")
-    p.add_argument("--background", metavar="COLOR", type=_color_type,
-                   help="background colour, e.g. #202020")
-    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+    _add_render_options(p)
+    p.add_argument("--interp", choices=options.INTERPOLATIONS,
+                   help="the motion model (default: the script's @interp, else "
+                        f"{options.DEFAULT_INTERPOLATION})")
     _add_quality_option(p)
     _add_method_option(p)
     p.set_defaults(handler=_cmd_frame)
 
-    p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs")
+    p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs",
+                       description="Render every keyframe of each script (its own pose, at\n"
+                                   "--size and --view) and compare it with the control PNG of\n"
+                                   "that name in --dir (check: exit 1 when any differs), or\n"
+                                   "record the control PNGs (update).",
+                       epilog="example:\n  lipc golden check samples/*.lips --dir tests/golden",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("action", choices=("check", "update"))
     p.add_argument("scripts", nargs="+", metavar="SCRIPT", help="one or more .lips scripts")
     p.add_argument("--dir", required=True, metavar="DIR", help="folder of control PNGs")
-    p.add_argument("--view", choices=options.VIEWS, default="front", help="camera view")
-    p.add_argument("--size", metavar="WxH", default="160x120", type=_size_type,
+    p.add_argument("--view", choices=options.VIEWS,
+                   help=f"camera view (default {options.DEFAULT_VIEW})")
+    p.add_argument("--size", metavar="WxH", type=_size_type,
                    help="pixels (default 160x120)")
-    p.add_argument("--channel-tolerance", type=int, default=16, metavar="N",
+    p.add_argument("--channel-tolerance", type=int, metavar="N",
                    help="a pixel differs when a channel differs by more than N (default 16)")
-    p.add_argument("--share", type=float, default=0.002, metavar="F",
+    p.add_argument("--share", type=float, metavar="F",
                    help="fail when more than this share of pixels differ (default 0.002)")
     p.set_defaults(handler=_cmd_golden)
 
@@ -279,8 +298,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="mesh resolution of the built-in face")
     p.add_argument("--sidecar", action="store_true",
                    help="write the skin, the tongue and a YAML sidecar that --face reads back")
-    p.add_argument("--view", choices=options.VIEWS, default="front",
-                   help="camera view of a .png")
+    p.add_argument("--view", choices=options.VIEWS,
+                   help=f"camera view of a .png (default {options.DEFAULT_VIEW})")
     p.add_argument("--size", metavar="WxH", type=_size_type,
                    help="picture size of a .png, e.g. 640x480")
     p.set_defaults(handler=_cmd_face)
@@ -403,7 +422,8 @@ def _cmd_measure(args) -> int:
     from .commands import format_measure
     from .compiler import measure
 
-    report = measure(_script(args), fps=args.fps, face=args.face, interpolation=args.interp)
+    script = _script(args)
+    report = measure(script, settings=_settings(args, script))
     print(json.dumps(report, indent=2) if args.json else format_measure(report))
     return 0
 
@@ -416,26 +436,29 @@ def _add_method_option(p) -> None:
 
 def _cmd_frame(args) -> int:
     from .compiler import frame_png
-    from .render.renderer import parse_size
 
-    path = frame_png(_script(args), args.output, at=args.at, index=args.index, fps=args.fps,
-                     view=args.view, size=parse_size(args.size), background=args.background,
-                     face=args.face, quality=args.quality, method=args.method)
+    script = _script(args)
+    path = frame_png(script, args.output, at=args.at, index=args.index,
+                     settings=_settings(args, script))
     print(path)
     return 0
 
 
+def _given(**values) -> dict:
+    """The keyword arguments whose value the command line gave (not None)."""
+    return {name: value for name, value in values.items() if value is not None}
+
+
 def _cmd_golden(args) -> int:
     from . import golden
-    from .render.renderer import parse_size
 
-    size = parse_size(args.size)
+    chosen = _given(view=args.view, size=args.size)
     if args.action == "update":
-        for path in golden.update(args.scripts, args.dir, view=args.view, size=size):
+        for path in golden.update(args.scripts, args.dir, **chosen):
             print(f"recorded {path}")
         return 0
-    tolerance = golden.Tolerance(channel=args.channel_tolerance, share=args.share)
-    results = golden.check(args.scripts, args.dir, tolerance, view=args.view, size=size)
+    tolerance = golden.Tolerance(**_given(channel=args.channel_tolerance, share=args.share))
+    results = golden.check(args.scripts, args.dir, tolerance, **chosen)
     print(f"golden frames: all {len(results)} match")
     return 0
 
@@ -472,8 +495,9 @@ def _cmd_import(args) -> int:
 def _cmd_export(args) -> int:
     from .compiler import export
 
-    result = export(args.file, args.output, format=args.export_format, fps=args.fps,
-                    interpolation=args.interp, face=args.face, audio=args.audio)
+    script = _script(args, quiet=True)
+    result = export(script, args.output, format=args.export_format,
+                    settings=_settings(args, script), protect=[args.file])
     for path in result.written:
         print(path)
     return 0
@@ -484,12 +508,9 @@ def _cmd_compile(args) -> int:
     from .compiler import compile_script
     from .talk import sound_length_warning
 
-    result = compile_script(_script(args, quiet=args.quiet), args.output, fps=args.fps,
-                            size=args.size, view=args.view, face=args.face,
-                            background=args.background, crf=args.crf, quiet=args.quiet,
-                            interpolation=args.interp, quality=args.quality,
-                            protect=[args.file], audio=_audio_choice(args), wav=args.wav,
-                            method=args.method)
+    script = _script(args, quiet=args.quiet)
+    result = compile_script(script, args.output, settings=_settings(args, script),
+                            protect=[args.file], wav=args.wav)
     if not args.quiet:
         for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file),
                      sound_length_warning(result, args.file)):
@@ -516,6 +537,22 @@ def _audio_choice(args):
     if getattr(args, "no_audio", False):
         return False
     return getattr(args, "audio", None)
+
+
+def _settings(args, script, audio=None):
+    """The :class:`~lipscript.settings.Settings` of a command: its options (those it has and
+    the user gave) over the script's directives over the defaults, resolved once here.
+    ``audio``: the sound a command made itself (lipc say, sync), else --audio/--no-audio."""
+    from .settings import Settings
+
+    def option(name):
+        return getattr(args, name, None)
+
+    return Settings.resolve(
+        script, fps=option("fps"), size=option("size"), view=option("view"),
+        face=option("face"), background=option("background"), crf=option("crf"),
+        quality=option("quality"), interpolation=option("interp"), method=option("method"),
+        quiet=option("quiet") or None, audio=audio if audio is not None else _audio_choice(args))
 
 
 def _add_sound_options(parser: argparse.ArgumentParser, audio: bool = True) -> None:
@@ -613,10 +650,8 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
 def _compile_talk(args, talk, sound) -> int:
     from .compiler import compile_script
 
-    result = compile_script(talk.script, args.output, fps=args.fps, size=args.size,
-                            view=args.view, face=args.face, background=args.background,
-                            crf=args.crf, quiet=args.quiet, interpolation=args.interp,
-                            quality=args.quality, audio=sound, wav=args.wav,
+    result = compile_script(talk.script, args.output,
+                            settings=_settings(args, talk.script, audio=sound), wav=args.wav,
                             protect=[p for p in (sound, args.lips) if p])
     if not args.quiet:
         _print_compiled(result, args.wav)
@@ -776,9 +811,8 @@ def _cmd_batch(args) -> int:
     from .batch.command import batch_command
     from .batch.manifest import JobOptions
 
-    defaults = JobOptions(format=args.format, views=args.view or (),
-                          size=None if args.size is None else options.parse_size(args.size),
-                          fps=None if args.fps is None else str(args.fps), face=args.face,
+    defaults = JobOptions(format=args.format, views=args.view or (), size=args.size,
+                          fps=args.fps, face=args.face,
                           interp=args.interp, background=args.background,
                           quality=args.quality, crf=args.crf, method=args.method)
     return batch_command(args.sources, args.outdir, options=defaults,
@@ -797,10 +831,11 @@ def _cmd_face(args) -> int:
     face = load_face(args.face) if args.face else default_face(args.resolution)
     output = Path(args.output)
     if output.suffix.lower() == ".png":
-        from .render.renderer import parse_size
         from .render.still import render_face_png
+        from .settings import Settings
 
-        written = [render_face_png(face, output, view=args.view, size=parse_size(args.size or "640x480"))]
+        chosen = Settings.resolve(None, view=args.view, size=args.size)
+        written = [render_face_png(face, output, view=chosen.view, size=chosen.size)]
     else:
         written = export_face(face, output, sidecar=args.sidecar)
     for path in written:

@@ -12,6 +12,7 @@ from typing import Iterable, TextIO
 from .errors import ScriptError
 from .language import load_script
 from .language.durations import decimal_text
+from .options import SPEECH_DEFAULT_FPS
 from .timeline import Timeline, plan, with_stage_errors
 
 #: A GCD frame period slower than this is worth a note (a script of holds, say).
@@ -142,7 +143,7 @@ def format_table(timeline: Timeline) -> str:
     ]
     rate = rate_text(timeline.frame_rate)
     if timeline.frame_period is None:
-        grid = f"fixed rate {rate} (frame period: none)"
+        grid = f"fixed rate {rate}"
     else:
         grid = f"frame period {period_text(timeline.frame_period)} ({rate})"
     hold = f", final hold {decimal_text(timeline.hold)} s" if timeline.hold else ""
@@ -270,7 +271,10 @@ def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
               "# Written by lipc text: ARPAbet phonemes with their durations (s) from the "
               "duration model",
               f"# (Klatt's rules{'' if rate is None else f', @rate {rate}'}, on a 10 ms grid); "
-              "`|` ends a word. Edit freely."]
+              "`|` ends a word. Edit freely.",
+              # A fixed rate, as lipc say, align and import write: the exact period of
+              # phones on a 10 ms grid would be 100 fps.
+              f"@fps {SPEECH_DEFAULT_FPS}"]
     return "\n".join(header + phrase_lines(script)) + "\n", script
 
 

@@ -422,12 +422,12 @@ def frame_time(timeline: Timeline, at=None, index=None, name="script") -> Fracti
         raise LipscriptError("give exactly one of --at SECONDS or --index N")
     if index is not None:
         if not 0 <= index < timeline.frame_count:
-            raise LipscriptError(f"{name}: frame index {index} is outside the script's "
+            raise LipscriptError(f"{name}: error: frame index {index} is outside the script's "
                                  f"{timeline.frame_count} frames (0 to "
                                  f"{timeline.frame_count - 1})")
         return Fraction(index) / timeline.frame_rate
     if not 0 <= at <= timeline.duration:
-        raise LipscriptError(f"{name}: time {at:g} s is outside the script's timeline "
+        raise LipscriptError(f"{name}: error: time {at:g} s is outside the script's timeline "
                              f"(0 to {float(timeline.duration):g} s)")
     return Fraction(str(at)) if isinstance(at, float) else Fraction(at)
 

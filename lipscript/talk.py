@@ -22,7 +22,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from .errors import LipscriptError, ScriptError
-from .options import SPEECH_DEFAULT_FPS
+from .options import SPEECH_DEFAULT_FPS, check_fps
 
 #: The frame rate of a generated script unless one is asked for (the common video rate).
 DEFAULT_FPS = Fraction(SPEECH_DEFAULT_FPS)
@@ -163,7 +163,7 @@ def say_script(speech, audio_path, fps=None, script_path=None) -> Talk:
     from .interchange.timing import Timing, Word
 
     asked = fps is not None
-    fps = Fraction(fps) if fps is not None else DEFAULT_FPS
+    fps = check_fps(fps) if fps is not None else DEFAULT_FPS
     phones = [(_millis(p.start), _millis(p.end), "_" if p.phone is None else p.phone.text,
                p.ipa or "pause", p.word) for p in speech.phones]
     words = tuple(Word(w.text, _millis(w.start), _millis(w.end)) for w in speech.words)
@@ -301,7 +301,7 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     alignment = aligned(audio.samples, words, str(audio_path), check_words,
                         TranscriptText(transcript, transcript_name, tuple(spans)))
     asked = fps is not None
-    fps = Fraction(fps) if fps is not None else DEFAULT_FPS
+    fps = check_fps(fps) if fps is not None else DEFAULT_FPS
     phones = []
     for word, (written, spoken) in zip(alignment.words, words):
         for phone, symbol in zip(word.phones, spoken):

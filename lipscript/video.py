@@ -610,7 +610,7 @@ def _check_not_input(path: Path, protect) -> None:
     for item in protect:
         item = Path(item).resolve()
         if item == target or target in item.parents:
-            raise RenderError(f"{path}: refusing to overwrite the input {item}")
+            raise RenderError(f"{path}: error: refusing to overwrite the input {item}")
 
 
 def _check_replaceable_folder(path: Path) -> None:

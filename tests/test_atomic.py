@@ -40,7 +40,7 @@ def test_one_wording_names_the_file(tmp_path, monkeypatch):
     with pytest.raises(RenderError) as error:
         with atomic.atomic_path(missing, error=RenderError):
             pass
-    assert str(error.value) == f"{missing}: cannot write: folder {missing.parent} does not exist"
+    assert str(error.value) == f"{missing}: error: cannot write: folder {missing.parent} does not exist"
 
     def full_disk(source, target):
         raise OSError(28, "No space left on device")
@@ -49,7 +49,7 @@ def test_one_wording_names_the_file(tmp_path, monkeypatch):
     for error_type in (LipscriptError, FaceError):
         with pytest.raises(error_type) as error:
             atomic.write_atomically(tmp_path / "face.obj", b"v 0 0 0\n", error=error_type)
-        assert str(error.value) == f"{tmp_path / 'face.obj'}: cannot write: No space left on device"
+        assert str(error.value) == f"{tmp_path / 'face.obj'}: error: cannot write: No space left on device"
     assert os.listdir(tmp_path) == []
 
 

@@ -4,6 +4,7 @@ positioned diagnostic before anything runs; the command line's usage errors."""
 from __future__ import annotations
 
 import json
+from fractions import Fraction
 import os
 import time
 
@@ -89,8 +90,8 @@ def test_a_jsonl_manifest_takes_lists_and_numbers(corpus):
     jobs = read_manifests(["m.jsonl"])
     assert [(j.output, j.options.view, j.options.size, j.options.fps, j.options.crf, j.origin)
             for j in jobs] == [
-        ("a.front.mp4", "front", (64, 48), "12.5", 23, "m.jsonl:1"),
-        ("a.both.mp4", "both", (64, 48), "12.5", 23, "m.jsonl:1"),
+        ("a.front.mp4", "front", (64, 48), Fraction(25, 2), 23, "m.jsonl:1"),
+        ("a.both.mp4", "both", (64, 48), Fraction(25, 2), 23, "m.jsonl:1"),
         ("sub/b.gif", None, None, None, None, "m.jsonl:3")]
 
 

@@ -101,7 +101,7 @@ def test_plan_fixed_rate(capsys, script):
     assert (document["frame_period"], document["fps"], document["frame_count"]) == (None, 24.0, 44)
     assert main(["plan", path, "--fps", "24"]) == 0
     assert capsys.readouterr().out.endswith(
-        "fixed rate 24 fps (frame period: none), 44 frames, duration 1.8 s\n")
+        "fixed rate 24 fps, 44 frames, duration 1.8 s\n")
 
 
 def test_plan_errors_exit_1_without_a_traceback(script):

@@ -319,6 +319,6 @@ def test_a_failed_write_is_a_face_error_and_leaves_nothing(monkeypatch, tmp_path
 
     monkeypatch.setattr(atomic.os, "replace", full_disk)
     target = tmp_path / "face.obj"
-    with pytest.raises(FaceError, match=r"face\.obj: cannot write: No space left on device"):
+    with pytest.raises(FaceError, match=r"face\.obj: error: cannot write: No space left on device"):
         files.write_atomically(target, b"v 0 0 0\n")
     assert os.listdir(tmp_path) == []

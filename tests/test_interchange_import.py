@@ -416,7 +416,7 @@ def test_lipc_import_errors_exit_1_without_output(tmp_path, capsys):
 def test_lipc_plan_reads_a_textgrid_directly(capsys):
     assert main(["plan", str(DATA / "hello_arpabet.TextGrid")]) == 0
     assert capsys.readouterr().out.splitlines()[-1] == (
-        "fixed rate 30 fps (frame period: none), 39 frames, duration 1.3 s, final hold 0.3 s")
+        "fixed rate 30 fps, 39 frames, duration 1.3 s, final hold 0.3 s")
 
 
 def test_every_label_of_every_shape_set_is_a_valid_token_and_every_pose_exports():

@@ -53,8 +53,8 @@ def test_a_bad_quality_is_a_usage_error(tmp_path, capsys):
 @pytest.mark.parametrize(
     "extra, message",
     [
-        (["--index", "4"], "lip.lips: frame index 4 is outside the script's 4 frames (0 to 3)"),
-        (["--at", "0.5"], "lip.lips: time 0.5 s is outside the script's timeline (0 to 0.3 s)"),
+        (["--index", "4"], "lip.lips: error: frame index 4 is outside the script's 4 frames (0 to 3)"),
+        (["--at", "0.5"], "lip.lips: error: time 0.5 s is outside the script's timeline (0 to 0.3 s)"),
         (["--at", "0.1", "-o", "f.jpg"], "f.jpg: pictures are written as PNG; give a name ending "
                                          "in .png"),
     ],

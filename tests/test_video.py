@@ -169,7 +169,7 @@ def test_input_file_is_never_overwritten(tmp_path):
     script.write_text("l a")
     with pytest.raises(RenderError) as error:
         open_sink(script, 10, (WIDTH, HEIGHT), protect=[script])
-    assert str(error.value) == f"{script}: refusing to overwrite the input {script.resolve()}"
+    assert str(error.value) == f"{script}: error: refusing to overwrite the input {script.resolve()}"
     with pytest.raises(RenderError, match="refusing to overwrite the input"):
         open_sink(tmp_path, 10, (WIDTH, HEIGHT), protect=[script])
     assert script.read_text() == "l a"
@@ -259,5 +259,5 @@ def test_a_folder_in_the_way_of_a_file_output_is_an_error(tmp_path):
     (tmp_path / "out.gif").mkdir()
     with pytest.raises(RenderError) as error:
         _write(tmp_path / "out.gif", _frames(2), 10)
-    assert str(error.value) == f"{tmp_path / 'out.gif'}: cannot write: Is a directory"
+    assert str(error.value) == f"{tmp_path / 'out.gif'}: error: cannot write: Is a directory"
     assert _only(tmp_path) == ["out.gif"]

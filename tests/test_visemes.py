@@ -316,7 +316,8 @@ def test_min_energy_is_the_least_strain_energy_field_meeting_the_targets(capsys)
 
 def test_lipc_solve_names_an_unknown_viseme(capsys):
     assert main(["solve", "pp"]) == 1
-    assert capsys.readouterr().err.startswith("unknown viseme or phoneme 'pp' (did you mean")
+    assert capsys.readouterr().err.startswith("lipc solve: error: unknown viseme or phoneme 'pp' "
+                                                "(did you mean")
     assert main(["solve", "aa.start"]) == 1
     assert "viseme 'aa' has no state 'start' (its states: none)" in capsys.readouterr().err
 

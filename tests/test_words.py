@@ -239,6 +239,8 @@ def test_lipc_text_writes_a_script_that_plans_like_the_words(tmp_path, capsys):
     assert main(["text", text, "-o", str(out), "--rate", "1.2"]) == 0
     written = out.read_text(encoding="utf-8")
     lines = [line for line in written.splitlines() if not line.startswith("#")]
+    # A fixed rate, as lipc say, align and import write (not the 10 ms grid's 100 fps).
+    assert lines.pop(0) == "@fps 30"
     assert len(lines) == 3  # a line per phrase
     assert lines[0].startswith("HH(") and lines[0].endswith("# Hello,")
     assert "M.start(" in lines[2] and lines[2].rstrip().endswith("# Mama made 42 pies!")
@@ -247,6 +249,7 @@ def test_lipc_text_writes_a_script_that_plans_like_the_words(tmp_path, capsys):
     assert [(k.phoneme, k.state, k.time) for k in from_text.keyframes] == \
         [(k.phoneme, k.state, k.time) for k in from_words.keyframes]
     assert from_text.duration == from_words.duration
+    assert from_text.frame_rate == 30 and from_text.frame_period is None
     assert "hello.lips: 7 words" in capsys.readouterr().err
 
 

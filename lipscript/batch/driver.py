@@ -113,7 +113,7 @@ def _locked(outdir: Path):
     try:
         handle = open(outdir / LOCK_NAME, "a+")
     except OSError as error:
-        raise LipscriptError(f"{outdir}: cannot write: {error.strerror or error}") from None
+        raise LipscriptError(f"{outdir}: error: cannot write: {error.strerror or error}") from None
     try:
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -132,7 +132,7 @@ def _prepare_outdir(outdir: Path) -> None:
     try:
         outdir.mkdir(parents=True, exist_ok=True)
     except OSError as error:
-        raise LipscriptError(f"{outdir}: cannot write: {error.strerror or error}") from None
+        raise LipscriptError(f"{outdir}: error: cannot write: {error.strerror or error}") from None
 
 
 # -- the cluster -------------------------------------------------------------------------
@@ -332,13 +332,16 @@ def _input_bytes(job) -> bytes:
     """The job's input as the client reads it: the file's bytes, a recording's transcript
     (the worker aligns the two; the recording's digest is its input file), or a text job's
     script (each line of the text a quoted phrase, which the language pronounces and
-    times)."""
+    times, at ``@fps 30`` as lipc text, say, align and import write it)."""
     if job.audio is not None:
         return job.text.encode("utf-8")
     if job.text is None:
         return Path(job.script).read_bytes()
+    from ..options import SPEECH_DEFAULT_FPS
+
     lines = [line.replace('"', "").strip() for line in job.text.splitlines()]
-    return "".join(f'"{line}"\n' for line in lines if line).encode("utf-8")
+    return (f"@fps {SPEECH_DEFAULT_FPS}\n"
+            + "".join(f'"{line}"\n' for line in lines if line)).encode("utf-8")
 
 
 def _script_text(job, source: bytes) -> bytes:

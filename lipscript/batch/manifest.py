@@ -33,11 +33,13 @@ import io
 import json
 import os
 from dataclasses import dataclass, field, replace
+from fractions import Fraction
 from pathlib import Path, PurePosixPath
 
 from ..diagnostics import (Source, Span, closest_names, did_you_mean, quote_choices,
                            sorted_diagnostics)
 from ..errors import LipscriptError
+from ..language.durations import decimal_text
 from ..options import (BATCH_FORMATS, DEFAULT_BATCH_FORMAT, INTERPOLATIONS, QUALITY_RANGES,
                        RENDER_QUALITIES, SOLVE_METHODS, VIEWS, check_fps, check_quality, parse_color,
                        parse_size)
@@ -76,7 +78,8 @@ class JobOptions:
     """Rendering options: a job's, or the defaults a manifest's empty cells take. None
     leaves a choice to the script's directives or the compiler's default. ``views``: a
     job has at most one (none: the script's ``@view``, else the default), defaults may
-    list several (one job each). ``fps`` is exact text (``"25"``, ``"29.97"``), ``size``
+    list several (one job each). ``fps`` an exact Fraction (text or a number given here is
+    read by :func:`~lipscript.options.check_fps`, as every frame rate is), ``size``
     (width, height) pixels, ``face`` an absolute mesh path, ``background`` ``#rrggbb``,
     ``quality`` the renderer's preset, ``crf`` the encoder's, ``method`` the visemes'
     solve method (``min-force``, ``min-energy``; None: each file's)."""
@@ -92,6 +95,10 @@ class JobOptions:
     crf: int | None = None
     method: str | None = None
 
+    def __post_init__(self):
+        if self.fps is not None and not isinstance(self.fps, Fraction):
+            object.__setattr__(self, "fps", check_fps(self.fps))
+
     @property
     def view(self) -> str | None:
         """A job's view (None: the script's ``@view``, else the default)."""
@@ -100,7 +107,8 @@ class JobOptions:
     def to_json(self) -> dict:
         """A job's options as JSON values (its content hash and ``batch.json`` use them)."""
         return {"format": self.format, "view": self.view,
-                "size": None if self.size is None else list(self.size), "fps": self.fps,
+                "size": None if self.size is None else list(self.size),
+                "fps": None if self.fps is None else decimal_text(self.fps),
                 "face": self.face, "interp": self.interp, "background": self.background,
                 "quality": self.quality, "crf": self.crf, "method": self.method}
 
@@ -170,10 +178,8 @@ def check_size_value(value) -> tuple:
     return parse_size(_text(value, "size"))
 
 
-def check_fps_value(value) -> str:
-    text = _text(value, "fps")
-    check_fps(text)
-    return text
+def check_fps_value(value) -> Fraction:
+    return check_fps(_text(value, "fps"))
 
 
 def check_interp(value) -> str:

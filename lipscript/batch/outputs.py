@@ -26,7 +26,7 @@ def write_output(outdir: Path, name: str, files, protect=()) -> int:
     for item in protect:
         item = Path(item).resolve()
         if item == resolved or resolved in item.parents:
-            raise LipscriptError(f"{target}: refusing to overwrite the input {item}")
+            raise LipscriptError(f"{target}: error: refusing to overwrite the input {item}")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
     except OSError as error:

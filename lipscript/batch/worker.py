@@ -33,6 +33,7 @@ from pathlib import Path
 
 from ..errors import LipscriptError, ScriptError
 from ..options import BATCH_FORMATS
+from ..settings import Settings
 from .digest import file_digest
 
 #: Renderers (GL contexts) one worker thread keeps; the least recently used is released.
@@ -226,12 +227,25 @@ def run_task(task: Task) -> Outcome:
                    input_files=inputs)
 
 
+def job_settings(options, script, folder: str, audio=None) -> Settings:
+    """A job's :class:`~lipscript.settings.Settings`: its options (a row's cells, else the
+    command line's) over the script's directives (``@face`` and ``@audio`` found in the
+    script's ``folder``) over the defaults, resolved once."""
+    settings = Settings.resolve(script, size=options.size, view=options.view,
+                                fps=options.fps, face=options.face, interpolation=options.interp,
+                                background=options.background, quality=options.quality,
+                                crf=options.crf, method=options.method, audio=audio, quiet=True)
+    directives = script.directives
+    if options.face is None and directives.face:
+        settings = settings.updated(face=os.path.join(folder, directives.face))
+    if audio is None and getattr(directives, "audio", None):
+        settings = settings.updated(audio=Path(folder) / directives.audio)
+    return settings
+
+
 def _compile(task: Task):
-    from ..compiler import DEFAULT_SIZE, DEFAULT_VIEW, compile_script
+    from ..compiler import compile_script
     from ..language.loader import parse_bytes
-    from ..options import DEFAULT_RENDER_QUALITY, check_size
-    from ..render.camera import check_view
-    from ..render.renderer import DEFAULT_BACKGROUND
 
     job = task.job
     options = job.options
@@ -242,34 +256,26 @@ def _compile(task: Task):
                               fps=options.fps).script
     else:
         script = parse_bytes(task.source, job.script, folder=task.folder)
-    face_path = options.face
-    if face_path is None and script.directives.face:
-        face_path = os.path.join(task.folder, script.directives.face)
+    settings = job_settings(options, script, task.folder,
+                            None if job.audio is None else Path(job.audio))
     worker_state = state()
-    face, inputs = worker_state.face(face_path)
-    audio = None if job.audio is None else Path(job.audio)
-    if audio is None and getattr(script.directives, "audio", None):  # beside the script
-        audio = Path(task.folder) / script.directives.audio
+    face, inputs = worker_state.face(settings.face)
+    audio = settings.audio
     if audio is not None:
         try:
             inputs = {**inputs, str(audio.resolve()): file_digest(audio)}
         except OSError as error:
             raise LipscriptError(f"{job.script}: error: cannot read the @audio file {audio}: "
                                  f"{error.strerror or error}") from None
-    size = check_size(options.size or script.directives.size or DEFAULT_SIZE)
-    view = check_view(options.view or script.directives.view or DEFAULT_VIEW)
-    background = options.background or DEFAULT_BACKGROUND
-    renderer = worker_state.renderer(face, size, view, background,
-                                     options.quality or DEFAULT_RENDER_QUALITY)
+    renderer = worker_state.renderer(face, settings.size, settings.view, settings.background,
+                                     settings.quality)
     scratch = tempfile.mkdtemp(prefix="lipc-batch-", dir=_scratch_base())
     try:
         target = Path(scratch) / ("frames" if options.format == "png"
                                   else "output" + BATCH_FORMATS[options.format])
-        result = compile_script(script, target, fps=options.fps, view=view, face=face,
-                                crf=options.crf, quiet=True, interpolation=options.interp,
+        result = compile_script(script, target, settings=settings.updated(face=face),
                                 renderer=renderer,
-                                solved=worker_state.solved(face, options.method),
-                                audio=audio)
+                                solved=worker_state.solved(face, settings.method))
         if target.is_dir():
             files = tuple((p.name, p.read_bytes()) for p in sorted(target.iterdir()))
         else:

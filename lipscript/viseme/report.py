@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..errors import VisemeError
 from .library import Library
 
 
@@ -28,7 +29,10 @@ def solve_report(name: str, face=None, library: Library | None = None, method=No
 
         face = default_face()
     library = library if library is not None else load_library()
-    viseme, state = library.resolve(name)
+    try:
+        viseme, state = library.resolve(name)
+    except VisemeError as error:  # the name is the command line's: no file to point at
+        raise VisemeError(f"lipc solve: error: {error}") from None
     if method is None or method == viseme.method:
         solved = solve_library(face, library)
         row = solved.index(viseme.name, state)
