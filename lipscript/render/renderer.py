@@ -24,7 +24,8 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..options import DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, check_size, check_view, parse_color
+from ..options import (DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, DEFAULT_SIZE, DEFAULT_VIEW,
+                       check_size, check_view, parse_color)
 from .camera import cameras, framing_points, screen_rectangles
 from .context import create_context, gl_info
 from .gpu_pose import GpuPose
@@ -60,7 +61,7 @@ class Renderer:
     Use as a context manager, or call :meth:`release`, to free the GL objects.
     """
 
-    def __init__(self, face, size=(640, 480), view="front", background=DEFAULT_BACKGROUND,
+    def __init__(self, face, size=DEFAULT_SIZE, view=DEFAULT_VIEW, background=DEFAULT_BACKGROUND,
                  quality=DEFAULT_RENDER_QUALITY):
         self.size = check_size(size)
         self.view = check_view(view)
