@@ -33,44 +33,27 @@ examples:
 # -- option values: argparse type= functions on the single-source validators ------------
 
 
-def _option_type(check, name):
+def _option_type(check, name, parsed=True):
+    """An argparse ``type=`` on one of :mod:`lipscript.options`' validators: the value it
+    returns (``parsed``; so that nothing parses the text again), else the text it checked
+    (a value written into a script as text: ``--rate``)."""
     def convert(text):
         try:
-            check(text)
+            value = check(text)
         except LipscriptError as error:
             raise argparse.ArgumentTypeError(str(error)) from None
-        return text
+        return value if parsed else text
 
     convert.__name__ = name
     return convert
 
 
-def _fps_type(text):
-    try:
-        return options.check_fps(text)
-    except LipscriptError as error:
-        raise argparse.ArgumentTypeError(str(error)) from None
-
-
-def _quality_type(text):
-    try:
-        return options.check_quality(text)
-    except LipscriptError as error:
-        raise argparse.ArgumentTypeError(str(error)) from None
-
-
-def _size_type(text):
-    """``WxH`` -> (width, height), parsed here once."""
-    try:
-        return options.parse_size(text)
-    except LipscriptError as error:
-        raise argparse.ArgumentTypeError(str(error)) from None
-
-
-
-_rate_type = _option_type(options.parse_rate, "rate")
-_color_type = _option_type(options.parse_color, "colour")
+_fps_type = _option_type(options.check_fps, "fps")
+_quality_type = _option_type(options.check_crf, "crf")
+_size_type = _option_type(options.parse_size, "size")
 _wpm_type = _option_type(options.parse_wpm, "rate")
+_rate_type = _option_type(options.parse_rate, "rate", parsed=False)
+_color_type = _option_type(options.parse_color, "colour", parsed=False)
 
 _FILE_HELP = "a .lips script"
 
@@ -103,7 +86,18 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    # -- visemes, animation, compile (issue 6) -------------------------------------------
+    # One small function per subcommand, in the order `lipc --help` lists them.
+    for add in (_add_compile_command, _add_speech_commands, _add_check_command,
+                _add_plan_command, _add_text_command, _add_lexicon_command,
+                _add_measure_command, _add_import_command, _add_export_command,
+                _add_frame_command, _add_golden_command, _add_doctor_command,
+                _add_solve_command, _add_visemes_command, _add_face_command,
+                _add_batch_command):
+        add(sub)
+    return parser
+
+
+def _add_compile_command(sub) -> None:
     p = sub.add_parser("compile", help="compile a script into a video, GIF or PNG folder",
                        description="Compile a script into a video, a GIF or a folder of PNGs.",
                        epilog=_COMPILE_EXAMPLES,
@@ -125,19 +119,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sound_options(p)
     p.set_defaults(handler=_cmd_compile)
 
-    # -- speech audio: say, align, sync (issue 13) ----------------------------------------
-    _add_speech_commands(sub)
 
+def _add_check_command(sub) -> None:
     p = sub.add_parser("check", help="report the errors in scripts")
     p.add_argument("files", nargs="+", metavar="FILE", help="one or more .lips scripts")
     p.set_defaults(handler=_cmd_check)
 
+
+def _add_plan_command(sub) -> None:
     p = sub.add_parser("plan", help="print a script's timeline")
     p.add_argument("file", metavar="FILE", help=_FILE_HELP)
     p.add_argument("--json", action="store_true", help="print the plan as JSON")
     p.add_argument("--fps", type=_fps_type, help="sample the timeline at a fixed frame rate")
     p.set_defaults(handler=_cmd_plan)
 
+
+def _add_text_command(sub) -> None:
     p = sub.add_parser("text", help="write an editable script of words' phonemes and timing",
                        description="Pronounce and time the words of TEXT (the CMU dictionary, "
                                    "then a letter-to-sound guess; Klatt's duration rules) and "
@@ -158,6 +155,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "built-in one (may repeat)")
     p.set_defaults(handler=_cmd_text)
 
+
+def _add_lexicon_command(sub) -> None:
     p = sub.add_parser("lexicon", help="print words' pronunciations and where they came from")
     p.add_argument("words", nargs="+", metavar="WORD")
     p.add_argument("--lexicon", action="append", default=[], metavar="FILE",
@@ -168,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help='print [{"word", "variant", "phonemes", "source", "origin"}]')
     p.set_defaults(handler=_cmd_lexicon)
 
+
+def _add_measure_command(sub) -> None:
     p = sub.add_parser("measure", help="measure the lips in every frame of a script",
                        description="Every frame of a script as compiled: its time, the lip "
                                    "opening, width and protrusion (cm, as lipc solve measures "
@@ -185,9 +186,9 @@ def build_parser() -> argparse.ArgumentParser:
                         '"opening", "width", "protrusion", "weights"}]}')
     p.set_defaults(handler=_cmd_measure)
 
-    # -- interchange (issue 14) ------------------------------------------------------------
+
+def _add_import_command(sub) -> None:
     from .interchange import IMPORT_FORMATS
-    from .interchange.exports import EXPORT_FORMATS
 
     p = sub.add_parser("import", help="turn another tool's timing into a .lips script",
                        description="Turn a Praat TextGrid, Gentle JSON, Rhubarb cues, Azure "
@@ -209,6 +210,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tier", metavar="NAME", help="a TextGrid's phones tier (default: the "
                    "tier named phones)")
     p.set_defaults(handler=_cmd_import)
+
+
+def _add_export_command(sub) -> None:
+    from .interchange.exports import EXPORT_FORMATS
 
     p = sub.add_parser("export", help="export a script as glTF animation, Rhubarb cues or "
                                       "weight curves",
@@ -235,7 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="audio to write beside a .glb as OUT.wav (named in the file)")
     p.set_defaults(handler=_cmd_export)
 
-    # -- rendering, golden frames, environment (issue 5) --------------------------------
+
+def _add_frame_command(sub) -> None:
     p = sub.add_parser("frame", help="render one instant of a script as a PNG",
                        description="Render one instant of a script (--at seconds, or output\n"
                                    "frame --index N) as a PNG, drawn as lipc compile draws that\n"
@@ -257,6 +263,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_method_option(p)
     p.set_defaults(handler=_cmd_frame)
 
+
+def _add_golden_command(sub) -> None:
     p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs",
                        description="Render every keyframe of each script (its own pose, at\n"
                                    "--size and --view) and compare it with the control PNG of\n"
@@ -277,9 +285,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fail when more than this share of pixels differ (default 0.002)")
     p.set_defaults(handler=_cmd_golden)
 
+
+def _add_doctor_command(sub) -> None:
     p = sub.add_parser("doctor", help="check OpenGL, ffmpeg and the cache")
     p.set_defaults(handler=_cmd_doctor)
 
+
+def _add_solve_command(sub) -> None:
     p = sub.add_parser("solve", help="solve one viseme on the face and measure the lips")
     p.add_argument("name", metavar="NAME", help="a viseme class or phoneme, e.g. oh, u, p.start")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -287,10 +299,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="solve with this method instead of the viseme file's")
     p.set_defaults(handler=_cmd_solve)
 
+
+def _add_visemes_command(sub) -> None:
     p = sub.add_parser("visemes", help="list the viseme classes and the phonemes they serve")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.set_defaults(handler=_cmd_visemes)
 
+
+def _add_face_command(sub) -> None:
     p = sub.add_parser("face", help="write the rest-pose face as a mesh (.obj/.ply/.glb) or a picture (.png)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.obj, OUT.ply, OUT.glb or OUT.png")
     p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar (default: the built-in face)")
@@ -304,7 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="picture size of a .png, e.g. 640x480")
     p.set_defaults(handler=_cmd_face)
 
-    # -- batch rendering on Dask (issue 15) ------------------------------------------------
+
+def _add_batch_command(sub) -> None:
     p = sub.add_parser("batch", help="render many scripts on a Dask cluster (local by default)",
                        description=_BATCH_DESCRIPTION, epilog=_BATCH_EXAMPLES,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -345,8 +362,6 @@ def build_parser() -> argparse.ArgumentParser:
                    help="render every job, even those whose output is up to date")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
     p.set_defaults(handler=_cmd_batch)
-
-    return parser
 
 
 def _check_combinations(parser: argparse.ArgumentParser, args) -> None:
@@ -667,7 +682,7 @@ def _cmd_say(args) -> int:
 
     check_script_target(args.lips, [args.output, args.wav])
     check_sound_output(args.output, args.wav)
-    speech = speak(args.text, args.voice, options.parse_wpm(args.rate) if args.rate else None)
+    speech = speak(args.text, args.voice, args.rate)
     sound = Audio(speech.samples.astype("float32") / 32768.0, speech.sample_rate)
     wav = args.wav or (str(Path(args.lips).with_suffix(".wav")) if args.lips else None)
     with tempfile.TemporaryDirectory(prefix="lipc-say-") as folder:
