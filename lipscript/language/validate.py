@@ -13,7 +13,8 @@ from pathlib import Path
 
 from ..diagnostics import Diagnostic, Source, Span, closest_names, did_you_mean, quote_choices
 from ..errors import LipscriptError
-from ..options import BLINKS, INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, parse_rate
+from ..options import (BLINKS, INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, check_fps,
+                       parse_rate)
 from .ast import Directives, PoseToken, Script, WordBoundary
 from .durations import DURATION_HINT, DurationError, parse_duration
 from .parser import RawBoundary, RawDirective, RawLabel, RawPose, RawWords
@@ -312,10 +313,14 @@ def _close_directive_names(name: str) -> list[str]:
 
 
 def _fps_value(argument: str) -> Fraction:
-    if not _NUMBER.match(argument) or not 0 < Fraction(argument) <= MAX_FPS:
+    # The one frame-rate reader and bound (options.check_fps); a script writes decimals.
+    try:
+        if not _NUMBER.match(argument):
+            raise LipscriptError(argument)
+        return check_fps(argument)
+    except LipscriptError:
         raise ValueError(f"invalid frame rate '{argument}': a number above 0 and up to "
-                         f"{MAX_FPS} is needed")
-    return Fraction(argument)
+                         f"{MAX_FPS} is needed") from None
 
 
 def _default_value(argument: str) -> Fraction:
