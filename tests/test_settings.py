@@ -265,3 +265,12 @@ def test_frame_and_golden_describe_themselves(capsys):
         with pytest.raises(SystemExit):
             main([command, "--help"])
         assert words in capsys.readouterr().out
+
+
+def test_a_batch_text_row_is_a_script_at_30_fps_as_lipc_text_writes_it():
+    from lipscript.batch.driver import _input_bytes
+
+    source = _input_bytes(Job("<text m.csv:2>", "hi.mp4", JobOptions(format="mp4"),
+                              text='Hello, "world".\nHow are you?'))
+    assert source == b'@fps 30\n"Hello, world."\n"How are you?"\n'
+    assert plan(lipscript.parse(source.decode(), filename="<text>")).frame_rate == 30
