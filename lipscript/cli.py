@@ -33,36 +33,27 @@ examples:
 # -- option values: argparse type= functions on the single-source validators ------------
 
 
-def _option_type(check, name):
+def _option_type(check, name, parsed=True):
+    """An argparse ``type=`` on one of :mod:`lipscript.options`' validators: the value it
+    returns (``parsed``; so that nothing parses the text again), else the text it checked
+    (a value written into a script as text: ``--rate``)."""
     def convert(text):
         try:
-            check(text)
+            value = check(text)
         except LipscriptError as error:
             raise argparse.ArgumentTypeError(str(error)) from None
-        return text
+        return value if parsed else text
 
     convert.__name__ = name
     return convert
 
 
-def _fps_type(text):
-    try:
-        return options.check_fps(text)
-    except LipscriptError as error:
-        raise argparse.ArgumentTypeError(str(error)) from None
-
-
-def _quality_type(text):
-    try:
-        return options.check_quality(text)
-    except LipscriptError as error:
-        raise argparse.ArgumentTypeError(str(error)) from None
-
-
+_fps_type = _option_type(options.check_fps, "fps")
+_quality_type = _option_type(options.check_crf, "crf")
 _size_type = _option_type(options.parse_size, "size")
-_rate_type = _option_type(options.parse_rate, "rate")
-_color_type = _option_type(options.parse_color, "colour")
 _wpm_type = _option_type(options.parse_wpm, "rate")
+_rate_type = _option_type(options.parse_rate, "rate", parsed=False)
+_color_type = _option_type(options.parse_color, "colour", parsed=False)
 
 _FILE_HELP = "a .lips script"
 
@@ -95,7 +86,18 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    # -- visemes, animation, compile (issue 6) -------------------------------------------
+    # One small function per subcommand, in the order `lipc --help` lists them.
+    for add in (_add_compile_command, _add_speech_commands, _add_check_command,
+                _add_plan_command, _add_text_command, _add_lexicon_command,
+                _add_measure_command, _add_import_command, _add_export_command,
+                _add_frame_command, _add_golden_command, _add_doctor_command,
+                _add_solve_command, _add_visemes_command, _add_face_command,
+                _add_batch_command):
+        add(sub)
+    return parser
+
+
+def _add_compile_command(sub) -> None:
     p = sub.add_parser("compile", help="compile a script into a video, GIF or PNG folder",
                        description="Compile a script into a video, a GIF or a folder of PNGs.",
                        epilog=_COMPILE_EXAMPLES,
@@ -117,19 +119,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sound_options(p)
     p.set_defaults(handler=_cmd_compile)
 
-    # -- speech audio: say, align, sync (issue 13) ----------------------------------------
-    _add_speech_commands(sub)
 
+def _add_check_command(sub) -> None:
     p = sub.add_parser("check", help="report the errors in scripts")
     p.add_argument("files", nargs="+", metavar="FILE", help="one or more .lips scripts")
     p.set_defaults(handler=_cmd_check)
 
+
+def _add_plan_command(sub) -> None:
     p = sub.add_parser("plan", help="print a script's timeline")
     p.add_argument("file", metavar="FILE", help=_FILE_HELP)
     p.add_argument("--json", action="store_true", help="print the plan as JSON")
     p.add_argument("--fps", type=_fps_type, help="sample the timeline at a fixed frame rate")
     p.set_defaults(handler=_cmd_plan)
 
+
+def _add_text_command(sub) -> None:
     p = sub.add_parser("text", help="write an editable script of words' phonemes and timing",
                        description="Pronounce and time the words of TEXT (the CMU dictionary, "
                                    "then a letter-to-sound guess; Klatt's duration rules) and "
@@ -150,6 +155,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "built-in one (may repeat)")
     p.set_defaults(handler=_cmd_text)
 
+
+def _add_lexicon_command(sub) -> None:
     p = sub.add_parser("lexicon", help="print words' pronunciations and where they came from")
     p.add_argument("words", nargs="+", metavar="WORD")
     p.add_argument("--lexicon", action="append", default=[], metavar="FILE",
@@ -160,6 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help='print [{"word", "variant", "phonemes", "source", "origin"}]')
     p.set_defaults(handler=_cmd_lexicon)
 
+
+def _add_measure_command(sub) -> None:
     p = sub.add_parser("measure", help="measure the lips in every frame of a script",
                        description="Every frame of a script as compiled: its time, the lip "
                                    "opening, width and protrusion (cm, as lipc solve measures "
@@ -177,9 +186,9 @@ def build_parser() -> argparse.ArgumentParser:
                         '"opening", "width", "protrusion", "weights"}]}')
     p.set_defaults(handler=_cmd_measure)
 
-    # -- interchange (issue 14) ------------------------------------------------------------
+
+def _add_import_command(sub) -> None:
     from .interchange import IMPORT_FORMATS
-    from .interchange.exports import EXPORT_FORMATS
 
     p = sub.add_parser("import", help="turn another tool's timing into a .lips script",
                        description="Turn a Praat TextGrid, Gentle JSON, Rhubarb cues, Azure "
@@ -201,6 +210,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tier", metavar="NAME", help="a TextGrid's phones tier (default: the "
                    "tier named phones)")
     p.set_defaults(handler=_cmd_import)
+
+
+def _add_export_command(sub) -> None:
+    from .interchange.exports import EXPORT_FORMATS
 
     p = sub.add_parser("export", help="export a script as glTF animation, Rhubarb cues or "
                                       "weight curves",
@@ -227,40 +240,58 @@ def build_parser() -> argparse.ArgumentParser:
                    help="audio to write beside a .glb as OUT.wav (named in the file)")
     p.set_defaults(handler=_cmd_export)
 
-    # -- rendering, golden frames, environment (issue 5) --------------------------------
-    p = sub.add_parser("frame", help="render one instant of a script as a PNG")
+
+def _add_frame_command(sub) -> None:
+    p = sub.add_parser("frame", help="render one instant of a script as a PNG",
+                       description="Render one instant of a script (--at seconds, or output\n"
+                                   "frame --index N) as a PNG, drawn as lipc compile draws that\n"
+                                   "frame: the script's @size, @view, @fps and @interp apply\n"
+                                   "unless an option overrides them.",
+                       epilog="example:\n  lipc frame samples/hello.lips --at 0.5 -o hello.png "
+                              "--view both",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", metavar="FILE", help=_FILE_HELP)
     when = p.add_mutually_exclusive_group(required=True)
     when.add_argument("--at", type=float, metavar="SECONDS", help="time in the timeline")
     when.add_argument("--index", type=int, metavar="N", help="output frame number")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png")
-    p.add_argument("--fps", type=_fps_type, help="sample the timeline at a fixed frame rate")
-    p.add_argument("--size", metavar="WxH", default="640x480", type=_size_type,
-                   help="pixels (default 640x480)")
-    p.add_argument("--view", choices=options.VIEWS, default="front", help="camera view")
-    p.add_argument("--background", metavar="COLOR", type=_color_type,
-                   help="background colour, e.g. #202020")
-    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+    _add_render_options(p)
+    p.add_argument("--interp", choices=options.INTERPOLATIONS,
+                   help="the motion model (default: the script's @interp, else "
+                        f"{options.DEFAULT_INTERPOLATION})")
     _add_quality_option(p)
     _add_method_option(p)
     p.set_defaults(handler=_cmd_frame)
 
-    p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs")
+
+def _add_golden_command(sub) -> None:
+    p = sub.add_parser("golden", help="compare rendered keyframes with control PNGs",
+                       description="Render every keyframe of each script (its own pose, at\n"
+                                   "--size and --view) and compare it with the control PNG of\n"
+                                   "that name in --dir (check: exit 1 when any differs), or\n"
+                                   "record the control PNGs (update).",
+                       epilog="example:\n  lipc golden check samples/*.lips --dir tests/golden",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("action", choices=("check", "update"))
     p.add_argument("scripts", nargs="+", metavar="SCRIPT", help="one or more .lips scripts")
     p.add_argument("--dir", required=True, metavar="DIR", help="folder of control PNGs")
-    p.add_argument("--view", choices=options.VIEWS, default="front", help="camera view")
-    p.add_argument("--size", metavar="WxH", default="160x120", type=_size_type,
+    p.add_argument("--view", choices=options.VIEWS,
+                   help=f"camera view (default {options.DEFAULT_VIEW})")
+    p.add_argument("--size", metavar="WxH", type=_size_type,
                    help="pixels (default 160x120)")
-    p.add_argument("--channel-tolerance", type=int, default=16, metavar="N",
+    p.add_argument("--channel-tolerance", type=int, metavar="N",
                    help="a pixel differs when a channel differs by more than N (default 16)")
-    p.add_argument("--share", type=float, default=0.002, metavar="F",
+    p.add_argument("--share", type=float, metavar="F",
                    help="fail when more than this share of pixels differ (default 0.002)")
     p.set_defaults(handler=_cmd_golden)
 
+
+def _add_doctor_command(sub) -> None:
     p = sub.add_parser("doctor", help="check OpenGL, ffmpeg and the cache")
     p.set_defaults(handler=_cmd_doctor)
 
+
+def _add_solve_command(sub) -> None:
     p = sub.add_parser("solve", help="solve one viseme on the face and measure the lips")
     p.add_argument("name", metavar="NAME", help="a viseme class or phoneme, e.g. oh, u, p.start")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -268,10 +299,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="solve with this method instead of the viseme file's")
     p.set_defaults(handler=_cmd_solve)
 
+
+def _add_visemes_command(sub) -> None:
     p = sub.add_parser("visemes", help="list the viseme classes and the phonemes they serve")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.set_defaults(handler=_cmd_visemes)
 
+
+def _add_face_command(sub) -> None:
     p = sub.add_parser("face", help="write the rest-pose face as a mesh (.obj/.ply/.glb) or a picture (.png)")
     p.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.obj, OUT.ply, OUT.glb or OUT.png")
     p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar (default: the built-in face)")
@@ -279,13 +314,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="mesh resolution of the built-in face")
     p.add_argument("--sidecar", action="store_true",
                    help="write the skin, the tongue and a YAML sidecar that --face reads back")
-    p.add_argument("--view", choices=options.VIEWS, default="front",
-                   help="camera view of a .png")
+    p.add_argument("--view", choices=options.VIEWS,
+                   help=f"camera view of a .png (default {options.DEFAULT_VIEW})")
     p.add_argument("--size", metavar="WxH", type=_size_type,
                    help="picture size of a .png, e.g. 640x480")
     p.set_defaults(handler=_cmd_face)
 
-    # -- batch rendering on Dask (issue 15) ------------------------------------------------
+
+def _add_batch_command(sub) -> None:
     p = sub.add_parser("batch", help="render many scripts on a Dask cluster (local by default)",
                        description=_BATCH_DESCRIPTION, epilog=_BATCH_EXAMPLES,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -326,8 +362,6 @@ def build_parser() -> argparse.ArgumentParser:
                    help="render every job, even those whose output is up to date")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
     p.set_defaults(handler=_cmd_batch)
-
-    return parser
 
 
 def _check_combinations(parser: argparse.ArgumentParser, args) -> None:
@@ -403,7 +437,8 @@ def _cmd_measure(args) -> int:
     from .commands import format_measure
     from .compiler import measure
 
-    report = measure(_script(args), fps=args.fps, face=args.face, interpolation=args.interp)
+    script = _script(args)
+    report = measure(script, settings=_settings(args, script))
     print(json.dumps(report, indent=2) if args.json else format_measure(report))
     return 0
 
@@ -416,26 +451,29 @@ def _add_method_option(p) -> None:
 
 def _cmd_frame(args) -> int:
     from .compiler import frame_png
-    from .render.renderer import parse_size
 
-    path = frame_png(_script(args), args.output, at=args.at, index=args.index, fps=args.fps,
-                     view=args.view, size=parse_size(args.size), background=args.background,
-                     face=args.face, quality=args.quality, method=args.method)
+    script = _script(args)
+    path = frame_png(script, args.output, at=args.at, index=args.index,
+                     settings=_settings(args, script))
     print(path)
     return 0
 
 
+def _given(**values) -> dict:
+    """The keyword arguments whose value the command line gave (not None)."""
+    return {name: value for name, value in values.items() if value is not None}
+
+
 def _cmd_golden(args) -> int:
     from . import golden
-    from .render.renderer import parse_size
 
-    size = parse_size(args.size)
+    chosen = _given(view=args.view, size=args.size)
     if args.action == "update":
-        for path in golden.update(args.scripts, args.dir, view=args.view, size=size):
+        for path in golden.update(args.scripts, args.dir, **chosen):
             print(f"recorded {path}")
         return 0
-    tolerance = golden.Tolerance(channel=args.channel_tolerance, share=args.share)
-    results = golden.check(args.scripts, args.dir, tolerance, view=args.view, size=size)
+    tolerance = golden.Tolerance(**_given(channel=args.channel_tolerance, share=args.share))
+    results = golden.check(args.scripts, args.dir, tolerance, **chosen)
     print(f"golden frames: all {len(results)} match")
     return 0
 
@@ -472,8 +510,9 @@ def _cmd_import(args) -> int:
 def _cmd_export(args) -> int:
     from .compiler import export
 
-    result = export(args.file, args.output, format=args.export_format, fps=args.fps,
-                    interpolation=args.interp, face=args.face, audio=args.audio)
+    script = _script(args, quiet=True)
+    result = export(script, args.output, format=args.export_format,
+                    settings=_settings(args, script), protect=[args.file])
     for path in result.written:
         print(path)
     return 0
@@ -484,12 +523,9 @@ def _cmd_compile(args) -> int:
     from .compiler import compile_script
     from .talk import sound_length_warning
 
-    result = compile_script(_script(args, quiet=args.quiet), args.output, fps=args.fps,
-                            size=args.size, view=args.view, face=args.face,
-                            background=args.background, crf=args.crf, quiet=args.quiet,
-                            interpolation=args.interp, quality=args.quality,
-                            protect=[args.file], audio=_audio_choice(args), wav=args.wav,
-                            method=args.method)
+    script = _script(args, quiet=args.quiet)
+    result = compile_script(script, args.output, settings=_settings(args, script),
+                            protect=[args.file], wav=args.wav)
     if not args.quiet:
         for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file),
                      sound_length_warning(result, args.file)):
@@ -516,6 +552,22 @@ def _audio_choice(args):
     if getattr(args, "no_audio", False):
         return False
     return getattr(args, "audio", None)
+
+
+def _settings(args, script, audio=None):
+    """The :class:`~lipscript.settings.Settings` of a command: its options (those it has and
+    the user gave) over the script's directives over the defaults, resolved once here.
+    ``audio``: the sound a command made itself (lipc say, sync), else --audio/--no-audio."""
+    from .settings import Settings
+
+    def option(name):
+        return getattr(args, name, None)
+
+    return Settings.resolve(
+        script, fps=option("fps"), size=option("size"), view=option("view"),
+        face=option("face"), background=option("background"), crf=option("crf"),
+        quality=option("quality"), interpolation=option("interp"), method=option("method"),
+        quiet=option("quiet") or None, audio=audio if audio is not None else _audio_choice(args))
 
 
 def _add_sound_options(parser: argparse.ArgumentParser, audio: bool = True) -> None:
@@ -613,10 +665,8 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
 def _compile_talk(args, talk, sound) -> int:
     from .compiler import compile_script
 
-    result = compile_script(talk.script, args.output, fps=args.fps, size=args.size,
-                            view=args.view, face=args.face, background=args.background,
-                            crf=args.crf, quiet=args.quiet, interpolation=args.interp,
-                            quality=args.quality, audio=sound, wav=args.wav,
+    result = compile_script(talk.script, args.output,
+                            settings=_settings(args, talk.script, audio=sound), wav=args.wav,
                             protect=[p for p in (sound, args.lips) if p])
     if not args.quiet:
         _print_compiled(result, args.wav)
@@ -632,7 +682,7 @@ def _cmd_say(args) -> int:
 
     check_script_target(args.lips, [args.output, args.wav])
     check_sound_output(args.output, args.wav)
-    speech = speak(args.text, args.voice, options.parse_wpm(args.rate) if args.rate else None)
+    speech = speak(args.text, args.voice, args.rate)
     sound = Audio(speech.samples.astype("float32") / 32768.0, speech.sample_rate)
     wav = args.wav or (str(Path(args.lips).with_suffix(".wav")) if args.lips else None)
     with tempfile.TemporaryDirectory(prefix="lipc-say-") as folder:
@@ -776,9 +826,8 @@ def _cmd_batch(args) -> int:
     from .batch.command import batch_command
     from .batch.manifest import JobOptions
 
-    defaults = JobOptions(format=args.format, views=args.view or (),
-                          size=None if args.size is None else options.parse_size(args.size),
-                          fps=None if args.fps is None else str(args.fps), face=args.face,
+    defaults = JobOptions(format=args.format, views=args.view or (), size=args.size,
+                          fps=args.fps, face=args.face,
                           interp=args.interp, background=args.background,
                           quality=args.quality, crf=args.crf, method=args.method)
     return batch_command(args.sources, args.outdir, options=defaults,
@@ -797,10 +846,11 @@ def _cmd_face(args) -> int:
     face = load_face(args.face) if args.face else default_face(args.resolution)
     output = Path(args.output)
     if output.suffix.lower() == ".png":
-        from .render.renderer import parse_size
         from .render.still import render_face_png
+        from .settings import Settings
 
-        written = [render_face_png(face, output, view=args.view, size=parse_size(args.size or "640x480"))]
+        chosen = Settings.resolve(None, view=args.view, size=args.size)
+        written = [render_face_png(face, output, view=chosen.view, size=chosen.size)]
     else:
         written = export_face(face, output, sidecar=args.sidecar)
     for path in written:

@@ -8,7 +8,7 @@ import imageio_ffmpeg
 import numpy as np
 import pytest
 
-from lipscript.errors import RenderError
+from lipscript.errors import LipscriptError, RenderError
 from lipscript.images import read_png
 from lipscript.video import (MemorySink, exact_fps, open_sink, probe_video, GifSink,
                              PngFolderSink)
@@ -169,7 +169,7 @@ def test_input_file_is_never_overwritten(tmp_path):
     script.write_text("l a")
     with pytest.raises(RenderError) as error:
         open_sink(script, 10, (WIDTH, HEIGHT), protect=[script])
-    assert str(error.value) == f"{script}: refusing to overwrite the input {script.resolve()}"
+    assert str(error.value) == f"{script}: error: refusing to overwrite the input {script.resolve()}"
     with pytest.raises(RenderError, match="refusing to overwrite the input"):
         open_sink(tmp_path, 10, (WIDTH, HEIGHT), protect=[script])
     assert script.read_text() == "l a"
@@ -212,10 +212,13 @@ def test_exact_fps():
     assert exact_fps(24000 / 1001) == Fraction(24000, 1001)
     assert exact_fps("25/2") == Fraction(25, 2)
     assert exact_fps(0.1) == Fraction(1, 10)
-    with pytest.raises(RenderError, match="frame rate 0 must be positive"):
+    assert exact_fps(29.97) == exact_fps("29.97") == Fraction(2997, 100)
+    with pytest.raises(LipscriptError, match="invalid frame rate 0: it must be above 0"):
         exact_fps(0)
-    with pytest.raises(RenderError, match="frame rate 'fast' is not a number"):
+    with pytest.raises(LipscriptError, match="invalid frame rate 'fast': a number is needed"):
         exact_fps("fast")
+    with pytest.raises(LipscriptError, match="at most 1000 frames per second"):
+        exact_fps(2000)
 
 
 @pytest.mark.parametrize("name", ["out.mp4", "out.gif", "frames"])
@@ -256,5 +259,5 @@ def test_a_folder_in_the_way_of_a_file_output_is_an_error(tmp_path):
     (tmp_path / "out.gif").mkdir()
     with pytest.raises(RenderError) as error:
         _write(tmp_path / "out.gif", _frames(2), 10)
-    assert str(error.value) == f"{tmp_path / 'out.gif'}: cannot write: Is a directory"
+    assert str(error.value) == f"{tmp_path / 'out.gif'}: error: cannot write: Is a directory"
     assert _only(tmp_path) == ["out.gif"]

@@ -24,8 +24,9 @@ import moderngl
 import numpy as np
 
 from ..errors import RenderError
-from ..options import DEFAULT_RENDER_QUALITY, check_size, parse_color, parse_size  # noqa: F401
-from .camera import cameras, check_view, framing_points, screen_rectangles
+from ..options import (DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, DEFAULT_SIZE, DEFAULT_VIEW,
+                       check_size, check_view, parse_color)
+from .camera import cameras, framing_points, screen_rectangles
 from .context import create_context, gl_info
 from .gpu_pose import GpuPose
 from .materials import static_attributes
@@ -35,8 +36,6 @@ from .quality import quality_settings
 from .scene import build_scene
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
-
-DEFAULT_BACKGROUND = "#2b2d33"
 
 #: Frames in flight in :meth:`Renderer.render_weights_sequence` (sets of targets).
 SLOTS = 2
@@ -62,7 +61,7 @@ class Renderer:
     Use as a context manager, or call :meth:`release`, to free the GL objects.
     """
 
-    def __init__(self, face, size=(640, 480), view="front", background=DEFAULT_BACKGROUND,
+    def __init__(self, face, size=DEFAULT_SIZE, view=DEFAULT_VIEW, background=DEFAULT_BACKGROUND,
                  quality=DEFAULT_RENDER_QUALITY):
         self.size = check_size(size)
         self.view = check_view(view)
