@@ -187,3 +187,88 @@ def test_the_binned_ray_cast_finds_every_crossing_a_full_scan_finds():
                                rtol=0, atol=1e-12)
     named = np.flatnonzero(which >= 0)
     np.testing.assert_allclose(t[named, which[named]], found[named], rtol=0, atol=1e-12)
+
+
+def _scan(rays, origin, corners):
+    """Every ray against every triangle (Moller-Trumbore), the farthest crossing kept."""
+    a, e1, e2 = (corners[:, 0], corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    p = np.cross(rays[:, None], e2[None])
+    det = np.einsum("ktj,tj->kt", p, e1)
+    s = origin - a
+    u = np.einsum("ktj,tj->kt", p, s) / det
+    q = np.cross(s, e1)
+    v = rays @ q.T / det
+    t = np.einsum("tj,tj->t", q, e2)[None] / det
+    hit = (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    return np.where(hit, t, -np.inf).max(axis=1)
+
+
+def _random_rays_and_triangles(seed, rays=2000):
+    rng = np.random.default_rng(seed)
+    centres = rng.normal(size=(300, 3)) * [1.0, 1.0, 0.6] + [0, 0, 1.0]  # some behind z = 0
+    corners = centres[:, None, :] + rng.normal(scale=0.25, size=(300, 3, 3))
+    directions = rng.normal(size=(rays, 3)) + [0, 0, 0.8]
+    return directions / np.linalg.norm(directions, axis=1, keepdims=True), corners
+
+
+def test_a_few_rays_cast_by_cones_find_every_crossing_a_full_scan_finds():
+    origin = np.array([0.02, -0.01, 0.0])
+    for seed in range(8):
+        rays, corners = _random_rays_and_triangles(seed, rays=blink._CONE_RAYS)
+        expected = _scan(rays, origin, corners)
+        found = blink._farthest_hits(rays, origin, corners)
+        np.testing.assert_array_equal(np.isfinite(found), np.isfinite(expected))
+        np.testing.assert_allclose(found[np.isfinite(found)], expected[np.isfinite(expected)],
+                                   rtol=0, atol=1e-12)
+
+
+def test_the_radius_bound_is_never_below_a_crossing():
+    rays, corners = _random_rays_and_triangles(3)
+    vertices, triangles = corners.reshape(-1, 3), np.arange(900).reshape(300, 3)
+    found = _scan(rays, np.zeros(3), corners)
+    bound = blink._radius_bound(rays, vertices, triangles)
+    crossed = np.isfinite(found)
+    assert crossed.sum() > 500
+    assert (bound[crossed] >= found[crossed]).all()
+    # Triangles all well in front: the bound also tells the rays that meet nothing.
+    ahead = corners[(corners[..., 2] > 0.5).all(axis=1)]
+    found = _scan(rays, np.zeros(3), ahead)
+    bound = blink._radius_bound(rays, ahead.reshape(-1, 3), np.arange(ahead.size // 3).reshape(-1, 3))
+    crossed = np.isfinite(found)
+    assert crossed.sum() > 200 and (bound[crossed] >= found[crossed]).all()
+    assert np.isinf(bound).sum() > 200
+
+
+@pytest.mark.slow
+def test_the_pruned_clearance_check_finds_what_casting_everything_finds(face):
+    # The lid nodes moved to their targets, the skin around them not: the lids cut into
+    # the balls. Every sample and every ball vertex cast, as the check did before it pruned.
+    skin = face.skin
+    v = np.asarray(skin.vertices, dtype=float)
+    centres = {side: eyeball_centre(v[list(skin.chains[f"eye.{side}.rim"])]) for side in ("left", "right")}
+    triangles = np.asarray(skin.triangles)
+    bary = np.array([(i, j, 3 - i - j) for i in range(4) for j in range(4) if i + j <= 3]) / 3
+    for fraction in (0.5, 1.0):
+        nodes, moves = blink.lid_targets(face, fraction)
+        positions = v.copy()
+        positions[nodes] += moves * 1.3  # past the targets: deeper into the balls
+        expected = np.zeros(skin.node_count)
+        for side, centre in centres.items():
+            part = next(p for p in face.parts if p.name == f"eye.{side}")
+            ball = np.asarray(part.vertices)
+            points = np.einsum("sk,tkj->tsj", bary, positions[triangles]).reshape(-1, 3) - centre
+            distance = np.linalg.norm(points, axis=1)
+            radius = blink._ball_radius(face, side, centre, points / distance[:, None], miss=np.nan)
+            short = np.where(np.isfinite(radius), 0.01 - (distance - radius), 0.0).reshape(len(triangles), -1)
+            for k in range(3):
+                np.maximum.at(expected, triangles[:, k], np.maximum(short.max(axis=1), 0.0))
+            reach = np.linalg.norm(ball - centre, axis=1)
+            skin_distance, hit = blink._farthest_hits((ball - centre) / reach[:, None], centre,
+                                                      positions[triangles], which=True)
+            short = 0.01 - (skin_distance - reach)
+            bad = (hit >= 0) & (short > 0)
+            for k in range(3):
+                np.maximum.at(expected, triangles[hit[bad], k], short[bad])
+        found = blink._node_deficits(face, positions, centres, 0.01)
+        assert (expected > 0).sum() > 20
+        np.testing.assert_array_equal(found, expected)

@@ -256,6 +256,8 @@ def _ball_radius(face, side: str, centre: np.ndarray, directions: np.ndarray, mi
 #: Rays and triangles nearer than this to the plane through the origin facing +z (the
 #: cosine of their angle with it) are cast by brute force, not binned.
 _BIN_MIN_Z = 0.05
+#: Up to this many rays are paired with triangles by cones, not binned.
+_CONE_RAYS = 32
 
 
 def _farthest_hits(directions: np.ndarray, origin: np.ndarray, corners: np.ndarray,
@@ -279,18 +281,23 @@ def _farthest_hits(directions: np.ndarray, origin: np.ndarray, corners: np.ndarr
     if not len(directions) or not len(corners):
         return (out, index) if which else out
     rel = corners - origin
-    ahead_tri = (rel[..., 2] > _BIN_MIN_Z * np.linalg.norm(rel, axis=2)).all(axis=1)
-    ahead_ray = directions[:, 2] > _BIN_MIN_Z
-    rays, tris = np.flatnonzero(ahead_ray), np.flatnonzero(ahead_tri)
-    pairs = [_binned_pairs(directions[rays], rel[tris])]
-    # Everything else, brute force: rays off the plane against every triangle, and the
-    # binned rays against the triangles that could not be binned.
-    others, unbinned = np.flatnonzero(~ahead_ray), np.flatnonzero(~ahead_tri)
-    for ray_set, tri_set in ((others, np.arange(len(corners))), (rays, unbinned)):
-        if len(ray_set) and len(tri_set):
-            r, t = np.meshgrid(np.arange(len(ray_set)), np.arange(len(tri_set)), indexing="ij")
-            pairs.append((ray_set[r.ravel()], tri_set[t.ravel()]))
-    pairs[0] = (rays[pairs[0][0]], tris[pairs[0][1]])
+    if len(directions) <= _CONE_RAYS:
+        # Few pairs (a handful of rays): a cone about each triangle, seen from the origin,
+        # finds the pairs that may cross for less than binning the triangles would cost.
+        pairs = [_cone_pairs(directions, rel)]
+    else:
+        ahead_tri = (rel[..., 2] > _BIN_MIN_Z * np.linalg.norm(rel, axis=2)).all(axis=1)
+        ahead_ray = directions[:, 2] > _BIN_MIN_Z
+        rays, tris = np.flatnonzero(ahead_ray), np.flatnonzero(ahead_tri)
+        pairs = [_binned_pairs(directions[rays], rel[tris])]
+        # Everything else, brute force: rays off the plane against every triangle, and the
+        # binned rays against the triangles that could not be binned.
+        others, unbinned = np.flatnonzero(~ahead_ray), np.flatnonzero(~ahead_tri)
+        for ray_set, tri_set in ((others, np.arange(len(corners))), (rays, unbinned)):
+            if len(ray_set) and len(tri_set):
+                r, t = np.meshgrid(np.arange(len(ray_set)), np.arange(len(tri_set)), indexing="ij")
+                pairs.append((ray_set[r.ravel()], tri_set[t.ravel()]))
+        pairs[0] = (rays[pairs[0][0]], tris[pairs[0][1]])
     ray, tri = (np.concatenate(parts) for parts in zip(*pairs))
     # Tried in triangle order within each ray, so that of equally far crossings (an edge
     # two triangles share) the lower-numbered triangle is named, as a scan would.
@@ -312,6 +319,25 @@ def _farthest_hits(directions: np.ndarray, origin: np.ndarray, corners: np.ndarr
         out[r[better]] = distance[better]
         index[r[better]] = t[better]
     return (out, index) if which else out
+
+
+def _cone_pairs(directions: np.ndarray, rel: np.ndarray) -> tuple:
+    """(ray, triangle) index pairs, (m,) each, that may cross: every pair whose ray
+    ``directions`` (k, 3) lies in the triangle's cone, the least circular cone about its
+    corners' mean direction that holds its corners ``rel`` (t, 3, 3, relative to the
+    origin). Seen from the origin a triangle covers the spherical triangle of its corners'
+    directions, which lies in any cap narrower than a hemisphere that holds the corners; a
+    wider cone (a triangle near the origin or seen edge-on) passes every ray."""
+    reach = np.linalg.norm(rel, axis=2)  # (t, 3)
+    unit = rel / np.where(reach > 0, reach, 1.0)[..., None]
+    axis = unit.sum(axis=1)
+    length = np.linalg.norm(axis, axis=1)
+    axis = axis / np.where(length > 0, length, 1.0)[:, None]
+    cos_cone = np.einsum("tkj,tj->tk", unit, axis).min(axis=1)
+    # Moller-Trumbore accepts crossings a hair outside a triangle (1e-9 of its size).
+    cos_cone = np.where((cos_cone > 0.1) & (reach > 0).all(axis=1), cos_cone - 1e-6, -np.inf)
+    ray, tri = np.nonzero(directions @ axis.T >= cos_cone[None, :])
+    return ray, tri
 
 
 def _binned_pairs(directions: np.ndarray, rel: np.ndarray) -> tuple:
@@ -357,6 +383,51 @@ def _binned_pairs(directions: np.ndarray, rel: np.ndarray) -> tuple:
     rays = np.repeat(np.arange(len(directions)), number)
     slot = np.arange(len(rays)) - np.repeat(np.cumsum(number) - number, number)
     return rays, tri_of_pair[np.repeat(begin, number) + slot]
+
+
+def _radius_bound(directions: np.ndarray, offset: np.ndarray, triangles: np.ndarray,
+                  cells: int = 64) -> np.ndarray:
+    """(k,) an upper bound on the farthest crossing, from the origin along each unit ray
+    ``directions`` (k, 3), of the triangles ``triangles`` (t, 3) of the vertices ``offset``
+    (v, 3, relative to the origin): the farthest corner of any triangle whose projection's
+    bounding box covers the ray's cell of a ``cells`` × ``cells`` grid on the plane z = 1
+    (:func:`_farthest_hits`; a crossing lies in its triangle, no farther than its farthest
+    corner), -inf where no triangle can be crossed. Triangles that reach toward the plane
+    z = 0, and rays that do, bound every ray or are bounded by every triangle."""
+    corners = offset[triangles]  # (t, 3, 3)
+    far = np.linalg.norm(corners, axis=2).max(axis=1)  # (t,)
+    bound = np.full(len(directions), -np.inf)
+    if not len(directions) or not len(triangles):
+        return bound
+    ahead_tri = (corners[..., 2] > _BIN_MIN_Z * np.linalg.norm(corners, axis=2)).all(axis=1)
+    ahead_ray = directions[:, 2] > _BIN_MIN_Z
+    bound[~ahead_ray] = far.max()
+    unbinned = far[~ahead_tri].max(initial=-np.inf)
+    if not ahead_tri.any() or not ahead_ray.any():
+        bound[ahead_ray] = unbinned
+        return bound
+    xy = corners[ahead_tri, :, :2] / corners[ahead_tri, :, 2:3]
+    # Boxes widened a little for the crossings' tolerance (Moller-Trumbore's 1e-9).
+    low, high = xy.min(axis=1) - 1e-6, xy.max(axis=1) + 1e-6  # (t', 2)
+    origin, span = low.min(axis=0), high.max(axis=0) - low.min(axis=0)
+    size = np.maximum(span / cells, 1e-12)
+    first = np.clip(np.floor((low - origin) / size).astype(np.int64), 0, cells - 1)
+    last = np.clip(np.floor((high - origin) / size).astype(np.int64), 0, cells - 1)
+    span = last - first + 1  # (t', 2) cells covered along x and y
+    count = span[:, 0] * span[:, 1]
+    owner = np.repeat(np.arange(len(first)), count)
+    step = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
+    covered = (first[owner, 0] + step // span[owner, 1]) * cells + first[owner, 1] + step % span[owner, 1]
+    grid = np.full(cells * cells, -np.inf)
+    np.maximum.at(grid, covered, far[ahead_tri][owner])
+    grid = grid.reshape(cells, cells)
+    rays = np.flatnonzero(ahead_ray)
+    ray_xy = directions[rays, :2] / directions[rays, 2:3]
+    cell = np.floor((ray_xy - origin) / size).astype(np.int64)
+    inside = ((cell >= 0) & (cell < cells)).all(axis=1)
+    cell = np.clip(cell, 0, cells - 1)
+    bound[rays] = np.maximum(np.where(inside, grid[cell[:, 0], cell[:, 1]], -np.inf), unbinned)
+    return bound
 
 
 def _crossings(d: np.ndarray, rel: np.ndarray) -> np.ndarray:
@@ -423,6 +494,7 @@ def _solve_columns(face) -> np.ndarray:
     centre in the column that carries them there and the skin solved again (a few rounds)."""
     from ..face.parts import eyeball_centre
     from ..fe import ShellModel
+    from ..viseme.fields import BodyFields
 
     skin = face.skin
     columns = np.zeros((2, face.node_count, 3))
@@ -441,10 +513,17 @@ def _solve_columns(face) -> np.ndarray:
     mirror = np.asarray(face.mirror)[: skin.node_count] if getattr(face, "mirror", None) is not None else None
     for _ in range(CORRECTION_ROUNDS):
         order = np.array(sorted(targets))
-        sets = [(np.repeat(order, 3), np.tile(np.arange(3), len(order)),
-                 np.array([targets[int(n)][k] for n in order]).ravel()) for k in (0, 1)]
-        for k, result in enumerate(model.control_many(sets, fixed, method="min-energy")):
-            columns[k, : skin.node_count] = np.asarray(result.displacement)[:, :3]
+        # The least-energy field meeting the targets is the Dirichlet problem with the
+        # targeted translations held at their values: one factorisation of the remaining
+        # free DOFs and one solve of two right-hand sides (the half-shut and shut sets),
+        # where the deformation control (min-energy) would need a compliance column per
+        # targeted DOF (over 600). Same field, to round-off.
+        held = fixed.copy()
+        held[order, :3] = True
+        flat = (order[:, None] * 6 + np.arange(3)).ravel()
+        values = np.array([[targets[int(n)][k] for n in order] for k in (0, 1)]).reshape(2, -1)
+        fields = BodyFields(model, held).lift(flat, values)
+        columns[:, : skin.node_count] = fields[:, :, :3]
         push = np.zeros((2, skin.node_count))
         w = _through_half(CHECK_CLOSURES)
         for c, (a, b) in zip(CHECK_CLOSURES, w):
@@ -476,7 +555,15 @@ def _solve_columns(face) -> np.ndarray:
 
 def _node_deficits(face, skin_positions, centres, need: float, samples: int = 3) -> np.ndarray:
     """(n,) per skin node, how far short of ``need`` cm in front of a drawn ball the lid
-    triangles it belongs to come at their worst sample (0 where they clear it)."""
+    triangles it belongs to come at their worst sample (0 where they clear it).
+
+    Only what can fall short is ray-cast, which leaves the result exactly as casting
+    everything: a crossing of a ball's triangles lies no farther from the centre than the
+    ball's farthest vertex, so a sample farther than that plus ``need`` clears it whatever
+    its ray meets (over 90 % of the samples of the face); and a ball vertex is short only
+    if the skin's farthest crossing along its ray is near, so its ray is cast first against
+    the skin triangles that come near the ball, and only the rays found short there are cast
+    again against all of them (a farther crossing clears them)."""
     skin = face.skin
     triangles = np.asarray(skin.triangles)
     a = np.arange(samples + 1)
@@ -489,22 +576,38 @@ def _node_deficits(face, skin_positions, centres, need: float, samples: int = 3)
         if part is None:
             continue
         ball = np.asarray(part.vertices, dtype=float)
-        cos_reach = np.cos(np.arccos(np.clip((ball - centre)[:, 2] / np.linalg.norm(ball - centre, axis=1),
-                                             -1, 1)).max())
-        corner = skin_positions[triangles] - centre
-        over = np.flatnonzero((corner[..., 2] / np.linalg.norm(corner, axis=2) > cos_reach).any(axis=1))
-        points = np.einsum("sk,tkj->tsj", bary, skin_positions[triangles[over]]).reshape(-1, 3) - centre
-        distance = np.linalg.norm(points, axis=1)
-        radius = _ball_radius(face, side, centre, points / distance[:, None], miss=np.nan)
-        short = np.where(np.isfinite(radius), need - (distance - radius), 0.0).reshape(len(over), -1).max(axis=1)
-        bad = short > 0
-        for k in range(3):
-            np.maximum.at(deficit, triangles[over[bad], k], short[bad])
-        # The ball's own vertices (its ridges between the samples) against the skin over them.
         offset = ball - centre
         reach = np.linalg.norm(offset, axis=1)
-        skin_distance, hit = _farthest_hits(offset / reach[:, None], centre, skin_positions[triangles[over]],
-                                            which=True)
+        cos_reach = np.cos(np.arccos(np.clip(offset[:, 2] / reach, -1, 1)).max())
+        # Round-off allowance of the bounds below, cm (far below any clearance).
+        farthest = reach.max() + need + 1e-9
+        corner = skin_positions[triangles] - centre
+        corner_distance = np.linalg.norm(corner, axis=2)
+        over = np.flatnonzero((corner[..., 2] / corner_distance > cos_reach).any(axis=1))
+        # No point of a triangle is nearer the centre than its nearest corner less its
+        # longest edge: the triangles none of whose samples can come near.
+        edge = np.linalg.norm(corner[over] - corner[over][:, [1, 2, 0]], axis=2).max(axis=1)
+        close = over[corner_distance[over].min(axis=1) - edge < farthest]
+        points = np.einsum("sk,tkj->tsj", bary, skin_positions[triangles[close]]).reshape(-1, 3) - centre
+        distance = np.linalg.norm(points, axis=1)
+        near = np.flatnonzero(distance < farthest)
+        near = near[distance[near] < _radius_bound(points[near] / distance[near, None], offset,
+                                                   np.asarray(part.triangles)) + need + 1e-9]
+        radius = np.full(len(points), np.nan)
+        radius[near] = _ball_radius(face, side, centre, points[near] / distance[near, None], miss=np.nan)
+        short = np.where(np.isfinite(radius), need - (distance - radius), 0.0).reshape(len(close), -1).max(axis=1)
+        bad = short > 0
+        for k in range(3):
+            np.maximum.at(deficit, triangles[close[bad], k], short[bad])
+        # The ball's own vertices (its ridges between the samples) against the skin over them.
+        directions = offset / reach[:, None]
+        cast = over[corner_distance[over].min(axis=1) < farthest]  # the triangles that come near
+        skin_distance, hit = _farthest_hits(directions, centre, skin_positions[triangles[cast]], which=True)
+        suspect = np.flatnonzero((hit >= 0) & (need - (skin_distance - reach) > 0))
+        hit = np.full(len(ball), -1)
+        if len(suspect):
+            skin_distance[suspect], hit[suspect] = _farthest_hits(
+                directions[suspect], centre, skin_positions[triangles[over]], which=True)
         short = need - (skin_distance - reach)
         bad = (hit >= 0) & (short > 0)
         for k in range(3):
