@@ -482,14 +482,17 @@ def _cmd_export(args) -> int:
 def _cmd_compile(args) -> int:
     from .commands import rate_note, unshown_warning
     from .compiler import compile_script
+    from .progress import StderrReporter, reporting
     from .talk import sound_length_warning
 
-    result = compile_script(_script(args, quiet=args.quiet), args.output, fps=args.fps,
-                            size=args.size, view=args.view, face=args.face,
-                            background=args.background, crf=args.crf, quiet=args.quiet,
-                            interpolation=args.interp, quality=args.quality,
-                            protect=[args.file], audio=_audio_choice(args), wav=args.wav,
-                            method=args.method)
+    # A first run builds and solves the face for seconds: its stages say so on stderr.
+    with reporting(None if args.quiet else StderrReporter()):
+        result = compile_script(_script(args, quiet=args.quiet), args.output, fps=args.fps,
+                                size=args.size, view=args.view, face=args.face,
+                                background=args.background, crf=args.crf, quiet=args.quiet,
+                                interpolation=args.interp, quality=args.quality,
+                                protect=[args.file], audio=_audio_choice(args), wav=args.wav,
+                                method=args.method)
     if not args.quiet:
         for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file),
                      sound_length_warning(result, args.file)):

@@ -87,6 +87,14 @@ def build_skin(mesh: CanonicalMesh, conf: Conformation) -> Body:
 
 @lru_cache(maxsize=16)
 def _build(resolution: str, conformation: tuple, tongue_support: str) -> Face:
+    from ..progress import stage
+
+    # Seconds on a first run (the built face is kept in the cache folder after it).
+    with stage("building the default face (first run only)"):
+        return _assemble(resolution, conformation, tongue_support)
+
+
+def _assemble(resolution: str, conformation: tuple, tongue_support: str) -> Face:
     conf = resolve_conformation(dict(conformation))
     mesh = canonical_mesh(resolution)
     skin = build_skin(mesh, conf)

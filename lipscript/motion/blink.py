@@ -481,17 +481,28 @@ def blink_basis(face) -> np.ndarray:
     if (stored is not None and "columns" in stored and stored["columns"].shape == (2, face.node_count, 3)
             and np.isfinite(stored["columns"]).all()):
         return stored["columns"]
-    columns = _solve_columns(face)
+    from ..progress import stage
+
+    if not any(face.skin.chains.get(f"eye.{side}.rim") for side in ("left", "right")):
+        return _solve_columns(face)  # no eyes: zero columns, at once
+    default = str(getattr(face, "source", "")).startswith("default")
+    # Seconds on a first run: a step per round's solve and per closure checked in it.
+    with stage(f"solving {'the default face' if default else 'the face'}'s blinks "
+               f"({'first run only' if default else 'first run with this face'})",
+               CORRECTION_ROUNDS * (1 + len(CHECK_CLOSURES))) as running:
+        columns = _solve_columns(face, running.advance)
+        running.advance(running.total - running.done)  # the rounds not needed
     cache.store(key, {"columns": columns})
     return columns
 
 
-def _solve_columns(face) -> np.ndarray:
+def _solve_columns(face, advance=None) -> np.ndarray:
     """The two columns (:data:`NAMES`): from the FE skin's least-energy response to
     :func:`lid_targets` at half and full closure (the lid margins released from the rims' support, the brows held);
     then, wherever a lid triangle passes nearer a ball than :data:`MIN_TRIANGLE_CLEARANCE`
     at some closure of :data:`CHECK_CLOSURES`, its nodes are pushed out from the ball's
-    centre in the column that carries them there and the skin solved again (a few rounds)."""
+    centre in the column that carries them there and the skin solved again (a few rounds).
+    ``advance()`` is called after each round's solve and each closure checked (progress)."""
     from ..face.parts import eyeball_centre
     from ..fe import ShellModel
     from ..viseme.fields import BodyFields
@@ -524,6 +535,8 @@ def _solve_columns(face) -> np.ndarray:
         values = np.array([[targets[int(n)][k] for n in order] for k in (0, 1)]).reshape(2, -1)
         fields = BodyFields(model, held).lift(flat, values)
         columns[:, : skin.node_count] = fields[:, :, :3]
+        if advance is not None:
+            advance()
         push = np.zeros((2, skin.node_count))
         w = _through_half(CHECK_CLOSURES)
         for c, (a, b) in zip(CHECK_CLOSURES, w):
@@ -533,6 +546,8 @@ def _solve_columns(face) -> np.ndarray:
             # parabola bulges out between the half-shut and shut places); shut, the closed one.
             k = 0 if c < 0.9 else 1
             push[k] = np.maximum(push[k], deficit / max((a, b)[k], 0.25))
+            if advance is not None:
+                advance()
         if mirror is not None:
             push = np.maximum(push, push[:, mirror])
         if not (push > 1e-5).any():

@@ -126,15 +126,31 @@ def solve_library(face, library: Library, use_cache: bool = True, method: str | 
             return SolvedLibrary(library, face, keys, stored["displacements"],
                                  stored["energies"], stored["residuals"], counts, True,
                                  _unpack_corrections(stored["corrections"], len(keys)))
+    from ..progress import stage
+
     methods = [method or library.visemes[name].method for name, _ in keys]
-    displacements, energies, residuals, solver = _solve(face, constraints, methods, keys)
-    corrections = resolve_contacts(face, constraints, keys, displacements, energies, residuals, solver)
+    # Seconds on a first run: a step per pose solved, then per pose whose contacts are resolved.
+    with stage(f"solving {_whose(face)} visemes ({_when(face)})", 2 * len(keys)) as running:
+        displacements, energies, residuals, solver = _solve(face, constraints, methods, keys,
+                                                            running.advance)
+        corrections = resolve_contacts(face, constraints, keys, displacements, energies, residuals,
+                                       solver, running.advance)
     if use_cache:
         cache.store(key, {"labels": np.array([_label(k) for k in keys]),
                           "displacements": displacements, "energies": energies,
                           "residuals": residuals, "corrections": _pack_corrections(corrections)})
     return SolvedLibrary(library, face, keys, displacements, energies, residuals, counts,
                          corrections=tuple(corrections))
+
+
+def _whose(face) -> str:
+    """'the default face's' or 'the face's', as the progress of a first solve names it."""
+    return "the default face's" if str(getattr(face, "source", "")).startswith("default") else "the face's"
+
+
+def _when(face) -> str:
+    """When a solve of ``face`` happens: once, then the cache folder holds it."""
+    return "first run only" if str(getattr(face, "source", "")).startswith("default") else "first run with this face"
 
 
 def _pack_corrections(corrections) -> np.ndarray:
@@ -187,9 +203,10 @@ def _usable(stored, keys, face) -> bool:
         return False
 
 
-def _solve(face, constraints, methods, keys):
+def _solve(face, constraints, methods, keys, advance=None):
     """Solve every pose: (displacements (P, N, 6), energies (P,), residuals (P,)); the
-    :class:`_PoseSolver` that did it is returned too, for the contact corrections."""
+    :class:`_PoseSolver` that did it is returned too, for the contact corrections.
+    ``advance()`` is called after each pose (progress)."""
     solver = _PoseSolver(face)
     pose_count = len(constraints)
     displacements = np.zeros((pose_count, face.node_count, 6))
@@ -199,6 +216,8 @@ def _solve(face, constraints, methods, keys):
     for i, (c, method) in enumerate(zip(constraints, methods)):
         displacements[i], energies[i] = solver.solve(c, method, _label(keys[i]))
         residuals[i] = _residual(face, c, displacements[i])
+        if advance is not None:
+            advance()
     return displacements, energies, residuals, solver
 
 
@@ -370,7 +389,8 @@ LIP_SEAL = 0.04
 CONTACT_ROUNDS = 10
 
 
-def resolve_contacts(face, constraints, keys, displacements, energies, residuals, solver) -> list:
+def resolve_contacts(face, constraints, keys, displacements, energies, residuals, solver,
+                     advance=None) -> list:
     """Resolve interpenetration in every solved pose, in place: lip-lip, lip-teeth,
     tongue-teeth and tongue-lip (:class:`lipscript.face.contact.Contacts`). Returns, per
     pose, the correction targets it took ({body: {(node, dof): displacement}}).
@@ -381,7 +401,8 @@ def resolve_contacts(face, constraints, keys, displacements, energies, residuals
     these with its own targets kept; rounds repeat until nothing is deeper than
     :data:`CONTACT_TOLERANCE`. The field stays one displacement column per pose (a blend of
     poses is still a pose). Nodes a file or the jaw prescribe are never moved: a target
-    inside a tooth is the file's to fix (the tests measure every pose).
+    inside a tooth is the file's to fix (the tests measure every pose). ``advance()`` is
+    called after each pose (progress).
     """
     from ..face.contact import Contacts
 
@@ -394,6 +415,8 @@ def resolve_contacts(face, constraints, keys, displacements, energies, residuals
     rest_gap = face.skin.vertices[pairs[:, 0], 1] - face.skin.vertices[pairs[:, 1], 1]
     taken_all = []
     for i, c in enumerate(constraints):
+        if advance is not None and i:
+            advance()  # the pose before this one is done
         extra = {"skin": {}, "tongue": {}}
         taken_all.append(extra)
         if not (c["skin"].count or c["tongue"].count):
@@ -454,6 +477,8 @@ def resolve_contacts(face, constraints, keys, displacements, energies, residuals
             - (rigid if body == "tongue" and rigid is not None else 0.0))
             for body in ("skin", "tongue") if c[body].count or extra[body])
         residuals[i] = _residual(face, c, displacements[i])
+    if advance is not None and len(constraints):
+        advance()
     return taken_all
 
 

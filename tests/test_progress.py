@@ -1,0 +1,141 @@
+"""What the slow stages say they do: the progress hook, the stderr reporter (a line redrawn
+at a terminal, plain lines elsewhere) and a first run's messages."""
+
+from __future__ import annotations
+
+import io
+import os
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lipscript
+from lipscript.compiler import compile_script
+from lipscript.progress import Progress, StderrReporter, in_context, reporting, stage
+from lipscript.video import MemorySink
+
+SAMPLES = Path(__file__).resolve().parent.parent / "samples"
+BLINKS = "solving the default face's blinks (first run only)"
+VISEMES = "solving the default face's visemes (first run only)"
+FACE = "building the default face (first run only)"
+
+
+class Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_a_stage_tells_the_hook_it_starts_each_step_and_its_end():
+    events = []
+    with reporting(events.append):
+        with stage("counting", 3) as running:
+            for _ in range(3):
+                running.advance()
+    assert events == [Progress("counting", 0, 3), Progress("counting", 1, 3),
+                      Progress("counting", 2, 3), Progress("counting", 3, 3),
+                      Progress("counting", 3, 3, finished=True)]
+
+
+def test_a_stage_without_a_hook_says_nothing_and_a_failed_one_still_ends():
+    with stage("alone", 2) as running:
+        running.advance()  # nobody listens: no error
+    events = []
+    with pytest.raises(ValueError), reporting(events.append), stage("failing") as running:
+        raise ValueError("broken")
+    assert events == [Progress("failing", 0, None), Progress("failing", 0, None, finished=True)]
+
+
+def test_the_hook_follows_work_sent_to_a_thread():
+    events = []
+
+    def work():
+        with stage("on a thread"):
+            pass
+
+    with reporting(events.append):
+        thread = threading.Thread(target=in_context(work))
+        thread.start()
+        thread.join()
+    outside = threading.Thread(target=work)  # a thread of its own hears no hook
+    outside.start()
+    outside.join()
+    assert [event.text for event in events] == ["on a thread", "on a thread"]
+
+
+def test_a_log_gets_plain_lines_at_every_tenth():
+    stream = io.StringIO()
+    reporter = StderrReporter(stream)
+    with reporting(reporter):
+        with stage("solving", 20) as running:
+            for _ in range(20):
+                running.advance()
+        with stage("building"):
+            pass
+    assert stream.getvalue() == "solving\n" + "".join(
+        f"solving: {k}/20\n" for k in range(2, 21, 2)) + "building\n"
+
+
+def test_a_terminal_gets_one_line_redrawn_and_done_at_the_end():
+    stream = Terminal()
+    with reporting(StderrReporter(stream)):
+        with stage("solving", 4) as running:
+            running.advance(4)
+    text = stream.getvalue()
+    assert "\n" not in text[:-1]  # one line, redrawn in place
+    assert text.startswith("\r\033[Ksolving [" + "." * 30 + "] 0/4")
+    assert "\r\033[Ksolving [" + "#" * 30 + "] 4/4" in text
+    assert text.endswith("\r\033[Ksolving: done\n")
+
+
+@pytest.mark.slow
+def test_a_first_solve_says_what_it_does_through_the_hook(cache_dir):
+    from lipscript.face import default_face
+
+    face = default_face("coarse")
+    script = lipscript.parse("l a p\n", filename="<memory>")
+
+    class Blank:
+        size = (8, 6)
+
+        def render(self, positions):
+            return np.zeros((6, 8, 3), dtype=np.uint8)
+
+    def run():
+        events = []
+        with reporting(events.append):
+            compile_script(script, sink=MemorySink(10, Blank.size), renderer=Blank(), face=face,
+                           fps=10, quiet=True)
+        return events
+
+    events = run()
+    starts = [event for event in events if event.done == 0 and not event.finished]
+    ends = [event for event in events if event.finished]
+    assert [event.text for event in starts] == [VISEMES, BLINKS]
+    assert [(event.text, event.done == event.total) for event in ends] == [(VISEMES, True),
+                                                                           (BLINKS, True)]
+    assert ends[0].total == 2 * len(lipscript.viseme.load_library().pose_keys())
+    assert ends[1].total == 6 * 19  # rounds × (a solve and 18 closures checked)
+    assert run() == []  # cached: nothing to say
+
+
+@pytest.mark.slow
+def test_a_first_lipc_compile_says_what_it_does_and_quiet_says_nothing(tmp_path):
+    environment = dict(os.environ, LIPSCRIPT_CACHE_DIR=str(tmp_path / "cache"))
+    command = [sys.executable, "-m", "lipscript.cli", "compile", str(SAMPLES / "loop.lips"),
+               "-o", str(tmp_path / "loop.mp4")]
+    first = subprocess.run(command, capture_output=True, text=True, env=environment, timeout=600)
+    assert first.returncode == 0, first.stderr
+    lines = first.stderr.splitlines()
+    assert [line for line in lines if ": " not in line] == [FACE, VISEMES, BLINKS]
+    assert f"{VISEMES}: 38/38" in lines and f"{BLINKS}: 114/114" in lines
+    assert all(line.split(": ")[0] in (VISEMES, BLINKS) for line in lines if ": " in line)
+    again = subprocess.run(command, capture_output=True, text=True, env=environment, timeout=600)
+    assert again.returncode == 0 and again.stderr == ""
+    environment["LIPSCRIPT_CACHE_DIR"] = str(tmp_path / "other")
+    quiet = subprocess.run(command + ["--quiet"], capture_output=True, text=True, env=environment,
+                           timeout=600)
+    assert quiet.returncode == 0 and quiet.stderr == "" and quiet.stdout == ""
