@@ -340,6 +340,8 @@ def test_compile_says_which_rate_it_chose_and_why(tmp_path, capsys):
     script = tmp_path / "held.lips"
     script.write_text("_(2)\n")
     out = tmp_path / "held.gif"
+    # A first run in the session's cache also says what it solves (tests/test_progress.py).
+    assert main(["compile", str(script), "-o", str(out), "--size", "16x12", "--quiet"]) == 0
     assert main(["compile", str(script), "-o", str(out), "--size", "16x12"]) == 0
     captured = capsys.readouterr()
     assert captured.err == (
