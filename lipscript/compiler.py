@@ -202,10 +202,47 @@ def prepare(script, face=None, fps=None, interpolation=None, library=None, metho
     chosen = interpolation_of(script, interpolation)
     face = resolve_face(face, script)
     if solved is None:
-        solved = solve(face, library, method)
+        solved = _solve_beside_blinks(face, library, method, timeline)
     else:
         _check_solved(solved, face, library, method)
     return Prepared(script, timeline, face, solved, pose(timeline, solved, chosen))
+
+
+def _solve_beside_blinks(face, library, method, timeline):
+    """:func:`solve`, and the face's blink columns (:func:`lipscript.motion.blink.blink_basis`,
+    kept for :func:`pose`) at the same time on a second thread when the script blinks: on a
+    first run they are independent FE solves of seconds each, whose sparse solves and array
+    work release the GIL. BLAS is held to one thread throughout, so each result is the one a
+    sequential run gives."""
+    from .options import DEFAULT_BLINK
+
+    if (getattr(timeline, "blink", None) or DEFAULT_BLINK) != "on":
+        return solve(face, library, method)
+    import threading
+
+    from threadpoolctl import ThreadpoolController
+
+    from .motion.blink import blink_basis
+    from .progress import in_context
+
+    failed = []
+
+    def blinks():
+        try:
+            blink_basis(face)
+        except BaseException as error:  # raised on the caller's thread below
+            failed.append(error)
+
+    # A daemon thread: an error of the solve (a bad viseme file) or Ctrl-C is reported at
+    # once, not after the blinks' seconds.
+    thread = threading.Thread(target=in_context(blinks), name="lipscript-blinks", daemon=True)
+    with ThreadpoolController().limit(limits=1, user_api="blas"):
+        thread.start()
+        solved = solve(face, library, method)
+        thread.join()
+    if failed:
+        raise failed[0]
+    return solved
 
 
 def _check_solved(solved, face, library, method) -> None:

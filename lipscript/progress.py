@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import shutil
 import sys
 import threading
 import time
@@ -139,6 +140,7 @@ class StderrReporter:
         self._lock = threading.Lock()
         self._last = 0.0
         self._shown: dict = {}  # text -> the tenth last written (plain lines)
+        self._active: dict = {}  # text -> its last event (the terminal's line)
 
     def __call__(self, event: Progress) -> None:
         with self._lock:
@@ -151,17 +153,28 @@ class StderrReporter:
     def _draw(self, event: Progress) -> None:
         now = time.monotonic()
         if event.finished:
+            self._active.pop(event.text, None)
             self.stream.write(f"\r\033[K{event.text}: done\n")
-            return
-        if event.done and event.done != event.total and now - self._last < _MIN_INTERVAL_S:
-            return
-        self._last = now
-        if event.total:
-            filled = _BAR_WIDTH * min(event.done, event.total) // event.total
-            self.stream.write(f"\r\033[K{event.text} [{'#' * filled}{'.' * (_BAR_WIDTH - filled)}] "
-                              f"{event.done}/{event.total}")
+            if not self._active:
+                return
         else:
-            self.stream.write(f"\r\033[K{event.text}")
+            self._active[event.text] = event
+            if event.done and event.done != event.total and now - self._last < _MIN_INTERVAL_S:
+                return
+        self._last = now
+        if len(self._active) == 1:
+            (event,) = self._active.values()
+            if event.total:
+                filled = _BAR_WIDTH * min(event.done, event.total) // event.total
+                line = (f"{event.text} [{'#' * filled}{'.' * (_BAR_WIDTH - filled)}] "
+                        f"{event.done}/{event.total}")
+            else:
+                line = event.text
+        else:  # stages running at once (on threads): their counts side by side
+            line = " | ".join(f"{e.text} {e.done}/{e.total}" if e.total else e.text
+                              for e in self._active.values())
+        width = shutil.get_terminal_size().columns - 1
+        self.stream.write(f"\r\033[K{line if len(line) <= width else line[:width - 3] + '...'}")
 
     def _line(self, event: Progress) -> None:
         if event.finished:

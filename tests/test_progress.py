@@ -112,13 +112,13 @@ def test_a_first_solve_says_what_it_does_through_the_hook(cache_dir):
         return events
 
     events = run()
-    starts = [event for event in events if event.done == 0 and not event.finished]
-    ends = [event for event in events if event.finished]
-    assert [event.text for event in starts] == [VISEMES, BLINKS]
-    assert [(event.text, event.done == event.total) for event in ends] == [(VISEMES, True),
-                                                                           (BLINKS, True)]
-    assert ends[0].total == 2 * len(lipscript.viseme.load_library().pose_keys())
-    assert ends[1].total == 6 * 19  # rounds × (a solve and 18 closures checked)
+    # The two solves run at once (on two threads): each stage's events in order.
+    for text, total in ((VISEMES, 2 * len(lipscript.viseme.load_library().pose_keys())),
+                        (BLINKS, 6 * 19)):  # rounds × (a solve and 18 closures checked)
+        own = [event for event in events if event.text == text]
+        assert own[0] == Progress(text, 0, total) and own[-1] == Progress(text, total, total, True)
+        assert [event.done for event in own[:-1]] == sorted(event.done for event in own[:-1])
+    assert len(events) == len([e for e in events if e.text in (VISEMES, BLINKS)])
     assert run() == []  # cached: nothing to say
 
 
@@ -130,7 +130,8 @@ def test_a_first_lipc_compile_says_what_it_does_and_quiet_says_nothing(tmp_path)
     first = subprocess.run(command, capture_output=True, text=True, env=environment, timeout=600)
     assert first.returncode == 0, first.stderr
     lines = first.stderr.splitlines()
-    assert [line for line in lines if ": " not in line] == [FACE, VISEMES, BLINKS]
+    starts = [line for line in lines if ": " not in line]  # the solves run at once
+    assert starts[0] == FACE and sorted(starts[1:]) == [BLINKS, VISEMES]
     assert f"{VISEMES}: 38/38" in lines and f"{BLINKS}: 114/114" in lines
     assert all(line.split(": ")[0] in (VISEMES, BLINKS) for line in lines if ": " in line)
     again = subprocess.run(command, capture_output=True, text=True, env=environment, timeout=600)
@@ -139,3 +140,16 @@ def test_a_first_lipc_compile_says_what_it_does_and_quiet_says_nothing(tmp_path)
     quiet = subprocess.run(command + ["--quiet"], capture_output=True, text=True, env=environment,
                            timeout=600)
     assert quiet.returncode == 0 and quiet.stderr == "" and quiet.stdout == ""
+
+
+def test_a_terminal_shows_stages_running_at_once_side_by_side():
+    stream = Terminal()
+    reporter = StderrReporter(stream)
+    reporter(Progress("visemes", 0, 38))
+    reporter(Progress("blinks", 0, 114))
+    reporter(Progress("visemes", 38, 38))
+    reporter(Progress("visemes", 38, 38, finished=True))
+    text = stream.getvalue()
+    assert "\r\033[Kvisemes 0/38 | blinks 0/114" in text
+    assert "\r\033[Kvisemes 38/38 | blinks 0/114" in text
+    assert text.endswith("\r\033[Kvisemes: done\n\r\033[Kblinks [" + "." * 30 + "] 0/114")

@@ -477,6 +477,8 @@ def blink_basis(face) -> np.ndarray:
     from ..viseme import cache
 
     key = _basis_key(face)
+    if key in _SOLVED:  # solved in this process (beside the visemes, on another thread)
+        return _SOLVED[key].copy()
     stored = cache.load(key)
     if (stored is not None and "columns" in stored and stored["columns"].shape == (2, face.node_count, 3)
             and np.isfinite(stored["columns"]).all()):
@@ -493,7 +495,15 @@ def blink_basis(face) -> np.ndarray:
         columns = _solve_columns(face, running.advance)
         running.advance(running.total - running.done)  # the rounds not needed
     cache.store(key, {"columns": columns})
+    # Kept for this process too, so a read-only cache folder never means solving twice.
+    _SOLVED[key] = columns.copy()
+    while len(_SOLVED) > 4:
+        _SOLVED.pop(next(iter(_SOLVED)))
     return columns
+
+
+#: The columns solved in this process, by key (the last few).
+_SOLVED: dict = {}
 
 
 def _solve_columns(face, advance=None) -> np.ndarray:
