@@ -132,8 +132,9 @@ def test_a_first_lipc_compile_says_what_it_does_and_quiet_says_nothing(tmp_path)
     lines = first.stderr.splitlines()
     starts = [line for line in lines if ": " not in line]  # the solves run at once
     assert starts[0] == FACE and sorted(starts[1:]) == [BLINKS, VISEMES]
+    assert lines[1:5] == [f"{FACE}: {k}/4" for k in range(1, 5)]
     assert f"{VISEMES}: 38/38" in lines and f"{BLINKS}: 114/114" in lines
-    assert all(line.split(": ")[0] in (VISEMES, BLINKS) for line in lines if ": " in line)
+    assert all(line.split(": ")[0] in (FACE, VISEMES, BLINKS) for line in lines if ": " in line)
     again = subprocess.run(command, capture_output=True, text=True, env=environment, timeout=600)
     assert again.returncode == 0 and again.stderr == ""
     environment["LIPSCRIPT_CACHE_DIR"] = str(tmp_path / "other")

@@ -50,8 +50,9 @@ def _readonly(array: np.ndarray) -> np.ndarray:
     return array
 
 
-def build_skin(mesh: CanonicalMesh, conf: Conformation) -> Body:
-    """The skin body of one conformation."""
+def build_skin(mesh: CanonicalMesh, conf: Conformation, advance=None) -> Body:
+    """The skin body of one conformation; ``advance()`` is called once its shape is made,
+    before its colour map is baked (progress)."""
     plane = _relaxed_plane(mesh, conf)
     vertices = plane_to_3d.to_space(plane_to_3d.warp_plane(plane, mesh.lower_side, conf),
                                     plane_to_3d.relief(plane, mesh.lower_side, conf))
@@ -67,6 +68,8 @@ def build_skin(mesh: CanonicalMesh, conf: Conformation) -> Body:
     rims = np.concatenate([chains["eye.left.rim"], chains["eye.right.rim"]])
     fixed = skin_supports(mesh.points, np.asarray(chains["face.boundary"]), rims)
     colors = regions.render_colors(mesh.points, mesh.lower_side)
+    if advance is not None:
+        advance()
     return Body(
         vertices=_readonly(vertices),
         triangles=_readonly(mesh.triangles),
@@ -89,23 +92,28 @@ def build_skin(mesh: CanonicalMesh, conf: Conformation) -> Body:
 def _build(resolution: str, conformation: tuple, tongue_support: str) -> Face:
     from ..progress import stage
 
-    # Seconds on a first run (the built face is kept in the cache folder after it).
-    with stage("building the default face (first run only)"):
-        return _assemble(resolution, conformation, tongue_support)
+    # Seconds on a first run (the built face is kept in the cache folder after it): a step
+    # for the skin, its colour map, the tongue and jaw, and the render-only parts.
+    with stage("building the default face (first run only)", 4) as running:
+        return _assemble(resolution, conformation, tongue_support, running.advance)
 
 
-def _assemble(resolution: str, conformation: tuple, tongue_support: str) -> Face:
+def _assemble(resolution: str, conformation: tuple, tongue_support: str, advance) -> Face:
     conf = resolve_conformation(dict(conformation))
     mesh = canonical_mesh(resolution)
-    skin = build_skin(mesh, conf)
+    skin = build_skin(mesh, conf, advance)
+    advance()
     lm = skin.landmarks
     dent = parts.mouth_dentition(skin)
     tongue = build_tongue(dent.tongue_tip(), resolution, tongue_support, room=dent.lingual_room)
     jaw = parts.standard_jaw(skin, dent, tongue)
+    advance()
+    drawn = parts.standard_parts(skin, tongue, dent, jaw)
+    advance()
     return Face(
         skin=skin,
         tongue=tongue,
-        parts=parts.standard_parts(skin, tongue, dent, jaw),
+        parts=drawn,
         reference_node=lm["nose.tip"],
         conformation=conf.as_dict(),
         source=f"default:{resolution}",
