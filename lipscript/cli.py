@@ -521,11 +521,14 @@ def _cmd_export(args) -> int:
 def _cmd_compile(args) -> int:
     from .commands import rate_note, unshown_warning
     from .compiler import compile_script
+    from .progress import StderrReporter, reporting
     from .talk import sound_length_warning
 
     script = _script(args, quiet=args.quiet)
-    result = compile_script(script, args.output, settings=_settings(args, script),
-                            protect=[args.file], wav=args.wav)
+    # A first run builds and solves the face for seconds: its stages say so on stderr.
+    with reporting(None if args.quiet else StderrReporter()):
+        result = compile_script(script, args.output, settings=_settings(args, script),
+                                protect=[args.file], wav=args.wav)
     if not args.quiet:
         for note in (rate_note(result.timeline), unshown_warning(result.timeline, args.file),
                      sound_length_warning(result, args.file)):
