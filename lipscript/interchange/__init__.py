@@ -132,20 +132,30 @@ def import_file(path, format: str | None = None, fps=None, tier: str | None = No
     .dat it is also the rate its frame numbers count at). ``output``: where the ``.lips``
     text will be written (it names itself in its header, and a relative audio path is
     rebased to its folder; audio the source names but that is not there is only a
-    comment). Raises :class:`~lipscript.errors.ScriptError` with every
-    problem of the source, positioned.
+    comment). A sound file the source names outside its own folder (an absolute path,
+    ``../``) is not used either — a comment, and a warning in the Script's ``warnings``:
+    a file from elsewhere may not choose what a video plays; ``lipc compile --audio``
+    names it. Raises :class:`~lipscript.errors.ScriptError` with every problem of the
+    source, positioned.
     """
     from dataclasses import replace
 
+    from .located import audio_outside
     from .timing import imported_script
 
     chosen = format or detect_format(path)
     timing = read_timing(path, chosen, tier=tier, fps=fps)
-    found = timing.audio is not None and _is_sound_file(Path(path).parent / timing.audio)
+    outside = timing.audio is not None and audio_outside(path, timing.audio)
+    found = (timing.audio is not None and not outside
+             and _is_sound_file(Path(path).parent / timing.audio))
     if timing.audio and output is not None and found:
         timing = replace(timing, audio=rebased_audio(timing.audio, path, output))
-    text, script = imported_script(timing, fps=fps, audio_found=found,
-                                   output_name=None if output is None else Path(output).name)
+    text, script = imported_script(
+        timing, fps=fps, audio_found=found,
+        output_name=None if output is None else Path(output).name,
+        audio_note="outside the source's folder; not used" if outside else None)
+    if timing.warnings:
+        script = replace(script, warnings=(*timing.warnings, *script.warnings))
     return Imported(chosen, timing, text, script)
 
 

@@ -15,11 +15,12 @@ next word's.
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from fractions import Fraction
 
 from .located import JsonReader, Problems, open_json, parse_json, read_text, span_of
 from .maps import load_shape_map
-from .timing import Segment, Timing, Word, check_order, known
+from .timing import Segment, Timing, Word, check_lasting, check_order, known
 
 AZURE_FORMAT = "Azure Speech viseme events"
 POLLY_FORMAT = "Amazon Polly speech marks"
@@ -55,6 +56,9 @@ def read_azure(path) -> Timing:
     segments = known(segments)
     if not segments and not problems.diagnostics:
         problems.error(None, "the file has no viseme events")
+    if not problems.diagnostics:
+        check_lasting(problems, segments, "viseme event", "an event holds until the next "
+                      "one: end the events with a silence (VisemeId 0) at the audio's end")
     problems.raise_if_any()
     return Timing(str(path), AZURE_FORMAT, tuple(segments),
                   details=("offsets in 100 ns ticks, exact",))
@@ -101,19 +105,37 @@ def read_polly(path) -> Timing:
     if not segments and not problems.diagnostics:
         problems.error(None, "the file has no viseme marks",
                        "ask Polly for SpeechMarkTypes viseme (and word)")
+    if not problems.diagnostics:
+        check_lasting(problems, segments, "viseme mark", "a mark holds until the next one: "
+                      'end the marks with a silence ("value": "sil") at the audio\'s end')
     problems.raise_if_any()
     words = [Word(w.text, w.start, words[k + 1].start if k + 1 < len(words) else None)
              for k, w in enumerate(words)]
-    segments = [_in_word(s, words) for s in segments]
+    starts = [w.start for w in words]
+    if not all(a <= b for a, b in zip(starts, starts[1:])):
+        starts = None
+    segments = [_in_word(s, words, starts) for s in segments]
     return Timing(str(path), POLLY_FORMAT, tuple(segments), tuple(words),
                   details=("times in milliseconds, exact",))
 
 
-def _in_word(segment: Segment, words) -> Segment:
+def _in_word(segment: Segment, words, starts) -> Segment:
+    """``segment`` in the word whose time holds its start (a word lasts until the next
+    one's start); ``starts``: the words' start times in order (Polly writes them so), for
+    bisection, or None: the words are searched one by one."""
     if segment.token == "_":
         return segment
-    for index, word in enumerate(words):
-        if word.start <= segment.start and (word.end is None or segment.start < word.end):
+    if starts is not None:
+        found = bisect_right(starts, segment.start) - 1
+        candidates = [found] if found >= 0 else []
+    else:
+        candidates = range(len(words))
+    for index in candidates:
+        if _holds(words[index], segment.start):
             return Segment(segment.start, segment.end, segment.token, segment.label,
                            segment.span, index)
     return segment
+
+
+def _holds(word: Word, time) -> bool:
+    return word.start <= time and (word.end is None or time < word.end)

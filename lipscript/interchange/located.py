@@ -5,18 +5,38 @@
 - :func:`parse_json` is a small JSON reader that keeps the span of every value
   (:class:`Node`), so an error points at the value with a caret *and* names its JSON path
   (``$.words[3].phones[1].phone``). The standard library's decoder gives no positions.
+- :func:`span_of` turns character offsets into lines and columns through a line-start index
+  (:class:`LineIndex`, built once per text, bisected per call), so positioning every value
+  of a 20,000-interval file costs no more than reading it.
+
+Whatever the file holds, reading it is bounded: at most :data:`~lipscript.reading.MAX_TEXT_BYTES`
+of a regular file (:func:`read_text`), JSON nested at most :data:`MAX_JSON_DEPTH` deep, and
+numbers of at most :data:`MAX_NUMBER_CHARS` characters with exponents within
+± :data:`MAX_EXPONENT` (:func:`exact_number`), so no file of a few bytes can make the
+exact arithmetic run for hours (``1e200000000`` is a 200-million-digit integer).
 """
 
 from __future__ import annotations
 
 import json
 import re
+from bisect import bisect_right
 from dataclasses import dataclass
 from fractions import Fraction
-from pathlib import Path
+from functools import lru_cache
 
 from ..diagnostics import Source, Span, sorted_diagnostics
 from ..errors import ScriptError
+from ..reading import UnreadableInput, read_bounded
+
+#: JSON containers nested deeper than this are refused (a timing file needs four levels;
+#: Python's recursion limit would otherwise end the reading in a traceback).
+MAX_JSON_DEPTH = 64
+#: The longest number text read (characters): far more than any exact time needs, and
+#: short enough that ``int()`` (limited to 4,300 digits) and Fraction stay cheap.
+MAX_NUMBER_CHARS = 100
+#: The largest decimal exponent read (either sign): ``1e100`` is far past any time.
+MAX_EXPONENT = 100
 
 
 class Problems:
@@ -40,46 +60,134 @@ class Problems:
 
 def read_text(path) -> Source:
     """A file's text as a :class:`Source` (UTF-8, or UTF-16 with a byte-order mark, as Praat
-    writes non-ASCII TextGrids); a missing, unreadable or undecodable file is a ScriptError
-    naming it."""
+    writes non-ASCII TextGrids); a missing, unreadable, undecodable or too large file, a
+    folder, a device or a FIFO is a ScriptError naming it (read by
+    :func:`~lipscript.reading.read_bounded`)."""
     filename = str(path)
     try:
-        data = Path(path).read_bytes()
-    except IsADirectoryError:
-        raise ScriptError([Source("", filename).error(None, "is a directory, not a file")]) \
-            from None
-    except OSError as error:
-        raise ScriptError([Source("", filename).error(
-            None, f"cannot read the file: {error.strerror or error}")]) from None
+        data = read_bounded(path)
+    except UnreadableInput as reason:
+        raise ScriptError([Source("", filename).error(None, str(reason))]) from None
     return Source(decode(data, filename), filename)
 
 
-def decode(data: bytes, filename: str) -> str:
+_BOMS = ((b"\xef\xbb\xbf", "utf-8", "UTF-8"), (b"\xff\xfe", "utf-16-le", "UTF-16"),
+         (b"\xfe\xff", "utf-16-be", "UTF-16"))
+
+
+def decode(data: bytes, filename: str, what: str = "the file") -> str:
     """Text from bytes: a UTF-16 byte-order mark selects UTF-16, else UTF-8 (a UTF-8 BOM is
-    allowed). Undecodable bytes are a diagnostic at the first bad byte."""
-    encoding = "utf-16" if data[:2] in (b"\xff\xfe", b"\xfe\xff") else "utf-8-sig"
+    allowed and not part of the text). Undecodable bytes are a diagnostic at the first bad
+    byte: its offset counts from the file's first byte (a BOM included), its line and
+    column are those of the text shown (the BOM is no character of it). ``what`` names the
+    file in the message (``the manifest``)."""
+    bom, encoding, name = next(((b, e, n) for b, e, n in _BOMS if data.startswith(b)),
+                               (b"", "utf-8", "UTF-8"))
+    body = data[len(bom):]
     try:
-        return data.decode(encoding)
+        return body.decode(encoding)
     except UnicodeDecodeError as error:
-        good = data[: error.start].decode(encoding, errors="replace")
+        good = body[: error.start].decode(encoding, errors="replace")
         line = good.count("\n") + 1
         column = len(good) - (good.rfind("\n") + 1) + 1
-        source = Source(data.decode(encoding, errors="backslashreplace"), filename)
-        hint = ("this looks like a binary file" if b"\0" in data[:4096] and encoding != "utf-16"
-                else "save the file as UTF-8")
+        source = Source(body.decode(encoding, errors="backslashreplace"), filename)
+        hint = ("this looks like a binary file" if b"\0" in data[:4096] and name == "UTF-8"
+                else f"save {what} as UTF-8")
         raise ScriptError([source.error(
             Span(line, column, line, column + 1),
-            f"the file is not {'UTF-16' if encoding == 'utf-16' else 'UTF-8'} text "
-            f"(byte 0x{data[error.start]:02x} at offset {error.start})", (hint,))]) from None
+            f"{what} is not {name} text (byte 0x{body[error.start]:02x} at offset "
+            f"{len(bom) + error.start})", (hint,))]) from None
+
+
+class LineIndex:
+    """Where each line of ``text`` starts, for offsets -> (line, column) by bisection.
+
+    starts : list of int, the character offset of each line's first character (``[0, ...]``,
+        one more than the number of newlines).
+    """
+
+    def __init__(self, text: str):
+        self.text = text
+        self.starts = [0, *(match.end() for match in re.finditer("\n", text))]
+
+    def position(self, offset: int) -> tuple:
+        """(line, column), both 1-based, of character ``offset``."""
+        line = bisect_right(self.starts, offset)
+        return line, offset - self.starts[line - 1] + 1
+
+    def span(self, start: int, end: int) -> Span:
+        return Span(*self.position(start), *self.position(end))
+
+
+_last_index: LineIndex | None = None
+
+
+def line_index(text: str) -> LineIndex:
+    """The :class:`LineIndex` of ``text``: the last one made, when it is of this very text
+    (an importer positions many values of one text in a row), else a new one."""
+    global _last_index
+    if _last_index is None or _last_index.text is not text:
+        _last_index = LineIndex(text)
+    return _last_index
 
 
 def span_of(text: str, start: int, end: int) -> Span:
     """The :class:`Span` of characters ``start:end`` of ``text`` (1-based lines and columns)."""
-    line = text.count("\n", 0, start) + 1
-    column = start - (text.rfind("\n", 0, start) + 1) + 1
-    end_line = text.count("\n", 0, end) + 1
-    end_column = end - (text.rfind("\n", 0, end) + 1) + 1
-    return Span(line, column, end_line, end_column)
+    return line_index(text).span(start, end)
+
+
+class NumberError(ValueError):
+    """A number text that is no number, or out of the bounds read; ``str()`` says which."""
+
+
+_DECIMAL = re.compile(r"[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE](?P<exponent>[-+]?[0-9]+))?")
+
+
+@lru_cache(maxsize=1 << 16)
+def exact_number(text: str) -> Fraction:
+    """The exact value of the decimal ``text`` (``0.05``, ``-1``, ``2.5e-3``); NumberError
+    when it is not one, is longer than :data:`MAX_NUMBER_CHARS` or has an exponent beyond
+    ± :data:`MAX_EXPONENT` (checked before any arithmetic: Fraction would build the
+    exponent's power of ten digit by digit). Cached: a timing file spells most times twice
+    (an interval's end is the next one's start, a word's times are its phones')."""
+    if len(text) > MAX_NUMBER_CHARS:
+        raise NumberError(f"a number of {len(text):,} characters (at most "
+                          f"{MAX_NUMBER_CHARS} are read)")
+    match = _DECIMAL.fullmatch(text)
+    if match is None:
+        raise NumberError("not a decimal number")
+    exponent = match.group("exponent")
+    if exponent is not None and abs(int(exponent)) > MAX_EXPONENT:
+        raise NumberError(f"the exponent {exponent} is out of range (at most "
+                          f"±{MAX_EXPONENT})")
+    return Fraction(text)
+
+
+def audio_outside(source, audio: str) -> bool:
+    """Whether the sound file ``audio`` that the file ``source`` names (relative to its
+    folder, or absolute) lies outside that folder and its subfolders, symbolic links
+    followed: an imported file may not pick any sound on the machine for the video."""
+    import os
+
+    folder = os.path.realpath(os.path.dirname(os.path.abspath(source)))
+    located = os.path.realpath(os.path.join(folder, audio))
+    return os.path.commonpath([folder, located]) != folder
+
+
+def audio_warnings(source: Source, span: Span | None, audio: str | None, what: str) -> tuple:
+    """The warning (a 1-tuple, or ``()``) for a sound file ``audio`` named at ``span`` of
+    ``source`` (``what``: where, e.g. ``$.metadata.soundFile``) that lies outside the file's
+    folder (:func:`audio_outside`): it is not used."""
+    if not audio or not audio_outside(source.filename, audio):
+        return ()
+    return (source.warning(span, f"{what}: the sound file '{shown(audio, 60)}' is outside "
+                           "this file's folder; it is not used",
+                           ("give the sound on the command line to use it: --audio FILE",)),)
+
+
+def shown(text: str, most: int = 40) -> str:
+    """``text`` for a message: cut to ``most`` characters (with ``...``) when longer."""
+    return text if len(text) <= most else text[: most - 3] + "..."
 
 
 # -- JSON with positions -----------------------------------------------------------------
@@ -131,14 +239,19 @@ def json_kind(value) -> str:
 
 
 class JsonSyntaxError(Exception):
-    def __init__(self, offset: int, message: str):
+    """A problem at character ``offset`` of the JSON text; ``syntax``: whether it is a
+    syntax error (``invalid JSON: ...``) rather than a value beyond the bounds read."""
+
+    def __init__(self, offset: int, message: str, syntax: bool = True):
         super().__init__(message)
         self.offset = offset
         self.message = message
+        self.syntax = syntax
 
 
 _NUMBER = re.compile(r"-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?")
 _SPACE = re.compile(r"[ \t\n\r]*")
+_SURROGATE = re.compile("[\ud800-\udfff]")
 _LITERALS = {"true": True, "false": False, "null": None}
 
 
@@ -152,30 +265,36 @@ def parse_json(problems: Problems, text: str | None = None, base: int = 0,
         position = _SPACE.match(text, 0).end()
         if position == len(text):
             raise JsonSyntaxError(position, "the file holds no JSON value (it is empty)")
-        node, position = _value(text, position, path, base)
+        node, position = _value(text, position, path, base, 1)
         position = _SPACE.match(text, position).end()
         if position != len(text):
             raise JsonSyntaxError(position, "unexpected text after the JSON value")
         return node
     except JsonSyntaxError as error:
-        problems.error(problems.at_offset(base + error.offset), f"invalid JSON: {error.message}")
+        problems.error(problems.at_offset(base + error.offset),
+                       f"invalid JSON: {error.message}" if error.syntax else error.message)
         return None
 
 
-def _value(text: str, position: int, path: str, base: int):
+def _value(text: str, position: int, path: str, base: int, depth: int):
     if position >= len(text):
         raise JsonSyntaxError(position, "the file ends where a value should be (truncated?)")
     char = text[position]
-    if char == "{":
-        return _object(text, position, path, base)
-    if char == "[":
-        return _array(text, position, path, base)
+    if char in "{[":
+        if depth > MAX_JSON_DEPTH:
+            raise JsonSyntaxError(position, f"{path}: the JSON is nested more than "
+                                  f"{MAX_JSON_DEPTH} levels deep (the limit read)", False)
+        return (_object if char == "{" else _array)(text, position, path, base, depth)
     if char == '"':
         value, end = _string(text, position)
         return Node(value, base + position, base + end, path), end
     number = _NUMBER.match(text, position)
     if number:
         literal = number.group()
+        try:
+            exact_number(literal)
+        except NumberError as error:
+            raise JsonSyntaxError(position, f"{path}: {error}", False) from None
         value = float(literal) if any(c in literal for c in ".eE") else int(literal)
         return Node(value, base + position, base + number.end(), path, literal), number.end()
     for word, value in _LITERALS.items():
@@ -187,14 +306,25 @@ def _value(text: str, position: int, path: str, base: int):
 
 def _string(text: str, position: int):
     try:
-        return json.decoder.scanstring(text, position + 1)
+        value, end = json.decoder.scanstring(text, position + 1)
     except json.JSONDecodeError as error:
         if error.msg.startswith("Unterminated string"):
             raise JsonSyntaxError(position, "a string is not closed (truncated?)") from None
         raise JsonSyntaxError(error.pos, error.msg.lower()) from None
+    # scanstring joins a \ud83d\ude00 pair into one character; a surrogate left is a lone
+    # escape, no character at all (it could not even be written out again as UTF-8).
+    lone = _SURROGATE.search(value)
+    if lone is not None:
+        escape = f"\\u{ord(lone.group()):04x}"
+        where = text.find(escape, position, end)
+        where = text.lower().find(escape, position, end) if where < 0 else where
+        raise JsonSyntaxError(where if where >= 0 else position,
+                              f"a lone surrogate escape {escape} (half of a character pair) "
+                              "in a string")
+    return value, end
 
 
-def _object(text: str, position: int, path: str, base: int):
+def _object(text: str, position: int, path: str, base: int, depth: int):
     start = position
     members = {}
     position = _SPACE.match(text, position + 1).end()
@@ -212,7 +342,7 @@ def _object(text: str, position: int, path: str, base: int):
         position = _SPACE.match(text, position + 1).end()
         member_path = f"{path}.{key}" if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", key) \
             else f"{path}[{json.dumps(key)}]"
-        members[key], position = _value(text, position, member_path, base)
+        members[key], position = _value(text, position, member_path, base, depth + 1)
         position = _SPACE.match(text, position).end()
         if text.startswith(",", position):
             position = _SPACE.match(text, position + 1).end()
@@ -224,14 +354,14 @@ def _object(text: str, position: int, path: str, base: int):
         raise JsonSyntaxError(position, "expected ',' or '}' in an object")
 
 
-def _array(text: str, position: int, path: str, base: int):
+def _array(text: str, position: int, path: str, base: int, depth: int):
     start = position
     items = []
     position = _SPACE.match(text, position + 1).end()
     if text.startswith("]", position):
         return Node(items, base + start, base + position + 1, path), position + 1
     while True:
-        item, position = _value(text, position, f"{path}[{len(items)}]", base)
+        item, position = _value(text, position, f"{path}[{len(items)}]", base, depth + 1)
         items.append(item)
         position = _SPACE.match(text, position).end()
         if text.startswith(",", position):

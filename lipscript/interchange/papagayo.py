@@ -20,18 +20,24 @@ Papagayo-NG's CMU_39 set holds ARPAbet.
 
 from __future__ import annotations
 
+import re
 from fractions import Fraction
 from math import floor
 
 from ..diagnostics import Span
 from ..language import load_table
-from .located import Problems, read_text
+from ..options import MAX_FPS
+from .located import Problems, audio_warnings, read_text, shown
 from .maps import arpabet_token, is_arpabet, load_shape_map
-from .timing import Segment, Timing, Word, check_order, known
+from .timing import Segment, Timing, Word, check_lasting, check_order, known
 
 PGO_FORMAT = "Papagayo-NG project"
 DAT_FORMAT = "Moho switch data"
 DAT_DEFAULT_FPS = Fraction(24)
+#: A frame number or count: ASCII digits (``int`` would also take ``٣`` and ``1_000``),
+#: at most 15 of them (frame 10^15 is far past any time an import holds, and ``int`` of
+#: 4,300 digits or more fails).
+_WHOLE = re.compile(r"[-+]?[0-9]{1,15}")
 
 
 class _Lines:
@@ -68,14 +74,13 @@ class _Lines:
         if text is None:
             return None
         fields = text.split()
-        try:
-            if len(fields) != count:
-                raise ValueError
-            return [int(f) for f in fields]
-        except ValueError:
+        if len(fields) != count or not all(_WHOLE.fullmatch(f) for f in fields):
             self.failed = True
-            self.problems.error(self.span(), f"expected {what}, found '{text}'")
+            self.problems.error(self.span(), f"expected {what}, found '{shown(text)}'",
+                                *(("numbers have at most 15 digits",)
+                                  if any(len(f) > 15 for f in fields) else ()))
             return None
+        return [int(f) for f in fields]
 
 
 def _shape_token(problems, label, span, sets):
@@ -106,8 +111,9 @@ def read_pgo(path) -> Timing:
     voice_count = lines.integers("the number of voices", 1)
     problems.raise_if_any()
     fps = Fraction(fps_values[0])
-    if fps <= 0:
-        problems.error(lines.span(lines.number - 2), f"the frame rate must be positive, found {fps}")
+    if not 0 < fps <= MAX_FPS:
+        problems.error(lines.span(lines.number - 2), f"the frame rate must be above 0 and at "
+                       f"most {MAX_FPS}, found {fps}")
         problems.raise_if_any()
     voices = []
     for _ in range(voice_count[0]):
@@ -128,8 +134,9 @@ def read_pgo(path) -> Timing:
     if len(voices) > 1:
         details[0] += " (the first with phonemes; other voices: " + ", ".join(
             f"'{v[0]}'" for v in voices if v[0] != name) + ", not imported)"
+    warnings = audio_warnings(source, lines.span(2), audio, "the sound file") if audio else ()
     return Timing(str(path), PGO_FORMAT, tuple(segments), tuple(words), fps=fps,
-                  audio=audio or None, details=tuple(details))
+                  audio=audio or None, details=tuple(details), warnings=warnings)
 
 
 def _read_voice(lines: _Lines, fps: Fraction):
@@ -205,9 +212,9 @@ def read_dat(path, fps=None) -> Timing:
             continue
         parts = line.split()
         span = Span(number, 1, number, len(line) + 1)
-        if len(parts) != 2 or not parts[0].isdigit() or int(parts[0]) < 1:
+        if len(parts) != 2 or not re.fullmatch(r"[0-9]{1,15}", parts[0]) or int(parts[0]) < 1:
             problems.error(span, f"expected FRAME SHAPE (a frame number from 1 and a shape), "
-                           f"found '{line.strip()}'")
+                           f"found '{shown(line.strip())}'")
             continue
         token = _shape_token(problems, parts[1], span, ("preston_blair", "rhubarb"))
         segments.append(Segment(Fraction(int(parts[0]) - 1) / rate, None, token, parts[1], span))
@@ -215,6 +222,9 @@ def read_dat(path, fps=None) -> Timing:
     segments = known(segments)
     if not segments and not problems.diagnostics:
         problems.error(None, "the file has no switch lines")
+    if not problems.diagnostics:
+        check_lasting(problems, segments, "switch", "a shape holds until the next line: end "
+                      "with the rest shape at the last frame, e.g. 25 rest")
     problems.raise_if_any()
     why = "given" if fps is not None else "Moho's default; .dat files name none"
     return Timing(str(path), DAT_FORMAT, tuple(segments), fps=rate,

@@ -22,9 +22,10 @@ from xml.sax.saxutils import escape, quoteattr
 
 from ..diagnostics import Span
 from .cues import cue_time_text
-from .located import Problems, open_json, read_text, span_of
+from .located import (NumberError, Problems, audio_warnings, exact_number, open_json,
+                      read_text, shown, span_of)
 from .maps import load_shape_map
-from .timing import Segment, Timing, check_order, known
+from .timing import Segment, Timing, check_lasting, check_order, known
 
 FORMAT = "Rhubarb Lip Sync cues"
 SHAPE_SET = "rhubarb"
@@ -39,13 +40,17 @@ def _token(problems: Problems, label: str, span: Span):
     return token
 
 
-def _finish(problems, path, segments, audio=None, what="TSV") -> Timing:
+def _finish(problems, path, segments, audio=None, what="TSV", warnings=()) -> Timing:
     check_order(problems, segments, "cue")
     segments = known(segments)
     if not segments and not problems.diagnostics:
         problems.error(None, "the file has no mouth cues")
+    if not problems.diagnostics:
+        check_lasting(problems, segments, "cue", "Rhubarb's TSV ends with a line of the end "
+                      "time and X, e.g. 0.35\tX")
     problems.raise_if_any()
-    return Timing(str(path), f"{FORMAT} ({what})", tuple(segments), audio=audio)
+    return Timing(str(path), f"{FORMAT} ({what})", tuple(segments), audio=audio,
+                  warnings=tuple(warnings))
 
 
 def read_tsv(path) -> Timing:
@@ -75,9 +80,10 @@ def read_tsv(path) -> Timing:
 
 def _seconds(problems, text, span) -> Fraction | None:
     try:
-        value = Fraction(text)
-    except (ValueError, ZeroDivisionError):
-        problems.error(span, f"expected a time in seconds, found '{text}'")
+        value = exact_number(text)
+    except NumberError as error:
+        problems.error(span, f"expected a time in seconds, found '{shown(text)}'"
+                       + ("" if str(error) == "not a decimal number" else f": {error}"))
         return None
     if value < 0:
         problems.error(span, f"a time cannot be negative, found {text}")
@@ -90,10 +96,14 @@ def read_json(path) -> Timing:
     source = problems.source
     root = json.object(root)
     problems.raise_if_any()
-    audio = None
+    audio, warnings = None, ()
     metadata = json.object(json.member(root, "metadata", required=False))
     if metadata is not None:
-        audio = json.string(json.member(metadata, "soundFile", required=False)) or None
+        sound = json.member(metadata, "soundFile", required=False)
+        audio = json.string(sound) or None
+        if audio:
+            warnings = audio_warnings(source, span_of(source.text, sound.start, sound.end),
+                                      audio, sound.path)
     segments = []
     for cue in json.array(json.member(root, "mouthCues")) or []:
         if json.object(cue) is None:
@@ -108,14 +118,14 @@ def read_json(path) -> Timing:
         if start is not None and end is not None:
             segments.append(Segment(start, end, token, label,
                                     span_of(source.text, cue.start, cue.end)))
-    return _finish(problems, path, segments, audio, "JSON")
+    return _finish(problems, path, segments, audio, "JSON", warnings)
 
 
 def read_xml(path) -> Timing:
     source = read_text(path)
     problems = Problems(source)
     parser = xml.parsers.expat.ParserCreate()
-    segments, stack, audio = [], [], []
+    segments, stack, audio, warnings = [], [], [], []
 
     def here(length=1):
         line, column = parser.CurrentLineNumber, parser.CurrentColumnNumber + 1
@@ -131,8 +141,9 @@ def read_xml(path) -> Timing:
     def end_element(name):
         name, attributes, span, text = stack.pop()
         text = "".join(text).strip()
-        if name == "soundFile" and text:
+        if name == "soundFile" and text and not audio:
             audio.append(text)
+            warnings.extend(audio_warnings(source, span, text, "<soundFile>"))
         if name != "mouthCue":
             return
         times = []
@@ -156,7 +167,7 @@ def read_xml(path) -> Timing:
         problems.error(Span(error.lineno, error.offset + 1, error.lineno, error.offset + 2),
                        f"invalid XML: {message}")
         problems.raise_if_any()
-    return _finish(problems, path, segments, audio[0] if audio else None, "XML")
+    return _finish(problems, path, segments, audio[0] if audio else None, "XML", warnings)
 
 
 def read(path) -> Timing:

@@ -15,12 +15,14 @@ pose. Times are the file's decimal text, exact.
 from __future__ import annotations
 
 import re
+from bisect import bisect_right
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import NamedTuple
 
 from ..diagnostics import Span, closest_names, did_you_mean
 from ..language import load_table
-from .located import Problems, read_text, span_of
+from .located import NumberError, Problems, exact_number, read_text, span_of
 from .maps import arpabet_token, is_arpabet, load_ipa_map
 from .timing import Segment, Timing, Word, check_order
 
@@ -44,8 +46,9 @@ _TOKEN = re.compile(r'''
 ''', re.VERBOSE | re.DOTALL)
 
 
-@dataclass(frozen=True)
-class Value:
+class Value(NamedTuple):
+    """One value of the file (a tuple: a long file has hundreds of thousands)."""
+
     kind: str          # "string", "number", "flag"
     text: str          # a string's content, a number's spelling, the flag
     start: int
@@ -121,7 +124,14 @@ class _Reader:
 
     def number(self, what: str) -> tuple:
         value = self.next("number", what)
-        return (None, None) if value is None else (Fraction(value.text), value)
+        if value is None:
+            return None, None
+        try:
+            return exact_number(value.text), value
+        except NumberError as error:
+            self.fail_at(value.start, value.end, f"{what}: {error}")
+            self.failed = True
+            return None, None
 
     def count(self, what: str) -> int | None:
         number, value = self.number(what)
@@ -196,7 +206,7 @@ def _read_tier(reader: _Reader, number: int) -> Tier | None:
         if is_intervals:
             end, _ = reader.number(f"the end time of {item}")
         label = reader.next("string", f"the label of {item}")
-        if label is None:
+        if label is None or start is None or end is None:
             return None
         intervals.append(Interval(start, end, label.text,
                                   span_of(reader.text, label.start, label.end)))
@@ -286,13 +296,19 @@ def read(path, tier: str | None = None) -> Timing:
     phones, words_tier, details = choose_tiers(problems, tiers, tier)
     problems.raise_if_any()
     words = []
+    words_ordered = True
     if words_tier is not None:
+        before = len(problems.diagnostics)
         check_order(problems, [Segment(i.start, i.end, "", span=i.span)
                                for i in words_tier.intervals])
+        words_ordered = len(problems.diagnostics) == before
         words = [Word(i.label.strip(), i.start, i.end) for i in words_tier.intervals
                  if i.label.strip().lower() not in SILENCE_LABELS]
     check_order(problems, [Segment(i.start, i.end, "", span=i.span) for i in phones.intervals])
     segments = []
+    # The words' starts for bisection; words out of order are an error already (raised
+    # below, with the phones' errors), so their phones need no word.
+    starts = [w.start for w in words]
     for interval, tokens in zip(phones.intervals, phone_tokens(problems, phones)):
         if tokens is None:
             continue
@@ -300,7 +316,8 @@ def read(path, tier: str | None = None) -> Timing:
         for k, token in enumerate(tokens):
             start = interval.start + k * step
             end = interval.end if k == len(tokens) - 1 else start + step
-            word = _word_at(words, start, end) if token != "_" else None
+            word = _word_at(words, start, end, starts) \
+                if token != "_" and words_ordered else None
             segments.append(Segment(start, end, token, interval.label, interval.span, word))
     if not segments:
         problems.error(None, f"tier '{phones.name}' has no intervals")
@@ -309,11 +326,15 @@ def read(path, tier: str | None = None) -> Timing:
                   details=details)
 
 
-def _word_at(words, start, end):
+def _word_at(words, start, end, starts=None):
+    """The index of the word of ``words`` (in time order, not overlapping: checked) whose
+    time holds the middle of ``start``..``end``, or None; ``starts``: the words' start
+    times, for bisection (one lookup per phone stays O(log n))."""
     middle = (start + end) / 2
-    for index, word in enumerate(words):
-        if word.start <= middle < word.end:
-            return index
+    starts = [w.start for w in words] if starts is None else starts
+    index = bisect_right(starts, middle) - 1
+    if index >= 0 and words[index].start <= middle < words[index].end:
+        return index
     return None
 
 

@@ -26,6 +26,9 @@ DEFAULT_FPS = Fraction(30)
 TIME_STEP = Fraction(1, 1_000_000)
 #: Tokens per line when the source has no words to break lines at.
 TOKENS_PER_LINE = 12
+#: The latest time an import may hold (s): a million seconds, 11.6 days of speech. A time
+#: past it is an error at its position (a mistyped or corrupt value, not speech to render).
+MAX_SECONDS = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -65,6 +68,8 @@ class Timing:
     filename : the source file; format : its format's name (``Praat TextGrid``).
     fps : the source's frame rate, or None; audio : the audio file it names, or None.
     details : lines for the script's header (the tier used, a voice skipped...).
+    warnings : :class:`~lipscript.diagnostics.Diagnostic` warnings of the source (a sound
+        file outside its folder, not used).
     """
 
     filename: str
@@ -74,13 +79,18 @@ class Timing:
     fps: Fraction | None = None
     audio: str | None = None
     details: tuple = ()
+    warnings: tuple = ()
 
 
 def check_order(problems, segments, what: str = "interval") -> None:
     """Record an error for every segment that starts before the previous one, overlaps
-    it, or is empty (end not after start)."""
+    it, is empty (end not after start) or ends past :data:`MAX_SECONDS`."""
     previous = None
     for segment in segments:
+        if max(segment.start, segment.end or 0) > MAX_SECONDS:
+            problems.error(segment.span, f"this {what} lasts past {MAX_SECONDS:,} s, the "
+                           "latest time an import holds (11.6 days)")
+            continue
         if segment.end is not None and segment.end <= segment.start:
             problems.error(segment.span, f"empty or reversed {what}: it ends at "
                            f"{seconds_text(segment.end)} s, not after its start "
@@ -97,6 +107,15 @@ def check_order(problems, segments, what: str = "interval") -> None:
                                f"{seconds_text(segment.start)} s, before the previous one ends "
                                f"({seconds_text(previous.end)} s)")
         previous = segment
+
+
+def check_lasting(problems, segments, what: str, hint: str) -> None:
+    """Record an error when ``segments`` (known ones, in order) give no length of time: a
+    single event that holds "until the next" has nothing to hold until, and the script
+    made of it would be refused by ``lipc check`` at a line the source lacks."""
+    if len(segments) == 1 and segments[0].end is None:
+        problems.error(segments[0].span, f"the file has one {what} and no end time: "
+                       "nothing says how long it lasts", hint)
 
 
 def known(segments) -> list:
@@ -136,10 +155,11 @@ def supports_directive(name: str) -> bool:
 
 def lips_text(timing: Timing, fps=None, table: PhonemeTable | None = None,
               output_name: str | None = None, audio_found: bool = True,
-              labels: bool = False) -> str:
+              labels: bool = False, audio_note: str | None = None) -> str:
     """The readable ``.lips`` script of ``timing``; ``fps`` overrides the source's rate. The
     source's audio is an ``@audio`` line where the language has the directive and the file
-    exists (``audio_found``), else a comment (a path from another machine, say).
+    exists (``audio_found``), else a comment (a path from another machine, say);
+    ``audio_note``: why it is only a comment (it is then never an ``@audio`` line).
     ``labels``: each word's poses follow its word label (``"hello": HH AH0 L OW1 |``, so
     the plan names every keyframe's word) instead of a comment naming it."""
     table = table if table is not None else load_table()
@@ -147,8 +167,9 @@ def lips_text(timing: Timing, fps=None, table: PhonemeTable | None = None,
     why = ("given on the command line" if fps is not None
            else "the source's" if timing.fps is not None
            else "the source names none, so the usual video rate")
-    header = [f"# {output_name or 'Imported'}: {timing.format} from {timing.filename}, by lipc import."]
-    header += [f"# {line}" for line in timing.details]
+    header = [f"# {_comment_safe(output_name or 'Imported')}: {timing.format} from "
+              f"{_comment_safe(timing.filename)}, by lipc import."]
+    header += [f"# {_comment_safe(line)}" for line in timing.details]
     exact = all(on_grid(t) == t for s in timing.segments for t in (s.start, s.end)
                 if t is not None)
     times = ("Times are the source's, exact" if exact else
@@ -156,14 +177,21 @@ def lips_text(timing: Timing, fps=None, table: PhonemeTable | None = None,
     header.append(f"# {times}; @fps {rate_text(rate)} ({why}) samples them.")
     lines = header + [f"@fps {rate_text(rate)}"]
     if timing.audio:
-        if supports_directive("audio") and audio_found:
+        if supports_directive("audio") and audio_found and audio_note is None:
             lines.append(f"@audio {timing.audio}")
         else:
-            lines.append(f"# audio: {timing.audio}"
-                         + ("" if audio_found else " (named by the source; not found)"))
+            note = audio_note or ("" if audio_found else "not found")
+            lines.append(f"# audio: {_comment_safe(timing.audio)}"
+                         + (f" (named by the source; {note})" if note else ""))
     lines.append("")
     lines.extend(_body(timing, table, labels))
     return "\n".join(lines) + "\n"
+
+
+def _comment_safe(text: str) -> str:
+    """``text`` on one comment line: a line break in a sound file's name would end the
+    comment and make the rest script text."""
+    return text.replace("\r", "\\r").replace("\n", "\\n")
 
 
 def rate_text(rate: Fraction) -> str:
@@ -219,7 +247,7 @@ def _body(timing: Timing, table: PhonemeTable, labels: bool = False) -> list:
             word = timing.words[word_index].text.replace('"', "'")
             lines.append(f'"{word}": ' + " ".join(current) + " |")
         elif word_index is not None:
-            lines.append(f"# {timing.words[word_index].text}")
+            lines.append(f"# {_comment_safe(timing.words[word_index].text)}")
             lines.append(" ".join(current) + " |")
         else:
             for start in range(0, len(current), TOKENS_PER_LINE):
@@ -260,11 +288,12 @@ def _written(token: str, duration, last: bool, table: PhonemeTable) -> list:
 
 
 def imported_script(timing: Timing, fps=None, output_name: str | None = None,
-                    audio_found: bool = True) -> tuple:
+                    audio_found: bool = True, audio_note: str | None = None) -> tuple:
     """(text, Script): the script of ``timing`` and its parse. The Script is named by the
     source file, so that paths in it resolve beside the source."""
     from ..language import parse
 
-    text = lips_text(timing, fps=fps, output_name=output_name, audio_found=audio_found)
+    text = lips_text(timing, fps=fps, output_name=output_name, audio_found=audio_found,
+                     audio_note=audio_note)
     script: Script = parse(text, filename=timing.filename)
     return text, script
