@@ -458,6 +458,8 @@ def _cmd_import(args) -> int:
 
     imported = import_file(args.file, args.source_format, fps=args.fps, tier=args.tier,
                            output=args.output)
+    for warning in imported.script.warnings:  # a sound file outside the source's folder
+        print(warning.render(), file=sys.stderr)
     if args.output is None:
         sys.stdout.write(imported.text)
         return 0

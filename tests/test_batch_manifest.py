@@ -137,7 +137,7 @@ def test_every_mistake_of_every_manifest_is_reported_at_its_cell(corpus):
         "frames per second\n"
         '{"script": "b.lips", "fps": 0}\n'
         "                     ^~~~~\n"
-        "m.jsonl:3:21: error: not valid JSON: Expecting ',' delimiter\n"
+        "m.jsonl:3:21: error: invalid JSON: expected ',' or '}' in an object\n"
         '{"script": "b.lips" "x": 1}\n'
         "                    ^\n"
         "m.jsonl:4:1: error: each line must be a JSON object, e.g. "

@@ -41,6 +41,7 @@ from ..errors import LipscriptError
 from ..options import (BATCH_FORMATS, DEFAULT_BATCH_FORMAT, INTERPOLATIONS, QUALITY_RANGES,
                        RENDER_QUALITIES, SOLVE_METHODS, VIEWS, check_fps, check_quality, parse_color,
                        parse_size)
+from ..reading import UnreadableInput, read_bounded
 
 #: The columns (CSV header names, JSONL keys) of a manifest row.
 COLUMNS = ("script", "text", "audio", "output", "format", "view", "size", "fps", "face",
@@ -172,6 +173,16 @@ def check_size_value(value) -> tuple:
 
 def check_fps_value(value) -> str:
     text = _text(value, "fps")
+    if isinstance(value, str):
+        # Bounded before it is read exactly: 1e200000000 would be a 200-million-digit
+        # integer (check_fps reads any decimal text as a Fraction).
+        from ..interchange.located import NumberError, exact_number
+
+        try:
+            exact_number(text)
+        except NumberError as error:
+            reason = "" if str(error) == "not a decimal number" else f": {error}"
+            raise LipscriptError(f"invalid frame rate '{text[:40]}'{reason}") from None
     check_fps(text)
     return text
 
@@ -232,7 +243,18 @@ def output_path(text: str, what: str = "output") -> str:
     if any(p.startswith(".") for p in parts):
         raise LipscriptError(f"{what} '{text}': names starting with '.' are kept for the "
                              "batch's own files")
+    _check_not_record("/".join(parts), what)
     return "/".join(parts)
+
+
+def _check_not_record(output: str, what: str = "output") -> None:
+    """LipscriptError when ``output`` is the batch's own record, ``OUTDIR/batch.json``
+    (compared without case: some file systems do so)."""
+    from .record import RECORD_NAME
+
+    if output.lower() == RECORD_NAME:
+        raise LipscriptError(f"{what} '{output}' is the batch's own record of what it did; "
+                             "name the output otherwise")
 
 
 def _format_of_output(output: str) -> str | None:
@@ -404,6 +426,13 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
                          method=values.get("method", defaults.method))
     jobs = _jobs(script_path, output, options, origin, text,
                  None if recording is None else os.path.abspath(recording))
+    for job in jobs:
+        try:
+            _check_not_record(job.output)
+        except LipscriptError as error:
+            row.error(str(error), "output" if "output" in row.columns else
+                      "script" if script is not None else "audio")
+            return []
     return outputs.claim(jobs, row, row.problems)
 
 
@@ -464,18 +493,33 @@ def _field_columns(line: str, delimiter: str) -> list:
         position += 1
 
 
+def _unreadable(reason) -> str:
+    """A :class:`~lipscript.reading.UnreadableInput` reason as said of a manifest."""
+    text = str(reason)
+    if text.startswith("cannot read the file"):
+        return text.replace("the file", "the manifest", 1)
+    return f"the manifest {text}"
+
+
 def _read_text(path: Path, shown: str) -> str:
+    """The manifest's text: a regular file of at most 64 MiB (a folder, /dev/zero or a FIFO
+    is refused, :func:`~lipscript.reading.read_bounded`), UTF-8 (a BOM allowed); an
+    undecodable byte is an error at its line and column."""
+    from ..errors import ScriptError
+    from ..interchange.located import decode
+
     try:
-        data = path.read_bytes()
-    except OSError as error:
+        data = read_bounded(path)
+    except UnreadableInput as reason:
+        raise ManifestError([Source("", shown).error(None, _unreadable(reason))]) from None
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise ManifestError([Source("", shown).error(
-            None, f"cannot read the manifest: {error.strerror or error}")]) from None
+            None, "the manifest is UTF-16 text (it starts with a UTF-16 byte-order mark)",
+            ("save it as UTF-8",))])
     try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as error:
-        raise ManifestError([Source("", shown).error(
-            None, f"the manifest is not UTF-8 text (byte 0x{data[error.start]:02x} at "
-                  f"offset {error.start})", ("save it as UTF-8",))]) from None
+        return decode(data, shown, "the manifest")
+    except ScriptError as error:
+        raise ManifestError(error.diagnostics) from None
 
 
 def read_table(path: Path, shown: str, defaults: JobOptions, outputs: _Outputs) -> tuple:
@@ -549,23 +593,30 @@ def _key_columns(line: str, keys) -> dict:
 
 def read_jsonl(path: Path, shown: str, defaults: JobOptions, outputs: _Outputs) -> tuple:
     """Jobs and diagnostics of a JSON Lines manifest: one object per line, keys as the CSV
-    columns (``size`` may be ``[w, h]``, ``view`` a list); blank lines are skipped."""
+    columns (``size`` may be ``[w, h]``, ``view`` a list); blank lines are skipped. Each
+    line is read by the positioned JSON reader the importers use
+    (:func:`lipscript.interchange.located.parse_json`): nesting, numbers and escapes are
+    bounded, every mistake is at its line and column."""
+    from ..interchange.located import Problems, parse_json
+
     text = _read_text(path, shown)
     source = Source(text, shown)
     folder = os.path.dirname(shown)
     jobs, problems = [], []
     rows = 0
-    for number, line in enumerate(source.lines, start=1):
+    offset = 0
+    for number, raw in enumerate(text.split("\n"), start=1):
+        begin, offset = offset, offset + len(raw) + 1
+        line = raw.rstrip("\r")
         if not line.strip():
             continue
         rows += 1
-        try:
-            value = json.loads(line)
-        except json.JSONDecodeError as error:
-            column = error.colno if error.lineno == 1 else len(line) + 1
-            problems.append(source.error(Span(number, column, number, column + 1),
-                                         f"not valid JSON: {error.msg}"))
+        parsed = Problems(source)
+        node = parse_json(parsed, line, base=begin)
+        if node is None:
+            problems.extend(parsed.diagnostics)
             continue
+        value = _plain(node)
         if not isinstance(value, dict):
             problems.append(source.error(Span(number, 1, number, len(line) + 1),
                                          "each line must be a JSON object, e.g. "
@@ -584,6 +635,16 @@ def read_jsonl(path: Path, shown: str, defaults: JobOptions, outputs: _Outputs) 
     return jobs, problems
 
 
+def _plain(node):
+    """The plain JSON value (dict, list, str, int, float, bool, None) of a positioned
+    :class:`~lipscript.interchange.located.Node` tree (at most 64 deep: bounded)."""
+    if isinstance(node.value, dict):
+        return {key: _plain(member) for key, member in node.value.items()}
+    if isinstance(node.value, list):
+        return [_plain(item) for item in node.value]
+    return node.value
+
+
 def _script_jobs(paths, base: Path, shown_base: str, defaults: JobOptions,
                  outputs: _Outputs) -> tuple:
     defaults = _resolved(defaults)
@@ -593,6 +654,16 @@ def _script_jobs(paths, base: Path, shown_base: str, defaults: JobOptions,
         stem = str(relative.with_suffix("")) if relative.suffix else str(relative)
         shown = os.path.normpath(os.path.join(shown_base, str(relative)))
         made = _jobs(shown, _with_format(stem, defaults.format), defaults, None)
+        refused = []
+        for job in made:
+            try:
+                _check_not_record(job.output)
+            except LipscriptError as error:
+                refused.append(Source("", shown).error(None, str(error), (
+                    "rename the script, or list it in a manifest with an 'output' column",)))
+        if refused:
+            problems.extend(refused)
+            continue
         jobs.extend(outputs.claim(made, None, problems))
     return jobs, problems
 
@@ -626,6 +697,12 @@ def read_source(argument: str, defaults: JobOptions, outputs: _Outputs) -> tuple
                                     (f"a quoted glob such as '{path / '**' / '*.lips'}' takes "
                                      "its subfolders' scripts",))]
         return _script_jobs(scripts, path, argument, defaults, outputs)
+    if path.exists() and not path.is_file():
+        # A FIFO, a device (/dev/zero), a socket: refused unread, the reason in words.
+        try:
+            read_bounded(path)
+        except UnreadableInput as reason:
+            return [], [whole.error(None, _unreadable(reason))]
     if path.is_file():
         suffix = path.suffix.lower()
         if suffix in TABLE_SUFFIXES:

@@ -282,8 +282,8 @@ def _value(text: str, position: int, path: str, base: int, depth: int):
     char = text[position]
     if char in "{[":
         if depth > MAX_JSON_DEPTH:
-            raise JsonSyntaxError(position, f"{path}: the JSON is nested more than "
-                                  f"{MAX_JSON_DEPTH} levels deep (the limit read)", False)
+            raise JsonSyntaxError(position, f"the JSON is nested more than {MAX_JSON_DEPTH} "
+                                  "levels deep (the limit read)", False)
         return (_object if char == "{" else _array)(text, position, path, base, depth)
     if char == '"':
         value, end = _string(text, position)

@@ -47,7 +47,7 @@ def _finish(problems, path, segments, audio=None, what="TSV", warnings=()) -> Ti
         problems.error(None, "the file has no mouth cues")
     if not problems.diagnostics:
         check_lasting(problems, segments, "cue", "Rhubarb's TSV ends with a line of the end "
-                      "time and X, e.g. 0.35\tX")
+                      "time and X, e.g. 0.35<tab>X")
     problems.raise_if_any()
     return Timing(str(path), f"{FORMAT} ({what})", tuple(segments), audio=audio,
                   warnings=tuple(warnings))
