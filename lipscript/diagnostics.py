@@ -104,6 +104,19 @@ class Diagnostic:
         else:
             end = len(line)
         end = max(start, min(end, len(line)))
+        if len(line) > 4 * EXCERPT_WIDTH:
+            # Only a window round the span can be shown: escaping the whole line would cost
+            # its length for each diagnostic (a corrupt file is one line of megabytes).
+            low = max(0, start - 2 * EXCERPT_WIDTH)
+            high = min(len(line), end + 2 * EXCERPT_WIDTH)
+            return self._window(line[low:high], start - low, end - low, low > 0,
+                                high < len(line))
+        return self._window(line, start, end, False, False)
+
+    @staticmethod
+    def _window(line: str, start: int, end: int, before: bool, after: bool) -> tuple:
+        """:meth:`_excerpt` of ``line`` (characters ``start:end`` marked); ``before`` /
+        ``after``: the line goes on beyond it."""
         pieces = [_shown(c) for c in line]
         # Where each character starts in the shown line.
         offsets = [0]
@@ -115,8 +128,8 @@ class Diagnostic:
         if len(shown) > EXCERPT_WIDTH:
             left = max(0, min(first - EXCERPT_WIDTH // 3, len(shown) - EXCERPT_WIDTH))
             right = left + EXCERPT_WIDTH
-            prefix = "..." if left > 0 else ""
-            suffix = "..." if right < len(shown) else ""
+            prefix = "..." if left > 0 or before else ""
+            suffix = "..." if right < len(shown) or after else ""
             shown = shown[left:right]
             first, last = first - left, min(last - left, EXCERPT_WIDTH)
             last = max(last, first + 1)

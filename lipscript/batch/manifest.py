@@ -168,7 +168,11 @@ def check_views(value) -> tuple:
 def check_size_value(value) -> tuple:
     if isinstance(value, list) and len(value) == 2:
         value = f"{value[0]}x{value[1]}"
-    return parse_size(_text(value, "size"))
+    text = _text(value, "size")
+    if len(text) > 40:  # int() of 4,300 digits fails; no frame is wider than 5 digits
+        raise LipscriptError(f"frame size '{text[:37]}...' is not of the form WxH (e.g. "
+                             "640x480)")
+    return parse_size(text)
 
 
 def check_fps_value(value) -> str:
@@ -741,6 +745,27 @@ def read_manifests(arguments, defaults: JobOptions = JobOptions()) -> list:
         jobs.extend(found)
         problems.extend(trouble)
     if problems:
-        raise ManifestError(problems)
+        raise ManifestError(_capped(problems))
     return jobs
+
+
+#: The most diagnostics shown for one manifest (the rest are counted): a corrupt file can
+#: hold thousands, each with its line.
+MAX_DIAGNOSTICS = 50
+
+
+def _capped(problems) -> list:
+    """``problems`` with at most :data:`MAX_DIAGNOSTICS` of each file's, and for a file
+    with more, a last one saying how many more there were."""
+    kept, counts = [], {}
+    for problem in problems:
+        counts[problem.filename] = counts.get(problem.filename, 0) + 1
+        if counts[problem.filename] <= MAX_DIAGNOSTICS:
+            kept.append(problem)
+    for filename, count in counts.items():
+        if count > MAX_DIAGNOSTICS:
+            kept.append(Source("", filename).error(
+                None, f"{count - MAX_DIAGNOSTICS:,} more errors not shown (the first "
+                      f"{MAX_DIAGNOSTICS} are)"))
+    return kept
 

@@ -39,14 +39,24 @@ MAX_NUMBER_CHARS = 100
 MAX_EXPONENT = 100
 
 
+#: The most diagnostics one file reports (the rest are counted): a corrupt file can hold
+#: an error per character, and ten thousand carets help no one.
+MAX_DIAGNOSTICS = 50
+
+
 class Problems:
-    """The diagnostics found in one source file."""
+    """The diagnostics found in one source file (the first :data:`MAX_DIAGNOSTICS`, and
+    how many more there were)."""
 
     def __init__(self, source: Source):
         self.source = source
         self.diagnostics = []
+        self.unshown = 0
 
     def error(self, span: Span | None, message: str, *hints: str) -> None:
+        if len(self.diagnostics) >= MAX_DIAGNOSTICS:
+            self.unshown += 1
+            return
         self.diagnostics.append(self.source.error(span, message, hints))
 
     def at_offset(self, offset: int, length: int = 1) -> Span:
@@ -55,7 +65,11 @@ class Problems:
 
     def raise_if_any(self) -> None:
         if self.diagnostics:
-            raise ScriptError(sorted_diagnostics(self.diagnostics))
+            shown = sorted_diagnostics(self.diagnostics)
+            if self.unshown:
+                shown.append(self.source.error(None, f"{self.unshown:,} more errors not shown "
+                                               f"(the first {MAX_DIAGNOSTICS} are)"))
+            raise ScriptError(shown)
 
 
 def read_text(path) -> Source:

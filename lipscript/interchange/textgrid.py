@@ -93,6 +93,8 @@ class _Reader:
             elif kind == "other":
                 self.fail_at(match.start(), match.end(),
                              f"unexpected character {match.group()!r}")
+                if problems.unshown:  # a binary or mis-encoded file: enough is said
+                    break
         self.position = 0
         self.failed = False
 
