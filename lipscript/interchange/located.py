@@ -194,7 +194,7 @@ def audio_warnings(source: Source, span: Span | None, audio: str | None, what: s
     folder (:func:`audio_outside`): it is not used."""
     if not audio or not audio_outside(source.filename, audio):
         return ()
-    return (source.warning(span, f"{what}: the sound file '{shown(audio, 60)}' is outside "
+    return (source.warning(span, f"{what}: the sound file '{shown(audio, 300)}' is outside "
                            "this file's folder; it is not used",
                            ("give the sound on the command line to use it: --audio FILE",)),)
 
@@ -256,11 +256,12 @@ class JsonSyntaxError(Exception):
     """A problem at character ``offset`` of the JSON text; ``syntax``: whether it is a
     syntax error (``invalid JSON: ...``) rather than a value beyond the bounds read."""
 
-    def __init__(self, offset: int, message: str, syntax: bool = True):
+    def __init__(self, offset: int, message: str, syntax: bool = True, length: int = 1):
         super().__init__(message)
         self.offset = offset
         self.message = message
         self.syntax = syntax
+        self.length = length
 
 
 _NUMBER = re.compile(r"-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?")
@@ -285,7 +286,7 @@ def parse_json(problems: Problems, text: str | None = None, base: int = 0,
             raise JsonSyntaxError(position, "unexpected text after the JSON value")
         return node
     except JsonSyntaxError as error:
-        problems.error(problems.at_offset(base + error.offset),
+        problems.error(problems.at_offset(base + error.offset, error.length),
                        f"invalid JSON: {error.message}" if error.syntax else error.message)
         return None
 
@@ -308,7 +309,8 @@ def _value(text: str, position: int, path: str, base: int, depth: int):
         try:
             exact_number(literal)
         except NumberError as error:
-            raise JsonSyntaxError(position, f"{path}: {error}", False) from None
+            raise JsonSyntaxError(position, f"{path}: {error}", False,
+                                  len(literal)) from None
         value = float(literal) if any(c in literal for c in ".eE") else int(literal)
         return Node(value, base + position, base + number.end(), path, literal), number.end()
     for word, value in _LITERALS.items():
