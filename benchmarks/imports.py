@@ -7,8 +7,9 @@ For each size N: a TextGrid (long text form, as the Montreal Forced Aligner writ
 N phone intervals and a words tier of N/4 words, read by ``lipscript.interchange.textgrid``
 with the line-start index (``located.span_of`` bisects it) and, unless ``--no-baseline``,
 with ``span_of`` replaced by the old one (newlines counted from the file's start per call:
-O(n) per value, O(n^2) per file). Printed: seconds of each, and the ratio. Goal: 20,000
-intervals in <= 5 s (it took 25-51 s), and time growing about linearly with N.
+O(n) per value, O(n^2) per file). Printed: wall-clock and CPU seconds of each, and the
+ratio of CPU times. Goal: 20,000 intervals in <= 5 s (it took 25-51 s), and time growing
+about linearly with N. (The baseline keeps the other fixes: the words found by bisection.)
 """
 
 from __future__ import annotations
@@ -59,10 +60,12 @@ def counting_span_of(text: str, start: int, end: int) -> Span:
     return Span(line, column, end_line, end_column)
 
 
-def timed_read(path: Path) -> float:
-    began = time.perf_counter()
+def timed_read(path: Path) -> tuple:
+    """(wall clock s, CPU s of this process) of reading ``path``: the machine may be
+    shared, so the CPU time is the figure to compare."""
+    began, cpu = time.perf_counter(), time.process_time()
     timing = textgrid.read(path)
-    elapsed = time.perf_counter() - began
+    elapsed = time.perf_counter() - began, time.process_time() - cpu
     assert len(timing.segments) > 0
     return elapsed
 
@@ -73,7 +76,8 @@ def main() -> None:
     parser.add_argument("--no-baseline", action="store_true")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
-        print(f"{'intervals':>9} {'indexed s':>10} {'baseline s':>11} {'ratio':>7}")
+        print(f"{'intervals':>9} {'indexed s (cpu)':>16} {'baseline s (cpu)':>17} "
+              f"{'ratio (cpu)':>11}")
         for size in map(int, args.sizes.split(",")):
             path = Path(folder) / f"long{size}.TextGrid"
             path.write_text(long_textgrid(size))
@@ -86,9 +90,10 @@ def main() -> None:
                     baseline = timed_read(path)
                 finally:
                     located.span_of, textgrid.span_of = saved
-            shown = "-" if baseline is None else f"{baseline:.2f}"
-            ratio = "-" if baseline is None else f"{baseline / indexed:.1f}x"
-            print(f"{size:>9} {indexed:>10.2f} {shown:>11} {ratio:>7}")
+            shown = "-" if baseline is None else f"{baseline[0]:.2f} ({baseline[1]:.2f})"
+            ratio = "-" if baseline is None else f"{baseline[1] / indexed[1]:.1f}x"
+            print(f"{size:>9} {f'{indexed[0]:.2f} ({indexed[1]:.2f})':>16} {shown:>17} "
+                  f"{ratio:>11}")
 
 
 if __name__ == "__main__":

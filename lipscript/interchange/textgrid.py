@@ -41,7 +41,7 @@ _TOKEN = re.compile(r'''
   | (?P<number>[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)
   | (?P<flag><exists>|<absent>)
   | (?P<comment>![^\n]*)
-  | (?P<skip>\[[^\]\n]*\]|[A-Za-z_][A-Za-z0-9_ ]*|[=:?\s]+)  # names, indices, "=", ":", "?"
+  | (?P<skip>(?:\[[^\]\n]*\]|[A-Za-z_][A-Za-z0-9_ ]*|[=:?\s]+)+)  # names, indices, =, :, ?
   | (?P<other>.)
 ''', re.VERBOSE | re.DOTALL)
 
