@@ -223,7 +223,8 @@ def test_json_nested_a_thousand_deep_is_a_positioned_error(tmp_path, name):
 def test_json_nested_64_deep_is_read(tmp_path):
     path = tmp_path / "azure.json"
     path.write_text("[" * 64 + "]" * 64)
-    assert first_error(path, format="azure") == f"{path}:1:2: error: $[0]: expected an object, found an array"
+    assert first_error(path, format="azure") == (
+        f"{path}:1:2: error: $[0]: expected an object, found an array")
 
 
 def test_a_deep_or_surrogate_or_long_jsonl_manifest_line_is_a_positioned_error(tmp_path):
@@ -372,3 +373,24 @@ def test_every_outcome_of_a_bad_import_is_a_lipscript_error(tmp_path):
     path.write_bytes(b"\x00\xff" * 10)
     with pytest.raises(LipscriptError):
         import_file(path, "gentle")
+
+
+def test_a_file_over_64_mib_is_refused_before_it_is_read(tmp_path):
+    import tracemalloc
+
+    timing = tmp_path / "big.tsv"
+    manifest = tmp_path / "big.csv"
+    for path in (timing, manifest):
+        with open(path, "wb") as stream:  # sparse: no disk is used
+            stream.truncate(65 * 1024 * 1024)
+    tracemalloc.start()
+    try:
+        message = first_error(timing)
+        manifest_message = manifest_errors(manifest)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert message == f"{timing}: error: is too large (65 MiB; the limit is 64 MiB)"
+    assert manifest_message == [
+        f"{manifest}: error: the manifest is too large (65 MiB; the limit is 64 MiB)"]
+    assert peak < 16 * 1024 * 1024
