@@ -2,10 +2,10 @@
 (byte flips, truncations, huge numbers, deep nesting, bad UTF-8, byte-order marks, NULs,
 lines duplicated or removed, lone surrogates), made deterministically from fixed seeds.
 
-Every outcome must be a parsed script (or, for a manifest, its jobs) or a LipscriptError
-whose diagnostics name the file and, where they are positioned, a line the file has —
-never another exception, never a hang (each case runs under an alarm), and the largest
-cases within a bounded memory (tracemalloc).
+Every outcome must be a parsed script that plans (or, for a manifest, its jobs) or a
+LipscriptError whose diagnostics name the file and, where they are positioned, a line the
+file has — never another exception, never a hang (each case runs under an alarm), and the
+largest cases within a bounded memory (tracemalloc).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import pytest
 from lipscript.batch.manifest import read_manifests
 from lipscript.errors import LipscriptError
 from lipscript.interchange import import_file
+from lipscript.timeline import plan
 
 DATA = Path(__file__).parent / "data" / "interchange"
 #: Cases per file kind (each importer's formats and both manifests).
@@ -156,6 +157,9 @@ def check_outcome(path: Path, data: bytes, fmt) -> str:
                 imported = import_file(path, fmt)
                 for warning in imported.script.warnings:
                     assert warning.filename == str(path), warning.render()
+                # What lipc check does next: an import the planner refuses would be an
+                # error at a line of a script the user never saw.
+                plan(imported.script)
         return "ok"
     except LipscriptError as error:
         diagnostics = getattr(error, "diagnostics", None)

@@ -325,6 +325,20 @@ def test_a_single_cue_after_a_pause_is_refused_as_well_and_two_cues_check(tmp_pa
     assert main(["check", str(path)]) == 0
 
 
+def test_times_closer_than_a_microsecond_are_errors_at_their_line_of_the_file(tmp_path):
+    """The script keeps times to the microsecond: a cue 0.1 µs after another would last 0 s
+    there, an error at line 5 of a script the user never saw."""
+    path = tmp_path / "tiny.tsv"
+    path.write_text("0\tA\n0.0000001\tB\n1\tX\n")
+    assert first_error(path) == (f"{path}:2:1: error: this cue starts less than a "
+                                 "microsecond after the previous one, the finest time step "
+                                 "an import keeps")
+    grid = tmp_path / "tiny.TextGrid"
+    grid.write_text(textgrid_text([("0", "0.0000001", "AH0"), ("0.0000001", "1", "B")]))
+    assert first_error(grid) == (f"{grid}:15:1: error: this interval lasts less than a "
+                                 "microsecond, the finest time step an import keeps")
+
+
 def test_a_manifest_output_named_batch_json_is_refused_at_its_cell(tmp_path):
     csv = tmp_path / "m.csv"
     csv.write_text("script,output,format\na.lips,batch.json,\nb.lips,BATCH.JSON,png\n"

@@ -84,7 +84,9 @@ class Timing:
 
 def check_order(problems, segments, what: str = "interval") -> None:
     """Record an error for every segment that starts before the previous one, overlaps
-    it, is empty (end not after start) or ends past :data:`MAX_SECONDS`."""
+    it, is empty (end not after start), lasts less than :data:`TIME_STEP` once its times
+    are on that grid (or starts so soon after the previous event) or ends past
+    :data:`MAX_SECONDS`."""
     previous = None
     for segment in segments:
         if max(segment.start, segment.end or 0) > MAX_SECONDS:
@@ -95,7 +97,16 @@ def check_order(problems, segments, what: str = "interval") -> None:
             problems.error(segment.span, f"empty or reversed {what}: it ends at "
                            f"{seconds_text(segment.end)} s, not after its start "
                            f"{seconds_text(segment.start)} s")
-        if previous is not None:
+        elif segment.end is not None and on_grid(segment.end) == on_grid(segment.start):
+            # The script keeps times to the microsecond: this one would last 0 s there, an
+            # error at a line of the script that the source does not have.
+            problems.error(segment.span, f"this {what} lasts less than a microsecond, the "
+                           "finest time step an import keeps")
+        if previous is not None and previous.end is None and previous.start < segment.start \
+                and on_grid(segment.start) == on_grid(previous.start):
+            problems.error(segment.span, f"this {what} starts less than a microsecond after "
+                           "the previous one, the finest time step an import keeps")
+        elif previous is not None:
             if segment.start < previous.start or (
                     previous.end is None and segment.start == previous.start):
                 problems.error(segment.span, f"{what}s are not in time order: this one "
