@@ -54,7 +54,8 @@ HUGE = [b"1e200000000", b"-1e-200000000", b"9" * 5000, b"1" + b"0" * 400, b"1e30
 WORDS = [b"\x00", b"\xff", b"\xc3", b"\xed\xa0\x80", b"\\ud800", b"\\udfff\\ud800", b'"',
          b"\\", b"<", b"&amp;", b"]]>", b"{", b"[", b"}", b"]", b",", b":", b"\t", b"\n",
          b"\r\n", b"<exists>", b'""', b"-", b"nan", b"Infinity", b"../../etc/passwd",
-         b"/dev/zero", b"\xe2\x80\xa8", b"\xef\xbb\xbf", b"%s", b"\xd9\xa3"]
+         b"/dev/zero", b"\xe2\x80\xa8", b"\xef\xbb\xbf", b"%s", b"\xd9\xa3", b"\\u0000",
+         b"\\n", b"\\u2028"]
 
 
 def _number_spans(data: bytes) -> list:

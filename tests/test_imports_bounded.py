@@ -18,6 +18,7 @@ from lipscript.commands import load_checked
 from lipscript.compiler import audio_of, read_script
 from lipscript.errors import LipscriptError, ScriptError
 from lipscript.interchange import import_file, located, textgrid
+from lipscript.timeline import plan
 
 DATA = Path(__file__).parent / "data" / "interchange"
 HUGE = "1e200000000"  # Fraction(HUGE) is a 200-million-digit integer: hours of a core
@@ -197,6 +198,30 @@ def test_a_sound_in_the_files_folder_or_below_is_used_and_a_link_out_is_not(tmp_
     link.symlink_to(outside_sound)
     path.write_text(rhubarb_json("link.wav"))
     assert import_file(path).script.directives.audio is None
+
+
+def test_a_sound_name_with_a_nul_or_a_line_break_is_a_comment_and_no_traceback(tmp_path):
+    path = tmp_path / "cues.json"
+    for escaped, shown in (("\\u0000", "\\x00"), ("\\n@fps 1", "\\n@fps 1")):
+        path.write_text(rhubarb_json(f"a{escaped}.wav"))
+        imported = import_file(path)
+        assert imported.script.directives.audio is None
+        assert f"# audio: a{shown}.wav (named by the source; not found)" in imported.text
+    pgo = tmp_path / "hello.pgo"
+    lines = (DATA / "hello.pgo").read_text().split("\n")
+    lines[1] = "a\0b.wav"
+    pgo.write_text("\n".join(lines))
+    assert "# audio: a\\x00b.wav (named by the source; not found)" in import_file(pgo).text
+
+
+def test_a_word_with_a_line_break_stays_in_its_comment(tmp_path):
+    path = tmp_path / "gentle.json"
+    path.write_text('{"words": [{"word": "hi\\nAA(9)", "case": "success", "start": 0, '
+                    '"end": 0.2, "phones": [{"phone": "hh_B", "duration": 0.1}, '
+                    '{"phone": "ay_E", "duration": 0.1}]}]}')
+    imported = import_file(path)
+    assert "# hi\\nAA(9)" in imported.text.splitlines()
+    assert [k.token for k in plan(imported.script).keyframes if k.token != "_"] == ["HH(0.1)", "AY(0.1)"]
 
 
 def test_lipc_import_prints_the_sound_warning(tmp_path, outside_sound, capsys):

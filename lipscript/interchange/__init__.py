@@ -146,7 +146,8 @@ def import_file(path, format: str | None = None, fps=None, tier: str | None = No
     chosen = format or detect_format(path)
     timing = read_timing(path, chosen, tier=tier, fps=fps)
     outside = timing.audio is not None and audio_outside(path, timing.audio)
-    found = (timing.audio is not None and not outside
+    # A name with a line break or another control character would break the @audio line.
+    found = (timing.audio is not None and not outside and timing.audio.isprintable()
              and _is_sound_file(Path(path).parent / timing.audio))
     if timing.audio and output is not None and found:
         timing = replace(timing, audio=rebased_audio(timing.audio, path, output))
@@ -162,7 +163,7 @@ def import_file(path, format: str | None = None, fps=None, tier: str | None = No
 def _is_sound_file(path: Path) -> bool:
     try:
         return path.is_file() and path.stat().st_size > 0
-    except OSError:
+    except (OSError, ValueError):  # ValueError: a NUL in the name
         return False
 
 

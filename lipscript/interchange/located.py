@@ -183,8 +183,11 @@ def audio_outside(source, audio: str) -> bool:
     followed: an imported file may not pick any sound on the machine for the video."""
     import os
 
-    folder = os.path.realpath(os.path.dirname(os.path.abspath(source)))
-    located = os.path.realpath(os.path.join(folder, audio))
+    try:
+        folder = os.path.realpath(os.path.dirname(os.path.abspath(source)))
+        located = os.path.realpath(os.path.join(folder, audio))
+    except (ValueError, OSError):  # a NUL in the name: no file at all (it is "not found")
+        return False
     return os.path.commonpath([folder, located]) != folder
 
 

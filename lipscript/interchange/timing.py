@@ -11,6 +11,7 @@ script is then parsed like any other, so diagnostics, planning and goldens all a
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, fields
 from fractions import Fraction
 from math import floor
@@ -199,10 +200,14 @@ def lips_text(timing: Timing, fps=None, table: PhonemeTable | None = None,
     return "\n".join(lines) + "\n"
 
 
+_CONTROL = re.compile("[\x00-\x08\x0a-\x1f\x7f\x85\u2028\u2029]")
+
+
 def _comment_safe(text: str) -> str:
-    """``text`` on one comment line: a line break in a sound file's name would end the
-    comment and make the rest script text."""
-    return text.replace("\r", "\\r").replace("\n", "\\n")
+    """``text`` on one comment line, control characters escaped (``\\n``, ``\\x00``): a
+    line break in a sound file's or a word's name would end the comment and make the rest
+    script text."""
+    return _CONTROL.sub(lambda m: repr(m.group())[1:-1], text)
 
 
 def rate_text(rate: Fraction) -> str:
