@@ -433,3 +433,13 @@ def test_a_file_over_64_mib_is_refused_before_it_is_read(tmp_path):
     assert manifest_message == [
         f"{manifest}: error: the manifest is too large (65 MiB; the limit is 64 MiB)"]
     assert peak < 16 * 1024 * 1024
+
+
+def test_a_manifest_path_with_a_nul_is_an_error_at_its_cell(tmp_path):
+    path = tmp_path / "m.jsonl"
+    path.write_text('{"script": "a\\u0000.tsv"}\n{"script": "b.lips", "face": "f\\u0000.obj"}\n'
+                    '{"script": "c.lips", "output": "c\\u0000.mp4"}\n')
+    assert manifest_errors(path) == [
+        f"{path}:1:2: error: script must be a path, and a path cannot hold a NUL character",
+        f"{path}:2:22: error: face must be a path, and a path cannot hold a NUL character",
+        f"{path}:3:22: error: output cannot hold a NUL character"]

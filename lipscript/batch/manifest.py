@@ -239,6 +239,8 @@ def output_path(text: str, what: str = "output") -> str:
     path = PurePosixPath(raw)
     if not raw or raw in (".", "/"):
         raise LipscriptError(f"{what} is empty")
+    if "\0" in raw:
+        raise LipscriptError(f"{what} cannot hold a NUL character")
     if path.is_absolute() or os.path.isabs(text):
         raise LipscriptError(f"{what} '{text}' must be relative to the output folder")
     parts = [p for p in path.parts if p != "."]
@@ -368,6 +370,9 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
     if face is not None and not isinstance(face, str):
         row.error(f"face must be a path, not {json.dumps(face)}", "face")
         face = None
+    elif face is not None and "\0" in face:
+        row.error("face must be a path, and a path cannot hold a NUL character", "face")
+        face = None
     output = row.cells.get("output")
     if output is not None and not isinstance(output, str):
         row.error(f"output must be a path, not {json.dumps(output)}", "output")
@@ -448,6 +453,9 @@ def _text_cell(row: _Row, name: str, kind: str) -> str | None:
         return None
     if not isinstance(value, str):
         row.error(f"{name} must be {kind}, not {json.dumps(value)}", name)
+        return None
+    if kind == "a path" and "\0" in value:  # no file has one: os.stat would raise
+        row.error(f"{name} must be a path, and a path cannot hold a NUL character", name)
         return None
     return value.strip() or None
 
