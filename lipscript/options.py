@@ -143,6 +143,12 @@ def parse_color(color, what: str = "background") -> tuple:
     return values
 
 
+#: A frame rate's text: a decimal (an exponent of at most three digits) or a fraction, at
+#: most 40 characters.
+_FPS_TEXT = re.compile(r"(?=.{1,40}$)\s*(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]{1,3})?"
+                       r"(?:/[0-9]+)?\s*")
+
+
 def check_fps(fps) -> Fraction:
     """The one reader of a fixed frame rate (``--fps``, ``@fps``, a manifest's ``fps``,
     ``fps=`` in Python, a sink's rate): an int, Fraction, float or text (``"29.97"``,
@@ -159,10 +165,18 @@ def check_fps(fps) -> Fraction:
             rate = Fraction(fps).limit_denominator(1_000_000)
             if abs(float(rate) - fps) > 1e-9 * abs(fps):
                 rate = Fraction(fps)
+        elif isinstance(fps, str):
+            # Bounded before it is read exactly: "1e200000000" would be a 200-million-digit
+            # integer, built digit by digit.
+            if not _FPS_TEXT.fullmatch(fps):
+                raise ValueError
+            rate = Fraction(fps.strip())
         else:
-            rate = Fraction(fps.strip() if isinstance(fps, str) else fps)
+            rate = Fraction(fps)
     except (ValueError, TypeError, ZeroDivisionError, OverflowError):
-        raise LipscriptError(f"invalid frame rate {fps!r}: a number is needed") from None
+        shown = repr(fps) if len(repr(fps)) <= 50 else repr(fps)[:46] + "...'"
+        raise LipscriptError(f"invalid frame rate {shown}: a number is needed (a decimal "
+                             "or a fraction of at most 40 characters)") from None
     if not 0 < rate <= MAX_FPS:
         raise LipscriptError(f"invalid frame rate {fps}: it must be above 0 and at most "
                              f"{MAX_FPS} frames per second")

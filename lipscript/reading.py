@@ -41,6 +41,9 @@ def read_bounded(path, limit: int = MAX_TEXT_BYTES) -> bytes:
         info = os.stat(path)
     except OSError as error:
         raise UnreadableInput(f"cannot read the file: {error.strerror or error}") from None
+    except ValueError:  # a NUL in the name: no file can have it
+        raise UnreadableInput("cannot read the file: its name holds a NUL character") \
+            from None
     if stat.S_ISDIR(info.st_mode):
         raise UnreadableInput("is a directory, not a file")
     if not stat.S_ISREG(info.st_mode):
