@@ -119,10 +119,10 @@ def test_a_huge_fps_in_a_manifest_is_an_error_at_its_cell(tmp_path):
     jsonl.write_text('{"script": "a.lips", "fps": "%s"}\n{"script": "b.lips", "fps": %s}\n'
                      % (HUGE, HUGE))
     assert manifest_errors(csv, jsonl) == [
-        f"{csv}:2:8: error: invalid frame rate '{HUGE}': the exponent 200000000 is out of "
-        "range (at most ±100)",
-        f"{jsonl}:1:22: error: invalid frame rate '{HUGE}': the exponent 200000000 is out of "
-        "range (at most ±100)",
+        f"{csv}:2:8: error: invalid frame rate '{HUGE}': a number is needed (a decimal or a "
+        "fraction of at most 40 characters)",
+        f"{jsonl}:1:22: error: invalid frame rate '{HUGE}': a number is needed (a decimal or a "
+        "fraction of at most 40 characters)",
         f"{jsonl}:2:29: error: $.fps: the exponent 200000000 is out of range (at most ±100)"]
 
 
