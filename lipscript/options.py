@@ -145,7 +145,7 @@ def parse_color(color, what: str = "background") -> tuple:
 
 #: A frame rate's text: a decimal (an exponent of at most three digits) or a fraction, at
 #: most 40 characters.
-_FPS_TEXT = re.compile(r"(?=.{1,40}$)\s*(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]{1,3})?"
+_FPS_TEXT = re.compile(r"(?=.{1,40}$)\s*[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]{1,3})?"
                        r"(?:/[0-9]+)?\s*")
 
 
