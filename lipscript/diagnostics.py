@@ -104,19 +104,33 @@ class Diagnostic:
         else:
             end = len(line)
         end = max(start, min(end, len(line)))
-        pieces = [_shown(c) for c in line]
-        # Where each character starts in the shown line.
-        offsets = [0]
-        for piece in pieces:
-            offsets.append(offsets[-1] + len(piece))
-        shown = "".join(pieces)
+        # Only a window of the line around the caret is escaped and measured, so that many
+        # errors on one very long line cost linear time. Each character shows as at least
+        # one, so EXCERPT_WIDTH characters before the caret and twice that after it hold
+        # every character the excerpt can show; a cut window is marked by "..." exactly
+        # where the whole line would have been cut (a window cut implies an excerpt cut).
+        window_start = max(0, start - EXCERPT_WIDTH)
+        window_end = min(len(line), start + 2 * EXCERPT_WIDTH)
+        cut_before, cut_after = window_start > 0, window_end < len(line)
+        start, end = start - window_start, min(end, window_end) - window_start
+        window = line[window_start:window_end]
+        if window.replace("\t", " ").isprintable():
+            # The common case: every character shows as itself.
+            shown, offsets = window, range(len(window) + 1)
+        else:
+            pieces = [_shown(c) for c in window]
+            # Where each character starts in the shown window.
+            offsets = [0]
+            for piece in pieces:
+                offsets.append(offsets[-1] + len(piece))
+            shown = "".join(pieces)
         first, last = offsets[start], max(offsets[end], offsets[start] + 1)
         prefix = suffix = ""
-        if len(shown) > EXCERPT_WIDTH:
+        if len(shown) > EXCERPT_WIDTH or cut_before or cut_after:
             left = max(0, min(first - EXCERPT_WIDTH // 3, len(shown) - EXCERPT_WIDTH))
             right = left + EXCERPT_WIDTH
-            prefix = "..." if left > 0 else ""
-            suffix = "..." if right < len(shown) else ""
+            prefix = "..." if left > 0 or cut_before else ""
+            suffix = "..." if right < len(shown) or cut_after else ""
             shown = shown[left:right]
             first, last = first - left, min(last - left, EXCERPT_WIDTH)
             last = max(last, first + 1)

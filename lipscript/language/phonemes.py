@@ -65,6 +65,8 @@ class PhonemeTable:
         #: Default duration of a bare plosive's release (``.end``) stage, seconds.
         self.plosive_end = plosive_end
         self.path = path
+        # closest() per (symbol, n): a script repeating a typo asks for the same hint often.
+        self._closest: dict = {}
 
     def get(self, symbol: str) -> Phoneme | None:
         """The phoneme written ``symbol`` (any case, stress digit allowed), or None."""
@@ -111,6 +113,14 @@ class PhonemeTable:
         Ranked by edit distance, then by difflib similarity, then table order; only
         symbols within one edit (two or more for longer symbols) are offered.
         """
+        found = self._closest.get((symbol, n))
+        if found is None:
+            if len(self._closest) > 4096:   # bounded: a script of random symbols
+                self._closest.clear()
+            found = self._closest[(symbol, n)] = self._rank(symbol, n)
+        return list(found)
+
+    def _rank(self, symbol: str, n: int) -> list[str]:
         key = symbol.lower()
         stressed = STRESS_DIGIT.match(key)
         if stressed:
