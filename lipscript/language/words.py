@@ -474,7 +474,7 @@ def build_lexicon(prons, lexicons, source: Source, folder: Path | None
     loaded = []
     for path_text, span in lexicons:
         path = (folder / path_text) if folder is not None else Path(path_text)
-        if not path.is_file():
+        if not path.exists() or path.is_dir():
             problems.append(source.error(
                 span, f"lexicon '{path_text}' not found" if not path.is_dir()
                 else f"lexicon '{path_text}' is a folder, not a file",
@@ -483,7 +483,12 @@ def build_lexicon(prons, lexicons, source: Source, folder: Path | None
         try:
             loaded.append(UserLexicon.load(path))
         except LexiconError as error:
-            problems.extend(error.diagnostics)
+            # A lexicon that cannot be read at all (a device, a FIFO, too large) is an
+            # error at its @lexicon; one with bad lines points into the lexicon itself.
+            problems.extend(
+                source.error(span, f"lexicon '{path_text}'"
+                             + (": " if d.message.startswith("cannot") else " ") + d.message)
+                if d.span is None else d for d in error.diagnostics)
     return Lexicon({w: p for w, p, _ in prons}, tuple(loaded)), problems
 
 
@@ -685,33 +690,43 @@ def _grid(token: PendingWords, keyframes: list[_Keyframe], source: Source,
     return tokens
 
 
-def _cumulative(ms) -> list[Fraction]:
-    """Cumulative ends, s, of durations in ms (to the microsecond)."""
+def _cumulative(ms) -> list[int]:
+    """Cumulative ends, µs (integers), of durations in ms."""
     ends, total = [], 0.0
     for value in ms:
         total += value
-        ends.append(Fraction(round(total * 1000), 1_000_000))
+        ends.append(round(total * 1000))
     return ends
 
 
-def _rounded(start: Fraction, ends: list[Fraction], step: Fraction,
+def _rounded(start: Fraction, ends: list[int], step: Fraction,
              exact_end: Fraction | None) -> list[Fraction]:
-    """Durations whose cumulative ends are ``start + ends`` rounded to the grid, each at
-    least ``step``; with ``exact_end`` the last end is exactly it (and the others leave a
-    step for each keyframe after them)."""
+    """Durations whose cumulative ends are ``start + ends`` (``ends`` in µs) rounded to the
+    grid, each at least ``step``; with ``exact_end`` the last end is exactly it (and the
+    others leave a step for each keyframe after them).
+
+    Exact, in integers: every time is counted in units of 1/D s, D the common denominator
+    of the start, the step, a µs and the exact end (Fraction arithmetic per keyframe made
+    planning a long text slow)."""
     count = len(ends)
-    bounds = [Fraction(math.floor((start + e) / step + Fraction(1, 2))) * step for e in ends]
+    unit = math.lcm(start.denominator, step.denominator, 1_000_000,
+                    1 if exact_end is None else exact_end.denominator)
+    first = start.numerator * (unit // start.denominator)
+    width = step.numerator * (unit // step.denominator)
+    per_us = unit // 1_000_000
+    # floor(t / step + 1/2) * step, for t = start + end.
+    bounds = [(2 * (first + e * per_us) + width) // (2 * width) * width for e in ends]
     if exact_end is not None:
-        bounds[-1] = exact_end
-    previous = start
+        bounds[-1] = exact_end.numerator * (unit // exact_end.denominator)
+    previous = first
     for i in range(count - (exact_end is not None)):
-        bounds[i] = max(bounds[i], previous + step)
+        bounds[i] = max(bounds[i], previous + width)
         previous = bounds[i]
     if exact_end is not None:
         for i in range(count - 2, -1, -1):
-            bounds[i] = min(bounds[i], bounds[i + 1] - step)
-    durations, previous = [], start
+            bounds[i] = min(bounds[i], bounds[i + 1] - width)
+    durations, previous = [], first
     for bound in bounds:
-        durations.append(bound - previous)
+        durations.append(Fraction(bound - previous, unit))
         previous = bound
     return durations

@@ -128,12 +128,15 @@ def _segments(items) -> tuple[list[_Segment], list[int]]:
     segments: list[_Segment] = []
     owners: list[int] = []
     context = 0
-    phrase: list[int] = []   # item indices of the words of the current phrase
+    # (first, end) segment indices of the words of the current phrase: a word's segments
+    # are contiguous, so closing a phrase looks at its last word only (linear in the
+    # utterance, where scanning every segment at each phrase end was quadratic).
+    phrase: list[tuple[int, int]] = []
 
     def close_phrase():
         # The phrase's last syllable: the last word's last vowel and what follows it.
-        for item_index in reversed(phrase):
-            word_segments = [s for s, o in zip(segments, owners) if o == item_index]
+        for first, end in reversed(phrase):
+            word_segments = segments[first:end]
             if not word_segments:
                 continue
             last = word_segments[0].syllables - 1
@@ -152,6 +155,7 @@ def _segments(items) -> tuple[list[_Segment], list[int]]:
             context += 1
             continue
         phones = item.phones
+        first_segment = len(segments)
         vowels = [i for i, p in enumerate(phones) if p.is_vowel]
         syllables = max(1, len(vowels))
         syllable_of = _syllables(phones, vowels)
@@ -169,7 +173,7 @@ def _segments(items) -> tuple[list[_Segment], list[int]]:
                 coda=not phone.is_vowel and bool(vowels) and position > vowels[-1],
                 phrase_final=False, context=context))
             owners.append(item_index)
-        phrase.append(item_index)
+        phrase.append((first_segment, len(segments)))
     close_phrase()
     return segments, owners
 

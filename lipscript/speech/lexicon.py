@@ -23,6 +23,7 @@ from pathlib import Path
 
 from ..diagnostics import Diagnostic, Source, Span
 from ..errors import LipscriptError
+from ..reading import UnreadableInput, read_bounded
 from .arpabet import Phone, PhoneError, parse_phones, phones_text
 
 DATA_FILE = Path(__file__).resolve().parent / "data" / "cmudict.gz"
@@ -147,10 +148,12 @@ class UserLexicon:
         file, not UTF-8, a line without phonemes, a phoneme that is not ARPAbet)."""
         name = str(path)
         try:
-            data = Path(path).read_bytes()
-        except OSError as error:
-            raise LexiconError([Source("", name).error(
-                None, f"cannot read the lexicon: {error.strerror or error}")]) from None
+            data = read_bounded(path)
+        except UnreadableInput as error:
+            reason = str(error)
+            if reason.startswith("cannot read the file"):
+                reason = "cannot read the lexicon" + reason[len("cannot read the file"):]
+            raise LexiconError([Source("", name).error(None, reason)]) from None
         try:
             text = data.decode("utf-8-sig")
         except UnicodeDecodeError as error:
@@ -234,6 +237,9 @@ class Lexicon:
         self.prons = {w.lower(): p for w, p in (prons or {}).items()}
         self.lexicons = tuple(lexicons)
         self._dictionary = dictionary
+        # word -> its variants: a long text says the same words again and again, and a
+        # dictionary lookup parses the word's line each time.
+        self._found: dict[str, tuple[Pronunciation, ...]] = {}
 
     @property
     def dictionary(self) -> Dictionary:
@@ -245,6 +251,14 @@ class Lexicon:
         """Every pronunciation of ``word`` from the first source that has it, in variant
         order; empty when none has it."""
         key = word.lower()
+        found = self._found.get(key)
+        if found is None:
+            if len(self._found) > 65536:   # bounded, for a text of very many words
+                self._found.clear()
+            found = self._found[key] = self._lookup(key)
+        return found
+
+    def _lookup(self, key: str) -> tuple[Pronunciation, ...]:
         if key in self.prons:
             return (self.prons[key],)
         for lexicon in reversed(self.lexicons):
