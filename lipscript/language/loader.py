@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..diagnostics import Source, Span, sorted_diagnostics
 from ..errors import ScriptError
+from ..reading import UnreadableInput, read_bounded
 from .ast import Script
 from .parser import parse_items
 from .phonemes import PhonemeTable, load_table
@@ -51,17 +52,18 @@ def parse_bytes(data: bytes, filename: str = "<bytes>", table: PhonemeTable | No
 
 def load_script(path: str | os.PathLike, table: PhonemeTable | None = None) -> Script:
     """Read and parse a ``.lips`` file. A missing, unreadable, non-UTF-8 or empty file is a
-    :class:`ScriptError` naming it; so is an ``@face`` mesh missing from the script's folder."""
+    :class:`ScriptError` naming it, and so is a path that is no regular file (a folder, a
+    device such as ``/dev/zero``, a FIFO: refused before it is read) or a file over
+    :data:`lipscript.reading.MAX_TEXT_BYTES`; so is an ``@face`` mesh missing from the
+    script's folder."""
     filename = str(path)
     try:
-        data = Path(path).read_bytes()
-    except IsADirectoryError:
-        raise ScriptError([Source("", filename).error(None, "is a directory, not a script")]) \
-            from None
-    except OSError as error:
-        reason = error.strerror or str(error)
-        raise ScriptError([Source("", filename).error(
-            None, f"cannot read the file: {reason}")]) from None
+        data = read_bounded(path)
+    except UnreadableInput as error:
+        reason = str(error)
+        if reason == "is a directory, not a file":
+            reason = "is a directory, not a script"
+        raise ScriptError([Source("", filename).error(None, reason)]) from None
     return parse_bytes(data, filename, table, Path(path).parent)
 
 
