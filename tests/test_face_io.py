@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
@@ -154,10 +155,16 @@ def test_a_small_hand_made_face_loads_and_solves(tmp_path):
     assert result.residual < 1e-9
 
 
+def _unpositioned(message: str) -> str:
+    """A sidecar error without the key's line:col and 'error:' (the positions are tested in
+    tests/test_fuzz_inputs.py; here, the key and the message)."""
+    return re.sub(r"\.yaml:\d+:\d+: error: ", ".yaml: ", message)
+
+
 def _expect_error(path, message):
     with pytest.raises(FaceError) as error:
         load_face(path)
-    assert str(error.value) == message
+    assert _unpositioned(str(error.value)) == message
 
 
 def test_unknown_landmark_with_a_suggestion(exported, tmp_path):
@@ -213,7 +220,7 @@ def test_mirror_map_that_does_not_match_the_geometry(exported, tmp_path):
     data["mirror"][j], data["mirror"][mi] = mi, j
     with pytest.raises(FaceError) as error:
         load_face(_write(tmp_path, data))
-    assert str(error.value).startswith(f"{tmp_path / 'face.yaml'}: mirror[")
+    assert _unpositioned(str(error.value)).startswith(f"{tmp_path / 'face.yaml'}: mirror[")
     assert "is not the mirror image of node" in str(error.value) and str(error.value).endswith("about x = 0")
 
 
@@ -270,12 +277,12 @@ def test_missing_files_and_bad_yaml(exported, tmp_path):
     # A missing mesh is reported as the mesh, not as its (also missing) sidecar.
     _expect_error(tmp_path / "none.obj", f"{tmp_path / 'none.obj'}: no such mesh file")
     (tmp_path / "bare.obj").write_bytes(mesh.read_bytes())
-    _expect_error(tmp_path / "bare.obj", f"{tmp_path / 'bare.yaml'}: the face's sidecar file is missing (it "
+    _expect_error(tmp_path / "bare.obj", f"{tmp_path / 'bare.yaml'}: error: the face's sidecar file is missing (it "
                   "names the landmarks, supports and mirror map; see docs/face.md)")
     (tmp_path / "face.yaml").write_text("landmarks: [1, 2\n")
     with pytest.raises(FaceError) as error:
         load_face(mesh)
-    assert str(error.value).startswith(f"{tmp_path / 'face.yaml'}:2:1: invalid YAML:")
+    assert str(error.value).startswith(f"{tmp_path / 'face.yaml'}:2:1: error: invalid YAML:")
     _write(tmp_path, data)
     mesh.unlink()
     _expect_error(mesh, f"{mesh}: no such mesh file")

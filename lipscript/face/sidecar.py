@@ -33,6 +33,7 @@ import yaml
 
 from ..diagnostics import close_matches
 from ..errors import FaceError
+from ..reading import UnreadableInput, YAMLProblem, load_yaml, marked_loader, position_of, read_bounded
 from ..options import DOF_NAMES
 from .files import write_atomically
 
@@ -54,6 +55,8 @@ TONGUE_LANDMARKS = ("tongue.tip", "tongue.blade", "tongue.dorsum", "tongue.back"
 TONGUE_CHAINS = ("tongue.front", "tongue.rear", "tongue.midline")
 #: Midline landmarks: their mirror must be themselves.
 MIDLINE_LANDMARKS = ("outer.0", "outer.10", "inner.0", "inner.11") + tuple(f"chin.{k}" for k in range(6))
+#: Numbers in a sidecar are below this in magnitude (a larger one is surely a mistake).
+MAX_NUMBER = 1e300
 #: Relative tolerance of the mirror check, in units of the mesh's size.
 MIRROR_TOLERANCE = 1e-6
 SKIN_KEYS = ("format", "poisson", "thickness", "young", "regions", "landmarks", "chains", "supports", "mirror", "tongue")
@@ -65,18 +68,51 @@ def sidecar_path(mesh_path) -> Path:
     return Path(mesh_path).with_suffix(".yaml")
 
 
+class _Mapping(dict):
+    """A mapping read from a sidecar; ``positions`` is the whole file's key path ->
+    (line, column) table (:func:`lipscript.reading.load_yaml`), shared by every mapping of
+    the file, so that a reader of a nested mapping (the tongue's) still has positions."""
+
+    positions: dict = {}
+
+
+_Loader = marked_loader()
+
+
+def _construct_mapping(loader, node):
+    data = _Mapping()
+    data.positions = getattr(loader, "positions", {})
+    yield data
+    data.update(loader.construct_mapping(node))
+
+
+_Loader.add_constructor("tag:yaml.org,2002:map", _construct_mapping)
+
+
 class SidecarReader:
-    """Validating accessors over one parsed sidecar mapping; errors name file and key."""
+    """Validating accessors over one parsed sidecar mapping; errors name the file, the
+    key's line and column, and the key: ``FILE:LINE:COL: error: KEY: message``."""
 
     def __init__(self, path: Path, data, prefix: str = ""):
         self.path = path
         self.prefix = prefix
+        self.positions = getattr(data, "positions", {})
         if not isinstance(data, dict):
-            raise FaceError(f"{path}: {prefix.rstrip('.') or 'the sidecar'} must be a mapping")
+            raise FaceError(f"{self._where(prefix.rstrip('.'))}error: "
+                            f"{prefix.rstrip('.') or 'the sidecar'} must be a mapping")
         self.data = data
 
+    def _where(self, key: str) -> str:
+        """``FILE:LINE:COL: `` of ``key`` (a full key path; the nearest enclosing value with
+        a position), or ``FILE: ``."""
+        position = position_of(self.positions, key) if self.positions else None
+        if position is None:
+            return f"{self.path}: "
+        return f"{self.path}:{position[0]}:{position[1]}: "
+
     def error(self, key: str, message: str) -> FaceError:
-        return FaceError(f"{self.path}: {self.prefix}{key}: {message}")
+        full = f"{self.prefix}{key}"
+        return FaceError(f"{self._where(full)}error: {full}: {message}")
 
     def check_keys(self, allowed) -> None:
         for key in self.data:
@@ -85,17 +121,21 @@ class SidecarReader:
 
     def number(self, key: str, default: float, positive: bool = True) -> float:
         value = self.data.get(key, default)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-            raise self.error(key, f"must be a number, got {value!r}")
+        # abs() < MAX_NUMBER: also a finite float for an int of any size (float(10**400)
+        # would be an OverflowError).
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                not abs(value) < MAX_NUMBER:
+            raise self.error(key, f"must be a number, got {_shown(value)}")
         if positive and value <= 0:
-            raise self.error(key, f"must be positive, got {value!r}")
+            raise self.error(key, f"must be positive, got {_shown(value)}")
         return float(value)
 
     def index(self, key: str, value, count: int, what: str = "node") -> int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise self.error(key, f"{what} index must be an integer, got {value!r}")
+            raise self.error(key, f"{what} index must be an integer, got {_shown(value)}")
         if not 0 <= value < count:
-            raise self.error(key, f"{what} index {value} is out of range (the mesh has {count} {what}s)")
+            raise self.error(key, f"{what} index {_shown(value)} is out of range (the mesh has "
+                             f"{count} {what}s)")
         return int(value)
 
     def index_list(self, key: str, value, count: int, what: str = "node") -> np.ndarray:
@@ -105,6 +145,9 @@ class SidecarReader:
             # Name the first offender (bools and floats are not indices).
             i = next(i for i, v in enumerate(value) if type(v) is not int)
             self.index(f"{key}[{i}]", value[i], count, what)
+        huge = next((i for i, v in enumerate(value) if not -count <= v < count), None)
+        if huge is not None:  # before numpy, which cannot hold an int over 64 bits
+            self.index(f"{key}[{huge}]", value[huge], count, what)
         indices = np.array(value, dtype=np.int64).reshape(-1)
         outside = np.flatnonzero((indices < 0) | (indices >= count))
         if outside.size:
@@ -114,21 +157,32 @@ class SidecarReader:
 
 
 def read_sidecar(path: Path) -> dict:
-    """The parsed YAML mapping of a sidecar file."""
+    """The parsed YAML mapping of a sidecar file (its mappings carry the file's key
+    positions, for :class:`SidecarReader`'s messages). A missing, unreadable or too large
+    file, one that is not UTF-8 or not YAML, or a value YAML cannot build is a
+    :class:`FaceError` ``FILE[:LINE:COL]: error: ...``."""
+    path = Path(path)
+    if not path.exists() and not path.is_symlink():
+        raise FaceError(f"{path}: error: the face's sidecar file is missing (it names the landmarks, "
+                        "supports and mirror map; see docs/face.md)")
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise FaceError(f"{path}: the face's sidecar file is missing (it names the landmarks, "
-                        "supports and mirror map; see docs/face.md)") from None
-    except OSError as error:
-        raise FaceError(f"{path}: cannot read the sidecar: {error.strerror}") from None
+        raw = read_bounded(path)
+    except UnreadableInput as error:
+        raise FaceError(f"{path}: error: the sidecar {error}") from None
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f":{mark.line + 1}:{mark.column + 1}" if mark is not None else ""
-        raise FaceError(f"{path}{where}: invalid YAML: {getattr(error, 'problem', error)}") from None
+        data, _ = load_yaml(raw, _Loader)
+    except YAMLProblem as problem:
+        where = f":{problem.line}:{problem.column}" if problem.line is not None else ""
+        message = problem.message.replace("not valid YAML", "invalid YAML")
+        raise FaceError(f"{path}{where}: error: {message}") from None
     return data
+
+
+def _shown(value) -> str:
+    """``value`` for a message: its repr, cut to 40 characters (a 5,000-digit number or a
+    long list is not printed whole)."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def read_landmarks(reader: SidecarReader, count: int, required, optional) -> dict:
