@@ -2,6 +2,8 @@
 skin it carries, with the lower teeth, the gum and the tongue riding it; the chord's
 linearisation error; the jaw in viseme files."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -151,7 +153,8 @@ def test_jaw_errors_name_the_file_and_the_key(tmp_path, jaw_text, message):
     path = _write(tmp_path, jaw_text)
     with pytest.raises(VisemeError) as error:
         load_viseme(path)
-    assert str(error.value) == f"{path}: {message}"
+    assert re.fullmatch(rf"{re.escape(str(path))}:\d+:\d+: error: {re.escape(message)}",
+                        str(error.value))
 
 
 def test_a_state_may_turn_the_jaw_its_own_way(solved, face):

@@ -158,8 +158,8 @@ def test_a_bad_parameter_file_names_the_file_and_key(tmp_path):
                     "classes:\n  aa: {magnitude: -1}\nconstraints: {}\n")
     with pytest.raises(lipscript.errors.VisemeError) as error:
         load_parameters(path)
-    assert str(error.value) == (f"{path}: classes.aa.magnitude: must be a positive number, "
-                                "got -1")
+    assert str(error.value) == (f"{path}:4:19: error: classes.aa.magnitude: must be a positive "
+                                "number, got -1")
 
 
 def test_the_upper_lip_never_passes_below_the_lower(solved):

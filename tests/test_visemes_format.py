@@ -1,5 +1,6 @@
 """The viseme file format: parsing, state inheritance, and every validation message."""
 
+import re
 import textwrap
 
 import numpy as np
@@ -137,9 +138,9 @@ def test_states_inherit_and_override_per_landmark(tmp_path):
     ("stages:\n  face:\n    chin.1: [0, 0, 0]\n",
      "stages.face.chin.1: landmark 'chin.1' belongs in stage 'chin'"),
     ("stages:\n  outer:\n    outer.0: [0, 0, 1]\n    outer.0: [0, 0, 2]\n",
-     "line 8: key 'outer.0' is given twice (first on line 7)"),
+     "8:5: error: key 'outer.0' is given twice (first on line 7)"),
     ("stages:\n  outer:\n    ? [1, 2]\n    : [0, 0, 0]\n",
-     "line 7: not valid YAML: found unhashable key"),
+     "7:7: error: not valid YAML: found unhashable key"),
     ("method: least-squares\nstages: {}\n",
      "method: unknown method the text 'least-squares'; expected one of min-force, "
      "min-energy"),
@@ -155,17 +156,19 @@ def test_file_errors_name_the_file_and_the_key(tmp_path, body, message):
     path = _viseme(tmp_path, body)
     with pytest.raises(VisemeError) as error:
         load_viseme(path)
-    assert str(error.value).startswith(f"{path}: {message}")
+    # Every message gives the line and column of the key's value (or of the YAML error).
+    positioned = re.escape(message) if message[0].isdigit() else rf"\d+:\d+: error: {re.escape(message)}"
+    assert re.match(rf"{re.escape(str(path))}:{positioned}", str(error.value))
 
 
 def test_missing_keys_and_name_mismatch(tmp_path):
     path = _write(tmp_path, "ww", "name: ww\nphonemes: []\nsource: chosen\nstages: {}\n")
-    with pytest.raises(VisemeError, match=r"ww.yaml: description: missing"):
+    with pytest.raises(VisemeError, match=r"ww.yaml:1:1: error: description: missing"):
         load_viseme(path)
     path = _write(tmp_path, "xx", HEADER.format(name="yy") + "stages: {}\n")
     with pytest.raises(VisemeError) as error:
         load_viseme(path)
-    assert str(error.value) == f"{path}: name: 'yy' differs from the file name 'xx'"
+    assert str(error.value) == f"{path}:1:7: error: name: 'yy' differs from the file name 'xx'"
 
 
 @pytest.mark.parametrize("body, message", [
@@ -327,4 +330,4 @@ def test_any_document_loads_or_raises_a_viseme_error(tmp_path_factory, body):
         for state in (None, *viseme.states):
             pose_constraints(viseme, state, face)
     except VisemeError as error:
-        assert str(error).startswith(f"{path}: ")
+        assert re.match(rf"{re.escape(str(path))}:(\d+:\d+: error: |  ?)", str(error))

@@ -19,6 +19,7 @@ import yaml
 from ..diagnostics import close_matches
 from ..errors import VisemeError
 from ..options import SOLVE_METHODS
+from ..reading import UnreadableInput, YAMLProblem, load_yaml, marked_loader, position_of, read_bounded
 
 #: Stage names in the thesis's order, with the landmark-name prefixes each one may hold.
 #: ``face`` holds the remaining skin landmarks (the thesis's face-shape stage uses the
@@ -113,9 +114,10 @@ class Viseme:
 _BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-class _UniqueKeyLoader(_BaseLoader):
+class _UniqueKeyLoader(marked_loader(_BaseLoader)):
     """A safe loader that rejects a mapping key given twice (PyYAML keeps the last one
-    silently, which would hide a conflicting constraint)."""
+    silently, which would hide a conflicting constraint); dates stay text and a value that
+    cannot be built is a YAML error at its position (:func:`lipscript.reading.marked_loader`)."""
 
 
 def _construct_unique_mapping(loader, node, deep=False):
@@ -128,14 +130,14 @@ def _construct_unique_mapping(loader, node, deep=False):
             continue
         if key in seen:
             mark = key_node.start_mark
-            raise _DuplicateKey(key, mark.line + 1, seen[key])
+            raise _DuplicateKey(key, mark.line + 1, seen[key], mark.column + 1)
         seen[key] = key_node.start_mark.line + 1
     return _BaseLoader.construct_mapping(loader, node, deep=deep)
 
 
 class _DuplicateKey(Exception):
-    def __init__(self, key, line, first_line):
-        self.key, self.line, self.first_line = key, line, first_line
+    def __init__(self, key, line, first_line, column=1):
+        self.key, self.line, self.first_line, self.column = key, line, first_line, column
 
 
 _UniqueKeyLoader.add_constructor(
@@ -144,14 +146,19 @@ _UniqueKeyLoader.add_constructor(
 
 
 class Reader:
-    """Validates one file's parsed YAML, raising VisemeError('FILE: KEY: message')."""
+    """Validates one file's parsed YAML, raising ``VisemeError('FILE:LINE:COL: error: KEY:
+    message')``: the line and column of the key's value (or of the nearest enclosing one)
+    from ``positions`` (:func:`lipscript.reading.load_yaml`)."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, positions: dict | None = None):
         self.path = path
+        self.positions = positions or {}
 
-    def fail(self, key: str, message: str):
-        where = f"{self.path}: {key}: " if key else f"{self.path}: "
-        raise VisemeError(where + message)
+    def fail(self, key: str, message: str, position=None):
+        if position is None and self.positions:
+            position = position_of(self.positions, key)
+        where = f"{self.path}:{position[0]}:{position[1]}: " if position else f"{self.path}: "
+        raise VisemeError(f"{where}error: " + (f"{key}: " if key else "") + message)
 
     def mapping(self, value, key: str) -> dict:
         if not isinstance(value, dict):
@@ -203,21 +210,20 @@ def read_yaml_file(path, what: str):
     line. ``reader`` validates values with ``FILE: KEY: message`` errors."""
     path = Path(path)
     try:
-        raw = path.read_bytes()
-    except OSError as error:
-        raise VisemeError(f"{path}: cannot read the {what}: {error.strerror}") from None
+        raw = read_bounded(path)
+    except UnreadableInput as error:
+        reason = str(error).replace("cannot read the file", f"cannot read the {what}")
+        raise VisemeError(f"{path}: error: {reason}") from None
     reader = Reader(path)
     try:
-        document = yaml.load(raw.decode("utf-8"), Loader=_UniqueKeyLoader)
-    except UnicodeDecodeError:
-        reader.fail("", "the file is not UTF-8 text")
+        document, positions = load_yaml(raw, _UniqueKeyLoader)
     except _DuplicateKey as dup:
-        reader.fail(f"line {dup.line}", f"key '{dup.key}' is given twice "
-                                        f"(first on line {dup.first_line})")
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else ""
-        reader.fail(where, f"not valid YAML: {getattr(error, 'problem', None) or error}")
+        reader.fail("", f"key '{dup.key}' is given twice (first on line {dup.first_line})",
+                    (dup.line, dup.column))
+    except YAMLProblem as problem:
+        reader.fail("", problem.message,
+                    None if problem.line is None else (problem.line, problem.column))
+    reader.positions = positions
     return ({} if document is None else document), raw, reader
 
 
@@ -370,6 +376,9 @@ def _read_vector(reader: Reader, entry, key: str) -> tuple:
         if len(entry) != 3:
             reader.fail(key, f"expected [x, y, z] (3 values, ~ for a free axis), "
                              f"got {len(entry)} values")
+        for index, axis in enumerate(AXES):  # stages...outer.0.y is the list's [1]
+            if f"{key}[{index}]" in reader.positions:
+                reader.positions.setdefault(f"{key}.{axis}", reader.positions[f"{key}[{index}]"])
         values = tuple(reader.number(v, f"{key}.{axis}") for axis, v in zip(AXES, entry))
     elif isinstance(entry, dict):
         reader.unknown_keys(entry, AXES, key, "axis")
