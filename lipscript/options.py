@@ -53,6 +53,9 @@ MAX_SIDE = 8192
 
 #: The fastest fixed frame rate (``@fps``, ``--fps``).
 MAX_FPS = 1000
+#: The longest number text read (a frame rate, a rate, a size, a duration), characters:
+#: a longer one is a mistake, and Fraction() or int() of it is slow or a ValueError.
+MAX_NUMBER_TEXT = 24
 
 #: Quoted words: the duration model's phone durations are rounded to this grid (s), the
 #: phoneme table's, so that a script of words plans at its exact period (at most 100 fps).
@@ -80,7 +83,7 @@ SCHEDULER_TIMEOUT_S = 30
 #: Seconds between rewrites of ``OUTDIR/batch.json`` while a batch runs (and at its end).
 BATCH_RECORD_INTERVAL_S = 2.0
 
-_SIZE_TEXT = re.compile(r"^\s*([0-9]+)\s*[xX]\s*([0-9]+)\s*$")
+_SIZE_TEXT = re.compile(r"^\s*([0-9]{1,9})\s*[xX]\s*([0-9]{1,9})\s*$")
 
 
 def size_in_bounds(width: int, height: int) -> bool:
@@ -132,6 +135,13 @@ def check_fps(fps) -> Fraction:
     """A fixed frame rate (int, float, Fraction or decimal text) as an exact Fraction above
     0 and at most :data:`MAX_FPS`; LipscriptError otherwise. A float is read by its decimal
     text (``29.97`` is 2997/100)."""
+    if isinstance(fps, str) and (len(fps.strip()) > MAX_NUMBER_TEXT
+                                 or re.search(r"[eE][-+]?0*[0-9]{3}", fps)):
+        # Before Fraction(): '1e200000000' would be computed (minutes, gigabytes) and
+        # 5,000 digits are a ValueError; no frame rate needs more than 24 characters.
+        shown = fps if len(fps) <= MAX_NUMBER_TEXT else fps[:12] + "..."
+        raise LipscriptError(f"invalid frame rate '{shown}': at most {MAX_NUMBER_TEXT} "
+                             "characters and no exponent over 99 (e.g. 30 or 29.97)")
     try:
         if isinstance(fps, bool):
             raise TypeError
@@ -152,6 +162,9 @@ def parse_rate(text):
     """A speaking rate: ``"1.2"`` -> Fraction(6, 5) (a factor), ``"160wpm"`` -> (160, "wpm");
     LipscriptError outside :data:`MIN_RATE`..:data:`MAX_RATE` or
     :data:`MIN_WPM`..:data:`MAX_WPM`."""
+    if len(str(text)) > MAX_NUMBER_TEXT:
+        raise LipscriptError(f"invalid rate '{str(text)[:12]}...': at most {MAX_NUMBER_TEXT} "
+                             "characters (a factor, 1.2, or words per minute, 160wpm)")
     match = _RATE_TEXT.match(str(text))
     if not match:
         raise LipscriptError(f"invalid rate '{text}': a factor (1.2) or words per minute "
@@ -203,9 +216,12 @@ SPEECH_DEFAULT_FPS = 30
 def parse_wpm(text) -> int:
     """A speaking rate in whole words per minute (``lipc say --rate``)."""
     try:
+        if len(str(text)) > MAX_NUMBER_TEXT:
+            raise ValueError
         value = int(str(text).strip().removesuffix("wpm"))
     except ValueError:
-        raise LipscriptError(f"invalid rate '{text}': whole words per minute, e.g. 160"
+        shown = text if len(str(text)) <= MAX_NUMBER_TEXT else str(text)[:12] + "..."
+        raise LipscriptError(f"invalid rate '{shown}': whole words per minute, e.g. 160"
                              ) from None
     if not SPEECH_MIN_WPM <= value <= SPEECH_MAX_WPM:
         raise LipscriptError(f"invalid rate '{text}': from {SPEECH_MIN_WPM} to "

@@ -6,9 +6,19 @@ import re
 from fractions import Fraction
 
 from ..errors import LipscriptError
+from ..options import MAX_NUMBER_TEXT as OPTION_NUMBER_TEXT
 
 _DURATION = re.compile(r"^(?P<number>[0-9]+(?:\.[0-9]+)?|\.[0-9]+)\s*(?P<unit>ms|s)?$", re.I)
 _NEGATIVE = re.compile(r"^-\s*([0-9]+(?:\.[0-9]+)?|\.[0-9]+)\s*(ms|s)?$", re.I)
+
+#: The longest duration a script may give (one pose, string or word, or ``@default``):
+#: an hour, seconds. Longer is surely a typo, and would make a timeline of billions of
+#: frames (or overflow a float).
+MAX_DURATION = Fraction(3600)
+#: The longest number a duration may be written with, characters
+#: (:data:`lipscript.options.MAX_NUMBER_TEXT`): digits past it are a mistake, and
+#: ``int()`` refuses over 4,300 of them anyway.
+MAX_NUMBER_TEXT = OPTION_NUMBER_TEXT
 
 DURATION_HINT = (
     "a duration is a positive number of seconds, (0.3), or of milliseconds, (300ms)"
@@ -22,11 +32,18 @@ class DurationError(LipscriptError):
 def parse_duration(text: str) -> Fraction:
     """Seconds, exactly, for duration text without parentheses (``"0.3"``, ``"300ms"``).
 
-    Raises :class:`DurationError` for empty, unreadable, zero or negative durations.
+    Raises :class:`DurationError` for empty, unreadable, zero or negative durations, and
+    for one over :data:`MAX_DURATION` or written with more than :data:`MAX_NUMBER_TEXT`
+    characters (checked before the number is converted, so a 5,000-digit or exponent-laden
+    number costs nothing).
     """
     stripped = text.strip()
     if not stripped:
         raise DurationError("empty duration")
+    if len(stripped) > MAX_NUMBER_TEXT:
+        shown = stripped[:12] + "..."
+        raise DurationError(f"the duration '{shown}' is too long a number ({len(stripped):,} "
+                            f"characters; at most {MAX_NUMBER_TEXT})")
     match = _DURATION.match(stripped)
     if match is None:
         if _NEGATIVE.match(stripped):
@@ -37,6 +54,9 @@ def parse_duration(text: str) -> Fraction:
         seconds /= 1000
     if seconds == 0:
         raise DurationError(f"zero duration '{stripped}'")
+    if seconds > MAX_DURATION:
+        raise DurationError(f"the duration '{stripped}' is over the limit of "
+                            f"{MAX_DURATION} s (an hour)")
     return seconds
 
 

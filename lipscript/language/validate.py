@@ -15,7 +15,7 @@ from ..diagnostics import Diagnostic, Source, Span, closest_names, did_you_mean,
 from ..errors import LipscriptError
 from ..options import BLINKS, INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, parse_rate
 from .ast import Directives, PoseToken, Script, WordBoundary
-from .durations import DURATION_HINT, DurationError, parse_duration
+from .durations import DURATION_HINT, MAX_NUMBER_TEXT, DurationError, parse_duration
 from .parser import RawBoundary, RawDirective, RawLabel, RawPose, RawWords
 from .phonemes import REST_SYMBOL, STRESS_DIGIT, PhonemeTable
 from .words import PendingWords, Pronouncer, build_lexicon, expand_words, parse_pron, read_string
@@ -311,9 +311,17 @@ def _close_directive_names(name: str) -> list[str]:
     return closest_names(name.lower(), _DIRECTIVE_FORMS, most=2, cutoff=0.5)
 
 
+def _cut(argument: str) -> str:
+    """A directive's argument for a message: cut to its first 12 characters when longer
+    than a number may be (a 5,000-digit number is not echoed)."""
+    return argument if len(argument) <= MAX_NUMBER_TEXT else argument[:12] + "..."
+
+
 def _fps_value(argument: str) -> Fraction:
-    if not _NUMBER.match(argument) or not 0 < Fraction(argument) <= MAX_FPS:
-        raise ValueError(f"invalid frame rate '{argument}': a number above 0 and up to "
+    # The length first: Fraction() of a 5,000-digit text is a ValueError.
+    if len(argument) > MAX_NUMBER_TEXT or not _NUMBER.match(argument) \
+            or not 0 < Fraction(argument) <= MAX_FPS:
+        raise ValueError(f"invalid frame rate '{_cut(argument)}': a number above 0 and up to "
                          f"{MAX_FPS} is needed")
     return Fraction(argument)
 
@@ -332,9 +340,9 @@ def _view_value(argument: str) -> str:
 
 
 def _size_value(argument: str) -> tuple[int, int]:
-    match = _SIZE.match(argument)
+    match = _SIZE.match(argument) if len(argument) <= MAX_NUMBER_TEXT else None
     if not match or not all(MIN_SIDE <= int(g) <= MAX_SIDE for g in match.groups()):
-        raise ValueError(f"invalid size '{argument}': WIDTHxHEIGHT in pixels, each from "
+        raise ValueError(f"invalid size '{_cut(argument)}': WIDTHxHEIGHT in pixels, each from "
                          f"{MIN_SIDE} to {MAX_SIDE}, is needed")
     return int(match.group(1)), int(match.group(2))
 
@@ -387,6 +395,9 @@ def _blink_value(argument: str) -> str:
 
 
 def _rate_value(argument: str):
+    if len(argument) > MAX_NUMBER_TEXT:
+        raise ValueError(f"invalid rate '{argument[:12]}...': too long a number "
+                         f"({len(argument):,} characters; at most {MAX_NUMBER_TEXT})")
     try:
         return parse_rate(argument)
     except LipscriptError as error:

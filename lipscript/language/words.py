@@ -262,7 +262,7 @@ class Pronouncer:
             try:
                 words = number_words(piece.text)
             except NumberError as error:
-                self._error(piece, str(error).strip("'"), ("write the number out in words",))
+                self._error(piece, str(error), ("write the number out in words",))
                 return None
             if words is None:
                 self._error(piece, f"cannot read '{piece.text}' as a number or a word",

@@ -27,6 +27,8 @@ _ORDINAL_IRREGULAR = {"one": "first", "two": "second", "three": "third", "five":
                       "eight": "eighth", "nine": "ninth", "twelve": "twelfth"}
 #: The largest number spelled out.
 LARGEST = 10**15 - 1
+#: The most decimals read out (each is a word: "three point one four ...").
+MAX_DECIMALS = 15
 
 #: A number as written: optional sign or currency, digits (with thousands commas), an
 #: optional decimal part, then an optional ordinal suffix or percent sign.
@@ -94,6 +96,14 @@ def number_words(text: str) -> list[str] | None:
         return None
     integer_text = (match.group("integer") or "").replace(",", "")
     fraction = match.group("fraction")
+    # Before int(): a number past LARGEST is not spelled out, and int() of over 4,300
+    # digits is a ValueError; decimals are read digit by digit, so they are bounded too.
+    shown = text if len(text) <= 24 else text[:12] + "..."
+    if len(integer_text.lstrip("0")) > len(str(LARGEST)):
+        raise NumberError(f"'{shown}' is too large to spell out (the largest is {LARGEST:,})")
+    if fraction is not None and len(fraction) > MAX_DECIMALS:
+        raise NumberError(f"'{shown}' has too many decimals to read ({len(fraction):,}; at "
+                          f"most {MAX_DECIMALS})")
     suffix = (match.group("suffix") or "").lower()
     currency = match.group("currency")
     value = int(integer_text) if integer_text else 0
