@@ -75,6 +75,34 @@ def write_error(target, reason, error=LipscriptError) -> LipscriptError:
     return error(f"{target}: cannot write: {reason}")
 
 
+def is_input(target, item) -> bool:
+    """Whether writing ``target`` would write over the input ``item``: the same file (by
+    resolved path, or by device and inode for a hard link or a second name), or ``target``
+    a folder that holds it (a PNG folder output replaces the whole folder)."""
+    target, item = Path(target), Path(item)
+    resolved, item_resolved = target.resolve(), item.resolve()
+    if resolved == item_resolved or resolved in item_resolved.parents:
+        return True
+    try:
+        return os.path.samefile(target, item)
+    except OSError:   # one of them does not exist (yet): not the same file
+        return False
+
+
+def refuse_input(target, inputs, error=LipscriptError) -> None:
+    """The one input-protection rule of every command that writes: ``target`` (an output)
+    must not be any of ``inputs`` (the files the command reads: the script, its
+    ``@audio``, ``@lexicon`` and ``@face`` files, ``--lexicon``, ``--text-file``, an
+    imported file; None entries are skipped). Raises ``error``: ``<target>: error: refusing
+    to overwrite the input <input>; ...``; call it before any work is done."""
+    if target is None or str(target) == "-":
+        return
+    for item in inputs:
+        if item is not None and str(item) != "-" and is_input(target, item):
+            raise error(f"{target}: error: refusing to overwrite the input {Path(item).resolve()}; "
+                        "write to another name")
+
+
 def _folder_of(target: Path, error) -> Path:
     directory = target.parent if str(target.parent) else Path(".")
     if not directory.is_dir():

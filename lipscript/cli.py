@@ -452,18 +452,16 @@ def _cmd_doctor(args) -> int:
 
 
 def _cmd_import(args) -> int:
-    from .atomic import write_atomically
+    from .atomic import refuse_input, write_atomically
     from .commands import import_note
     from .interchange import import_file
 
+    refuse_input(args.output, [args.file])   # before any work
     imported = import_file(args.file, args.source_format, fps=args.fps, tier=args.tier,
                            output=args.output)
     if args.output is None:
         sys.stdout.write(imported.text)
         return 0
-    if os.path.realpath(args.output) == os.path.realpath(args.file):
-        raise LipscriptError(f"{args.output}: error: this is the file being imported; "
-                             "write the script to another name")
     write_atomically(args.output, imported.text.encode("utf-8"))
     print(import_note(imported, args.output), file=sys.stderr)
     return 0
@@ -617,7 +615,8 @@ def _compile_talk(args, talk, sound) -> int:
                             view=args.view, face=args.face, background=args.background,
                             crf=args.crf, quiet=args.quiet, interpolation=args.interp,
                             quality=args.quality, audio=sound, wav=args.wav,
-                            protect=[p for p in (sound, args.lips) if p])
+                            protect=[p for p in (sound, args.lips,
+                                                 getattr(args, "text_file", None)) if p])
     if not args.quiet:
         _print_compiled(result, args.wav)
     return 0

@@ -293,8 +293,9 @@ def _in_text(diagnostic, body: list[str], header_lines: int):
 def text_command(text: str, output, rate, lexicons, out: TextIO, err: TextIO) -> int:
     """``lipc text``: write the script of ``text`` to ``output`` (atomically), or to
     ``out`` when ``output`` is None or ``-``."""
-    from .atomic import write_atomically
+    from .atomic import refuse_input, write_atomically
 
+    refuse_input(output, lexicons)   # before any work: never write over a --lexicon
     written, script = text_script(text, rate, lexicons)
     if script.warnings:
         print("\n".join(w.render() for w in script.warnings), file=err)

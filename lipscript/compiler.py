@@ -25,8 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .atomic import refuse_input
 from .errors import LipscriptError
-from .language import load_script
+from .language import load_script, script_inputs
 from .timeline import Timeline, plan
 
 DEFAULT_SIZE = (640, 480)
@@ -189,6 +190,13 @@ def read_script(path):
     return load_script(path)
 
 
+def _script_files(script) -> list:
+    """The files ``script`` comes from and reads: its own file (when it is one) and its
+    ``@lexicon``, ``@audio`` and ``@face`` files (:func:`lipscript.language.script_inputs`)."""
+    own = [script.filename] if script.filename and Path(script.filename).is_file() else []
+    return own + script_inputs(script)
+
+
 def prepare(script, face=None, fps=None, interpolation=None, library=None, method=None,
             solved=None) -> Prepared:
     """Plan, solve and pose ``script`` (a Script, or a path to a ``.lips`` file or to
@@ -257,6 +265,12 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     """
     if (output is None) == (sink is None):
         raise LipscriptError("give exactly one of an output path or a sink")
+    if not hasattr(script, "directives"):
+        protect = [*protect, script]
+        script = read_script(script)
+    if output is not None:
+        # Before any work (a cold solve takes a minute): never write over what is read.
+        refuse_input(output, [*protect, *_script_files(script)])
     driver = None
     if renderer is None:  # the GL driver loads while the script is planned and posed
         from .render.context import load_driver_in_background
@@ -368,6 +382,8 @@ def export(script, output, format=None, fps=None, interpolation=None, face=None,
         script = read_script(script)
     elif Path(script.filename).is_file():
         protect = [*protect, script.filename]
+    protect = [*protect, *_script_files(script)]
+    refuse_input(output, protect)
     audio = audio or getattr(script.directives, "audio", None)
     if audio and not Path(audio).is_absolute() and getattr(script.directives, "audio", None):
         audio = str(Path(script.filename).parent / audio)

@@ -10,7 +10,7 @@
 from __future__ import annotations
 
 from .ast import Directives, PoseToken, Script, Token, WordBoundary
-from .loader import load_script, parse, parse_bytes
+from .loader import load_script, parse, parse_bytes, script_inputs
 from .phonemes import Phoneme, PhonemeTable, load_table
 
 __all__ = [
@@ -25,4 +25,5 @@ __all__ = [
     "load_table",
     "parse",
     "parse_bytes",
+    "script_inputs",
 ]

@@ -81,3 +81,21 @@ def _not_utf8(data: bytes, error: UnicodeDecodeError, filename: str):
         hint = "save the script as UTF-8"
     return source.error(span, f"the file is not UTF-8 text (byte 0x{data[error.start]:02x} "
                         f"at offset {error.start})", (hint,))
+
+
+def script_inputs(script: Script) -> list[Path]:
+    """The files a script reads besides itself: its ``@lexicon`` files, ``@audio`` and
+    ``@face`` mesh with the mesh's YAML sidecar, relative to the script's folder (the
+    working directory for a script that is no file). What a command must never write over
+    (:func:`lipscript.atomic.refuse_input`), with the script's own file."""
+    folder = Path(script.filename).parent if script.filename and \
+        not script.filename.startswith("<") else Path(".")
+    directives = script.directives
+    paths = [folder / p for p in directives.lexicons]
+    if directives.audio:
+        paths.append(folder / directives.audio)
+    if directives.face:
+        mesh = folder / directives.face
+        paths += [mesh, mesh.with_suffix(".yaml")]
+    return paths
+
