@@ -30,7 +30,8 @@ from ..speech import durations as model
 from ..speech.arpabet import BILABIALS, PhoneError, Phone, parse_phones, phones_text
 from ..speech.lexicon import Lexicon, LexiconError, Pronunciation, UserLexicon
 from ..speech.lts import INSTALL_HINT, GuessError, letter_to_sound
-from ..speech.numbers import NumberError, abbreviation_words, number_words, symbol_words
+from ..speech.numbers import (CLOCK, DATE, NumberError, abbreviation_words, number_words,
+                              symbol_words)
 from .ast import PoseToken, WordBoundary
 from .durations import DurationError, decimal_text, parse_duration
 from .phonemes import REST_SYMBOL, PhonemeTable
@@ -38,6 +39,8 @@ from .phonemes import REST_SYMBOL, PhonemeTable
 _LONG_PAUSE = set(".?!…")
 _SHORT_PAUSE = set(",;:—–")
 _QUOTES = set("'\"“”‘’«»")
+#: A clock time or a date at the start of a number (not inside a longer one).
+_CLOCK_OR_DATE = re.compile(rf"(?<![0-9])(?:{DATE.pattern}|{CLOCK.pattern})(?![0-9:/])")
 _INITIALISM = re.compile(r"(?:[^\W\d_]\.){2,}")
 _WORD_CHAR = re.compile(r"[^\W_]|['’\-]")
 _STRING_HINT = ("a string holds words, numbers and punctuation (, ; : . ? ! and dashes); "
@@ -109,6 +112,11 @@ def read_string(token, source: Source) -> tuple[list, list[Diagnostic]]:
         rest = text[position:]
         if char.isspace():
             position += 1
+        elif (clock_or_date := _CLOCK_OR_DATE.match(text, position)) is not None:
+            # Read whole, before the ':' or '/' could be taken for a pause or a typo.
+            end = clock_or_date.end()
+            pieces.append(WordPiece(text[position:end], span(position, end), kind="number"))
+            position = end
         elif _starts_number(text, position):
             end = position + 1
             while end < len(text) and (text[end].isalnum() or text[end] in ",.%"):

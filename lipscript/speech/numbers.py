@@ -3,7 +3,8 @@
 ``42`` -> forty two, ``1,000`` -> one thousand, ``3.14`` -> three point one four, ``1st``
 -> first, ``1990`` -> nineteen ninety (a four-digit number from 1100 to 1999 or 2010 to
 2099 is read as a year), ``$5.50`` -> five dollars fifty, ``50%`` -> fifty percent,
-``-3`` -> minus three; abbreviations and symbols from ``data/abbreviations.yaml``
+``-3`` -> minus three, ``7:30`` -> seven thirty, ``3/14/2024`` -> March fourteenth twenty
+twenty four (US month/day/year); abbreviations and symbols from ``data/abbreviations.yaml``
 (``Dr.`` -> doctor, ``&`` -> and).
 """
 
@@ -36,6 +37,48 @@ NUMBER = re.compile(
     r"^(?P<sign>[-+])?(?P<currency>[$£€])?"
     r"(?P<integer>[0-9]{1,3}(?:,[0-9]{3})+|[0-9]+)?(?:\.(?P<fraction>[0-9]+))?"
     r"(?P<suffix>st|nd|rd|th|%)?$", re.IGNORECASE)
+
+
+#: A clock time, ``7:30`` or ``14:05`` (hours 0 to 23, two-digit minutes).
+CLOCK = re.compile(r"(?P<hour>[01]?[0-9]|2[0-3]):(?P<minute>[0-5][0-9])")
+#: A US date, ``3/14/2024`` or ``12/25/99``: month/day/year.
+DATE = re.compile(r"(?P<month>0?[1-9]|1[0-2])/(?P<day>0?[1-9]|[12][0-9]|3[01])/"
+                  r"(?P<year>[0-9]{4}|[0-9]{2})")
+_MONTHS = ("January February March April May June July August September October November "
+           "December").split()
+_DAYS_IN_MONTH = (31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31)
+
+
+def clock_words(hour: int, minute: int) -> list[str]:
+    """7:30 -> seven thirty, 7:05 -> seven oh five, 7:00 -> seven o'clock (as a clock is
+    read aloud, not "seven, thirty")."""
+    words = integer_words(hour)
+    if minute == 0:
+        return words + ["o'clock"]
+    if minute < 10:
+        return words + ["oh", _ONES[minute]]
+    return words + integer_words(minute)
+
+
+def date_words(month: int, day: int, year_text: str) -> list[str]:
+    """3/14/2024 -> March fourteenth twenty twenty four (the US order, month/day/year; a
+    year as :func:`year_words` reads one, 2000 to 2009 as two thousand...); a day the
+    month does not have is a :class:`NumberError`."""
+    if day > _DAYS_IN_MONTH[month - 1] or (month == 2 and day == 29 and len(year_text) == 4
+                                           and not _leap(int(year_text))):
+        raise NumberError(f"'{month}/{day}/{year_text}': {_MONTHS[month - 1]} has no day {day}")
+    year = int(year_text)
+    if len(year_text) == 2:
+        spoken_year = ["oh", _ONES[year]] if year < 10 else integer_words(year)
+    elif _is_year(year, year_text) or (year % 100 >= 10 and 1000 <= year < 2000):
+        spoken_year = year_words(year)
+    else:
+        spoken_year = integer_words(year)
+    return [_MONTHS[month - 1].lower()] + ordinal_words(day) + spoken_year
+
+
+def _leap(year: int) -> bool:
+    return year % 4 == 0 and (year % 100 != 0 or year % 400 == 0)
 
 
 class NumberError(LipscriptError):
@@ -91,6 +134,12 @@ def number_words(text: str) -> list[str] | None:
     """The words for number text (``42``, ``1,000``, ``3.5``, ``2nd``, ``$5``, ``50%``),
     None when ``text`` is no number at all; :class:`NumberError` when it looks like one
     but is not readable (``1st`` on a decimal, a wrong ordinal suffix, too large)."""
+    clock = CLOCK.fullmatch(text)
+    if clock:
+        return clock_words(int(clock.group("hour")), int(clock.group("minute")))
+    date = DATE.fullmatch(text)
+    if date:
+        return date_words(int(date.group("month")), int(date.group("day")), date.group("year"))
     match = NUMBER.match(text)
     if not match or (match.group("integer") is None and match.group("fraction") is None):
         return None
