@@ -57,7 +57,15 @@ def _shown(char: str) -> str:
 
 
 def _escaped(text: str) -> str:
+    if text.replace("\t", " ").isprintable():   # the common case, without a loop
+        return text
     return "".join(_shown(c) for c in text)
+
+
+def cut(text: str, most: int = 40) -> str:
+    """``text`` for a message that quotes it: at most ``most`` characters, ``...`` marking
+    a cut (a 5,000-digit number is not echoed whole)."""
+    return text if len(text) <= most else text[:most - 3] + "..."
 
 
 @dataclass(frozen=True)

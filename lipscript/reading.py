@@ -154,6 +154,13 @@ def load_yaml(data: bytes, loader=None) -> tuple[object, dict]:
         # A loader's own constructors may use the positions (the sidecar's mappings do).
         instance.positions = positions
         document = None if node is None else instance.construct_document(node)
+    except yaml.reader.ReaderError as error:   # a character YAML does not allow
+        at = min(error.position, len(text))
+        raise YAMLProblem(f"not valid YAML: {error.reason} (#x{ord(error.character):04x})"
+                          if isinstance(error.character, str) else
+                          f"not valid YAML: {error.reason}",
+                          text.count("\n", 0, at) + 1, at - (text.rfind("\n", 0, at) + 1) + 1) \
+            from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None) or getattr(error, "context_mark", None)
         problem = getattr(error, "problem", None) or str(error)

@@ -15,7 +15,7 @@ from functools import lru_cache
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
-from ..diagnostics import Diagnostic, Source, Span
+from ..diagnostics import Diagnostic, Source, Span, cut
 from ..resources import grammar_dir
 
 _POSE_SHAPE_HINT = (
@@ -154,11 +154,11 @@ def _skip_unexpected_text(source: Source, error: UnexpectedCharacters) -> Diagno
         )
     if word[0].isdigit() or (word[0] in "-+" and word[1:2].isdigit()):
         return source.error(
-            span, f"a number outside parentheses: '{word}'",
+            span, f"a number outside parentheses: '{cut(word)}'",
             ("a duration goes in parentheses right after its pose, e.g. a(0.3)",),
         )
     what = "character" if len(word) == 1 else "text"
-    return source.error(span, f"unexpected {what} '{word}'", (_POSE_SHAPE_HINT,))
+    return source.error(span, f"unexpected {what} '{cut(word)}'", (_POSE_SHAPE_HINT,))
 
 
 def _misplaced_token(source: Source, token: Token) -> Diagnostic:

@@ -11,7 +11,8 @@ from dataclasses import replace
 from fractions import Fraction
 from pathlib import Path
 
-from ..diagnostics import Diagnostic, Source, Span, closest_names, did_you_mean, quote_choices
+from ..diagnostics import (Diagnostic, Source, Span, closest_names, cut, did_you_mean,
+                           quote_choices)
 from ..errors import LipscriptError
 from ..options import BLINKS, INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, parse_rate
 from .ast import Directives, PoseToken, Script, WordBoundary
@@ -180,7 +181,7 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
         stressed = STRESS_DIGIT.match(symbol)
         if stressed and stressed.group(1) in table:
             hints.insert(0, "stress digits 0, 1, 2 may follow vowels only")
-        diagnostics.append(source.error(symbol_span, f"unknown phoneme '{symbol}'", hints))
+        diagnostics.append(source.error(symbol_span, f"unknown phoneme '{cut(symbol)}'", hints))
 
     state = None
     if raw.state is not None:

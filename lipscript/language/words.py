@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
-from ..diagnostics import Diagnostic, Source, Span, did_you_mean
+from ..diagnostics import Diagnostic, Source, Span, cut, did_you_mean
 from ..options import WORD_TIME_STEP
 from ..speech import durations as model
 from ..speech.arpabet import BILABIALS, PhoneError, Phone, parse_phones, phones_text
@@ -161,7 +161,7 @@ def read_string(token, source: Source) -> tuple[list, list[Diagnostic]]:
                 end = len(text) if close < 0 else close + 1
                 message = "a '(' in a string must follow a word, with no space"
             else:
-                message = f"unexpected {what} '{bad}' in a string"
+                message = f"unexpected {what} '{cut(bad)}' in a string"
             problems.append(source.error(span(position, end), message, (_STRING_HINT,)))
             position = end
     return pieces, problems
@@ -209,8 +209,13 @@ def _read_word(text, position, span, pieces, problems, source) -> int:
             return len(text)
         inner = text[end + 1:close].strip()
         inner_span = span(end, close + 1)
-        if inner.isdigit():
-            if piece.variant is not None or piece.duration is not None:
+        # ASCII digits only: int() refuses '²' and over 4,300 digits.
+        if inner.isascii() and inner.isdigit():
+            if len(inner) > 6:
+                problems.append(source.error(
+                    inner_span, f"pronunciation number ({inner[:12]}...) is too large",
+                    ("a word has a few pronunciations: read(2) is the second",)))
+            elif piece.variant is not None or piece.duration is not None:
                 problems.append(source.error(
                     inner_span, f"'{piece.text}' has its pronunciation already",
                     ("a word takes one pronunciation number, then its duration: read(2)(0.3)",)))
@@ -273,7 +278,7 @@ class Pronouncer:
                 self._error(piece, str(error), ("write the number out in words",))
                 return None
             if words is None:
-                self._error(piece, f"cannot read '{piece.text}' as a number or a word",
+                self._error(piece, f"cannot read '{cut(piece.text)}' as a number or a word",
                             ("write it out in words, e.g. '3D' as 'three D'",))
                 return None
             return self._words_of(piece, words)

@@ -181,7 +181,9 @@ class UserLexicon:
             index = 1
             if word.endswith(")") and "(" in word:
                 stem, _, digits = word[:-1].rpartition("(")
-                if digits.isdigit() and stem and int(digits) >= 1:
+                # ASCII and short: int() refuses '²' and over 4,300 digits.
+                if digits.isascii() and digits.isdigit() and len(digits) <= 6 and stem \
+                        and int(digits) >= 1:
                     word, index = stem, int(digits)
             if not rest:
                 problems.append(source.error(

@@ -223,7 +223,7 @@ def read_yaml_file(path, what: str):
     except YAMLProblem as problem:
         reader.fail("", problem.message,
                     None if problem.line is None else (problem.line, problem.column))
-    reader.positions = positions
+    reader.positions = positions or {"": (1, 1)}   # an empty file: its start
     return ({} if document is None else document), raw, reader
 
 
