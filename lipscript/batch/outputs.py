@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from ..atomic import atomic_folder, write_atomically, write_error
+from ..atomic import atomic_folder, refuse_input, write_atomically, write_error
 from ..errors import LipscriptError
 
 _FRAME_NAME = re.compile(r"frame_\d{6}\.png")
@@ -22,11 +22,7 @@ def write_output(outdir: Path, name: str, files, protect=()) -> int:
     frames of a PNG folder) as ``outdir / name``; returns the bytes written. ``protect``:
     paths that must not be overwritten (the job's inputs)."""
     target = outdir / name
-    resolved = target.resolve()
-    for item in protect:
-        item = Path(item).resolve()
-        if item == resolved or resolved in item.parents:
-            raise LipscriptError(f"{target}: refusing to overwrite the input {item}")
+    refuse_input(target, protect)   # the one input-protection rule (hard links too)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
     except OSError as error:
