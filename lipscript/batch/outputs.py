@@ -12,7 +12,6 @@ import re
 from pathlib import Path
 
 from ..atomic import atomic_folder, refuse_input, write_atomically, write_error
-from ..errors import LipscriptError
 
 _FRAME_NAME = re.compile(r"frame_\d{6}\.png")
 
