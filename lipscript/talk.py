@@ -356,12 +356,9 @@ def check_script_target(path, inputs=()) -> None:
     """A ``.lips`` output must not be an input."""
     if path is None:
         return
-    from .atomic import is_input   # the one input-protection rule (hard links too)
+    from .atomic import refuse_input   # the one input-protection rule (hard links too)
 
-    for item in inputs:
-        if item is not None and is_input(path, item):
-            raise LipscriptError(f"{path}: error: this is one of the inputs; write the script "
-                                 "to another name")
+    refuse_input(path, inputs)
 
 
 def check_sound_output(output, wav) -> None:

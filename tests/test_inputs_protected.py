@@ -53,7 +53,7 @@ def test_no_command_writes_over_its_input(tmp_path, capsys, command, protected):
     argv = [part.replace("{d}", str(tmp_path)) for part in _split(command)]
     assert main(argv) != 0
     err = capsys.readouterr().err
-    assert "refusing to overwrite the input" in err or "this is one of the inputs" in err, err
+    assert ": error: refusing to overwrite the input " in err, err
     assert "Traceback" not in err
     for name, data in before.items():
         assert (tmp_path / name).read_bytes() == data, name

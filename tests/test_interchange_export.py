@@ -406,7 +406,7 @@ def test_lipc_export_and_its_usage_errors(tmp_path, capsys):
     copy = tmp_path / "x.tsv"
     copy.write_text((DATA / "hello_rhubarb.tsv").read_text())
     assert main(["export", str(copy), "-o", str(copy)]) == 1
-    assert "this is one of the inputs" in capsys.readouterr().err
+    assert "error: refusing to overwrite the input" in capsys.readouterr().err
     assert copy.read_text() == (DATA / "hello_rhubarb.tsv").read_text()
 
 
