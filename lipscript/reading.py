@@ -142,13 +142,13 @@ def load_yaml(data: bytes, loader=None) -> tuple[object, dict]:
         raise YAMLProblem("the file holds a NUL character: it is not YAML text",
                           text.count("\n", 0, at) + 1, at - (text.rfind("\n", 0, at) + 1) + 1)
     instance = (loader or marked_loader())(text)
+    positions: dict = {}
     try:
         try:
             node = instance.get_single_node()
         except RecursionError:
             raise YAMLProblem(f"the YAML is nested more than {MAX_YAML_DEPTH} levels deep") \
                 from None
-        positions: dict = {}
         if node is not None:
             _positions(node, positions)
         # A loader's own constructors may use the positions (the sidecar's mappings do).
@@ -166,7 +166,11 @@ def load_yaml(data: bytes, loader=None) -> tuple[object, dict]:
         problem = getattr(error, "problem", None) or str(error)
         if mark is None:
             raise YAMLProblem(f"not valid YAML: {problem}") from None
-        raise YAMLProblem(f"not valid YAML: {problem}", mark.line + 1, mark.column + 1) \
+        where = (mark.line + 1, mark.column + 1)
+        # A value that cannot be built is named by its key, as the readers' errors are.
+        key = next((k for k, at in positions.items() if at == where and k), None) \
+            if isinstance(error, yaml.constructor.ConstructorError) else None
+        raise YAMLProblem((f"{key}: " if key else "") + f"not valid YAML: {problem}", *where) \
             from None
     finally:
         instance.dispose()

@@ -166,3 +166,53 @@ def test_many_errors_on_one_line_are_all_reported_with_their_excerpt():
     last = error.value.diagnostics[-1].render().splitlines()
     assert last[0] == "t.lips:1:6000: error: unknown phoneme 'qq'"
     assert last[1].startswith("...") and len(last[1]) == 103 and last[2].strip() == "^~"
+
+
+# -- YAML values a sidecar or viseme file cannot hold ------------------------------------
+
+
+@pytest.mark.parametrize("value, message", [
+    ("2001-02-30", "2:10: error: poisson: must be a number, got '2001-02-30'"),
+    ("2001-13-01", "2:10: error: poisson: must be a number, got '2001-13-01'"),
+    ("x", "2:10: error: poisson: must be a number, got 'x'"),
+    (".inf{}", "2:10: error: poisson: must be a number, got '.inf{}'"),
+    (".inf", "2:10: error: poisson: must be a number, got inf"),
+    ("!!float x", "2:10: error: poisson: invalid YAML: cannot read the value 'x' as "
+                  "tag:yaml.org,2002:float: could not convert string to float: 'x'"),
+    ("1" + "0" * 400, "2:10: error: poisson: must be a number, got "
+                      "1000000000000000000000000000000000000..."),
+    ("[" * 100 + "]" * 100, "2:74: error: the YAML is nested more than 64 levels deep"),
+])
+def test_sidecar_values_are_errors_at_their_key(tmp_path, value, message):
+    from lipscript.errors import FaceError
+    from lipscript.face import sidecar as S
+
+    path = tmp_path / "face.yaml"
+    path.write_text(f"format: lipscript-face 1\npoisson: {value}\n")
+    with pytest.raises(FaceError) as error:
+        S.SidecarReader(path, S.read_sidecar(path)).number("poisson", 0.3)
+    assert str(error.value) == f"{path}:{message}"
+
+
+def test_a_sidecar_or_viseme_file_that_is_no_file_or_not_utf8(tmp_path):
+    from lipscript.errors import FaceError, VisemeError
+    from lipscript.face import sidecar as S
+    from lipscript.viseme.format import load_viseme
+
+    with pytest.raises(FaceError) as error:
+        S.read_sidecar(Path("/dev/zero"))
+    assert str(error.value) == ("/dev/zero: error: the sidecar is a device, not a regular file "
+                                "(only files are read)")
+    with pytest.raises(VisemeError) as error:
+        load_viseme("/dev/zero")
+    assert str(error.value) == "/dev/zero: error: is a device, not a regular file (only files are read)"
+    path = tmp_path / "aa.yaml"
+    path.write_bytes(b"name: aa\nphonemes: [\xff]\n")
+    with pytest.raises(VisemeError) as error:
+        load_viseme(path)
+    assert str(error.value) == f"{path}:2:12: error: the file is not UTF-8 text (byte 0xff at offset 20)"
+    path.write_bytes(b"name: aa\ndescription: !!float x\n")
+    with pytest.raises(VisemeError) as error:
+        load_viseme(path)
+    assert str(error.value).startswith(f"{path}:2:14: error: description: not valid YAML: "
+                                       "cannot read the value 'x'")
