@@ -57,7 +57,15 @@ def _shown(char: str) -> str:
 
 
 def _escaped(text: str) -> str:
+    if text.replace("\t", " ").isprintable():   # the common case, without a loop
+        return text
     return "".join(_shown(c) for c in text)
+
+
+def cut(text: str, most: int = 40) -> str:
+    """``text`` for a message that quotes it: at most ``most`` characters, ``...`` marking
+    a cut (a 5,000-digit number is not echoed whole)."""
+    return text if len(text) <= most else text[:most - 3] + "..."
 
 
 @dataclass(frozen=True)
@@ -104,32 +112,33 @@ class Diagnostic:
         else:
             end = len(line)
         end = max(start, min(end, len(line)))
-        if len(line) > 4 * EXCERPT_WIDTH:
-            # Only a window round the span can be shown: escaping the whole line would cost
-            # its length for each diagnostic (a corrupt file is one line of megabytes).
-            low = max(0, start - 2 * EXCERPT_WIDTH)
-            high = min(len(line), end + 2 * EXCERPT_WIDTH)
-            return self._window(line[low:high], start - low, end - low, low > 0,
-                                high < len(line))
-        return self._window(line, start, end, False, False)
-
-    @staticmethod
-    def _window(line: str, start: int, end: int, before: bool, after: bool) -> tuple:
-        """:meth:`_excerpt` of ``line`` (characters ``start:end`` marked); ``before`` /
-        ``after``: the line goes on beyond it."""
-        pieces = [_shown(c) for c in line]
-        # Where each character starts in the shown line.
-        offsets = [0]
-        for piece in pieces:
-            offsets.append(offsets[-1] + len(piece))
-        shown = "".join(pieces)
+        # Only a window of the line around the caret is escaped and measured, so that many
+        # errors on one very long line cost linear time. Each character shows as at least
+        # one, so EXCERPT_WIDTH characters before the caret and twice that after it hold
+        # every character the excerpt can show; a cut window is marked by "..." exactly
+        # where the whole line would have been cut (a window cut implies an excerpt cut).
+        window_start = max(0, start - EXCERPT_WIDTH)
+        window_end = min(len(line), start + 2 * EXCERPT_WIDTH)
+        cut_before, cut_after = window_start > 0, window_end < len(line)
+        start, end = start - window_start, min(end, window_end) - window_start
+        window = line[window_start:window_end]
+        if window.replace("\t", " ").isprintable():
+            # The common case: every character shows as itself.
+            shown, offsets = window, range(len(window) + 1)
+        else:
+            pieces = [_shown(c) for c in window]
+            # Where each character starts in the shown window.
+            offsets = [0]
+            for piece in pieces:
+                offsets.append(offsets[-1] + len(piece))
+            shown = "".join(pieces)
         first, last = offsets[start], max(offsets[end], offsets[start] + 1)
         prefix = suffix = ""
-        if len(shown) > EXCERPT_WIDTH:
+        if len(shown) > EXCERPT_WIDTH or cut_before or cut_after:
             left = max(0, min(first - EXCERPT_WIDTH // 3, len(shown) - EXCERPT_WIDTH))
             right = left + EXCERPT_WIDTH
-            prefix = "..." if left > 0 or before else ""
-            suffix = "..." if right < len(shown) or after else ""
+            prefix = "..." if left > 0 or cut_before else ""
+            suffix = "..." if right < len(shown) or cut_after else ""
             shown = shown[left:right]
             first, last = first - left, min(last - left, EXCERPT_WIDTH)
             last = max(last, first + 1)

@@ -356,11 +356,9 @@ def check_script_target(path, inputs=()) -> None:
     """A ``.lips`` output must not be an input."""
     if path is None:
         return
-    target = Path(path).resolve()
-    for item in inputs:
-        if item is not None and Path(item).resolve() == target:
-            raise LipscriptError(f"{path}: error: this is one of the inputs; write the script "
-                                 "to another name")
+    from .atomic import refuse_input   # the one input-protection rule (hard links too)
+
+    refuse_input(path, inputs)
 
 
 def check_sound_output(output, wav) -> None:

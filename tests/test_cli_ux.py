@@ -167,7 +167,7 @@ def test_a_long_line_is_cut_to_an_excerpt_around_the_error(tmp_path, capsys):
                    "frames per second"),
     ("--fps", "-1", "argument --fps: invalid frame rate -1: it must be above 0 and at most "
                     "1000 frames per second"),
-    ("--fps", "fast", "argument --fps: invalid frame rate 'fast': a number is needed (a decimal or a fraction of at most 40 characters)"),
+    ("--fps", "fast", "argument --fps: invalid frame rate 'fast': a number is needed"),
     ("--size", "big", "argument --size: frame size 'big' is not of the form WxH (e.g. 640x480)"),
     ("--size", "0x0", "argument --size: frame size 0x0 must be between 2x2 and 8192x8192 pixels"),
     ("--background", "red", "argument --background: background colour 'red' is not of the form "

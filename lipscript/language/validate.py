@@ -11,12 +11,13 @@ from dataclasses import replace
 from fractions import Fraction
 from pathlib import Path
 
-from ..diagnostics import Diagnostic, Source, Span, closest_names, did_you_mean, quote_choices
+from ..diagnostics import (Diagnostic, Source, Span, closest_names, cut, did_you_mean,
+                           quote_choices)
 from ..errors import LipscriptError
 from ..options import (BLINKS, INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, check_fps,
                        parse_rate)
 from .ast import Directives, PoseToken, Script, WordBoundary
-from .durations import DURATION_HINT, DurationError, parse_duration
+from .durations import DURATION_HINT, MAX_NUMBER_TEXT, DurationError, parse_duration
 from .parser import RawBoundary, RawDirective, RawLabel, RawPose, RawWords
 from .phonemes import REST_SYMBOL, STRESS_DIGIT, PhonemeTable
 from .words import PendingWords, Pronouncer, build_lexicon, expand_words, parse_pron, read_string
@@ -181,7 +182,7 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
         stressed = STRESS_DIGIT.match(symbol)
         if stressed and stressed.group(1) in table:
             hints.insert(0, "stress digits 0, 1, 2 may follow vowels only")
-        diagnostics.append(source.error(symbol_span, f"unknown phoneme '{symbol}'", hints))
+        diagnostics.append(source.error(symbol_span, f"unknown phoneme '{cut(symbol)}'", hints))
 
     state = None
     if raw.state is not None:
@@ -312,14 +313,20 @@ def _close_directive_names(name: str) -> list[str]:
     return closest_names(name.lower(), _DIRECTIVE_FORMS, most=2, cutoff=0.5)
 
 
+def _cut(argument: str) -> str:
+    """A directive's argument for a message: cut to its first 12 characters when longer
+    than a number may be (a 5,000-digit number is not echoed)."""
+    return argument if len(argument) <= MAX_NUMBER_TEXT else argument[:12] + "..."
+
+
 def _fps_value(argument: str) -> Fraction:
     # The one frame-rate reader and bound (options.check_fps); a script writes decimals.
     try:
-        if not _NUMBER.match(argument):
+        if len(argument) > MAX_NUMBER_TEXT or not _NUMBER.match(argument):
             raise LipscriptError(argument)
         return check_fps(argument)
     except LipscriptError:
-        raise ValueError(f"invalid frame rate '{argument}': a number above 0 and up to "
+        raise ValueError(f"invalid frame rate '{_cut(argument)}': a number above 0 and up to "
                          f"{MAX_FPS} is needed") from None
 
 
@@ -337,9 +344,9 @@ def _view_value(argument: str) -> str:
 
 
 def _size_value(argument: str) -> tuple[int, int]:
-    match = _SIZE.match(argument)
+    match = _SIZE.match(argument) if len(argument) <= MAX_NUMBER_TEXT else None
     if not match or not all(MIN_SIDE <= int(g) <= MAX_SIDE for g in match.groups()):
-        raise ValueError(f"invalid size '{argument}': WIDTHxHEIGHT in pixels, each from "
+        raise ValueError(f"invalid size '{_cut(argument)}': WIDTHxHEIGHT in pixels, each from "
                          f"{MIN_SIDE} to {MAX_SIDE}, is needed")
     return int(match.group(1)), int(match.group(2))
 
@@ -392,6 +399,9 @@ def _blink_value(argument: str) -> str:
 
 
 def _rate_value(argument: str):
+    if len(argument) > MAX_NUMBER_TEXT:
+        raise ValueError(f"invalid rate '{argument[:12]}...': too long a number "
+                         f"({len(argument):,} characters; at most {MAX_NUMBER_TEXT})")
     try:
         return parse_rate(argument)
     except LipscriptError as error:

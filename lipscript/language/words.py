@@ -24,13 +24,14 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
-from ..diagnostics import Diagnostic, Source, Span, did_you_mean
+from ..diagnostics import Diagnostic, Source, Span, cut, did_you_mean
 from ..options import WORD_TIME_STEP
 from ..speech import durations as model
 from ..speech.arpabet import BILABIALS, PhoneError, Phone, parse_phones, phones_text
 from ..speech.lexicon import Lexicon, LexiconError, Pronunciation, UserLexicon
 from ..speech.lts import INSTALL_HINT, GuessError, letter_to_sound
-from ..speech.numbers import NumberError, abbreviation_words, number_words, symbol_words
+from ..speech.numbers import (CLOCK, DATE, NumberError, abbreviation_words, number_words,
+                              symbol_words)
 from .ast import PoseToken, WordBoundary
 from .durations import DurationError, decimal_text, parse_duration
 from .phonemes import REST_SYMBOL, PhonemeTable
@@ -38,6 +39,8 @@ from .phonemes import REST_SYMBOL, PhonemeTable
 _LONG_PAUSE = set(".?!…")
 _SHORT_PAUSE = set(",;:—–")
 _QUOTES = set("'\"“”‘’«»")
+#: A clock time or a date at the start of a number (not inside a longer one).
+_CLOCK_OR_DATE = re.compile(rf"(?<![0-9])(?:{DATE.pattern}|{CLOCK.pattern})(?![0-9:/])")
 _INITIALISM = re.compile(r"(?:[^\W\d_]\.){2,}")
 _WORD_CHAR = re.compile(r"[^\W_]|['’\-]")
 _STRING_HINT = ("a string holds words, numbers and punctuation (, ; : . ? ! and dashes); "
@@ -109,6 +112,11 @@ def read_string(token, source: Source) -> tuple[list, list[Diagnostic]]:
         rest = text[position:]
         if char.isspace():
             position += 1
+        elif (clock_or_date := _CLOCK_OR_DATE.match(text, position)) is not None:
+            # Read whole, before the ':' or '/' could be taken for a pause or a typo.
+            end = clock_or_date.end()
+            pieces.append(WordPiece(text[position:end], span(position, end), kind="number"))
+            position = end
         elif _starts_number(text, position):
             end = position + 1
             while end < len(text) and (text[end].isalnum() or text[end] in ",.%"):
@@ -153,7 +161,7 @@ def read_string(token, source: Source) -> tuple[list, list[Diagnostic]]:
                 end = len(text) if close < 0 else close + 1
                 message = "a '(' in a string must follow a word, with no space"
             else:
-                message = f"unexpected {what} '{bad}' in a string"
+                message = f"unexpected {what} '{cut(bad)}' in a string"
             problems.append(source.error(span(position, end), message, (_STRING_HINT,)))
             position = end
     return pieces, problems
@@ -201,8 +209,13 @@ def _read_word(text, position, span, pieces, problems, source) -> int:
             return len(text)
         inner = text[end + 1:close].strip()
         inner_span = span(end, close + 1)
-        if inner.isdigit():
-            if piece.variant is not None or piece.duration is not None:
+        # ASCII digits only: int() refuses '²' and over 4,300 digits.
+        if inner.isascii() and inner.isdigit():
+            if len(inner) > 6:
+                problems.append(source.error(
+                    inner_span, f"pronunciation number ({inner[:12]}...) is too large",
+                    ("a word has a few pronunciations: read(2) is the second",)))
+            elif piece.variant is not None or piece.duration is not None:
                 problems.append(source.error(
                     inner_span, f"'{piece.text}' has its pronunciation already",
                     ("a word takes one pronunciation number, then its duration: read(2)(0.3)",)))
@@ -262,10 +275,10 @@ class Pronouncer:
             try:
                 words = number_words(piece.text)
             except NumberError as error:
-                self._error(piece, str(error).strip("'"), ("write the number out in words",))
+                self._error(piece, str(error), ("write the number out in words",))
                 return None
             if words is None:
-                self._error(piece, f"cannot read '{piece.text}' as a number or a word",
+                self._error(piece, f"cannot read '{cut(piece.text)}' as a number or a word",
                             ("write it out in words, e.g. '3D' as 'three D'",))
                 return None
             return self._words_of(piece, words)
@@ -474,7 +487,7 @@ def build_lexicon(prons, lexicons, source: Source, folder: Path | None
     loaded = []
     for path_text, span in lexicons:
         path = (folder / path_text) if folder is not None else Path(path_text)
-        if not path.is_file():
+        if not path.exists() or path.is_dir():
             problems.append(source.error(
                 span, f"lexicon '{path_text}' not found" if not path.is_dir()
                 else f"lexicon '{path_text}' is a folder, not a file",
@@ -483,7 +496,12 @@ def build_lexicon(prons, lexicons, source: Source, folder: Path | None
         try:
             loaded.append(UserLexicon.load(path))
         except LexiconError as error:
-            problems.extend(error.diagnostics)
+            # A lexicon that cannot be read at all (a device, a FIFO, too large) is an
+            # error at its @lexicon; one with bad lines points into the lexicon itself.
+            problems.extend(
+                source.error(span, f"lexicon '{path_text}'"
+                             + (": " if d.message.startswith("cannot") else " ") + d.message)
+                if d.span is None else d for d in error.diagnostics)
     return Lexicon({w: p for w, p, _ in prons}, tuple(loaded)), problems
 
 
@@ -685,33 +703,43 @@ def _grid(token: PendingWords, keyframes: list[_Keyframe], source: Source,
     return tokens
 
 
-def _cumulative(ms) -> list[Fraction]:
-    """Cumulative ends, s, of durations in ms (to the microsecond)."""
+def _cumulative(ms) -> list[int]:
+    """Cumulative ends, µs (integers), of durations in ms."""
     ends, total = [], 0.0
     for value in ms:
         total += value
-        ends.append(Fraction(round(total * 1000), 1_000_000))
+        ends.append(round(total * 1000))
     return ends
 
 
-def _rounded(start: Fraction, ends: list[Fraction], step: Fraction,
+def _rounded(start: Fraction, ends: list[int], step: Fraction,
              exact_end: Fraction | None) -> list[Fraction]:
-    """Durations whose cumulative ends are ``start + ends`` rounded to the grid, each at
-    least ``step``; with ``exact_end`` the last end is exactly it (and the others leave a
-    step for each keyframe after them)."""
+    """Durations whose cumulative ends are ``start + ends`` (``ends`` in µs) rounded to the
+    grid, each at least ``step``; with ``exact_end`` the last end is exactly it (and the
+    others leave a step for each keyframe after them).
+
+    Exact, in integers: every time is counted in units of 1/D s, D the common denominator
+    of the start, the step, a µs and the exact end (Fraction arithmetic per keyframe made
+    planning a long text slow)."""
     count = len(ends)
-    bounds = [Fraction(math.floor((start + e) / step + Fraction(1, 2))) * step for e in ends]
+    unit = math.lcm(start.denominator, step.denominator, 1_000_000,
+                    1 if exact_end is None else exact_end.denominator)
+    first = start.numerator * (unit // start.denominator)
+    width = step.numerator * (unit // step.denominator)
+    per_us = unit // 1_000_000
+    # floor(t / step + 1/2) * step, for t = start + end.
+    bounds = [(2 * (first + e * per_us) + width) // (2 * width) * width for e in ends]
     if exact_end is not None:
-        bounds[-1] = exact_end
-    previous = start
+        bounds[-1] = exact_end.numerator * (unit // exact_end.denominator)
+    previous = first
     for i in range(count - (exact_end is not None)):
-        bounds[i] = max(bounds[i], previous + step)
+        bounds[i] = max(bounds[i], previous + width)
         previous = bounds[i]
     if exact_end is not None:
         for i in range(count - 2, -1, -1):
-            bounds[i] = min(bounds[i], bounds[i + 1] - step)
-    durations, previous = [], start
+            bounds[i] = min(bounds[i], bounds[i + 1] - width)
+    durations, previous = [], first
     for bound in bounds:
-        durations.append(bound - previous)
+        durations.append(Fraction(bound - previous, unit))
         previous = bound
     return durations
