@@ -103,6 +103,14 @@ def refuse_input(target, inputs, error=LipscriptError) -> None:
                         "write to another name")
 
 
+def check_output_folder(target, error=LipscriptError) -> None:
+    """Raise ``error`` (``<target>: error: cannot write: folder ... does not exist``) when
+    the folder ``target`` would be written in is missing: called before any work, so that a
+    mistyped output folder is said at once, not after a minute of solving."""
+    if target is not None and str(target) != "-":
+        _folder_of(Path(target), error)
+
+
 def _folder_of(target: Path, error) -> Path:
     directory = target.parent if str(target.parent) else Path(".")
     if not directory.is_dir():

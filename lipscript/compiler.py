@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import refuse_input
+from .atomic import check_output_folder, refuse_input
 from .errors import LipscriptError
 from .language import load_script, script_inputs
 from .options import DEFAULT_SIZE, DEFAULT_VIEW  # noqa: F401 (the older home of the defaults)
@@ -318,6 +318,7 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     if output is not None:
         # Before any work (a cold solve takes a minute): never write over what is read.
         refuse_input(output, [*protect, *_script_files(script)])
+        check_output_folder(output)
     driver = None
     if renderer is None:  # the GL driver loads while the script is planned and posed
         from .render.context import load_driver_in_background
@@ -427,6 +428,7 @@ def export(script, output, format=None, fps=None, interpolation=None, face=None,
         protect = [*protect, script.filename]
     protect = [*protect, *_script_files(script)]
     refuse_input(output, protect)
+    check_output_folder(output)
     settings = settings_of(script, settings, fps=fps, interpolation=interpolation, face=face,
                            audio=audio)
     audio = settings.audio

@@ -238,7 +238,8 @@ def test_every_error_starts_with_error_after_its_location(tmp_path, capsys):
          f"{tmp_path / 'missing' / 'x.gif'}: error: cannot write: folder "
          f"{tmp_path / 'missing'} does not exist"),
         (["compile", str(script), "-o", str(script)],
-         f"{script}: error: refusing to overwrite the input {script.resolve()}"),
+         f"{script}: error: refusing to overwrite the input {script.resolve()}; "
+         "write to another name"),
     ]
     for argv, message in cases:
         assert main(argv) == 1
