@@ -6,8 +6,11 @@ mirror map for free. The half meshes of the three resolutions ship as data
 (``data/half-<resolution>.npz``): Triangle is free for research but not for commercial use,
 so it is a development tool here, never a runtime dependency. After changing the anatomy's
 outline, lids, lip chains or the gradings, regenerate them with
-``python -m lipscript.face.regenerate`` (needs the ``triangle`` package; the tests check that
-the shipped data is what the generator makes). The vermilion border and the mouth slit are constrained chains of the
+``python -m lipscript.face.regenerate`` (needs the ``triangle`` package). Triangle's
+output differs slightly between CPUs, so the tests check the shipped data against the
+generator's inputs (:func:`half_domain`) and the properties the mesh must have, and compare
+it exactly with a fresh triangulation only when asked (``python -m lipscript.face.regenerate
+--check``). The vermilion border and the mouth slit are constrained chains of the
 triangulation; the slit chain's nodes (all but the two mouth corners) are then duplicated,
 the copies taking the triangles below the slit, so the upper and lower inner lip edges are
 distinct node chains that meet only at the corners: the mouth can open.
@@ -185,13 +188,35 @@ def half_mesh_path(resolution: str) -> Path:
     return _DATA / f"half-{resolution}.npz"
 
 
-def triangulate_half(grading: Grading):
-    """Triangulate the +u half domain; returns (points, triangles, named vertex index sets).
+@dataclass(frozen=True, eq=False)
+class HalfDomain:
+    """The input of the half mesh's triangulation (a planar straight-line graph), cm.
 
-    Needs Shewchuk's Triangle (the ``triangle`` package): a development-time step whose
-    results ship as data (:func:`load_half`).
+    Attributes
+    ----------
+    vertices : (k, 2) float
+        The chain nodes: midline (top -> bottom), outline interior, vermilion border
+        interior, slit interior, eye loop. They are the first k nodes of the mesh.
+    segments : (s, 2) int
+        The constrained edges: every chain's consecutive nodes, the eye loop closed.
+    holes : (1, 2) float
+        A point inside the eye opening (not meshed).
+    sets : dict[str, array of int]
+        The named node sets (indices into ``vertices``), as stored with the mesh.
     """
-    import triangle
+
+    vertices: np.ndarray
+    segments: np.ndarray
+    holes: np.ndarray
+    sets: dict
+
+
+#: Triangle's switches: the first pass, then each refinement pass (see :func:`triangulate_half`).
+FIRST_PASS, REFINE_PASS, REFINE_PASSES = "pq30YY", "rpq30YYa", 3
+
+
+def half_domain(grading: Grading) -> HalfDomain:
+    """The +u half domain's chains and named node sets for one grading (no mesher needed)."""
     outline = _resample(_outline_curve(), grading)
     border, border_landmarks = _border_points(grading)
     slit_fractions, slit_marks = _subdivide(A.INNER_UPPER_FRACTIONS, A.INNER_HALF_WIDTH, grading.lips)
@@ -237,29 +262,11 @@ def triangulate_half(grading: Grading):
     parts.append(eye)
     vertices = np.vstack(parts)
 
-    def chain(idx, closed=False):
-        pairs = np.column_stack([idx[:-1], idx[1:]])
-        return np.vstack([pairs, [[idx[-1], idx[0]]]]) if closed else pairs
-
     segments = np.vstack(
-        [chain(idx_mid), chain(idx_outline), chain(idx_border), chain(idx_slit), chain(idx_eye, closed=True)]
+        [chain_edges(idx_mid), chain_edges(idx_outline), chain_edges(idx_border), chain_edges(idx_slit),
+         chain_edges(idx_eye, closed=True)]
     )
     eye_centre = [[0.5 * (A.EYE_INNER_CORNER[0] + A.EYE_OUTER_CORNER[0]), A.EYE_LINE + 0.05]]
-    pslg = {"vertices": vertices, "segments": segments, "holes": np.array(eye_centre)}
-    # 'YY': no Steiner points on any segment, so every chain keeps exactly the nodes placed on
-    # it (the boundaries are already spaced by the grading); 'q30': min angle 30 degrees.
-    mesh = triangle.triangulate(pslg, "pq30YY")
-    for _ in range(3):
-        centroid = mesh["vertices"][mesh["triangles"]].mean(axis=1)
-        h = edge_length(grading, centroid[:, 0], centroid[:, 1])
-        mesh["triangle_max_area"] = (np.sqrt(3.0) / 4.0 * h**2).reshape(-1, 1)
-        mesh = triangle.triangulate(
-            {k: mesh[k] for k in ("vertices", "segments", "triangles", "triangle_max_area", "holes") if k in mesh},
-            "rpq30YYa",
-        )
-    points = np.array(mesh["vertices"], dtype=float)
-    if not np.allclose(points[: len(vertices)], vertices):
-        raise FaceError("default face: the triangulator renumbered the input nodes")
     sets = {
         "midline": idx_mid,
         "outline": idx_outline,
@@ -274,7 +281,42 @@ def triangulate_half(grading: Grading):
         "nose_tip": find_mid[A.NOSE_TIP],
         "chin": [find_mid[float(v)] for v in A.CHIN_LANDMARK_HEIGHTS],
     }
-    return points, np.array(mesh["triangles"], dtype=np.int64), sets
+    return HalfDomain(vertices, segments, np.array(eye_centre), sets)
+
+
+def chain_edges(idx, closed: bool = False) -> np.ndarray:
+    """The edges (e, 2) joining a chain's consecutive nodes ``idx``; closed: last to first too."""
+    idx = np.asarray(idx)
+    pairs = np.column_stack([idx[:-1], idx[1:]])
+    return np.vstack([pairs, [[idx[-1], idx[0]]]]) if closed else pairs
+
+
+def triangulate_half(grading: Grading):
+    """Triangulate the +u half domain; returns (points, triangles, named vertex index sets).
+
+    Needs Shewchuk's Triangle (the ``triangle`` package): a development-time step whose
+    results ship as data (:func:`load_half`). Its floating-point output differs slightly
+    between CPUs (the same inputs can give a few dozen more or fewer nodes), so the shipped
+    data, not this function, is the face at run time.
+    """
+    import triangle
+    domain = half_domain(grading)
+    pslg = {"vertices": domain.vertices, "segments": domain.segments, "holes": domain.holes}
+    # 'YY': no Steiner points on any segment, so every chain keeps exactly the nodes placed on
+    # it (the boundaries are already spaced by the grading); 'q30': min angle 30 degrees.
+    mesh = triangle.triangulate(pslg, FIRST_PASS)
+    for _ in range(REFINE_PASSES):
+        centroid = mesh["vertices"][mesh["triangles"]].mean(axis=1)
+        h = edge_length(grading, centroid[:, 0], centroid[:, 1])
+        mesh["triangle_max_area"] = (np.sqrt(3.0) / 4.0 * h**2).reshape(-1, 1)
+        mesh = triangle.triangulate(
+            {k: mesh[k] for k in ("vertices", "segments", "triangles", "triangle_max_area", "holes") if k in mesh},
+            REFINE_PASS,
+        )
+    points = np.array(mesh["vertices"], dtype=float)
+    if not np.allclose(points[: len(domain.vertices)], domain.vertices):
+        raise FaceError("default face: the triangulator renumbered the input nodes")
+    return points, np.array(mesh["triangles"], dtype=np.int64), domain.sets
 
 
 def load_half(resolution: str):
