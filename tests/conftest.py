@@ -1,9 +1,13 @@
 """Shared test fixtures: a private viseme cache, the default face and its solved library, a
-small synthetic face, the Hypothesis profile, and GL_RENDERER in the report header."""
+small synthetic face, the ``lipc`` command in a child process, the finder of leftover
+temporary files, the Hypothesis profile, and GL_RENDERER in the report header."""
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -96,6 +100,49 @@ def benchmark_module():
         return loaded[name]
 
     return load
+
+
+class Lipc:
+    """The command line in a child process, as a user runs it (the child inherits the
+    session's viseme cache through the environment)."""
+
+    #: The command that starts ``lipc`` with this interpreter (the test venv's).
+    command = (sys.executable, "-m", "lipscript.cli")
+
+    def __call__(self, *args, cwd=None, timeout=300, **kwargs) -> subprocess.CompletedProcess:
+        """Run ``lipc *args`` to its end; text output captured."""
+        return subprocess.run([*self.command, *map(str, args)], cwd=cwd, capture_output=True,
+                              text=True, timeout=timeout, **kwargs)
+
+    def start(self, *args, **kwargs) -> subprocess.Popen:
+        """Start ``lipc *args`` and return at once (``kwargs`` go to Popen)."""
+        return subprocess.Popen([*self.command, *map(str, args)], **kwargs)
+
+
+@pytest.fixture(scope="session")
+def lipc():
+    """``lipc("plan", path, cwd=...)``: the CompletedProcess of the command line run in a
+    child process; ``lipc.start(...)`` for a Popen; ``lipc.command`` to build one."""
+    return Lipc()
+
+
+def leftover_temporaries(folder) -> list[str]:
+    """The atomic writers' temporaries under ``folder`` (lipscript/atomic.py names them
+    ``.<name>.<random>.partial<suffix>``, files or folders, and a replaced folder's
+    ``.<name>.<random>.old``), as sorted paths relative to ``folder``: what a write that
+    was interrupted or failed must not leave behind."""
+    from lipscript.atomic import PARTIAL
+
+    folder = Path(folder)
+    found = [path for path in folder.rglob(".*")
+             if PARTIAL in path.name or path.name.endswith(".old")]
+    return sorted(str(path.relative_to(folder)) for path in found)
+
+
+@pytest.fixture(scope="session")
+def leftovers():
+    """The function :func:`leftover_temporaries`: ``assert leftovers(tmp_path) == []``."""
+    return leftover_temporaries
 
 
 @pytest.fixture

@@ -31,7 +31,6 @@ from lipscript.video import probe_video
 ROOT = Path(__file__).resolve().parent.parent
 SPEECH = ROOT / "tests" / "data" / "speech"
 REFERENCE = ROOT / "benchmarks" / "data" / "librivox-alignments.json"
-LIPC = [sys.executable, "-m", "lipscript.cli"]
 
 
 def librivox(key: str):
@@ -444,13 +443,11 @@ def test_lipc_align_writes_a_script_with_the_recording_words_and_times(tmp_path,
 
 
 @pytest.mark.slow
-def test_lipc_sync_makes_a_video_of_the_recording_with_its_sound(tmp_path):
+def test_lipc_sync_makes_a_video_of_the_recording_with_its_sound(tmp_path, lipc):
     out = tmp_path / "speech.mp4"
     flac = SPEECH / "librivox-0930.flac"
-    result = subprocess.run(
-        [*LIPC, "sync", str(flac), "--text", "he might even have been made amiable himself",
-         "-o", str(out), "--size", "64x48", "--quality", "draft", "--fps", "25"],
-        capture_output=True, text=True, timeout=300)
+    result = lipc("sync", flac, "--text", "he might even have been made amiable himself",
+                  "-o", out, "--size", "64x48", "--quality", "draft", "--fps", "25")
     assert result.returncode == 0, result.stderr
     sound = audio_duration(flac)
     info = probe_video(out)

@@ -76,3 +76,27 @@ def test_the_sinks_import_without_the_renderer():
             "print(sorted(m for m in sys.modules if m.startswith(('moderngl', 'lipscript.render'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout == "[]\n"
+
+
+def test_the_suites_leftover_finder_sees_every_kind_of_temporary(tmp_path, leftovers):
+    # What a killed process (no clean-up runs) would leave: a file's temporary and a
+    # folder's, at the top and in a subfolder, named by the writers themselves.
+    (tmp_path / "sub").mkdir()
+    names = []
+    for target, suffix in ((tmp_path / "lip.mp4", ".mp4"), (tmp_path / "sub" / "face.glb", "")):
+        with pytest.raises(RuntimeError):
+            with atomic.atomic_path(target, suffix=suffix) as temporary:
+                names.append(temporary)
+                raise RuntimeError
+    with pytest.raises(RuntimeError):
+        with atomic.atomic_folder(tmp_path / "frames") as temporary:
+            names.append(temporary)
+            raise RuntimeError
+    assert leftovers(tmp_path) == []
+    for path in names[:2]:
+        path.write_bytes(b"")
+    names[2].mkdir()
+    (tmp_path / "done.mp4").write_bytes(b"")  # a finished output is no leftover
+    assert leftovers(tmp_path) == sorted(str(p.relative_to(tmp_path)) for p in names)
+    # The patterns the compile and export tests used before saw none of them.
+    assert not list(tmp_path.glob("*.tmp*")) and not list(tmp_path.glob(".*.tmp"))

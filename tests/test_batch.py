@@ -29,7 +29,6 @@ from lipscript.video import probe_video
 #: Every test here starts worker processes and renders: seconds each.
 pytestmark = pytest.mark.slow
 
-LIPC = [sys.executable, "-m", "lipscript.cli"]
 #: The longest any one batch here may take, seconds (a cold viseme solve included).
 BATCH_TIMEOUT_S = 240
 
@@ -79,7 +78,7 @@ def client():
 # -- a mixed manifest through the command line ------------------------------------------
 
 
-def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path):
+def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path, lipc):
     _write_scripts(tmp_path / "corpus")
     (tmp_path / "corpus" / "bad.lips").write_text(BAD)
     (tmp_path / "corpus.csv").write_text(
@@ -89,9 +88,8 @@ def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path):
         "corpus/bad.lips,,,\n"
         "corpus/gone.lips,,,\n"
         "corpus/mama.lips,mama.gif,side,\n")
-    done = subprocess.run([*LIPC, "batch", "corpus.csv", "-o", "out", "--jobs", "2",
-                           "--size", "96x72"], cwd=tmp_path, capture_output=True, text=True,
-                          timeout=BATCH_TIMEOUT_S)
+    done = lipc("batch", "corpus.csv", "-o", "out", "--jobs", "2", "--size", "96x72",
+                cwd=tmp_path, timeout=BATCH_TIMEOUT_S)
     assert done.returncode == 1, done.stderr
     out = tmp_path / "out"
     bad = os.path.join("corpus", "bad.lips")
@@ -387,7 +385,7 @@ def _wait_for(condition, timeout: float, what: str):
     raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
-def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_once(tmp_path):
+def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_once(tmp_path, lipc):
     from distributed import Client
 
     folder = tmp_path / "corpus"
@@ -417,7 +415,7 @@ def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_on
                        for addr, info in watcher.scheduler_info()["workers"].items()}
             victim, survivor = workers["a"], workers["b"]
             pid = watcher.run(os.getpid, workers=[victim])[victim]
-            batch = _start([*LIPC, "batch", "corpus", "-o", "out", "--scheduler", address,
+            batch = _start([*lipc.command, "batch", "corpus", "-o", "out", "--scheduler", address,
                             "--size", "128x96", "--format", "png"], tmp_path / "batch.log",
                            cwd=tmp_path)
             processes.append(batch)
@@ -459,12 +457,12 @@ def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_on
 # -- Ctrl-C ------------------------------------------------------------------------------
 
 
-def test_ctrl_c_cancels_cleanly_records_what_finished_and_stops_the_workers(tmp_path):
+def test_ctrl_c_cancels_cleanly_records_what_finished_and_stops_the_workers(tmp_path, lipc):
     import psutil
 
     folder = tmp_path / "corpus"
     _vowel_scripts(folder, 12, fps=50, first=0.6, step=0.02, name="c{:02d}")
-    batch = _start([*LIPC, "batch", "corpus", "-o", "out", "--jobs", "2", "--size", "96x72"],
+    batch = _start([*lipc.command, "batch", "corpus", "-o", "out", "--jobs", "2", "--size", "96x72"],
                    tmp_path / "batch.log", cwd=tmp_path)
     try:
         out = tmp_path / "out"

@@ -1,8 +1,6 @@
 """``lipc check`` and ``lipc plan``: output, exit status, no tracebacks."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -104,17 +102,15 @@ def test_plan_fixed_rate(capsys, script):
         "fixed rate 24 fps (frame period: none), 44 frames, duration 1.8 s\n")
 
 
-def test_plan_errors_exit_1_without_a_traceback(script):
+def test_plan_errors_exit_1_without_a_traceback(script, lipc):
     path = script("l(0.3) a(0.013) e")
-    result = subprocess.run([sys.executable, "-m", "lipscript.cli", "plan", path],
-                            capture_output=True, text=True)
+    result = lipc("plan", path)
     assert result.returncode == 1
     assert result.stdout == ""
     assert result.stderr.startswith(
         f"{path}:1:8: error: the frame period would be 0.001 s (1000 fps), faster than 120 fps\n")
     assert "Traceback" not in result.stderr
-    result = subprocess.run([sys.executable, "-m", "lipscript.cli", "plan", path, "--fps", "0"],
-                            capture_output=True, text=True)
+    result = lipc("plan", path, "--fps", "0")
     assert result.returncode == 2  # a bad option value is a usage error
     assert result.stderr.endswith("lipc plan: error: argument --fps: invalid frame rate 0: it "
                                   "must be above 0 and at most 1000 frames per second\n")

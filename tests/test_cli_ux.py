@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 import os
 import signal
+import shlex
 import subprocess
-import sys
 import time
 from fractions import Fraction
 from pathlib import Path
@@ -23,13 +23,6 @@ from lipscript.video import probe_video
 
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "samples"
-LIPC = [sys.executable, "-m", "lipscript.cli"]
-
-
-def _lipc(*args, cwd=None):
-    return subprocess.run([*LIPC, *args], capture_output=True, text=True, cwd=cwd, timeout=300)
-
-
 # -- 1. @interp and @face are checked at check time -------------------------------------
 
 
@@ -80,10 +73,9 @@ def test_a_missing_mesh_is_reported_as_the_mesh_not_its_sidecar(tmp_path, capsys
 
 @pytest.mark.slow
 @pytest.mark.parametrize("signum, name", [(signal.SIGTERM, "SIGTERM"), (signal.SIGHUP, "SIGHUP")])
-def test_a_termination_signal_leaves_no_temporary_output(tmp_path, signum, name):
-    process = subprocess.Popen([*LIPC, "compile", str(SAMPLES / "hello.lips"), "-o", "out.mp4"],
-                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True)
+def test_a_termination_signal_leaves_no_temporary_output(tmp_path, signum, name, lipc):
+    process = lipc.start("compile", SAMPLES / "hello.lips", "-o", "out.mp4", cwd=tmp_path,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 240
         while not any(".partial" in p for p in os.listdir(tmp_path)):
@@ -105,9 +97,8 @@ def test_a_termination_signal_leaves_no_temporary_output(tmp_path, signum, name)
 # -- 3. a closed pipe is a quiet exit ----------------------------------------------------
 
 
-def test_a_closed_pipe_is_a_quiet_exit():
-    process = subprocess.Popen([*LIPC, "visemes", "--json"], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE)
+def test_a_closed_pipe_is_a_quiet_exit(lipc):
+    process = lipc.start("visemes", "--json", stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     process.stdout.close()  # as `| head -1` does once it has its line
     err = process.stderr.read()
     process.stderr.close()
@@ -115,8 +106,8 @@ def test_a_closed_pipe_is_a_quiet_exit():
     assert err == b""
 
 
-def test_visemes_json_into_head_prints_no_traceback():
-    result = subprocess.run(f"{sys.executable} -m lipscript.cli visemes --json | head -1",
+def test_visemes_json_into_head_prints_no_traceback(lipc):
+    result = subprocess.run(f"{shlex.join(lipc.command)} visemes --json | head -1",
                             shell=True, capture_output=True, text=True, timeout=120)
     assert result.stdout == "{\n"
     assert result.stderr == ""
@@ -181,9 +172,9 @@ def test_a_long_line_is_cut_to_an_excerpt_around_the_error(tmp_path, capsys):
     ("--view", "top", "argument --view: invalid choice: 'top' (choose from 'front', 'side', "
                       "'both', 'three-quarter')"),
 ])
-def test_a_bad_option_value_is_a_usage_error(tmp_path, option, value, message):
-    result = _lipc("compile", str(SAMPLES / "lip.lips"), "-o", str(tmp_path / "lip.mp4"),
-                   option, value)
+def test_a_bad_option_value_is_a_usage_error(tmp_path, option, value, message, lipc):
+    result = lipc("compile", SAMPLES / "lip.lips", "-o", tmp_path / "lip.mp4",
+                  option, value)
     assert result.returncode == 2
     assert result.stdout == ""
     assert result.stderr.startswith("usage: lipc compile ")
@@ -414,14 +405,14 @@ def test_version(capsys):
     assert capsys.readouterr().out == f"lipc {lipscript.__version__}\n"
 
 
-def test_help_lists_compile_first_and_describes_file():
+def test_help_lists_compile_first_and_describes_file(lipc):
     parser = build_parser()
     text = parser.format_help()
     commands = [line.split()[0] for line in text.splitlines() if line.startswith("    ")
                 and line.split()[0].isalpha()]
     assert commands[0] == "compile"
     assert "--version" in text
-    compile_help = _lipc("compile", "--help").stdout
+    compile_help = lipc("compile", "--help").stdout
     assert "  FILE                  a .lips script\n" in compile_help
     assert compile_help.endswith(
         "examples:\n"
@@ -432,7 +423,7 @@ def test_help_lists_compile_first_and_describes_file():
         "  lipc compile word.lips -o word.mp4 --quality best    (smoothest edges, slower)\n"
         "  lipc compile word.lips -o word.mp4 --audio word.wav  (with sound: AAC; .webm: Opus)\n")
     for command in ("check", "plan", "frame"):
-        assert ".lips script" in _lipc(command, "--help").stdout
+        assert ".lips script" in lipc(command, "--help").stdout
 
 
 # -- 11. README: the first command on a system Python that refuses pip (PEP 668) ---------

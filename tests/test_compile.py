@@ -264,7 +264,7 @@ def test_an_unknown_interpolation_is_a_user_error(tmp_path):
         f"  hint: write @interp {'|'.join(INTERPOLATIONS)}")
 
 
-def test_lipc_compile_reports_and_refuses_bad_outputs(tmp_path, capsys):
+def test_lipc_compile_reports_and_refuses_bad_outputs(tmp_path, capsys, leftovers):
     script = ROOT / "samples" / "lip.lips"
     output = tmp_path / "lip.mp4"
     assert main(["compile", str(script), "-o", str(output), "--size", "160x120"]) == 0
@@ -275,7 +275,7 @@ def test_lipc_compile_reports_and_refuses_bad_outputs(tmp_path, capsys):
     assert "refusing to overwrite the input" in capsys.readouterr().err
     assert script.read_text().startswith("#")  # the input is intact
     assert main(["compile", str(tmp_path / "missing.lips"), "-o", str(output)]) == 1
-    assert not list(tmp_path.glob("*.tmp*"))
+    assert leftovers(tmp_path) == []
 
 
 def test_the_three_words_match_their_golden_frames(request, tmp_path):

@@ -63,7 +63,7 @@ def test_sidecar_round_trip(tmp_path, suffix):
     np.testing.assert_allclose(loaded.skin.colors, face.skin.colors, atol=1 / 255)
 
 
-def test_plain_export_has_region_colours_and_every_part(tmp_path):
+def test_plain_export_has_region_colours_and_every_part(tmp_path, leftovers):
     face = default_face("coarse")
     export_face(face, tmp_path / "face.ply")
     mesh = trimesh.load(tmp_path / "face.ply", process=False)
@@ -77,7 +77,7 @@ def test_plain_export_has_region_colours_and_every_part(tmp_path):
     export_face(face, tmp_path / "face.glb")
     scene = trimesh.load(tmp_path / "face.glb", process=False)
     assert set(scene.geometry) >= {"skin", "tongue", "teeth.upper", "mouth.cavity", "eye.left"}
-    assert not list(tmp_path.glob(".*.tmp"))  # written atomically
+    assert leftovers(tmp_path) == []  # written atomically
 
 
 def test_export_never_overwrites_the_faces_own_inputs(exported, tmp_path):

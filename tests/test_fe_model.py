@@ -196,10 +196,16 @@ def test_wrong_shapes_of_loads_and_supports_are_reported():
 
 
 def test_same_inputs_give_identical_fields():
+    # Determinism within one process (the same factorisation code on the same machine), so
+    # exact; nothing here is compared with another machine's numbers.
     fixed = clamped_edge(curved_model())
-    loads = np.zeros((25, 6))
-    loads[24, 2] = 1.0
     first = curved_model().control([24, 19], ["w", "u"], [0.1, -0.05], fixed)
     second = curved_model().control([24, 19], ["w", "u"], [0.1, -0.05], fixed)
     assert first.displacement.tobytes() == second.displacement.tobytes()
+
+
+def test_same_loads_give_identical_displacements():
+    fixed = clamped_edge(curved_model())
+    loads = np.zeros((25, 6))
+    loads[24, 2] = 1.0
     assert curved_model().solve(loads, fixed).tobytes() == curved_model().solve(loads, fixed).tobytes()

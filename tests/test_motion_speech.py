@@ -18,13 +18,15 @@ SENTENCES = REFERENCE_SENTENCES
 
 
 @pytest.fixture(scope="module")
-def solved():
+def face_and_library():
+    """(the compiler's default face, its solved library); not conftest's ``solved``, which
+    is the library alone."""
     face = resolve_face()
     return face, solve(face)
 
 
-def prepared(solved, text, fps=30, interpolation="speech", parameters=None):
-    face, library = solved
+def prepared(face_and_library, text, fps=30, interpolation="speech", parameters=None):
+    face, library = face_and_library
     script = lipscript.parse(f"@fps {fps}\n{text}\n", filename="<test>")
     timeline = plan(script)
     return Prepared(script, timeline, face, library,
@@ -32,8 +34,8 @@ def prepared(solved, text, fps=30, interpolation="speech", parameters=None):
 
 
 @pytest.fixture(scope="module")
-def evaluations(solved):
-    return {(name, fps): Evaluation(prepared(solved, text, fps))
+def evaluations(face_and_library):
+    return {(name, fps): Evaluation(prepared(face_and_library, text, fps))
             for name, text in SENTENCES.items() for fps in (24, 25, 30)}
 
 
@@ -77,40 +79,42 @@ def test_motion_is_smooth_and_within_human_speeds(evaluations, case):
     assert figures["velocity_step"] <= 1.0, figures
 
 
-def test_linear_keyframes_glide_with_velocity_jumps(solved):
+def test_linear_keyframes_glide_with_velocity_jumps(face_and_library):
     """The same measures tell eq. 24 apart: its velocity jumps at every keyframe."""
-    linear = Evaluation(prepared(solved, SENTENCES["mama papa"], 30, "linear")).smoothness()
+    linear = Evaluation(prepared(face_and_library, SENTENCES["mama papa"], 30,
+                                 "linear")).smoothness()
     assert linear["velocity_step"] > 10.0
 
 
 @pytest.mark.parametrize("consonant", ["T", "S"])
-def test_a_consonant_takes_the_shape_of_the_vowel_after_it(solved, consonant):
-    spread = width_at_middle(prepared(solved, f"_(0.3) {consonant} IY1 _(0.3)"), 1)
-    rounded = width_at_middle(prepared(solved, f"_(0.3) {consonant} UW1 _(0.3)"), 1)
+def test_a_consonant_takes_the_shape_of_the_vowel_after_it(face_and_library, consonant):
+    spread = width_at_middle(prepared(face_and_library, f"_(0.3) {consonant} IY1 _(0.3)"), 1)
+    rounded = width_at_middle(prepared(face_and_library, f"_(0.3) {consonant} UW1 _(0.3)"), 1)
     assert spread - rounded >= 0.3
     # Under eq. 24 the consonant's own keyframe is one pose whatever follows it.
-    linear = [prepared(solved, f"_(0.3) {consonant} {v} _(0.3)", interpolation="linear")
+    linear = [prepared(face_and_library, f"_(0.3) {consonant} {v} _(0.3)",
+                       interpolation="linear")
               for v in ("IY1", "UW1")]
     at_keyframe = [p.motion.positions_at([p.timeline.keyframes[1].time])[0] for p in linear]
     assert np.array_equal(*at_keyframe)
 
 
-def test_rounding_starts_100_ms_before_a_rounded_vowel_after_two_consonants(solved):
+def test_rounding_starts_100_ms_before_a_rounded_vowel_after_two_consonants(face_and_library):
     # "stew": s (110 ms) t (80 ms) uw.
-    lead = rounding_lead(prepared(solved, "_(0.3) S T UW1 _(0.3)"), 3)
+    lead = rounding_lead(prepared(face_and_library, "_(0.3) S T UW1 _(0.3)"), 3)
     assert lead >= 0.1
 
 
-def test_long_vowels_hold_their_target(solved):
-    evaluation = Evaluation(prepared(solved, "_(0.3) M UW1(0.5) AA1(0.5) M _(0.3)"))
+def test_long_vowels_hold_their_target(face_and_library):
+    evaluation = Evaluation(prepared(face_and_library, "_(0.3) M UW1(0.5) AA1(0.5) M _(0.3)"))
     holds = evaluation.holds()
     assert [h.token for h in holds] == ["UW1(0.5)", "AA1(0.5)"]
     for check in holds:
         assert check.values["deviation"] <= 0.05, check
 
 
-def test_leading_and_trailing_pauses_hold_the_rest_pose_exactly(solved):
-    evaluation = Evaluation(prepared(solved, "_(0.5) M AA1 UW1 _(0.5)"))
+def test_leading_and_trailing_pauses_hold_the_rest_pose_exactly(face_and_library):
+    evaluation = Evaluation(prepared(face_and_library, "_(0.5) M AA1 UW1 _(0.5)"))
     held = evaluation.rest_held()
     # Exactly the rest pose until the first phone's anticipation (0.10 s for PP) begins,
     # and again after the last one's carry-over (0.12 s for ou) ends.
@@ -132,11 +136,11 @@ def test_activation_is_one_inside_and_ramps_smoothly_outside():
     assert level == pytest.approx([0.0, 0.5, 1.0, 1.0, 1.0, 0.5, 0.0, 0.0], abs=1e-12)
 
 
-def test_a_minute_of_speech_has_a_weight_row_per_frame(solved):
+def test_a_minute_of_speech_has_a_weight_row_per_frame(face_and_library):
     # Its cost (goal < 0.5 s) is printed by benchmarks/motion.py, against the linear model's
     # in the same run; a timed test would fail on a loaded machine, not on slow code.
     words = " | ".join(["HH AH0 L OW1", "W ER1 L D", "M AA1 M AH0", "F AY1 V"] * 32)
-    face, library = solved
+    face, library = face_and_library
     script = lipscript.parse(f"@fps 30\n_(0.2) {words} _(0.2)\n", filename="<minute>")
     timeline = plan(script)
     assert 55 <= float(timeline.duration) <= 75
@@ -145,8 +149,8 @@ def test_a_minute_of_speech_has_a_weight_row_per_frame(solved):
     assert np.isfinite(motion.weights).all()
 
 
-def test_the_weights_blend_the_library_and_sum_to_one(solved):
-    motion = prepared(solved, SENTENCES["hello world"]).motion
+def test_the_weights_blend_the_library_and_sum_to_one(face_and_library):
+    motion = prepared(face_and_library, SENTENCES["hello world"]).motion
     library = motion.weights[:, : motion.names.index("lip.y.upper.0")]
     np.testing.assert_allclose(library.sum(axis=1), 1.0, rtol=0, atol=1e-12)
     assert (library >= -1e-12).all()
@@ -162,22 +166,22 @@ def test_a_bad_parameter_file_names_the_file_and_key(tmp_path):
                                 "got -1")
 
 
-def test_the_upper_lip_never_passes_below_the_lower(solved):
+def test_the_upper_lip_never_passes_below_the_lower(face_and_library):
     # No library pose crosses (the face's contact correction, docs/face.md), so neither do
     # their blends (a pair's gap is linear in the weights); the speech model's no-crossing
     # correction must keep it so through its closure and contact corrections too.
     text = "_(0.3) L OW1 | HH OW1(0.5) _(0.3)"
-    linear = Evaluation(prepared(solved, text, 30, "linear"))
-    speech = Evaluation(prepared(solved, text, 30, "speech"))
+    linear = Evaluation(prepared(face_and_library, text, 30, "linear"))
+    speech = Evaluation(prepared(face_and_library, text, 30, "speech"))
     seconds = np.arange(0.0, 1.5, 0.001)
     assert linear.probe.gaps(linear.motion.weights_at(seconds)).min() >= -0.002
     assert speech.probe.gaps(speech.motion.weights_at(seconds)).min() >= -0.005 - 1e-12
 
 
-def test_lip_corrections_leave_the_chin_where_the_jaw_put_it(solved):
+def test_lip_corrections_leave_the_chin_where_the_jaw_put_it(face_and_library):
     from lipscript.motion.constraints import lip_basis
 
-    face, _ = solved
+    face, _ = face_and_library
     pairs, names, columns = lip_basis(face)
     count = len(pairs)
     # Every lip column is zero on the skin the jaw carries (the chin block and the rim).
@@ -199,16 +203,16 @@ CONTACT_SENTENCES = ('"Dr. Smith said"', '"the thin theft"', '"with the lather"'
 
 
 @pytest.fixture(scope="module")
-def contacts(solved):
+def contacts(face_and_library):
     from lipscript.face.contact import Contacts
 
-    return Contacts(solved[0])
+    return Contacts(face_and_library[0])
 
 
 @pytest.mark.parametrize("text", CONTACT_SENTENCES + tuple(SENTENCES.values()),
                          ids=lambda t: t.strip('"').split("\n")[-1][:24])
-def test_no_frame_interpenetrates_at_30_fps(solved, contacts, text):
-    motion = prepared(solved, text, 30).motion
+def test_no_frame_interpenetrates_at_30_fps(face_and_library, contacts, text):
+    motion = prepared(face_and_library, text, 30).motion
     worst = {}
     for positions in motion.positions():
         for pair, depth in contacts.penetration(positions).items():
@@ -216,11 +220,11 @@ def test_no_frame_interpenetrates_at_30_fps(solved, contacts, text):
     assert max(worst.values()) <= 0.02, worst
 
 
-def test_the_tongue_is_pushed_out_of_the_teeth_only_where_it_touches(solved, contacts):
+def test_the_tongue_is_pushed_out_of_the_teeth_only_where_it_touches(face_and_library, contacts):
     # "Dr. Smith": ih -> th -> s carries the tip through the lower incisors' edge (0.34 mm
     # deep in the blend); the tongue columns push it out, and leave every frame in which
     # it is clear of the teeth exactly as the blend put it.
-    motion = prepared(solved, '"Dr. Smith said"', 30).motion
+    motion = prepared(face_and_library, '"Dr. Smith said"', 30).motion
     tongue = [j for j, name in enumerate(motion.names) if name.startswith("tongue.")]
     assert tongue, "the speech basis has tongue columns"
     blend = motion.weights.copy()
@@ -233,11 +237,11 @@ def test_the_tongue_is_pushed_out_of_the_teeth_only_where_it_touches(solved, con
     assert 0 < pushed.sum() < len(pushed) // 2
 
 
-def test_the_tongue_correction_is_continuous(solved):
+def test_the_tongue_correction_is_continuous(face_and_library):
     # Sampled every millisecond through "thanks" (a pause to th, 0.29 cm of correction at
     # most), no tongue node moves more than 0.05 cm between samples (50 cm/s).
-    motion = prepared(solved, '"Thanks. Think of this thing."', 30).motion
-    face = solved[0]
+    motion = prepared(face_and_library, '"Thanks. Think of this thing."', 30).motion
+    face = face_and_library[0]
     seconds = np.arange(0.0, 0.6, 0.001)
     tongue = motion.positions_at(seconds)[:, face.skin.node_count:]
     assert np.linalg.norm(np.diff(tongue, axis=0), axis=2).max() < 0.05

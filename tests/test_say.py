@@ -23,7 +23,6 @@ from lipscript.talk import say_script
 from lipscript.timeline import plan
 from lipscript.video import probe_video
 
-LIPC = [sys.executable, "-m", "lipscript.cli"]
 HELLO = "Hello world. The quick brown fox."
 
 
@@ -135,11 +134,10 @@ def test_the_script_of_speech_has_its_times_words_and_audio(speech, tmp_path):
 
 
 @pytest.mark.slow
-def test_lipc_say_makes_a_video_with_the_voice_in_it(tmp_path):
+def test_lipc_say_makes_a_video_with_the_voice_in_it(tmp_path, lipc):
     out, lips = tmp_path / "hello.mp4", tmp_path / "hello.lips"
-    result = subprocess.run([*LIPC, "say", "Hello world.", "-o", str(out), "--lips", str(lips),
-                             "--size", "64x48", "--quality", "draft", "--fps", "25"],
-                            capture_output=True, text=True, timeout=300)
+    result = lipc("say", "Hello world.", "-o", out, "--lips", lips, "--size", "64x48",
+                  "--quality", "draft", "--fps", "25")
     assert result.returncode == 0, result.stderr
     wav = tmp_path / "hello.wav"
     assert wav.is_file() and lips.is_file()
@@ -159,8 +157,7 @@ def test_lipc_say_makes_a_video_with_the_voice_in_it(tmp_path):
     scores = [np.dot(voice[max(0, -k):n - max(0, k)], muxed[max(0, k):n - max(0, -k)])
               for k in lags]
     assert lags[int(np.argmax(scores))] == 0
-    planned = json.loads(subprocess.run([*LIPC, "plan", str(lips), "--json"],
-                                        capture_output=True, text=True, timeout=60).stdout)
+    planned = json.loads(lipc("plan", lips, "--json", timeout=60).stdout)
     assert planned["audio"] == "hello.wav"
     assert planned["audio_duration"] == pytest.approx(sound, abs=1e-5)
     assert [k["word"] for k in planned["keyframes"]] == ["Hello"] * 4 + ["world"] * 4
