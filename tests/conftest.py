@@ -47,18 +47,32 @@ def pytest_report_header(config):
             f"GL_VERSION: {info['GL_VERSION']}")
 
 
+#: A folder named by this variable holds the session's solves from one run to the next.
+TEST_CACHE_ENV = "LIPSCRIPT_TEST_CACHE_DIR"
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _session_viseme_cache(tmp_path_factory):
-    """Every test solves into a temporary viseme cache, never the user's ~/.cache/lipscript.
+    """Every test solves into the session's viseme cache, never the user's ~/.cache/lipscript.
 
-    One folder serves the whole session: solving the library takes about a second per face
-    and many tests (and the ``lipc`` subprocesses they start, which inherit the variable)
-    rely on a warm cache; a fresh folder per test made the suite some 45 % slower. A test
-    that inspects or damages cache entries takes the ``cache_dir`` fixture instead, or (like
-    tests/test_visemes.py) its own module-wide folder.
+    One folder serves the whole session, and every module uses it: solving the default
+    face's library and blinks cold takes about a minute, and many tests (and the ``lipc``
+    subprocesses they start, which inherit the variable) need them; a fresh folder per
+    test made the suite some 45 % slower, and modules with folders of their own paid the
+    solves again. A test that inspects or damages cache entries takes the ``cache_dir``
+    fixture (or a copy of the entry in a folder of its own) instead.
+
+    The folder is a fresh temporary one, so a run starts cold, unless ``LIPSCRIPT_TEST_CACHE_DIR``
+    names a folder to keep between runs (entries are keyed by the solver's sources and the
+    inputs' contents, so a changed solver or face is solved afresh): for quick repeated runs.
     """
+    kept = os.environ.get(TEST_CACHE_ENV)
     with pytest.MonkeyPatch.context() as patch:
-        folder = tmp_path_factory.mktemp("viseme-cache")
+        if kept:
+            folder = Path(kept)
+            folder.mkdir(parents=True, exist_ok=True)
+        else:
+            folder = tmp_path_factory.mktemp("viseme-cache")
         patch.setenv(CACHE_ENV, str(folder))
         yield folder
 
@@ -143,6 +157,29 @@ def leftover_temporaries(folder) -> list[str]:
 def leftovers():
     """The function :func:`leftover_temporaries`: ``assert leftovers(tmp_path) == []``."""
     return leftover_temporaries
+
+
+def assert_pictures_agree(first, second) -> None:
+    """Two pictures of one scene, (H, W, 3) uint8 arrays or PNG paths, made apart (in other
+    processes, from fields solved elsewhere) agree within the golden frames' tolerance: the
+    rasteriser (llvmpipe here, a GPU elsewhere) and the solver's round-off may flip a few
+    edge pixels, so bytes are compared only within one process."""
+    from lipscript import golden
+    from lipscript.images import read_png
+
+    first, second = (read_png(p) if isinstance(p, (str, Path)) else np.asarray(p)
+                     for p in (first, second))
+    assert first.shape == second.shape
+    tolerance = golden.Tolerance()
+    share, largest, _ = golden.compare_images(first, second, tolerance)
+    assert share <= tolerance.share, (f"{100 * share:.2f}% of pixels differ by more than "
+                                      f"{tolerance.channel} (largest difference {largest})")
+
+
+@pytest.fixture(scope="session")
+def pictures_agree():
+    """The function :func:`assert_pictures_agree`."""
+    return assert_pictures_agree
 
 
 @pytest.fixture

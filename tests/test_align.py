@@ -338,6 +338,7 @@ def test_no_word_check_aligns_a_transcript_with_speech_left_out(utterances):
     assert [w.index for w in alignment.words] == list(range(7))
 
 
+@pytest.mark.slow
 def test_a_short_word_said_otherwise_or_left_out_is_found_by_the_short_word_search():
     """Short words the words' fit barely tells apart: the recording decoded once more with
     short-word edits offered finds them, and names what it heard instead (LibriVox 0890,
@@ -521,6 +522,7 @@ def test_word_onsets_against_a_hand_made_annotation():
 
 
 
+@pytest.mark.slow
 def test_an_alignment_does_not_depend_on_what_the_aligner_decoded_before(utterances):
     # One aligner serves a test session or a batch worker: PocketSphinx's decoder keeps
     # state from one utterance to the next (aligned after noisy LibriVox speech with a

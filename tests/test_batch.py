@@ -78,7 +78,7 @@ def client():
 # -- a mixed manifest through the command line ------------------------------------------
 
 
-def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path, lipc):
+def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path, lipc, pictures_agree):
     _write_scripts(tmp_path / "corpus")
     (tmp_path / "corpus" / "bad.lips").write_text(BAD)
     (tmp_path / "corpus.csv").write_text(
@@ -138,13 +138,15 @@ def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path, 
     assert entries[2]["worker"].startswith("tcp://127.0.0.1:")  # it ran, and failed there
     assert entries[3]["worker"] is None  # it never left the client
 
-    # A job is a pure function of its inputs: the PNG frames equal lipc compile's, byte for byte.
+    # A job is a pure function of its inputs: the PNG frames are lipc compile's (made in
+    # this process, the batch's on its workers: the same within the frames' tolerance).
     reference = tmp_path / "reference"
     compile_file(tmp_path / "corpus" / "loop.lips", reference, size=(96, 72), view="both",
                  quiet=True)
     batch_frames = sorted((out / "loop-both").iterdir())
     assert [p.name for p in batch_frames] == sorted(p.name for p in reference.iterdir())
-    assert all(p.read_bytes() == (reference / p.name).read_bytes() for p in batch_frames)
+    for frame in batch_frames:
+        pictures_agree(frame, reference / frame.name)
 
 
 # -- resume ------------------------------------------------------------------------------

@@ -23,13 +23,8 @@ WORDS = [ROOT / "samples" / f"{word}.lips" for word in ("lip", "loop", "lull")]
 GOLDEN_DIR = Path(__file__).resolve().parent / "golden" / "words"
 GOLDEN_SIZE = (320, 160)
 SIZE = (160, 120)
-
-
-@pytest.fixture(scope="module", autouse=True)
-def isolated_cache(tmp_path_factory):
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setenv(cache.CACHE_ENV, str(tmp_path_factory.mktemp("viseme-cache")))
-        yield
+#: The samples whose compile takes seconds (many frames at several seconds of speech).
+LONG_SAMPLES = {"hello", "hello-world"}
 
 
 def _read_video(path):
@@ -44,8 +39,8 @@ def test_the_samples_exist():
     assert {p.stem for p in SAMPLES} >= {"lip", "loop", "lull"}
 
 
-@pytest.mark.parametrize("script", [pytest.param(p, marks=pytest.mark.slow) if p.stem == "hello" else p
-                                    for p in SAMPLES], ids=lambda p: p.stem)
+@pytest.mark.parametrize("script", [pytest.param(p, marks=pytest.mark.slow) if p.stem in LONG_SAMPLES
+                                    else p for p in SAMPLES], ids=lambda p: p.stem)
 def test_every_sample_compiles_to_the_planned_frames(script, tmp_path):
     timeline = plan(load_script(script))
     output = tmp_path / f"{script.stem}.mp4"
@@ -161,17 +156,25 @@ def test_png_frames_at_keyframes_equal_the_keyframe_images(tmp_path):
         assert np.array_equal(np.asarray(Image.open(files[index]).convert("RGB")), image)
 
 
-def test_compiling_twice_gives_identical_frames(tmp_path, monkeypatch):
+@pytest.mark.slow
+def test_compiling_twice_gives_identical_frames(tmp_path, monkeypatch, pictures_agree):
     script = ROOT / "samples" / "loop.lips"
     compile_file(script, tmp_path / "first", size=SIZE, quiet=True)
-    # The second run solves afresh in an empty cache: cached and solved fields agree.
+    cached = prepare(script).solved
+    # The second run solves afresh in an empty cache: cached and solved fields agree. The
+    # session's entry may come from a lipc child process, so to round-off, not bit for bit.
     monkeypatch.setenv(cache.CACHE_ENV, str(tmp_path / "fresh-cache"))
     result = compile_file(script, tmp_path / "second", size=SIZE, quiet=True)
     assert not result.from_cache
+    fresh = prepare(script).solved
+    assert fresh.from_cache  # the second run's own solve, kept
+    np.testing.assert_allclose(fresh.displacements, cached.displacements, rtol=0,
+                               atol=1e-12 * np.abs(cached.displacements).max())
     first = sorted((tmp_path / "first").iterdir())
     second = sorted((tmp_path / "second").iterdir())
     assert len(first) == len(second) == 8
-    assert all(a.read_bytes() == b.read_bytes() for a, b in zip(first, second))
+    for a, b in zip(first, second):
+        pictures_agree(a, b)
 
 
 @pytest.mark.parametrize("suffix", [".gif", ".webm"])
@@ -236,12 +239,15 @@ def test_smooth_interpolation_passes_through_the_keyframes(tmp_path):
 def test_a_face_mesh_from_the_script_folder_is_animated(tmp_path):
     from lipscript.face import default_face, export_face
 
-    export_face(default_face(), tmp_path / "mine.obj", sidecar=True)
+    # A file's face is solved afresh: the coarse face (its node count tells it apart), and
+    # no blinks (their solve, the longest, is not what this test is about).
+    exported = default_face("coarse")
+    export_face(exported, tmp_path / "mine.obj", sidecar=True)
     script = tmp_path / "word.lips"
-    script.write_text("@face mine.obj\n@default 0.1\nl a l(0.1)\n")
+    script.write_text("@face mine.obj\n@blink off\n@default 0.1\nl a l(0.1)\n")
     scripted = prepare(script)
     assert scripted.face.source != default_face().source  # the file's face, not the default
-    assert scripted.face.node_count == default_face().node_count
+    assert scripted.face.node_count == exported.node_count != default_face().node_count
     result = compile_file(script, tmp_path / "word.mp4", size=SIZE, quiet=True)
     assert result.frame_count == plan(load_script(script)).frame_count
     mesh = (tmp_path / "mine.obj").read_bytes()
@@ -278,6 +284,7 @@ def test_lipc_compile_reports_and_refuses_bad_outputs(tmp_path, capsys, leftover
     assert leftovers(tmp_path) == []
 
 
+@pytest.mark.slow
 def test_the_three_words_match_their_golden_frames(request, tmp_path):
     def images(script, view, size):
         return keyframe_images(script, view, size)

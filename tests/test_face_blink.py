@@ -74,6 +74,7 @@ def test_the_lids_close_over_the_balls(face, columns):
                                atol=1e-9)
 
 
+@pytest.mark.slow
 def test_the_brows_stay_and_the_lids_never_cut_into_the_balls(face, columns):
     """Over a blink sampled every 10 %, the brows (skin above the lids' crease) move at most
     0.05 cm (held: not at all), and every lid triangle stays in front of the drawn ball's

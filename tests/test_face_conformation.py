@@ -64,6 +64,7 @@ def test_parameters_change_the_mesh_smoothly(name):
     np.testing.assert_allclose(d2, 2 * d1, atol=0.1 * np.abs(d1).max() + 1e-12)
 
 
+@pytest.mark.slow
 def test_parameters_do_what_they_say():
     reference = default_face("coarse")
     lm = reference.landmarks
@@ -144,6 +145,7 @@ def _conformations():
     )
 
 
+@pytest.mark.slow
 def test_any_conformation_in_range_gives_a_valid_face():
     from hypothesis import HealthCheck, given, settings
 

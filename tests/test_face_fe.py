@@ -193,7 +193,7 @@ def test_thesis_tongue_support_holds_every_node_vertically():
         model.control([tongue.landmarks["tongue.tip"]], ["v"], [1.0], tongue.fixed)
 
 
-@pytest.mark.parametrize("resolution", ["coarse", "default"])
+@pytest.mark.parametrize("resolution", ["coarse", pytest.param("default", marks=pytest.mark.slow)])
 def test_thesis_o_with_the_least_energy_method(resolution):
     """The thesis's /o/ numbers, literally, solved with min-energy: every target met, the
     same target-fixed opening and width as eq. 4's, at a fraction of its strain energy and

@@ -6,16 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lipscript.face import default_face
 from lipscript.face.parts import (CORNEA_RADIUS, EYEBALL_RADIUS, EYEBALL_SINK, IRIS, IRIS_RIM, PUPIL, SCLERA,
                                   cornea_bulge, eyeball_centre)
 from lipscript.face.quality import mesh_topology
 from lipscript.face.tongue import TONGUE_LENGTH, TONGUE_WIDTH
-
-
-@pytest.fixture(scope="module")
-def face():
-    return default_face("default")
 
 
 def _inside_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:

@@ -70,10 +70,10 @@ def test_batched_matches_single_and_the_transformed_local_stiffness():
     batch = element_stiffness_batch(xyz, young, POISSON, THICKNESS, drilling=3e-3)
     assert batch.shape == (20, 18, 18)
     for e in (0, 7, 19):
-        np.testing.assert_allclose(
-            batch[e], element_stiffness(xyz[e], young[e], POISSON, THICKNESS, drilling=3e-3),
-            rtol=1e-13, atol=0
-        )
+        single = element_stiffness(xyz[e], young[e], POISSON, THICKNESS, drilling=3e-3)
+        # Batched and single products may round differently (BLAS kernels, the CPU's FMA):
+        # an entry zero in one may be round-off in the other, hence the absolute part.
+        np.testing.assert_allclose(batch[e], single, rtol=1e-13, atol=1e-13 * np.abs(single).max())
     for e in range(20):
         reference, asymmetry = transformed_reference(xyz[e], young[e], POISSON, THICKNESS)
         assert asymmetry < 1e-13

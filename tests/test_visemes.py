@@ -10,7 +10,6 @@ import pytest
 from trimesh.triangles import closest_point
 
 from lipscript.cli import main
-from lipscript.face import default_face
 from lipscript.face.contact import Contacts, crossings
 from lipscript.fe import ShellModel
 from lipscript.measure import lip_shape
@@ -19,27 +18,13 @@ from lipscript.viseme import cache, load_library, pose_constraints, solve_librar
 VOWELS = ("aa", "E", "ih", "oh", "ou")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def isolated_cache(tmp_path_factory):
-    with pytest.MonkeyPatch.context() as patch:
-        folder = tmp_path_factory.mktemp("viseme-cache")
-        patch.setenv(cache.CACHE_ENV, str(folder))
-        yield folder
-
-
-@pytest.fixture(scope="module")
-def face():
-    return default_face()
+# ``face`` and ``solved`` are conftest's: the default face and its library, solved once a
+# session in the session's cache.
 
 
 @pytest.fixture(scope="module")
 def library():
     return load_library()
-
-
-@pytest.fixture(scope="module")
-def solved(face, library):
-    return solve_library(face, library)
 
 
 @pytest.fixture(scope="module")
@@ -207,6 +192,7 @@ def _strain_energy(body, field):
     return 0.5 * d @ (model.stiffness() @ d)
 
 
+@pytest.mark.slow
 def test_the_library_is_the_least_energy_field_of_all_its_targets(face, library, solved):
     """The library solves the jaw's carried DOFs as Dirichlet conditions and the file's
     targets on top (lipscript.viseme.fields); that must be the minimum-energy field meeting
@@ -241,19 +227,27 @@ def test_the_library_is_the_least_energy_field_of_all_its_targets(face, library,
         assert (tongue_energy > 0) == (name == "ll")
 
 
+@pytest.mark.slow
 def test_the_cache_is_used_rebuilt_and_keyed_by_the_files(face, library, solved, tmp_path,
                                                           monkeypatch):
     from lipscript.viseme import library_key
 
+    # This test damages the entry: it works on its own copy of the session's.
+    key = library_key(face, library)
+    session_entry = cache.entry_path(key)
+    monkeypatch.setenv(cache.CACHE_ENV, str(tmp_path / "own-cache"))
+    cache.entry_path(key).parent.mkdir()
+    shutil.copyfile(session_entry, cache.entry_path(key))
     again = solve_library(face, library)
     assert again.from_cache
     assert np.array_equal(again.displacements, solved.displacements)
 
-    key = library_key(face, library)
     cache.entry_path(key).write_bytes(b"not an npz")
     rebuilt = solve_library(face, library)
     assert not rebuilt.from_cache
-    assert np.array_equal(rebuilt.displacements, solved.displacements)
+    # Solved here; the session's may have been solved in a lipc child process.
+    np.testing.assert_allclose(rebuilt.displacements, solved.displacements, rtol=0,
+                               atol=1e-12 * np.abs(solved.displacements).max())
     assert cache.load(key) is not None  # rewritten
 
     copy = tmp_path / "visemes"
@@ -333,6 +327,7 @@ def test_lipc_visemes_lists_the_table(capsys):
     assert lines[2].split()[:5] == ["PP", "start", "end", "b", "m"]
 
 
+@pytest.mark.slow
 def test_a_method_for_the_whole_library_is_seen_in_frames(face, library, solved, tmp_path):
     """``lipc frame/compile --method``: every viseme solved with the thesis's eq. 4 instead
     of its file's min-energy, cached apart, the same targets met, a different face."""
