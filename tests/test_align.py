@@ -31,7 +31,6 @@ from lipscript.video import probe_video
 ROOT = Path(__file__).resolve().parent.parent
 SPEECH = ROOT / "tests" / "data" / "speech"
 REFERENCE = ROOT / "benchmarks" / "data" / "librivox-alignments.json"
-LIPC = [sys.executable, "-m", "lipscript.cli"]
 
 
 def librivox(key: str):
@@ -339,6 +338,7 @@ def test_no_word_check_aligns_a_transcript_with_speech_left_out(utterances):
     assert [w.index for w in alignment.words] == list(range(7))
 
 
+@pytest.mark.slow
 def test_a_short_word_said_otherwise_or_left_out_is_found_by_the_short_word_search():
     """Short words the words' fit barely tells apart: the recording decoded once more with
     short-word edits offered finds them, and names what it heard instead (LibriVox 0890,
@@ -444,13 +444,11 @@ def test_lipc_align_writes_a_script_with_the_recording_words_and_times(tmp_path,
 
 
 @pytest.mark.slow
-def test_lipc_sync_makes_a_video_of_the_recording_with_its_sound(tmp_path):
+def test_lipc_sync_makes_a_video_of_the_recording_with_its_sound(tmp_path, lipc):
     out = tmp_path / "speech.mp4"
     flac = SPEECH / "librivox-0930.flac"
-    result = subprocess.run(
-        [*LIPC, "sync", str(flac), "--text", "he might even have been made amiable himself",
-         "-o", str(out), "--size", "64x48", "--quality", "draft", "--fps", "25"],
-        capture_output=True, text=True, timeout=300)
+    result = lipc("sync", flac, "--text", "he might even have been made amiable himself",
+                  "-o", out, "--size", "64x48", "--quality", "draft", "--fps", "25")
     assert result.returncode == 0, result.stderr
     sound = audio_duration(flac)
     info = probe_video(out)
@@ -524,6 +522,7 @@ def test_word_onsets_against_a_hand_made_annotation():
 
 
 
+@pytest.mark.slow
 def test_an_alignment_does_not_depend_on_what_the_aligner_decoded_before(utterances):
     # One aligner serves a test session or a batch worker: PocketSphinx's decoder keeps
     # state from one utterance to the next (aligned after noisy LibriVox speech with a
