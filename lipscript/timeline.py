@@ -43,6 +43,13 @@ from .options import MAX_FPS, check_fps
 MAX_GCD_FPS = 120
 #: The fastest fixed frame rate accepted (:data:`lipscript.options.MAX_FPS`).
 MAX_FIXED_FPS = MAX_FPS
+#: The longest script planned, s (a day: audiobook chapters and lectures are hours long),
+#: and the most output frames (a day at 30 fps). Every stage after the plan holds a few
+#: numbers per keyframe and evaluates frames in chunks, so time grows linearly with these
+#: and memory not at all (docs/language.md, "Limits"); the limits keep a typing slip
+#: (``a(99999)``) or an absurd ``@default`` from running for hours.
+MAX_DURATION = Fraction(24 * 3600)
+MAX_FRAMES = 24 * 3600 * 30
 
 
 @dataclass(frozen=True)
@@ -208,6 +215,8 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
     hold = stages[-1].duration or Fraction(0)
     total = times[-1] + hold
     ends = [t + (s.duration or 0) for t, s in zip(times, stages)]
+    if total > MAX_DURATION:
+        raise ScriptError([_too_long(stages, ends, total, rate, source)])
 
     if rate is None:
         period = durations[0]
@@ -233,6 +242,8 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
             inserted.append(count - ((start * rate).denominator == 1))
         # The instants k / rate before the end of the hold, or up to the final pose.
         frame_count = math.ceil(total * rate) if hold else math.floor(total * rate) + 1
+    if frame_count > MAX_FRAMES:
+        raise ScriptError([_too_long(stages, ends, total, frame_rate, source, frame_count)])
 
     keyframes = tuple(
         Keyframe(
@@ -395,3 +406,51 @@ def _period_too_fast(stages, period: Fraction, source: Source):
          "round the durations to a common step (e.g. 10 ms), or sample at a fixed rate "
          "with '@fps 30' at the top of the script (or lipc --fps 30)"),
     )
+
+
+def _hours_text(seconds: Fraction) -> str:
+    """A length of time for a message: ``27.8 h``, ``45 min``, ``12.5 s`` (exact arithmetic:
+    a script's duration may be too large for a float)."""
+    from decimal import Decimal
+
+    value = Decimal(seconds.numerator) / Decimal(seconds.denominator)
+    for unit, size in (("h", 3600), ("min", 60), ("s", 1)):
+        if value >= size or unit == "s":
+            amount = value / size
+            if amount >= 10**9:
+                return f"{amount:.3g} {unit}"
+            return f"{amount:,.1f}".removesuffix(".0") + f" {unit}"
+    raise AssertionError("unreachable")
+
+
+def _count_text(count: int) -> str:
+    return f"{count:,}" if count < 10**12 else f"{count:.3g}"
+
+
+def _too_long(stages, ends, total: Fraction, rate: Fraction | None, source: Source,
+              frame_count: int | None = None) -> Diagnostic:
+    """The diagnostic for a script longer than :data:`MAX_DURATION` or with more frames
+    than :data:`MAX_FRAMES`: at the token whose stage crosses the limit, naming the
+    script's length, its frames, the limits and the fix."""
+    # The first stage whose end passes the limit (in time, or in frames at the rate).
+    limit_time = MAX_DURATION if rate is None else min(MAX_DURATION, Fraction(MAX_FRAMES) / rate)
+    at = next((i for i, end in enumerate(ends) if end > limit_time), len(stages) - 1)
+    culprit = stages[at]
+    if frame_count is None and rate is not None:  # the frames rule of :func:`plan`
+        hold = stages[-1].duration
+        frame_count = math.ceil(total * rate) if hold else math.floor(total * rate) + 1
+    day = _hours_text(MAX_DURATION)
+    frames = ""
+    if frame_count is not None and rate is not None:
+        rate_text = decimal_text(rate) if rate.denominator == 1 else f"{float(rate):.3f}"
+        frames = f" ({_count_text(frame_count)} frames at {rate_text} fps)"
+    message = (f"the script lasts {_hours_text(total)}{frames}; the limit is {day} and "
+               f"{MAX_FRAMES:,} frames")
+    text = culprit.token.text if len(culprit.token.text) <= 24 else culprit.token.text[:20] + "..."
+    hints = [f"'{text}' ends at {_hours_text(ends[at])}: "
+             f"shorten it, or split the script into parts of under {day}"]
+    if total <= MAX_DURATION:
+        hints.append(f"or sample it at a lower rate: at most "
+                     f"{float(Fraction(MAX_FRAMES) / total):.3g} fps keeps it under "
+                     f"{MAX_FRAMES:,} frames (@fps or lipc --fps)")
+    return source.error(culprit.token.span, message, hints)
