@@ -68,23 +68,54 @@ _BASIS_VERSION = "blink-21"
 
 
 def blink_starts(duration: float) -> np.ndarray:
-    """(k,) the start times, s, of the blinks that begin before ``duration`` s."""
-    starts, time, k = [], FIRST_S, 0
-    while time < duration:
-        starts.append(time)
-        time += GAPS_S[k % len(GAPS_S)]
-        k += 1
-    return np.array(starts)
+    """(k,) the start times, s, of the blinks that begin before ``duration`` s (k grows
+    linearly with the duration, about 16 a minute)."""
+    duration = float(duration)
+    if not duration > FIRST_S:
+        return np.zeros(0)
+    # Every gap is at least min(GAPS_S), so this many cover the duration; the running sum
+    # (np.cumsum adds left to right, as a loop would) gives the same floats as adding the
+    # gaps one by one.
+    count = int((duration - FIRST_S) / min(GAPS_S)) + 2
+    starts = np.cumsum(np.concatenate([[FIRST_S], np.resize(np.asarray(GAPS_S, dtype=float),
+                                                              count - 1)]))
+    return starts[starts < duration]
+
+
+#: How long one blink lasts, s: closing, shut, opening.
+BLINK_S = CLOSE_S + SHUT_S + OPEN_S
+#: How many of the latest blink starts at or before an instant may still be under way then
+#: (each blink is over long before the shortest gap has passed: one; two for safety).
+_NEAR_BLINKS = 2
 
 
 def closure(times, starts) -> np.ndarray:
-    """(F,) the lids' closure, 0 open to 1 shut, at ``times`` s (smoothstep phases: C¹)."""
-    t = np.asarray(times, dtype=float)[:, None] - np.asarray(starts, dtype=float)[None, :]
+    """(F,) the lids' closure, 0 open to 1 shut, at ``times`` (F,) s, for the blinks
+    starting at ``starts`` (k,) s, increasing (smoothstep phases: C¹).
+
+    Only the blinks that started last before an instant can be under way then, so each
+    instant looks up its latest starts (``np.searchsorted``): time and memory are linear
+    in F + k, never F × k."""
+    t = np.asarray(times, dtype=float).reshape(-1)
+    starts = np.asarray(starts, dtype=float).reshape(-1)
+    value = np.zeros(len(t))
+    if not len(starts) or not len(t):
+        return value
+    latest = np.searchsorted(starts, t, side="right") - 1  # (F,) the last start <= t, or -1
+    for back in range(_NEAR_BLINKS):
+        index = latest - back
+        valid = index >= 0
+        since = t - starts[np.maximum(index, 0)]
+        value = np.maximum(value, np.where(valid, _closure_since(since), 0.0))
+    return value
+
+
+def _closure_since(t: np.ndarray) -> np.ndarray:
+    """(F,) one blink's closure ``t`` s after it started (0 before and after it)."""
     closing = _smoothstep(t / CLOSE_S)
     opening = _smoothstep((t - CLOSE_S - SHUT_S) / OPEN_S)
     value = np.where(t < CLOSE_S + SHUT_S, closing, 1.0 - opening)
-    value = np.where((t < 0) | (t > CLOSE_S + SHUT_S + OPEN_S), 0.0, value)
-    return value.max(axis=1, initial=0.0) if value.size else np.zeros(len(t))
+    return np.where((t < 0) | (t > CLOSE_S + SHUT_S + OPEN_S), 0.0, value)
 
 
 def _smoothstep(t):
