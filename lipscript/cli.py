@@ -398,13 +398,17 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_measure(args) -> int:
-    import json
+    from .commands import measure_table_lines, write_measure_json
+    from .compiler import measure_frames
 
-    from .commands import format_measure
-    from .compiler import measure
-
-    report = measure(_script(args), fps=args.fps, face=args.face, interpolation=args.interp)
-    print(json.dumps(report, indent=2) if args.json else format_measure(report))
+    # Streamed: the frames are measured and written a chunk at a time.
+    report = measure_frames(_script(args), fps=args.fps, face=args.face,
+                            interpolation=args.interp)
+    if args.json:
+        write_measure_json(report, sys.stdout)
+    else:
+        for line in measure_table_lines(report):
+            print(line)
     return 0
 
 

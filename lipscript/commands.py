@@ -206,23 +206,81 @@ def format_measure(report: dict, strongest: int = 3) -> str:
     """``lipc measure``'s table: per frame its index, time, opening, width and protrusion
     (cm) and the ``strongest`` viseme weights (the lip and tongue columns' corrections are
     in the JSON); then the rate and model."""
+    return "\n".join(measure_table_lines(report, strongest))
+
+
+def measure_table_lines(report: dict, strongest: int = 3):
+    """:func:`format_measure`'s lines, one at a time. ``report["frames"]`` may be an
+    iterator (:func:`lipscript.compiler.measure_frames`): it is read once, and what the
+    column widths need is kept per frame as a few numbers and one short text, not the
+    frames."""
     header = ("#", "time", "opening", "width", "protrusion", "weights")
-    rows = [header]
+    numbers, texts = [], []
     for frame in report["frames"]:
         weights = sorted(((w, n) for n, w in frame["weights"].items()
                           if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
                          reverse=True)
-        rows.append((str(frame["index"]), f"{frame['time']:.3f}", f"{frame['opening']:.3f}",
-                     f"{frame['width']:.3f}", f"{frame['protrusion']:.3f}",
-                     " ".join(f"{n}={w:.2f}" for w, n in weights[:strongest])))
-    widths = [max(len(row[c]) for row in rows) for c in range(len(header))]
-    lines = ["  ".join(cell.rjust(widths[c]) if c < 5 else cell for c, cell in enumerate(row))
-             .rstrip() for row in rows]
-    count = len(report["frames"])
-    lines.append("")
-    lines.append(f"{count_text(count, 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
-                 f"{report['interpolation']} motion; lengths in cm")
-    return "\n".join(lines)
+        numbers.append((frame["index"], frame["time"], frame["opening"], frame["width"],
+                        frame["protrusion"]))
+        texts.append(" ".join(f"{n}={w:.2f}" for w, n in weights[:strongest]))
+
+    def cells(values):
+        index, time, opening, width, protrusion = values
+        return (str(index), f"{time:.3f}", f"{opening:.3f}", f"{width:.3f}", f"{protrusion:.3f}")
+
+    widths = [len(h) for h in header[:5]]
+    for values in numbers:
+        widths = [max(w, len(c)) for w, c in zip(widths, cells(values))]
+
+    def line(row, weights):
+        return "  ".join([*(cell.rjust(w) for cell, w in zip(row, widths)), weights]).rstrip()
+
+    yield line(header[:5], header[5])
+    for values, weights in zip(numbers, texts):
+        yield line(cells(values), weights)
+    yield ""
+    yield (f"{count_text(len(numbers), 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
+           f"{report['interpolation']} motion; lengths in cm")
+
+
+def write_measure_json(report: dict, out: TextIO) -> None:
+    """Write ``report`` to ``out`` exactly as ``json.dumps(report, indent=2)`` would, the
+    frames (``report["frames"]``, a list or an iterator) one at a time: an hours-long
+    script's measurement is never one string in memory."""
+    head = {k: v for k, v in report.items() if k != "frames"}
+    text = json.dumps({**head, "frames": []}, indent=2)
+    opening, _, closing = text.rpartition('"frames": []')
+    out.write(opening + '"frames": [')
+    first = True
+    for frame in report["frames"]:
+        out.write(("\n" if first else ",\n") + _frame_json(frame))
+        first = False
+    out.write(("" if first else "\n  ]") + ("]" if first else "") + closing + "\n")
+
+
+def _frame_json(frame: dict) -> str:
+    """One frame as ``json.dumps`` with ``indent=2`` writes it at depth 2 (4 spaces)."""
+    parts = []
+    for key, value in frame.items():
+        if isinstance(value, dict):
+            if value:
+                inner = ",\n".join(f"        {json.dumps(k)}: {_number_json(v)}"
+                                   for k, v in value.items())
+                text = "{\n" + inner + "\n      }"
+            else:
+                text = "{}"
+        else:
+            text = _number_json(value)
+        parts.append(f"      {json.dumps(key)}: {text}")
+    return "    {\n" + ",\n".join(parts) + "\n    }"
+
+
+def _number_json(value) -> str:
+    # float.__repr__ is what the json module writes for a finite float; anything else
+    # (an int, a string, NaN) goes through the module itself.
+    if type(value) is float and value - value == 0:
+        return float.__repr__(value)
+    return json.dumps(value)
 
 
 def _exact_rate(fps: float) -> Fraction:

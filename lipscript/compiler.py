@@ -31,12 +31,10 @@ from .timeline import Timeline, plan
 
 DEFAULT_SIZE = (640, 480)
 DEFAULT_VIEW = "front"
-#: Frames whose positions are formed at once: bounds memory to chunk × N × 3 floats.
-FRAME_CHUNK = 32
 
 __all__ = ["CompileResult", "ExportResult", "Prepared", "compile_file", "compile_script",
            "encode", "export", "frame_png", "frame_positions", "keyframe_images", "load_script",
-           "measure", "plan", "pose", "prepare", "read_script", "render", "resolve_face",
+           "measure", "measure_frames", "plan", "pose", "prepare", "read_script", "render", "resolve_face",
            "solve"]
 
 
@@ -134,33 +132,54 @@ def render(motion, renderer):
     previous frame's (a hold) reuses its image instead of drawing it again (rendering is
     deterministic).
     """
-    weights = motion.weights
-    count = motion.frame_count
-    if count == 0:
+    if motion.frame_count == 0:
         return
-    changes = np.ones(count, dtype=bool)
-    changes[1:] = (weights[1:] != weights[:-1]).any(axis=1)
-    drawn = np.flatnonzero(changes)
-    repeats = np.diff(np.append(drawn, count))
+    from collections import deque
+
+    repeats = deque()  # how many frames each distinct row shows, known as it is drawn
+
+    def distinct_rows():
+        for row, repeat in _runs(motion):
+            repeats.append(repeat)
+            yield row
+
     if hasattr(renderer, "render_weights") and hasattr(renderer, "use_basis"):
         renderer.use_basis(motion.basis)
-        distinct = weights[drawn]
         sequence = getattr(renderer, "render_weights_sequence", None)
-        images = sequence(distinct) if sequence else map(renderer.render_weights, distinct)
+        rows = distinct_rows()
+        images = sequence(rows) if sequence else map(renderer.render_weights, rows)
     else:
-        images = _render_positions(motion, drawn, renderer)
-    for image, repeat in zip(images, repeats):
-        for _ in range(repeat):
+        images = (renderer.render(motion.basis.positions(row[None])[0]) for row in distinct_rows())
+    for image in images:
+        for _ in range(repeats.popleft()):
             yield image
 
 
-def _render_positions(motion, frames, renderer):
-    """Images of the motion's ``frames`` (indices) by ``renderer.render((N, 3) positions)``,
-    the positions formed :data:`FRAME_CHUNK` frames at a time."""
-    for start in range(0, len(frames), FRAME_CHUNK):
-        chunk = motion.basis.positions(motion.weights[frames[start:start + FRAME_CHUNK]])
-        for positions in chunk:
-            yield renderer.render(positions)
+def _runs(motion):
+    """(weights (J,), count) of each run of equal consecutive frames of ``motion``, in
+    order, the frames evaluated a chunk at a time (memory independent of the duration)."""
+    chunks = motion.weight_chunks() if hasattr(motion, "weight_chunks") else [(0, motion.weights)]
+    current, repeat = None, 0
+    for _, block in chunks:
+        block = np.asarray(block)
+        if not len(block):
+            continue
+        changes = np.ones(len(block), dtype=bool)
+        changes[1:] = (block[1:] != block[:-1]).any(axis=1)
+        if current is not None:
+            changes[0] = bool((block[0] != current).any())
+        drawn = np.flatnonzero(changes)
+        if not len(drawn):
+            repeat += len(block)
+            continue
+        repeat += int(drawn[0])  # the frames before the first change continue the run
+        lengths = np.diff(np.append(drawn, len(block)))
+        for index, length in zip(drawn, lengths):
+            if current is not None:
+                yield current, repeat
+            current, repeat = block[index].copy(), int(length)
+    if current is not None:
+        yield current, repeat
 
 
 def encode(frames, sink, total: int | None = None, quiet: bool = True) -> int:
@@ -469,18 +488,16 @@ def measure(script, fps=None, face=None, interpolation=None) -> dict:
     ``weights`` (column name -> weight). ``fps`` samples at a fixed rate (up to 1000, for
     dense measurement). Returns ``{"fps": ..., "interpolation": ..., "frames": [...]}``
     (``lipc measure --json``)."""
-    from .motion.measures import LipProbe
+    report = measure_frames(script, fps=fps, face=face, interpolation=interpolation)
+    return {**report, "frames": list(report["frames"])}
+
+
+def measure_frames(script, fps=None, face=None, interpolation=None) -> dict:
+    """:func:`measure` with ``"frames"`` an iterator: the frames are evaluated and measured
+    a chunk at a time as it is read (an hours-long script in bounded memory)."""
+    from .motion.measures import measured_frames
 
     prepared = prepare(script, face=face, fps=fps, interpolation=interpolation)
     motion = prepared.motion
-    shapes = LipProbe(prepared.face, motion.basis).shapes(motion.weights)
-    names = motion.names
-    frames = [
-        {"index": i, "time": float(time),
-         "opening": float(shapes["opening"][i]), "width": float(shapes["width"][i]),
-         "protrusion": float(shapes["protrusion"][i]),
-         "weights": {name: float(w) for name, w in zip(names, motion.weights[i])}}
-        for i, time in enumerate(motion.times)
-    ]
     return {"fps": float(motion.frame_rate), "interpolation": motion.interpolation,
-            "frames": frames}
+            "frames": measured_frames(prepared.face, motion)}

@@ -87,3 +87,20 @@ class LipProbe:
             nearest = closest_point(tri.reshape(-1, 3, 3), pts)
             out[f] = np.linalg.norm(nearest - pts, axis=1).min()
         return out
+
+
+def measured_frames(face, motion):
+    """Yield, for every output frame of ``motion`` in order, a dict of its ``index``,
+    ``time`` (s), lip ``opening``, ``width`` and ``protrusion`` (cm) and ``weights``
+    (column name -> weight): ``lipc measure``'s frames. The frames are evaluated and
+    measured a chunk at a time, so memory does not grow with the duration."""
+    probe = LipProbe(face, motion.basis)
+    names = motion.names
+    rate = motion.frame_rate
+    for start, weights in motion.weight_chunks():
+        shapes = probe.shapes(weights)
+        opening, width, protrusion = (shapes[k].tolist() for k in ("opening", "width", "protrusion"))
+        for i, row in enumerate(weights.tolist()):
+            yield {"index": start + i, "time": float((start + i) / rate),
+                   "opening": opening[i], "width": width[i], "protrusion": protrusion[i],
+                   "weights": dict(zip(names, row))}

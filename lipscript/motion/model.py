@@ -2,14 +2,20 @@
 
 A :class:`Motion` is what passes from posing to rendering and export: the frame times, a
 weight vector per frame over a fixed :class:`~.basis.PoseBasis`, and the curves that
-produced them (to sample other instants: a still, dense measurement). Node positions are
+produce them (to sample other instants: a still, dense measurement). Node positions are
 ``basis.rest + Σ_j w_j D_j``; nothing downstream needs the script or its file.
+
+The frames are evaluated when asked for, a chunk at a time (:meth:`Motion.weight_chunks`,
+:meth:`Motion.frame_weights`): posing an hours-long script holds its curves (a few numbers
+per keyframe), never a table of every frame, and a still evaluates only its instant.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import cached_property
 
 import numpy as np
 
@@ -20,21 +26,58 @@ from .keyframes import keyframe_weights
 from ..options import DEFAULT_BLINK, DEFAULT_INTERPOLATION, INTERPOLATIONS
 
 
+#: Frames evaluated at once by :meth:`Motion.weight_chunks`: bounds memory to
+#: chunk × J floats (plus the model's own per-chunk work) whatever the duration.
+WEIGHT_CHUNK = 2048
+
+
+class FrameTimes(Sequence):
+    """The exact times k / ``rate`` (s, Fractions) of frames k = 0 … ``count`` − 1, made
+    when read: a sequence of any length in constant memory."""
+
+    def __init__(self, count: int, rate: Fraction):
+        self.count, self.rate = int(count), Fraction(rate)
+
+    def __len__(self) -> int:
+        return self.count
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [Fraction(k) / self.rate for k in range(*index.indices(self.count))]
+        k = range(self.count)[index]  # negative indices and IndexError as a tuple's
+        return Fraction(k) / self.rate
+
+    def __iter__(self):
+        return (Fraction(k) / self.rate for k in range(self.count))
+
+    def __eq__(self, other):
+        if isinstance(other, FrameTimes):
+            return (self.count, self.rate) == (other.count, other.rate)
+        if isinstance(other, (tuple, list)):
+            return len(other) == self.count and all(a == b for a, b in zip(self, other))
+        return NotImplemented
+
+    def __repr__(self) -> str:
+        return f"FrameTimes({self.count}, {self.rate})"
+
+
 @dataclass(frozen=True, eq=False)
 class Motion:
-    """Weight curves sampled at the output frames.
+    """Weight curves and the output frames they are sampled at.
 
-    times : (F,) exact frame times, s (Fractions).
-    weights : (F, J) float, one weight vector per frame.
+    times : (F,) exact frame times, s (Fractions; a :class:`FrameTimes`, made when read).
     basis : the J columns (and the rest pose) the weights blend.
     frame_rate : frames per second, exact.
     interpolation : the model's name.
     curves : the model; ``curves.at(times)`` gives (len(times), J) weights at any times.
     keyframe_weights : (K, J) the timeline's keyframe poses as weights.
+
+    The frames' weights are evaluated when asked for: :meth:`weight_chunks` (in chunks:
+    what rendering, measuring and export use), :meth:`frame_weights` (a range), and
+    :attr:`weights` (all F at once, kept: for short motions and tests).
     """
 
-    times: tuple
-    weights: np.ndarray
+    times: Sequence
     basis: PoseBasis
     frame_rate: Fraction
     interpolation: str
@@ -45,6 +88,28 @@ class Motion:
     def frame_count(self) -> int:
         return len(self.times)
 
+    @cached_property
+    def weights(self) -> np.ndarray:
+        """(F, J) float, one weight vector per frame (all of them, evaluated once and kept:
+        F × J floats; long motions use :meth:`weight_chunks`)."""
+        return self.frame_weights(0, self.frame_count)
+
+    def frame_weights(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """(stop − start, J) the weights of frames ``start:stop``."""
+        stop = self.frame_count if stop is None else min(stop, self.frame_count)
+        if "weights" in self.__dict__:
+            return self.__dict__["weights"][start:stop]
+        times = self.times[start:stop]
+        if not times:
+            return np.zeros((0, self.basis.column_count))
+        return np.asarray(self.curves.at(times), dtype=float)
+
+    def weight_chunks(self, chunk: int = WEIGHT_CHUNK):
+        """Yield (first frame index, (n, J) weights) over every frame in order, ``chunk``
+        frames at a time (memory bounded by the chunk, not the duration)."""
+        for start in range(0, self.frame_count, chunk):
+            yield start, self.frame_weights(start, start + chunk)
+
     @property
     def names(self) -> tuple:
         """The J column names."""
@@ -52,7 +117,7 @@ class Motion:
 
     def positions(self, start: int = 0, stop: int | None = None) -> np.ndarray:
         """(F', N, 3) node positions, cm, of frames ``start:stop``."""
-        return self.basis.positions(self.weights[start:stop])
+        return self.basis.positions(self.frame_weights(start, stop))
 
     def weights_at(self, times) -> np.ndarray:
         """(len(times), J) weights at any times, s (Fractions for exactness)."""
@@ -96,6 +161,5 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
         basis = basis.extended(NAMES, blink_basis(solved.face))
         curves = BlinkingCurves(curves, float(timeline.duration))
         keys = np.hstack([keys, np.zeros((len(keys), len(NAMES)))])
-    frame_times = tuple(timeline.frame_times())
-    return Motion(frame_times, curves.at(frame_times), basis, timeline.frame_rate,
-                  interpolation, curves, keys)
+    frame_times = FrameTimes(timeline.frame_count, timeline.frame_rate)
+    return Motion(frame_times, basis, timeline.frame_rate, interpolation, curves, keys)

@@ -37,7 +37,7 @@ PARAMETERS_FILE = "coarticulation.yaml"
 #: Width, cm, of the rounded corner of the no-crossing correction, so that it starts and
 #: stops without a velocity jump: the lips may cross by at most this much (0.05 mm).
 CROSSING_SMOOTHING = 0.005
-#: Frames evaluated at once (bounds memory to chunk × phones floats).
+#: Frames evaluated at once (bounds memory to chunk × (columns + phones within reach)).
 TIME_CHUNK = 4096
 
 
@@ -211,6 +211,62 @@ def dominances(times: np.ndarray, phones: Phones, hold: float) -> np.ndarray:
     return phones.magnitude[None, :] * np.where(inside, 1.0 + (depth / hold) ** 2, outside)
 
 
+#: Slack, s, added to every window's reach, so that a phone or interval left out of a
+#: window is certainly out of reach (its contribution exactly 0) despite rounding.
+WINDOW_SLACK = 1e-6
+
+
+def nearest_sorted(centres: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """(F,) for each time the index of the nearest of ``centres`` (non-decreasing), the
+    first of equals as ``argmin`` picks it: by ``searchsorted``, never an F × S table."""
+    count = len(centres)
+    right = np.clip(np.searchsorted(centres, times, side="left"), 0, count - 1)
+    left = np.clip(right - 1, 0, count - 1)
+    take_left = np.abs(times - centres[left]) <= np.abs(times - centres[right])
+    chosen = np.where(take_left & (left < right), left, right)
+    # The first of a run of equal centres.
+    return np.searchsorted(centres, centres[chosen], side="left")
+
+
+class Window:
+    """For each of F times, the contiguous run of items (phones or intervals, ordered by
+    start) that can reach it: those with ``start − before < t`` and ``end + after > t``,
+    found by ``searchsorted`` (``end`` is made non-decreasing by a running maximum).
+
+    ``index`` (F, W) item numbers (clipped), ``valid`` (F, W) which are in the run; W is
+    the widest run among the F times (a few items: a phone's reach is a fraction of a
+    second), so the cost is F × W, linear in the duration.
+    """
+
+    def __init__(self, times: np.ndarray, start: np.ndarray, end: np.ndarray,
+                 before: float, after: float):
+        latest_end = np.maximum.accumulate(end) if len(end) else end
+        low = np.searchsorted(latest_end, times - after - WINDOW_SLACK, side="left")
+        high = np.searchsorted(start, times + before + WINDOW_SLACK, side="right")
+        width = int(max((high - low).max(initial=0), 0))
+        slots = np.arange(width)
+        self.index = np.minimum(low[:, None] + slots[None, :], max(len(start) - 1, 0))
+        self.valid = slots[None, :] < (high - low)[:, None]
+
+
+def windowed_dominances(times: np.ndarray, phones: Phones, hold: float) -> tuple:
+    """(window, (F, W) dominance): :func:`dominances` of only the phones within reach of
+    each time (:class:`Window`); the others' dominance there is exactly 0."""
+    window = Window(times, phones.start, phones.end, float(phones.anticipation.max()),
+                    float(phones.carryover.max()))
+    index = window.index
+    t = times[:, None]
+    start, end = phones.start[index], phones.end[index]
+    length = np.maximum(end - start, 1e-12)
+    inside = (t >= start) & (t < end)
+    depth = np.where(inside, (t - start) * (end - t) / length, 0.0)
+    before = _bump(start - t, phones.anticipation[index])
+    after = _bump(t - end, phones.carryover[index])
+    outside = np.where(t < start, before, after)
+    value = phones.magnitude[index] * np.where(inside, 1.0 + (depth / hold) ** 2, outside)
+    return window, np.where(window.valid, value, 0.0)
+
+
 def covering_frames(start: np.ndarray, end: np.ndarray, frame_rate) -> tuple:
     """The intervals [start, end] (s), each widened where needed so that it holds at least
     one frame time k / ``frame_rate``: an interval shorter than the frame period may fall
@@ -242,6 +298,34 @@ def activation(times: np.ndarray, start: np.ndarray, end: np.ndarray, ramps) -> 
     lag = np.clip(1.0 - (t - end[None, :]) / ramp_out, 0.0, 1.0)
     level = np.where(t < start[None, :], lead, np.where(t > end[None, :], lag, 1.0))
     return 1.0 - np.prod(1.0 - level * level * (3.0 - 2.0 * level), axis=1)
+
+
+def windowed_activation(times: np.ndarray, start: np.ndarray, end: np.ndarray,
+                        ramps) -> np.ndarray:
+    """:func:`activation` over only the intervals within reach of each time
+    (:class:`Window`; ``start`` non-decreasing): the others' factors are exactly 1. The
+    factors multiply in interval order, one slot at a time, so a time's value does not
+    depend on which other times are evaluated with it."""
+    if len(start) == 0:
+        return np.zeros(len(times))
+    ramp_in, ramp_out = ramps
+    window = Window(times, start, end, ramp_in, ramp_out)
+    t = times
+    remaining = np.ones(len(times))
+    for slot in range(window.index.shape[1]):
+        a, b = start[window.index[:, slot]], end[window.index[:, slot]]
+        lead = np.clip(1.0 - (a - t) / ramp_in, 0.0, 1.0)
+        lag = np.clip(1.0 - (t - b) / ramp_out, 0.0, 1.0)
+        level = np.where(t < a, lead, np.where(t > b, lag, 1.0))
+        level = np.where(window.valid[:, slot], level, 0.0)
+        remaining = remaining * (1.0 - level * level * (3.0 - 2.0 * level))
+    return 1.0 - remaining
+
+
+def _by_start(start: np.ndarray, end: np.ndarray) -> tuple:
+    """The intervals ordered by start (stable)."""
+    order = np.argsort(start, kind="stable")
+    return start[order], end[order]
 
 
 #: The labiodental contact's depth (z) correction fades over this width, cm, about the
@@ -299,6 +383,11 @@ class SpeechCurves:
         self.contact_intervals = covering_frames(self.phones.start[self.phones.contact],
                                                  self.phones.end[self.phones.contact],
                                                  timeline.frame_rate)
+        # Ordered by start for the windows (widening may swap two neighbours' starts).
+        self.closure_intervals = _by_start(*self.closure_intervals)
+        self.contact_intervals = _by_start(*self.contact_intervals)
+        self._centres = 0.5 * (self.phones.start + self.phones.end)
+        self._contact_phones = np.flatnonzero(self.phones.contact)
 
     def at(self, times) -> np.ndarray:
         """(F, J) weights at ``times`` (s; Fractions are evaluated at their float value)."""
@@ -311,16 +400,21 @@ class SpeechCurves:
 
     def _weights(self, seconds: np.ndarray) -> np.ndarray:
         phones, parameters = self.phones, self.parameters
-        dominance = dominances(seconds, phones, parameters.hold)
-        total = dominance.sum(axis=1)
+        # Each time blends only the phones within its reach (a few), slot by slot in phone
+        # order: linear in the duration, and a time's weights do not depend on the others
+        # evaluated with it.
+        window, dominance = windowed_dominances(seconds, phones, parameters.hold)
+        total = np.zeros(len(seconds))
+        library = np.zeros((len(seconds), phones.weights.shape[1]))
+        for slot in range(dominance.shape[1]):
+            total += dominance[:, slot]
+            library += dominance[:, slot, None] * phones.weights[window.index[:, slot]]
         # Where no phone reaches (cannot happen inside the timeline), hold the nearest one.
         empty = total <= 0
         if empty.any():
-            nearest = np.abs(seconds[empty, None] - 0.5 * (phones.start + phones.end)).argmin(1)
-            dominance[empty] = 0.0
-            dominance[empty, nearest] = 1.0
+            library[empty] = phones.weights[nearest_sorted(self._centres, seconds[empty])]
             total[empty] = 1.0
-        library = (dominance @ phones.weights) / total[:, None]
+        library = library / total[:, None]
 
         lips = self.lips.of(library)  # (F, P) each: upper_y, lower_y, lower_z, cm
         count = len(seconds)
@@ -330,10 +424,10 @@ class SpeechCurves:
         if phones.contact.any():
             # The lower lip goes where the nearest contact phone's own pose puts it (under
             # the upper incisors); the rest of the face keeps the blend.
-            contact = activation(seconds, *self.contact_intervals, parameters.contact_ramps)
-            which = np.flatnonzero(phones.contact)
-            centres = 0.5 * (phones.start[which] + phones.end[which])
-            nearest = which[np.abs(seconds[:, None] - centres[None, :]).argmin(axis=1)]
+            contact = windowed_activation(seconds, *self.contact_intervals,
+                                          parameters.contact_ramps)
+            which = self._contact_phones
+            nearest = which[nearest_sorted(self._centres[which], seconds)]
             target = self.lips.of(np.eye(self.library_columns)[phones.contact_columns[nearest]])
             lower_y += contact[:, None] * (target["lower_y"] - lips["lower_y"])
             lower_z += (contact[:, None] * self.incisor_share[None, :]) * (target["lower_z"] - lips["lower_z"])
@@ -341,7 +435,8 @@ class SpeechCurves:
         if phones.closure.any():
             # The lips meet at the rest gap, each pair about the midpoint of where the blend
             # puts it.
-            closure = activation(seconds, *self.closure_intervals, parameters.closure_ramps)
+            closure = windowed_activation(seconds, *self.closure_intervals,
+                                          parameters.closure_ramps)
             closing = closure[:, None] * (self.lips.rest_gap[None, :] - gap)
             upper_y += 0.5 * closing
             lower_y -= 0.5 * closing
