@@ -216,13 +216,21 @@ def measure_table_lines(report: dict, strongest: int = 3):
     frames."""
     header = ("#", "time", "opening", "width", "protrusion", "weights")
     numbers, texts = [], []
-    for frame in report["frames"]:
-        weights = sorted(((w, n) for n, w in frame["weights"].items()
-                          if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
-                         reverse=True)
-        numbers.append((frame["index"], frame["time"], frame["opening"], frame["width"],
-                        frame["protrusion"]))
-        texts.append(" ".join(f"{n}={w:.2f}" for w, n in weights[:strongest]))
+    frames = report["frames"]
+    if hasattr(frames, "chunks"):  # measured a chunk at a time: arrays, not dicts
+        for start, times, shapes, weights in frames.chunks():
+            texts += _strongest_texts(frames.names, weights, strongest)
+            numbers += zip(range(start, start + len(times)), times.tolist(),
+                           shapes["opening"].tolist(), shapes["width"].tolist(),
+                           shapes["protrusion"].tolist())
+    else:
+        for frame in frames:
+            weights = sorted(((w, n) for n, w in frame["weights"].items()
+                              if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
+                             reverse=True)
+            numbers.append((frame["index"], frame["time"], frame["opening"], frame["width"],
+                            frame["protrusion"]))
+            texts.append(" ".join(f"{n}={w:.2f}" for w, n in weights[:strongest]))
 
     def cells(values):
         index, time, opening, width, protrusion = values
@@ -243,6 +251,28 @@ def measure_table_lines(report: dict, strongest: int = 3):
            f"{report['interpolation']} motion; lengths in cm")
 
 
+def _strongest_texts(names, weights, strongest: int) -> list:
+    """Per row of (n, J) ``weights``: the ``strongest`` viseme weights (not the lip and
+    tongue columns, |w| >= 5e-4) as ``name=w``, largest first (equal weights: the later
+    name first), as :func:`measure_table_lines` writes them from a frame's dict."""
+    import numpy as np
+
+    columns = np.array([j for j, n in enumerate(names) if not n.startswith(("lip.", "tongue."))],
+                       dtype=np.int64)
+    if not len(columns) or not len(weights):
+        return [""] * len(weights)
+    chosen = np.asarray(weights)[:, columns]
+    rank = np.argsort(np.argsort(np.array([names[j] for j in columns], dtype=object)))
+    keep = np.abs(chosen) >= 5e-4
+    order = np.lexsort((np.broadcast_to(-rank, chosen.shape), np.where(keep, -chosen, np.inf)))
+    order = order[:, :strongest]
+    rows = np.arange(len(chosen))[:, None]
+    kept, values = keep[rows, order].tolist(), chosen[rows, order].tolist()
+    labels = [names[j] for j in columns]
+    return [" ".join(f"{labels[j]}={w:.2f}" for j, w, k in zip(js, ws, ks) if k)
+            for js, ws, ks in zip(order.tolist(), values, kept)]
+
+
 def write_measure_json(report: dict, out: TextIO) -> None:
     """Write ``report`` to ``out`` exactly as ``json.dumps(report, indent=2)`` would, the
     frames (``report["frames"]``, a list or an iterator) one at a time: an hours-long
@@ -252,10 +282,38 @@ def write_measure_json(report: dict, out: TextIO) -> None:
     opening, _, closing = text.rpartition('"frames": []')
     out.write(opening + '"frames": [')
     first = True
-    for frame in report["frames"]:
-        out.write(("\n" if first else ",\n") + _frame_json(frame))
+    frames = report["frames"]
+    for text in (_chunked_json(frames) if hasattr(frames, "chunks") else map(_frame_json, frames)):
+        out.write(("\n" if first else ",\n") + text)
         first = False
     out.write(("" if first else "\n  ]") + ("]" if first else "") + closing + "\n")
+
+
+def _chunked_json(frames):
+    """:func:`_frame_json` of every frame of a chunked measurement, written from its
+    arrays (the names' text made once)."""
+    import numpy as np
+
+    prefixes = [f"        {json.dumps(n)}: " for n in frames.names]
+    for start, times, shapes, weights in frames.chunks():
+        figures = [times, shapes["opening"], shapes["width"], shapes["protrusion"]]
+        if not all(np.isfinite(a).all() for a in [*figures, weights]):
+            names = frames.names
+            for i in range(len(times)):  # NaN or infinity: as the json module writes them
+                yield _frame_json({"index": start + i, "time": float(times[i]),
+                                   **{k: float(shapes[k][i]) for k in ("opening", "width", "protrusion")},
+                                   "weights": dict(zip(names, weights[i].tolist()))})
+            continue
+        columns = [a.tolist() for a in figures]
+        for i, row in enumerate(weights.tolist()):
+            head = (f'    {{\n      "index": {start + i},\n      "time": {columns[0][i]!r},\n'
+                    f'      "opening": {columns[1][i]!r},\n      "width": {columns[2][i]!r},\n'
+                    f'      "protrusion": {columns[3][i]!r},\n      "weights": ')
+            if row:
+                body = ",\n".join([p + repr(w) for p, w in zip(prefixes, row)])
+                yield head + "{\n" + body + "\n      }\n    }"
+            else:
+                yield head + "{}\n    }"
 
 
 def _frame_json(frame: dict) -> str:

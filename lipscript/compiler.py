@@ -495,9 +495,9 @@ def measure(script, fps=None, face=None, interpolation=None) -> dict:
 def measure_frames(script, fps=None, face=None, interpolation=None) -> dict:
     """:func:`measure` with ``"frames"`` an iterator: the frames are evaluated and measured
     a chunk at a time as it is read (an hours-long script in bounded memory)."""
-    from .motion.measures import measured_frames
+    from .motion.measures import MeasuredFrames
 
     prepared = prepare(script, face=face, fps=fps, interpolation=interpolation)
     motion = prepared.motion
     return {"fps": float(motion.frame_rate), "interpolation": motion.interpolation,
-            "frames": measured_frames(prepared.face, motion)}
+            "frames": MeasuredFrames(prepared.face, motion)}

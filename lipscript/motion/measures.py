@@ -41,7 +41,10 @@ class LipProbe:
     def positions(self, weights) -> np.ndarray:
         """(F, n, 3) positions, cm, of the probed nodes."""
         weights = np.atleast_2d(np.asarray(weights, dtype=float))
-        return self._rest + np.einsum("fj,jnc->fnc", weights, self._columns)
+        # A matrix product over the flattened columns (einsum's own loop is several times
+        # slower for a long run of frames).
+        flat = self._columns.reshape(len(self._columns), -1)
+        return self._rest + (weights @ flat).reshape(len(weights), *self._rest.shape)
 
     def shapes(self, weights) -> dict:
         """``opening``, ``width``, ``protrusion``: (F,) arrays, cm (lipscript.measure)."""
@@ -89,18 +92,39 @@ class LipProbe:
         return out
 
 
-def measured_frames(face, motion):
-    """Yield, for every output frame of ``motion`` in order, a dict of its ``index``,
-    ``time`` (s), lip ``opening``, ``width`` and ``protrusion`` (cm) and ``weights``
-    (column name -> weight): ``lipc measure``'s frames. The frames are evaluated and
-    measured a chunk at a time, so memory does not grow with the duration."""
-    probe = LipProbe(face, motion.basis)
-    names = motion.names
-    rate = motion.frame_rate
-    for start, weights in motion.weight_chunks():
-        shapes = probe.shapes(weights)
-        opening, width, protrusion = (shapes[k].tolist() for k in ("opening", "width", "protrusion"))
-        for i, row in enumerate(weights.tolist()):
-            yield {"index": start + i, "time": float((start + i) / rate),
-                   "opening": opening[i], "width": width[i], "protrusion": protrusion[i],
-                   "weights": dict(zip(names, row))}
+class MeasuredFrames:
+    """Every output frame of ``motion`` measured (``lipc measure``'s frames), evaluated and
+    measured a chunk at a time as it is read, so memory does not grow with the duration.
+
+    Iterating gives one dict per frame: ``index``, ``time`` (s), lip ``opening``, ``width``
+    and ``protrusion`` (cm), ``weights`` (column name -> weight). :meth:`chunks` gives the
+    same figures a chunk at a time as arrays (what the command line writes from).
+    """
+
+    def __init__(self, face, motion):
+        self.face, self.motion = face, motion
+        self.names = motion.names
+
+    def __len__(self) -> int:
+        return self.motion.frame_count
+
+    def chunks(self):
+        """Yield (first index, (n,) times s, {opening, width, protrusion: (n,) cm},
+        (n, J) weights) over every frame in order."""
+        probe = LipProbe(self.face, self.motion.basis)
+        rate = float(self.motion.frame_rate)
+        exact = self.motion.frame_rate
+        for start, weights in self.motion.weight_chunks():
+            # The exact time k / rate, rounded once to a float (as float(Fraction) does).
+            times = np.array([float(k / exact) for k in range(start, start + len(weights))]) \
+                if rate != int(rate) else np.arange(start, start + len(weights)) / rate
+            yield start, times, probe.shapes(weights), weights
+
+    def __iter__(self):
+        names = self.names
+        for start, times, shapes, weights in self.chunks():
+            opening, width, protrusion = (shapes[k].tolist() for k in ("opening", "width", "protrusion"))
+            for i, (time, row) in enumerate(zip(times.tolist(), weights.tolist())):
+                yield {"index": start + i, "time": time, "opening": opening[i],
+                       "width": width[i], "protrusion": protrusion[i],
+                       "weights": dict(zip(names, row))}

@@ -102,7 +102,8 @@ class Teeth:
         if frames is not None:
             linear, shift = frames
             inverse = np.linalg.inv(linear)
-            local_lower = np.einsum("fij,fkj->fki", inverse, points - shift[:, None, :])
+            # x_local = L⁻¹ (x − t) for every point of each pose, as one batched product.
+            local_lower = np.matmul(points - shift[:, None, :], np.transpose(inverse, (0, 2, 1)))
         found = []
         for index, solid in enumerate(self.solids):
             local = local_lower if (solid.lower and local_lower is not None) else points
@@ -282,13 +283,29 @@ class TongueContact:
     def weights(self, library: np.ndarray) -> np.ndarray:
         """(F, 3c) the correction columns' weights for frames of (F, J0) library weights."""
         count, c = len(library), len(self.candidates)
+        if c and count > 1:
+            # A held pose repeats its library weights frame after frame (a pause, a long
+            # vowel): each run of equal rows is resolved once.
+            library = np.asarray(library, dtype=float)
+            changed = np.r_[True, (library[1:] != library[:-1]).any(axis=1)]
+            if not changed.all():
+                return self._weights(library[changed])[np.cumsum(changed) - 1]
+        return self._weights(library)
+
+    def _weights(self, library: np.ndarray) -> np.ndarray:
+        count, c = len(library), len(self.candidates)
         out = np.zeros((count, c, 3))
         if c == 0 or count == 0:
             return out.reshape(count, 3 * c)
-        points = self._rest + np.einsum("fj,jkc->fkc", library, self._library)
+        # Matrix products over the flattened columns (einsum's loop is several times slower
+        # over a long run of frames).
+        points = self._rest + (library @ self._library.reshape(len(self._library), -1)).reshape(
+            count, *self._rest.shape)
         frames = None
         if self.teeth.reference is not None:
-            reference = self._reference_rest + np.einsum("fj,jrc->frc", library, self._reference)
+            reference = self._reference_rest + (
+                library @ self._reference.reshape(len(self._reference), -1)).reshape(
+                count, *self._reference_rest.shape)
             frames = self.teeth.lower_frames(reference)
         near = np.unique(self.teeth.contacts(points, frames, CLEARANCE, directions=False)[0])
         if len(near):
