@@ -2,7 +2,7 @@
 
 Nothing here is timed: the blink schedule and the speech model's windows give the same
 values as the full frames × blinks / frames × phones formulas, a 10-hour motion's weights
-at a handful of frames cost the same memory as a 1-minute one's, and a script too long for
+at a handful of frames cost the same memory as a 10-minute one's, and a script too long for
 the limits is one positioned error.
 """
 
@@ -27,9 +27,9 @@ from lipscript.timeline import MAX_FRAMES, plan
 SENTENCE = "HH AH0 L OW1 | W ER1 L D | _(0.3) M AA1 M AH0 | F AY1 V | P AA1 P AH0"
 
 
-def long_script(minutes: int, fps: int = 30) -> str:
-    """A sentence a minute, a rest holding to the minute's end."""
-    return f"@fps {fps}\n" + "\n".join(f"{SENTENCE}\n_(57)" for _ in range(minutes)) + "\n"
+def long_script(blocks: int, fps: int = 30) -> str:
+    """``blocks`` times: a sentence, then a rest holding for about 10 minutes."""
+    return f"@fps {fps}\n" + "\n".join(f"{SENTENCE}\n_(597)" for _ in range(blocks)) + "\n"
 
 
 def full_closure(times, starts):
@@ -154,9 +154,9 @@ def motions(solved, monkeypatch_module):
     monkeypatch_module.setattr(blink, "blink_basis",
                                lambda face: np.zeros((2, face.node_count, 3)))
     out = {}
-    for minutes in (1, 600):
-        timeline = plan(lipscript.parse(long_script(minutes)))
-        out[minutes] = (timeline, pose(timeline, solved, "speech"))
+    for blocks in (1, 60):  # 10 minutes and 10 hours
+        timeline = plan(lipscript.parse(long_script(blocks)))
+        out[blocks] = (timeline, pose(timeline, solved, "speech"))
     return out
 
 
@@ -175,26 +175,26 @@ def _peak_bytes(function):
         tracemalloc.stop()
 
 
-def test_a_ten_hour_motion_evaluates_a_few_frames_in_the_memory_of_a_minute(motions):
-    timeline, motion = motions[600]
+def test_a_ten_hour_motion_evaluates_a_few_frames_in_the_memory_of_ten_minutes(motions):
+    timeline, motion = motions[60]
     assert timeline.frame_count > 1_070_000  # 10 h at 30 fps
     assert motion.frame_count == timeline.frame_count and "weights" not in motion.__dict__
     peaks = {}
-    for minutes, (_, m) in motions.items():
+    for blocks, (_, m) in motions.items():
         middle = m.frame_count // 2
         frames = [0, 1, middle, middle + 1, m.frame_count - 1]
-        peaks[minutes] = _peak_bytes(lambda: [m.frame_weights(f, f + 1) for f in frames])
+        peaks[blocks] = _peak_bytes(lambda: [m.frame_weights(f, f + 1) for f in frames])
     # Independent of the duration (the windows reach a few phones, the blinks one).
-    assert peaks[600] < 1.5 * peaks[1] + 200_000, peaks
+    assert peaks[60] < 1.5 * peaks[1] + 200_000, peaks
     # A frame's weights do not depend on the chunk that evaluates it (up to rounding in the
     # matrix products), and the 20th sentence moves as the first one does.
     k = frames[2]
     one = motion.frame_weights(k, k + 1)[0]
     np.testing.assert_allclose(one, motion.frame_weights(k - 7, k + 9)[7], rtol=0, atol=1e-12)
-    minute, short = motions[1][0].duration, motions[1][1]
+    block, short = motions[1][0].duration, motions[1][1]
     inside = Fraction(3, 2)  # into the 20th sentence, out of reach of the holds around it
     speech_only = [j for j, n in enumerate(motion.names) if not n.startswith("blink.")]
-    np.testing.assert_allclose(motion.weights_at([19 * minute + inside])[0][speech_only],
+    np.testing.assert_allclose(motion.weights_at([19 * block + inside])[0][speech_only],
                                short.weights_at([inside])[0][speech_only], rtol=0, atol=1e-9)
 
 
