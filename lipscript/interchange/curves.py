@@ -30,7 +30,12 @@ def pose_curves(motion) -> tuple:
     """(names, (F, K) weights) of the motion's library poses, in the motion's order."""
     poses = set(pose_names(load_table()))
     columns = [j for j, name in enumerate(motion.names) if name in poses]
-    return tuple(motion.names[j] for j in columns), np.asarray(motion.weights)[:, columns]
+    if hasattr(motion, "weight_chunks"):  # a chunk at a time: only the K columns are kept
+        blocks = [block[:, columns] for _, block in motion.weight_chunks()]
+        values = np.concatenate(blocks) if blocks else np.zeros((0, len(columns)))
+    else:
+        values = np.asarray(motion.weights)[:, columns]
+    return tuple(motion.names[j] for j in columns), values
 
 
 def arkit_curves(motion) -> tuple:

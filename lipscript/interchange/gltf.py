@@ -180,8 +180,9 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
     columns = None
     if motion is not None:
         columns = np.asarray(motion.basis.columns, float)  # (J, N, 3) cm
-        peak = np.abs(np.asarray(motion.weights, float)).max(axis=0) if motion.frame_count \
-            else np.zeros(len(columns))
+        peak = np.zeros(len(columns))
+        for _, block in _weight_chunks(motion):  # a chunk at a time: no F x J table
+            peak = np.maximum(peak, np.abs(np.asarray(block, float)).max(axis=0, initial=0.0))
         peak = np.where(peak > 0, peak, 1.0)
     meshes, nodes, moving = [], [], []
     for part in parts:
@@ -227,7 +228,7 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
     if motion is not None and moving and motion.frame_count:
         times = np.array([float(t) for t in motion.times])
         sampler = {"input": buffer.floats(times, "SCALAR", target=None, bounds=True),
-                   "output": buffer.floats(np.asarray(motion.weights, float).ravel(), "SCALAR",
+                   "output": buffer.floats(_float32_weights(motion).ravel(), "SCALAR",
                                            target=None),
                    "interpolation": "LINEAR"}
         document["animations"] = [{
@@ -255,3 +256,17 @@ def _material(name: str) -> dict:
     return {"name": name, "doubleSided": True,
             "pbrMetallicRoughness": {"baseColorFactor": [exposure, exposure, exposure, 1.0],
                                      "metallicFactor": 0.0, "roughnessFactor": roughness}}
+
+
+def _weight_chunks(motion):
+    """The motion's frames' weights a chunk at a time (a motion without chunks: at once)."""
+    if hasattr(motion, "weight_chunks"):
+        return motion.weight_chunks()
+    return [(0, np.asarray(motion.weights, float))]
+
+
+def _float32_weights(motion) -> np.ndarray:
+    """(F, J) float32: the animation's output, assembled chunk by chunk (the file holds it
+    as float32; a float64 table of every frame is never made)."""
+    blocks = [np.asarray(block, dtype=np.float32) for _, block in _weight_chunks(motion)]
+    return np.concatenate(blocks) if blocks else np.zeros((0, len(motion.names)), np.float32)
