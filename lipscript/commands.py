@@ -215,39 +215,37 @@ def measure_table_lines(report: dict, strongest: int = 3):
     column widths need is kept per frame as a few numbers and one short text, not the
     frames."""
     header = ("#", "time", "opening", "width", "protrusion", "weights")
-    numbers, texts = [], []
+    columns, texts = [[] for _ in range(5)], []  # index, time, opening, width, protrusion
     frames = report["frames"]
     if hasattr(frames, "chunks"):  # measured a chunk at a time: arrays, not dicts
+        import numpy as np
+
         for start, times, shapes, weights in frames.chunks():
             texts += _strongest_texts(frames.names, weights, strongest)
-            numbers += zip(range(start, start + len(times)), times.tolist(),
-                           shapes["opening"].tolist(), shapes["width"].tolist(),
-                           shapes["protrusion"].tolist())
+            for column, values in zip(columns, (np.arange(start, start + len(times)), times,
+                                                shapes["opening"], shapes["width"],
+                                                shapes["protrusion"])):
+                column.append(np.asarray(values))
+        columns = [np.concatenate(c).tolist() if c else [] for c in columns]
     else:
         for frame in frames:
             weights = sorted(((w, n) for n, w in frame["weights"].items()
                               if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
                              reverse=True)
-            numbers.append((frame["index"], frame["time"], frame["opening"], frame["width"],
-                            frame["protrusion"]))
+            for column, key in zip(columns, ("index", "time", "opening", "width", "protrusion")):
+                column.append(frame[key])
             texts.append(" ".join(f"{n}={w:.2f}" for w, n in weights[:strongest]))
-
-    def cells(values):
-        index, time, opening, width, protrusion = values
-        return (str(index), f"{time:.3f}", f"{opening:.3f}", f"{width:.3f}", f"{protrusion:.3f}")
-
-    widths = [len(h) for h in header[:5]]
-    for values in numbers:
-        widths = [max(w, len(c)) for w, c in zip(widths, cells(values))]
-
-    def line(row, weights):
-        return "  ".join([*(cell.rjust(w) for cell, w in zip(row, widths)), weights]).rstrip()
-
-    yield line(header[:5], header[5])
-    for values, weights in zip(numbers, texts):
-        yield line(cells(values), weights)
+    # "%.3f" is longest at a column's largest or most negative value.
+    widths = [max([len(header[0])] + [len(str(v)) for v in columns[0][-1:]])]
+    widths += [max([len(h)] + [len(f"{v:.3f}") for v in (min(c), max(c)) if c])
+               for h, c in zip(header[1:5], columns[1:])]
+    a, b, c, d, e = widths
+    yield "  ".join([*(h.rjust(w) for h, w in zip(header[:5], widths)), header[5]]).rstrip()
+    for index, time, opening, width, protrusion, weights in zip(*columns, texts):
+        yield (f"{index:>{a}}  {time:>{b}.3f}  {opening:>{c}.3f}  {width:>{d}.3f}  "
+               f"{protrusion:>{e}.3f}  {weights}").rstrip()
     yield ""
-    yield (f"{count_text(len(numbers), 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
+    yield (f"{count_text(len(texts), 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
            f"{report['interpolation']} motion; lengths in cm")
 
 

@@ -34,6 +34,7 @@ class LipProbe:
         self._rest_front = skin.vertices[self._contour, 2].max()
         self._named = [self._index[int(n)] for n in named]
         self._teeth = next((p for p in face.parts if p.name == "teeth.upper"), None)
+        self._shape_columns = None  # made on first use (:meth:`shapes`)
 
     def _local(self, nodes) -> np.ndarray:
         return np.array([self._index[int(n)] for n in nodes], dtype=np.int64)
@@ -48,13 +49,21 @@ class LipProbe:
 
     def shapes(self, weights) -> dict:
         """``opening``, ``width``, ``protrusion``: (F,) arrays, cm (lipscript.measure)."""
-        x = self.positions(weights)
-        top, bottom, corner, mirror = self._named
-        contour = self._local(self._contour)
+        weights = np.atleast_2d(np.asarray(weights, dtype=float))
+        if self._shape_columns is None:
+            # Only the coordinates the three features read: y of the midline pair, x of
+            # the corners, z of the contour (a few columns, not every probed node's xyz).
+            top, bottom, corner, mirror = self._named
+            contour = self._local(self._contour)
+            picks = [(top, 1), (bottom, 1), (corner, 0), (mirror, 0)] + [(n, 2) for n in contour]
+            nodes, axes = np.array(picks).T
+            self._shape_rest = self._rest[nodes, axes]
+            self._shape_columns = np.ascontiguousarray(self._columns[:, nodes, axes])
+        x = self._shape_rest + weights @ self._shape_columns
         return {
-            "opening": x[:, top, 1] - x[:, bottom, 1],
-            "width": np.abs(x[:, corner, 0] - x[:, mirror, 0]),
-            "protrusion": x[:, contour, 2].max(axis=1) - self._rest_front,
+            "opening": x[:, 0] - x[:, 1],
+            "width": np.abs(x[:, 2] - x[:, 3]),
+            "protrusion": x[:, 4:].max(axis=1) - self._rest_front,
         }
 
     def gaps(self, weights) -> np.ndarray:
