@@ -298,8 +298,8 @@ def _chunked_json(frames):
         if not all(np.isfinite(a).all() for a in [*figures, weights]):
             names = frames.names
             for i in range(len(times)):  # NaN or infinity: as the json module writes them
-                yield _frame_json({"index": start + i, "time": float(times[i]),
-                                   **{k: float(shapes[k][i]) for k in ("opening", "width", "protrusion")},
+                features = {k: float(shapes[k][i]) for k in ("opening", "width", "protrusion")}
+                yield _frame_json({"index": start + i, "time": float(times[i]), **features,
                                    "weights": dict(zip(names, weights[i].tolist()))})
             continue
         columns = [a.tolist() for a in figures]

@@ -34,8 +34,8 @@ DEFAULT_VIEW = "front"
 
 __all__ = ["CompileResult", "ExportResult", "Prepared", "compile_file", "compile_script",
            "encode", "export", "frame_png", "frame_positions", "keyframe_images", "load_script",
-           "measure", "measure_frames", "plan", "pose", "prepare", "read_script", "render", "resolve_face",
-           "solve"]
+           "measure", "measure_frames", "plan", "pose", "prepare", "read_script", "render",
+           "resolve_face", "solve"]
 
 
 @dataclass(frozen=True)
