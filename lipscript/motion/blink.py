@@ -552,7 +552,9 @@ class BlinkingCurves:
 
     def at(self, times) -> np.ndarray:
         base = self.curves.at(times)
-        seconds = np.array([float(t) for t in times])
+        from .curves import float_seconds
+
+        seconds = float_seconds(times)
         return np.hstack([base, weights(closure(seconds, self.starts))])
 
     def __getattr__(self, name):

@@ -30,6 +30,20 @@ def exact_time(time) -> Fraction:
     return Fraction(float(time))
 
 
+def float_seconds(times) -> np.ndarray:
+    """(F,) ``times`` (s; Fractions, ints or floats) as floats, each the float nearest its
+    value (what ``float(t)`` gives). Fractions of small terms (all frame times) are divided
+    as arrays: float64 division of integers below 2**53 is correctly rounded too."""
+    times = list(times)
+    if times and all(type(t) is Fraction for t in times):
+        numerators = [t.numerator for t in times]
+        denominators = [t.denominator for t in times]
+        limit = 2**53
+        if max(map(abs, numerators)) < limit and max(denominators) < limit:
+            return np.array(numerators, dtype=float) / np.array(denominators, dtype=float)
+    return np.array([float(exact_time(t)) for t in times], dtype=float)
+
+
 class KeyframeCurves:
     """Weights between keyframes.
 

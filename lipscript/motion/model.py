@@ -42,8 +42,9 @@ class FrameTimes(Sequence):
         return self.count
 
     def __getitem__(self, index):
-        if isinstance(index, slice):
-            return [Fraction(k) / self.rate for k in range(*index.indices(self.count))]
+        if isinstance(index, slice):  # k / (n / d) = k d / n, made in one step
+            n, d = self.rate.numerator, self.rate.denominator
+            return [Fraction(k * d, n) for k in range(*index.indices(self.count))]
         k = range(self.count)[index]  # negative indices and IndexError as a tuple's
         return Fraction(k) / self.rate
 

@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import VisemeError
 from .basis import PoseBasis, pose_name
 from .constraints import LipCoordinates, lip_basis
-from .curves import exact_time
+from .curves import float_seconds
 from .tongue_contact import TongueContact
 
 PARAMETERS_FILE = "coarticulation.yaml"
@@ -391,7 +391,7 @@ class SpeechCurves:
 
     def at(self, times) -> np.ndarray:
         """(F, J) weights at ``times`` (s; Fractions are evaluated at their float value)."""
-        seconds = np.array([float(exact_time(t)) for t in times], dtype=float)
+        seconds = float_seconds(times)
         out = np.zeros((len(seconds), self.basis.column_count))
         for first in range(0, len(seconds), TIME_CHUNK):
             chunk = seconds[first:first + TIME_CHUNK]
