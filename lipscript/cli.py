@@ -432,14 +432,17 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_measure(args) -> int:
-    import json
+    from .commands import measure_table_lines, write_measure_json
+    from .compiler import measure_frames
 
-    from .commands import format_measure
-    from .compiler import measure
-
+    # Streamed: the frames are measured and written a chunk at a time.
     script = _script(args)
-    report = measure(script, settings=_settings(args, script))
-    print(json.dumps(report, indent=2) if args.json else format_measure(report))
+    report = measure_frames(script, settings=_settings(args, script))
+    if args.json:
+        write_measure_json(report, sys.stdout)
+    else:
+        for line in measure_table_lines(report):
+            print(line)
     return 0
 
 

@@ -207,23 +207,137 @@ def format_measure(report: dict, strongest: int = 3) -> str:
     """``lipc measure``'s table: per frame its index, time, opening, width and protrusion
     (cm) and the ``strongest`` viseme weights (the lip and tongue columns' corrections are
     in the JSON); then the rate and model."""
+    return "\n".join(measure_table_lines(report, strongest))
+
+
+def measure_table_lines(report: dict, strongest: int = 3):
+    """:func:`format_measure`'s lines, one at a time. ``report["frames"]`` may be an
+    iterator (:func:`lipscript.compiler.measure_frames`): it is read once, and what the
+    column widths need is kept per frame as a few numbers and one short text, not the
+    frames."""
     header = ("#", "time", "opening", "width", "protrusion", "weights")
-    rows = [header]
-    for frame in report["frames"]:
-        weights = sorted(((w, n) for n, w in frame["weights"].items()
-                          if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
-                         reverse=True)
-        rows.append((str(frame["index"]), f"{frame['time']:.3f}", f"{frame['opening']:.3f}",
-                     f"{frame['width']:.3f}", f"{frame['protrusion']:.3f}",
-                     " ".join(f"{n}={w:.2f}" for w, n in weights[:strongest])))
-    widths = [max(len(row[c]) for row in rows) for c in range(len(header))]
-    lines = ["  ".join(cell.rjust(widths[c]) if c < 5 else cell for c, cell in enumerate(row))
-             .rstrip() for row in rows]
-    count = len(report["frames"])
-    lines.append("")
-    lines.append(f"{count_text(count, 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
-                 f"{report['interpolation']} motion; lengths in cm")
-    return "\n".join(lines)
+    columns, texts = [[] for _ in range(5)], []  # index, time, opening, width, protrusion
+    frames = report["frames"]
+    if hasattr(frames, "chunks"):  # measured a chunk at a time: arrays, not dicts
+        import numpy as np
+
+        for start, times, shapes, weights in frames.chunks():
+            texts += _strongest_texts(frames.names, weights, strongest)
+            for column, values in zip(columns, (np.arange(start, start + len(times)), times,
+                                                shapes["opening"], shapes["width"],
+                                                shapes["protrusion"])):
+                column.append(np.asarray(values))
+        columns = [np.concatenate(c).tolist() if c else [] for c in columns]
+    else:
+        for frame in frames:
+            weights = sorted(((w, n) for n, w in frame["weights"].items()
+                              if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
+                             reverse=True)
+            for column, key in zip(columns, ("index", "time", "opening", "width", "protrusion")):
+                column.append(frame[key])
+            texts.append(" ".join(f"{n}={w:.2f}" for w, n in weights[:strongest]))
+    # "%.3f" is longest at a column's largest or most negative value.
+    widths = [max([len(header[0])] + [len(str(v)) for v in columns[0][-1:]])]
+    widths += [max([len(h)] + [len(f"{v:.3f}") for v in (min(c), max(c)) if c])
+               for h, c in zip(header[1:5], columns[1:])]
+    a, b, c, d, e = widths
+    yield "  ".join([*(h.rjust(w) for h, w in zip(header[:5], widths)), header[5]]).rstrip()
+    for index, time, opening, width, protrusion, weights in zip(*columns, texts):
+        yield (f"{index:>{a}}  {time:>{b}.3f}  {opening:>{c}.3f}  {width:>{d}.3f}  "
+               f"{protrusion:>{e}.3f}  {weights}").rstrip()
+    yield ""
+    yield (f"{count_text(len(texts), 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
+           f"{report['interpolation']} motion; lengths in cm")
+
+
+def _strongest_texts(names, weights, strongest: int) -> list:
+    """Per row of (n, J) ``weights``: the ``strongest`` viseme weights (not the lip and
+    tongue columns, |w| >= 5e-4) as ``name=w``, largest first (equal weights: the later
+    name first), as :func:`measure_table_lines` writes them from a frame's dict."""
+    import numpy as np
+
+    columns = np.array([j for j, n in enumerate(names) if not n.startswith(("lip.", "tongue."))],
+                       dtype=np.int64)
+    if not len(columns) or not len(weights):
+        return [""] * len(weights)
+    chosen = np.asarray(weights)[:, columns]
+    rank = np.argsort(np.argsort(np.array([names[j] for j in columns], dtype=object)))
+    keep = np.abs(chosen) >= 5e-4
+    order = np.lexsort((np.broadcast_to(-rank, chosen.shape), np.where(keep, -chosen, np.inf)))
+    order = order[:, :strongest]
+    rows = np.arange(len(chosen))[:, None]
+    kept, values = keep[rows, order].tolist(), chosen[rows, order].tolist()
+    labels = [names[j] for j in columns]
+    return [" ".join(f"{labels[j]}={w:.2f}" for j, w, k in zip(js, ws, ks) if k)
+            for js, ws, ks in zip(order.tolist(), values, kept)]
+
+
+def write_measure_json(report: dict, out: TextIO) -> None:
+    """Write ``report`` to ``out`` exactly as ``json.dumps(report, indent=2)`` would, the
+    frames (``report["frames"]``, a list or an iterator) one at a time: an hours-long
+    script's measurement is never one string in memory."""
+    head = {k: v for k, v in report.items() if k != "frames"}
+    text = json.dumps({**head, "frames": []}, indent=2)
+    opening, _, closing = text.rpartition('"frames": []')
+    out.write(opening + '"frames": [')
+    first = True
+    frames = report["frames"]
+    for text in (_chunked_json(frames) if hasattr(frames, "chunks") else map(_frame_json, frames)):
+        out.write(("\n" if first else ",\n") + text)
+        first = False
+    out.write(("" if first else "\n  ]") + ("]" if first else "") + closing + "\n")
+
+
+def _chunked_json(frames):
+    """:func:`_frame_json` of every frame of a chunked measurement, written from its
+    arrays (the names' text made once)."""
+    import numpy as np
+
+    prefixes = [f"        {json.dumps(n)}: " for n in frames.names]
+    for start, times, shapes, weights in frames.chunks():
+        figures = [times, shapes["opening"], shapes["width"], shapes["protrusion"]]
+        if not all(np.isfinite(a).all() for a in [*figures, weights]):
+            names = frames.names
+            for i in range(len(times)):  # NaN or infinity: as the json module writes them
+                features = {k: float(shapes[k][i]) for k in ("opening", "width", "protrusion")}
+                yield _frame_json({"index": start + i, "time": float(times[i]), **features,
+                                   "weights": dict(zip(names, weights[i].tolist()))})
+            continue
+        columns = [a.tolist() for a in figures]
+        for i, row in enumerate(weights.tolist()):
+            head = (f'    {{\n      "index": {start + i},\n      "time": {columns[0][i]!r},\n'
+                    f'      "opening": {columns[1][i]!r},\n      "width": {columns[2][i]!r},\n'
+                    f'      "protrusion": {columns[3][i]!r},\n      "weights": ')
+            if row:
+                body = ",\n".join([p + repr(w) for p, w in zip(prefixes, row)])
+                yield head + "{\n" + body + "\n      }\n    }"
+            else:
+                yield head + "{}\n    }"
+
+
+def _frame_json(frame: dict) -> str:
+    """One frame as ``json.dumps`` with ``indent=2`` writes it at depth 2 (4 spaces)."""
+    parts = []
+    for key, value in frame.items():
+        if isinstance(value, dict):
+            if value:
+                inner = ",\n".join(f"        {json.dumps(k)}: {_number_json(v)}"
+                                   for k, v in value.items())
+                text = "{\n" + inner + "\n      }"
+            else:
+                text = "{}"
+        else:
+            text = _number_json(value)
+        parts.append(f"      {json.dumps(key)}: {text}")
+    return "    {\n" + ",\n".join(parts) + "\n    }"
+
+
+def _number_json(value) -> str:
+    # float.__repr__ is what the json module writes for a finite float; anything else
+    # (an int, a string, NaN) goes through the module itself.
+    if type(value) is float and value - value == 0:
+        return float.__repr__(value)
+    return json.dumps(value)
 
 
 def _exact_rate(fps: float) -> Fraction:

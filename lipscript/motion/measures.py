@@ -34,6 +34,7 @@ class LipProbe:
         self._rest_front = skin.vertices[self._contour, 2].max()
         self._named = [self._index[int(n)] for n in named]
         self._teeth = next((p for p in face.parts if p.name == "teeth.upper"), None)
+        self._shape_columns = None  # made on first use (:meth:`shapes`)
 
     def _local(self, nodes) -> np.ndarray:
         return np.array([self._index[int(n)] for n in nodes], dtype=np.int64)
@@ -41,17 +42,28 @@ class LipProbe:
     def positions(self, weights) -> np.ndarray:
         """(F, n, 3) positions, cm, of the probed nodes."""
         weights = np.atleast_2d(np.asarray(weights, dtype=float))
-        return self._rest + np.einsum("fj,jnc->fnc", weights, self._columns)
+        # A matrix product over the flattened columns (einsum's own loop is several times
+        # slower for a long run of frames).
+        flat = self._columns.reshape(len(self._columns), -1)
+        return self._rest + (weights @ flat).reshape(len(weights), *self._rest.shape)
 
     def shapes(self, weights) -> dict:
         """``opening``, ``width``, ``protrusion``: (F,) arrays, cm (lipscript.measure)."""
-        x = self.positions(weights)
-        top, bottom, corner, mirror = self._named
-        contour = self._local(self._contour)
+        weights = np.atleast_2d(np.asarray(weights, dtype=float))
+        if self._shape_columns is None:
+            # Only the coordinates the three features read: y of the midline pair, x of
+            # the corners, z of the contour (a few columns, not every probed node's xyz).
+            top, bottom, corner, mirror = self._named
+            contour = self._local(self._contour)
+            picks = [(top, 1), (bottom, 1), (corner, 0), (mirror, 0)] + [(n, 2) for n in contour]
+            nodes, axes = np.array(picks).T
+            self._shape_rest = self._rest[nodes, axes]
+            self._shape_columns = np.ascontiguousarray(self._columns[:, nodes, axes])
+        x = self._shape_rest + weights @ self._shape_columns
         return {
-            "opening": x[:, top, 1] - x[:, bottom, 1],
-            "width": np.abs(x[:, corner, 0] - x[:, mirror, 0]),
-            "protrusion": x[:, contour, 2].max(axis=1) - self._rest_front,
+            "opening": x[:, 0] - x[:, 1],
+            "width": np.abs(x[:, 2] - x[:, 3]),
+            "protrusion": x[:, 4:].max(axis=1) - self._rest_front,
         }
 
     def gaps(self, weights) -> np.ndarray:
@@ -87,3 +99,41 @@ class LipProbe:
             nearest = closest_point(tri.reshape(-1, 3, 3), pts)
             out[f] = np.linalg.norm(nearest - pts, axis=1).min()
         return out
+
+
+class MeasuredFrames:
+    """Every output frame of ``motion`` measured (``lipc measure``'s frames), evaluated and
+    measured a chunk at a time as it is read, so memory does not grow with the duration.
+
+    Iterating gives one dict per frame: ``index``, ``time`` (s), lip ``opening``, ``width``
+    and ``protrusion`` (cm), ``weights`` (column name -> weight). :meth:`chunks` gives the
+    same figures a chunk at a time as arrays (what the command line writes from).
+    """
+
+    def __init__(self, face, motion):
+        self.face, self.motion = face, motion
+        self.names = motion.names
+
+    def __len__(self) -> int:
+        return self.motion.frame_count
+
+    def chunks(self):
+        """Yield (first index, (n,) times s, {opening, width, protrusion: (n,) cm},
+        (n, J) weights) over every frame in order."""
+        probe = LipProbe(self.face, self.motion.basis)
+        rate = float(self.motion.frame_rate)
+        exact = self.motion.frame_rate
+        for start, weights in self.motion.weight_chunks():
+            # The exact time k / rate, rounded once to a float (as float(Fraction) does).
+            times = np.array([float(k / exact) for k in range(start, start + len(weights))]) \
+                if rate != int(rate) else np.arange(start, start + len(weights)) / rate
+            yield start, times, probe.shapes(weights), weights
+
+    def __iter__(self):
+        names = self.names
+        for start, times, shapes, weights in self.chunks():
+            opening, width, protrusion = (shapes[k].tolist() for k in ("opening", "width", "protrusion"))
+            for i, (time, row) in enumerate(zip(times.tolist(), weights.tolist())):
+                yield {"index": start + i, "time": time, "opening": opening[i],
+                       "width": width[i], "protrusion": protrusion[i],
+                       "weights": dict(zip(names, row))}
