@@ -63,10 +63,10 @@ def test_a_device_as_a_lexicon_is_refused(tmp_path, capsys):
     (f"l({HUGE})", "1:2: error: the duration '100000000000...' is too long a number (5,001 "
                    "characters; at most 24)"),
     ("l(1e999999999)", "1:2: error: cannot read the duration '1e999999999'"),
-    ("l(3601)", "1:2: error: the duration '3601' is over the limit of 3600 s (an hour)"),
+    ("l(86401)", "1:2: error: the duration '86401' is over the limit of 86400 s (24 h)"),
     ("@default 1e99999\nl", "1:10: error: cannot read the duration '1e99999' in '@default'"),
     ("@default 99999999999999999999\nl l",
-     "1:10: error: the duration '99999999999999999999' is over the limit of 3600 s (an hour) "
+     "1:10: error: the duration '99999999999999999999' is over the limit of 86400 s (24 h) "
      "in '@default'"),
     ("@fps 1e200000000\nl", "1:6: error: invalid frame rate '1e200000000': a number above 0 "
                             "and up to 1000 is needed"),

@@ -125,16 +125,20 @@ def test_the_measure_json_is_streamed_as_json_writes_it():
 
 
 def test_a_script_over_the_limits_is_one_positioned_error():
-    script = lipscript.parse("@fps 30\nm a(99999) m\n", filename="big.lips")
+    script = lipscript.parse("@fps 30\nm a(50000) a(49999) m\n", filename="big.lips")
     with pytest.raises(ScriptError) as caught:
         plan(script)
     assert str(caught.value) == (
-        "big.lips:2:3: error: the script lasts 27.8 h (2,999,975 frames at 30 fps); the limit "
+        "big.lips:2:12: error: the script lasts 27.8 h (2,999,975 frames at 30 fps); the limit "
         "is 24 h and 2,592,000 frames\n"
-        "m a(99999) m\n"
-        "  ^~~~~~~~\n"
-        "  hint: 'a(99999)' ends at 27.8 h: shorten it, or split the script into parts of "
+        "m a(50000) a(49999) m\n"
+        "           ^~~~~~~~\n"
+        "  hint: 'a(49999)' ends at 27.8 h: shorten it, or split the script into parts of "
         "under 24 h")
+    # One pose over a day is an error where the script is read (lipc check says it).
+    with pytest.raises(ScriptError, match=r"big.lips:1:4: error: the duration '99999' is over "
+                                          r"the limit of 86400 s \(24 h\)"):
+        lipscript.parse("m a(99999) m\n", filename="big.lips")
     # Under a day, but too many frames at the rate asked: the rate is the fix.
     with pytest.raises(ScriptError) as caught:
         plan(lipscript.parse("m a(30000) m\n", filename="fast.lips"), fps=100)
@@ -142,9 +146,6 @@ def test_a_script_over_the_limits_is_one_positioned_error():
         "fast.lips:1:3: error: the script lasts 8.3 h (3,000,015 frames at 100 fps); the "
         "limit is 24 h and 2,592,000 frames")
     assert "at most 86.4 fps keeps it under 2,592,000 frames" in str(caught.value)
-    # A duration too large for a float is the same error, not an OverflowError.
-    with pytest.raises(ScriptError, match=r"huge.lips:1:3: error: the script lasts 2.78e\+396 h"):
-        plan(lipscript.parse(f"m a({'9' * 400}) m\n", filename="huge.lips"))
     assert plan(lipscript.parse("@fps 30\nm a(86399) m\n")).frame_count <= MAX_FRAMES
 
 

@@ -12,9 +12,10 @@ _DURATION = re.compile(r"^(?P<number>[0-9]+(?:\.[0-9]+)?|\.[0-9]+)\s*(?P<unit>ms
 _NEGATIVE = re.compile(r"^-\s*([0-9]+(?:\.[0-9]+)?|\.[0-9]+)\s*(ms|s)?$", re.I)
 
 #: The longest duration a script may give (one pose, string or word, or ``@default``):
-#: an hour, seconds. Longer is surely a typo, and would make a timeline of billions of
-#: frames (or overflow a float).
-MAX_DURATION = Fraction(3600)
+#: a day, seconds, the longest a whole script may last (:data:`lipscript.timeline.MAX_DURATION`).
+#: Longer is surely a typo, and would make a timeline of billions of frames (or overflow a
+#: float).
+MAX_DURATION = Fraction(24 * 3600)
 #: The longest number a duration may be written with, characters
 #: (:data:`lipscript.options.MAX_NUMBER_TEXT`): digits past it are a mistake, and
 #: ``int()`` refuses over 4,300 of them anyway.
@@ -56,7 +57,7 @@ def parse_duration(text: str) -> Fraction:
         raise DurationError(f"zero duration '{stripped}'")
     if seconds > MAX_DURATION:
         raise DurationError(f"the duration '{stripped}' is over the limit of "
-                            f"{MAX_DURATION} s (an hour)")
+                            f"{MAX_DURATION} s (24 h)")
     return seconds
 
 
