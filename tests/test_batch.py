@@ -456,6 +456,80 @@ def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_on
     assert _no_partials(out) == []
 
 
+def _scheduler_and_workers(tmp_path, names, processes) -> str:
+    """Start a scheduler and one ``--no-nanny`` worker per name on 127.0.0.1 (appended to
+    ``processes``); returns the scheduler's address once every worker has joined."""
+    from distributed import Client
+
+    scheduler_file = tmp_path / "scheduler.json"
+    processes.append(_start([sys.executable, "-m", "dask", "scheduler", "--host",
+                             "127.0.0.1", "--port", "0", "--no-dashboard",
+                             "--scheduler-file", str(scheduler_file)],
+                            tmp_path / "scheduler.log"))
+    _wait_for(lambda: scheduler_file.exists() and scheduler_file.stat().st_size, 60,
+              "the scheduler file")
+    address = json.loads(scheduler_file.read_text())["address"]
+    for name in names:
+        processes.append(_start([sys.executable, "-m", "dask", "worker", address,
+                                 "--host", "127.0.0.1", "--nthreads", "1", "--nworkers", "1",
+                                 "--no-nanny", "--no-dashboard", "--name", name,
+                                 "--local-directory", str(tmp_path / f"worker-{name}")],
+                                tmp_path / f"worker-{name}.log"))
+    with Client(address, timeout=60, set_as_default=False) as watcher:
+        watcher.wait_for_workers(len(names), timeout=60)
+    return address
+
+
+def test_a_batch_whose_last_worker_dies_fails_the_jobs_not_run_and_says_so(tmp_path,
+                                                                          monkeypatch):
+    import io
+    import threading
+
+    monkeypatch.chdir(tmp_path)
+    count = 6
+    _vowel_scripts(tmp_path / "corpus", count, fps=50, first=0.4, step=0.02, tail="p u")
+    out = tmp_path / "out"
+    processes = []
+    try:
+        address = _scheduler_and_workers(tmp_path, ["only"], processes)
+        worker = processes[-1]
+
+        def kill_after_the_first_output():
+            _wait_for(lambda: any(out.glob("s*.mp4")), BATCH_TIMEOUT_S, "a first output")
+            os.killpg(worker.pid, signal.SIGKILL)
+
+        killer = threading.Thread(target=kill_after_the_first_output, daemon=True)
+        killer.start()
+        err = io.StringIO()
+        # Bounded: a batch that still waited for the dead worker would end in the timeout.
+        report = run_batch(read_manifests(["corpus"], JobOptions(size=(64, 48))), out,
+                           scheduler=address, quiet=True, err=err, timeout=BATCH_TIMEOUT_S,
+                           lost_after=2.0)
+        killer.join(timeout=30)
+    finally:
+        for process in reversed(processes):
+            _stop(process)
+    done = [e["output"] for e in report.entries if e["status"] == "done"]
+    failed = [e for e in report.entries if e["status"] == "failed"]
+    assert done and failed and len(done) + len(failed) == count
+    assert report.failed == len(failed)  # so lipc batch exits 1
+    assert sorted(p.name for p in out.glob("s*.mp4")) == sorted(done)
+    match = re.fullmatch(r"error: no Dask worker is left \(the last one left at "
+                         r"(\d\d:\d\d:\d\d) UTC\): (\d+) jobs? not run; start workers "
+                         r"\('dask worker (\S+)'\) and run the batch again \(the finished "
+                         r"outputs are kept\)\n", err.getvalue())
+    assert match, err.getvalue()
+    assert int(match[2]) == len(failed) and match[3] == address
+    for entry in failed:
+        assert entry["error"] == (f"{entry['input']}: error: not run: no Dask worker is left "
+                                  f"(the last one left at {match[1]} UTC)")
+    record = _record(out)
+    assert record["finished"] and record["summary"]["failed"] == len(failed)
+    assert [(e["output"], e["status"], e["error"]) for e in record["jobs"]] == [
+        (e["output"], e["status"], e["error"]) for e in report.entries]
+    assert _no_partials(out) == []
+
+
 # -- Ctrl-C ------------------------------------------------------------------------------
 
 

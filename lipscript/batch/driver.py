@@ -12,12 +12,16 @@ as tasks (the script's bytes travel with the task) and writes each result into O
 atomically as it arrives. A job that fails does not stop the others; a job whose worker
 raised an unexpected error or died is run again by Dask up to ``retries`` times (for a
 local cluster; a remote scheduler applies its own ``allowed-failures`` to worker deaths).
-Ctrl-C (or SIGTERM) cancels what is pending, records it as ``cancelled`` and stops the
-cluster; nothing half-written is left.
+While it waits, the client asks the scheduler how many workers it has (once a second,
+without blocking); when none has been left for ``lost_after`` seconds (a remote cluster
+whose last worker died: the scheduler would hold the jobs forever) the jobs not run fail
+with a message that says so. Ctrl-C (or SIGTERM) cancels what is pending, records it as
+``cancelled`` and stops the cluster; nothing half-written is left.
 """
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import logging
 import os
@@ -37,6 +41,10 @@ from .record import RECORD_NAME, Record, is_current, load_record, output_size
 from .worker import Task, lipscript_version, run_task
 
 LOCK_NAME = ".batch.lock"
+#: Seconds a batch waits with no worker in the cluster before it fails the jobs not run (a
+#: nanny restarts a dead worker within a few seconds; a remote cluster's last worker that
+#: died is not coming back).
+NO_WORKER_GRACE_S = 20.0
 
 
 @dataclass
@@ -258,14 +266,17 @@ def task_key(job, digest: str) -> str:
 def run_batch(jobs, outdir, *, client=None, scheduler: str | None = None,
               workers: int | None = None, retries: int = DEFAULT_BATCH_RETRIES,
               force: bool = False, quiet: bool = False, err=None,
-              timeout: float | None = None) -> BatchReport:
+              timeout: float | None = None,
+              lost_after: float = NO_WORKER_GRACE_S) -> BatchReport:
     """Render ``jobs`` (:class:`~lipscript.batch.manifest.Job`) into ``outdir``.
 
     ``client``: an open :class:`distributed.Client` to use as is (not closed here); else
     one is opened on ``scheduler`` or on a new local cluster of ``workers`` processes.
     ``force`` renders every job even when its output is up to date; ``timeout`` (seconds)
     bounds the wait for the results (the unfinished jobs are then cancelled and a
-    LipscriptError raised). Failures are printed
+    LipscriptError raised); ``lost_after`` (seconds) is how long the cluster may have no
+    worker at all before the jobs not run are failed (the report then counts them as
+    failed, so ``lipc batch`` exits 1). Failures are printed
     to ``err`` (default stderr) as they happen; a progress bar is drawn there when it is a
     terminal and not ``quiet``. Returns the :class:`BatchReport`; ``OUTDIR/batch.json``
     holds the same entries.
@@ -287,7 +298,8 @@ def run_batch(jobs, outdir, *, client=None, scheduler: str | None = None,
             report = BatchReport(outdir, entries, time.perf_counter() - started, 0)
             record.save(entries, _now())
             return report
-        run = _Run(outdir, record, entries, tasks, retries, quiet, err, started, timeout)
+        run = _Run(outdir, record, entries, tasks, retries, quiet, err, started, timeout,
+                   lost_after)
         run.said = said
         if client is not None:
             run.execute(client)
@@ -355,7 +367,8 @@ def _script_text(job, source: bytes) -> bytes:
 class _Run:
     """One batch's submission, collection, progress and record keeping."""
 
-    def __init__(self, outdir, record, entries, tasks, retries, quiet, err, started, timeout):
+    def __init__(self, outdir, record, entries, tasks, retries, quiet, err, started, timeout,
+                 lost_after=NO_WORKER_GRACE_S):
         self.outdir = outdir
         self.record = record
         self.entries = entries
@@ -365,6 +378,7 @@ class _Run:
         self.err = err
         self.started = started
         self.timeout = timeout
+        self.lost_after = lost_after
         self.said = set()
         self.report = None
         self._saved = time.monotonic()
@@ -387,7 +401,8 @@ class _Run:
                 futures.append(future)
             finished = as_completed(futures, loop=client.loop, with_results=True,
                                     raise_errors=False)
-            for future, result in _until_timeout(finished, self.timeout):
+            watch = _WorkerWatch(client, self.lost_after)
+            for future, result in _until_timeout(finished, self.timeout, watch):
                 index, task = by_key.pop(future.key)
                 future.release()
                 entry = self._collect(task, result)
@@ -402,6 +417,8 @@ class _Run:
                                         refresh=False)
                     bar.update(1)
                 self._save_now_and_then()
+        except _NoWorkers as lost:
+            self._fail_unrun(client, futures, by_key, lost, bar)
         except BaseException:
             interrupted = True
             try:
@@ -438,6 +455,21 @@ class _Run:
         return _entry(job, task.hash, "done", None, result,
                       output_size(self.outdir / job.output))
 
+    def _fail_unrun(self, client, futures, by_key, lost, bar) -> None:
+        """Every job still waiting fails, recorded as such: no worker is left to run it."""
+        try:
+            client.cancel([f for f in futures if f.key in by_key], force=True)
+        except Exception:  # the scheduler is gone too: nothing is left to cancel
+            pass
+        for index, task in sorted(by_key.values(), key=lambda pair: pair[0]):
+            self.entries[index] = _entry(task.job, task.hash, "failed",
+                                         f"{task.job.script}: error: not run: {lost.reason}")
+        count = len(by_key)
+        by_key.clear()
+        self._say(bar, f"error: {lost.reason}: {count} job{'' if count == 1 else 's'} not "
+                       f"run; start workers ('dask worker {lost.address}') and run the batch "
+                       "again (the finished outputs are kept)")
+
     def _say(self, bar, text: str) -> None:
         if text in self.said:
             return
@@ -466,9 +498,63 @@ def _worker_count(client) -> int:
 _POLL_S = 0.05
 
 
-def _until_timeout(finished, timeout):
+#: How often the client asks the scheduler how many workers it has, s.
+_WATCH_S = 1.0
+
+
+class _NoWorkers(Exception):
+    """The cluster has had no worker for the grace period: ``reason`` in words, the
+    scheduler's ``address``."""
+
+    def __init__(self, reason: str, address: str):
+        super().__init__(reason)
+        self.reason = reason
+        self.address = address
+
+
+class _WorkerWatch:
+    """Asks the scheduler for its number of workers every :data:`_WATCH_S` seconds, on the
+    client's event loop so that the main thread never blocks on the answer (see
+    :func:`_until_timeout`), and raises :class:`_NoWorkers` from :meth:`check` once there
+    has been none for ``grace`` seconds."""
+
+    def __init__(self, client, grace: float):
+        self.client = client
+        self.grace = grace
+        self._pending = None
+        self._asked = time.monotonic()
+        self._none_since = None  # (monotonic, wall clock) of the first answer "0 workers"
+
+    def check(self) -> None:
+        now = time.monotonic()
+        if self._pending is not None and self._pending.done():
+            answer, self._pending = self._pending, None
+            try:
+                workers = answer.result()["n_workers"]
+            except Exception:  # unanswered (the scheduler busy or gone): ask again
+                workers = None
+            if workers == 0 and self._none_since is None:
+                self._none_since = (now, datetime.now(timezone.utc))
+            elif workers:
+                self._none_since = None
+        if self._none_since is not None and now - self._none_since[0] >= self.grace:
+            left = self._none_since[1].strftime("%H:%M:%S UTC")
+            raise _NoWorkers(f"no Dask worker is left (the last one left at {left})",
+                             self.client.scheduler.address)
+        if self._pending is None and now - self._asked >= _WATCH_S:
+            self._asked = now
+            try:
+                self._pending = asyncio.run_coroutine_threadsafe(
+                    self.client.scheduler.identity(n_workers=0),
+                    self.client.loop.asyncio_loop)
+            except Exception:  # the client is closing: as_completed ends the wait
+                self._pending = None
+
+
+def _until_timeout(finished, timeout, watch=None):
     """The (future, result) pairs of ``finished`` as they come; ``timeout`` s passing first
-    is a LipscriptError.
+    is a LipscriptError; ``watch`` (a :class:`_WorkerWatch`) is checked while nothing
+    comes.
 
     Polled rather than waited for: Dask's blocking iteration waits on a
     ``threading.Condition``, and a Ctrl-C raised inside that wait (the CLI's handler raises
@@ -486,6 +572,8 @@ def _until_timeout(finished, timeout):
         if deadline is not None and time.monotonic() > deadline:
             raise LipscriptError(f"error: the batch did not finish within {timeout:g} s; "
                                  "the unfinished jobs are cancelled")
+        if watch is not None:
+            watch.check()
         time.sleep(_POLL_S)
 
 
