@@ -58,6 +58,32 @@ def interrupt(exception: BaseException) -> None:
     raise exception
 
 
+#: How long a killed child may take to be gone, s (SIGKILL: at once, unless the kernel is
+#: busy with its I/O).
+_REAP_TIMEOUT_S = 30
+
+
+def reap(process) -> None:
+    """Kill ``process`` (a :class:`subprocess.Popen`) unless it has ended, and wait for it,
+    a signal's exception held back meanwhile: a killed child that is not waited for stays
+    a zombie as long as its parent lives (``subprocess.run`` and imageio-ffmpeg kill their
+    child on Ctrl-C without waiting)."""
+    import subprocess
+
+    if process is None:
+        return
+    with uninterrupted():
+        if process.poll() is None:
+            try:
+                process.kill()
+            except OSError:  # it ended meanwhile
+                pass
+        try:
+            process.wait(timeout=_REAP_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            pass
+
+
 def current_umask() -> int:
     """The process's file-creation mask."""
     mask = os.umask(0o022)

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_path
+from .atomic import atomic_path, reap, uninterrupted
 from .errors import LipscriptError
 
 #: The sound codec and bit rate of each video container that holds sound.
@@ -110,7 +110,7 @@ def read_audio(path, rate: int | None = None) -> Audio:
         command += ["-ar", str(int(rate))]
     command += ["-c:a", "pcm_f32le", "-f", "wav", "-"]
     try:
-        result = subprocess.run(command, capture_output=True, timeout=FFMPEG_TIMEOUT)
+        result = run_ffmpeg(command)
     except subprocess.TimeoutExpired:
         raise AudioError(f"{path}: error: decoding took longer than {FFMPEG_TIMEOUT} s") from None
     if result.returncode != 0:
@@ -131,17 +131,18 @@ def audio_duration(path) -> float:
     path = check_audio_file(path)
     command = [ffmpeg(), "-nostdin", "-v", "error", "-i", str(path), "-vn", "-map", "0:a:0",
                "-ac", "1", "-c:a", "pcm_s16le", "-f", "wav", "-"]
-    with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE) as process:
-        try:
+    process = _start_ffmpeg(command)
+    try:
+        with process:
             head = process.stdout.read(_HEADER_BYTES)
             total = len(head)
             while chunk := process.stdout.read(1 << 20):
                 total += len(chunk)
             stderr = process.stderr.read()
             process.wait(timeout=FFMPEG_TIMEOUT)
-        except BaseException:
-            process.kill()
-            raise
+    except BaseException:
+        reap(process)
+        raise
     if process.returncode != 0:
         raise AudioError(f"{path}: error: {_ffmpeg_reason(stderr)}")
     try:
@@ -153,6 +154,34 @@ def audio_duration(path) -> float:
     if samples <= 0:
         raise AudioError(f"{path}: error: the sound track has no samples")
     return samples / rate
+
+
+def _start_ffmpeg(command) -> subprocess.Popen:
+    """ffmpeg started with ``command``, its output and errors piped; a signal waits until
+    it has started (interrupted while being spawned, it would be left running)."""
+    process = None
+    try:
+        with uninterrupted():
+            process = subprocess.Popen(command, stdin=subprocess.DEVNULL,
+                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    except BaseException:  # the signal held back, raised now: ffmpeg must not outlive it
+        reap(process)
+        raise
+    return process
+
+
+def run_ffmpeg(command, timeout: float = FFMPEG_TIMEOUT) -> subprocess.CompletedProcess:
+    """``subprocess.run(command, capture_output=True, timeout=timeout)``, but ffmpeg is
+    killed and waited for on every way out (a timeout, Ctrl-C, the command line's
+    termination): ``subprocess.run`` kills its child on Ctrl-C without waiting for it,
+    leaving a zombie."""
+    process = _start_ffmpeg(command)
+    try:
+        stdout, stderr = process.communicate(timeout=timeout)
+    except BaseException:
+        reap(process)
+        raise
+    return subprocess.CompletedProcess(command, process.returncode, stdout, stderr)
 
 
 #: Enough of a WAV stream to hold ffmpeg's header chunks.
@@ -256,7 +285,7 @@ def mux(video, sound, output, duration: Fraction) -> None:
         command += ["-movflags", "+faststart"]
     command += ["-f", output.suffix.lower().lstrip("."), str(output)]
     try:
-        result = subprocess.run(command, capture_output=True, timeout=FFMPEG_TIMEOUT)
+        result = run_ffmpeg(command)
     except subprocess.TimeoutExpired:
         raise AudioError(f"{output}: error: adding the sound took longer than "
                          f"{FFMPEG_TIMEOUT} s") from None

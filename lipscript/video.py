@@ -52,7 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import RenderError
-from .atomic import atomic_folder, atomic_path, uninterrupted
+from .atomic import atomic_folder, atomic_path, reap, uninterrupted
 from .options import QUALITY_RANGES, check_size
 
 FRAME_PATTERN = "frame_{:06d}.png"
@@ -280,6 +280,7 @@ class FfmpegSink(_TemporaryFileSink):
         self._error = None
         self._thread = None
         self._generator = None
+        self._process = None  # ffmpeg, read from the generator's frame (see _stop_ffmpeg)
         self._atomic = None
         try:
             # A signal waits until ffmpeg is running (or has failed): a child interrupted
@@ -295,6 +296,7 @@ class FfmpegSink(_TemporaryFileSink):
                     self._generator.send(None)  # starts ffmpeg
                 except OSError as error:
                     raise RenderError(f"{path}: cannot start ffmpeg: {error}") from error
+                self._process = self._generator.gi_frame.f_locals.get("p")
                 self._thread = threading.Thread(target=self._feed, name="lipscript-ffmpeg",
                                                 daemon=True)
                 self._thread.start()
@@ -372,6 +374,10 @@ class FfmpegSink(_TemporaryFileSink):
             self._generator.throw(_Discard())
         except (_Discard, StopIteration):
             pass
+        # ... but it never waits for the killed process (on an interruption inside its
+        # close() either), which would stay a zombie while this process lives (a batch
+        # worker's whole life); its Popen is a local of the generator, read once started.
+        reap(self._process)
 
 
 class _Discard(BaseException):

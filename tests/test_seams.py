@@ -31,7 +31,7 @@ LAYERS = [
     {"render", "video"},
     {"compiler"},
     {"golden", "doctor", "batch", "talk"},
-    {"commands", "cli"},
+    {"commands", "cli", "entry"},
 ]
 
 
