@@ -257,6 +257,9 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     """
     if (output is None) == (sink is None):
         raise LipscriptError("give exactly one of an output path or a sink")
+    if not hasattr(script, "directives"):
+        script = read_script(script)
+    _check_sound_options(script, output, audio, wav, protect)  # before any work
     driver = None
     if renderer is None:  # the GL driver loads while the script is planned and posed
         from .render.context import load_driver_in_background
@@ -314,6 +317,34 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     return CompileResult(None if output is None else Path(output), count,
                          prepared.timeline.frame_rate, size, view, prepared.solved.from_cache,
                          prepared.timeline, motion, sound, duration)
+
+
+def _check_sound_options(script, output, audio, wav, protect) -> None:
+    """Every contradiction between the sound and the outputs, before anything is solved or
+    rendered: the sound file missing or empty, a GIF or PNG folder given sound to hold,
+    ``wav`` with no sound to write or naming one of the inputs or the output."""
+    from .audio import check_audio_file, container_codec
+
+    sound = audio_of(script, audio)
+    if sound is not None:
+        check_audio_file(sound)
+        if output is not None and (wav is None or container_codec(Path(output).suffix)):
+            from .video import check_sound_container
+
+            check_sound_container(output, sound)
+    if wav is None:
+        return
+    if sound is None:
+        reason = ("--no-audio leaves the sound out" if audio is False
+                  else "the script has no @audio and no --audio is given")
+        raise LipscriptError(f"{wav}: error: there is no sound to write ({reason})")
+    target = Path(wav).resolve()
+    if target == sound.resolve():
+        return  # the sound is already there
+    taken = [*protect, getattr(script, "filename", None), output]
+    if any(item is not None and Path(item).resolve() == target for item in taken):
+        raise LipscriptError(f"{wav}: error: this is one of the inputs or the output; write "
+                             "the sound to another name")
 
 
 def audio_of(script, audio=None) -> Path | None:

@@ -493,16 +493,25 @@ def open_sink(path, fps, size, quality=None, codec=None, protect=(), audio=None,
     path = Path(text)
     _check_not_input(path, protect)
     suffix = "" if as_folder else path.suffix.lower()
+    check_sound_container(text, audio)
+    sink = _open_sink(path, suffix, fps, size, quality, codec, audio)
+    sink.hold_until = audio_duration
+    return sink
+
+
+def check_sound_container(path, audio) -> None:
+    """A RenderError when the output ``path`` (a GIF, a PNG folder) cannot hold the sound
+    file ``audio`` that would be muxed into it (None: no sound, nothing to check)."""
+    text = os.fspath(path)
+    suffix = "" if text.endswith(("/", os.sep)) else Path(text).suffix.lower()
     if audio is not None and suffix in (".gif", ""):
+        path = Path(text)
         kind = "a GIF" if suffix == ".gif" else "a folder of PNGs"
         raise RenderError(
             f"{path}: {kind} cannot hold sound, and the script has {audio}\n"
             f"  hint: write an .mp4 or .webm to hear it, or keep this output and write the "
             f"sound beside it with --wav {path.with_suffix('.wav').name if suffix else 'sound.wav'} "
             "(or leave it out with --no-audio)")
-    sink = _open_sink(path, suffix, fps, size, quality, codec, audio)
-    sink.hold_until = audio_duration
-    return sink
 
 
 def _open_sink(path, suffix, fps, size, quality, codec, audio) -> Sink:

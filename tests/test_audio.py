@@ -177,6 +177,32 @@ def test_outputs_without_sound_refuse_it(tmp_path, name, kind):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["clicks.wav"]
 
 
+@pytest.mark.parametrize("wav, extra, message", [
+    ("talk.lips", [], "{wav}: error: this is one of the inputs or the output; write the "
+                      "sound to another name"),
+    ("talk.gif", [], "{wav}: error: this is one of the inputs or the output; write the "
+                     "sound to another name"),
+    ("talk.wav", ["--no-audio"], "{wav}: error: there is no sound to write (--no-audio "
+                                 "leaves the sound out)"),
+])
+def test_a_wav_that_contradicts_the_outputs_is_an_error_before_any_work(
+        tmp_path, capsys, monkeypatch, wav, extra, message):
+    import lipscript.compiler
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("the face was prepared: the options were checked too late")
+
+    monkeypatch.setattr(lipscript.compiler, "prepare", no_work)
+    clicks(tmp_path / "speech.wav", 1.0)
+    script = tmp_path / "talk.lips"
+    script.write_text("@fps 25\n@audio speech.wav\nl a\n")
+    wav = tmp_path / wav
+    assert main(["compile", str(script), "-o", str(tmp_path / "talk.gif"), "--wav", str(wav),
+                 *extra]) == 1
+    assert capsys.readouterr().err == message.format(wav=wav) + "\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["speech.wav", "talk.lips"]
+
+
 # -- @audio in scripts -------------------------------------------------------------------
 
 
