@@ -5,7 +5,10 @@ reads works (WAV, FLAC, MP3, Ogg, M4A, the sound track of a video), at any rate 
 count. Decoded audio is mono: the channels are averaged.
 
 - :func:`read_audio` decodes a file to (n,) float32 samples in [-1, 1] at its own rate, or
-  resampled (``rate=16000`` for the aligner);
+  resampled;
+- :func:`read_pcm16` decodes it to (n,) int16 samples at a given rate (16 kHz for the
+  aligner), streamed from ffmpeg a megabyte at a time: 2 bytes a sample (115 MB an hour at
+  16 kHz) and a bounded overhead, whatever the file's rate, channels and length;
 - :func:`audio_duration` is the exact length in seconds (decoded samples / rate);
 - :func:`write_wav` writes samples as 16-bit PCM WAV, atomically;
 - :func:`mux` puts a sound track beside a finished video stream: AAC in ``.mp4``, Opus in
@@ -125,6 +128,70 @@ def read_audio(path, rate: int | None = None) -> Audio:
     return Audio(samples, found_rate, path)
 
 
+#: Bytes of ffmpeg's output converted at a time by :func:`read_pcm16`.
+_STREAM_BYTES = 1 << 20
+
+
+def read_pcm16(path, rate: int) -> np.ndarray:
+    """The sound of the file at ``path`` as (n,) int16 samples, mono, resampled to ``rate``
+    Hz, streamed: ffmpeg decodes and resamples to 32-bit float, and each megabyte is
+    averaged over its channels and rounded to 16 bits as it arrives (``x * 32767`` clipped
+    and rounded, exactly as :meth:`Audio.pcm16` of :func:`read_audio`'s samples), so the
+    whole file is never held at more than 2 bytes a sample. Errors as :func:`read_audio`'s."""
+    import tempfile
+
+    path = check_audio_file(path)
+    command = [ffmpeg(), "-nostdin", "-v", "error", "-i", str(path), "-vn", "-map", "0:a:0",
+               "-ar", str(int(rate)), "-c:a", "pcm_f32le", "-f", "wav", "-"]
+    out = bytearray()  # grown in place (a large realloc remaps pages rather than copying)
+    with tempfile.TemporaryFile() as errors:  # a file: ffmpeg never blocks on its messages
+        process = None
+        try:
+            with uninterrupted():
+                process = subprocess.Popen(command, stdin=subprocess.DEVNULL,
+                                           stdout=subprocess.PIPE, stderr=errors)
+            with process:
+                head = process.stdout.read(_HEADER_BYTES)
+                try:
+                    _, channels, start = _wav_format(head)
+                    unreadable = None
+                except ValueError as error:  # said below, unless ffmpeg itself failed
+                    unreadable = error
+                    while process.stdout.read(_STREAM_BYTES):
+                        pass
+                if unreadable is None:
+                    step = 4 * channels
+                    pending = head[start:]
+                    while True:
+                        usable = len(pending) // step * step
+                        if usable:
+                            frames = np.frombuffer(pending[:usable], "<f4").reshape(-1, channels)
+                            mono = frames.mean(axis=1, dtype=np.float32)
+                            pcm = (np.clip(mono, -1.0, 1.0) * 32767.0).round().astype("<i2")
+                            out += pcm.tobytes()
+                            pending = pending[usable:]
+                        chunk = process.stdout.read(_STREAM_BYTES)
+                        if not chunk:
+                            break
+                        pending += chunk
+                process.wait(timeout=FFMPEG_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            reap(process)
+            raise AudioError(f"{path}: error: decoding took longer than {FFMPEG_TIMEOUT} s"
+                             ) from None
+        except BaseException:
+            reap(process)
+            raise
+        if process.returncode != 0:
+            errors.seek(0)
+            raise AudioError(f"{path}: error: {_ffmpeg_reason(errors.read())}")
+    if unreadable is not None:
+        raise AudioError(f"{path}: error: ffmpeg's decoded output is unreadable ({unreadable})")
+    if not out:
+        raise AudioError(f"{path}: error: the sound track has no samples")
+    return np.frombuffer(out, "<i2")
+
+
 def audio_duration(path) -> float:
     """The exact length in seconds of the sound of the file at ``path``: its samples
     counted as ffmpeg decodes them (streamed, so an hour of sound needs no memory)."""
@@ -190,18 +257,25 @@ _HEADER_BYTES = 4096
 
 def _wav_layout(head: bytes) -> tuple[int, int]:
     """(rate, offset of the samples) of the WAV header at the start of ``head``."""
+    rate, _, start = _wav_format(head)
+    return rate, start
+
+
+def _wav_format(head: bytes) -> tuple[int, int, int]:
+    """(rate, channels, offset of the samples) of the WAV header at the start of ``head``."""
     if head[:4] != b"RIFF" or head[8:12] != b"WAVE":
         raise ValueError("no RIFF/WAVE header")
-    position, rate = 12, None
+    position, rate, channels = 12, None, 1
     while position + 8 <= len(head):
         chunk = head[position:position + 4]
         size = struct.unpack("<I", head[position + 4:position + 8])[0]
         if chunk == b"fmt ":
+            channels = max(struct.unpack("<H", head[position + 10:position + 12])[0], 1)
             rate = struct.unpack("<I", head[position + 12:position + 16])[0]
         elif chunk == b"data":
             if rate is None:
                 raise ValueError("data before format")
-            return rate, position + 8
+            return rate, channels, position + 8
         position += 8 + size + (size & 1)
     raise ValueError("no data chunk")
 

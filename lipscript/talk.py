@@ -199,8 +199,8 @@ class TranscriptText:
 def aligned(samples, words, name: str, check_words: bool = True,
             transcript: TranscriptText | None = None):
     """PocketSphinx's :class:`~lipscript.speech.align.Alignment` of ``words`` (from
-    :func:`transcript_words`) in ``samples`` ((n,) float32 at 16 kHz) from the recording
-    ``name``, checked: a transcript that does not match is an
+    :func:`transcript_words`) in ``samples`` ((n,) float32 or int16 at 16 kHz) from the
+    recording ``name``, checked: a transcript that does not match is an
     :class:`~lipscript.speech.align.AlignmentError` that names the time in the recording
     (``name``:SECONDS) and, given the ``transcript``, the word's line and column in it
     (``check_words=False`` leaves out the check of its words and pauses against a free
@@ -289,7 +289,7 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     spoken in it); ``script_path``: where the script will be written. A transcript that does
     not match the recording is an :class:`~lipscript.speech.align.AlignmentError` that says
     where the alignment broke down."""
-    from .audio import read_audio
+    from .audio import read_pcm16
     from .interchange.timing import Timing, Word
     from .speech.align import SAMPLE_RATE, aligner
 
@@ -297,8 +297,8 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     warnings: list = []
     spans: list = []
     words = transcript_words(transcript, transcript_name, warnings, spans)
-    audio = read_audio(audio_path, rate=SAMPLE_RATE)
-    alignment = aligned(audio.samples, words, str(audio_path), check_words,
+    samples = read_pcm16(audio_path, rate=SAMPLE_RATE)  # streamed: 2 bytes a sample
+    alignment = aligned(samples, words, str(audio_path), check_words,
                         TranscriptText(transcript, transcript_name, tuple(spans)))
     asked = fps is not None
     fps = Fraction(fps) if fps is not None else DEFAULT_FPS
@@ -317,7 +317,7 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
         words=tuple(Word(written, _millis(w.start), _millis(w.end))
                     for w, (written, _) in zip(alignment.words, words)),
         fps=fps, audio=_audio_reference(audio_path, script_path),
-        details=(f"Recording: {Path(audio_path).name}, {audio.duration:.2f} s; "
+        details=(f"Recording: {Path(audio_path).name}, {len(samples) / SAMPLE_RATE:.2f} s; "
                  f"transcript: {_shown(' '.join(transcript.split()))}",))
     talk = _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
                  "lipc align", asked)

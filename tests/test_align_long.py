@@ -194,3 +194,12 @@ def test_the_true_transcript_of_a_long_recording_passes_the_check(long_real_spee
     samples, words, _ = long_real_speech
     alignment = aligned(samples, transcript_words(" ".join(words)), "reading.flac")
     assert len(alignment.words) == len(words)
+
+
+@pytest.mark.slow
+def test_int16_samples_as_lipc_align_streams_them_align_as_the_float_ones(reading, chunked):
+    # read_pcm16 rounds as the aligner's own PCM does; the chunks' quiet points are found
+    # in the rounded samples, and fall in the same places.
+    samples, text, _ = reading
+    pcm = (np.clip(samples, -1, 1) * 32767).round().astype("<i2")
+    assert aligner().align(pcm, transcript_words(text)) == chunked[0]

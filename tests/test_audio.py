@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import lipscript
-from lipscript.audio import Audio, AudioError, audio_duration, ffmpeg, read_audio, write_wav
+from lipscript.audio import (Audio, AudioError, audio_duration, ffmpeg, read_audio, read_pcm16,
+                             write_wav)
 from lipscript.cli import main
 from lipscript.compiler import compile_script
 from lipscript.errors import RenderError
@@ -78,6 +79,27 @@ def test_a_stereo_wav_decodes_to_mono_at_its_rate_and_resamples(tmp_path):
     resampled = read_audio(path, rate=16000)
     assert resampled.rate == 16000 and abs(len(resampled.samples) - 16000) <= 1
     assert audio_duration(path) == 1.0
+
+
+def test_read_pcm16_streams_the_samples_read_audio_rounds_to_16_bits(tmp_path):
+    stereo = tmp_path / "stereo.wav"
+    noise = np.random.default_rng(7).standard_normal((44100 * 3 + 17, 2)) * 6000
+    with wave.open(str(stereo), "wb") as stream:
+        stream.setnchannels(2)
+        stream.setsampwidth(2)
+        stream.setframerate(44100)
+        stream.writeframes(noise.clip(-32768, 32767).astype("<i2").tobytes())
+    flac = Path(__file__).parent / "data" / "speech" / "librivox-0880.flac"
+    for path in (stereo, flac):
+        streamed = read_pcm16(path, 16000)
+        assert streamed.dtype == np.int16
+        assert np.array_equal(streamed, np.frombuffer(read_audio(path, 16000).pcm16(), "<i2"))
+    for bad in (tmp_path / "none.wav", tmp_path):
+        with pytest.raises(AudioError) as streamed:
+            read_pcm16(bad, 16000)
+        with pytest.raises(AudioError) as whole:
+            read_audio(bad, 16000)
+        assert str(streamed.value) == str(whole.value)
 
 
 def test_a_flac_recording_decodes():

@@ -285,7 +285,10 @@ class Aligner:
 
     def align(self, samples: np.ndarray, words) -> Alignment:
         """Align ``words`` — a sequence of (text, phones) with phones ARPAbet symbols —
-        with ``samples``, (n,) float32 mono at :data:`SAMPLE_RATE` Hz. Raises
+        with ``samples``, (n,) mono at :data:`SAMPLE_RATE` Hz: float32 in [-1, 1], or int16
+        as :func:`lipscript.audio.read_pcm16` streams a file (what PocketSphinx reads:
+        the same alignment as of the float samples it was rounded from, at half the
+        memory of float32 and a quarter of float64). Raises
         :class:`Mismatch` when they do not match (saying where), :class:`AlignmentError`
         for a silent recording or an empty transcript. A recording longer than
         :data:`CHUNK_LONGEST` s is aligned in chunks (:meth:`_align_chunked`), so memory
@@ -293,7 +296,7 @@ class Aligner:
         words = [(text, [arpabet_for_sphinx(p) for p in phones]) for text, phones in words]
         if not words:
             raise AlignmentError("error: the transcript has no words to align")
-        if not len(samples) or float(np.max(np.abs(samples))) < SILENCE_PEAK:
+        if not len(samples) or _peak(samples) < SILENCE_PEAK:
             raise AlignmentError("error: the recording is silent: there is no speech to "
                                  "align")
         with self._lock:
@@ -609,10 +612,22 @@ def _configured(decoder, settings: dict):
 
 
 def _padded_pcm(samples: np.ndarray) -> bytes:
-    """16-bit PCM of ``samples`` with :data:`PADDING` s of silence at both ends."""
+    """16-bit PCM of ``samples`` (float in [-1, 1], or int16 already) with
+    :data:`PADDING` s of silence at both ends."""
+    if samples.dtype == np.int16:
+        pad = np.zeros(int(PADDING * SAMPLE_RATE), "<i2")
+        return np.concatenate([pad, samples.astype("<i2", copy=False), pad]).tobytes()
     pad = np.zeros(int(PADDING * SAMPLE_RATE), np.float32)
     padded = np.concatenate([pad, samples.astype(np.float32), pad])
     return (np.clip(padded, -1, 1) * 32767).round().astype("<i2").tobytes()
+
+
+def _peak(samples: np.ndarray) -> float:
+    """The largest absolute sample in [-1, 1] units (int16 samples over 32767), by two
+    reductions rather than an array of absolute values (which would double a long
+    recording's memory)."""
+    peak = max(float(samples.max()), -float(samples.min()))
+    return peak / 32767 if samples.dtype == np.int16 else peak
 
 
 def _decode(decoder, pcm: bytes) -> None:
