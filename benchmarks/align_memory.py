@@ -1,0 +1,127 @@
+"""Peak memory of reading a recording for ``lipc align``: a 10-minute WAV against a 1-minute
+one, each in a fresh process, the streamed 16 kHz int16 read (:func:`lipscript.audio.
+read_pcm16`, what ``lipc align`` uses) against the whole-file float32 decode
+(:func:`lipscript.audio.read_audio`, what it used before) as the baseline of the same run.
+
+    python benchmarks/align_memory.py [--align] [--minutes 10]
+
+The recordings are espeak-ng reading the Harvard sentences over and over, written as a
+recorder would: 44.1 kHz, stereo, 16-bit (10.6 MB a minute). Printed per reader and length:
+the process's peak RSS while it reads (Linux's VmHWM, restarted after the imports), what
+the read added to the RSS before it, and the long/short ratio of that growth; the goal is the int16 buffer (1.92 MB a minute at 16 kHz) plus a bounded
+overhead. ``--align`` also runs the whole of ``lipc align`` (the reading, then PocketSphinx
+in chunks and the transcript check) on both lengths: minutes of CPU for the long one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import wave
+from pathlib import Path
+
+import numpy as np
+
+SENTENCES = (
+    "The birch canoe slid on the smooth planks. Glue the sheet to the dark blue background. "
+    "It's easy to tell the depth of a well. These days a chicken leg is a rare dish. "
+    "Rice is often served in round bowls. The juice of lemons makes fine punch. "
+    "The box was thrown beside the parked truck. The hogs were fed chopped corn and "
+    "garbage. Four hours of steady work faced us. A large size in stockings is hard to "
+    "sell. The boy was there when the sun rose. A rod is used to catch pink salmon. ")
+
+#: The recorder's format.
+RATE, CHANNELS = 44100, 2
+
+#: Run in a fresh process: the peak RSS after the imports, then after ``task``.
+CHILD = """
+import json, sys
+from lipscript.audio import read_audio, read_pcm16
+from lipscript.talk import align_script
+
+def status(key):
+    for line in open("/proc/self/status"):
+        if line.startswith(key + ":"):
+            return int(line.split()[1]) / 1024
+
+with open("/proc/self/clear_refs", "w") as refs:  # 5: the peak (VmHWM) restarts from now
+    refs.write("5")
+before = status("VmRSS")
+task, path, text = sys.argv[1], sys.argv[2], sys.argv[3]
+if task == "float32":
+    samples = read_audio(path, 16000).samples
+elif task == "int16":
+    samples = read_pcm16(path, 16000)
+else:
+    align_script(path, open(text).read(), check_words=True)
+print(json.dumps({"before": before, "after": status("VmHWM")}))
+"""
+
+
+def reading(seconds: float, folder: Path) -> tuple[Path, Path]:
+    """A WAV of ``seconds`` of espeak-ng reading (44.1 kHz stereo 16-bit) and its
+    transcript, in ``folder``."""
+    from lipscript.speech.synth import synthesize
+
+    speech = synthesize(SENTENCES)
+    once = speech.samples.astype(np.float64)
+    repeats = int(np.ceil(seconds * speech.sample_rate / len(once)))
+    count = int(seconds * RATE)
+    # Resampled one repeat at a time, so that building the long file needs no more memory
+    # than the file itself.
+    times = np.arange(int(len(once) * RATE / speech.sample_rate)) * speech.sample_rate / RATE
+    piece = np.interp(times, np.arange(len(once)), once).clip(-32768, 32767).astype("<i2")
+    stereo = np.repeat(piece[:, None], CHANNELS, axis=1).tobytes()
+    path = folder / f"reading-{seconds:.0f}s.wav"
+    written = 0
+    with wave.open(str(path), "wb") as out:
+        out.setnchannels(CHANNELS)
+        out.setsampwidth(2)
+        out.setframerate(RATE)
+        for _ in range(repeats):
+            frames = min(len(piece), count - written)
+            out.writeframes(stereo[:frames * CHANNELS * 2])
+            written += frames
+    transcript = folder / f"reading-{seconds:.0f}s.txt"
+    transcript.write_text(SENTENCES * repeats)
+    return path, transcript
+
+
+def measure(task: str, path: Path, transcript: Path) -> dict:
+    done = subprocess.run([sys.executable, "-c", CHILD, task, str(path), str(transcript)],
+                          capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise SystemExit(f"{task} {path.name} failed:\n{done.stderr}")
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--align", action="store_true", help="also run the whole lipc align")
+    parser.add_argument("--minutes", type=float, default=10.0, help="the long recording")
+    args = parser.parse_args()
+    tasks = ["float32", "int16"] + (["align"] if args.align else [])
+    with tempfile.TemporaryDirectory() as folder:
+        short = reading(60.0, Path(folder))
+        long = reading(args.minutes * 60.0, Path(folder))
+        mb = {p.name: os.path.getsize(p) / 2**20 for p, _ in (short, long)}
+        print(f"recordings: {short[0].name} {mb[short[0].name]:.1f} MB, {long[0].name} "
+              f"{mb[long[0].name]:.1f} MB ({RATE} Hz, {CHANNELS} channels, 16-bit)")
+        int16_mb = args.minutes * 60 * 16000 * 2 / 2**20
+        print(f"the long one's 16 kHz int16 samples: {int16_mb:.1f} MB")
+        for task in tasks:
+            one, ten = (measure(task, *recording) for recording in (short, long))
+            grown = [r["after"] - r["before"] for r in (one, ten)]
+            ratio = grown[1] / grown[0] if grown[0] > 0 else float("inf")
+            print(f"{task:>8}: peak RSS {one['after']:.0f} MB (+{grown[0]:.0f}) for 1 min, "
+                  f"{ten['after']:.0f} MB (+{grown[1]:.0f}) for {args.minutes:g} min: "
+                  f"growth x{ratio:.1f}; peak {ten['after'] / one['after']:.2f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
