@@ -530,6 +530,56 @@ def test_a_batch_whose_last_worker_dies_fails_the_jobs_not_run_and_says_so(tmp_p
     assert _no_partials(out) == []
 
 
+def _new_children(before: set) -> list:
+    """This process's descendants not in ``before``, alive or zombie, as (pid, status,
+    command): multiprocessing's resource tracker left out (one per process, started by the
+    first spawned child and kept until the process ends: not one batch's)."""
+    import psutil
+
+    found = []
+    for child in psutil.Process().children(recursive=True):
+        try:
+            command = " ".join(child.cmdline())
+            if child.pid not in before and "resource_tracker" not in command:
+                found.append((child.pid, child.status(), command))
+        except psutil.NoSuchProcess:
+            pass
+    return found
+
+
+def test_a_batch_that_stops_on_an_unwritable_record_leaves_no_process_behind(tmp_path,
+                                                                              monkeypatch):
+    import threading
+
+    import psutil
+
+    monkeypatch.chdir(tmp_path)
+    _vowel_scripts(tmp_path / "corpus", 4, fps=25, first=0.3, step=0.05)
+    out = tmp_path / "out"
+    before = {child.pid for child in psutil.Process().children(recursive=True)}
+
+    def spoil_the_record():
+        # Once the batch has written its record (before the cluster starts), the record's
+        # name becomes a folder that holds a file: no rename can replace it.
+        _wait_for(lambda: (out / "batch.json").is_file(), BATCH_TIMEOUT_S, "the record")
+        (out / "batch.json").unlink()
+        (out / "batch.json").mkdir()
+        (out / "batch.json" / "in-the-way").write_text("")
+
+    spoiler = threading.Thread(target=spoil_the_record, daemon=True)
+    spoiler.start()
+    with pytest.raises(LipscriptError) as caught:
+        run_batch(read_manifests(["corpus"], JobOptions(size=(64, 48))), out, workers=2,
+                  quiet=True, timeout=BATCH_TIMEOUT_S)
+    spoiler.join(timeout=30)
+    assert str(caught.value).startswith(f"{out / 'batch.json'}: cannot write: ")
+    deadline = time.monotonic() + 30
+    while _new_children(before) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert _new_children(before) == []
+    assert _no_partials(out) == []
+
+
 # -- Ctrl-C ------------------------------------------------------------------------------
 
 

@@ -115,6 +115,29 @@ def test_a_compile_stopped_mid_encode_leaves_no_child_and_no_partial_output(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["lipc.log", "long.lips"]
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("signame, group, status, last", [
+    ("SIGINT", True, 130, "lipc: interrupted"),
+    ("SIGTERM", False, 143, "lipc: terminated"),
+])
+def test_a_batch_stopped_mid_encode_leaves_no_child_and_no_partial_output(
+        tmp_path, signame, group, status, last):
+    corpus = tmp_path / "corpus"
+    corpus.mkdir()
+    for index in range(6):
+        (corpus / f"s{index}.lips").write_text(f"@fps 25\nm a({2 + 0.1 * index:.1f}) p\n")
+    report = _run_harness(tmp_path, [*LIPC, "batch", "corpus", "-o", "out", "--jobs", "2",
+                                     "--size", "64x48"], "ffmpeg", signame, group=group,
+                          settle=0.2)
+    assert report["signalled"], report
+    assert report["returncode"] == status, report["log"]
+    assert report["log"].splitlines()[-1] == last
+    assert "Traceback" not in report["log"]
+    assert report["left"] == []
+    out = tmp_path / "out"
+    assert [p.name for p in out.rglob("*") if ".partial" in p.name] == []
+
+
 # -- Ctrl-C during start-up ---------------------------------------------------------------
 
 
