@@ -220,16 +220,69 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
     env = {}
     if "LP_NUM_THREADS" not in os.environ:
         env["LP_NUM_THREADS"] = str(max(1, (os.cpu_count() or 1) // count))
-    with _quiet_sigint():
-        cluster = local_cluster(count, env, retries)
+    before = _child_pids()
+    cluster = None
     try:
+        with _quiet_sigint():
+            cluster = local_cluster(count, env, retries)
         client = Client(cluster, set_as_default=False)
         try:
             yield client
         finally:
             client.close()
     finally:
-        cluster.close()
+        try:
+            if cluster is not None:
+                cluster.close()
+        finally:
+            _stop_children(before)
+
+
+#: Seconds a local cluster's processes left after its close get to end on SIGTERM, then
+#: again after SIGKILL.
+_CHILD_GRACE_S = 10
+
+
+def _child_pids() -> set:
+    """The pids of this process's children now."""
+    import psutil
+
+    try:
+        return {child.pid for child in psutil.Process().children()}
+    except psutil.Error:
+        return set()
+
+
+def _stop_children(before: set) -> None:
+    """End, and wait for, the processes started since ``before`` (:func:`_child_pids`) that
+    are still there, their own children included: a local cluster's nannies and workers
+    whose close timed out (a loaded machine), was interrupted (a second Ctrl-C), or that a
+    cluster failed half-way through starting left behind. Waited for, so that none stays a
+    zombie while this process lives. multiprocessing's resource tracker (one for the
+    process's life, not the cluster's) is left alone."""
+    import psutil
+
+    try:
+        left = []
+        for child in psutil.Process().children():
+            try:
+                if child.pid in before or "resource_tracker" in " ".join(child.cmdline()):
+                    continue
+                left += [child, *child.children(recursive=True)]
+            except psutil.Error:
+                continue
+    except psutil.Error:
+        return
+    if not left:
+        return
+    for process in left:
+        with contextlib.suppress(psutil.Error):
+            process.terminate()
+    _, alive = psutil.wait_procs(left, timeout=_CHILD_GRACE_S)
+    for process in alive:
+        with contextlib.suppress(psutil.Error):
+            process.kill()
+    psutil.wait_procs(alive, timeout=_CHILD_GRACE_S)
 
 
 def _check_workers(client, scheduler: str) -> None:
