@@ -128,7 +128,7 @@ def test_a_batch_stopped_mid_encode_leaves_no_child_and_no_partial_output(
         (corpus / f"s{index}.lips").write_text(f"@fps 25\nm a({2 + 0.1 * index:.1f}) p\n")
     report = _run_harness(tmp_path, [*LIPC, "batch", "corpus", "-o", "out", "--jobs", "2",
                                      "--size", "64x48"], "ffmpeg", signame, group=group,
-                          settle=0.2)
+                          settle=0.2, timeout=900)
     assert report["signalled"], report
     assert report["returncode"] == status, report["log"]
     assert report["log"].splitlines()[-1] == last

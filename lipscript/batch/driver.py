@@ -224,7 +224,15 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
     cluster = None
     try:
         with _quiet_sigint():
-            cluster = local_cluster(count, env, retries)
+            try:
+                cluster = local_cluster(count, env, retries)
+            except (OSError, RuntimeError, TimeoutError) as error:  # its processes: below
+                reason = str(error).strip().splitlines()[0] if str(error).strip() else (
+                    type(error).__name__)
+                raise LipscriptError(f"error: the local Dask cluster of {count} worker"
+                                     f"{'' if count == 1 else 's'} did not start: {reason}"
+                                     "\n  hint: try fewer --jobs, or again when the machine "
+                                     "is less busy") from None
         client = Client(cluster, set_as_default=False)
         try:
             yield client
