@@ -132,18 +132,24 @@ def read_audio(path, rate: int | None = None) -> Audio:
 _STREAM_BYTES = 1 << 20
 
 
-def read_pcm16(path, rate: int) -> np.ndarray:
+def read_pcm16(path, rate: int, energy_frame: int | None = None):
     """The sound of the file at ``path`` as (n,) int16 samples, mono, resampled to ``rate``
     Hz, streamed: ffmpeg decodes and resamples to 32-bit float, and each megabyte is
     averaged over its channels and rounded to 16 bits as it arrives (``x * 32767`` clipped
     and rounded, exactly as :meth:`Audio.pcm16` of :func:`read_audio`'s samples), so the
-    whole file is never held at more than 2 bytes a sample. Errors as :func:`read_audio`'s."""
+    whole file is never held at more than 2 bytes a sample. Errors as :func:`read_audio`'s.
+
+    With ``energy_frame`` (samples), returns ``(samples, energies)``: energies (F,) float64
+    the sum of squares of the float samples (before rounding) of each whole frame of that
+    many samples, F = n // energy_frame: what the aligner looks for a quiet point in
+    (rounding makes a digital silence's faint resampling ripple exact zeros, all equal)."""
     import tempfile
 
     path = check_audio_file(path)
     command = [ffmpeg(), "-nostdin", "-v", "error", "-i", str(path), "-vn", "-map", "0:a:0",
                "-ar", str(int(rate)), "-c:a", "pcm_f32le", "-f", "wav", "-"]
     out = bytearray()  # grown in place (a large realloc remaps pages rather than copying)
+    energies, carry = [], np.zeros(0, np.float32)
     with tempfile.TemporaryFile() as errors:  # a file: ffmpeg never blocks on its messages
         process = None
         try:
@@ -167,6 +173,12 @@ def read_pcm16(path, rate: int) -> np.ndarray:
                         if usable:
                             frames = np.frombuffer(pending[:usable], "<f4").reshape(-1, channels)
                             mono = frames.mean(axis=1, dtype=np.float32)
+                            if energy_frame:
+                                carry = np.concatenate([carry, mono])
+                                whole = len(carry) // energy_frame * energy_frame
+                                energies.append(np.square(carry[:whole].astype(np.float64))
+                                                .reshape(-1, energy_frame).sum(axis=1))
+                                carry = carry[whole:]
                             pcm = (np.clip(mono, -1.0, 1.0) * 32767.0).round().astype("<i2")
                             out += pcm.tobytes()
                             pending = pending[usable:]
@@ -189,7 +201,10 @@ def read_pcm16(path, rate: int) -> np.ndarray:
         raise AudioError(f"{path}: error: ffmpeg's decoded output is unreadable ({unreadable})")
     if not out:
         raise AudioError(f"{path}: error: the sound track has no samples")
-    return np.frombuffer(out, "<i2")
+    samples = np.frombuffer(out, "<i2")
+    if energy_frame:
+        return samples, np.concatenate(energies) if energies else np.zeros(0)
+    return samples
 
 
 def audio_duration(path) -> float:

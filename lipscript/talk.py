@@ -197,7 +197,7 @@ class TranscriptText:
 
 
 def aligned(samples, words, name: str, check_words: bool = True,
-            transcript: TranscriptText | None = None):
+            transcript: TranscriptText | None = None, energies=None):
     """PocketSphinx's :class:`~lipscript.speech.align.Alignment` of ``words`` (from
     :func:`transcript_words`) in ``samples`` ((n,) float32 or int16 at 16 kHz) from the
     recording ``name``, checked: a transcript that does not match is an
@@ -205,13 +205,13 @@ def aligned(samples, words, name: str, check_words: bool = True,
     (``name``:SECONDS) and, given the ``transcript``, the word's line and column in it
     (``check_words=False`` leaves out the check of its words and pauses against a free
     decoding as any phones; a transcript with no path through the recording is still an
-    error)."""
+    error; ``energies``: see :meth:`~lipscript.speech.align.Aligner.align`)."""
     from .speech.align import AlignmentError, Mismatch, aligner
 
     engine = aligner()
     duration = len(samples) / 16000
     try:
-        alignment = engine.align(samples, words)
+        alignment = engine.align(samples, words, energies)
     except Mismatch as mismatch:
         raise AlignmentError(_mismatch_message(name, words, mismatch, duration,
                                                transcript)) from None
@@ -291,15 +291,16 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     where the alignment broke down."""
     from .audio import read_pcm16
     from .interchange.timing import Timing, Word
-    from .speech.align import SAMPLE_RATE, aligner
+    from .speech.align import FRAME_RATE, SAMPLE_RATE, aligner
 
     engine = aligner()
     warnings: list = []
     spans: list = []
     words = transcript_words(transcript, transcript_name, warnings, spans)
-    samples = read_pcm16(audio_path, rate=SAMPLE_RATE)  # streamed: 2 bytes a sample
+    samples, energies = read_pcm16(audio_path, rate=SAMPLE_RATE,  # streamed: 2 bytes a
+                                   energy_frame=SAMPLE_RATE // FRAME_RATE)  # sample
     alignment = aligned(samples, words, str(audio_path), check_words,
-                        TranscriptText(transcript, transcript_name, tuple(spans)))
+                        TranscriptText(transcript, transcript_name, tuple(spans)), energies)
     asked = fps is not None
     fps = Fraction(fps) if fps is not None else DEFAULT_FPS
     phones = []

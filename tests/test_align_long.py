@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lipscript.audio import Audio, read_audio, write_wav
+from lipscript.audio import Audio, read_audio, read_pcm16, write_wav
 from lipscript.speech import align as align_module
 from lipscript.speech.align import (CHUNK_LONGEST, SAMPLE_RATE, Aligner, AlignmentError,
                                     aligner, arpabet_for_sphinx)
@@ -197,9 +197,20 @@ def test_the_true_transcript_of_a_long_recording_passes_the_check(long_real_spee
 
 
 @pytest.mark.slow
-def test_int16_samples_as_lipc_align_streams_them_align_as_the_float_ones(reading, chunked):
-    # read_pcm16 rounds as the aligner's own PCM does; the chunks' quiet points are found
-    # in the rounded samples, and fall in the same places.
+def test_the_int16_samples_lipc_align_streams_align_as_the_float_ones(reading, chunked,
+                                                                       tmp_path):
+    # lipc align reads 16-bit samples (read_pcm16): PocketSphinx reads the same PCM, and
+    # the chunks' quiet points are looked for in the float samples' energies read with
+    # them (rounding makes the faint ripple of a digital silence exact zeros, all equal).
+    import struct
+
     samples, text, _ = reading
-    pcm = (np.clip(samples, -1, 1) * 32767).round().astype("<i2")
-    assert aligner().align(pcm, transcript_words(text)) == chunked[0]
+    # A 32-bit float WAV at 16 kHz: decoded, the very samples the float alignment had.
+    data = samples.astype("<f4").tobytes()
+    path = tmp_path / "reading.wav"
+    path.write_bytes(b"RIFF" + struct.pack("<I", 36 + len(data)) + b"WAVEfmt "
+                     + struct.pack("<IHHIIHH", 16, 3, 1, SAMPLE_RATE, 4 * SAMPLE_RATE, 4, 32)
+                     + b"data" + struct.pack("<I", len(data)) + data)
+    assert np.array_equal(read_audio(path, SAMPLE_RATE).samples, samples)
+    pcm, energies = read_pcm16(path, SAMPLE_RATE, energy_frame=SAMPLE_RATE // 100)
+    assert aligner().align(pcm, transcript_words(text), energies) == chunked[0]

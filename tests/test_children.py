@@ -44,7 +44,7 @@ HARNESS = textwrap.dedent("""
     while process.poll() is None and time.monotonic() < deadline:
         try:
             for child in psutil.Process(process.pid).children(recursive=True):
-                name = " ".join(child.cmdline()[:3]) or child.name()
+                name = " ".join(child.cmdline()) or child.name()
                 seen[child.pid] = name
                 if first is None and config["trigger"] in name:
                     first = time.monotonic()
@@ -66,7 +66,11 @@ HARNESS = textwrap.dedent("""
     left = []
     for child in psutil.Process().children(recursive=True):
         try:
-            left.append([child.pid, child.status(), seen.get(child.pid, child.name())])
+            name = seen.get(child.pid, child.name())
+            # multiprocessing's resource tracker ends when the process it serves has
+            # ended (it waits for that to clean up): adopted then by design, not left.
+            if "resource_tracker" not in name:
+                left.append([child.pid, child.status(), name[:120]])
             child.kill()
         except psutil.Error:
             pass

@@ -283,12 +283,14 @@ class Aligner:
         return self._pocketsphinx.Decoder(**{"samprate": SAMPLE_RATE, "bestpath": False,
                                              "loglevel": "FATAL", **BEAMS, **options})
 
-    def align(self, samples: np.ndarray, words) -> Alignment:
+    def align(self, samples: np.ndarray, words, energies=None) -> Alignment:
         """Align ``words`` — a sequence of (text, phones) with phones ARPAbet symbols —
         with ``samples``, (n,) mono at :data:`SAMPLE_RATE` Hz: float32 in [-1, 1], or int16
         as :func:`lipscript.audio.read_pcm16` streams a file (what PocketSphinx reads:
         the same alignment as of the float samples it was rounded from, at half the
-        memory of float32 and a quarter of float64). Raises
+        memory of float32 and a quarter of float64; ``energies``, the float samples'
+        energy per 10 ms frame, :func:`~lipscript.audio.read_pcm16`'s, find the chunks'
+        quiet points where the float samples would). Raises
         :class:`Mismatch` when they do not match (saying where), :class:`AlignmentError`
         for a silent recording or an empty transcript. A recording longer than
         :data:`CHUNK_LONGEST` s is aligned in chunks (:meth:`_align_chunked`), so memory
@@ -306,7 +308,7 @@ class Aligner:
                 entries = self._align_whole(decoder, samples, names)
                 spans = ((0, len(samples)),)
             else:
-                entries, spans = self._align_chunked(decoder, samples, names)
+                entries, spans = self._align_chunked(decoder, samples, names, energies)
         return _alignment(entries, len(samples) / SAMPLE_RATE, spans)
 
     def _align_whole(self, decoder, samples: np.ndarray, names, first_frame: int = 0,
@@ -336,7 +338,8 @@ class Aligner:
         _decode(scoring, pcm)
         return _entries(scoring, first_frame)
 
-    def _align_chunked(self, decoder, samples: np.ndarray, names) -> tuple[list, tuple]:
+    def _align_chunked(self, decoder, samples: np.ndarray, names,
+                       energies=None) -> tuple[list, tuple]:
         """The entries of a long recording, aligned a chunk at a time, and the (first, end)
         samples of each chunk: a window of about :data:`CHUNK_SECONDS` s (ending at its
         quietest 10 ms near there) is aligned with as many of the next words as fit in it
@@ -355,7 +358,7 @@ class Aligner:
                 entries += self._align_whole(decoder, samples[start:], names[first:],
                                              start // frame, first)
                 return entries, tuple(spans + [(start, len(samples))])
-            end = _quiet_point(samples, start + int(CHUNK_SECONDS * SAMPLE_RATE))
+            end = _quiet_point(samples, start + int(CHUNK_SECONDS * SAMPLE_RATE), energies)
             window = samples[start:end]
             seconds = (end - start) / SAMPLE_RATE
             rate = first / (start / SAMPLE_RATE) if first >= 20 else 0.0
@@ -674,14 +677,20 @@ def _alignment(entries, duration: float, spans=()) -> Alignment:
     return Alignment(tuple(words), tuple(pauses), duration, tuple(spans))
 
 
-def _quiet_point(samples: np.ndarray, near: int) -> int:
+def _quiet_point(samples: np.ndarray, near: int, energies=None) -> int:
     """The sample starting the quietest 10 ms of ``samples`` within
-    :data:`CHUNK_SLACK` s of sample ``near``: where a chunk ends (best in a pause)."""
+    :data:`CHUNK_SLACK` s of sample ``near``: where a chunk ends (best in a pause).
+    ``energies``: each 10 ms frame's, given (the float samples' that int16 ``samples``
+    were rounded from), used where the search is on their grid."""
     frame = SAMPLE_RATE // FRAME_RATE
     slack = int(CHUNK_SLACK * SAMPLE_RATE)
     low, high = max(near - slack, frame), min(near + slack, len(samples) - frame)
     region = samples[low:high]
     frames = len(region) // frame
+    if energies is not None and low % frame == 0:
+        given = energies[low // frame:low // frame + frames]
+        if len(given) == frames and frames:
+            return low + int(np.argmin(given)) * frame
     energy = np.square(region[:frames * frame].astype(np.float64)).reshape(frames, frame)
     return low + int(np.argmin(energy.sum(axis=1))) * frame
 
