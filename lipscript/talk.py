@@ -211,7 +211,8 @@ def aligned(samples, words, name: str, check_words: bool = True,
     engine = aligner()
     duration = len(samples) / 16000
     try:
-        alignment = engine.align(samples, words, energies)
+        alignment = (engine.align(samples, words) if energies is None  # any aligner
+                     else engine.align(samples, words, energies))
     except Mismatch as mismatch:
         raise AlignmentError(_mismatch_message(name, words, mismatch, duration,
                                                transcript)) from None
