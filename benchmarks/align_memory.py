@@ -63,29 +63,26 @@ print(json.dumps({"before": before, "after": status("VmHWM")}))
 
 
 def reading(seconds: float, folder: Path) -> tuple[Path, Path]:
-    """A WAV of ``seconds`` of espeak-ng reading (44.1 kHz stereo 16-bit) and its
-    transcript, in ``folder``."""
+    """A WAV of about ``seconds`` of espeak-ng reading (whole readings of the sentences,
+    so that the transcript is what it says; 44.1 kHz stereo 16-bit) and its transcript,
+    in ``folder``."""
     from lipscript.speech.synth import synthesize
 
     speech = synthesize(SENTENCES)
     once = speech.samples.astype(np.float64)
-    repeats = int(np.ceil(seconds * speech.sample_rate / len(once)))
-    count = int(seconds * RATE)
+    repeats = max(1, round(seconds * speech.sample_rate / len(once)))
     # Resampled one repeat at a time, so that building the long file needs no more memory
     # than the file itself.
     times = np.arange(int(len(once) * RATE / speech.sample_rate)) * speech.sample_rate / RATE
     piece = np.interp(times, np.arange(len(once)), once).clip(-32768, 32767).astype("<i2")
     stereo = np.repeat(piece[:, None], CHANNELS, axis=1).tobytes()
     path = folder / f"reading-{seconds:.0f}s.wav"
-    written = 0
     with wave.open(str(path), "wb") as out:
         out.setnchannels(CHANNELS)
         out.setsampwidth(2)
         out.setframerate(RATE)
         for _ in range(repeats):
-            frames = min(len(piece), count - written)
-            out.writeframes(stereo[:frames * CHANNELS * 2])
-            written += frames
+            out.writeframes(stereo)
     transcript = folder / f"reading-{seconds:.0f}s.txt"
     transcript.write_text(SENTENCES * repeats)
     return path, transcript
@@ -109,16 +106,17 @@ def main() -> int:
         short = reading(60.0, Path(folder))
         long = reading(args.minutes * 60.0, Path(folder))
         mb = {p.name: os.path.getsize(p) / 2**20 for p, _ in (short, long)}
-        print(f"recordings: {short[0].name} {mb[short[0].name]:.1f} MB, {long[0].name} "
+        seconds = [(os.path.getsize(p) - 44) / (RATE * CHANNELS * 2) for p, _ in (short, long)]
+        print(f"recordings: {seconds[0]:.0f} s {mb[short[0].name]:.1f} MB, {seconds[1]:.0f} s "
               f"{mb[long[0].name]:.1f} MB ({RATE} Hz, {CHANNELS} channels, 16-bit)")
-        int16_mb = args.minutes * 60 * 16000 * 2 / 2**20
+        int16_mb = seconds[1] * 16000 * 2 / 2**20
         print(f"the long one's 16 kHz int16 samples: {int16_mb:.1f} MB")
         for task in tasks:
             one, ten = (measure(task, *recording) for recording in (short, long))
             grown = [r["after"] - r["before"] for r in (one, ten)]
             ratio = grown[1] / grown[0] if grown[0] > 0 else float("inf")
-            print(f"{task:>8}: peak RSS {one['after']:.0f} MB (+{grown[0]:.0f}) for 1 min, "
-                  f"{ten['after']:.0f} MB (+{grown[1]:.0f}) for {args.minutes:g} min: "
+            print(f"{task:>8}: peak RSS {one['after']:.0f} MB (+{grown[0]:.0f}) for the short, "
+                  f"{ten['after']:.0f} MB (+{grown[1]:.0f}) for the long one: "
                   f"growth x{ratio:.1f}; peak {ten['after'] / one['after']:.2f}x")
     return 0
 
