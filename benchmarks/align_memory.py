@@ -3,14 +3,14 @@ one, each in a fresh process, the streamed 16 kHz int16 read (:func:`lipscript.a
 read_pcm16`, what ``lipc align`` uses) against the whole-file float32 decode
 (:func:`lipscript.audio.read_audio`, what it used before) as the baseline of the same run.
 
-    python benchmarks/align_memory.py [--align] [--minutes 10]
+    python benchmarks/align_memory.py [--minutes 10]
 
 The recordings are espeak-ng reading the Harvard sentences over and over, written as a
 recorder would: 44.1 kHz, stereo, 16-bit (10.6 MB a minute). Printed per reader and length:
 the process's peak RSS while it reads (Linux's VmHWM, restarted after the imports), what
 the read added to the RSS before it, and the long/short ratio of that growth; the goal is the int16 buffer (1.92 MB a minute at 16 kHz) plus a bounded
-overhead. ``--align`` also runs the whole of ``lipc align`` (the reading, then PocketSphinx
-in chunks and the transcript check) on both lengths: minutes of CPU for the long one.
+overhead. (The aligner's own memory after the read, bounded by its chunks, is measured by
+``benchmarks/align.py``'s long recording.)
 """
 
 from __future__ import annotations
@@ -41,7 +41,6 @@ RATE, CHANNELS = 44100, 2
 CHILD = """
 import json, sys
 from lipscript.audio import read_audio, read_pcm16
-from lipscript.talk import align_script
 
 def status(key):
     for line in open("/proc/self/status"):
@@ -51,13 +50,11 @@ def status(key):
 with open("/proc/self/clear_refs", "w") as refs:  # 5: the peak (VmHWM) restarts from now
     refs.write("5")
 before = status("VmRSS")
-task, path, text = sys.argv[1], sys.argv[2], sys.argv[3]
+task, path = sys.argv[1], sys.argv[2]
 if task == "float32":
     samples = read_audio(path, 16000).samples
-elif task == "int16":
-    samples = read_pcm16(path, 16000)
 else:
-    align_script(path, open(text).read(), check_words=True)
+    samples = read_pcm16(path, 16000, energy_frame=160)  # as lipc align reads
 print(json.dumps({"before": before, "after": status("VmHWM")}))
 """
 
@@ -89,7 +86,7 @@ def reading(seconds: float, folder: Path) -> tuple[Path, Path]:
 
 
 def measure(task: str, path: Path, transcript: Path) -> dict:
-    done = subprocess.run([sys.executable, "-c", CHILD, task, str(path), str(transcript)],
+    done = subprocess.run([sys.executable, "-c", CHILD, task, str(path)],
                           capture_output=True, text=True, check=False)
     if done.returncode != 0:
         raise SystemExit(f"{task} {path.name} failed:\n{done.stderr}")
@@ -98,10 +95,9 @@ def measure(task: str, path: Path, transcript: Path) -> dict:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--align", action="store_true", help="also run the whole lipc align")
     parser.add_argument("--minutes", type=float, default=10.0, help="the long recording")
     args = parser.parse_args()
-    tasks = ["float32", "int16"] + (["align"] if args.align else [])
+    tasks = ["float32", "int16"]
     with tempfile.TemporaryDirectory() as folder:
         short = reading(60.0, Path(folder))
         long = reading(args.minutes * 60.0, Path(folder))
