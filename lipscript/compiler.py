@@ -337,17 +337,18 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
         # Before any work (a cold solve takes a minute): never write over what is read.
         refuse_input(output, [*protect, *_script_files(script)])
         check_output_folder(output)
+    settings = settings_of(script, settings, fps=fps, size=size, view=view, face=face,
+                           background=background, crf=crf, quiet=quiet or None,
+                           interpolation=interpolation, quality=quality, audio=audio,
+                           method=method)
+    _check_sound_options(script, output, settings.audio, wav, protect,
+                         left_out=audio is False or bool(getattr(script.directives, "audio",
+                                                                  None)))  # before any work
     driver = None
     if renderer is None:  # the GL driver loads while the script is planned and posed
         from .render.context import load_driver_in_background
 
         driver = load_driver_in_background()
-    if not hasattr(script, "directives"):
-        script = read_script(script)
-    settings = settings_of(script, settings, fps=fps, size=size, view=view, face=face,
-                           background=background, crf=crf, quiet=quiet or None,
-                           interpolation=interpolation, quality=quality, audio=audio,
-                           method=method)
     prepared = prepare(script, library=library, solved=solved, settings=settings,
                        method=None if solved is None else method)
     size, view = settings.size, settings.view
@@ -396,6 +397,34 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     return CompileResult(None if output is None else Path(output), count,
                          prepared.timeline.frame_rate, size, view, prepared.solved.from_cache,
                          prepared.timeline, motion, sound, duration)
+
+
+def _check_sound_options(script, output, sound, wav, protect, left_out=False) -> None:
+    """Every contradiction between the sound (``sound``, the resolved settings' file or
+    None; ``left_out``: none asked for) and the outputs, before anything is solved or
+    rendered: the sound file missing or empty, a GIF or PNG folder given sound to hold,
+    ``wav`` with no sound to write or naming one of the inputs or the output."""
+    from .audio import check_audio_file, container_codec
+
+    if sound is not None:
+        check_audio_file(sound)
+        if output is not None and (wav is None or container_codec(Path(output).suffix)):
+            from .video import check_sound_container
+
+            check_sound_container(output, sound)
+    if wav is None:
+        return
+    if sound is None:
+        reason = ("--no-audio leaves the sound out" if left_out
+                  else "the script has no @audio and no --audio is given")
+        raise LipscriptError(f"{wav}: error: there is no sound to write ({reason})")
+    target = Path(wav).resolve()
+    if target == sound.resolve():
+        return  # the sound is already there
+    taken = [*protect, getattr(script, "filename", None), output]
+    if any(item is not None and Path(item).resolve() == target for item in taken):
+        raise LipscriptError(f"{wav}: error: this is one of the inputs or the output; write "
+                             "the sound to another name")
 
 
 def audio_of(script, audio=None) -> Path | None:

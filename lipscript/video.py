@@ -52,7 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import RenderError
-from .atomic import atomic_folder, atomic_path, uninterrupted
+from .atomic import atomic_folder, atomic_path, reap, uninterrupted
 from .options import QUALITY_RANGES, check_fps, check_size
 
 FRAME_PATTERN = "frame_{:06d}.png"
@@ -264,6 +264,7 @@ class FfmpegSink(_TemporaryFileSink):
         self._error = None
         self._thread = None
         self._generator = None
+        self._process = None  # ffmpeg, read from the generator's frame (see _stop_ffmpeg)
         self._atomic = None
         try:
             # A signal waits until ffmpeg is running (or has failed): a child interrupted
@@ -279,6 +280,7 @@ class FfmpegSink(_TemporaryFileSink):
                     self._generator.send(None)  # starts ffmpeg
                 except OSError as error:
                     raise RenderError(f"{path}: cannot start ffmpeg: {error}") from error
+                self._process = self._generator.gi_frame.f_locals.get("p")
                 self._thread = threading.Thread(target=self._feed, name="lipscript-ffmpeg",
                                                 daemon=True)
                 self._thread.start()
@@ -356,6 +358,10 @@ class FfmpegSink(_TemporaryFileSink):
             self._generator.throw(_Discard())
         except (_Discard, StopIteration):
             pass
+        # ... but it never waits for the killed process (on an interruption inside its
+        # close() either), which would stay a zombie while this process lives (a batch
+        # worker's whole life); its Popen is a local of the generator, read once started.
+        reap(self._process)
 
 
 class _Discard(BaseException):
@@ -471,16 +477,25 @@ def open_sink(path, fps, size, quality=None, codec=None, protect=(), audio=None,
     path = Path(text)
     _check_not_input(path, protect)
     suffix = "" if as_folder else path.suffix.lower()
+    check_sound_container(text, audio)
+    sink = _open_sink(path, suffix, fps, size, quality, codec, audio)
+    sink.hold_until = audio_duration
+    return sink
+
+
+def check_sound_container(path, audio) -> None:
+    """A RenderError when the output ``path`` (a GIF, a PNG folder) cannot hold the sound
+    file ``audio`` that would be muxed into it (None: no sound, nothing to check)."""
+    text = os.fspath(path)
+    suffix = "" if text.endswith(("/", os.sep)) else Path(text).suffix.lower()
     if audio is not None and suffix in (".gif", ""):
+        path = Path(text)
         kind = "a GIF" if suffix == ".gif" else "a folder of PNGs"
         raise RenderError(
             f"{path}: {kind} cannot hold sound, and the script has {audio}\n"
             f"  hint: write an .mp4 or .webm to hear it, or keep this output and write the "
             f"sound beside it with --wav {path.with_suffix('.wav').name if suffix else 'sound.wav'} "
             "(or leave it out with --no-audio)")
-    sink = _open_sink(path, suffix, fps, size, quality, codec, audio)
-    sink.hold_until = audio_duration
-    return sink
 
 
 def _open_sink(path, suffix, fps, size, quality, codec, audio) -> Sink:

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import lipscript
-from lipscript.audio import Audio, AudioError, audio_duration, ffmpeg, read_audio, write_wav
+from lipscript.audio import (Audio, AudioError, audio_duration, ffmpeg, read_audio, read_pcm16,
+                             write_wav)
 from lipscript.cli import main
 from lipscript.compiler import compile_script
 from lipscript.errors import RenderError
@@ -78,6 +79,27 @@ def test_a_stereo_wav_decodes_to_mono_at_its_rate_and_resamples(tmp_path):
     resampled = read_audio(path, rate=16000)
     assert resampled.rate == 16000 and abs(len(resampled.samples) - 16000) <= 1
     assert audio_duration(path) == 1.0
+
+
+def test_read_pcm16_streams_the_samples_read_audio_rounds_to_16_bits(tmp_path):
+    stereo = tmp_path / "stereo.wav"
+    noise = np.random.default_rng(7).standard_normal((44100 * 3 + 17, 2)) * 6000
+    with wave.open(str(stereo), "wb") as stream:
+        stream.setnchannels(2)
+        stream.setsampwidth(2)
+        stream.setframerate(44100)
+        stream.writeframes(noise.clip(-32768, 32767).astype("<i2").tobytes())
+    flac = Path(__file__).parent / "data" / "speech" / "librivox-0880.flac"
+    for path in (stereo, flac):
+        streamed = read_pcm16(path, 16000)
+        assert streamed.dtype == np.int16
+        assert np.array_equal(streamed, np.frombuffer(read_audio(path, 16000).pcm16(), "<i2"))
+    for bad in (tmp_path / "none.wav", tmp_path):
+        with pytest.raises(AudioError) as streamed:
+            read_pcm16(bad, 16000)
+        with pytest.raises(AudioError) as whole:
+            read_audio(bad, 16000)
+        assert str(streamed.value) == str(whole.value)
 
 
 def test_a_flac_recording_decodes():
@@ -175,6 +197,32 @@ def test_outputs_without_sound_refuse_it(tmp_path, name, kind):
         "  hint: write an .mp4 or .webm to hear it, or keep this output and write the sound "
         f"beside it with --wav {beside} (or leave it out with --no-audio)")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["clicks.wav"]
+
+
+@pytest.mark.parametrize("wav, extra, message", [
+    ("talk.lips", [], "{wav}: error: this is one of the inputs or the output; write the "
+                      "sound to another name"),
+    ("talk.gif", [], "{wav}: error: this is one of the inputs or the output; write the "
+                     "sound to another name"),
+    ("talk.wav", ["--no-audio"], "{wav}: error: there is no sound to write (--no-audio "
+                                 "leaves the sound out)"),
+])
+def test_a_wav_that_contradicts_the_outputs_is_an_error_before_any_work(
+        tmp_path, capsys, monkeypatch, wav, extra, message):
+    import lipscript.compiler
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("the face was prepared: the options were checked too late")
+
+    monkeypatch.setattr(lipscript.compiler, "prepare", no_work)
+    clicks(tmp_path / "speech.wav", 1.0)
+    script = tmp_path / "talk.lips"
+    script.write_text("@fps 25\n@audio speech.wav\nl a\n")
+    wav = tmp_path / wav
+    assert main(["compile", str(script), "-o", str(tmp_path / "talk.gif"), "--wav", str(wav),
+                 *extra]) == 1
+    assert capsys.readouterr().err == message.format(wav=wav) + "\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["speech.wav", "talk.lips"]
 
 
 # -- @audio in scripts -------------------------------------------------------------------
