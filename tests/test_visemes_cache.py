@@ -132,3 +132,85 @@ def test_an_unwritable_cache_folder_is_noted_once(tmp_path, monkeypatch):
     assert cache.take_notes() == [
         f"cannot write the cache folder {blocker / 'cache'}: solves will be repeated on every "
         "run; set LIPSCRIPT_CACHE_DIR to a writable folder (Not a directory)"]
+
+
+# -- a planted zip bomb is refused from its declared sizes (issue 28) ----------------------
+
+
+def _bomb(path, members: dict, size: int, name="displacements.npy", shape=None,
+          compression=None):
+    """Write ``members`` (the real entry's) plus ``name``: an .npy of ``size`` bytes of
+    zeros (declared ``shape`` float64) deflated to a few KB, streamed so that making it
+    needs no memory either."""
+    import io
+    import zipfile
+
+    header = io.BytesIO()
+    shape = (size // 8,) if shape is None else shape
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False,
+                                                  "shape": shape})
+    compression = zipfile.ZIP_DEFLATED if compression is None else compression
+    with zipfile.ZipFile(path, "w", compression) as archive:
+        for member, array in members.items():
+            if member + ".npy" != name:
+                with archive.open(member + ".npy", "w") as stream:
+                    np.lib.format.write_array(stream, np.asarray(array))
+        with archive.open(name, "w", force_zip64=True) as stream:
+            stream.write(header.getvalue())
+            zeros = bytes(min(size, 1 << 20))
+            for _ in range(size // len(zeros)):
+                stream.write(zeros)
+
+
+@pytest.mark.slow
+def test_a_zip_bomb_is_refused_without_decompressing_it(tmp_path, monkeypatch):
+    """A member of 2 GiB of zeros (about 2 MB deflated) in a well-formed entry: refused from
+    its declared size, like a damaged entry, and the reader's peak memory stays small."""
+    import tracemalloc
+
+    path, arrays = _entry(tmp_path, monkeypatch)
+    with np.load(path, allow_pickle=False) as data:
+        members = {name: data[name] for name in data.files}
+    _bomb(path, members, 2 << 30)
+    assert path.stat().st_size < 4 << 20
+    tracemalloc.start()
+    try:
+        assert cache.load("k1") is None
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 16 << 20
+    (note,) = cache.take_notes()
+    assert note.startswith(f"cache file {path} was refused: its members declare ")
+    assert note.endswith(": a zip bomb, or damaged; it is recomputed and replaced")
+    assert cache.store("k1", arrays) == path  # recomputed and replaced
+    assert np.array_equal(cache.load("k1")["displacements"], arrays["displacements"])
+
+
+def test_a_member_declaring_more_than_its_kind_allows_is_refused(tmp_path, monkeypatch):
+    """The same refusal at a small scale: the limit of an entry's kind, and an array header
+    declaring more elements than its member holds (NumPy would allocate them first)."""
+    import tracemalloc
+
+    path, arrays = _entry(tmp_path, monkeypatch)
+    with np.load(path, allow_pickle=False) as data:
+        members = {name: data[name] for name in data.files}
+    import zipfile
+
+    monkeypatch.setitem(cache.ENTRY_LIMITS, "arrays", 1 << 20)
+    _bomb(path, members, 2 << 20, compression=zipfile.ZIP_STORED)  # not compressed
+    assert cache.load("k1") is None
+    (note,) = cache.take_notes()
+    assert f"more than an entry of {path.stat().st_size} bytes may hold ({1 << 20})" in note
+    cache.store("k1", arrays)
+    _bomb(path, members, 1 << 16, shape=(1 << 40,), compression=zipfile.ZIP_STORED)  # 8 TiB
+    tracemalloc.start()
+    try:
+        assert cache.load("k1") is None
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 16 << 20
+    assert cache.take_notes() == [_refusal(
+        path, f"its member displacements.npy declares an array of {8 << 40} bytes in "
+              f"{(1 << 16) + 128}: damaged")]

@@ -42,6 +42,18 @@ CACHE_ENV = "LIPSCRIPT_CACHE_DIR"
 _HEADER = "__header__"
 _CHECKSUM = "__sha256__"
 
+#: The most bytes an entry's members may declare uncompressed, by the entry's kind (the
+#: header's ``entry``; :data:`MAX_ENTRY_BYTES` for any other): the default face's entries
+#: hold about 6 MB, its viseme fields about 8 MB. A zip bomb (a few KB of compressed zeros
+#: declaring gigabytes) is refused from its declared sizes, before a byte is decompressed.
+MAX_ENTRY_BYTES = 1 << 30
+ENTRY_LIMITS = {"arrays": MAX_ENTRY_BYTES, "face": MAX_ENTRY_BYTES}
+#: ... and at most this many times the file's own size: entries are written uncompressed
+#: (``np.savez``), so a real one declares about its file's size.
+MAX_EXPANSION = 64
+#: The most members an entry may have (each costs memory to list before it is read).
+MAX_MEMBERS = 4096
+
 
 def cache_dir() -> Path:
     """The cache folder (not created here)."""
@@ -154,8 +166,15 @@ def read_entry(path: Path, expect: dict):
     refused: unreadable (not an ``.npz`` of plain arrays: truncated, a pickle, ...), its
     checksum does not match its content, or its header differs from ``expect`` in any key
     ``expect`` gives (an entry of another kind, key or format). A refused file leaves one
-    note naming it; the caller recomputes and rewrites it."""
+    note naming it; the caller recomputes and rewrites it.
+
+    Nothing larger than the entry's kind allows is read (:data:`ENTRY_LIMITS`,
+    :data:`MAX_EXPANSION`): the members' declared sizes and each array's declared shape are
+    checked first, so a planted zip bomb is refused like a damaged entry."""
     try:
+        too_large = _too_large(path, ENTRY_LIMITS.get(expect.get("entry"), MAX_ENTRY_BYTES))
+        if too_large:
+            return refused(path, too_large)
         with np.load(path, allow_pickle=False) as data:
             members = {name: data[name] for name in data.files}
     except (FileNotFoundError, NotADirectoryError):  # none there (a file for the folder)
@@ -180,6 +199,49 @@ def read_entry(path: Path, expect: dict):
             what = "kind" if name == "entry" else name
             return refused(path, f"it is an entry of another {what} ({header.get(name)!r})")
     return members, header
+
+
+def _too_large(path: Path, limit: int) -> str | None:
+    """Why the .npz at ``path`` would need more memory than an entry may take, or None.
+
+    Reads only the zip's directory and each array's header: the members' declared
+    uncompressed sizes (``ZipInfo.file_size``) in total must stay within ``limit`` bytes and
+    :data:`MAX_EXPANSION` × the file's size, and each array's shape × itemsize within its
+    member (NumPy allocates the declared shape before it reads a byte). Zip errors
+    propagate (the caller's "damaged" refusal)."""
+    with open(path, "rb") as stream:
+        if stream.read(4) != b"PK\x03\x04":
+            return None  # not a zip: np.load names what it is (a pickle, nothing, ...)
+    size = path.stat().st_size
+    limit = min(limit, MAX_EXPANSION * max(size, 1))
+    with zipfile.ZipFile(path) as archive:
+        members = archive.infolist()
+        if len(members) > MAX_MEMBERS:
+            return f"it has {len(members)} members, more than an entry has ({MAX_MEMBERS})"
+        declared = sum(member.file_size for member in members)
+        if declared > limit:
+            return (f"its members declare {declared} bytes uncompressed, more than an "
+                    f"entry of {size} bytes may hold ({limit}): a zip bomb, or damaged")
+        for member in members:
+            if not member.filename.endswith(".npy"):
+                continue
+            with archive.open(member) as stream:
+                version = np.lib.format.read_magic(stream)
+                if version == (1, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_1_0(stream)
+                elif version == (2, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_2_0(stream)
+                else:  # 3.0: non-Latin-1 field names, which an entry never has
+                    return f"its member {member.filename} is an array format {version}"
+            if dtype.hasobject:
+                continue  # never loaded (allow_pickle=False): np.load refuses it by name
+            count = 1
+            for length in shape:  # Python ints: no overflow however large the header says
+                count *= int(length)
+            if count * dtype.itemsize > member.file_size:
+                return (f"its member {member.filename} declares an array of "
+                        f"{count * dtype.itemsize} bytes in {member.file_size}: damaged")
+    return None
 
 
 def _unreadable(error: Exception) -> str:
