@@ -34,6 +34,15 @@ CONTAINER_CODECS = {".mp4": ("aac", "160k"), ".webm": ("libopus", "96k")}
 #: How long decoding or muxing one file may take (s) before it counts as hung.
 FFMPEG_TIMEOUT = 600
 
+#: What a WAV header may declare (:func:`wav_header_problem`): ffmpeg decodes any rate, but a
+#: header of 1 Hz turns a few KB into an hour of sound (and of video frames); its downmix to
+#: mono (``audio_duration``) knows no layout beyond 8 channels.
+MIN_RATE, MAX_RATE = 1000, 768000
+MAX_CHANNELS = 8
+#: The sample sizes (bits) of each WAV format tag whose samples ffmpeg reads by that size:
+#: integer PCM, float, and WAVE_FORMAT_EXTENSIBLE's container; other tags are codecs.
+_WAV_BITS = {1: (8, 16, 24, 32, 64), 3: (32, 64), 0xFFFE: (8, 16, 24, 32, 64)}
+
 
 class AudioError(LipscriptError):
     """A sound file is missing, unreadable, empty or otherwise unusable (the message names
@@ -97,7 +106,55 @@ def check_audio_file(path) -> Path:
                          "  hint: check the path; an @audio path is relative to the script's folder")
     if path.stat().st_size == 0:
         raise AudioError(f"{path}: error: the sound file is empty (0 bytes)")
+    problem = wav_header_problem(path)
+    if problem and not problem.startswith("not a WAV file"):  # else ffmpeg may still read it
+        raise AudioError(f"{path}: error: {problem}")
     return path
+
+
+def wav_header_problem(path) -> str | None:
+    """What is wrong with the header of the WAV file at ``path``, in words, or None when it
+    is a sound header or the file is no WAV (an MP3, FLAC...: ffmpeg judges those).
+
+    Reads at most the first 64 KiB, in-process: a RIFF/WAVE whose ``fmt `` chunk declares
+    0 or more than :data:`MAX_CHANNELS` channels, a rate outside :data:`MIN_RATE`..
+    :data:`MAX_RATE`, or a sample size its format tag does not have; a file named ``.wav``
+    that does not start like one is "not a WAV file" (said only if ffmpeg cannot read it
+    either: a renamed MP3 still plays). Declared chunk sizes are never trusted to read or
+    allocate anything: ffmpeg reads the data that is there."""
+    with open(path, "rb") as stream:
+        head = stream.read(1 << 16)
+    if head[:4] not in (b"RIFF", b"RF64", b"BW64") or head[8:12] != b"WAVE":
+        if Path(path).suffix.lower() in (".wav", ".wave"):
+            return "not a WAV file (it does not start with 'RIFF' ... 'WAVE')"
+        return None
+    position = 12
+    while position + 8 <= len(head):
+        chunk = head[position:position + 4]
+        size = struct.unpack("<I", head[position + 4:position + 8])[0]
+        body = head[position + 8:position + 8 + min(size, 40)]
+        if chunk == b"fmt ":
+            if len(body) < 16:
+                return (f"the header's format chunk holds {len(body)} bytes (a WAV's has at "
+                        "least 16)")
+            tag, channels, rate = struct.unpack("<HHI", body[:8])
+            bits = struct.unpack("<H", body[14:16])[0]
+            if channels == 0:
+                return "the header declares 0 channels"
+            if channels > MAX_CHANNELS:
+                return (f"the header declares {channels} channels (at most {MAX_CHANNELS} "
+                        "are read)")
+            if not MIN_RATE <= rate <= MAX_RATE:
+                return (f"the header declares a sample rate of {rate} Hz (a sound file's is "
+                        f"{MIN_RATE} to {MAX_RATE})")
+            allowed = _WAV_BITS.get(tag)
+            if allowed and bits not in allowed:
+                return (f"the header declares {bits} bit{'s' if bits != 1 else ''} per "
+                        "sample (its format has "
+                        f"{', '.join(map(str, allowed[:-1]))} or {allowed[-1]})")
+            return None
+        position += 8 + size + (size & 1)
+    return None  # no format chunk in the first 64 KiB: ffmpeg says what it finds
 
 
 def read_audio(path, rate: int | None = None) -> Audio:
@@ -114,7 +171,7 @@ def read_audio(path, rate: int | None = None) -> Audio:
     except subprocess.TimeoutExpired:
         raise AudioError(f"{path}: error: decoding took longer than {FFMPEG_TIMEOUT} s") from None
     if result.returncode != 0:
-        raise AudioError(f"{path}: error: {_ffmpeg_reason(result.stderr)}")
+        raise AudioError(f"{path}: error: {_decode_failure(path, result.stderr)}")
     try:
         samples, found_rate = _parse_wav(result.stdout)
     except ValueError as error:
@@ -143,7 +200,7 @@ def audio_duration(path) -> float:
             process.kill()
             raise
     if process.returncode != 0:
-        raise AudioError(f"{path}: error: {_ffmpeg_reason(stderr)}")
+        raise AudioError(f"{path}: error: {_decode_failure(path, stderr)}")
     try:
         rate, data_start = _wav_layout(head)
     except ValueError as error:
@@ -177,6 +234,16 @@ def _wav_layout(head: bytes) -> tuple[int, int]:
     raise ValueError("no data chunk")
 
 
+def _decode_failure(path: Path, stderr: bytes) -> str:
+    """Why ffmpeg could not decode the file at ``path``: "not a WAV file" for a ``.wav``
+    that is none (text, say), else ffmpeg's complaint (:func:`_ffmpeg_reason`)."""
+    problem = wav_header_problem(path)
+    if problem:
+        return (f"{problem}\n  hint: give a WAV, FLAC, MP3, Ogg or M4A file, or a video "
+                "with sound")
+    return _ffmpeg_reason(stderr)
+
+
 def _ffmpeg_reason(stderr: bytes) -> str:
     """ffmpeg's complaint about an input, in words a user can act on."""
     text = stderr.decode("utf-8", errors="replace").strip()
@@ -185,6 +252,12 @@ def _ffmpeg_reason(stderr: bytes) -> str:
     if "Invalid data found" in text or "could not find codec parameters" in text.lower():
         return ("not a sound file ffmpeg can read (invalid data)\n"
                 "  hint: give a WAV, FLAC, MP3, Ogg or M4A file, or a video with sound")
+    if "Error opening input files: End of file" in text:
+        return ("the file ends before any sound in it (truncated, or not a sound file)\n"
+                "  hint: give a WAV, FLAC, MP3, Ogg or M4A file, or a video with sound")
+    if "Error opening output files: Invalid argument" in text:  # a header ffmpeg took, but
+        # whose parameters (channels, sample size) no decoder accepts
+        return "its sound cannot be decoded (the header's parameters are invalid)"
     last = text.splitlines()[-1] if text else "ffmpeg failed"
     return f"cannot read the sound: {last}"
 

@@ -406,7 +406,7 @@ def test_align_without_a_transcript_says_why_one_is_needed(tmp_path, capsys):
     bad.write_text("not audio")
     assert main(["align", str(bad), "--text", "hi", "-o", str(tmp_path / "x.lips")]) == 1
     assert capsys.readouterr().err.startswith(
-        f"{bad}: error: not a sound file ffmpeg can read (invalid data)")
+        f"{bad}: error: not a WAV file (it does not start with 'RIFF' ... 'WAVE')")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.wav"]
 
 

@@ -99,7 +99,7 @@ def test_bad_sound_files_are_one_clear_error_each(tmp_path):
                                   "script's folder",
         tmp_path: "error: this is a folder, not a sound file",
         empty: "error: the sound file is empty (0 bytes)",
-        text: "error: not a sound file ffmpeg can read (invalid data)\n"
+        text: "error: not a WAV file (it does not start with 'RIFF' ... 'WAVE')\n"
               "  hint: give a WAV, FLAC, MP3, Ogg or M4A file, or a video with sound",
         silent_video: "error: the file has no sound track",
     }
