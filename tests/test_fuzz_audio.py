@@ -134,8 +134,11 @@ def _write(tmp_path, seed: int):
 
 def _bounded(function, *args):
     """``function(*args)``, or the case fails as hung after :data:`BOUND` s."""
-    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+    pool = concurrent.futures.ThreadPoolExecutor(1)
+    try:
         return pool.submit(function, *args).result(timeout=BOUND)
+    finally:
+        pool.shutdown(wait=False)  # a hung reader fails the case instead of the whole run
 
 
 def _outcome(function, path):
@@ -269,3 +272,52 @@ def test_lipc_plan_gives_the_sound_length_or_names_the_file(tmp_path):
             assert math.isfinite(duration) and duration > 0
             outcomes.add("ok")
     assert outcomes == {"ok", "error"}
+
+
+def _rf64(data: bytes, declared: int) -> bytes:
+    """``data`` (a 44-byte-header WAV) as RF64 whose ds64 chunk declares ``declared`` bytes
+    of samples and as many bytes of file."""
+    ds64 = b"ds64" + struct.pack("<IQQQI", 28, declared + 72, declared, declared // 2, 0)
+    return (b"RF64" + struct.pack("<I", 0xFFFFFFFF) + b"WAVE" + ds64 + data[12:36]
+            + b"data" + struct.pack("<I", 0xFFFFFFFF) + data[44:])
+
+
+_MEASURE = """
+import json, resource, sys, tracemalloc
+from lipscript import audio
+tracemalloc.start()
+found = []
+for path in sys.argv[1:]:
+    for reader in (audio.read_audio, audio.audio_duration):
+        try:
+            value = reader(path)
+            found.append(round(getattr(value, "duration", value), 6))
+        except audio.AudioError as error:
+            found.append(str(error))
+print(json.dumps({"found": found, "peak": tracemalloc.get_traced_memory()[1],
+                  "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+                  "children": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}))
+"""
+
+
+def test_headers_declaring_gigabytes_allocate_nothing_of_the_kind(tmp_path):
+    """A WAV whose RIFF and data sizes say 4 GB, and an RF64 whose ds64 says 1 TB, each with
+    0.1 s of samples: decoded as the 0.1 s that are there, the reader's and ffmpeg's peak
+    memory far below the declared sizes (measured in a fresh process: its own and its
+    children's peak resident memory)."""
+    import subprocess
+    import sys
+
+    data = _valid_wav(random.Random(5))
+    rate, frames = struct.unpack("<I", data[_RATE:_RATE + 4])[0], (len(data) - 44)
+    huge = _put(_put(data, _RIFF_SIZE, "<I", 0xFFFFFFFF), _DATA_SIZE, "<I", 0xFFFFFFF0)
+    paths = [_write_bytes(tmp_path, huge, "huge.wav"),
+             _write_bytes(tmp_path, _rf64(data, 1 << 40), "huge-rf64.wav")]
+    result = subprocess.run([sys.executable, "-c", _MEASURE, *map(str, paths)],
+                            capture_output=True, text=True, timeout=BOUND, check=True)
+    measured = json.loads(result.stdout)
+    block = data[_ALIGN] | data[_ALIGN + 1] << 8
+    seconds = frames // block / rate
+    assert measured["found"] == [pytest.approx(seconds, abs=2 / rate)] * 4
+    assert measured["peak"] < 16 << 20
+    assert measured["rss"] < 1 << 20 and measured["children"] < 1 << 20  # KiB: below 1 GiB
