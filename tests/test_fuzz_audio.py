@@ -255,7 +255,7 @@ def test_ffmpeg_decodes_or_names_the_file_slow_cases(tmp_path):
 
 def test_lipc_plan_gives_the_sound_length_or_names_the_file(tmp_path):
     """``lipc plan --json`` of a script whose @audio is a case: its ``audio_duration``, or
-    the error naming the sound file."""
+    the error naming the sound file (a broken WAV header: at the script's @audio)."""
     outcomes = set()
     for seed in range(0, 48, 3):
         sound = _write(tmp_path, seed)
@@ -264,8 +264,9 @@ def test_lipc_plan_gives_the_sound_length_or_names_the_file(tmp_path):
         out = io.StringIO()
         try:
             assert _bounded(plan_command, str(script), True, None, out, io.StringIO()) == 0
-        except LipscriptError as error:
-            assert str(error).startswith(f"{sound}: error: "), str(error)
+        except LipscriptError as error:  # the header's problem at the directive, or ffmpeg's
+            assert str(error).startswith((f"{sound}: error: ", f"{script}:1:8: error: audio "
+                                          f"file '{sound.name}': the header")), str(error)
             outcomes.add("error")
         else:
             duration = json.loads(out.getvalue())["audio_duration"]
@@ -321,3 +322,21 @@ def test_headers_declaring_gigabytes_allocate_nothing_of_the_kind(tmp_path):
     assert measured["found"] == [pytest.approx(seconds, abs=2 / rate)] * 4
     assert measured["peak"] < 16 << 20
     assert measured["rss"] < 1 << 20 and measured["children"] < 1 << 20  # KiB: below 1 GiB
+
+
+def test_lipc_check_names_a_broken_wav_header_at_the_audio_directive(tmp_path, capsys):
+    """``lipc check`` decodes nothing, but reads a WAV's header: a positioned error."""
+    from lipscript.cli import main
+
+    _write_bytes(tmp_path, _put(_valid_wav(random.Random(1)), _CHANNELS, "<H", 0), "speech.wav")
+    script = tmp_path / "talk.lips"
+    script.write_text("@fps 25\n@audio speech.wav\nl a\n")
+    assert main(["check", str(script)]) == 1
+    assert capsys.readouterr().err == (
+        f"{script}:2:8: error: audio file 'speech.wav': the header declares 0 channels\n"
+        "@audio speech.wav\n"
+        "       ^~~~~~~~~~\n"
+        "  hint: @audio names a sound file: WAV, FLAC, MP3, Ogg, M4A or a video with sound\n"
+        f"{script}: 1 error\n")
+    _write_bytes(tmp_path, b"text, which ffmpeg judges later", "speech.wav")
+    assert main(["check", str(script)]) == 0

@@ -368,11 +368,21 @@ def _missing_face(argument: str, folder: Path):
 
 
 def _missing_audio(argument: str, folder: Path):
-    """(message, hints) when the ``@audio`` file is not a non-empty file, else None (its
-    contents are read when the video is made)."""
+    """(message, hints) when the ``@audio`` file is not a non-empty file or its WAV header
+    declares what no sound has (0 channels, a rate of 0 Hz: read in-process, 64 KiB at
+    most), else None (its sound is decoded when the video is made)."""
     path = folder / argument
     if path.is_file() and path.stat().st_size > 0:
-        return None
+        from ..audio import wav_header_problem
+
+        try:
+            problem = wav_header_problem(path)
+        except OSError:  # unreadable: said by the reader that decodes it
+            return None
+        if problem is None or problem.startswith("not a WAV file"):  # ffmpeg may read it
+            return None
+        return (f"audio file '{argument}': {problem}",
+                ("@audio names a sound file: WAV, FLAC, MP3, Ogg, M4A or a video with sound",))
     if path.is_file():
         return (f"audio file '{argument}' is empty (0 bytes)",
                 ("@audio names a sound file: WAV, FLAC, MP3, Ogg, M4A or a video with sound",))
