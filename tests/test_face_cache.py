@@ -362,3 +362,53 @@ def test_lipc_compile_over_a_planted_face_entry_warns_once_unless_quiet(tmp_path
             f"lipc: warning: cache file {path} was refused: it holds pickled objects, which "
             "are never loaded; it is recomputed and replaced"])
         assert list(planted.iterdir()) == []
+
+
+def forged_bomb(written: bytes, declared: int = 2 << 30) -> bytes:
+    """The entry ``written`` with one member more: 1 MiB of zeros deflated to about 1 KB,
+    its zip sizes (local header and central directory) and array header rewritten to declare
+    ``declared`` bytes — what a zip bomb shows a reader before it decompresses anything."""
+    import io
+    import struct
+    import zipfile
+
+    buffer = io.BytesIO(written)
+    with zipfile.ZipFile(buffer, "a", zipfile.ZIP_DEFLATED) as archive:
+        header = io.BytesIO()
+        np.lib.format.write_array_header_1_0(
+            header, {"descr": "<f8", "fortran_order": False, "shape": (declared // 8,)})
+        archive.writestr("zeros.npy", header.getvalue() + bytes(1 << 20))
+        offset = archive.getinfo("zeros.npy").header_offset
+    data = bytearray(buffer.getvalue())
+    data[offset + 22:offset + 26] = struct.pack("<I", declared)  # local header
+    directory = data.rindex(b"PK\x01\x02")  # the last member's central directory record
+    data[directory + 24:directory + 28] = struct.pack("<I", declared)
+    return bytes(data)
+
+
+@pytest.mark.slow
+def test_a_zip_bomb_in_place_of_the_face_is_refused_before_it_is_decompressed(fresh):
+    """A few KB more than the real entry, declaring 2 GiB: refused from its zip directory
+    (the reader's traced peak under 4 MB), rebuilt with one note."""
+    import tracemalloc
+
+    folder, builds = fresh
+    clean = face_cache.default_face()
+    (written,) = folder.glob("face-*.npz")
+    bomb = forged_bomb(written.read_bytes())
+    assert len(bomb) < written.stat().st_size + 8192
+    written.write_bytes(bomb)
+    tracemalloc.start()
+    try:
+        assert cache.read_entry(written, {"entry": "face"}) is None
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 4 << 20
+    (note,) = cache.take_notes()
+    assert note.startswith(f"cache file {written} was refused: its members declare ")
+    assert note.endswith(": a zip bomb, or damaged; it is recomputed and replaced")
+    face_cache._cached.cache_clear()
+    assert_same_face(face_cache.default_face(), clean)  # rebuilt, the same face
+    assert len(builds) == 2 and cache.take_notes() == []  # one note, and the bomb replaced
+    assert cache.read_entry(written, {"entry": "face"}) is not None
