@@ -5,15 +5,16 @@ of 0, 7 or 64, unknown format tags, truncated data, byte flips, text in a WAV's 
 Ogg and FLAC headers glued to noise, NUL bytes, an empty file.
 
 Every reader of user sound (``lipscript.audio.read_audio`` and ``audio_duration``, and
-``lipc plan``'s ``audio_duration`` of a script's ``@audio``) gives a valid decode or a
+``lipc plan``'s ``audio_duration`` of a script's ``@audio``, ``lipc check``'s look at its
+header, and alignment's public entry ``lipscript.talk.align_script``) gives a valid decode or a
 :class:`LipscriptError` whose message starts with the file's name and ``error:`` — never
 another exception, never a hang (each case has a bound), and its memory stays small (a
 header declaring 4 GB of samples allocates nothing of the kind).
 
 The pure-Python header check (:func:`lipscript.audio.wav_header_problem`) is run on all
 cases in-process; ffmpeg's decodes on 100 of them (each run costs about 50 ms) and on the
-rest in the slow set. Alignment's reader is left out: it is given samples that
-``read_audio`` decoded (``lipscript.talk.align_script``), so it sees only valid decodes.
+rest in the slow set; alignment on 32 (slow: PocketSphinx's model loads in about 2 s). The
+aligner is given the samples ``read_audio`` decoded, so it sees only valid decodes.
 """
 
 from __future__ import annotations
@@ -340,3 +341,20 @@ def test_lipc_check_names_a_broken_wav_header_at_the_audio_directive(tmp_path, c
         f"{script}: 1 error\n")
     _write_bytes(tmp_path, b"text, which ffmpeg judges later", "speech.wav")
     assert main(["check", str(script)]) == 0
+
+
+@pytest.mark.slow
+def test_alignment_aligns_or_names_the_file(tmp_path):
+    """``align_script`` on 32 cases with a transcript of one word: the noise does not fit it
+    ("does not match the recording", at a time in the file) or the file is refused, each
+    a LipscriptError naming the file."""
+    pytest.importorskip("pocketsphinx")
+    from lipscript.talk import align_script
+
+    for seed in range(0, 96, 3):
+        path = _write(tmp_path, seed)
+        try:
+            _bounded(align_script, path, "hello")
+        except LipscriptError as error:
+            first = str(error).splitlines()[0]  # FILE: error: ... or FILE:0.00s: error: ...
+            assert first.startswith(f"{path}:") and ": error: " in first, str(error)
