@@ -39,6 +39,10 @@ FFMPEG_TIMEOUT = 600
 #: mono (``audio_duration``) knows no layout beyond 8 channels.
 MIN_RATE, MAX_RATE = 1000, 768000
 MAX_CHANNELS = 8
+#: The most bytes of decoded samples :func:`read_audio` holds (32-bit, every channel): 2.3
+#: hours of mono sound at the aligner's 16 kHz. ffmpeg stops writing past it (``-fs``), so
+#: a few KB of FLAC silence that decode to days cannot take the memory.
+MAX_DECODED_BYTES = 512 << 20
 #: The sample sizes (bits) of each WAV format tag whose samples ffmpeg reads by that size:
 #: integer PCM, float, and WAVE_FORMAT_EXTENSIBLE's container; other tags are codecs.
 _WAV_BITS = {1: (8, 16, 24, 32, 64), 3: (32, 64), 0xFFFE: (8, 16, 24, 32, 64)}
@@ -165,13 +169,17 @@ def read_audio(path, rate: int | None = None) -> Audio:
     command = [ffmpeg(), "-nostdin", "-v", "error", "-i", str(path), "-vn", "-map", "0:a:0"]
     if rate is not None:
         command += ["-ar", str(int(rate))]
-    command += ["-c:a", "pcm_f32le", "-f", "wav", "-"]
+    command += ["-c:a", "pcm_f32le", "-fs", str(MAX_DECODED_BYTES), "-f", "wav", "-"]
     try:
         result = subprocess.run(command, capture_output=True, timeout=FFMPEG_TIMEOUT)
     except subprocess.TimeoutExpired:
         raise AudioError(f"{path}: error: decoding took longer than {FFMPEG_TIMEOUT} s") from None
     if result.returncode != 0:
         raise AudioError(f"{path}: error: {_decode_failure(path, result.stderr)}")
+    if len(result.stdout) > MAX_DECODED_BYTES:  # ffmpeg stopped at the limit
+        raise AudioError(f"{path}: error: the sound is too long to decode at once (more than "
+                         f"{MAX_DECODED_BYTES / 2 ** 20:g} MiB of 32-bit samples)\n"
+                         "  hint: cut it into shorter parts")
     try:
         samples, found_rate = _parse_wav(result.stdout)
     except ValueError as error:

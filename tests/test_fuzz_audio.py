@@ -358,3 +358,29 @@ def test_alignment_aligns_or_names_the_file(tmp_path):
         except LipscriptError as error:
             first = str(error).splitlines()[0]  # FILE: error: ... or FILE:0.00s: error: ...
             assert first.startswith(f"{path}:") and ": error: " in first, str(error)
+
+
+def test_a_sound_that_decodes_to_more_than_the_limit_is_refused(tmp_path, monkeypatch):
+    """A few KB of FLAC silence may decode to days: ffmpeg stops at the limit (here 64 KiB,
+    a second of 16 kHz samples; 512 MiB in use) and the file is named."""
+    import subprocess
+
+    buffer = io.BytesIO()
+    with wave.open(buffer, "wb") as out:
+        out.setnchannels(1)
+        out.setsampwidth(2)
+        out.setframerate(16000)
+        out.writeframes(bytes(2 * 16000 * 10))
+    source = _write_bytes(tmp_path, buffer.getvalue(), "silence.wav")
+    path = tmp_path / "silence.flac"
+    subprocess.run([audio.ffmpeg(), "-nostdin", "-v", "error", "-i", str(source), str(path)],
+                   check=True, timeout=BOUND)
+    assert path.stat().st_size < 16384  # 10 s: 320 KB decoded
+    assert audio.read_audio(path).duration == 10.0
+    monkeypatch.setattr(audio, "MAX_DECODED_BYTES", 1 << 16)
+    with pytest.raises(audio.AudioError) as caught:
+        audio.read_audio(path)
+    assert str(caught.value) == (f"{path}: error: the sound is too long to decode at once "
+                                 "(more than 0.0625 MiB of 32-bit samples)\n"
+                                 "  hint: cut it into shorter parts")
+    assert audio.audio_duration(path) == 10.0  # streamed: no limit needed
