@@ -39,10 +39,11 @@ FFMPEG_TIMEOUT = 600
 #: mono (``audio_duration``) knows no layout beyond 8 channels.
 MIN_RATE, MAX_RATE = 1000, 768000
 MAX_CHANNELS = 8
-#: The most bytes of decoded samples :func:`read_audio` holds (32-bit, every channel): 2.3
-#: hours of mono sound at the aligner's 16 kHz. ffmpeg stops writing past it (``-fs``), so
-#: a few KB of FLAC silence that decode to days cannot take the memory.
-MAX_DECODED_BYTES = 512 << 20
+#: The most bytes of decoded samples :func:`read_audio` holds (32-bit, every channel): 70
+#: minutes of mono sound at the aligner's 16 kHz. ffmpeg stops writing past it (``-fs``), so
+#: a few KB of FLAC silence that decode to days cannot take the memory. The peak is about
+#: three times it (the pipe's chunks joined, then the mono mix): under 1 GB.
+MAX_DECODED_BYTES = 256 << 20
 #: The sample sizes (bits) of each WAV format tag whose samples ffmpeg reads by that size:
 #: integer PCM, float, and WAVE_FORMAT_EXTENSIBLE's container; other tags are codecs.
 _WAV_BITS = {1: (8, 16, 24, 32, 64), 3: (32, 64), 0xFFFE: (8, 16, 24, 32, 64)}

@@ -362,7 +362,7 @@ def test_alignment_aligns_or_names_the_file(tmp_path):
 
 def test_a_sound_that_decodes_to_more_than_the_limit_is_refused(tmp_path, monkeypatch):
     """A few KB of FLAC silence may decode to days: ffmpeg stops at the limit (here 64 KiB,
-    a second of 16 kHz samples; 512 MiB in use) and the file is named."""
+    a second of 16 kHz samples; 256 MiB in use) and the file is named."""
     import subprocess
 
     buffer = io.BytesIO()
