@@ -42,9 +42,9 @@ _PACKAGE = Path(__file__).resolve().parent
 
 #: The modules and packages a face may import: lipscript.face's layer and the ones below it
 #: (tests/test_seams.py enforces the layers and checks this list against them).
-FACE_DEPENDENCIES = ("errors", "resources", "options", "diagnostics", "atomic", "images", "reading", "settings",
-                     "progress", "audio", "speech", "language", "timeline", "fe", "face",
-                     "interchange")
+FACE_DEPENDENCIES = ("errors", "resources", "options", "settings", "diagnostics", "atomic",
+                     "images", "reading", "progress", "audio", "speech", "language", "timeline",
+                     "fe", "face", "interchange")
 
 
 def _dependency_files() -> list:
