@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_path
+from .atomic import atomic_path, refuse_input
 from .errors import LipscriptError
 
 #: The sound codec and bit rate of each video container that holds sound.
@@ -219,8 +219,7 @@ def write_wav(path, audio: Audio, protect=()) -> Path:
     import wave
 
     path = Path(path)
-    if path.resolve() in {Path(p).resolve() for p in protect}:
-        raise AudioError(f"{path}: error: this is one of the inputs; write to another name")
+    refuse_input(path, protect, AudioError)
     with atomic_path(path, suffix=".wav") as temporary:
         with wave.open(str(temporary), "wb") as out:
             out.setnchannels(1)

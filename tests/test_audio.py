@@ -111,8 +111,10 @@ def test_bad_sound_files_are_one_clear_error_each(tmp_path):
 
 def test_write_wav_refuses_an_input_and_leaves_no_partial_file(tmp_path):
     source = clicks(tmp_path / "in.wav", 1.0)
-    with pytest.raises(AudioError, match="this is one of the inputs"):
+    with pytest.raises(AudioError) as caught:
         write_wav(source, Audio(np.zeros(10, np.float32), RATE), protect=[source])
+    assert str(caught.value) == (f"{source}: error: refusing to overwrite the input {source.resolve()}; "
+                                 "write to another name")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.wav"]
 
 

@@ -87,11 +87,13 @@ def test_export_never_overwrites_the_faces_own_inputs(exported, tmp_path):
     before = mesh.read_bytes()
     with pytest.raises(FaceError) as error:
         export_face(face, mesh)
-    assert str(error.value) == f"{mesh}: this is one of the face's own input files; export to another name"
+    assert str(error.value) == (f"{mesh}: error: refusing to overwrite the input {mesh.resolve()}; "
+                                "write to another name")
     with pytest.raises(FaceError) as error:  # face.ply with a sidecar would write face.yaml
         export_face(face, tmp_path / "face.ply", sidecar=True)
-    assert str(error.value) == (f"{tmp_path / 'face.yaml'}: this is one of the face's own input files; "
-                                "export to another name")
+    sidecar = tmp_path / "face.yaml"
+    assert str(error.value) == (f"{sidecar}: error: refusing to overwrite the input {sidecar.resolve()}; "
+                                "write to another name")
     assert mesh.read_bytes() == before
     export_face(face, tmp_path / "copy.obj", sidecar=True)  # another name is fine
     assert load_face(tmp_path / "copy.obj").skin.node_count == face.skin.node_count

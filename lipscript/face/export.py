@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import refuse_input
 from ..errors import FaceError
 from ..options import DOF_NAMES
 from . import sidecar as S
@@ -78,9 +79,8 @@ def export_face(face: Face, path, *, sidecar: bool = False) -> list[Path]:
     path = Path(path)
     file_type = _format_of(path)
     targets = [path, _tongue_path(path), S.sidecar_path(path)] if sidecar else [path]
-    clash = [t for t in targets if t.resolve() in set(face.inputs)]
-    if clash:
-        raise FaceError(f"{clash[0]}: this is one of the face's own input files; export to another name")
+    for target in targets:
+        refuse_input(target, face.inputs, FaceError)
     if sidecar:
         return _export_with_sidecar(face, path, file_type)
     if file_type == "glb":

@@ -6,7 +6,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
-from ..atomic import atomic_path
+from ..atomic import atomic_path, refuse_input
 from ..errors import LipscriptError
 
 
@@ -16,8 +16,7 @@ def write_wav(source, target, protect=()) -> Path:
     source, target = Path(source), Path(target)
     if not source.is_file():
         raise LipscriptError(f"{source}: error: the audio file does not exist")
-    if target.resolve() in {Path(p).resolve() for p in (source, *protect)}:
-        raise LipscriptError(f"{target}: error: this is one of the inputs; export to another name")
+    refuse_input(target, (source, *protect))
     import imageio_ffmpeg
 
     with atomic_path(target, suffix=".wav") as temporary:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..atomic import write_atomically
+from ..atomic import refuse_input, write_atomically
 from ..errors import LipscriptError
 
 #: Format -> the output suffixes it writes.
@@ -98,7 +98,5 @@ def export_bytes(output, format: str, timeline, motion=None, face=None, fps=None
 def write_export(output, data: bytes, protect=()) -> Path:
     """Write ``data`` to ``output`` atomically, refusing to overwrite an input."""
     output = Path(output)
-    protected = {Path(p).resolve() for p in protect}
-    if output.resolve() in protected:
-        raise LipscriptError(f"{output}: error: this is one of the inputs; export to another name")
+    refuse_input(output, protect)
     return write_atomically(output, data)
