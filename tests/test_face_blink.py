@@ -170,16 +170,8 @@ def test_the_binned_ray_cast_finds_every_crossing_a_full_scan_finds():
     rays = rng.normal(size=(2000, 3)) + [0, 0, 0.8]
     rays /= np.linalg.norm(rays, axis=1, keepdims=True)
     origin = np.array([0.02, -0.01, 0.0])
-    a, e1, e2 = (corners[:, 0], corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    p = np.cross(rays[:, None], e2[None])
-    det = np.einsum("ktj,tj->kt", p, e1)
-    s = origin - a
-    u = np.einsum("ktj,tj->kt", p, s) / det
-    q = np.cross(s, e1)
-    v = rays @ q.T / det
-    t = np.einsum("tj,tj->t", q, e2)[None] / det
-    hit = (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-    expected = np.where(hit, t, -np.inf).max(axis=1)
+    t = _crossings(rays, origin, corners)
+    expected = t.max(axis=1)
     found, which = blink._farthest_hits(rays, origin, corners, which=True)
     assert np.isfinite(expected).sum() > 500  # a real test: many rays cross something
     np.testing.assert_array_equal(np.isfinite(found), np.isfinite(expected))
@@ -191,6 +183,12 @@ def test_the_binned_ray_cast_finds_every_crossing_a_full_scan_finds():
 
 def _scan(rays, origin, corners):
     """Every ray against every triangle (Moller-Trumbore), the farthest crossing kept."""
+    return _crossings(rays, origin, corners).max(axis=1)
+
+
+def _crossings(rays, origin, corners):
+    """(rays, triangles) distances along each ray to each triangle it crosses (Moller-
+    Trumbore), -inf where it crosses none."""
     a, e1, e2 = (corners[:, 0], corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     p = np.cross(rays[:, None], e2[None])
     det = np.einsum("ktj,tj->kt", p, e1)
@@ -200,7 +198,7 @@ def _scan(rays, origin, corners):
     v = rays @ q.T / det
     t = np.einsum("tj,tj->t", q, e2)[None] / det
     hit = (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-    return np.where(hit, t, -np.inf).max(axis=1)
+    return np.where(hit, t, -np.inf)
 
 
 def _random_rays_and_triangles(seed, rays=2000):

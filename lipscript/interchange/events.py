@@ -20,7 +20,7 @@ from fractions import Fraction
 
 from .located import JsonReader, Problems, open_json, parse_json, read_text, span_of
 from .maps import load_shape_map
-from .timing import Segment, Timing, Word, check_lasting, check_order, known
+from .timing import Segment, Timing, Word, checked_events
 
 AZURE_FORMAT = "Azure Speech viseme events"
 POLLY_FORMAT = "Amazon Polly speech marks"
@@ -52,14 +52,9 @@ def read_azure(path) -> Timing:
             json.fail(id_node, f"unknown viseme ID {viseme}", "Azure's viseme IDs are 0 to 21")
         segments.append(Segment(Fraction(offset, TICKS_PER_SECOND), None, token, str(viseme),
                                 span_of(source.text, event.start, event.end)))
-    check_order(problems, segments, "event")
-    segments = known(segments)
-    if not segments and not problems.diagnostics:
-        problems.error(None, "the file has no viseme events")
-    if not problems.diagnostics:
-        check_lasting(problems, segments, "viseme event", "an event holds until the next "
-                      "one: end the events with a silence (VisemeId 0) at the audio's end")
-    problems.raise_if_any()
+    segments = checked_events(problems, segments, "event", "viseme events", "an event holds "
+                              "until the next one: end the events with a silence (VisemeId 0) "
+                              "at the audio's end", lasting_what="viseme event")
     return Timing(str(path), AZURE_FORMAT, tuple(segments),
                   details=("offsets in 100 ns ticks, exact",))
 
@@ -100,15 +95,10 @@ def read_polly(path) -> Timing:
         elif kind not in ("sentence", "ssml"):
             json.fail(mark.get("type"), f"unknown mark type '{kind}'",
                       "Polly's mark types are viseme, word, sentence and ssml")
-    check_order(problems, segments, "viseme mark")
-    segments = known(segments)
-    if not segments and not problems.diagnostics:
-        problems.error(None, "the file has no viseme marks",
-                       "ask Polly for SpeechMarkTypes viseme (and word)")
-    if not problems.diagnostics:
-        check_lasting(problems, segments, "viseme mark", "a mark holds until the next one: "
-                      'end the marks with a silence ("value": "sil") at the audio\'s end')
-    problems.raise_if_any()
+    segments = checked_events(problems, segments, "viseme mark", "viseme marks", "a mark holds "
+                              'until the next one: end the marks with a silence ("value": '
+                              '"sil") at the audio\'s end',
+                              ["ask Polly for SpeechMarkTypes viseme (and word)"])
     words = [Word(w.text, w.start, words[k + 1].start if k + 1 < len(words) else None)
              for k, w in enumerate(words)]
     starts = [w.start for w in words]

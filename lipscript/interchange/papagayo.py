@@ -29,7 +29,7 @@ from ..language import load_table
 from ..options import MAX_FPS
 from .located import Problems, audio_warnings, read_text, shown
 from .maps import arpabet_token, is_arpabet, load_shape_map
-from .timing import Segment, Timing, Word, check_lasting, check_order, known
+from .timing import Segment, Timing, Word, check_order, checked_events, known
 
 PGO_FORMAT = "Papagayo-NG project"
 DAT_FORMAT = "Moho switch data"
@@ -218,14 +218,9 @@ def read_dat(path, fps=None) -> Timing:
             continue
         token = _shape_token(problems, parts[1], span, ("preston_blair", "rhubarb"))
         segments.append(Segment(Fraction(int(parts[0]) - 1) / rate, None, token, parts[1], span))
-    check_order(problems, segments, "switch")
-    segments = known(segments)
-    if not segments and not problems.diagnostics:
-        problems.error(None, "the file has no switch lines")
-    if not problems.diagnostics:
-        check_lasting(problems, segments, "switch", "a shape holds until the next line: end "
-                      "with the rest shape at the last frame, e.g. 25 rest")
-    problems.raise_if_any()
+    segments = checked_events(problems, segments, "switch", "switch lines", "a shape holds "
+                              "until the next line: end with the rest shape at the last frame, "
+                              "e.g. 25 rest")
     why = "given" if fps is not None else "Moho's default; .dat files name none"
     return Timing(str(path), DAT_FORMAT, tuple(segments), fps=rate,
                   details=(f"frame numbers at {rate} fps ({why})",))

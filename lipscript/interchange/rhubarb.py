@@ -25,7 +25,7 @@ from .cues import cue_time_text
 from .located import (NumberError, Problems, audio_warnings, exact_number, open_json,
                       read_text, shown, span_of)
 from .maps import load_shape_map
-from .timing import Segment, Timing, check_lasting, check_order, known
+from .timing import Segment, Timing, checked_events
 
 FORMAT = "Rhubarb Lip Sync cues"
 SHAPE_SET = "rhubarb"
@@ -41,14 +41,8 @@ def _token(problems: Problems, label: str, span: Span):
 
 
 def _finish(problems, path, segments, audio=None, what="TSV", warnings=()) -> Timing:
-    check_order(problems, segments, "cue")
-    segments = known(segments)
-    if not segments and not problems.diagnostics:
-        problems.error(None, "the file has no mouth cues")
-    if not problems.diagnostics:
-        check_lasting(problems, segments, "cue", "Rhubarb's TSV ends with a line of the end "
-                      "time and X, e.g. 0.35<tab>X")
-    problems.raise_if_any()
+    segments = checked_events(problems, segments, "cue", "mouth cues", "Rhubarb's TSV ends "
+                              "with a line of the end time and X, e.g. 0.35<tab>X")
     return Timing(str(path), f"{FORMAT} ({what})", tuple(segments), audio=audio,
                   warnings=tuple(warnings))
 

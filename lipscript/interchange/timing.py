@@ -130,6 +130,24 @@ def check_lasting(problems, segments, what: str, hint: str) -> None:
                        "nothing says how long it lasts", hint)
 
 
+def checked_events(problems, segments, what: str, empty: str, lasting_hint: str,
+                   empty_hints=(), lasting_what: str | None = None) -> list:
+    """The checks every importer of events (a start each, held until the next) makes, in
+    order: :func:`check_order` (``what`` names a segment); then, of the :func:`known`
+    segments, none at all is the error ``the file has no <empty>`` (with ``empty_hints``)
+    and one that gives no length of time is :func:`check_lasting`'s (naming it
+    ``lasting_what``, default ``what``). Raises the problems found (``problems``: a
+    :class:`~lipscript.interchange.located.Problems`); returns the known segments."""
+    check_order(problems, segments, what)
+    segments = known(segments)
+    if not segments and not problems.diagnostics:
+        problems.error(None, f"the file has no {empty}", *empty_hints)
+    if not problems.diagnostics:
+        check_lasting(problems, segments, lasting_what or what, lasting_hint)
+    problems.raise_if_any()
+    return segments
+
+
 def known(segments) -> list:
     """The segments whose label mapped to a token (the others have had their error)."""
     return [s for s in segments if s.token is not None]
