@@ -70,6 +70,16 @@ def _add_render_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
 
 
+def _add_interp_option(parser: argparse.ArgumentParser, face: bool = False) -> None:
+    """``--interp`` (the motion model) of the commands that sample a script's motion, and
+    after it ``--face`` when ``face`` (those without :func:`_add_render_options`)."""
+    parser.add_argument("--interp", choices=options.INTERPOLATIONS,
+                        help="the motion model (default: the script's @interp, else "
+                             f"{options.DEFAULT_INTERPOLATION})")
+    if face:
+        parser.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+
+
 def _add_quality_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quality", choices=options.RENDER_QUALITIES,
                         help="anti-aliasing: draft (none, fastest), normal (an edge filter; "
@@ -177,10 +187,7 @@ def _add_measure_command(sub) -> None:
     p.add_argument("--fps", type=_fps_type,
                    help=f"sample at a fixed frame rate (up to {options.MAX_FPS}, for dense "
                         "measurement)")
-    p.add_argument("--interp", choices=options.INTERPOLATIONS,
-                   help="the motion model (default: the script's @interp, else "
-                        f"{options.DEFAULT_INTERPOLATION})")
-    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+    _add_interp_option(p, face=True)
     p.add_argument("--json", action="store_true",
                    help='print {"fps", "interpolation", "frames": [{"index", "time", '
                         '"opening", "width", "protrusion", "weights"}]}')
@@ -232,10 +239,7 @@ def _add_export_command(sub) -> None:
     p.add_argument("--fps", type=_fps_type,
                    help="sample the timeline at a fixed frame rate (the animation's keys, "
                         "the curves' rows, a .dat's frame numbers)")
-    p.add_argument("--interp", choices=options.INTERPOLATIONS,
-                   help="the motion model (default: the script's @interp, else "
-                        f"{options.DEFAULT_INTERPOLATION})")
-    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+    _add_interp_option(p, face=True)
     p.add_argument("--audio", metavar="FILE",
                    help="audio to write beside a .glb as OUT.wav (named in the file)")
     p.set_defaults(handler=_cmd_export)
@@ -256,9 +260,7 @@ def _add_frame_command(sub) -> None:
     when.add_argument("--index", type=int, metavar="N", help="output frame number")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png")
     _add_render_options(p)
-    p.add_argument("--interp", choices=options.INTERPOLATIONS,
-                   help="the motion model (default: the script's @interp, else "
-                        f"{options.DEFAULT_INTERPOLATION})")
+    _add_interp_option(p)
     _add_quality_option(p)
     _add_method_option(p)
     p.set_defaults(handler=_cmd_frame)
