@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from lipscript.audio import ffmpeg
 from lipscript.batch import JobOptions, read_manifests, run_batch
 from lipscript.batch.worker import worker_counts
 from lipscript.compiler import compile_file
@@ -250,8 +251,6 @@ def _tone(path: Path, seconds: float, hertz: float = 440.0) -> None:
 
 
 def test_an_audio_track_is_muxed_and_its_file_is_an_input(tmp_path, client, monkeypatch):
-    import imageio_ffmpeg
-
     monkeypatch.chdir(tmp_path)
     (tmp_path / "voice").mkdir()
     _tone(tmp_path / "voice" / "tone.wav", 0.5)
@@ -260,7 +259,7 @@ def test_an_audio_track_is_muxed_and_its_file_is_an_input(tmp_path, client, monk
     (entry,) = _run(jobs, tmp_path / "out", client).entries
     wav = str((tmp_path / "voice" / "tone.wav").resolve())
     assert entry["status"] == "done" and list(entry["input_files"]) == [wav]
-    probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i",
+    probe = subprocess.run([ffmpeg(), "-hide_banner", "-i",
                             str(tmp_path / "out" / "a.mp4")], capture_output=True, text=True,
                            timeout=60)
     assert "Audio: aac" in probe.stderr
@@ -272,8 +271,6 @@ def test_an_audio_track_is_muxed_and_its_file_is_an_input(tmp_path, client, monk
 def test_a_recording_and_its_transcript_are_aligned_on_the_worker(tmp_path, client,
                                                                    monkeypatch):
     import shutil
-
-    import imageio_ffmpeg
 
     pytest.importorskip("pocketsphinx", reason="the speech extra aligns recordings")
     monkeypatch.chdir(tmp_path)
@@ -294,7 +291,7 @@ def test_a_recording_and_its_transcript_are_aligned_on_the_worker(tmp_path, clie
     # The video lasts as long as the recording (2.99 s at 25 fps), with it as its sound.
     info = probe_video(tmp_path / "out" / "utt.mp4")
     assert info.frame_count == good["frames"] and abs(info.duration - 2.99) < 0.1
-    probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i",
+    probe = subprocess.run([ffmpeg(), "-hide_banner", "-i",
                             str(tmp_path / "out" / "utt.mp4")], capture_output=True, text=True,
                            timeout=60)
     assert "Audio: aac" in probe.stderr

@@ -7,6 +7,7 @@ import subprocess
 from pathlib import Path
 
 from ..atomic import atomic_path, refuse_input
+from ..audio import ffmpeg
 from ..errors import LipscriptError
 
 
@@ -17,11 +18,9 @@ def write_wav(source, target, protect=()) -> Path:
     if not source.is_file():
         raise LipscriptError(f"{source}: error: the audio file does not exist")
     refuse_input(target, (source, *protect))
-    import imageio_ffmpeg
-
     with atomic_path(target, suffix=".wav") as temporary:
         result = subprocess.run(
-            [imageio_ffmpeg.get_ffmpeg_exe(), "-nostdin", "-v", "error", "-y", "-i", str(source),
+            [ffmpeg(), "-nostdin", "-v", "error", "-y", "-i", str(source),
              "-vn", "-map", "0:a:0", "-c:a", "pcm_s16le", str(temporary)],
             capture_output=True, text=True, timeout=600)
         if result.returncode != 0:
