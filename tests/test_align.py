@@ -71,6 +71,16 @@ def refusal(samples, transcript: str, name: str = "speech.flac") -> str:
     return str(caught.value)
 
 
+def refused_between(message: str, rest: str) -> tuple:
+    """(start, end) s of a mismatch ``message`` of speech.flac that must be, in full, "the
+    transcript does not match the recording: " and then ``rest`` (a regular expression whose
+    ``\\1`` is the start and whose group 2 is the end)."""
+    match = re.fullmatch(r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match "
+                         r"the recording: " + rest, message)
+    assert match, message
+    return float(match.group(1)), float(match.group(2))
+
+
 @pytest.fixture(scope="module")
 def utterances():
     return {key: librivox(key) for key in ("0880", "0930")}
@@ -349,24 +359,21 @@ def test_a_short_word_said_otherwise_or_left_out_is_found_by_the_short_word_sear
     said_otherwise = text.replace(" is ", " was ")
     alignment = engine.align(samples, transcript_words(said_otherwise))
     assert mismatches(engine.fit(samples, alignment), alignment) == []  # the fit alone: no
-    message = refusal(samples, said_otherwise)
-    match = re.fullmatch(
-        r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match the recording: "
-        r"from \1 s to (\d\.\d\d) s it does not seem to say 'was' \(word 10 of the "
-        r"transcript; it sounds more like 'is'\)\n"
-        r"  hint: correct the transcript there; if it is right \(a clipped or unusual "
-        r"pronunciation\), align anyway with --no-word-check", message)
-    assert match, message
-    assert 3.5 <= float(match.group(1)) <= 3.7 and 3.8 <= float(match.group(2)) <= 3.95
-    message = refusal(samples, text.replace("unless to be", "unless be"))
-    match = re.fullmatch(
-        r"speech\.flac:(\d\.\d\d)s: error: the transcript does not match the recording: "
-        r"there is speech from \1 s to (\d\.\d\d) s, after 'unless' and before 'be', that "
-        r"the transcript lacks \(it sounds like 'to'\)\n"
-        r"  hint: add the words spoken there to the transcript; if it is right \(a cough, a "
-        r"noise\), align anyway with --no-word-check", message)
-    assert match, message
-    assert 0.55 <= float(match.group(1)) <= 0.65 and 0.65 <= float(match.group(2)) <= 0.75
+    start, end = refused_between(refusal(samples, said_otherwise),
+                                 r"from \1 s to (\d\.\d\d) s it does not seem to say 'was' "
+                                 r"\(word 10 of the transcript; it sounds more like 'is'\)\n"
+                                 r"  hint: correct the transcript there; if it is right \(a "
+                                 r"clipped or unusual pronunciation\), align anyway with "
+                                 r"--no-word-check")
+    assert 3.5 <= start <= 3.7 and 3.8 <= end <= 3.95
+    start, end = refused_between(refusal(samples, text.replace("unless to be", "unless be")),
+                                 r"there is speech from \1 s to (\d\.\d\d) s, after 'unless' "
+                                 r"and before 'be', that the transcript lacks \(it sounds like "
+                                 r"'to'\)\n"
+                                 r"  hint: add the words spoken there to the transcript; if it "
+                                 r"is right \(a cough, a noise\), align anyway with "
+                                 r"--no-word-check")
+    assert 0.55 <= start <= 0.65 and 0.65 <= end <= 0.75
     # A short word the words' fit reports: the search names what it heard there.
     message = refusal(samples, text.replace("unless to be", "unless for be"))
     assert re.match(r"speech\.flac:0\.\d\ds: error: the transcript does not match the "

@@ -153,6 +153,17 @@ def in_fourth_0890(long_real_speech, word: str, written: str):
     return words[:position] + [written] + words[position + 1:], position, clock
 
 
+def not_said(caught, rest: str):
+    """The match of the refusal ``caught`` (a pytest.raises record), which must begin
+    "reading.flac:<s>s: error: ... it does not seem to say " and then ``rest`` (a regular
+    expression); group 1 is the error's time (s)."""
+    match = re.match(r"reading\.flac:(\d+\.\d\d)s: error: the transcript does not match "
+                     r"the recording: from [\d.]+ s to [\d.]+ s it does not seem to say " + rest,
+                     str(caught.value))
+    assert match, str(caught.value)
+    return match
+
+
 @pytest.mark.slow
 def test_a_wrong_word_far_into_a_long_recording_is_found_where_it_is(long_real_speech):
     samples = long_real_speech[0]
@@ -163,11 +174,8 @@ def test_a_wrong_word_far_into_a_long_recording_is_found_where_it_is(long_real_s
     with pytest.raises(AlignmentError) as caught:
         aligned(samples, transcript_words(text, spans=spans), "reading.flac",
                 transcript=TranscriptText(text, "<text>", tuple(spans)))
-    match = re.match(r"reading\.flac:(\d+\.\d\d)s: error: the transcript does not match "
-                     r"the recording: from [\d.]+ s to [\d.]+ s it does not seem to say "
-                     rf"'window' \(word {position + 1} of the transcript\)\n"
-                     r"<text>:1:(\d+): note: 'window' in the transcript\n", str(caught.value))
-    assert match, str(caught.value)
+    match = not_said(caught, rf"'window' \(word {position + 1} of the transcript\)\n"
+                              r"<text>:1:(\d+): note: 'window' in the transcript\n")
     # "cold" is 0.95-1.47 s into the utterance (its reference alignment).
     assert clock + 0.5 <= float(match.group(1)) <= clock + 1.6
     assert int(match.group(2)) == len(" ".join(wrong[:position])) + 2
@@ -181,11 +189,8 @@ def test_a_short_word_said_otherwise_far_into_a_long_recording_is_found(long_rea
     wrong, position, clock = in_fourth_0890(long_real_speech, "is", "was")
     with pytest.raises(AlignmentError) as caught:
         aligned(samples, transcript_words(" ".join(wrong)), "reading.flac")
-    match = re.match(r"reading\.flac:(\d+\.\d\d)s: error: the transcript does not match "
-                     r"the recording: from [\d.]+ s to [\d.]+ s it does not seem to say "
-                     rf"'was' \(word {position + 1} of the transcript; it sounds more like "
-                     r"'is'\)\n", str(caught.value))
-    assert match, str(caught.value)
+    match = not_said(caught, rf"'was' \(word {position + 1} of the transcript; it sounds more "
+                              r"like 'is'\)\n")
     assert clock + 3.5 <= float(match.group(1)) <= clock + 3.7
 
 

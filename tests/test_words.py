@@ -212,24 +212,26 @@ def test_strings_and_their_durations_are_checked():
         '  hint: a string of words is written on one line, "hello world"; write several '
         "strings for a long text")
     assert "w.lips:1:1: error: an empty string: there are no words in it" in errors_of('""')
-    assert errors_of('"hello(-1)"').startswith(
-        "w.lips:1:7: error: negative duration '-1' after 'hello'\n")
-    assert errors_of('"hello"(0.02)').startswith(
-        "w.lips:1:1: error: 0.02 s is too short for '\"hello\"': its 4 keyframes take at "
-        "least 0.04 s\n")
     assert "a timed string cannot also time its words" in errors_of('"hi(0.2) there"(1)')
 
 
-def test_pron_and_rate_directives_are_checked():
-    assert errors_of('@pron lipscript = L IH1 PP S\n"lipscript"') .startswith(
-        "w.lips:1:25: error: 'PP' is not an ARPAbet phoneme\n"
-        "@pron lipscript = L IH1 PP S\n"
-        "                        ^~\n")
-    assert errors_of('@pron lipscript L IH1\n"hi"').startswith(
-        "w.lips:1:7: error: cannot read '@pron lipscript L IH1'\n")
-    assert errors_of('@rate fast\n"hi"').startswith(
-        "w.lips:1:7: error: invalid rate 'fast': a factor (1.2) or words per minute (160wpm) "
-        "is needed\n")
+@pytest.mark.parametrize("text, start", [
+    ('"hello(-1)"', "w.lips:1:7: error: negative duration '-1' after 'hello'\n"),
+    ('"hello"(0.02)', "w.lips:1:1: error: 0.02 s is too short for '\"hello\"': its 4 "
+                      "keyframes take at least 0.04 s\n"),
+    ('@pron lipscript = L IH1 PP S\n"lipscript"',
+     "w.lips:1:25: error: 'PP' is not an ARPAbet phoneme\n"
+     "@pron lipscript = L IH1 PP S\n"
+     "                        ^~\n"),
+    ('@pron lipscript L IH1\n"hi"', "w.lips:1:7: error: cannot read '@pron lipscript L IH1'\n"),
+    ('@rate fast\n"hi"', "w.lips:1:7: error: invalid rate 'fast': a factor (1.2) or words per "
+                         "minute (160wpm) is needed\n"),
+])
+def test_string_durations_pron_and_rate_directives_are_checked(text, start):
+    assert errors_of(text).startswith(start)
+
+
+def test_a_repeated_pron_directive_is_an_error():
     assert "repeated '@pron hi'" in errors_of('@pron hi = HH AY1\n@pron hi = HH IY1\n"hi"')
 
 
