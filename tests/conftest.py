@@ -174,3 +174,16 @@ def make_synthetic_face(columns=25, rows=31):
 @pytest.fixture(scope="session")
 def synthetic_face():
     return make_synthetic_face()
+
+
+@pytest.fixture(scope="session")
+def message_of():
+    """``message_of(error, function, *args, **keywords)``: the message (``str``) of the
+    ``error`` that calling ``function`` must raise (the tests of an exact diagnostic)."""
+
+    def call(error, function, *args, **keywords) -> str:
+        with pytest.raises(error) as caught:
+            function(*args, **keywords)
+        return str(caught.value)
+
+    return call

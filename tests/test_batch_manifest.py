@@ -210,16 +210,14 @@ def test_a_header_without_a_script_column_and_an_empty_manifest(corpus):
     assert text.endswith("h.csv, e.jsonl, x.yaml, corpus/more/*.txt, empty: 6 errors")
 
 
-def test_a_text_row_says_words_and_needs_an_output_name(corpus):
+def test_a_text_row_says_words_and_needs_an_output_name(corpus, message_of):
     (corpus / "lines.csv").write_text(
         "text,output,view,script\n"
         '"Hello, world.",hello.mp4,front,\n'
         '"How are you?\nFine, thanks.",fine,,\n'
         "Hi,,,\n"
         "Hi,hi.mp4,,corpus/a.lips\n")
-    with pytest.raises(ManifestError) as caught:
-        read_manifests(["lines.csv"])
-    assert str(caught.value) == (
+    assert message_of(ManifestError, read_manifests, ["lines.csv"]) == (
         "lines.csv:5:1: error: a 'text' row needs an 'output' name\n"
         "Hi,,,\n"
         "^~\n"
@@ -239,15 +237,13 @@ def test_a_text_row_says_words_and_needs_an_output_name(corpus):
             "How are you?\nFine, thanks.")]
 
 
-def test_an_audio_row_names_a_recording_and_its_transcript(corpus):
+def test_an_audio_row_names_a_recording_and_its_transcript(corpus, message_of):
     (corpus / "rec").mkdir()
     (corpus / "rec" / "lines.csv").write_text(
         "audio,text,view\n"
         "utt1.wav,he was not an ill disposed young man,side\n"
         "utt2.flac,,\n")
-    with pytest.raises(ManifestError) as caught:
-        read_manifests(["rec/lines.csv"])
-    assert str(caught.value) == (
+    assert message_of(ManifestError, read_manifests, ["rec/lines.csv"]) == (
         f"{os.path.join('rec', 'lines.csv')}:3:1: error: an 'audio' row needs its transcript "
         "in 'text'\n"
         "utt2.flac,,\n"

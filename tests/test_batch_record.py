@@ -71,12 +71,10 @@ def test_the_record_keeps_earlier_entries_and_sums_this_runs(tmp_path):
     assert load_record(tmp_path / "none.json") == {}
 
 
-def test_a_damaged_record_is_an_error_at_its_position_never_replaced(tmp_path):
+def test_a_damaged_record_is_an_error_at_its_position_never_replaced(tmp_path, message_of):
     path = tmp_path / "batch.json"
     path.write_text('{"format": 1,\n "jobs": [}\n')
-    with pytest.raises(LipscriptError) as caught:
-        load_record(path)
-    assert str(caught.value) == (
+    assert message_of(LipscriptError, load_record, path) == (
         f"{path}:2:11: error: the batch record is not valid JSON: Expecting value\n"
         ' "jobs": [}\n'
         "          ^\n"

@@ -250,15 +250,13 @@ def test_a_face_mesh_from_the_script_folder_is_animated(tmp_path):
     assert (tmp_path / "mine.obj").read_bytes() == mesh  # the face's mesh is an input
 
 
-def test_an_unknown_interpolation_is_a_user_error(tmp_path):
-    script = tmp_path / "bad.lips"
-    script.write_text("@interp cubic\nl i p\n")
-    with pytest.raises(LipscriptError) as error:
-        prepare(script)
+def test_an_unknown_interpolation_is_a_user_error(tmp_path, message_of):
     from lipscript.diagnostics import quote_choices
     from lipscript.options import INTERPOLATIONS
 
-    assert str(error.value) == (
+    script = tmp_path / "bad.lips"
+    script.write_text("@interp cubic\nl i p\n")
+    assert message_of(LipscriptError, prepare, script) == (
         f"{script}:1:9: error: unknown interpolation 'cubic': the interpolations are "
         f"{quote_choices(INTERPOLATIONS)}\n@interp cubic\n        ^~~~~\n"
         f"  hint: write @interp {'|'.join(INTERPOLATIONS)}")

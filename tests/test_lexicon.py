@@ -97,14 +97,12 @@ def test_pron_beats_the_later_lexicon_beats_the_earlier_beats_the_dictionary(tmp
         "T AH0 M EY1 T OW0".split()
 
 
-def test_a_missing_lexicon_is_an_error_at_the_directive(tmp_path):
+def test_a_missing_lexicon_is_an_error_at_the_directive(tmp_path, message_of):
     script = tmp_path / "s.lips"
     script.write_text('@lexicon nowhere.dict\n"hello"\n', encoding="utf-8")
     from lipscript.language import load_script
 
-    with pytest.raises(ScriptError) as caught:
-        load_script(script)
-    assert str(caught.value) == (
+    assert message_of(ScriptError, load_script, script) == (
         f"{script}:1:10: error: lexicon 'nowhere.dict' not found\n"
         "@lexicon nowhere.dict\n"
         "         ^~~~~~~~~~~~\n"
