@@ -36,9 +36,21 @@ def errors(path, **options) -> str:
     return str(error.value)
 
 
+def first_error_of(path, text: str) -> str:
+    """Write ``text`` to ``path``: the first line of the error importing it must raise."""
+    path.write_text(text)
+    return errors(path).splitlines()[0]
+
+
 def messages(path, **options) -> list:
     """The first line of each diagnostic (``FILE:LINE:COL: error: ...``)."""
     return [line for line in errors(path, **options).splitlines() if ": error: " in line]
+
+
+def messages_of(path, text: str) -> list:
+    """Write ``text`` to ``path``: :func:`messages` of importing it."""
+    path.write_text(text)
+    return messages(path)
 
 
 # -- Praat TextGrid ------------------------------------------------------------------------
@@ -145,17 +157,15 @@ def test_a_textgrid_with_wrong_types_overlaps_and_unknown_labels_reports_them_al
         '            text = "L" \n'
         "                   ^~~")
     typed = tmp_path / "typed.TextGrid"
-    typed.write_text(text.replace("xmax = 0.25 ", 'xmax = "a" ', 1))
-    assert errors(typed).splitlines()[0] == (
+    assert first_error_of(typed, text.replace("xmax = 0.25 ", 'xmax = "a" ', 1)) == (
         f"{typed}:17:20: error: expected the end time of interval 1 of 5 in tier 'words', "
         'found the text "a"')
 
 
 def test_unsorted_intervals_and_a_missing_phones_tier(tmp_path):
     unsorted = tmp_path / "unsorted.TextGrid"
-    unsorted.write_text('"ooTextFile"\n"TextGrid"\n0 1 <exists> 1\n"IntervalTier" "phones" 0 1 2\n'
-                        '0.5 1 "AA"\n0 0.5 "M"\n')
-    assert errors(unsorted).splitlines()[0] == (
+    assert first_error_of(unsorted, '"ooTextFile"\n"TextGrid"\n0 1 <exists> 1\n"IntervalTier" '
+                                    '"phones" 0 1 2\n0.5 1 "AA"\n0 0.5 "M"\n') == (
         f"{unsorted}:6:7: error: intervals are not in time order: this one starts at 0 s, the "
         "previous one at 0.5 s")
     no_phones = tmp_path / "tiers.TextGrid"
@@ -247,21 +257,19 @@ def test_malformed_rhubarb_files(tmp_path):
         f"{tsv}:4:1: error: expected a time and a shape separated by a tab, found 1 field\n"
         "0.31 B\n^~~~~~\n  hint: a Rhubarb TSV line is START<tab>SHAPE, e.g. 0.05\tD")
     json_file = tmp_path / "bad.json"
-    json_file.write_text('{"mouthCues": [{"start": 0.1, "end": 0.05, "value": "A"}')
-    assert errors(json_file).splitlines()[0] == (
+    cue = '{"mouthCues": [{"start": 0.1, "end": 0.05, "value": "A"}'
+    assert first_error_of(json_file, cue) == (
         f"{json_file}:1:57: error: invalid JSON: the file ends inside an array (truncated?)")
-    json_file.write_text('{"mouthCues": [{"start": 0.1, "end": 0.05, "value": "A"}]}')
-    assert errors(json_file).splitlines()[0] == (
+    assert first_error_of(json_file, cue + "]}") == (
         f"{json_file}:1:16: error: empty or reversed cue: it ends at 0.05 s, not after its "
         "start 0.1 s")
     xml = tmp_path / "bad.xml"
-    xml.write_text('<rhubarbResult><mouthCues>\n<mouthCue start="0.1">Z</mouthCue>\n'
-                   '</mouthCues></rhubarbResult>\n')
-    assert messages(xml) == [
+    assert messages_of(xml, '<rhubarbResult><mouthCues>\n<mouthCue start="0.1">Z</mouthCue>\n'
+                            '</mouthCues></rhubarbResult>\n') == [
         f"{xml}:2:1: error: <mouthCue> has no 'end' attribute",
         f"{xml}:2:1: error: unknown mouth shape 'Z'"]
-    xml.write_text('<rhubarbResult><mouthCues>\n<mouthCue start="0.1" end="0.2">A</mouthCue>\n')
-    assert errors(xml).splitlines()[0] == f"{xml}:3:1: error: invalid XML: no element found"
+    truncated = '<rhubarbResult><mouthCues>\n<mouthCue start="0.1" end="0.2">A</mouthCue>\n'
+    assert first_error_of(xml, truncated) == f"{xml}:3:1: error: invalid XML: no element found"
 
 
 # -- Azure and Polly -----------------------------------------------------------------------
@@ -346,13 +354,12 @@ def test_moho_switch_data_counts_frames_from_one_at_the_given_rate():
 
 def test_malformed_pgo_and_dat(tmp_path):
     pgo = tmp_path / "bad.pgo"
-    pgo.write_text("lipsync version 1\nhello.wav\n24\n30\n1\n\tVoice 1\n\thello\n\t1\n\t\thello\n"
-                   "\t\t3\n\t\t12\n\t\t1\n\t\t\thello 3 12 2\n\t\t\t\t3 etc\n\t\t\t\t14 Q\n")
-    assert messages(pgo) == [
+    head = "lipsync version 1\nhello.wav\n24\n30\n1\n\tVoice 1\n\thello\n\t1\n"
+    assert messages_of(pgo, head + "\t\thello\n\t\t3\n\t\t12\n\t\t1\n\t\t\thello 3 12 2\n"
+                                   "\t\t\t\t3 etc\n\t\t\t\t14 Q\n") == [
         f"{pgo}:15:5: error: phoneme at frame 14 lies outside its word 'hello' (frames 3 to 12)",
         f"{pgo}:15:5: error: unknown mouth shape 'Q' (did you mean 'WQ'?)"]
-    pgo.write_text("lipsync version 1\nhello.wav\n24\n30\n1\n\tVoice 1\n\thello\n\t1\n")
-    assert errors(pgo).splitlines()[0] == (
+    assert first_error_of(pgo, head) == (
         f"{pgo}:8:2: error: the file ends where a phrase's text should be (truncated?)")
     dat = tmp_path / "bad.dat"
     dat.write_text("MohoSwitch1\n1 rest\nfive AI\n4 XYZ\n")
