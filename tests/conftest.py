@@ -187,3 +187,16 @@ def message_of():
         return str(caught.value)
 
     return call
+
+
+@pytest.fixture(scope="session")
+def import_text():
+    """``import_text(path, text, **options)``: write ``text`` to ``path`` and import it
+    (:func:`lipscript.interchange.import_file`, returning its ``Imported``)."""
+    from lipscript.interchange import import_file
+
+    def written_and_imported(path, text: str, **options):
+        path.write_text(text)
+        return import_file(path, **options)
+
+    return written_and_imported

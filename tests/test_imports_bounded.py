@@ -146,11 +146,11 @@ def outside_sound(tmp_path):
 
 @pytest.mark.parametrize("named", ["absolute", "../secret.wav"])
 def test_a_rhubarb_sound_file_outside_its_folder_is_a_warning_and_no_audio(tmp_path,
-                                                                          outside_sound, named):
+                                                                          outside_sound, named,
+                                                                          import_text):
     sound = str(outside_sound) if named == "absolute" else named
     path = tmp_path / "cues" / "cues.json"
-    path.write_text(rhubarb_json(sound))
-    imported = import_file(path)
+    imported = import_text(path, rhubarb_json(sound))
     assert imported.script.directives.audio is None
     assert f"# audio: {sound} (named by the source; outside the source's folder; not used)" \
         in imported.text.splitlines()
@@ -186,12 +186,12 @@ def test_an_xml_and_a_papagayo_sound_outside_the_folder_are_not_used(tmp_path, o
 
 
 def test_a_sound_in_the_files_folder_or_below_is_used_and_a_link_out_is_not(tmp_path,
-                                                                            outside_sound):
+                                                                            outside_sound,
+                                                                            import_text):
     inside = tmp_path / "cues" / "sub" / "hello.wav"
     inside.write_bytes(b"RIFF" + bytes(40))
     path = tmp_path / "cues" / "cues.json"
-    path.write_text(rhubarb_json("sub/hello.wav"))
-    imported = import_file(path)
+    imported = import_text(path, rhubarb_json("sub/hello.wav"))
     assert imported.script.directives.audio == "sub/hello.wav"
     assert imported.script.warnings == ()
     link = tmp_path / "cues" / "link.wav"
@@ -214,12 +214,11 @@ def test_a_sound_name_with_a_nul_or_a_line_break_is_a_comment_and_no_traceback(t
     assert "# audio: a\\x00b.wav (named by the source; not found)" in import_file(pgo).text
 
 
-def test_a_word_with_a_line_break_stays_in_its_comment(tmp_path):
-    path = tmp_path / "gentle.json"
-    path.write_text('{"words": [{"word": "hi\\nAA(9)", "case": "success", "start": 0, '
-                    '"end": 0.2, "phones": [{"phone": "hh_B", "duration": 0.1}, '
-                    '{"phone": "ay_E", "duration": 0.1}]}]}')
-    imported = import_file(path)
+def test_a_word_with_a_line_break_stays_in_its_comment(tmp_path, import_text):
+    imported = import_text(tmp_path / "gentle.json",
+                           '{"words": [{"word": "hi\\nAA(9)", "case": "success", "start": 0, '
+                           '"end": 0.2, "phones": [{"phone": "hh_B", "duration": 0.1}, '
+                           '{"phone": "ay_E", "duration": 0.1}]}]}')
     assert "# hi\\nAA(9)" in imported.text.splitlines()
     assert [k.token for k in plan(imported.script).keyframes if k.token != "_"] == ["HH(0.1)", "AY(0.1)"]
 

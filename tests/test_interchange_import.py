@@ -123,12 +123,12 @@ def test_ipa_labels_lose_diacritics_length_and_aspiration_but_keep_their_sounds(
     assert ipa.phonemes("q") is None
 
 
-def test_a_short_plosive_and_a_final_plosive_are_written_as_their_two_states(tmp_path):
-    grid = tmp_path / "up.TextGrid"
-    grid.write_text('File type = "ooTextFile"\nObject class = "TextGrid"\n0\n0.4\n<exists>\n1\n'
-                    '"IntervalTier"\n"phones"\n0\n0.4\n3\n0\n0.2\n"AH1"\n0.2\n0.23\n"P"\n'
-                    '0.23\n0.4\n"P"\n')
-    imported = import_file(grid)
+def test_a_short_plosive_and_a_final_plosive_are_written_as_their_two_states(tmp_path,
+                                                                              import_text):
+    imported = import_text(tmp_path / "up.TextGrid",
+                           'File type = "ooTextFile"\nObject class = "TextGrid"\n0\n0.4\n'
+                           '<exists>\n1\n"IntervalTier"\n"phones"\n0\n0.4\n3\n0\n0.2\n"AH1"\n'
+                           '0.2\n0.23\n"P"\n0.23\n0.4\n"P"\n')
     assert body(imported.text) == ["AH1(0.2) P.start(0.015) P.end(0.015) P.start(0.13) P.end(0.04)"]
     assert plan(imported.script).duration == Fraction("0.4")
 
@@ -289,9 +289,9 @@ def test_azure_camel_case_and_bad_events(tmp_path):
                      '{"audioOffset": 1000000, "visemeId": 2}]}')
     assert body(import_file(camel).text) == ["p.start(0.1) AA"]
     bad = tmp_path / "bad.json"
-    bad.write_text('[{"AudioOffset": 500000, "VisemeId": 22},\n {"AudioOffset": -1, "VisemeId": 3},'
-                   '\n {"AudioOffset": 100, "VisemeId": "x"}]')
-    assert messages(bad) == [
+    assert messages_of(bad, '[{"AudioOffset": 500000, "VisemeId": 22},\n'
+                            ' {"AudioOffset": -1, "VisemeId": 3},\n'
+                            ' {"AudioOffset": 100, "VisemeId": "x"}]') == [
         f"{bad}:1:38: error: $[0].VisemeId: unknown viseme ID 22",
         f"{bad}:2:18: error: $[1].AudioOffset: an audio offset cannot be negative, found -1",
         f"{bad}:3:35: error: $[2].VisemeId: expected a number, found a string"]
@@ -314,9 +314,9 @@ def test_polly_speech_marks_keep_words_and_milliseconds():
 
 def test_polly_letters_are_case_sensitive_and_lines_are_checked_one_by_one(tmp_path):
     bad = tmp_path / "bad.marks"
-    bad.write_text('{"time":6,"type":"viseme","value":"P"}\n{"time":3,"type":"viseme","value":"a"}\n'
-                   '{"time":"7","type":"viseme","value":"a"}\nnot json\n')
-    assert messages(bad) == [
+    assert messages_of(bad, '{"time":6,"type":"viseme","value":"P"}\n'
+                            '{"time":3,"type":"viseme","value":"a"}\n'
+                            '{"time":"7","type":"viseme","value":"a"}\nnot json\n') == [
         f"{bad}:1:35: error: $.value: unknown viseme 'P' (did you mean 'p'?)",
         f"{bad}:2:1: error: viseme marks are not in time order: this one starts at 0.003 s, "
         "the previous one at 0.006 s",
@@ -362,8 +362,7 @@ def test_malformed_pgo_and_dat(tmp_path):
     assert first_error_of(pgo, head) == (
         f"{pgo}:8:2: error: the file ends where a phrase's text should be (truncated?)")
     dat = tmp_path / "bad.dat"
-    dat.write_text("MohoSwitch1\n1 rest\nfive AI\n4 XYZ\n")
-    assert messages(dat) == [
+    assert messages_of(dat, "MohoSwitch1\n1 rest\nfive AI\n4 XYZ\n") == [
         f"{dat}:3:1: error: expected FRAME SHAPE (a frame number from 1 and a shape), found "
         "'five AI'",
         f"{dat}:4:1: error: unknown mouth shape 'XYZ'"]
