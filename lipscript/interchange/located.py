@@ -362,15 +362,9 @@ def _object(text: str, position: int, path: str, base: int, depth: int):
         member_path = f"{path}.{key}" if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", key) \
             else f"{path}[{json.dumps(key)}]"
         members[key], position = _value(text, position, member_path, base, depth + 1)
-        position = _SPACE.match(text, position).end()
-        if text.startswith(",", position):
-            position = _SPACE.match(text, position + 1).end()
-            continue
-        if text.startswith("}", position):
-            return Node(members, base + start, base + position + 1, path), position + 1
-        if position >= len(text):
-            raise JsonSyntaxError(position, "the file ends inside an object (truncated?)")
-        raise JsonSyntaxError(position, "expected ',' or '}' in an object")
+        position, closed = _after_item(text, position, "}", "an object")
+        if closed:
+            return Node(members, base + start, base + position, path), position
 
 
 def _array(text: str, position: int, path: str, base: int, depth: int):
@@ -382,15 +376,23 @@ def _array(text: str, position: int, path: str, base: int, depth: int):
     while True:
         item, position = _value(text, position, f"{path}[{len(items)}]", base, depth + 1)
         items.append(item)
-        position = _SPACE.match(text, position).end()
-        if text.startswith(",", position):
-            position = _SPACE.match(text, position + 1).end()
-            continue
-        if text.startswith("]", position):
-            return Node(items, base + start, base + position + 1, path), position + 1
-        if position >= len(text):
-            raise JsonSyntaxError(position, "the file ends inside an array (truncated?)")
-        raise JsonSyntaxError(position, "expected ',' or ']' in an array")
+        position, closed = _after_item(text, position, "]", "an array")
+        if closed:
+            return Node(items, base + start, base + position, path), position
+
+
+def _after_item(text: str, position: int, closer: str, what: str) -> tuple:
+    """After a member of an object or an item of an array (``what``, ended by ``closer``):
+    (the next one's position, False) after a ',', (the position past ``closer``, True) at
+    the end; anything else is a JsonSyntaxError."""
+    position = _SPACE.match(text, position).end()
+    if text.startswith(",", position):
+        return _SPACE.match(text, position + 1).end(), False
+    if text.startswith(closer, position):
+        return position + 1, True
+    if position >= len(text):
+        raise JsonSyntaxError(position, f"the file ends inside {what} (truncated?)")
+    raise JsonSyntaxError(position, f"expected ',' or '{closer}' in {what}")
 
 
 def open_json(path):
@@ -446,25 +448,22 @@ class JsonReader:
         return int(value)
 
     def string(self, node: Node | None) -> str | None:
-        if node is None:
-            return None
-        if not isinstance(node.value, str):
-            self.fail(node, f"expected a string, found {node.kind}")
-            return None
-        return node.value
+        node = self._of_type(node, str, "a string")
+        return None if node is None else node.value
 
     def array(self, node: Node | None) -> list | None:
-        if node is None:
-            return None
-        if not isinstance(node.value, list):
-            self.fail(node, f"expected an array, found {node.kind}")
-            return None
-        return node.value
+        node = self._of_type(node, list, "an array")
+        return None if node is None else node.value
 
     def object(self, node: Node | None) -> Node | None:
+        return self._of_type(node, dict, "an object")
+
+    def _of_type(self, node: Node | None, kind: type, what: str) -> Node | None:
+        """``node`` if its value is a ``kind``; else an error (``expected <what>, found
+        ...``) and None, as for a missing ``node``."""
         if node is None:
             return None
-        if not isinstance(node.value, dict):
-            self.fail(node, f"expected an object, found {node.kind}")
+        if not isinstance(node.value, kind):
+            self.fail(node, f"expected {what}, found {node.kind}")
             return None
         return node
