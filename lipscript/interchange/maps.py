@@ -75,7 +75,10 @@ def token_pose(token: str, table: PhonemeTable) -> str:
     return viseme if match.group("state") is None else f"{viseme}.{match.group('state')}"
 
 
-def _read(path: Path) -> dict:
+def _read(name: str) -> tuple:
+    """(path, contents) of the map ``visemes/maps/<name>.yaml``, a mapping (else a
+    VisemeError naming the file)."""
+    path = maps_dir() / f"{name}.yaml"
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as error:
@@ -87,7 +90,7 @@ def _read(path: Path) -> dict:
             from None
     if not isinstance(data, dict):
         raise VisemeError(f"{path}: must be a mapping with 'name' and its tables")
-    return data
+    return path, data
 
 
 def _table_of(path: Path, data: dict, key: str) -> dict:
@@ -154,8 +157,7 @@ class ShapeMap:
 @cache
 def load_shape_map(name: str) -> ShapeMap:
     """The shape set ``visemes/maps/<name>.yaml``, checked against the phoneme table."""
-    path = maps_dir() / f"{name}.yaml"
-    data = _read(path)
+    path, data = _read(name)
     table = load_table()
     labels = {str(label): check_token(path, f"labels.{label}", token, table)
               for label, token in _table_of(path, data, "labels").items()}
@@ -234,8 +236,7 @@ class IpaMap:
 
 @cache
 def load_ipa_map() -> IpaMap:
-    path = maps_dir() / "ipa.yaml"
-    data = _read(path)
+    path, data = _read("ipa")
     table = load_table()
     symbols = {}
     for symbol, arpabet in _table_of(path, data, "symbols").items():
@@ -274,8 +275,7 @@ class ArkitMap:
 
 @cache
 def load_arkit_map() -> ArkitMap:
-    path = maps_dir() / "arkit.yaml"
-    data = _read(path)
+    path, data = _read("arkit")
     table = load_table()
     known = data.get("names")
     if not isinstance(known, list) or not all(isinstance(n, str) for n in known):
