@@ -202,8 +202,8 @@ def _add_import_command(sub) -> None:
                                    "viseme events, Polly speech marks, a Papagayo .pgo or Moho "
                                    ".dat into a readable .lips script (lipc compile also reads "
                                    "these files directly).",
-                       epilog="formats:\n" + "\n".join(f"  {name:<9} {what}" for name, what
-                                                      in IMPORT_FORMATS.items()),
+                       epilog="formats:\n" + "\n".join(f"  {name:<9} {entry.what}"
+                                                      for name, entry in IMPORT_FORMATS.items()),
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", metavar="FILE", help="the timing file")
     p.add_argument("-o", "--output", metavar="OUT.lips",

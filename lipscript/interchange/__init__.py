@@ -23,25 +23,47 @@ coefficient (:mod:`.curves`); :mod:`.exports` picks one by name or file suffix.
 
 from __future__ import annotations
 
+import importlib
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import LipscriptError
 
-#: Import formats: name -> what it is.
+
+@dataclass(frozen=True)
+class ImportFormat:
+    """One import format of :data:`IMPORT_FORMATS`.
+
+    what : what it is, for ``lipc import --help``.
+    reader : ``module.function`` under this package, called as ``function(path, **options)``
+        (imported when a file is read, so that ``import lipscript.interchange`` stays light).
+    suffixes : the file suffixes (lower case) that name this format alone.
+    options : the keyword options the reader takes (``tier``, ``fps``).
+    """
+
+    what: str
+    reader: str
+    suffixes: tuple = ()
+    options: tuple = ()
+
+
+#: The one registry of import formats: name -> :class:`ImportFormat`.
 IMPORT_FORMATS = {
-    "textgrid": "Praat TextGrid (.TextGrid)",
-    "gentle": "Gentle alignment JSON (.json)",
-    "rhubarb": "Rhubarb Lip Sync cues (.tsv, .json, .xml)",
-    "azure": "Azure Speech viseme events (.json)",
-    "polly": "Amazon Polly speech marks (JSON lines: .json, .jsonl, .marks, .txt)",
-    "papagayo": "Papagayo-NG project (.pgo)",
-    "moho": "Moho switch data (.dat)",
+    "textgrid": ImportFormat("Praat TextGrid (.TextGrid)", "textgrid.read", (".textgrid",),
+                             ("tier",)),
+    "gentle": ImportFormat("Gentle alignment JSON (.json)", "gentle.read"),
+    "rhubarb": ImportFormat("Rhubarb Lip Sync cues (.tsv, .json, .xml)", "rhubarb.read",
+                            (".tsv", ".xml")),
+    "azure": ImportFormat("Azure Speech viseme events (.json)", "events.read_azure"),
+    "polly": ImportFormat("Amazon Polly speech marks (JSON lines: .json, .jsonl, .marks, .txt)",
+                          "events.read_polly", (".jsonl", ".marks")),
+    "papagayo": ImportFormat("Papagayo-NG project (.pgo)", "papagayo.read_pgo", (".pgo",)),
+    "moho": ImportFormat("Moho switch data (.dat)", "papagayo.read_dat", (".dat",), ("fps",)),
 }
-#: File suffixes that name their format alone (lower case).
-SUFFIX_FORMATS = {".textgrid": "textgrid", ".pgo": "papagayo", ".dat": "moho",
-                  ".tsv": "rhubarb", ".xml": "rhubarb", ".jsonl": "polly", ".marks": "polly"}
+#: File suffixes that name their format alone (lower case), from :data:`IMPORT_FORMATS`.
+SUFFIX_FORMATS = {suffix: name for name, entry in IMPORT_FORMATS.items()
+                  for suffix in entry.suffixes}
 #: Suffixes whose content tells the format (``.json`` is Gentle, Rhubarb, Azure or Polly).
 SNIFFED_SUFFIXES = (".json",)
 
@@ -100,28 +122,13 @@ def read_timing(path, format: str | None = None, tier: str | None = None, fps=No
     if format not in IMPORT_FORMATS:
         raise LipscriptError(f"unknown import format '{format}'; use one of "
                              f"{', '.join(IMPORT_FORMATS)}")
-    if tier is not None and format != "textgrid":
+    entry = IMPORT_FORMATS[format]
+    if tier is not None and "tier" not in entry.options:
         raise LipscriptError(f"{path}: error: --tier applies to TextGrids only")
-    if format == "textgrid":
-        from .textgrid import read
-        return read(path, tier=tier)
-    if format == "gentle":
-        from .gentle import read
-        return read(path)
-    if format == "rhubarb":
-        from .rhubarb import read
-        return read(path)
-    if format == "azure":
-        from .events import read_azure
-        return read_azure(path)
-    if format == "polly":
-        from .events import read_polly
-        return read_polly(path)
-    if format == "papagayo":
-        from .papagayo import read_pgo
-        return read_pgo(path)
-    from .papagayo import read_dat
-    return read_dat(path, fps=fps)
+    module, function = entry.reader.split(".")
+    reader = getattr(importlib.import_module(f".{module}", __name__), function)
+    given = {"tier": tier, "fps": fps}
+    return reader(path, **{name: given[name] for name in entry.options})
 
 
 def import_file(path, format: str | None = None, fps=None, tier: str | None = None,
