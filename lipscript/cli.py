@@ -228,8 +228,8 @@ def _add_export_command(sub) -> None:
                                    "binary with morph targets and their animation, Rhubarb "
                                    "cues, Moho switch data, or per-frame weight curves.",
                        epilog="formats (by the output's suffix; .json needs --format):\n"
-                              + "\n".join(f"  {name:<12} {' '.join(suffixes)}" for name, suffixes
-                                          in EXPORT_FORMATS.items()),
+                              + "\n".join(f"  {name:<12} {' '.join(entry.suffixes)}"
+                                          for name, entry in EXPORT_FORMATS.items()),
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", metavar="FILE", help=_FILE_HELP + " or a timing file")
     p.add_argument("-o", "--output", required=True, metavar="OUT",
