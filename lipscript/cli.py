@@ -70,6 +70,16 @@ def _add_render_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
 
 
+def _add_interp_option(parser: argparse.ArgumentParser, face: bool = False) -> None:
+    """``--interp`` (the motion model) of the commands that sample a script's motion, and
+    after it ``--face`` when ``face`` (those without :func:`_add_render_options`)."""
+    parser.add_argument("--interp", choices=options.INTERPOLATIONS,
+                        help="the motion model (default: the script's @interp, else "
+                             f"{options.DEFAULT_INTERPOLATION})")
+    if face:
+        parser.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+
+
 def _add_quality_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quality", choices=options.RENDER_QUALITIES,
                         help="anti-aliasing: draft (none, fastest), normal (an edge filter; "
@@ -177,10 +187,7 @@ def _add_measure_command(sub) -> None:
     p.add_argument("--fps", type=_fps_type,
                    help=f"sample at a fixed frame rate (up to {options.MAX_FPS}, for dense "
                         "measurement)")
-    p.add_argument("--interp", choices=options.INTERPOLATIONS,
-                   help="the motion model (default: the script's @interp, else "
-                        f"{options.DEFAULT_INTERPOLATION})")
-    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+    _add_interp_option(p, face=True)
     p.add_argument("--json", action="store_true",
                    help='print {"fps", "interpolation", "frames": [{"index", "time", '
                         '"opening", "width", "protrusion", "weights"}]}')
@@ -195,8 +202,8 @@ def _add_import_command(sub) -> None:
                                    "viseme events, Polly speech marks, a Papagayo .pgo or Moho "
                                    ".dat into a readable .lips script (lipc compile also reads "
                                    "these files directly).",
-                       epilog="formats:\n" + "\n".join(f"  {name:<9} {what}" for name, what
-                                                      in IMPORT_FORMATS.items()),
+                       epilog="formats:\n" + "\n".join(f"  {name:<9} {entry.what}"
+                                                      for name, entry in IMPORT_FORMATS.items()),
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", metavar="FILE", help="the timing file")
     p.add_argument("-o", "--output", metavar="OUT.lips",
@@ -221,8 +228,8 @@ def _add_export_command(sub) -> None:
                                    "binary with morph targets and their animation, Rhubarb "
                                    "cues, Moho switch data, or per-frame weight curves.",
                        epilog="formats (by the output's suffix; .json needs --format):\n"
-                              + "\n".join(f"  {name:<12} {' '.join(suffixes)}" for name, suffixes
-                                          in EXPORT_FORMATS.items()),
+                              + "\n".join(f"  {name:<12} {' '.join(entry.suffixes)}"
+                                          for name, entry in EXPORT_FORMATS.items()),
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", metavar="FILE", help=_FILE_HELP + " or a timing file")
     p.add_argument("-o", "--output", required=True, metavar="OUT",
@@ -232,10 +239,7 @@ def _add_export_command(sub) -> None:
     p.add_argument("--fps", type=_fps_type,
                    help="sample the timeline at a fixed frame rate (the animation's keys, "
                         "the curves' rows, a .dat's frame numbers)")
-    p.add_argument("--interp", choices=options.INTERPOLATIONS,
-                   help="the motion model (default: the script's @interp, else "
-                        f"{options.DEFAULT_INTERPOLATION})")
-    p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+    _add_interp_option(p, face=True)
     p.add_argument("--audio", metavar="FILE",
                    help="audio to write beside a .glb as OUT.wav (named in the file)")
     p.set_defaults(handler=_cmd_export)
@@ -256,9 +260,7 @@ def _add_frame_command(sub) -> None:
     when.add_argument("--index", type=int, metavar="N", help="output frame number")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png")
     _add_render_options(p)
-    p.add_argument("--interp", choices=options.INTERPOLATIONS,
-                   help="the motion model (default: the script's @interp, else "
-                        f"{options.DEFAULT_INTERPOLATION})")
+    _add_interp_option(p)
     _add_quality_option(p)
     _add_method_option(p)
     p.set_defaults(handler=_cmd_frame)

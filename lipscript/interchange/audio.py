@@ -6,7 +6,8 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
-from ..atomic import atomic_path
+from ..atomic import atomic_path, refuse_input
+from ..audio import ffmpeg
 from ..errors import LipscriptError
 
 
@@ -16,13 +17,10 @@ def write_wav(source, target, protect=()) -> Path:
     source, target = Path(source), Path(target)
     if not source.is_file():
         raise LipscriptError(f"{source}: error: the audio file does not exist")
-    if target.resolve() in {Path(p).resolve() for p in (source, *protect)}:
-        raise LipscriptError(f"{target}: error: this is one of the inputs; export to another name")
-    import imageio_ffmpeg
-
+    refuse_input(target, (source, *protect))
     with atomic_path(target, suffix=".wav") as temporary:
         result = subprocess.run(
-            [imageio_ffmpeg.get_ffmpeg_exe(), "-nostdin", "-v", "error", "-y", "-i", str(source),
+            [ffmpeg(), "-nostdin", "-v", "error", "-y", "-i", str(source),
              "-vn", "-map", "0:a:0", "-c:a", "pcm_s16le", str(temporary)],
             capture_output=True, text=True, timeout=600)
         if result.returncode != 0:
