@@ -13,12 +13,12 @@ read.
 The file is data, never code: a cache entry (:func:`lipscript.viseme.cache.write_entry`)
 of the face's arrays (a sparse matrix as its CSR/CSC/COO arrays) and a JSON header giving
 the structure (which of lipscript's face dataclasses holds which field, the dicts of
-landmarks, chains and regions, the scalars), with a SHA-256 over all of it. Reading it
-rebuilds the face explicitly from those fields, through a fixed table of classes
-(:data:`_CLASSES`); nothing in the file can name anything else. A missing file means the
-face is built and written (atomically); an unreadable, damaged, truncated, foreign or
-planted one is refused with one note (:func:`lipscript.viseme.cache.take_notes`), and the
-face is built and the file replaced. Arrays the built face holds read-only come back
+landmarks, chains and regions, the scalars), with a keyed checksum (HMAC-SHA256, its key
+outside the cache folder) over all of it. Reading it rebuilds the face explicitly from
+those fields, through a fixed table of classes (:data:`_CLASSES`); nothing in the file can
+name anything else. A missing file means the face is built and written (atomically); an
+unreadable, damaged, truncated, foreign or planted one is refused with one note
+(:func:`lipscript.viseme.cache.take_notes`), and the face is built and the file replaced. Arrays the built face holds read-only come back
 read-only.
 """
 
@@ -34,8 +34,9 @@ from pathlib import Path
 
 import numpy as np
 
-#: Bump when the file layout changes (2: arrays and JSON in place of a pickle).
-FACE_CACHE_FORMAT = 2
+#: Bump when the file layout changes (2: arrays and JSON in place of a pickle; 3: the
+#: cache entry's checksum is keyed, an HMAC).
+FACE_CACHE_FORMAT = 3
 
 _PACKAGE = Path(__file__).resolve().parent
 

@@ -17,6 +17,7 @@ from hypothesis import settings
 
 from lipscript.face.model import Body, Face, RenderPart
 from lipscript.viseme.cache import CACHE_ENV
+from lipscript.viseme.secret import SECRET_ENV
 
 # CI runs are reproducible: property tests draw the same examples every time there (a
 # failure found locally with a random seed is replayed from Hypothesis's database). The
@@ -65,9 +66,14 @@ def _session_viseme_cache(tmp_path_factory):
     The folder is a fresh temporary one, so a run starts cold, unless ``LIPSCRIPT_TEST_CACHE_DIR``
     names a folder to keep between runs (entries are keyed by the solver's sources and the
     inputs' contents, so a changed solver or face is solved afresh): for quick repeated runs.
+
+    The entries are signed with a fixed test secret (``LIPSCRIPT_CACHE_SECRET``), so no test
+    nor ``lipc`` subprocess reads or creates the key file in the user's config folder, and a
+    kept folder stays valid from one run to the next.
     """
     kept = os.environ.get(TEST_CACHE_ENV)
     with pytest.MonkeyPatch.context() as patch:
+        patch.setenv(SECRET_ENV, "lipscript-tests")
         if kept:
             folder = Path(kept)
             folder.mkdir(parents=True, exist_ok=True)

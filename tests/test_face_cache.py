@@ -181,7 +181,8 @@ def test_a_foreign_entry_with_a_good_checksum_is_refused(fresh):
     face_cache.default_face()
     (written,) = folder.glob("face-*.npz")
     other = folder / "other.npz"
-    cache.write_entry(other, {"a": np.zeros(3)}, {"entry": "face", "format": 2, "key": "0" * 64})
+    cache.write_entry(other, {"a": np.zeros(3)},
+                      {"entry": "face", "format": face_cache.FACE_CACHE_FORMAT, "key": "0" * 64})
     other.replace(written)
     face_cache._cached.cache_clear()
     assert isinstance(face_cache.default_face(), Face) and len(builds) == 2
@@ -202,17 +203,17 @@ def test_a_foreign_entry_with_a_good_checksum_is_refused(fresh):
                              ({"array": 0}, [["p0", -1, [1], False]]),
                              ({"array": 0}, [["p0", 0, [2**64, 2**64, 0], False]]),
                              (out_of_range, rows)):
-        cache.write_entry(written, arrays, {"entry": "face", "format": 2, "key": key,
-                                            "face": structure, "arrays": table})
+        cache.write_entry(written, arrays, {"entry": "face", "format": face_cache.FACE_CACHE_FORMAT,
+                                            "key": key, "face": structure, "arrays": table})
         face_cache._cached.cache_clear()
         assert isinstance(face_cache.default_face(), Face)
         (note,) = cache.take_notes()
         assert "its structure is not a face" in note, structure
     # JSON nested deeper than Python recurses (written by hand: json.dumps cannot write it).
-    header = '{"entry": "face", "format": 2, "key": "%s", "face": %s, "arrays": []}' % (
-        key, "[" * 100_000 + "]" * 100_000)
+    header = '{"entry": "face", "format": %d, "key": "%s", "face": %s, "arrays": []}' % (
+        face_cache.FACE_CACHE_FORMAT, key, "[" * 100_000 + "]" * 100_000)
     np.savez(written, __header__=np.array(header),
-             __sha256__=np.array(cache.content_digest({}, header)))
+             __hmac__=np.array(cache.content_digest({}, header)))
     face_cache._cached.cache_clear()
     assert isinstance(face_cache.default_face(), Face)
     assert cache.take_notes() == [f"cache file {written} was refused: its header is not JSON; "

@@ -96,7 +96,8 @@ def test_the_checksum_catches_what_the_zip_format_does_not(tmp_path, monkeypatch
     path, arrays = _entry(tmp_path, monkeypatch)
     with np.load(path, allow_pickle=False) as data:
         members = {name: data[name] for name in data.files}
-    damaged = "its checksum does not match its content (damaged)"
+    damaged = ("its checksum does not match its content (damaged, forged, or signed with "
+               "another cache secret)")
     for changed in (members["displacements"] + 1e-9,
                     members["displacements"].reshape(40, 100),  # the same bytes
                     members["displacements"].astype(np.float32).view(np.int64)):

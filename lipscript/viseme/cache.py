@@ -8,20 +8,26 @@ never sees half a file.
 
 An entry is data only, never code: plain arrays (``np.savez``, read with
 ``allow_pickle=False``), a JSON header (what the entry is, its key, and whatever structure
-its writer needs), and a SHA-256 over the header and every array's name, dtype, shape and
-bytes. :func:`read_entry` verifies all three, so a corrupted, truncated, foreign or planted
-file is refused; its caller recomputes the entry and :func:`write_entry` replaces it. Each
-refusal, and a cache folder that cannot be written, leaves one note for the command line
-(:func:`take_notes`), once per file or folder and process.
+its writer needs), and a keyed checksum, an HMAC-SHA256 over the header and every array's
+name, dtype, shape and bytes. :func:`read_entry` verifies all three, so a corrupted,
+truncated, foreign or planted file is refused; its caller recomputes the entry and
+:func:`write_entry` replaces it. Each refusal, and a cache folder that cannot be written,
+leaves one note for the command line (:func:`take_notes`), once per file or folder and
+process.
 
-The checksum detects damage, not forgery: whoever may write the cache folder can plant an
-entry with a matching checksum (it is no secret), so share the folder only with users you
-trust to write it (docs/batch.md).
+The HMAC's key is not in the cache folder (:mod:`lipscript.viseme.secret`:
+``LIPSCRIPT_CACHE_SECRET``, else a random key in the user's config folder), so whoever may
+write the folder but does not hold the key cannot plant an entry that is read: a forged
+one, or one written under another key, is refused as a damaged one is. Machines sharing a
+folder share the secret too (docs/batch.md). When the key file can be neither read nor
+created, the process signs with a random key of its own, and one note says the cache cannot
+be reused across runs.
 """
 
 from __future__ import annotations
 
 import hashlib
+import hmac
 import json
 import os
 import zipfile
@@ -31,16 +37,18 @@ import numpy as np
 
 from ..atomic import atomic_path
 from ..errors import LipscriptError
+from .secret import SECRET_ENV, cache_secret
 
 #: Bump when the layout of a cache entry or the meaning of its arrays changes.
 #: 2: every entry carries a JSON header and a SHA-256 of its content.
-CACHE_FORMAT = 2
+#: 3: the checksum is an HMAC-SHA256 keyed by the cache secret (``__hmac__``).
+CACHE_FORMAT = 3
 CACHE_ENV = "LIPSCRIPT_CACHE_DIR"
 
 #: The members of an entry that are not its writer's arrays (a writer's names never start
 #: with "__").
 _HEADER = "__header__"
-_CHECKSUM = "__sha256__"
+_CHECKSUM = "__hmac__"
 
 
 def cache_dir() -> Path:
@@ -103,10 +111,23 @@ def take_notes() -> list:
 # -- entries ------------------------------------------------------------------------------
 
 
-def content_digest(arrays: dict, header_text: str) -> str:
-    """SHA-256 (hex) of an entry's content: the header text and every array's name,
-    dtype, shape and bytes, each framed by its length, in name order."""
-    digest = hashlib.sha256(b"lipscript-cache-entry")
+def secret_key() -> bytes:
+    """The key of every entry's HMAC (:func:`lipscript.viseme.secret.cache_secret`); when
+    it is a key of this process only, one note says why."""
+    key, problem = cache_secret()
+    if problem is not None:
+        _note(("secret",), f"{problem}: cache entries are signed with a key of this run "
+                           f"only and cannot be reused across runs; set {SECRET_ENV} to "
+                           "keep them")
+    return key
+
+
+def content_digest(arrays: dict, header_text: str, key: bytes | None = None) -> str:
+    """HMAC-SHA256 (hex) of an entry's content: the header text and every array's name,
+    dtype, shape and bytes, each framed by its length, in name order. ``key`` is the cache
+    secret (:func:`secret_key`) unless given."""
+    digest = hmac.new(secret_key() if key is None else key, b"lipscript-cache-entry",
+                      hashlib.sha256)
     for name, payload in [(_HEADER, header_text.encode("utf-8"))] + [
             (name, np.ascontiguousarray(arrays[name])) for name in sorted(arrays)]:
         if isinstance(payload, np.ndarray):
@@ -167,8 +188,10 @@ def read_entry(path: Path, expect: dict):
         checksum = str(members.pop(_CHECKSUM)[()])
     except (KeyError, IndexError, ValueError):
         return refused(path, "not a lipscript cache entry (no header or checksum)")
-    if content_digest(members, header_text) != checksum:
-        return refused(path, "its checksum does not match its content (damaged)")
+    if not hmac.compare_digest(content_digest(members, header_text).encode(),
+                               checksum.encode("utf-8", "replace")):
+        return refused(path, "its checksum does not match its content (damaged, forged, "
+                             "or signed with another cache secret)")
     try:
         header = json.loads(header_text)
     except (ValueError, RecursionError):  # not JSON, or nested deeper than Python goes
