@@ -7,7 +7,8 @@ Starts fresh processes that call :func:`lipscript.face_cache.default_face`, inte
 cold (an empty cache folder: the face is built and written) and warm (the entry is read
 and checked), and prints the best wall and CPU seconds of each (imports included) and
 warm / cold, the baseline of the same run. Then, in this process, the best CPU
-milliseconds of reading the entry: ``np.load`` of its members, the SHA-256 over them, and
+milliseconds of reading the entry: ``np.load`` of its members, the keyed checksum over them
+(HMAC-SHA256, against the plain SHA-256 of cache format 2 as the baseline), and
 rebuilding the face from the JSON structure. Goal: a warm start well under half a cold
 one; the entry's check a few milliseconds (the pickle the entry replaced took 2 ms to
 read, a whole warm start about 0.39 s of CPU on the project's machine).
@@ -43,6 +44,22 @@ def _start(folder: Path) -> dict:
     return json.loads(result.stdout)
 
 
+def _plain_sha256(arrays: dict, header_text: str) -> str:
+    """The unkeyed checksum of cache format 2, the baseline of the keyed one."""
+    import hashlib
+
+    import numpy as np
+
+    digest = hashlib.sha256(b"lipscript-cache-entry")
+    digest.update(f"\0__header__:text:{len(header_text.encode())}:".encode())
+    digest.update(header_text.encode())
+    for name in sorted(arrays):
+        array = np.ascontiguousarray(arrays[name])
+        digest.update(f"\0{name}:{array.dtype.str}{array.shape}:".encode())
+        digest.update(array.reshape(-1).view(np.uint8))
+    return digest.hexdigest()
+
+
 def _best_ms(call, repeat: int) -> float:
     best = float("inf")
     for _ in range(repeat):
@@ -56,6 +73,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5, help="best of N runs")
     args = parser.parse_args()
+    # A secret of the benchmark's own (the children inherit it): no key file is made.
+    os.environ.setdefault("LIPSCRIPT_CACHE_SECRET", "benchmark")
     with tempfile.TemporaryDirectory() as scratch:
         warm_folder = Path(scratch) / "warm"
         _start(warm_folder)  # writes the entry
@@ -84,12 +103,13 @@ def main() -> None:
 
         loaded = members()
         header_text = str(loaded.pop("__header__")[()])
-        loaded.pop("__sha256__")
+        loaded.pop("__hmac__")
         _, header = cache.read_entry(path, {"key": key})
         classes = face_cache._classes()
         parts = {
             "np.load of the members": lambda: members(),
-            "SHA-256 over them": lambda: cache.content_digest(loaded, header_text),
+            "HMAC-SHA256 over them": lambda: cache.content_digest(loaded, header_text),
+            "plain SHA-256 (format 2)": lambda: _plain_sha256(loaded, header_text),
             "the face rebuilt": lambda: face_cache._Decoder(classes, loaded, header["arrays"])
             .decode(header["face"]),
             "all of it (_load)": lambda: face_cache._load(path, key),
