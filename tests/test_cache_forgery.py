@@ -221,3 +221,45 @@ def test_a_damaged_key_file_is_not_used(key_folder):
         f"cannot read or create the key file {key_file} (it does not hold 64 hex digits; "
         "delete it for a new key): cache entries are signed with a key of this run only and "
         "cannot be reused across runs; set LIPSCRIPT_CACHE_SECRET to keep them"]
+
+
+@pytest.mark.slow
+def test_the_face_cache_shares_by_secret_and_refuses_a_forged_face(folder, monkeypatch):
+    """The real cache nearest at hand: the built default face (a build takes seconds)."""
+    import lipscript.face
+    from lipscript import face_cache
+    from test_face_cache import _arrays
+
+    _child("from lipscript.face_cache import default_face\ndefault_face()\n",
+           {cache.CACHE_ENV: str(folder), secret.SECRET_ENV: "one"})
+    (path,) = folder.glob("face-*.npz")
+    builds = []
+    build = lipscript.face.default_face
+    monkeypatch.setattr(lipscript.face, "default_face",
+                        lambda *a, **k: builds.append(1) or build(*a, **k))
+    face_cache._cached.cache_clear()
+    clean = dict(_arrays(face_cache.default_face()))
+    assert builds == [] and cache.take_notes() == []  # the child's face, read
+    # Its arrays changed and signed with the plain SHA-256 anyone can compute:
+    members = _members(path)
+    header_text = str(members.pop("__header__")[()])
+    members.pop("__hmac__")
+    name = next(n for n in sorted(members) if members[n].dtype.kind == "f")
+    members[name] = members[name] + 0.5
+    np.savez(path, **members, __header__=np.array(header_text),
+             __hmac__=np.array(_plain_sha256(members, header_text)))
+    face_cache._cached.cache_clear()
+    rebuilt = dict(_arrays(face_cache.default_face()))
+    assert builds == [1] and cache.take_notes() == [_refusal(path, FORGED)]
+    assert rebuilt.keys() == clean.keys()
+    for k in clean:  # built here and in the child: the same numbers, to rounding
+        if clean[k].dtype.kind == "f":
+            assert np.allclose(rebuilt[k], clean[k], rtol=1e-12, atol=1e-12), k
+        else:
+            assert np.array_equal(rebuilt[k], clean[k]), k
+    # Under another secret the (rewritten) entry is refused and the face built again.
+    monkeypatch.setenv(secret.SECRET_ENV, "two")
+    face_cache._cached.cache_clear()
+    face_cache.default_face()
+    assert builds == [1, 1] and cache.take_notes() == [_refusal(path, FORGED)]
+    face_cache._cached.cache_clear()
