@@ -401,6 +401,15 @@ def _script(args, quiet: bool = False):
     return load_checked(args.file, None if quiet else sys.stderr)
 
 
+def _reporting(args):
+    """The progress hook of a command that may take seconds (a first run builds and solves
+    the face; a render): its stages said on stderr (stdout stays the command's output),
+    nothing with ``--quiet``."""
+    from .progress import StderrReporter, reporting
+
+    return reporting(None if getattr(args, "quiet", False) else StderrReporter())
+
+
 def _cmd_check(args) -> int:
     from .commands import check_files
 
@@ -438,7 +447,8 @@ def _cmd_measure(args) -> int:
     from .compiler import measure
 
     script = _script(args)
-    report = measure(script, settings=_settings(args, script))
+    with _reporting(args):
+        report = measure(script, settings=_settings(args, script))
     print(json.dumps(report, indent=2) if args.json else format_measure(report))
     return 0
 
@@ -453,8 +463,9 @@ def _cmd_frame(args) -> int:
     from .compiler import frame_png
 
     script = _script(args)
-    path = frame_png(script, args.output, at=args.at, index=args.index,
-                     settings=_settings(args, script))
+    with _reporting(args):
+        path = frame_png(script, args.output, at=args.at, index=args.index,
+                         settings=_settings(args, script))
     print(path)
     return 0
 
@@ -469,11 +480,13 @@ def _cmd_golden(args) -> int:
 
     chosen = _given(view=args.view, size=args.size)
     if args.action == "update":
-        for path in golden.update(args.scripts, args.dir, **chosen):
-            print(f"recorded {path}")
+        with _reporting(args):
+            for path in golden.update(args.scripts, args.dir, **chosen):
+                print(f"recorded {path}")
         return 0
     tolerance = golden.Tolerance(**_given(channel=args.channel_tolerance, share=args.share))
-    results = golden.check(args.scripts, args.dir, tolerance, **chosen)
+    with _reporting(args):
+        results = golden.check(args.scripts, args.dir, tolerance, **chosen)
     print(f"golden frames: all {len(results)} match")
     return 0
 
@@ -511,8 +524,9 @@ def _cmd_export(args) -> int:
     from .compiler import export
 
     script = _script(args, quiet=True)
-    result = export(script, args.output, format=args.export_format,
-                    settings=_settings(args, script), protect=[args.file])
+    with _reporting(args):
+        result = export(script, args.output, format=args.export_format,
+                        settings=_settings(args, script), protect=[args.file])
     for path in result.written:
         print(path)
     return 0
@@ -521,12 +535,11 @@ def _cmd_export(args) -> int:
 def _cmd_compile(args) -> int:
     from .commands import rate_note, unshown_warning
     from .compiler import compile_script
-    from .progress import StderrReporter, reporting
     from .talk import sound_length_warning
 
     script = _script(args, quiet=args.quiet)
     # A first run builds and solves the face for seconds: its stages say so on stderr.
-    with reporting(None if args.quiet else StderrReporter()):
+    with _reporting(args):
         result = compile_script(script, args.output, settings=_settings(args, script),
                                 protect=[args.file], wav=args.wav)
     if not args.quiet:
@@ -668,10 +681,11 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
 def _compile_talk(args, talk, sound) -> int:
     from .compiler import compile_script
 
-    result = compile_script(talk.script, args.output,
-                            settings=_settings(args, talk.script, audio=sound), wav=args.wav,
-                            protect=[p for p in (sound, args.lips,
-                                             getattr(args, "text_file", None)) if p])
+    with _reporting(args):
+        result = compile_script(talk.script, args.output,
+                                settings=_settings(args, talk.script, audio=sound),
+                                wav=args.wav, protect=[p for p in (sound, args.lips,
+                                                       getattr(args, "text_file", None)) if p])
     if not args.quiet:
         _print_compiled(result, args.wav)
     return 0
@@ -740,7 +754,8 @@ def _cmd_solve(args) -> int:
 
     from .viseme.report import format_solve_report, solve_report
 
-    report = solve_report(args.name, method=args.method)
+    with _reporting(args):
+        report = solve_report(args.name, method=args.method)
     print(json.dumps(report, indent=2) if args.json else format_solve_report(report))
     return 0
 
@@ -750,7 +765,8 @@ def _cmd_visemes(args) -> int:
 
     from .viseme.report import format_visemes_table, visemes_table
 
-    table = visemes_table()
+    with _reporting(args):
+        table = visemes_table()
     print(json.dumps(table, indent=2) if args.json else format_visemes_table(table))
     return 0
 
@@ -834,9 +850,10 @@ def _cmd_batch(args) -> int:
                           fps=args.fps, face=args.face,
                           interp=args.interp, background=args.background,
                           quality=args.quality, crf=args.crf, method=args.method)
-    return batch_command(args.sources, args.outdir, options=defaults,
-                         scheduler=args.scheduler, workers=args.jobs, retries=args.retries,
-                         force=args.force, quiet=args.quiet)
+    with _reporting(args):  # a local run's own solves (the workers report to nobody)
+        return batch_command(args.sources, args.outdir, options=defaults,
+                             scheduler=args.scheduler, workers=args.jobs,
+                             retries=args.retries, force=args.force, quiet=args.quiet)
 
 
 # -- the face (issue 4) ------------------------------------------------------------------
@@ -847,7 +864,8 @@ def _cmd_face(args) -> int:
 
     from .face import default_face, export_face, load_face
 
-    face = load_face(args.face) if args.face else default_face(args.resolution)
+    with _reporting(args):
+        face = load_face(args.face) if args.face else default_face(args.resolution)
     output = Path(args.output)
     if output.suffix.lower() == ".png":
         from .render.still import render_face_png

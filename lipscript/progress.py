@@ -1,13 +1,13 @@
-"""Progress: a one-line bar for long renders, and what the slow stages say they do.
-
-:func:`progress` draws ``label [####....] k/total`` over a render, shown only to a person
-at a terminal. Hand-written rather than a dependency: the need is one self-overwriting
-stderr line, and the rule (draw only when stderr is a TTY and not ``--quiet``) is ours to keep.
+"""Progress: what the slow stages and a render say they do, through one bar.
 
 Stages that take seconds (building the default face, solving its visemes and blinks on a
 first run) announce themselves through :func:`stage`, wherever they run, to the hook that
-:func:`reporting` installs around a call (``lipc compile`` installs a
-:class:`StderrReporter` unless ``--quiet``; with no hook a stage says nothing)::
+:func:`reporting` installs around a call (every ``lipc`` command that may take seconds
+installs a :class:`StderrReporter` unless ``--quiet``; with no hook a stage says nothing).
+A render counts its frames through :func:`progress`, a stage of its own. The reporter
+draws each stage as a :func:`bar`, which ``lipc batch`` uses for its jobs too: at a terminal
+a tqdm bar redrawn in place; in a log or a pipe plain lines that are never redrawn
+(:class:`PlainBar`), so a long run is never silent for long::
 
     from lipscript.progress import reporting
     with reporting(events.append):   # each event a Progress(text, done, total, finished)
@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
-import shutil
 import sys
 import threading
 import time
@@ -30,48 +29,48 @@ from typing import Callable, Iterable, Iterator
 
 _BAR_WIDTH = 30
 _MIN_INTERVAL_S = 0.1
+#: The longest a stage's plain lines (stderr not a terminal) stay silent, s: a long render
+#: or solve still shows a log that it is alive between its tenths.
+PLAIN_INTERVAL_S = 2.0
 
 
 def progress(items: Iterable, total: int, label: str = "rendering", quiet: bool = False,
              stream=None) -> Iterator:
-    """Yield ``items`` unchanged, drawing ``label [####....] k/total`` on ``stream``.
-
-    Silent when ``quiet``, when ``stream`` (default stderr) is not a terminal, or for a
-    single item. The line is erased when the iteration ends.
-    """
-    stream = sys.stderr if stream is None else stream
-    isatty = getattr(stream, "isatty", None)
-    if quiet or total <= 1 or not (isatty and isatty()):
+    """Yield ``items`` unchanged, counting them done of ``total`` as a stage ``label``:
+    to the hook :func:`reporting` installed (a command's :class:`StderrReporter`: at a
+    terminal ``label [####....] k/total`` redrawn in place and erased at the end, in a log
+    ``label`` then ``label: k/total`` at every tenth), else as a :func:`bar` on ``stream``
+    (default stderr) only when that is a terminal (a library's caller gets no lines in its
+    logs unless it asks). Silent when ``quiet`` or for a single item."""
+    if quiet or total <= 1:
         yield from items
         return
-    last = 0.0
-    done = 0
-    try:
+    hook = _HOOK.get()
+    if hook is None:
+        stream = sys.stderr if stream is None else stream
+        isatty = getattr(stream, "isatty", None)
+        if not (isatty and isatty()):
+            yield from items
+            return
+        hook = StderrReporter(stream)
+    with _stage(hook, label, total, transient=True) as running:
         for item in items:
             yield item
-            done += 1
-            now = time.monotonic()
-            if now - last >= _MIN_INTERVAL_S or done == total:
-                last = now
-                filled = _BAR_WIDTH * min(done, total) // total
-                stream.write(f"\r{label} [{'#' * filled}{'.' * (_BAR_WIDTH - filled)}] "
-                             f"{done}/{total}")
-                stream.flush()
-    finally:
-        stream.write("\r\033[K")
-        stream.flush()
+            running.advance()
 
 
 @dataclass(frozen=True)
 class Progress:
     """One event of a stage: its ``text`` (what it does, e.g. "solving the default face's
     blinks (first run only)"), ``done`` of ``total`` steps (``total`` None: not counted),
-    and whether it has ``finished``."""
+    and whether it has ``finished``; a ``transient`` stage (a render's frames) leaves no
+    line at a terminal when it ends."""
 
     text: str
     done: int
     total: int | None
     finished: bool = False
+    transient: bool = False
 
 
 _HOOK: contextvars.ContextVar = contextvars.ContextVar("lipscript_progress", default=None)
@@ -98,17 +97,19 @@ def in_context(function: Callable) -> Callable:
 class Stage:
     """A running stage (:func:`stage`): ``advance()`` counts a step done."""
 
-    def __init__(self, hook, text: str, total: int | None):
+    def __init__(self, hook, text: str, total: int | None, transient: bool = False):
         self._hook, self.text, self.total, self.done = hook, text, total, 0
+        self._transient = transient
 
     def advance(self, steps: int = 1) -> None:
         self.done += steps
         if self._hook is not None:
-            self._hook(Progress(self.text, self.done, self.total))
+            self._hook(Progress(self.text, self.done, self.total, transient=self._transient))
 
     def _finish(self) -> None:
         if self._hook is not None:
-            self._hook(Progress(self.text, self.done, self.total, finished=True))
+            self._hook(Progress(self.text, self.done, self.total, finished=True,
+                                transient=self._transient))
 
 
 @contextlib.contextmanager
@@ -116,77 +117,119 @@ def stage(text: str, total: int | None = None) -> Iterator[Stage]:
     """Announce a stage that may take seconds, ``text`` saying what it does, ``total`` its
     steps if counted: the hook (:func:`reporting`) hears it start (0 done), each
     :meth:`Stage.advance` and its end (also when it fails)."""
-    hook = _HOOK.get()
-    running = Stage(hook, text, total)
+    with _stage(_HOOK.get(), text, total) as running:
+        yield running
+
+
+@contextlib.contextmanager
+def _stage(hook, text: str, total: int | None, transient: bool = False) -> Iterator[Stage]:
+    """:func:`stage` told to ``hook`` (None: to nobody)."""
+    running = Stage(hook, text, total, transient)
     if hook is not None:
-        hook(Progress(text, 0, total))
+        hook(Progress(text, 0, total, transient=transient))
     try:
         yield running
     finally:
         running._finish()
 
 
+class PlainBar:
+    """:func:`bar` where ``stream`` is not a terminal (a log, a pipe): plain lines that are
+    never redrawn, ``label`` at the start, ``label: k/total`` at every tenth of ``total``
+    and at least every :data:`PLAIN_INTERVAL_S` seconds of work (``total`` None or 0: the
+    start only). The methods :func:`bar`'s callers use of a tqdm bar."""
+
+    def __init__(self, total: int | None, label: str, stream, clock=time.monotonic):
+        self.total, self.label, self.stream, self._clock = total, label, stream, clock
+        self.n = 0
+        self._tenth = 0
+        self._postfix = ""
+        self._said = clock()
+        self._print(label)
+
+    def update(self, steps: int = 1) -> None:
+        self.n += steps
+        if not self.total:
+            return
+        tenth = 10 * min(self.n, self.total) // self.total
+        now = self._clock()
+        if tenth > self._tenth or now - self._said >= PLAIN_INTERVAL_S:
+            self._tenth = tenth
+            self._print(f"{self.label}: {self.n}/{self.total}{self._postfix}")
+
+    def set_postfix_str(self, text: str = "", refresh: bool = True) -> None:
+        self._postfix = f", {text}" if text else ""
+
+    def write(self, text: str, file=None) -> None:
+        self._print(text)
+
+    def close(self) -> None:
+        pass
+
+    def _print(self, line: str) -> None:
+        self._said = self._clock()
+        self.stream.write(line + "\n")
+        self.stream.flush()
+
+
+def bar(total: int | None, label: str, stream=None, unit: str = "it", leave: bool = False):
+    """A progress bar over ``total`` steps on ``stream`` (default stderr): at a terminal a
+    tqdm bar redrawn in place, ``label [####....] k/total``, erased when it is closed unless
+    ``leave``; elsewhere a :class:`PlainBar`. Either has ``update(steps)``,
+    ``set_postfix_str(text)``, ``write(text)`` (a line above the bar) and ``close()``. The
+    one bar of the render, the stages and ``lipc batch``."""
+    stream = sys.stderr if stream is None else stream
+    isatty = getattr(stream, "isatty", None)
+    if not (isatty and isatty()):
+        return PlainBar(total, label, stream)
+    from tqdm import tqdm
+
+    counted = "{desc} [{bar:%d}] {n_fmt}/{total_fmt}{postfix}" % _BAR_WIDTH
+    return tqdm(total=total, desc=label, file=stream, unit=unit, leave=leave, ascii=".#",
+                dynamic_ncols=True, mininterval=_MIN_INTERVAL_S, disable=False,
+                bar_format=counted if total else "{desc}{postfix}")
+
+
 class StderrReporter:
     """A progress hook that tells a person what the stages do, on ``stream`` (default
-    stderr): at a terminal one line redrawn in place (``text [####....] k/total``) and,
-    when a stage ends, ``text: done``; elsewhere (a log, a pipe) plain lines that are never
-    redrawn: ``text`` when a stage starts, ``text: k/total`` at every tenth of its steps.
-    Safe to call from several threads (a line is written whole)."""
+    stderr), a :func:`bar` per stage: at a terminal a line redrawn in place
+    (``text [####....] k/total``; stages running at once, on threads, one line each) and,
+    when a stage ends, ``text: done`` (a transient one's line is erased);
+    elsewhere (a log, a pipe) plain lines that are never redrawn: ``text`` when a stage
+    starts, ``text: k/total`` at every tenth of its steps and at least every
+    :data:`PLAIN_INTERVAL_S` seconds. Safe to call from several threads (a line is written
+    whole)."""
 
     def __init__(self, stream=None):
         self.stream = sys.stderr if stream is None else stream
         isatty = getattr(self.stream, "isatty", None)
         self.tty = bool(isatty and isatty())
         self._lock = threading.Lock()
-        self._last = 0.0
-        self._shown: dict = {}  # text -> the tenth last written (plain lines)
-        self._active: dict = {}  # text -> its last event (the terminal's line)
+        self._bars: dict = {}  # text -> its bar
 
     def __call__(self, event: Progress) -> None:
         with self._lock:
-            if self.tty:
-                self._draw(event)
-            else:
-                self._line(event)
-            self.stream.flush()
-
-    def _draw(self, event: Progress) -> None:
-        now = time.monotonic()
-        if event.finished:
-            self._active.pop(event.text, None)
-            self.stream.write(f"\r\033[K{event.text}: done\n")
-            if not self._active:
+            running = self._bars.get(event.text)
+            if event.finished:
+                if running is not None:
+                    self._update(running, event)
+                    running.close()
+                    del self._bars[event.text]
+                    if self.tty and not event.transient:
+                        _write_above(f"{event.text}: done", self.stream)
                 return
-        else:
-            self._active[event.text] = event
-            if event.done and event.done != event.total and now - self._last < _MIN_INTERVAL_S:
-                return
-        self._last = now
-        if len(self._active) == 1:
-            (event,) = self._active.values()
-            if event.total:
-                filled = _BAR_WIDTH * min(event.done, event.total) // event.total
-                line = (f"{event.text} [{'#' * filled}{'.' * (_BAR_WIDTH - filled)}] "
-                        f"{event.done}/{event.total}")
-            else:
-                line = event.text
-        else:  # stages running at once (on threads): their counts side by side
-            line = " | ".join(f"{e.text} {e.done}/{e.total}" if e.total else e.text
-                              for e in self._active.values())
-        width = shutil.get_terminal_size().columns - 1
-        self.stream.write(f"\r\033[K{line if len(line) <= width else line[:width - 3] + '...'}")
+            if running is None:
+                running = self._bars[event.text] = bar(event.total, event.text, self.stream)
+            self._update(running, event)
 
-    def _line(self, event: Progress) -> None:
-        if event.finished:
-            self._shown.pop(event.text, None)
-            return
-        if event.done == 0:
-            self._shown[event.text] = 0
-            self.stream.write(f"{event.text}\n")
-            return
-        if not event.total:
-            return
-        tenth = 10 * min(event.done, event.total) // event.total
-        if tenth > self._shown.get(event.text, 0):
-            self._shown[event.text] = tenth
-            self.stream.write(f"{event.text}: {event.done}/{event.total}\n")
+    @staticmethod
+    def _update(running, event: Progress) -> None:
+        if event.done > running.n:
+            running.update(event.done - running.n)
+
+
+def _write_above(text: str, stream) -> None:
+    """A line above the terminal's bars (tqdm clears and redraws them)."""
+    from tqdm import tqdm
+
+    tqdm.write(text, file=stream)

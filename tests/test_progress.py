@@ -15,7 +15,9 @@ import pytest
 
 import lipscript
 from lipscript.compiler import compile_script
-from lipscript.progress import Progress, StderrReporter, in_context, reporting, stage
+from lipscript import progress as progress_module
+from lipscript.progress import (PlainBar, Progress, StderrReporter, in_context, progress,
+                                reporting, stage)
 from lipscript.video import MemorySink
 
 SAMPLES = Path(__file__).resolve().parent.parent / "samples"
@@ -79,16 +81,17 @@ def test_a_log_gets_plain_lines_at_every_tenth():
         f"solving: {k}/20\n" for k in range(2, 21, 2)) + "building\n"
 
 
-def test_a_terminal_gets_one_line_redrawn_and_done_at_the_end():
+def test_a_terminal_gets_one_line_redrawn_and_done_at_the_end(monkeypatch):
+    monkeypatch.setattr(progress_module, "_MIN_INTERVAL_S", 0.0)  # every step drawn
     stream = Terminal()
     with reporting(StderrReporter(stream)):
         with stage("solving", 4) as running:
             running.advance(4)
     text = stream.getvalue()
     assert "\n" not in text[:-1]  # one line, redrawn in place
-    assert text.startswith("\r\033[Ksolving [" + "." * 30 + "] 0/4")
-    assert "\r\033[Ksolving [" + "#" * 30 + "] 4/4" in text
-    assert text.endswith("\r\033[Ksolving: done\n")
+    assert text.startswith("\rsolving [" + "." * 30 + "] 0/4")
+    assert "\rsolving [" + "#" * 30 + "] 4/4" in text
+    assert text.rsplit("\r", 1)[1] == "solving: done\n"  # the bar erased, the end said
 
 
 @pytest.mark.slow
@@ -143,7 +146,8 @@ def test_a_first_lipc_compile_says_what_it_does_and_quiet_says_nothing(tmp_path)
     assert quiet.returncode == 0 and quiet.stderr == "" and quiet.stdout == ""
 
 
-def test_a_terminal_shows_stages_running_at_once_side_by_side():
+def test_a_terminal_shows_stages_running_at_once_a_line_each(monkeypatch):
+    monkeypatch.setattr(progress_module, "_MIN_INTERVAL_S", 0.0)
     stream = Terminal()
     reporter = StderrReporter(stream)
     reporter(Progress("visemes", 0, 38))
@@ -151,6 +155,45 @@ def test_a_terminal_shows_stages_running_at_once_side_by_side():
     reporter(Progress("visemes", 38, 38))
     reporter(Progress("visemes", 38, 38, finished=True))
     text = stream.getvalue()
-    assert "\r\033[Kvisemes 0/38 | blinks 0/114" in text
-    assert "\r\033[Kvisemes 38/38 | blinks 0/114" in text
-    assert text.endswith("\r\033[Kvisemes: done\n\r\033[Kblinks [" + "." * 30 + "] 0/114")
+    empty, full = "." * 30, "#" * 30
+    assert text.index(f"visemes [{empty}] 0/38") < text.index("\n") < text.index(
+        f"blinks [{empty}] 0/114")  # the second stage on a line of its own
+    done = text.index("visemes: done\n")
+    assert text.index(f"visemes [{full}] 38/38") < done
+    assert f"blinks [{empty}] 0/114" in text[done:]  # still drawn after the first ended
+
+
+def test_a_render_counts_its_frames_to_the_hook_in_plain_lines_in_a_log():
+    """A render of 25 frames under a command's reporter, stderr not a terminal: a line at
+    every tenth, never redrawn; without a hook (a library's caller) a log gets nothing."""
+    from lipscript.compiler import encode
+
+    frames = [np.zeros((6, 8, 3), dtype=np.uint8)] * 25
+    log = io.StringIO()
+    with reporting(StderrReporter(log)):
+        assert encode(iter(frames), MemorySink(10, (8, 6)), total=25, quiet=False) == 25
+    assert log.getvalue() == "compiling\n" + "".join(
+        f"compiling: {k}/25\n" for k in (3, 5, 8, 10, 13, 15, 18, 20, 23, 25))
+    silent = io.StringIO()
+    with reporting(StderrReporter(silent)):
+        encode(iter(frames), MemorySink(10, (8, 6)), total=25, quiet=True)
+    assert silent.getvalue() == ""
+    unhooked = io.StringIO()
+    assert list(progress(range(25), 25, stream=unhooked)) == list(range(25))
+    assert unhooked.getvalue() == ""
+
+
+def test_plain_lines_are_never_more_than_the_interval_apart(monkeypatch):
+    """A long render in a log: a line at a step that comes PLAIN_INTERVAL_S after the last
+    one, between the tenths."""
+    now = [0.0]
+    log = io.StringIO()
+    plain = PlainBar(1000, "compiling", log, clock=lambda: now[0])
+    for _ in range(150):
+        now[0] += 0.5  # 2 frames a second
+        plain.update()
+    assert log.getvalue() == "compiling\n" + "".join(
+        f"compiling: {k}/1000\n" for k in (4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48, 52,
+                                             56, 60, 64, 68, 72, 76, 80, 84, 88, 92, 96, 100,
+                                             104, 108, 112, 116, 120, 124, 128, 132, 136, 140,
+                                             144, 148))

@@ -208,14 +208,18 @@ class _Terminal(io.StringIO):
         return True
 
 
-def test_progress_draws_only_on_a_terminal():
+def test_progress_draws_only_on_a_terminal(monkeypatch):
+    from lipscript import progress as progress_module
+
+    monkeypatch.setattr(progress_module, "_MIN_INTERVAL_S", 0.0)  # every frame drawn
     quiet = io.StringIO()
     assert list(progress(range(5), 5, stream=quiet)) == list(range(5))
     assert quiet.getvalue() == ""
     terminal = _Terminal()
     assert list(progress(range(5), 5, label="frames", stream=terminal)) == list(range(5))
     text = terminal.getvalue()
-    assert f"\rframes [{'#' * 30}] 5/5" in text and text.endswith("\r\033[K")
+    assert f"\rframes [{'#' * 30}] 5/5" in text
+    assert text.rsplit("\r", 1)[1] == "" and "\n" not in text  # erased at the end
     silenced = _Terminal()
     assert list(progress(range(5), 5, quiet=True, stream=silenced)) == list(range(5))
     assert silenced.getvalue() == ""

@@ -265,10 +265,10 @@ def run_batch(jobs, outdir, *, client=None, scheduler: str | None = None,
     one is opened on ``scheduler`` or on a new local cluster of ``workers`` processes.
     ``force`` renders every job even when its output is up to date; ``timeout`` (seconds)
     bounds the wait for the results (the unfinished jobs are then cancelled and a
-    LipscriptError raised). Failures are printed
-    to ``err`` (default stderr) as they happen; a progress bar is drawn there when it is a
-    terminal and not ``quiet``. Returns the :class:`BatchReport`; ``OUTDIR/batch.json``
-    holds the same entries.
+    LipscriptError raised). Failures are printed to ``err`` (default stderr) as they
+    happen; a progress bar is drawn there unless ``quiet`` (plain lines at every tenth of
+    the jobs when it is not a terminal). Returns the :class:`BatchReport`;
+    ``OUTDIR/batch.json`` holds the same entries.
     """
     err = sys.stderr if err is None else err
     outdir = Path(outdir)
@@ -506,10 +506,10 @@ def _failure_text(job, error, retries: int) -> str:
 
 
 def _progress_bar(total: int, quiet: bool, stream):
-    """A tqdm bar over the jobs on ``stream``, or None when quiet or not at a terminal."""
-    isatty = getattr(stream, "isatty", None)
-    if quiet or not (isatty and isatty()):
+    """The bar over the jobs on ``stream`` (:func:`lipscript.progress.bar`: redrawn at a
+    terminal, plain lines in a log), or None when quiet."""
+    if quiet:
         return None
-    from tqdm import tqdm
+    from ..progress import bar
 
-    return tqdm(total=total, unit="job", file=stream, dynamic_ncols=True, leave=False)
+    return bar(total, "rendering jobs", stream, unit="job")
