@@ -184,6 +184,8 @@ def _add_measure_command(sub) -> None:
     p.add_argument("--json", action="store_true",
                    help='print {"fps", "interpolation", "frames": [{"index", "time", '
                         '"opening", "width", "protrusion", "weights"}]}')
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress messages (a first run's solves) on stderr")
     p.set_defaults(handler=_cmd_measure)
 
 
@@ -238,6 +240,8 @@ def _add_export_command(sub) -> None:
     p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
     p.add_argument("--audio", metavar="FILE",
                    help="audio to write beside a .glb as OUT.wav (named in the file)")
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress messages (a first run's solves) on stderr")
     p.set_defaults(handler=_cmd_export)
 
 
@@ -261,6 +265,8 @@ def _add_frame_command(sub) -> None:
                         f"{options.DEFAULT_INTERPOLATION})")
     _add_quality_option(p)
     _add_method_option(p)
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress messages (a first run's solves) on stderr")
     p.set_defaults(handler=_cmd_frame)
 
 
@@ -283,6 +289,8 @@ def _add_golden_command(sub) -> None:
                    help="a pixel differs when a channel differs by more than N (default 16)")
     p.add_argument("--share", type=float, metavar="F",
                    help="fail when more than this share of pixels differ (default 0.002)")
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress messages (a first run's solves) on stderr")
     p.set_defaults(handler=_cmd_golden)
 
 

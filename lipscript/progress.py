@@ -176,8 +176,9 @@ def bar(total: int | None, label: str, stream=None, unit: str = "it", leave: boo
     """A progress bar over ``total`` steps on ``stream`` (default stderr): at a terminal a
     tqdm bar redrawn in place, ``label [####....] k/total``, erased when it is closed unless
     ``leave``; elsewhere a :class:`PlainBar`. Either has ``update(steps)``,
-    ``set_postfix_str(text)``, ``write(text)`` (a line above the bar) and ``close()``. The
-    one bar of the render, the stages and ``lipc batch``."""
+    ``set_postfix_str(text)``, ``write(text, file=stream)`` (a line above the bar; give
+    ``file``, tqdm's default is stdout) and ``close()``. The one bar of the render, the
+    stages and ``lipc batch``."""
     stream = sys.stderr if stream is None else stream
     isatty = getattr(stream, "isatty", None)
     if not (isatty and isatty()):

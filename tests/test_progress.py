@@ -134,12 +134,24 @@ def test_a_first_lipc_compile_says_what_it_does_and_quiet_says_nothing(tmp_path)
     assert first.returncode == 0, first.stderr
     lines = first.stderr.splitlines()
     starts = [line for line in lines if ": " not in line]  # the solves run at once
-    assert starts[0] == FACE and sorted(starts[1:]) == [BLINKS, VISEMES]
+    assert starts[0] == FACE and sorted(starts[1:3]) == [BLINKS, VISEMES]
+    assert starts[3:] == ["compiling"]  # then the render counts its frames
     assert lines[1:5] == [f"{FACE}: {k}/4" for k in range(1, 5)]
     assert f"{VISEMES}: 38/38" in lines and f"{BLINKS}: 114/114" in lines
-    assert all(line.split(": ")[0] in (FACE, VISEMES, BLINKS) for line in lines if ": " in line)
+    assert all(line.split(": ")[0] in (FACE, VISEMES, BLINKS, "compiling")
+               for line in lines if ": " in line)
+    render = lines[lines.index("compiling"):]
     again = subprocess.run(command, capture_output=True, text=True, env=environment, timeout=600)
-    assert again.returncode == 0 and again.stderr == ""
+    assert again.returncode == 0
+    warm = again.stderr.splitlines()  # a warm run: the render's lines only
+    assert warm[0] == "compiling" and all(line.startswith("compiling: ") for line in warm[1:])
+    counts = [tuple(map(int, line.split(": ")[1].split("/"))) for line in warm[1:]]
+    frames = counts[-1][1]
+    assert counts[-1] == (frames, frames) and [done for done, _ in counts] == sorted(
+        done for done, _ in counts)
+    tenths = {10 * done // frames for done, _ in counts}  # a line at every tenth reached
+    assert {10 * k // frames for k in range(1, frames + 1)} - {0} <= tenths  # (more: 2 s)
+    assert render[-1] == f"compiling: {frames}/{frames}"
     environment["LIPSCRIPT_CACHE_DIR"] = str(tmp_path / "other")
     quiet = subprocess.run(command + ["--quiet"], capture_output=True, text=True, env=environment,
                            timeout=600)
@@ -197,3 +209,96 @@ def test_plain_lines_are_never_more_than_the_interval_apart(monkeypatch):
                                              56, 60, 64, 68, 72, 76, 80, 84, 88, 92, 96, 100,
                                              104, 108, 112, 116, 120, 124, 128, 132, 136, 140,
                                              144, 148))
+
+
+def _solving(*_, **__):
+    """A first run's solve as the hook hears it (the real one takes a minute)."""
+    with stage(VISEMES, 20) as running:
+        running.advance(20)
+
+
+def test_lipc_measure_and_frame_say_a_first_solve_on_stderr_only(tmp_path, capsys, monkeypatch):
+    from lipscript import compiler
+    from lipscript.cli import main
+
+    script = tmp_path / "hi.lips"
+    script.write_text("l a p\n")
+    said = f"{VISEMES}\n{VISEMES}: 20/20\n"  # a log: its start, then its tenths
+
+    def measure(*args, **kwargs):
+        _solving()
+        return {"fps": 10, "frames": []}
+
+    def frame_png(script, path, **kwargs):
+        _solving()
+        return path
+
+    monkeypatch.setattr(compiler, "measure", measure)
+    monkeypatch.setattr(compiler, "frame_png", frame_png)
+    assert main(["measure", str(script), "--json"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == said
+    assert captured.out == '{\n  "fps": 10,\n  "frames": []\n}\n'  # stdout stays JSON
+    out = tmp_path / "hi.png"
+    assert main(["frame", str(script), "--at", "0.1", "-o", str(out)]) == 0
+    assert capsys.readouterr() == (f"{out}\n", said)
+    for command in (["measure", str(script), "--json"],
+                    ["frame", str(script), "--at", "0.1", "-o", str(out)]):
+        assert main(command + ["--quiet"]) == 0
+        assert capsys.readouterr().err == ""
+
+
+def test_lipc_compile_in_a_log_prints_its_render_progress(tmp_path, capsys, monkeypatch):
+    """A render of 12 frames, stderr not a terminal: plain lines at every tenth; --quiet: none
+    (the face's solves and the render are faked: this is the command's wiring)."""
+    from types import SimpleNamespace
+
+    from lipscript import compiler
+    from lipscript.cli import main
+    from lipscript.timeline import plan
+
+    script = tmp_path / "hi.lips"
+    script.write_text("@fps 10\n_(1.2)\n")
+
+    def compile_script(script, output, settings=None, **kwargs):
+        frames = [np.zeros((6, 8, 3), dtype=np.uint8)] * 12
+        compiler.encode(iter(frames), MemorySink(10, (8, 6)), 12, settings.quiet)
+        return SimpleNamespace(timeline=plan(script), output=output, size=(8, 6),
+                               frame_count=12, frame_rate=10, view="front", audio=None,
+                               audio_duration=None)
+
+    monkeypatch.setattr(compiler, "compile_script", compile_script)
+    out = tmp_path / "hi.gif"
+    assert main(["compile", str(script), "-o", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == "compiling\n" + "".join(
+        f"compiling: {k}/12\n" for k in (2, 3, 4, 5, 6, 8, 9, 10, 11, 12))
+    assert captured.out == f"{out}: 12 frames, 8x6, 10 fps, front view\n"
+    assert main(["compile", str(script), "-o", str(out), "--quiet"]) == 0
+    assert capsys.readouterr() == ("", "")
+
+
+def test_lipc_batch_has_the_same_bar_redrawn_at_a_terminal_plain_in_a_log(monkeypatch):
+    from lipscript.batch.driver import _progress_bar
+
+    monkeypatch.setattr(progress_module, "_MIN_INTERVAL_S", 0.0)
+    terminal = Terminal()
+    bar = _progress_bar(4, False, terminal)
+    for _ in range(4):
+        bar.set_postfix_str("12 fps", refresh=False)
+        bar.update(1)
+    bar.write("lip.lips: error: broken", file=terminal)
+    bar.close()
+    text = terminal.getvalue()
+    assert f"\rrendering jobs [{'.' * 30}] 0/4" in text
+    assert f"\rrendering jobs [{'#' * 30}] 4/4, 12 fps" in text
+    assert "lip.lips: error: broken\n" in text and text.endswith("\r")  # erased at the end
+    log = io.StringIO()
+    bar = _progress_bar(4, False, log)
+    for _ in range(4):
+        bar.set_postfix_str("12 fps", refresh=False)
+        bar.update(1)
+    bar.close()
+    assert log.getvalue() == "rendering jobs\n" + "".join(
+        f"rendering jobs: {k}/4, 12 fps\n" for k in range(1, 5))
+    assert _progress_bar(4, True, terminal) is None  # --quiet
