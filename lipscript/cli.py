@@ -120,6 +120,11 @@ def _add_compile_command(sub) -> None:
     p.set_defaults(handler=_cmd_compile)
 
 
+def _add_quiet_option(p) -> None:
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress messages (a first run's solves) on stderr")
+
+
 def _add_check_command(sub) -> None:
     p = sub.add_parser("check", help="report the errors in scripts")
     p.add_argument("files", nargs="+", metavar="FILE", help="one or more .lips scripts")
@@ -184,8 +189,7 @@ def _add_measure_command(sub) -> None:
     p.add_argument("--json", action="store_true",
                    help='print {"fps", "interpolation", "frames": [{"index", "time", '
                         '"opening", "width", "protrusion", "weights"}]}')
-    p.add_argument("--quiet", action="store_true",
-                   help="no progress messages (a first run's solves) on stderr")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_measure)
 
 
@@ -240,8 +244,7 @@ def _add_export_command(sub) -> None:
     p.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
     p.add_argument("--audio", metavar="FILE",
                    help="audio to write beside a .glb as OUT.wav (named in the file)")
-    p.add_argument("--quiet", action="store_true",
-                   help="no progress messages (a first run's solves) on stderr")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_export)
 
 
@@ -265,8 +268,7 @@ def _add_frame_command(sub) -> None:
                         f"{options.DEFAULT_INTERPOLATION})")
     _add_quality_option(p)
     _add_method_option(p)
-    p.add_argument("--quiet", action="store_true",
-                   help="no progress messages (a first run's solves) on stderr")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_frame)
 
 
@@ -289,8 +291,7 @@ def _add_golden_command(sub) -> None:
                    help="a pixel differs when a channel differs by more than N (default 16)")
     p.add_argument("--share", type=float, metavar="F",
                    help="fail when more than this share of pixels differ (default 0.002)")
-    p.add_argument("--quiet", action="store_true",
-                   help="no progress messages (a first run's solves) on stderr")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_golden)
 
 
@@ -305,12 +306,14 @@ def _add_solve_command(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--method", choices=options.SOLVE_METHODS,
                    help="solve with this method instead of the viseme file's")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_solve)
 
 
 def _add_visemes_command(sub) -> None:
     p = sub.add_parser("visemes", help="list the viseme classes and the phonemes they serve")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_visemes)
 
 
@@ -326,6 +329,7 @@ def _add_face_command(sub) -> None:
                    help=f"camera view of a .png (default {options.DEFAULT_VIEW})")
     p.add_argument("--size", metavar="WxH", type=_size_type,
                    help="picture size of a .png, e.g. 640x480")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_face)
 
 
