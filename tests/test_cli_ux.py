@@ -305,8 +305,11 @@ def test_compile_warns_about_keyframes_no_frame_shows_unless_quiet(tmp_path, cap
     out = tmp_path / "s.gif"
     assert main(["compile", str(script), "-o", str(out), "--fps", "10", "--size", "16x12"]) == 0
     captured = capsys.readouterr()
-    assert captured.err.startswith(f"{script}: warning: at 10 fps no frame shows these "
-                                   "keyframes: 'e(0.02)' (2:16), 'o' (2:31)\n")
+    render = "compiling\n" + "".join(f"compiling: {k}/7\n" for k in range(1, 8))
+    assert render in captured.err  # the render's lines (stderr is not a terminal), then:
+    assert captured.err.split(render)[1].startswith(
+        f"{script}: warning: at 10 fps no frame shows these keyframes: 'e(0.02)' (2:16), "
+        "'o' (2:31)\n")
     assert captured.out == f"{out}: 7 frames, 16x12, 10 fps, front view\n"
     assert main(["compile", str(script), "-o", str(out), "--fps", "10", "--size", "16x12",
                  "--quiet"]) == 0
