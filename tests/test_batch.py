@@ -101,10 +101,13 @@ def test_a_mixed_manifest_renders_the_good_jobs_and_records_every_one(tmp_path):
                  "  ^~~\n"
                  "  hint: did you mean 'sh' or 'HH'?")
     gone_error = f"{gone}: error: cannot read the file: No such file or directory"
-    # Failures first (found while planning), then the bar's plain lines (stderr is a pipe).
-    assert re.fullmatch(re.escape(f"{gone_error}\n{bad_error}\nrendering jobs\n")
-                        + "".join(rf"rendering jobs: {k}/3, \d+ fps\n" for k in (1, 2, 3)),
-                        done.stderr), done.stderr
+    # The failure found while planning, then the bar's plain lines (stderr is a pipe) over
+    # the 4 jobs sent, the worker's failure between them when it comes.
+    assert done.stderr.startswith(f"{gone_error}\nrendering jobs\n"), done.stderr
+    assert done.stderr.count(bad_error) == 1
+    assert re.fullmatch(re.escape(f"{gone_error}\nrendering jobs\n")
+                        + "".join(rf"rendering jobs: {k}/4, \d+ fps\n" for k in range(1, 5)),
+                        done.stderr.replace(f"{bad_error}\n", "")), done.stderr
     assert re.fullmatch(r"out: 5 jobs: 3 done, 0 unchanged, 2 failed; (\d+) frames in "
                         r"[0-9.]+ s \(\d+ frames/s on 2 workers\)\n", done.stdout), done.stdout
     frames = {name: _frames(tmp_path / "corpus" / f"{name}.lips") for name in SCRIPTS}
