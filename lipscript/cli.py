@@ -732,8 +732,9 @@ def _cmd_align(args) -> int:
 
     check_script_target(args.output, [args.audio, args.text_file])
     transcript, name = read_transcript(args.text, args.text_file)
-    talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.output,
-                        check_words=not args.no_word_check)
+    with _reporting(args):  # no stage of its own yet: a stage added below it is heard
+        talk = align_script(args.audio, transcript, name, fps=args.fps,
+                            script_path=args.output, check_words=not args.no_word_check)
     for warning in talk.warnings:
         print(warning, file=sys.stderr)
     path = write_script(talk, args.output)
