@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import os
+import shutil
 import sys
 import threading
 import time
@@ -186,9 +188,25 @@ def bar(total: int | None, label: str, stream=None, unit: str = "it", leave: boo
     from tqdm import tqdm
 
     counted = "{desc} [{bar:%d}] {n_fmt}/{total_fmt}{postfix}" % _BAR_WIDTH
+    width = _unknown_width(stream)
     return tqdm(total=total, desc=label, file=stream, unit=unit, leave=leave, ascii=".#",
-                dynamic_ncols=True, mininterval=_MIN_INTERVAL_S, disable=False,
-                bar_format=counted if total else "{desc}{postfix}")
+                mininterval=_MIN_INTERVAL_S, disable=False,
+                bar_format=counted if total else "{desc}{postfix}",
+                **({"dynamic_ncols": True} if width is None else
+                   {"ncols": width.columns, "nrows": width.lines}))
+
+
+def _unknown_width(stream):
+    """The size to draw in on a terminal that reports none (0 columns: a pseudo-terminal
+    nobody sized, as some CI runners and editors give; tqdm would draw nothing there), from
+    $COLUMNS and $LINES or 80 x 24; None when the terminal tells its size (tqdm follows it
+    as it changes)."""
+    try:
+        if os.get_terminal_size(stream.fileno()).columns > 0:
+            return None
+    except (AttributeError, OSError, ValueError):  # no file descriptor (io.StringIO)
+        return None
+    return shutil.get_terminal_size()
 
 
 class StderrReporter:

@@ -302,3 +302,22 @@ def test_lipc_batch_has_the_same_bar_redrawn_at_a_terminal_plain_in_a_log(monkey
     assert log.getvalue() == "rendering jobs\n" + "".join(
         f"rendering jobs: {k}/4, 12 fps\n" for k in range(1, 5))
     assert _progress_bar(4, True, terminal) is None  # --quiet
+
+
+@pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs a pseudo-terminal")
+def test_a_terminal_that_tells_no_size_still_gets_its_bar(monkeypatch):
+    """A pseudo-terminal nobody sized (0 x 0, as some CI runners give): tqdm alone drew
+    nothing there; the bar is drawn at $COLUMNS."""
+    monkeypatch.setenv("COLUMNS", "100")
+    master, slave = os.openpty()
+    try:
+        with os.fdopen(slave, "w", closefd=False) as stream:
+            assert os.get_terminal_size(slave).columns == 0
+            drawn = progress_module.bar(4, "solving", stream)
+            drawn.update(4)
+            drawn.close()
+        text = os.read(master, 4096).decode()
+    finally:
+        os.close(master)
+        os.close(slave)
+    assert f"solving [{'.' * 30}] 0/4" in text
