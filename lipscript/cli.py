@@ -130,6 +130,11 @@ def _add_compile_command(sub) -> None:
     p.set_defaults(handler=_cmd_compile)
 
 
+def _add_quiet_option(p) -> None:
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress messages (a first run's solves) on stderr")
+
+
 def _add_check_command(sub) -> None:
     p = sub.add_parser("check", help="report the errors in scripts")
     p.add_argument("files", nargs="+", metavar="FILE", help="one or more .lips scripts")
@@ -191,6 +196,7 @@ def _add_measure_command(sub) -> None:
     p.add_argument("--json", action="store_true",
                    help='print {"fps", "interpolation", "frames": [{"index", "time", '
                         '"opening", "width", "protrusion", "weights"}]}')
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_measure)
 
 
@@ -242,6 +248,7 @@ def _add_export_command(sub) -> None:
     _add_interp_option(p, face=True)
     p.add_argument("--audio", metavar="FILE",
                    help="audio to write beside a .glb as OUT.wav (named in the file)")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_export)
 
 
@@ -263,6 +270,7 @@ def _add_frame_command(sub) -> None:
     _add_interp_option(p)
     _add_quality_option(p)
     _add_method_option(p)
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_frame)
 
 
@@ -285,6 +293,7 @@ def _add_golden_command(sub) -> None:
                    help="a pixel differs when a channel differs by more than N (default 16)")
     p.add_argument("--share", type=float, metavar="F",
                    help="fail when more than this share of pixels differ (default 0.002)")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_golden)
 
 
@@ -299,12 +308,14 @@ def _add_solve_command(sub) -> None:
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--method", choices=options.SOLVE_METHODS,
                    help="solve with this method instead of the viseme file's")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_solve)
 
 
 def _add_visemes_command(sub) -> None:
     p = sub.add_parser("visemes", help="list the viseme classes and the phonemes they serve")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_visemes)
 
 
@@ -320,6 +331,7 @@ def _add_face_command(sub) -> None:
                    help=f"camera view of a .png (default {options.DEFAULT_VIEW})")
     p.add_argument("--size", metavar="WxH", type=_size_type,
                    help="picture size of a .png, e.g. 640x480")
+    _add_quiet_option(p)
     p.set_defaults(handler=_cmd_face)
 
 
@@ -403,6 +415,15 @@ def _script(args, quiet: bool = False):
     return load_checked(args.file, None if quiet else sys.stderr)
 
 
+def _reporting(args):
+    """The progress hook of a command that may take seconds (a first run builds and solves
+    the face; a render): its stages said on stderr (stdout stays the command's output),
+    nothing with ``--quiet``."""
+    from .progress import StderrReporter, reporting
+
+    return reporting(None if getattr(args, "quiet", False) else StderrReporter())
+
+
 def _cmd_check(args) -> int:
     from .commands import check_files
 
@@ -439,12 +460,13 @@ def _cmd_measure(args) -> int:
 
     # Streamed: the frames are measured and written a chunk at a time.
     script = _script(args)
-    report = measure_frames(script, settings=_settings(args, script))
-    if args.json:
-        write_measure_json(report, sys.stdout)
-    else:
-        for line in measure_table_lines(report):
-            print(line)
+    with _reporting(args):
+        report = measure_frames(script, settings=_settings(args, script))
+        if args.json:
+            write_measure_json(report, sys.stdout)
+        else:
+            for line in measure_table_lines(report):
+                print(line)
     return 0
 
 
@@ -458,8 +480,9 @@ def _cmd_frame(args) -> int:
     from .compiler import frame_png
 
     script = _script(args)
-    path = frame_png(script, args.output, at=args.at, index=args.index,
-                     settings=_settings(args, script))
+    with _reporting(args):
+        path = frame_png(script, args.output, at=args.at, index=args.index,
+                         settings=_settings(args, script))
     print(path)
     return 0
 
@@ -474,11 +497,13 @@ def _cmd_golden(args) -> int:
 
     chosen = _given(view=args.view, size=args.size)
     if args.action == "update":
-        for path in golden.update(args.scripts, args.dir, **chosen):
-            print(f"recorded {path}")
+        with _reporting(args):
+            for path in golden.update(args.scripts, args.dir, **chosen):
+                print(f"recorded {path}")
         return 0
     tolerance = golden.Tolerance(**_given(channel=args.channel_tolerance, share=args.share))
-    results = golden.check(args.scripts, args.dir, tolerance, **chosen)
+    with _reporting(args):
+        results = golden.check(args.scripts, args.dir, tolerance, **chosen)
     print(f"golden frames: all {len(results)} match")
     return 0
 
@@ -516,8 +541,9 @@ def _cmd_export(args) -> int:
     from .compiler import export
 
     script = _script(args, quiet=True)
-    result = export(script, args.output, format=args.export_format,
-                    settings=_settings(args, script), protect=[args.file])
+    with _reporting(args):
+        result = export(script, args.output, format=args.export_format,
+                        settings=_settings(args, script), protect=[args.file])
     for path in result.written:
         print(path)
     return 0
@@ -526,12 +552,11 @@ def _cmd_export(args) -> int:
 def _cmd_compile(args) -> int:
     from .commands import rate_note, unshown_warning
     from .compiler import compile_script
-    from .progress import StderrReporter, reporting
     from .talk import sound_length_warning
 
     script = _script(args, quiet=args.quiet)
     # A first run builds and solves the face for seconds: its stages say so on stderr.
-    with reporting(None if args.quiet else StderrReporter()):
+    with _reporting(args):
         result = compile_script(script, args.output, settings=_settings(args, script),
                                 protect=[args.file], wav=args.wav)
     if not args.quiet:
@@ -673,10 +698,11 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
 def _compile_talk(args, talk, sound) -> int:
     from .compiler import compile_script
 
-    result = compile_script(talk.script, args.output,
-                            settings=_settings(args, talk.script, audio=sound), wav=args.wav,
-                            protect=[p for p in (sound, args.lips,
-                                             getattr(args, "text_file", None)) if p])
+    with _reporting(args):
+        result = compile_script(talk.script, args.output,
+                                settings=_settings(args, talk.script, audio=sound),
+                                wav=args.wav, protect=[p for p in (sound, args.lips,
+                                                       getattr(args, "text_file", None)) if p])
     if not args.quiet:
         _print_compiled(result, args.wav)
     return 0
@@ -711,8 +737,9 @@ def _cmd_align(args) -> int:
 
     check_script_target(args.output, [args.audio, args.text_file])
     transcript, name = read_transcript(args.text, args.text_file)
-    talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.output,
-                        check_words=not args.no_word_check)
+    with _reporting(args):  # no stage of its own yet: a stage added below it is heard
+        talk = align_script(args.audio, transcript, name, fps=args.fps,
+                            script_path=args.output, check_words=not args.no_word_check)
     for warning in talk.warnings:
         print(warning, file=sys.stderr)
     path = write_script(talk, args.output)
@@ -745,7 +772,8 @@ def _cmd_solve(args) -> int:
 
     from .viseme.report import format_solve_report, solve_report
 
-    report = solve_report(args.name, method=args.method)
+    with _reporting(args):
+        report = solve_report(args.name, method=args.method)
     print(json.dumps(report, indent=2) if args.json else format_solve_report(report))
     return 0
 
@@ -755,7 +783,8 @@ def _cmd_visemes(args) -> int:
 
     from .viseme.report import format_visemes_table, visemes_table
 
-    table = visemes_table()
+    with _reporting(args):
+        table = visemes_table()
     print(json.dumps(table, indent=2) if args.json else format_visemes_table(table))
     return 0
 
@@ -839,9 +868,10 @@ def _cmd_batch(args) -> int:
                           fps=args.fps, face=args.face,
                           interp=args.interp, background=args.background,
                           quality=args.quality, crf=args.crf, method=args.method)
-    return batch_command(args.sources, args.outdir, options=defaults,
-                         scheduler=args.scheduler, workers=args.jobs, retries=args.retries,
-                         force=args.force, quiet=args.quiet)
+    with _reporting(args):  # a local run's own solves (the workers report to nobody)
+        return batch_command(args.sources, args.outdir, options=defaults,
+                             scheduler=args.scheduler, workers=args.jobs,
+                             retries=args.retries, force=args.force, quiet=args.quiet)
 
 
 # -- the face (issue 4) ------------------------------------------------------------------
@@ -852,7 +882,8 @@ def _cmd_face(args) -> int:
 
     from .face import default_face, export_face, load_face
 
-    face = load_face(args.face) if args.face else default_face(args.resolution)
+    with _reporting(args):
+        face = load_face(args.face) if args.face else default_face(args.resolution)
     output = Path(args.output)
     if output.suffix.lower() == ".png":
         from .render.still import render_face_png

@@ -337,10 +337,10 @@ def run_batch(jobs, outdir, *, client=None, scheduler: str | None = None,
     bounds the wait for the results (the unfinished jobs are then cancelled and a
     LipscriptError raised); ``lost_after`` (seconds) is how long the cluster may have no
     worker at all before the jobs not run are failed (the report then counts them as
-    failed, so ``lipc batch`` exits 1). Failures are printed
-    to ``err`` (default stderr) as they happen; a progress bar is drawn there when it is a
-    terminal and not ``quiet``. Returns the :class:`BatchReport`; ``OUTDIR/batch.json``
-    holds the same entries.
+    failed, so ``lipc batch`` exits 1). Failures are printed to ``err`` (default stderr) as
+    they happen; a progress bar is drawn there unless ``quiet`` (plain lines at every tenth
+    of the jobs when it is not a terminal). Returns the :class:`BatchReport`;
+    ``OUTDIR/batch.json`` holds the same entries.
     """
     err = sys.stderr if err is None else err
     outdir = Path(outdir)
@@ -655,10 +655,10 @@ def _failure_text(job, error, retries: int) -> str:
 
 
 def _progress_bar(total: int, quiet: bool, stream):
-    """A tqdm bar over the jobs on ``stream``, or None when quiet or not at a terminal."""
-    isatty = getattr(stream, "isatty", None)
-    if quiet or not (isatty and isatty()):
+    """The bar over the jobs on ``stream`` (:func:`lipscript.progress.bar`: redrawn at a
+    terminal, plain lines in a log), or None when quiet."""
+    if quiet:
         return None
-    from tqdm import tqdm
+    from ..progress import bar
 
-    return tqdm(total=total, unit="job", file=stream, dynamic_ncols=True, leave=False)
+    return bar(total, "rendering jobs", stream, unit="job")
