@@ -225,15 +225,15 @@ def test_lipc_measure_and_frame_say_a_first_solve_on_stderr_only(tmp_path, capsy
     script.write_text("l a p\n")
     said = f"{VISEMES}\n{VISEMES}: 20/20\n"  # a log: its start, then its tenths
 
-    def measure(*args, **kwargs):
+    def measure_frames(*args, **kwargs):
         _solving()
-        return {"fps": 10, "frames": []}
+        return {"fps": 10, "frames": iter(())}
 
     def frame_png(script, path, **kwargs):
         _solving()
         return path
 
-    monkeypatch.setattr(compiler, "measure", measure)
+    monkeypatch.setattr(compiler, "measure_frames", measure_frames)
     monkeypatch.setattr(compiler, "frame_png", frame_png)
     assert main(["measure", str(script), "--json"]) == 0
     captured = capsys.readouterr()
