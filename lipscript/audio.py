@@ -262,7 +262,7 @@ def read_pcm16(path, rate: int, energy_frame: int | None = None):
             raise
         if process.returncode != 0:
             errors.seek(0)
-            raise AudioError(f"{path}: error: {_ffmpeg_reason(errors.read())}")
+            raise AudioError(f"{path}: error: {_decode_failure(path, errors.read())}")
     if unreadable is not None:
         raise AudioError(f"{path}: error: ffmpeg's decoded output is unreadable ({unreadable})")
     if not out:
