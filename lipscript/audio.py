@@ -393,24 +393,12 @@ def _parse_wav(data: bytes) -> tuple[np.ndarray, int]:
     """(mono samples float32, rate) of the 32-bit float WAV ffmpeg wrote to a pipe (its
     data size may be unknown: the rest of the stream); channels are averaged (ffmpeg's own
     downmix, ``-ac 1``, adds correlated channels at +3 dB)."""
-    if data[:4] != b"RIFF" or data[8:12] != b"WAVE":
-        raise ValueError("no RIFF/WAVE header")
-    position, rate, channels = 12, None, 1
-    while position + 8 <= len(data):
-        chunk, size = data[position:position + 4], struct.unpack("<I", data[position + 4:position + 8])[0]
-        body = position + 8
-        if chunk == b"fmt ":
-            channels = max(struct.unpack("<H", data[body + 2:body + 4])[0], 1)
-            rate = struct.unpack("<I", data[body + 4:body + 8])[0]
-        elif chunk == b"data":
-            if rate is None:
-                raise ValueError("data before format")
-            end = len(data) if size in (0, 0xFFFFFFFF) or body + size > len(data) else body + size
-            usable = (end - body) // (4 * channels) * 4 * channels
-            samples = np.frombuffer(data[body:body + usable], "<f4").reshape(-1, channels)
-            return samples.mean(axis=1, dtype=np.float32), rate
-        position = body + size + (size & 1)
-    raise ValueError("no data chunk")
+    rate, channels, body = _wav_format(data)
+    size = struct.unpack("<I", data[body - 4:body])[0]
+    end = len(data) if size in (0, 0xFFFFFFFF) or body + size > len(data) else body + size
+    usable = (end - body) // (4 * channels) * 4 * channels
+    samples = np.frombuffer(data[body:body + usable], "<f4").reshape(-1, channels)
+    return samples.mean(axis=1, dtype=np.float32), rate
 
 
 def write_wav(path, audio: Audio, protect=()) -> Path:
