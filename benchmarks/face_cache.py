@@ -48,16 +48,10 @@ def _plain_sha256(arrays: dict, header_text: str) -> str:
     """The unkeyed checksum of cache format 2, the baseline of the keyed one."""
     import hashlib
 
-    import numpy as np
+    from lipscript.viseme import cache
 
-    digest = hashlib.sha256(b"lipscript-cache-entry")
-    digest.update(f"\0__header__:text:{len(header_text.encode())}:".encode())
-    digest.update(header_text.encode())
-    for name in sorted(arrays):
-        array = np.ascontiguousarray(arrays[name])
-        digest.update(f"\0{name}:{array.dtype.str}{array.shape}:".encode())
-        digest.update(array.reshape(-1).view(np.uint8))
-    return digest.hexdigest()
+    return cache.feed_content(hashlib.sha256(b"lipscript-cache-entry"), arrays,
+                              header_text).hexdigest()
 
 
 def _best_ms(call, repeat: int) -> float:

@@ -55,14 +55,8 @@ def _members(path) -> dict:
 
 def _plain_sha256(arrays: dict, header_text: str) -> str:
     """The unkeyed checksum of format 2: what anyone can compute without the secret."""
-    digest = hashlib.sha256(b"lipscript-cache-entry")
-    digest.update(f"\0__header__:text:{len(header_text.encode())}:".encode())
-    digest.update(header_text.encode())
-    for name in sorted(arrays):
-        array = np.ascontiguousarray(arrays[name])
-        digest.update(f"\0{name}:{array.dtype.str}{array.shape}:".encode())
-        digest.update(array.tobytes())
-    return digest.hexdigest()
+    return cache.feed_content(hashlib.sha256(b"lipscript-cache-entry"), arrays,
+                              header_text).hexdigest()
 
 
 def _child(code: str, env: dict) -> str:

@@ -135,11 +135,18 @@ def secret_key() -> bytes:
 
 
 def content_digest(arrays: dict, header_text: str, key: bytes | None = None) -> str:
-    """HMAC-SHA256 (hex) of an entry's content: the header text and every array's name,
-    dtype, shape and bytes, each framed by its length, in name order. ``key`` is the cache
+    """HMAC-SHA256 (hex) of an entry's content (:func:`feed_content`). ``key`` is the cache
     secret (:func:`secret_key`) unless given."""
-    digest = hmac.new(secret_key() if key is None else key, b"lipscript-cache-entry",
-                      hashlib.sha256)
+    return feed_content(hmac.new(secret_key() if key is None else key,
+                                 b"lipscript-cache-entry", hashlib.sha256),
+                        arrays, header_text).hexdigest()
+
+
+def feed_content(digest, arrays: dict, header_text: str):
+    """``digest`` (a :mod:`hashlib` or :mod:`hmac` object, fed ``b"lipscript-cache-entry"``
+    first) updated with an entry's content: the header text and every array's name, dtype,
+    shape and bytes, each framed by its length, in name order; returns ``digest``. (With
+    plain SHA-256 it is the checksum of cache format 2, which anyone could forge.)"""
     for name, payload in [(_HEADER, header_text.encode("utf-8"))] + [
             (name, np.ascontiguousarray(arrays[name])) for name in sorted(arrays)]:
         if isinstance(payload, np.ndarray):
@@ -148,7 +155,7 @@ def content_digest(arrays: dict, header_text: str, key: bytes | None = None) -> 
         else:
             digest.update(f"\0{name}:text:{len(payload)}:".encode())
         digest.update(payload)
-    return digest.hexdigest()
+    return digest
 
 
 def write_entry(path: Path, arrays: dict, header: dict) -> Path | None:
