@@ -290,3 +290,41 @@ def import_text():
         return import_file(path, **options)
 
     return written_and_imported
+
+
+def traced_peak_of(function, *args):
+    """``(function(*args), peak)``: the call's result and the peak bytes Python allocated
+    while it ran (:mod:`tracemalloc`, started just before the call and stopped after it,
+    so the peak is the call's own)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        result = function(*args)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    return result, peak
+
+
+@pytest.fixture(scope="session")
+def traced_peak():
+    """The function :func:`traced_peak_of`: ``result, peak = traced_peak(load, "k1")``."""
+    return traced_peak_of
+
+
+@pytest.fixture
+def check_error(capsys):
+    """``check_error(path, "2:8: error: message", source, caret, *hints)``: ``lipc check
+    path`` fails (exit 1) and its whole standard error is that one diagnostic: the position
+    and message after ``path:``, the source line, its caret line, each hint as
+    ``  hint: …``, then ``path: 1 error``."""
+    from lipscript.cli import main
+
+    def check(path, message: str, source: str, caret: str, *hints: str) -> None:
+        assert main(["check", str(path)]) == 1
+        lines = [f"{path}:{message}", source, caret, *(f"  hint: {hint}" for hint in hints),
+                 f"{path}: 1 error"]
+        assert capsys.readouterr().err == "".join(f"{line}\n" for line in lines)
+
+    return check

@@ -388,23 +388,18 @@ def forged_bomb(written: bytes, declared: int = 2 << 30) -> bytes:
 
 
 @pytest.mark.slow
-def test_a_zip_bomb_in_place_of_the_face_is_refused_before_it_is_decompressed(fresh):
+def test_a_zip_bomb_in_place_of_the_face_is_refused_before_it_is_decompressed(fresh,
+                                                                                 traced_peak):
     """A few KB more than the real entry, declaring 2 GiB: refused from its zip directory
     (the reader's traced peak under 4 MB), rebuilt with one note."""
-    import tracemalloc
-
     folder, builds = fresh
     clean = face_cache.default_face()
     (written,) = folder.glob("face-*.npz")
     bomb = forged_bomb(written.read_bytes())
     assert len(bomb) < written.stat().st_size + 8192
     written.write_bytes(bomb)
-    tracemalloc.start()
-    try:
-        assert cache.read_entry(written, {"entry": "face"}) is None
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
+    read, peak = traced_peak(cache.read_entry, written, {"entry": "face"})
+    assert read is None
     assert peak < 4 << 20
     (note,) = cache.take_notes()
     assert note.startswith(f"cache file {written} was refused: its members declare ")

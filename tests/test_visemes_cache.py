@@ -164,22 +164,16 @@ def _bomb(path, members: dict, size: int, name="displacements.npy", shape=None,
 
 
 @pytest.mark.slow
-def test_a_zip_bomb_is_refused_without_decompressing_it(tmp_path, monkeypatch):
+def test_a_zip_bomb_is_refused_without_decompressing_it(tmp_path, monkeypatch, traced_peak):
     """A member of 2 GiB of zeros (about 2 MB deflated) in a well-formed entry: refused from
     its declared size, like a damaged entry, and the reader's peak memory stays small."""
-    import tracemalloc
-
     path, arrays = _entry(tmp_path, monkeypatch)
     with np.load(path, allow_pickle=False) as data:
         members = {name: data[name] for name in data.files}
     _bomb(path, members, 2 << 30)
     assert path.stat().st_size < 4 << 20
-    tracemalloc.start()
-    try:
-        assert cache.load("k1") is None
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
+    loaded, peak = traced_peak(cache.load, "k1")
+    assert loaded is None
     assert peak < 16 << 20
     (note,) = cache.take_notes()
     assert note.startswith(f"cache file {path} was refused: its members declare ")
@@ -188,11 +182,10 @@ def test_a_zip_bomb_is_refused_without_decompressing_it(tmp_path, monkeypatch):
     assert np.array_equal(cache.load("k1")["displacements"], arrays["displacements"])
 
 
-def test_a_member_declaring_more_than_its_kind_allows_is_refused(tmp_path, monkeypatch):
+def test_a_member_declaring_more_than_its_kind_allows_is_refused(tmp_path, monkeypatch,
+                                                                   traced_peak):
     """The same refusal at a small scale: the limit of an entry's kind, and an array header
     declaring more elements than its member holds (NumPy would allocate them first)."""
-    import tracemalloc
-
     path, arrays = _entry(tmp_path, monkeypatch)
     with np.load(path, allow_pickle=False) as data:
         members = {name: data[name] for name in data.files}
@@ -205,12 +198,8 @@ def test_a_member_declaring_more_than_its_kind_allows_is_refused(tmp_path, monke
     assert f"more than an entry of {path.stat().st_size} bytes may hold ({1 << 20})" in note
     cache.store("k1", arrays)
     _bomb(path, members, 1 << 16, shape=(1 << 40,), compression=zipfile.ZIP_STORED)  # 8 TiB
-    tracemalloc.start()
-    try:
-        assert cache.load("k1") is None
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
+    loaded, peak = traced_peak(cache.load, "k1")
+    assert loaded is None
     assert peak < 16 << 20
     assert cache.take_notes() == [_refusal(
         path, f"its member displacements.npy declares an array of {8 << 40} bytes in "
