@@ -239,17 +239,13 @@ class StampRenderer:
         return np.full((12, 16, 3), int(abs(positions).sum()) % 251, np.uint8)
 
 
-def test_a_missing_audio_file_is_a_positioned_error(tmp_path, capsys):
+def test_a_missing_audio_file_is_a_positioned_error(tmp_path, check_error):
     script = tmp_path / "talk.lips"
     script.write_text("@fps 25\n@audio speech.wav\nl a\n")
-    assert main(["check", str(script)]) == 1
-    assert capsys.readouterr().err == (
-        f"{script}:2:8: error: audio file 'speech.wav' not found\n"
-        "@audio speech.wav\n"
-        "       ^~~~~~~~~~\n"
-        f"  hint: @audio is relative to the script's folder: there is no file "
-        f"{tmp_path / 'speech.wav'}\n"
-        f"{script}: 1 error\n")
+    check_error(script, "2:8: error: audio file 'speech.wav' not found",
+                "@audio speech.wav", "       ^~~~~~~~~~",
+                f"@audio is relative to the script's folder: there is no file "
+                f"{tmp_path / 'speech.wav'}")
 
 
 def test_plan_reports_the_audio_and_its_duration(tmp_path, capsys):

@@ -116,18 +116,12 @@ def test_visemes_json_into_head_prints_no_traceback(lipc):
 # -- 4. a binary file is shown escaped ---------------------------------------------------
 
 
-def test_a_png_given_as_a_script_is_shown_escaped(tmp_path, capsys):
+def test_a_png_given_as_a_script_is_shown_escaped(tmp_path, check_error):
     from lipscript.images import write_png
 
     picture = write_png(tmp_path / "face.png", np.zeros((4, 4, 3), np.uint8))
-    assert main(["check", str(picture)]) == 1
-    assert capsys.readouterr().err == (
-        f"{picture}:1:1: error: the file is not UTF-8 text (byte 0x89 at offset 0)\n"
-        "\\x89PNG\n"
-        "^~~~\n"
-        "  hint: this looks like a binary file, not a .lips script\n"
-        f"{picture}: 1 error\n"
-    )
+    check_error(picture, "1:1: error: the file is not UTF-8 text (byte 0x89 at offset 0)",
+                "\\x89PNG", "^~~~", "this looks like a binary file, not a .lips script")
 
 
 def test_control_characters_never_reach_the_terminal(tmp_path, capsys):

@@ -325,20 +325,16 @@ def test_headers_declaring_gigabytes_allocate_nothing_of_the_kind(tmp_path):
     assert measured["rss"] < 1 << 20 and measured["children"] < 1 << 20  # KiB: below 1 GiB
 
 
-def test_lipc_check_names_a_broken_wav_header_at_the_audio_directive(tmp_path, capsys):
+def test_lipc_check_names_a_broken_wav_header_at_the_audio_directive(tmp_path, check_error):
     """``lipc check`` decodes nothing, but reads a WAV's header: a positioned error."""
     from lipscript.cli import main
 
     _write_bytes(tmp_path, _put(_valid_wav(random.Random(1)), _CHANNELS, "<H", 0), "speech.wav")
     script = tmp_path / "talk.lips"
     script.write_text("@fps 25\n@audio speech.wav\nl a\n")
-    assert main(["check", str(script)]) == 1
-    assert capsys.readouterr().err == (
-        f"{script}:2:8: error: audio file 'speech.wav': the header declares 0 channels\n"
-        "@audio speech.wav\n"
-        "       ^~~~~~~~~~\n"
-        "  hint: @audio names a sound file: WAV, FLAC, MP3, Ogg, M4A or a video with sound\n"
-        f"{script}: 1 error\n")
+    check_error(script, "2:8: error: audio file 'speech.wav': the header declares 0 channels",
+                "@audio speech.wav", "       ^~~~~~~~~~",
+                "@audio names a sound file: WAV, FLAC, MP3, Ogg, M4A or a video with sound")
     _write_bytes(tmp_path, b"text, which ffmpeg judges later", "speech.wav")
     assert main(["check", str(script)]) == 0
 
