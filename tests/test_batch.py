@@ -391,25 +391,11 @@ def test_a_worker_killed_mid_batch_has_its_jobs_rerun_and_every_job_completes_on
     count = 8
     # About a second of rendering each, so that the kill lands inside a job.
     _vowel_scripts(folder, count, fps=50, first=0.4, step=0.02, tail="p u")
-    scheduler_file = tmp_path / "scheduler.json"
     processes = []
     try:
-        processes.append(_start([sys.executable, "-m", "dask", "scheduler", "--host",
-                                 "127.0.0.1", "--port", "0", "--no-dashboard",
-                                 "--scheduler-file", str(scheduler_file)],
-                                tmp_path / "scheduler.log"))
-        _wait_for(lambda: scheduler_file.exists() and scheduler_file.stat().st_size, 60,
-                  "the scheduler file")
-        address = json.loads(scheduler_file.read_text())["address"]
+        address = _scheduler_and_workers(tmp_path, ["a", "b"], processes)
         assert address.startswith("tcp://127.0.0.1:")
-        for name in ("a", "b"):
-            processes.append(_start([sys.executable, "-m", "dask", "worker", address,
-                                     "--host", "127.0.0.1", "--nthreads", "1", "--nworkers",
-                                     "1", "--no-nanny", "--no-dashboard", "--name", name,
-                                     "--local-directory", str(tmp_path / f"worker-{name}")],
-                                    tmp_path / f"worker-{name}.log"))
         with Client(address, timeout=60, set_as_default=False) as watcher:
-            watcher.wait_for_workers(2, timeout=60)
             workers = {info["name"]: addr
                        for addr, info in watcher.scheduler_info()["workers"].items()}
             victim, survivor = workers["a"], workers["b"]
