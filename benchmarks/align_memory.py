@@ -26,13 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-SENTENCES = (
-    "The birch canoe slid on the smooth planks. Glue the sheet to the dark blue background. "
-    "It's easy to tell the depth of a well. These days a chicken leg is a rare dish. "
-    "Rice is often served in round bowls. The juice of lemons makes fine punch. "
-    "The box was thrown beside the parked truck. The hogs were fed chopped corn and "
-    "garbage. Four hours of steady work faced us. A large size in stockings is hard to "
-    "sell. The boy was there when the sun rose. A rod is used to catch pink salmon. ")
+#: Harvard sentences (IEEE 1969), one a line; the long-recording tests read them too.
+HARVARD = Path(__file__).resolve().parent.parent / "tests" / "data" / "speech" / "harvard.txt"
+#: The first twelve, each followed by a space.
+SENTENCES = "".join(f"{line} " for line in HARVARD.read_text().splitlines()[:12])
 
 #: The recorder's format.
 RATE, CHANNELS = 44100, 2
