@@ -561,7 +561,7 @@ def test_a_batch_that_stops_on_an_unwritable_record_leaves_no_process_behind(tmp
         run_batch(read_manifests(["corpus"], JobOptions(size=(64, 48))), out, workers=2,
                   quiet=True, timeout=BATCH_TIMEOUT_S)
     spoiler.join(timeout=30)
-    assert str(caught.value).startswith(f"{out / 'batch.json'}: cannot write: ")
+    assert str(caught.value).startswith(f"{out / 'batch.json'}: error: cannot write: ")
     deadline = time.monotonic() + 30
     while _new_children(before) and time.monotonic() < deadline:
         time.sleep(0.1)
