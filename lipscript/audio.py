@@ -81,15 +81,22 @@ class Audio:
         return (np.clip(self.samples, -1.0, 1.0) * 32767.0).round().astype("<i2").tobytes()
 
 
-def ffmpeg() -> str:
-    """The bundled ffmpeg's path (``IMAGEIO_FFMPEG_EXE`` overrides it)."""
+#: How to get ffmpeg back, for every "ffmpeg not found".
+FFMPEG_INSTALL_HINT = ("reinstall imageio-ffmpeg ('pip install --force-reinstall imageio-ffmpeg') "
+                       "or set IMAGEIO_FFMPEG_EXE to an ffmpeg executable")
+
+
+def ffmpeg(error=None) -> str:
+    """The bundled ffmpeg's path (``IMAGEIO_FFMPEG_EXE`` overrides it): the one lookup, for
+    decoding, muxing, the WAV export and the video sinks. ``error``: the LipscriptError
+    class raised when it is missing (default :class:`AudioError`)."""
     try:
         import imageio_ffmpeg
 
         return imageio_ffmpeg.get_ffmpeg_exe()
-    except (ImportError, RuntimeError) as error:
-        raise AudioError(f"ffmpeg not found ({error}); reinstall imageio-ffmpeg "
-                         "('pip install --force-reinstall imageio-ffmpeg')") from None
+    except (ImportError, RuntimeError) as missing:
+        raise (error or AudioError)(f"ffmpeg not found ({missing}); {FFMPEG_INSTALL_HINT}") \
+            from None
 
 
 def audio_encoders() -> frozenset:

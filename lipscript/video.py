@@ -65,8 +65,7 @@ _FFMPEG_FORMATS = {
 }
 
 #: What to do when imageio-ffmpeg's ffmpeg is missing (the error and ``lipc doctor``).
-FFMPEG_INSTALL_HINT = ("reinstall imageio-ffmpeg ('pip install --force-reinstall imageio-ffmpeg') "
-                       "or set IMAGEIO_FFMPEG_EXE to an ffmpeg executable")
+from .audio import FFMPEG_INSTALL_HINT  # noqa: E402,F401 (doctor and the sinks name it here)
 
 #: Frames waiting for ffmpeg (bounded so a slow encoder applies back-pressure).
 _QUEUE_FRAMES = 4
@@ -517,13 +516,11 @@ def _open_sink(path, suffix, fps, size, quality, codec, audio) -> Sink:
 
 
 def ffmpeg_executable() -> str:
-    """Path of imageio-ffmpeg's ffmpeg (``IMAGEIO_FFMPEG_EXE`` overrides it)."""
-    import imageio_ffmpeg
+    """Path of imageio-ffmpeg's ffmpeg (:func:`lipscript.audio.ffmpeg`, the one lookup), a
+    missing one a :class:`RenderError`."""
+    from .audio import ffmpeg
 
-    try:
-        return imageio_ffmpeg.get_ffmpeg_exe()
-    except RuntimeError as error:
-        raise RenderError(f"ffmpeg not found ({error}); {FFMPEG_INSTALL_HINT}") from error
+    return ffmpeg(RenderError)
 
 
 @cache
