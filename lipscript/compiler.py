@@ -391,9 +391,9 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     else:
         count = encode(render(motion, renderer), sink, motion.frame_count, settings.quiet)
     if wav is not None and sound is not None and Path(wav).resolve() != sound.resolve():
-        from .interchange.audio import write_wav
+        from .interchange.audio import convert_to_wav
 
-        write_wav(sound, wav, protect=[*protect, script.filename, output or sound])
+        convert_to_wav(sound, wav, protect=[*protect, script.filename, output or sound])
     return CompileResult(None if output is None else Path(output), count,
                          prepared.timeline.frame_rate, size, view, prepared.solved.from_cache,
                          prepared.timeline, motion, sound, duration)
@@ -495,10 +495,10 @@ def export(script, output, format=None, fps=None, interpolation=None, face=None,
                   "fps": float(timeline.frame_rate), "frame_count": timeline.frame_count,
                   "interpolation": motion.interpolation}
         if audio:
-            from .interchange.audio import write_wav
+            from .interchange.audio import convert_to_wav
 
             wav = Path(output).with_suffix(".wav")
-            written.append(write_wav(audio, wav, protect=[*protect, output]))
+            written.append(convert_to_wav(audio, wav, protect=[*protect, output]))
             extras["audio"] = wav.name
     data = export_bytes(output, chosen, timeline, motion, prepared_face,
                         sound_file=str(Path(audio).resolve()) if audio else "", extras=extras)

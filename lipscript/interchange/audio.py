@@ -7,23 +7,29 @@ import subprocess
 from pathlib import Path
 
 from ..atomic import atomic_path, refuse_input
-from ..audio import ffmpeg
+from ..audio import ffmpeg, run_ffmpeg
 from ..errors import LipscriptError
 
 
-def write_wav(source, target, protect=()) -> Path:
-    """Write the audio of ``source`` to ``target`` as WAV (PCM s16le, its own rate and
-    channels), atomically; an unreadable or soundless source is a LipscriptError naming it."""
+def convert_to_wav(source, target, protect=()) -> Path:
+    """Write the audio of the file ``source`` to ``target`` as WAV (PCM s16le, its own rate
+    and channels), atomically; an unreadable or soundless source is a LipscriptError naming
+    it. (:func:`lipscript.audio.write_wav` writes decoded samples.) ffmpeg is waited for on
+    every way out (:func:`lipscript.audio.run_ffmpeg`)."""
     source, target = Path(source), Path(target)
     if not source.is_file():
         raise LipscriptError(f"{source}: error: the audio file does not exist")
     refuse_input(target, (source, *protect))
     with atomic_path(target, suffix=".wav") as temporary:
-        result = subprocess.run(
-            [ffmpeg(), "-nostdin", "-v", "error", "-y", "-i", str(source),
-             "-vn", "-map", "0:a:0", "-c:a", "pcm_s16le", str(temporary)],
-            capture_output=True, text=True, timeout=600)
+        try:
+            result = run_ffmpeg(
+                [ffmpeg(), "-nostdin", "-v", "error", "-y", "-i", str(source),
+                 "-vn", "-map", "0:a:0", "-c:a", "pcm_s16le", str(temporary)], timeout=600)
+        except subprocess.TimeoutExpired:
+            raise LipscriptError(f"{source}: error: converting the audio to WAV took longer "
+                                 "than 600 s") from None
         if result.returncode != 0:
-            reason = (result.stderr.strip().splitlines() or ["ffmpeg failed"])[-1]
+            stderr = result.stderr.decode("utf-8", errors="replace")
+            reason = (stderr.strip().splitlines() or ["ffmpeg failed"])[-1]
             raise LipscriptError(f"{source}: error: cannot read the audio: {reason}")
     return target
