@@ -322,6 +322,7 @@ def test_another_recordings_transcript_fits_poorly_throughout(utterances):
         message), message
 
 
+@pytest.mark.slow
 def test_the_check_weighs_the_forced_path_against_free_phones_on_one_scale(utterances):
     """Both passes are scored by a decoder that scores every senone each frame: a frame's
     score is its log-likelihood against the best senone of all, never above 0, so the

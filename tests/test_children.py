@@ -105,6 +105,7 @@ LONG_SCRIPT = "@fps 25\nm a(3.6) p\n"
     ("SIGINT", True, 130, "lipc: interrupted"),
     ("SIGTERM", False, 143, "lipc: terminated"),
 ])
+@pytest.mark.slow
 def test_a_compile_stopped_mid_encode_leaves_no_child_and_no_partial_output(
         tmp_path, signame, group, status, last):
     (tmp_path / "long.lips").write_text(LONG_SCRIPT)

@@ -24,7 +24,7 @@ GOLDEN_DIR = Path(__file__).resolve().parent / "golden" / "words"
 GOLDEN_SIZE = (320, 160)
 SIZE = (160, 120)
 #: The samples whose compile takes seconds (many frames at several seconds of speech).
-LONG_SAMPLES = {"hello", "hello-world"}
+LONG_SAMPLES = {"hello", "hello-world", "words"}
 
 
 def _read_video(path):
@@ -198,6 +198,7 @@ def test_other_sinks_hold_the_planned_frames(suffix, tmp_path):
         assert len(frames) == timeline.frame_count and meta["size"] == SIZE
 
 
+@pytest.mark.slow
 def test_background_and_quality_options_reach_the_output(tmp_path, capsys):
     script = ROOT / "samples" / "lip.lips"
     folder = tmp_path / "frames"
@@ -236,6 +237,7 @@ def test_smooth_interpolation_passes_through_the_keyframes(tmp_path):
     assert np.array_equal(with_option.positions_at(between), smooth.positions_at(between))
 
 
+@pytest.mark.slow
 def test_a_face_mesh_from_the_script_folder_is_animated(tmp_path):
     from lipscript.face import default_face, export_face
 

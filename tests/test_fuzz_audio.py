@@ -12,7 +12,7 @@ another exception, never a hang (each case has a bound), and its memory stays sm
 header declaring 4 GB of samples allocates nothing of the kind).
 
 The pure-Python header check (:func:`lipscript.audio.wav_header_problem`) is run on all
-cases in-process; ffmpeg's decodes on 100 of them (each run costs about 50 ms) and on the
+cases in-process; ffmpeg's decodes on 40 of them (each run costs about 50 ms) and on the
 rest in the slow set; alignment on 32 (slow: PocketSphinx's model loads in about 2 s). The
 aligner is given the samples ``read_audio`` decoded, so it sees only valid decodes.
 """
@@ -36,7 +36,7 @@ from lipscript.commands import plan_command
 from lipscript.errors import LipscriptError
 
 CASES = 300
-FAST = 100
+FAST = 40
 #: How long one reader may take on one tiny file before the case counts as hung (s).
 BOUND = 60
 

@@ -208,6 +208,7 @@ def test_blender_imports_the_shape_keys_and_the_action(exported):
     assert objects["eye.left"]["shape_keys"] == []
 
 
+@pytest.mark.slow
 def test_the_audio_goes_beside_the_glb_and_is_named_in_it(tmp_path):
     tone = tmp_path / "voice.wav"
     with wave.open(str(tone), "wb") as file:

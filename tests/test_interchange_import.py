@@ -456,6 +456,7 @@ def test_a_bad_map_file_names_the_file_and_key(tmp_path, monkeypatch):
         maps.load_shape_map.cache_clear()
 
 
+@pytest.mark.slow
 def test_a_still_of_a_textgrid_is_the_frame_of_its_imported_script(tmp_path, cache_dir):
     """`frame_png` reads another tool's timing as `compile` does: the still at 0.3 s of the
     TextGrid is the still of the script it imports to, pixel for pixel."""

@@ -26,6 +26,7 @@ def test_frame_writes_a_png(tmp_path, capsys):
     assert capsys.readouterr().out == f"{out}\n"
 
 
+@pytest.mark.slow
 def test_frame_equals_the_compiled_frame_in_each_quality(tmp_path):
     folder = tmp_path / "frames"
     assert main(["compile", str(SAMPLE), "-o", str(folder), "--size", "96x72", "--quiet",

@@ -156,6 +156,7 @@ def test_teeth_show_across_the_whole_mouth_opening(face, solved, view, size, ben
             assert beyond["lining"] >= 0.5 * beyond["cavity"], (name, size, beyond)
 
 
+@pytest.mark.slow
 def test_the_span_measure_sees_teeth_and_only_teeth(face, solved, benchmark_module):
     """The measure itself: at rest (lips closed) no teeth show; in aa they show across."""
     bench = benchmark_module("visemes")
@@ -170,6 +171,7 @@ def test_the_span_measure_sees_teeth_and_only_teeth(face, solved, benchmark_modu
     assert spans[("aa", "front", (320, 240))] > 0.8
 
 
+@pytest.mark.slow
 def test_the_opening_is_what_shows_through_the_mouth(face, solved, benchmark_module):
     """The measure's masks: closed lips show nothing of the inside; aa's opening shows
     teeth, tongue and cavity, each pixel counted once, all inside the opening."""
