@@ -296,8 +296,12 @@ for path in sys.argv[1:]:
             found.append(round(getattr(value, "duration", value), 6))
         except audio.AudioError as error:
             found.append(str(error))
+# VmHWM, not RUSAGE_SELF: Linux carries the forking process's peak (a test worker's, a
+# gigabyte after its solves) across the exec into ru_maxrss; VmHWM is this image's own.
+hwm = next(int(line.split()[1]) for line in open("/proc/self/status")
+           if line.startswith("VmHWM:"))
 print(json.dumps({"found": found, "peak": tracemalloc.get_traced_memory()[1],
-                  "rss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+                  "rss": hwm,
                   "children": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}))
 """
 
