@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import check_output_folder, refuse_input
+from .atomic import check_output_folder, is_input, refuse_input
 from .errors import LipscriptError
 from .language import load_script, script_inputs
 from .options import DEFAULT_SIZE, DEFAULT_VIEW  # noqa: F401 (the older home of the defaults)
@@ -418,11 +418,11 @@ def _check_sound_options(script, output, sound, wav, protect, left_out=False) ->
         reason = ("--no-audio leaves the sound out" if left_out
                   else "the script has no @audio and no --audio is given")
         raise LipscriptError(f"{wav}: error: there is no sound to write ({reason})")
-    target = Path(wav).resolve()
-    if target == sound.resolve():
+    if Path(wav).resolve() == sound.resolve():
         return  # the sound is already there
     taken = [*protect, getattr(script, "filename", None), output]
-    if any(item is not None and Path(item).resolve() == target for item in taken):
+    # The one test of "would this write over that" (a second name or a hard link too).
+    if any(item is not None and is_input(wav, item) for item in taken):
         raise LipscriptError(f"{wav}: error: this is one of the inputs or the output; write "
                              "the sound to another name")
 
