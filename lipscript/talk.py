@@ -149,23 +149,137 @@ def _audio_reference(audio: Path, script_path) -> str:
 # -- say ---------------------------------------------------------------------------------
 
 
+#: The rest before the first sound and after the last of a ``lipc say`` video, s: longer
+#: than any phone's reach (anticipation at most 0.26 s, carry-over 0.12 s, the closure's
+#: ramps 0.08 s and 0.05 s; visemes/coarticulation.yaml), so that the first and last frames
+#: are the rest pose and the lips leave it and come back to it over the phones' own ramps.
+LEAD_IN = 0.3
+LEAD_OUT = 0.3
+#: The closure of a stop that starts the speech (its silence runs into the lead-in): the
+#: lips close this long before the burst, s.
+INITIAL_CLOSURE = 0.08
+#: The closure's ramp brings the lips within 0.3 mm of closed about this long before its
+#: stage starts, s: a closure that starts this little after the frame showing its
+#: silence's midpoint is still seen closed there, and is not moved earlier.
+FRAME_SLACK = 0.008
+#: The shortest stage a moved boundary leaves a phone, s.
+SHORTEST_STAGE = 0.01
+
+
 def speak(text: str, voice=None, rate=None):
     """espeak-ng's :class:`~lipscript.speech.synth.Speech` of ``text`` (the same samples
-    every time: :func:`lipscript.speech.synth.synthesize`)."""
+    every time: :func:`lipscript.speech.synth.synthesize`), from rest to rest: with
+    :data:`LEAD_IN` s of silence before it and :data:`LEAD_OUT` s after it
+    (:func:`at_rest`)."""
     from .speech.synth import DEFAULT_VOICE, DEFAULT_WPM, synthesize
 
-    return synthesize(text, voice or DEFAULT_VOICE, rate or DEFAULT_WPM)
+    return at_rest(synthesize(text, voice or DEFAULT_VOICE, rate or DEFAULT_WPM))
 
 
-def say_script(speech, audio_path, fps=None, script_path=None) -> Talk:
+def at_rest(speech, lead_in: float = LEAD_IN, lead_out: float = LEAD_OUT):
+    """``speech`` with ``lead_in`` s of silence (a pause) before its first sound and
+    ``lead_out`` s after its end: samples padded, every time shifted. The sound and the
+    phones move together, so the video made of it stays in sync with its sound."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from .speech.synth import SpokenPhone, SpokenWord
+
+    rate = speech.sample_rate
+    before, after = int(round(lead_in * rate)), int(round(lead_out * rate))
+    shift = before / rate
+    samples = np.concatenate([np.zeros(before, speech.samples.dtype), speech.samples,
+                              np.zeros(after, speech.samples.dtype)])
+    phones = [SpokenPhone(p.phone, p.ipa, p.start + shift, p.end + shift, p.word)
+              for p in speech.phones]
+    first = phones[0].start if phones else shift
+    phones.insert(0, SpokenPhone(None, "", 0.0, first, None))
+    end = len(samples) / rate
+    if phones[-1].phone is None:
+        last = phones.pop()
+        phones.append(SpokenPhone(None, last.ipa, last.start, end, None))
+    else:
+        phones.append(SpokenPhone(None, "", phones[-1].end, end, None))
+    words = tuple(SpokenWord(w.text, w.start + shift, w.end + shift) for w in speech.words)
+    return replace(speech, samples=samples, phones=tuple(p for p in phones if p.end > p.start),
+                   words=words)
+
+
+def _closures_on_the_sound(speech, fps) -> list:
+    """The phones of ``speech`` as (start s, end s, token, label, word) with each stop's
+    closure on its silence and each /m/'s end at its murmur's
+    (:mod:`lipscript.speech.closures`):
+
+    - /p/ and /b/: ``P.start`` from the silence's onset to the burst, ``P.end`` from the
+      burst to the next phone; the phone before ends at the onset. Where the frame that
+      shows the silence's midpoint (``fps``) comes before the onset (by more than
+      :data:`FRAME_SLACK`), the closure starts at that frame, so the video shows it
+      closed. A stop after a pause closes
+      :data:`INITIAL_CLOSURE` before its burst.
+    - /t d k g/: the phone starts at its silence's onset (the tongue's closure), the phone
+      before ends there.
+    - /m/ before a sound the lips open for: ``M.start`` until the murmur's end, where the
+      next phone starts, so the lips open as the murmur ends (one closed stage: the
+      release pose of a plosive has no place in a nasal).
+    """
+    import math
+
+    from .speech.closures import BILABIAL_STOPS, band_level, closures, murmurs
+
+    level = band_level(speech.samples, speech.sample_rate)
+    rows = [[p.start, p.end, "_" if p.phone is None else p.phone.text, p.ipa or "pause",
+             p.word, None] for p in speech.phones]   # the last: the stage of a split stop
+    frame = 1.0 / float(fps)
+    for found in closures(speech, level=level):
+        index = found.phone
+        row, before = rows[index], rows[index - 1] if index else None
+        onset = found.onset
+        if onset is None:
+            onset = found.burst - INITIAL_CLOSURE
+        floor = (max(before[0], before[5] or 0.0) if before is not None else 0.0) \
+            + SHORTEST_STAGE  # after the phone before's start, or its burst
+        bilabial = found.symbol in BILABIAL_STOPS
+        if bilabial:
+            shown = math.floor(0.5 * (onset + found.burst) / frame + 1e-9) * frame
+            onset = min(onset, shown + FRAME_SLACK)
+        onset = max(onset, floor)
+        if before is None or onset >= found.burst - 0.5 * SHORTEST_STAGE:
+            continue
+        before[1] = row[0] = onset
+        if bilabial and row[1] - found.burst >= SHORTEST_STAGE:
+            row[5] = found.burst
+        elif bilabial:
+            row[2] += ".start"
+    for found in murmurs(speech, level=level):
+        row, after = rows[found.phone], rows[found.phone + 1]
+        end = min(max(found.end, row[0] + SHORTEST_STAGE), after[1] - SHORTEST_STAGE)
+        row[1] = after[0] = end
+        row[2] += ".start"
+    phones = []
+    for start, end, token, label, word, burst in rows:
+        if burst is None:
+            phones.append((_millis(start), _millis(end), token, label, word))
+        else:
+            phones.append((_millis(start), _millis(burst), token + ".start", label, word))
+            phones.append((_millis(burst), _millis(end), token + ".end", label, word))
+    return phones
+
+
+def say_script(speech, audio_path, fps=None, script_path=None, on_the_sound: bool = True
+               ) -> Talk:
     """The script of synthesised ``speech`` whose WAV is (or will be) at ``audio_path``;
-    ``script_path``: where the script will be written (its ``@audio`` is relative to it)."""
+    ``script_path``: where the script will be written (its ``@audio`` is relative to it).
+    Each stop's closure is put on its silence in the sound and each /m/ ends with its
+    murmur (:func:`_closures_on_the_sound`); ``on_the_sound=False`` keeps the
+    synthesiser's phoneme events as they are (``benchmarks/sync.py``'s baseline)."""
     from .interchange.timing import Timing, Word
 
     asked = fps is not None
     fps = check_fps(fps) if fps is not None else DEFAULT_FPS
-    phones = [(_millis(p.start), _millis(p.end), "_" if p.phone is None else p.phone.text,
-               p.ipa or "pause", p.word) for p in speech.phones]
+    phones = (_closures_on_the_sound(speech, fps) if on_the_sound else
+              [(_millis(p.start), _millis(p.end), "_" if p.phone is None else p.phone.text,
+                p.ipa or "pause", p.word) for p in speech.phones])
     words = tuple(Word(w.text, _millis(w.start), _millis(w.end)) for w in speech.words)
     timing = Timing(
         filename=str(script_path) if script_path else "<say>",
@@ -173,7 +287,8 @@ def say_script(speech, audio_path, fps=None, script_path=None) -> Talk:
         segments=_segments(phones, fps), words=words, fps=fps,
         audio=_audio_reference(audio_path, script_path),
         details=(f"Text: {_shown(' '.join(speech.text.split()))}",
-                 "Phones and times are the synthesiser's own (its phoneme events)."))
+                 "Phones and times are the synthesiser's own (its phoneme events); each "
+                 "stop's closure and each m's end are on the sound (its 1-8 kHz silences)."))
     return _talk(timing, fps, Path(script_path).name if script_path else None, speech,
                  "lipc say", asked)
 

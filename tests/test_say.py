@@ -17,9 +17,10 @@ from lipscript.audio import audio_duration, ffmpeg, read_audio
 from lipscript.cli import main
 from lipscript.language import load_script
 from lipscript.speech.arpabet import Phone
+from lipscript.speech.closures import STOPS, closures
 from lipscript.speech.synth import (SynthError, _RawEvent, speech_timing, synthesize,
                                     synthesizer)
-from lipscript.talk import say_script
+from lipscript.talk import LEAD_IN, LEAD_OUT, say_script
 from lipscript.timeline import plan
 from lipscript.video import probe_video
 
@@ -126,10 +127,25 @@ def test_the_script_of_speech_has_its_times_words_and_audio(speech, tmp_path):
     spoken = [k for k in timeline.keyframes if k.word is not None]
     assert [k.word for k in spoken][:4] == ["Hello"] * 4
     # Each phone's keyframe is at the synthesiser's time (ms grid), except a phone after a
-    # pause shorter than a frame, which starts earlier with the pause merged into it.
+    # pause shorter than a frame, which starts earlier with the pause merged into it, a
+    # stop (at its closure's silence) and the phone after an m (at the murmur's end).
     times = {round(float(k.time), 3) for k in timeline.keyframes}
-    merged = {round(p.start, 3) for p in speech.phones if p.phone is not None}
-    assert len(merged - times) <= 2
+    moved = {k for k, p in enumerate(speech.phones) if p.phone is not None and (
+        p.phone.symbol in STOPS or k and speech.phones[k - 1].phone is not None
+        and speech.phones[k - 1].phone.symbol == "M")}
+    kept = {round(p.start, 3) for k, p in enumerate(speech.phones)
+            if p.phone is not None and k not in moved}
+    assert len(kept - times) <= 2
+    # "quick brown": K's closure starts on its silence, B's closure and release are
+    # split at its burst.
+    found = {c.phone: c for c in closures(speech)}
+    stops = [k for k in timeline.keyframes if k.phoneme in ("k", "b") and k.word in
+             ("quick", "brown")]
+    b_index = next(k for k, p in enumerate(speech.phones) if p.phone and p.phone.symbol == "B")
+    b_start, b_end = [k for k in stops if k.phoneme == "b"]
+    assert (b_start.state, b_end.state) == ("start", "end")
+    assert float(b_end.time) == pytest.approx(found[b_index].burst, abs=0.0011)
+    assert float(b_start.time) <= found[b_index].onset + 0.0085
     assert timeline.duration == Fraction(round(speech.duration * 1000), 1000)
 
 
@@ -160,7 +176,15 @@ def test_lipc_say_makes_a_video_with_the_voice_in_it(tmp_path, lipc):
     planned = json.loads(lipc("plan", lips, "--json", timeout=60).stdout)
     assert planned["audio"] == "hello.wav"
     assert planned["audio_duration"] == pytest.approx(sound, abs=1e-5)
-    assert [k["word"] for k in planned["keyframes"]] == ["Hello"] * 4 + ["world"] * 4
+    # From rest to rest: the lead-in and lead-out are pauses of their own, in the sound too.
+    assert [k["word"] for k in planned["keyframes"]] == [None] + ["Hello"] * 4 + ["world"] * 4 \
+        + [None]
+    assert planned["keyframes"][0]["phoneme"] == planned["keyframes"][-1]["phoneme"] == "_"
+    assert planned["keyframes"][1]["time"] >= LEAD_IN
+    assert planned["duration"] - planned["keyframes"][-1]["time"] >= LEAD_OUT - 0.001
+    silent = read_audio(wav, 22050).samples
+    assert np.abs(silent[:int(0.29 * 22050)]).max() == 0
+    assert np.abs(silent[-int(0.29 * 22050):]).max() == 0
     assert load_script(lips).directives.audio == "hello.wav"
 
 

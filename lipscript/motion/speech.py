@@ -170,8 +170,10 @@ def phones_of(timeline, keyframe_weights: np.ndarray, parameters: SpeechParamete
     end = np.array([float(k.time + (k.duration or 0)) for k in keys])
     dominances = [parameters.dominance(k.viseme, k.state) for k in keys]
     names = [pose_name(k.viseme, k.state) for k in keys]
+    # An /m/ has no burst: its lips stay closed through its release stage too.
     closure = np.array([n in parameters.closure_poses or
                         (k.viseme in parameters.closure_poses and k.state in (None, "start"))
+                        or (k.phoneme == "m" and k.viseme in parameters.closure_poses)
                         for n, k in zip(names, keys)], dtype=bool)
     contact = np.array([k.viseme in parameters.contact_poses or n in parameters.contact_poses
                         for n, k in zip(names, keys)], dtype=bool)
