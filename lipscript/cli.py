@@ -757,14 +757,22 @@ def _cmd_sync(args) -> int:
     check_script_target(args.lips, [args.audio, args.text_file, args.output])
     check_sound_output(args.output, args.wav)
     transcript, name = read_transcript(args.text, args.text_file)
-    talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.lips,
-                        check_words=not args.no_word_check)
-    if not args.quiet:
-        for warning in talk.warnings:
-            print(warning, file=sys.stderr)
-    if args.lips:
-        write_script(talk, args.lips)
-    return _compile_talk(args, talk, args.audio)
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory(prefix="lipc-sync-") as folder:
+        # A recording that starts speaking at once gets a lead-in at rest: its padded copy
+        # beside the script (OUT-rest.wav), else in the scratch folder.
+        rest = (Path(args.lips).with_name(Path(args.lips).stem + "-rest.wav") if args.lips
+                else Path(folder) / "sound.wav")
+        talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.lips,
+                            check_words=not args.no_word_check, rest_sound=rest)
+        if not args.quiet:
+            for warning in talk.warnings:
+                print(warning, file=sys.stderr)
+        if args.lips:
+            write_script(talk, args.lips)
+        return _compile_talk(args, talk, talk.sound or args.audio)
 
 
 def _cmd_solve(args) -> int:

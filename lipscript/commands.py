@@ -389,7 +389,11 @@ def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
               # A fixed rate, as lipc say, align and import write: the exact period of
               # phones on a 10 ms grid would be 100 fps.
               f"@fps {SPEECH_DEFAULT_FPS}"]
-    return "\n".join(header + phrase_lines(script)) + "\n", script
+    # From rest: the words' own timing starts with the first phone (and ends with a pause).
+    from .options import SPEECH_REST
+
+    lead_in = f"_({SPEECH_REST:g}) # at rest before the first word"
+    return "\n".join(header + [lead_in] + phrase_lines(script)) + "\n", script
 
 
 def _in_text(diagnostic, body: list[str], header_lines: int):
@@ -422,8 +426,9 @@ def text_command(text: str, output, rate, lexicons, out: TextIO, err: TextIO) ->
         return 0
     path = write_atomically(output, written.encode("utf-8"))
     words = sum(1 for t in script.tokens if type(t).__name__ == "WordBoundary")
-    print(f"{path}: {count_text(words, 'word')}, "
-          f"{count_text(len(plan(script).keyframes), 'keyframe')}", file=err)
+    keyframes = len(plan(script).keyframes) + 1  # and the lead-in at rest
+    print(f"{path}: {count_text(words, 'word')}, {count_text(keyframes, 'keyframe')}",
+          file=err)
     return 0
 
 

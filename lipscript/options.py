@@ -240,6 +240,10 @@ SPEECH_DEFAULT_VOICE = "en-us"
 #: The frame rate of a script made by ``lipc say``, ``align`` or ``sync`` unless one is
 #: given (exact phone times would make the common-divisor period absurdly fine).
 SPEECH_DEFAULT_FPS = 30
+#: The rest before and after the speech of a generated script (lipc say, sync, text and
+#: batch text rows), s: longer than any phone's reach (visemes/coarticulation.yaml), so its
+#: video's first and last frames are the rest pose.
+SPEECH_REST = 0.3
 
 
 def parse_wpm(text) -> int:

@@ -22,7 +22,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from .errors import LipscriptError, ScriptError
-from .options import SPEECH_DEFAULT_FPS, check_fps
+from .options import SPEECH_DEFAULT_FPS, SPEECH_REST, check_fps
 
 #: The frame rate of a generated script unless one is asked for (the common video rate).
 DEFAULT_FPS = Fraction(SPEECH_DEFAULT_FPS)
@@ -40,6 +40,9 @@ class Talk:
     #: Diagnostics that are not errors, rendered (a transcript word's guessed
     #: pronunciation).
     warnings: tuple = ()
+    #: The sound the script's times are on (its ``@audio``), where the command chose it:
+    #: ``lipc sync``'s recording after a lead-in of silence (:func:`align_script`).
+    sound: Path | None = None
 
 
 # -- the transcript ----------------------------------------------------------------------
@@ -153,8 +156,8 @@ def _audio_reference(audio: Path, script_path) -> str:
 #: than any phone's reach (anticipation at most 0.26 s, carry-over 0.12 s, the closure's
 #: ramps 0.08 s and 0.05 s; visemes/coarticulation.yaml), so that the first and last frames
 #: are the rest pose and the lips leave it and come back to it over the phones' own ramps.
-LEAD_IN = 0.3
-LEAD_OUT = 0.3
+LEAD_IN = SPEECH_REST
+LEAD_OUT = SPEECH_REST
 #: The closure of a stop that starts the speech (its silence runs into the lead-in): the
 #: lips close this long before the burst, s.
 INITIAL_CLOSURE = 0.08
@@ -400,11 +403,18 @@ def _unmatched_message(name, words, found, count: int, transcript) -> str:
 
 
 def align_script(audio_path, transcript: str, transcript_name: str = "<text>", fps=None,
-                 script_path=None, check_words: bool = True) -> Talk:
+                 script_path=None, check_words: bool = True, rest_sound=None) -> Talk:
     """The script of the recording at ``audio_path`` aligned with ``transcript`` (the words
     spoken in it); ``script_path``: where the script will be written. A transcript that does
     not match the recording is an :class:`~lipscript.speech.align.AlignmentError` that says
-    where the alignment broke down."""
+    where the alignment broke down.
+
+    The script ends at rest: a pause of :data:`LEAD_OUT` s after the last word (past the
+    recording's end where need be: the video's sound is padded with silence). It starts at
+    rest where the recording has :data:`LEAD_IN` s before its first word; where it has less
+    and ``rest_sound`` (a WAV path) is given, the recording with the missing silence put
+    before it is written there, the script's times are shifted by as much and its
+    ``@audio`` names that file (``lipc sync``)."""
     from .audio import read_pcm16
     from .interchange.timing import Timing, Word
     from .speech.align import FRAME_RATE, SAMPLE_RATE, aligner
@@ -419,26 +429,55 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
                         TranscriptText(transcript, transcript_name, tuple(spans)), energies)
     asked = fps is not None
     fps = check_fps(fps) if fps is not None else DEFAULT_FPS
+    first = min((w.start for w in alignment.words), default=0.0)
+    shift = _millis(max(0.0, LEAD_IN - first)) if rest_sound is not None else Fraction(0)
+    sound = audio_path
+    if shift:
+        sound = _padded_recording(audio_path, rest_sound, shift)
     phones = []
     for word, (written, spoken) in zip(alignment.words, words):
         for phone, symbol in zip(word.phones, spoken):
-            phones.append((_millis(phone.start), _millis(phone.end), symbol, phone.symbol,
-                           word.index))
+            phones.append((_millis(phone.start) + shift, _millis(phone.end) + shift, symbol,
+                           phone.symbol, word.index))
     for pause in alignment.pauses:
-        phones.append((_millis(pause.start), _millis(pause.end), "_", "pause", None))
+        phones.append((_millis(pause.start) + shift, _millis(pause.end) + shift, "_", "pause",
+                       None))
     phones.sort(key=lambda p: (p[0], p[1]))
+    if shift:
+        phones.insert(0, (Fraction(0), phones[0][0], "_", "pause", None))
+    spoken_end = max((p[1] for p in phones if p[2] != "_"), default=Fraction(0))
+    end = max(_millis(len(samples) / SAMPLE_RATE) + shift, spoken_end + _millis(LEAD_OUT))
+    if phones and phones[-1][1] < end:
+        phones.append((phones[-1][1], end, "_", "pause", None))
     timing = Timing(
         filename=str(script_path) if script_path else str(audio_path),
         format=f"PocketSphinx {engine.version} forced alignment",
         segments=_segments(phones, fps),
-        words=tuple(Word(written, _millis(w.start), _millis(w.end))
+        words=tuple(Word(written, _millis(w.start) + shift, _millis(w.end) + shift)
                     for w, (written, _) in zip(alignment.words, words)),
-        fps=fps, audio=_audio_reference(audio_path, script_path),
+        fps=fps, audio=_audio_reference(sound, script_path),
         details=(f"Recording: {Path(audio_path).name}, {len(samples) / SAMPLE_RATE:.2f} s; "
-                 f"transcript: {_shown(' '.join(transcript.split()))}",))
+                 f"transcript: {_shown(' '.join(transcript.split()))}",)
+        + ((f"Sound: the recording after {float(shift):.3f} s of silence (a lead-in at "
+            "rest); times are on it.",) if shift else ()))
     talk = _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
                  "lipc align", asked)
-    return Talk(talk.text, talk.script, talk.source, tuple(warnings))
+    return Talk(talk.text, talk.script, talk.source, tuple(warnings), Path(sound))
+
+
+def _padded_recording(audio_path, target, shift: Fraction) -> Path:
+    """Write the recording at ``audio_path`` with ``shift`` s of silence before it to
+    ``target`` (a WAV at the recording's own rate, mono); the recording is never written
+    over."""
+    import numpy as np
+
+    from .audio import Audio, read_audio, write_wav
+
+    recording = read_audio(audio_path)
+    silence = np.zeros(int(round(float(shift) * recording.rate)), dtype=np.float32)
+    padded = Audio(np.concatenate([silence, recording.samples.astype(np.float32)]),
+                   recording.rate)
+    return write_wav(target, padded, protect=[audio_path])
 
 
 def _mismatch_message(audio_path, words, mismatch, duration: float,

@@ -24,7 +24,7 @@ from lipscript.language import load_script
 from lipscript.speech.align import (SAMPLE_RATE, SHORT_WORDS, AlignmentError, aligner,
                                     arpabet_for_sphinx, mismatches)
 from lipscript.speech.synth import synthesize
-from lipscript.talk import TranscriptText, align_script, aligned, transcript_words
+from lipscript.talk import LEAD_OUT, TranscriptText, align_script, aligned, transcript_words
 from lipscript.timeline import plan
 from lipscript.video import probe_video
 
@@ -453,25 +453,37 @@ def test_lipc_align_writes_a_script_with_the_recording_words_and_times(tmp_path,
 
 @pytest.mark.slow
 def test_lipc_sync_makes_a_video_of_the_recording_with_its_sound(tmp_path, lipc):
-    out = tmp_path / "speech.mp4"
+    out, lips = tmp_path / "speech.mp4", tmp_path / "speech.lips"
     flac = SPEECH / "librivox-0930.flac"
     result = lipc("sync", flac, "--text", "he might even have been made amiable himself",
-                  "-o", out, "--size", "64x48", "--quality", "draft", "--fps", "25")
+                  "-o", out, "--lips", lips, "--size", "64x48", "--quality", "draft",
+                  "--fps", "25")
     assert result.returncode == 0, result.stderr
-    sound = audio_duration(flac)
+    # The sound is the recording, after a lead-in of silence where it starts speaking at
+    # once (the script's @audio names that copy); the video ends at rest, a lead-out past
+    # the last word (the sound padded with silence to it).
+    heard = lips.parent / load_script(lips).directives.audio
+    sound = audio_duration(heard)
     info = probe_video(out)
-    assert abs(info.duration - sound) <= 1 / 25
+    timeline = plan(load_script(lips))
+    last_word = max(float(k.time + k.duration) for k in timeline.keyframes if k.word)
+    assert sound - 1 / 25 <= info.duration <= max(sound, last_word + LEAD_OUT) + 1 / 25
+    assert timeline.keyframes[0].phoneme == timeline.keyframes[-1].phoneme == "_"
     facts = subprocess.run([ffmpeg(), "-hide_banner", "-i", str(out)], capture_output=True,
                            text=True, timeout=60).stderr
     assert "Audio: aac" in facts and re.search(r"start: 0\.000000", facts)
     muxed = read_audio(out, 16000).samples
-    original = read_audio(flac, 16000).samples
+    original = read_audio(heard, 16000).samples
     n = min(len(muxed), len(original))
     lags = range(-160, 161)
     scores = [np.dot(original[max(0, -k):n - max(0, k)], muxed[max(0, k):n - max(0, -k)])
               for k in lags]
     assert lags[int(np.argmax(scores))] == 0
     assert abs(read_audio(out).duration - info.duration) <= 1 / 25
+    if heard.name != flac.name:   # the padded copy is the recording after silence
+        lead = read_audio(heard, 16000).samples
+        pad = len(lead) - len(read_audio(flac, 16000).samples)
+        assert pad > 0 and np.abs(lead[:pad]).max() == 0
 
 
 def test_align_without_pocketsphinx_says_how_to_install_it(tmp_path):

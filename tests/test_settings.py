@@ -273,5 +273,5 @@ def test_a_batch_text_row_is_a_script_at_30_fps_as_lipc_text_writes_it():
 
     source = _input_bytes(Job("<text m.csv:2>", "hi.mp4", JobOptions(format="mp4"),
                               text='Hello, "world".\nHow are you?'))
-    assert source == b'@fps 30\n"Hello, world."\n"How are you?"\n'
+    assert source == b'@fps 30\n_(0.3)\n"Hello, world."\n"How are you?"\n'
     assert plan(lipscript.parse(source.decode(), filename="<text>")).frame_rate == 30

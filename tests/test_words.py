@@ -243,11 +243,12 @@ def test_lipc_text_writes_a_script_that_plans_like_the_words(tmp_path, capsys):
     lines = [line for line in written.splitlines() if not line.startswith("#")]
     # A fixed rate, as lipc say, align and import write (not the 10 ms grid's 100 fps).
     assert lines.pop(0) == "@fps 30"
+    assert lines.pop(0).startswith("_(0.3)")  # from rest
     assert len(lines) == 3  # a line per phrase
     assert lines[0].startswith("HH(") and lines[0].endswith("# Hello,")
     assert "M.start(" in lines[2] and lines[2].rstrip().endswith("# Mama made 42 pies!")
     from_text = plan(parse(written, "hello.lips"))
-    from_words = plan(parse(f'@rate 1.2\n"{text}"', "words.lips"))
+    from_words = plan(parse(f'@rate 1.2\n_(0.3)\n"{text}"', "words.lips"))
     assert [(k.phoneme, k.state, k.time) for k in from_text.keyframes] == \
         [(k.phoneme, k.state, k.time) for k in from_words.keyframes]
     assert from_text.duration == from_words.duration

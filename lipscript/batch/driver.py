@@ -405,15 +405,15 @@ def _input_bytes(job) -> bytes:
     """The job's input as the client reads it: the file's bytes, a recording's transcript
     (the worker aligns the two; the recording's digest is its input file), or a text job's
     script (each line of the text a quoted phrase, which the language pronounces and
-    times, at ``@fps 30`` as lipc text, say, align and import write it)."""
+    times, at ``@fps 30`` as lipc text, say, align and import write it, after a rest)."""
     if job.audio is not None:
         return job.text.encode("utf-8")
     if job.text is None:
         return Path(job.script).read_bytes()
-    from ..options import SPEECH_DEFAULT_FPS
+    from ..options import SPEECH_DEFAULT_FPS, SPEECH_REST
 
     lines = [line.replace('"', "").strip() for line in job.text.splitlines()]
-    return (f"@fps {SPEECH_DEFAULT_FPS}\n"
+    return (f"@fps {SPEECH_DEFAULT_FPS}\n_({SPEECH_REST:g})\n"  # from rest, as lipc text
             + "".join(f'"{line}"\n' for line in lines if line)).encode("utf-8")
 
 
