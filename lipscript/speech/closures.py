@@ -142,9 +142,13 @@ def closures(speech, symbols=STOPS, level: np.ndarray | None = None) -> list[Clo
         if not len(near):
             continue
         first, past = near[np.argmin(np.abs(near[:, 1] - event))]
-        onset = None if pause[first:past].any() or first == first_reach and index \
-            and phones[index - 1].phone is None else first * STEP
-        found.append(Closure(index, p.phone.symbol, onset, past * STEP))
+        heard = not (pause[first:past].any() or first == first_reach and index
+                     and phones[index - 1].phone is None)
+        # A window centred on a sample hears the sound half a window away: the quiet run
+        # is that much shorter than the silence at each end.
+        edge = round(WINDOW / 2 / STEP)
+        onset = (first - edge) * STEP if heard else None
+        found.append(Closure(index, p.phone.symbol, onset, (past + edge) * STEP))
     return found
 
 
