@@ -224,7 +224,8 @@ def _closures_on_the_sound(speech, fps) -> list:
       before ends there.
     - /m/ before a sound the lips open for: ``M.start`` until the murmur's end, where the
       next phone starts, so the lips open as the murmur ends (one closed stage: the
-      release pose of a plosive has no place in a nasal).
+      release pose of a plosive has no place in a nasal); before a pause, ``M.start``
+      over the whole phone.
     """
     import math
 
@@ -259,6 +260,9 @@ def _closures_on_the_sound(speech, fps) -> list:
         end = min(max(found.end, row[0] + SHORTEST_STAGE), after[1] - SHORTEST_STAGE)
         row[1] = after[0] = end
         row[2] += ".start"
+    for row, after in zip(rows, rows[1:]):
+        if row[2] == "M" and after[2] == "_":   # closed into the pause: no release pose
+            row[2] += ".start"
     phones = []
     for start, end, token, label, word, burst in rows:
         if burst is None:

@@ -37,6 +37,9 @@ PARAMETERS_FILE = "coarticulation.yaml"
 #: Width, cm, of the rounded corner of the no-crossing correction, so that it starts and
 #: stops without a velocity jump: the lips may cross by at most this much (0.05 mm).
 CROSSING_SMOOTHING = 0.005
+#: The share of an m's release stage (``m.end``) its lips stay closed over: they open as
+#: the murmur ends, not 40 ms before, and no faster than lips open.
+M_CLOSED_RELEASE = 0.5
 #: Frames evaluated at once (bounds memory to chunk × (columns + phones within reach)).
 TIME_CHUNK = 4096
 
@@ -170,10 +173,8 @@ def phones_of(timeline, keyframe_weights: np.ndarray, parameters: SpeechParamete
     end = np.array([float(k.time + (k.duration or 0)) for k in keys])
     dominances = [parameters.dominance(k.viseme, k.state) for k in keys]
     names = [pose_name(k.viseme, k.state) for k in keys]
-    # An /m/ has no burst: its lips stay closed through its release stage too.
     closure = np.array([n in parameters.closure_poses or
                         (k.viseme in parameters.closure_poses and k.state in (None, "start"))
-                        or (k.phoneme == "m" and k.viseme in parameters.closure_poses)
                         for n, k in zip(names, keys)], dtype=bool)
     contact = np.array([k.viseme in parameters.contact_poses or n in parameters.contact_poses
                         for n, k in zip(names, keys)], dtype=bool)
@@ -379,8 +380,13 @@ class SpeechCurves:
         self.library_columns = library_basis.column_count
         self.lips = LipCoordinates(pairs, library_basis)
         self.incisor_share = incisor_share(face, pairs)
+        # An m has no burst: its closure holds into its release stage (M_CLOSED_RELEASE).
+        keys, closure_end = timeline.keyframes, self.phones.end.copy()
+        for i in [i for i in range(len(keys) - 1) if keys[i].phoneme == "m"
+                  and (keys[i].state, keys[i + 1].state) == ("start", "end")]:
+            closure_end[i] += M_CLOSED_RELEASE * (self.phones.end[i + 1] - closure_end[i])
         self.closure_intervals = covering_frames(self.phones.start[self.phones.closure],
-                                                 self.phones.end[self.phones.closure],
+                                                 closure_end[self.phones.closure],
                                                  timeline.frame_rate)
         self.contact_intervals = covering_frames(self.phones.start[self.phones.contact],
                                                  self.phones.end[self.phones.contact],
