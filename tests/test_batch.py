@@ -294,9 +294,10 @@ def test_a_recording_and_its_transcript_are_aligned_on_the_worker(tmp_path, clie
     assert (good["output"], good["status"], good["input"], good["audio"]) == (
         "utt.mp4", "done", os.path.join("rec", "utt.flac"), flac)
     assert list(good["input_files"]) == [flac]
-    # The video lasts as long as the recording (2.99 s at 25 fps), with it as its sound.
+    # The video lasts as long as the recording (2.99 s at 25 fps), with it as its sound, or
+    # to the lead-out at rest after its last word (lipscript.talk.LEAD_OUT, 0.3 s).
     info = probe_video(tmp_path / "out" / "utt.mp4")
-    assert info.frame_count == good["frames"] and abs(info.duration - 2.99) < 0.1
+    assert info.frame_count == good["frames"] and 2.89 < info.duration < 2.99 + 0.3 + 0.1
     probe = subprocess.run([ffmpeg(), "-hide_banner", "-i",
                             str(tmp_path / "out" / "utt.mp4")], capture_output=True, text=True,
                            timeout=60)
@@ -358,7 +359,8 @@ def test_a_text_row_is_said_as_the_language_says_quoted_words(tmp_path, client, 
     report = _run(read_manifests(["lines.jsonl"], JobOptions(size=(64, 48))),
                   tmp_path / "out", client)
     (entry,) = report.entries
-    expected = plan(parse('"Hello, world."\n"How are you?"\n'), fps=25).frame_count
+    # From rest: the row's script starts with a pause of 0.3 s (options.SPEECH_REST).
+    expected = plan(parse('_(0.3)\n"Hello, world."\n"How are you?"\n'), fps=25).frame_count
     assert (entry["status"], entry["input"], entry["text"]) == (
         "done", "<text lines.jsonl:1>", "Hello, world.\nHow are you?")
     assert entry["frames"] == expected == probe_video(tmp_path / "out" / "hello.mp4").frame_count
