@@ -668,7 +668,9 @@ def _add_speech_commands(sub) -> None:
     _add_transcript_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="OUT.mp4, OUT.webm, OUT.gif (with --wav) or a PNG folder (with --wav)")
-    p.add_argument("--lips", metavar="OUT.lips", help="also write the script")
+    p.add_argument("--lips", metavar="OUT.lips",
+                   help="also write the script (and OUT-rest.wav beside it, the recording "
+                        "after a lead-in of silence, where it speaks within 0.3 s of its start)")
     _add_video_options(p)
     _add_sound_options(p, audio=False)
     p.set_defaults(handler=_cmd_sync)

@@ -218,8 +218,7 @@ def _closures_on_the_sound(speech, fps) -> list:
       burst to the next phone; the phone before ends at the onset. Where the frame that
       shows the silence's midpoint (``fps``) comes before the onset (by more than
       :data:`FRAME_SLACK`), the closure starts at that frame, so the video shows it
-      closed. A stop after a pause closes
-      :data:`INITIAL_CLOSURE` before its burst.
+      closed. A stop after a pause closes :data:`INITIAL_CLOSURE` before its burst.
     - /t d k g/: the phone starts at its silence's onset (the tongue's closure), the phone
       before ends there.
     - /m/ before a sound the lips open for: ``M.start`` until the murmur's end, where the

@@ -5,10 +5,10 @@ espeak-ng's PHONEME event for a voiceless stop marks its burst: the closure's si
 at the end of the phone before it. For a voiced stop after a vowel the event marks the
 closure's start, and its voicing goes on through the closure. Both are found in the same
 way: the sound's level in the 1–8 kHz band (where a closed mouth lets through almost
-nothing, voiced or not) in 5 ms windows every millisecond; the closure is the run of
-levels :data:`SILENCE_DB` below the speech's loud level that ends nearest the event, the
-burst where the level rises out of it (:data:`SILENCE_DB`). An /m/'s murmur ends where the band's level rises
-fastest into the phone after it.
+nothing, voiced or not) in 5 ms windows every millisecond; the closure is the run of levels
+:data:`SILENCE_DB` below the speech's loud level that ends nearest the event, the burst
+where the level rises out of it. An /m/'s murmur ends where the band's level rises fastest
+into the phone after it.
 
 Used by ``lipc say`` (:mod:`lipscript.talk` puts each stop's closure on its silence) and
 by the tests and ``benchmarks/sync.py``, which measure the lips against it.
