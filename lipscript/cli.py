@@ -76,8 +76,23 @@ def _add_interp_option(parser: argparse.ArgumentParser, face: bool = False) -> N
     parser.add_argument("--interp", choices=options.INTERPOLATIONS,
                         help="the motion model (default: the script's @interp, else "
                              f"{options.DEFAULT_INTERPOLATION})")
+    _add_head_options(parser)
     if face:
         parser.add_argument("--face", metavar="PATH", help="a face mesh with its YAML sidecar")
+
+
+def _add_head_options(parser: argparse.ArgumentParser) -> None:
+    """``--head``, ``--gaze``, ``--brows``: the rigid channels and the brows (over the
+    script's ``@head``, ``@gaze``, ``@brows``)."""
+    parser.add_argument("--head", choices=options.HEADS,
+                        help="head motion with the speech: natural (sway, nods, tilts) or "
+                             f"still (default: the script's @head, else {options.DEFAULT_HEAD})")
+    parser.add_argument("--gaze", choices=options.GAZES,
+                        help="the eyes: camera (keep to the lens as the head turns) or still "
+                             f"(default: the script's @gaze, else {options.DEFAULT_GAZE})")
+    parser.add_argument("--brows", choices=options.BROWS,
+                        help="brow raises on accents: on or off (default: the script's "
+                             f"@brows, else {options.DEFAULT_BROWS})")
 
 
 def _add_quality_option(parser: argparse.ArgumentParser) -> None:
@@ -123,6 +138,7 @@ def _add_compile_command(sub) -> None:
     p.add_argument("--interp", choices=options.INTERPOLATIONS,
                    help="keyframe interpolation (default: the script's @interp, else "
                         f"{options.DEFAULT_INTERPOLATION})")
+    _add_head_options(p)
     p.add_argument("--quiet", action="store_true",
                    help="no progress bar, no notes, no summary line")
     _add_method_option(p)
@@ -600,6 +616,7 @@ def _settings(args, script, audio=None):
         script, fps=option("fps"), size=option("size"), view=option("view"),
         face=option("face"), background=option("background"), crf=option("crf"),
         quality=option("quality"), interpolation=option("interp"), method=option("method"),
+        head=option("head"), gaze=option("gaze"), brows=option("brows"),
         quiet=option("quiet") or None, audio=audio if audio is not None else _audio_choice(args))
 
 
@@ -691,6 +708,7 @@ def _add_video_options(parser: argparse.ArgumentParser) -> None:
                         help="encoder quality, the CRF (as for lipc compile)")
     parser.add_argument("--interp", choices=options.INTERPOLATIONS,
                         help=f"the motion model (default {options.DEFAULT_INTERPOLATION})")
+    _add_head_options(parser)
     parser.add_argument("--quiet", action="store_true",
                         help="no progress bar, no summary line")
 

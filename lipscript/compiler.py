@@ -133,42 +133,63 @@ def render(motion, renderer):
     also has ``use_basis(basis)`` and ``render_weights(weights)`` (the built-in
     :class:`~lipscript.render.Renderer`) gets the motion's pose columns once and then one
     weight vector per frame, through ``render_weights_sequence`` when it has one (frames
-    drawn ahead while the previous ones are encoded). A frame whose weights equal the
-    previous frame's (a hold) reuses its image instead of drawing it again (rendering is
-    deterministic).
+    drawn ahead while the previous ones are encoded). A renderer with ``renders_rigid``
+    gets each frame's rigid row too (the head's turn). A frame whose weights and rigid row
+    equal the previous frame's (a hold of a still head) reuses its image instead of drawing
+    it again (rendering is deterministic).
     """
     if motion.frame_count == 0:
         return
     from collections import deque
+    from itertools import tee
 
     repeats = deque()  # how many frames each distinct row shows, known as it is drawn
 
     def distinct_rows():
-        for row, repeat in _runs(motion):
+        for row, rigid, repeat in _runs(motion):
             repeats.append(repeat)
-            yield row
+            yield row, rigid
 
+    rigid = getattr(renderer, "renders_rigid", False)
     if hasattr(renderer, "render_weights") and hasattr(renderer, "use_basis"):
         renderer.use_basis(motion.basis)
         sequence = getattr(renderer, "render_weights_sequence", None)
-        rows = distinct_rows()
-        images = sequence(rows) if sequence else map(renderer.render_weights, rows)
+        pairs, turns = tee(distinct_rows())  # read in step: tee holds one row
+        rows = (row for row, _ in pairs)
+        turns = (turn for _, turn in turns) if rigid else None
+        if sequence:
+            images = sequence(rows, rigid=turns) if rigid else sequence(rows)
+        elif rigid:
+            images = (renderer.render_weights(row, rigid=turn) for row, turn in zip(rows, turns))
+        else:
+            images = map(renderer.render_weights, rows)
     else:
-        images = (renderer.render(motion.basis.positions(row[None])[0]) for row in distinct_rows())
+        images = (renderer.render(motion.basis.positions(row[None])[0], rigid=turn) if rigid
+                  else renderer.render(motion.basis.positions(row[None])[0])
+                  for row, turn in distinct_rows())
     for image in images:
         for _ in range(repeats.popleft()):
             yield image
 
 
 def _runs(motion):
-    """(weights (J,), count) of each run of equal consecutive frames of ``motion``, in
-    order, the frames evaluated a chunk at a time (memory independent of the duration)."""
-    chunks = motion.weight_chunks() if hasattr(motion, "weight_chunks") else [(0, motion.weights)]
+    """(weights (J,), rigid row (5,), count) of each run of equal consecutive frames of
+    ``motion`` (weights and rigid row both equal), in order, the frames evaluated a chunk at
+    a time (memory independent of the duration)."""
+    from .motion.rigid import still
+
+    if hasattr(motion, "frame_chunks"):
+        chunks = (np.hstack([w, r]) for _, w, r in motion.frame_chunks())
+    else:
+        blocks = motion.weight_chunks() if hasattr(motion, "weight_chunks") else [(0, motion.weights)]
+        chunks = (np.hstack([w, still(len(w))]) for _, w in blocks)
+    width = None
     current, repeat = None, 0
-    for _, block in chunks:
+    for block in chunks:
         block = np.asarray(block)
         if not len(block):
             continue
+        width = block.shape[1] - 5
         changes = np.ones(len(block), dtype=bool)
         changes[1:] = (block[1:] != block[:-1]).any(axis=1)
         if current is not None:
@@ -181,10 +202,10 @@ def _runs(motion):
         lengths = np.diff(np.append(drawn, len(block)))
         for index, length in zip(drawn, lengths):
             if current is not None:
-                yield current, repeat
+                yield current[:width], current[width:], repeat
             current, repeat = block[index].copy(), int(length)
     if current is not None:
-        yield current, repeat
+        yield current[:width], current[width:], repeat
 
 
 def encode(frames, sink, total: int | None = None, quiet: bool = True) -> int:
@@ -233,7 +254,7 @@ def prepare(script, face=None, fps=None, interpolation=None, library=None, metho
         script = read_script(script)
     settings = settings_of(script, settings, face=face, fps=fps, interpolation=interpolation,
                            method=method)
-    timeline = _with_blink(plan(script, fps=settings.fps), settings.blink)
+    timeline = _with_motion_settings(plan(script, fps=settings.fps), settings)
     face = resolve_face(settings.face)
     if solved is None:
         solved = _solve_beside_blinks(face, library, settings.method, timeline)
@@ -243,15 +264,15 @@ def prepare(script, face=None, fps=None, interpolation=None, library=None, metho
                     pose(timeline, solved, settings.interpolation))
 
 
-def _with_blink(timeline: Timeline, blink: str) -> Timeline:
-    """The timeline with the settings' blink (the motion reads it there)."""
-    from .options import DEFAULT_BLINK
-
-    if (timeline.blink or DEFAULT_BLINK) == blink:
-        return timeline
+def _with_motion_settings(timeline: Timeline, settings: Settings) -> Timeline:
+    """The timeline with the settings' blink, head, gaze and brows (the motion reads them
+    there)."""
     from dataclasses import replace
 
-    return replace(timeline, blink=blink)
+    chosen = {name: getattr(settings, name) for name in ("blink", "head", "gaze", "brows")}
+    if all(getattr(timeline, name) == value for name, value in chosen.items()):
+        return timeline
+    return replace(timeline, **chosen)
 
 
 def _solve_beside_blinks(face, library, method, timeline):
@@ -568,7 +589,8 @@ def frame_png(script, path, at=None, index=None, fps=None, view=None, size=None,
 
     return render_weights_png(prepared.face, motion.basis, motion.weights_at([time])[0], path,
                               view=settings.view, size=settings.size,
-                              background=settings.background, quality=settings.quality)
+                              background=settings.background, quality=settings.quality,
+                              rigid=motion.rigid_at([time])[0])
 
 
 def keyframe_images(script, view=None, size=None, face=None, background=None, quality=None,

@@ -27,6 +27,19 @@ DEFAULT_INTERPOLATION = "speech"
 BLINKS = ("on", "off")
 DEFAULT_BLINK = "on"
 
+#: Head motion (``@head natural|still``, ``--head``): the head sways, nods and tilts with
+#: the speech (:mod:`lipscript.motion.head`), or holds still.
+HEADS = ("natural", "still")
+DEFAULT_HEAD = "natural"
+#: Gaze (``@gaze camera|still``, ``--gaze``): the eyes keep looking into the camera as the
+#: head turns (and follow the gaze model where there is one), or hold straight ahead in
+#: the head.
+GAZES = ("camera", "still")
+DEFAULT_GAZE = "camera"
+#: Brows (``@brows on|off``, ``--brows``): the brows rise on pitch accents, or stay.
+BROWS = ("on", "off")
+DEFAULT_BROWS = "on"
+
 #: Deformation-control solve methods (a viseme file's ``method``, ``lipc solve --method``).
 SOLVE_METHODS = ("min-force", "min-energy")
 

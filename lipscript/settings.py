@@ -6,7 +6,7 @@ a batch row's cell), else the script's ``@`` directive, else the default of
 :mod:`lipscript.options`. Each field has one validator (:data:`_CHECKS`), so ``--fps 29.97``,
 ``@fps 29.97``, a manifest's ``fps: 29.97`` and ``fps=29.97`` in Python give the same
 Fraction, within the same bound. No stage after the resolution reads a directive again:
-the planner gets ``fps``, the motion ``interpolation`` and ``blink``, the renderer ``size``,
+the planner gets ``fps``, the motion ``interpolation``, ``blink``, ``head``, ``gaze`` and ``brows``, the renderer ``size``,
 ``view``, ``background`` and ``quality``, the encoder ``crf``.
 
 Like :mod:`lipscript.options` this module loads only the standard library (the base
@@ -20,7 +20,8 @@ from fractions import Fraction
 from pathlib import Path
 
 from .errors import LipscriptError
-from .options import (BLINKS, DEFAULT_BACKGROUND, DEFAULT_BLINK, DEFAULT_INTERPOLATION,
+from .options import (BLINKS, BROWS, DEFAULT_BACKGROUND, DEFAULT_BLINK, DEFAULT_BROWS,
+                      DEFAULT_GAZE, DEFAULT_HEAD, DEFAULT_INTERPOLATION, GAZES, HEADS,
                       DEFAULT_RENDER_QUALITY, DEFAULT_SIZE, DEFAULT_VIEW, INTERPOLATIONS,
                       RENDER_QUALITIES, SOLVE_METHODS, check_crf, check_fps, check_size,
                       check_view, parse_color, parse_size)
@@ -71,6 +72,9 @@ _CHECKS = {
     "background": _background,
     "audio": _audio,
     "blink": _choice("blink setting", BLINKS),
+    "head": _choice("head setting", HEADS),
+    "gaze": _choice("gaze setting", GAZES),
+    "brows": _choice("brows setting", BROWS),
     "quiet": _flag,
 }
 
@@ -89,7 +93,9 @@ class Settings:
     ``interpolation`` the motion model; ``method`` the visemes' solve method (None: each
     viseme file's); ``face`` a mesh path or a Face object (None: the built-in face);
     ``background`` (r, g, b) floats in [0, 1]; ``audio`` the sound file (None: none);
-    ``blink`` ``on`` or ``off``; ``quiet`` no progress bar and no notes.
+    ``blink`` ``on`` or ``off``; ``head`` ``natural`` or ``still``, ``gaze`` ``camera`` or
+    ``still``, ``brows`` ``on`` or ``off`` (the rigid channels and the brows, docs/motion.md
+    "Head, brows and gaze"); ``quiet`` no progress bar and no notes.
     """
 
     size: tuple = DEFAULT_SIZE
@@ -103,6 +109,9 @@ class Settings:
     background: tuple = parse_color(DEFAULT_BACKGROUND)
     audio: Path | None = None
     blink: str = DEFAULT_BLINK
+    head: str = DEFAULT_HEAD
+    gaze: str = DEFAULT_GAZE
+    brows: str = DEFAULT_BROWS
     quiet: bool = False
 
     @classmethod
@@ -159,6 +168,8 @@ def _from_script(script) -> dict:
     folder = Path(getattr(script, "filename", "") or ".").parent
     found = {"size": directives.size, "view": directives.view, "fps": directives.fps,
              "interpolation": directives.interp, "blink": getattr(directives, "blink", None)}
+    for name in ("head", "gaze", "brows"):
+        found[name] = getattr(directives, name, None)
     if directives.face:
         found["face"] = folder / directives.face
     if getattr(directives, "audio", None):

@@ -90,7 +90,8 @@ class Timeline:
     the number of output frames; ``duration`` the time of the last keyframe plus the hold;
     ``hold`` the final hold (0 without one); ``interpolation`` the script's ``@interp``
     (None without one: the motion model's default applies); ``blink`` its ``@blink``
-    (``on``, ``off`` or None: blinks on). See the module docstring for
+    (``on``, ``off`` or None: blinks on); ``head``, ``gaze``, ``brows`` its ``@head``,
+    ``@gaze``, ``@brows`` (None: the defaults of :mod:`lipscript.options`). See the module docstring for
     which instants are frames and how long a video of them plays (:attr:`video_duration`).
     """
 
@@ -103,6 +104,9 @@ class Timeline:
     hold: Fraction
     interpolation: str | None = None
     blink: str | None = None
+    head: str | None = None
+    gaze: str | None = None
+    brows: str | None = None
 
     def frame_times(self) -> list[Fraction]:
         """The exact time (s) of every output frame, in order."""
@@ -263,7 +267,8 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
         for stage, time, span, extra in zip(stages, times, spans, inserted)
     )
     return Timeline(keyframes, period, frame_rate, float(frame_rate), frame_count, total, hold,
-                    script.directives.interp, getattr(script.directives, "blink", None))
+                    script.directives.interp, getattr(script.directives, "blink", None),
+                    *(getattr(script.directives, name, None) for name in ("head", "gaze", "brows")))
 
 
 def with_stage_errors(error: ScriptError, table: PhonemeTable | None = None) -> ScriptError:

@@ -110,8 +110,27 @@ def test_render_runs_are_the_held_frames():
 
     rows = np.array([[0, 1], [0, 1], [1, 0], [1, 0], [1, 0], [0.5, 0.5], [0, 1], [0, 1]], float)
     for chunk in (1, 2, 3, 8):
-        runs = [(row.tolist(), n) for row, n in _runs(Chunked(rows, chunk))]
+        runs = [(row.tolist(), n) for row, rigid, n in _runs(Chunked(rows, chunk))]
         assert runs == [([0, 1], 2), ([1, 0], 3), ([0.5, 0.5], 1), ([0, 1], 2)]
+
+
+def test_render_runs_end_where_the_head_turns():
+    # Equal weights are one run only while the rigid rows are equal too.
+    class Chunked:
+        def __init__(self, rows, rigid, chunk):
+            self.rows, self.rigid, self.chunk = rows, rigid, chunk
+
+        def frame_chunks(self):
+            for start in range(0, len(self.rows), self.chunk):
+                stop = start + self.chunk
+                yield start, self.rows[start:stop], self.rigid[start:stop]
+
+    rows = np.zeros((5, 2))
+    rigid = np.zeros((5, 5))
+    rigid[2:4, 0] = 1.5
+    for chunk in (1, 2, 5):
+        runs = [(turn.tolist(), n) for _, turn, n in _runs(Chunked(rows, rigid, chunk))]
+        assert runs == [([0] * 5, 2), ([1.5, 0, 0, 0, 0], 2), ([0] * 5, 1)]
 
 
 def test_the_measure_json_is_streamed_as_json_writes_it():

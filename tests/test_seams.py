@@ -136,7 +136,7 @@ class StampRenderer:
 
 
 def test_a_script_from_text_compiles_into_a_memory_sink_with_an_injected_renderer():
-    script = lipscript.parse("@interp linear\n@default 0.1\nl a p.start p.end _(0.2)\n",
+    script = lipscript.parse("@interp linear\n@default 0.1\n@head still\nl a p.start p.end _(0.2)\n",
                              filename="<memory>")
     timeline = plan(script)
     renderer = StampRenderer()

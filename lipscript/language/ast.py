@@ -59,7 +59,9 @@ class Directives:
     speaking rate of quoted words (a factor, or ``(words_per_minute, "wpm")``); ``lexicons``
     the ``@lexicon`` paths as written; ``prons`` the ``@pron`` entries, (word, phonemes);
     ``audio`` the ``@audio`` sound file as written (relative to the script's folder);
-    ``blink`` ``on`` or ``off`` (``@blink``: whether the eyes blink).
+    ``blink`` ``on`` or ``off`` (``@blink``: whether the eyes blink); ``head`` ``natural``
+    or ``still``, ``gaze`` ``camera`` or ``still``, ``brows`` ``on`` or ``off`` (``@head``,
+    ``@gaze``, ``@brows``: the head's motion, the eyes' aim and the brows' raises).
     """
 
     fps: Fraction | None = None
@@ -73,6 +75,9 @@ class Directives:
     prons: tuple[tuple[str, str], ...] = ()
     audio: str | None = None
     blink: str | None = None
+    head: str | None = None
+    gaze: str | None = None
+    brows: str | None = None
 
 
 @dataclass(frozen=True)

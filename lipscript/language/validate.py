@@ -14,7 +14,7 @@ from pathlib import Path
 from ..diagnostics import (Diagnostic, Source, Span, closest_names, cut, did_you_mean,
                            quote_choices)
 from ..errors import LipscriptError
-from ..options import (BLINKS, INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, check_fps,
+from ..options import (BLINKS, BROWS, GAZES, HEADS, INTERPOLATIONS, MAX_FPS, MAX_SIDE, MIN_SIDE, VIEWS, check_fps,
                        parse_rate)
 from .ast import Directives, PoseToken, Script, WordBoundary
 from .durations import DURATION_HINT, MAX_NUMBER_TEXT, DurationError, parse_duration
@@ -40,6 +40,9 @@ _DIRECTIVE_FORMS = {
     "pron": "@pron WORD = PHONEMES (ARPAbet, e.g. @pron lipscript = L IH1 P S K R IH2 P T)",
     "audio": "@audio PATH (the sound of the video: a WAV, FLAC, MP3... relative to the script)",
     "blink": "@blink " + "|".join(BLINKS) + " (whether the eyes blink; default on)",
+    "head": "@head " + "|".join(HEADS) + " (whether the head moves with the speech; default natural)",
+    "gaze": "@gaze " + "|".join(GAZES) + " (whether the eyes keep to the camera; default camera)",
+    "brows": "@brows " + "|".join(BROWS) + " (whether the brows rise on accents; default on)",
 }
 #: Directives that may be given more than once.
 _REPEATABLE = ("lexicon", "pron")
@@ -408,6 +411,17 @@ def _blink_value(argument: str) -> str:
     return argument
 
 
+def _choice_value(what: str, choices: tuple):
+    """The check of a directive whose argument is one of ``choices``."""
+
+    def check(argument: str) -> str:
+        if argument not in choices:
+            raise ValueError(f"unknown {what} setting '{argument}': it is {quote_choices(choices)}")
+        return argument
+
+    return check
+
+
 def _rate_value(argument: str):
     if len(argument) > MAX_NUMBER_TEXT:
         raise ValueError(f"invalid rate '{argument[:12]}...': too long a number "
@@ -428,4 +442,7 @@ _DIRECTIVE_VALUES = {
     "audio": str,
     "interp": _interp_value,
     "blink": _blink_value,
+    "head": _choice_value("head", HEADS),
+    "gaze": _choice_value("gaze", GAZES),
+    "brows": _choice_value("brows", BROWS),
 }

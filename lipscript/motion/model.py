@@ -23,7 +23,9 @@ from .basis import PoseBasis, library_basis
 from .curves import KeyframeCurves
 from .keyframes import keyframe_weights
 
-from ..options import DEFAULT_BLINK, DEFAULT_INTERPOLATION, INTERPOLATIONS
+from ..options import (DEFAULT_BLINK, DEFAULT_BROWS, DEFAULT_GAZE, DEFAULT_HEAD,
+                       DEFAULT_INTERPOLATION, INTERPOLATIONS)
+from .rigid import CHANNELS, still
 
 
 #: Frames evaluated at once by :meth:`Motion.weight_chunks`: bounds memory to
@@ -72,10 +74,14 @@ class Motion:
     interpolation : the model's name.
     curves : the model; ``curves.at(times)`` gives (len(times), J) weights at any times.
     keyframe_weights : (K, J) the timeline's keyframe poses as weights.
+    rigid_curves : the head and gaze model (:class:`~.head.HeadMotion`):
+        ``rigid_curves.at(times)`` gives (len(times), 5) degrees, a row of
+        :data:`~.rigid.CHANNELS` per instant; None: a still head looking ahead.
 
     The frames' weights are evaluated when asked for: :meth:`weight_chunks` (in chunks:
     what rendering, measuring and export use), :meth:`frame_weights` (a range), and
-    :attr:`weights` (all F at once, kept: for short motions and tests).
+    :attr:`weights` (all F at once, kept: for short motions and tests); the rigid rows
+    likewise (:meth:`frame_rigid`, :meth:`frame_chunks` with the weights, :attr:`rigid`).
     """
 
     times: Sequence
@@ -84,6 +90,7 @@ class Motion:
     interpolation: str
     curves: object
     keyframe_weights: np.ndarray
+    rigid_curves: object = None
 
     @property
     def frame_count(self) -> int:
@@ -110,6 +117,32 @@ class Motion:
         frames at a time (memory bounded by the chunk, not the duration)."""
         for start in range(0, self.frame_count, chunk):
             yield start, self.frame_weights(start, start + chunk)
+
+    @cached_property
+    def rigid(self) -> np.ndarray:
+        """(F, 5) degrees, the rigid row of every frame (evaluated once and kept)."""
+        return self.frame_rigid(0, self.frame_count)
+
+    def frame_rigid(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        """(stop − start, 5) the rigid rows (:data:`~.rigid.CHANNELS`, deg) of frames
+        ``start:stop``."""
+        stop = self.frame_count if stop is None else min(stop, self.frame_count)
+        if "rigid" in self.__dict__:
+            return self.__dict__["rigid"][start:stop]
+        return self.rigid_at(self.times[start:stop])
+
+    def rigid_at(self, times) -> np.ndarray:
+        """(len(times), 5) the rigid rows, deg, at any times, s."""
+        times = list(times)
+        if self.rigid_curves is None or not times:
+            return still(len(times))
+        return np.asarray(self.rigid_curves.at(times), dtype=float).reshape(len(times), len(CHANNELS))
+
+    def frame_chunks(self, chunk: int = WEIGHT_CHUNK):
+        """Yield (first frame index, (n, J) weights, (n, 5) rigid rows) over every frame in
+        order, ``chunk`` frames at a time."""
+        for start in range(0, self.frame_count, chunk):
+            yield start, self.frame_weights(start, start + chunk), self.frame_rigid(start, start + chunk)
 
     @property
     def names(self) -> tuple:
@@ -138,7 +171,9 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
     """The motion of ``timeline`` on ``solved`` (a :class:`~lipscript.viseme.SolvedLibrary`)
     under ``interpolation`` (one of :data:`INTERPOLATIONS`). ``parameters``: the speech
     model's (:func:`~.speech.load_parameters`; default: the built-in file). The eyes blink
-    (:mod:`.blink`) unless the timeline's ``@blink`` is ``off``."""
+    (:mod:`.blink`) unless the timeline's ``@blink`` is ``off``; the brows rise on accents
+    (:mod:`.brows`, a ``brows.raise`` column) unless its ``@brows`` is ``off``; the head
+    and eyes move as its ``@head`` and ``@gaze`` say (:mod:`.head`: the rigid rows)."""
     if interpolation not in INTERPOLATIONS:
         raise ValueError(f"unknown interpolation {interpolation!r}; "
                          f"expected one of {', '.join(INTERPOLATIONS)}")
@@ -162,5 +197,17 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
         basis = basis.extended(NAMES, blink_basis(solved.face))
         curves = BlinkingCurves(curves, float(timeline.duration))
         keys = np.hstack([keys, np.zeros((len(keys), len(NAMES)))])
+    if (getattr(timeline, "brows", None) or DEFAULT_BROWS) == "on":
+        # The brows: one more column and its weight from the prosody (.head, .brows).
+        from .brows import NAME, brow_basis
+        from .head import BrowingCurves
+
+        basis = basis.extended((NAME,), brow_basis(solved.face))
+        curves = BrowingCurves(curves, timeline)
+        keys = np.hstack([keys, np.zeros((len(keys), 1))])
+    from .head import HeadMotion
+
+    rigid = HeadMotion(timeline, getattr(timeline, "head", None) or DEFAULT_HEAD,
+                       getattr(timeline, "gaze", None) or DEFAULT_GAZE)
     frame_times = FrameTimes(timeline.frame_count, timeline.frame_rate)
-    return Motion(frame_times, basis, timeline.frame_rate, interpolation, curves, keys)
+    return Motion(frame_times, basis, timeline.frame_rate, interpolation, curves, keys, rigid)

@@ -34,3 +34,53 @@ STILL = np.zeros(len(CHANNELS))
 def still(count: int) -> np.ndarray:
     """(count, 5) degrees: ``count`` frames of a still head looking ahead."""
     return np.zeros((count, len(CHANNELS)))
+
+
+#: The head's pivot relative to the nose tip, cm (x, y, z): on the midline, 1 cm below the
+#: nose tip and 9.5 cm behind it — near the atlanto-occipital joint of an average adult
+#: head (about the ear lobes' height, a little behind the ear canals), where a nod turns.
+PIVOT_FROM_NOSE_TIP = (0.0, -1.0, -9.5)
+
+
+def head_pivot(face) -> np.ndarray:
+    """(3,) the point the head turns about, cm, in face coordinates
+    (:data:`PIVOT_FROM_NOSE_TIP` from the skin's ``nose.tip`` landmark; from the skin's
+    highest-z node for a face without it)."""
+    vertices = np.asarray(face.skin.vertices, dtype=float)
+    marks = getattr(face.skin, "landmarks", {}) or {}
+    tip = vertices[marks["nose.tip"]] if "nose.tip" in marks else vertices[np.argmax(vertices[:, 2])]
+    return np.array([0.0, tip[1], tip[2]]) + np.asarray(PIVOT_FROM_NOSE_TIP)
+
+
+def head_rotation(rows) -> np.ndarray:
+    """(F, 3, 3) the head's rotation R = R_y(yaw) · R_x(pitch) · R_z(roll) of each rigid
+    row ((F, 5) deg, or one (5,) row -> (3, 3)); positive pitch turns the face (+z) down
+    (−y), as the module docstring says."""
+    rows = np.asarray(rows, dtype=float)
+    single = rows.ndim == 1
+    rows = np.atleast_2d(rows)
+    pitch, yaw, roll = (np.radians(rows[:, k]) for k in range(3))
+    zero, one = np.zeros(len(rows)), np.ones(len(rows))
+
+    def matrix(*entries):
+        return np.stack(entries, axis=-1).reshape(len(rows), 3, 3)
+
+    c, s = np.cos(pitch), np.sin(pitch)  # about +x, the face turning down: +z toward −y
+    r_x = matrix(one, zero, zero, zero, c, -s, zero, s, c)
+    c, s = np.cos(yaw), np.sin(yaw)  # about +y, the face (+z) toward +x
+    r_y = matrix(c, zero, s, zero, one, zero, -s, zero, c)
+    c, s = np.cos(roll), np.sin(roll)  # about +z
+    r_z = matrix(c, -s, zero, s, c, zero, zero, zero, one)
+    rotation = r_y @ r_x @ r_z
+    return rotation[0] if single else rotation
+
+
+def head_transform(row, pivot) -> np.ndarray:
+    """(4, 4) the rigid transform of one rigid row ((5,) deg) about ``pivot`` (3,) cm:
+    x -> R (x − pivot) + pivot, in homogeneous coordinates (column vectors)."""
+    rotation = head_rotation(np.asarray(row, dtype=float))
+    pivot = np.asarray(pivot, dtype=float)
+    out = np.eye(4)
+    out[:3, :3] = rotation
+    out[:3, 3] = pivot - rotation @ pivot
+    return out

@@ -34,6 +34,7 @@ from .occlusion import (BOX_CORNERS, BOX_TRIANGLES, in_front_of_near_plane, rest
                         vertex_boxes, weight_boxes)
 from .quality import quality_settings
 from .scene import build_scene
+from ..motion.rigid import CHANNELS, head_pivot, head_transform
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 
@@ -58,8 +59,16 @@ class Renderer:
     quality : ``"draft"``, ``"normal"`` or ``"best"``
         The anti-aliasing preset (:mod:`lipscript.render.quality`).
 
+    Each frame may also carry a rigid row (:data:`lipscript.motion.rigid.CHANNELS`, deg):
+    its head rotation turns everything drawn, skin and parts, as one rigid transform about
+    the head's pivot (:func:`~lipscript.motion.rigid.head_pivot`); the camera stays where
+    the rest pose framed it, so the head moves in the frame.
+
     Use as a context manager, or call :meth:`release`, to free the GL objects.
     """
+
+    #: Frames may carry rigid rows (:meth:`render_weights`' ``rigid``).
+    renders_rigid = True
 
     def __init__(self, face, size=DEFAULT_SIZE, view=DEFAULT_VIEW, background=DEFAULT_BACKGROUND,
                  quality=DEFAULT_RENDER_QUALITY):
@@ -73,6 +82,9 @@ class Renderer:
         self._cameras = cameras(self.view, self.size, framed)
         self._filter_rectangles = screen_rectangles(self._cameras, framed, self.size,
                                                     _FILTER_SLACK)
+        self._pivot = head_pivot(face)
+        #: Per slot: the head transform of the frame posed there (None: the rest's, identity).
+        self._heads = [None] * SLOTS
         self._ctx = create_context()
         self._objects = []
         self._pose = None
@@ -317,11 +329,12 @@ class Renderer:
             return self._pose.read(0)
 
     # -- drawing ------------------------------------------------------------------------
-    def render(self, positions) -> np.ndarray:
-        """One frame, (H, W, 3) uint8, of the (N, 3) pose ``positions`` (cm)."""
+    def render(self, positions, rigid=None) -> np.ndarray:
+        """One frame, (H, W, 3) uint8, of the (N, 3) pose ``positions`` (cm, the head's
+        frame), the head turned by the rigid row ``rigid`` ((5,) deg; None: still)."""
         positions = self._check_pose(positions)
         vertices = self._scene.vertex_positions(positions)
-        self._boxes[0] = vertex_boxes(self._scene, vertices)
+        self._boxes[0] = self._turned(0, vertex_boxes(self._scene, vertices), rigid)
         # Several renderers may be alive: every GL call runs with this one's context current.
         with self._ctx:
             self._pose.pose_vertices(0, vertices)
@@ -334,8 +347,9 @@ class Renderer:
         with self._ctx:
             self._pose.use_basis(basis)
 
-    def render_weights(self, weights, timings: dict | None = None) -> np.ndarray:
-        """One frame, (H, W, 3) uint8, of the (J,) ``weights`` over the basis in use.
+    def render_weights(self, weights, timings: dict | None = None, rigid=None) -> np.ndarray:
+        """One frame, (H, W, 3) uint8, of the (J,) ``weights`` over the basis in use, the
+        head turned by the rigid row ``rigid`` ((5,) deg; None: still).
 
         ``timings``, a dict, gains the seconds this frame spent in each stage: ``prepare``
         (weights, positions, normals), ``draw`` (the views), ``resolve`` (multisample
@@ -344,20 +358,23 @@ class Renderer:
         """
         with self._ctx:
             stages = _Stages(self._ctx, timings)
-            self._pose_weights(0, weights)
+            self._pose_weights(0, weights, rigid)
             self._draw(0, stages)
             image = self._read(0)
             stages.mark("read-back")
             return image
 
-    def render_weights_sequence(self, weights: Iterable) -> Iterator[np.ndarray]:
+    def render_weights_sequence(self, weights: Iterable, rigid: Iterable | None = None
+                                ) -> Iterator[np.ndarray]:
         """Frames for (F, J) weights (or any iterable of (J,) vectors), in order, with the
-        next frame drawn before the previous one is read back."""
+        next frame drawn before the previous one is read back; ``rigid``: the frames' rigid
+        rows ((F, 5) deg, or an iterable of (5,) rows read in step; None: a still head)."""
         pending = None
-        for index, row in enumerate(weights):
+        rows = zip(weights, rigid) if rigid is not None else ((w, None) for w in weights)
+        for index, (row, turn) in enumerate(rows):
             slot = index % SLOTS
             with self._ctx:
-                self._pose_weights(slot, row)
+                self._pose_weights(slot, row, turn)
                 self._draw(slot)
                 image = None if pending is None else self._read(pending)
             if image is not None:
@@ -373,7 +390,27 @@ class Renderer:
         for positions in frames:
             yield self.render(positions)
 
-    def _pose_weights(self, slot: int, weights) -> None:
+    def _turned(self, slot: int, boxes: np.ndarray, rigid) -> np.ndarray:
+        """Record the slot's head transform for the rigid row ``rigid`` (None or a still
+        head: none) and return the (B, 2, 3) ``boxes`` of its blocks turned with it (each
+        the box of its turned corners, so it still holds the block)."""
+        if rigid is None:
+            self._heads[slot] = None
+            return boxes
+        rigid = np.asarray(rigid, dtype=float)
+        if rigid.shape != (len(CHANNELS),) or not np.isfinite(rigid).all():
+            raise RenderError(f"a rigid row must be {len(CHANNELS)} finite angles "
+                              f"({', '.join(CHANNELS)}), got {rigid!r}")
+        if not rigid[:3].any():
+            self._heads[slot] = None
+            return boxes
+        head = head_transform(rigid, self._pivot)
+        self._heads[slot] = head
+        corners = boxes[:, :1] + BOX_CORNERS[None] * (boxes[:, 1:] - boxes[:, :1])  # (B, 8, 3)
+        turned = corners @ head[:3, :3].T + head[:3, 3]
+        return np.stack([turned.min(axis=1), turned.max(axis=1)], axis=1)
+
+    def _pose_weights(self, slot: int, weights, rigid=None) -> None:
         basis = self._pose.basis
         if basis is None:
             raise RenderError("render_weights needs a basis: call use_basis(motion.basis) first")
@@ -385,7 +422,8 @@ class Renderer:
             column = int(np.flatnonzero(~np.isfinite(weights))[0])
             raise RenderError(f"weight of column {basis.names[column]!r} is not finite")
         self._pose.pose_weights(slot, weights)
-        self._boxes[slot] = weight_boxes(self._rest_boxes, self._pose.column_extents, weights)
+        self._boxes[slot] = self._turned(
+            slot, weight_boxes(self._rest_boxes, self._pose.column_extents, weights), rigid)
 
     def _draw(self, slot: int, stages=None) -> None:
         """Normals of the slot's posed positions, the views, the preset's post pass;
@@ -400,7 +438,8 @@ class Renderer:
 
     def _draw_views(self, slot: int) -> None:
         target = self._slots[slot]["scene"]
-        if self._static_layer is None or self.occlusion_culling:
+        # The static layer holds the meshes at rest: a turned head draws them too.
+        if self._static_layer is None or self.occlusion_culling or self._heads[slot] is not None:
             self._draw_blocks(target, slot, [i for i in range(len(self._scene.blocks))
                                              if i not in self._late_blocks], clear=True)
             return
@@ -425,6 +464,10 @@ class Renderer:
             self._skin_texture.use(2)
         programs = [p for p in (self._face_program, self._map_program, self._thin_program)
                     if p is not None]
+        head = self._heads[slot]
+        head_bytes = (np.eye(4) if head is None else head).T.astype(np.float32).tobytes()
+        for program in programs:
+            program["u_head"].write(head_bytes)
         thin = [i for i in blocks if self._scene.blocks[i].thin and self._scene.blocks[i].count]
         opaque = [i for i in blocks if not self._scene.blocks[i].thin]
         boxes = self._boxes[slot]

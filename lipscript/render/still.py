@@ -21,13 +21,15 @@ def render_pose_png(face, positions, path, view="front", size=(640, 480),
 
 
 def render_weights_png(face, basis, weights, path, view="front", size=(640, 480),
-                       background=DEFAULT_BACKGROUND, quality=DEFAULT_RENDER_QUALITY) -> Path:
-    """Render the (J,) ``weights`` over ``basis`` (a motion's pose columns on ``face``) and
-    write the frame to ``path`` as PNG: the pixels a compiled frame of these weights has."""
+                       background=DEFAULT_BACKGROUND, quality=DEFAULT_RENDER_QUALITY,
+                       rigid=None) -> Path:
+    """Render the (J,) ``weights`` over ``basis`` (a motion's pose columns on ``face``),
+    the head turned by the rigid row ``rigid`` ((5,) deg; None: still), and write the frame
+    to ``path`` as PNG: the pixels a compiled frame of these weights has."""
     check_png_path(path)
     with Renderer(face, size=size, view=view, background=background, quality=quality) as r:
         r.use_basis(basis)
-        image = r.render_weights(weights)
+        image = r.render_weights(weights, rigid=rigid)
     return write_png(path, image)
 
 

@@ -8,8 +8,9 @@
 
 uniform mat4 u_view;
 uniform mat4 u_projection;
-uniform sampler2D u_positions;  // cm, world frame, one texel per vertex
-uniform sampler2D u_normals;    // unit, world frame
+uniform mat4 u_head;            // the head's rigid turn about its pivot (head frame -> world)
+uniform sampler2D u_positions;  // cm, the head's frame, one texel per vertex
+uniform sampler2D u_normals;    // unit, the head's frame
 in ivec2 in_texel;     // this vertex's texel (column, row)
 in vec3 in_color;      // sRGB
 in vec4 in_material;   // specular strength, shininess, diffuse wrap, rim strength
@@ -60,8 +61,9 @@ vec3 soft_light(vec3 n, float wrap) {
 }
 
 void main() {
-    vec3 world_position = texelFetch(u_positions, in_texel, 0).xyz;
-    vec3 world_normal = texelFetch(u_normals, in_texel, 0).xyz;
+    // The head turns as one rigid body: a rotation keeps the normals unit and normal.
+    vec3 world_position = (u_head * vec4(texelFetch(u_positions, in_texel, 0).xyz, 1.0)).xyz;
+    vec3 world_normal = mat3(u_head) * texelFetch(u_normals, in_texel, 0).xyz;
     vec4 position = u_view * vec4(world_position, 1.0);
     v_position = position.xyz;
     v_normal = mat3(u_view) * world_normal;
@@ -76,7 +78,7 @@ void main() {
 #endif
     vec4 clip = u_projection * position;
 #ifdef THIN
-    vec4 partner = u_projection * (u_view * vec4(texelFetch(u_positions, in_partner, 0).xyz, 1.0));
+    vec4 partner = u_projection * (u_view * (u_head * vec4(texelFetch(u_positions, in_partner, 0).xyz, 1.0)));
     vec2 to_pixels = 0.5 * u_viewport;
     vec2 across = (clip.xy / clip.w - partner.xy / partner.w) * to_pixels;  // from the partner
     float width = length(across);

@@ -1,0 +1,311 @@
+"""Head motion and brow raises that go with the speech (``@head``, ``@gaze``, ``@brows``).
+
+Talkers move their heads with the prosody of what they say, and listeners understand them
+better for it (Munhall et al. 2004); nods and brow raises mark pitch accents and phrase
+ends (Graf et al. 2002, "Visual prosody"). This module reads the script's prosody from its
+plan — words, their stressed vowels (the CMU stress digit of a phoneme: ``AY1``) and the
+pauses between phrases — and makes, deterministically (no randomness: the same script gives
+the same rows):
+
+- **idle sway**: a sum of slow sines (0.07-0.31 Hz) on every axis, a fraction of a degree;
+  in silence this is all the head does;
+- **phrase posture**: each phrase turns and tilts the head a little (yaw and roll targets
+  that alternate from phrase to phrase), lifting it slightly as the phrase starts; the
+  changes fall on the pauses between phrases, eased over :data:`POSTURE_EASE_S`;
+- **nods**: a downward nod on the stressed vowel of every accented word, larger on a
+  phrase's last accent (:data:`FINAL_NOD_DEG`);
+- **brow raises** (a weight curve for the FE-solved ``brows.raise`` column,
+  :mod:`.brows`): on each phrase's first accent and on long-voweled accents, at least
+  :data:`BROW_GAP_S` apart.
+
+Every component is a smooth function of time (Gaussian bumps and Gaussian-eased steps of
+widths ≥ 0.13 s): the curves have no energy above 4 Hz, and any instant is evaluated on its
+own (a chunk of frames costs its length times the events near it).
+
+Rows are the :data:`~.rigid.CHANNELS` (head pitch, yaw, roll; gaze yaw, pitch), degrees.
+With ``@gaze camera`` the eyes counter-rotate against the head's yaw and pitch, so that
+they keep looking into the lens as the head moves (the vestibulo-ocular reflex), plus the
+gaze model's own shifts (:func:`gaze_angles`, ``lipscript.motion.gaze``) where it exists.
+
+Only stress digits and words are read; the sound's pitch and energy are not (a recording's
+F0 would mark accents better: left for later).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .curves import float_seconds
+
+#: A rest at least this long between words ends a phrase, s (punctuation pauses are 0.2 s
+#: or more; a word-internal rest is shorter).
+PHRASE_PAUSE_S = 0.15
+#: Idle sway per axis (pitch, yaw, roll): (frequency Hz, amplitude deg, phase rad) triples.
+#: RMS about 0.45°, 0.55° and 0.35°: a still-seated talker's slow drift.
+SWAY = (
+    ((0.07, 0.35, 0.3), (0.13, 0.4, 2.1), (0.29, 0.2, 4.0)),
+    ((0.05, 0.45, 1.2), (0.11, 0.5, 5.0), (0.23, 0.2, 0.7)),
+    ((0.09, 0.3, 3.3), (0.17, 0.3, 1.0), (0.31, 0.15, 2.6)),
+)
+#: Per phrase, cycled: the head's yaw and roll targets, deg, and its lift (negative pitch).
+PHRASE_YAW_DEG = (1.6, -1.2, 0.6, -1.8, 1.0)
+PHRASE_ROLL_DEG = (-1.4, 1.0, -0.6, 1.5, -1.0)
+PHRASE_LIFT_DEG = 0.9
+#: The Gaussian that eases the posture's steps, s (its spectrum at 4 Hz: e^-28).
+POSTURE_EASE_S = 0.3
+#: Nods: the peak after the stressed vowel's onset, s, the Gaussian's width, s, and the
+#: size on a phrase's last accent and on the others, deg (down).
+NOD_DELAY_S = 0.08
+NOD_WIDTH_S = 0.13
+FINAL_NOD_DEG = 2.4
+ACCENT_NOD_DEG = 1.0
+#: Brow raises: the weight on a phrase's first accent and on other (long-voweled) accents,
+#: the shortest stressed vowel that earns the latter, s, the least gap between raises, s,
+#: when a raise starts before the vowel and how long it holds after it, s, and the width
+#: of the Gaussian easing its edges, s.
+BROW_FIRST = 0.75
+BROW_OTHER = 0.55
+BROW_LONG_VOWEL_S = 0.12
+BROW_GAP_S = 0.9
+BROW_LEAD_S = 0.1
+BROW_HOLD_S = 0.35
+BROW_EASE_S = 0.08
+#: Bumps farther than this many widths from an instant are left out of it (e^-32).
+_REACH = 8.0
+
+#: Words that do not carry a pitch accent in ordinary speech (function words), lower case.
+FUNCTION_WORDS = frozenset(
+    "a an the to of and or but nor in on at by for with from into onto as so if than that "
+    "this these those is am are was were be been being do does did has have had will would "
+    "shall should can could may might must i you he she it we they me him her us them my "
+    "your his its our their mine yours there here then".split())
+
+
+@dataclass(frozen=True)
+class Accent:
+    """One accented word: its stressed vowel's onset ``time`` and ``duration``, s, the
+    ``word`` (None for a script written in phonemes), its ``phrase`` index, and whether it
+    is its phrase's first and last accent."""
+
+    time: float
+    duration: float
+    word: str | None
+    phrase: int
+    first: bool
+    last: bool
+
+
+@dataclass(frozen=True)
+class Prosody:
+    """What the head and brows follow: the ``accents`` in order and the ``phrases`` as
+    (start, end) times, s (each from its first to its last spoken keyframe's end)."""
+
+    accents: tuple
+    phrases: tuple
+
+
+def _primary_stress(keyframe) -> bool:
+    """Whether the keyframe is a primary-stressed vowel: the planner's ``stress`` where it
+    has one (1 primary), else the CMU digit its token was written with."""
+    stress = getattr(keyframe, "stress", None)
+    if isinstance(stress, (int, np.integer)) and not isinstance(stress, bool):
+        return int(stress) == 1
+    token = str(keyframe.token).split("(")[0].split(".")[0]
+    return token[-1:] == "1"
+
+
+def _is_rest(keyframe) -> bool:
+    return keyframe.phoneme == "_"
+
+
+def prosody(timeline) -> Prosody:
+    """The accents and phrases of ``timeline``'s keyframes (:class:`Prosody`)."""
+    keys = timeline.keyframes
+    phrases, words = [], []  # words: (phrase, word text, [(time, duration, stressed)])
+    phrase, start, end, current = -1, None, None, None
+    # A stage lasts until the next keyframe (the last: to the end of the hold).
+    ends = [float(k.time) for k in keys[1:]] + [float(timeline.duration)]
+    for key, stage_end in zip(keys, ends):
+        time = float(key.time)
+        duration = max(stage_end - time, 0.0)
+        if _is_rest(key):
+            if duration >= PHRASE_PAUSE_S and start is not None:
+                phrases.append((start, end))
+                start = None
+            current = None
+            continue
+        if start is None:
+            phrase, start = phrase + 1, time
+        end = time + duration
+        if current is None or current[1] != key.word_index:
+            current = [phrase, key.word_index, key.word, []]
+            words.append(current)
+        current[3].append((time, duration, _primary_stress(key)))
+    if start is not None:
+        phrases.append((start, end))
+    accents = []
+    for phrase, _, word, phones in words:
+        stressed = [(t, d) for t, d, s in phones if s]
+        text = word.lower().strip(".,;:!?'\"") if word else None
+        if not stressed or (text in FUNCTION_WORDS):
+            continue
+        accents.append((stressed[0][0], stressed[0][1], word, phrase))
+    marked = []
+    for k, (time, duration, word, phrase) in enumerate(accents):
+        first = k == 0 or accents[k - 1][3] != phrase
+        last = k + 1 == len(accents) or accents[k + 1][3] != phrase
+        marked.append(Accent(time, duration, word, phrase, first, last))
+    return Prosody(tuple(marked), tuple(phrases))
+
+
+def _gaussian_bumps(t: np.ndarray, centres: np.ndarray, sizes: np.ndarray,
+                    width: float) -> np.ndarray:
+    """(F,) Σ_k sizes[k] · exp(−(t − centres[k])² / 2 width²) at ``t`` (F,) s, from the
+    bumps within :data:`_REACH` widths of each instant only (``centres`` sorted)."""
+    out = np.zeros(len(t))
+    if not len(centres):
+        return out
+    low = np.searchsorted(centres, t - _REACH * width)
+    high = np.searchsorted(centres, t + _REACH * width)
+    for offset in range(int((high - low).max(initial=0))):
+        k = low + offset
+        valid = k < high
+        k = np.minimum(k, len(centres) - 1)
+        out += np.where(valid, sizes[k] * np.exp(-0.5 * ((t - centres[k]) / width) ** 2), 0.0)
+    return out
+
+
+def _eased_boxes(t: np.ndarray, starts: np.ndarray, ends: np.ndarray, values: np.ndarray,
+                 ease: float) -> np.ndarray:
+    """(F, C) Σ_k values[k] · box_k(t): each box 1 over [starts[k], ends[k]] and 0 outside,
+    its edges eased by a Gaussian of width ``ease`` s (the box convolved with it: an erf
+    step); ``values`` (k, C)."""
+    from scipy.special import erf
+
+    out = np.zeros((len(t), values.shape[1] if values.ndim == 2 else 1))
+    if not len(starts):
+        return out
+    scale = np.sqrt(2.0) * ease
+    # Only the boxes whose eased edges reach these instants (a chunk of a long script).
+    near = (ends > t.min(initial=np.inf) - _REACH * ease) & (starts < t.max(initial=-np.inf) + _REACH * ease)
+    for start, end, value in zip(starts[near], ends[near], values[near]):
+        box = 0.5 * (erf((t - start) / scale) - erf((t - end) / scale))
+        out += box[:, None] * value[None, :]
+    return out
+
+
+def sway(t: np.ndarray) -> np.ndarray:
+    """(F, 3) the idle sway's (pitch, yaw, roll), deg, at ``t`` (F,) s."""
+    return np.column_stack([sum(a * np.sin(2 * np.pi * f * t + p) for f, a, p in axis)
+                            for axis in SWAY])
+
+
+class HeadMotion:
+    """The rigid rows of a timeline: ``at(times)`` -> (F, 5) degrees (:data:`.rigid.CHANNELS`).
+
+    head : ``natural`` (sway, posture and nods from :func:`prosody`) or ``still`` (zeros).
+    gaze : ``camera`` (the eyes counter-rotate against the head and follow the gaze model)
+        or ``still`` (zeros: straight ahead in the head).
+    """
+
+    def __init__(self, timeline, head: str = "natural", gaze: str = "camera"):
+        self.head, self.gaze = head, gaze
+        self.duration = float(timeline.duration)
+        self.prosody = prosody(timeline)
+        accents = self.prosody.accents
+        self._nod_times = np.array([a.time + NOD_DELAY_S for a in accents])
+        self._nod_sizes = np.array([FINAL_NOD_DEG if a.last else ACCENT_NOD_DEG
+                                    for a in accents])
+        phrases = np.array(self.prosody.phrases, dtype=float).reshape(-1, 2)
+        count = len(phrases)
+        self._phrases = phrases
+        self._posture = np.column_stack([
+            np.full(count, -PHRASE_LIFT_DEG),
+            np.resize(np.asarray(PHRASE_YAW_DEG, dtype=float), count),
+            np.resize(np.asarray(PHRASE_ROLL_DEG, dtype=float), count)]).reshape(count, 3)
+
+    def head_angles(self, t: np.ndarray) -> np.ndarray:
+        """(F, 3) head (pitch, yaw, roll), deg, at ``t`` (F,) float s."""
+        if self.head == "still":
+            return np.zeros((len(t), 3))
+        angles = sway(t) + _eased_boxes(t, self._phrases[:, 0], self._phrases[:, 1],
+                                        self._posture, POSTURE_EASE_S)
+        angles[:, 0] += _gaussian_bumps(t, self._nod_times, self._nod_sizes, NOD_WIDTH_S)
+        return angles
+
+    def at(self, times) -> np.ndarray:
+        """(F, 5) rigid rows, deg, at ``times`` (s; Fractions or floats)."""
+        t = float_seconds(times)
+        head = self.head_angles(t)
+        gaze = np.zeros((len(t), 2))
+        if self.gaze == "camera":
+            # Look into the lens as the head turns (positive yaw and pitch are the same
+            # turns for head and eyes: the eyes take the head's back), then the gaze
+            # model's own shifts.
+            gaze = gaze_angles(t, self.duration) - head[:, [1, 0]]
+        return np.column_stack([head, gaze])
+
+
+def gaze_angles(times: np.ndarray, duration: float) -> np.ndarray:
+    """(F, 2) the gaze model's (yaw, pitch), deg, relative to looking into the camera:
+    :func:`lipscript.motion.gaze.gaze_angles` where it exists, else zeros."""
+    try:
+        from .gaze import gaze_angles as model
+    except ImportError:
+        return np.zeros((len(times), 2))
+    return np.asarray(model(np.asarray(times, dtype=float), duration), dtype=float).reshape(-1, 2)
+
+
+class BrowCurve:
+    """The ``brows.raise`` column's weight, in [0, 1]: ``at(times)`` -> (F,)."""
+
+    def __init__(self, prosody_: Prosody):
+        chosen, last = [], -np.inf
+        for accent in prosody_.accents:
+            if not (accent.first or accent.duration >= BROW_LONG_VOWEL_S):
+                continue
+            if accent.time - last < BROW_GAP_S:
+                continue
+            chosen.append((accent.time, BROW_FIRST if accent.first else BROW_OTHER))
+            last = accent.time
+        self.raises = tuple(chosen)
+        times = np.array([t for t, _ in chosen]).reshape(-1)
+        self._starts, self._ends = times - BROW_LEAD_S, times + BROW_HOLD_S
+        self._sizes = np.array([w for _, w in chosen]).reshape(-1, 1)
+
+    def at(self, t: np.ndarray) -> np.ndarray:
+        """(F,) the weight at ``t`` (F,) float s: 1 − Π(1 − w_k box_k), so overlapping
+        raises never pass 1."""
+        from scipy.special import erf
+
+        t = np.asarray(t, dtype=float)
+        keep = np.ones(len(t))
+        if not len(t):
+            return keep
+        scale = np.sqrt(2.0) * BROW_EASE_S
+        reach = _REACH * BROW_EASE_S
+        span = (self._ends > t.min() - reach) & (self._starts < t.max() + reach)
+        for start, end, size in zip(self._starts[span], self._ends[span], self._sizes[span, 0]):
+            near = (t > start - _REACH * BROW_EASE_S) & (t < end + _REACH * BROW_EASE_S)
+            if near.any():
+                box = 0.5 * (erf((t[near] - start) / scale) - erf((t[near] - end) / scale))
+                keep[near] *= 1.0 - size * box
+        return 1.0 - keep
+
+
+class BrowingCurves:
+    """A motion model's curves with the ``brows.raise`` weight appended: ``at(times)``."""
+
+    def __init__(self, curves, timeline):
+        self.curves = curves
+        self.brows = BrowCurve(prosody(timeline))
+
+    def at(self, times) -> np.ndarray:
+        base = self.curves.at(times)
+        return np.hstack([base, self.brows.at(float_seconds(times))[:, None]])
+
+    def __getattr__(self, name):
+        return getattr(self.curves, name)
+
