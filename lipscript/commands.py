@@ -205,7 +205,8 @@ def import_note(imported, output) -> str:
 
 def format_measure(report: dict, strongest: int = 3) -> str:
     """``lipc measure``'s table: per frame its index, time, opening, width and protrusion
-    (cm) and the ``strongest`` viseme weights (the lip and tongue columns' corrections are
+    (cm), the head's pitch, yaw and roll (deg) and the brows' height (cm) and the
+    ``strongest`` viseme weights (the lip and tongue columns' corrections are
     in the JSON); then the rate and model."""
     return "\n".join(measure_table_lines(report, strongest))
 
@@ -215,39 +216,44 @@ def measure_table_lines(report: dict, strongest: int = 3):
     iterator (:func:`lipscript.compiler.measure_frames`): it is read once, and what the
     column widths need is kept per frame as a few numbers and one short text, not the
     frames."""
-    header = ("#", "time", "opening", "width", "protrusion", "weights")
-    columns, texts = [[] for _ in range(5)], []  # index, time, opening, width, protrusion
+    keys = ("index", "time", "opening", "width", "protrusion", *_TABLE_HEAD)
+    header = ("#", "time", "opening", "width", "protrusion", *_TABLE_HEAD.values(), "weights")
+    columns, texts = [[] for _ in keys], []
     frames = report["frames"]
     if hasattr(frames, "chunks"):  # measured a chunk at a time: arrays, not dicts
         import numpy as np
 
         for start, times, shapes, weights in frames.chunks():
             texts += _strongest_texts(frames.names, weights, strongest)
-            for column, values in zip(columns, (np.arange(start, start + len(times)), times,
-                                                shapes["opening"], shapes["width"],
-                                                shapes["protrusion"])):
-                column.append(np.asarray(values))
+            values = [np.arange(start, start + len(times)), times,
+                      *(shapes.get(k, np.zeros(len(times))) for k in keys[2:])]
+            for column, value in zip(columns, values):
+                column.append(np.asarray(value))
         columns = [np.concatenate(c).tolist() if c else [] for c in columns]
     else:
         for frame in frames:
             weights = sorted(((w, n) for n, w in frame["weights"].items()
                               if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
                              reverse=True)
-            for column, key in zip(columns, ("index", "time", "opening", "width", "protrusion")):
-                column.append(frame[key])
+            for column, key in zip(columns, keys):
+                column.append(frame.get(key, 0.0))
             texts.append(" ".join(f"{n}={w:.2f}" for w, n in weights[:strongest]))
     # "%.3f" is longest at a column's largest or most negative value.
     widths = [max([len(header[0])] + [len(str(v)) for v in columns[0][-1:]])]
     widths += [max([len(h)] + [len(f"{v:.3f}") for v in (min(c), max(c)) if c])
-               for h, c in zip(header[1:5], columns[1:])]
-    a, b, c, d, e = widths
-    yield "  ".join([*(h.rjust(w) for h, w in zip(header[:5], widths)), header[5]]).rstrip()
-    for index, time, opening, width, protrusion, weights in zip(*columns, texts):
-        yield (f"{index:>{a}}  {time:>{b}.3f}  {opening:>{c}.3f}  {width:>{d}.3f}  "
-               f"{protrusion:>{e}.3f}  {weights}").rstrip()
+               for h, c in zip(header[1:-1], columns[1:])]
+    yield "  ".join([*(h.rjust(w) for h, w in zip(header[:-1], widths)), header[-1]]).rstrip()
+    for row in zip(*columns, texts):
+        cells = [f"{row[0]:>{widths[0]}}"] + [f"{v:>{w}.3f}" for v, w in zip(row[1:-1], widths[1:])]
+        yield "  ".join(cells + [row[-1]]).rstrip()
     yield ""
     yield (f"{count_text(len(texts), 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
            f"{report['interpolation']} motion; lengths in cm")
+
+
+#: The head's measures in ``lipc measure``'s table (all of them are in the JSON): key ->
+#: header; angles in degrees, the brow height in cm.
+_TABLE_HEAD = {"head_pitch": "pitch", "head_yaw": "yaw", "head_roll": "roll", "brow": "brow"}
 
 
 def _strongest_texts(names, weights, strongest: int) -> list:
@@ -295,19 +301,21 @@ def _chunked_json(frames):
 
     prefixes = [f"        {json.dumps(n)}: " for n in frames.names]
     for start, times, shapes, weights in frames.chunks():
-        figures = [times, shapes["opening"], shapes["width"], shapes["protrusion"]]
+        keys = ("opening", "width", "protrusion", *(k for k in shapes if k not in
+                                                   ("opening", "width", "protrusion")))
+        figures = [times, *(shapes[k] for k in keys)]
         if not all(np.isfinite(a).all() for a in [*figures, weights]):
             names = frames.names
             for i in range(len(times)):  # NaN or infinity: as the json module writes them
-                features = {k: float(shapes[k][i]) for k in ("opening", "width", "protrusion")}
+                features = {k: float(shapes[k][i]) for k in keys}
                 yield _frame_json({"index": start + i, "time": float(times[i]), **features,
                                    "weights": dict(zip(names, weights[i].tolist()))})
             continue
         columns = [a.tolist() for a in figures]
         for i, row in enumerate(weights.tolist()):
             head = (f'    {{\n      "index": {start + i},\n      "time": {columns[0][i]!r},\n'
-                    f'      "opening": {columns[1][i]!r},\n      "width": {columns[2][i]!r},\n'
-                    f'      "protrusion": {columns[3][i]!r},\n      "weights": ')
+                    + "".join(f'      "{k}": {c[i]!r},\n' for k, c in zip(keys, columns[1:]))
+                    + '      "weights": ')
             if row:
                 body = ",\n".join([p + repr(w) for p, w in zip(prefixes, row)])
                 yield head + "{\n" + body + "\n      }\n    }"

@@ -26,7 +26,13 @@ def test_measure_json_has_the_documented_shape_and_the_solved_features(capsys):
     assert [f["index"] for f in report["frames"]] == list(range(8))
     assert [round(f["time"], 9) for f in report["frames"]] == [k / 10 for k in range(8)]
     assert set(report["frames"][0]) == {"index", "time", "opening", "width", "protrusion",
-                                        "weights"}
+                                        "head_pitch", "head_yaw", "head_roll", "gaze_yaw",
+                                        "gaze_pitch", "brow", "weights"}
+    # @head still, @gaze still, @brows off: the thesis's sample keeps its head still.
+    assert all(f[k] == 0 for f in report["frames"]
+               for k in ("head_pitch", "head_yaw", "head_roll", "gaze_yaw", "gaze_pitch"))
+    # The visemes barely touch the brows (a few microns where the FE skin pulls them).
+    assert all(abs(f["brow"]) < 1e-3 for f in report["frames"])
     # Frame 5 is the u keyframe (l(0.3) u~(0.2) u ...): exactly ou's solved pose.
     assert main(["solve", "ou", "--json"]) == 0
     solved = json.loads(capsys.readouterr().out)
@@ -55,8 +61,12 @@ def test_measure_table_names_the_strongest_weights(capsys):
     status, out, _ = _run(capsys, "measure", str(ROOT / "samples" / "loop.lips"))
     assert status == 0
     lines = out.splitlines()
-    assert lines[0].split() == ["#", "time", "opening", "width", "protrusion", "weights"]
-    assert lines[4].split() == ["3", "0.300", "0.751", "4.230", "0.326", "ou=0.50", "ll=0.50"]
+    assert lines[0].split() == ["#", "time", "opening", "width", "protrusion", "pitch", "yaw",
+                                "roll", "brow", "weights"]
+    row = lines[4].split()
+    assert row[:8] + row[9:] == ["3", "0.300", "0.751", "4.230", "0.326", "0.000", "0.000",
+                                 "0.000", "ou=0.50", "ll=0.50"]
+    assert abs(float(row[8])) < 1e-3  # the brows: where the lips' FE pull leaves them
     assert lines[-1] == "8 frames at 10 fps, linear motion; lengths in cm"
 
 

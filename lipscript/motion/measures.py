@@ -101,12 +101,38 @@ class LipProbe:
         return out
 
 
+#: The head's measures of a frame (``lipc measure``): the rigid row's angles, deg, and the
+#: brows' height above rest, cm (the mouth's measures stay in the head's frame).
+HEAD_MEASURES = ("head_pitch", "head_yaw", "head_roll", "gaze_yaw", "gaze_pitch", "brow")
+
+
+def head_measures(face, basis: PoseBasis):
+    """A function of ((n, J) weights, (n, 5) rigid rows) -> {:data:`HEAD_MEASURES`: (n,)}:
+    the angles as they are, the brow height the mean rise of the brow band
+    (:func:`.brows.brow_height`) from the weights (one dot product per frame)."""
+    from .brows import brow_band
+
+    band = brow_band(face)
+    rise = (np.asarray(basis.columns)[:, band, 1].mean(axis=1) if len(band)
+            else np.zeros(basis.column_count))
+
+    def measure(weights, rigid) -> dict:
+        rigid = np.asarray(rigid, dtype=float).reshape(-1, 5)
+        out = {name: rigid[:, k] for k, name in enumerate(HEAD_MEASURES[:5])}
+        out["brow"] = np.asarray(weights, dtype=float) @ rise
+        return out
+
+    return measure
+
+
 class MeasuredFrames:
     """Every output frame of ``motion`` measured (``lipc measure``'s frames), evaluated and
     measured a chunk at a time as it is read, so memory does not grow with the duration.
 
     Iterating gives one dict per frame: ``index``, ``time`` (s), lip ``opening``, ``width``
-    and ``protrusion`` (cm), ``weights`` (column name -> weight). :meth:`chunks` gives the
+    and ``protrusion`` (cm), the head's ``head_pitch``, ``head_yaw``, ``head_roll``,
+    ``gaze_yaw``, ``gaze_pitch`` (deg) and ``brow`` (cm above rest) (:data:`HEAD_MEASURES`),
+    ``weights`` (column name -> weight). :meth:`chunks` gives the
     same figures a chunk at a time as arrays (what the command line writes from).
     """
 
@@ -118,22 +144,27 @@ class MeasuredFrames:
         return self.motion.frame_count
 
     def chunks(self):
-        """Yield (first index, (n,) times s, {opening, width, protrusion: (n,) cm},
-        (n, J) weights) over every frame in order."""
+        """Yield (first index, (n,) times s, {opening, width, protrusion: (n,) cm, and the
+        :data:`HEAD_MEASURES`: (n,) deg or cm}, (n, J) weights) over every frame in order."""
         probe = LipProbe(self.face, self.motion.basis)
+        head = head_measures(self.face, self.motion.basis)
         rate = float(self.motion.frame_rate)
         exact = self.motion.frame_rate
         for start, weights in self.motion.weight_chunks():
             # The exact time k / rate, rounded once to a float (as float(Fraction) does).
             times = np.array([float(k / exact) for k in range(start, start + len(weights))]) \
                 if rate != int(rate) else np.arange(start, start + len(weights)) / rate
-            yield start, times, probe.shapes(weights), weights
+            rigid = (self.motion.frame_rigid(start, start + len(weights))
+                     if hasattr(self.motion, "frame_rigid") else np.zeros((len(weights), 5)))
+            yield start, times, {**probe.shapes(weights), **head(weights, rigid)}, weights
 
     def __iter__(self):
         names = self.names
         for start, times, shapes, weights in self.chunks():
             opening, width, protrusion = (shapes[k].tolist() for k in ("opening", "width", "protrusion"))
+            heads = {k: shapes[k].tolist() for k in HEAD_MEASURES}
             for i, (time, row) in enumerate(zip(times.tolist(), weights.tolist())):
                 yield {"index": start + i, "time": time, "opening": opening[i],
                        "width": width[i], "protrusion": protrusion[i],
+                       **{k: v[i] for k, v in heads.items()},
                        "weights": dict(zip(names, row))}
