@@ -86,9 +86,10 @@ def test_the_animation_reproduces_the_compiled_motion_at_every_frame(exported):
     motion, face = prepared.motion, prepared.face
     gltf, read = _gltf(path)
     names = list(motion.names)
-    # One animation, one sampler keyed at the frame times, its output the (F, J) weights.
+    # One animation; its first sampler keyed at the frame times, its output the (F, J)
+    # weights (the second turns the head: test_the_glb_turns_the_head_as_the_renderer_does).
     (animation,) = gltf.animations
-    (sampler,) = animation.samplers
+    sampler = animation.samplers[0]
     times = read(sampler.input)
     np.testing.assert_allclose(times, [float(t) for t in motion.times], rtol=0, atol=1e-6)
     weights = read(sampler.output).reshape(motion.frame_count, len(names))
@@ -97,7 +98,7 @@ def test_the_animation_reproduces_the_compiled_motion_at_every_frame(exported):
     # Every moving mesh: its targets are the columns, named in extras.targetNames; rest plus
     # the weighted targets is the compiled frame's positions, in metres.
     meshes = {m.name: m for m in gltf.meshes}
-    moving = {gltf.nodes[c.target.node].name for c in animation.channels}
+    moving = {gltf.nodes[c.target.node].name for c in animation.channels if c.target.path == "weights"}
     parts = {p.name: p for p in face_parts(face)}
     assert moving == {name for name, p in parts.items() if p.displacement is not None}
     frames = [0, motion.frame_count // 3, motion.frame_count // 2, motion.frame_count - 1]
@@ -115,6 +116,52 @@ def test_the_animation_reproduces_the_compiled_motion_at_every_frame(exported):
             ours = rest + np.tensordot(weights[frame], targets, axes=1)
             theirs = part.positions + part.displacement @ (expected[k] - rest_nodes)
             np.testing.assert_allclose(ours, theirs * METRES, rtol=0, atol=2e-7)  # 0.2 µm
+
+
+def _node_matrix(node) -> np.ndarray:
+    """(4, 4) a glTF node's local transform from its translation and rotation (x, y, z, w)."""
+    out = np.eye(4)
+    if node.rotation:
+        x, y, z, w = node.rotation
+        out[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                       [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                       [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    if node.translation:
+        out[:3, 3] = node.translation
+    return out
+
+
+def test_the_glb_turns_the_head_as_the_renderer_does(exported):
+    # The head node's rotation channel holds each frame's head turn; the node tree turns
+    # every mesh about the head's pivot: world = p + R (x - p), the renderer's transform.
+    from lipscript.motion.rigid import head_rotation, head_transform
+
+    result, prepared, path = exported
+    motion = prepared.motion
+    gltf, read = _gltf(path)
+    (animation,) = gltf.animations
+    (turn,) = [c for c in animation.channels if c.target.path == "rotation"]
+    head = gltf.nodes[turn.target.node]
+    assert head.name == "head" and [gltf.nodes[c].name for c in head.children] == ["head.frame"]
+    frame_node = gltf.nodes[head.children[0]]
+    names = {gltf.nodes[c].name for c in frame_node.children}
+    assert {"skin", "tongue", "gaze.left", "gaze.right"} <= names
+    quaternions = read(animation.samplers[turn.sampler].output)
+    assert quaternions.shape == (motion.frame_count, 4)
+    np.testing.assert_allclose(np.linalg.norm(quaternions, axis=1), 1.0, atol=1e-6)
+    rigid = motion.rigid
+    assert np.abs(rigid[:, :3]).max() > 0.5  # the head does move
+    for frame in (0, motion.frame_count // 2, motion.frame_count - 1):
+        head.rotation = [float(v) for v in quaternions[frame]]
+        world = _node_matrix(head) @ _node_matrix(frame_node)
+        np.testing.assert_allclose(world[:3, :3], head_rotation(rigid[frame]), atol=1e-6)
+        expected = head_transform(rigid[frame], prepared.motion.rigid_curves.pivot * METRES)
+        np.testing.assert_allclose(world, expected, atol=1e-6)
+    # The eyes hang from their gaze nodes at the balls' centres, straight ahead (no gaze yet).
+    gaze = next(gltf.nodes[c] for c in frame_node.children if gltf.nodes[c].name == "gaze.left")
+    (eye,) = [gltf.nodes[c] for c in gaze.children]
+    assert eye.name == "eye.left" and not gaze.rotation
+    np.testing.assert_allclose(np.add(gaze.translation, eye.translation), 0.0, atol=1e-9)
 
 
 def test_the_glb_is_in_metres_with_normals_materials_and_every_part(exported):
@@ -358,7 +405,8 @@ def test_curves_csv_and_json_are_the_motions_pose_weights(tmp_path):
     values = np.array([[float(v) for v in row.split(",")[2:]] for row in rows[1:]])
     columns = [motion.names.index(n) for n in poses]
     np.testing.assert_allclose(values, motion.weights[:, columns], atol=5e-7)
-    np.testing.assert_allclose(values.sum(axis=1), 1, atol=1e-5)  # the poses' weights sum to 1
+    library = [k for k, n in enumerate(poses) if n != "brows.raise"]
+    np.testing.assert_allclose(values[:, library].sum(axis=1), 1, atol=1e-5)  # the poses' weights sum to 1
     export(script_path, tmp_path / "w.json", format="curves-json")
     document = json.loads((tmp_path / "w.json").read_text())
     assert document["names"] == poses and document["kind"] == "poses"
@@ -374,8 +422,21 @@ def test_arkit_curves_follow_the_mapping_data(tmp_path):
     export(script_path, tmp_path / "a.json", format="arkit-json")
     document = json.loads((tmp_path / "a.json").read_text())
     arkit = load_arkit_map()
-    assert document["names"] == list(arkit.names) and document["kind"] == "arkit"
-    poses = [n for n in motion.names if not n.startswith(("lip.", "tongue.", "blink."))]  # library poses only
+    assert document["names"][:len(arkit.names)] == list(arkit.names) and document["kind"] == "arkit"
+    assert document["names"][len(arkit.names):] == [
+        "browInnerUp", "browOuterUpLeft", "browOuterUpRight",
+        *(f"eyeLook{d}{s}" for s in ("Left", "Right") for d in ("Down", "In", "Out", "Up")),
+        "HeadYaw", "HeadPitch", "HeadRoll"]
+    # The head's columns are the rigid rows in radians; the brows' the raise's weight.
+    np.testing.assert_allclose(document["curves"]["HeadPitch"], np.radians(motion.rigid[:, 0]), atol=5e-7)
+    np.testing.assert_allclose(document["curves"]["HeadYaw"], np.radians(motion.rigid[:, 1]), atol=5e-7)
+    np.testing.assert_allclose(document["curves"]["browInnerUp"],
+                               motion.weights[:, motion.names.index("brows.raise")], atol=5e-7)
+    # @gaze camera: the eyes turn against the head (look right as the head turns left).
+    turned = np.abs(motion.rigid[:, 1]) > 0.3
+    inward_left = np.array(document["curves"]["eyeLookInLeft"]) - document["curves"]["eyeLookOutLeft"]
+    np.testing.assert_allclose(inward_left[turned], np.clip(motion.rigid[turned, 3] / 30, -1, 1), atol=5e-7)
+    poses = [n for n in motion.names if not n.startswith(("lip.", "tongue.", "blink.", "brows."))]  # library poses only
     weights = motion.weights[:, [motion.names.index(n) for n in poses]]
     expected = np.clip(weights @ arkit.matrix(poses), 0, 1)
     for k, name in enumerate(arkit.names):

@@ -2,7 +2,7 @@
 
 The columns are the motion's library poses — each viseme class and plosive state
 (``sil``, ``PP``, ``PP.start``, ``PP.end``, ``FF``, ... ``ou``) — whose weights sum to 1 in
-every frame; the speech model's lip-contact columns (``lip.*``: FE corrections on this
+every frame, and the brow raise ``brows.raise`` (0 to 1); the speech model's lip-contact columns (``lip.*``: FE corrections on this
 face's own lips) are left out, as they mean nothing to another rig (the glTF export
 carries them as morph targets). The ARKit variant maps them through
 ``visemes/maps/arkit.yaml``: coefficient k = clamp(Σ_j w_j · M[j, k], 0, 1).
@@ -26,9 +26,15 @@ from .maps import load_arkit_map, pose_names
 PLACES = 6
 
 
+#: Columns of the motion beside the library poses that the pose curves carry: the brow
+#: raise (an FE column of this face, but one any rig has a counterpart of).
+EXTRA_COLUMNS = ("brows.raise",)
+
+
 def pose_curves(motion) -> tuple:
-    """(names, (F, K) weights) of the motion's library poses, in the motion's order."""
-    poses = set(pose_names(load_table()))
+    """(names, (F, K) weights) of the motion's library poses and :data:`EXTRA_COLUMNS`, in
+    the motion's order."""
+    poses = set(pose_names(load_table())) | set(EXTRA_COLUMNS)
     columns = [j for j, name in enumerate(motion.names) if name in poses]
     if hasattr(motion, "weight_chunks"):  # a chunk at a time: only the K columns are kept
         blocks = [block[:, columns] for _, block in motion.weight_chunks()]
@@ -39,10 +45,57 @@ def pose_curves(motion) -> tuple:
 
 
 def arkit_curves(motion) -> tuple:
-    """(ARKit names, (F, K) coefficients in [0, 1]) of the motion."""
+    """(ARKit names, (F, K) coefficients) of the motion: the mapped poses' coefficients in
+    [0, 1], then the brows', the eyes' and the head's columns (:func:`head_curves`)."""
     arkit = load_arkit_map()
     names, weights = pose_curves(motion)
-    return arkit.names, np.clip(weights @ arkit.matrix(names), 0.0, 1.0)
+    library = [k for k, name in enumerate(names) if name not in EXTRA_COLUMNS]
+    mapped = np.clip(weights[:, library] @ arkit.matrix([names[k] for k in library]), 0.0, 1.0)
+    brow = (weights[:, names.index("brows.raise")] if "brows.raise" in names
+            else np.zeros(len(weights)))
+    head_names, head = head_curves(rigid_rows(motion), brow)
+    return tuple(arkit.names) + head_names, np.hstack([mapped, head])
+
+
+#: Gaze, deg, that is a whole eyeLook coefficient (1): about the eyes' comfortable range.
+EYE_LOOK_DEG = 30.0
+
+
+def head_curves(rigid: np.ndarray, brow: np.ndarray) -> tuple:
+    """(names, (F, 15) values) of the ARKit brow and eye-look coefficients, in [0, 1], and
+    the head's rotation, radians, named as Live Link Face's CSV names them (``HeadYaw``,
+    ``HeadPitch``, ``HeadRoll``), for rigid rows ``rigid`` (F, 5) deg and the ``brows.raise``
+    weight ``brow`` (F,).
+
+    The brows: browInnerUp and browOuterUp* are the raise's weight. The eyes: a gaze of
+    :data:`EYE_LOOK_DEG` is a whole coefficient; positive gaze pitch looks down
+    (eyeLookDown*), positive yaw toward +x, which is inward (eyeLookIn) for the eye on the
+    −x side (``eye.left``) and outward for the other. The head keeps lipscript's signs
+    (``lipscript.motion.rigid``: positive pitch turns the face down, positive yaw toward
+    +x)."""
+    rigid = np.asarray(rigid, dtype=float).reshape(-1, 5)
+    yaw, pitch = rigid[:, 3] / EYE_LOOK_DEG, rigid[:, 4] / EYE_LOOK_DEG
+    look = {"Down": pitch, "Up": -pitch}
+    columns = {"browInnerUp": brow, "browOuterUpLeft": brow, "browOuterUpRight": brow}
+    for side, inward in (("Left", yaw), ("Right", -yaw)):
+        for direction, value in (("Down", look["Down"]), ("In", inward), ("Out", -inward),
+                                 ("Up", look["Up"])):
+            columns[f"eyeLook{direction}{side}"] = value
+    values = [np.clip(v, 0.0, 1.0) for v in columns.values()]
+    head = {"HeadYaw": rigid[:, 1], "HeadPitch": rigid[:, 0], "HeadRoll": rigid[:, 2]}
+    values += [np.radians(v) for v in head.values()]
+    return tuple(columns) + tuple(head), np.column_stack(values) if len(rigid) else np.zeros((0, len(values)))
+
+
+def rigid_rows(motion) -> np.ndarray:
+    """(F, 5) deg, the motion's rigid rows (``lipscript.motion.rigid``), read a chunk at a
+    time; zeros for a motion without them."""
+    if not hasattr(motion, "frame_rigid"):
+        return np.zeros((motion.frame_count, 5))
+    step = 2048
+    blocks = [np.asarray(motion.frame_rigid(start, start + step), float)
+              for start in range(0, motion.frame_count, step)]
+    return np.concatenate(blocks) if blocks else np.zeros((0, 5))
 
 
 def curves_csv(motion, names, values) -> str:

@@ -16,6 +16,14 @@ channels of every moving node: at frame k the file's weights are the motion's
 A column that does not move a mesh is an accessor with no data (zeros, as the spec
 allows). Fixed parts (the eyes, the upper teeth) have no targets.
 
+The meshes hang under two nodes that carry the head's turn (the motion's rigid rows,
+``lipscript.motion.rigid``): ``head`` at the head's pivot, whose rotation the animation's
+``rotation`` channel drives (one unit quaternion per frame, LINEAR: slerp between frames),
+and under it ``head.frame``, which puts the face back in place (translated by minus the
+pivot), so the head turns about its pivot as the renderer turns it. Each eyeball's mesh hangs
+under its own ``gaze.left`` / ``gaze.right`` node at the ball's centre (identity: the gaze
+channels are not animated in the file yet). A still head gets no rotation channel.
+
 Materials are the renderer's (``lipscript.render.materials``) in PBR terms: no metal;
 roughness from the Blinn-Phong shininess n (Beckmann α = √(2/(n+2)), glTF roughness = √α;
 a material without a highlight fully rough); the exposure that darkens the mouth's inside
@@ -169,6 +177,8 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
     ``asset.extras`` (the audio file beside it, the frame rate ...)."""
     import pygltflib  # imported on use: only exports need it
 
+    from .curves import rigid_rows
+
     from .. import __version__
 
     buffer = _Buffer()
@@ -216,27 +226,34 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
             moving.append(len(nodes) + 1)
         meshes.append(mesh)
         nodes.append({"name": part.name, "mesh": len(meshes) - 1})
-    root = {"name": "lipscript face", "children": list(range(1, len(nodes) + 1))}
+    all_nodes, moving = _head_tree(face, motion, nodes, moving)
     document = {
         "asset": {"version": "2.0", "generator": f"lipscript {__version__}", "extras": dict(extras or {})},
         "scene": 0,
         "scenes": [{"name": "lipscript", "nodes": [0]}],
-        "nodes": [root, *nodes],
+        "nodes": all_nodes,
         "meshes": meshes,
         "materials": [_material(name) for name in materials],
     }
-    if motion is not None and moving and motion.frame_count:
+    if motion is not None and motion.frame_count:
         times = np.array([float(t) for t in motion.times])
-        sampler = {"input": buffer.floats(times, "SCALAR", target=None, bounds=True),
-                   "output": buffer.floats(_float32_weights(motion).ravel(), "SCALAR",
-                                           target=None),
-                   "interpolation": "LINEAR"}
-        document["animations"] = [{
-            "name": ANIMATION_NAME,
-            "samplers": [sampler],
-            "channels": [{"sampler": 0, "target": {"node": node, "path": "weights"}}
-                         for node in moving],
-        }]
+        time_input = buffer.floats(times, "SCALAR", target=None, bounds=True)
+        samplers, channels = [], []
+        if moving:
+            samplers.append({"input": time_input, "interpolation": "LINEAR",
+                             "output": buffer.floats(_float32_weights(motion).ravel(), "SCALAR",
+                                                     target=None)})
+            channels += [{"sampler": 0, "target": {"node": node, "path": "weights"}}
+                         for node in moving]
+        turns = head_quaternions(rigid_rows(motion))
+        if (turns[:, :3] != 0).any():
+            samplers.append({"input": time_input, "interpolation": "LINEAR",
+                             "output": buffer.floats(turns, "VEC4", target=None)})
+            channels.append({"sampler": len(samplers) - 1,
+                             "target": {"node": HEAD_NODE, "path": "rotation"}})
+        if channels:
+            document["animations"] = [{"name": ANIMATION_NAME, "samplers": samplers,
+                                       "channels": channels}]
     while len(buffer.data) % 4:
         buffer.data.append(0)
     document["buffers"] = [{"byteLength": len(buffer.data)}]
@@ -248,6 +265,74 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
             accessor.byteOffset = None  # pygltflib defaults it to 0, which needs a view
     gltf.set_binary_blob(bytes(buffer.data))
     return b"".join(gltf.save_to_bytes())
+
+
+#: The index of the ``head`` node (the root is 0).
+HEAD_NODE = 1
+
+
+def _head_tree(face, motion, mesh_nodes: list, moving: list) -> tuple:
+    """(nodes, moving): the document's nodes — the root, ``head`` at the pivot,
+    ``head.frame`` back from it, the gaze nodes, then ``mesh_nodes`` — and the indices of
+    the moving mesh nodes (``moving``: their places in ``mesh_nodes``, plus one) in it."""
+    pivot = _pivot(face, motion) * METRES
+    eyes = [k for k, node in enumerate(mesh_nodes) if node["name"] in _EYES]
+    first = 3 + len(eyes)  # root, head, head.frame, the gaze nodes, then the meshes
+    nodes = [{"name": "lipscript face", "children": [HEAD_NODE]},
+             {"name": "head", "translation": [float(v) for v in pivot], "children": [2]},
+             {"name": "head.frame", "translation": [float(-v) for v in pivot],
+              "children": [3 + g for g in range(len(eyes))]
+              + [first + k for k in range(len(mesh_nodes)) if k not in eyes]}]
+    meshes = [dict(node) for node in mesh_nodes]
+    for k in eyes:
+        centre = _eye_centre(face, mesh_nodes[k]["name"]) * METRES
+        nodes.append({"name": _EYES[mesh_nodes[k]["name"]], "translation": [float(v) for v in centre],
+                      "children": [first + k]})
+        meshes[k]["translation"] = [float(-v) for v in centre]
+    return nodes + meshes, [first + node - 1 for node in moving]
+
+
+#: The eyeball meshes and their gaze nodes.
+_EYES = {"eye.left": "gaze.left", "eye.right": "gaze.right"}
+
+
+def _pivot(face, motion) -> np.ndarray:
+    """(3,) cm: the motion's head pivot (``lipscript.motion.rigid.head_pivot``); the
+    origin without one (a face at rest, a motion without rigid rows: nothing turns)."""
+    pivot = getattr(getattr(motion, "rigid_curves", None), "pivot", None)
+    return np.zeros(3) if pivot is None else np.asarray(pivot, dtype=float)
+
+
+def _eye_centre(face, name: str) -> np.ndarray:
+    """(3,) cm, the centre of the eyeball mesh ``name`` (the middle of its bounding box)."""
+    part = next(p for p in face.parts if p.name == name)
+    vertices = np.asarray(part.vertices, dtype=float)
+    return 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
+
+
+def head_quaternions(rows: np.ndarray) -> np.ndarray:
+    """(F, 4) unit quaternions (x, y, z, w), glTF's order, of the head's rotation in the
+    rigid rows ``rows`` (F, 5) deg: R = R_y(yaw) · R_x(pitch) · R_z(roll), as
+    ``lipscript.motion.rigid.head_rotation`` (positive pitch turns the face down)."""
+    rows = np.asarray(rows, dtype=float).reshape(-1, 5)
+    half = np.radians(rows[:, :3]) / 2.0
+    pitch, yaw, roll = half[:, 0], half[:, 1], half[:, 2]
+    zero = np.zeros(len(rows))
+    q_x = np.column_stack([np.sin(pitch), zero, zero, np.cos(pitch)])
+    q_y = np.column_stack([zero, np.sin(yaw), zero, np.cos(yaw)])
+    q_z = np.column_stack([zero, zero, np.sin(roll), np.cos(roll)])
+    out = _quaternion_product(_quaternion_product(q_y, q_x), q_z)
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def _quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(F, 4) a · b of (x, y, z, w) quaternions (F, 4) each (a after b)."""
+    ax, ay, az, aw = a.T
+    bx, by, bz, bw = b.T
+    return np.column_stack([aw * bx + ax * bw + ay * bz - az * by,
+                            aw * by - ax * bz + ay * bw + az * bx,
+                            aw * bz + ax * by - ay * bx + az * bw,
+                            aw * bw - ax * bx - ay * by - az * bz])
 
 
 def _material(name: str) -> dict:

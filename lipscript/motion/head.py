@@ -208,10 +208,13 @@ class HeadMotion:
     head : ``natural`` (sway, posture and nods from :func:`prosody`) or ``still`` (zeros).
     gaze : ``camera`` (the eyes counter-rotate against the head and follow the gaze model)
         or ``still`` (zeros: straight ahead in the head).
+    pivot : (3,) cm, the face's head pivot (kept for the exports; the angles do not use it).
     """
 
-    def __init__(self, timeline, head: str = "natural", gaze: str = "camera"):
+    def __init__(self, timeline, head: str = "natural", gaze: str = "camera", pivot=None):
         self.head, self.gaze = head, gaze
+        #: (3,) cm, the point the head turns about (:func:`.rigid.head_pivot`), for exports.
+        self.pivot = None if pivot is None else np.asarray(pivot, dtype=float)
         self.duration = float(timeline.duration)
         self.prosody = prosody(timeline)
         accents = self.prosody.accents

@@ -206,8 +206,9 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
         curves = BrowingCurves(curves, timeline)
         keys = np.hstack([keys, np.zeros((len(keys), 1))])
     from .head import HeadMotion
+    from .rigid import head_pivot
 
     rigid = HeadMotion(timeline, getattr(timeline, "head", None) or DEFAULT_HEAD,
-                       getattr(timeline, "gaze", None) or DEFAULT_GAZE)
+                       getattr(timeline, "gaze", None) or DEFAULT_GAZE, head_pivot(solved.face))
     frame_times = FrameTimes(timeline.frame_count, timeline.frame_rate)
     return Motion(frame_times, basis, timeline.frame_rate, interpolation, curves, keys, rigid)
