@@ -32,6 +32,9 @@ FIELDS = {
     "fps": ("@fps 10", ["--fps", "20"], 10, 20, None),
     "interp": ("@interp linear", ["--interp", "smooth"], "linear", "smooth", "speech"),
     "blink": ("@blink off", None, "off", None, "on"),
+    "head": ("@head still", ["--head", "natural"], "still", "natural", "natural"),
+    "gaze": ("@gaze still", ["--gaze", "camera"], "still", "camera", "camera"),
+    "brows": ("@brows off", ["--brows", "on"], "off", "on", "on"),
 }
 
 
@@ -42,8 +45,12 @@ def _frame_count(fps) -> int:
 def _measure(run, path):
     report = json.loads(run(["measure", str(path), "--json"]))
     names = report["frames"][0]["weights"]
-    return {"fps": (report["fps"], len(report["frames"])), "interp": report["interpolation"],
-            "blink": "on" if "blink.arc" in names else "off"}
+    frames = report["frames"]
+    return {"fps": (report["fps"], len(frames)), "interp": report["interpolation"],
+            "blink": "on" if "blink.arc" in names else "off",
+            "head": "natural" if any(f["head_yaw"] for f in frames) else "still",
+            "gaze": "camera" if any(f["gaze_yaw"] for f in frames) else "still",
+            "brows": "on" if "brows.raise" in names else "off"}
 
 
 def _export(run, path):
@@ -67,12 +74,12 @@ def _frame(run, path):
 
 
 #: command -> (what it gives for each field it reports, the options it takes).
-COMMANDS = {"measure": (_measure, {"fps", "interp"}), "export": (_export, {"fps", "interp"}),
+COMMANDS = {"measure": (_measure, {"fps", "interp", "head", "gaze", "brows"}), "export": (_export, {"fps", "interp"}),
             "plan": (_plan, {"fps"}), "frame": (_frame, {"fps", "interp"})}
 
 def _cases():
     rows = []
-    reports = {"measure": ("fps", "interp", "blink"), "export": ("fps", "interp"),
+    reports = {"measure": ("fps", "interp", "blink", "head", "gaze", "brows"), "export": ("fps", "interp"),
                "plan": ("fps",), "frame": ("fps",)}
     for command, fields in reports.items():
         takes = COMMANDS[command][1]
