@@ -185,7 +185,7 @@ def test_the_compiler_sends_a_weights_renderer_the_basis_once_and_each_change(se
     from lipscript.compiler import compile_script
     from lipscript.video import MemorySink
 
-    script = lipscript.parse("@interp linear\n@default 0.1\nl a p.start p.end _(0.2)\n",
+    script = lipscript.parse("@interp linear\n@default 0.1\n@head still\nl a p.start p.end _(0.2)\n",
                              filename="<memory>")
     renderer = WeightsRenderer(sequence)
     sink = MemorySink(10, WeightsRenderer.size)

@@ -63,15 +63,15 @@ FINAL_NOD_DEG = 2.4
 ACCENT_NOD_DEG = 1.0
 #: Brow raises: the weight on a phrase's first accent and on other (long-voweled) accents,
 #: the shortest stressed vowel that earns the latter, s, the least gap between raises, s,
-#: when a raise starts before the vowel and how long it holds after it, s, and the width
-#: of the Gaussian easing its edges, s.
+#: when a raise starts before the vowel and how long it holds after it, s, and how long
+#: its rise and its fall take, s.
 BROW_FIRST = 0.75
 BROW_OTHER = 0.55
 BROW_LONG_VOWEL_S = 0.12
 BROW_GAP_S = 0.9
 BROW_LEAD_S = 0.1
 BROW_HOLD_S = 0.35
-BROW_EASE_S = 0.08
+BROW_RAMP_S = 0.15
 #: Bumps farther than this many widths from an instant are left out of it (e^-32).
 _REACH = 8.0
 
@@ -262,7 +262,12 @@ def gaze_angles(times: np.ndarray, duration: float) -> np.ndarray:
 
 
 class BrowCurve:
-    """The ``brows.raise`` column's weight, in [0, 1]: ``at(times)`` -> (F,)."""
+    """The ``brows.raise`` column's weight, in [0, 1]: ``at(times)`` -> (F,).
+
+    A raise rises over :data:`BROW_RAMP_S` from :data:`BROW_LEAD_S` before its stressed
+    vowel, holds until :data:`BROW_HOLD_S` after it (or its phrase's end, if sooner) and
+    falls over :data:`BROW_RAMP_S`: smootherstep ramps (C²), so outside its span the weight
+    is exactly 0 and a pause away from any accent holds the rest pose exactly."""
 
     def __init__(self, prosody_: Prosody):
         chosen, last = [], -np.inf
@@ -271,31 +276,34 @@ class BrowCurve:
                 continue
             if accent.time - last < BROW_GAP_S:
                 continue
-            chosen.append((accent.time, BROW_FIRST if accent.first else BROW_OTHER))
+            chosen.append((accent, BROW_FIRST if accent.first else BROW_OTHER))
             last = accent.time
-        self.raises = tuple(chosen)
-        times = np.array([t for t, _ in chosen]).reshape(-1)
-        self._starts, self._ends = times - BROW_LEAD_S, times + BROW_HOLD_S
-        self._sizes = np.array([w for _, w in chosen]).reshape(-1, 1)
+        self.raises = tuple((a.time, w) for a, w in chosen)
+        phrase_end = {k: end for k, (_, end) in enumerate(prosody_.phrases)}
+        starts = np.array([a.time - BROW_LEAD_S for a, _ in chosen]).reshape(-1)
+        ends = np.array([min(a.time + BROW_HOLD_S, phrase_end.get(a.phrase, np.inf))
+                         for a, _ in chosen]).reshape(-1)
+        self._starts, self._ends = starts, np.maximum(ends, starts + BROW_RAMP_S)
+        self._sizes = np.array([w for _, w in chosen]).reshape(-1)
 
     def at(self, t: np.ndarray) -> np.ndarray:
-        """(F,) the weight at ``t`` (F,) float s: 1 − Π(1 − w_k box_k), so overlapping
+        """(F,) the weight at ``t`` (F,) float s: 1 − Π(1 − w_k raise_k), so overlapping
         raises never pass 1."""
-        from scipy.special import erf
-
         t = np.asarray(t, dtype=float)
         keep = np.ones(len(t))
         if not len(t):
-            return keep
-        scale = np.sqrt(2.0) * BROW_EASE_S
-        reach = _REACH * BROW_EASE_S
-        span = (self._ends > t.min() - reach) & (self._starts < t.max() + reach)
-        for start, end, size in zip(self._starts[span], self._ends[span], self._sizes[span, 0]):
-            near = (t > start - _REACH * BROW_EASE_S) & (t < end + _REACH * BROW_EASE_S)
-            if near.any():
-                box = 0.5 * (erf((t[near] - start) / scale) - erf((t[near] - end) / scale))
-                keep[near] *= 1.0 - size * box
+            return keep - 1.0
+        span = (self._ends + BROW_RAMP_S > t.min()) & (self._starts < t.max())
+        for start, end, size in zip(self._starts[span], self._ends[span], self._sizes[span]):
+            shape = _smootherstep((t - start) / BROW_RAMP_S) * (1.0 - _smootherstep((t - end) / BROW_RAMP_S))
+            keep *= 1.0 - size * shape
         return 1.0 - keep
+
+
+def _smootherstep(x: np.ndarray) -> np.ndarray:
+    """(F,) 0 below 0, 1 above 1, 6x⁵ − 15x⁴ + 10x³ between (C²)."""
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * x * (x * (6.0 * x - 15.0) + 10.0)
 
 
 class BrowingCurves:
