@@ -142,7 +142,7 @@ def test_the_eyeball_measure_sees_the_open_eye_only(face, columns, benchmark_mod
 
 
 def test_blinks_are_on_by_default_and_off_on_request(face, solved):
-    text = "_(0.5) a(2.5)\n"
+    text = "@brows off\n_(0.5) a(2.5)\n"  # the blink columns last (no brow column after them)
     on = pose(plan(parse(text, filename="<on>")), solved, "linear")
     assert on.names[-2:] == blink.NAMES
     shut = on.weights_at([2.02])[0][-2:]
