@@ -304,7 +304,14 @@ def _pivot(face, motion) -> np.ndarray:
 
 
 def _eye_centre(face, name: str) -> np.ndarray:
-    """(3,) cm, the centre of the eyeball mesh ``name`` (the middle of its bounding box)."""
+    """(3,) cm, the centre of the eyeball mesh ``name``: the ball's centre behind its eye
+    opening (``lipscript.face.parts.eyeball_centre`` of the skin's ``NAME.rim`` chain, where
+    the eyes turn), else the middle of the mesh's bounding box."""
+    rim = face.skin.chains.get(f"{name}.rim")
+    if rim:
+        from ..face.parts import eyeball_centre
+
+        return eyeball_centre(np.asarray(face.skin.vertices, dtype=float)[list(rim)])
     part = next(p for p in face.parts if p.name == name)
     vertices = np.asarray(part.vertices, dtype=float)
     return 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
