@@ -223,3 +223,23 @@ def test_measured_brows_rise_1_to_3_mm_and_frames_are_deterministic(tmp_path):
     again = prepare(path).motion
     np.testing.assert_array_equal(again.rigid, prepared.motion.rigid)
     np.testing.assert_array_equal(again.weights, prepared.motion.weights)
+
+
+@pytest.mark.slow
+def test_the_edge_filter_never_cuts_a_head_turned_to_the_range_limit():
+    # The edge filter covers only the face's rectangle; turned 8° (the head model's range),
+    # the face must still be inside it: every pixel the unfiltered frame draws, the filtered
+    # one draws too (no hard cut to the background).
+    from lipscript.compiler import resolve_face
+    from lipscript.motion.rigid import HEAD_RANGE_DEG
+    from lipscript.render import Renderer
+
+    face = resolve_face()
+    row = np.array([-HEAD_RANGE_DEG, HEAD_RANGE_DEG, HEAD_RANGE_DEG, 0.0, 0.0])
+    drawn = {}
+    for quality in ("draft", "normal"):
+        with Renderer(face, size=(320, 240), view="side", quality=quality,
+                      background="#000000") as renderer:
+            drawn[quality] = renderer.render(face.rest_positions(), rigid=row).max(axis=2) > 0
+    cut = drawn["draft"] & ~drawn["normal"]
+    assert cut.sum() <= 3, cut.sum()

@@ -36,6 +36,10 @@ def still(count: int) -> np.ndarray:
     return np.zeros((count, len(CHANNELS)))
 
 
+#: The largest head turn on any axis the head model makes, deg (the goal's peak: speech
+#: stays within 3°); the renderer keeps its edge filter's rectangle wide enough for it.
+HEAD_RANGE_DEG = 8.0
+
 #: The head's pivot relative to the nose tip, cm (x, y, z): on the midline, 1 cm below the
 #: nose tip and 9.5 cm behind it — near the atlanto-occipital joint of an average adult
 #: head (about the ear lobes' height, a little behind the ear canals), where a nod turns.
@@ -73,6 +77,18 @@ def head_rotation(rows) -> np.ndarray:
     r_z = matrix(c, -s, zero, s, c, zero, zero, zero, one)
     rotation = r_y @ r_x @ r_z
     return rotation[0] if single else rotation
+
+
+def turned_points(points, pivot, degrees: float = HEAD_RANGE_DEG) -> np.ndarray:
+    """(9k, 3) cm: the (k, 3) ``points`` as they are and turned about ``pivot`` by every
+    combination of ±``degrees`` of pitch, yaw and roll (the corners of the head's range:
+    what a frame of any head turn within it may cover, to a small angle's accuracy)."""
+    points = np.asarray(points, dtype=float)
+    sets = [points]
+    for signs in np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).T.reshape(-1, 3):
+        transform = head_transform(np.r_[degrees * signs, 0.0, 0.0], pivot)
+        sets.append(points @ transform[:3, :3].T + transform[:3, 3])
+    return np.concatenate(sets)
 
 
 def head_transform(row, pivot) -> np.ndarray:

@@ -34,7 +34,7 @@ from .occlusion import (BOX_CORNERS, BOX_TRIANGLES, in_front_of_near_plane, rest
                         vertex_boxes, weight_boxes)
 from .quality import quality_settings
 from .scene import build_scene
-from ..motion.rigid import CHANNELS, head_pivot, head_transform
+from ..motion.rigid import CHANNELS, head_pivot, head_transform, turned_points
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 
@@ -80,9 +80,10 @@ class Renderer:
         self._scene = build_scene(face)
         framed = framing_points(self._scene.rest_vertices)
         self._cameras = cameras(self.view, self.size, framed)
-        self._filter_rectangles = screen_rectangles(self._cameras, framed, self.size,
-                                                    _FILTER_SLACK)
         self._pivot = head_pivot(face)
+        # The camera frames the head at rest; the edge filter's bound covers it turned too.
+        self._filter_rectangles = screen_rectangles(
+            self._cameras, turned_points(framed, self._pivot), self.size, _FILTER_SLACK)
         #: Per slot: the head transform of the frame posed there (None: the rest's, identity).
         self._heads = [None] * SLOTS
         self._ctx = create_context()
