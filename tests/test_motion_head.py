@@ -218,8 +218,14 @@ def test_measured_brows_rise_1_to_3_mm_and_frames_are_deterministic(tmp_path):
     path.write_text(PARAGRAPH)
     prepared = prepare(path)
     frames = MeasuredFrames(prepared.face, prepared.motion)
-    brow = np.concatenate([shapes["brow"] for _, _, shapes, _ in frames.chunks()])
-    assert 0.1 <= brow.max() <= 0.3  # cm: 1-3 mm
+    chunks = list(frames.chunks())
+    times = np.concatenate([t for _, t, _, _ in chunks])
+    brow = np.concatenate([shapes["brow"] for _, _, shapes, _ in chunks])  # cm
+    assert 0.1 <= brow.max() <= 0.3  # 1-3 mm
+    # Measured on the FE skin: the brows 1-3 mm up within 250 ms of 30 % of the accents.
+    accents = prosody(prepared.timeline).accents
+    peaks = np.array([brow[np.abs(times - a.time) <= 0.25].max() for a in accents])
+    assert np.mean((peaks >= 0.1) & (peaks <= 0.3)) >= 0.3, peaks
     again = prepare(path).motion
     np.testing.assert_array_equal(again.rigid, prepared.motion.rigid)
     np.testing.assert_array_equal(again.weights, prepared.motion.weights)
