@@ -2,10 +2,13 @@
 
 The columns are the motion's library poses — each viseme class and plosive state
 (``sil``, ``PP``, ``PP.start``, ``PP.end``, ``FF``, ... ``ou``) — whose weights sum to 1 in
-every frame, and the brow raise ``brows.raise`` (0 to 1); the speech model's lip-contact columns (``lip.*``: FE corrections on this
-face's own lips) are left out, as they mean nothing to another rig (the glTF export
-carries them as morph targets). The ARKit variant maps them through
-``visemes/maps/arkit.yaml``: coefficient k = clamp(Σ_j w_j · M[j, k], 0, 1).
+every frame, and the brow raise ``brows.raise`` (0 to 1); the speech model's lip-contact
+columns (``lip.*``: FE corrections on this face's own lips) are left out, as they mean
+nothing to another rig (the glTF export carries them as morph targets). The ARKit variant
+maps the poses through ``visemes/maps/arkit.yaml``: coefficient k = clamp(Σ_j w_j · M[j, k],
+0, 1); then come the brows' and the eyes' coefficients (browInnerUp, browOuterUp*,
+eyeLook*) and the head's rotation in radians (HeadYaw, HeadPitch, HeadRoll: Live Link
+Face's names) from the brow raise and the rigid rows (:func:`head_curves`).
 
 - CSV: a header ``frame,time,NAME...``, then one row per frame (time in s, 6 decimals).
 - JSON: ``{"format": "lipscript curves", "kind": "poses"|"arkit", "fps": ...,
