@@ -7,7 +7,7 @@ plan — words, their stressed vowels (the CMU stress digit of a phoneme: ``AY1`
 pauses between phrases — and makes, deterministically (no randomness: the same script gives
 the same rows):
 
-- **idle sway**: a sum of slow sines (0.07-0.31 Hz) on every axis, a fraction of a degree;
+- **idle sway**: a sum of slow sines (0.05-0.31 Hz) on every axis, a fraction of a degree;
   in silence this is all the head does;
 - **phrase posture**: each phrase turns and tilts the head a little (yaw and roll targets
   that alternate from phrase to phrase), lifting it slightly as the phrase starts; the
@@ -18,8 +18,9 @@ the same rows):
   :mod:`.brows`): on each phrase's first accent and on long-voweled accents, at least
   :data:`BROW_GAP_S` apart.
 
-Every component is a smooth function of time (Gaussian bumps and Gaussian-eased steps of
-widths ≥ 0.13 s): the curves have no energy above 4 Hz, and any instant is evaluated on its
+The head's components are smooth functions of time (Gaussian bumps and Gaussian-eased
+steps, widths ≥ 0.13 s): its curves have no energy above 4 Hz. The brow raises ramp on C²
+smootherstep edges (0.15 s), exactly 0 outside their spans. Any instant is evaluated on its
 own (a chunk of frames costs its length times the events near it).
 
 Rows are the :data:`~.rigid.CHANNELS` (head pitch, yaw, roll; gaze yaw, pitch), degrees.
