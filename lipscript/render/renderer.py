@@ -84,7 +84,9 @@ class Renderer:
         # The camera frames the head at rest; the edge filter's bound covers it turned too.
         self._filter_rectangles = screen_rectangles(
             self._cameras, turned_points(framed, self._pivot), self.size, _FILTER_SLACK)
-        #: Per slot: the head transform of the frame posed there (None: the rest's, identity).
+        #: Per slot: the rigid row of the frame posed there ((5,) deg, all of it: the gaze
+        #: channels are for the eyes), and its head transform (None: the rest's, identity).
+        self._rows = [np.zeros(len(CHANNELS)) for _ in range(SLOTS)]
         self._heads = [None] * SLOTS
         self._ctx = create_context()
         self._objects = []
@@ -395,13 +397,11 @@ class Renderer:
         """Record the slot's head transform for the rigid row ``rigid`` (None or a still
         head: none) and return the (B, 2, 3) ``boxes`` of its blocks turned with it (each
         the box of its turned corners, so it still holds the block)."""
-        if rigid is None:
-            self._heads[slot] = None
-            return boxes
-        rigid = np.asarray(rigid, dtype=float)
+        rigid = np.zeros(len(CHANNELS)) if rigid is None else np.asarray(rigid, dtype=float)
         if rigid.shape != (len(CHANNELS),) or not np.isfinite(rigid).all():
             raise RenderError(f"a rigid row must be {len(CHANNELS)} finite angles "
                               f"({', '.join(CHANNELS)}), got {rigid!r}")
+        self._rows[slot] = rigid
         if not rigid[:3].any():
             self._heads[slot] = None
             return boxes
