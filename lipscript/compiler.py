@@ -277,26 +277,33 @@ def _with_motion_settings(timeline: Timeline, settings: Settings) -> Timeline:
 
 def _solve_beside_blinks(face, library, method, timeline):
     """:func:`solve`, and the face's blink columns (:func:`lipscript.motion.blink.blink_basis`,
-    kept for :func:`pose`) at the same time on a second thread when the script blinks: on a
+    kept for :func:`pose`) and brow column (:func:`lipscript.motion.brows.brow_basis`) at the
+    same time on a second thread when the script blinks or raises its brows: on a
     first run they are independent FE solves of seconds each, whose sparse solves and array
     work release the GIL. BLAS is held to one thread throughout, so each result is the one a
     sequential run gives."""
-    from .options import DEFAULT_BLINK
+    from .options import DEFAULT_BLINK, DEFAULT_BROWS
 
-    if (getattr(timeline, "blink", None) or DEFAULT_BLINK) != "on":
+    blink = (getattr(timeline, "blink", None) or DEFAULT_BLINK) == "on"
+    brows = (getattr(timeline, "brows", None) or DEFAULT_BROWS) == "on"
+    if not (blink or brows):
         return solve(face, library, method)
     import threading
 
     from threadpoolctl import ThreadpoolController
 
     from .motion.blink import blink_basis
+    from .motion.brows import brow_basis
     from .progress import in_context
 
     failed = []
 
     def blinks():
         try:
-            blink_basis(face)
+            if blink:
+                blink_basis(face)
+            if brows:  # the brow raise's column: one more solve of a second
+                brow_basis(face)
         except BaseException as error:  # raised on the caller's thread below
             failed.append(error)
 

@@ -23,6 +23,7 @@ from lipscript.video import MemorySink
 SAMPLES = Path(__file__).resolve().parent.parent / "samples"
 BLINKS = "solving the default face's blinks (first run only)"
 VISEMES = "solving the default face's visemes (first run only)"
+BROWS = "solving the default face's brows (first run only)"
 FACE = "building the default face (first run only)"
 
 
@@ -117,11 +118,12 @@ def test_a_first_solve_says_what_it_does_through_the_hook(cache_dir):
     events = run()
     # The two solves run at once (on two threads): each stage's events in order.
     for text, total in ((VISEMES, 2 * len(lipscript.viseme.load_library().pose_keys())),
-                        (BLINKS, 6 * 19)):  # rounds × (a solve and 18 closures checked)
+                        (BLINKS, 6 * 19),  # rounds × (a solve and 18 closures checked)
+                        (BROWS, 1)):  # one solve, after the blinks on their thread
         own = [event for event in events if event.text == text]
         assert own[0] == Progress(text, 0, total) and own[-1] == Progress(text, total, total, True)
         assert [event.done for event in own[:-1]] == sorted(event.done for event in own[:-1])
-    assert len(events) == len([e for e in events if e.text in (VISEMES, BLINKS)])
+    assert len(events) == len([e for e in events if e.text in (VISEMES, BLINKS, BROWS)])
     assert run() == []  # cached: nothing to say
 
 
@@ -135,7 +137,7 @@ def test_a_first_lipc_compile_says_what_it_does_and_quiet_says_nothing(tmp_path)
     lines = first.stderr.splitlines()
     starts = [line for line in lines if ": " not in line]  # the solves run at once
     assert starts[0] == FACE and sorted(starts[1:3]) == [BLINKS, VISEMES]
-    assert starts[3:] == ["compiling"]  # then the render counts its frames
+    assert starts[3:] == ["compiling"]  # then the render counts its frames (loop: @brows off)
     assert lines[1:5] == [f"{FACE}: {k}/4" for k in range(1, 5)]
     assert f"{VISEMES}: 38/38" in lines and f"{BLINKS}: 114/114" in lines
     assert all(line.split(": ")[0] in (FACE, VISEMES, BLINKS, "compiling")
