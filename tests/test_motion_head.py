@@ -199,14 +199,24 @@ def test_a_turned_head_is_drawn_as_a_rigid_rotation_of_the_mesh():
     row = np.array([6.0, -7.0, 4.0, 0.0, 0.0])
     rest = bare.rest_positions()
     turned = (rest - head_pivot(bare)) @ head_rotation(row).T + head_pivot(bare)
-    with Renderer(bare, size=(320, 240), view="three-quarter", quality="draft") as renderer:
+    with Renderer(bare, size=(320, 240), view="three-quarter", quality="draft",
+                  background="#000000") as renderer:
         by_channel = renderer.render(rest, rigid=row).astype(int)
         by_positions = renderer.render(turned).astype(int)
         still = renderer.render(rest).astype(int)
+        (camera,) = renderer._cameras
     differ = np.abs(by_channel - by_positions).max(axis=2) > 8
     assert differ.mean() < 0.002, differ.mean()
     # ... and it did turn: the still head differs over much of the face.
     assert (np.abs(still - by_channel).max(axis=2) > 8).mean() > 0.05
+    # The fixed camera projects the turned skin's nodes onto the drawn face: the drawn
+    # pixels' box is the projected nodes' box, to a pixel or two.
+    clip = np.c_[turned[: bare.skin.node_count], np.ones(bare.skin.node_count)] @ (
+        camera.projection_matrix @ camera.view_matrix).T
+    pixels = (clip[:, :2] / clip[:, 3:] + 1) / 2 * [320, 240]
+    rows, columns = np.nonzero(by_channel.max(axis=2) > 0)
+    drawn = np.array([[columns.min(), 240 - 1 - rows.max()], [columns.max() + 1, 240 - rows.min()]])
+    np.testing.assert_allclose(drawn, [pixels.min(axis=0), pixels.max(axis=0)], atol=2.0)
 
 
 @pytest.mark.slow
