@@ -190,7 +190,8 @@ def _eased_boxes(t: np.ndarray, starts: np.ndarray, ends: np.ndarray, values: np
         return out
     scale = np.sqrt(2.0) * ease
     # Only the boxes whose eased edges reach these instants (a chunk of a long script).
-    near = (ends > t.min(initial=np.inf) - _REACH * ease) & (starts < t.max(initial=-np.inf) + _REACH * ease)
+    reach = _REACH * ease
+    near = (ends > t.min(initial=np.inf) - reach) & (starts < t.max(initial=-np.inf) + reach)
     for start, end, value in zip(starts[near], ends[near], values[near]):
         box = 0.5 * (erf((t - start) / scale) - erf((t - end) / scale))
         out += box[:, None] * value[None, :]
