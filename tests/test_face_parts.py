@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lipscript.face.parts import (CORNEA_RADIUS, EYEBALL_RADIUS, EYEBALL_SINK, IRIS, IRIS_RIM, PUPIL, SCLERA,
-                                  cornea_bulge, eyeball_centre)
+from lipscript.face.parts import (CORNEA_RADIUS, EYEBALL_RADIUS, EYEBALL_SINK, CORNEA_DIAMETER, IRIS, IRIS_RIM, PUPIL,
+                                  SCLERA, cornea_bulge, eyeball_centre)
 from lipscript.face.quality import mesh_topology
 from lipscript.face.tongue import TONGUE_LENGTH, TONGUE_WIDTH
 
@@ -101,12 +101,13 @@ def test_eyeballs_lie_under_the_lids_looking_forward(face):
         # just past it, CAP_TUCK over CAP_MARGIN.)
         gap = distance - hit
         assert gap.min() > 0.8 * EYEBALL_SINK and gap.max() < EYEBALL_SINK + 0.004
-        # The iris is 1.2 cm across, centred across the opening; the upper lid covers its
-        # top 1-2 mm and the lower lid touches its bottom (to 0.5 mm).
+        # The iris's colours are CORNEA_DIAMETER across (the drawn iris lies inside: see
+        # test_face_eyes.py), centred across the opening; the upper lid covers its top 1-2 mm
+        # and the lower lid touches its bottom (to 0.5 mm).
         dark = np.array([IRIS, IRIS_RIM, PUPIL])
         iris = eye.vertices[(np.abs(eye.colors[:, None, :] - dark[None]).max(axis=2) < 1e-12).any(axis=1)]
         width = np.ptp(iris[np.abs(iris[:, 1] - centre[1]) < 0.1, 0])  # across its middle
-        assert abs(width - 1.2) < 0.02
+        assert abs(width - CORNEA_DIAMETER) < 0.02
         middle = 0.5 * (iris[:, 0].min() + iris[:, 0].max())
         assert abs(middle - rim[:, 0].mean()) < 0.02
         upper_lid = rim[:, 1].max()
@@ -141,8 +142,9 @@ def test_the_cornea_bulges_and_the_outer_eye_corner_lies_back_in_profile(face):
         apex = eye.vertices[np.argmax(np.where(np.linalg.norm(eye.vertices[:, :2] - centre[:2], axis=1) < 0.01,
                                                eye.vertices[:, 2], -np.inf))]
         np.testing.assert_allclose(apex[:2], centre[:2], atol=1e-9)
-        limbus_plane = centre[2] + np.sqrt(EYEBALL_RADIUS**2 - 0.36)
-        assert apex[2] - limbus_plane == pytest.approx(CORNEA_RADIUS - np.sqrt(CORNEA_RADIUS**2 - 0.36), abs=1e-9)
+        limbus2 = (0.5 * CORNEA_DIAMETER) ** 2
+        limbus_plane = centre[2] + np.sqrt(EYEBALL_RADIUS**2 - limbus2)
+        assert apex[2] - limbus_plane == pytest.approx(CORNEA_RADIUS - np.sqrt(CORNEA_RADIUS**2 - limbus2), abs=1e-9)
         # Clear of the lids (the lower half of the iris, 3 mm about the pupil; not the back
         # wall behind) the drawn vertices lie on the cornea's sphere.
         offset = eye.vertices - centre
@@ -264,7 +266,7 @@ def test_lashes_stand_out_from_the_lid_margins_and_move_with_them(face):
     two margin nodes do (rows of the binding sum to 1); the upper lashes stand forward of
     the margin and curl up, the lower ones point down, none inside the ball; the left ones
     are the right ones' mirror image, bound to the mirror nodes."""
-    from lipscript.face.lashes import ROOT_WIDTH, SEGMENTS, lid_margins
+    from lipscript.face.lashes import LOWER_WIDTH_SHARE, ROOT_LIFT, ROOT_WIDTH, SEGMENTS, lid_margins
     from lipscript.motion import blink
 
     parts = {part.name: part for part in face.parts}
@@ -275,16 +277,18 @@ def test_lashes_stand_out_from_the_lid_margins_and_move_with_them(face):
         np.testing.assert_allclose(np.asarray(binding.sum(axis=1)).ravel(), 1.0)
         assert set(binding.indices) <= set(upper) | set(lower)
         # Each lash: 2 ribbons of 2 * SEGMENTS + 1 points; the first point of each is a root
-        # side, ROOT_WIDTH / 2 from the margin polyline between its two nodes.
+        # side, half the lash's root width (ROOT_WIDTH; the lower ones LOWER_WIDTH_SHARE of
+        # it) from the margin polyline between its two nodes, lifted ROOT_LIFT off it.
         per_lash = 2 * (2 * SEGMENTS + 1)
         assert len(lashes.vertices) % per_lash == 0
         roots = lashes.vertices[::per_lash]
         rows = binding[::per_lash]
         on_margin = rows @ face.rest_positions()  # the interpolated margin point of each root
-        assert np.abs(np.linalg.norm(roots - on_margin, axis=1) - 0.5 * ROOT_WIDTH).max() < 1e-9
         tips = lashes.vertices[2 * SEGMENTS::per_lash]
         centre = eyeball_centre(face.vertices[list(face.skin.chains[f"eye.{side}.rim"])])
         count_upper = np.isin(rows.indices, upper).reshape(-1, 2).all(axis=1)
+        width = np.where(count_upper, ROOT_WIDTH, ROOT_WIDTH * LOWER_WIDTH_SHARE)
+        assert np.abs(np.linalg.norm(roots - on_margin, axis=1) - np.hypot(0.5 * width, ROOT_LIFT)).max() < 1e-9
         # Upper lashes reach forward and end above their roots; lower ones end below.
         assert (tips[count_upper, 2] > roots[count_upper, 2] + 0.2).all()
         assert (tips[count_upper, 1] > roots[count_upper, 1]).mean() > 0.9

@@ -8,11 +8,13 @@ on the margin between two margin nodes and moves with them (its binding interpol
 displacements); the whole strand moves with its root (a translation: a blink carries the
 fringe down with the lid's edge).
 
-Figures (choices after adult lashes, scaled to this face's 3 cm eye opening): about 70
-upper lashes per eye, 0.5-0.8 cm long (longest toward the outer third), leaving the margin
-forward and a little down, then curling up; about 30 lower lashes, 0.12-0.22 cm, pointing
-forward and down. Placement and lengths are jittered with a fixed seed, so every build is
-the same.
+Figures (choices after adult lashes, scaled to this face's 3 cm eye opening): about 100
+upper lashes per eye, denser toward the outer corner (:data:`UPPER_DENSITY`), 0.3-0.75 cm
+long (short at the inner corner, longest over the outer third), in a tidy fringe: all leave
+the margin forward (between the lid's own outward direction and the view's, so they stand
+nearly parallel rather than splayed about the ball), sweep on forward and then curl up; about
+24 lower lashes, 0.08-0.2 cm, thinner, forward and down. Placement, lengths and directions
+are jittered a little with a fixed seed, so every build is the same.
 """
 
 from __future__ import annotations
@@ -24,18 +26,35 @@ from .model import RenderPart
 
 LASH_COLOR = np.array([0.09, 0.065, 0.055])
 #: Lashes per eye, upper and lower.
-UPPER_COUNT, LOWER_COUNT = 70, 30
+UPPER_COUNT, LOWER_COUNT = 100, 24
 #: Lash length range, cm, upper and lower.
-UPPER_LENGTH = (0.5, 0.8)
-LOWER_LENGTH = (0.12, 0.22)
-#: A lash's width at its root, cm (it tapers to nothing at its tip).
-ROOT_WIDTH = 0.035
+UPPER_LENGTH = (0.3, 0.75)
+LOWER_LENGTH = (0.08, 0.2)
+#: How much denser the upper lashes stand at the outer corner than at the inner (linearly
+#: along the margin).
+UPPER_DENSITY = 2.2
+#: A lash's width at its root, cm (it tapers to nothing at its tip); the lower ones are
+#: thinner by this share.
+ROOT_WIDTH = 0.03
+LOWER_WIDTH_SHARE = 0.7
+#: How far a lash's root stands off its margin point, away from the ball's centre, cm: the
+#: margin's chords between nodes dip toward the ball, and a root's sides must stay clear.
+ROOT_LIFT = 0.02
 #: How far a lash leaves the margin's outward direction against its lid's "up" (away from
 #: the eye: up for the upper lid, down for the lower), and how far it curls toward it over
-#: its length (as shares of its length): the upper lashes leave forward and a little down
-#: and curl up; the lower ones leave forward and down and curl a little further down.
-UPPER_DIP, UPPER_CURL = 0.35, 0.55
+#: its length (as shares of its length): the upper lashes leave straight forward, sweep on
+#: and curl up over their outer half; the lower ones leave forward and down.
+UPPER_DIP, UPPER_CURL = 0.1, 0.6
 LOWER_DIP, LOWER_CURL = -0.3, 0.25
+#: How far a lash's first direction turns from the lid's outward direction (away from the
+#: ball's centre, which splays the lashes like a sun's rays) to the face's forward (+z).
+FORWARD_SHARE = 0.55
+#: How far the lashes lean along the margin toward their corner by their tips (as a share
+#: of their length per unit of margin share from 0.4 of the way out): the outer ones sweep
+#: toward the temple, as they do.
+FAN = 0.35
+#: Spread of the lashes' directions and lengths (standard deviation, share).
+DIRECTION_JITTER, LENGTH_JITTER = 0.035, 0.06
 #: The margin's ends (shares of its length from each corner) carry no lashes.
 CORNER_GAP = 0.06
 #: Points along each strand (root to tip).
@@ -66,7 +85,8 @@ def eyelashes(skin, side: str, centre: np.ndarray, node_count: int) -> RenderPar
     upper, lower = lid_margins(skin, side)
     rng = np.random.default_rng(_SEED)
     parts = [_fringe(v, upper, centre, UPPER_COUNT, UPPER_LENGTH, UPPER_DIP, UPPER_CURL, +1.0, rng),
-             _fringe(v, lower, centre, LOWER_COUNT, LOWER_LENGTH, LOWER_DIP, LOWER_CURL, -1.0, rng)]
+             _fringe(v, lower, centre, LOWER_COUNT, LOWER_LENGTH, LOWER_DIP, LOWER_CURL, -1.0, rng,
+                     width=ROOT_WIDTH * LOWER_WIDTH_SHARE)]
     vertices = np.vstack([p[0] for p in parts])
     triangles, rows, columns, weights = [], [], [], []
     start = 0
@@ -95,46 +115,74 @@ def ribbon_partners(vertex_count: int) -> np.ndarray:
     return (starts[:, None] + local[None]).ravel()
 
 
-def _fringe(v, margin, centre, count, length_range, dip, curl, up, rng):
+def _placement(count: int, up: float, rng) -> np.ndarray:
+    """(count,) increasing shares of the margin's length, inner corner 0 to outer 1, where
+    the lashes stand: the upper ones (``up`` > 0) denser toward the outer corner
+    (:data:`UPPER_DENSITY`), the lower evenly; jittered, and none within CORNER_GAP of a
+    corner."""
+    u = (np.arange(count) + rng.uniform(0.25, 0.75, count)) / count
+    if up > 0:
+        # The inverse of the cumulative share of a density rising linearly 1 -> UPPER_DENSITY.
+        k = UPPER_DENSITY - 1.0
+        u = (np.sqrt(1.0 + k * (k + 2.0) * u) - 1.0) / k
+    return CORNER_GAP + (1.0 - 2.0 * CORNER_GAP) * u
+
+
+def _length_profile(s: np.ndarray, up: float) -> np.ndarray:
+    """(k,) 0 to 1 along a lid's length range at margin shares ``s``: upper lashes grow from
+    short at the inner corner to longest over the outer third and shorten a little at the
+    outer corner; lower ones are longest in the middle."""
+    if up > 0:
+        return np.clip(np.interp(s, [0.0, 0.3, 0.65, 0.85, 1.0], [0.0, 0.45, 1.0, 0.95, 0.6]), 0.0, 1.0)
+    return np.sin(np.pi * s) ** 0.8
+
+
+def _fringe(v, margin, centre, count, length_range, dip, curl, up, rng, width=ROOT_WIDTH):
     """(points (p, 3), triangles (t, 3), (nodes (p, 2), shares (p, 2))): ``count`` lashes
     along the margin polyline ``margin`` (node indices, corner to corner); ``up`` is +1 for
-    the upper lid (lashes dip down, then curl up) and -1 for the lower."""
+    the upper lid (lashes leave forward, then curl up) and -1 for the lower; ``width`` is
+    their width at the root, cm."""
     line = v[margin]
     step = np.linalg.norm(np.diff(line, axis=0), axis=1)
     arc = np.r_[0.0, np.cumsum(step)]
-    s = (np.arange(count) + rng.uniform(0.2, 0.8, count)) / count
-    s = CORNER_GAP + (1.0 - 2.0 * CORNER_GAP) * s
+    # Shares of the margin from its inner corner (margins run inner to outer).
+    s = _placement(count, up, rng)
     where = s * arc[-1]
     segment = np.clip(np.searchsorted(arc, where) - 1, 0, len(step) - 1)
     t = (where - arc[segment]) / step[segment]
     roots = line[segment] + t[:, None] * (line[segment + 1] - line[segment])
     nodes = np.column_stack([np.asarray(margin)[segment], np.asarray(margin)[segment + 1]])
     shares = np.column_stack([1.0 - t, t])
-    # Longest over the outer third (the lid's middle and outer part), short at the corners.
-    profile = np.sin(np.pi * s**1.2) ** 0.6
-    length = (length_range[0] + (length_range[1] - length_range[0]) * profile) * rng.uniform(0.85, 1.1, count)
-    outward = roots - centre
+    profile = _length_profile(s, up)
+    length = ((length_range[0] + (length_range[1] - length_range[0]) * profile)
+              * np.clip(rng.normal(1.0, LENGTH_JITTER, count), 0.85, 1.15))
+    radial = roots - centre
+    radial /= np.linalg.norm(radial, axis=1, keepdims=True)
+    # Forward more than away from the ball: the fringe stands nearly parallel.
+    outward = (1.0 - FORWARD_SHARE) * radial + FORWARD_SHARE * np.array([0.0, 0.0, 1.0])
     outward /= np.linalg.norm(outward, axis=1, keepdims=True)
     vertical = np.array([0.0, up, 0.0])
     # The lid's side: "up" for the lid, taken square to the outward direction.
     lid_up = vertical - (outward @ vertical)[:, None] * outward
     lid_up /= np.linalg.norm(lid_up, axis=1, keepdims=True)
     tangent = np.gradient(line, axis=0)[segment]
+    # Square to the ball's radius: a root's sides lie no nearer the ball than the margin.
+    tangent -= (tangent * radial).sum(axis=1, keepdims=True) * radial
     tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
-    jitter = rng.normal(0.0, 0.08, (count, 2))
+    jitter = rng.normal(0.0, DIRECTION_JITTER, (count, 2))
     start = outward - (dip + jitter[:, :1]) * lid_up
     start /= np.linalg.norm(start, axis=1, keepdims=True)
     u = np.linspace(0.0, 1.0, SEGMENTS + 1)
     # (count, SEGMENTS + 1, 3): root + L (u start + curl u^2 lid_up), a gentle arc.
-    spine = roots[:, None] + length[:, None, None] * (
+    spine = (roots + ROOT_LIFT * radial)[:, None] + length[:, None, None] * (
         u[None, :, None] * start[:, None] + ((curl + jitter[:, 1:]) * u**2)[..., None] * lid_up[:, None]
-        + (0.15 * (s[:, None] - 0.5) * u**2)[..., None] * tangent[:, None])
+        + (FAN * (s[:, None] - 0.4) * u**2)[..., None] * tangent[:, None])
     across = np.cross(start, tangent)
     across /= np.linalg.norm(across, axis=1, keepdims=True)
     # The ribbon across the lid spreads away from the ball (its root side on the margin), so
     # no lash reaches behind the margin into the ball.
-    across *= np.where((across * outward).sum(axis=1) < 0.0, -1.0, 1.0)[:, None]
-    half = 0.5 * ROOT_WIDTH * (1.0 - u)  # tapering to the tip
+    across *= np.where((across * radial).sum(axis=1) < 0.0, -1.0, 1.0)[:, None]
+    half = 0.5 * width * (1.0 - u)  # tapering to the tip
     points = []
     per_lash = 2 * (2 * SEGMENTS + 1)
     for side_direction, centred in ((tangent, True), (across, False)):

@@ -20,11 +20,21 @@ from .easing import smoothstep
 EYEBALL_RADIUS = 2.0
 #: How far the ball sits behind the lid margins, cm: the lids lie on it and overlap it.
 EYEBALL_SINK = 0.035
-#: Iris and pupil diameters, cm (average adult: 1.2 and, in daylight, about 0.45).
-IRIS_DIAMETER = 1.2
-PUPIL_DIAMETER = 0.45
+#: Iris and pupil diameters, cm (adult irises 1.1-1.25 cm, mean about 1.17; a pupil in
+#: daylight about 0.4), as the renderer draws them (docs/face.md "Gaze"): in the 1 cm high
+#: opening the upper lid covers the iris's top 1.5-2 mm and the lower lid its foot.
+IRIS_DIAMETER = 1.16
+PUPIL_DIAMETER = 0.40
+#: The cornea's base on the ball (the limbus), cm, and the pupil's circle of the part's own
+#: colours: its rings (the colour borders) and its iris and pupil vertex colours follow them,
+#: as a viewer that draws vertex colours shows them (an export); the renderer draws the
+#: iris and pupil above instead, inside them (the dark limbal ring just within the limbus).
+CORNEA_DIAMETER, RING_PUPIL_DIAMETER = 1.2, 0.45
+#: The radius the iris turns about with the gaze, cm: the anatomical eyeball's (about
+#: 1.2), not the fitted ball's, so a gaze of a degrees moves the iris 1.2 sin a cm across.
+EYE_TURN_RADIUS = 1.2
 #: The cornea's radius of curvature, cm (adult: about 0.78): a spherical cap over the iris,
-#: meeting the ball at the limbus (the iris's edge), so its apex stands 0.19 cm in front of
+#: meeting the ball at the limbus (:data:`CORNEA_DIAMETER`), so its apex stands 0.19 cm in front of
 #: the ball's sphere and 0.28 cm in front of the limbus's plane (2.5-3 mm in adults); the
 #: iris's and pupil's colours are drawn on it.
 CORNEA_RADIUS = 0.78
@@ -36,14 +46,18 @@ CORNEA_UNDER_LID_RAD, CORNEA_CLEAR_RAD = 0.06, 0.07
 #: Gap between the iris and the lower lid's lowest point, cm: the lower lid just touches
 #: the iris; with the opening ~1 cm high the upper lid covers its top 1-2 mm at rest.
 IRIS_ABOVE_LOWER_LID = 0.0
-SCLERA = np.array([0.93, 0.91, 0.88])
-SCLERA_SHADED = np.array([0.70, 0.55, 0.52])
+#: The sclera: off-white (a touch warm), and the pinker, duller white it goes to at the lid
+#: margins and corners (the conjunctiva's vessels, the caruncle).
+SCLERA = np.array([0.95, 0.93, 0.90])
+SCLERA_SHADED = np.array([0.86, 0.74, 0.71])
 #: How far the sclera's colour goes toward SCLERA_SHADED at the lid margins (0 to 1).
-SCLERA_DARKENING = 0.8
+SCLERA_DARKENING = 0.7
 #: The upper lid's shadow on the ball: how much it darkens at the margin, and how far below
 #: the margin it fades out, radians about the ball's centre (0.08: 1.6 mm).
-LID_SHADOW, LID_SHADOW_RAD = 0.45, 0.08
+LID_SHADOW, LID_SHADOW_RAD = 0.35, 0.08
+#: The iris: brown, lighter about the pupil (the collarette), a dark limbal ring at its edge.
 IRIS = np.array([0.36, 0.25, 0.16])
+IRIS_INNER = np.array([0.50, 0.37, 0.21])
 IRIS_RIM = np.array([0.18, 0.13, 0.09])
 PUPIL = np.array([0.03, 0.03, 0.03])
 #: The ball is drawn as a cap around the gaze this far (radians) past the farthest lid
@@ -74,7 +88,7 @@ def iris_position(rim: np.ndarray) -> np.ndarray:
     """Front-view centre (2,) of the iris in an eye opening with margin nodes ``rim`` (k, 3):
     across, the middle of the opening; up, just clear of the lower lid
     (:data:`IRIS_ABOVE_LOWER_LID`), so the upper lid covers its top at rest."""
-    return np.array([rim[:, 0].mean(), rim[:, 1].min() + 0.5 * IRIS_DIAMETER + IRIS_ABOVE_LOWER_LID])
+    return np.array([rim[:, 0].mean(), rim[:, 1].min() + 0.5 * CORNEA_DIAMETER + IRIS_ABOVE_LOWER_LID])
 
 
 def eyeball_centre(rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: float = EYEBALL_SINK) -> np.ndarray:
@@ -96,11 +110,11 @@ def eyeball_centre(rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: float 
 def cornea_bulge(theta: np.ndarray, radius: float = EYEBALL_RADIUS) -> np.ndarray:
     """How far (cm, >= 0, along the gaze) the cornea stands in front of the ball's sphere of
     ``radius`` at the sphere's points ``theta`` radians from the gaze (about its centre): a
-    sphere of :data:`CORNEA_RADIUS` through the limbus (the circle of :data:`IRIS_DIAMETER`
+    sphere of :data:`CORNEA_RADIUS` through the limbus (the circle of :data:`CORNEA_DIAMETER`
     on the ball), 0 outside it. Along the gaze, so the iris keeps its size in the front view."""
     theta = np.asarray(theta, dtype=float)
     across = radius * np.sin(theta)  # distance from the gaze axis
-    limbus = 0.5 * IRIS_DIAMETER
+    limbus = 0.5 * CORNEA_DIAMETER
     # Heights over the limbus's plane: the cornea's cap and the ball's own.
     cornea = np.sqrt(np.clip(CORNEA_RADIUS**2 - across**2, 0.0, None)) - np.sqrt(CORNEA_RADIUS**2 - limbus**2)
     ball = np.sqrt(np.clip(radius**2 - across**2, 0.0, None)) - np.sqrt(radius**2 - limbus**2)
@@ -119,7 +133,7 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     that shows: a cap of the ball fitted to the lids (:func:`eyeball_centre`).
 
     The eye looks along +z; the cap is built in rings about its gaze, so the iris
-    (:data:`IRIS_DIAMETER`, placed by :func:`iris_position`) and the pupil are circles in
+    (:data:`CORNEA_DIAMETER`, placed by :func:`iris_position`) and the pupil are circles in
     the front view with crisp borders. The lid margins do not lie on one sphere (the face
     turns toward the ears, so the outer corner lies deeper than the inner), so outside the
     iris the cap's radius eases, along each meridian, to the margin's own distance less
@@ -135,7 +149,7 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
     distance = np.linalg.norm(offset, axis=1)
     rim_theta = np.arccos(np.clip(offset @ gaze / distance, -1.0, 1.0))
     rim_phi = np.arctan2(offset @ e2, offset @ e1)
-    iris, pupil = np.arcsin(0.5 * IRIS_DIAMETER / radius), np.arcsin(0.5 * PUPIL_DIAMETER / radius)
+    iris, pupil = np.arcsin(0.5 * CORNEA_DIAMETER / radius), np.arcsin(0.5 * RING_PUPIL_DIAMETER / radius)
     # Rings about the gaze: the pupil, the iris, its dark rim (the last 10 %) and the
     # sclera. Each colour border is a pair of rings BORDER_RAD apart, the colour changing
     # between them, so the borders are crisp however few the rings; the pole is one vertex.
@@ -176,7 +190,7 @@ def eyeball(name: str, rim: np.ndarray, radius: float = EYEBALL_RADIUS, sink: fl
                  * (np.cos(pp)[..., None] * e1 + np.sin(pp)[..., None] * e2))
     # Where the easing swells the ball over the iris (toward a margin far outside the sphere,
     # as the inner corner's) it lifts it along the gaze (by as much from its centre), not
-    # outward, so the iris stays a circle of IRIS_DIAMETER in the front view.
+    # outward, so the iris stays a circle of CORNEA_DIAMETER in the front view.
     over_iris = (tt <= iris + 1e-12) & (r > radius)
     lift = np.where(over_iris, (r - radius) / np.cos(tt), 0.0) + bulge
     r = np.where(over_iris, radius, r)

@@ -36,9 +36,65 @@ MATERIAL_SHADING = {
 MATERIAL_EXPOSURE = {"tongue": 0.35, "teeth": 0.85}
 
 #: Eyeballs (fixed to the skull) are shadowed where the lids and the socket cover them:
-#: light falls from 1 where the eyeball faces forward to this share where it faces sideways.
-EYE_SOCKET_EXPOSURE = 0.4
+#: light falls from 1 where the eyeball faces forward to this share where it faces sideways
+#: (no lower: in profile the sclera seen is the part facing sideways, and it reads white).
+EYE_SOCKET_EXPOSURE = 0.8
 _EYE_MATERIALS = ("eye", "iris")
+
+
+def eye_blocks(scene: Scene) -> dict:
+    """{block index: (3,) cm the cornea's apex looking ahead} of the eyeballs whose iris the
+    eye shader draws (docs/face.md "Gaze"): the ``eye.*`` blocks of :mod:`lipscript.face.parts`'
+    eyeballs, found by their pupil's colour (the apex is the pupil's front point). Other
+    eye meshes (a user face's own) keep their vertex colours and are drawn plainly."""
+    from ..face.parts import PUPIL
+
+    rest = scene.rest_vertices
+    found = {}
+    for index, block in enumerate(scene.blocks):
+        if not block.name.startswith("eye.") or not block.count:
+            continue
+        vertices = rest[block.vertices]
+        pupil = np.abs(scene.colors[block.vertices] - PUPIL).max(axis=1) < 1e-3
+        if pupil.any():
+            found[index] = vertices[np.flatnonzero(pupil)[np.argmax(vertices[pupil, 2])]]
+    return found if len(found) <= 2 else {}
+
+
+def eye_uniforms(poles) -> dict:
+    """The eye shader's fixed uniforms (face.frag ``EYE``) for the cornea apexes ``poles``
+    (one or two (3,) cm): sizes, cm, and the iris's colours, linear."""
+    from ..face import parts
+
+    poles = [np.asarray(p, dtype=float) for p in poles]
+    poles = poles + poles[:1] * (2 - len(poles))
+    linear = lambda c: tuple(float(x) for x in np.asarray(c, dtype=float) ** 2.2)  # noqa: E731
+    return {
+        "u_eye_pole": b"".join(np.asarray(p, np.float32).tobytes() for p in poles),
+        "u_eye_size": (0.5 * parts.IRIS_DIAMETER, 0.5 * parts.PUPIL_DIAMETER, parts.EYE_TURN_RADIUS,
+                       parts.EYEBALL_RADIUS),
+        "u_cornea_radius": parts.CORNEA_RADIUS,
+        "u_ball_front": float(parts.cornea_bulge(0.0)),
+        # The iris's plane: the limbus's, under the cornea's apex.
+        "u_iris_depth": float(parts.CORNEA_RADIUS - np.sqrt(parts.CORNEA_RADIUS**2 - (0.5 * parts.CORNEA_DIAMETER)**2)),
+        "u_iris_colors": b"".join(np.asarray(linear(c), np.float32).tobytes()
+                                  for c in (parts.PUPIL, parts.IRIS_INNER, parts.IRIS, parts.IRIS_RIM)),
+        "u_eye_specular": MATERIAL_SHADING["eye"][0],
+    }
+
+
+def _sclera_under_iris(scene: Scene, colors: np.ndarray) -> np.ndarray:
+    """``colors`` (V, 3) with the drawn eyeballs' iris and pupil vertices turned to the
+    sclera's colour: the eye shader paints the iris where the gaze puts it."""
+    from ..face.parts import IRIS, IRIS_RIM, PUPIL, SCLERA
+
+    colors = colors.copy()
+    for index in eye_blocks(scene):
+        span = scene.blocks[index].vertices
+        dark = np.array([IRIS, IRIS_RIM, PUPIL])
+        iris = (np.abs(colors[span][:, None, :] - dark[None]).max(axis=2) < 1e-3).any(axis=1)
+        colors[np.arange(span.start, span.stop)[iris]] = SCLERA
+    return colors
 
 
 def static_attributes(scene: Scene) -> np.ndarray:
@@ -57,7 +113,7 @@ def static_attributes(scene: Scene) -> np.ndarray:
         exposure[eye] *= 1.0 - (1.0 - EYE_SOCKET_EXPOSURE) * cover
 
     tint = exposure ** (1 / 2.2)  # sRGB: scaling linear light by e scales sRGB by e^(1/2.2)
-    colors = scene.colors * tint[:, None]
+    colors = _sclera_under_iris(scene, scene.colors) * tint[:, None]
     shading[:, 0] *= exposure  # shadowed highlights ...
     shading[:, 3] *= exposure  # ... and rims too
     uvs = scene.uvs if scene.uvs is not None else np.full((scene.vertex_count, 2), -1.0)

@@ -29,7 +29,7 @@ from ..options import (DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, DEFAULT_SIZE,
 from .camera import cameras, framing_points, screen_rectangles
 from .context import create_context, gl_info
 from .gpu_pose import GpuPose
-from .materials import static_attributes
+from .materials import eye_blocks, eye_uniforms, static_attributes
 from .occlusion import (BOX_CORNERS, BOX_TRIANGLES, in_front_of_near_plane, rest_boxes,
                         vertex_boxes, weight_boxes)
 from .quality import quality_settings
@@ -148,6 +148,7 @@ class Renderer:
                              if self._map_program is not None else None)
 
         self._thin_program, self._thin = self._make_thin(texels, attributes, indices, layout)
+        self._eye_program, self._eye = self._make_eye(texels, attributes, indices)
 
         self._box_program = self._program("box.vert", "box.frag")
         self._box = self._keep(ctx.vertex_array(
@@ -220,6 +221,50 @@ class Renderer:
              (partners, "2i", "in_partner"), (sides, "f", "in_side")],
             index_buffer=indices, index_element_size=4))
         return program, array
+
+    def _make_eye(self, texels, attributes, indices) -> tuple:
+        """(program, vertex array) for the eyeballs whose iris is drawn where the gaze puts
+        it (the face shader compiled with EYE; :func:`.materials.eye_blocks`), or
+        (None, None) when the face has none; the gaze starts straight ahead."""
+        poles = eye_blocks(self._scene)
+        self._eye_blocks = frozenset(poles)
+        self._gaze = (0.0, 0.0)
+        if not poles:
+            return None, None
+        program = self._program("face.vert", "face.frag", ("EYE",), u_positions=0, u_normals=1)
+        for name, value in eye_uniforms(list(poles.values())).items():
+            if isinstance(value, bytes):
+                program[name].write(value)
+            else:
+                program[name].value = value
+        program["u_gaze"].value = (0.0, 0.0, 1.0)
+        array = self._keep(self._ctx.vertex_array(
+            program, [(texels, "2i", "in_texel"), (attributes, "3f 4f 3x4", "in_color", "in_material")],
+            index_buffer=indices, index_element_size=4))
+        return program, array
+
+    def set_rigid(self, row) -> None:
+        """Use a frame's rigid values (:data:`lipscript.motion.rigid.CHANNELS`, (5,)
+        degrees) for the frames drawn from now on: the eyes look along ``gaze.yaw`` and
+        ``gaze.pitch`` (the iris, pupil and cornea turn over the fixed ball)."""
+        from ..motion.rigid import CHANNELS
+
+        row = np.asarray(row, dtype=float).reshape(-1)
+        if row.shape != (len(CHANNELS),) or not np.isfinite(row).all():
+            raise RenderError(f"a frame's rigid values must be {len(CHANNELS)} finite numbers "
+                              f"({', '.join(CHANNELS)}), got {np.asarray(row).tolist()!r}")
+        gaze = (float(row[CHANNELS.index("gaze.yaw")]), float(row[CHANNELS.index("gaze.pitch")]))
+        if gaze == self._gaze or self._eye is None:
+            return
+        self._gaze = gaze
+        yaw, pitch = np.radians(gaze)
+        # R_y(yaw) R_x(pitch) applied to +z (motion.rigid's conventions: pitch > 0 looks down).
+        direction = (np.sin(yaw) * np.cos(pitch), -np.sin(pitch), np.cos(yaw) * np.cos(pitch))
+        with self._ctx:
+            self._eye_program["u_gaze"].value = tuple(float(v) for v in direction)
+            if self._static_layer is not None and self._eye_blocks & set(self._static_blocks):
+                # The eyeballs are drawn once into the static layer: again, looking anew.
+                self._draw_blocks(self._static_layer, 0, self._static_blocks, clear=True)
 
     def _make_skin_texture(self, image) -> moderngl.Texture:
         """The skin's colour map (sRGB) as a mipmapped texture (unit 2)."""
@@ -317,9 +362,12 @@ class Renderer:
             return self._pose.read(0)
 
     # -- drawing ------------------------------------------------------------------------
-    def render(self, positions) -> np.ndarray:
-        """One frame, (H, W, 3) uint8, of the (N, 3) pose ``positions`` (cm)."""
+    def render(self, positions, rigid=None) -> np.ndarray:
+        """One frame, (H, W, 3) uint8, of the (N, 3) pose ``positions`` (cm); ``rigid``,
+        the frame's rigid values (:meth:`set_rigid`), if given."""
         positions = self._check_pose(positions)
+        if rigid is not None:
+            self.set_rigid(rigid)
         vertices = self._scene.vertex_positions(positions)
         self._boxes[0] = vertex_boxes(self._scene, vertices)
         # Several renderers may be alive: every GL call runs with this one's context current.
@@ -334,14 +382,17 @@ class Renderer:
         with self._ctx:
             self._pose.use_basis(basis)
 
-    def render_weights(self, weights, timings: dict | None = None) -> np.ndarray:
-        """One frame, (H, W, 3) uint8, of the (J,) ``weights`` over the basis in use.
+    def render_weights(self, weights, timings: dict | None = None, rigid=None) -> np.ndarray:
+        """One frame, (H, W, 3) uint8, of the (J,) ``weights`` over the basis in use;
+        ``rigid``, the frame's rigid values (:meth:`set_rigid`), if given.
 
         ``timings``, a dict, gains the seconds this frame spent in each stage: ``prepare``
         (weights, positions, normals), ``draw`` (the views), ``resolve`` (multisample
         resolve and post pass), ``read-back``. Measuring waits for the GPU after every
         stage, so a timed frame is slower than an untimed one.
         """
+        if rigid is not None:
+            self.set_rigid(rigid)
         with self._ctx:
             stages = _Stages(self._ctx, timings)
             self._pose_weights(0, weights)
@@ -350,12 +401,16 @@ class Renderer:
             stages.mark("read-back")
             return image
 
-    def render_weights_sequence(self, weights: Iterable) -> Iterator[np.ndarray]:
+    def render_weights_sequence(self, weights: Iterable, rigid: Iterable | None = None) -> Iterator[np.ndarray]:
         """Frames for (F, J) weights (or any iterable of (J,) vectors), in order, with the
-        next frame drawn before the previous one is read back."""
+        next frame drawn before the previous one is read back; ``rigid``, (F, 5) rows of
+        rigid values (:meth:`set_rigid`), one per frame, if given."""
         pending = None
+        rows = iter(rigid) if rigid is not None else None
         for index, row in enumerate(weights):
             slot = index % SLOTS
+            if rows is not None:
+                self.set_rigid(next(rows))
             with self._ctx:
                 self._pose_weights(slot, row)
                 self._draw(slot)
@@ -423,8 +478,8 @@ class Renderer:
         self._pose.normals[slot].use(1)
         if self._skin_texture is not None:
             self._skin_texture.use(2)
-        programs = [p for p in (self._face_program, self._map_program, self._thin_program)
-                    if p is not None]
+        programs = [p for p in (self._face_program, self._map_program, self._thin_program,
+                                self._eye_program) if p is not None]
         thin = [i for i in blocks if self._scene.blocks[i].thin and self._scene.blocks[i].count]
         opaque = [i for i in blocks if not self._scene.blocks[i].thin]
         boxes = self._boxes[slot]
@@ -444,7 +499,7 @@ class Renderer:
             for i in opaque:
                 block = self._scene.blocks[i]
                 if i == 0 or not testable[i]:  # the skin is the occluder: always drawn
-                    self._draw_block(block)
+                    self._draw_block(block, i)
                     continue
                 box, query = boxes[i], queries[i - 1]
                 self._box_program["u_low"].value = tuple(box[0])
@@ -460,7 +515,7 @@ class Renderer:
                 target.depth_mask = True
                 target.use()
                 with query.crender:
-                    self._draw_block(block)
+                    self._draw_block(block, i)
             if thin:
                 self._draw_thin(target, thin)
         ctx.disable(moderngl.CULL_FACE | moderngl.DEPTH_TEST)
@@ -485,14 +540,15 @@ class Renderer:
         ctx.disable(moderngl.BLEND)
         ctx.blend_func = moderngl.DEFAULT_BLENDING
 
-    def _draw_block(self, block) -> None:
+    def _draw_block(self, block, index: int = -1) -> None:
         if block.culled:
             self._ctx.enable(moderngl.CULL_FACE)
         else:
             self._ctx.disable(moderngl.CULL_FACE)
         plain = block.count - block.mapped
         if plain:
-            self._face.render(moderngl.TRIANGLES, vertices=3 * plain, first=3 * block.first)
+            array = self._eye if index in self._eye_blocks else self._face
+            array.render(moderngl.TRIANGLES, vertices=3 * plain, first=3 * block.first)
         if block.mapped:
             self._face_mapped.render(moderngl.TRIANGLES, vertices=3 * block.mapped,
                                      first=3 * (block.first + plain))

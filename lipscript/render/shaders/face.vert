@@ -24,6 +24,14 @@ out vec4 v_material;
 out vec2 v_uv;
 out float v_tint;      // linear
 #endif
+#ifdef EYE
+out vec3 v_face;       // cm, the face's own frame (the eye's iris is drawn per fragment)
+// The ball's sphere (face.frag's uniforms of the same names): its soft light is the
+// sphere's, smooth over the fixed cornea's bulge, which the iris leaves when it turns.
+uniform vec3 u_eye_pole[2];
+uniform vec4 u_eye_size;
+uniform float u_ball_front;
+#endif
 #ifdef THIN
 // A ribbon thinner than a pixel (docs/render.md "Thin strands"): each vertex is pushed half
 // a pixel further from its partner (the vertex across the ribbon at the same point along
@@ -68,8 +76,16 @@ void main() {
     v_albedo = pow(in_color, vec3(2.2));
     // Open shells (the skin mask) can be seen from behind: light the side facing the camera.
     vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
+#ifdef EYE
+    int k = distance(world_position, u_eye_pole[0]) < distance(world_position, u_eye_pole[1]) ? 0 : 1;
+    vec3 ball = u_eye_pole[k] - vec3(0.0, 0.0, u_ball_front + u_eye_size.w);
+    n = normalize(mat3(u_view) * normalize(world_position - ball));
+#endif
     v_diffuse = soft_light(n, in_material.z);
     v_material = in_material;
+#ifdef EYE
+    v_face = world_position;
+#endif
 #ifdef SKIN_MAP
     v_uv = in_map.xy;
     v_tint = pow(in_map.z, 2.2);
