@@ -73,3 +73,29 @@ def test_the_upper_lid_follows_a_downward_gaze():
     drop = gaze.upper_lid_drop(np.array([-10.0, 0.0, 1.0, 10.0]))
     assert drop[0] == 0.0 and drop[1] == 0.0
     assert 0.015 <= drop[2] <= 0.02 and 0.16 <= drop[3] <= 0.19
+
+
+def test_the_blink_columns_lower_the_upper_lid_with_the_gaze(face):
+    """On the solved blink columns the upper lid's margin above the iris comes down as
+    upper_lid_drop says (to 0.05 mm) for 0-15 deg down, so it keeps covering the iris's
+    top as the iris goes down; a blink still closes the eye whatever the gaze."""
+    from lipscript.motion import blink
+
+    columns = blink.blink_basis(face)
+    lids = blink.LidFollow(face, columns)
+    pitch = np.array([-5.0, 0.0, 5.0, 10.0, 15.0])
+    c = lids.closure(pitch)
+    moved = -np.tensordot(blink.weights(c), columns[:, lids.node, 1], axes=1)
+    np.testing.assert_allclose(moved, gaze.upper_lid_drop(pitch), atol=0.005)
+    assert c[0] == 0.0 and c[1] == 0.0 and (np.diff(c[1:]) > 0).all()
+    curves = blink.BlinkingCurves(_Still(), 10.0, gaze=lambda t: np.tile([0.0, 10.0], (len(t), 1)), lids=lids)
+    w = curves.at(np.array([0.0, blink.FIRST_S + blink.CLOSE_S + 0.5 * blink.SHUT_S]))
+    np.testing.assert_allclose(w[0], blink.weights(c[3:4])[0])
+    np.testing.assert_allclose(w[1], [0.0, 1.0])  # shut mid-blink
+
+
+class _Still:
+    """Curves of no columns."""
+
+    def at(self, times):
+        return np.zeros((len(times), 0))

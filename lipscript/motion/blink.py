@@ -671,19 +671,73 @@ def _node_deficits(face, skin_positions, centres, need: float, samples: int = 3)
     return deficit
 
 
-class BlinkingCurves:
-    """A motion model's curves with the blink columns' weights appended: ``at(times)``."""
+class LidFollow:
+    """The upper lids following a downward gaze on the blink columns: :meth:`closure` is the
+    closure that lowers the upper margin above the iris as far as
+    :func:`lipscript.motion.gaze.upper_lid_drop` says for a pitch.
 
-    def __init__(self, curves, duration: float):
+    Each margin node travels its parabola (:func:`weights`), so the margin node nearest the
+    iris (the right eye's, above the ball's centre) comes down 2c(1 - c) A + c² S for a
+    closure c, A and S its downward travel in the ``blink.arc`` and ``blink.closed``
+    columns; the closure for a drop d solves that quadratic.
+    """
+
+    def __init__(self, face, columns: np.ndarray):
+        from ..face.parts import eyeball_centre
+
+        self.arc = self.closed = 0.0
+        skin = face.skin
+        if skin.chains.get("eye.right.rim"):
+            upper, _ = _lids(skin, "right")
+            centre = eyeball_centre(np.asarray(skin.vertices)[list(skin.chains["eye.right.rim"])])
+            node = upper[np.argmin(np.abs(np.asarray(skin.vertices)[upper, 0] - centre[0]))]
+            self.node = int(node)
+            self.arc, self.closed = (-float(columns[0, node, 1]), -float(columns[1, node, 1]))
+
+    def closure(self, pitch) -> np.ndarray:
+        """(F,) closures in [0, 1) for gaze pitches ``pitch`` (F,) degrees (positive down)."""
+        from .gaze import upper_lid_drop
+
+        drop = upper_lid_drop(np.asarray(pitch, dtype=float).reshape(-1))
+        a, s = self.arc, self.closed
+        if a <= 0.0:
+            return np.zeros(len(drop))
+        curve = s - 2.0 * a  # (s - 2a) c² + 2a c - d = 0, the root in [0, 1]
+        if abs(curve) < 1e-9:
+            c = drop / (2.0 * a)
+        else:
+            c = (-2.0 * a + np.sqrt(np.maximum(4.0 * a * a + 4.0 * curve * drop, 0.0))) / (2.0 * curve)
+        return np.clip(c, 0.0, 0.9)
+
+    def drop(self, c) -> np.ndarray:
+        """(F,) how far, cm, the margin node above the iris comes down at closures ``c``."""
+        c = np.asarray(c, dtype=float)
+        return 2.0 * c * (1.0 - c) * self.arc + c * c * self.closed
+
+
+class BlinkingCurves:
+    """A motion model's curves with the blink columns' weights appended: ``at(times)``.
+
+    With ``gaze`` (a function: (F,) seconds -> (F, 2) degrees (yaw, pitch), e.g.
+    :func:`lipscript.motion.gaze.gaze_angles` over the script) and ``lids`` (a
+    :class:`LidFollow` of the face's blink columns), the upper lids also follow the gaze
+    down: the closure is the blink's or the gaze's, whichever is the more closed."""
+
+    def __init__(self, curves, duration: float, gaze=None, lids: LidFollow | None = None):
         self.curves = curves
         self.starts = blink_starts(duration)
+        self.gaze = gaze
+        self.lids = lids
 
     def at(self, times) -> np.ndarray:
         base = self.curves.at(times)
         from .curves import float_seconds
 
         seconds = float_seconds(times)
-        return np.hstack([base, weights(closure(seconds, self.starts))])
+        c = closure(seconds, self.starts)
+        if self.gaze is not None and self.lids is not None:
+            c = np.maximum(c, self.lids.closure(np.asarray(self.gaze(seconds))[:, 1]))
+        return np.hstack([base, weights(c)])
 
     def __getattr__(self, name):
         return getattr(self.curves, name)
