@@ -174,3 +174,35 @@ def test_a_bad_rigid_row_is_refused(face):
                                               r"\(head.pitch, head.yaw, head.roll, gaze.yaw, gaze.pitch\), "
                                               r"got \[0.0, 1.0\]"):
             renderer.set_rigid([0.0, 1.0])
+
+
+def test_the_lid_margins_have_thickness_over_the_ball(face):
+    """Each lid's margin strip starts on its margin nodes (just behind the skin's edge) and
+    reaches MARGIN_WIDTH over the ball into the opening (0.7 mm below, 0.3 mm above, where
+    the iris is), in front of the ball everywhere; every vertex moves with its margin node;
+    the left strips mirror the right."""
+    from lipscript.face.lashes import MARGIN_TUCK, MARGIN_WIDTH
+    from lipscript.face.parts import eyeball_centre
+    from lipscript.motion import blink
+
+    parts = {part.name: part for part in face.parts}
+    strip = parts["lids.right"]
+    binding = strip.binding.tocsr()
+    np.testing.assert_allclose(np.asarray(binding.sum(axis=1)).ravel(), 1.0)
+    assert binding.getnnz(axis=1).max() == 1
+    upper, lower = lid_margins(face.skin, "right")
+    assert set(binding.indices) == set(upper) | set(lower)
+    owner = face.vertices[binding.indices]
+    centre = eyeball_centre(face.vertices[list(face.skin.chains["eye.right.rim"])])
+    offset = strip.vertices - centre
+    reach = np.linalg.norm(offset, axis=1)
+    ball = blink._ball_radius(face, "right", centre, offset / reach[:, None], miss=0.0)
+    assert (reach > ball).all()
+    pole = _pole(face)
+    spread = np.linalg.norm(strip.vertices - owner, axis=1)
+    for lid, nodes in (("upper", upper), ("lower", lower)):
+        mine = np.isin(binding.indices, nodes)
+        middle = mine & (np.abs(owner[:, 0] - pole[0]) < 0.2)
+        assert abs(spread[middle].max() - MARGIN_WIDTH[lid]) < 0.01
+        assert spread[mine].min() == pytest.approx(MARGIN_TUCK, abs=1e-6)
+    np.testing.assert_allclose(parts["lids.left"].vertices * (-1.0, 1.0, 1.0), strip.vertices, atol=1e-12)

@@ -23,6 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .model import RenderPart
+from .parts import EYEBALL_SINK
 
 LASH_COLOR = np.array([0.09, 0.065, 0.055])
 #: Lashes per eye, upper and lower.
@@ -204,3 +205,93 @@ def _fringe(v, margin, centre, count, length_range, dip, curl, up, rng, width=RO
     points = points.reshape(-1, 3)
     owner = np.repeat(np.arange(count), per_lash)
     return points, triangles, (nodes[owner], shares[owner])
+
+
+#: The lid margins' visible thickness (render-only strips: the skin's own edge lies on the
+#: ball): how far each strip reaches from its lid's edge over the ball into the opening, cm
+#: (the lower lid's flat margin catches the light as a band ~1 mm deep above its lashes; the
+#: upper lid's faces down and shows as a thin shaded edge), and how far in front of the
+#: ball's sphere its inner edge lies, cm (behind the skin's edge, EYEBALL_SINK in front).
+MARGIN_WIDTH = {"upper": 0.03, "lower": 0.07}
+MARGIN_LIFT = 0.012
+#: How far behind the skin's edge a strip starts, cm (the skin overlaps it: no seam).
+MARGIN_TUCK = 0.002
+#: The margin's colours (sRGB): where it leaves the skin, and its moist inner edge against
+#: the eye (the grey line and the tear meniscus: pinker, darker).
+MARGIN_SKIN = np.array([0.80, 0.58, 0.52])
+MARGIN_WET = np.array([0.66, 0.40, 0.38])
+#: Rows of a strip, from the skin's edge to its inner edge.
+MARGIN_ROWS = 3
+
+
+def lid_margin_strips(skin, side: str, centre: np.ndarray, node_count: int) -> RenderPart:
+    """The thickness of one eye's lid margins (``eye.<side>.rim``, the ball centred at
+    ``centre`` (3,)): for each lid a strip from its margin nodes over the ball into the
+    opening (:data:`MARGIN_WIDTH`, tapering to nothing at the corners), curving from the
+    skin's edge down to :data:`MARGIN_LIFT` over the ball (never under it), each vertex moving
+    with its margin node (a blink carries it)."""
+    from .parts import eyeball
+
+    v = np.asarray(skin.vertices, dtype=float)
+    upper, lower = lid_margins(skin, side)
+    opening = v[np.r_[upper, lower]].mean(axis=0)
+    ball = eyeball(f"eye.{side}", v[list(skin.chains[f"eye.{side}.rim"])])
+    vertices, triangles, owners, colors = [], [], [], []
+    for lid, nodes in (("upper", upper), ("lower", lower)):
+        line = v[nodes]
+        radial = line - centre
+        distance = np.linalg.norm(radial, axis=1, keepdims=True)
+        radial /= distance
+        tangent = np.gradient(line, axis=0)
+        inward = np.cross(radial, tangent)
+        inward -= (inward * radial).sum(axis=1, keepdims=True) * radial
+        inward /= np.linalg.norm(inward, axis=1, keepdims=True)
+        inward *= np.sign(((opening - line) * inward).sum(axis=1, keepdims=True))
+        along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(line, axis=0), axis=1))]
+        taper = np.sin(np.pi * along / along[-1]) ** 0.5
+        u = np.linspace(0.0, 1.0, MARGIN_ROWS)
+        # (rows, k, 3): across the strip, from the skin's edge (a hair behind it) round to
+        # the ball: a quarter circle's profile, so the margin reads rounded, not cut.
+        reach = MARGIN_WIDTH[lid] * taper[None, :, None] * np.sin(0.5 * np.pi * u)[:, None, None]
+        drop = EYEBALL_SINK - MARGIN_LIFT - MARGIN_TUCK
+        depth = distance[None] - MARGIN_TUCK - drop * (1.0 - np.cos(0.5 * np.pi * u))[:, None, None]
+        points = centre + depth * radial[None] + reach * inward[None]
+        # Never under the ball (its cap swells under the lids toward the cornea and the
+        # corners): at least MARGIN_LIFT in front of it along each point's own direction.
+        offset = (points - centre).reshape(-1, 3)
+        distance_now = np.linalg.norm(offset, axis=1)
+        floor = _ball_distance(offset / distance_now[:, None], centre, ball) + MARGIN_LIFT
+        points = (centre + offset * (np.maximum(distance_now, floor) / distance_now)[:, None]).reshape(points.shape)
+        start = sum(len(p) for p in vertices)
+        vertices.append(points.reshape(-1, 3))
+        owners.append(np.tile(nodes, MARGIN_ROWS))
+        colors.append(np.repeat(MARGIN_SKIN[None] + u[:, None] ** 1.5 * (MARGIN_WET - MARGIN_SKIN)[None],
+                                len(nodes), axis=0))
+        k = len(nodes)
+        index = start + np.arange(MARGIN_ROWS * k).reshape(MARGIN_ROWS, k)
+        a, b, c, d = index[:-1, :-1], index[:-1, 1:], index[1:, 1:], index[1:, :-1]
+        triangles.append(np.vstack([np.column_stack([a.ravel(), b.ravel(), c.ravel()]),
+                                    np.column_stack([a.ravel(), c.ravel(), d.ravel()])]))
+    vertices = np.vstack(vertices)
+    owner = np.concatenate(owners)
+    binding = sp.csr_matrix((np.ones(len(vertices)), (np.arange(len(vertices)), owner)),
+                            shape=(len(vertices), node_count))
+    return RenderPart(name=f"lids.{side}", vertices=vertices, triangles=np.vstack(triangles),
+                      colors=np.vstack(colors), material="lip", binding=binding)
+
+
+def _ball_distance(directions: np.ndarray, origin: np.ndarray, ball: RenderPart) -> np.ndarray:
+    """(k,) cm from ``origin`` along each unit direction (k, 3) to the farthest of the
+    ``ball`` part's triangles it crosses (Moller-Trumbore; 0 where it crosses none)."""
+    a, b, c = (np.asarray(ball.vertices)[np.asarray(ball.triangles)[:, i]] for i in range(3))
+    e1, e2 = b - a, c - a
+    p = np.cross(directions[:, None, :], e2[None])
+    det = (p * e1[None]).sum(axis=-1)
+    safe = np.where(np.abs(det) < 1e-12, 1.0, det)
+    t0 = origin - a
+    u = (p * t0[None]).sum(axis=-1) / safe
+    q = np.cross(t0, e1)
+    w = (directions[:, None, :] * q[None]).sum(axis=-1) / safe
+    t = (q[None] * e2[None]).sum(axis=-1) / safe
+    hit = (np.abs(det) > 1e-12) & (u >= -1e-9) & (w >= -1e-9) & (u + w <= 1 + 1e-9) & (t > 0)
+    return np.where(hit, t, 0.0).max(axis=1)

@@ -440,15 +440,18 @@ def standard_parts(skin, tongue, dent=None, jaw=None) -> tuple:
 
 
 def _lashes(skin, rims: dict, node_count: int) -> tuple:
-    """The eyelashes of each eye (:mod:`.lashes`); a symmetric face's left ones are the
-    right ones' mirror image, bound to the mirror nodes."""
-    from .lashes import eyelashes
+    """The eyelashes and the lid margins' strips of each eye (:mod:`.lashes`); a symmetric
+    face's left ones are the right ones' mirror images, bound to the mirror nodes."""
+    from .lashes import eyelashes, lid_margin_strips
 
-    lashes = {side: eyelashes(skin, side, eyeball_centre(rim), node_count) for side, rim in rims.items()}
-    if len(rims) == 2 and _mirrored(rims["left"], rims["right"]):
-        mirror = np.r_[np.asarray(skin.mirror), np.arange(skin.node_count, node_count)]
-        lashes["left"] = mirrored_part(lashes["right"], "lashes.left", mirror)
-    return tuple(lashes[side] for side in ("left", "right") if side in lashes)
+    result = []
+    for kind, make in (("lashes", eyelashes), ("lids", lid_margin_strips)):
+        parts = {side: make(skin, side, eyeball_centre(rim), node_count) for side, rim in rims.items()}
+        if len(rims) == 2 and _mirrored(rims["left"], rims["right"]):
+            mirror = np.r_[np.asarray(skin.mirror), np.arange(skin.node_count, node_count)]
+            parts["left"] = mirrored_part(parts["right"], f"{kind}.left", mirror)
+        result += [parts[side] for side in ("left", "right") if side in parts]
+    return tuple(result)
 
 
 def mouth_front(skin) -> np.ndarray:
