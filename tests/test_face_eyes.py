@@ -168,8 +168,8 @@ def test_the_sclera_reads_white_without_streaks(face, view):
     assert (luminance - local)[core].std() / y.mean() <= 0.06
 
 
-def test_a_bad_rigid_row_is_refused(face):
-    with Renderer(face, size=(64, 48)) as renderer:
+def test_a_bad_rigid_row_is_refused(synthetic_face):
+    with Renderer(synthetic_face, size=(64, 48)) as renderer:
         with pytest.raises(RenderError, match=r"a frame's rigid values must be 5 finite numbers "
                                               r"\(head.pitch, head.yaw, head.roll, gaze.yaw, gaze.pitch\), "
                                               r"got \[0.0, 1.0\]"):
@@ -206,3 +206,27 @@ def test_the_lid_margins_have_thickness_over_the_ball(face):
         assert abs(spread[middle].max() - MARGIN_WIDTH[lid]) < 0.01
         assert spread[mine].min() == pytest.approx(MARGIN_TUCK, abs=1e-6)
     np.testing.assert_allclose(parts["lids.left"].vertices * (-1.0, 1.0, 1.0), strip.vertices, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_a_sequence_in_flight_looks_where_each_frame_says(face):
+    """render_weights_sequence with a rigid row per frame draws what render_weights draws
+    frame by frame with the same rows (the static layer redrawn as the gaze changes, the
+    frame before it already drawn); a new gaze changes the eyes only."""
+    from lipscript.motion.basis import PoseBasis
+
+    rest = face.rest_positions()
+    basis = PoseBasis(rest, np.zeros((1,) + rest.shape), ("still",))
+    weights = np.zeros((4, 1))
+    rigid = np.zeros((4, 5))
+    rigid[:, 3:] = [(0.0, 0.0), (8.0, 0.0), (8.0, 0.0), (-3.0, 6.0)]
+    with Renderer(face, size=(320, 180)) as renderer:
+        renderer.use_basis(basis)
+        sequence = list(renderer.render_weights_sequence(weights, rigid))
+        single = [renderer.render_weights(w, rigid=row) for w, row in zip(weights, rigid)]
+    for a, b in zip(sequence, single):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(sequence[1], sequence[2])
+    changed = np.abs(sequence[0].astype(int) - sequence[1].astype(int)).max(axis=2) > 0
+    rows, cols = np.nonzero(changed)
+    assert changed.sum() > 20 and np.ptp(rows) < 25  # the eyes' band, not the face

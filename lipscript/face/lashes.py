@@ -23,7 +23,6 @@ import numpy as np
 import scipy.sparse as sp
 
 from .model import RenderPart
-from .parts import EYEBALL_SINK
 
 LASH_COLOR = np.array([0.09, 0.065, 0.055])
 #: Lashes per eye, upper and lower.
@@ -211,7 +210,7 @@ def _fringe(v, margin, centre, count, length_range, dip, curl, up, rng, width=RO
 #: ball): how far each strip reaches from its lid's edge over the ball into the opening, cm
 #: (the lower lid's flat margin catches the light as a band ~1 mm deep above its lashes; the
 #: upper lid's faces down and shows as a thin shaded edge), and how far in front of the
-#: ball's sphere its inner edge lies, cm (behind the skin's edge, EYEBALL_SINK in front).
+#: ball's sphere its inner edge lies, cm (behind the skin's edge, parts.EYEBALL_SINK in front).
 MARGIN_WIDTH = {"upper": 0.03, "lower": 0.07}
 MARGIN_LIFT = 0.012
 #: How far behind the skin's edge a strip starts, cm (the skin overlaps it: no seam).
@@ -224,18 +223,16 @@ MARGIN_WET = np.array([0.66, 0.40, 0.38])
 MARGIN_ROWS = 3
 
 
-def lid_margin_strips(skin, side: str, centre: np.ndarray, node_count: int) -> RenderPart:
-    """The thickness of one eye's lid margins (``eye.<side>.rim``, the ball centred at
-    ``centre`` (3,)): for each lid a strip from its margin nodes over the ball into the
+def lid_margin_strips(skin, side: str, centre: np.ndarray, node_count: int, ball: RenderPart,
+                      sink: float) -> RenderPart:
+    """The thickness of one eye's lid margins (``eye.<side>.rim``; its drawn eyeball
+    ``ball``, centred at ``centre`` (3,), ``sink`` cm behind the margin nodes): for each lid a strip from its margin nodes over the ball into the
     opening (:data:`MARGIN_WIDTH`, tapering to nothing at the corners), curving from the
     skin's edge down to :data:`MARGIN_LIFT` over the ball (never under it), each vertex moving
     with its margin node (a blink carries it)."""
-    from .parts import eyeball
-
     v = np.asarray(skin.vertices, dtype=float)
     upper, lower = lid_margins(skin, side)
     opening = v[np.r_[upper, lower]].mean(axis=0)
-    ball = eyeball(f"eye.{side}", v[list(skin.chains[f"eye.{side}.rim"])])
     vertices, triangles, owners, colors = [], [], [], []
     for lid, nodes in (("upper", upper), ("lower", lower)):
         line = v[nodes]
@@ -253,7 +250,7 @@ def lid_margin_strips(skin, side: str, centre: np.ndarray, node_count: int) -> R
         # (rows, k, 3): across the strip, from the skin's edge (a hair behind it) round to
         # the ball: a quarter circle's profile, so the margin reads rounded, not cut.
         reach = MARGIN_WIDTH[lid] * taper[None, :, None] * np.sin(0.5 * np.pi * u)[:, None, None]
-        drop = EYEBALL_SINK - MARGIN_LIFT - MARGIN_TUCK
+        drop = sink - MARGIN_LIFT - MARGIN_TUCK
         depth = distance[None] - MARGIN_TUCK - drop * (1.0 - np.cos(0.5 * np.pi * u))[:, None, None]
         points = centre + depth * radial[None] + reach * inward[None]
         # Never under the ball (its cap swells under the lids toward the cornea and the

@@ -444,8 +444,11 @@ def _lashes(skin, rims: dict, node_count: int) -> tuple:
     face's left ones are the right ones' mirror images, bound to the mirror nodes."""
     from .lashes import eyelashes, lid_margin_strips
 
+    makers = (("lashes", eyelashes),
+              ("lids", lambda skin, side, centre, count: lid_margin_strips(
+                  skin, side, centre, count, eyeball(f"eye.{side}", rims[side]), EYEBALL_SINK)))
     result = []
-    for kind, make in (("lashes", eyelashes), ("lids", lid_margin_strips)):
+    for kind, make in makers:
         parts = {side: make(skin, side, eyeball_centre(rim), node_count) for side, rim in rims.items()}
         if len(rims) == 2 and _mirrored(rims["left"], rims["right"]):
             mirror = np.r_[np.asarray(skin.mirror), np.arange(skin.node_count, node_count)]
