@@ -211,8 +211,8 @@ def test_the_lid_margins_have_thickness_over_the_ball(face):
 @pytest.mark.slow
 def test_a_sequence_in_flight_looks_where_each_frame_says(face):
     """render_weights_sequence with a rigid row per frame draws what render_weights draws
-    frame by frame with the same rows (the static layer redrawn as the gaze changes, the
-    frame before it already drawn); a new gaze changes the eyes only."""
+    frame by frame with the same rows (the eyeballs leave the static layer at the first new
+    gaze, the frame before it already drawn); a new gaze changes the eyes only."""
     from lipscript.motion.basis import PoseBasis
 
     rest = face.rest_positions()
@@ -222,7 +222,9 @@ def test_a_sequence_in_flight_looks_where_each_frame_says(face):
     rigid[:, 3:] = [(0.0, 0.0), (8.0, 0.0), (8.0, 0.0), (-3.0, 6.0)]
     with Renderer(face, size=(320, 180)) as renderer:
         renderer.use_basis(basis)
+        assert {"eye.left", "eye.right"} <= set(renderer.static_meshes)
         sequence = list(renderer.render_weights_sequence(weights, rigid))
+        assert not {"eye.left", "eye.right"} & set(renderer.static_meshes)
         single = [renderer.render_weights(w, rigid=row) for w, row in zip(weights, rigid)]
     for a, b in zip(sequence, single):
         np.testing.assert_array_equal(a, b)

@@ -246,7 +246,8 @@ class Renderer:
     def set_rigid(self, row) -> None:
         """Use a frame's rigid values (:data:`lipscript.motion.rigid.CHANNELS`, (5,)
         degrees) for the frames drawn from now on: the eyes look along ``gaze.yaw`` and
-        ``gaze.pitch`` (the iris, pupil and cornea turn over the fixed ball)."""
+        ``gaze.pitch`` (the iris, pupil and cornea turn over the fixed ball). The first
+        new gaze takes the eyeballs out of the static layer (:attr:`static_meshes`)."""
         from ..motion.rigid import CHANNELS
 
         row = np.asarray(row, dtype=float).reshape(-1)
@@ -262,9 +263,15 @@ class Renderer:
         direction = (np.sin(yaw) * np.cos(pitch), -np.sin(pitch), np.cos(yaw) * np.cos(pitch))
         with self._ctx:
             self._eye_program["u_gaze"].value = tuple(float(v) for v in direction)
-            if self._static_layer is not None and self._eye_blocks & set(self._static_blocks):
-                # The eyeballs are drawn once into the static layer: again, looking anew.
-                self._draw_blocks(self._static_layer, 0, self._static_blocks, clear=True)
+            if self._eye_blocks & set(self._static_blocks):
+                # The eyes move now: drawn in every frame from here on, no longer in the
+                # static layer (drawn again without them, once).
+                self._static_blocks = tuple(i for i in self._static_blocks if i not in self._eye_blocks)
+                self._frame_blocks = tuple(sorted(set(self._frame_blocks) | self._eye_blocks))
+                if self._static_blocks:
+                    self._draw_blocks(self._static_layer, 0, self._static_blocks, clear=True)
+                else:
+                    self._static_layer = None
 
     def _make_skin_texture(self, image) -> moderngl.Texture:
         """The skin's colour map (sRGB) as a mipmapped texture (unit 2)."""
