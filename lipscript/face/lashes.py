@@ -226,10 +226,11 @@ MARGIN_ROWS = 3
 def lid_margin_strips(skin, side: str, centre: np.ndarray, node_count: int, ball: RenderPart,
                       sink: float) -> RenderPart:
     """The thickness of one eye's lid margins (``eye.<side>.rim``; its drawn eyeball
-    ``ball``, centred at ``centre`` (3,), ``sink`` cm behind the margin nodes): for each lid a strip from its margin nodes over the ball into the
-    opening (:data:`MARGIN_WIDTH`, tapering to nothing at the corners), curving from the
-    skin's edge down to :data:`MARGIN_LIFT` over the ball (never under it), each vertex moving
-    with its margin node (a blink carries it)."""
+    ``ball``, centred at ``centre`` (3,), ``sink`` cm behind the margin nodes): for each lid
+    a strip from its margin nodes over the ball into the opening (:data:`MARGIN_WIDTH`,
+    tapering to nothing at the corners), curving from the skin's edge down to
+    :data:`MARGIN_LIFT` over the ball (never under it), each vertex moving with its margin
+    node (a blink carries it)."""
     v = np.asarray(skin.vertices, dtype=float)
     upper, lower = lid_margins(skin, side)
     opening = v[np.r_[upper, lower]].mean(axis=0)
