@@ -75,6 +75,7 @@ def test_the_upper_lid_follows_a_downward_gaze():
     assert 0.015 <= drop[2] <= 0.02 and 0.16 <= drop[3] <= 0.19
 
 
+@pytest.mark.slow
 def test_the_blink_columns_lower_the_upper_lid_with_the_gaze(face):
     """On the solved blink columns the upper lid's margin above the iris comes down as
     upper_lid_drop says (to 0.05 mm) for 0-15 deg down, so it keeps covering the iris's
