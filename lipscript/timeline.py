@@ -36,7 +36,7 @@ from .diagnostics import Diagnostic, Source, sorted_diagnostics
 from .errors import ScriptError
 from .language.ast import PoseToken, Script, WordBoundary
 from .language.durations import decimal_text
-from .language.phonemes import PhonemeTable, load_table
+from .language.phonemes import STRESS_DIGIT, PhonemeTable, load_table
 from .options import MAX_FPS, check_fps
 
 #: The fastest frame rate a GCD period may imply; faster needs a fixed ``@fps``.
@@ -64,7 +64,9 @@ class Keyframe:
     ``column`` the token's position; ``word`` the word its phone belongs to, as written (a
     quoted word, an import, an alignment), None for a phoneme written by hand or a pause;
     ``word_index`` the 0-based word number (``|`` and the ends of quoted words separate
-    words).
+    words); ``stress`` a vowel's lexical stress as its token writes it (ARPAbet's digit:
+    0 none, 1 primary, 2 secondary; quoted words carry the dictionary's), None for a vowel
+    written without a digit, for consonants and for the rest pose.
     """
 
     token: str
@@ -79,6 +81,15 @@ class Keyframe:
     column: int
     word: str | None
     word_index: int
+    stress: int | None = None
+
+
+def stress_of(token: PoseToken) -> int | None:
+    """The stress digit (0, 1, 2) written after a vowel's symbol, else None."""
+    if not token.phoneme.vowel:
+        return None
+    match = STRESS_DIGIT.match(token.symbol)
+    return int(match.group(2)) if match else None
 
 
 @dataclass(frozen=True)
@@ -163,6 +174,7 @@ class Timeline:
                     "column": k.column,
                     "word": k.word,
                     "word_index": k.word_index,
+                    "stress": k.stress,
                 }
                 for k in self.keyframes
             ],
@@ -259,6 +271,7 @@ def plan(script: Script, fps=None, table: PhonemeTable | None = None) -> Timelin
             column=stage.token.span.column,
             word=stage.token.word,
             word_index=stage.word_index,
+            stress=stress_of(stage.token),
         )
         for stage, time, span, extra in zip(stages, times, spans, inserted)
     )

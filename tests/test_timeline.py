@@ -41,12 +41,12 @@ def test_plan_json_is_the_documented_shape():
     assert document["keyframes"][0] == {
         "token": "l(1.0)", "phoneme": "l", "viseme": "ll", "state": None, "time": 0.0,
         "duration": 1.0, "span": 10, "inserted": 9, "line": 1, "column": 1,
-        "word": None, "word_index": 0,
+        "word": None, "word_index": 0, "stress": None,
     }
     assert document["keyframes"][3] == {
         "token": "p.end", "phoneme": "p", "viseme": "PP", "state": "end", "time": 1.8,
         "duration": None, "span": None, "inserted": None, "line": 1, "column": 28,
-        "word": None, "word_index": 0,
+        "word": None, "word_index": 0, "stress": None,
     }
     json.dumps(document)
 
