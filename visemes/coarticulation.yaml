@@ -32,11 +32,11 @@ classes:
   PP.end: {magnitude: 0.6, anticipation: 0.06, carryover: 0.08}
   FF: {magnitude: 1.0, anticipation: 0.10, carryover: 0.12}
   TH: {magnitude: 0.5}
-  DD: {magnitude: 0.3}
+  DD: {magnitude: 0.45}
   kk: {magnitude: 0.25}
-  CH: {magnitude: 0.6, anticipation: 0.14}
-  SS: {magnitude: 0.35}
-  nn: {magnitude: 0.3}
+  CH: {magnitude: 1.0, anticipation: 0.14}
+  SS: {magnitude: 0.6}
+  nn: {magnitude: 0.45}
   ll: {magnitude: 0.35}
   RR: {magnitude: 0.5, anticipation: 0.16}
   ww: {magnitude: 1.0, anticipation: 0.24, carryover: 0.12}
@@ -45,6 +45,52 @@ classes:
   ih: {magnitude: 0.9}
   oh: {magnitude: 1.0, anticipation: 0.24, carryover: 0.12}
   ou: {magnitude: 1.0, anticipation: 0.26, carryover: 0.12}
+
+# The jaw channel (docs/motion.md "Jaw and lips"; JALI, Edwards et al. 2016): the jaw's
+# angle is blended apart from the lips' weights, from each phone's jaw target (its pose's
+# own angle; vowels scaled by `prosody` below), with these dominances (the same formulas,
+# magnitudes relative to each other). Sibilants and alveolars need the teeth nearly
+# together (PHONETICS.md: /s/ 0-2 mm incisor opening), so their jaw dominates its
+# neighbours' far more than their lips do; a bilabial or labiodental lets the jaw rise
+# toward its own (the closure itself is the lips' constraint); velars and /h/ leave the
+# jaw to the vowels round them (their tongue body follows the jaw, Keating et al. 1994).
+jaw:
+  defaults: {magnitude: 1.0, anticipation: 0.12, carryover: 0.10}
+  classes:
+    sil: {magnitude: 1.0, anticipation: 0.10, carryover: 0.12}
+    SS: {magnitude: 6.0, anticipation: 0.07, carryover: 0.06}
+    CH: {magnitude: 6.0, anticipation: 0.07, carryover: 0.06, angle: 1.0}
+    DD: {magnitude: 6.0, anticipation: 0.08, carryover: 0.07, angle: 1.5}
+    nn: {magnitude: 6.0, anticipation: 0.08, carryover: 0.07, angle: 1.5}
+    TH: {magnitude: 1.0}
+    ll: {magnitude: 1.0}
+    PP: {magnitude: 1.5}
+    PP.end: {magnitude: 1.0}
+    FF: {magnitude: 1.0}
+    kk: {magnitude: 0.5}
+    RR: {magnitude: 1.0}
+
+# Prosody (lipscript/motion/prosody.py). A vowel's jaw target is its pose's angle times
+# its stress's `jaw` factor and the duration factor; its weight vector is `lips` of its
+# pose and the rest of the rest pose. Unstressed vowels are shorter and less open than
+# stressed ones (Lindblom 1963; de Jong 1995: stress is a larger jaw and lip gesture).
+#   stress:   per stress digit (ARPAbet 1, 2, 0) the jaw factor, the lip amplitude and
+#             how much faster the vowel's jaw dominance grows inside it (the factor
+#             on (p / hold)^2; its reach outside stays its class's).
+#   reduced:  unstressed vowels of these phonemes are a neutral mid shape (schwa): the jaw
+#             at most `jaw` degrees, the lips at `lips` of their class.
+#   duration: factor (duration / table duration)^exponent, within [low, high]: phrase-final
+#             lengthening and slow speech open more, fast speech less (undershoot).
+#   rounding: the lip dominance of these classes in a stressed syllable is `magnitude`
+#             times their own, so a short stressed /w/ /u/ /o/ reaches its rounding.
+prosody:
+  stress:
+    primary: {jaw: 1.2, lips: 1.15, dominance: 2.0}
+    secondary: {jaw: 1.0, lips: 1.0, dominance: 2.0}
+    unstressed: {jaw: 0.6, lips: 0.7, dominance: 4.0}
+  reduced: {phonemes: [AH, AX, ER, IH], jaw: 1.0, lips: 0.35}
+  duration: {exponent: 0.25, low: 0.85, high: 1.1}
+  rounding: {classes: [ww, ou, oh], magnitude: 8.0}
 
 # Hard articulatory constraints, applied to every blended frame (docs/motion.md).
 # closure: the bilabial closure. Over the closure interval the inner lip edges meet (each

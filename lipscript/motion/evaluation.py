@@ -43,6 +43,19 @@ class PhoneCheck:
     values: dict
 
 
+def library_pose(motion, name: str) -> np.ndarray:
+    """(J,) the weights over ``motion``'s basis of the library pose ``name`` as solved:
+    its column, and under the speech model's jaw channel (lips-only columns) its own jaw."""
+    weights = motion.basis.one_hot(name)
+    split = getattr(motion.curves, "split", None)
+    if split is not None:
+        from .jaw_channel import JAW_NAMES, jaw_weights
+
+        angle = split.angles[motion.basis.index(name)]
+        weights[[motion.basis.index(n) for n in JAW_NAMES]] = jaw_weights([angle])[0]
+    return weights
+
+
 def dense_times(start: float, end: float) -> np.ndarray:
     """Millisecond samples covering [start, end]."""
     count = max(int(round((end - start) / STEP)), 0) + 1
@@ -61,7 +74,7 @@ class Evaluation:
         solved = prepared.solved
         self.isolated = library_openings or {
             name if state is None else f"{name}.{state}": float(
-                self.probe.shapes(self.motion.basis.one_hot(
+                self.probe.shapes(library_pose(self.motion,
                     name if state is None else f"{name}.{state}"))["opening"][0])
             for name, state in solved.keys}
 
@@ -107,10 +120,12 @@ class Evaluation:
         return results
 
     def open_vowels(self, shortest: float = 0.08) -> list:
-        """Per open vowel (class aa) of ≥ ``shortest`` s: its largest opening over output
+        """Per open vowel (class aa, not unstressed) of ≥ ``shortest`` s: its largest opening over output
         frames and densely, as a share of the isolated viseme's opening."""
         results = []
+        # An unstressed vowel (a schwa) is reduced on purpose (docs/motion.md "Jaw and lips").
         for k, start, end in self.phones(lambda k: k.viseme in OPEN_VOWELS
+                                         and getattr(k, "stress", None) != 0
                                          and float(k.duration or 0) >= shortest):
             target = self.isolated[k.viseme]
             dense = self.probe.shapes(self._weights(dense_times(start, end)))["opening"]

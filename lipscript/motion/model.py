@@ -151,7 +151,7 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
                               parameters if parameters is not None else load_parameters())
         basis = curves.basis
         # The keyframes' own poses, over the extended basis (no closure correction).
-        keys = np.hstack([keys, np.zeros((len(keys), basis.column_count - keys.shape[1]))])
+        keys = curves.keyframe_weights(keys)
     else:
         times = [k.time for k in timeline.keyframes]
         curves = KeyframeCurves(times, keys, interpolation)

@@ -31,6 +31,8 @@ from ..errors import VisemeError
 from .basis import PoseBasis, pose_name
 from .constraints import LipCoordinates, lip_basis
 from .curves import float_seconds
+from .jaw_channel import JawSplit, jaw_weights
+from .prosody import prosodic_phones
 from .tongue_contact import TongueContact
 
 PARAMETERS_FILE = "coarticulation.yaml"
@@ -63,14 +65,42 @@ class SpeechParameters:
     contact_ramps: tuple
     min_gap: float
     path: Path
+    #: The jaw channel's dominances (``jaw:``); None: one weighting for jaw and lips.
+    jaw: "JawDominances | None" = None
+    #: Stress, reduction, lengthening and rounding (``prosody:``, :mod:`.prosody`).
+    prosody: object = None
 
     def dominance(self, viseme: str, state: str | None) -> Dominance:
         """The dominance of a phone of class ``viseme`` in ``state``: the ``class.state``
         entry, else the class's, else the defaults."""
-        for key in (pose_name(viseme, state), viseme):
-            if key in self.classes:
-                return self.classes[key]
-        return self.defaults
+        return _lookup(self.classes, self.defaults, viseme, state)
+
+
+@dataclass(frozen=True)
+class JawDominances:
+    """The jaw channel's dominances (``jaw:`` in coarticulation.yaml): per class, as the
+    lips' are, with their own magnitudes and reaches."""
+
+    defaults: Dominance
+    classes: dict
+    #: class (or class.state) -> the jaw angle, degrees, its phones aim at instead of
+    #: their pose's own.
+    angles: dict
+
+    def dominance(self, viseme: str, state: str | None) -> Dominance:
+        return _lookup(self.classes, self.defaults, viseme, state)
+
+    def angle(self, viseme: str, state: str | None) -> float | None:
+        """The class's jaw target, degrees, where the file gives one (else None)."""
+        return _lookup(self.angles, None, viseme, state)
+
+
+def _lookup(classes: dict, defaults: Dominance, viseme: str, state) -> Dominance:
+    """The ``class.state`` entry, else the class's, else the defaults."""
+    for key in (pose_name(viseme, state), viseme):
+        if key in classes:
+            return classes[key]
+    return defaults
 
 
 def load_parameters(path=None) -> SpeechParameters:
@@ -81,7 +111,8 @@ def load_parameters(path=None) -> SpeechParameters:
     path = Path(path) if path is not None else visemes_dir() / PARAMETERS_FILE
     document, _, reader = read_yaml_file(path, "speech model file")
     document = reader.mapping(document, "")
-    reader.unknown_keys(document, ("defaults", "hold", "classes", "constraints"), "", "key")
+    reader.unknown_keys(document, ("defaults", "hold", "classes", "constraints", "jaw",
+                                   "prosody"), "", "key")
     for key in ("defaults", "hold", "classes", "constraints"):
         if key not in document:
             reader.fail(key, "missing")
@@ -127,8 +158,29 @@ def load_parameters(path=None) -> SpeechParameters:
     crossing = reader.mapping(constraints.get("crossing", {}), "constraints.crossing")
     reader.unknown_keys(crossing, ("min_gap",), "constraints.crossing", "key")
     min_gap = reader.number(crossing.get("min_gap", 0.0), "constraints.crossing.min_gap")
+    jaw = None
+    if "jaw" in document:
+        section = reader.mapping(document["jaw"], "jaw")
+        reader.unknown_keys(section, ("defaults", "classes"), "jaw", "key")
+        jaw_defaults = dominance(section.get("defaults", {}), "jaw.defaults", defaults)
+        jaw_classes, angles = {}, {}
+        for name, entry in reader.mapping(section.get("classes", {}), "jaw.classes").items():
+            key = f"jaw.classes.{name}"
+            entry = dict(reader.mapping(entry, key))
+            if "angle" in entry:
+                angles[str(name)] = reader.number(entry.pop("angle"), f"{key}.angle")
+                if angles[str(name)] is None or not 0 <= angles[str(name)] <= 30:
+                    reader.fail(f"{key}.angle", "must be a number of degrees from 0 to 30")
+            jaw_classes[str(name)] = dominance(entry, key, jaw_defaults)
+        jaw = JawDominances(jaw_defaults, jaw_classes, angles)
+    prosody = None
+    if "prosody" in document:
+        from .prosody import read_prosody
+
+        prosody = read_prosody(document["prosody"], reader, positive)
     return SpeechParameters(defaults, positive(document["hold"], "hold"), classes, closure,
-                            closure_ramps, contact, contact_ramps, float(min_gap or 0.0), path)
+                            closure_ramps, contact, contact_ramps, float(min_gap or 0.0), path,
+                            jaw, prosody)
 
 
 def check_classes(parameters: SpeechParameters, basis: PoseBasis) -> None:
@@ -137,6 +189,10 @@ def check_classes(parameters: SpeechParameters, basis: PoseBasis) -> None:
     named = [(f"classes.{n}", n) for n in parameters.classes]
     named += [("constraints.closure.classes", n) for n in parameters.closure_poses]
     named += [("constraints.contact.classes", n) for n in parameters.contact_poses]
+    if parameters.jaw is not None:
+        named += [(f"jaw.classes.{n}", n) for n in parameters.jaw.classes]
+    if parameters.prosody is not None:
+        named += [("prosody.rounding.classes", n) for n in parameters.prosody.rounding_classes]
     for key, name in named:
         if name not in known:
             from ..diagnostics import close_matches
@@ -160,6 +216,9 @@ class Phones:
     closure: np.ndarray
     contact: np.ndarray
     contact_columns: np.ndarray
+    #: (S,) how much faster each phone's dominance grows inside it (the factor on
+    #: (p / hold)²: a stressed vowel holds its jaw against its consonants); None: 1.
+    growth: np.ndarray | None = None
 
 
 def phones_of(timeline, keyframe_weights: np.ndarray, parameters: SpeechParameters,
@@ -208,7 +267,9 @@ def dominances(times: np.ndarray, phones: Phones, hold: float) -> np.ndarray:
     before = _bump(start - t, phones.anticipation[None, :])
     after = _bump(t - end, phones.carryover[None, :])
     outside = np.where(t < start, before, after)
-    return phones.magnitude[None, :] * np.where(inside, 1.0 + (depth / hold) ** 2, outside)
+    growth = 1.0 if phones.growth is None else phones.growth[None, :]
+    return phones.magnitude[None, :] * np.where(inside, 1.0 + growth * (depth / hold) ** 2,
+                                                outside)
 
 
 #: Slack, s, added to every window's reach, so that a phone or interval left out of a
@@ -263,7 +324,9 @@ def windowed_dominances(times: np.ndarray, phones: Phones, hold: float) -> tuple
     before = _bump(start - t, phones.anticipation[index])
     after = _bump(t - end, phones.carryover[index])
     outside = np.where(t < start, before, after)
-    value = phones.magnitude[index] * np.where(inside, 1.0 + (depth / hold) ** 2, outside)
+    growth = 1.0 if phones.growth is None else phones.growth[index]
+    value = phones.magnitude[index] * np.where(inside, 1.0 + growth * (depth / hold) ** 2,
+                                               outside)
     return window, np.where(window.valid, value, 0.0)
 
 
@@ -370,12 +433,23 @@ class SpeechCurves:
         check_classes(parameters, library_basis)
         self.parameters = parameters
         self.phones = phones_of(timeline, keyframe_weights, parameters, library_basis)
-        pairs, names, columns = lip_basis(face)
-        self.tongue = TongueContact(face, library_basis)
-        self.basis = library_basis.extended(names + self.tongue.names,
-                                            np.concatenate([columns, self.tongue.columns]))
         self.library_columns = library_basis.column_count
-        self.lips = LipCoordinates(pairs, library_basis)
+        # The jaw channel: lips-only columns and the jaw's two, the jaw's angle blended
+        # apart from the lips' weights (.jaw_channel, .prosody). Without it (a parameters
+        # file with no `jaw:`, or a face without a jaw) one weighting moves both.
+        self.split = self.jaw_phones = None
+        frames_basis = library_basis
+        if parameters.jaw is not None and getattr(face, "jaw", None) is not None:
+            self.split = JawSplit(face, library_basis)
+            self.phones, self.jaw_phones = prosodic_phones(
+                timeline, self.phones, self.split.angles, parameters, library_basis)
+            frames_basis = self.split.basis
+        self._own = self.own_weights(np.eye(self.library_columns))
+        pairs, names, columns = lip_basis(face)
+        self.tongue = TongueContact(face, library_basis, frames_basis)
+        self.basis = frames_basis.extended(names + self.tongue.names,
+                                           np.concatenate([columns, self.tongue.columns]))
+        self.lips = LipCoordinates(pairs, frames_basis)
         self.incisor_share = incisor_share(face, pairs)
         self.closure_intervals = covering_frames(self.phones.start[self.phones.closure],
                                                  self.phones.end[self.phones.closure],
@@ -389,6 +463,18 @@ class SpeechCurves:
         self._centres = 0.5 * (self.phones.start + self.phones.end)
         self._contact_phones = np.flatnonzero(self.phones.contact)
 
+    def own_weights(self, library_weights: np.ndarray) -> np.ndarray:
+        """(K, J1) poses given as (K, J0) library weights over the library and jaw columns
+        (J1 = J0, or J0 + 2 with the jaw channel): the same poses."""
+        if self.split is None:
+            return np.asarray(library_weights, dtype=float)
+        return self.split.own_weights(library_weights)
+
+    def keyframe_weights(self, library_weights: np.ndarray) -> np.ndarray:
+        """(K, J) the keyframes' own poses over :attr:`basis` (no correction)."""
+        own = self.own_weights(library_weights)
+        return np.hstack([own, np.zeros((len(own), self.basis.column_count - own.shape[1]))])
+
     def at(self, times) -> np.ndarray:
         """(F, J) weights at ``times`` (s; Fractions are evaluated at their float value)."""
         seconds = float_seconds(times)
@@ -398,23 +484,30 @@ class SpeechCurves:
             out[first:first + len(chunk)] = self._weights(chunk)
         return out
 
-    def _weights(self, seconds: np.ndarray) -> np.ndarray:
-        phones, parameters = self.phones, self.parameters
+    def _blend(self, seconds: np.ndarray, phones: Phones) -> np.ndarray:
+        """(F, J) the dominance-weighted mean of ``phones``' weight vectors at ``seconds``."""
         # Each time blends only the phones within its reach (a few), slot by slot in phone
         # order: linear in the duration, and a time's weights do not depend on the others
         # evaluated with it.
-        window, dominance = windowed_dominances(seconds, phones, parameters.hold)
+        window, dominance = windowed_dominances(seconds, phones, self.parameters.hold)
         total = np.zeros(len(seconds))
-        library = np.zeros((len(seconds), phones.weights.shape[1]))
+        blend = np.zeros((len(seconds), phones.weights.shape[1]))
         for slot in range(dominance.shape[1]):
             total += dominance[:, slot]
-            library += dominance[:, slot, None] * phones.weights[window.index[:, slot]]
+            blend += dominance[:, slot, None] * phones.weights[window.index[:, slot]]
         # Where no phone reaches (cannot happen inside the timeline), hold the nearest one.
         empty = total <= 0
         if empty.any():
-            library[empty] = phones.weights[nearest_sorted(self._centres, seconds[empty])]
+            blend[empty] = phones.weights[nearest_sorted(self._centres, seconds[empty])]
             total[empty] = 1.0
-        library = library / total[:, None]
+        return blend / total[:, None]
+
+    def _weights(self, seconds: np.ndarray) -> np.ndarray:
+        phones, parameters = self.phones, self.parameters
+        library = self._blend(seconds, phones)
+        if self.jaw_phones is not None:
+            # The jaw's angle, blended with its own dominances (.prosody).
+            library = np.hstack([library, jaw_weights(self._blend(seconds, self.jaw_phones)[:, 0])])
 
         lips = self.lips.of(library)  # (F, P) each: upper_y, lower_y, lower_z, cm
         count = len(seconds)
@@ -428,7 +521,7 @@ class SpeechCurves:
                                           parameters.contact_ramps)
             which = self._contact_phones
             nearest = which[nearest_sorted(self._centres[which], seconds)]
-            target = self.lips.of(np.eye(self.library_columns)[phones.contact_columns[nearest]])
+            target = self.lips.of(self._own[phones.contact_columns[nearest]])
             lower_y += contact[:, None] * (target["lower_y"] - lips["lower_y"])
             lower_z += (contact[:, None] * self.incisor_share[None, :]) * (target["lower_z"] - lips["lower_z"])
         gap = lips["upper_y"] - (lips["lower_y"] + lower_y)

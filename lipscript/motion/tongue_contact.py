@@ -246,10 +246,12 @@ class TongueContact:
     """The tongue–teeth contact correction of one face over a library basis.
 
     ``names`` and ``columns`` (3c, N, 3) are the correction's pose columns;
-    :meth:`weights` gives their weights for frames given as library weights.
+    :meth:`weights` gives their weights for frames given as weights over ``frames_basis``
+    (default: the library's; the speech model's jaw channel gives its lips-only and jaw
+    columns). The candidates are found on the library's poses either way.
     """
 
-    def __init__(self, face, library_basis: PoseBasis):
+    def __init__(self, face, library_basis: PoseBasis, frames_basis: PoseBasis | None = None):
         from ..viseme import cache
 
         self.teeth = Teeth(face)
@@ -273,15 +275,17 @@ class TongueContact:
         nodes = self.skin_count + candidates
         # Each candidate's position per unit weight of each library column, and of each
         # correction column: (J0, c, 3) and (3c, c, 3).
-        self._rest = library_basis.rest[nodes]
-        self._library = library_basis.columns[:, nodes]
+        frames_basis = frames_basis if frames_basis is not None else library_basis
+        self._rest = frames_basis.rest[nodes]
+        self._library = frames_basis.columns[:, nodes]
         self._response = columns[:, nodes].reshape(len(candidates), 3, len(candidates), 3)
         if self.teeth.reference is not None:
-            self._reference_rest = library_basis.rest[self.teeth.reference]
-            self._reference = library_basis.columns[:, self.teeth.reference]
+            self._reference_rest = frames_basis.rest[self.teeth.reference]
+            self._reference = frames_basis.columns[:, self.teeth.reference]
 
     def weights(self, library: np.ndarray) -> np.ndarray:
-        """(F, 3c) the correction columns' weights for frames of (F, J0) library weights."""
+        """(F, 3c) the correction columns' weights for frames of (F, J0) weights over the
+        frames' basis."""
         count, c = len(library), len(self.candidates)
         if c and count > 1:
             # A held pose repeats its library weights frame after frame (a pause, a long
