@@ -1,5 +1,8 @@
 """How speech-like the motion is: the goals of docs/motion.md measured on sentences at 24, 25
-and 30 fps, under `@interp linear` (eq. 24, the baseline) and `@interp speech`; and what
+and 30 fps, under `@interp linear` (eq. 24, the baseline), `@interp speech` as it was
+before the jaw channel ("speech-before": one weighting for jaw and lips, no prosody: the
+parameters without their `jaw:` and `prosody:` sections) and `@interp speech`; the
+prosody goals (stress, the consonants' jaw, rounding) on sentences at 165 wpm; and what
 computing the weights of a minute of speech costs, against the linear model's cost in the
 same run; and the worst interpenetration over every frame of the samples and of sentences
 whose tongue passes the teeth, with and without the speech model's tongue columns.
@@ -7,13 +10,16 @@ whose tongue passes the teeth, with and without the speech model's tongue column
     python benchmarks/motion.py [--strips DIR]
 
 With --strips, also writes mouth close-up frame strips (linear row above speech row) of
-the sentences as PNGs into DIR (the pictures in docs/motion.md).
+the sentences as PNGs into DIR, and of the prosody sentences (speech-before above speech)
+in the front, side and three-quarter views (the pictures in docs/motion.md).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -21,18 +27,41 @@ import numpy as np
 import lipscript
 from lipscript.compiler import Prepared, plan, render, resolve_face, solve
 from lipscript.motion import pose
+from lipscript.motion.basis import library_basis
 from lipscript.motion.evaluation import (REFERENCE_SENTENCES, Evaluation, rounding_lead,
                                          width_at_middle)
+from lipscript.motion.prosody_evaluation import (SENTENCES as PROSODY_SENTENCES,
+                                                 SIBILANTS, ProsodyEvaluation, isolated_shapes,
+                                                 sentence_script, summary)
+from lipscript.motion.speech import load_parameters
 
 SENTENCES = REFERENCE_SENTENCES
 RATES = (24, 25, 30)
-MODELS = ("linear", "speech")
+MODELS = ("linear", "speech-before", "speech")
+
+
+@lru_cache(maxsize=None)
+def parameters_of(model):
+    """The speech model's parameters for ``model`` (None: linear); "speech-before" is the
+    built-in file without its jaw channel and prosody (the model before them)."""
+    if model == "linear":
+        return None
+    parameters = load_parameters()
+    if model == "speech-before":
+        parameters = dataclasses.replace(parameters, jaw=None, prosody=None)
+    return parameters
 
 
 def prepared(face, library, text, fps, model):
     script = lipscript.parse(f"@fps {fps}\n{text}\n", filename="<benchmark>")
+    return prepared_script(face, library, script, model)
+
+
+def prepared_script(face, library, script, model):
     timeline = plan(script)
-    return Prepared(script, timeline, face, library, pose(timeline, library, model))
+    interpolation = "linear" if model == "linear" else "speech"
+    return Prepared(script, timeline, face, library,
+                    pose(timeline, library, interpolation, parameters_of(model)))
 
 
 def _worst(values, pick):
@@ -98,9 +127,10 @@ def print_cost(face, library, repeat=3):
     seconds = {}
     for model in MODELS:
         best = float("inf")
+        interpolation = "linear" if model == "linear" else "speech"
         for _ in range(repeat):
             start = time.perf_counter()
-            pose(timeline, library, model)
+            pose(timeline, library, interpolation, parameters_of(model))
             best = min(best, time.perf_counter() - start)
         seconds[model] = best
     print(f"\nweights of {float(timeline.duration):.1f} s of speech at 30 fps "
@@ -167,7 +197,7 @@ def write_strips(face, library, folder: Path, fps=20, size=(480, 360)):
             if name == "fast bilabials":
                 continue
             rows = []
-            for model in MODELS:
+            for model in ("linear", "speech"):
                 p = prepared(face, library, text, fps, model)
                 rows.append((model, p, list(render(p.motion, renderer))))
             count = len(rows[0][2])
@@ -185,6 +215,91 @@ def write_strips(face, library, folder: Path, fps=20, size=(480, 360)):
             print(f"wrote {path}")
 
 
+#: The prosody table's columns: (key of prosody_evaluation.summary, header, format).
+PROSODY_COLUMNS = (
+    ("primary_median", "stressed median cm", ".2f"),
+    ("unstressed_median", "unstressed median cm", ".2f"),
+    ("stress_ratio", "ratio (goal <= 0.75)", ".2f"),
+    ("schwa_max", "schwa max cm (<= 0.9)", ".2f"),
+    ("open_min", "stressed /a/ min cm (>= 1.3)", ".2f"),
+    ("sibilant_share", "sibilants <= 0.6 cm & 3 deg %", "pct"),
+    ("sibilant_max", "sibilant max cm", ".2f"),
+    ("sibilant_jaw_max", "sibilant jaw max deg", ".1f"),
+    ("alveolar_max", "t d n max cm (<= 0.8)", ".2f"),
+    ("rounding_protrusion_min", "rounding protrusion min (>= 0.75)", ".2f"),
+    ("rounding_width_max", "rounding width max (<= 1.25)", ".2f"),
+)
+
+
+def prosody_rows(face, library):
+    """Per prosody sentence and speech model, its summary (prosody_evaluation.summary),
+    and per model the sibilants pooled over every sentence."""
+    isolated = isolated_shapes(face, library_basis(library))
+    rows, pooled = [], {}
+    for name, text in PROSODY_SENTENCES.items():
+        script = lipscript.parse(sentence_script(text), filename="<benchmark>")
+        for model in ("speech-before", "speech"):
+            evaluation = ProsodyEvaluation(prepared_script(face, library, script, model))
+            rows.append({"sentence": name, "model": model, **summary(evaluation, isolated)})
+            pooled.setdefault(model, []).extend(
+                s.values["opening"] <= 0.6 and s.values["jaw"] <= 3.0
+                for s in evaluation.consonants(SIBILANTS))
+    return rows, {model: float(np.mean(v)) for model, v in pooled.items()}
+
+
+def print_prosody(face, library):
+    rows, pooled = prosody_rows(face, library)
+    print(f"\nprosody at 165 wpm, 30 fps (vowel peaks over the middle 60 % of the vowel)")
+    print("sentence | model | " + " | ".join(h for _, h, _ in PROSODY_COLUMNS))
+    print(" | ".join("---" for _ in range(len(PROSODY_COLUMNS) + 2)))
+    for r in rows:
+        cells = [f"{100 * r[k]:.0f}" if f == "pct" else format(r[k], f)
+                 for k, _, f in PROSODY_COLUMNS]
+        print(f"{r['sentence']} | {r['model']} | " + " | ".join(cells).replace("nan", "–"))
+    print("sibilants within 0.6 cm and 3 deg, over every sentence (goal >= 90 %): " +
+          ", ".join(f"{m} {100 * v:.0f} %" for m, v in pooled.items()))
+
+
+#: Mouth crops (left, top, right, bottom) at 480x360 per view.
+CROPS = {"front": (170, 190, 310, 280), "side": (90, 170, 230, 260),
+         "three-quarter": (130, 180, 270, 270)}
+
+
+def write_prosody_strips(face, library, folder: Path, names=("table", "will"), fps=15,
+                         size=(480, 360)):
+    """Mouth close-ups of the prosody sentences, speech-before above speech, per view."""
+    from PIL import Image, ImageDraw
+
+    from lipscript.render import Renderer
+
+    for view, crop in CROPS.items():
+        cell_w, cell_h, per_row = crop[2] - crop[0], crop[3] - crop[1], 12
+        with Renderer(face, size=size, view=view) as renderer:
+            for name in names:
+                script = lipscript.parse(sentence_script(PROSODY_SENTENCES[name], fps),
+                                         filename="<benchmark>")
+                rows = []
+                for model in ("speech-before", "speech"):
+                    p = prepared_script(face, library, script, model)
+                    rows.append((model, p, list(render(p.motion, renderer))))
+                count = len(rows[0][2])
+                lines = (count + per_row - 1) // per_row
+                sheet = Image.new("RGB", (cell_w * per_row, cell_h * 2 * lines), "white")
+                for r, (model, p, frames) in enumerate(rows):
+                    keys = p.timeline.keyframes
+                    for i, frame in enumerate(frames):
+                        cell = Image.fromarray(frame).crop(crop)
+                        t = float(p.motion.times[i])
+                        token = [k.token for k in keys if float(k.time) <= t + 1e-9][-1]
+                        label = "b" if model == "speech-before" else "s"
+                        ImageDraw.Draw(cell).text((3, 2), f"{label} {t:.2f} {token}", fill="white")
+                        sheet.paste(cell, ((i % per_row) * cell_w,
+                                           ((i // per_row) * 2 + r) * cell_h))
+                path = folder / f"prosody-{name}-{view}.png"
+                sheet.save(path)
+                print(f"wrote {path}")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--strips", metavar="DIR", type=Path, help="write frame strips here")
@@ -195,8 +310,10 @@ def main(argv=None) -> int:
     print_coarticulation(face, library)
     print_cost(face, library)
     print_contacts(face, library)
+    print_prosody(face, library)
     if args.strips:
         write_strips(face, library, args.strips)
+        write_prosody_strips(face, library, args.strips)
     return 0
 
 

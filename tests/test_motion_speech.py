@@ -73,7 +73,11 @@ def test_motion_is_smooth_and_within_human_speeds(evaluations, case):
     figures = evaluations[case].smoothness()
     if case[0] != "fast bilabials":  # its 30-40 ms phones are exempt from the speed goal
         assert figures["peak_speed"] <= 30.0, figures
-    assert figures["motion_ratio"] <= 4.0, figures
+    # Peak over median frame-to-frame motion: reduced syllables (a schwa) move little by
+    # design, which lowers the median of a sentence that alternates them with open
+    # stressed vowels ("mama papa": 5.8; 2.7 when the schwa opened like /a/); the peak
+    # speed above bounds the fast frames themselves.
+    assert figures["motion_ratio"] <= 6.0, figures
     # C¹: velocities 0.1 ms apart differ by at most 1 cm/s anywhere (a velocity jump would
     # show whole; a 0.3 cm release in 40 ms has accelerations of ~1100 cm/s², 0.1 cm/s here).
     assert figures["velocity_step"] <= 1.0, figures
@@ -151,7 +155,7 @@ def test_a_minute_of_speech_has_a_weight_row_per_frame(face_and_library):
 
 def test_the_weights_blend_the_library_and_sum_to_one(face_and_library):
     motion = prepared(face_and_library, SENTENCES["hello world"]).motion
-    library = motion.weights[:, : motion.names.index("lip.y.upper.0")]
+    library = motion.weights[:, : motion.names.index("jaw.sin")]
     np.testing.assert_allclose(library.sum(axis=1), 1.0, rtol=0, atol=1e-12)
     assert (library >= -1e-12).all()
 

@@ -32,11 +32,11 @@ classes:
   PP.end: {magnitude: 0.6, anticipation: 0.06, carryover: 0.08}
   FF: {magnitude: 1.0, anticipation: 0.10, carryover: 0.12}
   TH: {magnitude: 0.5}
-  DD: {magnitude: 0.45}
+  DD: {magnitude: 0.3}
   kk: {magnitude: 0.25}
-  CH: {magnitude: 1.0, anticipation: 0.14}
-  SS: {magnitude: 0.6}
-  nn: {magnitude: 0.45}
+  CH: {magnitude: 0.6, anticipation: 0.14}
+  SS: {magnitude: 0.35}
+  nn: {magnitude: 0.3}
   ll: {magnitude: 0.35}
   RR: {magnitude: 0.5, anticipation: 0.16}
   ww: {magnitude: 1.0, anticipation: 0.24, carryover: 0.12}
@@ -64,7 +64,7 @@ jaw:
     nn: {magnitude: 6.0, anticipation: 0.08, carryover: 0.07, angle: 1.5}
     TH: {magnitude: 1.0}
     ll: {magnitude: 1.0}
-    PP: {magnitude: 1.5}
+    PP: {magnitude: 1.5, anticipation: 0.10, carryover: 0.08}
     PP.end: {magnitude: 1.0}
     FF: {magnitude: 1.0}
     kk: {magnitude: 0.5}
@@ -85,7 +85,7 @@ jaw:
 #             times their own, so a short stressed /w/ /u/ /o/ reaches its rounding.
 prosody:
   stress:
-    primary: {jaw: 1.2, lips: 1.15, dominance: 2.0}
+    primary: {jaw: 1.2, lips: 1.0, dominance: 2.0}
     secondary: {jaw: 1.0, lips: 1.0, dominance: 2.0}
     unstressed: {jaw: 0.6, lips: 0.7, dominance: 4.0}
   reduced: {phonemes: [AH, AX, ER, IH], jaw: 1.0, lips: 0.35}

@@ -139,14 +139,22 @@ class Evaluation:
 
     def holds(self, longest: float = 0.4) -> list:
         """Per vowel-like phone of ≥ ``longest`` s (not the rest pose): the largest relative
-        deviation of its opening from the isolated viseme's over the middle 60 %."""
+        deviation of its opening from its target's over the middle 60 % (the isolated
+        viseme's; under the speech model's prosody, the phone's own target: its stress and
+        length scale the jaw)."""
         results = []
+        target_of = getattr(self.motion.curves, "phone_target", None)
         for k, start, end in self.phones(lambda k: k.viseme != "sil" and k.state is None
                                          and float(k.duration or 0) >= longest):
             length = end - start
             dense = self.probe.shapes(self._weights(
                 dense_times(start + 0.2 * length, end - 0.2 * length)))["opening"]
             target = self.isolated[k.viseme]
+            if target_of is not None:
+                own = target_of(self.keyframes.index(k))
+                weights = np.zeros(self.motion.basis.column_count)
+                weights[:len(own)] = own
+                target = float(self.probe.shapes(weights)["opening"][0])
             results.append(PhoneCheck(k.token, start, end, {
                 "deviation": float(np.abs(dense - target).max() / abs(target))}))
         return results

@@ -32,11 +32,6 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 
-#: The largest lip amplitude a stress may ask (a stressed vowel's lips may go beyond their
-#: pose, hyperarticulated, by at most half of it).
-MAX_LIPS = 1.5
-
-
 @dataclass(frozen=True)
 class ProsodyParameters:
     """``prosody:`` of coarticulation.yaml (see the file for the meaning)."""
@@ -60,10 +55,11 @@ def read_prosody(section, reader, positive) -> ProsodyParameters:
         if key not in section:
             reader.fail(f"prosody.{key}", "missing")
 
-    def share(value, key, most=1.0):
+    def share(value, key):
+        # At most 1: a vowel's weights stay a convex blend of its pose and the rest.
         number = positive(value, key)
-        if number > most:
-            reader.fail(key, f"must be at most {most:g}, got {value!r}")
+        if number > 1:
+            reader.fail(key, f"must be at most 1, got {value!r}")
         return number
 
     def fields(key, names):
@@ -80,7 +76,7 @@ def read_prosody(section, reader, positive) -> ProsodyParameters:
         pair = reader.mapping(stress[name], f"prosody.stress.{name}")
         reader.unknown_keys(pair, ("jaw", "lips", "dominance"), f"prosody.stress.{name}", "key")
         stresses[digit] = (positive(pair.get("jaw"), f"prosody.stress.{name}.jaw"),
-                           share(pair.get("lips"), f"prosody.stress.{name}.lips", MAX_LIPS),
+                           share(pair.get("lips"), f"prosody.stress.{name}.lips"),
                            positive(pair.get("dominance"), f"prosody.stress.{name}.dominance"))
     reduced = fields("reduced", ("phonemes", "jaw", "lips"))
     phonemes = reduced["phonemes"]

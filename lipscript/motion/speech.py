@@ -475,6 +475,14 @@ class SpeechCurves:
         own = self.own_weights(library_weights)
         return np.hstack([own, np.zeros((len(own), self.basis.column_count - own.shape[1]))])
 
+    def phone_target(self, index: int) -> np.ndarray:
+        """(J1,) the pose phone ``index`` aims at, over the library and jaw columns: its
+        weights, and with the jaw channel its own jaw target (prosody included)."""
+        lips = self.phones.weights[index]
+        if self.jaw_phones is None:
+            return lips
+        return np.concatenate([lips, jaw_weights(self.jaw_phones.weights[index])[0]])
+
     def at(self, times) -> np.ndarray:
         """(F, J) weights at ``times`` (s; Fractions are evaluated at their float value)."""
         seconds = float_seconds(times)
