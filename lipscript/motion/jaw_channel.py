@@ -29,6 +29,8 @@ the result is still rest + Σ w D over fixed columns (render, glTF and curves ex
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from .basis import PoseBasis
@@ -92,7 +94,7 @@ def _key(face) -> str:
 
     hasher = cache.KeyHasher()
     hasher.text(_VERSION)
-    for path in engine_sources() + [__import__("pathlib").Path(__file__)]:
+    for path in engine_sources() + [Path(__file__)]:
         hasher.text(path.name)
         hasher.bytes(path.read_bytes())
     _face_key(hasher, face)

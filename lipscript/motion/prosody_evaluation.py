@@ -13,6 +13,7 @@ import numpy as np
 
 from .evaluation import dense_times
 from .measures import LipProbe
+from .prosody import syllable_stress
 
 #: Sentences at a conversational rate (165 wpm, inside 150-180): the issue's (23) and ours.
 ISSUE_SENTENCES = {
@@ -58,24 +59,6 @@ class PhonePeak:
     start: float
     end: float
     values: dict
-
-
-def syllable_stress(keyframes) -> list:
-    """Each keyframe's syllable stress: a vowel's own, a consonant's the nearest vowel's in
-    its word (the following one on a tie, an onset), None outside words."""
-    vowels = [i for i, k in enumerate(keyframes) if k.stress is not None]
-    out = []
-    for i, k in enumerate(keyframes):
-        if k.stress is not None or k.word is None:
-            out.append(k.stress)
-            continue
-        same = [v for v in vowels if keyframes[v].word_index == k.word_index]
-        if not same:
-            out.append(None)
-            continue
-        nearest = min(same, key=lambda v: (abs(v - i), v < i))
-        out.append(keyframes[nearest].stress)
-    return out
 
 
 class ProsodyEvaluation:
@@ -158,9 +141,8 @@ class ProsodyEvaluation:
 
 
 def isolated_shapes(face, basis) -> dict:
-    """class -> {opening, width, protrusion} of each library class's own pose, cm."""
-    from ..motion.basis import library_basis  # noqa: F401  (the names are the library's)
-
+    """class -> {opening, width, protrusion} of each rounded class's own pose, cm, over the
+    library's ``basis`` (:func:`lipscript.motion.basis.library_basis`)."""
     probe = LipProbe(face, basis)
     out = {}
     for name in set(ROUNDED.values()):
