@@ -49,8 +49,9 @@ classes:
 # The jaw channel (docs/motion.md "Jaw and lips"; JALI, Edwards et al. 2016): the jaw's
 # angle is blended apart from the lips' weights, from each phone's jaw target (its pose's
 # own angle; vowels scaled by `prosody` below), with these dominances (the same formulas,
-# magnitudes relative to each other). Sibilants and alveolars need the teeth nearly
-# together (PHONETICS.md: /s/ 0-2 mm incisor opening), so their jaw dominates its
+# magnitudes relative to each other; `angle`, degrees, a class's jaw target instead of its
+# pose's own). Sibilants and alveolars need the teeth nearly together (PHONETICS.md:
+# alveolars 2-5 mm of incisor opening, /s/ the teeth nearly together), so their jaw dominates its
 # neighbours' far more than their lips do; a bilabial or labiodental lets the jaw rise
 # toward its own (the closure itself is the lips' constraint); velars and /h/ leave the
 # jaw to the vowels round them (their tongue body follows the jaw, Keating et al. 1994).
