@@ -13,7 +13,7 @@ from lipscript.compiler import Prepared, plan, resolve_face, solve
 from lipscript.errors import VisemeError
 from lipscript.motion import pose
 from lipscript.motion.basis import library_basis
-from lipscript.motion.jaw_channel import JAW_NAMES, JawSplit, jaw_weights
+from lipscript.motion.jaw_channel import JAW_NAMES, JawSplit, jaw_angles, jaw_weights
 from lipscript.motion.prosody import syllable_stress
 from lipscript.motion.prosody_evaluation import (ALVEOLARS, SENTENCES, SIBILANTS,
                                                  ProsodyEvaluation, isolated_shapes,
@@ -70,6 +70,12 @@ def test_the_jaw_columns_turn_the_carried_skin_rigidly_at_any_angle(face_and_lib
     skin = np.asarray(face.skin.vertices)
     np.testing.assert_allclose(moved[jaw.nodes], jaw.carried_motion(skin, angle), atol=1e-9)
     assert jaw.angle_of(moved[:face.skin.node_count]) == pytest.approx(angle, abs=1e-9)
+    assert jaw_angles(weights[-2:])[0] == pytest.approx(angle, abs=1e-12)
+    # The lips-only columns carry no jaw: a frame's jaw is its jaw columns' alone.
+    lips_only = np.zeros(split.basis.column_count)
+    lips_only[split.basis.index("aa")] = 1.0
+    assert jaw.angle_of(split.basis.displacements(lips_only)[0][:face.skin.node_count]) == \
+        pytest.approx(0.0, abs=1e-9)
 
 
 def test_stress_rides_the_timeline_and_reaches_consonants_through_their_syllable():

@@ -49,6 +49,14 @@ def jaw_weights(angles) -> np.ndarray:
     return np.column_stack([np.sin(theta), 1.0 - np.cos(theta)])
 
 
+def jaw_angles(weights) -> np.ndarray:
+    """(F,) degrees: the jaw angle of (F, 2) weights of the jaw columns, the inverse of
+    :func:`jaw_weights` (the lips-only columns turn no jaw, so this is a frame's whole jaw).
+    Not a weighted sum of per-column angles: sin θ and 1 − cos θ are not linear in θ."""
+    weights = np.atleast_2d(np.asarray(weights, dtype=float))
+    return np.degrees(np.arctan2(weights[:, 0], 1.0 - weights[:, 1]))
+
+
 def _generators(jaw, points: np.ndarray) -> tuple:
     """(a × v, a × (a × v)) for ``points`` (k, 3), v = point − pivot: the chord's two
     fields per unit sin θ and per unit 1 − cos θ, cm."""
