@@ -1,5 +1,7 @@
 """The speech model's jaw channel and prosody (docs/motion.md "Jaw and lips"): measured on
-sentences at 165 wpm (the issue's and ours, lipscript.motion.prosody_evaluation), 30 fps."""
+sentences at 165 wpm (the issue's and ours, lipscript.motion.prosody_evaluation), 30 fps.
+The tests that pose speech are slow: a session's first speech pose solves the lip and
+tongue columns (about 20 s on a fresh cache)."""
 
 from __future__ import annotations
 
@@ -103,6 +105,7 @@ def test_unstressed_vowels_open_less_than_stressed_ones(evaluations):
                 assert p.values["opening"] >= 1.3, (name, p)
 
 
+@pytest.mark.slow  # a speech pose: the lip and tongue columns' first solve
 def test_the_issue_sentence_reduces_its_schwas(face_and_library):
     """"Put it on the table, then go back to the station.": the schwas of "the", "-ble" and
     "-tion" opened 1.32-1.48 cm under one weighting, more than "TAble" (0.89)."""
@@ -139,6 +142,7 @@ def test_rounding_reaches_its_target_in_stressed_syllables(evaluations, isolated
     assert checked >= 10
 
 
+@pytest.mark.slow  # a speech pose: the lip and tongue columns' first solve
 def test_closures_after_open_vowels_let_the_jaw_rise(face_and_library):
     """Under one weighting the closures of this sentence held the jaw at up to 4.2 degrees
     (after "map"'s /ae/); the p pose alone is 2."""
@@ -152,6 +156,7 @@ def test_closures_after_open_vowels_let_the_jaw_rise(face_and_library):
     assert len(angles) == 8 and max(angles) <= 3.3, angles
 
 
+@pytest.mark.slow  # a speech pose: the lip and tongue columns' first solve
 def test_a_vowel_written_stressed_or_without_a_digit_takes_its_full_target(face_and_library):
     openings = {}
     for vowel in ("AH0", "AH1", "AH"):
@@ -164,6 +169,7 @@ def test_a_vowel_written_stressed_or_without_a_digit_takes_its_full_target(face_
     assert openings["AH"] == pytest.approx(openings["AH1"], rel=0.2)
 
 
+@pytest.mark.slow  # a speech pose: the lip and tongue columns' first solve
 def test_without_a_jaw_section_the_model_is_one_weighting(face_and_library):
     parameters = dataclasses.replace(load_parameters(), jaw=None, prosody=None)
     motion = prepared(face_and_library, "@fps 30\n_(0.3) M AA1 M AH0 _(0.3)\n", parameters).motion
