@@ -43,6 +43,19 @@ class PhoneCheck:
     values: dict
 
 
+def library_pose(motion, name: str) -> np.ndarray:
+    """(J,) the weights over ``motion``'s basis of the library pose ``name`` as solved:
+    its column, and under the speech model's jaw channel (lips-only columns) its own jaw."""
+    weights = motion.basis.one_hot(name)
+    split = getattr(motion.curves, "split", None)
+    if split is not None:
+        from .jaw_channel import JAW_NAMES, jaw_weights
+
+        angle = split.angles[motion.basis.index(name)]
+        weights[[motion.basis.index(n) for n in JAW_NAMES]] = jaw_weights([angle])[0]
+    return weights
+
+
 def dense_times(start: float, end: float) -> np.ndarray:
     """Millisecond samples covering [start, end]."""
     count = max(int(round((end - start) / STEP)), 0) + 1
@@ -61,7 +74,7 @@ class Evaluation:
         solved = prepared.solved
         self.isolated = library_openings or {
             name if state is None else f"{name}.{state}": float(
-                self.probe.shapes(self.motion.basis.one_hot(
+                self.probe.shapes(library_pose(self.motion,
                     name if state is None else f"{name}.{state}"))["opening"][0])
             for name, state in solved.keys}
 
@@ -107,10 +120,12 @@ class Evaluation:
         return results
 
     def open_vowels(self, shortest: float = 0.08) -> list:
-        """Per open vowel (class aa) of ≥ ``shortest`` s: its largest opening over output
+        """Per open vowel (class aa, not unstressed) of ≥ ``shortest`` s: its largest opening over output
         frames and densely, as a share of the isolated viseme's opening."""
         results = []
+        # An unstressed vowel (a schwa) is reduced on purpose (docs/motion.md "Jaw and lips").
         for k, start, end in self.phones(lambda k: k.viseme in OPEN_VOWELS
+                                         and getattr(k, "stress", None) != 0
                                          and float(k.duration or 0) >= shortest):
             target = self.isolated[k.viseme]
             dense = self.probe.shapes(self._weights(dense_times(start, end)))["opening"]
@@ -124,14 +139,22 @@ class Evaluation:
 
     def holds(self, longest: float = 0.4) -> list:
         """Per vowel-like phone of ≥ ``longest`` s (not the rest pose): the largest relative
-        deviation of its opening from the isolated viseme's over the middle 60 %."""
+        deviation of its opening from its target's over the middle 60 % (the isolated
+        viseme's; under the speech model's prosody, the phone's own target: its stress and
+        length scale the jaw)."""
         results = []
+        target_of = getattr(self.motion.curves, "phone_target", None)
         for k, start, end in self.phones(lambda k: k.viseme != "sil" and k.state is None
                                          and float(k.duration or 0) >= longest):
             length = end - start
             dense = self.probe.shapes(self._weights(
                 dense_times(start + 0.2 * length, end - 0.2 * length)))["opening"]
             target = self.isolated[k.viseme]
+            if target_of is not None:
+                own = target_of(self.keyframes.index(k))
+                weights = np.zeros(self.motion.basis.column_count)
+                weights[:len(own)] = own
+                target = float(self.probe.shapes(weights)["opening"][0])
             results.append(PhoneCheck(k.token, start, end, {
                 "deviation": float(np.abs(dense - target).max() / abs(target))}))
         return results
