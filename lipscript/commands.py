@@ -205,49 +205,103 @@ def import_note(imported, output) -> str:
 
 def format_measure(report: dict, strongest: int = 3) -> str:
     """``lipc measure``'s table: per frame its index, time, opening, width and protrusion
-    (cm) and the ``strongest`` viseme weights (the lip and tongue columns' corrections are
-    in the JSON); then the rate and model."""
+    (cm), the ``strongest`` viseme weights (the lip and tongue columns' corrections are in
+    the JSON), then the jaw (degrees), the tongue's tip forward and up (cm), whether teeth
+    show, and the phone, word and stress under the frame; then the rate and model."""
     return "\n".join(measure_table_lines(report, strongest))
+
+
+#: ``lipc measure``'s table columns, in order (docs/motion.md "Measuring").
+MEASURE_HEADER = ("#", "time", "opening", "width", "protrusion", "weights", "jaw",
+                  "tip_fwd", "tip_up", "teeth", "phone", "word", "stress")
+#: The numeric columns (their name in the header, their format) other than the index.
+_MEASURE_NUMBERS = (("time", ".3f"), ("opening", ".3f"), ("width", ".3f"),
+                    ("protrusion", ".3f"), ("jaw", ".2f"), ("tip_fwd", ".3f"), ("tip_up", ".3f"))
 
 
 def measure_table_lines(report: dict, strongest: int = 3):
     """:func:`format_measure`'s lines, one at a time. ``report["frames"]`` may be an
     iterator (:func:`lipscript.compiler.measure_frames`): it is read once, and what the
-    column widths need is kept per frame as a few numbers and one short text, not the
-    frames."""
-    header = ("#", "time", "opening", "width", "protrusion", "weights")
-    columns, texts = [[] for _ in range(5)], []  # index, time, opening, width, protrusion
-    frames = report["frames"]
-    if hasattr(frames, "chunks"):  # measured a chunk at a time: arrays, not dicts
-        import numpy as np
+    column widths need is kept per frame as a few numbers (arrays) and one short text,
+    not the frames."""
+    numbers, texts, labels, which = _measure_columns(report["frames"], strongest)
+    count = len(texts)
+    index_width = max(len(MEASURE_HEADER[0]), len(str(count - 1)) if count else 0)
+    widths = [_column_width(h, numbers[h], f) for h, f in _MEASURE_NUMBERS]
+    weights_width = max([len("weights")] + [len(t) for t in texts])
+    label_widths = [max([len(h)] + [len(label[k]) for label in labels])
+                    for k, h in enumerate(("phone", "word", "stress"))]
+    cells = ([index_width] + widths[:4], [weights_width], widths[4:], [len("teeth")], label_widths)
+    header = MEASURE_HEADER
+    yield "  ".join([*(h.rjust(w) for h, w in zip(header[:5], cells[0])), header[5].ljust(weights_width),
+                     *(h.rjust(w) for h, w in zip(header[6:10], cells[2] + cells[3])),
+                     *(h.ljust(w) for h, w in zip(header[10:], label_widths))]).rstrip()
+    step = 2048  # formatted a slice at a time: the arrays are never all Python floats
+    for first in range(0, count, step):
+        rows = zip(*(numbers[h][first:first + step].tolist() for h, _ in _MEASURE_NUMBERS),
+                   numbers["teeth"][first:first + step].tolist(),
+                   which[first:first + step].tolist())
+        for k, (time, opening, width, protrusion, jaw, forward, up, teeth, label) in enumerate(rows):
+            figures = (time, opening, width, protrusion)
+            lip = "  ".join(f"{v:>{w}{f}}" for v, w, (_, f) in zip(figures, widths, _MEASURE_NUMBERS))
+            tip = "  ".join(f"{v:>{w}{f}}" for v, w, (_, f)
+                            in zip((jaw, forward, up), widths[4:], _MEASURE_NUMBERS[4:]))
+            names = "  ".join(t.ljust(w) for t, w in zip(labels[label], label_widths))
+            yield (f"{first + k:>{index_width}}  {lip}  {texts[first + k]:<{weights_width}}  "
+                   f"{tip}  {'yes' if teeth else 'no':>5}  {names}").rstrip()
+    yield ""
+    yield (f"{count_text(count, 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
+           f"{report['interpolation']} motion; lengths in cm, the jaw in degrees")
 
-        for start, times, shapes, weights in frames.chunks():
+
+def _column_width(header: str, values, format: str) -> int:
+    """The width of a numeric column: its header's, or its widest value's (a fixed-point
+    number is longest at the column's largest or most negative value; NaN is 3 wide)."""
+    import numpy as np
+
+    finite = values[np.isfinite(values)]
+    lengths = [len(f"{v:{format}}") for v in (finite.min(), finite.max())] if len(finite) else []
+    return max([len(header), *lengths, *([3] if len(finite) < len(values) else [])])
+
+
+def _measure_columns(frames, strongest: int) -> tuple:
+    """What :func:`measure_table_lines` writes from: ({column: (F,) array}, the F weights
+    texts, the (phone, word, stress) texts of each label, (F,) each frame's label index)."""
+    import numpy as np
+
+    keys = ("time", "opening", "width", "protrusion", "jaw")
+    blocks = {k: [] for k in (*keys, "tip", "teeth", "label")}
+    texts = []
+    if hasattr(frames, "chunks"):  # measured a chunk at a time: arrays, not dicts
+        for start, times, figures, weights in frames.chunks():
             texts += _strongest_texts(frames.names, weights, strongest)
-            for column, values in zip(columns, (np.arange(start, start + len(times)), times,
-                                                shapes["opening"], shapes["width"],
-                                                shapes["protrusion"])):
-                column.append(np.asarray(values))
-        columns = [np.concatenate(c).tolist() if c else [] for c in columns]
+            for key, values in zip(keys, (times, *(figures[k] for k in keys[1:]))):
+                blocks[key].append(np.asarray(values, dtype=float))
+            blocks["tip"].append(figures["tongue_tip"])
+            blocks["teeth"].append(figures["teeth_visible"])
+            blocks["label"].append(figures["keyframe"])
+        labels = [*frames.labels, (None, None, None)]  # index -1: no keyframe
     else:
+        found = {}
         for frame in frames:
             weights = sorted(((w, n) for n, w in frame["weights"].items()
                               if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
                              reverse=True)
-            for column, key in zip(columns, ("index", "time", "opening", "width", "protrusion")):
-                column.append(frame[key])
             texts.append(" ".join(f"{n}={w:.2f}" for w, n in weights[:strongest]))
-    # "%.3f" is longest at a column's largest or most negative value.
-    widths = [max([len(header[0])] + [len(str(v)) for v in columns[0][-1:]])]
-    widths += [max([len(h)] + [len(f"{v:.3f}") for v in (min(c), max(c)) if c])
-               for h, c in zip(header[1:5], columns[1:])]
-    a, b, c, d, e = widths
-    yield "  ".join([*(h.rjust(w) for h, w in zip(header[:5], widths)), header[5]]).rstrip()
-    for index, time, opening, width, protrusion, weights in zip(*columns, texts):
-        yield (f"{index:>{a}}  {time:>{b}.3f}  {opening:>{c}.3f}  {width:>{d}.3f}  "
-               f"{protrusion:>{e}.3f}  {weights}").rstrip()
-    yield ""
-    yield (f"{count_text(len(texts), 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
-           f"{report['interpolation']} motion; lengths in cm")
+            for key in keys:
+                blocks[key].append(np.array([frame[key]], dtype=float))
+            blocks["tip"].append(np.array([frame["tongue_tip"]], dtype=float))
+            blocks["teeth"].append(np.array([frame["teeth_visible"]]))
+            label = (frame["phone"], frame["word"], frame["stress"])
+            blocks["label"].append(np.array([found.setdefault(label, len(found))]))
+        labels = list(found)
+    joined = {k: np.concatenate(v) if v else np.zeros((0, 2) if k == "tip" else 0)
+              for k, v in blocks.items()}
+    numbers = {k: joined[k] for k in keys}
+    numbers.update(tip_fwd=joined["tip"][:, 0], tip_up=joined["tip"][:, 1],
+                   teeth=joined["teeth"].astype(bool))
+    shown = [tuple("-" if v is None else str(v) for v in label) for label in labels]
+    return numbers, texts, shown, joined["label"].astype(np.int64)
 
 
 def _strongest_texts(names, weights, strongest: int) -> list:
@@ -294,25 +348,34 @@ def _chunked_json(frames):
     import numpy as np
 
     prefixes = [f"        {json.dumps(n)}: " for n in frames.names]
-    for start, times, shapes, weights in frames.chunks():
-        figures = [times, shapes["opening"], shapes["width"], shapes["protrusion"]]
-        if not all(np.isfinite(a).all() for a in [*figures, weights]):
-            names = frames.names
-            for i in range(len(times)):  # NaN or infinity: as the json module writes them
-                features = {k: float(shapes[k][i]) for k in ("opening", "width", "protrusion")}
-                yield _frame_json({"index": start + i, "time": float(times[i]), **features,
-                                   "weights": dict(zip(names, weights[i].tolist()))})
+    labels = [_labels_json(label) for label in frames.labels] + [_labels_json((None,) * 3)]
+    for start, times, figures, weights in frames.chunks():
+        numbers = [times, figures["opening"], figures["width"], figures["protrusion"],
+                   figures["jaw"], figures["tongue_tip"]]
+        if not all(np.isfinite(a).all() for a in [*numbers, weights]):
+            for frame in frames.frame_dicts(start, times, figures, weights):
+                yield _frame_json(frame)  # NaN or infinity: as the json module writes them
             continue
-        columns = [a.tolist() for a in figures]
+        time, opening, width, protrusion, jaw, tip = (a.tolist() for a in numbers)
+        teeth, which = figures["teeth_visible"].tolist(), figures["keyframe"].tolist()
         for i, row in enumerate(weights.tolist()):
-            head = (f'    {{\n      "index": {start + i},\n      "time": {columns[0][i]!r},\n'
-                    f'      "opening": {columns[1][i]!r},\n      "width": {columns[2][i]!r},\n'
-                    f'      "protrusion": {columns[3][i]!r},\n      "weights": ')
-            if row:
-                body = ",\n".join([p + repr(w) for p, w in zip(prefixes, row)])
-                yield head + "{\n" + body + "\n      }\n    }"
-            else:
-                yield head + "{}\n    }"
+            head = (f'    {{\n      "index": {start + i},\n      "time": {time[i]!r},\n'
+                    f'      "opening": {opening[i]!r},\n      "width": {width[i]!r},\n'
+                    f'      "protrusion": {protrusion[i]!r},\n      "weights": ')
+            body = ("{\n" + ",\n".join([p + repr(w) for p, w in zip(prefixes, row)]) + "\n      }"
+                    if row else "{}")
+            forward, up = tip[i]
+            tail = (f',\n      "jaw": {jaw[i]!r},\n      "tongue_tip": [\n        {forward!r},\n'
+                    f'        {up!r}\n      ],\n      "teeth_visible": {json.dumps(teeth[i])},\n')
+            yield head + body + tail + labels[which[i]] + "\n    }"
+
+
+def _labels_json(label) -> str:
+    """The ``phone``, ``word`` and ``stress`` members of a frame as :func:`_frame_json`
+    writes them."""
+    phone, word, stress = label
+    return (f'      "phone": {json.dumps(phone)},\n      "word": {json.dumps(word)},\n'
+            f'      "stress": {json.dumps(stress)}')
 
 
 def _frame_json(frame: dict) -> str:
@@ -326,6 +389,9 @@ def _frame_json(frame: dict) -> str:
                 text = "{\n" + inner + "\n      }"
             else:
                 text = "{}"
+        elif isinstance(value, list):
+            inner = ",\n".join(f"        {_number_json(v)}" for v in value)
+            text = "[\n" + inner + "\n      ]" if value else "[]"
         else:
             text = _number_json(value)
         parts.append(f"      {json.dumps(key)}: {text}")

@@ -592,9 +592,11 @@ def keyframe_images(script, view=None, size=None, face=None, background=None, qu
 def measure(script, fps=None, face=None, interpolation=None,
             settings: Settings | None = None) -> dict:
     """Every output frame of ``script`` (a Script or a path) as compiled: its index, time
-    (s), lip ``opening``, ``width`` and ``protrusion`` (cm, :mod:`lipscript.measure`) and
-    ``weights`` (column name -> weight). ``fps`` samples at a fixed rate (up to 1000, for
-    dense measurement). Returns ``{"fps": ..., "interpolation": ..., "frames": [...]}``
+    (s), lip ``opening``, ``width`` and ``protrusion`` (cm, :mod:`lipscript.measure`),
+    ``weights`` (column name -> weight), ``jaw`` (degrees), ``tongue_tip`` ([forward, up]
+    cm from the upper incisal edge), ``teeth_visible`` and the ``phone``, ``word`` and
+    ``stress`` under the frame (:class:`lipscript.motion.measures.MeasuredFrames`). ``fps``
+    samples at a fixed rate (up to 1000, for dense measurement). Returns ``{"fps": ..., "interpolation": ..., "frames": [...]}``
     (``lipc measure --json``)."""
     report = measure_frames(script, fps=fps, face=face, interpolation=interpolation,
                             settings=settings)
@@ -611,4 +613,4 @@ def measure_frames(script, fps=None, face=None, interpolation=None,
                        settings=settings)
     motion = prepared.motion
     return {"fps": float(motion.frame_rate), "interpolation": motion.interpolation,
-            "frames": MeasuredFrames(prepared.face, motion)}
+            "frames": MeasuredFrames(prepared.face, motion, prepared.timeline)}

@@ -1,13 +1,19 @@
-"""``lipc measure``: every frame's lip features and weights, as a table or JSON."""
+"""``lipc measure``: every frame's lip features, weights and articulation (the jaw, the
+tongue's tip, the teeth, the phone under it), as a table or JSON."""
 
 from __future__ import annotations
 
 import json
+from fractions import Fraction
 from pathlib import Path
 
+import numpy as np
 import pytest
+import yaml
 
+import lipscript
 from lipscript.cli import main
+from lipscript.compiler import measure, prepare
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -25,8 +31,11 @@ def test_measure_json_has_the_documented_shape_and_the_solved_features(capsys):
     assert (report["fps"], report["interpolation"]) == (10.0, "linear")
     assert [f["index"] for f in report["frames"]] == list(range(8))
     assert [round(f["time"], 9) for f in report["frames"]] == [k / 10 for k in range(8)]
-    assert set(report["frames"][0]) == {"index", "time", "opening", "width", "protrusion",
-                                        "weights"}
+    # The lip features and weights as before (outside tools read them), then the
+    # articulation.
+    assert list(report["frames"][0]) == ["index", "time", "opening", "width", "protrusion",
+                                         "weights", "jaw", "tongue_tip", "teeth_visible",
+                                         "phone", "word", "stress"]
     # Frame 5 is the u keyframe (l(0.3) u~(0.2) u ...): exactly ou's solved pose.
     assert main(["solve", "ou", "--json"]) == 0
     solved = json.loads(capsys.readouterr().out)
@@ -55,12 +64,115 @@ def test_measure_table_names_the_strongest_weights(capsys):
     status, out, _ = _run(capsys, "measure", str(ROOT / "samples" / "loop.lips"))
     assert status == 0
     lines = out.splitlines()
-    assert lines[0].split() == ["#", "time", "opening", "width", "protrusion", "weights"]
-    assert lines[4].split() == ["3", "0.300", "0.751", "4.230", "0.326", "ou=0.50", "ll=0.50"]
-    assert lines[-1] == "8 frames at 10 fps, linear motion; lengths in cm"
+    assert lines[0].split() == ["#", "time", "opening", "width", "protrusion", "weights", "jaw",
+                                "tip_fwd", "tip_up", "teeth", "phone", "word", "stress"]
+    # Frame 3, halfway from l to u: the jaw halfway from ll's 4 degrees to ou's 3.
+    assert lines[4].split() == ["3", "0.300", "0.751", "4.230", "0.326", "ou=0.50", "ll=0.50",
+                                "3.50", "-0.609", "-0.369", "yes", "u", "-", "-"]
+    assert lines[-1] == "8 frames at 10 fps, linear motion; lengths in cm, the jaw in degrees"
+    # The numbers after the weights end under the end of their headers.
+    for name in ("jaw", "tip_fwd", "tip_up", "teeth"):
+        end = lines[0].index(name) + len(name)
+        assert all(line[end - 1] != " " and line[end] == " " for line in lines[1:9])
 
 
 def test_measure_rejects_a_rate_above_1000_as_usage(capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["measure", str(ROOT / "samples" / "loop.lips"), "--fps", "1001"])
     assert exit_.value.code == 2
+
+
+# -- the articulation: jaw, tongue tip, teeth, phone ------------------------------------------
+
+
+def _held(token: str) -> dict:
+    """The one frame of ``token``'s pose held (its viseme's solved pose alone)."""
+    script = lipscript.parse(f"@interp linear\n{token}(0.5)\n", filename="held.lips")
+    return measure(script)["frames"][0]
+
+
+def _viseme_jaw(name: str) -> float:
+    data = yaml.safe_load((ROOT / "visemes" / f"{name}.yaml").read_text())
+    return float(data["jaw"]["angle"])
+
+
+def test_the_jaw_of_a_pose_alone_is_its_viseme_files_angle():
+    assert _held("_")["jaw"] == pytest.approx(0.0, abs=1e-9)
+    for token, viseme in (("AA", "aa"), ("OW", "oh"), ("f", "FF"), ("th", "TH")):
+        frame = _held(token)
+        assert frame["weights"][viseme] == 1.0
+        assert frame["jaw"] == pytest.approx(_viseme_jaw(viseme), abs=0.05)
+
+
+def test_the_jaw_is_read_through_explicit_jaw_columns_too(face):
+    """A column set with a jaw column (the speech model's ``jaw.*``): a pure rotation of the
+    mandible reads as its angle, and blends as the weighted sum."""
+    from lipscript.motion.measures import ArticulationProbe
+
+    basis = prepare(lipscript.parse("_(0.5)\n", filename="rest.lips")).motion.basis
+    column = np.zeros((basis.node_count, 3))
+    column[face.jaw.nodes] = face.jaw.carried_motion(face.skin.vertices, 5.0)
+    extended = basis.extended(["jaw.open"], column[None])
+    probe = ArticulationProbe(face, extended)
+    weights = np.array([extended.one_hot("jaw.open"),
+                        0.5 * extended.one_hot("jaw.open") + 0.5 * extended.one_hot("aa")])
+    np.testing.assert_allclose(probe.jaw(weights), [5.0, 0.5 * 5.0 + 0.5 * _viseme_jaw("aa")],
+                               atol=0.05)
+
+
+def test_the_tongue_tip_at_rest_is_where_docs_face_puts_it(face):
+    """docs/face.md: the tip rests 0.35 cm below the lower incisors' edge, against their
+    lingual face; that edge stands 0.15 cm above the upper one (overbite), its labial face
+    0.33 cm behind the upper's (overjet)."""
+    from lipscript.face.parts import mouth_dentition
+    from lipscript.face.teeth import OVERBITE, TONGUE_TIP_BELOW_EDGE
+
+    dent = mouth_dentition(face.skin)
+    edge = dent.upper.at(np.array([0.0]))[0][0]  # the upper edge's labial point, midline
+    expected = dent.tongue_tip() - edge
+    forward, up = _held("_")["tongue_tip"]
+    assert up == pytest.approx(OVERBITE - TONGUE_TIP_BELOW_EDGE, abs=0.01)  # -0.20 cm
+    assert (forward, up) == pytest.approx((expected[2], expected[1]), abs=0.01)
+    assert -1.0 < forward < -0.8  # behind the lower incisors, inside the arch
+
+
+def test_the_tongue_tip_of_th_lies_between_the_incisal_edges(face):
+    forward, up = _held("th")["tongue_tip"]
+    assert abs(forward) < 0.1  # at the upper incisors' edge, front to back
+    # Below the upper edge and above the lower edge, which the jaw's 3.5 degrees dropped.
+    from lipscript.face.teeth import OVERBITE
+
+    lower_edge = OVERBITE - face.jaw.opening(_viseme_jaw("TH"))
+    assert lower_edge < up < 0.0
+
+
+def test_teeth_show_through_an_open_mouth_and_not_through_closed_lips():
+    assert _held("_")["teeth_visible"] is False
+    assert _held("p.start")["teeth_visible"] is False
+    assert _held("m")["teeth_visible"] is False
+    assert _held("AA")["teeth_visible"] is True
+    assert _held("IY")["teeth_visible"] is True
+
+
+def test_phone_word_and_stress_are_the_keyframes_under_each_frame(tmp_path):
+    from lipscript.timeline import Keyframe
+
+    script = tmp_path / "hello.lips"
+    script.write_text('@fps 100\n_(0.2) "hello" _(0.2)\n')
+    frames = measure(script)["frames"]
+    timeline = prepare(script).timeline
+    keys = timeline.keyframes
+    assert [k.phoneme for k in keys] == ["_", "HH", "AH", "l", "OW", "_"]
+    for frame in frames:
+        key = max((k for k in keys if k.time <= Fraction(round(frame["time"] * 100), 100)),
+                  key=lambda k: k.time)
+        assert (frame["phone"], frame["word"]) == (key.phoneme, key.word)
+        assert frame["stress"] == getattr(key, "stress", None)
+    by_time = {round(f["time"], 2): f for f in frames}
+    assert (by_time[0.1]["phone"], by_time[0.1]["word"]) == ("_", None)  # the pause
+    assert (by_time[0.2]["phone"], by_time[0.2]["word"]) == ("HH", "hello")  # on its keyframe
+    assert (by_time[0.27]["phone"], by_time[0.45]["phone"]) == ("AH", "OW")
+    assert (by_time[0.7]["phone"], by_time[0.7]["word"]) == ("_", None)
+    if "stress" in getattr(Keyframe, "__dataclass_fields__", {}):
+        assert (by_time[0.27]["stress"], by_time[0.45]["stress"]) == (0, 1)  # AH0, OW1
+        assert by_time[0.7]["stress"] is None

@@ -168,6 +168,15 @@ class Jaw:
         image = linear @ e1
         return float(np.degrees(np.arctan2(image @ e2, image @ e1)))
 
+    def column_angles(self, columns) -> np.ndarray:
+        """(J,) :meth:`angle_of` of each column of (J, n, 3) skin displacements, degrees.
+
+        A blend's jaw is read as ``weights @ column_angles`` (the jaw's linear parameter:
+        a pose's field is the chord of its rotation, so weight w of a column of angle θ is
+        the jaw w·θ of the linear model, exact at every pose; docs/motion.md "Measuring").
+        """
+        return np.array([self.angle_of(column) for column in np.asarray(columns)], dtype=float)
+
 
 def affine_weights(sources: np.ndarray, points) -> np.ndarray:
     """(k, s) weights w with Σ_j w_ij d(source_j) = d(point_i) for every affine field d
