@@ -18,11 +18,11 @@ from hypothesis import given, settings, strategies as st
 
 import lipscript
 from lipscript.cli import main
-from lipscript.compiler import export, prepare, read_script
+from lipscript.compiler import export, measure, prepare, read_script
 from lipscript.errors import LipscriptError
 from lipscript.interchange import import_file
 from lipscript.interchange.cues import timeline_cues
-from lipscript.interchange.gltf import METRES, PBR, face_parts
+from lipscript.interchange.gltf import METRES, PBR, face_parts, target_order
 from lipscript.interchange.maps import load_arkit_map, load_shape_map
 from lipscript.timeline import plan
 
@@ -85,14 +85,15 @@ def test_the_animation_reproduces_the_compiled_motion_at_every_frame(exported):
     result, prepared, path = exported
     motion, face = prepared.motion, prepared.face
     gltf, read = _gltf(path)
-    names = list(motion.names)
-    # One animation, one sampler keyed at the frame times, its output the (F, J) weights.
+    order, names = target_order(motion.names)
+    # One animation, one sampler keyed at the frame times, its output the (F, J) weights
+    # in the targets' order.
     (animation,) = gltf.animations
     (sampler,) = animation.samplers
     times = read(sampler.input)
     np.testing.assert_allclose(times, [float(t) for t in motion.times], rtol=0, atol=1e-6)
     weights = read(sampler.output).reshape(motion.frame_count, len(names))
-    np.testing.assert_allclose(weights, motion.weights, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(weights, motion.weights[:, order], rtol=0, atol=1e-6)
     assert sampler.interpolation == "LINEAR" and len(times) == result.timeline.frame_count
     # Every moving mesh: its targets are the columns, named in extras.targetNames; rest plus
     # the weighted targets is the compiled frame's positions, in metres.
@@ -115,6 +116,25 @@ def test_the_animation_reproduces_the_compiled_motion_at_every_frame(exported):
             ours = rest + np.tensordot(weights[frame], targets, axes=1)
             theirs = part.positions + part.displacement @ (expected[k] - rest_nodes)
             np.testing.assert_allclose(ours, theirs * METRES, rtol=0, atol=2e-7)  # 0.2 µm
+
+
+def test_the_named_shapes_come_first_and_the_corrections_under_one_prefix(exported):
+    """An animator's shape-key list: the visemes (and plosive states), then the blinks and
+    any other named shape, then the speech model's FE corrections as ``fix.*``."""
+    _, prepared, path = exported
+    gltf, _ = _gltf(path)
+    names = gltf.meshes[[m.name for m in gltf.meshes].index("skin")].extras["targetNames"]
+    columns = list(prepared.motion.names)
+    visemes = [n for n in columns if not n.startswith(("lip.", "tongue.", "blink.", "jaw.",
+                                                        "brow."))]
+    assert names[:len(visemes)] == visemes and names[:4] == ["sil", "PP", "PP.start", "PP.end"]
+    shapes = [n for n in columns if not n.startswith(("lip.", "tongue."))]
+    fixes = names[len(shapes):]
+    assert names[:len(shapes)] == shapes and "blink.closed" in shapes
+    assert len(fixes) == 90 and all(n.startswith("fix.") for n in fixes)
+    assert [n.removeprefix("fix.") for n in fixes] == [n for n in columns
+                                                       if n.startswith(("lip.", "tongue."))]
+    assert "fix.lip.y.upper.3" in fixes and "fix.tongue.x.0" in fixes
 
 
 def test_the_glb_is_in_metres_with_normals_materials_and_every_part(exported):
@@ -203,7 +223,7 @@ def test_blender_imports_the_shape_keys_and_the_action(exported):
     assert line is not None, run.stdout[-2000:] + run.stderr[-2000:]
     objects = json.loads(line[len("RESULT "):])["objects"]
     skin = objects["skin"]
-    assert skin["shape_keys"] == ["Basis", *prepared.motion.names]
+    assert skin["shape_keys"] == ["Basis", *target_order(prepared.motion.names)[1]]
     assert skin["keyframes"] == result.timeline.frame_count
     assert objects["eye.left"]["shape_keys"] == []
 
@@ -354,14 +374,19 @@ def test_curves_csv_and_json_are_the_motions_pose_weights(tmp_path):
     rows = (tmp_path / "w.csv").read_text().splitlines()
     header = rows[0].split(",")
     poses = [n for n in motion.names if not n.startswith(("lip.", "tongue.", "blink."))]  # library poses only
-    assert header == ["frame", "time", *poses] and len(rows) == motion.frame_count + 1
-    values = np.array([[float(v) for v in row.split(",")[2:]] for row in rows[1:]])
+    # The poses' weights, then the jaw channel (degrees).
+    assert header == ["frame", "time", *poses, "jaw"] and len(rows) == motion.frame_count + 1
+    values = np.array([[float(v) for v in row.split(",")[2:-1]] for row in rows[1:]])
     columns = [motion.names.index(n) for n in poses]
     np.testing.assert_allclose(values, motion.weights[:, columns], atol=5e-7)
     np.testing.assert_allclose(values.sum(axis=1), 1, atol=1e-5)  # the poses' weights sum to 1
+    jaw = np.array([float(row.split(",")[-1]) for row in rows[1:]])
+    measured = [f["jaw"] for f in measure(script_path)["frames"]]
+    np.testing.assert_allclose(jaw, measured, atol=5e-7)  # as lipc measure reads it
     export(script_path, tmp_path / "w.json", format="curves-json")
     document = json.loads((tmp_path / "w.json").read_text())
-    assert document["names"] == poses and document["kind"] == "poses"
+    assert document["names"] == [*poses, "jaw"] and document["kind"] == "poses"
+    np.testing.assert_allclose(document["curves"]["jaw"], measured, atol=5e-7)
     assert document["frame_count"] == motion.frame_count and document["fps"] == 30.0
     np.testing.assert_allclose(document["curves"]["aa"], motion.weights[:, motion.names.index("aa")],
                                atol=5e-7)
@@ -379,15 +404,37 @@ def test_arkit_curves_follow_the_mapping_data(tmp_path):
     weights = motion.weights[:, [motion.names.index(n) for n in poses]]
     expected = np.clip(weights @ arkit.matrix(poses), 0, 1)
     for k, name in enumerate(arkit.names):
-        np.testing.assert_allclose(document["curves"][name], expected[:, k], atol=5e-7)
+        if name != "jawOpen":
+            np.testing.assert_allclose(document["curves"][name], expected[:, k], atol=5e-7)
+    # jawOpen is the measured jaw over the widest viseme's (aa's 7 degrees), 0-1.
+    assert arkit.jaw == "jawOpen" and "jawOpen" in arkit.names
     jaw = np.array(document["curves"]["jawOpen"])
-    # The open vowels open the jaw more than the bilabials do.
+    measured = np.array([f["jaw"] for f in measure(script_path)["frames"]])
+    np.testing.assert_allclose(jaw, np.clip(measured / 7.0, 0, 1), atol=5e-7)
+    assert jaw.max() <= 1.0 and jaw.min() >= 0.0
+    # The open vowel opens the jaw more than the bilabial before it (whose jaw, between
+    # two vowels, stays partly open: the lips close it).
     times = np.array(document["times"])
     at = lambda t: jaw[np.argmin(abs(times - t))]
     timeline = plan(read_script(script_path))
     vowel = next(k for k in timeline.keyframes if k.phoneme == "AA")
     closure = next(k for k in timeline.keyframes if k.viseme == "PP" and k.state == "start")
-    assert at(float(vowel.time + vowel.duration / 2)) > 2 * at(float(closure.time + closure.duration / 2))
+    assert at(float(vowel.time + vowel.duration / 2)) > 1.5 * at(float(closure.time + closure.duration / 2))
+
+
+def test_arkit_jaw_open_of_the_widest_viseme_is_one_and_of_rest_zero(tmp_path):
+    script_path = tmp_path / "a.lips"
+    script_path.write_text("@interp linear\n_(0.2) AA(0.2) p.start(0.2) _(0.2)\n")
+    export(script_path, tmp_path / "a.csv", format="arkit-csv")
+    rows = [row.split(",") for row in (tmp_path / "a.csv").read_text().splitlines()]
+    column = rows[0].index("jawOpen")
+    jaw = {float(row[1]): float(row[column]) for row in rows[1:]}
+    close = rows[0].index("mouthClose")
+    assert (jaw[0.0], jaw[0.2]) == (0.0, 1.0)  # rest; aa, the widest jaw
+    # The bilabial closure: its 2 degrees of 7, cancelled at the lips by mouthClose.
+    assert jaw[0.4] == pytest.approx(2 / 7, abs=1e-6)
+    assert float(rows[1:][[float(r[1]) for r in rows[1:]].index(0.4)][close]) == pytest.approx(
+        jaw[0.4], abs=0.005)
 
 
 # -- the command line ------------------------------------------------------------------------

@@ -52,7 +52,7 @@ def _curves(kind: str, table: str):
     def write(suffix, timeline, motion, face, fps, sound_file, extras) -> bytes:
         from .curves import arkit_curves, curves_csv, curves_json, pose_curves
 
-        names, values = (arkit_curves if kind == "arkit" else pose_curves)(motion)
+        names, values = (arkit_curves if kind == "arkit" else pose_curves)(motion, face)
         if table == "csv":
             return curves_csv(motion, names, values).encode()
         return curves_json(motion, names, values, kind).encode()

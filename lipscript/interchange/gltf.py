@@ -9,7 +9,12 @@ with smooth normals and its vertex colours (``COLOR_0``, linear, as glTF wants t
 With a motion, every mesh that moves gets one morph target per weight column of the
 motion (``mesh.extras.targetNames`` names them, as Blender and three.js read them): the
 column's displacement of its vertices (a part's is ``binding @ D_j``), and the change of
-its normals at the column's largest weight in the motion (exact there). One animation,
+its normals at the column's largest weight in the motion (exact there). The named shapes
+come first, in the motion's order (the visemes and plosive states, the jaw, the blinks and
+brows, ...), then the speech model's correction columns (``lip.*``, ``tongue.*``: FE
+corrections of this face's own lips and tongue, no shape an animator keys), renamed under
+:data:`CORRECTION_PREFIX` (``fix.lip.y.upper.3``) so that a shape-key list reads as
+shapes first (:func:`target_order`). One animation,
 ``speech``, holds one weights sampler (LINEAR) keyed at every frame time, shared by the
 channels of every moving node: at frame k the file's weights are the motion's
 ``weights[k]`` (as float32), so ``rest + Σ w_j D_j`` reproduces each frame's positions.
@@ -47,6 +52,10 @@ PBR = {
 LIP_REGION_PREFIX = "lip"
 #: The animation's name.
 ANIMATION_NAME = "speech"
+#: Weight columns that are corrections, not shapes (the speech model's lip-contact and
+#: tongue-contact columns), and the prefix their morph targets are named under.
+CORRECTIONS = ("lip.", "tongue.")
+CORRECTION_PREFIX = "fix."
 
 _FLOAT, _UINT16, _UINT32 = 5126, 5123, 5125
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -97,6 +106,17 @@ def face_parts(face) -> list:
                               [(part.material, np.asarray(part.triangles, dtype=np.int64))],
                               np.asarray(part.colors, float), binding))
     return parts
+
+
+def target_order(names) -> tuple:
+    """(order, target names): the morph targets of weight columns ``names``, the named
+    shapes first and the :data:`CORRECTIONS` after them (each group in column order), a
+    correction named ``fix.`` + its column's name. Target k is column ``order[k]``."""
+    names = list(names)
+    shapes = [j for j, n in enumerate(names) if not n.startswith(CORRECTIONS)]
+    fixes = [j for j, n in enumerate(names) if n.startswith(CORRECTIONS)]
+    return (np.array(shapes + fixes, dtype=np.int64),
+            [names[j] for j in shapes] + [CORRECTION_PREFIX + names[j] for j in fixes])
 
 
 def vertex_normals(positions: np.ndarray, triangles: np.ndarray) -> np.ndarray:
@@ -179,10 +199,11 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
     material_index = {name: k for k, name in enumerate(materials)}
     columns = None
     if motion is not None:
-        columns = np.asarray(motion.basis.columns, float)  # (J, N, 3) cm
+        order, target_names = target_order(motion.names)
+        columns = np.asarray(motion.basis.columns, float)[order]  # (J, N, 3) cm, target order
         peak = np.zeros(len(columns))
         for _, block in _weight_chunks(motion):  # a chunk at a time: no F x J table
-            peak = np.maximum(peak, np.abs(np.asarray(block, float)).max(axis=0, initial=0.0))
+            peak = np.maximum(peak, np.abs(np.asarray(block, float)[:, order]).max(axis=0, initial=0.0))
         peak = np.where(peak > 0, peak, 1.0)
     meshes, nodes, moving = [], [], []
     for part in parts:
@@ -212,7 +233,7 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
         mesh = {"name": part.name, "primitives": primitives}
         if targets:
             mesh["weights"] = [0.0] * len(targets)
-            mesh["extras"] = {"targetNames": list(motion.names)}
+            mesh["extras"] = {"targetNames": target_names}
             moving.append(len(nodes) + 1)
         meshes.append(mesh)
         nodes.append({"name": part.name, "mesh": len(meshes) - 1})
@@ -228,7 +249,7 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
     if motion is not None and moving and motion.frame_count:
         times = np.array([float(t) for t in motion.times])
         sampler = {"input": buffer.floats(times, "SCALAR", target=None, bounds=True),
-                   "output": buffer.floats(_float32_weights(motion).ravel(), "SCALAR",
+                   "output": buffer.floats(_float32_weights(motion, order).ravel(), "SCALAR",
                                            target=None),
                    "interpolation": "LINEAR"}
         document["animations"] = [{
@@ -265,8 +286,9 @@ def _weight_chunks(motion):
     return [(0, np.asarray(motion.weights, float))]
 
 
-def _float32_weights(motion) -> np.ndarray:
-    """(F, J) float32: the animation's output, assembled chunk by chunk (the file holds it
-    as float32; a float64 table of every frame is never made)."""
-    blocks = [np.asarray(block, dtype=np.float32) for _, block in _weight_chunks(motion)]
+def _float32_weights(motion, order) -> np.ndarray:
+    """(F, J) float32: the animation's output, the columns in target ``order``, assembled
+    chunk by chunk (the file holds it as float32; a float64 table of every frame is never
+    made)."""
+    blocks = [np.asarray(block, dtype=np.float32)[:, order] for _, block in _weight_chunks(motion)]
     return np.concatenate(blocks) if blocks else np.zeros((0, len(motion.names)), np.float32)

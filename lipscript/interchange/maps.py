@@ -252,13 +252,16 @@ def load_ipa_map() -> IpaMap:
 class ArkitMap:
     """ARKit coefficients per pose (``visemes/maps/arkit.yaml``).
 
-    names : the coefficients some pose uses, in Apple's order.
+    names : the coefficients some pose uses, and the jaw's, in Apple's order.
     poses : pose -> {coefficient: value in [0, 1]}.
+    jaw : the coefficient the face's jaw gives (the map's ``jaw``: its angle over the
+        widest viseme's, lipscript.interchange.curves), which no pose sets; or None.
     """
 
     path: Path
     names: tuple
     poses: dict
+    jaw: str | None = None
 
     def matrix(self, pose_order):
         """(J, K) the coefficients of each pose in ``pose_order`` (0 for a pose the map
@@ -282,6 +285,10 @@ def load_arkit_map() -> ArkitMap:
         raise VisemeError(f"{path}: names: must be a list of ARKit coefficient names")
     poses = pose_names(table)
     given = _table_of(path, data, "poses")
+    jaw = data.get("jaw")
+    if jaw is not None and jaw not in known:
+        raise VisemeError(f"{path}: jaw: {jaw!r} is not an ARKit coefficient"
+                          f"{close_matches(str(jaw), known)}")
     values = {}
     for pose, coefficients in given.items():
         if pose not in poses:
@@ -293,6 +300,9 @@ def load_arkit_map() -> ArkitMap:
             if name not in known:
                 raise VisemeError(f"{path}: poses.{pose}.{name}: not an ARKit coefficient"
                                   f"{close_matches(name, known)}")
+            if name == jaw:
+                raise VisemeError(f"{path}: poses.{pose}.{name}: the face's jaw gives "
+                                  f"{name} (jaw: {name}); a pose does not set it")
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not 0 <= value <= 1:
                 raise VisemeError(f"{path}: poses.{pose}.{name}: must be a number from 0 to 1, "
@@ -301,5 +311,5 @@ def load_arkit_map() -> ArkitMap:
     missing = [p for p in poses if p not in values]
     if missing:
         raise VisemeError(f"{path}: poses: no entry for {', '.join(missing)}")
-    used = {name for coefficients in values.values() for name in coefficients}
-    return ArkitMap(path, tuple(n for n in known if n in used), values)
+    used = {name for coefficients in values.values() for name in coefficients} | {jaw}
+    return ArkitMap(path, tuple(n for n in known if n in used), values, jaw)

@@ -17,8 +17,14 @@
 # lower / upper lip", tongueOut "extension of the tongue") and from the jaw openings and
 # lip shapes of PHONETICS (low vowels 10-15 mm incisor separation, high vowels and
 # alveolars 2-6 mm; rounding for o u w, spreading for i e s). A bilabial closes the lips
-# with mouthClose equal to its jawOpen, as ARKit rigs expect (the two cancel at the lips).
+# with mouthClose equal to its jawOpen, as ARKit rigs expect (the two cancel at the lips):
+# 0.29, its 2 degrees over aa's 7 on the default face.
+#
+# jaw: the coefficient the face's own jaw gives, per frame: the jaw's angle (read from the
+# motion as `lipc measure` reads it) over the widest jaw of the face's viseme poses,
+# clamped to 0-1. No pose sets it.
 name: ARKit
+jaw: jawOpen
 names: [browDownLeft, browDownRight, browInnerUp, browOuterUpLeft, browOuterUpRight,
         cheekPuff, cheekSquintLeft, cheekSquintRight, eyeBlinkLeft, eyeBlinkRight,
         eyeLookDownLeft, eyeLookDownRight, eyeLookInLeft, eyeLookInRight, eyeLookOutLeft,
@@ -32,28 +38,28 @@ names: [browDownLeft, browDownRight, browInnerUp, browOuterUpLeft, browOuterUpRi
         noseSneerRight, tongueOut]
 poses:
   sil: {}
-  PP: {jawOpen: 0.08, mouthClose: 0.08, mouthPressLeft: 0.35, mouthPressRight: 0.35}
-  PP.start: {jawOpen: 0.08, mouthClose: 0.08, mouthPressLeft: 0.5, mouthPressRight: 0.5,
+  PP: {mouthClose: 0.29, mouthPressLeft: 0.35, mouthPressRight: 0.35}
+  PP.start: {mouthClose: 0.29, mouthPressLeft: 0.5, mouthPressRight: 0.5,
              mouthRollLower: 0.1, mouthRollUpper: 0.1}
-  PP.end: {jawOpen: 0.12, mouthLowerDownLeft: 0.1, mouthLowerDownRight: 0.1}
-  FF: {jawOpen: 0.08, mouthRollLower: 0.6, mouthUpperUpLeft: 0.25, mouthUpperUpRight: 0.25,
+  PP.end: {mouthLowerDownLeft: 0.1, mouthLowerDownRight: 0.1}
+  FF: {mouthRollLower: 0.6, mouthUpperUpLeft: 0.25, mouthUpperUpRight: 0.25,
        mouthShrugUpper: 0.1}
-  TH: {jawOpen: 0.15, tongueOut: 0.35, mouthLowerDownLeft: 0.1, mouthLowerDownRight: 0.1}
-  DD: {jawOpen: 0.15, mouthStretchLeft: 0.15, mouthStretchRight: 0.15}
-  kk: {jawOpen: 0.2, mouthStretchLeft: 0.1, mouthStretchRight: 0.1}
-  CH: {jawOpen: 0.1, mouthFunnel: 0.5, mouthPucker: 0.2, mouthShrugUpper: 0.2,
+  TH: {tongueOut: 0.35, mouthLowerDownLeft: 0.1, mouthLowerDownRight: 0.1}
+  DD: {mouthStretchLeft: 0.15, mouthStretchRight: 0.15}
+  kk: {mouthStretchLeft: 0.1, mouthStretchRight: 0.1}
+  CH: {mouthFunnel: 0.5, mouthPucker: 0.2, mouthShrugUpper: 0.2,
        mouthShrugLower: 0.15}
-  SS: {jawOpen: 0.05, mouthStretchLeft: 0.3, mouthStretchRight: 0.3, mouthSmileLeft: 0.1,
+  SS: {mouthStretchLeft: 0.3, mouthStretchRight: 0.3, mouthSmileLeft: 0.1,
        mouthSmileRight: 0.1}
-  nn: {jawOpen: 0.15, mouthStretchLeft: 0.1, mouthStretchRight: 0.1}
-  ll: {jawOpen: 0.22, mouthStretchLeft: 0.1, mouthStretchRight: 0.1}
-  RR: {jawOpen: 0.1, mouthFunnel: 0.3, mouthPucker: 0.3}
-  ww: {jawOpen: 0.05, mouthPucker: 0.8, mouthFunnel: 0.3}
-  aa: {jawOpen: 0.6, mouthLowerDownLeft: 0.3, mouthLowerDownRight: 0.3,
+  nn: {mouthStretchLeft: 0.1, mouthStretchRight: 0.1}
+  ll: {mouthStretchLeft: 0.1, mouthStretchRight: 0.1}
+  RR: {mouthFunnel: 0.3, mouthPucker: 0.3}
+  ww: {mouthPucker: 0.8, mouthFunnel: 0.3}
+  aa: {mouthLowerDownLeft: 0.3, mouthLowerDownRight: 0.3,
        mouthUpperUpLeft: 0.1, mouthUpperUpRight: 0.1}
-  E: {jawOpen: 0.35, mouthStretchLeft: 0.3, mouthStretchRight: 0.3,
+  E: {mouthStretchLeft: 0.3, mouthStretchRight: 0.3,
       mouthLowerDownLeft: 0.15, mouthLowerDownRight: 0.15}
-  ih: {jawOpen: 0.18, mouthSmileLeft: 0.3, mouthSmileRight: 0.3, mouthStretchLeft: 0.2,
+  ih: {mouthSmileLeft: 0.3, mouthSmileRight: 0.3, mouthStretchLeft: 0.2,
        mouthStretchRight: 0.2}
-  oh: {jawOpen: 0.4, mouthFunnel: 0.6, mouthPucker: 0.2}
-  ou: {jawOpen: 0.15, mouthPucker: 0.8, mouthFunnel: 0.4}
+  oh: {mouthFunnel: 0.6, mouthPucker: 0.2}
+  ou: {mouthPucker: 0.8, mouthFunnel: 0.4}
