@@ -463,3 +463,26 @@ def test_lipc_compile_reads_a_textgrid_directly(tmp_path, capsys):
     assert main(["compile", str(DATA / "hello_arpabet.TextGrid"), "-o", str(out),
                  "--size", "64x48", "--quiet"]) == 0
     assert len(list(out.glob("*.png"))) == 39
+
+
+def test_an_arkit_map_whose_pose_sets_the_jaw_coefficient_is_an_error(tmp_path, monkeypatch):
+    import lipscript.interchange.maps as maps
+    from lipscript.errors import VisemeError
+
+    real = (maps.maps_dir() / "arkit.yaml").read_text()
+    (tmp_path / "maps").mkdir()
+    path = tmp_path / "maps" / "arkit.yaml"
+    monkeypatch.setattr(maps, "maps_dir", lambda: tmp_path / "maps")
+    cases = {real.replace("aa: {", "aa: {jawOpen: 0.6, "):
+             "poses.aa.jawOpen: the face's jaw gives jawOpen (jaw: jawOpen); a pose does not set it",
+             real.replace("jaw: jawOpen", "jaw: jawOpn"):
+             "jaw: 'jawOpn' is not an ARKit coefficient (did you mean 'jawOpen'?)"}
+    try:
+        for text, message in cases.items():
+            path.write_text(text)
+            maps.load_arkit_map.cache_clear()
+            with pytest.raises(VisemeError) as error:
+                maps.load_arkit_map()
+            assert str(error.value) == f"{path}: {message}"
+    finally:
+        maps.load_arkit_map.cache_clear()
