@@ -7,9 +7,9 @@ child process (Python start-up and imports included, as a user sees it), and its
 resident memory is the child's own (``os.wait4``'s resource usage), so one run's figures
 never mix with another's. The 1-minute script is the baseline, measured in the same run.
 
-- ``lipc plan``, ``lipc measure --fps 30`` (table, to /dev/null) and the motion stage
-  (``lipscript.compiler.prepare`` and then every frame's weights, a chunk at a time, as
-  the render loop reads them) of each script;
+- ``lipc plan``, ``lipc measure --fps 30`` (the table, and ``--json``, to /dev/null) and
+  the motion stage (``lipscript.compiler.prepare`` and then every frame's weights, a chunk
+  at a time, as the render loop reads them) of each script (``--stages`` picks some);
 - ``lipc compile`` of the 1- and 10-minute scripts (``--size 160x120 --quality draft``);
 - ``lipc frame --at`` the middle of a 10-hour script (``--frame-hours``);
 - ``lipc check`` of ``m a(99999) m`` at 30 fps: one clear error (exit status 1).
@@ -22,6 +22,7 @@ an old version whose memory grows with the square of the duration fails in that 
 (reported as failed) instead of exhausting the machine.
 
     python benchmarks/long_scripts.py [--hours 3] [--frame-hours 10] [--skip-compile]
+        [--stages plan measure measure-json motion]
 """
 
 from __future__ import annotations
@@ -52,6 +53,17 @@ else:
     frames = sum(len(block) for _, block in chunks())
 print(frames)
 """
+
+
+#: The per-script stages: name -> (label, the command for a script path).
+STAGES = {
+    "plan": ("plan", lambda f: lipc("plan", str(f))),
+    "measure": ("measure --fps 30", lambda f: lipc("measure", "--fps", "30", str(f))),
+    "measure-json": ("measure --fps 30 --json",
+                     lambda f: lipc("measure", "--fps", "30", "--json", str(f))),
+    "motion": ("motion (prepare + every frame)",
+               lambda f: [sys.executable, "-c", MOTION_STAGE, str(f)]),
+}
 
 
 def speech_script(minutes: int) -> str:
@@ -110,6 +122,8 @@ def main() -> int:
     parser.add_argument("--skip-compile", action="store_true")
     parser.add_argument("--memory-cap", type=float, metavar="MB",
                         help="cap each child's address space (for old versions)")
+    parser.add_argument("--stages", nargs="+", choices=list(STAGES), default=list(STAGES),
+                        help="the per-script stages to measure (default: all)")
     args = parser.parse_args()
     cap = args.memory_cap
     with tempfile.TemporaryDirectory() as folder:
@@ -121,13 +135,8 @@ def main() -> int:
         print(f"{'stage':<34} {'wall':>10} {'peak RSS':>11}")
         # Warm the caches (face, library, blinks) so that no figure includes a solve.
         run(lipc("measure", str(scripts[1])), cap)
-        stages = {
-            "plan": lambda f: lipc("plan", str(f)),
-            "measure --fps 30": lambda f: lipc("measure", "--fps", "30", str(f)),
-            "motion (prepare + every frame)": lambda f: [sys.executable, "-c", MOTION_STAGE, str(f)],
-        }
         long_minutes = [round(60 * h) for h in args.hours]
-        for stage, command in stages.items():
+        for stage, command in (STAGES[name] for name in args.stages):
             base = report(f"{stage}, 1 min", run(command(scripts[1]), cap))
             for minutes in long_minutes:
                 goals = (TIME_GOAL_S, MEMORY_GOAL_MB) if minutes >= 180 else None

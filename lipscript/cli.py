@@ -184,10 +184,14 @@ def _add_lexicon_command(sub) -> None:
 
 
 def _add_measure_command(sub) -> None:
-    p = sub.add_parser("measure", help="measure the lips in every frame of a script",
+    p = sub.add_parser("measure", help="measure the lips, jaw, tongue and teeth in every "
+                                       "frame of a script",
                        description="Every frame of a script as compiled: its time, the lip "
                                    "opening, width and protrusion (cm, as lipc solve measures "
-                                   "them) and the motion's weights.")
+                                   "them), the motion's weights, the jaw (degrees), the "
+                                   "tongue's tip from the upper incisal edge (cm forward, up), "
+                                   "whether teeth show, and the phone, word and stress under "
+                                   "the frame.")
     p.add_argument("file", metavar="FILE", help=_FILE_HELP)
     p.add_argument("--fps", type=_fps_type,
                    help=f"sample at a fixed frame rate (up to {options.MAX_FPS}, for dense "
@@ -195,7 +199,8 @@ def _add_measure_command(sub) -> None:
     _add_interp_option(p, face=True)
     p.add_argument("--json", action="store_true",
                    help='print {"fps", "interpolation", "frames": [{"index", "time", '
-                        '"opening", "width", "protrusion", "weights"}]}')
+                        '"opening", "width", "protrusion", "weights", "jaw", "tongue_tip", '
+                        '"teeth_visible", "phone", "word", "stress"}]}')
     _add_quiet_option(p)
     p.set_defaults(handler=_cmd_measure)
 
