@@ -236,19 +236,20 @@ def measure_table_lines(report: dict, strongest: int = 3):
     yield "  ".join([*(h.rjust(w) for h, w in zip(header[:5], cells[0])), header[5].ljust(weights_width),
                      *(h.rjust(w) for h, w in zip(header[6:10], cells[2] + cells[3])),
                      *(h.ljust(w) for h, w in zip(header[10:], label_widths))]).rstrip()
+    # One template for every line: index, the lip figures, weights, jaw and tip, teeth,
+    # then the labels (made once per keyframe).
+    numeric = ["{:>%d%s}" % (w, f) for w, (_, f) in zip(widths, _MEASURE_NUMBERS)]
+    line = "  ".join(["{:>%d}" % index_width, *numeric[:4], "{:<%d}" % weights_width,
+                      *numeric[4:], "{:>5}", "{}"]).format
+    names = ["  ".join(t.ljust(w) for t, w in zip(label, label_widths)) for label in labels]
     step = 2048  # formatted a slice at a time: the arrays are never all Python floats
     for first in range(0, count, step):
-        rows = zip(*(numbers[h][first:first + step].tolist() for h, _ in _MEASURE_NUMBERS),
-                   numbers["teeth"][first:first + step].tolist(),
-                   which[first:first + step].tolist())
-        for k, (time, opening, width, protrusion, jaw, forward, up, teeth, label) in enumerate(rows):
-            figures = (time, opening, width, protrusion)
-            lip = "  ".join(f"{v:>{w}{f}}" for v, w, (_, f) in zip(figures, widths, _MEASURE_NUMBERS))
-            tip = "  ".join(f"{v:>{w}{f}}" for v, w, (_, f)
-                            in zip((jaw, forward, up), widths[4:], _MEASURE_NUMBERS[4:]))
-            names = "  ".join(t.ljust(w) for t, w in zip(labels[label], label_widths))
-            yield (f"{first + k:>{index_width}}  {lip}  {texts[first + k]:<{weights_width}}  "
-                   f"{tip}  {'yes' if teeth else 'no':>5}  {names}").rstrip()
+        rows = zip(range(first, min(first + step, count)), texts[first:first + step],
+                   *(numbers[h][first:first + step].tolist() for h, _ in _MEASURE_NUMBERS),
+                   numbers["teeth"][first:first + step].tolist(), which[first:first + step].tolist())
+        for index, text, time, opening, width, protrusion, jaw, forward, up, teeth, label in rows:
+            yield line(index, time, opening, width, protrusion, text, jaw, forward, up,
+                       "yes" if teeth else "no", names[label]).rstrip()
     yield ""
     yield (f"{count_text(count, 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
            f"{report['interpolation']} motion; lengths in cm, the jaw in degrees")

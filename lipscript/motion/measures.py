@@ -139,11 +139,14 @@ def _moved(rest: np.ndarray, columns: np.ndarray, weights: np.ndarray) -> np.nda
 
 def _edge_at(x: np.ndarray, y: np.ndarray, at: np.ndarray) -> np.ndarray:
     """(n, G) the height of each of n polylines ((n, k) x increasing, y) at the G
-    abscissae ``at``, linearly interpolated; NaN outside a polyline's span."""
+    abscissae ``at``, linearly interpolated; NaN outside a polyline's span. One
+    searchsorted over the rows laid end to end (each shifted past the one before)."""
     n, k = x.shape
-    count = (x[:, :, None] <= at).sum(axis=1)  # (n, G) vertices at or left of each abscissa
-    inside = (count > 0) & (count < k)
-    right = np.clip(count, 1, k - 1)
+    shift = (np.ptp(x) + np.ptp(at) + abs(x).max() + abs(at).max() + 1.0) * np.arange(n)[:, None]
+    right = np.searchsorted((x + shift).ravel(), (at + shift).ravel(), side="right")
+    right = right.reshape(n, len(at)) - k * np.arange(n)[:, None]  # within the row
+    inside = (right > 0) & (right < k)
+    right = np.clip(right, 1, k - 1)
     rows = np.arange(n)[:, None]
     x0, x1, y0, y1 = x[rows, right - 1], x[rows, right], y[rows, right - 1], y[rows, right]
     t = (at - x0) / np.where(x1 > x0, x1 - x0, 1.0)
@@ -382,19 +385,25 @@ class MeasuredFrames:
         order. figures: ``opening``, ``width``, ``protrusion`` (n,) cm, ``jaw`` (n,)
         degrees, ``tongue_tip`` (n, 2) cm, ``teeth_visible`` (n,) bool and ``keyframe``
         (n,) int (into :attr:`labels`, -1 for none)."""
+        from threadpoolctl import ThreadpoolController
+
         probe = LipProbe(self.face, self.motion.basis)
         articulation = ArticulationProbe(self.face, self.motion.basis)
         rate = float(self.motion.frame_rate)
         exact = self.motion.frame_rate
+        # The probes' products are small (a chunk's weights times a few hundred columns):
+        # BLAS's worker threads only wait on a busy machine (lipscript.fe.threads).
+        threads = ThreadpoolController()
         for start, weights in self.motion.weight_chunks():
             # The exact time k / rate, rounded once to a float (as float(Fraction) does).
             times = np.array([float(k / exact) for k in range(start, start + len(weights))]) \
                 if rate != int(rate) else np.arange(start, start + len(weights)) / rate
-            figures = probe.shapes(weights)
-            figures.update(jaw=articulation.jaw(weights),
-                           tongue_tip=articulation.tongue_tip(weights),
-                           teeth_visible=articulation.teeth_visible(weights),
-                           keyframe=self.keyframes_at(times))
+            with threads.limit(limits=1, user_api="blas"):
+                figures = probe.shapes(weights)
+                figures.update(jaw=articulation.jaw(weights),
+                               tongue_tip=articulation.tongue_tip(weights),
+                               teeth_visible=articulation.teeth_visible(weights),
+                               keyframe=self.keyframes_at(times))
             yield start, times, figures, weights
 
     def label(self, keyframe: int) -> tuple:
