@@ -176,3 +176,16 @@ def test_phone_word_and_stress_are_the_keyframes_under_each_frame(tmp_path):
     if "stress" in getattr(Keyframe, "__dataclass_fields__", {}):
         assert (by_time[0.27]["stress"], by_time[0.45]["stress"]) == (0, 1)  # AH0, OW1
         assert by_time[0.7]["stress"] is None
+
+
+def test_a_face_without_jaw_or_teeth_measures_nan_and_no_teeth(face):
+    import dataclasses
+
+    from lipscript.motion.measures import ArticulationProbe
+
+    basis = prepare(lipscript.parse("_(0.5)\n", filename="rest.lips")).motion.basis
+    bare = dataclasses.replace(face, jaw=None, parts=())
+    probe = ArticulationProbe(bare, basis)
+    weights = np.array([basis.one_hot("aa")])
+    assert np.isnan(probe.jaw(weights)).all() and np.isnan(probe.tongue_tip(weights)).all()
+    assert probe.teeth_visible(weights).tolist() == [False]
