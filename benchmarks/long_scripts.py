@@ -78,7 +78,8 @@ def speech_script(minutes: int) -> str:
 
 
 def run(args, cap_mb=None, stdout=subprocess.DEVNULL):
-    """(wall s, peak RSS MB, exit status, stderr tail) of a child ``args``."""
+    """(wall s, peak RSS MB, exit status, stderr tail, CPU s) of a child ``args`` (its CPU
+    time, user and system, is the figure to compare on a machine shared with other work)."""
     def limit():
         if cap_mb:
             size = int(cap_mb * 2**20)
@@ -92,7 +93,7 @@ def run(args, cap_mb=None, stdout=subprocess.DEVNULL):
     child.returncode = os.waitstatus_to_exitcode(status)
     err.seek(0)
     tail = err.read().decode(errors="replace").strip().splitlines()[-1:] or [""]
-    return wall, usage.ru_maxrss / 1024, child.returncode, tail[0]
+    return wall, usage.ru_maxrss / 1024, child.returncode, tail[0], usage.ru_utime + usage.ru_stime
 
 
 def lipc(*args):
@@ -100,8 +101,8 @@ def lipc(*args):
 
 
 def report(name, figures, baseline=None, goals=None):
-    wall, peak, status, tail = figures
-    line = f"{name:<34} {wall:8.1f} s {peak:8.0f} MB"
+    wall, peak, status, tail, cpu = figures
+    line = f"{name:<34} {wall:8.1f} s {peak:8.0f} MB {cpu:8.1f} s"
     if baseline is not None:
         line += f"   x{wall / baseline[0]:6.2f} time  x{peak / baseline[1]:5.2f} memory"
     if status != 0:
@@ -132,7 +133,7 @@ def main() -> int:
         for minutes in sorted({1, 10, *(round(60 * h) for h in args.hours)}):
             scripts[minutes] = folder / f"speech-{minutes}min.lips"
             scripts[minutes].write_text(speech_script(minutes))
-        print(f"{'stage':<34} {'wall':>10} {'peak RSS':>11}")
+        print(f"{'stage':<34} {'wall':>10} {'peak RSS':>11} {'CPU':>10}")
         # Warm the caches (face, library, blinks) so that no figure includes a solve.
         run(lipc("measure", str(scripts[1])), cap)
         long_minutes = [round(60 * h) for h in args.hours]
