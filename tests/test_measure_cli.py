@@ -189,3 +189,38 @@ def test_a_face_without_jaw_or_teeth_measures_nan_and_no_teeth(face):
     weights = np.array([basis.one_hot("aa")])
     assert np.isnan(probe.jaw(weights)).all() and np.isnan(probe.tongue_tip(weights)).all()
     assert probe.teeth_visible(weights).tolist() == [False]
+
+
+@pytest.mark.slow
+def test_teeth_visible_agrees_with_the_teeth_the_renderer_draws():
+    """Rendered with and without the crowns (front view, 640x480), a frame whose pixels
+    differ shows teeth. Every frame flagged shows some; a frame not flagged shows none
+    unless its lips are sealed (a gap under 0.1 mm: what the renderer draws through that
+    slit is the render's to hide, docs/motion.md "Measuring")."""
+    import dataclasses
+
+    from lipscript.measure import aperture
+    from lipscript.motion.measures import ArticulationProbe
+    from lipscript.render.renderer import Renderer
+
+    text = ("@fps 10\n_(0.2) HH AH0 L OW1 | W ER1 L D | _(0.2) m AA1 M AH0 | f AY1 v | "
+            "TH IH1 NG K | P IY1 P AH0 L _(0.3)\n")
+    prepared = prepare(lipscript.parse(text, filename="teeth.lips"))
+    motion, face = prepared.motion, prepared.face
+    flags = ArticulationProbe(face, motion.basis).teeth_visible(motion.weights)
+    bare = dataclasses.replace(face, parts=tuple(p for p in face.parts
+                                                 if not p.name.startswith("teeth.")))
+    shown = []
+    with Renderer(face, size=(640, 480), view="front") as full, \
+            Renderer(bare, size=(640, 480), view="front") as toothless:
+        full.use_basis(motion.basis)
+        toothless.use_basis(motion.basis)
+        for weights in motion.weights:
+            difference = np.abs(full.render_weights(weights).astype(int)
+                                - toothless.render_weights(weights).astype(int)).sum(axis=2)
+            shown.append(int((difference > 30).sum()))
+    shown = np.array(shown)
+    assert flags.sum() >= len(flags) // 2 and (shown[flags] > 0).all()
+    positions = motion.positions()
+    for k in np.flatnonzero(~flags & (shown > 0)):
+        assert aperture(face, positions[k]).height < 0.01, k
