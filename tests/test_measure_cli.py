@@ -224,3 +224,17 @@ def test_teeth_visible_agrees_with_the_teeth_the_renderer_draws():
     positions = motion.positions()
     for k in np.flatnonzero(~flags & (shown > 0)):
         assert aperture(face, positions[k]).height < 0.01, k
+
+
+def test_the_lip_edges_are_interpolated_row_by_row_as_np_interp_does():
+    from lipscript.motion.measures import _edge_at
+
+    rng = np.random.default_rng(7)
+    x = np.sort(rng.uniform(-2.5, 2.5, size=(40, 27)), axis=1)
+    y = rng.normal(size=(40, 27))
+    at = np.linspace(-3.0, 3.0, 61)
+    expected = np.array([np.interp(at, a, b, left=np.nan, right=np.nan) for a, b in zip(x, y)])
+    ours = _edge_at(x, y, at)
+    inside = (at > x[:, :1]) & (at < x[:, -1:])  # the ends themselves may read either way
+    np.testing.assert_allclose(ours[inside], expected[inside], rtol=0, atol=1e-12)
+    assert np.isnan(ours[(at < x[:, :1]) | (at > x[:, -1:])]).all()
