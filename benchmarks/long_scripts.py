@@ -7,9 +7,9 @@ child process (Python start-up and imports included, as a user sees it), and its
 resident memory is the child's own (``os.wait4``'s resource usage), so one run's figures
 never mix with another's. The 1-minute script is the baseline, measured in the same run.
 
-- ``lipc plan``, ``lipc measure --fps 30`` (table, to /dev/null) and the motion stage
-  (``lipscript.compiler.prepare`` and then every frame's weights, a chunk at a time, as
-  the render loop reads them) of each script;
+- ``lipc plan``, ``lipc measure --fps 30`` (the table, and ``--json``, to /dev/null) and
+  the motion stage (``lipscript.compiler.prepare`` and then every frame's weights, a chunk
+  at a time, as the render loop reads them) of each script (``--stages`` picks some);
 - ``lipc compile`` of the 1- and 10-minute scripts (``--size 160x120 --quality draft``);
 - ``lipc frame --at`` the middle of a 10-hour script (``--frame-hours``);
 - ``lipc check`` of ``m a(99999) m`` at 30 fps: one clear error (exit status 1).
@@ -22,6 +22,7 @@ an old version whose memory grows with the square of the duration fails in that 
 (reported as failed) instead of exhausting the machine.
 
     python benchmarks/long_scripts.py [--hours 3] [--frame-hours 10] [--skip-compile]
+        [--stages plan measure measure-json motion]
 """
 
 from __future__ import annotations
@@ -54,6 +55,17 @@ print(frames)
 """
 
 
+#: The per-script stages: name -> (label, the command for a script path).
+STAGES = {
+    "plan": ("plan", lambda f: lipc("plan", str(f))),
+    "measure": ("measure --fps 30", lambda f: lipc("measure", "--fps", "30", str(f))),
+    "measure-json": ("measure --fps 30 --json",
+                     lambda f: lipc("measure", "--fps", "30", "--json", str(f))),
+    "motion": ("motion (prepare + every frame)",
+               lambda f: [sys.executable, "-c", MOTION_STAGE, str(f)]),
+}
+
+
 def speech_script(minutes: int) -> str:
     """A script of ``minutes`` minutes: a sentence a minute, a rest hold filling each."""
     from lipscript import parse, plan
@@ -66,7 +78,8 @@ def speech_script(minutes: int) -> str:
 
 
 def run(args, cap_mb=None, stdout=subprocess.DEVNULL):
-    """(wall s, peak RSS MB, exit status, stderr tail) of a child ``args``."""
+    """(wall s, peak RSS MB, exit status, stderr tail, CPU s) of a child ``args`` (its CPU
+    time, user and system, is the figure to compare on a machine shared with other work)."""
     def limit():
         if cap_mb:
             size = int(cap_mb * 2**20)
@@ -80,7 +93,7 @@ def run(args, cap_mb=None, stdout=subprocess.DEVNULL):
     child.returncode = os.waitstatus_to_exitcode(status)
     err.seek(0)
     tail = err.read().decode(errors="replace").strip().splitlines()[-1:] or [""]
-    return wall, usage.ru_maxrss / 1024, child.returncode, tail[0]
+    return wall, usage.ru_maxrss / 1024, child.returncode, tail[0], usage.ru_utime + usage.ru_stime
 
 
 def lipc(*args):
@@ -88,8 +101,8 @@ def lipc(*args):
 
 
 def report(name, figures, baseline=None, goals=None):
-    wall, peak, status, tail = figures
-    line = f"{name:<34} {wall:8.1f} s {peak:8.0f} MB"
+    wall, peak, status, tail, cpu = figures
+    line = f"{name:<34} {wall:8.1f} s {peak:8.0f} MB {cpu:8.1f} s"
     if baseline is not None:
         line += f"   x{wall / baseline[0]:6.2f} time  x{peak / baseline[1]:5.2f} memory"
     if status != 0:
@@ -110,6 +123,8 @@ def main() -> int:
     parser.add_argument("--skip-compile", action="store_true")
     parser.add_argument("--memory-cap", type=float, metavar="MB",
                         help="cap each child's address space (for old versions)")
+    parser.add_argument("--stages", nargs="+", choices=list(STAGES), default=list(STAGES),
+                        help="the per-script stages to measure (default: all)")
     args = parser.parse_args()
     cap = args.memory_cap
     with tempfile.TemporaryDirectory() as folder:
@@ -118,16 +133,11 @@ def main() -> int:
         for minutes in sorted({1, 10, *(round(60 * h) for h in args.hours)}):
             scripts[minutes] = folder / f"speech-{minutes}min.lips"
             scripts[minutes].write_text(speech_script(minutes))
-        print(f"{'stage':<34} {'wall':>10} {'peak RSS':>11}")
+        print(f"{'stage':<34} {'wall':>10} {'peak RSS':>11} {'CPU':>10}")
         # Warm the caches (face, library, blinks) so that no figure includes a solve.
         run(lipc("measure", str(scripts[1])), cap)
-        stages = {
-            "plan": lambda f: lipc("plan", str(f)),
-            "measure --fps 30": lambda f: lipc("measure", "--fps", "30", str(f)),
-            "motion (prepare + every frame)": lambda f: [sys.executable, "-c", MOTION_STAGE, str(f)],
-        }
         long_minutes = [round(60 * h) for h in args.hours]
-        for stage, command in stages.items():
+        for stage, command in (STAGES[name] for name in args.stages):
             base = report(f"{stage}, 1 min", run(command(scripts[1]), cap))
             for minutes in long_minutes:
                 goals = (TIME_GOAL_S, MEMORY_GOAL_MB) if minutes >= 180 else None

@@ -205,50 +205,108 @@ def import_note(imported, output) -> str:
 
 def format_measure(report: dict, strongest: int = 3) -> str:
     """``lipc measure``'s table: per frame its index, time, opening, width and protrusion
-    (cm), the head's pitch, yaw and roll (deg) and the brows' height (cm) and the
-    ``strongest`` viseme weights (the lip and tongue columns' corrections are
-    in the JSON); then the rate and model."""
+    (cm), the ``strongest`` viseme weights (the lip and tongue columns' corrections are in
+    the JSON), then the jaw (degrees), the tongue's tip forward and up (cm), the head's
+    pitch, yaw and roll (deg), the brows' height (cm), whether teeth show, and the phone,
+    word and stress under the frame; then the rate and model."""
     return "\n".join(measure_table_lines(report, strongest))
+
+
+#: ``lipc measure``'s table columns, in order (docs/motion.md "Measuring").
+MEASURE_HEADER = ("#", "time", "opening", "width", "protrusion", "weights", "jaw",
+                  "tip_fwd", "tip_up", "pitch", "yaw", "roll", "brow", "teeth", "phone", "word",
+                  "stress")
+#: The numeric columns (their name in the header, their format) other than the index.
+_MEASURE_NUMBERS = (("time", ".3f"), ("opening", ".3f"), ("width", ".3f"),
+                    ("protrusion", ".3f"), ("jaw", ".2f"), ("tip_fwd", ".3f"), ("tip_up", ".3f"),
+                    ("pitch", ".2f"), ("yaw", ".2f"), ("roll", ".2f"), ("brow", ".3f"))
 
 
 def measure_table_lines(report: dict, strongest: int = 3):
     """:func:`format_measure`'s lines, one at a time. ``report["frames"]`` may be an
     iterator (:func:`lipscript.compiler.measure_frames`): it is read once, and what the
-    column widths need is kept per frame as a few numbers and one short text, not the
-    frames."""
-    keys = ("index", "time", "opening", "width", "protrusion", *_TABLE_HEAD)
-    header = ("#", "time", "opening", "width", "protrusion", *_TABLE_HEAD.values(), "weights")
-    columns, texts = [[] for _ in keys], []
-    frames = report["frames"]
-    if hasattr(frames, "chunks"):  # measured a chunk at a time: arrays, not dicts
-        import numpy as np
+    column widths need is kept per frame as a few numbers (arrays) and one short text,
+    not the frames."""
+    numbers, texts, labels, which = _measure_columns(report["frames"], strongest)
+    count = len(texts)
+    index_width = max(len(MEASURE_HEADER[0]), len(str(count - 1)) if count else 0)
+    widths = [_column_width(h, numbers[h], f) for h, f in _MEASURE_NUMBERS]
+    weights_width = max([len("weights")] + [len(t) for t in texts])
+    label_widths = [max([len(h)] + [len(label[k]) for label in labels])
+                    for k, h in enumerate(("phone", "word", "stress"))]
+    cells = ([index_width] + widths[:4], [weights_width], widths[4:], [len("teeth")], label_widths)
+    header = MEASURE_HEADER
+    yield "  ".join([*(h.rjust(w) for h, w in zip(header[:5], cells[0])), header[5].ljust(weights_width),
+                     *(h.rjust(w) for h, w in zip(header[6:14], cells[2] + cells[3])),
+                     *(h.ljust(w) for h, w in zip(header[14:], label_widths))]).rstrip()
+    # One template for every line: index, the lip figures, weights, jaw and tip, teeth,
+    # then the labels (made once per keyframe).
+    numeric = ["{:>%d%s}" % (w, f) for w, (_, f) in zip(widths, _MEASURE_NUMBERS)]
+    line = "  ".join(["{:>%d}" % index_width, *numeric[:4], "{:<%d}" % weights_width,
+                      *numeric[4:], "{:>5}", "{}"]).format
+    names = ["  ".join(t.ljust(w) for t, w in zip(label, label_widths)) for label in labels]
+    step = 2048  # formatted a slice at a time: the arrays are never all Python floats
+    for first in range(0, count, step):
+        rows = zip(range(first, min(first + step, count)), texts[first:first + step],
+                   *(numbers[h][first:first + step].tolist() for h, _ in _MEASURE_NUMBERS),
+                   numbers["teeth"][first:first + step].tolist(), which[first:first + step].tolist())
+        for index, text, time, opening, width, protrusion, *trailing, teeth, label in rows:
+            yield line(index, time, opening, width, protrusion, text, *trailing,
+                       "yes" if teeth else "no", names[label]).rstrip()
+    yield ""
+    yield (f"{count_text(count, 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
+           f"{report['interpolation']} motion; lengths in cm, angles in degrees")
 
-        for start, times, shapes, weights in frames.chunks():
+
+def _column_width(header: str, values, format: str) -> int:
+    """The width of a numeric column: its header's, or its widest value's (a fixed-point
+    number is longest at the column's largest or most negative value; NaN is 3 wide)."""
+    import numpy as np
+
+    finite = values[np.isfinite(values)]
+    lengths = [len(f"{v:{format}}") for v in (finite.min(), finite.max())] if len(finite) else []
+    return max([len(header), *lengths, *([3] if len(finite) < len(values) else [])])
+
+
+def _measure_columns(frames, strongest: int) -> tuple:
+    """What :func:`measure_table_lines` writes from: ({column: (F,) array}, the F weights
+    texts, the (phone, word, stress) texts of each label, (F,) each frame's label index)."""
+    import numpy as np
+
+    keys = ("time", "opening", "width", "protrusion", "jaw", *_TABLE_HEAD)
+    blocks = {k: [] for k in (*keys, "tip", "teeth", "label")}
+    texts = []
+    if hasattr(frames, "chunks"):  # measured a chunk at a time: arrays, not dicts
+        for start, times, figures, weights in frames.chunks():
             texts += _strongest_texts(frames.names, weights, strongest)
-            values = [np.arange(start, start + len(times)), times,
-                      *(shapes.get(k, np.zeros(len(times))) for k in keys[2:])]
-            for column, value in zip(columns, values):
-                column.append(np.asarray(value))
-        columns = [np.concatenate(c).tolist() if c else [] for c in columns]
+            for key, values in zip(keys, (times, *(figures[k] for k in keys[1:]))):
+                blocks[key].append(np.asarray(values, dtype=float))
+            blocks["tip"].append(figures["tongue_tip"])
+            blocks["teeth"].append(figures["teeth_visible"])
+            blocks["label"].append(figures["keyframe"])
+        labels = [*frames.labels, (None, None, None)]  # index -1: no keyframe
     else:
+        found = {}
         for frame in frames:
             weights = sorted(((w, n) for n, w in frame["weights"].items()
                               if not n.startswith(("lip.", "tongue.")) and abs(w) >= 5e-4),
                              reverse=True)
-            for column, key in zip(columns, keys):
-                column.append(frame.get(key, 0.0))
             texts.append(" ".join(f"{n}={w:.2f}" for w, n in weights[:strongest]))
-    # "%.3f" is longest at a column's largest or most negative value.
-    widths = [max([len(header[0])] + [len(str(v)) for v in columns[0][-1:]])]
-    widths += [max([len(h)] + [len(f"{v:.3f}") for v in (min(c), max(c)) if c])
-               for h, c in zip(header[1:-1], columns[1:])]
-    yield "  ".join([*(h.rjust(w) for h, w in zip(header[:-1], widths)), header[-1]]).rstrip()
-    for row in zip(*columns, texts):
-        cells = [f"{row[0]:>{widths[0]}}"] + [f"{v:>{w}.3f}" for v, w in zip(row[1:-1], widths[1:])]
-        yield "  ".join(cells + [row[-1]]).rstrip()
-    yield ""
-    yield (f"{count_text(len(texts), 'frame')} at {rate_text(_exact_rate(report['fps']))}, "
-           f"{report['interpolation']} motion; lengths in cm")
+            for key in keys:
+                blocks[key].append(np.array([frame[key]], dtype=float))
+            blocks["tip"].append(np.array([frame["tongue_tip"]], dtype=float))
+            blocks["teeth"].append(np.array([frame["teeth_visible"]]))
+            label = (frame["phone"], frame["word"], frame["stress"])
+            blocks["label"].append(np.array([found.setdefault(label, len(found))]))
+        labels = list(found)
+    joined = {k: np.concatenate(v) if v else np.zeros((0, 2) if k == "tip" else 0)
+              for k, v in blocks.items()}
+    numbers = {k: joined[k] for k in keys[:5]}
+    numbers.update({header: joined[k] for k, header in _TABLE_HEAD.items()})
+    numbers.update(tip_fwd=joined["tip"][:, 0], tip_up=joined["tip"][:, 1],
+                   teeth=joined["teeth"].astype(bool))
+    shown = [tuple("-" if v is None else str(v) for v in label) for label in labels]
+    return numbers, texts, shown, joined["label"].astype(np.int64)
 
 
 #: The head's measures in ``lipc measure``'s table (all of them are in the JSON): key ->
@@ -299,28 +357,39 @@ def _chunked_json(frames):
     arrays (the names' text made once)."""
     import numpy as np
 
+    from .motion.measures import HEAD_MEASURES
+
     prefixes = [f"        {json.dumps(n)}: " for n in frames.names]
-    for start, times, shapes, weights in frames.chunks():
-        keys = ("opening", "width", "protrusion", *(k for k in shapes if k not in
-                                                   ("opening", "width", "protrusion")))
-        figures = [times, *(shapes[k] for k in keys)]
-        if not all(np.isfinite(a).all() for a in [*figures, weights]):
-            names = frames.names
-            for i in range(len(times)):  # NaN or infinity: as the json module writes them
-                features = {k: float(shapes[k][i]) for k in keys}
-                yield _frame_json({"index": start + i, "time": float(times[i]), **features,
-                                   "weights": dict(zip(names, weights[i].tolist()))})
+    labels = [_labels_json(label) for label in frames.labels] + [_labels_json((None,) * 3)]
+    for start, times, figures, weights in frames.chunks():
+        numbers = [times, figures["opening"], figures["width"], figures["protrusion"],
+                   figures["jaw"], figures["tongue_tip"], *(figures[k] for k in HEAD_MEASURES)]
+        if not all(np.isfinite(a).all() for a in [*numbers, weights]):
+            for frame in frames.frame_dicts(start, times, figures, weights):
+                yield _frame_json(frame)  # NaN or infinity: as the json module writes them
             continue
-        columns = [a.tolist() for a in figures]
+        time, opening, width, protrusion, jaw, tip, *heads = (a.tolist() for a in numbers)
+        teeth, which = figures["teeth_visible"].tolist(), figures["keyframe"].tolist()
         for i, row in enumerate(weights.tolist()):
-            head = (f'    {{\n      "index": {start + i},\n      "time": {columns[0][i]!r},\n'
-                    + "".join(f'      "{k}": {c[i]!r},\n' for k, c in zip(keys, columns[1:]))
+            head = (f'    {{\n      "index": {start + i},\n      "time": {time[i]!r},\n'
+                    f'      "opening": {opening[i]!r},\n      "width": {width[i]!r},\n'
+                    f'      "protrusion": {protrusion[i]!r},\n'
+                    + "".join(f'      "{k}": {c[i]!r},\n' for k, c in zip(HEAD_MEASURES, heads))
                     + '      "weights": ')
-            if row:
-                body = ",\n".join([p + repr(w) for p, w in zip(prefixes, row)])
-                yield head + "{\n" + body + "\n      }\n    }"
-            else:
-                yield head + "{}\n    }"
+            body = ("{\n" + ",\n".join([p + repr(w) for p, w in zip(prefixes, row)]) + "\n      }"
+                    if row else "{}")
+            forward, up = tip[i]
+            tail = (f',\n      "jaw": {jaw[i]!r},\n      "tongue_tip": [\n        {forward!r},\n'
+                    f'        {up!r}\n      ],\n      "teeth_visible": {json.dumps(teeth[i])},\n')
+            yield head + body + tail + labels[which[i]] + "\n    }"
+
+
+def _labels_json(label) -> str:
+    """The ``phone``, ``word`` and ``stress`` members of a frame as :func:`_frame_json`
+    writes them."""
+    phone, word, stress = label
+    return (f'      "phone": {json.dumps(phone)},\n      "word": {json.dumps(word)},\n'
+            f'      "stress": {json.dumps(stress)}')
 
 
 def _frame_json(frame: dict) -> str:
@@ -334,6 +403,9 @@ def _frame_json(frame: dict) -> str:
                 text = "{\n" + inner + "\n      }"
             else:
                 text = "{}"
+        elif isinstance(value, list):
+            inner = ",\n".join(f"        {_number_json(v)}" for v in value)
+            text = "[\n" + inner + "\n      ]" if value else "[]"
         else:
             text = _number_json(value)
         parts.append(f"      {json.dumps(key)}: {text}")

@@ -4,11 +4,15 @@ The columns are the motion's library poses — each viseme class and plosive sta
 (``sil``, ``PP``, ``PP.start``, ``PP.end``, ``FF``, ... ``ou``) — whose weights sum to 1 in
 every frame, and the brow raise ``brows.raise`` (0 to 1); the speech model's lip-contact
 columns (``lip.*``: FE corrections on this face's own lips) are left out, as they mean
-nothing to another rig (the glTF export carries them as morph targets). The ARKit variant
-maps the poses through ``visemes/maps/arkit.yaml``: coefficient k = clamp(Σ_j w_j · M[j, k],
-0, 1); then come the brows' and the eyes' coefficients (browInnerUp, browOuterUp*,
-eyeLook*) and the head's rotation in radians (HeadYaw, HeadPitch, HeadRoll: Live Link
-Face's names) from the brow raise and the rigid rows (:func:`head_curves`).
+nothing to another rig (the glTF export carries them as morph targets). After them, the
+``jaw`` channel: the jaw's angle in degrees (positive open), read from the weights as
+``lipc measure`` reads it (:class:`lipscript.motion.measures.JawReading`). The ARKit
+variant maps the poses through ``visemes/maps/arkit.yaml``: coefficient k = clamp(Σ_j w_j ·
+M[j, k], 0, 1), and its jaw coefficient (``jawOpen``) is the jaw's angle over the face's
+widest viseme jaw, clamped to 0–1; then come the brows' and the eyes' coefficients
+(browInnerUp, browOuterUp*, eyeLook*) and the head's rotation in radians (HeadYaw,
+HeadPitch, HeadRoll: Live Link Face's names) from the brow raise and the rigid rows
+(:func:`head_curves`).
 
 - CSV: a header ``frame,time,NAME...``, then one row per frame (time in s, 6 decimals).
 - JSON: ``{"format": "lipscript curves", "kind": "poses"|"arkit", "fps": ...,
@@ -33,31 +37,78 @@ PLACES = 6
 #: raise (an FE column of this face, but one any rig has a counterpart of).
 EXTRA_COLUMNS = ("brows.raise",)
 
-
-def pose_curves(motion) -> tuple:
-    """(names, (F, K) weights) of the motion's library poses and :data:`EXTRA_COLUMNS`, in
-    the motion's order."""
-    poses = set(pose_names(load_table())) | set(EXTRA_COLUMNS)
-    columns = [j for j, name in enumerate(motion.names) if name in poses]
-    if hasattr(motion, "weight_chunks"):  # a chunk at a time: only the K columns are kept
-        blocks = [block[:, columns] for _, block in motion.weight_chunks()]
-        values = np.concatenate(blocks) if blocks else np.zeros((0, len(columns)))
-    else:
-        values = np.asarray(motion.weights)[:, columns]
-    return tuple(motion.names[j] for j in columns), values
+#: The jaw channel's name in the curve exports (degrees).
+JAW = "jaw"
 
 
-def arkit_curves(motion) -> tuple:
+def _curves(motion, columns, jaw) -> tuple:
+    """((F, K) the weights of ``columns``, (F,) ``jaw(weights)`` or zeros), a chunk at a
+    time (only the K columns are kept)."""
+    chunks = (motion.weight_chunks() if hasattr(motion, "weight_chunks")
+              else [(0, np.asarray(motion.weights))])
+    blocks = [(block[:, columns], jaw(block) if jaw is not None else np.zeros(len(block)))
+              for _, block in chunks]
+    if not blocks:
+        return np.zeros((0, len(columns))), np.zeros(0)
+    return np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks])
+
+
+def _pose_columns(motion, extra=EXTRA_COLUMNS) -> list:
+    poses = set(pose_names(load_table())) | set(extra)
+    return [j for j, name in enumerate(motion.names) if name in poses]
+
+
+def _jaw_reading(motion, face):
+    from ..motion.measures import JawReading
+
+    return None if face is None or getattr(face, "jaw", None) is None \
+        else JawReading(face, motion.basis)
+
+
+def widest_viseme_jaw(motion, reading) -> float:
+    """The widest jaw angle of the library's own poses, degrees: the speech model's
+    split of its poses into lips and jaw keeps each pose's angle (``curves.split``);
+    otherwise each pose column's angle as read."""
+    split = getattr(getattr(motion, "curves", None), "split", None)
+    if split is not None and getattr(split, "angles", None) is not None:
+        return float(np.max(split.angles, initial=0.0))
+    angles = reading.column_angles
+    columns = _pose_columns(motion, extra=())
+    return float(angles[columns].max(initial=0.0)) if columns else 0.0
+
+
+def pose_curves(motion, face=None) -> tuple:
+    """(names, (F, K) values): the motion's library poses' and :data:`EXTRA_COLUMNS`'
+    weights, in the motion's order, then (with a ``face``) the :data:`JAW` channel,
+    degrees."""
+    columns = _pose_columns(motion)
+    reading = _jaw_reading(motion, face)
+    values, jaw = _curves(motion, columns, reading)
+    names = tuple(motion.names[j] for j in columns)
+    if face is None:
+        return names, values
+    return names + (JAW,), np.column_stack([values, jaw])
+
+
+def arkit_curves(motion, face=None) -> tuple:
     """(ARKit names, (F, K) coefficients) of the motion: the mapped poses' coefficients in
-    [0, 1], then the brows', the eyes' and the head's columns (:func:`head_curves`)."""
+    [0, 1] (the map's jaw coefficient the jaw's angle over :func:`widest_viseme_jaw`), then
+    the brows', the eyes' and the head's columns (:func:`head_curves`)."""
     arkit = load_arkit_map()
-    names, weights = pose_curves(motion)
+    columns = _pose_columns(motion)
+    reading = _jaw_reading(motion, face)
+    weights, jaw = _curves(motion, columns, reading)
+    names = tuple(motion.names[j] for j in columns)
     library = [k for k, name in enumerate(names) if name not in EXTRA_COLUMNS]
-    mapped = np.clip(weights[:, library] @ arkit.matrix([names[k] for k in library]), 0.0, 1.0)
+    values = np.clip(weights[:, library] @ arkit.matrix([names[k] for k in library]), 0.0, 1.0)
+    if arkit.jaw is not None and reading is not None:
+        widest = widest_viseme_jaw(motion, reading)
+        opening = jaw / widest if widest > 0 else np.zeros_like(jaw)
+        values[:, arkit.names.index(arkit.jaw)] = np.clip(opening, 0.0, 1.0)
     brow = (weights[:, names.index("brows.raise")] if "brows.raise" in names
             else np.zeros(len(weights)))
     head_names, head = head_curves(rigid_rows(motion), brow)
-    return tuple(arkit.names) + head_names, np.hstack([mapped, head])
+    return tuple(arkit.names) + head_names, np.hstack([values, head])
 
 
 #: Gaze, deg, that is a whole eyeLook coefficient (1): about the eyes' comfortable range.
