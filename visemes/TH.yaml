@@ -38,5 +38,5 @@ stages:
     inner.10: [0.012, -0.096, -0.001]
     inner.11: [~, -0.1, 0]
   tongue:
-    tongue.tip: [~, 0.533, 1.057]
+    tongue.tip: [~, 0.673, 1.0]
     tongue.blade: [~, 0.316, 0.961]

@@ -137,3 +137,35 @@ class MeasuredFrames:
                 yield {"index": start + i, "time": time, "opening": opening[i],
                        "width": width[i], "protrusion": protrusion[i],
                        "weights": dict(zip(names, row))}
+
+
+def incisal_edge(face) -> tuple:
+    """(edge (3,), thickness): the upper central incisors' incisal edge at the midline —
+    its lowest y and its labial (front) z there, cm — and the edge's labio-lingual
+    thickness, cm (its back lies that far behind the front). The upper teeth are fixed to
+    the skull, so this is one point for every pose. None without upper teeth."""
+    from ..face.teeth import UPPER_TEETH
+
+    teeth = next((p for p in face.parts if p.name == "teeth.upper"), None)
+    if teeth is None:
+        return None
+    vertices = np.asarray(teeth.vertices)
+    central = vertices[np.abs(vertices[:, 0]) < UPPER_TEETH[0].width]
+    low = central[:, 1].min()
+    # The crowns' rounded edge: the band within 0.3 mm of its lowest point.
+    edge = central[central[:, 1] < low + 0.03]
+    return np.array([0.0, low, edge[:, 2].max()]), float(edge[:, 2].max() - edge[:, 2].min())
+
+
+def tongue_tip(face, positions) -> np.ndarray:
+    """(n, 2) the tongue tip's position relative to the upper incisal edge
+    (:func:`incisal_edge`) in each of ``positions`` (n, N, 3) or one pose (N, 3): forward
+    (+z, toward the viewer) and up (+y), cm. NaN without a tongue or upper teeth."""
+    positions = np.asarray(positions, dtype=float)
+    if positions.ndim == 2:
+        positions = positions[None]
+    edge = incisal_edge(face)
+    if face.tongue.node_count == 0 or edge is None:
+        return np.full((len(positions), 2), np.nan)
+    tip = positions[:, face.skin.node_count + face.tongue.landmarks["tongue.tip"]]
+    return np.column_stack([tip[:, 2] - edge[0][2], tip[:, 1] - edge[0][1]])

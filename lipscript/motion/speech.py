@@ -32,6 +32,7 @@ from .basis import PoseBasis, pose_name
 from .constraints import LipCoordinates, lip_basis
 from .curves import float_seconds
 from .tongue_contact import TongueContact
+from .tongue_targets import TongueTargets
 
 PARAMETERS_FILE = "coarticulation.yaml"
 #: Width, cm, of the rounded corner of the no-crossing correction, so that it starts and
@@ -371,9 +372,12 @@ class SpeechCurves:
         self.parameters = parameters
         self.phones = phones_of(timeline, keyframe_weights, parameters, library_basis)
         pairs, names, columns = lip_basis(face)
-        self.tongue = TongueContact(face, library_basis)
-        self.basis = library_basis.extended(names + self.tongue.names,
-                                            np.concatenate([columns, self.tongue.columns]))
+        self.targets = TongueTargets(face, library_basis, self.phones,
+                                     [k.viseme for k in timeline.keyframes], timeline.frame_rate)
+        self.tongue = TongueContact(face, library_basis, self.targets)
+        self.basis = library_basis.extended(
+            names + self.targets.names + self.tongue.names,
+            np.concatenate([columns, self.targets.columns, self.tongue.columns]))
         self.library_columns = library_basis.column_count
         self.lips = LipCoordinates(pairs, library_basis)
         self.incisor_share = incisor_share(face, pairs)
@@ -447,4 +451,7 @@ class SpeechCurves:
         lower_y -= 0.5 * parting
         y = np.empty((count, 2 * upper_y.shape[1]))
         y[:, 0::2], y[:, 1::2] = upper_y, lower_y
-        return np.concatenate([library, y, lower_z, self.tongue.weights(library)], axis=1)
+        # The tongue's targets (th, l) before its contact with the teeth, which sees them.
+        targets = self.targets.weights(seconds, library)
+        contact = self.tongue.weights(library, self.targets.moves(targets, self.tongue.candidates))
+        return np.concatenate([library, y, lower_z, targets, contact], axis=1)

@@ -192,9 +192,11 @@ def tongue_columns(face, candidates: np.ndarray) -> tuple:
     return columns, compliance / max(compliance.max(initial=0.0), 1e-300)
 
 
-def find_candidates(face, library_basis: PoseBasis, teeth: Teeth) -> np.ndarray:
+def find_candidates(face, library_basis: PoseBasis, teeth: Teeth, targets=None) -> np.ndarray:
     """(c,) tongue nodes (tongue numbering) within :data:`CANDIDATE_MARGIN` of a tooth in
-    some blend of two library poses, :data:`BLEND_STEPS` fractions apart."""
+    some blend of two library poses, :data:`BLEND_STEPS` fractions apart, and in those
+    blends with the tongue targets' full correction toward each of their classes
+    (``targets``: a :class:`lipscript.motion.tongue_targets.TongueTargets`)."""
     skin_count = face.skin.node_count
     if face.tongue.node_count == 0 or not teeth.solids:
         return np.zeros(0, dtype=np.int64)
@@ -213,17 +215,25 @@ def find_candidates(face, library_basis: PoseBasis, teeth: Teeth) -> np.ndarray:
         reference = library_basis.rest[teeth.reference] + np.einsum(
             "fj,jnc->fnc", weights, columns[:, teeth.reference])
         frames = teeth.lower_frames(reference)
-    _, nodes, _, _, _ = teeth.contacts(tongue, frames, CANDIDATE_MARGIN, directions=False)
-    return np.unique(nodes).astype(np.int64)
+    found = [teeth.contacts(tongue, frames, CANDIDATE_MARGIN, directions=False)[1]]
+    for move in (targets.probe_moves(weights) if targets is not None else ()):
+        found.append(teeth.contacts(tongue + move, frames, CANDIDATE_MARGIN, directions=False)[1])
+    return np.unique(np.concatenate(found)).astype(np.int64)
 
 
-def _key(face, library_basis: PoseBasis) -> str:
+def _key(face, library_basis: PoseBasis, version: str = _VERSION, extra=()) -> str:
+    """The cache key of tongue columns over ``library_basis`` on ``face``: the FE engine's
+    sources, the tongue, the teeth, the jaw's reference and the library; ``version`` and
+    ``extra`` arrays tell one set of columns from another (the contact's, the targets')."""
     from ..viseme import cache
     from ..viseme.solve import engine_sources
 
     hasher = cache.KeyHasher()
-    hasher.text(_VERSION)
-    hasher.text(repr((CANDIDATE_MARGIN, BLEND_STEPS)))
+    hasher.text(version)
+    if version == _VERSION:
+        hasher.text(repr((CANDIDATE_MARGIN, BLEND_STEPS)))
+    for array in extra:
+        hasher.array(np.asarray(array))
     for path in engine_sources():
         hasher.text(path.name)
         hasher.bytes(path.read_bytes())
@@ -249,12 +259,14 @@ class TongueContact:
     :meth:`weights` gives their weights for frames given as library weights.
     """
 
-    def __init__(self, face, library_basis: PoseBasis):
+    def __init__(self, face, library_basis: PoseBasis, targets=None):
         from ..viseme import cache
 
         self.teeth = Teeth(face)
         self.skin_count = face.skin.node_count
-        key = _key(face, library_basis)
+        # With tongue targets, the nodes they bring to the teeth are candidates too.
+        extra = () if targets is None else (targets.columns, *(a for pair in targets.class_targets.values() for a in pair))
+        key = _key(face, library_basis, extra=extra)
         stored = cache.load(key)
         if (stored is not None and {"candidates", "columns", "compliance"} <= set(stored)
                 and stored["columns"].shape == (3 * len(stored["candidates"]), face.node_count, 3)
@@ -262,7 +274,7 @@ class TongueContact:
             candidates, columns = stored["candidates"].astype(np.int64), stored["columns"]
             compliance = stored["compliance"]
         else:
-            candidates = find_candidates(face, library_basis, self.teeth)
+            candidates = find_candidates(face, library_basis, self.teeth, targets)
             columns, compliance = tongue_columns(face, candidates)
             cache.store(key, {"candidates": candidates, "columns": columns,
                               "compliance": compliance})
@@ -280,19 +292,24 @@ class TongueContact:
             self._reference_rest = library_basis.rest[self.teeth.reference]
             self._reference = library_basis.columns[:, self.teeth.reference]
 
-    def weights(self, library: np.ndarray) -> np.ndarray:
-        """(F, 3c) the correction columns' weights for frames of (F, J0) library weights."""
+    def weights(self, library: np.ndarray, moves=None) -> np.ndarray:
+        """(F, 3c) the correction columns' weights for frames of (F, J0) library weights,
+        the candidates moved further by ``moves`` (F, c, 3) cm (other tongue columns: the
+        targets of :mod:`.tongue_targets`) if given."""
         count, c = len(library), len(self.candidates)
         if c and count > 1:
             # A held pose repeats its library weights frame after frame (a pause, a long
             # vowel): each run of equal rows is resolved once.
             library = np.asarray(library, dtype=float)
             changed = np.r_[True, (library[1:] != library[:-1]).any(axis=1)]
+            if moves is not None:
+                changed |= np.r_[True, (moves[1:] != moves[:-1]).any(axis=(1, 2))]
             if not changed.all():
-                return self._weights(library[changed])[np.cumsum(changed) - 1]
-        return self._weights(library)
+                return self._weights(library[changed], None if moves is None
+                                     else moves[changed])[np.cumsum(changed) - 1]
+        return self._weights(library, moves)
 
-    def _weights(self, library: np.ndarray) -> np.ndarray:
+    def _weights(self, library: np.ndarray, moves=None) -> np.ndarray:
         count, c = len(library), len(self.candidates)
         out = np.zeros((count, c, 3))
         if c == 0 or count == 0:
@@ -301,6 +318,8 @@ class TongueContact:
         # over a long run of frames).
         points = self._rest + (library @ self._library.reshape(len(self._library), -1)).reshape(
             count, *self._rest.shape)
+        if moves is not None:
+            points = points + moves
         frames = None
         if self.teeth.reference is not None:
             reference = self._reference_rest + (

@@ -1,0 +1,265 @@
+"""Tongue targets that hold in running speech: th's tip at the upper incisal edge, l's on
+the ridge.
+
+A blend of a th or an l with its vowels carries the tongue's tip as far as the phone's
+weight goes (TH reaches about half its weight between two vowels): the tip stays below and
+behind the upper teeth and the phone reads as an open vowel. Over every phone of a targeted
+class (:data:`TARGET_CLASSES`) the speech model therefore brings a few tongue coordinates —
+the front of the tip, the blade behind it and the blade's sides — to
+where that class's own pose puts them, as the labiodental contact does for the lower lip:
+
+- **Columns.** One per controlled coordinate (``tongue.target.{x,y,z}.k``, k a tongue node):
+  the tongue's minimum-strain-energy response, root clamped, to moving that coordinate by
+  1 cm while every other controlled coordinate stays put. They act on the controlled
+  coordinates as the identity, so a correction is exact, and the rest of the tongue follows
+  as its FE model says. Solved once per face and library and cached.
+- **Targets.** The controlled coordinates of the class's own pose. The upper teeth are fixed
+  to the skull, and so are these targets: the tip goes to the upper teeth wherever the
+  blend's jaw is (the jaw only moves the root, which the columns hold).
+- **Activation.** 1 over the phone's interval (widened to a frame where it is shorter than a
+  frame period), smoothstep ramps before and after it (:data:`RAMPS`), so the correction is
+  C¹; where two targeted phones' ramps overlap, the target is their activation-weighted
+  mean, so it never jumps from one to the other.
+
+The correction is applied to the blend before the tongue–teeth contact is resolved
+(:mod:`.tongue_contact`), which pushes whatever the targets bring into a tooth back out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .basis import PoseBasis
+
+#: Bump when the meaning of the cached columns changes.
+_VERSION = "tongue-targets-1"
+#: The classes whose tongue the speech model holds to the class's own pose.
+TARGET_CLASSES = ("TH", "ll")
+#: Tongue landmarks whose position is controlled (those a targeted class's file sets; a
+#: landmark the face lacks is skipped). Off the midline, the node and its mirror image.
+CONTROLLED = ("tongue.tip", "tongue.blade", "tongue.side")
+#: Every tongue node this close to the tip (cm, at rest) is controlled: the front of the
+#: tongue. Those within TIP_REACH go to the class pose's positions relative to the skull
+#: (the upper teeth); the others to the class pose's positions relative to the jaw (the
+#: lower teeth): dragged along by the tip alone, the tongue's sides would cut the lower
+#: teeth's lingual faces, and ridden up by a closing jaw under a held tip, the tip's front
+#: edge would cut the upper incisors.
+FRONT_REACH = 1.2
+TIP_REACH = 0.3
+#: (ramp in, ramp out), s: the tip travels about 1 cm to the teeth from a vowel's position,
+#: in 100 ms at most (about 15 cm/s, a fast but ordinary tongue-tip gesture).
+RAMPS = (0.1, 0.08)
+#: The forward (z) corrections follow the activation a as a ** ADVANCE_LAG (x and y as a):
+#: the tip rises over the lower incisors' edge before it comes forward (C¹, as a is).
+ADVANCE_LAG = 3
+
+
+def controlled_dofs(tongue) -> tuple:
+    """((d,) tongue nodes, (d,) axes) of the controlled coordinates: of every node within
+    :data:`FRONT_REACH` of the tip and of each landmark of :data:`CONTROLLED` (with its mirror
+    image), y and z on the midline, x, y and z off it."""
+    vertices = np.asarray(tongue.vertices)
+    tip = vertices[tongue.landmarks["tongue.tip"]]
+    chosen = set(np.flatnonzero(np.linalg.norm(vertices - tip, axis=1) <= FRONT_REACH).tolist())
+    for name in CONTROLLED:
+        if name in tongue.landmarks:
+            node = int(tongue.landmarks[name])
+            chosen |= {node, int(tongue.mirror[node])}
+    nodes, axes = [], []
+    for node in sorted(chosen):
+        midline = int(tongue.mirror[node]) == node
+        for axis in ((1, 2) if midline else (0, 1, 2)):
+            nodes.append(node)
+            axes.append(axis)
+    return np.array(nodes, dtype=np.int64), np.array(axes, dtype=np.int64)
+
+
+def solve_target_columns(face, nodes: np.ndarray, axes: np.ndarray) -> np.ndarray:
+    """(d, N, 3): per controlled coordinate, the tongue's min-energy field (root clamped)
+    moving it by 1 cm and every other controlled coordinate by 0 (zero on the skin)."""
+    from ..fe import ShellModel
+
+    tongue = face.tongue
+    model = ShellModel(tongue.vertices, tongue.triangles, tongue.thickness, tongue.young,
+                       tongue.poisson)
+    sets = []
+    for k in range(len(nodes)):
+        values = np.zeros(len(nodes))
+        values[k] = 1.0
+        sets.append((nodes, axes, values))
+    results = model.control_many(sets, np.asarray(tongue.fixed, dtype=bool), method="min-energy")
+    columns = np.zeros((len(nodes), face.node_count, 3))
+    for k, result in enumerate(results):
+        columns[k, face.skin.node_count:] = np.asarray(result.displacement)[:, :3]
+    return columns
+
+
+class TongueTargets:
+    """The tongue-target correction of one timeline's phones over a library basis.
+
+    ``names`` and ``columns`` (d, N, 3) are its pose columns; :meth:`weights` gives their
+    weights at any times from the frames' library weights.
+
+    Parameters
+    ----------
+    face : the face (its tongue, for the columns).
+    library_basis : the library's J0 columns.
+    phones : the speech model's phones (:class:`lipscript.motion.speech.Phones`).
+    classes : (S,) each phone's class name.
+    frame_rate : the timeline's frame rate (an interval shorter than a frame is widened).
+    """
+
+    def __init__(self, face, library_basis: PoseBasis, phones, classes, frame_rate):
+        from .speech import _by_start, covering_frames
+
+        tongue = face.tongue
+        self._skin_count = face.skin.node_count
+        self._picked = None  # (nodes, their columns) of the last :meth:`moves`
+        if tongue.node_count:
+            self.nodes, self.axes = controlled_dofs(tongue)
+        else:
+            self.nodes = self.axes = np.zeros(0, dtype=np.int64)
+        self.columns = _columns(face, library_basis, self.nodes, self.axes)
+        self.names = tuple(f"tongue.target.{'xyz'[a]}.{n}" for n, a in zip(self.nodes, self.axes))
+        self._prepare_targets(face, library_basis)
+        targeted = np.array([c in self.class_targets for c in classes], dtype=bool)
+        start, end = covering_frames(phones.start[targeted], phones.end[targeted], frame_rate)
+        order = np.argsort(start, kind="stable")
+        self.start, self.end = _by_start(start, end)
+        names = list(self.class_targets)
+        self._classes = np.array([names.index(n) for n in
+                                  np.asarray(classes, dtype=object)[targeted][order]],
+                                 dtype=np.int64)
+
+    def _prepare_targets(self, face, library_basis: PoseBasis) -> None:
+        """Each targeted class's controlled nodes as its own pose puts them: in the skull's
+        frame near the tip, in the jaw's (its lower teeth's rest frame) elsewhere."""
+        from .tongue_contact import Teeth
+
+        self._unique, self._pick = np.unique(self.nodes, return_inverse=True)
+        flat = self._skin_count + self._unique
+        self._rest = library_basis.rest[flat]  # (u, 3)
+        self._library = library_basis.columns[:, flat].reshape(library_basis.column_count, -1)
+        vertices = np.asarray(face.tongue.vertices)
+        if len(self._unique):
+            tip = vertices[face.tongue.landmarks["tongue.tip"]]
+            self._skull = np.linalg.norm(vertices[self._unique] - tip, axis=1) <= TIP_REACH
+        else:
+            self._skull = np.zeros(0, dtype=bool)
+        self._teeth = Teeth(face)
+        if self._teeth.reference is not None:
+            self._reference_rest = library_basis.rest[self._teeth.reference]
+            self._reference = library_basis.columns[:, self._teeth.reference].reshape(
+                library_basis.column_count, -1)
+        #: class -> (skull-frame positions (u, 3), jaw-frame positions (u, 3)).
+        self.class_targets = {}
+        for name in TARGET_CLASSES:
+            if name not in library_basis.names or not len(self.nodes):
+                continue
+            weights = library_basis.one_hot(name)[None]
+            placed = self._positions(weights)[0]
+            linear, shift = self._jaw(weights)
+            local = (placed - shift[0]) @ np.linalg.inv(linear[0]).T
+            self.class_targets[name] = (placed, local)
+
+    def _positions(self, library: np.ndarray) -> np.ndarray:
+        """(F, u, 3) the controlled nodes in frames of (F, J0) library weights."""
+        return self._rest + (library @ self._library).reshape(len(library), *self._rest.shape)
+
+    def _jaw(self, library: np.ndarray) -> tuple:
+        """(L (F, 3, 3), t (F, 3)): the lower teeth's motion in each frame (identity
+        without a jaw)."""
+        if self._teeth.reference is None:
+            return np.broadcast_to(np.eye(3), (len(library), 3, 3)), np.zeros((len(library), 3))
+        reference = self._reference_rest + (library @ self._reference).reshape(
+            len(library), *self._reference_rest.shape)
+        return self._teeth.lower_frames(reference)
+
+    def _targets_in(self, library: np.ndarray) -> np.ndarray:
+        """(C, F, d) each class's targets of the controlled coordinates in frames of
+        (F, J0) library weights: its skull-fixed nodes where its pose put them, the
+        others carried by the frame's jaw from where its pose's jaw put them."""
+        linear, shift = self._jaw(library)
+        out = []
+        for placed, local in self.class_targets.values():
+            carried = np.einsum("fij,uj->fui", linear, local) + shift[:, None, :]
+            target = np.where(self._skull[None, :, None], placed[None], carried)
+            out.append(target[:, self._pick, self.axes])
+        return np.array(out).reshape(len(out), len(library), len(self.nodes))
+
+    def weights(self, seconds: np.ndarray, library: np.ndarray) -> np.ndarray:
+        """(F, d) the columns' weights at ``seconds`` (F,) whose library weights are
+        ``library`` (F, J0): the activation times the controlled coordinates' way from the
+        blend to the (activation-weighted) target."""
+        from .speech import Window
+
+        out = np.zeros((len(seconds), len(self.nodes)))
+        if not len(self.start):
+            return out
+        ramp_in, ramp_out = RAMPS
+        window = Window(seconds, self.start, self.end, ramp_in, ramp_out)
+        remaining = np.ones(len(seconds))
+        share = np.zeros(len(seconds))
+        levels = np.zeros((len(self.class_targets), len(seconds)))
+        for slot in range(window.index.shape[1]):
+            index = window.index[:, slot]
+            a, b = self.start[index], self.end[index]
+            lead = np.clip(1.0 - (a - seconds) / ramp_in, 0.0, 1.0)
+            lag = np.clip(1.0 - (seconds - b) / ramp_out, 0.0, 1.0)
+            level = np.where(seconds < a, lead, np.where(seconds > b, lag, 1.0))
+            level = np.where(window.valid[:, slot], level, 0.0)
+            level = level * level * (3.0 - 2.0 * level)
+            remaining *= 1.0 - level
+            share += level
+            np.add.at(levels, (self._classes[index], np.arange(len(seconds))), level)
+        active = share > 0
+        if not active.any():
+            return out
+        library = library[active]
+        targets = self._targets_in(library)  # (C, f, d)
+        target = np.einsum("cf,cfd->fd", levels[:, active], targets) / share[active, None]
+        blend = self._positions(library)[:, self._pick, self.axes]
+        level = 1.0 - remaining[active]
+        # The tip rises before it advances: from behind the lower incisors (a vowel's
+        # rest) a straight path to the upper edge would cut the lower incisors' edge.
+        level = np.where(self.axes[None, :] == 2, level[:, None] ** ADVANCE_LAG, level[:, None])
+        out[active] = level * (target - blend)
+        return out
+
+    def probe_moves(self, library: np.ndarray) -> list:
+        """Per targeted class, (F, T, 3): how far the correction at full activation toward
+        that class moves every tongue node (T) in frames of (F, J0) library weights, cm —
+        where the tongue–teeth contact looks for the nodes it must be able to push."""
+        library = np.asarray(library, dtype=float)
+        blend = self._positions(library)[:, self._pick, self.axes]
+        tongue = self.columns[:, self._skin_count:]
+        return [((target - blend) @ tongue.reshape(len(tongue), -1)).reshape(
+                    len(blend), *tongue.shape[1:])
+                for target in self._targets_in(library)]
+
+    def moves(self, weights: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+        """(F, k, 3) how far the correction of ``weights`` (F, d) moves tongue ``nodes``
+        (k,) (tongue numbering), cm."""
+        nodes = np.asarray(nodes, dtype=np.int64)
+        if self._picked is None or not np.array_equal(self._picked[0], nodes):
+            self._picked = (nodes, self.columns[:, self._skin_count + nodes].reshape(
+                len(self.columns), -1))
+        return (weights @ self._picked[1]).reshape(len(weights), len(nodes), 3)
+
+
+def _columns(face, library_basis: PoseBasis, nodes: np.ndarray, axes: np.ndarray) -> np.ndarray:
+    """The target columns (d, N, 3), from the cache or solved (and cached)."""
+    from ..viseme import cache
+    from .tongue_contact import _key
+
+    if not len(nodes):
+        return np.zeros((0, face.node_count, 3))
+    key = _key(face, library_basis, version=_VERSION, extra=(nodes, axes))
+    stored = cache.load(key)
+    if (stored is not None and "columns" in stored
+            and stored["columns"].shape == (len(nodes), face.node_count, 3)
+            and np.isfinite(stored["columns"]).all()):
+        return stored["columns"]
+    columns = solve_target_columns(face, nodes, axes)
+    cache.store(key, {"columns": columns})
+    return columns
