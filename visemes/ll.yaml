@@ -1,5 +1,9 @@
-# /l/: lips and teeth open (the jaw turned 4 degrees) and the tongue's tip raised to the
-# back of the upper incisors' edge, where it shows between the teeth: the tip tells /l/ from /n/.
+# /l/: lips and teeth open (the jaw turned 4 degrees) and the tongue shaped as an l: the tip
+# raised onto the back of the upper incisors, 0.8 mm above their edge (the ridge the tongue
+# can reach on this face, docs/motion.md "Tongue targets"), where its rounded front shows below
+# the edge; the blade behind it scooped (lower than the line from the tip to the body), the
+# body (dorsum) and the sides (tongue.side) lowered, as for the air that passes beside it.
+# The tip tells /l/ from /n/.
 # Parameters (cm, degrees): jaw = 4, U = 0.14, H = 0.75, W = 0.08, C = -0.08, Pu = 0, Pl = 0, Pc = -0.05
 # Authored with the recipe of docs/visemes.md ("How the library was authored"): lip
 # targets are relative to the jaw, the opening's shape authored in place.
@@ -37,5 +41,8 @@ stages:
     inner.10: [0.01, -0.038, -0.001]
     inner.11: [~, -0.042, 0]
   tongue:
-    tongue.tip: [~, 0.728, 0.862]
-    tongue.blade: [~, 0.687, ~]
+    tongue.tip: [~, 0.888, 0.845]
+    tongue.tip_side: [~, 0.719, 0.817]
+    tongue.blade: [~, 0.157, ~]
+    tongue.side: [~, 0.093, ~]
+    tongue.dorsum: [~, -0.194, ~]

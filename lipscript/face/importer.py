@@ -136,7 +136,7 @@ def load_face(path) -> Face:
         mesh_name = data["tongue"].get("mesh")
         if not isinstance(mesh_name, str):
             raise sub.error("mesh", "must name the tongue's mesh file (relative to the sidecar)")
-        tongue = _read_body(sub, sidecar.parent / mesh_name, (S.TONGUE_LANDMARKS, ()), S.TONGUE_CHAINS, ())
+        tongue = _read_body(sub, sidecar.parent / mesh_name, (S.TONGUE_LANDMARKS, S.TONGUE_OPTIONAL_LANDMARKS), S.TONGUE_CHAINS, ())
         inputs.append((sidecar.parent / mesh_name).resolve())
     jaw = standard_jaw(skin, tongue=tongue)
     return Face(skin=skin, tongue=tongue, parts=standard_parts(skin, tongue, jaw=jaw),

@@ -52,6 +52,8 @@ KNOWN_CHAINS = (
     "face.boundary", "face.midline", "eye.left.rim", "eye.right.rim",
 )
 TONGUE_LANDMARKS = ("tongue.tip", "tongue.blade", "tongue.dorsum", "tongue.back")
+#: Off-midline tongue landmarks a mesh may give (viseme targets on them are skipped without).
+TONGUE_OPTIONAL_LANDMARKS = ("tongue.tip_side", "tongue.side")
 TONGUE_CHAINS = ("tongue.front", "tongue.rear", "tongue.midline")
 #: Midline landmarks: their mirror must be themselves.
 MIDLINE_LANDMARKS = ("outer.0", "outer.10", "inner.0", "inner.11") + tuple(f"chin.{k}" for k in range(6))

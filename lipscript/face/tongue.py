@@ -114,6 +114,11 @@ def build_tongue(tip: np.ndarray, resolution: str, support: str = "root", room=N
         "tongue.blade": int(midline[max(1, int(np.floor(0.15 * rows + 0.5)))]),
         "tongue.dorsum": int(midline[int(np.floor(0.5 * rows + 0.5))]),
         "tongue.back": int(midline[int(np.floor(0.8 * rows + 0.5))]),
+        # Off the midline (+x; the mirror gives the other side): the tip's front edge half
+        # way out, and the blade's side near its edge, so a pose can shape the tip broad
+        # (th) or raise it with the sides lowered (l).
+        "tongue.tip_side": int(index[0, max(1, half_columns // 2)]),
+        "tongue.side": int(index[max(1, int(np.floor(0.15 * rows + 0.5))), half_columns - 1]),
     }
     chains = {
         "tongue.front": tuple(int(i) for i in midline[: front_rows + 1]),

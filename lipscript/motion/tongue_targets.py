@@ -39,18 +39,21 @@ TARGET_CLASSES = ("TH", "ll")
 #: landmark the face lacks is skipped). Off the midline, the node and its mirror image.
 CONTROLLED = ("tongue.tip", "tongue.blade", "tongue.side")
 #: Every tongue node this close to the tip (cm, at rest) is controlled: the front of the
-#: tongue. Those within TIP_REACH go to the class pose's positions relative to the skull
-#: (the upper teeth); the others to the class pose's positions relative to the jaw (the
-#: lower teeth): dragged along by the tip alone, the tongue's sides would cut the lower
-#: teeth's lingual faces, and ridden up by a closing jaw under a held tip, the tip's front
-#: edge would cut the upper incisors.
-FRONT_REACH = 1.2
-TIP_REACH = 0.3
+#: tongue. Dragged along by the tip alone, the tongue's sides would cut the lower teeth's
+#: lingual faces.
+FRONT_REACH = 1.7
+#: Within the first distance of the tip (cm, at rest) a controlled node goes to where the
+#: class's pose puts it relative to the skull (the upper teeth), beyond the second relative
+#: to the jaw (the lower teeth), and to a smoothstep mix between: ridden up by a closing jaw
+#: under a held tip, the tip's front edge would cut the upper incisors, and the sides held
+#: to the skull under an opening or closing jaw would cut the lower teeth.
+SKULL_REACH = (0.45, 0.9)
 #: (ramp in, ramp out), s: the tip travels about 1 cm to the teeth from a vowel's position,
 #: in 100 ms at most (about 15 cm/s, a fast but ordinary tongue-tip gesture).
 RAMPS = (0.1, 0.08)
-#: The forward (z) corrections follow the activation a as a ** ADVANCE_LAG (x and y as a):
-#: the tip rises over the lower incisors' edge before it comes forward (C¹, as a is).
+#: The forward (z) corrections of the nodes held to the skull follow the activation a as
+#: a ** ADVANCE_LAG (x and y as a): the tip rises over the lower incisors' edge before it
+#: comes forward (C¹, as a is).
 ADVANCE_LAG = 3
 
 
@@ -143,9 +146,13 @@ class TongueTargets:
         vertices = np.asarray(face.tongue.vertices)
         if len(self._unique):
             tip = vertices[face.tongue.landmarks["tongue.tip"]]
-            self._skull = np.linalg.norm(vertices[self._unique] - tip, axis=1) <= TIP_REACH
+            # 1 near the tip, 0 beyond SKULL_REACH, smoothstep between (no kink in the
+            # target shape where the skull's frame hands over to the jaw's).
+            reach = np.linalg.norm(vertices[self._unique] - tip, axis=1)
+            share = np.clip((SKULL_REACH[1] - reach) / (SKULL_REACH[1] - SKULL_REACH[0]), 0, 1)
+            self._skull = share * share * (3.0 - 2.0 * share)
         else:
-            self._skull = np.zeros(0, dtype=bool)
+            self._skull = np.zeros(0)
         self._teeth = Teeth(face)
         if self._teeth.reference is not None:
             self._reference_rest = library_basis.rest[self._teeth.reference]
@@ -183,7 +190,8 @@ class TongueTargets:
         out = []
         for placed, local in self.class_targets.values():
             carried = np.einsum("fij,uj->fui", linear, local) + shift[:, None, :]
-            target = np.where(self._skull[None, :, None], placed[None], carried)
+            skull = self._skull[None, :, None]
+            target = skull * placed[None] + (1.0 - skull) * carried
             out.append(target[:, self._pick, self.axes])
         return np.array(out).reshape(len(out), len(library), len(self.nodes))
 
@@ -221,8 +229,11 @@ class TongueTargets:
         blend = self._positions(library)[:, self._pick, self.axes]
         level = 1.0 - remaining[active]
         # The tip rises before it advances: from behind the lower incisors (a vowel's
-        # rest) a straight path to the upper edge would cut the lower incisors' edge.
-        level = np.where(self.axes[None, :] == 2, level[:, None] ** ADVANCE_LAG, level[:, None])
+        # rest) a straight path to the upper edge would cut the lower incisors' edge. The
+        # nodes carried by the jaw keep a straight path (all axes together): lagging their
+        # z alone would bring the sides forward into the lower incisors.
+        power = np.where(self.axes == 2, 1.0 + (ADVANCE_LAG - 1.0) * self._skull[self._pick], 1.0)
+        level = level[:, None] ** power[None, :]
         out[active] = level * (target - blend)
         return out
 

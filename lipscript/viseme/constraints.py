@@ -89,6 +89,13 @@ def body_of_stage(stage: str) -> str:
     return "tongue" if stage == "tongue" else "skin"
 
 
+def optional_tongue_landmarks() -> tuple:
+    """The tongue landmarks a face may lack (:mod:`lipscript.face.sidecar`)."""
+    from ..face.sidecar import TONGUE_OPTIONAL_LANDMARKS
+
+    return TONGUE_OPTIONAL_LANDMARKS
+
+
 def pose_constraints(viseme: Viseme, state, face) -> dict:
     """``{"skin": BodyTargets, "tongue": BodyTargets, "jaw": JawPose or None}`` for
     ``viseme``'s pose ``state``; target values are absolute displacements (the jaw's part
@@ -117,6 +124,9 @@ def pose_constraints(viseme: Viseme, state, face) -> dict:
         body = bodies[body_name]
         if body_name == "tongue" and body.node_count == 0:
             continue  # a face without a tongue (a user mesh may have none) shows lips only
+        if body_name == "tongue" and target.landmark in optional_tongue_landmarks() \
+                and target.landmark not in body.landmarks:
+            continue  # a user mesh's tongue need not mark the tip's and blade's sides
         if target.landmark not in body.landmarks:
             raise VisemeError(
                 f"{path}: {target.key}: unknown {body_name} landmark '{target.landmark}'"
