@@ -237,7 +237,12 @@ def test_cavity_hidden_at_rest_and_shows_through_an_opened_mouth(face):
 def test_tongue_body(face):
     tongue = face.tongue
     v = tongue.vertices
-    assert set(tongue.landmarks) == {"tongue.tip", "tongue.blade", "tongue.dorsum", "tongue.back"}
+    assert set(tongue.landmarks) == {"tongue.tip", "tongue.blade", "tongue.dorsum", "tongue.back",
+                                     "tongue.tip_side", "tongue.side"}
+    # The two side landmarks lie off the midline, on the +x side.
+    for name in ("tongue.tip_side", "tongue.side"):
+        node = tongue.landmarks[name]
+        assert v[node, 0] > 0.2 and tongue.mirror[node] != node
     assert set(tongue.chains) >= {"tongue.front", "tongue.rear"}
     assert set(tongue.regions) == {"tongue.front", "tongue.rear"}
     assert tongue.chains["tongue.front"][-1] == tongue.chains["tongue.rear"][0]

@@ -221,11 +221,13 @@ def test_no_frame_interpenetrates_at_30_fps(face_and_library, contacts, text):
 
 
 def test_the_tongue_is_pushed_out_of_the_teeth_only_where_it_touches(face_and_library, contacts):
-    # "Dr. Smith": ih -> th -> s carries the tip through the lower incisors' edge (0.34 mm
-    # deep in the blend); the tongue columns push it out, and leave every frame in which
-    # it is clear of the teeth exactly as the blend put it.
-    motion = prepared(face_and_library, '"Dr. Smith said"', 30).motion
-    tongue = [j for j, name in enumerate(motion.names) if name.startswith("tongue.")]
+    # "Thanks. Think": from the pause's closed jaw the tongue targets bring the tip toward
+    # the upper incisal edge through the lower incisors' lingual face (0.6 mm deep without
+    # the contact); the contact's tongue columns push it out, and leave every frame in
+    # which it is clear of the teeth exactly as the blend and the targets put it.
+    motion = prepared(face_and_library, '"Thanks. Think of this thing."', 30).motion
+    tongue = [j for j, name in enumerate(motion.names)
+              if name.startswith("tongue.") and not name.startswith("tongue.target.")]
     assert tongue, "the speech basis has tongue columns"
     blend = motion.weights.copy()
     blend[:, tongue] = 0.0

@@ -1,7 +1,8 @@
 # /θ ð/: lips apart, the jaw turned 3.5 degrees for a gap between the incisors, and the
 # tongue's tip pushed forward into it, between the upper and lower teeth: the tip 0.6 mm under
 # the upper incisal edge, 0.4 mm behind its front (between its front and back), and the tip's
-# front edge broad (tongue.tip_side under the edge too), not a point.
+# front edge broad (tongue.tip_side under the edge too), not a point; the tongue's sides behind
+# the lower teeth (tongue.side), not draped over them.
 # Parameters (cm, degrees): jaw = 3.5, U = 0.12, H = 0.72, W = 0.1, C = -0.1, Pu = 0, Pl = 0, Pc = -0.05
 # Authored with the recipe of docs/visemes.md ("How the library was authored"): lip
 # targets are relative to the jaw, the opening's shape authored in place.
@@ -40,5 +41,6 @@ stages:
     inner.11: [~, -0.1, 0]
   tongue:
     tongue.tip: [~, 0.673, 1.0]
-    tongue.tip_side: [~, 0.605, 1.092]
+    tongue.tip_side: [~, 0.605, 0.95]
+    tongue.side: [~, 0.1, 0.3]
     tongue.blade: [~, 0.316, 0.961]

@@ -169,3 +169,42 @@ def tongue_tip(face, positions) -> np.ndarray:
         return np.full((len(positions), 2), np.nan)
     tip = positions[:, face.skin.node_count + face.tongue.landmarks["tongue.tip"]]
     return np.column_stack([tip[:, 2] - edge[0][2], tip[:, 1] - edge[0][1]])
+
+
+#: Where the l's tip goes on this face's upper incisors: their lingual face this far above
+#: the incisal edge, cm (the alveolar ridge proper lies above the crowns, out of the tip's
+#: reach and out of sight from the front; this is where an l's tip touches on this face).
+RIDGE_ABOVE_EDGE = 0.08
+
+
+def tongue_ridge(face) -> np.ndarray:
+    """(3,) the point the l's tip goes to: on the midline, the upper central incisors'
+    lingual face :data:`RIDGE_ABOVE_EDGE` above their incisal edge, cm (skull-fixed).
+    None without upper teeth."""
+    from ..face.teeth import UPPER_TEETH
+
+    found = incisal_edge(face)
+    teeth = next((p for p in face.parts if p.name == "teeth.upper"), None)
+    if found is None or teeth is None:
+        return None
+    edge = found[0]
+    vertices = np.asarray(teeth.vertices)
+    height = edge[1] + RIDGE_ABOVE_EDGE
+    band = vertices[(np.abs(vertices[:, 0]) < 0.5 * UPPER_TEETH[0].width)
+                    & (np.abs(vertices[:, 1] - height) < 0.03)]
+    return np.array([0.0, height, band[:, 2].min()])
+
+
+def phone_frames(timeline, viseme: str, count: int) -> list:
+    """Per keyframe of class ``viseme`` in ``timeline``: (k,) the output frame numbers
+    (of ``count``) inside its interval, widened to a frame where it is shorter than a frame
+    period, as the speech model widens its constraints (for measuring its goals)."""
+    from .speech import covering_frames
+
+    keys = [k for k in timeline.keyframes if k.viseme == viseme]
+    start = np.array([float(k.time) for k in keys])
+    end = np.array([float(k.time + (k.duration or 0)) for k in keys])
+    start, end = covering_frames(start, end, timeline.frame_rate)
+    times = np.arange(count) / float(timeline.frame_rate)
+    return [np.flatnonzero((times >= a - 1e-9) & (times <= b + 1e-9)) for a, b in zip(start, end)]
+

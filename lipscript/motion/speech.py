@@ -32,7 +32,7 @@ from .basis import PoseBasis, pose_name
 from .constraints import LipCoordinates, lip_basis
 from .curves import float_seconds
 from .tongue_contact import TongueContact
-from .tongue_targets import TongueTargets
+from .tongue_targets import RAMPS as TARGET_RAMPS, TongueTargets
 
 PARAMETERS_FILE = "coarticulation.yaml"
 #: Width, cm, of the rounded corner of the no-crossing correction, so that it starts and
@@ -372,8 +372,11 @@ class SpeechCurves:
         self.parameters = parameters
         self.phones = phones_of(timeline, keyframe_weights, parameters, library_basis)
         pairs, names, columns = lip_basis(face)
-        self.targets = TongueTargets(face, library_basis, self.phones,
-                                     [k.viseme for k in timeline.keyframes], timeline.frame_rate)
+        self.targets = TongueTargets(face, library_basis)
+        self.target_intervals = [
+            _by_start(*covering_frames(self.phones.start[m], self.phones.end[m],
+                                       timeline.frame_rate))
+            for m in self.targets.phone_masks(k.viseme for k in timeline.keyframes)]
         self.tongue = TongueContact(face, library_basis, self.targets)
         self.basis = library_basis.extended(
             names + self.targets.names + self.tongue.names,
@@ -452,6 +455,7 @@ class SpeechCurves:
         y = np.empty((count, 2 * upper_y.shape[1]))
         y[:, 0::2], y[:, 1::2] = upper_y, lower_y
         # The tongue's targets (th, l) before its contact with the teeth, which sees them.
-        targets = self.targets.weights(seconds, library)
+        targets = self.targets.weights([windowed_activation(seconds, *i, TARGET_RAMPS)
+                                        for i in self.target_intervals], library)
         contact = self.tongue.weights(library, self.targets.moves(targets, self.tongue.candidates))
         return np.concatenate([library, y, lower_z, targets, contact], axis=1)

@@ -265,7 +265,9 @@ class TongueContact:
         self.teeth = Teeth(face)
         self.skin_count = face.skin.node_count
         # With tongue targets, the nodes they bring to the teeth are candidates too.
-        extra = () if targets is None else (targets.columns, *(a for pair in targets.class_targets.values() for a in pair))
+        extra = () if targets is None else (
+            targets.columns, targets.probe_key(),
+            *(a for pair in targets.class_targets.values() for a in pair))
         key = _key(face, library_basis, extra=extra)
         stored = cache.load(key)
         if (stored is not None and {"candidates", "columns", "compliance"} <= set(stored)

@@ -55,6 +55,9 @@ RAMPS = (0.1, 0.08)
 #: a ** ADVANCE_LAG (x and y as a): the tip rises over the lower incisors' edge before it
 #: comes forward (C¹, as a is).
 ADVANCE_LAG = 3
+#: Activations at which the tongue–teeth contact looks for the nodes the targets bring to
+#: the teeth (:meth:`TongueTargets.probe_moves`).
+PROBE_LEVELS = (0.2, 0.4, 0.6, 0.8, 1.0)
 
 
 def controlled_dofs(tongue) -> tuple:
@@ -101,20 +104,16 @@ class TongueTargets:
     """The tongue-target correction of one timeline's phones over a library basis.
 
     ``names`` and ``columns`` (d, N, 3) are its pose columns; :meth:`weights` gives their
-    weights at any times from the frames' library weights.
+    weights from each targeted class's activation (the speech model's C¹ ramps over the
+    phones of :meth:`phone_masks`, :data:`RAMPS`) and the frames' library weights.
 
     Parameters
     ----------
-    face : the face (its tongue, for the columns).
+    face : the face (its tongue, for the columns; its teeth and jaw, for the frames).
     library_basis : the library's J0 columns.
-    phones : the speech model's phones (:class:`lipscript.motion.speech.Phones`).
-    classes : (S,) each phone's class name.
-    frame_rate : the timeline's frame rate (an interval shorter than a frame is widened).
     """
 
-    def __init__(self, face, library_basis: PoseBasis, phones, classes, frame_rate):
-        from .speech import _by_start, covering_frames
-
+    def __init__(self, face, library_basis: PoseBasis):
         tongue = face.tongue
         self._skin_count = face.skin.node_count
         self._picked = None  # (nodes, their columns) of the last :meth:`moves`
@@ -125,14 +124,12 @@ class TongueTargets:
         self.columns = _columns(face, library_basis, self.nodes, self.axes)
         self.names = tuple(f"tongue.target.{'xyz'[a]}.{n}" for n, a in zip(self.nodes, self.axes))
         self._prepare_targets(face, library_basis)
-        targeted = np.array([c in self.class_targets for c in classes], dtype=bool)
-        start, end = covering_frames(phones.start[targeted], phones.end[targeted], frame_rate)
-        order = np.argsort(start, kind="stable")
-        self.start, self.end = _by_start(start, end)
-        names = list(self.class_targets)
-        self._classes = np.array([names.index(n) for n in
-                                  np.asarray(classes, dtype=object)[targeted][order]],
-                                 dtype=np.int64)
+
+    def phone_masks(self, classes) -> list:
+        """Per targeted class (in :attr:`class_targets`' order), (S,) which of the phones
+        of ``classes`` (S,) (their class names) are of it."""
+        classes = np.asarray(list(classes), dtype=object)
+        return [classes == name for name in self.class_targets]
 
     def _prepare_targets(self, face, library_basis: PoseBasis) -> None:
         """Each targeted class's controlled nodes as its own pose puts them: in the skull's
@@ -195,58 +192,50 @@ class TongueTargets:
             out.append(target[:, self._pick, self.axes])
         return np.array(out).reshape(len(out), len(library), len(self.nodes))
 
-    def weights(self, seconds: np.ndarray, library: np.ndarray) -> np.ndarray:
-        """(F, d) the columns' weights at ``seconds`` (F,) whose library weights are
-        ``library`` (F, J0): the activation times the controlled coordinates' way from the
-        blend to the (activation-weighted) target."""
-        from .speech import Window
-
-        out = np.zeros((len(seconds), len(self.nodes)))
-        if not len(self.start):
-            return out
-        ramp_in, ramp_out = RAMPS
-        window = Window(seconds, self.start, self.end, ramp_in, ramp_out)
-        remaining = np.ones(len(seconds))
-        share = np.zeros(len(seconds))
-        levels = np.zeros((len(self.class_targets), len(seconds)))
-        for slot in range(window.index.shape[1]):
-            index = window.index[:, slot]
-            a, b = self.start[index], self.end[index]
-            lead = np.clip(1.0 - (a - seconds) / ramp_in, 0.0, 1.0)
-            lag = np.clip(1.0 - (seconds - b) / ramp_out, 0.0, 1.0)
-            level = np.where(seconds < a, lead, np.where(seconds > b, lag, 1.0))
-            level = np.where(window.valid[:, slot], level, 0.0)
-            level = level * level * (3.0 - 2.0 * level)
-            remaining *= 1.0 - level
-            share += level
-            np.add.at(levels, (self._classes[index], np.arange(len(seconds))), level)
+    def weights(self, levels: np.ndarray, library: np.ndarray) -> np.ndarray:
+        """(F, d) the columns' weights in F frames: ``levels`` (C, F) each targeted class's
+        activation (in [0, 1], C¹; :meth:`phone_masks`' order), ``library`` (F, J0) the
+        frames' library weights. The controlled coordinates go from the blend toward the
+        classes' targets mixed by their levels, by the combined activation
+        1 − Π(1 − level)."""
+        levels = np.asarray(levels, dtype=float).reshape(len(self.class_targets), len(library))
+        out = np.zeros((len(library), len(self.nodes)))
+        share = levels.sum(axis=0)
         active = share > 0
         if not active.any():
             return out
-        library = library[active]
+        library = np.asarray(library, dtype=float)[active]
         targets = self._targets_in(library)  # (C, f, d)
         target = np.einsum("cf,cfd->fd", levels[:, active], targets) / share[active, None]
         blend = self._positions(library)[:, self._pick, self.axes]
-        level = 1.0 - remaining[active]
+        level = 1.0 - np.prod(1.0 - levels[:, active], axis=0)
         # The tip rises before it advances: from behind the lower incisors (a vowel's
         # rest) a straight path to the upper edge would cut the lower incisors' edge. The
         # nodes carried by the jaw keep a straight path (all axes together): lagging their
         # z alone would bring the sides forward into the lower incisors.
         power = np.where(self.axes == 2, 1.0 + (ADVANCE_LAG - 1.0) * self._skull[self._pick], 1.0)
-        level = level[:, None] ** power[None, :]
-        out[active] = level * (target - blend)
+        out[active] = level[:, None] ** power[None, :] * (target - blend)
         return out
 
     def probe_moves(self, library: np.ndarray) -> list:
-        """Per targeted class, (F, T, 3): how far the correction at full activation toward
-        that class moves every tongue node (T) in frames of (F, J0) library weights, cm —
-        where the tongue–teeth contact looks for the nodes it must be able to push."""
+        """Per targeted class and activation of :data:`PROBE_LEVELS`, (F, T, 3): how far
+        the correction toward that class moves every tongue node (T) in frames of (F, J0)
+        library weights, cm — where the tongue–teeth contact looks for the nodes it must
+        be able to push (on the ramps too: the tip rises before it advances)."""
         library = np.asarray(library, dtype=float)
-        blend = self._positions(library)[:, self._pick, self.axes]
-        tongue = self.columns[:, self._skin_count:]
-        return [((target - blend) @ tongue.reshape(len(tongue), -1)).reshape(
-                    len(blend), *tongue.shape[1:])
-                for target in self._targets_in(library)]
+        tongue = self.columns[:, self._skin_count:].reshape(len(self.columns), -1)
+        out = []
+        for c in range(len(self.class_targets)):
+            for level in PROBE_LEVELS:
+                levels = np.zeros((len(self.class_targets), len(library)))
+                levels[c] = level
+                out.append((self.weights(levels, library) @ tongue).reshape(
+                    len(library), -1, 3))
+        return out
+
+    def probe_key(self) -> np.ndarray:
+        """The numbers that decide where :meth:`probe_moves` looks (for cache keys)."""
+        return np.array([*PROBE_LEVELS, ADVANCE_LAG, *SKULL_REACH, *RAMPS])
 
     def moves(self, weights: np.ndarray, nodes: np.ndarray) -> np.ndarray:
         """(F, k, 3) how far the correction of ``weights`` (F, d) moves tongue ``nodes``
