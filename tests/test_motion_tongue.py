@@ -147,6 +147,7 @@ def test_the_target_columns_move_their_coordinates_as_the_identity(face_and_libr
     assert np.abs(targets.columns[:, :face.skin.node_count]).max() == 0.0
 
 
+@pytest.mark.slow
 def test_the_targets_start_and_stop_without_a_jump(face_and_library):
     # Sampled every millisecond through "the bath" (a pause to th, a vowel to th, th to a
     # pause), no tongue node moves more than 0.05 cm between samples (50 cm/s).
@@ -157,7 +158,29 @@ def test_the_targets_start_and_stop_without_a_jump(face_and_library):
     assert np.linalg.norm(np.diff(tongue, axis=0), axis=2).max() < 0.05
 
 
+@pytest.mark.slow
 def test_linear_keeps_the_thesis_blend(face_and_library):
     # `@interp linear` has no correction columns: its frames are the keyframes' blend.
     _, motion = _motion(face_and_library, '"the bath"', "linear")
     assert not any(n.startswith("tongue.") for n in motion.names)
+
+
+def test_a_tongue_without_the_side_landmarks_skips_their_targets(face_and_library):
+    # A user mesh's sidecar need not mark tongue.tip_side and tongue.side: the TH and ll
+    # files' targets on them are left out, the others kept.
+    from dataclasses import replace
+
+    from lipscript.face.sidecar import TONGUE_OPTIONAL_LANDMARKS
+    from lipscript.resources import visemes_dir
+    from lipscript.viseme.constraints import pose_constraints
+    from lipscript.viseme.format import load_viseme
+
+    face = face_and_library[0]
+    marks = {k: v for k, v in face.tongue.landmarks.items() if k not in TONGUE_OPTIONAL_LANDMARKS}
+    bare = replace(face, tongue=replace(face.tongue, landmarks=marks))
+    for name in ("TH", "ll"):
+        viseme = load_viseme(visemes_dir() / f"{name}.yaml")
+        full = pose_constraints(viseme, None, face)["tongue"]
+        kept = pose_constraints(viseme, None, bare)["tongue"]
+        assert 0 < kept.count < full.count
+
