@@ -4,22 +4,25 @@ the ridge.
 A blend of a th or an l with its vowels carries the tongue's tip as far as the phone's
 weight goes (TH reaches about half its weight between two vowels): the tip stays below and
 behind the upper teeth and the phone reads as an open vowel. Over every phone of a targeted
-class (:data:`TARGET_CLASSES`) the speech model therefore brings a few tongue coordinates —
-the front of the tip, the blade behind it and the blade's sides — to
-where that class's own pose puts them, as the labiodental contact does for the lower lip:
+class (:data:`TARGET_CLASSES`) the speech model therefore brings the front of the tongue (its
+nodes within :data:`FRONT_REACH` of the tip) to where that class's own pose puts it, as the
+labiodental contact does for the lower lip:
 
 - **Columns.** One per controlled coordinate (``tongue.target.{x,y,z}.k``, k a tongue node):
   the tongue's minimum-strain-energy response, root clamped, to moving that coordinate by
   1 cm while every other controlled coordinate stays put. They act on the controlled
   coordinates as the identity, so a correction is exact, and the rest of the tongue follows
   as its FE model says. Solved once per face and library and cached.
-- **Targets.** The controlled coordinates of the class's own pose. The upper teeth are fixed
-  to the skull, and so are these targets: the tip goes to the upper teeth wherever the
-  blend's jaw is (the jaw only moves the root, which the columns hold).
-- **Activation.** 1 over the phone's interval (widened to a frame where it is shorter than a
-  frame period), smoothstep ramps before and after it (:data:`RAMPS`), so the correction is
-  C¹; where two targeted phones' ramps overlap, the target is their activation-weighted
-  mean, so it never jumps from one to the other.
+- **Targets.** The controlled coordinates of the class's own pose: near the tip relative to
+  the skull (the upper teeth are fixed to it, so the tip goes to them wherever the blend's
+  jaw is; the jaw only moves the root, which the columns hold), farther back relative to the
+  jaw (the lower teeth), so the tongue's sides keep their place behind the lower teeth;
+  smoothstep between (:data:`SKULL_REACH`).
+- **Activation.** Per targeted class, the speech model's activation of its phones: 1 over
+  each interval (widened to a frame where shorter than a frame period), smoothstep ramps
+  before and after (:data:`RAMPS`), so the correction is C¹; where two classes' ramps
+  overlap, the target is their activation-weighted mean, so it never jumps from one to the
+  other. The tip rises before it advances (:data:`ADVANCE_LAG`).
 
 The correction is applied to the blend before the tongue–teeth contact is resolved
 (:mod:`.tongue_contact`), which pushes whatever the targets bring into a tooth back out.
@@ -101,7 +104,7 @@ def solve_target_columns(face, nodes: np.ndarray, axes: np.ndarray) -> np.ndarra
 
 
 class TongueTargets:
-    """The tongue-target correction of one timeline's phones over a library basis.
+    """The tongue-target correction of one face over a library basis.
 
     ``names`` and ``columns`` (d, N, 3) are its pose columns; :meth:`weights` gives their
     weights from each targeted class's activation (the speech model's C¹ ramps over the
