@@ -178,7 +178,8 @@ def test_the_named_shapes_come_first_and_the_corrections_under_one_prefix(export
     shapes = [n for n in columns if not n.startswith(("lip.", "tongue."))]
     fixes = names[len(shapes):]
     assert names[:len(shapes)] == shapes and "blink.closed" in shapes
-    assert len(fixes) == 90 and all(n.startswith("fix.") for n in fixes)
+    corrections = [n for n in columns if n.startswith(("lip.", "tongue."))]
+    assert len(fixes) == len(corrections) >= 90 and all(n.startswith("fix.") for n in fixes)
     assert [n.removeprefix("fix.") for n in fixes] == [n for n in columns
                                                        if n.startswith(("lip.", "tongue."))]
     assert "fix.lip.y.upper.3" in fixes and "fix.tongue.x.0" in fixes

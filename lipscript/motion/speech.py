@@ -34,6 +34,7 @@ from .curves import float_seconds
 from .jaw_channel import JawSplit, jaw_weights
 from .prosody import prosodic_phones
 from .tongue_contact import TongueContact
+from .tongue_targets import RAMPS as TARGET_RAMPS, TongueTargets
 
 PARAMETERS_FILE = "coarticulation.yaml"
 #: Width, cm, of the rounded corner of the no-crossing correction, so that it starts and
@@ -449,9 +450,17 @@ class SpeechCurves:
             frames_basis = self.split.basis
         self._own = self.own_weights(np.eye(self.library_columns))
         pairs, names, columns = lip_basis(face)
-        self.tongue = TongueContact(face, library_basis, frames_basis)
-        self.basis = frames_basis.extended(names + self.tongue.names,
-                                           np.concatenate([columns, self.tongue.columns]))
+        # The tongue's targets (th, l: .tongue_targets) and its contact with the teeth,
+        # which sees them.
+        self.targets = TongueTargets(face, library_basis, frames_basis)
+        self.target_intervals = [
+            _by_start(*covering_frames(self.phones.start[m], self.phones.end[m],
+                                       timeline.frame_rate))
+            for m in self.targets.phone_masks(k.viseme for k in timeline.keyframes)]
+        self.tongue = TongueContact(face, library_basis, frames_basis, self.targets)
+        self.basis = frames_basis.extended(
+            names + self.targets.names + self.tongue.names,
+            np.concatenate([columns, self.targets.columns, self.tongue.columns]))
         self.lips = LipCoordinates(pairs, frames_basis)
         self.incisor_share = incisor_share(face, pairs)
         # An m has no burst: its closure holds into its release stage (M_CLOSED_RELEASE).
@@ -556,4 +565,8 @@ class SpeechCurves:
         lower_y -= 0.5 * parting
         y = np.empty((count, 2 * upper_y.shape[1]))
         y[:, 0::2], y[:, 1::2] = upper_y, lower_y
-        return np.concatenate([library, y, lower_z, self.tongue.weights(library)], axis=1)
+        # The tongue's targets (th, l) before its contact with the teeth, which sees them.
+        targets = self.targets.weights([windowed_activation(seconds, *i, TARGET_RAMPS)
+                                        for i in self.target_intervals], library)
+        contact = self.tongue.weights(library, self.targets.moves(targets, self.tongue.candidates))
+        return np.concatenate([library, y, lower_z, targets, contact], axis=1)
