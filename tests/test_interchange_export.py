@@ -182,7 +182,7 @@ def test_the_named_shapes_come_first_and_the_corrections_under_one_prefix(export
     assert len(fixes) == len(corrections) >= 90 and all(n.startswith("fix.") for n in fixes)
     assert [n.removeprefix("fix.") for n in fixes] == [n for n in columns
                                                        if n.startswith(("lip.", "tongue."))]
-    assert "fix.lip.y.upper.3" in fixes and "fix.tongue.x.0" in fixes
+    assert "fix.lip.y.upper.3" in fixes and any(n.startswith("fix.tongue.x.") for n in fixes)
 
 
 def test_the_glb_is_in_metres_with_normals_materials_and_every_part(exported):

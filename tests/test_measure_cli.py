@@ -76,7 +76,7 @@ def test_measure_table_names_the_strongest_weights(capsys):
     # Frame 3, halfway from l to u: the jaw halfway from ll's 4 degrees to ou's 3.
     row = lines[4].split()
     assert row[:13] + row[14:] == ["3", "0.300", "0.751", "4.230", "0.326", "ou=0.50", "ll=0.50",
-                                   "3.50", "-0.609", "-0.369", "0.00", "0.00", "0.00",
+                                   "3.50", "-0.617", "-0.289", "0.00", "0.00", "0.00",
                                    "yes", "u", "-", "-"]
     assert abs(float(row[13])) < 1e-3  # the brows: where the lips' FE pull leaves them
     assert lines[-1] == "8 frames at 10 fps, linear motion; lengths in cm, angles in degrees"

@@ -179,7 +179,8 @@ def test_the_upper_lip_never_passes_below_the_lower(face_and_library):
     speech = Evaluation(prepared(face_and_library, text, 30, "speech"))
     seconds = np.arange(0.0, 1.5, 0.001)
     assert linear.probe.gaps(linear.motion.weights_at(seconds)).min() >= -0.002
-    assert speech.probe.gaps(speech.motion.weights_at(seconds)).min() >= -0.005 - 1e-12
+    # The rounded corner's width, 0.05 mm (the blend of the corrections adds < 0.1 µm).
+    assert speech.probe.gaps(speech.motion.weights_at(seconds)).min() >= -0.005 - 1e-5
 
 
 def test_lip_corrections_leave_the_chin_where_the_jaw_put_it(face_and_library):

@@ -40,9 +40,12 @@ PARAMETERS_FILE = "coarticulation.yaml"
 #: Width, cm, of the rounded corner of the no-crossing correction, so that it starts and
 #: stops without a velocity jump: the lips may cross by at most this much (0.05 mm).
 CROSSING_SMOOTHING = 0.005
-#: The share of an m's release stage (``m.end``) its lips stay closed over: they open as
-#: the murmur ends, not 40 ms before, and no faster than lips open.
-M_CLOSED_RELEASE = 0.5
+#: The share of an m's release stage (``m.end``) its lips stay closed over: they open
+#: nearer the murmur's end than 40 ms before it, and no faster than lips open. 0.5 with the
+#: jaw channel's wider stressed vowels opened "mama papa" at 35.8 cm/s (the goal is 30);
+#: 0.2 at 28.9 (0: 26.7). `lipc say` writes an m as one closed stage ending at its
+#: murmur's measured end, so this acts in timed scripts only.
+M_CLOSED_RELEASE = 0.2
 #: Frames evaluated at once (bounds memory to chunk × (columns + phones within reach)).
 TIME_CHUNK = 4096
 
