@@ -317,6 +317,16 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, node_count
                       material="cavity", binding=sp.csr_matrix(binding))
 
 
+def mouth_inside(skin, dent, jaw, node_count: int) -> tuple:
+    """The parts inside the mouth besides the cup (:mod:`.mouth`): the lips' inner faces,
+    when the skin has its inner lip chains."""
+    from .mouth import lip_linings
+
+    if not (skin.chains.get("lip.upper_inner") and skin.chains.get("lip.lower_inner")):
+        return ()
+    return lip_linings(skin, dent, jaw, node_count, MUCOSA)
+
+
 #: The head behind the mask: how far it reaches back from the mask's rim, cm, and the arc
 #: length over which it turns from the mask's own direction to straight back (-z).
 HEAD_DEPTH = 4.5
@@ -421,8 +431,10 @@ def standard_parts(skin, tongue, dent=None, jaw=None) -> tuple:
                               for p in (lower_teeth, lower_gum))
     lip_front = mouth_front(skin)
     cavity = mouth_cavity(v, np.array([lip_front[0], lip_front[1] - 0.25, 0.0]), node_count, jaw)
+    inside = mouth_inside(skin, dent, jaw, node_count)
     head = (head_behind_mask(skin, node_count, jaw),) if skin.chains.get("face.boundary") else ()
-    return tuple(result) + (upper_teeth, upper_gum, lower_teeth, lower_gum, cavity) + head + _lashes(skin, rims, node_count)
+    return (tuple(result) + (upper_teeth, upper_gum, lower_teeth, lower_gum, cavity) + inside + head
+            + _lashes(skin, rims, node_count))
 
 
 def _lashes(skin, rims: dict, node_count: int) -> tuple:

@@ -1,0 +1,108 @@
+"""The inside of the mouth: the lips' inner faces, the palate, the throat and the tongue's root.
+
+Render-only parts (:class:`~lipscript.face.model.RenderPart`) that stand between the lips
+and the mouth cavity's cup (:func:`lipscript.face.parts.mouth_cavity`):
+
+- **The lips' inner faces** (:func:`lip_linings`, ``mouth.lining.upper`` / ``.lower``). The
+  skin is a shell whose inner lip edges end 0.16 cm behind the lips' front; behind them lay
+  the teeth, so a seam a hair apart (at rest the slit's edges are 0.05 mm apart, in pauses
+  and the closures of speech 0.1-0.5 mm) showed a line of enamel. A real lip is thick: its
+  wet inner face runs from the edge back to the gum (the vestibule), and where the lips meet
+  they press together over a few millimetres. Each lining leaves its edge toward the other
+  lip by :data:`LINING_OVERLAP` (the contact bulge) and then turns back and away to the gum
+  in front of its arch; so lips closer than twice the overlap show the linings' dark seam,
+  never a tooth, in any view. Near the edge a lining moves with its lip edge node; its far
+  side stays on the skull (upper) or rides the jaw (lower), as the vestibule does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from .easing import smoothstep
+from .model import RenderPart
+
+#: How far each lip's inner face bulges past its edge toward the other lip, cm: lips closer
+#: than twice this (0.6 mm) are sealed behind their seam.
+LINING_OVERLAP = 0.03
+#: How far in front of its arch's labial curve a lining reaches the gum, cm (the gum's own
+#: bulge stands about 0.07 in front of the crowns).
+LINING_GUM_CLEAR = 0.12
+#: The lining's cross-section from its lip edge to the gum: (depth, cm behind the edge,
+#: capped at a share of the way to the gum; height toward its own side, cm, negative past
+#: the edge toward the other lip; the share of the edge node's motion it follows).
+LINING_SECTION = (
+    (0.0, 1.0, 0.0, 1.0),
+    (0.03, 0.15, -0.7, 1.0),
+    (0.08, 0.3, -1.0, 1.0),
+    (0.16, 0.45, -0.4, 1.0),
+    (None, 0.65, 0.2, 0.6),
+    (None, 0.85, 0.45, 0.25),
+    (None, 1.0, 0.65, 0.0),
+)
+#: The lining's colours: the lip's own at its edge, a dark wet red in the seam (the bulge)
+#: and the mucosa deeper in (:data:`lipscript.face.parts.MUCOSA`).
+LINING_SEAM = np.array([0.30, 0.10, 0.11])
+
+
+def _arch_xz(arch) -> np.ndarray:
+    """(2m, 2) the arch's labial curve in the horizontal plane (x, z), both halves."""
+    half = arch.points[:, [0, 2]]
+    return np.vstack([half[::-1] * (-1.0, 1.0), half])
+
+
+def _toward_arch(edge: np.ndarray, arch) -> tuple:
+    """(direction (k, 3) horizontal unit vectors from each edge node toward its nearest point
+    of the arch's labial curve, distance (k,) cm to it in the horizontal plane)."""
+    curve = _arch_xz(arch)
+    offset = curve[None, :, :] - edge[:, None, [0, 2]]
+    distance = np.linalg.norm(offset, axis=2)
+    nearest = np.argmin(distance, axis=1)
+    step = offset[np.arange(len(edge)), nearest]
+    length = np.maximum(np.linalg.norm(step, axis=1), 1e-9)
+    direction = np.column_stack([step[:, 0] / length, np.zeros(len(edge)), step[:, 1] / length])
+    return direction, length
+
+
+def lip_lining(name: str, skin, chain: str, arch, side: float, node_count: int, jaw=None,
+               mucosa=np.array([0.42, 0.17, 0.19])) -> RenderPart:
+    """One lip's inner face, from its inner edge (the skin chain ``chain``) back to the gum
+    in front of ``arch``; ``side`` +1 for the upper lip (its gum above), -1 for the lower.
+    Rows follow :data:`LINING_SECTION`; the share of its edge node's motion a row does not
+    follow is the skull's (``jaw`` None) or the mandible's (``jaw.follow``)."""
+    nodes = np.asarray(skin.chains[chain])
+    edge = np.asarray(skin.vertices, dtype=float)[nodes]
+    direction, distance = _toward_arch(edge, arch)
+    reach = np.maximum(distance - LINING_GUM_CLEAR, 0.1)
+    rows, weights, colours = [], [], []
+    lip = np.asarray(skin.colors, dtype=float)[nodes]
+    for k, (depth, share, height, follow) in enumerate(LINING_SECTION):
+        d = share * reach if depth is None else np.minimum(depth, share * reach)
+        h = side * height * (LINING_OVERLAP if height < 0 else 1.0)
+        rows.append(edge + d[:, None] * direction + np.array([0.0, h, 0.0])[None, :] * np.ones((len(edge), 1)))
+        weights.append(np.full(len(edge), follow))
+        t = k / (len(LINING_SECTION) - 1)
+        seam = np.exp(-((k - 2) / 1.2) ** 2)
+        colours.append((1.0 - smoothstep(3 * t)) * lip + smoothstep(3 * t) * mucosa
+                       + seam * (LINING_SEAM - ((1.0 - smoothstep(3 * t)) * lip + smoothstep(3 * t) * mucosa)))
+    vertices = np.vstack(rows)
+    count = len(nodes)
+    index = np.arange(len(rows) * count).reshape(len(rows), count)
+    a, b = index[:-1, :-1].ravel(), index[:-1, 1:].ravel()
+    c, d = index[1:, 1:].ravel(), index[1:, :-1].ravel()
+    triangles = np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    weight = np.concatenate(weights)
+    owner = np.tile(nodes, len(rows))
+    binding = sp.csr_matrix((weight, (np.arange(len(vertices)), owner)), shape=(len(vertices), node_count))
+    if jaw is not None:
+        binding = binding + sp.diags(1.0 - weight) @ jaw.follow(vertices, node_count)
+    return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=np.vstack(colours),
+                      material="lip", binding=sp.csr_matrix(binding))
+
+
+def lip_linings(skin, dent, jaw, node_count: int, mucosa=np.array([0.42, 0.17, 0.19])) -> tuple:
+    """(``mouth.lining.upper``, ``mouth.lining.lower``): both lips' inner faces
+    (:func:`lip_lining`); the lower one's far side rides ``jaw``."""
+    return (lip_lining("mouth.lining.upper", skin, "lip.upper_inner", dent.upper, 1.0, node_count, None, mucosa),
+            lip_lining("mouth.lining.lower", skin, "lip.lower_inner", dent.lower, -1.0, node_count, jaw, mucosa))
