@@ -106,3 +106,82 @@ def lip_linings(skin, dent, jaw, node_count: int, mucosa=np.array([0.42, 0.17, 0
     (:func:`lip_lining`); the lower one's far side rides ``jaw``."""
     return (lip_lining("mouth.lining.upper", skin, "lip.upper_inner", dent.upper, 1.0, node_count, None, mucosa),
             lip_lining("mouth.lining.lower", skin, "lip.lower_inner", dent.lower, -1.0, node_count, jaw, mucosa))
+
+
+#: The palate, cm above the upper arch's occlusal plane: where it leaves the lingual gum,
+#: the height of its vault (the hard palate, 1.5-2 cm deep in adults) and where its soft part
+#: ends at the back; its length back from behind the upper incisors, and the uvula's drop.
+PALATE_SIDE = 0.95
+PALATE_VAULT = 1.55
+PALATE_VELUM_END = 0.1
+PALATE_LENGTH = 2.6
+UVULA_DROP = 0.6
+UVULA_HALF_WIDTH = 0.25
+#: How much darker the palate is at its back than behind the incisors (light from the mouth).
+PALATE_SHADE = 0.5
+#: The hard palate's share of the palate's length (then the soft palate, the velum).
+HARD_PALATE = 0.68
+PALATE_PINK = np.array([0.80, 0.55, 0.55])     # the hard palate: pale, keratinised
+PALATE_RUGA = np.array([0.90, 0.68, 0.66])     # its transverse ridges and midline raphe
+VELUM = np.array([0.70, 0.32, 0.34])           # the soft palate and uvula: redder, wetter
+
+
+def _lingual_half_width(arch, depth: np.ndarray, inset: float = 0.95) -> np.ndarray:
+    """(k,) x of the upper arch's lingual side at depths ``depth`` (k,) cm (z), the arch's
+    labial curve moved ``inset`` cm inward; beyond its last point, that point's x."""
+    lingual = arch.points - inset * arch.outward
+    order = np.argsort(lingual[:, 2])
+    return np.interp(depth, lingual[order, 2], np.maximum(lingual[order, 0], 0.0))
+
+
+def palate(arch, columns: int = 40, rows: int = 30) -> RenderPart:
+    """``mouth.palate``, fixed to the skull: the roof of the mouth from behind the upper
+    incisors back to the uvula (vertices (rows+1) x (columns+1), across x along depth).
+
+    The hard palate rises from the lingual gum (:data:`PALATE_SIDE` above the occlusal
+    plane of ``arch``, the upper :class:`~lipscript.face.teeth.Arch`) to its vault
+    (:data:`PALATE_VAULT`) within a third of its length, pale with transverse ridges (rugae)
+    and a midline raphe; behind :data:`HARD_PALATE` of its length the soft palate slopes
+    down and back, redder, its sides (the palatal arches) falling toward the tongue and the
+    uvula hanging :data:`UVULA_DROP` below its edge at the midline.
+    """
+    front = arch.points[0]
+    top = front[1]
+    w = np.linspace(0.0, 1.0, rows + 1)[:, None]
+    u = np.linspace(-1.0, 1.0, columns + 1)[None, :]
+    z = front[2] - 1.15 - PALATE_LENGTH * w
+    hard_end = arch.points[:, 2].min()
+    half = np.maximum(_lingual_half_width(arch, z[:, 0]), 0.35)[:, None]
+    # Behind the arch the soft palate widens a little toward the cheeks' walls.
+    half = half + 0.5 * smoothstep((hard_end - z) / 1.0)
+    soft = smoothstep((w - HARD_PALATE) / (1.0 - HARD_PALATE))
+    vault = PALATE_SIDE + (PALATE_VAULT - PALATE_SIDE) * smoothstep(w / 0.3)
+    vault = vault + soft * (PALATE_VELUM_END - vault)
+    side = PALATE_SIDE + soft * (PALATE_VELUM_END - 0.9 - PALATE_SIDE)
+    across = np.abs(u) ** 2.2
+    height = side + (vault - side) * (1.0 - across)
+    # The uvula: a lobe with a rounded tip (a half-ellipse across, 0.25 cm half-wide).
+    lobe = np.sqrt(np.clip(1.0 - (u * half / UVULA_HALF_WIDTH) ** 2, 0.0, 1.0))
+    uvula = UVULA_DROP * smoothstep((w - 0.8) / 0.2) * lobe
+    y = top + height - uvula
+    x = u * half
+    vertices = np.stack(np.broadcast_arrays(x, y, z), axis=-1).reshape(-1, 3)
+    # Rugae: three or four ridges across the front of the hard palate, fading outward and
+    # back; the raphe along its middle.
+    ridges = np.clip(np.sin(np.pi * w / 0.07), 0.0, 1.0) ** 2 * (1.0 - smoothstep(w / 0.3)) * (1.0 - np.abs(u))
+    raphe = np.exp(-((u * half / 0.08) ** 2)) * (1.0 - soft) * 0.6
+    mark = np.clip(ridges + raphe, 0.0, 1.0)[..., None]
+    colours = PALATE_PINK + mark * (PALATE_RUGA - PALATE_PINK)
+    colours = colours + soft[..., None] * (VELUM - colours)
+    # Less of the light through the mouth reaches further back (the lining's depth shading).
+    colours = colours * (1.0 - PALATE_SHADE * smoothstep(w))[..., None]
+    return RenderPart(name="mouth.palate", vertices=vertices, triangles=_grid(rows, columns),
+                      colors=colours.reshape(-1, 3), material="cavity")
+
+
+def _grid(rows: int, columns: int) -> np.ndarray:
+    """Triangles (t, 3) of a (rows+1) x (columns+1) vertex grid, row-major."""
+    index = np.arange((rows + 1) * (columns + 1)).reshape(rows + 1, columns + 1)
+    a, b = index[:-1, :-1].ravel(), index[:-1, 1:].ravel()
+    c, d = index[1:, 1:].ravel(), index[1:, :-1].ravel()
+    return np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])])

@@ -55,7 +55,13 @@ CAP_MARGIN = 0.3
 CAP_TUCK = 0.04
 #: The angular width of the colour borders (pupil, iris, iris rim, sclera), radians: 0.08 mm.
 BORDER_RAD = 0.004
-CAVITY_DEEP = np.array([0.03, 0.01, 0.01])
+#: The back of the mouth (the pharynx's wall behind the tongue and the soft palate): dark
+#: but not black, as the light through an open mouth reaches it (was near black, 0.03).
+CAVITY_DEEP = np.array([0.26, 0.08, 0.09])
+#: The throat's opening below the soft palate, behind the tongue's root: the darkest place,
+#: a soft spot of THROAT_RADIUS cm (half-axes across and up) low in the back wall.
+THROAT = np.array([0.13, 0.035, 0.04])
+THROAT_RADIUS = (0.55, 0.4)
 #: The lining of the mouth (the lips' and cheeks' inner walls, the vestibule): a dark, wet
 #: red, darkening with depth behind the cavity's rim to CAVITY_DEEP by MUCOSA_DEPTH cm.
 MUCOSA = np.array([0.42, 0.17, 0.19])
@@ -305,6 +311,10 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, node_count
     # inside); deeper in, the mouth is dark.
     behind = (rim_z[None, :] - z).ravel()
     colors = MUCOSA[None, :] + smoothstep(behind / MUCOSA_DEPTH)[:, None] * (CAVITY_DEEP - MUCOSA)[None, :]
+    # The throat: below the middle of the back wall, behind the tongue's root.
+    throat = np.exp(-(((x.ravel() - mouth_centre[0]) / THROAT_RADIUS[0]) ** 2
+                      + ((y.ravel() - mouth_centre[1] + 0.45) / THROAT_RADIUS[1]) ** 2))
+    colors = colors + (throat * smoothstep(behind / CAVITY_DEPTH))[:, None] * (THROAT - colors)
     triangles = _grid_triangles(rings, sectors)
     rim_weight = smoothstep((rr.ravel() - 0.6) / 0.4)
     columns = np.tile(nearest, rings + 1)
@@ -318,13 +328,14 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, node_count
 
 
 def mouth_inside(skin, dent, jaw, node_count: int) -> tuple:
-    """The parts inside the mouth besides the cup (:mod:`.mouth`): the lips' inner faces,
-    when the skin has its inner lip chains."""
-    from .mouth import lip_linings
+    """The parts inside the mouth besides the cup (:mod:`.mouth`): the lips' inner faces
+    (when the skin has its inner lip chains) and the palate."""
+    from .mouth import lip_linings, palate
 
-    if not (skin.chains.get("lip.upper_inner") and skin.chains.get("lip.lower_inner")):
-        return ()
-    return lip_linings(skin, dent, jaw, node_count, MUCOSA)
+    linings = ()
+    if skin.chains.get("lip.upper_inner") and skin.chains.get("lip.lower_inner"):
+        linings = lip_linings(skin, dent, jaw, node_count, MUCOSA)
+    return linings + (palate(dent.upper),)
 
 
 #: The head behind the mask: how far it reaches back from the mask's rim, cm, and the arc

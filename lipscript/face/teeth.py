@@ -227,8 +227,27 @@ def _enamel(heights: np.ndarray, crown: float) -> np.ndarray:
     return np.clip(colour + 0.6 * edge * (ENAMEL_EDGE - colour), 0.0, 1.0)
 
 
-def arch_teeth(name: str, teeth, arch: Arch, up: np.ndarray) -> RenderPart:
-    """Both sides of one arch's teeth as one part (each tooth a closed convex mesh)."""
+#: How much darker a crown is at its sides (mesial and distal, toward its neighbours) than
+#: in its middle: the embrasures between crowns are in shadow, so each crown reads as one
+#: even where the view looks down on the row (the lower teeth in three-quarter view, which
+#: read as one white lump), not only across the hairline gaps.
+EMBRASURE_SHADE = 0.45
+#: The lower row's share of the light: it stands deeper in the mouth, under the upper lip
+#: and the upper teeth.
+LOWER_ROW_LIGHT = 0.86
+
+
+def _embrasure_shade(vertices: np.ndarray, point: np.ndarray, tangent: np.ndarray, width: float) -> np.ndarray:
+    """(k,) factors darkening a crown's vertices (k, 3) toward its sides: 1 over its middle,
+    1 - EMBRASURE_SHADE at its mesial and distal faces (``point`` its edge's centre,
+    ``tangent`` along the arch, ``width`` cm)."""
+    across = np.abs((vertices - point) @ tangent) / (0.5 * width)
+    return 1.0 - EMBRASURE_SHADE * smoothstep((across - 0.5) / 0.45)
+
+
+def arch_teeth(name: str, teeth, arch: Arch, up: np.ndarray, light: float = 1.0) -> RenderPart:
+    """Both sides of one arch's teeth as one part (each tooth a closed convex mesh), their
+    colours times ``light`` and darkened toward each crown's sides (:func:`_embrasure_shade`)."""
     edges = np.concatenate([[0.0], np.cumsum([t.width for t in teeth])])
     vertices, triangles, colors = [], [], []
     count = 0
@@ -242,7 +261,8 @@ def arch_teeth(name: str, teeth, arch: Arch, up: np.ndarray) -> RenderPart:
             v, t, h = tooth_mesh(tooth, point, tangent, outward, up)
             vertices.append(v)
             triangles.append(t + count)
-            colors.append(_enamel(h, tooth.height))
+            shade = light * _embrasure_shade(v, point, tangent, tooth.width)
+            colors.append(_enamel(h, tooth.height) * shade[:, None])
             count += len(v)
     vertices = np.vstack(vertices)
     triangles = np.vstack(triangles)
@@ -348,5 +368,5 @@ def dental_parts(dent: Dentition) -> tuple:
     up, down = np.array([0.0, 1.0, 0.0]), np.array([0.0, -1.0, 0.0])
     return (arch_teeth("teeth.upper", UPPER_TEETH, dent.upper, up),
             gum("gum.upper", UPPER_TEETH, dent.upper, up),
-            arch_teeth("teeth.lower", LOWER_TEETH, dent.lower, down),
+            arch_teeth("teeth.lower", LOWER_TEETH, dent.lower, down, LOWER_ROW_LIGHT),
             gum("gum.lower", LOWER_TEETH, dent.lower, down))

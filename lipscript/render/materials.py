@@ -25,7 +25,7 @@ MATERIAL_SHADING = {
     "iris": (0.90, 160.0, 0.05, 0.05),
     "teeth": (0.30, 40.0, 0.15, 0.05),
     "tongue": (0.35, 36.0, 0.30, 0.05),
-    "cavity": (0.10, 24.0, 0.50, 0.00),
+    "cavity": (0.06, 24.0, 2.00, 0.00),
     # Hair strands: shaded as the skin they grow from (thin ribbons, drawn with coverage).
     "lash": (0.10, 14.0, 0.45, 0.45),
 }
