@@ -111,3 +111,46 @@ def test_the_palate_and_throat_show_in_an_open_mouth(face, solved):
     positions = solved.positions("aa")
     with PartPixels(face, ("mouth.palate",), size=(640, 480), view="front") as find:
         assert int(find(positions).sum()) > 30  # the soft palate and uvula above the tongue
+
+
+def test_the_lip_linings_follow_their_edges_and_reach_the_gums(face):
+    """Each lining starts on its lip's inner edge and moves with it there; it bulges
+    LINING_OVERLAP past the edge toward the other lip; its far side stays in front of its
+    arch, on the skull (upper) or riding the jaw (lower)."""
+    from lipscript.face.mouth import LINING_OVERLAP
+
+    parts = {part.name: part for part in face.parts}
+    rest = face.rest_positions()
+    for side, chain, sign in (("upper", "lip.upper_inner", 1.0), ("lower", "lip.lower_inner", -1.0)):
+        lining = parts[f"mouth.lining.{side}"]
+        nodes = np.asarray(face.skin.chains[chain])
+        count = len(nodes)
+        np.testing.assert_allclose(lining.vertices[:count], face.vertices[nodes])
+        binding = lining.binding.toarray()
+        np.testing.assert_allclose(binding[np.arange(count), nodes], 1.0)
+        if side == "lower":  # the upper lining's rest is the skull's (no column)
+            np.testing.assert_allclose(binding.sum(axis=1), 1.0, atol=1e-9)
+        bulge = sign * (lining.vertices[:, 1].reshape(-1, count) - face.vertices[nodes, 1]).min(axis=1)
+        assert np.isclose(bulge.min(), -LINING_OVERLAP)
+        # The far row: behind the edge, and bound to the skull (upper) or the jaw (lower).
+        far = slice(len(lining.vertices) - count, None)
+        assert (lining.vertices[far, 2] < face.vertices[nodes, 2] - 0.05).all()
+        moved = np.zeros_like(rest)
+        moved[face.jaw.reference] = face.jaw.motion(rest[face.jaw.reference], 8.0)
+        shift = lining.binding[far] @ moved
+        if side == "upper":
+            assert np.abs(shift).max() == 0.0
+        else:
+            np.testing.assert_allclose(shift, face.jaw.motion(lining.vertices[far], 8.0), atol=1e-9)
+
+
+def test_the_palate_lies_behind_the_upper_incisors_and_above_the_occlusal_plane(face):
+    parts = {part.name: part for part in face.parts}
+    palate, upper = parts["mouth.palate"], parts["teeth.upper"]
+    assert palate.binding is None
+    labial = upper.vertices[:, 2].max()
+    assert palate.vertices[:, 2].max() < labial - 1.1  # behind the incisors' necks, under the gum
+    occlusal = upper.vertices[:, 1].min()
+    hard = palate.vertices[palate.vertices[:, 2] > palate.vertices[:, 2].min() + 1.0]
+    assert hard[:, 1].min() > occlusal + 0.5
+    assert palate.vertices[:, 1].max() - occlusal > 1.4  # the vault
