@@ -93,8 +93,9 @@ def without_teeth(face):
     return without_parts(face, ("teeth.",))
 
 
-#: The parts seen through an open mouth (with the tongue): what fills the opening.
-INTERIOR_PARTS = ("teeth.", "gum.", "mouth.cavity")
+#: The parts seen through an open mouth (with the tongue): what fills the opening. The lips'
+#: inner faces (``mouth.lining.*``) are the lips': where the lips meet they show as their seam.
+INTERIOR_PARTS = ("teeth.", "gum.", "mouth.cavity", "mouth.palate")
 #: A cavity pixel whose red exceeds this (of 255) shows the mouth's lit lining, not its dark.
 LINING_RED = 60
 #: A colour no part of the mouth has, for the tongue in the frame that finds it.

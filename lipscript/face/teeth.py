@@ -231,7 +231,7 @@ def _enamel(heights: np.ndarray, crown: float) -> np.ndarray:
 #: in its middle: the embrasures between crowns are in shadow, so each crown reads as one
 #: even where the view looks down on the row (the lower teeth in three-quarter view, which
 #: read as one white lump), not only across the hairline gaps.
-EMBRASURE_SHADE = 0.45
+EMBRASURE_SHADE = 0.3
 #: The lower row's share of the light: it stands deeper in the mouth, under the upper lip
 #: and the upper teeth.
 LOWER_ROW_LIGHT = 0.86
@@ -242,7 +242,7 @@ def _embrasure_shade(vertices: np.ndarray, point: np.ndarray, tangent: np.ndarra
     1 - EMBRASURE_SHADE at its mesial and distal faces (``point`` its edge's centre,
     ``tangent`` along the arch, ``width`` cm)."""
     across = np.abs((vertices - point) @ tangent) / (0.5 * width)
-    return 1.0 - EMBRASURE_SHADE * smoothstep((across - 0.5) / 0.45)
+    return 1.0 - EMBRASURE_SHADE * smoothstep((across - 0.6) / 0.4)
 
 
 def arch_teeth(name: str, teeth, arch: Arch, up: np.ndarray, light: float = 1.0) -> RenderPart:
