@@ -134,7 +134,7 @@ def _lingual_half_width(arch, depth: np.ndarray, inset: float = 0.95) -> np.ndar
     return np.interp(depth, lingual[order, 2], np.maximum(lingual[order, 0], 0.0))
 
 
-def palate(arch, columns: int = 40, rows: int = 30) -> RenderPart:
+def palate(arch, columns: int = 48, rows: int = 16) -> RenderPart:
     """``mouth.palate``, fixed to the skull: the roof of the mouth from behind the upper
     incisors back to the uvula (vertices (rows+1) x (columns+1), across x along depth).
 

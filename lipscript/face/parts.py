@@ -60,8 +60,8 @@ BORDER_RAD = 0.004
 CAVITY_DEEP = np.array([0.26, 0.08, 0.09])
 #: The throat's opening below the soft palate, behind the tongue's root: the darkest place,
 #: a soft spot of THROAT_RADIUS cm (half-axes across and up) low in the back wall.
-THROAT = np.array([0.13, 0.035, 0.04])
-THROAT_RADIUS = (0.55, 0.4)
+THROAT = np.array([0.09, 0.022, 0.026])
+THROAT_RADIUS = (0.7, 0.45)
 #: The lining of the mouth (the lips' and cheeks' inner walls, the vestibule): a dark, wet
 #: red, darkening with depth behind the cavity's rim to CAVITY_DEEP by MUCOSA_DEPTH cm.
 MUCOSA = np.array([0.42, 0.17, 0.19])
