@@ -13,6 +13,12 @@ and the mouth cavity's cup (:func:`lipscript.face.parts.mouth_cavity`):
   in front of its arch; so lips closer than twice the overlap show the linings' dark seam,
   never a tooth, in any view. Near the edge a lining moves with its lip edge node; its far
   side stays on the skull (upper) or rides the jaw (lower), as the vestibule does.
+- **The palate** (:func:`palate`, ``mouth.palate``, fixed to the skull): the hard palate's
+  vault with its rugae and raphe, the soft palate sloping down behind it and the uvula, so
+  an open mouth shows a roof and the back of the mouth instead of a black hole.
+
+Shapes: vertices (k, 3) cm, triangles (t, 3), colours (k, 3) sRGB in [0, 1]; bindings
+(k, N) over the deformable nodes (docs/face.md "The mouth's inside").
 """
 
 from __future__ import annotations
@@ -82,10 +88,10 @@ def lip_lining(name: str, skin, chain: str, arch, side: float, node_count: int, 
         h = side * height * (LINING_OVERLAP if height < 0 else 1.0)
         rows.append(edge + d[:, None] * direction + np.array([0.0, h, 0.0])[None, :] * np.ones((len(edge), 1)))
         weights.append(np.full(len(edge), follow))
-        t = k / (len(LINING_SECTION) - 1)
-        seam = np.exp(-((k - 2) / 1.2) ** 2)
-        colours.append((1.0 - smoothstep(3 * t)) * lip + smoothstep(3 * t) * mucosa
-                       + seam * (LINING_SEAM - ((1.0 - smoothstep(3 * t)) * lip + smoothstep(3 * t) * mucosa)))
+        # The lip's colour at the edge giving way to the mucosa's, the seam's in the bulge (row 2).
+        inward = smoothstep(3.0 * k / (len(LINING_SECTION) - 1))
+        base = lip + inward * (mucosa - lip)
+        colours.append(base + np.exp(-((k - 2) / 1.2) ** 2) * (LINING_SEAM - base))
     vertices = np.vstack(rows)
     count = len(nodes)
     index = np.arange(len(rows) * count).reshape(len(rows), count)
