@@ -147,7 +147,7 @@ def test_a_small_hand_made_face_loads_and_solves(tmp_path):
     face = load_face(_small_face(tmp_path))
     assert face.skin.node_count == 63 and face.tongue.node_count == 0
     assert [p.name for p in face.parts] == ["teeth.upper", "gum.upper", "teeth.lower", "gum.lower",
-                                            "mouth.cavity"]  # no eye rims
+                                            "mouth.cavity", "mouth.palate"]  # no eye rims, no lip chains
     assert face.jaw is not None and len(face.jaw.nodes) > 0  # a user face gets a jaw too
     assert face.thickness == 0.5 and set(face.skin.regions) == {"chin", "skin"}
     assert sorted(set(face.young.tolist())) == [100.0, 1000.0]

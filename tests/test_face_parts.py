@@ -68,7 +68,7 @@ def test_parts_present_with_materials(face):
         "eye.left": "eye", "eye.right": "eye",
         "teeth.upper": "teeth", "teeth.lower": "teeth", "gum.upper": "lip", "gum.lower": "lip",
         "mouth.cavity": "cavity", "head": "skin", "lashes.left": "lash", "lashes.right": "lash",
-        "mouth.lining.upper": "lip", "mouth.lining.lower": "lip", "mouth.palate": "cavity",
+        "mouth.lining.upper": "cavity", "mouth.lining.lower": "cavity", "mouth.palate": "cavity",
     }
     for part in face.parts:
         assert part.vertices.shape[1] == 3 and part.colors.shape == part.vertices.shape

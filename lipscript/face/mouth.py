@@ -104,7 +104,7 @@ def lip_lining(name: str, skin, chain: str, arch, side: float, node_count: int, 
     if jaw is not None:
         binding = binding + sp.diags(1.0 - weight) @ jaw.follow(vertices, node_count)
     return RenderPart(name=name, vertices=vertices, triangles=triangles, colors=np.vstack(colours),
-                      material="lip", binding=sp.csr_matrix(binding))
+                      material="cavity", binding=sp.csr_matrix(binding))
 
 
 def lip_linings(skin, dent, jaw, node_count: int, mucosa=np.array([0.42, 0.17, 0.19])) -> tuple:
