@@ -29,6 +29,8 @@ import scipy.sparse as sp
 from .easing import smoothstep
 from .model import RenderPart
 
+#: The lining of the mouth (the lips' and cheeks' inner walls, the vestibule): a dark, wet red.
+MUCOSA = np.array([0.42, 0.17, 0.19])
 #: How far each lip's inner face bulges past its edge toward the other lip, cm: lips closer
 #: than twice this (0.6 mm) are sealed behind their seam.
 LINING_OVERLAP = 0.03
@@ -48,7 +50,7 @@ LINING_SECTION = (
     (None, 1.0, 0.65, 0.0),
 )
 #: The lining's colours: the lip's own at its edge, a dark wet red in the seam (the bulge)
-#: and the mucosa deeper in (:data:`lipscript.face.parts.MUCOSA`).
+#: and the mucosa deeper in (:data:`MUCOSA`).
 LINING_SEAM = np.array([0.30, 0.10, 0.11])
 
 
@@ -72,11 +74,13 @@ def _toward_arch(edge: np.ndarray, arch) -> tuple:
 
 
 def lip_lining(name: str, skin, chain: str, arch, side: float, node_count: int, jaw=None,
-               mucosa=np.array([0.42, 0.17, 0.19])) -> RenderPart:
+               mucosa=None) -> RenderPart:
     """One lip's inner face, from its inner edge (the skin chain ``chain``) back to the gum
     in front of ``arch``; ``side`` +1 for the upper lip (its gum above), -1 for the lower.
     Rows follow :data:`LINING_SECTION`; the share of its edge node's motion a row does not
-    follow is the skull's (``jaw`` None) or the mandible's (``jaw.follow``)."""
+    follow is the skull's (``jaw`` None) or the mandible's (``jaw.follow``); ``mucosa`` (3,)
+    sRGB is the lining's colour away from the edge (default :data:`MUCOSA`)."""
+    mucosa = MUCOSA if mucosa is None else np.asarray(mucosa, dtype=float)
     nodes = np.asarray(skin.chains[chain])
     edge = np.asarray(skin.vertices, dtype=float)[nodes]
     direction, distance = _toward_arch(edge, arch)
@@ -86,7 +90,7 @@ def lip_lining(name: str, skin, chain: str, arch, side: float, node_count: int, 
     for k, (depth, share, height, follow) in enumerate(LINING_SECTION):
         d = share * reach if depth is None else np.minimum(depth, share * reach)
         h = side * height * (LINING_OVERLAP if height < 0 else 1.0)
-        rows.append(edge + d[:, None] * direction + np.array([0.0, h, 0.0])[None, :] * np.ones((len(edge), 1)))
+        rows.append(edge + d[:, None] * direction + (0.0, h, 0.0))
         weights.append(np.full(len(edge), follow))
         # The lip's colour at the edge giving way to the mucosa's, the seam's in the bulge (row 2).
         inward = smoothstep(3.0 * k / (len(LINING_SECTION) - 1))
@@ -107,7 +111,7 @@ def lip_lining(name: str, skin, chain: str, arch, side: float, node_count: int, 
                       material="cavity", binding=sp.csr_matrix(binding))
 
 
-def lip_linings(skin, dent, jaw, node_count: int, mucosa=np.array([0.42, 0.17, 0.19])) -> tuple:
+def lip_linings(skin, dent, jaw, node_count: int, mucosa=None) -> tuple:
     """(``mouth.lining.upper``, ``mouth.lining.lower``): both lips' inner faces
     (:func:`lip_lining`); the lower one's far side rides ``jaw``."""
     return (lip_lining("mouth.lining.upper", skin, "lip.upper_inner", dent.upper, 1.0, node_count, None, mucosa),

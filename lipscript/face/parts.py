@@ -14,6 +14,7 @@ import scipy.sparse as sp
 
 from .model import RenderPart
 from .easing import smoothstep
+from .mouth import MUCOSA
 
 #: Eyeball radius, cm (choice: a ball of anatomical size, 1.2, would leave the corners of
 #: the 3 cm eye opening empty; this one reaches every lid margin node).
@@ -62,9 +63,9 @@ CAVITY_DEEP = np.array([0.26, 0.08, 0.09])
 #: a soft spot of THROAT_RADIUS cm (half-axes across and up) low in the back wall.
 THROAT = np.array([0.09, 0.022, 0.026])
 THROAT_RADIUS = (0.7, 0.45)
-#: The lining of the mouth (the lips' and cheeks' inner walls, the vestibule): a dark, wet
-#: red, darkening with depth behind the cavity's rim to CAVITY_DEEP by MUCOSA_DEPTH cm.
-MUCOSA = np.array([0.42, 0.17, 0.19])
+#: The lining of the mouth (the lips' and cheeks' inner walls, the vestibule: ``MUCOSA``,
+#: a dark, wet red, :mod:`.mouth`) darkens with depth behind the cavity's rim to CAVITY_DEEP
+#: by MUCOSA_DEPTH cm.
 MUCOSA_DEPTH = 2.6
 def _grid_triangles(rows: int, columns: int) -> np.ndarray:
     """Triangles of a (rows+1) x (columns+1) vertex grid, row-major (t, 3)."""
@@ -334,7 +335,7 @@ def mouth_inside(skin, dent, jaw, node_count: int) -> tuple:
 
     linings = ()
     if skin.chains.get("lip.upper_inner") and skin.chains.get("lip.lower_inner"):
-        linings = lip_linings(skin, dent, jaw, node_count, MUCOSA)
+        linings = lip_linings(skin, dent, jaw, node_count)
     return linings + (palate(dent.upper),)
 
 
