@@ -69,6 +69,7 @@ def test_parts_present_with_materials(face):
         "teeth.upper": "teeth", "teeth.lower": "teeth", "gum.upper": "lip", "gum.lower": "lip",
         "mouth.cavity": "cavity", "head": "skin", "lashes.left": "lash", "lashes.right": "lash",
         "lids.left": "lip", "lids.right": "lip",
+        "mouth.lining.upper": "cavity", "mouth.lining.lower": "cavity", "mouth.palate": "cavity",
     }
     for part in face.parts:
         assert part.vertices.shape[1] == 3 and part.colors.shape == part.vertices.shape

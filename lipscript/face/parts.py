@@ -14,6 +14,7 @@ import scipy.sparse as sp
 
 from .model import RenderPart
 from .easing import smoothstep
+from .mouth import MUCOSA
 
 #: Eyeball radius, cm (choice: a ball of anatomical size, 1.2, would leave the corners of
 #: the 3 cm eye opening empty; this one reaches every lid margin node).
@@ -69,10 +70,16 @@ CAP_MARGIN = 0.3
 CAP_TUCK = 0.04
 #: The angular width of the colour borders (pupil, iris, iris rim, sclera), radians: 0.08 mm.
 BORDER_RAD = 0.004
-CAVITY_DEEP = np.array([0.03, 0.01, 0.01])
-#: The lining of the mouth (the lips' and cheeks' inner walls, the vestibule): a dark, wet
-#: red, darkening with depth behind the cavity's rim to CAVITY_DEEP by MUCOSA_DEPTH cm.
-MUCOSA = np.array([0.42, 0.17, 0.19])
+#: The back of the mouth (the pharynx's wall behind the tongue and the soft palate): dark
+#: but not black, as the light through an open mouth reaches it (was near black, 0.03).
+CAVITY_DEEP = np.array([0.26, 0.08, 0.09])
+#: The throat's opening below the soft palate, behind the tongue's root: the darkest place,
+#: a soft spot of THROAT_RADIUS cm (half-axes across and up) low in the back wall.
+THROAT = np.array([0.09, 0.022, 0.026])
+THROAT_RADIUS = (0.7, 0.45)
+#: The lining of the mouth (the lips' and cheeks' inner walls, the vestibule: ``MUCOSA``,
+#: a dark, wet red, :mod:`.mouth`) darkens with depth behind the cavity's rim to CAVITY_DEEP
+#: by MUCOSA_DEPTH cm.
 MUCOSA_DEPTH = 2.6
 def _grid_triangles(rows: int, columns: int) -> np.ndarray:
     """Triangles of a (rows+1) x (columns+1) vertex grid, row-major (t, 3)."""
@@ -319,6 +326,10 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, node_count
     # inside); deeper in, the mouth is dark.
     behind = (rim_z[None, :] - z).ravel()
     colors = MUCOSA[None, :] + smoothstep(behind / MUCOSA_DEPTH)[:, None] * (CAVITY_DEEP - MUCOSA)[None, :]
+    # The throat: below the middle of the back wall, behind the tongue's root.
+    throat = np.exp(-(((x.ravel() - mouth_centre[0]) / THROAT_RADIUS[0]) ** 2
+                      + ((y.ravel() - mouth_centre[1] + 0.45) / THROAT_RADIUS[1]) ** 2))
+    colors = colors + (throat * smoothstep(behind / CAVITY_DEPTH))[:, None] * (THROAT - colors)
     triangles = _grid_triangles(rings, sectors)
     rim_weight = smoothstep((rr.ravel() - 0.6) / 0.4)
     columns = np.tile(nearest, rings + 1)
@@ -329,6 +340,17 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, node_count
         binding = binding + sp.diags(floor) @ jaw.follow(vertices, node_count)
     return RenderPart(name="mouth.cavity", vertices=vertices, triangles=triangles, colors=colors,
                       material="cavity", binding=sp.csr_matrix(binding))
+
+
+def mouth_inside(skin, dent, jaw, node_count: int) -> tuple:
+    """The parts inside the mouth besides the cup (:mod:`.mouth`): the lips' inner faces
+    (when the skin has its inner lip chains) and the palate."""
+    from .mouth import lip_linings, palate
+
+    linings = ()
+    if skin.chains.get("lip.upper_inner") and skin.chains.get("lip.lower_inner"):
+        linings = lip_linings(skin, dent, jaw, node_count)
+    return linings + (palate(dent.upper),)
 
 
 #: The head behind the mask: how far it reaches back from the mask's rim, cm, and the arc
@@ -435,8 +457,10 @@ def standard_parts(skin, tongue, dent=None, jaw=None) -> tuple:
                               for p in (lower_teeth, lower_gum))
     lip_front = mouth_front(skin)
     cavity = mouth_cavity(v, np.array([lip_front[0], lip_front[1] - 0.25, 0.0]), node_count, jaw)
+    inside = mouth_inside(skin, dent, jaw, node_count)
     head = (head_behind_mask(skin, node_count, jaw),) if skin.chains.get("face.boundary") else ()
-    return tuple(result) + (upper_teeth, upper_gum, lower_teeth, lower_gum, cavity) + head + _lashes(skin, rims, node_count)
+    return (tuple(result) + (upper_teeth, upper_gum, lower_teeth, lower_gum, cavity) + inside + head
+            + _lashes(skin, rims, node_count))
 
 
 def _lashes(skin, rims: dict, node_count: int) -> tuple:
