@@ -214,12 +214,10 @@ def test_a_face_without_jaw_or_teeth_measures_nan_and_no_teeth(face):
 @pytest.mark.slow
 def test_teeth_visible_agrees_with_the_teeth_the_renderer_draws():
     """Rendered with and without the crowns (front view, 640x480), a frame whose pixels
-    differ shows teeth. Every frame flagged shows some; a frame not flagged shows none
-    unless its lips are sealed (a gap under 0.1 mm: what the renderer draws through that
-    slit is the render's to hide, docs/motion.md "Measuring")."""
+    differ shows teeth. Every frame flagged shows some and a frame not flagged shows none
+    (the lips' linings hide the crowns behind a slit, docs/face.md "The mouth's inside")."""
     import dataclasses
 
-    from lipscript.measure import aperture
     from lipscript.motion.measures import ArticulationProbe
     from lipscript.render.renderer import Renderer
 
@@ -240,10 +238,8 @@ def test_teeth_visible_agrees_with_the_teeth_the_renderer_draws():
                                 - toothless.render_weights(weights).astype(int)).sum(axis=2)
             shown.append(int((difference > 30).sum()))
     shown = np.array(shown)
-    assert flags.sum() >= len(flags) // 2 and (shown[flags] > 0).all()
-    positions = motion.positions()
-    for k in np.flatnonzero(~flags & (shown > 0)):
-        assert aperture(face, positions[k]).height < 0.01, k
+    assert flags.sum() >= len(flags) // 2
+    assert (shown[flags] > 0).all() and (shown[~flags] == 0).all(), (flags, shown)
 
 
 def test_the_lip_edges_are_interpolated_row_by_row_as_np_interp_does():

@@ -190,9 +190,15 @@ class _TeethView:
     """
 
     def __init__(self, face, basis: PoseBasis, parts: dict):
+        from ..face.mouth import LINING_OVERLAP
         from ..measure import APERTURE_VISIBLE_GAP
 
         self.gap = APERTURE_VISIBLE_GAP
+        # The lips' inner faces (``mouth.lining.*``, docs/face.md "The mouth's inside")
+        # stand this far past each edge toward the other lip: they hide what lies behind
+        # a slit up to twice as wide.
+        self.seal = LINING_OVERLAP if {"mouth.lining.upper", "mouth.lining.lower"} <= set(parts) \
+            else 0.0
         skin = face.skin
         chains = [np.asarray(skin.chains[name], dtype=np.int64)
                   for name in ("lip.upper_inner", "lip.lower_inner")]
@@ -282,6 +288,7 @@ class _TeethView:
         """(n,) bool: whether any crown shows through the lips' opening in the front view."""
         weights = np.atleast_2d(np.asarray(weights, dtype=float))
         below, above = self._opening(weights)
+        below, above = below + self.seal, above - self.seal
         upper = self._crowns("teeth.upper", weights)
         lower = self._crowns("teeth.lower", weights)
         spans = []  # (bottom, top, front z) of each part's visible stretch per column
