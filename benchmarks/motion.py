@@ -7,7 +7,10 @@ computing the weights of a minute of speech costs, against the linear model's co
 same run; and the worst interpenetration over every frame of the samples and of sentences
 whose tongue passes the teeth, with and without the speech model's tongue columns.
 
-    python benchmarks/motion.py [--strips DIR]
+    python benchmarks/motion.py [--strips DIR] [--sync]
+
+The tongue targets' goals (benchmarks/tongue.py) follow; with --sync, the closures on the
+sound of `lipc say` too (benchmarks/sync.py --quick: needs the speech extra).
 
 With --strips, also writes mouth close-up frame strips (linear row above speech row) of
 the sentences as PNGs into DIR, and of the prosody sentences (speech-before above speech)
@@ -303,6 +306,8 @@ def write_prosody_strips(face, library, folder: Path, names=("table", "will"), f
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--strips", metavar="DIR", type=Path, help="write frame strips here")
+    parser.add_argument("--sync", action="store_true",
+                        help="also the closures on the sound (benchmarks/sync.py --quick)")
     args = parser.parse_args(argv)
     face = resolve_face()
     library = solve(face)
@@ -311,10 +316,20 @@ def main(argv=None) -> int:
     print_cost(face, library)
     print_contacts(face, library)
     print_prosody(face, library)
+    # The tongue's and the sound's goals live in their own scripts beside this one.
+    import tongue
+
+    print("\n## Tongue targets (benchmarks/tongue.py)\n")
+    status = tongue.main()
+    if args.sync:
+        import sync
+
+        print("\n## Closures on the sound (benchmarks/sync.py --quick)\n")
+        status |= sync.main(["--quick"])
     if args.strips:
         write_strips(face, library, args.strips)
         write_prosody_strips(face, library, args.strips)
-    return 0
+    return status
 
 
 if __name__ == "__main__":
