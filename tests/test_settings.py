@@ -130,7 +130,8 @@ def test_every_command_honours_every_directive_and_option_alike(tmp_path, run, c
 
 
 def test_the_table_covers_every_command_and_field():
-    assert len(CASES) == 22
+    # 22, and 12 for the head, the gaze and the brows (default, directive, option, both).
+    assert len(CASES) == 34
     assert {c for c, _, _ in CASES} == set(COMMANDS)
 
 

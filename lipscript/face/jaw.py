@@ -259,3 +259,55 @@ def _spread_anchors(v: np.ndarray, candidates: np.ndarray, count: int = 7) -> np
         chosen.append(int(np.argmax(distance)))
         distance = np.minimum(distance, np.linalg.norm(points - points[chosen[-1]], axis=1))
     return np.sort(candidates[chosen])
+
+
+#: The jaw channel's column names (their weights: sin θ and 1 − cos θ, θ the jaw angle).
+JAW_NAMES = ("jaw.sin", "jaw.cos")
+
+
+def jaw_weights(angles) -> np.ndarray:
+    """(F, 2) the jaw columns' weights (sin θ, 1 − cos θ) of angles (F,) in degrees."""
+    theta = np.radians(np.asarray(angles, dtype=float))
+    return np.column_stack([np.sin(theta), 1.0 - np.cos(theta)])
+
+
+def jaw_angles(weights) -> np.ndarray:
+    """(F,) degrees: the jaw angle of (F, 2) weights of the jaw columns, the inverse of
+    :func:`jaw_weights` (the lips-only columns turn no jaw, so this is a frame's whole jaw).
+    Not a weighted sum of per-column angles: sin θ and 1 − cos θ are not linear in θ."""
+    weights = np.atleast_2d(np.asarray(weights, dtype=float))
+    return np.degrees(np.arctan2(weights[:, 0], 1.0 - weights[:, 1]))
+
+
+class JawReading:
+    """A frame's jaw angle, degrees (positive open), from its weights over ``basis``: each
+    column's angle read once (:meth:`lipscript.face.jaw.Jaw.column_angles`) and summed with
+    the weights, and with the speech model's jaw channel (:data:`JAW_NAMES`, weights
+    sin θ and 1 − cos θ) its angle θ besides (:func:`jaw_angles`: not a weighted sum).
+    NaN for a face without a jaw. ``lipc measure`` and the curve exports read it.
+    ``basis``: any pose basis (``columns`` (J, N, 3), ``names``, ``index``)."""
+
+    def __init__(self, face, basis):
+        jaw = getattr(face, "jaw", None)
+        self._angles = None if jaw is None else \
+            jaw.column_angles(np.asarray(basis.columns)[:, :face.skin.node_count])
+        self._pair = None
+        if self._angles is not None and set(JAW_NAMES) <= set(basis.names):
+            self._pair = [basis.index(name) for name in JAW_NAMES]
+            self._angles = self._angles.copy()
+            self._angles[self._pair] = 0.0
+
+    @property
+    def column_angles(self) -> np.ndarray | None:
+        """(J,) the columns' own angles, degrees (0 for the jaw channel's pair)."""
+        return self._angles
+
+    def __call__(self, weights) -> np.ndarray:
+        """(F,) degrees for (F, J) ``weights``."""
+        weights = np.atleast_2d(np.asarray(weights, dtype=float))
+        if self._angles is None:
+            return np.full(len(weights), np.nan)
+        angles = weights @ self._angles
+        if self._pair is not None:
+            angles = angles + jaw_angles(weights[:, self._pair])
+        return angles

@@ -6,7 +6,7 @@ every frame, and the brow raise ``brows.raise`` (0 to 1); the speech model's lip
 columns (``lip.*``: FE corrections on this face's own lips) are left out, as they mean
 nothing to another rig (the glTF export carries them as morph targets). After them, the
 ``jaw`` channel: the jaw's angle in degrees (positive open), read from the weights as
-``lipc measure`` reads it (:class:`lipscript.motion.measures.JawReading`). The ARKit
+``lipc measure`` reads it (:class:`lipscript.face.jaw.JawReading`). The ARKit
 variant maps the poses through ``visemes/maps/arkit.yaml``: coefficient k = clamp(Σ_j w_j ·
 M[j, k], 0, 1), and its jaw coefficient (``jawOpen``) is the jaw's angle over the face's
 widest viseme jaw, clamped to 0–1; then come the brows' and the eyes' coefficients
@@ -59,7 +59,7 @@ def _pose_columns(motion, extra=EXTRA_COLUMNS) -> list:
 
 
 def _jaw_reading(motion, face):
-    from ..motion.measures import JawReading
+    from ..face.jaw import JawReading
 
     return None if face is None or getattr(face, "jaw", None) is None \
         else JawReading(face, motion.basis)

@@ -33,28 +33,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..face.jaw import JAW_NAMES, jaw_angles, jaw_weights  # noqa: F401 (re-exported)
 from .basis import PoseBasis
 
-#: The jaw channel's column names (their weights: sin θ and 1 − cos θ, θ the jaw angle).
-JAW_NAMES = ("jaw.sin", "jaw.cos")
 #: Bump when the meaning of the cached columns changes.
 _VERSION = "jaw-channel-1"
 #: The lip contours whose landmarks the viseme files target (relative to the jaw).
 _LIP_CONTOURS = ("outer.", "inner.")
-
-
-def jaw_weights(angles) -> np.ndarray:
-    """(F, 2) the jaw columns' weights (sin θ, 1 − cos θ) of angles (F,) in degrees."""
-    theta = np.radians(np.asarray(angles, dtype=float))
-    return np.column_stack([np.sin(theta), 1.0 - np.cos(theta)])
-
-
-def jaw_angles(weights) -> np.ndarray:
-    """(F,) degrees: the jaw angle of (F, 2) weights of the jaw columns, the inverse of
-    :func:`jaw_weights` (the lips-only columns turn no jaw, so this is a frame's whole jaw).
-    Not a weighted sum of per-column angles: sin θ and 1 − cos θ are not linear in θ."""
-    weights = np.atleast_2d(np.asarray(weights, dtype=float))
-    return np.degrees(np.arctan2(weights[:, 0], 1.0 - weights[:, 1]))
 
 
 def _generators(jaw, points: np.ndarray) -> tuple:

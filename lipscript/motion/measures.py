@@ -15,7 +15,7 @@ import numpy as np
 from ..measure import lip_nodes
 from .basis import PoseBasis
 from .constraints import inner_lip_pairs
-from .jaw_channel import JAW_NAMES, jaw_angles
+from ..face.jaw import JawReading
 
 
 class LipProbe:
@@ -334,39 +334,6 @@ class _TeethView:
         seen = seen.copy()
         seen[rows] &= (lowest - bottom[rows] > self.gap) | (top[rows] - highest > self.gap)
         return seen
-
-
-class JawReading:
-    """A frame's jaw angle, degrees (positive open), from its weights over ``basis``: each
-    column's angle read once (:meth:`lipscript.face.jaw.Jaw.column_angles`) and summed with
-    the weights, and with the speech model's jaw channel (:data:`JAW_NAMES`, weights
-    sin θ and 1 − cos θ) its angle θ besides (:func:`jaw_angles`: not a weighted sum).
-    NaN for a face without a jaw. ``lipc measure`` and the curve exports read it."""
-
-    def __init__(self, face, basis: PoseBasis):
-        jaw = getattr(face, "jaw", None)
-        self._angles = None if jaw is None else \
-            jaw.column_angles(np.asarray(basis.columns)[:, :face.skin.node_count])
-        self._pair = None
-        if self._angles is not None and set(JAW_NAMES) <= set(basis.names):
-            self._pair = [basis.index(name) for name in JAW_NAMES]
-            self._angles = self._angles.copy()
-            self._angles[self._pair] = 0.0
-
-    @property
-    def column_angles(self) -> np.ndarray | None:
-        """(J,) the columns' own angles, degrees (0 for the jaw channel's pair)."""
-        return self._angles
-
-    def __call__(self, weights) -> np.ndarray:
-        """(F,) degrees for (F, J) ``weights``."""
-        weights = np.atleast_2d(np.asarray(weights, dtype=float))
-        if self._angles is None:
-            return np.full(len(weights), np.nan)
-        angles = weights @ self._angles
-        if self._pair is not None:
-            angles = angles + jaw_angles(weights[:, self._pair])
-        return angles
 
 
 class ArticulationProbe:
