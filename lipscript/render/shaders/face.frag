@@ -32,6 +32,7 @@ out vec4 f_color;
 #ifdef EYE
 in vec3 v_face;            // cm, the face's frame
 uniform mat4 u_view;
+uniform mat4 u_head;         // the head's rigid turn (face frame -> world), as face.vert's
 uniform vec3 u_eye_pole[2];  // each eye's cornea apex looking ahead, face frame, cm
 uniform vec3 u_gaze;         // unit direction both eyes look along, face frame
 // cm: iris and pupil radii, the radius the iris turns about (the anatomical eye's), the
@@ -44,12 +45,14 @@ uniform vec3 u_iris_colors[4];  // linear: pupil, iris near the pupil, iris, lim
 uniform float u_eye_specular;   // the eye material's specular strength (fully lit)
 
 // The face frame to the camera's (directions), and the camera's place in the face frame:
-// a head transform belongs in both.
+// both go through the head's turn (u_view * u_head is rigid: its inverse is its transpose
+// and the translation taken back), so a turned head's eyes trace the turned eye.
 vec3 face_to_camera(vec3 d) {
-    return mat3(u_view) * d;
+    return mat3(u_view) * (mat3(u_head) * d);
 }
 vec3 camera_in_face() {
-    return -transpose(mat3(u_view)) * u_view[3].xyz;
+    mat4 face_view = u_view * u_head;
+    return -transpose(mat3(face_view)) * face_view[3].xyz;
 }
 
 // The iris, pupil and cornea of the nearer eye where the gaze puts them, traced along the

@@ -70,7 +70,8 @@ vec3 soft_light(vec3 n, float wrap) {
 
 void main() {
     // The head turns as one rigid body: a rotation keeps the normals unit and normal.
-    vec3 world_position = (u_head * vec4(texelFetch(u_positions, in_texel, 0).xyz, 1.0)).xyz;
+    vec3 face_position = texelFetch(u_positions, in_texel, 0).xyz;
+    vec3 world_position = (u_head * vec4(face_position, 1.0)).xyz;
     vec3 world_normal = mat3(u_head) * texelFetch(u_normals, in_texel, 0).xyz;
     vec4 position = u_view * vec4(world_position, 1.0);
     v_position = position.xyz;
@@ -79,14 +80,16 @@ void main() {
     // Open shells (the skin mask) can be seen from behind: light the side facing the camera.
     vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
 #ifdef EYE
-    int k = distance(world_position, u_eye_pole[0]) < distance(world_position, u_eye_pole[1]) ? 0 : 1;
+    // The poles are in the face's frame: the ball's normal is found there, then turned
+    // with the head into the world and the camera.
+    int k = distance(face_position, u_eye_pole[0]) < distance(face_position, u_eye_pole[1]) ? 0 : 1;
     vec3 ball = u_eye_pole[k] - vec3(0.0, 0.0, u_ball_front + u_eye_size.w);
-    n = normalize(mat3(u_view) * normalize(world_position - ball));
+    n = normalize(mat3(u_view) * (mat3(u_head) * normalize(face_position - ball)));
 #endif
     v_diffuse = soft_light(n, in_material.z);
     v_material = in_material;
 #ifdef EYE
-    v_face = world_position;
+    v_face = face_position;
 #endif
 #ifdef SKIN_MAP
     v_uv = in_map.xy;
