@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import lipscript
-from lipscript.motion.head import BrowCurve, HeadMotion, prosody
+from lipscript.motion.gaze import gaze_angles
+from lipscript.motion.head import BrowCurve, HeadMotion, gaze_direction, prosody
 from lipscript.motion.rigid import CHANNELS, head_pivot, head_rotation, head_transform
 from lipscript.timeline import plan
 
@@ -66,8 +67,9 @@ def test_speech_moves_the_head_0_5_to_3_degrees_rms_per_axis_and_at_most_8():
 
 
 def test_the_angle_curves_have_no_energy_above_4_hz():
+    # The head's: the gaze's saccades are quick by nature (tests/test_gaze_wired.py).
     _, rows = _dense(_timeline())
-    frequency, power = _spectrum(rows)
+    frequency, power = _spectrum(rows[:, :3])
     share = power[frequency > 4.0].sum(axis=0) / power.sum(axis=0)
     assert (share < 1e-3).all(), share
 
@@ -109,10 +111,11 @@ def test_still_is_all_zeros_and_camera_gaze_counters_the_head():
     timeline = _timeline()
     _, still = _dense(timeline, head="still", gaze="still")
     assert still.shape[1] == len(CHANNELS) and not still.any()
-    _, natural = _dense(timeline)
-    # Looking into the lens: the eyes turn back by the head's yaw and pitch.
-    np.testing.assert_array_equal(natural[:, 3], -natural[:, 1])
-    np.testing.assert_array_equal(natural[:, 4], -natural[:, 0])
+    times, natural = _dense(timeline)
+    # The eyes take the head's turn back: the head's rotation of the eyes' direction is the
+    # gaze model's (in the world, relative to the lens).
+    world = np.einsum("fij,fj->fi", head_rotation(natural), gaze_direction(natural[:, 3:]))
+    np.testing.assert_allclose(world, gaze_direction(gaze_angles(times, timeline.duration)), atol=1e-12)
     _, ahead = _dense(timeline, gaze="still")
     assert not ahead[:, 3:].any() and ahead[:, :3].any()
 

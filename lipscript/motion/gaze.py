@@ -28,6 +28,8 @@ looking down; (0, 0) looks straight ahead, at the camera of the front view.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 _SEED = 24
@@ -102,7 +104,22 @@ def _fixation(rng, start: float, length: float, point: np.ndarray) -> list:
 def gaze_schedule(duration: float, mode: str = "talking") -> tuple:
     """(starts (k,) s, durations (k,) s, origins (k, 2) deg, targets (k, 2) deg): every
     saccade and micro-saccade that starts before ``duration`` s, in order, none overlapping
-    the next; the eyes start on the camera."""
+    the next; the eyes start on the camera. Read-only arrays, made once per duration and
+    mode (an hour's schedule is a loop over ~7000 events: a render's every chunk of frames
+    asks for it)."""
+    return _schedule(float(duration), mode)
+
+
+@lru_cache(maxsize=8)
+def _schedule(duration: float, mode: str) -> tuple:
+    arrays = _drawn_schedule(duration, mode)
+    for array in arrays:
+        array.setflags(write=False)
+    return arrays
+
+
+def _drawn_schedule(duration: float, mode: str) -> tuple:
+    """:func:`gaze_schedule`'s arrays, drawn afresh."""
     if mode not in MODES:
         raise ValueError(f"unknown gaze mode {mode!r}; expected one of {', '.join(MODES)}")
     rng = np.random.default_rng(_SEED)

@@ -24,9 +24,11 @@ smootherstep edges (0.15 s), exactly 0 outside their spans. Any instant is evalu
 own (a chunk of frames costs its length times the events near it).
 
 Rows are the :data:`~.rigid.CHANNELS` (head pitch, yaw, roll; gaze yaw, pitch), degrees.
-With ``@gaze camera`` the eyes counter-rotate against the head's yaw and pitch, so that
-they keep looking into the lens as the head moves (the vestibulo-ocular reflex), plus the
-gaze model's own shifts (:func:`gaze_angles`, ``lipscript.motion.gaze``) where it exists.
+With ``@gaze camera`` the eyes look where the gaze model (:func:`gaze_angles`,
+``lipscript.motion.gaze``: fixations on the camera, saccades away and back) says, in the
+world: they counter-rotate against the head's turn (:func:`counter_rotated`, the
+vestibulo-ocular reflex), so a gaze on the camera stays on it as the head moves.
+``@gaze still`` keeps them straight ahead in the head (zeros).
 
 Only stress digits and words are read; the sound's pitch and energy are not (a recording's
 F0 would mark accents better: left for later).
@@ -240,17 +242,48 @@ class HeadMotion:
         angles[:, 0] += _gaussian_bumps(t, self._nod_times, self._nod_sizes, NOD_WIDTH_S)
         return angles
 
+    def eye_angles(self, t) -> np.ndarray:
+        """(F, 2) the eyes' (yaw, pitch) in the head, deg, at ``t`` (F,) s: the rows' gaze
+        channels (what the upper lids follow, :class:`~.blink.LidFollow`)."""
+        return self.at(t)[:, 3:]
+
     def at(self, times) -> np.ndarray:
         """(F, 5) rigid rows, deg, at ``times`` (s; Fractions or floats)."""
         t = float_seconds(times)
         head = self.head_angles(t)
         gaze = np.zeros((len(t), 2))
         if self.gaze == "camera":
-            # Look into the lens as the head turns (positive yaw and pitch are the same
-            # turns for head and eyes: the eyes take the head's back), then the gaze
-            # model's own shifts.
-            gaze = gaze_angles(t, self.duration) - head[:, [1, 0]]
+            # The gaze model's direction is in the world (relative to looking into the
+            # lens); the eyes turn in the head, so they take the head's turn back.
+            gaze = counter_rotated(head, gaze_angles(t, self.duration))
         return np.column_stack([head, gaze])
+
+
+def gaze_direction(gaze: np.ndarray) -> np.ndarray:
+    """(F, 3) unit directions R_y(yaw) R_x(pitch) (0, 0, 1) of gaze angles (F, 2) deg
+    (yaw, pitch; :mod:`.rigid`'s conventions: positive pitch looks down, toward −y)."""
+    yaw, pitch = np.radians(np.asarray(gaze, dtype=float).reshape(-1, 2)).T
+    return np.column_stack([np.sin(yaw) * np.cos(pitch), -np.sin(pitch), np.cos(yaw) * np.cos(pitch)])
+
+
+def gaze_of_direction(direction: np.ndarray) -> np.ndarray:
+    """(F, 2) deg (yaw, pitch) of unit directions (F, 3): :func:`gaze_direction`'s inverse."""
+    d = np.asarray(direction, dtype=float).reshape(-1, 3)
+    angles = np.column_stack([np.arctan2(d[:, 0], d[:, 2]), np.arcsin(np.clip(-d[:, 1], -1.0, 1.0))])
+    return np.degrees(angles) + 0.0  # no negative zeros
+
+
+def counter_rotated(head: np.ndarray, world_gaze: np.ndarray) -> np.ndarray:
+    """(F, 2) deg, the eyes' (yaw, pitch) in the head that look along ``world_gaze``
+    (F, 2) deg (the gaze relative to the camera's axis, +z) with the head turned by
+    ``head`` (F, 3) deg (pitch, yaw, roll): R_headᵀ applied to the world direction, exact
+    for any turn (the roll too; a difference of angles is only near it for small ones)."""
+    from .rigid import head_rotation
+
+    head = np.asarray(head, dtype=float).reshape(-1, 3)
+    rows = np.column_stack([head, np.zeros((len(head), 2))])
+    turned = np.einsum("fji,fj->fi", head_rotation(rows).reshape(-1, 3, 3), gaze_direction(world_gaze))
+    return gaze_of_direction(turned)
 
 
 def gaze_angles(times: np.ndarray, duration: float) -> np.ndarray:

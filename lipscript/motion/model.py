@@ -171,7 +171,8 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
     """The motion of ``timeline`` on ``solved`` (a :class:`~lipscript.viseme.SolvedLibrary`)
     under ``interpolation`` (one of :data:`INTERPOLATIONS`). ``parameters``: the speech
     model's (:func:`~.speech.load_parameters`; default: the built-in file). The eyes blink
-    (:mod:`.blink`) unless the timeline's ``@blink`` is ``off``; the brows rise on accents
+    (:mod:`.blink`) unless the timeline's ``@blink`` is ``off``, the upper lids following
+    the eyes down under ``@gaze camera``; the brows rise on accents
     (:mod:`.brows`, a ``brows.raise`` column) unless its ``@brows`` is ``off``; the head
     and eyes move as its ``@head`` and ``@gaze`` say (:mod:`.head`: the rigid rows)."""
     if interpolation not in INTERPOLATIONS:
@@ -190,12 +191,22 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
     else:
         times = [k.time for k in timeline.keyframes]
         curves = KeyframeCurves(times, keys, interpolation)
-    if (getattr(timeline, "blink", None) or DEFAULT_BLINK) == "on":
-        # Blinks: two more columns and their weights on a fixed schedule (.blink).
-        from .blink import NAMES, BlinkingCurves, blink_basis
+    from .head import HeadMotion
+    from .rigid import head_pivot
 
-        basis = basis.extended(NAMES, blink_basis(solved.face))
-        curves = BlinkingCurves(curves, float(timeline.duration))
+    rigid = HeadMotion(timeline, getattr(timeline, "head", None) or DEFAULT_HEAD,
+                       getattr(timeline, "gaze", None) or DEFAULT_GAZE, head_pivot(solved.face))
+    if (getattr(timeline, "blink", None) or DEFAULT_BLINK) == "on":
+        # Blinks: two more columns and their weights on a fixed schedule (.blink); under
+        # @gaze camera the upper lids also follow the eyes' downward pitch in the head.
+        from .blink import NAMES, BlinkingCurves, LidFollow, blink_basis
+
+        columns = blink_basis(solved.face)
+        basis = basis.extended(NAMES, columns)
+        following = rigid.gaze == "camera"
+        curves = BlinkingCurves(curves, float(timeline.duration),
+                                gaze=rigid.eye_angles if following else None,
+                                lids=LidFollow(solved.face, columns) if following else None)
         keys = np.hstack([keys, np.zeros((len(keys), len(NAMES)))])
     if (getattr(timeline, "brows", None) or DEFAULT_BROWS) == "on":
         # The brows: one more column and its weight from the prosody (.head, .brows).
@@ -205,10 +216,5 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
         basis = basis.extended((NAME,), brow_basis(solved.face))
         curves = BrowingCurves(curves, timeline)
         keys = np.hstack([keys, np.zeros((len(keys), 1))])
-    from .head import HeadMotion
-    from .rigid import head_pivot
-
-    rigid = HeadMotion(timeline, getattr(timeline, "head", None) or DEFAULT_HEAD,
-                       getattr(timeline, "gaze", None) or DEFAULT_GAZE, head_pivot(solved.face))
     frame_times = FrameTimes(timeline.frame_count, timeline.frame_rate)
     return Motion(frame_times, basis, timeline.frame_rate, interpolation, curves, keys, rigid)
