@@ -205,7 +205,8 @@ def import_note(imported, output) -> str:
 
 def format_measure(report: dict, strongest: int = 3) -> str:
     """``lipc measure``'s table: per frame its index, time, opening, width and protrusion
-    (cm), the head's pitch, yaw and roll (deg) and the brows' height (cm) and the
+    (cm), the head's pitch, yaw and roll and the eyes' gaze yaw and pitch in the head (deg),
+    the brows' height (cm) and the
     ``strongest`` viseme weights (the lip and tongue columns' corrections are
     in the JSON); then the rate and model."""
     return "\n".join(measure_table_lines(report, strongest))
@@ -253,7 +254,8 @@ def measure_table_lines(report: dict, strongest: int = 3):
 
 #: The head's measures in ``lipc measure``'s table (all of them are in the JSON): key ->
 #: header; angles in degrees, the brow height in cm.
-_TABLE_HEAD = {"head_pitch": "pitch", "head_yaw": "yaw", "head_roll": "roll", "brow": "brow"}
+_TABLE_HEAD = {"head_pitch": "pitch", "head_yaw": "yaw", "head_roll": "roll",
+               "gaze_yaw": "gaze.yaw", "gaze_pitch": "gaze.pitch", "brow": "brow"}
 
 
 def _strongest_texts(names, weights, strongest: int) -> list:

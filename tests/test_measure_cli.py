@@ -62,11 +62,11 @@ def test_measure_table_names_the_strongest_weights(capsys):
     assert status == 0
     lines = out.splitlines()
     assert lines[0].split() == ["#", "time", "opening", "width", "protrusion", "pitch", "yaw",
-                                "roll", "brow", "weights"]
+                                "roll", "gaze.yaw", "gaze.pitch", "brow", "weights"]
     row = lines[4].split()
-    assert row[:8] + row[9:] == ["3", "0.300", "0.751", "4.230", "0.326", "0.000", "0.000",
-                                 "0.000", "ou=0.50", "ll=0.50"]
-    assert abs(float(row[8])) < 1e-3  # the brows: where the lips' FE pull leaves them
+    assert row[:10] + row[11:] == ["3", "0.300", "0.751", "4.230", "0.326", "0.000", "0.000",
+                                   "0.000", "0.000", "0.000", "ou=0.50", "ll=0.50"]
+    assert abs(float(row[10])) < 1e-3  # the brows: where the lips' FE pull leaves them
     assert lines[-1] == "8 frames at 10 fps, linear motion; lengths in cm"
 
 
