@@ -134,13 +134,15 @@ def _node_matrix(node) -> np.ndarray:
 def test_the_glb_turns_the_head_as_the_renderer_does(exported):
     # The head node's rotation channel holds each frame's head turn; the node tree turns
     # every mesh about the head's pivot: world = p + R (x - p), the renderer's transform.
+    from lipscript.motion.head import gaze_direction
     from lipscript.motion.rigid import head_rotation, head_transform
 
     result, prepared, path = exported
     motion = prepared.motion
     gltf, read = _gltf(path)
     (animation,) = gltf.animations
-    (turn,) = [c for c in animation.channels if c.target.path == "rotation"]
+    (turn,) = [c for c in animation.channels
+               if c.target.path == "rotation" and gltf.nodes[c.target.node].name == "head"]
     head = gltf.nodes[turn.target.node]
     assert head.name == "head" and [gltf.nodes[c].name for c in head.children] == ["head.frame"]
     frame_node = gltf.nodes[head.children[0]]
@@ -157,11 +159,20 @@ def test_the_glb_turns_the_head_as_the_renderer_does(exported):
         np.testing.assert_allclose(world[:3, :3], head_rotation(rigid[frame]), atol=1e-6)
         expected = head_transform(rigid[frame], prepared.motion.rigid_curves.pivot * METRES)
         np.testing.assert_allclose(world, expected, atol=1e-6)
-    # The eyes hang from their gaze nodes at the balls' centres, straight ahead (no gaze yet).
+    # The eyes hang from their gaze nodes at the balls' centres, straight ahead at rest; the
+    # nodes' rotation channels (one sampler for both) turn them along each frame's gaze.
     gaze = next(gltf.nodes[c] for c in frame_node.children if gltf.nodes[c].name == "gaze.left")
     (eye,) = [gltf.nodes[c] for c in gaze.children]
     assert eye.name == "eye.left" and not gaze.rotation
     np.testing.assert_allclose(np.add(gaze.translation, eye.translation), 0.0, atol=1e-9)
+    looks = [c for c in animation.channels if c.target.path == "rotation" and c is not turn]
+    assert sorted(gltf.nodes[c.target.node].name for c in looks) == ["gaze.left", "gaze.right"]
+    assert len({c.sampler for c in looks}) == 1
+    eyes = read(animation.samplers[looks[0].sampler].output)
+    assert np.abs(rigid[:, 3:] + rigid[:, [1, 0]]).max() > 0.1  # the gaze model moves them too
+    for frame in range(0, motion.frame_count, 7):
+        gaze.rotation = [float(v) for v in eyes[frame]]
+        np.testing.assert_allclose(_node_matrix(gaze)[:3, 2], gaze_direction(rigid[frame, 3:])[0], atol=1e-6)
 
 
 def test_the_glb_is_in_metres_with_normals_materials_and_every_part(exported):

@@ -21,8 +21,9 @@ The meshes hang under two nodes that carry the head's turn (the motion's rigid r
 ``rotation`` channel drives (one unit quaternion per frame, LINEAR: slerp between frames),
 and under it ``head.frame``, which puts the face back in place (translated by minus the
 pivot), so the head turns about its pivot as the renderer turns it. Each eyeball's mesh hangs
-under its own ``gaze.left`` / ``gaze.right`` node at the ball's centre (identity: the gaze
-channels are not animated in the file yet). A still head gets no rotation channel.
+under its own ``gaze.left`` / ``gaze.right`` node at the ball's centre, whose ``rotation``
+channel turns it by the rows' gaze (:func:`gaze_quaternions`, one sampler shared by both
+eyes). A still head, or still eyes, get no rotation channel.
 
 Materials are the renderer's (``lipscript.render.materials``) in PBR terms: no metal;
 roughness from the Blinn-Phong shininess n (Beckmann α = √(2/(n+2)), glTF roughness = √α;
@@ -245,12 +246,17 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
                                                      target=None)})
             channels += [{"sampler": 0, "target": {"node": node, "path": "weights"}}
                          for node in moving]
-        turns = head_quaternions(rigid_rows(motion))
-        if (turns[:, :3] != 0).any():
+        rows = rigid_rows(motion)
+        gaze_nodes = [k for k, node in enumerate(all_nodes) if node["name"] in _EYES.values()]
+        # The head's turn, and both eyes' (the same rotation) about their balls' centres.
+        for turns, targets in ((head_quaternions(rows), [HEAD_NODE]),
+                               (gaze_quaternions(rows), gaze_nodes)):
+            if not targets or not (turns[:, :3] != 0).any():
+                continue
             samplers.append({"input": time_input, "interpolation": "LINEAR",
                              "output": buffer.floats(turns, "VEC4", target=None)})
-            channels.append({"sampler": len(samplers) - 1,
-                             "target": {"node": HEAD_NODE, "path": "rotation"}})
+            channels += [{"sampler": len(samplers) - 1, "target": {"node": node, "path": "rotation"}}
+                         for node in targets]
         if channels:
             document["animations"] = [{"name": ANIMATION_NAME, "samplers": samplers,
                                        "channels": channels}]
@@ -330,6 +336,15 @@ def head_quaternions(rows: np.ndarray) -> np.ndarray:
     q_z = np.column_stack([zero, zero, np.sin(roll), np.cos(roll)])
     out = _quaternion_product(_quaternion_product(q_y, q_x), q_z)
     return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def gaze_quaternions(rows: np.ndarray) -> np.ndarray:
+    """(F, 4) unit quaternions (x, y, z, w) of the eyes' rotation in the head in the rigid
+    rows ``rows`` (F, 5) deg: R_y(gaze.yaw) · R_x(gaze.pitch), the direction the renderer's
+    eye shader turns the iris to (positive pitch looks down)."""
+    rows = np.asarray(rows, dtype=float).reshape(-1, 5)
+    zero = np.zeros(len(rows))
+    return head_quaternions(np.column_stack([rows[:, 4], rows[:, 3], zero, zero, zero]))
 
 
 def _quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
