@@ -124,9 +124,9 @@ def test_a_hold_is_drawn_once(tmp_path):
     from lipscript.compiler import render
 
     script = tmp_path / "hold.lips"
-    # 50 equal frames (blinks off: a blink would change three of them; a still head: its
-    # sway would change every one)
-    script.write_text("@interp linear\n@blink off\n@head still\n@default 0.1\nl a _(5.0)\n")
+    # 50 equal frames (blinks off: a blink would change three of them; a still head and
+    # still eyes: the head's sway and the gaze's saccades would change every one)
+    script.write_text("@interp linear\n@blink off\n@head still\n@gaze still\n@default 0.1\nl a _(5.0)\n")
     motion = prepare(script).motion
     renderer = CountingRenderer()
     frames = list(render(motion, renderer))
