@@ -19,8 +19,9 @@ speaker addressing the camera (the viewer):
 - during every fixation, micro-saccades (about 1.5 a second, 0.1-0.5 deg) keep the eyes
   jittering about the fixation point, never more than :data:`MICRO_REACH_DEG` from it.
 
-Deterministic: one fixed seed, the schedule drawn in order from time 0 (a longer script
-gets the same gaze over its first seconds), so the same script gives the same frames.
+Deterministic: fixed seeds, one per block of :data:`BLOCK_S` seconds, drawn in order from
+the block's start (a longer script gets the same gaze over its first seconds), so the same
+script gives the same frames, and a frame's gaze costs the same anywhere in a long script.
 
 Conventions (:mod:`.rigid`): degrees, (yaw, pitch), positive yaw toward +x, positive pitch
 looking down; (0, 0) looks straight ahead, at the camera of the front view.
@@ -101,36 +102,65 @@ def _fixation(rng, start: float, length: float, point: np.ndarray) -> list:
         here = there
 
 
+#: The schedule is drawn in blocks of this many seconds, each from its own seed: a frame's
+#: gaze needs its block and the one before (whose last look away may reach into it), not
+#: every saccade since time 0, so an hours-long script's frame costs what a minute's does.
+BLOCK_S = 30.0
+#: No fixation, on the camera or away, longer than this, s (a block's cycles stay in reach
+#: of the next block's).
+MAX_FIXATION_S = 10.0
+
+
 def gaze_schedule(duration: float, mode: str = "talking") -> tuple:
     """(starts (k,) s, durations (k,) s, origins (k, 2) deg, targets (k, 2) deg): every
     saccade and micro-saccade that starts before ``duration`` s, in order, none overlapping
-    the next; the eyes start on the camera. Read-only arrays, made once per duration and
-    mode (an hour's schedule is a loop over ~7000 events: a render's every chunk of frames
-    asks for it)."""
-    return _schedule(float(duration), mode)
+    the next; the eyes start on the camera."""
+    return _events(range(int(np.ceil(float(duration) / BLOCK_S)) + 1), float(duration), mode)
 
 
-@lru_cache(maxsize=8)
-def _schedule(duration: float, mode: str) -> tuple:
-    arrays = _drawn_schedule(duration, mode)
+def _events(blocks, duration: float, mode: str) -> tuple:
+    """:func:`gaze_schedule`'s arrays for the events of ``blocks`` (increasing) that start
+    before ``duration`` s."""
+    if mode not in MODES:
+        raise ValueError(f"unknown gaze mode {mode!r}; expected one of {', '.join(MODES)}")
+    parts = [_block(k, mode) for k in blocks]
+    starts, origins, targets = (np.concatenate([p[i] for p in parts]) if parts else np.zeros((0, 2))[:, 0]
+                                for i in range(3))
+    keep = starts < duration
+    starts, origins, targets = starts[keep], origins.reshape(-1, 2)[keep], targets.reshape(-1, 2)[keep]
+    return starts, saccade_duration(np.linalg.norm(targets - origins, axis=1)), origins, targets
+
+
+@lru_cache(maxsize=64)
+def _block(block: int, mode: str) -> tuple:
+    """(starts (k,) s, origins (k, 2), targets (k, 2) deg), read-only: the events of block
+    ``block``'s cycles (a fixation on the camera, a look away, the way back) that begin on
+    the camera after the previous block's last cycle has come back to it."""
+    previous = _cycles(block - 1, mode)[-1][1] if block > 0 else 0.0
+    events = [e for start, _, cycle in _cycles(block, mode) if start >= previous for e in cycle]
+    arrays = (np.array([e[0] for e in events]).reshape(-1),
+              np.array([e[1] for e in events]).reshape(-1, 2),
+              np.array([e[2] for e in events]).reshape(-1, 2))
     for array in arrays:
         array.setflags(write=False)
     return arrays
 
 
-def _drawn_schedule(duration: float, mode: str) -> tuple:
-    """:func:`gaze_schedule`'s arrays, drawn afresh."""
-    if mode not in MODES:
-        raise ValueError(f"unknown gaze mode {mode!r}; expected one of {', '.join(MODES)}")
-    rng = np.random.default_rng(_SEED)
-    events, t, centre = [], 0.0, np.zeros(2)
-    while t < duration:
-        mutual = max(_gamma(rng, MUTUAL_MEAN_S[mode]), 2.0 * MIN_FIXATION_S)
+@lru_cache(maxsize=64)
+def _cycles(block: int, mode: str) -> tuple:
+    """((start s, end s, events), ...): the cycles drawn from block ``block``'s seed, the
+    first starting on the camera at the block's start, the last the one begun before its
+    end; the eyes are on the camera again at every cycle's end."""
+    rng = np.random.default_rng((_SEED, block))
+    t, end, centre, cycles = block * BLOCK_S, (block + 1) * BLOCK_S, np.zeros(2), []
+    while t < end:
+        start, events = t, []
+        mutual = min(max(_gamma(rng, MUTUAL_MEAN_S[mode]), 2.0 * MIN_FIXATION_S), MAX_FIXATION_S)
         events += _fixation(rng, t, mutual, centre)
-        here = events[-1][2] if events and events[-1][0] >= t else centre
+        here = events[-1][2] if events else centre
         t += mutual
         target = _away_target(rng)
-        away = max(_gamma(rng, AWAY_MEAN_S[mode]), MIN_FIXATION_S)
+        away = min(max(_gamma(rng, AWAY_MEAN_S[mode]), MIN_FIXATION_S), MAX_FIXATION_S)
         events.append((t, here, target))
         t += float(saccade_duration(np.linalg.norm(target - here)))
         events += _fixation(rng, t, away, target)
@@ -138,27 +168,27 @@ def _drawn_schedule(duration: float, mode: str) -> tuple:
         t += away
         events.append((t, back_from, centre))
         t += float(saccade_duration(np.linalg.norm(back_from)))
-    events = [e for e in events if e[0] < duration]
-    if not events:
-        return np.zeros(0), np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2))
-    starts = np.array([e[0] for e in events])
-    origins = np.array([e[1] for e in events])
-    targets = np.array([e[2] for e in events])
-    return starts, saccade_duration(np.linalg.norm(targets - origins, axis=1)), origins, targets
+        cycles.append((start, t, tuple(events)))
+    return tuple(cycles)
 
 
 def gaze_angles(times, duration: float, mode: str = "talking") -> np.ndarray:
     """(n, 2) degrees (yaw, pitch) the eyes look at ``times`` (n,) s in a script of
-    ``duration`` s (:func:`gaze_schedule`; :mod:`.rigid`'s conventions)."""
+    ``duration`` s (:func:`gaze_schedule`; :mod:`.rigid`'s conventions). Draws only the
+    blocks the times fall in and the ones before them (:data:`BLOCK_S`)."""
     t = np.asarray(times, dtype=float).reshape(-1)
-    starts, lengths, origins, targets = gaze_schedule(float(duration), mode)
+    if not len(t):
+        return np.zeros((0, 2))
+    near = np.unique(np.floor(np.clip(t, 0.0, None) / BLOCK_S).astype(np.int64))
+    blocks = np.unique(np.concatenate([near - 1, near]))
+    starts, lengths, origins, targets = _events([int(k) for k in blocks if k >= 0], float(duration), mode)
     if not len(starts):
         return np.zeros((len(t), 2))
     latest = np.searchsorted(starts, t, side="right") - 1  # the last saccade begun by t
     index = np.maximum(latest, 0)
     done = _minimum_jerk((t - starts[index]) / lengths[index])[:, None]
     angles = origins[index] + done * (targets[index] - origins[index])
-    return np.where((latest >= 0)[:, None], angles, origins[0])
+    return np.where((latest >= 0)[:, None], angles, 0.0)  # on the camera before any
 
 
 #: The upper lid follows the eye's vertical rotation: it turns about the ball's centre by
