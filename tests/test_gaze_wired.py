@@ -163,3 +163,21 @@ def test_a_compiled_sentences_irises_move_with_its_saccade_and_its_lids_follow_d
     assert quiet.sum() >= 3 and wanted.max() > 0.1, (quiet.sum(), wanted.max())
     np.testing.assert_allclose(drop[quiet], wanted[quiet], atol=2e-3)
     assert (drop >= wanted - 2e-3).all()
+
+
+def test_the_gaze_is_drawn_in_blocks_that_join_without_a_jump():
+    """Ten minutes at 30 fps: each saccade starts where the last one ended (across the 30 s
+    blocks too), no frame-to-frame turn over 15°, on the camera (within 2°) ≥ 70 %; a
+    frame's gaze is the same evaluated alone, in any chunk, or in a longer script."""
+    starts, lengths, origins, targets = gaze_schedule(600.0)
+    assert (starts[:-1] + lengths[:-1] <= starts[1:]).all()
+    np.testing.assert_array_equal(origins[1:], targets[:-1])
+    times = np.arange(0.0, 600.0, 1 / 30)
+    whole = gaze_angles(times, 600.0)
+    directions = gaze_direction(whole)
+    assert _degrees_between(directions[1:], directions[:-1]).max() <= 15.0
+    assert (_degrees_between(directions, np.array([[0.0, 0.0, 1.0]])) <= 2.0).mean() >= 0.70
+    picked = [0, 899, 900, 901, 9000, len(times) - 1]  # 900: the first block's end
+    for k in picked:
+        np.testing.assert_array_equal(gaze_angles(times[k:k + 1], 600.0), whole[k:k + 1])
+        np.testing.assert_array_equal(gaze_angles(times[k:k + 1], 36000.0), whole[k:k + 1])
