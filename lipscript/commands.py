@@ -207,19 +207,20 @@ def format_measure(report: dict, strongest: int = 3) -> str:
     """``lipc measure``'s table: per frame its index, time, opening, width and protrusion
     (cm), the ``strongest`` viseme weights (the lip and tongue columns' corrections are in
     the JSON), then the jaw (degrees), the tongue's tip forward and up (cm), the head's
-    pitch, yaw and roll (deg), the brows' height (cm), whether teeth show, and the phone,
+    pitch, yaw and roll and the eyes' gaze yaw and pitch in the head (deg), the brows' height (cm), whether teeth show, and the phone,
     word and stress under the frame; then the rate and model."""
     return "\n".join(measure_table_lines(report, strongest))
 
 
 #: ``lipc measure``'s table columns, in order (docs/motion.md "Measuring").
 MEASURE_HEADER = ("#", "time", "opening", "width", "protrusion", "weights", "jaw",
-                  "tip_fwd", "tip_up", "pitch", "yaw", "roll", "brow", "teeth", "phone", "word",
-                  "stress")
+                  "tip_fwd", "tip_up", "pitch", "yaw", "roll", "gaze.yaw", "gaze.pitch", "brow",
+                  "teeth", "phone", "word", "stress")
 #: The numeric columns (their name in the header, their format) other than the index.
 _MEASURE_NUMBERS = (("time", ".3f"), ("opening", ".3f"), ("width", ".3f"),
                     ("protrusion", ".3f"), ("jaw", ".2f"), ("tip_fwd", ".3f"), ("tip_up", ".3f"),
-                    ("pitch", ".2f"), ("yaw", ".2f"), ("roll", ".2f"), ("brow", ".3f"))
+                    ("pitch", ".2f"), ("yaw", ".2f"), ("roll", ".2f"), ("gaze.yaw", ".2f"),
+                    ("gaze.pitch", ".2f"), ("brow", ".3f"))
 
 
 def measure_table_lines(report: dict, strongest: int = 3):
@@ -237,8 +238,8 @@ def measure_table_lines(report: dict, strongest: int = 3):
     cells = ([index_width] + widths[:4], [weights_width], widths[4:], [len("teeth")], label_widths)
     header = MEASURE_HEADER
     yield "  ".join([*(h.rjust(w) for h, w in zip(header[:5], cells[0])), header[5].ljust(weights_width),
-                     *(h.rjust(w) for h, w in zip(header[6:14], cells[2] + cells[3])),
-                     *(h.ljust(w) for h, w in zip(header[14:], label_widths))]).rstrip()
+                     *(h.rjust(w) for h, w in zip(header[6:16], cells[2] + cells[3])),
+                     *(h.ljust(w) for h, w in zip(header[16:], label_widths))]).rstrip()
     # One template for every line: index, the lip figures, weights, jaw and tip, teeth,
     # then the labels (made once per keyframe).
     numeric = ["{:>%d%s}" % (w, f) for w, (_, f) in zip(widths, _MEASURE_NUMBERS)]
@@ -311,7 +312,8 @@ def _measure_columns(frames, strongest: int) -> tuple:
 
 #: The head's measures in ``lipc measure``'s table (all of them are in the JSON): key ->
 #: header; angles in degrees, the brow height in cm.
-_TABLE_HEAD = {"head_pitch": "pitch", "head_yaw": "yaw", "head_roll": "roll", "brow": "brow"}
+_TABLE_HEAD = {"head_pitch": "pitch", "head_yaw": "yaw", "head_roll": "roll",
+               "gaze_yaw": "gaze.yaw", "gaze_pitch": "gaze.pitch", "brow": "brow"}
 
 
 def _strongest_texts(names, weights, strongest: int) -> list:

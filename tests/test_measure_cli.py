@@ -71,17 +71,18 @@ def test_measure_table_names_the_strongest_weights(capsys):
     assert status == 0
     lines = out.splitlines()
     assert lines[0].split() == ["#", "time", "opening", "width", "protrusion", "weights", "jaw",
-                                "tip_fwd", "tip_up", "pitch", "yaw", "roll", "brow", "teeth",
-                                "phone", "word", "stress"]
+                                "tip_fwd", "tip_up", "pitch", "yaw", "roll", "gaze.yaw",
+                                "gaze.pitch", "brow", "teeth", "phone", "word", "stress"]
     # Frame 3, halfway from l to u: the jaw halfway from ll's 4 degrees to ou's 3.
     row = lines[4].split()
-    assert row[:13] + row[14:] == ["3", "0.300", "0.751", "4.230", "0.326", "ou=0.50", "ll=0.50",
-                                   "3.50", "-0.617", "-0.289", "0.00", "0.00", "0.00",
-                                   "yes", "u", "-", "-"]
-    assert abs(float(row[13])) < 1e-3  # the brows: where the lips' FE pull leaves them
+    assert row[:15] + row[16:] == ["3", "0.300", "0.751", "4.230", "0.326", "ou=0.50", "ll=0.50",
+                                   "3.50", "-0.617", "-0.289", "0.00", "0.00", "0.00", "0.00",
+                                   "0.00", "yes", "u", "-", "-"]
+    assert abs(float(row[15])) < 1e-3  # the brows: where the lips' FE pull leaves them
     assert lines[-1] == "8 frames at 10 fps, linear motion; lengths in cm, angles in degrees"
     # The numbers after the weights end under the end of their headers.
-    for name in ("jaw", "tip_fwd", "tip_up", "pitch", "yaw", "roll", "brow", "teeth"):
+    for name in ("jaw", "tip_fwd", "tip_up", "pitch", "yaw", "roll", "gaze.yaw", "gaze.pitch",
+                 "brow", "teeth"):
         end = lines[0].index(name) + len(name)
         assert all(line[end - 1] != " " and line[end] == " " for line in lines[1:9])
 
