@@ -108,7 +108,7 @@ def _assemble(resolution: str, conformation: tuple, tongue_support: str, advance
     tongue = build_tongue(dent.tongue_tip(), resolution, tongue_support, room=dent.lingual_room)
     jaw = parts.standard_jaw(skin, dent, tongue)
     advance()
-    drawn = parts.standard_parts(skin, tongue, dent, jaw)
+    drawn = parts.standard_parts(skin, tongue, dent, jaw, head=conf.head())
     advance()
     return Face(
         skin=skin,

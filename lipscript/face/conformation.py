@@ -40,7 +40,18 @@ PARAMETERS: dict[str, Parameter] = {
     "nose_width": Parameter(3.4, 2.8, 4.2, "cm", "width across the nostril wings (alae)"),
     "nose_projection": Parameter(2.3, 1.6, 3.0, "cm", "how far the nose tip stands out of the face"),
     "cheek_fullness": Parameter(1.0, 0.0, 2.0, "ratio", "fullness of the cheeks (0 hollow, 2 round)"),
+    # The rest of the head (lipscript/face/head.py; Farkas 1994 for the head and ear).
+    "head_length": Parameter(18.8, 17.5, 20.5, "cm", "glabella to opisthocranion (the skull, under the hair)"),
+    "head_breadth": Parameter(14.8, 13.5, 16.0, "cm", "euryon to euryon (the skull, under the hair)"),
+    "head_height": Parameter(22.5, 20.5, 24.5, "cm", "menton (chin bottom) to the vertex (the skull's top)"),
+    "neck_circumference": Parameter(36.5, 32.0, 41.0, "cm", "round the neck below the jaw"),
+    "ear_length": Parameter(5.9, 5.2, 7.0, "cm", "the ear's top to its lobe"),
+    "ear_protrusion": Parameter(1.8, 1.2, 2.4, "cm", "how far the helix stands out of the head"),
 }
+
+#: The parameters of the rest of the head: they move no skin node, only the head's parts.
+HEAD_PARAMETERS = ("head_length", "head_breadth", "head_height", "neck_circumference", "ear_length",
+                   "ear_protrusion")
 
 
 @dataclass(frozen=True)
@@ -60,10 +71,20 @@ class Conformation:
     nose_width: float
     nose_projection: float
     cheek_fullness: float
+    head_length: float
+    head_breadth: float
+    head_height: float
+    neck_circumference: float
+    ear_length: float
+    ear_protrusion: float
 
     def ratio(self, name: str) -> float:
         """The value of ``name`` divided by its default (1.0 at the default face)."""
         return getattr(self, name) / PARAMETERS[name].default
+
+    def head(self) -> dict:
+        """The head's parameters (:data:`HEAD_PARAMETERS`), name -> value."""
+        return {name: getattr(self, name) for name in HEAD_PARAMETERS}
 
     def as_dict(self) -> dict:
         return {name: getattr(self, name) for name in PARAMETERS}

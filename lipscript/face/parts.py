@@ -317,90 +317,34 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, node_count
                       material="cavity", binding=sp.csr_matrix(binding))
 
 
-#: The head behind the mask: how far it reaches back from the mask's rim, cm, and the arc
-#: length over which it turns from the mask's own direction to straight back (-z).
-HEAD_DEPTH = 4.5
-HEAD_TURN = 1.6
-
-
-def _vertex_normals(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    """(n, 3) unit area-weighted vertex normals of a mesh."""
-    corners = vertices[triangles]
-    face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    normals = np.zeros_like(vertices)
-    for k in range(3):
-        np.add.at(normals, triangles[:, k], face_normals)
-    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
-
-
-def head_behind_mask(skin, node_count: int, jaw=None, rings: int = 10) -> RenderPart:
-    """The sides, top and underside of the head: the mask's rim carried back toward the ears.
+def head_behind_mask(skin, node_count: int, jaw=None, **conformation) -> tuple:
+    """The rest of the head behind the mask (:mod:`.head`): the ``head`` band that carries
+    the mask's rim (the ``face.boundary`` chain) onto the head's surface, ``head.back``
+    (cranium, jaw block and neck), the ears and the hair cap.
 
     The face mask is a shell open at the back; seen in profile, the tongue, the mouth
-    cavity and the eyeballs would show behind its rim. This skin-coloured band starts on the
-    rim (the ``face.boundary`` chain), leaving it along the mask's own surface (so the
-    shading runs on without a crease) and turning within :data:`HEAD_TURN` cm to run
-    straight back, :data:`HEAD_DEPTH` cm in all: the temples and cheeks become the sides of
-    the head, the forehead its crown, the jaw outline the underside of the jaw. Each ring of
-    vertices follows its rim node's displacement; where the ``jaw`` carries the rim, the
-    band behind it turns with the mandible too (the rim node's displacement plus the jaw's
-    motion between the rim and the vertex, times the rim's share), so the underside of
-    the jaw swings as a plate instead of hanging down from the chin.
+    cavity and the eyeballs would show behind its rim. The band leaves the rim along the
+    mask's own surface (so the shading runs on without a crease) and lands on the head's
+    surface; near the rim it follows its rim nodes, and where the ``jaw`` carries the rim
+    it turns with the mandible too, so the skin under the chin swings with the jaw while
+    the rest of the head stays rigid with the skull. ``conformation``: the head's
+    parameters (``head_length``, ``head_breadth``, ...; defaults where missing).
     """
-    loop = np.asarray(skin.chains["face.boundary"])
-    v = np.asarray(skin.vertices, dtype=float)
-    rim = v[loop]
-    tangent = np.roll(rim, -1, axis=0) - np.roll(rim, 1, axis=0)
-    normal = _vertex_normals(v, np.asarray(skin.triangles))[loop]
-    outward = np.cross(tangent, normal)
-    outward /= np.linalg.norm(outward, axis=1, keepdims=True)
-    # Away from the mask (one sign for the whole loop, whichever way it runs).
-    outward *= np.sign(np.sum(outward * (rim - v.mean(axis=0))))
-    back = np.array([0.0, 0.0, -1.0])
-    arc = np.linspace(0.0, HEAD_DEPTH, rings + 1)
-    turn = smoothstep(arc / HEAD_TURN)[:, None, None]
-    heading = (1.0 - turn) * outward[None] + turn * back[None, None, :]
-    heading /= np.linalg.norm(heading, axis=2, keepdims=True)
-    # Integrate the heading along the arc (trapezoid rule) from the rim.
-    step = np.diff(arc)[:, None, None] * 0.5 * (heading[1:] + heading[:-1])
-    vertices = rim[None] + np.concatenate([np.zeros((1,) + rim.shape), np.cumsum(step, axis=0)])
-    count = len(loop)
-    index = np.arange((rings + 1) * count).reshape(rings + 1, count)
-    a, b = index[:-1], np.roll(index[:-1], -1, axis=1)
-    c, d = np.roll(index[1:], -1, axis=1), index[1:]
-    triangles = np.vstack([np.column_stack([a.ravel(), b.ravel(), c.ravel()]),
-                           np.column_stack([a.ravel(), c.ravel(), d.ravel()])])
-    vertices = vertices.reshape(-1, 3)
-    # Face out of the head: the first ring's triangles turn the same way as the skin's normal.
-    first = triangles[:count]
-    n = np.cross(vertices[first[:, 1]] - vertices[first[:, 0]], vertices[first[:, 2]] - vertices[first[:, 0]])
-    if np.sum(n * normal) < 0:
-        triangles = triangles[:, [0, 2, 1]]
-    colors = np.tile(np.asarray(skin.colors, dtype=float)[loop], (rings + 1, 1))
-    owner = np.tile(loop, rings + 1)
-    binding = sp.csr_matrix((np.ones(len(vertices)), (np.arange(len(vertices)), owner)),
-                            shape=(len(vertices), node_count))
-    if jaw is not None:
-        share = np.zeros(skin.node_count)
-        share[jaw.nodes] = jaw.shares
-        weight = share[owner]
-        rows = np.flatnonzero(weight > 0)
-        if len(rows):
-            turn = jaw.follow(vertices[rows], node_count) - jaw.follow(v[owner[rows]], node_count)
-            select = sp.csr_matrix((weight[rows], (rows, np.arange(len(rows)))), shape=(len(vertices), len(rows)))
-            binding = sp.csr_matrix(binding + select @ turn)
-    return RenderPart(name="head", vertices=vertices, triangles=triangles, colors=colors, material="skin",
-                      binding=binding)
+    from .head import head_parts
+
+    return head_parts(skin, node_count, jaw, **conformation)
 
 
-def standard_parts(skin, tongue, dent=None, jaw=None) -> tuple:
-    """Eyeballs, teeth, gums and the mouth cavity placed from a skin's landmarks.
+def standard_parts(skin, tongue, dent=None, jaw=None, head=None) -> tuple:
+    """Eyeballs, teeth, gums, the mouth cavity and the head placed from a skin's landmarks.
 
     Needs the ``inner.0``, ``inner.11`` and ``chin.*`` landmarks; the eyes need the
     ``eye.left.rim`` / ``eye.right.rim`` chains and are left out without them. The
     dentition stands behind the lips' midpoint (:func:`lipscript.face.teeth.dentition`), so
     a user face with its own placement fits; ``jaw`` (default: :func:`standard_jaw`)
-    carries the lower teeth, the lower gum and the floor of the cavity.
+    carries the lower teeth, the lower gum and the floor of the cavity. The head
+    (:func:`head_behind_mask`, where the skin has the ``face.boundary`` chain) takes the
+    conformation's head parameters from ``head`` (a dict; defaults where missing).
     """
     from .teeth import dental_parts
 
@@ -421,7 +365,7 @@ def standard_parts(skin, tongue, dent=None, jaw=None) -> tuple:
                               for p in (lower_teeth, lower_gum))
     lip_front = mouth_front(skin)
     cavity = mouth_cavity(v, np.array([lip_front[0], lip_front[1] - 0.25, 0.0]), node_count, jaw)
-    head = (head_behind_mask(skin, node_count, jaw),) if skin.chains.get("face.boundary") else ()
+    head = head_behind_mask(skin, node_count, jaw, **(head or {})) if skin.chains.get("face.boundary") else ()
     return tuple(result) + (upper_teeth, upper_gum, lower_teeth, lower_gum, cavity) + head + _lashes(skin, rims, node_count)
 
 

@@ -42,6 +42,7 @@ PBR = {
     "tongue": (0.479, 0.35),
     "cavity": (0.527, 1.0),
     "lash": (0.595, 1.0),
+    "hair": (0.639, 1.0),
 }
 #: Regions of the skin drawn with the ``lip`` material (as the renderer does).
 LIP_REGION_PREFIX = "lip"

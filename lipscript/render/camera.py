@@ -23,6 +23,12 @@ corners. Each view's perspective camera is aimed at the middle of that set as th
 sees it and pulled back until every point of it falls inside the viewport with
 :data:`SCREEN_PADDING` to spare. Any pose that keeps each vertex within its margin box of
 its rest position is therefore entirely in view, and the face sits centred.
+
+Which vertices are framed depends on the view (:func:`framed_sets`): the front view frames
+the face (the mask and what it holds: the mouth stays as large as it was), and the top of
+the head, the hair and the neck run out of the frame; the side and three-quarter views
+frame the whole head (:data:`HEAD_PARTS`) down to the face's lowest framed point, so the
+back of the head is never cut off, and the neck runs out of the frame's bottom.
 """
 
 from __future__ import annotations
@@ -44,6 +50,12 @@ SCREEN_PADDING = 0.04
 
 #: Vertical field of view, degrees: a long lens, so the face is barely foreshortened.
 FIELD_OF_VIEW_DEG = 20.0
+
+#: The render-only parts of the head behind the mask (lipscript/face/head.py): framed in
+#: the views that turn toward the side, not in the front view.
+HEAD_PARTS = ("head", "head.back", "hair", "ear.left", "ear.right")
+#: The views that frame the face alone.
+FACE_VIEWS = ("front",)
 
 #: Rotation of the camera about +Y away from the front view, degrees, per single view.
 _YAW_DEG = {"front": 0.0, "three-quarter": 35.0, "side": 90.0}
@@ -85,20 +97,42 @@ def framing_points(points: np.ndarray) -> np.ndarray:
         return swept
 
 
-def cameras(view: str, size: tuple, points: np.ndarray) -> list:
+def framed_sets(vertices: np.ndarray, blocks) -> tuple:
+    """(face, head) rest vertices to frame, (k, 3) and (m, 3) cm, of a scene's ``vertices``
+    (V, 3) and its draw ``blocks`` (each with ``name`` and a ``vertices`` slice): the face is
+    every block but :data:`HEAD_PARTS`; the head adds those parts' vertices at or above the
+    face's lowest point (the neck below it may leave the frame). Without head parts both
+    are every vertex."""
+    head = np.zeros(len(vertices), dtype=bool)
+    for block in blocks:
+        if block.name in HEAD_PARTS:
+            head[block.vertices] = True
+    face = vertices[~head]
+    if not head.any() or not len(face):
+        return vertices, vertices
+    low = face[:, 1].min()
+    extra = vertices[head]
+    return face, np.vstack([face, extra[extra[:, 1] >= low]])
+
+
+def cameras(view: str, size: tuple, points: np.ndarray, whole: np.ndarray | None = None) -> list:
     """The cameras that draw ``view`` into a frame of ``size`` = (width, height) pixels.
 
-    ``points`` (k, 3) cm is the set that must stay in view (:func:`framing_points`).
+    ``points`` (k, 3) cm is the set that must stay in view in the front view
+    (:func:`framing_points`), ``whole`` (default ``points``) the one in the side and
+    three-quarter views.
     """
     check_view(view)
     width, height = size
+    whole = points if whole is None else whole
+
+    def fit(name, viewport):
+        return _fit_camera(name, viewport, points if name in FACE_VIEWS else whole)
+
     if view == "both":
         left = width // 2
-        return [
-            _fit_camera("front", (0, 0, left, height), points),
-            _fit_camera("side", (left, 0, width - left, height), points),
-        ]
-    return [_fit_camera(view, (0, 0, width, height), points)]
+        return [fit("front", (0, 0, left, height)), fit("side", (left, 0, width - left, height))]
+    return [fit(view, (0, 0, width, height))]
 
 
 def _fit_camera(view: str, viewport: tuple, points: np.ndarray) -> Camera:

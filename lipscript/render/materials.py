@@ -28,6 +28,9 @@ MATERIAL_SHADING = {
     "cavity": (0.10, 24.0, 0.50, 0.00),
     # Hair strands: shaded as the skin they grow from (thin ribbons, drawn with coverage).
     "lash": (0.10, 14.0, 0.45, 0.45),
+    # The hair cap: dark and soft, a broad dim sheen (no strands to glint) and a soft rim
+    # that lifts its outline off a dark background.
+    "hair": (0.12, 10.0, 0.30, 0.35),
 }
 
 #: Share of the light reaching each material (linear): the inside of the mouth is shadowed

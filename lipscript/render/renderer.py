@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import RenderError
 from ..options import (DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, DEFAULT_SIZE, DEFAULT_VIEW,
                        check_size, check_view, parse_color)
-from .camera import cameras, framing_points, screen_rectangles
+from .camera import cameras, framed_sets, framing_points, screen_rectangles
 from .context import create_context, gl_info
 from .gpu_pose import GpuPose
 from .materials import static_attributes
@@ -69,9 +69,11 @@ class Renderer:
         self._settings = quality_settings(quality)
         self.quality = self._settings.name
         self._scene = build_scene(face)
-        framed = framing_points(self._scene.rest_vertices)
-        self._cameras = cameras(self.view, self.size, framed)
-        self._filter_rectangles = screen_rectangles(self._cameras, framed, self.size,
+        rest = self._scene.rest_vertices
+        face_set, head_set = framed_sets(rest, self._scene.blocks)
+        self._cameras = cameras(self.view, self.size, framing_points(face_set), framing_points(head_set))
+        # The edge filter covers whatever may be drawn, framed or running out of the frame.
+        self._filter_rectangles = screen_rectangles(self._cameras, framing_points(rest), self.size,
                                                     _FILTER_SLACK)
         self._ctx = create_context()
         self._objects = []

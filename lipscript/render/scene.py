@@ -31,7 +31,7 @@ import scipy.sparse as sp
 from ..errors import RenderError
 
 #: Material names a mesh may carry, in the order of the shader's material table.
-MATERIALS = ("skin", "lip", "eye", "iris", "teeth", "tongue", "cavity", "lash")
+MATERIALS = ("skin", "lip", "eye", "iris", "teeth", "tongue", "cavity", "lash", "hair")
 
 _LIP_REGION_PREFIX = "lip"
 

@@ -1,0 +1,94 @@
+"""The ears: a parametric auricle on each side of the head, rigid with the skull.
+
+Each ear is a two-sided sheet in its own frame: ``u`` up its length (tilted back
+:data:`EAR_TILT_DEG` from the vertical, as the ear's long axis is, about 15-20 deg), ``b``
+back from where it is attached (just behind the tragion) and ``h`` out from the head. Its
+outline narrows to the lobe; across it, a rolled helix along the back and top edge, the
+antihelix ridge inside it and the concha's bowl in front, and the whole ear flares away from
+the head so its helix stands :attr:`HeadShape.ear_protrusion` out (1.5-2 cm in adults).
+Length from the conformation (5.5-7 cm; Farkas 1994), width 0.55 of it; its top at the
+brows' level, its lobe near the nose's base.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .easing import smoothstep
+from .model import RenderPart
+
+#: Tilt of the ear's long axis back from the vertical, degrees.
+EAR_TILT_DEG = 15.0
+#: Width of the ear (front to back) as a share of its length (Farkas: 3-3.5 cm for 6 cm).
+EAR_WIDTH_RATIO = 0.55
+#: The helix's roll, the antihelix's ridge and the concha's depth, cm.
+HELIX, ANTIHELIX, CONCHA = 0.3, 0.16, 0.5
+
+
+def _ear_sheet(length: float, protrusion: float, rows: int, columns: int):
+    """(rows+1, columns+1) grids of the ear's (b, u, h) cm and its shading (0 lit, 1 the
+    concha's deepest), for the right ear (h toward +x)."""
+    width = EAR_WIDTH_RATIO * length
+    up = np.sin(np.linspace(-0.5 * np.pi, 0.5 * np.pi, rows + 1))  # -1 lobe .. 1 top, dense at the ends
+    across = np.linspace(0.0, 1.0, columns + 1)
+    uu, cc = np.meshgrid(up, across, indexing="ij")
+    # The outline: attached along its front edge, the lobe's front free; widest above the
+    # middle, narrowing to the lobe.
+    round_ = np.clip(1.0 - np.abs(uu) ** 3, 0.0, 1.0) ** (1.0 / 3.0)
+    back = width * round_ * (0.7 + 0.3 * smoothstep((uu + 1.0) / 1.3))
+    # The front edge: the lobe's and the helix's root at the top curve back (a C shape).
+    front = 0.3 * width * smoothstep((-uu - 0.5) / 0.5) + 0.35 * width * smoothstep((uu - 0.55) / 0.45)
+    b = front + cc * np.maximum(back - front, 0.0)
+    u = 0.5 * length * uu
+    lobe = smoothstep((uu + 0.75) / 0.3)  # 0 over the lobe, 1 above it
+    helix = HELIX * np.exp(-(((cc - 0.9) / 0.09) ** 2)) * lobe
+    antihelix = ANTIHELIX * np.exp(-(((cc - 0.62) / 0.12) ** 2)) * smoothstep((uu + 0.35) / 0.4)
+    concha = CONCHA * np.exp(-(((cc - 0.32) / 0.2) ** 2) - ((uu + 0.05) / 0.33) ** 2)
+    flare = (protrusion - HELIX) * (b / width) ** 1.2
+    # The concha's floor stays just proud of the head (it is the head's side, in shadow);
+    # the front edge, where the ear grows from the head, tucks 0.15 cm under the skin.
+    h = 0.06 + flare + helix + antihelix - np.minimum(concha, 0.9 * flare + 0.04 * cc)
+    root = smoothstep(cc / 0.12)
+    h = root * h - 0.15 * (1.0 - root)
+    return b, u, h, np.clip(concha / CONCHA, 0.0, 1.0)
+
+
+def ear(shape, attach: np.ndarray, color, rows: int = 20, columns: int = 12) -> RenderPart:
+    """``ear.right``: the ear attached at ``attach`` (3,) cm (on the head's side, +x)."""
+    b, u, h, shade = _ear_sheet(shape.ear_length, shape.ear_protrusion, rows, columns)
+    tilt = np.radians(EAR_TILT_DEG)
+    up = np.array([0.0, np.cos(tilt), -np.sin(tilt)])
+    backward = np.array([0.0, -np.sin(tilt), -np.cos(tilt)])
+    out = np.array([1.0, 0.0, 0.0])
+    from .head import ray_radius
+
+    # On the head: each point of the sheet stands h out of the head's side where it lies
+    # (the head's surface found along +x from the midline), tucked 0.15 cm in at its root.
+    base = (attach + b[..., None] * backward + u[..., None] * up).reshape(-1, 3)
+    base[:, 0] = 0.0
+    side = ray_radius(shape, base, np.tile(out, (len(base), 1)))
+    vertices = base + (side + h.ravel())[:, None] * out
+    index = np.arange((rows + 1) * (columns + 1)).reshape(rows + 1, columns + 1)
+    a0, a1, a2, a3 = index[:-1, :-1].ravel(), index[:-1, 1:].ravel(), index[1:, 1:].ravel(), index[1:, :-1].ravel()
+    triangles = np.vstack([np.column_stack([a0, a1, a2]), np.column_stack([a0, a2, a3])])
+    tone = np.asarray(color, dtype=float)
+    # The concha in shadow, the helix's rim a little pinker (thin, blood shows through).
+    pink = tone * (1.04, 0.93, 0.92)
+    rim = smoothstep((np.linspace(0.0, 1.0, columns + 1)[None, :] - 0.75) / 0.25) * np.ones((rows + 1, 1))
+    colors = tone[None, None] * (1.0 - 0.35 * shade[..., None]) * (1 - rim[..., None]) + rim[..., None] * pink
+    return RenderPart(name="ear.right", vertices=vertices, triangles=triangles,
+                      colors=np.clip(colors.reshape(-1, 3), 0.0, 1.0), material="skin")
+
+
+def ears(shape, color) -> tuple:
+    """(``ear.left``, ``ear.right``): the right ear on the head's +x side, 0.2 cm inside its
+    surface at the tragion's depth, its top at the brows' level; the left its mirror."""
+    from .head import ray_radius
+
+    middle_y = shape.ear_top_y - 0.5 * shape.ear_length * np.cos(np.radians(EAR_TILT_DEG))
+    origin = np.array([0.0, middle_y, shape.tragion_z - 0.3])
+    side = ray_radius(shape, origin, np.array([[1.0, 0.0, 0.0]]))[0]
+    right = ear(shape, origin + (side - 0.2, 0.0, 0.0), color)
+    left = RenderPart(name="ear.left", vertices=right.vertices * (-1.0, 1.0, 1.0),
+                      triangles=right.triangles[:, [0, 2, 1]], colors=right.colors, material="skin")
+    return left, right

@@ -1,0 +1,423 @@
+"""The rest of the head behind the face mask: cranium, jaw and neck, placed from the face.
+
+The face mask is a shell open at the back. Behind it the head is one smooth closed surface,
+``head.back``: the zero set of an implicit function (negative inside, about a distance in
+cm) that joins, with rounded unions, an egg-shaped cranium (its length from the glabella
+back and its breadth the conformation's), a rounded block over the mandible's rami and an
+elliptic neck down past the base of the throat. It is meshed as a star-shaped surface: one
+vertex per direction from a centre inside it, on a grid of polar rings and meridians, the
+radius found by a scan and bisection along each ray. It is rigid with the skull; its front
+lies behind the mask (behind the eyeballs and the mouth's cavity), where nothing sees it.
+
+The ``head`` band (:func:`join_band`) carries the mask's rim onto that surface: each rim
+node's strip leaves along the mask's own surface (so the shading runs on without a crease)
+and lands tangent to the surface, a little under it, so the two meet without a gap. The
+band follows its rim nodes (and, under the jaw, the mandible) near the rim and is rigid
+where it lands: the skin under the chin stretches to the throat as the jaw opens.
+
+Ears (:mod:`.ears`) and the hair cap (:mod:`.hair`) are placed on the same surface.
+Anthropometric sources for the defaults: Farkas (1994), *Anthropometry of the Head and
+Face*: head length (glabella - opisthocranion) 18-20 cm, breadth (euryon - euryon) 14-16 cm,
+vertex - menton about 22-23 cm; neck circumference 35-38 cm (adult clinical surveys).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .easing import smoothstep
+from .model import RenderPart
+
+#: Rounding of the unions, cm: cranium with the jaw block, and both with the neck.
+JAW_BLEND, NECK_BLEND = 2.0, 2.6
+#: The cranium's front stands this far behind the glabella at the eye line and slopes
+#: forward above it (cm of depth per cm of height), so it stays behind the eyeballs and the
+#: forehead and meets the forehead's rim where the band leaves it.
+CRANIUM_FRONT_BEHIND, CRANIUM_FRONT_SLOPE = 2.6, 0.34
+#: The jaw block's front stands this far behind the lips' front, cm: behind the mouth's
+#: cavity (4.3 cm deep behind a rim 0.3 cm under the skin), so an open mouth never shows it.
+JAW_FRONT_BEHIND = 6.4
+#: How far the neck runs below the chin, cm (past the base of the throat, 10-12 cm below
+#: the menton: the frame cuts it), and the throat's depth behind the chin's rim.
+NECK_BELOW_CHIN, THROAT_BEHIND_CHIN = 13.0, 3.9
+#: How far under the surface the band ends, cm (the surface covers its end: no gap).
+BAND_INSET = 0.06
+#: Strips of the head's mesh per rim node (the rim's 72 nodes give the back of the head too
+#: coarse a mesh for the hairline's colour).
+STRIPS_PER_NODE = 2
+#: The band's reach along the mask's direction before it is laid onto the surface, cm.
+BAND_REACH = 2.6
+
+
+@dataclass(frozen=True)
+class HeadShape:
+    """Where the parts of the head go, cm (x right, y up, z toward the viewer).
+
+    ``glabella`` (3,) the forehead's most forward point between the brows; ``chin_y`` the
+    menton's height; ``eye_y`` the eye line; ``nose_base_y`` the subnasale's height;
+    ``mouth_z`` the lips' front; ``jaw_half_width`` the mask's half-width below the mouth.
+    The rest are the conformation's (:data:`lipscript.face.conformation.PARAMETERS`).
+    """
+
+    glabella: np.ndarray
+    chin_y: float
+    chin_z: float
+    eye_y: float
+    nose_base_y: float
+    mouth_z: float
+    jaw_half_width: float
+    length: float = 18.8
+    breadth: float = 14.8
+    height: float = 22.5
+    neck_circumference: float = 36.5
+    ear_length: float = 5.9
+    ear_protrusion: float = 1.8
+    #: (half-width, half-depth, centre depth) of the cheeks' cylinder, cm.
+    cheek: tuple = (6.9, 3.7, -4.7)
+
+    @property
+    def cranium_centre(self) -> np.ndarray:
+        """(3,) the cranium's centre: half its length behind the glabella, 1 cm above it."""
+        return self.glabella + (0.0, 1.0, -0.5 * self.length)
+
+    @property
+    def tragion_z(self) -> float:
+        """Depth of the ear's front (the tragion): about 9 cm behind the glabella (the
+        tragion - nasion distance, 11-12 cm, less the head's half-breadth across)."""
+        return float(self.glabella[2] - 9.0 * self.length / 19.0)
+
+    @property
+    def ear_top_y(self) -> float:
+        """Height of the ear's top: at the brows' level (1.5 cm above the eye line)."""
+        return self.eye_y + 1.5
+
+    @property
+    def vertex_y(self) -> float:
+        """Height of the top of the head (vertex)."""
+        return self.chin_y + self.height
+
+    @property
+    def neck_axes(self) -> tuple:
+        """(half-width, half-depth) of the neck's ellipse, cm: depth 0.95 of the width and
+        the circumference (Ramanujan's approximation) the conformation's."""
+        ratio = 0.95
+        h = ((1 - ratio) / (1 + ratio)) ** 2
+        half_width = self.neck_circumference / (np.pi * (1 + ratio) * (1 + 3 * h / (10 + np.sqrt(4 - 3 * h))))
+        return float(half_width), float(ratio * half_width)
+
+    @property
+    def neck_centre_z(self) -> float:
+        return self.chin_z - THROAT_BEHIND_CHIN - self.neck_axes[1]
+
+
+def head_shape(skin, **conformation) -> HeadShape:
+    """The :class:`HeadShape` of a skin (its landmarks and midline) and conformation values
+    (``head_length``, ``head_breadth``, ``head_height``, ``neck_circumference``,
+    ``ear_length``, ``ear_protrusion``; missing ones take their defaults)."""
+    v = np.asarray(skin.vertices, dtype=float)
+    marks = skin.landmarks
+    nose = v[marks["nose.tip"]]
+    corners = [v[marks[k]] for k in ("eye.left.inner", "eye.right.inner", "eye.left.outer", "eye.right.outer")
+               if k in marks]
+    # Without eye landmarks: the eye line lies about 2.9 cm above the nose tip (the default face's).
+    eye_y = float(np.mean([c[1] for c in corners])) if corners else float(nose[1] + 2.9)
+    midline = v[np.abs(v[:, 0]) < 0.15 * max(1.0, np.ptp(v[:, 0]) / 13.0)]
+    brow = midline[(midline[:, 1] > eye_y + 0.2) & (midline[:, 1] < eye_y + 2.0)]
+    glabella = brow[np.argmax(brow[:, 2])] if len(brow) else nose + (0.0, 3.5, -2.0)
+    glabella = np.array([0.0, glabella[1], glabella[2]])
+    chin = v[np.argmin(v[:, 1])]
+    under_nose = midline[(midline[:, 1] < nose[1]) & (midline[:, 1] > nose[1] - 1.5)]
+    nose_base_y = float(under_nose[np.argmin(under_nose[:, 2]), 1]) if len(under_nose) else float(nose[1] - 0.8)
+    lips = [v[marks[k]] for k in ("inner.0", "inner.11") if k in marks]
+    mouth_z = float(max(p[2] for p in lips)) if lips else float(nose[2] - 1.0)
+    lower = v[v[:, 1] < 0.5 * (nose[1] + chin[1])]
+    names = {"head_length": "length", "head_breadth": "breadth", "head_height": "height",
+             "neck_circumference": "neck_circumference", "ear_length": "ear_length",
+             "ear_protrusion": "ear_protrusion"}
+    values = {field: float(conformation[name]) for name, field in names.items() if name in conformation}
+    # The cheeks' cylinder: 0.35 cm wider than the mask's rim at its widest, through that
+    # rim node with the rim's own slope (dz/dx of the mask turning back, about 1.5 there).
+    rim = v[list(skin.chains["face.boundary"])] if skin.chains.get("face.boundary") else v
+    widest = rim[np.argmax(np.abs(rim[:, 0]))]
+    half_width = abs(widest[0]) + 0.35
+    ratio = abs(widest[0]) / half_width
+    half_depth = 1.5 * np.sqrt(1.0 - ratio**2) * half_width / ratio
+    values["cheek"] = (float(half_width), float(half_depth), float(widest[2] - half_depth * np.sqrt(1.0 - ratio**2)))
+    return HeadShape(glabella=glabella, chin_y=float(chin[1]), chin_z=float(chin[2]), eye_y=eye_y,
+                     nose_base_y=nose_base_y, mouth_z=mouth_z, jaw_half_width=float(np.abs(lower[:, 0]).max()),
+                     **values)
+
+
+def _smin(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
+    """Smooth minimum (a rounded union of two implicit solids), blending over ``k``."""
+    h = np.clip(k - np.abs(a - b), 0.0, None) / k
+    return np.minimum(a, b) - h * h * k * 0.25
+
+
+def _egg(q: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """About the distance (cm) from points ``q`` (n, 3) relative to a centre to an
+    ellipsoid whose semi-axes are ``high`` (3,) on the positive side of each axis and
+    ``low`` (3,) on the negative (C1 across the axes' planes); negative inside."""
+    a = np.where(q >= 0.0, high, low)
+    k0 = np.linalg.norm(q / a, axis=1)
+    k1 = np.linalg.norm(q / (a * a), axis=1)
+    return k0 * (k0 - 1.0) / np.maximum(k1, 1e-12)
+
+
+def head_field(shape: HeadShape, points: np.ndarray) -> np.ndarray:
+    """(n,) the head's implicit function at ``points`` (n, 3) cm: about the signed distance
+    to the surface of cranium, jaw block and neck, negative inside."""
+    p = np.asarray(points, dtype=float)
+    # Cranium: an egg, its front cut back (a rounded intersection) behind the face.
+    centre = shape.cranium_centre
+    up = shape.vertex_y - centre[1]
+    half = 0.5 * shape.length
+    cranium = _egg(p - centre, np.array([0.5 * shape.breadth, 0.72 * up, half]),
+                   np.array([0.5 * shape.breadth, up, half]))
+    slope = CRANIUM_FRONT_SLOPE
+    front = ((p[:, 2] - (shape.glabella[2] - CRANIUM_FRONT_BEHIND)) - slope * (p[:, 1] - shape.eye_y)) \
+        / np.sqrt(1.0 + slope * slope)
+    cranium = -_smin(-cranium, -front, 1.2)
+    # Jaw block: a rounded box over the rami, from the ear forward to behind the mouth.
+    jaw_front = shape.mouth_z - JAW_FRONT_BEHIND
+    jaw_back = shape.tragion_z + 0.4
+    half_depth = 0.5 * (jaw_front - jaw_back) + 1.5
+    jc = np.array([0.0, shape.chin_y + 3.6, jaw_back + half_depth])
+    jaw_axes = np.array([shape.jaw_half_width - 0.35, 3.4, half_depth])
+    q = (p - jc) / jaw_axes
+    jaw = (np.sqrt(np.sqrt(q[:, 0] ** 4 + q[:, 2] ** 4) + q[:, 1] ** 2) - 1.0) * jaw_axes.min()
+    jaw = -_smin(-jaw, -(p[:, 2] - jaw_front), 1.0)
+    # Cheeks: an elliptic cylinder behind the mask's sides, through its widest rim nodes and
+    # turning back as the mask does there, so the band leaves the rim onto a surface that
+    # continues it (no groove at the temples or along the jaw).
+    ca, cb, cz = shape.cheek
+    cheek = (np.sqrt((p[:, 0] / ca) ** 2 + ((p[:, 2] - cz) / cb) ** 2) - 1.0) * cb
+    low, high = shape.nose_base_y - 1.0, shape.eye_y + 3.5
+    cheek = -_smin(-cheek, -(np.abs(p[:, 1] - 0.5 * (low + high)) - 0.5 * (high - low)), 2.0)
+    jaw = _smin(jaw, cheek, 1.0)
+    # Neck: an elliptic cylinder from inside the cranium to below the base of the throat.
+    a, c = shape.neck_axes
+    radial = np.sqrt((p[:, 0] / a) ** 2 + ((p[:, 2] - shape.neck_centre_z) / c) ** 2)
+    neck = (radial - 1.0) * c
+    neck = np.maximum(neck, np.maximum(p[:, 1] - centre[1], shape.chin_y - NECK_BELOW_CHIN - p[:, 1]))
+    return _smin(_smin(cranium, jaw, JAW_BLEND), neck, NECK_BLEND)
+
+
+def field_normal(shape: HeadShape, points: np.ndarray, step: float = 0.01) -> np.ndarray:
+    """(n, 3) unit outward normals of the head's surface near ``points`` (central differences)."""
+    grad = np.stack([head_field(shape, points + d) - head_field(shape, points - d)
+                     for d in np.eye(3) * step], axis=1)
+    return grad / np.maximum(np.linalg.norm(grad, axis=1, keepdims=True), 1e-12)
+
+
+def surface_centre(shape: HeadShape) -> np.ndarray:
+    """(3,) the point the head's surface is star-shaped about (inside cranium and neck)."""
+    return np.array([0.0, shape.chin_y + 4.5, shape.neck_centre_z + 0.6])
+
+
+def ray_radius(shape: HeadShape, origin: np.ndarray, directions: np.ndarray, reach: float = 45.0) -> np.ndarray:
+    """(n,) distance from ``origin`` (3,) or (n, 3) along unit ``directions`` (n, 3) to the head's surface
+    (its outermost crossing): a scan in steps of 0.25 cm, then 30 bisections."""
+    origin = np.broadcast_to(np.asarray(origin, dtype=float), directions.shape)
+    steps = np.arange(0.0, reach, 0.25)
+    samples = origin[:, None, :] + directions[:, None, :] * steps[None, :, None]
+    inside = head_field(shape, samples.reshape(-1, 3)).reshape(len(directions), len(steps)) < 0.0
+    last = len(steps) - 1 - np.argmax(inside[:, ::-1], axis=1)
+    low, high = steps[last], steps[np.minimum(last + 1, len(steps) - 1)]
+    for _ in range(30):
+        middle = 0.5 * (low + high)
+        out = head_field(shape, origin + directions * middle[:, None]) >= 0.0
+        high = np.where(out, middle, high)
+        low = np.where(out, low, middle)
+    return 0.5 * (low + high)
+
+
+def _volume(vertices: np.ndarray, triangles: np.ndarray) -> float:
+    corners = vertices[triangles]
+    return float(np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2])).sum() / 6.0)
+
+
+def vertex_normals(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """(n, 3) unit area-weighted vertex normals of a mesh."""
+    corners = vertices[triangles]
+    face_normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    normals = np.zeros_like(vertices)
+    for k in range(3):
+        np.add.at(normals, triangles[:, k], face_normals)
+    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+
+
+def _hermite(p0, t0, p1, t1, s):
+    """Points (len(s), n, 3) of cubic Hermite curves from p0 (n, 3) with tangent t0 to p1
+    with tangent t1 (tangents scaled by the chord), at parameters s (m,)."""
+    s = s[:, None, None]
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    return h00 * p0[None] + h10 * t0[None] + h01 * p1[None] + h11 * t1[None]
+
+
+#: Where the strips meet behind the head: the direction from :func:`surface_centre`
+#: (back and a little up, so no strip runs from its antipode).
+BACK_POLE = np.array([0.0, 0.2, -1.0]) / np.sqrt(1.04)
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """(len(f), n, 3) unit vectors along the great circles from ``a`` (n, 3) to ``b`` (3,)."""
+    angle = np.arccos(np.clip(a @ b, -1.0, 1.0))[None, :, None]
+    f = f[:, None, None]
+    sine = np.maximum(np.sin(angle), 1e-9)
+    return (np.sin((1.0 - f) * angle) * a[None] + np.sin(f * angle) * b[None, None]) / sine
+
+
+def _rim_directions(skin) -> tuple:
+    """(loop, rim (k, 3), outward (k, 3), normal (k, 3)): the ``face.boundary`` nodes, their
+    positions, the unit direction leaving the mask across its rim in its tangent plane,
+    and the mask's unit normals there."""
+    loop = np.asarray(skin.chains["face.boundary"])
+    v = np.asarray(skin.vertices, dtype=float)
+    rim = v[loop]
+    tangent = np.roll(rim, -1, axis=0) - np.roll(rim, 1, axis=0)
+    normal = vertex_normals(v, np.asarray(skin.triangles))[loop]
+    outward = np.cross(tangent, normal)
+    outward /= np.linalg.norm(outward, axis=1, keepdims=True)
+    # Away from the mask (one sign for the whole loop, whichever way it runs).
+    outward *= np.sign(np.sum(outward * (rim - v.mean(axis=0))))
+    return loop, rim, outward, normal
+
+
+def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: int = 10,
+                 back_rings: int = 30) -> RenderPart:
+    """``head``: the head's skin behind the mask, from its rim (the ``face.boundary``
+    chain) round the cranium and down the neck, one mesh of strips, one per rim node.
+
+    The band (the first ``band_rings`` rings): a cubic curve leaving the rim along the mask's
+    own surface (perpendicular to the rim, in its tangent plane: no crease) and landing
+    tangent to the head's surface (:func:`head_field`) at the nearest point to where the
+    mask's direction, followed :data:`BAND_REACH` cm, ends. Then ``back_rings`` rings on the
+    surface: the strip's direction from :func:`surface_centre` turns along a great circle to
+    :data:`BACK_POLE`, where all strips meet (a fan), each point on its ray's crossing. So
+    the forehead's strips run over the crown, the temples' round the sides and the chin's
+    down the throat and up the back of the neck; the mesh is one surface with the mask's
+    rim as its only edge. The band's vertices follow their rim node's displacement with a
+    weight falling from 1 at the rim to 0 where it lands (and, where the ``jaw`` carries the
+    rim, turn with the mandible, by the same weight); the rest is rigid with the skull.
+    """
+    loop, rim, outward, normal = _rim_directions(skin)
+    # STRIPS_PER_NODE strips per rim edge: the extra ones start on the rim's straight edges
+    # (so on the mask's boundary, no gap), their rim point and directions interpolated.
+    m = STRIPS_PER_NODE
+    share = np.tile(np.arange(m) / m, len(loop))
+    first = np.repeat(np.arange(len(loop)), m)
+    second = (first + 1) % len(loop)
+
+    def between(a):
+        return (1.0 - share)[:, None] * a[first] + share[:, None] * a[second]
+
+    rim, normal = between(rim), between(normal)
+    outward = between(outward)
+    outward /= np.linalg.norm(outward, axis=1, keepdims=True)
+    owners = (loop[first], loop[second], share)
+    land = rim + BAND_REACH * outward
+    for _ in range(8):  # Newton steps onto the surface (the field is about a distance)
+        land = land - head_field(shape, land)[:, None] * field_normal(shape, land)
+    centre = surface_centre(shape)
+    start = (land - centre) / np.linalg.norm(land - centre, axis=1, keepdims=True)
+    f = np.linspace(0.0, 1.0, back_rings + 1)[1:-1]
+    directions = _slerp(start, BACK_POLE, f).reshape(-1, 3)
+    back = centre + directions * ray_radius(shape, centre, directions)[:, None]
+    back = back.reshape(len(f), len(rim), 3)
+    # The band arrives along the strip's first step on the surface (tangent, no kink).
+    chord = land - rim
+    length = np.linalg.norm(chord, axis=1, keepdims=True)
+    arrive = back[0] - land
+    arrive /= np.maximum(np.linalg.norm(arrive, axis=1, keepdims=True), 1e-12)
+    s = np.linspace(0.0, 1.0, band_rings + 1)
+    band = _hermite(rim, outward * length, land, arrive * length, s)
+    pole = centre + BACK_POLE * ray_radius(shape, centre, BACK_POLE[None])[0]
+    vertices = np.vstack([band.reshape(-1, 3), back.reshape(-1, 3), pole[None]])
+    count, rings = len(rim), band_rings + len(f)
+    index = np.arange((rings + 1) * count).reshape(rings + 1, count)
+    a, b = index[:-1], np.roll(index[:-1], -1, axis=1)
+    c, d = np.roll(index[1:], -1, axis=1), index[1:]
+    last = index[-1]
+    fan = np.column_stack([last, np.roll(last, -1), np.full(count, len(vertices) - 1)])
+    triangles = np.vstack([np.column_stack([a.ravel(), b.ravel(), c.ravel()]),
+                           np.column_stack([a.ravel(), c.ravel(), d.ravel()]), fan])
+    ring0 = triangles[:count]
+    n = np.cross(vertices[ring0[:, 1]] - vertices[ring0[:, 0]], vertices[ring0[:, 2]] - vertices[ring0[:, 0]])
+    if np.sum(n * normal) < 0:  # face out of the head, as the skin's normal does
+        triangles = triangles[:, [0, 2, 1]]
+    rim_colors = between(np.asarray(skin.colors, dtype=float)[loop])
+    colors = _head_colors(skin, shape, rim_colors, vertices, band_rings)
+    weight = np.zeros(len(vertices))
+    weight[: (band_rings + 1) * count] = np.repeat(1.0 - smoothstep(s / 0.85), count)
+    return RenderPart(name="head", vertices=vertices, triangles=triangles, colors=colors, material="skin",
+                      binding=_band_binding(skin, owners, vertices, weight, node_count, jaw))
+
+
+def _head_colors(skin, shape: HeadShape, rim_colors: np.ndarray, vertices: np.ndarray, band_rings: int) -> np.ndarray:
+    """(n, 3) the head's colours: the rim's on the band, blending into the skin tone as it
+    lands, and the hair's colour (soft-edged) above the hairline under the hair cap."""
+    from .hair import hair_colors, hairline_height
+
+    count = len(rim_colors)
+    tone = skin_tone(skin)
+    s = np.linspace(0.0, 1.0, band_rings + 1)
+    blend = np.ones(len(vertices))
+    blend[: (band_rings + 1) * count] = np.repeat(smoothstep(s / 0.7), count)
+    rim = np.tile(rim_colors, (band_rings + 1, 1))
+    base = np.tile(tone, (len(vertices), 1))
+    base[: len(rim)] = rim
+    colors = base + blend[:, None] * (tone[None] - base)
+    angle = np.degrees(np.arctan2(vertices[:, 0], vertices[:, 2] - shape.cranium_centre[2]))
+    hair = smoothstep((vertices[:, 1] - hairline_height(shape, angle)) / 1.2 + 0.2)[:, None]
+    return np.clip(colors + hair * (hair_colors(shape, vertices) - colors), 0.0, 1.0)
+
+
+def _band_binding(skin, owners: tuple, vertices, weight, node_count: int, jaw) -> sp.csr_matrix:
+    """(n, node_count): each band vertex follows its strip's rim point (the strips run in
+    rings; ``owners`` = the two rim nodes (k,) and (k,) of each strip's rim edge and the
+    share (k,) of the second) by ``weight`` (n,), and turns with the ``jaw`` by its rim
+    point's share of the jaw's carrying."""
+    first, second, share = owners
+    count = len(first)
+    strip = np.arange(len(vertices)) % count
+    rows = np.flatnonzero(weight > 0)
+    a, b, t = first[strip[rows]], second[strip[rows]], share[strip[rows]]
+    binding = sp.csr_matrix((np.r_[weight[rows] * (1 - t), weight[rows] * t], (np.r_[rows, rows], np.r_[a, b])),
+                            shape=(len(vertices), node_count))
+    if jaw is None:
+        return binding
+    carry = np.zeros(skin.node_count)
+    carry[jaw.nodes] = jaw.shares
+    carried = np.zeros(len(vertices))
+    carried[rows] = ((1 - t) * carry[a] + t * carry[b]) * weight[rows]
+    moving = np.flatnonzero(carried > 0)
+    if not len(moving):
+        return binding
+    v = np.asarray(skin.vertices, dtype=float)
+    at_rim = (1 - share[strip[moving]])[:, None] * v[first[strip[moving]]] \
+        + share[strip[moving]][:, None] * v[second[strip[moving]]]
+    turn = jaw.follow(vertices[moving], node_count) - jaw.follow(at_rim, node_count)
+    select = sp.csr_matrix((carried[moving], (moving, np.arange(len(moving)))), shape=(len(vertices), len(moving)))
+    return sp.csr_matrix(binding + select @ turn)
+
+
+def skin_tone(skin) -> np.ndarray:
+    """(3,) the head's plain skin colour: the median of the mask's rim colours."""
+    loop = list(skin.chains["face.boundary"])
+    return np.median(np.asarray(skin.colors, dtype=float)[loop], axis=0)
+
+
+def head_parts(skin, node_count: int, jaw=None, **conformation) -> tuple:
+    """The head behind a skin's mask: ``head`` (:func:`head_surface`), the ears and the
+    hair cap (needs the ``face.boundary`` chain and the ``nose.tip`` landmark)."""
+    from .ears import ears
+    from .hair import hair_cap
+
+    shape = head_shape(skin, **conformation)
+    head = head_surface(skin, shape, node_count, jaw)
+    return (head,) + ears(shape, skin_tone(skin)) + (hair_cap(shape, head),)
