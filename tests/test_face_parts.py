@@ -68,6 +68,7 @@ def test_parts_present_with_materials(face):
         "eye.left": "eye", "eye.right": "eye",
         "teeth.upper": "teeth", "teeth.lower": "teeth", "gum.upper": "lip", "gum.lower": "lip",
         "mouth.cavity": "cavity", "head": "skin", "lashes.left": "lash", "lashes.right": "lash",
+        "ear.left": "skin", "ear.right": "skin", "hair": "hair",
     }
     for part in face.parts:
         assert part.vertices.shape[1] == 3 and part.colors.shape == part.vertices.shape
@@ -163,10 +164,14 @@ def test_head_hides_the_inside_of_the_mask_in_profile(face):
     parts = {part.name: part for part in face.parts}
     head = parts["head"]
     boundary = list(face.skin.chains["face.boundary"])
-    # The band starts on the mask's rim, follows it (weight 1 on its rim node) and runs back.
-    np.testing.assert_array_equal(head.vertices[: len(boundary)], face.skin.vertices[boundary])
-    np.testing.assert_allclose(np.asarray(head.binding.sum(axis=1)).ravel(), 1.0)
-    assert head.vertices[:, 2].min() < face.skin.vertices[:, 2].min() - 3.0
+    # The head starts on the mask's rim (two strips a rim node, the second from the rim
+    # edge's middle), follows it there (weights summing to 1) and runs round the head.
+    from lipscript.face.head import STRIPS_PER_NODE
+
+    first_ring = head.vertices[: STRIPS_PER_NODE * len(boundary)]
+    np.testing.assert_array_equal(first_ring[::STRIPS_PER_NODE], face.skin.vertices[boundary])
+    np.testing.assert_allclose(np.asarray(head.binding.sum(axis=1)).ravel()[: len(first_ring)], 1.0)
+    assert head.vertices[:, 2].min() < face.skin.vertices[:, 2].min() - 12.0
     for name, vertices in (("tongue", face.tongue.vertices), ("mouth.cavity", parts["mouth.cavity"].vertices),
                            ("eye.right", parts["eye.right"].vertices)):
         covered = np.zeros(len(vertices), dtype=bool)
