@@ -53,20 +53,19 @@ def _ear_sheet(length: float, protrusion: float, rows: int, columns: int):
     return b, u, h, np.clip(concha / CONCHA, 0.0, 1.0)
 
 
-def ear(shape, attach: np.ndarray, color, rows: int = 20, columns: int = 12) -> RenderPart:
-    """``ear.right``: the ear attached at ``attach`` (3,) cm (on the head's side, +x)."""
+def ear(shape, attach: np.ndarray, color, side_of_head, rows: int = 20, columns: int = 12) -> RenderPart:
+    """``ear.right``: the ear attached at ``attach`` (3,) cm (on the head's side, +x);
+    ``side_of_head(points (n, 3)) -> (n,)`` gives the head's surface's x at their (y, z)."""
     b, u, h, shade = _ear_sheet(shape.ear_length, shape.ear_protrusion, rows, columns)
     tilt = np.radians(EAR_TILT_DEG)
     up = np.array([0.0, np.cos(tilt), -np.sin(tilt)])
     backward = np.array([0.0, -np.sin(tilt), -np.cos(tilt)])
     out = np.array([1.0, 0.0, 0.0])
-    from .head import ray_radius
-
     # On the head: each point of the sheet stands h out of the head's side where it lies
     # (the head's surface found along +x from the midline), tucked 0.15 cm in at its root.
     base = (attach + b[..., None] * backward + u[..., None] * up).reshape(-1, 3)
     base[:, 0] = 0.0
-    side = ray_radius(shape, base, np.tile(out, (len(base), 1)))
+    side = side_of_head(base)
     vertices = base + (side + h.ravel())[:, None] * out
     index = np.arange((rows + 1) * (columns + 1)).reshape(rows + 1, columns + 1)
     a0, a1, a2, a3 = index[:-1, :-1].ravel(), index[:-1, 1:].ravel(), index[1:, 1:].ravel(), index[1:, :-1].ravel()
@@ -80,15 +79,14 @@ def ear(shape, attach: np.ndarray, color, rows: int = 20, columns: int = 12) -> 
                       colors=np.clip(colors.reshape(-1, 3), 0.0, 1.0), material="skin")
 
 
-def ears(shape, color) -> tuple:
+def ears(shape, color, side_of_head) -> tuple:
     """(``ear.left``, ``ear.right``): the right ear on the head's +x side, 0.2 cm inside its
-    surface at the tragion's depth, its top at the brows' level; the left its mirror."""
-    from .head import ray_radius
-
+    surface at the tragion's depth, its top at the brows' level; the left its mirror.
+    ``side_of_head`` as for :func:`ear`."""
     middle_y = shape.ear_top_y - 0.5 * shape.ear_length * np.cos(np.radians(EAR_TILT_DEG))
     origin = np.array([0.0, middle_y, shape.tragion_z - 0.3])
-    side = ray_radius(shape, origin, np.array([[1.0, 0.0, 0.0]]))[0]
-    right = ear(shape, origin + (side - 0.2, 0.0, 0.0), color)
+    side = side_of_head(origin[None])[0]
+    right = ear(shape, origin + (side - 0.2, 0.0, 0.0), color, side_of_head)
     left = RenderPart(name="ear.left", vertices=right.vertices * (-1.0, 1.0, 1.0),
                       triangles=right.triangles[:, [0, 2, 1]], colors=right.colors, material="skin")
     return left, right

@@ -46,13 +46,10 @@ def hair_colors(shape, vertices: np.ndarray) -> np.ndarray:
     return np.clip(HAIR[None] * shade[:, None], 0.0, 1.0)
 
 
-def hair_cap(shape, head: RenderPart) -> RenderPart:
-    """``hair``: the cap over ``head`` (the head's skin, :func:`.head.head_surface`), rigid,
-    material ``hair``."""
-    from .head import vertex_normals
-
+def hair_cap(shape, head: RenderPart, normals: np.ndarray) -> RenderPart:
+    """``hair``: the cap over ``head`` (the head's skin, :func:`.head.head_surface`, with
+    its unit vertex ``normals`` (n, 3)), rigid, material ``hair``."""
     v, t = head.vertices, head.triangles
-    normals = vertex_normals(v, t)
     centre = shape.cranium_centre
     angle = np.degrees(np.arctan2(v[:, 0], v[:, 2] - centre[2]))
     rise = smoothstep((v[:, 1] - hairline_height(shape, angle) - HAIR_START) / HAIR_RAMP)

@@ -28,7 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from .ears import ears
 from .easing import smoothstep
+from .hair import hair_cap, hair_colors, hairline_height
 from .model import RenderPart
 
 #: Rounding of the unions, cm: cranium with the jaw block, and both with the neck.
@@ -43,8 +45,6 @@ JAW_FRONT_BEHIND = 6.4
 #: How far the neck runs below the chin, cm (past the base of the throat, 10-12 cm below
 #: the menton: the frame cuts it), and the throat's depth behind the chin's rim.
 NECK_BELOW_CHIN, THROAT_BEHIND_CHIN = 13.0, 3.9
-#: How far under the surface the band ends, cm (the surface covers its end: no gap).
-BAND_INSET = 0.06
 #: Strips of the head's mesh per rim node (the rim's 72 nodes give the back of the head too
 #: coarse a mesh for the hairline's colour).
 STRIPS_PER_NODE = 2
@@ -235,11 +235,6 @@ def ray_radius(shape: HeadShape, origin: np.ndarray, directions: np.ndarray, rea
     return 0.5 * (low + high)
 
 
-def _volume(vertices: np.ndarray, triangles: np.ndarray) -> float:
-    corners = vertices[triangles]
-    return float(np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2])).sum() / 6.0)
-
-
 def vertex_normals(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """(n, 3) unit area-weighted vertex normals of a mesh."""
     corners = vertices[triangles]
@@ -361,8 +356,6 @@ def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: 
 def _head_colors(skin, shape: HeadShape, rim_colors: np.ndarray, vertices: np.ndarray, band_rings: int) -> np.ndarray:
     """(n, 3) the head's colours: the rim's on the band, blending into the skin tone as it
     lands, and the hair's colour (soft-edged) above the hairline under the hair cap."""
-    from .hair import hair_colors, hairline_height
-
     count = len(rim_colors)
     tone = skin_tone(skin)
     s = np.linspace(0.0, 1.0, band_rings + 1)
@@ -415,9 +408,11 @@ def skin_tone(skin) -> np.ndarray:
 def head_parts(skin, node_count: int, jaw=None, **conformation) -> tuple:
     """The head behind a skin's mask: ``head`` (:func:`head_surface`), the ears and the
     hair cap (needs the ``face.boundary`` chain and the ``nose.tip`` landmark)."""
-    from .ears import ears
-    from .hair import hair_cap
-
     shape = head_shape(skin, **conformation)
     head = head_surface(skin, shape, node_count, jaw)
-    return (head,) + ears(shape, skin_tone(skin)) + (hair_cap(shape, head),)
+
+    def side_of_head(points):
+        return ray_radius(shape, points * (0.0, 1.0, 1.0), np.tile([1.0, 0.0, 0.0], (len(points), 1)))
+
+    normals = vertex_normals(head.vertices, head.triangles)
+    return (head,) + ears(shape, skin_tone(skin), side_of_head) + (hair_cap(shape, head, normals),)
