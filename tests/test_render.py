@@ -230,7 +230,7 @@ def test_unknown_material_names_the_part(synthetic_face):
     with pytest.raises(RenderError) as error:
         build_scene(face)
     assert str(error.value) == ("render part 'hat' has unknown material 'felt': use one of "
-                                "skin, lip, eye, iris, teeth, tongue, cavity, lash")
+                                "skin, lip, eye, iris, teeth, tongue, cavity, lash, hair")
 
 
 def test_bad_binding_shape_names_the_part(synthetic_face):

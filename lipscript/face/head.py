@@ -283,8 +283,8 @@ def _rim_directions(skin) -> tuple:
     return loop, rim, outward, normal
 
 
-def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: int = 10,
-                 back_rings: int = 30) -> RenderPart:
+def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: int = 8,
+                 back_rings: int = 22) -> RenderPart:
     """``head``: the head's skin behind the mask, from its rim (the ``face.boundary``
     chain) round the cranium and down the neck, one mesh of strips, one per rim node.
 
