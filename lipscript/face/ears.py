@@ -20,9 +20,9 @@ from .model import RenderPart
 #: Tilt of the ear's long axis back from the vertical, degrees.
 EAR_TILT_DEG = 15.0
 #: Width of the ear (front to back) as a share of its length (Farkas: 3-3.5 cm for 6 cm).
-EAR_WIDTH_RATIO = 0.55
+EAR_WIDTH_RATIO = 0.58
 #: The helix's roll, the antihelix's ridge and the concha's depth, cm.
-HELIX, ANTIHELIX, CONCHA = 0.3, 0.16, 0.5
+HELIX, ANTIHELIX, CONCHA = 0.35, 0.16, 0.5
 
 
 def _ear_sheet(length: float, protrusion: float, rows: int, columns: int):
@@ -34,10 +34,18 @@ def _ear_sheet(length: float, protrusion: float, rows: int, columns: int):
     uu, cc = np.meshgrid(up, across, indexing="ij")
     # The outline: attached along its front edge, the lobe's front free; widest above the
     # middle, narrowing to the lobe.
-    round_ = np.clip(1.0 - np.abs(uu) ** 3, 0.0, 1.0) ** (1.0 / 3.0)
-    back = width * round_ * (0.7 + 0.3 * smoothstep((uu + 1.0) / 1.3))
-    # The front edge: the lobe's and the helix's root at the top curve back (a C shape).
-    front = 0.3 * width * smoothstep((-uu - 0.5) / 0.5) + 0.35 * width * smoothstep((uu - 0.55) / 0.45)
+    # The outline: attached along its front edge, the lobe's front free; above the helix's
+    # crus (uu > 0.3) a half-ellipse, so the top is round; below, narrowing to the lobe.
+    round_ = np.clip(1.0 - np.abs(uu) ** 2.2, 0.0, 1.0) ** 0.45
+    taper = 0.7 + 0.3 * smoothstep((uu + 1.0) / 1.3)
+    back = width * round_ * taper
+    front = 0.3 * width * smoothstep((-uu - 0.5) / 0.5)
+    crus = 0.3
+    arch = np.sqrt(np.clip(1.0 - ((uu - crus) / (1.0 - crus)) ** 2, 0.0, 1.0))
+    centre = 0.5 * width
+    top_back = width * np.clip(1.0 - crus**2.2, 0.0, 1.0) ** 0.45 * (0.7 + 0.3 * smoothstep((crus + 1.0) / 1.3))
+    back = np.where(uu > crus, centre + (top_back - centre) * arch, back)
+    front = np.where(uu > crus, centre * (1.0 - arch), front)
     b = front + cc * np.maximum(back - front, 0.0)
     u = 0.5 * length * uu
     lobe = smoothstep((uu + 0.75) / 0.3)  # 0 over the lobe, 1 above it
@@ -48,7 +56,11 @@ def _ear_sheet(length: float, protrusion: float, rows: int, columns: int):
     # The concha's floor stays just proud of the head (it is the head's side, in shadow);
     # the front edge, where the ear grows from the head, tucks 0.15 cm under the skin.
     h = 0.06 + flare + helix + antihelix - np.minimum(concha, 0.9 * flare + 0.04 * cc)
-    root = smoothstep(cc / 0.12)
+    # (The root runs from above the lobe to the helix's crus, a little above the middle:
+    # above it the helix arches free over the front, so the top is round, not a point.)
+    attached = (1.0 - smoothstep((-uu - 0.5) / 0.2)) * (1.0 - smoothstep((uu - 0.3) / 0.2))
+    root = 1.0 - attached * (1.0 - smoothstep(cc / 0.12))
+    h = h + 0.12 * (1.0 - attached) * (1.0 - smoothstep(cc / 0.25)) * lobe
     h = root * h - 0.15 * (1.0 - root)
     return b, u, h, np.clip(concha / CONCHA, 0.0, 1.0)
 

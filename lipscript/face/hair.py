@@ -20,8 +20,9 @@ from .model import RenderPart
 HAIR_THICKNESS, SIDE_SHARE = 0.55, 0.6
 #: How far above the hairline the cap starts, cm (the skin there already has the hair's
 #: colour, :func:`.head._head_colors`, so the cap's edge, a polyline of the head's mesh,
-#: lies hair on hair), and over how much height it rises to its thickness.
-HAIR_START, HAIR_RAMP = 0.9, 1.8
+#: lies hair on hair), over how much height it rises to its thickness, and how far under
+#: the skin its edge starts, cm.
+HAIR_START, HAIR_RAMP, HAIR_TUCK = 0.7, 1.6, 0.05
 #: (angle about the vertical axis from the front, deg; hairline height above the eye line,
 #: cm): round the head from the forehead, over the temples and the ears, to the nape.
 HAIRLINE = ((0.0, 6.2), (30.0, 5.9), (50.0, 5.0), (62.0, 3.8), (75.0, 2.6), (90.0, 2.3),
@@ -56,8 +57,11 @@ def hair_cap(shape, head: RenderPart, normals: np.ndarray) -> RenderPart:
     side = np.abs(v[:, 0]) / (0.5 * shape.breadth)
     top = smoothstep((v[:, 1] - (centre[1] + 2.0)) / 5.0)
     share = 1.0 - (1.0 - SIDE_SHARE) * smoothstep((side - 0.5) / 0.4) * (1.0 - top)
-    thickness = HAIR_THICKNESS * share * rise
-    kept = t[(rise[t] > 0.0).all(axis=1)]
+    # Vertices short of the cap's start lie just under the skin, so the cap's edge is where
+    # it comes out of the skin (a smooth line across the triangles, hair colour on hair
+    # colour), not a stepped row of triangle edges.
+    thickness = (HAIR_THICKNESS * share + HAIR_TUCK) * rise - HAIR_TUCK
+    kept = t[(rise[t] > 0.0).any(axis=1)]
     used = np.unique(kept)
     remap = np.full(len(v), -1)
     remap[used] = np.arange(len(used))

@@ -45,11 +45,13 @@ JAW_FRONT_BEHIND = 6.4
 #: How far the neck runs below the chin, cm (past the base of the throat, 10-12 cm below
 #: the menton: the frame cuts it), and the throat's depth behind the chin's rim.
 NECK_BELOW_CHIN, THROAT_BEHIND_CHIN = 13.0, 3.9
+#: Passes of smoothing of the rim's normals and directions along the loop.
+RIM_SMOOTHING = 3
 #: Strips of the head's mesh per rim node (the rim's 72 nodes give the back of the head too
 #: coarse a mesh for the hairline's colour).
 STRIPS_PER_NODE = 2
 #: The band's reach along the mask's direction before it is laid onto the surface, cm.
-BAND_REACH = 2.6
+BAND_REACH = 2.0
 
 
 @dataclass(frozen=True)
@@ -280,6 +282,15 @@ def _rim_directions(skin) -> tuple:
     outward /= np.linalg.norm(outward, axis=1, keepdims=True)
     # Away from the mask (one sign for the whole loop, whichever way it runs).
     outward *= np.sign(np.sum(outward * (rim - v.mean(axis=0))))
+    # The rim's normals come from one row of triangles and wobble node to node; smoothed
+    # along the loop (a few passes of a 1-2-1 filter) the strips leave it evenly.
+    for _ in range(RIM_SMOOTHING):
+        normal = 0.25 * (np.roll(normal, 1, axis=0) + 2.0 * normal + np.roll(normal, -1, axis=0))
+        outward = 0.25 * (np.roll(outward, 1, axis=0) + 2.0 * outward + np.roll(outward, -1, axis=0))
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    # Keep the direction in the smoothed tangent plane, across the rim.
+    outward -= np.sum(outward * normal, axis=1, keepdims=True) * normal
+    outward /= np.linalg.norm(outward, axis=1, keepdims=True)
     return loop, rim, outward, normal
 
 
@@ -366,7 +377,7 @@ def _head_colors(skin, shape: HeadShape, rim_colors: np.ndarray, vertices: np.nd
     base[: len(rim)] = rim
     colors = base + blend[:, None] * (tone[None] - base)
     angle = np.degrees(np.arctan2(vertices[:, 0], vertices[:, 2] - shape.cranium_centre[2]))
-    hair = smoothstep((vertices[:, 1] - hairline_height(shape, angle)) / 1.2 + 0.2)[:, None]
+    hair = smoothstep((vertices[:, 1] - hairline_height(shape, angle)) / 0.9 + 0.2)[:, None]
     return np.clip(colors + hair * (hair_colors(shape, vertices) - colors), 0.0, 1.0)
 
 
