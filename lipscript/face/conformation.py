@@ -45,7 +45,7 @@ PARAMETERS: dict[str, Parameter] = {
     "head_breadth": Parameter(14.8, 13.5, 16.0, "cm", "euryon to euryon (the skull, under the hair)"),
     "head_height": Parameter(22.5, 20.5, 24.5, "cm", "menton (chin bottom) to the vertex (the skull's top)"),
     "neck_circumference": Parameter(36.5, 32.0, 41.0, "cm", "round the neck below the jaw"),
-    "ear_length": Parameter(5.9, 5.2, 7.0, "cm", "the ear's top to its lobe"),
+    "ear_length": Parameter(6.3, 5.5, 7.4, "cm", "the ear's top to its lobe"),
     "ear_protrusion": Parameter(1.8, 1.2, 2.4, "cm", "how far the helix stands out of the head"),
 }
 

@@ -75,7 +75,7 @@ class HeadShape:
     breadth: float = 14.8
     height: float = 22.5
     neck_circumference: float = 36.5
-    ear_length: float = 5.9
+    ear_length: float = 6.3
     ear_protrusion: float = 1.8
     #: (half-width, half-depth, centre depth) of the cheeks' cylinder, cm.
     cheek: tuple = (6.9, 3.7, -4.7)
@@ -93,8 +93,9 @@ class HeadShape:
 
     @property
     def ear_top_y(self) -> float:
-        """Height of the ear's top: at the brows' level (1.5 cm above the eye line)."""
-        return self.eye_y + 1.5
+        """Height of the ear's top: at the brows' level (2 cm above the eye line, the brows'
+        upper edge: the ear, 5.5-7 cm long, then ends near the nose's base)."""
+        return self.eye_y + 2.0
 
     @property
     def vertex_y(self) -> float:
