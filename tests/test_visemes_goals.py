@@ -113,16 +113,26 @@ def test_tongue_tips_of_l_n_and_th(solved, contacts):
 @pytest.mark.parametrize("view", ["front", "side", "three-quarter", "both"])
 @pytest.mark.parametrize("size", [(640, 480), (1280, 720)])
 def test_no_part_of_any_pose_is_cut_off(face, solved, view, size):
-    """Every drawn vertex of every library pose projects inside its view's viewport."""
-    from lipscript.render.camera import cameras, framing_points
+    """Every drawn vertex of every library pose projects inside its view's viewport, framed
+    as the renderer frames it: the face in every view; the head (its skin, ears and hair)
+    down to the face's lowest point in the views that frame it (the side ones), while in
+    the front view its top and the neck may leave the frame."""
+    from lipscript.render.camera import FACE_VIEWS, HEAD_PARTS, cameras, framed_sets, framing_points
     from lipscript.render.scene import build_scene
 
     scene = build_scene(face)
-    views = cameras(view, size, framing_points(scene.vertex_positions(scene.rest_positions)))
+    rest = scene.vertex_positions(scene.rest_positions)
+    face_set, head_set = framed_sets(rest, scene.blocks)
+    views = cameras(view, size, framing_points(face_set), framing_points(head_set))
+    names = ["front", "side"] if view == "both" else [view]
+    head = np.zeros(len(rest), dtype=bool)
+    for block in scene.blocks:
+        head[block.vertices] |= block.name in HEAD_PARTS
     for name, state in solved.keys:
         vertices = scene.vertex_positions(solved.positions(name, state))
-        for camera in views:
-            clip = np.c_[vertices, np.ones(len(vertices))] @ camera.view_matrix.T @ camera.projection_matrix.T
+        for camera, seen in zip(views, names):
+            framed = ~head if seen in FACE_VIEWS else ~head | (rest[:, 1] >= face_set[:, 1].min())
+            clip = np.c_[vertices[framed], np.ones(framed.sum())] @ camera.view_matrix.T @ camera.projection_matrix.T
             ndc = clip[:, :3] / clip[:, 3:]
             assert (np.abs(ndc[:, :2]) <= 1.0).all(), (name, state, view, size)
 
