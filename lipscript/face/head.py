@@ -361,8 +361,34 @@ def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: 
     colors = _head_colors(skin, shape, rim_colors, vertices, band_rings)
     weight = np.zeros(len(vertices))
     weight[: (band_rings + 1) * count] = np.repeat(1.0 - smoothstep(s / 0.85), count)
+    binding = _band_binding(skin, owners, vertices, weight, node_count, jaw)
+    vertices, triangles, colors, binding = _plugged(vertices, triangles, colors, binding, count,
+                                                     np.array([0.0, shape.chin_y + 1.0, shape.neck_centre_z]))
     return RenderPart(name="head", vertices=vertices, triangles=triangles, colors=colors, material="skin",
-                      binding=_band_binding(skin, owners, vertices, weight, node_count, jaw))
+                      binding=binding)
+
+
+def _plugged(vertices, triangles, colors, binding, count: int, apex: np.ndarray) -> tuple:
+    """The head's mesh closed behind the mask: a cone from copies of its first ring (the
+    rim's ``count`` points, the same places and bindings, so the renderer treats them as one
+    point, yet the rim's normals stay the band's own) to ``apex`` (3,) inside the neck, wound
+    to match. Closed and outward, the head is drawn with back-face culling, half its
+    fragments; the cone stays behind the mask, under the cavity and behind the eyeballs."""
+    n = len(vertices)
+    k = np.arange(count)
+    copy, following = n + k, n + (k + 1) % count
+    # The first ring's edges as the band runs them; the cone runs them the other way.
+    forward = np.isin(triangles[:, 0] * n + triangles[:, 1], k * n + (k + 1) % count).any() \
+        or np.isin(triangles[:, 1] * n + triangles[:, 2], k * n + (k + 1) % count).any() \
+        or np.isin(triangles[:, 2] * n + triangles[:, 0], k * n + (k + 1) % count).any()
+    apex_index = np.full(count, n + count)
+    cone = np.column_stack([following, copy, apex_index]) if forward else np.column_stack([copy, following, apex_index])
+    binding = sp.csr_matrix(binding)
+    binding.sum_duplicates()
+    binding.sort_indices()
+    extra = sp.vstack([binding[:count], sp.csr_matrix((1, binding.shape[1]))], format="csr")
+    return (np.vstack([vertices, vertices[:count], apex[None]]), np.vstack([triangles, cone]),
+            np.vstack([colors, colors[:count], colors[-1:]]), sp.vstack([binding, extra], format="csr"))
 
 
 def _head_colors(skin, shape: HeadShape, rim_colors: np.ndarray, vertices: np.ndarray, band_rings: int) -> np.ndarray:
@@ -427,4 +453,6 @@ def head_parts(skin, node_count: int, jaw=None, **conformation) -> tuple:
         return ray_radius(shape, points * (0.0, 1.0, 1.0), np.tile([1.0, 0.0, 0.0], (len(points), 1)))
 
     normals = vertex_normals(head.vertices, head.triangles)
-    return (head,) + ears(shape, skin_tone(skin), side_of_head) + (hair_cap(shape, head, normals),)
+    # The hair first: drawn before the skin under it, that skin fails the depth test early
+    # instead of being shaded and then covered (a software rasteriser pays per fragment).
+    return (hair_cap(shape, head, normals), head) + ears(shape, skin_tone(skin), side_of_head)
