@@ -99,6 +99,18 @@ def test_side_view_shows_the_whole_head_closed(face, parts):
 
     holes = binary_fill_holes(filled) & ~filled
     assert not holes.any(), f"{holes.sum()} background pixels inside the head"
+    # The ear shows in profile (the frame without the ears differs over its area) and the
+    # neck shows below the chin.
+    import dataclasses
+
+    earless = dataclasses.replace(face, parts=tuple(p for p in face.parts if not p.name.startswith("ear.")))
+    with Renderer(earless, size=(640, 480), view="side", background="#000000") as renderer:
+        without = renderer.render(face.rest_positions())
+    # (The ear is skin on skin: where it faces as the head's side does it differs little.)
+    ear_pixels = (np.abs(image.astype(int) - without.astype(int)).max(axis=2) > 6).sum()
+    assert ear_pixels > 2000, ear_pixels
+    chin_row = rows[np.argmax(columns == columns.min())]  # the nose tip's row, near the face's front
+    assert filled[-1].sum() > 100 and filled[-1].sum() > 0.3 * filled[chin_row].sum()
     # The silhouette's length matches the parts' geometry (nose tip to the back of the hair).
     shape = head_shape(face.skin)
     outline = _outline(parts)
