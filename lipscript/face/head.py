@@ -1,19 +1,18 @@
-"""The rest of the head behind the face mask: cranium, jaw and neck, placed from the face.
+"""The rest of the head behind the face mask: cranium, cheeks, jaw and neck, placed from the face.
 
-The face mask is a shell open at the back. Behind it the head is one smooth closed surface,
-``head.back``: the zero set of an implicit function (negative inside, about a distance in
-cm) that joins, with rounded unions, an egg-shaped cranium (its length from the glabella
-back and its breadth the conformation's), a rounded block over the mandible's rami and an
-elliptic neck down past the base of the throat. It is meshed as a star-shaped surface: one
-vertex per direction from a centre inside it, on a grid of polar rings and meridians, the
-radius found by a scan and bisection along each ray. It is rigid with the skull; its front
-lies behind the mask (behind the eyeballs and the mouth's cavity), where nothing sees it.
+The face mask is a shell open at the back. Behind it the head's shape is the zero set of an
+implicit function (:func:`head_field`: negative inside, about a distance in cm) that joins,
+with rounded unions, an egg-shaped cranium (its length from the glabella back, breadth and
+height the conformation's), a cylinder behind the mask's sides continuing them, a rounded
+block over the mandible's rami and an elliptic neck down past the base of the throat.
 
-The ``head`` band (:func:`join_band`) carries the mask's rim onto that surface: each rim
-node's strip leaves along the mask's own surface (so the shading runs on without a crease)
-and lands tangent to the surface, a little under it, so the two meet without a gap. The
-band follows its rim nodes (and, under the jaw, the mandible) near the rim and is rigid
-where it lands: the skin under the chin stretches to the throat as the jaw opens.
+One mesh, ``head`` (:func:`head_surface`), covers it from the mask's rim: each rim point's
+strip leaves along the mask's own surface (so the shading runs on without a crease), lands
+tangent to the head's surface, then runs over it (each point on a ray's crossing, found by a
+scan and bisection) to a pole behind the head, so the only edge is the rim: no seam, no
+intersection. Near the rim it follows its rim nodes (and, under the jaw, the mandible); the
+rest is rigid with the skull: the skin under the chin stretches to the throat as the jaw
+opens.
 
 Ears (:mod:`.ears`) and the hair cap (:mod:`.hair`) are placed on the same surface.
 Anthropometric sources for the defaults: Farkas (1994), *Anthropometry of the Head and

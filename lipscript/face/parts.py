@@ -319,7 +319,7 @@ def mouth_cavity(skin_vertices: np.ndarray, mouth_centre: np.ndarray, node_count
 
 def head_behind_mask(skin, node_count: int, jaw=None, **conformation) -> tuple:
     """The rest of the head behind the mask (:mod:`.head`): the ``head`` band that carries
-    the mask's rim (the ``face.boundary`` chain) onto the head's surface, ``head.back``
+    the mask's rim (the ``face.boundary`` chain) onto the head's surface and covers it
     (cranium, jaw block and neck), the ears and the hair cap.
 
     The face mask is a shell open at the back; seen in profile, the tongue, the mouth

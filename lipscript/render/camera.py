@@ -53,7 +53,7 @@ FIELD_OF_VIEW_DEG = 20.0
 
 #: The render-only parts of the head behind the mask (lipscript/face/head.py): framed in
 #: the views that turn toward the side, not in the front view.
-HEAD_PARTS = ("head", "head.back", "hair", "ear.left", "ear.right")
+HEAD_PARTS = ("head", "hair", "ear.left", "ear.right")
 #: The views that frame the face alone.
 FACE_VIEWS = ("front",)
 
