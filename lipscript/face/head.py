@@ -33,11 +33,14 @@ from .hair import hair_cap, hair_colors, hairline_height
 from .model import RenderPart
 
 #: Rounding of the unions, cm: cranium with the jaw block, and both with the neck.
-JAW_BLEND, NECK_BLEND = 2.0, 2.6
+JAW_BLEND, NECK_BLEND = 2.0, 1.8
 #: The cranium's front stands this far behind the glabella at the eye line and slopes
 #: forward above it (cm of depth per cm of height), so it stays behind the eyeballs and the
 #: forehead and meets the forehead's rim where the band leaves it.
 CRANIUM_FRONT_BEHIND, CRANIUM_FRONT_SLOPE = 2.6, 0.34
+#: How much the jaw block's lower border rises per cm toward the back (the mandible's
+#: border climbs from the menton to the gonion).
+JAW_BORDER_RISE = 0.3
 #: The jaw block's front stands this far behind the lips' front, cm: behind the mouth's
 #: cavity (4.3 cm deep behind a rim 0.3 cm under the skin), so an open mouth never shows it.
 JAW_FRONT_BEHIND = 6.4
@@ -189,7 +192,8 @@ def head_field(shape: HeadShape, points: np.ndarray) -> np.ndarray:
     half_depth = 0.5 * (jaw_front - jaw_back) + 1.5
     jc = np.array([0.0, shape.chin_y + 3.6, jaw_back + half_depth])
     jaw_axes = np.array([shape.jaw_half_width - 0.35, 3.4, half_depth])
-    q = (p - jc) / jaw_axes
+    # Its lower border rises toward the back as the mandible's does (chin to gonion).
+    q = (p - jc - np.outer(JAW_BORDER_RISE * (jaw_front - p[:, 2]), (0.0, 1.0, 0.0))) / jaw_axes
     jaw = (np.sqrt(np.sqrt(q[:, 0] ** 4 + q[:, 2] ** 4) + q[:, 1] ** 2) - 1.0) * jaw_axes.min()
     jaw = -_smin(-jaw, -(p[:, 2] - jaw_front), 1.0)
     # Cheeks: an elliptic cylinder behind the mask's sides, through its widest rim nodes and
