@@ -119,3 +119,17 @@ def test_side_view_shows_the_whole_head_closed(face, parts):
     px_per_cm = (columns.max() - columns.min()) / width_cm
     assert 18.0 <= (shape.glabella[2] - outline[:, 2].min()) <= 20.0
     assert height_px > 0 and px_per_cm > 10
+
+
+def test_a_glb_export_carries_the_head(face, tmp_path):
+    import json
+    import struct
+
+    from lipscript.face import export_face
+
+    path = tmp_path / "face.glb"
+    export_face(face, path)
+    data = path.read_bytes()
+    length = struct.unpack("<I", data[12:16])[0]
+    names = {mesh["name"] for mesh in json.loads(data[20:20 + length])["meshes"]}
+    assert {"head", "ear.left", "ear.right", "hair"} <= names
