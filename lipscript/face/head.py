@@ -49,6 +49,9 @@ JAW_FRONT_BEHIND = 6.4
 NECK_BELOW_CHIN, THROAT_BEHIND_CHIN = 13.0, 3.9
 #: Passes of smoothing of the rim's normals and directions along the loop.
 RIM_SMOOTHING = 3
+#: The closing cone's colour: the mouth's deep dark (parts.CAVITY_DEEP), as a line of sight
+#: into the head past the mouth's inside would find it.
+PLUG_COLOR = np.array([0.03, 0.01, 0.01])
 #: Strips of the head's mesh per rim node (the rim's 72 nodes give the back of the head too
 #: coarse a mesh for the hairline's colour).
 STRIPS_PER_NODE = 2
@@ -299,7 +302,7 @@ def _rim_directions(skin) -> tuple:
 
 
 def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: int = 8,
-                 back_rings: int = 22) -> RenderPart:
+                 back_rings: int = 30) -> RenderPart:
     """``head``: the head's skin behind the mask, from its rim (the ``face.boundary``
     chain) round the cranium and down the neck, one mesh of strips, one per rim node.
 
@@ -376,7 +379,8 @@ def _plugged(vertices, triangles, colors, binding, count: int, apex: np.ndarray)
     rim's ``count`` points, the same places and bindings, so the renderer treats them as one
     point, yet the rim's normals stay the band's own) to ``apex`` (3,) inside the neck, wound
     to match. Closed and outward, the head is drawn with back-face culling, half its
-    fragments; the cone stays behind the mask, under the cavity and behind the eyeballs."""
+    fragments; the cone stays behind the mask, under the cavity and behind the eyeballs,
+    and is coloured as the mouth's dark depth (:data:`PLUG_COLOR`)."""
     n = len(vertices)
     k = np.arange(count)
     copy, following = n + k, n + (k + 1) % count
@@ -391,7 +395,7 @@ def _plugged(vertices, triangles, colors, binding, count: int, apex: np.ndarray)
     binding.sort_indices()
     extra = sp.vstack([binding[:count], sp.csr_matrix((1, binding.shape[1]))], format="csr")
     return (np.vstack([vertices, vertices[:count], apex[None]]), np.vstack([triangles, cone]),
-            np.vstack([colors, colors[:count], colors[-1:]]), sp.vstack([binding, extra], format="csr"))
+            np.vstack([colors, np.tile(PLUG_COLOR, (count + 1, 1))]), sp.vstack([binding, extra], format="csr"))
 
 
 def _head_colors(skin, shape: HeadShape, rim_colors: np.ndarray, vertices: np.ndarray, band_rings: int) -> np.ndarray:

@@ -55,7 +55,7 @@ FIELD_OF_VIEW_DEG = 20.0
 #: the views that turn toward the side, not in the front view.
 HEAD_PARTS = ("head", "hair", "ear.left", "ear.right")
 #: The views that frame the face alone.
-FACE_VIEWS = ("front",)
+FACE_VIEWS = ("front", "three-quarter")
 
 #: Rotation of the camera about +Y away from the front view, degrees, per single view.
 _YAW_DEG = {"front": 0.0, "three-quarter": 35.0, "side": 90.0}
