@@ -24,11 +24,12 @@ sees it and pulled back until every point of it falls inside the viewport with
 :data:`SCREEN_PADDING` to spare. Any pose that keeps each vertex within its margin box of
 its rest position is therefore entirely in view, and the face sits centred.
 
-Which vertices are framed depends on the view (:func:`framed_sets`): the front view frames
-the face (the mask and what it holds: the mouth stays as large as it was), and the top of
-the head, the hair and the neck run out of the frame; the side and three-quarter views
-frame the whole head (:data:`HEAD_PARTS`) down to the face's lowest framed point, so the
-back of the head is never cut off, and the neck runs out of the frame's bottom.
+Which vertices are framed depends on the view (:func:`framed_sets`): the front and
+three-quarter views (:data:`FACE_VIEWS`) frame the face (the mask and what it holds: the
+mouth stays as large as it was), and the top and back of the head, the hair and the neck run
+out of the frame; the side view frames the whole head (:data:`HEAD_PARTS`) down to the
+face's lowest framed point, so the back of the head is never cut off, and the neck runs out
+of the frame's bottom.
 """
 
 from __future__ import annotations
@@ -52,9 +53,9 @@ SCREEN_PADDING = 0.04
 FIELD_OF_VIEW_DEG = 20.0
 
 #: The render-only parts of the head behind the mask (lipscript/face/head.py): framed in
-#: the views that turn toward the side, not in the front view.
+#: the side view only.
 HEAD_PARTS = ("head", "hair", "ear.left", "ear.right")
-#: The views that frame the face alone.
+#: The views that frame the face alone (the mouth's size on screen counts there).
 FACE_VIEWS = ("front", "three-quarter")
 
 #: Rotation of the camera about +Y away from the front view, degrees, per single view.
