@@ -26,7 +26,7 @@ import numpy as np
 from ..errors import RenderError
 from ..options import (DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, DEFAULT_SIZE, DEFAULT_VIEW,
                        check_size, check_view, parse_color)
-from .camera import cameras, framing_points, screen_rectangles
+from .camera import cameras, framed_sets, framing_points, screen_rectangles
 from .context import create_context, gl_info
 from .gpu_pose import GpuPose
 from .materials import eye_blocks, eye_uniforms, static_attributes
@@ -78,12 +78,14 @@ class Renderer:
         self._settings = quality_settings(quality)
         self.quality = self._settings.name
         self._scene = build_scene(face)
-        framed = framing_points(self._scene.rest_vertices)
-        self._cameras = cameras(self.view, self.size, framed)
+        rest = self._scene.rest_vertices
+        face_set, head_set = framed_sets(rest, self._scene.blocks)
+        self._cameras = cameras(self.view, self.size, framing_points(face_set), framing_points(head_set))
         self._pivot = head_pivot(face)
-        # The camera frames the head at rest; the edge filter's bound covers it turned too.
+        # The edge filter covers whatever may be drawn, framed or running out of the frame,
+        # the head turned too.
         self._filter_rectangles = screen_rectangles(
-            self._cameras, turned_points(framed, self._pivot), self.size, _FILTER_SLACK)
+            self._cameras, turned_points(framing_points(rest), self._pivot), self.size, _FILTER_SLACK)
         #: Per slot: the rigid row of the frame posed there ((5,) deg, all of it: the gaze
         #: channels are for the eyes), and its head transform (None: the rest's, identity).
         self._rows = [np.zeros(len(CHANNELS)) for _ in range(SLOTS)]
