@@ -505,7 +505,8 @@ def test_arkit_jaw_open_of_the_widest_viseme_is_one_and_of_rest_zero(tmp_path):
     close = rows[0].index("mouthClose")
     assert (jaw[0.0], jaw[0.2]) == (0.0, 1.0)  # rest; aa, the widest jaw
     # The bilabial closure: its 2 degrees of 7, cancelled at the lips by mouthClose.
-    assert jaw[0.4] == pytest.approx(2 / 7, abs=1e-6)
+    # (the chin anchors read the solved pose's 2° to within 0.005°.)
+    assert jaw[0.4] == pytest.approx(2 / 7, abs=1e-3)
     assert float(rows[1:][[float(r[1]) for r in rows[1:]].index(0.4)][close]) == pytest.approx(
         jaw[0.4], abs=0.005)
 
