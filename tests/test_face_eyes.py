@@ -13,10 +13,13 @@ from lipscript.errors import RenderError
 from lipscript.face.lashes import lid_margins
 from lipscript.face.parts import EYE_TURN_RADIUS, IRIS_DIAMETER, PUPIL
 from lipscript.render import Renderer
-from lipscript.render.camera import cameras, framing_points
+from lipscript.render.camera import cameras, framed_sets, framing_points
 from lipscript.render.scene import build_scene
 
 SIZE = (1280, 720)
+#: The frame size that draws the side view's eye as large as SIZE draws the front's (about
+#: 40 px a cm): the side view frames the whole head, so at SIZE its eye is 0.64 as large.
+SIDE_SIZE = (2000, 1125)
 #: Relative luminance weights of linear sRGB (Rec. 709).
 _Y = np.array([0.2126, 0.7152, 0.0722])
 
@@ -42,8 +45,8 @@ def _tagged(face):
     return dataclasses.replace(face, parts=tuple(parts))
 
 
-def _renders(face, view: str, gazes=((0.0, 0.0),)) -> list:
-    with Renderer(face, size=SIZE, view=view) as renderer:
+def _renders(face, view: str, gazes=((0.0, 0.0),), size=SIZE) -> list:
+    with Renderer(face, size=size, view=view) as renderer:
         return [renderer.render(face.rest_positions(), rigid=(0.0, 0.0, 0.0, yaw, pitch)).astype(int)
                 for yaw, pitch in gazes]
 
@@ -59,16 +62,20 @@ def _sclera_mask(plain: np.ndarray, green: np.ndarray) -> tuple:
     return sclera, core
 
 
-def _projector(face, view: str):
-    """A function: (k, 3) face points, cm -> (k, 2) pixel (column, row from the top)."""
-    (camera,) = cameras(view, SIZE, framing_points(build_scene(face).rest_vertices))
+def _projector(face, view: str, size=SIZE):
+    """A function: (k, 3) face points, cm -> (k, 2) pixel (column, row from the top), framed
+    as the renderer frames the view (the face's set in the front views, the head's in the
+    side one)."""
+    scene = build_scene(face)
+    face_set, head_set = framed_sets(scene.rest_vertices, scene.blocks)
+    (camera,) = cameras(view, size, framing_points(face_set), framing_points(head_set))
     x0, y0, w, h = camera.viewport
 
     def project(points):
         p = np.c_[np.atleast_2d(points), np.ones(len(np.atleast_2d(points)))] @ (
             camera.projection_matrix @ camera.view_matrix).T
         ndc = p[:, :2] / p[:, 3:]
-        return np.column_stack([x0 + (0.5 * ndc[:, 0] + 0.5) * w, SIZE[1] - (y0 + (0.5 * ndc[:, 1] + 0.5) * h)])
+        return np.column_stack([x0 + (0.5 * ndc[:, 0] + 0.5) * w, size[1] - (y0 + (0.5 * ndc[:, 1] + 0.5) * h)])
     return project
 
 
@@ -149,9 +156,14 @@ def test_the_sclera_reads_white_without_streaks(face, view):
     saturation (max - min) / max <= 0.15, and they are even: luminance's coefficient of
     variation <= 0.3, and what is left of it past a 5 x 5 pixel box blur (streaks,
     glints) <= 0.06 of the mean (was 0.36-0.42 and 0.07-0.10 with a grey, mirror-like
-    sclera, its luminance 0.4 of the skin's)."""
-    (plain,) = _renders(face, view)
-    (green,) = _renders(_tagged(face), view)
+    sclera, its luminance 0.4 of the skin's). Every view draws the eye at 39-43 px a cm (the
+    side one in a larger frame), so the pixel counts and the blur's box mean the same."""
+    size = SIDE_SIZE if view == "side" else SIZE
+    pole = _pole(face)
+    (_, top), (_, bottom) = _projector(face, view, size)(pole + np.array([(0.0, 0.5, 0.0), (0.0, -0.5, 0.0)]))
+    assert 39.0 <= bottom - top <= 43.0, bottom - top
+    (plain,) = _renders(face, view, size=size)
+    (green,) = _renders(_tagged(face), view, size=size)
     sclera, core = _sclera_mask(plain, green)
     assert core.sum() > 500
     luminance = _luminance(plain.astype(np.uint8))
