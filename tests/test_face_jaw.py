@@ -78,22 +78,52 @@ def test_a_viseme_jaw_is_a_rigid_turn_of_the_chin_the_teeth_and_the_tongue(face,
 
 
 def test_the_chin_has_no_skirt_in_profile(face, solved):
-    """The head band under the chin turns with the mandible (a plate), instead of hanging
-    from the rim: behind every rim node the jaw carries whole, each band vertex moves as the
-    jaw moves it."""
+    """The head's band under the chin turns with the mandible (a plate), instead of hanging
+    from the rim: behind every stretch of rim the jaw carries whole, each band vertex moves
+    as the jaw moves it, by the band's weight (1 at the rim, falling to 0 where the band
+    lands on the head, which stays with the skull: the skin under the chin stretches to
+    the throat)."""
+    from lipscript.face.head import STRIPS_PER_NODE
+
     head = next(p for p in face.parts if p.name == "head")
     field = solved.displacement("aa")
     moved = head.binding @ field
     loop = np.asarray(face.skin.chains["face.boundary"])
     shares = dict(zip(face.jaw.nodes.tolist(), face.jaw.shares))
-    rings = len(head.vertices) // len(loop)
-    owner = np.tile(loop, rings)
-    whole = np.array([shares.get(int(n), 0.0) == 1.0 for n in owner])
+    # The mesh: rings of strips (STRIPS_PER_NODE per rim edge) from the rim, the pole
+    # behind the head, then the closing cone (copies of the rim's ring and its apex).
+    count = STRIPS_PER_NODE * len(loop)
+    rings = (len(head.vertices) - 2) // count - 1
+    assert rings * count + count + 2 == len(head.vertices)
+    grid = rings * count
+    strip = np.arange(grid) % count
+    first, second = loop[strip // STRIPS_PER_NODE], loop[(strip // STRIPS_PER_NODE + 1) % len(loop)]
+    t = (strip % STRIPS_PER_NODE / STRIPS_PER_NODE)[:, None]
+    # Each vertex's weight (a jaw's affine follow sums to 1, its turn about the rim to 0).
+    weight = np.asarray(head.binding.sum(axis=1)).ravel()[:grid].reshape(rings, count)
+    np.testing.assert_allclose(weight, weight[:, :1] * np.ones(count), atol=1e-12)
+    weight = weight[:, 0]
+    assert weight[0] == pytest.approx(1.0, abs=1e-12)
+    assert np.all(np.diff(weight) <= 1e-12) and 0.0 < weight[1] < 1.0
+    landed = np.flatnonzero(weight < 1e-12)
+    assert 2 < landed[0] < 12
+    w = np.repeat(weight, count)[:, None]
+
+    def carried(nodes):
+        return np.array([shares.get(int(n), 0.0) for n in nodes])
+
+    whole = (carried(first) == 1.0) & (carried(second) == 1.0)
     assert whole.sum() > 2 * rings
-    np.testing.assert_allclose(moved[whole], face.jaw.motion(head.vertices[whole], 7.0), atol=1e-9)
+    np.testing.assert_allclose(moved[:grid][whole], w[whole] * face.jaw.motion(head.vertices[:grid][whole], 7.0),
+                               atol=1e-9)
     # Where the jaw carries nothing the band stays with its rim (fixed above the mandible).
-    none = np.array([int(n) not in shares for n in owner])
-    np.testing.assert_allclose(moved[none], field[owner[none]], atol=1e-12)
+    none = np.array([int(a) not in shares and int(b) not in shares for a, b in zip(first, second)])
+    at_rim = (1 - t) * field[first] + t * field[second]
+    np.testing.assert_allclose(moved[:grid][none], (w * at_rim)[none], atol=1e-12)
+    # Past the band the head is rigid with the skull; the cone's ring is the rim's.
+    assert np.all(moved[landed[0] * count:grid] == 0.0) and np.all(moved[grid:grid + 1] == 0.0)
+    np.testing.assert_array_equal(moved[grid + 1:grid + 1 + count], moved[:count])
+    assert np.all(moved[-1] == 0.0)
 
 
 def test_the_chord_is_exact_at_the_pose_and_within_a_pixel_between(face):
