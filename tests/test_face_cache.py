@@ -321,7 +321,11 @@ def _compile_poses(script):
 def test_a_compile_over_a_bad_face_entry_notes_it_once_and_poses_the_same_face(damage, tmp_path):
     import lipscript
 
-    script = lipscript.parse("@default 0.1\n@interp linear\nl a p.start p.end _(0.2)\n",
+    # A still head looking ahead, the brows off: the frames of the hold are then one pose,
+    # drawn once (a nodding head changes each frame's rigid row, the lids follow eyes kept
+    # on the camera, the brows follow the prosody), so the poses are the face's own.
+    script = lipscript.parse("@head still\n@gaze still\n@brows off\n"
+                             "@default 0.1\n@interp linear\nl a p.start p.end _(0.2)\n",
                              filename="<memory>")
     clean, clean_frames = _compile_poses(script)
     cache.take_notes()
