@@ -22,7 +22,7 @@ from lipscript.compiler import export, measure, prepare, read_script
 from lipscript.errors import LipscriptError
 from lipscript.interchange import import_file
 from lipscript.interchange.cues import timeline_cues
-from lipscript.interchange.gltf import METRES, PBR, face_parts, target_order
+from lipscript.interchange.gltf import METRES, PBR, face_parts, motion_targets, target_order
 from lipscript.interchange.maps import load_arkit_map, load_shape_map
 from lipscript.timeline import plan
 
@@ -85,7 +85,7 @@ def test_the_animation_reproduces_the_compiled_motion_at_every_frame(exported):
     result, prepared, path = exported
     motion, face = prepared.motion, prepared.face
     gltf, read = _gltf(path)
-    order, names = target_order(motion.names)
+    order, names, _ = motion_targets(motion)
     # One animation; its first sampler keyed at the frame times, its output the (F, J)
     # weights in the targets' order (the second turns the head:
     # test_the_glb_turns_the_head_as_the_renderer_does).
@@ -189,11 +189,16 @@ def test_the_named_shapes_come_first_and_the_corrections_under_one_prefix(export
     shapes = [n for n in columns if not n.startswith(("lip.", "tongue."))]
     fixes = names[len(shapes):]
     assert names[:len(shapes)] == shapes and "blink.closed" in shapes
-    corrections = [n for n in columns if n.startswith(("lip.", "tongue."))]
-    assert len(fixes) == len(corrections) >= 90 and all(n.startswith("fix.") for n in fixes)
-    assert [n.removeprefix("fix.") for n in fixes] == [n for n in columns
-                                                       if n.startswith(("lip.", "tongue."))]
-    assert "fix.lip.y.upper.3" in fixes and any(n.startswith("fix.tongue.x.") for n in fixes)
+    # The corrections some frame uses, in column order; those at weight 0 in every frame
+    # are left out (they move nothing).
+    weights = prepared.motion.weights
+    used = [n for j, n in enumerate(columns) if n.startswith(("lip.", "tongue."))
+            and np.abs(weights[:, j]).max() > 0]
+    unused = [n for j, n in enumerate(columns) if n.startswith(("lip.", "tongue."))
+              and np.abs(weights[:, j]).max() == 0]
+    assert all(n.startswith("fix.") for n in fixes)
+    assert [n.removeprefix("fix.") for n in fixes] == used and len(used) >= 50 and unused
+    assert "fix.lip.y.upper.3" in fixes
 
 
 def test_the_glb_is_in_metres_with_normals_materials_and_every_part(exported):
@@ -282,7 +287,7 @@ def test_blender_imports_the_shape_keys_and_the_action(exported):
     assert line is not None, run.stdout[-2000:] + run.stderr[-2000:]
     objects = json.loads(line[len("RESULT "):])["objects"]
     skin = objects["skin"]
-    assert skin["shape_keys"] == ["Basis", *target_order(prepared.motion.names)[1]]
+    assert skin["shape_keys"] == ["Basis", *motion_targets(prepared.motion)[1]]
     assert skin["keyframes"] == result.timeline.frame_count
     assert objects["eye.left"]["shape_keys"] == []
 

@@ -14,7 +14,8 @@ come first, in the motion's order (the visemes and plosive states, the jaw, the 
 brows, ...), then the speech model's correction columns (``lip.*``, ``tongue.*``: FE
 corrections of this face's own lips and tongue, no shape an animator keys), renamed under
 :data:`CORRECTION_PREFIX` (``fix.lip.y.upper.3``) so that a shape-key list reads as
-shapes first (:func:`target_order`). One animation,
+shapes first (:func:`target_order`); a correction no frame uses is left out
+(:func:`motion_targets`). One animation,
 ``speech``, holds one weights sampler (LINEAR) keyed at every frame time, shared by the
 channels of every moving node: at frame k the file's weights are the motion's
 ``weights[k]`` (as float32), so ``rest + Σ w_j D_j`` reproduces each frame's positions.
@@ -39,6 +40,7 @@ renderer); a test keeps it equal to what the renderer's numbers give.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -129,6 +131,21 @@ def target_order(names) -> tuple:
             [names[j] for j in shapes] + [CORRECTION_PREFIX + names[j] for j in fixes])
 
 
+def motion_targets(motion) -> tuple:
+    """(order, target names, peak |weight| (K,)): the morph targets a motion's ``.glb``
+    carries, in :func:`target_order`, less the corrections no frame uses (a correction
+    column at weight 0 throughout moves nothing: a script without th or l leaves every
+    tongue-target column out). Every named shape stays, used or not; the frames' positions
+    are the same. The weights are read a chunk at a time (no F × J table)."""
+    order, names = target_order(motion.names)
+    peak = np.zeros(len(order))
+    for _, block in _weight_chunks(motion):
+        peak = np.maximum(peak, np.abs(np.asarray(block, float)[:, order]).max(axis=0, initial=0.0))
+    keep = np.array([p > 0 or not n.startswith(CORRECTION_PREFIX) for n, p in zip(names, peak)],
+                    dtype=bool)
+    return order[keep], [n for n, k in zip(names, keep) if k], peak[keep]
+
+
 def vertex_normals(positions: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """(V, 3) unit area-weighted smooth normals of ``positions`` (V, 3) over ``triangles``
     (T, 3), counter-clockwise outside; an unused vertex gets +Z."""
@@ -197,8 +214,6 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
     """The ``.glb`` of ``face`` at rest, or of ``motion`` (a :class:`lipscript.motion.Motion`
     on that face: morph targets and the ``speech`` animation). ``extras`` go into
     ``asset.extras`` (the audio file beside it, the frame rate ...)."""
-    import pygltflib  # imported on use: only exports need it
-
     from .curves import rigid_rows
 
     from .. import __version__
@@ -211,11 +226,8 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
     material_index = {name: k for k, name in enumerate(materials)}
     columns = None
     if motion is not None:
-        order, target_names = target_order(motion.names)
+        order, target_names, peak = motion_targets(motion)
         columns = np.asarray(motion.basis.columns, float)[order]  # (J, N, 3) cm, target order
-        peak = np.zeros(len(columns))
-        for _, block in _weight_chunks(motion):  # a chunk at a time: no F x J table
-            peak = np.maximum(peak, np.abs(np.asarray(block, float)[:, order]).max(axis=0, initial=0.0))
         peak = np.where(peak > 0, peak, 1.0)
     meshes, nodes, moving = [], [], []
     for part in parts:
@@ -287,12 +299,32 @@ def glb_bytes(face, motion=None, extras: dict | None = None) -> bytes:
     document["buffers"] = [{"byteLength": len(buffer.data)}]
     document["bufferViews"] = buffer.views
     document["accessors"] = buffer.accessors
-    gltf = pygltflib.GLTF2().from_dict(document)
-    for accessor in gltf.accessors:
-        if accessor.bufferView is None:
-            accessor.byteOffset = None  # pygltflib defaults it to 0, which needs a view
-    gltf.set_binary_blob(bytes(buffer.data))
-    return b"".join(gltf.save_to_bytes())
+    return glb_container(document, bytes(buffer.data))
+
+
+def _json_value(value):
+    """numpy scalars and arrays as JSON numbers and lists (``json.dumps``' default)."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"not JSON: {type(value).__name__}")
+
+
+def glb_container(document: dict, binary: bytes) -> bytes:
+    """The binary glTF file (glTF 2.0, "GLB File Format Specification"): a 12-byte header
+    (magic ``glTF``, version 2, total length), the JSON chunk padded with spaces and the
+    BIN chunk padded with zeros, each to 4 bytes, little-endian. Written directly: a
+    document of thousands of accessors took pygltflib's dataclass round trip seconds."""
+    import struct
+
+    text = json.dumps(document, separators=(",", ":"), default=_json_value).encode("utf-8")
+    text += b" " * (-len(text) % 4)
+    binary += b"\0" * (-len(binary) % 4)
+    chunks = struct.pack("<I4s", len(text), b"JSON") + text
+    if binary:
+        chunks += struct.pack("<I4s", len(binary), b"BIN\0") + binary
+    return struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks
 
 
 #: The index of the ``head`` node (the root is 0).

@@ -104,14 +104,26 @@ class Teeth:
             inverse = np.linalg.inv(linear)
             # x_local = L⁻¹ (x − t) for every point of each pose, as one batched product.
             local_lower = np.matmul(points - shift[:, None, :], np.transpose(inverse, (0, 2, 1)))
+        # The points near any tooth of an arch first (one pass over all of them per arch,
+        # in the arch's frame), then each tooth's box over those alone: the same entries,
+        # in the same order, as testing every point against every tooth.
+        nearby = {}
+        for in_jaw in (False, True):
+            solids = [s for s in self.solids if (s.lower and local_lower is not None) == in_jaw]
+            if not solids:
+                continue
+            local = local_lower if in_jaw else points
+            low = np.min([s.low for s in solids], axis=0) - reach
+            high = np.max([s.high for s in solids], axis=0) + reach
+            f_all, k_all = np.nonzero(((local >= low) & (local <= high)).all(axis=2))
+            nearby[in_jaw] = (f_all, k_all, local[f_all, k_all])
         found = []
         for index, solid in enumerate(self.solids):
-            local = local_lower if (solid.lower and local_lower is not None) else points
-            near = ((local >= solid.low - reach) & (local <= solid.high + reach)).all(axis=2)
+            f_all, k_all, x_all = nearby[solid.lower and local_lower is not None]
+            near = ((x_all >= solid.low - reach) & (x_all <= solid.high + reach)).all(axis=1)
             if not near.any():
                 continue
-            f_index, k_index = np.nonzero(near)
-            x = local[f_index, k_index]
+            f_index, k_index, x = f_all[near], k_all[near], x_all[near]
             normals, offsets = solid.planes[:, :3], solid.planes[:, 3]
             values = x @ normals.T + offsets  # (m, faces), < 0 inside
             top = values.max(axis=1)
