@@ -31,7 +31,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "tools"))
 
-from lipsync import LipClock, murmur_figures, stop_figures, summary  # noqa: E402
+from lipsync import (RATES, SENTENCES, VOICES, LipClock, murmur_figures,  # noqa: E402
+                     stop_figures, summary)
 
 from lipscript.audio import Audio, write_wav  # noqa: E402
 from lipscript.compiler import prepare, resolve_face, solve  # noqa: E402
@@ -39,22 +40,6 @@ from lipscript.speech.closures import BILABIAL_STOPS, closures  # noqa: E402
 from lipscript.speech.synth import synthesize  # noqa: E402
 from lipscript.talk import align_script, at_rest, say_script  # noqa: E402
 
-SENTENCES = (
-    "Please put the paper bag back by the pump.",
-    "My mother made a maple pie.",
-    "Bob bought a big blue map.",
-    "The puppy pulled the rope apart.",
-    "Maybe the baby will sleep in the cab.",
-    "Peter picked a peck of pickled peppers.",
-    "A bumblebee bumped into my lamp.",
-    "Pam keeps the brown lamb by the pen.",
-    "The boat rope snapped above the bay.",
-    "Put the lamp up on the top shelf, Ben.",
-    "Remember to buy some plums and bread.",
-    "Bill and Mabel ate apple pie at home.",
-)
-VOICES = ("en-us", "en-us+f3", "en-us+m3")
-RATES = (120, 170, 220)
 
 
 def utterances(quick: bool):

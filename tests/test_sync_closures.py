@@ -21,27 +21,11 @@ from lipscript.speech.synth import Speech, SpokenPhone, synthesize
 from lipscript.talk import LEAD_IN, align_script, at_rest, say_script
 
 sys.path.insert(0, str(Path(__file__).parent / "tools"))
-from lipsync import LipClock, murmur_figures, stop_figures, summary  # noqa: E402
+from lipsync import (RATES, SENTENCES, VOICES, LipClock, murmur_figures,  # noqa: E402
+                     stop_figures, summary)
 
 RATE = 22050
 
-#: Sentences rich in p, b and m, each spoken by one of the voices at one of the rates.
-SENTENCES = (
-    "Please put the paper bag back by the pump.",
-    "My mother made a maple pie.",
-    "Bob bought a big blue map.",
-    "The puppy pulled the rope apart.",
-    "Maybe the baby will sleep in the cab.",
-    "Peter picked a peck of pickled peppers.",
-    "A bumblebee bumped into my lamp.",
-    "Pam keeps the brown lamb by the pen.",
-    "The boat rope snapped above the bay.",
-    "Put the lamp up on the top shelf, Ben.",
-    "Remember to buy some plums and bread.",
-    "Bill and Mabel ate apple pie at home.",
-)
-VOICES = ("en-us", "en-us+f3", "en-us+m3")
-RATES = (120, 170, 220)
 
 
 def _noise(seconds: float, level: float, seed: int) -> np.ndarray:

@@ -19,6 +19,27 @@ import numpy as np
 from lipscript.motion.measures import LipProbe
 from lipscript.speech.closures import BILABIAL_STOPS, closures, murmurs
 
+
+#: Sentences rich in p, b and m, each spoken by one of the voices at one of the rates (the
+#: goals' test and benchmarks/sync.py share them).
+SENTENCES = (
+    "Please put the paper bag back by the pump.",
+    "My mother made a maple pie.",
+    "Bob bought a big blue map.",
+    "The puppy pulled the rope apart.",
+    "Maybe the baby will sleep in the cab.",
+    "Peter picked a peck of pickled peppers.",
+    "A bumblebee bumped into my lamp.",
+    "Pam keeps the brown lamb by the pen.",
+    "The boat rope snapped above the bay.",
+    "Put the lamp up on the top shelf, Ben.",
+    "Remember to buy some plums and bread.",
+    "Bill and Mabel ate apple pie at home.",
+)
+VOICES = ("en-us", "en-us+f3", "en-us+m3")
+RATES = (120, 170, 220)
+
+
 #: How far above its rest gap an inner-lip pair may be and count as closed, cm.
 CLOSED = 0.03
 STEP = 0.001
