@@ -78,7 +78,13 @@ def _session_viseme_cache(tmp_path_factory):
             folder = Path(kept)
             folder.mkdir(parents=True, exist_ok=True)
         else:
-            folder = tmp_path_factory.mktemp("viseme-cache")
+            # Each xdist worker has a base folder of its own under the run's: one cache
+            # beside them serves every worker, so what one solves the others read (the
+            # entries are written atomically and keyed by their contents).
+            base = tmp_path_factory.getbasetemp()
+            root = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+            folder = root / "viseme-cache"
+            folder.mkdir(exist_ok=True)
         patch.setenv(CACHE_ENV, str(folder))
         yield folder
 

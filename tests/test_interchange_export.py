@@ -35,7 +35,8 @@ SCRIPT = '@fps 30\n_(0.1) HH AH0 L OW1 | m AA1 M AH0 | f AY1 v _(0.2)\n'
 
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
-    """A script exported as .glb, with its Prepared (plan, face, motion)."""
+    """A script exported as .glb, with its Prepared (plan, face, motion). A sentence's GLB
+    of the whole head with every column takes seconds: its tests are slow ones."""
     folder = tmp_path_factory.mktemp("glb")
     script_path = folder / "hello.lips"
     script_path.write_text(SCRIPT)
@@ -81,6 +82,7 @@ def validator_report(path) -> dict:
 # -- glTF ----------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_the_animation_reproduces_the_compiled_motion_at_every_frame(exported):
     result, prepared, path = exported
     motion, face = prepared.motion, prepared.face
@@ -132,6 +134,7 @@ def _node_matrix(node) -> np.ndarray:
     return out
 
 
+@pytest.mark.slow
 def test_the_glb_turns_the_head_as_the_renderer_does(exported):
     # The head node's rotation channel holds each frame's head turn; the node tree turns
     # every mesh about the head's pivot: world = p + R (x - p), the renderer's transform.
@@ -176,6 +179,7 @@ def test_the_glb_turns_the_head_as_the_renderer_does(exported):
         np.testing.assert_allclose(_node_matrix(gaze)[:3, 2], gaze_direction(rigid[frame, 3:])[0], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_the_named_shapes_come_first_and_the_corrections_under_one_prefix(exported):
     """An animator's shape-key list: the visemes (and plosive states), then the blinks and
     any other named shape, then the speech model's FE corrections as ``fix.*``."""
@@ -201,6 +205,7 @@ def test_the_named_shapes_come_first_and_the_corrections_under_one_prefix(export
     assert "fix.lip.y.upper.3" in fixes
 
 
+@pytest.mark.slow
 def test_the_glb_is_in_metres_with_normals_materials_and_every_part(exported):
     _, prepared, path = exported
     gltf, read = _gltf(path)
@@ -225,6 +230,7 @@ def test_the_glb_is_in_metres_with_normals_materials_and_every_part(exported):
     assert gltf.asset.extras["units"] == "metres" and gltf.asset.extras["fps"] == 30.0
 
 
+@pytest.mark.slow
 def test_trimesh_loads_every_mesh(exported):
     import trimesh
 
@@ -238,6 +244,7 @@ def test_trimesh_loads_every_mesh(exported):
         assert loaded[name] == count, name
 
 
+@pytest.mark.slow
 def test_the_khronos_validator_reports_no_error_or_warning(exported):
     _, _, path = exported
     report = validator_report(path)
