@@ -139,9 +139,7 @@ class JawSplit:
     """
 
     def __init__(self, face, library_basis: PoseBasis):
-        skin_count = face.skin.node_count
-        self.angles = np.array([face.jaw.angle_of(column[:skin_count])
-                                for column in library_basis.columns])
+        self.angles = face.jaw.column_angles(library_basis.columns[:, :face.skin.node_count])
         # A pose with no jaw motion (the rest) reads as 0 exactly.
         self.angles[np.abs(self.angles) < 1e-9] = 0.0
         jaw = jaw_columns(face)
