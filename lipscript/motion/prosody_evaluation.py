@@ -2,7 +2,7 @@
 rounding (used by ``tests/test_motion_prosody.py`` and ``benchmarks/motion.py``).
 
 Openings, widths and protrusions are :class:`~.measures.LipProbe`'s (cm); the jaw angle of
-a frame is :meth:`lipscript.face.jaw.Jaw.angle_of` of its skin displacement (degrees).
+a frame is :class:`lipscript.face.jaw.JawReading`'s, as ``lipc measure`` reads it (degrees).
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..face.jaw import JawReading
 from .evaluation import dense_times
 from .measures import LipProbe
 from .prosody import syllable_stress
@@ -69,6 +70,7 @@ class ProsodyEvaluation:
         self.motion = prepared.motion
         self.face = prepared.face
         self.probe = LipProbe(prepared.face, self.motion.basis)
+        self._jaw = JawReading(prepared.face, self.motion.basis)
         self.keyframes = prepared.timeline.keyframes
         self.stress = syllable_stress(self.keyframes)
         self.frame_seconds = np.array([float(t) for t in self.motion.times])
@@ -81,9 +83,7 @@ class ProsodyEvaluation:
 
     def jaw_angles(self, weights) -> np.ndarray:
         """(F,) the jaw angle, degrees, of frames of weights."""
-        skin = self.face.skin.node_count
-        return np.array([self.face.jaw.angle_of(d[:skin])
-                         for d in self.motion.basis.displacements(weights)])
+        return self._jaw(weights)
 
     def vowel_peaks(self, middle: float = PEAK_MIDDLE) -> list:
         """Per vowel with a stress digit: its largest opening, cm, over the ``middle``
