@@ -79,6 +79,24 @@ def validator_report(path) -> dict:
     return json.loads(result.stdout)
 
 
+def three_playback(path, times) -> dict:
+    """``path`` played in three.js (GLTFLoader and AnimationMixer, as a web page plays it;
+    npm ``three``, installed by .ci/run beside the validator) at ``times`` s: per time, every
+    node's rotation (x, y, z, w) and every mesh's morph influences (tests/tools/play_gltf.mjs).
+    Under CI its absence fails the test; elsewhere it skips it."""
+    node = shutil.which("node")
+    if node is None or not (VALIDATOR / "three").is_dir():
+        message = ("three.js is not installed: run 'npm ci --prefix .ci' (.ci/run does) "
+                   "with Node.js")
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+    result = subprocess.run([node, str(TOOLS / "play_gltf.mjs"), str(VALIDATOR), str(path),
+                             *(repr(float(t)) for t in times)],
+                            capture_output=True, text=True, timeout=120, check=True)
+    return json.loads(result.stdout)
+
+
 # -- glTF ----------------------------------------------------------------------------------
 
 
@@ -177,6 +195,50 @@ def test_the_glb_turns_the_head_as_the_renderer_does(exported):
     for frame in range(0, motion.frame_count, 7):
         gaze.rotation = [float(v) for v in eyes[frame]]
         np.testing.assert_allclose(_node_matrix(gaze)[:3, 2], gaze_direction(rigid[frame, 3:])[0], atol=1e-6)
+
+
+@pytest.mark.slow
+def test_three_js_plays_the_speech_head_and_eyes_as_compiled(exported):
+    # The GLB played by three.js's own loader and mixer: at each frame's time every moving
+    # mesh shows that frame's weights, the head node the frame's head turn and the gaze
+    # nodes its gaze; half-way between two frames, the linear blend of both.
+    from lipscript.motion.head import gaze_direction
+    from lipscript.motion.rigid import head_rotation
+
+    _, prepared, path = exported
+    motion = prepared.motion
+    order, names, _ = motion_targets(motion)
+    frames = [0, motion.frame_count // 3, motion.frame_count // 2, motion.frame_count - 1]
+    times = [float(motion.times[f]) for f in frames]
+    middle = motion.frame_count // 2
+    halfway = (float(motion.times[middle]) + float(motion.times[middle + 1])) / 2
+    played = three_playback(path, [*times, halfway])
+    (clip,) = played["clips"]
+    assert clip["duration"] == pytest.approx(times[-1], abs=1e-6)
+    expected = [*(motion.weights[f, order] for f in frames),
+                (motion.weights[middle, order] + motion.weights[middle + 1, order]) / 2]
+    rigid = [*(motion.rigid[f] for f in frames), None]
+    for shown, weights, rows in zip(played["frames"], expected, rigid):
+        nodes = shown["nodes"]
+        moving = [n for n in nodes if "influences" in n]
+        assert {n["name"] for n in moving} >= {"skin", "tongue", "teeth.lower", "lids.left"}
+        for node in moving:
+            assert len(node["influences"]) == len(names)
+            np.testing.assert_allclose(node["influences"], weights, rtol=0, atol=1e-6)
+        if rows is None:
+            continue
+        head = next(n for n in nodes if n["name"] == "head" and "influences" not in n)
+        np.testing.assert_allclose(_quaternion_matrix(head["rotation"]), head_rotation(rows),
+                                   atol=1e-6)
+        gaze = next(n for n in nodes if n["name"] == "gaze.left")
+        np.testing.assert_allclose(_quaternion_matrix(gaze["rotation"])[:, 2],
+                                   gaze_direction(rows[3:])[0], atol=1e-6)
+    assert np.abs(motion.rigid[frames, :3]).max() > 0.5  # the head does turn
+
+
+def _quaternion_matrix(rotation) -> np.ndarray:
+    """(3, 3) the rotation of a quaternion (x, y, z, w)."""
+    return _node_matrix(type("Node", (), {"rotation": rotation, "translation": None}))[:3, :3]
 
 
 @pytest.mark.slow
