@@ -265,11 +265,12 @@ def prepare(script, face=None, fps=None, interpolation=None, library=None, metho
 
 
 def _with_motion_settings(timeline: Timeline, settings: Settings) -> Timeline:
-    """The timeline with the settings' blink, head, gaze and brows (the motion reads them
-    there)."""
+    """The timeline with the settings' blink, head, gaze and brows, and its recording as
+    ``sound`` (the motion reads them there: the head follows the recording's pitch)."""
     from dataclasses import replace
 
     chosen = {name: getattr(settings, name) for name in ("blink", "head", "gaze", "brows")}
+    chosen["sound"] = settings.audio
     if all(getattr(timeline, name) == value for name, value in chosen.items()):
         return timeline
     return replace(timeline, **chosen)

@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
+from pathlib import Path
 
 from .diagnostics import Diagnostic, Source, sorted_diagnostics
 from .errors import ScriptError
@@ -102,8 +103,10 @@ class Timeline:
     ``hold`` the final hold (0 without one); ``interpolation`` the script's ``@interp``
     (None without one: the motion model's default applies); ``blink`` its ``@blink``
     (``on``, ``off`` or None: blinks on); ``head``, ``gaze``, ``brows`` its ``@head``,
-    ``@gaze``, ``@brows`` (None: the defaults of :mod:`lipscript.options`). See the module docstring for
-    which instants are frames and how long a video of them plays (:attr:`video_duration`).
+    ``@gaze``, ``@brows`` (None: the defaults of :mod:`lipscript.options`); ``sound`` the
+    recording whose pitch the head follows (the settings' ``@audio``; None: none). See the
+    module docstring for which instants are frames and how long a video of them plays
+    (:attr:`video_duration`).
     """
 
     keyframes: tuple[Keyframe, ...]
@@ -118,6 +121,7 @@ class Timeline:
     head: str | None = None
     gaze: str | None = None
     brows: str | None = None
+    sound: Path | None = None
 
     def frame_times(self) -> list[Fraction]:
         """The exact time (s) of every output frame, in order."""

@@ -30,8 +30,14 @@ world: they counter-rotate against the head's turn (:func:`counter_rotated`, the
 vestibulo-ocular reflex), so a gaze on the camera stays on it as the head moves.
 ``@gaze still`` keeps them straight ahead in the head (zeros).
 
-Only stress digits and words are read; the sound's pitch and energy are not (a recording's
-F0 would mark accents better: left for later).
+Where the script has a recording (``@audio``: an aligned recording, or the voice of
+``lipc say``), its pitch and level are read too (:mod:`lipscript.speech.pitch`): each
+accent's **prominence** is the F0 peak over its stressed vowel in semitones above its
+phrase's median F0, plus a quarter of its level's rise (dB) above the phrase's median
+level. The nod then peaks with the pitch peak and scales with the prominence, and the brows
+rise on the prominent accents (:data:`BROW_PROMINENCE`) instead of by the vowel-length rule;
+an accent the voice does not mark (prominence below :data:`ACCENT_PROMINENCE`) nods only
+slightly. Without a recording, only stress digits and words are read.
 """
 
 from __future__ import annotations
@@ -75,6 +81,16 @@ BROW_GAP_S = 0.9
 BROW_LEAD_S = 0.1
 BROW_HOLD_S = 0.35
 BROW_RAMP_S = 0.15
+#: With a recording: an accent's prominence (semitones + dB / 4 above its phrase) that
+#: marks it as pitch-accented, the nod's gain per unit of prominence (from half the size
+#: at 0 to 1.6 times at 5.5), the prominence that raises the brows, how far round the
+#: vowel its pitch peak is looked for, s, and the nod's lag after the peak, s.
+ACCENT_PROMINENCE = 1.0
+NOD_GAIN_PER_PROMINENCE = 0.2
+NOD_GAIN_RANGE = (0.5, 1.6)
+BROW_PROMINENCE = 2.0
+PEAK_REACH_S = 0.06
+PEAK_NOD_DELAY_S = 0.03
 #: Bumps farther than this many widths from an instant are left out of it (e^-32).
 _REACH = 8.0
 
@@ -90,7 +106,9 @@ FUNCTION_WORDS = frozenset(
 class Accent:
     """One accented word: its stressed vowel's onset ``time`` and ``duration``, s, the
     ``word`` (None for a script written in phonemes), its ``phrase`` index, and whether it
-    is its phrase's first and last accent."""
+    is its phrase's first and last accent. With a recording, ``prominence`` (semitones
+    plus a quarter of the dB above its phrase; None without one or where the vowel is not
+    voiced) and ``peak``, the time of its pitch peak, s."""
 
     time: float
     duration: float
@@ -98,6 +116,13 @@ class Accent:
     phrase: int
     first: bool
     last: bool
+    prominence: float | None = None
+    peak: float | None = None
+
+    @property
+    def pitch_accented(self) -> bool | None:
+        """Whether the voice marks it (None: no recording, or not voiced)."""
+        return None if self.prominence is None else self.prominence >= ACCENT_PROMINENCE
 
 
 @dataclass(frozen=True)
@@ -123,8 +148,10 @@ def _is_rest(keyframe) -> bool:
     return keyframe.phoneme == "_"
 
 
-def prosody(timeline) -> Prosody:
-    """The accents and phrases of ``timeline``'s keyframes (:class:`Prosody`)."""
+def prosody(timeline, contour=None) -> Prosody:
+    """The accents and phrases of ``timeline``'s keyframes (:class:`Prosody`); with
+    ``contour`` (a :class:`lipscript.speech.pitch.VoiceContour` of the script's recording)
+    each accent's prominence and pitch peak (:func:`with_prominence`)."""
     keys = timeline.keyframes
     phrases, words = [], []  # words: (phrase, word text, [(time, duration, stressed)])
     phrase, start, end, current = -1, None, None, None
@@ -160,7 +187,39 @@ def prosody(timeline) -> Prosody:
         first = k == 0 or accents[k - 1][3] != phrase
         last = k + 1 == len(accents) or accents[k + 1][3] != phrase
         marked.append(Accent(time, duration, word, phrase, first, last))
-    return Prosody(tuple(marked), tuple(phrases))
+    found = Prosody(tuple(marked), tuple(phrases))
+    return found if contour is None else with_prominence(found, contour)
+
+
+def with_prominence(found: Prosody, contour) -> Prosody:
+    """``found`` with each accent's ``prominence`` and ``peak`` read from ``contour``: the
+    highest F0 within :data:`PEAK_REACH_S` of its stressed vowel, in semitones above the
+    median F0 of its phrase's voiced frames, plus a quarter of the level's rise there (dB)
+    above the phrase's median level."""
+    from dataclasses import replace
+
+    baselines = []
+    for start, end in found.phrases:
+        frames = contour.window(start, end)
+        f0, level = contour.f0[frames], contour.level[frames]
+        voiced = ~np.isnan(f0)
+        baselines.append((np.median(f0[voiced]), np.median(level[voiced]))
+                         if voiced.sum() >= 3 else None)
+    marked = []
+    for accent in found.accents:
+        frames = contour.window(accent.time - PEAK_REACH_S,
+                                accent.time + accent.duration + PEAK_REACH_S)
+        f0, level = contour.f0[frames], contour.level[frames]
+        base = baselines[accent.phrase] if accent.phrase < len(baselines) else None
+        if base is None or np.isnan(f0).all():
+            marked.append(accent)
+            continue
+        top = int(np.nanargmax(f0))
+        semitones = 12.0 * np.log2(f0[top] / base[0])
+        rise = float(np.max(level[~np.isnan(f0)])) - base[1]
+        marked.append(replace(accent, prominence=float(semitones + rise / 4.0),
+                              peak=float(contour.times[frames][top])))
+    return Prosody(tuple(marked), found.phrases)
 
 
 def _gaussian_bumps(t: np.ndarray, centres: np.ndarray, sizes: np.ndarray,
@@ -200,6 +259,24 @@ def _eased_boxes(t: np.ndarray, starts: np.ndarray, ends: np.ndarray, values: np
     return out
 
 
+def nods(accents) -> tuple:
+    """(k,) the nods' peak times, s, and (k,) their sizes, deg (down), of ``accents``: after
+    the stressed vowel's onset, or with a recording just after the pitch peak, scaled by
+    the prominence (:data:`NOD_GAIN_PER_PROMINENCE`); sorted by time."""
+    times, sizes = [], []
+    for accent in accents:
+        size = FINAL_NOD_DEG if accent.last else ACCENT_NOD_DEG
+        if accent.prominence is None:
+            times.append(accent.time + NOD_DELAY_S)
+        else:
+            times.append(accent.peak + PEAK_NOD_DELAY_S)
+            low, high = NOD_GAIN_RANGE
+            size *= float(np.clip(low + NOD_GAIN_PER_PROMINENCE * accent.prominence, low, high))
+        sizes.append(size)
+    order = np.argsort(times, kind="stable")
+    return np.asarray(times, dtype=float)[order], np.asarray(sizes, dtype=float)[order]
+
+
 def sway(t: np.ndarray) -> np.ndarray:
     """(F, 3) the idle sway's (pitch, yaw, roll), deg, at ``t`` (F,) s."""
     return np.column_stack([sum(a * np.sin(2 * np.pi * f * t + p) for f, a, p in axis)
@@ -215,16 +292,15 @@ class HeadMotion:
     pivot : (3,) cm, the face's head pivot (kept for the exports; the angles do not use it).
     """
 
-    def __init__(self, timeline, head: str = "natural", gaze: str = "camera", pivot=None):
+    def __init__(self, timeline, head: str = "natural", gaze: str = "camera", pivot=None,
+                 contour=None):
         self.head, self.gaze = head, gaze
         #: (3,) cm, the point the head turns about (:func:`.rigid.head_pivot`), for exports.
         self.pivot = None if pivot is None else np.asarray(pivot, dtype=float)
         self.duration = float(timeline.duration)
-        self.prosody = prosody(timeline)
+        self.prosody = prosody(timeline, contour)
         accents = self.prosody.accents
-        self._nod_times = np.array([a.time + NOD_DELAY_S for a in accents])
-        self._nod_sizes = np.array([FINAL_NOD_DEG if a.last else ACCENT_NOD_DEG
-                                    for a in accents])
+        self._nod_times, self._nod_sizes = nods(accents)
         phrases = np.array(self.prosody.phrases, dtype=float).reshape(-1, 2)
         count = len(phrases)
         self._phrases = phrases
@@ -307,7 +383,7 @@ class BrowCurve:
     def __init__(self, prosody_: Prosody):
         chosen, last = [], -np.inf
         for accent in prosody_.accents:
-            if not (accent.first or accent.duration >= BROW_LONG_VOWEL_S):
+            if not _raises_brows(accent):
                 continue
             if accent.time - last < BROW_GAP_S:
                 continue
@@ -335,6 +411,14 @@ class BrowCurve:
         return 1.0 - keep
 
 
+def _raises_brows(accent: Accent) -> bool:
+    """Whether an accent earns a brow raise: with a recording, a prominent one
+    (:data:`BROW_PROMINENCE`); without, a phrase's first or a long-voweled one."""
+    if accent.prominence is not None:
+        return accent.prominence >= BROW_PROMINENCE
+    return accent.first or accent.duration >= BROW_LONG_VOWEL_S
+
+
 def _smootherstep(x: np.ndarray) -> np.ndarray:
     """(F,) 0 below 0, 1 above 1, 6x⁵ − 15x⁴ + 10x³ between (C²)."""
     x = np.clip(x, 0.0, 1.0)
@@ -344,9 +428,9 @@ def _smootherstep(x: np.ndarray) -> np.ndarray:
 class BrowingCurves:
     """A motion model's curves with the ``brows.raise`` weight appended: ``at(times)``."""
 
-    def __init__(self, curves, timeline):
+    def __init__(self, curves, timeline, contour=None):
         self.curves = curves
-        self.brows = BrowCurve(prosody(timeline))
+        self.brows = BrowCurve(prosody(timeline, contour))
 
     def at(self, times) -> np.ndarray:
         base = self.curves.at(times)

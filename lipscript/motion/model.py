@@ -166,6 +166,24 @@ class Motion:
         return self.basis.positions(self.keyframe_weights)
 
 
+def _voice_contour(timeline):
+    """The pitch and level of the timeline's recording (:mod:`lipscript.speech.pitch`), or
+    None without one or when the head does not move. A file that cannot be read is left
+    out here: the compile's own check of the sound reports it."""
+    sound = getattr(timeline, "sound", None)
+    still = (getattr(timeline, "head", None) or DEFAULT_HEAD) == "still"
+    browless = (getattr(timeline, "brows", None) or DEFAULT_BROWS) == "off"
+    if sound is None or (still and browless):
+        return None
+    from ..audio import AudioError
+    from ..speech.pitch import read_voice_contour
+
+    try:
+        return read_voice_contour(sound)
+    except AudioError:
+        return None
+
+
 def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
          parameters=None) -> Motion:
     """The motion of ``timeline`` on ``solved`` (a :class:`~lipscript.viseme.SolvedLibrary`)
@@ -194,8 +212,10 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
     from .head import HeadMotion
     from .rigid import head_pivot
 
+    contour = _voice_contour(timeline)
     rigid = HeadMotion(timeline, getattr(timeline, "head", None) or DEFAULT_HEAD,
-                       getattr(timeline, "gaze", None) or DEFAULT_GAZE, head_pivot(solved.face))
+                       getattr(timeline, "gaze", None) or DEFAULT_GAZE, head_pivot(solved.face),
+                       contour)
     if (getattr(timeline, "blink", None) or DEFAULT_BLINK) == "on":
         # Blinks: two more columns and their weights on a fixed schedule (.blink); under
         # @gaze camera the upper lids also follow the eyes' downward pitch in the head.
@@ -214,7 +234,7 @@ def pose(timeline, solved, interpolation: str = DEFAULT_INTERPOLATION,
         from .head import BrowingCurves
 
         basis = basis.extended((NAME,), brow_basis(solved.face))
-        curves = BrowingCurves(curves, timeline)
+        curves = BrowingCurves(curves, timeline, contour)
         keys = np.hstack([keys, np.zeros((len(keys), 1))])
     frame_times = FrameTimes(timeline.frame_count, timeline.frame_rate)
     return Motion(frame_times, basis, timeline.frame_rate, interpolation, curves, keys, rigid)
