@@ -351,7 +351,7 @@ class ArticulationProbe:
         marks = face.tongue.landmarks
         if self._edge is not None and face.tongue.node_count and "tongue.tip" in marks:
             node = skin_count + marks["tongue.tip"]
-            self._tip = (basis.rest[node] - self._edge, np.ascontiguousarray(basis.columns[:, node]))
+            self._tip = (basis.rest[node], np.ascontiguousarray(basis.columns[:, node]))
         self._teeth = (_TeethView(face, basis, parts)
                        if {"teeth.upper", "teeth.lower"} & set(parts) else None)
 
@@ -367,9 +367,8 @@ class ArticulationProbe:
         weights = np.atleast_2d(np.asarray(weights, dtype=float))
         if self._tip is None:
             return np.full((len(weights), 2), np.nan)
-        offset, column = self._tip
-        tip = offset + weights @ column
-        return np.column_stack([tip[:, 2], tip[:, 1]])
+        rest, column = self._tip
+        return tip_from_edge(rest + weights @ column, self._edge)
 
     def teeth_visible(self, weights) -> np.ndarray:
         """(F,) bool: whether any crown shows in the front view through the lips' opening
@@ -427,12 +426,14 @@ class MeasuredFrames:
         # The probes' products are small (a chunk's weights times a few hundred columns):
         # BLAS's worker threads only wait on a busy machine (lipscript.fe.threads).
         threads = ThreadpoolController()
-        for start, weights in self.motion.weight_chunks():
+        # A motion without rigid rows (a test double) holds the head still.
+        chunks = (self.motion.frame_chunks() if hasattr(self.motion, "frame_chunks") else
+                  ((start, weights, np.zeros((len(weights), 5)))
+                   for start, weights in self.motion.weight_chunks()))
+        for start, weights, rigid in chunks:
             # The exact time k / rate, rounded once to a float (as float(Fraction) does).
             times = np.array([float(k / exact) for k in range(start, start + len(weights))]) \
                 if rate != int(rate) else np.arange(start, start + len(weights)) / rate
-            rigid = (self.motion.frame_rigid(start, start + len(weights))
-                     if hasattr(self.motion, "frame_rigid") else np.zeros((len(weights), 5)))
             with threads.limit(limits=1, user_api="blas"):
                 figures = probe.shapes(weights)
                 figures.update(head(weights, rigid))
@@ -497,8 +498,15 @@ def tongue_tip(face, positions) -> np.ndarray:
     edge = incisal_edge(face)
     if face.tongue.node_count == 0 or edge is None:
         return np.full((len(positions), 2), np.nan)
-    tip = positions[:, face.skin.node_count + face.tongue.landmarks["tongue.tip"]]
-    return np.column_stack([tip[:, 2] - edge[0][2], tip[:, 1] - edge[0][1]])
+    return tip_from_edge(positions[:, face.skin.node_count + face.tongue.landmarks["tongue.tip"]],
+                         edge[0])
+
+
+def tip_from_edge(tip: np.ndarray, edge: np.ndarray) -> np.ndarray:
+    """(n, 2) the tongue tip's positions ``tip`` (n, 3) from the upper incisal edge
+    ``edge`` (3,), cm: forward (+z) and up (+y) — what :func:`tongue_tip` (over node
+    positions) and :meth:`ArticulationProbe.tongue_tip` (over weights) report."""
+    return np.column_stack([tip[:, 2] - edge[2], tip[:, 1] - edge[1]])
 
 
 #: Where the l's tip goes on this face's upper incisors: their lingual face this far above
