@@ -121,11 +121,17 @@ def _mouth_wrap(u, v) -> np.ndarray:
     behind the lips' most anterior point in profile (1.3-2 cm in adults) and 0.4-0.6 cm in
     front of the teeth. The recession rises over |u| = 0.9-2.3 (the lateral incisor to the
     first premolar), holds beside the corner (the modiolus) and fades into the cheek by
-    |u| = 4.6; vertically it covers the lips and the skin from the nose's base to the
+    |u| = 4.6, as gently as it rose (the cheek over the premolars and molars lies back as
+    the arch does); vertically it covers the lips and the skin from the nose's base to the
     sulcus, so the perioral skin follows the arch as the lips do.
+
+    The fade once came back 0.55 cm over |u| = 2.5-3.5: a wall beside each corner whose
+    lit face read as a pale band from the nose wing to the jaw (a "muzzle") with a crease
+    along its outer foot (docs/face.md "The look around the mouth"). Nodes within |u| 2.5
+    (the lips and their corners) lie where they did.
     """
     au = np.abs(u)
-    across = smoothstep((au - 0.4) / 2.1) * smoothstep((3.5 - au) / 1.0)
+    across = smoothstep((au - 0.4) / 2.1) * smoothstep((4.6 - au) / 2.1)
     along = _gauss(((v + 0.1) / 1.6) ** 2)
     return MOUTH_WRAP * across * along
 
