@@ -102,6 +102,14 @@ class RenderPart:
         partner, the vertex across its ribbon at the same point along the strand (itself
         at a tip); partners come in pairs. The renderer then draws the part with its true
         coverage of each pixel. ``None`` for a solid part.
+    welded : (k, 2) int or None
+        For a part that continues the skin across its boundary (the head behind the mask's
+        rim): per vertex the skin boundary edge (a, b) it lies on, moving as that point of
+        the edge does (rest position and binding row (1 - t) a + t b), with a == b for a
+        vertex on node a itself; -1, -1 for the others. The renderer draws the part's
+        triangles on those nodes themselves and splits the skin's triangle at a vertex on
+        an edge, so the shading normal there is one, summed over the triangles of both
+        sides: no crease along the join. ``None``: none.
     """
 
     name: str
@@ -111,6 +119,7 @@ class RenderPart:
     material: str
     binding: sp.csr_matrix | None = None
     partner: np.ndarray | None = None
+    welded: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)

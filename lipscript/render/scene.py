@@ -158,6 +158,7 @@ def build_scene(face) -> Scene:
 
     partners = [np.arange(node_count)]
     thin = [False, False]
+    splits = [np.zeros((0, 4))]
     start = node_count
     for part in face.parts:
         vertices = np.asarray(part.vertices, dtype=float)
@@ -177,7 +178,9 @@ def build_scene(face) -> Scene:
                 )
         blocks_matrix.append(binding)
         blocks_offset.append(vertices - binding @ rest)
-        blocks_triangles.append(np.asarray(part.triangles, dtype=np.int64) + start)
+        drawn, split = _welded_triangles(part, binding, rest, skin_count, start)
+        blocks_triangles.append(drawn)
+        splits.append(split)
         names.append(part.name)
         partner = _check_partners(part, vertices.shape[0])
         thin.append(partner is not None)
@@ -188,7 +191,14 @@ def build_scene(face) -> Scene:
         start += vertices.shape[0]
 
     vertex_count = start
+    splits = np.concatenate(splits)
+    blocks_triangles[0] = _split_edges(blocks_triangles[0], splits)
     texture, uvs = _skin_texture(face.skin, vertex_count)
+    if texture is not None and len(splits):
+        # A vertex the skin's triangles now share takes the map's coordinates there too.
+        m, a, b = (splits[:, k].astype(np.int64) for k in range(3))
+        t = splits[:, 3:4]
+        uvs[m] = (1.0 - t) * uvs[a] + t * uvs[b]
     if texture is not None:
         colors[0] = sample_texture(texture, uvs[:skin_count].astype(float))
     pose_matrix = sp.vstack(blocks_matrix, format="csr")
@@ -240,6 +250,62 @@ def build_scene(face) -> Scene:
         texture=texture,
         partners=np.concatenate(partners) if any(thin) else None,
     )
+
+
+def _welded_triangles(part, binding: sp.csr_matrix, rest: np.ndarray, skin_count: int,
+                      start: int) -> tuple:
+    """The part's triangles as drawn vertices (its own from ``start``), with the corners it
+    :attr:`~lipscript.face.model.RenderPart.welded` to skin nodes drawn on those nodes, and
+    its vertices on skin edges: ``(triangles (t, 3) int64, splits (s, 4) float)``, a split
+    being (drawn vertex, node a, node b, t) for a vertex at (1 - t) a + t b. Checked: a
+    welded vertex must lie there and move as that point does."""
+    triangles = np.asarray(part.triangles, dtype=np.int64)
+    welded = getattr(part, "welded", None)
+    if welded is None:
+        return triangles + start, np.zeros((0, 4))
+    welded = np.asarray(welded, dtype=np.int64)
+    if welded.shape != (len(part.vertices), 2) or welded.max(initial=-1) >= skin_count:
+        raise RenderError(f"render part {part.name!r}: welded must be ({len(part.vertices)}, 2) "
+                          f"skin node indices or -1")
+    vertex = np.flatnonzero(welded[:, 0] >= 0)
+    a, b = welded[vertex, 0], welded[vertex, 1]
+    rows = binding[vertex].toarray()
+    t = np.where(a == b, 0.0, rows[np.arange(len(vertex)), b])
+    rows[np.arange(len(vertex)), a] -= 1.0 - t
+    rows[np.arange(len(vertex)), b] -= t
+    point = (1.0 - t)[:, None] * rest[a] + t[:, None] * rest[b]
+    apart = np.linalg.norm(np.asarray(part.vertices, dtype=float)[vertex] - point, axis=1)
+    wrong = (apart > 1e-6) | (np.abs(rows).max(axis=1, initial=0.0) > 1e-9)
+    if wrong.any():
+        k = int(np.flatnonzero(wrong)[0])
+        raise RenderError(f"render part {part.name!r}: vertex {int(vertex[k])} is welded to skin nodes "
+                          f"{int(a[k])}, {int(b[k])} but does not lie there or move as that point does")
+    target = np.full(len(part.vertices), -1)
+    on_node = a == b
+    target[vertex[on_node]] = a[on_node]
+    drawn = np.where(target[triangles] >= 0, target[triangles], triangles + start)
+    splits = np.column_stack([vertex[~on_node] + start, a[~on_node], b[~on_node], t[~on_node]])
+    return drawn, splits
+
+
+def _split_edges(triangles: np.ndarray, splits: np.ndarray) -> np.ndarray:
+    """``triangles`` (t, 3) with each triangle on a split's boundary edge (a, b) cut in two
+    at the split's vertex m (a, b, c → a, m, c and m, b, c, the winding kept): the halves
+    lie in the triangle's plane and their area normals sum to its, so the picture and the
+    edge nodes' normals stay and m's normal sums both sides' triangles."""
+    triangles = triangles.copy()
+    for m, a, b, _ in splits:
+        m, a, b = int(m), int(a), int(b)
+        for first, second, third in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+            hit = np.flatnonzero(((triangles[:, first] == a) & (triangles[:, second] == b))
+                                 | ((triangles[:, first] == b) & (triangles[:, second] == a)))
+            if len(hit):
+                k = hit[0]
+                p, q, r = triangles[k, first], triangles[k, second], triangles[k, third]
+                triangles[k] = (p, m, r)
+                triangles = np.vstack([triangles, [(m, q, r)]])
+                break
+    return triangles
 
 
 def _check_partners(part, vertex_count: int) -> np.ndarray | None:
