@@ -20,7 +20,7 @@ from .scene import MATERIALS, Scene
 #: broad facets toward the corners would otherwise streak white); the cavity stays dark.
 MATERIAL_SHADING = {
     "skin": (0.10, 14.0, 0.45, 0.45),
-    "lip": (0.28, 32.0, 0.35, 0.35),
+    "lip": (0.14, 40.0, 0.35, 0.35),
     "eye": (0.45, 160.0, 0.05, 0.15),
     "iris": (0.90, 160.0, 0.05, 0.05),
     "teeth": (0.30, 40.0, 0.15, 0.05),
