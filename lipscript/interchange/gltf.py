@@ -51,7 +51,7 @@ METRES = 0.01
 #: PBR (roughness, base colour factor) per renderer material (see the module docstring).
 PBR = {
     "skin": (0.595, 1.0),
-    "lip": (0.492, 1.0),
+    "lip": (0.467, 1.0),
     "eye": (0.333, 1.0),
     "iris": (0.333, 1.0),
     "teeth": (0.467, 0.85),
