@@ -372,9 +372,9 @@ def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: 
                                                      np.array([0.0, shape.chin_y + 1.0, shape.neck_centre_z]))
     # The first ring lies on the rim (its nodes and its edges' midpoints, moving as they do:
     # no jaw term at the rim): welded to it, the join has one shading normal, summed over the
-    # mask's and the band's triangles. Each side's own normal there differed by a median 9°
-    # and up to 23° (the mask's coarse border row against the band's): a shading seam along
-    # the jaw and the cheek. The cone's copies keep their own (they face into the head).
+    # mask's and the band's triangles. Each side's own normal there differed by 4.5° at the
+    # median rim node and up to 22° (the mask's coarse border row against the band's): a
+    # shading seam along the jaw and the cheek (benchmarks/mouth_look.py). The cone's copies keep their own (they face into the head).
     welded = np.full((len(vertices), 2), -1)
     welded[:count, 0] = owners[0]
     welded[:count, 1] = np.where(share[:count] == 0.0, owners[0], owners[1])
