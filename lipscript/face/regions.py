@@ -48,8 +48,8 @@ YOUNG = {
 
 #: Render colours (linear-ish RGB in [0, 1]).
 SKIN = np.array([0.86, 0.66, 0.55])
-LIP = np.array([0.74, 0.36, 0.37])
-LIP_INNER = np.array([0.58, 0.25, 0.27])
+LIP = np.array([0.76, 0.44, 0.43])
+LIP_INNER = np.array([0.60, 0.31, 0.32])
 BROW = np.array([0.33, 0.23, 0.17])
 NOSTRIL = np.array([0.42, 0.26, 0.22])
 CHEEK = np.array([0.88, 0.58, 0.52])
