@@ -88,6 +88,9 @@ def stress_of(token: PoseToken) -> int | None:
     """The stress digit (0, 1, 2) written after a vowel's symbol, else None."""
     if not token.phoneme.vowel:
         return None
+    if token.symbol.startswith("/"):   # IPA: its stress mark, /ˈy/ 1, /ˌy/ 2
+        mark = token.symbol[1:2]
+        return 1 if mark == "ˈ" else 2 if mark == "ˌ" else None
     match = STRESS_DIGIT.match(token.symbol)
     return int(match.group(2)) if match else None
 
@@ -373,7 +376,10 @@ def _stages(script: Script, table: PhonemeTable, source: Source):
 
 def _default_duration(token: PoseToken, table: PhonemeTable) -> Fraction:
     """A token's duration when none is written and there is no ``@default``: a plosive
-    state lasts its stage's default (closure or release), anything else its phoneme's."""
+    state lasts its stage's default (closure or release), anything else its phoneme's
+    (a phone that shows a state of its own, /β/, too)."""
+    if token.phoneme.pose_state is not None and token.state == token.phoneme.pose_state:
+        return token.phoneme.duration
     if token.state == "start":
         return table.plosive_start
     if token.state == "end":

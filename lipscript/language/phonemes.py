@@ -1,7 +1,9 @@
 """The phoneme table (``visemes/phonemes.yaml``): symbol -> viseme class, plosive, duration.
 
 Symbols are case-insensitive and ARPAbet stress digits (0, 1, 2) after a vowel are ignored,
-so ``AA1``, ``aa`` and ``Aa`` look up one phoneme. The table's format is documented in its
+so ``AA1``, ``aa`` and ``Aa`` look up one phoneme. A symbol between slashes is IPA (``/y/``,
+``/ˈyː/``, ``/ʁ/``), read through the table's IPA inventory (its ``ipa:`` section,
+:mod:`lipscript.speech.ipa`); IPA is case-sensitive. The table's format is documented in its
 own header and in docs/language.md.
 """
 
@@ -18,6 +20,7 @@ import yaml
 
 from ..errors import LipscriptError
 from ..resources import visemes_dir
+from ..speech.ipa import Inventory, IpaError, inventory_from_data
 
 #: The symbol of the rest pose.
 REST_SYMBOL = "_"
@@ -44,6 +47,9 @@ class Phoneme:
     vowel: bool = False
     example: str = ""
     like: str | None = None
+    #: The state of its class it shows when written bare (``"end"``: /β/ shows PP's
+    #: release pose, the lips nearly closed); None for most phonemes.
+    pose_state: str | None = None
 
 
 class PhonemeTable:
@@ -56,6 +62,7 @@ class PhonemeTable:
         plosive_start: Fraction,
         plosive_end: Fraction,
         path: Path | None = None,
+        inventory: Inventory | None = None,
     ):
         self._by_key = {symbol.lower(): phoneme for symbol, phoneme in phonemes.items()}
         self._symbols = tuple(phonemes)
@@ -67,9 +74,19 @@ class PhonemeTable:
         self.path = path
         # closest() per (symbol, n): a script repeating a typo asks for the same hint often.
         self._closest: dict = {}
+        #: The IPA inventory (the table's ``ipa:`` section); ``/.../`` symbols read by it.
+        self.inventory = inventory if inventory is not None else Inventory({}, path)
+        self._ipa: dict[str, Phoneme | None] = {}
 
     def get(self, symbol: str) -> Phoneme | None:
-        """The phoneme written ``symbol`` (any case, stress digit allowed), or None."""
+        """The phoneme written ``symbol`` (any case, stress digit allowed; IPA between
+        slashes), or None."""
+        if is_ipa_symbol(symbol):
+            if symbol not in self._ipa:
+                if len(self._ipa) > 4096:   # bounded: a script of random symbols
+                    self._ipa.clear()
+                self._ipa[symbol] = self._ipa_phoneme(symbol)
+            return self._ipa[symbol]
         key = symbol.lower()
         phoneme = self._by_key.get(key)
         if phoneme is not None:
@@ -80,6 +97,28 @@ class PhonemeTable:
             if phoneme is not None and phoneme.vowel:
                 return phoneme
         return None
+
+    def _ipa_phoneme(self, symbol: str) -> Phoneme | None:
+        """The phoneme of an IPA symbol ``/.../``: one phone of the inventory, its values
+        those of the entry it is (``as:``) or its own, the length mark's factor on its
+        duration (rounded to 10 ms)."""
+        try:
+            phones = self.inventory.parse(symbol[1:-1])
+        except IpaError:
+            return None
+        if len(phones) != 1:
+            return None
+        phone = phones[0]
+        entry = phone.entry
+        if entry.alias is not None:
+            base = self.get(entry.alias)
+            viseme, plosive, ms, vowel = (base.viseme, base.plosive,
+                                          base.duration * 1000, base.vowel)
+        else:
+            viseme, plosive, ms, vowel = entry.viseme, False, Fraction(entry.ms), entry.vowel
+        ms = Fraction(round(ms * phone.length / 10) * 10)
+        return Phoneme(symbol, viseme, plosive, ms / 1000, vowel, entry.why, entry.alias,
+                       None if entry.alias is not None else entry.state)
 
     def lookup(self, symbol: str) -> Phoneme:
         """The phoneme written ``symbol``; KeyError if the table has none."""
@@ -121,6 +160,8 @@ class PhonemeTable:
         return list(found)
 
     def _rank(self, symbol: str, n: int) -> list[str]:
+        if symbol.startswith("/"):
+            return self._rank_ipa(symbol, n)
         key = symbol.lower()
         stressed = STRESS_DIGIT.match(key)
         if stressed:
@@ -139,6 +180,70 @@ class PhonemeTable:
                 similarity = difflib.SequenceMatcher(None, key, lowered).ratio()
                 ranked.append((distance, -similarity, order, candidate))
         return [candidate for *_, candidate in sorted(ranked)[:n]]
+
+
+    def _rank_ipa(self, symbol: str, n: int) -> list[str]:
+        """IPA symbols like ``symbol``: inventory keys one edit from what is between its
+        slashes (a letter of the same base letter first: /Y/ -> /y/ /ʏ/), and the table
+        symbol it spells without its slashes (/sh/ -> sh)."""
+        inner = symbol.strip("/")
+        marks = "".join(c for c in inner[:1] if c in "ˈˌ")
+        core = inner[len(marks):]
+        folded = _fold(core)
+        ranked = []
+        for order, key in enumerate(self.inventory.keys()):
+            if key == core:
+                continue
+            distance = 0 if _fold(key) == folded else _edit_distance(core, key)
+            if distance <= 1 and not (len(core) == 1 and distance == 1
+                                      and _fold(key)[:1] != folded[:1]):
+                ranked.append((distance, order, f"/{marks}{key}/"))
+        found = [candidate for *_, candidate in sorted(ranked)]
+        plain = self._by_key.get(core.lower())
+        if plain is not None and plain.symbol != REST_SYMBOL:
+            # A table symbol between slashes: that symbol, and the IPA phones it is.
+            found = [core] + [f"/{marks}{e.key}/" for e in self.inventory.entries.values()
+                              if e.alias is not None and self.get(e.alias) is plain] + found
+        return list(dict.fromkeys(found))[:n] if core else []
+
+    def ipa_problem(self, symbol: str) -> str | None:
+        """Why an IPA symbol ``/.../`` is no phone of the table (a hint), or None."""
+        try:
+            phones = self.inventory.parse(symbol[1:-1])
+        except IpaError as error:
+            import unicodedata
+
+            name = unicodedata.name(error.piece, "").lower()
+            return (f"the IPA inventory (the phoneme table's ipa: section) has no "
+                    f"'{error.piece}'" + (f" ({name})" if name else ""))
+        if len(phones) > 1:
+            return (f"'{symbol}' is {len(phones)} phones ("
+                    + " ".join(p.token() for p in phones)
+                    + "): write one phone between slashes")
+        if not phones:
+            return "there is no phone between the slashes, only marks"
+        return None
+
+
+def is_ipa_symbol(symbol: str) -> bool:
+    """Whether a script symbol is written in IPA, between slashes: ``/y/``."""
+    return len(symbol) > 2 and symbol.startswith("/") and symbol.endswith("/")
+
+
+def _fold(text: str) -> str:
+    """``text`` lower case without diacritics, small capitals read as their letters (for
+    hints: Y, ʏ and y fold alike)."""
+    import unicodedata
+
+    letters = []
+    for char in unicodedata.normalize("NFD", text.lower()):
+        if unicodedata.category(char) == "Mn":
+            continue
+        name = unicodedata.name(char, "")
+        if name.startswith("LATIN LETTER SMALL CAPITAL "):
+            char = name.rsplit(" ", 1)[-1].lower()
+        letters.append(char)
+    return "".join(letters)
 
 
 def _edit_distance(a: str, b: str) -> int:
@@ -259,4 +364,11 @@ def _build_table(data, path: Path) -> PhonemeTable:
             example=str(merged.get("example", "")),
             like=like,
         )
-    return PhonemeTable(phonemes, classes, plosive_start, plosive_end, path)
+    inventory = inventory_from_data(data, path)
+    for entry in inventory.entries.values():
+        if entry.alias is None and entry.viseme not in classes:
+            _fail(path, f"ipa.{entry.key}.viseme", f"unknown viseme class {entry.viseme!r}; "
+                  f"classes are {', '.join(classes)}")
+        if entry.alias is None:
+            _milliseconds(path, f"ipa.{entry.key}.ms", entry.ms)
+    return PhonemeTable(phonemes, classes, plosive_start, plosive_end, path, inventory)

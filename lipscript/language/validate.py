@@ -19,7 +19,7 @@ from ..options import (BLINKS, BROWS, GAZES, HEADS, INTERPOLATIONS, MAX_FPS, MAX
 from .ast import Directives, PoseToken, Script, WordBoundary
 from .durations import DURATION_HINT, MAX_NUMBER_TEXT, DurationError, parse_duration
 from .parser import RawBoundary, RawDirective, RawLabel, RawPose, RawWords
-from .phonemes import REST_SYMBOL, STRESS_DIGIT, PhonemeTable
+from .phonemes import REST_SYMBOL, STRESS_DIGIT, PhonemeTable, is_ipa_symbol
 from .words import PendingWords, Pronouncer, build_lexicon, expand_words, parse_pron, read_string
 
 _DIRECTIVE = re.compile(r"@(?P<name>\S*)(?P<gap>\s*)(?P<argument>.*?)\s*$")
@@ -185,7 +185,12 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
         stressed = STRESS_DIGIT.match(symbol)
         if stressed and stressed.group(1) in table:
             hints.insert(0, "stress digits 0, 1, 2 may follow vowels only")
-        diagnostics.append(source.error(symbol_span, f"unknown phoneme '{cut(symbol)}'", hints))
+        what = "phoneme"
+        if is_ipa_symbol(symbol):
+            what = "IPA phone"
+            problem = table.ipa_problem(symbol)
+            hints = ([problem] if problem else []) + hints
+        diagnostics.append(source.error(symbol_span, f"unknown {what} '{cut(symbol)}'", hints))
 
     state = None
     if raw.state is not None:
@@ -235,6 +240,8 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
         ))
     if not ok:
         return None
+    if state is None and not raw.transition and phoneme.pose_state is not None:
+        state = phoneme.pose_state   # /β/: PP's release pose, the lips nearly closed
     return PoseToken(text, symbol, phoneme, raw.transition is not None, state, duration, span)
 
 

@@ -130,17 +130,27 @@ class Espeak:
         #: espeak-ng's version, e.g. ``1.52.0``.
         self.version = (lib.espeak_Info(None) or b"unknown").decode("utf-8", "replace")
 
-    def ipa(self, word: str) -> str:
-        """espeak-ng's IPA for ``word``, phonemes separated by ``_``."""
+    def ipa(self, word: str, voice: str | None = None) -> str:
+        """espeak-ng's IPA for ``word``, phonemes separated by ``_``, by the rules of
+        ``voice`` (an espeak-ng voice or language: ``fr``; default American English).
+        :class:`GuessError` when espeak-ng has no such voice."""
         mode = _PHONEMES_IPA | (ord(_SEPARATOR) << 8)
         text = ctypes.create_string_buffer(word.encode("utf-8"))
         pointer = ctypes.c_void_p(ctypes.addressof(text))
         clauses = []
         with self._lock:
-            while pointer.value:
-                out = self._lib.espeak_TextToPhonemes(ctypes.byref(pointer), _CHARS_UTF8, mode)
-                if out:
-                    clauses.append(out.decode("utf-8", errors="replace"))
+            try:
+                if voice is not None and self._lib.espeak_SetVoiceByName(
+                        voice.encode("utf-8")) != 0:
+                    raise GuessError(f"espeak-ng has no voice '{voice}'")
+                while pointer.value:
+                    out = self._lib.espeak_TextToPhonemes(ctypes.byref(pointer), _CHARS_UTF8,
+                                                          mode)
+                    if out:
+                        clauses.append(out.decode("utf-8", errors="replace"))
+            finally:
+                if voice is not None:
+                    self._lib.espeak_SetVoiceByName(VOICE)
         return " ".join(c.strip() for c in clauses if c.strip())
 
     def guess(self, word: str) -> tuple[Phone, ...]:
