@@ -113,8 +113,11 @@ def test_events_map_to_arpabet_with_doubles_merged_and_numbers_kept_as_written()
         (Phone("F"), 0.01, 0.06, 0), (Phone("AO", 1), 0.06, 0.15, 0),
         (Phone("R"), 0.15, 0.24, 0), (Phone("T"), 0.24, 0.28, 1),
         (Phone("UW", 1), 0.28, 0.4, 1), (None, 0.4, 0.5, None)]
-    with pytest.raises(SynthError, match=r"no ARPAbet equivalent: /ʁ/"):
-        speech_timing([_RawEvent(1, 0, 1, 1, ""), _RawEvent(7, 0, 1, 0, "ʁ")], "r", 0.1)
+    # A sound the IPA inventory lacks (a click) is an error naming it; /ʁ/ is in it.
+    with pytest.raises(SynthError, match=r"spoke sounds the IPA inventory lacks: /ʘ/"):
+        speech_timing([_RawEvent(1, 0, 1, 1, ""), _RawEvent(7, 0, 1, 0, "ʘ")], "r", 0.1)
+    _, phones = speech_timing([_RawEvent(1, 0, 1, 1, ""), _RawEvent(7, 0, 1, 0, "ʁ")], "r", 0.1)
+    assert phones[0].phone.text == "/ʁ/"
 
 
 def test_the_script_of_speech_has_its_times_words_and_audio(speech, tmp_path):

@@ -289,3 +289,57 @@ def unmapped(names, lang: str, inventory: Inventory | None = None) -> list[str]:
         except IpaError:
             missing.append(name)
     return missing
+
+
+# -- which writing a voice reads ------------------------------------------------------------
+
+#: The writing systems (Unicode script names) each language's voice reads besides Latin
+#: letters, which every voice reads (espeak-ng switches to English or spells them).
+WRITINGS = {"ru": {"CYRILLIC"}, "el": {"GREEK"}, "ar": {"ARABIC"}, "hi": {"DEVANAGARI"},
+            "cmn": {"CJK"}, "ja": {"HIRAGANA", "KATAKANA", "KATAKANA-HIRAGANA"},
+            "ko": {"HANGUL"}}
+#: The language that reads each writing system, and its name for messages.
+READERS = {"CYRILLIC": ("ru", "Cyrillic letters"), "GREEK": ("el", "Greek letters"),
+           "ARABIC": ("ar", "Arabic letters"), "DEVANAGARI": ("hi", "Devanagari letters"),
+           "CJK": ("cmn", "Han characters"), "HIRAGANA": ("ja", "Japanese kana"),
+           "KATAKANA": ("ja", "Japanese kana"), "KATAKANA-HIRAGANA": ("ja", "Japanese kana"),
+           "HANGUL": ("ko", "Hangul")}
+_WRITTEN = re.compile(r"\w+")
+
+
+def writing_of(char: str) -> str:
+    """The Unicode script of a letter, as the first word of its name (LATIN, CJK, ...)."""
+    return unicodedata.name(char, "UNKNOWN").split(" ", 1)[0]
+
+
+@dataclass(frozen=True)
+class Unreadable:
+    """A word a voice cannot read: the ``word``, its ``start`` in the text, what it is
+    written in (``writing``, e.g. "Japanese kana") and the language that reads it
+    (``reader``, e.g. ``ja``; None when none of the 20 does)."""
+
+    word: str
+    start: int
+    writing: str
+    reader: str | None
+
+
+def unreadable(text: str, lang: str) -> Unreadable | None:
+    """The first word of ``text`` written in letters the ``lang`` voice (a language code or
+    voice name) cannot read, or None. Latin letters and the voice's own writing are read;
+    a language outside the 20 known ones reads anything (it is not checked)."""
+    lang = language_of(lang)
+    known = set(WRITINGS) | {"en", "de", "fr", "es", "it", "pt", "nl", "sv", "pl", "cs",
+                             "tr", "fi", "vi"}
+    if lang not in known:
+        return None
+    own = WRITINGS.get(lang, set()) | {"LATIN"}
+    for match in _WRITTEN.finditer(text):
+        for char in match.group():
+            if not char.isalpha():
+                continue
+            writing = writing_of(char)
+            if writing not in own:
+                reader, name = READERS.get(writing, (None, writing.lower() + " letters"))
+                return Unreadable(match.group(), match.start(), name, reader)
+    return None

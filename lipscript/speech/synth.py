@@ -7,8 +7,10 @@ espeak-ng (its C library through ctypes, loaded as for letter to sound, :mod:`.l
 spoken, with the audio (mono, 16-bit, at the library's rate, 22.05 kHz) and the event
 stream the synthesiser reports while it speaks: a WORD event where each word starts (its
 position in the text) and a PHONEME event where each phoneme starts, in milliseconds of the
-audio, named in IPA. The phonemes are mapped to ARPAbet by the letter-to-sound table
-(``data/ipa_arpabet.yaml``); an unnamed phoneme is a pause.
+audio, named in IPA. An English voice's phonemes are mapped to ARPAbet by the
+letter-to-sound table (``data/ipa_arpabet.yaml``), any voice's through the IPA inventory
+(:func:`lipscript.speech.ipa.phones_from_espeak`: ARPAbet where the phone is one, else the
+script's IPA syntax ``/y/``); an unnamed phoneme is a pause.
 
 :class:`Speech` is what comes back: the audio, the words, and the phones in time order,
 each phone ending where the next begins (the last at the end of the audio). Nothing here
@@ -29,7 +31,8 @@ import numpy as np
 from ..errors import LipscriptError
 from ..options import SPEECH_DEFAULT_VOICE, SPEECH_DEFAULT_WPM, SPEECH_MAX_WPM, SPEECH_MIN_WPM
 from .arpabet import Phone
-from .lts import INSTALL_HINT, VOICE, GuessError, ipa_to_arpabet, letter_to_sound
+from .ipa import IpaError, phones_from_espeak, unreadable
+from .lts import INSTALL_HINT, VOICE, GuessError, letter_to_sound
 
 #: espeak-ng's constants (speak_lib.h).
 _EVENT_LIST_TERMINATED, _EVENT_WORD, _EVENT_END, _EVENT_PHONEME = 0, 1, 5, 7
@@ -150,11 +153,12 @@ class Synthesizer:
         self._lib = lib
         self.sample_rate = engine.sample_rate
 
-    def _pronounce(self, word: str):
-        """The phones espeak-ng's rules give ``word`` alone (None when they do not map)."""
+    def _pronounce(self, word: str, voice: str = VOICE.decode()):
+        """The phones espeak-ng's rules for ``voice`` give ``word`` alone (None when they do
+        not map)."""
         try:
-            return ipa_to_arpabet(self._engine.ipa(word))
-        except GuessError:
+            return phones_from_espeak(self._engine.ipa(word, voice=voice), voice)
+        except (GuessError, IpaError):
             return None
 
     def _set_voice(self, voice: str, languages) -> bool:
@@ -233,8 +237,9 @@ class Synthesizer:
         samples = np.concatenate(chunks) if chunks else np.zeros(0, np.int16)
         if not len(samples):
             raise SynthError("error: espeak-ng spoke nothing: the text has no words")
-        words, phones = speech_timing(events, text, len(samples) / self.sample_rate)
-        phones = restore_clipped_endings(words, phones, self._pronounce)
+        words, phones = speech_timing(events, text, len(samples) / self.sample_rate, voice)
+        phones = restore_clipped_endings(words, phones,
+                                         lambda word: self._pronounce(word, voice))
         return Speech(samples.astype(np.int16), self.sample_rate, words, phones, voice,
                       int(rate), text)
 
@@ -262,26 +267,31 @@ def _written_word(tokens, position: int) -> str:
     return tokens[-1][2] if tokens else ""
 
 
-def speech_timing(events, text: str, total: float):
+def speech_timing(events, text: str, total: float, voice: str = DEFAULT_VOICE):
     """(words, phones) of an espeak-ng event stream (:class:`_RawEvent` in stream order) for
-    ``text``, whose audio lasts ``total`` s.
+    ``text`` spoken by ``voice``, whose audio lasts ``total`` s.
 
     A phoneme belongs to the latest WORD event before it in the stream, until a pause; it
-    lasts until the next phoneme (the last until ``total``). A phoneme the IPA table maps to
-    several ARPAbet phones is shared evenly between them; a phone that repeats the one
-    before it in the same word is merged into it (espeak-ng writes /ɑːɹɹ/ and the like).
+    lasts until the next phoneme (the last until ``total``). A phoneme that maps to several
+    phones (:func:`~lipscript.speech.ipa.phones_from_espeak`) is shared evenly between them,
+    one that maps to none (a mark alone, ``ʲ``; a language switch) gives its time to the
+    phone before it; a phone that repeats the one before it in the same word is merged into
+    it (espeak-ng writes /ɑːɹɹ/ and the like).
     """
     tokens = [(m.start(), m.end(), m.group()) for m in _WRITTEN_WORD.finditer(text)]
     starts = [e for e in events if e.type == _EVENT_PHONEME]
     word_texts: list[str] = []
     phone_word: list[int | None] = []
     current = None
+    # A pause ends the word, unless it takes no time (espeak-ng's German voice reports one
+    # at the first word's start, after its WORD event).
+    following = {id(e): n.ms for e, n in zip(starts, starts[1:])}
     for event in events:
         if event.type == _EVENT_WORD:
             word_texts.append(_written_word(tokens, max(event.text_position - 1, 0)))
             current = len(word_texts) - 1
         elif event.type == _EVENT_PHONEME:
-            if not event.name:
+            if not event.name and following.get(id(event), event.ms + 1) > event.ms:
                 current = None
             phone_word.append(current)
     times = [e.ms / 1000 for e in starts] + [total]
@@ -296,9 +306,15 @@ def speech_timing(events, text: str, total: float):
             phones.append(SpokenPhone(None, "", start, end, None))
             continue
         try:
-            mapped = ipa_to_arpabet(event.name)
-        except GuessError:
+            mapped = phones_from_espeak(event.name, voice)
+        except IpaError:
             unknown.append(event.name)
+            continue
+        if not mapped:
+            if phones:
+                last = phones[-1]
+                phones[-1] = SpokenPhone(last.phone, last.ipa + event.name, last.start, end,
+                                         last.word)
             continue
         step = (end - start) / len(mapped)
         for k, phone in enumerate(mapped):
@@ -314,9 +330,9 @@ def speech_timing(events, text: str, total: float):
                 phones.append(piece)
     if unknown:
         names = ", ".join(f"/{n}/" for n in dict.fromkeys(unknown))
-        raise SynthError(f"error: espeak-ng spoke sounds with no ARPAbet equivalent: {names}\n"
-                         "  hint: lipscript maps American English sounds "
-                         "(lipscript/speech/data/ipa_arpabet.yaml); use an English voice")
+        raise SynthError(f"error: espeak-ng's voice '{voice}' spoke sounds the IPA inventory "
+                         f"lacks: {names}\n  hint: add them to the ipa: section of "
+                         "visemes/phonemes.yaml (docs/language.md, \"The IPA inventory\")")
     words = []
     for index, text_of_word in enumerate(word_texts):
         own = [p for p in phones if p.word == index]
@@ -338,6 +354,7 @@ def synthesize(text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM) -
     import sys
 
     synthesizer()  # a missing espeak-ng is reported here, before a process is started
+    check_readable(text, voice)
     request = json.dumps({"text": text, "voice": voice, "rate": int(rate)})
     result = subprocess.run([sys.executable, "-m", __name__], input=request.encode("utf-8"),
                             capture_output=True, timeout=600)
@@ -346,6 +363,20 @@ def synthesize(text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM) -
         raise SynthError(message if message.startswith("error:") else
                          f"error: the espeak-ng process failed: {message[-300:]}")
     return _speech_from_json(result.stdout)
+
+
+def check_readable(text: str, voice: str) -> None:
+    """A :class:`SynthError` naming the first word of ``text`` the ``voice`` cannot read
+    (Japanese text for an English voice, which espeak-ng would speak as "Japanese letter")
+    and the voice that reads it."""
+    found = unreadable(text, voice)
+    if found is None:
+        return
+    hint = (f"the {found.reader} voice reads it: --voice {found.reader} (in a script, "
+            f"@lang {found.reader})" if found.reader else
+            "none of espeak-ng's voices lipscript knows reads it")
+    raise SynthError(f"error: the voice '{voice}' cannot read '{found.word}' "
+                     f"({found.writing})\n  hint: {hint}")
 
 
 def _speech_to_json(speech: Speech) -> bytes:
