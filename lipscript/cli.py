@@ -184,6 +184,9 @@ def _add_text_command(sub) -> None:
     p.add_argument("--lexicon", action="append", default=[], metavar="FILE",
                    help="a pronouncing dictionary in CMU format that overrides the "
                         "built-in one (may repeat)")
+    p.add_argument("--lang", metavar="CODE", type=_lang_type,
+                   help="the words' language: espeak-ng's phones and durations for it (fr, de, "
+                        "cmn...; default English, the CMU dictionary)")
     p.set_defaults(handler=_cmd_text)
 
 
@@ -196,6 +199,9 @@ def _add_lexicon_command(sub) -> None:
                    help="use the script's @pron and @lexicon entries first")
     p.add_argument("--json", action="store_true",
                    help='print [{"word", "variant", "phonemes", "source", "origin"}]')
+    p.add_argument("--lang", metavar="CODE", type=_lang_type,
+                   help="the words' language: espeak-ng's letter to sound for it (fr, de, "
+                        "cmn...; default English, the CMU dictionary)")
     p.set_defaults(handler=_cmd_lexicon)
 
 
@@ -451,18 +457,28 @@ def _cmd_check(args) -> int:
     return check_files(args.files, out=sys.stdout, err=sys.stderr)
 
 
+def _lang_type(text: str) -> str:
+    """``--lang CODE``: a language code as espeak-ng names its voices."""
+    import re
+
+    if not re.fullmatch(r"[A-Za-z]{2,3}(?:-[A-Za-z0-9]+)*", text):
+        raise argparse.ArgumentTypeError(f"'{text}' is not a language code (fr, de, pt-br, "
+                                         "cmn, ...)")
+    return text.lower()
+
+
 def _cmd_text(args) -> int:
     from .commands import text_command
 
     return text_command(args.text, args.output, args.rate, args.lexicon, out=sys.stdout,
-                        err=sys.stderr)
+                        err=sys.stderr, lang=args.lang)
 
 
 def _cmd_lexicon(args) -> int:
     from .commands import lexicon_command
 
     return lexicon_command(args.words, args.lexicon, args.script, args.json, out=sys.stdout,
-                           err=sys.stderr)
+                           err=sys.stderr, lang=args.lang)
 
 
 def _cmd_plan(args) -> int:
@@ -654,6 +670,9 @@ def _add_speech_commands(sub) -> None:
     p.add_argument("--voice", metavar="NAME",
                    help=f"an espeak-ng voice (default {options.SPEECH_DEFAULT_VOICE}; a "
                         "variant after '+': en-us+f3)")
+    p.add_argument("--lang", metavar="CODE", type=_lang_type,
+                   help="the language to speak: its espeak-ng voice, where --voice names "
+                        "none (fr, de, cmn...)")
     p.add_argument("--rate", type=_wpm_type, metavar="WPM",
                    help=f"words per minute, {options.SPEECH_MIN_WPM} to "
                         f"{options.SPEECH_MAX_WPM} (default {options.SPEECH_DEFAULT_WPM})")
@@ -742,7 +761,7 @@ def _cmd_say(args) -> int:
 
     check_script_target(args.lips, [args.output, args.wav])
     check_sound_output(args.output, args.wav)
-    speech = speak(args.text, args.voice, args.rate)
+    speech = speak(args.text, args.voice or args.lang, args.rate)
     sound = Audio(speech.samples.astype("float32") / 32768.0, speech.sample_rate)
     wav = args.wav or (str(Path(args.lips).with_suffix(".wav")) if args.lips else None)
     with tempfile.TemporaryDirectory(prefix="lipc-say-") as folder:

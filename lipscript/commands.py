@@ -429,9 +429,10 @@ def _exact_rate(fps: float) -> Fraction:
 # -- words: lipc text, lipc lexicon --------------------------------------------------------
 
 
-def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
+def text_script(text: str, rate=None, lexicons=(), lang=None) -> tuple[str, object]:
     """The editable script of ``text`` (``lipc text``): (its text, the parsed words'
-    Script). ``rate`` is ``@rate``'s value as text; ``lexicons`` user lexicon paths.
+    Script). ``rate`` is ``@rate``'s value as text; ``lexicons`` user lexicon paths;
+    ``lang`` the words' language (``@lang``: espeak-ng's phones and durations for it).
     Raises :class:`ScriptError` (filename ``<text>``) for words it cannot pronounce."""
     from pathlib import Path
 
@@ -440,6 +441,7 @@ def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
 
     lines = [f"@rate {rate}"] if rate is not None else []
     lines += [f"@lexicon {Path(p).resolve()}" for p in lexicons]
+    lines += [f"@lang {lang}"] if lang is not None else []
     if text == "-":
         import sys
 
@@ -464,10 +466,7 @@ def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
                                             for w in script.warnings))
     shown = " ".join(body)
     header = [f"# {shown}" if len(shown) <= 90 else f"# {shown[:87]}...",
-              "# Written by lipc text: ARPAbet phonemes with their durations (s) from the "
-              "duration model",
-              f"# (Klatt's rules{'' if rate is None else f', @rate {rate}'}, on a 10 ms grid); "
-              "`|` ends a word. Edit freely.",
+              *(_text_header(rate) if lang is None else _foreign_header(rate, lang)),
               # A fixed rate, as lipc say, align and import write: the exact period of
               # phones on a 10 ms grid would be 100 fps.
               f"@fps {SPEECH_DEFAULT_FPS}"]
@@ -476,6 +475,20 @@ def text_script(text: str, rate=None, lexicons=()) -> tuple[str, object]:
 
     lead_in = f"_({SPEECH_REST:g}) # at rest before the first word"
     return "\n".join(header + [lead_in] + phrase_lines(script)) + "\n", script
+
+
+def _text_header(rate) -> list[str]:
+    return ["# Written by lipc text: ARPAbet phonemes with their durations (s) from the "
+            "duration model",
+            f"# (Klatt's rules{'' if rate is None else f', @rate {rate}'}, on a 10 ms grid); "
+            "`|` ends a word. Edit freely."]
+
+
+def _foreign_header(rate, lang) -> list[str]:
+    return [f"# Written by lipc text --lang {lang}: espeak-ng's phones (ARPAbet, else IPA "
+            "between slashes) with its",
+            f"# own durations (s{'' if rate is None else f', @rate {rate}'}, on a 10 ms grid); "
+            "`|` ends a word. Edit freely."]
 
 
 def _in_text(diagnostic, body: list[str], header_lines: int):
@@ -494,13 +507,14 @@ def _in_text(diagnostic, body: list[str], header_lines: int):
     return replace(diagnostic, span=moved, source_line=body[line - 1])
 
 
-def text_command(text: str, output, rate, lexicons, out: TextIO, err: TextIO) -> int:
+def text_command(text: str, output, rate, lexicons, out: TextIO, err: TextIO,
+                 lang=None) -> int:
     """``lipc text``: write the script of ``text`` to ``output`` (atomically), or to
-    ``out`` when ``output`` is None or ``-``."""
+    ``out`` when ``output`` is None or ``-``; ``lang`` the words' language."""
     from .atomic import refuse_input, write_atomically
 
     refuse_input(output, lexicons)   # before any work: never write over a --lexicon
-    written, script = text_script(text, rate, lexicons)
+    written, script = text_script(text, rate, lexicons, lang)
     if script.warnings:
         print("\n".join(w.render() for w in script.warnings), file=err)
     if output is None or str(output) == "-":
@@ -514,11 +528,20 @@ def text_command(text: str, output, rate, lexicons, out: TextIO, err: TextIO) ->
     return 0
 
 
+def _pron_phones(text: str):
+    """A script's ``@pron`` phones as written back (ARPAbet, IPA between slashes)."""
+    from .speech.arpabet import Phone, parse_phones
+
+    return tuple(Phone(t) if t.startswith("/") else parse_phones([t])[0] for t in text.split())
+
+
 def lexicon_command(words, lexicons, script_path, as_json: bool, out: TextIO,
-                    err: TextIO) -> int:
+                    err: TextIO, lang=None) -> int:
     """``lipc lexicon``: every pronunciation of each word and where it came from (the
     script's ``@pron`` and ``@lexicon`` when ``script_path`` is given, then
-    ``lexicons``, then the dictionary, then a guess). Exit 1 if a word has none."""
+    ``lexicons``, then the dictionary, then a guess; with ``lang`` not English, the
+    ``@pron`` entries then espeak-ng's letter to sound for it). Exit 1 if a word has
+    none."""
     from pathlib import Path
 
     from .errors import LipscriptError
@@ -532,8 +555,9 @@ def lexicon_command(words, lexicons, script_path, as_json: bool, out: TextIO,
             script = load_checked(script_path)
             folder = Path(script_path).parent
             loaded += [UserLexicon.load(folder / p) for p in script.directives.lexicons]
-            prons = {w: Pronunciation(parse_phones(text.split()), "@pron",
+            prons = {w: Pronunciation(_pron_phones(text), "@pron",
                                       f"{script_path}") for w, text in script.directives.prons}
+            lang = lang or script.directives.lang
         loaded += [UserLexicon.load(p) for p in lexicons]
     except LexiconError as error:
         raise LipscriptError(str(error)) from None
@@ -545,7 +569,7 @@ def lexicon_command(words, lexicons, script_path, as_json: bool, out: TextIO,
             stem, _, digits = word[:-1].rpartition("(")
             variant = int(digits)
         try:
-            found = explain(stem, lexicon)
+            found = explain(stem, lexicon, lang=lang)
         except UnknownWord as error:
             status = 1
             print(f"lipc lexicon: {error}", file=err)

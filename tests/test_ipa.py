@@ -62,7 +62,7 @@ def test_english_keeps_its_arpabet_table():
 def test_ipa_phones_in_a_script():
     script = parse("/ˈy/(0.12) /yː/ /ʁ/ /p/ /β/ /ɑ̃/ /p/.start AA1")
     poses = script.poses
-    assert [p.phoneme.viseme for p in poses] == ["ou", "ou", "kk", "PP", "PP", "aa", "PP", "aa"]
+    assert [p.phoneme.viseme for p in poses] == ["ww", "ww", "kk", "PP", "PP", "aa", "PP", "aa"]
     assert poses[0].duration == pytest.approx(0.12)
     assert float(poses[1].phoneme.duration) == 0.24        # /y/ 160 ms, long: 1.5 x
     assert poses[3].phoneme.plosive and poses[3].is_bare_plosive

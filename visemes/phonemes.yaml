@@ -95,8 +95,8 @@ ipa:
   "əʊ": {as: OW, why: "diphthong, mid to close back: rounded lips"}
   "ɔɪ": {as: OY, why: "diphthong from open-mid back rounded: rounded lips first"}
   # vowels of their own
-  "y": {viseme: ou, ms: 160, vowel: true, why: "close front rounded: /u/'s rounded, protruded lips; the tongue front as for /i/ (the library's vowels carry no tongue target of their own, so ou's tongue is ih's)"}
-  "ʏ": {viseme: ou, ms: 140, vowel: true, why: "near-close front rounded: /ʊ/'s rounded lips, the tongue front"}
+  "y": {viseme: ww, ms: 160, vowel: true, why: "close front rounded: /u/'s rounded, protruded lips; the tongue front as for /i/ (the library's vowels carry no tongue target of their own, so ou's tongue is ih's)"}
+  "ʏ": {viseme: ww, ms: 140, vowel: true, why: "near-close front rounded: /ʊ/'s rounded lips, the tongue front"}
   "ʉ": {viseme: ou, ms: 160, vowel: true, why: "close central rounded: rounded, protruded lips"}
   "ø": {viseme: oh, ms: 180, vowel: true, why: "close-mid front rounded: /o/'s rounded lips, the tongue front"}
   "ɵ": {viseme: oh, ms: 150, vowel: true, why: "close-mid central rounded: rounded lips"}

@@ -61,7 +61,9 @@ class Directives:
     ``audio`` the ``@audio`` sound file as written (relative to the script's folder);
     ``blink`` ``on`` or ``off`` (``@blink``: whether the eyes blink); ``head`` ``natural``
     or ``still``, ``gaze`` ``camera`` or ``still``, ``brows`` ``on`` or ``off`` (``@head``,
-    ``@gaze``, ``@brows``: the head's motion, the eyes' aim and the brows' raises).
+    ``@gaze``, ``@brows``: the head's motion, the eyes' aim and the brows' raises);
+    ``lang`` the language of quoted words (``@lang fr``: espeak-ng's rules for it; None:
+    English, the CMU dictionary).
     """
 
     fps: Fraction | None = None
@@ -78,6 +80,7 @@ class Directives:
     head: str | None = None
     gaze: str | None = None
     brows: str | None = None
+    lang: str | None = None
 
 
 @dataclass(frozen=True)

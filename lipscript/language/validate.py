@@ -43,6 +43,8 @@ _DIRECTIVE_FORMS = {
     "head": "@head " + "|".join(HEADS) + " (whether the head moves with the speech; default natural)",
     "gaze": "@gaze " + "|".join(GAZES) + " (whether the eyes keep to the camera; default camera)",
     "brows": "@brows " + "|".join(BROWS) + " (whether the brows rise on accents; default on)",
+    "lang": "@lang CODE (the language of quoted words, read by espeak-ng's rules for it: "
+            "@lang fr; default English, the CMU dictionary)",
 }
 #: Directives that may be given more than once.
 _REPEATABLE = ("lexicon", "pron")
@@ -86,7 +88,7 @@ def build_script(items, source: Source, table: PhonemeTable, folder: Path | None
             if pronouncer is None:
                 lexicon, problems = build_lexicon(prons, lexicon_paths, source, folder)
                 diagnostics.extend(problems)
-                pronouncer = Pronouncer(lexicon, source)
+                pronouncer = Pronouncer(lexicon, source, lang=values.get("lang"), table=table)
             tokens.append(_check_words(item, source, pronouncer, diagnostics))
             seen_pose = True
         else:
@@ -439,7 +441,17 @@ def _rate_value(argument: str):
         raise ValueError(str(error)) from None
 
 
+def _lang_value(text: str) -> str:
+    """``@lang CODE``: a language code as espeak-ng names its voices (``fr``, ``pt-br``,
+    ``cmn``); whether espeak-ng has it is checked where a word needs it."""
+    code = text.strip()
+    if not re.fullmatch(r"[A-Za-z]{2,3}(?:-[A-Za-z0-9]+)*", code):
+        raise ValueError(f"'{_cut(code)}' is not a language code (fr, de, pt-br, cmn, ...)")
+    return code.lower()
+
+
 _DIRECTIVE_VALUES = {
+    "lang": _lang_value,
     "rate": _rate_value,
     "fps": _fps_value,
     "default": _default_value,

@@ -29,6 +29,7 @@ from ..options import WORD_TIME_STEP
 from ..speech import durations as model
 from ..speech.arpabet import BILABIALS, PhoneError, Phone, parse_phones, phones_text
 from ..speech.lexicon import Lexicon, LexiconError, Pronunciation, UserLexicon
+from ..speech.ipa import IpaError, is_english, phones_from_ipa, unreadable
 from ..speech.lts import INSTALL_HINT, GuessError, letter_to_sound
 from ..speech.numbers import (CLOCK, DATE, NumberError, abbreviation_words, number_words,
                               symbol_words)
@@ -78,6 +79,10 @@ class Spoken:
     phones: tuple[Phone, ...]
     function: bool
     piece: WordPiece
+    #: Each phone's duration, ms, where the duration model does not time the word
+    #: (espeak-ng's own for a word of another language, @lang; the table's defaults for an
+    #: @pron in IPA); None: the model times it.
+    durations: tuple[float, ...] | None = None
 
 
 @dataclass
@@ -255,13 +260,19 @@ class Pronouncer:
     letter-to-sound fallback (None: unknown words are errors), by default espeak-ng when
     installed."""
 
-    def __init__(self, lexicon: Lexicon, source: Source, guesser="default"):
+    def __init__(self, lexicon: Lexicon, source: Source, guesser="default",
+                 lang: str | None = None, table: PhonemeTable | None = None):
         self.lexicon = lexicon
         self.source = source
         self._guesser = guesser
+        #: The words' language (``@lang``): None or English reads them by the dictionary.
+        self.lang = lang
+        self.table = table
         self.problems: list[Diagnostic] = []
         self.warnings: list[Diagnostic] = []
         self._guessed: dict[str, tuple[Phone, ...] | None] = {}
+        self._spoken_as: dict[str, tuple | None] = {}
+        self._unreadable_reported = False
 
     @property
     def guesser(self):
@@ -271,6 +282,13 @@ class Pronouncer:
 
     def spoken(self, piece: WordPiece) -> list[Spoken] | None:
         """The spoken words of ``piece``, or None after reporting why it has none."""
+        if not self._readable(piece):
+            return None
+        pinned = self.lexicon.prons.get(piece.text.lower())
+        if pinned is not None and _is_ipa(pinned):
+            return [self._timed_by_table(piece, pinned.phones)]
+        if self.lang is not None and not is_english(self.lang):
+            return self._foreign(piece)
         if piece.kind == "number":
             try:
                 words = number_words(piece.text)
@@ -292,6 +310,58 @@ class Pronouncer:
                 return [self._one(piece, piece.text, found)]
             return self._words_of(piece, [f"{c}." for c in piece.text.split(".") if c])
         return self._word(piece)
+
+    def _readable(self, piece: WordPiece) -> bool:
+        """Whether the words' language reads the letters ``piece`` is written in (else one
+        error naming the word and the @lang that reads it)."""
+        found = unreadable(piece.text, self.lang or "en")
+        if found is None:
+            return True
+        if self._unreadable_reported:   # one error: the first word, and what reads it
+            return False
+        self._unreadable_reported = True
+        language = self.lang or "en"
+        hint = (f"write @lang {found.reader} at the top of the script to read its words "
+                f"as {found.reader} (lipc say --voice {found.reader} speaks them)"
+                if found.reader else "none of espeak-ng's voices lipscript knows reads it")
+        self._error(piece, f"'{cut(found.word)}' is written in {found.writing}, which the "
+                    f"script's language ({language}) cannot read", (hint,))
+        return False
+
+    def _timed_by_table(self, piece: WordPiece, phones) -> Spoken:
+        """A word whose phones are pinned in IPA: timed by the table's default durations."""
+        table = self.table
+        ms = tuple(float(table.lookup(p.text).duration * 1000) if table is not None
+                   else 100.0 for p in phones)
+        return Spoken(piece.text, tuple(phones), False, piece, ms)
+
+    def _foreign(self, piece: WordPiece) -> list[Spoken] | None:
+        """A word of the script's language (``@lang``) as espeak-ng speaks it: its phones
+        and their durations from the synthesiser's events for the word alone (its letter
+        to sound, at the default rate; the script's @rate scales them)."""
+        from ..speech.synth import DEFAULT_WPM, SynthError, synthesizer
+
+        key = piece.text.lower()
+        if key not in self._spoken_as:
+            try:
+                speech = synthesizer().synthesize(piece.text, self.lang, DEFAULT_WPM)
+            except SynthError as error:
+                message = str(error).removeprefix("error: ").split("\n")[0]
+                self._spoken_as[key] = None
+                self._error(piece, f"cannot speak '{cut(piece.text)}' as {self.lang}: "
+                            f"{message}", (f"@lang names an espeak-ng language ({INSTALL_HINT})",))
+                return None
+            said = [p for p in speech.phones if p.phone is not None and p.word is not None]
+            self._spoken_as[key] = (tuple(p.phone for p in said),
+                                    tuple((p.end - p.start) * 1000.0 for p in said))
+        found = self._spoken_as[key]
+        if found is None:
+            return None
+        if not found[0]:
+            self._error(piece, f"espeak-ng's {self.lang} voice says nothing for "
+                        f"'{cut(piece.text)}'", (_pron_hint(key),))
+            return None
+        return [Spoken(piece.text, found[0], False, piece, found[1])]
 
     def _words_of(self, piece: WordPiece, words) -> list[Spoken] | None:
         spoken = []
@@ -466,6 +536,22 @@ def parse_pron(argument: str, line: int, column: int, source: Source
         offset = phones_part.index(text, offset)
         positions.append(start + offset)
         offset += len(text)
+    ipa = phones_part.strip()
+    if ipa.startswith("/"):
+        at = start + phones_part.index("/")
+        if len(ipa) < 3 or not ipa.endswith("/"):
+            return None, [source.error(Span(line, at, line, at + len(ipa)),
+                                       f"'{cut(ipa)}' is not IPA between slashes",
+                                       ("write @pron WORD = /IPA/, e.g. @pron bonjour = "
+                                        "/bɔ̃ˈʒuʁ/",))]
+        try:
+            phones = phones_from_ipa(ipa[1:-1])
+        except IpaError as error:
+            return None, [source.error(Span(line, at, line, at + len(ipa)),
+                                       f"cannot read the IPA '{cut(ipa)}': {error}",
+                                       ("the phoneme table's ipa: section lists the IPA "
+                                        "phones (docs/language.md, \"The IPA inventory\")",))]
+        return (word.lower(), Pronunciation(phones, "@pron", f"line {line}")), []
     try:
         phones = parse_phones(texts)
     except PhoneError as error:
@@ -476,6 +562,12 @@ def parse_pron(argument: str, line: int, column: int, source: Source
                  "carry a stress digit 0, 1 or 2"]
         return None, [source.error(Span(line, at, line, at + len(bad)), str(error), hints)]
     return (word.lower(), Pronunciation(phones, "@pron", f"line {line}")), []
+
+
+def _is_ipa(pronunciation: Pronunciation) -> bool:
+    """Whether a pinned pronunciation has IPA phones (``/y/``), which the duration model
+    cannot time."""
+    return any(p.symbol.startswith("/") for p in pronunciation.phones)
 
 
 def build_lexicon(prons, lexicons, source: Source, folder: Path | None
@@ -537,13 +629,20 @@ def expand_words(tokens, source: Source, table: PhonemeTable, rate
                     owners.append((token, entry))
                 else:
                     for spoken in entry:
-                        items.append(model.Word(spoken.phones, spoken.function))
+                        # A word timed already (espeak-ng's durations) is a break in the
+                        # model's phrase: its neighbours are timed without it.
+                        items.append(model.Word(spoken.phones, spoken.function)
+                                     if spoken.durations is None else model.Break())
                         owners.append((token, spoken))
         elif isinstance(token, PoseToken):
             items.append(model.Silence() if token.phoneme.symbol == REST_SYMBOL
                          else model.Break())
             owners.append(None)
     timed = model.time_utterance(items)
+    for index, owner in enumerate(owners):
+        durations = getattr(owner[1], "durations", None) if owner is not None else None
+        if durations is not None:
+            timed[index] = list(durations)
     factor = _rate_factor(rate, items, timed, owners)
     ms_of = {}
     for owner, value in zip(owners, timed):

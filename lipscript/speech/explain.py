@@ -31,9 +31,19 @@ class UnknownWord(Exception):
     """No source has the word; the message says what to do."""
 
 
-def explain(word: str, lexicon: Lexicon, guesser="default") -> list[Entry]:
+def explain(word: str, lexicon: Lexicon, guesser="default", lang: str | None = None
+            ) -> list[Entry]:
     """Every pronunciation of ``word`` from the first source that has one; a number or an
-    abbreviation is spelled out first. :class:`UnknownWord` when there is none."""
+    abbreviation is spelled out first. With ``lang`` (not English) a word the lexicon's
+    ``@pron`` entries lack is espeak-ng's letter to sound for that language.
+    :class:`UnknownWord` when there is none."""
+    from .ipa import is_english
+
+    if lang is not None and not is_english(lang):
+        pinned = lexicon.prons.get(word.lower())
+        if pinned is not None:
+            return [Entry(word, 1, pinned.text, pinned.source, pinned.origin)]
+        return [_foreign(word, lang, guesser)]
     try:
         spoken = number_words(word)
     except NumberError as error:
@@ -65,3 +75,22 @@ def explain(word: str, lexicon: Lexicon, guesser="default") -> list[Entry]:
     except GuessError as error:
         raise UnknownWord(f"cannot pronounce '{word}': {error}") from None
     return [Entry(word, 1, phones_text(phones), "guessed", guesser.name)]
+
+
+def _foreign(word: str, lang: str, guesser) -> Entry:
+    """espeak-ng's letter to sound for ``word`` in ``lang``, as script phones."""
+    from .ipa import IpaError, phones_from_espeak, unreadable
+
+    found = unreadable(word, lang)
+    if found is not None:
+        also = f" (--lang {found.reader} reads it)" if found.reader else ""
+        raise UnknownWord(f"'{found.word}' is written in {found.writing}, which {lang} cannot "
+                          f"read{also}")
+    guesser = letter_to_sound() if guesser == "default" else guesser
+    if guesser is None or not hasattr(guesser, "ipa"):
+        raise UnknownWord(f"'{word}': --lang {lang} needs espeak-ng ({INSTALL_HINT})")
+    try:
+        phones = phones_from_espeak(guesser.ipa(word, voice=lang), lang)
+    except (GuessError, IpaError) as error:
+        raise UnknownWord(f"'{word}': {error}") from None
+    return Entry(word, 1, phones_text(phones), "espeak-ng", f"{lang} letter to sound")

@@ -343,3 +343,31 @@ def unreadable(text: str, lang: str) -> Unreadable | None:
                 reader, name = READERS.get(writing, (None, writing.lower() + " letters"))
                 return Unreadable(match.group(), match.start(), name, reader)
     return None
+
+
+def _is_vowel(entry: IpaEntry) -> bool:
+    return entry.vowel or (entry.alias is not None and entry.alias.upper() in _ARPABET_VOWELS)
+
+
+def phones_from_ipa(text: str, lang: str = "", inventory: Inventory | None = None
+                    ) -> tuple[Phone, ...]:
+    """A word written in IPA (``@pron bonjour = /bɔ̃ˈʒuʁ/``: phones run together or apart,
+    syllable dots and stress marks where IPA puts them, before the syllable) -> script
+    phones; a stress mark goes on its syllable's vowel. :class:`IpaError` for a piece the
+    inventory lacks."""
+    inventory = inventory or load_inventory()
+    english = is_english(lang) if lang else False
+    phones: list[Phone] = []
+    for chunk in re.split(r"[\s.]+|(?=[ˈˌ])", text):
+        if not chunk:
+            continue
+        parsed = inventory.parse(chunk)
+        stress = parsed[0].stress if parsed else None
+        if stress is not None:
+            parsed[0] = IpaPhone(parsed[0].entry, None, parsed[0].length, parsed[0].nasal)
+            vowel = next((k for k, p in enumerate(parsed) if _is_vowel(p.entry)), None)
+            if vowel is not None:
+                p = parsed[vowel]
+                parsed[vowel] = IpaPhone(p.entry, stress, p.length, p.nasal)
+        phones.extend(script_phone(p, english) for p in parsed)
+    return tuple(phones)
