@@ -104,3 +104,49 @@ def test_front_rounded_vowels_protrude_with_the_width_of_u(tmp_path):
         assert len(runs) == (4 if voice == "fr" else 3), runs   # each such vowel
         for key, frames in runs:
             assert any(p >= 0.5 and w <= u_width + 0.2 for p, w in frames), (key, frames, u_width)
+
+
+@pytest.mark.slow
+def test_lipc_say_in_french_makes_a_video_that_plays(tmp_path, lipc):
+    from lipscript.video import probe_video
+
+    out, lips = tmp_path / "lune.mp4", tmp_path / "lune.lips"
+    result = lipc("say", "Une lune sur le mur.", "--voice", "fr", "-o", out, "--lips", lips,
+                  "--size", "64x48", "--quality", "draft")
+    assert result.returncode == 0, result.stderr
+    assert '"mur": M.start' in lips.read_text(encoding="utf-8") and "/ʁ/" in \
+        lips.read_text(encoding="utf-8")
+    assert probe_video(out).frame_count > 30
+
+
+def test_text_a_voice_cannot_read_is_one_error_naming_the_word_and_the_voice(capsys):
+    from lipscript.cli import main
+
+    assert main(["say", "こんにちは 世界", "-o", "x.mp4"]) == 1
+    assert capsys.readouterr().err == (
+        "error: the voice 'en-us' cannot read 'こんにちは' (Japanese kana)\n"
+        "  hint: the ja voice reads it: --voice ja (in a script, @lang ja)\n")
+
+
+def test_a_script_word_its_language_cannot_read_is_one_error():
+    from lipscript.errors import ScriptError
+
+    with pytest.raises(ScriptError) as caught:
+        parse('"hello こんにちは 世界"\n')
+    assert len(caught.value.diagnostics) == 1
+    assert str(caught.value) == (
+        "<string>:1:8: error: 'こんにちは' is written in Japanese kana, which the script's "
+        "language (en) cannot read\n\"hello こんにちは 世界\"\n       ^~~~~\n"
+        "  hint: write @lang ja at the top of the script to read its words as ja "
+        "(lipc say --voice ja speaks them)")
+
+
+def test_lang_words_are_espeaks_phones_and_an_ipa_pron_pins_one():
+    script = parse('@lang fr\n@pron bonjour = /bɔ̃ˈʒuʁ/\n"bonjour la lune"\n')
+    by_word = {}
+    for pose in script.poses:
+        by_word.setdefault(pose.word, []).append(pose.symbol)
+    assert by_word["bonjour"] == ["B", "B", "AO", "ZH", "UW1", "/ʁ/"]   # B: closure, release
+    assert by_word["lune"] == ["L", "/ˈy/", "N"]
+    with pytest.raises(Exception, match="is not a language code"):
+        parse('@lang 12\n"la lune"\n')

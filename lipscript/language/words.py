@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import re
+import unicodedata
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -37,8 +38,8 @@ from .ast import PoseToken, WordBoundary
 from .durations import DurationError, decimal_text, parse_duration
 from .phonemes import REST_SYMBOL, PhonemeTable
 
-_LONG_PAUSE = set(".?!…")
-_SHORT_PAUSE = set(",;:—–")
+_LONG_PAUSE = set(".?!…。！？।॥؟")
+_SHORT_PAUSE = set(",;:—–，、；：،؛·")
 _QUOTES = set("'\"“”‘’«»")
 #: A clock time or a date at the start of a number (not inside a longer one).
 _CLOCK_OR_DATE = re.compile(rf"(?<![0-9])(?:{DATE.pattern}|{CLOCK.pattern})(?![0-9:/])")
@@ -195,7 +196,9 @@ def _read_word(text, position, span, pieces, problems, source) -> int:
         pieces.append(WordPiece(text[position:end], span(position, end), kind="initialism"))
         return end
     end = position + 1
-    while end < len(text) and _WORD_CHAR.match(text[end]):
+    # A word's letters and its combining marks (Devanagari's vowel signs, ...).
+    while end < len(text) and (_WORD_CHAR.match(text[end])
+                               or unicodedata.category(text[end]).startswith("M")):
         end += 1
     while end > position + 1 and text[end - 1] in "-":
         end -= 1
@@ -351,7 +354,7 @@ class Pronouncer:
                 self._error(piece, f"cannot speak '{cut(piece.text)}' as {self.lang}: "
                             f"{message}", (f"@lang names an espeak-ng language ({INSTALL_HINT})",))
                 return None
-            said = [p for p in speech.phones if p.phone is not None and p.word is not None]
+            said = [p for p in speech.phones if p.phone is not None]   # the word alone
             self._spoken_as[key] = (tuple(p.phone for p in said),
                                     tuple((p.end - p.start) * 1000.0 for p in said))
         found = self._spoken_as[key]

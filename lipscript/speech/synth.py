@@ -31,7 +31,7 @@ import numpy as np
 from ..errors import LipscriptError
 from ..options import SPEECH_DEFAULT_VOICE, SPEECH_DEFAULT_WPM, SPEECH_MAX_WPM, SPEECH_MIN_WPM
 from .arpabet import Phone
-from .ipa import IpaError, phones_from_espeak, unreadable
+from .ipa import IpaError, is_english, phones_from_espeak, unreadable
 from .lts import INSTALL_HINT, VOICE, GuessError, letter_to_sound
 
 #: espeak-ng's constants (speak_lib.h).
@@ -155,9 +155,10 @@ class Synthesizer:
 
     def _pronounce(self, word: str, voice: str = VOICE.decode()):
         """The phones espeak-ng's rules for ``voice`` give ``word`` alone (None when they do
-        not map)."""
+        not map); an English voice's, American English's (as the dictionary)."""
+        rules = None if is_english(voice) else voice
         try:
-            return phones_from_espeak(self._engine.ipa(word, voice=voice), voice)
+            return phones_from_espeak(self._engine.ipa(word, voice=rules), voice)
         except (GuessError, IpaError):
             return None
 
@@ -282,17 +283,17 @@ def speech_timing(events, text: str, total: float, voice: str = DEFAULT_VOICE):
     starts = [e for e in events if e.type == _EVENT_PHONEME]
     word_texts: list[str] = []
     phone_word: list[int | None] = []
-    current = None
-    # A pause ends the word, unless it takes no time (espeak-ng's German voice reports one
-    # at the first word's start, after its WORD event).
-    following = {id(e): n.ms for e, n in zip(starts, starts[1:])}
+    current, started = None, False
     for event in events:
         if event.type == _EVENT_WORD:
             word_texts.append(_written_word(tokens, max(event.text_position - 1, 0)))
-            current = len(word_texts) - 1
+            current, started = len(word_texts) - 1, False
         elif event.type == _EVENT_PHONEME:
-            if not event.name and following.get(id(event), event.ms + 1) > event.ms:
+            # A pause ends the word, unless the word has no phone yet: espeak-ng's voices
+            # report the utterance's opening pause after its first WORD event.
+            if not event.name and started:
                 current = None
+            started = started or bool(event.name)
             phone_word.append(current)
     times = [e.ms / 1000 for e in starts] + [total]
     phones: list[SpokenPhone] = []
