@@ -150,3 +150,19 @@ def test_lang_words_are_espeaks_phones_and_an_ipa_pron_pins_one():
     assert by_word["lune"] == ["L", "/ˈy/", "N"]
     with pytest.raises(Exception, match="is not a language code"):
         parse('@lang 12\n"la lune"\n')
+
+
+@pytest.mark.slow
+def test_every_espeak_voice_of_the_twenty_languages_speaks_with_every_phone_mapped():
+    """Each of espeak-ng's voices for the 20 languages (fr-be, pt-br, vi-vn-x-south, ...)
+    speaks its language's first sentence; a phone the inventory lacks would be an error."""
+    from lipscript.speech.ipa import language_of
+    from lipscript.speech.synth import synthesizer
+
+    engine = synthesizer()
+    voices = [v for v in engine.voices() if language_of(v) in LANGUAGES]
+    assert len(voices) >= 20
+    for voice in voices:
+        text = (DATA / f"{language_of(voice)}.txt").read_text(encoding="utf-8")
+        speech = engine.synthesize(text.split(".")[0].split("。")[0].split("।")[0], voice)
+        assert any(p.phone is not None for p in speech.phones), voice
