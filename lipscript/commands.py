@@ -545,7 +545,6 @@ def lexicon_command(words, lexicons, script_path, as_json: bool, out: TextIO,
     from pathlib import Path
 
     from .errors import LipscriptError
-    from .speech.arpabet import parse_phones
     from .speech.explain import UnknownWord, explain
     from .speech.lexicon import Lexicon, LexiconError, Pronunciation, UserLexicon
 

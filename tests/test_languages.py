@@ -18,7 +18,7 @@ from lipscript.speech.synth import synthesize
 from lipscript.talk import _closures_on_the_sound, at_rest, say_script
 
 sys.path.insert(0, str(Path(__file__).parent / "tools"))
-from lipsync import CLOSED, LipClock, stop_figures, summary  # noqa: E402
+from lipsync import LipClock, stop_figures, summary  # noqa: E402
 
 LANGUAGES = "en de fr es it pt nl sv pl cs ru tr fi el hi ar cmn ja ko vi".split()
 DATA = Path(__file__).resolve().parent / "data" / "languages"
