@@ -159,6 +159,7 @@ def _check_words(raw: RawWords, source: Source, pronouncer: Pronouncer,
             ("time the whole string, \"hello world\"(0.8), or its words, "
              "\"hello(0.3) world(0.5)\"",)))
         pending.ok = False
+    pronouncer.prepare(pieces)
     for piece in pieces:
         if hasattr(piece, "text"):
             spoken = pronouncer.spoken(piece)

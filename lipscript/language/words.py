@@ -276,6 +276,7 @@ class Pronouncer:
         self._guessed: dict[str, tuple[Phone, ...] | None] = {}
         self._spoken_as: dict[str, tuple | None] = {}
         self._unreadable_reported = False
+        self._connected: dict[int, tuple] = {}   # id(piece) -> (phones, ms) of its string
 
     @property
     def guesser(self):
@@ -314,6 +315,32 @@ class Pronouncer:
             return self._words_of(piece, [f"{c}." for c in piece.text.split(".") if c])
         return self._word(piece)
 
+    def prepare(self, pieces) -> None:
+        """For words of another language (``@lang``): speak a string's words together, so
+        that each word has the phones and durations espeak-ng gives it in connected speech
+        (stress and phrase-final lengthening where the phrase puts them). Where espeak-ng's
+        words are not the string's (it joined or split some), each word is spoken alone
+        instead (:meth:`_foreign`)."""
+        if self.lang is None or is_english(self.lang):
+            return
+        words = [p for p in pieces if isinstance(p, WordPiece)]
+        if not words or any(unreadable(p.text, self.lang) for p in words):
+            return
+        from ..speech.synth import DEFAULT_WPM, SynthError, synthesizer
+
+        text = " ".join(p.text if isinstance(p, WordPiece) else
+                        ("." if p.kind == "long" else ",") for p in pieces)
+        try:
+            speech = synthesizer().synthesize(text, self.lang, DEFAULT_WPM)
+        except SynthError:
+            return
+        if [w.text.lower() for w in speech.words] != [p.text.lower() for p in words]:
+            return
+        for index, piece in enumerate(words):
+            said = [p for p in speech.phones if p.word == index and p.phone is not None]
+            self._connected[id(piece)] = (tuple(p.phone for p in said),
+                                          tuple((p.end - p.start) * 1000.0 for p in said))
+
     def _readable(self, piece: WordPiece) -> bool:
         """Whether the words' language reads the letters ``piece`` is written in (else one
         error naming the word and the @lang that reads it)."""
@@ -340,10 +367,13 @@ class Pronouncer:
 
     def _foreign(self, piece: WordPiece) -> list[Spoken] | None:
         """A word of the script's language (``@lang``) as espeak-ng speaks it: its phones
-        and their durations from the synthesiser's events for the word alone (its letter
-        to sound, at the default rate; the script's @rate scales them)."""
+        and their durations from the synthesiser's events, at its default rate (the
+        script's @rate scales them): in its string (:meth:`prepare`), else alone."""
         from ..speech.synth import DEFAULT_WPM, SynthError, synthesizer
 
+        connected = self._connected.get(id(piece))
+        if connected is not None and connected[0]:
+            return [Spoken(piece.text, connected[0], False, piece, connected[1])]
         key = piece.text.lower()
         if key not in self._spoken_as:
             try:
