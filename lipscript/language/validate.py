@@ -19,7 +19,7 @@ from ..options import (BLINKS, BROWS, GAZES, HEADS, INTERPOLATIONS, MAX_FPS, MAX
 from .ast import Directives, PoseToken, Script, WordBoundary
 from .durations import DURATION_HINT, MAX_NUMBER_TEXT, DurationError, parse_duration
 from .parser import RawBoundary, RawDirective, RawLabel, RawPose, RawWords
-from .phonemes import REST_SYMBOL, STRESS_DIGIT, PhonemeTable
+from .phonemes import REST_SYMBOL, STRESS_DIGIT, PhonemeTable, is_ipa_symbol
 from .words import PendingWords, Pronouncer, build_lexicon, expand_words, parse_pron, read_string
 
 _DIRECTIVE = re.compile(r"@(?P<name>\S*)(?P<gap>\s*)(?P<argument>.*?)\s*$")
@@ -43,6 +43,8 @@ _DIRECTIVE_FORMS = {
     "head": "@head " + "|".join(HEADS) + " (whether the head moves with the speech; default natural)",
     "gaze": "@gaze " + "|".join(GAZES) + " (whether the eyes keep to the camera; default camera)",
     "brows": "@brows " + "|".join(BROWS) + " (whether the brows rise on accents; default on)",
+    "lang": "@lang CODE (the language of quoted words, read by espeak-ng's rules for it: "
+            "@lang fr; default English, the CMU dictionary)",
 }
 #: Directives that may be given more than once.
 _REPEATABLE = ("lexicon", "pron")
@@ -86,7 +88,7 @@ def build_script(items, source: Source, table: PhonemeTable, folder: Path | None
             if pronouncer is None:
                 lexicon, problems = build_lexicon(prons, lexicon_paths, source, folder)
                 diagnostics.extend(problems)
-                pronouncer = Pronouncer(lexicon, source)
+                pronouncer = Pronouncer(lexicon, source, lang=values.get("lang"), table=table)
             tokens.append(_check_words(item, source, pronouncer, diagnostics))
             seen_pose = True
         else:
@@ -157,6 +159,7 @@ def _check_words(raw: RawWords, source: Source, pronouncer: Pronouncer,
             ("time the whole string, \"hello world\"(0.8), or its words, "
              "\"hello(0.3) world(0.5)\"",)))
         pending.ok = False
+    pronouncer.prepare(pieces)
     for piece in pieces:
         if hasattr(piece, "text"):
             spoken = pronouncer.spoken(piece)
@@ -185,7 +188,12 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
         stressed = STRESS_DIGIT.match(symbol)
         if stressed and stressed.group(1) in table:
             hints.insert(0, "stress digits 0, 1, 2 may follow vowels only")
-        diagnostics.append(source.error(symbol_span, f"unknown phoneme '{cut(symbol)}'", hints))
+        what = "phoneme"
+        if is_ipa_symbol(symbol):
+            what = "IPA phone"
+            problem = table.ipa_problem(symbol)
+            hints = ([problem] if problem else []) + hints
+        diagnostics.append(source.error(symbol_span, f"unknown {what} '{cut(symbol)}'", hints))
 
     state = None
     if raw.state is not None:
@@ -235,6 +243,8 @@ def _check_pose(raw: RawPose, source: Source, table: PhonemeTable, has_previous:
         ))
     if not ok:
         return None
+    if state is None and not raw.transition and phoneme.pose_state is not None:
+        state = phoneme.pose_state   # /β/: PP's release pose, the lips nearly closed
     return PoseToken(text, symbol, phoneme, raw.transition is not None, state, duration, span)
 
 
@@ -432,7 +442,17 @@ def _rate_value(argument: str):
         raise ValueError(str(error)) from None
 
 
+def _lang_value(text: str) -> str:
+    """``@lang CODE``: a language code as espeak-ng names its voices (``fr``, ``pt-br``,
+    ``cmn``); whether espeak-ng has it is checked where a word needs it."""
+    code = text.strip()
+    if not re.fullmatch(r"[A-Za-z]{2,3}(?:-[A-Za-z0-9]+)*", code):
+        raise ValueError(f"'{_cut(code)}' is not a language code (fr, de, pt-br, cmn, ...)")
+    return code.lower()
+
+
 _DIRECTIVE_VALUES = {
+    "lang": _lang_value,
     "rate": _rate_value,
     "fps": _fps_value,
     "default": _default_value,
