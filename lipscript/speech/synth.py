@@ -181,10 +181,12 @@ class Synthesizer:
                 index += 1
         return sorted(set(n for n in names if n))
 
-    def synthesize(self, text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM
-                   ) -> Speech:
+    def synthesize(self, text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM,
+                   keep_unmapped: bool = False) -> Speech:
         """Speak ``text`` with ``voice`` (an espeak-ng voice name, a variant after ``+``:
-        ``en-us+f3``) at ``rate`` words per minute."""
+        ``en-us+f3``) at ``rate`` words per minute. ``keep_unmapped``: a phoneme with no
+        script phone is kept by its IPA name (``phone`` None, ``word`` set) instead of
+        being an error (the warp aligner times espeak-ng's own phones, any language's)."""
         if not text.strip():
             raise SynthError("error: there is no text to speak")
         if not MIN_WPM <= rate <= MAX_WPM:
@@ -233,8 +235,10 @@ class Synthesizer:
         samples = np.concatenate(chunks) if chunks else np.zeros(0, np.int16)
         if not len(samples):
             raise SynthError("error: espeak-ng spoke nothing: the text has no words")
-        words, phones = speech_timing(events, text, len(samples) / self.sample_rate)
-        phones = restore_clipped_endings(words, phones, self._pronounce)
+        words, phones = speech_timing(events, text, len(samples) / self.sample_rate,
+                                      keep_unmapped)
+        if not keep_unmapped:  # its pronunciations are American English's
+            phones = restore_clipped_endings(words, phones, self._pronounce)
         return Speech(samples.astype(np.int16), self.sample_rate, words, phones, voice,
                       int(rate), text)
 
@@ -262,7 +266,7 @@ def _written_word(tokens, position: int) -> str:
     return tokens[-1][2] if tokens else ""
 
 
-def speech_timing(events, text: str, total: float):
+def speech_timing(events, text: str, total: float, keep_unmapped: bool = False):
     """(words, phones) of an espeak-ng event stream (:class:`_RawEvent` in stream order) for
     ``text``, whose audio lasts ``total`` s.
 
@@ -275,15 +279,18 @@ def speech_timing(events, text: str, total: float):
     starts = [e for e in events if e.type == _EVENT_PHONEME]
     word_texts: list[str] = []
     phone_word: list[int | None] = []
-    current = None
+    current, named = None, False
     for event in events:
         if event.type == _EVENT_WORD:
             word_texts.append(_written_word(tokens, max(event.text_position - 1, 0)))
-            current = len(word_texts) - 1
+            current, named = len(word_texts) - 1, False
         elif event.type == _EVENT_PHONEME:
-            if not event.name:
+            # A pause ends the word, unless it comes before the word's first sound (the
+            # German voice pauses after the first WORD event: "Über" would lose its word).
+            if not event.name and named:
                 current = None
-            phone_word.append(current)
+            named = named or bool(event.name)
+            phone_word.append(current if event.name else None)
     times = [e.ms / 1000 for e in starts] + [total]
     phones: list[SpokenPhone] = []
     unknown = []
@@ -298,7 +305,10 @@ def speech_timing(events, text: str, total: float):
         try:
             mapped = ipa_to_arpabet(event.name)
         except GuessError:
-            unknown.append(event.name)
+            if keep_unmapped:
+                phones.append(SpokenPhone(None, event.name, start, end, word))
+            else:
+                unknown.append(event.name)
             continue
         step = (end - start) / len(mapped)
         for k, phone in enumerate(mapped):
@@ -328,7 +338,8 @@ def speech_timing(events, text: str, total: float):
     return tuple(w for _, w in words), tuple(phones)
 
 
-def synthesize(text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM) -> Speech:
+def synthesize(text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM,
+               keep_unmapped: bool = False) -> Speech:
     """:meth:`Synthesizer.synthesize` in a fresh process, so that the same text always gives
     the same samples: espeak-ng's voice carries state from one utterance to the next inside
     a process (the phone times repeat, but the waveform and its last samples do not), and a
@@ -338,7 +349,8 @@ def synthesize(text: str, voice: str = DEFAULT_VOICE, rate: int = DEFAULT_WPM) -
     import sys
 
     synthesizer()  # a missing espeak-ng is reported here, before a process is started
-    request = json.dumps({"text": text, "voice": voice, "rate": int(rate)})
+    request = json.dumps({"text": text, "voice": voice, "rate": int(rate),
+                          "keep_unmapped": bool(keep_unmapped)})
     result = subprocess.run([sys.executable, "-m", __name__], input=request.encode("utf-8"),
                             capture_output=True, timeout=600)
     if result.returncode != 0:
@@ -385,7 +397,8 @@ def _serve_one_request() -> int:
 
     request = json.loads(sys.stdin.buffer.read().decode("utf-8"))
     try:
-        speech = synthesizer().synthesize(request["text"], request["voice"], request["rate"])
+        speech = synthesizer().synthesize(request["text"], request["voice"], request["rate"],
+                                          request.get("keep_unmapped", False))
     except SynthError as error:
         sys.stderr.write(str(error))
         return 1

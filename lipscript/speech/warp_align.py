@@ -1,0 +1,344 @@
+"""Alignment without a language model: espeak-ng's synthesis of the transcript, warped onto
+the recording (the method of aeneas).
+
+For a language PocketSphinx has no acoustic model for (it ships US English only), the
+transcript is spoken by espeak-ng in the language's voice (:mod:`.synth`: its audio, and a
+WORD and a PHONEME event where each word and phone starts), both signals are described by
+the same spectral features (MFCCs, librosa; each signal's coefficients normalised to zero
+mean and unit variance, so that a voice's timbre and a channel's colour weigh less than
+which sound is made), and dynamic time warping (librosa's) finds the cheapest monotone
+match of the synthesis's frames to the recording's. Every word and phone event of the
+synthesis is then carried through the path to the recording: a word where its first phone
+lands (a stop-initial word where its closure's silence starts, found in the synthesis's
+sound: :mod:`.closures`), each phone inside it likewise, so that word by word and phone by
+phone the recording's times follow the warp.
+
+Long recordings are warped twice (:func:`warp_path`): a coarse pass over frames of up to
+:data:`COARSE_HOP_MAX` s finds the path's course, then a fine pass at :data:`HOP` s runs
+in stretches of about :data:`CHUNK_SECONDS` s of recording, each between two points of the
+coarse path, so memory stays bounded (a frame pair costs 8 bytes, and one stretch's
+matrix at most a few million of them) and the time grows with the recording, not its
+square.
+
+The result (:class:`WarpAlignment`) keeps espeak-ng's IPA phone names; :func:`script_phones`
+is the one place they become a script's phones. :mod:`lipscript.talk` makes the script.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import LipscriptError
+from .lts import INSTALL_HINT
+
+#: The rate both signals are analysed at, Hz (the aligner's and the recording's reader's).
+SAMPLE_RATE = 16000
+#: The fine pass's frame step and analysis window, s.
+HOP, WINDOW = 0.005, 0.025
+#: MFCCs per frame (the first, the level, left out: loudness differs between voices).
+COEFFICIENTS = 13
+#: A recording whose fine cost matrix would exceed this many cells is warped in two passes.
+WHOLE_CELLS = 4_000_000
+#: The coarse pass's frame step: the fine step times this, or longer for a recording so
+#: long that the coarse matrix would exceed :data:`WHOLE_CELLS` (at most this many s).
+COARSE_FACTOR, COARSE_HOP_MAX = 8, 0.4
+#: The fine pass's stretches of recording, s, and how far past the coarse path's course
+#: each one's synthesis reaches on both sides, s.
+CHUNK_SECONDS, CHUNK_MARGIN = 12.0, 1.0
+#: The range of the level feature below the loudest frame, dB.
+LEVEL_RANGE = 60.0
+#: Silence put before and after both the synthesis and the recording, s, so that either's
+#: own silence at its ends has something to match (espeak-ng starts speaking at its first
+#: sample, a recording may too, or after a second); it is filled with seeded noise this
+#: far below full scale, dB, as a quiet room is.
+LEAD, LEAD_NOISE_DB = 0.4, -70.0
+#: The recording is silent when its loudest 25 ms window is below this, dBFS.
+SILENT_DB = -60.0
+#: espeak-ng's names of events that are not sounds: a switch of language, '(en)'.
+_SWITCH = "("
+
+
+class WarpError(LipscriptError):
+    """The recording cannot be warped onto the synthesis (silent, too short, no voice)."""
+
+
+@dataclass(frozen=True)
+class WarpedPhone:
+    """A phone of the transcript where the recording has it: ``ipa`` espeak-ng's name of
+    it, ``start``/``end`` s from the start of the recording."""
+
+    ipa: str
+    start: float
+    end: float
+
+
+@dataclass(frozen=True)
+class WarpedWord:
+    """A word of the transcript as espeak-ng read it (``text`` as written), ``index`` in
+    order, ``start``/``end`` s in the recording, and its ``phones``."""
+
+    index: int
+    text: str
+    start: float
+    end: float
+    phones: tuple[WarpedPhone, ...]
+
+
+@dataclass(frozen=True)
+class WarpAlignment:
+    """The warped words in order, the pauses between them ((start, end) s), the recording's
+    ``duration`` s, the ``voice`` the transcript was spoken with, and the ``cost``: the
+    path's mean distance per frame (normalised features: about 0.8 for the same words in
+    two voices, 1.3 and more for unrelated speech)."""
+
+    words: tuple[WarpedWord, ...]
+    pauses: tuple[tuple[float, float], ...]
+    duration: float
+    voice: str
+    cost: float
+
+
+def _librosa():
+    try:
+        import librosa
+    except ImportError:
+        raise WarpError("error: alignment without a language model needs librosa, which is "
+                        f"not installed\n  hint: {INSTALL_HINT}") from None
+    return librosa
+
+
+def resample(samples: np.ndarray, rate: int) -> np.ndarray:
+    """(n,) int16 or float samples at ``rate`` Hz -> (m,) float32 in [-1, 1] at
+    :data:`SAMPLE_RATE`."""
+    from math import gcd
+
+    from scipy.signal import resample_poly
+
+    x = np.asarray(samples)
+    x = x.astype(np.float32) / (32768.0 if x.dtype.kind in "iu" else 1.0)
+    if rate != SAMPLE_RATE:
+        g = gcd(int(rate), SAMPLE_RATE)
+        x = resample_poly(x, SAMPLE_RATE // g, int(rate) // g).astype(np.float32)
+    return x
+
+
+def features(samples: np.ndarray, hop: float = HOP) -> np.ndarray:
+    """(F, n) MFCCs 1..:data:`COEFFICIENTS` and the level (dB) of ``samples`` ((N,) float at
+    :data:`SAMPLE_RATE`), one frame every ``hop`` s (frame k centred at k·hop), each row
+    normalised to zero mean and unit variance over the signal. (Deltas were tried: on the
+    English recordings they moved word onsets by more, 85 ms median on one, than without.)"""
+    librosa = _librosa()
+    step = max(int(round(hop * SAMPLE_RATE)), 1)
+    window = int(round(max(WINDOW, hop) * SAMPLE_RATE))
+    mfcc = librosa.feature.mfcc(y=samples, sr=SAMPLE_RATE, n_mfcc=COEFFICIENTS + 1,
+                                n_fft=max(512, 1 << (window - 1).bit_length()),
+                                win_length=window, hop_length=step, n_mels=40,
+                                fmin=60.0, fmax=7600.0)[1:]
+    # The level in dB (60 dB below the loudest frame at least): silence matches silence,
+    # which the spectral shape alone does not tell from a quiet fricative.
+    level = librosa.amplitude_to_db(
+        librosa.feature.rms(y=samples, frame_length=window, hop_length=step), top_db=LEVEL_RANGE)
+    stacked = np.vstack([mfcc, level[:, :mfcc.shape[1]]])
+    mean = stacked.mean(axis=1, keepdims=True)
+    spread = stacked.std(axis=1, keepdims=True) + 1e-6
+    return ((stacked - mean) / spread).astype(np.float64)
+
+
+def _dtw(reference: np.ndarray, recording: np.ndarray) -> tuple[np.ndarray, float]:
+    """(P, 2) the warping path, (reference frame, recording frame) pairs in increasing
+    order, between (F, n) and (F, m) features, and its mean cost per step: librosa's DTW on
+    cosine distances (which weigh a frame's spectral shape, not its loudness: on the English
+    recordings 16 ms median word-onset error against 20 ms for Euclidean distances), steps
+    (1, 1), (1, 0), (0, 1) of equal weight (a frame of either may repeat)."""
+    librosa = _librosa()
+    from scipy.spatial.distance import cdist
+
+    cost = cdist(reference.T, recording.T, "cosine")
+    _, path = librosa.sequence.dtw(C=cost, backtrack=True)
+    path = path[::-1].astype(np.int64)
+    return path, float(cost[path[:, 0], path[:, 1]].mean())
+
+
+def warp_path(reference: np.ndarray, recording: np.ndarray) -> tuple[np.ndarray, float]:
+    """(P, 2) path between the reference's and the recording's samples (both at
+    :data:`SAMPLE_RATE`) in fine frames (:data:`HOP`), and its mean cost per step. One
+    pass where the cost matrix is small (:data:`WHOLE_CELLS`), else coarse then fine in
+    stretches (the module's docstring)."""
+    fine_ref, fine_rec = features(reference), features(recording)
+    n, m = fine_ref.shape[1], fine_rec.shape[1]
+    if n * m <= WHOLE_CELLS:
+        return _dtw(fine_ref, fine_rec)
+    factor = max(COARSE_FACTOR, int(np.ceil(np.sqrt(n * m / WHOLE_CELLS))))
+    factor = min(factor, int(COARSE_HOP_MAX / HOP))
+    coarse, _ = _dtw(features(reference, HOP * factor), features(recording, HOP * factor))
+    coarse = coarse * factor
+    chunk, margin = int(CHUNK_SECONDS / HOP), int(CHUNK_MARGIN / HOP)
+    pieces, costs, ref_at, rec_at = [], [], 0, 0
+    while rec_at < m:
+        rec_end = m if m - rec_at < 1.5 * chunk else rec_at + chunk
+        # Where the coarse path reaches the stretch's end, and a margin past it.
+        on_path = coarse[np.searchsorted(coarse[:, 1], rec_end - 1, side="left")
+                         .clip(0, len(coarse) - 1), 0]
+        ref_end = n if rec_end == m else int(min(n, on_path + margin))
+        piece, cost = _dtw(fine_ref[:, ref_at:ref_end], fine_rec[:, rec_at:rec_end])
+        piece = piece + [ref_at, rec_at]
+        if rec_end < m:
+            # The next stretch starts where this path meets the coarse course, so the
+            # margin's slack is not kept: the piece is cut at the coarse path's point.
+            piece = piece[piece[:, 0] <= min(on_path, ref_end - 1)]
+        pieces.append(piece)
+        costs.append(cost)
+        ref_at, rec_at = int(piece[-1, 0]) + 1, int(piece[-1, 1]) + 1
+        if ref_at >= n:
+            if rec_at < m:
+                pieces.append(np.stack([np.full(m - rec_at, n - 1),
+                                        np.arange(rec_at, m)], axis=1))
+            break
+    return np.concatenate(pieces), float(np.mean(costs))
+
+
+def map_times(path: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """(k,) reference times (s) -> recording times (s) through ``path`` (fine frames): the
+    first recording frame the path matches with the reference frame a time falls in, plus
+    the time's offset inside it scaled by the path's local slope."""
+    times = np.asarray(times, dtype=np.float64)
+    frames = times / HOP
+    ref_frames = path[:, 0]
+    first = np.searchsorted(ref_frames, np.floor(frames), side="left").clip(0, len(path) - 1)
+    after = np.searchsorted(ref_frames, np.floor(frames) + 1, side="left").clip(0, len(path) - 1)
+    start = path[first, 1].astype(np.float64)
+    span = np.maximum(path[after, 1] - path[first, 1], 0).astype(np.float64)
+    return np.maximum((start + (frames - np.floor(frames)) * span) * HOP, 0.0)
+
+
+def silent(samples: np.ndarray) -> bool:
+    """Whether ``samples`` ((n,) float at :data:`SAMPLE_RATE`) hold no sound: no 25 ms window
+    reaches :data:`SILENT_DB`."""
+    size = int(0.025 * SAMPLE_RATE)
+    if len(samples) < size:
+        return True
+    power = np.convolve(samples.astype(np.float64) ** 2, np.ones(size) / size, "valid")
+    return 10 * np.log10(power.max() + 1e-20) < SILENT_DB
+
+
+def _with_lead(samples: np.ndarray) -> np.ndarray:
+    """``samples`` with :data:`LEAD` s of quiet noise before and after (seeded: the same
+    synthesis always gives the same warp)."""
+    lead = int(LEAD * SAMPLE_RATE)
+    noise = np.random.default_rng(0).normal(0.0, 10 ** (LEAD_NOISE_DB / 20), 2 * lead)
+    return np.concatenate([noise[:lead], samples, noise[lead:]]).astype(np.float32)
+
+
+def _without_lead(path: np.ndarray, length: int) -> np.ndarray:
+    """``path`` between the padded signals -> between the synthesis itself (``length``
+    samples padded) and the recording itself: the steps inside the synthesis's leads are
+    left out, so a time at its start maps to where the recording's speech starts, not to
+    the recording's first frame; the recording's frames are shifted back by the lead (a
+    frame of its lead is its frame 0 or its last)."""
+    shift = int(round(LEAD / HOP))
+    last = int(np.ceil((length / SAMPLE_RATE - 2 * LEAD) / HOP))
+    inside = (path[:, 0] >= shift) & (path[:, 0] - shift <= last)
+    kept = path[inside] if inside.any() else path[-1:]
+    return np.stack([kept[:, 0] - shift, np.maximum(kept[:, 1] - shift, 0)], axis=1)
+
+
+def written_words(speech) -> list[tuple[str, list[int]]]:
+    """The transcript's words as written, each with the indices of its phones in
+    ``speech.phones``. espeak-ng reads some runs of words as one ("to be" has one WORD
+    event): the written words between two events share the phones of the first, split in
+    order in proportion to their letters (each at least one phone); words spoken as
+    several (a number) are one."""
+    from .synth import _WRITTEN_WORD
+
+    tokens = [m.group() for m in _WRITTEN_WORD.finditer(speech.text)]
+    own: dict[int, list[int]] = {}
+    for k, p in enumerate(speech.phones):
+        if p.word is not None and not p.ipa.startswith(_SWITCH):
+            own.setdefault(p.word, []).append(k)
+    spoken = [(w.text, own.get(i, [])) for i, w in enumerate(speech.words)]
+    result: list[tuple[str, list[int]]] = []
+    at = 0  # the next written word no event has named
+    for index, (text, phones) in enumerate(spoken):
+        if not (at < len(tokens) and tokens[at].lower() == text.lower()):
+            if result:  # a number's second spoken word ("42": forty two)
+                result[-1][1].extend(phones)
+            else:
+                result.append((text, list(phones)))
+            continue
+        at += 1
+        later = index + 1  # the next event that names a written word of its own
+        while (later < len(spoken) and spoken[later][0].lower() == text.lower()
+               and not (at < len(tokens) and tokens[at].lower() == text.lower())):
+            later += 1
+        following = spoken[later][0].lower() if later < len(spoken) else None
+        group = [text]
+        while at < len(tokens) and tokens[at].lower() != following:
+            group.append(tokens[at])
+            at += 1
+        result.extend(_shared(group, phones))
+    return [(text, phones) for text, phones in result if phones]
+
+
+def _shared(group: list[str], phones: list[int]) -> list[tuple[str, list[int]]]:
+    """The phones of one WORD event shared by the written words ``group`` in order, in
+    proportion to their letters (each at least one, where there are enough)."""
+    if len(group) == 1 or len(phones) < len(group):
+        return [(" ".join(group) if len(phones) < len(group) else group[0], list(phones))]
+    letters = np.cumsum([len(w) for w in group], dtype=np.float64)
+    cuts = np.round(letters / letters[-1] * len(phones)).astype(int)
+    cuts = np.maximum(cuts, np.arange(1, len(group) + 1))
+    cuts = np.minimum(cuts, len(phones) - np.arange(len(group) - 1, -1, -1))
+    bounds = np.concatenate([[0], cuts])
+    return [(w, list(phones[bounds[i]:bounds[i + 1]])) for i, w in enumerate(group)]
+
+
+def word_onsets(speech) -> list[tuple[str, float, list[int]]]:
+    """The written words of a :class:`~lipscript.speech.synth.Speech`
+    (:func:`written_words`): (text, onset s, phone indices) each. The onset is the first
+    phone's start or, for a word that starts with a stop, the start of the stop's closure
+    silence where the sound has one (:func:`~lipscript.speech.closures.closures`): the
+    event of a voiceless stop marks its burst, which a recording's word onset is not. (The
+    truth the tests and ``benchmarks/align_warp.py`` measure against, and what the warp
+    carries to the recording.)"""
+    from .closures import closures
+
+    by_phone = {c.phone: c.onset for c in closures(speech) if c.onset is not None}
+    result = []
+    for text, phones in written_words(speech):
+        first = phones[0]
+        onset = min(speech.phones[first].start, by_phone.get(first, np.inf))
+        result.append((text, float(onset), phones))
+    return result
+
+
+def warp(samples: np.ndarray, rate: int, speech) -> WarpAlignment:
+    """The words and phones of ``speech`` (espeak-ng's :class:`~lipscript.speech.synth.
+    Speech` of the transcript) where the recording ``samples`` ((n,) int16 or float at
+    ``rate`` Hz) has them. A :class:`WarpError` when the recording is silent."""
+    recording = resample(samples, rate)
+    duration = len(recording) / SAMPLE_RATE
+    if silent(recording):
+        raise WarpError("error: the recording is silent: there is no speech to align")
+    reference = _with_lead(resample(speech.samples, speech.sample_rate))
+    path, cost = warp_path(reference, _with_lead(recording))
+    path = _without_lead(path, len(reference))
+    phones = speech.phones
+    starts = map_times(path, np.array([p.start for p in phones]))
+    ends = map_times(path, np.array([p.end for p in phones]))
+    written = word_onsets(speech)
+    onsets = map_times(path, np.array([onset for _, onset, _ in written]))
+    end_of = np.minimum(np.maximum.accumulate(ends), duration)
+    words, pauses = [], []
+    for (text, _, own), onset in zip(written, onsets):
+        times = [min(onset, starts[own[0]])] + [starts[k] for k in own[1:]]
+        times.append(end_of[own[-1]])
+        times = np.minimum(np.maximum.accumulate(times), duration)
+        warped = tuple(WarpedPhone(phones[k].ipa, float(times[j]), float(times[j + 1]))
+                       for j, k in enumerate(own))
+        words.append(WarpedWord(len(words), text, float(times[0]), float(times[-1]), warped))
+    for k, p in enumerate(phones):
+        if p.word is None and not p.ipa and ends[k] > starts[k]:
+            pauses.append((float(starts[k]), float(min(end_of[k], duration))))
+    return WarpAlignment(tuple(words), tuple(pauses), duration, speech.voice, cost)
