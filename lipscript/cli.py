@@ -678,6 +678,14 @@ def _add_speech_commands(sub) -> None:
                    help="the script to write")
     p.add_argument("--fps", type=_fps_type,
                    help=f"the script's @fps (default {options.SPEECH_DEFAULT_FPS})")
+    p.add_argument("--lang", metavar="CODE",
+                   help="the recording's language, an espeak-ng voice (fr, de, pt-br, "
+                        "cmn; default en): a language other than English is aligned "
+                        "without a language model, espeak-ng's reading warped onto it")
+    p.add_argument("--method", choices=("auto", "sphinx", "warp"), default="auto",
+                   help="auto (default): PocketSphinx for English, else the warp; warp: "
+                        "espeak-ng's reading warped onto the recording in any language "
+                        "(a cross-check of English)")
     p.set_defaults(handler=_cmd_align)
 
     p = sub.add_parser("sync", help="align a recording with its transcript and make the video",
@@ -757,14 +765,35 @@ def _cmd_say(args) -> int:
         return _compile_talk(args, talk, path)
 
 
+def _warp_method(args) -> bool:
+    """Whether ``lipc align`` warps espeak-ng's reading onto the recording (``--method``,
+    ``--lang``) rather than aligning with PocketSphinx's English model."""
+    from .talk import is_english
+
+    lang = getattr(args, "lang", None)
+    method = getattr(args, "method", "auto")
+    if method == "sphinx" and not is_english(lang):
+        raise LipscriptError(f"error: PocketSphinx has a model for English only, not "
+                             f"'{lang}'\n  hint: align it with --method warp (or leave "
+                             "--method out)")
+    return method == "warp" or (method == "auto" and not is_english(lang))
+
+
 def _cmd_align(args) -> int:
-    from .talk import align_script, check_script_target, read_transcript, write_script
+    from .talk import (align_script, check_script_target, read_transcript, warp_script,
+                       write_script)
 
     check_script_target(args.output, [args.audio, args.text_file])
     transcript, name = read_transcript(args.text, args.text_file)
+    warp = _warp_method(args)
     with _reporting(args):  # no stage of its own yet: a stage added below it is heard
-        talk = align_script(args.audio, transcript, name, fps=args.fps,
-                            script_path=args.output, check_words=not args.no_word_check)
+        if warp:
+            lang = "en-us" if args.lang in (None, "en") else args.lang
+            talk = warp_script(args.audio, transcript, lang, fps=args.fps,
+                               script_path=args.output)
+        else:
+            talk = align_script(args.audio, transcript, name, fps=args.fps,
+                                script_path=args.output, check_words=not args.no_word_check)
     for warning in talk.warnings:
         print(warning, file=sys.stderr)
     path = write_script(talk, args.output)

@@ -468,6 +468,83 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     return Talk(talk.text, talk.script, talk.source, tuple(warnings), Path(sound))
 
 
+def is_english(lang) -> bool:
+    """Whether ``lang`` (``--lang``; None: not given) is English, which PocketSphinx's
+    model aligns."""
+    return lang is None or str(lang).split("+")[0].split("-")[0].lower() == "en"
+
+
+def _tiled(phones, end: Fraction) -> list:
+    """(start, end, token, label, word) phones as one tiling of [0, ``end``]: sorted, a
+    pause cut where a word's phone starts inside it (a stop-initial word starts at its
+    closure, which may lie in the pause before it), a phone overlapping the one before it
+    started where that one ends, and the gaps, the start and the end filled with pauses."""
+    tiled: list = []
+    for start, stop, token, label, word in sorted(phones, key=lambda p: (p[0], p[1])):
+        clock = tiled[-1][1] if tiled else Fraction(0)
+        if start < clock and tiled[-1][2] == "_" and token != "_":
+            tiled[-1][1] = max(start, tiled[-1][0])
+            if tiled[-1][1] <= tiled[-1][0]:
+                tiled.pop()
+            clock = tiled[-1][1] if tiled else Fraction(0)
+        start = max(start, clock)
+        if stop <= start:
+            continue
+        if start > clock:
+            tiled.append([clock, start, "_", "pause", None])
+        tiled.append([start, stop, token, label, word])
+    clock = tiled[-1][1] if tiled else Fraction(0)
+    if clock < end:
+        tiled.append([clock, end, "_", "pause", None])
+    return [tuple(p) for p in tiled]
+
+
+def warp_script(audio_path, transcript: str, lang: str, fps=None, script_path=None) -> Talk:
+    """The script of the recording at ``audio_path`` aligned with ``transcript`` in
+    language ``lang`` without a language model: espeak-ng's reading of it warped onto the
+    recording (:mod:`lipscript.speech.warp_align`); each phone is espeak-ng's, named in the
+    script by :func:`~lipscript.speech.warp_align.script_phones` (its IPA as the label). A
+    :class:`~lipscript.speech.warp_align.WarpError` names the recording. The script ends
+    at rest :data:`LEAD_OUT` s after the last word, as :func:`align_script`'s."""
+    from .audio import read_pcm16
+    from .interchange.timing import Timing, Word
+    from .speech.warp_align import SAMPLE_RATE, WarpError, align, script_phones
+
+    if not " ".join(transcript.split()):
+        raise LipscriptError("error: the transcript has no words\n  hint: give the words "
+                             "spoken in the recording, --text \"...\" or --text-file FILE")
+    samples = read_pcm16(audio_path, rate=SAMPLE_RATE)
+    try:
+        alignment = align(samples, SAMPLE_RATE, transcript, lang)
+    except WarpError as error:
+        raise WarpError(f"{audio_path}: {error}") from None
+    asked = fps is not None
+    fps = check_fps(fps) if fps is not None else DEFAULT_FPS
+    phones = [(_millis(a), _millis(b), "_", "pause", None) for a, b in alignment.pauses]
+    for word in alignment.words:
+        for phone in word.phones:
+            mapped = script_phones(phone.ipa, lang)
+            step = (phone.end - phone.start) / max(len(mapped), 1)
+            for k, symbol in enumerate(mapped):
+                phones.append((_millis(phone.start + k * step),
+                               _millis(phone.start + (k + 1) * step), symbol.text,
+                               phone.ipa, word.index))
+    phones = _tiled(phones, max(_millis(alignment.duration),
+                                max((p[1] for p in phones if p[2] != "_"),
+                                    default=Fraction(0)) + _millis(LEAD_OUT)))
+    timing = Timing(
+        filename=str(script_path) if script_path else str(audio_path),
+        format=f"espeak-ng ({alignment.voice}) synthesis warped onto the recording",
+        segments=_segments(phones, fps),
+        words=tuple(Word(w.text, _millis(w.start), _millis(w.end)) for w in alignment.words),
+        fps=fps, audio=_audio_reference(Path(audio_path), script_path),
+        details=(f"Recording: {Path(audio_path).name}, {alignment.duration:.2f} s; "
+                 f"language: {lang}; transcript: {_shown(' '.join(transcript.split()))}",))
+    talk = _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
+                 "lipc align", asked)
+    return Talk(talk.text, talk.script, talk.source, (), Path(audio_path))
+
+
 def _padded_recording(audio_path, target, shift: Fraction) -> Path:
     """Write the recording at ``audio_path`` with ``shift`` s of silence before it to
     ``target`` (a WAV at the recording's own rate, mono); the recording is never written
@@ -588,4 +665,5 @@ def plan_audio(script) -> dict:
 
 __all__ = ["Talk", "TranscriptText", "align_script", "check_script_target", "plan_audio", "read_transcript",
            "say_script", "sound_length_warning", "speak", "transcript_words", "write_script",
+           "is_english", "warp_script",
            "ScriptError"]

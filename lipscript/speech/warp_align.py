@@ -342,3 +342,100 @@ def warp(samples: np.ndarray, rate: int, speech) -> WarpAlignment:
         if p.word is None and not p.ipa and ends[k] > starts[k]:
             pauses.append((float(starts[k]), float(min(end_of[k], duration))))
     return WarpAlignment(tuple(words), tuple(pauses), duration, speech.voice, cost)
+
+
+#: Interim: the nearest American English phone for the sounds of other languages that the
+#: IPA table (``data/ipa_arpabet.yaml``) lacks, chosen by the lips (a front rounded vowel by
+#: its rounding, a uvular or pharyngeal sound by its open lips, a tap or trill by its
+#: alveolar tongue), so that a script aligned in any language is a script today. The IPA
+#: phone inventory of issue 25 replaces this table and :func:`script_phones` with its own.
+_NEAREST = {
+    "y": "UW", "ʏ": "UH", "ø": "OW", "œ": "AH", "ɶ": "AA", "ɨ": "IH", "ʉ": "UW", "ɯ": "UH",
+    "ɤ": "AH", "ɵ": "OW", "ɞ": "AH", "ɘ": "AH", "ɜ": "ER", "ä": "AA", "ɐ": "AH",
+    "ʁ": "HH", "χ": "HH", "ʀ": "HH", "ħ": "HH", "ʕ": "HH", "x": "HH", "ɣ": "G", "ç": "HH",
+    "ʝ": "Y", "h": "HH", "ʔ": "T", "q": "K", "ɢ": "G", "ɾ": "D", "r": "D", "ɽ": "D",
+    "ɲ": "N", "ɳ": "N", "ŋ": "NG", "ɴ": "NG", "ʎ": "L", "ʟ": "L", "ɫ": "L", "ɭ": "L",
+    "ɸ": "F", "β": "V", "ʋ": "V", "ɥ": "W", "ɰ": "W", "ʂ": "SH", "ʐ": "ZH", "ɕ": "SH",
+    "ʑ": "ZH", "c": "K", "ɟ": "G", "ʈ": "T", "ɖ": "D", "ts": "T S", "dz": "D Z",
+    "tɕ": "CH", "dʑ": "JH", "tʂ": "CH", "dʐ": "JH", "pf": "P F", "ʒ": "ZH", "ʃ": "SH",
+}
+_MARKS = "ˈˌːˑ-ʲʰʷˠˤ̩̯̥̪̺̻̠̟̃̊̍͡'"
+
+
+def script_phones(ipa: str, lang: str) -> tuple:
+    """The script's phones (:class:`~lipscript.speech.arpabet.Phone`) for one phone of
+    espeak-ng's IPA in language ``lang``: the one mapping of the warp aligner's phones. For
+    English, the letter-to-sound table (as ``lipc say``); for another language, that table,
+    else the nearest English phone by the lips (:data:`_NEAREST`) of the sound without its
+    marks (stress, length, nasality, palatalisation, tones as digits). A
+    :class:`~lipscript.speech.lts.GuessError` for a sound neither names."""
+    import unicodedata
+
+    from .arpabet import Phone
+    from .lts import GuessError, ipa_to_arpabet
+
+    try:
+        return ipa_to_arpabet(ipa)
+    except GuessError:
+        if lang.split("-")[0].lower() == "en":
+            raise
+    stress = 1 if "ˈ" in ipa else 2 if "ˌ" in ipa else 0
+    bare = "".join(c for c in unicodedata.normalize("NFD", ipa)
+                   if c not in _MARKS and not unicodedata.combining(c) and not c.isdigit())
+    try:
+        return ipa_to_arpabet(("ˈ" if stress == 1 else "") + bare)
+    except GuessError:
+        pass
+    from .arpabet import VOWELS
+
+    for cut in (bare, bare[:1]):  # a diphthong by its first vowel
+        if cut in _NEAREST:
+            return tuple(Phone(s, stress if s in VOWELS else None)
+                         for s in _NEAREST[cut].split())
+        try:
+            return ipa_to_arpabet(cut) if cut else ()
+        except GuessError:
+            continue
+    raise GuessError(f"the sound '{ipa}' has no script phone")
+
+
+def voice_for(lang: str) -> str:
+    """The espeak-ng voice that reads language ``lang`` (a code espeak-ng names a voice or a
+    language by: ``fr``, ``de``, ``pt-br``, ``cmn``; a variant after ``+``: ``fr+m3``). A
+    :class:`WarpError` when espeak-ng is missing or has no such voice, naming the closest."""
+    from ..diagnostics import closest_names
+    from .synth import SynthError, synthesizer
+
+    try:
+        engine = synthesizer()
+    except SynthError:
+        raise WarpError(f"error: alignment without a language model (--lang {lang}) needs "
+                        f"espeak-ng, which is not installed\n  hint: {INSTALL_HINT}") from None
+    known = engine.voices()
+    base = lang.split("+")[0].lower()
+    names = {name.lower() for name in known}
+    # espeak-ng names a voice by its file (fr) and lists its language's regions (fr-fr).
+    if base in names or any(name.startswith(base + "-") for name in names):
+        return lang
+    codes = sorted({n for n in known if n.replace("-", "").isalnum() and n.islower()
+                    and len(n) <= 6})
+    close = closest_names(base, codes, most=3, cutoff=0.5)
+    hint = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
+    raise WarpError(f"error: espeak-ng has no voice for the language '{lang}'\n  hint: "
+                    f"{hint}its languages include {', '.join(codes[:40])}")
+
+
+def align(samples: np.ndarray, rate: int, transcript: str, lang: str, wpm: int | None = None
+          ) -> WarpAlignment:
+    """The ``transcript``'s words and phones in the recording ``samples`` ((n,) int16 or
+    float at ``rate`` Hz), spoken in language ``lang`` (:func:`voice_for`): espeak-ng reads
+    the transcript (``wpm`` words per minute, its default unless given) and its synthesis
+    is warped onto the recording (:func:`warp`)."""
+    from .synth import DEFAULT_WPM, synthesize
+
+    voice = voice_for(lang)
+    if silent(resample(samples, rate)):
+        raise WarpError("error: the recording is silent: there is no speech to align")
+    text = " ".join(transcript.split())
+    speech = synthesize(text, voice, wpm or DEFAULT_WPM, keep_unmapped=True)
+    return warp(samples, rate, speech)
