@@ -64,6 +64,26 @@ def test_the_english_recordings_meet_the_goal():
 
 
 @pytest.mark.slow
+def test_speech_after_a_long_noisy_silence_is_found_by_the_two_pass_warp():
+    # 20 s of white noise at -40 dBFS, then the speech in the same noise: the fine cost
+    # matrix would be far past WHOLE_CELLS, so the coarse pass and the stretches run.
+    spoken = synthesize(FRENCH, "fr+m3", 150, keep_unmapped=True)
+    read = synthesize(FRENCH, "fr", 175, keep_unmapped=True)
+    speech = warp_align.resample(spoken.samples, spoken.sample_rate)
+    lead = 20.0
+    noise = np.random.default_rng(1).normal(0, 0.01, int(lead * 16000) + len(speech))
+    recording = (noise + np.concatenate([np.zeros(int(lead * 16000)), speech])).astype(
+        np.float32)
+    assert (len(read.samples) / read.sample_rate / warp_align.HOP
+            * len(recording) / 16000 / warp_align.HOP) > warp_align.WHOLE_CELLS
+    truth = np.array([onset for _, onset, _ in warp_align.word_onsets(spoken)]) + lead
+    alignment = warp_align.warp(recording, 16000, read)
+    median, within = warp_cases.figures(
+        (np.array([w.start for w in alignment.words]) - truth) * 1000)
+    assert median <= warp_cases.MEDIAN_MS and within >= warp_cases.WITHIN_SHARE
+
+
+@pytest.mark.slow
 def test_words_espeak_ng_reads_as_one_are_each_a_word():
     # "to be" has one WORD event; "Über" a pause before its first sound.
     speech = synthesize("unless to be rather cold", "en-us", 175, keep_unmapped=True)

@@ -51,9 +51,16 @@ CHUNK_SECONDS, CHUNK_MARGIN = 12.0, 1.0
 LEVEL_RANGE = 60.0
 #: Silence put before and after both the synthesis and the recording, s, so that either's
 #: own silence at its ends has something to match (espeak-ng starts speaking at its first
-#: sample, a recording may too, or after a second); it is filled with seeded noise this
-#: far below full scale, dB, as a quiet room is.
-LEAD, LEAD_NOISE_DB = 0.4, -70.0
+#: sample, a recording may too, or after a second).
+LEAD = 0.4
+#: The recording's noise floor is the level its quietest windows reach (this percentile of
+#: 25 ms windows, dB, kept within the range): the leads, and the whole synthesis, get seeded
+#: noise at that level, so that the synthesis's silences (digital zeros) look like the
+#: recording's room, not like its quietest sounds. Measured: with the synthesis left clean
+#: (the leads only), 70 s of French after 20 s of -40 dB noise put 2 % of words more than
+#: 50 ms off, none with it; at the 5th percentile the English recordings' median was 20 ms,
+#: at the 1st 17.5 ms.
+FLOOR_PERCENTILE, FLOOR_RANGE = 1.0, (-90.0, -35.0)
 #: The recording is silent when its loudest 25 ms window is below this, dBFS.
 SILENT_DB = -60.0
 #: espeak-ng's names of events that are not sounds: a switch of language, '(en)'.
@@ -90,8 +97,10 @@ class WarpedWord:
 class WarpAlignment:
     """The warped words in order, the pauses between them ((start, end) s), the recording's
     ``duration`` s, the ``voice`` the transcript was spoken with, and the ``cost``: the
-    path's mean distance per frame (normalised features: about 0.8 for the same words in
-    two voices, 1.3 and more for unrelated speech)."""
+    path's mean cosine distance per frame (measured: 0.06 to 0.4 for the same words in two
+    espeak-ng voices, 0.40 to 0.49 for the English recordings against en-us's reading of
+    their transcripts, 0.61 to 0.67 against a French sentence's; another sentence in the
+    same espeak-ng voice family, 0.50): not yet a check of the transcript."""
 
     words: tuple[WarpedWord, ...]
     pauses: tuple[tuple[float, float], ...]
@@ -146,26 +155,50 @@ def features(samples: np.ndarray, hop: float = HOP) -> np.ndarray:
     return ((stacked - mean) / spread).astype(np.float64)
 
 
-def _dtw(reference: np.ndarray, recording: np.ndarray) -> tuple[np.ndarray, float]:
+def _dtw(reference: np.ndarray, recording: np.ndarray, open_end: bool = False
+         ) -> tuple[np.ndarray, float]:
     """(P, 2) the warping path, (reference frame, recording frame) pairs in increasing
     order, between (F, n) and (F, m) features, and its mean cost per step: librosa's DTW on
     cosine distances (which weigh a frame's spectral shape, not its loudness: on the English
     recordings 16 ms median word-onset error against 20 ms for Euclidean distances), steps
-    (1, 1), (1, 0), (0, 1) of equal weight (a frame of either may repeat)."""
-    librosa = _librosa()
+    (1, 1), (0, 1), (1, 0) of equal weight (a frame of either may repeat). From the first
+    frames of both to the last of both, or with ``open_end`` to the recording's last frame
+    and whichever reference frame ends the cheapest path there."""
     from scipy.spatial.distance import cdist
 
+    librosa = _librosa()
     cost = cdist(reference.T, recording.T, "cosine")
-    _, path = librosa.sequence.dtw(C=cost, backtrack=True)
-    path = path[::-1].astype(np.int64)
+    if not open_end:
+        _, path = librosa.sequence.dtw(C=cost, backtrack=True)
+        path = path[::-1].astype(np.int64)
+    else:
+        total, steps = librosa.sequence.dtw(C=cost, backtrack=False, return_steps=True)
+        path = _backtrack(steps, int(np.argmin(total[:, -1])), cost.shape[1] - 1)
     return path, float(cost[path[:, 0], path[:, 1]].mean())
+
+
+#: librosa's default steps, in the order its step matrix names them.
+_STEPS = ((1, 1), (0, 1), (1, 0))
+
+
+def _backtrack(steps: np.ndarray, i: int, j: int) -> np.ndarray:
+    """(P, 2) the path from (0, 0) to (``i``, ``j``) that librosa's step matrix records."""
+    path = [(i, j)]
+    while i > 0 or j > 0:
+        di, dj = _STEPS[steps[i, j]] if i > 0 and j > 0 else ((1, 0) if i > 0 else (0, 1))
+        i, j = i - di, j - dj
+        path.append((i, j))
+    return np.array(path[::-1], dtype=np.int64)
 
 
 def warp_path(reference: np.ndarray, recording: np.ndarray) -> tuple[np.ndarray, float]:
     """(P, 2) path between the reference's and the recording's samples (both at
     :data:`SAMPLE_RATE`) in fine frames (:data:`HOP`), and its mean cost per step. One
     pass where the cost matrix is small (:data:`WHOLE_CELLS`), else coarse then fine in
-    stretches (the module's docstring)."""
+    stretches (the module's docstring): each stretch of recording, and :data:`CHUNK_MARGIN`
+    s after it, is warped onto the reference from where the last one ended to the coarse
+    path's course plus the margin, with an open end (the margin's own end is not known);
+    the path is kept up to the stretch's end, and the next starts there."""
     fine_ref, fine_rec = features(reference), features(recording)
     n, m = fine_ref.shape[1], fine_rec.shape[1]
     if n * m <= WHOLE_CELLS:
@@ -177,17 +210,16 @@ def warp_path(reference: np.ndarray, recording: np.ndarray) -> tuple[np.ndarray,
     chunk, margin = int(CHUNK_SECONDS / HOP), int(CHUNK_MARGIN / HOP)
     pieces, costs, ref_at, rec_at = [], [], 0, 0
     while rec_at < m:
-        rec_end = m if m - rec_at < 1.5 * chunk else rec_at + chunk
-        # Where the coarse path reaches the stretch's end, and a margin past it.
-        on_path = coarse[np.searchsorted(coarse[:, 1], rec_end - 1, side="left")
-                         .clip(0, len(coarse) - 1), 0]
-        ref_end = n if rec_end == m else int(min(n, on_path + margin))
-        piece, cost = _dtw(fine_ref[:, ref_at:ref_end], fine_rec[:, rec_at:rec_end])
+        last = m - rec_at < 1.5 * chunk
+        rec_end = m if last else rec_at + chunk
+        reach = min(m, rec_end + margin)
+        on_path = coarse[min(np.searchsorted(coarse[:, 1], reach - 1), len(coarse) - 1), 0]
+        ref_end = n if last else int(min(n, max(on_path + margin, ref_at + 1)))
+        piece, cost = _dtw(fine_ref[:, ref_at:ref_end], fine_rec[:, rec_at:reach],
+                           open_end=not last)
         piece = piece + [ref_at, rec_at]
-        if rec_end < m:
-            # The next stretch starts where this path meets the coarse course, so the
-            # margin's slack is not kept: the piece is cut at the coarse path's point.
-            piece = piece[piece[:, 0] <= min(on_path, ref_end - 1)]
+        if not last:
+            piece = piece[piece[:, 1] < rec_end]
         pieces.append(piece)
         costs.append(cost)
         ref_at, rec_at = int(piece[-1, 0]) + 1, int(piece[-1, 1]) + 1
@@ -223,12 +255,28 @@ def silent(samples: np.ndarray) -> bool:
     return 10 * np.log10(power.max() + 1e-20) < SILENT_DB
 
 
-def _with_lead(samples: np.ndarray) -> np.ndarray:
-    """``samples`` with :data:`LEAD` s of quiet noise before and after (seeded: the same
-    synthesis always gives the same warp)."""
+def noise_floor(samples: np.ndarray) -> float:
+    """The level of the quiet between sounds in ``samples`` ((n,) float at
+    :data:`SAMPLE_RATE`), dBFS (:data:`FLOOR_PERCENTILE`)."""
+    size = int(0.025 * SAMPLE_RATE)
+    count = len(samples) // size
+    if count == 0:
+        return FLOOR_RANGE[0]
+    power = np.mean(samples[:count * size].astype(np.float64).reshape(count, size) ** 2, 1)
+    level = 10 * np.log10(np.percentile(power, FLOOR_PERCENTILE) + 1e-20)
+    return float(np.clip(level, *FLOOR_RANGE))
+
+
+def _with_lead(samples: np.ndarray, floor_db: float, everywhere: bool) -> np.ndarray:
+    """``samples`` with :data:`LEAD` s of noise at ``floor_db`` dBFS before and after, and
+    with ``everywhere`` the same noise added throughout (seeded: the same input always
+    gives the same warp)."""
     lead = int(LEAD * SAMPLE_RATE)
-    noise = np.random.default_rng(0).normal(0.0, 10 ** (LEAD_NOISE_DB / 20), 2 * lead)
-    return np.concatenate([noise[:lead], samples, noise[lead:]]).astype(np.float32)
+    padded = np.concatenate([np.zeros(lead), samples, np.zeros(lead)])
+    noise = np.random.default_rng(0).normal(0.0, 10 ** (floor_db / 20), len(padded))
+    if not everywhere:
+        noise[lead:lead + len(samples)] = 0.0
+    return (padded + noise).astype(np.float32)
 
 
 def _without_lead(path: np.ndarray, length: int) -> np.ndarray:
@@ -321,8 +369,9 @@ def warp(samples: np.ndarray, rate: int, speech) -> WarpAlignment:
     duration = len(recording) / SAMPLE_RATE
     if silent(recording):
         raise WarpError("error: the recording is silent: there is no speech to align")
-    reference = _with_lead(resample(speech.samples, speech.sample_rate))
-    path, cost = warp_path(reference, _with_lead(recording))
+    floor = noise_floor(recording)
+    reference = _with_lead(resample(speech.samples, speech.sample_rate), floor, True)
+    path, cost = warp_path(reference, _with_lead(recording, floor, False))
     path = _without_lead(path, len(reference))
     phones = speech.phones
     starts = map_times(path, np.array([p.start for p in phones]))
