@@ -3,11 +3,13 @@ the recording (the method of aeneas).
 
 For a language PocketSphinx has no acoustic model for (it ships US English only), the
 transcript is spoken by espeak-ng in the language's voice (:mod:`.synth`: its audio, and a
-WORD and a PHONEME event where each word and phone starts), both signals are described by
-the same spectral features (MFCCs, librosa; each signal's coefficients normalised to zero
-mean and unit variance, so that a voice's timbre and a channel's colour weigh less than
-which sound is made), and dynamic time warping (librosa's) finds the cheapest monotone
-match of the synthesis's frames to the recording's. Every word and phone event of the
+WORD and a PHONEME event where each word and phone starts), both signals (at 16 kHz, with
+:data:`LEAD` s of the recording's room noise before and after) are described by the same
+spectral features every :data:`HOP` s (13 MFCCs and the level, librosa; each row normalised
+to zero mean and unit variance over its signal, so that a voice's timbre and a channel's
+colour weigh less than which sound is made), and dynamic time warping (librosa's, on cosine
+distances) finds the cheapest monotone match of the synthesis's frames to the
+recording's. Every word and phone event of the
 synthesis is then carried through the path to the recording: a word where its first phone
 lands (a stop-initial word where its closure's silence starts, found in the synthesis's
 sound: :mod:`.closures`), each phone inside it likewise, so that word by word and phone by
@@ -15,8 +17,8 @@ phone the recording's times follow the warp.
 
 Long recordings are warped twice (:func:`warp_path`): a coarse pass over frames of up to
 :data:`COARSE_HOP_MAX` s finds the path's course, then a fine pass at :data:`HOP` s runs
-in stretches of about :data:`CHUNK_SECONDS` s of recording, each between two points of the
-coarse path, so memory stays bounded (a frame pair costs 8 bytes, and one stretch's
+in stretches of about :data:`CHUNK_SECONDS` s of recording, each from where the last one
+ended and with an open end over a margin past it, so memory stays bounded (a frame pair costs 8 bytes, and one stretch's
 matrix at most a few million of them) and the time grows with the recording, not its
 square.
 
