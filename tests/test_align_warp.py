@@ -118,6 +118,17 @@ def test_lipc_align_lang_writes_an_ordinary_script(french_wav, tmp_path, capsys)
     assert np.median(np.abs(np.array(sorted(starts.values())) - truth)) < 1 / 30
 
 
+@pytest.mark.slow
+def test_the_same_recording_and_reading_give_the_same_alignment(french_wav):
+    _, speech = french_wav
+    read = synthesize(FRENCH, "fr", 175, keep_unmapped=True)
+    first, second = (warp_align.warp(speech.samples, speech.sample_rate, read)
+                     for _ in range(2))
+    assert [w.text for w in first.words] == [w.text for w in second.words]
+    assert [p.start for w in first.words for p in w.phones] == pytest.approx(
+        [p.start for w in second.words for p in w.phones], abs=1e-9)
+
+
 def test_the_pieces_of_a_warped_script_tile_its_time():
     F = Fraction
     phones = [(F(0), F(1, 10), "_", "pause", None),
@@ -157,6 +168,7 @@ def test_pocketsphinx_for_another_language_is_refused(french_wav, tmp_path, caps
         "  hint: align it with --method warp (or leave --method out)\n")
 
 
+@pytest.mark.slow  # ffmpeg, scipy's resampler: seconds on a busy machine
 def test_a_silent_recording_is_a_diagnostic(tmp_path, capsys):
     silent = write_wav(tmp_path / "silent.wav", Audio(np.zeros(16000, np.float32), 16000))
     assert main(["align", str(silent), "--text", "Une lune", "--lang", "fr", "-o",
