@@ -11,7 +11,7 @@ reading of the transcript warped onto the recording (lipscript.speech.warp_align
   a stop-initial word's onset the start of its closure's silence. Goals: word-onset median
   <= 30 ms, >= 85 % within 50 ms, in each language;
 - **the English recordings** (LibriVox, against PocketSphinx's shipped alignment; praatio,
-  hand-placed TextGrids), aligned with en-us's reading (``--method warp``, the cross-check
+  hand-placed TextGrids), aligned with en-us's reading (``--aligner warp``, the cross-check
   of PocketSphinx): goal median <= 40 ms; beside it PocketSphinx's own figures on the same
   recordings, measured in the same run (the baseline);
 - **a long recording** (not with --quick): 70 s of French (the sentences over and over),
@@ -74,7 +74,7 @@ def english() -> list:
     from lipscript.speech.align import aligner
     from lipscript.talk import transcript_words
 
-    print("English recordings: en-us's reading warped onto them (--method warp), and "
+    print("English recordings: en-us's reading warped onto them (--aligner warp), and "
           "PocketSphinx (the baseline)")
     cases, sphinx = [], []
     for name, samples, text, onsets in warp_cases.english_references():

@@ -678,14 +678,7 @@ def _add_speech_commands(sub) -> None:
                    help="the script to write")
     p.add_argument("--fps", type=_fps_type,
                    help=f"the script's @fps (default {options.SPEECH_DEFAULT_FPS})")
-    p.add_argument("--lang", metavar="CODE",
-                   help="the recording's language, an espeak-ng voice (fr, de, pt-br, "
-                        "cmn; default en): a language other than English is aligned "
-                        "without a language model, espeak-ng's reading warped onto it")
-    p.add_argument("--method", choices=("auto", "sphinx", "warp"), default="auto",
-                   help="auto (default): PocketSphinx for English, else the warp; warp: "
-                        "espeak-ng's reading warped onto the recording in any language "
-                        "(a cross-check of English)")
+    _add_language_options(p)
     p.set_defaults(handler=_cmd_align)
 
     p = sub.add_parser("sync", help="align a recording with its transcript and make the video",
@@ -701,9 +694,21 @@ def _add_speech_commands(sub) -> None:
     p.add_argument("--lips", metavar="OUT.lips",
                    help="also write the script (and OUT-rest.wav beside it, the recording "
                         "after a lead-in of silence, where it speaks within 0.3 s of its start)")
+    _add_language_options(p)
     _add_video_options(p)
     _add_sound_options(p, audio=False)
     p.set_defaults(handler=_cmd_sync)
+
+
+def _add_language_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--lang", metavar="CODE",
+                        help="the recording's language, an espeak-ng voice (fr, de, pt-br, "
+                             "cmn; default en): a language other than English is aligned "
+                             "without a language model, espeak-ng's reading warped onto it")
+    parser.add_argument("--aligner", choices=("auto", "sphinx", "warp"), default="auto",
+                        help="auto (default): PocketSphinx for English, else the warp; "
+                             "warp: espeak-ng's reading warped onto the recording in any "
+                             "language (a cross-check of English)")
 
 
 def _add_transcript_options(parser: argparse.ArgumentParser) -> None:
@@ -766,34 +771,39 @@ def _cmd_say(args) -> int:
 
 
 def _warp_method(args) -> bool:
-    """Whether ``lipc align`` warps espeak-ng's reading onto the recording (``--method``,
-    ``--lang``) rather than aligning with PocketSphinx's English model."""
+    """Whether ``lipc align`` (and ``sync``) warps espeak-ng's reading onto the recording
+    (``--aligner``, ``--lang``) rather than aligning with PocketSphinx's English model."""
     from .talk import is_english
 
     lang = getattr(args, "lang", None)
-    method = getattr(args, "method", "auto")
+    method = getattr(args, "aligner", "auto")
     if method == "sphinx" and not is_english(lang):
         raise LipscriptError(f"error: PocketSphinx has a model for English only, not "
-                             f"'{lang}'\n  hint: align it with --method warp (or leave "
-                             "--method out)")
+                             f"'{lang}'\n  hint: align it with --aligner warp (or leave "
+                             "--aligner out)")
     return method == "warp" or (method == "auto" and not is_english(lang))
 
 
+def _aligned_talk(args, transcript: str, name: str, script_path, rest_sound=None):
+    """``lipc align``'s and ``lipc sync``'s script of the recording: PocketSphinx's forced
+    alignment, or espeak-ng's reading warped onto it (:func:`_warp_method`)."""
+    from .talk import align_script, warp_script
+
+    if _warp_method(args):
+        lang = "en-us" if args.lang in (None, "en") else args.lang
+        return warp_script(args.audio, transcript, lang, fps=args.fps,
+                           script_path=script_path, rest_sound=rest_sound)
+    return align_script(args.audio, transcript, name, fps=args.fps, script_path=script_path,
+                        check_words=not args.no_word_check, rest_sound=rest_sound)
+
+
 def _cmd_align(args) -> int:
-    from .talk import (align_script, check_script_target, read_transcript, warp_script,
-                       write_script)
+    from .talk import check_script_target, read_transcript, write_script
 
     check_script_target(args.output, [args.audio, args.text_file])
     transcript, name = read_transcript(args.text, args.text_file)
-    warp = _warp_method(args)
     with _reporting(args):  # no stage of its own yet: a stage added below it is heard
-        if warp:
-            lang = "en-us" if args.lang in (None, "en") else args.lang
-            talk = warp_script(args.audio, transcript, lang, fps=args.fps,
-                               script_path=args.output)
-        else:
-            talk = align_script(args.audio, transcript, name, fps=args.fps,
-                                script_path=args.output, check_words=not args.no_word_check)
+        talk = _aligned_talk(args, transcript, name, args.output)
     for warning in talk.warnings:
         print(warning, file=sys.stderr)
     path = write_script(talk, args.output)
@@ -805,8 +815,7 @@ def _cmd_align(args) -> int:
 
 
 def _cmd_sync(args) -> int:
-    from .talk import (align_script, check_script_target, check_sound_output, read_transcript,
-                       write_script)
+    from .talk import check_script_target, check_sound_output, read_transcript, write_script
 
     check_script_target(args.lips, [args.audio, args.text_file, args.output])
     check_sound_output(args.output, args.wav)
@@ -819,8 +828,7 @@ def _cmd_sync(args) -> int:
         # beside the script (OUT-rest.wav), else in the scratch folder.
         rest = (Path(args.lips).with_name(Path(args.lips).stem + "-rest.wav") if args.lips
                 else Path(folder) / "sound.wav")
-        talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.lips,
-                            check_words=not args.no_word_check, rest_sound=rest)
+        talk = _aligned_talk(args, transcript, name, args.lips, rest_sound=rest)
         if not args.quiet:
             for warning in talk.warnings:
                 print(warning, file=sys.stderr)

@@ -499,13 +499,15 @@ def _tiled(phones, end: Fraction) -> list:
     return [tuple(p) for p in tiled]
 
 
-def warp_script(audio_path, transcript: str, lang: str, fps=None, script_path=None) -> Talk:
+def warp_script(audio_path, transcript: str, lang: str, fps=None, script_path=None,
+                rest_sound=None) -> Talk:
     """The script of the recording at ``audio_path`` aligned with ``transcript`` in
     language ``lang`` without a language model: espeak-ng's reading of it warped onto the
     recording (:mod:`lipscript.speech.warp_align`); each phone is espeak-ng's, named in the
     script by :func:`~lipscript.speech.warp_align.script_phones` (its IPA as the label). A
     :class:`~lipscript.speech.warp_align.WarpError` names the recording. The script ends
-    at rest :data:`LEAD_OUT` s after the last word, as :func:`align_script`'s."""
+    at rest :data:`LEAD_OUT` s after the last word, and with ``rest_sound`` starts at rest
+    on a padded copy of the recording, as :func:`align_script`'s."""
     from .audio import read_pcm16
     from .interchange.timing import Timing, Word
     from .speech.warp_align import SAMPLE_RATE, WarpError, align, script_phones
@@ -520,29 +522,36 @@ def warp_script(audio_path, transcript: str, lang: str, fps=None, script_path=No
         raise WarpError(f"{audio_path}: {error}") from None
     asked = fps is not None
     fps = check_fps(fps) if fps is not None else DEFAULT_FPS
-    phones = [(_millis(a), _millis(b), "_", "pause", None) for a, b in alignment.pauses]
+    first = min((w.start for w in alignment.words), default=0.0)
+    shift = _millis(max(0.0, LEAD_IN - first)) if rest_sound is not None else Fraction(0)
+    sound = _padded_recording(audio_path, rest_sound, shift) if shift else Path(audio_path)
+    phones = [(_millis(a) + shift, _millis(b) + shift, "_", "pause", None)
+              for a, b in alignment.pauses]
     for word in alignment.words:
         for phone in word.phones:
             mapped = script_phones(phone.ipa, lang)
             step = (phone.end - phone.start) / max(len(mapped), 1)
             for k, symbol in enumerate(mapped):
-                phones.append((_millis(phone.start + k * step),
-                               _millis(phone.start + (k + 1) * step), symbol.text,
+                phones.append((_millis(phone.start + k * step) + shift,
+                               _millis(phone.start + (k + 1) * step) + shift, symbol.text,
                                phone.ipa, word.index))
-    phones = _tiled(phones, max(_millis(alignment.duration),
+    phones = _tiled(phones, max(_millis(alignment.duration) + shift,
                                 max((p[1] for p in phones if p[2] != "_"),
                                     default=Fraction(0)) + _millis(LEAD_OUT)))
     timing = Timing(
         filename=str(script_path) if script_path else str(audio_path),
         format=f"espeak-ng ({alignment.voice}) synthesis warped onto the recording",
         segments=_segments(phones, fps),
-        words=tuple(Word(w.text, _millis(w.start), _millis(w.end)) for w in alignment.words),
-        fps=fps, audio=_audio_reference(Path(audio_path), script_path),
+        words=tuple(Word(w.text, _millis(w.start) + shift, _millis(w.end) + shift)
+                    for w in alignment.words),
+        fps=fps, audio=_audio_reference(sound, script_path),
         details=(f"Recording: {Path(audio_path).name}, {alignment.duration:.2f} s; "
-                 f"language: {lang}; transcript: {_shown(' '.join(transcript.split()))}",))
+                 f"language: {lang}; transcript: {_shown(' '.join(transcript.split()))}",)
+        + ((f"Sound: the recording after {float(shift):.3f} s of silence (a lead-in at "
+            "rest); times are on it.",) if shift else ()))
     talk = _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
                  "lipc align", asked)
-    return Talk(talk.text, talk.script, talk.source, (), Path(audio_path))
+    return Talk(talk.text, talk.script, talk.source, (), Path(sound))
 
 
 def _padded_recording(audio_path, target, shift: Fraction) -> Path:

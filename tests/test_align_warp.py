@@ -22,6 +22,7 @@ from lipscript.speech import warp_align
 from lipscript.speech.synth import synthesize
 from lipscript.talk import _tiled
 from lipscript.timeline import plan
+from lipscript.video import probe_video
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "tools"))
 import warp_cases  # noqa: E402
@@ -119,6 +120,21 @@ def test_lipc_align_lang_writes_an_ordinary_script(french_wav, tmp_path, capsys)
 
 
 @pytest.mark.slow
+def test_lipc_sync_lang_makes_the_video_at_rest_first(french_wav, tmp_path, capsys):
+    path, speech = french_wav
+    video, lips = tmp_path / "fr.mp4", tmp_path / "fr.lips"
+    assert main(["sync", str(path), "--text", FRENCH, "--lang", "fr", "-o", str(video),
+                 "--lips", str(lips), "--size", "160x120", "--quiet"]) == 0
+    text = lips.read_text()
+    # The recording speaks at once: the script is on a copy after 0.3 s of silence.
+    assert "# Sound: the recording after 0.300 s of silence" in text
+    assert "@audio fr-rest.wav" in text and text.split("\n\n", 1)[1].startswith("_(0.3)")
+    # The whole padded recording is in the video, and it ends at rest after the last word.
+    assert probe_video(video).frame_count >= (0.3 + speech.duration) * 30
+    assert text.rstrip().endswith(")") and text.rstrip().rsplit("\n", 1)[1].startswith("_(")
+
+
+@pytest.mark.slow
 def test_the_same_recording_and_reading_give_the_same_alignment(french_wav):
     _, speech = french_wav
     read = synthesize(FRENCH, "fr", 175, keep_unmapped=True)
@@ -161,11 +177,11 @@ def test_an_unknown_language_is_a_diagnostic_with_the_closest(french_wav, tmp_pa
 
 def test_pocketsphinx_for_another_language_is_refused(french_wav, tmp_path, capsys):
     path, _ = french_wav
-    assert main(["align", str(path), "--text", "Une lune", "--lang", "fr", "--method",
+    assert main(["align", str(path), "--text", "Une lune", "--lang", "fr", "--aligner",
                  "sphinx", "-o", str(tmp_path / "x.lips")]) == 1
     assert capsys.readouterr().err == (
         "error: PocketSphinx has a model for English only, not 'fr'\n"
-        "  hint: align it with --method warp (or leave --method out)\n")
+        "  hint: align it with --aligner warp (or leave --aligner out)\n")
 
 
 @pytest.mark.slow  # ffmpeg, scipy's resampler: seconds on a busy machine
