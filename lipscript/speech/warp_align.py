@@ -15,12 +15,13 @@ lands (a stop-initial word where its closure's silence starts, found in the synt
 sound: :mod:`.closures`), each phone inside it likewise, so that word by word and phone by
 phone the recording's times follow the warp.
 
-Long recordings are warped twice (:func:`warp_path`): a coarse pass over frames of up to
-:data:`COARSE_HOP_MAX` s finds the path's course, then a fine pass at :data:`HOP` s runs
+Long recordings are warped twice (:func:`warp_path`): a coarse pass over frames of
+:data:`COARSE_FACTOR` fine frames or more (as many as keep its matrix to
+:data:`WHOLE_CELLS`) finds the path's course, then a fine pass at :data:`HOP` s runs
 in stretches of about :data:`CHUNK_SECONDS` s of recording, each from where the last one
-ended and with an open end over a margin past it, so memory stays bounded (a frame pair costs 8 bytes, and one stretch's
-matrix at most a few million of them) and the time grows with the recording, not its
-square.
+ended and with an open end over a margin past it, so memory stays bounded (a frame pair
+costs 8 bytes, and one stretch's matrix at most a few million of them) and the time grows
+with the recording, not its square.
 
 The result (:class:`WarpAlignment`) keeps espeak-ng's IPA phone names; :func:`script_phones`
 is the one place they become a script's phones. :mod:`lipscript.talk` makes the script.
@@ -44,11 +45,13 @@ COEFFICIENTS = 13
 #: A recording whose fine cost matrix would exceed this many cells is warped in two passes.
 WHOLE_CELLS = 4_000_000
 #: The coarse pass's frame step: the fine step times this, or longer for a recording so
-#: long that the coarse matrix would exceed :data:`WHOLE_CELLS` (at most this many s).
-COARSE_FACTOR, COARSE_HOP_MAX = 8, 0.4
+#: long that the coarse matrix would exceed :data:`WHOLE_CELLS`.
+COARSE_FACTOR = 8
 #: The fine pass's stretches of recording, s, and how far past the coarse path's course
 #: each one's synthesis reaches on both sides, s.
 CHUNK_SECONDS, CHUNK_MARGIN = 12.0, 1.0
+#: The frames of mel spectrum taken at a time (a minute of fine frames).
+BLOCK_FRAMES = 12000
 #: The range of the level feature below the loudest frame, dB.
 LEVEL_RANGE = 60.0
 #: Silence put before and after both the synthesis and the recording, s, so that either's
@@ -138,20 +141,30 @@ def resample(samples: np.ndarray, rate: int) -> np.ndarray:
 def features(samples: np.ndarray, hop: float = HOP) -> np.ndarray:
     """(F, n) MFCCs 1..:data:`COEFFICIENTS` and the level (dB) of ``samples`` ((N,) float at
     :data:`SAMPLE_RATE`), one frame every ``hop`` s (frame k centred at k·hop), each row
-    normalised to zero mean and unit variance over the signal. (Deltas were tried: on the
-    English recordings they moved word onsets by more, 85 ms median on one, than without.)"""
+    normalised to zero mean and unit variance over the signal. The mel spectrum is taken
+    :data:`BLOCK_FRAMES` frames at a time (an hour's short-time spectrum whole would be
+    1.5 GB), then the decibels, the cepstrum and the normalisation over all of it. (Deltas
+    were tried: on the English recordings they moved word onsets by more, 85 ms median on
+    one, than without.)"""
     librosa = _librosa()
     step = max(int(round(hop * SAMPLE_RATE)), 1)
     window = int(round(max(WINDOW, hop) * SAMPLE_RATE))
-    mfcc = librosa.feature.mfcc(y=samples, sr=SAMPLE_RATE, n_mfcc=COEFFICIENTS + 1,
-                                n_fft=max(512, 1 << (window - 1).bit_length()),
-                                win_length=window, hop_length=step, n_mels=40,
-                                fmin=60.0, fmax=7600.0)[1:]
-    # The level in dB (60 dB below the loudest frame at least): silence matches silence,
-    # which the spectral shape alone does not tell from a quiet fricative.
-    level = librosa.amplitude_to_db(
-        librosa.feature.rms(y=samples, frame_length=window, hop_length=step), top_db=LEVEL_RANGE)
-    stacked = np.vstack([mfcc, level[:, :mfcc.shape[1]]])
+    n_fft = max(512, 1 << (window - 1).bit_length())
+    padded = np.pad(np.asarray(samples, dtype=np.float32), n_fft // 2)  # frames centred
+    count = 1 + len(samples) // step
+    blocks = []
+    for first in range(0, count, BLOCK_FRAMES):
+        last = min(count, first + BLOCK_FRAMES)
+        piece = padded[first * step:(last - 1) * step + n_fft]
+        blocks.append(librosa.feature.melspectrogram(
+            y=piece, sr=SAMPLE_RATE, n_fft=n_fft, hop_length=step, win_length=window,
+            center=False, n_mels=40, fmin=60.0, fmax=7600.0))
+    mel = np.concatenate(blocks, axis=1)
+    mfcc = librosa.feature.mfcc(S=librosa.power_to_db(mel), n_mfcc=COEFFICIENTS + 1)[1:]
+    # The level in dB (LEVEL_RANGE below the loudest frame at least): silence matches
+    # silence, which the spectral shape alone does not tell from a quiet fricative.
+    level = librosa.power_to_db(mel.sum(axis=0, keepdims=True), top_db=LEVEL_RANGE)
+    stacked = np.vstack([mfcc, level])
     mean = stacked.mean(axis=1, keepdims=True)
     spread = stacked.std(axis=1, keepdims=True) + 1e-6
     return ((stacked - mean) / spread).astype(np.float64)
@@ -206,10 +219,10 @@ def warp_path(reference: np.ndarray, recording: np.ndarray) -> tuple[np.ndarray,
     if n * m <= WHOLE_CELLS:
         return _dtw(fine_ref, fine_rec)
     factor = max(COARSE_FACTOR, int(np.ceil(np.sqrt(n * m / WHOLE_CELLS))))
-    factor = min(factor, int(COARSE_HOP_MAX / HOP))
     coarse, _ = _dtw(features(reference, HOP * factor), features(recording, HOP * factor))
     coarse = coarse * factor
-    chunk, margin = int(CHUNK_SECONDS / HOP), int(CHUNK_MARGIN / HOP)
+    # The margin reaches past the coarse path's own uncertainty: three of its frames.
+    chunk, margin = int(CHUNK_SECONDS / HOP), max(int(CHUNK_MARGIN / HOP), 3 * factor)
     pieces, costs, ref_at, rec_at = [], [], 0, 0
     while rec_at < m:
         last = m - rec_at < 1.5 * chunk
@@ -344,6 +357,30 @@ def _shared(group: list[str], phones: list[int]) -> list[tuple[str, list[int]]]:
     return [(w, list(phones[bounds[i]:bounds[i + 1]])) for i, w in enumerate(group)]
 
 
+def band_level_in_blocks(samples: np.ndarray, rate: int, block: float = 60.0,
+                         overlap: float = 0.2) -> np.ndarray:
+    """:func:`~lipscript.speech.closures.band_level` of ``samples`` ((N,) at ``rate`` Hz;
+    element k at k ms) computed ``block`` s at a time, each with ``overlap`` s of sound on
+    both sides (its filter runs forwards and backwards: the edges of a block are not its
+    own), so that an hour's reading needs a minute's memory, not 5 GB."""
+    from .closures import STEP, band_level
+
+    count = int(np.ceil(len(samples) / rate / STEP - 1e-9))
+    if len(samples) <= (block + 2 * overlap) * rate:
+        return band_level(samples, rate)
+    per_block, margin = int(round(block / STEP)), int(round(overlap / STEP))
+    pieces = []
+    for first in range(0, count, per_block):
+        lo = max(first - margin, 0)
+        start, stop = int(round(lo * STEP * rate)), int(round((first + per_block + margin)
+                                                               * STEP * rate))
+        level = band_level(samples[start:min(stop, len(samples))], rate)
+        # The piece's element j is at its own j ms: from its start, lo ms into the whole.
+        offset = int(round(start / rate / STEP)) - lo
+        pieces.append(level[first - lo - offset:first - lo - offset + per_block])
+    return np.concatenate(pieces)[:count]
+
+
 def word_onsets(speech) -> list[tuple[str, float, list[int]]]:
     """The written words of a :class:`~lipscript.speech.synth.Speech`
     (:func:`written_words`): (text, onset s, phone indices) each. The onset is the first
@@ -354,7 +391,9 @@ def word_onsets(speech) -> list[tuple[str, float, list[int]]]:
     carries to the recording.)"""
     from .closures import closures
 
-    by_phone = {c.phone: c.onset for c in closures(speech) if c.onset is not None}
+    level = band_level_in_blocks(speech.samples, speech.sample_rate)
+    by_phone = {c.phone: c.onset for c in closures(speech, level=level)
+                if c.onset is not None}
     result = []
     for text, phones in written_words(speech):
         first = phones[0]
