@@ -664,13 +664,17 @@ def _add_speech_commands(sub) -> None:
     _add_sound_options(p, audio=False)
     p.set_defaults(handler=_cmd_say)
 
-    p = sub.add_parser("align", help="align a recording with its transcript into a script",
+    p = sub.add_parser("align", help="align a recording (and its transcript) into a script",
                        description="Force-align a recording with its transcript "
                                    "(PocketSphinx, the speech extra) and write the script of "
                                    "the transcript's phones at the recording's times, its "
-                                   "@audio naming the recording.",
-                       epilog='example:\n  lipc align speech.wav --text "Hello, world." '
-                              '-o speech.lips',
+                                   "@audio naming the recording. Without a transcript the "
+                                   "words are recognised first; with --hint the transcript "
+                                   "is used where the recording matches it.",
+                       epilog='examples:\n  lipc align speech.wav --text "Hello, world." '
+                              '-o speech.lips\n  lipc align speech.wav -o speech.lips   '
+                              '(the words recognised)\n  lipc align speech.wav --text-file '
+                              'draft.txt --hint -o speech.lips',
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("audio", metavar="AUDIO", help="the recording (any file ffmpeg reads)")
     _add_transcript_options(p)
@@ -680,7 +684,7 @@ def _add_speech_commands(sub) -> None:
                    help=f"the script's @fps (default {options.SPEECH_DEFAULT_FPS})")
     p.set_defaults(handler=_cmd_align)
 
-    p = sub.add_parser("sync", help="align a recording with its transcript and make the video",
+    p = sub.add_parser("sync", help="align a recording (and its transcript) and make the video",
                        description="lipc align, then lipc compile: the video of the face "
                                    "saying the recording, with the recording as its sound.",
                        epilog='example:\n  lipc sync speech.wav --text "Hello, world." '
@@ -699,9 +703,16 @@ def _add_speech_commands(sub) -> None:
 
 
 def _add_transcript_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--text", metavar="TEXT", help="the words spoken in the recording")
+    parser.add_argument("--text", metavar="TEXT",
+                        help="the words spoken in the recording (without it or --text-file, "
+                             "they are recognised)")
     parser.add_argument("--text-file", metavar="FILE",
-                        help="a UTF-8 file of the words spoken in the recording")
+                        help="a UTF-8 file of the words spoken in the recording (or a .lips "
+                             "script: its quoted words)")
+    parser.add_argument("--hint", action="store_true",
+                        help="the transcript is a hint: where the recording does not match "
+                             "it, the recognised words, with a warning for each such stretch "
+                             "(without --hint a mismatch is an error)")
     parser.add_argument("--no-word-check", action="store_true",
                         help="align even where the transcript's words or pauses fit the "
                              "recording far worse than free phones do (the recording does not "
@@ -757,14 +768,24 @@ def _cmd_say(args) -> int:
         return _compile_talk(args, talk, path)
 
 
+def _check_hint(args, transcript) -> None:
+    """--hint needs a transcript to take as the hint."""
+    if args.hint and transcript is None:
+        raise LipscriptError("error: --hint needs the transcript to take as a hint\n"
+                             "  hint: give --text \"...\" or --text-file FILE, or leave "
+                             "--hint out to recognise the words")
+
+
 def _cmd_align(args) -> int:
     from .talk import align_script, check_script_target, read_transcript, write_script
 
     check_script_target(args.output, [args.audio, args.text_file])
     transcript, name = read_transcript(args.text, args.text_file)
+    _check_hint(args, transcript)
     with _reporting(args):  # no stage of its own yet: a stage added below it is heard
         talk = align_script(args.audio, transcript, name, fps=args.fps,
-                            script_path=args.output, check_words=not args.no_word_check)
+                            script_path=args.output, check_words=not args.no_word_check,
+                            hint=args.hint)
     for warning in talk.warnings:
         print(warning, file=sys.stderr)
     path = write_script(talk, args.output)
@@ -782,6 +803,7 @@ def _cmd_sync(args) -> int:
     check_script_target(args.lips, [args.audio, args.text_file, args.output])
     check_sound_output(args.output, args.wav)
     transcript, name = read_transcript(args.text, args.text_file)
+    _check_hint(args, transcript)
     import tempfile
     from pathlib import Path
 
@@ -791,7 +813,8 @@ def _cmd_sync(args) -> int:
         rest = (Path(args.lips).with_name(Path(args.lips).stem + "-rest.wav") if args.lips
                 else Path(folder) / "sound.wav")
         talk = align_script(args.audio, transcript, name, fps=args.fps, script_path=args.lips,
-                            check_words=not args.no_word_check, rest_sound=rest)
+                            check_words=not args.no_word_check, rest_sound=rest,
+                            hint=args.hint)
         if not args.quiet:
             for warning in talk.warnings:
                 print(warning, file=sys.stderr)

@@ -405,12 +405,16 @@ def _unmatched_message(name, words, found, count: int, transcript) -> str:
             "(a cough, a noise), align anyway with --no-word-check")
 
 
-def align_script(audio_path, transcript: str, transcript_name: str = "<text>", fps=None,
-                 script_path=None, check_words: bool = True, rest_sound=None) -> Talk:
+def align_script(audio_path, transcript: str | None, transcript_name: str = "<text>",
+                 fps=None, script_path=None, check_words: bool = True, rest_sound=None,
+                 hint: bool = False) -> Talk:
     """The script of the recording at ``audio_path`` aligned with ``transcript`` (the words
     spoken in it); ``script_path``: where the script will be written. A transcript that does
     not match the recording is an :class:`~lipscript.speech.align.AlignmentError` that says
-    where the alignment broke down.
+    where the alignment broke down. Without a ``transcript`` (None) the words are
+    recognised (:mod:`lipscript.speech.recognize`) and aligned; with ``hint`` the
+    transcript is a hint: where the recording does not match it, the recognised words
+    there, each such stretch a warning (:func:`hinted_words`).
 
     The script ends at rest: a pause of :data:`LEAD_OUT` s after the last word (past the
     recording's end where need be: the video's sound is padded with silence). It starts at
@@ -423,13 +427,19 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     from .speech.align import FRAME_RATE, SAMPLE_RATE, aligner
 
     engine = aligner()
-    warnings: list = []
-    spans: list = []
-    words = transcript_words(transcript, transcript_name, warnings, spans)
     samples, energies = read_pcm16(audio_path, rate=SAMPLE_RATE,  # streamed: 2 bytes a
                                    energy_frame=SAMPLE_RATE // FRAME_RATE)  # sample
-    alignment = aligned(samples, words, str(audio_path), check_words,
-                        TranscriptText(transcript, transcript_name, tuple(spans)), energies)
+    if transcript is None or hint:
+        words, alignment, notes, warnings, details = _recognised(
+            samples, energies, str(audio_path), transcript, transcript_name)
+    else:
+        warnings, spans = [], []
+        words = transcript_words(transcript, transcript_name, warnings, spans)
+        alignment = aligned(samples, words, str(audio_path), check_words,
+                            TranscriptText(transcript, transcript_name, tuple(spans)),
+                            energies)
+        notes = {}
+        details = (f"transcript: {_shown(' '.join(transcript.split()))}",)
     asked = fps is not None
     fps = check_fps(fps) if fps is not None else DEFAULT_FPS
     first = min((w.start for w in alignment.words), default=0.0)
@@ -452,20 +462,157 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     end = max(_millis(len(samples) / SAMPLE_RATE) + shift, spoken_end + _millis(LEAD_OUT))
     if phones and phones[-1][1] < end:
         phones.append((phones[-1][1], end, "_", "pause", None))
+    recognised = transcript is None or hint
     timing = Timing(
         filename=str(script_path) if script_path else str(audio_path),
-        format=f"PocketSphinx {engine.version} forced alignment",
+        format=(f"PocketSphinx {engine.version} recognition and forced alignment"
+                if recognised else f"PocketSphinx {engine.version} forced alignment"),
         segments=_segments(phones, fps),
         words=tuple(Word(written, _millis(w.start) + shift, _millis(w.end) + shift)
                     for w, (written, _) in zip(alignment.words, words)),
         fps=fps, audio=_audio_reference(sound, script_path),
         details=(f"Recording: {Path(audio_path).name}, {len(samples) / SAMPLE_RATE:.2f} s; "
-                 f"transcript: {_shown(' '.join(transcript.split()))}",)
+                 + details[0],) + details[1:]
         + ((f"Sound: the recording after {float(shift):.3f} s of silence (a lead-in at "
             "rest); times are on it.",) if shift else ()))
     talk = _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
                  "lipc align", asked)
-    return Talk(talk.text, talk.script, talk.source, tuple(warnings), Path(sound))
+    text = _with_word_notes(talk.text, notes) if notes else talk.text
+    script = talk.script
+    if text != talk.text:
+        from .language import parse
+
+        script = parse(text, filename=timing.filename)
+    return Talk(text, script, talk.source, tuple(warnings), Path(sound))
+
+
+# -- without a transcript, or with one as a hint -----------------------------------------
+
+
+def heard_words(recognition) -> list[tuple[str, tuple]]:
+    """The recognised words as a transcript's: ((word, (ARPAbet phones...)), ...), each
+    word's phones the pronunciation the recogniser heard, with the CMU dictionary's stress
+    where one of its pronunciations has those phones."""
+    from .speech.lexicon import cmudict
+
+    dictionary = cmudict()
+    words = []
+    for word in recognition.words:
+        phones = tuple(word.phones)
+        for variant in dictionary.variants(word.text):
+            if tuple(p.symbol for p in variant) == phones:
+                phones = tuple(p.text for p in variant)
+                break
+        words.append((word.text, phones))
+    return words
+
+
+def _recognised(samples, energies, name: str, transcript, transcript_name):
+    """(words, alignment, {word index: comment}, warnings, header details) of a recording
+    whose words are recognised: all of them (``transcript`` None), or those of the stretches
+    where it does not match ``transcript`` (a hint: :func:`hinted_words`)."""
+    from .speech.align import AlignmentError, aligner
+    from .speech.recognize import NBEST, recognizer
+
+    recognition = recognizer().recognize(samples)
+    confidence = [w.confidence for w in recognition.words]
+    if transcript is None:
+        words, warnings = heard_words(recognition), []
+        notes = {k: f"heard, confidence {c:.2f}" for k, c in enumerate(confidence)}
+        said = f"no transcript: the words were recognised: {_shown(recognition.text)}"
+    else:
+        words, notes, warnings = hinted_words(samples, recognition, transcript,
+                                              transcript_name, name)
+        said = (f"transcript (a hint; {len(warnings)} stretch"
+                f"{'es' if len(warnings) != 1 else ''} recognised instead): "
+                f"{_shown(' '.join(transcript.split()))}")
+    if not words:
+        raise AlignmentError(f"{name}: error: no words were recognised in the recording\n"
+                             "  hint: give the words spoken in it, --text \"...\" or "
+                             "--text-file FILE")
+    alignment = aligner().align(samples, words, energies)
+    details = (said, "Words marked 'heard' are PocketSphinx's en-us language model's guess "
+               f"(confidence: the share of its {NBEST} best hypotheses that keep the word); "
+               "correct them in the quoted labels and align again with --text-file THIS.lips.")
+    return words, alignment, notes, warnings, details
+
+
+def hinted_words(samples, recognition, transcript: str, transcript_name: str, name: str):
+    """(words, {word index: comment}, warnings) of a recording whose ``transcript`` is a
+    hint: its words where the recording matches it, the ``recognition``'s words in each
+    stretch where it does not. The stretches are the aligner's own verdict on the
+    transcript (:meth:`~lipscript.speech.align.Aligner.unmatched`: words it does not seem
+    to say, speech it lacks; where no path through the transcript exists at all, everything
+    from where it stops following it, :class:`~lipscript.speech.align.Mismatch`); each is
+    a warning naming its time, what the transcript said and what was heard."""
+    from .speech.align import Mismatch, aligner
+
+    words = list(transcript_words(transcript, transcript_name))
+    heard = heard_words(recognition)
+    engine = aligner()
+    try:
+        found = engine.unmatched(samples, engine.align(samples, words))
+    except Mismatch as mismatch:
+        stretches = [(tuple(range(mismatch.aligned, len(words))), mismatch.at,
+                      recognition.duration, mismatch.aligned)]
+    else:
+        # A transcript fitting poorly throughout (another recording's) is no hint at all.
+        stretches = ([(tuple(range(len(words))), 0.0, recognition.duration, 0)]
+                     if any(r.whole for r in found) else
+                     [(r.words, r.start, r.end, r.before) for r in found])
+    merged, notes, warnings, taken = [], {}, [], 0
+    for said, start, end, before in sorted(stretches, key=lambda s: s[1]):
+        first = said[0] if said else before
+        if first < taken:
+            continue   # within a stretch already replaced
+        merged += words[taken:first]
+        inside = [k for k, w in enumerate(recognition.words)
+                  if start - 1e-6 <= 0.5 * (w.start + w.end) <= end + 1e-6]
+        for k in inside:
+            notes[len(merged)] = (f"heard, confidence {recognition.words[k].confidence:.2f} "
+                                  "(not the transcript's words)")
+            merged.append(heard[k])
+        taken = said[-1] + 1 if said else before
+        warnings.append(_hint_warning(name, start, end, [w for w, _ in words],
+                                      said, before, [heard[k][0] for k in inside]))
+    merged += words[taken:]
+    return merged, notes, warnings
+
+
+def _hint_warning(name, start, end, written, said, before, heard) -> str:
+    """The warning for a stretch of a hint the recording does not match."""
+    if said:
+        ordinal = (f"word {said[0] + 1}" if len(said) == 1
+                   else f"words {said[0] + 1}-{said[-1] + 1}")
+        what = f"the transcript says '{' '.join(written[k] for k in said)}' ({ordinal})"
+    else:
+        where = (f"after '{written[before - 1]}'" if before > 0 else "before its first word")
+        what = f"the transcript has nothing ({where})"
+    got = f"'{' '.join(heard)}'" if heard else "nothing recognisable"
+    return (f"{_at(name, start)}: warning: from {start:.2f} s to {end:.2f} s the recording "
+            f"does not match the transcript: {what}, the recording seems to say {got}; "
+            "the script has what was heard")
+
+
+def _with_word_notes(text: str, notes: dict) -> str:
+    """``text`` (a script whose word lines are ``"word": ... |``, one per word, in order)
+    with ``# note`` after the lines of the words ``notes`` names ({word index: note})."""
+    lines, index = text.split("\n"), 0
+    for k, line in enumerate(lines):
+        if line.startswith('"') and line.endswith("|"):
+            if index in notes:
+                lines[k] = f"{line}  # {notes[index]}"
+            index += 1
+    return "\n".join(lines)
+
+
+def script_transcript(text: str) -> str:
+    """The words of a ``.lips`` script as a transcript: its quoted word labels in order
+    (``"word": ...``), one a line, so that the recognised words of ``lipc align``, corrected
+    in place, can be aligned again."""
+    import re
+
+    return "\n".join(re.findall(r'^\s*"([^"\n]*)"\s*:', text, re.MULTILINE))
 
 
 def _padded_recording(audio_path, target, shift: Fraction) -> Path:
@@ -535,18 +682,17 @@ def check_sound_output(output, wav) -> None:
                              "the sound beside it")
 
 
-def read_transcript(text, text_file) -> tuple[str, str]:
-    """(transcript, name for messages) from ``--text`` or ``--text-file``; an error that
-    says why one is needed when neither is given."""
+def read_transcript(text, text_file) -> tuple[str | None, str]:
+    """(transcript, name for messages) from ``--text`` or ``--text-file``; (None,
+    '<recognised>') when neither is given (the words are then recognised). A ``.lips``
+    file's transcript is its quoted word labels (:func:`script_transcript`): a script
+    ``lipc align`` wrote, its words corrected."""
     if text is not None and text_file is not None:
         raise LipscriptError("error: give the transcript once: --text or --text-file")
     if text is not None:
         return text, "<text>"
     if text_file is None:
-        raise LipscriptError(
-            "error: alignment needs the transcript: the words spoken in the recording\n"
-            "  hint: give --text \"...\" or --text-file FILE; without a transcript there is no "
-            "reliable recogniser here (free phone recognition gets about 80 % of phones wrong)")
+        return None, "<recognised>"
     path = Path(text_file)
     try:
         data = path.read_bytes()
@@ -554,10 +700,13 @@ def read_transcript(text, text_file) -> tuple[str, str]:
         raise LipscriptError(f"{path}: error: cannot read the transcript: "
                              f"{error.strerror or error}") from None
     try:
-        return data.decode("utf-8-sig"), str(path)
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
         raise LipscriptError(f"{path}: error: the transcript is not UTF-8 text (byte "
                              f"{error.start})") from None
+    if path.suffix.lower() == ".lips":
+        text = script_transcript(text)
+    return text, str(path)
 
 
 def sound_length_warning(result, filename: str) -> str | None:

@@ -1,0 +1,142 @@
+"""How close the video of a recording alone comes to the video of its true transcript.
+
+    python benchmarks/recognize.py [--quick] [--beams default|tuned]
+
+Without a transcript, ``lipc align`` recognises the words (PocketSphinx's en-us language
+model and dictionary, :mod:`lipscript.speech.recognize`) and aligns them. Measured here on
+the LibriVox clips and praatio's recordings (tests/data/speech) and espeak-ng's Harvard
+list 2 (``tests/data/speech/harvard-list-2.txt``, spoken in three voices and rates), clean
+and at 10 dB SNR (white noise, seeded):
+
+- **frames' agreement**: the share of 30 fps video frames whose viseme class (the phoneme
+  table's; ``sil`` in a pause) is the one the true transcript's alignment of the same
+  recording shows. Goals: >= 85 % clean, >= 75 % at 10 dB;
+- **word error rate** of the recogniser against the true words (substitutions, insertions
+  and deletions over the true words; numbers and abbreviations as the lexicon spells them);
+- **speed**: seconds of audio per CPU second of this process (one core), recognising and
+  aligning as ``lipc align`` does without a transcript (goal >= 2x), and the wall-clock
+  speed of a whole ``lipc align`` process on every recording above joined into one file
+  (goal >= 1.5x), both against PocketSphinx's default beams measured in the same run;
+- **a hint with one word wrong** (``--hint``): for each Harvard sentence, one content word
+  replaced; whether a warning names the word, and whether the video differs from the true
+  transcript's only within one word of it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from align import (librivox_cases, praatio_cases, synthetic_cases, viseme_track,  # noqa: E402
+                   with_noise)
+
+from lipscript.audio import Audio, write_wav  # noqa: E402
+from lipscript.speech import recognize as recognize_module  # noqa: E402
+from lipscript.speech.align import SAMPLE_RATE, aligner  # noqa: E402
+from lipscript.speech.recognize import Recognizer  # noqa: E402
+from lipscript.talk import transcript_words  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+HARVARD_2 = ROOT / "tests" / "data" / "speech" / "harvard-list-2.txt"
+DEFAULT_BEAMS = {"beam": 1e-48, "wbeam": 7e-29, "pbeam": 1e-48, "maxhmmpf": 30000}
+GOALS = {"clean": 0.85, "10 dB": 0.75}
+
+
+def cases(quick: bool = False):
+    """(name, samples (n,) float32 at 16 kHz, true transcript) of every recording."""
+    sentences = HARVARD_2.read_text().splitlines()
+    found = [(name, samples, text) for name, samples, text, _, _ in librivox_cases()]
+    found += [(name, samples, text) for name, samples, text, _, _ in praatio_cases()]
+    found += [(f"harvard-{k + 1} {name}", samples, text) for k, (name, samples, text, _, _)
+              in enumerate(synthetic_cases(sentences[:3] if quick else sentences))]
+    return found
+
+
+def spoken(text: str) -> list[str]:
+    """The true transcript's words as the recogniser spells them (numbers spelled out)."""
+    return [written.lower().strip(".,;:!?'\"") for written, _ in transcript_words(text)]
+
+
+def word_errors(truth: list[str], heard: list[str]) -> int:
+    """Substitutions + insertions + deletions turning ``truth`` into ``heard``."""
+    matcher = difflib.SequenceMatcher(a=truth, b=heard, autojunk=False)
+    return sum(max(a2 - a1, b2 - b1) for tag, a1, a2, b1, b2 in matcher.get_opcodes()
+               if tag != "equal")
+
+
+def agreement(samples, text, recognition) -> float:
+    """The share of 30 fps frames whose viseme class is the true transcript's."""
+    engine = aligner()
+    truth = engine.align(samples, transcript_words(text))
+    heard = engine.align(samples, [(w.text, w.phones) for w in recognition.words])
+    a, b = viseme_track(truth), viseme_track(heard)
+    return float(np.mean([x == y for x, y in zip(a, b)]))
+
+
+def measure(engine: Recognizer, items, snr) -> dict:
+    """Agreement, word errors and CPU speed over ``items`` at ``snr`` (None: clean)."""
+    shares, errors, words, audio, spent = [], 0, 0, 0.0, 0.0
+    for index, (name, samples, text) in enumerate(items):
+        noisy = with_noise(samples, snr, seed=index)
+        began = time.process_time()
+        recognition = engine.recognize(noisy)
+        aligner().align(noisy, [(w.text, w.phones) for w in recognition.words])
+        spent += time.process_time() - began
+        audio += len(noisy) / SAMPLE_RATE
+        truth = spoken(text)
+        errors += word_errors(truth, [w.text for w in recognition.words])
+        words += len(truth)
+        shares.append(agreement(noisy, text, recognition))
+        print(f"    {name:28s} {shares[-1]:6.1%}  heard: {recognition.text}")
+    return {"agreement": float(np.mean(shares)), "worst": min(shares),
+            "wer": errors / words, "speed": audio / spent}
+
+
+def process_speed(items, beams: str) -> float:
+    """Audio seconds per wall second of one ``lipc align`` process (no transcript) on
+    every recording of ``items`` joined (0.3 s of silence between them)."""
+    gap = np.zeros(int(0.3 * SAMPLE_RATE), np.float32)
+    joined = np.concatenate([piece for _, samples, _ in items for piece in (samples, gap)])
+    with tempfile.TemporaryDirectory() as folder:
+        wav = write_wav(Path(folder) / "all.wav", Audio(joined, SAMPLE_RATE))
+        code = ("import sys; from lipscript.speech import recognize as r; "
+                f"r.BEAMS = {DEFAULT_BEAMS!r} if {beams == 'default'} else r.BEAMS; "
+                "from lipscript.cli import main; sys.exit(main(sys.argv[1:]))")
+        began = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code, "align", str(wav), "-o",
+                        str(Path(folder) / "all.lips")], check=True, capture_output=True)
+        return len(joined) / SAMPLE_RATE / (time.perf_counter() - began)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="three Harvard sentences")
+    parser.add_argument("--beams", choices=("tuned", "default", "both"), default="both")
+    args = parser.parse_args()
+    items = cases(args.quick)
+    print(f"{len(items)} recordings, {sum(len(s) for _, s, _ in items) / SAMPLE_RATE:.1f} s")
+    chosen = {"tuned": recognize_module.BEAMS, "default": DEFAULT_BEAMS}
+    for label in (("default", "tuned") if args.beams == "both" else (args.beams,)):
+        engine = Recognizer(chosen[label])
+        for condition, snr in (("clean", None), ("10 dB", 10)):
+            print(f"  {label} beams, {condition}:")
+            found = measure(engine, items, snr)
+            print(f"  {label:7s} {condition:5s}: frames agreeing {found['agreement']:.1%} "
+                  f"(worst {found['worst']:.1%}; goal >= {GOALS[condition]:.0%}), word error "
+                  f"{found['wer']:.1%}, {found['speed']:.2f}x real time in-process (CPU, "
+                  "goal >= 2x)")
+        print(f"  {label:7s} whole lipc align process: {process_speed(items, label):.2f}x "
+              "real time (wall clock, goal >= 1.5x)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,201 @@
+"""Recognition: the words a recording says, when no transcript is given.
+
+PocketSphinx 5 (the ``pocketsphinx`` wheel, the speech extra) ships a US English acoustic
+model, a trigram language model (``en-us.lm.bin``) and the CMU dictionary; decoding with
+them gives the words of read English at about 28 % word error (the LibriVox test clips,
+"mister" against "mr" counted). Its mistakes are mostly near-homophones ("until this" for
+"an ill dis-"), which move the lips alike, so the video of the recognised words is close to
+the video of the true ones: that share of video frames is what ``benchmarks/recognize.py``
+measures, not the word error alone.
+
+What is tuned, measured there:
+
+- beams (:data:`BEAMS`) narrower than the defaults and no second (flat-lexicon) pass:
+  about twice as fast for the same frames' agreement; the lattice pass stays on, since the
+  N-best list it gives is the confidence;
+- the recording is padded with :data:`~lipscript.speech.align.PADDING` s of silence at both
+  ends, as for the aligner (a word starting with the audio is otherwise lost);
+- recordings longer than :data:`CHUNK_SECONDS` s are decoded in chunks ending at their
+  quietest 10 ms near there (:func:`chunk_bounds`), so the search and its lattice stay the
+  size of a short recording's.
+
+Each recognised word keeps the dictionary pronunciation the decoder chose (``to(3)`` is
+``T AH``: the weak form it heard) and a ``confidence``: the share of the
+:data:`NBEST` best hypotheses of its chunk that keep the word where the best one has it.
+:mod:`lipscript.talk` then force-aligns the words as it aligns a transcript.
+"""
+
+from __future__ import annotations
+
+import difflib
+import itertools
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+
+from .align import (INSTALL_HINT, PADDING, SAMPLE_RATE, SILENCE_PEAK, AlignmentError,
+                    arpabet_for_sphinx)
+
+#: PocketSphinx's frames per second.
+FRAME_RATE = 100
+#: The search's beams (probability ratios): narrower than PocketSphinx's defaults (1e-48,
+#: 7e-29, 1e-48), which decode at about 1.5x real time on one core.
+BEAMS = {"beam": 1e-35, "wbeam": 1e-25, "pbeam": 1e-35, "maxhmmpf": 10000}
+#: Hypotheses of the N-best list a word's confidence is counted over.
+NBEST = 40
+#: Recordings longer than this are decoded in chunks of about this length (s), each ending
+#: at the quietest 10 ms within :data:`CHUNK_SLACK` s of it.
+CHUNK_SECONDS = 30.0
+CHUNK_SLACK = 3.0
+
+
+
+def _filler(name: str) -> bool:
+    """Whether a decoder word is silence or noise (``<sil>``, ``[NOISE]``, ``+SPN+``)."""
+    return name[:1] in "<[+"
+
+
+@dataclass(frozen=True)
+class HeardWord:
+    """A recognised word: ``text`` (the dictionary's spelling, lower case), ``phones``
+    (ARPAbet, no stress: the pronunciation the decoder chose), ``start``/``end`` (s from the
+    start of the recording) and ``confidence`` in [0, 1] (the share of the N-best
+    hypotheses that keep it)."""
+
+    text: str
+    phones: tuple[str, ...]
+    start: float
+    end: float
+    confidence: float
+
+
+@dataclass(frozen=True)
+class Recognition:
+    """The recognised words in order and the recording's length (s)."""
+
+    words: tuple[HeardWord, ...]
+    duration: float
+
+    @property
+    def text(self) -> str:
+        return " ".join(w.text for w in self.words)
+
+
+class Recognizer:
+    """PocketSphinx's large-vocabulary decoder with its bundled US English models."""
+
+    name = "PocketSphinx"
+
+    def __init__(self, beams: dict | None = None):
+        import pocketsphinx
+
+        self._lock = threading.Lock()
+        self._decoder = pocketsphinx.Decoder(samprate=SAMPLE_RATE, loglevel="FATAL",
+                                             fwdflat=False, bestpath=True,
+                                             **(BEAMS if beams is None else beams))
+
+    def recognize(self, samples: np.ndarray) -> Recognition:
+        """The words of ``samples``, (n,) mono at 16 kHz, float in [-1, 1] or int16 (as
+        :func:`lipscript.audio.read_pcm16` streams a file). An :class:`AlignmentError`
+        for a silent recording; a recording with no words recognised gives none."""
+        peak = max(float(samples.max()), -float(samples.min())) if len(samples) else 0.0
+        if samples.dtype == np.int16:
+            peak /= 32767
+        if peak < SILENCE_PEAK:
+            raise AlignmentError("error: the recording is silent: there is no speech to "
+                                 "recognise")
+        words: list[HeardWord] = []
+        with self._lock:
+            for first, end in chunk_bounds(samples):
+                words += self._decode(samples[first:end], first / SAMPLE_RATE)
+        return Recognition(tuple(words), len(samples) / SAMPLE_RATE)
+
+    def _decode(self, samples: np.ndarray, offset: float) -> list[HeardWord]:
+        """The words of one chunk starting ``offset`` s into the recording."""
+        decoder = self._decoder
+        decoder.reinit_feat()  # a fresh cepstral mean: the result is the chunk's alone
+        decoder.start_utt()
+        decoder.process_raw(_padded(samples), full_utt=True)
+        decoder.end_utt()
+        if decoder.hyp() is None:
+            return []
+        shift = offset - PADDING
+        segments = [(s.word, s.start_frame, s.end_frame + 1) for s in decoder.seg()
+                    if not _filler(s.word)]
+        best = [_spelling(name) for name, _, _ in segments]
+        confidence = _agreement(best, [h.hypstr.split() for h in
+                                       itertools.islice(decoder.nbest(), NBEST)])
+        duration = len(samples) / SAMPLE_RATE
+        return [HeardWord(_spelling(name), _phones(decoder, name),
+                          min(max(shift + first / FRAME_RATE, offset), offset + duration),
+                          min(max(shift + stop / FRAME_RATE, offset), offset + duration),
+                          share)
+                for (name, first, stop), share in zip(segments, confidence)]
+
+
+def _spelling(name: str) -> str:
+    """A dictionary entry's word: ``to(3)`` is ``to``."""
+    return name.split("(", 1)[0]
+
+
+def _phones(decoder, name: str) -> tuple[str, ...]:
+    found = decoder.lookup_word(name)
+    return tuple(arpabet_for_sphinx(p) for p in (found or "").split())
+
+
+def _agreement(best: list[str], hypotheses: list[list[str]]) -> list[float]:
+    """(W,) the share of ``hypotheses`` (word lists) that keep each of ``best``'s words:
+    the word is in a block of words the two lists share (difflib's matching blocks)."""
+    kept = np.zeros(len(best))
+    counted = 0
+    for words in hypotheses:
+        words = [w for w in words if not _filler(w)]
+        matcher = difflib.SequenceMatcher(a=best, b=[_spelling(w) for w in words],
+                                          autojunk=False)
+        for block in matcher.get_matching_blocks():
+            kept[block.a:block.a + block.size] += 1
+        counted += 1
+    return (kept / counted).round(2).tolist() if counted else [1.0] * len(best)
+
+
+def _padded(samples: np.ndarray) -> bytes:
+    """16-bit PCM of ``samples`` with :data:`PADDING` s of silence at both ends."""
+    pad = np.zeros(int(PADDING * SAMPLE_RATE), np.int16)
+    if samples.dtype != np.int16:
+        samples = (np.clip(samples, -1, 1) * 32767).round().astype(np.int16)
+    return np.concatenate([pad, samples, pad]).astype("<i2", copy=False).tobytes()
+
+
+def chunk_bounds(samples: np.ndarray, seconds: float = CHUNK_SECONDS,
+                 slack: float = CHUNK_SLACK) -> list[tuple[int, int]]:
+    """[(first sample, end sample), ...] covering ``samples``: pieces of about ``seconds``
+    s, each ending at the start of its quietest 10 ms within ``slack`` s of that (a pause,
+    where there is one); the last piece at most ``seconds`` + ``slack`` s."""
+    frame = SAMPLE_RATE // FRAME_RATE
+    bounds, start = [], 0
+    length, reach, give = len(samples), int(seconds * SAMPLE_RATE), int(slack * SAMPLE_RATE)
+    while length - start > reach + give:
+        low, high = start + reach - give, start + reach + give
+        region = samples[low:high].astype(np.float64)
+        energy = np.square(region[:len(region) // frame * frame]).reshape(-1, frame).sum(1)
+        end = low + int(np.argmin(energy)) * frame
+        bounds.append((start, end))
+        start = end
+    bounds.append((start, length))
+    return bounds
+
+
+_RECOGNIZER: list = []
+
+
+def recognizer() -> Recognizer:
+    """The PocketSphinx recogniser, made once; an :class:`AlignmentError` with the install
+    hint when PocketSphinx is not installed."""
+    if not _RECOGNIZER:
+        try:
+            _RECOGNIZER.append(Recognizer())
+        except ImportError:
+            raise AlignmentError("error: recognition needs PocketSphinx, which is not "
+                                 f"installed\n  hint: {INSTALL_HINT}") from None
+    return _RECOGNIZER[0]
