@@ -35,14 +35,14 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from align import (librivox_cases, praatio_cases, synthetic_cases, viseme_track,  # noqa: E402
-                   with_noise)
+from align import (CONTENT, librivox_cases, praatio_cases, synthetic_cases,  # noqa: E402
+                   viseme_track, with_noise)
 
 from lipscript.audio import Audio, write_wav  # noqa: E402
 from lipscript.speech import recognize as recognize_module  # noqa: E402
 from lipscript.speech.align import SAMPLE_RATE, aligner  # noqa: E402
 from lipscript.speech.recognize import Recognizer  # noqa: E402
-from lipscript.talk import transcript_words  # noqa: E402
+from lipscript.talk import hinted_words, transcript_words  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 HARVARD_2 = ROOT / "tests" / "data" / "speech" / "harvard-list-2.txt"
@@ -116,6 +116,42 @@ def process_speed(items, beams: str) -> float:
         return len(joined) / SAMPLE_RATE / (time.perf_counter() - began)
 
 
+def one_word_wrong(text: str, index: int) -> tuple[str, int]:
+    """``text`` with its longest word from the middle half replaced by a content word not
+    in it, and that word's index."""
+    words = text.rstrip(".").split()
+    middle = range(len(words) // 4, max(len(words) * 3 // 4, len(words) // 4 + 1))
+    k = max(middle, key=lambda i: (len(words[i]), -i))
+    words[k] = next(w for w in CONTENT[index % len(CONTENT):] + CONTENT if w not in words)
+    return " ".join(words), k
+
+
+def hint_check(engine: Recognizer, items) -> dict:
+    """For each recording, its transcript with one word wrong as a hint: the share whose
+    warnings name exactly that word, and the share whose video differs from the true
+    transcript's only within one word of it."""
+    named = confined = 0
+    for index, (name, samples, text) in enumerate(items):
+        wrong, k = one_word_wrong(text, index)
+        recognition = engine.recognize(samples)
+        words, _, warnings = hinted_words(samples, recognition, wrong, "<text>", name)
+        truth = aligner().align(samples, transcript_words(text))
+        hinted = aligner().align(samples, words)
+        a, b = viseme_track(truth), viseme_track(hinted)
+        low = truth.words[max(k - 1, 0)].start
+        high = truth.words[min(k + 1, len(truth.words) - 1)].end
+        outside = [f for f, (x, y) in enumerate(zip(a, b)) if x != y
+                   and not low - 1 / 30 <= f / 30 <= high + 1 / 30]
+        said = wrong.split()[k]
+        hit = len(warnings) == 1 and f"the transcript says '{said}' (word {k + 1})" in warnings[0]
+        named += hit
+        confined += not outside
+        print(f"    {name:28s} '{said}' for '{text.rstrip('.').split()[k]}': "
+              f"{'named' if hit else 'NOT named'}, {len(outside)} frames differ outside; "
+              f"{len(warnings)} warning(s)")
+    return {"named": named / len(items), "confined": confined / len(items)}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="three Harvard sentences")
@@ -133,6 +169,11 @@ def main() -> int:
                   f"(worst {found['worst']:.1%}; goal >= {GOALS[condition]:.0%}), word error "
                   f"{found['wer']:.1%}, {found['speed']:.2f}x real time in-process (CPU, "
                   "goal >= 2x)")
+        if label == "tuned":
+            print("  a hint with one word wrong:")
+            found = hint_check(engine, items)
+            print(f"  hint, one word wrong: named by its warning in {found['named']:.0%}, the "
+                  f"video differs only within a word of it in {found['confined']:.0%}")
         print(f"  {label:7s} whole lipc align process: {process_speed(items, label):.2f}x "
               "real time (wall clock, goal >= 1.5x)")
     return 0

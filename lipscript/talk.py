@@ -537,6 +537,15 @@ def _recognised(samples, energies, name: str, transcript, transcript_name):
     return words, alignment, notes, warnings, details
 
 
+#: The transcript check's thresholds for a hint (:func:`~lipscript.speech.align.mismatches`'
+#: keywords), keener than for a transcript: a true word taken for a wrong one costs only
+#: the recognised words in its place (mostly near-homophones: the lips alike), a wrong word
+#: kept costs its wrong visemes. Measured (benchmarks/recognize.py, one content word
+#: replaced in each of 15 recordings): the wrong words fall -52 to -125 per frame below the
+#: words around them, the worst true words -43 to -56.
+HINT_THRESHOLDS = {"word": -50, "pair": -40, "evidence": (-200, -250)}
+
+
 def hinted_words(samples, recognition, transcript: str, transcript_name: str, name: str):
     """(words, {word index: comment}, warnings) of a recording whose ``transcript`` is a
     hint: its words where the recording matches it, the ``recognition``'s words in each
@@ -545,13 +554,15 @@ def hinted_words(samples, recognition, transcript: str, transcript_name: str, na
     to say, speech it lacks; where no path through the transcript exists at all, everything
     from where it stops following it, :class:`~lipscript.speech.align.Mismatch`); each is
     a warning naming its time, what the transcript said and what was heard."""
-    from .speech.align import Mismatch, aligner
+    from .speech.align import Mismatch, aligner, mismatches
 
     words = list(transcript_words(transcript, transcript_name))
     heard = heard_words(recognition)
     engine = aligner()
     try:
-        found = engine.unmatched(samples, engine.align(samples, words))
+        alignment = engine.align(samples, words)
+        found = (mismatches(engine.fit(samples, alignment), alignment, **HINT_THRESHOLDS)
+                 or engine.unmatched(samples, alignment))
     except Mismatch as mismatch:
         stretches = [(tuple(range(mismatch.aligned, len(words))), mismatch.at,
                       recognition.duration, mismatch.aligned)]

@@ -14,7 +14,8 @@ What is tuned, measured there:
   about twice as fast for the same frames' agreement; the lattice pass stays on, since the
   N-best list it gives is the confidence;
 - the recording is padded with :data:`~lipscript.speech.align.PADDING` s of silence at both
-  ends, as for the aligner (a word starting with the audio is otherwise lost);
+  ends, as for the aligner (a word starting with the audio is otherwise lost), and a
+  faint seeded noise is added (:data:`DITHER`; the same result every time);
 - recordings longer than :data:`CHUNK_SECONDS` s are decoded in chunks ending at their
   quietest 10 ms near there (:func:`chunk_bounds`), so the search and its lattice stay the
   size of a short recording's.
@@ -42,6 +43,12 @@ FRAME_RATE = 100
 #: The search's beams (probability ratios): narrower than PocketSphinx's defaults (1e-48,
 #: 7e-29, 1e-48), which decode at about 1.5x real time on one core.
 BEAMS = {"beam": 1e-35, "wbeam": 1e-25, "pbeam": 1e-35, "maxhmmpf": 10000}
+#: Seeded white noise added before decoding (its standard deviation, 16-bit units): a
+#: recording's digital silence (synthesised speech, the padding) otherwise gives frames of
+#: no energy at all, which the model fits as no silence it knows: on espeak-ng's Harvard
+#: list 2, 51 % of video frames agreed with the true transcript's without it, 64 % with it
+#: (3 units; 10 the same, 30 worse), on LibriVox the same.
+DITHER = 3.0
 #: Hypotheses of the N-best list a word's confidence is counted over.
 NBEST = 40
 #: Recordings longer than this are decoded in chunks of about this length (s), each ending
@@ -160,11 +167,14 @@ def _agreement(best: list[str], hypotheses: list[list[str]]) -> list[float]:
 
 
 def _padded(samples: np.ndarray) -> bytes:
-    """16-bit PCM of ``samples`` with :data:`PADDING` s of silence at both ends."""
-    pad = np.zeros(int(PADDING * SAMPLE_RATE), np.int16)
-    if samples.dtype != np.int16:
-        samples = (np.clip(samples, -1, 1) * 32767).round().astype(np.int16)
-    return np.concatenate([pad, samples, pad]).astype("<i2", copy=False).tobytes()
+    """16-bit PCM of ``samples`` with :data:`PADDING` s of silence at both ends and
+    :data:`DITHER` of seeded white noise added."""
+    pad = np.zeros(int(PADDING * SAMPLE_RATE), np.float32)
+    if samples.dtype == np.int16:
+        samples = samples.astype(np.float32) / 32767
+    padded = np.concatenate([pad, samples.astype(np.float32), pad]) * 32767
+    padded += np.random.default_rng(0).normal(0.0, DITHER, len(padded)).astype(np.float32)
+    return np.clip(padded, -32768, 32767).round().astype("<i2").tobytes()
 
 
 def chunk_bounds(samples: np.ndarray, seconds: float = CHUNK_SECONDS,
