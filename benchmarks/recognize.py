@@ -96,13 +96,18 @@ def measure(engine: Recognizer, items, snr) -> dict:
         words += len(truth)
         shares.append(agreement(noisy, text, recognition))
         print(f"    {name:28s} {shares[-1]:6.1%}  heard: {recognition.text}")
+    real = [share for share, (name, _, _) in zip(shares, items)
+            if not name.startswith("harvard")]
+    synthetic = shares[len(real):]
     return {"agreement": float(np.mean(shares)), "worst": min(shares),
+            "real": float(np.mean(real)), "espeak": float(np.mean(synthetic or [np.nan])),
             "wer": errors / words, "speed": audio / spent}
 
 
-def process_speed(items, beams: str) -> float:
-    """Audio seconds per wall second of one ``lipc align`` process (no transcript) on
-    every recording of ``items`` joined (0.3 s of silence between them)."""
+def process_speed(items, beams: str) -> tuple[float, float]:
+    """Audio seconds per second of one ``lipc align`` process (no transcript) on every
+    recording of ``items`` joined (0.3 s of silence between them): (wall clock, the
+    process's CPU time; the wall clock counts the machine's other work too)."""
     gap = np.zeros(int(0.3 * SAMPLE_RATE), np.float32)
     joined = np.concatenate([piece for _, samples, _ in items for piece in (samples, gap)])
     with tempfile.TemporaryDirectory() as folder:
@@ -110,10 +115,18 @@ def process_speed(items, beams: str) -> float:
         code = ("import sys; from lipscript.speech import recognize as r; "
                 f"r.BEAMS = {DEFAULT_BEAMS!r} if {beams == 'default'} else r.BEAMS; "
                 "from lipscript.cli import main; sys.exit(main(sys.argv[1:]))")
-        began = time.perf_counter()
+        began, used = time.perf_counter(), _child_cpu()
         subprocess.run([sys.executable, "-c", code, "align", str(wav), "-o",
                         str(Path(folder) / "all.lips")], check=True, capture_output=True)
-        return len(joined) / SAMPLE_RATE / (time.perf_counter() - began)
+        seconds = len(joined) / SAMPLE_RATE
+        return (seconds / (time.perf_counter() - began), seconds / (_child_cpu() - used))
+
+
+def _child_cpu() -> float:
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def one_word_wrong(text: str, index: int) -> tuple[str, int]:
@@ -166,7 +179,8 @@ def main() -> int:
             print(f"  {label} beams, {condition}:")
             found = measure(engine, items, snr)
             print(f"  {label:7s} {condition:5s}: frames agreeing {found['agreement']:.1%} "
-                  f"(worst {found['worst']:.1%}; goal >= {GOALS[condition]:.0%}), word error "
+                  f"(worst {found['worst']:.1%}; real speech {found['real']:.1%}, espeak-ng "
+                  f"{found['espeak']:.1%}; goal >= {GOALS[condition]:.0%}), word error "
                   f"{found['wer']:.1%}, {found['speed']:.2f}x real time in-process (CPU, "
                   "goal >= 2x)")
         if label == "tuned":
@@ -174,8 +188,9 @@ def main() -> int:
             found = hint_check(engine, items)
             print(f"  hint, one word wrong: named by its warning in {found['named']:.0%}, the "
                   f"video differs only within a word of it in {found['confined']:.0%}")
-        print(f"  {label:7s} whole lipc align process: {process_speed(items, label):.2f}x "
-              "real time (wall clock, goal >= 1.5x)")
+        wall, cpu = process_speed(items, label)
+        print(f"  {label:7s} whole lipc align process: {wall:.2f}x real time wall clock, "
+              f"{cpu:.2f}x of its CPU time (goal >= 1.5x)")
     return 0
 
 

@@ -402,14 +402,12 @@ def test_silence_and_empty_transcripts_are_clear_errors(tmp_path):
                                  "or --text-file FILE")
 
 
-def test_align_without_a_transcript_says_why_one_is_needed(tmp_path, capsys):
-    assert main(["align", str(SPEECH / "librivox-0880.flac"), "-o",
-                 str(tmp_path / "x.lips")]) == 1
-    assert capsys.readouterr().err == (
-        "error: alignment needs the transcript: the words spoken in the recording\n"
-        "  hint: give --text \"...\" or --text-file FILE; without a transcript there is no "
-        "reliable recogniser here (free phone recognition gets about 80 % of phones wrong)\n")
-    assert list(tmp_path.iterdir()) == []
+def test_align_without_a_transcript_recognises_the_words(tmp_path, capsys):
+    out = tmp_path / "x.lips"
+    assert main(["align", str(SPEECH / "librivox-0880.flac"), "-o", str(out)]) == 0
+    assert capsys.readouterr().err.startswith(f"{out}: ")
+    assert "no transcript: the words were recognised: he was not" in out.read_text()
+    out.unlink()
     bad = tmp_path / "notes.wav"
     bad.write_text("not audio")
     assert main(["align", str(bad), "--text", "hi", "-o", str(tmp_path / "x.lips")]) == 1

@@ -10,9 +10,9 @@ measures, not the word error alone.
 
 What is tuned, measured there:
 
-- beams (:data:`BEAMS`) narrower than the defaults and no second (flat-lexicon) pass:
-  about twice as fast for the same frames' agreement; the lattice pass stays on, since the
-  N-best list it gives is the confidence;
+- the HMMs searched each frame capped (:data:`BEAMS`) and no second (flat-lexicon) pass:
+  about 1.5 times as fast for the same frames' agreement; the lattice pass stays on, since
+  the N-best list it gives is the confidence;
 - the recording is padded with :data:`~lipscript.speech.align.PADDING` s of silence at both
   ends, as for the aligner (a word starting with the audio is otherwise lost), and a
   faint seeded noise is added (:data:`DITHER`; the same result every time);
@@ -40,9 +40,12 @@ from .align import (INSTALL_HINT, PADDING, SAMPLE_RATE, SILENCE_PEAK, AlignmentE
 
 #: PocketSphinx's frames per second.
 FRAME_RATE = 100
-#: The search's beams (probability ratios): narrower than PocketSphinx's defaults (1e-48,
-#: 7e-29, 1e-48), which decode at about 1.5x real time on one core.
-BEAMS = {"beam": 1e-35, "wbeam": 1e-25, "pbeam": 1e-35, "maxhmmpf": 10000}
+#: The search's beams (probability ratios) and most HMMs a frame. PocketSphinx's default
+#: beams, with the HMMs a frame capped at 8000 rather than 30000: on the benchmark's quick
+#: set the same video (93 % of real speech's frames agreeing) at 2.7x real time instead of
+#: 1.9x; narrower beams (1e-45, 1e-28, 1e-45 with 15000) were 3.0x but 86 %
+#: (benchmarks/recognize.py).
+BEAMS = {"beam": 1e-48, "wbeam": 7e-29, "pbeam": 1e-48, "maxhmmpf": 8000}
 #: Seeded white noise added before decoding (its standard deviation, 16-bit units): a
 #: recording's digital silence (synthesised speech, the padding) otherwise gives frames of
 #: no energy at all, which the model fits as no silence it knows: on espeak-ng's Harvard
