@@ -514,7 +514,10 @@ def _recognised(samples, energies, name: str, transcript, transcript_name):
     from .speech.align import AlignmentError, aligner
     from .speech.recognize import NBEST, recognizer
 
-    recognition = recognizer().recognize(samples)
+    try:
+        recognition = recognizer().recognize(samples)
+    except AlignmentError as error:
+        raise AlignmentError(f"{name}: {error}") from None
     confidence = [w.confidence for w in recognition.words]
     if transcript is None:
         words, warnings = heard_words(recognition), []

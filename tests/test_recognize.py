@@ -53,7 +53,8 @@ def test_the_recognised_script_says_so_and_keeps_each_words_confidence(tmp_path,
                                        f"{SPEECH / 'praatio-bobby.flac'}\n")
     text = out.read_text()
     lines = text.splitlines()
-    assert lines[0] == "# bobby.lips: PocketSphinx 5 recognition and forced alignment, by lipc align."
+    assert lines[0] == ("# bobby.lips: PocketSphinx 5 recognition and forced alignment, by "
+                        "lipc align.")
     assert lines[1] == ("# Recording: praatio-bobby.flac, 1.19 s; no transcript: the words "
                         "were recognised: bobby ripped the letter")
     words = [line for line in lines if line.startswith('"')]
@@ -84,6 +85,17 @@ def test_hint_needs_a_transcript(tmp_path, capsys):
         '  hint: give --text "..." or --text-file FILE, or leave --hint out to recognise '
         "the words\n")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_silent_recording_has_nothing_to_recognise(tmp_path, capsys):
+    from lipscript.audio import Audio, write_wav
+
+    silent = write_wav(tmp_path / "silent.wav", Audio(np.zeros(SAMPLE_RATE, np.float32),
+                                                      SAMPLE_RATE))
+    assert main(["align", str(silent), "-o", str(tmp_path / "x.lips")]) == 1
+    assert capsys.readouterr().err == (f"{silent}: error: the recording is silent: there is "
+                                       "no speech to recognise\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["silent.wav"]
 
 
 def test_recognised_words_keep_the_pronunciation_heard():
