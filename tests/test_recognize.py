@@ -98,6 +98,7 @@ def test_a_silent_recording_has_nothing_to_recognise(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["silent.wav"]
 
 
+@pytest.mark.slow
 def test_recognised_words_keep_the_pronunciation_heard():
     recognition = recognizer().recognize(flac("librivox-0890.flac"))
     words = heard_words(recognition)
@@ -145,6 +146,7 @@ def test_recognised_video_agrees_with_the_true_transcripts():
 # -- the transcript as a hint ------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_a_hint_with_a_wrong_word_is_used_but_there_and_warned_of(tmp_path):
     """One word wrong ("window" for "cold"): a warning names it, its time and what was
     heard; the video differs from the true transcript's only within a word of it."""
@@ -168,6 +170,7 @@ def test_a_hint_with_a_wrong_word_is_used_but_there_and_warned_of(tmp_path):
     assert all(low - 1 / FPS <= k / FPS <= high + 1 / FPS for k in differ), differ
 
 
+@pytest.mark.slow
 def test_a_true_hint_is_the_transcript(tmp_path):
     audio = SPEECH / "librivox-0930.flac"
     truth = "he might even have been made amiable himself"

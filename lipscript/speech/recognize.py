@@ -40,12 +40,13 @@ from .align import (INSTALL_HINT, PADDING, SAMPLE_RATE, SILENCE_PEAK, AlignmentE
 
 #: PocketSphinx's frames per second.
 FRAME_RATE = 100
-#: The search's beams (probability ratios) and most HMMs a frame. PocketSphinx's default
-#: beams, with the HMMs a frame capped at 8000 rather than 30000: on the benchmark's quick
-#: set the same video (93 % of real speech's frames agreeing) at 2.7x real time instead of
-#: 1.9x; narrower beams (1e-45, 1e-28, 1e-45 with 15000) were 3.0x but 86 %
-#: (benchmarks/recognize.py).
-BEAMS = {"beam": 1e-48, "wbeam": 7e-29, "pbeam": 1e-48, "maxhmmpf": 8000}
+#: The search's beams (probability ratios) and most HMMs a frame: PocketSphinx's default
+#: beams, the HMMs searched a frame capped at 3000 rather than 30000. On the benchmark's
+#: quick set (its five real recordings, three of espeak-ng's) the video agreed on 86 % of
+#: frames at 2.7x real time (recognised and aligned), against 85 % at 1.9x uncapped;
+#: narrower beams (1e-45, 1e-28, 1e-45 with 15000) were 3.0x but 80 % (benchmarks/
+#: recognize.py).
+BEAMS = {"beam": 1e-48, "wbeam": 7e-29, "pbeam": 1e-48, "maxhmmpf": 3000}
 #: Seeded white noise added before decoding (its standard deviation, 16-bit units): a
 #: recording's digital silence (synthesised speech, the padding) otherwise gives frames of
 #: no energy at all, which the model fits as no silence it knows: on espeak-ng's Harvard
