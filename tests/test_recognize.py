@@ -134,7 +134,7 @@ REAL = [("librivox-0880.flac", "he was not an ill disposed young man"),
 def test_recognised_video_agrees_with_the_true_transcripts():
     """The real recordings' video from their words recognised against their true
     transcripts' (the issue's goal is 85 % of frames over these and espeak-ng's Harvard
-    list 2; measured in benchmarks/recognize.py, these five alone 82 to 94 %)."""
+    list 2; measured in benchmarks/recognize.py, these five 93 % on average)."""
     shares = []
     for name, transcript in REAL:
         samples = flac(name)
