@@ -547,6 +547,7 @@ def _recognised(samples, energies, name: str, transcript, transcript_name):
 #: replaced in each of 15 recordings): the wrong words fall -52 to -125 per frame below the
 #: words around them, the worst true words -43 to -56.
 HINT_THRESHOLDS = {"word": -50, "pair": -40, "evidence": (-200, -250)}
+HINT_NEIGHBOUR = -45
 
 
 def hinted_words(samples, recognition, transcript: str, transcript_name: str, name: str):
@@ -564,7 +565,8 @@ def hinted_words(samples, recognition, transcript: str, transcript_name: str, na
     engine = aligner()
     try:
         alignment = engine.align(samples, words)
-        found = (mismatches(engine.fit(samples, alignment), alignment, **HINT_THRESHOLDS)
+        fit = engine.fit(samples, alignment)
+        found = (mismatches(fit, alignment, **HINT_THRESHOLDS)
                  or engine.unmatched(samples, alignment))
     except Mismatch as mismatch:
         stretches = [(tuple(range(mismatch.aligned, len(words))), mismatch.at,
@@ -573,7 +575,7 @@ def hinted_words(samples, recognition, transcript: str, transcript_name: str, na
         # A transcript fitting poorly throughout (another recording's) is no hint at all.
         stretches = ([(tuple(range(len(words))), 0.0, recognition.duration, 0)]
                      if any(r.whole for r in found) else
-                     [(r.words, r.start, r.end, r.before) for r in found])
+                     [_with_neighbour(r, alignment, fit) for r in found])
     merged, notes, warnings, taken = [], {}, [], 0
     for said, start, end, before in sorted(stretches, key=lambda s: s[1]):
         first = said[0] if said else before
@@ -591,6 +593,24 @@ def hinted_words(samples, recognition, transcript: str, transcript_name: str, na
                                       said, before, [heard[k][0] for k in inside]))
     merged += words[taken:]
     return merged, notes, warnings
+
+
+def _with_neighbour(found, alignment, fit) -> tuple:
+    """(words, start, end, before) of an unmatched place (:class:`~lipscript.speech.align.
+    Unmatched`); speech the transcript lacks takes in a word beside it whose fit
+    (:class:`~lipscript.speech.align.Fit`) falls :data:`HINT_NEIGHBOUR` below the median
+    around it: a wrong word, the forced path squeezed into part of the stretch, the rest
+    taken as a pause ("elephant" for "disposed": the pause -123, the word -58; true words
+    beside true pauses measured down to -39)."""
+    if found.words:
+        return found.words, found.start, found.end, found.before
+    below = fit.words - fit.local
+    for k in (found.before, found.before - 1):
+        if 0 <= k < len(alignment.words) and below[k] < HINT_NEIGHBOUR:
+            word = alignment.words[k]
+            return ((k,), min(found.start, word.start), max(found.end, word.end),
+                    found.before)
+    return (), found.start, found.end, found.before
 
 
 def _hint_warning(name, start, end, written, said, before, heard) -> str:

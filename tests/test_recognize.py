@@ -179,3 +179,15 @@ def test_a_true_hint_is_the_transcript(tmp_path):
     assert [line.split('"')[1] for line in talk.text.splitlines()
             if line.startswith('"')] == truth.split()
     assert "heard" not in talk.text.split("\n\n", 1)[1]
+
+
+@pytest.mark.slow
+def test_a_wrong_word_beside_speech_the_hint_lacks_is_named():
+    """"elephant" for "disposed": the forced path squeezes it and takes the rest of the
+    word's time as a pause; the warning names the word, not only the pause."""
+    audio = SPEECH / "librivox-0880.flac"
+    talk = align_script(audio, "he was not an ill elephant young man", hint=True)
+    assert len(talk.warnings) == 1, talk.warnings
+    assert "the transcript says 'elephant' (word 6)" in talk.warnings[0], talk.warnings
+    assert "elephant" not in [line.split('"')[1] for line in talk.text.splitlines()
+                              if line.startswith('"')]
