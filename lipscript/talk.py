@@ -545,7 +545,8 @@ def _recognised(samples, energies, name: str, transcript, transcript_name):
 #: the recognised words in its place (mostly near-homophones: the lips alike), a wrong word
 #: kept costs its wrong visemes. Measured (benchmarks/recognize.py, one content word
 #: replaced in each of 15 recordings): the wrong words fall -52 to -125 per frame below the
-#: words around them, the worst true words -43 to -56.
+#: words around them, the worst true words -43 to -56; named 14 of the 15 (9 with the
+#: transcript's thresholds).
 HINT_THRESHOLDS = {"word": -50, "pair": -40, "evidence": (-200, -250)}
 HINT_NEIGHBOUR = -45
 
