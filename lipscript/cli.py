@@ -683,13 +683,17 @@ def _add_speech_commands(sub) -> None:
     _add_sound_options(p, audio=False)
     p.set_defaults(handler=_cmd_say)
 
-    p = sub.add_parser("align", help="align a recording with its transcript into a script",
+    p = sub.add_parser("align", help="align a recording (and its transcript) into a script",
                        description="Force-align a recording with its transcript "
                                    "(PocketSphinx, the speech extra) and write the script of "
                                    "the transcript's phones at the recording's times, its "
-                                   "@audio naming the recording.",
-                       epilog='example:\n  lipc align speech.wav --text "Hello, world." '
-                              '-o speech.lips',
+                                   "@audio naming the recording. Without a transcript the "
+                                   "words are recognised first; with --hint the transcript "
+                                   "is used where the recording matches it.",
+                       epilog='examples:\n  lipc align speech.wav --text "Hello, world." '
+                              '-o speech.lips\n  lipc align speech.wav -o speech.lips   '
+                              '(the words recognised)\n  lipc align speech.wav --text-file '
+                              'draft.txt --hint -o speech.lips',
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("audio", metavar="AUDIO", help="the recording (any file ffmpeg reads)")
     _add_transcript_options(p)
@@ -700,7 +704,7 @@ def _add_speech_commands(sub) -> None:
     _add_language_options(p)
     p.set_defaults(handler=_cmd_align)
 
-    p = sub.add_parser("sync", help="align a recording with its transcript and make the video",
+    p = sub.add_parser("sync", help="align a recording (and its transcript) and make the video",
                        description="lipc align, then lipc compile: the video of the face "
                                    "saying the recording, with the recording as its sound.",
                        epilog='example:\n  lipc sync speech.wav --text "Hello, world." '
@@ -731,9 +735,16 @@ def _add_language_options(parser: argparse.ArgumentParser) -> None:
 
 
 def _add_transcript_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--text", metavar="TEXT", help="the words spoken in the recording")
+    parser.add_argument("--text", metavar="TEXT",
+                        help="the words spoken in the recording (without it or --text-file, "
+                             "they are recognised)")
     parser.add_argument("--text-file", metavar="FILE",
-                        help="a UTF-8 file of the words spoken in the recording")
+                        help="a UTF-8 file of the words spoken in the recording (or a .lips "
+                             "script: its quoted words)")
+    parser.add_argument("--hint", action="store_true",
+                        help="the transcript is a hint: where the recording does not match "
+                             "it, the recognised words, with a warning for each such stretch "
+                             "(without --hint a mismatch is an error)")
     parser.add_argument("--no-word-check", action="store_true",
                         help="align even where the transcript's words or pauses fit the "
                              "recording far worse than free phones do (the recording does not "
@@ -803,17 +814,39 @@ def _warp_method(args) -> bool:
     return method == "warp" or (method == "auto" and not is_english(lang))
 
 
-def _aligned_talk(args, transcript: str, name: str, script_path, rest_sound=None):
+def _aligned_talk(args, transcript, name: str, script_path, rest_sound=None):
     """``lipc align``'s and ``lipc sync``'s script of the recording: PocketSphinx's forced
-    alignment, or espeak-ng's reading warped onto it (:func:`_warp_method`)."""
+    alignment (of the transcript, of the recognised words without one, or of the
+    transcript as a hint), or espeak-ng's reading of the transcript warped onto it
+    (:func:`_warp_method`: the warp needs the transcript and takes no hint)."""
     from .talk import align_script, warp_script
 
     if _warp_method(args):
         lang = "en-us" if args.lang in (None, "en") else args.lang
+        if transcript is None:
+            raise LipscriptError(f"error: without a transcript the words are recognised with "
+                                 f"PocketSphinx's English model, which cannot hear '{lang}'
+"
+                                 "  hint: give the words spoken, --text "..." or "
+                                 "--text-file FILE")
+        if args.hint:
+            raise LipscriptError("error: --hint needs PocketSphinx's English model to hear "
+                                 "what the transcript lacks; the warp aligns the transcript "
+                                 "as it is
+  hint: leave --hint out")
         return warp_script(args.audio, transcript, lang, fps=args.fps,
                            script_path=script_path, rest_sound=rest_sound)
     return align_script(args.audio, transcript, name, fps=args.fps, script_path=script_path,
-                        check_words=not args.no_word_check, rest_sound=rest_sound)
+                        check_words=not args.no_word_check, rest_sound=rest_sound,
+                        hint=args.hint)
+
+
+def _check_hint(args, transcript) -> None:
+    """--hint needs a transcript to take as the hint."""
+    if args.hint and transcript is None:
+        raise LipscriptError("error: --hint needs the transcript to take as a hint\n"
+                             "  hint: give --text \"...\" or --text-file FILE, or leave "
+                             "--hint out to recognise the words")
 
 
 def _cmd_align(args) -> int:
@@ -821,6 +854,7 @@ def _cmd_align(args) -> int:
 
     check_script_target(args.output, [args.audio, args.text_file])
     transcript, name = read_transcript(args.text, args.text_file)
+    _check_hint(args, transcript)
     with _reporting(args):  # no stage of its own yet: a stage added below it is heard
         talk = _aligned_talk(args, transcript, name, args.output)
     for warning in talk.warnings:
@@ -839,6 +873,7 @@ def _cmd_sync(args) -> int:
     check_script_target(args.lips, [args.audio, args.text_file, args.output])
     check_sound_output(args.output, args.wav)
     transcript, name = read_transcript(args.text, args.text_file)
+    _check_hint(args, transcript)
     import tempfile
     from pathlib import Path
 
