@@ -133,7 +133,7 @@ def _add_compile_command(sub) -> None:
     _add_render_options(p)
     _add_quality_option(p)
     p.add_argument("--crf", type=_quality_type, metavar="CRF",
-                   help="encoder quality, the CRF: 0 (best) to 51 for .mp4 (default 18), "
+                   help="encoder quality, the CRF: 0 (best) to 51 for .mp4 (default 17), "
                         "0 to 63 for .webm (default 32)")
     p.add_argument("--interp", choices=options.INTERPOLATIONS,
                    help="keyframe interpolation (default: the script's @interp, else "

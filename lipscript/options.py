@@ -86,7 +86,7 @@ MIN_WPM, MAX_WPM = 40, 600
 
 #: Encoder quality (CRF, ``--crf``; not the render ``--quality`` preset) per ffmpeg output
 #: suffix: (best, worst, default).
-CRF_RANGES = {".mp4": (0, 51, 18), ".webm": (0, 63, 32)}
+CRF_RANGES = {".mp4": (0, 51, 17), ".webm": (0, 63, 32)}
 QUALITY_RANGES = CRF_RANGES  # the older name
 
 #: Output formats of ``lipc batch`` (a manifest's ``format``, ``--format``) and the suffix

@@ -5,8 +5,8 @@
 =================  ===========================================================================
 ``*.mp4``          H.264 (libx264), yuv420p, through imageio-ffmpeg. Width and height must be
                    even (yuv420p halves the colour resolution): odd sizes are an error rather
-                   than a silent resize. ``quality`` is the x264 CRF, 0–51 (default 18;
-                   lower is better).
+                   than a silent resize. ``quality`` is the x264 CRF, 0–51 (default 17;
+                   lower is better), preset ``veryfast``.
 ``*.webm``         VP9 (libvpx-vp9), yuv420p, constant-quality mode; ``quality`` is the CRF,
                    0–63 (default 32). Even sizes required as for mp4.
 ``*.gif``          Pillow, one adaptive 256-colour palette per frame, looping. GIF delays are
@@ -257,7 +257,10 @@ class FfmpegSink(_TemporaryFileSink):
         if codec == "libvpx-vp9":
             output_params += ["-b:v", "0", "-row-mt", "1", "-deadline", "good", "-cpu-used", "4"]
         else:
-            output_params += ["-preset", "medium"]
+            # veryfast at CRF 17 against medium at 18 (the earlier default): the same file
+            # size, 45 dB from medium's frames, 45 % less x264 CPU (docs/render.md
+            # "Encoding"); the compile's two cores are shared by renderer and encoder.
+            output_params += ["-preset", "veryfast"]
         output_params += ["-f", path.suffix.lower().lstrip(".")]
         self._queue = queue.Queue(maxsize=_QUEUE_FRAMES)
         self._error = None
