@@ -28,6 +28,7 @@ from ..options import (DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, DEFAULT_SIZE,
                        check_size, check_view, parse_color)
 from .camera import cameras, framed_sets, framing_points, screen_rectangles
 from .context import create_context, gl_info
+from .edges import MIN_PIXELS, EdgeTiles
 from .gpu_pose import GpuPose
 from .materials import eye_blocks, eye_uniforms, static_attributes
 from .occlusion import (BOX_CORNERS, BOX_TRIANGLES, in_front_of_near_plane, rest_boxes,
@@ -186,10 +187,22 @@ class Renderer:
         quad = self._keep(ctx.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
                                      .tobytes()))
         self._post = None
+        #: The edge filter runs over the tiles that may hold an edge (:mod:`.edges`), the
+        #: rest of the frame copied as drawn; False: over the whole rectangle of the drawn
+        #: meshes (the same pixels where the tiles hold every edge; for checks and baselines).
+        #: By default only for frames of :data:`.edges.MIN_PIXELS` or more.
+        self.edge_tiles = bool(settings.post_filter) and self.size[0] * self.size[1] >= MIN_PIXELS
+        self._edge_tiles = None
         if settings.post_filter:
             program = self._program("texel.vert", "fxaa.frag", u_frame=0)
             program["u_texel"].value = (1.0 / self.size[0], 1.0 / self.size[1])
             self._post = self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))
+            self._edge_tiles = EdgeTiles(scene, self._cameras, self.size)
+            # Two triangles a tile rectangle, one buffer a slot (rewritten every frame).
+            most = 6 * self._edge_tiles.grid[0] * self._edge_tiles.grid[1]
+            self._tile_buffers = [self._keep(ctx.buffer(reserve=8 * most)) for _ in range(SLOTS)]
+            self._tile_arrays = [self._keep(ctx.vertex_array(program, [(b, "2f", "in_corner")]))
+                                 for b in self._tile_buffers]
         elif settings.supersample > 1:
             program = self._program("texel.vert", "downsample.frag", u_frame=0,
                                     u_factor=settings.supersample)
@@ -342,6 +355,10 @@ class Renderer:
             targets["scene"] = self._keep(ctx.framebuffer(color_attachments=[frame],
                                                           depth_attachment=depth))
         output = self._keep(ctx.renderbuffer(self.size, components=4))
+        if settings.post_filter:
+            # Colour alone, so that a frame is copied to the output without its depth.
+            targets["frame only"] = self._keep(ctx.framebuffer(color_attachments=[frame]))
+            targets["output only"] = self._keep(ctx.framebuffer(color_attachments=[output]))
         if self._thin_after_filter:
             # The thin strands are drawn over the filtered frame, depth-tested against the
             # scene's depth (never written: the clear before the filter keeps it).
@@ -621,17 +638,41 @@ class Renderer:
         output.use()
         output.viewport = (0, 0, *self.size)
         targets["frame"].use(0)
-        if self._settings.post_filter:
+        if self._settings.post_filter and self.edge_tiles:
+            # The frame as drawn, then the filter over the tiles that may hold an edge.
+            ctx.copy_framebuffer(targets["output only"], targets["frame only"])
+            output.use()
+            self._draw_tiles(slot)
+        elif self._settings.post_filter:
             # Outside the face's rectangles the frame is the background: clear, filter within.
             output.clear(*self.background, 1.0)
             for rectangle in self._frame_rectangles(slot):
                 output.scissor = rectangle
                 self._post.render(moderngl.TRIANGLE_STRIP)
             output.scissor = None
+        if self._settings.post_filter:
             if self._late_blocks:
                 self._draw_blocks(output, slot, self._late_blocks, clear=False)
         else:
             self._post.render(moderngl.TRIANGLE_STRIP)
+
+    def _draw_tiles(self, slot: int) -> None:
+        """The edge filter over the slot's edge tiles (:class:`.edges.EdgeTiles`, from the
+        posed vertices read back), as two triangles a rectangle in one draw."""
+        positions, normals = self._pose.read(slot)
+        rectangles = self._edge_tiles.rectangles(positions, normals, self._heads[slot],
+                                                 self._frame_rectangles(slot), self._boxes[slot])
+        #: The last frame's edge-filter rectangles (x, y, width, height; for checks).
+        self.last_tile_rectangles = rectangles
+        if not rectangles:
+            return
+        box = np.array(rectangles, dtype=float)  # (R, 4) x, y, width, height
+        low = box[:, :2] / self.size * 2 - 1
+        high = (box[:, :2] + box[:, 2:]) / self.size * 2 - 1
+        corners = np.stack([low, np.stack([high[:, 0], low[:, 1]], axis=1), high,
+                            low, high, np.stack([low[:, 0], high[:, 1]], axis=1)], axis=1)
+        self._tile_buffers[slot].write(corners.astype(np.float32).tobytes())
+        self._tile_arrays[slot].render(moderngl.TRIANGLES, vertices=6 * len(rectangles))
 
     def _frame_rectangles(self, slot: int) -> list:
         """Per view, the pixel rectangle the edge filter covers in this frame: the screen
