@@ -1,8 +1,10 @@
 """Rendering vs encoding throughput, per render quality, with the render's stages split.
 
 The frames are those of the benchmark sentence (benchmarks/compile.py) at 30 fps on the
-default face: weight vectors over the library's pose columns, uploaded once. For each size
-and ``--quality`` it prints
+default face: weight vectors over the library's pose columns, uploaded once, and the head
+turning with the speech (``@head natural``, the default: each frame's rigid row; ``--still``
+draws a still head). It prints the triangles drawn per view and frame, and for each size
+and ``--quality``
 
 - ms/frame in each stage of a frame drawn alone, waiting for the GPU after every stage:
   ``prepare`` (weights in, positions and normals posed on the GPU), ``draw`` (the views),
@@ -20,7 +22,7 @@ and ``--quality`` it prints
 frame at 640x480 in each preset beside the 64-sample reference (docs/render.md).
 
     python benchmarks/render.py [--frames N] [--format mp4|webm] [--qualities draft,normal]
-                                [--solid-strands] [--images DIR]
+                                [--solid-strands] [--still] [--images DIR]
 """
 
 from __future__ import annotations
@@ -89,20 +91,22 @@ def cpu_accounts(before: dict, after: dict, writer: int | None, children: float)
     return accounts
 
 
-def measure(face, motion, weights, size, suffix, quality):
-    """Stage ms/frame, and render, encode and combined frames per second."""
+def measure(face, motion, weights, size, suffix, quality, rigid=None):
+    """Stage ms/frame, and render, encode and combined frames per second; ``rigid``: the
+    frames' rigid rows ((F, 5) deg; None: a still head)."""
     count = len(weights)
+    rows = [None] * count if rigid is None else rigid
     with Renderer(face, size=size, view="front", quality=quality) as renderer, \
             tempfile.TemporaryDirectory() as folder:
         renderer.use_basis(motion.basis)
         renderer.render_weights(weights[0])  # compile shaders, warm caches
         timings = {}
-        for row in weights:
-            renderer.render_weights(row, timings)
+        for row, turn in zip(weights, rows):
+            renderer.render_weights(row, timings, rigid=turn)
         stages = {stage: 1000 * timings[stage] / count for stage in STAGES}
 
         start = time.perf_counter()
-        frames = list(renderer.render_weights_sequence(weights))
+        frames = list(renderer.render_weights_sequence(weights, rigid=rigid))
         render_s = time.perf_counter() - start
 
         start = time.perf_counter()
@@ -116,7 +120,7 @@ def measure(face, motion, weights, size, suffix, quality):
         start = time.perf_counter()
         with open_sink(Path(folder) / f"both{suffix}", motion.frame_rate, size) as sink:
             writer = getattr(getattr(sink, "_thread", None), "native_id", None)
-            for frame in renderer.render_weights_sequence(weights):
+            for frame in renderer.render_weights_sequence(weights, rigid=rigid):
                 sink.write(frame)
             after = thread_cpu()  # before the writer thread ends
         both_s = time.perf_counter() - start
@@ -125,6 +129,7 @@ def measure(face, motion, weights, size, suffix, quality):
         accounts = {name: 1000 * seconds / count for name, seconds in accounts.items()}
         accounts["wall"] = 1000 * both_s / count
         renderer_name = renderer.gl_info["GL_RENDERER"]
+        accounts["triangles"] = renderer.triangles_drawn
     return stages, count / render_s, count / encode_s, count / both_s, both_s / encode_s, \
         renderer_name, accounts
 
@@ -169,6 +174,8 @@ def main(argv=None) -> int:
     parser.add_argument("--qualities", default=",".join(QUALITIES))
     parser.add_argument("--solid-strands", action="store_true",
                         help="draw the thin strands (lashes) as solid meshes: the baseline")
+    parser.add_argument("--still", action="store_true",
+                        help="a still head (no rigid rows): the baseline of the head's motion")
     parser.add_argument("--images", metavar="DIR", type=Path,
                         help="write DIR/render-quality.png and stop")
     args = parser.parse_args(argv)
@@ -176,13 +183,16 @@ def main(argv=None) -> int:
         prepared = prepare(sentence_script(Path(folder)), fps=Fraction(30))
     motion = prepared.motion
     weights = motion.weights[: args.frames]
+    rigid = None if args.still else motion.frame_rigid(0, motion.frame_count)[: args.frames]
     face = solid_strands(prepared.face) if args.solid_strands else prepared.face
     if args.images:
         print(quality_strip(face, motion, int(np.argmax(motion.weights[:, 0] == 0)) + 60,
                             args.images))
         return 0
+    head = "a still head" if rigid is None else (
+        f"the head turning (up to {np.abs(rigid[:, :3]).max():.1f} deg)")
     print(f"default face: {face.node_count} deformable nodes, {motion.basis.column_count} pose "
-          f"columns; {len(weights)} frames of the benchmark sentence to .{args.format}")
+          f"columns; {len(weights)} frames of the benchmark sentence to .{args.format}, {head}")
     header = "  ".join(f"{s:>9}" for s in STAGES)
     print(f"{'size':>9} {'quality':<7} {header}  {'render fps':>10} {'encode fps':>10} "
           f"{'both fps':>8} {'both/encode':>11}")
@@ -191,12 +201,13 @@ def main(argv=None) -> int:
     for size in SIZES:
         for quality in args.qualities.split(","):
             stages, render_fps, encode_fps, both_fps, ratio, name, accounts = measure(
-                face, motion, weights, size, f".{args.format}", quality)
+                face, motion, weights, size, f".{args.format}", quality, rigid)
             split = "  ".join(f"{stages[s]:>9.2f}" for s in STAGES)
             print(f"{size[0]:>4}x{size[1]:<4} {quality:<7} {split}  {render_fps:>10.1f} "
                   f"{encode_fps:>10.1f} {both_fps:>8.1f} {ratio:>11.2f}", flush=True)
             cpu.append((size, quality, accounts))
-    print(f"stages in ms per frame, each waited for; renderer: {name}")
+    print(f"stages in ms per frame, each waited for; renderer: {name}; "
+          f"{cpu[0][2]['triangles']:,} triangles drawn per view and frame")
     cores = os.cpu_count() or 1
     print(f"\nrendering and encoding together: CPU ms per frame by thread, {cores} cores")
     header = "  ".join(f"{a:>10}" for a in (*ACCOUNTS, "total", "wall", "idle"))
