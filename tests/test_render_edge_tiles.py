@@ -22,7 +22,8 @@ def test_runs_cover_exactly_the_marked_tiles():
     np.testing.assert_array_equal(covered, expected)  # each marked pixel once, no other
 
 
-def test_tiles_are_on_by_default_for_large_frames_only(face):
+def test_tiles_are_on_by_default_for_large_frames_only(synthetic_face):
+    face = synthetic_face
     with Renderer(face, size=(1280, 720)) as large, Renderer(face, size=(640, 480)) as small, \
             Renderer(face, size=(1280, 720), quality="draft") as draft:
         assert 1280 * 720 >= MIN_PIXELS > 640 * 480

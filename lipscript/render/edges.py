@@ -151,8 +151,9 @@ class EdgeTiles:
                             np.where(contour, np.inf, self._steps[index])[chosen])
             for block in self._detail:
                 view |= _box_tiles(self.grid, self.tile, _box_pixels(camera, boxes[block]))
-            lips = _box_tiles(self.grid, self.tile,
-                              _screen(camera, _turned(positions[self._lips], head)))
+            lips = (_box_tiles(self.grid, self.tile,
+                               _screen(camera, _turned(positions[self._lips], head)))
+                    if len(self._lips) else True)  # a face without lips: the parts' boxes
             for block in self._mouth:
                 view |= _box_tiles(self.grid, self.tile, _box_pixels(camera, boxes[block])) & lips
             marked |= view & _rectangle_mask(self.grid, self.tile, bound)
