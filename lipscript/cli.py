@@ -825,15 +825,13 @@ def _aligned_talk(args, transcript, name: str, script_path, rest_sound=None):
         lang = "en-us" if args.lang in (None, "en") else args.lang
         if transcript is None:
             raise LipscriptError(f"error: without a transcript the words are recognised with "
-                                 f"PocketSphinx's English model, which cannot hear '{lang}'
-"
-                                 "  hint: give the words spoken, --text "..." or "
+                                 f"PocketSphinx's English model, which cannot hear '{lang}'\n"
+                                 "  hint: give the words spoken, --text \"...\" or "
                                  "--text-file FILE")
         if args.hint:
             raise LipscriptError("error: --hint needs PocketSphinx's English model to hear "
                                  "what the transcript lacks; the warp aligns the transcript "
-                                 "as it is
-  hint: leave --hint out")
+                                 "as it is\n  hint: leave --hint out")
         return warp_script(args.audio, transcript, lang, fps=args.fps,
                            script_path=script_path, rest_sound=rest_sound)
     return align_script(args.audio, transcript, name, fps=args.fps, script_path=script_path,

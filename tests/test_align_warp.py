@@ -199,3 +199,20 @@ def test_without_espeak_ng_the_warp_says_how_to_install_it(tmp_path, capsys, mon
     assert capsys.readouterr().err == (
         f"{wav}: error: alignment without a language model (--lang fr) needs espeak-ng, "
         "which is not installed\n  hint: pip install 'lipscript[speech]'\n")
+
+
+def test_the_warp_needs_a_transcript_and_takes_no_hint(french_wav, tmp_path, capsys):
+    path, _ = french_wav
+    out = tmp_path / "x.lips"
+    assert main(["align", str(path), "--lang", "fr", "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err == ("error: without a transcript the words are recognised with PocketSphinx's "
+                   "English model, which cannot hear 'fr'\n  hint: give the words spoken, "
+                   "--text \"...\" or --text-file FILE\n")
+    assert main(["align", str(path), "--lang", "fr", "--text", "Une lune", "--hint",
+                 "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err == ("error: --hint needs PocketSphinx's English model to hear what the "
+                   "transcript lacks; the warp aligns the transcript as it is\n"
+                   "  hint: leave --hint out\n")
+    assert not out.exists()
