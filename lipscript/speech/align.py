@@ -102,6 +102,32 @@ PAIR_EVIDENCE = -300
 #: 0.13 s at -31).
 PAUSE_FIT = -30
 PAUSE_CHECKED = 0.2
+#: The thresholds above find where the evidence that the recording says otherwise than the
+#: transcript is weak: a warning (:meth:`Aligner.check`). It is an error, a refusal, only
+#: beyond these (:func:`mismatches`' keywords; the short-word search's
+#: :data:`SHORT_WORD_REFUSAL` besides). Measured over 166 true transcripts
+#: (benchmarks/align.py: LibriVox and praatio clean and at 10 dB, 24 Harvard sentences by
+#: espeak-ng at 120, 175 and 220 words a minute and at 10 dB, 12 more at 120 in three
+#: voices and at 170 and 220), the worst true words: one -91 per frame below the median
+#: around it and -408 in evidence ("maple" at 120 wpm), two together -51 and -280, a
+#: pause's silence -41 below free phones, the median fit around a word -62 ("Peter picked
+#: a peck of pickled peppers" at 120 wpm); the old thresholds (the warnings') refused 9 of
+#: them. "window" in place of "cold" in read speech is -70 per frame over 37 frames
+#: (-426): still an error. The median fit cannot tell the slowest espeak-ng speech's true
+#: transcripts from other sentences' transcripts of read speech (-53, -66, -70 measured):
+#: at -64 the margin is 2 either side, and one of those is only a warning.
+REFUSAL = {"poor": -64, "word": -115, "pair": -60, "evidence": (-420, -330), "pause": -50}
+#: Short-word edits whose words fall this far below the median are an error (true
+#: transcripts' worst: -52); any other edit the short-word search takes is a warning.
+SHORT_WORD_REFUSAL = -60
+#: A warning, where the evidence is weak, beyond these (:func:`mismatches`' keywords):
+#: more sensitive than the thresholds above, which were the errors' before. Measured
+#: (benchmarks/align.py) over the true transcripts above and 140 with one content word
+#: left out or replaced: 23 of 166 true ones get a warning (the words the model fits worst:
+#: that is where the mouth may be off too), 75 % of the wrong ones an error or a warning
+#: within a word of the change (the defaults: 66 %; word -60, pair -35, evidence -200,
+#: pause -20: 81 %, with 30 true ones warned).
+WARNING = {"word": -70, "pair": -40, "evidence": (-250, -250), "pause": -25}
 #: Words either side of a word whose median fit it is measured against.
 FIT_WINDOW = 12
 #: The short words a transcript most often has wrong, as the lexicon says them (its first
@@ -136,6 +162,11 @@ CHUNK_SECONDS = 30.0
 CHUNK_SLACK = 3.0
 CHUNK_HELD_BACK = 2
 CHUNK_WORDS_PER_SECOND = 6.0
+#: A pause between words shorter than this (s) is not shown as rest (:func:`shown`): the
+#: stop after it takes it as its closure, or the sound before it is held.
+SHORTEST_REST = 0.15
+#: The stops, whose closure is silence.
+STOP_PHONES = frozenset(("P", "B", "T", "D", "K", "G"))
 #: Audio quieter than this peak (full scale 1) is silence: there is nothing to align.
 SILENCE_PEAK = 1e-3
 INSTALL_HINT = "pip install 'lipscript[speech]'"
@@ -147,6 +178,7 @@ _WORD_PREFIX = "w_"
 #: The names of the free phone search and of the short-word search.
 _FREE_PHONES = "free_phones"
 _SHORT_WORD_SEARCH = "short_words"
+_WORDS_SEARCH = "transcript"
 _VOWELS = frozenset(VOWELS)
 
 
@@ -187,6 +219,9 @@ class AlignedWord:
     end: float
     phones: tuple[AlignedPhone, ...]
     score: float
+    #: Which of the word's pronunciations the recording has: 0 its own, k the k-th of the
+    #: ``variants`` :meth:`Aligner.align` was given for it.
+    variant: int = 0
 
 
 @dataclass(frozen=True)
@@ -283,7 +318,7 @@ class Aligner:
         return self._pocketsphinx.Decoder(**{"samprate": SAMPLE_RATE, "bestpath": False,
                                              "loglevel": "FATAL", **BEAMS, **options})
 
-    def align(self, samples: np.ndarray, words, energies=None) -> Alignment:
+    def align(self, samples: np.ndarray, words, energies=None, variants=None) -> Alignment:
         """Align ``words`` — a sequence of (text, phones) with phones ARPAbet symbols —
         with ``samples``, (n,) mono at :data:`SAMPLE_RATE` Hz: float32 in [-1, 1], or int16
         as :func:`lipscript.audio.read_pcm16` streams a file (what PocketSphinx reads:
@@ -294,8 +329,13 @@ class Aligner:
         :class:`Mismatch` when they do not match (saying where), :class:`AlignmentError`
         for a silent recording or an empty transcript. A recording longer than
         :data:`CHUNK_LONGEST` s is aligned in chunks (:meth:`_align_chunked`), so memory
-        stays bounded whatever its length."""
+        stays bounded whatever its length. ``variants``: for each word, its other
+        pronunciations (sequences of ARPAbet phones; the dictionary's weak forms, "to" as
+        T AH): the search takes whichever the recording has, and
+        :attr:`AlignedWord.variant` says which."""
         words = [(text, [arpabet_for_sphinx(p) for p in phones]) for text, phones in words]
+        others = [[[arpabet_for_sphinx(p) for p in v] for v in found]
+                  for found in (variants or [()] * len(words))]
         if not words:
             raise AlignmentError("error: the transcript has no words to align")
         if not len(samples) or _peak(samples) < SILENCE_PEAK:
@@ -303,13 +343,20 @@ class Aligner:
                                  "align")
         with self._lock:
             decoder = self._fresh_decoder()
-            names = [self._word_name(phones) for _, phones in words]
+            # Each word's alternatives by dictionary name, each with the index of the first
+            # pronunciation of that name (two differing only in stress are one).
+            choices = [{} for _ in words]
+            for found, ((_, phones), more) in zip(choices, zip(words, others)):
+                for k, pronunciation in enumerate([phones] + list(more)):
+                    if pronunciation:
+                        found.setdefault(self._word_name(pronunciation), k)
+            names = [tuple(found) for found in choices]
             if len(samples) <= CHUNK_LONGEST * SAMPLE_RATE:
                 entries = self._align_whole(decoder, samples, names)
                 spans = ((0, len(samples)),)
             else:
                 entries, spans = self._align_chunked(decoder, samples, names, energies)
-        return _alignment(entries, len(samples) / SAMPLE_RATE, spans)
+        return _alignment(entries, len(samples) / SAMPLE_RATE, spans, choices)
 
     def _align_whole(self, decoder, samples: np.ndarray, names, first_frame: int = 0,
                      aligned_before: int = 0) -> list:
@@ -319,10 +366,34 @@ class Aligner:
         pcm = _padded_pcm(samples)
         if not _word_pass(decoder, pcm, names):
             aligned, at = self._longest_prefix(decoder, pcm, names)
+            aligned, at = self._matching_prefix(decoder, samples, pcm, names, aligned,
+                                                (at - _PAD_FRAMES) / FRAME_RATE)
             raise Mismatch("error: the transcript does not match the recording",
                            aligned_before + aligned,
-                           max((at - _PAD_FRAMES + first_frame) / FRAME_RATE, 0.0))
+                           max(at + first_frame / FRAME_RATE, 0.0))
         return self._phone_pass(decoder, pcm, first_frame)
+
+    def _matching_prefix(self, decoder, samples: np.ndarray, pcm: bytes, names,
+                         count: int, end: float) -> tuple[int, float]:
+        """(k, s): how many words from the transcript's start the recording does say, and
+        where the first one it does not starts (s in ``samples``), of the ``count`` that
+        align with the rest of the recording taken as a pause (ending at ``end`` s). A
+        forced path finds a place for any words, said or not: those words' fit against
+        free phones (:func:`word_fit`) says where the transcript stops being spoken — the
+        first word from which the median fit of three is below :data:`POOR_FIT`."""
+        if count == 0:
+            return 0, 0.0
+        _set_words(decoder, names[:count])
+        _decode(decoder, pcm)
+        if decoder.hyp() is None:
+            return count, end
+        prefix = _alignment(self._phone_pass(decoder, pcm, 0), len(samples) / SAMPLE_RATE,
+                            ((0, len(samples)),))
+        fits = np.nan_to_num(word_fit(prefix, self._free_scores(samples, prefix)).words)
+        for k in range(min(count, len(prefix.words))):
+            if np.median(fits[k:k + 3]) < POOR_FIT:
+                return k, prefix.words[k].start
+        return count, end
 
     def _phone_pass(self, decoder, pcm: bytes, first_frame: int) -> list:
         """The entries of the phone-level pass over the words ``decoder``'s last search
@@ -391,10 +462,13 @@ class Aligner:
         ``first_frame`` if no start of them fits."""
         count, final = len(names), len(names) + 1
         transitions = []
-        for index, name in enumerate(names):
-            if index < count - 1:
-                transitions.append((index, index + 1, 0.5, name))
-            transitions.append((index, final, 0.5 if index < count - 1 else 1.0, name))
+        for index, alternatives in enumerate(names):
+            share = 1.0 / len(alternatives)
+            for name in alternatives:
+                if index < count - 1:
+                    transitions.append((index, index + 1, 0.5 * share, name))
+                transitions.append((index, final, (0.5 if index < count - 1 else 1.0) * share,
+                                    name))
         decoder.add_fsg("prefix", decoder.create_fsg("prefix", 0, final, transitions))
         decoder.activate_search("prefix")
         pcm = _padded_pcm(samples)
@@ -405,19 +479,30 @@ class Aligner:
         return self._phone_pass(decoder, pcm, first_frame)
 
     def unmatched(self, samples: np.ndarray, alignment: Alignment) -> list[Unmatched]:
-        """Where the recording does not say what the transcript says ([] when it does):
-        :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples``, and
-        where none is found, of its :meth:`short_word_edits` (where one is, the short word
-        the search heard in place of a word it reports is named)."""
+        """Where the recording clearly does not say what the transcript says ([] when it
+        does): the errors of :meth:`check`."""
+        return self.check(samples, alignment)[0]
+
+    def check(self, samples: np.ndarray, alignment: Alignment
+              ) -> tuple[list[Unmatched], list[Unmatched]]:
+        """(errors, warnings): where the recording does not say what the transcript says,
+        by :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples`` and
+        of its :meth:`short_word_edits`. Errors: beyond :data:`REFUSAL` (and
+        :data:`SHORT_WORD_REFUSAL`); warnings: beyond :data:`WARNING`, or any short-word
+        edit, but not an error's place (the evidence is weak: a word left out or said otherwise, or
+        a true word the model fits poorly). Where the short-word search heard another
+        short word at a place, the place names it."""
         fit = self.fit(samples, alignment)
-        found = mismatches(fit, alignment)
         edits = self.short_word_edits(samples, alignment)
-        if not found:
-            return mismatches(fit, alignment, edits)
-        # A word the fit reports that the short-word search says otherwise: what it heard.
         heard = {edit.words: edit.heard for edit in edits if edit.words and edit.heard}
-        return [replace(r, heard=heard.get(r.words, r.heard)) if not r.whole else r
-                for r in found]
+        errors = _merged(mismatches(fit, alignment, **REFUSAL)
+                         + mismatches(fit, alignment, edits, short=SHORT_WORD_REFUSAL))
+        weak = _merged(mismatches(fit, alignment, **WARNING)
+                       + mismatches(fit, alignment, edits, short=np.inf))
+        weak = [r for r in weak if not any(_overlap(r, e) for e in errors)]
+        named = [[replace(r, heard=heard.get(r.words, r.heard)) if not r.whole else r
+                  for r in found] for found in (errors, weak)]
+        return named[0], named[1]
 
     def short_word_edits(self, samples: np.ndarray, alignment: Alignment) -> list[Edit]:
         """The :class:`Edit` s the best path takes through each span of the alignment
@@ -433,7 +518,7 @@ class Aligner:
         edits: list[Edit] = []
         with self._lock:
             decoder = self._shared_decoder()
-            shorts = {self._word_name(SHORT_WORDS[w].split()): w for w in SHORT_WORDS}
+            shorts, known = self._short_word_names()
             for k, (first, _) in enumerate(spans):
                 end = spans[k + 1][0] if k + 1 < len(spans) else len(samples)
                 placed = [w for w in alignment.words
@@ -442,7 +527,8 @@ class Aligner:
                     continue
                 names = [self._word_name([p.symbol for p in w.phones]) for w in placed]
                 decoder.reinit_feat()
-                path = _short_word_path(decoder, names, shorts, _padded_pcm(samples[first:end]))
+                path = _short_word_path(decoder, names, shorts,
+                                        _padded_pcm(samples[first:end]), known)
                 if path is None:
                     continue
                 offset = first / SAMPLE_RATE - PADDING
@@ -451,7 +537,7 @@ class Aligner:
                 for tag, a1, a2, b1, b2 in matcher.get_opcodes():
                     if tag == "equal":
                         continue
-                    heard = " ".join(shorts.get(w, "") for w, _, _ in path[b1:b2])
+                    heard = " ".join(known.get(w, "") for w, _, _ in path[b1:b2])
                     if b2 > b1:
                         start, stop = path[b1][1], path[b2 - 1][2]
                         start, stop = offset + start / FRAME_RATE, offset + stop / FRAME_RATE
@@ -462,6 +548,21 @@ class Aligner:
                                       placed[a1].index if a1 < len(placed)
                                       else placed[-1].index + 1))
         return edits
+
+    def _short_word_names(self) -> tuple[dict, dict]:
+        """({dictionary name: short word} of :data:`SHORT_WORDS` as the lexicon says them:
+        the ones offered in, the same with their other pronunciations in the dictionary
+        besides: a transcript word aligned as its weak form, "the" as DH IY, is still a
+        short word that may be left out or be another)."""
+        from .lexicon import cmudict
+
+        offered = {self._word_name(SHORT_WORDS[w].split()): w for w in SHORT_WORDS}
+        known = dict(offered)
+        for word in SHORT_WORDS:
+            for variant in cmudict().variants(word):
+                known.setdefault(self._word_name([arpabet_for_sphinx(str(p))
+                                                  for p in variant]), word)
+        return offered, known
 
     def fit(self, samples: np.ndarray, alignment: Alignment) -> Fit:
         """How well the forced ``alignment`` of ``samples`` fits, word by word and pause by
@@ -475,24 +576,28 @@ class Aligner:
         phones: PocketSphinx's phone loop over each stretch the ``alignment`` decoded as
         one utterance (:attr:`Alignment.spans`), padded as it was, so the features (the
         cepstral mean is the utterance's) and the scores' scale are the alignment's."""
+        with self._lock:
+            return self._free_scores(samples, alignment)
+
+    def _free_scores(self, samples: np.ndarray, alignment: Alignment) -> np.ndarray:
+        """:meth:`free_phone_scores`, the lock held."""
         frame = SAMPLE_RATE // FRAME_RATE
         scores = np.full(len(samples) // frame + 1, np.nan)  # NaN: a frame no phone covers
-        with self._lock:
-            decoder = self._scoring_decoder()
-            logmath = decoder.get_logmath()
-            for first, end in alignment.spans or ((0, len(samples)),):
-                decoder.reinit_feat()
-                decoder.activate_search(_FREE_PHONES)
-                _decode(decoder, _padded_pcm(samples[first:end]))
-                shift = first // frame - _PAD_FRAMES
-                for segment in decoder.seg():
-                    begin = segment.start_frame + shift
-                    stop = segment.end_frame + 1 + shift
-                    # The segment's acoustic score comes as a probability; its log is the
-                    # scaled log-likelihood the alignment's scores are in.
-                    score = logmath.log(segment.ascore) if segment.ascore > 0 else -1e9
-                    scores[max(begin, first // frame):max(min(stop, len(scores)), 0)] = \
-                        score / max(stop - begin, 1)
+        decoder = self._scoring_decoder()
+        logmath = decoder.get_logmath()
+        for first, end in alignment.spans or ((0, len(samples)),):
+            decoder.reinit_feat()
+            decoder.activate_search(_FREE_PHONES)
+            _decode(decoder, _padded_pcm(samples[first:end]))
+            shift = first // frame - _PAD_FRAMES
+            for segment in decoder.seg():
+                begin = segment.start_frame + shift
+                stop = segment.end_frame + 1 + shift
+                # The segment's acoustic score comes as a probability; its log is the
+                # scaled log-likelihood the alignment's scores are in.
+                score = logmath.log(segment.ascore) if segment.ascore > 0 else -1e9
+                scores[max(begin, first // frame):max(min(stop, len(scores)), 0)] = \
+                    score / max(stop - begin, 1)
         return scores
 
     def _shared_decoder(self):
@@ -553,7 +658,7 @@ class Aligner:
         low, high, end = 0, len(names) - 1, 0
         while low < high:
             middle = (low + high + 1) // 2
-            decoder.set_align_text(" ".join(names[:middle]))
+            _set_words(decoder, names[:middle])
             _decode(decoder, pcm)
             segments = [s for s in decoder.seg() or () if s.word not in _PAUSES] \
                 if decoder.hyp() is not None else []
@@ -564,25 +669,44 @@ class Aligner:
         return low, end
 
 
+def _set_words(decoder, names) -> None:
+    """Search ``decoder`` for ``names`` (each word's alternative dictionary names, its
+    own first) in order: PocketSphinx's alignment grammar where every word has one
+    pronunciation, else a grammar through each word's alternatives, equally likely (the
+    acoustics choose)."""
+    if all(len(alternatives) == 1 for alternatives in names):
+        decoder.set_align_text(" ".join(alternatives[0] for alternatives in names))
+        return
+    transitions = [(state, state + 1, 1.0 / len(alternatives), name)
+                   for state, alternatives in enumerate(names) for name in alternatives]
+    decoder.add_fsg(_WORDS_SEARCH, decoder.create_fsg(_WORDS_SEARCH, 0, len(names),
+                                                      transitions))
+    decoder.activate_search(_WORDS_SEARCH)
+
+
 def _word_pass(decoder, pcm: bytes, names) -> bool:
-    """The word-level pass over the transcript's words; whether a path was found."""
-    decoder.set_align_text(" ".join(names))
+    """The word-level pass over the transcript's words (:func:`_set_words`); whether a
+    path was found."""
+    _set_words(decoder, names)
     _decode(decoder, pcm)
     if decoder.hyp() is None:
         return False
     return len([s for s in decoder.seg() or () if s.word not in _PAUSES]) == len(names)
 
 
-def _short_word_path(decoder, names, shorts: dict, pcm: bytes):
+def _short_word_path(decoder, names, shorts: dict, pcm: bytes, known=None):
     """The (word, first frame, end frame) of the best path's words through ``names`` with
     short-word edits (:meth:`Aligner.short_word_edits`; ``shorts``: the short words'
-    dictionary names) in ``pcm``; None if the search found none."""
+    dictionary names, offered; ``known``, those with their other pronunciations: a
+    transcript word among them may be left out or be another) in ``pcm``; None if the
+    search found none."""
     count = len(names)
+    known = shorts if known is None else known
     edit = SHORT_WORD_EDIT / len(shorts)
     transitions = []
     for state, name in enumerate(names):
         transitions.append((state, state + 1, 1.0, name))
-        if name in shorts:
+        if name in known:
             transitions.append((state, state + 1, SHORT_WORD_EDIT))
             transitions += [(state, state + 1, edit, other) for other in shorts
                             if other != name]
@@ -652,10 +776,11 @@ def _entries(decoder, first_frame: int) -> list:
     return entries
 
 
-def _alignment(entries, duration: float, spans=()) -> Alignment:
+def _alignment(entries, duration: float, spans=(), choices=None) -> Alignment:
     """The :class:`Alignment` of ``entries`` (:func:`_entries`, in time order) in a
     recording of ``duration`` s, decoded in ``spans``: times clamped to the recording, a
-    pause never before the end of what precedes it (chunks' paddings overlap)."""
+    pause never before the end of what precedes it (chunks' paddings overlap); ``choices``,
+    for each word {dictionary name: pronunciation index}, say which variant each word is."""
     words, pauses, reached = [], [], 0.0
 
     def seconds(frame):
@@ -669,12 +794,42 @@ def _alignment(entries, duration: float, spans=()) -> Alignment:
                 pauses.append(Pause(start, end, per_frame))
                 reached = end
             continue
+        chosen = choices[len(words)] if choices and len(words) < len(choices) else {}
         words.append(AlignedWord(len(words), start, end, tuple(
             AlignedPhone(symbol, seconds(begin), seconds(begin + count),
                          score / max(count, 1))
-            for symbol, begin, count, score in phones), per_frame))
+            for symbol, begin, count, score in phones), per_frame, chosen.get(name, 0)))
         reached = max(reached, end)
     return Alignment(tuple(words), tuple(pauses), duration, tuple(spans))
+
+
+def shown(alignment: Alignment, shortest: float = SHORTEST_REST) -> Alignment:
+    """``alignment`` as a script shows it: a pause between two words shorter than
+    ``shortest`` s is no rest. Before a word that starts with a stop it is the stop's
+    closure (the silence of a voiceless stop's closure is what the aligner took as a
+    pause: "pickled", "cupboard", "poems" started 51-58 ms late against the closure's
+    start), so the stop starts where the pause does; elsewhere the sound before it is
+    held over it. Pauses at either end, and longer ones, stay. The words' scores are
+    kept (the transcript check weighs the aligner's own segments, before this)."""
+    words = list(alignment.words)
+    kept = []
+    for pause in alignment.pauses:
+        before = next((k for k in range(len(words) - 1, -1, -1)
+                       if words[k].end <= pause.start + 1e-9), None)
+        after = before + 1 if before is not None else None
+        if (before is None or after >= len(words) or pause.end - pause.start >= shortest
+                or words[after].start > pause.end + 1e-9):
+            kept.append(pause)
+            continue
+        if words[after].phones and words[after].phones[0].symbol in STOP_PHONES:
+            first = replace(words[after].phones[0], start=pause.start)
+            words[after] = replace(words[after], start=pause.start,
+                                   phones=(first,) + words[after].phones[1:])
+        else:
+            last = replace(words[before].phones[-1], end=pause.end)
+            words[before] = replace(words[before], end=pause.end,
+                                    phones=words[before].phones[:-1] + (last,))
+    return replace(alignment, words=tuple(words), pauses=tuple(kept))
 
 
 def _quiet_point(samples: np.ndarray, near: int, energies=None) -> int:
@@ -821,6 +976,21 @@ def mismatches(fit: Fit, alignment: Alignment, edits=None, poor: float = POOR_FI
         abs(r.end - gap.start) < 1.5 / FRAME_RATE or abs(r.start - gap.end) < 1.5 / FRAME_RATE
         for gap in lacking)]
     return sorted(found, key=lambda r: (not r.whole, r.start))
+
+
+def _overlap(a: Unmatched, b: Unmatched) -> bool:
+    """Whether two places are one: a word in common, or overlapping times."""
+    return bool(set(a.words) & set(b.words)) or (a.start < b.end and b.start < a.end)
+
+
+def _merged(found: list[Unmatched]) -> list[Unmatched]:
+    """``found`` (places from several searches) without the ones an earlier place already
+    covers (:func:`_overlap`), the whole transcript's poor fit first, then in time order."""
+    kept: list[Unmatched] = []
+    for place in found:
+        if not any(_overlap(place, other) and not other.whole for other in kept):
+            kept.append(place)
+    return sorted(kept, key=lambda r: (not r.whole, r.start))
 
 
 _ALIGNER: list = []

@@ -175,3 +175,28 @@ def murmurs(speech, level: np.ndarray | None = None) -> list[Murmur]:
         if rise[best] >= MURMUR_RISE:
             found.append(Murmur(index, k[best] * STEP))
     return found
+
+
+def word_onsets(speech, level: np.ndarray | None = None) -> np.ndarray:
+    """(W,) where each word of ``speech`` starts in its sound, s: its first phone's start
+    (espeak-ng's event), or for a word that starts with a stop whose closure is heard, the
+    closure's onset — the acoustic truth an aligner's word onsets are measured against
+    (espeak-ng's event for a voiceless stop marks its burst, after the closure's
+    silence). NaN for a word with no phone."""
+    onsets = np.full(len(speech.words), np.nan)
+    firsts: dict = {}
+    for index, p in enumerate(speech.phones):
+        if p.phone is not None and p.word is not None and p.word not in firsts:
+            firsts[p.word] = index
+            onsets[p.word] = p.start
+    heard = {c.phone: c.onset for c in closures(speech, level=level) if c.onset is not None}
+    phones = speech.phones
+    for word, index in firsts.items():
+        if index in heard:
+            # After another stop ("lipscript today") the one silence is both stops'
+            # closures: this word's starts no earlier than the stop before it.
+            before = phones[index - 1] if index else None
+            floor = before.start if before is not None and before.phone is not None \
+                and before.phone.symbol in STOPS else -np.inf
+            onsets[word] = max(heard[index], floor)
+    return onsets
