@@ -87,6 +87,24 @@ def transcript_words(text: str, filename: str = "<text>", warnings: list | None 
     return tuple(words)
 
 
+def transcript_variants(words) -> tuple[tuple[tuple[str, ...], ...], ...]:
+    """For each of ``words`` (:func:`transcript_words`), the dictionary's other
+    pronunciations of it (ARPAbet with stress, as its phones are written): the weak forms
+    the aligner may find instead ("to" T UW1 as T IH0 or T AH0, "the" DH AH0 as DH IY0,
+    "a" AH0 as EY1). Only where the word was given the dictionary's first pronunciation:
+    a pinned, guessed or spelled-out word keeps its own."""
+    from .speech.lexicon import cmudict
+
+    dictionary = cmudict()
+    found = []
+    for written, phones in words:
+        key = (written or "").strip(".,;:!?\"'()").lower()
+        variants = [tuple(str(p) for p in v) for v in dictionary.variants(key)] if key else []
+        found.append(tuple(variants[1:]) if variants and variants[0] == tuple(phones)
+                     else ())
+    return tuple(found)
+
+
 # -- timing -> script --------------------------------------------------------------------
 
 
@@ -318,7 +336,7 @@ class TranscriptText:
 
 
 def aligned(samples, words, name: str, check_words: bool = True,
-            transcript: TranscriptText | None = None, energies=None):
+            transcript: TranscriptText | None = None, energies=None, warnings=None):
     """PocketSphinx's :class:`~lipscript.speech.align.Alignment` of ``words`` (from
     :func:`transcript_words`) in ``samples`` ((n,) float32 or int16 at 16 kHz) from the
     recording ``name``, checked: a transcript that does not match is an
@@ -326,25 +344,32 @@ def aligned(samples, words, name: str, check_words: bool = True,
     (``name``:SECONDS) and, given the ``transcript``, the word's line and column in it
     (``check_words=False`` leaves out the check of its words and pauses against a free
     decoding as any phones; a transcript with no path through the recording is still an
-    error; ``energies``: see :meth:`~lipscript.speech.align.Aligner.align`)."""
-    from .speech.align import AlignmentError, Mismatch, aligner
+    error; ``energies``: see :meth:`~lipscript.speech.align.Aligner.align`). Each word may
+    be any of its dictionary pronunciations (:func:`transcript_variants`); the alignment
+    returned is as the script shows it (:func:`~lipscript.speech.align.shown`: no pause
+    under 150 ms, a stop's closure its own). ``warnings``, a list, receives the places
+    where the evidence is weak (:class:`~lipscript.speech.align.Unmatched`: the check's
+    warnings, :meth:`~lipscript.speech.align.Aligner.check`)."""
+    from .speech.align import AlignmentError, Mismatch, aligner, shown
 
     engine = aligner()
     duration = len(samples) / 16000
     try:
-        alignment = (engine.align(samples, words) if energies is None  # any aligner
-                     else engine.align(samples, words, energies))
+        extra = {} if energies is None else {"energies": energies}   # any aligner
+        alignment = engine.align(samples, words, variants=transcript_variants(words), **extra)
     except Mismatch as mismatch:
         raise AlignmentError(_mismatch_message(name, words, mismatch, duration,
                                                transcript)) from None
     except AlignmentError as error:
         raise AlignmentError(f"{name}: {error}") from None
     if check_words:
-        found = engine.unmatched(samples, alignment)
+        found, weak = engine.check(samples, alignment)
         if found:
             raise AlignmentError(_unmatched_message(name, words, found[0], len(found),
                                                     transcript))
-    return alignment
+        if warnings is not None:
+            warnings.extend(weak)
+    return shown(alignment)
 
 
 def _at(name, seconds: float) -> str:
@@ -405,6 +430,56 @@ def _unmatched_message(name, words, found, count: int, transcript) -> str:
             "(a cough, a noise), align anyway with --no-word-check")
 
 
+def _weak_message(name, words, found, transcript) -> str:
+    """The warning for a place where the evidence is weak (:func:`aligned`'s
+    ``warnings``): what the transcript says there and the time, so a word left out or
+    said otherwise can be found."""
+    if found.words:
+        said = " ".join(words[k][0] for k in found.words)
+        first, last = found.words[0], found.words[-1]
+        ordinal = f"word {first + 1}" if first == last else f"words {first + 1}-{last + 1}"
+        instead = f"; it sounds more like '{found.heard}'" if found.heard else ""
+        text = (f"the recording may not say '{said}' ({ordinal} of the transcript{instead}) "
+                f"from {found.start:.2f} s to {found.end:.2f} s: it fits poorly there")
+        note = _transcript_note(transcript, first, words, f"'{said}' in the transcript")
+    else:
+        before = found.before
+        between = (f"after '{words[before - 1][0]}'" if before > 0 else
+                   "before the first word")
+        if 0 < before < len(words):
+            between += f" and before '{words[before][0]}'"
+        heard = f" (it sounds like '{found.heard}')" if found.heard else ""
+        text = (f"there may be speech from {found.start:.2f} s to {found.end:.2f} s, "
+                f"{between}, that the transcript lacks{heard}")
+        note = _transcript_note(transcript, before, words, "the words spoken there belong "
+                                + ("after this one" if before >= len(words) else
+                                   "before this one"))
+    return (f"{_at(name, found.start)}: warning: {text}" + note
+            + "\n  hint: if the transcript is wrong there, correct it; if it is right, the "
+            "mouth may still be off the voice there: look at the video")
+
+
+def _weak_comments(text: str, words, weak) -> str:
+    """The script ``text`` with a comment before the line of each word where the evidence
+    is weak (the word after speech the transcript may lack), saying what and when."""
+    lines = text.split("\n")
+    word_lines = [k for k, line in enumerate(lines) if line.startswith('"')]
+    notes: dict = {}
+    for found in weak:
+        index = found.words[0] if found.words else found.before
+        if found.words:
+            said = " ".join(words[k][0] for k in found.words)
+            note = (f"# weak evidence: the recording may not say '{said}' here "
+                    f"({found.start:.2f}-{found.end:.2f} s)")
+        else:
+            note = (f"# weak evidence: speech the transcript may lack at "
+                    f"{found.start:.2f}-{found.end:.2f} s, before this word")
+        if word_lines:
+            notes.setdefault(word_lines[min(index, len(word_lines) - 1)], []).append(note)
+    return "\n".join(part for k, line in enumerate(lines)
+                     for part in notes.get(k, []) + [line])
+
+
 def align_script(audio_path, transcript: str, transcript_name: str = "<text>", fps=None,
                  script_path=None, check_words: bool = True, rest_sound=None) -> Talk:
     """The script of the recording at ``audio_path`` aligned with ``transcript`` (the words
@@ -428,8 +503,10 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     words = transcript_words(transcript, transcript_name, warnings, spans)
     samples, energies = read_pcm16(audio_path, rate=SAMPLE_RATE,  # streamed: 2 bytes a
                                    energy_frame=SAMPLE_RATE // FRAME_RATE)  # sample
-    alignment = aligned(samples, words, str(audio_path), check_words,
-                        TranscriptText(transcript, transcript_name, tuple(spans)), energies)
+    given = TranscriptText(transcript, transcript_name, tuple(spans))
+    weak: list = []
+    alignment = aligned(samples, words, str(audio_path), check_words, given, energies, weak)
+    warnings += [_weak_message(str(audio_path), words, found, given) for found in weak]
     asked = fps is not None
     fps = check_fps(fps) if fps is not None else DEFAULT_FPS
     first = min((w.start for w in alignment.words), default=0.0)
@@ -438,7 +515,10 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
     if shift:
         sound = _padded_recording(audio_path, rest_sound, shift)
     phones = []
+    variants = transcript_variants(words)
     for word, (written, spoken) in zip(alignment.words, words):
+        # The pronunciation the recording has: a weak form where the aligner heard one.
+        spoken = ((spoken,) + variants[word.index])[word.variant]
         for phone, symbol in zip(word.phones, spoken):
             phones.append((_millis(phone.start) + shift, _millis(phone.end) + shift, symbol,
                            phone.symbol, word.index))
@@ -465,6 +545,8 @@ def align_script(audio_path, transcript: str, transcript_name: str = "<text>", f
             "rest); times are on it.",) if shift else ()))
     talk = _talk(timing, fps, Path(script_path).name if script_path else None, alignment,
                  "lipc align", asked)
+    if weak:
+        talk = Talk(_weak_comments(talk.text, words, weak), talk.script, talk.source)
     return Talk(talk.text, talk.script, talk.source, tuple(warnings), Path(sound))
 
 
@@ -490,10 +572,12 @@ def _mismatch_message(audio_path, words, mismatch, duration: float,
         where = (f"not even its first word, '{words[0][0]}', matches the start of the "
                  "recording")
     else:
-        where = (f"its first {aligned} word{'s' if aligned != 1 else ''} align (up to "
-                 f"'{words[aligned - 1][0]}', ending at {mismatch.at:.2f} s); from word "
-                 f"{aligned + 1}, '{words[aligned][0]}', on, the recording says something "
-                 "else")
+        # The words a forced path placed are only the ones that fit the recording
+        # (:meth:`~lipscript.speech.align.Aligner._matching_prefix`): the first that does
+        # not is named, with where it would start.
+        where = (f"it says the first {aligned} word{'s' if aligned != 1 else ''} (up to "
+                 f"'{words[aligned - 1][0]}'), then something else from word "
+                 f"{aligned + 1}, '{words[aligned][0]}', at {mismatch.at:.2f} s, on")
     return (f"{_at(audio_path, mismatch.at)}: error: the transcript does not match the "
             f"recording: {where}"
             + _transcript_note(transcript, aligned, words, "where the recording stops "

@@ -23,8 +23,10 @@ from lipscript.cli import main
 from lipscript.language import load_script
 from lipscript.speech.align import (SAMPLE_RATE, SHORT_WORDS, AlignmentError, aligner,
                                     arpabet_for_sphinx, mismatches)
+from lipscript.speech.closures import word_onsets
 from lipscript.speech.synth import synthesize
-from lipscript.talk import LEAD_OUT, TranscriptText, align_script, aligned, transcript_words
+from lipscript.talk import (LEAD_OUT, TranscriptText, _weak_message, align_script, aligned,
+                            transcript_words)
 from lipscript.timeline import plan
 from lipscript.video import probe_video
 
@@ -168,8 +170,10 @@ def test_words_outside_the_dictionary_are_aligned_with_a_guess(tmp_path):
     words = transcript_words("We tested lipscript today.")
     assert words[2][0] == "lipscript" and len(words[2][1]) >= 7  # guessed: not in the CMU
     alignment = aligned(read_audio(path, SAMPLE_RATE).samples, words, str(path))
-    for found, spoken in zip(alignment.words, speech.words):
-        assert abs(found.start - spoken.start) <= 0.05
+    # A stop-initial word ("tested", "today") may start at its closure's silence (the
+    # sound's word onset) or at espeak-ng's event (its burst): near one of them.
+    for found, onset, spoken in zip(alignment.words, word_onsets(speech), speech.words):
+        assert min(abs(found.start - onset), abs(found.start - spoken.start)) <= 0.05
 
 
 def test_one_phone_words_are_aligned_with_their_own_phone(tmp_path):
@@ -234,22 +238,58 @@ def test_a_replaced_word_is_found_and_named(utterances):
 
 
 @pytest.mark.parametrize("transcript, named", [
-    ("he might even have the been made amiable himself", "it does not seem to say 'the' "
-                                                         r"\(word 5 of the transcript\)"),
-    ("he might even have been made amiable himself today",
-     "its first 8 words align|does not seem to say 'today' \\(word 9"),
     ("the birch canoe slid on the smooth planks", ""),
     ("even have been made amiable himself and he was", ""),
 ])
 def test_wrong_transcripts_of_real_speech_are_errors(utterances, transcript, named):
-    """A word inserted (a short one), one too many at the end, another sentence, the
-    sentence shifted by two words: each an error, never an alignment (a word left out:
-    test_words_missing_from_the_transcript_are_found)."""
+    """Another sentence, the sentence shifted by two words: each an error, never an
+    alignment (a word left out: test_words_missing_from_the_transcript_are_found; a short
+    word inserted, one too many at the end: warnings,
+    test_weak_evidence_is_a_warning_that_names_the_word_and_its_time)."""
     samples, _, _, _ = utterances["0930"]
     message = refusal(samples, transcript)
     assert re.match(r"speech\.flac:\d+\.\d\ds: error: the transcript does not match the "
                     r"recording", message), message
     assert re.search(named, message), message
+
+
+@pytest.mark.parametrize("transcript, expected", [
+    # A short word inserted: the short-word search leaves it out; aligned as its weak
+    # form (DH IY) it fits too well to be refused.
+    ("he might even have the been made amiable himself",
+     r"x\.flac:1\.\d\ds: warning: the recording may not say 'the' \(word 5 of the "
+     r"transcript\) from 1\.\d\d s to 1\.\d\d s: it fits poorly there"),
+    # One word too many at the end, squeezed into the last 0.11 s.
+    ("he might even have been made amiable himself today",
+     r"x\.flac:2\.9\ds: warning: the recording may not say 'today' \(word 9 of the "
+     r"transcript\) from 2\.9\d s to 3\.0\d s: it fits poorly there"),
+])
+def test_weak_evidence_is_a_warning_that_names_the_word_and_its_time(utterances, transcript,
+                                                                      expected, tmp_path):
+    """Where the evidence against the transcript is too weak to refuse it (true
+    transcripts fit as badly somewhere), lipc align warns with the word and its time, and
+    the script has a comment before the word."""
+    samples, _, _, _ = utterances["0930"]
+    warned: list = []
+    alignment = aligned(samples, transcript_words(transcript), "x.flac", warnings=warned)
+    assert len(alignment.words) == len(transcript.split())
+    messages = [_weak_message("x.flac", transcript_words(transcript), w, None)
+                for w in warned]
+    assert len(messages) == 1 and re.fullmatch(
+        expected + r"\n  hint: if the transcript is wrong there, correct it; if it is right, "
+        r"the mouth may still be off the voice there: look at the video", messages[0]), \
+        messages
+    talk = align_script(SPEECH / "librivox-0930.flac", transcript,
+                        script_path=tmp_path / "x.lips")
+    # The same warning, with the transcript's line and a caret under the word.
+    assert [w.splitlines()[0].split(": warning: ")[1] for w in talk.warnings] == \
+        [m.splitlines()[0].split(": warning: ")[1] for m in messages]
+    assert talk.warnings[0].splitlines()[1].startswith("<text>:1:")
+    word = re.search(r"may not say '(\w+)'", messages[0]).group(1)
+    lines = talk.text.splitlines()
+    at = next(k for k, line in enumerate(lines) if line.startswith(f'"{word}": '))
+    assert re.fullmatch(rf"# weak evidence: the recording may not say '{word}' here "
+                        r"\(\d\.\d\d-\d\.\d\d s\)", lines[at - 1]), lines[at - 1]
 
 
 def test_the_error_points_at_the_word_in_a_transcript_file(utterances, tmp_path, capsys):
@@ -276,19 +316,20 @@ def test_a_transcript_running_past_the_recording_says_where_it_broke_down(uttera
     samples, text, _, _ = utterances["0880"]
     longer = text + " and he was very rich indeed"
     message = refusal(samples, longer)
-    match = re.match(r"speech\.flac:[\d.]+s: error: the transcript does not match the "
-                     r"recording: its "
-                     r"first (\d+) words align \(up to '(\w+)', ending at ([\d.]+) s\); from "
-                     r"word (\d+), '(\w+)', on, the recording says something else\n"
+    match = re.match(r"speech\.flac:([\d.]+)s: error: the transcript does not match the "
+                     r"recording: it says the "
+                     r"first (\d+) words \(up to '(\w+)'\), then something else from word "
+                     r"(\d+), '(\w+)', at ([\d.]+) s, on\n"
                      r"  hint: the transcript must be the words spoken in the recording "
                      r"\(2\.99 s\), in order; check for missing, extra or misspelt words there",
                      message)
     assert match, message
-    aligned_count = int(match.group(1))
-    # The recording has the first 8; short extra words can hide in the trailing pause, so
-    # the break is reported at or after the truth, never before it.
-    assert 8 <= aligned_count < 14
+    aligned_count = int(match.group(2))
+    # The recording has the first 8 (ending at 2.61 s): the words a forced path placed
+    # after them fit it poorly, so the first extra word is named (+-1 word), and its time.
+    assert 7 <= aligned_count <= 9
     assert int(match.group(4)) == aligned_count + 1
+    assert match.group(1) == match.group(6) and abs(float(match.group(6)) - 2.61) <= 0.3
 
 
 def test_words_missing_from_the_transcript_are_found(utterances):
@@ -354,28 +395,30 @@ def test_a_short_word_said_otherwise_or_left_out_is_found_by_the_short_word_sear
     """Short words the words' fit barely tells apart: the recording decoded once more with
     short-word edits offered finds them, and names what it heard instead (LibriVox 0890,
     "... selfish is to be ill disposed": 'is' at 3.63-3.88 s and 'to' at 0.59-0.70 s in
-    the reference alignment)."""
+    the reference alignment). Where the words there fit far worse than the rest it is an
+    error, else a warning (true transcripts' words fall up to 52 below the median there)."""
     samples, text, _, _ = librivox("0890")
-    engine = aligner()
-    said_otherwise = text.replace(" is ", " was ")
-    alignment = engine.align(samples, transcript_words(said_otherwise))
-    assert mismatches(engine.fit(samples, alignment), alignment) == []  # the fit alone: no
-    start, end = refused_between(refusal(samples, said_otherwise),
-                                 r"from \1 s to (\d\.\d\d) s it does not seem to say 'was' "
-                                 r"\(word 10 of the transcript; it sounds more like 'is'\)\n"
-                                 r"  hint: correct the transcript there; if it is right \(a "
-                                 r"clipped or unusual pronunciation\), align anyway with "
-                                 r"--no-word-check")
-    assert 3.5 <= start <= 3.7 and 3.8 <= end <= 3.95
-    start, end = refused_between(refusal(samples, text.replace("unless to be", "unless be")),
-                                 r"there is speech from \1 s to (\d\.\d\d) s, after 'unless' "
-                                 r"and before 'be', that the transcript lacks \(it sounds like "
-                                 r"'to'\)\n"
-                                 r"  hint: add the words spoken there to the transcript; if it "
-                                 r"is right \(a cough, a noise\), align anyway with "
-                                 r"--no-word-check")
-    assert 0.55 <= start <= 0.65 and 0.65 <= end <= 0.75
-    # A short word the words' fit reports: the search names what it heard there.
+
+    def warned(transcript):
+        found: list = []
+        words = transcript_words(transcript)
+        aligned(samples, words, "speech.flac", warnings=found)
+        assert len(found) == 1, found
+        return _weak_message("speech.flac", words, found[0], None)
+
+    message = warned(text.replace(" is ", " was "))
+    match = re.match(r"speech\.flac:(\d\.\d\d)s: warning: the recording may not say 'was' "
+                     r"\(word 10 of the transcript; it sounds more like 'is'\) from \1 s to "
+                     r"(\d\.\d\d) s: it fits poorly there\n", message)
+    assert match, message
+    assert 3.5 <= float(match.group(1)) <= 3.7 and 3.8 <= float(match.group(2)) <= 3.95
+    message = warned(text.replace("unless to be", "unless be"))
+    match = re.match(r"speech\.flac:(\d\.\d\d)s: warning: there may be speech from \1 s to "
+                     r"(\d\.\d\d) s, after 'unless' and before 'be', that the transcript "
+                     r"lacks \(it sounds like 'to'\)\n", message)
+    assert match, message
+    assert 0.55 <= float(match.group(1)) <= 0.65 and 0.65 <= float(match.group(2)) <= 0.75
+    # A short word that fits far worse than the rest: an error, naming what it heard.
     message = refusal(samples, text.replace("unless to be", "unless for be"))
     assert re.match(r"speech\.flac:0\.\d\ds: error: the transcript does not match the "
                     r"recording: from 0\.\d\d s to 0\.\d\d s it does not seem to say 'for' "
@@ -428,7 +471,8 @@ def test_lipc_align_writes_a_script_with_the_recording_words_and_times(tmp_path,
     out.parent.mkdir()
     assert main(["align", str(SPEECH / "librivox-0880.flac"), "--text-file", str(transcript),
                  "-o", str(out)]) == 0
-    assert capsys.readouterr().err == (f"{out}: 8 words, 28 poses, 2.99 s of "
+    # 27 poses: the 0.13 s pause between "not" and "an" is no rest (under 150 ms).
+    assert capsys.readouterr().err == (f"{out}: 8 words, 27 poses, 2.99 s of "
                                        f"{SPEECH / 'librivox-0880.flac'}\n")
     text = out.read_text()
     assert "@audio ../../../tests/data/speech/librivox-0880.flac" not in text  # relative to out
