@@ -606,3 +606,59 @@ def test_an_alignment_does_not_depend_on_what_the_aligner_decoded_before(utteran
     assert [(w.start, w.end) for w in again.words] == [(w.start, w.end) for w in first.words]
     assert [p.start for w in again.words for p in w.phones] == \
         [p.start for w in first.words for p in w.phones]
+
+
+# -- an aligner that never refuses the truth (issue 26) ----------------------------------
+
+
+def test_the_weak_form_the_recording_has_is_the_one_written():
+    """LibriVox 0890 says "to" as T AH both times (the dictionary's third pronunciation of
+    it): the search takes it, and the script writes it."""
+    talk = align_script(SPEECH / "librivox-0890.flac", librivox("0890")[1])
+    lines = [line for line in talk.text.splitlines() if line.startswith('"to": ')]
+    assert len(lines) == 2
+    assert all(re.fullmatch(r'"to": T\(0\.\d+\) AH0\(0\.\d+\) \|', line) for line in lines), \
+        lines
+    assert [w.variant for w in talk.source.words if w.index in (1, 10)] == [2, 2]
+
+
+def test_a_short_pause_is_no_rest_and_a_stops_silence_is_its_closure():
+    """Under 150 ms between two words: before a stop the stop's (it starts where the pause
+    does), else the sound before it held over it; longer ones and the ends stay pauses."""
+    from lipscript.speech.align import AlignedPhone, AlignedWord, Alignment, Pause, shown
+
+    def word(index, start, end, symbols):
+        step = (end - start) / len(symbols)
+        return AlignedWord(index, start, end, tuple(
+            AlignedPhone(s, start + k * step, start + (k + 1) * step)
+            for k, s in enumerate(symbols)), -10.0)
+
+    words = (word(0, 0.1, 0.4, ["N", "AA", "T"]), word(1, 0.46, 0.7, ["P", "IH", "K"]),
+             word(2, 0.8, 1.0, ["AH", "N"]), word(3, 1.2, 1.5, ["IH", "L"]))
+    pauses = (Pause(0.0, 0.1, -5.0), Pause(0.4, 0.46, -30.0), Pause(0.7, 0.8, -20.0),
+              Pause(1.0, 1.2, -10.0))
+    result = shown(Alignment(words, pauses, 1.5))
+    assert result.pauses == (pauses[0], pauses[3])
+    pick, an = result.words[1], result.words[2]
+    assert pick.start == pick.phones[0].start == 0.4 and pick.phones[0].symbol == "P"
+    assert result.words[1].phones[-1].end == pytest.approx(0.8) \
+        and result.words[1].end == pytest.approx(0.8)
+    assert an.start == 0.8 and result.words[3] == words[3]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sentence, voice", [
+    ("Please put the paper bag back by the pump.", "en-us"),   # speech it lacked, 0.4 s
+    ("My mother made a maple pie.", "en-us+m3"),                # 'maple' did not fit
+    ("Bob bought a big blue map.", "en-us+m3"),                 # 'big'
+    ("A bumblebee bumped into my lamp.", "en-us"),              # speech it lacked
+    ("Pam keeps the brown lamb by the pen.", "en-us+m3"),       # speech it lacked
+])
+def test_true_transcripts_of_slow_speech_are_not_refused(sentence, voice, tmp_path):
+    """espeak-ng at 120 words a minute, which the check refused before, aligned as lipc
+    align aligns a file: no error (warnings where the fit is weak)."""
+    speech = synthesize(sentence, voice, 120)
+    path = write_wav(tmp_path / "s.wav",
+                     Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
+    talk = align_script(path, sentence)
+    assert len(talk.source.words) == len(sentence.split())
