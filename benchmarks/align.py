@@ -463,6 +463,176 @@ def accuracy(sets, goals: list) -> None:
                 goals.append(median <= 20 and within >= 90 and cpu_speed >= 5)
 
 
+# -- issue 26: true transcripts never refused, weak evidence, onsets against the sound --
+
+
+#: The lipsync sentences (rich in p, b, m) the onsets and the true-transcript set add.
+LIPSYNC_SENTENCES = (
+    "Please put the paper bag back by the pump.", "My mother made a maple pie.",
+    "Bob bought a big blue map.", "The puppy pulled the rope apart.",
+    "Maybe the baby will sleep in the cab.", "Peter picked a peck of pickled peppers.",
+    "A bumblebee bumped into my lamp.", "Pam keeps the brown lamb by the pen.",
+    "The boat rope snapped above the bay.", "Put the lamp up on the top shelf, Ben.",
+    "Remember to buy some plums and bread.", "Bill and Mabel ate apple pie at home.")
+FUNCTION_WORDS = ("a", "the", "to", "of")
+SET_VOICES = ("en-us", "en-us+f3", "en-us+m3")
+
+
+def spoken(text: str, voice: str, rate: int):
+    """(espeak-ng's Speech, its samples as ``lipc align`` reads them: int16 at 16 kHz
+    through a WAV file and ffmpeg)."""
+    from lipscript.audio import read_pcm16
+    from lipscript.speech.synth import synthesize
+
+    speech = synthesize(text, voice, rate)
+    with tempfile.TemporaryDirectory() as folder:
+        path = write_wav(Path(folder) / "speech.wav",
+                         Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
+        samples, _ = read_pcm16(path, rate=SAMPLE_RATE, energy_frame=SAMPLE_RATE // 100)
+    return speech, samples
+
+
+def true_set(quick: bool) -> list:
+    """[(name, samples, transcript)]: every LibriVox and praatio recording clean and at
+    10 dB; every Harvard sentence of tests/data/speech/harvard.txt by espeak-ng (voices in
+    turn) at 175, 220 and 120 words a minute and at 175 with 10 dB of noise; the lipsync
+    sentences at 120 in each voice, at 170 and 220 in one (quick: a quarter)."""
+    items = []
+    for name, samples, text, _, _ in list(librivox_cases()) + list(praatio_cases()):
+        items += [(name, samples, text), (f"{name} 10 dB", with_noise(samples, 10, 1), text)]
+    harvard = [t for t in (SPEECH / "harvard.txt").read_text().splitlines() if t.strip()]
+    for index, text in enumerate(harvard[::4] if quick else harvard):
+        voice = SET_VOICES[index % 3]
+        for rate in (175, 220, 120):
+            items.append((f"{voice}@{rate}", spoken(text, voice, rate)[1], text))
+        noisy = with_noise(spoken(text, voice, 175)[1].astype(np.float32) / 32767, 10, index)
+        items.append((f"{voice}@175 10 dB", noisy, text))
+    for index, text in enumerate(LIPSYNC_SENTENCES[::4] if quick else LIPSYNC_SENTENCES):
+        for rate in (120, 170, 220):
+            for voice in (SET_VOICES if rate == 120 else SET_VOICES[index % 3:][:1]):
+                items.append((f"{voice}@{rate}", spoken(text, voice, rate)[1], text))
+    return items
+
+
+def content_word_changes(text: str, index: int) -> dict:
+    """{kind: transcript}: one content word (not a short word, not the first or last)
+    left out, another replaced by one of :data:`CONTENT`; the word turns with ``index``."""
+    words = text.split()
+    inner = [k for k in range(1, len(words) - 1)
+             if words[k].lower().strip(".,") not in align_module.SHORT_WORDS] \
+        or [len(words) // 2]
+    gone, replaced = inner[index % len(inner)], inner[(index + 1) % len(inner)]
+    return {"left out": " ".join(words[:gone] + words[gone + 1:]),
+            "replaced": " ".join(words[:replaced] + [CONTENT[index % 8]]
+                                 + words[replaced + 1:])}
+
+
+def old_check(engine, samples, alignment) -> bool:
+    """Whether the check as it was (every place beyond the thresholds an error, short-word
+    edits confirmed at -35) refuses ``alignment``."""
+    fit = engine.fit(samples, alignment)
+    return bool(mismatches(fit, alignment) or mismatches(
+        fit, alignment, engine.short_word_edits(samples, alignment)))
+
+
+def refusals_and_detection(items) -> None:
+    """Print the refusals of true transcripts (before: the old check and no weak forms;
+    after: :meth:`~lipscript.speech.align.Aligner.check` as lipc align runs it) and how
+    often a content word left out or replaced is an error or a warning within a word."""
+    from lipscript.talk import transcript_variants
+
+    engine = aligner()
+    before = after = warned = no_path = 0
+    found = {"left out": [0, 0], "replaced": [0, 0]}
+    audio = cpu = 0.0
+    for index, (name, samples, text) in enumerate(items):
+        words = transcript_words(text)
+        try:
+            old = engine.align(samples, words)
+            began = time.process_time()
+            alignment = engine.align(samples, words, variants=transcript_variants(words))
+        except AlignmentError:
+            no_path += 1
+            continue
+        errors, weak = engine.check(samples, alignment)
+        cpu += time.process_time() - began
+        audio += len(samples) / SAMPLE_RATE
+        before += old_check(engine, samples, old)
+        after += bool(errors)
+        warned += bool(weak)
+        if errors:
+            print(f"  refused: {name} {text!r}: {errors[0]}")
+        for kind, wrong in content_word_changes(text, index).items():
+            changed = changed_words(text, wrong)
+            near = {k + d for k in changed for d in (-1, 0, 1)}
+            found[kind][1] += 1
+            wrong_words = transcript_words(wrong)
+            try:
+                alignment = engine.align(samples, wrong_words,
+                                         variants=transcript_variants(wrong_words))
+            except AlignmentError:
+                found[kind][0] += 1   # no path: an error, at the first word not said
+                continue
+            places = [r for group in engine.check(samples, alignment) for r in group]
+            found[kind][0] += any(r.whole or set(r.words or (r.before - 1, r.before)) & near
+                                  for r in places)
+    print(f"true transcripts: {len(items)}; refused before {before + no_path}, after "
+          f"{after + no_path} ({no_path} without a path); {warned} with a warning where the "
+          f"evidence is weak; alignment, weak forms and the check {audio / max(cpu, 1e-9):.1f}x "
+          "real time (CPU)")
+    total = [sum(v[k] for v in found.values()) for k in (0, 1)]
+    print("a content word left out or replaced, an error or a warning within a word of it: "
+          + ", ".join(f"{kind} {hit}/{count}" for kind, (hit, count) in found.items())
+          + f"; {100 * total[0] / max(total[1], 1):.1f} % (goal >= 90 %)")
+
+
+def sound_onsets(quick: bool) -> None:
+    """Print word onsets against the sound's on espeak-ng speech (the closure's start for a
+    stop-initial word, :func:`lipscript.speech.closures.word_onsets`): before (the
+    aligner's own segments, no weak forms) and after (lipc align's: weak forms, no pause
+    under 150 ms, a stop's closure its own)."""
+    from lipscript.speech.closures import closures
+    from lipscript.talk import aligned
+
+    engine = aligner()
+    harvard = [t for t in (SPEECH / "harvard.txt").read_text().splitlines() if t.strip()]
+    texts = (harvard + list(LIPSYNC_SENTENCES))[::3 if quick else 1]
+    errors: dict = {"before": [], "after": []}
+    for index, text in enumerate(texts):
+        voice, rate = SET_VOICES[index % 3], (170, 120, 220)[(index // 3) % 3]
+        speech, samples = spoken(text, voice, rate)
+        truth = [p.start for p in speech.phones]
+        for closure in closures(speech):
+            if closure.onset is not None:
+                truth[closure.phone] = closure.onset
+        reference = [(arpabet_for_sphinx(p.phone.symbol), truth[k])
+                     for k, p in enumerate(speech.phones) if p.phone is not None]
+        words = transcript_words(text)
+        for key, alignment in (("before", engine.align(samples, words)),
+                               ("after", aligned(samples, words, "x", check_words=False))):
+            found = [(p.symbol, p.start, k == 0, w.index) for w in alignment.words
+                     for k, p in enumerate(w.phones)]
+            matcher = difflib.SequenceMatcher(a=[f[0] for f in found],
+                                              b=[r[0] for r in reference], autojunk=False)
+            for block in matcher.get_matching_blocks():
+                for k in range(block.size):
+                    _, start, first, word = found[block.a + k]
+                    if first:
+                        errors[key].append((words[word][0].lower().strip(".,"),
+                                            (start - reference[block.b + k][1]) * 1000))
+    print(f"word onsets against the sound on espeak-ng speech ({len(texts)} utterances, "
+          "120-220 wpm, the closure's start for stop-initial words): goals median <= 10 ms, "
+          ">= 97 % within 50 ms, a/the/to/of >= 95 % within 50 ms")
+    for key, rows in errors.items():
+        error = np.abs([e for _, e in rows])
+        function = np.abs([e for w, e in rows if w in FUNCTION_WORDS])
+        misses = sorted(((w, e) for w, e in rows if abs(e) > 50), key=lambda r: -abs(r[1]))
+        print(f"  {key:6} {len(error)} words: median {np.median(error):.1f} ms, "
+              f"{np.mean(error <= 50) * 100:.1f} % within 50 ms; a/the/to/of "
+              f"{np.mean(function <= 50) * 100:.1f} % of {len(function)}; worst: "
+              + ", ".join(f"'{w}' {e:+.0f}" for w, e in misses[:8]))
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
@@ -470,7 +640,14 @@ def main() -> int:
                              "10 dB checks only")
     parser.add_argument("--calibrate", action="store_true",
                         help="sweep the check's thresholds over the calibration set first")
+    parser.add_argument("--truth", action="store_true",
+                        help="only the true transcripts' refusals, the content words left "
+                             "out or replaced, and the onsets against the sound")
     args = parser.parse_args()
+    if args.truth:
+        refusals_and_detection(true_set(args.quick))
+        sound_onsets(args.quick)
+        return 0
     started = time.perf_counter()
     engine = aligner()
     load = time.perf_counter() - started
@@ -569,6 +746,9 @@ def main() -> int:
         cells = " ".join(f"{100 * statistics.median(shares[k]):>9.1f}%" if k in shares
                          else f"{'-':>10}" for k in KINDS)
         print(f"  {kind:24} {label:>5}  {cells}")
+    print()
+    refusals_and_detection(true_set(args.quick))
+    sound_onsets(args.quick)
     print(f"\ngoals (alignment on clean speech, speed, long recordings): "
           f"{'met' if all(goals) else 'NOT met'}")
     return 0
