@@ -173,14 +173,15 @@ def test_a_wrong_word_far_into_a_long_recording_is_found_where_it_is(long_real_s
 @pytest.mark.slow
 def test_a_short_word_said_otherwise_far_into_a_long_recording_is_found(long_real_speech):
     """The short-word search runs over each chunk's stretch with the chunk's words: "is"
-    written "was" in the fourth reading of 0890 ('is' at 3.63-3.88 s into it)."""
+    written "was" in the fourth reading of 0890 ('is' at 3.63-3.88 s into it), a
+    warning."""
     samples = long_real_speech[0]
     wrong, position, clock = in_fourth_0890(long_real_speech, "is", "was")
-    with pytest.raises(AlignmentError) as caught:
-        aligned(samples, transcript_words(" ".join(wrong)), "reading.flac")
-    match = not_said(caught, rf"'was' \(word {position + 1} of the transcript; it sounds more "
-                              r"like 'is'\)\n")
-    assert clock + 3.5 <= float(match.group(1)) <= clock + 3.7
+    warned: list = []
+    aligned(samples, transcript_words(" ".join(wrong)), "reading.flac", warnings=warned)
+    # A warning: 'was' fits 44 below the words around it, true short words down to 52.
+    assert [(w.words, w.heard) for w in warned] == [((position,), "is")]
+    assert clock + 3.5 <= warned[0].start <= clock + 3.7
 
 
 @pytest.mark.slow
