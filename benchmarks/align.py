@@ -599,7 +599,7 @@ def sound_onsets(quick: bool) -> None:
     texts = (harvard + list(LIPSYNC_SENTENCES))[::3 if quick else 1]
     errors: dict = {"before": [], "after": []}
     for index, text in enumerate(texts):
-        voice, rate = SET_VOICES[index % 3], (170, 120, 220)[(index // 3) % 3]
+        voice, rate = SET_VOICES[index % 3], (120, 170, 220)[(index // 3) % 3]
         speech, samples = spoken(text, voice, rate)
         truth = [p.start for p in speech.phones]
         for closure in closures(speech):
