@@ -29,6 +29,12 @@ silence fits far worse than speech; where it finds none, a search through the tr
 with short words offered in, out and in place of its own (:meth:`Aligner.short_word_edits`)
 reports the edits its best path takes where the words there also fit worse than the rest.
 
+What the check finds is an error only where the evidence is strong (:data:`REFUSAL`: past
+the worst true transcripts measured, so that a true transcript is not refused) and a
+warning where it is weak (:meth:`Aligner.check`). Each word may be any of its dictionary
+pronunciations (``variants``: the weak forms, "to" as T AH), the search choosing; and a
+pause under :data:`SHORTEST_REST` s is no rest in the script (:func:`shown`).
+
 Recordings longer than :data:`CHUNK_LONGEST` s are aligned in chunks of about
 :data:`CHUNK_SECONDS` s (:meth:`Aligner._align_chunked`), so memory stays bounded.
 
