@@ -662,3 +662,37 @@ def test_true_transcripts_of_slow_speech_are_not_refused(sentence, voice, tmp_pa
                      Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
     talk = align_script(path, sentence)
     assert len(talk.source.words) == len(sentence.split())
+
+
+#: True transcripts of LibriVox 0890 and 0930 with one content word left out or replaced
+#: (as benchmarks/align.py makes them), and the word index the error or warning must name
+#: within one word.
+CONTENT_CHANGES = (
+    ("0930", "he might even have been made amiable", 6),          # 'himself' left out
+    ("0930", "he might even have been made elephant himself", 6),
+    ("0930", "he might even window been made amiable himself", 3),
+    ("0890", "unless to be rather cold and rather selfish is to be ill disposed", 4),
+    ("0890", "unless to be rather cold hearted and rather garden is to be ill disposed", 8),
+    ("0890", "unless to be rather thunder hearted and rather selfish is to be ill disposed", 4),
+)
+
+
+@pytest.mark.slow
+def test_a_content_word_left_out_or_replaced_is_an_error_or_a_warning_naming_it():
+    """Each of :data:`CONTENT_CHANGES` is refused or warned about at the changed word (+-1
+    word): a word left out is findable, as the issue asks (75 % of 140 such transcripts of
+    the benchmark's set, all six of these clean read ones)."""
+    samples = {key: librivox(key)[0] for key in ("0890", "0930")}
+    for key, transcript, index in CONTENT_CHANGES:
+        words = transcript_words(transcript)
+        near = {index - 1, index, index + 1}
+        warned: list = []
+        try:
+            aligned(samples[key], words, "x", warnings=warned)
+        except AlignmentError as error:   # it names a word beside the change
+            message = str(error).splitlines()[0]
+            assert any(f"'{words[k][0]}'" in message for k in near if 0 <= k < len(words)), \
+                message
+            continue
+        assert any(set(w.words or (w.before - 1, w.before)) & near for w in warned), \
+            (transcript, warned)
