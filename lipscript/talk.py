@@ -343,14 +343,17 @@ def aligned(samples, words, name: str, check_words: bool = True,
     :class:`~lipscript.speech.align.AlignmentError` that names the time in the recording
     (``name``:SECONDS) and, given the ``transcript``, the word's line and column in it
     (``check_words=False`` leaves out the check of its words and pauses against a free
-    decoding as any phones; a transcript with no path through the recording is still an
-    error; ``energies``: see :meth:`~lipscript.speech.align.Aligner.align`). Each word may
+    decoding as any phones, and never refuses: a transcript with no path through a
+    recording aligned whole has the words the recording says aligned and the rest spread
+    over what is left, a warning naming them (:func:`~lipscript.speech.align.spread_rest`;
+    in a long recording's chunks it is still an error); ``energies``: see
+    :meth:`~lipscript.speech.align.Aligner.align`). Each word may
     be any of its dictionary pronunciations (:func:`transcript_variants`); the alignment
     returned is as the script shows it (:func:`~lipscript.speech.align.shown`: no pause
     under 150 ms, a stop's closure its own). ``warnings``, a list, receives the places
     where the evidence is weak (:class:`~lipscript.speech.align.Unmatched`: the check's
     warnings, :meth:`~lipscript.speech.align.Aligner.check`)."""
-    from .speech.align import AlignmentError, Mismatch, aligner, shown
+    from .speech.align import AlignmentError, Mismatch, Unmatched, aligner, shown, spread_rest
 
     engine = aligner()
     duration = len(samples) / 16000
@@ -358,8 +361,15 @@ def aligned(samples, words, name: str, check_words: bool = True,
         extra = {} if energies is None else {"energies": energies}   # any aligner
         alignment = engine.align(samples, words, variants=transcript_variants(words), **extra)
     except Mismatch as mismatch:
-        raise AlignmentError(_mismatch_message(name, words, mismatch, duration,
-                                               transcript)) from None
+        if check_words or mismatch.partial is None:
+            raise AlignmentError(_mismatch_message(name, words, mismatch, duration,
+                                                   transcript)) from None
+        # --no-word-check never refuses: the words the recording does not say are spread
+        # over the rest of it, and the warning says from where.
+        if warnings is not None:
+            warnings.append(Unmatched(tuple(range(mismatch.aligned, len(words))),
+                                      mismatch.at, duration))
+        return shown(spread_rest(mismatch.partial, words))
     except AlignmentError as error:
         raise AlignmentError(f"{name}: {error}") from None
     if check_words:

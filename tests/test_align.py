@@ -696,3 +696,20 @@ def test_a_content_word_left_out_or_replaced_is_an_error_or_a_warning_naming_it(
             continue
         assert any(set(w.words or (w.before - 1, w.before)) & near for w in warned), \
             (transcript, warned)
+
+
+def test_no_word_check_never_refuses_even_without_a_path(utterances):
+    """Six words past the recording's end have no path through it: with the check left
+    out the words it does say are aligned, the rest spread over what is left, and a
+    warning names them and the time they would start."""
+    samples, text, _, _ = utterances["0880"]
+    words = transcript_words(text + " and he was very rich indeed")
+    with pytest.raises(AlignmentError):
+        aligned(samples, words, "x")
+    warned: list = []
+    alignment = aligned(samples, words, "x", check_words=False, warnings=warned)
+    assert [w.index for w in alignment.words] == list(range(14))
+    assert [w.words for w in warned] == [tuple(range(8, 14))]
+    assert 2.3 <= warned[0].start <= 2.9 and alignment.words[8].start == \
+        pytest.approx(alignment.words[7].end)
+    assert alignment.words[-1].end <= len(samples) / SAMPLE_RATE + 1e-6

@@ -194,12 +194,15 @@ class AlignmentError(LipscriptError):
 
 class Mismatch(AlignmentError):
     """The transcript does not match the recording: ``aligned`` is how many words of it
-    align from the start, ``at`` the time (s) the last of them ends."""
+    the recording says from the start, ``at`` the time (s) the next would start;
+    ``partial``, where known (a recording aligned whole), the :class:`Alignment` of those
+    words (:func:`spread_rest` makes a whole one of it)."""
 
-    def __init__(self, message, aligned: int = 0, at: float = 0.0):
+    def __init__(self, message, aligned: int = 0, at: float = 0.0, partial=None):
         super().__init__(message)
         self.aligned = aligned
         self.at = at
+        self.partial = partial
 
 
 @dataclass(frozen=True)
@@ -372,34 +375,43 @@ class Aligner:
         pcm = _padded_pcm(samples)
         if not _word_pass(decoder, pcm, names):
             aligned, at = self._longest_prefix(decoder, pcm, names)
-            aligned, at = self._matching_prefix(decoder, samples, pcm, names, aligned,
-                                                (at - _PAD_FRAMES) / FRAME_RATE)
+            aligned, at, partial = self._matching_prefix(decoder, samples, pcm, names,
+                                                         aligned,
+                                                         (at - _PAD_FRAMES) / FRAME_RATE)
             raise Mismatch("error: the transcript does not match the recording",
                            aligned_before + aligned,
-                           max(at + first_frame / FRAME_RATE, 0.0))
+                           max(at + first_frame / FRAME_RATE, 0.0),
+                           partial if first_frame == 0 else None)
         return self._phone_pass(decoder, pcm, first_frame)
 
     def _matching_prefix(self, decoder, samples: np.ndarray, pcm: bytes, names,
-                         count: int, end: float) -> tuple[int, float]:
-        """(k, s): how many words from the transcript's start the recording does say, and
-        where the first one it does not starts (s in ``samples``), of the ``count`` that
+                         count: int, end: float) -> tuple[int, float, Alignment | None]:
+        """(k, s, alignment): how many words from the transcript's start the recording does
+        say, where the first one it does not starts (s in ``samples``), and those k words'
+        alignment (None where none was made), of the ``count`` that
         align with the rest of the recording taken as a pause (ending at ``end`` s). A
         forced path finds a place for any words, said or not: those words' fit against
         free phones (:func:`word_fit`) says where the transcript stops being spoken — the
         first word from which the median fit of three is below :data:`POOR_FIT`."""
         if count == 0:
-            return 0, 0.0
+            return 0, 0.0, None
         _set_words(decoder, names[:count])
         _decode(decoder, pcm)
         if decoder.hyp() is None:
-            return count, end
+            return count, end, None
         prefix = _alignment(self._phone_pass(decoder, pcm, 0), len(samples) / SAMPLE_RATE,
                             ((0, len(samples)),))
         fits = np.nan_to_num(word_fit(prefix, self._free_scores(samples, prefix)).words)
-        for k in range(min(count, len(prefix.words))):
+        kept = min(count, len(prefix.words))
+        for k in range(kept):
             if np.median(fits[k:k + 3]) < POOR_FIT:
-                return k, prefix.words[k].start
-        return count, end
+                kept = k
+                break
+        at = prefix.words[kept].start if kept < len(prefix.words) else end
+        words = prefix.words[:kept]
+        reached = words[-1].end if words else 0.0
+        return kept, at, replace(prefix, words=words, pauses=tuple(
+            p for p in prefix.pauses if p.end <= reached + 1e-9))
 
     def _phone_pass(self, decoder, pcm: bytes, first_frame: int) -> list:
         """The entries of the phone-level pass over the words ``decoder``'s last search
@@ -836,6 +848,28 @@ def shown(alignment: Alignment, shortest: float = SHORTEST_REST) -> Alignment:
             words[before] = replace(words[before], end=pause.end,
                                     phones=words[before].phones[:-1] + (last,))
     return replace(alignment, words=tuple(words), pauses=tuple(kept))
+
+
+def spread_rest(partial: Alignment, words) -> Alignment:
+    """A whole alignment of ``words`` ((text, ARPAbet phones) each, all of the transcript)
+    from ``partial``, the alignment of its first words (:attr:`Mismatch.partial`): the
+    words after those are spread evenly, phone by phone, over the rest of the recording —
+    what ``--no-word-check`` makes of a transcript the recording has no path through, so
+    that it is never refused (a warning says from which word). Their scores are 0."""
+    done = len(partial.words)
+    rest = [[arpabet_for_sphinx(p) for p in phones] for _, phones in words[done:]]
+    start = partial.words[-1].end if partial.words else 0.0
+    count = sum(len(phones) for phones in rest)
+    step = (partial.duration - start) / max(count, 1)
+    placed, clock = list(partial.words), start
+    for k, phones in enumerate(rest):
+        first = clock
+        made = []
+        for symbol in phones:
+            made.append(AlignedPhone(symbol, clock, clock + step))
+            clock += step
+        placed.append(AlignedWord(done + k, first, clock, tuple(made), 0.0))
+    return replace(partial, words=tuple(placed))
 
 
 def _quiet_point(samples: np.ndarray, near: int, energies=None) -> int:
