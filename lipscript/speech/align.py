@@ -117,8 +117,8 @@ PAUSE_CHECKED = 0.2
 #: voices and at 170 and 220), the worst true words: one -91 per frame below the median
 #: around it and -408 in evidence ("maple" at 120 wpm), two together -51 and -280, a
 #: pause's silence -41 below free phones, the median fit around a word -62 ("Peter picked
-#: a peck of pickled peppers" at 120 wpm); the old thresholds (the warnings') refused 9 of
-#: them. "window" in place of "cold" in read speech is -70 per frame over 37 frames
+#: a peck of pickled peppers" at 120 wpm); the old thresholds (the warnings') refused 13 of
+#: them (9 with the weak forms). "window" in place of "cold" in read speech is -70 per frame over 37 frames
 #: (-426): still an error. The median fit cannot tell the slowest espeak-ng speech's true
 #: transcripts from other sentences' transcripts of read speech (-53, -66, -70 measured):
 #: at -64 the margin is 2 either side, and one of those is only a warning.
@@ -128,11 +128,11 @@ REFUSAL = {"poor": -64, "word": -115, "pair": -60, "evidence": (-420, -330), "pa
 SHORT_WORD_REFUSAL = -60
 #: A warning, where the evidence is weak, beyond these (:func:`mismatches`' keywords):
 #: more sensitive than the thresholds above, which were the errors' before. Measured
-#: (benchmarks/align.py) over the true transcripts above and 140 with one content word
+#: (benchmarks/align.py) over the true transcripts above and 332 with one content word
 #: left out or replaced: 23 of 166 true ones get a warning (the words the model fits worst:
-#: that is where the mouth may be off too), 75 % of the wrong ones an error or a warning
-#: within a word of the change (the defaults: 66 %; word -60, pair -35, evidence -200,
-#: pause -20: 81 %, with 30 true ones warned).
+#: that is where the mouth may be off too), 73.8 % of the wrong ones an error or a warning
+#: within a word of the change (on 140 of them: 75 %; the defaults 66 %; word -60, pair
+#: -35, evidence -200, pause -20: 81 %, with 30 true ones warned).
 WARNING = {"word": -70, "pair": -40, "evidence": (-250, -250), "pause": -25}
 #: Words either side of a word whose median fit it is measured against.
 FIT_WINDOW = 12
