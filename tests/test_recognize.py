@@ -14,7 +14,7 @@ from lipscript.audio import read_audio
 from lipscript.cli import main
 from lipscript.language import load_script
 from lipscript.language.phonemes import load_table
-from lipscript.speech.align import SAMPLE_RATE, aligner
+from lipscript.speech.align import SAMPLE_RATE, aligner, shown
 from lipscript.speech.recognize import chunk_bounds, recognizer
 from lipscript.talk import align_script, heard_words, transcript_words
 
@@ -161,7 +161,9 @@ def test_a_hint_with_a_wrong_word_is_used_but_there_and_warned_of(tmp_path):
         r"the recording seems to say '([a-z' ]+)'; the script has what was heard", warning), \
         warning
     samples = flac("librivox-0890.flac")
-    true_alignment = aligner().align(samples, transcript_words(truth))
+    # The true transcript's alignment as its script shows it (no rest under 150 ms), as the
+    # hinted one is.
+    true_alignment = shown(aligner().align(samples, transcript_words(truth)))
     hinted = talk.source
     a, b = viseme_track(true_alignment), viseme_track(hinted)
     differ = [k for k, (x, y) in enumerate(zip(a, b)) if x != y]
