@@ -117,7 +117,7 @@ def build_parser() -> argparse.ArgumentParser:
                 _add_measure_command, _add_import_command, _add_export_command,
                 _add_frame_command, _add_golden_command, _add_doctor_command,
                 _add_solve_command, _add_visemes_command, _add_face_command,
-                _add_batch_command):
+                _add_batch_command, _add_preview_command):
         add(sub)
     return parser
 
@@ -1019,6 +1019,28 @@ def _print_cache_warnings(args) -> None:
     notes = _take_cache_warnings()
     if notes and not getattr(args, "quiet", False):
         print("\n".join(f"lipc: warning: {note}" for note in notes), file=sys.stderr)
+
+
+def _add_preview_command(sub) -> None:
+    p = sub.add_parser("preview", help="edit a script and see, hear and retime it in the browser",
+                       description="Serve a page that draws the script's face, plays its audio "
+                                   "and shows its timeline, updated whenever the file changes "
+                                   "(docs/preview.md). Ctrl-C stops it.")
+    p.add_argument("file", metavar="FILE", help="the .lips script to preview")
+    p.add_argument("--port", type=int, default=0, metavar="N",
+                   help="the port to listen on (default: a free one)")
+    p.add_argument("--host", default="127.0.0.1", metavar="H",
+                   help="the address to listen on (default 127.0.0.1, this machine only)")
+    p.add_argument("--no-browser", action="store_true", help="print the URL, open no browser")
+    p.set_defaults(handler=_cmd_preview)
+
+
+def _cmd_preview(args) -> int:
+    from .preview.server import serve
+
+    with _reporting(argparse.Namespace(quiet=True)):
+        return serve(args.file, host=args.host, port=args.port,
+                     open_browser=not args.no_browser)
 
 
 def main(argv=None) -> int:

@@ -31,6 +31,7 @@ LAYERS = [
     {"render", "video"},
     {"compiler"},
     {"golden", "doctor", "batch", "talk"},
+    {"preview"},
     {"commands", "cli", "entry"},
 ]
 

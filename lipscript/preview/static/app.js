@@ -1,0 +1,470 @@
+// lipc preview's page: the face drawn by three.js from the .glb's morph targets and the
+// script's curves, the audio in sync, a timeline to scrub, loop and retime, live updates
+// pushed by the server (Server-Sent Events). docs/preview.md describes it.
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+
+const TOKEN = new URLSearchParams(location.search).get('token') || '';
+const $ = (id) => document.getElementById(id);
+const api = (path) => `${path}${path.includes('?') ? '&' : '?'}token=${encodeURIComponent(TOKEN)}`;
+
+// -- state -------------------------------------------------------------------------------
+const state = {
+  good: null,          // the last good version's payload, its arrays decoded
+  glbKey: null,        // the face's targets loaded
+  meshes: [],          // the meshes with morph targets
+  headNode: null, gazeNodes: [],
+  view: 'front', speed: 1, playing: false, loop: false,
+  selection: null,     // [t0, t1] s, the loop
+  clockTime: 0, clockWall: 0,   // media time at the wall time (ms) the clock was last set
+  drawnNumber: 0,      // the version whose curves are on screen
+  frameTimes: [],      // requestAnimationFrame intervals while playing, ms
+  drawn: {},           // version number -> Date.now() when its curves were first drawn
+  received: {},        // version number -> Date.now() when the page heard of it
+  diagnostics: null,
+  waveform: null,      // per-pixel peaks of the audio
+  drag: null,
+};
+window.lipc = state;   // read by the tests (tests/test_preview_browser.py)
+
+function floats(base64) {
+  const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+  return new Float32Array(bytes.buffer);
+}
+
+// -- the face ----------------------------------------------------------------------------
+const canvas = $('face');
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(1);
+renderer.outputColorSpace = THREE.LinearSRGBColorSpace;  // the shader writes sRGB itself
+const scene = new THREE.Scene();
+const camera = new THREE.Camera();
+camera.matrixAutoUpdate = false;
+
+// The renderer's lighting (lipscript/render/shaders/face.vert and face.frag), in camera
+// space: a soft key and fill with wrapped diffuse, a sky/ground ambient, a normalised
+// Blinn-Phong highlight from the key, a rim light from behind, gamma 2.2.
+const LIGHTS = `
+const vec3 KEY_DIR = normalize(vec3(-0.55, 0.55, 0.65));
+const vec3 KEY_RGB = vec3(1.00, 0.96, 0.90) * 0.95;
+const vec3 FILL_DIR = normalize(vec3(0.75, 0.05, 0.55));
+const vec3 FILL_RGB = vec3(0.80, 0.88, 1.00) * 0.35;
+const vec3 SKY_RGB = vec3(0.75, 0.80, 0.90) * 0.16;
+const vec3 GROUND_RGB = vec3(0.45, 0.35, 0.30) * 0.10;
+const vec3 SCATTER_TINT = vec3(0.0, -0.39, -0.45);
+const vec3 RIM_DIR = normalize(vec3(0.30, 0.45, -0.85));
+const vec3 RIM_RGB = vec3(1.00, 0.97, 0.94) * 0.55;
+uniform vec4 u_material;   // specular strength, shininess, diffuse wrap, rim strength
+uniform float u_exposure;  // the share of light the material gets (the mouth's inside)
+varying vec3 v_position;
+varying vec3 v_normal;
+varying vec3 v_albedo;
+varying vec3 v_diffuse;
+`;
+
+const VERTEX = `
+#include <common>
+#include <color_pars_vertex>
+#include <morphtarget_pars_vertex>
+${LIGHTS}
+float wrapped(float n_dot_l, float wrap) { return max((n_dot_l + wrap) / (1.0 + wrap), 0.0); }
+vec3 soft_light(vec3 n, float wrap) {
+  float key_plain = max(dot(n, KEY_DIR), 0.0);
+  float key_soft = wrapped(dot(n, KEY_DIR), wrap);
+  vec3 key = KEY_RGB * (key_soft + (key_soft - key_plain) * SCATTER_TINT);
+  vec3 fill = FILL_RGB * wrapped(dot(n, FILL_DIR), wrap);
+  vec3 ambient = mix(GROUND_RGB, SKY_RGB, 0.5 + 0.5 * n.y);
+  return key + fill + ambient;
+}
+vec3 to_srgb(vec3 c) {  // the .glb's linear colours back to the sRGB the renderer reads
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}
+void main() {
+  #include <color_vertex>
+  #include <beginnormal_vertex>
+  #include <morphinstance_vertex>
+  #include <morphnormal_vertex>
+  #include <begin_vertex>
+  #include <morphtarget_vertex>
+  vec4 mv = modelViewMatrix * vec4(transformed, 1.0);
+  v_position = mv.xyz;
+  v_normal = normalize(normalMatrix * objectNormal);
+  v_albedo = pow(to_srgb(vColor.rgb), vec3(2.2)) * u_exposure;
+  vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
+  v_diffuse = soft_light(n, u_material.z);
+  gl_Position = projectionMatrix * mv;
+}`;
+
+const FRAGMENT = `
+${LIGHTS}
+void main() {
+  vec3 n = normalize(v_normal);
+  if (!gl_FrontFacing) n = -n;
+  vec3 v = normalize(-v_position);
+  float edge = 1.0 - max(dot(n, v), 0.0);
+  float rim = edge * edge * edge * max(dot(n, RIM_DIR) + 0.4, 0.0) * u_material.w;
+  vec3 h = normalize(KEY_DIR + v);
+  float shininess = u_material.y;
+  float highlight = pow(max(dot(n, h), 0.0), shininess) * (shininess + 8.0) * 0.0398
+                    * max(dot(n, KEY_DIR), 0.0);
+  vec3 color = v_albedo * v_diffuse + RIM_RGB * rim * mix(v_albedo, vec3(1.0), 0.5)
+             + u_material.x * highlight * KEY_RGB;
+  gl_FragColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
+}`;
+
+function shaded(material, shading) {
+  const name = material.name in shading ? material.name : 'skin';
+  return new THREE.ShaderMaterial({
+    vertexShader: VERTEX, fragmentShader: FRAGMENT, vertexColors: true,
+    side: THREE.DoubleSide,
+    uniforms: { u_material: { value: new THREE.Vector4(...shading[name]) },
+                u_exposure: { value: material.color ? material.color.r : 1.0 } },
+  });
+}
+
+async function loadFace(good) {
+  const response = await fetch(api(`/api/face.glb?key=${good.glb}`));
+  if (!response.ok) throw new Error(`the face's targets: HTTP ${response.status}`);
+  const gltf = await new GLTFLoader().parseAsync(await response.arrayBuffer(), '');
+  if (state.root) scene.remove(state.root);
+  state.root = gltf.scene;
+  state.meshes = [];
+  state.gazeNodes = [];
+  gltf.scene.traverse((node) => {
+    if (node.isMesh) {
+      node.material = shaded(node.material, good.shading);
+      node.frustumCulled = false;
+      if (node.morphTargetInfluences) state.meshes.push(node);
+    }
+    if (node.name === 'head') state.headNode = node;
+    if (node.name.startsWith('gaze.')) state.gazeNodes.push(node);
+  });
+  scene.add(gltf.scene);
+  state.glbKey = good.glb;
+}
+
+function useCamera(good, view) {
+  const c = good.cameras[view];
+  const viewMatrix = new THREE.Matrix4().fromArray(c.view);
+  camera.matrix.copy(viewMatrix).invert();
+  camera.matrixWorld.copy(camera.matrix);
+  camera.matrixWorldInverse.copy(viewMatrix);
+  camera.projectionMatrix.fromArray(c.projection);
+  camera.projectionMatrixInverse.copy(camera.projectionMatrix).invert();
+}
+
+// The frame pair around time t and the share of the later one (the .glb's LINEAR sampler).
+function bracket(times, t) {
+  const n = times.length;
+  if (n === 0 || t <= times[0]) return [0, 0, 0];
+  if (t >= times[n - 1]) return [n - 1, n - 1, 0];
+  let lo = 0, hi = n - 1;
+  while (hi - lo > 1) { const mid = (lo + hi) >> 1; if (times[mid] <= t) lo = mid; else hi = mid; }
+  return [lo, hi, (t - times[lo]) / (times[hi] - times[lo])];
+}
+
+const q0 = new THREE.Quaternion(), q1 = new THREE.Quaternion();
+function turn(node, rows, a, b, s) {
+  if (!node || !rows) return;
+  q0.fromArray(rows, 4 * a); q1.fromArray(rows, 4 * b);
+  node.quaternion.slerpQuaternions(q0, q1, s);
+}
+
+function pose(t) {
+  const good = state.good;
+  if (!good || state.glbKey !== good.glb) return;
+  const [a, b, s] = bracket(good.timesArray, t);
+  const k = good.targets.length, w = good.weightsArray;
+  for (const mesh of state.meshes) {
+    const out = mesh.morphTargetInfluences;
+    for (let j = 0; j < k; j++) out[j] = (1 - s) * w[a * k + j] + s * w[b * k + j];
+  }
+  turn(state.headNode, good.headArray, a, b, s);
+  for (const node of state.gazeNodes) turn(node, good.gazeArray, a, b, s);
+}
+
+function draw(t) {
+  if (!state.good || state.glbKey !== state.good.glb) return;
+  pose(t);
+  useCamera(state.good, state.view);
+  renderer.render(scene, camera);
+  const number = state.good.number;
+  if (state.drawnNumber !== number) {
+    state.drawnNumber = number;
+    state.drawn[number] = Date.now();
+  }
+}
+
+// -- the clock and the audio -------------------------------------------------------------
+const audio = $('audio');
+audio.preservesPitch = true;   // time-stretched at 0.5x and 0.25x, not lowered
+
+function duration() { return state.good ? state.good.plan.video_duration : 0; }
+function now() {
+  if (!state.playing) return state.clockTime;
+  return state.clockTime + (performance.now() - state.clockWall) / 1000 * state.speed;
+}
+function setClock(t) {
+  state.clockTime = Math.max(0, Math.min(t, duration()));
+  state.clockWall = performance.now();
+}
+function seek(t) {
+  setClock(t);
+  if (audio.src) audio.currentTime = Math.min(state.clockTime, audio.duration || Infinity);
+}
+function play() {
+  if (state.clockTime >= duration() - 1e-3) setClock(state.selection && state.loop ? state.selection[0] : 0);
+  setClock(state.clockTime);
+  state.playing = true;
+  state.frameTimes = [];
+  state.lastFrame = null;
+  if (audio.src) {
+    audio.playbackRate = state.speed;
+    audio.currentTime = state.clockTime;
+    audio.play().catch(() => { $('note').textContent = 'audio blocked by the browser: click play'; });
+  }
+  $('play').textContent = '❚❚';
+}
+function pause() {
+  setClock(now());
+  state.playing = false;
+  audio.pause();
+  $('play').textContent = '▶';
+}
+function setSpeed(speed) {
+  setClock(now());
+  state.speed = speed;
+  audio.playbackRate = speed;
+  for (const b of document.querySelectorAll('#speeds button')) b.classList.toggle('on', +b.dataset.speed === speed);
+}
+
+function tick(stamp) {
+  if (state.playing) {
+    if (state.lastFrame != null) state.frameTimes.push(stamp - state.lastFrame);
+    state.lastFrame = stamp;
+    let t = now();
+    const [from, to] = state.loop && state.selection ? state.selection : [0, duration()];
+    if (t >= to) {
+      if (state.loop) seek(from); else { setClock(to); pause(); }
+      t = now();
+    } else if (audio.src && !audio.paused && Math.abs(audio.currentTime - t) > 0.08) {
+      setClock(audio.currentTime);  // the sound is the master once it plays
+      t = now();
+    }
+  }
+  const t = now();
+  draw(t);
+  drawTimeline(t);
+  $('clock').textContent = `${t.toFixed(3)} s`;
+  requestAnimationFrame(tick);
+}
+
+// -- the timeline ------------------------------------------------------------------------
+const timeline = $('timeline');
+const LANES = { wave: [0, 70], words: [72, 96], phones: [98, 146] };
+const GRAB_PX = 5;
+
+function xOf(t) { return 8 + (timeline.width - 16) * t / Math.max(duration(), 1e-6); }
+function tOf(x) { return (x - 8) / (timeline.width - 16) * duration(); }
+
+async function loadAudio(url) {
+  if (!url) { audio.removeAttribute('src'); state.waveform = null; return; }
+  if (audio.dataset.url === url) return;
+  audio.dataset.url = url;
+  audio.src = api(url);
+  try {
+    const data = await (await fetch(api(url))).arrayBuffer();
+    const context = new OfflineAudioContext(1, 1, 44100);
+    const buffer = await context.decodeAudioData(data);
+    state.waveform = { samples: buffer.getChannelData(0), rate: buffer.sampleRate };
+  } catch (error) {
+    state.waveform = null;
+    $('note').textContent = `audio: ${error.message}`;
+  }
+}
+
+function drawWave(g, height) {
+  const wave = state.waveform;
+  if (!wave) return;
+  const [top, bottom] = LANES.wave, middle = (top + bottom) / 2, half = (bottom - top) / 2;
+  g.fillStyle = '#5f8fcf';
+  for (let x = 8; x < timeline.width - 8; x++) {
+    const a = Math.max(0, Math.floor(tOf(x) * wave.rate)), b = Math.min(wave.samples.length, Math.floor(tOf(x + 1) * wave.rate));
+    let lo = 0, hi = 0;
+    for (let i = a; i < b; i++) { const v = wave.samples[i]; if (v < lo) lo = v; if (v > hi) hi = v; }
+    g.fillRect(x, middle - hi * half, 1, Math.max(1, (hi - lo) * half));
+  }
+}
+
+function drawTimeline(t) {
+  const width = timeline.clientWidth;
+  if (timeline.width !== width) { timeline.width = width; }
+  const g = timeline.getContext('2d');
+  g.fillStyle = '#202228'; g.fillRect(0, 0, timeline.width, timeline.height);
+  const good = state.good;
+  if (!good) return;
+  if (state.selection) {
+    const [a, b] = state.selection;
+    g.fillStyle = state.loop ? 'rgba(120,160,255,0.25)' : 'rgba(120,160,255,0.12)';
+    g.fillRect(xOf(a), 0, xOf(b) - xOf(a), timeline.height);
+  }
+  drawWave(g);
+  g.font = '11px system-ui, sans-serif';
+  g.textBaseline = 'middle';
+  for (const word of good.words) {
+    const [top, bottom] = LANES.words;
+    g.fillStyle = '#3b4252'; g.fillRect(xOf(word.start), top, xOf(word.end) - xOf(word.start) - 1, bottom - top);
+    g.fillStyle = '#e8e8e8'; g.fillText(word.text, xOf(word.start) + 3, (top + bottom) / 2);
+  }
+  good.phones.forEach((phone, i) => {
+    const [top, bottom] = LANES.phones;
+    let end = phone.end;
+    if (state.drag && state.drag.index === i) end = state.drag.end;
+    const x0 = xOf(phone.start), x1 = xOf(end);
+    g.fillStyle = phone.phoneme === '_' ? '#2c3038' : (i % 2 ? '#45506a' : '#4d5a78');
+    g.fillRect(x0, top, Math.max(1, x1 - x0), bottom - top);
+    g.fillStyle = phone.retime ? '#ffd27a' : '#777';
+    g.fillRect(x1 - 1, top, 2, bottom - top);
+    g.save(); g.beginPath(); g.rect(x0, top, x1 - x0, bottom - top); g.clip();
+    g.fillStyle = '#f2f2f2'; g.fillText(phone.label, x0 + 3, (top + bottom) / 2);
+    g.restore();
+  });
+  if (state.drag) {
+    g.fillStyle = '#ffd27a';
+    g.fillText(`${(state.drag.end - good.phones[state.drag.index].start).toFixed(2)} s`, xOf(state.drag.end) + 4, LANES.phones[0] - 8);
+  }
+  g.fillStyle = '#ff5050'; g.fillRect(xOf(t) - 1, 0, 2, timeline.height);
+}
+
+function boundaryAt(x, y) {
+  const good = state.good;
+  if (!good || y < LANES.phones[0] || y > LANES.phones[1]) return -1;
+  let best = -1, bestDistance = GRAB_PX;
+  good.phones.forEach((phone, i) => {
+    const d = Math.abs(xOf(phone.end) - x);
+    if (phone.retime && d <= bestDistance) { best = i; bestDistance = d; }
+  });
+  return best;
+}
+
+timeline.addEventListener('pointerdown', (event) => {
+  const x = event.offsetX, y = event.offsetY;
+  const index = boundaryAt(x, y);
+  timeline.setPointerCapture(event.pointerId);
+  if (index >= 0) state.drag = { kind: 'retime', index, end: state.good.phones[index].end };
+  else if (event.shiftKey) state.drag = { kind: 'select', from: tOf(x) };
+  else { state.drag = { kind: 'scrub' }; seek(tOf(x)); }
+});
+timeline.addEventListener('pointermove', (event) => {
+  const drag = state.drag;
+  timeline.style.cursor = boundaryAt(event.offsetX, event.offsetY) >= 0 ? 'col-resize' : 'crosshair';
+  if (!drag) return;
+  const t = Math.max(0, Math.min(tOf(event.offsetX), duration()));
+  if (drag.kind === 'scrub') seek(t);
+  if (drag.kind === 'select') state.selection = [Math.min(drag.from, t), Math.max(drag.from, t)];
+  if (drag.kind === 'retime') drag.end = Math.max(t, state.good.phones[drag.index].start + 0.01);
+});
+timeline.addEventListener('pointerup', () => {
+  const drag = state.drag;
+  state.drag = null;
+  if (drag && drag.kind === 'select' && state.selection && state.selection[1] - state.selection[0] < 0.02) state.selection = null;
+  if (drag && drag.kind === 'retime') {
+    const phone = state.good.phones[drag.index];
+    retime(phone, drag.end - phone.start);
+  }
+});
+
+async function post(path, body) {
+  const response = await fetch(api(path), { method: 'POST', body: JSON.stringify(body),
+                                            headers: { 'Content-Type': 'application/json' } });
+  return [response.ok, await response.json()];
+}
+
+async function retime(phone, seconds) {
+  const [ok, answer] = await post('/api/retime', { line: phone.line, column: phone.column,
+                                                  token: phone.label, seconds });
+  $('note').textContent = ok ? `${phone.label}: ${seconds.toFixed(2)} s written` : answer.error;
+  if (ok) await apply(answer);
+}
+
+// -- versions ----------------------------------------------------------------------------
+async function apply(current) {
+  state.diagnostics = current.diagnostics;
+  const box = $('diagnostics');
+  box.hidden = !current.diagnostics;
+  box.textContent = current.diagnostics || '';
+  const good = current.good;
+  if (good && (!state.good || good.number !== state.good.number)) {
+    good.timesArray = floats(good.times);
+    good.weightsArray = floats(good.weights);
+    good.headArray = floats(good.head);
+    good.gazeArray = floats(good.gaze);
+    const first = !state.good;
+    if (state.glbKey !== good.glb) await loadFace(good);
+    canvas.width = good.size[0]; canvas.height = good.size[1];
+    renderer.setSize(good.size[0], good.size[1], false);
+    renderer.setClearColor(new THREE.Color(...good.background), 1);
+    const t = now();
+    state.good = good;
+    setClock(Math.min(t, duration()));   // the play head stays where it was
+    if (first) setView(good.view === 'both' ? 'front' : good.view);
+    $('file').textContent = good.file;
+    await loadAudio(good.audio);
+    draw(now());
+  }
+  const status = $('status');
+  status.textContent = current.diagnostics ? 'errors: showing the last good version'
+    : `version ${current.number}, ${state.good ? state.good.plan.video_duration.toFixed(2) : '?'} s`;
+  status.classList.toggle('broken', !!current.diagnostics);
+  state.number = current.number;
+}
+
+let fetching = Promise.resolve();
+function refresh() {
+  fetching = fetching.then(async () => {
+    const response = await fetch(api('/api/version'));
+    await apply(await response.json());
+  }).catch((error) => { $('status').textContent = `error: ${error.message}`; });
+  return fetching;
+}
+
+function listen() {
+  const events = new EventSource(api('/api/events'));
+  events.onmessage = (event) => {
+    const number = +event.data;
+    if (!(number in state.received)) state.received[number] = Date.now();
+    if (number !== state.number) refresh();
+  };
+}
+
+// -- controls ----------------------------------------------------------------------------
+function setView(view) {
+  state.view = view;
+  for (const b of document.querySelectorAll('#views button')) b.classList.toggle('on', b.dataset.view === view);
+}
+for (const b of document.querySelectorAll('#views button')) b.onclick = () => setView(b.dataset.view);
+for (const b of document.querySelectorAll('#speeds button')) b.onclick = () => setSpeed(+b.dataset.speed);
+$('play').onclick = () => (state.playing ? pause() : play());
+$('loop').onclick = () => { state.loop = !state.loop; $('loop').classList.toggle('on', state.loop); };
+document.addEventListener('keydown', (event) => {
+  if (event.code === 'Space') { event.preventDefault(); state.playing ? pause() : play(); }
+});
+async function exportFile(kind) {
+  $('note').textContent = kind === 'still' ? 'lipc frame…' : 'lipc compile… (this takes a while)';
+  const [ok, answer] = await post('/api/export', { kind, time: now(), view: state.view });
+  $('note').textContent = ok && answer.ok ? `wrote ${answer.output}` : (answer.message || answer.error);
+  return answer;
+}
+$('still').onclick = () => exportFile('still');
+$('video').onclick = () => exportFile('video');
+
+// Hooks for the tests: the same functions the buttons call.
+Object.assign(state, {
+  play, pause, seek, setSpeed, setView, refresh, exportFile, now,
+  snapshot(t, view) { setView(view); pause(); seek(t); draw(t); return canvas.toDataURL('image/png'); },
+  timelineX: (t) => xOf(t),
+});
+
+setSpeed(1);
+refresh().then(() => { listen(); state.ready = true; });
+requestAnimationFrame(tick);
