@@ -183,8 +183,13 @@ function pose(t) {
   for (const node of state.gazeNodes) turn(node, good.gazeArray, a, b, s);
 }
 
-function draw(t) {
+let drawnKey = '';
+function draw(t, force = false) {
   if (!state.good || state.glbKey !== state.good.glb) return;
+  // A still page draws nothing new: only a new instant, version or view is drawn.
+  const key = `${t}|${state.good.number}|${state.view}`;
+  if (key === drawnKey && !force) return;
+  drawnKey = key;
   pose(t);
   useCamera(state.good, state.view);
   renderer.render(scene, camera);
@@ -283,21 +288,39 @@ async function loadAudio(url) {
   }
 }
 
-function drawWave(g, height) {
-  const wave = state.waveform;
-  if (!wave) return;
-  const [top, bottom] = LANES.wave, middle = (top + bottom) / 2, half = (bottom - top) / 2;
-  g.fillStyle = '#5f8fcf';
+// Per pixel column, the lowest and highest sample under it: computed once per width and
+// duration, not per frame (a minute of sound is millions of samples).
+function wavePeaks() {
+  const wave = state.waveform, key = `${timeline.width}|${duration()}`;
+  if (wave.key === key) return wave.peaks;
+  const peaks = new Float32Array(2 * timeline.width);
   for (let x = 8; x < timeline.width - 8; x++) {
     const a = Math.max(0, Math.floor(tOf(x) * wave.rate)), b = Math.min(wave.samples.length, Math.floor(tOf(x + 1) * wave.rate));
     let lo = 0, hi = 0;
     for (let i = a; i < b; i++) { const v = wave.samples[i]; if (v < lo) lo = v; if (v > hi) hi = v; }
+    peaks[2 * x] = lo; peaks[2 * x + 1] = hi;
+  }
+  wave.key = key; wave.peaks = peaks;
+  return peaks;
+}
+
+function drawWave(g) {
+  if (!state.waveform) return;
+  const peaks = wavePeaks();
+  const [top, bottom] = LANES.wave, middle = (top + bottom) / 2, half = (bottom - top) / 2;
+  g.fillStyle = '#5f8fcf';
+  for (let x = 8; x < timeline.width - 8; x++) {
+    const lo = peaks[2 * x], hi = peaks[2 * x + 1];
     g.fillRect(x, middle - hi * half, 1, Math.max(1, (hi - lo) * half));
   }
 }
 
+let timelineKey = '';
 function drawTimeline(t) {
   const width = timeline.clientWidth;
+  const key = `${t}|${width}|${state.good && state.good.number}|${JSON.stringify(state.drag)}|${state.selection}|${state.loop}|${!!state.waveform}`;
+  if (key === timelineKey) return;
+  timelineKey = key;
   if (timeline.width !== width) { timeline.width = width; }
   const g = timeline.getContext('2d');
   g.fillStyle = '#202228'; g.fillRect(0, 0, timeline.width, timeline.height);
@@ -461,7 +484,7 @@ $('video').onclick = () => exportFile('video');
 // Hooks for the tests: the same functions the buttons call.
 Object.assign(state, {
   play, pause, seek, setSpeed, setView, refresh, exportFile, now,
-  snapshot(t, view) { setView(view); pause(); seek(t); draw(t); return canvas.toDataURL('image/png'); },
+  snapshot(t, view) { setView(view); pause(); seek(t); draw(t, true); return canvas.toDataURL('image/png'); },
   timelineX: (t) => xOf(t),
 });
 
