@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import base64
 import hashlib
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,6 +29,10 @@ from ..errors import LipscriptError, ScriptError
 VIEWS = ("front", "side", "three-quarter")
 #: Metres per centimetre: the ``.glb`` is in metres, lipscript's frame in centimetres.
 METRES = 0.01
+#: The highest rate (frames a second) of the curves the page gets: a script planned at 100
+#: fps (the phoneme table's 10 ms grid) is sent every other frame, halving the work of a
+#: rebuild (the page draws at the display's rate, blending between samples).
+PAGE_FPS = 50
 
 
 @dataclass
@@ -50,28 +55,35 @@ def _floats(array: np.ndarray) -> str:
     return base64.b64encode(np.ascontiguousarray(array, dtype="<f4").tobytes()).decode("ascii")
 
 
+def own_tokens(script) -> set:
+    """The (line, column) of every pose token whose source span is the token itself (a
+    phoneme written by hand, or a phone a ``say``/``sync`` script times after its word),
+    not a quoted word that expands into several phones: the tokens a drag can retime."""
+    return {(t.span.line, t.span.column) for t in script.poses
+            if t.span.line == t.span.end_line and t.span.end_column - t.span.column == len(t.text)}
+
+
 def phones_and_words(timeline_json: dict, script) -> tuple:
     """(phones, words) for the timeline from ``lipc plan --json``'s keyframes.
 
-    A phone is one token of the script: the keyframes of a pose written by hand (a bare
-    plosive's start and end states are one token) or one keyframe of a quoted word's
-    phone. Each is ``{"label", "start", "end", "line", "column", "retime"}`` (s; ``retime``:
-    whether its duration is a token's own text that a drag can rewrite, not a quoted
-    word's). A word is ``{"text", "start", "end"}``."""
+    A phone is one token of the script (:func:`own_tokens`: a bare plosive's start and end
+    states are one token) or one keyframe of a quoted word's phones. Each is ``{"label",
+    "phoneme", "start", "end", "line", "column", "word", "retime"}`` (s; ``retime``: whether
+    its duration is the token's own text, which a drag rewrites). A word is ``{"text",
+    "index", "start", "end"}``."""
     keyframes = timeline_json["keyframes"]
     end_of = [k["time"] + (k["duration"] or 0.0) for k in keyframes]
-    hand = {(t.span.line, t.span.column) for t in script.poses if t.word is None}
+    own = own_tokens(script)
     phones = []
     for k, end in zip(keyframes, end_of):
         place = (k["line"], k["column"])
         last = phones[-1] if phones else None
-        if (last is not None and k["word"] is None and last["word"] is None
-                and (last["line"], last["column"]) == place):
+        if last is not None and place in own and (last["line"], last["column"]) == place:
             last["end"] = end  # the end state of a bare plosive: the same token
             continue
         phones.append({"label": k["token"], "phoneme": k["phoneme"], "start": k["time"],
                        "end": end, "line": k["line"], "column": k["column"],
-                       "word": k["word"], "retime": k["word"] is None and place in hand})
+                       "word": k["word"], "retime": place in own})
     words = []
     for k, end in zip(keyframes, end_of):
         if k["word"] is None:
@@ -125,26 +137,63 @@ def shading_tables() -> dict:
     return {name: list(values) for name, values in MATERIAL_SHADING.items()}
 
 
-def target_weights(motion) -> tuple:
-    """(target names, (F, K) float32 weights): the motion's weights in the order of the
-    ``.glb``'s morph targets (:func:`lipscript.interchange.gltf.motion_targets`: the named
-    shapes, then the corrections some frame uses), read once."""
-    from ..interchange.gltf import CORRECTION_PREFIX, _float32_weights, target_order
+def page_times(motion) -> list:
+    """The instants (exact, s) the page's curves are sampled at: the motion's frames, or
+    every k-th of them (and the last) when its rate is above :data:`PAGE_FPS`; the page
+    blends linearly between them, as a ``.glb``'s LINEAR sampler does."""
+    times = list(motion.times)
+    if len(times) < 2:
+        return times
+    rate = (len(times) - 1) / float(times[-1] - times[0]) if times[-1] > times[0] else PAGE_FPS
+    step = max(1, math.ceil(rate / PAGE_FPS - 1e-9))
+    sampled = times[::step]
+    return sampled if sampled[-1] == times[-1] else sampled + [times[-1]]
 
-    order, names = target_order(motion.names)
-    weights = _float32_weights(motion, order)
-    peak = np.abs(weights).max(axis=0, initial=0.0) if len(weights) else np.zeros(len(order))
-    keep = np.array([p > 0 or not n.startswith(CORRECTION_PREFIX) for n, p in zip(names, peak)],
-                    dtype=bool)
-    return [n for n, k in zip(names, keep) if k], weights[:, keep]
+
+def target_weights(motion, times) -> tuple:
+    """(columns, (T, C) float32): the weights at ``times`` of the motion's columns that
+    move in them, ``columns`` their places among the face's morph targets
+    (:func:`face_targets`' order)."""
+    from ..interchange.gltf import target_order
+
+    order, _ = target_order(motion.names)
+    weights = np.asarray(motion.weights_at(times), dtype=float)[:, order]
+    columns = np.flatnonzero(np.abs(weights).max(axis=0, initial=0.0) > 0)
+    return columns, weights[:, columns].astype(np.float32)
+
+
+@dataclass(frozen=True)
+class _EveryTarget:
+    """A one-frame motion whose weights are all 1: :func:`~lipscript.interchange.gltf.glb_bytes`
+    of it writes a morph target for every column (the corrections too), each normal's
+    change at weight 1, and no rotation. So the face's ``.glb`` is the same for every
+    script on it, and is sent once."""
+
+    names: tuple
+    basis: object
+    rigid_curves: object
+    times: tuple = (0,)
+    frame_count: int = 1
+
+    def weight_chunks(self):
+        yield 0, np.ones((1, len(self.names)))
+
+
+def face_targets(face, motion) -> tuple:
+    """(target names, ``.glb`` bytes): the face with one morph target per weight column of
+    ``motion``'s basis, in :func:`~lipscript.interchange.gltf.target_order`."""
+    from ..interchange.gltf import glb_bytes, target_order
+
+    every = _EveryTarget(tuple(motion.names), motion.basis, getattr(motion, "rigid_curves", None))
+    return target_order(motion.names)[1], glb_bytes(face, every)
 
 
 def good_payload(prepared, settings, audio_duration) -> tuple:
     """(payload, target names) of a prepared script (:func:`lipscript.compiler.prepare`):
-    the plan, phones and words, the frame times (s), the weights (F × K, target order),
+    the plan, phones and words, the sampled times (s, :func:`page_times`), the weights
+    (T × C: the ``columns`` that move, among the face's targets),
     the head's and the eyes' rotations (F × 4 quaternions each, x y z w, as the ``.glb``'s
     animation turns its ``head`` and ``gaze`` nodes) and the settings the page draws with."""
-    from ..interchange.curves import rigid_rows
     from ..interchange.gltf import gaze_quaternions, head_quaternions
     from ..options import parse_color
     from ..talk import plan_audio
@@ -152,14 +201,18 @@ def good_payload(prepared, settings, audio_duration) -> tuple:
     timeline, motion, script = prepared.timeline, prepared.motion, prepared.script
     plan_json = {**timeline.to_json(), **plan_audio(script)}
     phones, words = phones_and_words(plan_json, script)
-    names, weights = target_weights(motion)
-    rows = np.asarray(rigid_rows(motion), dtype=float).reshape(-1, 5)
-    times = np.array([float(t) for t in motion.times])
+    from ..interchange.gltf import target_order
+
+    sampled = page_times(motion)
+    columns, weights = target_weights(motion, sampled)
+    rows = np.asarray(motion.rigid_at(sampled), dtype=float).reshape(-1, 5)
+    names = target_order(motion.names)[1]
+    times = np.array([float(t) for t in sampled])
     payload = {
         "ok": True, "file": Path(script.filename).name,
         "plan": plan_json, "phones": phones, "words": words,
-        "frames": len(times), "times": _floats(times), "targets": list(names),
-        "weights": _floats(weights), "head": _floats(head_quaternions(rows)),
+        "frames": len(times), "times": _floats(times), "targets": len(names),
+        "columns": columns.tolist(), "weights": _floats(weights), "head": _floats(head_quaternions(rows)),
         "gaze": _floats(gaze_quaternions(rows)),
         "size": list(settings.size), "view": settings.view,
         "background": list(parse_color(settings.background)),
@@ -174,4 +227,5 @@ def glb_key(names) -> str:
 
 
 __all__ = ["VIEWS", "Version", "camera_matrices", "diagnostics_text", "glb_key", "good_payload",
-           "phones_and_words", "shading_tables", "target_weights"]
+           "face_targets", "own_tokens", "page_times", "phones_and_words",
+           "shading_tables", "target_weights"]

@@ -107,9 +107,9 @@ class Preview:
         key = glb_key(names)
         glb = self._glbs.get(key)
         if glb is None:
-            from ..interchange.gltf import glb_bytes
+            from .build import face_targets
 
-            glb = glb_bytes(prepared.face, prepared.motion)
+            glb = face_targets(prepared.face, prepared.motion)[1]
         size = tuple(settings.size)
         if size not in self._cameras:
             self._cameras[size] = camera_matrices(prepared.face, size)
@@ -189,7 +189,7 @@ class Preview:
             command = ["compile", str(self.path), "--view", view, "--quiet", "-o", str(output)]
         else:
             raise LipscriptError("an export is of kind 'still' or 'video'")
-        child = subprocess.Popen([sys.executable, "-m", "lipscript.entry", *command],
+        child = subprocess.Popen([sys.executable, "-m", "lipscript.cli", *command],
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         self._children.append(child)
         try:

@@ -174,10 +174,12 @@ function pose(t) {
   const good = state.good;
   if (!good || state.glbKey !== good.glb) return;
   const [a, b, s] = bracket(good.timesArray, t);
-  const k = good.targets.length, w = good.weightsArray;
+  // Only the columns that move in this script are sent; every other target stays at 0.
+  const columns = good.columns, k = columns.length, w = good.weightsArray;
   for (const mesh of state.meshes) {
     const out = mesh.morphTargetInfluences;
-    for (let j = 0; j < k; j++) out[j] = (1 - s) * w[a * k + j] + s * w[b * k + j];
+    if (mesh.userData.columns !== columns) { out.fill(0); mesh.userData.columns = columns; }
+    for (let j = 0; j < k; j++) out[columns[j]] = (1 - s) * w[a * k + j] + s * w[b * k + j];
   }
   turn(state.headNode, good.headArray, a, b, s);
   for (const node of state.gazeNodes) turn(node, good.gazeArray, a, b, s);

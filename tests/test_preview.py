@@ -1,0 +1,154 @@
+"""lipc preview without a browser: the retiming of one phone's duration, the server's
+token and folder rules, its loopback default and its diagnostics (the browser's tests are
+tests/test_preview_browser.py)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import urllib.error
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+from lipscript.commands import check_files
+from lipscript.preview.retime import RetimeError, duration_text, retime_file, retimed_text
+from lipscript.preview.server import Preview, PreviewServer
+
+SAMPLES = Path(__file__).resolve().parent.parent / "samples"
+#: A script with an error: its version is built without solving anything (fast).
+BROKEN = "# a broken script\n@view front\nHH AH0 L OWX(0.2) |\n"
+
+
+@pytest.mark.parametrize("line, column, token, seconds, new", [
+    (8, 4, "AH0", 0.2, "AH0(0.2)"),             # no duration written: one is added
+    (9, 9, "D(100ms)", 0.123, "D(120ms)"),      # milliseconds stay milliseconds
+    (7, 1, "_(0.3)", 0.351, "_(0.35)"),         # rounded to the 10 ms grid
+])
+def test_a_retime_changes_only_that_tokens_duration(line, column, token, seconds, new):
+    source = (SAMPLES / "hello.lips").read_text()
+    lines = source.splitlines(keepends=True)
+    text = lines[line - 1]
+    assert text[column - 1:].startswith(token)
+    lines[line - 1] = text[:column - 1] + new + text[column - 1 + len(token):]
+    assert retimed_text(source, line, column, token, seconds) == "".join(lines)
+
+
+def test_duration_text_keeps_the_unit_and_the_grid():
+    from fractions import Fraction
+
+    assert duration_text(Fraction(12, 100), "(100ms)") == "(120ms)"
+    assert duration_text(Fraction(1, 5), None) == "(0.2)"
+    assert duration_text(Fraction(1, 5), "(0.3s)") == "(0.2)"
+
+
+def test_a_retimed_file_checks_and_keeps_every_other_byte(tmp_path, capsys):
+    script = tmp_path / "hello.lips"
+    original = (SAMPLES / "hello.lips").read_bytes()
+    script.write_bytes(original)
+    retime_file(script, 8, 10, "OW1", 0.3)
+    data = script.read_bytes()
+    assert data.replace(b"OW1(0.3)", b"OW1", 1) == original
+    assert check_files([str(script)], out=sys.stdout, err=sys.stderr) == 0
+    assert list(tmp_path.iterdir()) == [script]  # the atomic write left no temporary
+
+
+def test_a_stale_or_refused_retime_writes_nothing(tmp_path):
+    script = tmp_path / "hello.lips"
+    script.write_bytes((SAMPLES / "hello.lips").read_bytes())
+    with pytest.raises(RetimeError, match="no longer holds 'AA1'"):
+        retime_file(script, 8, 4, "AA1", 0.2)
+    plosive = tmp_path / "p.lips"
+    plosive.write_text("_(0.2) p(0.1) AA1\n")
+    with pytest.raises(RetimeError, match="error"):
+        retime_file(plosive, 1, 8, "p(0.1)", 0.01)  # too short for a plosive's two states
+    assert plosive.read_text() == "_(0.2) p(0.1) AA1\n"
+
+
+@pytest.fixture
+def served(tmp_path):
+    """A preview server of a broken script in ``tmp_path/show`` (nothing is solved), with a
+    file beside it and one outside the folder."""
+    folder = tmp_path / "show"
+    folder.mkdir()
+    (folder / "a.lips").write_text(BROKEN)
+    (folder / "note.txt").write_text("inside")
+    (tmp_path / "secret.txt").write_text("outside")
+    (folder / "link.txt").symlink_to(tmp_path / "secret.txt")
+    preview = Preview(folder / "a.lips")
+    server = PreviewServer(preview)
+    thread = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True)
+    thread.start()
+    yield server
+    server.shutdown()
+    server.close()
+    thread.join(timeout=5)
+
+
+def _get(server, path: str, token: bool = True) -> tuple:
+    host, port = server.server_address[:2]
+    separator = "&" if "?" in path else "?"
+    url = f"http://{host}:{port}{path}" + (f"{separator}token={server.preview.token}" if token else "")
+    try:
+        with urllib.request.urlopen(url, timeout=10) as response:
+            return response.status, response.read()
+    except urllib.error.HTTPError as error:
+        return error.code, error.read()
+
+
+def test_the_server_binds_loopback_and_refuses_requests_without_the_token(served):
+    assert served.server_address[0] == "127.0.0.1"
+    for path in ("/", "/api/version", "/files/note.txt", "/static/app.js"):
+        assert _get(served, path, token=False)[0] == 403
+        assert _get(served, path + "?token=wrong", token=False)[0] == 403
+    assert _get(served, "/files/note.txt") == (200, b"inside")
+    assert _get(served, "/static/three/VERSION")[0] == 200
+
+
+@pytest.mark.parametrize("path", [
+    "/files/../secret.txt", "/files/%2e%2e/secret.txt", "/files/link.txt",
+    "/files//etc/passwd", "/static/../server.py", "/static/%2e%2e/%2e%2e/atomic.py",
+])
+def test_nothing_outside_the_folder_is_served(served, path):
+    assert _get(served, path)[0] == 403
+
+
+def test_a_broken_script_shows_the_compilers_diagnostics_exactly(served, capsys):
+    status, body = _get(served, "/api/version")
+    state = json.loads(body)
+    assert status == 200 and state["good"] is None
+    check_files([str(served.preview.path)], out=sys.stdout, err=sys.stderr)
+    printed = capsys.readouterr().err
+    assert printed == state["diagnostics"] + "\n" + f"{served.preview.path}: 1 error\n"
+    assert "3:10: error: " in state["diagnostics"] and "^" in state["diagnostics"]
+
+
+@pytest.mark.slow
+def test_lipc_preview_warns_off_loopback_and_stops_on_sigterm_and_ctrl_c(tmp_path):
+    script = tmp_path / "a.lips"
+    script.write_text(BROKEN)
+    for host, signum, status, said in (("0.0.0.0", signal.SIGTERM, 128 + signal.SIGTERM, "terminated"),
+                                       ("127.0.0.1", signal.SIGINT, 130, "interrupted")):
+        child = subprocess.Popen([sys.executable, "-m", "lipscript.cli", "preview", str(script),
+                                  "--no-browser", "--host", host], stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, text=True,
+                                 env={**os.environ, "LIPSCRIPT_CACHE_SECRET": "lipscript-tests"})
+        try:
+            line = child.stdout.readline()
+            assert line.startswith("lipc preview: a.lips at http://") and "?token=" in line
+            child.send_signal(signum)
+            out, err = child.communicate(timeout=30)
+        finally:
+            if child.poll() is None:
+                child.kill()
+                child.wait()
+        assert child.returncode == status
+        warned = "warning: serving on 0.0.0.0, not the loopback address" in err
+        assert warned == (host == "0.0.0.0")
+        assert err.strip().endswith(f"lipc: {said}")
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["a.lips"]
