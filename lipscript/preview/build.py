@@ -15,7 +15,6 @@ time) is given a new one.
 
 from __future__ import annotations
 
-import base64
 import hashlib
 import math
 from dataclasses import dataclass, field
@@ -33,6 +32,12 @@ METRES = 0.01
 #: fps (the phoneme table's 10 ms grid) is sent every other frame, halving the work of a
 #: rebuild (the page draws at the display's rate, blending between samples).
 PAGE_FPS = 50
+#: A script with more curve samples than this gets each edit in two versions: first the
+#: curves of (before, after) s around the page's play head, at once, then all of them.
+#: The window's version costs the plan, the pose's set-up and a few hundred samples,
+#: not a minute's.
+WINDOW_SAMPLES = 250
+WINDOW = (1.5, 3.5)
 
 
 @dataclass
@@ -47,12 +52,20 @@ class Version:
     glb: bytes | None = None
     audio: Path | None = None
     inputs: tuple = field(default_factory=tuple)
+    curves: bytes | None = None
 
 
-def _floats(array: np.ndarray) -> str:
-    """Base64 of ``array`` as little-endian float32, row-major (the page reads it into a
-    Float32Array)."""
-    return base64.b64encode(np.ascontiguousarray(array, dtype="<f4").tobytes()).decode("ascii")
+def packed(**arrays) -> tuple:
+    """(layout, bytes): ``arrays`` as one little-endian float32 buffer, row-major, one after
+    another; ``layout[name]`` = [first element, element count] (the page views each as a
+    Float32Array on the one ArrayBuffer it fetched: no parsing)."""
+    layout, parts, at = {}, [], 0
+    for name, array in arrays.items():
+        flat = np.ascontiguousarray(array, dtype="<f4").ravel()
+        layout[name] = [at, int(flat.size)]
+        parts.append(flat.tobytes())
+        at += flat.size
+    return layout, b"".join(parts)
 
 
 def own_tokens(script) -> set:
@@ -137,17 +150,22 @@ def shading_tables() -> dict:
     return {name: list(values) for name, values in MATERIAL_SHADING.items()}
 
 
-def page_times(motion) -> list:
+def page_times(motion, window=None) -> list:
     """The instants (exact, s) the page's curves are sampled at: the motion's frames, or
     every k-th of them (and the last) when its rate is above :data:`PAGE_FPS`; the page
-    blends linearly between them, as a ``.glb``'s LINEAR sampler does."""
+    blends linearly between them, as a ``.glb``'s LINEAR sampler does. ``window`` (a, b)
+    s keeps only the instants from a to b (the first, quick version of a long script's
+    edit: :data:`WINDOW`)."""
     times = list(motion.times)
     if len(times) < 2:
         return times
     rate = (len(times) - 1) / float(times[-1] - times[0]) if times[-1] > times[0] else PAGE_FPS
     step = max(1, math.ceil(rate / PAGE_FPS - 1e-9))
     sampled = times[::step]
-    return sampled if sampled[-1] == times[-1] else sampled + [times[-1]]
+    sampled = sampled if sampled[-1] == times[-1] else sampled + [times[-1]]
+    if window is not None:
+        sampled = [t for t in sampled if window[0] <= t <= window[1]] or sampled[-1:]
+    return sampled
 
 
 def target_weights(motion, times) -> tuple:
@@ -188,22 +206,25 @@ def face_targets(face, motion) -> tuple:
     return target_order(motion.names)[1], glb_bytes(face, every)
 
 
-def good_payload(prepared, settings, audio_duration) -> tuple:
-    """(payload, target names) of a prepared script (:func:`lipscript.compiler.prepare`):
-    the plan, phones and words, the sampled times (s, :func:`page_times`), the weights
-    (T × C: the ``columns`` that move, among the face's targets),
+def good_payload(prepared, settings, audio_duration, window=None) -> tuple:
+    """(payload, target names, curves) of a prepared script
+    (:func:`lipscript.compiler.prepare`): the payload holds the plan, phones and words and
+    the settings the page draws with; the curves (:func:`packed`, laid out in the payload's
+    ``arrays``) the sampled times (s, :func:`page_times`), the weights (T × C: the
+    ``columns`` that move, among the face's targets),
     the head's and the eyes' rotations (F × 4 quaternions each, x y z w, as the ``.glb``'s
     animation turns its ``head`` and ``gaze`` nodes) and the settings the page draws with."""
     from ..interchange.gltf import gaze_quaternions, head_quaternions
     from ..options import parse_color
-    from ..talk import plan_audio
 
     timeline, motion, script = prepared.timeline, prepared.motion, prepared.script
-    plan_json = {**timeline.to_json(), **plan_audio(script)}
+    sound = {} if audio_duration is None or not script.directives.audio else {
+        "audio": script.directives.audio, "audio_duration": audio_duration}
+    plan_json = {**timeline.to_json(), **sound}  # as lipc plan --json (talk.plan_audio)
     phones, words = phones_and_words(plan_json, script)
     from ..interchange.gltf import target_order
 
-    sampled = page_times(motion)
+    sampled = page_times(motion, window)
     columns, weights = target_weights(motion, sampled)
     rows = np.asarray(motion.rigid_at(sampled), dtype=float).reshape(-1, 5)
     names = target_order(motion.names)[1]
@@ -211,14 +232,16 @@ def good_payload(prepared, settings, audio_duration) -> tuple:
     payload = {
         "ok": True, "file": Path(script.filename).name,
         "plan": plan_json, "phones": phones, "words": words,
-        "frames": len(times), "times": _floats(times), "targets": len(names),
-        "columns": columns.tolist(), "weights": _floats(weights), "head": _floats(head_quaternions(rows)),
-        "gaze": _floats(gaze_quaternions(rows)),
+        "frames": len(times), "targets": len(names), "columns": columns.tolist(),
         "size": list(settings.size), "view": settings.view,
         "background": list(parse_color(settings.background)),
         "shading": shading_tables(), "audio_duration": audio_duration,
+        "window": None if window is None else [float(window[0]), float(window[1])],
     }
-    return payload, names
+    layout, curves = packed(times=times, weights=weights, head=head_quaternions(rows),
+                            gaze=gaze_quaternions(rows))
+    payload["arrays"] = layout
+    return payload, names, curves
 
 
 def glb_key(names) -> str:

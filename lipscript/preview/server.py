@@ -10,9 +10,11 @@ otherwise. Endpoints (docs/preview.md):
 ``GET /api/version``         the current version: the last good one's curves and plan, and
                              the diagnostics of a broken edit after it (JSON)
 ``GET /api/face.glb?key=K``  the face's morph targets (a ``.glb``, sent once per key)
+``GET /api/curves?number=N`` the good version N's curves (float32, laid out in its JSON)
 ``GET /api/cameras``         the renderer's camera of each view at the script's size
 ``GET /api/events``          Server-Sent Events: ``data: N`` for every new version N
 ``GET /files/PATH``          a file of the script's folder (the ``@audio``)
+``POST /api/playhead``       the page's play head (a long script's edit is posed there first)
 ``POST /api/retime``         a phone's new duration written into the script
 ``POST /api/export``         ``lipc frame`` / ``lipc compile`` of the script, run as a child
 """
@@ -26,6 +28,7 @@ import secrets
 import subprocess
 import sys
 import threading
+import time
 from http import HTTPStatus
 from http.cookies import CookieError, SimpleCookie
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -66,6 +69,10 @@ class Preview:
         self._kept = None  # (face, solved) of the default face, kept between versions
         self._children: list = []
         self._inputs = [self.path]
+        #: The play head of the page (s), which it reports: a long script's edit is posed
+        #: there first.
+        self.playhead = 0.0
+        self._lengths: dict = {}
         self.rebuild()
         self.watcher = Watcher(lambda: list(self._inputs), self.rebuild)
 
@@ -86,24 +93,44 @@ class Preview:
                 prepared = prepare(script, settings=settings)
                 if settings.face is None:
                     self._kept = (prepared.face, prepared.solved)
-            payload, names = good_payload(prepared, settings, self._audio_length(settings))
+            audio_length = self._audio_length(settings)
+            window = self._window(prepared)
+            if window is not None:  # a long script: the play head's curves first
+                self._publish(prepared, settings,
+                              *good_payload(prepared, settings, audio_length, window))
+            payload, names, curves = good_payload(prepared, settings, audio_length)
         except LipscriptError as error:
             with self._lock:
                 self._number += 1
                 self._broken = diagnostics_text(error)
                 self._lock.notify_all()
             return
-        self._publish(prepared, settings, payload, names)
+        self._publish(prepared, settings, payload, names, curves)
+
+    def _window(self, prepared):
+        """(a, b) s around the page's play head for a long script's first, quick version;
+        None for a short script, or before any page has shown a version."""
+        from .build import WINDOW, WINDOW_SAMPLES, page_times
+
+        if self._good is None or len(page_times(prepared.motion)) <= WINDOW_SAMPLES:
+            return None
+        return (self.playhead - WINDOW[0], self.playhead + WINDOW[1])
 
     def _audio_length(self, settings):
+        """The ``@audio``'s length (s), decoded once per (path, modification time, size)."""
+        from .watch import stamp
+
         audio = settings.audio
         if audio is None or not Path(audio).is_file():
             return None
-        from ..audio import audio_duration
+        key = (str(Path(audio).resolve()), stamp([audio]))
+        if key not in self._lengths:
+            from ..audio import audio_duration
 
-        return round(audio_duration(audio), 6)
+            self._lengths = {key: round(audio_duration(audio), 6)}
+        return self._lengths[key]
 
-    def _publish(self, prepared, settings, payload, names) -> None:
+    def _publish(self, prepared, settings, payload, names, curves) -> None:
         key = glb_key(names)
         glb = self._glbs.get(key)
         if glb is None:
@@ -120,7 +147,10 @@ class Preview:
             self._glbs[key] = glb
             self._number += 1
             payload["number"] = self._number
-            self._good = Version(self._number, True, payload, glb, audio)
+            # When it was ready (ms since the epoch, the page's Date.now() clock): the
+            # tests split an edit's delay into the server's and the page's share.
+            payload["published_ms"] = time.time() * 1000
+            self._good = Version(self._number, True, payload, glb, audio, curves=curves)
             self._broken = None
             self._inputs = script_inputs(self.path, prepared.script)
             self._lock.notify_all()
@@ -140,6 +170,12 @@ class Preview:
         with self._lock:
             return {"number": self._number, "good": self._good.payload if self._good else None,
                     "diagnostics": self._broken}
+
+    def curves(self, number: str) -> bytes | None:
+        """The curves (float32) of the good version ``number`` while it is the last good one."""
+        with self._lock:
+            good = self._good
+            return good.curves if good is not None and str(good.number) == number else None
 
     def glb(self, key: str) -> bytes | None:
         with self._lock:
@@ -294,6 +330,11 @@ class Handler(BaseHTTPRequestHandler):
             if glb is None:
                 return self._send(HTTPStatus.NOT_FOUND, b"no such face\n")
             return self._send(200, glb, "model/gltf-binary")
+        if path == "/api/curves":
+            curves = self.preview.curves((query.get("number") or [""])[0])
+            if curves is None:
+                return self._send(HTTPStatus.NOT_FOUND, b"no such version\n")
+            return self._send(200, curves, "application/octet-stream")
         if path == "/api/events":
             return self._events()
         self._send(HTTPStatus.NOT_FOUND, b"404 not found\n")
@@ -342,6 +383,9 @@ class Handler(BaseHTTPRequestHandler):
             return self._send(HTTPStatus.REQUEST_ENTITY_TOO_LARGE, b"too large\n")
         try:
             request = json.loads(self.rfile.read(length) or b"{}")
+            if path == "/api/playhead":
+                self.preview.playhead = float(request.get("time", 0.0))
+                return self._json({})
             if path == "/api/retime":
                 return self._json(self.preview.retime(request))
             if path == "/api/export":

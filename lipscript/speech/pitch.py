@@ -123,9 +123,33 @@ def _yin(frames, starts, squares, window, lag_min, lag_max, size, rate) -> np.nd
     return np.where(voiced, rate / period, np.nan)
 
 
+#: The contours of the last few files read, by (path, modification time, size): a
+#: long-lived process (``lipc preview`` poses a script again on every edit) decodes and
+#: tracks a recording once, not once per pose.
+_READ: dict = {}
+_KEEP = 4
+
+
 def read_voice_contour(path) -> VoiceContour:
     """The pitch and level of the sound file at ``path`` (any format ffmpeg reads; errors
-    as :func:`lipscript.audio.read_pcm16`'s)."""
+    as :func:`lipscript.audio.read_pcm16`'s); a file unchanged since it was last read here
+    is not read again."""
+    import os
+
     from ..audio import read_pcm16
 
-    return voice_contour(read_pcm16(path, RATE), RATE)
+    try:
+        status = os.stat(path)
+        key = (os.path.realpath(path), status.st_mtime_ns, status.st_size)
+    except OSError:
+        key = None
+    if key is not None and key in _READ:
+        return _READ[key]
+    contour = voice_contour(read_pcm16(path, RATE), RATE)
+    if key is not None:
+        for array in (contour.times, contour.f0, contour.level):
+            array.flags.writeable = False  # shared by every caller
+        while len(_READ) >= _KEEP:
+            _READ.pop(next(iter(_READ)))
+        _READ[key] = contour
+    return contour

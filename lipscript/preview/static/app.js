@@ -27,9 +27,17 @@ const state = {
 };
 window.lipc = state;   // read by the tests (tests/test_preview_browser.py)
 
-function floats(base64) {
-  const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
-  return new Float32Array(bytes.buffer);
+// The curves of a good version: one float32 buffer, each array a view on it.
+async function loadCurves(good) {
+  const response = await fetch(api(`/api/curves?number=${good.number}`));
+  if (!response.ok) return false;   // a newer version replaced it: the next refresh has it
+  const buffer = await response.arrayBuffer();
+  const view = ([at, count]) => new Float32Array(buffer, 4 * at, count);
+  good.timesArray = view(good.arrays.times);
+  good.weightsArray = view(good.arrays.weights);
+  good.headArray = view(good.arrays.head);
+  good.gazeArray = view(good.arrays.gaze);
+  return true;
 }
 
 // -- the face ----------------------------------------------------------------------------
@@ -122,6 +130,29 @@ function shaded(material, shading) {
   });
 }
 
+// The morph targets are blended here, on the CPU, for the targets that move at the instant
+// (a few dozen of the face's few hundred): three.js's own morphing loops over every target
+// for every vertex in the vertex shader, seconds a frame on a software GL (SwiftShader).
+// Per geometry: its rest positions and normals, and per target that moves it its offsets.
+function cpuMorph(mesh) {
+  const geometry = mesh.geometry;
+  const position = geometry.attributes.position, normal = geometry.attributes.normal;
+  const targets = [];
+  const offsets = geometry.morphAttributes.position || [], turns = geometry.morphAttributes.normal || [];
+  offsets.forEach((attribute, j) => {
+    const d = attribute.array;
+    let moves = false;
+    for (let i = 0; i < d.length && !moves; i++) moves = d[i] !== 0;
+    if (moves) targets[j] = [d, turns[j] ? turns[j].array : null];
+  });
+  geometry.morphAttributes = {};
+  mesh.morphTargetInfluences = undefined;
+  mesh.morphTargetDictionary = undefined;
+  position.setUsage(THREE.DynamicDrawUsage);
+  normal.setUsage(THREE.DynamicDrawUsage);
+  return { position, normal, rest: position.array.slice(), restNormal: normal.array.slice(), targets };
+}
+
 async function loadFace(good) {
   const response = await fetch(api(`/api/face.glb?key=${good.glb}`));
   if (!response.ok) throw new Error(`the face's targets: HTTP ${response.status}`);
@@ -130,11 +161,16 @@ async function loadFace(good) {
   state.root = gltf.scene;
   state.meshes = [];
   state.gazeNodes = [];
+  const seen = new Map();  // the skin's two primitives share one geometry's attributes
   gltf.scene.traverse((node) => {
     if (node.isMesh) {
       node.material = shaded(node.material, good.shading);
       node.frustumCulled = false;
-      if (node.morphTargetInfluences) state.meshes.push(node);
+      if (node.morphTargetInfluences) {
+        const key = node.geometry.attributes.position;
+        if (!seen.has(key)) { seen.set(key, cpuMorph(node)); state.meshes.push(seen.get(key)); }
+        else { node.geometry.morphAttributes = {}; node.morphTargetInfluences = undefined; }
+      }
     }
     if (node.name === 'head') state.headNode = node;
     if (node.name.startsWith('gaze.')) state.gazeNodes.push(node);
@@ -176,10 +212,27 @@ function pose(t) {
   const [a, b, s] = bracket(good.timesArray, t);
   // Only the columns that move in this script are sent; every other target stays at 0.
   const columns = good.columns, k = columns.length, w = good.weightsArray;
-  for (const mesh of state.meshes) {
-    const out = mesh.morphTargetInfluences;
-    if (mesh.userData.columns !== columns) { out.fill(0); mesh.userData.columns = columns; }
-    for (let j = 0; j < k; j++) out[columns[j]] = (1 - s) * w[a * k + j] + s * w[b * k + j];
+  for (const morph of state.meshes) {
+    // A mesh no moving target moves now, and did not move last frame, is not sent again.
+    let moving = false;
+    for (let j = 0; j < k && !moving; j++) {
+      moving = morph.targets[columns[j]] !== undefined && (w[a * k + j] !== 0 || w[b * k + j] !== 0);
+    }
+    if (!moving && !morph.moved) continue;
+    morph.moved = moving;
+    const p = morph.position.array, n = morph.normal.array;
+    p.set(morph.rest);
+    n.set(morph.restNormal);
+    for (let j = 0; j < k; j++) {
+      const weight = (1 - s) * w[a * k + j] + s * w[b * k + j];
+      const target = morph.targets[columns[j]];
+      if (weight === 0 || !target) continue;
+      const [d, dn] = target;
+      for (let i = 0; i < d.length; i++) p[i] += weight * d[i];
+      if (dn) for (let i = 0; i < dn.length; i++) n[i] += weight * dn[i];
+    }
+    morph.position.needsUpdate = true;
+    morph.normal.needsUpdate = true;
   }
   turn(state.headNode, good.headArray, a, b, s);
   for (const node of state.gazeNodes) turn(node, good.gazeArray, a, b, s);
@@ -207,16 +260,38 @@ const audio = $('audio');
 audio.preservesPitch = true;   // time-stretched at 0.5x and 0.25x, not lowered
 
 function duration() { return state.good ? state.good.plan.video_duration : 0; }
+// The play head: the sound's own time while it plays (the face follows what is heard),
+// else a clock at the chosen speed (no sound, or the browser would not play it yet).
+function hearing() { return audio.src && !audio.paused && !audio.seeking && audio.readyState >= 2 && audio.currentTime > 0; }
+const SOUND_WAIT_MS = 500;  // how long the face waits for the sound to start
 function now() {
   if (!state.playing) return state.clockTime;
-  return state.clockTime + (performance.now() - state.clockWall) / 1000 * state.speed;
+  if (hearing()) {
+    state.clockTime = audio.currentTime;
+    state.clockWall = performance.now();
+    return state.clockTime;
+  }
+  const waited = performance.now() - state.clockWall;
+  if (audio.src && !audio.ended && waited < SOUND_WAIT_MS) return state.clockTime;
+  return state.clockTime + waited / 1000 * state.speed;
 }
 function setClock(t) {
   state.clockTime = Math.max(0, Math.min(t, duration()));
   state.clockWall = performance.now();
 }
+// The server poses a long script's edit around the play head first: tell it where it is.
+let toldPlayhead = -1;
+function tellPlayhead() {
+  const t = Math.round(now() * 10) / 10;
+  if (t === toldPlayhead) return;
+  toldPlayhead = t;
+  fetch(api('/api/playhead'), { method: 'POST', body: JSON.stringify({ time: t }) }).catch(() => {});
+}
+setInterval(tellPlayhead, 1000);
+
 function seek(t) {
   setClock(t);
+  tellPlayhead();
   if (audio.src) audio.currentTime = Math.min(state.clockTime, audio.duration || Infinity);
 }
 function play() {
@@ -246,6 +321,12 @@ function setSpeed(speed) {
 }
 
 function tick(stamp) {
+  requestAnimationFrame(tick);  // first: an error in one frame does not stop the loop
+  try { frame(stamp); } catch (error) { state.error = `${error.message}\n${error.stack}`; }
+}
+
+function frame(stamp) {
+  const began = performance.now();
   if (state.playing) {
     if (state.lastFrame != null) state.frameTimes.push(stamp - state.lastFrame);
     state.lastFrame = stamp;
@@ -254,16 +335,15 @@ function tick(stamp) {
     if (t >= to) {
       if (state.loop) seek(from); else { setClock(to); pause(); }
       t = now();
-    } else if (audio.src && !audio.paused && Math.abs(audio.currentTime - t) > 0.08) {
-      setClock(audio.currentTime);  // the sound is the master once it plays
-      t = now();
     }
   }
   const t = now();
   draw(t);
+  const drawnAt = performance.now();
   drawTimeline(t);
-  $('clock').textContent = `${t.toFixed(3)} s`;
-  requestAnimationFrame(tick);
+  if (state.playing) (state.costs = state.costs || []).push([drawnAt - began, performance.now() - drawnAt]);
+  const shown = `${t.toFixed(3)} s`;
+  if ($('clock').textContent !== shown) $('clock').textContent = shown;  // no layout when still
 }
 
 // -- the timeline ------------------------------------------------------------------------
@@ -408,7 +488,7 @@ async function post(path, body) {
 async function retime(phone, seconds) {
   const [ok, answer] = await post('/api/retime', { line: phone.line, column: phone.column,
                                                   token: phone.label, seconds });
-  $('note').textContent = ok ? `${phone.label}: ${seconds.toFixed(2)} s written` : answer.error;
+  $('note').textContent = ok ? `${phone.label}: ${seconds.toFixed(2)} s written` : `retime refused: ${answer.error}`;
   if (ok) await apply(answer);
 }
 
@@ -419,11 +499,7 @@ async function apply(current) {
   box.hidden = !current.diagnostics;
   box.textContent = current.diagnostics || '';
   const good = current.good;
-  if (good && (!state.good || good.number !== state.good.number)) {
-    good.timesArray = floats(good.times);
-    good.weightsArray = floats(good.weights);
-    good.headArray = floats(good.head);
-    good.gazeArray = floats(good.gaze);
+  if (good && (!state.good || good.number !== state.good.number) && await loadCurves(good)) {
     const first = !state.good;
     if (state.glbKey !== good.glb) await loadFace(good);
     canvas.width = good.size[0]; canvas.height = good.size[1];
@@ -439,7 +515,8 @@ async function apply(current) {
   }
   const status = $('status');
   status.textContent = current.diagnostics ? 'errors: showing the last good version'
-    : `version ${current.number}, ${state.good ? state.good.plan.video_duration.toFixed(2) : '?'} s`;
+    : `version ${current.number}, ${state.good ? state.good.plan.video_duration.toFixed(2) : '?'} s`
+      + (state.good && state.good.window ? ' (posing the rest…)' : '');
   status.classList.toggle('broken', !!current.diagnostics);
   state.number = current.number;
 }
@@ -457,7 +534,7 @@ function listen() {
   const events = new EventSource(api('/api/events'));
   events.onmessage = (event) => {
     const number = +event.data;
-    if (!(number in state.received)) state.received[number] = Date.now();
+    if (!(number in state.received)) state.received[number] = Date.now();  // for the tests' figures
     if (number !== state.number) refresh();
   };
 }
@@ -488,6 +565,13 @@ Object.assign(state, {
   play, pause, seek, setSpeed, setView, refresh, exportFile, now,
   snapshot(t, view) { setView(view); pause(); seek(t); draw(t, true); return canvas.toDataURL('image/png'); },
   timelineX: (t) => xOf(t),
+  // ms spent posing and drawing one instant (the frame rate's two parts)
+  timing(t) {
+    const t0 = performance.now(); pose(t); const t1 = performance.now();
+    useCamera(state.good, state.view); renderer.render(scene, camera);
+    renderer.getContext().finish();
+    return [t1 - t0, performance.now() - t1];
+  },
 });
 
 setSpeed(1);
