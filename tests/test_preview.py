@@ -152,3 +152,43 @@ def test_lipc_preview_warns_off_loopback_and_stops_on_sigterm_and_ctrl_c(tmp_pat
         assert warned == (host == "0.0.0.0")
         assert err.strip().endswith(f"lipc: {said}")
         assert sorted(p.name for p in tmp_path.iterdir()) == ["a.lips"]
+
+
+def _post(server, path: str, body: dict) -> tuple:
+    host, port = server.server_address[:2]
+    request = urllib.request.Request(f"http://{host}:{port}{path}?token={server.preview.token}",
+                                     data=json.dumps(body).encode(), method="POST")
+    try:
+        with urllib.request.urlopen(request, timeout=60) as response:
+            return response.status, json.loads(response.read())
+    except urllib.error.HTTPError as error:
+        return error.code, json.loads(error.read())
+
+
+def test_an_export_request_is_checked_before_anything_runs(served):
+    assert _post(served, "/api/export", {"kind": "film"}) == (
+        409, {"error": "an export is of kind 'still' or 'video'"})
+    assert _post(served, "/api/export", {"kind": "still", "view": "top"})[0] == 409
+    assert _post(served, "/api/retime", {"line": 3})[0] == 409
+
+
+@pytest.mark.slow
+def test_an_export_of_a_broken_script_says_the_compilers_error(served):
+    status, answer = _post(served, "/api/export", {"kind": "still", "time": 0.1})
+    assert status == 200 and answer["ok"] is False and answer["output"] is None
+    assert "error: unknown phoneme 'OWX'" in answer["message"]
+    assert sorted(p.name for p in served.preview.folder.iterdir()) == ["a.lips", "link.txt", "note.txt"]
+
+
+def test_the_page_ships_the_pinned_three_js():
+    import lipscript.preview.server as server
+
+    root = Path(__file__).resolve().parent.parent
+    pinned = json.loads((root / ".ci" / "package.json").read_text())["dependencies"]["three"]
+    static = server.STATIC / "three"
+    assert (static / "VERSION").read_text().strip() == pinned
+    header = (static / "three.core.js").read_text()[:200]
+    assert "Copyright 2010-" in header and "MIT" in header
+    # No URL the page would fetch from outside: every import is relative or mapped.
+    for page in (server.STATIC / "index.html", server.STATIC / "app.js"):
+        assert "http://" not in page.read_text() and "https://" not in page.read_text()

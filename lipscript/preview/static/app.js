@@ -264,7 +264,16 @@ function duration() { return state.good ? state.good.plan.video_duration : 0; }
 // else a clock at the chosen speed (no sound, or the browser would not play it yet).
 function hearing() { return audio.src && !audio.paused && !audio.seeking && audio.readyState >= 2 && audio.currentTime > 0; }
 const SOUND_WAIT_MS = 500;  // how long the face waits for the sound to start
+// In a loop, an instant past the selection's end is the same distance into it (the next
+// frame seeks the sound back there).
 function now() {
+  const t = rawNow();
+  if (!state.playing || !state.loop || !state.selection) return t;
+  const [from, to] = state.selection;
+  // (the sound reports a time a little before where it was sent, while it refills)
+  return t >= to && to > from ? from + ((t - from) % (to - from)) : Math.max(t, from);
+}
+function rawNow() {
   if (!state.playing) return state.clockTime;
   if (hearing()) {
     state.clockTime = audio.currentTime;
@@ -330,7 +339,7 @@ function frame(stamp) {
   if (state.playing) {
     if (state.lastFrame != null) state.frameTimes.push(stamp - state.lastFrame);
     state.lastFrame = stamp;
-    let t = now();
+    let t = rawNow();
     const [from, to] = state.loop && state.selection ? state.selection : [0, duration()];
     if (t >= to) {
       if (state.loop) seek(from); else { setClock(to); pause(); }
