@@ -1038,7 +1038,7 @@ def _add_preview_command(sub) -> None:
 def _cmd_preview(args) -> int:
     from .preview.server import serve
 
-    with _reporting(argparse.Namespace(quiet=True)):
+    with _reporting(args):  # a first run's solves say so on stderr
         return serve(args.file, host=args.host, port=args.port,
                      open_browser=not args.no_browser)
 

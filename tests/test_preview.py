@@ -192,3 +192,21 @@ def test_the_page_ships_the_pinned_three_js():
     # No URL the page would fetch from outside: every import is relative or mapped.
     for page in (server.STATIC / "index.html", server.STATIC / "app.js"):
         assert "http://" not in page.read_text() and "https://" not in page.read_text()
+
+
+def test_a_missing_script_or_a_taken_port_is_one_error_line(tmp_path, capsys):
+    import socket
+
+    from lipscript.cli import main
+
+    assert main(["preview", str(tmp_path / "nope.lips"), "--no-browser"]) == 1
+    assert capsys.readouterr().err == f"{tmp_path / 'nope.lips'}: error: no such script file\n"
+    script = tmp_path / "a.lips"
+    script.write_text(BROKEN)
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        assert main(["preview", str(script), "--no-browser", "--port", str(port)]) == 1
+    assert capsys.readouterr().err == (f"lipc preview: error: cannot listen on 127.0.0.1:{port}: "
+                                       "Address already in use\n")

@@ -337,7 +337,7 @@ function tick(stamp) {
 function frame(stamp) {
   const began = performance.now();
   if (state.playing) {
-    if (state.lastFrame != null) state.frameTimes.push(stamp - state.lastFrame);
+    if (state.lastFrame != null && state.frameTimes.length < 36000) state.frameTimes.push(stamp - state.lastFrame);
     state.lastFrame = stamp;
     let t = rawNow();
     const [from, to] = state.loop && state.selection ? state.selection : [0, duration()];
@@ -350,7 +350,10 @@ function frame(stamp) {
   draw(t);
   const drawnAt = performance.now();
   drawTimeline(t);
-  if (state.playing) (state.costs = state.costs || []).push([drawnAt - began, performance.now() - drawnAt]);
+  if (state.playing) {  // ms of the main thread per frame (face, timeline): the tests' breakdown
+    state.costs = (state.costs || []).slice(-599);
+    state.costs.push([drawnAt - began, performance.now() - drawnAt]);
+  }
   const shown = `${t.toFixed(3)} s`;
   if ($('clock').textContent !== shown) $('clock').textContent = shown;  // no layout when still
 }
