@@ -187,7 +187,7 @@ def test_regions_cover_every_triangle_once_with_thesis_moduli(face):
     assert np.all(np.abs(centroid[:, 0]) > 2.0) and np.all(centroid[:, 1] < 0.5)
 
 
-def test_render_colours_skin_and_red_lips():
+def test_render_colours_skin_and_rose_lips():
     face = default_face("default")
     colors = face.skin.colors
     lips = face.triangles[np.asarray(face.skin.regions["lip.upper"])].ravel()
@@ -195,5 +195,7 @@ def test_render_colours_skin_and_red_lips():
     skin = colors[forehead].mean(axis=0)
     lip = colors[lips].mean(axis=0)
     assert skin[0] > skin[1] > skin[2]  # a warm skin tone
-    assert lip[0] - lip[1] > skin[0] - skin[1] + 0.15  # redder
+    # Redder than the skin, as an unpainted lip is (R - G: 0.32 against the skin's 0.20),
+    # not a lipstick's (it was 0.40).
+    assert skin[0] - skin[1] + 0.08 < lip[0] - lip[1] < skin[0] - skin[1] + 0.18
     assert np.all((colors >= 0) & (colors <= 1))
