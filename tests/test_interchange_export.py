@@ -66,33 +66,30 @@ def _gltf(path):
 
 def validator_report(path) -> dict:
     """The Khronos glTF Validator's report of ``path`` (installed by .ci/run under
-    .ci/node_modules). Under CI its absence fails the test; elsewhere it skips it."""
-    node = shutil.which("node")
-    if node is None or not (VALIDATOR / "gltf-validator").is_dir():
-        message = ("the Khronos glTF Validator is not installed: run "
-                   "'npm install --prefix .ci gltf-validator' (.ci/run does) with Node.js")
-        if os.environ.get("CI"):
-            pytest.fail(message)
-        pytest.skip(message)
-    result = subprocess.run([node, str(TOOLS / "validate_gltf.mjs"), str(VALIDATOR), str(path)],
-                            capture_output=True, text=True, timeout=120, check=True)
-    return json.loads(result.stdout)
+    .ci/node_modules)."""
+    return _node_tool("gltf-validator", "the Khronos glTF Validator", "validate_gltf.mjs", path)
 
 
 def three_playback(path, times) -> dict:
     """``path`` played in three.js (GLTFLoader and AnimationMixer, as a web page plays it;
     npm ``three``, installed by .ci/run beside the validator) at ``times`` s: per time, every
-    node's rotation (x, y, z, w) and every mesh's morph influences (tests/tools/play_gltf.mjs).
-    Under CI its absence fails the test; elsewhere it skips it."""
+    node's rotation (x, y, z, w) and every mesh's morph influences (tests/tools/play_gltf.mjs)."""
+    return _node_tool("three", "three.js", "play_gltf.mjs", path,
+                      *(repr(float(t)) for t in times))
+
+
+def _node_tool(package: str, what: str, script: str, *args) -> dict:
+    """The JSON that tests/tools/``script`` prints, run by Node.js with the npm ``package``
+    of .ci/node_modules on ``args``. Under CI a missing Node.js or package fails the test;
+    elsewhere it skips it."""
     node = shutil.which("node")
-    if node is None or not (VALIDATOR / "three").is_dir():
-        message = ("three.js is not installed: run 'npm ci --prefix .ci' (.ci/run does) "
+    if node is None or not (VALIDATOR / package).is_dir():
+        message = (f"{what} is not installed: run 'npm ci --prefix .ci' (.ci/run does) "
                    "with Node.js")
         if os.environ.get("CI"):
             pytest.fail(message)
         pytest.skip(message)
-    result = subprocess.run([node, str(TOOLS / "play_gltf.mjs"), str(VALIDATOR), str(path),
-                             *(repr(float(t)) for t in times)],
+    result = subprocess.run([node, str(TOOLS / script), str(VALIDATOR), *map(str, args)],
                             capture_output=True, text=True, timeout=120, check=True)
     return json.loads(result.stdout)
 
