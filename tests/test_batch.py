@@ -286,10 +286,17 @@ def test_a_recording_and_its_transcript_are_aligned_on_the_worker(tmp_path, clie
     (tmp_path / "rec" / "lines.csv").write_text(
         "audio,text,output\n"
         "utt.flac,he was not an ill disposed young man,\n"
-        "gone.flac,he was not an ill disposed young man,\n")
+        "gone.flac,he was not an ill disposed young man,\n"
+        "utt.flac,,heard.mp4\n")
     report = _run(read_manifests(["rec/lines.csv"], JobOptions(size=(64, 48), fps="25")),
                   tmp_path / "out", client)
-    good, gone = report.entries
+    good, gone, heard = report.entries
+    # A row without a transcript: the worker recognised the words; the same recording and
+    # length of video as with its transcript.
+    assert (heard["status"], heard["input"], heard["text"]) == (
+        "done", os.path.join("rec", "utt.flac"), None)
+    assert probe_video(tmp_path / "out" / "heard.mp4").frame_count == heard["frames"]
+    assert abs(heard["frames"] - good["frames"]) <= 3
     flac = str((tmp_path / "rec" / "utt.flac").resolve())
     assert (good["output"], good["status"], good["input"], good["audio"]) == (
         "utt.mp4", "done", os.path.join("rec", "utt.flac"), flac)

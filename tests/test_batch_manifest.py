@@ -237,26 +237,21 @@ def test_a_text_row_says_words_and_needs_an_output_name(corpus, message_of):
             "How are you?\nFine, thanks.")]
 
 
-def test_an_audio_row_names_a_recording_and_its_transcript(corpus, message_of):
+def test_an_audio_row_names_a_recording_and_its_transcript_or_none(corpus):
     (corpus / "rec").mkdir()
     (corpus / "rec" / "lines.csv").write_text(
         "audio,text,view\n"
         "utt1.wav,he was not an ill disposed young man,side\n"
         "utt2.flac,,\n")
-    assert message_of(ManifestError, read_manifests, ["rec/lines.csv"]) == (
-        f"{os.path.join('rec', 'lines.csv')}:3:1: error: an 'audio' row needs its transcript "
-        "in 'text'\n"
-        "utt2.flac,,\n"
-        "^~~~~~~~~\n"
-        f"{os.path.join('rec', 'lines.csv')}: 1 error")
-    (corpus / "rec" / "lines.csv").write_text(
-        "audio,text,view\n"
-        "utt1.wav,he was not an ill disposed young man,side\n")
-    (job,) = read_manifests(["rec/lines.csv"])
-    assert job == Job(os.path.join("rec", "utt1.wav"), "utt1.mp4",
-                      JobOptions(format="mp4", views=("side",)),
-                      f"{os.path.join('rec', 'lines.csv')}:2",
-                      "he was not an ill disposed young man", str(corpus / "rec" / "utt1.wav"))
+    first, second = read_manifests(["rec/lines.csv"])
+    assert first == Job(os.path.join("rec", "utt1.wav"), "utt1.mp4",
+                        JobOptions(format="mp4", views=("side",)),
+                        f"{os.path.join('rec', 'lines.csv')}:2",
+                        "he was not an ill disposed young man", str(corpus / "rec" / "utt1.wav"))
+    # Without a transcript the worker recognises the words (lipc align without --text).
+    assert second == Job(os.path.join("rec", "utt2.flac"), "utt2.mp4", JobOptions(format="mp4"),
+                         f"{os.path.join('rec', 'lines.csv')}:3", None,
+                         str(corpus / "rec" / "utt2.flac"))
 
 
 def test_two_scripts_with_one_output_name_are_an_error(corpus):

@@ -403,11 +403,12 @@ def _plan(jobs, outdir: Path, earlier: dict, force: bool):
 
 def _input_bytes(job) -> bytes:
     """The job's input as the client reads it: the file's bytes, a recording's transcript
-    (the worker aligns the two; the recording's digest is its input file), or a text job's
+    (the worker aligns the two, or recognises the words where there is none; the
+    recording's digest is its input file), or a text job's
     script (each line of the text a quoted phrase, which the language pronounces and
     times, at ``@fps 30`` as lipc text, say, align and import write it, after a rest)."""
-    if job.audio is not None:
-        return job.text.encode("utf-8")
+    if job.audio is not None:  # no transcript (b""): the worker recognises the words
+        return (job.text or "").encode("utf-8")
     if job.text is None:
         return Path(job.script).read_bytes()
     from ..options import SPEECH_DEFAULT_FPS, SPEECH_REST

@@ -121,7 +121,8 @@ class Job:
     ``script`` is the input's path as the manifest gives it (shown in diagnostics, read by
     the client), or for ``text`` (words to say, one phrase a line) its name in diagnostics
     (``<text corpus.csv:4>``), or for ``audio`` (an absolute path: a recording whose
-    transcript ``text`` is, aligned on the worker) the recording's path as given;
+    transcript ``text`` is, aligned on the worker; without one, None, its words are
+    recognised there) the recording's path as given;
     ``output`` the output's path inside OUTDIR (``/``-separated; a folder of
     PNGs when the format is ``png``); ``options`` its :class:`JobOptions` (one view at
     most, the format always set); ``origin`` where the job was asked for
@@ -353,9 +354,7 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
     script = _text_cell(row, "script", "a path")
     text = _text_cell(row, "text", "text")
     audio = _text_cell(row, "audio", "a path")
-    if script is None and text is None and audio is not None:
-        row.error("an 'audio' row needs its transcript in 'text'", "audio")
-    elif script is None and text is None and not row.problems:
+    if script is None and text is None and audio is None and not row.problems:
         row.error("the row names no input (a 'script' or a 'text' cell)", "script")
     elif script is not None and text is not None:
         row.error("the row names a script and a text: give one of them", "text")
@@ -405,7 +404,7 @@ def _row_jobs(row: _Row, folder: str, defaults: JobOptions, origin: str,
         named_output = named_output.strip()
     if text is not None and audio is None and not named_output:
         row.error("a 'text' row needs an 'output' name", "text")
-    if row.problems or (script is None and text is None):
+    if row.problems or (script is None and text is None and audio is None):
         return []
     recording = None if audio is None else os.path.normpath(os.path.join(folder, audio))
     if recording is not None:

@@ -252,8 +252,10 @@ def _compile(task: Task):
     if job.audio is not None:
         from ..talk import align_script
 
-        script = align_script(job.audio, task.source.decode("utf-8"), job.script,
-                              fps=options.fps).script
+        transcript = task.source.decode("utf-8")
+        # A row without a transcript: its words are recognised (lipc align without --text).
+        script = align_script(job.audio, transcript if transcript.strip() else None,
+                              job.script, fps=options.fps).script
     else:
         script = parse_bytes(task.source, job.script, folder=task.folder)
     settings = job_settings(options, script, task.folder,
