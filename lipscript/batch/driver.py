@@ -221,6 +221,10 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
     if "LP_NUM_THREADS" not in os.environ:
         env["LP_NUM_THREADS"] = str(max(1, (os.cpu_count() or 1) // count))
     before = _child_pids()
+    # The workers' own children (their encoders' ffmpeg) outlive a worker that ends without
+    # waiting for them: adopted by this process instead of the system's, _stop_children
+    # finds them and waits for them, so none is left behind, running or a zombie.
+    _adopt_orphans()
     cluster = None
     try:
         with _quiet_sigint():
@@ -261,7 +265,26 @@ def _child_pids() -> set:
         return set()
 
 
+def _adopt_orphans() -> None:
+    """Make this process a child subreaper (Linux's ``PR_SET_CHILD_SUBREAPER``): its
+    descendants whose parent ends become its children, not init's. Elsewhere, nothing."""
+    import ctypes
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(36, 1, 0, 0, 0)  # PR_SET_CHILD_SUBREAPER
+
+
 def _stop_children(before: set) -> None:
+    """:func:`_end_children`, then once more for the processes adopted meanwhile (a
+    worker's ffmpeg whose worker ended as it was stopped: :func:`_adopt_orphans`)."""
+    _end_children(before)
+    _end_children(before)
+
+
+def _end_children(before: set) -> None:
     """End, and wait for, the processes started since ``before`` (:func:`_child_pids`) that
     are still there, their own children included: a local cluster's nannies and workers
     whose close timed out (a loaded machine), was interrupted (a second Ctrl-C), or that a
