@@ -309,11 +309,38 @@ def _end_children(before: set) -> None:
     for process in left:
         with contextlib.suppress(psutil.Error):
             process.terminate()
-    _, alive = psutil.wait_procs(left, timeout=_CHILD_GRACE_S)
+    alive = _wait_reaping(left, before)
     for process in alive:
         with contextlib.suppress(psutil.Error):
             process.kill()
-    psutil.wait_procs(alive, timeout=_CHILD_GRACE_S)
+    _wait_reaping(alive, before)
+
+
+def _wait_reaping(processes: list, before: set) -> list:
+    """Wait up to :data:`_CHILD_GRACE_S` for ``processes`` to end, reaping meanwhile every
+    child of this process not in ``before`` that has ended: a worker's ffmpeg adopted when
+    its worker ended (:func:`_adopt_orphans`) is then this process's zombie, which only
+    this process can reap (psutil waits for a process it did not start by polling, and a
+    zombie never goes). The processes still running at the end."""
+    import time
+
+    import psutil
+
+    deadline = time.monotonic() + _CHILD_GRACE_S
+    while True:
+        with contextlib.suppress(psutil.Error):
+            for child in psutil.Process().children():
+                with contextlib.suppress(psutil.Error, ChildProcessError, OSError):
+                    if child.pid not in before and child.status() == psutil.STATUS_ZOMBIE:
+                        os.waitpid(child.pid, 0)
+        alive = []
+        for process in processes:
+            with contextlib.suppress(psutil.Error):
+                if process.is_running() and process.status() != psutil.STATUS_ZOMBIE:
+                    alive.append(process)
+        if not alive or time.monotonic() > deadline:
+            return alive
+        time.sleep(0.05)
 
 
 def _check_workers(client, scheduler: str) -> None:
