@@ -35,8 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .align import (INSTALL_HINT, PADDING, SAMPLE_RATE, SILENCE_PEAK, AlignmentError,
-                    arpabet_for_sphinx)
+from .align import (CHUNK_SECONDS, CHUNK_SLACK, INSTALL_HINT, PADDING, SAMPLE_RATE,
+                    SILENCE_PEAK, AlignmentError, _quiet_point, arpabet_for_sphinx)
 
 #: PocketSphinx's frames per second.
 FRAME_RATE = 100
@@ -55,10 +55,6 @@ BEAMS = {"beam": 1e-48, "wbeam": 7e-29, "pbeam": 1e-48, "maxhmmpf": 3000}
 DITHER = 3.0
 #: Hypotheses of the N-best list a word's confidence is counted over.
 NBEST = 40
-#: Recordings longer than this are decoded in chunks of about this length (s), each ending
-#: at the quietest 10 ms within :data:`CHUNK_SLACK` s of it.
-CHUNK_SECONDS = 30.0
-CHUNK_SLACK = 3.0
 
 
 
@@ -181,22 +177,19 @@ def _padded(samples: np.ndarray) -> bytes:
     return np.clip(padded, -32768, 32767).round().astype("<i2").tobytes()
 
 
-def chunk_bounds(samples: np.ndarray, seconds: float = CHUNK_SECONDS,
-                 slack: float = CHUNK_SLACK) -> list[tuple[int, int]]:
+def chunk_bounds(samples: np.ndarray, seconds: float = CHUNK_SECONDS) -> list[tuple[int, int]]:
     """[(first sample, end sample), ...] covering ``samples``: pieces of about ``seconds``
-    s, each ending at the start of its quietest 10 ms within ``slack`` s of that (a pause,
-    where there is one); the last piece at most ``seconds`` + ``slack`` s."""
-    frame = SAMPLE_RATE // FRAME_RATE
+    s, each ending where the aligner ends its chunks, at the start of the quietest 10 ms
+    within :data:`~lipscript.speech.align.CHUNK_SLACK` s of that (a pause, where there is
+    one: :func:`~lipscript.speech.align._quiet_point`); the last piece at most ``seconds``
+    + that slack."""
     bounds, start = [], 0
-    length, reach, give = len(samples), int(seconds * SAMPLE_RATE), int(slack * SAMPLE_RATE)
-    while length - start > reach + give:
-        low, high = start + reach - give, start + reach + give
-        region = samples[low:high].astype(np.float64)
-        energy = np.square(region[:len(region) // frame * frame]).reshape(-1, frame).sum(1)
-        end = low + int(np.argmin(energy)) * frame
+    reach, give = int(seconds * SAMPLE_RATE), int(CHUNK_SLACK * SAMPLE_RATE)
+    while len(samples) - start > reach + give:
+        end = _quiet_point(samples, start + reach)
         bounds.append((start, end))
         start = end
-    bounds.append((start, length))
+    bounds.append((start, len(samples)))
     return bounds
 
 
