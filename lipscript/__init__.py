@@ -9,9 +9,9 @@ The public API (see docs/ and the README):
 - :mod:`lipscript.fe` (the shell finite-element engine), :mod:`lipscript.face` (faces).
 
 Imports are lazy so that ``lipc check`` does not pay for the renderer or the FE engine.
+The module imports nothing at all (not even ``__future__``): the console script imports it
+before :mod:`lipscript.entry` can catch a Ctrl-C, so it must run in no time.
 """
-
-from __future__ import annotations
 
 __version__ = "0.1.0"
 

@@ -277,22 +277,40 @@ def _adopt_orphans() -> None:
         ctypes.CDLL(None, use_errno=True).prctl(36, 1, 0, 0, 0)  # PR_SET_CHILD_SUBREAPER
 
 
+#: Seconds the cluster's leftovers are looked for after a pass found none: a worker told to
+#: stop as it started an encoder ends after its ffmpeg did start, which is then adopted.
+_ORPHAN_SETTLE_S = 0.3
+
+
 def _stop_children(before: set) -> None:
-    """:func:`_end_children`, then once more for the processes adopted meanwhile (a
-    worker's ffmpeg whose worker ended as it was stopped: :func:`_adopt_orphans`)."""
-    _end_children(before)
-    _end_children(before)
+    """:func:`_end_children` until a pass finds nothing to end twice in a row, a moment
+    apart, for the processes adopted meanwhile (a worker's ffmpeg whose worker ended as it
+    was stopped, or that a stopping worker started: :func:`_adopt_orphans`). Bounded: at
+    most a few passes, each itself bounded by :data:`_CHILD_GRACE_S`."""
+    import time
+
+    quiet = 0
+    for _ in range(8):
+        if _end_children(before):
+            quiet = 0
+            continue
+        quiet += 1
+        if quiet == 2:
+            return
+        time.sleep(_ORPHAN_SETTLE_S)
 
 
-def _end_children(before: set) -> None:
+def _end_children(before: set) -> bool:
     """End, and wait for, the processes started since ``before`` (:func:`_child_pids`) that
     are still there, their own children included: a local cluster's nannies and workers
     whose close timed out (a loaded machine), was interrupted (a second Ctrl-C), or that a
     cluster failed half-way through starting left behind. Waited for, so that none stays a
     zombie while this process lives. multiprocessing's resource tracker (one for the
-    process's life, not the cluster's) is left alone."""
+    process's life, not the cluster's) is left alone. Whether there was any."""
     import psutil
 
+    # A zombie has no command line to read (psutil raises for it): reaped first, here.
+    found = _reap_zombies(before)
     try:
         left = []
         for child in psutil.Process().children():
@@ -303,9 +321,9 @@ def _end_children(before: set) -> None:
             except psutil.Error:
                 continue
     except psutil.Error:
-        return
+        return found
     if not left:
-        return
+        return found
     for process in left:
         with contextlib.suppress(psutil.Error):
             process.terminate()
@@ -314,6 +332,7 @@ def _end_children(before: set) -> None:
         with contextlib.suppress(psutil.Error):
             process.kill()
     _wait_reaping(alive, before)
+    return True
 
 
 def _wait_reaping(processes: list, before: set) -> list:
@@ -328,11 +347,7 @@ def _wait_reaping(processes: list, before: set) -> list:
 
     deadline = time.monotonic() + _CHILD_GRACE_S
     while True:
-        with contextlib.suppress(psutil.Error):
-            for child in psutil.Process().children():
-                with contextlib.suppress(psutil.Error, ChildProcessError, OSError):
-                    if child.pid not in before and child.status() == psutil.STATUS_ZOMBIE:
-                        os.waitpid(child.pid, 0)
+        _reap_zombies(before)
         alive = []
         for process in processes:
             with contextlib.suppress(psutil.Error):
@@ -341,6 +356,21 @@ def _wait_reaping(processes: list, before: set) -> list:
         if not alive or time.monotonic() > deadline:
             return alive
         time.sleep(0.05)
+
+
+def _reap_zombies(before: set) -> bool:
+    """Reap every child of this process not in ``before`` that has ended (a zombie);
+    whether there was any."""
+    import psutil
+
+    reaped = False
+    with contextlib.suppress(psutil.Error):
+        for child in psutil.Process().children():
+            with contextlib.suppress(psutil.Error, ChildProcessError, OSError):
+                if child.pid not in before and child.status() == psutil.STATUS_ZOMBIE:
+                    os.waitpid(child.pid, 0)
+                    reaped = True
+    return reaped
 
 
 def _check_workers(client, scheduler: str) -> None:
