@@ -683,14 +683,16 @@ class LidFollow:
     """
 
     def __init__(self, face, columns: np.ndarray):
-        from ..face.parts import eyeball_centre
+        from ..face.parts import iris_position
 
         self.arc = self.closed = 0.0
         skin = face.skin
         if skin.chains.get("eye.right.rim"):
             upper, _ = _lids(skin, "right")
-            centre = eyeball_centre(np.asarray(skin.vertices)[list(skin.chains["eye.right.rim"])])
-            node = upper[np.argmin(np.abs(np.asarray(skin.vertices)[upper, 0] - centre[0]))]
+            # Across, the ball's centre is the iris's (face.parts.eyeball_centre): its depth,
+            # a least-squares fit that needs SciPy's optimiser, is not wanted here.
+            across = iris_position(np.asarray(skin.vertices)[list(skin.chains["eye.right.rim"])])[0]
+            node = upper[np.argmin(np.abs(np.asarray(skin.vertices)[upper, 0] - across))]
             self.node = int(node)
             self.arc, self.closed = (-float(columns[0, node, 1]), -float(columns[1, node, 1]))
 

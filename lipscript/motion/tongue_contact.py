@@ -61,17 +61,71 @@ EDGE_SOFTNESS = 0.01
 ROUNDS = 3
 
 
+#: Bump when the meaning of the cached tooth solids changes.
+_SOLIDS_VERSION = "tooth-solids-1"
+#: The teeth parts, and whether each moves with the jaw.
+_TEETH = (("teeth.upper", False), ("teeth.lower", True))
+
+
+def cached_tooth_solids(face) -> list:
+    """The convex solids of ``face``'s upper and lower teeth
+    (:func:`lipscript.face.contact.tooth_solids`, upper first), from the cache folder once
+    computed: the hulls need SciPy's graph and spatial modules (qhull), whose import costs a
+    warm start about 0.15 s of CPU, more than reading every solved column. The key is the
+    teeth's vertices and triangles and SciPy's version (the hulls are qhull's); the entry
+    holds every solid's face planes, box and jaw flag, the same numbers as computed."""
+    import scipy
+
+    from ..face.contact import ToothSolid, tooth_solids
+    from ..viseme import cache
+
+    parts = {part.name: part for part in face.parts}
+    hasher = cache.KeyHasher()
+    hasher.text(f"{_SOLIDS_VERSION} scipy {scipy.__version__}")
+    for name, _ in _TEETH:
+        if name in parts:
+            hasher.text(name)
+            hasher.array(np.asarray(parts[name].vertices))
+            hasher.array(np.asarray(parts[name].triangles))
+    key = hasher.hexdigest()
+    stored = cache.load(key)
+    if stored is not None and _solids_entry_valid(stored):
+        ends = np.cumsum(stored["faces"])[:-1]
+        return [ToothSolid(planes, low, high, bool(lower)) for planes, low, high, lower in
+                zip(np.split(stored["planes"], ends), stored["low"], stored["high"],
+                    stored["lower"])]
+    solids = [solid for name, lower in _TEETH if name in parts
+              for solid in tooth_solids(parts[name], lower)]
+    cache.store(key, {
+        "planes": np.concatenate([s.planes for s in solids]) if solids else np.zeros((0, 4)),
+        "faces": np.array([len(s.planes) for s in solids], dtype=np.int64),
+        "low": np.array([s.low for s in solids]).reshape(-1, 3),
+        "high": np.array([s.high for s in solids]).reshape(-1, 3),
+        "lower": np.array([s.lower for s in solids], dtype=bool)})
+    return solids
+
+
+def _solids_entry_valid(stored: dict) -> bool:
+    """Whether a cache entry read for :func:`cached_tooth_solids` has its arrays, of
+    consistent shapes, finite."""
+    names = ("planes", "faces", "low", "high", "lower")
+    if not all(name in stored for name in names):
+        return False
+    planes, faces, low, high, lower = (stored[name] for name in names)
+    count = len(faces)
+    return (planes.ndim == 2 and planes.shape[1] == 4 and faces.ndim == 1
+            and faces.dtype.kind == "i" and bool((faces >= 4).all())
+            and int(faces.sum()) == len(planes) and low.shape == (count, 3)
+            and high.shape == (count, 3) and lower.shape == (count,)
+            and bool(np.isfinite(planes).all() and np.isfinite(low).all()
+                     and np.isfinite(high).all()))
+
+
 class Teeth:
     """The convex teeth of a face, and the lower teeth's frame in any pose."""
 
     def __init__(self, face):
-        from ..face.contact import tooth_solids
-
-        parts = {part.name: part for part in face.parts}
-        self.solids = []
-        for name, lower in (("teeth.upper", False), ("teeth.lower", True)):
-            if name in parts:
-                self.solids += tooth_solids(parts[name], lower)
+        self.solids = cached_tooth_solids(face)
         jaw = face.jaw
         self.reference = None
         if jaw is not None and any(s.lower for s in self.solids):
