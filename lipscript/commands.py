@@ -23,10 +23,11 @@ FINE_PERIOD = Fraction(1, 100)
 
 
 def load_checked(path, err: TextIO | None = None):
-    """Read the script at ``path`` (:func:`lipscript.compiler.read_script`), printing its
-    warnings (guessed pronunciations) to ``err``; a :class:`ScriptError` carries every
-    error the loader and the planner find, in one run."""
-    from .compiler import read_script
+    """Read the script at ``path`` (:func:`lipscript.interchange.read_script`, also
+    :func:`lipscript.compiler.read_script`), printing its warnings (guessed pronunciations)
+    to ``err``; a :class:`ScriptError` carries every error the loader and the planner find,
+    in one run."""
+    from .interchange import read_script
 
     try:
         script = read_script(path)

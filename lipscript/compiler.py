@@ -29,6 +29,7 @@ import numpy as np
 
 from .atomic import check_output_folder, is_input, refuse_input
 from .errors import LipscriptError
+from .interchange import read_script  # a .lips file or another tool's timing
 from .language import load_script, script_inputs
 from .options import DEFAULT_SIZE, DEFAULT_VIEW  # noqa: F401 (the older home of the defaults)
 from .settings import Settings
@@ -221,17 +222,6 @@ def encode(frames, sink, total: int | None = None, quiet: bool = True) -> int:
 
 
 # -- joins -------------------------------------------------------------------------------
-
-
-def read_script(path):
-    """The Script of the file at ``path``: a ``.lips`` script, or another tool's timing
-    (a Praat TextGrid, Rhubarb cues, Gentle, Azure or Polly JSON, Papagayo .pgo, Moho .dat;
-    told by the suffix) through its importer (:mod:`lipscript.interchange`)."""
-    from .interchange import import_file, is_import
-
-    if is_import(path):
-        return import_file(path).script
-    return load_script(path)
 
 
 def _script_files(script) -> list:

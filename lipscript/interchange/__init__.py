@@ -167,6 +167,18 @@ def import_file(path, format: str | None = None, fps=None, tier: str | None = No
     return Imported(chosen, timing, text, script)
 
 
+
+def read_script(path):
+    """The Script of the file at ``path``: a ``.lips`` script, or another tool's timing
+    (a Praat TextGrid, Rhubarb cues, Gentle, Azure or Polly JSON, Papagayo .pgo, Moho .dat;
+    told by the suffix) through its importer. (Here rather than in :mod:`lipscript.compiler`,
+    whose NumPy ``lipc check`` and ``lipc plan`` do not need.)"""
+    if is_import(path):
+        return import_file(path).script
+    from ..language import load_script
+
+    return load_script(path)
+
 def _is_sound_file(path: Path) -> bool:
     try:
         return path.is_file() and path.stat().st_size > 0

@@ -275,13 +275,29 @@ def load_table(path: str | Path | None = None) -> PhonemeTable:
 @lru_cache(maxsize=8)
 def _load_table(path: Path) -> PhonemeTable:
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
+        data = _parse_yaml(text, built_in=path == default_table_path())
     except OSError as error:
         raise LipscriptError(f"{path}: error: cannot read the phoneme table: {error.strerror}")
     except (yaml.YAMLError, UnicodeDecodeError) as error:
         raise LipscriptError(f"{path}: error: the phoneme table is not valid YAML: {error}")
     return _build_table(data, path)
 
+
+
+def _parse_yaml(text: str, built_in: bool):
+    """The YAML document of ``text``. The built-in table (``built_in``) is parsed by libyaml
+    where PyYAML has it: 10 ms instead of the pure-Python parser's 50, paid by every
+    ``lipc`` run that reads a script. Any other table keeps the pure-Python parser, whose
+    errors (and its refusal of a NUL or a control character, where libyaml may stop
+    instead) are the ones a user is shown."""
+    fast = getattr(yaml, "CSafeLoader", None) if built_in else None
+    if fast is not None:
+        try:
+            return yaml.load(text, Loader=fast)
+        except yaml.YAMLError:  # not expected of the shipped file: say what the other says
+            pass
+    return yaml.safe_load(text)
 
 def _fail(path: Path, key: str, message: str):
     raise LipscriptError(f"{path}: error: {key}: {message}")

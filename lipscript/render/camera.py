@@ -90,12 +90,39 @@ def framing_points(points: np.ndarray) -> np.ndarray:
     corners = np.array([[(low, high)[i][0], (low, high)[j][1], (low, high)[k][2]]
                         for i in (0, 1) for j in (0, 1) for k in (0, 1)])
     swept = (points[None, :, :] + corners[:, None, :]).reshape(-1, 3)
-    try:
-        from scipy.spatial import ConvexHull, QhullError
+    return swept[_hull_vertices(swept)]
 
-        return swept[np.sort(ConvexHull(swept).vertices)]
+
+#: Bump when the meaning of the cached hull vertices changes.
+_HULL_VERSION = "framing-hull-1"
+
+
+def _hull_vertices(points: np.ndarray) -> np.ndarray:
+    """(h,) sorted indices of the corners of the convex hull of ``points`` (n, 3) (all of
+    them for a flat or tiny set), from the cache folder once computed: qhull and the import
+    of SciPy's spatial module cost a warm start about 0.2 s of CPU, reading them 2 ms. The
+    key is the points' bytes and SciPy's version."""
+    import scipy
+
+    from ..viseme import cache
+
+    hasher = cache.KeyHasher()
+    hasher.text(f"{_HULL_VERSION} scipy {scipy.__version__}")
+    hasher.array(points)
+    key = hasher.hexdigest()
+    stored = cache.load(key)
+    found = None if stored is None else stored.get("vertices")
+    if (found is not None and found.ndim == 1 and found.dtype.kind == "i" and len(found)
+            and found[0] >= 0 and found[-1] < len(points) and (np.diff(found) > 0).all()):
+        return found
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        vertices = np.sort(ConvexHull(points).vertices).astype(np.int64)
     except (QhullError, ValueError):  # flat or tiny sets: all of them
-        return swept
+        return np.arange(len(points))
+    cache.store(key, {"vertices": vertices})
+    return vertices
 
 
 def framed_sets(vertices: np.ndarray, blocks) -> tuple:

@@ -437,12 +437,12 @@ def _motion_identity(pose_matrix: sp.csr_matrix, rest_vertices: np.ndarray) -> n
     by_position = by_position.ravel()
     identity = np.arange(len(rest_vertices))
     order = np.argsort(by_position, kind="stable")
-    starts = np.flatnonzero(np.diff(by_position[order])) + 1
+    bounds = np.concatenate([[0], np.flatnonzero(np.diff(by_position[order])) + 1, [len(order)]])
     indptr, indices, data = pose_matrix.indptr, pose_matrix.indices, pose_matrix.data
-    # Among vertices at one point (rarely more than a pole's copies), group by pose row.
-    for group in np.split(order, starts):
-        if len(group) < 2:
-            continue
+    # Among vertices at one point (rarely more than a pole's copies), group by pose row;
+    # only the points of two or more (splitting all V into groups cost start-up 0.1 s).
+    for k in np.flatnonzero(np.diff(bounds) > 1):
+        group = order[bounds[k]:bounds[k + 1]]
         seen = {}
         for vertex in group:
             row = slice(indptr[vertex], indptr[vertex + 1])
