@@ -132,9 +132,11 @@ def render(motion, renderer):
 
     ``renderer`` is anything with ``render(positions)`` for (N, 3) node positions. One that
     also has ``use_basis(basis)`` and ``render_weights(weights)`` (the built-in
-    :class:`~lipscript.render.Renderer`) gets the motion's pose columns once and then one
-    weight vector per frame, through ``render_weights_sequence`` when it has one (frames
-    drawn ahead while the previous ones are encoded). A renderer with ``renders_rigid``
+    :class:`~lipscript.render.Renderer`) gets the motion's pose columns once — those its
+    frames weight, unless it has more distinct frames than :data:`USED_COLUMNS_LOOKAHEAD`
+    (:func:`_used_columns`) — and then one weight vector per frame over them, through
+    ``render_weights_sequence`` when it has one (frames drawn ahead while the previous
+    ones are encoded). A renderer with ``renders_rigid``
     gets each frame's rigid row too (the head's turn). A frame whose weights and rigid row
     equal the previous frame's (a hold of a still head) reuses its image instead of drawing
     it again (rendering is deterministic).
@@ -145,15 +147,19 @@ def render(motion, renderer):
     from itertools import tee
 
     repeats = deque()  # how many frames each distinct row shows, known as it is drawn
+    runs, used = iter(_runs(motion)), None
+    weights_renderer = hasattr(renderer, "render_weights") and hasattr(renderer, "use_basis")
+    if weights_renderer:
+        runs, used = _used_columns(runs, motion.basis)
 
     def distinct_rows():
-        for row, rigid, repeat in _runs(motion):
+        for row, rigid, repeat in runs:
             repeats.append(repeat)
-            yield row, rigid
+            yield (row if used is None else row[used]), rigid
 
     rigid = getattr(renderer, "renders_rigid", False)
-    if hasattr(renderer, "render_weights") and hasattr(renderer, "use_basis"):
-        renderer.use_basis(motion.basis)
+    if weights_renderer:
+        renderer.use_basis(motion.basis if used is None else _columns_of(motion.basis, used))
         sequence = getattr(renderer, "render_weights_sequence", None)
         pairs, turns = tee(distinct_rows())  # read in step: tee holds one row
         rows = (row for row, _ in pairs)
@@ -171,6 +177,36 @@ def render(motion, renderer):
     for image in images:
         for _ in range(repeats.popleft()):
             yield image
+
+
+#: The most distinct frames :func:`_used_columns` reads ahead (the motion's own chunk):
+#: (R, J) floats, 6 MB for the default face's 359 columns.
+USED_COLUMNS_LOOKAHEAD = 2048
+
+
+def _used_columns(runs, basis) -> tuple:
+    """(runs, used): the runs of :func:`_runs` (an iterator, read ahead here) and the
+    columns of ``basis`` any of them weights, (k,) ascending, when all of them fit in
+    :data:`USED_COLUMNS_LOOKAHEAD` (else None: every column). A renderer given only those
+    columns, and each row's weights on them, draws the same frames (a frame sums its
+    non-zero columns in column order either way), and a short script uploads a few of the
+    default face's 359 columns instead of 57 MB of them (0.3-0.5 s of its start-up). A
+    basis with a non-finite value is left whole, for the renderer to refuse as before."""
+    from itertools import chain, islice
+
+    ahead = list(islice(runs, USED_COLUMNS_LOOKAHEAD + 1))
+    rest = chain(ahead, runs)
+    if len(ahead) > USED_COLUMNS_LOOKAHEAD or not np.isfinite(basis.columns).all():
+        return rest, None
+    rows = np.array([row for row, _, _ in ahead]).reshape(len(ahead), basis.column_count)
+    return rest, np.flatnonzero((rows != 0).any(axis=0))
+
+
+def _columns_of(basis, used: np.ndarray):
+    """``basis`` with only its columns ``used`` (k,), in order."""
+    from .motion.basis import PoseBasis
+
+    return PoseBasis(basis.rest, basis.columns[used], tuple(basis.names[k] for k in used))
 
 
 def _runs(motion):

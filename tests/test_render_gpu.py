@@ -180,21 +180,34 @@ class WeightsRenderer:
 
 
 @pytest.mark.parametrize("sequence", [False, True])
-def test_the_compiler_sends_a_weights_renderer_the_basis_once_and_each_change(sequence):
+@pytest.mark.parametrize("lookahead", [None, 2])
+def test_the_compiler_sends_a_weights_renderer_the_basis_once_and_each_change(
+        sequence, lookahead, monkeypatch):
     import lipscript
-    from lipscript.compiler import compile_script
+    from lipscript import compiler
     from lipscript.video import MemorySink
 
+    if lookahead is not None:  # more distinct frames than the compiler reads ahead
+        monkeypatch.setattr(compiler, "USED_COLUMNS_LOOKAHEAD", lookahead)
     script = lipscript.parse("@interp linear\n@default 0.1\n@head still\nl a p.start p.end _(0.2)\n",
                              filename="<memory>")
     renderer = WeightsRenderer(sequence)
     sink = MemorySink(10, WeightsRenderer.size)
-    result = compile_script(script, sink=sink, renderer=renderer, quiet=True)
+    result = compiler.compile_script(script, sink=sink, renderer=renderer, quiet=True)
     motion = result.motion
-    assert renderer.bases == [motion.basis]
+    (basis,) = renderer.bases
+    if lookahead is None:  # the columns the frames weight, in order, and the rows over them
+        used = np.flatnonzero(motion.weights.any(axis=0))
+        assert 0 < len(used) < motion.basis.column_count
+        assert basis.names == tuple(motion.basis.names[k] for k in used)
+        np.testing.assert_array_equal(basis.columns, motion.basis.columns[used])
+        assert basis.rest is motion.basis.rest
+    else:
+        assert basis is motion.basis
+        used = np.arange(motion.basis.column_count)
     # Six frames, the last two the held rest pose: five drawn, the image repeated.
     assert [int(f[0, 0, 0]) for f in sink.frames] == [1, 2, 3, 4, 5, 5]
-    np.testing.assert_array_equal(np.array(renderer.rows), motion.weights[:5])
+    np.testing.assert_array_equal(np.array(renderer.rows), motion.weights[:5][:, used])
 
 
 # -- drawing less ------------------------------------------------------------------------
