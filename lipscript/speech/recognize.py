@@ -13,6 +13,9 @@ What is tuned, measured there:
 - the HMMs searched each frame capped (:data:`BEAMS`) and no second (flat-lexicon) pass:
   about 1.5 times as fast for the same frames' agreement; the lattice pass stays on, since
   the N-best list it gives is the confidence;
+- the recording's stationary noise is suppressed first (:mod:`~lipscript.speech.denoise`,
+  a log-MMSE estimator): at 10 dB SNR of white noise the model otherwise hears the noise as
+  words; only the recogniser hears the enhanced samples, the aligner the recording;
 - the recording is padded with :data:`~lipscript.speech.align.PADDING` s of silence at both
   ends, as for the aligner (a word starting with the audio is otherwise lost), and a
   faint seeded noise is added (:data:`DITHER`; the same result every time);
@@ -123,7 +126,7 @@ class Recognizer:
         decoder = self._decoder
         decoder.reinit_feat()  # a fresh cepstral mean: the result is the chunk's alone
         decoder.start_utt()
-        decoder.process_raw(_padded(samples), full_utt=True)
+        decoder.process_raw(_padded(_enhanced(samples)), full_utt=True)
         decoder.end_utt()
         if decoder.hyp() is None:
             return []
@@ -164,6 +167,17 @@ def _agreement(best: list[str], hypotheses: list[list[str]]) -> list[float]:
             kept[block.a:block.a + block.size] += 1
         counted += 1
     return (kept / counted).round(2).tolist() if counted else [1.0] * len(best)
+
+
+def _enhanced(samples: np.ndarray) -> np.ndarray:
+    """(n,) float32: ``samples`` (float in [-1, 1] or int16) with their stationary noise
+    suppressed (:func:`~lipscript.speech.denoise.log_mmse`; the chunk's own noise
+    estimate, so a long recording's noise may change from chunk to chunk)."""
+    from .denoise import log_mmse
+
+    if samples.dtype == np.int16:
+        samples = samples.astype(np.float32) / 32767
+    return log_mmse(samples, SAMPLE_RATE)
 
 
 def _padded(samples: np.ndarray) -> bytes:
