@@ -34,29 +34,40 @@ GAIN_FLOOR = 10 ** (-15 / 20)
 #: The estimated SNR (dB: the mean frame power over the quietest frames') at or above which
 #: the samples are left as they are: in a clean recording the quietest frames are quiet
 #: speech (a consonant, a breath), not noise, and suppressing them cost the recogniser
-#: words (LibriVox 0930 "amiable" heard as "a real blow"). The clean test recordings
-#: estimate 18 to 42 dB, those at 10 dB SNR of white noise 10 to 11 dB.
-NOISY_BELOW = 15.0
+#: words (LibriVox 0930 "amiable" heard as "a real blow"). The benchmark's clean recordings
+#: estimate 15.6 to 43 dB (:func:`estimated_snr`), those at 10 dB SNR of white noise 9.3
+#: to 10.6 dB.
+NOISY_BELOW = 13.0
+
+
+def estimated_snr(samples: np.ndarray) -> float:
+    """The SNR (dB) of ``samples``, (n,) float: the mean power of its :data:`FRAME`-sample
+    frames over the mean of its quietest :data:`QUIET_SHARE` of them (inf for digital
+    silence there; -inf for a silent recording)."""
+    frames = np.asarray(samples[:len(samples) // FRAME * FRAME], np.float64)
+    energy = np.sort((frames.reshape(-1, FRAME) ** 2).sum(axis=1))      # (frames,)
+    if not len(energy) or not energy[-1]:
+        return -np.inf
+    quiet = energy[:max(1, int(QUIET_SHARE * len(energy)))].mean()
+    return float(10 * np.log10(energy.mean() / quiet)) if quiet else np.inf
 
 
 def log_mmse(samples: np.ndarray, rate: int = 16000) -> np.ndarray:
     """``samples``, (n,) mono float in [-1, 1], with their stationary noise suppressed:
     (n,) float32 at the same ``rate`` (Hz). Recordings shorter than a frame, and those
-    whose estimated SNR is :data:`NOISY_BELOW` dB or more, are returned as they are."""
+    whose :func:`estimated_snr` is :data:`NOISY_BELOW` dB or more, are returned as they
+    are."""
+    samples = np.asarray(samples, np.float32)
+    if len(samples) < FRAME or estimated_snr(samples) >= NOISY_BELOW:
+        return samples
     from scipy import signal, special
 
-    samples = np.asarray(samples, np.float32)
-    if len(samples) < FRAME:
-        return samples
     overlap = FRAME - HOP
     _, _, spectrum = signal.stft(samples, rate, nperseg=FRAME, noverlap=overlap)
     power = np.abs(spectrum) ** 2                               # (bins, frames)
-    energy = power.sum(axis=0)                                  # (frames,)
-    quiet = np.argsort(energy)[:max(1, int(QUIET_SHARE * power.shape[1]))]
+    quiet = np.argsort(power.sum(axis=0))[:max(1, int(QUIET_SHARE * power.shape[1]))]
     # The floor keeps digital silence (synthesised speech, silence-padded files) finite.
     noise = power[:, quiet].mean(axis=1) + 1e-12                # (bins,)
-    if energy.mean() >= noise.sum() * 10 ** (NOISY_BELOW / 10):
-        return samples
     posterior = np.minimum(power / noise[:, None], 1e4)         # a posteriori SNR
     gains = np.empty_like(posterior)
     cleaned = np.ones(len(noise))                               # last frame's |S|^2 / noise
