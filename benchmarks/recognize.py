@@ -1,6 +1,6 @@
 """How close the video of a recording alone comes to the video of its true transcript.
 
-    python benchmarks/recognize.py [--quick] [--beams default|tuned]
+    python benchmarks/recognize.py [--quick] [--beams default|tuned|both] [--no-enhance]
 
 Without a transcript, ``lipc align`` recognises the words (PocketSphinx's en-us language
 model and dictionary, :mod:`lipscript.speech.recognize`) and aligns them. Measured here on
@@ -17,6 +17,8 @@ and at 10 dB SNR (white noise, seeded):
   aligning as ``lipc align`` does without a transcript (goal >= 2x), and the wall-clock
   speed of a whole ``lipc align`` process on every recording above joined into one file
   (goal >= 1.5x), both against PocketSphinx's default beams measured in the same run;
+- ``--no-enhance``: the same without the log-MMSE enhancer (:mod:`lipscript.speech.denoise`)
+  that a noisy recording is recognised through, the baseline of its figures at 10 dB;
 - **a hint with one word wrong** (``--hint``): for each Harvard sentence, one content word
   replaced; whether a warning names the word, and whether the video differs from the true
   transcript's only within one word of it.
@@ -39,6 +41,7 @@ from align import (CONTENT, librivox_cases, praatio_cases, synthetic_cases,  # n
                    viseme_track, with_noise)
 
 from lipscript.audio import Audio, write_wav  # noqa: E402
+from lipscript.speech import denoise  # noqa: E402
 from lipscript.speech import recognize as recognize_module  # noqa: E402
 from lipscript.speech.align import SAMPLE_RATE, aligner  # noqa: E402
 from lipscript.speech.recognize import Recognizer  # noqa: E402
@@ -169,7 +172,11 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="three Harvard sentences")
     parser.add_argument("--beams", choices=("tuned", "default", "both"), default="both")
+    parser.add_argument("--no-enhance", action="store_true",
+                        help="recognise noisy recordings as they are (the enhancer's baseline)")
     args = parser.parse_args()
+    if args.no_enhance:
+        denoise.NOISY_BELOW = -np.inf
     items = cases(args.quick)
     print(f"{len(items)} recordings, {sum(len(s) for _, s, _ in items) / SAMPLE_RATE:.1f} s")
     chosen = {"tuned": recognize_module.BEAMS, "default": DEFAULT_BEAMS}
