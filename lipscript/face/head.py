@@ -38,15 +38,25 @@ JAW_BLEND, NECK_BLEND = 2.0, 1.8
 #: forward above it (cm of depth per cm of height), so it stays behind the eyeballs and the
 #: forehead and meets the forehead's rim where the band leaves it.
 CRANIUM_FRONT_BEHIND, CRANIUM_FRONT_SLOPE = 2.6, 0.34
-#: How much the jaw block's lower border rises per cm toward the back (the mandible's
-#: border climbs from the menton to the gonion).
-JAW_BORDER_RISE = 0.3
-#: The jaw block's front stands this far behind the lips' front, cm: behind the mouth's
-#: cavity (4.3 cm deep behind a rim 0.3 cm under the skin), so an open mouth never shows it.
-JAW_FRONT_BEHIND = 6.4
+#: The lower border of the face's sides (the mandible's): how much it rises per cm toward
+#: the back at the sides (menton to gonion: about 3 cm over 7) and falls per cm toward the
+#: back at the midline (the submental skin between the mandible's halves, sloping down to
+#: the throat), and the half-width, cm, over which the one turns into the other.
+JAW_BORDER_RISE, SUBMENTAL_FALL, SUBMENTAL_HALF_WIDTH = 0.42, 0.05, 3.2
+#: The border's rounding, cm (the jaw line seen from below and in profile).
+JAW_BORDER_ROUND = 1.2
 #: How far the neck runs below the chin, cm (past the base of the throat, 10-12 cm below
-#: the menton: the frame cuts it), and the throat's depth behind the chin's rim.
-NECK_BELOW_CHIN, THROAT_BEHIND_CHIN = 13.0, 3.9
+#: the menton: the frame cuts it); the neck front's depth behind the chin's rim at
+#: :data:`NECK_REFERENCE_BELOW` cm below the chin (where its cross-section is the
+#: conformation's circumference), and how far its front leans back per cm down (the neck
+#: inclines forward from the shoulders: its front falls back below the throat, and with
+#: the submental slope gives the cervicomental angle, 105-120 deg in adults: Ellenbogen &
+#: Karlin 1980, Plast. Reconstr. Surg. 66:826).
+NECK_BELOW_CHIN, THROAT_BEHIND_CHIN, NECK_REFERENCE_BELOW, NECK_LEAN = 13.0, 5.0, 5.0, 0.15
+#: The rim nodes whose side fits the cheeks' cross-sections: those leaving the mask
+#: sideways (the outward direction's x at least this), not up over the brow or down under
+#: the jaw.
+SIDE_FIT_MIN_OUT = 0.3
 #: Passes of smoothing of the rim's normals and directions along the loop.
 RIM_SMOOTHING = 3
 #: The closing cone's colour: the mouth's deep dark (parts.CAVITY_DEEP), as a line of sight
@@ -82,8 +92,9 @@ class HeadShape:
     neck_circumference: float = 36.5
     ear_length: float = 6.3
     ear_protrusion: float = 1.8
-    #: (half-width, half-depth, centre depth) of the cheeks' cylinder, cm.
-    cheek: tuple = (6.9, 3.7, -4.7)
+    #: The cheeks' elliptic cross-sections by height: (heights (k,) ascending, half-widths
+    #: (k,), half-depths (k,), centre depths (k,)), cm (:func:`_cheek_sections`).
+    cheek: tuple = ((0.0,), (6.9,), (3.7,), (-4.7,))
 
     @property
     def cranium_centre(self) -> np.ndarray:
@@ -118,7 +129,14 @@ class HeadShape:
 
     @property
     def neck_centre_z(self) -> float:
+        """Depth of the neck's axis, cm (its front :data:`THROAT_BEHIND_CHIN` behind the
+        chin at :attr:`neck_reference_y`)."""
         return self.chin_z - THROAT_BEHIND_CHIN - self.neck_axes[1]
+
+    @property
+    def neck_reference_y(self) -> float:
+        """Height where the neck's cross-section is the conformation's ellipse, cm."""
+        return self.chin_y - NECK_REFERENCE_BELOW
 
 
 def head_shape(skin, **conformation) -> HeadShape:
@@ -146,17 +164,32 @@ def head_shape(skin, **conformation) -> HeadShape:
              "neck_circumference": "neck_circumference", "ear_length": "ear_length",
              "ear_protrusion": "ear_protrusion"}
     values = {field: float(conformation[name]) for name, field in names.items() if name in conformation}
-    # The cheeks' cylinder: 0.35 cm wider than the mask's rim at its widest, through that
-    # rim node with the rim's own slope (dz/dx of the mask turning back, about 1.5 there).
-    rim = v[list(skin.chains["face.boundary"])] if skin.chains.get("face.boundary") else v
-    widest = rim[np.argmax(np.abs(rim[:, 0]))]
-    half_width = abs(widest[0]) + 0.35
-    ratio = abs(widest[0]) / half_width
-    half_depth = 1.5 * np.sqrt(1.0 - ratio**2) * half_width / ratio
-    values["cheek"] = (float(half_width), float(half_depth), float(widest[2] - half_depth * np.sqrt(1.0 - ratio**2)))
+    values["cheek"] = _cheek_sections(skin)
     return HeadShape(glabella=glabella, chin_y=float(chin[1]), chin_z=float(chin[2]), eye_y=eye_y,
                      nose_base_y=nose_base_y, mouth_z=mouth_z, jaw_half_width=float(np.abs(lower[:, 0]).max()),
                      **values)
+
+
+def _cheek_sections(skin) -> tuple:
+    """The cheeks' cross-sections (see :attr:`HeadShape.cheek`): at each rim node on the +x
+    side leaving the mask sideways, the ellipse about the midline that passes through the
+    node with the mask's own slope there (dz/dx of the outward direction, so the band leaves
+    the rim onto a surface that continues it: no groove, no step) and reaches 0.35 cm wider
+    than the node; smoothed along the rim. Below and above the fitted nodes the nearest
+    section holds (the jaw's border and the cranium bound the cylinder)."""
+    _, rim, outward, _ = _rim_directions(skin)
+    side = (rim[:, 0] > 0.1) & (outward[:, 0] >= SIDE_FIT_MIN_OUT)
+    x0, y0, z0 = rim[side].T
+    slope = np.clip(-outward[side, 2] / outward[side, 0], 0.5, 4.0)
+    half_width = x0 + 0.35
+    across = np.sqrt(1.0 - (x0 / half_width) ** 2)
+    half_depth = slope * across * half_width * half_width / x0
+    centre = z0 - half_depth * across
+    sections = np.array([half_width, half_depth, centre])
+    for _ in range(RIM_SMOOTHING):  # 1-2-1 along the rim, the ends held
+        sections[:, 1:-1] = 0.25 * (sections[:, :-2] + 2.0 * sections[:, 1:-1] + sections[:, 2:])
+    order = np.argsort(y0)
+    return tuple(tuple(float(x) for x in row) for row in (y0[order], *sections[:, order]))
 
 
 def _smin(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
@@ -189,28 +222,25 @@ def head_field(shape: HeadShape, points: np.ndarray) -> np.ndarray:
     front = ((p[:, 2] - (shape.glabella[2] - CRANIUM_FRONT_BEHIND)) - slope * (p[:, 1] - shape.eye_y)) \
         / np.sqrt(1.0 + slope * slope)
     cranium = -_smin(-cranium, -front, 1.2)
-    # Jaw block: a rounded box over the rami, from the ear forward to behind the mouth.
-    jaw_front = shape.mouth_z - JAW_FRONT_BEHIND
-    jaw_back = shape.tragion_z + 0.4
-    half_depth = 0.5 * (jaw_front - jaw_back) + 1.5
-    jc = np.array([0.0, shape.chin_y + 3.6, jaw_back + half_depth])
-    jaw_axes = np.array([shape.jaw_half_width - 0.35, 3.4, half_depth])
-    # Its lower border rises toward the back as the mandible's does (chin to gonion).
-    q = (p - jc - np.outer(JAW_BORDER_RISE * (jaw_front - p[:, 2]), (0.0, 1.0, 0.0))) / jaw_axes
-    jaw = (np.sqrt(np.sqrt(q[:, 0] ** 4 + q[:, 2] ** 4) + q[:, 1] ** 2) - 1.0) * jaw_axes.min()
-    jaw = -_smin(-jaw, -(p[:, 2] - jaw_front), 1.0)
-    # Cheeks: an elliptic cylinder behind the mask's sides, through its widest rim nodes and
-    # turning back as the mask does there, so the band leaves the rim onto a surface that
-    # continues it (no groove at the temples or along the jaw).
-    ca, cb, cz = shape.cheek
+    # The face's sides: elliptic cross-sections by height fitted to the mask's rim
+    # (:func:`_cheek_sections`), bounded above by the temples (into the cranium) and below
+    # by the jaw's border, which rises toward the gonion at the sides and falls toward the
+    # throat at the midline (the submental slope), both rounded.
+    heights, widths, depths, centres = (np.asarray(c, dtype=float) for c in shape.cheek)
+    ca, cb, cz = (np.interp(p[:, 1], heights, c) for c in (widths, depths, centres))
     cheek = (np.sqrt((p[:, 0] / ca) ** 2 + ((p[:, 2] - cz) / cb) ** 2) - 1.0) * cb
-    low, high = shape.nose_base_y - 1.0, shape.eye_y + 3.5
-    cheek = -_smin(-cheek, -(np.abs(p[:, 1] - 0.5 * (low + high)) - 0.5 * (high - low)), 2.0)
-    jaw = _smin(jaw, cheek, 1.0)
-    # Neck: an elliptic cylinder from inside the cranium to below the base of the throat.
+    cheek = -_smin(-cheek, -(p[:, 1] - (shape.eye_y + 3.5)), 2.0)
+    back = np.maximum(shape.chin_z - p[:, 2], 0.0)
+    lateral = smoothstep(np.abs(p[:, 0]) / SUBMENTAL_HALF_WIDTH)
+    border = shape.chin_y + back * (JAW_BORDER_RISE * lateral - SUBMENTAL_FALL * (1.0 - lateral))
+    jaw = -_smin(-cheek, -(border - p[:, 1]), JAW_BORDER_ROUND)
+    # Neck: an elliptic cylinder from inside the cranium to below the base of the throat,
+    # its front half deeper above the reference height and shallower below (it leans).
     a, c = shape.neck_axes
-    radial = np.sqrt((p[:, 0] / a) ** 2 + ((p[:, 2] - shape.neck_centre_z) / c) ** 2)
-    neck = (radial - 1.0) * c
+    front = np.clip(c + NECK_LEAN * (p[:, 1] - shape.neck_reference_y), 0.5 * c, 2.0 * c)
+    depth = np.where(p[:, 2] > shape.neck_centre_z, front, c)
+    radial = np.sqrt((p[:, 0] / a) ** 2 + ((p[:, 2] - shape.neck_centre_z) / depth) ** 2)
+    neck = (radial - 1.0) * np.minimum(depth, a)
     neck = np.maximum(neck, np.maximum(p[:, 1] - centre[1], shape.chin_y - NECK_BELOW_CHIN - p[:, 1]))
     return _smin(_smin(cranium, jaw, JAW_BLEND), neck, NECK_BLEND)
 
