@@ -23,6 +23,11 @@ EAR_TILT_DEG = 15.0
 EAR_WIDTH_RATIO = 0.58
 #: The helix's roll, the antihelix's ridge and the concha's depth, cm.
 HELIX, ANTIHELIX, CONCHA = 0.35, 0.16, 0.5
+#: Where the lobe's rounded end starts, along the ear's length (-1 its bottom, 1 its top).
+LOBE_TOP = -0.6
+#: How much the concha's deepest shading darkens the skin per channel (sRGB share): the
+#: bowl in shadow reads a deeper, redder skin, not grey.
+CONCHA_SHADE = np.array([0.16, 0.24, 0.26])
 
 
 def _ear_sheet(length: float, protrusion: float, rows: int, columns: int):
@@ -46,6 +51,16 @@ def _ear_sheet(length: float, protrusion: float, rows: int, columns: int):
     top_back = width * np.clip(1.0 - crus**2.2, 0.0, 1.0) ** 0.45 * (0.7 + 0.3 * smoothstep((crus + 1.0) / 1.3))
     back = np.where(uu > crus, centre + (top_back - centre) * arch, back)
     front = np.where(uu > crus, centre * (1.0 - arch), front)
+    # The lobe (below uu = LOBE_TOP): a rounded end, the outline's front and back closing
+    # along a half-ellipse about the middle of its width there (they once met in a point:
+    # a sharp triangular tip).
+    top = LOBE_TOP
+    lobe_front = 0.3 * width * smoothstep((-top - 0.5) / 0.5)
+    lobe_back = width * (1.0 - abs(top) ** 2.2) ** 0.45 * (0.7 + 0.3 * smoothstep((top + 1.0) / 1.3))
+    middle, half = 0.5 * (lobe_front + lobe_back), 0.5 * (lobe_back - lobe_front)
+    round_end = half * np.sqrt(np.clip(1.0 - ((uu - top) / (1.0 + top)) ** 2, 0.0, 1.0))
+    front = np.where(uu < top, middle - round_end, front)
+    back = np.where(uu < top, middle + round_end, back)
     b = front + cc * np.maximum(back - front, 0.0)
     u = 0.5 * length * uu
     lobe = smoothstep((uu + 0.75) / 0.3)  # 0 over the lobe, 1 above it
@@ -86,7 +101,7 @@ def ear(shape, attach: np.ndarray, color, side_of_head, rows: int = 20, columns:
     # The concha in shadow, the helix's rim a little pinker (thin, blood shows through).
     pink = tone * (1.04, 0.93, 0.92)
     rim = smoothstep((np.linspace(0.0, 1.0, columns + 1)[None, :] - 0.75) / 0.25) * np.ones((rows + 1, 1))
-    colors = tone[None, None] * (1.0 - 0.35 * shade[..., None]) * (1 - rim[..., None]) + rim[..., None] * pink
+    colors = tone[None, None] * (1.0 - CONCHA_SHADE * shade[..., None]) * (1 - rim[..., None]) + rim[..., None] * pink
     return RenderPart(name="ear.right", vertices=vertices, triangles=triangles,
                       colors=np.clip(colors.reshape(-1, 3), 0.0, 1.0), material="skin")
 

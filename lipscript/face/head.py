@@ -306,6 +306,26 @@ def _slerp(a: np.ndarray, b: np.ndarray, f: np.ndarray) -> np.ndarray:
     return (np.sin((1.0 - f) * angle) * a[None] + np.sin(f * angle) * b[None, None]) / sine
 
 
+def _border_across(vertices: np.ndarray, triangles: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """(k, 3) unit directions across each rim edge (loop[i], loop[i + 1]) away from the mask,
+    in the plane of the mask's triangle on that edge (perpendicular to the edge)."""
+    a, b = loop, np.roll(loop, -1)
+    n = len(vertices)
+    # Each triangle's three edges, either way round, keyed by their (sorted) end nodes.
+    first = np.concatenate([triangles[:, 0], triangles[:, 1], triangles[:, 2]]).astype(np.int64)
+    second = np.concatenate([triangles[:, 1], triangles[:, 2], triangles[:, 0]]).astype(np.int64)
+    opposite = np.concatenate([triangles[:, 2], triangles[:, 0], triangles[:, 1]])
+    keys = np.minimum(first, second) * n + np.maximum(first, second)
+    order = np.argsort(keys)
+    wanted = np.minimum(a, b).astype(np.int64) * n + np.maximum(a, b)
+    inner = opposite[order[np.clip(np.searchsorted(keys[order], wanted), 0, len(keys) - 1)]]
+    edge = vertices[b] - vertices[a]
+    edge /= np.linalg.norm(edge, axis=1, keepdims=True)
+    away = 0.5 * (vertices[a] + vertices[b]) - vertices[inner]
+    away -= np.sum(away * edge, axis=1, keepdims=True) * edge
+    return away / np.maximum(np.linalg.norm(away, axis=1, keepdims=True), 1e-12)
+
+
 def _rim_directions(skin) -> tuple:
     """(loop, rim (k, 3), outward (k, 3), normal (k, 3)): the ``face.boundary`` nodes, their
     positions, the unit direction leaving the mask across its rim in its tangent plane,
@@ -313,20 +333,20 @@ def _rim_directions(skin) -> tuple:
     loop = np.asarray(skin.chains["face.boundary"])
     v = np.asarray(skin.vertices, dtype=float)
     rim = v[loop]
-    tangent = np.roll(rim, -1, axis=0) - np.roll(rim, 1, axis=0)
     normal = vertex_normals(v, np.asarray(skin.triangles))[loop]
-    outward = np.cross(tangent, normal)
-    outward /= np.linalg.norm(outward, axis=1, keepdims=True)
-    # Away from the mask (one sign for the whole loop, whichever way it runs).
-    outward *= np.sign(np.sum(outward * (rim - v.mean(axis=0))))
     # The rim's normals come from one row of triangles and wobble node to node; smoothed
     # along the loop (a few passes of a 1-2-1 filter) the strips leave it evenly.
     for _ in range(RIM_SMOOTHING):
         normal = 0.25 * (np.roll(normal, 1, axis=0) + 2.0 * normal + np.roll(normal, -1, axis=0))
-        outward = 0.25 * (np.roll(outward, 1, axis=0) + 2.0 * outward + np.roll(outward, -1, axis=0))
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-    # Keep the direction in the smoothed tangent plane, across the rim.
-    outward -= np.sum(outward * normal, axis=1, keepdims=True) * normal
+    # Across the rim in the plane of the mask's own border triangles (each rim edge's
+    # triangle, the direction from its inner corner across the edge, averaged over a node's
+    # two edges, one 1-2-1 pass): the band then continues the mask's last row with no fold.
+    # (Leaving in the plane of the smoothed normal instead folded the surface by up to 20 deg
+    # across the rim: a lighter mask against a darker band, a line in profile.)
+    across = _border_across(v, np.asarray(skin.triangles), loop)
+    outward = across + np.roll(across, 1, axis=0)
+    outward = 0.25 * (np.roll(outward, 1, axis=0) + 2.0 * outward + np.roll(outward, -1, axis=0))
     outward /= np.linalg.norm(outward, axis=1, keepdims=True)
     return loop, rim, outward, normal
 
