@@ -29,7 +29,7 @@ import scipy.sparse as sp
 
 from .ears import ears
 from .easing import smoothstep
-from .hair import hair_cap, hair_colors, hairline_height
+from .hair import fringe, hair_cap, hair_colors
 from .model import RenderPart
 
 #: Rounding of the unions, cm: cranium with the jaw block, and both with the neck.
@@ -458,7 +458,7 @@ def _plugged(vertices, triangles, colors, binding, count: int, apex: np.ndarray)
 
 def _head_colors(skin, shape: HeadShape, rim_colors: np.ndarray, vertices: np.ndarray, band_rings: int) -> np.ndarray:
     """(n, 3) the head's colours: the rim's on the band, blending into the skin tone as it
-    lands, and the hair's colour (soft-edged) above the hairline under the hair cap."""
+    lands, and a share of the hair's colour under the hair cap's edge (:func:`.hair.fringe`)."""
     count = len(rim_colors)
     tone = skin_tone(skin)
     s = np.linspace(0.0, 1.0, band_rings + 1)
@@ -468,8 +468,7 @@ def _head_colors(skin, shape: HeadShape, rim_colors: np.ndarray, vertices: np.nd
     base = np.tile(tone, (len(vertices), 1))
     base[: len(rim)] = rim
     colors = base + blend[:, None] * (tone[None] - base)
-    angle = np.degrees(np.arctan2(vertices[:, 0], vertices[:, 2] - shape.cranium_centre[2]))
-    hair = smoothstep((vertices[:, 1] - hairline_height(shape, angle)) / 0.9 + 0.2)[:, None]
+    hair = fringe(shape, vertices)[:, None]
     return np.clip(colors + hair * (hair_colors(shape, vertices) - colors), 0.0, 1.0)
 
 
