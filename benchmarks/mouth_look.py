@@ -18,7 +18,18 @@ Every figure is of the default face's rest pose (no viseme solve):
 - the cheek: luminance along rows of pixels from the mouth corner toward the ear (at the
   corner's level and 1 cm above and below) in the front and three-quarter views: the
   steepest change (per cent of the row's mean per cm) and the row's bump, the most its
-  luminance rises above the straight line between its two ends (per cent of the mean).
+  luminance rises above the straight line between its two ends (per cent of the mean);
+- where the face meets the head, side view 1280x960 (the mask's rim runs down the cheek
+  there): luminance along rows from 1 cm behind the mouth corner's depth (past its own shadow) to 0.5 cm before
+  the ear (at the nose wing's level, the corner's, 1 and 2 cm below it: across the rim, the
+  band and the jaw) and along columns from the corner's level down the neck (5, 6.5 and
+  8 cm behind the chin: across the jaw line and down the neck), each to
+  0.3 cm inside the silhouette: the steepest change (%/cm), the bump and the dip (the most
+  it rises above and falls below the chord, % of the mean: a dark band is a dip); the
+  reference is the same row over the temple's skin (2 cm above the eye line), where
+  the skin has only its own shading; and the cervicomental angle, degrees, of the head's
+  profile at the midline (menton, the deepest point of the profile under the chin, the
+  neck's front 9 cm below the chin; adults 105-120: Ellenbogen & Karlin 1980).
 
     python benchmarks/mouth_look.py [--images DIR]
 """
@@ -31,10 +42,12 @@ from pathlib import Path
 import numpy as np
 
 from lipscript.face import default_face
+from lipscript.images import write_png
 from lipscript.render import Renderer, materials
 from lipscript.render.scene import build_scene
 
 SIZE = (1280, 720)
+SIDE_SIZE = (1280, 960)
 
 
 def luminance(image: np.ndarray) -> np.ndarray:
@@ -79,8 +92,8 @@ def lip_sizes(face) -> dict:
             "lower lip to E-line": e_line(lower)}
 
 
-def _render(face, view: str) -> tuple:
-    with Renderer(face, size=SIZE, view=view) as renderer:
+def _render(face, view: str, size=SIZE) -> tuple:
+    with Renderer(face, size=size, view=view) as renderer:
         return renderer.render(face.rest_positions()), renderer._cameras[0]
 
 
@@ -188,18 +201,95 @@ def _rim_crossing(rim: np.ndarray, y: float, x0: float) -> float:
     return float(x.min()) if len(x) else np.inf
 
 
+def _line_stats(values: np.ndarray, px_per_cm: float) -> tuple:
+    """(steepest change %/cm, bump %, dip %) of a line of luminance ``values`` (k,)."""
+    mean = values.mean()
+    steep = np.abs(np.gradient(values)).max() * px_per_cm / mean * 100
+    chord = np.linspace(values[0], values[-1], len(values))
+    return (float(steep), float((values - chord).max() / mean * 100), float((chord - values).max() / mean * 100))
+
+
+def _inside(image: np.ndarray) -> np.ndarray:
+    """(H, W) bool: pixels that are not the background (the frame's corner's colour)."""
+    return np.abs(image.astype(int) - image[0, 0].astype(int)).max(axis=2) > 2
+
+
+def side_lines(face, image: np.ndarray, camera, size=SIDE_SIZE) -> dict:
+    """The side view's rows and columns (see the module's docstring), by label: (steepest
+    %/cm, bump %, dip %)."""
+    from lipscript.face.head import head_shape
+
+    v, marks = np.asarray(face.vertices, dtype=float), face.landmarks
+    shape = head_shape(face.skin)
+    eye = -camera.view_matrix[:3, :3].T @ camera.view_matrix[:3, 3]
+    side = np.sign(eye[0]) * 6.0  # the seen cheek's x, about (the perspective barely cares)
+    corner = v[marks["outer.5"]]
+    scale = np.linalg.norm(np.diff(project(camera, np.array([[side, 0, 0], [side, 1, 0]]), size), axis=0))
+    lit, inside = luminance(image), _inside(image)
+    out = {}
+
+    def run(a, b, label):  # along the segment from 3D point a to b, inside the silhouette
+        count = int(np.linalg.norm(b - a) * scale)
+        points = project(camera, a + np.linspace(0, 1, count)[:, None] * (b - a), size)
+        x, y = np.round(points).astype(int).T
+        ok = (x >= 0) & (x < size[0]) & (y >= 0) & (y < size[1])
+        ok[ok] &= inside[y[ok], x[ok]]
+        margin = int(0.3 * scale)
+        # The longest inside stretch from the start, less the margin at the silhouette.
+        first_out = np.flatnonzero(~ok)
+        stop = (first_out[0] if len(first_out) else len(ok)) - margin
+        if stop > 10:
+            out[label] = _line_stats(lit[y[:stop], x[:stop]], scale)
+
+    for label, height in (("nose wing", shape.nose_base_y), ("corner", corner[1]), ("-1 cm", corner[1] - 1.0),
+                          ("-2 cm", corner[1] - 2.0), ("temple (reference)", shape.eye_y + 2.0)):
+        run(np.array([side, height, corner[2] - 1.0]), np.array([side, height, shape.tragion_z + 0.5]),
+            f"row {label}")
+    for behind in (5.0, 6.5, 8.0):
+        z = shape.chin_z - behind
+        run(np.array([0.6 * side, corner[1] - 1.0, z]), np.array([0.6 * side, shape.chin_y - 8.0, z]),
+            f"column {behind:g} cm behind the chin")
+    return out
+
+
+def cervicomental_angle(face) -> float:
+    """Degrees: the head's midline profile's angle under the chin (see the docstring)."""
+    from lipscript.face.head import head_shape, ray_radius
+
+    shape = head_shape(face.skin)
+    menton = np.array([shape.chin_y, shape.chin_z])  # (y, z)
+    origin = np.array([0.0, shape.chin_y + 1.0, shape.chin_z - 7.0])
+    angle = np.radians(np.linspace(10.0, 100.0, 400))  # forward and down to straight down
+    directions = np.column_stack([np.zeros_like(angle), -np.sin(angle), np.cos(angle)])
+    profile = (origin + directions * ray_radius(shape, origin, directions)[:, None])[:, 1:]
+    profile = profile[(profile[:, 1] < shape.chin_z - 0.2) & (profile[:, 0] > shape.chin_y - 9.0)]
+    neck = profile[np.argmin(profile[:, 0])]
+    chord = neck - menton
+    across = np.array([-chord[1], chord[0]]) / np.linalg.norm(chord)
+    cervical = profile[np.argmax(np.abs((profile - menton) @ across))]
+    a, b = menton - cervical, neck - cervical
+    return float(np.degrees(np.arccos(a @ b / np.linalg.norm(a) / np.linalg.norm(b))))
+
+
 def measure(face, images: Path | None = None) -> dict:
     """Every figure of the module, by name."""
     figures = {**lip_sizes(face), **gloss(face), **rim_seam(face)}
     for view in ("front", "three-quarter"):
         image, camera = _render(face, view)
         if images is not None:
-            from lipscript.images import write_png
             write_png(images / f"rest-{view}.png", image)
         figures[f"jaw outline turning max, {view}"] = jaw_turning(face, camera)
         for label, (steep, bump) in zip(("corner", "+1 cm", "-1 cm"), cheek_rows(face, image, camera)):
             figures[f"cheek steepest %/cm, {view}, {label}"] = steep
             figures[f"cheek bump %, {view}, {label}"] = bump
+    image, camera = _render(face, "side", SIDE_SIZE)
+    if images is not None:
+        write_png(images / "rest-side.png", image)
+    for label, (steep, bump, dip) in side_lines(face, image, camera).items():
+        figures[f"side {label}: steepest %/cm"] = steep
+        figures[f"side {label}: bump %"] = bump
+        figures[f"side {label}: dip %"] = dip
+    figures["cervicomental angle, deg"] = cervicomental_angle(face)
     return figures
 
 
@@ -210,7 +300,7 @@ def main() -> None:
     if args.images:
         args.images.mkdir(parents=True, exist_ok=True)
     for name, value in measure(default_face(), args.images).items():
-        print(f"{name:42s} {value:8.3f}")
+        print(f"{name:58s} {value:8.3f}")
 
 
 if __name__ == "__main__":

@@ -57,6 +57,16 @@ NECK_BELOW_CHIN, THROAT_BEHIND_CHIN, NECK_REFERENCE_BELOW, NECK_LEAN = 13.0, 5.0
 #: sideways (the outward direction's x at least this), not up over the brow or down under
 #: the jaw.
 SIDE_FIT_MIN_OUT = 0.3
+#: How much wider than its rim node each cheek section reaches, cm: the wider, the more
+#: gently the side turns from the mask's slope at the rim to facing sideways (0.35 turned
+#: it over 0.7 cm: a light mask against a dark band, a line down the cheek in profile).
+CHEEK_REACH = 0.9
+#: ... and below the mouth (the jaw: wider sections there made the lower face square in
+#: front, the gonion 12.6 cm across instead of about 10), blending over the 2.5 cm from
+#: 1.5 cm below the mouth's slit.
+CHEEK_REACH_JAW = 0.35
+#: The cheek sections' smoothing along the height, cm (a Gaussian's standard deviation).
+SECTION_SMOOTHING = 0.6
 #: Passes of smoothing of the rim's normals and directions along the loop.
 RIM_SMOOTHING = 3
 #: The closing cone's colour: the mouth's deep dark (parts.CAVITY_DEEP), as a line of sight
@@ -174,22 +184,32 @@ def _cheek_sections(skin) -> tuple:
     """The cheeks' cross-sections (see :attr:`HeadShape.cheek`): at each rim node on the +x
     side leaving the mask sideways, the ellipse about the midline that passes through the
     node with the mask's own slope there (dz/dx of the outward direction, so the band leaves
-    the rim onto a surface that continues it: no groove, no step) and reaches 0.35 cm wider
-    than the node; smoothed along the rim. Below and above the fitted nodes the nearest
-    section holds (the jaw's border and the cranium bound the cylinder)."""
+    the rim onto a surface that continues it: no groove, no step) and reaches
+    :data:`CHEEK_REACH` wider than the node (:data:`CHEEK_REACH_JAW` along the jaw), smoothed along the height;
+    below and above the fitted nodes the nearest section holds (the jaw's border and the
+    cranium bound the cylinder)."""
     _, rim, outward, _ = _rim_directions(skin)
     side = (rim[:, 0] > 0.1) & (outward[:, 0] >= SIDE_FIT_MIN_OUT)
     x0, y0, z0 = rim[side].T
     slope = np.clip(-outward[side, 2] / outward[side, 0], 0.5, 4.0)
-    half_width = x0 + 0.35
+    marks, v = skin.landmarks, np.asarray(skin.vertices, dtype=float)
+    slit = float(v[marks["inner.0"], 1]) if "inner.0" in marks else float(np.median(v[:, 1]))
+    reach = CHEEK_REACH_JAW + (CHEEK_REACH - CHEEK_REACH_JAW) * smoothstep((y0 - slit + 1.5) / 2.5)
+    half_width = x0 + reach
     across = np.sqrt(1.0 - (x0 / half_width) ** 2)
     half_depth = slope * across * half_width * half_width / x0
     centre = z0 - half_depth * across
-    sections = np.array([half_width, half_depth, centre])
-    for _ in range(RIM_SMOOTHING):  # 1-2-1 along the rim, the ends held
-        sections[:, 1:-1] = 0.25 * (sections[:, :-2] + 2.0 * sections[:, 1:-1] + sections[:, 2:])
+    # On a regular grid of heights, held beyond the fitted nodes, then smoothed with a
+    # Gaussian of SECTION_SMOOTHING cm: the sections change smoothly with height, also where
+    # the fit ends (held there without smoothing, the kink in the widths drew a horizontal
+    # crease across the jaw's angle).
     order = np.argsort(y0)
-    return tuple(tuple(float(x) for x in row) for row in (y0[order], *sections[:, order]))
+    heights = np.arange(y0.min() - 4.0, y0.max() + 4.0, 0.25)
+    sections = np.array([np.interp(heights, y0[order], c[order]) for c in (half_width, half_depth, centre)])
+    kernel = np.exp(-0.5 * (np.arange(-12, 13) * 0.25 / SECTION_SMOOTHING) ** 2)
+    padded = np.pad(sections, ((0, 0), (12, 12)), mode="edge")
+    sections = np.array([np.convolve(row, kernel / kernel.sum(), mode="valid") for row in padded])
+    return tuple(tuple(float(x) for x in row) for row in (heights, *sections))
 
 
 def _smin(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
