@@ -43,8 +43,9 @@ CRANIUM_FRONT_BEHIND, CRANIUM_FRONT_SLOPE = 2.6, 0.34
 #: back at the midline (the submental skin between the mandible's halves, sloping down to
 #: the throat), and the half-width, cm, over which the one turns into the other.
 JAW_BORDER_RISE, SUBMENTAL_FALL, SUBMENTAL_HALF_WIDTH = 0.42, 0.05, 3.2
-#: The border's rounding, cm (the jaw line seen from below and in profile).
-JAW_BORDER_ROUND = 1.2
+#: The border's rounding, cm (the jaw line seen from below and in profile; 1.2 drew a hard
+#: dark line under the jaw in profile).
+JAW_BORDER_ROUND = 2.2
 #: How far the neck runs below the chin, cm (past the base of the throat, 10-12 cm below
 #: the menton: the frame cuts it); the neck front's depth behind the chin's rim at
 #: :data:`NECK_REFERENCE_BELOW` cm below the chin (where its cross-section is the
