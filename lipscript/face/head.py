@@ -3,8 +3,11 @@
 The face mask is a shell open at the back. Behind it the head's shape is the zero set of an
 implicit function (:func:`head_field`: negative inside, about a distance in cm) that joins,
 with rounded unions, an egg-shaped cranium (its length from the glabella back, breadth and
-height the conformation's), a cylinder behind the mask's sides continuing them, a rounded
-block over the mandible's rami and an elliptic neck down past the base of the throat.
+height the conformation's), the face's sides (elliptic cross-sections by height, each
+fitted to the mask's rim so the surface continues it, bounded below by the jaw's border,
+which rises toward the gonion at the sides and slopes down to the throat under the chin)
+and an elliptic neck down past the base of the throat, its front leaning back below the
+throat (the cervicomental angle about 114 deg; 105-120 in adults).
 
 One mesh, ``head`` (:func:`head_surface`), covers it from the mask's rim: each rim point's
 strip leaves along the mask's own surface (so the shading runs on without a crease), lands
@@ -32,7 +35,7 @@ from .easing import smoothstep
 from .hair import fringe, hair_cap, hair_colors
 from .model import RenderPart
 
-#: Rounding of the unions, cm: cranium with the jaw block, and both with the neck.
+#: Rounding of the unions, cm: cranium with the face's sides, and both with the neck.
 JAW_BLEND, NECK_BLEND = 2.0, 1.8
 #: The cranium's front stands this far behind the glabella at the eye line and slopes
 #: forward above it (cm of depth per cm of height), so it stays behind the eyeballs and the
