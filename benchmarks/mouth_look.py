@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from lipscript.face import default_face
+from lipscript.face.head import cervicomental_angle, head_shape
 from lipscript.images import write_png
 from lipscript.render import Renderer, materials
 from lipscript.render.scene import build_scene
@@ -217,8 +218,6 @@ def _inside(image: np.ndarray) -> np.ndarray:
 def side_lines(face, image: np.ndarray, camera, size=SIDE_SIZE) -> dict:
     """The side view's rows and columns (see the module's docstring), by label: (steepest
     %/cm, bump %, dip %)."""
-    from lipscript.face.head import head_shape
-
     v, marks = np.asarray(face.vertices, dtype=float), face.landmarks
     shape = head_shape(face.skin)
     eye = -camera.view_matrix[:3, :3].T @ camera.view_matrix[:3, 3]
@@ -252,25 +251,6 @@ def side_lines(face, image: np.ndarray, camera, size=SIDE_SIZE) -> dict:
     return out
 
 
-def cervicomental_angle(face) -> float:
-    """Degrees: the head's midline profile's angle under the chin (see the docstring)."""
-    from lipscript.face.head import head_shape, ray_radius
-
-    shape = head_shape(face.skin)
-    menton = np.array([shape.chin_y, shape.chin_z])  # (y, z)
-    origin = np.array([0.0, shape.chin_y + 1.0, shape.chin_z - 7.0])
-    angle = np.radians(np.linspace(10.0, 100.0, 400))  # forward and down to straight down
-    directions = np.column_stack([np.zeros_like(angle), -np.sin(angle), np.cos(angle)])
-    profile = (origin + directions * ray_radius(shape, origin, directions)[:, None])[:, 1:]
-    profile = profile[(profile[:, 1] < shape.chin_z - 0.2) & (profile[:, 0] > shape.chin_y - 9.0)]
-    neck = profile[np.argmin(profile[:, 0])]
-    chord = neck - menton
-    across = np.array([-chord[1], chord[0]]) / np.linalg.norm(chord)
-    cervical = profile[np.argmax(np.abs((profile - menton) @ across))]
-    a, b = menton - cervical, neck - cervical
-    return float(np.degrees(np.arccos(a @ b / np.linalg.norm(a) / np.linalg.norm(b))))
-
-
 def measure(face, images: Path | None = None) -> dict:
     """Every figure of the module, by name."""
     figures = {**lip_sizes(face), **gloss(face), **rim_seam(face)}
@@ -289,7 +269,7 @@ def measure(face, images: Path | None = None) -> dict:
         figures[f"side {label}: steepest %/cm"] = steep
         figures[f"side {label}: bump %"] = bump
         figures[f"side {label}: dip %"] = dip
-    figures["cervicomental angle, deg"] = cervicomental_angle(face)
+    figures["cervicomental angle, deg"] = cervicomental_angle(head_shape(face.skin))
     return figures
 
 

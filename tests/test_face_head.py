@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from lipscript.face import default_face
-from lipscript.face.head import head_shape, ray_radius
+from lipscript.face.head import cervicomental_angle, head_shape, ray_radius
 
 
 @pytest.fixture(scope="module")
@@ -62,6 +62,40 @@ def test_neck_circumference(face):
     ring = origin + directions * ray_radius(shape, origin, directions)[:, None]
     circumference = np.linalg.norm(ring - np.roll(ring, 1, axis=0), axis=1).sum()
     assert 35.0 <= circumference <= 38.0, circumference
+
+
+def test_an_under_chin_slope_into_the_neck(face):
+    # The cervicomental angle: adults 105-120 deg (Ellenbogen & Karlin 1980); a neck that
+    # starts straight under a flat jaw gives about 90 (it was 84).
+    assert 105.0 <= cervicomental_angle(head_shape(face.skin)) <= 120.0
+
+
+def test_the_hairline_is_the_caps_edge(face, parts):
+    from lipscript.face.hair import hairline_height
+
+    shape = head_shape(face.skin)
+    hair = parts["hair"]
+    t = np.asarray(hair.triangles)
+    edges = np.sort(np.vstack([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    unique, count = np.unique(edges, axis=0, return_counts=True)
+    border = hair.vertices[np.unique(unique[count == 1])]
+
+    def above(v):
+        angle = np.degrees(np.arctan2(v[:, 0], v[:, 2] - shape.cranium_centre[2]))
+        return v[:, 1] - hairline_height(shape, angle)
+
+    # The cap's open edge runs along the hairline (within a millimetre: the line is cut
+    # straight across each triangle), and no part of the cap hangs below it.
+    assert np.abs(above(border)).max() < 0.1
+    assert above(hair.vertices).min() > -0.1
+
+
+def test_the_ear_lobe_is_rounded(parts):
+    ear = parts["ear.right"].vertices
+    low = ear[:, 1].min()
+    near_bottom = ear[np.abs(ear[:, 1] - (low + 0.2)) < 0.05]
+    # 2 mm above its lowest point the lobe is most of a centimetre across (it was a point).
+    assert np.ptp(near_bottom[:, 2]) > 0.6
 
 
 def test_head_rigid_but_the_band_under_the_jaw_moves_with_it(face, parts):
@@ -119,6 +153,20 @@ def test_side_view_shows_the_whole_head_closed(face, parts):
     px_per_cm = (columns.max() - columns.min()) / width_cm
     assert 18.0 <= (shape.glabella[2] - outline[:, 2].min()) <= 20.0
     assert height_px > 0 and px_per_cm > 10
+
+
+@pytest.mark.slow
+def test_no_line_down_the_cheek_in_profile(face, benchmark_module):
+    """Across the mask's rim in profile (rows from behind the mouth corner to the ear at the
+    nose wing's and the corner's level) the shading changes no faster than the temple's
+    own skin does (benchmarks/mouth_look.py's rows: it was 93 %/cm at the nose wing, a band)."""
+    look = benchmark_module("mouth_look")
+    image, camera = look._render(face, "side", look.SIDE_SIZE)
+    lines = look.side_lines(face, image, camera)
+    reference = lines["row temple (reference)"][0]
+    assert lines["row nose wing"][0] <= 1.2 * reference
+    assert lines["row nose wing"][2] < 10.0  # no dark band: the row never sags below its chord
+    assert lines["row corner"][2] < 25.0
 
 
 def test_a_glb_export_carries_the_head(face, tmp_path):

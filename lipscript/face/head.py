@@ -298,6 +298,24 @@ def ray_radius(shape: HeadShape, origin: np.ndarray, directions: np.ndarray, rea
     return 0.5 * (low + high)
 
 
+def cervicomental_angle(shape: HeadShape) -> float:
+    """Degrees: the head's midline profile's angle under the chin, at the cervical point (the
+    profile's deepest point between the menton and the neck's front 9 cm below the chin)
+    between the menton and that neck point. Adults 105-120 (Ellenbogen & Karlin 1980)."""
+    menton = np.array([shape.chin_y, shape.chin_z])  # (y, z)
+    origin = np.array([0.0, shape.chin_y + 1.0, shape.chin_z - 7.0])
+    angle = np.radians(np.linspace(10.0, 100.0, 400))  # forward and down to straight down
+    directions = np.column_stack([np.zeros_like(angle), -np.sin(angle), np.cos(angle)])
+    profile = (origin + directions * ray_radius(shape, origin, directions)[:, None])[:, 1:]
+    profile = profile[(profile[:, 1] < shape.chin_z - 0.2) & (profile[:, 0] > shape.chin_y - 9.0)]
+    neck = profile[np.argmin(profile[:, 0])]
+    chord = neck - menton
+    across = np.array([-chord[1], chord[0]]) / np.linalg.norm(chord)
+    cervical = profile[np.argmax(np.abs((profile - menton) @ across))]
+    a, b = menton - cervical, neck - cervical
+    return float(np.degrees(np.arccos(a @ b / np.linalg.norm(a) / np.linalg.norm(b))))
+
+
 def vertex_normals(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """(n, 3) unit area-weighted vertex normals of a mesh."""
     corners = vertices[triangles]
