@@ -81,6 +81,14 @@ PLUG_COLOR = np.array([0.03, 0.01, 0.01])
 STRIPS_PER_NODE = 2
 #: The band's reach along the mask's direction before it is laid onto the surface, cm.
 BAND_REACH = 2.0
+#: ... and how much further it reaches per unit of the direction's downward part (under the
+#: chin and the jaw: the band there is what follows the jaw, and over 2 cm an opened jaw's
+#: chin dropped below the rigid floor behind it, folding the band inside out), cm.
+BAND_REACH_DOWN = 3.0
+#: Where along the band (from the rim, as a share of it) its curve starts to be laid onto
+#: the head's surface, and over how much: near the rim it leaves along the mask, further on
+#: it lies on the surface (the submental slope), so the mesh draws the profile the field has.
+BAND_ONTO_SURFACE = (0.3, 0.5)
 
 
 @dataclass(frozen=True)
@@ -425,7 +433,8 @@ def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: 
     outward = between(outward)
     outward /= np.linalg.norm(outward, axis=1, keepdims=True)
     owners = (loop[first], loop[second], share)
-    land = rim + BAND_REACH * outward
+    reach = BAND_REACH + BAND_REACH_DOWN * np.clip(-outward[:, 1], 0.0, 1.0)
+    land = rim + reach[:, None] * outward
     for _ in range(8):  # Newton steps onto the surface (the field is about a distance)
         land = land - head_field(shape, land)[:, None] * field_normal(shape, land)
     centre = surface_centre(shape)
@@ -441,6 +450,15 @@ def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: 
     arrive /= np.maximum(np.linalg.norm(arrive, axis=1, keepdims=True), 1e-12)
     s = np.linspace(0.0, 1.0, band_rings + 1)
     band = _hermite(rim, outward * length, land, arrive * length, s)
+    flat = band[1:].reshape(-1, 3)
+    onto = flat.copy()
+    for _ in range(4):
+        onto = onto - head_field(shape, onto)[:, None] * field_normal(shape, onto)
+    # Only the strips leaving downward (under the chin and the jaw), and past the band's
+    # first rings (those leave along the mask: no fold at the rim).
+    down = np.clip(-outward[:, 1] / 0.3, 0.0, 1.0)[None, :, None]
+    laid = smoothstep((s[1:] - BAND_ONTO_SURFACE[0]) / BAND_ONTO_SURFACE[1])[:, None, None] * down
+    band[1:] = band[1:] + laid * (onto.reshape(band[1:].shape) - band[1:])
     pole = centre + BACK_POLE * ray_radius(shape, centre, BACK_POLE[None])[0]
     vertices = np.vstack([band.reshape(-1, 3), back.reshape(-1, 3), pole[None]])
     count, rings = len(rim), band_rings + len(f)
