@@ -437,6 +437,12 @@ def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: 
     land = rim + reach[:, None] * outward
     for _ in range(8):  # Newton steps onto the surface (the field is about a distance)
         land = land - head_field(shape, land)[:, None] * field_normal(shape, land)
+    # Smoothed along the loop and put back on the surface: under the jaw neighbouring strips
+    # could land on either side of the border's rounding (spikes under the jaw in front).
+    for _ in range(2 * STRIPS_PER_NODE):
+        land = 0.25 * (np.roll(land, 1, axis=0) + 2.0 * land + np.roll(land, -1, axis=0))
+    for _ in range(4):
+        land = land - head_field(shape, land)[:, None] * field_normal(shape, land)
     centre = surface_centre(shape)
     start = (land - centre) / np.linalg.norm(land - centre, axis=1, keepdims=True)
     f = np.linspace(0.0, 1.0, back_rings + 1)[1:-1]
@@ -458,7 +464,12 @@ def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: 
     # first rings (those leave along the mask: no fold at the rim).
     down = np.clip(-outward[:, 1] / 0.3, 0.0, 1.0)[None, :, None]
     laid = smoothstep((s[1:] - BAND_ONTO_SURFACE[0]) / BAND_ONTO_SURFACE[1])[:, None, None] * down
-    band[1:] = band[1:] + laid * (onto.reshape(band[1:].shape) - band[1:])
+    # The move onto the surface smoothed along the loop (up to 1.3 cm under the jaw, where the
+    # curve cuts across the border's rounding): neighbouring strips move alike, no spikes.
+    move = onto.reshape(band[1:].shape) - band[1:]
+    for _ in range(4 * STRIPS_PER_NODE):
+        move = 0.25 * (np.roll(move, 1, axis=1) + 2.0 * move + np.roll(move, -1, axis=1))
+    band[1:] = band[1:] + laid * move
     pole = centre + BACK_POLE * ray_radius(shape, centre, BACK_POLE[None])[0]
     vertices = np.vstack([band.reshape(-1, 3), back.reshape(-1, 3), pole[None]])
     count, rings = len(rim), band_rings + len(f)
