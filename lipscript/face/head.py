@@ -3,8 +3,11 @@
 The face mask is a shell open at the back. Behind it the head's shape is the zero set of an
 implicit function (:func:`head_field`: negative inside, about a distance in cm) that joins,
 with rounded unions, an egg-shaped cranium (its length from the glabella back, breadth and
-height the conformation's), a cylinder behind the mask's sides continuing them, a rounded
-block over the mandible's rami and an elliptic neck down past the base of the throat.
+height the conformation's), the face's sides (elliptic cross-sections by height, each
+fitted to the mask's rim so the surface continues it, bounded below by the jaw's border,
+which rises toward the gonion at the sides and slopes down to the throat under the chin)
+and an elliptic neck down past the base of the throat, its front leaning back below the
+throat (the cervicomental angle about 114 deg; 105-120 in adults).
 
 One mesh, ``head`` (:func:`head_surface`), covers it from the mask's rim: each rim point's
 strip leaves along the mask's own surface (so the shading runs on without a crease), lands
@@ -29,24 +32,45 @@ import scipy.sparse as sp
 
 from .ears import ears
 from .easing import smoothstep
-from .hair import hair_cap, hair_colors, hairline_height
+from .hair import fringe, hair_cap, hair_colors
 from .model import RenderPart
 
-#: Rounding of the unions, cm: cranium with the jaw block, and both with the neck.
+#: Rounding of the unions, cm: cranium with the face's sides, and both with the neck.
 JAW_BLEND, NECK_BLEND = 2.0, 1.8
 #: The cranium's front stands this far behind the glabella at the eye line and slopes
 #: forward above it (cm of depth per cm of height), so it stays behind the eyeballs and the
 #: forehead and meets the forehead's rim where the band leaves it.
 CRANIUM_FRONT_BEHIND, CRANIUM_FRONT_SLOPE = 2.6, 0.34
-#: How much the jaw block's lower border rises per cm toward the back (the mandible's
-#: border climbs from the menton to the gonion).
-JAW_BORDER_RISE = 0.3
-#: The jaw block's front stands this far behind the lips' front, cm: behind the mouth's
-#: cavity (4.3 cm deep behind a rim 0.3 cm under the skin), so an open mouth never shows it.
-JAW_FRONT_BEHIND = 6.4
+#: The lower border of the face's sides (the mandible's): how much it rises per cm toward
+#: the back at the sides (menton to gonion: about 3 cm over 7) and falls per cm toward the
+#: back at the midline (the submental skin between the mandible's halves, sloping down to
+#: the throat), and the half-width, cm, over which the one turns into the other.
+JAW_BORDER_RISE, SUBMENTAL_FALL, SUBMENTAL_HALF_WIDTH = 0.42, 0.05, 3.2
+#: The border's rounding, cm (the jaw line seen from below and in profile; 1.2 drew a hard
+#: dark line under the jaw in profile).
+JAW_BORDER_ROUND = 2.2
 #: How far the neck runs below the chin, cm (past the base of the throat, 10-12 cm below
-#: the menton: the frame cuts it), and the throat's depth behind the chin's rim.
-NECK_BELOW_CHIN, THROAT_BEHIND_CHIN = 13.0, 3.9
+#: the menton: the frame cuts it); the neck front's depth behind the chin's rim at
+#: :data:`NECK_REFERENCE_BELOW` cm below the chin (where its cross-section is the
+#: conformation's circumference), and how far its front leans back per cm down (the neck
+#: inclines forward from the shoulders: its front falls back below the throat, and with
+#: the submental slope gives the cervicomental angle, 105-120 deg in adults: Ellenbogen &
+#: Karlin 1980, Plast. Reconstr. Surg. 66:826).
+NECK_BELOW_CHIN, THROAT_BEHIND_CHIN, NECK_REFERENCE_BELOW, NECK_LEAN = 13.0, 5.0, 5.0, 0.15
+#: The rim nodes whose side fits the cheeks' cross-sections: those leaving the mask
+#: sideways (the outward direction's x at least this), not up over the brow or down under
+#: the jaw.
+SIDE_FIT_MIN_OUT = 0.3
+#: How much wider than its rim node each cheek section reaches, cm: the wider, the more
+#: gently the side turns from the mask's slope at the rim to facing sideways (0.35 turned
+#: it over 0.7 cm: a light mask against a dark band, a line down the cheek in profile).
+CHEEK_REACH = 0.9
+#: ... and below the mouth (the jaw: wider sections there made the lower face square in
+#: front, the gonion 12.6 cm across instead of about 10), blending over the 2.5 cm from
+#: 1.5 cm below the mouth's slit.
+CHEEK_REACH_JAW = 0.35
+#: The cheek sections' smoothing along the height, cm (a Gaussian's standard deviation).
+SECTION_SMOOTHING = 0.6
 #: Passes of smoothing of the rim's normals and directions along the loop.
 RIM_SMOOTHING = 3
 #: The closing cone's colour: the mouth's deep dark (parts.CAVITY_DEEP), as a line of sight
@@ -57,6 +81,14 @@ PLUG_COLOR = np.array([0.03, 0.01, 0.01])
 STRIPS_PER_NODE = 2
 #: The band's reach along the mask's direction before it is laid onto the surface, cm.
 BAND_REACH = 2.0
+#: ... and how much further it reaches per unit of the direction's downward part (under the
+#: chin and the jaw: the band there is what follows the jaw, and over 2 cm an opened jaw's
+#: chin dropped below the rigid floor behind it, folding the band inside out), cm.
+BAND_REACH_DOWN = 3.0
+#: Where along the band (from the rim, as a share of it) its curve starts to be laid onto
+#: the head's surface, and over how much: near the rim it leaves along the mask, further on
+#: it lies on the surface (the submental slope), so the mesh draws the profile the field has.
+BAND_ONTO_SURFACE = (0.3, 0.5)
 
 
 @dataclass(frozen=True)
@@ -82,8 +114,9 @@ class HeadShape:
     neck_circumference: float = 36.5
     ear_length: float = 6.3
     ear_protrusion: float = 1.8
-    #: (half-width, half-depth, centre depth) of the cheeks' cylinder, cm.
-    cheek: tuple = (6.9, 3.7, -4.7)
+    #: The cheeks' elliptic cross-sections by height: (heights (k,) ascending, half-widths
+    #: (k,), half-depths (k,), centre depths (k,)), cm (:func:`_cheek_sections`).
+    cheek: tuple = ((0.0,), (6.9,), (3.7,), (-4.7,))
 
     @property
     def cranium_centre(self) -> np.ndarray:
@@ -118,7 +151,14 @@ class HeadShape:
 
     @property
     def neck_centre_z(self) -> float:
+        """Depth of the neck's axis, cm (its front :data:`THROAT_BEHIND_CHIN` behind the
+        chin at :attr:`neck_reference_y`)."""
         return self.chin_z - THROAT_BEHIND_CHIN - self.neck_axes[1]
+
+    @property
+    def neck_reference_y(self) -> float:
+        """Height where the neck's cross-section is the conformation's ellipse, cm."""
+        return self.chin_y - NECK_REFERENCE_BELOW
 
 
 def head_shape(skin, **conformation) -> HeadShape:
@@ -146,17 +186,42 @@ def head_shape(skin, **conformation) -> HeadShape:
              "neck_circumference": "neck_circumference", "ear_length": "ear_length",
              "ear_protrusion": "ear_protrusion"}
     values = {field: float(conformation[name]) for name, field in names.items() if name in conformation}
-    # The cheeks' cylinder: 0.35 cm wider than the mask's rim at its widest, through that
-    # rim node with the rim's own slope (dz/dx of the mask turning back, about 1.5 there).
-    rim = v[list(skin.chains["face.boundary"])] if skin.chains.get("face.boundary") else v
-    widest = rim[np.argmax(np.abs(rim[:, 0]))]
-    half_width = abs(widest[0]) + 0.35
-    ratio = abs(widest[0]) / half_width
-    half_depth = 1.5 * np.sqrt(1.0 - ratio**2) * half_width / ratio
-    values["cheek"] = (float(half_width), float(half_depth), float(widest[2] - half_depth * np.sqrt(1.0 - ratio**2)))
+    values["cheek"] = _cheek_sections(skin)
     return HeadShape(glabella=glabella, chin_y=float(chin[1]), chin_z=float(chin[2]), eye_y=eye_y,
                      nose_base_y=nose_base_y, mouth_z=mouth_z, jaw_half_width=float(np.abs(lower[:, 0]).max()),
                      **values)
+
+
+def _cheek_sections(skin) -> tuple:
+    """The cheeks' cross-sections (see :attr:`HeadShape.cheek`): at each rim node on the +x
+    side leaving the mask sideways, the ellipse about the midline that passes through the
+    node with the mask's own slope there (dz/dx of the outward direction, so the band leaves
+    the rim onto a surface that continues it: no groove, no step) and reaches
+    :data:`CHEEK_REACH` wider than the node (:data:`CHEEK_REACH_JAW` along the jaw), smoothed along the height;
+    below and above the fitted nodes the nearest section holds (the jaw's border and the
+    cranium bound the cylinder)."""
+    _, rim, outward, _ = _rim_directions(skin)
+    side = (rim[:, 0] > 0.1) & (outward[:, 0] >= SIDE_FIT_MIN_OUT)
+    x0, y0, z0 = rim[side].T
+    slope = np.clip(-outward[side, 2] / outward[side, 0], 0.5, 4.0)
+    marks, v = skin.landmarks, np.asarray(skin.vertices, dtype=float)
+    slit = float(v[marks["inner.0"], 1]) if "inner.0" in marks else float(np.median(v[:, 1]))
+    reach = CHEEK_REACH_JAW + (CHEEK_REACH - CHEEK_REACH_JAW) * smoothstep((y0 - slit + 1.5) / 2.5)
+    half_width = x0 + reach
+    across = np.sqrt(1.0 - (x0 / half_width) ** 2)
+    half_depth = slope * across * half_width * half_width / x0
+    centre = z0 - half_depth * across
+    # On a regular grid of heights, held beyond the fitted nodes, then smoothed with a
+    # Gaussian of SECTION_SMOOTHING cm: the sections change smoothly with height, also where
+    # the fit ends (held there without smoothing, the kink in the widths drew a horizontal
+    # crease across the jaw's angle).
+    order = np.argsort(y0)
+    heights = np.arange(y0.min() - 4.0, y0.max() + 4.0, 0.25)
+    sections = np.array([np.interp(heights, y0[order], c[order]) for c in (half_width, half_depth, centre)])
+    kernel = np.exp(-0.5 * (np.arange(-12, 13) * 0.25 / SECTION_SMOOTHING) ** 2)
+    padded = np.pad(sections, ((0, 0), (12, 12)), mode="edge")
+    sections = np.array([np.convolve(row, kernel / kernel.sum(), mode="valid") for row in padded])
+    return tuple(tuple(float(x) for x in row) for row in (heights, *sections))
 
 
 def _smin(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
@@ -189,28 +254,25 @@ def head_field(shape: HeadShape, points: np.ndarray) -> np.ndarray:
     front = ((p[:, 2] - (shape.glabella[2] - CRANIUM_FRONT_BEHIND)) - slope * (p[:, 1] - shape.eye_y)) \
         / np.sqrt(1.0 + slope * slope)
     cranium = -_smin(-cranium, -front, 1.2)
-    # Jaw block: a rounded box over the rami, from the ear forward to behind the mouth.
-    jaw_front = shape.mouth_z - JAW_FRONT_BEHIND
-    jaw_back = shape.tragion_z + 0.4
-    half_depth = 0.5 * (jaw_front - jaw_back) + 1.5
-    jc = np.array([0.0, shape.chin_y + 3.6, jaw_back + half_depth])
-    jaw_axes = np.array([shape.jaw_half_width - 0.35, 3.4, half_depth])
-    # Its lower border rises toward the back as the mandible's does (chin to gonion).
-    q = (p - jc - np.outer(JAW_BORDER_RISE * (jaw_front - p[:, 2]), (0.0, 1.0, 0.0))) / jaw_axes
-    jaw = (np.sqrt(np.sqrt(q[:, 0] ** 4 + q[:, 2] ** 4) + q[:, 1] ** 2) - 1.0) * jaw_axes.min()
-    jaw = -_smin(-jaw, -(p[:, 2] - jaw_front), 1.0)
-    # Cheeks: an elliptic cylinder behind the mask's sides, through its widest rim nodes and
-    # turning back as the mask does there, so the band leaves the rim onto a surface that
-    # continues it (no groove at the temples or along the jaw).
-    ca, cb, cz = shape.cheek
+    # The face's sides: elliptic cross-sections by height fitted to the mask's rim
+    # (:func:`_cheek_sections`), bounded above by the temples (into the cranium) and below
+    # by the jaw's border, which rises toward the gonion at the sides and falls toward the
+    # throat at the midline (the submental slope), both rounded.
+    heights, widths, depths, centres = (np.asarray(c, dtype=float) for c in shape.cheek)
+    ca, cb, cz = (np.interp(p[:, 1], heights, c) for c in (widths, depths, centres))
     cheek = (np.sqrt((p[:, 0] / ca) ** 2 + ((p[:, 2] - cz) / cb) ** 2) - 1.0) * cb
-    low, high = shape.nose_base_y - 1.0, shape.eye_y + 3.5
-    cheek = -_smin(-cheek, -(np.abs(p[:, 1] - 0.5 * (low + high)) - 0.5 * (high - low)), 2.0)
-    jaw = _smin(jaw, cheek, 1.0)
-    # Neck: an elliptic cylinder from inside the cranium to below the base of the throat.
+    cheek = -_smin(-cheek, -(p[:, 1] - (shape.eye_y + 3.5)), 2.0)
+    back = np.maximum(shape.chin_z - p[:, 2], 0.0)
+    lateral = smoothstep(np.abs(p[:, 0]) / SUBMENTAL_HALF_WIDTH)
+    border = shape.chin_y + back * (JAW_BORDER_RISE * lateral - SUBMENTAL_FALL * (1.0 - lateral))
+    jaw = -_smin(-cheek, -(border - p[:, 1]), JAW_BORDER_ROUND)
+    # Neck: an elliptic cylinder from inside the cranium to below the base of the throat,
+    # its front half deeper above the reference height and shallower below (it leans).
     a, c = shape.neck_axes
-    radial = np.sqrt((p[:, 0] / a) ** 2 + ((p[:, 2] - shape.neck_centre_z) / c) ** 2)
-    neck = (radial - 1.0) * c
+    front = np.clip(c + NECK_LEAN * (p[:, 1] - shape.neck_reference_y), 0.5 * c, 2.0 * c)
+    depth = np.where(p[:, 2] > shape.neck_centre_z, front, c)
+    radial = np.sqrt((p[:, 0] / a) ** 2 + ((p[:, 2] - shape.neck_centre_z) / depth) ** 2)
+    neck = (radial - 1.0) * np.minimum(depth, a)
     neck = np.maximum(neck, np.maximum(p[:, 1] - centre[1], shape.chin_y - NECK_BELOW_CHIN - p[:, 1]))
     return _smin(_smin(cranium, jaw, JAW_BLEND), neck, NECK_BLEND)
 
@@ -242,6 +304,24 @@ def ray_radius(shape: HeadShape, origin: np.ndarray, directions: np.ndarray, rea
         high = np.where(out, middle, high)
         low = np.where(out, low, middle)
     return 0.5 * (low + high)
+
+
+def cervicomental_angle(shape: HeadShape) -> float:
+    """Degrees: the head's midline profile's angle under the chin, at the cervical point (the
+    profile's deepest point between the menton and the neck's front 9 cm below the chin)
+    between the menton and that neck point. Adults 105-120 (Ellenbogen & Karlin 1980)."""
+    menton = np.array([shape.chin_y, shape.chin_z])  # (y, z)
+    origin = np.array([0.0, shape.chin_y + 1.0, shape.chin_z - 7.0])
+    angle = np.radians(np.linspace(10.0, 100.0, 400))  # forward and down to straight down
+    directions = np.column_stack([np.zeros_like(angle), -np.sin(angle), np.cos(angle)])
+    profile = (origin + directions * ray_radius(shape, origin, directions)[:, None])[:, 1:]
+    profile = profile[(profile[:, 1] < shape.chin_z - 0.2) & (profile[:, 0] > shape.chin_y - 9.0)]
+    neck = profile[np.argmin(profile[:, 0])]
+    chord = neck - menton
+    across = np.array([-chord[1], chord[0]]) / np.linalg.norm(chord)
+    cervical = profile[np.argmax(np.abs((profile - menton) @ across))]
+    a, b = menton - cervical, neck - cervical
+    return float(np.degrees(np.arccos(a @ b / np.linalg.norm(a) / np.linalg.norm(b))))
 
 
 def vertex_normals(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
@@ -276,6 +356,26 @@ def _slerp(a: np.ndarray, b: np.ndarray, f: np.ndarray) -> np.ndarray:
     return (np.sin((1.0 - f) * angle) * a[None] + np.sin(f * angle) * b[None, None]) / sine
 
 
+def _border_across(vertices: np.ndarray, triangles: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """(k, 3) unit directions across each rim edge (loop[i], loop[i + 1]) away from the mask,
+    in the plane of the mask's triangle on that edge (perpendicular to the edge)."""
+    a, b = loop, np.roll(loop, -1)
+    n = len(vertices)
+    # Each triangle's three edges, either way round, keyed by their (sorted) end nodes.
+    first = np.concatenate([triangles[:, 0], triangles[:, 1], triangles[:, 2]]).astype(np.int64)
+    second = np.concatenate([triangles[:, 1], triangles[:, 2], triangles[:, 0]]).astype(np.int64)
+    opposite = np.concatenate([triangles[:, 2], triangles[:, 0], triangles[:, 1]])
+    keys = np.minimum(first, second) * n + np.maximum(first, second)
+    order = np.argsort(keys)
+    wanted = np.minimum(a, b).astype(np.int64) * n + np.maximum(a, b)
+    inner = opposite[order[np.clip(np.searchsorted(keys[order], wanted), 0, len(keys) - 1)]]
+    edge = vertices[b] - vertices[a]
+    edge /= np.linalg.norm(edge, axis=1, keepdims=True)
+    away = 0.5 * (vertices[a] + vertices[b]) - vertices[inner]
+    away -= np.sum(away * edge, axis=1, keepdims=True) * edge
+    return away / np.maximum(np.linalg.norm(away, axis=1, keepdims=True), 1e-12)
+
+
 def _rim_directions(skin) -> tuple:
     """(loop, rim (k, 3), outward (k, 3), normal (k, 3)): the ``face.boundary`` nodes, their
     positions, the unit direction leaving the mask across its rim in its tangent plane,
@@ -283,20 +383,20 @@ def _rim_directions(skin) -> tuple:
     loop = np.asarray(skin.chains["face.boundary"])
     v = np.asarray(skin.vertices, dtype=float)
     rim = v[loop]
-    tangent = np.roll(rim, -1, axis=0) - np.roll(rim, 1, axis=0)
     normal = vertex_normals(v, np.asarray(skin.triangles))[loop]
-    outward = np.cross(tangent, normal)
-    outward /= np.linalg.norm(outward, axis=1, keepdims=True)
-    # Away from the mask (one sign for the whole loop, whichever way it runs).
-    outward *= np.sign(np.sum(outward * (rim - v.mean(axis=0))))
     # The rim's normals come from one row of triangles and wobble node to node; smoothed
     # along the loop (a few passes of a 1-2-1 filter) the strips leave it evenly.
     for _ in range(RIM_SMOOTHING):
         normal = 0.25 * (np.roll(normal, 1, axis=0) + 2.0 * normal + np.roll(normal, -1, axis=0))
-        outward = 0.25 * (np.roll(outward, 1, axis=0) + 2.0 * outward + np.roll(outward, -1, axis=0))
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-    # Keep the direction in the smoothed tangent plane, across the rim.
-    outward -= np.sum(outward * normal, axis=1, keepdims=True) * normal
+    # Across the rim in the plane of the mask's own border triangles (each rim edge's
+    # triangle, the direction from its inner corner across the edge, averaged over a node's
+    # two edges, one 1-2-1 pass): the band then continues the mask's last row with no fold.
+    # (Leaving in the plane of the smoothed normal instead folded the surface by up to 20 deg
+    # across the rim: a lighter mask against a darker band, a line in profile.)
+    across = _border_across(v, np.asarray(skin.triangles), loop)
+    outward = across + np.roll(across, 1, axis=0)
+    outward = 0.25 * (np.roll(outward, 1, axis=0) + 2.0 * outward + np.roll(outward, -1, axis=0))
     outward /= np.linalg.norm(outward, axis=1, keepdims=True)
     return loop, rim, outward, normal
 
@@ -333,8 +433,15 @@ def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: 
     outward = between(outward)
     outward /= np.linalg.norm(outward, axis=1, keepdims=True)
     owners = (loop[first], loop[second], share)
-    land = rim + BAND_REACH * outward
+    reach = BAND_REACH + BAND_REACH_DOWN * np.clip(-outward[:, 1], 0.0, 1.0)
+    land = rim + reach[:, None] * outward
     for _ in range(8):  # Newton steps onto the surface (the field is about a distance)
+        land = land - head_field(shape, land)[:, None] * field_normal(shape, land)
+    # Smoothed along the loop and put back on the surface: under the jaw neighbouring strips
+    # could land on either side of the border's rounding (spikes under the jaw in front).
+    for _ in range(2 * STRIPS_PER_NODE):
+        land = 0.25 * (np.roll(land, 1, axis=0) + 2.0 * land + np.roll(land, -1, axis=0))
+    for _ in range(4):
         land = land - head_field(shape, land)[:, None] * field_normal(shape, land)
     centre = surface_centre(shape)
     start = (land - centre) / np.linalg.norm(land - centre, axis=1, keepdims=True)
@@ -349,6 +456,20 @@ def head_surface(skin, shape: HeadShape, node_count: int, jaw=None, band_rings: 
     arrive /= np.maximum(np.linalg.norm(arrive, axis=1, keepdims=True), 1e-12)
     s = np.linspace(0.0, 1.0, band_rings + 1)
     band = _hermite(rim, outward * length, land, arrive * length, s)
+    flat = band[1:].reshape(-1, 3)
+    onto = flat.copy()
+    for _ in range(4):
+        onto = onto - head_field(shape, onto)[:, None] * field_normal(shape, onto)
+    # Only the strips leaving downward (under the chin and the jaw), and past the band's
+    # first rings (those leave along the mask: no fold at the rim).
+    down = np.clip(-outward[:, 1] / 0.3, 0.0, 1.0)[None, :, None]
+    laid = smoothstep((s[1:] - BAND_ONTO_SURFACE[0]) / BAND_ONTO_SURFACE[1])[:, None, None] * down
+    # The move onto the surface smoothed along the loop (up to 1.3 cm under the jaw, where the
+    # curve cuts across the border's rounding): neighbouring strips move alike, no spikes.
+    move = onto.reshape(band[1:].shape) - band[1:]
+    for _ in range(4 * STRIPS_PER_NODE):
+        move = 0.25 * (np.roll(move, 1, axis=1) + 2.0 * move + np.roll(move, -1, axis=1))
+    band[1:] = band[1:] + laid * move
     pole = centre + BACK_POLE * ray_radius(shape, centre, BACK_POLE[None])[0]
     vertices = np.vstack([band.reshape(-1, 3), back.reshape(-1, 3), pole[None]])
     count, rings = len(rim), band_rings + len(f)
@@ -408,7 +529,7 @@ def _plugged(vertices, triangles, colors, binding, count: int, apex: np.ndarray)
 
 def _head_colors(skin, shape: HeadShape, rim_colors: np.ndarray, vertices: np.ndarray, band_rings: int) -> np.ndarray:
     """(n, 3) the head's colours: the rim's on the band, blending into the skin tone as it
-    lands, and the hair's colour (soft-edged) above the hairline under the hair cap."""
+    lands, and a share of the hair's colour under the hair cap's edge (:func:`.hair.fringe`)."""
     count = len(rim_colors)
     tone = skin_tone(skin)
     s = np.linspace(0.0, 1.0, band_rings + 1)
@@ -418,8 +539,7 @@ def _head_colors(skin, shape: HeadShape, rim_colors: np.ndarray, vertices: np.nd
     base = np.tile(tone, (len(vertices), 1))
     base[: len(rim)] = rim
     colors = base + blend[:, None] * (tone[None] - base)
-    angle = np.degrees(np.arctan2(vertices[:, 0], vertices[:, 2] - shape.cranium_centre[2]))
-    hair = smoothstep((vertices[:, 1] - hairline_height(shape, angle)) / 0.9 + 0.2)[:, None]
+    hair = fringe(shape, vertices)[:, None]
     return np.clip(colors + hair * (hair_colors(shape, vertices) - colors), 0.0, 1.0)
 
 
