@@ -8,7 +8,9 @@ under column j is ``pose_matrix @ D_j``, precomputed once per basis. The GPU kee
 - the drawn rest positions and each column's drawn displacements (a texture array, one
   layer per column, dynamic vertices only: the static ones never move);
 - per frame, the posed positions: a pass over the dynamic texels adds the frame's non-zero
-  weights times their layers (sent as a list of (layer, weight) pairs);
+  weights times their layers (sent as a list of (layer, weight) pairs per texel row, each
+  row's list holding only the columns that move one of its vertices, the pass drawn a row
+  at a time);
 - per frame, the smooth normals: a pass over the dynamic texels sums the area-weighted
   normals of each vertex's triangles (its *fan*: the pairs of other corners, counter-
   clockwise), the formula :meth:`.scene.Scene.vertex_normals` evaluates on the CPU.
@@ -173,6 +175,7 @@ class GpuPose:
                                                         [(self._quad, "2f", "in_corner")]))
         self._columns = None
         self._active = None
+        self._moves_row = None
         self.basis = None
         self.column_extents = None
 
@@ -225,10 +228,14 @@ class GpuPose:
         data = np.zeros((max(count, 1), texels, 3), np.float32)
         data[:count, : drawn.shape[1]] = drawn
         self.column_extents = column_extents(scene, layout.dynamic_vertices, drawn)
+        # (J, rows) bool: column j moves a vertex of texel row r.
+        moves = np.zeros((count, texels), bool)
+        moves[:, : drawn.shape[1]] = (drawn != 0).any(axis=2)
+        self._moves_row = moves.reshape(count, layout.dynamic_rows, layout.width).any(axis=2)
         self._columns = self._ctx.texture_array(
             (layout.width, layout.dynamic_rows, max(count, 1)), 3, data.tobytes(), dtype="f4")
         self._columns.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._active = self._ctx.texture((max(count, 1), 1), 2, dtype="f4")
+        self._active = self._ctx.texture((max(count, 1), layout.dynamic_rows), 2, dtype="f4")
         self._active.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.basis = basis
 
@@ -237,21 +244,41 @@ class GpuPose:
             if texture is not None:
                 texture.release()
         self._columns = self._active = self.basis = self.column_extents = None
+        self._moves_row = None
 
     # -- per frame -----------------------------------------------------------------------
     def pose_weights(self, slot: int, weights: np.ndarray) -> None:
-        """Posed positions of the (J,) ``weights`` into slot ``slot``'s position texture."""
+        """Posed positions of the (J,) ``weights`` into slot ``slot``'s position texture.
+
+        Each texel row sums only the non-zero weights of the columns that move one of its
+        vertices (``_moves_row``), in column order: the others would add exactly zero
+        there. Over the benchmark sentence a frame has about 50 non-zero weights, but a
+        row sees about 11 of them (the tongue's columns move one row), so the pass fetches
+        a quarter of the layers it would over all rows."""
+        layout = self.layout
         active = np.flatnonzero(weights)
-        entries = np.zeros((max(len(active), 1), 2), np.float32)
-        entries[: len(active), 0] = active
-        entries[: len(active), 1] = weights[active]
-        self._active.write(entries.tobytes(), viewport=(0, 0, len(entries), 1))
+        rows = self._moves_row[active].T  # (R, K): row r sums active column k
+        counts = rows.sum(axis=1)
+        entries = np.zeros((layout.dynamic_rows, max(int(counts.max(initial=0)), 1), 2),
+                           np.float32)
+        row, k = np.nonzero(rows)  # row-major: each row's columns in increasing order
+        slot_in_row = np.arange(len(row)) - np.repeat(np.cumsum(counts) - counts, counts)
+        entries[row, slot_in_row, 0] = active[k]
+        entries[row, slot_in_row, 1] = weights[active[k]]
+        self._active.write(entries.tobytes(), viewport=(0, 0, entries.shape[1], entries.shape[0]))
         self._rest.use(0)
         self._columns.use(1)
         self._active.use(2)
         program = self._pose_program
-        program["u_active_count"].value = len(active)
-        self._run(self._position_fbos[slot], self._pose_quad)
+        framebuffer = self._position_fbos[slot]
+        framebuffer.use()
+        self._ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        for r, count in enumerate(counts.tolist()):
+            # Every row is drawn: one no column moves is copied from the rest.
+            framebuffer.viewport = (0, r, layout.width, 1)
+            program["u_row"].value = r
+            program["u_active_count"].value = count
+            self._pose_quad.render(moderngl.TRIANGLE_STRIP)
 
     def pose_vertices(self, slot: int, vertices: np.ndarray) -> None:
         """Write (V, 3) drawn positions, cm, into slot ``slot``'s position texture."""
