@@ -101,8 +101,11 @@ def _sclera_under_iris(scene: Scene, colors: np.ndarray) -> np.ndarray:
 
 
 def static_attributes(scene: Scene) -> np.ndarray:
-    """(V, 10) float32 of every drawn vertex: sRGB colour (3), shading parameters (4), the
-    skin colour map's coordinates (2) and the sRGB tint of its material's exposure (1)."""
+    """(V, 10) float32 of every drawn vertex: linear colour (3), shading parameters (4), the
+    skin colour map's coordinates (2) and the linear tint of its material's exposure (1).
+
+    The colours are converted from sRGB here, once, rather than in the vertex shader of
+    every frame (``pow`` of three channels per vertex on the draw's front end)."""
     material = scene.materials.astype(np.int64)
     shading = np.array([MATERIAL_SHADING[name] for name in MATERIALS])[material]
     exposure = np.array([MATERIAL_EXPOSURE.get(name, 1.0) for name in MATERIALS])[material]
@@ -120,4 +123,5 @@ def static_attributes(scene: Scene) -> np.ndarray:
     shading[:, 0] *= exposure  # shadowed highlights ...
     shading[:, 3] *= exposure  # ... and rims too
     uvs = scene.uvs if scene.uvs is not None else np.full((scene.vertex_count, 2), -1.0)
-    return np.hstack([colors, shading, uvs, tint[:, None]]).astype(np.float32)
+    linear = np.asarray(colors, dtype=np.float64) ** 2.2
+    return np.hstack([linear, shading, uvs, exposure[:, None]]).astype(np.float32)

@@ -12,9 +12,9 @@ uniform mat4 u_head;            // the head's rigid turn about its pivot (head f
 uniform sampler2D u_positions;  // cm, the head's frame, one texel per vertex
 uniform sampler2D u_normals;    // unit, the head's frame
 in ivec2 in_texel;     // this vertex's texel (column, row)
-in vec3 in_color;      // sRGB
+in vec3 in_color;      // linear (converted from sRGB once, on the CPU)
 in vec4 in_material;   // specular strength, shininess, diffuse wrap, rim strength
-in vec3 in_map;        // the skin colour map's s, t; the sRGB tint of the exposure
+in vec3 in_map;        // the skin colour map's s, t; the linear tint of the exposure
 
 out vec3 v_position;   // camera space
 out vec3 v_normal;     // camera space
@@ -76,7 +76,7 @@ void main() {
     vec4 position = u_view * vec4(world_position, 1.0);
     v_position = position.xyz;
     v_normal = mat3(u_view) * world_normal;
-    v_albedo = pow(in_color, vec3(2.2));
+    v_albedo = in_color;
     // Open shells (the skin mask) can be seen from behind: light the side facing the camera.
     vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
 #ifdef EYE
@@ -93,7 +93,7 @@ void main() {
 #endif
 #ifdef SKIN_MAP
     v_uv = in_map.xy;
-    v_tint = pow(in_map.z, 2.2);
+    v_tint = in_map.z;
 #endif
     vec4 clip = u_projection * position;
 #ifdef THIN
