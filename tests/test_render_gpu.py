@@ -13,7 +13,7 @@ import trimesh
 from lipscript.errors import RenderError
 from lipscript.face.model import Face, RenderPart
 from lipscript.motion.basis import PoseBasis
-from lipscript.render import Renderer
+from lipscript.render import Renderer, gpu_pose
 from lipscript.render.scene import build_scene
 
 SIZE = (160, 120)
@@ -48,6 +48,28 @@ def test_gpu_positions_and_normals_match_the_cpu_formulas(synthetic_face):
     np.testing.assert_allclose(positions, expected, atol=2e-5)  # cm, float32
     angle = np.degrees(np.arccos(np.clip((normals * scene.vertex_normals(expected)).sum(1), -1, 1)))
     assert angle.max() < 0.05
+
+
+def test_each_texel_row_sums_only_the_columns_that_move_it(synthetic_face, monkeypatch):
+    """The posing pass runs a texel row at a time, each row summing the non-zero weights of
+    the columns that move one of its vertices: the positions are those of every column."""
+    monkeypatch.setattr(gpu_pose, "TEXEL_ROW", 64)  # the small face over many rows
+    rest = synthetic_face.rest_positions()
+    columns = []
+    for k, node in enumerate((0, len(rest) // 3, len(rest) // 2, len(rest) - 1)):
+        distance = np.linalg.norm(rest - rest[node], axis=1)
+        columns.append(np.where(distance < 1.5, 1.5 - distance, 0.0)[:, None] * (0.3, -0.2, 0.4 * k))
+    basis = PoseBasis(rest, np.array(columns), tuple(f"c{j}" for j in range(4)))
+    weights = np.array([0.8, -1.1, 0.0, 0.6])
+    expected = build_scene(synthetic_face).vertex_positions(basis.positions(weights)[0])
+    with Renderer(synthetic_face, size=SIZE) as r:
+        r.use_basis(basis)
+        rows = r._pose._moves_row  # (columns, texel rows)
+        assert rows.shape[1] > 4 and rows.any(axis=1).all() and not rows.all()
+        r.render_weights(np.ones(4))  # every row posed, then fewer columns in some
+        r.render_weights(weights)
+        positions, _ = r.posed_vertices()
+    np.testing.assert_allclose(positions, expected, atol=2e-5)  # cm, float32
 
 
 def test_weights_and_positions_draw_the_same_frame(synthetic_face):

@@ -67,7 +67,10 @@ class TexelLayout:
         return self.dynamic_rows * self.width
 
 
-def texel_layout(scene, width: int = TEXEL_ROW) -> TexelLayout:
+def texel_layout(scene, width: int | None = None) -> TexelLayout:
+    """Dynamic vertices first, then the static ones from the next whole row; ``width``
+    texels a row (None: :data:`TEXEL_ROW`)."""
+    width = TEXEL_ROW if width is None else width
     dynamic = np.flatnonzero(scene.dynamic)
     static = np.flatnonzero(~scene.dynamic)
     dynamic_rows = max(1, -(-len(dynamic) // width))
