@@ -54,17 +54,24 @@ def test_say_and_text_speak_the_paragraph_and_the_lips_close_for_every_bilabial(
     face, library = face_and_library
     clock = LipClock(prepare(talk.script, face=face, solved=library))
     rows = _closures_on_the_sound(speech, 30)
+    # Every millisecond of each bilabial and of each nasal vowel's inside (short of the
+    # ramps into a bilabial beside it), the clock evaluated once over all of them.
+    bilabial, nasal = [], []
     for index, (start, end, token, label, _) in enumerate(rows):
         times = np.arange(float(start), float(end), 0.001)
         if token.split(".")[0] in ("P", "B", "M"):
-            assert clock.closed(times).any(), (lang, index, label)
+            bilabial.append(((lang, index, label), times))
         if _nasal(label):
             after = rows[index + 1][2].split(".")[0] if index + 1 < len(rows) else "_"
             before = rows[index - 1][2].split(".")[0]
             lo = float(start) + (RAMP if before in ("P", "B", "M") else 0.0)
             hi = float(end) - (RAMP if after in ("P", "B", "M") else 0.0)
-            inside = times[(times >= lo) & (times < hi)]
-            assert not clock.closed(inside).any(), (lang, index, label)
+            nasal.append(((lang, index, label), times[(times >= lo) & (times < hi)]))
+    states = clock.closed_each([times for _, times in bilabial + nasal])
+    for (case, _), closed in zip(bilabial, states):
+        assert closed.any(), case
+    for (case, _), closed in zip(nasal, states[len(bilabial):]):
+        assert not closed.any(), case
     stops = stop_figures(clock, speech)
     if len(stops) >= 3:
         figures = summary(stops, [])

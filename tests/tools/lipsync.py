@@ -98,6 +98,16 @@ class LipClock:
     def closed(self, times) -> np.ndarray:
         return self.excess(times) <= CLOSED
 
+    def closed_each(self, runs) -> list[np.ndarray]:
+        """:meth:`closed` at each array of times of ``runs``, evaluated in one call: the
+        motion's curves cost some milliseconds a call besides their cost a sample, and a
+        paragraph's checks are a few hundred short runs (the same samples, fewer calls)."""
+        runs = [np.asarray(run, dtype=float).ravel() for run in runs]
+        if not runs:
+            return []
+        closed = self.closed(np.concatenate(runs)) if sum(map(len, runs)) else np.zeros(0, bool)
+        return np.split(closed, np.cumsum([len(run) for run in runs])[:-1])
+
     def frame_times(self) -> np.ndarray:
         return np.arange(self.frame_count) / self.rate
 
@@ -128,18 +138,24 @@ def stop_figures(clock: LipClock, speech) -> list[StopFigures]:
     out = []
     frames = clock.frame_times()
     phones = speech.phones
-    for found in closures(speech, BILABIAL_STOPS):
-        if found.onset is None:
-            continue
+    heard = [found for found in closures(speech, BILABIAL_STOPS) if found.onset is not None]
+    # Each stop's samples: 1 ms about its closure, the frames before its burst, and its
+    # midpoint with the frame showing it; the clock evaluates them all at once.
+    runs = []
+    for found in heard:
+        mid = 0.5 * (found.onset + found.burst)
+        shown = min(math.floor(mid * clock.rate + 1e-9), clock.frame_count - 1) / clock.rate
+        runs += [np.arange(found.onset - BEFORE, found.burst + AFTER, STEP),
+                 frames[(frames >= found.onset - BEFORE) & (frames <= found.burst)],
+                 np.array([mid, shown])]
+    states = clock.closed_each(runs)
+    for k, found in enumerate(heard):
         onset, burst = found.onset, found.burst
         mid = 0.5 * (onset + burst)
-        dense = np.arange(onset - BEFORE, burst + AFTER, STEP)
-        closed = clock.closed(dense)
-        near = frames[(frames >= onset - BEFORE) & (frames <= burst)]
+        (dense, near, _), (closed, near_closed, (mid_closed, frame_closed)) = (
+            runs[3 * k:3 * k + 3], states[3 * k:3 * k + 3])
         first = _closing(dense, closed, mid, burst)
-        frame_first = _closing(near, clock.closed(near), mid, burst) if len(near) else burst
-        shown = min(math.floor(mid * clock.rate + 1e-9), clock.frame_count - 1) / clock.rate
-        mid_closed, frame_closed = clock.closed([mid, shown])
+        frame_first = _closing(near, near_closed, mid, burst) if len(near) else burst
         following = phones[found.phone + 1] if found.phone + 1 < len(phones) else None
         opens = following is not None and following.phone is not None \
             and following.phone.symbol not in ("P", "B", "M")
@@ -155,10 +171,11 @@ def murmur_figures(clock: LipClock, speech) -> list[MurmurFigures]:
     """The figures of every /m/ of ``speech`` whose murmur's end is found (before a sound
     the lips open for)."""
     out = []
-    for found in murmurs(speech):
+    found_all = murmurs(speech)
+    runs = [np.arange(speech.phones[found.phone].start, found.end + AFTER, STEP)
+            for found in found_all]
+    for found, dense, closed in zip(found_all, runs, clock.closed_each(runs)):
         phone = speech.phones[found.phone]
-        dense = np.arange(phone.start, found.end + AFTER, STEP)
-        closed = clock.closed(dense)
         shut = np.flatnonzero(closed)
         if not len(shut):
             out.append(MurmurFigures(found.end, phone.start - found.end))
