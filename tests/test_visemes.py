@@ -343,7 +343,10 @@ def test_a_method_for_the_whole_library_is_seen_in_frames(face, library, solved,
     np.testing.assert_allclose(force.displacement("aa")[face.landmarks["outer.0"]],
                                solved.displacement("aa")[face.landmarks["outer.0"]], atol=1e-9)
     script = tmp_path / "a.lips"
-    script.write_text("a(0.3)\n")
+    # Linear interpolation: the frame shows the library's own "aa" pose, solved either way;
+    # the speech model would add its tongue-contact columns, solved afresh for each
+    # method's library (some 10 s of CPU a method) without telling the methods apart more.
+    script.write_text("@interp linear\na(0.3)\n")
     images = {}
     for method in ("min-force", "min-energy"):
         assert main(["frame", str(script), "--at", "0.1", "-o", str(tmp_path / f"{method}.png"),
