@@ -145,6 +145,7 @@ def _bomb(path, members: dict, size: int, name="displacements.npy", shape=None,
     needs no memory either."""
     import io
     import zipfile
+    import zlib
 
     header = io.BytesIO()
     shape = (size // 8,) if shape is None else shape
@@ -157,6 +158,11 @@ def _bomb(path, members: dict, size: int, name="displacements.npy", shape=None,
                 with archive.open(member + ".npy", "w") as stream:
                     np.lib.format.write_array(stream, np.asarray(array))
         with archive.open(name, "w", force_zip64=True) as stream:
+            if compression == zipfile.ZIP_DEFLATED and hasattr(stream, "_compressor"):
+                # Deflate's run-length strategy: the same stream of 2 MB for 2 GiB of zeros
+                # in a quarter of the default strategy's 10 s (still plain deflate: any
+                # reader inflates it alike). zipfile offers no strategy, hence its writer's.
+                stream._compressor = zlib.compressobj(9, zlib.DEFLATED, -15, 8, zlib.Z_RLE)
             stream.write(header.getvalue())
             zeros = bytes(min(size, 1 << 20))
             for _ in range(size // len(zeros)):
