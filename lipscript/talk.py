@@ -353,7 +353,8 @@ def aligned(samples, words, name: str, check_words: bool = True,
     under 150 ms, a stop's closure its own). ``warnings``, a list, receives the places
     where the evidence is weak (:class:`~lipscript.speech.align.Unmatched`: the check's
     warnings, :meth:`~lipscript.speech.align.Aligner.check`)."""
-    from .speech.align import AlignmentError, Mismatch, Unmatched, aligner, shown, spread_rest
+    from .speech.align import (AlignmentError, Mismatch, Unmatched, aligner, on_the_sound,
+                               shown, spread_rest)
 
     engine = aligner()
     duration = len(samples) / 16000
@@ -379,7 +380,7 @@ def aligned(samples, words, name: str, check_words: bool = True,
                                                     transcript))
         if warnings is not None:
             warnings.extend(weak)
-    return shown(alignment)
+    return on_the_sound(shown(alignment), samples)
 
 
 def _at(name, seconds: float) -> str:

@@ -645,6 +645,32 @@ def test_a_short_pause_is_no_rest_and_a_stops_silence_is_its_closure():
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("sentence, voice, rate, word", [
+    ("The boat rope snapped above the bay.", "en-us+m3", 170, 6),    # 'bay' was +286 ms
+    ("Peter picked a peck of pickled peppers.", "en-us+m3", 120, 5),  # 'pickled' +73
+    ("The birch canoe slid on the smooth planks.", "en-us", 120, 2),  # 'canoe' +63
+    ("It's easy to tell the depth of a well.", "en-us+m3", 120, 0),   # "It's" +185
+])
+def test_a_word_after_a_pause_that_holds_its_sound_starts_with_its_sound(
+        sentence, voice, rate, word, tmp_path):
+    """Slow espeak-ng speech whose sound the acoustic model took as a pause, squeezing the
+    word after it (or a stop's closure the pause took): the word starts within 50 ms of
+    its acoustic onset (the closure's start for a stop), as lipc align aligns a file."""
+    from lipscript.audio import read_pcm16
+
+    speech = synthesize(sentence, voice, rate)
+    path = write_wav(tmp_path / "s.wav",
+                     Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
+    samples, _ = read_pcm16(path, rate=SAMPLE_RATE, energy_frame=SAMPLE_RATE // 100)
+    alignment = aligned(samples, transcript_words(sentence), "x", check_words=False)
+    error = (alignment.words[word].start - word_onsets(speech)[word]) * 1000
+    assert abs(error) <= 50, error
+    starts = [w.start for w in alignment.words]
+    assert starts == sorted(starts) and all(
+        p.start <= q.start for w in alignment.words for p, q in zip(w.phones, w.phones[1:]))
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("sentence, voice", [
     ("Please put the paper bag back by the pump.", "en-us"),   # speech it lacked, 0.4 s
     ("My mother made a maple pie.", "en-us+m3"),                # 'maple' did not fit

@@ -850,6 +850,103 @@ def shown(alignment: Alignment, shortest: float = SHORTEST_REST) -> Alignment:
     return replace(alignment, words=tuple(words), pauses=tuple(kept))
 
 
+#: How far past a word's aligned start its sound's start is looked for (s, within its first
+#: phone): the acoustic model may put a stop's burst or a squeezed phone's end there.
+ONSET_REACH = 0.06
+#: A pause's own stretch of sound before a stop's closure, at least this long (s), is the
+#: word before's: the closure is heard and the stop starts with it.
+SOUND_BEFORE_CLOSURE = 0.05
+
+
+def on_the_sound(alignment: Alignment, samples: np.ndarray) -> Alignment:
+    """``alignment`` (as :func:`shown` makes it) with the start of each word after a pause
+    put where its sound starts, within the pause: at slow speech the acoustic model takes
+    stretches of a voice for silence and squeezes the word after into its shortest
+    phones (measured on espeak-ng at 120 words a minute: "bay" +286 ms, "apart" +183,
+    "makes" +156), and a stop after a pause begins with its closure's silence, which the
+    pause took ("canoe" +63 against the closure's start). Words whose first phone is
+    squeezed (:data:`SHORTEST_PHONE`), or is a stop, are moved: to the start of the last
+    quiet run (:func:`~lipscript.speech.closures.quiet_spans`) before their aligned start
+    for a stop with sound before it in the pause (the closure), else to where that run
+    ends (the sound starts); a pause with no quiet run is speech throughout. The word's
+    squeezed phones are spread over the stretch gained (by the duration model's inherent
+    durations); what is left of the pause, if under :data:`SHORTEST_REST` s, is the word
+    before's last sound held. ``samples``: (n,) at :data:`SAMPLE_RATE` Hz."""
+    words = list(alignment.words)
+    kept = []
+    starts = {round(w.start * 1000): k for k, w in enumerate(words)}
+    for pause in alignment.pauses:
+        after = starts.get(round(pause.end * 1000))
+        if after is None or not words[after].phones:
+            kept.append(pause)
+            continue
+        onset = _sounded_onset(samples, pause, words[after])
+        if onset is None:
+            kept.append(pause)
+            continue
+        words[after] = _started_at(words[after], onset)
+        before = after - 1
+        if onset - pause.start >= SHORTEST_REST - 1e-9 or before < 0:
+            if onset > pause.start + 1e-9:
+                kept.append(replace(pause, end=onset))
+            continue
+        last = replace(words[before].phones[-1], end=onset)
+        words[before] = replace(words[before], end=onset,
+                                phones=words[before].phones[:-1] + (last,))
+    return replace(alignment, words=tuple(words), pauses=tuple(kept))
+
+
+def _sounded_onset(samples: np.ndarray, pause: Pause, word: AlignedWord) -> float | None:
+    """Where ``word``, after ``pause``, starts in the sound (:func:`on_the_sound`), or None
+    to leave it (its first phone neither squeezed nor a stop, or no earlier start)."""
+    from .closures import quiet_spans
+
+    first = word.phones[0]
+    squeezed = first.end - first.start <= SHORTEST_PHONE + 1e-6
+    stop = first.symbol in STOP_PHONES
+    if not (squeezed or stop):
+        return None
+    reach = min(first.end, word.start + ONSET_REACH)
+    runs = quiet_spans(samples, SAMPLE_RATE, pause.start, reach)
+    runs = runs[runs[:, 0] < word.start]
+    # The pause's silence: a quiet run as long as a rest, or one from about its start (a
+    # tail of the word before may come first).
+    silent = runs[(runs[:, 1] - runs[:, 0] >= SHORTEST_REST - 1e-9)
+                  | (runs[:, 0] <= pause.start + SOUND_BEFORE_CLOSURE)]
+    if stop and len(runs) and runs[-1, 0] > pause.start + SOUND_BEFORE_CLOSURE \
+            and (not len(silent) or silent[-1, 1] < runs[-1, 0]):
+        onset = runs[-1, 0]   # sound, then the stop's closure
+    elif len(silent):
+        onset = silent[-1, 1]   # the pause's silence, then the word's sound
+    else:
+        onset = pause.start   # sound throughout the pause
+    onset = min(max(onset, pause.start), first.end - SHORTEST_PHONE)
+    return onset if abs(onset - word.start) > 0.5 / FRAME_RATE else None
+
+
+def _started_at(word: AlignedWord, onset: float) -> AlignedWord:
+    """``word`` starting at ``onset`` s: its squeezed first phones (each at
+    :data:`SHORTEST_PHONE`, up to the first that is not) spread over the stretch from
+    there to their end by the duration model's inherent durations; or, none squeezed,
+    its first phone starting there."""
+    from .durations import load_model
+
+    phones = list(word.phones)
+    count = 1
+    while count < len(phones) and \
+            phones[count - 1].end - phones[count - 1].start <= SHORTEST_PHONE + 1e-6:
+        count += 1
+    if phones[count - 1].end - phones[count - 1].start > SHORTEST_PHONE + 1e-6:
+        count = max(count - 1, 1)
+    segments = load_model().segments
+    weights = np.array([segments.get(p.symbol, (80.0, 50.0))[0] for p in phones[:count]])
+    bounds = onset + (phones[count - 1].end - onset) * np.concatenate(
+        [[0.0], np.cumsum(weights) / weights.sum()])
+    for k in range(count):
+        phones[k] = replace(phones[k], start=float(bounds[k]), end=float(bounds[k + 1]))
+    return replace(word, start=onset, phones=tuple(phones))
+
+
 def spread_rest(partial: Alignment, words) -> Alignment:
     """A whole alignment of ``words`` ((text, ARPAbet phones) each, all of the transcript)
     from ``partial``, the alignment of its first words (:attr:`Mismatch.partial`): the

@@ -200,3 +200,43 @@ def word_onsets(speech, level: np.ndarray | None = None) -> np.ndarray:
                 and before.phone.symbol in STOPS else -np.inf
             onsets[word] = max(heard[index], floor)
     return onsets
+
+
+#: Where a word after a pause starts in its sound (:func:`quiet_spans`): the band's level
+#: is quiet :data:`SILENCE_DB` below the loud level of the :data:`CONTEXT` s around and
+#: within :data:`SILENCE_DB` of its floor (its 5th percentile), as :func:`closures` finds a
+#: closure's silence (a murmur or a breathy fricative's tail is not silence), but never
+#: within :data:`ABOVE_FLOOR` dB of the floor (in 10 dB noise the floor, the noise, lies
+#: above the loud level less 25 dB).
+CONTEXT = 0.5
+ABOVE_FLOOR = 6.0
+#: Quiet runs shorter than this are dips within speech, s.
+SHORTEST_QUIET = 0.02
+
+
+def quiet_spans(samples: np.ndarray, rate: int, start: float, end: float
+                ) -> np.ndarray:
+    """(R, 2) the quiet runs (s, from the recording's start) between ``start`` and ``end``
+    s of ``samples`` ((N,) int16 or float in [-1, 1] at ``rate`` Hz): where the 1–8 kHz
+    band's level (:func:`band_level`) lies :data:`SILENCE_DB` below the loud level of the
+    :data:`CONTEXT` s around (its 95th percentile) and within :data:`SILENCE_DB` of its
+    floor (5th percentile), or at least within :data:`ABOVE_FLOOR` dB of the floor, for :data:`SHORTEST_QUIET` s at least. Only that stretch is filtered, so a
+    long recording costs no more per word than a short one."""
+    first = max(int((start - CONTEXT) * rate), 0)
+    last = min(int((end + CONTEXT) * rate), len(samples))
+    if last - first < 2 * round(WINDOW * rate):
+        return np.zeros((0, 2))
+    level = band_level(samples[first:last], rate)
+    offset = first / rate
+    loud, floor = np.percentile(level, [95, 5])
+    quiet = level < max(min(loud - SILENCE_DB, floor + SILENCE_DB), floor + ABOVE_FLOOR)
+    lo = max(int(round((start - offset) / STEP)), 0)
+    hi = min(int(round((end - offset) / STEP)), len(level))
+    if hi <= lo:
+        return np.zeros((0, 2))
+    runs = _runs(quiet[lo:hi]) + lo
+    runs = runs[runs[:, 1] - runs[:, 0] >= round(SHORTEST_QUIET / STEP)]
+    # A window centred on a sample hears sound half a window away: the run is that much
+    # shorter than the silence at each end (as :func:`closures` counts it).
+    edge = round(WINDOW / 2 / STEP)
+    return (runs + np.array([-edge, edge])) * STEP + offset
