@@ -26,7 +26,7 @@ from lipscript.speech.align import (SAMPLE_RATE, SHORT_WORDS, AlignmentError, al
 from lipscript.speech.closures import word_onsets
 from lipscript.speech.synth import synthesize
 from lipscript.talk import (LEAD_OUT, TranscriptText, _weak_message, align_script, aligned,
-                            transcript_words)
+                            transcript_variants, transcript_words)
 from lipscript.timeline import plan
 from lipscript.video import probe_video
 
@@ -205,7 +205,10 @@ def test_true_transcripts_of_synthesised_speech_pass_the_check(sentence, voice, 
                      Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
     words = transcript_words(sentence)
     samples = read_audio(path, SAMPLE_RATE).samples
-    alignment = aligned(samples, words, str(path))  # raises if refused
+    aligned(samples, words, str(path))  # raises if refused
+    # The check weighs the aligner's own segments (what aligned() returns is as the
+    # script shows them: its words moved onto their sound).
+    alignment = aligner().align(samples, words, variants=transcript_variants(words))
     assert aligner().unmatched(samples, alignment) == []
 
 
@@ -720,6 +723,35 @@ def test_a_content_word_left_out_or_replaced_is_an_error_or_a_warning_naming_it(
             continue
         assert any(set(w.words or (w.before - 1, w.before)) & near for w in warned), \
             (transcript, warned)
+
+
+@pytest.mark.slow
+def test_a_word_left_out_as_a_pause_over_its_sound_is_a_warning(tmp_path):
+    """"makes" left out of espeak-ng's sentence: the forced path takes its sound as a
+    pause, whose silence fits about as well as true pauses do (-23 against free phones);
+    the pause's sound (150 ms or more once the next word has its own) is speech the
+    transcript lacks: a warning between the words beside it, with its time."""
+    from lipscript.audio import read_pcm16
+
+    speech = synthesize("The juice of lemons makes fine punch.", "en-us+m3", 175)
+    path = write_wav(tmp_path / "s.wav",
+                     Audio(speech.samples.astype(np.float32) / 32768, speech.sample_rate))
+    samples, _ = read_pcm16(path, rate=SAMPLE_RATE, energy_frame=SAMPLE_RATE // 100)
+    words = transcript_words("The juice of lemons fine punch.")
+    warned: list = []
+    aligned(samples, words, "x", warnings=warned)
+    lacking = [w for w in warned if not w.words]
+    assert [w.before for w in lacking] == [4]
+    onsets = word_onsets(speech)
+    assert lacking[0].start <= onsets[4] + 0.05 and lacking[0].end >= onsets[5] - 0.05
+    assert re.fullmatch(r"x:\d\.\d\ds: warning: there may be speech from \d\.\d\d s to "
+                        r"\d\.\d\d s, after 'lemons' and before 'fine', that the transcript "
+                        r"lacks", _weak_message("x", words, lacking[0], None).splitlines()[0])
+    # The true transcript has no such pause.
+    warned = []
+    aligned(samples, transcript_words("The juice of lemons makes fine punch."), "x",
+            warnings=warned)
+    assert not [w for w in warned if not w.words]
 
 
 def test_no_word_check_never_refuses_even_without_a_path(utterances):

@@ -507,8 +507,9 @@ class Aligner:
         by :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples`` and
         of its :meth:`short_word_edits`. Errors: beyond :data:`REFUSAL` (and
         :data:`SHORT_WORD_REFUSAL`); warnings: beyond :data:`WARNING`, or any short-word
-        edit, but not an error's place (the evidence is weak: a word left out or said otherwise, or
-        a true word the model fits poorly). Where the short-word search heard another
+        edit, or a pause that holds sound (:func:`sounded_pauses`), but not an error's place
+        (the evidence is weak: a word left out or said otherwise, or a true word the model
+        fits poorly). Where the short-word search heard another
         short word at a place, the place names it."""
         fit = self.fit(samples, alignment)
         edits = self.short_word_edits(samples, alignment)
@@ -516,7 +517,8 @@ class Aligner:
         errors = _merged(mismatches(fit, alignment, **REFUSAL)
                          + mismatches(fit, alignment, edits, short=SHORT_WORD_REFUSAL))
         weak = _merged(mismatches(fit, alignment, **WARNING)
-                       + mismatches(fit, alignment, edits, short=np.inf))
+                       + mismatches(fit, alignment, edits, short=np.inf)
+                       + sounded_pauses(alignment, samples))
         weak = [r for r in weak if not any(_overlap(r, e) for e in errors)]
         named = [[replace(r, heard=heard.get(r.words, r.heard)) if not r.whole else r
                   for r in found] for found in (errors, weak)]
@@ -894,6 +896,32 @@ def on_the_sound(alignment: Alignment, samples: np.ndarray) -> Alignment:
         words[before] = replace(words[before], end=onset,
                                 phones=words[before].phones[:-1] + (last,))
     return replace(alignment, words=tuple(words), pauses=tuple(kept))
+
+
+def sounded_pauses(alignment: Alignment, samples: np.ndarray,
+                   least: float = SHORTEST_REST) -> list[Unmatched]:
+    """The pauses between words of ``alignment`` (the aligner's, as :meth:`Aligner.align`
+    made it) that hold at least ``least`` s of sound once :func:`on_the_sound` has given
+    the words after them theirs: speech the transcript lacks (:class:`Unmatched` with no
+    words). A word left out of a transcript is mostly aligned as a pause over its sound,
+    whose silence fits the acoustic model about as well as true pauses do on espeak-ng's
+    voices (-23 against free phones; true pauses to -24); its sound is not silence.
+    Measured (benchmarks/align.py) on the true transcripts and their content words left
+    out: see :data:`WARNING`."""
+    from .closures import quiet_spans
+
+    placed = on_the_sound(shown(alignment), samples)
+    found = []
+    for pause in placed.pauses:
+        after = next((w.index for w in placed.words if w.start >= pause.end - 1e-9), None)
+        if after is None or after == 0 or pause.end - pause.start < least:
+            continue
+        runs = np.clip(quiet_spans(samples, SAMPLE_RATE, pause.start, pause.end),
+                       pause.start, pause.end)
+        quiet = float(np.sum(runs[:, 1] - runs[:, 0])) if len(runs) else 0.0
+        if pause.end - pause.start - quiet >= least - 1e-9:
+            found.append(Unmatched((), pause.start, pause.end, before=after))
+    return found
 
 
 def _sounded_onset(samples: np.ndarray, pause: Pause, word: AlignedWord) -> float | None:
