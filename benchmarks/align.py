@@ -544,9 +544,14 @@ def refusals_and_detection(items) -> None:
     engine = aligner()
     before = after = warned = no_path = 0
     found = {"left out": [0, 0], "replaced": [0, 0]}
+    # The check's thresholds were chosen on the calibration set (--calibrate's split):
+    # [wrong reported, wrong, true warned, true] on it and on the rest, held out.
+    split = {"calibration": [0, 0, 0, 0], "held out": [0, 0, 0, 0]}
     audio = cpu = 0.0
     for index, (name, samples, text) in enumerate(items):
         words = transcript_words(text)
+        part = split["calibration" if name.startswith("librivox") or text in HARVARD[:12]
+                     else "held out"]
         try:
             old = engine.align(samples, words)
             began = time.process_time()
@@ -560,6 +565,8 @@ def refusals_and_detection(items) -> None:
         before += old_check(engine, samples, old)
         after += bool(errors)
         warned += bool(weak)
+        part[2] += bool(weak)
+        part[3] += 1
         if errors:
             print(f"  refused: {name} {text!r}: {errors[0]}")
         for kind, wrong in content_word_changes(text, index).items():
@@ -572,10 +579,15 @@ def refusals_and_detection(items) -> None:
                                          variants=transcript_variants(wrong_words))
             except AlignmentError:
                 found[kind][0] += 1   # no path: an error, at the first word not said
+                part[0] += 1
+                part[1] += 1
                 continue
             places = [r for group in engine.check(samples, alignment) for r in group]
-            found[kind][0] += any(r.whole or set(r.words or (r.before - 1, r.before)) & near
-                                  for r in places)
+            hit = any(r.whole or set(r.words or (r.before - 1, r.before)) & near
+                      for r in places)
+            found[kind][0] += hit
+            part[0] += hit
+            part[1] += 1
     print(f"true transcripts: {len(items)}; refused before {before + no_path}, after "
           f"{after + no_path} ({no_path} without a path); {warned} with a warning where the "
           f"evidence is weak; alignment, weak forms and the check {audio / max(cpu, 1e-9):.1f}x "
@@ -584,6 +596,11 @@ def refusals_and_detection(items) -> None:
     print("a content word left out or replaced, an error or a warning within a word of it: "
           + ", ".join(f"{kind} {hit}/{count}" for kind, (hit, count) in found.items())
           + f"; {100 * total[0] / max(total[1], 1):.1f} % (goal >= 90 %)")
+    print("  by set: " + "; ".join(
+        f"{key} {hit}/{count} ({100 * hit / max(count, 1):.1f} %), true warned {w}/{t}"
+        for key, (hit, count, w, t) in split.items())
+        + " (calibration: LibriVox and Harvard list 1; held out: praatio, list 2 and the "
+        "lipsync sentences)")
 
 
 def sound_onsets(quick: bool) -> None:

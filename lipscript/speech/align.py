@@ -900,21 +900,24 @@ def on_the_sound(alignment: Alignment, samples: np.ndarray) -> Alignment:
 
 def sounded_pauses(alignment: Alignment, samples: np.ndarray,
                    least: float = SHORTEST_REST) -> list[Unmatched]:
-    """The pauses between words of ``alignment`` (the aligner's, as :meth:`Aligner.align`
-    made it) that hold at least ``least`` s of sound once :func:`on_the_sound` has given
-    the words after them theirs: speech the transcript lacks (:class:`Unmatched` with no
-    words). A word left out of a transcript is mostly aligned as a pause over its sound,
-    whose silence fits the acoustic model about as well as true pauses do on espeak-ng's
-    voices (-23 against free phones; true pauses to -24); its sound is not silence.
-    Measured (benchmarks/align.py) on the true transcripts and their content words left
-    out: see :data:`WARNING`."""
+    """The pauses after a word of ``alignment`` (the aligner's, as :meth:`Aligner.align`
+    made it; between words or after the last) that hold at least ``least`` s of sound
+    (not :func:`~lipscript.speech.closures.quiet_spans`) once :func:`on_the_sound` has
+    given the words after them theirs: speech the transcript lacks (:class:`Unmatched`
+    with no words). A word left out of a transcript is mostly aligned as a pause over its
+    sound, whose silence fits the acoustic model about as well as true pauses do on
+    espeak-ng's voices ("makes" left out of "The juice of lemons makes fine punch": -23
+    against free phones; true pauses to -24); its sound is not silence. Measured
+    (benchmarks/align.py) on the true transcripts and their content words left out: see
+    :data:`WARNING`."""
     from .closures import quiet_spans
 
     placed = on_the_sound(shown(alignment), samples)
     found = []
     for pause in placed.pauses:
-        after = next((w.index for w in placed.words if w.start >= pause.end - 1e-9), None)
-        if after is None or after == 0 or pause.end - pause.start < least:
+        after = next((w.index for w in placed.words if w.start >= pause.end - 1e-9),
+                     len(placed.words))
+        if after == 0 or pause.end - pause.start < least:
             continue
         runs = np.clip(quiet_spans(samples, SAMPLE_RATE, pause.start, pause.end),
                        pause.start, pause.end)
