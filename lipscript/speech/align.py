@@ -129,10 +129,12 @@ SHORT_WORD_REFUSAL = -60
 #: A warning, where the evidence is weak, beyond these (:func:`mismatches`' keywords):
 #: more sensitive than the thresholds above, which were the errors' before. Measured
 #: (benchmarks/align.py) over the true transcripts above and 332 with one content word
-#: left out or replaced: 23 of 166 true ones get a warning (the words the model fits worst:
-#: that is where the mouth may be off too), 73.8 % of the wrong ones an error or a warning
+#: left out or replaced: 24 of 166 true ones get a warning (the words the model fits worst:
+#: that is where the mouth may be off too), 73.2 % of the wrong ones an error or a warning
 #: within a word of the change (on 140 of them: 75 %; the defaults 66 %; word -60, pair
-#: -35, evidence -200, pause -20: 81 %, with 30 true ones warned).
+#: -35, evidence -200, pause -20: 81 %, with 30 true ones warned). With the pauses that
+#: hold sound (:func:`sounded_pauses`) besides: 81.6 % (82.6 % held out, 79.6 % on the
+#: calibration set), 31 true ones warned.
 WARNING = {"word": -70, "pair": -40, "evidence": (-250, -250), "pause": -25}
 #: Words either side of a word whose median fit it is measured against.
 FIT_WINDOW = 12
@@ -900,24 +902,24 @@ def on_the_sound(alignment: Alignment, samples: np.ndarray) -> Alignment:
 
 def sounded_pauses(alignment: Alignment, samples: np.ndarray,
                    least: float = SHORTEST_REST) -> list[Unmatched]:
-    """The pauses after a word of ``alignment`` (the aligner's, as :meth:`Aligner.align`
-    made it; between words or after the last) that hold at least ``least`` s of sound
+    """The pauses between two words of ``alignment`` (the aligner's, as
+    :meth:`Aligner.align` made it) that hold at least ``least`` s of sound
     (not :func:`~lipscript.speech.closures.quiet_spans`) once :func:`on_the_sound` has
     given the words after them theirs: speech the transcript lacks (:class:`Unmatched`
     with no words). A word left out of a transcript is mostly aligned as a pause over its
     sound, whose silence fits the acoustic model about as well as true pauses do on
     espeak-ng's voices ("makes" left out of "The juice of lemons makes fine punch": -23
-    against free phones; true pauses to -24); its sound is not silence. Measured
-    (benchmarks/align.py) on the true transcripts and their content words left out: see
-    :data:`WARNING`."""
+    against free phones; true pauses to -24); its sound is not silence. The pause after
+    the last word is left out: there it is mostly the last word's clipped end (weighed
+    too, it warned 10 more of the 166 true transcripts for 3 more of the 332 wrong ones
+    found, none of them held out). Measured (benchmarks/align.py): see :data:`WARNING`."""
     from .closures import quiet_spans
 
     placed = on_the_sound(shown(alignment), samples)
     found = []
     for pause in placed.pauses:
-        after = next((w.index for w in placed.words if w.start >= pause.end - 1e-9),
-                     len(placed.words))
-        if after == 0 or pause.end - pause.start < least:
+        after = next((w.index for w in placed.words if w.start >= pause.end - 1e-9), None)
+        if after is None or after == 0 or pause.end - pause.start < least:
             continue
         runs = np.clip(quiet_spans(samples, SAMPLE_RATE, pause.start, pause.end),
                        pause.start, pause.end)
