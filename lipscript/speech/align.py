@@ -32,8 +32,11 @@ reports the edits its best path takes where the words there also fit worse than 
 What the check finds is an error only where the evidence is strong (:data:`REFUSAL`: past
 the worst true transcripts measured, so that a true transcript is not refused) and a
 warning where it is weak (:meth:`Aligner.check`). Each word may be any of its dictionary
-pronunciations (``variants``: the weak forms, "to" as T AH), the search choosing; and a
-pause under :data:`SHORTEST_REST` s is no rest in the script (:func:`shown`).
+pronunciations (``variants``: the weak forms, "to" as T AH), the search choosing; a
+pause under :data:`SHORTEST_REST` s is no rest in the script (:func:`shown`), and a word
+after a pause starts where its sound does (:func:`on_the_sound`: the model takes slow
+speech's stretches for silence); a pause between words that holds sound is a warning
+(:func:`sounded_pauses`: a word left out).
 
 Recordings longer than :data:`CHUNK_LONGEST` s are aligned in chunks of about
 :data:`CHUNK_SECONDS` s (:meth:`Aligner._align_chunked`), so memory stays bounded.

@@ -217,10 +217,11 @@ SHORTEST_QUIET = 0.02
 def quiet_spans(samples: np.ndarray, rate: int, start: float, end: float
                 ) -> np.ndarray:
     """(R, 2) the quiet runs (s, from the recording's start) between ``start`` and ``end``
-    s of ``samples`` ((N,) int16 or float in [-1, 1] at ``rate`` Hz): where the 1–8 kHz
-    band's level (:func:`band_level`) lies :data:`SILENCE_DB` below the loud level of the
-    :data:`CONTEXT` s around (its 95th percentile) and within :data:`SILENCE_DB` of its
-    floor (5th percentile), or at least within :data:`ABOVE_FLOOR` dB of the floor, for :data:`SHORTEST_QUIET` s at least. Only that stretch is filtered, so a
+    s of ``samples`` ((N,) int16 or float in [-1, 1] at ``rate`` Hz), each at least
+    :data:`SHORTEST_QUIET` s long: where the 1–8 kHz band's level (:func:`band_level`)
+    lies :data:`SILENCE_DB` below the loud level of the :data:`CONTEXT` s around (its
+    95th percentile) and within :data:`SILENCE_DB` of its floor (5th percentile), or at
+    least within :data:`ABOVE_FLOOR` dB of the floor. Only that stretch is filtered, so a
     long recording costs no more per word than a short one."""
     first = max(int((start - CONTEXT) * rate), 0)
     last = min(int((end + CONTEXT) * rate), len(samples))
