@@ -32,8 +32,11 @@ reports the edits its best path takes where the words there also fit worse than 
 What the check finds is an error only where the evidence is strong (:data:`REFUSAL`: past
 the worst true transcripts measured, so that a true transcript is not refused) and a
 warning where it is weak (:meth:`Aligner.check`). Each word may be any of its dictionary
-pronunciations (``variants``: the weak forms, "to" as T AH), the search choosing; and a
-pause under :data:`SHORTEST_REST` s is no rest in the script (:func:`shown`).
+pronunciations (``variants``: the weak forms, "to" as T AH), the search choosing; a
+pause under :data:`SHORTEST_REST` s is no rest in the script (:func:`shown`), and a word
+after a pause starts where its sound does (:func:`on_the_sound`: the model takes slow
+speech's stretches for silence); a pause between words that holds sound is a warning
+(:func:`sounded_pauses`: a word left out).
 
 Recordings longer than :data:`CHUNK_LONGEST` s are aligned in chunks of about
 :data:`CHUNK_SECONDS` s (:meth:`Aligner._align_chunked`), so memory stays bounded.
@@ -129,10 +132,12 @@ SHORT_WORD_REFUSAL = -60
 #: A warning, where the evidence is weak, beyond these (:func:`mismatches`' keywords):
 #: more sensitive than the thresholds above, which were the errors' before. Measured
 #: (benchmarks/align.py) over the true transcripts above and 332 with one content word
-#: left out or replaced: 23 of 166 true ones get a warning (the words the model fits worst:
-#: that is where the mouth may be off too), 73.8 % of the wrong ones an error or a warning
+#: left out or replaced: 24 of 166 true ones get a warning (the words the model fits worst:
+#: that is where the mouth may be off too), 73.2 % of the wrong ones an error or a warning
 #: within a word of the change (on 140 of them: 75 %; the defaults 66 %; word -60, pair
-#: -35, evidence -200, pause -20: 81 %, with 30 true ones warned).
+#: -35, evidence -200, pause -20: 81 %, with 30 true ones warned). With the pauses that
+#: hold sound (:func:`sounded_pauses`) besides: 81.6 % (82.6 % held out, 79.6 % on the
+#: calibration set), 31 true ones warned.
 WARNING = {"word": -70, "pair": -40, "evidence": (-250, -250), "pause": -25}
 #: Words either side of a word whose median fit it is measured against.
 FIT_WINDOW = 12
@@ -507,8 +512,9 @@ class Aligner:
         by :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples`` and
         of its :meth:`short_word_edits`. Errors: beyond :data:`REFUSAL` (and
         :data:`SHORT_WORD_REFUSAL`); warnings: beyond :data:`WARNING`, or any short-word
-        edit, but not an error's place (the evidence is weak: a word left out or said otherwise, or
-        a true word the model fits poorly). Where the short-word search heard another
+        edit, or a pause that holds sound (:func:`sounded_pauses`), but not an error's place
+        (the evidence is weak: a word left out or said otherwise, or a true word the model
+        fits poorly). Where the short-word search heard another
         short word at a place, the place names it."""
         fit = self.fit(samples, alignment)
         edits = self.short_word_edits(samples, alignment)
@@ -516,7 +522,8 @@ class Aligner:
         errors = _merged(mismatches(fit, alignment, **REFUSAL)
                          + mismatches(fit, alignment, edits, short=SHORT_WORD_REFUSAL))
         weak = _merged(mismatches(fit, alignment, **WARNING)
-                       + mismatches(fit, alignment, edits, short=np.inf))
+                       + mismatches(fit, alignment, edits, short=np.inf)
+                       + sounded_pauses(alignment, samples))
         weak = [r for r in weak if not any(_overlap(r, e) for e in errors)]
         named = [[replace(r, heard=heard.get(r.words, r.heard)) if not r.whole else r
                   for r in found] for found in (errors, weak)]
@@ -848,6 +855,132 @@ def shown(alignment: Alignment, shortest: float = SHORTEST_REST) -> Alignment:
             words[before] = replace(words[before], end=pause.end,
                                     phones=words[before].phones[:-1] + (last,))
     return replace(alignment, words=tuple(words), pauses=tuple(kept))
+
+
+#: How far past a word's aligned start its sound's start is looked for (s, within its first
+#: phone): the acoustic model may put a stop's burst or a squeezed phone's end there.
+ONSET_REACH = 0.06
+#: A pause's own stretch of sound before a stop's closure, at least this long (s), is the
+#: word before's: the closure is heard and the stop starts with it.
+SOUND_BEFORE_CLOSURE = 0.05
+
+
+def on_the_sound(alignment: Alignment, samples: np.ndarray) -> Alignment:
+    """``alignment`` (as :func:`shown` makes it) with the start of each word after a pause
+    put where its sound starts, within the pause: at slow speech the acoustic model takes
+    stretches of a voice for silence and squeezes the word after into its shortest
+    phones (measured on espeak-ng at 120 words a minute: "bay" +286 ms, "apart" +183,
+    "makes" +156), and a stop after a pause begins with its closure's silence, which the
+    pause took ("canoe" +63 against the closure's start). Words whose first phone is
+    squeezed (:data:`SHORTEST_PHONE`), or is a stop, are moved: to the start of the last
+    quiet run (:func:`~lipscript.speech.closures.quiet_spans`) before their aligned start
+    for a stop with sound before it in the pause (the closure), else to where that run
+    ends (the sound starts); a pause with no quiet run is speech throughout. The word's
+    squeezed phones are spread over the stretch gained (by the duration model's inherent
+    durations); what is left of the pause, if under :data:`SHORTEST_REST` s, is the word
+    before's last sound held. ``samples``: (n,) at :data:`SAMPLE_RATE` Hz."""
+    words = list(alignment.words)
+    kept = []
+    starts = {round(w.start * 1000): k for k, w in enumerate(words)}
+    for pause in alignment.pauses:
+        after = starts.get(round(pause.end * 1000))
+        if after is None or not words[after].phones:
+            kept.append(pause)
+            continue
+        onset = _sounded_onset(samples, pause, words[after])
+        if onset is None:
+            kept.append(pause)
+            continue
+        words[after] = _started_at(words[after], onset)
+        before = after - 1
+        if onset - pause.start >= SHORTEST_REST - 1e-9 or before < 0:
+            if onset > pause.start + 1e-9:
+                kept.append(replace(pause, end=onset))
+            continue
+        last = replace(words[before].phones[-1], end=onset)
+        words[before] = replace(words[before], end=onset,
+                                phones=words[before].phones[:-1] + (last,))
+    return replace(alignment, words=tuple(words), pauses=tuple(kept))
+
+
+def sounded_pauses(alignment: Alignment, samples: np.ndarray,
+                   least: float = SHORTEST_REST) -> list[Unmatched]:
+    """The pauses between two words of ``alignment`` (the aligner's, as
+    :meth:`Aligner.align` made it) that hold at least ``least`` s of sound
+    (not :func:`~lipscript.speech.closures.quiet_spans`) once :func:`on_the_sound` has
+    given the words after them theirs: speech the transcript lacks (:class:`Unmatched`
+    with no words). A word left out of a transcript is mostly aligned as a pause over its
+    sound, whose silence fits the acoustic model about as well as true pauses do on
+    espeak-ng's voices ("makes" left out of "The juice of lemons makes fine punch": -23
+    against free phones; true pauses to -24); its sound is not silence. The pause after
+    the last word is left out: there it is mostly the last word's clipped end (weighed
+    too, it warned 10 more of the 166 true transcripts for 3 more of the 332 wrong ones
+    found, none of them held out). Measured (benchmarks/align.py): see :data:`WARNING`."""
+    from .closures import quiet_spans
+
+    placed = on_the_sound(shown(alignment), samples)
+    found = []
+    for pause in placed.pauses:
+        after = next((w.index for w in placed.words if w.start >= pause.end - 1e-9), None)
+        if after is None or after == 0 or pause.end - pause.start < least:
+            continue
+        runs = np.clip(quiet_spans(samples, SAMPLE_RATE, pause.start, pause.end),
+                       pause.start, pause.end)
+        quiet = float(np.sum(runs[:, 1] - runs[:, 0])) if len(runs) else 0.0
+        if pause.end - pause.start - quiet >= least - 1e-9:
+            found.append(Unmatched((), pause.start, pause.end, before=after))
+    return found
+
+
+def _sounded_onset(samples: np.ndarray, pause: Pause, word: AlignedWord) -> float | None:
+    """Where ``word``, after ``pause``, starts in the sound (:func:`on_the_sound`), or None
+    to leave it (its first phone neither squeezed nor a stop, or no earlier start)."""
+    from .closures import quiet_spans
+
+    first = word.phones[0]
+    squeezed = first.end - first.start <= SHORTEST_PHONE + 1e-6
+    stop = first.symbol in STOP_PHONES
+    if not (squeezed or stop):
+        return None
+    reach = min(first.end, word.start + ONSET_REACH)
+    runs = quiet_spans(samples, SAMPLE_RATE, pause.start, reach)
+    runs = runs[runs[:, 0] < word.start]
+    # The pause's silence: a quiet run as long as a rest, or one from about its start (a
+    # tail of the word before may come first).
+    silent = runs[(runs[:, 1] - runs[:, 0] >= SHORTEST_REST - 1e-9)
+                  | (runs[:, 0] <= pause.start + SOUND_BEFORE_CLOSURE)]
+    if stop and len(runs) and runs[-1, 0] > pause.start + SOUND_BEFORE_CLOSURE \
+            and (not len(silent) or silent[-1, 1] < runs[-1, 0]):
+        onset = runs[-1, 0]   # sound, then the stop's closure
+    elif len(silent):
+        onset = silent[-1, 1]   # the pause's silence, then the word's sound
+    else:
+        onset = pause.start   # sound throughout the pause
+    onset = min(max(onset, pause.start), first.end - SHORTEST_PHONE)
+    return onset if abs(onset - word.start) > 0.5 / FRAME_RATE else None
+
+
+def _started_at(word: AlignedWord, onset: float) -> AlignedWord:
+    """``word`` starting at ``onset`` s: its squeezed first phones (each at
+    :data:`SHORTEST_PHONE`, up to the first that is not) spread over the stretch from
+    there to their end by the duration model's inherent durations; or, none squeezed,
+    its first phone starting there."""
+    from .durations import load_model
+
+    phones = list(word.phones)
+    count = 1
+    while count < len(phones) and \
+            phones[count - 1].end - phones[count - 1].start <= SHORTEST_PHONE + 1e-6:
+        count += 1
+    if phones[count - 1].end - phones[count - 1].start > SHORTEST_PHONE + 1e-6:
+        count = max(count - 1, 1)
+    segments = load_model().segments
+    weights = np.array([segments.get(p.symbol, (80.0, 50.0))[0] for p in phones[:count]])
+    bounds = onset + (phones[count - 1].end - onset) * np.concatenate(
+        [[0.0], np.cumsum(weights) / weights.sum()])
+    for k in range(count):
+        phones[k] = replace(phones[k], start=float(bounds[k]), end=float(bounds[k + 1]))
+    return replace(word, start=onset, phones=tuple(phones))
 
 
 def spread_rest(partial: Alignment, words) -> Alignment:
