@@ -123,17 +123,20 @@ def test_the_page_plays_the_audio_and_draws_the_face_as_lipc_frame(session, tmp_
     first, count = good["arrays"]["times"]
     times = np.frombuffer(served.preview.curves(str(good["number"])), "<f4")[first:first + count]
     at = float(times[int(0.4 * len(times))])
-    figures = {}
+    # The still frame (paused, scrubbing) and the lighter one drawn while playing.
+    figures, playing = {}, {}
     for view in ("front", "side", "three-quarter"):
-        drawn = page.snapshot(at, view)
         frame_png(served.preview.path, tmp_path / f"{view}.png", at=at, view=view)
         reference = np.asarray(Image.open(tmp_path / f"{view}.png").convert("RGB"))
-        assert drawn.shape == reference.shape
-        figures[view] = psnr(drawn, reference)
+        drawn, moving = page.snapshot(at, view), page.snapshot(at, view, playing=True)
+        assert drawn.shape == reference.shape == moving.shape
+        figures[view], playing[view] = psnr(drawn, reference), psnr(moving, reference)
         if _shots():
             Image.fromarray(np.hstack([drawn, reference])).save(_shots() / f"preview-vs-frame-{view}.png")
-    print(f"\npage vs lipc frame at {at:.3f} s: " + ", ".join(f"{v} {p:.1f} dB" for v, p in figures.items()))
-    assert min(figures.values()) >= PSNR_DB
+            Image.fromarray(np.hstack([moving, reference])).save(_shots() / f"preview-playing-vs-frame-{view}.png")
+    print(f"\npage vs lipc frame at {at:.3f} s: " + ", ".join(f"{v} {p:.1f} dB" for v, p in figures.items())
+          + "; playing: " + ", ".join(f"{v} {p:.1f} dB" for v, p in playing.items()))
+    assert min(figures.values()) >= PSNR_DB and min(playing.values()) >= PSNR_DB
     if _shots():
         page.run("window.lipc.snapshot(arguments[0], 'three-quarter');", at)
         page.screenshot(_shots() / "preview-page.png")
@@ -232,8 +235,13 @@ def test_playback_frame_rate_in_headless_chromium(session):
           f"median {np.median(intervals):.1f} ms, 95th percentile {np.percentile(intervals, 95):.1f} ms")
     if _shots():
         (_shots() / "preview-fps.txt").write_text(f"{fps:.1f}\n")
-    if fps < FPS:  # the goal is not met here: recorded, not hidden (docs/preview.md "Measured")
-        pytest.xfail(f"playback at {fps:.1f} fps, below {FPS:g}, in headless Chromium's software GL")
+    # The goal on a machine with a core to spare; on a saturated one (the load above its
+    # cores: the figure is the machine's, not the page's) only that playback drew frames.
+    load, cores = os.getloadavg()[0], os.cpu_count() or 1
+    if load > cores:
+        print(f"playback: load average {load:.1f} on {cores} cores: goal {FPS:g} fps not asserted")
+        return
+    assert fps >= FPS
 
 
 def test_a_60_s_script_updates_within_a_second(session, tmp_path):

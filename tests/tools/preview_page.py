@@ -75,10 +75,14 @@ class Page:
 
         options = webdriver.ChromeOptions()
         options.binary_location = CHROMIUM
+        # Headless Chromium's own choice on a machine without a GPU: WebGL in SwiftShader,
+        # the page composited and rasterised in software. (--use-angle=swiftshader would
+        # make SwiftShader the "GPU" for compositing and raster too: the whole 1280x900
+        # page through it every frame, less than half the frame rate.)
         for argument in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage",
                          f"--window-size={WINDOW[0]},{WINDOW[1]}", "--hide-scrollbars",
                          "--autoplay-policy=no-user-gesture-required",
-                         "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+                         "--enable-unsafe-swiftshader",
                          "--disable-background-timer-throttling", "--mute-audio"):
             options.add_argument(argument)
         self.driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
@@ -109,12 +113,14 @@ class Page:
                 raise AssertionError(f"timed out waiting for: {condition}")
             time.sleep(0.05)
 
-    def snapshot(self, at: float, view: str = "front"):
-        """(H, W, 3) uint8: the face drawn by the page at ``at`` s in ``view``."""
+    def snapshot(self, at: float, view: str = "front", playing: bool = False):
+        """(H, W, 3) uint8: the face drawn by the page at ``at`` s in ``view``: the still
+        frame, or (``playing``) the lighter one playback draws."""
         import numpy as np
         from PIL import Image
 
-        url = self.run("return window.lipc.snapshot(arguments[0], arguments[1]);", at, view)
+        url = self.run("return window.lipc.snapshot(arguments[0], arguments[1], arguments[2]);",
+                       at, view, playing)
         data = base64.b64decode(url.split(",", 1)[1])
         return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"))
 

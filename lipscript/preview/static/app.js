@@ -42,7 +42,7 @@ async function loadCurves(good) {
 
 // -- the face ----------------------------------------------------------------------------
 const canvas = $('face');
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
 renderer.setPixelRatio(1);
 renderer.outputColorSpace = THREE.LinearSRGBColorSpace;  // the shader writes sRGB itself
 const scene = new THREE.Scene();
@@ -70,6 +70,23 @@ varying vec3 v_albedo;
 varying vec3 v_diffuse;
 `;
 
+// The sharp terms (rim, highlight) and the gamma, per fragment for a still frame, per vertex
+// (PLAYING) while the page plays: SwiftShader's cost is in the fragments, so playback
+// draws with a fragment shader that only writes the interpolated colour.
+const SHARP = `
+vec3 lit(vec3 n, vec3 position, vec3 albedo, vec3 diffuse) {
+  vec3 v = normalize(-position);
+  float edge = 1.0 - max(dot(n, v), 0.0);
+  float rim = edge * edge * edge * max(dot(n, RIM_DIR) + 0.4, 0.0) * u_material.w;
+  vec3 h = normalize(KEY_DIR + v);
+  float shininess = u_material.y;
+  float highlight = pow(max(dot(n, h), 0.0), shininess) * (shininess + 8.0) * 0.0398
+                    * max(dot(n, KEY_DIR), 0.0);
+  vec3 color = albedo * diffuse + RIM_RGB * rim * mix(albedo, vec3(1.0), 0.5)
+             + u_material.x * highlight * KEY_RGB;
+  return pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2));
+}`;
+
 const VERTEX = `
 #include <common>
 #include <color_pars_vertex>
@@ -84,6 +101,10 @@ vec3 soft_light(vec3 n, float wrap) {
   vec3 ambient = mix(GROUND_RGB, SKY_RGB, 0.5 + 0.5 * n.y);
   return key + fill + ambient;
 }
+#ifdef PLAYING
+varying vec3 v_color;
+${SHARP}
+#endif
 vec3 to_srgb(vec3 c) {  // the .glb's linear colours back to the sRGB the renderer reads
   return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
 }
@@ -100,34 +121,36 @@ void main() {
   v_albedo = pow(to_srgb(vColor.rgb), vec3(2.2)) * u_exposure;
   vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
   v_diffuse = soft_light(n, u_material.z);
+#ifdef PLAYING
+  v_color = lit(n, v_position, v_albedo, v_diffuse);
+#endif
   gl_Position = projectionMatrix * mv;
 }`;
 
 const FRAGMENT = `
 ${LIGHTS}
+#ifdef PLAYING
+varying vec3 v_color;
+void main() { gl_FragColor = vec4(v_color, 1.0); }
+#else
+${SHARP}
 void main() {
   vec3 n = normalize(v_normal);
   if (!gl_FrontFacing) n = -n;
-  vec3 v = normalize(-v_position);
-  float edge = 1.0 - max(dot(n, v), 0.0);
-  float rim = edge * edge * edge * max(dot(n, RIM_DIR) + 0.4, 0.0) * u_material.w;
-  vec3 h = normalize(KEY_DIR + v);
-  float shininess = u_material.y;
-  float highlight = pow(max(dot(n, h), 0.0), shininess) * (shininess + 8.0) * 0.0398
-                    * max(dot(n, KEY_DIR), 0.0);
-  vec3 color = v_albedo * v_diffuse + RIM_RGB * rim * mix(v_albedo, vec3(1.0), 0.5)
-             + u_material.x * highlight * KEY_RGB;
-  gl_FragColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
-}`;
+  gl_FragColor = vec4(lit(n, v_position, v_albedo, v_diffuse), 1.0);
+}
+#endif`;
 
+// Per mesh, its two materials: [still, playing] (the PLAYING define: lit per vertex).
 function shaded(material, shading) {
   const name = material.name in shading ? material.name : 'skin';
-  return new THREE.ShaderMaterial({
+  const uniforms = { u_material: { value: new THREE.Vector4(...shading[name]) },
+                     u_exposure: { value: material.color ? material.color.r : 1.0 } };
+  const made = (defines) => new THREE.ShaderMaterial({
     vertexShader: VERTEX, fragmentShader: FRAGMENT, vertexColors: true,
-    side: THREE.DoubleSide,
-    uniforms: { u_material: { value: new THREE.Vector4(...shading[name]) },
-                u_exposure: { value: material.color ? material.color.r : 1.0 } },
+    side: THREE.DoubleSide, uniforms, defines,
   });
+  return [made({}), made({ PLAYING: '' })];
 }
 
 // The morph targets are blended here, on the CPU, for the targets that move at the instant
@@ -161,10 +184,13 @@ async function loadFace(good) {
   state.root = gltf.scene;
   state.meshes = [];
   state.gazeNodes = [];
+  state.shadedNodes = [];   // [mesh, [still, playing]]
   const seen = new Map();  // the skin's two primitives share one geometry's attributes
   gltf.scene.traverse((node) => {
     if (node.isMesh) {
-      node.material = shaded(node.material, good.shading);
+      const materials = shaded(node.material, good.shading);
+      node.material = materials[0];
+      state.shadedNodes.push([node, materials]);
       node.frustumCulled = false;
       if (node.morphTargetInfluences) {
         const key = node.geometry.attributes.position;
@@ -238,16 +264,40 @@ function pose(t) {
   for (const node of state.gazeNodes) turn(node, good.gazeArray, a, b, s);
 }
 
+// A still frame (paused, scrubbing, a snapshot): the full shading, 4x multisampled into
+// `still`, resolved and copied to the canvas. While playing: lit per vertex, one sample a
+// pixel, straight to the canvas: SwiftShader (a browser without a GPU) draws that at
+// several times the rate (docs/preview.md "Measured" has both frames' PSNR).
+let still = null;
+function render(playing) {
+  for (const [node, materials] of state.shadedNodes) node.material = materials[playing ? 1 : 0];
+  if (playing) { renderer.render(scene, camera); return; }
+  const [w, h] = state.good.size;
+  if (!still || still.width !== w || still.height !== h) {
+    if (still) still.dispose();
+    still = new THREE.WebGLRenderTarget(w, h, { samples: 4 });
+  }
+  renderer.setRenderTarget(still);
+  renderer.render(scene, camera);   // (three.js resolves the samples into still's texture)
+  renderer.setRenderTarget(null);
+  const gl = renderer.getContext();
+  gl.bindFramebuffer(gl.READ_FRAMEBUFFER, renderer.properties.get(still).__webglFramebuffer);
+  gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
+  gl.blitFramebuffer(0, 0, w, h, 0, 0, w, h, gl.COLOR_BUFFER_BIT, gl.NEAREST);
+  renderer.resetState();
+}
+
 let drawnKey = '';
-function draw(t, force = false) {
+function draw(t, force = false, playing = state.playing && !force) {
   if (!state.good || state.glbKey !== state.good.glb) return;
-  // A still page draws nothing new: only a new instant, version or view is drawn.
-  const key = `${t}|${state.good.number}|${state.view}`;
+  // A still page draws nothing new: only a new instant, version, view or quality is drawn
+  // (a pause redraws the last instant with the full shading).
+  const key = `${t}|${state.good.number}|${state.view}|${playing}`;
   if (key === drawnKey && !force) return;
   drawnKey = key;
   pose(t);
   useCamera(state.good, state.view);
-  renderer.render(scene, camera);
+  render(playing);
   const number = state.good.number;
   if (state.drawnNumber !== number) {
     state.drawnNumber = number;
@@ -575,14 +625,24 @@ $('video').onclick = () => exportFile('video');
 // Hooks for the tests: the same functions the buttons call.
 Object.assign(state, {
   play, pause, seek, setSpeed, setView, refresh, exportFile, now,
-  snapshot(t, view) { setView(view); pause(); seek(t); draw(t, true); return canvas.toDataURL('image/png'); },
+  // The frame drawn at t in view, a PNG data URL: the still frame, or (playing) the one
+  // playback draws.
+  snapshot(t, view, playing = false) {
+    setView(view); pause(); seek(t); draw(t, true, playing);
+    return canvas.toDataURL('image/png');
+  },
   timelineX: (t) => xOf(t),
-  // ms spent posing and drawing one instant (the frame rate's two parts)
+  // ms spent posing and drawing one instant, [pose, still frame, playing frame] (a pixel
+  // read back waits for the GPU: WebGL's finish() does not)
   timing(t) {
+    const gl = renderer.getContext(), pixel = new Uint8Array(4);
+    const done = () => gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+    done();
     const t0 = performance.now(); pose(t); const t1 = performance.now();
-    useCamera(state.good, state.view); renderer.render(scene, camera);
-    renderer.getContext().finish();
-    return [t1 - t0, performance.now() - t1];
+    useCamera(state.good, state.view);
+    render(false); done(); const t2 = performance.now();
+    render(true); done();
+    return [t1 - t0, t2 - t1, performance.now() - t2];
   },
 });
 
