@@ -216,6 +216,30 @@ def test_a_drag_on_the_timeline_rewrites_that_phones_duration_alone(session):
     path.write_text(before)
 
 
+def test_the_timeline_zooms_until_the_phones_labels_fit(session):
+    served, page = session
+    page.run("window.lipc.pause(); window.lipc.seek(3.0);")
+    # The share of the spoken phones whose label fits between their boundaries.
+    fits = ("const l = window.lipc, g = document.getElementById('timeline').getContext('2d'); "
+            "g.font = '11px system-ui, sans-serif'; const ph = l.good.phones.filter(p => p.phoneme !== '_' "
+            "&& p.start >= l.span()[0] && p.end <= l.span()[1]); "
+            "return ph.filter(p => l.timelineX(p.end) - l.timelineX(p.start) >= g.measureText(p.label).width + 3)"
+            ".length / ph.length;")
+    whole, (_, duration) = page.run(fits), page.run("return window.lipc.span();")
+    for _ in range(6):
+        page.driver.find_element("id", "zoom-in").click()
+    start, end = page.run("return window.lipc.span();")
+    zoomed = page.run(fits)
+    print(f"\nphone labels that fit: whole {duration:.1f} s {whole:.0%}, zoomed to {end - start:.2f} s {zoomed:.0%}")
+    assert start <= 3.0 <= end and end - start == pytest.approx(duration / 1.5 ** 6, rel=1e-6)
+    assert zoomed >= 0.9 > whole
+    if _shots():
+        page.screenshot(_shots() / "preview-zoomed.png")
+    for _ in range(7):
+        page.driver.find_element("id", "zoom-out").click()
+    assert page.run("return window.lipc.span();") == pytest.approx([0.0, duration])
+
+
 def test_playback_frame_rate_in_headless_chromium(session):
     served, page = session
     page.run("window.lipc.setView('front'); window.lipc.seek(0.5); window.lipc.play();")

@@ -24,6 +24,7 @@ const state = {
   diagnostics: null,
   waveform: null,      // per-pixel peaks of the audio
   drag: null,
+  zoomed: null,        // the timeline's window [from, to] s, or null: the whole script
 };
 window.lipc = state;   // read by the tests (tests/test_preview_browser.py)
 
@@ -413,8 +414,32 @@ const timeline = $('timeline');
 const LANES = { wave: [0, 70], words: [72, 96], phones: [98, 146] };
 const GRAB_PX = 5;
 
-function xOf(t) { return 8 + (timeline.width - 16) * t / Math.max(duration(), 1e-6); }
-function tOf(x) { return (x - 8) / (timeline.width - 16) * duration(); }
+// The timeline's window, [from, to] s: the whole script, or a zoom into it (wheel, + / -).
+const ZOOM_STEP = 1.5, NARROWEST_S = 0.25;
+function span() {
+  const d = duration();
+  if (!state.zoomed) return [0, Math.max(d, 1e-6)];
+  const width = Math.min(state.zoomed[1] - state.zoomed[0], d);
+  const from = Math.max(0, Math.min(state.zoomed[0], d - width));
+  return [from, from + Math.max(width, 1e-6)];
+}
+function xOf(t) { const [a, b] = span(); return 8 + (timeline.width - 16) * (t - a) / (b - a); }
+function tOf(x) { const [a, b] = span(); return a + (x - 8) / (timeline.width - 16) * (b - a); }
+// Zoom by factor (< 1: in) keeping the instant `at` where it is on screen.
+function zoom(factor, at = now()) {
+  const [a, b] = span(), d = duration();
+  const width = Math.max(NARROWEST_S, Math.min(d, (b - a) * factor));
+  if (width >= d) { state.zoomed = null; return; }
+  const from = at - (at - a) * width / (b - a);
+  state.zoomed = [Math.max(0, Math.min(from, d - width)), 0];
+  state.zoomed[1] = state.zoomed[0] + width;
+}
+// While playing, a zoomed window pages along with the play head.
+function follow(t) {
+  if (!state.zoomed) return;
+  const [a, b] = span();
+  if (t < a || t > b) state.zoomed = [t - 0.1 * (b - a), t + 0.9 * (b - a)];
+}
 
 async function loadAudio(url) {
   if (!url) { audio.removeAttribute('src'); state.waveform = null; return; }
@@ -435,7 +460,7 @@ async function loadAudio(url) {
 // Per pixel column, the lowest and highest sample under it: computed once per width and
 // duration, not per frame (a minute of sound is millions of samples).
 function wavePeaks() {
-  const wave = state.waveform, key = `${timeline.width}|${duration()}`;
+  const wave = state.waveform, key = `${timeline.width}|${span()}`;
   if (wave.key === key) return wave.peaks;
   const peaks = new Float32Array(2 * timeline.width);
   for (let x = 8; x < timeline.width - 8; x++) {
@@ -462,7 +487,8 @@ function drawWave(g) {
 let timelineKey = '';
 function drawTimeline(t) {
   const width = timeline.clientWidth;
-  const key = `${t}|${width}|${state.good && state.good.number}|${JSON.stringify(state.drag)}|${state.selection}|${state.loop}|${!!state.waveform}`;
+  if (state.playing) follow(t);
+  const key = `${t}|${width}|${span()}|${state.good && state.good.number}|${JSON.stringify(state.drag)}|${state.selection}|${state.loop}|${!!state.waveform}`;
   if (key === timelineKey) return;
   timelineKey = key;
   if (timeline.width !== width) { timeline.width = width; }
@@ -531,6 +557,10 @@ timeline.addEventListener('pointermove', (event) => {
   if (drag.kind === 'select') state.selection = [Math.min(drag.from, t), Math.max(drag.from, t)];
   if (drag.kind === 'retime') drag.end = Math.max(t, state.good.phones[drag.index].start + 0.01);
 });
+timeline.addEventListener('wheel', (event) => {
+  event.preventDefault();
+  zoom(event.deltaY < 0 ? 1 / ZOOM_STEP : ZOOM_STEP, tOf(event.offsetX));
+}, { passive: false });
 timeline.addEventListener('pointerup', () => {
   const drag = state.drag;
   state.drag = null;
@@ -609,9 +639,13 @@ function setView(view) {
 for (const b of document.querySelectorAll('#views button')) b.onclick = () => setView(b.dataset.view);
 for (const b of document.querySelectorAll('#speeds button')) b.onclick = () => setSpeed(+b.dataset.speed);
 $('play').onclick = () => (state.playing ? pause() : play());
+$('zoom-in').onclick = () => zoom(1 / ZOOM_STEP);
+$('zoom-out').onclick = () => zoom(ZOOM_STEP);
 $('loop').onclick = () => { state.loop = !state.loop; $('loop').classList.toggle('on', state.loop); };
 document.addEventListener('keydown', (event) => {
   if (event.code === 'Space') { event.preventDefault(); state.playing ? pause() : play(); }
+  if (event.key === '+' || event.key === '=') zoom(1 / ZOOM_STEP);
+  if (event.key === '-') zoom(ZOOM_STEP);
 });
 async function exportFile(kind) {
   $('note').textContent = kind === 'still' ? 'lipc frame…' : 'lipc compile… (this takes a while)';
@@ -624,7 +658,7 @@ $('video').onclick = () => exportFile('video');
 
 // Hooks for the tests: the same functions the buttons call.
 Object.assign(state, {
-  play, pause, seek, setSpeed, setView, refresh, exportFile, now,
+  play, pause, seek, setSpeed, setView, refresh, exportFile, now, zoom, span,
   // The frame drawn at t in view, a PNG data URL: the still frame, or (playing) the one
   // playback draws.
   snapshot(t, view, playing = false) {
