@@ -182,6 +182,7 @@ def test_a_drag_on_the_timeline_rewrites_that_phones_duration_alone(session):
     path = served.preview.path
     before = path.read_text()
     phones = served.preview.state()["good"]["phones"]
+    duration = served.preview.state()["good"]["plan"]["video_duration"]
     index, phone = next((k, p) for k, p in enumerate(phones)
                         if p["retime"] and p["phoneme"] != "_" and p["start"] > 3.0
                         and p["end"] - p["start"] > 0.06)
@@ -214,6 +215,9 @@ def test_a_drag_on_the_timeline_rewrites_that_phones_duration_alone(session):
     assert seconds == pytest.approx(phone["end"] - phone["start"] + dx * seconds_per_px, abs=0.011)
     assert check_files([str(path)], out=sys.stdout, err=sys.stderr) == 0
     path.write_text(before)
+    # The next tests start from the script as it was, on screen.
+    page.wait_for("return window.lipc.good.plan.video_duration === arguments[0] "
+                  "&& window.lipc.good.window === null;", 30, duration)
 
 
 def test_the_timeline_zooms_until_the_phones_labels_fit(session):
