@@ -144,16 +144,6 @@ def test_recognised_video_agrees_with_the_true_transcripts():
     assert min(shares) >= 0.72 and np.mean(shares) >= 0.80, shares
 
 
-def with_noise(samples, snr_db: float, seed: int = 1):
-    """``samples`` plus seeded white noise ``snr_db`` below the speech's power (between its
-    first and last sample above 1e-3, as benchmarks/align.py adds it)."""
-    speech = np.flatnonzero(np.abs(samples) > 1e-3)
-    power = float(np.mean(samples[speech[0]:speech[-1]].astype(np.float64) ** 2))
-    noise = np.random.default_rng(seed).normal(0, np.sqrt(power / 10 ** (snr_db / 10)),
-                                               len(samples))
-    return np.clip(samples + noise, -1, 1).astype(np.float32)
-
-
 def test_the_enhancer_leaves_clean_recordings_as_they_are():
     for name in ("praatio-bobby.flac", "librivox-0930.flac"):
         samples = flac(name)
@@ -163,12 +153,13 @@ def test_the_enhancer_leaves_clean_recordings_as_they_are():
 
 
 @pytest.mark.slow
-def test_the_enhancer_takes_white_noise_out_of_speech():
+def test_the_enhancer_takes_white_noise_out_of_speech(benchmark_module):
     """At 10 dB SNR of white noise, the enhanced recording is 6 dB or more closer to the
     clean one (measured 7.2 dB on praatio's bobby), the same length, and 10 dB or more
     quieter where the clean one is quiet (frames 20 dB below its mean)."""
     clean = flac("praatio-bobby.flac").astype(np.float64)
-    noisy = with_noise(clean.astype(np.float32), 10)
+    # White noise as benchmarks/align.py adds it (seeded, over the speech's power).
+    noisy = benchmark_module("align").with_noise(clean.astype(np.float32), 10, seed=1)
     assert estimated_snr(noisy) < NOISY_BELOW
     enhanced = log_mmse(noisy)
     assert enhanced.shape == noisy.shape and enhanced.dtype == np.float32
@@ -188,11 +179,11 @@ def test_the_enhancer_takes_white_noise_out_of_speech():
 
 
 @pytest.mark.slow
-def test_recognised_video_in_noise_agrees_with_the_true_transcripts():
+def test_recognised_video_in_noise_agrees_with_the_true_transcripts(benchmark_module):
     """At 10 dB SNR of white noise the enhancer lets the recogniser hear LibriVox 0880's
     words ("he has not an illness those young man"; without it "he helped build those
     young man", 64 % of frames)."""
-    samples = with_noise(flac("librivox-0880.flac"), 10)
+    samples = benchmark_module("align").with_noise(flac("librivox-0880.flac"), 10, seed=1)
     heard = heard_words(recognizer().recognize(samples))
     assert agreement(samples, REAL[0][1], heard) >= 0.8
     assert [w for w, _ in heard][-3:] == ["those", "young", "man"]

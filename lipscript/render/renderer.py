@@ -35,7 +35,7 @@ from .occlusion import (BOX_CORNERS, BOX_TRIANGLES, in_front_of_near_plane, rest
                         vertex_boxes, weight_boxes)
 from .quality import quality_settings
 from .scene import build_scene
-from ..motion.rigid import CHANNELS, head_pivot, head_transform, turned_points
+from ..motion.rigid import CHANNELS, HEAD_RANGE_DEG, head_pivot, head_transform, turned_points
 
 SHADER_DIR = Path(__file__).resolve().parent / "shaders"
 
@@ -679,7 +679,10 @@ class Renderer:
         rectangle of the box that holds every drawn mesh in the slot's pose (the blocks'
         boxes, :mod:`.occlusion`), grown by the filter's slack, within the rectangle of any
         pose (:func:`.camera.screen_rectangles` of the framed set). Outside it the frame
-        is the background, which the filter leaves as it is."""
+        is the background, which the filter leaves as it is. A head turned past the range
+        :data:`~lipscript.motion.rigid.HEAD_RANGE_DEG` (an imported or written rigid row) is
+        not held by that rectangle: its own box's rectangle alone."""
+        beyond = np.abs(self._rows[slot][:3]).max() > HEAD_RANGE_DEG
         boxes = self._boxes[slot][[i for i, b in enumerate(self._scene.blocks) if b.count]]
         union = np.array([[boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)]])
         corners = (union[0, 0] + BOX_CORNERS * (union[0, 1] - union[0, 0]))
@@ -690,6 +693,9 @@ class Renderer:
                 continue
             (x, y, width, height), = screen_rectangles([camera], corners, self.size,
                                                        _FILTER_SLACK)
+            if beyond:
+                rectangles.append((x, y, width, height))
+                continue
             low = np.maximum((x, y), any_pose[:2])
             high = np.minimum((x + width, y + height),
                               (any_pose[0] + any_pose[2], any_pose[1] + any_pose[3]))

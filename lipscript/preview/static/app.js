@@ -157,24 +157,69 @@ function shaded(material, shading) {
 // The morph targets are blended here, on the CPU, for the targets that move at the instant
 // (a few dozen of the face's few hundred): three.js's own morphing loops over every target
 // for every vertex in the vertex shader, seconds a frame on a software GL (SwiftShader).
-// Per geometry: its rest positions and normals, and per target that moves it its offsets.
+// Per geometry: its rest positions and normals, and per target that moves it the vertices
+// it moves with their offsets (most targets move a small part of a mesh: the tongue's, the
+// lids', one lip region's), so a frame adds only those and uploads only the span they touch.
+function sparseOffsets(d) {
+  const vertices = d.length / 3, index = new Uint32Array(vertices);
+  let count = 0;
+  for (let v = 0; v < vertices; v++) {
+    if (d[3 * v] !== 0 || d[3 * v + 1] !== 0 || d[3 * v + 2] !== 0) index[count++] = v;
+  }
+  if (count === 0) return null;
+  const at = index.slice(0, count), values = new Float32Array(3 * count);
+  for (let i = 0; i < count; i++) {
+    const o = 3 * at[i];
+    values[3 * i] = d[o]; values[3 * i + 1] = d[o + 1]; values[3 * i + 2] = d[o + 2];
+  }
+  return { at, values, lo: at[0], hi: at[count - 1] + 1 };
+}
+
 function cpuMorph(mesh) {
   const geometry = mesh.geometry;
   const position = geometry.attributes.position, normal = geometry.attributes.normal;
   const targets = [];
   const offsets = geometry.morphAttributes.position || [], turns = geometry.morphAttributes.normal || [];
   offsets.forEach((attribute, j) => {
-    const d = attribute.array;
-    let moves = false;
-    for (let i = 0; i < d.length && !moves; i++) moves = d[i] !== 0;
-    if (moves) targets[j] = [d, turns[j] ? turns[j].array : null];
+    const moved = sparseOffsets(attribute.array);
+    if (moved) targets[j] = [moved, turns[j] ? sparseOffsets(turns[j].array) : null];
   });
   geometry.morphAttributes = {};
   mesh.morphTargetInfluences = undefined;
   mesh.morphTargetDictionary = undefined;
   position.setUsage(THREE.DynamicDrawUsage);
   normal.setUsage(THREE.DynamicDrawUsage);
-  return { position, normal, rest: position.array.slice(), restNormal: normal.array.slice(), targets };
+  return { position, normal, rest: position.array.slice(), restNormal: normal.array.slice(), targets,
+           span: null };
+}
+
+// Adds `weight` times a sparse target (sparseOffsets) to `array`; widens `span` [lo, hi)
+// (vertices) to cover it.
+function addSparse(array, target, weight, span) {
+  const at = target.at, values = target.values;
+  for (let i = 0; i < at.length; i++) {
+    const o = 3 * at[i], q = 3 * i;
+    array[o] += weight * values[q];
+    array[o + 1] += weight * values[q + 1];
+    array[o + 2] += weight * values[q + 2];
+  }
+  span[0] = Math.min(span[0], target.lo);
+  span[1] = Math.max(span[1], target.hi);
+}
+
+// The smallest span [lo, hi) of vertices holding two spans (an empty one has lo >= hi).
+function union(a, b) {
+  if (a[0] >= a[1]) return b;
+  if (b[0] >= b[1]) return a;
+  return [Math.min(a[0], b[0]), Math.max(a[1], b[1])];
+}
+
+// Marks the vertices [lo, hi) of `attribute` for upload (three.js sends only that span).
+function upload(attribute, [lo, hi]) {
+  if (hi <= lo) return;  // nothing moved in either frame (a zero count would send it all)
+  attribute.clearUpdateRanges();
+  attribute.addUpdateRange(3 * lo, 3 * (hi - lo));
+  attribute.needsUpdate = true;
 }
 
 async function loadFace(good) {
@@ -248,18 +293,23 @@ function pose(t) {
     if (!moving && !morph.moved) continue;
     morph.moved = moving;
     const p = morph.position.array, n = morph.normal.array;
-    p.set(morph.rest);
-    n.set(morph.restNormal);
+    // Back to rest where the last frame's targets moved, then this frame's added: the
+    // span to send is both frames' (what the last one moved returns to rest).
+    const vertices = p.length / 3;
+    const last = morph.span || { p: [0, vertices], n: [0, vertices] };
+    p.set(morph.rest.subarray(3 * last.p[0], 3 * last.p[1]), 3 * last.p[0]);
+    n.set(morph.restNormal.subarray(3 * last.n[0], 3 * last.n[1]), 3 * last.n[0]);
+    const now = { p: [vertices, 0], n: [vertices, 0] };
     for (let j = 0; j < k; j++) {
       const weight = (1 - s) * w[a * k + j] + s * w[b * k + j];
       const target = morph.targets[columns[j]];
       if (weight === 0 || !target) continue;
-      const [d, dn] = target;
-      for (let i = 0; i < d.length; i++) p[i] += weight * d[i];
-      if (dn) for (let i = 0; i < dn.length; i++) n[i] += weight * dn[i];
+      addSparse(p, target[0], weight, now.p);
+      if (target[1]) addSparse(n, target[1], weight, now.n);
     }
-    morph.position.needsUpdate = true;
-    morph.normal.needsUpdate = true;
+    upload(morph.position, union(last.p, now.p));
+    upload(morph.normal, union(last.n, now.n));
+    morph.span = { p: now.p, n: now.n };
   }
   turn(state.headNode, good.headArray, a, b, s);
   for (const node of state.gazeNodes) turn(node, good.gazeArray, a, b, s);
