@@ -448,6 +448,7 @@ def test_silence_and_empty_transcripts_are_clear_errors(tmp_path):
                                  "or --text-file FILE")
 
 
+@pytest.mark.slow
 def test_align_without_a_transcript_recognises_the_words(tmp_path, capsys):
     out = tmp_path / "x.lips"
     assert main(["align", str(SPEECH / "librivox-0880.flac"), "-o", str(out)]) == 0
@@ -465,6 +466,7 @@ def test_align_without_a_transcript_recognises_the_words(tmp_path, capsys):
 # -- scripts and videos ------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_lipc_align_writes_a_script_with_the_recording_words_and_times(tmp_path, capsys):
     transcript = tmp_path / "words.txt"
     transcript.write_text("He was not an ill-disposed young man\n")

@@ -195,6 +195,7 @@ def _peak_bytes(function):
         tracemalloc.stop()
 
 
+@pytest.mark.slow
 def test_a_ten_hour_motion_evaluates_a_few_frames_in_the_memory_of_ten_minutes(motions):
     timeline, motion = motions[60]
     assert timeline.frame_count > 1_070_000  # 10 h at 30 fps
@@ -218,6 +219,7 @@ def test_a_ten_hour_motion_evaluates_a_few_frames_in_the_memory_of_ten_minutes(m
                                short.weights_at([inside])[0][speech_only], rtol=0, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_the_windowed_speech_blend_is_the_full_one(motions):
     """The windowed blend equals the frames × phones formula (:func:`speech.dominances`)."""
     timeline, motion = motions[1]

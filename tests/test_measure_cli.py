@@ -24,6 +24,7 @@ def _run(capsys, *argv):
     return status, captured.out, captured.err
 
 
+@pytest.mark.slow
 def test_measure_json_has_the_documented_shape_and_the_solved_features(capsys):
     status, out, _ = _run(capsys, "measure", str(ROOT / "samples" / "loop.lips"), "--json")
     assert status == 0
