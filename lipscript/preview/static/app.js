@@ -207,10 +207,13 @@ function addSparse(array, target, weight, span) {
   span[1] = Math.max(span[1], target.hi);
 }
 
-// The smallest span [lo, hi) of vertices holding two spans (an empty one has lo >= hi).
+// Whether a span [lo, hi) of vertices holds none.
+const isEmpty = (span) => span[0] >= span[1];
+
+// The smallest span [lo, hi) of vertices holding two spans.
 function union(a, b) {
-  if (a[0] >= a[1]) return b;
-  if (b[0] >= b[1]) return a;
+  if (isEmpty(a)) return b;
+  if (isEmpty(b)) return a;
   return [Math.min(a[0], b[0]), Math.max(a[1], b[1])];
 }
 
@@ -290,13 +293,13 @@ function pose(t) {
     for (let j = 0; j < k && !moving; j++) {
       moving = morph.targets[columns[j]] !== undefined && (w[a * k + j] !== 0 || w[b * k + j] !== 0);
     }
-    if (!moving && !morph.moved) continue;
-    morph.moved = moving;
+    // The vertices the last frame moved off rest (none yet: the buffers hold the rest).
+    const last = morph.span || { p: [0, 0], n: [0, 0] };
+    if (!moving && isEmpty(last.p) && isEmpty(last.n)) continue;
     const p = morph.position.array, n = morph.normal.array;
     // Back to rest where the last frame's targets moved, then this frame's added: the
     // span to send is both frames' (what the last one moved returns to rest).
     const vertices = p.length / 3;
-    const last = morph.span || { p: [0, vertices], n: [0, vertices] };
     p.set(morph.rest.subarray(3 * last.p[0], 3 * last.p[1]), 3 * last.p[0]);
     n.set(morph.restNormal.subarray(3 * last.n[0], 3 * last.n[1]), 3 * last.n[0]);
     const now = { p: [vertices, 0], n: [vertices, 0] };
