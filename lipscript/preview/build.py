@@ -119,14 +119,15 @@ def diagnostics_text(error: LipscriptError) -> str:
     return str(error)
 
 
-def camera_matrices(face, size: tuple) -> dict:
+def camera_matrices(face, size: tuple, scene=None) -> dict:
     """Per view, ``{"view": 16 floats, "projection": 16 floats}`` (column-major, as
     three.js's ``Matrix4.fromArray`` reads them; metres, the glTF's unit) of the camera
-    the renderer frames ``face`` with at ``size`` (:mod:`lipscript.render.camera`)."""
+    the renderer frames ``face`` with at ``size`` (:mod:`lipscript.render.camera`);
+    ``scene``: the face's :func:`~lipscript.render.scene.build_scene`, if made already."""
     from ..render.camera import cameras, framed_sets, framing_points
     from ..render.scene import build_scene
 
-    scene = build_scene(face)
+    scene = build_scene(face) if scene is None else scene
     face_set, head_set = framed_sets(scene.rest_vertices, scene.blocks)
     out = {}
     for view in VIEWS:
@@ -139,6 +140,16 @@ def camera_matrices(face, size: tuple) -> dict:
         out[view] = {"view": view_matrix.T.ravel().tolist(),
                      "projection": projection.T.ravel().tolist()}
     return out
+
+
+def draw_blocks(scene) -> list:
+    """``[[mesh name, culled], ...]``: the face's meshes (the ``.glb``'s mesh names) in the
+    order the renderer draws them (:func:`lipscript.render.scene.build_scene`: the skin
+    first, so that what it hides fails the depth test before it is shaded), ``culled``
+    for a closed, outward-wound surface, whose back faces are always hidden: the page
+    skips them as the renderer does (a software GL sets up and rasterises every triangle
+    it is given)."""
+    return [[block.name, bool(block.culled)] for block in scene.blocks]
 
 
 def shading_tables() -> dict:
@@ -249,6 +260,6 @@ def glb_key(names) -> str:
     return hashlib.sha256("\n".join(names).encode()).hexdigest()[:16]
 
 
-__all__ = ["VIEWS", "Version", "camera_matrices", "diagnostics_text", "glb_key", "good_payload",
+__all__ = ["VIEWS", "Version", "camera_matrices", "diagnostics_text", "draw_blocks", "glb_key", "good_payload",
            "face_targets", "own_tokens", "page_times", "phones_and_words",
            "shading_tables", "target_weights"]

@@ -36,7 +36,7 @@ from pathlib import Path
 from urllib.parse import parse_qs, unquote, urlsplit
 
 from ..errors import LipscriptError
-from .build import Version, camera_matrices, diagnostics_text, glb_key, good_payload
+from .build import Version, camera_matrices, diagnostics_text, draw_blocks, glb_key, good_payload
 from .watch import Watcher, script_inputs
 
 #: The package's static files (the page).
@@ -139,9 +139,13 @@ class Preview:
             glb = face_targets(prepared.face, prepared.motion)[1]
         size = tuple(settings.size)
         if size not in self._cameras:
-            self._cameras[size] = camera_matrices(prepared.face, size)
+            from ..render.scene import build_scene
+
+            scene = build_scene(prepared.face)
+            self._cameras[size] = (camera_matrices(prepared.face, size, scene), draw_blocks(scene))
         audio = settings.audio
-        payload = {**payload, "glb": key, "cameras": self._cameras[size],
+        cameras, blocks = self._cameras[size]
+        payload = {**payload, "glb": key, "cameras": cameras, "blocks": blocks,
                    "audio": self.file_url(audio) if audio else None}
         with self._lock:
             self._glbs[key] = glb

@@ -27,6 +27,7 @@ const state = {
   zoomed: null,        // the timeline's window [from, to] s, or null: the whole script
 };
 window.lipc = state;   // read by the tests (tests/test_preview_browser.py)
+state.three = {};      // the renderer, scene and camera, for profiling a frame in the page
 
 // The curves of a good version: one float32 buffer, each array a view on it.
 async function loadCurves(good) {
@@ -43,11 +44,13 @@ async function loadCurves(good) {
 
 // -- the face ----------------------------------------------------------------------------
 const canvas = $('face');
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
+// Opaque (alpha: false): the compositor copies the canvas instead of blending it.
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, alpha: false });
 renderer.setPixelRatio(1);
 renderer.outputColorSpace = THREE.LinearSRGBColorSpace;  // the shader writes sRGB itself
 const scene = new THREE.Scene();
 const camera = new THREE.Camera();
+Object.assign(state.three, { renderer, scene, camera, THREE });
 camera.matrixAutoUpdate = false;
 
 // The renderer's lighting (lipscript/render/shaders/face.vert and face.frag), in camera
@@ -65,10 +68,16 @@ const vec3 RIM_DIR = normalize(vec3(0.30, 0.45, -0.85));
 const vec3 RIM_RGB = vec3(1.00, 0.97, 0.94) * 0.55;
 uniform vec4 u_material;   // specular strength, shininess, diffuse wrap, rim strength
 uniform float u_exposure;  // the share of light the material gets (the mouth's inside)
-varying vec3 v_position;
-varying vec3 v_normal;
-varying vec3 v_albedo;
-varying vec3 v_diffuse;
+// (lit per vertex, PLAYING: the terms stay in the vertex shader, v_color is the one varying)
+#ifdef PLAYING
+#define SHADING_TERM
+#else
+#define SHADING_TERM varying
+#endif
+SHADING_TERM vec3 v_position;
+SHADING_TERM vec3 v_normal;
+SHADING_TERM vec3 v_albedo;
+SHADING_TERM vec3 v_diffuse;
 `;
 
 // The sharp terms (rim, highlight) and the gamma, per fragment for a still frame, per vertex
@@ -142,14 +151,15 @@ void main() {
 }
 #endif`;
 
-// Per mesh, its two materials: [still, playing] (the PLAYING define: lit per vertex).
-function shaded(material, shading) {
+// Per mesh, its two materials: [still, playing] (the PLAYING define: lit per vertex); a
+// closed surface (`culled`) drawn without its back faces, which are always hidden.
+function shaded(material, shading, culled) {
   const name = material.name in shading ? material.name : 'skin';
   const uniforms = { u_material: { value: new THREE.Vector4(...shading[name]) },
                      u_exposure: { value: material.color ? material.color.r : 1.0 } };
   const made = (defines) => new THREE.ShaderMaterial({
     vertexShader: VERTEX, fragmentShader: FRAGMENT, vertexColors: true,
-    side: THREE.DoubleSide, uniforms, defines,
+    side: culled ? THREE.FrontSide : THREE.DoubleSide, uniforms, defines,
   });
   return [made({}), made({ PLAYING: '' })];
 }
@@ -235,9 +245,18 @@ async function loadFace(good) {
   state.gazeNodes = [];
   state.shadedNodes = [];   // [mesh, [still, playing]]
   const seen = new Map();  // the skin's two primitives share one geometry's attributes
+  // The renderer's draw order and closed surfaces, by the .glb's mesh names (three.js
+  // renames the nodes): the skin first, so what it hides fails the depth test unshaded.
+  const blocks = new Map(good.blocks.map(([name, culled], order) => [name, { order, culled }]));
+  const meshName = (node) => {
+    const at = gltf.parser.associations.get(node);
+    return at && at.meshes !== undefined ? gltf.parser.json.meshes[at.meshes].name : node.name;
+  };
   gltf.scene.traverse((node) => {
     if (node.isMesh) {
-      const materials = shaded(node.material, good.shading);
+      const block = blocks.get(meshName(node)) || { order: blocks.size, culled: false };
+      const materials = shaded(node.material, good.shading, block.culled);
+      node.renderOrder = block.order;
       node.material = materials[0];
       state.shadedNodes.push([node, materials]);
       node.frustumCulled = false;
@@ -537,11 +556,22 @@ function drawWave(g) {
   }
 }
 
-let timelineKey = '';
+// The play head is its own element over the canvas, moved by the compositor: a frame of
+// playback redraws none of the timeline (a software compositor repaints what changes).
+const playhead = $('playhead');
+let timelineKey = '', playheadX = null;
 function drawTimeline(t) {
   const width = timeline.clientWidth;
   if (state.playing) follow(t);
-  const key = `${t}|${width}|${span()}|${state.good && state.good.number}|${JSON.stringify(state.drag)}|${state.selection}|${state.loop}|${!!state.waveform}`;
+  drawLanes(width);
+  const x = state.good ? Math.round(xOf(t) - 1) : -10;
+  if (x !== playheadX) { playheadX = x; playhead.style.transform = `translateX(${x}px)`; }
+}
+
+// The waveform, words and phones, redrawn only when they change (a version, the zoom,
+// the width, a drag or a selection).
+function drawLanes(width) {
+  const key = `${width}|${span()}|${state.good && state.good.number}|${JSON.stringify(state.drag)}|${state.selection}|${state.loop}|${!!state.waveform}`;
   if (key === timelineKey) return;
   timelineKey = key;
   if (timeline.width !== width) { timeline.width = width; }
@@ -579,7 +609,6 @@ function drawTimeline(t) {
     g.fillStyle = '#ffd27a';
     g.fillText(`${(state.drag.end - good.phones[state.drag.index].start).toFixed(2)} s`, xOf(state.drag.end) + 4, LANES.phones[0] - 8);
   }
-  g.fillStyle = '#ff5050'; g.fillRect(xOf(t) - 1, 0, 2, timeline.height);
 }
 
 function boundaryAt(x, y) {
