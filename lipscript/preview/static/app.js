@@ -44,8 +44,11 @@ async function loadCurves(good) {
 
 // -- the face ----------------------------------------------------------------------------
 const canvas = $('face');
-// Opaque (alpha: false): the compositor copies the canvas instead of blending it.
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, alpha: false });
+// An opaque context (alpha: false: the compositor copies the canvas instead of blending it;
+// three.js asks for alpha whatever its own option says, so the page makes the context).
+const context = canvas.getContext('webgl2', { alpha: false, antialias: false, depth: true, stencil: false,
+                                               premultipliedAlpha: true, preserveDrawingBuffer: false });
+const renderer = new THREE.WebGLRenderer({ canvas, context });
 renderer.setPixelRatio(1);
 renderer.outputColorSpace = THREE.LinearSRGBColorSpace;  // the shader writes sRGB itself
 const scene = new THREE.Scene();
@@ -115,9 +118,6 @@ vec3 soft_light(vec3 n, float wrap) {
 varying vec3 v_color;
 ${SHARP}
 #endif
-vec3 to_srgb(vec3 c) {  // the .glb's linear colours back to the sRGB the renderer reads
-  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
-}
 void main() {
   #include <color_vertex>
   #include <beginnormal_vertex>
@@ -128,7 +128,7 @@ void main() {
   vec4 mv = modelViewMatrix * vec4(transformed, 1.0);
   v_position = mv.xyz;
   v_normal = normalize(normalMatrix * objectNormal);
-  v_albedo = pow(to_srgb(vColor.rgb), vec3(2.2)) * u_exposure;
+  v_albedo = vColor.rgb * u_exposure;   // (the colours made albedos once: albedos())
   vec3 n = dot(v_normal, -v_position) < 0.0 ? -v_normal : v_normal;
   v_diffuse = soft_light(n, u_material.z);
 #ifdef PLAYING
@@ -235,6 +235,20 @@ function upload(attribute, [lo, hi]) {
   attribute.needsUpdate = true;
 }
 
+// The .glb's vertex colours (linear, as glTF has them) made the albedos the renderer's
+// shader takes, once per attribute, in place: back to sRGB, then raised to 2.2 (the
+// renderer's face.vert reads sRGB colours that way). Done per vertex per frame in the
+// shader, it was a third of a software GL's vertex shading.
+function albedos(attribute) {
+  const c = attribute.array, size = attribute.itemSize;
+  for (let i = 0; i < c.length; i++) {
+    if (i % size === 3) continue;   // (an alpha)
+    const v = c[i], srgb = v < 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055;
+    c[i] = Math.pow(Math.max(srgb, 0), 2.2);
+  }
+  attribute.needsUpdate = true;
+}
+
 async function loadFace(good) {
   const response = await fetch(api(`/api/face.glb?key=${good.glb}`));
   if (!response.ok) throw new Error(`the face's targets: HTTP ${response.status}`);
@@ -245,6 +259,7 @@ async function loadFace(good) {
   state.gazeNodes = [];
   state.shadedNodes = [];   // [mesh, [still, playing]]
   const seen = new Map();  // the skin's two primitives share one geometry's attributes
+  const coloured = new Set();
   // The renderer's draw order and closed surfaces, by the .glb's mesh names (three.js
   // renames the nodes): the skin first, so what it hides fails the depth test unshaded.
   const blocks = new Map(good.blocks.map(([name, culled], order) => [name, { order, culled }]));
@@ -257,6 +272,8 @@ async function loadFace(good) {
       const block = blocks.get(meshName(node)) || { order: blocks.size, culled: false };
       const materials = shaded(node.material, good.shading, block.culled);
       node.renderOrder = block.order;
+      const color = node.geometry.attributes.color;
+      if (color && !coloured.has(color)) { coloured.add(color); albedos(color); }
       node.material = materials[0];
       state.shadedNodes.push([node, materials]);
       node.frustumCulled = false;
