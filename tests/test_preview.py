@@ -210,3 +210,26 @@ def test_a_missing_script_or_a_taken_port_is_one_error_line(tmp_path, capsys):
         assert main(["preview", str(script), "--no-browser", "--port", str(port)]) == 1
     assert capsys.readouterr().err == (f"lipc preview: error: cannot listen on 127.0.0.1:{port}: "
                                        "Address already in use\n")
+
+
+def _words(text: str) -> list:
+    from lipscript.language.loader import parse
+    from lipscript.preview.build import phones_and_words
+    from lipscript.timeline import plan
+
+    script = parse(text, "w.lips")
+    return [(w["text"], round(w["start"], 3), round(w["end"], 3))
+            for w in phones_and_words(plan(script).to_json(), script)[1]]
+
+
+def test_a_hand_written_scripts_words_are_its_boundaries_groups():
+    # hello.lips: each word's phones on a line of their own, the word in the comment after them.
+    words = _words((SAMPLES / "hello.lips").read_text())
+    assert [w for w, _, _ in words] == ["hello", "world", "how", "are", "you", "nice", "to", "meet", "you"]
+    assert words[0][1:] == (0.3, 0.82) and words[1][1] == 0.82  # from its first phone to its last's end
+    # Two groups on one line, a comment that is a remark, a word label, a quoted word, and
+    # no boundary at all: the tokens, the label, the word; no words.
+    text = ('_(0.2) HH AH0 | L OW1 |  # two words here\nM IY1 T |  # this is a longer remark than a word\n'
+            '"hi": HH AY1 | "bob" |\n')
+    assert [w for w, _, _ in _words(text)] == ["HH AH0", "L OW1", "M IY1 T", "hi", "bob"]
+    assert _words("HH AH0 L OW1  # hello\n") == []

@@ -97,16 +97,44 @@ def phones_and_words(timeline_json: dict, script) -> tuple:
         phones.append({"label": k["token"], "phoneme": k["phoneme"], "start": k["time"],
                        "end": end, "line": k["line"], "column": k["column"],
                        "word": k["word"], "retime": place in own})
+    # A hand-written script's words are its `|` boundaries' groups (where it has any).
+    bounded = any(k["word_index"] for k in keyframes)
     words = []
     for k, end in zip(keyframes, end_of):
-        if k["word"] is None:
+        if k["word"] is None and not (bounded and k["phoneme"] != "_"):
             continue
-        if words and words[-1]["index"] == k["word_index"]:
+        if words and words[-1]["index"] == k["word_index"] and words[-1]["named"] == (k["word"] is not None):
             words[-1]["end"] = end
+            words[-1]["places"].append((k["line"], k["column"], k["token"]))
         else:
             words.append({"text": k["word"], "index": k["word_index"], "start": k["time"],
-                          "end": end})
+                          "end": end, "named": k["word"] is not None,
+                          "places": [(k["line"], k["column"], k["token"])]})
+    lines = getattr(script, "source", "").splitlines()
+    groups: dict = {}  # line -> the word indices with phones on it
+    for k in keyframes:
+        groups.setdefault(k["line"], set()).add(k["word_index"])
+    for word in words:
+        places = word.pop("places")
+        if not word.pop("named"):
+            alone = len({line for line, _, _ in places}) == 1 and len(groups[places[0][0]]) == 1
+            word["text"] = _group_label(places, lines[places[0][0] - 1] if alone else "")
     return phones, words
+
+
+#: The longest comment taken for a word's label (longer: a remark, not the word).
+LABEL_CHARS = 24
+
+
+def _group_label(places: list, line: str) -> str:
+    """The label of a `|` group of hand-written phones, ``places`` its (line, column,
+    token) keyframes, ``line`` the source line it alone is on (or ""): the comment ending
+    that line up to a ':' (``W ER1 L D |  # world``: "world"), else the group's tokens (a
+    plosive's two states once)."""
+    comment = line.split("#", 1)[1].split(":")[0].strip() if "#" in line else ""
+    if comment and len(comment) <= LABEL_CHARS:
+        return comment
+    return " ".join(token for _, _, token in dict.fromkeys(places))
 
 
 def diagnostics_text(error: LipscriptError) -> str:
