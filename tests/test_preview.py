@@ -233,3 +233,25 @@ def test_a_hand_written_scripts_words_are_its_boundaries_groups():
             '"hi": HH AY1 | "bob" |\n')
     assert [w for w, _, _ in _words(text)] == ["HH AH0", "L OW1", "M IY1 T", "hi", "bob"]
     assert _words("HH AH0 L OW1  # hello\n") == []
+
+
+@pytest.mark.slow
+def test_a_version_carries_the_renderers_draw_order_and_closed_surfaces(tmp_path):
+    """The page draws the meshes in the renderer's order (the skin first, so what it hides
+    fails the depth test unshaded) and its closed surfaces without back faces, by the
+    ``.glb``'s mesh names."""
+    import struct
+
+    script = tmp_path / "hello.lips"
+    script.write_text((SAMPLES / "hello.lips").read_text())
+    preview = Preview(script)
+    preview.rebuild()
+    good = preview.state()["good"]
+    blocks = dict(good["blocks"])
+    assert good["blocks"][0] == ["skin", False]
+    assert {name for name, culled in blocks.items() if culled} == {
+        "eye.left", "eye.right", "teeth.upper", "teeth.lower", "head"}
+    glb = preview.glb(good["glb"])
+    length = struct.unpack_from("<I", glb, 12)[0]
+    meshes = {mesh["name"] for mesh in json.loads(glb[20:20 + length])["meshes"]}
+    assert set(blocks) == meshes
