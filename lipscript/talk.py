@@ -380,7 +380,7 @@ def aligned(samples, words, name: str, check_words: bool = True,
                                                     transcript))
         if warnings is not None:
             warnings.extend(weak)
-    return on_the_sound(shown(alignment), samples)
+    return on_the_sound(alignment, samples)
 
 
 def _at(name, seconds: float) -> str:

@@ -649,12 +649,47 @@ def test_a_short_pause_is_no_rest_and_a_stops_silence_is_its_closure():
     assert an.start == 0.8 and result.words[3] == words[3]
 
 
+def test_a_squeezed_word_after_a_pause_spreads_into_the_squeezed_word_after_it():
+    """A pause's silence, then sound the path gave to the pause: the word after it (a stop,
+    T UW, squeezed to three frames a phone) starts where the silence ends, and as all its
+    phones were squeezed, the next word's squeezed phones (HH ER) share the stretch gained,
+    by their inherent durations (T 75, UW 210, HH 80, ER 180 ms)."""
+    from lipscript.speech.align import AlignedPhone, AlignedWord, Alignment, Pause, \
+        on_the_sound
+
+    def word(index, start, symbols, step=0.03):
+        return AlignedWord(index, start, start + step * len(symbols), tuple(
+            AlignedPhone(s, start + k * step, start + (k + 1) * step)
+            for k, s in enumerate(symbols)), -10.0)
+
+    rng = np.random.default_rng(0)
+    samples = np.zeros(int(1.3 * SAMPLE_RATE), np.float32)
+    for a, b in ((0.0, 0.4), (0.6, 1.3)):
+        samples[int(a * SAMPLE_RATE):int(b * SAMPLE_RATE)] = rng.normal(
+            0, 0.2, int(b * SAMPLE_RATE) - int(a * SAMPLE_RATE))
+    words = (word(0, 0.0, ["S", "IY"], 0.2), word(1, 0.9, ["T", "UW"]),
+             word(2, 0.96, ["HH", "ER"]), word(3, 1.02, ["F", "IY"], 0.1))
+    result = on_the_sound(Alignment(words, (Pause(0.4, 0.9, -5.0),), 1.3), samples)
+    to, her = result.words[1], result.words[2]
+    assert to.start == pytest.approx(0.6, abs=0.01)
+    assert her.start == pytest.approx(to.start + (1.02 - to.start) * 285 / 545, abs=1e-6)
+    assert to.end == her.start and her.end == pytest.approx(1.02)
+    assert [p.start for p in to.phones + her.phones] == sorted(
+        p.start for p in to.phones + her.phones)
+    assert result.pauses == (Pause(0.4, to.start, -5.0),)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("sentence, voice, rate, word", [
     ("The boat rope snapped above the bay.", "en-us+m3", 170, 6),    # 'bay' was +286 ms
     ("Peter picked a peck of pickled peppers.", "en-us+m3", 120, 5),  # 'pickled' +73
     ("The birch canoe slid on the smooth planks.", "en-us", 120, 2),  # 'canoe' +63
     ("It's easy to tell the depth of a well.", "en-us+m3", 120, 0),   # "It's" +185
+    ("Help the woman get back to her feet.", "en-us+m3", 170, 4),     # 'back' -95
+    ("Help the woman get back to her feet.", "en-us+m3", 170, 6),     # 'her' +68
+    ("A rod is used to catch pink salmon.", "en-us+m3", 120, 4),      # 'to' -88
+    ("The small pup gnawed a hole in the sock.", "en-us+m3", 120, 5),  # 'hole' +94
+    ("Remember to buy some plums and bread.", "en-us+f3", 220, 5),    # 'and' -52
 ])
 def test_a_word_after_a_pause_that_holds_its_sound_starts_with_its_sound(
         sentence, voice, rate, word, tmp_path):

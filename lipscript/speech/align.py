@@ -828,14 +828,22 @@ def _alignment(entries, duration: float, spans=(), choices=None) -> Alignment:
     return Alignment(tuple(words), tuple(pauses), duration, tuple(spans))
 
 
-def shown(alignment: Alignment, shortest: float = SHORTEST_REST) -> Alignment:
+def shown(alignment: Alignment, shortest: float = SHORTEST_REST,
+          samples: np.ndarray | None = None) -> Alignment:
     """``alignment`` as a script shows it: a pause between two words shorter than
     ``shortest`` s is no rest. Before a word that starts with a stop it is the stop's
     closure (the silence of a voiceless stop's closure is what the aligner took as a
     pause: "pickled", "cupboard", "poems" started 51-58 ms late against the closure's
     start), so the stop starts where the pause does; elsewhere the sound before it is
     held over it. Pauses at either end, and longer ones, stay. The words' scores are
-    kept (the transcript check weighs the aligner's own segments, before this)."""
+    kept (the transcript check weighs the aligner's own segments, before this).
+
+    Given ``samples`` ((n,) at :data:`SAMPLE_RATE` Hz), the pause's sound decides
+    (:func:`_sounded_onset`): a stop after a stop ("get back", "used to") starts with its
+    own closure, the last quiet run, and the release of the stop before, which the pause
+    took too, is held by the word before (at the pause's start they were -95 and -88 ms);
+    a word whose first phone the path squeezed to the shortest a phone lasts takes the
+    pause's sound ("a hole": the pause was the H's breath, the hole +94 ms late)."""
     words = list(alignment.words)
     kept = []
     for pause in alignment.pauses:
@@ -846,15 +854,27 @@ def shown(alignment: Alignment, shortest: float = SHORTEST_REST) -> Alignment:
                 or words[after].start > pause.end + 1e-9):
             kept.append(pause)
             continue
-        if words[after].phones and words[after].phones[0].symbol in STOP_PHONES:
-            first = replace(words[after].phones[0], start=pause.start)
-            words[after] = replace(words[after], start=pause.start,
-                                   phones=(first,) + words[after].phones[1:])
-        else:
-            last = replace(words[before].phones[-1], end=pause.end)
-            words[before] = replace(words[before], end=pause.end,
-                                    phones=words[before].phones[:-1] + (last,))
+        stop = bool(words[after].phones) and words[after].phones[0].symbol in STOP_PHONES
+        onset = (_sounded_onset(samples, pause, words[after], short=True)
+                 if samples is not None and words[after].phones else None)
+        if onset is not None and abs(onset - words[after].start) <= 0.5 / FRAME_RATE:
+            onset = words[after].start
+        if onset is None and stop:
+            onset = pause.start
+        if onset is None:
+            onset = pause.end
+        elif onset < words[after].start - 1e-9 or stop:
+            _start_at(words, after, onset)
+        _hold_until(words, before, onset)
     return replace(alignment, words=tuple(words), pauses=tuple(kept))
+
+
+def _hold_until(words: list, index: int, end: float) -> None:
+    """Word ``index`` of ``words`` (in place) with its last sound held until ``end`` s."""
+    if end > words[index].end + 1e-9:
+        last = replace(words[index].phones[-1], end=end)
+        words[index] = replace(words[index], end=end,
+                               phones=words[index].phones[:-1] + (last,))
 
 
 #: How far past a word's aligned start its sound's start is looked for (s, within its first
@@ -866,19 +886,23 @@ SOUND_BEFORE_CLOSURE = 0.05
 
 
 def on_the_sound(alignment: Alignment, samples: np.ndarray) -> Alignment:
-    """``alignment`` (as :func:`shown` makes it) with the start of each word after a pause
-    put where its sound starts, within the pause: at slow speech the acoustic model takes
-    stretches of a voice for silence and squeezes the word after into its shortest
-    phones (measured on espeak-ng at 120 words a minute: "bay" +286 ms, "apart" +183,
-    "makes" +156), and a stop after a pause begins with its closure's silence, which the
-    pause took ("canoe" +63 against the closure's start). Words whose first phone is
+    """``alignment`` as :func:`shown` makes it of ``samples`` with the start of each word
+    after a pause put where its sound starts, within the pause: at slow speech the acoustic
+    model takes stretches of a voice for silence and squeezes the word after into its
+    shortest phones (measured on espeak-ng at 120 words a minute: "bay" +286 ms, "apart"
+    +183, "makes" +156), and a stop after a pause begins with its closure's silence, which
+    the pause took ("canoe" +63 against the closure's start). Words whose first phone is
     squeezed (:data:`SHORTEST_PHONE`), or is a stop, are moved: to the start of the last
     quiet run (:func:`~lipscript.speech.closures.quiet_spans`) before their aligned start
     for a stop with sound before it in the pause (the closure), else to where that run
     ends (the sound starts); a pause with no quiet run is speech throughout. The word's
-    squeezed phones are spread over the stretch gained (by the duration model's inherent
+    squeezed phones — and the next word's, if all of this word's were ("back to her":
+    'her' +68 ms) — are spread over the stretch gained (by the duration model's inherent
     durations); what is left of the pause, if under :data:`SHORTEST_REST` s, is the word
-    before's last sound held. ``samples``: (n,) at :data:`SAMPLE_RATE` Hz."""
+    before's last sound held. A word starting with a vowel whose start the path put in
+    a silence (:func:`_vowel_onset`) starts where the silence ends. ``samples``: (n,) at
+    :data:`SAMPLE_RATE` Hz."""
+    alignment = shown(alignment, samples=samples)
     words = list(alignment.words)
     kept = []
     starts = {round(w.start * 1000): k for k, w in enumerate(words)}
@@ -891,16 +915,42 @@ def on_the_sound(alignment: Alignment, samples: np.ndarray) -> Alignment:
         if onset is None:
             kept.append(pause)
             continue
-        words[after] = _started_at(words[after], onset)
+        _start_at(words, after, onset)
         before = after - 1
         if onset - pause.start >= SHORTEST_REST - 1e-9 or before < 0:
             if onset > pause.start + 1e-9:
                 kept.append(replace(pause, end=onset))
             continue
-        last = replace(words[before].phones[-1], end=onset)
-        words[before] = replace(words[before], end=onset,
-                                phones=words[before].phones[:-1] + (last,))
+        _hold_until(words, before, onset)
+    for k in range(1, len(words)):
+        onset = _vowel_onset(samples, words[k - 1], words[k])
+        if onset is not None:
+            first = replace(words[k].phones[0], start=onset)
+            words[k] = replace(words[k], start=onset, phones=(first,) + words[k].phones[1:])
+            _hold_until(words, k - 1, onset)
     return replace(alignment, words=tuple(words), pauses=tuple(kept))
+
+
+def _vowel_onset(samples: np.ndarray, before: AlignedWord, word: AlignedWord
+                 ) -> float | None:
+    """Where ``word``, right after ``before``, starts in its sound when it starts with a
+    vowel that the path began in a silence (a quiet run,
+    :func:`~lipscript.speech.closures.quiet_spans`, over its aligned start, ending within
+    :data:`ONSET_REACH` s and its first phone less :data:`SHORTEST_PHONE`): where the
+    silence ends ("straight, and": 'and' -50 ms, the phrase's pause in its vowel); None
+    to leave it. A vowel is never silent, so the silence is the word before's."""
+    first = word.phones[0] if word.phones else None
+    if first is None or first.symbol not in _VOWELS or before.end < word.start - 1e-9:
+        return None
+    from .closures import quiet_spans
+
+    latest = min(first.end - SHORTEST_PHONE, word.start + ONSET_REACH)
+    runs = quiet_spans(samples, SAMPLE_RATE, word.start - ONSET_REACH, latest + 0.01)
+    over = runs[(runs[:, 0] <= word.start + 0.5 / FRAME_RATE)
+                & (runs[:, 1] > word.start + 0.5 / FRAME_RATE)] if len(runs) else runs
+    if not len(over) or over[-1, 1] > latest + 1e-9:
+        return None
+    return float(over[-1, 1])
 
 
 def sounded_pauses(alignment: Alignment, samples: np.ndarray,
@@ -918,7 +968,7 @@ def sounded_pauses(alignment: Alignment, samples: np.ndarray,
     found, none of them held out). Measured (benchmarks/align.py): see :data:`WARNING`."""
     from .closures import quiet_spans
 
-    placed = on_the_sound(shown(alignment), samples)
+    placed = on_the_sound(alignment, samples)
     found = []
     for pause in placed.pauses:
         after = next((w.index for w in placed.words if w.start >= pause.end - 1e-9), None)
@@ -932,9 +982,13 @@ def sounded_pauses(alignment: Alignment, samples: np.ndarray,
     return found
 
 
-def _sounded_onset(samples: np.ndarray, pause: Pause, word: AlignedWord) -> float | None:
+def _sounded_onset(samples: np.ndarray, pause: Pause, word: AlignedWord,
+                   short: bool = False) -> float | None:
     """Where ``word``, after ``pause``, starts in the sound (:func:`on_the_sound`), or None
-    to leave it (its first phone neither squeezed nor a stop, or no earlier start)."""
+    to leave it (its first phone neither squeezed nor a stop, or no earlier start).
+    ``short``: the pause is under :data:`SHORTEST_REST` s (:func:`shown`), where a stop
+    with no sound before its quiet run starts with the pause (the run is its closure);
+    the onset even where it is the word's aligned start."""
     from .closures import quiet_spans
 
     first = word.phones[0]
@@ -952,35 +1006,52 @@ def _sounded_onset(samples: np.ndarray, pause: Pause, word: AlignedWord) -> floa
     if stop and len(runs) and runs[-1, 0] > pause.start + SOUND_BEFORE_CLOSURE \
             and (not len(silent) or silent[-1, 1] < runs[-1, 0]):
         onset = runs[-1, 0]   # sound, then the stop's closure
+    elif stop and short:
+        onset = pause.start   # the pause is the closure
     elif len(silent):
         onset = silent[-1, 1]   # the pause's silence, then the word's sound
     else:
         onset = pause.start   # sound throughout the pause
     onset = min(max(onset, pause.start), first.end - SHORTEST_PHONE)
-    return onset if abs(onset - word.start) > 0.5 / FRAME_RATE else None
+    return onset if short or abs(onset - word.start) > 0.5 / FRAME_RATE else None
 
 
-def _started_at(word: AlignedWord, onset: float) -> AlignedWord:
-    """``word`` starting at ``onset`` s: its squeezed first phones (each at
-    :data:`SHORTEST_PHONE`, up to the first that is not) spread over the stretch from
-    there to their end by the duration model's inherent durations; or, none squeezed,
-    its first phone starting there."""
+def _start_at(words: list, index: int, onset: float) -> None:
+    """Word ``index`` of ``words`` (in place) starting at ``onset`` s: its squeezed first
+    phones (each at :data:`SHORTEST_PHONE`, up to the first that is not; where all of its
+    phones are, on into the words after it that follow without a pause) spread over the
+    stretch from there to their end by the duration model's inherent durations; or, none
+    squeezed, its first phone starting there."""
     from .durations import load_model
 
-    phones = list(word.phones)
-    count = 1
-    while count < len(phones) and \
-            phones[count - 1].end - phones[count - 1].start <= SHORTEST_PHONE + 1e-6:
-        count += 1
-    if phones[count - 1].end - phones[count - 1].start > SHORTEST_PHONE + 1e-6:
-        count = max(count - 1, 1)
+    def squeezed(phone):
+        return phone.end - phone.start <= SHORTEST_PHONE + 1e-6
+
+    # The run of squeezed phones from the word's start: (word, phone) indices.
+    run = [(index, 0)]
+    k = index
+    while squeezed(words[k].phones[run[-1][1]]):
+        if run[-1][1] + 1 < len(words[k].phones):
+            run.append((k, run[-1][1] + 1))
+        elif k + 1 < len(words) and words[k + 1].phones \
+                and abs(words[k + 1].start - words[k].end) < 1e-6:
+            k += 1
+            run.append((k, 0))
+        else:
+            break
+    if len(run) > 1 and not squeezed(words[run[-1][0]].phones[run[-1][1]]):
+        run.pop()
+    phones = [words[w].phones[p] for w, p in run]
     segments = load_model().segments
-    weights = np.array([segments.get(p.symbol, (80.0, 50.0))[0] for p in phones[:count]])
-    bounds = onset + (phones[count - 1].end - onset) * np.concatenate(
+    weights = np.array([segments.get(p.symbol, (80.0, 50.0))[0] for p in phones])
+    bounds = onset + (phones[-1].end - onset) * np.concatenate(
         [[0.0], np.cumsum(weights) / weights.sum()])
-    for k in range(count):
-        phones[k] = replace(phones[k], start=float(bounds[k]), end=float(bounds[k + 1]))
-    return replace(word, start=onset, phones=tuple(phones))
+    for j, (w, p) in enumerate(run):
+        placed = list(words[w].phones)
+        placed[p] = replace(placed[p], start=float(bounds[j]), end=float(bounds[j + 1]))
+        start = placed[0].start
+        words[w] = replace(words[w], phones=tuple(placed), start=start,
+                           end=placed[-1].end)
 
 
 def spread_rest(partial: Alignment, words) -> Alignment:
