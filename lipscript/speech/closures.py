@@ -72,19 +72,55 @@ def band_level(samples: np.ndarray, rate: int) -> np.ndarray:
     """(n,) the 1–8 kHz band's level, dB (re full scale), of ``samples`` ((N,) int16 or
     float in [-1, 1] at ``rate`` Hz) in :data:`WINDOW` windows centred every
     :data:`STEP` (element k at k ms)."""
-    from scipy.signal import butter, sosfiltfilt
-
     samples = np.asarray(samples)
     x = samples.astype(float) / (32768.0 if samples.dtype.kind in "iu" else 1.0)
-    high = min(BAND[1], 0.45 * rate)
-    sos = butter(4, [BAND[0], high], btype="band", fs=rate, output="sos")
-    y = sosfiltfilt(sos, x) if len(x) > 30 else np.zeros_like(x)
+    y = _band_passed(x, rate) if len(x) > 30 else np.zeros_like(x)
     power = np.concatenate([[0.0], np.cumsum(y * y)])
     half = int(round(WINDOW * rate / 2))
     centres = np.round(np.arange(0, len(x) / rate, STEP) * rate).astype(np.int64)
     lo, hi = np.clip(centres - half, 0, len(x)), np.clip(centres + half, 0, len(x))
     mean = (power[hi] - power[lo]) / np.maximum(hi - lo, 1)
     return 10.0 * np.log10(mean + 1e-12)
+
+
+#: The band filter's order: a Butterworth band-pass of :data:`BAND`, run forwards and
+#: backwards (zero phase).
+ORDER = 4
+#: Silence added after the signal before its FFT, s: the filter's response dies out in it,
+#: so the circular convolution does not wrap the end onto the start.
+FILTER_PAD = 0.05
+
+
+def _band_passed(x: np.ndarray, rate: int) -> np.ndarray:
+    """(N,) ``x`` ((N,) float at ``rate`` Hz) through :data:`ORDER`'s digital Butterworth
+    band-pass of :data:`BAND` (the bilinear transform's, as a filter design makes it)
+    forwards and backwards: the gain |H|^2 applied to its spectrum (one FFT; what a
+    forward-backward IIR filter does but at the ends, where it pads). NumPy's FFT, not
+    scipy.signal, whose import alone cost ``lipc align`` a third of its CPU time."""
+    low, high = BAND[0], min(BAND[1], 0.45 * rate)
+    size = _fast_length(len(x) + 2 * int(FILTER_PAD * rate))
+    frequency = np.fft.rfftfreq(size, 1.0 / rate)
+    # The analog frequencies the bilinear transform maps these to (pre-warped).
+    omega = 2.0 * rate * np.tan(np.pi * np.minimum(frequency, 0.4999 * rate) / rate)
+    edges = 2.0 * rate * np.tan(np.pi * np.array([low, high]) / rate)
+    with np.errstate(divide="ignore"):
+        ratio = np.abs(omega ** 2 - edges[0] * edges[1]) / ((edges[1] - edges[0]) * omega)
+    gain = 1.0 / (1.0 + ratio ** (2 * ORDER))   # |H|^2 of the band-pass, 0 at DC
+    return np.fft.irfft(np.fft.rfft(x, size) * gain, size)[:len(x)]
+
+
+def _fast_length(n: int) -> int:
+    """The least length >= ``n`` whose only prime factors are 2, 3 and 5 (a fast FFT)."""
+    best = 1 << int(np.ceil(np.log2(max(n, 1))))
+    fives = 1
+    while fives < best:
+        threes = fives
+        while threes < best:
+            twos = threes * (1 << max(int(np.ceil(np.log2(n / threes))), 0))
+            best = min(best, twos)
+            threes *= 3
+        fives *= 5
+    return best
 
 
 def _runs(mask: np.ndarray) -> np.ndarray:
