@@ -650,6 +650,87 @@ def sound_onsets(quick: bool) -> None:
               + ", ".join(f"'{w}' {e:+.0f}" for w, e in misses[:8]))
 
 
+SPEED_CHILD = """
+import json, os, sys, time
+os.sched_setaffinity(0, {{min(os.sched_getaffinity(0))}})
+sys.path.insert(0, {bench!r})
+from align import SPEECH, librivox_cases, praatio_cases, spoken
+from lipscript.speech.align import SAMPLE_RATE, aligner
+from lipscript.talk import aligned, transcript_words
+harvard = [t for t in (SPEECH / "harvard-list-2.txt").read_text().splitlines() if t.strip()]
+items = [(samples, text) for _, samples, text, _, _ in list(librivox_cases())
+         + list(praatio_cases())] + [spoken(t, "en-us", 175)[1:] + (t,) for t in harvard[:6]]
+items = [(item[0], item[-1]) for item in items]
+aligner()
+aligned(items[0][0], transcript_words(items[0][1]), "warm-up")   # the lexicon, the model
+audio = cpu = wall = 0.0
+for samples, text in items:
+    words = transcript_words(text)
+    began, began_cpu = time.perf_counter(), time.process_time()
+    aligned(samples, words, "x")
+    cpu += time.process_time() - began_cpu
+    wall += time.perf_counter() - began
+    audio += len(samples) / SAMPLE_RATE
+print(json.dumps({{"audio": audio, "cpu": cpu, "wall": wall, "items": len(items)}}))
+"""
+
+
+def _one_core() -> None:
+    """Run the calling (child) process on one CPU core: the speed goals' machine."""
+    import os
+
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+
+def transcript_speed() -> bool:
+    """Print transcript alignment's speed on one core, as ``lipc align --text`` runs it
+    (the alignment with weak forms, the transcript check, the words put on their sound:
+    :func:`lipscript.talk.aligned`): in a process whose model and lexicon are loaded, over
+    the LibriVox and praatio recordings and six Harvard list 2 sentences by espeak-ng;
+    and as whole ``lipc align FILE --text ... -o F.lips`` processes (start-up, decoding
+    the file with ffmpeg, writing the script; CPU of the process and its children) on
+    each LibriVox recording and on 30 s of espeak-ng reading. Real time is the baseline:
+    seconds of audio per CPU second. Whether both meet the goal (>= 5x)."""
+    import resource
+
+    code = SPEED_CHILD.format(bench=str(Path(__file__).resolve().parent))
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            timeout=1800, check=True)
+    inside = json.loads(result.stdout.strip().splitlines()[-1])
+    print(f"transcript alignment on one core (lipc align --text's aligned(): weak forms, "
+          f"the check, words on their sound): in-process {inside['audio']:.1f} s of audio "
+          f"({inside['items']} recordings) in {inside['cpu']:.2f} s CPU: "
+          f"{inside['audio'] / inside['cpu']:.1f}x real time "
+          f"(wall {inside['audio'] / inside['wall']:.1f}x); goal >= 5x")
+    reference = {u["id"]: u["text"] for u in json.loads(
+        (ROOT / "benchmarks/data/librivox-alignments.json").read_text())["utterances"]}
+    lipc = Path(sys.executable).with_name("lipc")
+    audio = cpu = 0.0
+    with tempfile.TemporaryDirectory() as folder:
+        samples, text, _ = long_reading(30.0)
+        reading = write_wav(Path(folder) / "reading.wav", Audio(samples, SAMPLE_RATE))
+        runs = [(SPEECH / f"librivox-{key}.flac", reference[key]) for key in LIBRIVOX]
+        runs.append((reading, text))
+        rows = []
+        for path, transcript in runs:
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            began = time.perf_counter()
+            subprocess.run([str(lipc), "align", str(path), "--text", transcript, "-o",
+                            str(Path(folder) / "out.lips")], capture_output=True,
+                           check=True, preexec_fn=_one_core)
+            wall = time.perf_counter() - began
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            spent = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+            seconds = len(read_audio(path, SAMPLE_RATE).samples) / SAMPLE_RATE
+            audio += seconds
+            cpu += spent
+            rows.append(f"{path.stem} {seconds:.1f} s: {seconds / spent:.1f}x "
+                        f"(wall {seconds / wall:.1f}x)")
+    print(f"  whole lipc align --text processes on one core: {audio / cpu:.1f}x real time "
+          f"over {audio:.1f} s (CPU); " + "; ".join(rows))
+    return inside["audio"] / inside["cpu"] >= 5 and audio / cpu >= 5
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true",
@@ -657,6 +738,9 @@ def main() -> int:
                              "10 dB checks only")
     parser.add_argument("--calibrate", action="store_true",
                         help="sweep the check's thresholds over the calibration set first")
+    parser.add_argument("--speed", action="store_true",
+                        help="only transcript alignment's speed on one core, in-process and "
+                             "as whole lipc align processes")
     parser.add_argument("--truth", action="store_true",
                         help="only the true transcripts' refusals, the content words left "
                              "out or replaced, and the onsets against the sound")
@@ -664,7 +748,10 @@ def main() -> int:
     if args.truth:
         refusals_and_detection(true_set(args.quick))
         sound_onsets(args.quick)
+        transcript_speed()
         return 0
+    if args.speed:
+        return 0 if transcript_speed() else 1
     started = time.perf_counter()
     engine = aligner()
     load = time.perf_counter() - started
@@ -766,6 +853,7 @@ def main() -> int:
     print()
     refusals_and_detection(true_set(args.quick))
     sound_onsets(args.quick)
+    goals.append(transcript_speed())
     print(f"\ngoals (alignment on clean speech, speed, long recordings): "
           f"{'met' if all(goals) else 'NOT met'}")
     return 0
