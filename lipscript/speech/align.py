@@ -130,15 +130,19 @@ REFUSAL = {"poor": -64, "word": -115, "pair": -60, "evidence": (-420, -330), "pa
 #: transcripts' worst: -52); any other edit the short-word search takes is a warning.
 SHORT_WORD_REFUSAL = -60
 #: A warning, where the evidence is weak, beyond these (:func:`mismatches`' keywords):
-#: more sensitive than the thresholds above, which were the errors' before. Measured
-#: (benchmarks/align.py) over the true transcripts above and 332 with one content word
-#: left out or replaced: 24 of 166 true ones get a warning (the words the model fits worst:
-#: that is where the mouth may be off too), 73.2 % of the wrong ones an error or a warning
-#: within a word of the change (on 140 of them: 75 %; the defaults 66 %; word -60, pair
-#: -35, evidence -200, pause -20: 81 %, with 30 true ones warned). With the pauses that
-#: hold sound (:func:`sounded_pauses`) besides: 81.6 % (82.6 % held out, 79.6 % on the
-#: calibration set), 31 true ones warned.
-WARNING = {"word": -70, "pair": -40, "evidence": (-250, -250), "pause": -25}
+#: more sensitive than the thresholds above, which were the errors' before; and a pause
+#: holding :data:`SOUNDED_PAUSE` s of sound or more (:func:`sounded_pauses`). Measured
+#: (benchmarks/align.py) over the 166 true transcripts above and 332 with one content word
+#: left out or replaced, back to back on the same alignments: word -70, pair -40, evidence
+#: -250 for both, pause -25, sounded pauses of 150 ms: 84.6 % of the wrong ones an error or
+#: a warning within a word of the change (83.3 % on the calibration set, 85.3 % held out),
+#: 30 true ones warned. Chosen on the calibration set alone (LibriVox and Harvard list 1:
+#: the fewest true ones warned there with >= 92.5 % of its wrong ones found, a margin for
+#: the rest): two words' evidence -150, pause -20, sounded pauses of 120 ms: 91.0 % (92.6 %
+#: on the calibration set, 90.2 % held out), 46 true ones warned (16 of its 54, 30 of the
+#: other 112). The least warned at >= 90 % there, evidence -200 for both: 90.1 %, 41.
+WARNING = {"word": -70, "pair": -40, "evidence": (-250, -150), "pause": -20}
+SOUNDED_PAUSE = 0.12
 #: Words either side of a word whose median fit it is measured against.
 FIT_WINDOW = 12
 #: The short words a transcript most often has wrong, as the lexicon says them (its first
@@ -512,18 +516,22 @@ class Aligner:
         by :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples`` and
         of its :meth:`short_word_edits`. Errors: beyond :data:`REFUSAL` (and
         :data:`SHORT_WORD_REFUSAL`); warnings: beyond :data:`WARNING`, or any short-word
-        edit, or a pause that holds sound (:func:`sounded_pauses`), but not an error's place
+        edit, or a pause that holds :data:`SOUNDED_PAUSE` s of sound
+        (:func:`sounded_pauses`), but not an error's place
         (the evidence is weak: a word left out or said otherwise, or a true word the model
         fits poorly). Where the short-word search heard another
-        short word at a place, the place names it."""
+        short word at a place, the place names it; a warning's place touching an edit's is
+        the edit's."""
         fit = self.fit(samples, alignment)
         edits = self.short_word_edits(samples, alignment)
         heard = {edit.words: edit.heard for edit in edits if edit.words and edit.heard}
         errors = _merged(mismatches(fit, alignment, **REFUSAL)
                          + mismatches(fit, alignment, edits, short=SHORT_WORD_REFUSAL))
-        weak = _merged(mismatches(fit, alignment, **WARNING)
-                       + mismatches(fit, alignment, edits, short=np.inf)
-                       + sounded_pauses(alignment, samples))
+        # The short-word edits first: they say what was heard. A word beside one fits
+        # worse too (the path stretched it over the word inserted or left out): one place.
+        weak = _merged(mismatches(fit, alignment, edits, short=np.inf)
+                       + mismatches(fit, alignment, **WARNING)
+                       + sounded_pauses(alignment, samples, SOUNDED_PAUSE), touching=True)
         weak = [r for r in weak if not any(_overlap(r, e) for e in errors)]
         named = [[replace(r, heard=heard.get(r.words, r.heard)) if not r.whole else r
                   for r in found] for found in (errors, weak)]
@@ -1222,17 +1230,21 @@ def mismatches(fit: Fit, alignment: Alignment, edits=None, poor: float = POOR_FI
     return sorted(found, key=lambda r: (not r.whole, r.start))
 
 
-def _overlap(a: Unmatched, b: Unmatched) -> bool:
-    """Whether two places are one: a word in common, or overlapping times."""
+def _overlap(a: Unmatched, b: Unmatched, touching: bool = False) -> bool:
+    """Whether two places are one: a word in common, or overlapping times (``touching``:
+    or one ending where the other starts)."""
+    if touching:
+        return bool(set(a.words) & set(b.words)) or (a.start <= b.end + 1e-9
+                                                     and b.start <= a.end + 1e-9)
     return bool(set(a.words) & set(b.words)) or (a.start < b.end and b.start < a.end)
 
 
-def _merged(found: list[Unmatched]) -> list[Unmatched]:
+def _merged(found: list[Unmatched], touching: bool = False) -> list[Unmatched]:
     """``found`` (places from several searches) without the ones an earlier place already
     covers (:func:`_overlap`), the whole transcript's poor fit first, then in time order."""
     kept: list[Unmatched] = []
     for place in found:
-        if not any(_overlap(place, other) and not other.whole for other in kept):
+        if not any(_overlap(place, other, touching) and not other.whole for other in kept):
             kept.append(place)
     return sorted(kept, key=lambda r: (not r.whole, r.start))
 
