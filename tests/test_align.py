@@ -744,7 +744,7 @@ CONTENT_CHANGES = (
 @pytest.mark.slow
 def test_a_content_word_left_out_or_replaced_is_an_error_or_a_warning_naming_it():
     """Each of :data:`CONTENT_CHANGES` is refused or warned about at the changed word (+-1
-    word): a word left out is findable, as the issue asks (75 % of 140 such transcripts of
+    word): a word left out is findable, as the issue asks (91 % of 332 such transcripts of
     the benchmark's set, all six of these clean read ones)."""
     samples = {key: librivox(key)[0] for key in ("0890", "0930")}
     for key, transcript, index in CONTENT_CHANGES:
