@@ -126,6 +126,7 @@ class Teeth:
 
     def __init__(self, face):
         self.solids = cached_tooth_solids(face)
+        self._screens = [_screening_planes(solid.planes) for solid in self.solids]
         jaw = face.jaw
         self.reference = None
         if jaw is not None and any(s.lower for s in self.solids):
@@ -169,13 +170,22 @@ class Teeth:
             local = local_lower if in_jaw else points
             low = np.min([s.low for s in solids], axis=0) - reach
             high = np.max([s.high for s in solids], axis=0) + reach
-            f_all, k_all = np.nonzero(((local >= low) & (local <= high)).all(axis=2))
-            nearby[in_jaw] = (f_all, k_all, local[f_all, k_all])
+            flat = local.reshape(-1, 3)
+            inside = _in_box(flat, low, high)
+            f_all, k_all = np.divmod(inside, local.shape[1])
+            x_all = flat[inside]
+            nearby[in_jaw] = (f_all, k_all, x_all)
         found = []
         for index, solid in enumerate(self.solids):
             f_all, k_all, x_all = nearby[solid.lower and local_lower is not None]
-            near = ((x_all >= solid.low - reach) & (x_all <= solid.high + reach)).all(axis=1)
-            if not near.any():
+            near = _in_box(x_all, solid.low - reach, solid.high + reach)
+            if not len(near):
+                continue
+            # A point beyond a screening face plane by the reach is beyond the solid's:
+            # those few planes drop most of the box's points before all are evaluated.
+            screen = self._screens[index]
+            near = near[(x_all[near] @ screen[:, :3].T + screen[:, 3]).max(axis=1) < reach]
+            if not len(near):
                 continue
             f_index, k_index, x = f_all[near], k_all[near], x_all[near]
             normals, offsets = solid.planes[:, :3], solid.planes[:, 3]
@@ -205,6 +215,33 @@ class Teeth:
         parts = list(zip(*found))
         return (np.concatenate(parts[0]), np.concatenate(parts[1]), np.concatenate(parts[2]),
                 np.concatenate(parts[3]), np.concatenate(parts[4]) if directions else None)
+
+
+#: The directions whose outermost face plane screens a tooth's points (:func:`_screening_planes`):
+#: the axes and the cube's diagonals, both ways.
+_SCREEN_DIRECTIONS = np.array([[x, y, z] for x in (-1, 0, 1) for y in (-1, 0, 1)
+                               for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)
+                               and (abs(x) + abs(y) + abs(z)) in (1, 3)], dtype=float)
+
+
+def _screening_planes(planes: np.ndarray) -> np.ndarray:
+    """(s, 4) the face planes of a convex solid (``planes`` (faces, 4): unit normal, offset)
+    facing most nearly each of :data:`_SCREEN_DIRECTIONS` (no repeats): a point's largest
+    value over them is at most its largest over all, so one beyond the reach there is
+    beyond it everywhere (the lower teeth's boxes hold some 170,000 points of the candidate
+    search, a few hundred of them near a tooth)."""
+    return planes[np.unique(np.argmax(_SCREEN_DIRECTIONS @ planes[:, :3].T, axis=1))]
+
+
+def _in_box(points: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """(m,) the indices, increasing, of the ``points`` (n, 3) inside the box from ``low``
+    to ``high`` (3,) (bounds included). A box holds few of the points: testing x over all
+    of them, then y and z over those left, makes the same comparisons on a small share."""
+    index = np.flatnonzero((points[:, 0] >= low[0]) & (points[:, 0] <= high[0]))
+    for axis in (1, 2):
+        values = points[index, axis]
+        index = index[(values >= low[axis]) & (values <= high[axis])]
+    return index
 
 
 def contact_loads(compliance: np.ndarray, deficit: np.ndarray) -> np.ndarray:

@@ -213,23 +213,32 @@ class TongueTargets:
         1 − Π(1 − level)."""
         levels = np.asarray(levels, dtype=float).reshape(len(self.class_targets), len(library))
         out = np.zeros((len(library), len(self.nodes)))
-        share = levels.sum(axis=0)
-        active = share > 0
+        active = levels.sum(axis=0) > 0
         if not active.any():
             return out
         library = np.asarray(library, dtype=float)[active]
+        out[active] = self._toward(levels[:, active], *self._targets_and_blend(library, over))
+        return out
+
+    def _targets_and_blend(self, library: np.ndarray, over: str) -> tuple:
+        """((C, F, d) each class's targets, (F, d) the blend's controlled coordinates) in
+        frames of (F, J) weights ``library`` over the ``over`` basis."""
         view = self._views[over]
-        targets = self._targets_in(library, view)  # (C, f, d)
-        target = np.einsum("cf,cfd->fd", levels[:, active], targets) / share[active, None]
-        blend = self._positions(library, view)[:, self._pick, self.axes]
-        level = 1.0 - np.prod(1.0 - levels[:, active], axis=0)
+        return (self._targets_in(library, view),
+                self._positions(library, view)[:, self._pick, self.axes])
+
+    def _toward(self, levels: np.ndarray, targets: np.ndarray, blend: np.ndarray) -> np.ndarray:
+        """(F, d) :meth:`weights` of frames whose levels (C, F) are all active (summing
+        above 0), from their :meth:`_targets_and_blend`."""
+        share = levels.sum(axis=0)
+        target = np.einsum("cf,cfd->fd", levels, targets) / share[:, None]
+        level = 1.0 - np.prod(1.0 - levels, axis=0)
         # The tip rises before it advances: from behind the lower incisors (a vowel's
         # rest) a straight path to the upper edge would cut the lower incisors' edge. The
         # nodes carried by the jaw keep a straight path (all axes together): lagging their
         # z alone would bring the sides forward into the lower incisors.
         power = np.where(self.axes == 2, 1.0 + (ADVANCE_LAG - 1.0) * self._skull[self._pick], 1.0)
-        out[active] = level[:, None] ** power[None, :] * (target - blend)
-        return out
+        return level[:, None] ** power[None, :] * (target - blend)
 
     def probe_moves(self, library: np.ndarray) -> list:
         """Per targeted class and activation of :data:`PROBE_LEVELS`, (F, T, 3): how far
@@ -238,13 +247,17 @@ class TongueTargets:
         be able to push (on the ramps too: the tip rises before it advances)."""
         library = np.asarray(library, dtype=float)
         tongue = self.columns[:, self._skin_count:].reshape(len(self.columns), -1)
+        # The same weights as weights(levels, library, over="library") gives, the frames'
+        # targets found once for every class and level (half a new face's candidate search).
+        targets_and_blend = self._targets_and_blend(library, "library") if len(library) else None
         out = []
         for c in range(len(self.class_targets)):
             for level in PROBE_LEVELS:
                 levels = np.zeros((len(self.class_targets), len(library)))
                 levels[c] = level
-                out.append((self.weights(levels, library, over="library") @ tongue).reshape(
-                    len(library), -1, 3))
+                weights = (self._toward(levels, *targets_and_blend) if level > 0 and len(library)
+                           else np.zeros((len(library), len(self.nodes))))
+                out.append((weights @ tongue).reshape(len(library), -1, 3))
         return out
 
     def probe_key(self) -> np.ndarray:
