@@ -35,6 +35,65 @@ LIP_TONE = (0.72, 0.33, 0.33)
 def pytest_addoption(parser):
     parser.addoption("--update-golden", action="store_true",
                      help="re-record the control images in tests/golden/ instead of comparing")
+    parser.addoption("--cpu-durations", type=int, default=None, metavar="N",
+                     help="list the N tests that took the most CPU time (0: all), set-up and "
+                          "teardown included, and every file's total: a test's own cost on a "
+                          "shared machine, where its wall time swings with the load")
+
+
+def _cpu_seconds() -> float:
+    """The CPU seconds this process and the children it waited for have used
+    (:func:`os.times`: a ``lipc`` child counts once it has ended)."""
+    times = os.times()
+    return times.user + times.system + times.children_user + times.children_system
+
+
+#: Where a test's set-up found :func:`_cpu_seconds`; test id -> CPU seconds, gathered from
+#: the reports (in the controller under xdist).
+_CPU_STARTED = pytest.StashKey[float]()
+_cpu_taken: dict = {}
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """With ``--cpu-durations``, the teardown's report carries the test's CPU seconds from
+    its set-up on (``cpu_seconds`` in its ``user_properties``, which xdist's workers send)."""
+    outcome = yield
+    if item.config.getoption("cpu_durations") is None:
+        return
+    if call.when == "setup":
+        item.stash[_CPU_STARTED] = _cpu_seconds()
+    elif call.when == "teardown" and _CPU_STARTED in item.stash:
+        outcome.get_result().user_properties.append(
+            ("cpu_seconds", _cpu_seconds() - item.stash[_CPU_STARTED]))
+
+
+def pytest_runtest_logreport(report):
+    """Keep a teardown's ``cpu_seconds`` for the summary."""
+    if report.when == "teardown":
+        for name, value in report.user_properties:
+            if name == "cpu_seconds":
+                _cpu_taken[report.nodeid] = value
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    """With ``--cpu-durations N``, the N tests and files that took the most CPU time."""
+    count = config.getoption("cpu_durations")
+    if count is None or not _cpu_taken:
+        return
+    ranked = sorted(_cpu_taken.items(), key=lambda pair: -pair[1])
+    write = terminalreporter.write_line
+    terminalreporter.section(f"CPU time: {sum(_cpu_taken.values()):.1f} s over "
+                             f"{len(_cpu_taken)} tests")
+    for nodeid, seconds in ranked[:count or None]:
+        write(f"{seconds:8.2f}s {nodeid}")
+    files: dict = {}
+    for nodeid, seconds in ranked:
+        name = nodeid.split("::")[0]
+        files[name] = files.get(name, 0.0) + seconds
+    write("per file:")
+    for name, seconds in sorted(files.items(), key=lambda pair: -pair[1])[:count or None]:
+        write(f"{seconds:8.2f}s {name}")
 
 
 def pytest_report_header(config):
