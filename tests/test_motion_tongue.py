@@ -184,3 +184,59 @@ def test_a_tongue_without_the_side_landmarks_skips_their_targets(face_and_librar
         kept = pose_constraints(viseme, None, bare)["tongue"]
         assert 0 < kept.count < full.count
 
+
+
+def _contacts_plane_by_plane(teeth, points, frames, reach):
+    """What :meth:`Teeth.contacts` finds (its order, depths and directions), every point
+    tested against every face plane of every tooth, without its box and plane screens."""
+    from lipscript.motion.tongue_contact import EDGE_SOFTNESS
+
+    linear, shift = frames
+    local_lower = np.matmul(points - shift[:, None, :],
+                            np.transpose(np.linalg.inv(linear), (0, 2, 1)))
+    found = []
+    for index, solid in enumerate(teeth.solids):
+        local = local_lower if solid.lower else points
+        boxed = ((local >= solid.low - reach) & (local <= solid.high + reach)).all(axis=2)
+        values = local @ solid.planes[:, :3].T + solid.planes[:, 3]
+        frame, point = np.nonzero(boxed & (values.max(axis=2) < reach))
+        values = values[frame, point]
+        top = values.max(axis=1)
+        u = np.exp((values - top[:, None]) / EDGE_SOFTNESS) @ solid.planes[:, :3]
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        along = u @ solid.planes[:, :3].T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            exit_ = np.where(along > 1e-9, -values / along, np.inf).min(axis=1)
+        if solid.lower:
+            u = np.einsum("mij,mj->mi", linear[frame], u)
+            u /= np.linalg.norm(u, axis=1, keepdims=True)
+        found.append((frame, point, np.full(len(top), index), np.where(top < 0, exit_, -top), u))
+    return tuple(np.concatenate(part) for part in zip(*found))
+
+
+def test_the_contact_search_finds_what_every_face_plane_of_every_tooth_finds(face_and_library):
+    # The search tests a tooth's box one coordinate at a time and drops points beyond a
+    # few screening face planes before evaluating all of them (a new face's or library's
+    # candidate search three times quicker): the same entries as testing every plane.
+    from lipscript.motion.tongue_contact import Teeth
+
+    teeth = Teeth(face_and_library[0])
+    rng = np.random.default_rng(3)
+    # 30 poses of 400 points each, every point within 1 mm of some tooth's box; the lower
+    # teeth turned by up to 0.1 rad and moved by up to 1 mm in each pose.
+    boxes = rng.integers(len(teeth.solids), size=(30, 400))
+    low, high = (np.array([getattr(s, side) for s in teeth.solids])[boxes]
+                 for side in ("low", "high"))
+    points = rng.uniform(low - 0.1, high + 0.1)
+    turn = rng.uniform(-0.1, 0.1, (30, 3))
+    linear = np.eye(3) + np.cross(np.eye(3)[None], turn[:, None, :])
+    frames = (linear, rng.uniform(-0.1, 0.1, (30, 3)))
+    for reach in (0.005, 0.025, 0.1):
+        *entries, depth, direction = teeth.contacts(points, frames, reach)
+        *expected, expected_depth, expected_direction = _contacts_plane_by_plane(
+            teeth, points, frames, reach)
+        assert len(expected[0]) > 100, reach  # contacts, not only misses
+        for found, wanted in zip(entries, expected):
+            np.testing.assert_array_equal(found, wanted)
+        np.testing.assert_allclose(depth, expected_depth, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(direction, expected_direction, rtol=0, atol=1e-12)
