@@ -1,6 +1,7 @@
 """How close the video of a recording alone comes to the video of its true transcript.
 
     python benchmarks/recognize.py [--quick] [--beams default|tuned|both] [--no-enhance]
+                                   [--ceilings]
 
 Without a transcript, ``lipc align`` recognises the words (PocketSphinx's en-us language
 model and dictionary, :mod:`lipscript.speech.recognize`) and aligns them. Measured here on
@@ -19,6 +20,12 @@ and at 10 dB SNR (white noise, seeded):
   (goal >= 1.5x), both against PocketSphinx's default beams measured in the same run;
 - ``--no-enhance``: the same without the log-MMSE enhancer (:mod:`lipscript.speech.denoise`)
   that a noisy recording is recognised through, the baseline of its figures at 10 dB;
+- ``--ceilings``: where the goals stand against the shipped models, two oracles (the tuned
+  beams): **the N-best ceiling**, each recording's best frames' agreement over the distinct
+  hypotheses of its :data:`~lipscript.speech.recognize.NBEST`-best list (the most a
+  rescoring of the list could give), clean and at 10 dB; and **a perfect enhancer**, at
+  10 dB the words recognised from the clean recording, aligned with the noisy one (the most
+  any enhancer in front of this recogniser could give);
 - **a hint with one word wrong** (``--hint``): for each Harvard sentence, one content word
   replaced; whether a warning names the word, and whether the video differs from the true
   transcript's only within one word of it.
@@ -28,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import itertools
 import subprocess
 import sys
 import tempfile
@@ -43,8 +51,8 @@ from align import (CONTENT, librivox_cases, praatio_cases, synthetic_cases,  # n
 from lipscript.audio import Audio, write_wav  # noqa: E402
 from lipscript.speech import denoise  # noqa: E402
 from lipscript.speech import recognize as recognize_module  # noqa: E402
-from lipscript.speech.align import SAMPLE_RATE, aligner  # noqa: E402
-from lipscript.speech.recognize import Recognizer  # noqa: E402
+from lipscript.speech.align import SAMPLE_RATE, AlignmentError, aligner  # noqa: E402
+from lipscript.speech.recognize import NBEST, Recognizer  # noqa: E402
 from lipscript.talk import hinted_words, transcript_words  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -105,6 +113,62 @@ def measure(engine: Recognizer, items, snr) -> dict:
     return {"agreement": float(np.mean(shares)), "worst": min(shares),
             "real": float(np.mean(real)), "espeak": float(np.mean(synthetic or [np.nan])),
             "wer": errors / words, "speed": audio / spent}
+
+
+def shares_of(samples, text, hypotheses) -> list[float]:
+    """The frames' agreement with the true ``text``'s video of each of ``hypotheses``
+    (lists of (word, phones)) aligned with ``samples``; 0 for one that does not align."""
+    engine = aligner()
+    truth = viseme_track(engine.align(samples, transcript_words(text)))
+    shares = []
+    for words in hypotheses:
+        try:
+            track = viseme_track(engine.align(samples, list(words)))
+        except AlignmentError:
+            track = []
+        shares.append(float(np.sum([x == y for x, y in zip(truth, track)]) / len(truth)))
+    return shares
+
+
+def nbest_lists(engine: Recognizer, samples) -> list[tuple]:
+    """The distinct hypotheses (fillers left out) of the N-best list of ``samples`` (one
+    chunk: the benchmark's recordings are short), each ((word, phones), ...), the best
+    first, decoded as :meth:`Recognizer.recognize` decodes."""
+    enhanced, noisy = recognize_module._enhanced(samples)
+    decoder = engine._decoder_for(noisy)
+    decoder.reinit_feat()
+    decoder.start_utt()
+    decoder.process_raw(recognize_module._padded(enhanced), full_utt=True)
+    decoder.end_utt()
+    found: dict = {}
+    for hypothesis in itertools.islice(decoder.nbest(), NBEST):
+        names = tuple(w for w in hypothesis.hypstr.split() if not recognize_module._filler(w))
+        found.setdefault(names, tuple((recognize_module._spelling(w),
+                                       recognize_module._phones(decoder, w)) for w in names))
+    return [words for words in found.values() if words]
+
+
+def ceilings(engine: Recognizer, items) -> dict:
+    """The oracles of ``--ceilings``: {"N-best clean", "N-best 10 dB", "perfect enhancer"
+    -> (mean over ``items``, real speech's mean, espeak-ng's)}, and the recogniser's own
+    agreement beside each ("first ...")."""
+    rows: dict = {key: [] for key in ("first clean", "N-best clean", "first 10 dB",
+                                      "N-best 10 dB", "perfect enhancer")}
+    for index, (name, samples, text) in enumerate(items):
+        noisy = with_noise(samples, 10, seed=index)
+        for label, heard in (("clean", samples), ("10 dB", noisy)):
+            shares = shares_of(heard, text, nbest_lists(engine, heard))
+            rows[f"first {label}"].append(shares[0])
+            rows[f"N-best {label}"].append(max(shares))
+        clean_words = [(w.text, w.phones) for w in engine.recognize(samples).words]
+        rows["perfect enhancer"].append(shares_of(noisy, text, [clean_words])[0])
+        print(f"    {name:28s} " + ", ".join(f"{key} {values[-1]:.1%}"
+                                             for key, values in rows.items()))
+    real = [k for k, (name, _, _) in enumerate(items) if not name.startswith("harvard")]
+    synthetic = [k for k in range(len(items)) if k not in real]
+    return {key: (float(np.mean(values)), float(np.mean([values[k] for k in real])),
+                  float(np.mean([values[k] for k in synthetic] or [np.nan])))
+            for key, values in rows.items()}
 
 
 def process_speed(items, beams: str) -> tuple[float, float]:
@@ -172,6 +236,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="three Harvard sentences")
     parser.add_argument("--beams", choices=("tuned", "default", "both"), default="both")
+    parser.add_argument("--ceilings", action="store_true",
+                        help="only the oracles: the N-best ceiling and a perfect enhancer")
     parser.add_argument("--no-enhance", action="store_true",
                         help="recognise noisy recordings as they are (the enhancer's baseline)")
     args = parser.parse_args()
@@ -179,9 +245,15 @@ def main() -> int:
         denoise.NOISY_BELOW = -np.inf
     items = cases(args.quick)
     print(f"{len(items)} recordings, {sum(len(s) for _, s, _ in items) / SAMPLE_RATE:.1f} s")
-    chosen = {"tuned": recognize_module.BEAMS, "default": DEFAULT_BEAMS}
+    chosen = {"tuned": (recognize_module.BEAMS, recognize_module.NOISY_BEAMS),
+              "default": (DEFAULT_BEAMS, DEFAULT_BEAMS)}
+    if args.ceilings:
+        for key, (mean, real, synthetic) in ceilings(Recognizer(), items).items():
+            print(f"  {key:16s}: frames agreeing {mean:.1%} (real speech {real:.1%}, "
+                  f"espeak-ng {synthetic:.1%})")
+        return 0
     for label in (("default", "tuned") if args.beams == "both" else (args.beams,)):
-        engine = Recognizer(chosen[label])
+        engine = Recognizer(*chosen[label])
         for condition, snr in (("clean", None), ("10 dB", 10)):
             print(f"  {label} beams, {condition}:")
             found = measure(engine, items, snr)

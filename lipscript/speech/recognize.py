@@ -50,6 +50,12 @@ FRAME_RATE = 100
 #: narrower beams (1e-45, 1e-28, 1e-45 with 15000) were 3.0x but 80 % (benchmarks/
 #: recognize.py).
 BEAMS = {"beam": 1e-48, "wbeam": 7e-29, "pbeam": 1e-48, "maxhmmpf": 3000}
+#: The beams for a noisy recording (one the enhancer cleans first): at most 2000 HMMs a
+#: frame. Noise fits many phones a little, so the beams keep more HMMs alive and the cap
+#: binds: on the benchmark's quick set at 10 dB SNR recognition was 2.1x real time and 58.9 %
+#: of frames agreed at 3000, 2.6x and 58.6 % at 2000 (clean, 2000 cost 4 points: 86 % ->
+#: 82 %, so clean recordings keep 3000).
+NOISY_BEAMS = {**BEAMS, "maxhmmpf": 2000}
 #: Seeded white noise added before decoding (its standard deviation, 16-bit units): a
 #: recording's digital silence (synthesised speech, the padding) otherwise gives frames of
 #: no energy at all, which the model fits as no silence it knows: on espeak-ng's Harvard
@@ -97,13 +103,30 @@ class Recognizer:
 
     name = "PocketSphinx"
 
-    def __init__(self, beams: dict | None = None):
-        import pocketsphinx
-
+    def __init__(self, beams: dict | None = None, noisy_beams: dict | None = None):
+        """``beams``: the search's settings (:data:`BEAMS`); ``noisy_beams``: those for a
+        recording the enhancer cleans (:data:`NOISY_BEAMS`; ``beams`` when only those
+        are given). The noisy recordings' decoder is made when one is first heard (0.4 s
+        and 90 MB more)."""
         self._lock = threading.Lock()
-        self._decoder = pocketsphinx.Decoder(samprate=SAMPLE_RATE, loglevel="FATAL",
-                                             fwdflat=False, bestpath=True,
-                                             **(BEAMS if beams is None else beams))
+        if noisy_beams is None:
+            noisy_beams = NOISY_BEAMS if beams is None else beams
+        self._beams = [BEAMS if beams is None else beams, noisy_beams]
+        self._decoders: dict = {}
+        self._decoder = self._decoder_for(False)
+
+    def _decoder_for(self, noisy: bool):
+        """The decoder for a clean or a noisy (``noisy``) recording, made once."""
+        beams = self._beams[noisy]
+        if noisy and beams == self._beams[False]:
+            noisy = False
+        if noisy not in self._decoders:
+            import pocketsphinx
+
+            self._decoders[noisy] = pocketsphinx.Decoder(
+                samprate=SAMPLE_RATE, loglevel="FATAL", fwdflat=False, bestpath=True,
+                **beams)
+        return self._decoders[noisy]
 
     def recognize(self, samples: np.ndarray) -> Recognition:
         """The words of ``samples``, (n,) mono at 16 kHz, float in [-1, 1] or int16 (as
@@ -123,10 +146,11 @@ class Recognizer:
 
     def _decode(self, samples: np.ndarray, offset: float) -> list[HeardWord]:
         """The words of one chunk starting ``offset`` s into the recording."""
-        decoder = self._decoder
+        enhanced, noisy = _enhanced(samples)
+        decoder = self._decoder_for(noisy)
         decoder.reinit_feat()  # a fresh cepstral mean: the result is the chunk's alone
         decoder.start_utt()
-        decoder.process_raw(_padded(_enhanced(samples)), full_utt=True)
+        decoder.process_raw(_padded(enhanced), full_utt=True)
         decoder.end_utt()
         if decoder.hyp() is None:
             return []
@@ -169,15 +193,20 @@ def _agreement(best: list[str], hypotheses: list[list[str]]) -> list[float]:
     return (kept / counted).round(2).tolist() if counted else [1.0] * len(best)
 
 
-def _enhanced(samples: np.ndarray) -> np.ndarray:
-    """(n,) float32: ``samples`` (float in [-1, 1] or int16) with their stationary noise
-    suppressed (:func:`~lipscript.speech.denoise.log_mmse`; the chunk's own noise
-    estimate, so a long recording's noise may change from chunk to chunk)."""
-    from .denoise import log_mmse
+def _enhanced(samples: np.ndarray) -> tuple[np.ndarray, bool]:
+    """((n,) float32, noisy): ``samples`` (float in [-1, 1] or int16) with their stationary
+    noise suppressed (:func:`~lipscript.speech.denoise.log_mmse`; the chunk's own noise
+    estimate, so a long recording's noise may change from chunk to chunk) where their
+    estimated SNR is under :data:`~lipscript.speech.denoise.NOISY_BELOW` (``noisy``), else
+    as they are."""
+    from . import denoise
 
     if samples.dtype == np.int16:
         samples = samples.astype(np.float32) / 32767
-    return log_mmse(samples, SAMPLE_RATE)
+    samples = np.asarray(samples, np.float32)
+    noisy = (len(samples) >= denoise.FRAME
+             and denoise.estimated_snr(samples) < denoise.NOISY_BELOW)
+    return (denoise.log_mmse(samples, SAMPLE_RATE) if noisy else samples), noisy
 
 
 def _padded(samples: np.ndarray) -> bytes:
