@@ -17,7 +17,8 @@ and at 10 dB SNR (white noise, seeded):
 - **speed**: seconds of audio per CPU second of this process (one core), recognising and
   aligning as ``lipc align`` does without a transcript (goal >= 2x), and the wall-clock
   speed of a whole ``lipc align`` process on every recording above joined into one file
-  (goal >= 1.5x), both against PocketSphinx's default beams measured in the same run;
+  (goal >= 1.5x), both against PocketSphinx's default beams measured in the same run; at
+  10 dB, the noisy recordings' HMM cap against the clean ones', interleaved in one run;
 - ``--no-enhance``: the same without the log-MMSE enhancer (:mod:`lipscript.speech.denoise`)
   that a noisy recording is recognised through, the baseline of its figures at 10 dB;
 - ``--ceilings``: where the goals stand against the shipped models, two oracles (the tuned
@@ -171,6 +172,29 @@ def ceilings(engine: Recognizer, items) -> dict:
             for key, values in rows.items()}
 
 
+def noisy_cap_speed(items) -> dict:
+    """At 10 dB SNR, recognising and aligning's speed (audio s per CPU s) with
+    :data:`~lipscript.speech.recognize.NOISY_BEAMS` and with the clean recordings' cap in
+    its place (the baseline), interleaved recording by recording in this run so that the
+    machine's load weighs on both alike: {maxhmmpf: speed}."""
+    caps = (recognize_module.BEAMS["maxhmmpf"], recognize_module.NOISY_BEAMS["maxhmmpf"])
+    engines = {cap: Recognizer(recognize_module.BEAMS,
+                               {**recognize_module.NOISY_BEAMS, "maxhmmpf": cap})
+               for cap in caps}
+    for engine in engines.values():  # each decoder made and warm before the clock
+        engine.recognize(with_noise(items[0][1], 10, seed=0))
+    spent, audio = dict.fromkeys(caps, 0.0), 0.0
+    for index, (_, samples, _) in enumerate(items):
+        noisy = with_noise(samples, 10, seed=index)
+        audio += len(noisy) / SAMPLE_RATE
+        for cap in (caps if index % 2 else caps[::-1]):
+            began = time.process_time()
+            words = engines[cap].recognize(noisy).words
+            aligner().align(noisy, [(w.text, w.phones) for w in words])
+            spent[cap] += time.process_time() - began
+    return {cap: audio / seconds for cap, seconds in spent.items()}
+
+
 def process_speed(items, beams: str) -> tuple[float, float]:
     """Audio seconds per second of one ``lipc align`` process (no transcript) on every
     recording of ``items`` joined (0.3 s of silence between them): (wall clock, the
@@ -263,6 +287,11 @@ def main() -> int:
                   f"{found['wer']:.1%}, {found['speed']:.2f}x real time in-process (CPU, "
                   "goal >= 2x)")
         if label == "tuned":
+            speeds = noisy_cap_speed(items)
+            print("  10 dB, interleaved in this run: " + ", ".join(
+                f"{speed:.2f}x real time in-process with {cap} HMMs a frame"
+                for cap, speed in speeds.items()) + " (the noisy recordings' cap "
+                f"{recognize_module.NOISY_BEAMS['maxhmmpf']}; goal >= 2x)")
             print("  a hint with one word wrong:")
             found = hint_check(engine, items)
             print(f"  hint, one word wrong: named by its warning in {found['named']:.0%}, the "

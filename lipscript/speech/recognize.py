@@ -12,7 +12,8 @@ What is tuned, measured there:
 
 - the HMMs searched each frame capped (:data:`BEAMS`) and no second (flat-lexicon) pass:
   about 1.5 times as fast for the same frames' agreement; the lattice pass stays on, since
-  the N-best list it gives is the confidence;
+  the N-best list it gives is the confidence; a noisy recording (one the enhancer below
+  cleans) capped lower (:data:`NOISY_BEAMS`), since noise keeps more HMMs alive;
 - the recording's stationary noise is suppressed first (:mod:`~lipscript.speech.denoise`,
   a log-MMSE estimator): at 10 dB SNR of white noise the model otherwise hears the noise as
   words; only the recogniser hears the enhanced samples, the aligner the recording;
