@@ -107,14 +107,15 @@ class Recognizer:
     def __init__(self, beams: dict | None = None, noisy_beams: dict | None = None):
         """``beams``: the search's settings (:data:`BEAMS`); ``noisy_beams``: those for a
         recording the enhancer cleans (:data:`NOISY_BEAMS`; ``beams`` when only those
-        are given). The noisy recordings' decoder is made when one is first heard (0.4 s
-        and 90 MB more)."""
+        are given). Each decoder is made when a recording of its kind is first heard
+        (0.4 s and 90 MB each), so a process given only a noisy recording makes one."""
+        import pocketsphinx  # noqa: F401  (an ImportError here, for the install hint)
+
         self._lock = threading.Lock()
         if noisy_beams is None:
             noisy_beams = NOISY_BEAMS if beams is None else beams
         self._beams = [BEAMS if beams is None else beams, noisy_beams]
         self._decoders: dict = {}
-        self._decoder = self._decoder_for(False)
 
     def _decoder_for(self, noisy: bool):
         """The decoder for a clean or a noisy (``noisy``) recording, made once."""
