@@ -197,6 +197,11 @@ class Renderer:
             program = self._program("texel.vert", "fxaa.frag", u_frame=0)
             program["u_texel"].value = (1.0 / self.size[0], 1.0 / self.size[1])
             self._post = self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))
+            # Its first pass over a frame's rectangles: the pixels as drawn, and the edge
+            # pixels marked in a depth buffer, against which the filter's pass is tested.
+            self._edge_mask = self._keep(ctx.vertex_array(
+                self._program("texel.vert", "fxaa.frag", ("EDGE_MASK",), u_frame=0),
+                [(quad, "2f", "in_corner")]))
             self._edge_tiles = EdgeTiles(scene, self._cameras, self.size)
             # Two triangles a tile rectangle, one buffer a slot (rewritten every frame).
             most = 6 * self._edge_tiles.grid[0] * self._edge_tiles.grid[1]
@@ -311,10 +316,11 @@ class Renderer:
         texture.repeat_x = texture.repeat_y = False
         texture.build_mipmaps()
         # Bilinear within the nearest mipmap level (the cheapest filter that neither
-        # shimmers nor blurs at the sizes drawn), anisotropic where the skin is seen at a
-        # grazing angle (the side of the face in profile).
+        # shimmers nor blurs at the sizes drawn); the shader picks the level from the
+        # footprint's shorter axis where the skin is seen at a grazing angle (the side of
+        # the face in profile), which the driver's anisotropic filter did at three times
+        # the cost (docs/render.md "The rasteriser's share").
         texture.filter = (moderngl.LINEAR_MIPMAP_NEAREST, moderngl.LINEAR)
-        texture.anisotropy = 4.0
         return texture
 
     def _make_static_layer(self) -> moderngl.Framebuffer:
@@ -359,6 +365,9 @@ class Renderer:
             # Colour alone, so that a frame is copied to the output without its depth.
             targets["frame only"] = self._keep(ctx.framebuffer(color_attachments=[frame]))
             targets["output only"] = self._keep(ctx.framebuffer(color_attachments=[output]))
+            # The edge pixels' mask (depth 1 on an edge, 0 elsewhere) for the filter's pass.
+            targets["output masked"] = self._keep(ctx.framebuffer(
+                color_attachments=[output], depth_attachment=self._keep(ctx.depth_renderbuffer(self.size))))
         if self._thin_after_filter:
             # The thin strands are drawn over the filtered frame, depth-tested against the
             # scene's depth (never written: the clear before the filter keeps it).
@@ -645,16 +654,33 @@ class Renderer:
             self._draw_tiles(slot)
         elif self._settings.post_filter:
             # Outside the face's rectangles the frame is the background: clear, filter within.
-            output.clear(*self.background, 1.0)
-            for rectangle in self._frame_rectangles(slot):
-                output.scissor = rectangle
-                self._post.render(moderngl.TRIANGLE_STRIP)
-            output.scissor = None
+            self._filter_rectangles_masked(targets["output masked"], self._frame_rectangles(slot))
         if self._settings.post_filter:
             if self._late_blocks:
                 self._draw_blocks(output, slot, self._late_blocks, clear=False)
         else:
             self._post.render(moderngl.TRIANGLE_STRIP)
+
+    def _filter_rectangles_masked(self, masked, rectangles) -> None:
+        """The edge filter over ``rectangles`` (x, y, width, height) of the frame into
+        ``masked`` (the output with the mask's depth buffer), the rest cleared to the
+        background: first every pixel as drawn with its edge mark (fxaa.frag's EDGE_MASK
+        pass, depth 1 on an edge), then the filter depth-tested at 0.5, so it shades only
+        the groups of pixels that hold an edge. The same pixels as the filter over the
+        whole rectangles, for 4 % of them at its full cost."""
+        ctx = self._ctx
+        masked.use()
+        masked.viewport = (0, 0, *self.size)
+        masked.clear(*self.background, 1.0)
+        ctx.enable(moderngl.DEPTH_TEST)
+        for array, test in ((self._edge_mask, "1"), (self._post, "<")):
+            ctx.depth_func = test
+            for rectangle in rectangles:
+                masked.scissor = rectangle
+                array.render(moderngl.TRIANGLE_STRIP)
+        masked.scissor = None
+        ctx.depth_func = "<"
+        ctx.disable(moderngl.DEPTH_TEST)
 
     def _draw_tiles(self, slot: int) -> None:
         """The edge filter over the slot's edge tiles (:class:`.edges.EdgeTiles`, from the

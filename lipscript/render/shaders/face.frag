@@ -128,7 +128,16 @@ void main() {
     float rim_strength = v_material.w;
     vec3 albedo = v_albedo;
 #ifdef SKIN_MAP
-    albedo = pow(texture(u_skin, v_uv).rgb, vec3(2.2)) * v_tint;
+    // The map's level from the pixel's footprint in texels: its shorter axis, but at most
+    // two levels finer than its longer one (the level a 4x anisotropic filter reads), one
+    // bilinear fetch there. The driver's own anisotropic filter picked about the same
+    // level and cost a third of the views' fragment time on a software rasteriser.
+    vec2 texels = vec2(textureSize(u_skin, 0));
+    vec2 across_x = dFdx(v_uv) * texels;
+    vec2 across_y = dFdy(v_uv) * texels;
+    float squared_x = dot(across_x, across_x), squared_y = dot(across_y, across_y);
+    float lod = 0.5 * log2(max(min(squared_x, squared_y), 0.0625 * max(squared_x, squared_y)));
+    albedo = pow(textureLod(u_skin, v_uv, lod).rgb, vec3(2.2)) * v_tint;
 #endif
 #ifdef EYE
     vec3 eye_n;

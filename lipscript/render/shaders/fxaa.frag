@@ -45,7 +45,16 @@ void main() {
     float luma_min = min(luma_c, min(min(luma_d, luma_u), min(luma_l, luma_r)));
     float luma_max = max(luma_c, max(max(luma_d, luma_u), max(luma_l, luma_r)));
     float range = luma_max - luma_min;
-    if (range < max(EDGE_THRESHOLD_MIN, luma_max * EDGE_THRESHOLD_MAX)) {
+    bool flat_pixel = range < max(EDGE_THRESHOLD_MIN, luma_max * EDGE_THRESHOLD_MAX);
+#ifdef EDGE_MASK
+    // The first of two passes: every pixel as drawn, and a depth of 1 where the contrast
+    // marks an edge, 0 elsewhere; the filter's pass is then depth-tested against it, so a
+    // software rasteriser skips the groups of pixels without an edge (it runs both sides
+    // of a branch, so the filter's own test saved nothing).
+    f_color = vec4(centre, 1.0);
+    gl_FragDepth = flat_pixel ? 0.0 : 1.0;
+#else
+    if (flat_pixel) {
         f_color = vec4(centre, 1.0);
         return;
     }
@@ -118,4 +127,5 @@ void main() {
 
     vec2 uv = (vec2(pixel) + 0.5 + offset * vec2(across)) * u_texel;
     f_color = vec4(texture(u_frame, uv).rgb, 1.0);
+#endif
 }
