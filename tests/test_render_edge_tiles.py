@@ -22,12 +22,14 @@ def test_runs_cover_exactly_the_marked_tiles():
     np.testing.assert_array_equal(covered, expected)  # each marked pixel once, no other
 
 
-def test_tiles_are_on_by_default_for_large_frames_only(synthetic_face):
+def test_tiles_are_off_by_default(synthetic_face):
+    # The masked filter over the whole rectangle costs less than the tiles' search at every
+    # size (docs/render.md "The rasteriser's share"); the tiles stay for those who turn them on.
     face = synthetic_face
     with Renderer(face, size=(1280, 720)) as large, Renderer(face, size=(640, 480)) as small, \
             Renderer(face, size=(1280, 720), quality="draft") as draft:
         assert 1280 * 720 >= MIN_PIXELS > 640 * 480
-        assert large.edge_tiles and not small.edge_tiles and not draft.edge_tiles
+        assert not large.edge_tiles and not small.edge_tiles and not draft.edge_tiles
 
 
 @pytest.mark.slow

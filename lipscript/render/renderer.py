@@ -28,7 +28,7 @@ from ..options import (DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, DEFAULT_SIZE,
                        check_size, check_view, parse_color)
 from .camera import cameras, framed_sets, framing_points, screen_rectangles
 from .context import create_context, gl_info
-from .edges import MIN_PIXELS, EdgeTiles
+from .edges import EdgeTiles
 from .gpu_pose import GpuPose
 from .materials import eye_blocks, eye_uniforms, static_attributes
 from .occlusion import (BOX_CORNERS, BOX_TRIANGLES, in_front_of_near_plane, rest_boxes,
@@ -190,8 +190,11 @@ class Renderer:
         #: The edge filter runs over the tiles that may hold an edge (:mod:`.edges`), the
         #: rest of the frame copied as drawn; False: over the whole rectangle of the drawn
         #: meshes (the same pixels where the tiles hold every edge; for checks and baselines).
-        #: By default only for frames of :data:`.edges.MIN_PIXELS` or more.
-        self.edge_tiles = bool(settings.post_filter) and self.size[0] * self.size[1] >= MIN_PIXELS
+        #: Off by default: since the filter skips the pixels without an edge by its mask
+        #: (:meth:`_filter_rectangles_masked`), the whole rectangle costs less than the
+        #: tiles' search on the calling thread at every size (docs/render.md "The
+        #: rasteriser's share"; :data:`.edges.MIN_PIXELS` was where the tiles paid before).
+        self.edge_tiles = False
         self._edge_tiles = None
         if settings.post_filter:
             program = self._program("texel.vert", "fxaa.frag", u_frame=0)
