@@ -119,6 +119,18 @@ const vec3 KEY_RGB = vec3(1.00, 0.96, 0.90) * 0.95;
 const vec3 RIM_DIR = normalize(vec3(0.30, 0.45, -0.85));
 const vec3 RIM_RGB = vec3(1.00, 0.97, 0.94) * 0.55;
 
+// Linear light to the frame's gamma 2.2, x^(1/2.2) for x in [0, 1], as a sum of the powers
+// x^(k/8) that three square roots give: within 0.005 of a level of 255 of pow's value (a
+// quarter of a percent of the values round to the next level), for a fraction of the cost
+// of three pow (exp2 and log2 each) on a software rasteriser, per fragment.
+vec3 gamma_encoded(vec3 x) {
+    vec3 s = sqrt(x);   // x^(1/2)
+    vec3 q = sqrt(s);   // x^(1/4)
+    vec3 e = sqrt(q);   // x^(1/8)
+    return 0.00134782286 * e - 0.0302098796 * q + 0.319662239 * (q * e) + 0.778316099 * s
+           - 0.0887773326 * (s * q) + 0.0196774581 * x;
+}
+
 void main() {
     vec3 n = normalize(v_normal);
     if (!gl_FrontFacing) n = -n;
@@ -167,5 +179,5 @@ void main() {
     coverage = clamp((min(x + half_width, footprint) - max(x - half_width, -footprint))
                      / (2.0 * footprint), 0.0, 1.0);
 #endif
-    f_color = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), coverage);
+    f_color = vec4(gamma_encoded(clamp(color, 0.0, 1.0)), coverage);
 }
