@@ -399,45 +399,51 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     _check_sound_options(script, output, settings.audio, wav, protect,
                          left_out=audio is False or bool(getattr(script.directives, "audio",
                                                                   None)))  # before any work
-    driver = None
+    driver = worker = None
     if renderer is None:  # the GL driver loads while the script is planned and posed
         from .render.context import load_driver_in_background
+        from .render.worker import start_worker
 
         driver = load_driver_in_background()
-    prepared = prepare(script, library=library, solved=solved, settings=settings,
-                       method=None if solved is None else method)
-    size, view = settings.size, settings.view
-    if renderer is not None and getattr(renderer, "size", None) is not None:
-        size = tuple(renderer.size)
-    motion = prepared.motion
-    sound = settings.audio
-    duration = None
-    if sound is not None:
-        from .audio import audio_duration
-
-        duration = audio_duration(sound)
-    if sink is None:
-        from .video import open_sink
-
-        inputs = [*protect, *prepared.face.inputs]
-        if Path(script.filename).is_file():
-            inputs.append(script.filename)
+        # A second renderer in a child process, for frames drawn on two cores: it starts
+        # now, so that its imports and driver load while this process poses the script.
+        worker = start_worker(plan(script, fps=settings.fps).frame_count, settings.size)
+    try:  # the child is stopped on any error before the renderer owns it
+        prepared = prepare(script, library=library, solved=solved, settings=settings,
+                           method=None if solved is None else method)
+        size, view = settings.size, settings.view
+        if renderer is not None and getattr(renderer, "size", None) is not None:
+            size = tuple(renderer.size)
+        motion = prepared.motion
+        sound = settings.audio
+        duration = None
         if sound is not None:
-            inputs.append(sound)
-        from .audio import container_codec
+            from .audio import audio_duration
 
-        muxed = sound if wav is None or container_codec(Path(output).suffix) else None
-        sink = open_sink(output, prepared.timeline.frame_rate, size, quality=settings.crf,
-                         protect=inputs, audio=muxed, audio_duration=duration)
-    elif duration is not None and getattr(sink, "hold_until", None) is None:
-        sink.hold_until = duration
+            duration = audio_duration(sound)
+        if sink is None:
+            from .video import open_sink
+
+            inputs = [*protect, *prepared.face.inputs]
+            if Path(script.filename).is_file():
+                inputs.append(script.filename)
+            if sound is not None:
+                inputs.append(sound)
+            from .audio import container_codec
+
+            muxed = sound if wav is None or container_codec(Path(output).suffix) else None
+            sink = open_sink(output, prepared.timeline.frame_rate, size, quality=settings.crf,
+                             protect=inputs, audio=muxed, audio_duration=duration)
+        elif duration is not None and getattr(sink, "hold_until", None) is None:
+            sink.hold_until = duration
+    except BaseException:
+        if worker is not None:
+            worker.stop()
+        raise
     if renderer is None:
-        from .render import Renderer
-
         driver.join()
         try:
-            owned = Renderer(prepared.face, size=size, view=view,
-                             background=settings.background, quality=settings.quality)
+            owned = _own_renderer(prepared.face, settings, size, view, worker)
         except BaseException:
             sink.abort()
             raise
@@ -452,6 +458,26 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     return CompileResult(None if output is None else Path(output), count,
                          prepared.timeline.frame_rate, size, view, prepared.solved.from_cache,
                          prepared.timeline, motion, sound, duration)
+
+
+def _own_renderer(face, settings: Settings, size, view, worker):
+    """The built-in renderer of a compile: a :class:`~lipscript.render.Renderer`, or with
+    a ``worker`` (:func:`lipscript.render.worker.start_worker`) one here and one in that
+    child process (:class:`~lipscript.render.worker.TwoProcessRenderer`, the same frames
+    drawn on two cores); the worker is stopped if the renderer cannot be made."""
+    from .render import Renderer
+
+    options = dict(size=size, view=view, background=settings.background,
+                   quality=settings.quality)
+    if worker is None:
+        return Renderer(face, **options)
+    from .render.worker import TwoProcessRenderer
+
+    try:
+        return TwoProcessRenderer(face, settings.face, worker, **options)
+    except BaseException:
+        worker.stop()
+        raise
 
 
 def _check_sound_options(script, output, sound, wav, protect, left_out=False) -> None:
