@@ -432,8 +432,11 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
             from .audio import container_codec
 
             muxed = sound if wav is None or container_codec(Path(output).suffix) else None
+            # The built-in renderer hands an encoder its frames as YUV 4:2:0, converted on
+            # the GPU (Renderer.use_pixel_format).
             sink = open_sink(output, prepared.timeline.frame_rate, size, quality=settings.crf,
-                             protect=inputs, audio=muxed, audio_duration=duration)
+                             protect=inputs, audio=muxed, audio_duration=duration,
+                             pixel_format="yuv420p" if renderer is None else None)
         elif duration is not None and getattr(sink, "hold_until", None) is None:
             sink.hold_until = duration
     except BaseException:
@@ -442,9 +445,14 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
         raise
     if renderer is None:
         driver.join()
+        owned = None
         try:
             owned = _own_renderer(prepared.face, settings, size, view, worker)
+            if getattr(sink, "pixel_format", "rgb24") != "rgb24":
+                owned.use_pixel_format(sink.pixel_format)
         except BaseException:
+            if owned is not None:
+                owned.release()
             sink.abort()
             raise
         with owned:

@@ -106,6 +106,11 @@ class Sink:
         self.fps = exact_fps(fps)
         self.size = check_size(size)
         self.frame_count = 0
+        width, height = self.size
+        #: What :meth:`write` takes: ``rgb24`` frames, (H, W, 3) uint8 (an ffmpeg sink may
+        #: take ``yuv420p`` instead, :class:`FfmpegSink`).
+        self.pixel_format = "rgb24"
+        self.frame_shape = (height, width, 3)
         #: Seconds the output must last at least: on close, the last frame is repeated
         #: until ``frame_count / fps`` reaches it (a sound longer than the script). None:
         #: the frames written.
@@ -115,14 +120,15 @@ class Sink:
         _OPEN_SINKS.add(self)
 
     def write(self, frame) -> None:
-        """Append one (H, W, 3) uint8 frame."""
+        """Append one frame: (H, W, 3) uint8 (:attr:`frame_shape` for a ``yuv420p`` sink)."""
         if self._closed:
             raise RenderError(f"{self.path}: the output is already closed")
         frame = np.asarray(frame)
-        width, height = self.size
-        if frame.shape != (height, width, 3) or frame.dtype != np.uint8:
+        if frame.shape != self.frame_shape or frame.dtype != np.uint8:
+            shape = ", ".join(str(n) for n in self.frame_shape)
             raise RenderError(
-                f"{self.path or 'sink'}: a frame must be a ({height}, {width}, 3) uint8 array, "
+                f"{self.path or 'sink'}: a frame must be a ({shape}) uint8 array"
+                f"{' (' + self.pixel_format + ')' if self.pixel_format != 'rgb24' else ''}, "
                 f"got {frame.shape} {frame.dtype}"
             )
         frame = np.ascontiguousarray(frame)
@@ -232,7 +238,8 @@ class _TemporaryFileSink(Sink):
 class FfmpegSink(_TemporaryFileSink):
     """``.mp4`` (H.264) and ``.webm`` (VP9) through imageio-ffmpeg's ffmpeg."""
 
-    def __init__(self, path, fps, size, quality=None, codec=None, audio=None):
+    def __init__(self, path, fps, size, quality=None, codec=None, audio=None,
+                 pixel_format="rgb24"):
         path = Path(path)
         #: The sound file muxed beside the frames (None: silent).
         self.audio = None if audio is None else Path(audio)
@@ -250,6 +257,8 @@ class FfmpegSink(_TemporaryFileSink):
                 f"{path}: quality {quality!r} must be a whole CRF value from {low} (best) to "
                 f"{high} for {path.suffix}"
             )
+        if pixel_format not in ("rgb24", "yuv420p"):
+            raise RenderError(f"{path}: pixel format {pixel_format!r} is not rgb24 or yuv420p")
         require_encoder(codec, path)
         import imageio_ffmpeg
 
@@ -273,9 +282,15 @@ class FfmpegSink(_TemporaryFileSink):
             # while being spawned would outlive the clean-up and write the file after it.
             with uninterrupted():
                 super().__init__(path, fps, size)
+                # yuv420p frames (the renderer converts them on the GPU) reach x264 as
+                # they are: half the bytes, and no conversion in ffmpeg (about 3 ms of a
+                # 640x480 frame's 8).
+                self.pixel_format = pixel_format
+                if pixel_format == "yuv420p":
+                    self.frame_shape = (height + height // 2, width)
                 self._generator = imageio_ffmpeg.write_frames(
                     str(self.temporary), self.size, fps=self.fps, codec=codec, quality=None,
-                    pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=1,
+                    pix_fmt_in=pixel_format, pix_fmt_out="yuv420p", macro_block_size=1,
                     ffmpeg_log_level="error", output_params=output_params,
                 )
                 try:
@@ -452,7 +467,7 @@ class PngFolderSink(Sink):
 
 
 def open_sink(path, fps, size, quality=None, codec=None, protect=(), audio=None,
-              audio_duration=None) -> Sink:
+              audio_duration=None, pixel_format=None) -> Sink:
     """The sink for ``path``, chosen by its suffix (see the module docstring).
 
     Parameters
@@ -473,6 +488,10 @@ def open_sink(path, fps, size, quality=None, codec=None, protect=(), audio=None,
         A sound file to mux into an ``.mp4`` or ``.webm`` (an error for other outputs).
     audio_duration : float, optional
         The sound's length (s): the last frame is held until it ends (:attr:`Sink.hold_until`).
+    pixel_format : ``"yuv420p"``, optional
+        Frames given as I420 planes (:attr:`Sink.frame_shape`) where the sink is an
+        ffmpeg one (``.mp4``, ``.webm``); the other sinks take RGB whatever this says
+        (read :attr:`Sink.pixel_format` for what was opened).
     """
     text = os.fspath(path)
     as_folder = text.endswith(("/", os.sep))
@@ -480,7 +499,7 @@ def open_sink(path, fps, size, quality=None, codec=None, protect=(), audio=None,
     _check_not_input(path, protect)
     suffix = "" if as_folder else path.suffix.lower()
     check_sound_container(text, audio)
-    sink = _open_sink(path, suffix, fps, size, quality, codec, audio)
+    sink = _open_sink(path, suffix, fps, size, quality, codec, audio, pixel_format)
     sink.hold_until = audio_duration
     return sink
 
@@ -500,9 +519,10 @@ def check_sound_container(path, audio) -> None:
             "(or leave it out with --no-audio)")
 
 
-def _open_sink(path, suffix, fps, size, quality, codec, audio) -> Sink:
+def _open_sink(path, suffix, fps, size, quality, codec, audio, pixel_format=None) -> Sink:
     if suffix in _FFMPEG_FORMATS:
-        return FfmpegSink(path, fps, size, quality=quality, codec=codec, audio=audio)
+        return FfmpegSink(path, fps, size, quality=quality, codec=codec, audio=audio,
+                          pixel_format=pixel_format or "rgb24")
     if quality is not None or codec is not None:
         raise RenderError(f"{path}: quality and codec apply only to .mp4 and .webm outputs")
     if suffix == ".gif":

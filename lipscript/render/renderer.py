@@ -45,6 +45,15 @@ SLOTS = 2
 #: Pixels of slack around the face's screen rectangle that the edge filter covers.
 _FILTER_SLACK = 2
 
+#: The frames' layouts (:meth:`Renderer.use_pixel_format`).
+PIXEL_FORMATS = ("rgb24", "yuv420p")
+
+#: BT.601 limited range, as ffmpeg converts RGB: each plane's (r, g, b) coefficients and
+#: offset, over 255, for (r, g, b) in [0, 1] (Y in 16-235, U and V in 16-240).
+_YUV_ROWS = tuple(tuple(v / 255 for v in row) for row in (
+    (65.481, 128.553, 24.966, 16.0), (-37.797, -74.203, 112.0, 128.0),
+    (112.0, -93.786, -18.214, 128.0)))
+
 
 class Renderer:
     """Render poses of ``face`` into (H, W, 3) uint8 RGB frames.
@@ -91,6 +100,9 @@ class Renderer:
         #: channels are for the eyes), and its head transform (None: the rest's, identity).
         self._rows = [np.zeros(len(CHANNELS)) for _ in range(SLOTS)]
         self._heads = [None] * SLOTS
+        #: The frames' layout (:meth:`use_pixel_format`).
+        self.pixel_format = "rgb24"
+        self._yuv = None
         self._ctx = create_context()
         self._objects = []
         self._pose = None
@@ -338,9 +350,12 @@ class Renderer:
         targets = {}
         depth = self._keep(ctx.depth_renderbuffer(scene_size, samples=self.samples))
         if self._post is None:
-            color = self._keep(ctx.renderbuffer(scene_size, components=4, samples=self.samples))
+            # One sample a pixel: a texture, which the YUV pass (:meth:`_read_yuv420p`) reads.
+            color = self._keep(ctx.renderbuffer(scene_size, components=4, samples=self.samples)
+                               if self.samples else ctx.texture(scene_size, 4))
             targets["scene"] = targets["output"] = self._keep(
                 ctx.framebuffer(color_attachments=[color], depth_attachment=depth))
+            targets["output colour"] = color
             return targets
         frame = self._keep(ctx.texture(scene_size, 4))
         frame.filter = (moderngl.LINEAR, moderngl.LINEAR)
@@ -354,7 +369,8 @@ class Renderer:
         else:
             targets["scene"] = self._keep(ctx.framebuffer(color_attachments=[frame],
                                                           depth_attachment=depth))
-        output = self._keep(ctx.renderbuffer(self.size, components=4))
+        output = self._keep(ctx.texture(self.size, 4))  # the YUV pass reads it
+        targets["output colour"] = output
         if settings.post_filter:
             # Colour alone, so that a frame is copied to the output without its depth.
             targets["frame only"] = self._keep(ctx.framebuffer(color_attachments=[frame]))
@@ -705,11 +721,79 @@ class Renderer:
         return rectangles
 
     def _read(self, slot: int) -> np.ndarray:
+        if self.pixel_format == "yuv420p":
+            return self._read_yuv420p(slot)
         output = self._slots[slot]["output"]
         data = output.read(viewport=(0, 0, *self.size), components=3, alignment=1)
         width, height = self.size
         # GL's rows run bottom to top.
         return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
+
+    def use_pixel_format(self, pixel_format: str) -> None:
+        """Frames from now on as ``"rgb24"`` ((H, W, 3) uint8, the default) or
+        ``"yuv420p"``: one (H + H/2, W) uint8 array, the I420 layout ffmpeg reads (the Y
+        plane's rows, then the U plane's and the V plane's bytes), BT.601 limited range,
+        each chroma value the mean of the 2 x 2 pixels it covers; converted on the GPU
+        (:meth:`_read_yuv420p`), so the encoder gets half the bytes and converts nothing.
+        Needs an even width and height."""
+        if pixel_format not in PIXEL_FORMATS:
+            raise RenderError(f"pixel format {pixel_format!r} is not one of "
+                              f"{', '.join(PIXEL_FORMATS)}")
+        width, height = self.size
+        if pixel_format == "yuv420p" and (width % 2 or height % 2):
+            raise RenderError(f"yuv420p frames need an even width and height, got "
+                              f"{width}x{height}")
+        if pixel_format == "yuv420p" and self._yuv is None:
+            with self._ctx:
+                self._yuv = self._make_yuv()
+        self.pixel_format = pixel_format
+
+    @property
+    def frame_shape(self) -> tuple:
+        """The shape of a frame in :attr:`pixel_format`: (H, W, 3) or (H + H/2, W)."""
+        width, height = self.size
+        return (height, width, 3) if self.pixel_format == "rgb24" else (height + height // 2, width)
+
+    def _make_yuv(self) -> tuple:
+        """(programs for the Y plane and the chroma planes, vertex arrays over one quad,
+        a target per slot: an R8 texture of the Y plane with the U and V planes below)."""
+        ctx = self._ctx
+        width, height = self.size
+        quad = self._keep(ctx.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
+                                     .tobytes()))
+        arrays = []
+        for defines in ((), ("CHROMA",)):
+            program = self._program("texel.vert", "yuv420.frag", defines, u_frame=0,
+                                    u_top=height - 1)
+            arrays.append((program, self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))))
+        targets = [self._keep(ctx.framebuffer(color_attachments=[
+            self._keep(ctx.texture((width, height + height // 2), 1))])) for _ in range(SLOTS)]
+        return arrays, targets
+
+    def _read_yuv420p(self, slot: int) -> np.ndarray:
+        """The slot's output frame converted on the GPU and read back in I420 order
+        (:meth:`use_pixel_format`)."""
+        (luma, chroma), targets = self._yuv
+        width, height = self.size
+        target = targets[slot]
+        target.use()
+        self._slots[slot]["output colour"].use(0)
+        half = (width // 2, height // 2)
+        for (program, array), origin, size, row in (
+                (luma, (0, 0), (width, height), _YUV_ROWS[0]),
+                (chroma, (0, height), half, _YUV_ROWS[1]),
+                (chroma, (half[0], height), half, _YUV_ROWS[2])):
+            target.viewport = (*origin, *size)
+            program["u_origin"].value = origin
+            program["u_row"].value = row
+            array.render(moderngl.TRIANGLE_STRIP)
+        data = np.frombuffer(target.read(viewport=(0, 0, width, height + height // 2),
+                                         components=1, alignment=1), dtype=np.uint8)
+        # The U and V planes lie side by side in the target's rows: I420 has them one after
+        # the other.
+        planes = data[width * height:].reshape(height // 2, 2, width // 2)
+        return np.concatenate([data[: width * height], planes[:, 0].ravel(),
+                               planes[:, 1].ravel()]).reshape(height + height // 2, width)
 
     def _check_pose(self, positions) -> np.ndarray:
         positions = np.asarray(positions, dtype=float)

@@ -208,6 +208,12 @@ class TwoProcessRenderer:
         self._local.use_basis(basis)
         self._worker.send(("basis", basis))
 
+    def use_pixel_format(self, pixel_format: str) -> None:
+        """Frames from now on in ``pixel_format`` (:meth:`Renderer.use_pixel_format`), in
+        both processes."""
+        self._local.use_pixel_format(pixel_format)
+        self._worker.send(("format", pixel_format))
+
     def render_weights(self, weights, timings=None, rigid=None) -> np.ndarray:
         return self._local.render_weights(weights, timings=timings, rigid=rigid)
 
@@ -239,8 +245,7 @@ class TwoProcessRenderer:
         if data is None:  # the child failed: draw its frame here
             return self._local.render_weights(row, rigid=turn)
         self.child_frames += 1
-        width, height = self.size
-        return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)
+        return np.frombuffer(data, dtype=np.uint8).reshape(self._local.frame_shape)
 
     def release(self) -> None:
         self._worker.stop()
@@ -284,6 +289,8 @@ def _serve(connection) -> None:
                 _, face_spec, size, view, background, quality = message
                 renderer = Renderer(resolve_face(face_spec), size=size, view=view,
                                     background=background, quality=quality)
+            elif kind == "format":
+                renderer.use_pixel_format(message[1])
             elif kind == "basis":
                 renderer.use_basis(message[1])
                 connection.send_bytes(b"R")
