@@ -213,6 +213,9 @@ def main(argv=None) -> int:
     parser.add_argument("--psnr-frames", type=int, default=8)
     parser.add_argument("--long", type=float, default=60.0,
                         help="seconds of the long compile for the memory check (0: skip)")
+    parser.add_argument("--processes", default="",
+                        help="render in 1 or 2 processes (LIPSCRIPT_RENDER_PROCESSES; "
+                             "default: lipc's choice, two for 4 s of work or more)")
     parser.add_argument("--words", action="store_true",
                         help="also the three words, cold (empty cache) and warm")
     args = parser.parse_args(argv)
@@ -223,10 +226,13 @@ def main(argv=None) -> int:
         folder = Path(folder)
         cache = folder / "cache"
         env = dict(os.environ, LIPSCRIPT_CACHE_DIR=str(cache))
+        if args.processes:
+            env["LIPSCRIPT_RENDER_PROCESSES"] = args.processes
         script = sentence_script(folder)
         print(f"lipc compile, {args.size}, {args.view} view, {args.fps} fps, .{args.format}; "
               f"wall times in s (subprocesses, start-up included), best of {args.repeat}, "
-              f"{os.cpu_count()} CPUs")
+              f"{os.cpu_count()} CPUs, render processes: {args.processes or 'lipc chooses'}, "
+              f"load average {os.getloadavg()[0]:.1f}")
         output = folder / f"out.{args.format}"
 
         def compile_command(quality, path=script):

@@ -765,7 +765,8 @@ class Renderer:
         for defines in ((), ("CHROMA",)):
             program = self._program("texel.vert", "yuv420.frag", defines, u_frame=0,
                                     u_top=height - 1)
-            arrays.append((program, self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))))
+            array = self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))
+            arrays.append((program, array))
         targets = [self._keep(ctx.framebuffer(color_attachments=[
             self._keep(ctx.texture((width, height + height // 2), 1))])) for _ in range(SLOTS)]
         return arrays, targets
