@@ -99,6 +99,22 @@ class Worker:
         self.ready = False
         self.alive = True
         self.outstanding = 0
+        self._setup = None  # the thread sending the set-up messages
+
+    def send_setup(self, messages: list) -> None:
+        """Send the set-up messages (face, settings, pose columns: megabytes, pickled) from
+        a thread of their own: the child reads them only once its imports are done, and
+        this process draws meanwhile. No frame is sent before the child's ``ready``, which
+        comes after it has read them all."""
+        import threading
+
+        def send():
+            for message in messages:
+                if not self.send(message):
+                    return
+
+        self._setup = threading.Thread(target=send, name="lipscript-worker-setup", daemon=True)
+        self._setup.start()
 
     def send(self, message) -> bool:
         """Send a message; False (and the worker stopped) when the child is gone."""
@@ -107,7 +123,7 @@ class Worker:
         try:
             self._connection.send(message)
             return True
-        except (OSError, EOFError, ValueError):
+        except Exception:  # gone, or a face that cannot be pickled: drawn here alone
             self.stop()
             return False
 
@@ -194,10 +210,7 @@ class TwoProcessRenderer:
         self._worker = worker
         #: Frames the child drew so far (for checks and benchmarks).
         self.child_frames = 0
-        try:
-            worker.send(("setup", face_spec, self.size, view, background, quality))
-        except Exception:  # a face that cannot be pickled: drawn here alone
-            worker.stop()
+        self._setup = [("setup", face_spec, self.size, view, background, quality)]
 
     def __getattr__(self, name):
         if name == "_local":
@@ -206,13 +219,20 @@ class TwoProcessRenderer:
 
     def use_basis(self, basis) -> None:
         self._local.use_basis(basis)
-        self._worker.send(("basis", basis))
+        if self._setup is not None:  # the child's set-up, sent once it has the columns
+            self._worker.send_setup([*self._setup, ("basis", basis)])
+            self._setup = None
+        else:
+            self._worker.send(("basis", basis))
 
     def use_pixel_format(self, pixel_format: str) -> None:
         """Frames from now on in ``pixel_format`` (:meth:`Renderer.use_pixel_format`), in
         both processes."""
         self._local.use_pixel_format(pixel_format)
-        self._worker.send(("format", pixel_format))
+        if self._setup is not None:
+            self._setup.append(("format", pixel_format))
+        else:
+            self._worker.send(("format", pixel_format))
 
     def render_weights(self, weights, timings=None, rigid=None) -> np.ndarray:
         return self._local.render_weights(weights, timings=timings, rigid=rigid)
