@@ -432,11 +432,9 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
             from .audio import container_codec
 
             muxed = sound if wav is None or container_codec(Path(output).suffix) else None
-            # The built-in renderer hands an encoder its frames as YUV 4:2:0, converted on
-            # the GPU (Renderer.use_pixel_format).
             sink = open_sink(output, prepared.timeline.frame_rate, size, quality=settings.crf,
                              protect=inputs, audio=muxed, audio_duration=duration,
-                             pixel_format="yuv420p" if renderer is None else None)
+                             pixel_format=_encoder_pixel_format(renderer, driver))
         elif duration is not None and getattr(sink, "hold_until", None) is None:
             sink.hold_until = duration
     except BaseException:
@@ -466,6 +464,20 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     return CompileResult(None if output is None else Path(output), count,
                          prepared.timeline.frame_rate, size, view, prepared.solved.from_cache,
                          prepared.timeline, motion, sound, duration)
+
+
+def _encoder_pixel_format(renderer, driver) -> str | None:
+    """``yuv420p`` when the built-in renderer draws on a GPU: it converts an encoder's
+    frames to YUV 4:2:0 itself (:meth:`~lipscript.render.Renderer.use_pixel_format`), and
+    ffmpeg then reads half the bytes and converts nothing (3 of its 8 ms a 640x480 frame).
+    On a CPU rasteriser (llvmpipe) the conversion's passes cost the renderer more than
+    that (5 ms), so ffmpeg converts there, as for a caller's renderer (None: RGB)."""
+    if renderer is not None or driver is None:
+        return None
+    from .render.context import is_software
+
+    driver.join()
+    return None if is_software(driver.renderer) else "yuv420p"
 
 
 def _own_renderer(face, settings: Settings, size, view, worker):

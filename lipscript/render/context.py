@@ -52,13 +52,26 @@ def load_driver_in_background() -> threading.Thread:
 
     def load():
         try:
-            create_context().release()
+            ctx = create_context()
+            thread.renderer = ctx.info.get("GL_RENDERER", "")
+            ctx.release()
         except Exception:  # reported, with its fix, when the renderer is created
             pass
 
     thread = threading.Thread(target=load, name="lipscript-gl-load")
+    #: ``GL_RENDERER`` once loaded ("" if no context could be made).
+    thread.renderer = ""
     thread.start()
     return thread
+
+
+#: Drivers that rasterise on the CPU (``GL_RENDERER`` contains one of these).
+SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast", "lavapipe")
+
+
+def is_software(renderer: str) -> bool:
+    """Whether the ``GL_RENDERER`` string names a CPU rasteriser (Mesa's llvmpipe...)."""
+    return not renderer or any(name in renderer.lower() for name in SOFTWARE_RENDERERS)
 
 
 def gl_info(ctx: moderngl.Context) -> dict:
