@@ -196,8 +196,8 @@ class TwoProcessRenderer:
     """A :class:`~lipscript.render.Renderer` here and another in ``worker``'s child: the
     interface :func:`lipscript.compiler.render` uses (``use_basis``,
     ``render_weights``, ``render_weights_sequence``). ``face_spec`` is what the child
-    resolves the face from (:func:`lipscript.compiler.resolve_face`: None for the default
-    face, a mesh path, or the Face itself, pickled)."""
+    resolves the face from (as :func:`lipscript.compiler.resolve_face` does: None for the
+    default face, a mesh path, or the Face itself, pickled)."""
 
     renders_rigid = True
 
@@ -292,6 +292,23 @@ def _die_with_parent() -> None:
         pass  # the socket's end stops it too
 
 
+def _face_of(spec):
+    """The face the parent compiles (as :func:`lipscript.compiler.resolve_face` finds it
+    from the settings' face): the Face itself, a mesh path, or None for the default face
+    (read from the cache folder the parent has just filled)."""
+    from ..face.model import Face
+
+    if isinstance(spec, Face):
+        return spec
+    if spec is None:
+        from ..face_cache import default_face
+
+        return default_face()
+    from ..face import load_face
+
+    return load_face(spec)
+
+
 def _serve(connection) -> None:
     """The child's loop: ``setup``, ``basis``, then ``frame`` rows until the socket ends."""
     renderer = None
@@ -303,11 +320,10 @@ def _serve(connection) -> None:
                 return
             kind = message[0]
             if kind == "setup":
-                from ..compiler import resolve_face
                 from .renderer import Renderer
 
                 _, face_spec, size, view, background, quality = message
-                renderer = Renderer(resolve_face(face_spec), size=size, view=view,
+                renderer = Renderer(_face_of(face_spec), size=size, view=view,
                                     background=background, quality=quality)
             elif kind == "format":
                 renderer.use_pixel_format(message[1])
