@@ -97,10 +97,12 @@ def test_a_child_that_dies_leaves_its_frames_to_the_parent(prepared):
 
 def test_the_number_of_processes_follows_the_work(monkeypatch):
     monkeypatch.delenv(workers.PROCESSES_VARIABLE, raising=False)
-    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3})
     assert workers.processes_wanted(300, (640, 480)) == 2  # 10 s of video
     assert workers.processes_wanted(25, (640, 480)) == 1  # a word: the child would not pay
     assert workers.processes_wanted(120, (96, 72)) == 1
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
+    assert workers.processes_wanted(300, (640, 480)) == 1  # two cores: it did not pay
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})
     assert workers.processes_wanted(300, (640, 480)) == 1
     monkeypatch.setenv(workers.PROCESSES_VARIABLE, "2")

@@ -32,14 +32,21 @@ import numpy as np
 from ..atomic import uninterrupted
 
 #: Environment variable: ``1`` draws every frame in this process, ``2`` uses the child
-#: whatever the length; unset, the child is used on a machine with two or more cores for
-#: work of :data:`MIN_SECONDS` or more.
+#: whatever the length; unset, the child is used on a machine with :data:`MIN_CORES` or
+#: more cores for work of :data:`MIN_SECONDS` or more.
 PROCESSES_VARIABLE = "LIPSCRIPT_RENDER_PROCESSES"
 
 #: The single-process drawing time (estimated, s) below which a compile draws in one
 #: process: the child's start-up (about two seconds of CPU: imports, the scene, the pose
 #: columns, on the core the parent's own start-up leaves idle) pays only over longer work.
 MIN_SECONDS = 4.0
+
+#: The cores a machine needs before a compile draws in two processes by itself. On two
+#: idle cores the child bought nothing (640x480, four interleaved pairs: 12.3 s of wall
+#: either way for 10 s of video, with 10-20 % more CPU: llvmpipe's threads and the encoder
+#: already fill both cores); with more cores one process leaves them idle behind its
+#: calling thread.
+MIN_CORES = 4
 
 
 def estimated_seconds(frame_count: int, size) -> float:
@@ -61,7 +68,7 @@ CHILD_RASTER_THREADS = "0"
 
 def processes_wanted(frame_count: int, size) -> int:
     """1 or 2: how many processes draw ``frame_count`` frames of ``size``
-    (:data:`PROCESSES_VARIABLE`, else two on two or more cores when one would take
+    (:data:`PROCESSES_VARIABLE`, else two on :data:`MIN_CORES` or more cores when one would take
     :data:`MIN_SECONDS` or more, :func:`estimated_seconds`)."""
     chosen = os.environ.get(PROCESSES_VARIABLE, "").strip()
     if chosen in ("1", "2"):
@@ -71,7 +78,7 @@ def processes_wanted(frame_count: int, size) -> int:
     except (AttributeError, OSError):
         cores = os.cpu_count() or 1
     long = estimated_seconds(frame_count, size) >= MIN_SECONDS
-    return 2 if cores >= 2 and long and os.name == "posix" else 1
+    return 2 if cores >= MIN_CORES and long and os.name == "posix" else 1
 
 
 class Worker:
