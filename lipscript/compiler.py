@@ -422,19 +422,8 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
 
             duration = audio_duration(sound)
         if sink is None:
-            from .video import open_sink
-
-            inputs = [*protect, *prepared.face.inputs]
-            if Path(script.filename).is_file():
-                inputs.append(script.filename)
-            if sound is not None:
-                inputs.append(sound)
-            from .audio import container_codec
-
-            muxed = sound if wav is None or container_codec(Path(output).suffix) else None
-            sink = open_sink(output, prepared.timeline.frame_rate, size, quality=settings.crf,
-                             protect=inputs, audio=muxed, audio_duration=duration,
-                             pixel_format=_encoder_pixel_format(renderer, driver))
+            sink = _output_sink(output, script, prepared, settings, size, protect, wav,
+                                duration, _encoder_pixel_format(renderer, driver))
         elif duration is not None and getattr(sink, "hold_until", None) is None:
             sink.hold_until = duration
     except BaseException:
@@ -464,6 +453,27 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
     return CompileResult(None if output is None else Path(output), count,
                          prepared.timeline.frame_rate, size, view, prepared.solved.from_cache,
                          prepared.timeline, motion, sound, duration)
+
+
+def _output_sink(output, script, prepared, settings: Settings, size, protect, wav,
+                 duration, pixel_format):
+    """The sink that writes a compile's ``output`` (:func:`lipscript.video.open_sink`):
+    ``size`` (width, height) frames at the timeline's rate, the settings' sound muxed in
+    (unless it goes only to ``wav`` beside a container that cannot hold it) and held for
+    ``duration`` s, never over the script, the face's files, the sound or ``protect``."""
+    from .audio import container_codec
+    from .video import open_sink
+
+    sound = settings.audio
+    inputs = [*protect, *prepared.face.inputs]
+    if Path(script.filename).is_file():
+        inputs.append(script.filename)
+    if sound is not None:
+        inputs.append(sound)
+    muxed = sound if wav is None or container_codec(Path(output).suffix) else None
+    return open_sink(output, prepared.timeline.frame_rate, size, quality=settings.crf,
+                     protect=inputs, audio=muxed, audio_duration=duration,
+                     pixel_format=pixel_format)
 
 
 def _encoder_pixel_format(renderer, driver) -> str | None:

@@ -196,6 +196,34 @@ class Renderer:
         #: hidden teeth and far eye it saved (docs/render.md "Drawing less").
         self.occlusion_culling = False
 
+        self._make_post_filter(settings)
+        #: The edge filter leaves the thin strands alone: they carry their own coverage,
+        #: which the filter would only smear (its sub-pixel blend); so with the filter (and
+        #: one sample a pixel, the scene's depth then the output's size) they are drawn
+        #: after it, over the filtered frame.
+        self._thin_after_filter = (self._thin is not None and settings.post_filter
+                                   and not self.samples and settings.supersample == 1)
+        self._slots = [self._make_targets() for _ in range(SLOTS)]
+        # numpy is row-major, GL column-major: the transpose's bytes are GL's layout.
+        self._camera_bytes = [(c.view_matrix.T.astype(np.float32).tobytes(),
+                               c.projection_matrix.T.astype(np.float32).tobytes())
+                              for c in self._cameras]
+        # Meshes no pose can move or re-light (eyeballs, upper teeth and gums, fixed to the
+        # skull) look the same in every frame: they are drawn once, with the background,
+        # into a layer that each frame starts from (colour and depth) instead of a clear.
+        # Thin strands are blended over whatever lies behind them, moving or not: never static.
+        static = [bool(b.count) and not b.thin and not scene.dynamic[b.vertices].any()
+                  for b in scene.blocks]
+        self._static_blocks = tuple(i for i, s in enumerate(static) if s)
+        late = [bool(b.thin and b.count) and self._thin_after_filter for b in scene.blocks]
+        self._late_blocks = tuple(i for i, s in enumerate(late) if s)
+        self._frame_blocks = tuple(i for i, s in enumerate(static) if not s and not late[i])
+        self._static_layer = self._make_static_layer() if self._static_blocks else None
+
+    def _make_post_filter(self, settings) -> None:
+        """The passes after the scene's draw: the edge filter (``normal``: its mask pass,
+        its tiles' buffers) or the box filter down from a supersampled scene (``best``)."""
+        ctx, scene = self._ctx, self._scene
         quad = self._keep(ctx.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
                                      .tobytes()))
         self._post = None
@@ -227,28 +255,6 @@ class Renderer:
             program = self._program("texel.vert", "downsample.frag", u_frame=0,
                                     u_factor=settings.supersample)
             self._post = self._keep(ctx.vertex_array(program, [(quad, "2f", "in_corner")]))
-        #: The edge filter leaves the thin strands alone: they carry their own coverage,
-        #: which the filter would only smear (its sub-pixel blend); so with the filter (and
-        #: one sample a pixel, the scene's depth then the output's size) they are drawn
-        #: after it, over the filtered frame.
-        self._thin_after_filter = (self._thin is not None and settings.post_filter
-                                   and not self.samples and settings.supersample == 1)
-        self._slots = [self._make_targets() for _ in range(SLOTS)]
-        # numpy is row-major, GL column-major: the transpose's bytes are GL's layout.
-        self._camera_bytes = [(c.view_matrix.T.astype(np.float32).tobytes(),
-                               c.projection_matrix.T.astype(np.float32).tobytes())
-                              for c in self._cameras]
-        # Meshes no pose can move or re-light (eyeballs, upper teeth and gums, fixed to the
-        # skull) look the same in every frame: they are drawn once, with the background,
-        # into a layer that each frame starts from (colour and depth) instead of a clear.
-        # Thin strands are blended over whatever lies behind them, moving or not: never static.
-        static = [bool(b.count) and not b.thin and not scene.dynamic[b.vertices].any()
-                  for b in scene.blocks]
-        self._static_blocks = tuple(i for i, s in enumerate(static) if s)
-        late = [bool(b.thin and b.count) and self._thin_after_filter for b in scene.blocks]
-        self._late_blocks = tuple(i for i, s in enumerate(late) if s)
-        self._frame_blocks = tuple(i for i, s in enumerate(static) if not s and not late[i])
-        self._static_layer = self._make_static_layer() if self._static_blocks else None
 
     def _make_thin(self, texels, attributes, indices, layout) -> tuple:
         """(program, vertex array) for the thin blocks (docs/render.md "Thin strands"), or
