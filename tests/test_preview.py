@@ -255,3 +255,28 @@ def test_a_version_carries_the_renderers_draw_order_and_closed_surfaces(tmp_path
     length = struct.unpack_from("<I", glb, 12)[0]
     meshes = {mesh["name"] for mesh in json.loads(glb[20:20 + length])["meshes"]}
     assert set(blocks) == meshes
+
+
+def test_a_save_in_place_is_read_once_it_is_over(monkeypatch):
+    """A save in place truncates the file and then writes it: the watcher waits until the
+    file's stamp holds still, so a rebuild never reads the empty file between the two."""
+    from lipscript.preview import watch
+
+    stamps = iter([(1, 100), (2, 0)] + [(3, 120)] * 50)   # seen, truncated, written
+    last = [(3, 120)]
+
+    def stamp(paths):
+        last[0] = next(stamps, last[0])
+        return last[0]
+
+    monkeypatch.setattr(watch, "stamp", stamp)
+    monkeypatch.setattr(watch, "SETTLE_SECONDS", 0.001)
+    seen, done = [], threading.Event()
+    watcher = watch.Watcher(lambda: ["talk.lips"], lambda: (seen.append(last[0]), done.set()),
+                            poll=0.001).start()
+    try:
+        assert done.wait(10)
+        threading.Event().wait(0.05)   # later looks see the same stamp: no second call
+    finally:
+        watcher.stop()
+    assert seen == [(3, 120)]

@@ -12,6 +12,11 @@ from pathlib import Path
 #: page's 1 s goal (the rebuild and the page's drawing take the rest).
 POLL_SECONDS = 0.1
 
+#: Seconds a changed file's stamp must hold still before it is read: a save in place is a
+#: truncation and then writes, and a rebuild begun between them would read a part of the
+#: file (an empty script) and show its diagnostics.
+SETTLE_SECONDS = 0.05
+
 
 def stamp(paths) -> tuple:
     """Per path, (mtime_ns, size), or None for a file that is missing (being replaced)."""
@@ -50,6 +55,13 @@ class Watcher:
     def _run(self) -> None:
         while not self._stop.wait(self._poll):
             now = stamp(self._paths())
+            if now == self._seen:
+                continue
+            while not self._stop.wait(SETTLE_SECONDS):  # until the save is over
+                later = stamp(self._paths())
+                if later == now:
+                    break
+                now = later
             if now != self._seen and None not in now[:1]:
                 self._seen = now
                 self._on_change()
@@ -71,4 +83,4 @@ def script_inputs(script_path: Path, script=None) -> list:
     return paths
 
 
-__all__ = ["POLL_SECONDS", "Watcher", "script_inputs", "stamp"]
+__all__ = ["POLL_SECONDS", "SETTLE_SECONDS", "Watcher", "script_inputs", "stamp"]
