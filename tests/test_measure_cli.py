@@ -52,6 +52,7 @@ def test_measure_json_has_the_documented_shape_and_the_solved_features(capsys):
         assert frame[key] == pytest.approx(solved[key], abs=1e-9)
 
 
+@pytest.mark.slow  # seconds: a compile under the speech model
 def test_measure_samples_densely_under_the_speech_model(capsys, tmp_path):
     script = tmp_path / "mama.lips"
     script.write_text("_(0.2) m aa m _(0.2)\n")

@@ -51,6 +51,7 @@ def _alive(pid: int) -> bool:
     return Path(f"/proc/{pid}").exists()
 
 
+@pytest.mark.slow  # seconds: a second renderer's start-up
 def test_two_processes_draw_the_same_frames_bit_for_bit(prepared):
     motion = prepared.motion
     with Renderer(prepared.face, size=SIZE, view="front") as renderer:
@@ -75,6 +76,7 @@ def test_two_processes_draw_the_same_frames_bit_for_bit(prepared):
     assert len(alone) == motion.frame_count
 
 
+@pytest.mark.slow  # seconds: a second renderer's start-up
 def test_a_child_that_dies_leaves_its_frames_to_the_parent(prepared):
     motion = prepared.motion
     worker = workers.Worker()
