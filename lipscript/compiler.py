@@ -407,7 +407,8 @@ def compile_script(script, output=None, fps=None, size=None, view=None, face=Non
         driver = load_driver_in_background()
         # A second renderer in a child process, for frames drawn on two cores: it starts
         # now, so that its imports and driver load while this process poses the script.
-        worker = start_worker(plan(script, fps=settings.fps).frame_count, settings.size)
+        worker = start_worker(lambda: plan(script, fps=settings.fps).frame_count,
+                              settings.size)   # planned only where two processes may pay
     try:  # the child is stopped on any error before the renderer owns it
         prepared = prepare(script, library=library, solved=solved, settings=settings,
                            method=None if solved is None else method)

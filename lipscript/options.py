@@ -61,6 +61,10 @@ TRANSLATION_DOF_NAMES = DOF_NAMES[:3]
 RENDER_QUALITIES = ("draft", "normal", "best")
 DEFAULT_RENDER_QUALITY = "normal"
 
+#: The layouts a frame can travel in from the renderer to an ffmpeg sink
+#: (:meth:`lipscript.render.Renderer.use_pixel_format`, :class:`lipscript.video.FfmpegSink`).
+PIXEL_FORMATS = ("rgb24", "yuv420p")
+
 #: Frame sides, pixels, for every renderer, sink, ``@size`` and ``--size``; the size of a
 #: script without ``@size``.
 MIN_SIDE = 2

@@ -53,7 +53,7 @@ import numpy as np
 
 from .errors import RenderError
 from .atomic import atomic_folder, atomic_path, reap, uninterrupted
-from .options import QUALITY_RANGES, check_fps, check_size
+from .options import PIXEL_FORMATS, QUALITY_RANGES, check_fps, check_size
 
 FRAME_PATTERN = "frame_{:06d}.png"
 _FRAME_NAME = re.compile(r"frame_\d{6}\.png")
@@ -257,7 +257,7 @@ class FfmpegSink(_TemporaryFileSink):
                 f"{path}: quality {quality!r} must be a whole CRF value from {low} (best) to "
                 f"{high} for {path.suffix}"
             )
-        if pixel_format not in ("rgb24", "yuv420p"):
+        if pixel_format not in PIXEL_FORMATS:
             raise RenderError(f"{path}: pixel format {pixel_format!r} is not rgb24 or yuv420p")
         require_encoder(codec, path)
         import imageio_ffmpeg

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import RenderError
 from ..options import (DEFAULT_BACKGROUND, DEFAULT_RENDER_QUALITY, DEFAULT_SIZE, DEFAULT_VIEW,
-                       check_size, check_view, parse_color)
+                       PIXEL_FORMATS, check_size, check_view, parse_color)
 from .camera import cameras, framed_sets, framing_points, screen_rectangles
 from .context import create_context, gl_info
 from .edges import EdgeTiles
@@ -44,9 +44,6 @@ SLOTS = 2
 
 #: Pixels of slack around the face's screen rectangle that the edge filter covers.
 _FILTER_SLACK = 2
-
-#: The frames' layouts (:meth:`Renderer.use_pixel_format`).
-PIXEL_FORMATS = ("rgb24", "yuv420p")
 
 #: BT.601 limited range, as ffmpeg converts RGB: each plane's (r, g, b) coefficients and
 #: offset, over 255, for (r, g, b) in [0, 1] (Y in 16-235, U and V in 16-240).
@@ -103,6 +100,7 @@ class Renderer:
         #: The frames' layout (:meth:`use_pixel_format`).
         self.pixel_format = "rgb24"
         self._yuv = None
+        self._quad = None  # :meth:`_quad_buffer`
         self._ctx = create_context()
         self._objects = []
         self._pose = None
@@ -220,12 +218,20 @@ class Renderer:
         self._frame_blocks = tuple(i for i, s in enumerate(static) if not s and not late[i])
         self._static_layer = self._make_static_layer() if self._static_blocks else None
 
+    def _quad_buffer(self) -> moderngl.Buffer:
+        """The full-viewport quad's four corners (a triangle strip), one buffer for every
+        pass over the frame."""
+        if self._quad is None:
+            self._quad = self._keep(self._ctx.buffer(
+                np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32).tobytes()))
+        return self._quad
+
     def _make_post_filter(self, settings) -> None:
-        """The passes after the scene's draw: the edge filter (``normal``: its mask pass,
-        its tiles' buffers) or the box filter down from a supersampled scene (``best``)."""
-        ctx, scene = self._ctx, self._scene
-        quad = self._keep(ctx.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
-                                     .tobytes()))
+        """The passes after the scene's draw: the edge filter (``normal``: with its mask
+        pass; its tiles are made on first use, :meth:`_make_edge_tiles`) or the box filter
+        down from a supersampled scene (``best``)."""
+        ctx = self._ctx
+        quad = self._quad_buffer()
         self._post = None
         #: The edge filter runs over the tiles that may hold an edge (:mod:`.edges`), the
         #: rest of the frame copied as drawn; False: over the whole rectangle of the drawn
@@ -245,12 +251,7 @@ class Renderer:
             self._edge_mask = self._keep(ctx.vertex_array(
                 self._program("texel.vert", "fxaa.frag", ("EDGE_MASK",), u_frame=0),
                 [(quad, "2f", "in_corner")]))
-            self._edge_tiles = EdgeTiles(scene, self._cameras, self.size)
-            # Two triangles a tile rectangle, one buffer a slot (rewritten every frame).
-            most = 6 * self._edge_tiles.grid[0] * self._edge_tiles.grid[1]
-            self._tile_buffers = [self._keep(ctx.buffer(reserve=8 * most)) for _ in range(SLOTS)]
-            self._tile_arrays = [self._keep(ctx.vertex_array(program, [(b, "2f", "in_corner")]))
-                                 for b in self._tile_buffers]
+            self._filter_program = program  # the tiles' draw (:meth:`_make_edge_tiles`)
         elif settings.supersample > 1:
             program = self._program("texel.vert", "downsample.frag", u_frame=0,
                                     u_factor=settings.supersample)
@@ -707,9 +708,24 @@ class Renderer:
         ctx.depth_func = "<"
         ctx.disable(moderngl.DEPTH_TEST)
 
+    def _make_edge_tiles(self) -> None:
+        """The tiles' search (:class:`.edges.EdgeTiles`) and a buffer and vertex array a
+        slot for their rectangles; made when :attr:`edge_tiles` is first used, since it is
+        off by default (its search takes about 0.1 s to set up)."""
+        ctx = self._ctx
+        self._edge_tiles = EdgeTiles(self._scene, self._cameras, self.size)
+        # Two triangles a tile rectangle, one buffer a slot (rewritten every frame).
+        most = 6 * self._edge_tiles.grid[0] * self._edge_tiles.grid[1]
+        self._tile_buffers = [self._keep(ctx.buffer(reserve=8 * most)) for _ in range(SLOTS)]
+        self._tile_arrays = [self._keep(ctx.vertex_array(self._filter_program,
+                                                         [(b, "2f", "in_corner")]))
+                             for b in self._tile_buffers]
+
     def _draw_tiles(self, slot: int) -> None:
         """The edge filter over the slot's edge tiles (:class:`.edges.EdgeTiles`, from the
         posed vertices read back), as two triangles a rectangle in one draw."""
+        if self._edge_tiles is None:
+            self._make_edge_tiles()
         positions, normals = self._pose.read(slot)
         rectangles = self._edge_tiles.rectangles(positions, normals, self._heads[slot],
                                                  self._frame_rectangles(slot), self._boxes[slot])
@@ -794,8 +810,7 @@ class Renderer:
         a target per slot: an R8 texture of the Y plane with the U and V planes below)."""
         ctx = self._ctx
         width, height = self.size
-        quad = self._keep(ctx.buffer(np.array([-1, -1, 1, -1, -1, 1, 1, 1], np.float32)
-                                     .tobytes()))
+        quad = self._quad_buffer()
         arrays = []
         for defines in ((), ("CHROMA",)):
             program = self._program("texel.vert", "yuv420.frag", defines, u_frame=0,

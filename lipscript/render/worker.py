@@ -66,10 +66,12 @@ _MAX_PENDING = 6
 CHILD_RASTER_THREADS = "0"
 
 
-def processes_wanted(frame_count: int, size) -> int:
+def processes_wanted(frame_count, size) -> int:
     """1 or 2: how many processes draw ``frame_count`` frames of ``size``
     (:data:`PROCESSES_VARIABLE`, else two on :data:`MIN_CORES` or more cores when one would take
-    :data:`MIN_SECONDS` or more, :func:`estimated_seconds`)."""
+    :data:`MIN_SECONDS` or more, :func:`estimated_seconds`). ``frame_count`` may be a
+    function that counts them (a plan of the script), called only where the cores allow
+    two processes."""
     chosen = os.environ.get(PROCESSES_VARIABLE, "").strip()
     if chosen in ("1", "2"):
         return int(chosen)
@@ -77,8 +79,10 @@ def processes_wanted(frame_count: int, size) -> int:
         cores = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
         cores = os.cpu_count() or 1
-    long = estimated_seconds(frame_count, size) >= MIN_SECONDS
-    return 2 if cores >= MIN_CORES and long and os.name == "posix" else 1
+    if cores < MIN_CORES or os.name != "posix":
+        return 1
+    frames = frame_count() if callable(frame_count) else frame_count
+    return 2 if estimated_seconds(frames, size) >= MIN_SECONDS else 1
 
 
 class Worker:
@@ -188,7 +192,7 @@ class Worker:
             raise
 
 
-def start_worker(frame_count: int, size) -> Worker | None:
+def start_worker(frame_count, size) -> Worker | None:
     """A child renderer process when :func:`processes_wanted` says two, else None (also
     when it cannot be started: this process then draws every frame)."""
     if processes_wanted(frame_count, size) < 2:
