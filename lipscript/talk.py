@@ -373,14 +373,15 @@ def aligned(samples, words, name: str, check_words: bool = True,
         return shown(spread_rest(mismatch.partial, words))
     except AlignmentError as error:
         raise AlignmentError(f"{name}: {error}") from None
+    placed = on_the_sound(alignment, samples)
     if check_words:
-        found, weak = engine.check(samples, alignment)
+        found, weak = engine.check(samples, alignment, placed)
         if found:
             raise AlignmentError(_unmatched_message(name, words, found[0], len(found),
                                                     transcript))
         if warnings is not None:
             warnings.extend(weak)
-    return on_the_sound(alignment, samples)
+    return placed
 
 
 def _at(name, seconds: float) -> str:

@@ -510,8 +510,8 @@ class Aligner:
         does): the errors of :meth:`check`."""
         return self.check(samples, alignment)[0]
 
-    def check(self, samples: np.ndarray, alignment: Alignment
-              ) -> tuple[list[Unmatched], list[Unmatched]]:
+    def check(self, samples: np.ndarray, alignment: Alignment,
+              placed: Alignment | None = None) -> tuple[list[Unmatched], list[Unmatched]]:
         """(errors, warnings): where the recording does not say what the transcript says,
         by :func:`mismatches` of the forced ``alignment``'s :meth:`fit` to ``samples`` and
         of its :meth:`short_word_edits`. Errors: beyond :data:`REFUSAL` (and
@@ -521,7 +521,10 @@ class Aligner:
         (the evidence is weak: a word left out or said otherwise, or a true word the model
         fits poorly). Where the short-word search heard another
         short word at a place, the place names it; a warning's place touching an edit's is
-        the edit's."""
+        the edit's. ``placed``: :func:`on_the_sound` of ``alignment`` and ``samples``, where
+        the caller has made it already (the script shows it)."""
+        if placed is None:
+            placed = on_the_sound(alignment, samples)
         fit = self.fit(samples, alignment)
         edits = self.short_word_edits(samples, alignment)
         heard = {edit.words: edit.heard for edit in edits if edit.words and edit.heard}
@@ -531,7 +534,7 @@ class Aligner:
         # worse too (the path stretched it over the word inserted or left out): one place.
         weak = _merged(mismatches(fit, alignment, edits, short=np.inf)
                        + mismatches(fit, alignment, **WARNING)
-                       + sounded_pauses(alignment, samples, SOUNDED_PAUSE), touching=True)
+                       + sounded_pauses(placed, samples, SOUNDED_PAUSE), touching=True)
         weak = [r for r in weak if not any(_overlap(r, e) for e in errors)]
         named = [[replace(r, heard=heard.get(r.words, r.heard)) if not r.whole else r
                   for r in found] for found in (errors, weak)]
@@ -961,12 +964,12 @@ def _vowel_onset(samples: np.ndarray, before: AlignedWord, word: AlignedWord
     return float(over[-1, 1])
 
 
-def sounded_pauses(alignment: Alignment, samples: np.ndarray,
+def sounded_pauses(placed: Alignment, samples: np.ndarray,
                    least: float = SHORTEST_REST) -> list[Unmatched]:
-    """The pauses between two words of ``alignment`` (the aligner's, as
-    :meth:`Aligner.align` made it) that hold at least ``least`` s of sound
-    (not :func:`~lipscript.speech.closures.quiet_spans`) once :func:`on_the_sound` has
-    given the words after them theirs: speech the transcript lacks (:class:`Unmatched`
+    """The pauses between two words of ``placed`` (the aligner's alignment of ``samples``
+    as :func:`on_the_sound` placed it: the words after the pauses given their sound) that
+    hold at least ``least`` s of sound (not
+    :func:`~lipscript.speech.closures.quiet_spans`): speech the transcript lacks (:class:`Unmatched`
     with no words). A word left out of a transcript is mostly aligned as a pause over its
     sound, whose silence fits the acoustic model about as well as true pauses do on
     espeak-ng's voices ("makes" left out of "The juice of lemons makes fine punch": -23
@@ -976,7 +979,6 @@ def sounded_pauses(alignment: Alignment, samples: np.ndarray,
     found, none of them held out). Measured (benchmarks/align.py): see :data:`WARNING`."""
     from .closures import quiet_spans
 
-    placed = on_the_sound(alignment, samples)
     found = []
     for pause in placed.pauses:
         after = next((w.index for w in placed.words if w.start >= pause.end - 1e-9), None)

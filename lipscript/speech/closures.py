@@ -110,7 +110,8 @@ def _band_passed(x: np.ndarray, rate: int) -> np.ndarray:
 
 
 def _fast_length(n: int) -> int:
-    """The least length >= ``n`` whose only prime factors are 2, 3 and 5 (a fast FFT)."""
+    """The least length >= ``n`` whose only prime factors are 2, 3 and 5 (a fast FFT):
+    ``scipy.fft.next_fast_len(n, real=True)``, without that import's 0.3 s."""
     best = 1 << int(np.ceil(np.log2(max(n, 1))))
     fives = 1
     while fives < best:
